@@ -1,0 +1,17 @@
+#!/bin/sh
+# deps.sh -- the Debian packages pvolvis needs.  "check" exits 0 when all are
+# installed; "install" installs the missing ones with apt-get (idempotent).
+PKGS="libembree-dev libpng-dev libinih-dev libcmocka-dev gnuplot-nox libopenmpi-dev openmpi-bin clang libclang-rt-14-dev"
+missing=""
+for p in $PKGS; do
+  dpkg -s "$p" >/dev/null 2>&1 || missing="$missing $p"
+done
+case "$1" in
+  check) [ -z "$missing" ] ;;
+  install)
+    [ -z "$missing" ] && exit 0
+    echo "deps: installing$missing" >&2
+    export DEBIAN_FRONTEND=noninteractive
+    apt-get install -y -q $missing || { apt-get update -q && apt-get install -y -q $missing; } ;;
+  *) echo "usage: deps.sh check|install" >&2; exit 2 ;;
+esac

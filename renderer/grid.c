@@ -1,0 +1,67 @@
+/*
+** grid.c -- the structured curvilinear grid: allocation, bounds, indices.
+*/
+#include <math.h>
+#include <stdlib.h>
+
+#include "pvolvis.h"
+
+pvGrid *pvGridNew(int ni, int nj, int nk, int withIblank) {
+  pvGrid *g;
+  size_t n;
+  if (ni < 2 || nj < 2 || nk < 2) {
+    pvErrSet(PV_EFORMAT, "grid dimensions %d x %d x %d: expected at least 2 points in each direction", ni, nj, nk);
+    return NULL;
+  }
+  n = (size_t)ni * nj * nk;
+  if (n > (size_t)PV_MAX_POINTS) {
+    pvErrSet(PV_ERESOURCE, "grid dimensions %d x %d x %d: %zu points, more than the %ld allowed", ni, nj, nk, n, (long)PV_MAX_POINTS);
+    return NULL;
+  }
+  g = pvCalloc(1, sizeof *g, "grid");
+  if (!g) return NULL;
+  g->ni = ni; g->nj = nj; g->nk = nk;
+  g->xyz = pvMalloc(3 * n, sizeof(float), "grid coordinates");
+  if (!g->xyz) { free(g); return NULL; }
+  if (withIblank) {
+    g->iblank = pvMalloc(n, sizeof(int), "grid IBLANK");
+    if (!g->iblank) { free(g->xyz); free(g); return NULL; }
+    for (size_t p = 0; p < n; p++) g->iblank[p] = 1;
+  }
+  return g;
+}
+
+void pvGridNix(pvGrid *g) {
+  if (!g) return;
+  free(g->xyz);
+  free(g->iblank);
+  free(g);
+}
+
+size_t pvGridPoints(const pvGrid *g) { return (size_t)g->ni * g->nj * g->nk; }
+
+size_t pvGridCells(const pvGrid *g) {
+  return (size_t)(g->ni - 1) * (g->nj - 1) * (g->nk - 1);
+}
+
+long pvGridBounds(pvGrid *g) {
+  size_t n = pvGridPoints(g);
+  long bad = 0;
+  for (int a = 0; a < 3; a++) { g->bmin[a] = HUGE_VAL; g->bmax[a] = -HUGE_VAL; }
+  for (size_t p = 0; p < n; p++) {
+    const float *x = g->xyz + 3 * p;
+    if (!isfinite(x[0]) || !isfinite(x[1]) || !isfinite(x[2])) { bad++; continue; }
+    for (int a = 0; a < 3; a++) {
+      if (x[a] < g->bmin[a]) g->bmin[a] = x[a];
+      if (x[a] > g->bmax[a]) g->bmax[a] = x[a];
+    }
+  }
+  return bad;
+}
+
+void pvGridCellIJK(const pvGrid *g, size_t cell, int *i, int *j, int *k) {
+  size_t ci = (size_t)(g->ni - 1), cj = (size_t)(g->nj - 1);
+  *i = (int)(cell % ci);
+  *j = (int)((cell / ci) % cj);
+  *k = (int)(cell / (ci * cj));
+}

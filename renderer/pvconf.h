@@ -1,0 +1,53 @@
+/*
+** pvconf.h -- every tunable of pvolvis in one place.
+**
+** Change a value here, rebuild, and the whole renderer follows.  Nothing
+** outside this header hard-codes a limit or a tolerance.
+*/
+#ifndef PVCONF_H
+#define PVCONF_H
+
+/* Threads: the most that m_set_procs accepts (IRIX allowed up to the
+   machine's processors; we allow oversubscription up to this bound). */
+#define PV_MAX_PROCS        256
+
+/* m_fork passes at most this many arguments to its function (as on IRIX). */
+#define PV_MFORK_MAXARGS    6
+
+/* Transfer functions: the most control points of each curve. */
+#define PV_TF_MAXPOINTS     64
+
+/* Default ratio of specific heats for derived fields. */
+#define PV_GAMMA_DEFAULT    1.4
+
+/* The walk gives up after this many cell steps per grid cell count, with a
+   floor, so a cycling walk always ends (it is then counted as lost). */
+#define PV_WALK_STEP_FLOOR  4096
+#define PV_WALK_STEP_FACTOR 4
+
+/* Re-entry of a non-convex domain: an entering boundary fragment is taken
+   when its ray parameter is at least t_exit - PV_REENTRY_TOL * t_exit. */
+#define PV_REENTRY_TOL      1e-9
+
+/* Default opacity unit length, as a fraction of the grid's bounding-box
+   diagonal: opacity values are the opacity of one unit of length. */
+#define PV_UNIT_FRACTION    0.02
+
+/* Default vertical field of view (degrees) when a view frames the grid. */
+#define PV_FOV_DEFAULT      30.0
+
+/* Default image size. */
+#define PV_WIDTH_DEFAULT    501
+#define PV_HEIGHT_DEFAULT   501
+
+/* Longest path or config string. */
+#define PV_PATH_MAX         4096
+
+/* Largest grid accepted, in points (guards dimension products that would
+   overflow or exhaust memory). */
+#define PV_MAX_POINTS       (1L << 30)
+
+/* Error message buffer. */
+#define PV_ERR_MAX          1024
+
+#endif

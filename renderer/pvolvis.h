@@ -1,0 +1,387 @@
+/*
+** pvolvis.h -- the public header of libpvolvis, the VOLVIS ray caster for
+** curvilinear (structured hexahedral) CFD grids, as described in Uselton,
+** "Parallelizing VOLVIS for Multiprocessor SGI Workstations".
+**
+** One ray per pixel.  The first cell of each ray comes from the item buffer
+** (the grid's boundary faces drawn into a Z-buffer holding cell ids); the
+** ray then walks cell to cell by grid coherence: each quadrilateral face is
+** approximated by a face plane (normal = cross product of the diagonals,
+** offset = mean over the four vertices), and the exit is the face plane with
+** the smallest ray parameter beyond the entry.  At every crossing the data
+** is interpolated bilinearly on the face, mapped to colour and opacity and
+** composited as glowing smoke.
+**
+** Prototypes are grouped by the file that defines them.  Functions that can
+** fail return a pvStatus and leave a message in pvErrMsg().
+*/
+#ifndef PVOLVIS_H
+#define PVOLVIS_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#include "pvconf.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ------------------------------------------------------------------ err.c */
+
+/* Exit statuses of the program; every failure has its own (README lists). */
+typedef enum {
+  PV_OK = 0,
+  PV_EUSAGE = 2,     /* unknown flag, missing or malformed flag value */
+  PV_EFILE = 3,      /* an input file cannot be opened or read */
+  PV_EFORMAT = 4,    /* an input file is not the format it claims */
+  PV_ECONFIG = 5,    /* config: unknown section/key, bad value, bad view */
+  PV_EOUTPUT = 6,    /* an output cannot be written */
+  PV_ERESOURCE = 7,  /* memory or threads could not be had */
+  PV_EVALIDATE = 8,  /* a validation or hard case did not pass */
+  PV_EMPI = 9,       /* a distributed run failed (rank died, no start) */
+  PV_EINTERNAL = 10  /* a bug: an invariant did not hold */
+} pvStatus;
+
+/* Set the calling thread's error message (printf-style); returns code. */
+int pvErrSet(int code, const char *fmt, ...)
+    __attribute__((format(printf, 2, 3)));
+/* The calling thread's last error message ("" if none). */
+const char *pvErrMsg(void);
+/* Warnings go to stderr unless silenced; count is kept for tests. */
+void pvWarn(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+extern int pvWarnQuiet;
+extern int pvWarnCount;
+/* Allocation that sets PV_ERESOURCE on failure (returns NULL). */
+void *pvMalloc(size_t nmemb, size_t size, const char *what);
+void *pvCalloc(size_t nmemb, size_t size, const char *what);
+
+/* ----------------------------------------------------------------- grid.c */
+
+/* A structured curvilinear grid: ni x nj x nk points, i fastest. */
+typedef struct {
+  int ni, nj, nk;     /* point counts in each index direction */
+  float *xyz;         /* 3 * ni*nj*nk, x,y,z interleaved per point */
+  int *iblank;        /* NULL, or ni*nj*nk flags: 0 = blanked point */
+  double bmin[3], bmax[3]; /* bounding box of the finite points */
+} pvGrid;
+
+/* Point and cell linear indices. */
+#define PV_PIDX(g, i, j, k) ((size_t)(i) + (size_t)(g)->ni * ((size_t)(j) + (size_t)(g)->nj * (size_t)(k)))
+#define PV_CIDX(g, i, j, k) ((size_t)(i) + (size_t)((g)->ni - 1) * ((size_t)(j) + (size_t)((g)->nj - 1) * (size_t)(k)))
+
+pvGrid *pvGridNew(int ni, int nj, int nk, int withIblank);
+void pvGridNix(pvGrid *g);
+/* Recompute bmin/bmax; returns the number of non-finite coordinates. */
+long pvGridBounds(pvGrid *g);
+size_t pvGridPoints(const pvGrid *g);
+size_t pvGridCells(const pvGrid *g);
+/* Cell (i,j,k) from a cell linear index. */
+void pvGridCellIJK(const pvGrid *g, size_t cell, int *i, int *j, int *k);
+
+/* --------------------------------------------------------------- plot3d.c */
+
+/* A PLOT3D solution (q file): five conserved variables per point. */
+typedef struct {
+  int ni, nj, nk;
+  double fsmach, alpha, re, time; /* the q header's four reals */
+  float *q;      /* 5 arrays of ni*nj*nk: rho, rho*u, rho*v, rho*w, rho*e0 */
+} pvSolution;
+
+/* A file layout, detected on read and chosen on write. */
+typedef struct {
+  int fortran;    /* 1: Fortran unformatted (record markers) */
+  int bigEndian;  /* 1: big-endian */
+  int doublePrec; /* 1: float64 values */
+  int multiGrid;  /* 1: header starts with a block count */
+  int iblank;     /* 1: grid carries IBLANK (grid files only) */
+  int nblocks;    /* blocks in the file (read) */
+  long trailing;  /* bytes after the data (read) */
+} pvPlot3dLayout;
+
+/* Read block `block` (0-based) of a grid / solution file; the layout is
+   detected from the header (and returned in *lay if not NULL). */
+int pvPlot3dReadGrid(const char *path, int block, pvGrid **out,
+                     pvPlot3dLayout *lay);
+int pvPlot3dReadSolution(const char *path, int block, pvSolution **out,
+                         pvPlot3dLayout *lay);
+int pvPlot3dWriteGrid(const char *path, const pvGrid *g,
+                      const pvPlot3dLayout *lay);
+int pvPlot3dWriteSolution(const char *path, const pvSolution *s,
+                          const pvPlot3dLayout *lay);
+pvSolution *pvSolutionNew(int ni, int nj, int nk);
+void pvSolutionNix(pvSolution *s);
+
+/* ---------------------------------------------------------------- field.c */
+
+/* Derived scalar fields (formulas in field.c and README). */
+typedef enum {
+  PV_FN_DENSITY = 0, /* rho */
+  PV_FN_PRESSURE,    /* p = (gamma-1)(rho*e0 - rho|v|^2/2) */
+  PV_FN_MACH,        /* M = |v| / sqrt(gamma p / rho) */
+  PV_FN_VELOCITY,    /* |v| = |rho*v| / rho */
+  PV_FN_ENERGY,      /* rho*e0, stagnation energy per unit volume */
+  PV_FN_COUNT
+} pvFunction;
+
+/* A scalar value per grid point. */
+typedef struct {
+  int ni, nj, nk;
+  float *v;
+  double vmin, vmax; /* range over finite values */
+} pvField;
+
+int pvFunctionParse(const char *name, pvFunction *out);
+const char *pvFunctionName(pvFunction f);
+int pvFieldDerive(const pvSolution *s, pvFunction f, double gamma,
+                  pvField **out);
+pvField *pvFieldNew(int ni, int nj, int nk);
+void pvFieldRange(pvField *f);
+void pvFieldNix(pvField *f);
+
+/* ---------------------------------------------------------------- synth.c */
+
+/* The synthetic blunt-fin-style grid and solution (the embedded default):
+   k=0 plate, j=0 fin surface with a rounded leading edge, i=0 symmetry
+   plane ahead of the fin, i=max outflow, wall clustering (aspect ratios near
+   1000), one collapsed grid line, and an analytic Mach-like flow. */
+int pvSynthBluntFin(int ni, int nj, int nk, pvGrid **g, pvSolution **s);
+/* A Cartesian grid of ni x nj x nk points, point (i,j,k) at
+   origin + M * (i*h[0], j*h[1], k*h[2]) with M a 3x3 row-major matrix
+   (NULL: identity).  For analytic tests. */
+pvGrid *pvSynthCartesian(int ni, int nj, int nk, const double origin[3],
+                         const double h[3], const double M[9]);
+
+/* ------------------------------------------------------------ faceplane.c */
+
+/* A face plane n.x = d (n not normalised: the diagonals' cross product). */
+typedef struct {
+  float n[3];
+  float d;
+} pvPlane;
+
+/* The face planes of every cell face, in three families.
+   i-faces: ni x (nj-1) x (nk-1), index i + ni*(j + (nj-1)*k)
+   j-faces: (ni-1) x nj x (nk-1), index i + (ni-1)*(j + nj*k)
+   k-faces: (ni-1) x (nj-1) x nk, index i + (ni-1)*(j + (nj-1)*k) */
+typedef struct {
+  int ni, nj, nk;
+  pvPlane *fam[3];
+  size_t count[3];
+} pvFacePlanes;
+
+/* Cell faces: 0 = -i, 1 = +i, 2 = -j, 3 = +j, 4 = -k, 5 = +k. */
+int pvFacePlanesNew(const pvGrid *g, pvFacePlanes **out);
+void pvFacePlanesNix(pvFacePlanes *fp);
+/* Family (0,1,2) and index within it of face `face` of cell (i,j,k). */
+size_t pvFaceIndex(const pvGrid *g, int i, int j, int k, int face, int *fam);
+/* The four vertices (point indices) of face `face` of cell (i,j,k), in the
+   order a, b, c, d around the quadrilateral (diagonals a-c and b-d). */
+void pvFaceVertices(const pvGrid *g, int i, int j, int k, int face,
+                    size_t v[4]);
+/* 1 if face `face` of cell (i,j,k) lies on the grid's index boundary. */
+int pvFaceOnBoundary(const pvGrid *g, int i, int j, int k, int face);
+
+/* --------------------------------------------------------------- camera.c */
+
+/* A view: eye, center, up, vertical fov in degrees, image size. */
+typedef struct {
+  double eye[3], center[3], up[3];
+  double fov;
+  int width, height;
+} pvView;
+
+/* The camera derived from a view (the model other tools check against):
+   f = normalize(C-E), r = normalize(f x U), u = r x f, h = tan(fov/2),
+   w = h*W/H; pixel (x,y), y = 0 the top row, direction =
+   normalize(f + (2(x+0.5)/W - 1) w r + (1 - 2(y+0.5)/H) h u). */
+typedef struct {
+  double eye[3], f[3], r[3], u[3];
+  double h, w;
+  int width, height;
+} pvCamera;
+
+int pvCameraSet(pvCamera *cam, const pvView *v);
+/* Direction through the continuous image point (px, py); pixel centre of
+   (x,y) is (x+0.5, y+0.5). */
+void pvCameraRay(const pvCamera *cam, double px, double py, double dir[3]);
+/* Project a point: continuous image coordinates and depth along f. */
+void pvCameraProject(const pvCamera *cam, const double p[3], double *px,
+                     double *py, double *depth);
+/* Fill eye/center/up so the view frames the grid's bounding box
+   (fov, width, height must be set). */
+void pvViewFrame(pvView *v, const pvGrid *g);
+
+/* -------------------------------------------------------------- itembuf.c */
+
+/* One entering boundary fragment: where a pixel's ray enters the grid. */
+typedef struct {
+  double t;       /* ray parameter on the entry face plane */
+  uint32_t cell;  /* cell linear index */
+  uint8_t face;   /* entry face of that cell, 0..5 */
+} pvFrag;
+
+/* The item buffer: for each pixel, every boundary face the ray enters the
+   grid through, sorted by t.  The first is the paper's item-buffer entry;
+   the others serve re-entry of a non-convex domain. */
+typedef struct {
+  int width, height;
+  uint32_t *start; /* width*height+1 offsets into frag */
+  pvFrag *frag;
+  size_t nfrag;
+  long skippedFaces; /* boundary faces behind the eye, not drawn */
+} pvItemBuffer;
+
+int pvItemBufferNew(const pvGrid *g, const pvFacePlanes *fp,
+                    const pvCamera *cam, pvItemBuffer **out);
+void pvItemBufferNix(pvItemBuffer *ib);
+
+/* ------------------------------------------------------------- transfer.c */
+
+/* Piecewise-linear transfer functions over the data value. */
+typedef struct {
+  int nc;                        /* colour points */
+  double cv[PV_TF_MAXPOINTS];    /* their values, increasing */
+  double crgb[PV_TF_MAXPOINTS][3];
+  int na;                        /* opacity points */
+  double av[PV_TF_MAXPOINTS];
+  double aa[PV_TF_MAXPOINTS];    /* opacity of one unit, in [0,1) */
+} pvTransfer;
+
+/* Parse "v r g b, v r g b, ..." and "v a, v a, ..."; NULL or "" keeps the
+   curve unset.  `what` names the source for messages. */
+int pvTransferParse(pvTransfer *tf, const char *colour, const char *opacity,
+                    const char *what);
+/* Fill unset curves by spreading a default over [vmin, vmax]. */
+void pvTransferDefault(pvTransfer *tf, double vmin, double vmax);
+void pvTransferEval(const pvTransfer *tf, double v, double rgb[3],
+                    double *alpha);
+
+/* --------------------------------------------------------------- walk.c */
+
+/* Compositing weight of a crossing (the paper's two). */
+typedef enum {
+  PV_WEIGHT_DISTANCE = 0, /* attenuation by distance between crossings */
+  PV_WEIGHT_EQUAL = 1     /* every face crossing weighs the same */
+} pvWeighting;
+
+/* Everything a ray needs, shared read-only by all threads: the paper's
+   structures passed to m_fork (grid geometry, solution values, face
+   planes, item buffer, view and shading, output). */
+typedef struct {
+  const pvGrid *grid;
+  const pvField *field;
+  const pvFacePlanes *planes;
+  const pvItemBuffer *ib;
+  const pvCamera *cam;
+  const pvTransfer *tf;
+  const uint8_t *cellBlank; /* NULL, or 1 per blanked cell */
+  pvWeighting weighting;
+  double unit;              /* opacity unit length (distance weighting) */
+  long stepBound;           /* most cell steps of one walk */
+} pvScene;
+
+/* One face crossing of a walk, recorded on request. */
+typedef struct {
+  double t;
+  uint32_t cell;  /* the cell entered (or left, for the last crossing) */
+  uint8_t face;   /* the face of `cell` crossed */
+  float value;    /* data interpolated on the face */
+} pvCrossing;
+
+/* What a walk did. */
+typedef struct {
+  long walls;      /* faces crossed, entry face included */
+  long tests;      /* face planes evaluated */
+  int covered;     /* 1 if the ray entered the grid */
+  int lost;        /* 1 if the walk ended inside the grid with no exit */
+  int stuck;       /* 1 if the walk hit the step bound */
+  int entries;     /* times the ray entered the grid */
+  double rgb[3];   /* composited colour over black */
+  double alpha;    /* accumulated opacity */
+} pvRay;
+
+/* Walk pixel (x,y)'s ray through the grid and composite it.  If rec is not
+   NULL, up to cap crossings are recorded there and *nrec set. */
+void pvWalkPixel(const pvScene *sc, int x, int y, pvRay *ray,
+                 pvCrossing *rec, long cap, long *nrec);
+/* Bilinear interpolation of the field on face `face` of cell (i,j,k) at
+   point p (assumed on or near the face). */
+double pvFaceInterp(const pvGrid *g, const pvField *f, int i, int j, int k,
+                    int face, const double p[3]);
+/* Per-cell IBLANK flags (NULL if the grid has no IBLANK). */
+uint8_t *pvCellBlankNew(const pvGrid *g);
+void pvSceneDefaults(pvScene *sc);
+
+/* --------------------------------------------------------------- image.c */
+
+/* A float RGBA image, row 0 the top row. */
+typedef struct {
+  int width, height;
+  float *rgba; /* 4 per pixel: composited r, g, b over black, opacity */
+} pvImage;
+
+pvImage *pvImageNew(int width, int height);
+void pvImageNix(pvImage *im);
+/* 8-bit RGB of the image (round(255 * clamp(c))), 3 bytes per pixel. */
+void pvImageRGB8(const pvImage *im, uint8_t *rgb);
+/* Write an 8-bit RGB PNG through libpng, to a temporary name renamed when
+   complete. */
+int pvImageWritePNG(const pvImage *im, const char *path);
+int pvPngWriteRGB8(const char *path, int width, int height,
+                   const uint8_t *rgb);
+
+/* --------------------------------------------------------------- render.c */
+
+/* Statistics of one render (the paper's table captions and more). */
+typedef struct {
+  long pixels_total;
+  long pixels_covered;  /* rays that enter the grid */
+  double walls_per_ray; /* walls / pixels_covered */
+  long walls;           /* faces crossed over all rays, entry faces in */
+  long intersections;   /* ray-face intersections, = walls (as the paper
+                           counts them: time / intersections is its
+                           seconds per intersection) */
+  long plane_tests;     /* face planes evaluated (5 per cell step) */
+  long lost_rays;
+  long stuck_rays;
+  double elapsed_s;     /* monotonic, image computation alone */
+  double cpu_s;         /* all threads' cpu time during it */
+  double ns_per_intersection; /* elapsed / intersections */
+  int threads;
+} pvStats;
+
+/* Render scanline y into row (4 floats per pixel) and add to *st's
+   counters (pixels, walls, tests, lost). */
+void pvRenderScanline(const pvScene *sc, int y, float *row, pvStats *st);
+/* Render the whole image with `threads` threads (m_fork over scanlines,
+   m_next deals them).  Fills *st, timings included. */
+int pvRender(const pvScene *sc, int threads, pvImage *im, pvStats *st);
+/* Write stats as a JSON object (to a temporary name, renamed). */
+int pvStatsWriteJSON(const pvStats *st, const char *path, const char *extra);
+/* Monotonic and process-cpu clocks in seconds. */
+double pvClockWall(void);
+double pvClockCPU(void);
+
+/* --------------------------------------------------------------- output.c */
+
+/* Atomic output: open a temporary beside `path`; commit renames it to
+   `path`, abort removes it.  Messages name the final path. */
+typedef struct {
+  FILE *fp;
+  char path[PV_PATH_MAX];
+  char tmp[PV_PATH_MAX];
+} pvOut;
+
+int pvOutOpen(pvOut *o, const char *path);
+int pvOutCommit(pvOut *o);
+void pvOutAbort(pvOut *o);
+/* Write a whole buffer atomically. */
+int pvOutWriteAll(const char *path, const void *buf, size_t n);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif
