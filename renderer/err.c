@@ -42,7 +42,7 @@ void *pvMalloc(size_t nmemb, size_t size, const char *what) {
     pvErrSet(PV_ERESOURCE, "%s: %zu x %zu bytes overflows", what, nmemb, size);
     return NULL;
   }
-  p = malloc(nmemb * size ? nmemb * size : 1);
+  p = malloc((nmemb * size) != 0 ? nmemb * size : 1);
   if (!p) pvErrSet(PV_ERESOURCE, "%s: cannot allocate %zu bytes", what, nmemb * size);
   return p;
 }
