@@ -112,6 +112,12 @@ int pvPlot3dWriteSolution(const char *path, const pvSolution *s,
                           const pvPlot3dLayout *lay);
 pvSolution *pvSolutionNew(int ni, int nj, int nk);
 void pvSolutionNix(pvSolution *s);
+/* Write nb blocks into one file (lay->multiGrid must be set when nb > 1);
+   lay NULL: plain little-endian single-grid float32.  Atomic. */
+int pvPlot3dWriteGrids(const char *path, const pvGrid *const *g, int nb,
+                       const pvPlot3dLayout *lay);
+int pvPlot3dWriteSolutions(const char *path, const pvSolution *const *s,
+                           int nb, const pvPlot3dLayout *lay);
 
 /* ---------------------------------------------------------------- field.c */
 

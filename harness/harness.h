@@ -1,0 +1,122 @@
+/*
+** harness.h -- the experiment harness behind build/pvolvis's subcommands:
+** configs, flags, scene set-up, and one entry point per subcommand.
+** Prototypes are grouped by the file that defines them.
+*/
+#ifndef HARNESS_H
+#define HARNESS_H
+
+#include "pvolvis.h"
+
+/* ---------------------------------------------------------------- config.c */
+
+/* Everything a config file (INI) can say; flags override it. */
+typedef struct {
+  char path[PV_PATH_MAX];  /* the config file ("" for none) */
+  char name[128];          /* its base name without .ini ("default") */
+  /* [grid] */
+  char xyz[PV_PATH_MAX], q[PV_PATH_MAX]; /* resolved paths ("" = synthetic) */
+  char function[32];       /* derived field name */
+  double gamma;
+  int block;               /* 0-based block of a multi-grid file */
+  int fallback;            /* 1: missing files fall back to the synthetic grid */
+  int dims[3];             /* synthetic grid dimensions */
+  /* [view] */
+  int hasEye;              /* eye, center, up given (else framed) */
+  pvView view;
+  /* [transfer] */
+  char colour[4096], opacity[4096];
+  /* [render] */
+  int weighting;           /* pvWeighting */
+  double unit;             /* opacity unit length; <= 0: default */
+  int threads;             /* 0: the machine's cores */
+  /* [sweep] */
+  char procs[256];         /* processor-count list, like 1-8 or 1,2,4 */
+  int reps;
+  char backend[16];        /* threads | mpi */
+  char distribution[16];   /* dynamic | static (mpi) */
+  int table;               /* the paper's table to compare with (0: none) */
+  /* [validate] */
+  int diagonal;            /* Embree triangulation: 0 a-c, 1 b-d */
+} pvhConfig;
+
+void pvhConfigDefaults(pvhConfig *c);
+/* Read an INI file over the defaults.  Unknown sections or keys, values of
+   the wrong type or out of range are errors (PV_ECONFIG) naming the file,
+   line, section and key. */
+int pvhConfigLoad(pvhConfig *c, const char *path);
+/* Parse a processor list like "1-8", "1,2,4" or "1-4,8,16" into out (at
+   most max values, increasing or not); returns the count or -1. */
+int pvhParseProcs(const char *s, int *out, int max, const char *what);
+
+/* ---------------------------------------------------------------- args.c */
+
+/* A command line: flags of the form --name value or --name. */
+typedef struct {
+  const char *name;   /* without the dashes */
+  int hasValue;
+  const char *help;
+} pvhFlag;
+
+#define PVH_MAXARGS 64
+typedef struct {
+  int n;
+  const char *name[PVH_MAXARGS];
+  const char *value[PVH_MAXARGS];
+  int npos;
+  const char *pos[PVH_MAXARGS];
+} pvhArgs;
+
+/* Parse argv (after the subcommand) against the allowed flags; unknown
+   flags, missing values and stray arguments (beyond maxPos positional) are
+   PV_EUSAGE errors naming the flag. */
+int pvhArgsParse(pvhArgs *a, int argc, char **argv, const pvhFlag *allowed, int maxPos,
+                 const char *cmd);
+/* The value of flag `name` or NULL. */
+const char *pvhArg(const pvhArgs *a, const char *name);
+int pvhArgHas(const pvhArgs *a, const char *name);
+int pvhArgInt(const pvhArgs *a, const char *name, int lo, int hi, int *out);
+int pvhArgDouble(const pvhArgs *a, const char *name, double lo, double hi, double *out);
+/* The flags every rendering command shares (config, data, view, shading). */
+extern const pvhFlag pvhSceneFlags[];
+/* Load --config (if any) and apply the shared flags over it. */
+int pvhConfigFromArgs(pvhConfig *c, const pvhArgs *a);
+/* The machine's online processors. */
+int pvhCores(void);
+
+/* ---------------------------------------------------------------- setup.c */
+
+/* A loaded scene: data, field, face planes, and a view with its item
+   buffer. */
+typedef struct {
+  pvGrid *grid;
+  pvSolution *sol;
+  pvField *field;
+  pvFacePlanes *planes;
+  uint8_t *blank;
+  pvItemBuffer *ib;
+  pvView view;
+  pvCamera cam;
+  pvTransfer tf;
+  pvScene sc;
+  int synthetic;         /* 1: the synthetic blunt-fin grid */
+  char source[2 * PV_PATH_MAX + 64];
+  double setup_s, itembuf_s;
+} pvhScene;
+
+/* Load the data and field named by the config (or the synthetic grid),
+   the face planes, the transfer functions, the view and its item buffer. */
+int pvhSceneLoad(pvhScene *s, const pvhConfig *c);
+/* Replace the view (and item buffer) of a loaded scene. */
+int pvhSceneSetView(pvhScene *s, const pvView *v);
+void pvhSceneNix(pvhScene *s);
+
+/* ------------------------------------------------------ subcommands */
+
+/* Each takes argc/argv after the subcommand name and returns an exit
+   status (pvStatus), having printed the error message if any. */
+int pvhCmdRender(int argc, char **argv);   /* cmd_render.c */
+int pvhCmdField(int argc, char **argv);    /* cmd_field.c */
+int pvhCmdGen(int argc, char **argv);      /* cmd_gen.c */
+
+#endif

@@ -1,0 +1,36 @@
+/*
+** main.c -- build/pvolvis: one program, one subcommand per job.
+*/
+#include <stdio.h>
+#include <string.h>
+
+#include "harness.h"
+
+typedef struct {
+  const char *name;
+  int (*run)(int argc, char **argv);
+  const char *help;
+} command;
+
+static const command commands[] = {
+  {"render", pvhCmdRender, "render one image (PNG) and its statistics"},
+  {"field", pvhCmdField, "write a derived field as raw float32"},
+  {"gen", pvhCmdGen, "write the synthetic blunt-fin grid as PLOT3D"},
+  {NULL, NULL, NULL}
+};
+
+static void usage(FILE *fp) {
+  fprintf(fp, "usage: pvolvis COMMAND [flags]   (pvolvis COMMAND --help)\n");
+  for (const command *c = commands; c->name; c++) fprintf(fp, "  %-10s %s\n", c->name, c->help);
+}
+
+int main(int argc, char **argv) {
+  if (argc < 2) { usage(stderr); return PV_EUSAGE; }
+  if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "help")) { usage(stdout); return PV_OK; }
+  for (const command *c = commands; c->name; c++)
+    if (!strcmp(c->name, argv[1])) return c->run(argc - 2, argv + 2);
+  fprintf(stderr, "pvolvis: unknown command '%s': expected one of", argv[1]);
+  for (const command *c = commands; c->name; c++) fprintf(stderr, " %s", c->name);
+  fprintf(stderr, "\n");
+  return PV_EUSAGE;
+}

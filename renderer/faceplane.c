@@ -1,0 +1,126 @@
+/*
+** faceplane.c -- the face planes: every quadrilateral cell face replaced by
+** one plane, as VOLVIS (and much of aeronautics) does.  The normal is the
+** cross product of the face's diagonals; the offset is the mean of the
+** offsets of the planes through each of the four vertices, which is the
+** offset through their centroid.  Computed once, in double, stored as float.
+**
+** A collapsed face (zero diagonal cross product) gets n = 0, d = 0: every
+** ray parameter against it is NaN and the walk never takes it as an exit.
+*/
+#include <math.h>
+#include <stdlib.h>
+
+#include "pvolvis.h"
+
+size_t pvFaceIndex(const pvGrid *g, int i, int j, int k, int face, int *fam) {
+  size_t ni = (size_t)g->ni, nj = (size_t)g->nj;
+  switch (face) {
+  case 0: case 1:
+    *fam = 0; i += face; return (size_t)i + ni * ((size_t)j + (nj - 1) * (size_t)k);
+  case 2: case 3:
+    *fam = 1; j += face - 2; return (size_t)i + (ni - 1) * ((size_t)j + nj * (size_t)k);
+  default:
+    *fam = 2; k += face - 4; return (size_t)i + (ni - 1) * ((size_t)j + (nj - 1) * (size_t)k);
+  }
+}
+
+void pvFaceVertices(const pvGrid *g, int i, int j, int k, int face, size_t v[4]) {
+  switch (face) {
+  case 0: case 1:
+    i += face;
+    v[0] = PV_PIDX(g, i, j, k);     v[1] = PV_PIDX(g, i, j + 1, k);
+    v[2] = PV_PIDX(g, i, j + 1, k + 1); v[3] = PV_PIDX(g, i, j, k + 1);
+    break;
+  case 2: case 3:
+    j += face - 2;
+    v[0] = PV_PIDX(g, i, j, k);     v[1] = PV_PIDX(g, i + 1, j, k);
+    v[2] = PV_PIDX(g, i + 1, j, k + 1); v[3] = PV_PIDX(g, i, j, k + 1);
+    break;
+  default:
+    k += face - 4;
+    v[0] = PV_PIDX(g, i, j, k);     v[1] = PV_PIDX(g, i + 1, j, k);
+    v[2] = PV_PIDX(g, i + 1, j + 1, k); v[3] = PV_PIDX(g, i, j + 1, k);
+    break;
+  }
+}
+
+int pvFaceOnBoundary(const pvGrid *g, int i, int j, int k, int face) {
+  switch (face) {
+  case 0: return i == 0;
+  case 1: return i == g->ni - 2;
+  case 2: return j == 0;
+  case 3: return j == g->nj - 2;
+  case 4: return k == 0;
+  default: return k == g->nk - 2;
+  }
+}
+
+/* The plane of the quadrilateral a b c d. */
+static void facePlane(const float *a, const float *b, const float *c,
+                      const float *d, pvPlane *pl) {
+  double e1[3], e2[3], n[3], off;
+  for (int q = 0; q < 3; q++) { e1[q] = (double)c[q] - a[q]; e2[q] = (double)d[q] - b[q]; }
+  n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+  n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+  n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+  off = 0;
+  for (int q = 0; q < 3; q++)
+    off += n[q] * (((double)a[q] + b[q]) + ((double)c[q] + d[q]));
+  off *= 0.25;
+  if (!isfinite(off) || !isfinite(n[0]) || !isfinite(n[1]) || !isfinite(n[2])) {
+    n[0] = n[1] = n[2] = 0; off = 0;
+  }
+  pl->n[0] = (float)n[0]; pl->n[1] = (float)n[1]; pl->n[2] = (float)n[2];
+  pl->d = (float)off;
+}
+
+int pvFacePlanesNew(const pvGrid *g, pvFacePlanes **out) {
+  pvFacePlanes *fp = pvCalloc(1, sizeof *fp, "face planes");
+  int ni = g->ni, nj = g->nj, nk = g->nk;
+  if (!fp) return PV_ERESOURCE;
+  fp->ni = ni; fp->nj = nj; fp->nk = nk;
+  fp->count[0] = (size_t)ni * (nj - 1) * (nk - 1);
+  fp->count[1] = (size_t)(ni - 1) * nj * (nk - 1);
+  fp->count[2] = (size_t)(ni - 1) * (nj - 1) * nk;
+  for (int f = 0; f < 3; f++) {
+    fp->fam[f] = pvMalloc(fp->count[f], sizeof(pvPlane), "face planes");
+    if (!fp->fam[f]) { pvFacePlanesNix(fp); return PV_ERESOURCE; }
+  }
+  /* i-faces: cell (i,j,k) face 0 with i running to ni-1 */
+  for (int k = 0; k < nk - 1; k++)
+    for (int j = 0; j < nj - 1; j++)
+      for (int i = 0; i < ni; i++) {
+        size_t v[4];
+        v[0] = PV_PIDX(g, i, j, k); v[1] = PV_PIDX(g, i, j + 1, k);
+        v[2] = PV_PIDX(g, i, j + 1, k + 1); v[3] = PV_PIDX(g, i, j, k + 1);
+        size_t idx = (size_t)i + (size_t)ni * ((size_t)j + (size_t)(nj - 1) * k);
+        facePlane(g->xyz + 3 * v[0], g->xyz + 3 * v[1], g->xyz + 3 * v[2], g->xyz + 3 * v[3], &fp->fam[0][idx]);
+      }
+  for (int k = 0; k < nk - 1; k++)
+    for (int j = 0; j < nj; j++)
+      for (int i = 0; i < ni - 1; i++) {
+        size_t v[4];
+        v[0] = PV_PIDX(g, i, j, k); v[1] = PV_PIDX(g, i + 1, j, k);
+        v[2] = PV_PIDX(g, i + 1, j, k + 1); v[3] = PV_PIDX(g, i, j, k + 1);
+        size_t idx = (size_t)i + (size_t)(ni - 1) * ((size_t)j + (size_t)nj * k);
+        facePlane(g->xyz + 3 * v[0], g->xyz + 3 * v[1], g->xyz + 3 * v[2], g->xyz + 3 * v[3], &fp->fam[1][idx]);
+      }
+  for (int k = 0; k < nk; k++)
+    for (int j = 0; j < nj - 1; j++)
+      for (int i = 0; i < ni - 1; i++) {
+        size_t v[4];
+        v[0] = PV_PIDX(g, i, j, k); v[1] = PV_PIDX(g, i + 1, j, k);
+        v[2] = PV_PIDX(g, i + 1, j + 1, k); v[3] = PV_PIDX(g, i, j + 1, k);
+        size_t idx = (size_t)i + (size_t)(ni - 1) * ((size_t)j + (size_t)(nj - 1) * k);
+        facePlane(g->xyz + 3 * v[0], g->xyz + 3 * v[1], g->xyz + 3 * v[2], g->xyz + 3 * v[3], &fp->fam[2][idx]);
+      }
+  *out = fp;
+  return PV_OK;
+}
+
+void pvFacePlanesNix(pvFacePlanes *fp) {
+  if (!fp) return;
+  for (int f = 0; f < 3; f++) free(fp->fam[f]);
+  free(fp);
+}

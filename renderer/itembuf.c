@@ -1,0 +1,220 @@
+/*
+** itembuf.c -- the item buffer: the grid's boundary faces drawn, in
+** software, into a per-pixel list of the cells where each pixel's ray
+** enters the grid.  The paper drew the boundary quadrilaterals into the
+** workstation's Z-buffer with i, j, k as red, green, blue and read back the
+** nearest; we keep every entering fragment, sorted by ray parameter, so a
+** ray that leaves the non-convex blunt-fin domain finds where it enters
+** again further on (and a ray crossing a periodic seam re-enters at once).
+**
+** Each boundary quadrilateral a b c d is projected with the camera model and
+** drawn as the triangles a b c and a c d with the top-left fill rule, so a
+** pixel centre on an edge shared by two faces is drawn by exactly one.
+** A fragment is kept when the ray enters the grid there (the face's inward
+** normal points along the ray); its ray parameter is taken on the face plane
+** that the walk uses, so the walk starts exactly on its entry plane.
+*/
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "pvolvis.h"
+
+/* One drawable boundary face. */
+typedef struct {
+  double sx[4], sy[4];   /* projected vertices */
+  double nin[3];         /* inward normal (cross of diagonals, oriented) */
+  pvPlane pl;            /* the walk's face plane */
+  uint32_t cell;
+  uint8_t face;
+} bface;
+
+static int edgeTopLeft(double dx, double dy) { return dy < 0 || (dy == 0 && dx > 0); }
+
+/* Is (px,py) inside the triangle p0 p1 p2 under the top-left rule? */
+static int triInside(double x0, double y0, double x1, double y1, double x2, double y2,
+                     double px, double py) {
+  double area = (x1 - x0) * (y2 - y0) - (y1 - y0) * (x2 - x0);
+  if (area == 0 || !isfinite(area)) return 0;
+  if (area < 0) { double t; t = x1; x1 = x2; x2 = t; t = y1; y1 = y2; y2 = t; }
+  double xs[3] = {x0, x1, x2}, ys[3] = {y0, y1, y2};
+  for (int e = 0; e < 3; e++) {
+    double ax = xs[e], ay = ys[e], bx = xs[(e + 1) % 3], by = ys[(e + 1) % 3];
+    double E = (bx - ax) * (py - ay) - (by - ay) * (px - ax);
+    if (E < 0) return 0;
+    if (E == 0 && !edgeTopLeft(bx - ax, by - ay)) return 0;
+  }
+  return 1;
+}
+
+/* Does the ray of pixel centre (px,py) draw face bf, and with what t? */
+static int fragOf(const bface *bf, const pvCamera *cam, double px, double py, double *t) {
+  int in = triInside(bf->sx[0], bf->sy[0], bf->sx[1], bf->sy[1], bf->sx[2], bf->sy[2], px, py) ||
+           triInside(bf->sx[0], bf->sy[0], bf->sx[2], bf->sy[2], bf->sx[3], bf->sy[3], px, py);
+  if (!in) return 0;
+  double dir[3];
+  pvCameraRay(cam, px, py, dir);
+  double dn = bf->nin[0] * dir[0] + bf->nin[1] * dir[1] + bf->nin[2] * dir[2];
+  if (!(dn > 0)) return 0; /* leaving, grazing or degenerate */
+  double nd = (double)bf->pl.n[0] * dir[0] + (double)bf->pl.n[1] * dir[1] + (double)bf->pl.n[2] * dir[2];
+  double no = (double)bf->pl.n[0] * cam->eye[0] + (double)bf->pl.n[1] * cam->eye[1] + (double)bf->pl.n[2] * cam->eye[2];
+  *t = ((double)bf->pl.d - no) / nd;
+  return isfinite(*t) && *t > 0;
+}
+
+static int fragCmp(const void *pa, const void *pb) {
+  const pvFrag *a = pa, *b = pb;
+  if (a->t != b->t) return a->t < b->t ? -1 : 1;
+  if (a->cell != b->cell) return a->cell < b->cell ? -1 : 1;
+  return (int)a->face - (int)b->face;
+}
+
+/* Collect the boundary faces, projected. */
+static long collectFaces(const pvGrid *g, const pvFacePlanes *fp, const pvCamera *cam,
+                         bface *out, long *skipped) {
+  int ci = g->ni - 1, cj = g->nj - 1, ck = g->nk - 1;
+  long n = 0;
+  *skipped = 0;
+  for (int face = 0; face < 6; face++) {
+    int a0 = face / 2; /* the index direction fixed on this side */
+    int lo[3] = {0, 0, 0}, hi[3] = {ci, cj, ck};
+    if (face % 2 == 0) hi[a0] = 1; else lo[a0] = hi[a0] - 1;
+    for (int k = lo[2]; k < hi[2]; k++)
+      for (int j = lo[1]; j < hi[1]; j++)
+        for (int i = lo[0]; i < hi[0]; i++) {
+          bface *bf = &out[n];
+          size_t v[4];
+          double P[4][3], cc[3] = {0, 0, 0}, fc[3] = {0, 0, 0};
+          int bad = 0, fam;
+          pvFaceVertices(g, i, j, k, face, v);
+          for (int q = 0; q < 4; q++) {
+            double depth;
+            for (int a = 0; a < 3; a++) { P[q][a] = g->xyz[3 * v[q] + a]; fc[a] += 0.25 * P[q][a]; }
+            if (!isfinite(P[q][0] + P[q][1] + P[q][2])) bad = 1;
+            pvCameraProject(cam, P[q], &bf->sx[q], &bf->sy[q], &depth);
+            if (!(depth > 0)) bad = 1;
+          }
+          if (bad) { (*skipped)++; continue; }
+          /* cell centroid, for the inward orientation */
+          for (int dk = 0; dk < 2; dk++)
+            for (int dj = 0; dj < 2; dj++)
+              for (int di = 0; di < 2; di++)
+                for (int a = 0; a < 3; a++)
+                  cc[a] += 0.125 * g->xyz[3 * PV_PIDX(g, i + di, j + dj, k + dk) + a];
+          double e1[3], e2[3], nn[3];
+          for (int a = 0; a < 3; a++) { e1[a] = P[2][a] - P[0][a]; e2[a] = P[3][a] - P[1][a]; }
+          nn[0] = e1[1] * e2[2] - e1[2] * e2[1];
+          nn[1] = e1[2] * e2[0] - e1[0] * e2[2];
+          nn[2] = e1[0] * e2[1] - e1[1] * e2[0];
+          double s = nn[0] * (cc[0] - fc[0]) + nn[1] * (cc[1] - fc[1]) + nn[2] * (cc[2] - fc[2]);
+          if (s == 0 || !isfinite(s)) continue; /* degenerate face or cell */
+          for (int a = 0; a < 3; a++) bf->nin[a] = s > 0 ? nn[a] : -nn[a];
+          {
+            size_t idx = pvFaceIndex(g, i, j, k, face, &fam);
+            bf->pl = fp->fam[fam][idx];
+          }
+          bf->cell = (uint32_t)PV_CIDX(g, i, j, k);
+          bf->face = (uint8_t)face;
+          n++;
+        }
+  }
+  return n;
+}
+
+int pvItemBufferNew(const pvGrid *g, const pvFacePlanes *fp, const pvCamera *cam, pvItemBuffer **out) {
+  int W = cam->width, H = cam->height;
+  int ci = g->ni - 1, cj = g->nj - 1, ck = g->nk - 1;
+  long maxFaces = 2L * ((long)cj * ck + (long)ci * ck + (long)ci * cj);
+  pvItemBuffer *ib = NULL;
+  bface *bf = NULL;
+  long nb, skipped;
+  int rc = PV_ERESOURCE;
+
+  if (pvGridCells(g) >= 0xffffffffu)
+    return pvErrSet(PV_ERESOURCE, "grid has %zu cells: the item buffer holds at most 2^32-1", pvGridCells(g));
+  bf = pvMalloc((size_t)maxFaces, sizeof *bf, "item buffer faces");
+  ib = pvCalloc(1, sizeof *ib, "item buffer");
+  if (!bf || !ib) goto fail;
+  ib->width = W; ib->height = H;
+  ib->start = pvCalloc((size_t)W * H + 1, sizeof(uint32_t), "item buffer");
+  if (!ib->start) goto fail;
+  nb = collectFaces(g, fp, cam, bf, &skipped);
+  ib->skippedFaces = skipped;
+
+  /* two passes over the faces: count, then fill */
+  for (int pass = 0; pass < 2; pass++) {
+    uint32_t *cursor = NULL;
+    if (pass == 1) {
+      size_t total = 0;
+      for (size_t p = 0; p < (size_t)W * H; p++) { uint32_t c = ib->start[p]; ib->start[p] = (uint32_t)total; total += c; }
+      ib->start[(size_t)W * H] = (uint32_t)total;
+      if (total >= 0xffffffffu) { rc = pvErrSet(PV_ERESOURCE, "item buffer: %zu fragments, too many", total); goto fail; }
+      ib->nfrag = total;
+      ib->frag = pvMalloc(total ? total : 1, sizeof(pvFrag), "item buffer fragments");
+      cursor = pvMalloc((size_t)W * H, sizeof(uint32_t), "item buffer");
+      if (!ib->frag || !cursor) { free(cursor); goto fail; }
+      memcpy(cursor, ib->start, (size_t)W * H * sizeof(uint32_t));
+    }
+    for (long f = 0; f < nb; f++) {
+      const bface *b = &bf[f];
+      double minx = b->sx[0], maxx = minx, miny = b->sy[0], maxy = miny;
+      for (int q = 1; q < 4; q++) {
+        if (b->sx[q] < minx) minx = b->sx[q];
+        if (b->sx[q] > maxx) maxx = b->sx[q];
+        if (b->sy[q] < miny) miny = b->sy[q];
+        if (b->sy[q] > maxy) maxy = b->sy[q];
+      }
+      if (maxx < 0 || maxy < 0 || minx > W || miny > H) continue;
+      int x0 = (int)ceil(minx - 0.5), x1 = (int)floor(maxx - 0.5);
+      int y0 = (int)ceil(miny - 0.5), y1 = (int)floor(maxy - 0.5);
+      if (x0 < 0) x0 = 0;
+      if (y0 < 0) y0 = 0;
+      if (x1 > W - 1) x1 = W - 1;
+      if (y1 > H - 1) y1 = H - 1;
+      for (int y = y0; y <= y1; y++)
+        for (int x = x0; x <= x1; x++) {
+          double t;
+          if (!fragOf(b, cam, x + 0.5, y + 0.5, &t)) continue;
+          size_t p = (size_t)y * W + x;
+          if (pass == 0) ib->start[p]++;
+          else {
+            pvFrag *fr = &ib->frag[cursor[p]++];
+            fr->t = t; fr->cell = b->cell; fr->face = b->face;
+          }
+        }
+    }
+    if (pass == 1) free(cursor);
+  }
+  /* sort each pixel's fragments; drop repeats of one face (a folded quad) */
+  {
+    size_t w = 0;
+    for (size_t p = 0; p < (size_t)W * H; p++) {
+      uint32_t s = ib->start[p], e = ib->start[p + 1];
+      qsort(ib->frag + s, e - s, sizeof(pvFrag), fragCmp);
+      ib->start[p] = (uint32_t)w;
+      for (uint32_t q = s; q < e; q++) {
+        const pvFrag *fr = &ib->frag[q];
+        int dup = 0;
+        for (size_t r = ib->start[p]; r < w; r++)
+          if (ib->frag[r].cell == fr->cell && ib->frag[r].face == fr->face) dup = 1;
+        if (!dup) ib->frag[w++] = *fr;
+      }
+    }
+    ib->start[(size_t)W * H] = (uint32_t)w;
+    ib->nfrag = w;
+  }
+  free(bf);
+  *out = ib;
+  return PV_OK;
+fail:
+  free(bf);
+  pvItemBufferNix(ib);
+  return rc;
+}
+
+void pvItemBufferNix(pvItemBuffer *ib) {
+  if (!ib) return;
+  free(ib->start);
+  free(ib->frag);
+  free(ib);
+}

@@ -1,0 +1,134 @@
+/*
+** render.c -- the image loop, serial and parallel (PVOLVIS).
+**
+** As in the paper, the loop over scanlines is isolated into one function
+** run by m_fork on every thread.  The shared, read-only state travels
+** explicitly as six structures: grid geometry, solution values, face
+** planes, item buffer, view-and-shading, and the output.  Every pointer and
+** the scanline index are local to the thread; each thread takes the next
+** scanline with m_next and keeps its counters in its own slot of the
+** output, so the inner loop takes no lock.  The image is complete (and
+** could be written) only when m_fork returns.  Each pixel is computed the
+** same way whatever thread computes it, so the image is bitwise identical
+** for every thread count.
+*/
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "mproc.h"
+#include "pvolvis.h"
+
+double pvClockWall(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+double pvClockCPU(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+static double threadCPU(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+void pvRenderScanline(const pvScene *sc, int y, float *row, pvStats *st) {
+  const int W = sc->cam->width;
+  for (int x = 0; x < W; x++) {
+    pvRay ray;
+    pvWalkPixel(sc, x, y, &ray, NULL, 0, NULL);
+    row[4 * x + 0] = (float)ray.rgb[0];
+    row[4 * x + 1] = (float)ray.rgb[1];
+    row[4 * x + 2] = (float)ray.rgb[2];
+    row[4 * x + 3] = (float)ray.alpha;
+    st->pixels_total++;
+    if (ray.covered) {
+      st->pixels_covered++;
+      st->walls += ray.walls;
+      st->plane_tests += ray.tests;
+      st->lost_rays += ray.lost;
+      st->stuck_rays += ray.stuck;
+    }
+  }
+}
+
+/* The sixth structure: where the threads put their results. */
+typedef struct {
+  pvImage *im;
+  pvStats *slot;   /* one per thread, indexed by m_get_myid() */
+  double *cpu;     /* thread cpu seconds, one per thread */
+} renderOut;
+
+/* The function given to m_fork: the scanline loop of one thread. */
+static void scanlineLoop(const pvGrid *grid, const pvField *field, const pvFacePlanes *planes,
+                         const pvItemBuffer *ib, const pvScene *shading, renderOut *out) {
+  int id = m_get_myid();
+  double c0 = threadCPU();
+  pvScene sc = *shading;             /* thread-local pointers */
+  pvStats st;
+  unsigned y;
+  memset(&st, 0, sizeof st);
+  sc.grid = grid; sc.field = field; sc.planes = planes; sc.ib = ib;
+  while ((y = m_next()) < (unsigned)sc.cam->height)
+    pvRenderScanline(&sc, (int)y, out->im->rgba + (size_t)4 * sc.cam->width * y, &st);
+  out->slot[id] = st;
+  out->cpu[id] = threadCPU() - c0;
+}
+
+int pvRender(const pvScene *sc, int threads, pvImage *im, pvStats *st) {
+  renderOut out;
+  double t0, t1;
+  if (threads < 1 || threads > PV_MAX_PROCS)
+    return pvErrSet(PV_EUSAGE, "threads %d: expected 1 to %d", threads, PV_MAX_PROCS);
+  if (im->width != sc->cam->width || im->height != sc->cam->height)
+    return pvErrSet(PV_EINTERNAL, "image %d x %d does not match the view's %d x %d",
+                    im->width, im->height, sc->cam->width, sc->cam->height);
+  out.im = im;
+  out.slot = pvCalloc((size_t)threads, sizeof(pvStats), "thread statistics");
+  out.cpu = pvCalloc((size_t)threads, sizeof(double), "thread statistics");
+  if (!out.slot || !out.cpu) { free(out.slot); free(out.cpu); return PV_ERESOURCE; }
+  if (m_set_procs(threads) != 0) { free(out.slot); free(out.cpu); return PV_ERESOURCE; }
+  t0 = pvClockWall();
+  if (m_fork(scanlineLoop, sc->grid, sc->field, sc->planes, sc->ib, sc, &out) != 0) {
+    free(out.slot); free(out.cpu);
+    return PV_ERESOURCE;
+  }
+  t1 = pvClockWall();
+  memset(st, 0, sizeof *st);
+  for (int t = 0; t < threads; t++) {
+    st->pixels_total += out.slot[t].pixels_total;
+    st->pixels_covered += out.slot[t].pixels_covered;
+    st->walls += out.slot[t].walls;
+    st->plane_tests += out.slot[t].plane_tests;
+    st->lost_rays += out.slot[t].lost_rays;
+    st->stuck_rays += out.slot[t].stuck_rays;
+    st->cpu_s += out.cpu[t];
+  }
+  free(out.slot); free(out.cpu);
+  st->intersections = st->walls;
+  st->walls_per_ray = st->pixels_covered ? (double)st->walls / st->pixels_covered : 0;
+  st->elapsed_s = t1 - t0;
+  st->ns_per_intersection = st->intersections ? 1e9 * st->elapsed_s / st->intersections : 0;
+  st->threads = threads;
+  return PV_OK;
+}
+
+int pvStatsWriteJSON(const pvStats *st, const char *path, const char *extra) {
+  pvOut o;
+  int rc = pvOutOpen(&o, path);
+  if (rc) return rc;
+  fprintf(o.fp,
+          "{\n  \"pixels_total\": %ld,\n  \"pixels_covered\": %ld,\n  \"walls_per_ray\": %.6f,\n"
+          "  \"walls\": %ld,\n  \"intersections\": %ld,\n  \"plane_tests\": %ld,\n"
+          "  \"elapsed_s\": %.9f,\n  \"cpu_s\": %.9f,\n  \"ns_per_intersection\": %.4f,\n"
+          "  \"lost_rays\": %ld,\n  \"stuck_rays\": %ld,\n  \"threads\": %d%s%s\n}\n",
+          st->pixels_total, st->pixels_covered, st->walls_per_ray, st->walls, st->intersections,
+          st->plane_tests, st->elapsed_s, st->cpu_s, st->ns_per_intersection, st->lost_rays,
+          st->stuck_rays, st->threads, extra && *extra ? ",\n" : "", extra ? extra : "");
+  return pvOutCommit(&o);
+}

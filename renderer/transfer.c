@@ -1,0 +1,123 @@
+/*
+** transfer.c -- piecewise-linear transfer functions: data value to colour
+** and to opacity.  Values outside the first and last points take the end
+** points' colour and opacity.  Opacity is that of one unit: one unit of
+** length under distance weighting, one face crossing under equal weighting.
+*/
+#include <ctype.h>
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "pvolvis.h"
+
+/* Parse up to PV_TF_MAXPOINTS groups of `per` numbers separated by commas;
+   returns the group count or -1 with a message. */
+static int parsePoints(const char *s, int per, double out[][4], const char *what, const char *key) {
+  int n = 0;
+  const char *p = s;
+  while (*p) {
+    while (isspace((unsigned char)*p)) p++;
+    if (!*p) break;
+    if (n == PV_TF_MAXPOINTS) {
+      pvErrSet(PV_ECONFIG, "%s: [transfer] %s: more than %d points", what, key, PV_TF_MAXPOINTS);
+      return -1;
+    }
+    for (int q = 0; q < per; q++) {
+      char *end;
+      errno = 0;
+      double v = strtod(p, &end);
+      if (end == p || errno || !isfinite(v)) {
+        pvErrSet(PV_ECONFIG, "%s: [transfer] %s: point %d: expected %d numbers (%s), found '%.20s'",
+                 what, key, n + 1, per, per == 4 ? "value r g b" : "value opacity", p);
+        return -1;
+      }
+      out[n][q] = v;
+      p = end;
+      while (isspace((unsigned char)*p)) p++;
+    }
+    if (*p == ',') p++;
+    else if (*p) {
+      pvErrSet(PV_ECONFIG, "%s: [transfer] %s: point %d: expected ',' or the end after %d numbers, found '%.20s'",
+               what, key, n + 1, per, p);
+      return -1;
+    }
+    if (n > 0 && !(out[n][0] > out[n - 1][0])) {
+      pvErrSet(PV_ECONFIG, "%s: [transfer] %s: point %d: value %g not above the previous %g: expected increasing values",
+               what, key, n + 1, out[n][0], out[n - 1][0]);
+      return -1;
+    }
+    for (int q = 1; q < per; q++)
+      if (out[n][q] < 0 || out[n][q] > 1) {
+        pvErrSet(PV_ECONFIG, "%s: [transfer] %s: point %d: %g outside [0, 1]", what, key, n + 1, out[n][q]);
+        return -1;
+      }
+    n++;
+  }
+  return n;
+}
+
+int pvTransferParse(pvTransfer *tf, const char *colour, const char *opacity, const char *what) {
+  double pts[PV_TF_MAXPOINTS][4];
+  if (colour && *colour) {
+    int n = parsePoints(colour, 4, pts, what, "colour");
+    if (n < 0) return PV_ECONFIG;
+    if (n < 1) return pvErrSet(PV_ECONFIG, "%s: [transfer] colour is empty: expected at least one 'value r g b' point", what);
+    tf->nc = n;
+    for (int q = 0; q < n; q++) {
+      tf->cv[q] = pts[q][0];
+      for (int a = 0; a < 3; a++) tf->crgb[q][a] = pts[q][1 + a];
+    }
+  }
+  if (opacity && *opacity) {
+    int n = parsePoints(opacity, 2, pts, what, "opacity");
+    if (n < 0) return PV_ECONFIG;
+    if (n < 1) return pvErrSet(PV_ECONFIG, "%s: [transfer] opacity is empty: expected at least one 'value opacity' point", what);
+    int any = 0;
+    for (int q = 0; q < n; q++) { tf->av[q] = pts[q][0]; tf->aa[q] = pts[q][1]; if (pts[q][1] > 0) any = 1; }
+    if (!any) return pvErrSet(PV_ECONFIG, "%s: [transfer] opacity is zero everywhere: the image would be empty", what);
+    tf->na = n;
+  }
+  return PV_OK;
+}
+
+void pvTransferDefault(pvTransfer *tf, double vmin, double vmax) {
+  if (!(vmax > vmin)) { vmax = vmin + 1; }
+  if (tf->nc == 0) {
+    static const double ramp[5][3] = {{0, 0, 1}, {0, 1, 1}, {0, 1, 0}, {1, 1, 0}, {1, 0, 0}};
+    tf->nc = 5;
+    for (int q = 0; q < 5; q++) {
+      tf->cv[q] = vmin + (vmax - vmin) * q / 4.0;
+      for (int a = 0; a < 3; a++) tf->crgb[q][a] = ramp[q][a];
+    }
+  }
+  if (tf->na == 0) {
+    tf->na = 2;
+    tf->av[0] = vmin; tf->aa[0] = 0.0;
+    tf->av[1] = vmax; tf->aa[1] = 0.1;
+  }
+}
+
+/* Segment of value v among n increasing points: index s with xs[s] <= v <
+   xs[s+1], and the fraction; clamps at the ends. */
+static int locate(const double *xs, int n, double v, double *frac) {
+  if (n == 1 || !(v > xs[0])) { *frac = 0; return 0; }
+  if (v >= xs[n - 1]) { *frac = 0; return n - 1; }
+  int lo = 0, hi = n - 1;
+  while (hi - lo > 1) {
+    int mid = (lo + hi) / 2;
+    if (xs[mid] <= v) lo = mid; else hi = mid;
+  }
+  *frac = (v - xs[lo]) / (xs[hi] - xs[lo]);
+  return lo;
+}
+
+void pvTransferEval(const pvTransfer *tf, double v, double rgb[3], double *alpha) {
+  double fr;
+  int s = locate(tf->cv, tf->nc, v, &fr);
+  for (int a = 0; a < 3; a++)
+    rgb[a] = fr == 0 ? tf->crgb[s][a] : tf->crgb[s][a] + fr * (tf->crgb[s + 1][a] - tf->crgb[s][a]);
+  s = locate(tf->av, tf->na, v, &fr);
+  *alpha = fr == 0 ? tf->aa[s] : tf->aa[s] + fr * (tf->aa[s + 1] - tf->aa[s]);
+}
