@@ -291,8 +291,10 @@ typedef struct {
 /* One face crossing of a walk, recorded on request. */
 typedef struct {
   double t;
-  uint32_t cell;  /* the cell entered (or left, for the last crossing) */
-  uint8_t face;   /* the face of `cell` crossed */
+  uint32_t cell;  /* entry crossing (the first after an entry into the
+                     grid): the cell entered; any other: the cell being
+                     left, so the cells visited are the recorded cells */
+  uint8_t face;   /* the face of `cell` crossed (entry face, or exit face) */
   float value;    /* data interpolated on the face */
 } pvCrossing;
 
