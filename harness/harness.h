@@ -118,5 +118,7 @@ void pvhSceneNix(pvhScene *s);
 int pvhCmdRender(int argc, char **argv);   /* cmd_render.c */
 int pvhCmdField(int argc, char **argv);    /* cmd_field.c */
 int pvhCmdGen(int argc, char **argv);      /* cmd_gen.c */
+int pvhCmdSweep(int argc, char **argv);    /* cmd_sweep.c */
+int pvhCmdCalibrate(int argc, char **argv); /* cmd_calibrate.c */
 
 #endif

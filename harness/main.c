@@ -16,6 +16,8 @@ static const command commands[] = {
   {"render", pvhCmdRender, "render one image (PNG) and its statistics"},
   {"field", pvhCmdField, "write a derived field as raw float32"},
   {"gen", pvhCmdGen, "write the synthetic blunt-fin grid as PLOT3D"},
+  {"sweep", pvhCmdSweep, "time a render over processor counts; table, plots, env (results/NAME/)"},
+  {"calibrate", pvhCmdCalibrate, "find a view matching pixels covered and walls per ray"},
   {NULL, NULL, NULL}
 };
 
