@@ -45,6 +45,9 @@ $(BUILD)/obj/%.o: %.c | depcheck
 	@mkdir -p $(dir $@)
 	$(CC) $(ALLCFLAGS) -c $< -o $@
 
+# env.json (harness/envinfo.c) records the compiler and flags of the build.
+$(BUILD)/obj/harness/envinfo.o: ALLCFLAGS += -DPV_CC='"$(CC)"' -DPV_CFLAGS='"$(CFLAGS) $(SAN)"'
+
 $(BUILD)/libpvolvis.a: $(LIB_OBJ)
 	@mkdir -p $(dir $@); rm -f $@; ar rcs $@ $^
 $(BUILD)/libpvref.a: $(REF_OBJ)

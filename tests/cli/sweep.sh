@@ -1,0 +1,150 @@
+#!/bin/sh
+# sweep.sh -- `pvolvis sweep`: a sweep of configs/tiny.ini (synthetic grid,
+# 64 x 64, procs 1-3, 2 reps, paper Table 1) writes every output with
+# consistent numbers; the oversubscribed mark follows the machine's cores;
+# bad lists, a missing gnuplot and differing images fail without leaving
+# files.  Run by tests/run.sh with $PVOLVIS (the binary) and $BUILD; exits
+# non-zero on failure, naming what failed.  Timings never decide anything.
+PVOLVIS=${PVOLVIS:-build/pvolvis}
+case "$PVOLVIS" in /*) ;; *) PVOLVIS=$(pwd)/$PVOLVIS ;; esac
+REPO=$(pwd)
+T=$(mktemp -d "${TMPDIR:-/tmp}/pvsweep.XXXXXX") || exit 1
+trap 'rm -rf "$T"' EXIT
+fails=0
+fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
+ok() { echo "ok: $*"; }
+
+cores=$(getconf _NPROCESSORS_ONLN)
+[ "$cores" -gt 256 ] && cores=256
+
+# ---- the tiny sweep
+O=$T/out
+if "$PVOLVIS" sweep configs/tiny.ini --out "$O" > "$T/stdout" 2> "$T/stderr"; then
+  ok "sweep configs/tiny.ini exits 0"
+else
+  fail "sweep configs/tiny.ini exited $?"; cat "$T/stderr"; exit 1
+fi
+for f in sweep.csv table.md speedup.png efficiency.png image.png env.json \
+         sweep.dat paper.dat speedup.gp efficiency.gp; do
+  [ -s "$O/$f" ] || fail "$f missing or empty"
+done
+for f in speedup.png efficiency.png image.png; do
+  [ "$(od -An -c -j1 -N3 "$O/$f" 2>/dev/null | tr -d ' ')" = "PNG" ] || fail "$f is not a PNG"
+done
+leftover=$(ls -a "$O" | grep -c '\.tmp')
+[ "$leftover" -eq 0 ] || fail "temporary files left in the output folder: $(ls -a "$O" | grep '\.tmp')"
+
+# sweep.csv: the header, a row per p, consistent numbers
+hdr='p,oversubscribed,reps,elapsed_min,elapsed_median,cpu_min,cpu_median,speedup,efficiency,pixels_covered,walls_per_ray,intersections,s_per_intersection'
+[ "$(head -n 1 "$O/sweep.csv")" = "$hdr" ] || fail "sweep.csv header: $(head -n 1 "$O/sweep.csv")"
+[ "$(tail -n +2 "$O/sweep.csv" | cut -d, -f1 | tr '\n' ' ')" = "1 2 3 " ] || fail "sweep.csv rows are not p = 1 2 3"
+msg=$(awk -F, -v cores="$cores" '
+  NR == 1 { next }
+  function abs(x) { return x < 0 ? -x : x }
+  {
+    p = $1
+    if ($2 != (p > cores ? 1 : 0)) print "p=" p ": oversubscribed " $2 " with " cores " cores"
+    if ($3 != 2) print "p=" p ": reps " $3 ", expected 2"
+    if ($4 <= 0 || $5 <= 0 || $6 <= 0 || $7 <= 0) print "p=" p ": a time is not positive"
+    if ($4 > $5 + 1e-12) print "p=" p ": elapsed_min > elapsed_median"
+    if ($6 > $7 + 1e-12) print "p=" p ": cpu_min > cpu_median"
+    if (p == 1 && $8 != 1) print "p=1: speedup " $8 ", expected 1"
+    if (p == 1 && $9 != 1) print "p=1: efficiency " $9 ", expected 1"
+    if (abs($9 - $8 / p) > 2e-6) print "p=" p ": efficiency " $9 " != speedup/p " $8 / p
+    if (NR == 2) { t1 = $5; cov = $10; wpr = $11; n = $12 }
+    if (abs($8 - t1 / $5) > 1e-5 * (t1 / $5)) print "p=" p ": speedup " $8 " != T1/Tp " t1 / $5
+    if ($10 != cov) print "p=" p ": pixels_covered " $10 " != p=1 " cov
+    if ($11 != wpr) print "p=" p ": walls_per_ray " $11 " != p=1 " wpr
+    if ($12 != n) print "p=" p ": intersections " $12 " != p=1 " n
+    if ($10 <= 0 || $12 <= 0) print "p=" p ": nothing covered"
+    if (abs($13 - $5 / $12) > 1e-5 * ($5 / $12)) print "p=" p ": s_per_intersection " $13 " != elapsed_median/intersections"
+    if (abs($11 - $12 / $10) > 1e-5) print "p=" p ": walls_per_ray != intersections/pixels_covered"
+  }' "$O/sweep.csv")
+[ -z "$msg" ] && ok "sweep.csv numbers consistent" || fail "sweep.csv: $msg"
+
+# table.md: our rows, the paper's Table 1 beside them, run facts
+for s in '| Num Procs | seconds elapsed | cpu seconds | speed up | efficiency |' \
+         'Table 1' '1846.51' '1846.35' '928.43' '7.84' '0.980' '235.56' \
+         '220969' '33.75' '2.5e-4' 'bitwise identical'; do
+  grep -qF -- "$s" "$O/table.md" || fail "table.md lacks '$s'"
+done
+for p in 1 2 3; do
+  grep -Eq "^\| $p( \\\\\*)? \| [0-9]" "$O/table.md" || fail "table.md has no measured row for p = $p"
+done
+cov=$(sed -n 2p "$O/sweep.csv" | cut -d, -f10)
+grep -q "| pixels covered | 220969 | $cov |" "$O/table.md" || fail "table.md run facts: pixels covered 220969 beside $cov"
+if [ "$cores" -lt 3 ]; then
+  grep -q '^| 3 \\\* |' "$O/table.md" || fail "table.md: p = 3 not marked oversubscribed on $cores cores"
+  grep -q 'oversubscribed' "$O/speedup.gp" || fail "speedup.gp has no oversubscribed note"
+else
+  grep -q '\\\*' "$O/table.md" && fail "table.md marks a count oversubscribed on $cores cores"
+fi
+
+# env.json
+grep -q "\"cores\": $cores," "$O/env.json" || fail "env.json cores is not $cores"
+for k in cpu_model compiler cflags git_commit date hostname machine; do
+  grep -q "\"$k\": \"" "$O/env.json" || fail "env.json lacks $k"
+done
+if command -v python3 > /dev/null; then
+  python3 -m json.tool "$O/env.json" > /dev/null 2>&1 || fail "env.json is not valid JSON"
+fi
+
+# progress: one line per finished count when stderr is not a terminal
+[ "$(grep -c '^sweep tiny: p = [0-9]* done' "$T/stderr")" -eq 3 ] || fail "stderr: not one progress line per count"
+grep -q 'images: all 6 renders bitwise identical' "$T/stdout" || fail "stdout does not report the image check"
+ok "tiny sweep outputs"
+
+# ---- oversubscription forced: a count above the cores, whatever the machine
+over=$((cores + 1))
+O2=$T/over
+if "$PVOLVIS" sweep configs/tiny.ini --procs "1,$over" --reps 1 --width 16 --height 16 --out "$O2" > /dev/null 2>&1; then
+  [ "$(sed -n 3p "$O2/sweep.csv" | cut -d, -f1,2)" = "$over,1" ] || fail "p = $over not flagged oversubscribed in sweep.csv"
+  [ "$(sed -n 2p "$O2/sweep.csv" | cut -d, -f1,2)" = "1,0" ] || fail "p = 1 flagged oversubscribed"
+  grep -q "^| $over \\\\\* |" "$O2/table.md" || fail "table.md does not mark p = $over"
+  grep -q "oversubscribed: more threads than the machine's $cores core" "$O2/table.md" || fail "table.md has no oversubscribed footnote"
+  grep -q "oversubscribed" "$O2/efficiency.gp" || fail "efficiency.gp has no oversubscribed note"
+else
+  fail "sweep --procs 1,$over failed"
+fi
+
+# ---- no paper table: no paper columns, no paper.dat; default output folder
+printf '[grid]\ndims = 12x10x10\n[view]\nwidth = 16\nheight = 16\n[sweep]\nprocs = 1,2\nreps = 1\n' > "$T/plain.ini"
+if (cd "$T" && "$PVOLVIS" sweep plain.ini > /dev/null 2>&1); then
+  [ -s "$T/results/plain/table.md" ] || fail "default output folder results/plain/ not written"
+  grep -q 'paper' "$T/results/plain/table.md" && grep -q 'paper:' "$T/results/plain/table.md" && fail "table.md has paper columns without [sweep] table"
+  [ -e "$T/results/plain/paper.dat" ] && fail "paper.dat written without [sweep] table"
+  [ "$(tail -n +2 "$T/results/plain/sweep.csv" | wc -l)" -eq 2 ] || fail "plain sweep: not 2 rows"
+else
+  fail "sweep plain.ini (default --out) failed"
+fi
+
+# ---- failures leave nothing behind
+expect() { # expect STATUS DESCRIPTION COMMAND...
+  want=$1; what=$2; shift 2
+  "$@" > "$T/fail.out" 2>&1; got=$?
+  if [ "$got" -ne "$want" ]; then fail "$what: exit $got, expected $want: $(tail -n 2 "$T/fail.out")"; else ok "$what: exit $want"; fi
+}
+expect 2 "procs without 1" "$PVOLVIS" sweep configs/tiny.ini --procs 2-3 --out "$T/f1"
+expect 2 "procs twice" "$PVOLVIS" sweep configs/tiny.ini --procs 1,2,2 --out "$T/f1"
+expect 2 "procs malformed" "$PVOLVIS" sweep configs/tiny.ini --procs 1-x --out "$T/f1"
+expect 2 "reps 0" "$PVOLVIS" sweep configs/tiny.ini --reps 0 --out "$T/f1"
+expect 2 "no config" "$PVOLVIS" sweep --out "$T/f1"
+expect 3 "missing config" "$PVOLVIS" sweep "$T/nonexistent.ini" --out "$T/f1"
+printf '[sweep]\nprocs = 0-2\n' > "$T/bad.ini"
+expect 5 "config procs 0-2" "$PVOLVIS" sweep "$T/bad.ini" --out "$T/f1"
+[ -e "$T/f1" ] && fail "a refused sweep created its output folder"
+expect 6 "no gnuplot on PATH" env PATH=/nonexistent "$PVOLVIS" sweep configs/tiny.ini --out "$T/f2"
+grep -q gnuplot "$T/fail.out" || fail "the missing-gnuplot message does not name gnuplot"
+[ -e "$T/f2" ] && fail "a sweep without gnuplot wrote $T/f2"
+expect 8 "differing images" env PVOLVIS_TEST_CORRUPT_P=2 "$PVOLVIS" sweep configs/tiny.ini --out "$T/f3"
+grep -q 'differs from the 1-processor image' "$T/fail.out" || fail "the differing-image message is missing"
+[ -e "$T/f3" ] && fail "a sweep with differing images wrote $T/f3"
+
+# an existing result is not touched by a failed sweep
+cp "$O/sweep.csv" "$T/keep.csv"
+env PVOLVIS_TEST_CORRUPT_P=3 "$PVOLVIS" sweep configs/tiny.ini --out "$O" > /dev/null 2>&1
+cmp -s "$O/sweep.csv" "$T/keep.csv" || fail "a failed sweep changed an earlier sweep.csv"
+
+cd "$REPO"
+if [ "$fails" -ne 0 ]; then echo "$fails check(s) failed"; exit 1; fi
+echo "all sweep checks passed"
