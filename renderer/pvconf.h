@@ -16,6 +16,8 @@
 
 /* Transfer functions: the most control points of each curve. */
 #define PV_TF_MAXPOINTS     64
+/* Bins of the transfer functions' segment lookup (exact, only faster). */
+#define PV_TF_BINS          256
 
 /* Default ratio of specific heats for derived fields. */
 #define PV_GAMMA_DEFAULT    1.4

@@ -253,6 +253,13 @@ typedef struct {
   int na;                        /* opacity points */
   double av[PV_TF_MAXPOINTS];
   double aa[PV_TF_MAXPOINTS];    /* opacity of one unit, in [0,1) */
+  /* prepared by pvTransferPrepare: for each of PV_TF_BINS equal bins over a
+     curve's range, the segment holding the bin's start (exact lookup) */
+  double cLo, cScale, aLo, aScale;
+  uint8_t cBin[PV_TF_BINS], aBin[PV_TF_BINS];
+  double cSlope[PV_TF_MAXPOINTS][3]; /* colour change per unit value */
+  double sig[PV_TF_MAXPOINTS];       /* extinction -ln(1 - aa) per unit */
+  double sigSlope[PV_TF_MAXPOINTS];
 } pvTransfer;
 
 /* Parse "v r g b, v r g b, ..." and "v a, v a, ..."; NULL or "" keeps the
@@ -261,8 +268,14 @@ int pvTransferParse(pvTransfer *tf, const char *colour, const char *opacity,
                     const char *what);
 /* Fill unset curves by spreading a default over [vmin, vmax]. */
 void pvTransferDefault(pvTransfer *tf, double vmin, double vmax);
+/* Build the lookup tables (Parse and Default call it). */
+void pvTransferPrepare(pvTransfer *tf);
+/* Colour and extinction at value v: sigma is piecewise linear between the
+   points' -ln(1 - a), so a unit (of length or of faces) at a point's value
+   has exactly that point's opacity a; alpha over weight w is
+   1 - exp(-sigma w). */
 void pvTransferEval(const pvTransfer *tf, double v, double rgb[3],
-                    double *alpha);
+                    double *sigma);
 
 /* --------------------------------------------------------------- walk.c */
 

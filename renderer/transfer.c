@@ -1,8 +1,12 @@
 /*
 ** transfer.c -- piecewise-linear transfer functions: data value to colour
 ** and to opacity.  Values outside the first and last points take the end
-** points' colour and opacity.  Opacity is that of one unit: one unit of
+** points' colour and opacity.  Opacity a is that of one unit: one unit of
 ** length under distance weighting, one face crossing under equal weighting.
+** Between points the extinction sigma = -ln(1 - a) is interpolated linearly
+** (so a unit at a point's value has exactly its opacity), and a crossing of
+** weight w has alpha = 1 - exp(-sigma w).  Lookup is exact: a table of bins
+** finds the segment, precomputed slopes interpolate it.
 */
 #include <ctype.h>
 #include <errno.h>
@@ -11,6 +15,7 @@
 #include <string.h>
 
 #include "pvolvis.h"
+#include "pvprivate.h"
 
 /* Parse up to PV_TF_MAXPOINTS groups of `per` numbers separated by commas;
    returns the group count or -1 with a message. */
@@ -49,8 +54,9 @@ static int parsePoints(const char *s, int per, double out[][4], const char *what
       return -1;
     }
     for (int q = 1; q < per; q++)
-      if (out[n][q] < 0 || out[n][q] > 1) {
-        pvErrSet(PV_ECONFIG, "%s: [transfer] %s: point %d: %g outside [0, 1]", what, key, n + 1, out[n][q]);
+      if (out[n][q] < 0 || out[n][q] > 1 || (per == 2 && out[n][q] >= 1)) {
+        pvErrSet(PV_ECONFIG, "%s: [transfer] %s: point %d: %g outside %s", what, key, n + 1, out[n][q],
+                 per == 2 ? "[0, 1) (an opacity of 1 would be an opaque wall)" : "[0, 1]");
         return -1;
       }
     n++;
@@ -79,6 +85,7 @@ int pvTransferParse(pvTransfer *tf, const char *colour, const char *opacity, con
     if (!any) return pvErrSet(PV_ECONFIG, "%s: [transfer] opacity is zero everywhere: the image would be empty", what);
     tf->na = n;
   }
+  pvTransferPrepare(tf);
   return PV_OK;
 }
 
@@ -97,27 +104,31 @@ void pvTransferDefault(pvTransfer *tf, double vmin, double vmax) {
     tf->av[0] = vmin; tf->aa[0] = 0.0;
     tf->av[1] = vmax; tf->aa[1] = 0.1;
   }
+  pvTransferPrepare(tf);
 }
 
-/* Segment of value v among n increasing points: index s with xs[s] <= v <
-   xs[s+1], and the fraction; clamps at the ends. */
-static int locate(const double *xs, int n, double v, double *frac) {
-  if (n == 1 || !(v > xs[0])) { *frac = 0; return 0; }
-  if (v >= xs[n - 1]) { *frac = 0; return n - 1; }
-  int lo = 0, hi = n - 1;
-  while (hi - lo > 1) {
-    int mid = (lo + hi) / 2;
-    if (xs[mid] <= v) lo = mid; else hi = mid;
+static void prepareCurve(const double *xs, int n, uint8_t *bin, double *lo, double *scale) {
+  *lo = xs[0];
+  *scale = n > 1 ? PV_TF_BINS / (xs[n - 1] - xs[0]) : 0;
+  int s = 0;
+  for (int b = 0; b < PV_TF_BINS; b++) {
+    double v = xs[0] + b / (n > 1 ? *scale : 1);
+    while (s < n - 2 && v >= xs[s + 1]) s++;
+    bin[b] = (uint8_t)s;
   }
-  *frac = (v - xs[lo]) / (xs[hi] - xs[lo]);
-  return lo;
 }
 
-void pvTransferEval(const pvTransfer *tf, double v, double rgb[3], double *alpha) {
-  double fr;
-  int s = locate(tf->cv, tf->nc, v, &fr);
-  for (int a = 0; a < 3; a++)
-    rgb[a] = fr == 0 ? tf->crgb[s][a] : tf->crgb[s][a] + fr * (tf->crgb[s + 1][a] - tf->crgb[s][a]);
-  s = locate(tf->av, tf->na, v, &fr);
-  *alpha = fr == 0 ? tf->aa[s] : tf->aa[s] + fr * (tf->aa[s + 1] - tf->aa[s]);
+void pvTransferPrepare(pvTransfer *tf) {
+  if (tf->nc) prepareCurve(tf->cv, tf->nc, tf->cBin, &tf->cLo, &tf->cScale);
+  if (tf->na) prepareCurve(tf->av, tf->na, tf->aBin, &tf->aLo, &tf->aScale);
+  for (int q = 0; q < tf->nc; q++)
+    for (int a = 0; a < 3; a++)
+      tf->cSlope[q][a] = q + 1 < tf->nc ? (tf->crgb[q + 1][a] - tf->crgb[q][a]) / (tf->cv[q + 1] - tf->cv[q]) : 0;
+  for (int q = 0; q < tf->na; q++) tf->sig[q] = -log1p(-tf->aa[q]);
+  for (int q = 0; q < tf->na; q++)
+    tf->sigSlope[q] = q + 1 < tf->na ? (tf->sig[q + 1] - tf->sig[q]) / (tf->av[q + 1] - tf->av[q]) : 0;
+}
+
+void pvTransferEval(const pvTransfer *tf, double v, double rgb[3], double *sigma) {
+  pvTransferLookup(tf, v, rgb, sigma);
 }

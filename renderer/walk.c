@@ -8,10 +8,11 @@
 ** bilinearly on the face, mapped through the transfer functions and
 ** composited front to back as glowing smoke (emission and absorption):
 **     C += T * alpha * colour,   T *= 1 - alpha,
-** where alpha = 1 - (1 - a)^w for the transfer opacity a of one unit and the
-** crossing's weight w: the distance from the previous crossing over the
-** unit length (distance weighting; the entry crossing weighs 0) or 1 for
-** every face crossed (equal weighting, entry included).
+** where alpha = 1 - exp(-sigma w) for the transfer's extinction sigma of
+** one unit (-ln(1 - a) at a point of opacity a, linear between points, see
+** transfer.c) and the crossing's weight w: the distance from the previous
+** crossing over the unit length (distance weighting; the entry crossing
+** weighs 0) or 1 for every face crossed (equal weighting, entry included).
 **
 ** Leaving through a boundary face, the ray looks in the item buffer for the
 ** next place it enters the grid at or beyond the exit: that is how it crosses
@@ -24,6 +25,7 @@
 #include <string.h>
 
 #include "pvolvis.h"
+#include "pvprivate.h"
 
 void pvSceneDefaults(pvScene *sc) {
   memset(sc, 0, sizeof *sc);
@@ -47,18 +49,16 @@ uint8_t *pvCellBlankNew(const pvGrid *g) {
   return b;
 }
 
-/* Inverse bilinear map of p on the quad a b c d (2-D, after dropping the
-   face normal's dominant axis), then the bilinear blend of the values. */
-static double interpQuad(const double P[4][3], const double val[4], const double n[3], const double p[3]) {
-  int ax = 0;
-  double an[3] = {fabs(n[0]), fabs(n[1]), fabs(n[2])};
-  if (an[1] > an[ax]) ax = 1;
-  if (an[2] > an[ax]) ax = 2;
-  int x = (ax + 1) % 3, y = (ax + 2) % 3;
-  double ex = P[1][x] - P[0][x], ey = P[1][y] - P[0][y];
-  double fx = P[3][x] - P[0][x], fy = P[3][y] - P[0][y];
-  double gx = P[0][x] - P[1][x] + P[2][x] - P[3][x], gy = P[0][y] - P[1][y] + P[2][y] - P[3][y];
-  double hx = p[x] - P[0][x], hy = p[y] - P[0][y];
+/* Inverse bilinear map of p on the quad P0 P1 P2 P3 (2-D, after dropping
+   the axis `ax`, the face normal's dominant one), then the bilinear blend
+   of the four values. */
+static inline __attribute__((always_inline)) double interpQuad(const float *P0, const float *P1, const float *P2, const float *P3,
+                                const float *val4, int ax, const double p[3]) {
+  const int x = ax == 0 ? 1 : 0, y = ax == 2 ? 1 : 2;
+  double ex = (double)P1[x] - P0[x], ey = (double)P1[y] - P0[y];
+  double fx = (double)P3[x] - P0[x], fy = (double)P3[y] - P0[y];
+  double gx = ((double)P0[x] - P1[x]) + ((double)P2[x] - P3[x]), gy = ((double)P0[y] - P1[y]) + ((double)P2[y] - P3[y]);
+  double hx = p[x] - P0[x], hy = p[y] - P0[y];
   double k2 = gx * fy - gy * fx;
   double k1 = ex * fy - ey * fx + hx * gy - hy * gx;
   double k0 = hx * ey - hy * ex;
@@ -80,39 +80,86 @@ static double interpQuad(const double P[4][3], const double val[4], const double
   if (!(u <= 1)) u = 1;
   if (!(v >= 0)) v = 0;
   if (!(v <= 1)) v = 1;
-  return (1 - u) * (1 - v) * val[0] + u * (1 - v) * val[1] + u * v * val[2] + (1 - u) * v * val[3];
+  return (1 - u) * (1 - v) * val4[0] + u * (1 - v) * val4[1] + u * v * val4[2] + (1 - u) * v * val4[3];
+}
+
+/* Point-index offsets of the vertices a b c d of each cell face from the
+   cell's first point, for point strides sj = ni, sk = ni*nj. */
+static inline void faceOffsets(int face, size_t sj, size_t sk, size_t o[4]) {
+  switch (face) {
+  case 0: o[0] = 0; o[1] = sj; o[2] = sj + sk; o[3] = sk; break;
+  case 1: o[0] = 1; o[1] = 1 + sj; o[2] = 1 + sj + sk; o[3] = 1 + sk; break;
+  case 2: o[0] = 0; o[1] = 1; o[2] = 1 + sk; o[3] = sk; break;
+  case 3: o[0] = sj; o[1] = sj + 1; o[2] = sj + 1 + sk; o[3] = sj + sk; break;
+  case 4: o[0] = 0; o[1] = 1; o[2] = 1 + sj; o[3] = sj; break;
+  default: o[0] = sk; o[1] = sk + 1; o[2] = sk + 1 + sj; o[3] = sk + sj; break;
+  }
+}
+
+static inline int dominantAxis(const float n[3]) {
+  float a0 = fabsf(n[0]), a1 = fabsf(n[1]), a2 = fabsf(n[2]);
+  return a1 > a0 ? (a2 > a1 ? 2 : 1) : (a2 > a0 ? 2 : 0);
+}
+
+/* The value on face `face` of the cell whose first point is p0, at x. */
+static inline __attribute__((always_inline)) double faceValue(const pvGrid *g, const float *fv, size_t p0, int face, const float *n,
+                               const double x[3]) {
+  size_t o[4];
+  const size_t sj = (size_t)g->ni, sk = (size_t)g->ni * g->nj;
+  faceOffsets(face, sj, sk, o);
+  const float val4[4] = {fv[p0 + o[0]], fv[p0 + o[1]], fv[p0 + o[2]], fv[p0 + o[3]]};
+  return interpQuad(g->xyz + 3 * (p0 + o[0]), g->xyz + 3 * (p0 + o[1]), g->xyz + 3 * (p0 + o[2]),
+                    g->xyz + 3 * (p0 + o[3]), val4, dominantAxis(n), x);
+}
+
+/* The face plane of each face of cell (i,j,k). */
+static inline void cellPlanes(const pvFacePlanes *fp, int i, int j, int k, const pvPlane *pl[6]) {
+  const size_t ni = (size_t)fp->ni, nj = (size_t)fp->nj;
+  const size_t bi = (size_t)i + ni * ((size_t)j + (nj - 1) * (size_t)k);
+  const size_t bj = (size_t)i + (ni - 1) * ((size_t)j + nj * (size_t)k);
+  const size_t bk = (size_t)i + (ni - 1) * ((size_t)j + (nj - 1) * (size_t)k);
+  pl[0] = fp->fam[0] + bi;
+  pl[1] = fp->fam[0] + bi + 1;
+  pl[2] = fp->fam[1] + bj;
+  pl[3] = fp->fam[1] + bj + (ni - 1);
+  pl[4] = fp->fam[2] + bk;
+  pl[5] = fp->fam[2] + bk + (ni - 1) * (nj - 1);
 }
 
 double pvFaceInterp(const pvGrid *g, const pvField *f, int i, int j, int k, int face, const double p[3]) {
   size_t v[4];
-  double P[4][3], val[4], e1[3], e2[3], n[3];
+  double e1[3], e2[3];
+  float n[3];
   pvFaceVertices(g, i, j, k, face, v);
-  for (int q = 0; q < 4; q++) {
-    for (int a = 0; a < 3; a++) P[q][a] = g->xyz[3 * v[q] + a];
-    val[q] = f->v[v[q]];
+  for (int a = 0; a < 3; a++) {
+    e1[a] = (double)g->xyz[3 * v[2] + a] - g->xyz[3 * v[0] + a];
+    e2[a] = (double)g->xyz[3 * v[3] + a] - g->xyz[3 * v[1] + a];
   }
-  for (int a = 0; a < 3; a++) { e1[a] = P[2][a] - P[0][a]; e2[a] = P[3][a] - P[1][a]; }
-  n[0] = e1[1] * e2[2] - e1[2] * e2[1];
-  n[1] = e1[2] * e2[0] - e1[0] * e2[2];
-  n[2] = e1[0] * e2[1] - e1[1] * e2[0];
-  return interpQuad(P, val, n, p);
+  n[0] = (float)(e1[1] * e2[2] - e1[2] * e2[1]);
+  n[1] = (float)(e1[2] * e2[0] - e1[0] * e2[2]);
+  n[2] = (float)(e1[0] * e2[1] - e1[1] * e2[0]);
+  return faceValue(g, f->v, PV_PIDX(g, i, j, k), face, n, p);
 }
 
 /* Composite one crossing of value v with weight w. */
-static void composite(const pvScene *sc, pvRay *ray, double *T, double v, double w) {
-  double rgb[3], a, alpha;
+static inline void composite(const pvTransfer *tf, pvRay *ray, double *T, double v, double w) {
+  double rgb[3], sigma;
   if (!(w > 0)) return;
-  pvTransferEval(sc->tf, v, rgb, &a);
-  if (a <= 0) return;
-  if (w == 1) alpha = a;
-  else alpha = a >= 1 ? 1 : -expm1(w * log1p(-a));
-  for (int q = 0; q < 3; q++) ray->rgb[q] += *T * alpha * rgb[q];
-  *T *= 1 - alpha;
+  pvTransferLookup(tf, v, rgb, &sigma);
+  if (!(sigma > 0)) return;
+  const double ta = *T * (1.0 - (double)expf((float)(-sigma * w)));
+  ray->rgb[0] += ta * rgb[0];
+  ray->rgb[1] += ta * rgb[1];
+  ray->rgb[2] += ta * rgb[2];
+  *T -= ta;
 }
 
 void pvWalkPixel(const pvScene *sc, int x, int y, pvRay *ray, pvCrossing *rec, long cap, long *nrec) {
   const pvGrid *g = sc->grid;
   const pvItemBuffer *ib = sc->ib;
+  const pvTransfer *tf = sc->tf;
+  const float *fv = sc->field->v;
+  const uint8_t *blank = sc->cellBlank;
   const int ci = g->ni - 1, cj = g->nj - 1, ck = g->nk - 1;
   const size_t p = (size_t)y * ib->width + x;
   uint32_t q = ib->start[p];
@@ -120,14 +167,15 @@ void pvWalkPixel(const pvScene *sc, int x, int y, pvRay *ray, pvCrossing *rec, l
   const int equal = sc->weighting == PV_WEIGHT_EQUAL;
   const double invUnit = 1.0 / sc->unit;
   double dir[3], T = 1, tDone = -HUGE_VAL;
-  long nr = 0, steps = 0;
+  long nr = 0, steps = 0, walls = 0, tests = 0;
 
   memset(ray, 0, sizeof *ray);
   if (nrec) *nrec = 0;
   if (q == qe) return;
   ray->covered = 1;
   pvCameraRay(sc->cam, x + 0.5, y + 0.5, dir);
-  const double *eye = sc->cam->eye;
+  const double e0 = sc->cam->eye[0], e1 = sc->cam->eye[1], e2 = sc->cam->eye[2];
+  const double d0 = dir[0], d1 = dir[1], d2 = dir[2];
 
   for (; q < qe; q++) {
     const pvFrag *fr = &ib->frag[q];
@@ -135,35 +183,34 @@ void pvWalkPixel(const pvScene *sc, int x, int y, pvRay *ray, pvCrossing *rec, l
     int i, j, k, fe = fr->face;
     size_t cell = fr->cell;
     double tPrev = fr->t, X[3];
+    const pvPlane *pl[6];
     pvGridCellIJK(g, cell, &i, &j, &k);
+    size_t p0 = PV_PIDX(g, i, j, k);
+    cellPlanes(sc->planes, i, j, k, pl);
     ray->entries++;
-    for (int a = 0; a < 3; a++) X[a] = eye[a] + tPrev * dir[a];
-    double v = pvFaceInterp(g, sc->field, i, j, k, fe, X);
-    ray->walls++;
+    X[0] = e0 + tPrev * d0; X[1] = e1 + tPrev * d1; X[2] = e2 + tPrev * d2;
+    double v = faceValue(g, fv, p0, fe, pl[fe]->n, X);
+    walls++;
     if (rec && nr < cap) { rec[nr].t = tPrev; rec[nr].cell = (uint32_t)cell; rec[nr].face = (uint8_t)fe; rec[nr].value = (float)v; nr++; }
-    if (equal && !(sc->cellBlank && sc->cellBlank[cell])) composite(sc, ray, &T, v, 1.0);
+    if (equal && !(blank && blank[cell])) composite(tf, ray, &T, v, 1.0);
 
     for (;;) {
       if (++steps > sc->stepBound) { ray->stuck = 1; ray->lost = 1; goto done; }
       double best = HUGE_VAL;
       int bf = -1;
       for (int f = 0; f < 6; f++) {
-        if (f == fe) continue;
-        int fam;
-        size_t idx = pvFaceIndex(g, i, j, k, f, &fam);
-        const pvPlane *pl = &sc->planes->fam[fam][idx];
-        double nd = (double)pl->n[0] * dir[0] + (double)pl->n[1] * dir[1] + (double)pl->n[2] * dir[2];
-        double no = (double)pl->n[0] * eye[0] + (double)pl->n[1] * eye[1] + (double)pl->n[2] * eye[2];
-        double t = ((double)pl->d - no) / nd;
-        ray->tests++;
-        if (t > tPrev && t < best) { best = t; bf = f; }
+        const pvPlane *P = pl[f];
+        double nd = (double)P->n[0] * d0 + (double)P->n[1] * d1 + (double)P->n[2] * d2;
+        double no = (double)P->n[0] * e0 + (double)P->n[1] * e1 + (double)P->n[2] * e2;
+        double t = ((double)P->d - no) / nd;
+        if (f != fe && t > tPrev && t < best) { best = t; bf = f; }
       }
+      tests += 5;
       if (bf < 0) { ray->lost = 1; tDone = tPrev; break; }
-      for (int a = 0; a < 3; a++) X[a] = eye[a] + best * dir[a];
-      v = pvFaceInterp(g, sc->field, i, j, k, bf, X);
-      ray->walls++;
-      if (!(sc->cellBlank && sc->cellBlank[cell]))
-        composite(sc, ray, &T, v, equal ? 1.0 : (best - tPrev) * invUnit);
+      X[0] = e0 + best * d0; X[1] = e1 + best * d1; X[2] = e2 + best * d2;
+      v = faceValue(g, fv, p0, bf, pl[bf]->n, X);
+      walls++;
+      if (!(blank && blank[cell])) composite(tf, ray, &T, v, equal ? 1.0 : (best - tPrev) * invUnit);
       if (rec && nr < cap) { rec[nr].t = best; rec[nr].cell = (uint32_t)cell; rec[nr].face = (uint8_t)bf; rec[nr].value = (float)v; nr++; }
       tPrev = best;
       /* step into the neighbour, or leave the grid */
@@ -179,9 +226,13 @@ void pvWalkPixel(const pvScene *sc, int x, int y, pvRay *ray, pvCrossing *rec, l
       if (leave) { tDone = tPrev; break; }
       fe = bf ^ 1;
       cell = PV_CIDX(g, i, j, k);
+      p0 = PV_PIDX(g, i, j, k);
+      cellPlanes(sc->planes, i, j, k, pl);
     }
   }
 done:
+  ray->walls = walls;
+  ray->tests = tests;
   ray->alpha = 1 - T;
   if (nrec) *nrec = nr;
 }

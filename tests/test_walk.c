@@ -284,8 +284,9 @@ static void test_constant_field_closed_form(void **st) {
         n++;
         double L = rec[nrec - 1].t - rec[0].t;
         double A = mode ? 1 - pow(1 - a, (double)ray.walls) : 1 - pow(1 - a, L / s.sc.unit);
-        assert_true(fabs(ray.alpha - A) < 1e-9);
-        for (int c = 0; c < 3; c++) assert_true(fabs(ray.rgb[c] - rgb[c] * A) < 1e-9);
+        /* alpha per crossing is computed with float exp: 1e-7 each */
+        assert_true(fabs(ray.alpha - A) < 1e-7 * ray.walls);
+        for (int c = 0; c < 3; c++) assert_true(fabs(ray.rgb[c] - rgb[c] * A) < 1e-7 * ray.walls);
       }
     assert_true(n > 100);
   }
