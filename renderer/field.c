@@ -1,0 +1,148 @@
+/*
+** field.c -- derived scalar fields of a PLOT3D solution: the value the
+** renderer maps to colour and opacity, one per grid point.
+**
+** With q = (rho, rho*u, rho*v, rho*w, rho*e0) at a point and gamma the ratio
+** of specific heats (computed in double, stored as float):
+**   density   rho
+**   velocity  |v| = sqrt((rho u)^2 + (rho v)^2 + (rho w)^2) / rho
+**   pressure  p   = (gamma - 1) (rho*e0 - rho |v|^2 / 2)
+**             with rho |v|^2 = ((rho u)^2 + (rho v)^2 + (rho w)^2) / rho
+**   mach      M   = |v| / sqrt(gamma p / rho)   (the local Mach number, as
+**                   VTK's PLOT3D reader computes it)
+**   energy    rho*e0, the stagnation energy per unit volume
+** Guards: where rho <= 0, velocity, pressure and Mach are 0; where p <= 0,
+** Mach is 0.  Guarded points are counted and reported in one warning.
+** Non-finite inputs give non-finite values (the range skips them).
+*/
+#include <math.h>
+#include <stdlib.h>
+#include <strings.h>
+
+#include <float.h>
+
+#include "pvolvis.h"
+
+static const char *const fnName[PV_FN_COUNT] = {"density", "pressure", "mach", "velocity", "energy"};
+
+int pvFunctionParse(const char *name, pvFunction *out) {
+  if (name) {
+    for (int f = 0; f < PV_FN_COUNT; f++)
+      if (strcasecmp(name, fnName[f]) == 0) {
+        if (out) *out = (pvFunction)f;
+        return PV_OK;
+      }
+    if (strcasecmp(name, "local_mach") == 0) {
+      if (out) *out = PV_FN_MACH;
+      return PV_OK;
+    }
+  }
+  return pvErrSet(PV_EUSAGE,
+                  "unknown function '%s': expected one of density, pressure, mach (or local_mach), velocity, energy",
+                  name ? name : "(null)");
+}
+
+const char *pvFunctionName(pvFunction f) {
+  if ((int)f < 0 || f >= PV_FN_COUNT) return "unknown";
+  return fnName[f];
+}
+
+pvField *pvFieldNew(int ni, int nj, int nk) {
+  pvField *f;
+  size_t n;
+  if (ni < 1 || nj < 1 || nk < 1) {
+    pvErrSet(PV_EUSAGE, "field dimensions %d x %d x %d: expected at least 1 point in each direction", ni, nj, nk);
+    return NULL;
+  }
+  n = (size_t)ni * nj * nk;
+  if (n > (size_t)PV_MAX_POINTS) {
+    pvErrSet(PV_ERESOURCE, "field dimensions %d x %d x %d: %zu points, more than the %ld allowed", ni, nj, nk, n,
+             (long)PV_MAX_POINTS);
+    return NULL;
+  }
+  f = pvCalloc(1, sizeof *f, "field");
+  if (!f) return NULL;
+  f->ni = ni; f->nj = nj; f->nk = nk;
+  f->v = pvCalloc(n, sizeof(float), "field values");
+  if (!f->v) {
+    free(f);
+    return NULL;
+  }
+  return f;
+}
+
+void pvFieldNix(pvField *f) {
+  if (!f) return;
+  free(f->v);
+  free(f);
+}
+
+void pvFieldRange(pvField *f) {
+  size_t n;
+  double lo = HUGE_VAL, hi = -HUGE_VAL;
+  if (!f) return;
+  n = (size_t)f->ni * f->nj * f->nk;
+  for (size_t p = 0; p < n; p++) {
+    double v = f->v[p];
+    if (!isfinite(v)) continue;
+    if (v < lo) lo = v;
+    if (v > hi) hi = v;
+  }
+  if (lo > hi) lo = hi = 0; /* no finite value */
+  f->vmin = lo;
+  f->vmax = hi;
+}
+
+/* One point's value; *guard set when a guard replaced the formula. */
+static double derive1(const float *q, size_t n, size_t p, pvFunction fn, double gamma, int *guard) {
+  double rho = q[p], mu = q[n + p], mv = q[2 * n + p], mw = q[3 * n + p], re0 = q[4 * n + p];
+  double m2, v, pr, a2;
+  switch (fn) {
+  case PV_FN_DENSITY: return rho;
+  case PV_FN_ENERGY: return re0;
+  default: break;
+  }
+  if (rho <= 0) {
+    *guard = 1;
+    return 0;
+  }
+  m2 = mu * mu + mv * mv + mw * mw; /* |rho v|^2 */
+  v = sqrt(m2) / rho;
+  if (fn == PV_FN_VELOCITY) return v;
+  pr = (gamma - 1) * (re0 - 0.5 * m2 / rho);
+  if (fn == PV_FN_PRESSURE) return pr;
+  if (pr <= 0) {
+    *guard = 1;
+    return 0;
+  }
+  a2 = gamma * pr / rho;
+  return v / sqrt(a2);
+}
+
+int pvFieldDerive(const pvSolution *s, pvFunction fn, double gamma, pvField **out) {
+  pvField *f;
+  size_t n;
+  long guarded = 0;
+  if (out) *out = NULL;
+  if (!out || !s || !s->q) return pvErrSet(PV_EINTERNAL, "pvFieldDerive: no solution or no output pointer");
+  if ((int)fn < 0 || fn >= PV_FN_COUNT)
+    return pvErrSet(PV_EUSAGE, "derived field %d: expected one of density, pressure, mach, velocity, energy", (int)fn);
+  if (!isfinite(gamma) || gamma <= 1)
+    return pvErrSet(PV_EUSAGE, "ratio of specific heats gamma = %g: expected a finite value above 1", gamma);
+  f = pvFieldNew(s->ni, s->nj, s->nk);
+  if (!f) return PV_ERESOURCE;
+  n = (size_t)s->ni * s->nj * s->nk;
+  for (size_t p = 0; p < n; p++) {
+    int guard = 0;
+    double v = derive1(s->q, n, p, fn, gamma, &guard);
+    /* clamp so the float conversion is defined for huge values */
+    f->v[p] = v > FLT_MAX ? INFINITY : v < -FLT_MAX ? -INFINITY : (float)v;
+    guarded += guard;
+  }
+  if (guarded)
+    pvWarn("%s: %ld of %zu points have %s, set to 0", pvFunctionName(fn), guarded, n,
+           fn == PV_FN_MACH ? "density or pressure <= 0" : "density <= 0");
+  pvFieldRange(f);
+  *out = f;
+  return PV_OK;
+}
