@@ -26,6 +26,11 @@
 #include "mproc.h"
 #include "sweep.h"
 
+/* Other work is measured over this window before a sweep and warned about
+   above this busy fraction of the machine's CPUs. */
+#define PVH_BUSY_WINDOW_S 0.5
+#define PVH_BUSY_WARN     0.10
+
 static const pvhFlag sweepFlags[] = {
   {"procs", 1, "processor counts, like 1-8, 1,2,4 or 1-4,8,16 (overrides [sweep] procs)"},
   {"reps", 1, "repetitions per count (overrides [sweep] reps)"},
@@ -185,6 +190,12 @@ int pvhCmdSweep(int argc, char **argv) {
     goto err;
   }
 
+  /* other work on the machine, measured while we sleep */
+  const double busyBefore = pvhCpuBusy(PVH_BUSY_WINDOW_S);
+  if (busyBefore > PVH_BUSY_WARN)
+    pvWarn("the machine's CPUs were %.0f%% busy with other work just before the sweep: its timings "
+           "will be noisy", 100 * busyBefore);
+
   /* the sweep, after one untimed 1-processor render: the images' pages
      are touched and the scene is in the caches before the first timing */
   const size_t imageBytes = (size_t)s.cam.width * s.cam.height * 4 * sizeof(float);
@@ -290,6 +301,7 @@ int pvhCmdSweep(int argc, char **argv) {
   sw.table = c.table;
   sw.synthetic = s.synthetic;
   sw.renders = renders;
+  sw.busyBefore = busyBefore;
   sw.n = np;
   sw.rows = rows;
   if ((rc = makeDirs(dir))) goto err;

@@ -60,6 +60,33 @@ void pvhCpuModel(char *buf, size_t n) {
   if (!buf[0]) snprintf(buf, n, "unknown");
 }
 
+/* busy and total jiffies of the "cpu" line of /proc/stat */
+static int procStat(unsigned long long *busy, unsigned long long *total) {
+  FILE *fp = fopen("/proc/stat", "r");
+  unsigned long long v[10] = {0};
+  int n;
+  if (!fp) return -1;
+  n = fscanf(fp, "cpu %llu %llu %llu %llu %llu %llu %llu %llu %llu %llu", &v[0], &v[1], &v[2], &v[3],
+             &v[4], &v[5], &v[6], &v[7], &v[8], &v[9]);
+  fclose(fp);
+  if (n < 4) return -1;
+  *total = 0;
+  for (int q = 0; q < 8 && q < n; q++) *total += v[q]; /* guest time is inside user */
+  *busy = *total - v[3] - (n > 4 ? v[4] : 0);
+  return 0;
+}
+
+double pvhCpuBusy(double seconds) {
+  unsigned long long b0, t0, b1, t1;
+  struct timespec ts;
+  if (procStat(&b0, &t0)) return -1;
+  ts.tv_sec = (time_t)seconds;
+  ts.tv_nsec = (long)((seconds - (double)ts.tv_sec) * 1e9);
+  while (nanosleep(&ts, &ts) != 0) {}
+  if (procStat(&b1, &t1) || t1 <= t0) return -1;
+  return (double)(b1 - b0) / (double)(t1 - t0);
+}
+
 /* First line of a shell command's output, or "" (stderr silenced). */
 static void firstLine(const char *cmd, char *buf, size_t n) {
   char full[512];
@@ -144,6 +171,8 @@ int pvhEnvWrite(const pvhSweep *sw, const char *path) {
   kv(fp, "compiler_version", PV_CC_VERSION, 0);
   kv(fp, "cflags", cflags, 0);
   kv(fp, "git_commit", commit, 0);
+  if (sw->busyBefore >= 0) fprintf(fp, "  \"cpu_busy_before_sweep\": %.3f,\n", sw->busyBefore);
+  else fprintf(fp, "  \"cpu_busy_before_sweep\": null,\n");
   fprintf(fp, "  \"git_dirty\": %s,\n", !strcmp(commit, "unknown") ? "null" : dirty[0] ? "true" : "false");
   fprintf(fp, "  \"sweep\": {\n  ");
   kv(fp, "config", sw->configPath, 0);

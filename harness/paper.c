@@ -147,6 +147,10 @@ int pvhTableWrite(const pvhSweep *sw, const char *path) {
           "on a machine with %d core%s (env.json).\n\n",
           sw->source, sw->function, sw->weighting, sw->width, sw->height, "threads", sw->reps,
           sw->reps == 1 ? "" : "s", sw->cores, sw->cores == 1 ? "" : "s");
+  if (sw->busyBefore >= 0)
+    fprintf(fp, "Other work: the machine's CPUs were %.0f%% busy in the half second before the sweep "
+            "(/proc/stat)%s.\n\n", 100 * sw->busyBefore,
+            sw->busyBefore > 0.10 ? ": the timings below shared the machine and are noisy" : "");
   if (pt)
     fprintf(fp, "Beside it, the paper's Table %d: %s.\n\n", pt->table, pt->caption);
 

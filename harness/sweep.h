@@ -76,6 +76,7 @@ typedef struct {
   int table;                 /* paper table to compare with, 0: none */
   int synthetic;
   int renders;               /* images computed and compared */
+  double busyBefore;         /* other work: pvhCpuBusy before the sweep */
   int n;
   pvhSweepRow *rows;         /* sorted by p, rows[0].p == 1 */
 } pvhSweep;
@@ -108,5 +109,9 @@ int pvhPlotWrite(const pvhSweep *sw, const char *dir);
 int pvhEnvWrite(const pvhSweep *sw, const char *path);
 /* The CPU model from /proc/cpuinfo ("unknown" if none) into buf. */
 void pvhCpuModel(char *buf, size_t n);
+/* The fraction of all the machine's CPU time that was busy (not idle or
+   waiting for I/O) over the next `seconds`, from /proc/stat, while the
+   caller sleeps: other work competing with a sweep.  -1 if unknown. */
+double pvhCpuBusy(double seconds);
 
 #endif
