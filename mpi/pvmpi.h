@@ -1,0 +1,147 @@
+/*
+** pvmpi.h -- the insides of build/pvolvis-mpi, the distributed-memory
+** PVOLVIS: every rank holds the whole grid (rank 0 reads it and broadcasts
+** it), the scanlines are dealt to the ranks statically (interleaved) or
+** dynamically (rank 0 hands out the next scanline, or chunk of scanlines,
+** on request: m_next over messages), threads inside a rank share the
+** rank's lines through m_fork/m_next as in the threaded renderer, and the
+** image is gathered on rank 0, which alone writes the outputs.
+**
+** Only the thread that called MPI_Init_thread (thread 0 of every m_fork,
+** since m_fork's caller is thread 0) makes MPI calls: MPI_THREAD_FUNNELED.
+** Every wait is a test loop with a deadline, so a rank that hangs makes the
+** others fail with PV_EMPI within the timeout; a rank that dies is seen by
+** mpirun, which ends the job with a non-zero status.
+*/
+#ifndef PVMPI_H
+#define PVMPI_H
+
+#include <mpi.h>
+#include <pthread.h>
+
+#include "harness.h"
+
+/* Message tags. */
+enum {
+  PVM_TAG_CTL = 1,  /* worker -> 0: int[2] {kind, value} */
+  PVM_TAG_CHUNK = 2, /* 0 -> worker: int chunk index, -1 = no more */
+  PVM_TAG_ROWS = 3, /* worker -> 0: rowsHeader, line list, rows */
+  PVM_TAG_PING = 4  /* pingpong */
+};
+/* Kinds of control message. */
+enum { PVM_CTL_REQ = 1, PVM_CTL_HB = 2, PVM_CTL_FIN = 3 };
+
+enum { PVM_DYNAMIC = 0, PVM_STATIC = 1 };
+
+/* A worker asks ahead for up to this many chunks per rendering thread. */
+#define PVM_PREFETCH_PER_THREAD 2
+
+/* Everything the ranks other than 0 need to build rank 0's scene, with
+   the run's settings: broadcast first, as bytes (every rank runs the same
+   binary on the same kind of machine). */
+typedef struct {
+  int status;           /* PV_OK, or the status every rank leaves with */
+  int ni, nj, nk, hasIblank;
+  double bmin[3], bmax[3];
+  double vmin, vmax;
+  pvView view;          /* resolved (framed if the config gave no eye) */
+  pvTransfer tf;        /* parsed and defaulted */
+  int weighting;
+  double unit;
+  long stepBound;
+  int synthetic;
+  int threads;          /* per rank */
+  int distribution;     /* PVM_DYNAMIC | PVM_STATIC */
+  int chunk;            /* scanlines per request (dynamic) */
+  double timeout;       /* seconds any wait may last without progress */
+  double itembuf_s;     /* rank 0's, for the stats */
+  char function[32];
+  char source[2 * PV_PATH_MAX + 64];
+} pvmHeader;
+
+/* What a rank reports with its rows. */
+typedef struct {
+  int rank;
+  int nlines;
+  long pixels_total, pixels_covered, walls, plane_tests, lost_rays, stuck_rays;
+  double cpu_s;         /* its threads' cpu seconds */
+  double render_s;      /* its m_fork, wall */
+  long msgs, bytes;     /* sent by it during the image, rows included */
+  long heartbeats;
+} pvmRowsHeader;
+
+/* A control message (worker -> 0, PVM_TAG_CTL): REQ and HB send the
+   first two ints only; FIN carries the rank's counters. */
+typedef struct {
+  int kind, value;
+  pvmRowsHeader h;
+} pvmCtlMsg;
+
+/* The run, shared by the threads of one rank. */
+typedef struct {
+  const pvScene *sc;
+  int W, H;
+  int rank, nranks, threads, distribution, chunk, nchunks;
+  double timeout;
+  int killRank, hangRank;   /* test hooks (-1: none) */
+  pvImage *im;              /* full size; this rank writes its rows */
+  uint8_t *mine;            /* H flags: 1 where this rank rendered y */
+  pvStats *slot;            /* per thread */
+  double *cpu;              /* per thread */
+  int firstLine;            /* set once a line is done (hooks) */
+  /* messages sent during the image (thread 0 only) */
+  long msgs, bytes, heartbeats;
+  double lastSend;
+  /* rank 0 */
+  long linesServed;         /* lines handed out, local ones included */
+  int *owner;               /* per chunk: the rank it went to */
+  int serverThread;         /* 1: thread 0 of rank 0 only serves */
+  int nthreads;             /* threads of the m_fork: threads + serverThread */
+  int replyBuf;
+  int finCount;
+  int *finLines;            /* per rank: lines it says it rendered, -1 */
+  double *lastHeard;        /* per rank: when rank 0 last heard from it */
+  long *servedLines;        /* per rank: lines handed to it */
+  pvmRowsHeader *fin;       /* per rank: its FIN counters */
+  MPI_Request ctlReq;
+  pvmCtlMsg ctl;            /* the posted control receive */
+  /* worker, dynamic: chunks received and not yet taken, and requests out
+     (answered in order); together at most `depth` */
+  int depth;
+  pthread_mutex_t mu;
+  pthread_cond_t cv;
+  int *q;
+  int qhead, qlen;
+  int qdone;                /* rank 0 said there is no more */
+  MPI_Request *rq;          /* ring of `depth` answers awaited */
+  int *rqBuf;
+  double *rqSince;
+  int rqHead, nInflight;
+  double render_s;          /* this rank's m_fork, wall */
+} pvmRun;
+
+/* Fail the whole run: print "pvolvis-mpi: rank R: MSG" and leave the
+   process with `code` at once (mpirun then ends the job). */
+void pvmDie(int code, const char *fmt, ...)
+    __attribute__((format(printf, 2, 3), noreturn));
+/* Check an MPI return code (the communicator returns errors). */
+void pvmCheck(int err, const char *what);
+/* Wait for n requests; fail with PV_EMPI if they are not all complete
+   within timeout seconds. */
+void pvmWait(int n, MPI_Request *r, double timeout, const char *what);
+/* Sleep a little in a polling loop. */
+void pvmNap(void);
+/* Render this rank's share of the image (fills run->im rows, run->mine,
+   slots), serving or requesting scanlines as the distribution says. */
+int pvmRenderShare(pvmRun *run);
+/* After pvmRenderShare: send the rows to rank 0 (worker) or receive every
+   worker's rows into run->im and check that each line came exactly once
+   (rank 0).  Sums the ranks' headers into *tot (rank 0). */
+int pvmGather(pvmRun *run, pvmRowsHeader *tot, long *linesPerRank, double *renderMax);
+
+/* Free what pvmRenderShare allocated, and the image. */
+void pvmRunNix(pvmRun *run);
+
+extern int pvmRank;
+
+#endif

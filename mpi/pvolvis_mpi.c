@@ -1,0 +1,459 @@
+/*
+** pvolvis_mpi.c -- build/pvolvis-mpi, the distributed-memory PVOLVIS,
+** started by mpirun:
+**
+**   mpirun -np N build/pvolvis-mpi render [pvolvis render's flags]
+**          [--distribution static|dynamic] [--chunk L] [--timeout S]
+**   mpirun -np 2 build/pvolvis-mpi pingpong [--reps N] [--bytes B] [--out F]
+**
+** render: rank 0 parses the flags, loads the scene (pvhSceneLoad) and
+** broadcasts the resolved settings, the grid coordinates, IBLANK and the
+** derived field; every other rank builds the same scene from them (face
+** planes and item buffer computed locally) and proves it by a hash that
+** rank 0 compares.  The scanlines are then dealt as distrib.c says, the
+** image is gathered on rank 0, checked line by line, and only then written
+** (PNG and stats JSON, both atomic) with the same summary as pvolvis render
+** plus the messages and bytes moved.  Threads per rank: --threads T, or the
+** config's [render] threads, else 1 (the ranks are the processors).
+**
+** Failures: every wait has a deadline (--timeout, default 120 s, without
+** progress); a rank that gives up prints why and leaves with PV_EMPI (9),
+** and mpirun then ends the job with that status.  A rank that dies is seen
+** by mpirun, which kills the others and exits non-zero (137 for SIGKILL
+** with Open MPI 4.1).  Test hooks: PVOLVIS_MPI_KILL_RANK=r makes rank r
+** raise SIGKILL after its first scanline; PVOLVIS_MPI_HANG_RANK=r makes it
+** stop itself (SIGSTOP), a hung rank that only the deadlines catch.
+**
+** pingpong: the round trip of a 4-byte message and the bandwidth of a
+** large one between ranks 0 and 1 (for pvolvis model).
+*/
+#include <errno.h>
+#include <signal.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "pvmpi.h"
+
+#define PVM_TIMEOUT_DEFAULT 120.0
+#define PVM_BCAST_PIECE (1 << 26)
+
+static int nranks = 1;
+
+/* Setup messages: logical count (one per receiving rank) and bytes. */
+static long setupMsgs, setupBytes;
+
+static void onTerm(int sig) {
+  (void)sig;
+  if (pvmRank == 0) {
+    static const char m[] = "pvolvis-mpi: rank 0: terminated by mpirun (another rank failed); no image written\n";
+    ssize_t w = write(2, m, sizeof m - 1);
+    (void)w;
+  }
+  _exit(PV_EMPI);
+}
+
+/* Broadcast n elements from rank 0, in pieces, within the timeout. */
+static void bcast(void *buf, size_t n, MPI_Datatype type, size_t size, double timeout, const char *what) {
+  char *p = buf;
+  while (n > 0) {
+    int m = n > PVM_BCAST_PIECE ? PVM_BCAST_PIECE : (int)n;
+    MPI_Request q;
+    pvmCheck(MPI_Ibcast(p, m, type, 0, MPI_COMM_WORLD, &q), what);
+    pvmWait(1, &q, timeout, what);
+    setupMsgs += nranks - 1;
+    setupBytes += (long)(nranks - 1) * (long)((size_t)m * size);
+    p += (size_t)m * size;
+    n -= (size_t)m;
+  }
+}
+
+/* FNV-1a over the scene a rank renders from. */
+static uint64_t fnv(uint64_t h, const void *p, size_t n) {
+  const unsigned char *b = p;
+  for (size_t q = 0; q < n; q++) { h ^= b[q]; h *= 1099511628211ULL; }
+  return h;
+}
+
+static uint64_t sceneHash(const pvhScene *s) {
+  uint64_t h = 14695981039346656037ULL;
+  const pvScene *sc = &s->sc;
+  for (int f = 0; f < 3; f++) h = fnv(h, s->planes->fam[f], s->planes->count[f] * sizeof(pvPlane));
+  const pvItemBuffer *ib = s->ib;
+  h = fnv(h, &ib->width, sizeof ib->width);
+  h = fnv(h, &ib->height, sizeof ib->height);
+  h = fnv(h, ib->start, ((size_t)ib->width * ib->height + 1) * sizeof(uint32_t));
+  for (size_t q = 0; q < ib->nfrag; q++) {
+    h = fnv(h, &ib->frag[q].t, sizeof(double));
+    h = fnv(h, &ib->frag[q].cell, sizeof(uint32_t));
+    h = fnv(h, &ib->frag[q].face, 1);
+  }
+  h = fnv(h, sc->cam->eye, sizeof sc->cam->eye);
+  h = fnv(h, sc->cam->f, sizeof sc->cam->f);
+  h = fnv(h, sc->cam->r, sizeof sc->cam->r);
+  h = fnv(h, sc->cam->u, sizeof sc->cam->u);
+  h = fnv(h, &sc->cam->h, sizeof(double));
+  h = fnv(h, &sc->cam->w, sizeof(double));
+  h = fnv(h, &sc->weighting, sizeof sc->weighting);
+  h = fnv(h, &sc->unit, sizeof sc->unit);
+  h = fnv(h, &sc->stepBound, sizeof sc->stepBound);
+  h = fnv(h, &sc->tf->nc, sizeof(int));
+  h = fnv(h, &sc->tf->na, sizeof(int));
+  h = fnv(h, sc->tf->cv, sizeof sc->tf->cv);
+  h = fnv(h, sc->tf->crgb, sizeof sc->tf->crgb);
+  h = fnv(h, sc->tf->av, sizeof sc->tf->av);
+  h = fnv(h, sc->tf->aa, sizeof sc->tf->aa);
+  if (s->blank) h = fnv(h, s->blank, pvGridCells(s->grid));
+  size_t n = pvGridPoints(s->grid);
+  h = fnv(h, s->field->v, n * sizeof(float));
+  h = fnv(h, s->grid->xyz, 3 * n * sizeof(float));
+  return h;
+}
+
+/* The rest of the scene on a rank other than 0, from rank 0's data. */
+static int buildScene(pvhScene *s, const pvmHeader *h) {
+  int rc;
+  s->grid->bmin[0] = h->bmin[0]; s->grid->bmin[1] = h->bmin[1]; s->grid->bmin[2] = h->bmin[2];
+  s->grid->bmax[0] = h->bmax[0]; s->grid->bmax[1] = h->bmax[1]; s->grid->bmax[2] = h->bmax[2];
+  s->field->vmin = h->vmin;
+  s->field->vmax = h->vmax;
+  if ((rc = pvFacePlanesNew(s->grid, &s->planes))) return rc;
+  if (s->grid->iblank && !(s->blank = pvCellBlankNew(s->grid))) return PV_ERESOURCE;
+  s->tf = h->tf;
+  pvSceneDefaults(&s->sc);
+  s->sc.grid = s->grid;
+  s->sc.field = s->field;
+  s->sc.planes = s->planes;
+  s->sc.tf = &s->tf;
+  s->sc.cellBlank = s->blank;
+  s->sc.weighting = (pvWeighting)h->weighting;
+  s->sc.unit = h->unit;
+  s->sc.stepBound = h->stepBound;
+  s->synthetic = h->synthetic;
+  snprintf(s->source, sizeof s->source, "%s", h->source);
+  s->view = h->view;
+  return pvhSceneSetView(s, &h->view);
+}
+
+/* --timeout from argv, before anything is known (every rank alike). */
+static double argTimeout(int argc, char **argv) {
+  for (int q = 0; q + 1 < argc; q++)
+    if (!strcmp(argv[q], "--timeout")) {
+      char *end;
+      double t = strtod(argv[q + 1], &end);
+      if (end != argv[q + 1] && !*end && t > 0 && t <= 1e6) return t;
+    }
+  return PVM_TIMEOUT_DEFAULT;
+}
+
+static int envRank(const char *name) {
+  const char *v = getenv(name);
+  char *end;
+  if (!v || !*v) return -1;
+  long r = strtol(v, &end, 10);
+  return (*end || r < 0 || r > 1000000) ? -1 : (int)r;
+}
+
+static const pvhFlag mpiFlags[] = {
+  {"out", 1, "PNG file to write (default render.png)"},
+  {"stats", 1, "JSON file for the statistics"},
+  {"distribution", 1, "dynamic|static (default: the config's [sweep] distribution)"},
+  {"chunk", 1, "scanlines per request, dynamic (default 1)"},
+  {"timeout", 1, "seconds any wait may last without progress (default 120)"},
+  {"help", 0, "this list"},
+  {NULL, 0, NULL}
+};
+static pvhFlag allFlags[64];
+
+static void usage(void) {
+  printf("usage: mpirun -np N pvolvis-mpi render [flags]\n");
+  for (const pvhFlag *f = allFlags; f->name; f++)
+    printf("  --%-12s %s %s\n", f->name, f->hasValue ? "V" : " ", f->help);
+  printf("Threads per rank: --threads, or the config's [render] threads, else 1.\n"
+         "Test hooks: PVOLVIS_MPI_KILL_RANK=r (SIGKILL after its first line), PVOLVIS_MPI_HANG_RANK=r (SIGSTOP).\n");
+}
+
+/* Rank 0: flags, config, scene, header.  Returns a status; on success the
+   scene is loaded. */
+static int rank0Setup(int argc, char **argv, pvhScene *s, pvmHeader *h, pvhConfig *c, const char **out,
+                      const char **stats, int *help) {
+  pvhArgs a;
+  int rc, n = 0;
+  const char *v;
+  for (const pvhFlag *f = pvhSceneFlags; f->name; f++) allFlags[n++] = *f;
+  for (const pvhFlag *f = mpiFlags; f->name; f++) allFlags[n++] = *f;
+  allFlags[n].name = NULL;
+  if ((rc = pvhArgsParse(&a, argc, argv, allFlags, 0, "render"))) return rc;
+  if (pvhArgHas(&a, "help")) { usage(); *help = 1; return PV_OK; }
+  if ((rc = pvhConfigFromArgs(c, &a))) return rc;
+  if (!pvhArgHas(&a, "threads")) {
+    /* the config's own value, before pvhConfigFromArgs made 0 the cores */
+    pvhConfig raw;
+    pvhConfigDefaults(&raw);
+    if (c->path[0] && (rc = pvhConfigLoad(&raw, c->path))) return rc;
+    c->threads = raw.threads > 0 ? raw.threads : 1;
+  }
+  h->threads = c->threads;
+  h->distribution = !strcmp(c->distribution, "static") ? PVM_STATIC : PVM_DYNAMIC;
+  if ((v = pvhArg(&a, "distribution"))) {
+    if (!strcmp(v, "static")) h->distribution = PVM_STATIC;
+    else if (!strcmp(v, "dynamic")) h->distribution = PVM_DYNAMIC;
+    else return pvErrSet(PV_EUSAGE, "flag '--distribution': expected 'static' or 'dynamic', found '%s'", v);
+  }
+  h->chunk = 1;
+  if ((rc = pvhArgInt(&a, "chunk", 1, 1 << 20, &h->chunk))) return rc;
+  h->timeout = PVM_TIMEOUT_DEFAULT;
+  if ((rc = pvhArgDouble(&a, "timeout", 1e-3, 1e6, &h->timeout))) return rc;
+  *out = pvhArg(&a, "out") ? pvhArg(&a, "out") : "render.png";
+  *stats = pvhArg(&a, "stats");
+  if ((rc = pvhSceneLoad(s, c))) return rc;
+  if (s->synthetic) fprintf(stderr, "pvolvis-mpi: rendering the synthetic blunt-fin grid (%s)\n", s->source);
+  h->ni = s->grid->ni; h->nj = s->grid->nj; h->nk = s->grid->nk;
+  h->hasIblank = s->grid->iblank != NULL;
+  memcpy(h->bmin, s->grid->bmin, sizeof h->bmin);
+  memcpy(h->bmax, s->grid->bmax, sizeof h->bmax);
+  h->vmin = s->field->vmin;
+  h->vmax = s->field->vmax;
+  h->view = s->view;
+  h->tf = s->tf;
+  h->weighting = s->sc.weighting;
+  h->unit = s->sc.unit;
+  h->stepBound = s->sc.stepBound;
+  h->synthetic = s->synthetic;
+  h->itembuf_s = s->itembuf_s;
+  snprintf(h->function, sizeof h->function, "%s", c->function);
+  snprintf(h->source, sizeof h->source, "%s", s->source);
+  return PV_OK;
+}
+
+static int cmdRender(int argc, char **argv) {
+  static pvmHeader h;
+  pvhScene s;
+  pvhConfig c;
+  const char *out = NULL, *stats = NULL;
+  int help = 0, rc = PV_OK;
+  double timeout = argTimeout(argc, argv);
+  memset(&h, 0, sizeof h);
+  memset(&s, 0, sizeof s);
+  if (pvmRank == 0) {
+    if ((rc = rank0Setup(argc, argv, &s, &h, &c, &out, &stats, &help))) {
+      fprintf(stderr, "pvolvis-mpi: %s\n", pvErrMsg());
+      h.status = rc;
+    }
+    if (help) h.status = -1;
+    if (!rc) timeout = h.timeout;
+  }
+  bcast(&h, sizeof h, MPI_BYTE, 1, timeout, "broadcasting the settings");
+  if (h.status) { pvhSceneNix(&s); return h.status < 0 ? PV_OK : h.status; }
+  timeout = h.timeout;
+  /* the data: straight into the grid and field of the other ranks */
+  if (pvmRank != 0) {
+    if (!(s.grid = pvGridNew(h.ni, h.nj, h.nk, h.hasIblank)) || !(s.field = pvFieldNew(h.ni, h.nj, h.nk)))
+      pvmDie(PV_ERESOURCE, "%s", pvErrMsg());
+  }
+  size_t np = pvGridPoints(s.grid);
+  bcast(s.grid->xyz, 3 * np, MPI_FLOAT, sizeof(float), timeout, "broadcasting the grid coordinates");
+  if (h.hasIblank) bcast(s.grid->iblank, np, MPI_INT, sizeof(int), timeout, "broadcasting IBLANK");
+  bcast(s.field->v, np, MPI_FLOAT, sizeof(float), timeout, "broadcasting the field");
+  if (pvmRank != 0 && (rc = buildScene(&s, &h))) pvmDie(rc, "building the scene: %s", pvErrMsg());
+  /* every rank proves it holds rank 0's scene */
+  uint64_t mine = sceneHash(&s), *all = NULL;
+  if (pvmRank == 0 && !(all = pvMalloc((size_t)nranks, sizeof(uint64_t), "scene hashes"))) pvmDie(PV_ERESOURCE, "%s", pvErrMsg());
+  {
+    MPI_Request q;
+    pvmCheck(MPI_Igather(&mine, 8, MPI_BYTE, all, 8, MPI_BYTE, 0, MPI_COMM_WORLD, &q), "gathering the scene hashes");
+    pvmWait(1, &q, timeout, "gathering the scene hashes");
+    setupMsgs += nranks - 1;
+    setupBytes += 8L * (nranks - 1);
+  }
+  int go = PV_OK;
+  if (pvmRank == 0) {
+    for (int w = 1; w < nranks; w++)
+      if (all[w] != mine) {
+        fprintf(stderr, "pvolvis-mpi: rank %d built a different scene (hash %016llx, rank 0 %016llx)\n", w,
+                (unsigned long long)all[w], (unsigned long long)mine);
+        go = PV_EINTERNAL;
+      }
+    free(all);
+  }
+  bcast(&go, 1, MPI_INT, sizeof(int), timeout, "starting the render");
+  if (go) { pvhSceneNix(&s); return go; }
+
+  /* the image */
+  double t0 = pvClockWall();
+  pvmRun run;
+  memset(&run, 0, sizeof run);
+  run.sc = &s.sc;
+  run.W = s.cam.width;
+  run.H = s.cam.height;
+  run.rank = pvmRank;
+  run.nranks = nranks;
+  run.threads = h.threads;
+  run.distribution = h.distribution;
+  run.chunk = h.chunk;
+  run.timeout = timeout;
+  run.killRank = envRank("PVOLVIS_MPI_KILL_RANK");
+  run.hangRank = envRank("PVOLVIS_MPI_HANG_RANK");
+  if (!(run.im = pvImageNew(run.W, run.H))) pvmDie(PV_ERESOURCE, "%s", pvErrMsg());
+  if ((rc = pvmRenderShare(&run))) pvmDie(rc, "%s", pvErrMsg());
+  pvmRowsHeader tot;
+  long *perRank = pvCalloc((size_t)nranks, sizeof(long), "lines per rank");
+  double renderMax = 0;
+  if (!perRank) pvmDie(PV_ERESOURCE, "%s", pvErrMsg());
+  if ((rc = pvmGather(&run, &tot, perRank, &renderMax))) pvmDie(rc, "%s", pvErrMsg());
+  double t1 = pvClockWall();
+  if (pvmRank == 0) {
+    pvStats st;
+    memset(&st, 0, sizeof st);
+    st.pixels_total = tot.pixels_total;
+    st.pixels_covered = tot.pixels_covered;
+    st.walls = tot.walls;
+    st.plane_tests = tot.plane_tests;
+    st.lost_rays = tot.lost_rays;
+    st.stuck_rays = tot.stuck_rays;
+    st.intersections = st.walls;
+    st.walls_per_ray = st.pixels_covered ? (double)st.walls / st.pixels_covered : 0;
+    st.elapsed_s = t1 - t0;
+    st.cpu_s = tot.cpu_s;
+    st.ns_per_intersection = st.intersections ? 1e9 * st.elapsed_s / st.intersections : 0;
+    st.threads = h.threads;
+    if (st.pixels_covered == 0) pvWarn("the view sees no part of the grid: every pixel is background");
+    const char *dist = h.distribution == PVM_STATIC ? "static" : "dynamic";
+    char per[4096] = "", perJson[8192] = "";
+    size_t pl = 0, jl = 0;
+    for (int w = 0; w < nranks; w++) {
+      if (pl < sizeof per - 32) pl += (size_t)snprintf(per + pl, sizeof per - pl, "%s%ld", w ? " " : "", perRank[w]);
+      if (jl < sizeof perJson - 32) jl += (size_t)snprintf(perJson + jl, sizeof perJson - jl, "%s%ld", w ? ", " : "", perRank[w]);
+    }
+    printf("render: %s, %s, %d x %d, %d rank%s x %d thread%s, %s distribution", s.source, h.function, run.W, run.H,
+           nranks, nranks == 1 ? "" : "s", h.threads, h.threads == 1 ? "" : "s", dist);
+    if (h.distribution == PVM_DYNAMIC) printf(" (chunk %d)", h.chunk);
+    if (run.serverThread) printf(", rank 0 + 1 serving thread");
+    printf("\n  pixels covered %ld of %ld, walls per ray %.3f, intersections %ld, lost rays %ld\n", st.pixels_covered,
+           st.pixels_total, st.walls_per_ray, st.intersections, st.lost_rays);
+    printf("  elapsed %.6f s, cpu %.6f s, %.3f ns per intersection (item buffer %.6f s)\n", st.elapsed_s, st.cpu_s,
+           st.ns_per_intersection, h.itembuf_s);
+    printf("  mpi: lines per rank %s; lines served %ld of %d, each rendered once\n", per, run.linesServed, run.H);
+    printf("  mpi: image %ld messages, %ld bytes (%ld heartbeats); setup %ld messages, %ld bytes; slowest rank %.6f s\n",
+           tot.msgs, tot.bytes, tot.heartbeats, setupMsgs, setupBytes, renderMax);
+    if ((rc = pvImageWritePNG(run.im, out))) pvmDie(rc, "%s", pvErrMsg());
+    if (stats) {
+      static char extra[3 * PV_PATH_MAX + 8192];
+      snprintf(extra, sizeof extra,
+               "  \"source\": \"%s\",\n  \"synthetic\": %d,\n  \"function\": \"%s\",\n  \"weighting\": \"%s\",\n"
+               "  \"width\": %d,\n  \"height\": %d,\n  \"itembuf_s\": %.6f,\n"
+               "  \"backend\": \"mpi\",\n  \"ranks\": %d,\n  \"threads_per_rank\": %d,\n  \"procs\": %d,\n"
+               "  \"distribution\": \"%s\",\n  \"chunk\": %d,\n  \"lines_served\": %ld,\n  \"lines_per_rank\": [%s],\n"
+               "  \"messages\": %ld,\n  \"bytes\": %ld,\n  \"heartbeats\": %ld,\n  \"setup_messages\": %ld,\n"
+               "  \"setup_bytes\": %ld,\n  \"render_s_max\": %.9f",
+               s.source, s.synthetic, h.function, h.weighting == PV_WEIGHT_EQUAL ? "equal" : "distance", run.W, run.H,
+               h.itembuf_s, nranks, h.threads, nranks * h.threads, dist, h.chunk, run.linesServed, perJson, tot.msgs,
+               tot.bytes, tot.heartbeats, setupMsgs, setupBytes, renderMax);
+      if ((rc = pvStatsWriteJSON(&st, stats, extra))) pvmDie(rc, "%s", pvErrMsg());
+    }
+  }
+  free(perRank);
+  pvmRunNix(&run);
+  pvhSceneNix(&s);
+  return PV_OK;
+}
+
+/* ------------------------------------------------------------ pingpong */
+
+static const pvhFlag pingFlags[] = {
+  {"reps", 1, "small-message round trips (default 20000)"},
+  {"bytes", 1, "size of the large message (default 4 MiB)"},
+  {"out", 1, "JSON file for the result"},
+  {"timeout", 1, "seconds any wait may last (default 120)"},
+  {NULL, 0, NULL}
+};
+
+static int cmdPingPong(int argc, char **argv) {
+  pvhArgs a;
+  int reps = 20000, bytes = 4 << 20, rc;
+  double timeout = PVM_TIMEOUT_DEFAULT;
+  if ((rc = pvhArgsParse(&a, argc, argv, pingFlags, 0, "pingpong")) || (rc = pvhArgInt(&a, "reps", 1, 100000000, &reps)) ||
+      (rc = pvhArgInt(&a, "bytes", 1, 1 << 30, &bytes)) || (rc = pvhArgDouble(&a, "timeout", 1e-3, 1e6, &timeout))) {
+    if (pvmRank == 0) fprintf(stderr, "pvolvis-mpi: %s\n", pvErrMsg());
+    return rc;
+  }
+  if (nranks < 2) {
+    if (pvmRank == 0) fprintf(stderr, "pvolvis-mpi: pingpong: needs 2 ranks (mpirun -np 2), found %d\n", nranks);
+    return PV_EUSAGE;
+  }
+  if (pvmRank > 1) return PV_OK;
+  char *buf = pvCalloc((size_t)bytes, 1, "pingpong buffer");
+  if (!buf) pvmDie(PV_ERESOURCE, "%s", pvErrMsg());
+  int peer = 1 - pvmRank;
+  double rtt = 0, bw = 0;
+  int bigReps = 0;
+  for (int phase = 0; phase < 2; phase++) {
+    int n = phase == 0 ? reps : 0, sz = phase == 0 ? 4 : bytes;
+    if (phase == 1) { bigReps = (int)(256.0 * (1 << 20) / bytes); bigReps = bigReps < 3 ? 3 : bigReps > 1000 ? 1000 : bigReps; n = bigReps; }
+    double t0 = 0;
+    for (int q = -n / 10 - 1; q < n; q++) { /* the first tenth warms up */
+      if (q == 0) t0 = pvClockWall();
+      MPI_Request r;
+      if (pvmRank == 0) {
+        pvmCheck(MPI_Isend(buf, sz, MPI_BYTE, peer, PVM_TAG_PING, MPI_COMM_WORLD, &r), "ping");
+        pvmWait(1, &r, timeout, "ping");
+        pvmCheck(MPI_Irecv(buf, sz, MPI_BYTE, peer, PVM_TAG_PING, MPI_COMM_WORLD, &r), "pong");
+        pvmWait(1, &r, timeout, "pong");
+      } else {
+        pvmCheck(MPI_Irecv(buf, sz, MPI_BYTE, peer, PVM_TAG_PING, MPI_COMM_WORLD, &r), "ping");
+        pvmWait(1, &r, timeout, "ping");
+        pvmCheck(MPI_Isend(buf, sz, MPI_BYTE, peer, PVM_TAG_PING, MPI_COMM_WORLD, &r), "pong");
+        pvmWait(1, &r, timeout, "pong");
+      }
+    }
+    double dt = pvClockWall() - t0;
+    if (phase == 0) rtt = dt / n;
+    else bw = 2.0 * bytes * n / dt;
+  }
+  free(buf);
+  if (pvmRank != 0) return PV_OK;
+  printf("pingpong: round trip %.3f us (4 bytes, %d reps); bandwidth %.3f GB/s (%d bytes, %d round trips)\n", 1e6 * rtt,
+         reps, 1e-9 * bw, bytes, bigReps);
+  const char *out = pvhArg(&a, "out");
+  if (out) {
+    char json[512];
+    int n = snprintf(json, sizeof json,
+                     "{\n  \"rtt_s\": %.9g,\n  \"bandwidth_Bps\": %.6g,\n  \"small_bytes\": 4,\n  \"reps\": %d,\n"
+                     "  \"large_bytes\": %d,\n  \"large_reps\": %d\n}\n",
+                     rtt, bw, reps, bytes, bigReps);
+    if ((rc = pvOutWriteAll(out, json, (size_t)n))) { fprintf(stderr, "pvolvis-mpi: %s\n", pvErrMsg()); return rc; }
+  }
+  return PV_OK;
+}
+
+int main(int argc, char **argv) {
+  int provided = 0, rc;
+  if (MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided) != MPI_SUCCESS) {
+    fprintf(stderr, "pvolvis-mpi: MPI_Init_thread failed\n");
+    return PV_EMPI;
+  }
+  MPI_Comm_set_errhandler(MPI_COMM_WORLD, MPI_ERRORS_RETURN);
+  MPI_Comm_rank(MPI_COMM_WORLD, &pvmRank);
+  MPI_Comm_size(MPI_COMM_WORLD, &nranks);
+  if (provided < MPI_THREAD_FUNNELED) pvmDie(PV_EMPI, "MPI gives thread level %d: expected MPI_THREAD_FUNNELED", provided);
+  signal(SIGTERM, onTerm);
+  if (pvmRank != 0) pvWarnQuiet = 1;
+  if (argc < 2 || !strcmp(argv[1], "--help") || !strcmp(argv[1], "help")) {
+    if (pvmRank == 0)
+      fprintf(argc < 2 ? stderr : stdout,
+              "usage: mpirun -np N pvolvis-mpi COMMAND [flags]   (COMMAND --help)\n"
+              "  render     render one image over N ranks (flags of pvolvis render, --distribution, --chunk, --timeout)\n"
+              "  pingpong   round trip and bandwidth between ranks 0 and 1\n");
+    rc = argc < 2 ? PV_EUSAGE : PV_OK;
+  } else if (!strcmp(argv[1], "render")) {
+    rc = cmdRender(argc - 2, argv + 2);
+  } else if (!strcmp(argv[1], "pingpong")) {
+    rc = cmdPingPong(argc - 2, argv + 2);
+  } else {
+    if (pvmRank == 0) fprintf(stderr, "pvolvis-mpi: unknown command '%s': expected render or pingpong\n", argv[1]);
+    rc = PV_EUSAGE;
+  }
+  fflush(stdout);
+  MPI_Finalize();
+  return rc;
+}
