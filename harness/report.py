@@ -1,0 +1,132 @@
+#!/usr/bin/env python3
+"""report.py -- regenerate REPORT.md's measured blocks from results/.
+
+REPORT.md is hand-written prose with generated blocks between markers:
+
+    <!-- BEGIN include:results/table1/table.md -->  ... <!-- END -->
+        the file's text (its headings demoted by two levels)
+    <!-- BEGIN csv:results/accuracy/accuracy.csv -->  ... <!-- END -->
+        the CSV as a Markdown table (optional ':col1,col2' picks columns)
+    <!-- BEGIN json:results/validate/table1.json:key1,key2 --> ... <!-- END -->
+        the chosen keys of a JSON object as a two-column table (a.b for nested)
+    <!-- BEGIN env:results/table1/env.json --> ... <!-- END -->
+        one line naming the machine a result came from
+
+Everything between a BEGIN and its END is replaced; everything else is kept.
+A block whose file is missing says so and names the command that makes it.
+Usage: report.py [REPORT.md]   (exit 1 if a marker is malformed)
+"""
+import csv
+import json
+import os
+import re
+import sys
+
+BEGIN = re.compile(r"<!-- BEGIN (include|csv|json|env):([^ ]+) -->")
+END = "<!-- END -->"
+
+
+def missing(path):
+    return "_(%s not found: run `make reproduce`)_\n" % path
+
+
+def do_include(spec):
+    if not os.path.exists(spec):
+        return missing(spec)
+    out = []
+    for line in open(spec, encoding="utf-8"):
+        if line.startswith("#"):
+            line = "##" + line
+        out.append(line)
+    text = "".join(out)
+    return text if text.endswith("\n") else text + "\n"
+
+
+def fmt(v):
+    try:
+        x = float(v)
+    except (TypeError, ValueError):
+        return str(v)
+    if x == int(x) and abs(x) < 1e15 and "." not in str(v) and "e" not in str(v).lower():
+        return str(int(x))
+    if x != 0 and (abs(x) < 1e-3 or abs(x) >= 1e6):
+        return "%.3g" % x
+    return "%.4g" % x
+
+
+def do_csv(spec):
+    path, _, cols = spec.partition(":")
+    if not os.path.exists(path):
+        return missing(path)
+    rows = list(csv.DictReader(open(path, encoding="utf-8")))
+    if not rows:
+        return "_(%s is empty)_\n" % path
+    names = cols.split(",") if cols else list(rows[0].keys())
+    out = ["| " + " | ".join(names) + " |", "|" + "---|" * len(names)]
+    for r in rows:
+        out.append("| " + " | ".join(fmt(r.get(n, "")) for n in names) + " |")
+    return "\n".join(out) + "\n"
+
+
+def dig(obj, key):
+    for part in key.split("."):
+        if not isinstance(obj, dict) or part not in obj:
+            return None
+        obj = obj[part]
+    return obj
+
+
+def do_json(spec):
+    path, _, keys = spec.partition(":")
+    if not os.path.exists(path):
+        return missing(path)
+    obj = json.load(open(path, encoding="utf-8"))
+    names = keys.split(",") if keys else [k for k in obj if not isinstance(obj[k], (dict, list))]
+    out = ["| key | value |", "|---|---|"]
+    for n in names:
+        v = dig(obj, n)
+        out.append("| %s | %s |" % (n, "-" if v is None else fmt(v)))
+    return "\n".join(out) + "\n"
+
+
+def do_env(spec):
+    if not os.path.exists(spec):
+        return missing(spec)
+    e = json.load(open(spec, encoding="utf-8"))
+    parts = []
+    for k in ("cpu_model", "cores", "compiler", "cflags", "git_commit", "date", "machine"):
+        v = dig(e, k)
+        if v is not None:
+            parts.append("%s: %s" % (k.replace("_", " "), v))
+    return "_Machine: " + "; ".join(parts) + "._\n"
+
+
+def main():
+    path = sys.argv[1] if len(sys.argv) > 1 else "REPORT.md"
+    text = open(path, encoding="utf-8").read()
+    out, pos, n = [], 0, 0
+    while True:
+        m = BEGIN.search(text, pos)
+        if not m:
+            out.append(text[pos:])
+            break
+        end = text.find(END, m.end())
+        if end < 0:
+            sys.stderr.write("report: %s: block '%s' has no %s\n" % (path, m.group(0), END))
+            return 1
+        kind, spec = m.group(1), m.group(2)
+        body = {"include": do_include, "csv": do_csv, "json": do_json, "env": do_env}[kind](spec)
+        out.append(text[pos:m.end()] + "\n" + body + text[end:end + len(END)])
+        pos = end + len(END)
+        n += 1
+    new = "".join(out)
+    tmp = path + ".tmp"
+    with open(tmp, "w", encoding="utf-8") as f:
+        f.write(new)
+    os.replace(tmp, path)
+    sys.stderr.write("report: %s: %d generated blocks refreshed\n" % (path, n))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
