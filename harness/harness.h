@@ -111,6 +111,44 @@ int pvhSceneLoad(pvhScene *s, const pvhConfig *c);
 int pvhSceneSetView(pvhScene *s, const pvView *v);
 void pvhSceneNix(pvhScene *s);
 
+/* ------------------------------------------------------------- mpisweep.c */
+
+/* One run of build/pvolvis-mpi render under mpirun (--oversubscribe
+   --bind-to none, --allow-run-as-root as root). */
+typedef struct {
+  int ranks;                /* mpirun -np */
+  int threads;              /* threads per rank (0: 1) */
+  const char *distribution; /* "dynamic" | "static" (NULL: the config's) */
+  int chunk;                /* scanlines per request, dynamic (0: 1) */
+  const char *config;       /* --config FILE (NULL: none, or in scene) */
+  const pvhArgs *scene;     /* scene flags to pass on (NULL: none; --threads is never passed) */
+  const char *png;          /* keep the PNG here (NULL: not kept) */
+  int wantImage;            /* 1: the float image comes back in image */
+  double limit_s;           /* wall bound on the whole mpirun (0: 600 s) */
+  double timeout_s;         /* pvolvis-mpi --timeout (0: its 120 s) */
+} pvhMpiJob;
+
+typedef struct {
+  pvStats st;               /* pvolvis render's: elapsed_s (image + gather, measured inside), cpu_s, counts */
+  int ranks, threads;       /* threads per rank */
+  long messages, bytes;     /* moved for the image (heartbeats included) */
+  long heartbeats, setup_messages, setup_bytes, lines_served;
+  double render_s_max;      /* the slowest rank's rendering */
+  double wall_s;            /* mpirun from start to exit, seen from here */
+  pvImage *image;           /* if wantImage: free with pvImageNix */
+} pvhMpiResult;
+
+/* Run one image; PV_EMPI (with mpirun's words) if a rank dies, a host
+   cannot start or the bound passes; the program's own failures keep their
+   status. */
+int pvhMpiRender(const pvhMpiJob *job, pvhMpiResult *res);
+/* Round trip of a 4-byte message and bandwidth of a large one, ranks 0-1. */
+int pvhMpiPingPong(double *rtt_s, double *bw_Bps, double limit_s);
+/* mpirun (PVOLVIS_MPIRUN or PATH) and pvolvis-mpi (PVOLVIS_MPI or beside
+   the running program). */
+int pvhMpirunFind(char *buf, size_t n);
+int pvhMpiExe(char *buf, size_t n);
+
 /* ------------------------------------------------------ subcommands */
 
 /* Each takes argc/argv after the subcommand name and returns an exit
@@ -120,5 +158,7 @@ int pvhCmdField(int argc, char **argv);    /* cmd_field.c */
 int pvhCmdGen(int argc, char **argv);      /* cmd_gen.c */
 int pvhCmdSweep(int argc, char **argv);    /* cmd_sweep.c */
 int pvhCmdCalibrate(int argc, char **argv); /* cmd_calibrate.c */
+int pvhCmdBench(int argc, char **argv);     /* cmd_bench.c */
+int pvhCmdValidate(int argc, char **argv);  /* cmd_validate.c */
 
 #endif

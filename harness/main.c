@@ -17,6 +17,8 @@ static const command commands[] = {
   {"field", pvhCmdField, "write a derived field as raw float32"},
   {"gen", pvhCmdGen, "write the synthetic blunt-fin grid as PLOT3D"},
   {"sweep", pvhCmdSweep, "time a render over processor counts; table, plots, env (results/NAME/)"},
+  {"validate", pvhCmdValidate, "check the traversal ray by ray against an Embree reference"},
+  {"bench", pvhCmdBench, "the speed targets, measured and verified (make bench)"},
   {"calibrate", pvhCmdCalibrate, "find a view matching pixels covered and walls per ray"},
   {NULL, NULL, NULL}
 };
