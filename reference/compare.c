@@ -1,0 +1,248 @@
+/*
+** compare.c -- one ray's walk against its reference path: which crossings
+** agree, which the walk missed, added or took out of order, whether it
+** was lost, and how far its ray parameters are from the reference's.
+**
+** A crossing is named by (cell, face of that cell), in pvCrossing's
+** convention.  The two lists are matched as multisets of names (the k-th
+** occurrence of a name in one with the k-th in the other); a name of the
+** reference the walk lacks is a missed crossing, one of the walk the
+** reference lacks an extra crossing, and matched crossings that are not in
+** the same relative order (the matched count less the longest run in
+** order) are reordered.  The t error of a matched crossing is
+** |t_walk - t_ref| over the bounding-box diagonal of its cell.
+**
+** The matched crossings in order are anchors; between two consecutive
+** anchors both lists agree, or both differ.  When every such gap holds
+** crossings of both lists, all within PVR_TIE_SPAN cell diagonals of ray
+** parameter, the two went round an edge or vertex by different cells and
+** agree elsewhere: an edge tie.
+**
+** A ray's class is the first that applies of: wrong coverage, lost (the
+** walk flagged itself lost, or its last crossing lies before the
+** reference's last by more than half that cell's diagonal), edge tie,
+** missed, reordered, extra; else it matches.
+*/
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "pvref.h"
+
+static const char *const className[PVR_NCLASS] = {
+  "match", "uncovered", "coverage", "lost", "missed", "reordered", "extra", "tie"
+};
+
+static const uint8_t classRGB[PVR_NCLASS][3] = {
+  {128, 128, 128}, /* match: grey */
+  {0, 0, 0},       /* uncovered: black */
+  {255, 0, 0},     /* wrong coverage: red */
+  {255, 0, 255},   /* lost: magenta */
+  {255, 255, 0},   /* missed crossing: yellow */
+  {0, 255, 255},   /* reordered: cyan */
+  {0, 96, 255},    /* extra crossing: blue */
+  {255, 255, 255}  /* edge tie: white */
+};
+
+const char *pvrClassName(pvrClass c) { return (unsigned)c < PVR_NCLASS ? className[c] : "?"; }
+
+void pvrClassColour(pvrClass c, uint8_t rgb[3]) {
+  if ((unsigned)c >= PVR_NCLASS) { rgb[0] = rgb[1] = rgb[2] = 255; return; }
+  memcpy(rgb, classRGB[c], 3);
+}
+
+/* ------------------------------------------------------------ t errors */
+
+void pvrTErrAdd(pvrTErr *h, double e) {
+  if (!(e >= 0)) e = HUGE_VAL; /* NaN counts as the worst */
+  h->n++;
+  h->sum += isfinite(e) ? e : 0;
+  if (e > h->max) h->max = e;
+  if (e == 0) { h->zero++; return; }
+  double b = (log10(e) + PVR_TERR_DECADES - 4) * PVR_TERR_PER_DECADE;
+  if (!(b < PVR_TERR_BINS)) { h->above++; return; }
+  h->bin[b < 0 ? 0 : (int)b]++;
+}
+
+void pvrTErrMerge(pvrTErr *into, const pvrTErr *from) {
+  into->n += from->n;
+  into->zero += from->zero;
+  into->above += from->above;
+  into->sum += from->sum;
+  if (from->max > into->max) into->max = from->max;
+  for (int b = 0; b < PVR_TERR_BINS; b++) into->bin[b] += from->bin[b];
+}
+
+double pvrTErrQuantile(const pvrTErr *h, double q) {
+  if (h->n == 0) return 0;
+  long rank = (long)ceil(q * (double)h->n);
+  if (rank < 1) rank = 1;
+  long acc = h->zero;
+  if (acc >= rank) return 0;
+  for (int b = 0; b < PVR_TERR_BINS; b++) {
+    acc += h->bin[b];
+    if (acc >= rank) {
+      double up = pow(10.0, (double)(b + 1) / PVR_TERR_PER_DECADE - (PVR_TERR_DECADES - 4));
+      return up < h->max ? up : h->max;
+    }
+  }
+  return h->max;
+}
+
+double pvrCellDiag(const pvGrid *g, uint32_t cell) {
+  int i, j, k;
+  double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL}, d = 0;
+  pvGridCellIJK(g, cell, &i, &j, &k);
+  for (int q = 0; q < 8; q++) {
+    const float *p = g->xyz + 3 * PV_PIDX(g, i + (q & 1), j + ((q >> 1) & 1), k + (q >> 2));
+    for (int a = 0; a < 3; a++) {
+      if (p[a] < lo[a]) lo[a] = p[a];
+      if (p[a] > hi[a]) hi[a] = p[a];
+    }
+  }
+  for (int a = 0; a < 3; a++) d += (hi[a] - lo[a]) * (hi[a] - lo[a]);
+  return sqrt(d);
+}
+
+/* ------------------------------------------------------------ matching */
+
+typedef struct {
+  uint64_t key;  /* cell << 3 | face */
+  long pos;      /* position in its list */
+} named;
+
+static int namedCmp(const void *pa, const void *pb) {
+  const named *a = pa, *b = pb;
+  if (a->key != b->key) return a->key < b->key ? -1 : 1;
+  return a->pos < b->pos ? -1 : a->pos > b->pos;
+}
+
+/* Mark in inRun[0..n) a longest strictly increasing subsequence of v;
+   returns its length.  tail and prev: n longs each of scratch. */
+static long markIncreasing(const long *v, long n, long *tail, long *prev, char *inRun) {
+  long len = 0;
+  for (long q = 0; q < n; q++) {
+    long lo = 0, hi = len;
+    while (lo < hi) {
+      long mid = (lo + hi) / 2;
+      if (v[tail[mid]] < v[q]) lo = mid + 1; else hi = mid;
+    }
+    prev[q] = lo > 0 ? tail[lo - 1] : -1;
+    tail[lo] = q;
+    if (lo == len) len++;
+  }
+  memset(inRun, 0, (size_t)n);
+  for (long q = len ? tail[len - 1] : -1; q >= 0; q = prev[q]) inRun[q] = 1;
+  return len;
+}
+
+static void addTErr(const pvGrid *g, uint32_t cell, double tw, double tr, pvrRayCmp *out, pvrTErr *h) {
+  double d = pvrCellDiag(g, cell);
+  double e = fabs(tw - tr);
+  e = d > 0 ? e / d : (e == 0 ? 0 : HUGE_VAL);
+  if (e > out->terrMax) out->terrMax = e;
+  if (h) pvrTErrAdd(h, e);
+}
+
+/* The span of the crossings w[w0..w1) and r[r0..r1), in cell diagonals
+   (the smallest of their cells). */
+static double gapSpan(const pvGrid *g, const pvCrossing *w, long w0, long w1, const pvrCrossing *r, long r0, long r1) {
+  double tmin = HUGE_VAL, tmax = -HUGE_VAL, dmin = HUGE_VAL;
+  for (long q = w0; q < w1; q++) {
+    double d = pvrCellDiag(g, w[q].cell);
+    if (w[q].t < tmin) tmin = w[q].t;
+    if (w[q].t > tmax) tmax = w[q].t;
+    if (d < dmin) dmin = d;
+  }
+  for (long q = r0; q < r1; q++) {
+    double d = pvrCellDiag(g, r[q].cell);
+    if (r[q].t < tmin) tmin = r[q].t;
+    if (r[q].t > tmax) tmax = r[q].t;
+    if (d < dmin) dmin = d;
+  }
+  if (tmax == tmin) return 0;
+  return dmin > 0 ? (tmax - tmin) / dmin : HUGE_VAL;
+}
+
+int pvrCompareRay(const pvGrid *g, const pvRay *ray, const pvCrossing *w, long nw, const pvrPath *ref,
+                  pvrRayCmp *out, pvrTErr *h) {
+  const pvrCrossing *r = ref->x;
+  const long nr = ref->nx;
+  const int walkCov = ray->covered && nw > 0, refCov = nr > 0;
+  int tie = 1;
+  memset(out, 0, sizeof *out);
+  out->lostFlag = ray->lost;
+  if (!walkCov && !refCov) { out->cls = PVR_UNCOVERED; out->wallsMatch = 1; return PV_OK; }
+  out->wallsMatch = nw == nr;
+  if (walkCov != refCov) {
+    out->cls = PVR_COVERAGE;
+    if (walkCov) out->extra = nw; else out->missed = nr;
+    return PV_OK;
+  }
+  out->entryMatch = w[0].cell == r[0].cell;
+
+  int same = nw == nr;
+  for (long q = 0; same && q < nw; q++) same = w[q].cell == r[q].cell && w[q].face == r[q].face;
+  if (same) {
+    for (long q = 0; q < nw; q++) addTErr(g, w[q].cell, w[q].t, r[q].t, out, h);
+  } else {
+    const long mx = nw < nr ? nw : nr;
+    named *a = pvMalloc((size_t)(nw + nr), sizeof *a, "ray comparison");
+    long *refPos = pvMalloc((size_t)(nw + nr + 4 * mx + 4), sizeof *refPos, "ray comparison");
+    char *inRun = pvMalloc((size_t)mx + 1, 1, "ray comparison");
+    if (!a || !refPos || !inRun) { free(a); free(refPos); free(inRun); return PV_ERESOURCE; }
+    named *b = a + nw;
+    long *order = refPos + nw, *walkAt = order + mx + 1, *tail = walkAt + mx + 1, *prev = tail + mx + 1;
+    for (long q = 0; q < nw; q++) { a[q].key = (uint64_t)w[q].cell << 3 | w[q].face; a[q].pos = q; }
+    for (long q = 0; q < nr; q++) { b[q].key = (uint64_t)r[q].cell << 3 | r[q].face; b[q].pos = q; }
+    qsort(a, (size_t)nw, sizeof *a, namedCmp);
+    qsort(b, (size_t)nr, sizeof *b, namedCmp);
+    /* the k-th occurrence of a name in one list with the k-th in the other */
+    for (long q = 0; q < nw; q++) refPos[q] = -1;
+    long p = 0, q = 0, matched = 0;
+    while (p < nw && q < nr) {
+      if (a[p].key == b[q].key) { refPos[a[p].pos] = b[q].pos; matched++; p++; q++; }
+      else if (a[p].key < b[q].key) { out->extra++; p++; }
+      else { out->missed++; q++; }
+    }
+    out->extra += nw - p;
+    out->missed += nr - q;
+    long m = 0;
+    for (long s = 0; s < nw; s++)
+      if (refPos[s] >= 0) {
+        walkAt[m] = s;
+        order[m++] = refPos[s];
+        addTErr(g, w[s].cell, w[s].t, r[refPos[s]].t, out, h);
+      }
+    out->reordered = matched - markIncreasing(order, m, tail, prev, inRun);
+    /* edge ties: between consecutive crossings matched in order (the
+       anchors), the two lists must both differ or both agree, and where
+       they differ, within PVR_TIE_SPAN cell diagonals */
+    {
+      long pw = -1, pr = -1;
+      for (long s = 0; s <= m; s++) {
+        if (s < m && !inRun[s]) continue;
+        long wa = s < m ? walkAt[s] : nw, ra = s < m ? order[s] : nr;
+        long lw = wa - pw - 1, lr = ra - pr - 1;
+        if (lw || lr) {
+          double sp = gapSpan(g, w, pw + 1, wa, r, pr + 1, ra);
+          if (sp > out->tieSpan) out->tieSpan = sp;
+          if (!lw || !lr || !(sp <= PVR_TIE_SPAN)) tie = 0;
+        }
+        pw = wa;
+        pr = ra;
+      }
+    }
+    free(inRun);
+    free(refPos);
+    free(a);
+  }
+  double tol = 0.5 * pvrCellDiag(g, r[nr - 1].cell);
+  if (ray->lost || w[nw - 1].t < r[nr - 1].t - tol) out->cls = PVR_LOST;
+  else if (!out->missed && !out->extra && !out->reordered) out->cls = PVR_MATCH;
+  else if (tie) out->cls = PVR_TIE;
+  else if (out->missed) out->cls = PVR_MISSED;
+  else if (out->reordered) out->cls = PVR_REORDERED;
+  else out->cls = PVR_EXTRA;
+  return PV_OK;
+}
