@@ -158,6 +158,7 @@ int pvhCmdField(int argc, char **argv);    /* cmd_field.c */
 int pvhCmdGen(int argc, char **argv);      /* cmd_gen.c */
 int pvhCmdSweep(int argc, char **argv);    /* cmd_sweep.c */
 int pvhCmdCalibrate(int argc, char **argv); /* cmd_calibrate.c */
+int pvhCmdModel(int argc, char **argv);    /* cmd_model.c */
 int pvhCmdBench(int argc, char **argv);     /* cmd_bench.c */
 int pvhCmdValidate(int argc, char **argv);  /* cmd_validate.c */
 

@@ -20,6 +20,7 @@ static const command commands[] = {
   {"validate", pvhCmdValidate, "check the traversal ray by ray against an Embree reference"},
   {"bench", pvhCmdBench, "the speed targets, measured and verified (make bench)"},
   {"calibrate", pvhCmdCalibrate, "find a view matching pixels covered and walls per ray"},
+  {"model", pvhCmdModel, "scaling model from measured scanline costs vs the paper (results/model/)"},
   {NULL, NULL, NULL}
 };
 

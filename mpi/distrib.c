@@ -94,19 +94,28 @@ static int chunkHi(const pvmRun *r, int c) {
   return hi > r->H ? r->H : (int)hi;
 }
 
-static void renderLine(pvmRun *r, int y, pvStats *st) {
-  pvRenderScanline(r->sc, y, r->im->rgba + (size_t)4 * r->W * y, st);
-  r->mine[y] = 1;
+/* The test hooks: once, after the rank's first line (y), or before it
+   reports if it rendered none (y = -1). */
+static void hooks(pvmRun *r, int y) {
   if (r->killRank != r->rank && r->hangRank != r->rank) return;
   if (__atomic_exchange_n(&r->firstLine, 1, __ATOMIC_RELAXED)) return;
+  char when[64];
+  if (y >= 0) snprintf(when, sizeof when, "after line %d", y);
+  else snprintf(when, sizeof when, "before the gather (it rendered no line)");
   if (r->killRank == r->rank) {
-    fprintf(stderr, "pvolvis-mpi: rank %d: PVOLVIS_MPI_KILL_RANK: raising SIGKILL after line %d\n", r->rank, y);
+    fprintf(stderr, "pvolvis-mpi: rank %d: PVOLVIS_MPI_KILL_RANK: raising SIGKILL %s\n", r->rank, when);
     fflush(stderr);
     raise(SIGKILL);
   }
-  fprintf(stderr, "pvolvis-mpi: rank %d: PVOLVIS_MPI_HANG_RANK: stopping (SIGSTOP) after line %d\n", r->rank, y);
+  fprintf(stderr, "pvolvis-mpi: rank %d: PVOLVIS_MPI_HANG_RANK: stopping (SIGSTOP) %s\n", r->rank, when);
   fflush(stderr);
   raise(SIGSTOP);
+}
+
+static void renderLine(pvmRun *r, int y, pvStats *st) {
+  pvRenderScanline(r->sc, y, r->im->rgba + (size_t)4 * r->W * y, st);
+  r->mine[y] = 1;
+  hooks(r, y);
 }
 
 /* ------------------------------------------------------------- rank 0 */
@@ -380,6 +389,7 @@ int pvmGather(pvmRun *r, pvmRowsHeader *tot, long *linesPerRank, double *renderM
   size_t rowFloats = (size_t)4 * r->W;
   pvmCheck(MPI_Type_contiguous((int)rowFloats, MPI_FLOAT, &rowType), "row datatype");
   pvmCheck(MPI_Type_commit(&rowType), "row datatype");
+  hooks(r, -1);
   if (r->rank != 0) {
     pvmCtlMsg m;
     memset(&m, 0, sizeof m);

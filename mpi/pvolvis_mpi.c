@@ -43,11 +43,16 @@ static int nranks = 1;
 /* Setup messages: logical count (one per receiving rank) and bytes. */
 static long setupMsgs, setupBytes;
 
+/* What rank 0 says if mpirun ends it: 0 nothing (set-up, or leaving with
+   an error of its own), 1 the image is not written, 2 it was. */
+static volatile sig_atomic_t termSay = 0;
+
 static void onTerm(int sig) {
   (void)sig;
-  if (pvmRank == 0) {
-    static const char m[] = "pvolvis-mpi: rank 0: terminated by mpirun (another rank failed); no image written\n";
-    ssize_t w = write(2, m, sizeof m - 1);
+  if (pvmRank == 0 && termSay) {
+    static const char m1[] = "pvolvis-mpi: rank 0: terminated by mpirun (another rank failed); no image written\n";
+    static const char m2[] = "pvolvis-mpi: rank 0: terminated by mpirun (another rank failed) after the outputs were complete\n";
+    ssize_t w = termSay == 1 ? write(2, m1, sizeof m1 - 1) : write(2, m2, sizeof m2 - 1);
     (void)w;
   }
   _exit(PV_EMPI);
@@ -157,6 +162,7 @@ static int envRank(const char *name) {
 static const pvhFlag mpiFlags[] = {
   {"out", 1, "PNG file to write (default render.png)"},
   {"stats", 1, "JSON file for the statistics"},
+  {"raw", 1, "also write the float RGBA image (width*height*4 float32, native order)"},
   {"distribution", 1, "dynamic|static (default: the config's [sweep] distribution)"},
   {"chunk", 1, "scanlines per request, dynamic (default 1)"},
   {"timeout", 1, "seconds any wait may last without progress (default 120)"},
@@ -176,7 +182,7 @@ static void usage(void) {
 /* Rank 0: flags, config, scene, header.  Returns a status; on success the
    scene is loaded. */
 static int rank0Setup(int argc, char **argv, pvhScene *s, pvmHeader *h, pvhConfig *c, const char **out,
-                      const char **stats, int *help) {
+                      const char **stats, const char **raw, int *help) {
   pvhArgs a;
   int rc, n = 0;
   const char *v;
@@ -188,10 +194,10 @@ static int rank0Setup(int argc, char **argv, pvhScene *s, pvmHeader *h, pvhConfi
   if ((rc = pvhConfigFromArgs(c, &a))) return rc;
   if (!pvhArgHas(&a, "threads")) {
     /* the config's own value, before pvhConfigFromArgs made 0 the cores */
-    pvhConfig raw;
-    pvhConfigDefaults(&raw);
-    if (c->path[0] && (rc = pvhConfigLoad(&raw, c->path))) return rc;
-    c->threads = raw.threads > 0 ? raw.threads : 1;
+    pvhConfig own;
+    pvhConfigDefaults(&own);
+    if (c->path[0] && (rc = pvhConfigLoad(&own, c->path))) return rc;
+    c->threads = own.threads > 0 ? own.threads : 1;
   }
   h->threads = c->threads;
   h->distribution = !strcmp(c->distribution, "static") ? PVM_STATIC : PVM_DYNAMIC;
@@ -206,6 +212,7 @@ static int rank0Setup(int argc, char **argv, pvhScene *s, pvmHeader *h, pvhConfi
   if ((rc = pvhArgDouble(&a, "timeout", 1e-3, 1e6, &h->timeout))) return rc;
   *out = pvhArg(&a, "out") ? pvhArg(&a, "out") : "render.png";
   *stats = pvhArg(&a, "stats");
+  *raw = pvhArg(&a, "raw");
   if ((rc = pvhSceneLoad(s, c))) return rc;
   if (s->synthetic) fprintf(stderr, "pvolvis-mpi: rendering the synthetic blunt-fin grid (%s)\n", s->source);
   h->ni = s->grid->ni; h->nj = s->grid->nj; h->nk = s->grid->nk;
@@ -230,13 +237,13 @@ static int cmdRender(int argc, char **argv) {
   static pvmHeader h;
   pvhScene s;
   pvhConfig c;
-  const char *out = NULL, *stats = NULL;
+  const char *out = NULL, *stats = NULL, *raw = NULL;
   int help = 0, rc = PV_OK;
   double timeout = argTimeout(argc, argv);
   memset(&h, 0, sizeof h);
   memset(&s, 0, sizeof s);
   if (pvmRank == 0) {
-    if ((rc = rank0Setup(argc, argv, &s, &h, &c, &out, &stats, &help))) {
+    if ((rc = rank0Setup(argc, argv, &s, &h, &c, &out, &stats, &raw, &help))) {
       fprintf(stderr, "pvolvis-mpi: %s\n", pvErrMsg());
       h.status = rc;
     }
@@ -244,7 +251,10 @@ static int cmdRender(int argc, char **argv) {
     if (!rc) timeout = h.timeout;
   }
   bcast(&h, sizeof h, MPI_BYTE, 1, timeout, "broadcasting the settings");
-  if (h.status) { pvhSceneNix(&s); return h.status < 0 ? PV_OK : h.status; }
+  /* an error of rank 0's (a bad flag or config): rank 0 alone returns
+     it, so that mpirun reports its status and no rank is killed */
+  if (h.status) { pvhSceneNix(&s); return h.status < 0 || pvmRank != 0 ? PV_OK : h.status; }
+  termSay = 1;
   timeout = h.timeout;
   /* the data: straight into the grid and field of the other ranks */
   if (pvmRank != 0) {
@@ -277,7 +287,7 @@ static int cmdRender(int argc, char **argv) {
     free(all);
   }
   bcast(&go, 1, MPI_INT, sizeof(int), timeout, "starting the render");
-  if (go) { pvhSceneNix(&s); return go; }
+  if (go) { pvhSceneNix(&s); return pvmRank == 0 ? go : PV_OK; }
 
   /* the image */
   double t0 = pvClockWall();
@@ -337,6 +347,8 @@ static int cmdRender(int argc, char **argv) {
     printf("  mpi: image %ld messages, %ld bytes (%ld heartbeats); setup %ld messages, %ld bytes; slowest rank %.6f s\n",
            tot.msgs, tot.bytes, tot.heartbeats, setupMsgs, setupBytes, renderMax);
     if ((rc = pvImageWritePNG(run.im, out))) pvmDie(rc, "%s", pvErrMsg());
+    if (raw && (rc = pvOutWriteAll(raw, run.im->rgba, (size_t)run.W * run.H * 4 * sizeof(float))))
+      pvmDie(rc, "%s", pvErrMsg());
     if (stats) {
       static char extra[3 * PV_PATH_MAX + 8192];
       snprintf(extra, sizeof extra,
@@ -351,6 +363,7 @@ static int cmdRender(int argc, char **argv) {
                tot.bytes, tot.heartbeats, setupMsgs, setupBytes, renderMax);
       if ((rc = pvStatsWriteJSON(&st, stats, extra))) pvmDie(rc, "%s", pvErrMsg());
     }
+    termSay = 2;
   }
   free(perRank);
   pvmRunNix(&run);
