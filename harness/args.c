@@ -38,19 +38,36 @@ int pvhArgsParse(pvhArgs *a, int argc, char **argv, const pvhFlag *allowed, int 
     if (s[0] == '-' && s[1] == '-' && s[2]) {
       const char *name = s + 2;
       const pvhFlag *f = findFlag(allowed, name);
-      if (!f) return pvErrSet(PV_EUSAGE, "%s: unknown flag '%s' (see 'pvolvis %s --help')", cmd, s, cmd);
-      if (a->n == PVH_MAXARGS) return pvErrSet(PV_EUSAGE, "%s: too many flags", cmd);
+      if (!f) {
+        const char *eq = strchr(name, '=');
+        if (eq) {
+          char base[64];
+          snprintf(base, sizeof base, "%.*s", (int)(eq - name) < 60 ? (int)(eq - name) : 60, name);
+          if (findFlag(allowed, base))
+            return pvErrSet(PV_EUSAGE, "%s: flag '%s': expected the value after a space ('--%s %s'), found '='", cmd, s,
+                            base, eq + 1);
+        }
+        return pvErrSet(PV_EUSAGE, "%s: unknown flag '%s' (see 'pvolvis %s --help')", cmd, s, cmd);
+      }
+      for (int p = 0; p < a->n; p++)
+        if (!strcmp(a->name[p], f->name))
+          return pvErrSet(PV_EUSAGE, "%s: flag '%s' given twice: expected each flag once", cmd, s);
+      if (a->n == PVH_MAXARGS) return pvErrSet(PV_EUSAGE, "%s: too many flags: expected at most %d", cmd, PVH_MAXARGS);
       a->name[a->n] = f->name;
       a->value[a->n] = NULL;
       if (f->hasValue) {
         if (q + 1 >= argc) return pvErrSet(PV_EUSAGE, "%s: flag '%s' needs a value (%s), found nothing", cmd, s, f->help);
+        if (argv[q + 1][0] == '-' && argv[q + 1][1] == '-' && argv[q + 1][2])
+          return pvErrSet(PV_EUSAGE, "%s: flag '%s' needs a value (%s), found the flag '%s'", cmd, s, f->help, argv[q + 1]);
         a->value[a->n] = argv[++q];
       }
       a->n++;
     } else if (s[0] == '-' && s[1]) {
       return pvErrSet(PV_EUSAGE, "%s: unknown flag '%s': flags are written --name", cmd, s);
     } else {
-      if (a->npos >= maxPos) return pvErrSet(PV_EUSAGE, "%s: unexpected argument '%s'", cmd, s);
+      if (a->npos >= maxPos)
+        return pvErrSet(PV_EUSAGE, "%s: unexpected argument '%s': expected %s", cmd, s,
+                        maxPos ? "fewer arguments" : "only --flags (see --help)");
       a->pos[a->npos++] = s;
     }
   }

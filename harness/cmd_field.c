@@ -1,19 +1,26 @@
 /*
 ** cmd_field.c -- `pvolvis field`: a derived field's point values as raw
 ** little-endian float32, i fastest then j then k, so anyone can check them.
+** The grid is optional (it is read only to check that its dimensions match
+** the solution's); non-finite values in either file are refused, as by
+** render.
 */
 #include <stdlib.h>
 #include <string.h>
 
 #include "harness.h"
 
+/* setup.c (harness.h is not this work's to change) */
+int pvhCheckFinite(const pvGrid *g, const char *xyz, const pvSolution *s, const char *q);
+
 static const pvhFlag fieldFlags[] = {
-  {"xyz", 1, "PLOT3D grid file"},
+  {"xyz", 1, "PLOT3D grid file (optional: checked against the solution)"},
   {"q", 1, "PLOT3D solution file"},
   {"block", 1, "block (0-based)"},
   {"function", 1, "density|pressure|mach|velocity|energy"},
   {"gamma", 1, "ratio of specific heats (default 1.4)"},
   {"out", 1, "raw float32 output file"},
+  {"help", 0, "this list"},
   {NULL, 0, NULL}
 };
 
@@ -27,17 +34,34 @@ int pvhCmdField(int argc, char **argv) {
   int block = 0, rc;
   const char *xyz, *q, *out, *fname;
   if ((rc = pvhArgsParse(&a, argc, argv, fieldFlags, 0, "field"))) goto err;
+  if (pvhArgHas(&a, "help")) {
+    printf("usage: pvolvis field --q FILE --out FILE [flags]\n");
+    for (const pvhFlag *fl = fieldFlags; fl->name; fl++) printf("  --%-10s %s %s\n", fl->name, fl->hasValue ? "V" : " ", fl->help);
+    return PV_OK;
+  }
   xyz = pvhArg(&a, "xyz"); q = pvhArg(&a, "q"); out = pvhArg(&a, "out");
-  if (!q || !out) { rc = pvErrSet(PV_EUSAGE, "field: expected --q FILE and --out FILE (and --xyz FILE), found %s missing", !q ? "--q" : "--out"); goto err; }
+  if (!q || !out) {
+    rc = pvErrSet(PV_EUSAGE, "field: expected --q FILE and --out FILE (and optionally --xyz FILE), found no %s",
+                  !q && !out ? "--q and no --out" : !q ? "--q" : "--out");
+    goto err;
+  }
   if ((fname = pvhArg(&a, "function")) && pvFunctionParse(fname, &fn)) { rc = pvErrSet(PV_EUSAGE, "flag '--function': %s", pvErrMsg()); goto err; }
   if ((rc = pvhArgDouble(&a, "gamma", 1.0000001, 3, &gamma))) goto err;
   if ((rc = pvhArgInt(&a, "block", 0, 1000000, &block))) goto err;
+  {
+    /* reserve the output first: a bad path fails before the reading */
+    pvOut probe;
+    if ((rc = pvOutOpen(&probe, out))) goto err;
+    pvOutAbort(&probe);
+  }
   if (xyz && (rc = pvPlot3dReadGrid(xyz, block, &g, NULL))) goto err;
   if ((rc = pvPlot3dReadSolution(q, block, &s, NULL))) goto err;
   if (g && (g->ni != s->ni || g->nj != s->nj || g->nk != s->nk)) {
-    rc = pvErrSet(PV_EFORMAT, "%s: solution is %d x %d x %d but the grid %s is %d x %d x %d", q, s->ni, s->nj, s->nk, xyz, g->ni, g->nj, g->nk);
+    rc = pvErrSet(PV_EFORMAT, "%s: solution is %d x %d x %d but the grid %s is %d x %d x %d: expected the same dimensions",
+                  q, s->ni, s->nj, s->nk, xyz, g->ni, g->nj, g->nk);
     goto err;
   }
+  if ((rc = pvhCheckFinite(g, xyz, s, q))) goto err;
   if ((rc = pvFieldDerive(s, fn, gamma, &f))) goto err;
   {
     size_t n = (size_t)f->ni * f->nj * f->nk;

@@ -1,12 +1,22 @@
 /*
 ** cmd_gen.c -- `pvolvis gen bluntfin`: the synthetic blunt-fin-style grid
 ** and solution written as PLOT3D (PREFIX.xyz and PREFIX.q), in the real
-** blunt fin's layout (plain binary, big-endian, float32, single grid).
+** blunt fin's layout (plain binary, big-endian, float32, single grid)
+** unless flags say otherwise.
+**
+** The pair is all or nothing: both files are reserved first (a bad prefix
+** fails before any work), both are written in full onto their temporaries,
+** and only then are both renamed; if either cannot be written, neither
+** appears (an existing pair is left as it was).
 */
+#include <errno.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "harness.h"
+
+/* config.c (harness.h is not this work's to change) */
+int pvhParseDims(const char *v, int lo, int hi, int out[3]);
 
 static const pvhFlag genFlags[] = {
   {"dims", 1, "NIxNJxNK (default 40x32x32)"},
@@ -14,8 +24,46 @@ static const pvhFlag genFlags[] = {
   {"fortran", 0, "Fortran unformatted records"},
   {"little", 0, "little-endian"},
   {"double", 0, "float64 values"},
+  {"help", 0, "this list"},
   {NULL, 0, NULL}
 };
+
+/* An output reserved first and renamed last (as in cmd_render.c). */
+typedef struct {
+  pvOut o;
+  int open, direct;
+} staged;
+
+static int stageOpen(staged *st, const char *path) {
+  int rc;
+  memset(st, 0, sizeof *st);
+  if ((rc = pvOutOpen(&st->o, path))) return rc;
+  st->open = 1;
+  st->direct = st->o.tmp[0] == 0;
+  fclose(st->o.fp);
+  st->o.fp = NULL;
+  return PV_OK;
+}
+
+static const char *stageTarget(const staged *st) { return st->direct ? st->o.path : st->o.tmp; }
+
+static int stageCommit(staged *st) {
+  if (!st->open) return PV_OK;
+  st->open = 0;
+  if (st->direct) return PV_OK;
+  if (!(st->o.fp = fopen(st->o.tmp, "ab"))) {
+    int e = errno;
+    pvOutAbort(&st->o);
+    return pvErrSet(PV_EOUTPUT, "cannot write output '%s': its temporary '%s' went away: %s", st->o.path, st->o.tmp,
+                    strerror(e));
+  }
+  return pvOutCommit(&st->o);
+}
+
+static void stageAbort(staged *st) {
+  if (st->open) pvOutAbort(&st->o);
+  st->open = 0;
+}
 
 int pvhCmdGen(int argc, char **argv) {
   pvhArgs a;
@@ -23,32 +71,51 @@ int pvhCmdGen(int argc, char **argv) {
   pvSolution *s = NULL;
   int d[3] = {40, 32, 32}, rc;
   char px[PV_PATH_MAX], pq[PV_PATH_MAX];
+  staged sx, sq;
+  memset(&sx, 0, sizeof sx);
+  memset(&sq, 0, sizeof sq);
   if ((rc = pvhArgsParse(&a, argc, argv, genFlags, 1, "gen"))) goto err;
+  if (pvhArgHas(&a, "help")) {
+    printf("usage: pvolvis gen bluntfin --out PREFIX [flags]\n");
+    for (const pvhFlag *f = genFlags; f->name; f++) printf("  --%-10s %s %s\n", f->name, f->hasValue ? "V" : " ", f->help);
+    return PV_OK;
+  }
   if (a.npos != 1 || strcmp(a.pos[0], "bluntfin")) {
     rc = pvErrSet(PV_EUSAGE, "gen: expected the model name 'bluntfin', found '%s'", a.npos ? a.pos[0] : "nothing");
     goto err;
   }
   const char *dims = pvhArg(&a, "dims"), *out = pvhArg(&a, "out");
-  if (dims && (sscanf(dims, "%dx%dx%d", &d[0], &d[1], &d[2]) != 3 || d[0] < 4 || d[1] < 4 || d[2] < 4 || d[0] > 2048 || d[1] > 2048 || d[2] > 2048)) {
+  if (dims && pvhParseDims(dims, 4, 2048, d) != 0) {
     rc = pvErrSet(PV_EUSAGE, "flag '--dims': expected NIxNJxNK with each 4 to 2048, found '%s'", dims);
     goto err;
   }
+  if ((double)d[0] * d[1] * d[2] > (double)PV_MAX_POINTS) {
+    rc = pvErrSet(PV_EUSAGE, "flag '--dims': %s makes %.0f points: expected at most %ld", dims ? dims : "", (double)d[0] * d[1] * d[2],
+                  (long)PV_MAX_POINTS);
+    goto err;
+  }
   if (!out || !*out) { rc = pvErrSet(PV_EUSAGE, "gen: expected --out PREFIX, found none"); goto err; }
-  if (strlen(out) + 8 > sizeof px) { rc = pvErrSet(PV_EUSAGE, "flag '--out': prefix too long"); goto err; }
+  if (strlen(out) + 24 > sizeof px) { rc = pvErrSet(PV_EUSAGE, "flag '--out': prefix too long: expected at most %zu characters", sizeof px - 24); goto err; }
   snprintf(px, sizeof px, "%s.xyz", out);
   snprintf(pq, sizeof pq, "%s.q", out);
+  if ((rc = stageOpen(&sx, px)) || (rc = stageOpen(&sq, pq))) goto err;
   if ((rc = pvSynthBluntFin(d[0], d[1], d[2], &g, &s))) goto err;
   pvPlot3dLayout lay;
   memset(&lay, 0, sizeof lay);
   lay.bigEndian = !pvhArgHas(&a, "little");
   lay.fortran = pvhArgHas(&a, "fortran");
   lay.doublePrec = pvhArgHas(&a, "double");
-  if ((rc = pvPlot3dWriteGrid(px, g, &lay))) goto err;
-  if ((rc = pvPlot3dWriteSolution(pq, s, &lay))) goto err;
+  for (int pass = 0; pass < 2; pass++) {
+    if (sx.direct == pass && (rc = pvPlot3dWriteGrid(stageTarget(&sx), g, &lay))) goto err;
+    if (sq.direct == pass && (rc = pvPlot3dWriteSolution(stageTarget(&sq), s, &lay))) goto err;
+  }
+  if ((rc = stageCommit(&sx)) || (rc = stageCommit(&sq))) goto err;
   printf("gen: synthetic blunt fin %d x %d x %d -> %s, %s\n", d[0], d[1], d[2], px, pq);
   pvGridNix(g); pvSolutionNix(s);
   return PV_OK;
 err:
+  stageAbort(&sx);
+  stageAbort(&sq);
   fprintf(stderr, "pvolvis: %s\n", pvErrMsg());
   pvGridNix(g); pvSolutionNix(s);
   return rc;

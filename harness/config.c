@@ -4,6 +4,15 @@
 ** sections or keys, and values of the wrong type or out of range, are
 ** errors naming the file, section and key, what was expected and what
 ** was found.  Relative data paths are taken from the config's folder.
+**
+** Lines are read by our own reader (inih takes at most 199 characters a
+** line and would split a longer one silently): a line longer than that, a
+** NUL byte or a read error is refused with its line number.  Every message
+** names the file and line.  A key given twice is an error; an indented line
+** continues the value before it (only [transfer] colour and opacity and
+** [sweep] procs take continuations; the pieces are joined by a space).
+** Values are checked where they are read, transfer functions and processor
+** lists included, and the view (eye, center, up) once the file is read.
 */
 #include <ctype.h>
 #include <errno.h>
@@ -13,6 +22,7 @@
 #include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "harness.h"
@@ -47,6 +57,10 @@ static const kDef keys[] = {
   {"render", "weighting", K_WEIGHT, F(weighting), 0, 0, NULL},
   {"render", "unit", K_DOUBLE, F(unit), 1e-12, 1e12, NULL},
   {"render", "threads", K_INT, F(threads), 1, PV_MAX_PROCS, NULL},
+  {"render", "intersect", K_CHOICE, F(intersect), 0, 0, "plane|plane-double|patch|embree"},
+  {"render", "sampling", K_CHOICE, F(sampling), 0, 0, "face|trilinear"},
+  {"render", "step", K_DOUBLE, F(step), 1e-12, 1e12, NULL},
+  {"render", "rays", K_INT, F(rays), 1, PV_RAYS_MAX, NULL},
   {"sweep", "procs", K_STR, F(procs), 0, 0, NULL},
   {"sweep", "reps", K_INT, F(reps), 1, 1000, NULL},
   {"sweep", "backend", K_CHOICE, F(backend), 0, 0, "threads|mpi"},
@@ -73,13 +87,57 @@ void pvhConfigDefaults(pvhConfig *c) {
   strcpy(c->distribution, "dynamic");
 }
 
+#define NKEYS (sizeof keys / sizeof keys[0])
+
+/* The line reader handed to inih. */
+typedef struct {
+  FILE *fp;
+  int line;        /* lines returned so far (= inih's line number) */
+  int indented;    /* the last line returned starts with a blank */
+  int err;         /* 0, or why reading stopped: RD_LONG, RD_NUL, RD_IO */
+  int errLine;
+  int ioErrno;
+  int max;         /* longest line inih takes */
+} lineReader;
+enum { RD_LONG = 1, RD_NUL, RD_IO };
+
+static char *readLine(char *str, int num, void *stream) {
+  lineReader *r = stream;
+  int n = 0, ch = EOF, nl = 0;
+  if (r->err || num < 2) return NULL;
+  r->max = num - 1;
+  while ((ch = getc(r->fp)) != EOF) {
+    if (ch == '\n') { nl = 1; break; }
+    if (ch == 0) { r->err = RD_NUL; r->errLine = r->line + 1; return NULL; }
+    if (n == num - 1) { r->err = RD_LONG; r->errLine = r->line + 1; return NULL; }
+    str[n++] = (char)ch;
+  }
+  if (ch == EOF && ferror(r->fp)) { r->err = RD_IO; r->ioErrno = errno; r->errLine = r->line + 1; return NULL; }
+  if (!nl && n == 0) return NULL; /* end of file */
+  str[n] = 0;
+  r->line++;
+  r->indented = n > 0 && (str[0] == ' ' || str[0] == '\t');
+  return str;
+}
+
 typedef struct {
   pvhConfig *c;
   const char *path;
   char dir[PV_PATH_MAX];
   int rc;
+  int errLine;             /* line of the first error the handler found */
   int eye, center, up;
+  lineReader *rd;
+  int seen[NKEYS];         /* line where each key was given (0: not) */
+  int last;                /* the key of the previous line, -1 none */
 } loadCtx;
+
+/* The first error of the handler, with its line. */
+static int handlerFail(loadCtx *L, int code) {
+  L->rc = code;
+  L->errLine = L->rd->line;
+  return 0;
+}
 
 static int parseDoubles(const char *v, double *out, int n) {
   const char *p = v;
@@ -94,34 +152,110 @@ static int parseDoubles(const char *v, double *out, int n) {
   return *p ? -1 : 0;
 }
 
+/* A string key's value, checked where it is read: transfer functions and
+   the processor list (what: "FILE:LINE"). */
+static int checkString(const kDef *d, const char *value, const char *what) {
+  if (!strcmp(d->section, "transfer")) {
+    pvTransfer tf;
+    memset(&tf, 0, sizeof tf);
+    return pvTransferParse(&tf, !strcmp(d->key, "colour") ? value : NULL, !strcmp(d->key, "opacity") ? value : NULL,
+                           what);
+  }
+  if (!strcmp(d->key, "procs")) {
+    static int tmp[1024]; /* only the count matters */
+    char w[PV_PATH_MAX + 32];
+    snprintf(w, sizeof w, "%s: [sweep] procs", what);
+    return pvhParseProcs(value, tmp, 1024, w) < 0 ? PV_ECONFIG : PV_OK;
+  }
+  return PV_OK;
+}
+
+/* "NIxNJxNK" (blanks allowed around the x's), each lo to hi. */
+int pvhParseDims(const char *v, int lo, int hi, int out[3]);
+int pvhParseDims(const char *v, int lo, int hi, int out[3]) {
+  const char *p = v;
+  for (int a = 0; a < 3; a++) {
+    char *end;
+    long x;
+    while (*p == ' ' || *p == '\t') p++;
+    if (!(*p >= '0' && *p <= '9')) return -1;
+    errno = 0;
+    x = strtol(p, &end, 10);
+    if (errno || x < lo || x > hi) return -1;
+    out[a] = (int)x;
+    p = end;
+    while (*p == ' ' || *p == '\t') p++;
+    if (a < 2) {
+      if (*p != 'x' && *p != 'X') return -1;
+      p++;
+    }
+  }
+  return *p ? -1 : 0;
+}
+
 static int handler(void *user, const char *section, const char *name, const char *value) {
   loadCtx *L = user;
   const kDef *d = NULL;
-  int sectionKnown = 0;
-  for (size_t q = 0; q < sizeof keys / sizeof keys[0]; q++) {
+  int sectionKnown = 0, idx = -1, line = L->rd->line;
+  char where[PV_PATH_MAX + 16];
+  if (L->rc) return 1; /* the first error is the one reported */
+  snprintf(where, sizeof where, "%s:%d", L->path, line);
+  for (size_t q = 0; q < NKEYS; q++) {
     if (!strcmp(keys[q].section, section)) {
       sectionKnown = 1;
-      if (name && !strcmp(keys[q].key, name)) d = &keys[q];
+      if (name && !strcmp(keys[q].key, name)) d = &keys[q], idx = (int)q;
     }
   }
+  if (!section[0]) {
+    pvErrSet(PV_ECONFIG, "%s: key '%s' outside any section: expected a [section] line before it", where, name ? name : "");
+    return handlerFail(L, PV_ECONFIG);
+  }
   if (!sectionKnown) {
-    L->rc = pvErrSet(PV_ECONFIG, "%s: unknown section [%s]: expected one of [grid] [view] [transfer] [render] [sweep] [validate]",
-                     L->path, section);
-    return 0;
+    pvErrSet(PV_ECONFIG, "%s: unknown section [%s]: expected one of [grid] [view] [transfer] [render] [sweep] [validate]",
+             where, section);
+    return handlerFail(L, PV_ECONFIG);
   }
   if (!name) return 1; /* a section header alone */
   if (!d) {
     char known[512] = "";
-    for (size_t q = 0; q < sizeof keys / sizeof keys[0]; q++)
+    for (size_t q = 0; q < NKEYS; q++)
       if (!strcmp(keys[q].section, section)) { strcat(known, " "); strcat(known, keys[q].key); }
-    L->rc = pvErrSet(PV_ECONFIG, "%s: [%s] unknown key '%s': expected one of%s", L->path, section, name, known);
-    return 0;
+    pvErrSet(PV_ECONFIG, "%s: [%s] unknown key '%s': expected one of%s", where, section, name, known);
+    return handlerFail(L, PV_ECONFIG);
   }
   char *dst = (char *)L->c + d->off;
+  if (L->rd->indented && L->last == idx) {
+    /* a continuation line of the previous key */
+    size_t have = strlen(dst);
+    if (d->type != K_STR) {
+      pvErrSet(PV_ECONFIG, "%s: [%s] %s: an indented line continues the value, but only [transfer] colour, opacity "
+               "and [sweep] procs take more than one line: expected '%s' on one line", where, section, name, name);
+      return handlerFail(L, PV_ECONFIG);
+    }
+    if (have + 1 + strlen(value) >= d->size) goto toolong;
+    if (have) strcat(dst, " ");
+    strcat(dst, value);
+    if (checkString(d, dst, where)) return handlerFail(L, PV_ECONFIG);
+    return 1;
+  }
+  if (L->seen[idx]) {
+    pvErrSet(PV_ECONFIG, "%s: [%s] %s given twice (first on line %d): expected each key once", where, section, name,
+             L->seen[idx]);
+    return handlerFail(L, PV_ECONFIG);
+  }
+  L->seen[idx] = line;
+  L->last = idx;
   switch (d->type) {
   case K_STR:
+    if (!*value) {
+      pvErrSet(PV_ECONFIG, "%s: [%s] %s is empty: expected %s (or leave the key out for the default)", where, section, name,
+               !strcmp(name, "colour") ? "'value r g b, ...' points" :
+               !strcmp(name, "opacity") ? "'value opacity, ...' points" : "a value");
+      return handlerFail(L, PV_ECONFIG);
+    }
     if (strlen(value) >= d->size) goto toolong;
     strcpy(dst, value);
+    if (checkString(d, dst, where)) return handlerFail(L, PV_ECONFIG);
     break;
   case K_PATH:
     if (!*value) { dst[0] = 0; break; }
@@ -136,8 +270,8 @@ static int handler(void *user, const char *section, const char *name, const char
   case K_FUNC: {
     pvFunction f;
     if (pvFunctionParse(value, &f) != PV_OK) {
-      L->rc = pvErrSet(PV_ECONFIG, "%s: [%s] %s: %s", L->path, section, name, pvErrMsg());
-      return 0;
+      pvErrSet(PV_ECONFIG, "%s: [%s] %s: %s", where, section, name, pvErrMsg());
+      return handlerFail(L, PV_ECONFIG);
     }
     if (strlen(value) >= d->size) goto toolong;
     strcpy(dst, value);
@@ -148,12 +282,12 @@ static int handler(void *user, const char *section, const char *name, const char
     errno = 0;
     long v = strtol(value, &end, 10);
     if (end == value || *end || errno) {
-      L->rc = pvErrSet(PV_ECONFIG, "%s: [%s] %s: expected an integer, found '%s'", L->path, section, name, value);
-      return 0;
+      pvErrSet(PV_ECONFIG, "%s: [%s] %s: expected an integer, found '%s'", where, section, name, value);
+      return handlerFail(L, PV_ECONFIG);
     }
     if (v < d->lo || v > d->hi) {
-      L->rc = pvErrSet(PV_ECONFIG, "%s: [%s] %s: %ld out of range: expected %g to %g", L->path, section, name, v, d->lo, d->hi);
-      return 0;
+      pvErrSet(PV_ECONFIG, "%s: [%s] %s: %ld out of range: expected %g to %g", where, section, name, v, d->lo, d->hi);
+      return handlerFail(L, PV_ECONFIG);
     }
     *(int *)dst = (int)v;
     break;
@@ -161,56 +295,62 @@ static int handler(void *user, const char *section, const char *name, const char
   case K_DOUBLE: {
     double v;
     if (parseDoubles(value, &v, 1)) {
-      L->rc = pvErrSet(PV_ECONFIG, "%s: [%s] %s: expected a number, found '%s'", L->path, section, name, value);
-      return 0;
+      pvErrSet(PV_ECONFIG, "%s: [%s] %s: expected a number, found '%s'", where, section, name, value);
+      return handlerFail(L, PV_ECONFIG);
     }
     if (v < d->lo || v > d->hi) {
-      L->rc = pvErrSet(PV_ECONFIG, "%s: [%s] %s: %g out of range: expected %g to %g", L->path, section, name, v, d->lo, d->hi);
-      return 0;
+      pvErrSet(PV_ECONFIG, "%s: [%s] %s: %g out of range: expected %g to %g", where, section, name, v, d->lo, d->hi);
+      return handlerFail(L, PV_ECONFIG);
     }
     *(double *)dst = v;
     break;
   }
   case K_VEC3:
     if (parseDoubles(value, (double *)dst, 3)) {
-      L->rc = pvErrSet(PV_ECONFIG, "%s: [%s] %s: expected three numbers, found '%s'", L->path, section, name, value);
-      return 0;
+      pvErrSet(PV_ECONFIG, "%s: [%s] %s: expected three numbers, found '%s'", where, section, name, value);
+      return handlerFail(L, PV_ECONFIG);
     }
     if (!strcmp(name, "eye")) L->eye = 1;
     if (!strcmp(name, "center")) L->center = 1;
     if (!strcmp(name, "up")) L->up = 1;
     break;
   case K_DIMS: {
-    int *o = (int *)dst;
-    if (sscanf(value, "%dx%dx%d", &o[0], &o[1], &o[2]) != 3 || o[0] < 2 || o[1] < 2 || o[2] < 2 || o[0] > 4096 || o[1] > 4096 || o[2] > 4096) {
-      L->rc = pvErrSet(PV_ECONFIG, "%s: [%s] %s: expected NIxNJxNK with each 2 to 4096, found '%s'", L->path, section, name, value);
-      return 0;
+    int d3[3];
+    if (pvhParseDims(value, 2, 4096, d3) != 0) {
+      pvErrSet(PV_ECONFIG, "%s: [%s] %s: expected NIxNJxNK with each 2 to 4096, found '%s'", where, section, name, value);
+      return handlerFail(L, PV_ECONFIG);
     }
+    if ((double)d3[0] * d3[1] * d3[2] > (double)PV_MAX_POINTS) {
+      pvErrSet(PV_ECONFIG, "%s: [%s] %s: %s makes %.0f points: expected at most %ld", where, section, name, value,
+               (double)d3[0] * d3[1] * d3[2], (long)PV_MAX_POINTS);
+      return handlerFail(L, PV_ECONFIG);
+    }
+    memcpy(dst, d3, sizeof d3);
     break;
   }
   case K_WEIGHT:
     if (!strcmp(value, "distance")) *(int *)dst = PV_WEIGHT_DISTANCE;
     else if (!strcmp(value, "equal")) *(int *)dst = PV_WEIGHT_EQUAL;
     else {
-      L->rc = pvErrSet(PV_ECONFIG, "%s: [%s] %s: expected 'distance' or 'equal', found '%s'", L->path, section, name, value);
-      return 0;
+      pvErrSet(PV_ECONFIG, "%s: [%s] %s: expected 'distance' or 'equal', found '%s'", where, section, name, value);
+      return handlerFail(L, PV_ECONFIG);
     }
     break;
   case K_CHOICE: {
     /* the index of the choice, or the string itself for string fields */
     const char *p = d->choices;
-    int idx = 0, found = -1;
+    int ci = 0, found = -1;
     size_t vl = strlen(value);
     while (p && *p) {
       const char *bar = strchr(p, '|');
       size_t l = bar ? (size_t)(bar - p) : strlen(p);
-      if (l == vl && !strncmp(p, value, l)) found = idx;
-      idx++;
+      if (l == vl && !strncmp(p, value, l)) found = ci;
+      ci++;
       p = bar ? bar + 1 : NULL;
     }
     if (found < 0) {
-      L->rc = pvErrSet(PV_ECONFIG, "%s: [%s] %s: expected one of '%s', found '%s'", L->path, section, name, d->choices, value);
-      return 0;
+      pvErrSet(PV_ECONFIG, "%s: [%s] %s: expected one of '%s', found '%s'", where, section, name, d->choices, value);
+      return handlerFail(L, PV_ECONFIG);
     }
     if (d->size == sizeof(int)) *(int *)dst = found;
     else {
@@ -222,46 +362,76 @@ static int handler(void *user, const char *section, const char *name, const char
   }
   return 1;
 toolong:
-  L->rc = pvErrSet(PV_ECONFIG, "%s: [%s] %s: value too long (at most %zu characters)", L->path, section, name, d->size - 1);
-  return 0;
+  pvErrSet(PV_ECONFIG, "%s: [%s] %s: value too long: expected at most %zu characters", where, section, name, d->size - 1);
+  return handlerFail(L, PV_ECONFIG);
 }
 
 int pvhConfigLoad(pvhConfig *c, const char *path) {
   loadCtx L;
+  lineReader rd;
+  struct stat st;
+  int r;
   memset(&L, 0, sizeof L);
+  memset(&rd, 0, sizeof rd);
   L.c = c;
   L.path = path;
-  if (strlen(path) >= sizeof c->path) return pvErrSet(PV_ECONFIG, "config path too long");
-  if (access(path, R_OK) != 0)
-    return pvErrSet(PV_EFILE, "%s: cannot read config: %s", path, strerror(errno));
+  L.rd = &rd;
+  L.last = -1;
+  if (!path || !*path) return pvErrSet(PV_EFILE, "config file name is empty: expected the path of an INI file");
+  if (strlen(path) >= sizeof c->path)
+    return pvErrSet(PV_EFILE, "config path '%.64s...' is too long: expected at most %zu characters", path, sizeof c->path - 1);
+  if (stat(path, &st) != 0) return pvErrSet(PV_EFILE, "%s: cannot read config: %s", path, strerror(errno));
+  if (S_ISDIR(st.st_mode)) return pvErrSet(PV_EFILE, "%s: is a folder: expected an INI config file", path);
+  if (!(rd.fp = fopen(path, "r"))) return pvErrSet(PV_EFILE, "%s: cannot read config: %s", path, strerror(errno));
   {
     const char *slash = strrchr(path, '/');
     if (slash) { memcpy(L.dir, path, (size_t)(slash - path)); L.dir[slash - path] = 0; }
     else strcpy(L.dir, ".");
+    if (slash == path) strcpy(L.dir, "/");
     const char *base = slash ? slash + 1 : path;
     snprintf(c->name, sizeof c->name, "%s", base);
     char *dot = strrchr(c->name, '.');
     if (dot && !strcmp(dot, ".ini")) *dot = 0;
   }
   strcpy(c->path, path);
-  int r = ini_parse(path, handler, &L);
-  if (L.rc) return L.rc;
-  if (r == -1) return pvErrSet(PV_EFILE, "%s: cannot open config", path);
+  r = ini_parse_stream(readLine, &rd, handler, &L);
+  fclose(rd.fp);
+  /* the first problem in the file is the one reported */
+  if (rd.err && (r <= 0 || rd.errLine < r) && (!L.rc || rd.errLine < L.errLine)) {
+    if (rd.err == RD_LONG)
+      return pvErrSet(PV_ECONFIG, "%s:%d: line longer than %d characters: expected shorter lines (a long [transfer] "
+                      "value may continue on indented lines)", path, rd.errLine, rd.max);
+    if (rd.err == RD_NUL)
+      return pvErrSet(PV_ECONFIG, "%s:%d: NUL byte: expected a text (INI) file", path, rd.errLine);
+    return pvErrSet(PV_EFILE, "%s:%d: cannot read config: %s", path, rd.errLine, strerror(rd.ioErrno ? rd.ioErrno : EIO));
+  }
   if (r == -2) return pvErrSet(PV_ERESOURCE, "%s: out of memory reading config", path);
-  if (r > 0) return pvErrSet(PV_ECONFIG, "%s:%d: malformed line: expected [section] or key = value", path, r);
+  if (r < 0) return pvErrSet(PV_EFILE, "%s: cannot read config", path);
+  if (r > 0 && (!L.rc || r < L.errLine))
+    return pvErrSet(PV_ECONFIG, "%s:%d: malformed line: expected [section], key = value or a ; comment", path, r);
+  if (L.rc) return L.rc; /* its message is set */
   if (L.eye || L.center) {
     if (!(L.eye && L.center))
       return pvErrSet(PV_ECONFIG, "%s: [view] gives %s without %s: expected both eye and center (or neither, to frame the grid)",
                       path, L.eye ? "eye" : "center", L.eye ? "center" : "eye");
     c->hasEye = 1;
+  } else if (L.up) {
+    return pvErrSet(PV_ECONFIG, "%s: [view] gives up without eye and center: expected all three (or none, to frame the grid)",
+                    path);
+  }
+  if (c->hasEye) {
+    pvCamera cam;
+    pvView v = c->view;
+    v.width = v.height = 1; /* the flags may change the size; eye, center and up are checked here */
+    if (pvCameraSet(&cam, &v) != PV_OK) {
+      const char *m = pvErrMsg();
+      if (!strncmp(m, "view: ", 6)) m += 6;
+      return pvErrSet(PV_ECONFIG, "%s: [view] %s", path, m);
+    }
   }
   if ((c->xyz[0] != 0) != (c->q[0] != 0))
     return pvErrSet(PV_ECONFIG, "%s: [grid] gives %s without %s: expected both xyz and q (or neither, for the synthetic grid)",
                     path, c->xyz[0] ? "xyz" : "q", c->xyz[0] ? "q" : "xyz");
-  {
-    int tmp[1024];
-    if (pvhParseProcs(c->procs, tmp, 1024, path) < 0) return PV_ECONFIG;
-  }
   return PV_OK;
 }
 

@@ -10,6 +10,81 @@
 
 #include "harness.h"
 
+/* Rough bytes a scene needs per grid point: coordinates (12), solution
+   (20), field (4), face planes (3 x 16), item buffer and the rest. */
+#define SCENE_BYTES_PER_POINT 100.0
+
+/* Refuse a grid whose scene would not fit the machine's memory, before
+   allocating it (what: where the dimensions come from). */
+static int memoryCheck(int ni, int nj, int nk, const char *what) {
+  double need = SCENE_BYTES_PER_POINT * ni * nj * nk;
+  long pages = sysconf(_SC_PHYS_PAGES), psize = sysconf(_SC_PAGESIZE);
+  double have = pages > 0 && psize > 0 ? (double)pages * psize : 0;
+  if (have > 0 && need > have)
+    return pvErrSet(PV_ERESOURCE,
+                    "%s: a %d x %d x %d grid needs about %.1f GiB for its scene, more than the machine's %.1f GiB: "
+                    "expected a smaller grid", what, ni, nj, nk, need / 1073741824.0, have / 1073741824.0);
+  return PV_OK;
+}
+
+/* Non-finite coordinates would make NaN face planes and lost rays, and
+   non-finite solution values a field the transfer functions cannot map:
+   both are refused (the reader reads them as they are, with a warning). */
+static int finiteGrid(const pvGrid *g, const char *path) {
+  size_t n = pvGridPoints(g), bad = 0, first = 0;
+  for (size_t p = 0; p < 3 * n; p++)
+    if (!isfinite(g->xyz[p]) && bad++ == 0) first = p;
+  if (!bad) return PV_OK;
+  {
+    size_t pt = first / 3;
+    int i = (int)(pt % (size_t)g->ni), j = (int)(pt / (size_t)g->ni % (size_t)g->nj), k = (int)(pt / ((size_t)g->ni * g->nj));
+    return pvErrSet(PV_EFORMAT,
+                    "%s: %zu of the grid's %zu coordinates are not finite (the first, %c of point i=%d j=%d k=%d, is %g): "
+                    "expected finite x, y, z at every point", path, bad, 3 * n, "xyz"[first % 3], i, j, k,
+                    (double)g->xyz[first]);
+  }
+}
+
+static int finiteSolution(const pvSolution *s, const char *path) {
+  static const char *const var[5] = {"rho", "rho u", "rho v", "rho w", "rho e0"};
+  size_t n = (size_t)s->ni * s->nj * s->nk, bad = 0, first = 0;
+  for (size_t p = 0; p < 5 * n; p++)
+    if (!isfinite(s->q[p]) && bad++ == 0) first = p;
+  if (!bad) return PV_OK;
+  {
+    size_t pt = first % n;
+    int i = (int)(pt % (size_t)s->ni), j = (int)(pt / (size_t)s->ni % (size_t)s->nj), k = (int)(pt / ((size_t)s->ni * s->nj));
+    return pvErrSet(PV_EFORMAT,
+                    "%s: %zu of the solution's %zu values are not finite (the first, %s at point i=%d j=%d k=%d, is %g): "
+                    "expected finite values", path, bad, 5 * n, var[first / n], i, j, k, (double)s->q[first]);
+  }
+}
+
+/* Both checks, for the commands that read PLOT3D files themselves (field):
+   g or s may be NULL.  (Declared where used: harness.h is not this work's.) */
+int pvhCheckFinite(const pvGrid *g, const char *xyz, const pvSolution *s, const char *q);
+int pvhCheckFinite(const pvGrid *g, const char *xyz, const pvSolution *s, const char *q) {
+  int rc;
+  if (g && (rc = finiteGrid(g, xyz))) return rc;
+  if (s && (rc = finiteSolution(s, q))) return rc;
+  return PV_OK;
+}
+
+/* 1 if the opacity is zero over the whole field range (sigma is piecewise
+   linear: zero at both ends and at every point inside means zero). */
+static int opacityZeroOver(const pvTransfer *tf, double lo, double hi) {
+  double rgb[3], sig;
+  pvTransferEval(tf, lo, rgb, &sig);
+  if (sig > 0) return 0;
+  pvTransferEval(tf, hi, rgb, &sig);
+  if (sig > 0) return 0;
+  for (int q = 0; q < tf->na; q++)
+    if (tf->av[q] > lo && tf->av[q] < hi && tf->aa[q] > 0) return 0;
+  return 1;
+}
+
+static int setView(pvhScene *s, const pvView *v, int warn);
+
 int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
   int rc;
   pvFunction fn;
@@ -23,15 +98,21 @@ int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
     useFiles = 0;
   }
   if (useFiles) {
-    if ((rc = pvPlot3dReadGrid(c->xyz, c->block, &s->grid, NULL))) goto fail;
-    if ((rc = pvPlot3dReadSolution(c->q, c->block, &s->sol, NULL))) goto fail;
+    if ((rc = pvPlot3dReadGrid(c->xyz, c->block, &s->grid, NULL))) goto blockfail;
+    if ((rc = memoryCheck(s->grid->ni, s->grid->nj, s->grid->nk, c->xyz))) goto fail;
+    if ((rc = finiteGrid(s->grid, c->xyz))) goto fail;
+    if ((rc = pvPlot3dReadSolution(c->q, c->block, &s->sol, NULL))) goto blockfail;
     if (s->sol->ni != s->grid->ni || s->sol->nj != s->grid->nj || s->sol->nk != s->grid->nk) {
       rc = pvErrSet(PV_EFORMAT, "%s: solution is %d x %d x %d but the grid %s is %d x %d x %d: expected the same dimensions",
                     c->q, s->sol->ni, s->sol->nj, s->sol->nk, c->xyz, s->grid->ni, s->grid->nj, s->grid->nk);
       goto fail;
     }
+    if ((rc = finiteSolution(s->sol, c->q))) goto fail;
     snprintf(s->source, sizeof s->source, "%s + %s", c->xyz, c->q);
   } else {
+    char what[PV_PATH_MAX + 16];
+    snprintf(what, sizeof what, "%s%s[grid] dims", c->path[0] ? c->path : "", c->path[0] ? ": " : "");
+    if ((rc = memoryCheck(c->dims[0], c->dims[1], c->dims[2], what))) goto fail;
     if ((rc = pvSynthBluntFin(c->dims[0], c->dims[1], c->dims[2], &s->grid, &s->sol))) goto fail;
     s->synthetic = 1;
     snprintf(s->source, sizeof s->source, "synthetic blunt fin %dx%dx%d", c->dims[0], c->dims[1], c->dims[2]);
@@ -42,6 +123,13 @@ int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
   memset(&s->tf, 0, sizeof s->tf);
   if ((rc = pvTransferParse(&s->tf, c->colour, c->opacity, c->path[0] ? c->path : "config"))) goto fail;
   pvTransferDefault(&s->tf, s->field->vmin, s->field->vmax);
+  if (opacityZeroOver(&s->tf, s->field->vmin, s->field->vmax)) {
+    rc = pvErrSet(PV_ECONFIG,
+                  "%s: [transfer] opacity is zero over the whole range of the %s field, [%g, %g]: the image would be black: "
+                  "expected an opacity above 0 somewhere in that range", c->path[0] ? c->path : "config", c->function,
+                  s->field->vmin, s->field->vmax);
+    goto fail;
+  }
   pvSceneDefaults(&s->sc);
   s->sc.grid = s->grid;
   s->sc.field = s->field;
@@ -62,14 +150,35 @@ int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
   s->view = c->view;
   if (!c->hasEye) pvViewFrame(&s->view, s->grid);
   s->setup_s = pvClockWall() - t0;
-  if ((rc = pvhSceneSetView(s, &s->view))) goto fail;
+  if ((rc = setView(s, &s->view, 0))) goto fail;
+  if (s->ib->nfrag == 0) {
+    /* a render would silently write a black image */
+    rc = pvErrSet(PV_ECONFIG,
+                  "%s: view sees no part of the grid: no ray of the %d x %d image enters it (eye %g %g %g, center %g %g %g, "
+                  "fov %g): expected [view] eye and center that look at the grid (or neither, to frame it)",
+                  c->path[0] ? c->path : "default view", s->view.width, s->view.height, s->view.eye[0], s->view.eye[1],
+                  s->view.eye[2], s->view.center[0], s->view.center[1], s->view.center[2], s->view.fov);
+    goto fail;
+  }
+  if (s->ib->skippedFaces)
+    pvWarn("view: %ld boundary faces lie behind the eye (or are not finite) and were not drawn", s->ib->skippedFaces);
+  if ((rc = pvhSceneModes(s, c->intersect, c->sampling, c->step, c->rays))) goto fail;
   return PV_OK;
+blockfail:
+  if (rc == PV_EUSAGE) {
+    /* the block check: name where the block number came from */
+    char m[PV_ERR_MAX];
+    snprintf(m, sizeof m, "%s", pvErrMsg());
+    pvErrSet(rc, "%s (the block is --block or [grid] block%s%s)", m, c->path[0] ? " in " : "", c->path);
+  }
 fail:
   pvhSceneNix(s);
   return rc;
 }
 
-int pvhSceneSetView(pvhScene *s, const pvView *v) {
+int pvhSceneSetView(pvhScene *s, const pvView *v) { return setView(s, v, 1); }
+
+static int setView(pvhScene *s, const pvView *v, int warn) {
   int rc;
   double t0 = pvClockWall();
   pvView view = *v;
@@ -78,15 +187,17 @@ int pvhSceneSetView(pvhScene *s, const pvView *v) {
   if ((rc = pvCameraSet(&s->cam, &view))) return rc;
   s->view = view;
   if ((rc = pvItemBufferNew(s->grid, s->planes, &s->cam, &s->ib))) return rc;
-  if (s->ib->skippedFaces)
+  if (warn && s->ib->skippedFaces)
     pvWarn("view: %ld boundary faces lie behind the eye (or are not finite) and were not drawn", s->ib->skippedFaces);
   s->sc.ib = s->ib;
   s->sc.cam = &s->cam;
+  if (s->modes && (rc = pvhSceneModesView(s))) return rc;
   s->itembuf_s = pvClockWall() - t0;
   return PV_OK;
 }
 
 void pvhSceneNix(pvhScene *s) {
+  pvhSceneModesNix(s);
   pvItemBufferNix(s->ib);
   pvFacePlanesNix(s->planes);
   pvFieldNix(s->field);

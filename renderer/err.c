@@ -15,11 +15,16 @@ static _Thread_local char errBuf[PV_ERR_MAX];
 int pvWarnQuiet = 0;
 int pvWarnCount = 0;
 
+/* Formatted into a local buffer first: callers often wrap the previous
+   message ("%s: %s", ..., pvErrMsg()), and vsnprintf from errBuf into
+   errBuf would overlap (undefined; it garbled such messages). */
 int pvErrSet(int code, const char *fmt, ...) {
+  char tmp[PV_ERR_MAX];
   va_list ap;
   va_start(ap, fmt);
-  vsnprintf(errBuf, sizeof errBuf, fmt, ap);
+  vsnprintf(tmp, sizeof tmp, fmt, ap);
   va_end(ap);
+  memcpy(errBuf, tmp, sizeof errBuf);
   return code;
 }
 

@@ -2,8 +2,29 @@
 ** output.c -- atomic output files: written under a temporary name beside
 ** the final one and renamed only when complete, so a failed or interrupted
 ** run never leaves a partial file under the final name.
+**
+**   - The temporary is PATH.tmpXXXXXX (mkstemp), in the final file's own
+**     folder, so the rename is atomic.  It is given mode 0644 before the
+**     rename, so the final name never shows a 0600 file.
+**   - A final path that names an existing symbolic link is resolved: the
+**     link's target is replaced, the link kept.
+**   - A final path that exists and is not a regular file (a character
+**     device such as /dev/null, /dev/full or /dev/stdout, a FIFO, a socket)
+**     is written directly: nothing can be renamed onto a device, and the
+**     old code's rename replaced the device node itself with a file.  A
+**     folder is refused.
+**   - Open temporaries are listed; SIGINT, SIGTERM and SIGHUP (where their
+**     disposition is the default when the first output is opened) remove
+**     them before the signal takes its default action, so an interrupted
+**     run leaves neither a partial final file nor a temporary.  Only
+**     SIGKILL (or a crash) can leave a PATH.tmpXXXXXX behind.
+**   - Every failure is PV_EOUTPUT with one message naming the final path,
+**     what was expected and the system's reason (ENOSPC: disk full).
 */
 #include <errno.h>
+#include <limits.h>
+#include <pthread.h>
+#include <signal.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -11,51 +32,170 @@
 
 #include "pvolvis.h"
 
+/* ------------------------------------------------ temporaries on signal */
+
+#define OUT_SLOTS 64
+
+static struct {
+  volatile sig_atomic_t used;
+  char name[PV_PATH_MAX];
+} slot[OUT_SLOTS];
+static pthread_mutex_t slotLock = PTHREAD_MUTEX_INITIALIZER;
+static pthread_once_t sigOnce = PTHREAD_ONCE_INIT;
+static const int cleanSig[] = {SIGINT, SIGTERM, SIGHUP};
+
+static void onSignal(int sig) {
+  int e = errno;
+  for (int q = 0; q < OUT_SLOTS; q++)
+    if (__atomic_load_n(&slot[q].used, __ATOMIC_ACQUIRE)) unlink(slot[q].name);
+  signal(sig, SIG_DFL);
+  errno = e;
+  raise(sig);
+}
+
+static void installHandlers(void) {
+  for (size_t q = 0; q < sizeof cleanSig / sizeof cleanSig[0]; q++) {
+    struct sigaction old, sa;
+    if (sigaction(cleanSig[q], NULL, &old) != 0) continue;
+    if (old.sa_handler != SIG_DFL || (old.sa_flags & SA_SIGINFO)) continue; /* someone else's */
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = onSignal;
+    sigemptyset(&sa.sa_mask);
+    for (size_t r = 0; r < sizeof cleanSig / sizeof cleanSig[0]; r++) sigaddset(&sa.sa_mask, cleanSig[r]);
+    sigaction(cleanSig[q], &sa, NULL);
+  }
+}
+
+/* List a temporary (-1 when the list is full: it is then not cleaned). */
+static int slotTake(const char *name) {
+  int got = -1;
+  pthread_once(&sigOnce, installHandlers);
+  pthread_mutex_lock(&slotLock);
+  for (int q = 0; q < OUT_SLOTS && got < 0; q++)
+    if (!__atomic_load_n(&slot[q].used, __ATOMIC_ACQUIRE)) {
+      strcpy(slot[q].name, name);
+      __atomic_store_n(&slot[q].used, 1, __ATOMIC_RELEASE);
+      got = q;
+    }
+  pthread_mutex_unlock(&slotLock);
+  return got;
+}
+
+static void slotDrop(const char *name) {
+  pthread_mutex_lock(&slotLock);
+  for (int q = 0; q < OUT_SLOTS; q++)
+    if (__atomic_load_n(&slot[q].used, __ATOMIC_ACQUIRE) && !strcmp(slot[q].name, name)) {
+      __atomic_store_n(&slot[q].used, 0, __ATOMIC_RELEASE);
+      break;
+    }
+  pthread_mutex_unlock(&slotLock);
+}
+
+/* ------------------------------------------------------------- outputs */
+
+/* The folder part of path, for messages ("." if none). */
+static void folderOf(const char *path, char *dir, size_t n) {
+  const char *slash = strrchr(path, '/');
+  if (!slash) snprintf(dir, n, ".");
+  else if (slash == path) snprintf(dir, n, "/");
+  else snprintf(dir, n, "%.*s", (int)(slash - path), path);
+}
+
 int pvOutOpen(pvOut *o, const char *path) {
+  struct stat st;
   int fd;
   memset(o, 0, sizeof *o);
   if (!path || !*path) return pvErrSet(PV_EOUTPUT, "output path is empty: expected a file name");
   if (strlen(path) + 16 >= sizeof o->path)
     return pvErrSet(PV_EOUTPUT, "output path '%.64s...' is too long (at most %d characters)", path, PV_PATH_MAX - 16);
   strcpy(o->path, path);
-  snprintf(o->tmp, sizeof o->tmp, "%s.tmpXXXXXX", path);
+  if (path[strlen(path) - 1] == '/')
+    return pvErrSet(PV_EOUTPUT, "output '%s' names a folder: expected a file name", path);
+  if (lstat(path, &st) == 0 && S_ISLNK(st.st_mode) && stat(path, &st) == 0 && S_ISREG(st.st_mode)) {
+    /* replace the link's target, keep the link */
+    char real[PATH_MAX];
+    if (realpath(path, real) && strlen(real) + 16 < sizeof o->path) strcpy(o->path, real);
+  }
+  if (stat(o->path, &st) == 0) {
+    if (S_ISDIR(st.st_mode))
+      return pvErrSet(PV_EOUTPUT, "output '%s' is a folder: expected a file name", path);
+    if (!S_ISREG(st.st_mode)) {
+      /* a device, FIFO or socket: written in place, never renamed onto */
+      o->fp = fopen(o->path, "wb");
+      if (!o->fp)
+        return pvErrSet(PV_EOUTPUT, "cannot open output '%s' (not a regular file): %s", path, strerror(errno));
+      o->tmp[0] = 0;
+      return PV_OK;
+    }
+  }
+  snprintf(o->tmp, sizeof o->tmp, "%s.tmpXXXXXX", o->path);
   fd = mkstemp(o->tmp);
-  if (fd < 0)
-    return pvErrSet(PV_EOUTPUT, "cannot create output '%s': %s", path, strerror(errno));
+  if (fd < 0) {
+    int e = errno;
+    char dir[PV_PATH_MAX];
+    folderOf(o->path, dir, sizeof dir);
+    o->tmp[0] = 0;
+    if (e == ENOENT)
+      return pvErrSet(PV_EOUTPUT, "cannot create output '%s': folder '%s' does not exist: expected an existing folder",
+                      path, dir);
+    if (e == ENOTDIR)
+      return pvErrSet(PV_EOUTPUT, "cannot create output '%s': '%s' is not a folder: expected an existing folder",
+                      path, dir);
+    return pvErrSet(PV_EOUTPUT, "cannot create output '%s' in folder '%s': %s: expected a writable folder", path, dir,
+                    strerror(e));
+  }
   o->fp = fdopen(fd, "wb");
   if (!o->fp) {
     int e = errno;
-    close(fd); unlink(o->tmp);
+    close(fd);
+    unlink(o->tmp);
+    o->tmp[0] = 0;
     return pvErrSet(PV_EOUTPUT, "cannot open output '%s': %s", path, strerror(e));
   }
+  slotTake(o->tmp);
   return PV_OK;
 }
 
 int pvOutCommit(pvOut *o) {
-  int bad = ferror(o->fp);
-  if (fflush(o->fp) != 0) bad = 1;
-  if (fsync(fileno(o->fp)) != 0 && errno != EINVAL) bad = 1;
-  if (fclose(o->fp) != 0) bad = 1;
-  o->fp = NULL;
-  if (bad) {
-    int e = errno;
-    unlink(o->tmp);
-    return pvErrSet(PV_EOUTPUT, "cannot write output '%s': %s", o->path, strerror(e ? e : EIO));
+  int e = 0;
+  if (!o->fp) {
+    pvOutAbort(o);
+    return pvErrSet(PV_EOUTPUT, "output '%s' is not open: expected pvOutOpen first", o->path);
   }
+  if (ferror(o->fp)) e = EIO;
+  errno = 0;
+  if (fflush(o->fp) != 0 && !e) e = errno ? errno : EIO;
+  if (ferror(o->fp) && !e) e = EIO;
+  if (o->tmp[0]) {
+    if (!e && fsync(fileno(o->fp)) != 0 && errno != EINVAL) e = errno;
+    if (!e && fchmod(fileno(o->fp), 0644) != 0) e = errno;
+  }
+  errno = 0;
+  if (fclose(o->fp) != 0 && !e) e = errno ? errno : EIO;
+  o->fp = NULL;
+  if (e) {
+    pvOutAbort(o);
+    return pvErrSet(PV_EOUTPUT, "cannot write output '%s': %s", o->path, strerror(e));
+  }
+  if (!o->tmp[0]) return PV_OK; /* written in place */
   if (rename(o->tmp, o->path) != 0) {
-    int e = errno;
-    unlink(o->tmp);
+    e = errno;
+    pvOutAbort(o);
     return pvErrSet(PV_EOUTPUT, "cannot rename output into '%s': %s", o->path, strerror(e));
   }
-  /* mkstemp makes 0600; outputs are ordinary files */
-  chmod(o->path, 0644);
+  slotDrop(o->tmp);
+  o->tmp[0] = 0;
   return PV_OK;
 }
 
 void pvOutAbort(pvOut *o) {
   if (o->fp) fclose(o->fp);
   o->fp = NULL;
-  if (o->tmp[0]) unlink(o->tmp);
+  if (o->tmp[0]) {
+    unlink(o->tmp);
+    slotDrop(o->tmp);
+    o->tmp[0] = 0;
+  }
 }
 
 int pvOutWriteAll(const char *path, const void *buf, size_t n) {
@@ -63,8 +203,9 @@ int pvOutWriteAll(const char *path, const void *buf, size_t n) {
   int rc = pvOutOpen(&o, path);
   if (rc) return rc;
   if (n && fwrite(buf, 1, n, o.fp) != n) {
+    int e = errno ? errno : EIO;
     pvOutAbort(&o);
-    return pvErrSet(PV_EOUTPUT, "cannot write %zu bytes to '%s'", n, path);
+    return pvErrSet(PV_EOUTPUT, "cannot write %zu bytes to output '%s': %s", n, path, strerror(e));
   }
   return pvOutCommit(&o);
 }

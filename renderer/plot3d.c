@@ -143,6 +143,19 @@ static int p3Open(P3File *f, const char *path, int kind) {
   return PV_OK;
 }
 
+/* An in-memory file (fuzzing, tests): the same reader over fmemopen. */
+static int p3OpenMem(P3File *f, const void *buf, size_t n, const char *name, int kind) {
+  memset(f, 0, sizeof *f);
+  f->path = name && *name ? name : "(memory)";
+  f->size = (long long)n;
+  if (n == 0) return PV_OK; /* reported as empty by p3Detect; fmemopen refuses 0 bytes */
+  f->fp = fmemopen((void *)buf, n, "rb");
+  if (!f->fp)
+    return pvErrSet(PV_ERESOURCE, "%s: cannot open %zu bytes in memory as a PLOT3D %s file: %s", f->path, n,
+                    kindName[kind], strerror(errno));
+  return PV_OK;
+}
+
 static void p3Close(P3File *f) {
   if (f->fp) fclose(f->fp);
   f->fp = NULL;
@@ -746,18 +759,15 @@ static void warnTrailing(const P3File *f, const P3Cand *c) {
            f->size - c->total, f->size, c->total);
 }
 
-int pvPlot3dReadGrid(const char *path, int block, pvGrid **out, pvPlot3dLayout *lay) {
-  P3File f;
+static int readGrid(P3File *fp, int block, pvGrid **out, pvPlot3dLayout *lay) {
+  P3File f = *fp;
+  const char *path = f.path;
   P3Cand c;
   pvGrid *g = NULL;
   long long off;
   size_t n;
   long bad = 0;
   int rc;
-  if (out) *out = NULL;
-  if (!out) return pvErrSet(PV_EINTERNAL, "pvPlot3dReadGrid: no output pointer");
-  rc = p3Open(&f, path, KIND_GRID);
-  if (rc) return rc;
   rc = p3Detect(&f, KIND_GRID, &c);
   if (rc) {
     p3Close(&f);
@@ -788,8 +798,9 @@ done:
   return rc;
 }
 
-int pvPlot3dReadSolution(const char *path, int block, pvSolution **out, pvPlot3dLayout *lay) {
-  P3File f;
+static int readSolution(P3File *fp, int block, pvSolution **out, pvPlot3dLayout *lay) {
+  P3File f = *fp;
+  const char *path = f.path;
   P3Cand c;
   pvSolution *s = NULL;
   unsigned char hdr[32];
@@ -797,10 +808,6 @@ int pvPlot3dReadSolution(const char *path, int block, pvSolution **out, pvPlot3d
   size_t n;
   long bad = 0;
   int rc;
-  if (out) *out = NULL;
-  if (!out) return pvErrSet(PV_EINTERNAL, "pvPlot3dReadSolution: no output pointer");
-  rc = p3Open(&f, path, KIND_SOL);
-  if (rc) return rc;
   rc = p3Detect(&f, KIND_SOL, &c);
   if (rc) {
     p3Close(&f);
@@ -834,6 +841,50 @@ done:
   free(c.dims);
   p3Close(&f);
   return rc;
+}
+
+int pvPlot3dReadGrid(const char *path, int block, pvGrid **out, pvPlot3dLayout *lay) {
+  P3File f;
+  int rc;
+  if (out) *out = NULL;
+  if (!out) return pvErrSet(PV_EINTERNAL, "pvPlot3dReadGrid: no output pointer");
+  if ((rc = p3Open(&f, path, KIND_GRID))) return rc;
+  return readGrid(&f, block, out, lay);
+}
+
+int pvPlot3dReadSolution(const char *path, int block, pvSolution **out, pvPlot3dLayout *lay) {
+  P3File f;
+  int rc;
+  if (out) *out = NULL;
+  if (!out) return pvErrSet(PV_EINTERNAL, "pvPlot3dReadSolution: no output pointer");
+  if ((rc = p3Open(&f, path, KIND_SOL))) return rc;
+  return readSolution(&f, block, out, lay);
+}
+
+/* The same readers over n bytes in memory; `name` stands for the file in
+   messages.  (Declared in tests/fuzz/p3mem.h: pvolvis.h is not this
+   file's to change; the fuzz targets and tests use them.) */
+int pvPlot3dReadGridMem(const void *buf, size_t n, const char *name, int block, pvGrid **out, pvPlot3dLayout *lay);
+int pvPlot3dReadSolutionMem(const void *buf, size_t n, const char *name, int block, pvSolution **out,
+                            pvPlot3dLayout *lay);
+
+int pvPlot3dReadGridMem(const void *buf, size_t n, const char *name, int block, pvGrid **out, pvPlot3dLayout *lay) {
+  P3File f;
+  int rc;
+  if (out) *out = NULL;
+  if (!out) return pvErrSet(PV_EINTERNAL, "pvPlot3dReadGridMem: no output pointer");
+  if ((rc = p3OpenMem(&f, buf, n, name, KIND_GRID))) return rc;
+  return readGrid(&f, block, out, lay);
+}
+
+int pvPlot3dReadSolutionMem(const void *buf, size_t n, const char *name, int block, pvSolution **out,
+                            pvPlot3dLayout *lay) {
+  P3File f;
+  int rc;
+  if (out) *out = NULL;
+  if (!out) return pvErrSet(PV_EINTERNAL, "pvPlot3dReadSolutionMem: no output pointer");
+  if ((rc = p3OpenMem(&f, buf, n, name, KIND_SOL))) return rc;
+  return readSolution(&f, block, out, lay);
 }
 
 pvSolution *pvSolutionNew(int ni, int nj, int nk) {
