@@ -228,7 +228,7 @@ static int measuredSweeps(textBuf *dat, char titles[][128], int max, const char 
   int nn = 0;
   while ((e = readdir(d)) && nn < 64) {
     if (e->d_name[0] == '.' || strlen(e->d_name) >= sizeof names[0]) continue;
-    snprintf(names[nn++], sizeof names[0], "%s", e->d_name);
+    snprintf(names[nn++], sizeof names[0], "%.127s", e->d_name);
   }
   closedir(d);
   qsort(names, (size_t)nn, sizeof names[0], (int (*)(const void *, const void *))strcmp);

@@ -111,14 +111,14 @@ static void logTail(const char *log, char *out, size_t n) {
     if (!*t || *t == '-') continue;
     if (!strncmp(t, "pvolvis-mpi: rendering", 22)) continue;
     if (!strncmp(t, "pvolvis-mpi:", 12) || !strncmp(t, "pvolvis:", 8)) {
-      if (no < 4) snprintf(ours[no++], sizeof ours[0], "%s", t);
+      if (no < 4) snprintf(ours[no++], sizeof ours[0], "%.299s", t);
       continue;
     }
     if (strstr(t, "mpirun noticed") || strstr(t, "Exit code:") || strstr(t, "unable to") || strstr(t, "not enough slots") ||
         strstr(t, "could not") || strstr(t, "Could not"))
-      snprintf(notice, sizeof notice, "%s", t);
+      snprintf(notice, sizeof notice, "%.299s", t);
     if (nl == 3) { memmove(last[0], last[1], sizeof last[0] * 2); nl = 2; }
-    snprintf(last[nl++], sizeof last[0], "%s", t);
+    snprintf(last[nl++], sizeof last[0], "%.299s", t);
   }
   fclose(fp);
   size_t o = 0;

@@ -22,8 +22,12 @@ ok() { echo "ok: $*"; }
 command -v mpirun > /dev/null || { echo "FAIL: mpirun is not on PATH (make deps installs openmpi-bin)"; exit 1; }
 # as root, Open MPI wants to be told; sanitizer builds: MPI_Init's leaks are not ours
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+# ThreadSanitizer builds: Open MPI's own locking (mca_btl_tcp's lock order,
+# its progress engine) is not ours to report
 export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0"
-MPIRUN="mpirun --oversubscribe --bind-to none"
+printf 'deadlock:mca_btl_tcp\nrace:libopen-pal.so\nrace:libopen-rte.so\nrace:libmpi.so\nrace:mca_\n' > "$T/tsan.supp"
+export TSAN_OPTIONS="${TSAN_OPTIONS:+$TSAN_OPTIONS:}suppressions=$T/tsan.supp"
+MPIRUN="mpirun --oversubscribe --bind-to none -x ASAN_OPTIONS -x TSAN_OPTIONS"
 
 # a value of our flat stats JSON
 jget() { sed -n "s/^ *\"$2\": *\(.*\)$/\1/p" "$1" | sed 's/,$//' | head -n 1; }
