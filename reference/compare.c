@@ -19,9 +19,12 @@
 ** agree elsewhere: an edge tie.
 **
 ** A ray's class is the first that applies of: wrong coverage, lost (the
-** walk flagged itself lost, or its last crossing lies before the
-** reference's last by more than half that cell's diagonal), edge tie,
-** missed, reordered, extra; else it matches.
+** walk flagged itself lost; or its last crossing lies before the
+** reference's last by more than half that cell's diagonal, and the
+** differences are not all ties), edge tie, missed, reordered, extra; else
+** it matches.  A ray that only touches the grid (enters and leaves at one
+** point) in one list and misses it in the other is a tie too, as is such a
+** touch in one list only, anywhere along the ray.
 */
 #include <math.h>
 #include <stdlib.h>
@@ -175,7 +178,9 @@ int pvrCompareRay(const pvGrid *g, const pvRay *ray, const pvCrossing *w, long n
   if (!walkCov && !refCov) { out->cls = PVR_UNCOVERED; out->wallsMatch = 1; return PV_OK; }
   out->wallsMatch = nw == nr;
   if (walkCov != refCov) {
-    out->cls = PVR_COVERAGE;
+    /* a touch (in and out at one point, an edge of the grid) is a tie */
+    out->tieSpan = walkCov ? gapSpan(g, w, 0, nw, NULL, 0, 0) : gapSpan(g, NULL, 0, 0, r, 0, nr);
+    out->cls = (walkCov ? nw : nr) >= 2 && out->tieSpan <= PVR_TIE_SPAN ? PVR_TIE : PVR_COVERAGE;
     if (walkCov) out->extra = nw; else out->missed = nr;
     return PV_OK;
   }
@@ -227,7 +232,9 @@ int pvrCompareRay(const pvGrid *g, const pvRay *ray, const pvCrossing *w, long n
         if (lw || lr) {
           double sp = gapSpan(g, w, pw + 1, wa, r, pr + 1, ra);
           if (sp > out->tieSpan) out->tieSpan = sp;
-          if (!lw || !lr || !(sp <= PVR_TIE_SPAN)) tie = 0;
+          /* both lists differ there, or one touches the grid (enters
+             and leaves at one point) where the other does not */
+          if (!(sp <= PVR_TIE_SPAN) || (!lw && lr < 2) || (!lr && lw < 2)) tie = 0;
         }
         pw = wa;
         pr = ra;
@@ -238,9 +245,11 @@ int pvrCompareRay(const pvGrid *g, const pvRay *ray, const pvCrossing *w, long n
     free(a);
   }
   double tol = 0.5 * pvrCellDiag(g, r[nr - 1].cell);
-  if (ray->lost || w[nw - 1].t < r[nr - 1].t - tol) out->cls = PVR_LOST;
-  else if (!out->missed && !out->extra && !out->reordered) out->cls = PVR_MATCH;
+  int differ = out->missed || out->extra || out->reordered;
+  if (ray->lost) out->cls = PVR_LOST;
+  else if (!differ) out->cls = PVR_MATCH;
   else if (tie) out->cls = PVR_TIE;
+  else if (w[nw - 1].t < r[nr - 1].t - tol) out->cls = PVR_LOST;
   else if (out->missed) out->cls = PVR_MISSED;
   else if (out->reordered) out->cls = PVR_REORDERED;
   else out->cls = PVR_EXTRA;

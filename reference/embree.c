@@ -377,6 +377,47 @@ static int goesLoToHi(const pvGrid *g, pvrFace gf, const double dir[3]) {
   return (s > 0) == (d > 0);
 }
 
+/* How a hit fits the path so far. */
+enum { FIT_OK, FIT_AGAINST, FIT_ASTRAY };
+
+typedef struct {
+  pvrFace used;          /* the face taken (the hit's, or the current
+                            cell's beside it) */
+  uint32_t from, to;
+  int fromF, toF;
+  int fixed;             /* 1: taken as the current cell's face beside */
+} fit;
+
+/* Does hit face gf fit the current cell cur (at cc; PVR_OUTSIDE: the ray
+   is outside)?  FIT_OK: a face of cur (or, outside, a boundary face), or
+   the face of cur on the same grid surface beside it; FIT_AGAINST: such a
+   face, but when checkDir (or it is a boundary face) the ray's direction
+   through it is into cur (outside: out of the grid); FIT_ASTRAY: none. */
+static int fitHit(const pvGrid *g, const double dir[3], uint32_t cur, const int cc[3], pvrFace gf, int checkDir,
+                  fit *f) {
+  uint32_t lo, hi;
+  int loF, hiF, at[3];
+  int fam = faceDecode(g, gf, &at[0], &at[1], &at[2]);
+  f->used = gf;
+  f->fixed = 0;
+  pvrFaceCells(g, gf, &lo, &loF, &hi, &hiF);
+  if (cur != PVR_OUTSIDE && lo != cur && hi != cur) {
+    int near = at[fam] == cc[fam] || at[fam] == cc[fam] + 1;
+    for (int a = 0; a < 3; a++)
+      if (a != fam && abs(at[a] - cc[a]) > 1) near = 0;
+    if (!near) return FIT_ASTRAY;
+    f->used = pvrFaceOf(g, cc[0], cc[1], cc[2], 2 * fam + (at[fam] == cc[fam] + 1));
+    f->fixed = 1;
+    pvrFaceCells(g, f->used, &lo, &loF, &hi, &hiF);
+  }
+  int boundary = lo == PVR_OUTSIDE || hi == PVR_OUTSIDE;
+  if (cur == PVR_OUTSIDE && !boundary) return FIT_ASTRAY;
+  if (lo == cur) { f->from = lo; f->fromF = loF; f->to = hi; f->toF = hiF; }
+  else { f->from = hi; f->fromF = hiF; f->to = lo; f->toF = loF; }
+  if ((checkDir || boundary) && goesLoToHi(g, f->used, dir) != (f->from == lo)) return FIT_AGAINST;
+  return FIT_OK;
+}
+
 /* The cells of the path from its sorted hits.  A face belongs to the
    grid surface (family, level): the i-faces of one i, and so on.  Taken in
    t order, a hit on a face of the current cell moves the ray across it.
@@ -384,10 +425,15 @@ static int goesLoToHi(const pvGrid *g, pvrFace gf, const double dir[3]) {
    at least a vertex with the current cell's face there, is the ray passing
    within rounding of an edge or vertex (Embree's float test put it in the
    neighbour): it is taken as the crossing of the current cell's face on
-   that surface.  After a crossing, the other hits of the same surface at
-   the same t near it are the same crossing reported by the neighbouring
-   faces of an edge, and dropped.  Anything else is mended by the ray's
-   direction through the face and marks the path inconsistent. */
+   that surface.  Among hits at the same t (within the tolerance), one that
+   fits the current cell, and the ray's direction through it, is taken
+   first.  After a crossing, the other hits of the same surface at the same
+   t near it are the same crossing reported by the neighbouring faces of an
+   edge, and are dropped, as is a face the ray goes through the wrong way
+   at the t of the crossing just made (the other face of a corner edge),
+   and, outside, an interior face at the t of a boundary crossing.
+   Anything else is mended by the ray's direction through the face and
+   marks the path inconsistent. */
 static int derivePath(const pvrScene *s, const double dir[3], pvrPath *p) {
   const pvGrid *g = s->g;
   uint32_t cur = PVR_OUTSIDE;
@@ -398,39 +444,27 @@ static int derivePath(const pvrScene *s, const double dir[3], pvrPath *p) {
   p->edgeDups = 0;
   if ((rc = growCrossings(p, p->nhit))) return rc;
   for (long h = 0; h < p->nhit; h++) {
+    if (p->hit[h].face == PVR_DROPPED) continue;
+    double tol = PVR_TIE_REL * fabs(p->hit[h].t) + PVR_TIE_ABS * s->info.diag;
+    int recent = p->nx > 0 && p->hit[h].t <= p->x[p->nx - 1].t + tol;
+    fit f;
+    int r = fitHit(g, dir, cur, cc, p->hit[h].face, recent, &f);
+    if (r != FIT_OK) /* a hit at the same t that fits better goes first */
+      for (long m = h + 1; m < p->nhit && p->hit[m].t <= p->hit[h].t + tol; m++) {
+        fit f2;
+        if (p->hit[m].face == PVR_DROPPED || fitHit(g, dir, cur, cc, p->hit[m].face, 1, &f2) != FIT_OK) continue;
+        pvrHit keep = p->hit[h];
+        p->hit[h] = p->hit[m];
+        p->hit[m] = keep;
+        f = f2;
+        r = FIT_OK;
+        break;
+      }
     pvrHit *ht = &p->hit[h];
-    if (ht->face == PVR_DROPPED) continue;
-    double tol = PVR_TIE_REL * fabs(ht->t) + PVR_TIE_ABS * s->info.diag;
-    int at[3], fam = faceDecode(g, ht->face, &at[0], &at[1], &at[2]);
-    pvrFace used = ht->face;
-    uint32_t lo, hi, from, to;
-    int loF, hiF, fromF, toF;
-    pvrFaceCells(g, used, &lo, &loF, &hi, &hiF);
-    if (cur != PVR_OUTSIDE && lo != cur && hi != cur) {
-      int near = at[fam] == cc[fam] || at[fam] == cc[fam] + 1;
-      for (int a = 0; a < 3; a++)
-        if (a != fam && abs(at[a] - cc[a]) > 1) near = 0;
-      if (near) {
-        used = pvrFaceOf(g, cc[0], cc[1], cc[2], 2 * fam + (at[fam] == cc[fam] + 1));
-        pvrFaceCells(g, used, &lo, &loF, &hi, &hiF);
-        p->edgeFixes++;
-      }
-    }
-    int recent = p->nx > 0 && ht->t <= p->x[p->nx - 1].t + tol;
-    if (lo == cur || hi == cur) {
-      if (lo == cur) { from = lo; fromF = loF; to = hi; toF = hiF; }
-      else { from = hi; fromF = hiF; to = lo; toF = loF; }
-      /* right after a crossing, a face the ray goes through into the
-         current cell is the other face of the edge just crossed */
-      if (recent && goesLoToHi(g, used, dir) != (from == lo)) {
-        ht->face = PVR_DROPPED;
-        p->edgeDups++;
-        continue;
-      }
-    } else {
+    if (r == FIT_AGAINST && recent) { ht->face = PVR_DROPPED; p->edgeDups++; continue; }
+    if (r == FIT_AGAINST) p->inconsistent = 1; /* taken all the same */
+    if (r == FIT_ASTRAY) {
       if (cur == PVR_OUTSIDE) {
-        /* outside, an interior face at the t of a boundary crossing: the
-           ray entered or left by an edge of that face */
         int edge = recent;
         for (long m = h + 1; !edge && m < p->nhit && p->hit[m].t <= ht->t + tol; m++) {
           uint32_t l2, h2;
@@ -439,27 +473,30 @@ static int derivePath(const pvrScene *s, const double dir[3], pvrPath *p) {
           pvrFaceCells(g, p->hit[m].face, &l2, &lf2, &h2, &hf2);
           if (l2 == PVR_OUTSIDE || h2 == PVR_OUTSIDE) edge = 1;
         }
-        if (edge) {
-          ht->face = PVR_DROPPED;
-          p->edgeDups++;
-          continue;
-        }
+        if (edge) { ht->face = PVR_DROPPED; p->edgeDups++; continue; }
       }
+      uint32_t lo, hi;
+      int loF, hiF;
       p->inconsistent = 1;
-      if (goesLoToHi(g, used, dir)) { from = lo; fromF = loF; to = hi; toF = hiF; }
-      else { from = hi; fromF = hiF; to = lo; toF = loF; }
+      f.used = ht->face;
+      f.fixed = 0;
+      pvrFaceCells(g, f.used, &lo, &loF, &hi, &hiF);
+      if (goesLoToHi(g, f.used, dir)) { f.from = lo; f.fromF = loF; f.to = hi; f.toF = hiF; }
+      else { f.from = hi; f.fromF = hiF; f.to = lo; f.toF = loF; }
     }
+    if (f.fixed) p->edgeFixes++;
     pvrCrossing *x = &p->x[p->nx++];
     x->t = ht->t;
-    x->next = to;
-    if (from == PVR_OUTSIDE) { x->cell = to; x->face = (uint8_t)toF; }
-    else { x->cell = from; x->face = (uint8_t)fromF; }
+    x->next = f.to;
+    if (f.from == PVR_OUTSIDE) { x->cell = f.to; x->face = (uint8_t)f.toF; }
+    else { x->cell = f.from; x->face = (uint8_t)f.fromF; }
     if (x->cell == PVR_OUTSIDE) { p->nx--; p->inconsistent = 1; continue; }
-    cur = to;
+    cur = f.to;
     if (cur != PVR_OUTSIDE) pvGridCellIJK(g, cur, &cc[0], &cc[1], &cc[2]);
     /* the same surface crossed again at the same t nearby: one crossing */
-    int ua[3];
-    faceDecode(g, used, &ua[0], &ua[1], &ua[2]);
+    int at[3], ua[3];
+    int fam = faceDecode(g, ht->face, &at[0], &at[1], &at[2]);
+    faceDecode(g, f.used, &ua[0], &ua[1], &ua[2]);
     for (long m = h + 1; m < p->nhit && p->hit[m].t <= ht->t + tol; m++) {
       int bt[3];
       if (p->hit[m].face == PVR_DROPPED || faceDecode(g, p->hit[m].face, &bt[0], &bt[1], &bt[2]) != fam ||
@@ -474,6 +511,8 @@ static int derivePath(const pvrScene *s, const double dir[3], pvrPath *p) {
       if (nearA || nearB) { p->hit[m].face = PVR_DROPPED; p->edgeDups++; }
     }
   }
+  /* a path that ends inside the grid lost its exit */
+  if (cur != PVR_OUTSIDE) p->inconsistent = 1;
   /* keep the hits taken */
   long n = 0;
   for (long h = 0; h < p->nhit; h++)

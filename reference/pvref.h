@@ -129,8 +129,8 @@ void pvrShadePath(const pvScene *sc, const pvrPath *p, const double org[3],
 /* -------------------------------------------------------------- compare.c */
 
 /* Classes of one ray.  A ray has one: the first that applies of wrong
-   coverage, lost, tie (below), missed, reordered, extra; else match (or
-   uncovered). */
+   coverage, lost (flagged by the walk), tie (below), lost (stopped early),
+   missed, reordered, extra; else match (or uncovered). */
 typedef enum {
   PVR_MATCH = 0,     /* covered by both, the same crossings */
   PVR_UNCOVERED,     /* covered by neither */
@@ -144,7 +144,9 @@ typedef enum {
   PVR_TIE,           /* an edge tie: the crossings differ only where the
                         ray passes an edge or vertex, the two going round
                         it by different cells within PVR_TIE_SPAN cell
-                        diagonals of ray parameter, and agree elsewhere */
+                        diagonals of ray parameter (or one touching the
+                        grid at an edge, in and out at one point, where
+                        the other does not), and agree elsewhere */
   PVR_NCLASS
 } pvrClass;
 
