@@ -60,16 +60,21 @@ void pvmNap(void) {
   nanosleep(&ts, NULL);
 }
 
-void pvmWait(int n, MPI_Request *r, double timeout, const char *what) {
+void pvmWaitSpin(int n, MPI_Request *r, double timeout, double spin, const char *what) {
   double t0 = pvClockWall();
-  for (long spins = 0;; spins++) {
+  for (;;) {
     int flag = 0;
     pvmCheck(MPI_Testall(n, r, &flag, MPI_STATUSES_IGNORE), what);
     if (flag) return;
-    if (pvClockWall() - t0 > timeout)
+    double dt = pvClockWall() - t0;
+    if (dt > timeout)
       pvmDie(PV_EMPI, "%s: not complete after %g s (another rank has hung or died); no image written", what, timeout);
-    if (spins > 1000) pvmNap();
+    if (dt > spin) pvmNap();
   }
+}
+
+void pvmWait(int n, MPI_Request *r, double timeout, const char *what) {
+  pvmWaitSpin(n, r, timeout, PVM_SPIN_S, what);
 }
 
 static double threadCPU(void) {

@@ -35,6 +35,8 @@ enum { PVM_DYNAMIC = 0, PVM_STATIC = 1 };
 
 /* A worker asks ahead for up to this many chunks per rendering thread. */
 #define PVM_PREFETCH_PER_THREAD 2
+/* A wait polls this long before it starts to nap between polls. */
+#define PVM_SPIN_S 200e-6
 
 /* Everything the ranks other than 0 need to build rank 0's scene, with
    the run's settings: broadcast first, as bytes (every rank runs the same
@@ -127,8 +129,10 @@ void pvmDie(int code, const char *fmt, ...)
 /* Check an MPI return code (the communicator returns errors). */
 void pvmCheck(int err, const char *what);
 /* Wait for n requests; fail with PV_EMPI if they are not all complete
-   within timeout seconds. */
+   within timeout seconds.  Polls without sleeping for the first spin
+   seconds (PVM_SPIN_S for pvmWait), then naps between polls. */
 void pvmWait(int n, MPI_Request *r, double timeout, const char *what);
+void pvmWaitSpin(int n, MPI_Request *r, double timeout, double spin, const char *what);
 /* Sleep a little in a polling loop. */
 void pvmNap(void);
 /* Render this rank's share of the image (fills run->im rows, run->mine,

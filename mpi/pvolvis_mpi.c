@@ -25,7 +25,8 @@
 ** stop itself (SIGSTOP), a hung rank that only the deadlines catch.
 **
 ** pingpong: the round trip of a 4-byte message and the bandwidth of a
-** large one between ranks 0 and 1 (for pvolvis model).
+** large one between ranks 0 and 1, medians over single round trips (for
+** pvolvis model).
 */
 #include <errno.h>
 #include <signal.h>
@@ -373,6 +374,11 @@ static int cmdRender(int argc, char **argv) {
 
 /* ------------------------------------------------------------ pingpong */
 
+static int cmpDouble(const void *a, const void *b) {
+  double x = *(const double *)a, y = *(const double *)b;
+  return x < y ? -1 : x > y;
+}
+
 static const pvhFlag pingFlags[] = {
   {"reps", 1, "small-message round trips (default 20000)"},
   {"bytes", 1, "size of the large message (default 4 MiB)"},
@@ -399,33 +405,39 @@ static int cmdPingPong(int argc, char **argv) {
   if (!buf) pvmDie(PV_ERESOURCE, "%s", pvErrMsg());
   int peer = 1 - pvmRank;
   double rtt = 0, bw = 0;
-  int bigReps = 0;
+  int bigReps = (int)(256.0 * (1 << 20) / bytes);
+  bigReps = bigReps < 5 ? 5 : bigReps > 1000 ? 1000 : bigReps;
+  double *dt = pvMalloc((size_t)(reps > bigReps ? reps : bigReps), sizeof(double), "pingpong times");
+  if (!dt) pvmDie(PV_ERESOURCE, "%s", pvErrMsg());
+  /* each round trip timed alone, the waits polling without a nap; the
+     median, so that a rank descheduled by other work does not count */
   for (int phase = 0; phase < 2; phase++) {
-    int n = phase == 0 ? reps : 0, sz = phase == 0 ? 4 : bytes;
-    if (phase == 1) { bigReps = (int)(256.0 * (1 << 20) / bytes); bigReps = bigReps < 3 ? 3 : bigReps > 1000 ? 1000 : bigReps; n = bigReps; }
-    double t0 = 0;
+    int n = phase == 0 ? reps : bigReps, sz = phase == 0 ? 4 : bytes;
     for (int q = -n / 10 - 1; q < n; q++) { /* the first tenth warms up */
-      if (q == 0) t0 = pvClockWall();
       MPI_Request r;
+      double t0 = pvClockWall();
       if (pvmRank == 0) {
         pvmCheck(MPI_Isend(buf, sz, MPI_BYTE, peer, PVM_TAG_PING, MPI_COMM_WORLD, &r), "ping");
-        pvmWait(1, &r, timeout, "ping");
+        pvmWaitSpin(1, &r, timeout, timeout, "ping");
         pvmCheck(MPI_Irecv(buf, sz, MPI_BYTE, peer, PVM_TAG_PING, MPI_COMM_WORLD, &r), "pong");
-        pvmWait(1, &r, timeout, "pong");
+        pvmWaitSpin(1, &r, timeout, timeout, "pong");
       } else {
         pvmCheck(MPI_Irecv(buf, sz, MPI_BYTE, peer, PVM_TAG_PING, MPI_COMM_WORLD, &r), "ping");
-        pvmWait(1, &r, timeout, "ping");
+        pvmWaitSpin(1, &r, timeout, timeout, "ping");
         pvmCheck(MPI_Isend(buf, sz, MPI_BYTE, peer, PVM_TAG_PING, MPI_COMM_WORLD, &r), "pong");
-        pvmWait(1, &r, timeout, "pong");
+        pvmWaitSpin(1, &r, timeout, timeout, "pong");
       }
+      if (q >= 0) dt[q] = pvClockWall() - t0;
     }
-    double dt = pvClockWall() - t0;
-    if (phase == 0) rtt = dt / n;
-    else bw = 2.0 * bytes * n / dt;
+    qsort(dt, (size_t)n, sizeof *dt, cmpDouble);
+    double med = n % 2 ? dt[n / 2] : 0.5 * (dt[n / 2 - 1] + dt[n / 2]);
+    if (phase == 0) rtt = med;
+    else bw = 2.0 * bytes / med;
   }
+  free(dt);
   free(buf);
   if (pvmRank != 0) return PV_OK;
-  printf("pingpong: round trip %.3f us (4 bytes, %d reps); bandwidth %.3f GB/s (%d bytes, %d round trips)\n", 1e6 * rtt,
+  printf("pingpong: round trip %.3f us (4 bytes, median of %d); bandwidth %.3f GB/s (%d bytes, median of %d round trips)\n", 1e6 * rtt,
          reps, 1e-9 * bw, bytes, bigReps);
   const char *out = pvhArg(&a, "out");
   if (out) {
