@@ -134,7 +134,7 @@ static long markIncreasing(const long *v, long n, long *tail, long *prev, char *
     tail[lo] = q;
     if (lo == len) len++;
   }
-  memset(inRun, 0, (size_t)n);
+  for (long q = 0; q < n; q++) inRun[q] = 0;
   for (long q = len ? tail[len - 1] : -1; q >= 0; q = prev[q]) inRun[q] = 1;
   return len;
 }

@@ -551,7 +551,7 @@ int pvrTraceRay(const pvrScene *s, const double org[3], const double dir[3], pvr
     p->hit[q].t = refineT(s, tri, org, dir, p->rawHit[q].t);
     p->hit[q].face = s->triFace[tri];
   }
-  qsort(p->hit, (size_t)p->nraw, sizeof *p->hit, hitCmp);
+  if (p->nraw > 1) qsort(p->hit, (size_t)p->nraw, sizeof *p->hit, hitCmp);
   /* merge the hits of one face at one t (the two triangles at the
      diagonal; a primitive reported twice) */
   long n = 0;
