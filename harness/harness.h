@@ -30,6 +30,8 @@ typedef struct {
   int weighting;           /* pvWeighting */
   double unit;             /* opacity unit length; <= 0: default */
   int threads;             /* 0: the machine's cores */
+  int intersect, sampling, rays; /* accuracy modes (pvIntersect, pvSampling, rays per pixel; 0: 1) */
+  double step;             /* trilinear sample step; <= 0: default */
   /* [sweep] */
   char procs[256];         /* processor-count list, like 1-8 or 1,2,4 */
   int reps;
@@ -102,6 +104,7 @@ typedef struct {
   int synthetic;         /* 1: the synthetic blunt-fin grid */
   char source[2 * PV_PATH_MAX + 64];
   double setup_s, itembuf_s;
+  struct pvhModes *modes; /* the accuracy modes' extra state (modes.c) */
 } pvhScene;
 
 /* Load the data and field named by the config (or the synthetic grid),
@@ -110,6 +113,20 @@ int pvhSceneLoad(pvhScene *s, const pvhConfig *c);
 /* Replace the view (and item buffer) of a loaded scene. */
 int pvhSceneSetView(pvhScene *s, const pvView *v);
 void pvhSceneNix(pvhScene *s);
+
+/* ----------------------------------------------------------------- modes.c */
+
+/* Set the scene's accuracy modes (intersect, sampling, step, rays:
+   pvScene's meaning) and build what they need: double face planes, an
+   item buffer per stratum for the current view, the Embree path source.
+   Called by pvhSceneLoad with the config's; again to change them. */
+int pvhSceneModes(pvhScene *s, int intersect, int sampling, double step, int rays);
+/* Rebuild the strata's item buffers after a view change (setup.c). */
+int pvhSceneModesView(pvhScene *s);
+void pvhSceneModesNix(pvhScene *s);
+/* The Embree reference as a path source (embreepath.c). */
+int pvhPathSourceNew(const pvGrid *g, int diagonal, pvPathSource **out);
+void pvhPathSourceNix(pvPathSource *ps);
 
 /* ------------------------------------------------------------- mpisweep.c */
 

@@ -13,6 +13,12 @@
 ** A fragment is kept when the ray enters the grid there (the face's inward
 ** normal points along the ray); its ray parameter is taken on the face plane
 ** that the walk uses, so the walk starts exactly on its entry plane.
+**
+** Several rays per pixel (walkmodes.c): the item buffer of stratum s holds,
+** for each pixel, the fragments of the ray through that pixel's sample
+** point of stratum s (stratify.c) instead of its centre; one is built per
+** stratum, by the same drawing with the sample point in place of the
+** centre.
 */
 #include <math.h>
 #include <stdlib.h>
@@ -121,7 +127,8 @@ static long collectFaces(const pvGrid *g, const pvFacePlanes *fp, const pvCamera
   return n;
 }
 
-int pvItemBufferNew(const pvGrid *g, const pvFacePlanes *fp, const pvCamera *cam, pvItemBuffer **out) {
+/* The item buffer of stratum s of n x n (n = 1: the pixel centres). */
+static int build(const pvGrid *g, const pvFacePlanes *fp, const pvCamera *cam, int n, int s, pvItemBuffer **out) {
   int W = cam->width, H = cam->height;
   int ci = g->ni - 1, cj = g->nj - 1, ck = g->nk - 1;
   long maxFaces = 2L * ((long)cj * ck + (long)ci * ck + (long)ci * cj);
@@ -165,16 +172,25 @@ int pvItemBufferNew(const pvGrid *g, const pvFacePlanes *fp, const pvCamera *cam
         if (b->sy[q] > maxy) maxy = b->sy[q];
       }
       if (maxx < 0 || maxy < 0 || minx > W || miny > H) continue;
-      int x0 = (int)ceil(minx - 0.5), x1 = (int)floor(maxx - 0.5);
-      int y0 = (int)ceil(miny - 0.5), y1 = (int)floor(maxy - 0.5);
+      /* the pixels whose sample point can lie in the face's box: the
+         centre (n = 1), or anywhere in the pixel */
+      int x0, x1, y0, y1;
+      if (n == 1) {
+        x0 = (int)ceil(minx - 0.5); x1 = (int)floor(maxx - 0.5);
+        y0 = (int)ceil(miny - 0.5); y1 = (int)floor(maxy - 0.5);
+      } else {
+        x0 = (int)floor(minx); x1 = (int)floor(maxx);
+        y0 = (int)floor(miny); y1 = (int)floor(maxy);
+      }
       if (x0 < 0) x0 = 0;
       if (y0 < 0) y0 = 0;
       if (x1 > W - 1) x1 = W - 1;
       if (y1 > H - 1) y1 = H - 1;
       for (int y = y0; y <= y1; y++)
         for (int x = x0; x <= x1; x++) {
-          double t;
-          if (!fragOf(b, cam, x + 0.5, y + 0.5, &t)) continue;
+          double t, px, py;
+          pvSamplePoint(x, y, s, n, &px, &py);
+          if (!fragOf(b, cam, px, py, &t)) continue;
           size_t p = (size_t)y * W + x;
           if (pass == 0) ib->start[p]++;
           else {
@@ -210,6 +226,17 @@ fail:
   free(bf);
   pvItemBufferNix(ib);
   return rc;
+}
+
+int pvItemBufferNew(const pvGrid *g, const pvFacePlanes *fp, const pvCamera *cam, pvItemBuffer **out) {
+  return build(g, fp, cam, 1, 0, out);
+}
+
+int pvItemBufferNewStratum(const pvGrid *g, const pvFacePlanes *fp, const pvCamera *cam, int n, int s,
+                           pvItemBuffer **out) {
+  if (n < 1 || s < 0 || s >= n * n)
+    return pvErrSet(PV_EINTERNAL, "item buffer: stratum %d of %d x %d does not exist", s, n, n);
+  return build(g, fp, cam, n, s, out);
 }
 
 void pvItemBufferNix(pvItemBuffer *ib) {

@@ -31,6 +31,23 @@
    when its ray parameter is at least t_exit - PV_REENTRY_TOL * t_exit. */
 #define PV_REENTRY_TOL      1e-9
 
+/* Accuracy modes (walkmodes.c, patch.c, cellmap.c).
+   A patch root counts when its u and v are within this of [0,1]. */
+#define PV_PATCH_UV_TOL     1e-7
+/* ... and when its ray parameter is beyond the previous crossing's less
+   this fraction of that parameter (a ray leaving through an edge). */
+#define PV_PATCH_T_TOL      1e-9
+/* Newton inversion of the trilinear map: most iterations, and the step
+   (in parametric coordinates) below which it has converged. */
+#define PV_NEWTON_ITERS     20
+#define PV_NEWTON_TOL       1e-12
+/* Trilinear sampling: default step as a fraction of the opacity unit, and
+   the most samples in one cell. */
+#define PV_STEP_UNIT_FRACTION 0.125
+#define PV_STEP_MAX_PER_CELL  (1L << 20)
+/* The most rays per pixel (a square: n x n strata). */
+#define PV_RAYS_MAX         64
+
 /* Default opacity unit length, as a fraction of the grid's bounding-box
    diagonal: opacity values are the opacity of one unit of length. */
 #define PV_UNIT_FRACTION    0.02

@@ -242,6 +242,12 @@ typedef struct {
 int pvItemBufferNew(const pvGrid *g, const pvFacePlanes *fp,
                     const pvCamera *cam, pvItemBuffer **out);
 void pvItemBufferNix(pvItemBuffer *ib);
+/* The item buffer of stratum s of n x n: each pixel's fragments for the
+   ray through its sample point pvSamplePoint(x, y, s, n) instead of its
+   centre (n = 1: exactly pvItemBufferNew). */
+int pvItemBufferNewStratum(const pvGrid *g, const pvFacePlanes *fp,
+                           const pvCamera *cam, int n, int s,
+                           pvItemBuffer **out);
 
 /* ------------------------------------------------------------- transfer.c */
 
@@ -285,6 +291,52 @@ typedef enum {
   PV_WEIGHT_EQUAL = 1     /* every face crossing weighs the same */
 } pvWeighting;
 
+/* Face intersection of a walk (walkmodes.c; PLANE is the paper's). */
+typedef enum {
+  PV_ISECT_PLANE = 0,   /* the averaged face plane, float (pvWalkPixel) */
+  PV_ISECT_PLANE_DOUBLE,/* the same plane computed and kept in double */
+  PV_ISECT_PATCH,       /* the exact bilinear patch of the face */
+  PV_ISECT_EMBREE       /* Embree's two triangles per face (pvScene.path) */
+} pvIntersect;
+
+/* Where the data is sampled (walkmodes.c; FACE is the paper's). */
+typedef enum {
+  PV_SAMPLE_FACE = 0,   /* one value per face crossing, bilinear on it */
+  PV_SAMPLE_TRILINEAR   /* inside each cell at steps of at most `step`,
+                           trilinear in the cell's parametric coordinates */
+} pvSampling;
+
+/* The face planes in double (planed.c), indexed as pvFacePlanes. */
+typedef struct {
+  double n[3];
+  double d;
+} pvPlaneD;
+typedef struct {
+  int ni, nj, nk;
+  pvPlaneD *fam[3];
+  size_t count[3];
+} pvFacePlanesD;
+
+/* One crossing of an external path (the Embree reference), in
+   pvCrossing's convention; entry = 1 for the first crossing after the ray
+   enters the grid (it names the cell entered). */
+typedef struct {
+  double t;
+  uint32_t cell;
+  uint8_t face;
+  uint8_t entry;
+} pvPathHit;
+
+/* A source of ray paths from outside libpvolvis: trace fills the
+   crossings of org + t dir in order, points *hits at storage it owns (one
+   per thread, valid until that thread's next call) and returns their
+   count, or -1 on failure (message in pvErrMsg()). */
+typedef struct pvPathSource {
+  long (*trace)(const struct pvPathSource *ps, const double org[3],
+                const double dir[3], const pvPathHit **hits);
+  void *ctx;
+} pvPathSource;
+
 /* Everything a ray needs, shared read-only by all threads: the paper's
    structures passed to m_fork (grid geometry, solution values, face
    planes, item buffer, view and shading, output). */
@@ -299,6 +351,18 @@ typedef struct {
   pvWeighting weighting;
   double unit;              /* opacity unit length (distance weighting) */
   long stepBound;           /* most cell steps of one walk */
+  /* accuracy modes (walkmodes.c): all zero, the paper's walk
+     (pvWalkPixel); anything else is walked by pvWalkModesPixel */
+  pvIntersect intersect;
+  pvSampling sampling;
+  double step;              /* trilinear: longest sample step (length) */
+  int rays;                 /* rays per pixel, n x n stratified: 1 (or 0),
+                               4, 16, 64 */
+  const pvItemBuffer *const *ibs; /* rays > 1: stratum s's item buffer */
+  const pvFacePlanesD *planesD;   /* PV_ISECT_PLANE_DOUBLE */
+  const pvPathSource *path;       /* PV_ISECT_EMBREE */
+  int hand;                 /* patch: +1 right-handed grid, -1 left (0:
+                               +1), see pvGridHand */
 } pvScene;
 
 /* One face crossing of a walk, recorded on request. */
@@ -334,6 +398,88 @@ double pvFaceInterp(const pvGrid *g, const pvField *f, int i, int j, int k,
 /* Per-cell IBLANK flags (NULL if the grid has no IBLANK). */
 uint8_t *pvCellBlankNew(const pvGrid *g);
 void pvSceneDefaults(pvScene *sc);
+
+/* ----------------------------------------------------------- walkmodes.c */
+
+/* 1 if sc selects the paper's walk (pvWalkPixel), 0 if an accuracy mode. */
+int pvSceneFaithful(const pvScene *sc);
+/* Walk pixel (x,y) under sc's modes: sc->rays stratified rays (averaged),
+   each walked with sc->intersect and sampled with sc->sampling.  ray gets
+   the average colour and opacity; walls and tests are summed over the
+   rays; covered, lost, stuck are 1 if any ray's is. */
+void pvWalkModesPixel(const pvScene *sc, int x, int y, pvRay *ray);
+/* One ray of the modes: org + t dir entering where item buffer ib's pixel
+   p says (dir must be the ray of that item buffer's sample; ib unused by
+   PV_ISECT_EMBREE).  Crossings are recorded as by pvWalkPixel if rec is
+   not NULL (value: the face value, or with trilinear sampling the last
+   sample's). */
+void pvWalkModesRay(const pvScene *sc, const pvItemBuffer *ib, size_t p,
+                    const double org[3], const double dir[3], pvRay *ray,
+                    pvCrossing *rec, long cap, long *nrec);
+/* Names of the modes (for configs and tables); Parse returns -1 if
+   unknown. */
+const char *pvIntersectName(pvIntersect m);
+const char *pvSamplingName(pvSampling m);
+int pvIntersectParse(const char *s);
+int pvSamplingParse(const char *s);
+
+/* --------------------------------------------------------------- planed.c */
+
+int pvFacePlanesDNew(const pvGrid *g, pvFacePlanesD **out);
+void pvFacePlanesDNix(pvFacePlanesD *fp);
+
+/* ---------------------------------------------------------------- patch.c */
+
+/* A ray with two unit normals across it (n1, n2, D orthonormal; D unit). */
+typedef struct {
+  double E[3], D[3], n1[3], n2[3];
+} pvRayFrame;
+
+/* A ray's intersection with a bilinear patch: ray parameter, patch
+   coordinates (u along a->b, v along a->d) and (Pu x Pv) . D, whose sign
+   says which way the ray crosses (Pu x Pv is oriented as the face plane's
+   normal (c - a) x (d - b)). */
+typedef struct {
+  double t, u, v, nd;
+} pvPatchHit;
+
+void pvRayFrameSet(pvRayFrame *rf, const double E[3], const double D[3]);
+/* Intersections of the ray with the bilinear patch
+   P(u,v) = (1-u)(1-v) a + u(1-v) b + uv c + (1-u)v d: the roots with u and
+   v within PV_PATCH_UV_TOL of [0,1], sorted by t.  Returns 0, 1 or 2. */
+int pvPatchIntersect(const pvRayFrame *rf, const float *a, const float *b,
+                     const float *c, const float *d, pvPatchHit hit[2]);
+
+/* -------------------------------------------------------------- cellmap.c */
+
+/* The trilinear map of one cell, x(r,s,q) = o + sum of coefficient vectors
+   times 1, r, s, q, rs, rq, sq, rsq, and the data's trilinear blend. */
+typedef struct {
+  double o[3];      /* corner (i,j,k) */
+  double c[8][3];   /* c[0] = 0 */
+  double f[8];      /* data at the corners, index di + 2 dj + 4 dk */
+} pvCellMap;
+
+void pvCellMapSet(pvCellMap *m, const pvGrid *g, const float *fv, int i,
+                  int j, int k);
+/* Parametric coordinates rst of point X in the cell by Newton's method
+   from the guess rst (PV_NEWTON_ITERS at most); returns the iterations, or
+   -1 if the Jacobian was singular.  rst is clamped to [0,1]. */
+int pvCellMapInvert(const pvCellMap *m, const double X[3], double rst[3]);
+/* The data's trilinear blend at rst. */
+double pvCellMapValue(const pvCellMap *m, const double rst[3]);
+/* The grid's handedness: +1 if most cells have a positive Jacobian at
+   their centre ((di x dj) . dk), -1 if most are negative. */
+int pvGridHand(const pvGrid *g);
+
+/* ------------------------------------------------------------- stratify.c */
+
+/* The sample point of stratum s (0 .. n*n-1, row-major) of pixel (x,y):
+   (x + (s % n + jx) / n, y + (s / n + jy) / n), the jitter jx, jy in
+   [0,1) a hash of (x, y, s, n); n = 1 gives the centre (x+0.5, y+0.5). */
+void pvSamplePoint(int x, int y, int s, int n, double *px, double *py);
+/* n for a rays-per-pixel count (1, 4, 16, 64 -> 1, 2, 4, 8), or 0. */
+int pvRaysSide(int rays);
 
 /* --------------------------------------------------------------- image.c */
 

@@ -39,9 +39,11 @@ static double threadCPU(void) {
 
 void pvRenderScanline(const pvScene *sc, int y, float *row, pvStats *st) {
   const int W = sc->cam->width;
+  const int faithful = pvSceneFaithful(sc); /* the paper's walk, or a mode (walkmodes.c) */
   for (int x = 0; x < W; x++) {
     pvRay ray;
-    pvWalkPixel(sc, x, y, &ray, NULL, 0, NULL);
+    if (faithful) pvWalkPixel(sc, x, y, &ray, NULL, 0, NULL);
+    else pvWalkModesPixel(sc, x, y, &ray);
     row[4 * x + 0] = (float)ray.rgb[0];
     row[4 * x + 1] = (float)ray.rgb[1];
     row[4 * x + 2] = (float)ray.rgb[2];

@@ -26,6 +26,7 @@
 
 #include "pvolvis.h"
 #include "pvprivate.h"
+#include "walkinline.h"
 
 void pvSceneDefaults(pvScene *sc) {
   memset(sc, 0, sizeof *sc);
@@ -49,83 +50,6 @@ uint8_t *pvCellBlankNew(const pvGrid *g) {
   return b;
 }
 
-/* Inverse bilinear map of p on the quad P0 P1 P2 P3 (2-D, after dropping
-   the axis `ax`, the face normal's dominant one), then the bilinear blend
-   of the four values. */
-static inline __attribute__((always_inline)) double interpQuad(const float *P0, const float *P1, const float *P2, const float *P3,
-                                const float *val4, int ax, const double p[3]) {
-  const int x = ax == 0 ? 1 : 0, y = ax == 2 ? 1 : 2;
-  double ex = (double)P1[x] - P0[x], ey = (double)P1[y] - P0[y];
-  double fx = (double)P3[x] - P0[x], fy = (double)P3[y] - P0[y];
-  double gx = ((double)P0[x] - P1[x]) + ((double)P2[x] - P3[x]), gy = ((double)P0[y] - P1[y]) + ((double)P2[y] - P3[y]);
-  double hx = p[x] - P0[x], hy = p[y] - P0[y];
-  double k2 = gx * fy - gy * fx;
-  double k1 = ex * fy - ey * fx + hx * gy - hy * gx;
-  double k0 = hx * ey - hy * ex;
-  double u, v;
-  double scale = fabs(ex * fy - ey * fx) + 1e-300;
-  if (fabs(k2) < 1e-9 * scale) {
-    v = k1 != 0 ? -k0 / k1 : 0.5;
-  } else {
-    double w = k1 * k1 - 4 * k0 * k2;
-    w = w > 0 ? sqrt(w) : 0;
-    double ik2 = 0.5 / k2;
-    v = (-k1 - w) * ik2;
-    if (v < -1e-6 || v > 1 + 1e-6) v = (-k1 + w) * ik2;
-  }
-  double dx = ex + gx * v, dy = ey + gy * v;
-  if (fabs(dx) > fabs(dy)) u = (hx - fx * v) / dx;
-  else u = dy != 0 ? (hy - fy * v) / dy : 0.5;
-  if (!(u >= 0)) u = 0;
-  if (!(u <= 1)) u = 1;
-  if (!(v >= 0)) v = 0;
-  if (!(v <= 1)) v = 1;
-  return (1 - u) * (1 - v) * val4[0] + u * (1 - v) * val4[1] + u * v * val4[2] + (1 - u) * v * val4[3];
-}
-
-/* Point-index offsets of the vertices a b c d of each cell face from the
-   cell's first point, for point strides sj = ni, sk = ni*nj. */
-static inline void faceOffsets(int face, size_t sj, size_t sk, size_t o[4]) {
-  switch (face) {
-  case 0: o[0] = 0; o[1] = sj; o[2] = sj + sk; o[3] = sk; break;
-  case 1: o[0] = 1; o[1] = 1 + sj; o[2] = 1 + sj + sk; o[3] = 1 + sk; break;
-  case 2: o[0] = 0; o[1] = 1; o[2] = 1 + sk; o[3] = sk; break;
-  case 3: o[0] = sj; o[1] = sj + 1; o[2] = sj + 1 + sk; o[3] = sj + sk; break;
-  case 4: o[0] = 0; o[1] = 1; o[2] = 1 + sj; o[3] = sj; break;
-  default: o[0] = sk; o[1] = sk + 1; o[2] = sk + 1 + sj; o[3] = sk + sj; break;
-  }
-}
-
-static inline int dominantAxis(const float n[3]) {
-  float a0 = fabsf(n[0]), a1 = fabsf(n[1]), a2 = fabsf(n[2]);
-  return a1 > a0 ? (a2 > a1 ? 2 : 1) : (a2 > a0 ? 2 : 0);
-}
-
-/* The value on face `face` of the cell whose first point is p0, at x. */
-static inline __attribute__((always_inline)) double faceValue(const pvGrid *g, const float *fv, size_t p0, int face, const float *n,
-                               const double x[3]) {
-  size_t o[4];
-  const size_t sj = (size_t)g->ni, sk = (size_t)g->ni * g->nj;
-  faceOffsets(face, sj, sk, o);
-  const float val4[4] = {fv[p0 + o[0]], fv[p0 + o[1]], fv[p0 + o[2]], fv[p0 + o[3]]};
-  return interpQuad(g->xyz + 3 * (p0 + o[0]), g->xyz + 3 * (p0 + o[1]), g->xyz + 3 * (p0 + o[2]),
-                    g->xyz + 3 * (p0 + o[3]), val4, dominantAxis(n), x);
-}
-
-/* The face plane of each face of cell (i,j,k). */
-static inline void cellPlanes(const pvFacePlanes *fp, int i, int j, int k, const pvPlane *pl[6]) {
-  const size_t ni = (size_t)fp->ni, nj = (size_t)fp->nj;
-  const size_t bi = (size_t)i + ni * ((size_t)j + (nj - 1) * (size_t)k);
-  const size_t bj = (size_t)i + (ni - 1) * ((size_t)j + nj * (size_t)k);
-  const size_t bk = (size_t)i + (ni - 1) * ((size_t)j + (nj - 1) * (size_t)k);
-  pl[0] = fp->fam[0] + bi;
-  pl[1] = fp->fam[0] + bi + 1;
-  pl[2] = fp->fam[1] + bj;
-  pl[3] = fp->fam[1] + bj + (ni - 1);
-  pl[4] = fp->fam[2] + bk;
-  pl[5] = fp->fam[2] + bk + (ni - 1) * (nj - 1);
-}
-
 double pvFaceInterp(const pvGrid *g, const pvField *f, int i, int j, int k, int face, const double p[3]) {
   size_t v[4];
   double e1[3], e2[3];
@@ -139,19 +63,6 @@ double pvFaceInterp(const pvGrid *g, const pvField *f, int i, int j, int k, int 
   n[1] = (float)(e1[2] * e2[0] - e1[0] * e2[2]);
   n[2] = (float)(e1[0] * e2[1] - e1[1] * e2[0]);
   return faceValue(g, f->v, PV_PIDX(g, i, j, k), face, n, p);
-}
-
-/* Composite one crossing of value v with weight w. */
-static inline void composite(const pvTransfer *tf, pvRay *ray, double *T, double v, double w) {
-  double rgb[3], sigma;
-  if (!(w > 0)) return;
-  pvTransferLookup(tf, v, rgb, &sigma);
-  if (!(sigma > 0)) return;
-  const double ta = *T * (1.0 - (double)expf((float)(-sigma * w)));
-  ray->rgb[0] += ta * rgb[0];
-  ray->rgb[1] += ta * rgb[1];
-  ray->rgb[2] += ta * rgb[2];
-  *T -= ta;
 }
 
 void pvWalkPixel(const pvScene *sc, int x, int y, pvRay *ray, pvCrossing *rec, long cap, long *nrec) {

@@ -1,0 +1,79 @@
+/*
+** modes.c -- the accuracy modes of a loaded scene (walkmodes.c): what each
+** needs beyond the faithful walk's data, built once per scene (double face
+** planes, the grid's handedness, the Embree path source) or per view (an
+** item buffer per stratum of the pixel when there are several rays per
+** pixel), and released with the scene.
+*/
+#include <stdlib.h>
+#include <string.h>
+
+#include "harness.h"
+
+struct pvhModes {
+  pvFacePlanesD *planesD;
+  pvPathSource *path;
+  pvItemBuffer **ibs;
+  int nibs;
+};
+
+static void freeStrata(struct pvhModes *m) {
+  for (int q = 0; q < m->nibs; q++) pvItemBufferNix(m->ibs[q]);
+  free(m->ibs);
+  m->ibs = NULL;
+  m->nibs = 0;
+}
+
+int pvhSceneModesView(pvhScene *s) {
+  struct pvhModes *m = s->modes;
+  int rc, n;
+  if (!m) return PV_OK;
+  freeStrata(m);
+  s->sc.ibs = NULL;
+  n = s->sc.rays > 1 ? pvRaysSide(s->sc.rays) : 1;
+  if (n <= 1) return PV_OK;
+  m->ibs = pvCalloc((size_t)n * n, sizeof *m->ibs, "strata item buffers");
+  if (!m->ibs) return PV_ERESOURCE;
+  for (int q = 0; q < n * n; q++) {
+    if ((rc = pvItemBufferNewStratum(s->grid, s->planes, &s->cam, n, q, &m->ibs[q]))) { freeStrata(m); return rc; }
+    m->nibs++;
+  }
+  s->sc.ibs = (const pvItemBuffer *const *)m->ibs;
+  return PV_OK;
+}
+
+int pvhSceneModes(pvhScene *s, int intersect, int sampling, double step, int rays) {
+  int rc;
+  if (intersect < PV_ISECT_PLANE || intersect > PV_ISECT_EMBREE)
+    return pvErrSet(PV_ECONFIG, "[render] intersect: mode %d: expected plane, plane-double, patch or embree", intersect);
+  if (sampling != PV_SAMPLE_FACE && sampling != PV_SAMPLE_TRILINEAR)
+    return pvErrSet(PV_ECONFIG, "[render] sampling: mode %d: expected face or trilinear", sampling);
+  if (rays < 0 || rays > PV_RAYS_MAX || (rays > 1 && !pvRaysSide(rays)))
+    return pvErrSet(PV_ECONFIG, "[render] rays: %d: expected 1, 4, 16 or 64 (n x n strata)", rays);
+  if (!(step >= 0)) return pvErrSet(PV_ECONFIG, "[render] step: %g: expected a positive length", step);
+  if (!s->modes && !(s->modes = pvCalloc(1, sizeof *s->modes, "accuracy modes"))) return PV_ERESOURCE;
+  struct pvhModes *m = s->modes;
+  s->sc.intersect = (pvIntersect)intersect;
+  s->sc.sampling = (pvSampling)sampling;
+  s->sc.step = step > 0 ? step : PV_STEP_UNIT_FRACTION * s->sc.unit;
+  s->sc.rays = rays > 1 ? rays : 1;
+  s->sc.hand = pvGridHand(s->grid);
+  if (intersect == PV_ISECT_PLANE_DOUBLE && !m->planesD && (rc = pvFacePlanesDNew(s->grid, &m->planesD))) return rc;
+  s->sc.planesD = m->planesD;
+  if (intersect == PV_ISECT_EMBREE && !m->path && (rc = pvhPathSourceNew(s->grid, 0, &m->path))) return rc;
+  s->sc.path = m->path;
+  return pvhSceneModesView(s);
+}
+
+void pvhSceneModesNix(pvhScene *s) {
+  struct pvhModes *m = s->modes;
+  if (!m) return;
+  freeStrata(m);
+  pvFacePlanesDNix(m->planesD);
+  pvhPathSourceNix(m->path);
+  free(m);
+  s->modes = NULL;
+  s->sc.ibs = NULL;
+  s->sc.planesD = NULL;
+  s->sc.path = NULL;
+}

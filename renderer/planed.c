@@ -1,0 +1,61 @@
+/*
+** planed.c -- the face planes in double: the paper's averaged plane of
+** every cell face (normal = cross product of the diagonals, offset = mean
+** of the four vertices' offsets), computed as faceplane.c does but kept in
+** double instead of rounded to float.  The plane-double accuracy mode
+** (walkmodes.c) walks these.  A collapsed or non-finite face gets n = 0,
+** d = 0, never an exit.
+*/
+#include <math.h>
+#include <stdlib.h>
+
+#include "pvolvis.h"
+
+static void planeOf(const pvGrid *g, const size_t v[4], pvPlaneD *pl) {
+  const float *a = g->xyz + 3 * v[0], *b = g->xyz + 3 * v[1], *c = g->xyz + 3 * v[2], *d = g->xyz + 3 * v[3];
+  double e1[3], e2[3], n[3], off = 0;
+  for (int q = 0; q < 3; q++) { e1[q] = (double)c[q] - a[q]; e2[q] = (double)d[q] - b[q]; }
+  n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+  n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+  n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+  for (int q = 0; q < 3; q++) off += n[q] * (((double)a[q] + b[q]) + ((double)c[q] + d[q]));
+  off *= 0.25;
+  if (!isfinite(off) || !isfinite(n[0]) || !isfinite(n[1]) || !isfinite(n[2])) { n[0] = n[1] = n[2] = 0; off = 0; }
+  for (int q = 0; q < 3; q++) pl->n[q] = n[q];
+  pl->d = off;
+}
+
+int pvFacePlanesDNew(const pvGrid *g, pvFacePlanesD **out) {
+  pvFacePlanesD *fp = pvCalloc(1, sizeof *fp, "double face planes");
+  const int ni = g->ni, nj = g->nj, nk = g->nk;
+  if (!fp) return PV_ERESOURCE;
+  fp->ni = ni; fp->nj = nj; fp->nk = nk;
+  fp->count[0] = (size_t)ni * (nj - 1) * (nk - 1);
+  fp->count[1] = (size_t)(ni - 1) * nj * (nk - 1);
+  fp->count[2] = (size_t)(ni - 1) * (nj - 1) * nk;
+  for (int f = 0; f < 3; f++) {
+    fp->fam[f] = pvMalloc(fp->count[f], sizeof(pvPlaneD), "double face planes");
+    if (!fp->fam[f]) { pvFacePlanesDNix(fp); return PV_ERESOURCE; }
+  }
+  /* the faces of each family through pvFaceIndex / pvFaceVertices: face
+     0, 2, 4 of every cell, and the last layer's 1, 3, 5 */
+  for (int k = 0; k < nk - 1; k++)
+    for (int j = 0; j < nj - 1; j++)
+      for (int i = 0; i < ni - 1; i++)
+        for (int face = 0; face < 6; face++) {
+          if (face % 2 == 1 && !pvFaceOnBoundary(g, i, j, k, face)) continue;
+          size_t v[4];
+          int fam;
+          size_t idx = pvFaceIndex(g, i, j, k, face, &fam);
+          pvFaceVertices(g, i, j, k, face, v);
+          planeOf(g, v, &fp->fam[fam][idx]);
+        }
+  *out = fp;
+  return PV_OK;
+}
+
+void pvFacePlanesDNix(pvFacePlanesD *fp) {
+  if (!fp) return;
+  for (int f = 0; f < 3; f++) free(fp->fam[f]);
+  free(fp);
+}

@@ -1,0 +1,497 @@
+/*
+** walkmodes.c -- the accuracy modes of the walk: the same grid-coherence
+** walk as walk.c (the item buffer's entries, cell to cell, re-entry of the
+** non-convex domain, the step bound), with any of
+**   intersection  PV_ISECT_PLANE         the paper's averaged face plane
+**                                        in float (walk.c's rule exactly),
+**                 PV_ISECT_PLANE_DOUBLE  the same plane in double,
+**                 PV_ISECT_PATCH         the face's exact bilinear patch
+**                                        (patch.c),
+**                 PV_ISECT_EMBREE        the path of Embree's triangles,
+**                                        from pvScene.path (not a walk);
+**   sampling      PV_SAMPLE_FACE         one value per face crossing,
+**                                        bilinear on the face (the paper),
+**                 PV_SAMPLE_TRILINEAR    inside each cell crossed, the
+**                                        segment split into the fewest equal
+**                                        steps no longer than pvScene.step,
+**                                        one sample at each step's middle,
+**                                        trilinear in the cell's parametric
+**                                        coordinates (cellmap.c: Newton from
+**                                        the straight line between the entry
+**                                        and exit coordinates);
+**   rays          1 (the pixel centre) or n x n stratified rays, each from
+**                 its stratum's item buffer (pvScene.ibs), averaged (a box
+**                 filter over the pixel).
+** Weighting as walk.c's: under distance weighting a face crossing weighs
+** its distance from the previous one, a trilinear sample its step, over the
+** unit; under equal weighting every face crossing weighs 1, and with
+** trilinear sampling every cell crossed weighs 1, shared by its samples.
+** Compositing is walk.c's with float exp under PV_ISECT_PLANE (so plane,
+** face, 1 ray is pvWalkPixel's image) and in double (expm1) otherwise.
+**
+** The exit from a cell.  Planes (float and double): the smallest plane
+** parameter beyond the entry among the other five faces (the paper's rule,
+** as walk.c).  Patch: every root of the six patches at which the ray goes
+** out of the cell (the patch normal, oriented outward by the face's side
+** and the grid's handedness, along the ray), beyond the entry less
+** PV_PATCH_T_TOL of it; the smallest is the exit, clamped to the entry (a
+** ray through an edge steps through the cell with zero length).  The entry
+** face takes part: a twisted face can be left through its second root.
+**
+** The mode is chosen once per ray (a function per intersection and
+** sampling, the template walkT specialised by constant arguments): the
+** faithful path, pvWalkPixel, never sees any of this.
+*/
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "pvolvis.h"
+#include "pvprivate.h"
+#include "walkinline.h"
+
+/* Outward sign of each cell face's plane normal (c - a) x (d - b) in a
+   right-handed cell. */
+static const int sideOut[6] = {-1, 1, 1, -1, -1, 1};
+
+int pvSceneFaithful(const pvScene *sc) {
+  return sc->intersect == PV_ISECT_PLANE && sc->sampling == PV_SAMPLE_FACE && sc->rays <= 1;
+}
+
+static const char *const isectNames[] = {"plane", "plane-double", "patch", "embree"};
+static const char *const sampNames[] = {"face", "trilinear"};
+
+const char *pvIntersectName(pvIntersect m) { return (unsigned)m < 4 ? isectNames[m] : "?"; }
+const char *pvSamplingName(pvSampling m) { return (unsigned)m < 2 ? sampNames[m] : "?"; }
+int pvIntersectParse(const char *s) {
+  for (int q = 0; q < 4; q++) if (!strcmp(s, isectNames[q])) return q;
+  return -1;
+}
+int pvSamplingParse(const char *s) {
+  for (int q = 0; q < 2; q++) if (!strcmp(s, sampNames[q])) return q;
+  return -1;
+}
+
+/* One ray being walked, and its compositing. */
+typedef struct {
+  const pvScene *sc;
+  const pvGrid *g;
+  const float *fv;
+  const pvTransfer *tf;
+  const uint8_t *blank;
+  pvRay *ray;
+  double E[3], D[3];
+  pvRayFrame rf;
+  double T, invUnit, step;
+  int equal, hand;
+  size_t sj, sk;
+  double pe[3];       /* trilinear: where the ray entered the current cell */
+  float lastValue;
+} walker;
+
+/* The cell being walked. */
+typedef struct {
+  int i, j, k;
+  size_t cell, p0;
+  int blank;
+} wcell;
+
+PV_INLINE void cellAt(const walker *w, wcell *c, int i, int j, int k) {
+  c->i = i; c->j = j; c->k = k;
+  c->cell = PV_CIDX(w->g, i, j, k);
+  c->p0 = PV_PIDX(w->g, i, j, k);
+  c->blank = w->blank && w->blank[c->cell];
+}
+
+PV_INLINE void faceCorners(const walker *w, const wcell *c, int f, const float *P[4], float val[4]) {
+  size_t o[4];
+  faceOffsets(f, w->sj, w->sk, o);
+  for (int q = 0; q < 4; q++) {
+    P[q] = w->g->xyz + 3 * (c->p0 + o[q]);
+    val[q] = w->fv[c->p0 + o[q]];
+  }
+}
+
+PV_INLINE int domAxisD(const double n[3]) {
+  double a0 = fabs(n[0]), a1 = fabs(n[1]), a2 = fabs(n[2]);
+  return a1 > a0 ? (a2 > a1 ? 2 : 1) : (a2 > a0 ? 2 : 0);
+}
+
+/* The double planes of cell (i,j,k), indexed as cellPlanes. */
+PV_INLINE void cellPlanesD(const pvFacePlanesD *fp, int i, int j, int k, const pvPlaneD *pl[6]) {
+  const size_t ni = (size_t)fp->ni, nj = (size_t)fp->nj;
+  const size_t bi = (size_t)i + ni * ((size_t)j + (nj - 1) * (size_t)k);
+  const size_t bj = (size_t)i + (ni - 1) * ((size_t)j + nj * (size_t)k);
+  const size_t bk = (size_t)i + (ni - 1) * ((size_t)j + (nj - 1) * (size_t)k);
+  pl[0] = fp->fam[0] + bi;
+  pl[1] = fp->fam[0] + bi + 1;
+  pl[2] = fp->fam[1] + bj;
+  pl[3] = fp->fam[1] + bj + (ni - 1);
+  pl[4] = fp->fam[2] + bk;
+  pl[5] = fp->fam[2] + bk + (ni - 1) * (nj - 1);
+}
+
+PV_INLINE void compositeD(const pvTransfer *tf, pvRay *ray, double *T, double v, double w) {
+  double rgb[3], sigma;
+  if (!(w > 0)) return;
+  pvTransferLookup(tf, v, rgb, &sigma);
+  if (!(sigma > 0)) return;
+  const double ta = *T * -expm1(-sigma * w);
+  ray->rgb[0] += ta * rgb[0];
+  ray->rgb[1] += ta * rgb[1];
+  ray->rgb[2] += ta * rgb[2];
+  *T -= ta;
+}
+
+PV_INLINE void add(walker *w, double v, double wt, const int fexp) {
+  if (fexp) composite(w->tf, w->ray, &w->T, v, wt);
+  else compositeD(w->tf, w->ray, &w->T, v, wt);
+}
+
+/* Parametric coordinates of point (u,v) of face f. */
+PV_INLINE void faceParam(int f, double u, double v, double rst[3]) {
+  const double s = (double)(f & 1);
+  switch (f >> 1) {
+  case 0: rst[0] = s; rst[1] = u; rst[2] = v; break;
+  case 1: rst[0] = u; rst[1] = s; rst[2] = v; break;
+  default: rst[0] = u; rst[1] = v; rst[2] = s; break;
+  }
+}
+
+/* Trilinear samples of the segment [t0, t1] of cell c, from parametric
+   coordinates p0 to p1 (the guesses). */
+static void segment(walker *w, const wcell *c, double t0, double t1, const double p0[3], const double p1[3],
+                    const int fexp) {
+  double L = t1 - t0;
+  if (!(L > 0)) return;
+  double ns = ceil(L / w->step);
+  long n = ns < 1 ? 1 : ns > (double)PV_STEP_MAX_PER_CELL ? PV_STEP_MAX_PER_CELL : (long)ns;
+  pvCellMap m;
+  pvCellMapSet(&m, w->g, w->fv, c->i, c->j, c->k);
+  const double h = L / n, wt = w->equal ? 1.0 / n : h * w->invUnit;
+  for (long s = 0; s < n; s++) {
+    const double f = (s + 0.5) / n, t = t0 + (s + 0.5) * h;
+    double X[3], rst[3];
+    for (int a = 0; a < 3; a++) {
+      X[a] = w->E[a] + t * w->D[a];
+      rst[a] = p0[a] + f * (p1[a] - p0[a]);
+    }
+    pvCellMapInvert(&m, X, rst);
+    double v = pvCellMapValue(&m, rst);
+    w->lastValue = (float)v;
+    add(w, v, wt, fexp);
+  }
+}
+
+/* A crossing entering the grid through face fe of c at t, (u,v) on it. */
+PV_INLINE void onEntry(walker *w, const wcell *c, int fe, double t, double u, double v, pvCrossing *rec, long cap,
+                       long *nr, const int samp, const int fexp) {
+  w->ray->walls++;
+  float val = 0;
+  if (samp == PV_SAMPLE_FACE) {
+    const float *P[4];
+    float f4[4];
+    faceCorners(w, c, fe, P, f4);
+    double x = blend4(f4, u, v);
+    val = (float)x;
+    if (w->equal && !c->blank) add(w, x, 1.0, fexp);
+  } else {
+    faceParam(fe, u, v, w->pe);
+  }
+  if (rec && *nr < cap) {
+    pvCrossing *r = &rec[(*nr)++];
+    r->t = t; r->cell = (uint32_t)c->cell; r->face = (uint8_t)fe; r->value = val;
+  }
+}
+
+/* A crossing leaving c through face bf at t (the previous crossing at
+   tPrev), (u,v) on it. */
+PV_INLINE void onExit(walker *w, const wcell *c, int bf, double tPrev, double t, double u, double v, pvCrossing *rec,
+                      long cap, long *nr, const int samp, const int fexp) {
+  w->ray->walls++;
+  float val;
+  if (samp == PV_SAMPLE_FACE) {
+    const float *P[4];
+    float f4[4];
+    faceCorners(w, c, bf, P, f4);
+    double x = blend4(f4, u, v);
+    val = (float)x;
+    if (!c->blank) add(w, x, w->equal ? 1.0 : (t - tPrev) * w->invUnit, fexp);
+  } else {
+    double px[3];
+    faceParam(bf, u, v, px);
+    if (!c->blank) segment(w, c, tPrev, t, w->pe, px, fexp);
+    val = w->lastValue;
+    faceParam(bf ^ 1, u, v, w->pe); /* the neighbour's entry */
+  }
+  if (rec && *nr < cap) {
+    pvCrossing *r = &rec[(*nr)++];
+    r->t = t; r->cell = (uint32_t)c->cell; r->face = (uint8_t)bf; r->value = val;
+  }
+}
+
+/* (u,v) of the point at t on face f of c, by the inverse bilinear map in
+   the plane of the axes other than ax. */
+PV_INLINE void uvAt(const walker *w, const wcell *c, int f, int ax, double t, double *u, double *v) {
+  const float *P[4];
+  float f4[4];
+  double X[3] = {w->E[0] + t * w->D[0], w->E[1] + t * w->D[1], w->E[2] + t * w->D[2]};
+  faceCorners(w, c, f, P, f4);
+  quadUV(P[0], P[1], P[2], P[3], ax, X, u, v);
+}
+
+/* Patch entry through face fe near the item buffer's t: the inward root
+   nearest it. Returns 0 if the patch has none. */
+PV_INLINE int patchEntry(walker *w, const wcell *c, int fe, double tGuess, double *t, double *u, double *v) {
+  const float *P[4];
+  float f4[4];
+  pvPatchHit h[2];
+  faceCorners(w, c, fe, P, f4);
+  int n = pvPatchIntersect(&w->rf, P[0], P[1], P[2], P[3], h);
+  int best = -1;
+  double bd = HUGE_VAL;
+  for (int q = 0; q < n; q++) {
+    if (!(sideOut[fe] * w->hand * h[q].nd < 0)) continue;
+    double d = fabs(h[q].t - tGuess);
+    if (d < bd) { bd = d; best = q; }
+  }
+  if (best < 0) return 0;
+  *t = h[best].t; *u = h[best].u; *v = h[best].v;
+  return 1;
+}
+
+/* The walk of one ray from item buffer ib's pixel p, specialised by isect
+   (PLANE, PLANE_DOUBLE, PATCH) and samp. */
+PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *rec, long cap, long *nrec,
+                     const int isect, const int samp) {
+  const pvScene *sc = w->sc;
+  const pvGrid *g = w->g;
+  const int fexp = isect == PV_ISECT_PLANE;
+  const int ci = g->ni - 1, cj = g->nj - 1, ck = g->nk - 1;
+  pvRay *ray = w->ray;
+  uint32_t q = ib->start[p];
+  const uint32_t qe = ib->start[p + 1];
+  const double *E = w->E, *D = w->D;
+  double tDone = -HUGE_VAL;
+  long nr = 0, steps = 0;
+  if (q == qe) goto done;
+  ray->covered = 1;
+  for (; q < qe; q++) {
+    const pvFrag *fr = &ib->frag[q];
+    wcell c;
+    int i, j, k, fe = fr->face;
+    double tPrev = fr->t, u = 0.5, v = 0.5;
+    pvGridCellIJK(g, fr->cell, &i, &j, &k);
+    cellAt(w, &c, i, j, k);
+    /* where this mode enters */
+    if (isect == PV_ISECT_PLANE) {
+      if (tPrev < tDone - PV_REENTRY_TOL * fabs(tDone)) continue;
+      const pvPlane *pl[6];
+      cellPlanes(sc->planes, i, j, k, pl);
+      uvAt(w, &c, fe, dominantAxis(pl[fe]->n), tPrev, &u, &v);
+    } else if (isect == PV_ISECT_PLANE_DOUBLE) {
+      const pvPlaneD *pd[6];
+      cellPlanesD(sc->planesD, i, j, k, pd);
+      const pvPlaneD *P = pd[fe];
+      double t = (P->d - (P->n[0] * E[0] + P->n[1] * E[1] + P->n[2] * E[2])) / (P->n[0] * D[0] + P->n[1] * D[1] + P->n[2] * D[2]);
+      if (isfinite(t)) tPrev = t;
+      if (tPrev < tDone - PV_REENTRY_TOL * fabs(tDone)) continue;
+      uvAt(w, &c, fe, domAxisD(P->n), tPrev, &u, &v);
+    } else {
+      double t;
+      if (patchEntry(w, &c, fe, fr->t, &t, &u, &v)) tPrev = t;
+      else {
+        const pvPlane *pl[6];
+        cellPlanes(sc->planes, i, j, k, pl);
+        uvAt(w, &c, fe, dominantAxis(pl[fe]->n), tPrev, &u, &v);
+      }
+      if (tPrev < tDone - PV_REENTRY_TOL * fabs(tDone)) continue;
+    }
+    ray->entries++;
+    onEntry(w, &c, fe, tPrev, u, v, rec, cap, &nr, samp, fexp);
+
+    for (;;) {
+      if (++steps > sc->stepBound) { ray->stuck = 1; ray->lost = 1; goto done; }
+      double best = HUGE_VAL, bu = 0.5, bv = 0.5;
+      int bf = -1;
+      if (isect == PV_ISECT_PLANE) {
+        const pvPlane *pl[6];
+        cellPlanes(sc->planes, c.i, c.j, c.k, pl);
+        for (int f = 0; f < 6; f++) {
+          const pvPlane *P = pl[f];
+          double nd = (double)P->n[0] * D[0] + (double)P->n[1] * D[1] + (double)P->n[2] * D[2];
+          double no = (double)P->n[0] * E[0] + (double)P->n[1] * E[1] + (double)P->n[2] * E[2];
+          double t = ((double)P->d - no) / nd;
+          if (f != fe && t > tPrev && t < best) { best = t; bf = f; }
+        }
+        ray->tests += 5;
+        if (bf >= 0) uvAt(w, &c, bf, dominantAxis(pl[bf]->n), best, &bu, &bv);
+      } else if (isect == PV_ISECT_PLANE_DOUBLE) {
+        const pvPlaneD *pd[6];
+        cellPlanesD(sc->planesD, c.i, c.j, c.k, pd);
+        for (int f = 0; f < 6; f++) {
+          const pvPlaneD *P = pd[f];
+          double nd = P->n[0] * D[0] + P->n[1] * D[1] + P->n[2] * D[2];
+          double no = P->n[0] * E[0] + P->n[1] * E[1] + P->n[2] * E[2];
+          double t = (P->d - no) / nd;
+          if (f != fe && t > tPrev && t < best) { best = t; bf = f; }
+        }
+        ray->tests += 5;
+        if (bf >= 0) uvAt(w, &c, bf, domAxisD(pd[bf]->n), best, &bu, &bv);
+      } else {
+        const double tol = PV_PATCH_T_TOL * fabs(tPrev);
+        for (int f = 0; f < 6; f++) {
+          const float *P[4];
+          float f4[4];
+          pvPatchHit h[2];
+          faceCorners(w, &c, f, P, f4);
+          int n = pvPatchIntersect(&w->rf, P[0], P[1], P[2], P[3], h);
+          for (int r = 0; r < n; r++)
+            if (sideOut[f] * w->hand * h[r].nd > 0 && h[r].t > tPrev - tol && h[r].t < best) {
+              best = h[r].t; bf = f; bu = h[r].u; bv = h[r].v;
+            }
+        }
+        ray->tests += 6;
+        if (bf >= 0 && best < tPrev) best = tPrev;
+      }
+      if (bf < 0) { ray->lost = 1; tDone = tPrev; break; }
+      onExit(w, &c, bf, tPrev, best, bu, bv, rec, cap, &nr, samp, fexp);
+      tPrev = best;
+      /* step into the neighbour, or leave the grid */
+      int leave = 0, ni = c.i, nj = c.j, nk = c.k;
+      switch (bf) {
+      case 0: if (ni == 0) leave = 1; else ni--; break;
+      case 1: if (ni == ci - 1) leave = 1; else ni++; break;
+      case 2: if (nj == 0) leave = 1; else nj--; break;
+      case 3: if (nj == cj - 1) leave = 1; else nj++; break;
+      case 4: if (nk == 0) leave = 1; else nk--; break;
+      default: if (nk == ck - 1) leave = 1; else nk++; break;
+      }
+      if (leave) { tDone = tPrev; break; }
+      fe = bf ^ 1;
+      cellAt(w, &c, ni, nj, nk);
+    }
+  }
+done:
+  if (nrec) *nrec = nr;
+}
+
+/* The path of the external source (Embree), sampled as samp says. */
+PV_INLINE void walkExtT(walker *w, pvCrossing *rec, long cap, long *nrec, const int samp) {
+  const pvScene *sc = w->sc;
+  const pvPathHit *h;
+  long n = sc->path->trace(sc->path, w->E, w->D, &h), nr = 0;
+  pvRay *ray = w->ray;
+  wcell c;
+  double tPrev = 0;
+  int inside = 0;
+  memset(&c, 0, sizeof c);
+  if (n < 0) { ray->lost = 1; n = 0; }
+  for (long q = 0; q < n; q++) {
+    int i, j, k, f = h[q].face;
+    double u, v;
+    pvGridCellIJK(w->g, h[q].cell, &i, &j, &k);
+    if (h[q].entry || !inside || h[q].cell != c.cell) {
+      if (!h[q].entry && inside) ray->lost = 1; /* a path that jumps cells */
+      cellAt(w, &c, i, j, k);
+    }
+    size_t vv[4];
+    double e1[3], e2[3], nn[3];
+    pvFaceVertices(w->g, i, j, k, f, vv);
+    for (int a = 0; a < 3; a++) {
+      e1[a] = (double)w->g->xyz[3 * vv[2] + a] - w->g->xyz[3 * vv[0] + a];
+      e2[a] = (double)w->g->xyz[3 * vv[3] + a] - w->g->xyz[3 * vv[1] + a];
+    }
+    nn[0] = e1[1] * e2[2] - e1[2] * e2[1];
+    nn[1] = e1[2] * e2[0] - e1[0] * e2[2];
+    nn[2] = e1[0] * e2[1] - e1[1] * e2[0];
+    uvAt(w, &c, f, domAxisD(nn), h[q].t, &u, &v);
+    if (h[q].entry) {
+      ray->covered = 1;
+      ray->entries++;
+      onEntry(w, &c, f, h[q].t, u, v, rec, cap, &nr, samp, 0);
+      inside = 1;
+    } else {
+      onExit(w, &c, f, tPrev, h[q].t, u, v, rec, cap, &nr, samp, 0);
+      /* the next cell: across the face, if the next crossing agrees */
+      inside = q + 1 < n && !h[q + 1].entry;
+      if (inside) {
+        int ni, nj, nk;
+        pvGridCellIJK(w->g, h[q + 1].cell, &ni, &nj, &nk);
+        cellAt(w, &c, ni, nj, nk);
+        if (!(abs(ni - i) + abs(nj - j) + abs(nk - k) == 1)) w->pe[0] = w->pe[1] = w->pe[2] = 0.5;
+      }
+    }
+    tPrev = h[q].t;
+  }
+  ray->tests += n;
+  if (nrec) *nrec = nr;
+}
+
+static void wPF(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { walkT(w, ib, p, r, cap, n, PV_ISECT_PLANE, PV_SAMPLE_FACE); }
+static void wPT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { walkT(w, ib, p, r, cap, n, PV_ISECT_PLANE, PV_SAMPLE_TRILINEAR); }
+static void wDF(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { walkT(w, ib, p, r, cap, n, PV_ISECT_PLANE_DOUBLE, PV_SAMPLE_FACE); }
+static void wDT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { walkT(w, ib, p, r, cap, n, PV_ISECT_PLANE_DOUBLE, PV_SAMPLE_TRILINEAR); }
+static void wBF(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { walkT(w, ib, p, r, cap, n, PV_ISECT_PATCH, PV_SAMPLE_FACE); }
+static void wBT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { walkT(w, ib, p, r, cap, n, PV_ISECT_PATCH, PV_SAMPLE_TRILINEAR); }
+static void wEF(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { (void)ib; (void)p; walkExtT(w, r, cap, n, PV_SAMPLE_FACE); }
+static void wET(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { (void)ib; (void)p; walkExtT(w, r, cap, n, PV_SAMPLE_TRILINEAR); }
+
+typedef void (*walkFn)(walker *, const pvItemBuffer *, size_t, pvCrossing *, long, long *);
+static const walkFn walks[4][2] = {{wPF, wPT}, {wDF, wDT}, {wBF, wBT}, {wEF, wET}};
+
+static void walkerInit(walker *w, const pvScene *sc, const double org[3], const double dir[3], pvRay *ray) {
+  w->sc = sc;
+  w->g = sc->grid;
+  w->fv = sc->field->v;
+  w->tf = sc->tf;
+  w->blank = sc->cellBlank;
+  w->ray = ray;
+  for (int a = 0; a < 3; a++) { w->E[a] = org[a]; w->D[a] = dir[a]; }
+  if (sc->intersect == PV_ISECT_PATCH) pvRayFrameSet(&w->rf, org, dir);
+  w->T = 1;
+  w->invUnit = 1.0 / sc->unit;
+  w->step = sc->step > 0 ? sc->step : PV_STEP_UNIT_FRACTION * sc->unit;
+  w->equal = sc->weighting == PV_WEIGHT_EQUAL;
+  w->hand = sc->hand < 0 ? -1 : 1;
+  w->sj = (size_t)sc->grid->ni;
+  w->sk = (size_t)sc->grid->ni * sc->grid->nj;
+  w->pe[0] = w->pe[1] = w->pe[2] = 0.5;
+  w->lastValue = 0;
+}
+
+void pvWalkModesRay(const pvScene *sc, const pvItemBuffer *ib, size_t p, const double org[3], const double dir[3],
+                    pvRay *ray, pvCrossing *rec, long cap, long *nrec) {
+  walker w;
+  memset(ray, 0, sizeof *ray);
+  if (nrec) *nrec = 0;
+  walkerInit(&w, sc, org, dir, ray);
+  walks[(unsigned)sc->intersect & 3][sc->sampling == PV_SAMPLE_TRILINEAR](&w, ib, p, rec, cap, nrec);
+  ray->alpha = 1 - w.T;
+}
+
+void pvWalkModesPixel(const pvScene *sc, int x, int y, pvRay *ray) {
+  const int n = sc->rays > 1 ? pvRaysSide(sc->rays) : 1;
+  const size_t p = (size_t)y * sc->cam->width + x;
+  memset(ray, 0, sizeof *ray);
+  for (int s = 0; s < n * n; s++) {
+    double px, py, dir[3];
+    pvRay r;
+    pvSamplePoint(x, y, s, n, &px, &py);
+    pvCameraRay(sc->cam, px, py, dir);
+    pvWalkModesRay(sc, n == 1 ? sc->ib : sc->ibs[s], p, sc->cam->eye, dir, &r, NULL, 0, NULL);
+    for (int a = 0; a < 3; a++) ray->rgb[a] += r.rgb[a];
+    ray->alpha += r.alpha;
+    ray->walls += r.walls;
+    ray->tests += r.tests;
+    ray->entries += r.entries;
+    ray->covered |= r.covered;
+    ray->lost |= r.lost;
+    ray->stuck |= r.stuck;
+  }
+  if (n > 1) {
+    const double inv = 1.0 / (n * n);
+    for (int a = 0; a < 3; a++) ray->rgb[a] *= inv;
+    ray->alpha *= inv;
+  }
+}
