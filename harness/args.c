@@ -59,6 +59,8 @@ int pvhArgsParse(pvhArgs *a, int argc, char **argv, const pvhFlag *allowed, int 
         if (q + 1 >= argc) return pvErrSet(PV_EUSAGE, "%s: flag '%s' needs a value (%s), found nothing", cmd, s, f->help);
         if (argv[q + 1][0] == '-' && argv[q + 1][1] == '-' && argv[q + 1][2])
           return pvErrSet(PV_EUSAGE, "%s: flag '%s' needs a value (%s), found the flag '%s'", cmd, s, f->help, argv[q + 1]);
+        if (!argv[q + 1][0])
+          return pvErrSet(PV_EUSAGE, "%s: flag '%s' needs a value (%s), found an empty string", cmd, s, f->help);
         a->value[a->n] = argv[++q];
       }
       a->n++;

@@ -10,8 +10,9 @@
 
 #include "harness.h"
 
-/* setup.c (harness.h is not this work's to change) */
-int pvhCheckFinite(const pvGrid *g, const char *xyz, const pvSolution *s, const char *q);
+/* setup.c (harness.h is not this work's to change): both files read and
+   checked (dimensions agree, every value finite) */
+int pvhReadPlot3d(const char *xyz, const char *q, int block, pvGrid **g, pvSolution **s);
 
 static const pvhFlag fieldFlags[] = {
   {"xyz", 1, "PLOT3D grid file (optional: checked against the solution)"},
@@ -54,14 +55,7 @@ int pvhCmdField(int argc, char **argv) {
     if ((rc = pvOutOpen(&probe, out))) goto err;
     pvOutAbort(&probe);
   }
-  if (xyz && (rc = pvPlot3dReadGrid(xyz, block, &g, NULL))) goto err;
-  if ((rc = pvPlot3dReadSolution(q, block, &s, NULL))) goto err;
-  if (g && (g->ni != s->ni || g->nj != s->nj || g->nk != s->nk)) {
-    rc = pvErrSet(PV_EFORMAT, "%s: solution is %d x %d x %d but the grid %s is %d x %d x %d: expected the same dimensions",
-                  q, s->ni, s->nj, s->nk, xyz, g->ni, g->nj, g->nk);
-    goto err;
-  }
-  if ((rc = pvhCheckFinite(g, xyz, s, q))) goto err;
+  if ((rc = pvhReadPlot3d(xyz, q, block, &g, &s))) goto err;
   if ((rc = pvFieldDerive(s, fn, gamma, &f))) goto err;
   {
     size_t n = (size_t)f->ni * f->nj * f->nk;

@@ -60,6 +60,29 @@ static int stageCommit(staged *st) {
   return pvOutCommit(&st->o);
 }
 
+/* A writer failed on st's temporary: its message names the temporary, say
+   the final name instead; libpng's "Write Error" gets the system's reason
+   (errno e, taken right after the failure). */
+static int stageFail(const staged *st, int rc, int e) {
+  char m[PV_ERR_MAX], out[PV_ERR_MAX];
+  size_t tl = strlen(st->o.tmp), n = 0;
+  const char *p = pvErrMsg();
+  snprintf(m, sizeof m, "%s", p);
+  for (const char *q = m; *q && n + 1 < sizeof out;) {
+    if (tl && !strncmp(q, st->o.tmp, tl)) {
+      n += (size_t)snprintf(out + n, sizeof out - n, "%s", st->o.path);
+      if (n >= sizeof out) n = sizeof out - 1;
+      q += tl;
+    } else {
+      out[n++] = *q++;
+    }
+  }
+  out[n] = 0;
+  if (strstr(out, "libpng:") && e && !strstr(out, strerror(e)))
+    return pvErrSet(rc, "%s (%s)", out, strerror(e));
+  return pvErrSet(rc, "%s", out);
+}
+
 static void stageAbort(staged *st) {
   if (st->open) pvOutAbort(&st->o);
   st->open = 0;
@@ -106,8 +129,10 @@ int pvhCmdGen(int argc, char **argv) {
   lay.fortran = pvhArgHas(&a, "fortran");
   lay.doublePrec = pvhArgHas(&a, "double");
   for (int pass = 0; pass < 2; pass++) {
-    if (sx.direct == pass && (rc = pvPlot3dWriteGrid(stageTarget(&sx), g, &lay))) goto err;
-    if (sq.direct == pass && (rc = pvPlot3dWriteSolution(stageTarget(&sq), s, &lay))) goto err;
+    errno = 0;
+    if (sx.direct == pass && (rc = pvPlot3dWriteGrid(stageTarget(&sx), g, &lay))) { rc = stageFail(&sx, rc, errno); goto err; }
+    errno = 0;
+    if (sq.direct == pass && (rc = pvPlot3dWriteSolution(stageTarget(&sq), s, &lay))) { rc = stageFail(&sq, rc, errno); goto err; }
   }
   if ((rc = stageCommit(&sx)) || (rc = stageCommit(&sq))) goto err;
   printf("gen: synthetic blunt fin %d x %d x %d -> %s, %s\n", d[0], d[1], d[2], px, pq);

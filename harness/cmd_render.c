@@ -72,6 +72,29 @@ static int stageCommit(staged *st) {
   return pvOutCommit(&st->o);
 }
 
+/* A writer failed on st's temporary: its message names the temporary, say
+   the final name instead; libpng's "Write Error" gets the system's reason
+   (errno e, taken right after the failure). */
+static int stageFail(const staged *st, int rc, int e) {
+  char m[PV_ERR_MAX], out[PV_ERR_MAX];
+  size_t tl = strlen(st->o.tmp), n = 0;
+  const char *p = pvErrMsg();
+  snprintf(m, sizeof m, "%s", p);
+  for (const char *q = m; *q && n + 1 < sizeof out;) {
+    if (tl && !strncmp(q, st->o.tmp, tl)) {
+      n += (size_t)snprintf(out + n, sizeof out - n, "%s", st->o.path);
+      if (n >= sizeof out) n = sizeof out - 1;
+      q += tl;
+    } else {
+      out[n++] = *q++;
+    }
+  }
+  out[n] = 0;
+  if (strstr(out, "libpng:") && e && !strstr(out, strerror(e)))
+    return pvErrSet(rc, "%s (%s)", out, strerror(e));
+  return pvErrSet(rc, "%s", out);
+}
+
 static void stageAbort(staged *st) {
   if (st->open) pvOutAbort(&st->o);
   st->open = 0;
@@ -128,8 +151,16 @@ int pvhCmdRender(int argc, char **argv) {
              s.cam.width, s.cam.height, s.itembuf_s);
     /* regular files onto their temporaries, then devices, then the renames */
     for (int pass = 0; pass < 2; pass++) {
-      if (png.direct == pass && (rc = pvImageWritePNG(im, stageTarget(&png)))) goto err;
-      if (stats && js.direct == pass && (rc = pvStatsWriteJSON(&st, stageTarget(&js), extra))) goto err;
+      errno = 0;
+      if (png.direct == pass && (rc = pvImageWritePNG(im, stageTarget(&png)))) {
+        rc = stageFail(&png, rc, errno);
+        goto err;
+      }
+      errno = 0;
+      if (stats && js.direct == pass && (rc = pvStatsWriteJSON(&st, stageTarget(&js), extra))) {
+        rc = stageFail(&js, rc, errno);
+        goto err;
+      }
     }
   }
   if (stats && (rc = stageCommit(&js))) goto err;

@@ -10,6 +10,9 @@
 
 #include "harness.h"
 
+/* plot3d.c (pvolvis.h is not this work's to change) */
+int pvPlot3dReadDims(const char *path, int solution, int block, int dims[3], pvPlot3dLayout *lay);
+
 /* Rough bytes a scene needs per grid point: coordinates (12), solution
    (20), field (4), face planes (3 x 16), item buffer and the rest. */
 #define SCENE_BYTES_PER_POINT 100.0
@@ -60,14 +63,45 @@ static int finiteSolution(const pvSolution *s, const char *path) {
   }
 }
 
-/* Both checks, for the commands that read PLOT3D files themselves (field):
-   g or s may be NULL.  (Declared where used: harness.h is not this work's.) */
-int pvhCheckFinite(const pvGrid *g, const char *xyz, const pvSolution *s, const char *q);
-int pvhCheckFinite(const pvGrid *g, const char *xyz, const pvSolution *s, const char *q) {
-  int rc;
-  if (g && (rc = finiteGrid(g, xyz))) return rc;
-  if (s && (rc = finiteSolution(s, q))) return rc;
-  return PV_OK;
+/* Read a grid (xyz may be NULL: none) and its solution, block `block`:
+   both headers first (the scene is sized before anything is allocated;
+   trailing bytes warned about here), then the data (the reader's own
+   warnings silenced: a non-finite value is an error here, not a warning),
+   then the dimensions compared and every value checked finite.  For
+   pvhSceneLoad and the field command.  (Declared where used: harness.h is
+   not this work's to change.) */
+int pvhReadPlot3d(const char *xyz, const char *q, int block, pvGrid **g, pvSolution **s);
+int pvhReadPlot3d(const char *xyz, const char *q, int block, pvGrid **g, pvSolution **s) {
+  int dg[3], dq[3], rc, quiet = pvWarnQuiet;
+  pvPlot3dLayout lg, lq;
+  *g = NULL;
+  *s = NULL;
+  if (xyz) {
+    if ((rc = pvPlot3dReadDims(xyz, 0, block, dg, &lg))) return rc;
+    if ((rc = memoryCheck(dg[0], dg[1], dg[2], xyz))) return rc;
+  }
+  if ((rc = pvPlot3dReadDims(q, 1, block, dq, &lq))) return rc;
+  if (!xyz && (rc = memoryCheck(dq[0], dq[1], dq[2], q))) return rc;
+  if (xyz && (dg[0] != dq[0] || dg[1] != dq[1] || dg[2] != dq[2]))
+    return pvErrSet(PV_EFORMAT, "%s: solution is %d x %d x %d but the grid %s is %d x %d x %d: expected the same dimensions",
+                    q, dq[0], dq[1], dq[2], xyz, dg[0], dg[1], dg[2]);
+  if (xyz && lg.trailing > 0) pvWarn("%s: %ld bytes follow the data; ignored", xyz, lg.trailing);
+  if (lq.trailing > 0) pvWarn("%s: %ld bytes follow the data; ignored", q, lq.trailing);
+  pvWarnQuiet = 1;
+  rc = xyz ? pvPlot3dReadGrid(xyz, block, g, NULL) : PV_OK;
+  if (!rc) rc = pvPlot3dReadSolution(q, block, s, NULL);
+  pvWarnQuiet = quiet;
+  if (!rc && *g) rc = finiteGrid(*g, xyz);
+  if (!rc) rc = finiteSolution(*s, q);
+  if (!rc && *g && ((*s)->ni != (*g)->ni || (*s)->nj != (*g)->nj || (*s)->nk != (*g)->nk))
+    rc = pvErrSet(PV_EINTERNAL, "%s: solution dimensions changed between header and read", q);
+  if (rc) {
+    pvGridNix(*g);
+    pvSolutionNix(*s);
+    *g = NULL;
+    *s = NULL;
+  }
+  return rc;
 }
 
 /* 1 if the opacity is zero over the whole field range (sigma is piecewise
@@ -98,16 +132,7 @@ int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
     useFiles = 0;
   }
   if (useFiles) {
-    if ((rc = pvPlot3dReadGrid(c->xyz, c->block, &s->grid, NULL))) goto blockfail;
-    if ((rc = memoryCheck(s->grid->ni, s->grid->nj, s->grid->nk, c->xyz))) goto fail;
-    if ((rc = finiteGrid(s->grid, c->xyz))) goto fail;
-    if ((rc = pvPlot3dReadSolution(c->q, c->block, &s->sol, NULL))) goto blockfail;
-    if (s->sol->ni != s->grid->ni || s->sol->nj != s->grid->nj || s->sol->nk != s->grid->nk) {
-      rc = pvErrSet(PV_EFORMAT, "%s: solution is %d x %d x %d but the grid %s is %d x %d x %d: expected the same dimensions",
-                    c->q, s->sol->ni, s->sol->nj, s->sol->nk, c->xyz, s->grid->ni, s->grid->nj, s->grid->nk);
-      goto fail;
-    }
-    if ((rc = finiteSolution(s->sol, c->q))) goto fail;
+    if ((rc = pvhReadPlot3d(c->xyz, c->q, c->block, &s->grid, &s->sol))) goto blockfail;
     snprintf(s->source, sizeof s->source, "%s + %s", c->xyz, c->q);
   } else {
     char what[PV_PATH_MAX + 16];

@@ -267,23 +267,43 @@ static const char *whatName(const P3Cand *c, int kind, char *buf, size_t n) {
   return buf;
 }
 
-/* Hint when the file would fit the other kind (grid vs solution). */
-static int sizeFits(const P3Cand *c, long long tot, int prec, long long size) {
-  return tot <= size && size - tot < (tot == size ? 1 : padLimit(c, prec));
+/* Hint when the file would fit the other kind (grid vs solution): the
+   size must fit exactly, or with zero padding as a read would accept. */
+static int tailIsZero(P3File *f, long long off);
+
+static int sizeFits(P3File *f, const P3Cand *c, long long tot, int prec, long long size) {
+  if (tot > size) return 0;
+  if (tot == size) return 1;
+  return size - tot < padLimit(c, prec) && tailIsZero(f, tot);
 }
 
-static const char *otherKindHint(const P3Cand *c, int kind, long long size) {
+static const char *otherKindHint(P3File *f, const P3Cand *c, int kind, long long size) {
   if (kind == KIND_GRID) {
     for (int p = 4; p <= 8; p += 4)
-      if (sizeFits(c, totalBytes(c, KIND_SOL, p, 0), p, size))
+      if (sizeFits(f, c, totalBytes(c, KIND_SOL, p, 0), p, size))
         return " (its size is that of a solution file: was a q file given as the grid?)";
   } else {
     for (int p = 4; p <= 8; p += 4)
       for (int ib = 0; ib <= 1; ib++)
-        if (sizeFits(c, totalBytes(c, KIND_GRID, p, ib), p, size))
+        if (sizeFits(f, c, totalBytes(c, KIND_GRID, p, ib), p, size))
           return " (its size is that of a grid file: was an xyz file given as the solution?)";
   }
   return "";
+}
+
+/* Hint when a plain multi-grid header is followed by what reads as one
+   more block's dimensions: a block count that lies low. */
+static const char *countHint(P3File *f, const P3Cand *c, char *buf, size_t n) {
+  unsigned char b[12];
+  int32_t d[3];
+  buf[0] = 0;
+  if (!c->multi || c->fortran || c->dataOff + 12 > f->size) return buf;
+  if (p3Read(f, c->dataOff, b, 12) != PV_OK) return buf;
+  for (int a = 0; a < 3; a++) d[a] = geti32(b + 4 * a, c->big);
+  if (d[0] >= 2 && d[1] >= 2 && d[2] >= 2 && d[0] <= 65536 && d[1] <= 65536 && d[2] <= 65536)
+    snprintf(buf, n, " (the dimensions of the header's %d block%s are followed by what reads as another block's, "
+             "%d x %d x %d: does the block count lie?)", c->nb, c->nb == 1 ? "" : "s", d[0], d[1], d[2]);
+  return buf;
 }
 
 /* Parse the header under candidate c's reading.  On success c->nb, dims
@@ -496,19 +516,22 @@ static void candFitPlain(P3File *f, P3Cand *c, int kind) {
   }
   layoutName(c, ln, sizeof ln);
   whatName(c, kind, wn, sizeof wn);
+  const char *hint = otherKindHint(f, c, kind, size);
+  char lie[200];
+  if (!*hint) hint = countHint(f, c, lie, sizeof lie);
   if (tot[0] > size) {
     candFail(c, 3, PV_EFORMAT, "%s: file is %lld bytes, expected at least %lld for %s (%s, float32)%s", f->path, size,
-             tot[0], wn, ln, otherKindHint(c, kind, size));
+             tot[0], wn, ln, hint);
   } else if (kind == KIND_GRID) {
     candFail(c, 3, PV_EFORMAT,
              "%s: file is %lld bytes, which fits no layout of %s (%s): expected %lld (float32), %lld (float32 + "
              "IBLANK), %lld (float64) or %lld (float64 + IBLANK), with less than half a value array of zero padding%s",
-             f->path, size, wn, ln, tot[0], tot[1], tot[2], tot[3], otherKindHint(c, kind, size));
+             f->path, size, wn, ln, tot[0], tot[1], tot[2], tot[3], hint);
   } else {
     candFail(c, 3, PV_EFORMAT,
              "%s: file is %lld bytes, which fits no layout of %s (%s): expected %lld (float32) or %lld (float64), "
              "with less than half a value array of zero padding%s",
-             f->path, size, wn, ln, tot[0], tot[1], otherKindHint(c, kind, size));
+             f->path, size, wn, ln, tot[0], tot[1], hint);
   }
 }
 
@@ -885,6 +908,31 @@ int pvPlot3dReadSolutionMem(const void *buf, size_t n, const char *name, int blo
   if (!out) return pvErrSet(PV_EINTERNAL, "pvPlot3dReadSolutionMem: no output pointer");
   if ((rc = p3OpenMem(&f, buf, n, name, KIND_SOL))) return rc;
   return readSolution(&f, block, out, lay);
+}
+
+/* The dimensions of block `block` of a grid (solution 0) or solution
+   (solution 1) file, from its header alone, after the same detection and
+   checks as a read: to size the work before allocating it.  (Declared in
+   tests/fuzz/p3mem.h and where used.) */
+int pvPlot3dReadDims(const char *path, int solution, int block, int dims[3], pvPlot3dLayout *lay);
+int pvPlot3dReadDims(const char *path, int solution, int block, int dims[3], pvPlot3dLayout *lay) {
+  P3File f;
+  P3Cand c;
+  int rc, kind = solution ? KIND_SOL : KIND_GRID;
+  if ((rc = p3Open(&f, path, kind))) return rc;
+  rc = p3Detect(&f, kind, &c);
+  if (rc) {
+    p3Close(&f);
+    return rc;
+  }
+  rc = p3CheckBlock(&f, &c, block);
+  if (!rc) {
+    memcpy(dims, c.dims + 3 * block, 3 * sizeof *dims);
+    p3Layout(&c, f.size, lay);
+  }
+  free(c.dims);
+  p3Close(&f);
+  return rc;
 }
 
 pvSolution *pvSolutionNew(int ni, int nj, int nk) {

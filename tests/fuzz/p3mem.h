@@ -13,5 +13,8 @@
 int pvPlot3dReadGridMem(const void *buf, size_t n, const char *name, int block, pvGrid **out, pvPlot3dLayout *lay);
 int pvPlot3dReadSolutionMem(const void *buf, size_t n, const char *name, int block, pvSolution **out,
                             pvPlot3dLayout *lay);
+/* Block `block`'s dimensions from the header alone (solution: 1 for a q
+   file), with the same detection and checks as a read. */
+int pvPlot3dReadDims(const char *path, int solution, int block, int dims[3], pvPlot3dLayout *lay);
 
 #endif
