@@ -124,6 +124,40 @@ int pvhSceneModes(pvhScene *s, int intersect, int sampling, double step, int ray
 /* Rebuild the strata's item buffers after a view change (setup.c). */
 int pvhSceneModesView(pvhScene *s);
 void pvhSceneModesNix(pvhScene *s);
+/* -------------------------------------------------------------- hardcase.c */
+
+/* A hard case of the traversal and its expected outcome: at most maxLost
+   lost, maxStuck stuck, maxDisagree rays whose crossings differ from
+   Embree's (other than by an edge tie) and maxColour rays whose colour
+   differs from the case's analytic truth if it has one, else from
+   Embree's (-1: any number), at least minCovered rays covered, a finite
+   image. */
+typedef struct {
+  const char *name, *what, *expect;
+  long maxLost, maxStuck, maxDisagree, maxColour, minCovered;
+  long maxLostPatch;  /* lost allowed to the patch walk (-2: maxLost) */
+} pvhHardCase;
+
+typedef struct {
+  const char *name;
+  long rays, covered, lost, stuck, ties, disagree, colourMismatch;
+  double maxColourDiff;
+  int hasTruth;                /* the case has an analytic truth ... */
+  long truthMismatch;          /* ... rays whose colour differs from it */
+  double maxTruthDiff;
+  int imageFinite, pass;
+  int firstX, firstY;          /* the first disagreeing ray */
+  const char *firstClass;
+} pvhHardResult;
+
+int pvhHardCaseCount(void);
+const pvhHardCase *pvhHardCaseGet(int q);
+/* The case's grid, field and view (free with pvGridNix, pvFieldNix). */
+int pvhHardCaseBuild(int q, pvGrid **g, pvField **f, pvView *v);
+/* Walk every ray of case q with face intersection `intersect` (face
+   sampling, one ray per pixel), trace it with Embree, judge. */
+int pvhHardCaseRun(int q, int intersect, pvhHardResult *r);
+
 /* The Embree reference as a path source (embreepath.c). */
 int pvhPathSourceNew(const pvGrid *g, int diagonal, pvPathSource **out);
 void pvhPathSourceNix(pvPathSource *ps);
@@ -178,5 +212,7 @@ int pvhCmdCalibrate(int argc, char **argv); /* cmd_calibrate.c */
 int pvhCmdModel(int argc, char **argv);    /* cmd_model.c */
 int pvhCmdBench(int argc, char **argv);     /* cmd_bench.c */
 int pvhCmdValidate(int argc, char **argv);  /* cmd_validate.c */
+int pvhCmdHardcases(int argc, char **argv); /* cmd_hardcases.c */
+int pvhCmdAccuracy(int argc, char **argv);  /* cmd_accuracy.c */
 
 #endif

@@ -57,7 +57,6 @@ int pvhSceneModes(pvhScene *s, int intersect, int sampling, double step, int ray
   s->sc.sampling = (pvSampling)sampling;
   s->sc.step = step > 0 ? step : PV_STEP_UNIT_FRACTION * s->sc.unit;
   s->sc.rays = rays > 1 ? rays : 1;
-  s->sc.hand = pvGridHand(s->grid);
   if (intersect == PV_ISECT_PLANE_DOUBLE && !m->planesD && (rc = pvFacePlanesDNew(s->grid, &m->planesD))) return rc;
   s->sc.planesD = m->planesD;
   if (intersect == PV_ISECT_EMBREE && !m->path && (rc = pvhPathSourceNew(s->grid, 0, &m->path))) return rc;

@@ -3,7 +3,12 @@
 ** one plane, as VOLVIS (and much of aeronautics) does.  The normal is the
 ** cross product of the face's diagonals; the offset is the mean of the
 ** offsets of the planes through each of the four vertices, which is the
-** offset through their centroid.  Computed once, in double, stored as float.
+** offset through their centroid.  The normal is computed in double and
+** stored as float; the offset is then computed in double from that float
+** normal and kept in double, so the stored plane passes through the face's
+** centroid to double precision: a float offset n.x of a face near
+** coordinates of 1e6 would be off by about 0.06 |n|, a whole cell's
+** width at worst (the far-origin hard case, harness/hardcase.c).
 **
 ** A collapsed face (zero diagonal cross product) gets n = 0, d = 0: every
 ** ray parameter against it is NaN and the walk never takes it as an exit.
@@ -64,15 +69,16 @@ static void facePlane(const float *a, const float *b, const float *c,
   n[0] = e1[1] * e2[2] - e1[2] * e2[1];
   n[1] = e1[2] * e2[0] - e1[0] * e2[2];
   n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+  pl->n[0] = (float)n[0]; pl->n[1] = (float)n[1]; pl->n[2] = (float)n[2];
+  pl->spare = 0;
   off = 0;
   for (int q = 0; q < 3; q++)
-    off += n[q] * (((double)a[q] + b[q]) + ((double)c[q] + d[q]));
+    off += (double)pl->n[q] * (((double)a[q] + b[q]) + ((double)c[q] + d[q]));
   off *= 0.25;
-  if (!isfinite(off) || !isfinite(n[0]) || !isfinite(n[1]) || !isfinite(n[2])) {
-    n[0] = n[1] = n[2] = 0; off = 0;
+  if (!isfinite(off) || !isfinite(pl->n[0]) || !isfinite(pl->n[1]) || !isfinite(pl->n[2])) {
+    pl->n[0] = pl->n[1] = pl->n[2] = 0; off = 0;
   }
-  pl->n[0] = (float)n[0]; pl->n[1] = (float)n[1]; pl->n[2] = (float)n[2];
-  pl->d = (float)off;
+  pl->d = off;
 }
 
 int pvFacePlanesNew(const pvGrid *g, pvFacePlanes **out) {

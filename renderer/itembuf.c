@@ -33,6 +33,7 @@ typedef struct {
   pvPlane pl;            /* the walk's face plane */
   uint32_t cell;
   uint8_t face;
+  int8_t hand;           /* the cell's handedness (pvFrag.hand) */
 } bface;
 
 static int edgeTopLeft(double dx, double dy) { return dy < 0 || (dy == 0 && dx > 0); }
@@ -64,7 +65,7 @@ static int fragOf(const bface *bf, const pvCamera *cam, double px, double py, do
   if (!(dn > 0)) return 0; /* leaving, grazing or degenerate */
   double nd = (double)bf->pl.n[0] * dir[0] + (double)bf->pl.n[1] * dir[1] + (double)bf->pl.n[2] * dir[2];
   double no = (double)bf->pl.n[0] * cam->eye[0] + (double)bf->pl.n[1] * cam->eye[1] + (double)bf->pl.n[2] * cam->eye[2];
-  *t = ((double)bf->pl.d - no) / nd;
+  *t = (bf->pl.d - no) / nd;
   return isfinite(*t) && *t > 0;
 }
 
@@ -115,6 +116,9 @@ static long collectFaces(const pvGrid *g, const pvFacePlanes *fp, const pvCamera
           double s = nn[0] * (cc[0] - fc[0]) + nn[1] * (cc[1] - fc[1]) + nn[2] * (cc[2] - fc[2]);
           if (s == 0 || !isfinite(s)) continue; /* degenerate face or cell */
           for (int a = 0; a < 3; a++) bf->nin[a] = s > 0 ? nn[a] : -nn[a];
+          /* inward = -(outward sign of the face in a right-handed cell) x
+             hand x nn, the outward signs being - + + - - + for faces 0..5 */
+          bf->hand = (int8_t)((face == 0 || face == 3 || face == 4) == (s > 0) ? 1 : -1);
           {
             size_t idx = pvFaceIndex(g, i, j, k, face, &fam);
             bf->pl = fp->fam[fam][idx];
@@ -195,7 +199,7 @@ static int build(const pvGrid *g, const pvFacePlanes *fp, const pvCamera *cam, i
           if (pass == 0) ib->start[p]++;
           else {
             pvFrag *fr = &ib->frag[cursor[p]++];
-            fr->t = t; fr->cell = b->cell; fr->face = b->face;
+            fr->t = t; fr->cell = b->cell; fr->face = b->face; fr->hand = b->hand;
           }
         }
     }

@@ -99,3 +99,4 @@ int pvPatchIntersect(const pvRayFrame *rf, const float *a, const float *b, const
   }
   return n;
 }
+

@@ -161,10 +161,14 @@ pvGrid *pvSynthCartesian(int ni, int nj, int nk, const double origin[3],
 
 /* ------------------------------------------------------------ faceplane.c */
 
-/* A face plane n.x = d (n not normalised: the diagonals' cross product). */
+/* A face plane n.x = d (n not normalised: the diagonals' cross product,
+   rounded to float; d in double, from that float normal: so the plane
+   passes through the face's centroid to double precision however far the
+   grid is from the origin).  spare is always 0 (no undefined bytes). */
 typedef struct {
   float n[3];
-  float d;
+  float spare;
+  double d;
 } pvPlane;
 
 /* The face planes of every cell face, in three families.
@@ -226,6 +230,9 @@ typedef struct {
   double t;       /* ray parameter on the entry face plane */
   uint32_t cell;  /* cell linear index */
   uint8_t face;   /* entry face of that cell, 0..5 */
+  int8_t hand;    /* +1 if that cell is right-handed ((di x dj) . dk > 0,
+                     by the side its centroid lies on), -1 if left: the
+                     walk's outward orientation of the face planes */
 } pvFrag;
 
 /* The item buffer: for each pixel, every boundary face the ray enters the
@@ -361,8 +368,6 @@ typedef struct {
   const pvItemBuffer *const *ibs; /* rays > 1: stratum s's item buffer */
   const pvFacePlanesD *planesD;   /* PV_ISECT_PLANE_DOUBLE */
   const pvPathSource *path;       /* PV_ISECT_EMBREE */
-  int hand;                 /* patch: +1 right-handed grid, -1 left (0:
-                               +1), see pvGridHand */
 } pvScene;
 
 /* One face crossing of a walk, recorded on request. */

@@ -3,8 +3,18 @@
 **
 ** A ray enters a cell through one face; assuming planar faces it must leave
 ** through one of the other five.  The ray parameter of each of the five face
-** planes is computed, and the smallest one beyond the entry is the exit
-** (the paper's Figure 1).  At each crossing the data is interpolated
+** planes is computed, and the exit is the nearest of the planes through
+** which the ray goes out of the cell: the planes whose outward normal (the
+** face plane's normal, signed by the face's side and the cell's handedness,
+** which the item buffer's entry carries) points along the ray.  The
+** parameter is clamped to the entry's.  In a cell the ray truly crosses
+** this is the paper's rule (the smallest parameter beyond the entry, its
+** Figure 1); at an edge or a vertex, where rounding puts the plane the ray
+** leaves by just behind the entry, the paper's rule skips that plane and
+** walks on in the wrong column of cells, while this one steps across it
+** with zero length (README, "Numerical strategy"; the hard cases
+** through-vertices, parallel-faces and twisted-faces).
+** At each crossing the data is interpolated
 ** bilinearly on the face, mapped through the transfer functions and
 ** composited front to back as glowing smoke (emission and absorption):
 **     C += T * alpha * colour,   T *= 1 - alpha,
@@ -17,8 +27,8 @@
 ** Leaving through a boundary face, the ray looks in the item buffer for the
 ** next place it enters the grid at or beyond the exit: that is how it crosses
 ** the gaps of the non-convex blunt-fin domain and the seam of an O-grid.  A
-** walk with no exit plane beyond its entry is lost; it resumes at the next
-** entry beyond, if any.  A walk is bounded (pvScene.stepBound).
+** walk with no exit plane is lost; it resumes at the next entry beyond, if
+** any.  A walk is bounded (pvScene.stepBound).
 */
 #include <math.h>
 #include <stdlib.h>
@@ -95,6 +105,10 @@ void pvWalkPixel(const pvScene *sc, int x, int y, pvRay *ray, pvCrossing *rec, l
     size_t cell = fr->cell;
     double tPrev = fr->t, X[3];
     const pvPlane *pl[6];
+    /* the outward sign of each face's plane normal in this grid's
+       handedness (the entry cell's, from the item buffer) */
+    const double h = fr->hand < 0 ? -1.0 : 1.0;
+    const double so[6] = {-h, h, h, -h, -h, h};
     pvGridCellIJK(g, cell, &i, &j, &k);
     size_t p0 = PV_PIDX(g, i, j, k);
     cellPlanes(sc->planes, i, j, k, pl);
@@ -113,11 +127,12 @@ void pvWalkPixel(const pvScene *sc, int x, int y, pvRay *ray, pvCrossing *rec, l
         const pvPlane *P = pl[f];
         double nd = (double)P->n[0] * d0 + (double)P->n[1] * d1 + (double)P->n[2] * d2;
         double no = (double)P->n[0] * e0 + (double)P->n[1] * e1 + (double)P->n[2] * e2;
-        double t = ((double)P->d - no) / nd;
-        if (f != fe && t > tPrev && t < best) { best = t; bf = f; }
+        double t = (P->d - no) / nd;
+        if (f != fe && so[f] * nd > 0 && t < best) { best = t; bf = f; }
       }
       tests += 5;
       if (bf < 0) { ray->lost = 1; tDone = tPrev; break; }
+      if (best < tPrev) best = tPrev; /* the ray was already past that face: step over it */
       X[0] = e0 + best * d0; X[1] = e1 + best * d1; X[2] = e2 + best * d2;
       v = faceValue(g, fv, p0, bf, pl[bf]->n, X);
       walls++;

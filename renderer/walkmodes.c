@@ -29,14 +29,20 @@
 ** Compositing is walk.c's with float exp under PV_ISECT_PLANE (so plane,
 ** face, 1 ray is pvWalkPixel's image) and in double (expm1) otherwise.
 **
-** The exit from a cell.  Planes (float and double): the smallest plane
-** parameter beyond the entry among the other five faces (the paper's rule,
-** as walk.c).  Patch: every root of the six patches at which the ray goes
-** out of the cell (the patch normal, oriented outward by the face's side
-** and the grid's handedness, along the ray), beyond the entry less
-** PV_PATCH_T_TOL of it; the smallest is the exit, clamped to the entry (a
-** ray through an edge steps through the cell with zero length).  The entry
-** face takes part: a twisted face can be left through its second root.
+** The exit from a cell.  Planes (float and double): walk.c's rule, the
+** nearest of the other five planes through which the ray goes out (the
+** plane normal, oriented outward by the face's side and the entry cell's
+** handedness, along the ray), clamped to the entry.  Patch: every root of
+** the six patches at which the ray goes out of the cell (the patch normal
+** so oriented, along the ray), beyond the entry less PV_PATCH_T_TOL of it;
+** the nearest is the exit, clamped to the entry (a ray through an edge
+** steps through the cell with zero length).  The entry face takes part: a
+** twisted face can be left through its second root.  The patch walk enters
+** where the item buffer says, on the entry face's patch or, if the ray
+** misses that patch, on one of the eight boundary patches around it; and
+** after leaving through a boundary patch it looks at the nine around the
+** exit for a patch the ray enters again beyond it (a folded boundary that
+** the item buffer, drawing each face once, cannot list).
 **
 ** The mode is chosen once per ray (a function per intersection and
 ** sampling, the template walkT specialised by constant arguments): the
@@ -240,23 +246,50 @@ PV_INLINE void uvAt(const walker *w, const wcell *c, int f, int ax, double t, do
   quadUV(P[0], P[1], P[2], P[3], ax, X, u, v);
 }
 
-/* Patch entry through face fe near the item buffer's t: the inward root
-   nearest it. Returns 0 if the patch has none. */
-PV_INLINE int patchEntry(walker *w, const wcell *c, int fe, double tGuess, double *t, double *u, double *v) {
-  const float *P[4];
-  float f4[4];
-  pvPatchHit h[2];
-  faceCorners(w, c, fe, P, f4);
-  int n = pvPatchIntersect(&w->rf, P[0], P[1], P[2], P[3], h);
-  int best = -1;
+/* Patch entry for the item buffer's fragment (cell c, boundary face fe,
+   plane parameter tGuess): the inward root of that face's patch nearest
+   tGuess, or, if that patch has none (the pixel's centre lies in the
+   face's projected triangles but the ray misses the curved patch: its
+   silhouette is not the quad's), of one of the eight boundary faces around
+   it on the same side of the grid.  *c is moved to the cell entered.
+   Returns 0 if none of them is hit going in: not an entry of the exact
+   geometry.  With after = 1 (c, fe the cell and boundary face the ray has
+   just left through at tGuess): the nearest inward root beyond tGuess of
+   those nine faces, a re-entry through a folded (twisted) boundary that
+   the item buffer, drawing each face once, does not list. */
+PV_INLINE int patchEntry(walker *w, wcell *c, int fe, double tGuess, int after, double *t, double *u, double *v) {
+  const pvGrid *g = w->g;
+  const int ax = fe >> 1;
+  const int n[3] = {g->ni - 1, g->nj - 1, g->nk - 1};
+  int bi = -1, bj = 0, bk = 0;
   double bd = HUGE_VAL;
-  for (int q = 0; q < n; q++) {
-    if (!(sideOut[fe] * w->hand * h[q].nd < 0)) continue;
-    double d = fabs(h[q].t - tGuess);
-    if (d < bd) { bd = d; best = q; }
+  for (int r = 0; r < 9; r++) {
+    /* r = 0: the face itself; then its neighbours in the two directions
+       across the boundary side */
+    int d1 = r == 0 ? 0 : (r - 1) % 3 - 1, d2 = r == 0 ? 0 : (r - 1) / 3 - 1;
+    if (r > 0 && d1 == 0 && d2 == 0) continue;
+    if (r > 0 && bi >= 0 && !after) break; /* the face itself is hit */
+    int at[3] = {c->i, c->j, c->k};
+    at[ax == 0 ? 1 : 0] += d1;
+    at[ax == 2 ? 1 : 2] += d2;
+    if (at[0] < 0 || at[1] < 0 || at[2] < 0 || at[0] >= n[0] || at[1] >= n[1] || at[2] >= n[2]) continue;
+    wcell cc;
+    const float *P[4];
+    float f4[4];
+    pvPatchHit h[2];
+    cellAt(w, &cc, at[0], at[1], at[2]);
+    faceCorners(w, &cc, fe, P, f4);
+    int nh = pvPatchIntersect(&w->rf, P[0], P[1], P[2], P[3], h);
+    for (int q = 0; q < nh; q++) {
+      if (!(sideOut[fe] * w->hand * h[q].nd < 0)) continue;
+      double d = fabs(h[q].t - tGuess);
+      if (after && !(h[q].t > tGuess + PV_PATCH_T_TOL * fabs(tGuess))) continue;
+      if (d < bd) { bd = d; bi = at[0]; bj = at[1]; bk = at[2]; *t = h[q].t; *u = h[q].u; *v = h[q].v; }
+    }
+    if (after && r == 0) continue; /* look at all nine */
   }
-  if (best < 0) return 0;
-  *t = h[best].t; *u = h[best].u; *v = h[best].v;
+  if (bi < 0) return 0;
+  if (bi != c->i || bj != c->j || bk != c->k) cellAt(w, c, bi, bj, bk);
   return 1;
 }
 
@@ -281,6 +314,10 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
     wcell c;
     int i, j, k, fe = fr->face;
     double tPrev = fr->t, u = 0.5, v = 0.5;
+    /* the outward sign of each face (walk.c): the entry cell's handedness */
+    const double hd = fr->hand < 0 ? -1.0 : 1.0;
+    const double so[6] = {-hd, hd, hd, -hd, -hd, hd};
+    w->hand = fr->hand < 0 ? -1 : 1;
     pvGridCellIJK(g, fr->cell, &i, &j, &k);
     cellAt(w, &c, i, j, k);
     /* where this mode enters */
@@ -299,14 +336,11 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
       uvAt(w, &c, fe, domAxisD(P->n), tPrev, &u, &v);
     } else {
       double t;
-      if (patchEntry(w, &c, fe, fr->t, &t, &u, &v)) tPrev = t;
-      else {
-        const pvPlane *pl[6];
-        cellPlanes(sc->planes, i, j, k, pl);
-        uvAt(w, &c, fe, dominantAxis(pl[fe]->n), tPrev, &u, &v);
-      }
+      if (!patchEntry(w, &c, fe, fr->t, 0, &t, &u, &v)) continue;
+      tPrev = t;
       if (tPrev < tDone - PV_REENTRY_TOL * fabs(tDone)) continue;
     }
+  enter:
     ray->entries++;
     onEntry(w, &c, fe, tPrev, u, v, rec, cap, &nr, samp, fexp);
 
@@ -321,9 +355,10 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
           const pvPlane *P = pl[f];
           double nd = (double)P->n[0] * D[0] + (double)P->n[1] * D[1] + (double)P->n[2] * D[2];
           double no = (double)P->n[0] * E[0] + (double)P->n[1] * E[1] + (double)P->n[2] * E[2];
-          double t = ((double)P->d - no) / nd;
-          if (f != fe && t > tPrev && t < best) { best = t; bf = f; }
+          double t = (P->d - no) / nd;
+          if (f != fe && so[f] * nd > 0 && t < best) { best = t; bf = f; }
         }
+        if (bf >= 0 && best < tPrev) best = tPrev;
         ray->tests += 5;
         if (bf >= 0) uvAt(w, &c, bf, dominantAxis(pl[bf]->n), best, &bu, &bv);
       } else if (isect == PV_ISECT_PLANE_DOUBLE) {
@@ -334,9 +369,10 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
           double nd = P->n[0] * D[0] + P->n[1] * D[1] + P->n[2] * D[2];
           double no = P->n[0] * E[0] + P->n[1] * E[1] + P->n[2] * E[2];
           double t = (P->d - no) / nd;
-          if (f != fe && t > tPrev && t < best) { best = t; bf = f; }
+          if (f != fe && so[f] * nd > 0 && t < best) { best = t; bf = f; }
         }
         ray->tests += 5;
+        if (bf >= 0 && best < tPrev) best = tPrev;
         if (bf >= 0) uvAt(w, &c, bf, domAxisD(pd[bf]->n), best, &bu, &bv);
       } else {
         const double tol = PV_PATCH_T_TOL * fabs(tPrev);
@@ -347,7 +383,7 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
           faceCorners(w, &c, f, P, f4);
           int n = pvPatchIntersect(&w->rf, P[0], P[1], P[2], P[3], h);
           for (int r = 0; r < n; r++)
-            if (sideOut[f] * w->hand * h[r].nd > 0 && h[r].t > tPrev - tol && h[r].t < best) {
+            if (so[f] * h[r].nd > 0 && h[r].t > tPrev - tol && h[r].t < best) {
               best = h[r].t; bf = f; bu = h[r].u; bv = h[r].v;
             }
         }
@@ -367,7 +403,11 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
       case 4: if (nk == 0) leave = 1; else nk--; break;
       default: if (nk == ck - 1) leave = 1; else nk++; break;
       }
-      if (leave) { tDone = tPrev; break; }
+      if (leave) {
+        tDone = tPrev;
+        if (isect == PV_ISECT_PATCH && patchEntry(w, &c, bf, tDone, 1, &tPrev, &u, &v)) { fe = bf; goto enter; }
+        break;
+      }
       fe = bf ^ 1;
       cellAt(w, &c, ni, nj, nk);
     }
@@ -453,7 +493,7 @@ static void walkerInit(walker *w, const pvScene *sc, const double org[3], const 
   w->invUnit = 1.0 / sc->unit;
   w->step = sc->step > 0 ? sc->step : PV_STEP_UNIT_FRACTION * sc->unit;
   w->equal = sc->weighting == PV_WEIGHT_EQUAL;
-  w->hand = sc->hand < 0 ? -1 : 1;
+  w->hand = 1;
   w->sj = (size_t)sc->grid->ni;
   w->sk = (size_t)sc->grid->ni * sc->grid->nj;
   w->pe[0] = w->pe[1] = w->pe[2] = 0.5;

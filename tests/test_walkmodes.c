@@ -175,7 +175,6 @@ static void sceneBuild(scene *s, pvGrid *g, pvField *f, const pvView *v) {
   s->sc.grid = g; s->sc.field = f; s->sc.planes = s->fp; s->sc.ib = s->ib;
   s->sc.cam = &s->cam; s->sc.tf = &s->tf; s->sc.planesD = s->fpd;
   s->sc.stepBound = 100000;
-  s->sc.hand = pvGridHand(g);
   double d = 0;
   for (int a = 0; a < 3; a++) d += (g->bmax[a] - g->bmin[a]) * (g->bmax[a] - g->bmin[a]);
   s->sc.unit = 0.05 * sqrt(d);
