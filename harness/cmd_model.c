@@ -346,14 +346,29 @@ int pvhCmdModel(int argc, char **argv) {
   memset(&st, 0, sizeof st);
   for (int y = 0; y < H; y++) pvRenderScanline(&s.sc, y, row, &st);
   st.walls_per_ray = st.pixels_covered ? (double)st.walls / st.pixels_covered : 0;
-  for (int k = 0; k < reps; k++)
-    for (int y = 0; y < H; y++) {
+  /* each pass in its own shuffled order, so that other work on the machine,
+     which comes and goes in time, does not fall on the same lines in
+     every pass */
+  int *order = pvMalloc((size_t)H, sizeof(int), "scanline order");
+  if (!order) { free(row); rc = PV_ERESOURCE; goto err; }
+  uint64_t rng = 0x9e3779b97f4a7c15ULL;
+  for (int k = 0; k < reps; k++) {
+    for (int y = 0; y < H; y++) order[y] = y;
+    for (int y = H - 1; y > 0; y--) {
+      rng ^= rng << 13; rng ^= rng >> 7; rng ^= rng << 17;
+      int z = (int)(rng % (uint64_t)(y + 1)), t = order[y];
+      order[y] = order[z]; order[z] = t;
+    }
+    for (int q = 0; q < H; q++) {
+      int y = order[q];
       pvStats dummy;
       memset(&dummy, 0, sizeof dummy);
       double t0 = pvClockWall();
       pvRenderScanline(&s.sc, y, row, &dummy);
       cost[(size_t)k * H + y] = pvClockWall() - t0;
     }
+  }
+  free(order);
   free(row);
   double total = 0, lmin = HUGE_VAL, lmax = 0;
   for (int y = 0; y < H; y++) {
@@ -368,6 +383,7 @@ int pvhCmdModel(int argc, char **argv) {
   for (int q = 0; q < 100000; q++) (void)pvClockWall();
   clkOver = (pvClockWall() - clk0) / 100000;
 
+  const double busy = pvhCpuBusy(0.5); /* other work, while we sleep */
   /* m_next, and the messages */
   double mnext = mnextCost();
   int cores = pvhCores();
@@ -385,9 +401,10 @@ int pvhCmdModel(int argc, char **argv) {
   /* inputs and assumptions first */
   printf("model: %s, %s, %d x %d: pixels covered %ld of %ld, walls per ray %.3f\n", s.source, c.function, W, H,
          st.pixels_covered, st.pixels_total, st.walls_per_ray);
-  printf("inputs (measured at p = 1 on this machine, %d core%s):\n", cores, cores == 1 ? "" : "s");
+  printf("inputs (measured at p = 1 on this machine, %d core%s; other work kept its CPUs %.0f%% busy just after):\n",
+         cores, cores == 1 ? "" : "s", 100 * busy);
   printf("  scanline cost: median of %d timed renders of each of the %d lines (pvRenderScanline, pvClockWall),\n"
-         "    after one untimed pass: sum %.6f s, per line min %.3g s, mean %.3g s, max %.3g s\n", reps, H, total, lmin,
+         "    each pass in its own shuffled line order, after one untimed pass: sum %.6f s, per line min %.3g s, mean %.3g s, max %.3g s\n", reps, H, total, lmin,
          total / H, lmax);
   printf("  clock reading: %.1f ns (inside each line's time, not removed)\n", 1e9 * clkOver);
   printf("  m_next: %.2f ns per call (%ld calls, one thread)", 1e9 * mnext, MODEL_MNEXT_CALLS);

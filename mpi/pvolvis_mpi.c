@@ -249,7 +249,7 @@ static int cmdRender(int argc, char **argv) {
       h.status = rc;
     }
     if (help) h.status = -1;
-    if (!rc) timeout = h.timeout;
+    if (!rc && !help) timeout = h.timeout;
   }
   bcast(&h, sizeof h, MPI_BYTE, 1, timeout, "broadcasting the settings");
   /* an error of rank 0's (a bad flag or config): rank 0 alone returns

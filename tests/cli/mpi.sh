@@ -103,6 +103,14 @@ else
   fail "np 3 --raw: exited $?"; tail -n 15 "$T/raw.out"
 fi
 
+# ---- help and a bad flag: rank 0 alone speaks, its status is mpirun's
+out=$(timeout 60 $MPIRUN -np 2 "$PVMPI" render --help 2>&1); rc=$?
+[ $rc -eq 0 ] || fail "render --help under mpirun exited $rc"
+[ "$(echo "$out" | grep -c '^usage:')" -eq 1 ] || fail "render --help under mpirun: usage printed $(echo "$out" | grep -c '^usage:') times"
+timeout 60 $MPIRUN -np 2 "$PVMPI" render --bogus > "$T/bogus.out" 2>&1; rc=$?
+[ $rc -eq 2 ] || fail "render --bogus under mpirun exited $rc, expected 2"
+grep -q "unknown flag '--bogus'" "$T/bogus.out" || fail "render --bogus: no message naming the flag"
+
 # ---- faults: non-zero within the bound, no PNG under the final name
 fault() { # name expect(any|9) env args...
   name=$1; expect=$2; envv=$3; shift 3
