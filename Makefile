@@ -32,7 +32,7 @@ TEST_BIN = $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
 
 LIBS_A   = $(BUILD)/libpvharness.a $(BUILD)/libpvref.a $(BUILD)/libpvolvis.a
 
-.PHONY: all deps depcheck test test-asan test-tsan reproduce report bench bench-peer fuzz clean
+.PHONY: all deps depcheck test test-asan test-tsan reproduce report bench bench-peer fuzz fuzz-build clean
 all: $(BUILD)/pvolvis $(if $(MPI_SRC),$(BUILD)/pvolvis-mpi)
 
 deps:
@@ -68,11 +68,22 @@ $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(LIBS_A)
 test: all $(TEST_BIN)
 	@sh tests/run.sh $(BUILD)
 
+# Sanitizers: the whole suite (cmocka tests and tests/cli/*.sh) on a build
+# with AddressSanitizer + UndefinedBehaviorSanitizer (build-asan), and on
+# one with ThreadSanitizer (build-tsan).  Any report fails the test that
+# made it.  PV_SANITIZER tells heavy tests to shrink their sizes (README,
+# "Sanitizers").
+ASAN_ENV = PV_SANITIZER=asan \
+  ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1:strict_string_checks=1:detect_stack_use_after_return=1 \
+  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+TSAN_ENV = PV_SANITIZER=tsan \
+  TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:suppressions=$(CURDIR)/tests/tsan.supp
+
 test-asan:
-	$(MAKE) BUILD=build-asan OPT=-O1 SAN="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined" test
+	$(ASAN_ENV) $(MAKE) BUILD=build-asan OPT=-O1 SAN="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined" test
 
 test-tsan:
-	$(MAKE) BUILD=build-tsan OPT=-O1 SAN="-fsanitize=thread" test
+	$(TSAN_ENV) $(MAKE) BUILD=build-tsan OPT=-O1 SAN="-fsanitize=thread" test
 
 reproduce: all
 	sh harness/reproduce.sh $(BUILD)
@@ -86,8 +97,23 @@ bench: all
 bench-peer: all
 	sh harness/bench-peer.sh $(BUILD)
 
-fuzz:
-	sh tests/fuzz/run.sh
+# ---- fuzzing: libFuzzer targets (clang) for the PLOT3D reader and the config
+# reader, tests/fuzz/; `make fuzz` runs both at once for FUZZ_SECONDS each
+# (nice 10) and writes results/fuzz/summary.md's numbers to build-fuzz/.
+FUZZ_CC      ?= clang
+FUZZ_BUILD   ?= build-fuzz
+FUZZ_SECONDS ?= 600
+FUZZ_SAN      = -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
+FUZZ_SRC      = $(LIB_SRC) harness/config.c
+
+$(FUZZ_BUILD)/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_SRC) $(wildcard renderer/*.h harness/*.h tests/fuzz/*.h) | depcheck
+	@mkdir -p $(dir $@)
+	$(FUZZ_CC) -g -O1 $(FUZZ_SAN) -std=gnu11 -pthread -Irenderer -Iharness -Itests/fuzz -o $@ $< $(FUZZ_SRC) -lpng -linih -lm
+
+fuzz-build: $(FUZZ_BUILD)/fuzz_plot3d $(FUZZ_BUILD)/fuzz_config
+
+fuzz: fuzz-build
+	FUZZ_SECONDS=$(FUZZ_SECONDS) sh tests/fuzz/run.sh $(FUZZ_BUILD)
 
 clean:
 	rm -rf build build-asan build-tsan build-*

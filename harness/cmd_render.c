@@ -100,6 +100,20 @@ static void stageAbort(staged *st) {
   st->open = 0;
 }
 
+/* s as the inside of a JSON string (paths may hold quotes, backslashes,
+   control characters). */
+static const char *jsonText(const char *s, char *buf, size_t n) {
+  size_t o = 0;
+  for (; *s && o + 7 < n; s++) {
+    unsigned char ch = (unsigned char)*s;
+    if (ch == '"' || ch == '\\') buf[o++] = '\\', buf[o++] = (char)ch;
+    else if (ch < 0x20) o += (size_t)snprintf(buf + o, n - o, "\\u%04x", ch);
+    else buf[o++] = (char)ch;
+  }
+  buf[o] = 0;
+  return buf;
+}
+
 /* ------------------------------------------------- the command */
 
 int pvhCmdRender(int argc, char **argv) {
@@ -143,11 +157,11 @@ int pvhCmdRender(int argc, char **argv) {
   printf("  elapsed %.6f s, cpu %.6f s, %.3f ns per intersection (item buffer %.6f s)\n",
          st.elapsed_s, st.cpu_s, st.ns_per_intersection, s.itembuf_s);
   {
-    char extra[3 * PV_PATH_MAX];
+    char extra[3 * PV_PATH_MAX], src[2 * PV_PATH_MAX];
     snprintf(extra, sizeof extra,
              "  \"source\": \"%s\",\n  \"synthetic\": %d,\n  \"function\": \"%s\",\n  \"weighting\": \"%s\",\n"
              "  \"width\": %d,\n  \"height\": %d,\n  \"itembuf_s\": %.6f",
-             s.source, s.synthetic, c.function, c.weighting == PV_WEIGHT_EQUAL ? "equal" : "distance",
+             jsonText(s.source, src, sizeof src), s.synthetic, c.function, c.weighting == PV_WEIGHT_EQUAL ? "equal" : "distance",
              s.cam.width, s.cam.height, s.itembuf_s);
     /* regular files onto their temporaries, then devices, then the renames */
     for (int pass = 0; pass < 2; pass++) {

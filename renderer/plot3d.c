@@ -184,6 +184,7 @@ typedef struct {
   long long total;    /* bytes used by header and data */
   int fit;            /* 0 none, 1 with trailing bytes, 2 exact */
   int score;          /* plausibility of a failed reading */
+  int evidence;       /* header parsed: 2 Fortran, 1 plain multi-grid of 2+ blocks, 0 plain */
   int code;
   char msg[PV_ERR_MAX];
 } P3Cand;
@@ -675,7 +676,7 @@ static int p3Detect(P3File *f, int kind, P3Cand *sel) {
   P3Cand cand[8];
   unsigned char hb[64];
   size_t hn = f->size < (long long)sizeof hb ? (size_t)f->size : sizeof hb;
-  int rc, pick = -1, best = -1;
+  int rc, pick = -1, best = -1, maxEv = 0;
   if (f->size == 0) return pvErrSet(PV_EFORMAT, "%s: file is empty: expected a PLOT3D %s file", f->path, kindName[kind]);
   rc = p3Read(f, 0, hb, hn);
   if (rc) return rc;
@@ -689,6 +690,21 @@ static int p3Detect(P3File *f, int kind, P3Cand *sel) {
     c->multi = order[n][1];
     c->big = order[n][2];
     if (candHeader(f, hb, hn, c) != 0) continue;
+    /* A header that parses under a reading with record markers (all of
+       them holding), or as a multi-grid header of two or more blocks whose
+       dimensions are all plausible, is evidence that weaker readings of
+       the same bytes lack: a truncated Fortran or multi-grid file can read
+       as a plain single-grid file whose dimensions are markers or block
+       counts, and fit.  The readings are tried strongest first; a weaker
+       one is then neither fitted nor taken, and the stronger reading's
+       failure is the one reported. */
+    c->evidence = c->fortran ? 2 : (c->multi && c->nb >= 2) ? 1 : 0;
+    if (c->evidence < maxEv) {
+      free(c->dims);
+      c->dims = NULL;
+      continue;
+    }
+    maxEv = c->evidence;
     if (c->fortran) candFitFortran(f, c, kind);
     else candFitPlain(f, c, kind);
   }
@@ -698,7 +714,8 @@ static int p3Detect(P3File *f, int kind, P3Cand *sel) {
     if (cand[n].fit == 1) pick = n;
   if (pick < 0) {
     for (int n = 0; n < 8; n++)
-      if (best < 0 || cand[n].score > cand[best].score) best = n;
+      if ((!maxEv || (cand[n].dims && cand[n].evidence >= maxEv)) && (best < 0 || cand[n].score > cand[best].score))
+        best = n;
     if (cand[best].score > 0) rc = pvErrSet(cand[best].code, "%s", cand[best].msg);
     else rc = p3Garbage(f, hb, hn, kind);
   }

@@ -347,6 +347,17 @@ else
 fi
 rm -rf "$O"/*
 
+# a path with a quote and a backslash stays valid JSON in the stats file
+W="$T/we\"ir\\d"
+if "$P" gen bluntfin --dims 6x5x4 --out "$W" > /dev/null 2>&1 &&
+   "$P" render --xyz "$W.xyz" --q "$W.q" --width 16 --height 16 --out "$O/o.png" --stats "$O/s.json" > /dev/null 2>&1 &&
+   grep -q 'we\\"ir\\\\d' "$O/s.json"; then
+  echo "ok   json: a quote and a backslash in a path are escaped in the stats"; passed=$((passed + 1))
+else
+  echo "FAIL json: $(grep source "$O/s.json" 2> /dev/null)"; fails=$((fails + 1)); failed="$failed json"
+fi
+rm -rf "$O"/*
+
 echo "badinput: $passed passed, $fails failed, $skipped skipped"
 [ "$fails" -eq 0 ] || { echo "failed rows:$failed"; exit 1; }
 exit 0

@@ -1,0 +1,56 @@
+/*
+** fuzz_plot3d.c -- libFuzzer target for the PLOT3D reader (renderer/plot3d.c):
+** the input bytes are read as a grid file and as a solution file (through
+** the in-memory readers, the same code as the file readers), block 0 and,
+** when the header says there are more, the last block.  A read must either
+** succeed with a consistent result or fail with a status and a message;
+** anything else (a crash, a sanitizer report, a hang) is a finding.
+**
+**   make fuzz              (tests/fuzz/run.sh: both targets, FUZZ_SECONDS each)
+**   build-fuzz/fuzz_plot3d tests/fuzz/corpus_plot3d   (by hand)
+*/
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "p3mem.h"
+
+static void check(int cond) {
+  if (!cond) abort();
+}
+
+static void grid(const uint8_t *d, size_t n, int block) {
+  pvGrid *g = NULL;
+  pvPlot3dLayout lay;
+  int rc = pvPlot3dReadGridMem(d, n, "fuzz.xyz", block, &g, &lay);
+  if (rc == PV_OK) {
+    check(g && g->ni >= 2 && g->nj >= 2 && g->nk >= 2 && g->xyz);
+    check(lay.nblocks >= 1 && block < lay.nblocks && lay.trailing >= 0);
+    pvGridBounds(g);
+    pvGridNix(g);
+    if (block == 0 && lay.nblocks > 1) grid(d, n, lay.nblocks - 1);
+  } else {
+    check(g == NULL && pvErrMsg()[0] != 0);
+  }
+}
+
+static void solution(const uint8_t *d, size_t n, int block) {
+  pvSolution *s = NULL;
+  pvPlot3dLayout lay;
+  int rc = pvPlot3dReadSolutionMem(d, n, "fuzz.q", block, &s, &lay);
+  if (rc == PV_OK) {
+    check(s && s->ni >= 1 && s->nj >= 1 && s->nk >= 1 && s->q);
+    check(lay.nblocks >= 1 && block < lay.nblocks && lay.trailing >= 0);
+    pvSolutionNix(s);
+    if (block == 0 && lay.nblocks > 1) solution(d, n, lay.nblocks - 1);
+  } else {
+    check(s == NULL && pvErrMsg()[0] != 0);
+  }
+}
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
+  pvWarnQuiet = 1;
+  grid(data, size, 0);
+  solution(data, size, 0);
+  return 0;
+}
