@@ -11,8 +11,11 @@
 ** not mpirun's start-up).  Any failure -- mpirun cannot start a host, a
 ** rank dies, the bound passes -- is PV_EMPI with a message that says what
 ** mpirun said; a failure of the program's own (a bad config, say) keeps
-** its status.  Only the processes started here are ever signalled, by
-** their process group.
+** its status.  Open MPI 4.1's mpirun sometimes hangs in its own teardown
+** (PMIx_server_finalize) after a rank has died: once its log says the job
+** failed, it gets 5 s to exit before it is killed, and the run is PV_EMPI.
+** Only the processes started here are ever signalled, by their process
+** group.
 **
 ** The programs: PVOLVIS_MPIRUN (default: mpirun on PATH) and PVOLVIS_MPI
 ** (default: pvolvis-mpi beside the running executable).
@@ -31,6 +34,7 @@
 
 #define MPI_LIMIT_DEFAULT 600.0
 #define MPI_KILL_GRACE_S  3.0
+#define MPI_HANG_GRACE_S  5.0
 #define MPI_MAXARGV       (2 * PVH_MAXARGS + 40)
 
 int pvhMpirunFind(char *buf, size_t n) {
@@ -131,10 +135,34 @@ static void logTail(const char *log, char *out, size_t n) {
   for (int k = 0; k < nl && o + 4 < n; k++) o += (size_t)snprintf(out + o, n - o, "%s%s", o ? " | " : "", last[k]);
 }
 
-/* Run argv (mpirun ...) with stdout and stderr into log, within limit
-   seconds.  *status: the wait status; *timedOut set if it was killed for
-   the bound.  Returns PV_OK when it ran (whatever its status). */
-static int runBounded(char *const *argv, const char *log, double limit, int *status, int *timedOut, double *wall) {
+/* mpirun's words for a failed job, in the log: once they are there, the
+   job is over whatever mpirun does next. */
+static int logSaysFailed(const char *log, long *seen) {
+  struct stat sb;
+  if (stat(log, &sb) != 0 || sb.st_size == *seen) return 0;
+  *seen = sb.st_size;
+  char *b = NULL;
+  FILE *fp = fopen(log, "rb");
+  if (fp) {
+    b = malloc((size_t)sb.st_size + 1);
+    size_t n = b ? fread(b, 1, (size_t)sb.st_size, fp) : 0;
+    if (b) b[n] = 0;
+    fclose(fp);
+  }
+  int bad = b && (strstr(b, "mpirun noticed") || strstr(b, "mpirun detected") || strstr(b, "MPI_ABORT was invoked") ||
+                  strstr(b, "ORTE was unable") || strstr(b, "Primary job  terminated"));
+  free(b);
+  return bad;
+}
+
+/* Run argv (mpirun ...) in its own process group with stdout and stderr
+   into log.  *status: the wait status.  *ended: 0 it exited by itself,
+   MPI_ENDED_BOUND killed after limit seconds, MPI_ENDED_HUNG killed
+   because it had reported a failed job and not exited MPI_HANG_GRACE_S
+   later (Open MPI 4.1's mpirun can hang in PMIx_server_finalize after a
+   rank has died).  Returns PV_OK when it ran, whatever its status. */
+enum { MPI_ENDED_BOUND = 1, MPI_ENDED_HUNG = 2 };
+static int runBounded(char *const *argv, const char *log, double limit, int *status, int *ended, double *wall) {
   double t0 = pvClockWall();
   int fd = open(log, O_WRONLY | O_CREAT | O_TRUNC, 0644);
   if (fd < 0) return pvErrSet(PV_EOUTPUT, "cannot create %s: %s", log, strerror(errno));
@@ -158,18 +186,23 @@ static int runBounded(char *const *argv, const char *log, double limit, int *sta
   }
   close(fd);
   setpgid(pid, pid); /* (also in the child: whichever runs first) */
-  *timedOut = 0;
-  double killAt = 0;
+  *ended = 0;
+  double killAt = 0, failedAt = 0, lastLook = 0;
+  long seen = 0;
   for (;;) {
     pid_t w = waitpid(pid, status, WNOHANG);
     if (w == pid) break;
     if (w < 0 && errno != EINTR) return pvErrSet(PV_EINTERNAL, "waitpid on mpirun: %s", strerror(errno));
     double now = pvClockWall();
-    if (!*timedOut && now - t0 > limit) {
-      *timedOut = 1;
+    if (!failedAt && now - lastLook > 0.1) {
+      lastLook = now;
+      if (logSaysFailed(log, &seen)) failedAt = now;
+    }
+    if (!*ended && (now - t0 > limit || (failedAt && now - failedAt > MPI_HANG_GRACE_S))) {
+      *ended = now - t0 > limit ? MPI_ENDED_BOUND : MPI_ENDED_HUNG;
       kill(-pid, SIGTERM);
       killAt = now + MPI_KILL_GRACE_S;
-    } else if (*timedOut && killAt > 0 && now > killAt) {
+    } else if (*ended && killAt > 0 && now > killAt) {
       kill(-pid, SIGKILL);
       killAt = 0;
     }
@@ -183,10 +216,13 @@ static int runBounded(char *const *argv, const char *log, double limit, int *sta
 }
 
 /* Turn mpirun's ending into a status and a message. */
-static int judge(const char *what, int status, int timedOut, double limit, const char *log) {
+static int judge(const char *what, int status, int ended, double limit, const char *log) {
   char tail[1400];
   logTail(log, tail, sizeof tail);
-  if (timedOut)
+  if (ended == MPI_ENDED_HUNG)
+    return pvErrSet(PV_EMPI, "%s: the job failed and mpirun did not exit %g s after saying so (killed); it said: %s", what,
+                    MPI_HANG_GRACE_S, tail[0] ? tail : "nothing");
+  if (ended)
     return pvErrSet(PV_EMPI, "%s: still running after %g s: killed (no result); it said: %s", what, limit,
                     tail[0] ? tail : "nothing");
   if (WIFSIGNALED(status))
@@ -294,10 +330,10 @@ int pvhMpiRender(const pvhMpiJob *job, pvhMpiResult *res) {
   snprintf(what, sizeof what, "mpirun -np %d pvolvis-mpi render (%s)", job->ranks,
            job->distribution ? job->distribution : "config's distribution");
   double limit = job->limit_s > 0 ? job->limit_s : MPI_LIMIT_DEFAULT;
-  int status = 0, timedOut = 0;
+  int status = 0, ended = 0;
   static const char *const files[] = {"stats.json", "image.raw", "image.png", "log.txt", NULL};
-  if ((rc = runBounded(av, log, limit, &status, &timedOut, &res->wall_s))) { removeDir(dir, files); return rc; }
-  if ((rc = judge(what, status, timedOut, limit, log))) { removeDir(dir, files); return rc; }
+  if ((rc = runBounded(av, log, limit, &status, &ended, &res->wall_s))) { removeDir(dir, files); return rc; }
+  if ((rc = judge(what, status, ended, limit, log))) { removeDir(dir, files); return rc; }
   char *js = slurp(stats, NULL);
   if (!js) { removeDir(dir, files); return pvErrSet(PV_EMPI, "%s: exited 0 but wrote no statistics (%s)", what, stats); }
   struct { const char *key; double *d; long *l; int *i; } map[] = {
@@ -358,7 +394,7 @@ int pvhMpiPingPong(double *rtt_s, double *bw_Bps, double limit_s) {
   char mpirun[PV_PATH_MAX], exe[PV_PATH_MAX], dir[PV_PATH_MAX], np[16];
   char out[PV_PATH_MAX + 32], log[PV_PATH_MAX + 32];
   char *av[MPI_MAXARGV];
-  int na = 0, rc, status = 0, timedOut = 0;
+  int na = 0, rc, status = 0, ended = 0;
   double wall, limit = limit_s > 0 ? limit_s : 60;
   static const char *const files[] = {"ping.json", "log.txt", NULL};
   if ((rc = mpirunArgv(av, &na, mpirun, sizeof mpirun, exe, sizeof exe, 2, np))) return rc;
@@ -369,8 +405,8 @@ int pvhMpiPingPong(double *rtt_s, double *bw_Bps, double limit_s) {
   av[na++] = "--out";
   av[na++] = out;
   av[na] = NULL;
-  if ((rc = runBounded(av, log, limit, &status, &timedOut, &wall)) ||
-      (rc = judge("mpirun -np 2 pvolvis-mpi pingpong", status, timedOut, limit, log))) {
+  if ((rc = runBounded(av, log, limit, &status, &ended, &wall)) ||
+      (rc = judge("mpirun -np 2 pvolvis-mpi pingpong", status, ended, limit, log))) {
     removeDir(dir, files);
     return rc;
   }

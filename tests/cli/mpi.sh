@@ -29,6 +29,29 @@ printf 'deadlock:mca_btl_tcp\nrace:libopen-pal.so\nrace:libopen-rte.so\nrace:lib
 export TSAN_OPTIONS="${TSAN_OPTIONS:+$TSAN_OPTIONS:}suppressions=$T/tsan.supp"
 MPIRUN="mpirun --oversubscribe --bind-to none -x ASAN_OPTIONS -x TSAN_OPTIONS"
 
+# mpirun in its own session, in the background: its status; 124 if it ran
+# past the bound; 200 if it reported a failed job and then did not exit
+# within 5 s -- Open MPI 4.1's mpirun can hang in PMIx_server_finalize after
+# a rank has died (seen about once in 25 failed runs) -- both killed
+runmpi() { # bound log command...
+  bound=$1; log=$2; shift 2
+  setsid "$@" > "$log" 2>&1 &
+  pid=$!
+  start=$(date +%s); said=""
+  while kill -0 $pid 2>/dev/null; do
+    now=$(date +%s)
+    if [ -z "$said" ] && grep -q 'mpirun noticed\|mpirun detected\|Primary job  terminated\|ORTE was unable' "$log"; then said=$now; fi
+    if [ $((now - start)) -ge "$bound" ] || { [ -n "$said" ] && [ $((now - said)) -ge 5 ]; }; then
+      env kill -KILL -- -$pid 2>/dev/null || kill -9 $pid 2>/dev/null  # (dash's kill takes no group)
+      wait $pid 2>/dev/null
+      [ -n "$said" ] && return 200
+      return 124
+    fi
+    sleep 0.1
+  done
+  wait $pid
+}
+
 # a value of our flat stats JSON
 jget() { sed -n "s/^ *\"$2\": *\(.*\)$/\1/p" "$1" | sed 's/,$//' | head -n 1; }
 
@@ -76,7 +99,7 @@ check() { # name png json ranks dist
 for n in 1 2 3; do
   for d in static dynamic; do
     name="np $n $d"
-    if timeout 120 $MPIRUN -np $n "$PVMPI" render --config "$T/small.ini" --distribution $d \
+    if timeout -k 5 120 $MPIRUN -np $n "$PVMPI" render --config "$T/small.ini" --distribution $d \
          --out "$T/m$n$d.png" --stats "$T/m$n$d.json" > "$T/m$n$d.out" 2>&1; then
       check "$name" "$T/m$n$d.png" "$T/m$n$d.json" $n $d
     else
@@ -87,7 +110,7 @@ done
 grep -q "lines served $H of $H, each rendered once" "$T/m3dynamic.out" || fail "np 3 dynamic: summary does not say every line was served once"
 grep -q "image [0-9]* messages, [0-9]* bytes" "$T/m3dynamic.out" || fail "np 3 dynamic: summary has no messages and bytes"
 # ranks x threads, chunks of 3 (40 is not a multiple: the last chunk is short)
-if timeout 120 $MPIRUN -np 2 "$PVMPI" render --config "$T/small.ini" --distribution dynamic --threads 2 --chunk 3 \
+if timeout -k 5 120 $MPIRUN -np 2 "$PVMPI" render --config "$T/small.ini" --distribution dynamic --threads 2 --chunk 3 \
      --out "$T/rt.png" --stats "$T/rt.json" > "$T/rt.out" 2>&1; then
   check "np 2 x 2 threads dynamic chunk 3" "$T/rt.png" "$T/rt.json" 2 dynamic
   [ "$(jget "$T/rt.json" threads_per_rank)" = 2 ] || fail "np 2 x 2 threads: threads_per_rank $(jget "$T/rt.json" threads_per_rank)"
@@ -95,7 +118,7 @@ else
   fail "np 2 x 2 threads dynamic chunk 3: exited $?"; tail -n 15 "$T/rt.out"
 fi
 # the float image too
-if timeout 120 $MPIRUN -np 3 "$PVMPI" render --config "$T/small.ini" --distribution static --threads 2 \
+if timeout -k 5 120 $MPIRUN -np 3 "$PVMPI" render --config "$T/small.ini" --distribution static --threads 2 \
      --out "$T/raw.png" --raw "$T/img.raw" > "$T/raw.out" 2>&1; then
   [ "$(wc -c < "$T/img.raw")" -eq $((48 * 40 * 16)) ] || fail "--raw: $(wc -c < "$T/img.raw") bytes, expected $((48 * 40 * 16))"
   cmp -s "$T/ref.png" "$T/raw.png" || fail "np 3 x 2 threads static: PNG differs from the threaded one"
@@ -104,10 +127,11 @@ else
 fi
 
 # ---- help and a bad flag: rank 0 alone speaks, its status is mpirun's
-out=$(timeout 60 $MPIRUN -np 2 "$PVMPI" render --help 2>&1); rc=$?
+out=$(timeout -k 5 60 $MPIRUN -np 2 "$PVMPI" render --help 2>&1); rc=$?
 [ $rc -eq 0 ] || fail "render --help under mpirun exited $rc"
 [ "$(echo "$out" | grep -c '^usage:')" -eq 1 ] || fail "render --help under mpirun: usage printed $(echo "$out" | grep -c '^usage:') times"
-timeout 60 $MPIRUN -np 2 "$PVMPI" render --bogus > "$T/bogus.out" 2>&1; rc=$?
+runmpi 60 "$T/bogus.out" $MPIRUN -np 2 "$PVMPI" render --bogus; rc=$?
+[ $rc -eq 200 ] && grep -q 'Exit code: *2' "$T/bogus.out" && rc=2
 [ $rc -eq 2 ] || fail "render --bogus under mpirun exited $rc, expected 2"
 grep -q "unknown flag '--bogus'" "$T/bogus.out" || fail "render --bogus: no message naming the flag"
 
@@ -116,10 +140,12 @@ fault() { # name expect(any|9) env args...
   name=$1; expect=$2; envv=$3; shift 3
   rm -f "$T/f.png" "$T"/f.png.tmp*
   t0=$(date +%s)
-  env $envv timeout 60 $MPIRUN "$@" > "$T/f.out" 2>&1
+  runmpi 60 "$T/f.out" env $envv $MPIRUN "$@"
   rc=$?; t1=$(date +%s)
   echo "   $name: exit $rc after $((t1 - t0)) s"
-  if [ $rc -eq 0 ]; then fail "$name: exited 0"
+  if [ $rc -eq 200 ] && { [ "$expect" != 9 ] || grep -q 'Exit code: *9' "$T/f.out"; }; then
+    ok "$name: failed in $((t1 - t0)) s (mpirun reported it, then hung in its own teardown: killed)"
+  elif [ $rc -eq 0 ]; then fail "$name: exited 0"
   elif [ $rc -eq 124 ]; then fail "$name: still running after 60 s"
   elif [ "$expect" = 9 ] && [ $rc -ne 9 ]; then fail "$name: exited $rc, expected 9 (PV_EMPI)"; tail -n 10 "$T/f.out"
   else ok "$name: fails with status $rc in $((t1 - t0)) s"; fi
