@@ -392,8 +392,9 @@ typedef struct {
    reported. */
 static const caseDef cases[] = {
   {{"collapsed-edges", "zero-length edges on the plate (as the real blunt fin's), wedge cells, faces of no area",
-    "no ray lost or stuck; every ray's crossings and colour as Embree's; the plane walk's face values on the "
-    "triangular faces equal the exact patch walk's", 0, 0, 0, 0, 500, -2}, bCollapsedEdges},
+    "no ray lost or stuck; every ray's crossings and colour as Embree's, in the plane walk and in the patch walk "
+    "(whose face values come from the exact (u,v) of the patch, not the inverse bilinear map)", 0, 0, 0, 0, 500, -2},
+   bCollapsedEdges},
   {{"degenerate-faces", "a cone: faces collapsed to a point at the apex (pyramid cells), a polar axis of zero-area faces (wedges)",
     "no ray lost or stuck; crossings and colour as Embree's on every ray", 0, 0, 0, 0, 500, -2}, bDegenerateFaces},
   {{"thin-cells", "cells 1e-6 thick and 1 long (aspect 1e6) at the wall, seen obliquely",

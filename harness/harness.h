@@ -158,6 +158,39 @@ int pvhHardCaseBuild(int q, pvGrid **g, pvField **f, pvView *v);
    sampling, one ray per pixel), trace it with Embree, judge. */
 int pvhHardCaseRun(int q, int intersect, pvhHardResult *r);
 
+/* -------------------------------------------------------------- accuracy.c */
+
+/* A mode measured by `pvolvis accuracy`. */
+typedef struct {
+  const char *label, *file;
+  int intersect, sampling;  /* pvIntersect, pvSampling */
+  double stepFrac;          /* trilinear step / opacity unit (0: face) */
+  int rays, weighting;      /* rays per pixel, pvWeighting */
+  int paper;                /* 1: the paper's (the faithful default) */
+} pvhAccMode;
+
+typedef struct {
+  double time_s, ns_per_ray;  /* the fastest of the repetitions */
+  long rays, walls, lost, stuck; /* rays: covered pixels x rays per pixel */
+} pvhAccTiming;
+
+typedef struct {
+  double rmse_rgb, max_rgb, rmse_alpha, max_alpha, psnr_db;
+} pvhImgErr;
+
+int pvhAccModeCount(void);
+const pvhAccMode *pvhAccModeGet(int q);
+/* Render scene s under mode m (reps times, the fastest kept) into im. */
+int pvhAccRender(pvhScene *s, const pvhAccMode *m, int threads, int reps, pvImage *im, pvhAccTiming *tm);
+/* Errors of image a against ref (colour over the 3 channels, PSNR of the
+   colour RMSE with peak 1). */
+void pvhImageError(const pvImage *a, const pvImage *ref, pvhImgErr *e);
+/* front[q] = 1 if no other point is at least as fast and as accurate and
+   better in one. */
+void pvhPareto(const double *time, const double *err, int n, int *front);
+/* |a - ref| per colour channel times scale, clamped, as an 8-bit PNG. */
+int pvhDiffPNG(const pvImage *a, const pvImage *ref, double scale, const char *path);
+
 /* The Embree reference as a path source (embreepath.c). */
 int pvhPathSourceNew(const pvGrid *g, int diagonal, pvPathSource **out);
 void pvhPathSourceNix(pvPathSource *ps);

@@ -18,6 +18,7 @@ static const command commands[] = {
   {"gen", pvhCmdGen, "write the synthetic blunt-fin grid as PLOT3D"},
   {"sweep", pvhCmdSweep, "time a render over processor counts; table, plots, env (results/NAME/)"},
   {"validate", pvhCmdValidate, "check the traversal ray by ray against an Embree reference"},
+  {"accuracy", pvhCmdAccuracy, "speed against error of the walk's modes vs a converged reference (results/accuracy/)"},
   {"hardcases", pvhCmdHardcases, "the traversal's hard cases (degenerate, thin, twisted cells, exact ties, seams, NaN) vs Embree"},
   {"bench", pvhCmdBench, "the speed targets, measured and verified (make bench)"},
   {"calibrate", pvhCmdCalibrate, "find a view matching pixels covered and walls per ray"},
