@@ -3,8 +3,10 @@
 ** walk (walk.c) and the accuracy modes (walkmodes.c), not part of the
 ** public interface: the inverse bilinear map on a face, the vertex offsets
 ** and planes of a cell's faces, and one glowing-smoke compositing step.
-** Everything here is static inline, so walk.c compiles to the same code it
-** did when these lived in it.
+** Everything here is static inline (the faithful walk's inner loop makes
+** no call for them).  quadUV takes, when both roots of its quadratic lie
+** in [0,1] (a face with a collapsed edge), the one that maps back onto the
+** point (README, "Numerical strategy").
 */
 #ifndef WALKINLINE_H
 #define WALKINLINE_H
