@@ -90,12 +90,13 @@ static int writeCSV(const pvhSweep *sw, const char *path) {
   int rc = pvOutOpen(&o, path);
   if (rc) return rc;
   fprintf(o.fp, "p,oversubscribed,reps,elapsed_min,elapsed_median,cpu_min,cpu_median,speedup,efficiency,"
-          "pixels_covered,walls_per_ray,intersections,s_per_intersection\n");
+          "pixels_covered,walls_per_ray,intersections,s_per_intersection,messages,bytes\n");
   for (int q = 0; q < sw->n; q++) {
     const pvhSweepRow *r = &sw->rows[q];
-    fprintf(o.fp, "%d,%d,%d,%.9f,%.9f,%.9f,%.9f,%.6f,%.6f,%ld,%.6f,%ld,%.6e\n", r->p, r->oversubscribed,
+    fprintf(o.fp, "%d,%d,%d,%.9f,%.9f,%.9f,%.9f,%.6f,%.6f,%ld,%.6f,%ld,%.6e,%ld,%ld\n", r->p, r->oversubscribed,
             r->reps, r->elapsed_min, r->elapsed_median, r->cpu_min, r->cpu_median, r->speedup,
-            r->efficiency, r->pixels_covered, r->walls_per_ray, r->intersections, r->s_per_intersection);
+            r->efficiency, r->pixels_covered, r->walls_per_ray, r->intersections, r->s_per_intersection,
+            r->messages, r->bytes);
   }
   return pvOutCommit(&o);
 }
@@ -163,11 +164,7 @@ int pvhCmdSweep(int argc, char **argv) {
     goto err;
   }
   if ((rc = pvhArgInt(&a, "reps", 1, 1000, &c.reps))) goto err;
-  if (strcmp(c.backend, "threads")) {
-    rc = pvErrSet(PV_ECONFIG, "%s: [sweep] backend = %s: pvolvis sweep runs the threads backend only "
-                  "(the distributed version is build/pvolvis-mpi)", c.path, c.backend);
-    goto err;
-  }
+  const int mpi = !strcmp(c.backend, "mpi"); /* ranks of build/pvolvis-mpi under mpirun */
   /* the figures need gnuplot: fail before the sweep, not after */
   if ((rc = pvhGnuplotFind(gnuplot, sizeof gnuplot))) goto err;
   if (pvhArg(&a, "out")) snprintf(dir, sizeof dir, "%s", pvhArg(&a, "out"));
@@ -220,18 +217,35 @@ int pvhCmdSweep(int argc, char **argv) {
     r->identical = 1;
     for (int k = 0; k < c.reps; k++) {
       pvStats st;
-      pvImage *target = renders == 0 ? im1 : im;
+      /* threads: the first render is the reference; mpi: the threaded
+         warm-up is, so every rank count is checked against it */
+      pvImage *target = renders == 0 && !mpi ? im1 : im;
       if (tty) {
         fprintf(stderr, "\rsweep %s: %d of %d counts, p = %d%s, rep %d of %d ...\033[K", c.name, q + 1, np,
                 r->p, r->oversubscribed ? " (oversubscribed)" : "", k + 1, c.reps);
         lineOpen = 1;
       }
-      if ((rc = pvRender(&s.sc, r->p, target, &st))) goto err;
+      if (mpi) {
+        pvhMpiJob job;
+        pvhMpiResult res;
+        memset(&job, 0, sizeof job);
+        job.ranks = r->p;
+        job.threads = 1;
+        job.distribution = c.distribution;
+        job.scene = &a; /* --config CONFIG and the scene flags */
+        job.wantImage = 1;
+        if ((rc = pvhMpiRender(&job, &res))) goto err;
+        st = res.st;
+        memcpy(target->rgba, res.image->rgba, imageBytes);
+        pvImageNix(res.image);
+        r->messages = res.messages;
+        r->bytes = res.bytes;
+      } else if ((rc = pvRender(&s.sc, r->p, target, &st))) goto err;
       if (corruptP == r->p && target == im) ((unsigned char *)im->rgba)[imageBytes / 2] ^= 1;
       renders++;
       el[k] = st.elapsed_s;
       cpu[k] = st.cpu_s;
-      if (renders == 1) {
+      if (renders == 1 && !mpi) {
         first = st;
         if (st.pixels_covered == 0) pvWarn("the view sees no part of the grid: every pixel is background");
       } else {
@@ -301,6 +315,8 @@ int pvhCmdSweep(int argc, char **argv) {
   sw.table = c.table;
   sw.synthetic = s.synthetic;
   sw.renders = renders;
+  sw.backend = c.backend;
+  sw.distribution = c.distribution;
   sw.busyBefore = busyBefore;
   sw.n = np;
   sw.rows = rows;
@@ -320,10 +336,14 @@ int pvhCmdSweep(int argc, char **argv) {
   printf("  pixels covered %ld of %ld, walls per ray %.3f, intersections %ld\n", rows[0].pixels_covered,
          rows[0].pixels_total, rows[0].walls_per_ray, rows[0].intersections);
   printf("  %5s %12s %12s %8s %10s\n", "procs", "elapsed s", "cpu s", "speedup", "efficiency");
-  for (int q = 0; q < np; q++)
-    printf("  %5d %12.6f %12.6f %8.3f %10.3f%s\n", rows[q].p, rows[q].elapsed_median, rows[q].cpu_median,
+  for (int q = 0; q < np; q++) {
+    printf("  %5d %12.6f %12.6f %8.3f %10.3f%s", rows[q].p, rows[q].elapsed_median, rows[q].cpu_median,
            rows[q].speedup, rows[q].efficiency, rows[q].oversubscribed ? "  oversubscribed" : "");
-  printf("  images: all %d renders bitwise identical to the 1-processor image\n", renders);
+    if (mpi) printf("  %ld messages, %ld bytes per image", rows[q].messages, rows[q].bytes);
+    printf("\n");
+  }
+  printf("  images: all %d renders bitwise identical to the %s image\n", renders,
+         mpi ? "threaded 1-processor" : "1-processor");
   printf("  wrote %s/{sweep.csv,table.md,speedup.png,efficiency.png,image.png,env.json}\n", dir);
 
   free(el); free(cpu); free(rows);

@@ -185,7 +185,7 @@ int pvhEnvWrite(const pvhSweep *sw, const char *path) {
   fprintf(fp, "  ");
   kv(fp, "weighting", sw->weighting, 0);
   fprintf(fp, "  ");
-  kv(fp, "backend", "threads", 0);
+  kv(fp, "backend", sw->backend ? sw->backend : "threads", 0);
   fprintf(fp, "  ");
   kv(fp, "procs", sw->procs, 0);
   fprintf(fp, "    \"width\": %d,\n    \"height\": %d,\n    \"reps\": %d,\n    \"paper_table\": %d,\n"

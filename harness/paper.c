@@ -145,7 +145,8 @@ int pvhTableWrite(const pvhSweep *sw, const char *path) {
   fprintf(fp, "# Processor sweep: %s\n\n", sw->name);
   fprintf(fp, "%s, field %s, %s weighting, %d x %d pixels; %s backend, %d repetition%s per count, "
           "on a machine with %d core%s (env.json).\n\n",
-          sw->source, sw->function, sw->weighting, sw->width, sw->height, "threads", sw->reps,
+          sw->source, sw->function, sw->weighting, sw->width, sw->height,
+          sw->backend && !strcmp(sw->backend, "mpi") ? "MPI (ranks, one thread each)" : "threads", sw->reps,
           sw->reps == 1 ? "" : "s", sw->cores, sw->cores == 1 ? "" : "s");
   if (sw->busyBefore >= 0)
     fprintf(fp, "Other work: the machine's CPUs were %.0f%% busy in the half second before the sweep "

@@ -60,6 +60,7 @@ typedef struct {
   double walls_per_ray;
   double s_per_intersection; /* elapsed_median / intersections */
   int identical;             /* 1: every image bitwise equal to p=1's */
+  long messages, bytes;      /* MPI backend: moved per image (last rep) */
 } pvhSweepRow;
 
 /* A finished sweep: what every output is made from. */
@@ -76,6 +77,8 @@ typedef struct {
   int table;                 /* paper table to compare with, 0: none */
   int synthetic;
   int renders;               /* images computed and compared */
+  const char *backend;       /* "threads" | "mpi" */
+  const char *distribution;  /* mpi: "dynamic" | "static" */
   double busyBefore;         /* other work: pvhCpuBusy before the sweep */
   int n;
   pvhSweepRow *rows;         /* sorted by p, rows[0].p == 1 */

@@ -35,7 +35,7 @@ leftover=$(ls -a "$O" | grep -c '\.tmp')
 [ "$leftover" -eq 0 ] || fail "temporary files left in the output folder: $(ls -a "$O" | grep '\.tmp')"
 
 # sweep.csv: the header, a row per p, consistent numbers
-hdr='p,oversubscribed,reps,elapsed_min,elapsed_median,cpu_min,cpu_median,speedup,efficiency,pixels_covered,walls_per_ray,intersections,s_per_intersection'
+hdr='p,oversubscribed,reps,elapsed_min,elapsed_median,cpu_min,cpu_median,speedup,efficiency,pixels_covered,walls_per_ray,intersections,s_per_intersection,messages,bytes'
 [ "$(head -n 1 "$O/sweep.csv")" = "$hdr" ] || fail "sweep.csv header: $(head -n 1 "$O/sweep.csv")"
 [ "$(tail -n +2 "$O/sweep.csv" | cut -d, -f1 | tr '\n' ' ')" = "1 2 3 " ] || fail "sweep.csv rows are not p = 1 2 3"
 msg=$(awk -F, -v cores="$cores" '
@@ -144,6 +144,24 @@ grep -q 'differs from the 1-processor image' "$T/fail.out" || fail "the differin
 cp "$O/sweep.csv" "$T/keep.csv"
 env PVOLVIS_TEST_CORRUPT_P=3 "$PVOLVIS" sweep configs/tiny.ini --out "$O" > /dev/null 2>&1
 cmp -s "$O/sweep.csv" "$T/keep.csv" || fail "a failed sweep changed an earlier sweep.csv"
+
+# ---- [sweep] backend = mpi: rank sweeps with the same outputs, every image
+# checked bitwise against the threaded one, messages and bytes reported
+if command -v mpirun > /dev/null 2>&1 && [ -x "$(dirname "$PVOLVIS")/pvolvis-mpi" ]; then
+  printf '[view]\nwidth = 48\nheight = 40\n[sweep]\nprocs = 1-2\nreps = 1\nbackend = mpi\n' > "$T/mpi.ini"
+  if "$PVOLVIS" sweep "$T/mpi.ini" --out "$T/mpi" > "$T/mpi.out" 2>&1; then
+    ok "mpi sweep ran"
+    grep -q 'bitwise identical to the threaded 1-processor image' "$T/mpi.out" || fail "mpi sweep: no bitwise check against the threaded image"
+    awk -F, 'NR == 1 { for (c = 1; c <= NF; c++) col[$c] = c; next }
+             $1 == 2 && $(col["messages"]) > 0 && $(col["bytes"]) > 0 { found = 1 }
+             END { exit !found }' "$T/mpi/sweep.csv" || fail "mpi sweep: no messages and bytes for 2 ranks in sweep.csv"
+    grep -q '"backend": "mpi"' "$T/mpi/env.json" || fail "mpi sweep: env.json does not name the mpi backend"
+  else
+    fail "mpi sweep: $(tail -n 2 "$T/mpi.out")"
+  fi
+else
+  echo "skip: mpi sweep (mpirun or pvolvis-mpi not built)"
+fi
 
 cd "$REPO"
 if [ "$fails" -ne 0 ]; then echo "$fails check(s) failed"; exit 1; fi
