@@ -36,11 +36,21 @@ for t in 1 2 3; do
   step "table$t sweep" "$P" sweep "$cfg" --out "results/table$t"
 done
 
-# ---- later steps: add each as one `step NAME COMMAND...` line here, in the
-# order they must run (they may read results/table1..3).  A step whose
-# script is not written yet is skipped.
-if [ -f harness/report.sh ]; then
-  step "report" sh harness/report.sh "$B"
-fi
+# ---- the later steps, in the order they must run (they may read
+# results/table1..3)
+# the traversal against Embree on the three calibrated views
+mkdir -p results/validate
+for t in 1 2 3; do
+  step "table$t validate" "$P" validate --config configs/table$t.ini --json results/validate/table$t.json \
+    --image results/validate/table$t.png
+done
+# speed against error, and the hard cases
+step "accuracy" "$P" accuracy --out results/accuracy
+step "hardcases" "$P" hardcases --json results/hardcases.json
+# the distributed renderer: a rank sweep of the table1 view
+step "mpi sweep" "$P" sweep configs/mpi_table1.ini --out results/mpi_table1
+# the scaling model past our cores, over the paper's points and our sweeps
+step "model" "$P" model --config configs/table3.ini --out results/model
+step "report" sh harness/report.sh "$B"
 
 echo "reproduce: all steps done in $(( $(date +%s) - start )) s; results in results/" >&2
