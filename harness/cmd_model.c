@@ -175,25 +175,6 @@ static int writeFile(const char *dir, const char *name, const char *text) {
   return pvOutWriteAll(path, text, strlen(text));
 }
 
-static int makeDirs(const char *dir) {
-  char buf[PV_PATH_MAX];
-  struct stat sb;
-  if (strlen(dir) >= sizeof buf) return pvErrSet(PV_EOUTPUT, "output folder '%.64s...' is too long", dir);
-  strcpy(buf, dir);
-  for (char *p = buf + 1;; p++) {
-    if (*p == '/' || *p == 0) {
-      char ch = *p;
-      *p = 0;
-      if (mkdir(buf, 0755) != 0 && errno != EEXIST)
-        return pvErrSet(PV_EOUTPUT, "cannot create output folder '%s': %s", buf, strerror(errno));
-      *p = ch;
-      if (!ch) break;
-    }
-  }
-  if (stat(dir, &sb) != 0 || !S_ISDIR(sb.st_mode)) return pvErrSet(PV_EOUTPUT, "output folder '%s' is not a folder", dir);
-  return PV_OK;
-}
-
 /* A growing text buffer. */
 typedef struct {
   char *s;
@@ -267,33 +248,6 @@ static int measuredSweeps(textBuf *dat, char titles[][128], int max, const char 
     free(block.s);
   }
   return n;
-}
-
-static int runGnuplot(const char *dir, const char *gp, const char *png) {
-  char gnuplot[PV_PATH_MAX], final[PV_PATH_MAX + 64], expr[PV_PATH_MAX + 128];
-  int rc, status;
-  pvOut o;
-  if ((rc = pvhGnuplotFind(gnuplot, sizeof gnuplot))) return rc;
-  snprintf(final, sizeof final, "%s/%s", dir, png);
-  if ((rc = pvOutOpen(&o, final))) return rc;
-  snprintf(expr, sizeof expr, "outfile='%s'", strrchr(o.tmp, '/') ? strrchr(o.tmp, '/') + 1 : o.tmp);
-  fflush(stdout);
-  fflush(stderr);
-  pid_t pid = fork();
-  if (pid < 0) { pvOutAbort(&o); return pvErrSet(PV_EOUTPUT, "cannot fork gnuplot: %s", strerror(errno)); }
-  if (pid == 0) {
-    if (chdir(dir) != 0) _exit(126);
-    execl(gnuplot, "gnuplot", "-e", expr, gp, (char *)NULL);
-    _exit(127);
-  }
-  while (waitpid(pid, &status, 0) < 0)
-    if (errno != EINTR) { pvOutAbort(&o); return pvErrSet(PV_EOUTPUT, "waiting for gnuplot: %s", strerror(errno)); }
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-    pvOutAbort(&o);
-    return pvErrSet(PV_EOUTPUT, "%s/%s: gnuplot failed (status %d): %s not written", dir, gp,
-                    WIFEXITED(status) ? WEXITSTATUS(status) : -1, final);
-  }
-  return pvOutCommit(&o);
 }
 
 /* ------------------------------------------------------------------ main */
@@ -506,12 +460,12 @@ int pvhCmdModel(int argc, char **argv) {
   for (int k = 0; k < nm; k++)
     tb(&gp, ", \\\n     'measured.dat' index %d using 1:2 with points pt %d ps 1 title '%s' noenhanced", k, 1 + k % 4, titles[k]);
   tb(&gp, "\n");
-  if ((rc = makeDirs(dir))) goto err;
+  if ((rc = pvhMakeDirs(dir))) goto err;
   if ((rc = writeFile(dir, "model.csv", csv.s)) || (rc = writeFile(dir, "lines.csv", lines.s)) ||
       (rc = writeFile(dir, "paper.dat", paper.s)) || (rc = writeFile(dir, "measured.dat", meas.s)) ||
       (rc = writeFile(dir, "efficiency.gp", gp.s)))
     goto err;
-  if ((rc = runGnuplot(dir, "efficiency.gp", "efficiency.png"))) goto err;
+  if ((rc = pvhGnuplotRun(dir, "efficiency.gp", "efficiency.png"))) goto err;
   printf("  wrote %s/{model.csv,lines.csv,efficiency.png,efficiency.gp,paper.dat,measured.dat}\n", dir);
   free(csv.s); free(lines.s); free(paper.s); free(meas.s); free(gp.s);
   free(cost); free(med); free(all); free(fin); free(take);

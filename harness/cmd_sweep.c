@@ -64,8 +64,8 @@ double pvhMedian(double *v, int n) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-/* mkdir -p */
-static int makeDirs(const char *dir) {
+/* mkdir -p (harness.h) */
+int pvhMakeDirs(const char *dir) {
   char buf[PV_PATH_MAX];
   struct stat sb;
   if (strlen(dir) >= sizeof buf) return pvErrSet(PV_EOUTPUT, "output folder '%.64s...' is too long", dir);
@@ -320,7 +320,7 @@ int pvhCmdSweep(int argc, char **argv) {
   sw.busyBefore = busyBefore;
   sw.n = np;
   sw.rows = rows;
-  if ((rc = makeDirs(dir))) goto err;
+  if ((rc = pvhMakeDirs(dir))) goto err;
   snprintf(path, sizeof path, "%s/sweep.csv", dir);
   if ((rc = writeCSV(&sw, path))) goto err;
   snprintf(path, sizeof path, "%s/table.md", dir);

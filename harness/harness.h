@@ -233,6 +233,15 @@ int pvhMpiPingPong(double *rtt_s, double *bw_Bps, double limit_s);
 int pvhMpirunFind(char *buf, size_t n);
 int pvhMpiExe(char *buf, size_t n);
 
+/* ------------------------------------------------- cmd_sweep.c, plot.c */
+
+/* mkdir -p: every folder of dir, PV_EOUTPUT naming the one that failed. */
+int pvhMakeDirs(const char *dir);
+/* Run gnuplot on script gp in folder dir, its output named by the variable
+   outfile (a temporary), renamed to png when gnuplot succeeded; names are
+   relative to dir.  PV_EOUTPUT with gnuplot's status otherwise. */
+int pvhGnuplotRun(const char *dir, const char *gp, const char *png);
+
 /* ------------------------------------------------------ subcommands */
 
 /* Each takes argc/argv after the subcommand name and returns an exit

@@ -44,7 +44,7 @@ static void joinPath(char *out, size_t n, const char *dir, const char *name) {
 
 /* Run `gnuplot -e "outfile='TMP'" GP` in dir; rename TMP to PNG on
    success.  All three names are relative to dir. */
-static int runGnuplot(const char *dir, const char *gp, const char *png) {
+int pvhGnuplotRun(const char *dir, const char *gp, const char *png) {
   char gnuplot[PV_PATH_MAX], final[PV_PATH_MAX], tmp[PV_PATH_MAX + 16], expr[PV_PATH_MAX + 32];
   int fd, status;
   pid_t pid;
@@ -197,6 +197,6 @@ int pvhPlotWrite(const pvhSweep *sw, const char *dir) {
   if ((rc = writeDat(sw, dir))) return rc;
   if ((rc = writeGp(sw, dir, 0))) return rc;
   if ((rc = writeGp(sw, dir, 1))) return rc;
-  if ((rc = runGnuplot(dir, "speedup.gp", "speedup.png"))) return rc;
-  return runGnuplot(dir, "efficiency.gp", "efficiency.png");
+  if ((rc = pvhGnuplotRun(dir, "speedup.gp", "speedup.png"))) return rc;
+  return pvhGnuplotRun(dir, "efficiency.gp", "efficiency.png");
 }
