@@ -11,6 +11,10 @@ REPORT.md is hand-written prose with generated blocks between markers:
         the chosen keys of a JSON object as a two-column table (a.b for nested)
     <!-- BEGIN env:results/table1/env.json --> ... <!-- END -->
         one line naming the machine a result came from
+    <!-- BEGIN rows:results/hardcases.json:cases:case,rays,lost --> ... <!-- END -->
+        a list inside a JSON object as a table, one row per element
+    <!-- BEGIN cols:results/validate/table1.json+results/validate/table2.json:k1,k2 --> ... <!-- END -->
+        one column per JSON file ('+'-separated), one row per key
 
 Everything between a BEGIN and its END is replaced; everything else is kept.
 A block whose file is missing says so and names the command that makes it.
@@ -22,7 +26,7 @@ import os
 import re
 import sys
 
-BEGIN = re.compile(r"<!-- BEGIN (include|csv|json|env):([^ ]+) -->")
+BEGIN = re.compile(r"<!-- BEGIN (include|csv|json|env|rows|cols):([^ ]+) -->")
 END = "<!-- END -->"
 
 
@@ -101,6 +105,37 @@ def do_env(spec):
     return "_Machine: " + "; ".join(parts) + "._\n"
 
 
+def do_rows(spec):
+    path, _, rest = spec.partition(":")
+    key, _, cols = rest.partition(":")
+    if not os.path.exists(path):
+        return missing(path)
+    items = dig(json.load(open(path, encoding="utf-8")), key) or []
+    if not items:
+        return "_(%s has no %s)_\n" % (path, key)
+    names = cols.split(",") if cols else list(items[0].keys())
+    out = ["| " + " | ".join(names) + " |", "|" + "---|" * len(names)]
+    for it in items:
+        out.append("| " + " | ".join("-" if dig(it, n) is None else fmt(dig(it, n)) for n in names) + " |")
+    return "\n".join(out) + "\n"
+
+
+def do_cols(spec):
+    paths, _, keys = spec.partition(":")
+    paths = paths.split("+")
+    objs = []
+    for p in paths:
+        if not os.path.exists(p):
+            return missing(p)
+        objs.append(json.load(open(p, encoding="utf-8")))
+    names = keys.split(",")
+    heads = [os.path.splitext(os.path.basename(p))[0] for p in paths]
+    out = ["| key | " + " | ".join(heads) + " |", "|---|" + "---|" * len(heads)]
+    for n in names:
+        out.append("| %s | %s |" % (n, " | ".join("-" if dig(o, n) is None else fmt(dig(o, n)) for o in objs)))
+    return "\n".join(out) + "\n"
+
+
 def main():
     path = sys.argv[1] if len(sys.argv) > 1 else "REPORT.md"
     text = open(path, encoding="utf-8").read()
@@ -115,12 +150,13 @@ def main():
             sys.stderr.write("report: %s: block '%s' has no %s\n" % (path, m.group(0), END))
             return 1
         kind, spec = m.group(1), m.group(2)
-        body = {"include": do_include, "csv": do_csv, "json": do_json, "env": do_env}[kind](spec)
+        body = {"include": do_include, "csv": do_csv, "json": do_json, "env": do_env, "rows": do_rows,
+                "cols": do_cols}[kind](spec)
         out.append(text[pos:m.end()] + "\n" + body + text[end:end + len(END)])
         pos = end + len(END)
         n += 1
     new = "".join(out)
-    tmp = path + ".tmp"
+    tmp = "%s.tmp%d" % (path, os.getpid())
     with open(tmp, "w", encoding="utf-8") as f:
         f.write(new)
     os.replace(tmp, path)
