@@ -250,7 +250,7 @@ static void test_seeds_read_as_named(void **state) {
     unsigned char *b;
     pvPlot3dLayout L, Lm;
     int isGrid = strstr(names[q], ".xyz") != NULL, rc, rcm, dims[3];
-    snprintf(path, sizeof path, "%s/%s", CORPUS_P3, names[q]);
+    snprintf(path, sizeof path, "%s/%.255s", CORPUS_P3, names[q]);
     b = slurp(path, &len);
     assert_non_null(b);
     if (isGrid) {
@@ -309,7 +309,7 @@ static void test_truncations_refused(void **state) {
     unsigned char *b;
     int isGrid = strstr(names[q], ".xyz") != NULL;
     pvPlot3dLayout full, L;
-    snprintf(path, sizeof path, "%s/%s", CORPUS_P3, names[q]);
+    snprintf(path, sizeof path, "%s/%.255s", CORPUS_P3, names[q]);
     b = slurp(path, &len);
     assert_non_null(b);
     {
@@ -385,7 +385,7 @@ static void test_replay_plot3d(void **state) {
   for (int d = 0; d < 2; d++) {
     int n = listDir(dirs[d], names, 512);
     for (int q = 0; q < n; q++) {
-      snprintf(path, sizeof path, "%s/%s", dirs[d], names[q]);
+      snprintf(path, sizeof path, "%s/%.255s", dirs[d], names[q]);
       if (replayPlot3d(path) < 0) fail_msg("%s: cannot read", path);
       total++;
     }
@@ -450,7 +450,7 @@ static void test_replay_config(void **state) {
     for (int q = 0; q < n; q++) {
       pvhConfig c;
       int rc;
-      snprintf(path, sizeof path, "%s/%s", dirs[d], names[q]);
+      snprintf(path, sizeof path, "%s/%.255s", dirs[d], names[q]);
       pvhConfigDefaults(&c);
       rc = pvhConfigLoad(&c, path);
       if (rc != PV_OK && !pvErrMsg()[0]) fail_msg("%s: failed without a message", path);
