@@ -273,6 +273,16 @@ typedef struct {
   double cSlope[PV_TF_MAXPOINTS][3]; /* colour change per unit value */
   double sig[PV_TF_MAXPOINTS];       /* extinction -ln(1 - aa) per unit */
   double sigSlope[PV_TF_MAXPOINTS];
+  /* the two curves merged (pvTransferPrepare): the nm distinct points of
+     both, and for each of the nm + 1 regions they cut (region r in
+     [mx[r-1], mx[r]), region 0 below mx[0], region nm from mx[nm-1] on)
+     each curve's segment start, value and slope there (slope 0 where the
+     curve takes an end point's value), so one lookup serves both */
+  int nm;
+  double mLo, mScale;
+  uint8_t mBin[PV_TF_BINS];
+  double mx[2 * PV_TF_MAXPOINTS];
+  struct { double cx, rgb[3], slope[3], ax, sig, sigSlope; } mSeg[2 * PV_TF_MAXPOINTS + 1];
 } pvTransfer;
 
 /* Parse "v r g b, v r g b, ..." and "v a, v a, ..."; NULL or "" keeps the

@@ -24,16 +24,32 @@ static inline __attribute__((always_inline)) int pvTfLocate(const double *xs, in
   return s;
 }
 
-/* Colour and extinction per unit at value v (see pvTransferEval). */
+/* Colour and extinction per unit at value v (see pvTransferEval): one
+   lookup in the merged table, the same numbers as a lookup in each curve
+   (pvTfLocate) would give.  Outside the points (or for a NaN) the end
+   points' values, without arithmetic. */
 static inline __attribute__((always_inline)) void pvTransferLookup(const pvTransfer *tf, double v, double rgb[3], double *sigma) {
-  int in;
-  int s = pvTfLocate(tf->cv, tf->nc, tf->cBin, tf->cLo, tf->cScale, v, &in);
-  double dv = in ? v - tf->cv[s] : 0;
-  rgb[0] = tf->crgb[s][0] + dv * tf->cSlope[s][0];
-  rgb[1] = tf->crgb[s][1] + dv * tf->cSlope[s][1];
-  rgb[2] = tf->crgb[s][2] + dv * tf->cSlope[s][2];
-  s = pvTfLocate(tf->av, tf->na, tf->aBin, tf->aLo, tf->aScale, v, &in);
-  *sigma = tf->sig[s] + (in ? (v - tf->av[s]) * tf->sigSlope[s] : 0);
+  const int nm = tf->nm;
+  int r;
+  if (!(v > tf->mx[0])) r = 0;
+  else if (v >= tf->mx[nm - 1]) r = nm;
+  else {
+    int b = (int)((v - tf->mLo) * tf->mScale);
+    if (b > PV_TF_BINS - 1) b = PV_TF_BINS - 1;
+    r = tf->mBin[b];
+    while (r < nm - 1 && v >= tf->mx[r]) r++;
+    while (r > 1 && v < tf->mx[r - 1]) r--;
+    const double dc = v - tf->mSeg[r].cx;
+    rgb[0] = tf->mSeg[r].rgb[0] + dc * tf->mSeg[r].slope[0];
+    rgb[1] = tf->mSeg[r].rgb[1] + dc * tf->mSeg[r].slope[1];
+    rgb[2] = tf->mSeg[r].rgb[2] + dc * tf->mSeg[r].slope[2];
+    *sigma = tf->mSeg[r].sig + (v - tf->mSeg[r].ax) * tf->mSeg[r].sigSlope;
+    return;
+  }
+  rgb[0] = tf->mSeg[r].rgb[0];
+  rgb[1] = tf->mSeg[r].rgb[1];
+  rgb[2] = tf->mSeg[r].rgb[2];
+  *sigma = tf->mSeg[r].sig;
 }
 
 #endif

@@ -118,6 +118,54 @@ static void prepareCurve(const double *xs, int n, uint8_t *bin, double *lo, doub
   }
 }
 
+/* The segment of curve xs (n points) for the region starting at x0 and
+   ending at x1: *s and whether the curve is inside there (its exact
+   pvTfLocate answer for every v in [x0, x1)). */
+static int regionSegment(const double *xs, int n, double x0, double x1, int *s) {
+  if (n < 2 || x0 < xs[0] || x1 > xs[n - 1]) { *s = n < 1 ? 0 : x0 < xs[0] ? 0 : n - 1; return 0; }
+  int q = 0;
+  while (q < n - 2 && x0 >= xs[q + 1]) q++;
+  *s = q;
+  return 1;
+}
+
+/* Merge the colour and opacity points into one region table (pvTransfer's
+   mSeg): the lookup gives, bit for bit, what the two separate lookups give. */
+static void prepareMerged(pvTransfer *tf) {
+  int nm = 0, a = 0, c = 0;
+  while (a < tf->na || c < tf->nc) {
+    double x;
+    if (c < tf->nc && (a >= tf->na || tf->cv[c] <= tf->av[a])) {
+      x = tf->cv[c++];
+      if (a < tf->na && tf->av[a] == x) a++;
+    } else x = tf->av[a++];
+    tf->mx[nm++] = x;
+  }
+  tf->nm = nm;
+  for (int r = 0; r <= nm; r++) {
+    int s, in;
+    double x0 = r == 0 ? -HUGE_VAL : tf->mx[r - 1], x1 = r == nm ? HUGE_VAL : tf->mx[r];
+    in = regionSegment(tf->cv, tf->nc, x0, x1, &s);
+    tf->mSeg[r].cx = in ? tf->cv[s] : r == 0 ? 0 : x0;
+    for (int q = 0; q < 3; q++) {
+      tf->mSeg[r].rgb[q] = tf->nc ? tf->crgb[s][q] : 0;
+      tf->mSeg[r].slope[q] = in ? tf->cSlope[s][q] : 0;
+    }
+    in = regionSegment(tf->av, tf->na, x0, x1, &s);
+    tf->mSeg[r].ax = in ? tf->av[s] : r == 0 ? 0 : x0;
+    tf->mSeg[r].sig = tf->na ? tf->sig[s] : 0;
+    tf->mSeg[r].sigSlope = in ? tf->sigSlope[s] : 0;
+  }
+  tf->mLo = nm ? tf->mx[0] : 0;
+  tf->mScale = nm > 1 ? PV_TF_BINS / (tf->mx[nm - 1] - tf->mx[0]) : 0;
+  int r = 1;
+  for (int b = 0; b < PV_TF_BINS; b++) {
+    double v = nm > 1 ? tf->mx[0] + b / tf->mScale : 0;
+    while (r < nm - 1 && v >= tf->mx[r]) r++;
+    tf->mBin[b] = (uint8_t)r;
+  }
+}
+
 void pvTransferPrepare(pvTransfer *tf) {
   if (tf->nc) prepareCurve(tf->cv, tf->nc, tf->cBin, &tf->cLo, &tf->cScale);
   if (tf->na) prepareCurve(tf->av, tf->na, tf->aBin, &tf->aLo, &tf->aScale);
@@ -127,6 +175,7 @@ void pvTransferPrepare(pvTransfer *tf) {
   for (int q = 0; q < tf->na; q++) tf->sig[q] = -log1p(-tf->aa[q]);
   for (int q = 0; q < tf->na; q++)
     tf->sigSlope[q] = q + 1 < tf->na ? (tf->sig[q + 1] - tf->sig[q]) / (tf->av[q + 1] - tf->av[q]) : 0;
+  prepareMerged(tf);
 }
 
 void pvTransferEval(const pvTransfer *tf, double v, double rgb[3], double *sigma) {
