@@ -128,7 +128,8 @@ int pvOutOpen(pvOut *o, const char *path) {
       return PV_OK;
     }
   }
-  snprintf(o->tmp, sizeof o->tmp, "%s.tmpXXXXXX", o->path);
+  if (snprintf(o->tmp, sizeof o->tmp, "%s.tmpXXXXXX", o->path) >= (int)sizeof o->tmp)
+    return pvErrSet(PV_EOUTPUT, "output path '%.64s...' is too long (at most %d characters)", path, PV_PATH_MAX - 16);
   fd = mkstemp(o->tmp);
   if (fd < 0) {
     int e = errno;
