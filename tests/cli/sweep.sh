@@ -149,7 +149,12 @@ cmp -s "$O/sweep.csv" "$T/keep.csv" || fail "a failed sweep changed an earlier s
 # checked bitwise against the threaded one, messages and bytes reported
 if command -v mpirun > /dev/null 2>&1 && [ -x "$(dirname "$PVOLVIS")/pvolvis-mpi" ]; then
   printf '[view]\nwidth = 48\nheight = 40\n[sweep]\nprocs = 1-2\nreps = 1\nbackend = mpi\n' > "$T/mpi.ini"
-  if "$PVOLVIS" sweep "$T/mpi.ini" --out "$T/mpi" > "$T/mpi.out" 2>&1; then
+  # sanitizer builds: MPI_Init's leaks and Open MPI's own locking are not
+  # ours to report (as in tests/cli/mpi.sh)
+  printf 'deadlock:mca_btl_tcp\nrace:libopen-pal.so\nrace:libopen-rte.so\nrace:libmpi.so\nrace:mca_\n' > "$T/tsan.supp"
+  if env ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0" \
+      TSAN_OPTIONS="${TSAN_OPTIONS:+$TSAN_OPTIONS:}suppressions=$T/tsan.supp" \
+      "$PVOLVIS" sweep "$T/mpi.ini" --out "$T/mpi" > "$T/mpi.out" 2>&1; then
     ok "mpi sweep ran"
     grep -q 'bitwise identical to the threaded 1-processor image' "$T/mpi.out" || fail "mpi sweep: no bitwise check against the threaded image"
     awk -F, 'NR == 1 { for (c = 1; c <= NF; c++) col[$c] = c; next }
