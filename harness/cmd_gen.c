@@ -28,65 +28,6 @@ static const pvhFlag genFlags[] = {
   {NULL, 0, NULL}
 };
 
-/* An output reserved first and renamed last (as in cmd_render.c). */
-typedef struct {
-  pvOut o;
-  int open, direct;
-} staged;
-
-static int stageOpen(staged *st, const char *path) {
-  int rc;
-  memset(st, 0, sizeof *st);
-  if ((rc = pvOutOpen(&st->o, path))) return rc;
-  st->open = 1;
-  st->direct = st->o.tmp[0] == 0;
-  fclose(st->o.fp);
-  st->o.fp = NULL;
-  return PV_OK;
-}
-
-static const char *stageTarget(const staged *st) { return st->direct ? st->o.path : st->o.tmp; }
-
-static int stageCommit(staged *st) {
-  if (!st->open) return PV_OK;
-  st->open = 0;
-  if (st->direct) return PV_OK;
-  if (!(st->o.fp = fopen(st->o.tmp, "ab"))) {
-    int e = errno;
-    pvOutAbort(&st->o);
-    return pvErrSet(PV_EOUTPUT, "cannot write output '%s': its temporary '%s' went away: %s", st->o.path, st->o.tmp,
-                    strerror(e));
-  }
-  return pvOutCommit(&st->o);
-}
-
-/* A writer failed on st's temporary: its message names the temporary, say
-   the final name instead; libpng's "Write Error" gets the system's reason
-   (errno e, taken right after the failure). */
-static int stageFail(const staged *st, int rc, int e) {
-  char m[PV_ERR_MAX], out[PV_ERR_MAX];
-  size_t tl = strlen(st->o.tmp), n = 0;
-  const char *p = pvErrMsg();
-  snprintf(m, sizeof m, "%s", p);
-  for (const char *q = m; *q && n + 1 < sizeof out;) {
-    if (tl && !strncmp(q, st->o.tmp, tl)) {
-      n += (size_t)snprintf(out + n, sizeof out - n, "%s", st->o.path);
-      if (n >= sizeof out) n = sizeof out - 1;
-      q += tl;
-    } else {
-      out[n++] = *q++;
-    }
-  }
-  out[n] = 0;
-  if (strstr(out, "libpng:") && e && !strstr(out, strerror(e)))
-    return pvErrSet(rc, "%s (%s)", out, strerror(e));
-  return pvErrSet(rc, "%s", out);
-}
-
-static void stageAbort(staged *st) {
-  if (st->open) pvOutAbort(&st->o);
-  st->open = 0;
-}
 
 int pvhCmdGen(int argc, char **argv) {
   pvhArgs a;
@@ -94,7 +35,7 @@ int pvhCmdGen(int argc, char **argv) {
   pvSolution *s = NULL;
   int d[3] = {40, 32, 32}, rc;
   char px[PV_PATH_MAX], pq[PV_PATH_MAX];
-  staged sx, sq;
+  pvhStaged sx, sq;
   memset(&sx, 0, sizeof sx);
   memset(&sq, 0, sizeof sq);
   if ((rc = pvhArgsParse(&a, argc, argv, genFlags, 1, "gen"))) goto err;
@@ -121,7 +62,7 @@ int pvhCmdGen(int argc, char **argv) {
   if (strlen(out) + 24 > sizeof px) { rc = pvErrSet(PV_EUSAGE, "flag '--out': prefix too long: expected at most %zu characters", sizeof px - 24); goto err; }
   snprintf(px, sizeof px, "%s.xyz", out);
   snprintf(pq, sizeof pq, "%s.q", out);
-  if ((rc = stageOpen(&sx, px)) || (rc = stageOpen(&sq, pq))) goto err;
+  if ((rc = pvhStageOpen(&sx, px)) || (rc = pvhStageOpen(&sq, pq))) goto err;
   if ((rc = pvSynthBluntFin(d[0], d[1], d[2], &g, &s))) goto err;
   pvPlot3dLayout lay;
   memset(&lay, 0, sizeof lay);
@@ -130,17 +71,17 @@ int pvhCmdGen(int argc, char **argv) {
   lay.doublePrec = pvhArgHas(&a, "double");
   for (int pass = 0; pass < 2; pass++) {
     errno = 0;
-    if (sx.direct == pass && (rc = pvPlot3dWriteGrid(stageTarget(&sx), g, &lay))) { rc = stageFail(&sx, rc, errno); goto err; }
+    if (sx.direct == pass && (rc = pvPlot3dWriteGrid(pvhStageTarget(&sx), g, &lay))) { rc = pvhStageFail(&sx, rc, errno); goto err; }
     errno = 0;
-    if (sq.direct == pass && (rc = pvPlot3dWriteSolution(stageTarget(&sq), s, &lay))) { rc = stageFail(&sq, rc, errno); goto err; }
+    if (sq.direct == pass && (rc = pvPlot3dWriteSolution(pvhStageTarget(&sq), s, &lay))) { rc = pvhStageFail(&sq, rc, errno); goto err; }
   }
-  if ((rc = stageCommit(&sx)) || (rc = stageCommit(&sq))) goto err;
+  if ((rc = pvhStageCommit(&sx)) || (rc = pvhStageCommit(&sq))) goto err;
   printf("gen: synthetic blunt fin %d x %d x %d -> %s, %s\n", d[0], d[1], d[2], px, pq);
   pvGridNix(g); pvSolutionNix(s);
   return PV_OK;
 err:
-  stageAbort(&sx);
-  stageAbort(&sq);
+  pvhStageAbort(&sx);
+  pvhStageAbort(&sq);
   fprintf(stderr, "pvolvis: %s\n", pvErrMsg());
   pvGridNix(g); pvSolutionNix(s);
   return rc;

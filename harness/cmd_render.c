@@ -35,70 +35,6 @@ static void usage(void) {
   for (const pvhFlag *f = allFlags; f->name; f++) printf("  --%-10s %s %s\n", f->name, f->hasValue ? "V" : " ", f->help);
 }
 
-/* ------------------------------------------------- staged outputs */
-
-/* An output reserved before the work and renamed with the others at the
-   end (see the head of this file). */
-typedef struct {
-  pvOut o;
-  int open;   /* reserved, not yet committed or aborted */
-  int direct; /* a device: written in place at commit time */
-} staged;
-
-static int stageOpen(staged *st, const char *path) {
-  int rc;
-  memset(st, 0, sizeof *st);
-  if ((rc = pvOutOpen(&st->o, path))) return rc;
-  st->open = 1;
-  st->direct = st->o.tmp[0] == 0;
-  fclose(st->o.fp); /* the library's writer writes the file itself */
-  st->o.fp = NULL;
-  return PV_OK;
-}
-
-/* Where the writer writes: the temporary (or the device). */
-static const char *stageTarget(const staged *st) { return st->direct ? st->o.path : st->o.tmp; }
-
-static int stageCommit(staged *st) {
-  if (!st->open) return PV_OK;
-  st->open = 0;
-  if (st->direct) return PV_OK;
-  if (!(st->o.fp = fopen(st->o.tmp, "ab"))) {
-    int e = errno;
-    pvOutAbort(&st->o);
-    return pvErrSet(PV_EOUTPUT, "cannot write output '%s': its temporary '%s' went away: %s", st->o.path, st->o.tmp,
-                    strerror(e));
-  }
-  return pvOutCommit(&st->o);
-}
-
-/* A writer failed on st's temporary: its message names the temporary, say
-   the final name instead; libpng's "Write Error" gets the system's reason
-   (errno e, taken right after the failure). */
-static int stageFail(const staged *st, int rc, int e) {
-  char m[PV_ERR_MAX], out[PV_ERR_MAX];
-  size_t tl = strlen(st->o.tmp), n = 0;
-  const char *p = pvErrMsg();
-  snprintf(m, sizeof m, "%s", p);
-  for (const char *q = m; *q && n + 1 < sizeof out;) {
-    if (tl && !strncmp(q, st->o.tmp, tl)) {
-      n += (size_t)snprintf(out + n, sizeof out - n, "%s", st->o.path);
-      if (n >= sizeof out) n = sizeof out - 1;
-      q += tl;
-    } else {
-      out[n++] = *q++;
-    }
-  }
-  out[n] = 0;
-  if (strstr(out, "libpng:") && e && !strstr(out, strerror(e)))
-    return pvErrSet(rc, "%s (%s)", out, strerror(e));
-  return pvErrSet(rc, "%s", out);
-}
-
-static void stageAbort(staged *st) {
-  if (st->open) pvOutAbort(&st->o);
-  st->open = 0;
-}
 
 /* s as the inside of a JSON string (paths may hold quotes, backslashes,
    control characters). */
@@ -122,7 +58,7 @@ int pvhCmdRender(int argc, char **argv) {
   pvhScene s;
   pvStats st;
   pvImage *im = NULL;
-  staged png, js;
+  pvhStaged png, js;
   int rc, n = 0, loaded = 0;
   memset(&png, 0, sizeof png);
   memset(&js, 0, sizeof js);
@@ -138,8 +74,8 @@ int pvhCmdRender(int argc, char **argv) {
     rc = pvErrSet(PV_EUSAGE, "render: --out and --stats both name '%s': expected two different files", out);
     goto err;
   }
-  if ((rc = stageOpen(&png, out))) goto err;
-  if (stats && (rc = stageOpen(&js, stats))) goto err;
+  if ((rc = pvhStageOpen(&png, out))) goto err;
+  if (stats && (rc = pvhStageOpen(&js, stats))) goto err;
   if ((rc = pvhSceneLoad(&s, &c))) goto err;
   loaded = 1;
   if (!(im = pvImageNew(s.cam.width, s.cam.height))) { rc = PV_ERESOURCE; goto err; }
@@ -166,25 +102,25 @@ int pvhCmdRender(int argc, char **argv) {
     /* regular files onto their temporaries, then devices, then the renames */
     for (int pass = 0; pass < 2; pass++) {
       errno = 0;
-      if (png.direct == pass && (rc = pvImageWritePNG(im, stageTarget(&png)))) {
-        rc = stageFail(&png, rc, errno);
+      if (png.direct == pass && (rc = pvImageWritePNG(im, pvhStageTarget(&png)))) {
+        rc = pvhStageFail(&png, rc, errno);
         goto err;
       }
       errno = 0;
-      if (stats && js.direct == pass && (rc = pvStatsWriteJSON(&st, stageTarget(&js), extra))) {
-        rc = stageFail(&js, rc, errno);
+      if (stats && js.direct == pass && (rc = pvStatsWriteJSON(&st, pvhStageTarget(&js), extra))) {
+        rc = pvhStageFail(&js, rc, errno);
         goto err;
       }
     }
   }
-  if (stats && (rc = stageCommit(&js))) goto err;
-  if ((rc = stageCommit(&png))) goto err;
+  if (stats && (rc = pvhStageCommit(&js))) goto err;
+  if ((rc = pvhStageCommit(&png))) goto err;
   pvImageNix(im);
   pvhSceneNix(&s);
   return PV_OK;
 err:
-  stageAbort(&png);
-  stageAbort(&js);
+  pvhStageAbort(&png);
+  pvhStageAbort(&js);
   pvImageNix(im);
   if (loaded) pvhSceneNix(&s);
   fprintf(stderr, "pvolvis: %s\n", pvErrMsg());

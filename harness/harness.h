@@ -233,6 +233,28 @@ int pvhMpiPingPong(double *rtt_s, double *bw_Bps, double limit_s);
 int pvhMpirunFind(char *buf, size_t n);
 int pvhMpiExe(char *buf, size_t n);
 
+/* ---------------------------------------------------------------- stage.c */
+
+/* An output reserved before the work and renamed with the others at the
+   end: all of a command's outputs appear, or none. */
+typedef struct {
+  pvOut o;
+  int open;   /* reserved, not yet committed or aborted */
+  int direct; /* a device: written in place at commit time */
+} pvhStaged;
+
+/* Reserve path (its temporary is made now). */
+int pvhStageOpen(pvhStaged *st, const char *path);
+/* Where a writer writes: the temporary (or the device itself). */
+const char *pvhStageTarget(const pvhStaged *st);
+/* Rename the written temporary to its final name. */
+int pvhStageCommit(pvhStaged *st);
+/* A writer failed on the temporary: restate its message with the final
+   name (and errno e's reason for libpng's "Write Error"); returns rc. */
+int pvhStageFail(const pvhStaged *st, int rc, int e);
+/* Drop a reservation (removes the temporary). */
+void pvhStageAbort(pvhStaged *st);
+
 /* ------------------------------------------------- cmd_sweep.c, plot.c */
 
 /* mkdir -p: every folder of dir, PV_EOUTPUT naming the one that failed. */
