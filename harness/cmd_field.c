@@ -12,7 +12,6 @@
 
 /* setup.c (harness.h is not this work's to change): both files read and
    checked (dimensions agree, every value finite) */
-int pvhReadPlot3d(const char *xyz, const char *q, int block, pvGrid **g, pvSolution **s);
 
 static const pvhFlag fieldFlags[] = {
   {"xyz", 1, "PLOT3D grid file (optional: checked against the solution)"},

@@ -15,8 +15,6 @@
 
 #include "harness.h"
 
-/* config.c (harness.h is not this work's to change) */
-int pvhParseDims(const char *v, int lo, int hi, int out[3]);
 
 static const pvhFlag genFlags[] = {
   {"dims", 1, "NIxNJxNK (default 40x32x32)"},

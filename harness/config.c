@@ -171,7 +171,6 @@ static int checkString(const kDef *d, const char *value, const char *what) {
 }
 
 /* "NIxNJxNK" (blanks allowed around the x's), each lo to hi. */
-int pvhParseDims(const char *v, int lo, int hi, int out[3]);
 int pvhParseDims(const char *v, int lo, int hi, int out[3]) {
   const char *p = v;
   for (int a = 0; a < 3; a++) {

@@ -51,6 +51,9 @@ int pvhConfigLoad(pvhConfig *c, const char *path);
    most max values, increasing or not); returns the count or -1. */
 int pvhParseProcs(const char *s, int *out, int max, const char *what);
 
+/* Parse "NIxNJxNK" with each in [lo, hi]; 0 or -1. */
+int pvhParseDims(const char *v, int lo, int hi, int out[3]);
+
 /* ---------------------------------------------------------------- args.c */
 
 /* A command line: flags of the form --name value or --name. */
@@ -110,6 +113,9 @@ typedef struct {
 /* Load the data and field named by the config (or the synthetic grid),
    the face planes, the transfer functions, the view and its item buffer. */
 int pvhSceneLoad(pvhScene *s, const pvhConfig *c);
+/* Read a grid and solution pair (xyz may be NULL), refusing non-finite
+   values and dimensions that disagree. */
+int pvhReadPlot3d(const char *xyz, const char *q, int block, pvGrid **g, pvSolution **s);
 /* Replace the view (and item buffer) of a loaded scene. */
 int pvhSceneSetView(pvhScene *s, const pvView *v);
 void pvhSceneNix(pvhScene *s);

@@ -11,7 +11,6 @@
 #include "harness.h"
 
 /* plot3d.c (pvolvis.h is not this work's to change) */
-int pvPlot3dReadDims(const char *path, int solution, int block, int dims[3], pvPlot3dLayout *lay);
 
 /* Rough bytes a scene needs per grid point: coordinates (12), solution
    (20), field (4), face planes (3 x 16), item buffer and the rest. */
@@ -70,7 +69,6 @@ static int finiteSolution(const pvSolution *s, const char *path) {
    then the dimensions compared and every value checked finite.  For
    pvhSceneLoad and the field command.  (Declared where used: harness.h is
    not this work's to change.) */
-int pvhReadPlot3d(const char *xyz, const char *q, int block, pvGrid **g, pvSolution **s);
 int pvhReadPlot3d(const char *xyz, const char *q, int block, pvGrid **g, pvSolution **s) {
   int dg[3], dq[3], rc, quiet = pvWarnQuiet;
   pvPlot3dLayout lg, lq;

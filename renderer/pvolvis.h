@@ -110,6 +110,16 @@ int pvPlot3dWriteGrid(const char *path, const pvGrid *g,
                       const pvPlot3dLayout *lay);
 int pvPlot3dWriteSolution(const char *path, const pvSolution *s,
                           const pvPlot3dLayout *lay);
+/* The readers over a buffer (fmemopen): the same detection and checks,
+   `name` standing for the file in messages (fuzzing, tests). */
+int pvPlot3dReadGridMem(const void *buf, size_t n, const char *name, int block,
+                        pvGrid **out, pvPlot3dLayout *lay);
+int pvPlot3dReadSolutionMem(const void *buf, size_t n, const char *name,
+                            int block, pvSolution **out, pvPlot3dLayout *lay);
+/* Block `block`'s dimensions from the header alone (solution: 1 for a q
+   file), with the same detection and checks as a read. */
+int pvPlot3dReadDims(const char *path, int solution, int block, int dims[3],
+                     pvPlot3dLayout *lay);
 pvSolution *pvSolutionNew(int ni, int nj, int nk);
 void pvSolutionNix(pvSolution *s);
 /* Write nb blocks into one file (lay->multiGrid must be set when nb > 1);
