@@ -10,9 +10,6 @@
 
 #include "harness.h"
 
-/* setup.c (harness.h is not this work's to change): both files read and
-   checked (dimensions agree, every value finite) */
-
 static const pvhFlag fieldFlags[] = {
   {"xyz", 1, "PLOT3D grid file (optional: checked against the solution)"},
   {"q", 1, "PLOT3D solution file"},
