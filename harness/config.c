@@ -81,6 +81,11 @@ void pvhConfigDefaults(pvhConfig *c) {
   c->view.height = PV_HEIGHT_DEFAULT;
   c->view.up[2] = 1;
   c->weighting = PV_WEIGHT_DISTANCE;
+  /* the cheapest mode below 1/255 colour RMSE on both scenes of
+     results/accuracy: the paper's planes, trilinear sampling at a step of
+     one opacity unit, one ray; the paper's configs ask for its face
+     sampling (sampling = face) */
+  c->sampling = PV_SAMPLE_TRILINEAR;
   strcpy(c->procs, "1-2");
   c->reps = 3;
   strcpy(c->backend, "threads");

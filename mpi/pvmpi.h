@@ -51,6 +51,8 @@ typedef struct {
   int weighting;
   double unit;
   long stepBound;
+  int intersect, sampling, rays; /* the accuracy modes (pvIntersect, ...) */
+  double step;                   /* trilinear step, resolved */
   int synthetic;
   int threads;          /* per rank */
   int distribution;     /* PVM_DYNAMIC | PVM_STATIC */

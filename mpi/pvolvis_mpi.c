@@ -103,6 +103,10 @@ static uint64_t sceneHash(const pvhScene *s) {
   h = fnv(h, &sc->weighting, sizeof sc->weighting);
   h = fnv(h, &sc->unit, sizeof sc->unit);
   h = fnv(h, &sc->stepBound, sizeof sc->stepBound);
+  h = fnv(h, &sc->intersect, sizeof sc->intersect);
+  h = fnv(h, &sc->sampling, sizeof sc->sampling);
+  h = fnv(h, &sc->step, sizeof sc->step);
+  h = fnv(h, &sc->rays, sizeof sc->rays);
   h = fnv(h, &sc->tf->nc, sizeof(int));
   h = fnv(h, &sc->tf->na, sizeof(int));
   h = fnv(h, sc->tf->cv, sizeof sc->tf->cv);
@@ -138,7 +142,10 @@ static int buildScene(pvhScene *s, const pvmHeader *h) {
   s->synthetic = h->synthetic;
   snprintf(s->source, sizeof s->source, "%s", h->source);
   s->view = h->view;
-  return pvhSceneSetView(s, &h->view);
+  if ((rc = pvhSceneSetView(s, &h->view))) return rc;
+  /* the accuracy modes, as rank 0 resolved them (their own item buffers
+     follow the view) */
+  return pvhSceneModes(s, h->intersect, h->sampling, h->step, h->rays);
 }
 
 /* --timeout from argv, before anything is known (every rank alike). */
@@ -227,6 +234,10 @@ static int rank0Setup(int argc, char **argv, pvhScene *s, pvmHeader *h, pvhConfi
   h->weighting = s->sc.weighting;
   h->unit = s->sc.unit;
   h->stepBound = s->sc.stepBound;
+  h->intersect = s->sc.intersect;
+  h->sampling = s->sc.sampling;
+  h->step = s->sc.step;
+  h->rays = s->sc.rays;
   h->synthetic = s->synthetic;
   h->itembuf_s = s->itembuf_s;
   snprintf(h->function, sizeof h->function, "%s", c->function);

@@ -41,9 +41,10 @@
    (in parametric coordinates) below which it has converged. */
 #define PV_NEWTON_ITERS     20
 #define PV_NEWTON_TOL       1e-12
-/* Trilinear sampling: default step as a fraction of the opacity unit, and
-   the most samples in one cell. */
-#define PV_STEP_UNIT_FRACTION 0.125
+/* Trilinear sampling: default step as a fraction of the opacity unit (one
+   unit: below 1/255 colour RMSE on both scenes of results/accuracy, the
+   cheapest trilinear step that is), and the most samples in one cell. */
+#define PV_STEP_UNIT_FRACTION 1.0
 #define PV_STEP_MAX_PER_CELL  (1L << 20)
 /* The most rays per pixel (a square: n x n strata). */
 #define PV_RAYS_MAX         64
