@@ -75,6 +75,9 @@ double pvFaceInterp(const pvGrid *g, const pvField *f, int i, int j, int k, int 
   return faceValue(g, f->v, PV_PIDX(g, i, j, k), face, n, p);
 }
 
+static const uint8_t pvOtherFaces[6][5] = {
+    {1, 2, 3, 4, 5}, {0, 2, 3, 4, 5}, {0, 1, 3, 4, 5}, {0, 1, 2, 4, 5}, {0, 1, 2, 3, 5}, {0, 1, 2, 3, 4}};
+
 void pvWalkPixel(const pvScene *sc, int x, int y, pvRay *ray, pvCrossing *rec, long cap, long *nrec) {
   const pvGrid *g = sc->grid;
   const pvItemBuffer *ib = sc->ib;
@@ -123,12 +126,15 @@ void pvWalkPixel(const pvScene *sc, int x, int y, pvRay *ray, pvCrossing *rec, l
       if (++steps > sc->stepBound) { ray->stuck = 1; ray->lost = 1; goto done; }
       double best = HUGE_VAL;
       int bf = -1;
-      for (int f = 0; f < 6; f++) {
+      /* the five faces other than the entry one, in face order (ties go
+         to the first, as in a loop over all six skipping the entry) */
+      for (int q = 0; q < 5; q++) {
+        const int f = pvOtherFaces[fe][q];
         const pvPlane *P = pl[f];
         double nd = (double)P->n[0] * d0 + (double)P->n[1] * d1 + (double)P->n[2] * d2;
         double no = (double)P->n[0] * e0 + (double)P->n[1] * e1 + (double)P->n[2] * e2;
         double t = (P->d - no) / nd;
-        if (f != fe && so[f] * nd > 0 && t < best) { best = t; bf = f; }
+        if (so[f] * nd > 0 && t < best) { best = t; bf = f; }
       }
       tests += 5;
       if (bf < 0) { ray->lost = 1; tDone = tPrev; break; }
