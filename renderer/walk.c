@@ -31,6 +31,7 @@
 ** any.  A walk is bounded (pvScene.stepBound).
 */
 #include <math.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -90,6 +91,18 @@ void pvWalkPixel(const pvScene *sc, int x, int y, pvRay *ray, pvCrossing *rec, l
   const uint32_t qe = ib->start[p + 1];
   const int equal = sc->weighting == PV_WEIGHT_EQUAL;
   const double invUnit = 1.0 / sc->unit;
+  /* the change of the cell index, the first point's index and each face
+     family's plane index on stepping across each face */
+  const ptrdiff_t fni = sc->planes->ni, fnj = sc->planes->nj, ni = g->ni, nj = g->nj;
+  const ptrdiff_t dC[3] = {1, ci, (ptrdiff_t)ci * cj}, dP[3] = {1, ni, ni * nj};
+  const ptrdiff_t dF[3][3] = {{1, 1, 1}, {fni, fni - 1, fni - 1}, {fni * (fnj - 1), (fni - 1) * fnj, (fni - 1) * (fnj - 1)}};
+  ptrdiff_t dCell[6], dPt[6], dPl[6][3];
+  for (int f = 0; f < 6; f++) {
+    const ptrdiff_t sg = f & 1 ? 1 : -1;
+    dCell[f] = sg * dC[f >> 1];
+    dPt[f] = sg * dP[f >> 1];
+    for (int m = 0; m < 3; m++) dPl[f][m] = sg * dF[f >> 1][m];
+  }
   double dir[3], T = 1, tDone = -HUGE_VAL;
   long nr = 0, steps = 0, walls = 0, tests = 0;
 
@@ -156,10 +169,14 @@ void pvWalkPixel(const pvScene *sc, int x, int y, pvRay *ray, pvCrossing *rec, l
       default: if (k == ck - 1) leave = 1; else k++; break;
       }
       if (leave) { tDone = tPrev; break; }
+      /* the neighbour's cell and point indices and face planes by their
+         change across face bf (the same indices as from (i, j, k)) */
       fe = bf ^ 1;
-      cell = PV_CIDX(g, i, j, k);
-      p0 = PV_PIDX(g, i, j, k);
-      cellPlanes(sc->planes, i, j, k, pl);
+      cell += dCell[bf];
+      p0 += dPt[bf];
+      pl[0] += dPl[bf][0]; pl[1] += dPl[bf][0];
+      pl[2] += dPl[bf][1]; pl[3] += dPl[bf][1];
+      pl[4] += dPl[bf][2]; pl[5] += dPl[bf][2];
     }
   }
 done:
