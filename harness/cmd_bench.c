@@ -261,6 +261,11 @@ int pvhCmdBench(int argc, char **argv) {
       pvhConfigDefaults(&cg);
       cg.dims[0] = cg.dims[1] = cg.dims[2] = grids[q];
       cg.threads = cores;
+      cg.intersect = c.intersect; /* the benchmarked view's modes (the paper's) */
+      cg.sampling = c.sampling;
+      cg.step = c.step;
+      cg.rays = c.rays;
+      cg.weighting = c.weighting;
       if ((rc = pvhSceneLoad(&sg, &cg))) goto errs;
       pvImage *im = pvImageNew(sg.cam.width, sg.cam.height);
       pvStats st;
