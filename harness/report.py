@@ -55,6 +55,8 @@ def fmt(v):
         return str(int(x))
     if x != 0 and (abs(x) < 1e-3 or abs(x) >= 1e6):
         return "%.3g" % x
+    if 0.999 < abs(x) < 1:
+        return "%.7f" % x  # agreements and efficiencies near 1 keep their digits
     return "%.4g" % x
 
 
