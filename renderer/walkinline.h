@@ -104,18 +104,26 @@ PV_INLINE double faceValue(const pvGrid *g, const float *fv, size_t p0, int face
   return blend4(val4, u, v);
 }
 
-/* The face plane of each face of cell (i,j,k). */
-PV_INLINE void cellPlanes(const pvFacePlanes *fp, int i, int j, int k, const pvPlane *pl[6]) {
-  const size_t ni = (size_t)fp->ni, nj = (size_t)fp->nj;
+/* The index of each face of cell (i,j,k) in its face-plane family
+   (faces 0,1: i-faces; 2,3: j-faces; 4,5: k-faces; pvolvis.h), for a grid
+   of ni x nj points in i and j. */
+PV_INLINE void cellFaceIdx(size_t ni, size_t nj, int i, int j, int k, size_t idx[6]) {
   const size_t bi = (size_t)i + ni * ((size_t)j + (nj - 1) * (size_t)k);
   const size_t bj = (size_t)i + (ni - 1) * ((size_t)j + nj * (size_t)k);
   const size_t bk = (size_t)i + (ni - 1) * ((size_t)j + (nj - 1) * (size_t)k);
-  pl[0] = fp->fam[0] + bi;
-  pl[1] = fp->fam[0] + bi + 1;
-  pl[2] = fp->fam[1] + bj;
-  pl[3] = fp->fam[1] + bj + (ni - 1);
-  pl[4] = fp->fam[2] + bk;
-  pl[5] = fp->fam[2] + bk + (ni - 1) * (nj - 1);
+  idx[0] = bi;
+  idx[1] = bi + 1;
+  idx[2] = bj;
+  idx[3] = bj + (ni - 1);
+  idx[4] = bk;
+  idx[5] = bk + (ni - 1) * (nj - 1);
+}
+
+/* The face plane of each face of cell (i,j,k). */
+PV_INLINE void cellPlanes(const pvFacePlanes *fp, int i, int j, int k, const pvPlane *pl[6]) {
+  size_t idx[6];
+  cellFaceIdx((size_t)fp->ni, (size_t)fp->nj, i, j, k, idx);
+  for (int f = 0; f < 6; f++) pl[f] = fp->fam[f >> 1] + idx[f];
 }
 
 /* Composite one crossing of value v with weight w (front to back, float

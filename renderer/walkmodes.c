@@ -125,16 +125,9 @@ PV_INLINE int domAxisD(const double n[3]) {
 
 /* The double planes of cell (i,j,k), indexed as cellPlanes. */
 PV_INLINE void cellPlanesD(const pvFacePlanesD *fp, int i, int j, int k, const pvPlaneD *pl[6]) {
-  const size_t ni = (size_t)fp->ni, nj = (size_t)fp->nj;
-  const size_t bi = (size_t)i + ni * ((size_t)j + (nj - 1) * (size_t)k);
-  const size_t bj = (size_t)i + (ni - 1) * ((size_t)j + nj * (size_t)k);
-  const size_t bk = (size_t)i + (ni - 1) * ((size_t)j + (nj - 1) * (size_t)k);
-  pl[0] = fp->fam[0] + bi;
-  pl[1] = fp->fam[0] + bi + 1;
-  pl[2] = fp->fam[1] + bj;
-  pl[3] = fp->fam[1] + bj + (ni - 1);
-  pl[4] = fp->fam[2] + bk;
-  pl[5] = fp->fam[2] + bk + (ni - 1) * (nj - 1);
+  size_t idx[6];
+  cellFaceIdx((size_t)fp->ni, (size_t)fp->nj, i, j, k, idx);
+  for (int f = 0; f < 6; f++) pl[f] = fp->fam[f >> 1] + idx[f];
 }
 
 PV_INLINE void compositeD(const pvTransfer *tf, pvRay *ray, double *T, double v, double w) {
