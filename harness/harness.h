@@ -116,6 +116,9 @@ int pvhSceneLoad(pvhScene *s, const pvhConfig *c);
 /* Read a grid and solution pair (xyz may be NULL), refusing non-finite
    values and dimensions that disagree. */
 int pvhReadPlot3d(const char *xyz, const char *q, int block, pvGrid **g, pvSolution **s);
+/* Point the scene's pvScene at its grid, field, face planes, transfer
+   functions and IBLANK flags, every other setting at its default. */
+void pvhSceneWire(pvhScene *s);
 /* Replace the view (and item buffer) of a loaded scene. */
 int pvhSceneSetView(pvhScene *s, const pvView *v);
 void pvhSceneNix(pvhScene *s);

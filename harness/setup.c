@@ -153,12 +153,7 @@ int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
                   s->field->vmin, s->field->vmax);
     goto fail;
   }
-  pvSceneDefaults(&s->sc);
-  s->sc.grid = s->grid;
-  s->sc.field = s->field;
-  s->sc.planes = s->planes;
-  s->sc.tf = &s->tf;
-  s->sc.cellBlank = s->blank;
+  pvhSceneWire(s);
   s->sc.weighting = (pvWeighting)c->weighting;
   {
     double diag = 0;
@@ -197,6 +192,15 @@ blockfail:
 fail:
   pvhSceneNix(s);
   return rc;
+}
+
+void pvhSceneWire(pvhScene *s) {
+  pvSceneDefaults(&s->sc);
+  s->sc.grid = s->grid;
+  s->sc.field = s->field;
+  s->sc.planes = s->planes;
+  s->sc.tf = &s->tf;
+  s->sc.cellBlank = s->blank;
 }
 
 int pvhSceneSetView(pvhScene *s, const pvView *v) { return setView(s, v, 1); }

@@ -130,12 +130,7 @@ static int buildScene(pvhScene *s, const pvmHeader *h) {
   if ((rc = pvFacePlanesNew(s->grid, &s->planes))) return rc;
   if (s->grid->iblank && !(s->blank = pvCellBlankNew(s->grid))) return PV_ERESOURCE;
   s->tf = h->tf;
-  pvSceneDefaults(&s->sc);
-  s->sc.grid = s->grid;
-  s->sc.field = s->field;
-  s->sc.planes = s->planes;
-  s->sc.tf = &s->tf;
-  s->sc.cellBlank = s->blank;
+  pvhSceneWire(s);
   s->sc.weighting = (pvWeighting)h->weighting;
   s->sc.unit = h->unit;
   s->sc.stepBound = h->stepBound;
