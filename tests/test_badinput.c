@@ -34,30 +34,11 @@
 
 #include "harness.h"
 #include "../tests/fuzz/p3mem.h"
-
-static char tmpDir[256];
-
-static const char *tmpPath(const char *name) {
-  static char buf[4][512];
-  static int next;
-  char *p = buf[next++ & 3];
-  snprintf(p, 512, "%s/%s", tmpDir, name);
-  return p;
-}
+#include "testdir.h"
 
 static int setupDir(void **state) {
   (void)state;
-  strcpy(tmpDir, "/tmp/pv_test_badinput_XXXXXX");
-  if (!mkdtemp(tmpDir)) return -1;
-  pvWarnQuiet = 1;
-  return 0;
-}
-
-static int teardownDir(void **state) {
-  char cmd[512];
-  (void)state;
-  snprintf(cmd, sizeof cmd, "rm -rf '%s'", tmpDir);
-  return system(cmd) == 0 ? 0 : -1;
+  return testDirMake("badinput");
 }
 
 static int exists(const char *p) {

@@ -19,34 +19,15 @@
 #include <unistd.h>
 
 #include "pvolvis.h"
+#include "testdir.h"
 
 #define REAL_DIR "../shared/data/bluntfin"
 #define REAL_XYZ REAL_DIR "/bluntfinxyz.bin"
 #define REAL_Q REAL_DIR "/bluntfinq.bin"
 
-static char tmpDir[256];
-
-static const char *tmpPath(const char *name) {
-  static char buf[4][512];
-  static int next;
-  char *p = buf[next++ & 3];
-  snprintf(p, 512, "%s/%s", tmpDir, name);
-  return p;
-}
-
 static int setupDir(void **state) {
   (void)state;
-  strcpy(tmpDir, "/tmp/pv_test_plot3d_XXXXXX");
-  if (!mkdtemp(tmpDir)) return -1;
-  pvWarnQuiet = 1;
-  return 0;
-}
-
-static int teardownDir(void **state) {
-  char cmd[512];
-  (void)state;
-  snprintf(cmd, sizeof cmd, "rm -rf '%s'", tmpDir);
-  return system(cmd) == 0 ? 0 : -1;
+  return testDirMake("plot3d");
 }
 
 static int exists(const char *p) {
