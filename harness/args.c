@@ -115,6 +115,17 @@ int pvhArgDouble(const pvhArgs *a, const char *name, double lo, double hi, doubl
   return PV_OK;
 }
 
+long pvhPeakRSSKiB(void) {
+  FILE *fp = fopen("/proc/self/status", "r");
+  char line[256];
+  long kib = -1;
+  if (!fp) return -1;
+  while (fgets(line, sizeof line, fp))
+    if (!strncmp(line, "VmHWM:", 6)) { kib = strtol(line + 6, NULL, 10); break; }
+  fclose(fp);
+  return kib;
+}
+
 int pvhCores(void) {
   long n = sysconf(_SC_NPROCESSORS_ONLN);
   return n < 1 ? 1 : n > PV_MAX_PROCS ? PV_MAX_PROCS : (int)n;

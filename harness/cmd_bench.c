@@ -54,10 +54,12 @@ static long peakRSSKiB(void) {
   return ru.ru_maxrss;
 }
 /* Peak resident set of a plain `pvolvis render` of the config, 1 thread, in
-   its own process (wait4's rusage), so nothing of the bench is counted. */
-static long renderPeakRSSKiB(const char *config) {
-  struct rusage ru;
+   its own process: the render reports its VmHWM (exec resets it; the
+   rusage of a child forked from this larger process would not be). */
+static long renderPeakRSSKiB(const char *config, const char *dir) {
+  char stats[PV_PATH_MAX + 32], buf[8192];
   int status;
+  snprintf(stats, sizeof stats, "%s/render_rss.json", dir);
   fflush(stdout);
   fflush(stderr);
   pid_t pid = fork();
@@ -66,11 +68,20 @@ static long renderPeakRSSKiB(const char *config) {
     int fd = open("/dev/null", O_WRONLY);
     if (fd >= 0) { dup2(fd, 1); dup2(fd, 2); }
     execl("/proc/self/exe", "pvolvis", "render", "--config", config, "--threads", "1", "--out", "/dev/null",
-          (char *)NULL);
+          "--stats", stats, (char *)NULL);
     _exit(127);
   }
-  if (wait4(pid, &status, 0, &ru) < 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) return -1;
-  return ru.ru_maxrss;
+  if (waitpid(pid, &status, 0) < 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) return -1;
+  FILE *fp = fopen(stats, "r");
+  long kib = -1;
+  if (!fp) return -1;
+  size_t n = fread(buf, 1, sizeof buf - 1, fp);
+  fclose(fp);
+  unlink(stats);
+  buf[n] = 0;
+  const char *k = strstr(buf, "\"peak_rss_kib\":");
+  if (k) kib = strtol(k + strlen("\"peak_rss_kib\":"), NULL, 10);
+  return kib;
 }
 
 static long currentRSSKiB(void) {
@@ -214,7 +225,8 @@ int pvhCmdBench(int argc, char **argv) {
          verdict(temed / tpmed >= 5));
   printf("%-44s %12s %12.3f\n", "  Embree scene build (s, not in the ratio)", "", info.build_s);
   size_t dataKiB = (gridBytes + fieldBytes + planeBytes) / 1024;
-  long rssRender = renderPeakRSSKiB(c.path);
+  if ((rc = pvhMakeDirs(out))) goto errs;
+  long rssRender = renderPeakRSSKiB(c.path, out);
   printf("%-44s %12ld %12s %10zu %8s\n", "peak resident set, pvolvis render (KiB)", rssRender, "", 3 * dataKiB,
          verdict(rssRender > 0 && rssRender <= (long)(3 * dataKiB)));
   printf("%-44s %12.2f %12s %10s\n", "  over grid+field+planes", (double)rssRender / dataKiB, "", "<= 3");

@@ -96,9 +96,9 @@ int pvhCmdRender(int argc, char **argv) {
     char extra[3 * PV_PATH_MAX], src[2 * PV_PATH_MAX];
     snprintf(extra, sizeof extra,
              "  \"source\": \"%s\",\n  \"synthetic\": %d,\n  \"function\": \"%s\",\n  \"weighting\": \"%s\",\n"
-             "  \"width\": %d,\n  \"height\": %d,\n  \"itembuf_s\": %.6f",
+             "  \"width\": %d,\n  \"height\": %d,\n  \"itembuf_s\": %.6f,\n  \"peak_rss_kib\": %ld",
              jsonText(s.source, src, sizeof src), s.synthetic, c.function, c.weighting == PV_WEIGHT_EQUAL ? "equal" : "distance",
-             s.cam.width, s.cam.height, s.itembuf_s);
+             s.cam.width, s.cam.height, s.itembuf_s, pvhPeakRSSKiB());
     /* regular files onto their temporaries, then devices, then the renames */
     for (int pass = 0; pass < 2; pass++) {
       errno = 0;

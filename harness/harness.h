@@ -88,6 +88,9 @@ extern const pvhFlag pvhSceneFlags[];
 int pvhConfigFromArgs(pvhConfig *c, const pvhArgs *a);
 /* The machine's online processors. */
 int pvhCores(void);
+/* This process's peak resident set (VmHWM, which exec resets, unlike
+   getrusage's ru_maxrss), KiB; -1 if unknown. */
+long pvhPeakRSSKiB(void);
 
 /* ---------------------------------------------------------------- setup.c */
 
