@@ -148,7 +148,8 @@ cmp -s "$O/sweep.csv" "$T/keep.csv" || fail "a failed sweep changed an earlier s
 # ---- [sweep] backend = mpi: rank sweeps with the same outputs, every image
 # checked bitwise against the threaded one, messages and bytes reported
 if command -v mpirun > /dev/null 2>&1 && [ -x "$(dirname "$PVOLVIS")/pvolvis-mpi" ]; then
-  printf '[view]\nwidth = 48\nheight = 40\n[sweep]\nprocs = 1-2\nreps = 1\nbackend = mpi\n' > "$T/mpi.ini"
+  # the paper's face sampling here (tests/cli/mpi.sh covers the default mode)
+  printf '[view]\nwidth = 48\nheight = 40\n[render]\nsampling = face\n[sweep]\nprocs = 1-2\nreps = 1\nbackend = mpi\n' > "$T/mpi.ini"
   # sanitizer builds: MPI_Init's leaks and Open MPI's own locking are not
   # ours to report (as in tests/cli/mpi.sh)
   printf 'deadlock:mca_btl_tcp\nrace:libopen-pal.so\nrace:libopen-rte.so\nrace:libmpi.so\nrace:mca_\n' > "$T/tsan.supp"
