@@ -3,6 +3,7 @@
 ** subcommand's list, with one message per mistake naming the flag.
 */
 #include <errno.h>
+#include <stdio.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -74,6 +75,11 @@ int pvhArgsParse(pvhArgs *a, int argc, char **argv, const pvhFlag *allowed, int 
     }
   }
   return PV_OK;
+}
+
+void pvhFlagsPrint(const pvhFlag *flags, int width) {
+  for (const pvhFlag *f = flags; f && f->name; f++)
+    printf("  --%-*s %s %s\n", width, f->name, f->hasValue ? "V" : " ", f->help);
 }
 
 const char *pvhArg(const pvhArgs *a, const char *name) {

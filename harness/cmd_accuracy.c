@@ -56,7 +56,7 @@ static void usage(void) {
   printf("  Renders every mode of the walk (intersection, sampling, step, rays, weighting) and a\n");
   printf("  converged reference on two scenes; writes accuracy.csv, reference.json, accuracy.png and\n");
   printf("  difference images to the output folder.\n");
-  for (const pvhFlag *f = flags; f->name; f++) printf("  --%-12s %s %s\n", f->name, f->hasValue ? "V" : " ", f->help);
+  pvhFlagsPrint(flags, 12);
 }
 
 typedef struct {

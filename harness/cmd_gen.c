@@ -39,7 +39,7 @@ int pvhCmdGen(int argc, char **argv) {
   if ((rc = pvhArgsParse(&a, argc, argv, genFlags, 1, "gen"))) goto err;
   if (pvhArgHas(&a, "help")) {
     printf("usage: pvolvis gen bluntfin --out PREFIX [flags]\n");
-    for (const pvhFlag *f = genFlags; f->name; f++) printf("  --%-10s %s %s\n", f->name, f->hasValue ? "V" : " ", f->help);
+    pvhFlagsPrint(genFlags, 10);
     return PV_OK;
   }
   if (a.npos != 1 || strcmp(a.pos[0], "bluntfin")) {

@@ -22,7 +22,7 @@ static void usage(void) {
   printf("usage: pvolvis hardcases [flags]\n");
   printf("  Walks the rays of each hard case (small grids built to break a traversal),\n");
   printf("  traces them with Embree, and checks the outcome written down for the case.\n");
-  for (const pvhFlag *f = flags; f->name; f++) printf("  --%-10s %s %s\n", f->name, f->hasValue ? "V" : " ", f->help);
+  pvhFlagsPrint(flags, 10);
   printf("  exit status 0 when every case passes, else %d\n", PV_EVALIDATE);
   printf("  cases:\n");
   for (int q = 0; q < pvhHardCaseCount(); q++) {

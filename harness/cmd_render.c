@@ -32,7 +32,7 @@ static pvhFlag allFlags[64];
 
 static void usage(void) {
   printf("usage: pvolvis render [flags]\n");
-  for (const pvhFlag *f = allFlags; f->name; f++) printf("  --%-10s %s %s\n", f->name, f->hasValue ? "V" : " ", f->help);
+  pvhFlagsPrint(allFlags, 10);
 }
 
 

@@ -36,7 +36,7 @@ static void usage(void) {
   printf("usage: pvolvis validate [flags]\n");
   printf("  Walks every pixel's ray and traces it through every cell face with Embree;\n");
   printf("  compares coverage, entry cell, walls, the cell sequence and t at each crossing.\n");
-  for (const pvhFlag *f = allFlags; f->name; f++) printf("  --%-14s %s %s\n", f->name, f->hasValue ? "V" : " ", f->help);
+  pvhFlagsPrint(allFlags, 14);
   printf("  exit status 0 when >= %.2f%% of covered rays match and none is lost, else %d\n", 100 * PVR_AGREEMENT,
          PV_EVALIDATE);
 }

@@ -77,6 +77,8 @@ typedef struct {
    PV_EUSAGE errors naming the flag. */
 int pvhArgsParse(pvhArgs *a, int argc, char **argv, const pvhFlag *allowed, int maxPos,
                  const char *cmd);
+/* Print a flag list for --help: one line each, names padded to width. */
+void pvhFlagsPrint(const pvhFlag *flags, int width);
 /* The value of flag `name` or NULL. */
 const char *pvhArg(const pvhArgs *a, const char *name);
 int pvhArgHas(const pvhArgs *a, const char *name);

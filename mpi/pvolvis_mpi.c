@@ -176,8 +176,7 @@ static pvhFlag allFlags[64];
 
 static void usage(void) {
   printf("usage: mpirun -np N pvolvis-mpi render [flags]\n");
-  for (const pvhFlag *f = allFlags; f->name; f++)
-    printf("  --%-12s %s %s\n", f->name, f->hasValue ? "V" : " ", f->help);
+  pvhFlagsPrint(allFlags, 12);
   printf("Threads per rank: --threads, or the config's [render] threads, else 1.\n"
          "Test hooks: PVOLVIS_MPI_KILL_RANK=r (SIGKILL after its first line), PVOLVIS_MPI_HANG_RANK=r (SIGSTOP).\n");
 }

@@ -81,14 +81,19 @@ static void facePlane(const float *a, const float *b, const float *c,
   pl->d = off;
 }
 
+void pvFaceFamilyCounts(const pvGrid *g, size_t count[3]) {
+  const size_t ni = (size_t)g->ni, nj = (size_t)g->nj, nk = (size_t)g->nk;
+  count[0] = ni * (nj - 1) * (nk - 1);
+  count[1] = (ni - 1) * nj * (nk - 1);
+  count[2] = (ni - 1) * (nj - 1) * nk;
+}
+
 int pvFacePlanesNew(const pvGrid *g, pvFacePlanes **out) {
   pvFacePlanes *fp = pvCalloc(1, sizeof *fp, "face planes");
   int ni = g->ni, nj = g->nj, nk = g->nk;
   if (!fp) return PV_ERESOURCE;
   fp->ni = ni; fp->nj = nj; fp->nk = nk;
-  fp->count[0] = (size_t)ni * (nj - 1) * (nk - 1);
-  fp->count[1] = (size_t)(ni - 1) * nj * (nk - 1);
-  fp->count[2] = (size_t)(ni - 1) * (nj - 1) * nk;
+  pvFaceFamilyCounts(g, fp->count);
   for (int f = 0; f < 3; f++) {
     fp->fam[f] = pvMalloc(fp->count[f], sizeof(pvPlane), "face planes");
     if (!fp->fam[f]) { pvFacePlanesNix(fp); return PV_ERESOURCE; }

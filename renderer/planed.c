@@ -30,9 +30,7 @@ int pvFacePlanesDNew(const pvGrid *g, pvFacePlanesD **out) {
   const int ni = g->ni, nj = g->nj, nk = g->nk;
   if (!fp) return PV_ERESOURCE;
   fp->ni = ni; fp->nj = nj; fp->nk = nk;
-  fp->count[0] = (size_t)ni * (nj - 1) * (nk - 1);
-  fp->count[1] = (size_t)(ni - 1) * nj * (nk - 1);
-  fp->count[2] = (size_t)(ni - 1) * (nj - 1) * nk;
+  pvFaceFamilyCounts(g, fp->count);
   for (int f = 0; f < 3; f++) {
     fp->fam[f] = pvMalloc(fp->count[f], sizeof(pvPlaneD), "double face planes");
     if (!fp->fam[f]) { pvFacePlanesDNix(fp); return PV_ERESOURCE; }

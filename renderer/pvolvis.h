@@ -192,6 +192,8 @@ typedef struct {
 } pvFacePlanes;
 
 /* Cell faces: 0 = -i, 1 = +i, 2 = -j, 3 = +j, 4 = -k, 5 = +k. */
+/* The number of faces in each family (i-, j-, k-faces) of grid g. */
+void pvFaceFamilyCounts(const pvGrid *g, size_t count[3]);
 int pvFacePlanesNew(const pvGrid *g, pvFacePlanes **out);
 void pvFacePlanesNix(pvFacePlanes *fp);
 /* Family (0,1,2) and index within it of face `face` of cell (i,j,k). */
