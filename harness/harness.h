@@ -209,6 +209,58 @@ int pvhDiffPNG(const pvImage *a, const pvImage *ref, double scale, const char *p
 int pvhPathSourceNew(const pvGrid *g, int diagonal, pvPathSource **out);
 void pvhPathSourceNix(pvPathSource *ps);
 
+/* ---------------------------------------------------------------- rounds.c */
+
+/* The benchmarks' interleaved rounds: a seeded shuffle, the host's load
+   around each run, and the spread of repeated measurements. */
+#define PVH_QUIET_WINDOW_S 1.0  /* pvhQuietWait's sampling window */
+
+/* splitmix64: the next number of the sequence started at *state. */
+unsigned long long pvhRandNext(unsigned long long *state);
+/* Fisher-Yates shuffle of v[0..n-1] drawn from *state. */
+void pvhShuffle(int *v, int n, unsigned long long *state);
+/* The machine's CPU jiffies (/proc/stat) and this process's and its waited
+   children's cpu seconds at one instant. */
+typedef struct {
+  unsigned long long busy, steal, total;
+  double own_s;
+  int ok;
+} pvhLoadMarks;
+void pvhLoadMark(pvhLoadMarks *m);
+/* Between two marks: other work (busy CPU time that was not ours, steal
+   included) and steal time, as fractions of all CPUs' time; -1 unknown. */
+typedef struct {
+  double other, steal;
+  double span_s;             /* all CPUs' seconds between the marks */
+} pvhLoad;
+pvhLoad pvhLoadSince(const pvhLoadMarks *a, const pvhLoadMarks *b);
+/* Sleeps in windows of PVH_QUIET_WINDOW_S until the machine's busy fraction
+   is at most maxLoad or budget_s is spent; returns the last busy fraction
+   and the seconds waited. */
+double pvhQuietWait(double maxLoad, double budget_s, double *waited_s);
+/* Timed work at PV_BENCH_NICE: this thread (and the threads and processes
+   it starts later) and, on Linux with autogroups, this session's group, so
+   that other work on the machine takes its share from elsewhere.  Returns
+   1 if the thread's nice value was set (root, or CAP_SYS_NICE);
+   pvhPriorityRestore puts back what was changed. */
+typedef struct {
+  int nice, autogroup;       /* before */
+  int gotNice, gotAutogroup; /* what was changed */
+} pvhPriority;
+int pvhPriorityRaise(pvhPriority *pr);
+void pvhPriorityRestore(const pvhPriority *pr);
+/* Hold `cpus` CPUs with spinning threads (a pause loop, no memory
+   traffic) until pvhReserveStop: a run of fewer threads than cores then
+   has the machine to itself, as a run of all the cores has at
+   PV_BENCH_NICE.  Returns the threads started. */
+int pvhReserveStart(int cpus);
+void pvhReserveStop(void);
+/* min, median, max and spread = max / min of v[0..n-1] (v is not changed). */
+typedef struct {
+  double min, median, max, spread;
+} pvhSpread;
+pvhSpread pvhSpreadOf(const double *v, int n);
+
 /* ------------------------------------------------------------- mpisweep.c */
 
 /* One run of build/pvolvis-mpi render under mpirun (--oversubscribe

@@ -156,9 +156,10 @@ int pvhTableWrite(const pvhSweep *sw, const char *path) {
     fprintf(fp, "Beside it, the paper's Table %d: %s.\n\n", pt->table, pt->caption);
 
   /* the table, columns as the paper's */
-  fprintf(fp, "| Num Procs | seconds elapsed | cpu seconds | speed up | efficiency |");
+  fprintf(fp, "| Num Procs | seconds elapsed | cpu seconds | speed up | efficiency | efficiency min-max | "
+          "elapsed spread | other work | steal |");
   if (pt) fprintf(fp, " paper: seconds elapsed | paper: cpu seconds | paper: speed up | paper: efficiency |");
-  fprintf(fp, "\n|---:|---:|---:|---:|---:|");
+  fprintf(fp, "\n|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
   if (pt) fprintf(fp, "---:|---:|---:|---:|");
   fprintf(fp, "\n");
   for (int p = 1; p <= maxp; p++) {
@@ -166,10 +167,12 @@ int pvhTableWrite(const pvhSweep *sw, const char *path) {
     const pvhPaperRow *pr = pvhPaperRowFor(pt, p);
     if (!r && !pr) continue;
     if (r)
-      fprintf(fp, "| %d%s | %.*f | %.*f | %.2f | %.3f |", p, r->oversubscribed ? " \\*" : "", dec,
-              r->elapsed_median, dec, r->cpu_median, r->speedup, r->efficiency);
+      fprintf(fp, "| %d%s%s | %.*f | %.*f | %.2f | %.3f | %.3f-%.3f | %.3f | %.1f%% | %.1f%% |", p,
+              r->oversubscribed ? " \\*" : "", r->noisy ? " \u2020" : "", dec, r->elapsed_median, dec,
+              r->cpu_median, r->speedup, r->efficiency, r->speedup_min / r->p, r->speedup_max / r->p,
+              r->elapsed_spread, 100 * r->other_median, 100 * r->steal_max);
     else
-      fprintf(fp, "| %d | - | - | - | - |", p);
+      fprintf(fp, "| %d | - | - | - | - | - | - | - | - |", p);
     if (pt) {
       if (pr)
         fprintf(fp, " %s | %s | %s | %s |", pr->elapsed, pr->cpu, orNA(pr->speedup), orNA(pr->efficiency));
@@ -179,16 +182,37 @@ int pvhTableWrite(const pvhSweep *sw, const char *path) {
     fprintf(fp, "\n");
   }
   fprintf(fp, "\n");
-  fprintf(fp, "Seconds are the median of %d repetition%s of the image computation alone "
+  fprintf(fp, "Interleaved rounds: each round renders every processor count once, in an order "
+          "shuffled from seed %llu (rounds.csv gives every render in the order run); a count whose "
+          "elapsed spread (max / min) over its rounds exceeded %.2f, or that had fewer than %d rounds "
+          "without other work, was re-run in added rounds (%d rounds in all, at most %d). "
+          "Other work is the machine's busy CPU time that was not this sweep's (/proc/stat, steal "
+          "time of the virtual machine included; steal also apart), as a share of all CPUs' time "
+          "during the count's renders, median; a round where it took more than %.0f%% is not kept "
+          "(%d such, %.0f s waited for it to end).  Timed at nice %d (autogroup %d), runs of fewer "
+          "threads than cores holding the other cores%s.\n\n",
+          sw->seed, PV_ROUNDS_SPREAD_MAX, sw->reps, sw->rounds, sw->reps + PV_ROUNDS_EXTRA_MAX,
+          100 * PV_ROUNDS_LOAD_MAX, sw->roundsLoaded, sw->waited_s, sw->nice, sw->autogroupNice,
+          PV_BENCH_RESERVE ? "" : " (off)");
+  fprintf(fp, "Seconds are the median of the %d kept rounds of the image computation alone "
           "(not loading, item buffer or writing; minima in sweep.csv), after one untimed "
           "1-processor warm-up render; cpu seconds are "
-          "all threads' cpu time.  Speed up = T(1 proc, elapsed) / T(p procs, elapsed), "
-          "medians, as the paper's tables compute it (the paper's text calls it \"the cpu "
+          "all threads' cpu time.  Speed up = T(1 proc, elapsed) / T(p procs, elapsed) of the same "
+          "round, the median over the kept rounds (paired, as A/B benchmarks pair; min and max "
+          "beside it give the spread), as the paper's tables compute it from one run each (the "
+          "paper's text calls it \"the cpu "
           "time divided by the single processor elapsed time\", which its numbers do not "
           "match); efficiency = speed up / p.",
-          sw->reps, sw->reps == 1 ? "" : "s");
+          sw->reps);
   if (pt) fprintf(fp, "  N/A: the paper gives no value; -: no run at that count.");
   fprintf(fp, "\n\n");
+  {
+    int anyNoisy = 0;
+    for (int q = 0; q < sw->n; q++) anyNoisy |= sw->rows[q].noisy;
+    if (anyNoisy)
+      fprintf(fp, "\u2020 noisy: its spread stayed above %.2f, or it kept rounds with other work above "
+              "%.0f%% (sweep.csv: noisy 1, 2 or 3).\n\n", PV_ROUNDS_SPREAD_MAX, 100 * PV_ROUNDS_LOAD_MAX);
+  }
   if (anyOver)
     fprintf(fp, "\\* oversubscribed: more threads than the machine's %d core%s; such counts "
             "measure time-slicing, not parallel speed-up.\n\n", sw->cores, sw->cores == 1 ? "" : "s");
@@ -222,7 +246,7 @@ int pvhTableWrite(const pvhSweep *sw, const char *path) {
   }
 
   /* the caller writes no table when the images differ */
-  fprintf(fp, "Images: %s %d renders (every processor count, every repetition) are bitwise "
+  fprintf(fp, "Images: %s %d renders (every processor count, every round) are bitwise "
           "identical to the first 1-processor render (memcmp of the float RGBA buffers), "
           "as the paper's \"eight identical images\".\n", allSame ? "all" : "NOT all", sw->renders);
   return pvOutCommit(&o);

@@ -48,19 +48,27 @@ double pvhPaperEfficiency(const pvhPaperTable *t, const pvhPaperRow *r);
 
 /* ------------------------------------------------------------ cmd_sweep.c */
 
-/* One processor count of a sweep: every repetition summarised. */
+/* One processor count of a sweep: its kept rounds summarised.  A round
+   runs every count once (counts re-run: those and p = 1) in a shuffled
+   order; a count keeps the last `reps` rounds it ran in whose other work
+   stayed under PV_ROUNDS_LOAD_MAX (or, short of those, the least loaded). */
 typedef struct {
   int p;
   int oversubscribed;        /* p > the machine's cores */
-  int reps;
+  int reps;                  /* rounds kept */
   double elapsed_min, elapsed_median, cpu_min, cpu_median;
-  double speedup;            /* elapsed_median(1) / elapsed_median(p) */
+  double speedup;            /* median over the kept rounds of T(1)/T(p), both of one round */
   double efficiency;         /* speedup / p */
   long pixels_total, pixels_covered, intersections;
   double walls_per_ray;
   double s_per_intersection; /* elapsed_median / intersections */
   int identical;             /* 1: every image bitwise equal to p=1's */
   long messages, bytes;      /* MPI backend: moved per image (last rep) */
+  double elapsed_max, elapsed_spread;        /* spread = max / min, kept rounds */
+  double speedup_min, speedup_max, speedup_spread; /* of the per-round speed-ups */
+  int rounds_run;            /* rounds this count ran in, kept or not */
+  double other_median, other_max, steal_max; /* load of the kept rounds (fractions of all CPUs) */
+  int noisy;                 /* 1: spread above PV_ROUNDS_SPREAD_MAX, 2: a kept round was loaded, 3: both */
 } pvhSweepRow;
 
 /* A finished sweep: what every output is made from. */
@@ -80,6 +88,11 @@ typedef struct {
   const char *backend;       /* "threads" | "mpi" */
   const char *distribution;  /* mpi: "dynamic" | "static" */
   double busyBefore;         /* other work: pvhCpuBusy before the sweep */
+  unsigned long long seed;   /* the rounds' shuffle */
+  int rounds;                /* rounds run */
+  int roundsLoaded;          /* of them, over PV_ROUNDS_LOAD_MAX */
+  double waited_s;           /* waited for other work to end */
+  int nice, autogroupNice;   /* the priority the rounds ran at (99: no autogroup) */
   int n;
   pvhSweepRow *rows;         /* sorted by p, rows[0].p == 1 */
 } pvhSweep;

@@ -60,6 +60,30 @@
 #define PV_WIDTH_DEFAULT    501
 #define PV_HEIGHT_DEFAULT   501
 
+/* Benchmarks' interleaved rounds (harness/rounds.c; pvolvis sweep and
+   bench): a count whose elapsed spread (max / min over its kept rounds)
+   exceeds PV_ROUNDS_SPREAD_MAX is re-run in added rounds, at most
+   PV_ROUNDS_EXTRA_MAX of them, and marked noisy if it stays so; a round
+   during which other work (steal included) took more than
+   PV_ROUNDS_LOAD_MAX of all the CPUs' time beyond the CPUs the benchmark
+   left idle (cores less threads) is not kept, and before the
+   round that replaces it the benchmark waits, at most
+   PV_ROUNDS_QUIET_WAIT_S seconds in all, for the other work to end.  The
+   rounds' order is shuffled from PV_ROUNDS_SEED unless --seed says. */
+#define PV_ROUNDS_SPREAD_MAX   1.10
+#define PV_ROUNDS_EXTRA_MAX    12
+#define PV_ROUNDS_LOAD_MAX     0.05
+#define PV_ROUNDS_QUIET_WAIT_S 150.0
+#define PV_ROUNDS_SEED         1
+/* ... and timed at this nice value (process and autogroup) where the
+   system allows it (root): other work then runs in the time the
+   benchmark leaves idle, rather than in slices of its rounds. */
+#define PV_BENCH_NICE          (-20)
+/* 1: a run of fewer threads than cores holds the other cores with
+   spinning threads (harness/rounds.c), so that other work does not share
+   the machine's caches and memory with it; 0: it leaves them idle. */
+#define PV_BENCH_RESERVE       1
+
 /* Longest path or config string. */
 #define PV_PATH_MAX         4096
 
