@@ -6,6 +6,8 @@
 #   make reproduce  the paper's three processor sweeps into results/
 #   make report     regenerate REPORT.md from results/
 #   make bench      benchmarks (speed targets live here, never in tests)
+#   make accuracy-peer  VTK's renderers on the speed-against-error chart
+#   make noise-check  two reproduce runs, one with added load: Tables 1-3 side by side
 #
 # BUILD=dir puts every product in another folder (parallel work, sanitizers).
 
@@ -32,7 +34,7 @@ TEST_BIN = $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
 
 LIBS_A   = $(BUILD)/libpvharness.a $(BUILD)/libpvref.a $(BUILD)/libpvolvis.a
 
-.PHONY: all deps depcheck test test-asan test-tsan reproduce report bench bench-peer fuzz fuzz-build clean
+.PHONY: all deps depcheck test test-asan test-tsan reproduce report bench bench-peer accuracy-peer noise-check fuzz fuzz-build clean
 all: $(BUILD)/pvolvis $(if $(MPI_SRC),$(BUILD)/pvolvis-mpi)
 
 deps:
@@ -96,6 +98,15 @@ bench: all
 
 bench-peer: all
 	sh harness/bench-peer.sh $(BUILD)
+
+# VTK's renderers on the accuracy chart (after make reproduce)
+accuracy-peer: all
+	sh harness/accuracy-peer.sh $(BUILD)
+
+# two reproduce runs, one with a CPU-bound process started halfway through
+# the sweeps: Tables 1-3's efficiencies at 2 processors side by side
+noise-check: all
+	sh harness/noisecheck.sh $(BUILD)
 
 # ---- fuzzing: libFuzzer targets (clang) for the PLOT3D reader and the config
 # reader, tests/fuzz/; `make fuzz` runs both at once for FUZZ_SECONDS each

@@ -330,6 +330,13 @@ static int writeChart(const char *out, const sceneResult *sr, int ns, double thr
   fprintf(o.fp, "set logscale xy\nset grid\nset xlabel 'image time, s (%d thread%s)'\nset ylabel 'colour RMSE against the reference'\n",
           threads, threads == 1 ? "" : "s");
   fprintf(o.fp, "set key bottom left\nset offsets graph 0.02, graph 0.12, graph 0.05, graph 0.05\nset yrange [*:1]\n");
+  /* the peers (VTK, harness/accuracy_peer.py writes peer.dat: one block per
+     scene, in this order) join the chart when their file is there */
+  fprintf(o.fp, "peers = int(system(\"test -s peer.dat && echo 1 || echo 0\"))\n");
+  for (int k = 0; k < ns; k++)
+    fprintf(o.fp, "peer%d = peers ? \", 'peer.dat' index %d using 2:3 with points pt 5 ps 1.4 lc rgb '#e08000' "
+                  "title 'VTK (make accuracy-peer)', '' index %d using 2:3:4 with labels offset char 0.8,-0.7 left "
+                  "font ',8' tc rgb '#a05000' notitle\" : \"\"\n", k, k, k);
   for (int k = 0; k < ns; k++) {
     fprintf(o.fp, "set title '%s%s'\n", sr[k].name, sr[k].synthetic && strcmp(sr[k].name, "synthetic") ? " (synthetic fallback)" : "");
     fprintf(o.fp, "plot 'accuracy.dat' index %d using 2:3 with points pt 7 ps 1.2 lc rgb '#3060c0' title 'modes', \\\n", k);
@@ -337,7 +344,8 @@ static int writeChart(const char *out, const sceneResult *sr, int ns, double thr
             ns + k);
     fprintf(o.fp, "     '' index %d using 2:($3*(int(column(0))%%2 ? 0.72 : 1.25)):5 with labels offset char 0.6,0 left "
                   "font ',9' tc rgb '#a01010' notitle, \\\n", ns + k);
-    fprintf(o.fp, "     %.6g with lines dt 2 lc rgb '#208020' title sprintf('threshold (RMSE %%.2g)', %.6g)\n", threshold, threshold);
+    fprintf(o.fp, "     %.6g with lines dt 2 lc rgb '#208020' title sprintf('threshold (RMSE %%.2g)', %.6g) @peer%d\n",
+            threshold, threshold, k);
   }
   fprintf(o.fp, "unset multiplot\n");
   if ((rc = pvOutCommit(&o))) return rc;
