@@ -299,11 +299,27 @@ def main():
             print("  %-10s %-26s time %.4f s (min %.4f, spread %.3f)  first render %.3f s  set-up %.3f s  RMSE %.4g"
                   % (name, label, med, mn, mx / mn, first, setup, err))
         blocks.append(block)
+    # for a user's choice: the fastest pvolvis mode at equal or lower error
+    # than each VTK configuration (results/accuracy/accuracy.csv), and the
+    # speed-up VTK time / pvolvis time (median; min-max of VTK's rounds)
+    import csv
+    modes = list(csv.DictReader(open(os.path.join(OUT, "accuracy.csv"))))
     tmpcsv = os.path.join(OUT, "peer.csv.tmp")
     with open(tmpcsv, "w") as f:
-        f.write("scene,config,label,width,height,threads,time_min_s,time_s,time_spread,first_render_s,setup_s,rmse_rgb\n")
+        f.write("scene,config,label,width,height,threads,time_min_s,time_s,time_spread,first_render_s,setup_s,rmse_rgb,"
+                "pvolvis_mode,pvolvis_time_s,pvolvis_rmse_rgb,speedup,speedup_min,speedup_max\n")
         for r in rows:
-            f.write("%s,%s,%s,%d,%d,%d,%.6f,%.6f,%.4f,%.4f,%.4f,%.6e\n" % r)
+            name, err, tmin, tmed, spread = r[0], r[11], r[6], r[7], r[8]
+            ok = [m for m in modes if m["scene"] == name and float(m["rmse_rgb"]) <= err]
+            best = min(ok, key=lambda m: float(m["time_s"])) if ok else None
+            if best:
+                bt = float(best["time_s"])
+                extra = (best["mode"], bt, float(best["rmse_rgb"]), tmed / bt, tmin / bt, tmin * spread / bt)
+                print("  %-10s %-26s pvolvis %s at RMSE %.4g: %.1fx faster (%.1f-%.1f)"
+                      % (name, r[2], best["mode"], extra[2], extra[3], extra[4], extra[5]))
+            else:
+                extra = ("none", 0, 0, 0, 0, 0)
+            f.write("%s,%s,%s,%d,%d,%d,%.6f,%.6f,%.4f,%.4f,%.4f,%.6e,%s,%.6f,%.6e,%.3f,%.3f,%.3f\n" % (r + extra))
     os.replace(tmpcsv, os.path.join(OUT, "peer.csv"))
     tmpdat = os.path.join(OUT, "peer.dat.tmp")
     with open(tmpdat, "w") as f:

@@ -11,13 +11,16 @@ sample-distance adjustment off, the config's transfer functions mapped onto
 vtkColorTransferFunction and vtkPiecewiseFunction.  The first render (which
 builds the mapper's structures) is timed apart from the repeated ones.
 
-Set-up is printed first; each side is repeated and summarised (min,
-median); the ratio VTK / pvolvis is printed against the target (>= 10x).
+Set-up is printed first; the two sides run in interleaved rounds (each
+once per round, shuffled), summarised by min, median, max and spread; the
+ratio VTK / pvolvis is paired within each round and its median printed
+against the target (>= 10x), with the host's load over the rounds.
 Usage: bench_peer.py BUILD CONFIG [REPS]   (run under xvfb-run)
 """
 import configparser
 import json
 import os
+import random
 import statistics
 import subprocess
 import sys
@@ -38,6 +41,15 @@ def points(s, per):
         if len(v) == per:
             out.append(v)
     return out
+
+
+def cpu_marks():
+    """busy, steal and total jiffies of /proc/stat's cpu line."""
+    with open("/proc/stat") as f:
+        v = [int(x) for x in f.readline().split()[1:]]
+    v += [0] * (8 - len(v))
+    total = sum(v[:8])
+    return total - v[3] - v[4], v[7], total
 
 
 def main():
@@ -65,18 +77,6 @@ def main():
     subprocess.run([os.path.join(build, "pvolvis"), "field", "--xyz", xyz, "--q", q, "--function",
                     cfg["grid"].get("function", "mach"), "--out", field], check=True, stdout=subprocess.DEVNULL,
                    stderr=subprocess.DEVNULL)
-
-    # ---- pvolvis: repeated renders, the image computation's elapsed time
-    ours = []
-    st = {}
-    for _ in range(reps + 1):
-        js = os.path.join(tmp, "st.json")
-        subprocess.run([os.path.join(build, "pvolvis"), "render", "--config", cfgpath, "--threads", str(threads),
-                        "--out", os.path.join(tmp, "ours.png"), "--stats", js], check=True,
-                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        st = json.load(open(js))
-        ours.append(st["elapsed_s"])
-    ours = ours[1:]
 
     # ---- VTK
     rd = vtk.vtkMultiBlockPLOT3DReader()
@@ -147,13 +147,45 @@ def main():
     t0 = time.perf_counter()
     win.Render()
     t_first = time.perf_counter() - t0
-    peer = []
-    for _ in range(reps):
+
+    def render_ours():
+        js = os.path.join(tmp, "st.json")
+        subprocess.run([os.path.join(build, "pvolvis"), "render", "--config", cfgpath, "--threads", str(threads),
+                        "--out", os.path.join(tmp, "ours.png"), "--stats", js], check=True,
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        return json.load(open(js))
+
+    def render_vtk():
         cam.Modified()
         vol.Modified()
         t0 = time.perf_counter()
         win.Render()
-        peer.append(time.perf_counter() - t0)
+        return time.perf_counter() - t0
+
+    # ---- interleaved rounds: each contender once per round, in a shuffled
+    # order (seed 1); the ratio paired within each round; the host's load
+    # (/proc/stat, steal included) over each round
+    st = render_ours()  # warm-up (page cache), untimed
+    rng = random.Random(1)
+    ours, peer, ratios, loads, steals = [], [], [], [], []
+    for _ in range(reps):
+        order = ["ours", "vtk"]
+        rng.shuffle(order)
+        s0 = cpu_marks()
+        got = {}
+        for who in order:
+            if who == "ours":
+                st = render_ours()
+                got[who] = st["elapsed_s"]
+            else:
+                got[who] = render_vtk()
+        s1 = cpu_marks()
+        ours.append(got["ours"])
+        peer.append(got["vtk"])
+        ratios.append(got["vtk"] / got["ours"])
+        tot = s1[2] - s0[2]
+        loads.append((s1[0] - s0[0]) / tot if tot > 0 else -1)
+        steals.append((s1[1] - s0[1]) / tot if tot > 0 else -1)
     grab = vtk.vtkWindowToImageFilter()
     grab.SetInput(win)
     grab.Update()
@@ -166,24 +198,29 @@ def main():
 
     om, omd = min(ours), statistics.median(ours)
     vm, vmd = min(peer), statistics.median(peer)
-    ratio = vmd / omd
+    ratio = statistics.median(ratios)
     print()
-    print("%-46s %10s %10s" % ("measure (seconds)", "min", "median"))
-    print("%-46s %10.4f %10.4f" % ("pvolvis image computation", om, omd))
+    print("%-46s %10s %10s %10s %8s" % ("measure (seconds)", "min", "median", "max", "spread"))
+    print("%-46s %10.4f %10.4f %10.4f %8.3f" % ("pvolvis image computation", om, omd, max(ours), max(ours) / om))
     print("%-46s %10.4f %10s" % ("VTK tetrahedralization (once)", t_tet, ""))
     print("%-46s %10.4f %10s" % ("VTK first render (builds the mapper)", t_first, ""))
-    print("%-46s %10.4f %10.4f" % ("VTK render", vm, vmd))
-    print("%-46s %10s %10.1fx  target >= 10x: %s" % ("VTK / pvolvis (medians)", "", ratio,
-                                                       "met" if ratio >= 10 else "NOT MET"))
+    print("%-46s %10.4f %10.4f %10.4f %8.3f" % ("VTK render", vm, vmd, max(peer), max(peer) / vm))
+    print("%-46s %10.2f %9.1fx %10.2f %8.3f  target >= 10x: %s" % ("VTK / pvolvis (paired rounds)", min(ratios), ratio,
+          max(ratios), max(ratios) / min(ratios), "met" if ratio >= 10 else "NOT MET"))
+    print("  other work during the rounds (busy CPU time, this process's and pvolvis's included): median %.0f%%, "
+          "steal at most %.1f%%" % (100 * statistics.median(loads), 100 * max(steals)))
     print("  pvolvis: %d pixels covered, %.3f walls per ray; VTK: %d tetrahedra"
           % (st["pixels_covered"], st["walls_per_ray"], ug.GetNumberOfCells()))
-    rows = [("pvolvis_s", om, omd), ("vtk_tetrahedralize_s", t_tet, t_tet), ("vtk_first_render_s", t_first, t_first),
-            ("vtk_render_s", vm, vmd), ("vtk_over_pvolvis", vm / om, ratio)]
+    rows = [("pvolvis_s", om, omd, max(ours)), ("vtk_tetrahedralize_s", t_tet, t_tet, t_tet),
+            ("vtk_first_render_s", t_first, t_first, t_first), ("vtk_render_s", vm, vmd, max(peer)),
+            ("vtk_over_pvolvis", min(ratios), ratio, max(ratios))]
     with open("results/bench/peer.csv.tmp", "w") as f:
-        f.write("measure,min,median\n")
+        f.write("measure,min,median,max,spread\n")
         for r in rows:
-            f.write("%s,%.6f,%.6f\n" % r)
-        f.write("threads,%d,%d\n" % (threads, threads))
+            f.write("%s,%.6f,%.6f,%.6f,%.4f\n" % (r + (r[3] / r[1] if r[1] > 0 else 1,)))
+        f.write("threads,%d,%d,%d,1\n" % (threads, threads, threads))
+        f.write("rounds,%d,%d,%d,1\n" % (reps, reps, reps))
+        f.write("host_busy_fraction,%.4f,%.4f,%.4f,\n" % (min(loads), statistics.median(loads), max(loads)))
     os.replace("results/bench/peer.csv.tmp", "results/bench/peer.csv")
     print("VALIDATED" if st["lost_rays"] == 0 else "NOT VALIDATED")
     return 0 if st["lost_rays"] == 0 else 8

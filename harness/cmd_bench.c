@@ -1,7 +1,9 @@
 /*
 ** cmd_bench.c -- `pvolvis bench`: the speed targets, measured in the manner
 ** of STREAM and the NAS Parallel Benchmarks: the set-up is printed before
-** any timing, every timing is repeated and summarised (min, median), the
+** any timing, every timing is repeated in interleaved rounds (rounds.c:
+** ours at 1 thread and at p = cores and Embree, shuffled in each round;
+** ratios paired within a round) and summarised (min, median, max), the
 ** result is verified independently (the image bitwise identical across
 ** thread counts, no lost ray, the traversal against Embree), and the run
 ** exits non-zero when it did not validate.  A target missed is printed as
@@ -195,15 +197,10 @@ int pvhCmdBench(int argc, char **argv) {
   if (!im1 || !imp) { rc = PV_ERESOURCE; goto errs; }
   pvStats st1, stp;
   double t1min, t1med, tpmin, tpmed;
-  pvRender(&s.sc, 1, im1, &st1); /* warm-up, untimed */
-  if ((rc = timeRender(&s.sc, 1, reps, im1, &t1min, &t1med, &st1))) goto errs;
-  if ((rc = timeRender(&s.sc, cores, reps, imp, &tpmin, &tpmed, &stp))) goto errs;
-  double ns1 = 1e9 * t1min / st1.intersections, ns1med = 1e9 * t1med / st1.intersections;
-  double eff = t1med / (cores * tpmed);
-  int identical = !memcmp(im1->rgba, imp->rgba, (size_t)4 * s.cam.width * s.cam.height * sizeof(float));
-  long peak = peakRSSKiB();
-
-  /* ---- Embree's all-hits path, same view and threads */
+  /* ---- interleaved rounds (rounds.c): ours at 1 thread, ours at p =
+     cores, Embree's all-hits path at p = cores, once each per round in a
+     shuffled order, at PV_BENCH_NICE with idle cores held; efficiency and
+     the Embree ratio are paired within each round */
   pvrScene *ref = NULL;
   pvrSceneInfo info;
   double temin = 0, temed = 0;
@@ -211,7 +208,43 @@ int pvhCmdBench(int argc, char **argv) {
   memset(&rep, 0, sizeof rep);
   if ((rc = pvrSceneNew(s.grid, (pvrDiagonal)c.diagonal, &ref))) goto errs;
   pvrSceneInfoGet(ref, &info);
-  if ((rc = timeEmbree(&s.sc, ref, cores, reps, &temin, &temed))) { pvrSceneNix(ref); goto errs; }
+  double T[3][64], effR[64], embR[64], oth[64];
+  unsigned long long rng = PV_ROUNDS_SEED;
+  pvhPriority prio;
+  pvhPriorityRaise(&prio);
+  m_kill_procs(); /* the threads started anew, at the raised priority */
+  pvRender(&s.sc, 1, im1, &st1); /* warm-up, untimed */
+  for (int r = 0; r < reps; r++) {
+    int order[3] = {0, 1, 2};
+    pvhLoadMarks m0, m1;
+    pvhShuffle(order, 3, &rng);
+    pvhLoadMark(&m0);
+    for (int k = 0; k < 3; k++) {
+      const int who = order[k], p = who == 0 ? 1 : cores;
+      if (PV_BENCH_RESERVE && p < cores) pvhReserveStart(cores - p);
+      if (who == 2) {
+        rc = timeEmbree(&s.sc, ref, p, 1, &T[2][r], &temed);
+      } else {
+        rc = pvRender(&s.sc, p, who ? imp : im1, who ? &stp : &st1);
+        T[who][r] = who ? stp.elapsed_s : st1.elapsed_s;
+      }
+      pvhReserveStop();
+      if (rc) { pvhPriorityRestore(&prio); pvrSceneNix(ref); goto errs; }
+    }
+    pvhLoadMark(&m1);
+    oth[r] = pvhLoadSince(&m0, &m1).other;
+    effR[r] = T[0][r] / (cores * T[1][r]);
+    embR[r] = T[2][r] / T[1][r];
+  }
+  m_kill_procs();
+  pvhPriorityRestore(&prio);
+  const pvhSpread s1 = pvhSpreadOf(T[0], reps), sp = pvhSpreadOf(T[1], reps), se = pvhSpreadOf(T[2], reps),
+                  sEff = pvhSpreadOf(effR, reps), sEmb = pvhSpreadOf(embR, reps), sOth = pvhSpreadOf(oth, reps);
+  t1min = s1.min; t1med = s1.median; tpmin = sp.min; tpmed = sp.median; temin = se.min; temed = se.median;
+  double ns1 = 1e9 * t1min / st1.intersections, ns1med = 1e9 * t1med / st1.intersections;
+  double eff = sEff.median;
+  int identical = !memcmp(im1->rgba, imp->rgba, (size_t)4 * s.cam.width * s.cam.height * sizeof(float));
+  long peak = peakRSSKiB();
   if ((rc = pvrValidate(&s.sc, ref, cores, &rep, NULL, NULL, NULL))) { pvrSceneNix(ref); goto errs; }
   pvrSceneNix(ref);
 
@@ -219,10 +252,13 @@ int pvhCmdBench(int argc, char **argv) {
   printf("%-44s %12.3f %12.3f %10s %8s\n", "ns per intersection, 1 thread", ns1, ns1med, "<= 6", verdict(ns1 <= 6));
   printf("%-44s %12.4f %12.4f %10s\n", "  image, 1 thread (s)", t1min, t1med, "");
   printf("%-44s %12.4f %12.4f %10s\n", "  image, p = cores (s)", tpmin, tpmed, "");
-  printf("%-44s %12s %12.4f %10s %8s\n", "efficiency at p = cores (medians)", "", eff, ">= 0.97", verdict(eff >= 0.97));
+  printf("%-44s %12s %12.4f %10s %8s\n", "efficiency at p = cores (paired rounds)", "", eff, ">= 0.97", verdict(eff >= 0.97));
+  printf("%-44s %12.4f %12.4f %10s\n", "  its min and max over the rounds", sEff.min, sEff.max, "");
+  printf("%-44s %12.3f %12.3f %10s\n", "  spread (max/min): 1 thread, p = cores", s1.spread, sp.spread, "");
+  printf("%-44s %12s %12.1f%% %9s\n", "  other work during the rounds (median)", "", 100 * sOth.median, "");
   printf("%-44s %12.4f %12.4f %10s\n", "  Embree all-hits path, p = cores (s)", temin, temed, "");
-  printf("%-44s %12.2f %12.2f %10s %8s\n", "speed against Embree (Embree / ours)", temin / tpmin, temed / tpmed, ">= 5x",
-         verdict(temed / tpmed >= 5));
+  printf("%-44s %12.2f %12.2f %10s %8s\n", "speed against Embree (Embree / ours, paired)", sEmb.min, sEmb.median,
+         ">= 5x", verdict(sEmb.median >= 5));
   printf("%-44s %12s %12.3f\n", "  Embree scene build (s, not in the ratio)", "", info.build_s);
   size_t dataKiB = (gridBytes + fieldBytes + planeBytes) / 1024;
   if ((rc = pvhMakeDirs(out))) goto errs;
@@ -306,15 +342,19 @@ int pvhCmdBench(int argc, char **argv) {
     if ((rc = pvOutCommit(&o))) goto errs;
     snprintf(path, sizeof path, "%s/bench.csv", out);
     if ((rc = pvOutOpen(&o, path))) goto errs;
-    fprintf(o.fp, "measure,min,median,target,met\n");
-    fprintf(o.fp, "ns_per_intersection_1thread,%.4f,%.4f,6,%d\n", ns1, ns1med, ns1 <= 6);
-    fprintf(o.fp, "efficiency_p%d,,%.4f,0.97,%d\n", cores, eff, eff >= 0.97);
-    fprintf(o.fp, "embree_over_ours,%.3f,%.3f,5,%d\n", temin / tpmin, temed / tpmed, temed / tpmed >= 5);
-    fprintf(o.fp, "render_peak_rss_kib,%ld,,%zu,%d\n", rssRender, 3 * dataKiB,
+    fprintf(o.fp, "measure,min,median,target,met,max,spread\n");
+    fprintf(o.fp, "ns_per_intersection_1thread,%.4f,%.4f,6,%d,%.4f,%.4f\n", ns1, ns1med, ns1 <= 6,
+            1e9 * s1.max / st1.intersections, s1.spread);
+    fprintf(o.fp, "efficiency_p%d,%.4f,%.4f,0.97,%d,%.4f,%.4f\n", cores, sEff.min, eff, eff >= 0.97, sEff.max,
+            sEff.spread);
+    fprintf(o.fp, "embree_over_ours,%.3f,%.3f,5,%d,%.3f,%.4f\n", sEmb.min, sEmb.median, sEmb.median >= 5, sEmb.max,
+            sEmb.spread);
+    fprintf(o.fp, "render_peak_rss_kib,%ld,,%zu,%d,,\n", rssRender, 3 * dataKiB,
             rssRender > 0 && rssRender <= (long)(3 * dataKiB));
-    fprintf(o.fp, "data_kib,%zu,,,\n", dataKiB);
-    fprintf(o.fp, "growth_fit_r2,,%.6f,,\n", r2);
-    fprintf(o.fp, "validated,,%d,1,%d\n", validated, validated);
+    fprintf(o.fp, "data_kib,%zu,,,,,\n", dataKiB);
+    fprintf(o.fp, "growth_fit_r2,,%.6f,,,,\n", r2);
+    fprintf(o.fp, "other_work_during_rounds,%.4f,%.4f,,,%.4f,\n", sOth.min, sOth.median, sOth.max);
+    fprintf(o.fp, "validated,,%d,1,%d,,\n", validated, validated);
     if ((rc = pvOutCommit(&o))) goto errs;
     snprintf(path, sizeof path, "%s/growth.gp", out);
     if ((rc = pvOutOpen(&o, path))) goto errs;
