@@ -199,7 +199,8 @@ int pvhCmdBench(int argc, char **argv) {
   double t1min, t1med, tpmin, tpmed;
   /* ---- interleaved rounds (rounds.c): ours at 1 thread, ours at p =
      cores, Embree's all-hits path at p = cores, once each per round in a
-     shuffled order, at PV_BENCH_NICE with idle cores held; efficiency and
+     shuffled order, at PV_BENCH_NICE and under SCHED_FIFO (PV_BENCH_REALTIME)
+     with idle cores held; efficiency and
      the Embree ratio are paired within each round */
   pvrScene *ref = NULL;
   pvrSceneInfo info;
@@ -210,6 +211,7 @@ int pvhCmdBench(int argc, char **argv) {
   pvrSceneInfoGet(ref, &info);
   double T[3][64], effR[64], embR[64], oth[64];
   unsigned long long rng = PV_ROUNDS_SEED;
+  int poolRt = 0;
   pvhPriority prio;
   pvhPriorityRaise(&prio);
   m_kill_procs(); /* the threads started anew, at the raised priority */
@@ -221,6 +223,8 @@ int pvhCmdBench(int argc, char **argv) {
     pvhLoadMark(&m0);
     for (int k = 0; k < 3; k++) {
       const int who = order[k], p = who == 0 ? 1 : cores;
+      const int rt = PV_BENCH_REALTIME && pvhRealtimeEnter();
+      if (rt != poolRt) { m_kill_procs(); poolRt = rt; } /* threads that inherit the policy */
       if (PV_BENCH_RESERVE && p < cores) pvhReserveStart(cores - p);
       if (who == 2) {
         rc = timeEmbree(&s.sc, ref, p, 1, &T[2][r], &temed);
@@ -229,6 +233,7 @@ int pvhCmdBench(int argc, char **argv) {
         T[who][r] = who ? stp.elapsed_s : st1.elapsed_s;
       }
       pvhReserveStop();
+      if (rt) pvhRealtimeLeave();
       if (rc) { pvhPriorityRestore(&prio); pvrSceneNix(ref); goto errs; }
     }
     pvhLoadMark(&m1);

@@ -325,7 +325,7 @@ int pvhCmdSweep(int argc, char **argv) {
      count has fewer than `reps` clean rounds or too wide a spread, rounds
      of those counts and p = 1 (its pair), after waiting for other work */
   const int maxRounds = c.reps + PV_ROUNDS_EXTRA_MAX;
-  int nruns = 0, nrounds = 0, loadedRounds = 0;
+  int nruns = 0, nrounds = 0, loadedRounds = 0, poolRt = 0, realtimeRuns = 0;
   double waited = 0;
   unsigned long long rng = seed;
   for (;;) {
@@ -372,6 +372,13 @@ int pvhCmdSweep(int argc, char **argv) {
                 r->p, r->oversubscribed ? " (oversubscribed)" : "");
         lineOpen = 1;
       }
+      /* real time for counts within the cores; the pool is started anew
+         whenever the policy changes, so that its threads inherit it */
+      const int wantRt = PV_BENCH_REALTIME && !mpi && r->p <= cores;
+      int rt = 0;
+      if (wantRt) rt = pvhRealtimeEnter();
+      if (rt != poolRt) { m_kill_procs(); poolRt = rt; }
+      realtimeRuns += rt;
       if (reserve && r->p < cores) pvhReserveStart(cores - r->p);
       pvhLoadMark(&m0);
       if (mpi) {
@@ -392,6 +399,7 @@ int pvhCmdSweep(int argc, char **argv) {
       } else if ((rc = pvRender(&s.sc, r->p, im, &st))) goto err;
       pvhLoadMark(&m1);
       pvhReserveStop();
+      if (rt) pvhRealtimeLeave();
       if (corruptP == r->p) ((unsigned char *)im->rgba)[imageBytes / 2] ^= 1;
       renders++;
       ru->round = nrounds;
@@ -531,6 +539,7 @@ summary:
   sw.rounds = nrounds;
   sw.roundsLoaded = loadedRounds;
   sw.waited_s = waited;
+  sw.realtimeRuns = realtimeRuns;
   sw.nice = prio.gotNice ? PV_BENCH_NICE : prio.nice;
   sw.autogroupNice = prio.gotAutogroup ? PV_BENCH_NICE : prio.autogroup;
   sw.n = np;
@@ -552,8 +561,8 @@ summary:
          s.cam.width, s.cam.height, procStr, c.reps, cores, cores == 1 ? "" : "s");
   printf("  pixels covered %ld of %ld, walls per ray %.3f, intersections %ld\n", rows[0].pixels_covered,
          rows[0].pixels_total, rows[0].walls_per_ray, rows[0].intersections);
-  printf("  %d rounds (seed %llu, nice %d, %d with other work above %.0f%% of the CPUs it needed, %.0f s waited "
-         "for it to end)\n", nrounds, seed, sw.nice, loadedRounds, 100 * PV_ROUNDS_LOAD_MAX, waited);
+  printf("  %d rounds (seed %llu, nice %d, %d renders under SCHED_FIFO, %d with other work above %.0f%% of the CPUs it needed, %.0f s waited "
+         "for it to end)\n", nrounds, seed, sw.nice, realtimeRuns, loadedRounds, 100 * PV_ROUNDS_LOAD_MAX, waited);
   printf("  %5s %10s %7s %10s %8s %13s %10s %6s %6s\n", "procs", "elapsed s", "spread", "cpu s", "speedup",
          "(min-max)", "efficiency", "other", "steal");
   for (int q = 0; q < np; q++) {
@@ -575,6 +584,7 @@ summary:
   return PV_OK;
 err:
   pvhReserveStop();
+  pvhRealtimeLeave();
   if (prioRaised) pvhPriorityRestore(&prio);
   if (lineOpen) fprintf(stderr, "\n");
   fprintf(stderr, "pvolvis: %s\n", pvErrMsg());

@@ -174,8 +174,8 @@ int pvhEnvWrite(const pvhSweep *sw, const char *path) {
   if (sw->busyBefore >= 0) fprintf(fp, "  \"cpu_busy_before_sweep\": %.3f,\n", sw->busyBefore);
   else fprintf(fp, "  \"cpu_busy_before_sweep\": null,\n");
   fprintf(fp, "  \"rounds\": {\"seed\": %llu, \"run\": %d, \"loaded\": %d, \"waited_s\": %.1f, \"nice\": %d, "
-          "\"autogroup_nice\": %d, \"reserve\": %d, \"spread_max\": %.3f, \"load_max\": %.3f},\n",
-          sw->seed, sw->rounds, sw->roundsLoaded, sw->waited_s, sw->nice, sw->autogroupNice, PV_BENCH_RESERVE,
+          "\"autogroup_nice\": %d, \"reserve\": %d, \"realtime_renders\": %d, \"spread_max\": %.3f, \"load_max\": %.3f},\n",
+          sw->seed, sw->rounds, sw->roundsLoaded, sw->waited_s, sw->nice, sw->autogroupNice, PV_BENCH_RESERVE, sw->realtimeRuns,
           PV_ROUNDS_SPREAD_MAX, PV_ROUNDS_LOAD_MAX);
   fprintf(fp, "  \"git_dirty\": %s,\n", !strcmp(commit, "unknown") ? "null" : dirty[0] ? "true" : "false");
   fprintf(fp, "  \"sweep\": {\n  ");

@@ -255,6 +255,13 @@ void pvhPriorityRestore(const pvhPriority *pr);
    PV_BENCH_NICE.  Returns the threads started. */
 int pvhReserveStart(int cpus);
 void pvhReserveStop(void);
+/* A timed run of at most as many threads as cores under SCHED_FIFO
+   (PV_BENCH_REALTIME): this thread, and the threads it starts until
+   pvhRealtimeLeave, which puts it back under SCHED_OTHER and rests
+   PV_BENCH_RT_REST_S so that the kernel's real-time budget (95% of each
+   second) is never spent inside a timing.  Returns 1 if granted. */
+int pvhRealtimeEnter(void);
+void pvhRealtimeLeave(void);
 /* min, median, max and spread = max / min of v[0..n-1] (v is not changed). */
 typedef struct {
   double min, median, max, spread;

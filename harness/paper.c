@@ -189,11 +189,12 @@ int pvhTableWrite(const pvhSweep *sw, const char *path) {
           "Other work is the machine's busy CPU time that was not this sweep's (/proc/stat, steal "
           "time of the virtual machine included; steal also apart), as a share of all CPUs' time "
           "during the count's renders, median; a round where it took more than %.0f%% is not kept "
-          "(%d such, %.0f s waited for it to end).  Timed at nice %d (autogroup %d), runs of fewer "
+          "(%d such, %.0f s waited for it to end).  Timed at nice %d (autogroup %d), %d renders of "
+          "at most as many threads as cores under SCHED_FIFO, runs of fewer "
           "threads than cores holding the other cores%s.\n\n",
           sw->seed, PV_ROUNDS_SPREAD_MAX, sw->reps, sw->rounds, sw->reps + PV_ROUNDS_EXTRA_MAX,
           100 * PV_ROUNDS_LOAD_MAX, sw->roundsLoaded, sw->waited_s, sw->nice, sw->autogroupNice,
-          PV_BENCH_RESERVE ? "" : " (off)");
+          sw->realtimeRuns, PV_BENCH_RESERVE ? "" : " (off)");
   fprintf(fp, "Seconds are the median of the %d kept rounds of the image computation alone "
           "(not loading, item buffer or writing; minima in sweep.csv), after one untimed "
           "1-processor warm-up render; cpu seconds are "

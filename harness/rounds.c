@@ -10,6 +10,7 @@
 */
 #include <errno.h>
 #include <pthread.h>
+#include <sched.h>
 #include <stdatomic.h>
 #include <math.h>
 #include <stdlib.h>
@@ -169,4 +170,19 @@ void pvhReserveStop(void) {
   atomic_store(&reserveStop, 1);
   for (int i = 0; i < reserveN; i++) pthread_join(reserveThreads[i], NULL);
   reserveN = 0;
+}
+
+int pvhRealtimeEnter(void) {
+  struct sched_param sp;
+  memset(&sp, 0, sizeof sp);
+  sp.sched_priority = PV_BENCH_RT_PRIORITY;
+  return sched_setscheduler(0, SCHED_FIFO, &sp) == 0;
+}
+
+void pvhRealtimeLeave(void) {
+  struct sched_param sp;
+  struct timespec rest = {0, (long)(PV_BENCH_RT_REST_S * 1e9)};
+  memset(&sp, 0, sizeof sp);
+  sched_setscheduler(0, SCHED_OTHER, &sp);
+  while (nanosleep(&rest, &rest) != 0) {}
 }

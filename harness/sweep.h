@@ -93,6 +93,7 @@ typedef struct {
   int roundsLoaded;          /* of them, over PV_ROUNDS_LOAD_MAX */
   double waited_s;           /* waited for other work to end */
   int nice, autogroupNice;   /* the priority the rounds ran at (99: no autogroup) */
+  int realtimeRuns;          /* renders timed under SCHED_FIFO */
   int n;
   pvhSweepRow *rows;         /* sorted by p, rows[0].p == 1 */
 } pvhSweep;

@@ -83,6 +83,14 @@
    spinning threads (harness/rounds.c), so that other work does not share
    the machine's caches and memory with it; 0: it leaves them idle. */
 #define PV_BENCH_RESERVE       1
+/* 1: a run of at most as many threads as cores (threads backend) runs
+   under SCHED_FIFO at PV_BENCH_RT_PRIORITY where the system allows it, so
+   that no other work is scheduled beside it at all, and rests
+   PV_BENCH_RT_REST_S after it (the kernel lets real-time work have 95% of
+   each second); oversubscribed counts stay time-sliced, as they measure. */
+#define PV_BENCH_REALTIME      1
+#define PV_BENCH_RT_PRIORITY   1
+#define PV_BENCH_RT_REST_S     0.1
 
 /* Longest path or config string. */
 #define PV_PATH_MAX         4096
