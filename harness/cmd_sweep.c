@@ -122,21 +122,36 @@ static const sweepRun *findRun(const sweepRun *runs, int n, int round, int q) {
   return NULL;
 }
 
+/* A round is clean for count q when other work stayed within
+   PV_ROUNDS_LOAD_MAX during both renders of its pair: q's and p = 1's of
+   the same round (runs[0 .. nruns-1]; -1 when q did not run in it); its
+   load, the larger of the two. */
+static double pairLoad(int q, int round, const sweepRun *runs, int nruns) {
+  const sweepRun *u = findRun(runs, nruns, round, q), *one = findRun(runs, nruns, round, 0);
+  if (!u || !one) return -1;
+  double a = u->load.other > 0 ? u->load.other : 0, b = one->load.other > 0 ? one->load.other : 0;
+  return a > b ? a : b;
+}
+
 /* The rounds count q keeps, into kept[] in the order they ran: the last
-   `want` clean rounds it ran in; short of those, the least loaded of its
-   loaded rounds fill up (*loaded says how many).  Returns how many. */
+   `want` rounds clean for it; short of those, the least loaded of the
+   others fill up (*loaded says how many).  Returns how many. */
 static int keptRounds(int q, const sweepRun *runs, int nruns, const sweepRound *rounds, int want, int *loaded,
                       int *kept) {
   int n = 0, nl = 0;
+  (void)rounds;
   for (int i = nruns - 1; i >= 0 && n < want; i--)
-    if (runs[i].q == q && !rounds[runs[i].round].loaded) kept[n++] = runs[i].round;
+    if (runs[i].q == q && pairLoad(q, runs[i].round, runs, nruns) <= PV_ROUNDS_LOAD_MAX) kept[n++] = runs[i].round;
   while (n < want) { /* the least loaded round not yet taken */
     int best = -1;
+    double bestLoad = 0;
     for (int i = 0; i < nruns; i++) {
-      if (runs[i].q != q || !rounds[runs[i].round].loaded) continue;
+      if (runs[i].q != q) continue;
+      const double l = pairLoad(q, runs[i].round, runs, nruns);
+      if (l <= PV_ROUNDS_LOAD_MAX) continue;
       int taken = 0;
       for (int k = 0; k < n; k++) taken |= kept[k] == runs[i].round;
-      if (!taken && (best < 0 || rounds[runs[i].round].load.other < rounds[best].load.other)) best = runs[i].round;
+      if (!taken && (best < 0 || l < bestLoad)) { best = runs[i].round; bestLoad = l; }
     }
     if (best < 0) break;
     kept[n++] = best;
@@ -147,10 +162,11 @@ static int keptRounds(int q, const sweepRun *runs, int nruns, const sweepRound *
   return n;
 }
 
-/* How many clean rounds count q ran in. */
+/* How many rounds are clean for count q. */
 static int cleanRounds(int q, const sweepRun *runs, int nruns, const sweepRound *rounds) {
   int n = 0;
-  for (int i = 0; i < nruns; i++) n += runs[i].q == q && !rounds[runs[i].round].loaded;
+  (void)rounds;
+  for (int i = 0; i < nruns; i++) n += runs[i].q == q && pairLoad(q, runs[i].round, runs, nruns) <= PV_ROUNDS_LOAD_MAX;
   return n;
 }
 
@@ -341,7 +357,10 @@ int pvhCmdSweep(int argc, char **argv) {
       }
       if (!nl) break;
       if (list[0] != 0) { memmove(list + 1, list, (size_t)nl * sizeof *list); list[0] = 0; nl++; }
-      if (nrounds > 0 && rounds[nrounds - 1].loaded && waited + PVH_QUIET_WINDOW_S <= waitMax) {
+      int lastLoaded = 0; /* a render within the cores had other work beside it last round */
+      for (int i = nruns - 1; i >= 0 && runs[i].round == nrounds - 1; i--)
+        lastLoaded |= rows[runs[i].q].p <= cores && runs[i].load.other > PV_ROUNDS_LOAD_MAX;
+      if (nrounds > 0 && lastLoaded && waited + PVH_QUIET_WINDOW_S <= waitMax) {
         double w, busy;
         if (lineOpen) fputc('\n', stderr);
         lineOpen = 0;
