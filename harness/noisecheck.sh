@@ -6,7 +6,8 @@
 # rounds' min-max, into results/noise/ (noise.csv, noise.md, the runs' logs
 # and sweep.csv files).  Exits 1 when a table's two efficiencies differ by
 # more than 0.02.
-#   sh harness/noisecheck.sh [BUILD]
+#   sh harness/noisecheck.sh [BUILD] [summary]   (summary: only the tables, from
+#   the files of an earlier check)
 B=${1:-build}
 O=results/noise
 mkdir -p "$O"
@@ -17,15 +18,19 @@ run() { # run N: one reproduce, its log and the tables' sweep.csv kept
     cp results/table$t/rounds.csv "$O/run$1_table$t.rounds.csv"
   done
 }
+if [ "${2:-}" != summary ]; then
 echo "noise-check: run 1 (no added load)" >&2
 run 1
+fi
 sweep_s=$(sed -n 's/^reproduce: table[123] sweep done in \([0-9]*\) s$/\1/p' "$O/run1.log" | awk '{ s += $1 } END { print s + 0 }')
 at=$((sweep_s / 2))
+if [ "${2:-}" != summary ]; then
 echo "noise-check: run 2, a CPU-bound process started ${at} s in (the sweeps took ${sweep_s} s in run 1)" >&2
 ( sleep "$at"; date -u +%H:%M:%S > "$O/hog_started"; timeout 120 sh -c 'while :; do :; done' ) &
 hog=$!
 run 2
 wait "$hog"
+fi
 started=$(cat "$O/hog_started" 2>/dev/null || echo "?")
 {
   echo "table,run,efficiency_p2,efficiency_min,efficiency_max,speedup_spread,rounds_kept,rounds_run,other_median,noisy"
@@ -43,10 +48,10 @@ awk -F, -v sweep="$sweep_s" -v at="$at" -v started="$started" '
   { e[$1, $2] = $3; lo[$1, $2] = $4; hi[$1, $2] = $5; k[$1, $2] = $7 "/" $8; tabs[$1] = 1 }
   END {
     print "# Efficiency at 2 processors, two reproduce runs\n"
-    printf "Run 1: `make reproduce` as it is.  Run 2: the same, with `timeout 120 sh -c '\''while :; do :; done'\''` "
-    printf "started %d s in (half the %d s run 1 spent in its table sweeps; at %s UTC).  Other developers' work on the "
-    printf "machine was not stopped for either.  Efficiency is the median paired per-round value, min-max over the kept "
-    printf "rounds beside it (noise.csv, run*_table*.csv, run*.log).\n\n", at, sweep, started
+    printf "Run 1: `make reproduce` as it is.  Run 2: the same, with `timeout 120 sh -c '\''while :; do :; done'\''` " \
+           "started %d s in (half the %d s run 1 spent in its table sweeps; at %s UTC).  The work of other developers on the " \
+           "machine was not stopped for either.  Efficiency is the median paired per-round value, min-max over the kept " \
+           "rounds beside it (noise.csv, run*_table*.csv, run*.log).\n\n", at, sweep, started
     print "| table | run 1 | run 1 min-max | run 2 | run 2 min-max | difference | within 0.02 |"
     print "|---|---:|---:|---:|---:|---:|---|"
     bad = 0

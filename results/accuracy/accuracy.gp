@@ -10,14 +10,17 @@ set ylabel 'colour RMSE against the reference'
 set key bottom left
 set offsets graph 0.02, graph 0.12, graph 0.05, graph 0.05
 set yrange [*:1]
+peers = int(system("test -s peer.dat && echo 1 || echo 0"))
+peer0 = peers ? ", 'peer.dat' index 0 using 2:3 with points pt 5 ps 1.4 lc rgb '#e08000' title 'VTK (make accuracy-peer)', '' index 0 using 2:3:4 with labels offset char 0.8,-0.7 left font ',8' tc rgb '#a05000' notitle" : ""
+peer1 = peers ? ", 'peer.dat' index 1 using 2:3 with points pt 5 ps 1.4 lc rgb '#e08000' title 'VTK (make accuracy-peer)', '' index 1 using 2:3:4 with labels offset char 0.8,-0.7 left font ',8' tc rgb '#a05000' notitle" : ""
 set title 'bluntfin'
 plot 'accuracy.dat' index 0 using 2:3 with points pt 7 ps 1.2 lc rgb '#3060c0' title 'modes', \
      '' index 2 using 2:3 with linespoints lw 2 pt 6 ps 2 lc rgb '#d03020' title 'Pareto front', \
      '' index 2 using 2:($3*(int(column(0))%2 ? 0.72 : 1.25)):5 with labels offset char 0.6,0 left font ',9' tc rgb '#a01010' notitle, \
-     0.00392157 with lines dt 2 lc rgb '#208020' title sprintf('threshold (RMSE %.2g)', 0.00392157)
+     0.00392157 with lines dt 2 lc rgb '#208020' title sprintf('threshold (RMSE %.2g)', 0.00392157) @peer0
 set title 'synthetic'
 plot 'accuracy.dat' index 1 using 2:3 with points pt 7 ps 1.2 lc rgb '#3060c0' title 'modes', \
      '' index 3 using 2:3 with linespoints lw 2 pt 6 ps 2 lc rgb '#d03020' title 'Pareto front', \
      '' index 3 using 2:($3*(int(column(0))%2 ? 0.72 : 1.25)):5 with labels offset char 0.6,0 left font ',9' tc rgb '#a01010' notitle, \
-     0.00392157 with lines dt 2 lc rgb '#208020' title sprintf('threshold (RMSE %.2g)', 0.00392157)
+     0.00392157 with lines dt 2 lc rgb '#208020' title sprintf('threshold (RMSE %.2g)', 0.00392157) @peer1
 unset multiplot

@@ -8,7 +8,7 @@ set ylabel "efficiency = speed-up / p"
 set grid
 set key bottom left box opaque
 set xrange [0.5:4.5]
-set yrange [0:1.10364]
+set yrange [0:1.22618]
 set xtics 1
 # the machine's cores: counts to the right are oversubscribed
 set arrow 1 from 2.5, graph 0 to 2.5, graph 1 nohead dashtype 3 lc rgb "#e7298a"
