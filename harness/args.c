@@ -22,6 +22,8 @@ const pvhFlag pvhSceneFlags[] = {
   {"height", 1, "image height"},
   {"weighting", 1, "distance|equal"},
   {"threads", 1, "threads (default: the machine's cores)"},
+  {"intersect", 1, "plane|plane-double|patch|embree|watertight (default: the config's, else watertight)"},
+  {"sampling", 1, "face|trilinear (default: the config's, else trilinear)"},
   {NULL, 0, NULL}
 };
 
@@ -160,6 +162,17 @@ int pvhConfigFromArgs(pvhConfig *c, const pvhArgs *a) {
     if (!strcmp(v, "distance")) c->weighting = PV_WEIGHT_DISTANCE;
     else if (!strcmp(v, "equal")) c->weighting = PV_WEIGHT_EQUAL;
     else return pvErrSet(PV_EUSAGE, "flag '--weighting': expected 'distance' or 'equal', found '%s'", v);
+  }
+  if ((v = pvhArg(a, "intersect"))) {
+    int m = pvIntersectParse(v);
+    if (m < 0)
+      return pvErrSet(PV_EUSAGE, "flag '--intersect': expected plane, plane-double, patch, embree or watertight, found '%s'", v);
+    c->intersect = m;
+  }
+  if ((v = pvhArg(a, "sampling"))) {
+    int m = pvSamplingParse(v);
+    if (m < 0) return pvErrSet(PV_EUSAGE, "flag '--sampling': expected face or trilinear, found '%s'", v);
+    c->sampling = m;
   }
   if (c->threads == 0) c->threads = pvhCores();
   return PV_OK;

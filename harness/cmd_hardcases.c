@@ -12,7 +12,7 @@
 
 static const pvhFlag flags[] = {
   {"json", 1, "JSON report to write"},
-  {"intersect", 1, "plane|plane-double|patch: the face intersection walked (default plane, the paper's)"},
+  {"intersect", 1, "watertight|plane|plane-double|patch: the face intersection walked (default watertight, the default mode's; plane is the paper's)"},
   {"case", 1, "run only the case of this name"},
   {"help", 0, "this list"},
   {NULL, 0, NULL}
@@ -47,7 +47,7 @@ static void jlim(FILE *fp, const char *key, long v) {
 
 int pvhCmdHardcases(int argc, char **argv) {
   pvhArgs a;
-  int rc, intersect = PV_ISECT_PLANE, failed = 0, ran = 0;
+  int rc, intersect = PV_ISECT_WATERTIGHT, failed = 0, ran = 0;
   const char *json, *only;
   pvhHardResult *res = NULL;
   if ((rc = pvhArgsParse(&a, argc, argv, flags, 0, "hardcases"))) goto err;
@@ -57,7 +57,7 @@ int pvhCmdHardcases(int argc, char **argv) {
   if (pvhArg(&a, "intersect")) {
     intersect = pvIntersectParse(pvhArg(&a, "intersect"));
     if (intersect < 0 || intersect == PV_ISECT_EMBREE) {
-      rc = pvErrSet(PV_EUSAGE, "hardcases: flag '--intersect': expected plane, plane-double or patch, found '%s'",
+      rc = pvErrSet(PV_EUSAGE, "hardcases: flag '--intersect': expected watertight, plane, plane-double or patch, found '%s'",
                     pvhArg(&a, "intersect"));
       goto err;
     }
@@ -116,9 +116,9 @@ int pvhCmdHardcases(int argc, char **argv) {
                 r->truthMismatch, r->maxTruthDiff);
       else
         fprintf(o.fp, "\"truth\": \"embree\",\n     ");
-      jlim(o.fp, "max_lost", hc->maxLost); fputs(", ", o.fp);
+      jlim(o.fp, "max_lost", r->maxLost); fputs(", ", o.fp);
       jlim(o.fp, "max_stuck", hc->maxStuck); fputs(", ", o.fp);
-      jlim(o.fp, "max_disagree", hc->maxDisagree); fputs(", ", o.fp);
+      jlim(o.fp, "max_disagree", r->maxDisagree); fputs(", ", o.fp);
       jlim(o.fp, "max_colour_mismatch", hc->maxColour);
       fprintf(o.fp, ", \"min_covered\": %ld, \"verdict\": \"%s\"}", hc->minCovered, r->pass ? "pass" : "fail");
     }

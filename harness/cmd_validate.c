@@ -125,7 +125,7 @@ static int explainPixel(const pvhScene *s, const pvrScene *ref, int x, int y) {
   int rc;
   for (;;) {
     if (!(w = pvMalloc((size_t)cap, sizeof *w, "walk records"))) return PV_ERESOURCE;
-    pvWalkPixel(&s->sc, x, y, &ray, w, cap, &nw);
+    pvWalkPixelRecord(&s->sc, x, y, &ray, w, cap, &nw);
     if (ray.walls <= cap) break;
     cap = ray.walls;
     free(w);

@@ -406,18 +406,18 @@ static const caseDef cases[] = {
    bTwisted},
   {{"through-vertices", "every ray through a vertex of every k plane (exact to the camera's rounding)",
     "no ray lost or stuck; colour as the analytic truth on every ray (the cells around a vertex are ties)", 0, 0, -1,
-    0, 100, -2}, bThroughVertices},
+    0, 100, -2, -1}, bThroughVertices},
   {{"along-edges", "every ray along a grid edge (k lines built on the rays), crossing k faces at their corners",
     "no ray lost or stuck; colour as the analytic truth on every ray (which of the four cells is walked is a tie)",
-    0, 0, -1, 0, 100, -2}, bAlongEdges},
+    0, 0, -1, 0, 100, -2, -1}, bAlongEdges},
   {{"in-face-plane", "every ray inside the plane of a column of i faces, between edges",
-    "no ray lost or stuck; colour as the analytic truth on every ray", 0, 0, -1, 0, 100, -2}, bInFacePlane},
+    "no ray lost or stuck; colour as the analytic truth on every ray", 0, 0, -1, 0, 100, -2, -1}, bInFacePlane},
   {{"parallel-faces", "rays exactly parallel to i faces, j faces, or both (the centre ray)",
     "no ray lost or stuck; crossings as Embree's, colour as the analytic truth", 0, 0, 0, 0, 100, -2},
    bParallelFaces},
   {{"grazing", "rays in the plane of the top boundary face and tangent to the outer cylinder",
     "no ray lost or stuck; a ray in a boundary face's plane enters or not by rounding, so coverage may differ from "
-    "Embree's on the middle row and the silhouette (at most 120 rays)", 0, 0, 120, 120, 300, -2}, bGrazing},
+    "Embree's on the middle row and the silhouette (at most 120 rays)", 0, 0, 120, 120, 300, -2, -1}, bGrazing},
   {{"far-origin", "a grid of cells about 1.2 wide at coordinates near 1e6",
     "no ray lost or stuck; crossings as Embree's, colour as the analytic truth", 0, 0, 0, 0, 500, -2}, bFarOrigin},
   {{"reentry", "a C-shaped (non-convex) grid that rays leave and enter again",
@@ -431,7 +431,7 @@ static const caseDef cases[] = {
   {{"nan-coords", "NaN and +-inf coordinates at five points",
     "no ray stuck and the image finite; the faces around a bad point have no plane (n = 0), so rays reaching those "
     "cells may be lost there (resuming at their next entry) or disagree with Embree: counted only", -1, 0, -1, -1,
-    500, -2}, bNanCoords},
+    500, -2, -1}, bNanCoords},
   {{"nan-data", "NaN, +inf and -inf data values at four points",
     "no ray lost or stuck, the image finite; crossings and colour as Embree's (a NaN sample takes the transfer "
     "function's first point; +-inf its last or first)", 0, 0, 0, 0, 500, -2}, bNanData},
@@ -588,6 +588,7 @@ int pvhHardCaseRun(int q, int intersect, pvhHardResult *res) {
   pvField *f = NULL;
   pvFacePlanes *fp = NULL;
   pvFacePlanesD *fpd = NULL;
+  pvFaceModel *fm = NULL;
   pvItemBuffer *ib = NULL;
   uint8_t *blank = NULL;
   pvrScene *ref = NULL;
@@ -613,8 +614,9 @@ int pvhHardCaseRun(int q, int intersect, pvhHardResult *res) {
   res->hasTruth = b.truth != TRUTH_NONE;
   if ((rc = pvFacePlanesNew(g, &fp))) goto out;
   if (intersect == PV_ISECT_PLANE_DOUBLE && (rc = pvFacePlanesDNew(g, &fpd))) goto out;
+  if (intersect == PV_ISECT_WATERTIGHT && (rc = pvFaceModelNew(g, PV_FACE_PLANAR_TOL, &fm))) goto out;
   if ((rc = pvCameraSet(&cam, &v))) goto out;
-  if ((rc = pvItemBufferNew(g, fp, &cam, &ib))) goto out;
+  if ((rc = pvItemBufferBuild(g, fp, fm, &cam, 1, 0, &ib))) goto out;
   if (g->iblank && !(blank = pvCellBlankNew(g))) { rc = PV_ERESOURCE; goto out; }
   if ((rc = pvrSceneNew(g, PVR_DIAG_AC, &ref))) goto out;
   if (!(rec = pvMalloc((size_t)cap, sizeof *rec, "hard case crossings"))) { rc = PV_ERESOURCE; goto out; }
@@ -624,6 +626,7 @@ int pvhHardCaseRun(int q, int intersect, pvhHardResult *res) {
   pvSceneDefaults(&sc);
   sc.grid = g; sc.field = f; sc.planes = fp; sc.ib = ib; sc.cam = &cam; sc.tf = &tf; sc.cellBlank = blank;
   sc.planesD = fpd;
+  sc.model = fm;
   sc.intersect = (pvIntersect)intersect;
   {
     double d = 0;
@@ -671,9 +674,16 @@ int pvhHardCaseRun(int q, int intersect, pvhHardResult *res) {
         if (!(e <= res->maxTruthDiff)) res->maxTruthDiff = e;
       }
     }
-  const long maxLost = intersect == PV_ISECT_PATCH && hc->maxLostPatch != -2 ? hc->maxLostPatch : hc->maxLost;
+  long maxLost = intersect == PV_ISECT_PATCH && hc->maxLostPatch != -2 ? hc->maxLostPatch : hc->maxLost;
+  long maxDisagree = hc->maxDisagree;
+  if (intersect == PV_ISECT_WATERTIGHT) {
+    maxLost = hc->maxLost < 0 ? -1 : 0;
+    maxDisagree = hc->wtDisagree < 0 ? -1 : (long)floor(hc->wtDisagree * res->covered);
+  }
+  res->maxLost = maxLost;
+  res->maxDisagree = maxDisagree;
   res->pass = (maxLost < 0 || res->lost <= maxLost) && (hc->maxStuck < 0 || res->stuck <= hc->maxStuck) &&
-              (hc->maxDisagree < 0 || res->disagree <= hc->maxDisagree) &&
+              (maxDisagree < 0 || res->disagree <= maxDisagree) &&
               (hc->maxColour < 0 || (res->hasTruth ? res->truthMismatch : res->colourMismatch) <= hc->maxColour) &&
               res->imageFinite &&
               res->covered >= hc->minCovered;
@@ -683,6 +693,7 @@ out:
   pvrSceneNix(ref);
   free(blank);
   pvItemBufferNix(ib);
+  pvFaceModelNix(fm);
   pvFacePlanesDNix(fpd);
   pvFacePlanesNix(fp);
   pvFieldNix(f);

@@ -137,6 +137,9 @@ void pvhSceneNix(pvhScene *s);
 int pvhSceneModes(pvhScene *s, int intersect, int sampling, double step, int rays);
 /* Rebuild the strata's item buffers after a view change (setup.c). */
 int pvhSceneModesView(pvhScene *s);
+/* (Re)build the scene's item buffer for its camera, with the face model
+   of its intersection mode (the watertight walk's) or the paper's rule. */
+int pvhSceneItemBuffer(pvhScene *s);
 void pvhSceneModesNix(pvhScene *s);
 /* -------------------------------------------------------------- hardcase.c */
 
@@ -150,6 +153,11 @@ typedef struct {
   const char *name, *what, *expect;
   long maxLost, maxStuck, maxDisagree, maxColour, minCovered;
   long maxLostPatch;  /* lost allowed to the patch walk (-2: maxLost) */
+  /* the watertight walk (the default mode): rays disagreeing with Embree
+     allowed, as a fraction of the covered rays (-1: reported only, where
+     Embree is not the reference); it may lose none, except where maxLost
+     is -1 (bad coordinates) */
+  double wtDisagree;
 } pvhHardCase;
 
 typedef struct {
@@ -161,6 +169,7 @@ typedef struct {
   double maxTruthDiff;
   int imageFinite, pass;
   int firstX, firstY;          /* the first disagreeing ray */
+  long maxLost, maxDisagree;   /* the bounds judged by (-1: any) */
   const char *firstClass;
 } pvhHardResult;
 

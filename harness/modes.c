@@ -11,6 +11,8 @@
 #include "harness.h"
 
 struct pvhModes {
+  pvFaceModel *model;
+  const pvFaceModel *ibModel; /* the model the scene's item buffer was built with */
   pvFacePlanesD *planesD;
   pvPathSource *path;
   pvItemBuffer **ibs;
@@ -24,18 +26,35 @@ static void freeStrata(struct pvhModes *m) {
   m->nibs = 0;
 }
 
+int pvhSceneItemBuffer(pvhScene *s) {
+  struct pvhModes *m = s->modes;
+  const pvFaceModel *fm = m && s->sc.intersect == PV_ISECT_WATERTIGHT ? s->sc.model : NULL;
+  pvItemBuffer *ib;
+  int rc = pvItemBufferBuild(s->grid, s->planes, fm, &s->cam, 1, 0, &ib);
+  if (rc) return rc;
+  pvItemBufferNix(s->ib);
+  s->ib = ib;
+  s->sc.ib = ib;
+  if (m) m->ibModel = fm;
+  return PV_OK;
+}
+
 int pvhSceneModesView(pvhScene *s) {
   struct pvhModes *m = s->modes;
   int rc, n;
   if (!m) return PV_OK;
   freeStrata(m);
   s->sc.ibs = NULL;
+  /* the watertight walk enters by its own test: its item buffers are built
+     with its face model */
+  const pvFaceModel *fm = s->sc.intersect == PV_ISECT_WATERTIGHT ? s->sc.model : NULL;
+  if (s->ib && fm != m->ibModel && (rc = pvhSceneItemBuffer(s))) return rc;
   n = s->sc.rays > 1 ? pvRaysSide(s->sc.rays) : 1;
   if (n <= 1) return PV_OK;
   m->ibs = pvCalloc((size_t)n * n, sizeof *m->ibs, "strata item buffers");
   if (!m->ibs) return PV_ERESOURCE;
   for (int q = 0; q < n * n; q++) {
-    if ((rc = pvItemBufferNewStratum(s->grid, s->planes, &s->cam, n, q, &m->ibs[q]))) { freeStrata(m); return rc; }
+    if ((rc = pvItemBufferBuild(s->grid, s->planes, fm, &s->cam, n, q, &m->ibs[q]))) { freeStrata(m); return rc; }
     m->nibs++;
   }
   s->sc.ibs = (const pvItemBuffer *const *)m->ibs;
@@ -44,8 +63,9 @@ int pvhSceneModesView(pvhScene *s) {
 
 int pvhSceneModes(pvhScene *s, int intersect, int sampling, double step, int rays) {
   int rc;
-  if (intersect < PV_ISECT_PLANE || intersect > PV_ISECT_EMBREE)
-    return pvErrSet(PV_ECONFIG, "[render] intersect: mode %d: expected plane, plane-double, patch or embree", intersect);
+  if (intersect < PV_ISECT_PLANE || intersect >= PV_ISECT_COUNT)
+    return pvErrSet(PV_ECONFIG, "[render] intersect: mode %d: expected plane, plane-double, patch, embree or watertight",
+                    intersect);
   if (sampling != PV_SAMPLE_FACE && sampling != PV_SAMPLE_TRILINEAR)
     return pvErrSet(PV_ECONFIG, "[render] sampling: mode %d: expected face or trilinear", sampling);
   if (rays < 0 || rays > PV_RAYS_MAX || (rays > 1 && !pvRaysSide(rays)))
@@ -61,6 +81,9 @@ int pvhSceneModes(pvhScene *s, int intersect, int sampling, double step, int ray
   s->sc.planesD = m->planesD;
   if (intersect == PV_ISECT_EMBREE && !m->path && (rc = pvhPathSourceNew(s->grid, 0, &m->path))) return rc;
   s->sc.path = m->path;
+  if (intersect == PV_ISECT_WATERTIGHT && !m->model && (rc = pvFaceModelNew(s->grid, PV_FACE_PLANAR_TOL, &m->model)))
+    return rc;
+  s->sc.model = m->model;
   return pvhSceneModesView(s);
 }
 
@@ -68,6 +91,7 @@ void pvhSceneModesNix(pvhScene *s) {
   struct pvhModes *m = s->modes;
   if (!m) return;
   freeStrata(m);
+  pvFaceModelNix(m->model);
   pvFacePlanesDNix(m->planesD);
   pvhPathSourceNix(m->path);
   free(m);
@@ -75,4 +99,5 @@ void pvhSceneModesNix(pvhScene *s) {
   s->sc.ibs = NULL;
   s->sc.planesD = NULL;
   s->sc.path = NULL;
+  s->sc.model = NULL;
 }

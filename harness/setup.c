@@ -209,11 +209,9 @@ static int setView(pvhScene *s, const pvView *v, int warn) {
   int rc;
   double t0 = pvClockWall();
   pvView view = *v;
-  pvItemBufferNix(s->ib);
-  s->ib = NULL;
   if ((rc = pvCameraSet(&s->cam, &view))) return rc;
   s->view = view;
-  if ((rc = pvItemBufferNew(s->grid, s->planes, &s->cam, &s->ib))) return rc;
+  if ((rc = pvhSceneItemBuffer(s))) return rc;
   if (warn && s->ib->skippedFaces)
     pvWarn("view: %ld boundary faces lie behind the eye (or are not finite) and were not drawn", s->ib->skippedFaces);
   s->sc.ib = s->ib;

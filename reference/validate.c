@@ -55,7 +55,7 @@ static void *workRows(void *arg) {
       double dir[3], rgb[3], alpha, t0, t1, t2, t3;
       pvrRayCmp cmp;
       t0 = pvClockWall();
-      pvWalkPixel(sc, x, y, &ray, rec, cap, &nrec);
+      pvWalkPixelRecord(sc, x, y, &ray, rec, cap, &nrec);
       if (ray.walls > cap) { /* the record was cut short: again, with room */
         long ncap = cap;
         while (ncap < ray.walls) ncap *= 2;
@@ -63,7 +63,7 @@ static void *workRows(void *arg) {
         if (!nr) { rc = pvErrSet(PV_ERESOURCE, "validate: out of memory for %ld walk records", ray.walls); goto out; }
         rec = nr;
         cap = ncap;
-        pvWalkPixel(sc, x, y, &ray, rec, cap, &nrec);
+        pvWalkPixelRecord(sc, x, y, &ray, rec, cap, &nrec);
       }
       t1 = pvClockWall();
       pvCameraRay(cam, x + 0.5, y + 0.5, dir);

@@ -25,12 +25,16 @@
 #include <string.h>
 
 #include "pvolvis.h"
+#include "watertight.h"
 
 /* One drawable boundary face. */
 typedef struct {
   double sx[4], sy[4];   /* projected vertices */
   double nin[3];         /* inward normal (cross of diagonals, oriented) */
   pvPlane pl;            /* the walk's face plane */
+  const float *P[4];     /* the vertices (watertight test) */
+  int8_t outSign;        /* the face normal's outward sign for its cell */
+  uint8_t tri;           /* the face model: 1 = two triangles */
   uint32_t cell;
   uint8_t face;
   int8_t hand;           /* the cell's handedness (pvFrag.hand) */
@@ -69,6 +73,32 @@ static int fragOf(const bface *bf, const pvCamera *cam, double px, double py, do
   return isfinite(*t) && *t > 0;
 }
 
+/* The same for the watertight walk (fm != NULL): the ray of (px,py)
+   enters the grid through one of the face's triangles by the walk's own
+   test, t by the face's model (watertight.h). */
+static int fragOfWt(const bface *bf, const pvCamera *cam, double px, double py, double *t) {
+  double dir[3];
+  pvWtRay r;
+  float xy[4][2];
+  double z[4];
+  int sig[2], m, hit = 0;
+  pvCameraRay(cam, px, py, dir);
+  pvWtRaySet(&r, cam->eye, dir);
+  for (int q = 0; q < 4; q++) pvWtProject(&r, bf->P[q], xy[q], &z[q]);
+  if (!(m = pvWtFaceHits(xy[0], xy[1], xy[2], xy[3], sig))) return 0;
+  for (int q = 0; q < 2; q++) {
+    if (!(m >> q & 1) || !(bf->outSign * pvWtDirSign(&r, sig[q]) < 0)) continue;
+    const double za = z[0], zb = z[1 + q], zc = z[2 + q];
+    const double lo = fmin(za, fmin(zb, zc)), hi = fmax(za, fmax(zb, zc));
+    double tq = pvWtFaceT(bf->tri, &bf->pl, cam->eye, dir, bf->P[0], bf->P[1], bf->P[2], bf->P[3], q);
+    tq = pvWtSettle(tq, lo, hi, lo);
+    if (!(isfinite(tq) && tq > 0)) continue;
+    if (!hit || tq < *t) *t = tq;
+    hit = 1;
+  }
+  return hit;
+}
+
 static int fragCmp(const void *pa, const void *pb) {
   const pvFrag *a = pa, *b = pb;
   if (a->t != b->t) return a->t < b->t ? -1 : 1;
@@ -77,7 +107,7 @@ static int fragCmp(const void *pa, const void *pb) {
 }
 
 /* Collect the boundary faces, projected. */
-static long collectFaces(const pvGrid *g, const pvFacePlanes *fp, const pvCamera *cam,
+static long collectFaces(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm, const pvCamera *cam,
                          bface *out, long *skipped) {
   int ci = g->ni - 1, cj = g->nj - 1, ck = g->nk - 1;
   long n = 0;
@@ -120,8 +150,12 @@ static long collectFaces(const pvGrid *g, const pvFacePlanes *fp, const pvCamera
              hand x nn, the outward signs being - + + - - + for faces 0..5 */
           bf->hand = (int8_t)((face == 0 || face == 3 || face == 4) == (s > 0) ? 1 : -1);
           {
+            static const int sideOut[6] = {-1, 1, 1, -1, -1, 1};
             size_t idx = pvFaceIndex(g, i, j, k, face, &fam);
             bf->pl = fp->fam[fam][idx];
+            bf->tri = fm ? fm->tri[fam][idx] : 0;
+            bf->outSign = (int8_t)(sideOut[face] * bf->hand);
+            for (int q = 0; q < 4; q++) bf->P[q] = g->xyz + 3 * v[q];
           }
           bf->cell = (uint32_t)PV_CIDX(g, i, j, k);
           bf->face = (uint8_t)face;
@@ -132,7 +166,8 @@ static long collectFaces(const pvGrid *g, const pvFacePlanes *fp, const pvCamera
 }
 
 /* The item buffer of stratum s of n x n (n = 1: the pixel centres). */
-static int build(const pvGrid *g, const pvFacePlanes *fp, const pvCamera *cam, int n, int s, pvItemBuffer **out) {
+static int build(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm, const pvCamera *cam, int n, int s,
+                 pvItemBuffer **out) {
   int W = cam->width, H = cam->height;
   int ci = g->ni - 1, cj = g->nj - 1, ck = g->nk - 1;
   long maxFaces = 2L * ((long)cj * ck + (long)ci * ck + (long)ci * cj);
@@ -149,7 +184,7 @@ static int build(const pvGrid *g, const pvFacePlanes *fp, const pvCamera *cam, i
   ib->width = W; ib->height = H;
   ib->start = pvCalloc((size_t)W * H + 1, sizeof(uint32_t), "item buffer");
   if (!ib->start) goto fail;
-  nb = collectFaces(g, fp, cam, bf, &skipped);
+  nb = collectFaces(g, fp, fm, cam, bf, &skipped);
   ib->skippedFaces = skipped;
 
   /* two passes over the faces: count, then fill */
@@ -179,7 +214,12 @@ static int build(const pvGrid *g, const pvFacePlanes *fp, const pvCamera *cam, i
       /* the pixels whose sample point can lie in the face's box: the
          centre (n = 1), or anywhere in the pixel */
       int x0, x1, y0, y1;
-      if (n == 1) {
+      if (fm) {
+        /* the exact test decides: every pixel the projection's rounding
+           could put inside */
+        x0 = (int)floor(minx) - 1; x1 = (int)floor(maxx) + 1;
+        y0 = (int)floor(miny) - 1; y1 = (int)floor(maxy) + 1;
+      } else if (n == 1) {
         x0 = (int)ceil(minx - 0.5); x1 = (int)floor(maxx - 0.5);
         y0 = (int)ceil(miny - 0.5); y1 = (int)floor(maxy - 0.5);
       } else {
@@ -192,9 +232,9 @@ static int build(const pvGrid *g, const pvFacePlanes *fp, const pvCamera *cam, i
       if (y1 > H - 1) y1 = H - 1;
       for (int y = y0; y <= y1; y++)
         for (int x = x0; x <= x1; x++) {
-          double t, px, py;
+          double t = 0, px, py;
           pvSamplePoint(x, y, s, n, &px, &py);
-          if (!fragOf(b, cam, px, py, &t)) continue;
+          if (!(fm ? fragOfWt(b, cam, px, py, &t) : fragOf(b, cam, px, py, &t))) continue;
           size_t p = (size_t)y * W + x;
           if (pass == 0) ib->start[p]++;
           else {
@@ -233,14 +273,21 @@ fail:
 }
 
 int pvItemBufferNew(const pvGrid *g, const pvFacePlanes *fp, const pvCamera *cam, pvItemBuffer **out) {
-  return build(g, fp, cam, 1, 0, out);
+  return build(g, fp, NULL, cam, 1, 0, out);
+}
+
+int pvItemBufferBuild(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm, const pvCamera *cam, int n,
+                      int s, pvItemBuffer **out) {
+  if (n < 1 || s < 0 || s >= n * n)
+    return pvErrSet(PV_EINTERNAL, "item buffer: stratum %d of %d x %d does not exist", s, n, n);
+  return build(g, fp, fm, cam, n, s, out);
 }
 
 int pvItemBufferNewStratum(const pvGrid *g, const pvFacePlanes *fp, const pvCamera *cam, int n, int s,
                            pvItemBuffer **out) {
   if (n < 1 || s < 0 || s >= n * n)
     return pvErrSet(PV_EINTERNAL, "item buffer: stratum %d of %d x %d does not exist", s, n, n);
-  return build(g, fp, cam, n, s, out);
+  return build(g, fp, NULL, cam, n, s, out);
 }
 
 void pvItemBufferNix(pvItemBuffer *ib) {

@@ -31,6 +31,14 @@
    when its ray parameter is at least t_exit - PV_REENTRY_TOL * t_exit. */
 #define PV_REENTRY_TOL      1e-9
 
+/* The watertight walk's face model (facemodel.c): a face whose vertices
+   lie within this fraction of its longer diagonal from its face plane
+   keeps the plane for its crossings' ray parameter; others are modelled
+   as two triangles.  The crossing itself is decided by exact edge tests
+   whatever the model, so this bounds only where on the face a crossing is
+   placed (README, "Numerical strategy"). */
+#define PV_FACE_PLANAR_TOL  1e-4
+
 /* Accuracy modes (walkmodes.c, patch.c, cellmap.c).
    A patch root counts when its u and v are within this of [0,1]. */
 #define PV_PATCH_UV_TOL     1e-7

@@ -205,6 +205,30 @@ void pvFaceVertices(const pvGrid *g, int i, int j, int k, int face,
 /* 1 if face `face` of cell (i,j,k) lies on the grid's index boundary. */
 int pvFaceOnBoundary(const pvGrid *g, int i, int j, int k, int face);
 
+/* ------------------------------------------------------------ facemodel.c */
+
+/* The watertight walk's model of every face, indexed as pvFacePlanes:
+   tri = 0, the face plane gives the crossing's ray parameter (the face is
+   planar within tol); tri = 1, the face is its two triangles a b c and
+   a c d.  Which face a ray crosses does not depend on the model
+   (watertight.h). */
+typedef struct {
+  int ni, nj, nk;
+  uint8_t *tri[3];
+  size_t count[3];     /* faces of each family */
+  size_t triangles[3]; /* ... of them modelled as two triangles */
+  double tol;          /* the planarity tolerance it was made with */
+} pvFaceModel;
+
+/* Largest vertex distance from the face plane over the longer diagonal
+   (HUGE_VAL for a collapsed or non-finite face). */
+double pvFaceNonPlanarity(const float *a, const float *b, const float *c,
+                          const float *d);
+int pvFaceModelNew(const pvGrid *g, double tol, pvFaceModel **out);
+void pvFaceModelNix(pvFaceModel *fm);
+/* The fraction of all faces modelled as two triangles. */
+double pvFaceModelTriangleFraction(const pvFaceModel *fm);
+
 /* --------------------------------------------------------------- camera.c */
 
 /* A view: eye, center, up, vertical fov in degrees, image size. */
@@ -267,6 +291,15 @@ void pvItemBufferNix(pvItemBuffer *ib);
 int pvItemBufferNewStratum(const pvGrid *g, const pvFacePlanes *fp,
                            const pvCamera *cam, int n, int s,
                            pvItemBuffer **out);
+/* The item buffer of stratum s of n x n for a walk with face model fm:
+   fm NULL, the paper's (the projected faces drawn with the top-left rule,
+   t on the face plane); otherwise each pixel's ray is tested against the
+   boundary faces by the watertight walk's own test and t (watertight.h),
+   so the walk's exits through the boundary and the item buffer's entries
+   are the same surfaces. */
+int pvItemBufferBuild(const pvGrid *g, const pvFacePlanes *fp,
+                      const pvFaceModel *fm, const pvCamera *cam, int n,
+                      int s, pvItemBuffer **out);
 
 /* ------------------------------------------------------------- transfer.c */
 
@@ -325,7 +358,11 @@ typedef enum {
   PV_ISECT_PLANE = 0,   /* the averaged face plane, float (pvWalkPixel) */
   PV_ISECT_PLANE_DOUBLE,/* the same plane computed and kept in double */
   PV_ISECT_PATCH,       /* the exact bilinear patch of the face */
-  PV_ISECT_EMBREE       /* Embree's two triangles per face (pvScene.path) */
+  PV_ISECT_EMBREE,      /* Embree's two triangles per face (pvScene.path) */
+  PV_ISECT_WATERTIGHT,  /* the watertight face model (pvScene.model):
+                           the face crossed by ray-space edge tests, its t
+                           on the face plane or the face's triangles */
+  PV_ISECT_COUNT
 } pvIntersect;
 
 /* Where the data is sampled (walkmodes.c; FACE is the paper's). */
@@ -390,6 +427,8 @@ typedef struct {
   const pvItemBuffer *const *ibs; /* rays > 1: stratum s's item buffer */
   const pvFacePlanesD *planesD;   /* PV_ISECT_PLANE_DOUBLE */
   const pvPathSource *path;       /* PV_ISECT_EMBREE */
+  const pvFaceModel *model;       /* PV_ISECT_WATERTIGHT (item buffers
+                                     built with it, pvItemBufferBuild) */
 } pvScene;
 
 /* One face crossing of a walk, recorded on request. */
@@ -443,6 +482,11 @@ void pvWalkModesPixel(const pvScene *sc, int x, int y, pvRay *ray);
 void pvWalkModesRay(const pvScene *sc, const pvItemBuffer *ib, size_t p,
                     const double org[3], const double dir[3], pvRay *ray,
                     pvCrossing *rec, long cap, long *nrec);
+/* Walk pixel (x,y)'s centre ray under sc's intersection and sampling
+   (the paper's walk, pvWalkPixel, when sc is faithful), recording up to cap
+   crossings (validate, hard cases). */
+void pvWalkPixelRecord(const pvScene *sc, int x, int y, pvRay *ray,
+                       pvCrossing *rec, long cap, long *nrec);
 /* Names of the modes (for configs and tables); Parse returns -1 if
    unknown. */
 const char *pvIntersectName(pvIntersect m);

@@ -55,6 +55,7 @@
 #include "pvolvis.h"
 #include "pvprivate.h"
 #include "walkinline.h"
+#include "watertight.h"
 
 /* Outward sign of each cell face's plane normal (c - a) x (d - b) in a
    right-handed cell. */
@@ -64,13 +65,13 @@ int pvSceneFaithful(const pvScene *sc) {
   return sc->intersect == PV_ISECT_PLANE && sc->sampling == PV_SAMPLE_FACE && sc->rays <= 1;
 }
 
-static const char *const isectNames[] = {"plane", "plane-double", "patch", "embree"};
+static const char *const isectNames[PV_ISECT_COUNT] = {"plane", "plane-double", "patch", "embree", "watertight"};
 static const char *const sampNames[] = {"face", "trilinear"};
 
-const char *pvIntersectName(pvIntersect m) { return (unsigned)m < 4 ? isectNames[m] : "?"; }
+const char *pvIntersectName(pvIntersect m) { return (unsigned)m < PV_ISECT_COUNT ? isectNames[m] : "?"; }
 const char *pvSamplingName(pvSampling m) { return (unsigned)m < 2 ? sampNames[m] : "?"; }
 int pvIntersectParse(const char *s) {
-  for (int q = 0; q < 4; q++) if (!strcmp(s, isectNames[q])) return q;
+  for (int q = 0; q < PV_ISECT_COUNT; q++) if (!strcmp(s, isectNames[q])) return q;
   return -1;
 }
 int pvSamplingParse(const char *s) {
@@ -88,6 +89,8 @@ typedef struct {
   pvRay *ray;
   double E[3], D[3];
   pvRayFrame rf;
+  pvWtRay wr;         /* watertight: the ray in ray space */
+  size_t corner[8];   /* watertight: point offsets of a cell's corners */
   double T, invUnit, step;
   int equal, hand;
   size_t sj, sk;
@@ -286,6 +289,56 @@ PV_INLINE int patchEntry(walker *w, wcell *c, int fe, double tGuess, int after, 
   return 1;
 }
 
+/* The watertight exit from cell c entered through face fe at tPrev: of
+   the faces' triangles that hold the ray (watertight.h) and that it
+   crosses going out (so: each face's outward sign), the nearest at or
+   beyond tPrev; if rounding put every one behind, the latest, clamped to
+   tPrev.  The entry face's other triangle (a face folded across the ray)
+   is taken only when no other face lets the ray out, and a triangle the
+   ray lies edge-on to within rounding (pvWtEdgeOn: which side of it the
+   ray is on is rounding) last of all, where the ray is.
+   Each t is the face model's, settled into the crossed triangle's extent
+   along the ray (pvWtSettle).  Returns the face (or -1: no way out, a
+   lost ray) and its t. */
+PV_INLINE int wtExit(walker *w, const wcell *c, const double so[6], int fe, double tPrev, double *tOut) {
+  const pvScene *sc = w->sc;
+  const float *xyz = w->g->xyz;
+  float xy[8][2];
+  double z[8];
+  size_t idx[6];
+  double best = HUGE_VAL, behind = -HUGE_VAL, ef = -HUGE_VAL;
+  int bf = -1, bb = -1, ill = -1;
+  for (int q = 0; q < 8; q++) pvWtProject(&w->wr, xyz + 3 * (c->p0 + w->corner[q]), xy[q], &z[q]);
+  cellFaceIdx((size_t)sc->planes->ni, (size_t)sc->planes->nj, c->i, c->j, c->k, idx);
+  for (int f = 0; f < 6; f++) {
+    const uint8_t *fc = pvWtFaceCorner[f];
+    int sig[2];
+    const int m = pvWtFaceHits(xy[fc[0]], xy[fc[1]], xy[fc[2]], xy[fc[3]], sig);
+    if (!m) continue;
+    for (int t = 0; t < 2; t++) {
+      if (!(m >> t & 1) || !(so[f] * pvWtDirSign(&w->wr, sig[t]) > 0)) continue;
+      const float *a = xyz + 3 * (c->p0 + w->corner[fc[0]]), *b = xyz + 3 * (c->p0 + w->corner[fc[1]]);
+      const float *cc = xyz + 3 * (c->p0 + w->corner[fc[2]]), *d = xyz + 3 * (c->p0 + w->corner[fc[3]]);
+      const double za = z[fc[0]], zb = z[fc[1 + t]], zc = z[fc[2 + t]];
+      const double lo = fmin(za, fmin(zb, zc)), hi = fmax(za, fmax(zb, zc));
+      double th = pvWtFaceT(sc->model->tri[f >> 1][idx[f]], sc->planes->fam[f >> 1] + idx[f], w->E, w->D, a, b, cc, d, t);
+      th = pvWtSettle(th, lo, hi, tPrev);
+      if (pvWtEdgeOn(xy[fc[0]], xy[fc[1 + t]], xy[fc[2 + t]])) {
+        if (ill < 0) ill = f;
+      } else if (f == fe) {
+        if (th > ef) { ef = th; }
+      } else if (th >= tPrev) {
+        if (th < best) { best = th; bf = f; }
+      } else if (th > behind) { behind = th; bb = f; }
+    }
+  }
+  if (bf < 0 && bb >= 0) { bf = bb; best = tPrev; }
+  if (bf < 0 && ef > -HUGE_VAL) { bf = fe; best = ef > tPrev ? ef : tPrev; }
+  if (bf < 0 && ill >= 0) { bf = ill; best = tPrev; }
+  *tOut = best;
+  return bf;
+}
+
 /* The walk of one ray from item buffer ib's pixel p, specialised by isect
    (PLANE, PLANE_DOUBLE, PATCH) and samp. */
 PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *rec, long cap, long *nrec,
@@ -315,6 +368,12 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
     cellAt(w, &c, i, j, k);
     /* where this mode enters */
     if (isect == PV_ISECT_PLANE) {
+      if (tPrev < tDone - PV_REENTRY_TOL * fabs(tDone)) continue;
+      const pvPlane *pl[6];
+      cellPlanes(sc->planes, i, j, k, pl);
+      uvAt(w, &c, fe, dominantAxis(pl[fe]->n), tPrev, &u, &v);
+    } else if (isect == PV_ISECT_WATERTIGHT) {
+      /* the item buffer's t is this model's (pvItemBufferBuild) */
       if (tPrev < tDone - PV_REENTRY_TOL * fabs(tDone)) continue;
       const pvPlane *pl[6];
       cellPlanes(sc->planes, i, j, k, pl);
@@ -354,6 +413,14 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
         if (bf >= 0 && best < tPrev) best = tPrev;
         ray->tests += 5;
         if (bf >= 0) uvAt(w, &c, bf, dominantAxis(pl[bf]->n), best, &bu, &bv);
+      } else if (isect == PV_ISECT_WATERTIGHT) {
+        bf = wtExit(w, &c, so, fe, tPrev, &best);
+        ray->tests += 6;
+        if (bf >= 0) {
+          const pvPlane *pl[6];
+          cellPlanes(sc->planes, c.i, c.j, c.k, pl);
+          uvAt(w, &c, bf, dominantAxis(pl[bf]->n), best, &bu, &bv);
+        }
       } else if (isect == PV_ISECT_PLANE_DOUBLE) {
         const pvPlaneD *pd[6];
         cellPlanesD(sc->planesD, c.i, c.j, c.k, pd);
@@ -470,8 +537,11 @@ static void wBT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long
 static void wEF(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { (void)ib; (void)p; walkExtT(w, r, cap, n, PV_SAMPLE_FACE); }
 static void wET(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { (void)ib; (void)p; walkExtT(w, r, cap, n, PV_SAMPLE_TRILINEAR); }
 
+static void wWF(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { walkT(w, ib, p, r, cap, n, PV_ISECT_WATERTIGHT, PV_SAMPLE_FACE); }
+static void wWT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { walkT(w, ib, p, r, cap, n, PV_ISECT_WATERTIGHT, PV_SAMPLE_TRILINEAR); }
+
 typedef void (*walkFn)(walker *, const pvItemBuffer *, size_t, pvCrossing *, long, long *);
-static const walkFn walks[4][2] = {{wPF, wPT}, {wDF, wDT}, {wBF, wBT}, {wEF, wET}};
+static const walkFn walks[PV_ISECT_COUNT][2] = {{wPF, wPT}, {wDF, wDT}, {wBF, wBT}, {wEF, wET}, {wWF, wWT}};
 
 static void walkerInit(walker *w, const pvScene *sc, const double org[3], const double dir[3], pvRay *ray) {
   w->sc = sc;
@@ -482,6 +552,11 @@ static void walkerInit(walker *w, const pvScene *sc, const double org[3], const 
   w->ray = ray;
   for (int a = 0; a < 3; a++) { w->E[a] = org[a]; w->D[a] = dir[a]; }
   if (sc->intersect == PV_ISECT_PATCH) pvRayFrameSet(&w->rf, org, dir);
+  if (sc->intersect == PV_ISECT_WATERTIGHT) {
+    pvWtRaySet(&w->wr, org, dir);
+    const size_t sj = (size_t)sc->grid->ni, sk = (size_t)sc->grid->ni * sc->grid->nj;
+    for (int q = 0; q < 8; q++) w->corner[q] = (size_t)(q & 1) + (q >> 1 & 1) * sj + (q >> 2) * sk;
+  }
   w->T = 1;
   w->invUnit = 1.0 / sc->unit;
   w->step = sc->step > 0 ? sc->step : PV_STEP_UNIT_FRACTION * sc->unit;
@@ -499,7 +574,7 @@ void pvWalkModesRay(const pvScene *sc, const pvItemBuffer *ib, size_t p, const d
   memset(ray, 0, sizeof *ray);
   if (nrec) *nrec = 0;
   walkerInit(&w, sc, org, dir, ray);
-  walks[(unsigned)sc->intersect & 3][sc->sampling == PV_SAMPLE_TRILINEAR](&w, ib, p, rec, cap, nrec);
+  walks[(unsigned)sc->intersect < PV_ISECT_COUNT ? sc->intersect : 0][sc->sampling == PV_SAMPLE_TRILINEAR](&w, ib, p, rec, cap, nrec);
   ray->alpha = 1 - w.T;
 }
 
@@ -527,4 +602,11 @@ void pvWalkModesPixel(const pvScene *sc, int x, int y, pvRay *ray) {
     for (int a = 0; a < 3; a++) ray->rgb[a] *= inv;
     ray->alpha *= inv;
   }
+}
+
+void pvWalkPixelRecord(const pvScene *sc, int x, int y, pvRay *ray, pvCrossing *rec, long cap, long *nrec) {
+  if (pvSceneFaithful(sc)) { pvWalkPixel(sc, x, y, ray, rec, cap, nrec); return; }
+  double dir[3];
+  pvCameraRay(sc->cam, x + 0.5, y + 0.5, dir);
+  pvWalkModesRay(sc, sc->ib, (size_t)y * sc->cam->width + x, sc->cam->eye, dir, ray, rec, cap, nrec);
 }

@@ -1,0 +1,83 @@
+/*
+** facemodel.c -- the watertight walk's face model, chosen once per face at
+** load: a face whose four vertices lie within PV_FACE_PLANAR_TOL of its
+** face plane (relative to the face's longer diagonal) keeps the paper's
+** face plane for its ray parameter; any other face (twisted, curved,
+** collapsed) is modelled as its two triangles a b c and a c d, split on the
+** a-c diagonal as the Embree reference splits it.  Which face the ray
+** crosses is decided for both models by the same ray-space edge tests
+** (watertight.h); the model only gives the crossing's ray parameter.
+*/
+#include <math.h>
+#include <stdlib.h>
+
+#include "pvolvis.h"
+
+/* Non-planarity of the quadrilateral a b c d: the largest distance of a
+   vertex from the plane through the centroid with the diagonals' normal,
+   over the longer diagonal; HUGE_VAL for a collapsed or non-finite face. */
+double pvFaceNonPlanarity(const float *a, const float *b, const float *c, const float *d) {
+  double e1[3], e2[3], n[3], m[3], dev = 0;
+  const float *P[4] = {a, b, c, d};
+  for (int q = 0; q < 3; q++) {
+    e1[q] = (double)c[q] - a[q];
+    e2[q] = (double)d[q] - b[q];
+    m[q] = 0.25 * (((double)a[q] + b[q]) + ((double)c[q] + d[q]));
+  }
+  n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+  n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+  n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+  const double nl = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  const double l1 = sqrt(e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2]);
+  const double l2 = sqrt(e2[0] * e2[0] + e2[1] * e2[1] + e2[2] * e2[2]);
+  const double size = l1 > l2 ? l1 : l2;
+  if (!(nl > 0) || !(size > 0) || !isfinite(nl) || !isfinite(size)) return HUGE_VAL;
+  for (int v = 0; v < 4; v++) {
+    double s = 0;
+    for (int q = 0; q < 3; q++) s += n[q] * ((double)P[v][q] - m[q]);
+    s = fabs(s) / nl;
+    if (s > dev) dev = s;
+  }
+  return dev / size;
+}
+
+int pvFaceModelNew(const pvGrid *g, double tol, pvFaceModel **out) {
+  pvFaceModel *fm = pvCalloc(1, sizeof *fm, "face model");
+  const int ni = g->ni, nj = g->nj, nk = g->nk;
+  if (!fm) return PV_ERESOURCE;
+  fm->ni = ni; fm->nj = nj; fm->nk = nk;
+  fm->tol = tol;
+  pvFaceFamilyCounts(g, fm->count);
+  for (int f = 0; f < 3; f++) {
+    fm->tri[f] = pvCalloc(fm->count[f] ? fm->count[f] : 1, 1, "face model");
+    if (!fm->tri[f]) { pvFaceModelNix(fm); return PV_ERESOURCE; }
+  }
+  for (int k = 0; k < nk - 1; k++)
+    for (int j = 0; j < nj - 1; j++)
+      for (int i = 0; i < ni - 1; i++)
+        for (int face = 0; face < 6; face++) {
+          if (face % 2 == 1 && !pvFaceOnBoundary(g, i, j, k, face)) continue;
+          size_t v[4];
+          int fam;
+          size_t idx = pvFaceIndex(g, i, j, k, face, &fam);
+          pvFaceVertices(g, i, j, k, face, v);
+          double np = pvFaceNonPlanarity(g->xyz + 3 * v[0], g->xyz + 3 * v[1], g->xyz + 3 * v[2], g->xyz + 3 * v[3]);
+          uint8_t tri = !(np <= tol);
+          fm->tri[fam][idx] = tri;
+          fm->triangles[fam] += tri;
+        }
+  *out = fm;
+  return PV_OK;
+}
+
+void pvFaceModelNix(pvFaceModel *fm) {
+  if (!fm) return;
+  for (int f = 0; f < 3; f++) free(fm->tri[f]);
+  free(fm);
+}
+
+double pvFaceModelTriangleFraction(const pvFaceModel *fm) {
+  size_t n = fm->count[0] + fm->count[1] + fm->count[2];
+  size_t t = fm->triangles[0] + fm->triangles[1] + fm->triangles[2];
+  return n ? (double)t / (double)n : 0;
+}
