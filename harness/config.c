@@ -81,10 +81,12 @@ void pvhConfigDefaults(pvhConfig *c) {
   c->view.height = PV_HEIGHT_DEFAULT;
   c->view.up[2] = 1;
   c->weighting = PV_WEIGHT_DISTANCE;
-  /* the cheapest mode below 1/255 colour RMSE on both scenes of
-     results/accuracy: the paper's planes, trilinear sampling at a step of
-     one opacity unit, one ray; the paper's configs ask for its face
-     sampling (sampling = face) */
+  /* the default mode: the watertight face model (no ray ends early on a
+     curved or twisted grid), trilinear sampling at a step of one opacity
+     unit (the cheapest sampling below 1/255 colour RMSE in
+     results/accuracy), one ray; the paper's configs ask for its planes and
+     its face sampling (intersect = plane, sampling = face) */
+  c->intersect = PV_ISECT_WATERTIGHT;
   c->sampling = PV_SAMPLE_TRILINEAR;
   strcpy(c->procs, "1-2");
   c->reps = 3;

@@ -371,6 +371,81 @@ static int bNanData(built *b) {
   return PV_OK;
 }
 
+/* 16. Strongly twisted and sheared: a box whose k layers turn 0.45 rad
+   apart about a line off the grid's centre and slide sideways (x += 0.7 z),
+   seen along the sheared side so that rays graze the twisted side boundary
+   (the i = 0 faces) and cross the twisted interior faces obliquely. */
+static int bTwistShear(built *b) {
+  const int ni = 9, nj = 7, nk = 8;
+  b->g = pvGridNew(ni, nj, nk, 0);
+  if (!b->g) return PV_ERESOURCE;
+  for (int k = 0; k < nk; k++)
+    for (int j = 0; j < nj; j++)
+      for (int i = 0; i < ni; i++) {
+        double x = 0.5 * i - 1.3, y = 0.55 * j - 1.4, z = 0.45 * k, a = 0.45 * k;
+        put(b->g, i, j, k, x * cos(a) - y * sin(a) + 0.7 * z, x * sin(a) + y * cos(a), z);
+      }
+  viewSet(&b->v, -6.5, -2.2, 4.4, 1.2, 0, 1.6, 0, 0, 1, 38, 96, 110);
+  return PV_OK;
+}
+
+/* 17. A curved boundary that rays graze: a slab whose k planes carry a
+   smooth bump (z += 0.35 sin(pi u) sin(pi v)), the eye just above the
+   bump's top looking across it, so rays skim the curved top boundary
+   (k = max) and leave and re-enter it over the bump's shoulders. */
+static int bBumpGraze(built *b) {
+  const int ni = 13, nj = 11, nk = 5;
+  b->g = pvGridNew(ni, nj, nk, 0);
+  if (!b->g) return PV_ERESOURCE;
+  for (int k = 0; k < nk; k++)
+    for (int j = 0; j < nj; j++)
+      for (int i = 0; i < ni; i++) {
+        double u = (double)i / (ni - 1), v = (double)j / (nj - 1), w = (double)k / (nk - 1);
+        put(b->g, i, j, k, 3 * u, 2.5 * v, 0.6 * w + 0.35 * (0.4 + 0.6 * w) * sin(M_PI * u) * sin(M_PI * v));
+      }
+  viewSet(&b->v, -3.0, 1.1, 0.93, 3.0, 1.3, 0.72, 0, 0, 1, 30, 120, 64);
+  return PV_OK;
+}
+
+/* 18. A bent duct: a square section swept round a quarter circle (radius
+   2), widening and turning 0.6 rad about its axis on the way, looked into
+   from beyond its mouth: rays cross the curved walls and the twisted
+   interior faces, some leaving through the outer wall and entering again
+   further round. */
+static int bBentDuct(built *b) {
+  const int ni = 7, nj = 7, nk = 17;
+  b->g = pvGridNew(ni, nj, nk, 0);
+  if (!b->g) return PV_ERESOURCE;
+  for (int k = 0; k < nk; k++)
+    for (int j = 0; j < nj; j++)
+      for (int i = 0; i < ni; i++) {
+        double th = 0.5 * M_PI * k / (nk - 1), w = 0.5 + 0.25 * k / (nk - 1), rot = 0.6 * k / (nk - 1);
+        double p = w * ((double)i / (ni - 1) - 0.5), q = w * ((double)j / (nj - 1) - 0.5);
+        double pr = p * cos(rot) - q * sin(rot), qr = p * sin(rot) + q * cos(rot);
+        double r = 2 + pr;
+        put(b->g, i, j, k, r * cos(th), r * sin(th), qr);
+      }
+  viewSet(&b->v, 3.4, -2.6, 1.1, 1.2, 1.2, 0, 0, 0, 1, 45, 96, 80);
+  return PV_OK;
+}
+
+/* 19. Sheared cells of aspect ratio 1e4: layers 1e-4 thick (k) over unit
+   cells, each layer slid by 0.3 in x and twisted slightly (so no face is
+   planar to the last digit), seen obliquely. */
+static int bShearAspect(built *b) {
+  const int ni = 8, nj = 6, nk = 7;
+  b->g = pvGridNew(ni, nj, nk, 0);
+  if (!b->g) return PV_ERESOURCE;
+  for (int k = 0; k < nk; k++)
+    for (int j = 0; j < nj; j++)
+      for (int i = 0; i < ni; i++) {
+        double z = 1e-4 * k + 0.2 * (k == nk - 1);
+        put(b->g, i, j, k, i + 0.3e-4 * k + 0.05e-4 * j * k, j + 0.002e-4 * i * k, z);
+      }
+  viewSet(&b->v, -2.5, -3.3, 2.1, 4.0, 2.5, 0.05, 0, 0, 1, 45, 64, 56);
+  return PV_OK;
+}
+
 /* ------------------------------------------------------------ the table */
 
 typedef int (*builder)(built *b);
@@ -393,16 +468,17 @@ typedef struct {
 static const caseDef cases[] = {
   {{"collapsed-edges", "zero-length edges on the plate (as the real blunt fin's), wedge cells, faces of no area",
     "no ray lost or stuck; every ray's crossings and colour as Embree's, in the plane walk and in the patch walk "
-    "(whose face values come from the exact (u,v) of the patch, not the inverse bilinear map)", 0, 0, 0, 0, 500, -2},
+    "(whose face values come from the exact (u,v) of the patch, not the inverse bilinear map)", 0, 0, 0, 0, 500, -2, 0},
    bCollapsedEdges},
   {{"degenerate-faces", "a cone: faces collapsed to a point at the apex (pyramid cells), a polar axis of zero-area faces (wedges)",
-    "no ray lost or stuck; crossings and colour as Embree's on every ray", 0, 0, 0, 0, 500, -2}, bDegenerateFaces},
+    "no ray lost or stuck; crossings and colour as Embree's on every ray", 0, 0, 0, 0, 500, -2, 0}, bDegenerateFaces},
   {{"thin-cells", "cells 1e-6 thick and 1 long (aspect 1e6) at the wall, seen obliquely",
-    "no ray lost or stuck; crossings as Embree's, colour as the analytic truth", 0, 0, 0, 0, 500, -2}, bThinCells},
+    "no ray lost or stuck; crossings as Embree's, colour as the analytic truth", 0, 0, 0, 0, 500, -2, 0}, bThinCells},
   {{"twisted-faces", "every side face a hyperbolic paraboloid (layers turned 0.5 rad apart)",
-    "no ray stuck, image finite; planes, patches and triangles are different surfaces here, so disagreements with "
-    "Embree are expected and only reported; the plane walk may end early on at most 1% of the covered rays (an "
-    "item-buffer entry whose plane is far from its face), the patch walk on none", 15, 0, -1, -1, 500, 0},
+    "no ray stuck, image finite; planes and patches are other surfaces than Embree's triangles here, so their "
+    "disagreements are only reported; the plane walk may end early on at most 1% of the covered rays (an "
+    "item-buffer entry whose plane is far from its face), the patch walk on none; the watertight walk (Embree's "
+    "triangles) loses none and agrees on >= 99.99%", 15, 0, -1, -1, 500, 0, 1e-4},
    bTwisted},
   {{"through-vertices", "every ray through a vertex of every k plane (exact to the camera's rounding)",
     "no ray lost or stuck; colour as the analytic truth on every ray (the cells around a vertex are ties)", 0, 0, -1,
@@ -413,20 +489,20 @@ static const caseDef cases[] = {
   {{"in-face-plane", "every ray inside the plane of a column of i faces, between edges",
     "no ray lost or stuck; colour as the analytic truth on every ray", 0, 0, -1, 0, 100, -2, -1}, bInFacePlane},
   {{"parallel-faces", "rays exactly parallel to i faces, j faces, or both (the centre ray)",
-    "no ray lost or stuck; crossings as Embree's, colour as the analytic truth", 0, 0, 0, 0, 100, -2},
+    "no ray lost or stuck; crossings as Embree's, colour as the analytic truth", 0, 0, 0, 0, 100, -2, 0},
    bParallelFaces},
   {{"grazing", "rays in the plane of the top boundary face and tangent to the outer cylinder",
     "no ray lost or stuck; a ray in a boundary face's plane enters or not by rounding, so coverage may differ from "
     "Embree's on the middle row and the silhouette (at most 120 rays)", 0, 0, 120, 120, 300, -2, -1}, bGrazing},
   {{"far-origin", "a grid of cells about 1.2 wide at coordinates near 1e6",
-    "no ray lost or stuck; crossings as Embree's, colour as the analytic truth", 0, 0, 0, 0, 500, -2}, bFarOrigin},
+    "no ray lost or stuck; crossings as Embree's, colour as the analytic truth", 0, 0, 0, 0, 500, -2, 0}, bFarOrigin},
   {{"reentry", "a C-shaped (non-convex) grid that rays leave and enter again",
-    "no ray lost or stuck; every re-entry found: crossings and colour as Embree's", 0, 0, 0, 0, 300, -2}, bReentry},
+    "no ray lost or stuck; every re-entry found: crossings and colour as Embree's", 0, 0, 0, 0, 300, -2, 0}, bReentry},
   {{"o-grid-seam", "a full annulus whose first and last i planes coincide (a periodic seam rays cross)",
-    "no ray lost or stuck; rays cross the seam and go on: crossings and colour as Embree's", 0, 0, 0, 0, 300, -2},
+    "no ray lost or stuck; rays cross the seam and go on: crossings and colour as Embree's", 0, 0, 0, 0, 300, -2, 0},
    bOGridSeam},
   {{"iblank-holes", "a block of IBLANK = 0 points and one lone blanked point",
-    "no ray lost or stuck; blanked cells walked through but add nothing, as in Embree's render", 0, 0, 0, 0, 500, -2},
+    "no ray lost or stuck; blanked cells walked through but add nothing, as in Embree's render", 0, 0, 0, 0, 500, -2, 0},
    bIblank},
   {{"nan-coords", "NaN and +-inf coordinates at five points",
     "no ray stuck and the image finite; the faces around a bad point have no plane (n = 0), so rays reaching those "
@@ -434,7 +510,19 @@ static const caseDef cases[] = {
     500, -2, -1}, bNanCoords},
   {{"nan-data", "NaN, +inf and -inf data values at four points",
     "no ray lost or stuck, the image finite; crossings and colour as Embree's (a NaN sample takes the transfer "
-    "function's first point; +-inf its last or first)", 0, 0, 0, 0, 500, -2}, bNanData},
+    "function's first point; +-inf its last or first)", 0, 0, 0, 0, 500, -2, 0}, bNanData},
+  {{"twisted-sheared", "a box twisted 0.45 rad per layer about an off-centre line and sheared, its twisted side boundary grazed",
+    "no ray stuck, image finite; the watertight walk loses none and agrees with Embree's triangles on >= 99.99%; the "
+    "plane walk's losses are reported only", -2, 0, -1, -1, 2000, -2, 1e-4}, bTwistShear},
+  {{"bump-graze", "a slab whose index planes carry a smooth bump, the eye skimming its curved top boundary",
+    "no ray stuck, image finite; the watertight walk loses none and agrees with Embree on >= 99.99%; the plane walk's "
+    "losses reported only", -2, 0, -1, -1, 1500, -2, 1e-4}, bBumpGraze},
+  {{"bent-duct", "a square duct bent through a quarter circle, widening and turning about its axis",
+    "no ray stuck, image finite; the watertight walk loses none and agrees with Embree on >= 99.99%; the plane walk's "
+    "losses reported only", -2, 0, -1, -1, 600, -2, 1e-4}, bBentDuct},
+  {{"shear-aspect", "sheared cells 1e-4 thick over unit widths (aspect 1e4), slightly twisted",
+    "no ray stuck, image finite; the watertight walk loses none and agrees with Embree on >= 99.99%; the plane walk's "
+    "losses reported only", -2, 0, -1, -1, 600, -2, 1e-4}, bShearAspect},
 };
 
 #define NCASES ((int)(sizeof cases / sizeof cases[0]))
@@ -676,8 +764,9 @@ int pvhHardCaseRun(int q, int intersect, pvhHardResult *res) {
     }
   long maxLost = intersect == PV_ISECT_PATCH && hc->maxLostPatch != -2 ? hc->maxLostPatch : hc->maxLost;
   long maxDisagree = hc->maxDisagree;
+  if (maxLost == -2) maxLost = -1; /* the paper's walk: reported only */
   if (intersect == PV_ISECT_WATERTIGHT) {
-    maxLost = hc->maxLost < 0 ? -1 : 0;
+    maxLost = hc->maxLost == -1 ? -1 : 0;
     maxDisagree = hc->wtDisagree < 0 ? -1 : (long)floor(hc->wtDisagree * res->covered);
   }
   res->maxLost = maxLost;
