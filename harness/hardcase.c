@@ -446,6 +446,28 @@ static int bShearAspect(built *b) {
   return PV_OK;
 }
 
+/* 20. A curved grid far from the origin: the bump-graze slab (17) at
+   (1e6, 1e6, 1e6) in double, as a float64 PLOT3D file there would be read:
+   stored relative to its centre (pvGridRecentre), so it keeps every digit
+   that the same grid has at the origin; the eye 6 units away. */
+static int bFarBump(built *b) {
+  const int ni = 13, nj = 11, nk = 5;
+  const double O = 1e6;
+  double lo[3] = {O, O, O}, hi[3] = {O + 3, O + 2.5, O + 0.95};
+  b->g = pvGridNew(ni, nj, nk, 0);
+  if (!b->g) return PV_ERESOURCE;
+  pvGridRecentre(lo, hi, b->g->origin);
+  for (int k = 0; k < nk; k++)
+    for (int j = 0; j < nj; j++)
+      for (int i = 0; i < ni; i++) {
+        double u = (double)i / (ni - 1), v = (double)j / (nj - 1), w = (double)k / (nk - 1);
+        double x = O + 3 * u, y = O + 2.5 * v, z = O + 0.6 * w + 0.35 * (0.4 + 0.6 * w) * sin(M_PI * u) * sin(M_PI * v);
+        put(b->g, i, j, k, x - b->g->origin[0], y - b->g->origin[1], z - b->g->origin[2]);
+      }
+  viewSet(&b->v, O - 2.2, O - 3.1, O + 3.4, O + 1.5, O + 1.25, O + 0.4, 0, 0, 1, 40, 96, 80);
+  return PV_OK;
+}
+
 /* ------------------------------------------------------------ the table */
 
 typedef int (*builder)(built *b);
@@ -523,6 +545,9 @@ static const caseDef cases[] = {
   {{"shear-aspect", "sheared cells 1e-4 thick over unit widths (aspect 1e4), slightly twisted",
     "no ray stuck, image finite; the watertight walk loses none and agrees with Embree on >= 99.99%; the plane walk's "
     "losses reported only", -2, 0, -1, -1, 600, -2, 1e-4}, bShearAspect},
+  {{"far-bumped", "a slab with a bumped (curved) top at coordinates near 1e6, given in double (stored relative to its centre)",
+    "no ray stuck, image finite; the watertight walk loses none and agrees with Embree (scene built in the grid's "
+    "local coordinates) on >= 99.99%; the plane walk's losses reported only", -2, 0, -1, -1, 1500, -2, 1e-4}, bFarBump},
 };
 
 #define NCASES ((int)(sizeof cases / sizeof cases[0]))
@@ -703,7 +728,11 @@ int pvhHardCaseRun(int q, int intersect, pvhHardResult *res) {
   if ((rc = pvFacePlanesNew(g, &fp))) goto out;
   if (intersect == PV_ISECT_PLANE_DOUBLE && (rc = pvFacePlanesDNew(g, &fpd))) goto out;
   if (intersect == PV_ISECT_WATERTIGHT && (rc = pvFaceModelNew(g, PV_FACE_PLANAR_TOL, &fm))) goto out;
-  if ((rc = pvCameraSet(&cam, &v))) goto out;
+  {
+    pvView local;
+    pvViewToGrid(&v, g, &local);
+    if ((rc = pvCameraSet(&cam, &local))) goto out;
+  }
   if ((rc = pvItemBufferBuild(g, fp, fm, &cam, 1, 0, &ib))) goto out;
   if (g->iblank && !(blank = pvCellBlankNew(g))) { rc = PV_ERESOURCE; goto out; }
   if ((rc = pvrSceneNew(g, PVR_DIAG_AC, &ref))) goto out;

@@ -208,9 +208,10 @@ int pvhSceneSetView(pvhScene *s, const pvView *v) { return setView(s, v, 1); }
 static int setView(pvhScene *s, const pvView *v, int warn) {
   int rc;
   double t0 = pvClockWall();
-  pvView view = *v;
+  pvView view;
+  pvViewToGrid(v, s->grid, &view);
   if ((rc = pvCameraSet(&s->cam, &view))) return rc;
-  s->view = view;
+  s->view = *v;
   if ((rc = pvhSceneItemBuffer(s))) return rc;
   if (warn && s->ib->skippedFaces)
     pvWarn("view: %ld boundary faces lie behind the eye (or are not finite) and were not drawn", s->ib->skippedFaces);

@@ -44,7 +44,7 @@ enum { PVM_DYNAMIC = 0, PVM_STATIC = 1 };
 typedef struct {
   int status;           /* PV_OK, or the status every rank leaves with */
   int ni, nj, nk, hasIblank;
-  double bmin[3], bmax[3];
+  double bmin[3], bmax[3], origin[3];
   double vmin, vmax;
   pvView view;          /* resolved (framed if the config gave no eye) */
   pvTransfer tf;        /* parsed and defaulted */

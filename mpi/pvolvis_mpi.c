@@ -125,6 +125,7 @@ static int buildScene(pvhScene *s, const pvmHeader *h) {
   int rc;
   s->grid->bmin[0] = h->bmin[0]; s->grid->bmin[1] = h->bmin[1]; s->grid->bmin[2] = h->bmin[2];
   s->grid->bmax[0] = h->bmax[0]; s->grid->bmax[1] = h->bmax[1]; s->grid->bmax[2] = h->bmax[2];
+  for (int a = 0; a < 3; a++) s->grid->origin[a] = h->origin[a];
   s->field->vmin = h->vmin;
   s->field->vmax = h->vmax;
   if ((rc = pvFacePlanesNew(s->grid, &s->planes))) return rc;
@@ -221,6 +222,7 @@ static int rank0Setup(int argc, char **argv, pvhScene *s, pvmHeader *h, pvhConfi
   h->hasIblank = s->grid->iblank != NULL;
   memcpy(h->bmin, s->grid->bmin, sizeof h->bmin);
   memcpy(h->bmax, s->grid->bmax, sizeof h->bmax);
+  memcpy(h->origin, s->grid->origin, sizeof h->origin);
   h->vmin = s->field->vmin;
   h->vmax = s->field->vmax;
   h->view = s->view;

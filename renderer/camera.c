@@ -83,8 +83,16 @@ void pvViewFrame(pvView *v, const pvGrid *g) {
   double d[3] = {-0.55, -0.65, 0.52};
   double l = sqrt(dot3(d, d));
   for (int a = 0; a < 3; a++) {
-    v->center[a] = c[a];
-    v->eye[a] = c[a] + dist * d[a] / l;
+    v->center[a] = g->origin[a] + c[a];
+    v->eye[a] = g->origin[a] + c[a] + dist * d[a] / l;
   }
   v->up[0] = 0; v->up[1] = 0; v->up[2] = 1;
+}
+
+void pvViewToGrid(const pvView *world, const pvGrid *g, pvView *local) {
+  *local = *world;
+  for (int a = 0; a < 3; a++) {
+    local->eye[a] = world->eye[a] - g->origin[a];
+    local->center[a] = world->center[a] - g->origin[a];
+  }
 }

@@ -65,3 +65,16 @@ void pvGridCellIJK(const pvGrid *g, size_t cell, int *i, int *j, int *k) {
   *j = (int)((cell / ci) % cj);
   *k = (int)(cell / (ci * cj));
 }
+
+int pvGridRecentre(const double lo[3], const double hi[3], double c[3]) {
+  double big = 0, ext = 0;
+  for (int a = 0; a < 3; a++) {
+    c[a] = 0;
+    if (!(lo[a] <= hi[a]) || !isfinite(lo[a]) || !isfinite(hi[a])) return 0;
+    big = fmax(big, fmax(fabs(lo[a]), fabs(hi[a])));
+    ext = fmax(ext, hi[a] - lo[a]);
+  }
+  if (!(big > PV_RECENTRE_RATIO * ext)) return 0;
+  for (int a = 0; a < 3; a++) c[a] = 0.5 * (lo[a] + hi[a]);
+  return 1;
+}

@@ -745,8 +745,35 @@ static void p3Layout(const P3Cand *c, long long size, pvPlot3dLayout *lay) {
   lay->trailing = (long)(size - c->total);
 }
 
-/* Read n reals at off into dst[k*stride]; counts non-finite values. */
-static int readReals(P3File *f, const P3Cand *c, long long off, size_t n, float *dst, size_t stride, long *bad) {
+/* The range [*lo, *hi] of the finite ones of n reals at off, in double. */
+static int rangeReals(P3File *f, const P3Cand *c, long long off, size_t n, double *lo, double *hi) {
+  unsigned char *buf = pvMalloc(P3_CHUNK, 1, "PLOT3D read buffer");
+  size_t per = P3_CHUNK / (size_t)c->prec;
+  if (!buf) return PV_ERESOURCE;
+  *lo = HUGE_VAL; *hi = -HUGE_VAL;
+  for (size_t done = 0; done < n;) {
+    size_t m = n - done < per ? n - done : per;
+    int rc = p3Read(f, off + (long long)(done * c->prec), buf, m * c->prec);
+    if (rc) {
+      free(buf);
+      return rc;
+    }
+    for (size_t k = 0; k < m; k++) {
+      double v = getReal(buf + k * c->prec, c->big, c->prec);
+      if (!isfinite(v)) continue;
+      if (v < *lo) *lo = v;
+      if (v > *hi) *hi = v;
+    }
+    done += m;
+  }
+  free(buf);
+  return PV_OK;
+}
+
+/* Read n reals at off, less sub, into dst[k*stride]; counts non-finite
+   values. */
+static int readReals(P3File *f, const P3Cand *c, long long off, size_t n, double sub, float *dst, size_t stride,
+                     long *bad) {
   unsigned char *buf = pvMalloc(P3_CHUNK, 1, "PLOT3D read buffer");
   size_t per = P3_CHUNK / (size_t)c->prec;
   if (!buf) return PV_ERESOURCE;
@@ -758,7 +785,7 @@ static int readReals(P3File *f, const P3Cand *c, long long off, size_t n, float 
       return rc;
     }
     for (size_t k = 0; k < m; k++) {
-      float v = toFloat(getReal(buf + k * c->prec, c->big, c->prec));
+      float v = toFloat(getReal(buf + k * c->prec, c->big, c->prec) - sub);
       if (!isfinite(v)) (*bad)++;
       dst[(done + k) * stride] = v;
     }
@@ -822,7 +849,14 @@ static int readGrid(P3File *fp, int block, pvGrid **out, pvPlot3dLayout *lay) {
   }
   n = pvGridPoints(g);
   off = blockOffset(&c, KIND_GRID, block) + (c.fortran ? 4 : 0);
-  for (int a = 0; a < 3 && !rc; a++) rc = readReals(&f, &c, off + (long long)(a * n * c.prec), n, g->xyz + a, 3, &bad);
+  if (c.prec == 8) {
+    /* float64 far from the origin: stored relative to its centre */
+    double lo[3], hi[3];
+    for (int a = 0; a < 3 && !rc; a++) rc = rangeReals(&f, &c, off + (long long)(a * n * c.prec), n, lo + a, hi + a);
+    if (!rc) pvGridRecentre(lo, hi, g->origin);
+  }
+  for (int a = 0; a < 3 && !rc; a++)
+    rc = readReals(&f, &c, off + (long long)(a * n * c.prec), n, g->origin[a], g->xyz + a, 3, &bad);
   if (!rc && c.iblank) rc = readInts(&f, &c, off + (long long)(3 * n * c.prec), n, g->iblank);
   if (rc) goto done;
   warnTrailing(&f, &c);
@@ -869,7 +903,7 @@ static int readSolution(P3File *fp, int block, pvSolution **out, pvPlot3dLayout 
   s->re = getReal(hdr + 2 * c.prec, c.big, c.prec);
   s->time = getReal(hdr + 3 * c.prec, c.big, c.prec);
   off += 4LL * c.prec + (c.fortran ? 8 : 0);
-  rc = readReals(&f, &c, off, 5 * n, s->q, 1, &bad);
+  rc = readReals(&f, &c, off, 5 * n, 0, s->q, 1, &bad);
   if (rc) goto done;
   warnTrailing(&f, &c);
   if (bad) pvWarn("%s: %ld non-finite solution values in block %d (read as they are)", path, bad, block);
@@ -1113,7 +1147,7 @@ int pvPlot3dWriteGrids(const char *path, const pvGrid *const *g, int nb, const p
     size_t n = pvGridPoints(g[b]);
     wMarker(w, (long long)n * (3 * w->prec + 4 * !!L.iblank));
     for (int a = 0; a < 3; a++)
-      for (size_t p = 0; p < n; p++) wReal(w, g[b]->xyz[3 * p + a]);
+      for (size_t p = 0; p < n; p++) wReal(w, g[b]->origin[a] + g[b]->xyz[3 * p + a]);
     if (L.iblank)
       for (size_t p = 0; p < n; p++) wI32(w, g[b]->iblank ? g[b]->iblank[p] : 1);
     wMarker(w, (long long)n * (3 * w->prec + 4 * !!L.iblank));

@@ -57,6 +57,11 @@
 /* The most rays per pixel (a square: n x n strata). */
 #define PV_RAYS_MAX         64
 
+/* A grid read from float64 values is stored relative to its centre when
+   its largest coordinate magnitude exceeds this times its extent (float
+   coordinates would lose more than 4 bits to the offset). */
+#define PV_RECENTRE_RATIO   16.0
+
 /* Default opacity unit length, as a fraction of the grid's bounding-box
    diagonal: opacity values are the opacity of one unit of length. */
 #define PV_UNIT_FRACTION    0.02

@@ -59,12 +59,17 @@ void *pvCalloc(size_t nmemb, size_t size, const char *what);
 
 /* ----------------------------------------------------------------- grid.c */
 
-/* A structured curvilinear grid: ni x nj x nk points, i fastest. */
+/* A structured curvilinear grid: ni x nj x nk points, i fastest.  The
+   float coordinates are relative to `origin` (in double): a grid read
+   from float64 values far from the world's origin (pvGridRecentre) keeps
+   its precision; everything inside libpvolvis works in these local
+   coordinates, and a view is brought into them with pvViewToGrid. */
 typedef struct {
   int ni, nj, nk;     /* point counts in each index direction */
   float *xyz;         /* 3 * ni*nj*nk, x,y,z interleaved per point */
   int *iblank;        /* NULL, or ni*nj*nk flags: 0 = blanked point */
-  double bmin[3], bmax[3]; /* bounding box of the finite points */
+  double bmin[3], bmax[3]; /* bounding box of the finite points (local) */
+  double origin[3];   /* world position of local (0,0,0); 0 for most */
 } pvGrid;
 
 /* Point and cell linear indices. */
@@ -79,6 +84,11 @@ size_t pvGridPoints(const pvGrid *g);
 size_t pvGridCells(const pvGrid *g);
 /* Cell (i,j,k) from a cell linear index. */
 void pvGridCellIJK(const pvGrid *g, size_t cell, int *i, int *j, int *k);
+/* Whether points spanning [lo, hi] (world, double) lose precision in
+   float enough to be stored relative to their centre: 1 when the largest
+   magnitude exceeds PV_RECENTRE_RATIO times the extent; then c is the
+   centre (else 0). */
+int pvGridRecentre(const double lo[3], const double hi[3], double c[3]);
 
 /* --------------------------------------------------------------- plot3d.c */
 
@@ -258,6 +268,9 @@ void pvCameraProject(const pvCamera *cam, const double p[3], double *px,
 /* Fill eye/center/up so the view frames the grid's bounding box
    (fov, width, height must be set). */
 void pvViewFrame(pvView *v, const pvGrid *g);
+/* A view in world coordinates (configs, pvViewFrame) brought into the
+   grid's local ones (eye and center less g->origin). */
+void pvViewToGrid(const pvView *world, const pvGrid *g, pvView *local);
 
 /* -------------------------------------------------------------- itembuf.c */
 
