@@ -90,6 +90,7 @@ typedef struct {
   double E[3], D[3];
   pvRayFrame rf;
   pvWtRay wr;         /* watertight: the ray in ray space */
+  double wtSlack;     /* watertight: the slack of the last crossing's t */
   size_t corner[8];   /* watertight: point offsets of a cell's corners */
   double T, invUnit, step;
   int equal, hand;
@@ -301,6 +302,8 @@ PV_INLINE int patchEntry(walker *w, wcell *c, int fe, double tGuess, int after, 
    along the ray (pvWtSettle).  Returns the face (or -1: no way out, a
    lost ray) and its t. */
 PV_INLINE int wtExit(walker *w, const wcell *c, const double so[6], int fe, double tPrev, double *tOut) {
+  const double slackIn = w->wtSlack;
+  double bestSlack = 0;
   const pvScene *sc = w->sc;
   const float *xyz = w->g->xyz;
   float xy[8][2];
@@ -321,17 +324,25 @@ PV_INLINE int wtExit(walker *w, const wcell *c, const double so[6], int fe, doub
       const float *cc = xyz + 3 * (c->p0 + w->corner[fc[2]]), *d = xyz + 3 * (c->p0 + w->corner[fc[3]]);
       const double za = z[fc[0]], zb = z[fc[1 + t]], zc = z[fc[2 + t]];
       const double lo = fmin(za, fmin(zb, zc)), hi = fmax(za, fmax(zb, zc));
-      double th = pvWtFaceT(sc->model->tri[f >> 1][idx[f]], sc->planes->fam[f >> 1] + idx[f], w->E, w->D, a, b, cc, d, t);
+      const int tri = sc->model->tri[f >> 1][idx[f]];
+      const pvPlane *pl = sc->planes->fam[f >> 1] + idx[f];
+      double th = pvWtFaceT(tri, pl, w->E, w->D, a, b, cc, d, t);
+      const double slack = pvWtSlack(tri, pl, w->D, a, t ? cc : b, t ? d : cc, lo, hi);
       th = pvWtSettle(th, lo, hi, tPrev);
       if (pvWtEdgeOn(xy[fc[0]], xy[fc[1 + t]], xy[fc[2 + t]])) {
         if (ill < 0) ill = f;
       } else if (f == fe) {
         if (th > ef) { ef = th; }
-      } else if (th >= tPrev) {
-        if (th < best) { best = th; bf = f; }
+      } else if (th >= tPrev - (slack + slackIn)) {
+        /* at or beyond the entry: a crossing behind it by less than the
+           two crossings' slack is at the entry (a vertex or edge both
+           pass through) */
+        if (th < tPrev) th = tPrev;
+        if (th < best) { best = th; bf = f; bestSlack = slack; }
       } else if (th > behind) { behind = th; bb = f; }
     }
   }
+  w->wtSlack = bestSlack;
   if (bf < 0 && bb >= 0) { bf = bb; best = tPrev; }
   if (bf < 0 && ef > -HUGE_VAL) { bf = fe; best = ef > tPrev ? ef : tPrev; }
   if (bf < 0 && ill >= 0) { bf = ill; best = tPrev; }
@@ -360,6 +371,7 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
     wcell c;
     int i, j, k, fe = fr->face;
     double tPrev = fr->t, u = 0.5, v = 0.5;
+    w->wtSlack = 0;
     /* the outward sign of each face (walk.c): the entry cell's handedness */
     const double hd = fr->hand < 0 ? -1.0 : 1.0;
     const double so[6] = {-hd, hd, hd, -hd, -hd, hd};

@@ -140,6 +140,26 @@ PV_WT_INLINE double pvWtTriangleT(const double E[3], const double D[3], const fl
   return (n0 * w[0] + n1 * w[1] + n2 * w[2]) / (n0 * D[0] + n1 * D[1] + n2 * D[2]);
 }
 
+/* How far along the ray a crossing's t may be from the true crossing of
+   the triangle p q r: for a face plane, the farthest of the triangle's
+   vertices from the plane, measured along the ray (the plane passes within
+   PV_FACE_PLANAR_TOL of its face's vertices, not through them); for the
+   triangle itself, the rounding of its double t (2^-40 of the range).
+   Two crossings through one vertex or edge are the same point when their
+   t differ by less than the sum of their slacks. */
+PV_WT_INLINE double pvWtSlack(int triangles, const pvPlane *P, const double D[3], const float *p, const float *q,
+                              const float *r, double lo, double hi) {
+  const double rnd = 0x1p-40 * (fabs(lo) + fabs(hi));
+  if (triangles) return rnd;
+  const double nd = fabs((double)P->n[0] * D[0] + (double)P->n[1] * D[1] + (double)P->n[2] * D[2]);
+  const float *v[3] = {p, q, r};
+  double dev = 0;
+  for (int k = 0; k < 3; k++)
+    dev = fmax(dev, fabs((double)P->n[0] * v[k][0] + (double)P->n[1] * v[k][1] + (double)P->n[2] * v[k][2] - P->d));
+  const double s = dev / nd;
+  return rnd + (s == s ? s : 0);
+}
+
 /* The ray parameter on a face plane (walk.c's arithmetic). */
 PV_WT_INLINE double pvWtPlaneT(const pvPlane *P, const double E[3], const double D[3]) {
   const double nd = (double)P->n[0] * D[0] + (double)P->n[1] * D[1] + (double)P->n[2] * D[2];

@@ -1,7 +1,7 @@
 /*
 ** test_hardcases.c -- every hard case of the traversal (harness/hardcase.c)
-** as its own test: walked by the faithful plane walk and by the exact
-** patch walk, traced with Embree, and judged against the case's written
+** as its own test: walked by the watertight walk (the default mode), the
+** faithful plane walk and the exact patch walk, traced with Embree, and judged against the case's written
 ** expectation (lost, stuck, disagreements, colour against the analytic
 ** truth or Embree, a finite image).  Also, in closed form, the two defects
 ** the cases found in the face arithmetic itself: the bilinear inverse on a
@@ -27,8 +27,8 @@ static void runCase(const char *name) {
   for (int c = 0; c < pvhHardCaseCount(); c++)
     if (!strcmp(pvhHardCaseGet(c)->name, name)) q = c;
   assert_true(q >= 0);
-  const int modes[2] = {PV_ISECT_PLANE, PV_ISECT_PATCH};
-  for (int m = 0; m < 2; m++) {
+  const int modes[3] = {PV_ISECT_WATERTIGHT, PV_ISECT_PLANE, PV_ISECT_PATCH};
+  for (int m = 0; m < 3; m++) {
     pvhHardResult r;
     assert_int_equal(pvhHardCaseRun(q, modes[m], &r), PV_OK);
     print_message("%-16s %-6s rays %ld covered %ld lost %ld stuck %ld ties %ld disagree %ld colour %ld truth %ld %s\n",
@@ -57,6 +57,11 @@ CASE(test_o_grid_seam, "o-grid-seam")
 CASE(test_iblank_holes, "iblank-holes")
 CASE(test_nan_coords, "nan-coords")
 CASE(test_nan_data, "nan-data")
+CASE(test_twisted_sheared, "twisted-sheared")
+CASE(test_bump_graze, "bump-graze")
+CASE(test_bent_duct, "bent-duct")
+CASE(test_shear_aspect, "shear-aspect")
+CASE(test_far_bumped, "far-bumped")
 
 /* The value on a face with a collapsed edge (a = b: a triangle) at a point
    well inside it: the bilinear blend at the unique (u,v) of the point.
