@@ -90,7 +90,17 @@ typedef struct {
   double E[3], D[3];
   pvRayFrame rf;
   pvWtRay wr;         /* watertight: the ray in ray space */
-  double wtSlack;     /* watertight: the slack of the last crossing's t */
+  float cxy[8][2];    /* watertight: the cell's corners in ray space, */
+  double cz[8];       /* ... their z, */
+  int8_t sd[8][8];    /* ... the sides of the ray from its edges (memo) */
+  int wtShift;        /* the face stepped across into this cell, or -1 */
+  int cvalid;         /* the corners of cxy known (a bit each) */
+  /* the last crossing's face, for its slack (pvWtSlack) when the next
+     cell needs it (inSlack < 0: not yet computed) */
+  const pvPlane *inPl;
+  int inTri;
+  const float *inV[3];
+  double inLo, inHi, inSlack;
   size_t corner[8];   /* watertight: point offsets of a cell's corners */
   double T, invUnit, step;
   int equal, hand;
@@ -301,51 +311,159 @@ PV_INLINE int patchEntry(walker *w, wcell *c, int fe, double tGuess, int after, 
    Each t is the face model's, settled into the crossed triangle's extent
    along the ray (pvWtSettle).  Returns the face (or -1: no way out, a
    lost ray) and its t. */
-PV_INLINE int wtExit(walker *w, const wcell *c, const double so[6], int fe, double tPrev, double *tOut) {
-  const double slackIn = w->wtSlack;
-  double bestSlack = 0;
+/* The side of the ray from cell corner p to corner q, memoised per cell
+   (sd: 2 = not yet known). */
+PV_INLINE int wtSideMemo(walker *w, int p, int q) {
+  int s = w->sd[p][q];
+  if (s != 2) return s;
+  s = pvWtSide(w->cxy[p], w->cxy[q]);
+  w->sd[p][q] = (int8_t)s;
+  w->sd[q][p] = (int8_t)-s;
+  return s;
+}
+
+/* The candidates of face f: for each of its triangles that holds the ray
+   going out, its settled t, sorted into the three classes of wtExit. */
+typedef struct {
+  double best, behind, ef, bestSlack;
+  int bf, bb, ill, efF;
+  const pvPlane *bPl;
+  int bTri;
+  const float *bV[3];
+  double bLo, bHi;
+} wtCand;
+
+PV_INLINE void wtFace(walker *w, const wcell *c, const double so[6], int f, int fe, double tPrev, const size_t idx[6],
+                      wtCand *k) {
   const pvScene *sc = w->sc;
   const float *xyz = w->g->xyz;
-  float xy[8][2];
-  double z[8];
-  size_t idx[6];
-  double best = HUGE_VAL, behind = -HUGE_VAL, ef = -HUGE_VAL;
-  int bf = -1, bb = -1, ill = -1;
-  for (int q = 0; q < 8; q++) pvWtProject(&w->wr, xyz + 3 * (c->p0 + w->corner[q]), xy[q], &z[q]);
-  cellFaceIdx((size_t)sc->planes->ni, (size_t)sc->planes->nj, c->i, c->j, c->k, idx);
-  for (int f = 0; f < 6; f++) {
-    const uint8_t *fc = pvWtFaceCorner[f];
-    int sig[2];
-    const int m = pvWtFaceHits(xy[fc[0]], xy[fc[1]], xy[fc[2]], xy[fc[3]], sig);
-    if (!m) continue;
-    for (int t = 0; t < 2; t++) {
-      if (!(m >> t & 1) || !(so[f] * pvWtDirSign(&w->wr, sig[t]) > 0)) continue;
-      const float *a = xyz + 3 * (c->p0 + w->corner[fc[0]]), *b = xyz + 3 * (c->p0 + w->corner[fc[1]]);
-      const float *cc = xyz + 3 * (c->p0 + w->corner[fc[2]]), *d = xyz + 3 * (c->p0 + w->corner[fc[3]]);
-      const double za = z[fc[0]], zb = z[fc[1 + t]], zc = z[fc[2 + t]];
-      const double lo = fmin(za, fmin(zb, zc)), hi = fmax(za, fmax(zb, zc));
-      const int tri = sc->model->tri[f >> 1][idx[f]];
-      const pvPlane *pl = sc->planes->fam[f >> 1] + idx[f];
-      double th = pvWtFaceT(tri, pl, w->E, w->D, a, b, cc, d, t);
-      const double slack = pvWtSlack(tri, pl, w->D, a, t ? cc : b, t ? d : cc, lo, hi);
-      th = pvWtSettle(th, lo, hi, tPrev);
-      if (pvWtEdgeOn(xy[fc[0]], xy[fc[1 + t]], xy[fc[2 + t]])) {
-        if (ill < 0) ill = f;
-      } else if (f == fe) {
-        if (th > ef) { ef = th; }
-      } else if (th >= tPrev - (slack + slackIn)) {
-        /* at or beyond the entry: a crossing behind it by less than the
-           two crossings' slack is at the entry (a vertex or edge both
-           pass through) */
-        if (th < tPrev) th = tPrev;
-        if (th < best) { best = th; bf = f; bestSlack = slack; }
-      } else if (th > behind) { behind = th; bb = f; }
+  const uint8_t *fc = pvWtFaceCorner[f];
+  const int sac = wtSideMemo(w, fc[0], fc[2]);
+  if (!sac) return;
+  int m = 0, sig[2];
+  {
+    const int sab = wtSideMemo(w, fc[0], fc[1]);
+    if (sab == -sac && wtSideMemo(w, fc[1], fc[2]) == sab) { m |= 1; sig[0] = sab; }
+    if (wtSideMemo(w, fc[2], fc[3]) == sac && wtSideMemo(w, fc[3], fc[0]) == sac) { m |= 2; sig[1] = sac; }
+  }
+  for (int t = 0; t < 2; t++) {
+    if (!(m >> t & 1) || !(so[f] * pvWtDirSign(&w->wr, sig[t]) > 0)) continue;
+    const int q0 = fc[0], q1 = fc[1 + t], q2 = fc[2 + t];
+    const double za = w->cz[q0], zb = w->cz[q1], zc = w->cz[q2];
+    const double lo = za < zb ? (za < zc ? za : zc) : (zb < zc ? zb : zc);
+    const double hi = za > zb ? (za > zc ? za : zc) : (zb > zc ? zb : zc);
+    const int tri = sc->model->tri[f >> 1][idx[f]];
+    const pvPlane *pl = sc->planes->fam[f >> 1] + idx[f];
+    const float *a = xyz + 3 * (c->p0 + w->corner[fc[0]]), *b = xyz + 3 * (c->p0 + w->corner[fc[1]]);
+    const float *cc = xyz + 3 * (c->p0 + w->corner[fc[2]]), *d = xyz + 3 * (c->p0 + w->corner[fc[3]]);
+    double th = pvWtSettle(pvWtFaceT(tri, pl, w->E, w->D, a, b, cc, d, t), lo, hi, tPrev);
+    if (pvWtEdgeOn(w->cxy[q0], w->cxy[q1], w->cxy[q2])) {
+      if (k->ill < 0) k->ill = f;
+      continue;
+    }
+    if (f == fe) {
+      if (th > k->ef) { k->ef = th; k->efF = f; }
+      continue;
+    }
+    const float *v1 = t ? cc : b, *v2 = t ? d : cc;
+    if (th < tPrev) {
+      /* behind the entry: by less than the two crossings' slack, it is at
+         the entry (a vertex or edge both pass through) */
+      if (w->inSlack < 0)
+        w->inSlack = w->inPl ? pvWtSlack(w->inTri, w->inPl, w->D, w->inV[0], w->inV[1], w->inV[2], w->inLo, w->inHi) : 0;
+      const double slack = pvWtSlack(tri, pl, w->D, a, v1, v2, lo, hi);
+      if (!(th >= tPrev - (slack + w->inSlack))) {
+        if (th > k->behind) { k->behind = th; k->bb = f; }
+        continue;
+      }
+      th = tPrev;
+    }
+    if (th < k->best) {
+      k->best = th; k->bf = f;
+      k->bPl = pl; k->bTri = tri; k->bV[0] = a; k->bV[1] = v1; k->bV[2] = v2; k->bLo = lo; k->bHi = hi;
     }
   }
-  w->wtSlack = bestSlack;
-  if (bf < 0 && bb >= 0) { bf = bb; best = tPrev; }
-  if (bf < 0 && ef > -HUGE_VAL) { bf = fe; best = ef > tPrev ? ef : tPrev; }
-  if (bf < 0 && ill >= 0) { bf = ill; best = tPrev; }
+}
+
+/* Project the corners of c in `need` (a bit per corner) not yet known. */
+PV_INLINE void wtCorners(walker *w, const wcell *c, int need) {
+  const float *xyz = w->g->xyz;
+  int miss = need & ~w->cvalid;
+  while (miss) {
+    const int q = __builtin_ctz((unsigned)miss);
+    miss &= miss - 1;
+    pvWtProject(&w->wr, xyz + 3 * (c->p0 + w->corner[q]), w->cxy[q], &w->cz[q]);
+  }
+  w->cvalid |= need;
+}
+
+static const uint8_t wtFaceMask[6] = {0x55, 0xaa, 0x33, 0xcc, 0x0f, 0xf0};
+
+PV_INLINE int wtExit(walker *w, const wcell *c, const double so[6], int fe, double tPrev, double *tOut) {
+  const pvScene *sc = w->sc;
+  size_t idx[6];
+  wtCand k;
+  k.best = HUGE_VAL; k.behind = -HUGE_VAL; k.ef = -HUGE_VAL;
+  k.bf = k.bb = k.ill = k.efF = -1;
+  k.bPl = NULL; k.bTri = 0; k.bLo = k.bHi = 0;
+  /* the corners in ray space known so far: those of the entry face,
+     carried over from the cell left when the walk stepped across it */
+  if (w->wtShift >= 0) {
+    const int bit = 1 << (w->wtShift >> 1), up = w->wtShift & 1;
+    int valid = 0;
+    for (int q = 0; q < 8; q++) {
+      if (!(q & bit) == !up) continue; /* q is on the far side */
+      const int o = q ^ bit;
+      if (!(w->cvalid >> o & 1)) continue;
+      w->cxy[q][0] = w->cxy[o][0]; w->cxy[q][1] = w->cxy[o][1]; w->cz[q] = w->cz[o];
+      valid |= 1 << q;
+    }
+    w->cvalid = valid;
+  } else {
+    w->cvalid = 0;
+  }
+  memset(w->sd, 2, sizeof w->sd);
+  cellFaceIdx((size_t)sc->planes->ni, (size_t)sc->planes->nj, c->i, c->j, c->k, idx);
+  /* where every face is its face plane, the paper's rule (the nearest
+     plane the ray goes out through) names the likely exit: if that face's
+     exact test agrees, the ray leaves there (a cell of planar faces is
+     left through one face only, unless it is not convex, when the full
+     search below decides) */
+  int planar = 1;
+  for (int f = 0; f < 6 && planar; f++) planar = !sc->model->tri[f >> 1][idx[f]];
+  if (planar) {
+    double bt = HUGE_VAL;
+    int g = -1;
+    for (int f = 0; f < 6; f++) {
+      if (f == fe) continue;
+      const pvPlane *P = sc->planes->fam[f >> 1] + idx[f];
+      const double nd = (double)P->n[0] * w->D[0] + (double)P->n[1] * w->D[1] + (double)P->n[2] * w->D[2];
+      const double t = (P->d - ((double)P->n[0] * w->E[0] + (double)P->n[1] * w->E[1] + (double)P->n[2] * w->E[2])) / nd;
+      if (so[f] * nd > 0 && t < bt) { bt = t; g = f; }
+    }
+    if (g >= 0) {
+      wtCorners(w, c, wtFaceMask[g]);
+      wtFace(w, c, so, g, fe, tPrev, idx, &k);
+      if (k.bf == g) goto found;
+    }
+  }
+  wtCorners(w, c, 0xff);
+  for (int f = 0; f < 6; f++)
+    if (f != fe && f != k.bf) wtFace(w, c, so, f, fe, tPrev, idx, &k);
+  if (k.bf < 0 && k.bb < 0 && fe >= 0 && fe < 6) wtFace(w, c, so, fe, fe, tPrev, idx, &k);
+found:;
+  int bf = k.bf;
+  double best = k.best;
+  if (bf < 0 && k.bb >= 0) { bf = k.bb; best = tPrev; }
+  if (bf < 0 && k.ef > -HUGE_VAL) { bf = fe; best = k.ef > tPrev ? k.ef : tPrev; }
+  if (bf < 0 && k.ill >= 0) { bf = k.ill; best = tPrev; }
+  /* the exit's slack, for the next cell, if it needs it */
+  w->inPl = k.bf >= 0 ? k.bPl : NULL;
+  if (w->inPl) {
+    w->inTri = k.bTri; w->inV[0] = k.bV[0]; w->inV[1] = k.bV[1]; w->inV[2] = k.bV[2];
+    w->inLo = k.bLo; w->inHi = k.bHi;
+  }
+  w->inSlack = -1;
   *tOut = best;
   return bf;
 }
@@ -356,7 +474,7 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
                      const int isect, const int samp) {
   const pvScene *sc = w->sc;
   const pvGrid *g = w->g;
-  const int fexp = isect == PV_ISECT_PLANE;
+  const int fexp = isect == PV_ISECT_PLANE || isect == PV_ISECT_WATERTIGHT;
   const int ci = g->ni - 1, cj = g->nj - 1, ck = g->nk - 1;
   pvRay *ray = w->ray;
   uint32_t q = ib->start[p];
@@ -371,7 +489,10 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
     wcell c;
     int i, j, k, fe = fr->face;
     double tPrev = fr->t, u = 0.5, v = 0.5;
-    w->wtSlack = 0;
+    w->inPl = NULL;
+    w->inSlack = 0;
+    w->wtShift = -1;
+    w->cvalid = 0;
     /* the outward sign of each face (walk.c): the entry cell's handedness */
     const double hd = fr->hand < 0 ? -1.0 : 1.0;
     const double so[6] = {-hd, hd, hd, -hd, -hd, hd};
@@ -482,6 +603,7 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
       }
       fe = bf ^ 1;
       cellAt(w, &c, ni, nj, nk);
+      w->wtShift = bf;
     }
   }
 done:

@@ -121,7 +121,7 @@ PV_WT_INLINE int pvWtEdgeOn(const float *p, const float *q, const float *r) {
   const double det = ((double)q[0] - p[0]) * ((double)r[1] - p[1]) - ((double)q[1] - p[1]) * ((double)r[0] - p[0]);
   double M = fabs((double)p[0]);
   const double c[5] = {p[1], q[0], q[1], r[0], r[1]};
-  for (int k = 0; k < 5; k++) M = fmax(M, fabs(c[k]));
+  for (int k = 0; k < 5; k++) M = fabs(c[k]) > M ? fabs(c[k]) : M;
   return fabs(det) <= 0x1p-19 * M * M;
 }
 
