@@ -38,14 +38,15 @@ int pvhCmdGen(int argc, char **argv) {
   memset(&sq, 0, sizeof sq);
   if ((rc = pvhArgsParse(&a, argc, argv, genFlags, 1, "gen"))) goto err;
   if (pvhArgHas(&a, "help")) {
-    printf("usage: pvolvis gen bluntfin --out PREFIX [flags]\n");
+    printf("usage: pvolvis gen bluntfin|twisted --out PREFIX [flags]\n");
     pvhFlagsPrint(genFlags, 10);
     return PV_OK;
   }
-  if (a.npos != 1 || strcmp(a.pos[0], "bluntfin")) {
-    rc = pvErrSet(PV_EUSAGE, "gen: expected the model name 'bluntfin', found '%s'", a.npos ? a.pos[0] : "nothing");
+  if (a.npos != 1 || (strcmp(a.pos[0], "bluntfin") && strcmp(a.pos[0], "twisted"))) {
+    rc = pvErrSet(PV_EUSAGE, "gen: expected the model name 'bluntfin' or 'twisted', found '%s'", a.npos ? a.pos[0] : "nothing");
     goto err;
   }
+  const int twistedModel = !strcmp(a.pos[0], "twisted");
   const char *dims = pvhArg(&a, "dims"), *out = pvhArg(&a, "out");
   if (dims && pvhParseDims(dims, 4, 2048, d) != 0) {
     rc = pvErrSet(PV_EUSAGE, "flag '--dims': expected NIxNJxNK with each 4 to 2048, found '%s'", dims);
@@ -61,7 +62,7 @@ int pvhCmdGen(int argc, char **argv) {
   snprintf(px, sizeof px, "%s.xyz", out);
   snprintf(pq, sizeof pq, "%s.q", out);
   if ((rc = pvhStageOpen(&sx, px)) || (rc = pvhStageOpen(&sq, pq))) goto err;
-  if ((rc = pvSynthBluntFin(d[0], d[1], d[2], &g, &s))) goto err;
+  if ((rc = (twistedModel ? pvSynthTwisted : pvSynthBluntFin)(d[0], d[1], d[2], &g, &s))) goto err;
   pvPlot3dLayout lay;
   memset(&lay, 0, sizeof lay);
   lay.bigEndian = !pvhArgHas(&a, "little");
@@ -74,7 +75,7 @@ int pvhCmdGen(int argc, char **argv) {
     if (sq.direct == pass && (rc = pvPlot3dWriteSolution(pvhStageTarget(&sq), s, &lay))) { rc = pvhStageFail(&sq, rc, errno); goto err; }
   }
   if ((rc = pvhStageCommit(&sx)) || (rc = pvhStageCommit(&sq))) goto err;
-  printf("gen: synthetic blunt fin %d x %d x %d -> %s, %s\n", d[0], d[1], d[2], px, pq);
+  printf("gen: synthetic %s %d x %d x %d -> %s, %s\n", twistedModel ? "twisted duct" : "blunt fin", d[0], d[1], d[2], px, pq);
   pvGridNix(g); pvSolutionNix(s);
   return PV_OK;
 err:

@@ -92,13 +92,19 @@ int pvhCmdRender(int argc, char **argv) {
          st.pixels_covered, st.pixels_total, st.walls_per_ray, st.intersections, st.lost_rays);
   printf("  elapsed %.6f s, cpu %.6f s, %.3f ns per intersection (item buffer %.6f s)\n",
          st.elapsed_s, st.cpu_s, st.ns_per_intersection, s.itembuf_s);
+  double triFrac = s.sc.model ? pvFaceModelTriangleFraction(s.sc.model) : 0;
+  printf("  intersect %s, sampling %s", pvIntersectName(s.sc.intersect), pvSamplingName(s.sc.sampling));
+  if (s.sc.model) printf(": %.4f%% of faces modelled as two triangles (planar tolerance %g)", 100 * triFrac, s.sc.model->tol);
+  printf("\n");
   {
     char extra[3 * PV_PATH_MAX], src[2 * PV_PATH_MAX];
     snprintf(extra, sizeof extra,
              "  \"source\": \"%s\",\n  \"synthetic\": %d,\n  \"function\": \"%s\",\n  \"weighting\": \"%s\",\n"
-             "  \"width\": %d,\n  \"height\": %d,\n  \"itembuf_s\": %.6f,\n  \"peak_rss_kib\": %ld",
+             "  \"width\": %d,\n  \"height\": %d,\n  \"itembuf_s\": %.6f,\n  \"peak_rss_kib\": %ld,\n"
+             "  \"intersect\": \"%s\",\n  \"sampling\": \"%s\",\n  \"face_triangle_fraction\": %.6f",
              jsonText(s.source, src, sizeof src), s.synthetic, c.function, c.weighting == PV_WEIGHT_EQUAL ? "equal" : "distance",
-             s.cam.width, s.cam.height, s.itembuf_s, pvhPeakRSSKiB());
+             s.cam.width, s.cam.height, s.itembuf_s, pvhPeakRSSKiB(), pvIntersectName(s.sc.intersect),
+             pvSamplingName(s.sc.sampling), triFrac);
     /* regular files onto their temporaries, then devices, then the renames */
     for (int pass = 0; pass < 2; pass++) {
       errno = 0;

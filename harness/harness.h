@@ -20,6 +20,7 @@ typedef struct {
   double gamma;
   int block;               /* 0-based block of a multi-grid file */
   int fallback;            /* 1: missing files fall back to the synthetic grid */
+  int model;               /* the synthetic grid: 0 blunt fin, 1 twisted duct */
   int dims[3];             /* synthetic grid dimensions */
   /* [view] */
   int hasEye;              /* eye, center, up given (else framed) */

@@ -48,6 +48,7 @@ done
 step "accuracy" "$P" accuracy --out results/accuracy
 step "hardcases" "$P" hardcases --json results/hardcases.json
 step "hardcases (exact patches)" "$P" hardcases --intersect patch --json results/hardcases_patch.json
+step "watertight" sh harness/watertight.sh "$B"
 # the distributed renderer: a rank sweep of the table1 view
 step "mpi sweep" "$P" sweep configs/mpi_table1.ini --out results/mpi_table1
 # the scaling model past our cores, over the paper's points and our sweeps

@@ -136,9 +136,11 @@ int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
     char what[PV_PATH_MAX + 16];
     snprintf(what, sizeof what, "%s%s[grid] dims", c->path[0] ? c->path : "", c->path[0] ? ": " : "");
     if ((rc = memoryCheck(c->dims[0], c->dims[1], c->dims[2], what))) goto fail;
-    if ((rc = pvSynthBluntFin(c->dims[0], c->dims[1], c->dims[2], &s->grid, &s->sol))) goto fail;
+    if ((rc = (c->model ? pvSynthTwisted : pvSynthBluntFin)(c->dims[0], c->dims[1], c->dims[2], &s->grid, &s->sol)))
+      goto fail;
     s->synthetic = 1;
-    snprintf(s->source, sizeof s->source, "synthetic blunt fin %dx%dx%d", c->dims[0], c->dims[1], c->dims[2]);
+    snprintf(s->source, sizeof s->source, "synthetic %s %dx%dx%d", c->model ? "twisted duct" : "blunt fin", c->dims[0],
+             c->dims[1], c->dims[2]);
   }
   if ((rc = pvFieldDerive(s->sol, fn, c->gamma, &s->field))) goto fail;
   if ((rc = pvFacePlanesNew(s->grid, &s->planes))) goto fail;

@@ -173,6 +173,11 @@ void pvFieldNix(pvField *f);
    plane ahead of the fin, i=max outflow, wall clustering (aspect ratios near
    1000), one collapsed grid line, and an analytic Mach-like flow. */
 int pvSynthBluntFin(int ni, int nj, int nk, pvGrid **g, pvSolution **s);
+/* The twisted duct: a box whose layers turn about an off-centre line and
+   slide sideways (every i and j face twisted), with a Mach-like flow
+   through a turning shock layer: the scene where face planes end rays
+   early (synth.c says how it is built). */
+int pvSynthTwisted(int ni, int nj, int nk, pvGrid **g, pvSolution **s);
 /* A Cartesian grid of ni x nj x nk points, point (i,j,k) at
    origin + M * (i*h[0], j*h[1], k*h[2]) with M a 3x3 row-major matrix
    (NULL: identity).  For analytic tests. */

@@ -294,3 +294,41 @@ int pvSynthBluntFin(int ni, int nj, int nk, pvGrid **gout, pvSolution **sout) {
   if (sout) *sout = s;
   return PV_OK;
 }
+
+/* The twisted duct: an ni x nj x nk box whose k layers turn 0.3 rad apart
+   about a line off its centre and slide sideways by 0.5 z (every i and j
+   face twisted, the side boundaries curved), with a flow whose Mach number
+   rises from 0.6 to 2.6 along the box's diagonal through a shock-like
+   layer (tanh, width 0.15) that turns with the layers; density and speed
+   of sound 1, so energy holds the Mach number exactly. */
+int pvSynthTwisted(int ni, int nj, int nk, pvGrid **gout, pvSolution **sout) {
+  pvGrid *g = pvGridNew(ni, nj, nk, 0);
+  pvSolution *s = g ? pvSolutionNew(ni, nj, nk) : NULL;
+  if (!g || !s) { pvGridNix(g); pvSolutionNix(s); return PV_ERESOURCE; }
+  const size_t n = pvGridPoints(g);
+  const double gamma = PV_GAMMA_DEFAULT;
+  for (int k = 0; k < nk; k++)
+    for (int j = 0; j < nj; j++)
+      for (int i = 0; i < ni; i++) {
+        const double u = (double)i / (ni - 1), v = (double)j / (nj - 1), w = (double)k / (nk - 1);
+        const double x = 4 * u - 1.6, y = 3 * v - 1.2, z = 4.5 * w, a = 0.3 * 15 * w;
+        const size_t p = PV_PIDX(g, i, j, k);
+        g->xyz[3 * p] = (float)(x * cos(a) - y * sin(a) + 0.5 * z);
+        g->xyz[3 * p + 1] = (float)(x * sin(a) + y * cos(a));
+        g->xyz[3 * p + 2] = (float)z;
+        const double d = (u + 0.6 * v + 0.8 * w) / 2.4 - 0.45;
+        const double M = 1.6 + 1.0 * tanh(d / 0.15) + 0.2 * sin(5 * u) * cos(4 * w);
+        /* rho = 1, c = 1 (p = 1/gamma): |v| = M along the duct */
+        const double vel = M, e0 = 1.0 / (gamma * (gamma - 1)) + 0.5 * vel * vel;
+        s->q[p] = 1.0f;
+        s->q[n + p] = (float)(vel * 0.8);
+        s->q[2 * n + p] = (float)(vel * 0.6);
+        s->q[3 * n + p] = 0;
+        s->q[4 * n + p] = (float)e0;
+      }
+  s->fsmach = 1.6;
+  pvGridBounds(g);
+  *gout = g;
+  *sout = s;
+  return PV_OK;
+}
