@@ -1,8 +1,9 @@
 /*
 ** cmd_accuracy.c -- `pvolvis accuracy`: speed against error of the walk's
-** modes (harness/accuracy.c) on two scenes, the Table 1 view of the real
+** modes (harness/accuracy.c) on three scenes, the Table 1 view of the real
 ** blunt fin (configs/table1.ini) and the same view of the synthetic grid
-** (configs/accuracy_synthetic.ini), each against a reference image: exact
+** (configs/accuracy_synthetic.ini) and the twisted duct (configs/twisted.ini,
+** where faces are not planar), each against a reference image: exact
 ** patches, trilinear sampling at a small step, many stratified rays per
 ** pixel, compositing in double.  The reference is shown converged: its
 ** step halved changes it by less than the smallest error it measures (both
@@ -34,12 +35,13 @@
 #define ACC_SIZE 167         /* a third of the paper's 501 (see README) */
 #define ACC_REF_RAYS 64
 #define ACC_REF_STEP (1.0 / 32) /* of the opacity unit */
-#define ACC_SCENES 2
+#define ACC_SCENES 3
 #define ACC_MAXMODES 32
 
 static const pvhFlag flags[] = {
   {"config", 1, "the real-data scene's config (default configs/table1.ini)"},
   {"synthetic", 1, "the synthetic scene's config (default configs/accuracy_synthetic.ini)"},
+  {"twisted", 1, "the twisted scene's config (default configs/twisted.ini)"},
   {"out", 1, "output folder (default results/accuracy)"},
   {"size", 1, "image width and height (default 167: a third of 501)"},
   {"threads", 1, "threads timing the modes (default 1)"},
@@ -54,7 +56,7 @@ static const pvhFlag flags[] = {
 static void usage(void) {
   printf("usage: pvolvis accuracy [flags]\n");
   printf("  Renders every mode of the walk (intersection, sampling, step, rays, weighting) and a\n");
-  printf("  converged reference on two scenes; writes accuracy.csv, reference.json, accuracy.png and\n");
+  printf("  converged reference on three scenes; writes accuracy.csv, reference.json, accuracy.png and\n");
   printf("  difference images to the output folder.\n");
   pvhFlagsPrint(flags, 12);
 }
@@ -354,6 +356,7 @@ int pvhCmdAccuracy(int argc, char **argv) {
   const char *config = pvhArg(&a, "config") ? pvhArg(&a, "config") : "configs/table1.ini";
   const char *synth = pvhArg(&a, "synthetic") ? pvhArg(&a, "synthetic") : "configs/accuracy_synthetic.ini";
   const char *out = pvhArg(&a, "out") ? pvhArg(&a, "out") : "results/accuracy";
+  const char *twist = pvhArg(&a, "twisted") ? pvhArg(&a, "twisted") : "configs/twisted.ini";
   if ((rc = pvhArgInt(&a, "size", 8, 2048, &size))) goto err;
   if ((rc = pvhArgInt(&a, "threads", 1, PV_MAX_PROCS, &threads))) goto err;
   if ((rc = pvhArgInt(&a, "ref-threads", 1, PV_MAX_PROCS, &refThreads))) goto err;
@@ -365,7 +368,7 @@ int pvhCmdAccuracy(int argc, char **argv) {
   pvWarnQuiet = 1;
   sr = pvCalloc(ACC_SCENES, sizeof *sr, "accuracy results");
   if (!sr) { rc = PV_ERESOURCE; goto err; }
-  const char *cfg[ACC_SCENES] = {config, synth}, *nm[ACC_SCENES] = {"bluntfin", "synthetic"};
+  const char *cfg[ACC_SCENES] = {config, synth, twist}, *nm[ACC_SCENES] = {"bluntfin", "synthetic", "twisted"};
   for (int k = 0; k < ACC_SCENES; k++)
     if ((rc = runScene(cfg[k], nm[k], size, threads, refThreads, refRays, reps, threshold, out, &sr[k]))) goto err;
   if ((rc = writeCSV(out, sr, ACC_SCENES, threshold))) goto err;

@@ -20,14 +20,14 @@ if "$PVOLVIS" accuracy --size 20 --ref-rays 16 --reps 1 --out "$O" > "$T/stdout"
 else
   fail "accuracy exited $?"; cat "$T/stderr"; exit 1
 fi
-for f in accuracy.csv reference.json accuracy.png accuracy.dat accuracy.gp ref_bluntfin.png ref_synthetic.png \
+for f in accuracy.csv reference.json accuracy.png accuracy.dat accuracy.gp ref_bluntfin.png ref_synthetic.png ref_twisted.png \
          diff_bluntfin_plane_face_r1.png diff_synthetic_patch_tri8_r1.png; do
   [ -s "$O/$f" ] || fail "$f missing or empty"
 done
 [ "$(od -An -c -j1 -N3 "$O/accuracy.png" 2>/dev/null | tr -d ' ')" = "PNG" ] || fail "accuracy.png is not a PNG"
 modes=$(tail -n +2 "$O/accuracy.csv" | cut -d, -f2 | sort -u | wc -l)
 rows=$(tail -n +2 "$O/accuracy.csv" | wc -l)
-[ "$rows" -eq $((2 * modes)) ] || fail "accuracy.csv: $rows rows for $modes modes and 2 scenes"
+[ "$rows" -eq $((3 * modes)) ] || fail "accuracy.csv: $rows rows for $modes modes and 3 scenes"
 [ "$(ls "$O"/diff_*.png | wc -l)" -eq "$rows" ] || fail "not one difference image per row"
 grep -q '"step_halved_rmse_change"' "$O/reference.json" || fail "reference.json lacks the convergence numbers"
 grep -q 'smallest error it measures' "$T/stdout" || fail "the convergence numbers are not printed"
