@@ -124,13 +124,15 @@ out:
 
 int pvrValidate(const pvScene *sc, const pvrScene *ref, int threads, pvrReport *rep, uint8_t *cls,
                 pvImage *faithful, pvImage *embree) {
+  int rc = pvSceneCheck(sc);
+  memset(rep, 0, sizeof *rep);
+  if (rc) return rc;
   const int W = sc->cam->width, H = sc->cam->height;
   job jb;
   worker *wk;
   double t0;
-  int started = 0, rc = PV_OK;
+  int started = 0;
 
-  memset(rep, 0, sizeof *rep);
   if (threads < 1 || threads > PV_MAX_PROCS)
     return pvErrSet(PV_EUSAGE, "validate: threads %d: expected 1 to %d", threads, PV_MAX_PROCS);
   if ((faithful && (faithful->width != W || faithful->height != H)) ||

@@ -249,10 +249,10 @@ static int build(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm,
   {
     size_t w = 0;
     for (size_t p = 0; p < (size_t)W * H; p++) {
-      uint32_t s = ib->start[p], e = ib->start[p + 1];
-      qsort(ib->frag + s, e - s, sizeof(pvFrag), fragCmp);
+      uint32_t b0 = ib->start[p], e = ib->start[p + 1];
+      qsort(ib->frag + b0, e - b0, sizeof(pvFrag), fragCmp);
       ib->start[p] = (uint32_t)w;
-      for (uint32_t q = s; q < e; q++) {
+      for (uint32_t q = b0; q < e; q++) {
         const pvFrag *fr = &ib->frag[q];
         int dup = 0;
         for (size_t r = ib->start[p]; r < w; r++)

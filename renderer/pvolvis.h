@@ -588,6 +588,15 @@ int pvImageWritePNG(const pvImage *im, const char *path);
 int pvPngWriteRGB8(const char *path, int width, int height,
                    const uint8_t *rgb);
 
+/* ----------------------------------------------------------- scenecheck.c */
+
+/* PV_OK if sc holds everything its walk reads and the pieces agree (grid,
+   field, planes, item buffer and camera sizes; the mode's own data: double
+   planes, path source, face model, strata item buffers); otherwise
+   PV_EINTERNAL or PV_ECONFIG with a message.  pvRender and pvrValidate
+   call it first. */
+int pvSceneCheck(const pvScene *sc);
+
 /* --------------------------------------------------------------- render.c */
 
 /* Statistics of one render (the paper's table captions and more). */

@@ -141,8 +141,8 @@ void pvWalkPixel(const pvScene *sc, int x, int y, pvRay *ray, pvCrossing *rec, l
       int bf = -1;
       /* the five faces other than the entry one, in face order (ties go
          to the first, as in a loop over all six skipping the entry) */
-      for (int q = 0; q < 5; q++) {
-        const int f = pvOtherFaces[fe][q];
+      for (int m = 0; m < 5; m++) {
+        const int f = pvOtherFaces[fe][m];
         const pvPlane *P = pl[f];
         double nd = (double)P->n[0] * d0 + (double)P->n[1] * d1 + (double)P->n[2] * d2;
         double no = (double)P->n[0] * e0 + (double)P->n[1] * e1 + (double)P->n[2] * e2;

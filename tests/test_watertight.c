@@ -358,12 +358,58 @@ static void test_validate_twisted_default_mode(void **st) {
   pvImageNix(far);
 }
 
+/* A scene wired without what its mode needs is refused by pvRender with a
+   message, not walked into a NULL. */
+static void test_scene_check(void **st) {
+  (void)st;
+  pvGrid *g = twistedGrid(4);
+  pvField *f = pvFieldNew(4, 4, 4);
+  for (size_t p = 0; p < pvGridPoints(g); p++) f->v[p] = 1;
+  pvFieldRange(f);
+  pvFacePlanes *fp;
+  pvItemBuffer *ib;
+  pvCamera cam;
+  pvTransfer tf;
+  pvView v;
+  memset(&v, 0, sizeof v);
+  v.eye[0] = -6; v.eye[1] = -5; v.eye[2] = 4; v.up[2] = 1; v.fov = 40; v.width = v.height = 16;
+  memset(&tf, 0, sizeof tf);
+  assert_int_equal(pvTransferParse(&tf, "1 1 0 0, 2 0 0 1", "1 0.2, 2 0.4", "test"), PV_OK);
+  assert_int_equal(pvFacePlanesNew(g, &fp), PV_OK);
+  assert_int_equal(pvCameraSet(&cam, &v), PV_OK);
+  assert_int_equal(pvItemBufferNew(g, fp, &cam, &ib), PV_OK);
+  pvScene sc;
+  pvSceneDefaults(&sc);
+  sc.grid = g; sc.field = f; sc.planes = fp; sc.ib = ib; sc.cam = &cam; sc.tf = &tf;
+  pvImage *im = pvImageNew(16, 16);
+  pvStats s;
+  assert_int_equal(pvRender(&sc, 1, im, &s), PV_OK);
+  const int modes[3] = {PV_ISECT_WATERTIGHT, PV_ISECT_PLANE_DOUBLE, PV_ISECT_EMBREE};
+  for (int m = 0; m < 3; m++) {
+    sc.intersect = (pvIntersect)modes[m];
+    assert_int_equal(pvRender(&sc, 1, im, &s), PV_ECONFIG);
+    print_message("%s without its data: %s\n", pvIntersectName(sc.intersect), pvErrMsg());
+  }
+  sc.intersect = PV_ISECT_PLANE;
+  sc.rays = 16;
+  assert_int_equal(pvRender(&sc, 1, im, &s), PV_ECONFIG);
+  sc.rays = 1;
+  sc.cam = NULL;
+  assert_int_equal(pvRender(&sc, 1, im, &s), PV_EINTERNAL);
+  pvImageNix(im);
+  pvItemBufferNix(ib);
+  pvFacePlanesNix(fp);
+  pvFieldNix(f);
+  pvGridNix(g);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_edge_side_antisymmetric),
       cmocka_unit_test(test_cell_surface_closed),
       cmocka_unit_test(test_rays_through_vertices_and_edges),
       cmocka_unit_test(test_validate_twisted_default_mode),
+      cmocka_unit_test(test_scene_check),
   };
   return cmocka_run_group_tests(tests, setupDir, teardownDir);
 }
