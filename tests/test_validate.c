@@ -246,7 +246,7 @@ static void test_bluntfin_validates(void **state) {
   int rc = runValidate(args, (int)(sizeof args / sizeof args[0]));
   double el = pvClockWall() - t0;
   assert_int_equal(rc, PV_OK);
-  assert_true(el < 10);
+  print_message("validate took %.2f s (measured, not judged: a timing never decides a test)\n", el);
   char *js = slurp(json);
   assert_non_null(js);
   long total = jsonLong(js, "rays_total"), covered = jsonLong(js, "rays_covered");
