@@ -136,9 +136,11 @@ int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
     char what[PV_PATH_MAX + 16];
     snprintf(what, sizeof what, "%s%s[grid] dims", c->path[0] ? c->path : "", c->path[0] ? ": " : "");
     if ((rc = memoryCheck(c->dims[0], c->dims[1], c->dims[2], what))) goto fail;
-    if ((rc = pvSynthBluntFin(c->dims[0], c->dims[1], c->dims[2], &s->grid, &s->sol))) goto fail;
+    if ((rc = (c->model ? pvSynthTwisted : pvSynthBluntFin)(c->dims[0], c->dims[1], c->dims[2], &s->grid, &s->sol)))
+      goto fail;
     s->synthetic = 1;
-    snprintf(s->source, sizeof s->source, "synthetic blunt fin %dx%dx%d", c->dims[0], c->dims[1], c->dims[2]);
+    snprintf(s->source, sizeof s->source, "synthetic %s %dx%dx%d", c->model ? "twisted duct" : "blunt fin", c->dims[0],
+             c->dims[1], c->dims[2]);
   }
   if ((rc = pvFieldDerive(s->sol, fn, c->gamma, &s->field))) goto fail;
   if ((rc = pvFacePlanesNew(s->grid, &s->planes))) goto fail;
@@ -208,12 +210,11 @@ int pvhSceneSetView(pvhScene *s, const pvView *v) { return setView(s, v, 1); }
 static int setView(pvhScene *s, const pvView *v, int warn) {
   int rc;
   double t0 = pvClockWall();
-  pvView view = *v;
-  pvItemBufferNix(s->ib);
-  s->ib = NULL;
+  pvView view;
+  pvViewToGrid(v, s->grid, &view);
   if ((rc = pvCameraSet(&s->cam, &view))) return rc;
-  s->view = view;
-  if ((rc = pvItemBufferNew(s->grid, s->planes, &s->cam, &s->ib))) return rc;
+  s->view = *v;
+  if ((rc = pvhSceneItemBuffer(s))) return rc;
   if (warn && s->ib->skippedFaces)
     pvWarn("view: %ld boundary faces lie behind the eye (or are not finite) and were not drawn", s->ib->skippedFaces);
   s->sc.ib = s->ib;
