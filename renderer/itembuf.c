@@ -74,9 +74,11 @@ static int fragOf(const bface *bf, const pvCamera *cam, double px, double py, do
 }
 
 /* The same for the watertight walk (fm != NULL): the ray of (px,py)
-   enters the grid through one of the face's triangles by the walk's own
-   test, t by the face's model (watertight.h). */
-static int fragOfWt(const bface *bf, const pvCamera *cam, double px, double py, double *t) {
+   enters the grid through the face's triangles by the walk's own test, t
+   by the face's model (watertight.h); a face folded across the ray is
+   entered through each of its two triangles (t[0] <= t[1]).  Returns the
+   entries, 0 to 2. */
+static int fragOfWt(const bface *bf, const pvCamera *cam, double px, double py, double t[2]) {
   double dir[3];
   pvWtRay r;
   float xy[4][2];
@@ -93,9 +95,9 @@ static int fragOfWt(const bface *bf, const pvCamera *cam, double px, double py, 
     double tq = pvWtFaceT(bf->tri, &bf->pl, cam->eye, dir, bf->P[0], bf->P[1], bf->P[2], bf->P[3], q);
     tq = pvWtSettle(tq, lo, hi, lo);
     if (!(isfinite(tq) && tq > 0)) continue;
-    if (!hit || tq < *t) *t = tq;
-    hit = 1;
+    t[hit++] = tq;
   }
+  if (hit == 2 && t[1] < t[0]) { double u = t[0]; t[0] = t[1]; t[1] = u; }
   return hit;
 }
 
@@ -232,20 +234,23 @@ static int build(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm,
       if (y1 > H - 1) y1 = H - 1;
       for (int y = y0; y <= y1; y++)
         for (int x = x0; x <= x1; x++) {
-          double t = 0, px, py;
+          double t[2] = {0, 0}, px, py;
           pvSamplePoint(x, y, s, n, &px, &py);
-          if (!(fm ? fragOfWt(b, cam, px, py, &t) : fragOf(b, cam, px, py, &t))) continue;
+          const int nt = fm ? fragOfWt(b, cam, px, py, t) : fragOf(b, cam, px, py, t);
+          if (!nt) continue;
           size_t p = (size_t)y * W + x;
-          if (pass == 0) ib->start[p]++;
-          else {
-            pvFrag *fr = &ib->frag[cursor[p]++];
-            fr->t = t; fr->cell = b->cell; fr->face = b->face; fr->hand = b->hand;
-          }
+          if (pass == 0) ib->start[p] += (uint32_t)nt;
+          else
+            for (int e = 0; e < nt; e++) {
+              pvFrag *fr = &ib->frag[cursor[p]++];
+              fr->t = t[e]; fr->cell = b->cell; fr->face = b->face; fr->hand = b->hand;
+            }
         }
     }
     if (pass == 1) free(cursor);
   }
-  /* sort each pixel's fragments; drop repeats of one face (a folded quad) */
+  /* sort each pixel's fragments; drop repeats of one face at one t (a folded
+     quad drawn twice) */
   {
     size_t w = 0;
     for (size_t p = 0; p < (size_t)W * H; p++) {
@@ -256,7 +261,7 @@ static int build(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm,
         const pvFrag *fr = &ib->frag[q];
         int dup = 0;
         for (size_t r = ib->start[p]; r < w; r++)
-          if (ib->frag[r].cell == fr->cell && ib->frag[r].face == fr->face) dup = 1;
+          if (ib->frag[r].cell == fr->cell && ib->frag[r].face == fr->face && ib->frag[r].t == fr->t) dup = 1;
         if (!dup) ib->frag[w++] = *fr;
       }
     }
