@@ -143,6 +143,11 @@ int main(void) {
     cmocka_unit_test(test_iblank_holes),
     cmocka_unit_test(test_nan_coords),
     cmocka_unit_test(test_nan_data),
+    cmocka_unit_test(test_twisted_sheared),
+    cmocka_unit_test(test_bump_graze),
+    cmocka_unit_test(test_bent_duct),
+    cmocka_unit_test(test_shear_aspect),
+    cmocka_unit_test(test_far_bumped),
     cmocka_unit_test(test_face_interp_collapsed_edge),
     cmocka_unit_test(test_plane_far_from_origin),
   };
