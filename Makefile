@@ -97,12 +97,15 @@ bench: all
 bench-peer: all
 	sh harness/bench-peer.sh $(BUILD)
 
-# ---- fuzzing: libFuzzer targets (clang) for the PLOT3D reader and the config
-# reader, tests/fuzz/; `make fuzz` runs both at once for FUZZ_SECONDS each
-# (nice 10) and writes results/fuzz/summary.md's numbers to build-fuzz/.
+# ---- fuzzing: libFuzzer targets (clang) for the PLOT3D reader, the config
+# reader and the traversal (fuzz_walk: perturbed grids, cameras, modes;
+# harness/fuzzcase.c), tests/fuzz/; `make fuzz` runs them at once for
+# FUZZ_SECONDS each (nice 10; FUZZ_TARGETS picks, tests/fuzz/run.sh) and
+# writes results/fuzz/summary.md's numbers to build-fuzz/.
 FUZZ_CC      ?= clang
 FUZZ_BUILD   ?= build-fuzz
 FUZZ_SECONDS ?= 600
+FUZZ_TARGETS ?= plot3d config walk-default walk-paper
 FUZZ_SAN      = -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
 FUZZ_SRC      = $(LIB_SRC) harness/config.c
 
@@ -110,10 +113,16 @@ $(FUZZ_BUILD)/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_SRC) $(wildcard renderer/*.h ha
 	@mkdir -p $(dir $@)
 	$(FUZZ_CC) -g -O1 $(FUZZ_SAN) -std=gnu11 -pthread -Irenderer -Iharness -Itests/fuzz -o $@ $< $(FUZZ_SRC) -lpng -linih -lm
 
-fuzz-build: $(FUZZ_BUILD)/fuzz_plot3d $(FUZZ_BUILD)/fuzz_config
+FUZZ_WALK_SRC = $(LIB_SRC) $(REF_SRC) harness/config.c harness/setup.c harness/modes.c harness/embreepath.c harness/fuzzcase.c
+
+$(FUZZ_BUILD)/fuzz_walk: tests/fuzz/fuzz_walk.c $(FUZZ_WALK_SRC) $(wildcard renderer/*.h harness/*.h reference/*.h) | depcheck
+	@mkdir -p $(dir $@)
+	$(FUZZ_CC) -g -O1 $(FUZZ_SAN) -std=gnu11 -pthread -Irenderer -Iharness -Ireference -o $@ $< $(FUZZ_WALK_SRC) -lembree3 -lpng -linih -lm
+
+fuzz-build: $(FUZZ_BUILD)/fuzz_plot3d $(FUZZ_BUILD)/fuzz_config $(FUZZ_BUILD)/fuzz_walk
 
 fuzz: fuzz-build
-	FUZZ_SECONDS=$(FUZZ_SECONDS) sh tests/fuzz/run.sh $(FUZZ_BUILD)
+	FUZZ_SECONDS=$(FUZZ_SECONDS) FUZZ_TARGETS="$(FUZZ_TARGETS)" sh tests/fuzz/run.sh $(FUZZ_BUILD)
 
 clean:
 	rm -rf build build-asan build-tsan build-*

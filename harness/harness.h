@@ -172,6 +172,53 @@ int pvhHardCaseBuild(int q, pvGrid **g, pvField **f, pvView *v);
    sampling, one ray per pixel), trace it with Embree, judge. */
 int pvhHardCaseRun(int q, int intersect, pvhHardResult *r);
 
+/* -------------------------------------------------------------- fuzzcase.c */
+
+/* A traversal case made from bytes (the walk's fuzz target and seeded
+   driver): a mode, a perturbed box grid, its field and a view, wired into
+   s as pvhSceneLoad wires a scene. */
+typedef struct {
+  pvhScene s;
+  int intersect, sampling, rays, weighting; /* pvScene's meanings */
+  int threads;       /* the second render's thread count (2 or 3) */
+  int nanPoints;     /* 1: some coordinate is not finite (or beyond
+                        PVR_MAX_COORD, Embree's range) */
+  int nanData;       /* 1: some data value is not finite */
+  long inverted;     /* inverted or folded cells (-1: not counted) */
+  int blanked;       /* 1: some points are IBLANK = 0 */
+  int sound;         /* finite points, no inverted or folded cell */
+  char what[256];    /* how it was made: perturbations, view */
+} pvhFuzzCase;
+
+/* What the renders of a case showed. */
+typedef struct {
+  long rays, covered, lost, stuck; /* the 1-thread render's counts */
+  long badPixels;    /* channels not finite or outside [0, 1] */
+  long threadsDiffer; /* pixels not bitwise the same with fc->threads */
+  long lostRef;      /* centre rays lost where Embree keeps them inside
+                        the grid (-1: not compared), of the rays whose
+                        reference path is consistent (pvrPath) */
+  long refInconsistent; /* rays whose reference path is not */
+  long firstBad, firstLost; /* their first pixels (y*W + x), or -1 */
+} pvhFuzzResult;
+
+/* The intersect and sampling modes the build names (pvIntersectName,
+   pvSamplingName up to the first "?"). */
+int pvhFuzzIntersectCount(void);
+int pvhFuzzSamplingCount(void);
+/* Build the case of bytes d[0..n) (intersect, sampling >= 0 override the
+   bytes' mode).  Free with pvhFuzzCaseNix (not after a failure). */
+int pvhFuzzCaseBuild(const uint8_t *d, size_t n, int intersect, int sampling, pvhFuzzCase *fc);
+void pvhFuzzCaseNix(pvhFuzzCase *fc);
+/* Render the case with 1 and fc->threads threads and, if againstReference
+   and the grid is sound, compare every centre ray with Embree's path. */
+int pvhFuzzCaseCheck(pvhFuzzCase *fc, int againstReference, pvhFuzzResult *r);
+/* The first property the result breaks, or NULL: a pixel not finite or
+   outside [0, 1], images differing between thread counts, and with exits
+   set the two properties of the walk's exits: no walk at the step bound on
+   a sound grid, no ray lost against the reference. */
+const char *pvhFuzzCaseViolation(const pvhFuzzCase *fc, const pvhFuzzResult *r, int exits);
+
 /* -------------------------------------------------------------- accuracy.c */
 
 /* A mode measured by `pvolvis accuracy`. */

@@ -8,7 +8,8 @@
 ** for the other diagonal), in one Embree triangle geometry built with
 ** RTC_SCENE_FLAG_ROBUST (watertight: a ray through an edge shared by two
 ** triangles hits at least one).  Triangles with non-finite or coincident
-** vertices, or no area, are left out.  A table maps each primitive back to
+** vertices, vertices beyond Embree's range (PVR_MAX_COORD), or no area,
+** are left out; a ray beyond that range is refused.  A table maps each primitive back to
 ** its face; the face's number gives the cells on either side.
 **
 ** One rtcIntersect1 per ray collects every hit: the intersection filter
@@ -146,11 +147,12 @@ static int embreeFailed(pvrScene *s, const char *what) {
                   "embree: %s: %s (error %d)", what, s->err, code);
 }
 
-/* Is the triangle of points p q r usable: finite, distinct, with area? */
+/* Is the triangle of points p q r usable: finite and within Embree's
+   range, distinct, with area? */
 static int triangleGood(const float *p, const float *q, const float *r) {
   double e1[3], e2[3], n[3];
   for (int a = 0; a < 3; a++)
-    if (!isfinite(p[a]) || !isfinite(q[a]) || !isfinite(r[a])) return 0;
+    if (!(fabsf(p[a]) <= PVR_MAX_COORD && fabsf(q[a]) <= PVR_MAX_COORD && fabsf(r[a]) <= PVR_MAX_COORD)) return 0;
   if (!memcmp(p, q, 3 * sizeof *p) || !memcmp(q, r, 3 * sizeof *p) || !memcmp(p, r, 3 * sizeof *p)) return 0;
   for (int a = 0; a < 3; a++) { e1[a] = (double)q[a] - p[a]; e2[a] = (double)r[a] - p[a]; }
   n[0] = e1[1] * e2[2] - e1[2] * e2[1];
@@ -234,7 +236,7 @@ int pvrSceneNew(const pvGrid *g, pvrDiagonal diagonal, pvrScene **out) {
       if (!rc) rc = pvErrSet(PV_ERESOURCE, "embree: cannot allocate geometry buffers");
       goto fail;
     }
-    for (size_t p = 0; p < 3 * np; p++) vb[p] = isfinite(g->xyz[p]) ? g->xyz[p] : 0.0f;
+    for (size_t p = 0; p < 3 * np; p++) vb[p] = fabsf(g->xyz[p]) <= PVR_MAX_COORD ? g->xyz[p] : 0.0f;
     memcpy(ib, s->tri, ntri * 3 * sizeof(uint32_t));
     rtcSetGeometryIntersectFilterFunction(geom, recordHit);
     rtcCommitGeometry(geom);
@@ -532,6 +534,11 @@ int pvrTraceRay(const pvrScene *s, const double org[3], const double dir[3], pvr
   p->inconsistent = 0;
   p->overflow = 0;
   if (!s->info.triangles) return PV_OK;
+  /* Embree asserts (aborts) on a ray beyond its range */
+  for (int a = 0; a < 3; a++)
+    if (!(fabs(org[a]) <= PVR_MAX_COORD && fabs(dir[a]) <= PVR_MAX_COORD))
+      return pvErrSet(PV_EFORMAT, "reference: ray from (%g %g %g) along (%g %g %g): expected finite coordinates within "
+                      "+-%g (Embree's range)", org[0], org[1], org[2], dir[0], dir[1], dir[2], PVR_MAX_COORD);
   rtcInitIntersectContext(&tc.ctx);
   tc.path = p;
   memset(&rh, 0, sizeof rh);

@@ -29,6 +29,11 @@ extern "C" {
 
 /* --------------------------------------------------------------- embree.c */
 
+/* Embree's coordinate range (its FLT_LARGE): a vertex beyond it is left
+   out of the scene, a ray origin or direction beyond it refused (Embree
+   asserts on such a ray). */
+#define PVR_MAX_COORD 1.844e18
+
 /* "No cell": the outside of the grid. */
 #define PVR_OUTSIDE 0xffffffffu
 
@@ -45,7 +50,7 @@ typedef struct pvrScene pvrScene;
 typedef struct {
   long faces;        /* cell faces of the grid, the three families */
   long triangles;    /* triangles given to Embree */
-  long skipped;      /* triangles left out: non-finite or coincident
+  long skipped;      /* triangles left out: non-finite, beyond PVR_MAX_COORD or coincident
                         vertices, or zero area */
   double build_s;    /* rtcCommitScene and the buffers, seconds */
   double diag;       /* bounding-box diagonal of the finite points */

@@ -178,18 +178,21 @@ static int build(const pvGrid *g, const pvFacePlanes *fp, const pvCamera *cam, i
       if (maxx < 0 || maxy < 0 || minx > W || miny > H) continue;
       /* the pixels whose sample point can lie in the face's box: the
          centre (n = 1), or anywhere in the pixel */
-      int x0, x1, y0, y1;
+      double fx0, fx1, fy0, fy1;
       if (n == 1) {
-        x0 = (int)ceil(minx - 0.5); x1 = (int)floor(maxx - 0.5);
-        y0 = (int)ceil(miny - 0.5); y1 = (int)floor(maxy - 0.5);
+        fx0 = ceil(minx - 0.5); fx1 = floor(maxx - 0.5);
+        fy0 = ceil(miny - 0.5); fy1 = floor(maxy - 0.5);
       } else {
-        x0 = (int)floor(minx); x1 = (int)floor(maxx);
-        y0 = (int)floor(miny); y1 = (int)floor(maxy);
+        fx0 = floor(minx); fx1 = floor(maxx);
+        fy0 = floor(miny); fy1 = floor(maxy);
       }
-      if (x0 < 0) x0 = 0;
-      if (y0 < 0) y0 = 0;
-      if (x1 > W - 1) x1 = W - 1;
-      if (y1 > H - 1) y1 = H - 1;
+      /* clamped to the image before the conversion (a face beside the
+         eye's plane projects far beyond any int) */
+      if (!(fx0 >= 0)) fx0 = 0;
+      if (!(fy0 >= 0)) fy0 = 0;
+      if (!(fx1 <= W - 1)) fx1 = W - 1;
+      if (!(fy1 <= H - 1)) fy1 = H - 1;
+      const int x0 = (int)fx0, x1 = (int)fx1, y0 = (int)fy0, y1 = (int)fy1;
       for (int y = y0; y <= y1; y++)
         for (int x = x0; x <= x1; x++) {
           double t, px, py;

@@ -1,0 +1,83 @@
+/*
+** fuzz_walk.c -- libFuzzer target for the traversal: each input is made
+** into a small perturbed grid, a camera and a mode (harness/fuzzcase.c),
+** rendered with 1 and 2 or 3 threads and, on a sound grid, every centre ray
+** compared with the Embree reference's path.  A finding is a crash, a
+** sanitizer report, a hang, a pixel not finite or outside [0, 1], images
+** that differ between thread counts, a walk at the step bound on a sound
+** grid, or (in the watertight intersect mode, when the build has it) a
+** walk at the step bound on a sound grid or a ray lost that Embree keeps
+** inside the grid; in the other modes those two are only counted, printed
+** at exit, and the inputs kept.
+**
+**   PV_FUZZ_MODE=default|paper|bytes (the config default's intersect and
+**   sampling, the paper's plane and face, or the input's choice; default
+**   bytes); PV_FUZZ_LOST_DIR=dir keeps the first 50 inputs that lose rays or
+**   reach the step bound on a sound grid.
+**   make fuzz-build; build-fuzz/fuzz_walk tests/fuzz/corpus_walk
+*/
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "harness.h"
+
+static int modeI = -1, modeS = -1, watertight = -1;
+static long inputs, built, sound, lostInputs, lostRays, stuckInputs, kept;
+static const char *lostDir;
+
+static void summary(void) {
+  fprintf(stderr, "fuzz_walk: %ld inputs, %ld built, %ld sound grids, %ld with rays lost against Embree (%ld rays), "
+          "%ld with a walk at the step bound on a sound grid\n", inputs, built, sound, lostInputs, lostRays, stuckInputs);
+}
+
+int LLVMFuzzerInitialize(int *argc, char ***argv) {
+  (void)argc; (void)argv;
+  const char *m = getenv("PV_FUZZ_MODE");
+  pvhConfig c;
+  pvhConfigDefaults(&c);
+  if (m && !strcmp(m, "default")) { modeI = c.intersect; modeS = c.sampling; }
+  else if (m && !strcmp(m, "paper")) { modeI = PV_ISECT_PLANE; modeS = PV_SAMPLE_FACE; }
+  else if (m && strcmp(m, "bytes")) { fprintf(stderr, "PV_FUZZ_MODE=%s: expected default, paper or bytes\n", m); exit(2); }
+  watertight = pvIntersectParse("watertight");
+  lostDir = getenv("PV_FUZZ_LOST_DIR");
+  pvWarnQuiet = 1;
+  atexit(summary);
+  return 0;
+}
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
+  pvhFuzzCase fc;
+  pvhFuzzResult r;
+  inputs++;
+  if (size > 512) return 0;
+  if (pvhFuzzCaseBuild(data, size, modeI, modeS, &fc) != PV_OK) {
+    if (!pvErrMsg()[0]) abort();
+    return 0;
+  }
+  built++;
+  sound += fc.sound;
+  int rc = pvhFuzzCaseCheck(&fc, 1, &r);
+  if (rc == PV_EINTERNAL) abort();
+  if (rc == PV_OK) {
+    const char *v = pvhFuzzCaseViolation(&fc, &r, fc.intersect == watertight);
+    if (v) {
+      fprintf(stderr, "fuzz_walk: %s (%s %s, rays %d, %s; bad pixels %ld, thread diffs %ld, stuck %ld, lost vs Embree %ld)\n",
+              v, pvIntersectName((pvIntersect)fc.intersect), pvSamplingName((pvSampling)fc.sampling), fc.rays, fc.what,
+              r.badPixels, r.threadsDiffer, r.stuck, r.lostRef);
+      abort();
+    }
+    if (r.lostRef > 0) { lostInputs++; lostRays += r.lostRef; }
+    if (fc.sound && r.stuck) stuckInputs++;
+    if (r.lostRef > 0 || (fc.sound && r.stuck)) {
+      if (lostDir && kept < 50) {
+        char path[PV_PATH_MAX];
+        snprintf(path, sizeof path, "%s/%s-%03ld.bin", lostDir, r.lostRef > 0 ? "lost" : "stuck", kept++);
+        FILE *fp = fopen(path, "wb");
+        if (fp) { fwrite(data, 1, size, fp); fclose(fp); }
+      }
+    }
+  }
+  pvhFuzzCaseNix(&fc);
+  return 0;
+}

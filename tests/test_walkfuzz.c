@@ -1,0 +1,231 @@
+/*
+** test_walkfuzz.c -- the walk's fuzz properties on a fixed-seed stream of
+** random cases (harness/fuzzcase.c: perturbed box grids, cameras, every
+** intersect and sampling the build names), and on every committed
+** regression input (tests/fuzz/regressions/walk/): pixels finite and in
+** [0, 1], the image bitwise the same for 1 and 2 or 3 threads, no walk at
+** the step bound on a sound grid.  Rays lost against the Embree reference
+** are counted per mode and printed; they fail the test only in the
+** watertight intersect mode (when the build has one).  Fewer cases under
+** the sanitizers (PV_SANITIZER).
+**
+**   build/tests/test_walkfuzz             the tests
+**   build/tests/test_walkfuzz [-i INTERSECT] [-s SAMPLING] FILE...
+**       replay inputs (fuzz findings, tests/fuzz/regressions/walk_open/)
+**       in their own mode or the one named, the exits' properties (no walk
+**       at the step bound on a sound grid, no ray lost against Embree)
+**       failing in every mode; exit 1 if any fails
+*/
+#include <dirent.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "harness.h"
+
+#define SEED 0x5eed2026u
+#define MAXLEN 160
+
+static uint64_t rng = SEED;
+static unsigned next8(void) {
+  rng ^= rng << 13;
+  rng ^= rng >> 7;
+  rng ^= rng << 17;
+  return (unsigned)(rng >> 24) & 0xff;
+}
+
+static long casesWanted(void) {
+  const char *s = getenv("PV_SANITIZER");
+  if (s && !strcmp(s, "tsan")) return 250;
+  if (s && !strcmp(s, "asan")) return 600;
+  return 3000;
+}
+
+/* Per mode: cases, sound ones, covered rays, rays flagged lost by the
+   render, rays lost against Embree (and the cases with any), walks at the
+   step bound (and on sound grids). */
+typedef struct {
+  long cases, sound, covered, lost, lostRef, lostCases, stuck, stuckSound;
+} tally;
+
+static void printTally(const tally *t, int nI, int nS) {
+  print_message("%-13s %-9s %6s %6s %8s %6s %8s %10s %6s %11s\n", "intersect", "sampling", "cases", "sound",
+                "covered", "lost", "lost-ref", "lost-cases", "stuck", "stuck-sound");
+  for (int i = 0; i < nI; i++)
+    for (int s = 0; s < nS; s++) {
+      const tally *m = &t[i * nS + s];
+      print_message("%-13s %-9s %6ld %6ld %8ld %6ld %8ld %10ld %6ld %11ld\n", pvIntersectName((pvIntersect)i),
+                    pvSamplingName((pvSampling)s), m->cases, m->sound, m->covered, m->lost, m->lostRef, m->lostCases,
+                    m->stuck, m->stuckSound);
+    }
+}
+
+/* Build and check one input; fails the test on a violated property: the
+   exits' two (no walk at the step bound on a sound grid, no ray lost
+   against Embree) in the watertight mode, or in every mode with exits. */
+static void runMode(const uint8_t *d, size_t n, const char *name, int exits, tally *t, int mi, int ms) {
+  pvhFuzzCase fc;
+  pvhFuzzResult r;
+  const int nS = pvhFuzzSamplingCount();
+  int rc = pvhFuzzCaseBuild(d, n, mi, ms, &fc);
+  if (getenv("PV_FUZZ_VERBOSE"))
+    fprintf(stderr, "%s: rc %d %s %s %s\n", name, rc, rc ? "" : pvIntersectName((pvIntersect)fc.intersect),
+            rc ? "" : pvSamplingName((pvSampling)fc.sampling), rc ? pvErrMsg() : fc.what);
+  if (rc) {
+    /* a case may be refused (no scene to render), with a message */
+    assert_true(pvErrMsg()[0] != 0);
+    assert_int_not_equal(rc, PV_EINTERNAL);
+    return;
+  }
+  rc = pvhFuzzCaseCheck(&fc, 1, &r);
+  const char *v = rc ? "the check failed" : pvhFuzzCaseViolation(&fc, &r, exits || fc.intersect == pvIntersectParse("watertight"));
+  const char *save = getenv("PV_FUZZ_SAVE");
+  if (save && (v || r.lostRef > 0 || (fc.sound && r.stuck))) {
+    char path[PV_PATH_MAX];
+    snprintf(path, sizeof path, "%s/%s.bin", save, name);
+    for (char *c = path + strlen(save) + 1; *c; c++)
+      if (*c == ' ') *c = '-';
+    FILE *fp = fopen(path, "wb");
+    if (fp) { fwrite(d, 1, n, fp); fclose(fp); }
+  }
+  if (v) {
+    print_message("%s: %s (%s %s, rays %d, threads %d, %dx%d pixels, %s; bad %ld first %ld, thread diffs %ld, "
+                  "stuck %ld, lost vs Embree %ld first %ld; rc %d %s)\n", name, v,
+                  pvIntersectName((pvIntersect)fc.intersect), pvSamplingName((pvSampling)fc.sampling), fc.rays,
+                  fc.threads, fc.s.cam.width, fc.s.cam.height, fc.what, r.badPixels, r.firstBad, r.threadsDiffer,
+                  r.stuck, r.lostRef, r.firstLost, rc, rc ? pvErrMsg() : "");
+  }
+  if (t) {
+    tally *m = &t[fc.intersect * nS + fc.sampling];
+    m->cases++;
+    m->sound += fc.sound;
+    m->covered += r.covered;
+    m->lost += r.lost;
+    m->stuck += r.stuck;
+    if (fc.sound) m->stuckSound += r.stuck;
+    if (r.lostRef > 0) { m->lostRef += r.lostRef; m->lostCases++; }
+  }
+  pvhFuzzCaseNix(&fc);
+  assert_null(v);
+}
+
+static void runOne(const uint8_t *d, size_t n, const char *name, int exits, tally *t) {
+  runMode(d, n, name, exits, t, -1, -1);
+}
+
+static void test_modes_named(void **state) {
+  (void)state;
+  /* every mode the build names parses back to itself (so the stream
+     below reaches modes added later) */
+  const int nI = pvhFuzzIntersectCount(), nS = pvhFuzzSamplingCount();
+  assert_true(nI >= 4);
+  assert_true(nS >= 2);
+  for (int q = 0; q < nI; q++) assert_int_equal(pvIntersectParse(pvIntersectName((pvIntersect)q)), q);
+  for (int q = 0; q < nS; q++) assert_int_equal(pvSamplingParse(pvSamplingName((pvSampling)q)), q);
+}
+
+static void test_seeded_cases(void **state) {
+  (void)state;
+  const int nI = pvhFuzzIntersectCount(), nS = pvhFuzzSamplingCount();
+  tally *t = calloc((size_t)(nI * nS), sizeof *t);
+  assert_non_null(t);
+  const long N = casesWanted();
+  uint8_t buf[MAXLEN];
+  for (long c = 0; c < N; c++) {
+    size_t n = 4 + next8() % (MAXLEN - 4);
+    for (size_t q = 0; q < n; q++) buf[q] = (uint8_t)next8();
+    char name[64];
+    snprintf(name, sizeof name, "seeded case %ld", c);
+    runOne(buf, n, name, 0, t);
+  }
+  print_message("%ld cases, seed 0x%x; lost-ref: centre rays lost where Embree keeps them in the grid (sound grids), "
+                "per mode:\n", N, SEED);
+  printTally(t, nI, nS);
+  long total = 0;
+  for (int q = 0; q < nI * nS; q++) total += t[q].cases;
+  free(t);
+  assert_true(total > N / 2);
+}
+
+static void test_regressions(void **state) {
+  (void)state;
+  const char *dir = "tests/fuzz/regressions/walk";
+  DIR *d = opendir(dir);
+  struct dirent *e;
+  int n = 0;
+  assert_non_null(d);
+  while ((e = readdir(d))) {
+    if (e->d_name[0] == '.' || !strstr(e->d_name, ".bin")) continue;
+    char path[PV_PATH_MAX];
+    snprintf(path, sizeof path, "%s/%s", dir, e->d_name);
+    FILE *fp = fopen(path, "rb");
+    assert_non_null(fp);
+    uint8_t buf[4096];
+    size_t len = fread(buf, 1, sizeof buf, fp);
+    fclose(fp);
+    /* in the input's own mode, the config default's and the paper's (the
+       modes make fuzz runs) */
+    pvhConfig c;
+    pvhConfigDefaults(&c);
+    runOne(buf, len, path, 0, NULL);
+    runMode(buf, len, path, 0, NULL, c.intersect, c.sampling);
+    runMode(buf, len, path, 0, NULL, PV_ISECT_PLANE, PV_SAMPLE_FACE);
+    n++;
+  }
+  closedir(d);
+  print_message("%d regression inputs replayed\n", n);
+  assert_true(n >= 1);
+}
+
+/* Replay files given on the command line: every property, lost rays
+   against Embree included in every mode; exit 1 on the first failure. */
+static int replay(int argc, char **argv) {
+  int bad = 0, mi = -1, ms = -1;
+  for (int q = 1; q < argc; q++) {
+    if ((!strcmp(argv[q], "-i") || !strcmp(argv[q], "-s")) && q + 1 < argc) {
+      int m = argv[q][1] == 'i' ? pvIntersectParse(argv[q + 1]) : pvSamplingParse(argv[q + 1]);
+      if (m < 0) { fprintf(stderr, "%s %s: unknown mode\n", argv[q], argv[q + 1]); return 2; }
+      if (argv[q][1] == 'i') mi = m; else ms = m;
+      q++;
+      continue;
+    }
+    FILE *fp = fopen(argv[q], "rb");
+    uint8_t buf[4096];
+    if (!fp) { fprintf(stderr, "%s: cannot open\n", argv[q]); return 2; }
+    size_t len = fread(buf, 1, sizeof buf, fp);
+    fclose(fp);
+    pvhFuzzCase fc;
+    pvhFuzzResult r;
+    int rc = pvhFuzzCaseBuild(buf, len, mi, ms, &fc);
+    if (rc) { printf("%s: not built: %s\n", argv[q], pvErrMsg()); continue; }
+    rc = pvhFuzzCaseCheck(&fc, 1, &r);
+    const char *v = rc ? pvErrMsg() : pvhFuzzCaseViolation(&fc, &r, 1);
+    printf("%s: %s %s rays %d threads %d, %d x %d pixels, grid %d x %d x %d (%s), %s: covered %ld, lost %ld, "
+           "stuck %ld, lost vs Embree %ld (first pixel x %ld y %ld), bad pixels %ld, thread diffs %ld: %s\n",
+           argv[q], pvIntersectName((pvIntersect)fc.intersect), pvSamplingName((pvSampling)fc.sampling), fc.rays,
+           fc.threads, fc.s.cam.width, fc.s.cam.height, fc.s.grid->ni, fc.s.grid->nj, fc.s.grid->nk,
+           fc.sound ? "sound" : "not sound", fc.what, r.covered, r.lost, r.stuck, r.lostRef,
+           r.firstLost >= 0 ? r.firstLost % fc.s.cam.width : -1, r.firstLost >= 0 ? r.firstLost / fc.s.cam.width : -1,
+           r.badPixels, r.threadsDiffer, v ? v : "ok");
+    if (v) bad = 1;
+    pvhFuzzCaseNix(&fc);
+  }
+  return bad;
+}
+
+int main(int argc, char **argv) {
+  pvWarnQuiet = 1;
+  if (argc > 1) return replay(argc, argv);
+  const struct CMUnitTest tests[] = {
+    cmocka_unit_test(test_modes_named),
+    cmocka_unit_test(test_regressions),
+    cmocka_unit_test(test_seeded_cases),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
