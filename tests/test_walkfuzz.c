@@ -28,6 +28,7 @@
 #include <cmocka.h>
 
 #include "harness.h"
+#include "pvref.h"
 
 #define SEED 0x5eed2026u
 #define MAXLEN 160
@@ -183,6 +184,33 @@ static void test_regressions(void **state) {
   assert_true(n >= 1);
 }
 
+/* The walk's and Embree's crossings of pixel p's centre ray. */
+static void printCrossings(pvhFuzzCase *fc, long p) {
+  const pvScene *sc = &fc->s.sc;
+  const int W = fc->s.cam.width, x = (int)(p % W), y = (int)(p / W);
+  pvCrossing rec[256];
+  long nrec = 0;
+  pvRay ray;
+  double dir[3];
+  pvrScene *ref = NULL;
+  pvrPath path;
+  pvCameraRay(&fc->s.cam, x + 0.5, y + 0.5, dir);
+  if (pvSceneFaithful(sc)) pvWalkPixel(sc, x, y, &ray, rec, 256, &nrec);
+  else pvWalkModesRay(sc, sc->ib, (size_t)p, fc->s.cam.eye, dir, &ray, rec, 256, &nrec);
+  printf("  pixel x %d y %d: eye %.9g %.9g %.9g dir %.17g %.17g %.17g\n  walk (lost %d stuck %d, %ld crossings):",
+         x, y, fc->s.cam.eye[0], fc->s.cam.eye[1], fc->s.cam.eye[2], dir[0], dir[1], dir[2], ray.lost, ray.stuck,
+         nrec);
+  for (long q = 0; q < nrec && q < 40; q++) printf(" t %.9g cell %u face %d;", rec[q].t, rec[q].cell, rec[q].face);
+  pvrPathInit(&path);
+  if (pvrSceneNew(fc->s.grid, PVR_DIAG_AC, &ref) == PV_OK && pvrTraceRay(ref, fc->s.cam.eye, dir, &path) == PV_OK) {
+    printf("\n  embree (%ld crossings%s):", path.nx, path.inconsistent ? ", inconsistent" : "");
+    for (long q = 0; q < path.nx && q < 40; q++) printf(" t %.9g cell %u face %d;", path.x[q].t, path.x[q].cell, path.x[q].face);
+  }
+  printf("\n");
+  pvrPathFree(&path);
+  pvrSceneNix(ref);
+}
+
 /* Replay files given on the command line: every property, lost rays
    against Embree included in every mode; exit 1 on the first failure. */
 static int replay(int argc, char **argv) {
@@ -214,6 +242,16 @@ static int replay(int argc, char **argv) {
            r.firstLost >= 0 ? r.firstLost % fc.s.cam.width : -1, r.firstLost >= 0 ? r.firstLost / fc.s.cam.width : -1,
            r.badPixels, r.threadsDiffer, v ? v : "ok");
     if (v) bad = 1;
+    if (getenv("PV_FUZZ_VERBOSE")) {
+      long p = r.firstLost;
+      if (p < 0 && r.stuck)
+        for (long q = 0; q < (long)fc.s.cam.width * fc.s.cam.height && p < 0; q++) {
+          pvRay ray;
+          pvWalkPixel(&fc.s.sc, (int)(q % fc.s.cam.width), (int)(q / fc.s.cam.width), &ray, NULL, 0, NULL);
+          if (ray.stuck) p = q;
+        }
+      if (p >= 0) printCrossings(&fc, p);
+    }
     pvhFuzzCaseNix(&fc);
   }
   return bad;
