@@ -43,9 +43,9 @@ static unsigned next8(void) {
 
 static long casesWanted(void) {
   const char *s = getenv("PV_SANITIZER");
-  if (s && !strcmp(s, "tsan")) return 250;
-  if (s && !strcmp(s, "asan")) return 600;
-  return 3000;
+  if (s && !strcmp(s, "tsan")) return 1000;
+  if (s && !strcmp(s, "asan")) return 1500;
+  return 6000;
 }
 
 /* Per mode: cases, sound ones, covered rays, rays flagged lost by the
@@ -184,7 +184,8 @@ static void test_regressions(void **state) {
   assert_true(n >= 1);
 }
 
-/* The walk's and Embree's crossings of pixel p's centre ray. */
+/* The walk's and Embree's crossings of pixel p's centre ray (with several
+   rays per pixel, the one stuck or lost may be another). */
 static void printCrossings(pvhFuzzCase *fc, long p) {
   const pvScene *sc = &fc->s.sc;
   const int W = fc->s.cam.width, x = (int)(p % W), y = (int)(p / W);
@@ -247,7 +248,9 @@ static int replay(int argc, char **argv) {
       if (p < 0 && r.stuck)
         for (long q = 0; q < (long)fc.s.cam.width * fc.s.cam.height && p < 0; q++) {
           pvRay ray;
-          pvWalkPixel(&fc.s.sc, (int)(q % fc.s.cam.width), (int)(q / fc.s.cam.width), &ray, NULL, 0, NULL);
+          const int x = (int)(q % fc.s.cam.width), y = (int)(q / fc.s.cam.width);
+          if (pvSceneFaithful(&fc.s.sc)) pvWalkPixel(&fc.s.sc, x, y, &ray, NULL, 0, NULL);
+          else pvWalkModesPixel(&fc.s.sc, x, y, &ray);
           if (ray.stuck) p = q;
         }
       if (p >= 0) printCrossings(&fc, p);
