@@ -57,7 +57,7 @@ static const kDef keys[] = {
   {"render", "weighting", K_WEIGHT, F(weighting), 0, 0, NULL},
   {"render", "unit", K_DOUBLE, F(unit), 1e-12, 1e12, NULL},
   {"render", "threads", K_INT, F(threads), 1, PV_MAX_PROCS, NULL},
-  {"render", "intersect", K_CHOICE, F(intersect), 0, 0, "plane|plane-double|patch|embree"},
+  {"render", "intersect", K_CHOICE, F(intersect), 0, 0, "plane|plane-double|patch|embree|watertight"},
   {"render", "sampling", K_CHOICE, F(sampling), 0, 0, "face|trilinear"},
   {"render", "step", K_DOUBLE, F(step), 1e-12, 1e12, NULL},
   {"render", "rays", K_INT, F(rays), 1, PV_RAYS_MAX, NULL},
@@ -81,10 +81,12 @@ void pvhConfigDefaults(pvhConfig *c) {
   c->view.height = PV_HEIGHT_DEFAULT;
   c->view.up[2] = 1;
   c->weighting = PV_WEIGHT_DISTANCE;
-  /* the cheapest mode below 1/255 colour RMSE on both scenes of
-     results/accuracy: the paper's planes, trilinear sampling at a step of
-     one opacity unit, one ray; the paper's configs ask for its face
-     sampling (sampling = face) */
+  /* the default mode: the watertight face model (no ray ends early on a
+     curved or twisted grid), trilinear sampling at a step of one opacity
+     unit (the cheapest sampling below 1/255 colour RMSE in
+     results/accuracy), one ray; the paper's configs ask for its planes and
+     its face sampling (intersect = plane, sampling = face) */
+  c->intersect = PV_ISECT_WATERTIGHT;
   c->sampling = PV_SAMPLE_TRILINEAR;
   strcpy(c->procs, "1-2");
   c->reps = 3;
