@@ -12,7 +12,10 @@
 ** pvhSceneSetView, pvhSceneModes), and checked: every pixel finite and in
 ** [0, 1], the image bitwise the same for 1 and 2 or 3 threads, no walk at
 ** the step bound on a sound grid, and (where asked) the rays the walk loses
-** that the Embree reference (reference/) keeps inside the grid.
+** that the Embree reference (reference/) keeps inside the grid.  A grid is
+** sound when its coordinates are finite (and within Embree's range) and no
+** cell's trilinear map has a Jacobian against the grid's handedness at any
+** of 27 points of the cell (no inverted or folded cell).
 */
 #include <math.h>
 #include <stdlib.h>
@@ -196,29 +199,37 @@ static void perturb(pvhFuzzCase *fc, bytes *b, pvGrid *g, float *data, const dou
   }
 }
 
-/* Cells with a corner whose Jacobian (the three edges from it) has the
-   sign opposite to the grid's handedness, beyond rounding: inverted or
-   folded.  (A collapsed edge gives a zero Jacobian: not counted.) */
+/* Cells whose trilinear map has, at one of 27 points (the corners, edge
+   middles, face centres and centre: r, s, q in {0, 1/2, 1}), a Jacobian
+   of the sign opposite to the grid's handedness beyond rounding: inverted
+   or folded.  (A collapsed edge gives a zero Jacobian: not counted.) */
 static long countInverted(const pvGrid *g) {
   const int hand = pvGridHand(g);
   long bad = 0;
   for (int k = 0; k + 1 < g->nk; k++)
     for (int j = 0; j + 1 < g->nj; j++)
       for (int i = 0; i + 1 < g->ni; i++) {
+        double X[8][3], len = 0;
+        for (int c = 0; c < 8; c++) {
+          const float *p = g->xyz + 3 * PV_PIDX(g, i + (c & 1), j + ((c >> 1) & 1), k + (c >> 2));
+          for (int a = 0; a < 3; a++) X[c][a] = p[a];
+        }
+        for (int c = 0; c < 8; c++)
+          for (int a = 0; a < 3; a++) len = fmax(len, fabs(X[c][a] - X[0][a]));
         int inv = 0;
-        for (int c = 0; c < 8 && !inv; c++) {
-          int ci = c & 1, cj = (c >> 1) & 1, ck = c >> 2;
-          const float *o = g->xyz + 3 * PV_PIDX(g, i + ci, j + cj, k + ck);
-          const float *pi = g->xyz + 3 * PV_PIDX(g, i + !ci, j + cj, k + ck);
-          const float *pj = g->xyz + 3 * PV_PIDX(g, i + ci, j + !cj, k + ck);
-          const float *pk = g->xyz + 3 * PV_PIDX(g, i + ci, j + cj, k + !ck);
-          double e[3][3], len = 0;
-          for (int a = 0; a < 3; a++) {
-            e[0][a] = ((double)pi[a] - o[a]) * (ci ? -1 : 1);
-            e[1][a] = ((double)pj[a] - o[a]) * (cj ? -1 : 1);
-            e[2][a] = ((double)pk[a] - o[a]) * (ck ? -1 : 1);
+        for (int q = 0; q < 27 && !inv; q++) {
+          const double r[3] = {0.5 * (q % 3), 0.5 * (q / 3 % 3), 0.5 * (q / 9)};
+          double e[3][3] = {{0}};
+          /* the derivatives of x(r) along r, s, q */
+          for (int c = 0; c < 8; c++) {
+            const int b[3] = {c & 1, (c >> 1) & 1, c >> 2};
+            for (int d = 0; d < 3; d++) {
+              double w = b[d] ? 1 : -1;
+              for (int o = 0; o < 3; o++)
+                if (o != d) w *= b[o] ? r[o] : 1 - r[o];
+              for (int a = 0; a < 3; a++) e[d][a] += w * X[c][a];
+            }
           }
-          for (int q = 0; q < 3; q++) len = fmax(len, fabs(e[q][0]) + fabs(e[q][1]) + fabs(e[q][2]));
           double J = (e[0][1] * e[1][2] - e[0][2] * e[1][1]) * e[2][0] + (e[0][2] * e[1][0] - e[0][0] * e[1][2]) * e[2][1] +
                      (e[0][0] * e[1][1] - e[0][1] * e[1][0]) * e[2][2];
           if (hand * J < -1e-6 * len * len * len) inv = 1;
@@ -426,8 +437,8 @@ int pvhFuzzCaseCheck(pvhFuzzCase *fc, int againstReference, pvhFuzzResult *r) {
   pvStats st1, st2;
   int rc = PV_OK;
   memset(r, 0, sizeof *r);
-  r->lostRef = -1;
-  r->firstBad = r->firstLost = -1;
+  r->lostRef = r->stuckRef = -1;
+  r->firstBad = r->firstLost = r->firstStuck = -1;
   if (!im1 || !im2) { rc = PV_ERESOURCE; goto out; }
   if ((rc = pvRender(sc, 1, im1, &st1))) goto out;
   if ((rc = pvRender(sc, fc->threads, im2, &st2))) goto out;
@@ -453,7 +464,7 @@ int pvhFuzzCaseCheck(pvhFuzzCase *fc, int againstReference, pvhFuzzResult *r) {
     pvrPathInit(&path);
     if (!rec) { rc = PV_ERESOURCE; goto out; }
     if ((rc = pvrSceneNew(s->grid, PVR_DIAG_AC, &ref))) { free(rec); goto out; }
-    r->lostRef = 0;
+    r->lostRef = r->stuckRef = 0;
     for (int y = 0; y < H && !rc; y++)
       for (int x = 0; x < W && !rc; x++) {
         pvRay ray;
@@ -475,8 +486,9 @@ int pvhFuzzCaseCheck(pvhFuzzCase *fc, int againstReference, pvhFuzzResult *r) {
         if ((rc = pvrCompareRay(s->grid, &ray, rec, nrec, &path, &cmp, NULL))) break;
         /* a path Embree's hits do not make consistent (from an eye inside
            the grid, through a fold) keeps nothing to compare with */
-        if (path.inconsistent) r->refInconsistent++;
-        else if (cmp.cls == PVR_LOST && r->lostRef++ == 0) r->firstLost = (long)p;
+        if (path.inconsistent) { r->refInconsistent++; continue; }
+        if (cmp.cls == PVR_LOST && r->lostRef++ == 0) r->firstLost = (long)p;
+        if (ray.stuck && r->stuckRef++ == 0) r->firstStuck = (long)p;
       }
     pvrPathFree(&path);
     pvrSceneNix(ref);
@@ -491,7 +503,8 @@ out:
 const char *pvhFuzzCaseViolation(const pvhFuzzCase *fc, const pvhFuzzResult *r, int exits) {
   if (r->badPixels) return "a pixel not finite or outside [0, 1]";
   if (r->threadsDiffer) return "the image differs between 1 and several threads";
-  if (exits && fc->sound && r->stuck) return "a walk reached the step bound on a sound grid";
+  if (exits && fc->sound && (r->stuckRef >= 0 ? r->stuckRef : r->stuck) > 0)
+    return "a walk reached the step bound on a sound grid";
   if (exits && r->lostRef > 0) return "a ray lost that the Embree reference keeps inside the grid";
   return NULL;
 }

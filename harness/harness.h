@@ -208,7 +208,9 @@ typedef struct {
                         the grid (-1: not compared), of the rays whose
                         reference path is consistent (pvrPath) */
   long refInconsistent; /* rays whose reference path is not */
-  long firstBad, firstLost; /* their first pixels (y*W + x), or -1 */
+  long stuckRef;     /* centre rays at the step bound, of those whose
+                        reference path is consistent (-1: not compared) */
+  long firstBad, firstLost, firstStuck; /* first pixels (y*W + x), or -1 */
 } pvhFuzzResult;
 
 /* The intersect and sampling modes the build names (pvIntersectName,
@@ -225,7 +227,8 @@ int pvhFuzzCaseCheck(pvhFuzzCase *fc, int againstReference, pvhFuzzResult *r);
 /* The first property the result breaks, or NULL: a pixel not finite or
    outside [0, 1], images differing between thread counts, and with exits
    set the two properties of the walk's exits: no walk at the step bound on
-   a sound grid, no ray lost against the reference. */
+   a sound grid (of the centre rays whose reference path is consistent,
+   when compared), no ray lost against the reference. */
 const char *pvhFuzzCaseViolation(const pvhFuzzCase *fc, const pvhFuzzResult *r, int exits);
 
 /* -------------------------------------------------------------- accuracy.c */
