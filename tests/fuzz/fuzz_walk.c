@@ -13,7 +13,8 @@
 **   PV_FUZZ_MODE=default|paper|bytes (the config default's intersect and
 **   sampling, the paper's plane and face, or the input's choice; default
 **   bytes); PV_FUZZ_LOST_DIR=dir keeps the first 50 inputs that lose rays or
-**   reach the step bound on a sound grid.
+**   reach the step bound on a sound grid; PV_FUZZ_EXITS=keep makes those
+**   two counted and kept in the watertight mode too (default abort).
 **   make fuzz-build; build-fuzz/fuzz_walk tests/fuzz/corpus_walk
 */
 #include <stdio.h>
@@ -25,6 +26,7 @@
 static int modeI = -1, modeS = -1, watertight = -1;
 static long inputs, built, sound, lostInputs, lostRays, stuckInputs, kept;
 static const char *lostDir;
+static int keepExits;
 
 static void summary(void) {
   fprintf(stderr, "fuzz_walk: %ld inputs, %ld built, %ld sound grids, %ld with rays lost against Embree (%ld rays), "
@@ -41,6 +43,9 @@ int LLVMFuzzerInitialize(int *argc, char ***argv) {
   else if (m && strcmp(m, "bytes")) { fprintf(stderr, "PV_FUZZ_MODE=%s: expected default, paper or bytes\n", m); exit(2); }
   watertight = pvIntersectParse("watertight");
   lostDir = getenv("PV_FUZZ_LOST_DIR");
+  const char *e = getenv("PV_FUZZ_EXITS");
+  keepExits = e && !strcmp(e, "keep");
+  if (e && !keepExits && strcmp(e, "abort")) { fprintf(stderr, "PV_FUZZ_EXITS=%s: expected abort or keep\n", e); exit(2); }
   pvWarnQuiet = 1;
   atexit(summary);
   return 0;
@@ -60,7 +65,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   int rc = pvhFuzzCaseCheck(&fc, 1, &r);
   if (rc == PV_EINTERNAL) abort();
   if (rc == PV_OK) {
-    const char *v = pvhFuzzCaseViolation(&fc, &r, fc.intersect == watertight);
+    const char *v = pvhFuzzCaseViolation(&fc, &r, fc.intersect == watertight && !keepExits);
     if (v) {
       fprintf(stderr, "fuzz_walk: %s (%s %s, rays %d, %s; bad pixels %ld, thread diffs %ld, stuck %ld, lost vs Embree %ld)\n",
               v, pvIntersectName((pvIntersect)fc.intersect), pvSamplingName((pvSampling)fc.sampling), fc.rays, fc.what,
@@ -68,8 +73,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
       abort();
     }
     if (r.lostRef > 0) { lostInputs++; lostRays += r.lostRef; }
-    if (fc.sound && r.stuck) stuckInputs++;
-    if (r.lostRef > 0 || (fc.sound && r.stuck)) {
+    const int stuck = fc.sound && r.stuckRef > 0;
+    if (stuck) stuckInputs++;
+    if (r.lostRef > 0 || stuck) {
       if (lostDir && kept < 50) {
         char path[PV_PATH_MAX];
         snprintf(path, sizeof path, "%s/%s-%03ld.bin", lostDir, r.lostRef > 0 ? "lost" : "stuck", kept++);

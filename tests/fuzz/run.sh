@@ -11,8 +11,9 @@
 # leak-*, timeout-*, oom-*) land in BUILD/artifacts_*/; each must become a
 # regression file in tests/fuzz/regressions/{plot3d,config,walk}/, replayed
 # by tests/test_badinput.c and tests/test_walkfuzz.c.  fuzz_walk keeps the
-# inputs whose rays are lost against Embree in BUILD/lost_walk-*/ (not
-# findings in the modes before the watertight one: counted, printed).
+# inputs whose rays are lost against Embree, or that reach the step bound on
+# a sound grid, in BUILD/lost_walk-*/ (findings only in the watertight
+# mode, and there too only counted and kept with PV_FUZZ_EXITS=keep).
 # Prints, per target, the time, executions, coverage and findings (the
 # numbers results/fuzz/summary.md records) and exits non-zero if anything
 # was found.
