@@ -6,7 +6,7 @@
 # input's choice), run at once for FUZZ_SECONDS each (default 600), at nice
 # 10 (the machine is shared), each from its seed corpus (tests/fuzz/corpus_*;
 # read-only) into a working corpus under BUILD (build-fuzz/work_*), with a
-# 10 s per-input timeout and a 2 GiB memory limit.  FUZZ_TARGETS picks
+# 10 s per-input timeout (fuzz_walk 60 s) and a 2 GiB memory limit.  FUZZ_TARGETS picks
 # (default: plot3d config walk-default walk-paper).  Findings (crash-*,
 # leak-*, timeout-*, oom-*) land in BUILD/artifacts_*/; each must become a
 # regression file in tests/fuzz/regressions/{plot3d,config,walk}/, replayed
@@ -29,7 +29,11 @@ for t in $T; do
   bin=fuzz_${t%%-*}
   [ -x "$B/$bin" ] || { echo "run.sh: $B/$bin missing: run make fuzz-build first"; exit 2; }
   mkdir -p "$B/work_$t" "$B/artifacts_$t"
-  opts="-max_total_time=$S -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix=$B/artifacts_$t/"
+  # fuzz_walk: 60 s per input (an input takes under 0.2 s of CPU, but on
+  # the shared machine at nice 10 under a load of 18, 10 s of wall time
+  # went by for 0.13 s of CPU)
+  case $t in walk-*) to=60 ;; *) to=10 ;; esac
+  opts="-max_total_time=$S -timeout=$to -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix=$B/artifacts_$t/"
   case $t in
     plot3d) opts="$opts -max_len=8192" ;;
     config) opts="$opts -max_len=4096 -dict=tests/fuzz/config.dict" ;;
