@@ -52,7 +52,10 @@ for t in $T; do
   secs=$(sed -n 's/^Done [0-9]* runs in \([0-9]*\) second.*/\1/p' "$log" | tail -n 1)
   cov=$(grep -o 'cov: [0-9]* ft: [0-9]*' "$log" | tail -n 1)
   corp=$(grep -o 'corp: [0-9]*/[0-9]*[a-zA-Z]*' "$log" | tail -n 1)
-  arts=$(ls "$B/artifacts_$t" 2>/dev/null | wc -l)
+  # slow-unit-* (an input past 10 s of wall time) is kept but not a finding
+  arts=$(ls "$B/artifacts_$t" 2>/dev/null | grep -vc '^slow-unit-')
+  slow=$(ls "$B/artifacts_$t" 2>/dev/null | grep -c '^slow-unit-')
+  [ "$slow" -eq 0 ] || echo "fuzz_$t: $slow slow unit(s) (past 10 s of wall time) in $B/artifacts_$t"
   echo "fuzz_$t: ${secs:-?} s, ${execs:-?} executions, ${cov:-cov ?}, ${corp:-corp ?}, $arts finding(s)"
   grep '^fuzz_walk:' "$log" | tail -n 1
   [ "$arts" -eq 0 ] || { found=1; ls "$B/artifacts_$t"; grep -m 3 -E 'ERROR|SUMMARY|timeout|fuzz_walk: a ' "$log"; }
