@@ -47,6 +47,7 @@ int pvFaceModelNew(const pvGrid *g, double tol, pvFaceModel **out) {
   if (!fm) return PV_ERESOURCE;
   fm->ni = ni; fm->nj = nj; fm->nk = nk;
   fm->tol = tol;
+  fm->hand = pvGridHand(g);
   pvFaceFamilyCounts(g, fm->count);
   for (int f = 0; f < 3; f++) {
     fm->tri[f] = pvCalloc(fm->count[f] ? fm->count[f] : 1, 1, "face model");

@@ -146,11 +146,15 @@ static long collectFaces(const pvGrid *g, const pvFacePlanes *fp, const pvFaceMo
           nn[1] = e1[2] * e2[0] - e1[0] * e2[2];
           nn[2] = e1[0] * e2[1] - e1[1] * e2[0];
           double s = nn[0] * (cc[0] - fc[0]) + nn[1] * (cc[1] - fc[1]) + nn[2] * (cc[2] - fc[2]);
-          if (s == 0 || !isfinite(s)) continue; /* degenerate face or cell */
+          /* the paper's rule: the inward side is the cell centroid's (a
+             degenerate face or cell is not drawn); the watertight walk's:
+             the grid's handedness (facemodel.c), which a strongly twisted
+             cell's centroid need not show */
+          if (!fm && (s == 0 || !isfinite(s))) continue;
           for (int a = 0; a < 3; a++) bf->nin[a] = s > 0 ? nn[a] : -nn[a];
           /* inward = -(outward sign of the face in a right-handed cell) x
              hand x nn, the outward signs being - + + - - + for faces 0..5 */
-          bf->hand = (int8_t)((face == 0 || face == 3 || face == 4) == (s > 0) ? 1 : -1);
+          bf->hand = (int8_t)(fm ? fm->hand : (face == 0 || face == 3 || face == 4) == (s > 0) ? 1 : -1);
           {
             static const int sideOut[6] = {-1, 1, 1, -1, -1, 1};
             size_t idx = pvFaceIndex(g, i, j, k, face, &fam);

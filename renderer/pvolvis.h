@@ -233,6 +233,9 @@ typedef struct {
   size_t count[3];     /* faces of each family */
   size_t triangles[3]; /* ... of them modelled as two triangles */
   double tol;          /* the planarity tolerance it was made with */
+  int hand;            /* the grid's handedness (pvGridHand): the outward
+                          side of every face for the walk and the item
+                          buffer */
 } pvFaceModel;
 
 /* Largest vertex distance from the face plane over the longer diagonal
