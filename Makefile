@@ -16,7 +16,7 @@ OPT      ?= -O2
 CFLAGS   ?= $(OPT) -g -Wall -Wextra
 SAN      ?=
 ALLCFLAGS = $(CFLAGS) $(SAN) -std=gnu11 -pthread -Irenderer -Iharness -Ireference -MMD -MP
-LDLIBS   = -lembree3 -lpng -linih -lm -pthread
+LDLIBS   = -lembree3 -lcgns -lexpat -lz -lpng -linih -lm -pthread
 TESTLIBS = -lcmocka
 
 LIB_SRC  = $(wildcard renderer/*.c)
@@ -97,8 +97,8 @@ bench: all
 bench-peer: all
 	sh harness/bench-peer.sh $(BUILD)
 
-# ---- fuzzing: libFuzzer targets (clang) for the PLOT3D reader and the config
-# reader, tests/fuzz/; `make fuzz` runs both at once for FUZZ_SECONDS each
+# ---- fuzzing: libFuzzer targets (clang) for the PLOT3D, VTK XML, CGNS and
+# config readers, tests/fuzz/; `make fuzz` runs them at once for FUZZ_SECONDS each
 # (nice 10) and writes results/fuzz/summary.md's numbers to build-fuzz/.
 FUZZ_CC      ?= clang
 FUZZ_BUILD   ?= build-fuzz
@@ -108,9 +108,9 @@ FUZZ_SRC      = $(LIB_SRC) harness/config.c
 
 $(FUZZ_BUILD)/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_SRC) $(wildcard renderer/*.h harness/*.h tests/fuzz/*.h) | depcheck
 	@mkdir -p $(dir $@)
-	$(FUZZ_CC) -g -O1 $(FUZZ_SAN) -std=gnu11 -pthread -Irenderer -Iharness -Itests/fuzz -o $@ $< $(FUZZ_SRC) -lpng -linih -lm
+	$(FUZZ_CC) -g -O1 $(FUZZ_SAN) -std=gnu11 -pthread -Irenderer -Iharness -Itests/fuzz -o $@ $< $(FUZZ_SRC) -lcgns -lexpat -lz -lpng -linih -lm
 
-fuzz-build: $(FUZZ_BUILD)/fuzz_plot3d $(FUZZ_BUILD)/fuzz_config
+fuzz-build: $(FUZZ_BUILD)/fuzz_plot3d $(FUZZ_BUILD)/fuzz_config $(FUZZ_BUILD)/fuzz_vts $(FUZZ_BUILD)/fuzz_cgns
 
 fuzz: fuzz-build
 	FUZZ_SECONDS=$(FUZZ_SECONDS) sh tests/fuzz/run.sh $(FUZZ_BUILD)

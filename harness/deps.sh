@@ -1,7 +1,7 @@
 #!/bin/sh
 # deps.sh -- the Debian packages pvolvis needs.  "check" exits 0 when all are
 # installed; "install" installs the missing ones with apt-get (idempotent).
-PKGS="libembree-dev libpng-dev libinih-dev libcmocka-dev gnuplot-nox libopenmpi-dev openmpi-bin clang libclang-rt-14-dev"
+PKGS="libcgns-dev libexpat1-dev zlib1g-dev libembree-dev libpng-dev libinih-dev libcmocka-dev gnuplot-nox libopenmpi-dev openmpi-bin clang libclang-rt-14-dev"
 missing=""
 for p in $PKGS; do
   dpkg -s "$p" >/dev/null 2>&1 || missing="$missing $p"

@@ -70,4 +70,15 @@
 /* Error message buffer. */
 #define PV_ERR_MAX          1024
 
+/* Multi-block data sets (dataset.c, cgns.c, vts.c): the most blocks of one
+   file, and the longest block or array name kept. */
+#define PV_MAX_BLOCKS       4096
+#define PV_NAME_MAX         64
+/* VTK XML: the uncompressed size of one zlib block written (VTK's
+   vtkZLibDataCompressor default), the longest XML head read before the
+   appended data, and the most data arrays of one piece. */
+#define PV_VTK_ZBLOCK       32768
+#define PV_VTK_HEAD_MAX     (1L << 24)
+#define PV_VTK_MAX_ARRAYS   256
+
 #endif

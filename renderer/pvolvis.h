@@ -156,6 +156,117 @@ pvField *pvFieldNew(int ni, int nj, int nk);
 void pvFieldRange(pvField *f);
 void pvFieldNix(pvField *f);
 
+/* -------------------------------------------------------------- dataset.c */
+
+/* A named point array of a block: ncomp (1 or 3) floats per point,
+   components interleaved, points i fastest. */
+typedef struct {
+  char name[PV_NAME_MAX];
+  int ncomp;
+  float *v;
+} pvArray;
+
+/* One block (CGNS zone, VTK piece, PLOT3D grid): its grid (IBLANK in
+   grid->iblank) and point arrays. */
+typedef struct {
+  char name[PV_NAME_MAX];
+  pvGrid *grid;
+  int narr;
+  pvArray *arr;
+} pvBlock;
+
+/* A multi-block data set, and the PLOT3D q header's four reals (first
+   block's; 0 where the file has none). */
+typedef struct {
+  int nb;
+  pvBlock *block;
+  double fsmach, alpha, re, time;
+} pvDataset;
+
+/* File formats, told apart by content (pvFormatDetect). */
+typedef enum {
+  PV_FMT_UNKNOWN = 0,
+  PV_FMT_PLOT3D,
+  PV_FMT_CGNS,
+  PV_FMT_VTS,
+  PV_FMT_VTM
+} pvFormat;
+
+pvDataset *pvDatasetNew(int nb);
+void pvDatasetNix(pvDataset *d);
+/* A new array of block b (its grid set), uninitialised; NULL on failure. */
+float *pvBlockArrayAdd(pvBlock *b, const char *name, int ncomp);
+const pvArray *pvBlockArrayFind(const pvBlock *b, const char *name);
+/* The conserved variables rho, rho u, rho v, rho w, rho e0 of block b by
+   their SIDS names (Density, MomentumX/Y/Z, EnergyStagnationDensity) or
+   VTK's PLOT3D reader's (Density, Momentum, StagnationEnergy): value p of
+   variable c is src[c][p * stride[c]].  PV_EFORMAT (no message) if none. */
+int pvBlockConserved(const pvBlock *b, const float *src[5], int stride[5]);
+/* Block `block`'s conserved variables as a PLOT3D solution (what names the
+   source in messages). */
+int pvDatasetSolution(const pvDataset *d, int block, const char *what, pvSolution **out);
+/* Block `block`'s stored scalar point array `name` as a field. */
+int pvDatasetField(const pvDataset *d, int block, const char *name, const char *what, pvField **out);
+/* Add a solution's five variables to block `block` under SIDS names (the
+   q header reals kept from block 0). */
+int pvDatasetAddSolution(pvDataset *d, int block, const pvSolution *s);
+/* Every block of a PLOT3D pair; and the pair written (multi-grid when
+   there are several blocks; lay NULL: plain little-endian float32). */
+int pvDatasetReadPlot3d(const char *xyz, const char *q, pvDataset **out);
+int pvDatasetWritePlot3d(const char *xyz, const char *q, const pvDataset *d, const pvPlot3dLayout *lay);
+const char *pvFormatName(pvFormat f);
+/* The format of file path from its first bytes (HDF5 or ADF signature:
+   CGNS; a VTKFile element: .vts or .vtm by its type; a PLOT3D header). */
+int pvFormatDetect(const char *path, pvFormat *fmt);
+/* Read a file holding geometry and solution (CGNS, .vts, .vtm), format
+   detected; write one (f: PV_FMT_CGNS, VTS or VTM). */
+int pvDatasetRead(const char *path, pvDataset **out);
+int pvDatasetWrite(const char *path, pvFormat f, const pvDataset *d);
+
+/* ----------------------------------------------------------------- cgns.c */
+
+/* CGNS through libcgns: the first base's structured zones (GridCoordinates
+   CoordinateX/Y/Z; every vertex FlowSolution's fields; an integer field
+   IBLANK as the grid's IBLANK; the q header reals from ReferenceState).
+   Nothing is returned unless every zone reads. */
+int pvCgnsRead(const char *path, pvDataset **out);
+/* One base, one structured zone per block, coordinates and a vertex
+   FlowSolution in float32 (3-component arrays as NameX/Y/Z).  Atomic. */
+int pvCgnsWrite(const char *path, const pvDataset *d);
+
+/* ------------------------------------------------------------------ vts.c */
+
+/* VTK XML StructuredGrid (.vts) through expat and zlib: ascii, binary
+   (base64) and appended (raw or base64) data, uncompressed or
+   vtkZLibDataCompressor, UInt32 or UInt64 headers, either byte order;
+   Float32/Float64 points and point arrays, Int32/Int64/UInt8 IBLANK. */
+int pvVtsRead(const char *path, pvDataset **out);
+int pvVtsReadMem(const void *buf, size_t n, const char *name, pvDataset **out);
+
+/* VTK XML multiblock (.vtm): every DataSet's .vts file (relative to the
+   .vtm's folder), nested Blocks flattened in order. */
+int pvVtmRead(const char *path, pvDataset **out);
+int pvVtmReadMem(const void *buf, size_t n, const char *name, const char *dir, pvDataset **out);
+
+/* ------------------------------------------------------------- vtswrite.c */
+
+/* Encodings of pvVtsWrite (or'ed; 0: appended raw data, zlib-compressed,
+   UInt64 headers: VTK 9.1's writer with EncodeAppendedData off and
+   HeaderType UInt64). */
+#define PV_VTS_BINARY   1  /* inline base64 instead of appended */
+#define PV_VTS_ASCII    2  /* inline text (%.9g float32, %.17g float64) */
+#define PV_VTS_NOZLIB   4  /* no compression */
+#define PV_VTS_HEADER32 8  /* UInt32 size headers */
+/* Write block `block` of d, little-endian, the SIDS conserved variables as
+   VTK's PLOT3D reader names them (Density, Momentum, StagnationEnergy),
+   IBLANK as an Int32 point array, the q header reals as FieldData
+   Properties (FSMACH, ALPHA, RE, TIME, Float64), as VTK's PLOT3D reader
+   names them.  Atomic. */
+int pvVtsWrite(const char *path, const pvDataset *d, int block, int enc);
+/* PATH.vtm and, beside it, folder PATH (without .vtm) with PATH_b.vts per
+   block; the .vts files first, the .vtm last, each atomic. */
+int pvVtmWrite(const char *path, const pvDataset *d);
+
 /* ---------------------------------------------------------------- synth.c */
 
 /* The synthetic blunt-fin-style grid and solution (the embedded default):

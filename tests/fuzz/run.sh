@@ -1,12 +1,14 @@
 #!/bin/sh
-# run.sh -- `make fuzz`: the two libFuzzer targets, the PLOT3D reader
-# (fuzz_plot3d) and the config reader (fuzz_config), run at once for
+# run.sh -- `make fuzz`: the libFuzzer targets, the PLOT3D reader
+# (fuzz_plot3d), the config reader (fuzz_config), the VTK XML readers
+# (fuzz_vts) and the CGNS reader (fuzz_cgns), run at once for
 # FUZZ_SECONDS each (default 600), at nice 10 (the machine is shared), each
 # from its seed corpus (tests/fuzz/corpus_*; read-only) into a working
 # corpus under BUILD (build-fuzz/work_*), with a 10 s per-input timeout and
 # a 2 GiB memory limit.  Findings (crash-*, leak-*, timeout-*, oom-*) land
 # in BUILD/artifacts_*/; each must become a regression file in
-# tests/fuzz/regressions/{plot3d,config}/, replayed by tests/test_badinput.c.
+# tests/fuzz/regressions/{plot3d,config,vts,cgns}/, replayed by
+# tests/test_badinput.c and tests/test_formats.c.
 # Prints, per target, the time, executions, coverage and findings (the
 # numbers results/fuzz/summary.md records) and exits non-zero if anything
 # was found.
@@ -17,20 +19,22 @@
 B=${1:-build-fuzz}
 S=${FUZZ_SECONDS:-600}
 found=0
-for t in plot3d config; do
+for t in plot3d config vts cgns; do
   [ -x "$B/fuzz_$t" ] || { echo "run.sh: $B/fuzz_$t missing: run make fuzz-build first"; exit 2; }
   mkdir -p "$B/work_$t" "$B/artifacts_$t"
   opts="-max_total_time=$S -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix=$B/artifacts_$t/"
   case $t in
     plot3d) opts="$opts -max_len=8192" ;;
     config) opts="$opts -max_len=4096 -dict=tests/fuzz/config.dict" ;;
+    vts) opts="$opts -max_len=16384" ;;
+    cgns) opts="$opts -max_len=65536" ;;
   esac
   echo "fuzz_$t: $S s, log $B/fuzz_$t.log"
   # shellcheck disable=SC2086
   nice -n 10 "$B/fuzz_$t" $opts "$B/work_$t" "tests/fuzz/corpus_$t" > "$B/fuzz_$t.log" 2>&1 &
 done
 wait
-for t in plot3d config; do
+for t in plot3d config vts cgns; do
   log=$B/fuzz_$t.log
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -n 1)
   secs=$(sed -n 's/^Done [0-9]* runs in \([0-9]*\) second.*/\1/p' "$log" | tail -n 1)

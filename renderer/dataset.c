@@ -1,0 +1,331 @@
+/*
+** dataset.c -- multi-block data sets: the blocks of one CFD solution, each a
+** structured grid with named point arrays, as CGNS zones, VTK structured
+** pieces and PLOT3D blocks hold them; conversion to and from the PLOT3D
+** conserved variables, a stored scalar picked by name, and the format of a
+** file detected from its first bytes.
+*/
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "pvolvis.h"
+
+/* The conserved variables under the two naming schemes: CGNS SIDS
+   (five scalars) and VTK's PLOT3D reader (Momentum a 3-vector). */
+static const char *const sidsName[5] = {"Density", "MomentumX", "MomentumY", "MomentumZ",
+                                        "EnergyStagnationDensity"};
+
+pvDataset *pvDatasetNew(int nb) {
+  pvDataset *d;
+  if (nb < 1 || nb > PV_MAX_BLOCKS) {
+    pvErrSet(PV_EFORMAT, "data set of %d blocks: expected 1 to %d", nb, PV_MAX_BLOCKS);
+    return NULL;
+  }
+  if (!(d = pvCalloc(1, sizeof *d, "data set"))) return NULL;
+  if (!(d->block = pvCalloc((size_t)nb, sizeof *d->block, "data set blocks"))) {
+    free(d);
+    return NULL;
+  }
+  d->nb = nb;
+  return d;
+}
+
+void pvDatasetNix(pvDataset *d) {
+  if (!d) return;
+  for (int b = 0; b < d->nb; b++) {
+    pvGridNix(d->block[b].grid);
+    for (int a = 0; a < d->block[b].narr; a++) free(d->block[b].arr[a].v);
+    free(d->block[b].arr);
+  }
+  free(d->block);
+  free(d);
+}
+
+float *pvBlockArrayAdd(pvBlock *b, const char *name, int ncomp) {
+  pvArray *na;
+  size_t n;
+  if (!b->grid) {
+    pvErrSet(PV_EINTERNAL, "array '%s' added to a block without a grid", name);
+    return NULL;
+  }
+  if (ncomp != 1 && ncomp != 3) {
+    pvErrSet(PV_EFORMAT, "array '%s' has %d components: expected 1 or 3", name, ncomp);
+    return NULL;
+  }
+  if (pvBlockArrayFind(b, name)) {
+    pvErrSet(PV_EFORMAT, "array '%s' given twice in one block: expected each name once", name);
+    return NULL;
+  }
+  if (b->narr >= PV_VTK_MAX_ARRAYS) {
+    pvErrSet(PV_EFORMAT, "more than %d arrays in one block", PV_VTK_MAX_ARRAYS);
+    return NULL;
+  }
+  if (!(na = realloc(b->arr, (size_t)(b->narr + 1) * sizeof *na))) {
+    pvErrSet(PV_ERESOURCE, "cannot grow the array list of a block");
+    return NULL;
+  }
+  b->arr = na;
+  n = pvGridPoints(b->grid);
+  memset(&na[b->narr], 0, sizeof *na);
+  snprintf(na[b->narr].name, sizeof na[b->narr].name, "%s", name);
+  na[b->narr].ncomp = ncomp;
+  if (!(na[b->narr].v = pvMalloc(n * (size_t)ncomp, sizeof(float), name))) return NULL;
+  return na[b->narr++].v;
+}
+
+const pvArray *pvBlockArrayFind(const pvBlock *b, const char *name) {
+  for (int a = 0; a < b->narr; a++)
+    if (!strcmp(b->arr[a].name, name)) return &b->arr[a];
+  return NULL;
+}
+
+/* The five conserved variables of block b: src[c][p * stride[c]]. */
+int pvBlockConserved(const pvBlock *b, const float *src[5], int stride[5]) {
+  const pvArray *a[5], *mom = pvBlockArrayFind(b, "Momentum"), *e = pvBlockArrayFind(b, "StagnationEnergy");
+  int sids = 1;
+  for (int c = 0; c < 5; c++) {
+    a[c] = pvBlockArrayFind(b, sidsName[c]);
+    if (!a[c] || a[c]->ncomp != 1) sids = 0;
+  }
+  if (sids) {
+    for (int c = 0; c < 5; c++) { src[c] = a[c]->v; stride[c] = 1; }
+    return PV_OK;
+  }
+  if (a[0] && a[0]->ncomp == 1 && mom && mom->ncomp == 3 && e && e->ncomp == 1) {
+    src[0] = a[0]->v; stride[0] = 1;
+    for (int c = 0; c < 3; c++) { src[1 + c] = mom->v + c; stride[1 + c] = 3; }
+    src[4] = e->v; stride[4] = 1;
+    return PV_OK;
+  }
+  return PV_EFORMAT;
+}
+
+/* "Density, Momentum (3), ..." into buf. */
+static const char *arrayList(const pvBlock *b, char *buf, size_t n) {
+  size_t len = 0;
+  buf[0] = 0;
+  for (int a = 0; a < b->narr && len + 1 < n; a++)
+    len += (size_t)snprintf(buf + len, n - len, "%s%s%s", a ? ", " : "", b->arr[a].name,
+                            b->arr[a].ncomp == 3 ? " (3 components)" : "");
+  if (!b->narr) snprintf(buf, n, "none");
+  return buf;
+}
+
+int pvDatasetSolution(const pvDataset *d, int block, const char *what, pvSolution **out) {
+  const pvBlock *b;
+  const float *src[5];
+  int stride[5];
+  pvSolution *s;
+  size_t n;
+  char list[512];
+  *out = NULL;
+  if (block < 0 || block >= d->nb)
+    return pvErrSet(PV_EUSAGE, "%s: block %d: expected 0 to %d", what, block, d->nb - 1);
+  b = &d->block[block];
+  if (pvBlockConserved(b, src, stride))
+    return pvErrSet(PV_EFORMAT,
+                    "%s: block %d (%s) has no conserved variables: expected point arrays Density, MomentumX, MomentumY, "
+                    "MomentumZ, EnergyStagnationDensity (CGNS SIDS) or Density, Momentum, StagnationEnergy (VTK), "
+                    "found %s", what, block, b->name, arrayList(b, list, sizeof list));
+  if (!(s = pvSolutionNew(b->grid->ni, b->grid->nj, b->grid->nk))) return PV_ERESOURCE;
+  n = pvGridPoints(b->grid);
+  for (int c = 0; c < 5; c++)
+    for (size_t p = 0; p < n; p++) s->q[(size_t)c * n + p] = src[c][p * (size_t)stride[c]];
+  s->fsmach = d->fsmach;
+  s->alpha = d->alpha;
+  s->re = d->re;
+  s->time = d->time;
+  *out = s;
+  return PV_OK;
+}
+
+int pvDatasetField(const pvDataset *d, int block, const char *name, const char *what, pvField **out) {
+  const pvBlock *b;
+  const pvArray *a;
+  pvField *f;
+  char list[512];
+  *out = NULL;
+  if (block < 0 || block >= d->nb)
+    return pvErrSet(PV_EUSAGE, "%s: block %d: expected 0 to %d", what, block, d->nb - 1);
+  b = &d->block[block];
+  a = pvBlockArrayFind(b, name);
+  if (!a || a->ncomp != 1)
+    return pvErrSet(PV_ECONFIG, "%s: block %d (%s): [grid] array '%s': expected the name of a stored scalar point array, "
+                    "found %s%s", what, block, b->name, name, a ? "a 3-component array; the arrays are " : "arrays ",
+                    arrayList(b, list, sizeof list));
+  if (!(f = pvFieldNew(b->grid->ni, b->grid->nj, b->grid->nk))) return PV_ERESOURCE;
+  memcpy(f->v, a->v, pvGridPoints(b->grid) * sizeof(float));
+  pvFieldRange(f);
+  *out = f;
+  return PV_OK;
+}
+
+int pvDatasetAddSolution(pvDataset *d, int block, const pvSolution *s) {
+  pvBlock *b = &d->block[block];
+  size_t n = pvGridPoints(b->grid);
+  if (s->ni != b->grid->ni || s->nj != b->grid->nj || s->nk != b->grid->nk)
+    return pvErrSet(PV_EFORMAT, "block %d: solution is %d x %d x %d but the grid is %d x %d x %d: expected the same "
+                    "dimensions", block, s->ni, s->nj, s->nk, b->grid->ni, b->grid->nj, b->grid->nk);
+  for (int c = 0; c < 5; c++) {
+    float *v = pvBlockArrayAdd(b, sidsName[c], 1);
+    if (!v) return pvErrMsg()[0] ? PV_ERESOURCE : PV_EINTERNAL;
+    memcpy(v, s->q + (size_t)c * n, n * sizeof(float));
+  }
+  if (block == 0) {
+    d->fsmach = s->fsmach;
+    d->alpha = s->alpha;
+    d->re = s->re;
+    d->time = s->time;
+  }
+  return PV_OK;
+}
+
+int pvDatasetReadPlot3d(const char *xyz, const char *q, pvDataset **out) {
+  pvPlot3dLayout lg, lq;
+  int dims[3], rc;
+  pvDataset *d;
+  *out = NULL;
+  if ((rc = pvPlot3dReadDims(xyz, 0, 0, dims, &lg))) return rc;
+  if ((rc = pvPlot3dReadDims(q, 1, 0, dims, &lq))) return rc;
+  if (lg.nblocks != lq.nblocks)
+    return pvErrSet(PV_EFORMAT, "%s: solution has %d blocks but the grid %s has %d: expected the same blocks", q,
+                    lq.nblocks, xyz, lg.nblocks);
+  if (!(d = pvDatasetNew(lg.nblocks))) return PV_EFORMAT;
+  for (int b = 0; b < d->nb; b++) {
+    pvSolution *s = NULL;
+    snprintf(d->block[b].name, sizeof d->block[b].name, "Block%d", b + 1);
+    if ((rc = pvPlot3dReadGrid(xyz, b, &d->block[b].grid, NULL))) goto fail;
+    if ((rc = pvPlot3dReadSolution(q, b, &s, NULL))) goto fail;
+    rc = pvDatasetAddSolution(d, b, s);
+    pvSolutionNix(s);
+    if (rc) {
+      char m[PV_ERR_MAX];
+      snprintf(m, sizeof m, "%s", pvErrMsg());
+      rc = pvErrSet(rc, "%s: %s", q, m);
+      goto fail;
+    }
+  }
+  *out = d;
+  return PV_OK;
+fail:
+  pvDatasetNix(d);
+  return rc;
+}
+
+int pvDatasetWritePlot3d(const char *xyz, const char *q, const pvDataset *d, const pvPlot3dLayout *lay) {
+  const pvGrid **g = pvCalloc((size_t)d->nb, sizeof *g, "PLOT3D blocks");
+  pvSolution **s = pvCalloc((size_t)d->nb, sizeof *s, "PLOT3D blocks");
+  pvPlot3dLayout l;
+  int rc = PV_OK;
+  if (!g || !s) { free(g); free(s); return PV_ERESOURCE; }
+  if (lay) l = *lay; else memset(&l, 0, sizeof l);
+  l.multiGrid = l.multiGrid || d->nb > 1;
+  for (int b = 0; b < d->nb && !rc; b++) {
+    g[b] = d->block[b].grid;
+    l.iblank = l.iblank || d->block[b].grid->iblank;
+    rc = pvDatasetSolution(d, b, q, &s[b]);
+  }
+  if (!rc && l.iblank) /* every block of an IBLANK file carries IBLANK */
+    for (int b = 0; b < d->nb && !rc; b++)
+      if (!g[b]->iblank)
+        rc = pvErrSet(PV_EFORMAT, "%s: block %d has no IBLANK but another has: expected all or none", xyz, b);
+  if (!rc) rc = pvPlot3dWriteGrids(xyz, g, d->nb, &l);
+  if (!rc) rc = pvPlot3dWriteSolutions(q, (const pvSolution *const *)s, d->nb, &l);
+  for (int b = 0; b < d->nb; b++) pvSolutionNix(s[b]);
+  free(s);
+  free(g);
+  return rc;
+}
+
+/* ---------------------------------------------------------- detection */
+
+const char *pvFormatName(pvFormat f) {
+  static const char *const n[] = {"unknown", "PLOT3D", "CGNS", "VTK XML StructuredGrid (.vts)",
+                                  "VTK XML multiblock (.vtm)"};
+  return f >= 0 && f <= PV_FMT_VTM ? n[f] : n[0];
+}
+
+int pvFormatDetect(const char *path, pvFormat *fmt) {
+  unsigned char buf[4096];
+  size_t n;
+  struct stat st;
+  FILE *fp;
+  *fmt = PV_FMT_UNKNOWN;
+  if (!path || !*path) return pvErrSet(PV_EFILE, "data file name is empty: expected a path");
+  if (!(fp = fopen(path, "rb"))) return pvErrSet(PV_EFILE, "%s: cannot open data file: %s: expected a readable file", path, strerror(errno));
+  if (fstat(fileno(fp), &st) != 0 || !S_ISREG(st.st_mode)) {
+    fclose(fp);
+    return pvErrSet(PV_EFILE, "%s: not a regular file: expected a CGNS, .vts or .vtm file", path);
+  }
+  n = fread(buf, 1, sizeof buf - 1, fp);
+  fclose(fp);
+  buf[n] = 0;
+  /* HDF5 signature (CGNS/HDF5) at 0 or a user-block offset; ADF header */
+  for (size_t off = 0; off + 8 <= n; off = off ? 2 * off : 512)
+    if (!memcmp(buf + off, "\x89HDF\r\n\x1a\n", 8)) { *fmt = PV_FMT_CGNS; return PV_OK; }
+  if (n >= 24 && !memcmp(buf, "@(#)ADF Database Version", 24)) { *fmt = PV_FMT_CGNS; return PV_OK; }
+  {
+    const char *s = (const char *)buf, *v;
+    if (n >= 3 && !memcmp(s, "\xef\xbb\xbf", 3)) s += 3;
+    while (*s == ' ' || *s == '\t' || *s == '\r' || *s == '\n') s++;
+    if (*s == '<' && (v = strstr(s, "<VTKFile"))) {
+      const char *t = strstr(v, "type=");
+      if (t && (!strncmp(t + 6, "StructuredGrid", 14))) { *fmt = PV_FMT_VTS; return PV_OK; }
+      if (t && (!strncmp(t + 6, "vtkMultiBlockDataSet", 20))) { *fmt = PV_FMT_VTM; return PV_OK; }
+    }
+  }
+  {
+    int dims[3];
+    pvPlot3dLayout lay;
+    int q = pvWarnQuiet;
+    pvWarnQuiet = 1;
+    if (pvPlot3dReadDims(path, 0, 0, dims, &lay) == PV_OK || pvPlot3dReadDims(path, 1, 0, dims, &lay) == PV_OK) {
+      pvWarnQuiet = q;
+      *fmt = PV_FMT_PLOT3D;
+      return PV_OK;
+    }
+    pvWarnQuiet = q;
+  }
+  {
+    char shown[40];
+    size_t k = 0;
+    for (size_t p = 0; p < n && p < 16 && k + 4 < sizeof shown; p++)
+      k += (size_t)snprintf(shown + k, sizeof shown - k, "%02x", buf[p]);
+    return pvErrSet(PV_EFORMAT,
+                    "%s: not a known data file: expected CGNS (HDF5 or ADF), a VTK XML StructuredGrid or multiblock "
+                    "file, or PLOT3D; its first bytes are %s%s", path, n ? shown : "(the file is empty)",
+                    n > 16 ? "..." : "");
+  }
+}
+
+int pvDatasetRead(const char *path, pvDataset **out) {
+  pvFormat f;
+  int rc;
+  *out = NULL;
+  if ((rc = pvFormatDetect(path, &f))) return rc;
+  switch (f) {
+  case PV_FMT_CGNS: return pvCgnsRead(path, out);
+  case PV_FMT_VTS: return pvVtsRead(path, out);
+  case PV_FMT_VTM: return pvVtmRead(path, out);
+  case PV_FMT_PLOT3D:
+    return pvErrSet(PV_EUSAGE, "%s: is a PLOT3D file: expected a file holding both geometry and solution (CGNS, "
+                    ".vts, .vtm); give a PLOT3D pair as xyz and q", path);
+  default: return pvErrSet(PV_EINTERNAL, "%s: format not handled", path);
+  }
+}
+
+int pvDatasetWrite(const char *path, pvFormat f, const pvDataset *d) {
+  switch (f) {
+  case PV_FMT_CGNS: return pvCgnsWrite(path, d);
+  case PV_FMT_VTS:
+    if (d->nb != 1)
+      return pvErrSet(PV_EUSAGE, "%s: a .vts file holds one block, the data has %d: expected .vtm", path, d->nb);
+    return pvVtsWrite(path, d, 0, 0);
+  case PV_FMT_VTM: return pvVtmWrite(path, d);
+  default: return pvErrSet(PV_EUSAGE, "%s: cannot write format %s here", path, pvFormatName(f));
+  }
+}
+
