@@ -15,8 +15,11 @@ const pvhFlag pvhSceneFlags[] = {
   {"config", 1, "INI file (configs/*.ini)"},
   {"xyz", 1, "PLOT3D grid file"},
   {"q", 1, "PLOT3D solution file"},
+  {"file", 1, "one CGNS, .vts or .vtm file (geometry and solution; format from its content)"},
   {"block", 1, "block of a multi-grid file (0-based)"},
+  {"blocks", 1, "all | a list like 0,2,4-6 ([grid] blocks)"},
   {"function", 1, "density|pressure|mach|velocity|energy"},
+  {"array", 1, "a stored point scalar by name instead of --function"},
   {"gamma", 1, "ratio of specific heats"},
   {"width", 1, "image width"},
   {"height", 1, "image height"},
@@ -144,8 +147,28 @@ int pvhConfigFromArgs(pvhConfig *c, const pvhArgs *a) {
   if ((v = pvhArg(a, "config")) && (rc = pvhConfigLoad(c, v))) return rc;
   if ((v = pvhArg(a, "xyz"))) snprintf(c->xyz, sizeof c->xyz, "%s", v), c->fallback = 0;
   if ((v = pvhArg(a, "q"))) snprintf(c->q, sizeof c->q, "%s", v), c->fallback = 0;
+  if ((v = pvhArg(a, "file"))) snprintf(c->file, sizeof c->file, "%s", v), c->fallback = 0, c->xyz[0] = c->q[0] = 0;
   if ((c->xyz[0] != 0) != (c->q[0] != 0))
     return pvErrSet(PV_EUSAGE, "flags: --xyz and --q go together: found only %s", c->xyz[0] ? "the grid (xyz)" : "the solution (q)");
+  if (pvhArg(a, "file") && pvhArg(a, "xyz"))
+    return pvErrSet(PV_EUSAGE, "flags: --file and --xyz/--q both name data: expected one of them");
+  if ((pvhArg(a, "xyz")) && c->file[0]) c->file[0] = 0; /* the flags' PLOT3D pair replaces the config's file */
+  if ((v = pvhArg(a, "blocks"))) {
+    int tmp[1];
+    if (pvhParseBlocks(v, PV_MAX_BLOCKS, tmp, 0, "flag '--blocks'") < 0) return pvErrSet(PV_EUSAGE, "%s", pvErrMsg());
+    snprintf(c->blocks, sizeof c->blocks, "%s", v);
+  }
+  if ((v = pvhArg(a, "array"))) {
+    if (!*v || strlen(v) >= sizeof c->array)
+      return pvErrSet(PV_EUSAGE, "flag '--array': expected an array name of 1 to %zu characters, found '%s'",
+                      sizeof c->array - 1, v);
+    snprintf(c->array, sizeof c->array, "%s", v);
+  }
+  /* the inputs: no output of the command may overwrite them */
+  pvOutProtect(c->path);
+  pvOutProtect(c->xyz);
+  pvOutProtect(c->q);
+  pvOutProtect(c->file);
   if ((v = pvhArg(a, "function"))) {
     pvFunction f;
     if (pvFunctionParse(v, &f)) return pvErrSet(PV_EUSAGE, "flag '--function': %s", pvErrMsg());

@@ -45,6 +45,8 @@ int pvhCmdField(int argc, char **argv) {
   if ((fname = pvhArg(&a, "function")) && pvFunctionParse(fname, &fn)) { rc = pvErrSet(PV_EUSAGE, "flag '--function': %s", pvErrMsg()); goto err; }
   if ((rc = pvhArgDouble(&a, "gamma", 1.0000001, 3, &gamma))) goto err;
   if ((rc = pvhArgInt(&a, "block", 0, 1000000, &block))) goto err;
+  pvOutProtect(xyz);
+  pvOutProtect(q);
   {
     /* reserve the output first: a bad path fails before the reading */
     pvOut probe;

@@ -87,7 +87,7 @@ int pvhCmdRender(int argc, char **argv) {
                   s.cam.height);
     goto err;
   }
-  printf("render: %s, %s, %d x %d, %d thread%s\n", s.source, c.function, s.cam.width, s.cam.height, st.threads, st.threads == 1 ? "" : "s");
+  printf("render: %s, %s, %d x %d, %d thread%s\n", s.source, c.array[0] ? c.array : c.function, s.cam.width, s.cam.height, st.threads, st.threads == 1 ? "" : "s");
   printf("  pixels covered %ld of %ld, walls per ray %.3f, intersections %ld, lost rays %ld\n",
          st.pixels_covered, st.pixels_total, st.walls_per_ray, st.intersections, st.lost_rays);
   printf("  elapsed %.6f s, cpu %.6f s, %.3f ns per intersection (item buffer %.6f s)\n",
@@ -97,7 +97,7 @@ int pvhCmdRender(int argc, char **argv) {
     snprintf(extra, sizeof extra,
              "  \"source\": \"%s\",\n  \"synthetic\": %d,\n  \"function\": \"%s\",\n  \"weighting\": \"%s\",\n"
              "  \"width\": %d,\n  \"height\": %d,\n  \"itembuf_s\": %.6f,\n  \"peak_rss_kib\": %ld",
-             jsonText(s.source, src, sizeof src), s.synthetic, c.function, c.weighting == PV_WEIGHT_EQUAL ? "equal" : "distance",
+             jsonText(s.source, src, sizeof src), s.synthetic, c.array[0] ? c.array : c.function, c.weighting == PV_WEIGHT_EQUAL ? "equal" : "distance",
              s.cam.width, s.cam.height, s.itembuf_s, pvhPeakRSSKiB());
     /* regular files onto their temporaries, then devices, then the renames */
     for (int pass = 0; pass < 2; pass++) {

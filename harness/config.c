@@ -41,6 +41,9 @@ typedef struct {
 static const kDef keys[] = {
   {"grid", "xyz", K_PATH, F(xyz), 0, 0, NULL},
   {"grid", "q", K_PATH, F(q), 0, 0, NULL},
+  {"grid", "file", K_PATH, F(file), 0, 0, NULL},
+  {"grid", "blocks", K_STR, F(blocks), 0, 0, NULL},
+  {"grid", "array", K_STR, F(array), 0, 0, NULL},
   {"grid", "function", K_FUNC, F(function), 0, 0, NULL},
   {"grid", "gamma", K_DOUBLE, F(gamma), 1.0000001, 3, NULL},
   {"grid", "block", K_INT, F(block), 0, 1e6, NULL},
@@ -436,7 +439,67 @@ int pvhConfigLoad(pvhConfig *c, const char *path) {
   if ((c->xyz[0] != 0) != (c->q[0] != 0))
     return pvErrSet(PV_ECONFIG, "%s: [grid] gives %s without %s: expected both xyz and q (or neither, for the synthetic grid)",
                     path, c->xyz[0] ? "xyz" : "q", c->xyz[0] ? "q" : "xyz");
+  if (c->file[0] && c->xyz[0])
+    return pvErrSet(PV_ECONFIG, "%s: [grid] gives both file and xyz/q: expected one data source (file for CGNS, .vts, "
+                    ".vtm; xyz and q for PLOT3D)", path);
+  if (c->blocks[0]) {
+    int tmp[1];
+    /* the syntax now; the indices against the file's block count at load */
+    if (pvhParseBlocks(c->blocks, PV_MAX_BLOCKS, tmp, 0, path) < 0) return PV_ECONFIG;
+  }
   return PV_OK;
+}
+
+int pvhParseBlocks(const char *s, int nb, int *out, int max, const char *what) {
+  const char *p = s;
+  int n = 0;
+  unsigned char *seen;
+  if (!s || !*s) { pvErrSet(PV_ECONFIG, "%s: [grid] blocks is empty: expected all or a list like 0,2,4-6", what); return -1; }
+  if (!strcmp(s, "all")) {
+    for (int b = 0; b < nb && n < max; b++) out[n++] = b;
+    return nb;
+  }
+  if (!(seen = calloc((size_t)nb + 1, 1))) { pvErrSet(PV_ERESOURCE, "%s: [grid] blocks: out of memory", what); return -1; }
+  while (*p) {
+    char *end;
+    long a, b;
+    while (*p == ' ') p++;
+    a = strtol(p, &end, 10);
+    if (end == p || !isdigit((unsigned char)*p)) goto bad;
+    p = end;
+    b = a;
+    if (*p == '-') {
+      p++;
+      if (!isdigit((unsigned char)*p)) goto bad;
+      b = strtol(p, &end, 10);
+      p = end;
+    }
+    if (b < a || b >= nb) {
+      pvErrSet(PV_ECONFIG, "%s: [grid] blocks '%s': %ld-%ld: expected blocks 0 to %d, low to high", what, s, a, b, nb - 1);
+      free(seen);
+      return -1;
+    }
+    for (long v = a; v <= b; v++) {
+      if (seen[v]) {
+        pvErrSet(PV_ECONFIG, "%s: [grid] blocks '%s': block %ld given twice: expected each block once", what, s, v);
+        free(seen);
+        return -1;
+      }
+      seen[v] = 1;
+      if (n < max) out[n] = (int)v;
+      n++;
+    }
+    while (*p == ' ') p++;
+    if (*p == ',') p++;
+    else if (*p) goto bad;
+  }
+  free(seen);
+  return n;
+bad:
+  free(seen);
+  pvErrSet(PV_ECONFIG, "%s: [grid] blocks '%s': expected all or block indices and ranges like 0,2,4-6, found '%s'", what,
+           s, p);
+  return -1;
 }
 
 int pvhParseProcs(const char *s, int *out, int max, const char *what) {

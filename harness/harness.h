@@ -16,6 +16,10 @@ typedef struct {
   char name[128];          /* its base name without .ini ("default") */
   /* [grid] */
   char xyz[PV_PATH_MAX], q[PV_PATH_MAX]; /* resolved paths ("" = synthetic) */
+  char file[PV_PATH_MAX];  /* one file with geometry and solution (CGNS,
+                              .vts, .vtm; format from its content), or "" */
+  char blocks[256];        /* "all" or a list like 0,2,4-6 ("" = block) */
+  char array[PV_NAME_MAX]; /* a stored point scalar by name ("" = function) */
   char function[32];       /* derived field name */
   double gamma;
   int block;               /* 0-based block of a multi-grid file */
@@ -50,6 +54,11 @@ int pvhConfigLoad(pvhConfig *c, const char *path);
 /* Parse a processor list like "1-8", "1,2,4" or "1-4,8,16" into out (at
    most max values, increasing or not); returns the count or -1. */
 int pvhParseProcs(const char *s, int *out, int max, const char *what);
+
+/* The blocks a [grid] blocks value selects of nb ("all", or indices and
+   ranges like 0,2,4-6, each once): their count into out (at most max),
+   or -1 with a PV_ECONFIG message naming what. */
+int pvhParseBlocks(const char *s, int nb, int *out, int max, const char *what);
 
 /* Parse "NIxNJxNK" with each in [lo, hi]; 0 or -1. */
 int pvhParseDims(const char *v, int lo, int hi, int out[3]);
@@ -292,5 +301,8 @@ int pvhCmdBench(int argc, char **argv);     /* cmd_bench.c */
 int pvhCmdValidate(int argc, char **argv);  /* cmd_validate.c */
 int pvhCmdHardcases(int argc, char **argv); /* cmd_hardcases.c */
 int pvhCmdAccuracy(int argc, char **argv);  /* cmd_accuracy.c */
+int pvhCmdConvert(int argc, char **argv);   /* cmd_convert.c */
+/* The format an output file name asks for (.cgns, .vts, .vtm). */
+int pvhFormatFromName(const char *path, pvFormat *f); /* cmd_convert.c */
 
 #endif

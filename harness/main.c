@@ -15,7 +15,8 @@ typedef struct {
 static const command commands[] = {
   {"render", pvhCmdRender, "render one image (PNG) and its statistics"},
   {"field", pvhCmdField, "write a derived field as raw float32"},
-  {"gen", pvhCmdGen, "write the synthetic blunt-fin grid as PLOT3D"},
+  {"gen", pvhCmdGen, "write the synthetic blunt-fin grid (PLOT3D, CGNS, .vts, .vtm; one or N blocks)"},
+  {"convert", pvhCmdConvert, "convert a data set between PLOT3D, CGNS, .vts and .vtm"},
   {"sweep", pvhCmdSweep, "time a render over processor counts; table, plots, env (results/NAME/)"},
   {"validate", pvhCmdValidate, "check the traversal ray by ray against an Embree reference"},
   {"accuracy", pvhCmdAccuracy, "speed against error of the walk's modes vs a converged reference (results/accuracy/)"},

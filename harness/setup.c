@@ -117,6 +117,64 @@ static int opacityZeroOver(const pvTransfer *tf, double lo, double hi) {
 
 static int setView(pvhScene *s, const pvView *v, int warn);
 
+/* The one block the config selects of nb: [grid] blocks (which must name
+   one here), else [grid] block. */
+static int pickBlock(const pvhConfig *c, int nb, const char *src, int *block) {
+  const char *where = c->path[0] ? c->path : "flags";
+  *block = c->block;
+  if (c->blocks[0]) {
+    int sel[2], n = pvhParseBlocks(c->blocks, nb, sel, 2, where);
+    if (n < 0) return PV_ECONFIG;
+    if (n != 1)
+      return pvErrSet(PV_ECONFIG, "%s: [grid] blocks '%s' selects %d of %s's %d blocks: expected one block (a scene "
+                      "renders one block of a multi-block set)", where, c->blocks, n, src, nb);
+    *block = sel[0];
+  }
+  if (*block >= nb)
+    return pvErrSet(PV_EUSAGE, "%s: block %d: expected 0 to %d (the file has %d block%s) (the block is --block or "
+                    "[grid] block%s%s)", src, *block, nb - 1, nb, nb == 1 ? "" : "s", c->path[0] ? " in " : "", c->path);
+  return PV_OK;
+}
+
+/* A stored array by name as the scene's field (block `block` of d). */
+static int arrayField(pvhScene *s, const pvDataset *d, int block, const pvhConfig *c, const char *src) {
+  int rc = pvDatasetField(d, block, c->array, src, &s->field);
+  if (rc) return rc;
+  for (size_t p = 0; p < pvGridPoints(s->grid); p++)
+    if (!isfinite(s->field->v[p]))
+      return pvErrSet(PV_EFORMAT, "%s: array '%s' has a value that is not finite (point %zu, %g): expected finite values",
+                      src, c->array, p, (double)s->field->v[p]);
+  return PV_OK;
+}
+
+/* Data from [grid] file: the selected block's grid, and its solution (for
+   [grid] function) or stored array ([grid] array). */
+static int loadFile(pvhScene *s, const pvhConfig *c) {
+  pvDataset *d = NULL;
+  int rc, block, quiet = pvWarnQuiet;
+  if ((rc = pvDatasetRead(c->file, &d))) return rc;
+  for (int b = 0; b < d->nb; b++) pvOutProtect(d->block[b].file);
+  if ((rc = pickBlock(c, d->nb, c->file, &block))) goto done;
+  {
+    const pvGrid *g = d->block[block].grid;
+    if ((rc = memoryCheck(g->ni, g->nj, g->nk, c->file))) goto done;
+  }
+  s->grid = d->block[block].grid;
+  d->block[block].grid = NULL;
+  if ((rc = finiteGrid(s->grid, c->file))) goto done;
+  d->block[block].grid = s->grid; /* for the lookups below; taken back after */
+  if (c->array[0]) rc = arrayField(s, d, block, c, c->file);
+  else if (!(rc = pvDatasetSolution(d, block, c->file, &s->sol))) rc = finiteSolution(s->sol, c->file);
+  d->block[block].grid = NULL;
+  if (!rc)
+    snprintf(s->source, sizeof s->source, "%s%s%.*s", c->file, d->nb > 1 ? " block " : "", d->nb > 1 ? 64 : 0,
+             d->block[block].name);
+done:
+  pvWarnQuiet = quiet;
+  pvDatasetNix(d);
+  return rc;
+}
+
 int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
   int rc;
   pvFunction fn;
@@ -129,8 +187,17 @@ int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
            c->path[0] ? c->path : "flags", access(c->xyz, R_OK) ? c->xyz : c->q, c->dims[0], c->dims[1], c->dims[2]);
     useFiles = 0;
   }
-  if (useFiles) {
-    if ((rc = pvhReadPlot3d(c->xyz, c->q, c->block, &s->grid, &s->sol))) goto blockfail;
+  if (c->file[0]) {
+    if ((rc = loadFile(s, c))) goto fail;
+  } else if (useFiles) {
+    int block = c->block;
+    if (c->blocks[0]) {
+      int dims[3];
+      pvPlot3dLayout lay;
+      if ((rc = pvPlot3dReadDims(c->xyz, 0, 0, dims, &lay))) goto fail;
+      if ((rc = pickBlock(c, lay.nblocks, c->xyz, &block))) goto fail;
+    }
+    if ((rc = pvhReadPlot3d(c->xyz, c->q, block, &s->grid, &s->sol))) goto blockfail;
     snprintf(s->source, sizeof s->source, "%s + %s", c->xyz, c->q);
   } else {
     char what[PV_PATH_MAX + 16];
@@ -140,7 +207,20 @@ int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
     s->synthetic = 1;
     snprintf(s->source, sizeof s->source, "synthetic blunt fin %dx%dx%d", c->dims[0], c->dims[1], c->dims[2]);
   }
-  if ((rc = pvFieldDerive(s->sol, fn, c->gamma, &s->field))) goto fail;
+  if (c->array[0] && !s->field) {
+    /* a stored array of a PLOT3D pair or the synthetic grid: its conserved
+       variables under their SIDS names */
+    pvDataset *d = pvDatasetNew(1);
+    if (!d) { rc = PV_ERESOURCE; goto fail; }
+    d->block[0].grid = s->grid;
+    rc = pvDatasetAddSolution(d, 0, s->sol);
+    if (!rc) rc = arrayField(s, d, 0, c, s->source);
+    d->block[0].grid = NULL;
+    pvDatasetNix(d);
+    if (rc) goto fail;
+  } else if (!c->array[0] && (rc = pvFieldDerive(s->sol, fn, c->gamma, &s->field))) {
+    goto fail;
+  }
   if ((rc = pvFacePlanesNew(s->grid, &s->planes))) goto fail;
   if (s->grid->iblank && !(s->blank = pvCellBlankNew(s->grid))) { rc = PV_ERESOURCE; goto fail; }
   memset(&s->tf, 0, sizeof s->tf);
@@ -149,7 +229,8 @@ int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
   if (opacityZeroOver(&s->tf, s->field->vmin, s->field->vmax)) {
     rc = pvErrSet(PV_ECONFIG,
                   "%s: [transfer] opacity is zero over the whole range of the %s field, [%g, %g]: the image would be black: "
-                  "expected an opacity above 0 somewhere in that range", c->path[0] ? c->path : "config", c->function,
+                  "expected an opacity above 0 somewhere in that range", c->path[0] ? c->path : "config",
+                  c->array[0] ? c->array : c->function,
                   s->field->vmin, s->field->vmax);
     goto fail;
   }

@@ -39,6 +39,7 @@ void pvDatasetNix(pvDataset *d) {
     pvGridNix(d->block[b].grid);
     for (int a = 0; a < d->block[b].narr; a++) free(d->block[b].arr[a].v);
     free(d->block[b].arr);
+    free(d->block[b].file);
   }
   free(d->block);
   free(d);

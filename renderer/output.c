@@ -18,6 +18,8 @@
 **     them before the signal takes its default action, so an interrupted
 **     run leaves neither a partial final file nor a temporary.  Only
 **     SIGKILL (or a crash) can leave a PATH.tmpXXXXXX behind.
+**   - An output that is one of the inputs named by pvOutProtect (the same
+**     device and inode) is refused before anything is written.
 **   - Every failure is PV_EOUTPUT with one message naming the final path,
 **     what was expected and the system's reason (ENOSPC: disk full).
 */
@@ -91,6 +93,56 @@ static void slotDrop(const char *name) {
   pthread_mutex_unlock(&slotLock);
 }
 
+/* ------------------------------------------------------ protected inputs */
+
+/* Every block file of the largest .vtm, and the rest of the inputs. */
+#define PROTECT_SLOTS (PV_MAX_BLOCKS + 64)
+
+static struct {
+  dev_t dev;
+  ino_t ino;
+  char *path;
+} prot[PROTECT_SLOTS];
+static int nprot;
+static pthread_mutex_t protLock = PTHREAD_MUTEX_INITIALIZER;
+
+int pvOutProtect(const char *path) {
+  struct stat st;
+  int rc = PV_OK;
+  if (!path || !*path || stat(path, &st) != 0 || !S_ISREG(st.st_mode)) return PV_OK; /* its reader reports it */
+  pthread_mutex_lock(&protLock);
+  if (nprot < PROTECT_SLOTS && (prot[nprot].path = strdup(path))) {
+    prot[nprot].dev = st.st_dev;
+    prot[nprot].ino = st.st_ino;
+    nprot++;
+  } else {
+    rc = pvErrSet(PV_ERESOURCE, "cannot note input '%s' among the %d inputs guarded from being overwritten", path,
+                  nprot);
+  }
+  pthread_mutex_unlock(&protLock);
+  return rc;
+}
+
+void pvOutProtectClear(void) {
+  pthread_mutex_lock(&protLock);
+  while (nprot > 0) free(prot[--nprot].path);
+  pthread_mutex_unlock(&protLock);
+}
+
+/* PV_EOUTPUT if path (existing, regular) is a protected input. */
+static int protectCheck(const char *path, const char *given) {
+  struct stat st;
+  int rc = PV_OK;
+  if (stat(path, &st) != 0 || !S_ISREG(st.st_mode)) return PV_OK;
+  pthread_mutex_lock(&protLock);
+  for (int q = 0; q < nprot && !rc; q++)
+    if (prot[q].dev == st.st_dev && prot[q].ino == st.st_ino)
+      rc = pvErrSet(PV_EOUTPUT, "output '%s' is the input '%s' (the same file): expected an output path that names "
+                    "none of the command's inputs", given, prot[q].path);
+  pthread_mutex_unlock(&protLock);
+  return rc;
+}
+
 /* ------------------------------------------------------------- outputs */
 
 /* The folder part of path, for messages ("." if none). */
@@ -116,6 +168,7 @@ int pvOutOpen(pvOut *o, const char *path) {
     char real[PATH_MAX];
     if (realpath(path, real) && strlen(real) + 16 < sizeof o->path) strcpy(o->path, real);
   }
+  if (protectCheck(o->path, path)) return PV_EOUTPUT;
   if (stat(o->path, &st) == 0) {
     if (S_ISDIR(st.st_mode))
       return pvErrSet(PV_EOUTPUT, "output '%s' is a folder: expected a file name", path);

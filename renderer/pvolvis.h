@@ -173,6 +173,8 @@ typedef struct {
   pvGrid *grid;
   int narr;
   pvArray *arr;
+  char *file;  /* the file it was read from when not the data set's own
+                  (a .vtm's .vts), else NULL */
 } pvBlock;
 
 /* A multi-block data set, and the PLOT3D q header's four reals (first
@@ -266,6 +268,17 @@ int pvVtsWrite(const char *path, const pvDataset *d, int block, int enc);
 /* PATH.vtm and, beside it, folder PATH (without .vtm) with PATH_b.vts per
    block; the .vts files first, the .vtm last, each atomic. */
 int pvVtmWrite(const char *path, const pvDataset *d);
+
+/* ---------------------------------------------------------------- split.c */
+
+/* Cuts per index direction for nb blocks: nb's prime factors, largest
+   first, each given to the direction with the most cells per part. */
+int pvSplitParts(const pvGrid *g, int nb, int parts[3]);
+/* Grid g (and solution s, if not NULL, under SIDS names) cut into
+   parts[0] x parts[1] x parts[2] abutting point-matched blocks, i fastest:
+   block boundaries at cell (c * p) / parts of each direction's c cells,
+   each cut plane of points in the blocks on both sides. */
+int pvSplitGrid(const pvGrid *g, const pvSolution *s, const int parts[3], pvDataset **out);
 
 /* ---------------------------------------------------------------- synth.c */
 
@@ -684,6 +697,11 @@ int pvOutCommit(pvOut *o);
 void pvOutAbort(pvOut *o);
 /* Write a whole buffer atomically. */
 int pvOutWriteAll(const char *path, const void *buf, size_t n);
+/* Name a command's input: from then on pvOutOpen refuses an output that is
+   the same file (same device and inode: through any link or spelling).
+   Clear forgets them all. */
+int pvOutProtect(const char *path);
+void pvOutProtectClear(void);
 
 #ifdef __cplusplus
 }

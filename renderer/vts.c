@@ -637,6 +637,7 @@ static int vtmBuild(VParse *v, const char *dir, pvDataset **out) {
       break;
     }
     d->block[f] = one->block[0];
+    if (!(d->block[f].file = strdup(p))) rc = pvErrSet(PV_ERESOURCE, "%s: cannot copy a file name", v->path);
     if (v->names[f][0]) snprintf(d->block[f].name, sizeof d->block[f].name, "%s", v->names[f]);
     else snprintf(d->block[f].name, sizeof d->block[f].name, "Block%d", f + 1);
     if (f == 0) { d->fsmach = one->fsmach; d->alpha = one->alpha; d->re = one->re; d->time = one->time; }

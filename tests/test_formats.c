@@ -21,7 +21,7 @@
 #include <cgnslib.h>
 #include <dirent.h>
 
-#include "pvolvis.h"
+#include "harness.h"
 #include "testdir.h"
 
 #define FIX "tests/data/vtk91"
@@ -355,6 +355,63 @@ static void test_detect(void **state) {
   refused(FIX "/fin.xyz", PV_EUSAGE);
 }
 
+/* Render the config's scene at 2 threads into a float image. */
+static pvImage *renderConfig(const pvhConfig *c) {
+  pvhScene sc;
+  pvStats st;
+  pvImage *im;
+  if (pvhSceneLoad(&sc, c)) fail_msg("scene: %s", pvErrMsg());
+  im = pvImageNew(sc.cam.width, sc.cam.height);
+  assert_non_null(im);
+  assert_int_equal(pvRender(&sc.sc, 2, im, &st), PV_OK);
+  assert_true(st.pixels_covered > 100);
+  pvhSceneNix(&sc);
+  return im;
+}
+
+/* The same grid read as PLOT3D, CGNS, .vts (ours, and VTK 9.1's in every
+   encoding) and .vtm renders the same float image bitwise; a stored
+   Density array renders as the density function does. */
+static void test_same_image_every_format(void **state) {
+  static const char *const files[] = {"fin.vts", "fin_raw.vts", "fin_binary.vts", "fin_ascii.vts", "fin_raw64.vts",
+                                      "fin.vtm"};
+  pvhConfig c;
+  pvImage *ref, *im;
+  pvDataset *d;
+  size_t bytes;
+  (void)state;
+  pvhConfigDefaults(&c);
+  c.view.width = 96;
+  c.view.height = 72;
+  snprintf(c.xyz, sizeof c.xyz, FIX "/fin.xyz");
+  snprintf(c.q, sizeof c.q, FIX "/fin.q");
+  ref = renderConfig(&c);
+  bytes = 4 * sizeof(float) * (size_t)ref->width * (size_t)ref->height;
+  assert_int_equal(pvDatasetReadPlot3d(c.xyz, c.q, &d), PV_OK);
+  assert_int_equal(pvCgnsWrite(tmpPath("same.cgns"), d), PV_OK);
+  assert_int_equal(pvVtsWrite(tmpPath("same.vts"), d, 0, 0), PV_OK);
+  pvDatasetNix(d);
+  c.xyz[0] = c.q[0] = 0;
+  for (int q = -2; q < (int)(sizeof files / sizeof files[0]); q++) {
+    if (q == -2) snprintf(c.file, sizeof c.file, "%s", tmpPath("same.cgns"));
+    else if (q == -1) snprintf(c.file, sizeof c.file, "%s", tmpPath("same.vts"));
+    else snprintf(c.file, sizeof c.file, FIX "/%s", files[q]);
+    im = renderConfig(&c);
+    if (memcmp(im->rgba, ref->rgba, bytes)) fail_msg("%s: image differs from the PLOT3D pair's", c.file);
+    pvImageNix(im);
+  }
+  pvImageNix(ref);
+  /* array = Density against function = density, from the CGNS file */
+  snprintf(c.file, sizeof c.file, "%s", tmpPath("same.cgns"));
+  snprintf(c.function, sizeof c.function, "density");
+  ref = renderConfig(&c);
+  snprintf(c.array, sizeof c.array, "Density");
+  im = renderConfig(&c);
+  assert_memory_equal(im->rgba, ref->rgba, bytes);
+  pvImageNix(im);
+  pvImageNix(ref);
+}
+
 /* Every fuzz seed and regression file: read, or refused with nothing
    returned; never a crash (the sanitizer builds check the rest). */
 static void test_replay_fuzz_files(void **state) {
@@ -406,6 +463,7 @@ int main(void) {
       cmocka_unit_test(test_bad_cgns),
       cmocka_unit_test(test_detect),
       cmocka_unit_test(test_replay_fuzz_files),
+      cmocka_unit_test(test_same_image_every_format),
   };
   return cmocka_run_group_tests(tests, setupDir, teardownDir);
 }
