@@ -1,11 +1,14 @@
 /*
 ** cgns.c -- CGNS files through libcgns (the CFD General Notation System,
 ** SIDS): the first base's structured zones read as the blocks of a data
-** set (GridCoordinates, vertex FlowSolution fields, an integer IBLANK
+** set (GridCoordinates, float64 ones far from the origin kept relative to
+** their centre as the PLOT3D reader does; vertex FlowSolution fields, an integer IBLANK
 ** field, the PLOT3D q header's reals in ReferenceState), and a data set
 ** written as one base of structured zones in float32.
 */
 #include <errno.h>
+#include <float.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -81,13 +84,50 @@ static int readZone(int fn, int B, int Z, const char *path, pvBlock *blk) {
                     "CoordinateZ", path, zname, nc, !have[0] ? cname[0] : !have[1] ? cname[1] : cname[2]);
   if (!(blk->grid = pvGridNew((int)size[0], (int)size[1], (int)size[2], 0))) return PV_ERESOURCE;
   n = pvGridPoints(blk->grid);
-  if (!(tmp = pvMalloc(n, sizeof(float), "CGNS coordinates"))) return PV_ERESOURCE;
-  for (int a = 0; a < 3; a++) {
-    if (cg_coord_read(fn, B, Z, cname[a], CGNS_ENUMV(RealSingle), rmin, rmax, tmp) != CG_OK) {
-      free(tmp);
-      return cgFail(path, cname[a]);
+  {
+    /* float64 coordinates far from the origin: kept relative to their
+       centre, as the PLOT3D reader does */
+    CGNS_ENUMT(DataType_t) dt[3];
+    int dbl = 0;
+    double *dv;
+    for (int C = 1; C <= nc; C++) {
+      char name[CG_NAME_MAX + 1];
+      CGNS_ENUMT(DataType_t) t;
+      if (cg_coord_info(fn, B, Z, C, &t, name) != CG_OK) return cgFail(path, "coordinate");
+      for (int a = 0; a < 3; a++)
+        if (!strcmp(name, cname[a])) dt[a] = t;
     }
-    for (size_t p = 0; p < n; p++) blk->grid->xyz[3 * p + a] = tmp[p];
+    for (int a = 0; a < 3; a++) dbl |= dt[a] == CGNS_ENUMV(RealDouble);
+    if (!(dv = pvMalloc(3 * n, sizeof(double), "CGNS coordinates"))) return PV_ERESOURCE;
+    if (!(tmp = pvMalloc(n, sizeof(float), "CGNS coordinates"))) { free(dv); return PV_ERESOURCE; }
+    for (int a = 0; a < 3; a++) {
+      int bad = dbl ? cg_coord_read(fn, B, Z, cname[a], CGNS_ENUMV(RealDouble), rmin, rmax, dv + (size_t)a * n)
+                    : cg_coord_read(fn, B, Z, cname[a], CGNS_ENUMV(RealSingle), rmin, rmax, tmp);
+      if (bad != CG_OK) {
+        free(tmp); free(dv);
+        return cgFail(path, cname[a]);
+      }
+      if (!dbl)
+        for (size_t p = 0; p < n; p++) blk->grid->xyz[3 * p + a] = tmp[p];
+    }
+    if (dbl) {
+      double lo[3], hi[3];
+      for (int a = 0; a < 3; a++) {
+        lo[a] = INFINITY; hi[a] = -INFINITY;
+        for (size_t p = 0; p < n; p++) {
+          double x = dv[(size_t)a * n + p];
+          if (isfinite(x)) { if (x < lo[a]) lo[a] = x; if (x > hi[a]) hi[a] = x; }
+        }
+        if (lo[a] > hi[a]) lo[a] = hi[a] = 0;
+      }
+      pvGridRecentre(lo, hi, blk->grid->origin);
+      for (int a = 0; a < 3; a++)
+        for (size_t p = 0; p < n; p++) {
+          double x = dv[(size_t)a * n + p] - blk->grid->origin[a];
+          blk->grid->xyz[3 * p + a] = x > FLT_MAX ? INFINITY : x < -FLT_MAX ? -INFINITY : (float)x;
+        }
+    }
+    free(dv);
   }
   free(tmp);
   if (cg_nsols(fn, B, Z, &ns) != CG_OK) return cgFail(path, "flow solutions");
@@ -190,6 +230,17 @@ static int writeZone(int fn, int B, const pvBlock *blk, const char *path) {
   if (!tmp) return PV_ERESOURCE;
   if (cg_zone_write(fn, B, blk->name[0] ? blk->name : "Zone", size, CGNS_ENUMV(Structured), &Z) != CG_OK) goto cgerr;
   for (int a = 0; a < 3; a++) {
+    if (g->origin[0] != 0 || g->origin[1] != 0 || g->origin[2] != 0) {
+      /* a grid kept relative to an origin: world coordinates in float64 */
+      double *dv = pvMalloc(n, sizeof(double), "CGNS output");
+      int bad;
+      if (!dv) { free(tmp); return PV_ERESOURCE; }
+      for (size_t p = 0; p < n; p++) dv[p] = g->origin[a] + (double)g->xyz[3 * p + a];
+      bad = cg_coord_write(fn, B, Z, CGNS_ENUMV(RealDouble), cname[a], dv, &C) != CG_OK;
+      free(dv);
+      if (bad) goto cgerr;
+      continue;
+    }
     for (size_t p = 0; p < n; p++) tmp[p] = g->xyz[3 * p + a];
     if (cg_coord_write(fn, B, Z, CGNS_ENUMV(RealSingle), cname[a], tmp, &C) != CG_OK) goto cgerr;
   }

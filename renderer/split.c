@@ -69,6 +69,7 @@ int pvSplitGrid(const pvGrid *g, const pvSolution *s, const int parts[3], pvData
           return PV_ERESOURCE;
         }
         np = pvGridPoints(o);
+        memcpy(o->origin, g->origin, sizeof o->origin);
         if (s) {
           static const char *const nm[5] = {"Density", "MomentumX", "MomentumY", "MomentumZ", "EnergyStagnationDensity"};
           for (int c = 0; c < 5; c++)

@@ -528,7 +528,19 @@ static int vtsBuild(VParse *v, const unsigned char *buf, size_t n, pvDataset **o
     if (a->ctx == CTX_POINTS) {
       if (gotPts++ || a->ncomp != 3) { vfail(v, PV_EFORMAT, "Points DataArray '%s' with %d components%s: expected one with 3", a->name, a->ncomp, gotPts > 1 ? " (a second one)" : ""); break; }
       if (decode(v, a, buf, n, count, &val)) break;
-      for (size_t p = 0; p < count; p++) b->grid->xyz[p] = toFloat(val[p]);
+      if (a->tfloat && a->tsize == 8) {
+        /* float64 far from the origin: kept relative to its centre */
+        double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+        for (size_t p = 0; p < count; p++)
+          if (isfinite(val[p])) {
+            if (val[p] < lo[p % 3]) lo[p % 3] = val[p];
+            if (val[p] > hi[p % 3]) hi[p % 3] = val[p];
+          }
+        for (int c = 0; c < 3; c++)
+          if (lo[c] > hi[c]) lo[c] = hi[c] = 0;
+        pvGridRecentre(lo, hi, b->grid->origin);
+      }
+      for (size_t p = 0; p < count; p++) b->grid->xyz[p] = toFloat(val[p] - b->grid->origin[p % 3]);
       free(val);
       continue;
     }

@@ -133,7 +133,7 @@ int pvVtsWrite(const char *path, const pvDataset *d, int block, int enc) {
   WArr w[PV_VTK_MAX_ARRAYS + 8];
   int nw = 0, rc = PV_OK;
   float *mom = NULL;
-  double q4[4];
+  double q4[4], *pts = NULL;
   size_t np;
   pvOut o;
   if (block < 0 || block >= d->nb) return pvErrSet(PV_EINTERNAL, "%s: block %d of %d", path, block, d->nb);
@@ -174,6 +174,12 @@ int pvVtsWrite(const char *path, const pvDataset *d, int block, int enc) {
   }
   w[nw].ctx = "Points"; w[nw].name = "Points"; w[nw].type = "Float32"; w[nw].ncomp = 3; w[nw].count = 3 * np;
   w[nw].v = g->xyz;
+  if (g->origin[0] != 0 || g->origin[1] != 0 || g->origin[2] != 0) {
+    /* a grid kept relative to an origin: world coordinates in float64 */
+    if (!(pts = pvMalloc(3 * np, sizeof(double), "VTK Points"))) { free(mom); return PV_ERESOURCE; }
+    for (size_t p = 0; p < 3 * np; p++) pts[p] = g->origin[p % 3] + (double)g->xyz[p];
+    w[nw].type = "Float64"; w[nw].isDouble = 1; w[nw].v = pts;
+  }
   nw++;
   {
     long long off = 0;
@@ -226,6 +232,7 @@ int pvVtsWrite(const char *path, const pvDataset *d, int block, int enc) {
   }
   for (int a = 0; a < nw; a++) free(w[a].blob);
   free(mom);
+  free(pts);
   return rc;
 }
 

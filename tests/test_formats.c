@@ -212,6 +212,39 @@ static void test_roundtrip_plot3d_cgns_vts_plot3d(void **state) {
   }
 }
 
+/* A grid far from the world's origin (kept relative to one) keeps its
+   origin and world coordinates through CGNS, .vts and .vtm (written in
+   float64 then). */
+static void test_far_origin_roundtrip(void **state) {
+  static const pvFormat fm[3] = {PV_FMT_CGNS, PV_FMT_VTM, PV_FMT_VTS};
+  static const char *const nm[3] = {"far.cgns", "far.vtm", "far.vts"};
+  (void)state;
+  for (int q = 0; q < 3; q++) {
+    pvDataset *d = makeSet(0), *r = NULL;
+    if (fm[q] == PV_FMT_VTS) d->nb = 1;
+    for (int b = 0; b < d->nb; b++) {
+      d->block[b].grid->origin[0] = 1e6;
+      d->block[b].grid->origin[1] = -2.5e6;
+      d->block[b].grid->origin[2] = 3e5;
+    }
+    assert_int_equal(pvDatasetWrite(tmpPath(nm[q]), fm[q], d), PV_OK);
+    if (pvDatasetRead(tmpPath(nm[q]), &r)) fail_msg("%s: %s", nm[q], pvErrMsg());
+    assert_int_equal(r->nb, d->nb);
+    for (int b = 0; b < d->nb; b++) {
+      const pvGrid *g = d->block[b].grid, *h = r->block[b].grid;
+      assert_true(h->origin[0] != 0 && h->origin[1] != 0);
+      for (size_t p = 0; p < 3 * pvGridPoints(g); p++) {
+        double w0 = g->origin[p % 3] + g->xyz[p], w1 = h->origin[p % 3] + h->xyz[p];
+        /* the local floats are rounded again about the reader's own centre */
+        if (fabs(w0 - w1) > 2.5e-7 * (fabs(g->xyz[p]) + fabs(h->xyz[p])) + 1e-9) fail_msg("%s block %d value %zu: %.17g against %.17g", nm[q], b, p, w1, w0);
+      }
+    }
+    if (fm[q] == PV_FMT_VTS) d->nb = 2;
+    pvDatasetNix(r);
+    pvDatasetNix(d);
+  }
+}
+
 static void test_field_by_name(void **state) {
   pvDataset *d = makeSet(0);
   pvField *f = NULL;
@@ -459,6 +492,7 @@ int main(void) {
       cmocka_unit_test(test_cgns_vtm_roundtrip),
       cmocka_unit_test(test_roundtrip_plot3d_cgns_vts_plot3d),
       cmocka_unit_test(test_field_by_name),
+      cmocka_unit_test(test_far_origin_roundtrip),
       cmocka_unit_test(test_bad_vts),
       cmocka_unit_test(test_bad_cgns),
       cmocka_unit_test(test_detect),
