@@ -1,6 +1,7 @@
 /*
-** setup.c -- from a config to a scene ready to render: the data (PLOT3D
-** files, or the synthetic blunt-fin grid), the derived field, the face
+** setup.c -- from a config to a scene ready to render: the data (a PLOT3D
+** pair, one CGNS, .vts or .vtm file, or the synthetic blunt-fin grid; one
+** block of it), the field (derived, or a stored array by name), the face
 ** planes, the transfer functions, the view and its item buffer.
 */
 #include <math.h>

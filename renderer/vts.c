@@ -81,8 +81,8 @@ static int parseExtent(VParse *v, const char *s, int e[6], const char *what) {
     long x;
     errno = 0;
     x = strtol(s, &end, 10);
-    if (end == s || errno || x < INT_MIN / 2 || x > INT_MAX / 2)
-      return vfail(v, PV_EFORMAT, "%s extent '%.60s': expected six integers", what, s);
+    if (end == s || errno || x < -(1L << 24) || x > (1L << 24)) /* no overflow in (hi - lo + 1) products */
+      return vfail(v, PV_EFORMAT, "%s extent '%.60s': expected six integers of at most 2^24 in magnitude", what, s);
     e[q] = (int)x;
     s = end;
   }
@@ -551,7 +551,7 @@ static int vtsBuild(VParse *v, const unsigned char *buf, size_t n, pvDataset **o
       if (decode(v, a, buf, n, count, &val)) break;
       if (!(b->grid->iblank = pvMalloc(np, sizeof(int), "IBLANK"))) { free(val); v->rc = PV_ERESOURCE; break; }
       for (size_t p = 0; p < np; p++)
-        b->grid->iblank[p] = isGhost ? !((int64_t)val[p] & 2) : toInt(val[p]);
+        b->grid->iblank[p] = isGhost ? !(val[p] >= 0 && val[p] < 256 && ((int)val[p] & 2)) : toInt(val[p]);
       if (isGhost) ghost = q;
       free(val);
       continue;

@@ -42,6 +42,7 @@ static unsigned char *readBytes(const char *path, size_t *n) {
   b = malloc((size_t)sz + 1);
   assert_non_null(b);
   assert_int_equal(fread(b, 1, (size_t)sz, fp), (size_t)sz);
+  b[sz] = 0; /* the text fixtures are searched as strings */
   fclose(fp);
   *n = (size_t)sz;
   return b;
@@ -275,7 +276,7 @@ static void refused(const char *path, int code) {
 static const char *edited(const char *fixture, const char *from, const char *to, const char *name) {
   size_t n;
   unsigned char *b = readBytes(fixture, &n), *o;
-  char *at = strstr((char *)b, from);
+  char *at = memmem(b, n, from, strlen(from));
   size_t k;
   assert_non_null(at);
   k = (size_t)(at - (char *)b);

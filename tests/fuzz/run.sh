@@ -27,7 +27,7 @@ for t in plot3d config vts cgns; do
     plot3d) opts="$opts -max_len=8192" ;;
     config) opts="$opts -max_len=4096 -dict=tests/fuzz/config.dict" ;;
     vts) opts="$opts -max_len=16384" ;;
-    cgns) opts="$opts -max_len=65536" ;;
+    cgns) opts="$opts -max_len=65536 -detect_leaks=0" ;;  # libhdf5 leaks on corrupt files
   esac
   echo "fuzz_$t: $S s, log $B/fuzz_$t.log"
   # shellcheck disable=SC2086
