@@ -446,6 +446,37 @@ static void test_same_image_every_format(void **state) {
   pvImageNix(ref);
 }
 
+/* The real NASA blunt fin (when present): PLOT3D, CGNS and .vts give the
+   same float image bitwise. */
+static void test_real_bluntfin_same_image(void **state) {
+  const char *xyz = "../shared/data/bluntfin/bluntfinxyz.bin", *q = "../shared/data/bluntfin/bluntfinq.bin";
+  pvhConfig c;
+  pvDataset *d;
+  pvImage *ref, *im;
+  FILE *fp = fopen(xyz, "rb");
+  (void)state;
+  if (!fp) { print_message("real blunt fin absent: skipped\n"); return; }
+  fclose(fp);
+  pvhConfigDefaults(&c);
+  c.view.width = 80;
+  c.view.height = 60;
+  snprintf(c.xyz, sizeof c.xyz, "%s", xyz);
+  snprintf(c.q, sizeof c.q, "%s", q);
+  ref = renderConfig(&c);
+  assert_int_equal(pvDatasetReadPlot3d(xyz, q, &d), PV_OK);
+  assert_int_equal(pvCgnsWrite(tmpPath("real.cgns"), d), PV_OK);
+  assert_int_equal(pvVtsWrite(tmpPath("real.vts"), d, 0, 0), PV_OK);
+  pvDatasetNix(d);
+  c.xyz[0] = c.q[0] = 0;
+  for (int f = 0; f < 2; f++) {
+    snprintf(c.file, sizeof c.file, "%s", tmpPath(f ? "real.vts" : "real.cgns"));
+    im = renderConfig(&c);
+    if (memcmp(im->rgba, ref->rgba, 4 * sizeof(float) * 80 * 60)) fail_msg("%s: image differs from the PLOT3D pair's", c.file);
+    pvImageNix(im);
+  }
+  pvImageNix(ref);
+}
+
 /* Every fuzz seed and regression file: read, or refused with nothing
    returned; never a crash (the sanitizer builds check the rest). */
 static void test_replay_fuzz_files(void **state) {
@@ -499,6 +530,7 @@ int main(void) {
       cmocka_unit_test(test_detect),
       cmocka_unit_test(test_replay_fuzz_files),
       cmocka_unit_test(test_same_image_every_format),
+      cmocka_unit_test(test_real_bluntfin_same_image),
   };
   return cmocka_run_group_tests(tests, setupDir, teardownDir);
 }
