@@ -18,7 +18,7 @@ OPT      ?= -O2
 CFLAGS   ?= $(OPT) -g -Wall -Wextra
 SAN      ?=
 ALLCFLAGS = $(CFLAGS) $(SAN) -std=gnu11 -pthread -Irenderer -Iharness -Ireference -MMD -MP
-LDLIBS   = -lembree3 -lpng -linih -lm -pthread
+LDLIBS   = -lembree3 -lcgns -lexpat -lz -lpng -linih -lm -pthread
 TESTLIBS = -lcmocka
 
 LIB_SRC  = $(wildcard renderer/*.c)
@@ -77,7 +77,8 @@ test: all $(TEST_BIN)
 # "Sanitizers").
 ASAN_ENV = PV_SANITIZER=asan \
   ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1:strict_string_checks=1:detect_stack_use_after_return=1 \
-  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+  LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp
 TSAN_ENV = PV_SANITIZER=tsan \
   TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:ignore_noninstrumented_modules=1:suppressions=$(CURDIR)/tests/tsan.supp
 
@@ -108,9 +109,9 @@ accuracy-peer: all
 noise-check: all
 	sh harness/noisecheck.sh $(BUILD)
 
-# ---- fuzzing: libFuzzer targets (clang) for the PLOT3D reader, the config
-# reader and the traversal (fuzz_walk: perturbed grids, cameras, modes;
-# harness/fuzzcase.c), tests/fuzz/; `make fuzz` runs them at once for
+# ---- fuzzing: libFuzzer targets (clang) for the PLOT3D, VTK XML, CGNS and
+# config readers and the traversal (fuzz_walk: perturbed grids, cameras,
+# modes; harness/fuzzcase.c), tests/fuzz/; `make fuzz` runs them at once for
 # FUZZ_SECONDS each (nice 10; FUZZ_TARGETS picks, tests/fuzz/run.sh) and
 # writes results/fuzz/summary.md's numbers to build-fuzz/.
 FUZZ_CC      ?= clang
@@ -122,15 +123,15 @@ FUZZ_SRC      = $(LIB_SRC) harness/config.c
 
 $(FUZZ_BUILD)/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_SRC) $(wildcard renderer/*.h harness/*.h tests/fuzz/*.h) | depcheck
 	@mkdir -p $(dir $@)
-	$(FUZZ_CC) -g -O1 $(FUZZ_SAN) -std=gnu11 -pthread -Irenderer -Iharness -Itests/fuzz -o $@ $< $(FUZZ_SRC) -lpng -linih -lm
+	$(FUZZ_CC) -g -O1 $(FUZZ_SAN) -std=gnu11 -pthread -Irenderer -Iharness -Itests/fuzz -o $@ $< $(FUZZ_SRC) -lcgns -lexpat -lz -lpng -linih -lm
 
 FUZZ_WALK_SRC = $(LIB_SRC) $(REF_SRC) harness/config.c harness/setup.c harness/modes.c harness/embreepath.c harness/fuzzcase.c
 
 $(FUZZ_BUILD)/fuzz_walk: tests/fuzz/fuzz_walk.c $(FUZZ_WALK_SRC) $(wildcard renderer/*.h harness/*.h reference/*.h) | depcheck
 	@mkdir -p $(dir $@)
-	$(FUZZ_CC) -g -O1 $(FUZZ_SAN) -std=gnu11 -pthread -Irenderer -Iharness -Ireference -o $@ $< $(FUZZ_WALK_SRC) -lembree3 -lpng -linih -lm
+	$(FUZZ_CC) -g -O1 $(FUZZ_SAN) -std=gnu11 -pthread -Irenderer -Iharness -Ireference -o $@ $< $(FUZZ_WALK_SRC) -lembree3 -lcgns -lexpat -lz -lpng -linih -lm
 
-fuzz-build: $(FUZZ_BUILD)/fuzz_plot3d $(FUZZ_BUILD)/fuzz_config $(FUZZ_BUILD)/fuzz_walk
+fuzz-build: $(FUZZ_BUILD)/fuzz_plot3d $(FUZZ_BUILD)/fuzz_config $(FUZZ_BUILD)/fuzz_vts $(FUZZ_BUILD)/fuzz_cgns $(FUZZ_BUILD)/fuzz_walk
 
 fuzz: fuzz-build
 	FUZZ_SECONDS=$(FUZZ_SECONDS) FUZZ_TARGETS="$(FUZZ_TARGETS)" sh tests/fuzz/run.sh $(FUZZ_BUILD)

@@ -3,7 +3,7 @@
 # installed; "install" installs the missing ones with apt-get (idempotent).
 # "peer-install": the peers' packages (PEER_PKGS: VTK's Python and Xvfb for
 # make bench-peer and make accuracy-peer), which CI does not need.
-PKGS="libembree-dev libpng-dev libinih-dev libcmocka-dev gnuplot-nox libopenmpi-dev openmpi-bin clang libclang-rt-14-dev"
+PKGS="libcgns-dev libexpat1-dev zlib1g-dev libembree-dev libpng-dev libinih-dev libcmocka-dev gnuplot-nox libopenmpi-dev openmpi-bin clang libclang-rt-14-dev"
 PEER_PKGS="python3-vtk9 xvfb"
 [ "$1" = peer-install ] && PKGS=$PEER_PKGS
 missing=""

@@ -1,16 +1,18 @@
 #!/bin/sh
 # run.sh -- `make fuzz`: the libFuzzer targets, the PLOT3D reader
-# (fuzz_plot3d), the config reader (fuzz_config) and the traversal
+# (fuzz_plot3d), the config reader (fuzz_config), the VTK XML readers
+# (fuzz_vts), the CGNS reader (fuzz_cgns) and the traversal
 # (fuzz_walk, once per mode: walk-default is the config default's intersect
 # and sampling, walk-paper the paper's plane and face, walk-bytes the
 # input's choice), run at once for FUZZ_SECONDS each (default 600), at nice
 # 10 (the machine is shared), each from its seed corpus (tests/fuzz/corpus_*;
 # read-only) into a working corpus under BUILD (build-fuzz/work_*), with a
 # 10 s per-input timeout (fuzz_walk 60 s) and a 2 GiB memory limit.  FUZZ_TARGETS picks
-# (default: plot3d config walk-default walk-paper).  Findings (crash-*,
+# (default: plot3d config vts cgns walk-default walk-paper).  Findings (crash-*,
 # leak-*, timeout-*, oom-*) land in BUILD/artifacts_*/; each must become a
-# regression file in tests/fuzz/regressions/{plot3d,config,walk}/, replayed
-# by tests/test_badinput.c and tests/test_walkfuzz.c.  fuzz_walk keeps the
+# regression file in tests/fuzz/regressions/{plot3d,config,vts,cgns,walk}/,
+# replayed by tests/test_badinput.c, tests/test_formats.c and
+# tests/test_walkfuzz.c.  fuzz_walk keeps the
 # inputs whose rays are lost against Embree, or that reach the step bound on
 # a sound grid, in BUILD/lost_walk-*/ (findings only in the watertight
 # mode, and there too only counted and kept with PV_FUZZ_EXITS=keep).
@@ -23,7 +25,7 @@
 #   sh tests/fuzz/run.sh build-fuzz
 B=${1:-build-fuzz}
 S=${FUZZ_SECONDS:-600}
-T=${FUZZ_TARGETS:-plot3d config walk-default walk-paper}
+T=${FUZZ_TARGETS:-plot3d config vts cgns walk-default walk-paper}
 found=0
 for t in $T; do
   bin=fuzz_${t%%-*}
@@ -37,8 +39,10 @@ for t in $T; do
   case $t in
     plot3d) opts="$opts -max_len=8192" ;;
     config) opts="$opts -max_len=4096 -dict=tests/fuzz/config.dict" ;;
+    vts) opts="$opts -max_len=16384" ;;
+    cgns) opts="$opts -max_len=65536 -detect_leaks=0" ;;  # libhdf5 leaks on corrupt files
     walk-*) opts="$opts -max_len=256"; mkdir -p "$B/lost_$t" ;;
-    *) echo "run.sh: unknown target $t: expected plot3d, config or walk-default|paper|bytes"; exit 2 ;;
+    *) echo "run.sh: unknown target $t: expected plot3d, config, vts, cgns or walk-default|paper|bytes"; exit 2 ;;
   esac
   echo "$bin ($t): $S s, log $B/fuzz_$t.log"
   # shellcheck disable=SC2086
