@@ -58,7 +58,7 @@ static const kDef keys[] = {
   {"render", "unit", K_DOUBLE, F(unit), 1e-12, 1e12, NULL},
   {"render", "threads", K_INT, F(threads), 1, PV_MAX_PROCS, NULL},
   {"render", "intersect", K_CHOICE, F(intersect), 0, 0, "plane|plane-double|patch|embree"},
-  {"render", "sampling", K_CHOICE, F(sampling), 0, 0, "face|trilinear"},
+  {"render", "sampling", K_CHOICE, F(sampling), 0, 0, "face|trilinear|preintegrated"},
   {"render", "step", K_DOUBLE, F(step), 1e-12, 1e12, NULL},
   {"render", "rays", K_INT, F(rays), 1, PV_RAYS_MAX, NULL},
   {"sweep", "procs", K_STR, F(procs), 0, 0, NULL},

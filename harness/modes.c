@@ -1,7 +1,8 @@
 /*
 ** modes.c -- the accuracy modes of a loaded scene (walkmodes.c): what each
 ** needs beyond the faithful walk's data, built once per scene (double face
-** planes, the grid's handedness, the Embree path source) or per view (an
+** planes, the grid's handedness, the Embree path source, the
+** pre-integration table of the scene's transfer function) or per view (an
 ** item buffer per stratum of the pixel when there are several rays per
 ** pixel), and released with the scene.
 */
@@ -15,6 +16,7 @@ struct pvhModes {
   pvPathSource *path;
   pvItemBuffer **ibs;
   int nibs;
+  pvPreint preint;
 };
 
 static void freeStrata(struct pvhModes *m) {
@@ -46,8 +48,8 @@ int pvhSceneModes(pvhScene *s, int intersect, int sampling, double step, int ray
   int rc;
   if (intersect < PV_ISECT_PLANE || intersect > PV_ISECT_EMBREE)
     return pvErrSet(PV_ECONFIG, "[render] intersect: mode %d: expected plane, plane-double, patch or embree", intersect);
-  if (sampling != PV_SAMPLE_FACE && sampling != PV_SAMPLE_TRILINEAR)
-    return pvErrSet(PV_ECONFIG, "[render] sampling: mode %d: expected face or trilinear", sampling);
+  if (sampling != PV_SAMPLE_FACE && sampling != PV_SAMPLE_TRILINEAR && sampling != PV_SAMPLE_PREINT)
+    return pvErrSet(PV_ECONFIG, "[render] sampling: mode %d: expected face, trilinear or preintegrated", sampling);
   if (rays < 0 || rays > PV_RAYS_MAX || (rays > 1 && !pvRaysSide(rays)))
     return pvErrSet(PV_ECONFIG, "[render] rays: %d: expected 1, 4, 16 or 64 (n x n strata)", rays);
   if (!(step >= 0)) return pvErrSet(PV_ECONFIG, "[render] step: %g: expected a positive length", step);
@@ -61,6 +63,11 @@ int pvhSceneModes(pvhScene *s, int intersect, int sampling, double step, int ray
   s->sc.planesD = m->planesD;
   if (intersect == PV_ISECT_EMBREE && !m->path && (rc = pvhPathSourceNew(s->grid, 0, &m->path))) return rc;
   s->sc.path = m->path;
+  s->sc.preint = NULL;
+  if (sampling == PV_SAMPLE_PREINT) {
+    pvPreintBuild(&m->preint, s->sc.tf);
+    s->sc.preint = &m->preint;
+  }
   return pvhSceneModesView(s);
 }
 
@@ -75,4 +82,5 @@ void pvhSceneModesNix(pvhScene *s) {
   s->sc.ibs = NULL;
   s->sc.planesD = NULL;
   s->sc.path = NULL;
+  s->sc.preint = NULL;
 }

@@ -46,6 +46,13 @@
    cheapest trilinear step that is), and the most samples in one cell. */
 #define PV_STEP_UNIT_FRACTION 1.0
 #define PV_STEP_MAX_PER_CELL  (1L << 20)
+/* Pre-integrated segments (preint.c): the deepest piece integrated by the
+   series in one part (deeper pieces are cut into parts of equal depth; the
+   series' remainder is then below 1e-9 of a part's colour change), and the
+   optical depth of a ray past which the colour still to come is dropped
+   (it adds less than exp(-40), 4e-18; the opacity stays exact). */
+#define PV_PREINT_PIECE_DEPTH 0.125
+#define PV_PREINT_DEPTH_END   40.0
 /* The most rays per pixel (a square: n x n strata). */
 #define PV_RAYS_MAX         64
 

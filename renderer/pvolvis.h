@@ -331,9 +331,30 @@ typedef enum {
 /* Where the data is sampled (walkmodes.c; FACE is the paper's). */
 typedef enum {
   PV_SAMPLE_FACE = 0,   /* one value per face crossing, bilinear on it */
-  PV_SAMPLE_TRILINEAR   /* inside each cell at steps of at most `step`,
+  PV_SAMPLE_TRILINEAR,  /* inside each cell at steps of at most `step`,
                            trilinear in the cell's parametric coordinates */
+  PV_SAMPLE_PREINT      /* each segment between two face crossings of a
+                           cell, its value linear between the two face
+                           values, integrated exactly (preint.c) */
 } pvSampling;
+
+/* The pre-integration table of a transfer function (preint.c): its merged
+   colour and extinction points (every point of both curves, so colour and
+   sigma are linear between neighbours) with their values, and a bin index
+   that finds the points at or below a value (the bins only speed the
+   search: a feature narrower than a bin is still found).  finest: the
+   narrowest piece, the table's resolution (exact at every point). */
+typedef struct {
+  int n;
+  double x[2 * PV_TF_MAXPOINTS];
+  double rgb[2 * PV_TF_MAXPOINTS][3];
+  double sig[2 * PV_TF_MAXPOINTS];
+  double rgbSlope[2 * PV_TF_MAXPOINTS][3]; /* piece r: point r to r + 1 */
+  double sigSlope[2 * PV_TF_MAXPOINTS];
+  double lo, scale;
+  uint16_t bin[PV_TF_BINS];
+  double finest;
+} pvPreint;
 
 /* The face planes in double (planed.c), indexed as pvFacePlanes. */
 typedef struct {
@@ -390,6 +411,8 @@ typedef struct {
   const pvItemBuffer *const *ibs; /* rays > 1: stratum s's item buffer */
   const pvFacePlanesD *planesD;   /* PV_ISECT_PLANE_DOUBLE */
   const pvPathSource *path;       /* PV_ISECT_EMBREE */
+  const pvPreint *preint;         /* PV_SAMPLE_PREINT: pvPreintBuild of tf
+                                     (required) */
 } pvScene;
 
 /* One face crossing of a walk, recorded on request. */
@@ -438,7 +461,8 @@ void pvWalkModesPixel(const pvScene *sc, int x, int y, pvRay *ray);
 /* One ray of the modes: org + t dir entering where item buffer ib's pixel
    p says (dir must be the ray of that item buffer's sample; ib unused by
    PV_ISECT_EMBREE).  Crossings are recorded as by pvWalkPixel if rec is
-   not NULL (value: the face value, or with trilinear sampling the last
+   not NULL (value: the face value (face and pre-integrated sampling), or
+   with trilinear sampling the last
    sample's). */
 void pvWalkModesRay(const pvScene *sc, const pvItemBuffer *ib, size_t p,
                     const double org[3], const double dir[3], pvRay *ray,
@@ -449,6 +473,33 @@ const char *pvIntersectName(pvIntersect m);
 const char *pvSamplingName(pvSampling m);
 int pvIntersectParse(const char *s);
 int pvSamplingParse(const char *s);
+
+/* --------------------------------------------------------------- preint.c */
+
+/* The table of tf (prepared); cannot fail. */
+void pvPreintBuild(pvPreint *pi, const pvTransfer *tf);
+/* The segment of length len (in opacity units) over which the value runs
+   linearly from sf to sb: its colour (premultiplied: what it adds in front
+   of black), opacity and optical depth, as one compositing step of the
+   emission-absorption integral with the transfer functions' colour and
+   sigma.  Colour is dropped once the segment's depth passes dEnd (at most
+   PV_PREINT_DEPTH_END; the walk passes that less the ray's depth so far). */
+void pvPreintSegment(const pvPreint *pi, double sf, double sb, double len,
+                     double dEnd, double rgb[3], double *alpha,
+                     double *depth);
+/* A segment's end looked up once (the walk's exit value is the next
+   segment's entry value): the value, the points at or below it, colour
+   and sigma there. */
+typedef struct {
+  double v;
+  int c;
+  double rgb[3], sig;
+} pvPreintEnd;
+void pvPreintEndAt(const pvPreint *pi, double v, pvPreintEnd *e);
+/* pvPreintSegment from two ends (the same numbers). */
+void pvPreintSegmentEnds(const pvPreint *pi, const pvPreintEnd *f,
+                         const pvPreintEnd *b, double len, double dEnd,
+                         double rgb[3], double *alpha, double *depth);
 
 /* --------------------------------------------------------------- planed.c */
 

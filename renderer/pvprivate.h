@@ -1,9 +1,13 @@
 /*
 ** pvprivate.h -- inline pieces shared by libpvolvis's own files (not part of
-** the public interface): the transfer-function lookup of the inner loop.
+** the public interface): the transfer-function lookup of the inner loop,
+** and the pre-integrated segment's lookup and one-part integral (preint.c;
+** the walk's common segment, in one piece, inline).
 */
 #ifndef PVPRIVATE_H
 #define PVPRIVATE_H
+
+#include <math.h>
 
 #include "pvolvis.h"
 
@@ -50,6 +54,86 @@ static inline __attribute__((always_inline)) void pvTransferLookup(const pvTrans
   rgb[1] = tf->mSeg[r].rgb[1];
   rgb[2] = tf->mSeg[r].rgb[2];
   *sigma = tf->mSeg[r].sig;
+}
+
+/* ------------------------------------------- pre-integrated segments */
+
+/* The number of points at or below v (0 .. n). */
+static inline __attribute__((always_inline)) int pvPreintLocate(const pvPreint *pi, double v) {
+  const int n = pi->n;
+  if (!(v >= pi->x[0])) return 0;
+  if (v >= pi->x[n - 1]) return n;
+  int b = (int)((v - pi->lo) * pi->scale);
+  if (b > PV_TF_BINS - 1) b = PV_TF_BINS - 1;
+  int c = pi->bin[b];
+  while (c < n && pi->x[c] <= v) c++; /* points inside the bin (a spike) */
+  while (c > 0 && pi->x[c - 1] > v) c--;
+  return c;
+}
+
+/* A segment end at v (pvPreintEndAt): the points at or below it, colour
+   and extinction there. */
+static inline __attribute__((always_inline)) void pvPreintEndSet(const pvPreint *pi, double v, pvPreintEnd *e) {
+  const int n = pi->n;
+  e->v = v;
+  if (n < 1) { e->c = 0; e->rgb[0] = e->rgb[1] = e->rgb[2] = e->sig = 0; return; }
+  const int c = e->c = pvPreintLocate(pi, v);
+  if (c <= 0 || c >= n) {
+    const int q = c <= 0 ? 0 : n - 1;
+    e->rgb[0] = pi->rgb[q][0]; e->rgb[1] = pi->rgb[q][1]; e->rgb[2] = pi->rgb[q][2];
+    e->sig = pi->sig[q];
+    return;
+  }
+  const double dv = v - pi->x[c - 1];
+  for (int a = 0; a < 3; a++) e->rgb[a] = pi->rgb[c - 1][a] + dv * pi->rgbSlope[c - 1][a];
+  e->sig = pi->sig[c - 1] + dv * pi->sigSlope[c - 1];
+}
+
+/* K(A, B) = int_0^1 x p'(x) exp(-p(x)) dx, p = Ax + Bx^2, as a series:
+   K = sum over m >= 1, j = 0..m of k(m,j) A^(m-j) B^j with
+   k(m,j) = (-1)^(m+1) C(m,j) (m+j) / ((m+j+1) m!), to order M = 4 and 6,
+   as rows in A of polynomials in B. */
+static inline __attribute__((always_inline)) double pvPreintK4(double A, double B) {
+  const double r0 = B * (2.0 / 3 + B * (-2.0 / 5 + B * (1.0 / 7 + B * (-1.0 / 27))));
+  const double r1 = 1.0 / 2 + B * (-3.0 / 4 + B * (5.0 / 12 + B * (-7.0 / 48)));
+  const double r2 = -1.0 / 3 + B * (2.0 / 5 + B * (-3.0 / 14));
+  const double r3 = 1.0 / 8 + B * (-5.0 / 36);
+  const double r4 = -1.0 / 30;
+  return r0 + A * (r1 + A * (r2 + A * (r3 + A * r4)));
+}
+static inline __attribute__((always_inline)) double pvPreintK6(double A, double B) {
+  const double r0 = B * (2.0 / 3 + B * (-2.0 / 5 + B * (1.0 / 7 + B * (-1.0 / 27 + B * (1.0 / 132 + B * (-1.0 / 780))))));
+  const double r1 = 1.0 / 2 + B * (-3.0 / 4 + B * (5.0 / 12 + B * (-7.0 / 48 + B * (3.0 / 80 + B * (-11.0 / 1440)))));
+  const double r2 = -1.0 / 3 + B * (2.0 / 5 + B * (-3.0 / 14 + B * (2.0 / 27 + B * (-5.0 / 264))));
+  const double r3 = 1.0 / 8 + B * (-5.0 / 36 + B * (7.0 / 96 + B * (-1.0 / 40)));
+  const double r4 = -1.0 / 30 + B * (1.0 / 28 + B * (-1.0 / 54));
+  const double r5 = 1.0 / 144 + B * (-7.0 / 960);
+  const double r6 = -1.0 / 840;
+  return r0 + A * (r1 + A * (r2 + A * (r3 + A * (r4 + A * (r5 + A * r6)))));
+}
+
+/* K(A, B) for a part of depth d = A + B <= PV_PREINT_PIECE_DEPTH: the
+   series to order M, whose remainder is below d^(M+1) / M!: M = 4 up to
+   d = 0.03, 6 beyond, so that it is below 1e-9 of the part's colour
+   change. */
+static inline __attribute__((always_inline)) double pvPreintK(double A, double B, double d) {
+  return d <= 0.03 ? pvPreintK4(A, B) : pvPreintK6(A, B);
+}
+
+/* One part of a piece, colour ca -> cb and extinction sa -> sb linear over
+   length hh: composited behind what the segment has (acc, *T, *D). */
+static inline __attribute__((always_inline)) void pvPreintPart(const double ca[3], const double cb[3], double sa, double sb, double hh, int dc,
+                           double acc[3], double *T, double *D) {
+  const double A = sa * hh, B = 0.5 * (sb - sa) * hh, dd = A + B;
+  if (!(dd > 0)) return;
+  const double alpha = -expm1(-dd), w = *T;
+  if (dc) {
+    const double K = pvPreintK(A, B, dd);
+    for (int a = 0; a < 3; a++) acc[a] += w * (ca[a] * alpha + (cb[a] - ca[a]) * K);
+  } else
+    for (int a = 0; a < 3; a++) acc[a] += w * ca[a] * alpha;
+  *T = w - w * alpha;
+  *D += dd;
 }
 
 #endif

@@ -90,6 +90,8 @@ int pvRender(const pvScene *sc, int threads, pvImage *im, pvStats *st) {
   if (im->width != sc->cam->width || im->height != sc->cam->height)
     return pvErrSet(PV_EINTERNAL, "image %d x %d does not match the view's %d x %d",
                     im->width, im->height, sc->cam->width, sc->cam->height);
+  if (sc->sampling == PV_SAMPLE_PREINT && !sc->preint)
+    return pvErrSet(PV_EINTERNAL, "pre-integrated sampling without its table (pvScene.preint, from pvPreintBuild)");
   out.im = im;
   out.slot = pvCalloc((size_t)threads, sizeof(pvStats), "thread statistics");
   out.cpu = pvCalloc((size_t)threads, sizeof(double), "thread statistics");

@@ -18,14 +18,20 @@
 **                                        trilinear in the cell's parametric
 **                                        coordinates (cellmap.c: Newton from
 **                                        the straight line between the entry
-**                                        and exit coordinates);
+**                                        and exit coordinates),
+**                 PV_SAMPLE_PREINT       each segment between two face
+**                                        crossings of a cell, its value linear
+**                                        from the entry face's bilinear value
+**                                        to the exit face's, integrated
+**                                        exactly (preint.c, pvScene.preint);
 **   rays          1 (the pixel centre) or n x n stratified rays, each from
 **                 its stratum's item buffer (pvScene.ibs), averaged (a box
 **                 filter over the pixel).
 ** Weighting as walk.c's: under distance weighting a face crossing weighs
 ** its distance from the previous one, a trilinear sample its step, over the
-** unit; under equal weighting every face crossing weighs 1, and with
-** trilinear sampling every cell crossed weighs 1, shared by its samples.
+** unit, a pre-integrated segment its length; under equal weighting every
+** face crossing weighs 1, and with trilinear or pre-integrated sampling
+** every cell crossed weighs 1, shared by its samples.
 ** Compositing is walk.c's with float exp under PV_ISECT_PLANE (so plane,
 ** face, 1 ray is pvWalkPixel's image) and in double (expm1) otherwise.
 **
@@ -65,16 +71,16 @@ int pvSceneFaithful(const pvScene *sc) {
 }
 
 static const char *const isectNames[] = {"plane", "plane-double", "patch", "embree"};
-static const char *const sampNames[] = {"face", "trilinear"};
+static const char *const sampNames[] = {"face", "trilinear", "preintegrated"};
 
 const char *pvIntersectName(pvIntersect m) { return (unsigned)m < 4 ? isectNames[m] : "?"; }
-const char *pvSamplingName(pvSampling m) { return (unsigned)m < 2 ? sampNames[m] : "?"; }
+const char *pvSamplingName(pvSampling m) { return (unsigned)m < 3 ? sampNames[m] : "?"; }
 int pvIntersectParse(const char *s) {
   for (int q = 0; q < 4; q++) if (!strcmp(s, isectNames[q])) return q;
   return -1;
 }
 int pvSamplingParse(const char *s) {
-  for (int q = 0; q < 2; q++) if (!strcmp(s, sampNames[q])) return q;
+  for (int q = 0; q < 3; q++) if (!strcmp(s, sampNames[q])) return q;
   return -1;
 }
 
@@ -93,6 +99,9 @@ typedef struct {
   size_t sj, sk;
   double pe[3];       /* trilinear: where the ray entered the current cell */
   float lastValue;
+  const pvPreint *pi; /* pre-integrated: the table, */
+  pvPreintEnd front;  /* the value where the ray entered the current cell, */
+  double depth;       /* the ray's optical depth so far */
 } walker;
 
 /* The cell being walked. */
@@ -182,6 +191,33 @@ static void segment(walker *w, const wcell *c, double t0, double t1, const doubl
   }
 }
 
+/* The pre-integrated segment of length wt (opacity units) from the front
+   end to be, composited: in one part inline when no transfer point lies
+   between its ends and it is shallow (pvPreintSegmentEnds' numbers, bit for
+   bit), else by pvPreintSegmentEnds. */
+PV_INLINE void addSegment(walker *w, const pvPreintEnd *be, double wt) {
+  double rgb[3] = {0, 0, 0}, a, d;
+  if (!(wt > 0)) return;
+  const pvPreintEnd *fe = &w->front;
+  const double dp = 0.5 * (fe->sig + be->sig) * wt;
+  if (fe->c == be->c && w->depth < PV_PREINT_DEPTH_END && dp <= PV_PREINT_PIECE_DEPTH) {
+    if (!(dp > 0)) return;
+    const int dc = fe->rgb[0] != be->rgb[0] || fe->rgb[1] != be->rgb[1] || fe->rgb[2] != be->rgb[2];
+    double T = 1;
+    d = 0;
+    pvPreintPart(fe->rgb, be->rgb, fe->sig, be->sig, wt, dc, rgb, &T, &d);
+    a = 1 - T;
+  } else
+    pvPreintSegmentEnds(w->pi, fe, be, wt, PV_PREINT_DEPTH_END - w->depth, rgb, &a, &d);
+  if (!(d > 0)) return;
+  const double T = w->T;
+  w->ray->rgb[0] += T * rgb[0];
+  w->ray->rgb[1] += T * rgb[1];
+  w->ray->rgb[2] += T * rgb[2];
+  w->T = T - T * a;
+  w->depth += d;
+}
+
 /* A crossing entering the grid through face fe of c at t, (u,v) on it. */
 PV_INLINE void onEntry(walker *w, const wcell *c, int fe, double t, double u, double v, pvCrossing *rec, long cap,
                        long *nr, const int samp, const int fexp) {
@@ -194,6 +230,13 @@ PV_INLINE void onEntry(walker *w, const wcell *c, int fe, double t, double u, do
     double x = blend4(f4, u, v);
     val = (float)x;
     if (w->equal && !c->blank) add(w, x, 1.0, fexp);
+  } else if (samp == PV_SAMPLE_PREINT) {
+    const float *P[4];
+    float f4[4];
+    faceCorners(w, c, fe, P, f4);
+    double x = blend4(f4, u, v);
+    pvPreintEndSet(w->pi, x, &w->front);
+    val = (float)x;
   } else {
     faceParam(fe, u, v, w->pe);
   }
@@ -216,6 +259,16 @@ PV_INLINE void onExit(walker *w, const wcell *c, int bf, double tPrev, double t,
     double x = blend4(f4, u, v);
     val = (float)x;
     if (!c->blank) add(w, x, w->equal ? 1.0 : (t - tPrev) * w->invUnit, fexp);
+  } else if (samp == PV_SAMPLE_PREINT) {
+    const float *P[4];
+    float f4[4];
+    faceCorners(w, c, bf, P, f4);
+    double x = blend4(f4, u, v);
+    pvPreintEnd be;
+    val = (float)x;
+    pvPreintEndSet(w->pi, x, &be);
+    if (!c->blank) addSegment(w, &be, w->equal ? 1.0 : (t - tPrev) * w->invUnit);
+    w->front = be; /* the neighbour's entry: the same point of the same face */
   } else {
     double px[3];
     faceParam(bf, u, v, px);
@@ -469,9 +522,13 @@ static void wBF(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long
 static void wBT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { walkT(w, ib, p, r, cap, n, PV_ISECT_PATCH, PV_SAMPLE_TRILINEAR); }
 static void wEF(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { (void)ib; (void)p; walkExtT(w, r, cap, n, PV_SAMPLE_FACE); }
 static void wET(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { (void)ib; (void)p; walkExtT(w, r, cap, n, PV_SAMPLE_TRILINEAR); }
+static void wPP(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { walkT(w, ib, p, r, cap, n, PV_ISECT_PLANE, PV_SAMPLE_PREINT); }
+static void wDP(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { walkT(w, ib, p, r, cap, n, PV_ISECT_PLANE_DOUBLE, PV_SAMPLE_PREINT); }
+static void wBP(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { walkT(w, ib, p, r, cap, n, PV_ISECT_PATCH, PV_SAMPLE_PREINT); }
+static void wEP(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { (void)ib; (void)p; walkExtT(w, r, cap, n, PV_SAMPLE_PREINT); }
 
 typedef void (*walkFn)(walker *, const pvItemBuffer *, size_t, pvCrossing *, long, long *);
-static const walkFn walks[4][2] = {{wPF, wPT}, {wDF, wDT}, {wBF, wBT}, {wEF, wET}};
+static const walkFn walks[4][3] = {{wPF, wPT, wPP}, {wDF, wDT, wDP}, {wBF, wBT, wBP}, {wEF, wET, wEP}};
 
 static void walkerInit(walker *w, const pvScene *sc, const double org[3], const double dir[3], pvRay *ray) {
   w->sc = sc;
@@ -491,6 +548,9 @@ static void walkerInit(walker *w, const pvScene *sc, const double org[3], const 
   w->sk = (size_t)sc->grid->ni * sc->grid->nj;
   w->pe[0] = w->pe[1] = w->pe[2] = 0.5;
   w->lastValue = 0;
+  w->pi = sc->preint;
+  memset(&w->front, 0, sizeof w->front);
+  w->depth = 0;
 }
 
 void pvWalkModesRay(const pvScene *sc, const pvItemBuffer *ib, size_t p, const double org[3], const double dir[3],
@@ -499,7 +559,7 @@ void pvWalkModesRay(const pvScene *sc, const pvItemBuffer *ib, size_t p, const d
   memset(ray, 0, sizeof *ray);
   if (nrec) *nrec = 0;
   walkerInit(&w, sc, org, dir, ray);
-  walks[(unsigned)sc->intersect & 3][sc->sampling == PV_SAMPLE_TRILINEAR](&w, ib, p, rec, cap, nrec);
+  walks[(unsigned)sc->intersect & 3][(unsigned)sc->sampling < 3 ? sc->sampling : 0](&w, ib, p, rec, cap, nrec);
   ray->alpha = 1 - w.T;
 }
 
