@@ -48,7 +48,7 @@
 #define PV_STEP_MAX_PER_CELL  (1L << 20)
 /* Pre-integrated segments (preint.c): the deepest piece integrated by the
    series in one part (deeper pieces are cut into parts of equal depth; the
-   series' remainder is then below 1e-9 of a part's colour change), and the
+   series' remainder is then below 1.3e-10 of a part's colour change), and the
    optical depth of a ray past which the colour still to come is dropped
    (it adds less than exp(-40), 4e-18; the opacity stays exact). */
 #define PV_PREINT_PIECE_DEPTH 0.125

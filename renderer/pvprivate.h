@@ -89,19 +89,14 @@ static inline __attribute__((always_inline)) void pvPreintEndSet(const pvPreint 
   e->sig = pi->sig[c - 1] + dv * pi->sigSlope[c - 1];
 }
 
-/* K(A, B) = int_0^1 x p'(x) exp(-p(x)) dx, p = Ax + Bx^2, as a series:
-   K = sum over m >= 1, j = 0..m of k(m,j) A^(m-j) B^j with
-   k(m,j) = (-1)^(m+1) C(m,j) (m+j) / ((m+j+1) m!), to order M = 4 and 6,
-   as rows in A of polynomials in B. */
-static inline __attribute__((always_inline)) double pvPreintK4(double A, double B) {
-  const double r0 = B * (2.0 / 3 + B * (-2.0 / 5 + B * (1.0 / 7 + B * (-1.0 / 27))));
-  const double r1 = 1.0 / 2 + B * (-3.0 / 4 + B * (5.0 / 12 + B * (-7.0 / 48)));
-  const double r2 = -1.0 / 3 + B * (2.0 / 5 + B * (-3.0 / 14));
-  const double r3 = 1.0 / 8 + B * (-5.0 / 36);
-  const double r4 = -1.0 / 30;
-  return r0 + A * (r1 + A * (r2 + A * (r3 + A * r4)));
-}
-static inline __attribute__((always_inline)) double pvPreintK6(double A, double B) {
+/* K(A, B) = int_0^1 x p'(x) exp(-p(x)) dx, p = Ax + Bx^2, for a part of
+   depth d = A + B <= PV_PREINT_PIECE_DEPTH: the series
+   K = sum over m >= 1, j = 0..m of k(m,j) A^(m-j) B^j,
+   k(m,j) = (-1)^(m+1) C(m,j) (m+j) / ((m+j+1) m!) (exp(-p) expanded: the
+   terms of order m integrate x p' p^(m-1)), to order 6, as rows in A of
+   polynomials in B.  Its remainder is below d^7 / 7!, 1.3e-10 at d = 1/8
+   (times the part's colour change). */
+static inline __attribute__((always_inline)) double pvPreintK(double A, double B) {
   const double r0 = B * (2.0 / 3 + B * (-2.0 / 5 + B * (1.0 / 7 + B * (-1.0 / 27 + B * (1.0 / 132 + B * (-1.0 / 780))))));
   const double r1 = 1.0 / 2 + B * (-3.0 / 4 + B * (5.0 / 12 + B * (-7.0 / 48 + B * (3.0 / 80 + B * (-11.0 / 1440)))));
   const double r2 = -1.0 / 3 + B * (2.0 / 5 + B * (-3.0 / 14 + B * (2.0 / 27 + B * (-5.0 / 264))));
@@ -112,12 +107,14 @@ static inline __attribute__((always_inline)) double pvPreintK6(double A, double 
   return r0 + A * (r1 + A * (r2 + A * (r3 + A * (r4 + A * (r5 + A * r6)))));
 }
 
-/* K(A, B) for a part of depth d = A + B <= PV_PREINT_PIECE_DEPTH: the
-   series to order M, whose remainder is below d^(M+1) / M!: M = 4 up to
-   d = 0.03, 6 beyond, so that it is below 1e-9 of the part's colour
-   change. */
-static inline __attribute__((always_inline)) double pvPreintK(double A, double B, double d) {
-  return d <= 0.03 ? pvPreintK4(A, B) : pvPreintK6(A, B);
+/* 1 - exp(-d) for 0 <= d <= PV_PREINT_PIECE_DEPTH (a little beyond by
+   rounding): its series to order 10, nested (no difference of nearly equal
+   numbers); the remainder is below d^11 / 11!, 3e-18 at d = 1/8. */
+static inline __attribute__((always_inline)) double pvPreintAlpha(double d) {
+  const double d2 = d * d, d4 = d2 * d2;
+  const double p0 = 1 - d * (1.0 / 2), p1 = 1.0 / 6 - d * (1.0 / 24), p2 = 1.0 / 120 - d * (1.0 / 720);
+  const double p3 = 1.0 / 5040 - d * (1.0 / 40320), p4 = 1.0 / 362880 - d * (1.0 / 3628800);
+  return d * ((p0 + d2 * p1) + d4 * ((p2 + d2 * p3) + d4 * p4));
 }
 
 /* One part of a piece, colour ca -> cb and extinction sa -> sb linear over
@@ -126,9 +123,9 @@ static inline __attribute__((always_inline)) void pvPreintPart(const double ca[3
                            double acc[3], double *T, double *D) {
   const double A = sa * hh, B = 0.5 * (sb - sa) * hh, dd = A + B;
   if (!(dd > 0)) return;
-  const double alpha = -expm1(-dd), w = *T;
+  const double alpha = pvPreintAlpha(dd), w = *T;
   if (dc) {
-    const double K = pvPreintK(A, B, dd);
+    const double K = pvPreintK(A, B);
     for (int a = 0; a < 3; a++) acc[a] += w * (ca[a] * alpha + (cb[a] - ca[a]) * K);
   } else
     for (int a = 0; a < 3; a++) acc[a] += w * ca[a] * alpha;
