@@ -35,6 +35,7 @@ static const pvhAccMode modes[] = {
   {"plane-double preintegrated 1 ray", "planedouble_preint_r1", PV_ISECT_PLANE_DOUBLE, PV_SAMPLE_PREINT, 0, 1, PV_WEIGHT_DISTANCE, 0},
   {"patch preintegrated 1 ray", "patch_preint_r1", PV_ISECT_PATCH, PV_SAMPLE_PREINT, 0, 1, PV_WEIGHT_DISTANCE, 0},
   {"embree preintegrated 1 ray", "embree_preint_r1", PV_ISECT_EMBREE, PV_SAMPLE_PREINT, 0, 1, PV_WEIGHT_DISTANCE, 0},
+  {"watertight preintegrated 1 ray", "watertight_preint_r1", PV_ISECT_WATERTIGHT, PV_SAMPLE_PREINT, 0, 1, PV_WEIGHT_DISTANCE, 0},
   {"plane face 4 rays", "plane_face_r4", PV_ISECT_PLANE, PV_SAMPLE_FACE, 0, 4, PV_WEIGHT_DISTANCE, 0},
   {"plane face 16 rays", "plane_face_r16", PV_ISECT_PLANE, PV_SAMPLE_FACE, 0, 16, PV_WEIGHT_DISTANCE, 0},
   {"plane trilinear u/4 4 rays", "plane_tri4_r4", PV_ISECT_PLANE, PV_SAMPLE_TRILINEAR, 0.25, 4, PV_WEIGHT_DISTANCE, 0},

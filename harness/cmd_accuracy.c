@@ -10,7 +10,7 @@
 **
 ** Writes to DIR (results/accuracy): accuracy.csv (one row per scene and
 ** mode), reference.json (the references, their convergence, the default
-** chosen), accuracy.png (time per ray against colour RMSE, the Pareto front
+** chosen, the pre-integration table's size and build time), accuracy.png (time per ray against colour RMSE, the Pareto front
 ** drawn and named, the threshold line; accuracy.dat and accuracy.gp beside
 ** it), diff_SCENE_MODE.png (|mode - reference| x DIFF_SCALE) and
 ** ref_SCENE.png.  Every file atomically (pvOutOpen / pvOutCommit).
@@ -36,6 +36,7 @@
 #define ACC_REF_STEP (1.0 / 32) /* of the opacity unit */
 #define ACC_SCENES 2
 #define ACC_MAXMODES 32
+#define PREINT_BUILDS 1000   /* builds of the pre-integration table timed */
 
 static const pvhFlag flags[] = {
   {"config", 1, "the real-data scene's config (default configs/table1.ini)"},
@@ -65,6 +66,8 @@ typedef struct {
   long covered;
   double unit;
   double ref_s, step_change, rays_change, smallest;
+  double preint_us, preint_finest; /* the pre-integration table: build time (best of PREINT_BUILDS), finest piece */
+  int preint_points;
   int converged;
   pvhAccTiming tm[ACC_MAXMODES];
   pvhImgErr err[ACC_MAXMODES];
@@ -149,10 +152,26 @@ static int runScene(const char *config, const char *name, int size, int threads,
   r->width = s.cam.width;
   r->height = s.cam.height;
   r->unit = s.sc.unit;
+  {
+    /* the pre-integration table of the scene's transfer functions */
+    static pvPreint pi;
+    r->preint_us = HUGE_VAL;
+    for (int q = 0; q < PREINT_BUILDS; q++) {
+      double t0 = pvClockWall();
+      pvPreintBuild(&pi, s.sc.tf);
+      double t1 = pvClockWall() - t0;
+      if (t1 < r->preint_us) r->preint_us = t1;
+    }
+    r->preint_us *= 1e6;
+    r->preint_points = pi.n;
+    r->preint_finest = pi.finest;
+  }
   ref = pvImageNew(r->width, r->height);
   im = pvImageNew(r->width, r->height);
   if (!ref || !im) { rc = PV_ERESOURCE; goto out; }
   printf("accuracy: scene %s: %s, %d x %d, unit %.4g\n", name, s.source, r->width, r->height, r->unit);
+  printf("  pre-integration table: %d points, finest piece %.4g, built in %.2f us (best of %d)\n", r->preint_points,
+         r->preint_finest, r->preint_us, PREINT_BUILDS);
   if (s.synthetic && strcmp(name, "synthetic")) printf("  (the real data were not found: this scene is the synthetic grid)\n");
 
   /* the reference, and its convergence */
@@ -265,6 +284,8 @@ static int writeJSON(const char *out, const sceneResult *sr, int ns, double thre
     fprintf(o.fp, "     \"step_halved_rmse_change\": %.6e, \"rays_quartered_rmse_change\": %.6e, "
                   "\"smallest_mode_rmse\": %.6e, \"converged\": %s,\n",
             r->step_change, r->rays_change, r->smallest, r->converged ? "true" : "false");
+    fprintf(o.fp, "     \"preint_table_points\": %d, \"preint_table_finest\": %.6g, \"preint_table_build_us\": %.3f,\n",
+            r->preint_points, r->preint_finest, r->preint_us);
     fprintf(o.fp, "     \"default\": ");
     if (r->chosen >= 0) {
       const pvhAccMode *m = pvhAccModeGet(r->chosen);

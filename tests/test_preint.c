@@ -227,7 +227,8 @@ static void test_walk_constant(void **st) {
   pvField *f = pvFieldNew(7, 7, 6);
   pvFacePlanes *fp;
   pvFacePlanesD *fpd;
-  pvItemBuffer *ib;
+  pvItemBuffer *ib, *ibw;
+  pvFaceModel *fm;
   pvPathSource *ps;
   pvCamera cam;
   pvView v;
@@ -246,16 +247,19 @@ static void test_walk_constant(void **st) {
   assert_int_equal(pvCameraSet(&cam, &v), PV_OK);
   assert_int_equal(pvItemBufferNew(g, fp, &cam, &ib), PV_OK);
   assert_int_equal(pvhPathSourceNew(g, 0, &ps), PV_OK);
+  assert_int_equal(pvFaceModelNew(g, PV_FACE_PLANAR_TOL, &fm), PV_OK);
+  assert_int_equal(pvItemBufferBuild(g, fp, fm, &cam, 1, 0, &ibw), PV_OK);
   transferOf(&tf, "0 0.9 0.5 0.25, 5 0.9 0.5 0.25", "0 0.3, 5 0.3");
   pvPreintBuild(&pi, &tf);
   pvSceneDefaults(&sc);
   sc.grid = g; sc.field = f; sc.planes = fp; sc.ib = ib; sc.cam = &cam; sc.tf = &tf;
-  sc.planesD = fpd; sc.path = ps; sc.preint = &pi;
+  sc.planesD = fpd; sc.path = ps; sc.preint = &pi; sc.model = fm;
   sc.stepBound = 100000;
   sc.unit = 0.37;
   sc.sampling = PV_SAMPLE_PREINT;
-  for (int m = PV_ISECT_PLANE; m <= PV_ISECT_EMBREE; m++) {
+  for (int m = PV_ISECT_PLANE; m < PV_ISECT_COUNT; m++) {
     sc.intersect = (pvIntersect)m;
+    sc.ib = m == PV_ISECT_WATERTIGHT ? ibw : ib;
     long n = 0;
     for (int y = 0; y < v.height; y++)
       for (int x = 0; x < v.width; x++) {
@@ -264,7 +268,7 @@ static void test_walk_constant(void **st) {
         long nc;
         double dir[3];
         pvCameraRay(&cam, x + 0.5, y + 0.5, dir);
-        pvWalkModesRay(&sc, ib, (size_t)y * v.width + x, cam.eye, dir, &r, c, 256, &nc);
+        pvWalkModesRay(&sc, sc.ib, (size_t)y * v.width + x, cam.eye, dir, &r, c, 256, &nc);
         if (!r.covered) continue;
         n++;
         double L = c[nc - 1].t - c[0].t, A = 1 - pow(0.7, L / sc.unit);
@@ -275,6 +279,8 @@ static void test_walk_constant(void **st) {
   }
   pvhPathSourceNix(ps);
   pvItemBufferNix(ib);
+  pvItemBufferNix(ibw);
+  pvFaceModelNix(fm);
   pvFacePlanesNix(fp);
   pvFacePlanesDNix(fpd);
   pvFieldNix(f);
@@ -283,7 +289,7 @@ static void test_walk_constant(void **st) {
 
 static void test_threads_bitwise(void **st) {
   (void)st;
-  for (int m = PV_ISECT_PLANE; m <= PV_ISECT_EMBREE; m++)
+  for (int m = PV_ISECT_PLANE; m < PV_ISECT_COUNT; m++)
     for (int wt = 0; wt < 2; wt++) {
       pvhScene s;
       sceneLoad(&s, m, wt ? PV_WEIGHT_EQUAL : PV_WEIGHT_DISTANCE);
