@@ -32,12 +32,18 @@ void pvPreintBuild(pvPreint *pi, const pvTransfer *tf) {
   }
   pi->lo = n ? pi->x[0] : 0;
   pi->scale = n > 1 ? PV_TF_BINS / (pi->x[n - 1] - pi->x[0]) : 0;
-  /* bin b: the number of points at or below the bin's start */
-  int c = 0;
+  pi->x[n] = HUGE_VAL; /* a sentinel for the lookup's one step */
+  /* bin b: the number of points at or below the bin's start, and
+     PV_PREINT_BIN_MANY if more than one point lies up to the next bin's
+     start (a feature narrower than a bin) */
+  int c = 0, cn = 0;
   for (int b = 0; b < PV_TF_BINS; b++) {
     double v = n > 1 ? pi->x[0] + b / pi->scale : 0;
+    double vn = n > 1 && b + 1 < PV_TF_BINS ? pi->x[0] + (b + 1) / pi->scale : HUGE_VAL;
     while (c < n && pi->x[c] <= v) c++;
-    pi->bin[b] = (uint16_t)c;
+    cn = c;
+    while (cn < n && pi->x[cn] <= vn) cn++;
+    pi->bin[b] = (uint16_t)(c | (cn - c > 1 ? PV_PREINT_BIN_MANY : 0));
   }
   /* the narrowest piece between two points */
   pi->finest = HUGE_VAL;

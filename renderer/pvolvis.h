@@ -380,10 +380,13 @@ typedef enum {
    sigma are linear between neighbours) with their values, and a bin index
    that finds the points at or below a value (the bins only speed the
    search: a feature narrower than a bin is still found).  finest: the
-   narrowest piece, the table's resolution (exact at every point). */
+   narrowest piece, the table's resolution (exact at every point).  A bin
+   holds the count of points at or below its start, with
+   PV_PREINT_BIN_MANY set where more than one point lies inside it. */
+#define PV_PREINT_BIN_MANY 0x8000
 typedef struct {
   int n;
-  double x[2 * PV_TF_MAXPOINTS];
+  double x[2 * PV_TF_MAXPOINTS + 1]; /* and x[n] = HUGE_VAL */
   double rgb[2 * PV_TF_MAXPOINTS][3];
   double sig[2 * PV_TF_MAXPOINTS];
   double rgbSlope[2 * PV_TF_MAXPOINTS][3]; /* piece r: point r to r + 1 */

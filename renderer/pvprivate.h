@@ -65,7 +65,10 @@ static inline __attribute__((always_inline)) int pvPreintLocate(const pvPreint *
   if (v >= pi->x[n - 1]) return n;
   int b = (int)((v - pi->lo) * pi->scale);
   if (b > PV_TF_BINS - 1) b = PV_TF_BINS - 1;
-  int c = pi->bin[b];
+  const int e = pi->bin[b];
+  int c = e & ~PV_PREINT_BIN_MANY;
+  if (!(e & PV_PREINT_BIN_MANY)) /* at most one point in the bin: one step either way, no branch */
+    return c + (pi->x[c] <= v) - (c > 0 && pi->x[c - 1] > v);
   while (c < n && pi->x[c] <= v) c++; /* points inside the bin (a spike) */
   while (c > 0 && pi->x[c - 1] > v) c--;
   return c;
