@@ -37,6 +37,17 @@
 #define ACC_SCENES 2
 #define ACC_MAXMODES 32
 #define PREINT_BUILDS 1000   /* builds of the pre-integration table timed */
+#define PREINT_ROUNDS 9      /* interleaved rounds timing preintegrated against face sampling */
+#define PREINT_PAIRS 3
+
+/* The pairs timed in interleaved rounds: preintegrated sampling over face
+   sampling, first against the paper's walk (pvWalkPixel), then in the
+   same engine (walkmodes.c) with the same intersection. */
+static const struct { const char *name; int isect; } preintPairs[PREINT_PAIRS] = {
+  {"plane_preint_over_paper", PV_ISECT_PLANE},
+  {"planedouble_preint_over_planedouble_face", PV_ISECT_PLANE_DOUBLE},
+  {"watertight_preint_over_watertight_face", PV_ISECT_WATERTIGHT},
+};
 
 static const pvhFlag flags[] = {
   {"config", 1, "the real-data scene's config (default configs/table1.ini)"},
@@ -68,6 +79,7 @@ typedef struct {
   double ref_s, step_change, rays_change, smallest;
   double preint_us, preint_finest; /* the pre-integration table: build time (best of PREINT_BUILDS), finest piece */
   int preint_points;
+  double preint_ratio[PREINT_PAIRS][2]; /* preintegrated over face time, interleaved: of the minima, of the medians */
   int converged;
   pvhAccTiming tm[ACC_MAXMODES];
   pvhImgErr err[ACC_MAXMODES];
@@ -127,6 +139,36 @@ static int gnuplot(const char *dir, const char *gp, const char *png) {
   }
   if (rename(tmp, final) != 0) { unlink(tmp); return pvErrSet(PV_EOUTPUT, "cannot rename output into '%s'", final); }
   chmod(final, 0644);
+  return PV_OK;
+}
+
+static int cmpDouble(const void *a, const void *b) {
+  double x = *(const double *)a, y = *(const double *)b;
+  return x < y ? -1 : x > y;
+}
+
+/* Each pair timed in PREINT_ROUNDS interleaved rounds (face, then
+   preintegrated, every pair in each round): the ratio of the fastest
+   times, and of the median times. */
+static int timePreint(pvhScene *s, int threads, pvImage *im, double ratio[PREINT_PAIRS][2]) {
+  double tf[PREINT_PAIRS][PREINT_ROUNDS], tp[PREINT_PAIRS][PREINT_ROUNDS];
+  int rc;
+  for (int k = 0; k < PREINT_ROUNDS; k++)
+    for (int q = 0; q < PREINT_PAIRS; q++) {
+      pvhAccMode f = {"face", "face", preintPairs[q].isect, PV_SAMPLE_FACE, 0, 1, PV_WEIGHT_DISTANCE, 0};
+      pvhAccMode pm = {"preint", "preint", preintPairs[q].isect, PV_SAMPLE_PREINT, 0, 1, PV_WEIGHT_DISTANCE, 0};
+      pvhAccTiming a, b;
+      if ((rc = pvhAccRender(s, &f, threads, 1, im, &a))) return rc;
+      if ((rc = pvhAccRender(s, &pm, threads, 1, im, &b))) return rc;
+      tf[q][k] = a.time_s;
+      tp[q][k] = b.time_s;
+    }
+  for (int q = 0; q < PREINT_PAIRS; q++) {
+    qsort(tf[q], PREINT_ROUNDS, sizeof(double), cmpDouble);
+    qsort(tp[q], PREINT_ROUNDS, sizeof(double), cmpDouble);
+    ratio[q][0] = tp[q][0] / tf[q][0];
+    ratio[q][1] = tp[q][PREINT_ROUNDS / 2] / tf[q][PREINT_ROUNDS / 2];
+  }
   return PV_OK;
 }
 
@@ -219,6 +261,11 @@ static int runScene(const char *config, const char *name, int size, int threads,
            r->tm[q].time_s, r->tm[q].ns_per_ray, r->err[q].rmse_rgb, r->err[q].max_rgb, r->err[q].rmse_alpha,
            r->err[q].psnr_db, r->tm[q].lost ? "  (lost rays)" : "");
   }
+  if ((rc = timePreint(&s, threads, im, r->preint_ratio))) goto out;
+  for (int q = 0; q < PREINT_PAIRS; q++)
+    printf("  %-42s time ratio of minima %.3f, of medians %.3f (%d interleaved rounds, %d thread%s)\n",
+           preintPairs[q].name, r->preint_ratio[q][0], r->preint_ratio[q][1], PREINT_ROUNDS, threads,
+           threads == 1 ? "" : "s");
   pvhPareto(times, errs, nm, r->pareto);
   for (int q = 0; q < nm; q++)
     if (errs[q] < threshold && (r->chosen < 0 || times[q] < times[r->chosen])) r->chosen = q;
@@ -286,6 +333,11 @@ static int writeJSON(const char *out, const sceneResult *sr, int ns, double thre
             r->step_change, r->rays_change, r->smallest, r->converged ? "true" : "false");
     fprintf(o.fp, "     \"preint_table_points\": %d, \"preint_table_finest\": %.6g, \"preint_table_build_us\": %.3f,\n",
             r->preint_points, r->preint_finest, r->preint_us);
+    fprintf(o.fp, "     \"preint_time_ratios\": {\"rounds\": %d", PREINT_ROUNDS);
+    for (int q = 0; q < PREINT_PAIRS; q++)
+      fprintf(o.fp, ", \"%s\": {\"of_min\": %.4f, \"of_median\": %.4f}", preintPairs[q].name, r->preint_ratio[q][0],
+              r->preint_ratio[q][1]);
+    fprintf(o.fp, "},\n");
     fprintf(o.fp, "     \"default\": ");
     if (r->chosen >= 0) {
       const pvhAccMode *m = pvhAccModeGet(r->chosen);
