@@ -23,7 +23,7 @@ const pvhFlag pvhSceneFlags[] = {
   {"weighting", 1, "distance|equal"},
   {"threads", 1, "threads (default: the machine's cores)"},
   {"intersect", 1, "plane|plane-double|patch|embree|watertight (default: the config's, else watertight)"},
-  {"sampling", 1, "face|trilinear (default: the config's, else trilinear)"},
+  {"sampling", 1, "face|trilinear|preintegrated (default: the config's, else trilinear)"},
   {NULL, 0, NULL}
 };
 
@@ -171,7 +171,7 @@ int pvhConfigFromArgs(pvhConfig *c, const pvhArgs *a) {
   }
   if ((v = pvhArg(a, "sampling"))) {
     int m = pvSamplingParse(v);
-    if (m < 0) return pvErrSet(PV_EUSAGE, "flag '--sampling': expected face or trilinear, found '%s'", v);
+    if (m < 0) return pvErrSet(PV_EUSAGE, "flag '--sampling': expected face, trilinear or preintegrated, found '%s'", v);
     c->sampling = m;
   }
   if (c->threads == 0) c->threads = pvhCores();
