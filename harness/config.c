@@ -46,6 +46,7 @@ static const kDef keys[] = {
   {"grid", "block", K_INT, F(block), 0, 1e6, NULL},
   {"grid", "fallback", K_CHOICE, F(fallback), 0, 0, "none|synthetic"},
   {"grid", "dims", K_DIMS, F(dims), 0, 0, NULL},
+  {"grid", "synthetic", K_CHOICE, F(model), 0, 0, "bluntfin|twisted"},
   {"view", "eye", K_VEC3, F(view.eye), 0, 0, NULL},
   {"view", "center", K_VEC3, F(view.center), 0, 0, NULL},
   {"view", "up", K_VEC3, F(view.up), 0, 0, NULL},
@@ -81,10 +82,12 @@ void pvhConfigDefaults(pvhConfig *c) {
   c->view.height = PV_HEIGHT_DEFAULT;
   c->view.up[2] = 1;
   c->weighting = PV_WEIGHT_DISTANCE;
-  /* the cheapest mode below 1/255 colour RMSE on both scenes of
-     results/accuracy: the paper's planes, trilinear sampling at a step of
-     one opacity unit, one ray; the paper's configs ask for its face
-     sampling (sampling = face) */
+  /* the default mode: the watertight face model (no ray ends early on a
+     curved or twisted grid), trilinear sampling at a step of one opacity
+     unit (the cheapest sampling below 1/255 colour RMSE in
+     results/accuracy), one ray; the paper's configs ask for its planes and
+     its face sampling (intersect = plane, sampling = face) */
+  c->intersect = PV_ISECT_WATERTIGHT;
   c->sampling = PV_SAMPLE_TRILINEAR;
   strcpy(c->procs, "1-2");
   c->reps = 3;
