@@ -74,9 +74,11 @@ static int fragOf(const bface *bf, const pvCamera *cam, double px, double py, do
 }
 
 /* The same for the watertight walk (fm != NULL): the ray of (px,py)
-   enters the grid through one of the face's triangles by the walk's own
-   test, t by the face's model (watertight.h). */
-static int fragOfWt(const bface *bf, const pvCamera *cam, double px, double py, double *t) {
+   enters the grid through the face's triangles by the walk's own test, t
+   by the face's model (watertight.h); a face folded across the ray is
+   entered through each of its two triangles (t[0] <= t[1]).  Returns the
+   entries, 0 to 2. */
+static int fragOfWt(const bface *bf, const pvCamera *cam, double px, double py, double t[2]) {
   double dir[3];
   pvWtRay r;
   float xy[4][2];
@@ -93,9 +95,9 @@ static int fragOfWt(const bface *bf, const pvCamera *cam, double px, double py, 
     double tq = pvWtFaceT(bf->tri, &bf->pl, cam->eye, dir, bf->P[0], bf->P[1], bf->P[2], bf->P[3], q);
     tq = pvWtSettle(tq, lo, hi, lo);
     if (!(isfinite(tq) && tq > 0)) continue;
-    if (!hit || tq < *t) *t = tq;
-    hit = 1;
+    t[hit++] = tq;
   }
+  if (hit == 2 && t[1] < t[0]) { double u = t[0]; t[0] = t[1]; t[1] = u; }
   return hit;
 }
 
@@ -144,11 +146,15 @@ static long collectFaces(const pvGrid *g, const pvFacePlanes *fp, const pvFaceMo
           nn[1] = e1[2] * e2[0] - e1[0] * e2[2];
           nn[2] = e1[0] * e2[1] - e1[1] * e2[0];
           double s = nn[0] * (cc[0] - fc[0]) + nn[1] * (cc[1] - fc[1]) + nn[2] * (cc[2] - fc[2]);
-          if (s == 0 || !isfinite(s)) continue; /* degenerate face or cell */
+          /* the paper's rule: the inward side is the cell centroid's (a
+             degenerate face or cell is not drawn); the watertight walk's:
+             the grid's handedness (facemodel.c), which a strongly twisted
+             cell's centroid need not show */
+          if (!fm && (s == 0 || !isfinite(s))) continue;
           for (int a = 0; a < 3; a++) bf->nin[a] = s > 0 ? nn[a] : -nn[a];
           /* inward = -(outward sign of the face in a right-handed cell) x
              hand x nn, the outward signs being - + + - - + for faces 0..5 */
-          bf->hand = (int8_t)((face == 0 || face == 3 || face == 4) == (s > 0) ? 1 : -1);
+          bf->hand = (int8_t)(fm ? fm->hand : (face == 0 || face == 3 || face == 4) == (s > 0) ? 1 : -1);
           {
             static const int sideOut[6] = {-1, 1, 1, -1, -1, 1};
             size_t idx = pvFaceIndex(g, i, j, k, face, &fam);
@@ -213,50 +219,56 @@ static int build(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm,
       if (maxx < 0 || maxy < 0 || minx > W || miny > H) continue;
       /* the pixels whose sample point can lie in the face's box: the
          centre (n = 1), or anywhere in the pixel */
-      int x0, x1, y0, y1;
+      double fx0, fx1, fy0, fy1;
       if (fm) {
         /* the exact test decides: every pixel the projection's rounding
            could put inside */
-        x0 = (int)floor(minx) - 1; x1 = (int)floor(maxx) + 1;
-        y0 = (int)floor(miny) - 1; y1 = (int)floor(maxy) + 1;
+        fx0 = floor(minx) - 1; fx1 = floor(maxx) + 1;
+        fy0 = floor(miny) - 1; fy1 = floor(maxy) + 1;
       } else if (n == 1) {
-        x0 = (int)ceil(minx - 0.5); x1 = (int)floor(maxx - 0.5);
-        y0 = (int)ceil(miny - 0.5); y1 = (int)floor(maxy - 0.5);
+        fx0 = ceil(minx - 0.5); fx1 = floor(maxx - 0.5);
+        fy0 = ceil(miny - 0.5); fy1 = floor(maxy - 0.5);
       } else {
-        x0 = (int)floor(minx); x1 = (int)floor(maxx);
-        y0 = (int)floor(miny); y1 = (int)floor(maxy);
+        fx0 = floor(minx); fx1 = floor(maxx);
+        fy0 = floor(miny); fy1 = floor(maxy);
       }
-      if (x0 < 0) x0 = 0;
-      if (y0 < 0) y0 = 0;
-      if (x1 > W - 1) x1 = W - 1;
-      if (y1 > H - 1) y1 = H - 1;
+      /* clamped to the image before the conversion (a face beside the
+         eye's plane projects far beyond any int) */
+      if (!(fx0 >= 0)) fx0 = 0;
+      if (!(fy0 >= 0)) fy0 = 0;
+      if (!(fx1 <= W - 1)) fx1 = W - 1;
+      if (!(fy1 <= H - 1)) fy1 = H - 1;
+      const int x0 = (int)fx0, x1 = (int)fx1, y0 = (int)fy0, y1 = (int)fy1;
       for (int y = y0; y <= y1; y++)
         for (int x = x0; x <= x1; x++) {
-          double t = 0, px, py;
+          double t[2] = {0, 0}, px, py;
           pvSamplePoint(x, y, s, n, &px, &py);
-          if (!(fm ? fragOfWt(b, cam, px, py, &t) : fragOf(b, cam, px, py, &t))) continue;
+          const int nt = fm ? fragOfWt(b, cam, px, py, t) : fragOf(b, cam, px, py, t);
+          if (!nt) continue;
           size_t p = (size_t)y * W + x;
-          if (pass == 0) ib->start[p]++;
-          else {
-            pvFrag *fr = &ib->frag[cursor[p]++];
-            fr->t = t; fr->cell = b->cell; fr->face = b->face; fr->hand = b->hand;
-          }
+          if (pass == 0) ib->start[p] += (uint32_t)nt;
+          else
+            for (int e = 0; e < nt; e++) {
+              pvFrag *fr = &ib->frag[cursor[p]++];
+              fr->t = t[e]; fr->cell = b->cell; fr->face = b->face; fr->hand = b->hand;
+            }
         }
     }
     if (pass == 1) free(cursor);
   }
-  /* sort each pixel's fragments; drop repeats of one face (a folded quad) */
+  /* sort each pixel's fragments; drop repeats of one face at one t (a folded
+     quad drawn twice) */
   {
     size_t w = 0;
     for (size_t p = 0; p < (size_t)W * H; p++) {
-      uint32_t s = ib->start[p], e = ib->start[p + 1];
-      qsort(ib->frag + s, e - s, sizeof(pvFrag), fragCmp);
+      uint32_t b0 = ib->start[p], e = ib->start[p + 1];
+      qsort(ib->frag + b0, e - b0, sizeof(pvFrag), fragCmp);
       ib->start[p] = (uint32_t)w;
-      for (uint32_t q = s; q < e; q++) {
+      for (uint32_t q = b0; q < e; q++) {
         const pvFrag *fr = &ib->frag[q];
         int dup = 0;
         for (size_t r = ib->start[p]; r < w; r++)
-          if (ib->frag[r].cell == fr->cell && ib->frag[r].face == fr->face) dup = 1;
+          if (ib->frag[r].cell == fr->cell && ib->frag[r].face == fr->face && ib->frag[r].t == fr->t) dup = 1;
         if (!dup) ib->frag[w++] = *fr;
       }
     }

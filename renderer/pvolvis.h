@@ -233,6 +233,9 @@ typedef struct {
   size_t count[3];     /* faces of each family */
   size_t triangles[3]; /* ... of them modelled as two triangles */
   double tol;          /* the planarity tolerance it was made with */
+  int hand;            /* the grid's handedness (pvGridHand): the outward
+                          side of every face for the walk and the item
+                          buffer */
 } pvFaceModel;
 
 /* Largest vertex distance from the face plane over the longer diagonal
@@ -641,6 +644,15 @@ void pvImageRGB8(const pvImage *im, uint8_t *rgb);
 int pvImageWritePNG(const pvImage *im, const char *path);
 int pvPngWriteRGB8(const char *path, int width, int height,
                    const uint8_t *rgb);
+
+/* ----------------------------------------------------------- scenecheck.c */
+
+/* PV_OK if sc holds everything its walk reads and the pieces agree (grid,
+   field, planes, item buffer and camera sizes; the mode's own data: double
+   planes, path source, face model, strata item buffers); otherwise
+   PV_EINTERNAL or PV_ECONFIG with a message.  pvRender and pvrValidate
+   call it first. */
+int pvSceneCheck(const pvScene *sc);
 
 /* --------------------------------------------------------------- render.c */
 
