@@ -109,6 +109,20 @@ for n in 1 2 3; do
 done
 grep -q "lines served $H of $H, each rendered once" "$T/m3dynamic.out" || fail "np 3 dynamic: summary does not say every line was served once"
 grep -q "image [0-9]* messages, [0-9]* bytes" "$T/m3dynamic.out" || fail "np 3 dynamic: summary has no messages and bytes"
+# pre-integrated sampling travels with the scene: its ranks rebuild the
+# table and give the threaded image, in the paper's planes and watertight
+for isect in plane watertight; do
+  sed "s/^\[view\]/[render]\nsampling = preintegrated\nintersect = $isect\n[view]/" "$T/small.ini" > "$T/pre.ini"
+  if "$PVOLVIS" render --config "$T/pre.ini" --threads 2 --out "$T/pre_ref.png" > "$T/pre_ref.out" 2>&1 &&
+     timeout -k 5 120 $MPIRUN -np 2 "$PVMPI" render --config "$T/pre.ini" --distribution dynamic \
+       --out "$T/pre_m2.png" > "$T/pre_m2.out" 2>&1; then
+    if cmp -s "$T/pre_ref.png" "$T/pre_m2.png" && ! cmp -s "$T/pre_ref.png" "$T/ref.png"; then
+      ok "preintegrated $isect: np 2 PNG bitwise identical to the threaded one (and not the default sampling's)"
+    else fail "preintegrated $isect: np 2 PNG differs from the threaded one (or equals the default sampling's)"; fi
+  else
+    fail "preintegrated $isect: a render exited non-zero"; tail -n 15 "$T/pre_ref.out" "$T/pre_m2.out"
+  fi
+done
 # ranks x threads, chunks of 3 (40 is not a multiple: the last chunk is short)
 if timeout -k 5 120 $MPIRUN -np 2 "$PVMPI" render --config "$T/small.ini" --distribution dynamic --threads 2 --chunk 3 \
      --out "$T/rt.png" --stats "$T/rt.json" > "$T/rt.out" 2>&1; then
