@@ -16,7 +16,7 @@ OPT      ?= -O2
 CFLAGS   ?= $(OPT) -g -Wall -Wextra
 SAN      ?=
 ALLCFLAGS = $(CFLAGS) $(SAN) -std=gnu11 -pthread -Irenderer -Iharness -Ireference -MMD -MP
-LDLIBS   = -lembree3 -lpng -linih -lm -pthread
+LDLIBS   = -lembree3 -lpng -linih -lmicrohttpd -lm -pthread
 TESTLIBS = -lcmocka
 
 LIB_SRC  = $(wildcard renderer/*.c)
@@ -47,6 +47,9 @@ $(BUILD)/obj/%.o: %.c | depcheck
 
 # env.json (harness/envinfo.c) records the compiler and flags of the build.
 $(BUILD)/obj/harness/envinfo.o: ALLCFLAGS += -DPV_CC='"$(CC)"' -DPV_CFLAGS='"$(CFLAGS) $(SAN)"'
+
+# the page, built into the program (harness/web.c's .incbin)
+$(BUILD)/obj/harness/web.o: $(wildcard web/*.html web/*.js web/*.css)
 
 $(BUILD)/libpvolvis.a: $(LIB_OBJ)
 	@mkdir -p $(dir $@); rm -f $@; ar rcs $@ $^

@@ -135,6 +135,7 @@ typedef struct {
   lineReader *rd;
   int seen[NKEYS];         /* line where each key was given (0: not) */
   int last;                /* the key of the previous line, -1 none */
+  int noLine;              /* messages name `path` alone (pvhConfigApply) */
 } loadCtx;
 
 /* The first error of the handler, with its line. */
@@ -203,7 +204,8 @@ static int handler(void *user, const char *section, const char *name, const char
   int sectionKnown = 0, idx = -1, line = L->rd->line;
   char where[PV_PATH_MAX + 16];
   if (L->rc) return 1; /* the first error is the one reported */
-  snprintf(where, sizeof where, "%s:%d", L->path, line);
+  if (L->noLine) snprintf(where, sizeof where, "%s", L->path);
+  else snprintf(where, sizeof where, "%s:%d", L->path, line);
   for (size_t q = 0; q < NKEYS; q++) {
     if (!strcmp(keys[q].section, section)) {
       sectionKnown = 1;
@@ -243,8 +245,11 @@ static int handler(void *user, const char *section, const char *name, const char
     return 1;
   }
   if (L->seen[idx]) {
-    pvErrSet(PV_ECONFIG, "%s: [%s] %s given twice (first on line %d): expected each key once", where, section, name,
-             L->seen[idx]);
+    if (L->noLine)
+      pvErrSet(PV_ECONFIG, "%s: [%s] %s given twice: expected each key once", where, section, name);
+    else
+      pvErrSet(PV_ECONFIG, "%s: [%s] %s given twice (first on line %d): expected each key once", where, section, name,
+               L->seen[idx]);
     return handlerFail(L, PV_ECONFIG);
   }
   L->seen[idx] = line;
@@ -370,6 +375,36 @@ toolong:
   return handlerFail(L, PV_ECONFIG);
 }
 
+/* The checks of a whole config once its keys are read: eye and center
+   together (unless the config had them before: hadEye), the view's
+   camera, xyz and q together. */
+static int checkWhole(const loadCtx *L, const char *path, int hadEye) {
+  pvhConfig *c = L->c;
+  if ((L->eye || L->center) && !hadEye) {
+    if (!(L->eye && L->center))
+      return pvErrSet(PV_ECONFIG, "%s: [view] gives %s without %s: expected both eye and center (or neither, to frame the grid)",
+                      path, L->eye ? "eye" : "center", L->eye ? "center" : "eye");
+    c->hasEye = 1;
+  } else if (L->up && !hadEye) {
+    return pvErrSet(PV_ECONFIG, "%s: [view] gives up without eye and center: expected all three (or none, to frame the grid)",
+                    path);
+  }
+  if (c->hasEye) {
+    pvCamera cam;
+    pvView v = c->view;
+    v.width = v.height = 1; /* the flags may change the size; eye, center and up are checked here */
+    if (pvCameraSet(&cam, &v) != PV_OK) {
+      const char *m = pvErrMsg();
+      if (!strncmp(m, "view: ", 6)) m += 6;
+      return pvErrSet(PV_ECONFIG, "%s: [view] %s", path, m);
+    }
+  }
+  if ((c->xyz[0] != 0) != (c->q[0] != 0))
+    return pvErrSet(PV_ECONFIG, "%s: [grid] gives %s without %s: expected both xyz and q (or neither, for the synthetic grid)",
+                    path, c->xyz[0] ? "xyz" : "q", c->xyz[0] ? "q" : "xyz");
+  return PV_OK;
+}
+
 int pvhConfigLoad(pvhConfig *c, const char *path) {
   loadCtx L;
   lineReader rd;
@@ -414,29 +449,7 @@ int pvhConfigLoad(pvhConfig *c, const char *path) {
   if (r > 0 && (!L.rc || r < L.errLine))
     return pvErrSet(PV_ECONFIG, "%s:%d: malformed line: expected [section], key = value or a ; comment", path, r);
   if (L.rc) return L.rc; /* its message is set */
-  if (L.eye || L.center) {
-    if (!(L.eye && L.center))
-      return pvErrSet(PV_ECONFIG, "%s: [view] gives %s without %s: expected both eye and center (or neither, to frame the grid)",
-                      path, L.eye ? "eye" : "center", L.eye ? "center" : "eye");
-    c->hasEye = 1;
-  } else if (L.up) {
-    return pvErrSet(PV_ECONFIG, "%s: [view] gives up without eye and center: expected all three (or none, to frame the grid)",
-                    path);
-  }
-  if (c->hasEye) {
-    pvCamera cam;
-    pvView v = c->view;
-    v.width = v.height = 1; /* the flags may change the size; eye, center and up are checked here */
-    if (pvCameraSet(&cam, &v) != PV_OK) {
-      const char *m = pvErrMsg();
-      if (!strncmp(m, "view: ", 6)) m += 6;
-      return pvErrSet(PV_ECONFIG, "%s: [view] %s", path, m);
-    }
-  }
-  if ((c->xyz[0] != 0) != (c->q[0] != 0))
-    return pvErrSet(PV_ECONFIG, "%s: [grid] gives %s without %s: expected both xyz and q (or neither, for the synthetic grid)",
-                    path, c->xyz[0] ? "xyz" : "q", c->xyz[0] ? "q" : "xyz");
-  return PV_OK;
+  return checkWhole(&L, path, 0);
 }
 
 int pvhParseProcs(const char *s, int *out, int max, const char *what) {
@@ -470,4 +483,101 @@ int pvhParseProcs(const char *s, int *out, int max, const char *what) {
 bad:
   pvErrSet(PV_ECONFIG, "%s: processor list '%s': expected counts and ranges like 1-4,8,16, found '%s'", what, s, p);
   return -1;
+}
+
+/* ------------------------------------------------- key by key, and back */
+
+int pvhConfigApply(pvhConfig *c, int n, const char *const *names, const char *const *values, const char *what,
+                   int allowPaths) {
+  loadCtx L;
+  lineReader rd;
+  int hadEye = c->hasEye;
+  memset(&L, 0, sizeof L);
+  memset(&rd, 0, sizeof rd);
+  L.c = c;
+  L.path = what;
+  L.rd = &rd;
+  L.last = -1;
+  L.noLine = 1;
+  for (int q = 0; q < n; q++) {
+    char section[64];
+    const char *dot = strchr(names[q], '.');
+    if (!dot || dot == names[q] || !dot[1] || (size_t)(dot - names[q]) >= sizeof section)
+      return pvErrSet(PV_ECONFIG, "%s: parameter '%.64s': expected SECTION.KEY, like view.fov", what, names[q]);
+    memcpy(section, names[q], (size_t)(dot - names[q]));
+    section[dot - names[q]] = 0;
+    if (!allowPaths) {
+      for (size_t k = 0; k < NKEYS; k++)
+        if (keys[k].type == K_PATH && !strcmp(keys[k].section, section) && !strcmp(keys[k].key, dot + 1))
+          return pvErrSet(PV_ECONFIG, "%s: [%s] %s: a data file cannot be named here: expected the files of the "
+                          "server's command line or config", what, section, dot + 1);
+    }
+    rd.line = q + 1;
+    handler(&L, section, dot + 1, values[q]);
+    if (L.rc) return L.rc;
+  }
+  return checkWhole(&L, what, hadEye);
+}
+
+/* A value longer than an INI line holds is cut at blanks onto indented
+   continuation lines (the reader joins them with one blank). */
+static void writeLong(FILE *fp, const char *key, const char *v) {
+  size_t room = 150;
+  fprintf(fp, "%s =", key);
+  while (*v) {
+    size_t l = strlen(v);
+    if (l > room) {
+      size_t cut = room;
+      while (cut > 0 && v[cut] != ' ') cut--;
+      if (cut == 0) cut = l; /* no blank: one long line (the reader will say so) */
+      else l = cut;
+    }
+    fprintf(fp, " %.*s\n", (int)l, v);
+    v += l;
+    while (*v == ' ') v++;
+    if (*v) fputs("   ", fp);
+  }
+}
+
+int pvhConfigWrite(const pvhConfig *c, FILE *fp) {
+  const char *sec = "";
+  for (size_t k = 0; k < NKEYS; k++) {
+    const kDef *d = &keys[k];
+    const char *p = (const char *)c + d->off;
+    if (!strcmp(d->section, "view") && d->type == K_VEC3 && !c->hasEye) continue;
+    if ((d->type == K_STR || d->type == K_PATH) && !*p) continue;
+    if (d->type == K_INT && *(const int *)p < d->lo) continue;      /* unset: 0 threads, 0 rays */
+    if (d->type == K_DOUBLE && *(const double *)p < d->lo) continue; /* unset: unit, step 0 */
+    if (strcmp(sec, d->section)) {
+      fprintf(fp, "%s[%s]\n", *sec ? "\n" : "", d->section);
+      sec = d->section;
+    }
+    switch (d->type) {
+    case K_STR: writeLong(fp, d->key, p); break;
+    case K_PATH: case K_FUNC: fprintf(fp, "%s = %s\n", d->key, p); break;
+    case K_INT: fprintf(fp, "%s = %d\n", d->key, *(const int *)p); break;
+    case K_DOUBLE: fprintf(fp, "%s = %.17g\n", d->key, *(const double *)p); break;
+    case K_VEC3: {
+      const double *x = (const double *)p;
+      fprintf(fp, "%s = %.17g %.17g %.17g\n", d->key, x[0], x[1], x[2]);
+      break;
+    }
+    case K_DIMS: {
+      const int *x = (const int *)p;
+      fprintf(fp, "%s = %dx%dx%d\n", d->key, x[0], x[1], x[2]);
+      break;
+    }
+    case K_WEIGHT: fprintf(fp, "%s = %s\n", d->key, *(const int *)p == PV_WEIGHT_EQUAL ? "equal" : "distance"); break;
+    case K_CHOICE:
+      if (d->size == sizeof(int)) {
+        int idx = *(const int *)p;
+        const char *q = d->choices;
+        for (int ci = 0; ci < idx && q; ci++) q = strchr(q, '|'), q = q ? q + 1 : NULL;
+        if (!q) return pvErrSet(PV_EINTERNAL, "[%s] %s: choice %d out of range", d->section, d->key, idx);
+        fprintf(fp, "%s = %.*s\n", d->key, (int)(strchr(q, '|') ? (size_t)(strchr(q, '|') - q) : strlen(q)), q);
+      } else fprintf(fp, "%s = %s\n", d->key, p);
+      break;
+    }
+  }
+  return ferror(fp) ? pvErrSet(PV_EOUTPUT, "config: write failed") : PV_OK;
 }

@@ -1,7 +1,9 @@
 #!/bin/sh
 # deps.sh -- the Debian packages pvolvis needs.  "check" exits 0 when all are
 # installed; "install" installs the missing ones with apt-get (idempotent).
-PKGS="libembree-dev libpng-dev libinih-dev libcmocka-dev gnuplot-nox libopenmpi-dev openmpi-bin clang libclang-rt-14-dev"
+PKGS="libembree-dev libpng-dev libinih-dev libcmocka-dev gnuplot-nox libopenmpi-dev openmpi-bin clang libclang-rt-14-dev libmicrohttpd-dev curl chromium nodejs"
+# npm: Debian's package where no node install brings its own
+command -v npm >/dev/null 2>&1 || PKGS="$PKGS npm"
 missing=""
 for p in $PKGS; do
   dpkg -s "$p" >/dev/null 2>&1 || missing="$missing $p"

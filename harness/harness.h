@@ -47,6 +47,16 @@ void pvhConfigDefaults(pvhConfig *c);
    the wrong type or out of range are errors (PV_ECONFIG) naming the file,
    line, section and key. */
 int pvhConfigLoad(pvhConfig *c, const char *path);
+/* Set n keys, each "section.key" (names[q]) to values[q], over c, every
+   value checked as a config file's line is (the same messages, with `what`
+   where a file gives FILE:LINE), then the whole config as pvhConfigLoad
+   checks it (eye and center may come one at a time over a config that has
+   both).  allowPaths = 0 refuses the data-file keys ([grid] xyz, q). */
+int pvhConfigApply(pvhConfig *c, int n, const char *const *names, const char *const *values, const char *what,
+                   int allowPaths);
+/* Write c as an INI file that pvhConfigLoad reads back to the same
+   settings (numbers to 17 digits; unset keys left out). */
+int pvhConfigWrite(const pvhConfig *c, FILE *fp);
 /* Parse a processor list like "1-8", "1,2,4" or "1-4,8,16" into out (at
    most max values, increasing or not); returns the count or -1. */
 int pvhParseProcs(const char *s, int *out, int max, const char *what);
@@ -124,6 +134,11 @@ int pvhReadPlot3d(const char *xyz, const char *q, int block, pvGrid **g, pvSolut
 /* Point the scene's pvScene at its grid, field, face planes, transfer
    functions and IBLANK flags, every other setting at its default. */
 void pvhSceneWire(pvhScene *s);
+/* Bring scene s, loaded from config `from`, to config `to`, rebuilding
+   only what changed (the whole scene when a [grid] key did); the image is
+   then the one pvhSceneLoad(to) would give.  On failure s is unloaded
+   (*loaded = 0) and the caller loads it again. */
+int pvhSceneUpdate(pvhScene *s, const pvhConfig *from, const pvhConfig *to, int *loaded);
 /* Replace the view (and item buffer) of a loaded scene. */
 int pvhSceneSetView(pvhScene *s, const pvView *v);
 void pvhSceneNix(pvhScene *s);
@@ -292,5 +307,6 @@ int pvhCmdBench(int argc, char **argv);     /* cmd_bench.c */
 int pvhCmdValidate(int argc, char **argv);  /* cmd_validate.c */
 int pvhCmdHardcases(int argc, char **argv); /* cmd_hardcases.c */
 int pvhCmdAccuracy(int argc, char **argv);  /* cmd_accuracy.c */
+int pvhCmdServe(int argc, char **argv);     /* cmd_serve.c */
 
 #endif

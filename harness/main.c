@@ -22,6 +22,7 @@ static const command commands[] = {
   {"hardcases", pvhCmdHardcases, "the traversal's hard cases (degenerate, thin, twisted cells, exact ties, seams, NaN) vs Embree"},
   {"bench", pvhCmdBench, "the speed targets, measured and verified (make bench)"},
   {"calibrate", pvhCmdCalibrate, "find a view matching pixels covered and walls per ray"},
+  {"serve", pvhCmdServe, "the interactive viewer: a page and a JSON API over HTTP (127.0.0.1)"},
   {"model", pvhCmdModel, "scaling model from measured scanline costs vs the paper (results/model/)"},
   {NULL, NULL, NULL}
 };

@@ -117,6 +117,38 @@ static int opacityZeroOver(const pvTransfer *tf, double lo, double hi) {
 
 static int setView(pvhScene *s, const pvView *v, int warn);
 
+/* The transfer functions, weighting and opacity unit of config c. */
+static int sceneShading(pvhScene *s, const pvhConfig *c) {
+  int rc;
+  memset(&s->tf, 0, sizeof s->tf);
+  if ((rc = pvTransferParse(&s->tf, c->colour, c->opacity, c->path[0] ? c->path : "config"))) return rc;
+  pvTransferDefault(&s->tf, s->field->vmin, s->field->vmax);
+  if (opacityZeroOver(&s->tf, s->field->vmin, s->field->vmax))
+    return pvErrSet(PV_ECONFIG,
+                    "%s: [transfer] opacity is zero over the whole range of the %s field, [%g, %g]: the image would be black: "
+                    "expected an opacity above 0 somewhere in that range", c->path[0] ? c->path : "config", c->function,
+                    s->field->vmin, s->field->vmax);
+  s->sc.weighting = (pvWeighting)c->weighting;
+  {
+    double diag = 0;
+    for (int a = 0; a < 3; a++) diag += (s->grid->bmax[a] - s->grid->bmin[a]) * (s->grid->bmax[a] - s->grid->bmin[a]);
+    diag = sqrt(diag);
+    s->sc.unit = c->unit > 0 ? c->unit : (diag > 0 ? PV_UNIT_FRACTION * diag : 1);
+  }
+  return PV_OK;
+}
+
+/* A view the grid is seen in (the item buffer has a fragment). */
+static int viewSees(const pvhScene *s, const pvhConfig *c) {
+  if (s->ib->nfrag > 0) return PV_OK;
+  /* a render would silently write a black image */
+  return pvErrSet(PV_ECONFIG,
+                  "%s: view sees no part of the grid: no ray of the %d x %d image enters it (eye %g %g %g, center %g %g %g, "
+                  "fov %g): expected [view] eye and center that look at the grid (or neither, to frame it)",
+                  c->path[0] ? c->path : "default view", s->view.width, s->view.height, s->view.eye[0], s->view.eye[1],
+                  s->view.eye[2], s->view.center[0], s->view.center[1], s->view.center[2], s->view.fov);
+}
+
 int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
   int rc;
   pvFunction fn;
@@ -143,24 +175,8 @@ int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
   if ((rc = pvFieldDerive(s->sol, fn, c->gamma, &s->field))) goto fail;
   if ((rc = pvFacePlanesNew(s->grid, &s->planes))) goto fail;
   if (s->grid->iblank && !(s->blank = pvCellBlankNew(s->grid))) { rc = PV_ERESOURCE; goto fail; }
-  memset(&s->tf, 0, sizeof s->tf);
-  if ((rc = pvTransferParse(&s->tf, c->colour, c->opacity, c->path[0] ? c->path : "config"))) goto fail;
-  pvTransferDefault(&s->tf, s->field->vmin, s->field->vmax);
-  if (opacityZeroOver(&s->tf, s->field->vmin, s->field->vmax)) {
-    rc = pvErrSet(PV_ECONFIG,
-                  "%s: [transfer] opacity is zero over the whole range of the %s field, [%g, %g]: the image would be black: "
-                  "expected an opacity above 0 somewhere in that range", c->path[0] ? c->path : "config", c->function,
-                  s->field->vmin, s->field->vmax);
-    goto fail;
-  }
   pvhSceneWire(s);
-  s->sc.weighting = (pvWeighting)c->weighting;
-  {
-    double diag = 0;
-    for (int a = 0; a < 3; a++) diag += (s->grid->bmax[a] - s->grid->bmin[a]) * (s->grid->bmax[a] - s->grid->bmin[a]);
-    diag = sqrt(diag);
-    s->sc.unit = c->unit > 0 ? c->unit : (diag > 0 ? PV_UNIT_FRACTION * diag : 1);
-  }
+  if ((rc = sceneShading(s, c))) goto fail;
   {
     long cells = (long)pvGridCells(s->grid);
     s->sc.stepBound = PV_WALK_STEP_FACTOR * cells > PV_WALK_STEP_FLOOR ? PV_WALK_STEP_FACTOR * cells : PV_WALK_STEP_FLOOR;
@@ -169,15 +185,7 @@ int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
   if (!c->hasEye) pvViewFrame(&s->view, s->grid);
   s->setup_s = pvClockWall() - t0;
   if ((rc = setView(s, &s->view, 0))) goto fail;
-  if (s->ib->nfrag == 0) {
-    /* a render would silently write a black image */
-    rc = pvErrSet(PV_ECONFIG,
-                  "%s: view sees no part of the grid: no ray of the %d x %d image enters it (eye %g %g %g, center %g %g %g, "
-                  "fov %g): expected [view] eye and center that look at the grid (or neither, to frame it)",
-                  c->path[0] ? c->path : "default view", s->view.width, s->view.height, s->view.eye[0], s->view.eye[1],
-                  s->view.eye[2], s->view.center[0], s->view.center[1], s->view.center[2], s->view.fov);
-    goto fail;
-  }
+  if ((rc = viewSees(s, c))) goto fail;
   if (s->ib->skippedFaces)
     pvWarn("view: %ld boundary faces lie behind the eye (or are not finite) and were not drawn", s->ib->skippedFaces);
   if ((rc = pvhSceneModes(s, c->intersect, c->sampling, c->step, c->rays))) goto fail;
@@ -191,6 +199,42 @@ blockfail:
   }
 fail:
   pvhSceneNix(s);
+  return rc;
+}
+
+static int sameView(const pvView *a, const pvView *b) {
+  return !memcmp(a->eye, b->eye, sizeof a->eye) && !memcmp(a->center, b->center, sizeof a->center) &&
+         !memcmp(a->up, b->up, sizeof a->up) && a->fov == b->fov && a->width == b->width && a->height == b->height;
+}
+
+int pvhSceneUpdate(pvhScene *s, const pvhConfig *from, const pvhConfig *to, int *loaded) {
+  int rc;
+  pvView v = to->view;
+  if (strcmp(from->xyz, to->xyz) || strcmp(from->q, to->q) || from->block != to->block || from->fallback != to->fallback ||
+      memcmp(from->dims, to->dims, sizeof to->dims) || strcmp(from->function, to->function) || from->gamma != to->gamma) {
+    pvhSceneNix(s);
+    *loaded = 0;
+    if ((rc = pvhSceneLoad(s, to))) return rc;
+    *loaded = 1;
+    return PV_OK;
+  }
+  if (strcmp(from->colour, to->colour) || strcmp(from->opacity, to->opacity) || from->weighting != to->weighting ||
+      from->unit != to->unit) {
+    if ((rc = sceneShading(s, to))) goto fail;
+  }
+  if (!to->hasEye) pvViewFrame(&v, s->grid);
+  if (from->intersect != to->intersect || from->sampling != to->sampling || from->step != to->step ||
+      from->rays != to->rays || from->unit != to->unit) {
+    if ((rc = pvhSceneModes(s, to->intersect, to->sampling, to->step, to->rays))) goto fail;
+  }
+  if (!sameView(&v, &s->view)) {
+    if ((rc = setView(s, &v, 0))) goto fail;
+    if ((rc = viewSees(s, to))) goto fail;
+  }
+  return PV_OK;
+fail:
+  pvhSceneNix(s);
+  *loaded = 0;
   return rc;
 }
 

@@ -43,33 +43,63 @@ static void pngError(png_structp png, png_const_charp msg) {
 }
 static void pngWarning(png_structp png, png_const_charp msg) { (void)png; (void)msg; }
 
-int pvPngWriteRGB8(const char *path, int width, int height, const uint8_t *rgb) {
-  pvOut o;
-  char emsg[256] = "";
-  png_structp png = NULL;
+/* The PNG of rgb onto fp (emsg: libpng's message on failure). */
+static int pngWrite(FILE *fp, int width, int height, const uint8_t *rgb, char *emsg, const char *what) {
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, emsg, pngError, pngWarning);
   png_infop info = NULL;
-  int rc = pvOutOpen(&o, path);
-  if (rc) return rc;
-  png = png_create_write_struct(PNG_LIBPNG_VER_STRING, emsg, pngError, pngWarning);
   if (png) info = png_create_info_struct(png);
   if (!png || !info) {
     png_destroy_write_struct(&png, &info);
-    pvOutAbort(&o);
-    return pvErrSet(PV_ERESOURCE, "%s: libpng could not start", path);
+    return pvErrSet(PV_ERESOURCE, "%s: libpng could not start", what);
   }
   if (setjmp(png_jmpbuf(png))) {
     png_destroy_write_struct(&png, &info);
-    pvOutAbort(&o);
-    return pvErrSet(PV_EOUTPUT, "%s: libpng: %s", path, emsg);
+    return pvErrSet(PV_EOUTPUT, "%s: libpng: %s", what, emsg);
   }
-  png_init_io(png, o.fp);
+  png_init_io(png, fp);
   png_set_IHDR(png, info, (png_uint_32)width, (png_uint_32)height, 8, PNG_COLOR_TYPE_RGB,
                PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_write_info(png, info);
   for (int y = 0; y < height; y++) png_write_row(png, (png_const_bytep)(rgb + (size_t)3 * width * y));
   png_write_end(png, NULL);
   png_destroy_write_struct(&png, &info);
+  return PV_OK;
+}
+
+int pvPngWriteRGB8(const char *path, int width, int height, const uint8_t *rgb) {
+  pvOut o;
+  char emsg[256] = "";
+  int rc = pvOutOpen(&o, path);
+  if (rc) return rc;
+  if ((rc = pngWrite(o.fp, width, height, rgb, emsg, path))) {
+    pvOutAbort(&o);
+    return rc;
+  }
   return pvOutCommit(&o);
+}
+
+int pvImageEncodePNG(const pvImage *im, unsigned char **png, size_t *n) {
+  char emsg[256] = "";
+  char *buf = NULL;
+  size_t len = 0;
+  int rc;
+  uint8_t *rgb = pvMalloc((size_t)im->width * im->height, 3, "PNG pixels");
+  FILE *fp;
+  *png = NULL;
+  *n = 0;
+  if (!rgb) return PV_ERESOURCE;
+  if (!(fp = open_memstream(&buf, &len))) {
+    free(rgb);
+    return pvErrSet(PV_ERESOURCE, "PNG in memory: cannot open a memory stream");
+  }
+  pvImageRGB8(im, rgb);
+  rc = pngWrite(fp, im->width, im->height, rgb, emsg, "PNG in memory");
+  free(rgb);
+  if (fclose(fp) != 0 && !rc) rc = pvErrSet(PV_ERESOURCE, "PNG in memory: out of memory");
+  if (rc) { free(buf); return rc; }
+  *png = (unsigned char *)buf;
+  *n = len;
+  return PV_OK;
 }
 
 int pvImageWritePNG(const pvImage *im, const char *path) {

@@ -70,4 +70,18 @@
 /* Error message buffer. */
 #define PV_ERR_MAX          1024
 
+/* pvolvis serve: the most parameters of one request, the largest image
+   and synthetic grid it may ask for, the longest request line and header
+   block (bytes: libmicrohttpd's memory per connection), connections at
+   once, seconds a connection may idle, and the histogram's bins. */
+#define PV_SERVE_MAX_PARAMS   64
+#define PV_SERVE_MAX_PIXELS   (2048L * 2048L)
+#define PV_SERVE_MAX_POINTS   (2L << 20)
+#define PV_SERVE_MAX_URL      16384
+#define PV_SERVE_CONN_MEMORY  (64 * 1024)
+#define PV_SERVE_CONNECTIONS  16
+#define PV_SERVE_TIMEOUT_S    15
+#define PV_SERVE_HIST_BINS    64
+#define PV_SERVE_PORT_DEFAULT 8357
+
 #endif

@@ -390,6 +390,10 @@ typedef struct {
   const pvItemBuffer *const *ibs; /* rays > 1: stratum s's item buffer */
   const pvFacePlanesD *planesD;   /* PV_ISECT_PLANE_DOUBLE */
   const pvPathSource *path;       /* PV_ISECT_EMBREE */
+  /* NULL, or a flag another thread may set (atomically) while pvRender
+     runs: once it reads non-zero, the scanlines not yet dealt are left
+     unrendered (the caller, who set it, discards the image) */
+  const int *cancel;
 } pvScene;
 
 /* One face crossing of a walk, recorded on request. */
@@ -525,6 +529,9 @@ void pvImageRGB8(const pvImage *im, uint8_t *rgb);
 int pvImageWritePNG(const pvImage *im, const char *path);
 int pvPngWriteRGB8(const char *path, int width, int height,
                    const uint8_t *rgb);
+/* The same PNG bytes as pvImageWritePNG writes, in memory (*png from
+   malloc, free it). */
+int pvImageEncodePNG(const pvImage *im, unsigned char **png, size_t *n);
 
 /* --------------------------------------------------------------- render.c */
 

@@ -76,8 +76,10 @@ static void scanlineLoop(const pvGrid *grid, const pvField *field, const pvFaceP
   unsigned y;
   memset(&st, 0, sizeof st);
   sc.grid = grid; sc.field = field; sc.planes = planes; sc.ib = ib;
-  while ((y = m_next()) < (unsigned)sc.cam->height)
+  while ((y = m_next()) < (unsigned)sc.cam->height) {
+    if (sc.cancel && __atomic_load_n(sc.cancel, __ATOMIC_RELAXED)) continue;
     pvRenderScanline(&sc, (int)y, out->im->rgba + (size_t)4 * sc.cam->width * y, &st);
+  }
   out->slot[id] = st;
   out->cpu[id] = threadCPU() - c0;
 }

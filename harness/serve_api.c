@@ -1,0 +1,418 @@
+/*
+** serve_api.c -- what `pvolvis serve` answers, apart from HTTP: a request's
+** SECTION.KEY=VALUE parameters set over the server's config through the
+** config reader (pvhConfigApply: the same checks and messages), the one
+** loaded scene brought to them (pvhSceneUpdate), and the answer: a PNG
+** with its statistics, the INI of the settings, the field's histogram, or
+** the paper's table facts.  One render at a time; a newer render cancels
+** an older one still running (pvScene.cancel).
+*/
+#include <ctype.h>
+#include <limits.h>
+#include <math.h>
+#include <stdarg.h>
+#include <pthread.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "serve.h"
+#include "sweep.h"
+
+struct pvhServer {
+  pthread_mutex_t scene;   /* the scene and cur */
+  pthread_mutex_t gate;    /* ticket and running */
+  unsigned long ticket;    /* render requests so far */
+  int *running;            /* the cancel flag of the render under way */
+  pvhConfig base;          /* the command line's, view framed, paths absolute */
+  pvhConfig cur;           /* what the scene was brought to */
+  pvhScene s;
+  int loaded;
+};
+
+/* s as the inside of a JSON string. */
+static void jsonStr(FILE *fp, const char *s) {
+  fputc('"', fp);
+  for (; *s; s++) {
+    unsigned char ch = (unsigned char)*s;
+    if (ch == '"' || ch == '\\') fprintf(fp, "\\%c", ch);
+    else if (ch < 0x20 || ch == 0x7f) fprintf(fp, "\\u%04x", ch);
+    else fputc(ch, fp);
+  }
+  fputc('"', fp);
+}
+
+/* A number JSON can hold (null for NaN and infinities). */
+static void jsonNum(FILE *fp, double v) {
+  if (isfinite(v)) fprintf(fp, "%.17g", v);
+  else fputs("null", fp);
+}
+
+static int replyText(pvhReply *r, int status, const char *type, const char *fmt, ...)
+  __attribute__((format(printf, 4, 5)));
+static int replyText(pvhReply *r, int status, const char *type, const char *fmt, ...) {
+  va_list ap;
+  char *buf = NULL;
+  size_t n = 0;
+  FILE *fp = open_memstream(&buf, &n);
+  r->status = status;
+  r->type = type;
+  if (!fp) { r->status = 503; r->body = NULL; r->n = 0; return status; }
+  va_start(ap, fmt);
+  vfprintf(fp, fmt, ap);
+  va_end(ap);
+  fclose(fp);
+  r->body = (unsigned char *)buf;
+  r->n = n;
+  return status;
+}
+
+/* The status for a failing pvStatus: the request's fault or the server's. */
+static int statusFor(int rc) {
+  return rc == PV_ECONFIG || rc == PV_EUSAGE ? 400 : rc == PV_ERESOURCE ? 503 : 500;
+}
+
+static int replyError(pvhReply *r, int rc) {
+  return replyText(r, statusFor(rc), "text/plain; charset=utf-8", "%s\n", pvErrMsg());
+}
+
+/* ------------------------------------------------------------- set-up */
+
+/* A data path made absolute (from the working folder), so the saved INI
+   means the same file from any folder. */
+static int absolutePath(char *p, size_t n) {
+  char buf[2 * PV_PATH_MAX + 2], cwd[PV_PATH_MAX];
+  if (!p[0]) return PV_OK;
+  if (realpath(p, buf)) {
+    if (strlen(buf) >= n) return pvErrSet(PV_EFILE, "%s: absolute path too long", p);
+    strcpy(p, buf);
+    return PV_OK;
+  }
+  if (p[0] == '/') return PV_OK;
+  if (!getcwd(cwd, sizeof cwd)) return pvErrSet(PV_EFILE, "%s: cannot find the working folder", p);
+  if (strlen(cwd) + strlen(p) + 2 > n) return pvErrSet(PV_EFILE, "%s: absolute path too long", p);
+  snprintf(buf, sizeof buf, "%s/%s", cwd, p);
+  strcpy(p, buf);
+  return PV_OK;
+}
+
+int pvhServerNew(pvhServer **out, const pvhConfig *c) {
+  int rc;
+  pvhServer *sv = pvCalloc(1, sizeof *sv, "server");
+  *out = NULL;
+  if (!sv) return PV_ERESOURCE;
+  sv->base = *c;
+  if ((rc = absolutePath(sv->base.xyz, sizeof sv->base.xyz)) || (rc = absolutePath(sv->base.q, sizeof sv->base.q))) {
+    free(sv);
+    return rc;
+  }
+  if ((rc = pvhSceneLoad(&sv->s, &sv->base))) { free(sv); return rc; }
+  /* the framed view written out: a saved INI names its eye */
+  sv->base.view = sv->s.view;
+  sv->base.hasEye = 1;
+  sv->cur = sv->base;
+  sv->loaded = 1;
+  pthread_mutex_init(&sv->scene, NULL);
+  pthread_mutex_init(&sv->gate, NULL);
+  *out = sv;
+  return PV_OK;
+}
+
+void pvhServerNix(pvhServer *sv) {
+  if (!sv) return;
+  if (sv->loaded) pvhSceneNix(&sv->s);
+  pthread_mutex_destroy(&sv->scene);
+  pthread_mutex_destroy(&sv->gate);
+  free(sv);
+}
+
+const pvhConfig *pvhServerConfig(const pvhServer *sv) { return &sv->base; }
+
+/* ------------------------------------------------------------- requests */
+
+/* The request's config: the base with the parameters set over it, then
+   the server's own limits. */
+static int requestConfig(const pvhServer *sv, const pvhQuery *qy, pvhConfig *c) {
+  int rc;
+  *c = sv->base;
+  if (qy->n > PV_SERVE_MAX_PARAMS)
+    return pvErrSet(PV_ECONFIG, "query: %d parameters: expected at most %d", qy->n, PV_SERVE_MAX_PARAMS);
+  for (int q = 0; q < qy->n; q++) {
+    const char *strs[2] = {qy->name[q], qy->value[q]};
+    for (int w = 0; w < 2; w++)
+      for (const unsigned char *p = (const unsigned char *)strs[w]; *p; p++)
+        if (*p < 0x20 || *p == 0x7f)
+          return pvErrSet(PV_ECONFIG, "query: parameter '%.64s': control character (byte 0x%02x) in its %s: expected "
+                          "printable text", w ? qy->name[q] : "", *p, w ? "value" : "name");
+  }
+  if ((rc = pvhConfigApply(c, qy->n, (const char *const *)qy->name, (const char *const *)qy->value, "query", 0)))
+    return rc;
+  if ((double)c->view.width * c->view.height > PV_SERVE_MAX_PIXELS)
+    return pvErrSet(PV_ECONFIG, "query: [view] width x height = %d x %d: expected at most %ld pixels from the server",
+                    c->view.width, c->view.height, (long)PV_SERVE_MAX_PIXELS);
+  if ((double)c->dims[0] * c->dims[1] * c->dims[2] > PV_SERVE_MAX_POINTS)
+    return pvErrSet(PV_ECONFIG, "query: [grid] dims %dx%dx%d: expected at most %ld points from the server", c->dims[0],
+                    c->dims[1], c->dims[2], (long)PV_SERVE_MAX_POINTS);
+  if (c->threads == 0) c->threads = pvhCores();
+  snprintf(c->path, sizeof c->path, "query");
+  return PV_OK;
+}
+
+/* Bring the scene to c (scene lock held). */
+static int sceneTo(pvhServer *sv, const pvhConfig *c) {
+  int rc;
+  if (sv->loaded) {
+    rc = pvhSceneUpdate(&sv->s, &sv->cur, c, &sv->loaded);
+  } else {
+    rc = pvhSceneLoad(&sv->s, c);
+    sv->loaded = rc == PV_OK;
+  }
+  if (rc == PV_OK) sv->cur = *c;
+  return rc;
+}
+
+static int answerConfig(pvhServer *sv, const pvhQuery *qy, pvhReply *r) {
+  pvhConfig c;
+  char *buf = NULL;
+  size_t n = 0;
+  FILE *fp;
+  int rc;
+  if ((rc = requestConfig(sv, qy, &c))) return replyError(r, rc);
+  /* the settings must make an image: the scene is brought to them */
+  pthread_mutex_lock(&sv->scene);
+  rc = sceneTo(sv, &c);
+  pthread_mutex_unlock(&sv->scene);
+  if (rc) return replyError(r, rc);
+  if (!(fp = open_memstream(&buf, &n))) return replyText(r, 503, "text/plain", "out of memory\n");
+  fprintf(fp, "; pvolvis serve: a saved view (pvolvis render --config FILE renders it)\n");
+  rc = pvhConfigWrite(&c, fp);
+  fclose(fp);
+  if (rc) { free(buf); return replyError(r, rc); }
+  r->status = 200;
+  r->type = "text/plain; charset=utf-8";
+  r->body = (unsigned char *)buf;
+  r->n = n;
+  return 200;
+}
+
+/* The field's histogram, range, effective transfer functions and view. */
+static int answerScene(pvhServer *sv, const pvhQuery *qy, pvhReply *r) {
+  pvhConfig c;
+  char *buf = NULL;
+  size_t n = 0;
+  long hist[PV_SERVE_HIST_BINS];
+  FILE *fp;
+  int rc;
+  if ((rc = requestConfig(sv, qy, &c))) return replyError(r, rc);
+  if (!(fp = open_memstream(&buf, &n))) return replyText(r, 503, "text/plain", "out of memory\n");
+  pthread_mutex_lock(&sv->scene);
+  if ((rc = sceneTo(sv, &c))) {
+    pthread_mutex_unlock(&sv->scene);
+    fclose(fp);
+    free(buf);
+    return replyError(r, rc);
+  }
+  const pvhScene *s = &sv->s;
+  const pvField *f = s->field;
+  size_t np = (size_t)f->ni * f->nj * f->nk;
+  memset(hist, 0, sizeof hist);
+  for (size_t p = 0; p < np; p++) {
+    double v = f->v[p];
+    if (!isfinite(v)) continue;
+    int b = f->vmax > f->vmin ? (int)((v - f->vmin) / (f->vmax - f->vmin) * PV_SERVE_HIST_BINS) : 0;
+    if (b < 0) b = 0;
+    if (b >= PV_SERVE_HIST_BINS) b = PV_SERVE_HIST_BINS - 1;
+    hist[b]++;
+  }
+  fprintf(fp, "{\"function\": ");
+  jsonStr(fp, c.function);
+  fprintf(fp, ", \"source\": ");
+  jsonStr(fp, s->source);
+  fprintf(fp, ", \"synthetic\": %d, \"dims\": [%d, %d, %d], \"vmin\": ", s->synthetic, s->grid->ni, s->grid->nj,
+          s->grid->nk);
+  jsonNum(fp, f->vmin);
+  fprintf(fp, ", \"vmax\": ");
+  jsonNum(fp, f->vmax);
+  fprintf(fp, ", \"histogram\": [");
+  for (int b = 0; b < PV_SERVE_HIST_BINS; b++) fprintf(fp, "%s%ld", b ? ", " : "", hist[b]);
+  fprintf(fp, "], \"colour\": [");
+  for (int q = 0; q < s->tf.nc; q++) {
+    fprintf(fp, "%s[", q ? ", " : "");
+    jsonNum(fp, s->tf.cv[q]);
+    for (int a = 0; a < 3; a++) fprintf(fp, ", "), jsonNum(fp, s->tf.crgb[q][a]);
+    fprintf(fp, "]");
+  }
+  fprintf(fp, "], \"opacity\": [");
+  for (int q = 0; q < s->tf.na; q++) {
+    fprintf(fp, "%s[", q ? ", " : "");
+    jsonNum(fp, s->tf.av[q]);
+    fprintf(fp, ", ");
+    jsonNum(fp, s->tf.aa[q]);
+    fprintf(fp, "]");
+  }
+  fprintf(fp, "], \"view\": {\"eye\": [");
+  for (int a = 0; a < 3; a++) fprintf(fp, "%s", a ? ", " : ""), jsonNum(fp, s->view.eye[a]);
+  fprintf(fp, "], \"center\": [");
+  for (int a = 0; a < 3; a++) fprintf(fp, "%s", a ? ", " : ""), jsonNum(fp, s->view.center[a]);
+  fprintf(fp, "], \"up\": [");
+  for (int a = 0; a < 3; a++) fprintf(fp, "%s", a ? ", " : ""), jsonNum(fp, s->view.up[a]);
+  fprintf(fp, "], \"fov\": ");
+  jsonNum(fp, s->view.fov);
+  fprintf(fp, ", \"width\": %d, \"height\": %d}", s->view.width, s->view.height);
+  fprintf(fp, ", \"intersect\": \"%s\", \"sampling\": \"%s\", \"rays\": %d, \"threads\": %d, \"cores\": %d, \"table\": %d}\n",
+          pvIntersectName(s->sc.intersect), pvSamplingName(s->sc.sampling), s->sc.rays, c.threads, pvhCores(), c.table);
+  pthread_mutex_unlock(&sv->scene);
+  fclose(fp);
+  r->status = 200;
+  r->type = "application/json";
+  r->body = (unsigned char *)buf;
+  r->n = n;
+  return 200;
+}
+
+/* The paper's run facts of Tables 1-3 and their 1-processor rows. */
+static int answerPaper(pvhReply *r) {
+  char *buf = NULL;
+  size_t n = 0;
+  FILE *fp = open_memstream(&buf, &n);
+  if (!fp) return replyText(r, 503, "text/plain", "out of memory\n");
+  fprintf(fp, "[");
+  for (int t = 1; t <= 3; t++) {
+    const pvhPaperTable *pt = pvhPaperTableGet(t);
+    fprintf(fp, "%s{\"table\": %d, \"machine\": ", t > 1 ? ", " : "", t);
+    jsonStr(fp, pt->machine);
+    fprintf(fp, ", \"cpu\": ");
+    jsonStr(fp, pt->cpu);
+    fprintf(fp, ", \"width\": %d, \"height\": %d, \"pixels_total\": %ld, \"pixels_covered\": %ld, \"walls_per_ray\": %s, "
+            "\"intersections\": %.0f, \"s_per_intersection\": %s, \"rows\": [", pt->image_w, pt->image_h,
+            pt->pixels_total, pt->pixels_covered, pt->walls_per_ray,
+            pt->pixels_covered * pvhPaperNum(pt->walls_per_ray), pt->s_per_intersection);
+    for (int q = 0; q < pt->nrows; q++)
+      fprintf(fp, "%s{\"procs\": %d, \"elapsed_s\": %s, \"cpu_s\": %s}", q ? ", " : "", pt->rows[q].procs,
+              pt->rows[q].elapsed, pt->rows[q].cpu);
+    fprintf(fp, "]}");
+  }
+  fprintf(fp, "]\n");
+  fclose(fp);
+  r->status = 200;
+  r->type = "application/json";
+  r->body = (unsigned char *)buf;
+  r->n = n;
+  return 200;
+}
+
+static int answerRender(pvhServer *sv, const pvhQuery *qy, pvhReply *r) {
+  pvhConfig c;
+  pvStats st;
+  pvImage *im = NULL;
+  int rc, flag = 0;
+  unsigned long mine;
+  double t0 = pvClockWall(), scene_s;
+  if ((rc = requestConfig(sv, qy, &c))) return replyError(r, rc);
+  /* a newer render cancels the one under way */
+  pthread_mutex_lock(&sv->gate);
+  mine = ++sv->ticket;
+  if (sv->running) __atomic_store_n(sv->running, 1, __ATOMIC_RELAXED);
+  pthread_mutex_unlock(&sv->gate);
+  pthread_mutex_lock(&sv->scene);
+  pthread_mutex_lock(&sv->gate);
+  if (sv->ticket != mine) flag = 1; /* a newer one came while this waited */
+  else sv->running = &flag;
+  pthread_mutex_unlock(&sv->gate);
+  if (flag) {
+    pthread_mutex_unlock(&sv->scene);
+    return replyText(r, 409, "text/plain; charset=utf-8", "render superseded by a newer request\n");
+  }
+  if ((rc = sceneTo(sv, &c))) goto fail;
+  scene_s = pvClockWall() - t0;
+  if (!(im = pvImageNew(sv->s.cam.width, sv->s.cam.height))) { rc = PV_ERESOURCE; goto fail; }
+  sv->s.sc.cancel = &flag;
+  rc = pvRender(&sv->s.sc, c.threads, im, &st);
+  sv->s.sc.cancel = NULL;
+  if (rc) goto fail;
+  pthread_mutex_lock(&sv->gate);
+  sv->running = NULL;
+  pthread_mutex_unlock(&sv->gate);
+  if (__atomic_load_n(&flag, __ATOMIC_RELAXED)) {
+    pthread_mutex_unlock(&sv->scene);
+    pvImageNix(im);
+    return replyText(r, 409, "text/plain; charset=utf-8", "render superseded by a newer request\n");
+  }
+  if (st.pixels_covered == 0) {
+    rc = pvErrSet(PV_ECONFIG, "query: view sees no part of the grid: no pixel of the %d x %d image is covered: expected "
+                  "[view] eye and center that look at the grid", sv->s.cam.width, sv->s.cam.height);
+    pthread_mutex_unlock(&sv->scene);
+    pvImageNix(im);
+    return replyError(r, rc);
+  }
+  {
+    char *js = NULL;
+    size_t jn = 0;
+    FILE *fp = open_memstream(&js, &jn);
+    if (!fp) { rc = PV_ERESOURCE; goto fail; }
+    fprintf(fp, "{\"pixels_total\": %ld, \"pixels_covered\": %ld, \"walls_per_ray\": %.6f, \"walls\": %ld, "
+            "\"intersections\": %ld, \"plane_tests\": %ld, \"elapsed_s\": %.9f, \"cpu_s\": %.9f, "
+            "\"ns_per_intersection\": %.4f, \"lost_rays\": %ld, \"stuck_rays\": %ld, \"threads\": %d, "
+            "\"width\": %d, \"height\": %d, \"function\": ",
+            st.pixels_total, st.pixels_covered, st.walls_per_ray, st.walls, st.intersections, st.plane_tests,
+            st.elapsed_s, st.cpu_s, st.ns_per_intersection, st.lost_rays, st.stuck_rays, st.threads, sv->s.cam.width,
+            sv->s.cam.height);
+    jsonStr(fp, c.function);
+    fprintf(fp, ", \"intersect\": \"%s\", \"sampling\": \"%s\", \"rays\": %d, \"synthetic\": %d, \"scene_s\": %.6f, "
+            "\"source\": ", pvIntersectName(sv->s.sc.intersect), pvSamplingName(sv->s.sc.sampling), sv->s.sc.rays,
+            sv->s.synthetic, scene_s);
+    jsonStr(fp, sv->s.source);
+    fprintf(fp, "}");
+    fclose(fp);
+    r->stats = js;
+  }
+  pthread_mutex_unlock(&sv->scene);
+  if ((rc = pvImageEncodePNG(im, &r->body, &r->n))) {
+    pvImageNix(im);
+    free(r->stats);
+    r->stats = NULL;
+    return replyError(r, rc);
+  }
+  pvImageNix(im);
+  r->status = 200;
+  r->type = "image/png";
+  return 200;
+fail:
+  pthread_mutex_lock(&sv->gate);
+  if (sv->running == &flag) sv->running = NULL;
+  pthread_mutex_unlock(&sv->gate);
+  pthread_mutex_unlock(&sv->scene);
+  pvImageNix(im);
+  return replyError(r, rc);
+}
+
+int pvhServerAnswer(pvhServer *sv, const char *path, const pvhQuery *qy, pvhReply *r) {
+  memset(r, 0, sizeof *r);
+  if (!strcmp(path, "/api/render")) return answerRender(sv, qy, r);
+  if (!strcmp(path, "/api/config")) return answerConfig(sv, qy, r);
+  if (!strcmp(path, "/api/scene")) return answerScene(sv, qy, r);
+  if (!strcmp(path, "/api/paper")) {
+    if (qy->n) return replyText(r, 400, "text/plain; charset=utf-8", "query: /api/paper takes no parameters\n");
+    return answerPaper(r);
+  }
+  for (int q = 0; q < pvhWebCount(); q++) {
+    const pvhWebFile *w = pvhWebGet(q);
+    if (!strcmp(path, w->path) || (!strcmp(path, "/") && !strcmp(w->path, "/index.html"))) {
+      if (qy->n) return replyText(r, 400, "text/plain; charset=utf-8", "query: %s takes no parameters\n", path);
+      r->status = 200;
+      r->type = w->type;
+      r->body = NULL;
+      r->stat = w->data;
+      r->n = (size_t)(w->end - w->data);
+      return 200;
+    }
+  }
+  return replyText(r, 404, "text/plain; charset=utf-8", "%.200s: no such page: expected /, /api/render, /api/config, "
+                   "/api/scene or /api/paper\n", path);
+}
+
+void pvhReplyNix(pvhReply *r) {
+  free(r->body);
+  free(r->stats);
+  memset(r, 0, sizeof *r);
+}

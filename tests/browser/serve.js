@@ -1,0 +1,175 @@
+// serve.js -- pvolvis serve's page in a real browser: Debian's headless
+// Chromium driven by puppeteer-core.  Loads the page, drags the view,
+// adds a transfer-function point, checks that the image and the statistics
+// change, saves the view and renders the saved INI with the command line
+// (from another folder) to the same PNG bytes, and checks that a hostile
+// parameter shows the config reader's own message.
+//
+//   node tests/browser/serve.js PVOLVIS [--config FILE] [--screenshot PNG]
+"use strict";
+
+const { spawn, execFileSync, spawnSync } = require("child_process");
+const crypto = require("crypto");
+const fs = require("fs");
+const os = require("os");
+const path = require("path");
+const puppeteer = require("puppeteer-core");
+
+const argv = process.argv.slice(2);
+const exe = path.resolve(argv[0] || "build/pvolvis");
+const opt = (name) => { const q = argv.indexOf(name); return q >= 0 ? argv[q + 1] : null; };
+const config = opt("--config");
+const shot = opt("--screenshot");
+const chromium = process.env.CHROMIUM || "/usr/bin/chromium";
+
+let failures = 0;
+function check(cond, what) {
+  console.log(`${cond ? "ok  " : "FAIL"} ${what}`);
+  if (!cond) failures++;
+}
+const sha = (buf) => crypto.createHash("sha256").update(buf).digest("hex");
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+
+async function until(what, fn, ms = 20000) {
+  const t0 = Date.now();
+  for (;;) {
+    const v = await fn();
+    if (v) return v;
+    if (Date.now() - t0 > ms) throw new Error(`timed out waiting for ${what}`);
+    await sleep(50);
+  }
+}
+
+function startServer() {
+  const args = ["serve", "--port", "0"];
+  if (config) args.push("--config", path.resolve(config));
+  const srv = spawn(exe, args, { stdio: ["ignore", "pipe", "pipe"] });
+  let out = "";
+  srv.stderr.on("data", (d) => process.stderr.write(d));
+  return new Promise((resolve, reject) => {
+    const timer = setTimeout(() => reject(new Error("server did not start in 30 s: " + out)), 30000);
+    srv.stdout.on("data", (d) => {
+      out += d;
+      const m = /http:\/\/127\.0\.0\.1:(\d+)\//.exec(out);
+      if (m) { clearTimeout(timer); resolve({ srv, port: +m[1] }); }
+    });
+    srv.on("exit", (code) => reject(new Error(`server exited with ${code}: ${out}`)));
+  });
+}
+
+// The image on the page, as its PNG bytes.
+async function shownPNG(page) {
+  const b64 = await page.evaluate(async () => {
+    const a = new Uint8Array(await window.pvState.lastBlob.arrayBuffer());
+    let s = "";
+    for (let q = 0; q < a.length; q += 0x8000) s += String.fromCharCode.apply(null, a.subarray(q, q + 0x8000));
+    return btoa(s);
+  });
+  return Buffer.from(b64, "base64");
+}
+
+const framesNow = (page) => page.evaluate(() => window.pvState.frames);
+async function nextFrame(page, after, what, full) {
+  return until(what, () => page.evaluate((after, full) => {
+    const s = window.pvState;
+    if (s.frames <= after || !s.lastStats || s.dragging) return null;
+    if (full && s.lastStats.width !== +document.getElementById("resolution").value) return null;
+    return s.lastStats;
+  }, after, full));
+}
+
+async function main() {
+  const { srv, port } = await startServer();
+  const tmp = fs.mkdtempSync(path.join(os.tmpdir(), "pvolvis-browser-"));
+  const browser = await puppeteer.launch({
+    executablePath: chromium,
+    headless: true,
+    args: ["--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--no-first-run"],
+  });
+  try {
+    const page = await browser.newPage();
+    await page.setViewport({ width: 1320, height: 820 });
+    const consoleErrors = [];
+    page.on("pageerror", (e) => consoleErrors.push(String(e)));
+    await page.goto(`http://127.0.0.1:${port}/`, { waitUntil: "load" });
+    const st0 = await nextFrame(page, 0, "the first frame", true);
+    const png0 = await shownPNG(page);
+    check(png0.subarray(1, 4).toString() === "PNG" && st0.pixels_covered > 0,
+          `first frame: ${st0.width} x ${st0.height}, ${st0.pixels_covered} pixels covered, ${st0.walls_per_ray.toFixed(2)} walls per ray`);
+    const paperCovered = await page.$eval("#pCovered", (e) => e.textContent);
+    check(/\d/.test(paperCovered), `the paper's values beside the frame's (pixels covered ${paperCovered})`);
+
+    // drag the view: reduced frames while dragging, the full one on release
+    const box = await (await page.$("#frame")).boundingBox();
+    const cx = box.x + box.width / 2, cy = box.y + box.height / 2;
+    let f = await framesNow(page);
+    let sawReduced = false;
+    await page.mouse.move(cx, cy);
+    await page.mouse.down();
+    for (let q = 1; q <= 12; q++) {
+      await page.mouse.move(cx + 8 * q, cy + 3 * q);
+      await sleep(60);
+      const w = await page.evaluate(() => window.pvState.lastStats.width);
+      if (w < st0.width) sawReduced = true;
+    }
+    await page.mouse.up();
+    const st1 = await nextFrame(page, f, "the frame after the drag", true);
+    const png1 = await shownPNG(page);
+    check(sawReduced, "frames at reduced resolution while dragging");
+    check(sha(png1) !== sha(png0), "the drag changed the image");
+    check(st1.pixels_covered !== st0.pixels_covered || st1.walls_per_ray !== st0.walls_per_ray,
+          `the drag changed the statistics (pixels covered ${st0.pixels_covered} -> ${st1.pixels_covered}, ` +
+          `walls per ray ${st0.walls_per_ray.toFixed(3)} -> ${st1.walls_per_ray.toFixed(3)})`);
+
+    // add a transfer-function point: a high opacity in the middle of the range
+    f = await framesNow(page);
+    const tfBox = await (await page.$("#tf")).boundingBox();
+    await page.mouse.click(tfBox.x + tfBox.width * 0.5, tfBox.y + 20);
+    const st2 = await nextFrame(page, f, "the frame after the transfer edit", true);
+    const png2 = await shownPNG(page);
+    check(await page.evaluate(() => window.pvState.tfEdited), "the transfer function was edited");
+    check(sha(png2) !== sha(png1), "the transfer point changed the image");
+    check(st2.pixels_covered === st1.pixels_covered, "the transfer point left the coverage as it was (same view)");
+
+    // save the view; the command line renders the saved INI, from another folder, to the same bytes
+    await page.click("#save");
+    const ini = await until("the saved INI", () => page.evaluate(() => window.pvState.lastIni));
+    const iniPath = path.join(tmp, "view.ini"), outPath = path.join(tmp, "view.png");
+    fs.writeFileSync(iniPath, ini);
+    execFileSync(exe, ["render", "--config", iniPath, "--out", outPath], { cwd: tmp, stdio: "ignore" });
+    const cli = fs.readFileSync(outPath);
+    check(sha(cli) === sha(png2), `saved view renders bitwise the same from the command line (${cli.length} bytes)`);
+
+    // a hostile parameter: the config reader's message, as the command line gives it for the same value
+    const badIni = path.join(tmp, "bad.ini");
+    fs.writeFileSync(badIni, "[view]\nfov = 500\n");
+    const r = spawnSync(exe, ["render", "--config", badIni, "--out", path.join(tmp, "bad.png")], { encoding: "utf8" });
+    const cliMsg = r.stderr.trim().replace(/^pvolvis: .*?:\d+: /, "");
+    await page.$eval("#extra", (e) => { e.value = "view.fov=500"; e.dispatchEvent(new Event("change")); });
+    const shown = await until("the error message", () => page.evaluate(() => window.pvState.lastError));
+    check(r.status !== 0 && shown === `query: ${cliMsg}`, `fov 500 shows the config reader's message: "${shown}"`);
+    check(!fs.existsSync(path.join(tmp, "bad.png")), "the command line wrote no image for it");
+    await page.$eval("#extra", (e) => { e.value = "grid.xyz=/etc/passwd"; e.dispatchEvent(new Event("change")); });
+    const shown2 = await until("the path refusal", () => page.evaluate(() => /xyz/.test(window.pvState.lastError) && window.pvState.lastError));
+    check(/data file cannot be named here/.test(shown2), `a data path from the page is refused: "${shown2}"`);
+    f = await framesNow(page);
+    await page.$eval("#extra", (e) => { e.value = ""; e.dispatchEvent(new Event("change")); });
+    await nextFrame(page, f, "the frame after clearing the parameter", true);
+    check(await page.$eval("#error", (e) => e.hidden), "the message goes once the parameter is gone");
+    check(consoleErrors.length === 0, `no script errors on the page${consoleErrors.length ? ": " + consoleErrors.join("; ") : ""}`);
+    if (shot) {
+      await page.screenshot({ path: shot });
+      console.log(`screenshot: ${shot}`);
+    }
+  } finally {
+    await browser.close();
+    srv.kill("SIGTERM");
+    fs.rmSync(tmp, { recursive: true, force: true });
+  }
+  console.log(failures ? `${failures} check(s) failed` : "all checks passed");
+  process.exit(failures ? 1 : 0);
+}
+
+const watchdog = setTimeout(() => { console.log("FAIL: the browser test ran past 120 s"); process.exit(1); }, 120000);
+watchdog.unref();
+main().catch((e) => { console.log(`FAIL: ${e.stack || e}`); process.exit(1); });
