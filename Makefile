@@ -2,10 +2,13 @@
 #
 #   make            build/pvolvis (and build/pvolvis-mpi)
 #   make deps       install the Debian packages the project needs (idempotent)
+#   make browser-deps  puppeteer-core from npm into tests/browser/node_modules
+#                   (the browser test of pvolvis serve; skipped without it)
 #   make test       build and run every test
 #   make reproduce  the paper's three processor sweeps into results/
 #   make report     regenerate REPORT.md from results/
 #   make bench      benchmarks (speed targets live here, never in tests)
+#   make bench-serve  pvolvis serve's frame times (results/serve/)
 #
 # BUILD=dir puts every product in another folder (parallel work, sanitizers).
 
@@ -32,11 +35,14 @@ TEST_BIN = $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
 
 LIBS_A   = $(BUILD)/libpvharness.a $(BUILD)/libpvref.a $(BUILD)/libpvolvis.a
 
-.PHONY: all deps depcheck test test-asan test-tsan reproduce report bench bench-peer fuzz fuzz-build clean
+.PHONY: all deps browser-deps depcheck test test-asan test-tsan reproduce report bench bench-peer bench-serve fuzz fuzz-build clean
 all: $(BUILD)/pvolvis $(if $(MPI_SRC),$(BUILD)/pvolvis-mpi)
 
 deps:
 	@sh harness/deps.sh install
+
+browser-deps:
+	cd tests/browser && PUPPETEER_SKIP_DOWNLOAD=1 npm install --no-audit --no-fund
 
 depcheck:
 	@sh harness/deps.sh check || sh harness/deps.sh install
@@ -99,6 +105,10 @@ bench: all
 
 bench-peer: all
 	sh harness/bench-peer.sh $(BUILD)
+
+# pvolvis serve's frame times (results/serve/frames.md)
+bench-serve: all
+	sh harness/serve-bench.sh $(BUILD)
 
 # ---- fuzzing: libFuzzer targets (clang) for the PLOT3D reader and the config
 # reader, tests/fuzz/; `make fuzz` runs both at once for FUZZ_SECONDS each

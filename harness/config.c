@@ -168,7 +168,7 @@ static int checkString(const kDef *d, const char *value, const char *what) {
                            what);
   }
   if (!strcmp(d->key, "procs")) {
-    static int tmp[1024]; /* only the count matters */
+    int tmp[1024]; /* only the count matters (on the stack: the server checks keys on several threads) */
     char w[PV_PATH_MAX + 32];
     snprintf(w, sizeof w, "%s: [sweep] procs", what);
     return pvhParseProcs(value, tmp, 1024, w) < 0 ? PV_ECONFIG : PV_OK;

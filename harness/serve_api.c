@@ -305,7 +305,7 @@ static int answerRender(pvhServer *sv, const pvhQuery *qy, pvhReply *r) {
   pvhConfig c;
   pvStats st;
   pvImage *im = NULL;
-  int rc, flag = 0;
+  int rc, flag = 0, superseded;
   unsigned long mine;
   double t0 = pvClockWall(), scene_s;
   if ((rc = requestConfig(sv, qy, &c))) return replyError(r, rc);
@@ -316,10 +316,10 @@ static int answerRender(pvhServer *sv, const pvhQuery *qy, pvhReply *r) {
   pthread_mutex_unlock(&sv->gate);
   pthread_mutex_lock(&sv->scene);
   pthread_mutex_lock(&sv->gate);
-  if (sv->ticket != mine) flag = 1; /* a newer one came while this waited */
-  else sv->running = &flag;
+  superseded = sv->ticket != mine; /* a newer one came while this waited */
+  if (!superseded) sv->running = &flag;
   pthread_mutex_unlock(&sv->gate);
-  if (flag) {
+  if (superseded) {
     pthread_mutex_unlock(&sv->scene);
     return replyText(r, 409, "text/plain; charset=utf-8", "render superseded by a newer request\n");
   }

@@ -1,8 +1,9 @@
 #!/bin/sh
 # run.sh -- runs every test program in BUILD/tests and the CLI checks, then
-# prints one closing line "N passed, N failed".
+# prints one closing line "N passed, N failed" (and "N skipped": a CLI check
+# that exits 77 could not run here and says why).
 B=${1:-build}
-pass=0; fail=0; failed=""
+pass=0; fail=0; failed=""; skip=0
 for t in "$B"/tests/test_*; do
   [ -x "$t" ] || continue
   name=$(basename "$t")
@@ -15,11 +16,15 @@ done
 for t in tests/cli/*.sh; do
   [ -f "$t" ] || continue
   name=$(basename "$t" .sh)
-  if PVOLVIS=$B/pvolvis BUILD=$B sh "$t" > "$B/tests/cli_$name.log" 2>&1; then
+  PVOLVIS=$B/pvolvis BUILD=$B sh "$t" > "$B/tests/cli_$name.log" 2>&1
+  rc=$?
+  if [ $rc -eq 0 ]; then
     pass=$((pass+1)); echo "ok   cli/$name"
+  elif [ $rc -eq 77 ]; then
+    skip=$((skip+1)); echo "SKIP cli/$name: $(tail -n 1 "$B/tests/cli_$name.log")"
   else
     fail=$((fail+1)); failed="$failed cli/$name"; echo "FAIL cli/$name"; tail -n 30 "$B/tests/cli_$name.log"
   fi
 done
-echo "$pass passed, $fail failed"
+if [ "$skip" -gt 0 ]; then echo "$pass passed, $fail failed, $skip skipped"; else echo "$pass passed, $fail failed"; fi
 [ "$fail" -eq 0 ]

@@ -103,19 +103,21 @@ async function main() {
     const box = await (await page.$("#frame")).boundingBox();
     const cx = box.x + box.width / 2, cy = box.y + box.height / 2;
     let f = await framesNow(page);
-    let sawReduced = false;
     await page.mouse.move(cx, cy);
     await page.mouse.down();
     for (let q = 1; q <= 12; q++) {
       await page.mouse.move(cx + 8 * q, cy + 3 * q);
       await sleep(60);
-      const w = await page.evaluate(() => window.pvState.lastStats.width);
-      if (w < st0.width) sawReduced = true;
     }
+    // still holding the button: the frame shown is a reduced one
+    const sawReduced = await until("a reduced frame while dragging", () => page.evaluate((full) => {
+      const s = window.pvState;
+      return s.frames > 0 && s.lastStats.width < full && s.lastStats.width;
+    }, st0.width)).catch(() => 0);
     await page.mouse.up();
     const st1 = await nextFrame(page, f, "the frame after the drag", true);
     const png1 = await shownPNG(page);
-    check(sawReduced, "frames at reduced resolution while dragging");
+    check(sawReduced > 0, `frames at reduced resolution while dragging (${sawReduced} x ${sawReduced})`);
     check(sha(png1) !== sha(png0), "the drag changed the image");
     check(st1.pixels_covered !== st0.pixels_covered || st1.walls_per_ray !== st0.walls_per_ray,
           `the drag changed the statistics (pixels covered ${st0.pixels_covered} -> ${st1.pixels_covered}, ` +

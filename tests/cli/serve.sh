@@ -182,7 +182,7 @@ cases = [b"GARBAGE\r\n\r\n", b"GET / HTTP/9.9\r\n\r\n", b"GET /api/render?view.f
          b"GET /api/render?view.fov=30 HTTP/1.1\r\nHost: 127.0.0.1:%d\r\nTransfer-Encoding: chunked\r\n\r\nzz\r\n" % port]
 bad = 0
 for c in cases:
-    s = socket.create_connection(("127.0.0.1", port), timeout=20)
+    s = socket.create_connection(("127.0.0.1", port), timeout=3)
     s.sendall(c)
     try:
         r = s.recv(200)
@@ -203,9 +203,11 @@ kill -0 "$SRV" 2>/dev/null && s=$(get "/api/render" "$T/after.png") && [ "$s" = 
   ok "the server kept serving: the same PNG after the hostile requests" || bad "the server after the hostile requests ($s)"
 
 # ---------------------------------------------------------------- a newer render cancels an older one
-# a render of minutes (64 rays a pixel, 1024 x 1024), then after a second
-# a small one: the small one answers, the large one is cancelled (409)
-curl -s -g --max-time 300 -o "$T/slow.txt" -w '%{http_code}' "$U/api/render?render.rays=64&view.width=1024&view.height=1024&render.intersect=patch" > "$T/slow.code" &
+# a render of minutes (trilinear samples every 0.002, 16384 short
+# scanlines: the render stops at the next scanline, some ms away), then
+# after a second a small one: the small one answers, the large one is
+# cancelled (409)
+curl -s -g --max-time 600 -o "$T/slow.txt" -w '%{http_code}' "$U/api/render?view.width=24&view.height=16384&view.fov=40&render.step=0.002" > "$T/slow.code" &
 CURL=$!
 sleep 1
 s=$(get "/api/render" "$T/fast.png")
