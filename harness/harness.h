@@ -139,6 +139,8 @@ void pvhSceneWire(pvhScene *s);
    then the one pvhSceneLoad(to) would give.  On failure s is unloaded
    (*loaded = 0) and the caller loads it again. */
 int pvhSceneUpdate(pvhScene *s, const pvhConfig *from, const pvhConfig *to, int *loaded);
+/* 1 if a and b give the same grid and field ([grid] keys alike). */
+int pvhConfigSameGrid(const pvhConfig *a, const pvhConfig *b);
 /* Replace the view (and item buffer) of a loaded scene. */
 int pvhSceneSetView(pvhScene *s, const pvView *v);
 void pvhSceneNix(pvhScene *s);

@@ -16,6 +16,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "pvref.h"
 #include "serve.h"
 #include "sweep.h"
 
@@ -28,6 +29,8 @@ struct pvhServer {
   pvhConfig cur;           /* what the scene was brought to */
   pvhScene s;
   int loaded;
+  pvrScene *ref;           /* validate's Embree reference of the grid, made on first use */
+  int refDiagonal;
 };
 
 /* s as the inside of a JSON string. */
@@ -121,6 +124,7 @@ int pvhServerNew(pvhServer **out, const pvhConfig *c) {
 void pvhServerNix(pvhServer *sv) {
   if (!sv) return;
   if (sv->loaded) pvhSceneNix(&sv->s);
+  pvrSceneNix(sv->ref);
   pthread_mutex_destroy(&sv->scene);
   pthread_mutex_destroy(&sv->gate);
   free(sv);
@@ -161,6 +165,11 @@ static int requestConfig(const pvhServer *sv, const pvhQuery *qy, pvhConfig *c) 
 /* Bring the scene to c (scene lock held). */
 static int sceneTo(pvhServer *sv, const pvhConfig *c) {
   int rc;
+  if (!sv->loaded || !pvhConfigSameGrid(&sv->cur, c)) {
+    /* a new grid: the reference goes with the old one */
+    pvrSceneNix(sv->ref);
+    sv->ref = NULL;
+  }
   if (sv->loaded) {
     rc = pvhSceneUpdate(&sv->s, &sv->cur, c, &sv->loaded);
   } else {
@@ -386,8 +395,62 @@ fail:
   return replyError(r, rc);
 }
 
+/* validate's agreement image of the view (its classes' colours, as
+   `pvolvis validate --image`) with its counts in X-Pvolvis-Validate. */
+static int answerValidate(pvhServer *sv, const pvhQuery *qy, pvhReply *r) {
+  pvhConfig c;
+  pvrReport rep;
+  uint8_t *cls = NULL, *rgb = NULL;
+  int rc;
+  if ((rc = requestConfig(sv, qy, &c))) return replyError(r, rc);
+  pthread_mutex_lock(&sv->scene);
+  if ((rc = sceneTo(sv, &c))) goto fail;
+  if (sv->ref && sv->refDiagonal != c.diagonal) {
+    pvrSceneNix(sv->ref);
+    sv->ref = NULL;
+  }
+  if (!sv->ref) {
+    if ((rc = pvrSceneNew(sv->s.grid, c.diagonal ? PVR_DIAG_BD : PVR_DIAG_AC, &sv->ref))) goto fail;
+    sv->refDiagonal = c.diagonal;
+  }
+  {
+    size_t np = (size_t)sv->s.cam.width * sv->s.cam.height;
+    cls = pvCalloc(np, 1, "agreement classes");
+    rgb = pvMalloc(np, 3, "agreement image");
+    if (!cls || !rgb) { rc = PV_ERESOURCE; goto fail; }
+    if ((rc = pvrValidate(&sv->s.sc, sv->ref, c.threads, &rep, cls, NULL, NULL))) goto fail;
+    for (size_t p = 0; p < np; p++) pvrClassColour((pvrClass)cls[p], rgb + 3 * p);
+    if ((rc = pvPngEncodeRGB8(sv->s.cam.width, sv->s.cam.height, rgb, &r->body, &r->n))) goto fail;
+  }
+  pthread_mutex_unlock(&sv->scene);
+  {
+    char *js = NULL;
+    size_t jn = 0;
+    FILE *fp = open_memstream(&js, &jn);
+    if (fp) {
+      fprintf(fp, "{\"agreement\": %.9f, \"agreement_exact\": %.9f, \"rays_covered\": %ld, \"validated\": %s",
+              rep.agreement, rep.agreement_exact, rep.rays_covered, pvrReportPasses(&rep) ? "true" : "false");
+      for (int k = 0; k < PVR_NCLASS; k++) fprintf(fp, ", \"%s\": %ld", pvrClassName((pvrClass)k), rep.cls[k]);
+      fprintf(fp, "}");
+      fclose(fp);
+      r->stats = js;
+    }
+  }
+  free(cls);
+  free(rgb);
+  r->status = 200;
+  r->type = "image/png";
+  return 200;
+fail:
+  pthread_mutex_unlock(&sv->scene);
+  free(cls);
+  free(rgb);
+  return replyError(r, rc);
+}
+
 int pvhServerAnswer(pvhServer *sv, const char *path, const pvhQuery *qy, pvhReply *r) {
   memset(r, 0, sizeof *r);
+  if (!strcmp(path, "/api/validate")) return answerValidate(sv, qy, r);
   if (!strcmp(path, "/api/render")) return answerRender(sv, qy, r);
   if (!strcmp(path, "/api/config")) return answerConfig(sv, qy, r);
   if (!strcmp(path, "/api/scene")) return answerScene(sv, qy, r);
@@ -408,7 +471,7 @@ int pvhServerAnswer(pvhServer *sv, const char *path, const pvhQuery *qy, pvhRepl
     }
   }
   return replyText(r, 404, "text/plain; charset=utf-8", "%.200s: no such page: expected /, /api/render, /api/config, "
-                   "/api/scene or /api/paper\n", path);
+                   "/api/scene, /api/validate or /api/paper\n", path);
 }
 
 void pvhReplyNix(pvhReply *r) {

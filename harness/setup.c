@@ -207,11 +207,15 @@ static int sameView(const pvView *a, const pvView *b) {
          !memcmp(a->up, b->up, sizeof a->up) && a->fov == b->fov && a->width == b->width && a->height == b->height;
 }
 
+int pvhConfigSameGrid(const pvhConfig *a, const pvhConfig *b) {
+  return !strcmp(a->xyz, b->xyz) && !strcmp(a->q, b->q) && a->block == b->block && a->fallback == b->fallback &&
+         !memcmp(a->dims, b->dims, sizeof b->dims) && !strcmp(a->function, b->function) && a->gamma == b->gamma;
+}
+
 int pvhSceneUpdate(pvhScene *s, const pvhConfig *from, const pvhConfig *to, int *loaded) {
   int rc;
   pvView v = to->view;
-  if (strcmp(from->xyz, to->xyz) || strcmp(from->q, to->q) || from->block != to->block || from->fallback != to->fallback ||
-      memcmp(from->dims, to->dims, sizeof to->dims) || strcmp(from->function, to->function) || from->gamma != to->gamma) {
+  if (!pvhConfigSameGrid(from, to)) {
     pvhSceneNix(s);
     *loaded = 0;
     if ((rc = pvhSceneLoad(s, to))) return rc;

@@ -78,28 +78,33 @@ int pvPngWriteRGB8(const char *path, int width, int height, const uint8_t *rgb) 
   return pvOutCommit(&o);
 }
 
-int pvImageEncodePNG(const pvImage *im, unsigned char **png, size_t *n) {
+int pvPngEncodeRGB8(int width, int height, const uint8_t *rgb, unsigned char **png, size_t *n) {
   char emsg[256] = "";
   char *buf = NULL;
   size_t len = 0;
   int rc;
-  uint8_t *rgb = pvMalloc((size_t)im->width * im->height, 3, "PNG pixels");
   FILE *fp;
   *png = NULL;
   *n = 0;
-  if (!rgb) return PV_ERESOURCE;
-  if (!(fp = open_memstream(&buf, &len))) {
-    free(rgb);
-    return pvErrSet(PV_ERESOURCE, "PNG in memory: cannot open a memory stream");
-  }
-  pvImageRGB8(im, rgb);
-  rc = pngWrite(fp, im->width, im->height, rgb, emsg, "PNG in memory");
-  free(rgb);
+  if (!(fp = open_memstream(&buf, &len))) return pvErrSet(PV_ERESOURCE, "PNG in memory: cannot open a memory stream");
+  rc = pngWrite(fp, width, height, rgb, emsg, "PNG in memory");
   if (fclose(fp) != 0 && !rc) rc = pvErrSet(PV_ERESOURCE, "PNG in memory: out of memory");
   if (rc) { free(buf); return rc; }
   *png = (unsigned char *)buf;
   *n = len;
   return PV_OK;
+}
+
+int pvImageEncodePNG(const pvImage *im, unsigned char **png, size_t *n) {
+  uint8_t *rgb = pvMalloc((size_t)im->width * im->height, 3, "PNG pixels");
+  int rc;
+  *png = NULL;
+  *n = 0;
+  if (!rgb) return PV_ERESOURCE;
+  pvImageRGB8(im, rgb);
+  rc = pvPngEncodeRGB8(im->width, im->height, rgb, png, n);
+  free(rgb);
+  return rc;
 }
 
 int pvImageWritePNG(const pvImage *im, const char *path) {

@@ -532,6 +532,8 @@ int pvPngWriteRGB8(const char *path, int width, int height,
 /* The same PNG bytes as pvImageWritePNG writes, in memory (*png from
    malloc, free it). */
 int pvImageEncodePNG(const pvImage *im, unsigned char **png, size_t *n);
+int pvPngEncodeRGB8(int width, int height, const uint8_t *rgb,
+                    unsigned char **png, size_t *n);
 
 /* --------------------------------------------------------------- render.c */
 

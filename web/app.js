@@ -141,6 +141,32 @@ async function render(reduced) {
   state.frames++;
   showError("");
   showStats(stats, performance.now() - t0);
+  if (!reduced && $("validate").checked) validate(seq);
+  else $("overlay").hidden = true;
+}
+
+// validate's agreement image of the frame shown (full frames only)
+async function validate(seq) {
+  let res, blob;
+  try {
+    res = await fetch("/api/validate?" + params(false).toString());
+    if (!res.ok) { showError((await res.text()).trim()); return; }
+    blob = await res.blob();
+  } catch (err) {
+    showError(String(err));
+    return;
+  }
+  if (seq !== state.shown || !$("validate").checked) return; // a newer frame is on screen
+  const v = JSON.parse(res.headers.get("X-Pvolvis-Stats"));
+  const o = $("overlay");
+  if (o.src.startsWith("blob:")) URL.revokeObjectURL(o.src);
+  o.src = URL.createObjectURL(blob);
+  o.style.opacity = $("overlayOpacity").value;
+  o.hidden = false;
+  state.lastValidate = v;
+  $("validateInfo").textContent = `agreement ${(100 * v.agreement).toFixed(4)}% of ${fmtInt(v.rays_covered)} covered rays` +
+    ` (exact ${(100 * v.agreement_exact).toFixed(4)}%): lost ${v.lost}, missed ${v.missed}, extra ${v.extra}, ` +
+    `reordered ${v.reordered}, wrong coverage ${v.coverage}, ties ${v.tie}`;
 }
 
 // At most one frame in flight while dragging: the newest settings win.
@@ -388,6 +414,8 @@ async function start() {
   $("extra").addEventListener("change", () => frameSoon(false));
   $("table").addEventListener("change", showPaper);
   $("save").addEventListener("click", saveView);
+  $("validate").addEventListener("change", () => { if ($("validate").checked) validate(state.shown); else $("overlay").hidden = true; });
+  $("overlayOpacity").addEventListener("input", () => { $("overlay").style.opacity = $("overlayOpacity").value; });
   showPaper();
   await render(false);
 }

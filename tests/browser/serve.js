@@ -88,7 +88,7 @@ async function main() {
   });
   try {
     const page = await browser.newPage();
-    await page.setViewport({ width: 1320, height: 820 });
+    await page.setViewport({ width: 1360, height: 860 });
     const consoleErrors = [];
     page.on("pageerror", (e) => consoleErrors.push(String(e)));
     await page.goto(`http://127.0.0.1:${port}/`, { waitUntil: "load" });
@@ -158,9 +158,14 @@ async function main() {
     await page.$eval("#extra", (e) => { e.value = ""; e.dispatchEvent(new Event("change")); });
     await nextFrame(page, f, "the frame after clearing the parameter", true);
     check(await page.$eval("#error", (e) => e.hidden), "the message goes once the parameter is gone");
+    // validate's overlay: the agreement image of the frame shown
+    await page.click("#validate");
+    const v = await until("the agreement overlay", () => page.evaluate(() =>
+      !document.getElementById("overlay").hidden && window.pvState.lastValidate), 60000);
+    check(v.rays_covered > 0 && v.agreement > 0.99, `validate's overlay: agreement ${(100 * v.agreement).toFixed(4)}% of ${v.rays_covered} covered rays`);
     check(consoleErrors.length === 0, `no script errors on the page${consoleErrors.length ? ": " + consoleErrors.join("; ") : ""}`);
     if (shot) {
-      await page.screenshot({ path: shot });
+      await page.screenshot({ path: shot, fullPage: true });
       console.log(`screenshot: ${shot}`);
     }
   } finally {
