@@ -31,6 +31,14 @@
    when its ray parameter is at least t_exit - PV_REENTRY_TOL * t_exit. */
 #define PV_REENTRY_TOL      1e-9
 
+/* The watertight walk's face model (facemodel.c): a face whose vertices
+   lie within this fraction of its longer diagonal from its face plane
+   keeps the plane for its crossings' ray parameter; others are modelled
+   as two triangles.  The crossing itself is decided by exact edge tests
+   whatever the model, so this bounds only where on the face a crossing is
+   placed (README, "Numerical strategy"). */
+#define PV_FACE_PLANAR_TOL  1e-4
+
 /* Accuracy modes (walkmodes.c, patch.c, cellmap.c).
    A patch root counts when its u and v are within this of [0,1]. */
 #define PV_PATCH_UV_TOL     1e-7
@@ -48,6 +56,11 @@
 #define PV_STEP_MAX_PER_CELL  (1L << 20)
 /* The most rays per pixel (a square: n x n strata). */
 #define PV_RAYS_MAX         64
+
+/* A grid read from float64 values is stored relative to its centre when
+   its largest coordinate magnitude exceeds this times its extent (float
+   coordinates would lose more than 4 bits to the offset). */
+#define PV_RECENTRE_RATIO   16.0
 
 /* Default opacity unit length, as a fraction of the grid's bounding-box
    diagonal: opacity values are the opacity of one unit of length. */

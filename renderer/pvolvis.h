@@ -59,12 +59,17 @@ void *pvCalloc(size_t nmemb, size_t size, const char *what);
 
 /* ----------------------------------------------------------------- grid.c */
 
-/* A structured curvilinear grid: ni x nj x nk points, i fastest. */
+/* A structured curvilinear grid: ni x nj x nk points, i fastest.  The
+   float coordinates are relative to `origin` (in double): a grid read
+   from float64 values far from the world's origin (pvGridRecentre) keeps
+   its precision; everything inside libpvolvis works in these local
+   coordinates, and a view is brought into them with pvViewToGrid. */
 typedef struct {
   int ni, nj, nk;     /* point counts in each index direction */
   float *xyz;         /* 3 * ni*nj*nk, x,y,z interleaved per point */
   int *iblank;        /* NULL, or ni*nj*nk flags: 0 = blanked point */
-  double bmin[3], bmax[3]; /* bounding box of the finite points */
+  double bmin[3], bmax[3]; /* bounding box of the finite points (local) */
+  double origin[3];   /* world position of local (0,0,0); 0 for most */
 } pvGrid;
 
 /* Point and cell linear indices. */
@@ -79,6 +84,11 @@ size_t pvGridPoints(const pvGrid *g);
 size_t pvGridCells(const pvGrid *g);
 /* Cell (i,j,k) from a cell linear index. */
 void pvGridCellIJK(const pvGrid *g, size_t cell, int *i, int *j, int *k);
+/* Whether points spanning [lo, hi] (world, double) lose precision in
+   float enough to be stored relative to their centre: 1 when the largest
+   magnitude exceeds PV_RECENTRE_RATIO times the extent; then c is the
+   centre (else 0). */
+int pvGridRecentre(const double lo[3], const double hi[3], double c[3]);
 
 /* --------------------------------------------------------------- plot3d.c */
 
@@ -205,6 +215,30 @@ void pvFaceVertices(const pvGrid *g, int i, int j, int k, int face,
 /* 1 if face `face` of cell (i,j,k) lies on the grid's index boundary. */
 int pvFaceOnBoundary(const pvGrid *g, int i, int j, int k, int face);
 
+/* ------------------------------------------------------------ facemodel.c */
+
+/* The watertight walk's model of every face, indexed as pvFacePlanes:
+   tri = 0, the face plane gives the crossing's ray parameter (the face is
+   planar within tol); tri = 1, the face is its two triangles a b c and
+   a c d.  Which face a ray crosses does not depend on the model
+   (watertight.h). */
+typedef struct {
+  int ni, nj, nk;
+  uint8_t *tri[3];
+  size_t count[3];     /* faces of each family */
+  size_t triangles[3]; /* ... of them modelled as two triangles */
+  double tol;          /* the planarity tolerance it was made with */
+} pvFaceModel;
+
+/* Largest vertex distance from the face plane over the longer diagonal
+   (HUGE_VAL for a collapsed or non-finite face). */
+double pvFaceNonPlanarity(const float *a, const float *b, const float *c,
+                          const float *d);
+int pvFaceModelNew(const pvGrid *g, double tol, pvFaceModel **out);
+void pvFaceModelNix(pvFaceModel *fm);
+/* The fraction of all faces modelled as two triangles. */
+double pvFaceModelTriangleFraction(const pvFaceModel *fm);
+
 /* --------------------------------------------------------------- camera.c */
 
 /* A view: eye, center, up, vertical fov in degrees, image size. */
@@ -234,6 +268,9 @@ void pvCameraProject(const pvCamera *cam, const double p[3], double *px,
 /* Fill eye/center/up so the view frames the grid's bounding box
    (fov, width, height must be set). */
 void pvViewFrame(pvView *v, const pvGrid *g);
+/* A view in world coordinates (configs, pvViewFrame) brought into the
+   grid's local ones (eye and center less g->origin). */
+void pvViewToGrid(const pvView *world, const pvGrid *g, pvView *local);
 
 /* -------------------------------------------------------------- itembuf.c */
 
@@ -267,6 +304,15 @@ void pvItemBufferNix(pvItemBuffer *ib);
 int pvItemBufferNewStratum(const pvGrid *g, const pvFacePlanes *fp,
                            const pvCamera *cam, int n, int s,
                            pvItemBuffer **out);
+/* The item buffer of stratum s of n x n for a walk with face model fm:
+   fm NULL, the paper's (the projected faces drawn with the top-left rule,
+   t on the face plane); otherwise each pixel's ray is tested against the
+   boundary faces by the watertight walk's own test and t (watertight.h),
+   so the walk's exits through the boundary and the item buffer's entries
+   are the same surfaces. */
+int pvItemBufferBuild(const pvGrid *g, const pvFacePlanes *fp,
+                      const pvFaceModel *fm, const pvCamera *cam, int n,
+                      int s, pvItemBuffer **out);
 
 /* ------------------------------------------------------------- transfer.c */
 
@@ -325,7 +371,11 @@ typedef enum {
   PV_ISECT_PLANE = 0,   /* the averaged face plane, float (pvWalkPixel) */
   PV_ISECT_PLANE_DOUBLE,/* the same plane computed and kept in double */
   PV_ISECT_PATCH,       /* the exact bilinear patch of the face */
-  PV_ISECT_EMBREE       /* Embree's two triangles per face (pvScene.path) */
+  PV_ISECT_EMBREE,      /* Embree's two triangles per face (pvScene.path) */
+  PV_ISECT_WATERTIGHT,  /* the watertight face model (pvScene.model):
+                           the face crossed by ray-space edge tests, its t
+                           on the face plane or the face's triangles */
+  PV_ISECT_COUNT
 } pvIntersect;
 
 /* Where the data is sampled (walkmodes.c; FACE is the paper's). */
@@ -390,6 +440,8 @@ typedef struct {
   const pvItemBuffer *const *ibs; /* rays > 1: stratum s's item buffer */
   const pvFacePlanesD *planesD;   /* PV_ISECT_PLANE_DOUBLE */
   const pvPathSource *path;       /* PV_ISECT_EMBREE */
+  const pvFaceModel *model;       /* PV_ISECT_WATERTIGHT (item buffers
+                                     built with it, pvItemBufferBuild) */
   /* NULL, or a flag another thread may set (atomically) while pvRender
      runs: once it reads non-zero, the scanlines not yet dealt are left
      unrendered (the caller, who set it, discards the image) */
@@ -447,6 +499,11 @@ void pvWalkModesPixel(const pvScene *sc, int x, int y, pvRay *ray);
 void pvWalkModesRay(const pvScene *sc, const pvItemBuffer *ib, size_t p,
                     const double org[3], const double dir[3], pvRay *ray,
                     pvCrossing *rec, long cap, long *nrec);
+/* Walk pixel (x,y)'s centre ray under sc's intersection and sampling
+   (the paper's walk, pvWalkPixel, when sc is faithful), recording up to cap
+   crossings (validate, hard cases). */
+void pvWalkPixelRecord(const pvScene *sc, int x, int y, pvRay *ray,
+                       pvCrossing *rec, long cap, long *nrec);
 /* Names of the modes (for configs and tables); Parse returns -1 if
    unknown. */
 const char *pvIntersectName(pvIntersect m);

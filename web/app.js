@@ -379,7 +379,9 @@ async function loadScene(fn) {
   if (!fn) {
     setOrbit(s.view);
     $("function").value = s.function;
-    $("mode").value = `${s.intersect},${s.sampling}`;
+    const mode = `${s.intersect},${s.sampling}`;
+    if (![...$("mode").options].some((o) => o.value === mode)) $("mode").add(new Option(`${s.intersect}, ${s.sampling} sampling`, mode));
+    $("mode").value = mode;
     $("threads").value = s.threads;
     $("threads").max = Math.max(64, s.threads);
     if (s.table >= 1 && s.table <= 3) $("table").value = String(s.table);
