@@ -20,6 +20,7 @@ typedef struct {
   double gamma;
   int block;               /* 0-based block of a multi-grid file */
   int fallback;            /* 1: missing files fall back to the synthetic grid */
+  int model;               /* the synthetic grid: 0 blunt fin, 1 twisted duct */
   int dims[3];             /* synthetic grid dimensions */
   /* [view] */
   int hasEye;              /* eye, center, up given (else framed) */
@@ -198,6 +199,56 @@ int pvhHardCaseBuild(int q, pvGrid **g, pvField **f, pvView *v);
    sampling, one ray per pixel), trace it with Embree, judge. */
 int pvhHardCaseRun(int q, int intersect, pvhHardResult *r);
 
+/* -------------------------------------------------------------- fuzzcase.c */
+
+/* A traversal case made from bytes (the walk's fuzz target and seeded
+   driver): a mode, a perturbed box grid, its field and a view, wired into
+   s as pvhSceneLoad wires a scene. */
+typedef struct {
+  pvhScene s;
+  int intersect, sampling, rays, weighting; /* pvScene's meanings */
+  int threads;       /* the second render's thread count (2 or 3) */
+  int nanPoints;     /* 1: some coordinate is not finite (or beyond
+                        PVR_MAX_COORD, Embree's range) */
+  int nanData;       /* 1: some data value is not finite */
+  long inverted;     /* inverted or folded cells (-1: not counted) */
+  int blanked;       /* 1: some points are IBLANK = 0 */
+  int sound;         /* finite points, no inverted or folded cell */
+  char what[256];    /* how it was made: perturbations, view */
+} pvhFuzzCase;
+
+/* What the renders of a case showed. */
+typedef struct {
+  long rays, covered, lost, stuck; /* the 1-thread render's counts */
+  long badPixels;    /* channels not finite or outside [0, 1] */
+  long threadsDiffer; /* pixels not bitwise the same with fc->threads */
+  long lostRef;      /* centre rays lost where Embree keeps them inside
+                        the grid (-1: not compared), of the rays whose
+                        reference path is consistent (pvrPath) */
+  long refInconsistent; /* rays whose reference path is not */
+  long stuckRef;     /* centre rays at the step bound, of those whose
+                        reference path is consistent (-1: not compared) */
+  long firstBad, firstLost, firstStuck; /* first pixels (y*W + x), or -1 */
+} pvhFuzzResult;
+
+/* The intersect and sampling modes the build names (pvIntersectName,
+   pvSamplingName up to the first "?"). */
+int pvhFuzzIntersectCount(void);
+int pvhFuzzSamplingCount(void);
+/* Build the case of bytes d[0..n) (intersect, sampling >= 0 override the
+   bytes' mode).  Free with pvhFuzzCaseNix (not after a failure). */
+int pvhFuzzCaseBuild(const uint8_t *d, size_t n, int intersect, int sampling, pvhFuzzCase *fc);
+void pvhFuzzCaseNix(pvhFuzzCase *fc);
+/* Render the case with 1 and fc->threads threads and, if againstReference
+   and the grid is sound, compare every centre ray with Embree's path. */
+int pvhFuzzCaseCheck(pvhFuzzCase *fc, int againstReference, pvhFuzzResult *r);
+/* The first property the result breaks, or NULL: a pixel not finite or
+   outside [0, 1], images differing between thread counts, and with exits
+   set the two properties of the walk's exits: no walk at the step bound on
+   a sound grid (of the centre rays whose reference path is consistent,
+   when compared), no ray lost against the reference. */
+const char *pvhFuzzCaseViolation(const pvhFuzzCase *fc, const pvhFuzzResult *r, int exits);
+
 /* -------------------------------------------------------------- accuracy.c */
 
 /* A mode measured by `pvolvis accuracy`. */
@@ -234,6 +285,65 @@ int pvhDiffPNG(const pvImage *a, const pvImage *ref, double scale, const char *p
 /* The Embree reference as a path source (embreepath.c). */
 int pvhPathSourceNew(const pvGrid *g, int diagonal, pvPathSource **out);
 void pvhPathSourceNix(pvPathSource *ps);
+
+/* ---------------------------------------------------------------- rounds.c */
+
+/* The benchmarks' interleaved rounds: a seeded shuffle, the host's load
+   around each run, and the spread of repeated measurements. */
+#define PVH_QUIET_WINDOW_S 1.0  /* pvhQuietWait's sampling window */
+
+/* splitmix64: the next number of the sequence started at *state. */
+unsigned long long pvhRandNext(unsigned long long *state);
+/* Fisher-Yates shuffle of v[0..n-1] drawn from *state. */
+void pvhShuffle(int *v, int n, unsigned long long *state);
+/* The machine's CPU jiffies (/proc/stat) and this process's and its waited
+   children's cpu seconds at one instant. */
+typedef struct {
+  unsigned long long busy, steal, total;
+  double own_s;
+  int ok;
+} pvhLoadMarks;
+void pvhLoadMark(pvhLoadMarks *m);
+/* Between two marks: other work (busy CPU time that was not ours, steal
+   included) and steal time, as fractions of all CPUs' time; -1 unknown. */
+typedef struct {
+  double other, steal;
+  double span_s;             /* all CPUs' seconds between the marks */
+} pvhLoad;
+pvhLoad pvhLoadSince(const pvhLoadMarks *a, const pvhLoadMarks *b);
+/* Sleeps in windows of PVH_QUIET_WINDOW_S until the machine's busy fraction
+   is at most maxLoad or budget_s is spent; returns the last busy fraction
+   and the seconds waited. */
+double pvhQuietWait(double maxLoad, double budget_s, double *waited_s);
+/* Timed work at PV_BENCH_NICE: this thread (and the threads and processes
+   it starts later) and, on Linux with autogroups, this session's group, so
+   that other work on the machine takes its share from elsewhere.  Returns
+   1 if the thread's nice value was set (root, or CAP_SYS_NICE);
+   pvhPriorityRestore puts back what was changed. */
+typedef struct {
+  int nice, autogroup;       /* before */
+  int gotNice, gotAutogroup; /* what was changed */
+} pvhPriority;
+int pvhPriorityRaise(pvhPriority *pr);
+void pvhPriorityRestore(const pvhPriority *pr);
+/* Hold `cpus` CPUs with spinning threads (a pause loop, no memory
+   traffic) until pvhReserveStop: a run of fewer threads than cores then
+   has the machine to itself, as a run of all the cores has at
+   PV_BENCH_NICE.  Returns the threads started. */
+int pvhReserveStart(int cpus);
+void pvhReserveStop(void);
+/* A timed run of at most as many threads as cores under SCHED_FIFO
+   (PV_BENCH_REALTIME): this thread, and the threads it starts until
+   pvhRealtimeLeave, which puts it back under SCHED_OTHER and rests
+   PV_BENCH_RT_REST_S so that the kernel's real-time budget (95% of each
+   second) is never spent inside a timing.  Returns 1 if granted. */
+int pvhRealtimeEnter(void);
+void pvhRealtimeLeave(void);
+/* min, median, max and spread = max / min of v[0..n-1] (v is not changed). */
+typedef struct {
+  double min, median, max, spread;
+} pvhSpread;
+pvhSpread pvhSpreadOf(const double *v, int n);
 
 /* ------------------------------------------------------------- mpisweep.c */
 

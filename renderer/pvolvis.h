@@ -173,6 +173,11 @@ void pvFieldNix(pvField *f);
    plane ahead of the fin, i=max outflow, wall clustering (aspect ratios near
    1000), one collapsed grid line, and an analytic Mach-like flow. */
 int pvSynthBluntFin(int ni, int nj, int nk, pvGrid **g, pvSolution **s);
+/* The twisted duct: a box whose layers turn about an off-centre line and
+   slide sideways (every i and j face twisted), with a Mach-like flow
+   through a turning shock layer: the scene where face planes end rays
+   early (synth.c says how it is built). */
+int pvSynthTwisted(int ni, int nj, int nk, pvGrid **g, pvSolution **s);
 /* A Cartesian grid of ni x nj x nk points, point (i,j,k) at
    origin + M * (i*h[0], j*h[1], k*h[2]) with M a 3x3 row-major matrix
    (NULL: identity).  For analytic tests. */
@@ -228,6 +233,9 @@ typedef struct {
   size_t count[3];     /* faces of each family */
   size_t triangles[3]; /* ... of them modelled as two triangles */
   double tol;          /* the planarity tolerance it was made with */
+  int hand;            /* the grid's handedness (pvGridHand): the outward
+                          side of every face for the walk and the item
+                          buffer */
 } pvFaceModel;
 
 /* Largest vertex distance from the face plane over the longer diagonal
@@ -591,6 +599,15 @@ int pvPngWriteRGB8(const char *path, int width, int height,
 int pvImageEncodePNG(const pvImage *im, unsigned char **png, size_t *n);
 int pvPngEncodeRGB8(int width, int height, const uint8_t *rgb,
                     unsigned char **png, size_t *n);
+
+/* ----------------------------------------------------------- scenecheck.c */
+
+/* PV_OK if sc holds everything its walk reads and the pieces agree (grid,
+   field, planes, item buffer and camera sizes; the mode's own data: double
+   planes, path source, face model, strata item buffers); otherwise
+   PV_EINTERNAL or PV_ECONFIG with a message.  pvRender and pvrValidate
+   call it first. */
+int pvSceneCheck(const pvScene *sc);
 
 /* --------------------------------------------------------------- render.c */
 
