@@ -2,10 +2,13 @@
 #
 #   make            build/pvolvis (and build/pvolvis-mpi)
 #   make deps       install the Debian packages the project needs (idempotent)
+#   make browser-deps  puppeteer-core from npm into tests/browser/node_modules
+#                   (the browser test of pvolvis serve; skipped without it)
 #   make test       build and run every test
 #   make reproduce  the paper's three processor sweeps into results/
 #   make report     regenerate REPORT.md from results/
 #   make bench      benchmarks (speed targets live here, never in tests)
+#   make bench-serve  pvolvis serve's frame times (results/serve/)
 #   make accuracy-peer  VTK's renderers on the speed-against-error chart
 #   make noise-check  two reproduce runs, one with added load: Tables 1-3 side by side
 #
@@ -18,7 +21,7 @@ OPT      ?= -O2
 CFLAGS   ?= $(OPT) -g -Wall -Wextra
 SAN      ?=
 ALLCFLAGS = $(CFLAGS) $(SAN) -std=gnu11 -pthread -Irenderer -Iharness -Ireference -MMD -MP
-LDLIBS   = -lembree3 -lcgns -lexpat -lz -lpng -linih -lm -pthread
+LDLIBS   = -lembree3 -lcgns -lexpat -lz -lpng -linih -lmicrohttpd -lm -pthread
 TESTLIBS = -lcmocka
 
 LIB_SRC  = $(wildcard renderer/*.c)
@@ -34,11 +37,14 @@ TEST_BIN = $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
 
 LIBS_A   = $(BUILD)/libpvharness.a $(BUILD)/libpvref.a $(BUILD)/libpvolvis.a
 
-.PHONY: all deps depcheck test test-asan test-tsan reproduce report bench bench-peer accuracy-peer noise-check fuzz fuzz-build clean
+.PHONY: all deps browser-deps depcheck test test-asan test-tsan reproduce report bench bench-peer bench-serve accuracy-peer noise-check fuzz fuzz-build clean
 all: $(BUILD)/pvolvis $(if $(MPI_SRC),$(BUILD)/pvolvis-mpi)
 
 deps:
 	@sh harness/deps.sh install
+
+browser-deps:
+	cd tests/browser && PUPPETEER_SKIP_DOWNLOAD=1 npm install --no-audit --no-fund
 
 depcheck:
 	@sh harness/deps.sh check || sh harness/deps.sh install
@@ -49,6 +55,9 @@ $(BUILD)/obj/%.o: %.c | depcheck
 
 # env.json (harness/envinfo.c) records the compiler and flags of the build.
 $(BUILD)/obj/harness/envinfo.o: ALLCFLAGS += -DPV_CC='"$(CC)"' -DPV_CFLAGS='"$(CFLAGS) $(SAN)"'
+
+# the page, built into the program (harness/web.c's .incbin)
+$(BUILD)/obj/harness/web.o: $(wildcard web/*.html web/*.js web/*.css)
 
 $(BUILD)/libpvolvis.a: $(LIB_OBJ)
 	@mkdir -p $(dir $@); rm -f $@; ar rcs $@ $^
@@ -99,6 +108,10 @@ bench: all
 
 bench-peer: all
 	sh harness/bench-peer.sh $(BUILD)
+
+# pvolvis serve's frame times (results/serve/frames.md)
+bench-serve: all
+	sh harness/serve-bench.sh $(BUILD)
 
 # VTK's renderers on the accuracy chart (after make reproduce)
 accuracy-peer: all

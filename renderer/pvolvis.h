@@ -600,6 +600,10 @@ typedef struct {
                                      built with it, pvItemBufferBuild) */
   const pvPreint *preint;         /* PV_SAMPLE_PREINT: pvPreintBuild of tf
                                      (required) */
+  /* NULL, or a flag another thread may set (atomically) while pvRender
+     runs: once it reads non-zero, the scanlines not yet dealt are left
+     unrendered (the caller, who set it, discards the image) */
+  const int *cancel;
 } pvScene;
 
 /* One face crossing of a walk, recorded on request. */
@@ -768,6 +772,11 @@ void pvImageRGB8(const pvImage *im, uint8_t *rgb);
 int pvImageWritePNG(const pvImage *im, const char *path);
 int pvPngWriteRGB8(const char *path, int width, int height,
                    const uint8_t *rgb);
+/* The same PNG bytes as pvImageWritePNG writes, in memory (*png from
+   malloc, free it). */
+int pvImageEncodePNG(const pvImage *im, unsigned char **png, size_t *n);
+int pvPngEncodeRGB8(int width, int height, const uint8_t *rgb,
+                    unsigned char **png, size_t *n);
 
 /* ----------------------------------------------------------- scenecheck.c */
 
