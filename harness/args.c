@@ -26,7 +26,7 @@ const pvhFlag pvhSceneFlags[] = {
   {"weighting", 1, "distance|equal"},
   {"threads", 1, "threads (default: the machine's cores)"},
   {"intersect", 1, "plane|plane-double|patch|embree|watertight (default: the config's, else watertight)"},
-  {"sampling", 1, "face|trilinear|preintegrated (default: the config's, else trilinear)"},
+  {"sampling", 1, "face|trilinear|preintegrated (default: the config's, else preintegrated)"},
   {NULL, 0, NULL}
 };
 

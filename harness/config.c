@@ -86,12 +86,13 @@ void pvhConfigDefaults(pvhConfig *c) {
   c->view.up[2] = 1;
   c->weighting = PV_WEIGHT_DISTANCE;
   /* the default mode: the watertight face model (no ray ends early on a
-     curved or twisted grid), trilinear sampling at a step of one opacity
-     unit (the cheapest sampling below 1/255 colour RMSE in
-     results/accuracy), one ray; the paper's configs ask for its planes and
-     its face sampling (intersect = plane, sampling = face) */
+     curved or twisted grid) with pre-integrated segments, one ray: of the
+     watertight modes in results/accuracy the cheapest below 1/255 colour
+     RMSE on the blunt fin and the synthetic grid, and the most accurate
+     one-ray mode on the twisted duct; the paper's configs ask for its
+     planes and its face sampling (intersect = plane, sampling = face) */
   c->intersect = PV_ISECT_WATERTIGHT;
-  c->sampling = PV_SAMPLE_TRILINEAR;
+  c->sampling = PV_SAMPLE_PREINT;
   strcpy(c->procs, "1-2");
   c->reps = 3;
   strcpy(c->backend, "threads");

@@ -113,12 +113,14 @@ grep -q "image [0-9]* messages, [0-9]* bytes" "$T/m3dynamic.out" || fail "np 3 d
 # table and give the threaded image, in the paper's planes and watertight
 for isect in plane watertight; do
   sed "s/^\[view\]/[render]\nsampling = preintegrated\nintersect = $isect\n[view]/" "$T/small.ini" > "$T/pre.ini"
+  sed "s/^\[view\]/[render]\nsampling = trilinear\nintersect = $isect\n[view]/" "$T/small.ini" > "$T/tri.ini"
   if "$PVOLVIS" render --config "$T/pre.ini" --threads 2 --out "$T/pre_ref.png" > "$T/pre_ref.out" 2>&1 &&
+     "$PVOLVIS" render --config "$T/tri.ini" --threads 2 --out "$T/tri_ref.png" > "$T/tri_ref.out" 2>&1 &&
      timeout -k 5 120 $MPIRUN -np 2 "$PVMPI" render --config "$T/pre.ini" --distribution dynamic \
        --out "$T/pre_m2.png" > "$T/pre_m2.out" 2>&1; then
-    if cmp -s "$T/pre_ref.png" "$T/pre_m2.png" && ! cmp -s "$T/pre_ref.png" "$T/ref.png"; then
-      ok "preintegrated $isect: np 2 PNG bitwise identical to the threaded one (and not the default sampling's)"
-    else fail "preintegrated $isect: np 2 PNG differs from the threaded one (or equals the default sampling's)"; fi
+    if cmp -s "$T/pre_ref.png" "$T/pre_m2.png" && ! cmp -s "$T/pre_ref.png" "$T/tri_ref.png"; then
+      ok "preintegrated $isect: np 2 PNG bitwise identical to the threaded one (and not trilinear sampling's)"
+    else fail "preintegrated $isect: np 2 PNG differs from the threaded one (or equals trilinear sampling's)"; fi
   else
     fail "preintegrated $isect: a render exited non-zero"; tail -n 15 "$T/pre_ref.out" "$T/pre_m2.out"
   fi

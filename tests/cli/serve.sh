@@ -207,7 +207,7 @@ kill -0 "$SRV" 2>/dev/null && s=$(get "/api/render" "$T/after.png") && [ "$s" = 
 # scanlines: the render stops at the next scanline, some ms away), then
 # after a second a small one: the small one answers, the large one is
 # cancelled (409)
-curl -s -g --max-time 600 -o "$T/slow.txt" -w '%{http_code}' "$U/api/render?view.width=24&view.height=16384&view.fov=40&render.step=0.002" > "$T/slow.code" &
+curl -s -g --max-time 600 -o "$T/slow.txt" -w '%{http_code}' "$U/api/render?view.width=24&view.height=16384&view.fov=40&render.sampling=trilinear&render.step=0.002" > "$T/slow.code" &
 CURL=$!
 sleep 1
 s=$(get "/api/render" "$T/fast.png")
