@@ -33,7 +33,8 @@
 ** face crossing weighs 1, and with trilinear or pre-integrated sampling
 ** every cell crossed weighs 1, shared by its samples.
 ** Compositing is walk.c's with float exp under PV_ISECT_PLANE (so plane,
-** face, 1 ray is pvWalkPixel's image) and in double (expm1) otherwise;
+** face, 1 ray is pvWalkPixel's image) and PV_ISECT_WATERTIGHT, and in
+** double (expm1) otherwise;
 ** pre-integrated segments composite in double under every intersection.
 **
 ** The exit from a cell.  Planes (float and double): walk.c's rule, the
