@@ -41,6 +41,14 @@ double pvFaceNonPlanarity(const float *a, const float *b, const float *c, const 
   return dev / size;
 }
 
+static void visitFace(void *ctx, const pvGrid *g, int fam, size_t idx, const size_t v[4]) {
+  pvFaceModel *fm = ctx;
+  double np = pvFaceNonPlanarity(g->xyz + 3 * v[0], g->xyz + 3 * v[1], g->xyz + 3 * v[2], g->xyz + 3 * v[3]);
+  uint8_t tri = !(np <= fm->tol);
+  fm->tri[fam][idx] = tri;
+  fm->triangles[fam] += tri;
+}
+
 int pvFaceModelNew(const pvGrid *g, double tol, pvFaceModel **out) {
   pvFaceModel *fm = pvCalloc(1, sizeof *fm, "face model");
   const int ni = g->ni, nj = g->nj, nk = g->nk;
@@ -53,20 +61,7 @@ int pvFaceModelNew(const pvGrid *g, double tol, pvFaceModel **out) {
     fm->tri[f] = pvCalloc(fm->count[f] ? fm->count[f] : 1, 1, "face model");
     if (!fm->tri[f]) { pvFaceModelNix(fm); return PV_ERESOURCE; }
   }
-  for (int k = 0; k < nk - 1; k++)
-    for (int j = 0; j < nj - 1; j++)
-      for (int i = 0; i < ni - 1; i++)
-        for (int face = 0; face < 6; face++) {
-          if (face % 2 == 1 && !pvFaceOnBoundary(g, i, j, k, face)) continue;
-          size_t v[4];
-          int fam;
-          size_t idx = pvFaceIndex(g, i, j, k, face, &fam);
-          pvFaceVertices(g, i, j, k, face, v);
-          double np = pvFaceNonPlanarity(g->xyz + 3 * v[0], g->xyz + 3 * v[1], g->xyz + 3 * v[2], g->xyz + 3 * v[3]);
-          uint8_t tri = !(np <= tol);
-          fm->tri[fam][idx] = tri;
-          fm->triangles[fam] += tri;
-        }
+  pvFaceForEach(g, visitFace, fm);
   *out = fm;
   return PV_OK;
 }

@@ -50,6 +50,20 @@ void pvFaceVertices(const pvGrid *g, int i, int j, int k, int face, size_t v[4])
   }
 }
 
+void pvFaceForEach(const pvGrid *g, pvFaceVisit visit, void *ctx) {
+  for (int k = 0; k < g->nk - 1; k++)
+    for (int j = 0; j < g->nj - 1; j++)
+      for (int i = 0; i < g->ni - 1; i++)
+        for (int face = 0; face < 6; face++) {
+          if (face % 2 == 1 && !pvFaceOnBoundary(g, i, j, k, face)) continue;
+          size_t v[4];
+          int fam;
+          size_t idx = pvFaceIndex(g, i, j, k, face, &fam);
+          pvFaceVertices(g, i, j, k, face, v);
+          visit(ctx, g, fam, idx, v);
+        }
+}
+
 int pvFaceOnBoundary(const pvGrid *g, int i, int j, int k, int face) {
   switch (face) {
   case 0: return i == 0;

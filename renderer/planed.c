@@ -25,6 +25,11 @@ static void planeOf(const pvGrid *g, const size_t v[4], pvPlaneD *pl) {
   pl->d = off;
 }
 
+static void visitPlane(void *ctx, const pvGrid *g, int fam, size_t idx, const size_t v[4]) {
+  pvFacePlanesD *fp = ctx;
+  planeOf(g, v, &fp->fam[fam][idx]);
+}
+
 int pvFacePlanesDNew(const pvGrid *g, pvFacePlanesD **out) {
   pvFacePlanesD *fp = pvCalloc(1, sizeof *fp, "double face planes");
   const int ni = g->ni, nj = g->nj, nk = g->nk;
@@ -35,19 +40,7 @@ int pvFacePlanesDNew(const pvGrid *g, pvFacePlanesD **out) {
     fp->fam[f] = pvMalloc(fp->count[f], sizeof(pvPlaneD), "double face planes");
     if (!fp->fam[f]) { pvFacePlanesDNix(fp); return PV_ERESOURCE; }
   }
-  /* the faces of each family through pvFaceIndex / pvFaceVertices: face
-     0, 2, 4 of every cell, and the last layer's 1, 3, 5 */
-  for (int k = 0; k < nk - 1; k++)
-    for (int j = 0; j < nj - 1; j++)
-      for (int i = 0; i < ni - 1; i++)
-        for (int face = 0; face < 6; face++) {
-          if (face % 2 == 1 && !pvFaceOnBoundary(g, i, j, k, face)) continue;
-          size_t v[4];
-          int fam;
-          size_t idx = pvFaceIndex(g, i, j, k, face, &fam);
-          pvFaceVertices(g, i, j, k, face, v);
-          planeOf(g, v, &fp->fam[fam][idx]);
-        }
+  pvFaceForEach(g, visitPlane, fp);
   *out = fp;
   return PV_OK;
 }
