@@ -745,38 +745,15 @@ static void p3Layout(const P3Cand *c, long long size, pvPlot3dLayout *lay) {
   lay->trailing = (long)(size - c->total);
 }
 
-/* The range [*lo, *hi] of the finite ones of n reals at off, in double. */
-static int rangeReals(P3File *f, const P3Cand *c, long long off, size_t n, double *lo, double *hi) {
-  unsigned char *buf = pvMalloc(P3_CHUNK, 1, "PLOT3D read buffer");
-  size_t per = P3_CHUNK / (size_t)c->prec;
-  if (!buf) return PV_ERESOURCE;
-  *lo = HUGE_VAL; *hi = -HUGE_VAL;
-  for (size_t done = 0; done < n;) {
-    size_t m = n - done < per ? n - done : per;
-    int rc = p3Read(f, off + (long long)(done * c->prec), buf, m * c->prec);
-    if (rc) {
-      free(buf);
-      return rc;
-    }
-    for (size_t k = 0; k < m; k++) {
-      double v = getReal(buf + k * c->prec, c->big, c->prec);
-      if (!isfinite(v)) continue;
-      if (v < *lo) *lo = v;
-      if (v > *hi) *hi = v;
-    }
-    done += m;
-  }
-  free(buf);
-  return PV_OK;
-}
-
-/* Read n reals at off, less sub, into dst[k*stride]; counts non-finite
-   values. */
+/* Read n reals at off: with dst, each less sub into dst[k*stride], the
+   non-finite ones counted in *bad; with lo and hi, the range [*lo, *hi]
+   of the finite ones, in double (a float64 grid's, before it is stored). */
 static int readReals(P3File *f, const P3Cand *c, long long off, size_t n, double sub, float *dst, size_t stride,
-                     long *bad) {
+                     long *bad, double *lo, double *hi) {
   unsigned char *buf = pvMalloc(P3_CHUNK, 1, "PLOT3D read buffer");
   size_t per = P3_CHUNK / (size_t)c->prec;
   if (!buf) return PV_ERESOURCE;
+  if (lo) { *lo = HUGE_VAL; *hi = -HUGE_VAL; }
   for (size_t done = 0; done < n;) {
     size_t m = n - done < per ? n - done : per;
     int rc = p3Read(f, off + (long long)(done * c->prec), buf, m * c->prec);
@@ -785,7 +762,13 @@ static int readReals(P3File *f, const P3Cand *c, long long off, size_t n, double
       return rc;
     }
     for (size_t k = 0; k < m; k++) {
-      float v = toFloat(getReal(buf + k * c->prec, c->big, c->prec) - sub);
+      const double r = getReal(buf + k * c->prec, c->big, c->prec);
+      if (lo && isfinite(r)) {
+        if (r < *lo) *lo = r;
+        if (r > *hi) *hi = r;
+      }
+      if (!dst) continue;
+      float v = toFloat(r - sub);
       if (!isfinite(v)) (*bad)++;
       dst[(done + k) * stride] = v;
     }
@@ -852,11 +835,11 @@ static int readGrid(P3File *fp, int block, pvGrid **out, pvPlot3dLayout *lay) {
   if (c.prec == 8) {
     /* float64 far from the origin: stored relative to its centre */
     double lo[3], hi[3];
-    for (int a = 0; a < 3 && !rc; a++) rc = rangeReals(&f, &c, off + (long long)(a * n * c.prec), n, lo + a, hi + a);
+    for (int a = 0; a < 3 && !rc; a++) rc = readReals(&f, &c, off + (long long)(a * n * c.prec), n, 0, NULL, 0, NULL, lo + a, hi + a);
     if (!rc) pvGridRecentre(lo, hi, g->origin);
   }
   for (int a = 0; a < 3 && !rc; a++)
-    rc = readReals(&f, &c, off + (long long)(a * n * c.prec), n, g->origin[a], g->xyz + a, 3, &bad);
+    rc = readReals(&f, &c, off + (long long)(a * n * c.prec), n, g->origin[a], g->xyz + a, 3, &bad, NULL, NULL);
   if (!rc && c.iblank) rc = readInts(&f, &c, off + (long long)(3 * n * c.prec), n, g->iblank);
   if (rc) goto done;
   warnTrailing(&f, &c);
@@ -903,7 +886,7 @@ static int readSolution(P3File *fp, int block, pvSolution **out, pvPlot3dLayout 
   s->re = getReal(hdr + 2 * c.prec, c.big, c.prec);
   s->time = getReal(hdr + 3 * c.prec, c.big, c.prec);
   off += 4LL * c.prec + (c.fortran ? 8 : 0);
-  rc = readReals(&f, &c, off, 5 * n, 0, s->q, 1, &bad);
+  rc = readReals(&f, &c, off, 5 * n, 0, s->q, 1, &bad, NULL, NULL);
   if (rc) goto done;
   warnTrailing(&f, &c);
   if (bad) pvWarn("%s: %ld non-finite solution values in block %d (read as they are)", path, bad, block);
