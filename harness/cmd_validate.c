@@ -73,7 +73,7 @@ static int writeJSON(const char *path, const pvhScene *s, const pvhConfig *c, co
               "  \"agreement\": %.9f,\n  \"agreement_exact\": %.9f,\n  \"agreement_needed\": %.6f,\n",
           r->rays_total, r->rays_covered, r->rays_matching, r->rays_tied, r->agreement, r->agreement_exact,
           PVR_AGREEMENT);
-  fprintf(fp, "  \"edge_tie\": %ld,\n", r->cls[PVR_TIE]);
+  fprintf(fp, "  \"edge_tie\": %ld,\n  \"graze_tie\": %ld,\n", r->cls[PVR_TIE], r->rays_grazing);
   fprintf(fp, "  \"uncovered\": %ld,\n  \"wrong_coverage\": %ld,\n  \"lost_rays\": %ld,\n  \"missed_crossing\": %ld,\n"
               "  \"reordered\": %ld,\n  \"extra_crossing\": %ld,\n",
           r->cls[PVR_UNCOVERED], r->cls[PVR_COVERAGE], r->lost_rays, r->cls[PVR_MISSED], r->cls[PVR_REORDERED],
@@ -217,8 +217,9 @@ int pvhCmdValidate(int argc, char **argv) {
          rep.threads, rep.threads == 1 ? "" : "s", c.diagonal ? "b-d" : "a-c");
   printf("  reference: %ld faces, %ld triangles (%ld degenerate left out), built in %.3f s\n", info.faces,
          info.triangles, info.skipped, info.build_s);
-  printf("  rays %ld, covered %ld, matching %ld exactly (%.4f%%) + %ld edge ties = %.4f%% agreeing\n", rep.rays_total,
-         rep.rays_covered, rep.rays_matching, 100 * rep.agreement_exact, rep.rays_tied, 100 * rep.agreement);
+  printf("  rays %ld, covered %ld, matching %ld exactly (%.4f%%) + %ld edge ties (%ld along the boundary) = %.4f%% "
+         "agreeing\n", rep.rays_total, rep.rays_covered, rep.rays_matching, 100 * rep.agreement_exact, rep.rays_tied,
+         rep.rays_grazing, 100 * rep.agreement);
   printf("  mismatching rays: wrong coverage %ld, lost %ld, missed crossing %ld, reordered %ld, extra crossing %ld\n",
          rep.cls[PVR_COVERAGE], rep.lost_rays, rep.cls[PVR_MISSED], rep.cls[PVR_REORDERED], rep.cls[PVR_EXTRA]);
   printf("  crossings: walk %ld, reference %ld (%ld Embree hits); missed %ld, extra %ld, reordered %ld\n",

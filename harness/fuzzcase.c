@@ -488,6 +488,10 @@ int pvhFuzzCaseCheck(pvhFuzzCase *fc, int againstReference, pvhFuzzResult *r) {
            the grid, through a fold) keeps nothing to compare with */
         if (path.inconsistent) { r->refInconsistent++; continue; }
         if (cmp.cls == PVR_LOST && r->lostRef++ == 0) r->firstLost = (long)p;
+        if (cmp.graze) {
+          r->grazeTies++;
+          if (cmp.grazeRatio > r->grazeMax) r->grazeMax = cmp.grazeRatio;
+        }
         if (ray.stuck && r->stuckRef++ == 0) r->firstStuck = (long)p;
       }
     pvrPathFree(&path);

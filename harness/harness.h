@@ -237,6 +237,10 @@ typedef struct {
   long refInconsistent; /* rays whose reference path is not */
   long stuckRef;     /* centre rays at the step bound, of those whose
                         reference path is consistent (-1: not compared) */
+  long grazeTies;    /* centre rays the walk leaves early that are graze
+                        ties (pvrGrazeRatio <= 1: the rest of Embree's
+                        path runs along the boundary), not lost */
+  double grazeMax;   /* the largest graze ratio of those ties */
   long firstBad, firstLost, firstStuck; /* first pixels (y*W + x), or -1 */
 } pvhFuzzResult;
 

@@ -24,7 +24,11 @@
 ** differences are not all ties), edge tie, missed, reordered, extra; else
 ** it matches.  A ray that only touches the grid (enters and leaves at one
 ** point) in one list and misses it in the other is a tie too, as is such a
-** touch in one list only, anywhere along the ray.
+** touch in one list only, anywhere along the ray.  A ray that would be
+** lost is a graze tie instead when every stretch of the reference's path
+** inside the grid beyond the walk's last crossing runs along the grid's
+** boundary within rounding (pvrGrazeRatio <= 1): there inside and outside
+** are decided by the two sides' rounding, not by the grid.
 */
 #include <math.h>
 #include <stdlib.h>
@@ -105,6 +109,89 @@ double pvrCellDiag(const pvGrid *g, uint32_t cell) {
   }
   for (int a = 0; a < 3; a++) d += (hi[a] - lo[a]) * (hi[a] - lo[a]);
   return sqrt(d);
+}
+
+/* ------------------------------------------------------------ grazing */
+
+/* Distance from X to the triangle A B C (the closest point by Voronoi
+   regions: Ericson, Real-Time Collision Detection, 5.1.5). */
+static double triDist(const double X[3], const double A[3], const double B[3], const double C[3]) {
+  double ab[3], ac[3], ax[3], bx[3], cx[3], P[3];
+  for (int a = 0; a < 3; a++) {
+    ab[a] = B[a] - A[a]; ac[a] = C[a] - A[a];
+    ax[a] = X[a] - A[a]; bx[a] = X[a] - B[a]; cx[a] = X[a] - C[a];
+  }
+#define DOT(u, v) ((u)[0] * (v)[0] + (u)[1] * (v)[1] + (u)[2] * (v)[2])
+  const double d1 = DOT(ab, ax), d2 = DOT(ac, ax), d3 = DOT(ab, bx), d4 = DOT(ac, bx), d5 = DOT(ab, cx),
+               d6 = DOT(ac, cx);
+#undef DOT
+  const double va = d3 * d6 - d5 * d4, vb = d5 * d2 - d1 * d6, vc = d1 * d4 - d3 * d2;
+  double u, v; /* P = A + u ab + v ac */
+  if (d1 <= 0 && d2 <= 0) { u = 0; v = 0; }
+  else if (d3 >= 0 && d4 <= d3) { u = 1; v = 0; }
+  else if (d6 >= 0 && d5 <= d6) { u = 0; v = 1; }
+  else if (vc <= 0 && d1 >= 0 && d3 <= 0) { u = d1 / (d1 - d3); v = 0; }
+  else if (vb <= 0 && d2 >= 0 && d6 <= 0) { u = 0; v = d2 / (d2 - d6); }
+  else if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) { v = (d4 - d3) / ((d4 - d3) + (d5 - d6)); u = 1 - v; }
+  else { const double den = 1 / (va + vb + vc); u = vb * den; v = vc * den; }
+  for (int a = 0; a < 3; a++) P[a] = A[a] + u * ab[a] + v * ac[a] - X[a];
+  const double d = sqrt(P[0] * P[0] + P[1] * P[1] + P[2] * P[2]);
+  return d == d ? d : HUGE_VAL;
+}
+
+/* Distance from X to the boundary faces (each its a-c triangles) of the
+   cells within one cell of `cell`; HUGE_VAL if there are none.  *mag: the
+   largest coordinate magnitude of their points. */
+static double boundaryDist(const pvGrid *g, uint32_t cell, const double X[3], double *mag) {
+  const int ci = g->ni - 1, cj = g->nj - 1, ck = g->nk - 1;
+  int i0, j0, k0;
+  double best = HUGE_VAL;
+  *mag = 0;
+  pvGridCellIJK(g, cell, &i0, &j0, &k0);
+  for (int k = k0 - 1; k <= k0 + 1; k++)
+    for (int j = j0 - 1; j <= j0 + 1; j++)
+      for (int i = i0 - 1; i <= i0 + 1; i++) {
+        if (i < 0 || j < 0 || k < 0 || i >= ci || j >= cj || k >= ck) continue;
+        const int onSide[6] = {i == 0, i == ci - 1, j == 0, j == cj - 1, k == 0, k == ck - 1};
+        for (int f = 0; f < 6; f++) {
+          if (!onSide[f]) continue;
+          size_t v[4];
+          double Q[4][3];
+          pvFaceVertices(g, i, j, k, f, v);
+          for (int q = 0; q < 4; q++)
+            for (int a = 0; a < 3; a++) {
+              Q[q][a] = g->xyz[3 * v[q] + a];
+              if (fabs(Q[q][a]) > *mag) *mag = fabs(Q[q][a]);
+            }
+          double d = triDist(X, Q[0], Q[1], Q[2]);
+          if (d < best) best = d;
+          d = triDist(X, Q[0], Q[2], Q[3]);
+          if (d < best) best = d;
+        }
+      }
+  return best;
+}
+
+double pvrGrazeRatio(const pvGrid *g, const pvrPath *ref, double t0) {
+  const double *E = ref->org, *D = ref->dir;
+  const double me = fmax(fabs(E[0]), fmax(fabs(E[1]), fabs(E[2]))), md = fmax(fabs(D[0]), fmax(fabs(D[1]), fabs(D[2])));
+  double worst = 0;
+  for (long q = 0; q + 1 < ref->nx; q++) {
+    const uint32_t cell = ref->x[q].next;
+    if (cell == PVR_OUTSIDE) continue;
+    const double ta = ref->x[q].t > t0 ? ref->x[q].t : t0, tb = ref->x[q + 1].t;
+    if (!(tb > ta)) continue;
+    for (int s = 0; s <= 8; s++) {
+      const double t = ta + (tb - ta) * s / 8.0;
+      double X[3], mag;
+      for (int a = 0; a < 3; a++) X[a] = E[a] + t * D[a];
+      const double d = boundaryDist(g, cell, X, &mag);
+      const double bound = PVR_GRAZE_ULPS * 0x1p-24 * (me + fabs(t) * md + mag);
+      const double r = d / bound;
+      if (!(r <= worst)) worst = r == r ? r : HUGE_VAL;
+    }
+  }
+  return worst;
 }
 
 /* ------------------------------------------------------------ matching */
@@ -249,7 +336,11 @@ int pvrCompareRay(const pvGrid *g, const pvRay *ray, const pvCrossing *w, long n
   if (ray->lost) out->cls = PVR_LOST;
   else if (!differ) out->cls = PVR_MATCH;
   else if (tie) out->cls = PVR_TIE;
-  else if (w[nw - 1].t < r[nr - 1].t - tol) out->cls = PVR_LOST;
+  else if (w[nw - 1].t < r[nr - 1].t - tol) {
+    out->grazeRatio = pvrGrazeRatio(g, ref, w[nw - 1].t);
+    out->graze = out->grazeRatio <= 1;
+    out->cls = out->graze ? PVR_TIE : PVR_LOST;
+  }
   else if (out->missed) out->cls = PVR_MISSED;
   else if (out->reordered) out->cls = PVR_REORDERED;
   else out->cls = PVR_EXTRA;

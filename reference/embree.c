@@ -533,6 +533,7 @@ int pvrTraceRay(const pvrScene *s, const double org[3], const double dir[3], pvr
   p->raw = 0;
   p->inconsistent = 0;
   p->overflow = 0;
+  for (int a = 0; a < 3; a++) { p->org[a] = org[a]; p->dir[a] = dir[a]; }
   if (!s->info.triangles) return PV_OK;
   /* Embree asserts (aborts) on a ray beyond its range */
   for (int a = 0; a < 3; a++)

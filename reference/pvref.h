@@ -110,6 +110,7 @@ typedef struct {
                             cell nor beside one; the path was mended by
                             the ray's direction through the face */
   int overflow;          /* 1: memory ran out; the path is incomplete */
+  double org[3], dir[3]; /* the ray traced (in double, as given) */
   /* private: raw hits collected by the filter */
   struct pvrRawHit *rawHit;
   long nraw, capRaw;
@@ -151,13 +152,27 @@ typedef enum {
                         it by different cells within PVR_TIE_SPAN cell
                         diagonals of ray parameter (or one touching the
                         grid at an edge, in and out at one point, where
-                        the other does not), and agree elsewhere */
+                        the other does not), and agree elsewhere; or a
+                        graze tie: the walk leaves the grid early, but
+                        the rest of the reference's path inside it runs
+                        along the grid's boundary within PVR_GRAZE_ULPS
+                        (pvrGrazeRatio) */
   PVR_NCLASS
 } pvrClass;
 
 /* The widest detour (in cell diagonals of ray parameter) that is still an
    edge tie rather than a missed or extra crossing. */
 #define PVR_TIE_SPAN 1e-3
+
+/* A ray that runs along the grid's boundary (a boundary face or edge it
+   grazes, a boundary edge it runs along) is inside or outside by rounding:
+   the reference's float ray (origin and direction rounded to float, its
+   float triangle test) and the walk's ray space (coordinates rounded to
+   float) each round by a few units in the last place of the largest
+   magnitude involved.  Within PVR_GRAZE_ULPS such units (2^-24 of the
+   largest of the ray origin's and the ray point's coordinates and of the
+   nearby grid points') of the boundary, inside or outside is a tie. */
+#define PVR_GRAZE_ULPS 8.0
 
 const char *pvrClassName(pvrClass c);
 /* The colour of each class in the agreement image (RGB8). */
@@ -189,6 +204,11 @@ typedef struct {
   double tieSpan;   /* widest cluster of differing crossings, in cell
                        diagonals of ray parameter (0 if they match) */
   int lostFlag;     /* the walk's own lost flag */
+  int graze;        /* 1: a graze tie (PVR_TIE): the walk left early, the
+                       rest of the reference's path inside the grid runs
+                       along its boundary */
+  double grazeRatio; /* where the walk left before the reference's end:
+                       pvrGrazeRatio of that tail (else 0) */
 } pvrRayCmp;
 
 /* Compare the walk's crossings w[0..nw) (and its pvRay) with the reference
@@ -198,6 +218,14 @@ int pvrCompareRay(const pvGrid *g, const pvRay *ray, const pvCrossing *w,
                   long nw, const pvrPath *ref, pvrRayCmp *out, pvrTErr *h);
 /* The bounding-box diagonal of a cell. */
 double pvrCellDiag(const pvGrid *g, uint32_t cell);
+/* How far the reference path's stretches inside the grid beyond t0 stray
+   from the grid's boundary: the largest, over 9 points of each stretch in
+   a cell, of the point's distance from the nearest boundary face (as its
+   two a-c triangles) of the cells within one cell of it, over the
+   rounding bound PVR_GRAZE_ULPS at that point.  <= 1: the stretches run
+   along the boundary within rounding; 0 if none lies beyond t0; HUGE_VAL
+   where a point has no boundary face near it. */
+double pvrGrazeRatio(const pvGrid *g, const pvrPath *ref, double t0);
 
 /* ------------------------------------------------------------- validate.c */
 
@@ -207,6 +235,7 @@ typedef struct {
   long rays_covered;      /* covered by the walk or the reference */
   long rays_matching;     /* covered and PVR_MATCH: exactly the same */
   long rays_tied;         /* PVR_TIE: the same but at an edge or vertex */
+  long rays_grazing;      /* ... of them graze ties (pvrRayCmp.graze) */
   long cls[PVR_NCLASS];   /* rays of each class */
   long lost_rays;         /* = cls[PVR_LOST] */
   long walk_lost;         /* rays the walk itself flagged lost */

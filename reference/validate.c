@@ -81,6 +81,7 @@ static void *workRows(void *arg) {
       if (cmp.cls != PVR_UNCOVERED) rep->rays_covered++;
       if (cmp.cls == PVR_MATCH) rep->rays_matching++;
       if (cmp.cls == PVR_TIE) rep->rays_tied++;
+      if (cmp.graze) rep->rays_grazing++;
       rep->cls[cmp.cls]++;
       if (cmp.lostFlag) rep->walk_lost++;
       if (ray.covered && path.nx > 0 && !cmp.entryMatch) rep->entry_mismatch++;
@@ -171,6 +172,7 @@ int pvrValidate(const pvScene *sc, const pvrScene *ref, int threads, pvrReport *
     rep->rays_covered += r->rays_covered;
     rep->rays_matching += r->rays_matching;
     rep->rays_tied += r->rays_tied;
+    rep->rays_grazing += r->rays_grazing;
     for (int c = 0; c < PVR_NCLASS; c++) {
       rep->cls[c] += r->cls[c];
       if (wk[t].firstAt[c] < firstAt[c]) firstAt[c] = wk[t].firstAt[c];

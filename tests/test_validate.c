@@ -2,7 +2,9 @@
 ** test_validate.c -- the validation catches a broken traversal, with the
 ** right mismatch class: a zeroed interior face plane makes exactly the rays
 ** whose reference path crosses that face mismatch, as missed crossings (or
-** lost); a boundary cell with no exit planes loses the rays that enter it.
+** lost); a boundary cell with no exit planes loses the rays that enter it;
+** a walk that leaves early is lost unless the rest of the reference's path
+** runs along the boundary within rounding (a graze tie).
 ** Then `pvolvis validate` end to end on the real blunt fin (skipped when
 ** ../shared/data/bluntfin is absent): it validates a small default view,
 ** writes its JSON, agreement image and Embree render, and refuses bad flags.
@@ -204,6 +206,53 @@ static void test_cell_without_exit_loses_rays(void **state) {
   fixtureFree(&fx);
 }
 
+/* A walk that leaves a 3 x 3 x 3 unit grid at its entry, against a
+   reference path that stays inside it from t 1 to 3 along the x axis at
+   (y, z) = (y0, z0): lost, unless that path runs along the boundary within
+   the rounding bound (PVR_GRAZE_ULPS units of 2^-24 of the magnitudes, here
+   8 x 2^-24 x (1 + 3 + 2) = 2.9e-6 at the far end; the eye at x = -1): a graze tie. */
+static pvrRayCmp grazeCompare(const pvGrid *g, double y0, double z0) {
+  pvrPath p;
+  pvrCrossing x[3] = {{1, 0, 0, 0}, {2, 0, 1, 1}, {3, 1, 1, PVR_OUTSIDE}};
+  pvCrossing w[2] = {{.t = 1, .cell = 0, .face = 0}, {.t = 1, .cell = 0, .face = 4}};
+  pvRay ray;
+  pvrRayCmp cmp;
+  memset(&p, 0, sizeof p);
+  memset(&ray, 0, sizeof ray);
+  ray.covered = 1;
+  p.x = x;
+  p.nx = 3;
+  p.org[0] = -1; p.org[1] = y0; p.org[2] = z0;
+  p.dir[0] = 1;
+  assert_int_equal(pvrCompareRay(g, &ray, w, 2, &p, &cmp, NULL), PV_OK);
+  return cmp;
+}
+
+static void test_graze_tie(void **state) {
+  (void)state;
+  fixture fx;
+  fixtureSet(&fx, 3, 4);
+  /* exactly along a boundary edge, and 1e-7 off it: ties */
+  pvrRayCmp c = grazeCompare(fx.g, 0, 0);
+  assert_int_equal(c.cls, PVR_TIE);
+  assert_true(c.graze && c.grazeRatio == 0);
+  c = grazeCompare(fx.g, 1e-7, 1e-7);
+  assert_int_equal(c.cls, PVR_TIE);
+  assert_true(c.graze && c.grazeRatio > 0 && c.grazeRatio < 0.1);
+  /* along a boundary face (z = 0), in its middle: a tie */
+  c = grazeCompare(fx.g, 1, 0);
+  assert_int_equal(c.cls, PVR_TIE);
+  /* 1e-4 inside, and through the grid's middle: lost */
+  c = grazeCompare(fx.g, 1e-4, 1e-4);
+  assert_int_equal(c.cls, PVR_LOST);
+  assert_false(c.graze);
+  assert_true(c.grazeRatio > 10);
+  c = grazeCompare(fx.g, 1, 1);
+  assert_int_equal(c.cls, PVR_LOST);
+  assert_false(c.graze);
+  fixtureFree(&fx);
+}
+
 /* ------------------------------------------------------------ the command */
 
 static int runValidate(const char *const *args, int n) {
@@ -289,6 +338,7 @@ int main(void) {
     cmocka_unit_test(test_intact_walk_matches),
     cmocka_unit_test(test_zeroed_face_is_missed),
     cmocka_unit_test(test_cell_without_exit_loses_rays),
+    cmocka_unit_test(test_graze_tie),
     cmocka_unit_test(test_bluntfin_validates),
     cmocka_unit_test(test_bad_flags_refused),
   };

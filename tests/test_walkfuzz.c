@@ -2,12 +2,13 @@
 ** test_walkfuzz.c -- the walk's fuzz properties on a fixed-seed stream of
 ** random cases (harness/fuzzcase.c: perturbed box grids, cameras, every
 ** intersect and sampling the build names), and on every committed
-** regression input (tests/fuzz/regressions/walk/): pixels finite and in
-** [0, 1], the image bitwise the same for 1 and 2 or 3 threads, no walk at
-** the step bound on a sound grid.  Rays lost against the Embree reference
-** are counted per mode and printed; they fail the test only in the
-** watertight intersect mode (when the build has one).  Fewer cases under
-** the sanitizers (PV_SANITIZER).
+** regression input (tests/fuzz/regressions/walk/ and walk_open/, each also
+** in the watertight mode with every sampling): pixels finite and in [0, 1],
+** the image bitwise the same for 1 and 2 or 3 threads, no walk at the step
+** bound on a sound grid.  Rays lost against the Embree reference (graze
+** ties, along the boundary within rounding, not counted: pvrGrazeRatio) are
+** counted per mode and printed; they fail the test only in the watertight
+** intersect mode.  Fewer cases under the sanitizers (PV_SANITIZER).
 **
 **   build/tests/test_walkfuzz             the tests
 **   build/tests/test_walkfuzz [-i INTERSECT] [-s SAMPLING] FILE...
@@ -53,25 +54,25 @@ static long casesWanted(void) {
    step bound (on any grid, on sound grids, and centre rays on sound grids
    whose Embree path is consistent: the ones the property counts). */
 typedef struct {
-  long cases, sound, covered, lost, lostRef, lostCases, stuck, stuckSound, stuckRef;
+  long cases, sound, covered, lost, lostRef, lostCases, stuck, stuckSound, stuckRef, graze;
 } tally;
 
 static void printTally(const tally *t, int nI, int nS) {
-  print_message("%-13s %-9s %6s %6s %8s %6s %8s %10s %6s %11s %9s\n", "intersect", "sampling", "cases", "sound",
-                "covered", "lost", "lost-ref", "lost-cases", "stuck", "stuck-sound", "stuck-ref");
+  print_message("%-13s %-13s %6s %6s %8s %6s %8s %10s %6s %11s %9s %6s\n", "intersect", "sampling", "cases", "sound",
+                "covered", "lost", "lost-ref", "lost-cases", "stuck", "stuck-sound", "stuck-ref", "graze");
   for (int i = 0; i < nI; i++)
     for (int s = 0; s < nS; s++) {
       const tally *m = &t[i * nS + s];
-      print_message("%-13s %-9s %6ld %6ld %8ld %6ld %8ld %10ld %6ld %11ld %9ld\n", pvIntersectName((pvIntersect)i),
-                    pvSamplingName((pvSampling)s), m->cases, m->sound, m->covered, m->lost, m->lostRef, m->lostCases,
-                    m->stuck, m->stuckSound, m->stuckRef);
+      print_message("%-13s %-13s %6ld %6ld %8ld %6ld %8ld %10ld %6ld %11ld %9ld %6ld\n",
+                    pvIntersectName((pvIntersect)i), pvSamplingName((pvSampling)s), m->cases, m->sound, m->covered,
+                    m->lost, m->lostRef, m->lostCases, m->stuck, m->stuckSound, m->stuckRef, m->graze);
     }
 }
 
 /* Build and check one input; fails the test on a violated property: the
    exits' two (no walk at the step bound on a sound grid, no ray lost
    against Embree) in the watertight mode, or in every mode with exits. */
-static void runMode(const uint8_t *d, size_t n, const char *name, int exits, tally *t, int mi, int ms, int known) {
+static void runMode(const uint8_t *d, size_t n, const char *name, int exits, tally *t, int mi, int ms) {
   pvhFuzzCase fc;
   pvhFuzzResult r;
   const int nS = pvhFuzzSamplingCount();
@@ -113,14 +114,14 @@ static void runMode(const uint8_t *d, size_t n, const char *name, int exits, tal
     if (fc.sound) m->stuckSound += r.stuck;
     if (r.stuckRef > 0) m->stuckRef += r.stuckRef;
     if (r.lostRef > 0) { m->lostRef += r.lostRef; m->lostCases++; }
+    m->graze += r.grazeTies;
   }
   pvhFuzzCaseNix(&fc);
-  if (v && known) print_message("  (a known failure of the watertight walk: tests/fuzz/regressions/walk_open/)\n");
-  else if (!getenv("PV_FUZZ_SAVE")) assert_null(v);
+  if (!getenv("PV_FUZZ_SAVE")) assert_null(v);
 }
 
 static void runOne(const uint8_t *d, size_t n, const char *name, int exits, tally *t) {
-  runMode(d, n, name, exits, t, -1, -1, 0);
+  runMode(d, n, name, exits, t, -1, -1);
 }
 
 static void test_modes_named(void **state) {
@@ -134,12 +135,6 @@ static void test_modes_named(void **state) {
   for (int q = 0; q < nS; q++) assert_int_equal(pvSamplingParse(pvSamplingName((pvSampling)q)), q);
 }
 
-/* The seeded cases on which the watertight walk loses a ray where Embree
-   keeps it (inputs and commands in tests/fuzz/regressions/walk_open/,
-   wt_lost_*): reported, not failed; any other case failing fails.  Empty
-   when the walk is fixed. */
-static const long knownWt[] = {3395, 4122, 5599, 5768};
-
 static void test_seeded_cases(void **state) {
   (void)state;
   const int nI = pvhFuzzIntersectCount(), nS = pvhFuzzSamplingCount();
@@ -152,12 +147,11 @@ static void test_seeded_cases(void **state) {
     for (size_t q = 0; q < n; q++) buf[q] = (uint8_t)next8();
     char name[64];
     snprintf(name, sizeof name, "seeded case %ld", c);
-    int known = 0;
-    for (size_t q = 0; q < sizeof knownWt / sizeof knownWt[0]; q++) known |= c == knownWt[q];
-    runMode(buf, n, name, 0, t, -1, -1, known);
+    runMode(buf, n, name, 0, t, -1, -1);
   }
-  print_message("%ld cases, seed 0x%x; lost-ref: centre rays lost where Embree keeps them in the grid (sound grids), "
-                "per mode:\n", N, SEED);
+  print_message("%ld cases, seed 0x%x; lost-ref: centre rays lost where Embree keeps them in the grid (sound grids); "
+                "graze: centre rays leaving early where the rest of Embree's path runs along the boundary within "
+                "rounding (ties, not lost); per mode:\n", N, SEED);
   printTally(t, nI, nS);
   long total = 0;
   for (int q = 0; q < nI * nS; q++) total += t[q].cases;
@@ -165,9 +159,9 @@ static void test_seeded_cases(void **state) {
   assert_true(total > N / 2);
 }
 
-static void test_regressions(void **state) {
-  (void)state;
-  const char *dir = "tests/fuzz/regressions/walk";
+/* Replay every input of dir in its own mode, the config default's, the
+   paper's and the watertight walk with every sampling; returns how many. */
+static int replayDir(const char *dir) {
   DIR *d = opendir(dir);
   struct dirent *e;
   int n = 0;
@@ -181,18 +175,26 @@ static void test_regressions(void **state) {
     uint8_t buf[4096];
     size_t len = fread(buf, 1, sizeof buf, fp);
     fclose(fp);
-    /* in the input's own mode, the config default's and the paper's (the
-       modes make fuzz runs) */
     pvhConfig c;
     pvhConfigDefaults(&c);
     runOne(buf, len, path, 0, NULL);
-    runMode(buf, len, path, 0, NULL, c.intersect, c.sampling, 0);
-    runMode(buf, len, path, 0, NULL, PV_ISECT_PLANE, PV_SAMPLE_FACE, 0);
+    runMode(buf, len, path, 0, NULL, c.intersect, c.sampling);
+    runMode(buf, len, path, 0, NULL, PV_ISECT_PLANE, PV_SAMPLE_FACE);
+    for (int s = 0; s < pvhFuzzSamplingCount(); s++) runMode(buf, len, path, 0, NULL, PV_ISECT_WATERTIGHT, s);
     n++;
   }
   closedir(d);
-  print_message("%d regression inputs replayed\n", n);
-  assert_true(n >= 1);
+  return n;
+}
+
+/* The kept regressions (walk/), and the open ones (walk_open/: the
+   paper's planes lose rays on them, which only their replay on the command
+   line fails; every property of the other modes holds). */
+static void test_regressions(void **state) {
+  (void)state;
+  const int n = replayDir("tests/fuzz/regressions/walk"), m = replayDir("tests/fuzz/regressions/walk_open");
+  print_message("%d regression inputs replayed, %d open ones\n", n, m);
+  assert_true(n >= 10);
 }
 
 /* The walk's and Embree's crossings of pixel p's centre ray (with several
@@ -217,6 +219,9 @@ static void printCrossings(pvhFuzzCase *fc, long p) {
   if (pvrSceneNew(fc->s.grid, PVR_DIAG_AC, &ref) == PV_OK && pvrTraceRay(ref, fc->s.cam.eye, dir, &path) == PV_OK) {
     printf("\n  embree (%ld crossings%s):", path.nx, path.inconsistent ? ", inconsistent" : "");
     for (long q = 0; q < path.nx && q < 40; q++) printf(" t %.9g cell %u face %d;", path.x[q].t, path.x[q].cell, path.x[q].face);
+    /* how far the reference's path beyond the walk's end strays from the
+       boundary, in rounding bounds (<= 1: a graze tie) */
+    if (nrec > 0) printf("\n  graze ratio beyond the walk's end: %.3g", pvrGrazeRatio(fc->s.grid, &path, rec[nrec - 1].t));
   }
   printf("\n");
   pvrPathFree(&path);
@@ -247,12 +252,13 @@ static int replay(int argc, char **argv) {
     rc = pvhFuzzCaseCheck(&fc, 1, &r);
     const char *v = rc ? pvErrMsg() : pvhFuzzCaseViolation(&fc, &r, 1);
     printf("%s: %s %s rays %d threads %d, %d x %d pixels, grid %d x %d x %d (%s), %s: covered %ld, lost %ld, "
-           "stuck %ld, lost vs Embree %ld (first pixel x %ld y %ld), bad pixels %ld, thread diffs %ld: %s\n",
+           "stuck %ld, lost vs Embree %ld (first pixel x %ld y %ld), graze ties %ld (largest ratio %.3g), bad pixels %ld, "
+           "thread diffs %ld: %s\n",
            argv[q], pvIntersectName((pvIntersect)fc.intersect), pvSamplingName((pvSampling)fc.sampling), fc.rays,
            fc.threads, fc.s.cam.width, fc.s.cam.height, fc.s.grid->ni, fc.s.grid->nj, fc.s.grid->nk,
            fc.sound ? "sound" : "not sound", fc.what, r.covered, r.lost, r.stuck, r.lostRef,
            r.firstLost >= 0 ? r.firstLost % fc.s.cam.width : -1, r.firstLost >= 0 ? r.firstLost / fc.s.cam.width : -1,
-           r.badPixels, r.threadsDiffer, v ? v : "ok");
+           r.grazeTies, r.grazeMax, r.badPixels, r.threadsDiffer, v ? v : "ok");
     if (v) bad = 1;
     if (getenv("PV_FUZZ_VERBOSE")) {
       long p = r.firstLost;
