@@ -11,6 +11,7 @@
 #include <math.h>
 #include <stdlib.h>
 
+#include "facetopo.h"
 #include "pvolvis.h"
 
 /* Non-planarity of the quadrilateral a b c d: the largest distance of a
@@ -24,9 +25,7 @@ double pvFaceNonPlanarity(const float *a, const float *b, const float *c, const 
     e2[q] = (double)d[q] - b[q];
     m[q] = 0.25 * (((double)a[q] + b[q]) + ((double)c[q] + d[q]));
   }
-  n[0] = e1[1] * e2[2] - e1[2] * e2[1];
-  n[1] = e1[2] * e2[0] - e1[0] * e2[2];
-  n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+  pvFaceDiagNormal(a, b, c, d, n);
   const double nl = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
   const double l1 = sqrt(e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2]);
   const double l2 = sqrt(e2[0] * e2[0] + e2[1] * e2[1] + e2[2] * e2[2]);

@@ -16,37 +16,20 @@
 #include <math.h>
 #include <stdlib.h>
 
+#include "facetopo.h"
 #include "pvolvis.h"
 
 size_t pvFaceIndex(const pvGrid *g, int i, int j, int k, int face, int *fam) {
-  size_t ni = (size_t)g->ni, nj = (size_t)g->nj;
-  switch (face) {
-  case 0: case 1:
-    *fam = 0; i += face; return (size_t)i + ni * ((size_t)j + (nj - 1) * (size_t)k);
-  case 2: case 3:
-    *fam = 1; j += face - 2; return (size_t)i + (ni - 1) * ((size_t)j + nj * (size_t)k);
-  default:
-    *fam = 2; k += face - 4; return (size_t)i + (ni - 1) * ((size_t)j + (nj - 1) * (size_t)k);
-  }
+  size_t idx[6];
+  cellFaceIdx((size_t)g->ni, (size_t)g->nj, i, j, k, idx);
+  *fam = face >> 1;
+  return idx[face];
 }
 
 void pvFaceVertices(const pvGrid *g, int i, int j, int k, int face, size_t v[4]) {
-  switch (face) {
-  case 0: case 1:
-    i += face;
-    v[0] = PV_PIDX(g, i, j, k);     v[1] = PV_PIDX(g, i, j + 1, k);
-    v[2] = PV_PIDX(g, i, j + 1, k + 1); v[3] = PV_PIDX(g, i, j, k + 1);
-    break;
-  case 2: case 3:
-    j += face - 2;
-    v[0] = PV_PIDX(g, i, j, k);     v[1] = PV_PIDX(g, i + 1, j, k);
-    v[2] = PV_PIDX(g, i + 1, j, k + 1); v[3] = PV_PIDX(g, i, j, k + 1);
-    break;
-  default:
-    k += face - 4;
-    v[0] = PV_PIDX(g, i, j, k);     v[1] = PV_PIDX(g, i + 1, j, k);
-    v[2] = PV_PIDX(g, i + 1, j + 1, k); v[3] = PV_PIDX(g, i, j + 1, k);
-    break;
+  for (int q = 0; q < 4; q++) {
+    const int c = pvFaceCorner[face][q];
+    v[q] = PV_PIDX(g, i + (c & 1), j + (c >> 1 & 1), k + (c >> 2));
   }
 }
 
@@ -78,11 +61,8 @@ int pvFaceOnBoundary(const pvGrid *g, int i, int j, int k, int face) {
 /* The plane of the quadrilateral a b c d. */
 static void facePlane(const float *a, const float *b, const float *c,
                       const float *d, pvPlane *pl) {
-  double e1[3], e2[3], n[3], off;
-  for (int q = 0; q < 3; q++) { e1[q] = (double)c[q] - a[q]; e2[q] = (double)d[q] - b[q]; }
-  n[0] = e1[1] * e2[2] - e1[2] * e2[1];
-  n[1] = e1[2] * e2[0] - e1[0] * e2[2];
-  n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+  double n[3], off;
+  pvFaceDiagNormal(a, b, c, d, n);
   pl->n[0] = (float)n[0]; pl->n[1] = (float)n[1]; pl->n[2] = (float)n[2];
   pl->spare = 0;
   off = 0;
@@ -112,7 +92,9 @@ int pvFacePlanesNew(const pvGrid *g, pvFacePlanes **out) {
     fp->fam[f] = pvMalloc(fp->count[f], sizeof(pvPlane), "face planes");
     if (!fp->fam[f]) { pvFacePlanesNix(fp); return PV_ERESOURCE; }
   }
-  /* i-faces: cell (i,j,k) face 0 with i running to ni-1 */
+  /* the faces family by family, in index order (the vertices and index
+     of pvFaceVertices and pvFaceIndex, written out: tests/test_facetopo.c
+     checks them): i-faces, cell (i,j,k) face 0 with i running to ni-1 */
   for (int k = 0; k < nk - 1; k++)
     for (int j = 0; j < nj - 1; j++)
       for (int i = 0; i < ni; i++) {

@@ -140,11 +140,8 @@ static long collectFaces(const pvGrid *g, const pvFacePlanes *fp, const pvFaceMo
               for (int di = 0; di < 2; di++)
                 for (int a = 0; a < 3; a++)
                   cc[a] += 0.125 * g->xyz[3 * PV_PIDX(g, i + di, j + dj, k + dk) + a];
-          double e1[3], e2[3], nn[3];
-          for (int a = 0; a < 3; a++) { e1[a] = P[2][a] - P[0][a]; e2[a] = P[3][a] - P[1][a]; }
-          nn[0] = e1[1] * e2[2] - e1[2] * e2[1];
-          nn[1] = e1[2] * e2[0] - e1[0] * e2[2];
-          nn[2] = e1[0] * e2[1] - e1[1] * e2[0];
+          double nn[3];
+          pvFaceDiagNormal(g->xyz + 3 * v[0], g->xyz + 3 * v[1], g->xyz + 3 * v[2], g->xyz + 3 * v[3], nn);
           double s = nn[0] * (cc[0] - fc[0]) + nn[1] * (cc[1] - fc[1]) + nn[2] * (cc[2] - fc[2]);
           /* the paper's rule: the inward side is the cell centroid's (a
              degenerate face or cell is not drawn); the watertight walk's:
@@ -156,11 +153,10 @@ static long collectFaces(const pvGrid *g, const pvFacePlanes *fp, const pvFaceMo
              hand x nn, the outward signs being - + + - - + for faces 0..5 */
           bf->hand = (int8_t)(fm ? fm->hand : (face == 0 || face == 3 || face == 4) == (s > 0) ? 1 : -1);
           {
-            static const int sideOut[6] = {-1, 1, 1, -1, -1, 1};
             size_t idx = pvFaceIndex(g, i, j, k, face, &fam);
             bf->pl = fp->fam[fam][idx];
             bf->tri = fm ? fm->tri[fam][idx] : 0;
-            bf->outSign = (int8_t)(sideOut[face] * bf->hand);
+            bf->outSign = (int8_t)(pvFaceSideOut[face] * bf->hand);
             for (int q = 0; q < 4; q++) bf->P[q] = g->xyz + 3 * v[q];
           }
           bf->cell = (uint32_t)PV_CIDX(g, i, j, k);

@@ -9,15 +9,13 @@
 #include <math.h>
 #include <stdlib.h>
 
+#include "facetopo.h"
 #include "pvolvis.h"
 
 static void planeOf(const pvGrid *g, const size_t v[4], pvPlaneD *pl) {
   const float *a = g->xyz + 3 * v[0], *b = g->xyz + 3 * v[1], *c = g->xyz + 3 * v[2], *d = g->xyz + 3 * v[3];
-  double e1[3], e2[3], n[3], off = 0;
-  for (int q = 0; q < 3; q++) { e1[q] = (double)c[q] - a[q]; e2[q] = (double)d[q] - b[q]; }
-  n[0] = e1[1] * e2[2] - e1[2] * e2[1];
-  n[1] = e1[2] * e2[0] - e1[0] * e2[2];
-  n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+  double n[3], off = 0;
+  pvFaceDiagNormal(a, b, c, d, n);
   for (int q = 0; q < 3; q++) off += n[q] * (((double)a[q] + b[q]) + ((double)c[q] + d[q]));
   off *= 0.25;
   if (!isfinite(off) || !isfinite(n[0]) || !isfinite(n[1]) || !isfinite(n[2])) { n[0] = n[1] = n[2] = 0; off = 0; }

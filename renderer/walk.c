@@ -63,16 +63,10 @@ uint8_t *pvCellBlankNew(const pvGrid *g) {
 
 double pvFaceInterp(const pvGrid *g, const pvField *f, int i, int j, int k, int face, const double p[3]) {
   size_t v[4];
-  double e1[3], e2[3];
-  float n[3];
+  double nd[3];
   pvFaceVertices(g, i, j, k, face, v);
-  for (int a = 0; a < 3; a++) {
-    e1[a] = (double)g->xyz[3 * v[2] + a] - g->xyz[3 * v[0] + a];
-    e2[a] = (double)g->xyz[3 * v[3] + a] - g->xyz[3 * v[1] + a];
-  }
-  n[0] = (float)(e1[1] * e2[2] - e1[2] * e2[1]);
-  n[1] = (float)(e1[2] * e2[0] - e1[0] * e2[2]);
-  n[2] = (float)(e1[0] * e2[1] - e1[1] * e2[0]);
+  pvFaceDiagNormal(g->xyz + 3 * v[0], g->xyz + 3 * v[1], g->xyz + 3 * v[2], g->xyz + 3 * v[3], nd);
+  const float n[3] = {(float)nd[0], (float)nd[1], (float)nd[2]};
   return faceValue(g, f->v, PV_PIDX(g, i, j, k), face, n, p);
 }
 
@@ -159,16 +153,7 @@ void pvWalkPixel(const pvScene *sc, int x, int y, pvRay *ray, pvCrossing *rec, l
       if (rec && nr < cap) { rec[nr].t = best; rec[nr].cell = (uint32_t)cell; rec[nr].face = (uint8_t)bf; rec[nr].value = (float)v; nr++; }
       tPrev = best;
       /* step into the neighbour, or leave the grid */
-      int leave = 0;
-      switch (bf) {
-      case 0: if (i == 0) leave = 1; else i--; break;
-      case 1: if (i == ci - 1) leave = 1; else i++; break;
-      case 2: if (j == 0) leave = 1; else j--; break;
-      case 3: if (j == cj - 1) leave = 1; else j++; break;
-      case 4: if (k == 0) leave = 1; else k--; break;
-      default: if (k == ck - 1) leave = 1; else k++; break;
-      }
-      if (leave) { tDone = tPrev; break; }
+      if (pvFaceAcross(bf, ci, cj, ck, &i, &j, &k)) { tDone = tPrev; break; }
       /* the neighbour's cell and point indices and face planes by their
          change across face bf (the same indices as from (i, j, k)) */
       fe = bf ^ 1;

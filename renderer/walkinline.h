@@ -1,8 +1,9 @@
 /*
 ** walkinline.h -- the inline pieces of a walk step, shared by the faithful
 ** walk (walk.c) and the accuracy modes (walkmodes.c), not part of the
-** public interface: the inverse bilinear map on a face, the vertex offsets
-** and planes of a cell's faces, and one glowing-smoke compositing step.
+** public interface: the inverse bilinear map on a face, the planes of a
+** cell's faces (their vertices and indices: facetopo.h), and one
+** glowing-smoke compositing step.
 ** Everything here is static inline (the faithful walk's inner loop makes
 ** no call for them).  quadUV takes, when both roots of its quadratic lie
 ** in [0,1] (a face with a collapsed edge), the one that maps back onto the
@@ -15,6 +16,7 @@
 
 #include "pvolvis.h"
 #include "pvprivate.h"
+#include "facetopo.h"
 
 #define PV_INLINE static inline __attribute__((always_inline))
 
@@ -74,19 +76,6 @@ PV_INLINE double blend4(const float *val4, double u, double v) {
   return (1 - u) * (1 - v) * val4[0] + u * (1 - v) * val4[1] + u * v * val4[2] + (1 - u) * v * val4[3];
 }
 
-/* Point-index offsets of the vertices a b c d of each cell face from the
-   cell's first point, for point strides sj = ni, sk = ni*nj. */
-PV_INLINE void faceOffsets(int face, size_t sj, size_t sk, size_t o[4]) {
-  switch (face) {
-  case 0: o[0] = 0; o[1] = sj; o[2] = sj + sk; o[3] = sk; break;
-  case 1: o[0] = 1; o[1] = 1 + sj; o[2] = 1 + sj + sk; o[3] = 1 + sk; break;
-  case 2: o[0] = 0; o[1] = 1; o[2] = 1 + sk; o[3] = sk; break;
-  case 3: o[0] = sj; o[1] = sj + 1; o[2] = sj + 1 + sk; o[3] = sj + sk; break;
-  case 4: o[0] = 0; o[1] = 1; o[2] = 1 + sj; o[3] = sj; break;
-  default: o[0] = sk; o[1] = sk + 1; o[2] = sk + 1 + sj; o[3] = sk + sj; break;
-  }
-}
-
 PV_INLINE int dominantAxis(const float n[3]) {
   float a0 = fabsf(n[0]), a1 = fabsf(n[1]), a2 = fabsf(n[2]);
   return a1 > a0 ? (a2 > a1 ? 2 : 1) : (a2 > a0 ? 2 : 0);
@@ -102,21 +91,6 @@ PV_INLINE double faceValue(const pvGrid *g, const float *fv, size_t p0, int face
   quadUV(g->xyz + 3 * (p0 + o[0]), g->xyz + 3 * (p0 + o[1]), g->xyz + 3 * (p0 + o[2]), g->xyz + 3 * (p0 + o[3]),
          dominantAxis(n), x, &u, &v);
   return blend4(val4, u, v);
-}
-
-/* The index of each face of cell (i,j,k) in its face-plane family
-   (faces 0,1: i-faces; 2,3: j-faces; 4,5: k-faces; pvolvis.h), for a grid
-   of ni x nj points in i and j. */
-PV_INLINE void cellFaceIdx(size_t ni, size_t nj, int i, int j, int k, size_t idx[6]) {
-  const size_t bi = (size_t)i + ni * ((size_t)j + (nj - 1) * (size_t)k);
-  const size_t bj = (size_t)i + (ni - 1) * ((size_t)j + nj * (size_t)k);
-  const size_t bk = (size_t)i + (ni - 1) * ((size_t)j + (nj - 1) * (size_t)k);
-  idx[0] = bi;
-  idx[1] = bi + 1;
-  idx[2] = bj;
-  idx[3] = bj + (ni - 1);
-  idx[4] = bk;
-  idx[5] = bk + (ni - 1) * (nj - 1);
 }
 
 /* The face plane of each face of cell (i,j,k). */

@@ -65,10 +65,6 @@
 #include "walkinline.h"
 #include "watertight.h"
 
-/* Outward sign of each cell face's plane normal (c - a) x (d - b) in a
-   right-handed cell. */
-static const int sideOut[6] = {-1, 1, 1, -1, -1, 1};
-
 int pvSceneFaithful(const pvScene *sc) {
   return sc->intersect == PV_ISECT_PLANE && sc->sampling == PV_SAMPLE_FACE && sc->rays <= 1;
 }
@@ -343,7 +339,7 @@ PV_INLINE int patchEntry(walker *w, wcell *c, int fe, double tGuess, int after, 
     faceCorners(w, &cc, fe, P, f4);
     int nh = pvPatchIntersect(&w->rf, P[0], P[1], P[2], P[3], h);
     for (int q = 0; q < nh; q++) {
-      if (!(sideOut[fe] * w->hand * h[q].nd < 0)) continue;
+      if (!(pvFaceSideOut[fe] * w->hand * h[q].nd < 0)) continue;
       double d = fabs(h[q].t - tGuess);
       if (after && !(h[q].t > tGuess + PV_PATCH_T_TOL * fabs(tGuess))) continue;
       if (d < bd) { bd = d; bi = at[0]; bj = at[1]; bk = at[2]; *t = h[q].t; *u = h[q].u; *v = h[q].v; }
@@ -392,7 +388,7 @@ PV_INLINE void wtFace(walker *w, const wcell *c, const double so[6], int f, int 
                       wtCand *k) {
   const pvScene *sc = w->sc;
   const float *xyz = w->g->xyz;
-  const uint8_t *fc = pvWtFaceCorner[f];
+  const uint8_t *fc = pvFaceCorner[f];
   const int sac = wtSideMemo(w, fc[0], fc[2]);
   if (!sac) return;
   int m = 0, sig[2];
@@ -642,15 +638,8 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
       onExit(w, &c, bf, tPrev, best, bu, bv, rec, cap, &nr, samp, fexp);
       tPrev = best;
       /* step into the neighbour, or leave the grid */
-      int leave = 0, ni = c.i, nj = c.j, nk = c.k;
-      switch (bf) {
-      case 0: if (ni == 0) leave = 1; else ni--; break;
-      case 1: if (ni == ci - 1) leave = 1; else ni++; break;
-      case 2: if (nj == 0) leave = 1; else nj--; break;
-      case 3: if (nj == cj - 1) leave = 1; else nj++; break;
-      case 4: if (nk == 0) leave = 1; else nk--; break;
-      default: if (nk == ck - 1) leave = 1; else nk++; break;
-      }
+      int ni = c.i, nj = c.j, nk = c.k;
+      const int leave = pvFaceAcross(bf, ci, cj, ck, &ni, &nj, &nk);
       if (leave) {
         tDone = tPrev;
         if (isect == PV_ISECT_PATCH && patchEntry(w, &c, bf, tDone, 1, &tPrev, &u, &v)) { fe = bf; goto enter; }
@@ -685,15 +674,10 @@ PV_INLINE void walkExtT(walker *w, pvCrossing *rec, long cap, long *nrec, const 
       cellAt(w, &c, i, j, k);
     }
     size_t vv[4];
-    double e1[3], e2[3], nn[3];
+    double nn[3];
+    const float *xyz = w->g->xyz;
     pvFaceVertices(w->g, i, j, k, f, vv);
-    for (int a = 0; a < 3; a++) {
-      e1[a] = (double)w->g->xyz[3 * vv[2] + a] - w->g->xyz[3 * vv[0] + a];
-      e2[a] = (double)w->g->xyz[3 * vv[3] + a] - w->g->xyz[3 * vv[1] + a];
-    }
-    nn[0] = e1[1] * e2[2] - e1[2] * e2[1];
-    nn[1] = e1[2] * e2[0] - e1[0] * e2[2];
-    nn[2] = e1[0] * e2[1] - e1[1] * e2[0];
+    pvFaceDiagNormal(xyz + 3 * vv[0], xyz + 3 * vv[1], xyz + 3 * vv[2], xyz + 3 * vv[3], nn);
     uvAt(w, &c, f, domAxisD(nn), h[q].t, &u, &v);
     if (h[q].entry) {
       ray->covered = 1;
@@ -750,7 +734,7 @@ static void walkerInit(walker *w, const pvScene *sc, const double org[3], const 
   if (sc->intersect == PV_ISECT_WATERTIGHT) {
     pvWtRaySet(&w->wr, org, dir);
     const size_t sj = (size_t)sc->grid->ni, sk = (size_t)sc->grid->ni * sc->grid->nj;
-    for (int q = 0; q < 8; q++) w->corner[q] = (size_t)(q & 1) + (q >> 1 & 1) * sj + (q >> 2) * sk;
+    for (int q = 0; q < 8; q++) w->corner[q] = pvCornerOffset(q, sj, sk);
   }
   w->T = 1;
   w->invUnit = 1.0 / sc->unit;

@@ -20,6 +20,7 @@
 
 #include <math.h>
 
+#include "facetopo.h"
 #include "pvolvis.h"
 
 #define PV_WT_INLINE static inline __attribute__((always_inline))
@@ -32,11 +33,6 @@ typedef struct {
   int kx, ky, kz;   /* the axes, kz the ray's dominant one */
   int sgnz;         /* sign of D[kz]: +1 when ray space keeps orientation */
 } pvWtRay;
-
-/* The eight corners of a cell, corner q = di + 2 dj + 4 dk, and the
-   corners a b c d of each face in pvFaceVertices' order. */
-static const uint8_t pvWtFaceCorner[6][4] = {
-    {0, 2, 6, 4}, {1, 3, 7, 5}, {0, 1, 5, 4}, {2, 3, 7, 6}, {0, 1, 3, 2}, {4, 5, 7, 6}};
 
 PV_WT_INLINE void pvWtRaySet(pvWtRay *r, const double E[3], const double D[3]) {
   int kz = 0;

@@ -89,7 +89,7 @@ static void test_cell_surface_closed(void **st) {
       for (int q = 0; q < 8; q++) pvWtProject(&wr, P[q], xy[q], &z[q]);
       int in = 0, out = 0;
       for (int f = 0; f < 6; f++) {
-        const uint8_t *fc = pvWtFaceCorner[f];
+        const uint8_t *fc = pvFaceCorner[f];
         int sig[2];
         int m = pvWtFaceHits(xy[fc[0]], xy[fc[1]], xy[fc[2]], xy[fc[3]], sig);
         for (int t = 0; t < 2; t++)
