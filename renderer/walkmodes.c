@@ -356,9 +356,11 @@ PV_INLINE int patchEntry(walker *w, wcell *c, int fe, double tGuess, int after, 
    crosses going out (so: each face's outward sign), the nearest at or
    beyond tPrev; if rounding put every one behind, the latest, clamped to
    tPrev.  The entry face's other triangle (a face folded across the ray)
-   is taken only when no other face lets the ray out, and a triangle the
-   ray lies edge-on to within rounding (pvWtEdgeOn: which side of it the
-   ray is on is rounding) last of all, where the ray is.
+   is an exit like the others where the ray crosses it beyond the entry by
+   more than the two crossings' slack (pvWtSlack), and nearer than that
+   only when no other face lets the ray out; a triangle the ray lies
+   edge-on to within rounding (pvWtEdgeOn: which side of it the ray is on
+   is rounding) last of all, where the ray is.
    Each t is the face model's, settled into the crossed triangle's extent
    along the ray (pvWtSettle).  Returns the face (or -1: no way out, a
    lost ray) and its t. */
@@ -377,7 +379,7 @@ PV_INLINE int wtSideMemo(walker *w, int p, int q) {
    going out, its settled t, sorted into the three classes of wtExit. */
 typedef struct {
   double best, behind, ef, bestSlack;
-  int bf, bb, ill, efF;
+  int bf, bb, ill, illE, efF;
   const pvPlane *bPl;
   int bTri;
   const float *bV[3];
@@ -409,15 +411,24 @@ PV_INLINE void wtFace(walker *w, const wcell *c, const double so[6], int f, int 
     const float *cc = xyz + 3 * (c->p0 + w->corner[fc[2]]), *d = xyz + 3 * (c->p0 + w->corner[fc[3]]);
     double th = pvWtSettle(pvWtFaceT(tri, pl, w->E, w->D, a, b, cc, d, t), lo, hi, tPrev);
     if (pvWtEdgeOn(w->cxy[q0], w->cxy[q1], w->cxy[q2])) {
-      if (k->ill < 0) k->ill = f;
-      continue;
-    }
-    if (f == fe) {
-      if (th > k->ef) { k->ef = th; k->efF = f; }
+      /* the entry face's after every other face's */
+      if (f == fe) { if (k->illE < 0) k->illE = f; }
+      else if (k->ill < 0) k->ill = f;
       continue;
     }
     const float *v1 = t ? cc : b, *v2 = t ? d : cc;
-    if (th < tPrev) {
+    if (f == fe) {
+      /* the entry face's other triangle (the face folded across the ray):
+         beyond the entry by more than the two crossings' slack, an exit
+         like any other (the ray crosses the fold there); nearer, where
+         the ray entered, a last resort */
+      if (w->inSlack < 0)
+        w->inSlack = w->inPl ? pvWtSlack(w->inTri, w->inPl, w->D, w->inV[0], w->inV[1], w->inV[2], w->inLo, w->inHi) : 0;
+      if (!(th > tPrev + pvWtSlack(tri, pl, w->D, a, v1, v2, lo, hi) + w->inSlack)) {
+        if (th > k->ef) { k->ef = th; k->efF = f; }
+        continue;
+      }
+    } else if (th < tPrev) {
       /* behind the entry: by less than the two crossings' slack, it is at
          the entry (a vertex or edge both pass through) */
       if (w->inSlack < 0)
@@ -455,7 +466,7 @@ PV_INLINE int wtExit(walker *w, const wcell *c, const double so[6], int fe, doub
   size_t idx[6];
   wtCand k;
   k.best = HUGE_VAL; k.behind = -HUGE_VAL; k.ef = -HUGE_VAL;
-  k.bf = k.bb = k.ill = k.efF = -1;
+  k.bf = k.bb = k.ill = k.illE = k.efF = -1;
   k.bPl = NULL; k.bTri = 0; k.bLo = k.bHi = 0;
   /* the corners in ray space known so far: those of the entry face,
      carried over from the cell left when the walk stepped across it */
@@ -500,13 +511,13 @@ PV_INLINE int wtExit(walker *w, const wcell *c, const double so[6], int fe, doub
   }
   wtCorners(w, c, 0xff);
   for (int f = 0; f < 6; f++)
-    if (f != fe && f != k.bf) wtFace(w, c, so, f, fe, tPrev, idx, &k);
-  if (k.bf < 0 && k.bb < 0 && fe >= 0 && fe < 6) wtFace(w, c, so, fe, fe, tPrev, idx, &k);
+    if (f != k.bf) wtFace(w, c, so, f, fe, tPrev, idx, &k);
 found:;
   int bf = k.bf;
   double best = k.best;
   if (bf < 0 && k.bb >= 0) { bf = k.bb; best = tPrev; }
   if (bf < 0 && k.ef > -HUGE_VAL) { bf = fe; best = k.ef > tPrev ? k.ef : tPrev; }
+  if (k.ill < 0) k.ill = k.illE;
   if (bf < 0 && k.ill >= 0) { bf = k.ill; best = tPrev; }
   /* the exit's slack, for the next cell, if it needs it */
   w->inPl = k.bf >= 0 ? k.bPl : NULL;
