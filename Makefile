@@ -18,9 +18,10 @@ BUILD    ?= build
 CC       ?= cc
 MPICC    ?= mpicc
 OPT      ?= -O2
-CFLAGS   ?= $(OPT) -g -Wall -Wextra
+CFLAGS   ?= $(OPT) -g -Wall -Wextra -Wshadow
+WERROR   ?=
 SAN      ?=
-ALLCFLAGS = $(CFLAGS) $(SAN) -std=gnu11 -pthread -Irenderer -Iharness -Ireference -MMD -MP
+ALLCFLAGS = $(CFLAGS) $(WERROR) $(SAN) -std=gnu11 -pthread -Irenderer -Iharness -Ireference -MMD -MP
 LDLIBS   = -lembree3 -lcgns -lexpat -lz -lpng -linih -lmicrohttpd -lm -pthread
 TESTLIBS = -lcmocka
 
@@ -29,6 +30,7 @@ REF_SRC  = $(wildcard reference/*.c)
 HAR_SRC  = $(filter-out harness/main.c,$(wildcard harness/*.c))
 TEST_SRC = $(wildcard tests/test_*.c)
 MPI_SRC  = $(wildcard mpi/*.c)
+MPI_OBJ  = $(MPI_SRC:%.c=$(BUILD)/obj/%.o)
 
 LIB_OBJ  = $(LIB_SRC:%.c=$(BUILD)/obj/%.o)
 REF_OBJ  = $(REF_SRC:%.c=$(BUILD)/obj/%.o)
@@ -37,7 +39,7 @@ TEST_BIN = $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
 
 LIBS_A   = $(BUILD)/libpvharness.a $(BUILD)/libpvref.a $(BUILD)/libpvolvis.a
 
-.PHONY: all deps browser-deps depcheck test test-asan test-tsan reproduce report bench bench-peer bench-serve accuracy-peer noise-check fuzz fuzz-build clean
+.PHONY: format format-check all deps browser-deps depcheck test test-run compile_commands.json FORCE test-asan test-tsan reproduce report bench bench-peer bench-serve accuracy-peer noise-check fuzz fuzz-build clean
 all: $(BUILD)/pvolvis $(if $(MPI_SRC),$(BUILD)/pvolvis-mpi)
 
 deps:
@@ -46,12 +48,30 @@ deps:
 browser-deps:
 	cd tests/browser && PUPPETEER_SKIP_DOWNLOAD=1 npm install --no-audit --no-fund
 
+# A plain make only checks (and names what is missing); make deps installs.
 depcheck:
-	@sh harness/deps.sh check || sh harness/deps.sh install
+	@sh harness/deps.sh check
+
+# Test objects and other intermediates stay, so make test does not rebuild them.
+.SECONDARY:
 
 $(BUILD)/obj/%.o: %.c | depcheck
 	@mkdir -p $(dir $@)
 	$(CC) $(ALLCFLAGS) -c $< -o $@
+
+# The build's commit and flags (renderer/version.c): rewritten only when they change.
+PV_COMMIT = $(shell git rev-parse --short=12 HEAD 2>/dev/null || echo unknown)$(shell git diff --quiet HEAD -- 2>/dev/null || echo -dirty)
+$(BUILD)/gen/pvbuild.h: FORCE
+	@mkdir -p $(dir $@)
+	@printf '#define PV_BUILD_COMMIT "%s"\n#define PV_BUILD_CFLAGS "%s"\n' '$(PV_COMMIT)' '$(strip $(CFLAGS) $(WERROR) $(SAN))' > $@.tmp
+	@if cmp -s $@.tmp $@; then rm -f $@.tmp; else mv $@.tmp $@; fi
+$(BUILD)/obj/renderer/version.o: $(BUILD)/gen/pvbuild.h
+$(BUILD)/obj/renderer/version.o: ALLCFLAGS += -I$(BUILD)/gen
+
+# pvolvis-mpi's objects, built by mpicc, their header dependencies tracked.
+$(BUILD)/obj/mpi/%.o: mpi/%.c | depcheck
+	@mkdir -p $(dir $@)
+	$(MPICC) $(ALLCFLAGS) -c $< -o $@
 
 # env.json (harness/envinfo.c) records the compiler and flags of the build.
 $(BUILD)/obj/harness/envinfo.o: ALLCFLAGS += -DPV_CC='"$(CC)"' -DPV_CFLAGS='"$(CFLAGS) $(SAN)"'
@@ -69,15 +89,28 @@ $(BUILD)/libpvharness.a: $(HAR_OBJ)
 $(BUILD)/pvolvis: $(BUILD)/obj/harness/main.o $(LIBS_A)
 	$(CC) $(ALLCFLAGS) -o $@ $< $(LIBS_A) $(LDLIBS)
 
-$(BUILD)/pvolvis-mpi: $(MPI_SRC) $(LIBS_A) | depcheck
-	$(MPICC) $(ALLCFLAGS) -o $@ $(MPI_SRC) $(LIBS_A) $(LDLIBS)
+$(BUILD)/pvolvis-mpi: $(MPI_OBJ) $(LIBS_A)
+	$(MPICC) $(ALLCFLAGS) -o $@ $(MPI_OBJ) $(LIBS_A) $(LDLIBS)
 
 $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(LIBS_A)
 	@mkdir -p $(dir $@)
 	$(CC) $(ALLCFLAGS) -o $@ $< $(LIBS_A) $(LDLIBS) $(TESTLIBS)
 
-test: all $(TEST_BIN)
+# make test installs what is missing first (make deps), then builds and runs.
+test:
+	@$(MAKE) --no-print-directory deps
+	@$(MAKE) --no-print-directory test-run
+test-run: all $(TEST_BIN)
 	@sh tests/run.sh $(BUILD)
+
+# compile_commands.json for clangd and clang-tidy: one entry per C file.
+compile_commands.json:
+	@{ echo '['; sep=''; \
+	  for f in $(LIB_SRC) $(REF_SRC) $(HAR_SRC) harness/main.c $(TEST_SRC); do \
+	    printf '%s{"directory": "%s", "file": "%s", "command": "%s %s -c %s"}' "$$sep" '$(CURDIR)' "$$f" '$(CC)' '$(ALLCFLAGS)' "$$f"; sep=',\n'; done; \
+	  for f in $(MPI_SRC); do \
+	    printf '%s{"directory": "%s", "file": "%s", "command": "%s %s -c %s"}' "$$sep" '$(CURDIR)' "$$f" '$(MPICC)' '$(ALLCFLAGS)' "$$f"; done; \
+	  printf '\n]\n'; } > $@.tmp && mv $@.tmp $@ && echo "wrote $@"
 
 # Sanitizers: the whole suite (cmocka tests and tests/cli/*.sh) on a build
 # with AddressSanitizer + UndefinedBehaviorSanitizer (build-asan), and on
@@ -97,7 +130,9 @@ test-asan:
 test-tsan:
 	$(TSAN_ENV) $(MAKE) BUILD=build-tsan OPT=-O1 SAN="-fsanitize=thread" test
 
-reproduce: all
+reproduce:
+	@$(MAKE) --no-print-directory deps
+	@$(MAKE) --no-print-directory all
 	sh harness/reproduce.sh $(BUILD)
 
 report: all
@@ -148,6 +183,14 @@ fuzz-build: $(FUZZ_BUILD)/fuzz_plot3d $(FUZZ_BUILD)/fuzz_config $(FUZZ_BUILD)/fu
 
 fuzz: fuzz-build
 	FUZZ_SECONDS=$(FUZZ_SECONDS) FUZZ_TARGETS="$(FUZZ_TARGETS)" sh tests/fuzz/run.sh $(FUZZ_BUILD)
+
+# The tree's C style (.clang-format): format rewrites, format-check lists
+# the files that differ and fails.
+FMT_SRC = $(wildcard renderer/*.[ch] reference/*.[ch] harness/*.[ch] mpi/*.[ch] tests/*.[ch] tests/fuzz/*.[ch])
+format:
+	clang-format -i $(FMT_SRC)
+format-check:
+	@bad=0; for f in $(FMT_SRC); do clang-format $$f | cmp -s - $$f || { echo "format-check: $$f differs from .clang-format (make format)"; bad=1; }; done; exit $$bad
 
 clean:
 	rm -rf build build-asan build-tsan build-*

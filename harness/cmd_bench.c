@@ -186,6 +186,8 @@ int pvhCmdBench(int argc, char **argv) {
   size_t gridBytes = pvGridPoints(s.grid) * 3 * sizeof(float);
   size_t fieldBytes = pvGridPoints(s.grid) * sizeof(float);
   printf("pvolvis bench\n");
+  printf("  build       pvolvis %s, commit %s, %s, %s\n", pvVersion(), pvVersionCommit(), pvVersionCompiler(),
+         pvVersionFlags());
   printf("  data        %s%s\n", s.source, s.synthetic ? "  (SYNTHETIC: the real blunt fin was not found)" : "");
   printf("  view        %s (%s), %d x %d, %s, %s weighting\n", c.path[0] ? c.path : "framed", c.name, s.cam.width,
          s.cam.height, c.function, c.weighting == PV_WEIGHT_EQUAL ? "equal" : "distance");

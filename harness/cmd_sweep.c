@@ -482,8 +482,8 @@ int pvhCmdSweep(int argc, char **argv) {
 summary:
   for (int q = 0; q < np; q++) {
     pvhSweepRow *r = &rows[q];
-    int loaded = 0, *kept = keptBuf;
-    int nk = keptRounds(q, runs, nruns, rounds, c.reps, &loaded, kept);
+    int nloaded = 0, *kept = keptBuf;
+    int nk = keptRounds(q, runs, nruns, rounds, c.reps, &nloaded, kept);
     double *el = pvCalloc((size_t)nk + 1, 4 * sizeof(double), "sweep summary");
     if (!el) { rc = PV_ERESOURCE; goto err; }
     double *cpu = el + nk, *su = cpu + nk, *oth = su + nk;
@@ -514,7 +514,7 @@ summary:
     r->efficiency = r->speedup / r->p;
     r->other_median = nko ? ot.median : -1;
     r->other_max = nko ? ot.max : -1;
-    r->noisy = (e.spread > PV_ROUNDS_SPREAD_MAX ? 1 : 0) | (loaded ? 2 : 0);
+    r->noisy = (e.spread > PV_ROUNDS_SPREAD_MAX ? 1 : 0) | (nloaded ? 2 : 0);
     r->s_per_intersection = r->intersections ? r->elapsed_median / r->intersections : 0;
     if (!r->identical) differ++;
     if (!tty)

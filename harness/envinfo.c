@@ -171,6 +171,8 @@ int pvhEnvWrite(const pvhSweep *sw, const char *path) {
   kv(fp, "compiler_version", PV_CC_VERSION, 0);
   kv(fp, "cflags", cflags, 0);
   kv(fp, "git_commit", commit, 0);
+  kv(fp, "version", pvVersion(), 0);
+  kv(fp, "build_commit", pvVersionCommit(), 0);
   if (sw->busyBefore >= 0) fprintf(fp, "  \"cpu_busy_before_sweep\": %.3f,\n", sw->busyBefore);
   else fprintf(fp, "  \"cpu_busy_before_sweep\": null,\n");
   fprintf(fp, "  \"rounds\": {\"seed\": %llu, \"run\": %d, \"loaded\": %d, \"waited_s\": %.1f, \"nice\": %d, "

@@ -29,13 +29,18 @@ static const command commands[] = {
 };
 
 static void usage(FILE *fp) {
-  fprintf(fp, "usage: pvolvis COMMAND [flags]   (pvolvis COMMAND --help)\n");
+  fprintf(fp, "usage: pvolvis COMMAND [flags]   (pvolvis COMMAND --help; pvolvis --version)\n");
   for (const command *c = commands; c->name; c++) fprintf(fp, "  %-10s %s\n", c->name, c->help);
 }
 
 int main(int argc, char **argv) {
   if (argc < 2) { usage(stderr); return PV_EUSAGE; }
   if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "help")) { usage(stdout); return PV_OK; }
+  if (!strcmp(argv[1], "--version") || !strcmp(argv[1], "version")) {
+    printf("pvolvis %s (commit %s; %s; %s)\n", pvVersion(), pvVersionCommit(), pvVersionCompiler(),
+           pvVersionFlags());
+    return PV_OK;
+  }
   for (const command *c = commands; c->name; c++)
     if (!strcmp(c->name, argv[1])) return c->run(argc - 2, argv + 2);
   fprintf(stderr, "pvolvis: unknown command '%s': expected one of", argv[1]);

@@ -7,6 +7,9 @@
 #ifndef PVCONF_H
 #define PVCONF_H
 
+/* The release: printed by `pvolvis --version` and in every statistics file. */
+#define PV_VERSION          "0.4.0"
+
 /* Threads: the most that m_set_procs accepts (IRIX allowed up to the
    machine's processors; we allow oversubscription up to this bound). */
 #define PV_MAX_PROCS        256

@@ -823,6 +823,15 @@ int pvStatsWriteJSON(const pvStats *st, const char *path, const char *extra);
 double pvClockWall(void);
 double pvClockCPU(void);
 
+/* -------------------------------------------------------------- version.c */
+/* The release (PV_VERSION, pvconf.h), the git commit of the build (12 hex
+   digits, "-dirty" when the tree had changes; "unknown" outside git), the
+   compiler and its flags. */
+const char *pvVersion(void);
+const char *pvVersionCommit(void);
+const char *pvVersionCompiler(void);
+const char *pvVersionFlags(void);
+
 /* --------------------------------------------------------------- output.c */
 
 /* Atomic output: open a temporary beside `path`; commit renames it to

@@ -131,11 +131,11 @@ int pvStatsWriteJSON(const pvStats *st, const char *path, const char *extra) {
   int rc = pvOutOpen(&o, path);
   if (rc) return rc;
   fprintf(o.fp,
-          "{\n  \"pixels_total\": %ld,\n  \"pixels_covered\": %ld,\n  \"walls_per_ray\": %.6f,\n"
+          "{\n  \"version\": \"%s\",\n  \"git_commit\": \"%s\",\n  \"pixels_total\": %ld,\n  \"pixels_covered\": %ld,\n  \"walls_per_ray\": %.6f,\n"
           "  \"walls\": %ld,\n  \"intersections\": %ld,\n  \"plane_tests\": %ld,\n"
           "  \"elapsed_s\": %.9f,\n  \"cpu_s\": %.9f,\n  \"ns_per_intersection\": %.4f,\n"
           "  \"lost_rays\": %ld,\n  \"stuck_rays\": %ld,\n  \"threads\": %d%s%s\n}\n",
-          st->pixels_total, st->pixels_covered, st->walls_per_ray, st->walls, st->intersections,
+          pvVersion(), pvVersionCommit(), st->pixels_total, st->pixels_covered, st->walls_per_ray, st->walls, st->intersections,
           st->plane_tests, st->elapsed_s, st->cpu_s, st->ns_per_intersection, st->lost_rays,
           st->stuck_rays, st->threads, extra && *extra ? ",\n" : "", extra ? extra : "");
   return pvOutCommit(&o);

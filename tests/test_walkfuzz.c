@@ -257,12 +257,12 @@ static int replay(int argc, char **argv) {
     if (getenv("PV_FUZZ_VERBOSE")) {
       long p = r.firstLost;
       if (p < 0 && r.stuck)
-        for (long q = 0; q < (long)fc.s.cam.width * fc.s.cam.height && p < 0; q++) {
+        for (long px = 0; px < (long)fc.s.cam.width * fc.s.cam.height && p < 0; px++) {
           pvRay ray;
-          const int x = (int)(q % fc.s.cam.width), y = (int)(q / fc.s.cam.width);
+          const int x = (int)(px % fc.s.cam.width), y = (int)(px / fc.s.cam.width);
           if (pvSceneFaithful(&fc.s.sc)) pvWalkPixel(&fc.s.sc, x, y, &ray, NULL, 0, NULL);
           else pvWalkModesPixel(&fc.s.sc, x, y, &ray);
-          if (ray.stuck) p = q;
+          if (ray.stuck) p = px;
         }
       if (p >= 0) printCrossings(&fc, p);
     }
