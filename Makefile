@@ -105,12 +105,11 @@ test-run: all $(TEST_BIN)
 
 # compile_commands.json for clangd and clang-tidy: one entry per C file.
 compile_commands.json:
-	@{ echo '['; sep=''; \
-	  for f in $(LIB_SRC) $(REF_SRC) $(HAR_SRC) harness/main.c $(TEST_SRC); do \
-	    printf '%s{"directory": "%s", "file": "%s", "command": "%s %s -c %s"}' "$$sep" '$(CURDIR)' "$$f" '$(CC)' '$(ALLCFLAGS)' "$$f"; sep=',\n'; done; \
-	  for f in $(MPI_SRC); do \
-	    printf '%s{"directory": "%s", "file": "%s", "command": "%s %s -c %s"}' "$$sep" '$(CURDIR)' "$$f" '$(MPICC)' '$(ALLCFLAGS)' "$$f"; done; \
-	  printf '\n]\n'; } > $@.tmp && mv $@.tmp $@ && echo "wrote $@"
+	@CC_FILES="$(LIB_SRC) $(REF_SRC) $(HAR_SRC) harness/main.c $(TEST_SRC)" MPI_FILES="$(MPI_SRC)" \
+	  CC_CMD="$(CC) $(ALLCFLAGS)" MPI_CMD="$(MPICC) $(ALLCFLAGS)" python3 -c 'import json, os; \
+	  e = lambda c, fs: [{"directory": os.getcwd(), "file": f, "command": c + " -c " + f} for f in fs.split()]; \
+	  json.dump(e(os.environ["CC_CMD"], os.environ["CC_FILES"]) + e(os.environ["MPI_CMD"], os.environ["MPI_FILES"]), \
+	  open("$@.tmp", "w"), indent=1)' && mv $@.tmp $@ && echo "wrote $@"
 
 # Sanitizers: the whole suite (cmocka tests and tests/cli/*.sh) on a build
 # with AddressSanitizer + UndefinedBehaviorSanitizer (build-asan), and on
