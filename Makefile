@@ -21,36 +21,43 @@ OPT      ?= -O2
 CFLAGS   ?= $(OPT) -g -Wall -Wextra -Wshadow
 WERROR   ?=
 SAN      ?=
-ALLCFLAGS = $(CFLAGS) $(WERROR) $(SAN) -std=gnu11 -pthread -Irenderer -Iharness -Ireference -MMD -MP
+INCS     = -Irenderer -Iscene -Iexperiments -Icli -Ireference
+ALLCFLAGS = $(CFLAGS) $(WERROR) $(SAN) -std=gnu11 -pthread $(INCS) -MMD -MP
 LDLIBS   = -lembree3 -lcgns -lexpat -lz -lpng -linih -lmicrohttpd -lm -pthread
 TESTLIBS = -lcmocka
 
 LIB_SRC  = $(wildcard renderer/*.c)
 REF_SRC  = $(wildcard reference/*.c)
-HAR_SRC  = $(filter-out harness/main.c,$(wildcard harness/*.c))
+SCN_SRC  = $(wildcard scene/*.c)
+EXP_SRC  = $(wildcard experiments/*.c)
+CLI_SRC  = $(filter-out cli/main.c,$(wildcard cli/*.c))
 TEST_SRC = $(wildcard tests/test_*.c)
 MPI_SRC  = $(wildcard mpi/*.c)
 MPI_OBJ  = $(MPI_SRC:%.c=$(BUILD)/obj/%.o)
 
 LIB_OBJ  = $(LIB_SRC:%.c=$(BUILD)/obj/%.o)
 REF_OBJ  = $(REF_SRC:%.c=$(BUILD)/obj/%.o)
-HAR_OBJ  = $(HAR_SRC:%.c=$(BUILD)/obj/%.o)
+SCN_OBJ  = $(SCN_SRC:%.c=$(BUILD)/obj/%.o)
+EXP_OBJ  = $(EXP_SRC:%.c=$(BUILD)/obj/%.o)
+CLI_OBJ  = $(CLI_SRC:%.c=$(BUILD)/obj/%.o)
 TEST_BIN = $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
 
-LIBS_A   = $(BUILD)/libpvharness.a $(BUILD)/libpvref.a $(BUILD)/libpvolvis.a
+# link order: each library uses only those after it
+LIBS_A   = $(BUILD)/libpvcli.a $(BUILD)/libpvexperiments.a $(BUILD)/libpvscene.a $(BUILD)/libpvref.a $(BUILD)/libpvolvis.a
+MPI_LIBS = $(BUILD)/libpvscene.a $(BUILD)/libpvref.a $(BUILD)/libpvolvis.a
 
 .PHONY: format format-check all deps browser-deps depcheck test test-run compile_commands.json FORCE test-asan test-tsan reproduce report bench bench-peer bench-serve accuracy-peer noise-check fuzz fuzz-build clean
 all: $(BUILD)/pvolvis $(if $(MPI_SRC),$(BUILD)/pvolvis-mpi)
 
 deps:
-	@sh harness/deps.sh install
+	@sh scripts/deps.sh install
 
 browser-deps:
 	cd tests/browser && PUPPETEER_SKIP_DOWNLOAD=1 npm install --no-audit --no-fund
 
 # A plain make only checks (and names what is missing); make deps installs.
 depcheck:
-	@sh harness/deps.sh check
+	@sh scripts/deps.sh check
 
 # Test objects and other intermediates stay, so make test does not rebuild them.
 .SECONDARY:
@@ -73,24 +80,28 @@ $(BUILD)/obj/mpi/%.o: mpi/%.c | depcheck
 	@mkdir -p $(dir $@)
 	$(MPICC) $(ALLCFLAGS) -c $< -o $@
 
-# env.json (harness/envinfo.c) records the compiler and flags of the build.
-$(BUILD)/obj/harness/envinfo.o: ALLCFLAGS += -DPV_CC='"$(CC)"' -DPV_CFLAGS='"$(CFLAGS) $(SAN)"'
+# env.json (experiments/envinfo.c) records the compiler and flags of the build.
+$(BUILD)/obj/experiments/envinfo.o: ALLCFLAGS += -DPV_CC='"$(CC)"' -DPV_CFLAGS='"$(CFLAGS) $(SAN)"'
 
-# the page, built into the program (harness/web.c's .incbin)
-$(BUILD)/obj/harness/web.o: $(wildcard web/*.html web/*.js web/*.css)
+# the page, built into the program (cli/web.c's .incbin)
+$(BUILD)/obj/cli/web.o: $(wildcard web/*.html web/*.js web/*.css)
 
 $(BUILD)/libpvolvis.a: $(LIB_OBJ)
 	@mkdir -p $(dir $@); rm -f $@; ar rcs $@ $^
 $(BUILD)/libpvref.a: $(REF_OBJ)
 	@mkdir -p $(dir $@); rm -f $@; ar rcs $@ $^
-$(BUILD)/libpvharness.a: $(HAR_OBJ)
+$(BUILD)/libpvscene.a: $(SCN_OBJ)
+	@mkdir -p $(dir $@); rm -f $@; ar rcs $@ $^
+$(BUILD)/libpvexperiments.a: $(EXP_OBJ)
+	@mkdir -p $(dir $@); rm -f $@; ar rcs $@ $^
+$(BUILD)/libpvcli.a: $(CLI_OBJ)
 	@mkdir -p $(dir $@); rm -f $@; ar rcs $@ $^
 
-$(BUILD)/pvolvis: $(BUILD)/obj/harness/main.o $(LIBS_A)
+$(BUILD)/pvolvis: $(BUILD)/obj/cli/main.o $(LIBS_A)
 	$(CC) $(ALLCFLAGS) -o $@ $< $(LIBS_A) $(LDLIBS)
 
-$(BUILD)/pvolvis-mpi: $(MPI_OBJ) $(LIBS_A)
-	$(MPICC) $(ALLCFLAGS) -o $@ $(MPI_OBJ) $(LIBS_A) $(LDLIBS)
+$(BUILD)/pvolvis-mpi: $(MPI_OBJ) $(MPI_LIBS)
+	$(MPICC) $(ALLCFLAGS) -o $@ $(MPI_OBJ) $(MPI_LIBS) $(LDLIBS)
 
 $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(LIBS_A)
 	@mkdir -p $(dir $@)
@@ -105,7 +116,7 @@ test-run: all $(TEST_BIN)
 
 # compile_commands.json for clangd and clang-tidy: one entry per C file.
 compile_commands.json:
-	@CC_FILES="$(LIB_SRC) $(REF_SRC) $(HAR_SRC) harness/main.c $(TEST_SRC)" MPI_FILES="$(MPI_SRC)" \
+	@CC_FILES="$(LIB_SRC) $(REF_SRC) $(SCN_SRC) $(EXP_SRC) $(CLI_SRC) cli/main.c $(TEST_SRC)" MPI_FILES="$(MPI_SRC)" \
 	  CC_CMD="$(CC) $(ALLCFLAGS)" MPI_CMD="$(MPICC) $(ALLCFLAGS)" python3 -c 'import json, os; \
 	  e = lambda c, fs: [{"directory": os.getcwd(), "file": f, "command": c + " -c " + f} for f in fs.split()]; \
 	  json.dump(e(os.environ["CC_CMD"], os.environ["CC_FILES"]) + e(os.environ["MPI_CMD"], os.environ["MPI_FILES"]), \
@@ -132,33 +143,33 @@ test-tsan:
 reproduce:
 	@$(MAKE) --no-print-directory deps
 	@$(MAKE) --no-print-directory all
-	sh harness/reproduce.sh $(BUILD)
+	sh scripts/reproduce.sh $(BUILD)
 
 report: all
-	sh harness/report.sh $(BUILD)
+	sh scripts/report.sh $(BUILD)
 
 bench: all
-	sh harness/bench.sh $(BUILD)
+	sh scripts/bench.sh $(BUILD)
 
 bench-peer: all
-	sh harness/bench-peer.sh $(BUILD)
+	sh scripts/bench-peer.sh $(BUILD)
 
 # pvolvis serve's frame times (results/serve/frames.md)
 bench-serve: all
-	sh harness/serve-bench.sh $(BUILD)
+	sh scripts/serve-bench.sh $(BUILD)
 
 # VTK's renderers on the accuracy chart (after make reproduce)
 accuracy-peer: all
-	sh harness/accuracy-peer.sh $(BUILD)
+	sh scripts/accuracy-peer.sh $(BUILD)
 
 # two reproduce runs, one with a CPU-bound process started halfway through
 # the sweeps: Tables 1-3's efficiencies at 2 processors side by side
 noise-check: all
-	sh harness/noisecheck.sh $(BUILD)
+	sh scripts/noisecheck.sh $(BUILD)
 
 # ---- fuzzing: libFuzzer targets (clang) for the PLOT3D, VTK XML, CGNS and
 # config readers and the traversal (fuzz_walk: perturbed grids, cameras,
-# modes; harness/fuzzcase.c), tests/fuzz/; `make fuzz` runs them at once for
+# modes; experiments/fuzzcase.c), tests/fuzz/; `make fuzz` runs them at once for
 # FUZZ_SECONDS each (nice 10; FUZZ_TARGETS picks, tests/fuzz/run.sh) and
 # writes results/fuzz/summary.md's numbers to build-fuzz/.
 FUZZ_CC      ?= clang
@@ -166,17 +177,17 @@ FUZZ_BUILD   ?= build-fuzz
 FUZZ_SECONDS ?= 600
 FUZZ_TARGETS ?= plot3d config walk-default walk-paper
 FUZZ_SAN      = -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
-FUZZ_SRC      = $(LIB_SRC) harness/config.c
+FUZZ_SRC      = $(LIB_SRC) scene/config.c
 
-$(FUZZ_BUILD)/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_SRC) $(wildcard renderer/*.h harness/*.h tests/fuzz/*.h) | depcheck
+$(FUZZ_BUILD)/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_SRC) $(wildcard renderer/*.h scene/*.h tests/fuzz/*.h) | depcheck
 	@mkdir -p $(dir $@)
-	$(FUZZ_CC) -g -O1 $(FUZZ_SAN) -std=gnu11 -pthread -Irenderer -Iharness -Itests/fuzz -o $@ $< $(FUZZ_SRC) -lcgns -lexpat -lz -lpng -linih -lm
+	$(FUZZ_CC) -g -O1 $(FUZZ_SAN) -std=gnu11 -pthread $(INCS) -Itests/fuzz -o $@ $< $(FUZZ_SRC) -lcgns -lexpat -lz -lpng -linih -lm
 
-FUZZ_WALK_SRC = $(LIB_SRC) $(REF_SRC) harness/config.c harness/setup.c harness/modes.c harness/embreepath.c harness/fuzzcase.c
+FUZZ_WALK_SRC = $(LIB_SRC) $(REF_SRC) scene/config.c scene/setup.c scene/modes.c scene/embreepath.c experiments/fuzzcase.c
 
-$(FUZZ_BUILD)/fuzz_walk: tests/fuzz/fuzz_walk.c $(FUZZ_WALK_SRC) $(wildcard renderer/*.h harness/*.h reference/*.h) | depcheck
+$(FUZZ_BUILD)/fuzz_walk: tests/fuzz/fuzz_walk.c $(FUZZ_WALK_SRC) $(wildcard renderer/*.h scene/*.h experiments/*.h reference/*.h) | depcheck
 	@mkdir -p $(dir $@)
-	$(FUZZ_CC) -g -O1 $(FUZZ_SAN) -std=gnu11 -pthread -Irenderer -Iharness -Ireference -o $@ $< $(FUZZ_WALK_SRC) -lembree3 -lcgns -lexpat -lz -lpng -linih -lm
+	$(FUZZ_CC) -g -O1 $(FUZZ_SAN) -std=gnu11 -pthread $(INCS) -o $@ $< $(FUZZ_WALK_SRC) -lembree3 -lcgns -lexpat -lz -lpng -linih -lm
 
 fuzz-build: $(FUZZ_BUILD)/fuzz_plot3d $(FUZZ_BUILD)/fuzz_config $(FUZZ_BUILD)/fuzz_vts $(FUZZ_BUILD)/fuzz_cgns $(FUZZ_BUILD)/fuzz_walk
 
@@ -185,7 +196,7 @@ fuzz: fuzz-build
 
 # The tree's C style (.clang-format): format rewrites, format-check lists
 # the files that differ and fails.
-FMT_SRC = $(wildcard renderer/*.[ch] reference/*.[ch] harness/*.[ch] mpi/*.[ch] tests/*.[ch] tests/fuzz/*.[ch])
+FMT_SRC = $(wildcard renderer/*.[ch] reference/*.[ch] scene/*.[ch] experiments/*.[ch] cli/*.[ch] mpi/*.[ch] tests/*.[ch] tests/fuzz/*.[ch])
 format:
 	clang-format -i $(FMT_SRC)
 format-check:

@@ -19,7 +19,7 @@
 #include <mpi.h>
 #include <pthread.h>
 
-#include "harness.h"
+#include "scene.h"
 
 /* Message tags. */
 enum {

@@ -8,7 +8,7 @@
 ** normal and kept in double, so the stored plane passes through the face's
 ** centroid to double precision: a float offset n.x of a face near
 ** coordinates of 1e6 would be off by about 0.06 |n|, a whole cell's
-** width at worst (the far-origin hard case, harness/hardcase.c).
+** width at worst (the far-origin hard case, experiments/hardcase.c).
 **
 ** A collapsed face (zero diagonal cross product) gets n = 0, d = 0: every
 ** ray parameter against it is NaN and the walk never takes it as an exit.

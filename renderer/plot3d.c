@@ -919,11 +919,7 @@ int pvPlot3dReadSolution(const char *path, int block, pvSolution **out, pvPlot3d
 }
 
 /* The same readers over n bytes in memory; `name` stands for the file in
-   messages.  (Declared in pvolvis.h; formerly in tests/fuzz/p3mem.h: pvolvis.h was not this
-   file's to change; the fuzz targets and tests use them.) */
-int pvPlot3dReadGridMem(const void *buf, size_t n, const char *name, int block, pvGrid **out, pvPlot3dLayout *lay);
-int pvPlot3dReadSolutionMem(const void *buf, size_t n, const char *name, int block, pvSolution **out,
-                            pvPlot3dLayout *lay);
+   messages (the fuzz targets and tests use them). */
 
 int pvPlot3dReadGridMem(const void *buf, size_t n, const char *name, int block, pvGrid **out, pvPlot3dLayout *lay) {
   P3File f;

@@ -83,7 +83,7 @@
 #define PV_WIDTH_DEFAULT    501
 #define PV_HEIGHT_DEFAULT   501
 
-/* Benchmarks' interleaved rounds (harness/rounds.c; pvolvis sweep and
+/* Benchmarks' interleaved rounds (experiments/rounds.c; pvolvis sweep and
    bench): a count whose elapsed spread (max / min over its kept rounds)
    exceeds PV_ROUNDS_SPREAD_MAX is re-run in added rounds, at most
    PV_ROUNDS_EXTRA_MAX of them, and marked noisy if it stays so; a round
@@ -103,7 +103,7 @@
    benchmark leaves idle, rather than in slices of its rounds. */
 #define PV_BENCH_NICE          (-20)
 /* 1: a run of fewer threads than cores holds the other cores with
-   spinning threads (harness/rounds.c), so that other work does not share
+   spinning threads (experiments/rounds.c), so that other work does not share
    the machine's caches and memory with it; 0: it leaves them idle. */
 #define PV_BENCH_RESERVE       1
 /* 1: a run of at most as many threads as cores (threads backend) runs

@@ -32,8 +32,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "harness.h"
-#include "../tests/fuzz/p3mem.h"
+#include "cli.h"
+
 #include "testdir.h"
 
 static int setupDir(void **state) {

@@ -21,7 +21,7 @@
 #include <cgnslib.h>
 #include <dirent.h>
 
-#include "harness.h"
+#include "cli.h"
 #include "testdir.h"
 
 #define FIX "tests/data/vtk91"

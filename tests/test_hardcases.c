@@ -1,5 +1,5 @@
 /*
-** test_hardcases.c -- every hard case of the traversal (harness/hardcase.c)
+** test_hardcases.c -- every hard case of the traversal (experiments/hardcase.c)
 ** as its own test: walked by the watertight walk (the default mode), the
 ** faithful plane walk and the exact patch walk, traced with Embree, and judged against the case's written
 ** expectation (lost, stuck, disagreements, colour against the analytic
@@ -19,7 +19,7 @@
 
 #include <cmocka.h>
 
-#include "harness.h"
+#include "cli.h"
 #include "pvolvis.h"
 
 static void runCase(const char *name) {

@@ -18,7 +18,7 @@
 
 #include <cmocka.h>
 
-#include "harness.h"
+#include "cli.h"
 #include "pvolvis.h"
 
 /* The emission-absorption integral of the segment by midpoint steps of

@@ -19,7 +19,7 @@
 
 #include <cmocka.h>
 
-#include "harness.h"
+#include "cli.h"
 #include "pvref.h"
 
 #define BF_XYZ "../shared/data/bluntfin/bluntfinxyz.bin"

@@ -1,6 +1,6 @@
 /*
 ** test_walkfuzz.c -- the walk's fuzz properties on a fixed-seed stream of
-** random cases (harness/fuzzcase.c: perturbed box grids, cameras, every
+** random cases (experiments/fuzzcase.c: perturbed box grids, cameras, every
 ** intersect and sampling the build names), and on every committed
 ** regression input (tests/fuzz/regressions/walk/): pixels finite and in
 ** [0, 1], the image bitwise the same for 1 and 2 or 3 threads, no walk at
@@ -27,7 +27,7 @@
 
 #include <cmocka.h>
 
-#include "harness.h"
+#include "cli.h"
 #include "pvref.h"
 
 #define SEED 0x5eed2026u

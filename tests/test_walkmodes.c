@@ -20,7 +20,7 @@
 
 #include <cmocka.h>
 
-#include "harness.h"
+#include "cli.h"
 #include "pvolvis.h"
 
 /* ------------------------------------------------------------ patches */

@@ -1,5 +1,5 @@
 /*
-** fuzz_config.c -- libFuzzer target for the config reader (harness/config.c,
+** fuzz_config.c -- libFuzzer target for the config reader (scene/config.c,
 ** pvhConfigLoad over inih): the input bytes are written to a temporary file
 ** and loaded over the defaults; a config that loads then has its transfer
 ** functions parsed and its processor list read, as a render or a sweep
@@ -10,7 +10,7 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "harness.h"
+#include "cli.h"
 
 static char path[64];
 

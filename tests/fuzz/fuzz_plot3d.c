@@ -13,7 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "p3mem.h"
+#include "pvolvis.h"
 
 static void check(int cond) {
   if (!cond) abort();

@@ -1,6 +1,6 @@
 /*
 ** fuzz_walk.c -- libFuzzer target for the traversal: each input is made
-** into a small perturbed grid, a camera and a mode (harness/fuzzcase.c),
+** into a small perturbed grid, a camera and a mode (experiments/fuzzcase.c),
 ** rendered with 1 and 2 or 3 threads and, on a sound grid, every centre ray
 ** compared with the Embree reference's path.  A finding is a crash, a
 ** sanitizer report, a hang, a pixel not finite or outside [0, 1], images
@@ -21,7 +21,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "harness.h"
+#include "cli.h"
 
 static int modeI = -1, modeS = -1, watertight = -1;
 static long inputs, built, sound, lostInputs, lostRays, stuckInputs, kept;

@@ -1,0 +1,134 @@
+/*
+** cmd_render.c -- `pvolvis render`: one image of a scene, its PNG and its
+** statistics.
+**
+** Outputs are all or nothing.  Both the PNG and the --stats file are
+** reserved before any work (pvOutOpen makes their temporaries at once, so a
+** missing folder, a folder given as the file or a folder that cannot be
+** written fails before the scene is even loaded); when the image is done,
+** each is written in full onto its temporary, and only when both are
+** written are they renamed to their final names.  A failing render, a
+** stats file that cannot be written, or an interrupted run (SIGINT,
+** SIGTERM, SIGHUP: see renderer/output.c) leaves neither file, nor a
+** temporary.  A final name that is a device (/dev/null, /dev/full,
+** /dev/stdout) is written in place, after the regular files are written
+** and before they are renamed.
+*/
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+
+static const pvhFlag renderFlags[] = {
+  {"out", 1, "PNG file to write (default render.png)"},
+  {"stats", 1, "JSON file for the statistics"},
+  {"help", 0, "this list"},
+  {NULL, 0, NULL}
+};
+
+/* The flags of render: the scene's and its own. */
+static pvhFlag allFlags[64];
+
+static void usage(void) {
+  printf("usage: pvolvis render [flags]\n");
+  pvhFlagsPrint(allFlags, 10);
+}
+
+
+/* s as the inside of a JSON string (paths may hold quotes, backslashes,
+   control characters). */
+static const char *jsonText(const char *s, char *buf, size_t n) {
+  size_t o = 0;
+  for (; *s && o + 7 < n; s++) {
+    unsigned char ch = (unsigned char)*s;
+    if (ch == '"' || ch == '\\') buf[o++] = '\\', buf[o++] = (char)ch;
+    else if (ch < 0x20) o += (size_t)snprintf(buf + o, n - o, "\\u%04x", ch);
+    else buf[o++] = (char)ch;
+  }
+  buf[o] = 0;
+  return buf;
+}
+
+/* ------------------------------------------------- the command */
+
+int pvhCmdRender(int argc, char **argv) {
+  pvhArgs a;
+  pvhConfig c;
+  pvhScene s;
+  pvStats st;
+  pvImage *im = NULL;
+  pvhStaged png, js;
+  int rc, n = 0, loaded = 0;
+  memset(&png, 0, sizeof png);
+  memset(&js, 0, sizeof js);
+  for (const pvhFlag *f = pvhSceneFlags; f->name; f++) allFlags[n++] = *f;
+  for (const pvhFlag *f = renderFlags; f->name; f++) allFlags[n++] = *f;
+  allFlags[n].name = NULL;
+  if ((rc = pvhArgsParse(&a, argc, argv, allFlags, 0, "render"))) goto err;
+  if (pvhArgHas(&a, "help")) { usage(); return PV_OK; }
+  if ((rc = pvhConfigFromArgs(&c, &a))) goto err;
+  const char *out = pvhArg(&a, "out") ? pvhArg(&a, "out") : "render.png";
+  const char *stats = pvhArg(&a, "stats");
+  if (stats && !strcmp(stats, out)) {
+    rc = pvErrSet(PV_EUSAGE, "render: --out and --stats both name '%s': expected two different files", out);
+    goto err;
+  }
+  if ((rc = pvhStageOpen(&png, out))) goto err;
+  if (stats && (rc = pvhStageOpen(&js, stats))) goto err;
+  if ((rc = pvhSceneLoad(&s, &c))) goto err;
+  loaded = 1;
+  if (!(im = pvImageNew(s.cam.width, s.cam.height))) { rc = PV_ERESOURCE; goto err; }
+  if ((rc = pvRender(&s.sc, c.threads, im, &st))) goto err;
+  if (st.pixels_covered == 0) {
+    /* pvhSceneLoad refuses a view whose item buffer is empty; this is the same check after the fact */
+    rc = pvErrSet(PV_ECONFIG, "%s: view sees no part of the grid: no pixel of the %d x %d image is covered: expected "
+                  "[view] eye and center that look at the grid", c.path[0] ? c.path : "default view", s.cam.width,
+                  s.cam.height);
+    goto err;
+  }
+  printf("render: %s, %s, %d x %d, %d thread%s\n", s.source, c.array[0] ? c.array : c.function, s.cam.width, s.cam.height, st.threads, st.threads == 1 ? "" : "s");
+  printf("  pixels covered %ld of %ld, walls per ray %.3f, intersections %ld, lost rays %ld\n",
+         st.pixels_covered, st.pixels_total, st.walls_per_ray, st.intersections, st.lost_rays);
+  printf("  elapsed %.6f s, cpu %.6f s, %.3f ns per intersection (item buffer %.6f s)\n",
+         st.elapsed_s, st.cpu_s, st.ns_per_intersection, s.itembuf_s);
+  double triFrac = s.sc.model ? pvFaceModelTriangleFraction(s.sc.model) : 0;
+  printf("  intersect %s, sampling %s", pvIntersectName(s.sc.intersect), pvSamplingName(s.sc.sampling));
+  if (s.sc.model) printf(": %.4f%% of faces modelled as two triangles (planar tolerance %g)", 100 * triFrac, s.sc.model->tol);
+  printf("\n");
+  {
+    char extra[3 * PV_PATH_MAX], src[2 * PV_PATH_MAX];
+    snprintf(extra, sizeof extra,
+             "  \"source\": \"%s\",\n  \"synthetic\": %d,\n  \"function\": \"%s\",\n  \"weighting\": \"%s\",\n"
+             "  \"width\": %d,\n  \"height\": %d,\n  \"itembuf_s\": %.6f,\n  \"peak_rss_kib\": %ld,\n"
+             "  \"intersect\": \"%s\",\n  \"sampling\": \"%s\",\n  \"face_triangle_fraction\": %.6f",
+             jsonText(s.source, src, sizeof src), s.synthetic, c.array[0] ? c.array : c.function, c.weighting == PV_WEIGHT_EQUAL ? "equal" : "distance",
+             s.cam.width, s.cam.height, s.itembuf_s, pvhPeakRSSKiB(), pvIntersectName(s.sc.intersect),
+             pvSamplingName(s.sc.sampling), triFrac);
+    /* regular files onto their temporaries, then devices, then the renames */
+    for (int pass = 0; pass < 2; pass++) {
+      errno = 0;
+      if (png.direct == pass && (rc = pvImageWritePNG(im, pvhStageTarget(&png)))) {
+        rc = pvhStageFail(&png, rc, errno);
+        goto err;
+      }
+      errno = 0;
+      if (stats && js.direct == pass && (rc = pvStatsWriteJSON(&st, pvhStageTarget(&js), extra))) {
+        rc = pvhStageFail(&js, rc, errno);
+        goto err;
+      }
+    }
+  }
+  if (stats && (rc = pvhStageCommit(&js))) goto err;
+  if ((rc = pvhStageCommit(&png))) goto err;
+  pvImageNix(im);
+  pvhSceneNix(&s);
+  return PV_OK;
+err:
+  pvhStageAbort(&png);
+  pvhStageAbort(&js);
+  pvImageNix(im);
+  if (loaded) pvhSceneNix(&s);
+  fprintf(stderr, "pvolvis: %s\n", pvErrMsg());
+  return rc;
+}

@@ -1,0 +1,111 @@
+/*
+** modes.c -- the accuracy modes of a loaded scene (walkmodes.c): what each
+** needs beyond the faithful walk's data, built once per scene (double face
+** planes, the grid's handedness, the Embree path source, the
+** pre-integration table of the scene's transfer function) or per view (an
+** item buffer per stratum of the pixel when there are several rays per
+** pixel), and released with the scene.
+*/
+#include <stdlib.h>
+#include <string.h>
+
+#include "scene.h"
+
+struct pvhModes {
+  pvFaceModel *model;
+  const pvFaceModel *ibModel; /* the model the scene's item buffer was built with */
+  pvFacePlanesD *planesD;
+  pvPathSource *path;
+  pvItemBuffer **ibs;
+  int nibs;
+  pvPreint preint;
+};
+
+static void freeStrata(struct pvhModes *m) {
+  for (int q = 0; q < m->nibs; q++) pvItemBufferNix(m->ibs[q]);
+  free(m->ibs);
+  m->ibs = NULL;
+  m->nibs = 0;
+}
+
+int pvhSceneItemBuffer(pvhScene *s) {
+  struct pvhModes *m = s->modes;
+  const pvFaceModel *fm = m && s->sc.intersect == PV_ISECT_WATERTIGHT ? s->sc.model : NULL;
+  pvItemBuffer *ib;
+  int rc = pvItemBufferBuild(s->grid, s->planes, fm, &s->cam, 1, 0, &ib);
+  if (rc) return rc;
+  pvItemBufferNix(s->ib);
+  s->ib = ib;
+  s->sc.ib = ib;
+  if (m) m->ibModel = fm;
+  return PV_OK;
+}
+
+int pvhSceneModesView(pvhScene *s) {
+  struct pvhModes *m = s->modes;
+  int rc, n;
+  if (!m) return PV_OK;
+  freeStrata(m);
+  s->sc.ibs = NULL;
+  /* the watertight walk enters by its own test: its item buffers are built
+     with its face model */
+  const pvFaceModel *fm = s->sc.intersect == PV_ISECT_WATERTIGHT ? s->sc.model : NULL;
+  if (s->ib && fm != m->ibModel && (rc = pvhSceneItemBuffer(s))) return rc;
+  n = s->sc.rays > 1 ? pvRaysSide(s->sc.rays) : 1;
+  if (n <= 1) return PV_OK;
+  m->ibs = pvCalloc((size_t)n * n, sizeof *m->ibs, "strata item buffers");
+  if (!m->ibs) return PV_ERESOURCE;
+  for (int q = 0; q < n * n; q++) {
+    if ((rc = pvItemBufferBuild(s->grid, s->planes, fm, &s->cam, n, q, &m->ibs[q]))) { freeStrata(m); return rc; }
+    m->nibs++;
+  }
+  s->sc.ibs = (const pvItemBuffer *const *)m->ibs;
+  return PV_OK;
+}
+
+int pvhSceneModes(pvhScene *s, int intersect, int sampling, double step, int rays) {
+  int rc;
+  if (intersect < PV_ISECT_PLANE || intersect >= PV_ISECT_COUNT)
+    return pvErrSet(PV_ECONFIG, "[render] intersect: mode %d: expected plane, plane-double, patch, embree or watertight",
+                    intersect);
+  if (sampling != PV_SAMPLE_FACE && sampling != PV_SAMPLE_TRILINEAR && sampling != PV_SAMPLE_PREINT)
+    return pvErrSet(PV_ECONFIG, "[render] sampling: mode %d: expected face, trilinear or preintegrated", sampling);
+  if (rays < 0 || rays > PV_RAYS_MAX || (rays > 1 && !pvRaysSide(rays)))
+    return pvErrSet(PV_ECONFIG, "[render] rays: %d: expected 1, 4, 16 or 64 (n x n strata)", rays);
+  if (!(step >= 0)) return pvErrSet(PV_ECONFIG, "[render] step: %g: expected a positive length", step);
+  if (!s->modes && !(s->modes = pvCalloc(1, sizeof *s->modes, "accuracy modes"))) return PV_ERESOURCE;
+  struct pvhModes *m = s->modes;
+  s->sc.intersect = (pvIntersect)intersect;
+  s->sc.sampling = (pvSampling)sampling;
+  s->sc.step = step > 0 ? step : PV_STEP_UNIT_FRACTION * s->sc.unit;
+  s->sc.rays = rays > 1 ? rays : 1;
+  if (intersect == PV_ISECT_PLANE_DOUBLE && !m->planesD && (rc = pvFacePlanesDNew(s->grid, &m->planesD))) return rc;
+  s->sc.planesD = m->planesD;
+  if (intersect == PV_ISECT_EMBREE && !m->path && (rc = pvhPathSourceNew(s->grid, 0, &m->path))) return rc;
+  s->sc.path = m->path;
+  if (intersect == PV_ISECT_WATERTIGHT && !m->model && (rc = pvFaceModelNew(s->grid, PV_FACE_PLANAR_TOL, &m->model)))
+    return rc;
+  s->sc.model = m->model;
+  s->sc.preint = NULL;
+  if (sampling == PV_SAMPLE_PREINT) {
+    pvPreintBuild(&m->preint, s->sc.tf);
+    s->sc.preint = &m->preint;
+  }
+  return pvhSceneModesView(s);
+}
+
+void pvhSceneModesNix(pvhScene *s) {
+  struct pvhModes *m = s->modes;
+  if (!m) return;
+  freeStrata(m);
+  pvFaceModelNix(m->model);
+  pvFacePlanesDNix(m->planesD);
+  pvhPathSourceNix(m->path);
+  free(m);
+  s->modes = NULL;
+  s->sc.ibs = NULL;
+  s->sc.planesD = NULL;
+  s->sc.path = NULL;
+  s->sc.model = NULL;
+  s->sc.preint = NULL;
+}
