@@ -636,6 +636,34 @@ typedef struct {
    NULL, up to cap crossings are recorded there and *nrec set. */
 void pvWalkPixel(const pvScene *sc, int x, int y, pvRay *ray,
                  pvCrossing *rec, long cap, long *nrec);
+/* A ray's walk carried from slab to slab of a data-parallel render: its
+   pixel, where it is (in a cell, entered through face fe at tPrev, or at
+   item-buffer entry q) and what it has gathered.  Plain bytes: it is sent
+   between ranks as it is. */
+typedef struct {
+  int32_t x, y;      /* its pixel */
+  uint32_t q;        /* the item-buffer entry it is at (index into ib->frag) */
+  int32_t inCell;    /* 1: in `cell`, entered through face fe at tPrev */
+  uint32_t cell;     /* the whole grid's cell index */
+  int32_t fe;
+  double tPrev, tDone, T; /* entry parameter, end of the last piece of
+                             the walk, transmittance */
+  long steps;        /* against pvScene.stepBound */
+  pvRay ray;         /* colour, walls, tests, entries, flags so far */
+} pvWalkState;
+/* The slab of a grid a data-parallel rank holds: the cells k in [k0, k1)
+   of a grid of nk points in k, as a grid of the points k0..k1. */
+typedef struct {
+  int k0, k1, nk;
+} pvSlab;
+/* The start of pixel (x,y)'s walk: 1 if its ray enters the grid, 0 if not
+   (st->ray then is the background's). */
+int pvWalkStart(const pvScene *sc, int x, int y, pvWalkState *st);
+/* Go on with the walk of st in the slab sc->grid holds (sc's item buffer
+   and camera the whole grid's): -1 when the walk is over (st->ray final,
+   bitwise what pvWalkPixel gives), else the k of the cell, in another
+   slab, it is to go on in (pass st to that slab's pvWalkSlab). */
+int pvWalkSlab(const pvScene *sc, const pvSlab *slab, pvWalkState *st);
 /* Bilinear interpolation of the field on face `face` of cell (i,j,k) at
    point p (assumed on or near the face). */
 double pvFaceInterp(const pvGrid *g, const pvField *f, int i, int j, int k,

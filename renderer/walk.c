@@ -79,18 +79,29 @@ double pvFaceInterp(const pvGrid *g, const pvField *f, int i, int j, int k, int 
 static const uint8_t pvOtherFaces[6][5] = {
     {1, 2, 3, 4, 5}, {0, 2, 3, 4, 5}, {0, 1, 3, 4, 5}, {0, 1, 2, 4, 5}, {0, 1, 2, 3, 5}, {0, 1, 2, 3, 4}};
 
-void pvWalkPixel(const pvScene *sc, int x, int y, pvRay *ray, pvCrossing *rec, long cap, long *nrec) {
+/* The walk of one ray from its carried state, through the cells k in
+   [kLo, kHi) of a grid of ckAll cells in k, which sc->grid holds as a grid
+   of points kLo..kHi (the whole grid: 0, ck, ck).  Returns -1 when the walk
+   is over (st->ray final), else the k of the cell outside [kLo, kHi) the
+   walk goes on in, st holding where it is (in a cell, or at an item-buffer
+   entry): resumed there, the walk does exactly what it would have done
+   without the stop, so a ray walked in pieces gives the same bits. */
+PV_INLINE int walkRun(const pvScene *sc, const int kLo, const int kHi, const int ckAll, pvWalkState *st,
+                      pvCrossing *rec, long cap, long *nrec) {
   const pvGrid *g = sc->grid;
   const pvItemBuffer *ib = sc->ib;
   const pvTransfer *tf = sc->tf;
   const float *fv = sc->field->v;
   const uint8_t *blank = sc->cellBlank;
-  const int ci = g->ni - 1, cj = g->nj - 1, ck = g->nk - 1;
-  const size_t p = (size_t)y * ib->width + x;
-  uint32_t q = ib->start[p];
+  const int ci = g->ni - 1, cj = g->nj - 1;
+  const size_t p = (size_t)st->y * ib->width + st->x;
+  uint32_t q = st->q;
   const uint32_t qe = ib->start[p + 1];
   const int equal = sc->weighting == PV_WEIGHT_EQUAL;
   const double invUnit = 1.0 / sc->unit;
+  /* the whole grid's cell index of this slab's first cell, and one past
+     its last */
+  const size_t cLo = (size_t)kLo * ci * cj, cHi = (size_t)kHi * ci * cj;
   /* the change of the cell index, the first point's index and each face
      family's plane index on stepping across each face */
   const ptrdiff_t fni = sc->planes->ni, fnj = sc->planes->nj, ni = g->ni, nj = g->nj;
@@ -103,24 +114,39 @@ void pvWalkPixel(const pvScene *sc, int x, int y, pvRay *ray, pvCrossing *rec, l
     dPt[f] = sg * dP[f >> 1];
     for (int m = 0; m < 3; m++) dPl[f][m] = sg * dF[f >> 1][m];
   }
-  double dir[3], T = 1, tDone = -HUGE_VAL;
-  long nr = 0, steps = 0, walls = 0, tests = 0;
+  pvRay *ray = &st->ray;
+  double dir[3], T = st->T, tDone = st->tDone;
+  long nr = 0, steps = st->steps, walls = ray->walls, tests = ray->tests;
+  int resume = st->inCell, next = -1;
 
-  memset(ray, 0, sizeof *ray);
-  if (nrec) *nrec = 0;
-  if (q == qe) return;
-  ray->covered = 1;
-  pvCameraRay(sc->cam, x + 0.5, y + 0.5, dir);
+  pvCameraRay(sc->cam, st->x + 0.5, st->y + 0.5, dir);
   const double e0 = sc->cam->eye[0], e1 = sc->cam->eye[1], e2 = sc->cam->eye[2];
   const double d0 = dir[0], d1 = dir[1], d2 = dir[2];
 
   for (; q < qe; q++) {
     const pvFrag *fr = &ib->frag[q];
-    if (fr->t < tDone - PV_REENTRY_TOL * fabs(tDone)) continue; /* already behind the walk */
-    int i, j, k, fe = fr->face;
-    size_t cell = fr->cell;
-    double tPrev = fr->t, X[3];
+    int i, j, k, fe;
+    size_t cell;
+    double tPrev, X[3], v;
     const pvPlane *pl[6];
+    if (resume) {
+      /* in a cell, carried from the slab before */
+      resume = 0;
+      cell = st->cell - cLo;
+      fe = st->fe;
+      tPrev = st->tPrev;
+    } else {
+      if (fr->t < tDone - PV_REENTRY_TOL * fabs(tDone)) continue; /* already behind the walk */
+      if (fr->cell < cLo || fr->cell >= cHi) {
+        /* the entry is another slab's */
+        st->inCell = 0;
+        next = (int)(fr->cell / ((size_t)ci * cj));
+        goto stop;
+      }
+      fe = fr->face;
+      cell = fr->cell - cLo;
+      tPrev = fr->t;
+    }
     /* the outward sign of each face's plane normal in this grid's
        handedness (the entry cell's, from the item buffer) */
     const double h = fr->hand < 0 ? -1.0 : 1.0;
@@ -128,12 +154,16 @@ void pvWalkPixel(const pvScene *sc, int x, int y, pvRay *ray, pvCrossing *rec, l
     pvGridCellIJK(g, cell, &i, &j, &k);
     size_t p0 = PV_PIDX(g, i, j, k);
     cellPlanes(sc->planes, i, j, k, pl);
-    ray->entries++;
-    X[0] = e0 + tPrev * d0; X[1] = e1 + tPrev * d1; X[2] = e2 + tPrev * d2;
-    double v = faceValue(g, fv, p0, fe, pl[fe]->n, X);
-    walls++;
-    if (rec && nr < cap) { rec[nr].t = tPrev; rec[nr].cell = (uint32_t)cell; rec[nr].face = (uint8_t)fe; rec[nr].value = (float)v; nr++; }
-    if (equal && !(blank && blank[cell])) composite(tf, ray, &T, v, 1.0);
+    k += kLo;
+    if (!st->inCell) {
+      ray->entries++;
+      X[0] = e0 + tPrev * d0; X[1] = e1 + tPrev * d1; X[2] = e2 + tPrev * d2;
+      v = faceValue(g, fv, p0, fe, pl[fe]->n, X);
+      walls++;
+      if (rec && nr < cap) { rec[nr].t = tPrev; rec[nr].cell = (uint32_t)(cell + cLo); rec[nr].face = (uint8_t)fe; rec[nr].value = (float)v; nr++; }
+      if (equal && !(blank && blank[cell])) composite(tf, ray, &T, v, 1.0);
+    }
+    st->inCell = 0;
 
     for (;;) {
       if (++steps > sc->stepBound) { ray->stuck = 1; ray->lost = 1; goto done; }
@@ -156,19 +186,27 @@ void pvWalkPixel(const pvScene *sc, int x, int y, pvRay *ray, pvCrossing *rec, l
       v = faceValue(g, fv, p0, bf, pl[bf]->n, X);
       walls++;
       if (!(blank && blank[cell])) composite(tf, ray, &T, v, equal ? 1.0 : (best - tPrev) * invUnit);
-      if (rec && nr < cap) { rec[nr].t = best; rec[nr].cell = (uint32_t)cell; rec[nr].face = (uint8_t)bf; rec[nr].value = (float)v; nr++; }
+      if (rec && nr < cap) { rec[nr].t = best; rec[nr].cell = (uint32_t)(cell + cLo); rec[nr].face = (uint8_t)bf; rec[nr].value = (float)v; nr++; }
       tPrev = best;
-      /* step into the neighbour, or leave the grid */
+      /* step into the neighbour, leave the grid, or go on in another
+         slab (a k-face at this slab's end that is not the grid's) */
       int leave = 0;
       switch (bf) {
       case 0: if (i == 0) leave = 1; else i--; break;
       case 1: if (i == ci - 1) leave = 1; else i++; break;
       case 2: if (j == 0) leave = 1; else j--; break;
       case 3: if (j == cj - 1) leave = 1; else j++; break;
-      case 4: if (k == 0) leave = 1; else k--; break;
-      default: if (k == ck - 1) leave = 1; else k++; break;
+      case 4: if (k == kLo) { if (kLo == 0) leave = 1; else next = k - 1; } else k--; break;
+      default: if (k == kHi - 1) { if (kHi == ckAll) leave = 1; else next = k + 1; } else k++; break;
       }
       if (leave) { tDone = tPrev; break; }
+      if (next >= 0) {
+        st->inCell = 1;
+        st->cell = (uint32_t)((ptrdiff_t)(cell + cLo) + dCell[bf]);
+        st->fe = bf ^ 1;
+        st->tPrev = tPrev;
+        goto stop;
+      }
       /* the neighbour's cell and point indices and face planes by their
          change across face bf (the same indices as from (i, j, k)) */
       fe = bf ^ 1;
@@ -184,4 +222,39 @@ done:
   ray->tests = tests;
   ray->alpha = 1 - T;
   if (nrec) *nrec = nr;
+  return -1;
+stop:
+  st->q = q;
+  st->T = T;
+  st->tDone = tDone;
+  st->steps = steps;
+  ray->walls = walls;
+  ray->tests = tests;
+  return next;
+}
+
+int pvWalkStart(const pvScene *sc, int x, int y, pvWalkState *st) {
+  const pvItemBuffer *ib = sc->ib;
+  const size_t p = (size_t)y * ib->width + x;
+  memset(st, 0, sizeof *st);
+  st->x = x;
+  st->y = y;
+  st->q = ib->start[p];
+  st->T = 1;
+  st->tDone = -HUGE_VAL;
+  if (st->q == ib->start[p + 1]) return 0;
+  st->ray.covered = 1;
+  return 1;
+}
+
+void pvWalkPixel(const pvScene *sc, int x, int y, pvRay *ray, pvCrossing *rec, long cap, long *nrec) {
+  const int ck = sc->grid->nk - 1;
+  pvWalkState st;
+  if (nrec) *nrec = 0;
+  if (pvWalkStart(sc, x, y, &st)) walkRun(sc, 0, ck, ck, &st, rec, cap, nrec);
+  *ray = st.ray;
+}
+
+int pvWalkSlab(const pvScene *sc, const pvSlab *slab, pvWalkState *st) {
+  return walkRun(sc, slab->k0, slab->k1, slab->nk - 1, st, NULL, 0, NULL);
 }
