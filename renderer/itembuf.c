@@ -108,14 +108,18 @@ static int fragCmp(const void *pa, const void *pb) {
   return (int)a->face - (int)b->face;
 }
 
-/* Collect the boundary faces, projected. */
+/* Collect the boundary faces, projected: of the whole grid g (kOff 0,
+   sides 0x30), or of a slab of it, g holding its points from k = kOff on,
+   with its low and high k-sides (0x10, 0x20) only where they are the
+   grid's. */
 static long collectFaces(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm, const pvCamera *cam,
-                         bface *out, long *skipped) {
+                         int kOff, int sides, bface *out, long *skipped) {
   int ci = g->ni - 1, cj = g->nj - 1, ck = g->nk - 1;
   long n = 0;
   *skipped = 0;
   for (int face = 0; face < 6; face++) {
     int a0 = face / 2; /* the index direction fixed on this side */
+    if (face >= 4 && !(sides & (0x10 << (face - 4)))) continue;
     int lo[3] = {0, 0, 0}, hi[3] = {ci, cj, ck};
     if (face % 2 == 0) hi[a0] = 1; else lo[a0] = hi[a0] - 1;
     for (int k = lo[2]; k < hi[2]; k++)
@@ -163,7 +167,7 @@ static long collectFaces(const pvGrid *g, const pvFacePlanes *fp, const pvFaceMo
             bf->outSign = (int8_t)(sideOut[face] * bf->hand);
             for (int q = 0; q < 4; q++) bf->P[q] = g->xyz + 3 * v[q];
           }
-          bf->cell = (uint32_t)PV_CIDX(g, i, j, k);
+          bf->cell = (uint32_t)(PV_CIDX(g, i, j, k) + (size_t)kOff * ci * cj);
           bf->face = (uint8_t)face;
           n++;
         }
@@ -171,26 +175,19 @@ static long collectFaces(const pvGrid *g, const pvFacePlanes *fp, const pvFaceMo
   return n;
 }
 
-/* The item buffer of stratum s of n x n (n = 1: the pixel centres). */
-static int build(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm, const pvCamera *cam, int n, int s,
-                 pvItemBuffer **out) {
+/* The item buffer of stratum s of n x n (n = 1: the pixel centres) from
+   the nb collected faces bf. */
+static int draw(const bface *bf, long nb, long skipped, const pvFaceModel *fm, const pvCamera *cam, int n, int s,
+                pvItemBuffer **out) {
   int W = cam->width, H = cam->height;
-  int ci = g->ni - 1, cj = g->nj - 1, ck = g->nk - 1;
-  long maxFaces = 2L * ((long)cj * ck + (long)ci * ck + (long)ci * cj);
   pvItemBuffer *ib = NULL;
-  bface *bf = NULL;
-  long nb, skipped;
   int rc = PV_ERESOURCE;
 
-  if (pvGridCells(g) >= 0xffffffffu)
-    return pvErrSet(PV_ERESOURCE, "grid has %zu cells: the item buffer holds at most 2^32-1", pvGridCells(g));
-  bf = pvMalloc((size_t)maxFaces, sizeof *bf, "item buffer faces");
   ib = pvCalloc(1, sizeof *ib, "item buffer");
-  if (!bf || !ib) goto fail;
+  if (!ib) goto fail;
   ib->width = W; ib->height = H;
   ib->start = pvCalloc((size_t)W * H + 1, sizeof(uint32_t), "item buffer");
   if (!ib->start) goto fail;
-  nb = collectFaces(g, fp, fm, cam, bf, &skipped);
   ib->skippedFaces = skipped;
 
   /* two passes over the faces: count, then fill */
@@ -275,13 +272,54 @@ static int build(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm,
     ib->start[(size_t)W * H] = (uint32_t)w;
     ib->nfrag = w;
   }
-  free(bf);
   *out = ib;
   return PV_OK;
 fail:
-  free(bf);
   pvItemBufferNix(ib);
   return rc;
+}
+
+static long maxFacesOf(const pvGrid *g) {
+  long ci = g->ni - 1, cj = g->nj - 1, ck = g->nk - 1;
+  return 2L * (cj * ck + ci * ck + ci * cj);
+}
+
+static int build(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm, const pvCamera *cam, int n, int s,
+                 pvItemBuffer **out) {
+  long nb, skipped;
+  bface *bf;
+  int rc;
+  if (pvGridCells(g) >= 0xffffffffu)
+    return pvErrSet(PV_ERESOURCE, "grid has %zu cells: the item buffer holds at most 2^32-1", pvGridCells(g));
+  if (!(bf = pvMalloc((size_t)maxFacesOf(g), sizeof *bf, "item buffer faces"))) return PV_ERESOURCE;
+  nb = collectFaces(g, fp, fm, cam, 0, 0x30, bf, &skipped);
+  rc = draw(bf, nb, skipped, fm, cam, n, s, out);
+  free(bf);
+  return rc;
+}
+
+size_t pvItemFaceBytes(void) { return sizeof(bface); }
+
+int pvItemFacesOfSlab(const pvGrid *g, const pvFacePlanes *fp, const pvCamera *cam, const pvSlab *slab, void **faces,
+                      long *nfaces, long *skipped) {
+  bface *bf;
+  *faces = NULL;
+  *nfaces = 0;
+  if (!(bf = pvMalloc((size_t)maxFacesOf(g), sizeof *bf, "item buffer faces"))) return PV_ERESOURCE;
+  *nfaces = collectFaces(g, fp, NULL, cam, slab->k0, (slab->k0 == 0 ? 0x10 : 0) | (slab->k1 == slab->nk - 1 ? 0x20 : 0),
+                         bf, skipped);
+  /* the vertices are the watertight test's, which this item buffer does
+     not draw with; not pointers another process could follow */
+  for (long f = 0; f < *nfaces; f++) memset(bf[f].P, 0, sizeof bf[f].P);
+  *faces = bf;
+  return PV_OK;
+}
+
+int pvItemBufferOfFaces(const void *faces, long nfaces, long skipped, size_t cells, const pvCamera *cam,
+                        pvItemBuffer **out) {
+  if (cells >= 0xffffffffu)
+    return pvErrSet(PV_ERESOURCE, "grid has %zu cells: the item buffer holds at most 2^32-1", cells);
+  return draw(faces, nfaces, skipped, NULL, cam, 1, 0, out);
 }
 
 int pvItemBufferNew(const pvGrid *g, const pvFacePlanes *fp, const pvCamera *cam, pvItemBuffer **out) {

@@ -809,7 +809,17 @@ static void warnTrailing(const P3File *f, const P3Cand *c) {
            f->size - c->total, f->size, c->total);
 }
 
-static int readGrid(P3File *fp, int block, pvGrid **out, pvPlot3dLayout *lay) {
+/* A slab's points k0..k1 of a block of nk points in k (k1 < 0: all). */
+static int slabCheck(const P3File *f, const P3Cand *c, int block, int *k0, int *k1) {
+  const int nk = c->dims[3 * block + 2];
+  if (*k1 < 0) { *k0 = 0; *k1 = nk - 1; return PV_OK; }
+  if (*k0 < 0 || *k1 <= *k0 || *k1 > nk - 1)
+    return pvErrSet(PV_EUSAGE, "%s: slab of points k = %d to %d requested, but block %d has k = 0 to %d: expected 0 <= k0 < k1 <= %d",
+                    f->path, *k0, *k1, block, nk - 1, nk - 1);
+  return PV_OK;
+}
+
+static int readGrid(P3File *fp, int block, int k0, int k1, pvGrid **out, pvPlot3dLayout *lay) {
   P3File f = *fp;
   const char *path = f.path;
   P3Cand c;
@@ -824,23 +834,28 @@ static int readGrid(P3File *fp, int block, pvGrid **out, pvPlot3dLayout *lay) {
     return rc;
   }
   rc = p3CheckBlock(&f, &c, block);
+  if (!rc) rc = slabCheck(&f, &c, block, &k0, &k1);
   if (rc) goto done;
-  g = pvGridNew(c.dims[3 * block], c.dims[3 * block + 1], c.dims[3 * block + 2], c.iblank);
+  g = pvGridNew(c.dims[3 * block], c.dims[3 * block + 1], k1 - k0 + 1, c.iblank);
   if (!g) {
     rc = PV_ERESOURCE;
     goto done;
   }
-  n = pvGridPoints(g);
+  /* n: the block's points, each array's length in the file; the slab's
+     ns points start at point s0 of each */
+  n = (size_t)c.dims[3 * block] * c.dims[3 * block + 1] * c.dims[3 * block + 2];
+  const size_t ns = pvGridPoints(g), s0 = (size_t)k0 * g->ni * g->nj;
   off = blockOffset(&c, KIND_GRID, block) + (c.fortran ? 4 : 0);
   if (c.prec == 8) {
-    /* float64 far from the origin: stored relative to its centre */
+    /* float64 far from the origin: stored relative to its centre (the
+       whole block's, whatever the slab) */
     double lo[3], hi[3];
     for (int a = 0; a < 3 && !rc; a++) rc = readReals(&f, &c, off + (long long)(a * n * c.prec), n, 0, NULL, 0, NULL, lo + a, hi + a);
     if (!rc) pvGridRecentre(lo, hi, g->origin);
   }
   for (int a = 0; a < 3 && !rc; a++)
-    rc = readReals(&f, &c, off + (long long)(a * n * c.prec), n, g->origin[a], g->xyz + a, 3, &bad, NULL, NULL);
-  if (!rc && c.iblank) rc = readInts(&f, &c, off + (long long)(3 * n * c.prec), n, g->iblank);
+    rc = readReals(&f, &c, off + (long long)((a * n + s0) * c.prec), ns, g->origin[a], g->xyz + a, 3, &bad, NULL, NULL);
+  if (!rc && c.iblank) rc = readInts(&f, &c, off + (long long)(3 * n * c.prec + 4 * s0), ns, g->iblank);
   if (rc) goto done;
   warnTrailing(&f, &c);
   if (bad) pvWarn("%s: %ld non-finite coordinate values in block %d (read as they are)", path, bad, block);
@@ -855,7 +870,7 @@ done:
   return rc;
 }
 
-static int readSolution(P3File *fp, int block, pvSolution **out, pvPlot3dLayout *lay) {
+static int readSolution(P3File *fp, int block, int k0, int k1, pvSolution **out, pvPlot3dLayout *lay) {
   P3File f = *fp;
   const char *path = f.path;
   P3Cand c;
@@ -871,13 +886,15 @@ static int readSolution(P3File *fp, int block, pvSolution **out, pvPlot3dLayout 
     return rc;
   }
   rc = p3CheckBlock(&f, &c, block);
+  if (!rc) rc = slabCheck(&f, &c, block, &k0, &k1);
   if (rc) goto done;
-  s = pvSolutionNew(c.dims[3 * block], c.dims[3 * block + 1], c.dims[3 * block + 2]);
+  s = pvSolutionNew(c.dims[3 * block], c.dims[3 * block + 1], k1 - k0 + 1);
   if (!s) {
     rc = PV_ERESOURCE;
     goto done;
   }
-  n = (size_t)s->ni * s->nj * s->nk;
+  n = (size_t)c.dims[3 * block] * c.dims[3 * block + 1] * c.dims[3 * block + 2];
+  const size_t ns = (size_t)s->ni * s->nj * s->nk, s0 = (size_t)k0 * s->ni * s->nj;
   off = blockOffset(&c, KIND_SOL, block) + (c.fortran ? 4 : 0);
   rc = p3Read(&f, off, hdr, 4 * (size_t)c.prec);
   if (rc) goto done;
@@ -886,7 +903,10 @@ static int readSolution(P3File *fp, int block, pvSolution **out, pvPlot3dLayout 
   s->re = getReal(hdr + 2 * c.prec, c.big, c.prec);
   s->time = getReal(hdr + 3 * c.prec, c.big, c.prec);
   off += 4LL * c.prec + (c.fortran ? 8 : 0);
-  rc = readReals(&f, &c, off, 5 * n, 0, s->q, 1, &bad, NULL, NULL);
+  if (ns == n) rc = readReals(&f, &c, off, 5 * n, 0, s->q, 1, &bad, NULL, NULL);
+  else
+    for (int v = 0; v < 5 && !rc; v++)
+      rc = readReals(&f, &c, off + (long long)((v * n + s0) * c.prec), ns, 0, s->q + v * ns, 1, &bad, NULL, NULL);
   if (rc) goto done;
   warnTrailing(&f, &c);
   if (bad) pvWarn("%s: %ld non-finite solution values in block %d (read as they are)", path, bad, block);
@@ -906,7 +926,7 @@ int pvPlot3dReadGrid(const char *path, int block, pvGrid **out, pvPlot3dLayout *
   if (out) *out = NULL;
   if (!out) return pvErrSet(PV_EINTERNAL, "pvPlot3dReadGrid: no output pointer");
   if ((rc = p3Open(&f, path, KIND_GRID))) return rc;
-  return readGrid(&f, block, out, lay);
+  return readGrid(&f, block, 0, -1, out, lay);
 }
 
 int pvPlot3dReadSolution(const char *path, int block, pvSolution **out, pvPlot3dLayout *lay) {
@@ -915,7 +935,25 @@ int pvPlot3dReadSolution(const char *path, int block, pvSolution **out, pvPlot3d
   if (out) *out = NULL;
   if (!out) return pvErrSet(PV_EINTERNAL, "pvPlot3dReadSolution: no output pointer");
   if ((rc = p3Open(&f, path, KIND_SOL))) return rc;
-  return readSolution(&f, block, out, lay);
+  return readSolution(&f, block, 0, -1, out, lay);
+}
+
+int pvPlot3dReadGridSlab(const char *path, int block, int k0, int k1, pvGrid **out, pvPlot3dLayout *lay) {
+  P3File f;
+  int rc;
+  if (out) *out = NULL;
+  if (!out || k1 < 0) return pvErrSet(PV_EINTERNAL, "pvPlot3dReadGridSlab: no output pointer, or k1 %d < 0", k1);
+  if ((rc = p3Open(&f, path, KIND_GRID))) return rc;
+  return readGrid(&f, block, k0, k1, out, lay);
+}
+
+int pvPlot3dReadSolutionSlab(const char *path, int block, int k0, int k1, pvSolution **out, pvPlot3dLayout *lay) {
+  P3File f;
+  int rc;
+  if (out) *out = NULL;
+  if (!out || k1 < 0) return pvErrSet(PV_EINTERNAL, "pvPlot3dReadSolutionSlab: no output pointer, or k1 %d < 0", k1);
+  if ((rc = p3Open(&f, path, KIND_SOL))) return rc;
+  return readSolution(&f, block, k0, k1, out, lay);
 }
 
 /* The same readers over n bytes in memory; `name` stands for the file in
@@ -931,7 +969,7 @@ int pvPlot3dReadGridMem(const void *buf, size_t n, const char *name, int block, 
   if (out) *out = NULL;
   if (!out) return pvErrSet(PV_EINTERNAL, "pvPlot3dReadGridMem: no output pointer");
   if ((rc = p3OpenMem(&f, buf, n, name, KIND_GRID))) return rc;
-  return readGrid(&f, block, out, lay);
+  return readGrid(&f, block, 0, -1, out, lay);
 }
 
 int pvPlot3dReadSolutionMem(const void *buf, size_t n, const char *name, int block, pvSolution **out,
@@ -941,7 +979,7 @@ int pvPlot3dReadSolutionMem(const void *buf, size_t n, const char *name, int blo
   if (out) *out = NULL;
   if (!out) return pvErrSet(PV_EINTERNAL, "pvPlot3dReadSolutionMem: no output pointer");
   if ((rc = p3OpenMem(&f, buf, n, name, KIND_SOL))) return rc;
-  return readSolution(&f, block, out, lay);
+  return readSolution(&f, block, 0, -1, out, lay);
 }
 
 /* The dimensions of block `block` of a grid (solution 0) or solution

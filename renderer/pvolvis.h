@@ -116,6 +116,12 @@ int pvPlot3dReadGrid(const char *path, int block, pvGrid **out,
                      pvPlot3dLayout *lay);
 int pvPlot3dReadSolution(const char *path, int block, pvSolution **out,
                          pvPlot3dLayout *lay);
+/* The same for the slab of points k = k0..k1 (0 <= k0 < k1 <= KDIM-1)
+   only, read straight from the k-range of each array (a float64 grid
+   still recentred on the whole block's range, so the slab's values are
+   the whole grid's bit for bit); the same detection and messages. */
+int pvPlot3dReadGridSlab(const char *path, int block, int k0, int k1, pvGrid **out, pvPlot3dLayout *lay);
+int pvPlot3dReadSolutionSlab(const char *path, int block, int k0, int k1, pvSolution **out, pvPlot3dLayout *lay);
 int pvPlot3dWriteGrid(const char *path, const pvGrid *g,
                       const pvPlot3dLayout *lay);
 int pvPlot3dWriteSolution(const char *path, const pvSolution *s,
@@ -431,6 +437,23 @@ typedef struct {
   long skippedFaces; /* boundary faces behind the eye, not drawn */
 } pvItemBuffer;
 
+/* The slab of a grid a data-parallel rank holds: the cells k in [k0, k1)
+   of a grid of nk points in k, as a grid of the points k0..k1. */
+typedef struct {
+  int k0, k1, nk;
+} pvSlab;
+/* The data-parallel item buffer (the paper's walk, pixel centres): the
+   boundary faces of the slab a rank holds (g, its face planes fp),
+   projected for cam, as *nfaces records of pvItemFaceBytes() plain bytes
+   each (freed by the caller); the records of every slab together make
+   pvItemBufferOfFaces' item buffer of the whole grid (of `cells` cells),
+   bitwise pvItemBufferNew's, whatever their order. */
+size_t pvItemFaceBytes(void);
+int pvItemFacesOfSlab(const pvGrid *g, const pvFacePlanes *fp, const pvCamera *cam, const pvSlab *slab, void **faces,
+                      long *nfaces, long *skipped);
+int pvItemBufferOfFaces(const void *faces, long nfaces, long skipped, size_t cells, const pvCamera *cam,
+                        pvItemBuffer **out);
+
 int pvItemBufferNew(const pvGrid *g, const pvFacePlanes *fp,
                     const pvCamera *cam, pvItemBuffer **out);
 void pvItemBufferNix(pvItemBuffer *ib);
@@ -651,11 +674,6 @@ typedef struct {
   long steps;        /* against pvScene.stepBound */
   pvRay ray;         /* colour, walls, tests, entries, flags so far */
 } pvWalkState;
-/* The slab of a grid a data-parallel rank holds: the cells k in [k0, k1)
-   of a grid of nk points in k, as a grid of the points k0..k1. */
-typedef struct {
-  int k0, k1, nk;
-} pvSlab;
 /* The start of pixel (x,y)'s walk: 1 if its ray enters the grid, 0 if not
    (st->ray then is the background's). */
 int pvWalkStart(const pvScene *sc, int x, int y, pvWalkState *st);
