@@ -135,6 +135,13 @@ typedef struct {
   struct pvhModes *modes; /* the accuracy modes' extra state (modes.c) */
 } pvhScene;
 
+/* A slab (points k0.. of the grid) checked finite as pvhSceneLoad checks
+   a whole grid and its solution, the messages naming the whole grid's k. */
+int pvhSlabFinite(const pvGrid *g, const pvSolution *s, int k0, const char *xyz, const char *q);
+/* The transfer functions, weighting and opacity unit of config c over
+   s->field's range and s->grid's bounds. */
+int pvhSceneShading(pvhScene *s, const pvhConfig *c);
+
 /* Load the data and field named by the config (or the synthetic grid),
    the face planes, the transfer functions, the view and its item buffer. */
 int pvhSceneLoad(pvhScene *s, const pvhConfig *c);

@@ -33,14 +33,14 @@ static int memoryCheck(int ni, int nj, int nk, const char *what) {
 /* Non-finite coordinates would make NaN face planes and lost rays, and
    non-finite solution values a field the transfer functions cannot map:
    both are refused (the reader reads them as they are, with a warning). */
-static int finiteGrid(const pvGrid *g, const char *path) {
+static int finiteGrid(const pvGrid *g, const char *path, int kOff) {
   size_t n = pvGridPoints(g), bad = 0, first = 0;
   for (size_t p = 0; p < 3 * n; p++)
     if (!isfinite(g->xyz[p]) && bad++ == 0) first = p;
   if (!bad) return PV_OK;
   {
     size_t pt = first / 3;
-    int i = (int)(pt % (size_t)g->ni), j = (int)(pt / (size_t)g->ni % (size_t)g->nj), k = (int)(pt / ((size_t)g->ni * g->nj));
+    int i = (int)(pt % (size_t)g->ni), j = (int)(pt / (size_t)g->ni % (size_t)g->nj), k = kOff + (int)(pt / ((size_t)g->ni * g->nj));
     return pvErrSet(PV_EFORMAT,
                     "%s: %zu of the grid's %zu coordinates are not finite (the first, %c of point i=%d j=%d k=%d, is %g): "
                     "expected finite x, y, z at every point", path, bad, 3 * n, "xyz"[first % 3], i, j, k,
@@ -48,7 +48,7 @@ static int finiteGrid(const pvGrid *g, const char *path) {
   }
 }
 
-static int finiteSolution(const pvSolution *s, const char *path) {
+static int finiteSolution(const pvSolution *s, const char *path, int kOff) {
   static const char *const var[5] = {"rho", "rho u", "rho v", "rho w", "rho e0"};
   size_t n = (size_t)s->ni * s->nj * s->nk, bad = 0, first = 0;
   for (size_t p = 0; p < 5 * n; p++)
@@ -56,7 +56,7 @@ static int finiteSolution(const pvSolution *s, const char *path) {
   if (!bad) return PV_OK;
   {
     size_t pt = first % n;
-    int i = (int)(pt % (size_t)s->ni), j = (int)(pt / (size_t)s->ni % (size_t)s->nj), k = (int)(pt / ((size_t)s->ni * s->nj));
+    int i = (int)(pt % (size_t)s->ni), j = (int)(pt / (size_t)s->ni % (size_t)s->nj), k = kOff + (int)(pt / ((size_t)s->ni * s->nj));
     return pvErrSet(PV_EFORMAT,
                     "%s: %zu of the solution's %zu values are not finite (the first, %s at point i=%d j=%d k=%d, is %g): "
                     "expected finite values", path, bad, 5 * n, var[first / n], i, j, k, (double)s->q[first]);
@@ -90,8 +90,8 @@ int pvhReadPlot3d(const char *xyz, const char *q, int block, pvGrid **g, pvSolut
   rc = xyz ? pvPlot3dReadGrid(xyz, block, g, NULL) : PV_OK;
   if (!rc) rc = pvPlot3dReadSolution(q, block, s, NULL);
   pvWarnQuiet = quiet;
-  if (!rc && *g) rc = finiteGrid(*g, xyz);
-  if (!rc) rc = finiteSolution(*s, q);
+  if (!rc && *g) rc = finiteGrid(*g, xyz, 0);
+  if (!rc) rc = finiteSolution(*s, q, 0);
   if (!rc && *g && ((*s)->ni != (*g)->ni || (*s)->nj != (*g)->nj || (*s)->nk != (*g)->nk))
     rc = pvErrSet(PV_EINTERNAL, "%s: solution dimensions changed between header and read", q);
   if (rc) {
@@ -101,6 +101,11 @@ int pvhReadPlot3d(const char *xyz, const char *q, int block, pvGrid **g, pvSolut
     *s = NULL;
   }
   return rc;
+}
+
+int pvhSlabFinite(const pvGrid *g, const pvSolution *s, int k0, const char *xyz, const char *q) {
+  int rc = finiteGrid(g, xyz, k0);
+  return rc ? rc : finiteSolution(s, q, k0);
 }
 
 /* 1 if the opacity is zero over the whole field range (sigma is piecewise
@@ -162,10 +167,10 @@ static int loadFile(pvhScene *s, const pvhConfig *c) {
   }
   s->grid = d->block[block].grid;
   d->block[block].grid = NULL;
-  if ((rc = finiteGrid(s->grid, c->file))) goto done;
+  if ((rc = finiteGrid(s->grid, c->file, 0))) goto done;
   d->block[block].grid = s->grid; /* for the lookups below; taken back after */
   if (c->array[0]) rc = arrayField(s, d, block, c, c->file);
-  else if (!(rc = pvDatasetSolution(d, block, c->file, &s->sol))) rc = finiteSolution(s->sol, c->file);
+  else if (!(rc = pvDatasetSolution(d, block, c->file, &s->sol))) rc = finiteSolution(s->sol, c->file, 0);
   d->block[block].grid = NULL;
   if (!rc)
     snprintf(s->source, sizeof s->source, "%s%s%.*s", c->file, d->nb > 1 ? " block " : "", d->nb > 1 ? 64 : 0,
@@ -177,7 +182,7 @@ done:
 }
 
 /* The transfer functions, weighting and opacity unit of config c. */
-static int sceneShading(pvhScene *s, const pvhConfig *c) {
+int pvhSceneShading(pvhScene *s, const pvhConfig *c) {
   int rc;
   memset(&s->tf, 0, sizeof s->tf);
   if ((rc = pvTransferParse(&s->tf, c->colour, c->opacity, c->path[0] ? c->path : "config"))) return rc;
@@ -259,7 +264,7 @@ int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
   if ((rc = pvFacePlanesNew(s->grid, &s->planes))) goto fail;
   if (s->grid->iblank && !(s->blank = pvCellBlankNew(s->grid))) { rc = PV_ERESOURCE; goto fail; }
   pvhSceneWire(s);
-  if ((rc = sceneShading(s, c))) goto fail;
+  if ((rc = pvhSceneShading(s, c))) goto fail;
   {
     long cells = (long)pvGridCells(s->grid);
     s->sc.stepBound = PV_WALK_STEP_FACTOR * cells > PV_WALK_STEP_FLOOR ? PV_WALK_STEP_FACTOR * cells : PV_WALK_STEP_FLOOR;
@@ -307,7 +312,7 @@ int pvhSceneUpdate(pvhScene *s, const pvhConfig *from, const pvhConfig *to, int 
   }
   if (strcmp(from->colour, to->colour) || strcmp(from->opacity, to->opacity) || from->weighting != to->weighting ||
       from->unit != to->unit) {
-    if ((rc = sceneShading(s, to))) goto fail;
+    if ((rc = pvhSceneShading(s, to))) goto fail;
   }
   if (!to->hasEye) pvViewFrame(&v, s->grid);
   if (from->intersect != to->intersect || from->sampling != to->sampling || from->step != to->step ||

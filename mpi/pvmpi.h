@@ -35,6 +35,8 @@ enum { PVM_DYNAMIC = 0, PVM_STATIC = 1 };
 
 /* A worker asks ahead for up to this many chunks per rendering thread. */
 #define PVM_PREFETCH_PER_THREAD 2
+/* Data distribution: ray states a thread takes at a time (m_next). */
+#define PVD_WALK_CHUNK 64
 /* A wait polls this long before it starts to nap between polls. */
 #define PVM_SPIN_S 200e-6
 
@@ -147,6 +149,19 @@ int pvmGather(pvmRun *run, pvmRowsHeader *tot, long *linesPerRank, double *rende
 
 /* Free what pvmRenderShare allocated, and the image. */
 void pvmRunNix(pvmRun *run);
+
+/* pvolvis_mpi.c: how the work is distributed (--distribute), and rank 0's
+   reading of the render flags into h and c (help: --help was given). */
+enum { PVM_IMAGE = 0, PVM_DATA = 1 };
+int pvmDistribute(int argc, char **argv);
+int pvmParseRender(int argc, char **argv, pvmHeader *h, pvhConfig *c, const char **out, const char **stats,
+                   const char **raw, int *help);
+/* A rank number from the environment (test hooks), -1 if none. */
+int pvmEnvRank(const char *name);
+
+/* dataparallel.c: the data-parallel render (--distribute data), every
+   rank taking part; returns the rank's exit status. */
+int pvmRenderData(int argc, char **argv, double timeout, int nranks);
 
 extern int pvmRank;
 

@@ -155,7 +155,7 @@ static double argTimeout(int argc, char **argv) {
   return PVM_TIMEOUT_DEFAULT;
 }
 
-static int envRank(const char *name) {
+int pvmEnvRank(const char *name) {
   const char *v = getenv(name);
   char *end;
   if (!v || !*v) return -1;
@@ -170,6 +170,7 @@ static const pvhFlag mpiFlags[] = {
   {"distribution", 1, "dynamic|static (default: the config's [sweep] distribution)"},
   {"chunk", 1, "scanlines per request, dynamic (default 1)"},
   {"timeout", 1, "seconds any wait may last without progress (default 120)"},
+  {"distribute", 1, "image|data: deal scanlines to ranks that hold the whole grid (default), or give each rank a slab of it"},
   {"help", 0, "this list"},
   {NULL, 0, NULL}
 };
@@ -182,11 +183,17 @@ static void usage(void) {
          "Test hooks: PVOLVIS_MPI_KILL_RANK=r (SIGKILL after its first line), PVOLVIS_MPI_HANG_RANK=r (SIGSTOP).\n");
 }
 
-/* Rank 0: flags, config, scene, header.  Returns a status; on success the
-   scene is loaded. */
-static int rank0Setup(int argc, char **argv, pvhScene *s, pvmHeader *h, pvhConfig *c, const char **out,
-                      const char **stats, const char **raw, int *help) {
-  pvhArgs a;
+int pvmDistribute(int argc, char **argv) {
+  for (int q = 0; q + 1 < argc; q++)
+    if (!strcmp(argv[q], "--distribute") && !strcmp(argv[q + 1], "data")) return PVM_DATA;
+  return PVM_IMAGE;
+}
+
+/* Rank 0: flags and config into c and h (threads, distribution, chunk,
+   timeout) and the output paths. */
+int pvmParseRender(int argc, char **argv, pvmHeader *h, pvhConfig *c, const char **out, const char **stats,
+                   const char **raw, int *help) {
+  static pvhArgs a;
   int rc, n = 0;
   const char *v;
   for (const pvhFlag *f = pvhSceneFlags; f->name; f++) allFlags[n++] = *f;
@@ -194,6 +201,8 @@ static int rank0Setup(int argc, char **argv, pvhScene *s, pvmHeader *h, pvhConfi
   allFlags[n].name = NULL;
   if ((rc = pvhArgsParse(&a, argc, argv, allFlags, 0, "render"))) return rc;
   if (pvhArgHas(&a, "help")) { usage(); *help = 1; return PV_OK; }
+  if ((v = pvhArg(&a, "distribute")) && strcmp(v, "image") && strcmp(v, "data"))
+    return pvErrSet(PV_EUSAGE, "flag '--distribute': expected 'image' or 'data', found '%s'", v);
   if ((rc = pvhConfigFromArgs(c, &a))) return rc;
   if (!pvhArgHas(&a, "threads")) {
     /* the config's own value, before pvhConfigFromArgs made 0 the cores */
@@ -216,6 +225,15 @@ static int rank0Setup(int argc, char **argv, pvhScene *s, pvmHeader *h, pvhConfi
   *out = pvhArg(&a, "out") ? pvhArg(&a, "out") : "render.png";
   *stats = pvhArg(&a, "stats");
   *raw = pvhArg(&a, "raw");
+  return PV_OK;
+}
+
+/* Rank 0: flags, config, scene, header.  Returns a status; on success the
+   scene is loaded. */
+static int rank0Setup(int argc, char **argv, pvhScene *s, pvmHeader *h, pvhConfig *c, const char **out,
+                      const char **stats, const char **raw, int *help) {
+  int rc;
+  if ((rc = pvmParseRender(argc, argv, h, c, out, stats, raw, help)) || *help) return rc;
   if ((rc = pvhSceneLoad(s, c))) return rc;
   if (s->synthetic) fprintf(stderr, "pvolvis-mpi: rendering the synthetic blunt-fin grid (%s)\n", s->source);
   h->ni = s->grid->ni; h->nj = s->grid->nj; h->nk = s->grid->nk;
@@ -248,6 +266,7 @@ static int cmdRender(int argc, char **argv) {
   const char *out = NULL, *stats = NULL, *raw = NULL;
   int help = 0, rc = PV_OK;
   double timeout = argTimeout(argc, argv);
+  if (pvmDistribute(argc, argv) == PVM_DATA) return pvmRenderData(argc, argv, timeout, nranks);
   memset(&h, 0, sizeof h);
   memset(&s, 0, sizeof s);
   if (pvmRank == 0) {
@@ -310,8 +329,8 @@ static int cmdRender(int argc, char **argv) {
   run.distribution = h.distribution;
   run.chunk = h.chunk;
   run.timeout = timeout;
-  run.killRank = envRank("PVOLVIS_MPI_KILL_RANK");
-  run.hangRank = envRank("PVOLVIS_MPI_HANG_RANK");
+  run.killRank = pvmEnvRank("PVOLVIS_MPI_KILL_RANK");
+  run.hangRank = pvmEnvRank("PVOLVIS_MPI_HANG_RANK");
   if (!(run.im = pvImageNew(run.W, run.H))) pvmDie(PV_ERESOURCE, "%s", pvErrMsg());
   if ((rc = pvmRenderShare(&run))) pvmDie(rc, "%s", pvErrMsg());
   pvmRowsHeader tot;
