@@ -1,5 +1,5 @@
 /*
-** cmd_gen.c -- `pvolvis gen bluntfin|twisted`: the synthetic blunt-fin-style grid
+** cmd_gen.c -- `pvolvis gen bluntfin|twisted|spiral`: the synthetic blunt-fin-style grid
 ** and solution written as PLOT3D (PREFIX.xyz and PREFIX.q), in the real
 ** blunt fin's layout (plain binary, big-endian, float32, single grid)
 ** unless flags say otherwise; --blocks N cuts it into N abutting
@@ -45,15 +45,16 @@ int pvhCmdGen(int argc, char **argv) {
   memset(&sq, 0, sizeof sq);
   if ((rc = pvhArgsParse(&a, argc, argv, genFlags, 1, "gen"))) goto err;
   if (pvhArgHas(&a, "help")) {
-    printf("usage: pvolvis gen bluntfin|twisted --out PREFIX [flags]\n");
+    printf("usage: pvolvis gen bluntfin|twisted|spiral --out PREFIX [flags]\n");
     pvhFlagsPrint(genFlags, 10);
     return PV_OK;
   }
-  if (a.npos != 1 || (strcmp(a.pos[0], "bluntfin") && strcmp(a.pos[0], "twisted"))) {
-    rc = pvErrSet(PV_EUSAGE, "gen: expected the model name 'bluntfin' or 'twisted', found '%s'", a.npos ? a.pos[0] : "nothing");
+  if (a.npos != 1 || (strcmp(a.pos[0], "bluntfin") && strcmp(a.pos[0], "twisted") && strcmp(a.pos[0], "spiral"))) {
+    rc = pvErrSet(PV_EUSAGE, "gen: expected the model name 'bluntfin', 'twisted' or 'spiral', found '%s'", a.npos ? a.pos[0] : "nothing");
     goto err;
   }
-  const int twistedModel = !strcmp(a.pos[0], "twisted");
+  const int twistedModel = !strcmp(a.pos[0], "twisted"), spiralModel = !strcmp(a.pos[0], "spiral");
+  const char *modelName = twistedModel ? "twisted duct" : spiralModel ? "spiral sheet" : "blunt fin";
   const char *dims = pvhArg(&a, "dims"), *out = pvhArg(&a, "out");
   if (dims && pvhParseDims(dims, 4, 2048, d) != 0) {
     rc = pvErrSet(PV_EUSAGE, "flag '--dims': expected NIxNJxNK with each 4 to 2048, found '%s'", dims);
@@ -84,7 +85,7 @@ int pvhCmdGen(int argc, char **argv) {
   snprintf(px, sizeof px, "%s.xyz", out);
   snprintf(pq, sizeof pq, "%s.q", out);
   if (want[PV_FMT_PLOT3D] && ((rc = pvhStageOpen(&sx, px)) || (rc = pvhStageOpen(&sq, pq)))) goto err;
-  if ((rc = (twistedModel ? pvSynthTwisted : pvSynthBluntFin)(d[0], d[1], d[2], &g, &s))) goto err;
+  if ((rc = (twistedModel ? pvSynthTwisted : spiralModel ? pvSynthSpiral : pvSynthBluntFin)(d[0], d[1], d[2], &g, &s))) goto err;
   if (pvhArg(&a, "split")) {
     if (pvhParseDims(pvhArg(&a, "split"), 1, PV_MAX_BLOCKS, parts) != 0) {
       rc = pvErrSet(PV_EUSAGE, "flag '--split': expected AxBxC block counts along i, j, k, found '%s'", pvhArg(&a, "split"));
@@ -115,7 +116,7 @@ int pvhCmdGen(int argc, char **argv) {
     if (!want[f]) continue;
     snprintf(p, sizeof p, "%s.%s", out, f == PV_FMT_CGNS ? "cgns" : f == PV_FMT_VTS ? "vts" : "vtm");
     if ((rc = pvDatasetWrite(p, (pvFormat)f, ds))) goto err;
-    printf("gen: synthetic %s %d x %d x %d, %d block%s -> %s\n", twistedModel ? "twisted duct" : "blunt fin", d[0], d[1], d[2], nb, nb == 1 ? "" : "s", p);
+    printf("gen: synthetic %s %d x %d x %d, %d block%s -> %s\n", modelName, d[0], d[1], d[2], nb, nb == 1 ? "" : "s", p);
   }
   if (want[PV_FMT_PLOT3D]) {
     for (int pass = 0; pass < 2; pass++) {
@@ -134,7 +135,7 @@ int pvhCmdGen(int argc, char **argv) {
       if (sq.direct == pass && (rc = pvPlot3dWriteSolution(pvhStageTarget(&sq), s, &lay))) { rc = pvhStageFail(&sq, rc, errno); goto err; }
     }
     if ((rc = pvhStageCommit(&sx)) || (rc = pvhStageCommit(&sq))) goto err;
-    printf("gen: synthetic %s %d x %d x %d%s -> %s, %s\n", twistedModel ? "twisted duct" : "blunt fin", d[0], d[1], d[2],
+    printf("gen: synthetic %s %d x %d x %d%s -> %s, %s\n", modelName, d[0], d[1], d[2],
            nb > 1 ? ", multi-grid" : "", px, pq);
   }
   pvGridNix(g); pvSolutionNix(s); pvDatasetNix(ds);

@@ -4,6 +4,7 @@
 ** against its written expectation; a table on stdout, optionally a JSON
 ** report.  Exit status PV_OK when every case passes, else PV_EVALIDATE.
 */
+#include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -14,6 +15,7 @@ static const pvhFlag flags[] = {
   {"json", 1, "JSON report to write"},
   {"intersect", 1, "watertight|plane|plane-double|patch: the face intersection walked (default watertight, the default mode's; plane is the paper's)"},
   {"case", 1, "run only the case of this name"},
+  {"write", 1, "DIR: instead of running, write each case as DIR/NAME.xyz, NAME.q (PLOT3D; rho = the case's field) and NAME.ini (its view, the paper's walk, density)"},
   {"help", 0, "this list"},
   {NULL, 0, NULL}
 };
@@ -45,6 +47,58 @@ static void jlim(FILE *fp, const char *key, long v) {
   else fprintf(fp, "\"%s\": %ld", key, v);
 }
 
+/* Case q as a PLOT3D pair and a config in dir: the layout varies with q
+   (Fortran records for odd q, big-endian for q & 2, float64 for q & 4 or a
+   grid kept relative to a far origin), so the cases cover the readers'
+   variants. */
+static int writeCase(int q, const char *dir) {
+  pvGrid *g = NULL;
+  pvField *f = NULL;
+  pvSolution *s = NULL;
+  pvView v;
+  pvhConfig c;
+  char base[PV_PATH_MAX], path[PV_PATH_MAX + 8];
+  int rc;
+  const char *name = pvhHardCaseGet(q)->name;
+  if ((rc = pvhHardCaseBuild(q, &g, &f, &v))) goto done;
+  if (!(s = pvSolutionNew(g->ni, g->nj, g->nk))) { rc = PV_ERESOURCE; goto done; }
+  {
+    const size_t n = pvGridPoints(g);
+    for (size_t p = 0; p < n; p++) { s->q[p] = f->v[p]; s->q[4 * n + p] = 1; }
+  }
+  pvPlot3dLayout lay;
+  memset(&lay, 0, sizeof lay);
+  lay.fortran = q & 1;
+  lay.bigEndian = (q >> 1) & 1;
+  lay.doublePrec = ((q >> 2) & 1) || g->origin[0] != 0 || g->origin[1] != 0 || g->origin[2] != 0;
+  lay.iblank = g->iblank != NULL;
+  snprintf(base, sizeof base, "%s/%s", dir, name);
+  pvhConfigDefaults(&c);
+  snprintf(c.xyz, sizeof c.xyz, "%s.xyz", base);
+  snprintf(c.q, sizeof c.q, "%s.q", base);
+  if ((rc = pvPlot3dWriteGrid(c.xyz, g, &lay)) || (rc = pvPlot3dWriteSolution(c.q, s, &lay))) goto done;
+  snprintf(c.function, sizeof c.function, "density");
+  c.fallback = 0;
+  c.view = v;
+  c.hasEye = 1;
+  c.intersect = PV_ISECT_PLANE;
+  c.sampling = PV_SAMPLE_FACE;
+  snprintf(path, sizeof path, "%s.ini", base);
+  {
+    pvOut o;
+    if ((rc = pvOutOpen(&o, path))) goto done;
+    fprintf(o.fp, "; hard case %s (pvolvis hardcases --write): %s\n", name, pvhHardCaseGet(q)->what);
+    if ((rc = pvhConfigWrite(&c, o.fp))) { pvOutAbort(&o); goto done; }
+    if ((rc = pvOutCommit(&o))) goto done;
+  }
+  printf("hardcases: %s -> %s.xyz, %s.q, %s.ini\n", name, base, base, base);
+done:
+  pvGridNix(g);
+  pvFieldNix(f);
+  pvSolutionNix(s);
+  return rc;
+}
+
 int pvhCmdHardcases(int argc, char **argv) {
   pvhArgs a;
   int rc, intersect = PV_ISECT_WATERTIGHT, failed = 0, ran = 0;
@@ -66,6 +120,17 @@ int pvhCmdHardcases(int argc, char **argv) {
     int found = 0;
     for (int q = 0; q < pvhHardCaseCount(); q++) found |= !strcmp(pvhHardCaseGet(q)->name, only);
     if (!found) { rc = pvErrSet(PV_EUSAGE, "hardcases: flag '--case': no case named '%s' (see --help)", only); goto err; }
+  }
+  if (pvhArg(&a, "write")) {
+    char dir[PATH_MAX];
+    if (!realpath(pvhArg(&a, "write"), dir)) {
+      rc = pvErrSet(PV_EUSAGE, "hardcases: flag '--write': '%s' is not a directory that exists", pvhArg(&a, "write"));
+      goto err;
+    }
+    for (int q = 0; q < pvhHardCaseCount(); q++)
+      if (!only || !strcmp(pvhHardCaseGet(q)->name, only))
+        if ((rc = writeCase(q, dir))) goto err;
+    return PV_OK;
   }
   pvWarnQuiet = 1;
   res = pvCalloc((size_t)pvhHardCaseCount(), sizeof *res, "hard case results");

@@ -308,6 +308,11 @@ int pvSynthBluntFin(int ni, int nj, int nk, pvGrid **g, pvSolution **s);
    through a turning shock layer: the scene where face planes end rays
    early (synth.c says how it is built). */
 int pvSynthTwisted(int ni, int nj, int nk, pvGrid **g, pvSolution **s);
+/* The spiral sheet: a sheet rolled three turns about the z axis, k along
+   the roll, i across the sheet, j up, gaps between the turns: a grid
+   curved back on itself, whose rays leave and enter it again at distant k
+   (the data-parallel walk's test, synth.c says how it is built). */
+int pvSynthSpiral(int ni, int nj, int nk, pvGrid **g, pvSolution **s);
 /* A Cartesian grid of ni x nj x nk points, point (i,j,k) at
    origin + M * (i*h[0], j*h[1], k*h[2]) with M a 3x3 row-major matrix
    (NULL: identity).  For analytic tests. */

@@ -332,3 +332,31 @@ int pvSynthTwisted(int ni, int nj, int nk, pvGrid **gout, pvSolution **sout) {
   *sout = s;
   return PV_OK;
 }
+
+/* The spiral sheet: point (i,j,k) at radius r = 1 + 0.5 th / (2 pi) +
+   0.2 u, angle th = 6 pi w, height 2 v (u, v, w = i, j, k over their
+   ranges), so the turns are 0.5 apart and 0.2 thick; density varies along
+   and across the sheet, the flow is at rest (rho e0 = 2.5). */
+int pvSynthSpiral(int ni, int nj, int nk, pvGrid **gout, pvSolution **sout) {
+  pvGrid *g = pvGridNew(ni, nj, nk, 0);
+  pvSolution *s = g ? pvSolutionNew(ni, nj, nk) : NULL;
+  if (!g || !s) { pvGridNix(g); pvSolutionNix(s); return PV_ERESOURCE; }
+  const size_t n = pvGridPoints(g);
+  for (int k = 0; k < nk; k++)
+    for (int j = 0; j < nj; j++)
+      for (int i = 0; i < ni; i++) {
+        const double u = (double)i / (ni - 1), v = (double)j / (nj - 1), w = (double)k / (nk - 1);
+        const double th = 6 * M_PI * w, r = 1 + 0.5 * th / (2 * M_PI) + 0.2 * u;
+        const size_t p = PV_PIDX(g, i, j, k);
+        g->xyz[3 * p] = (float)(r * cos(th));
+        g->xyz[3 * p + 1] = (float)(r * sin(th));
+        g->xyz[3 * p + 2] = (float)(2 * v);
+        s->q[p] = (float)(1 + 0.4 * sin(4 * M_PI * w) * (0.5 + 0.5 * v) + 0.2 * u);
+        s->q[n + p] = s->q[2 * n + p] = s->q[3 * n + p] = 0;
+        s->q[4 * n + p] = 2.5f;
+      }
+  pvGridBounds(g);
+  *gout = g;
+  *sout = s;
+  return PV_OK;
+}
