@@ -1,0 +1,170 @@
+#!/bin/sh
+# mpidata.sh -- pvolvis-mpi render --distribute data (each rank a k-slab of
+# the grid, read by itself; rays forwarded between slabs): 1 to 5 ranks give
+# the threaded image bitwise (PNG) and its pixels, walls and lost rays, on
+# the spiral sheet (a grid rolled back on itself: rays leave it and enter
+# it again in another rank's slab, several times per ray), the twisted duct
+# (rays crossing slab boundaries inside the grid), and the hard cases
+# written to PLOT3D (an O-grid seam across slab boundaries, re-entry,
+# IBLANK holes, a float64 grid far from the origin, Fortran and big-endian
+# files); the data mode refuses what it does not do, with one message; a
+# killed or hung rank fails the run (hung: PV_EMPI) with no image.  Run by
+# tests/run.sh with $PVOLVIS and $BUILD.  Timings decide nothing.
+PVOLVIS=${PVOLVIS:-build/pvolvis}
+case "$PVOLVIS" in /*) ;; *) PVOLVIS=$(pwd)/$PVOLVIS ;; esac
+BUILD=${BUILD:-$(dirname "$PVOLVIS")}
+case "$BUILD" in /*) ;; *) BUILD=$(pwd)/$BUILD ;; esac
+PVMPI=$BUILD/pvolvis-mpi
+T=$(mktemp -d "${TMPDIR:-/tmp}/pvmpid.XXXXXX") || exit 1
+trap 'rm -rf "$T"' EXIT
+fails=0
+fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
+ok() { echo "ok: $*"; }
+
+[ -x "$PVMPI" ] || { echo "FAIL: $PVMPI is missing (make builds it from mpi/*.c)"; exit 1; }
+command -v mpirun > /dev/null || { echo "FAIL: mpirun is not on PATH (make deps installs openmpi-bin)"; exit 1; }
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0"
+printf 'deadlock:mca_btl_tcp\nrace:libopen-pal.so\nrace:libopen-rte.so\nrace:libmpi.so\nrace:mca_\n' > "$T/tsan.supp"
+export TSAN_OPTIONS="${TSAN_OPTIONS:+$TSAN_OPTIONS:}suppressions=$T/tsan.supp"
+MPIRUN="mpirun --oversubscribe --bind-to none -x ASAN_OPTIONS -x TSAN_OPTIONS"
+
+# as mpi.sh: mpirun in its own session, killed past the bound (124) or
+# 5 s after it reported a failed job (200)
+runmpi() { # bound log command...
+  bound=$1; log=$2; shift 2
+  setsid "$@" > "$log" 2>&1 &
+  pid=$!
+  start=$(date +%s); said=""
+  while kill -0 $pid 2>/dev/null; do
+    now=$(date +%s)
+    if [ -z "$said" ] && grep -q 'mpirun noticed\|mpirun detected\|Primary job  terminated\|ORTE was unable' "$log"; then said=$now; fi
+    if [ $((now - start)) -ge "$bound" ] || { [ -n "$said" ] && [ $((now - said)) -ge 5 ]; }; then
+      env kill -KILL -- -$pid 2>/dev/null || kill -9 $pid 2>/dev/null
+      wait $pid 2>/dev/null
+      [ -n "$said" ] && return 200
+      return 124
+    fi
+    sleep 0.1
+  done
+  wait $pid
+}
+jget() { sed -n "s/^ *\"$2\": *\(.*\)$/\1/p" "$1" | sed 's/,$//' | head -n 1; }
+
+# the threaded reference of config $1 into $T/$2.ref.*; 0 if it rendered
+ref() { "$PVOLVIS" render --config "$1" --threads 2 --out "$T/$2.ref.png" --stats "$T/$2.ref.json" > "$T/$2.ref.out" 2>&1; }
+# config $1 (name $2) over $3 ranks in the data mode, against the reference
+same() {
+  sc_=$1; n=$2; r=$3; shift 3
+  if ! timeout -k 5 120 $MPIRUN -np "$r" "$PVMPI" render --config "$sc_" --distribute data --timeout 60 "$@" \
+       --out "$T/$n.$r.png" --stats "$T/$n.$r.json" > "$T/$n.$r.out" 2>&1; then
+    fail "$n, $r ranks: exited $?"; tail -n 8 "$T/$n.$r.out"; return 1
+  fi
+  cmp -s "$T/$n.ref.png" "$T/$n.$r.png" || { fail "$n, $r ranks: PNG differs from the threaded one"; return 1; }
+  for k in pixels_total pixels_covered walls plane_tests lost_rays stuck_rays; do
+    a=$(jget "$T/$n.ref.json" $k); b=$(jget "$T/$n.$r.json" $k)
+    [ -n "$a" ] && [ "$a" = "$b" ] || { fail "$n, $r ranks: stats $k is '$b', threaded '$a'"; return 1; }
+  done
+  [ "$(jget "$T/$n.$r.json" distribution)" = '"data"' ] && [ "$(jget "$T/$n.$r.json" ranks)" = "$r" ] ||
+    { fail "$n, $r ranks: stats do not say data distribution over $r ranks"; return 1; }
+  return 0
+}
+mkini() { # name xyz q width height [function]
+  printf '[grid]\nxyz = %s\nq = %s\nfunction = %s\n[view]\nwidth = %s\nheight = %s\n[render]\nintersect = plane\nsampling = face\n' \
+    "$2" "$3" "${6:-density}" "$4" "$5" > "$T/$1.ini"
+}
+
+# ---- the spiral sheet: rays leave and re-enter in other slabs
+"$PVOLVIS" gen spiral --dims 6x8x96 --out "$T/sp" > /dev/null || { fail "gen spiral"; exit 1; }
+mkini sp "$T/sp.xyz" "$T/sp.q" 96 72
+ref "$T/sp.ini" sp || { fail "spiral: threaded render exited non-zero"; cat "$T/sp.ref.out"; exit 1; }
+[ "$(jget "$T/sp.ref.json" pixels_covered)" -gt 0 ] || fail "spiral: the reference covers no pixel"
+for nr in 1 2 3 4 5; do
+  same "$T/sp.ini" sp $nr && ok "spiral sheet, $nr ranks: PNG and counts bitwise the threaded ones"
+done
+if [ -f "$T/sp.5.json" ]; then
+  fw=$(jget "$T/sp.5.json" rays_forwarded); re=$(jget "$T/sp.5.json" reentries_forwarded); rounds=$(jget "$T/sp.5.json" rounds)
+  cov=$(jget "$T/sp.5.json" pixels_covered)
+  [ "$re" -gt 0 ] && ok "spiral, 5 ranks: $re rays entered the grid again in another rank's slab" ||
+    fail "spiral, 5 ranks: no ray re-entered in another slab (reentries_forwarded '$re')"
+  [ "$fw" -gt "$cov" ] && [ "$rounds" -ge 4 ] && ok "spiral, 5 ranks: $fw forwards for $cov rays, $rounds rounds (a ray forwarded $((rounds - 1)) times)" ||
+    fail "spiral, 5 ranks: $fw forwards for $cov rays in $rounds rounds: expected more forwards than rays and at least 4 rounds"
+  [ "$(jget "$T/sp.1.json" rays_forwarded)" = 0 ] || fail "spiral, 1 rank: it forwarded $(jget "$T/sp.1.json" rays_forwarded) rays"
+  [ "$(jget "$T/sp.5.json" slabs)" = "[[0, 19], [19, 38], [38, 57], [57, 76], [76, 95]]" ] ||
+    fail "spiral, 5 ranks: slabs $(jget "$T/sp.5.json" slabs), expected 95 cells in five slabs of 19"
+fi
+# two threads per rank, a Fortran big-endian float64 copy of the grid
+"$PVOLVIS" gen spiral --dims 6x8x96 --fortran --double --out "$T/spf" > /dev/null || fail "gen spiral --fortran --double"
+mkini spf "$T/spf.xyz" "$T/spf.q" 96 72
+cp "$T/sp.ref.png" "$T/spf.ref.png"; cp "$T/sp.ref.json" "$T/spf.ref.json"
+same "$T/spf.ini" spf 3 --threads 2 && ok "spiral from a Fortran float64 pair, 3 ranks x 2 threads: PNG bitwise the float32 pair's threaded one"
+
+# ---- the twisted duct: rays cross slab boundaries inside the grid
+"$PVOLVIS" gen twisted --dims 12x10x24 --little --out "$T/tw" > /dev/null || fail "gen twisted"
+mkini tw "$T/tw.xyz" "$T/tw.q" 64 48 mach
+if ref "$T/tw.ini" tw; then
+  for nr in 2 3 5; do same "$T/tw.ini" tw $nr && ok "twisted duct, $nr ranks: bitwise the threaded image"; done
+  cr=$(jget "$T/tw.3.json" crossings_per_boundary | tr -d '[] ')
+  a=${cr%,*}; b=${cr#*,}
+  [ -n "$a" ] && [ "$a" -gt 0 ] && [ "$b" -gt 0 ] && ok "twisted duct, 3 ranks: crossings per slab boundary [$cr]" ||
+    fail "twisted duct, 3 ranks: crossings per boundary '[$cr]': expected rays across both"
+else fail "twisted duct: threaded render exited non-zero"; fi
+
+# ---- the hard cases as PLOT3D files (layouts vary by case)
+mkdir "$T/hc"
+"$PVOLVIS" hardcases --write "$T/hc" > "$T/hc.out" 2>&1 || { fail "hardcases --write exited $?"; cat "$T/hc.out"; }
+nhc=0
+for c in o-grid-seam reentry iblank-holes far-bumped bent-duct twisted-sheared thin-cells collapsed-edges; do
+  [ -f "$T/hc/$c.ini" ] || { fail "hardcases --write wrote no $c.ini"; continue; }
+  ref "$T/hc/$c.ini" "$c" || { fail "$c: threaded render exited non-zero"; tail -n 3 "$T/$c.ref.out"; continue; }
+  good=1
+  for nr in 2 3; do same "$T/hc/$c.ini" "$c" $nr || good=0; done
+  [ $good = 1 ] && { ok "hard case $c, 2 and 3 ranks: bitwise the threaded image"; nhc=$((nhc + 1)); }
+done
+[ "$(jget "$T/o-grid-seam.3.json" reentries_forwarded)" -gt 0 ] 2>/dev/null &&
+  ok "o-grid-seam, 3 ranks: rays crossing the seam went on in another slab" ||
+  fail "o-grid-seam, 3 ranks: no ray was forwarded to an entry in another slab"
+
+# ---- what the data mode refuses, with one message, non-zero
+refuse() { # name pattern ranks args...
+  name=$1; pat=$2; np=$3; shift 3
+  rm -f "$T/r.png"
+  runmpi 60 "$T/r.out" $MPIRUN -np $np "$PVMPI" render --out "$T/r.png" "$@"; rc=$?
+  if [ $rc -ne 0 ] && grep -q "$pat" "$T/r.out" && [ ! -e "$T/r.png" ] &&
+     [ "$(grep -c "^pvolvis-mpi" "$T/r.out")" -eq 1 ]; then ok "refused: $name"
+  else fail "$name: exit $rc, message: $(grep pvolvis-mpi "$T/r.out" | head -n 2)"; fi
+}
+refuse "the default (watertight) mode" "walks the paper's walk only" 2 --distribute data --config "$T/sp.ini" --intersect watertight --sampling preintegrated
+printf '[grid]\ndims = 16x12x12\n[render]\nintersect = plane\nsampling = face\n' > "$T/syn.ini"
+refuse "the synthetic grid" "reads its slabs from one block of a PLOT3D pair" 2 --distribute data --config "$T/syn.ini"
+mkini few "$T/hc/reentry.xyz" "$T/hc/reentry.q" 32 24
+refuse "more ranks than cells in k" "3 cells in k for 4 ranks" 4 --distribute data --config "$T/few.ini"
+refuse "--distribute other" "expected 'image' or 'data'" 2 --config "$T/sp.ini" --distribute slabs
+head -c 100 "$T/sp.xyz" > "$T/short.xyz"
+mkini short "$T/short.xyz" "$T/sp.q" 32 24
+refuse "a truncated grid file" "short.xyz" 2 --distribute data --config "$T/short.ini"
+
+# ---- faults: non-zero within the bound, no PNG under the final name
+fault() { # name expect env args...
+  name=$1; expect=$2; envv=$3; shift 3
+  rm -f "$T/f.png" "$T"/f.png.tmp* "$T/f.json"
+  t0=$(date +%s)
+  runmpi 60 "$T/f.out" env $envv $MPIRUN "$@"
+  rc=$?; t1=$(date +%s)
+  if [ $rc -eq 200 ] && { [ "$expect" != 9 ] || grep -q 'Exit code: *9' "$T/f.out"; }; then ok "$name: failed in $((t1 - t0)) s"
+  elif [ $rc -eq 0 ]; then fail "$name: exited 0"
+  elif [ $rc -eq 124 ]; then fail "$name: still running after 60 s"
+  elif [ "$expect" = 9 ] && [ $rc -ne 9 ]; then fail "$name: exited $rc, expected 9 (PV_EMPI)"; tail -n 10 "$T/f.out"
+  else ok "$name: fails with status $rc in $((t1 - t0)) s"; fi
+  [ -e "$T/f.png" ] && fail "$name: f.png was written"
+  ls "$T"/f.png.tmp* > /dev/null 2>&1 && fail "$name: a temporary PNG was left"
+  [ -e "$T/f.json" ] && fail "$name: f.json was written"
+}
+R="$PVMPI render --config $T/sp.ini --distribute data --out $T/f.png --stats $T/f.json"
+fault "data, 3 ranks, rank 1 killed" any PVOLVIS_MPI_KILL_RANK=1 -np 3 -x PVOLVIS_MPI_KILL_RANK $R
+grep -q "rank 1: PVOLVIS_MPI_KILL_RANK" "$T/f.out" || fail "data, rank 1 killed: the hook did not fire"
+fault "data, 3 ranks, rank 2 hung, --timeout 2" 9 PVOLVIS_MPI_HANG_RANK=2 -np 3 -x PVOLVIS_MPI_HANG_RANK $R --timeout 2
+grep -q "not complete after 2 s" "$T/f.out" || fail "data, rank 2 hung: no rank said its wait ran out"
+
+echo "$fails failure(s)"
+[ $fails -eq 0 ]
