@@ -104,6 +104,32 @@ static int writeCSV(const pvhSweep *sw, const char *path) {
   return pvOutCommit(&o);
 }
 
+/* A JSON list's "a, b, c" as "a b c" (one CSV field). */
+static void listSpaces(char *s) {
+  char *w = s;
+  for (const char *r = s; *r; r++)
+    if (*r != ',') *w++ = *r;
+  *w = 0;
+}
+
+/* The data distribution's traffic per rank count: rays forwarded, of them
+   across each slab boundary (inside the grid) and to an entry in another
+   slab (re-entries), messages, bytes and each rank's peak resident set. */
+static int writeDataCSV(const pvhSweep *sw, const char *path) {
+  pvOut o;
+  int rc = pvOutOpen(&o, path);
+  if (rc) return rc;
+  fprintf(o.fp, "p,rounds,rays_forwarded,boundary_crossings,reentries_forwarded,crossings_per_boundary,"
+                "messages,bytes,bytes_per_forward,peak_rss_kib_max,rank_peak_rss_kib\n");
+  for (int q = 0; q < sw->n; q++) {
+    const pvhSweepRow *r = &sw->rows[q];
+    fprintf(o.fp, "%d,%ld,%ld,%ld,%ld,%s,%ld,%ld,%.3f,%ld,%s\n", r->p, r->rounds, r->forwarded, r->forwarded - r->reentries,
+            r->reentries, r->crossings[0] ? r->crossings : "-", r->messages, r->bytes,
+            r->forwarded ? (double)r->bytes / r->forwarded : 0.0, r->peakMaxKiB, r->rankPeaks);
+  }
+  return pvOutCommit(&o);
+}
+
 /* One timed render of a round, and a round. */
 typedef struct {
   int round, pos, q;         /* q: index into the sorted counts */
@@ -407,6 +433,7 @@ int pvhCmdSweep(int argc, char **argv) {
         job.ranks = r->p;
         job.threads = 1;
         job.distribution = c.distribution;
+        job.distribute = c.distribute;
         job.scene = &a; /* --config CONFIG and the scene flags */
         job.wantImage = 1;
         if ((rc = pvhMpiRender(&job, &res))) goto err;
@@ -415,6 +442,14 @@ int pvhCmdSweep(int argc, char **argv) {
         pvImageNix(res.image);
         r->messages = res.messages;
         r->bytes = res.bytes;
+        r->rounds = res.rounds;
+        r->forwarded = res.forwarded;
+        r->reentries = res.reentries;
+        r->peakMaxKiB = res.peakMaxKiB;
+        snprintf(r->crossings, sizeof r->crossings, "%s", res.crossings);
+        snprintf(r->rankPeaks, sizeof r->rankPeaks, "%s", res.rankPeaks);
+        listSpaces(r->crossings);
+        listSpaces(r->rankPeaks);
       } else if ((rc = pvRender(&s.sc, r->p, im, &st))) goto err;
       pvhLoadMark(&m1);
       pvhReserveStop();
@@ -566,6 +601,12 @@ summary:
   if ((rc = pvhMakeDirs(dir))) goto err;
   snprintf(path, sizeof path, "%s/sweep.csv", dir);
   if ((rc = writeCSV(&sw, path))) goto err;
+  const int dataDist = mpi && !strcmp(c.distribute, "data");
+  sw.distribute = mpi ? c.distribute : NULL;
+  if (dataDist) {
+    snprintf(path, sizeof path, "%s/mpidata.csv", dir);
+    if ((rc = writeDataCSV(&sw, path))) goto err;
+  }
   snprintf(path, sizeof path, "%s/rounds.csv", dir);
   if ((rc = writeRounds(&sw, runs, nruns, rounds, keptBuf, path))) goto err;
   snprintf(path, sizeof path, "%s/table.md", dir);
@@ -591,11 +632,13 @@ summary:
            100 * r->other_median, 100 * r->steal_max, r->oversubscribed ? "  oversubscribed" : "",
            r->noisy & 1 ? "  noisy" : r->noisy & 2 ? "  loaded" : "");
     if (mpi) printf("  %ld messages, %ld bytes per image", r->messages, r->bytes);
+    if (dataDist) printf(", %ld rays forwarded, peak RSS %ld KiB", r->forwarded, r->peakMaxKiB);
     printf("\n");
   }
   printf("  images: all %d renders bitwise identical to the %s image\n", renders,
          mpi ? "threaded 1-processor" : "1-processor");
-  printf("  wrote %s/{sweep.csv,rounds.csv,table.md,speedup.png,efficiency.png,image.png,env.json}\n", dir);
+  printf("  wrote %s/{sweep.csv,%srounds.csv,table.md,speedup.png,efficiency.png,image.png,env.json}\n", dir,
+         dataDist ? "mpidata.csv," : "");
 
   free(runs); free(rounds); free(keptBuf); free(rows);
   pvImageNix(im); pvImageNix(im1);

@@ -69,6 +69,7 @@ static const kDef keys[] = {
   {"sweep", "reps", K_INT, F(reps), 1, 1000, NULL},
   {"sweep", "backend", K_CHOICE, F(backend), 0, 0, "threads|mpi"},
   {"sweep", "distribution", K_CHOICE, F(distribution), 0, 0, "dynamic|static"},
+  {"sweep", "distribute", K_CHOICE, F(distribute), 0, 0, "image|data"},
   {"sweep", "table", K_INT, F(table), 0, 3, NULL},
   {"validate", "diagonal", K_CHOICE, F(diagonal), 0, 0, "ac|bd"},
 };
@@ -97,6 +98,7 @@ void pvhConfigDefaults(pvhConfig *c) {
   c->reps = 3;
   strcpy(c->backend, "threads");
   strcpy(c->distribution, "dynamic");
+  strcpy(c->distribute, "image");
 }
 
 #define NKEYS (sizeof keys / sizeof keys[0])

@@ -42,6 +42,7 @@ typedef struct {
   int reps;
   char backend[16];        /* threads | mpi */
   char distribution[16];   /* dynamic | static (mpi) */
+  char distribute[16];     /* image | data (mpi): scanlines to ranks, or a slab of the grid to each */
   int table;               /* the paper's table to compare with (0: none) */
   /* [validate] */
   int diagonal;            /* Embree triangulation: 0 a-c, 1 b-d */
@@ -369,6 +370,7 @@ typedef struct {
   int ranks;                /* mpirun -np */
   int threads;              /* threads per rank (0: 1) */
   const char *distribution; /* "dynamic" | "static" (NULL: the config's) */
+  const char *distribute;   /* "data": --distribute data (NULL or "image": scanlines) */
   int chunk;                /* scanlines per request, dynamic (0: 1) */
   const char *config;       /* --config FILE (NULL: none, or in scene) */
   const pvhArgs *scene;     /* scene flags to pass on (NULL: none; --threads is never passed) */
@@ -384,6 +386,11 @@ typedef struct {
   long messages, bytes;     /* moved for the image (heartbeats included) */
   long heartbeats, setup_messages, setup_bytes, lines_served;
   double render_s_max;      /* the slowest rank's rendering */
+  /* --distribute data: rounds, rays forwarded (of them re-entries in
+     another slab), the largest rank's peak resident set, and the JSON
+     lists of crossings per slab boundary and each rank's peak (KiB) */
+  long rounds, forwarded, reentries, peakMaxKiB;
+  char crossings[512], rankPeaks[512];
   double wall_s;            /* mpirun from start to exit, seen from here */
   pvImage *image;           /* if wantImage: free with pvImageNix */
 } pvhMpiResult;

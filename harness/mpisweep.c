@@ -253,6 +253,16 @@ static int jsonNum(const char *buf, const char *key, double *out) {
   return end == p ? -1 : 0;
 }
 
+/* The text of a JSON list "key": [...] into buf (without the brackets). */
+static int jsonList(const char *js, const char *key, char *buf, size_t n) {
+  char pat[80];
+  snprintf(pat, sizeof pat, "\"%s\": [", key);
+  const char *p = strstr(js, pat), *e;
+  if (!p || !(e = strchr(p += strlen(pat), ']'))) return -1;
+  snprintf(buf, n, "%.*s", (int)(e - p), p);
+  return 0;
+}
+
 static char *slurp(const char *path, size_t *len) {
   FILE *fp = fopen(path, "rb");
   if (!fp) return NULL;
@@ -316,9 +326,11 @@ int pvhMpiRender(const pvhMpiJob *job, pvhMpiResult *res) {
     }
   snprintf(thr, sizeof thr, "%d", job->threads > 0 ? job->threads : 1);
   av[na++] = "--threads"; av[na++] = thr;
-  if (job->distribution) { av[na++] = "--distribution"; av[na++] = (char *)job->distribution; }
+  const int data = job->distribute && !strcmp(job->distribute, "data");
+  if (data) { av[na++] = "--distribute"; av[na++] = "data"; }
+  if (job->distribution && !data) { av[na++] = "--distribution"; av[na++] = (char *)job->distribution; }
   snprintf(chunk, sizeof chunk, "%d", job->chunk > 0 ? job->chunk : 1);
-  av[na++] = "--chunk"; av[na++] = chunk;
+  if (!data) { av[na++] = "--chunk"; av[na++] = chunk; }
   if (job->timeout_s > 0) {
     snprintf(tmo, sizeof tmo, "%.9g", job->timeout_s);
     av[na++] = "--timeout"; av[na++] = tmo;
@@ -328,7 +340,7 @@ int pvhMpiRender(const pvhMpiJob *job, pvhMpiResult *res) {
   if (job->wantImage) { av[na++] = "--raw"; av[na++] = raw; }
   av[na] = NULL;
   snprintf(what, sizeof what, "mpirun -np %d pvolvis-mpi render (%s)", job->ranks,
-           job->distribution ? job->distribution : "config's distribution");
+           data ? "data distribution" : job->distribution ? job->distribution : "config's distribution");
   double limit = job->limit_s > 0 ? job->limit_s : MPI_LIMIT_DEFAULT;
   int status = 0, ended = 0;
   static const char *const files[] = {"stats.json", "image.raw", "image.png", "log.txt", NULL};
@@ -336,30 +348,41 @@ int pvhMpiRender(const pvhMpiJob *job, pvhMpiResult *res) {
   if ((rc = judge(what, status, ended, limit, log))) { removeDir(dir, files); return rc; }
   char *js = slurp(stats, NULL);
   if (!js) { removeDir(dir, files); return pvErrSet(PV_EMPI, "%s: exited 0 but wrote no statistics (%s)", what, stats); }
-  struct { const char *key; double *d; long *l; int *i; } map[] = {
-    {"elapsed_s", &res->st.elapsed_s, NULL, NULL},
-    {"cpu_s", &res->st.cpu_s, NULL, NULL},
-    {"ns_per_intersection", &res->st.ns_per_intersection, NULL, NULL},
-    {"walls_per_ray", &res->st.walls_per_ray, NULL, NULL},
-    {"pixels_total", NULL, &res->st.pixels_total, NULL},
-    {"pixels_covered", NULL, &res->st.pixels_covered, NULL},
-    {"walls", NULL, &res->st.walls, NULL},
-    {"intersections", NULL, &res->st.intersections, NULL},
-    {"plane_tests", NULL, &res->st.plane_tests, NULL},
-    {"lost_rays", NULL, &res->st.lost_rays, NULL},
-    {"stuck_rays", NULL, &res->st.stuck_rays, NULL},
-    {"threads_per_rank", NULL, NULL, &res->threads},
-    {"ranks", NULL, NULL, &res->ranks},
-    {"messages", NULL, &res->messages, NULL},
-    {"bytes", NULL, &res->bytes, NULL},
-    {"heartbeats", NULL, &res->heartbeats, NULL},
-    {"setup_messages", NULL, &res->setup_messages, NULL},
-    {"setup_bytes", NULL, &res->setup_bytes, NULL},
-    {"lines_served", NULL, &res->lines_served, NULL},
-    {"render_s_max", &res->render_s_max, NULL, NULL},
+  struct { const char *key; double *d; long *l; int *i; int mode; /* 0 both, 1 image, 2 data */ } map[] = {
+    {"elapsed_s", &res->st.elapsed_s, NULL, NULL, 0},
+    {"cpu_s", &res->st.cpu_s, NULL, NULL, 0},
+    {"ns_per_intersection", &res->st.ns_per_intersection, NULL, NULL, 0},
+    {"walls_per_ray", &res->st.walls_per_ray, NULL, NULL, 0},
+    {"pixels_total", NULL, &res->st.pixels_total, NULL, 0},
+    {"pixels_covered", NULL, &res->st.pixels_covered, NULL, 0},
+    {"walls", NULL, &res->st.walls, NULL, 0},
+    {"intersections", NULL, &res->st.intersections, NULL, 0},
+    {"plane_tests", NULL, &res->st.plane_tests, NULL, 0},
+    {"lost_rays", NULL, &res->st.lost_rays, NULL, 0},
+    {"stuck_rays", NULL, &res->st.stuck_rays, NULL, 0},
+    {"threads_per_rank", NULL, NULL, &res->threads, 0},
+    {"ranks", NULL, NULL, &res->ranks, 0},
+    {"messages", NULL, &res->messages, NULL, 0},
+    {"bytes", NULL, &res->bytes, NULL, 0},
+    {"heartbeats", NULL, &res->heartbeats, NULL, 1},
+    {"setup_messages", NULL, &res->setup_messages, NULL, 1},
+    {"setup_bytes", NULL, &res->setup_bytes, NULL, 0},
+    {"lines_served", NULL, &res->lines_served, NULL, 1},
+    {"render_s_max", &res->render_s_max, NULL, NULL, 1},
+    {"rounds", NULL, &res->rounds, NULL, 2},
+    {"rays_forwarded", NULL, &res->forwarded, NULL, 2},
+    {"reentries_forwarded", NULL, &res->reentries, NULL, 2},
+    {"peak_rss_kib_max", NULL, &res->peakMaxKiB, NULL, 2},
   };
+  if (data && (jsonList(js, "crossings_per_boundary", res->crossings, sizeof res->crossings) ||
+               jsonList(js, "rank_peak_rss_kib", res->rankPeaks, sizeof res->rankPeaks))) {
+    free(js);
+    removeDir(dir, files);
+    return pvErrSet(PV_EMPI, "%s: statistics %s have no crossings_per_boundary or rank_peak_rss_kib list", what, stats);
+  }
   for (size_t k = 0; k < sizeof map / sizeof map[0]; k++) {
     double v;
+    if (map[k].mode == (data ? 1 : 2)) continue;
     if (jsonNum(js, map[k].key, &v)) {
       free(js);
       removeDir(dir, files);

@@ -64,6 +64,11 @@ typedef struct {
   double s_per_intersection; /* elapsed_median / intersections */
   int identical;             /* 1: every image bitwise equal to p=1's */
   long messages, bytes;      /* MPI backend: moved per image (last rep) */
+  /* MPI backend, data distribution (last rep): rounds, rays forwarded and
+     re-entries among them, the largest rank's peak resident set (KiB),
+     crossings per slab boundary and each rank's peak (space-separated) */
+  long rounds, forwarded, reentries, peakMaxKiB;
+  char crossings[512], rankPeaks[512];
   double elapsed_max, elapsed_spread;        /* spread = max / min, kept rounds */
   double speedup_min, speedup_max, speedup_spread; /* of the per-round speed-ups */
   int rounds_run;            /* rounds this count ran in, kept or not */
@@ -87,6 +92,7 @@ typedef struct {
   int renders;               /* images computed and compared */
   const char *backend;       /* "threads" | "mpi" */
   const char *distribution;  /* mpi: "dynamic" | "static" */
+  const char *distribute;    /* mpi: "image" | "data" */
   double busyBefore;         /* other work: pvhCpuBusy before the sweep */
   unsigned long long seed;   /* the rounds' shuffle */
   int rounds;                /* rounds run */

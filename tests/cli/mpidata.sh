@@ -99,6 +99,19 @@ mkini spf "$T/spf.xyz" "$T/spf.q" 96 72
 cp "$T/sp.ref.png" "$T/spf.ref.png"; cp "$T/sp.ref.json" "$T/spf.ref.json"
 same "$T/spf.ini" spf 3 --threads 2 && ok "spiral from a Fortran float64 pair, 3 ranks x 2 threads: PNG bitwise the float32 pair's threaded one"
 
+# ---- pvolvis sweep, [sweep] backend = mpi, distribute = data
+cp "$T/sp.ini" "$T/spsw.ini"
+printf '[sweep]\nprocs = 1-2\nreps = 1\nbackend = mpi\ndistribute = data\n' >> "$T/spsw.ini"
+if "$PVOLVIS" sweep "$T/spsw.ini" --wait 0 --out "$T/spsw" > "$T/spsw.out" 2>&1; then
+  grep -q 'bitwise identical to the threaded 1-processor image' "$T/spsw.out" || fail "data sweep: images not all identical"
+  head -n 1 "$T/spsw/mpidata.csv" | grep -q '^p,rounds,rays_forwarded,boundary_crossings,reentries_forwarded,crossings_per_boundary,messages,bytes,' ||
+    fail "data sweep: mpidata.csv header: $(head -n 1 "$T/spsw/mpidata.csv")"
+  awk -F, 'NR == 2 && $1 == 1 && $3 == 0 { one = 1 } NR == 3 && $1 == 2 && $3 > 0 && $3 == $4 + $5 && $4 == $6 && $8 > 0 && $10 > 0 &&
+           split($11, pk, " ") == 2 { two = 1 } END { exit !(one && two) }' "$T/spsw/mpidata.csv" &&
+    ok "data sweep: mpidata.csv has p = 1 (nothing forwarded) and p = 2 (forwards = crossings + re-entries, bytes, 2 peaks)" ||
+    fail "data sweep: mpidata.csv rows: $(cat "$T/spsw/mpidata.csv")"
+else fail "data sweep: $(tail -n 2 "$T/spsw.out")"; fi
+
 # ---- the twisted duct: rays cross slab boundaries inside the grid
 "$PVOLVIS" gen twisted --dims 12x10x24 --little --out "$T/tw" > /dev/null || fail "gen twisted"
 mkini tw "$T/tw.xyz" "$T/tw.q" 64 48 mach
