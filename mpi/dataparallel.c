@@ -182,7 +182,8 @@ static void loadSlab(pvhScene *s, const dataHeader *h, int rank, int nranks, pvS
 
 /* Every rank: the item buffer of the whole grid from every slab's
    boundary faces (allgathered). */
-static void itemBuffer(pvhScene *s, const dataHeader *h, const pvSlab *slab, int nranks, double timeout, long *bytes) {
+static void itemBuffer(pvhScene *s, const dataHeader *h, const pvSlab *slab, int nranks, double timeout, long *bytes,
+                       long *faces) {
   void *mine;
   long n, skipped, *counts = pvMalloc((size_t)nranks * 2, sizeof(long), "face counts");
   int rc;
@@ -209,7 +210,9 @@ static void itemBuffer(pvhScene *s, const dataHeader *h, const pvSlab *slab, int
   pvmCheck(MPI_Iallgatherv(mine, (int)(n * (long)fb), MPI_BYTE, all, rc_, displ, MPI_BYTE, MPI_COMM_WORLD, &q),
            "gathering the boundary faces");
   waitOr(&q, timeout, "gathering the boundary faces");
-  *bytes += (long)(n * (long)fb) * (nranks - 1);
+  /* every rank's faces to every other rank */
+  *bytes += total * (long)fb * (nranks - 1);
+  *faces = total;
   free(mine);
   size_t cells = (size_t)(h->dims[0] - 1) * (h->dims[1] - 1) * (h->dims[2] - 1);
   if ((rc = pvItemBufferOfFaces(all, total, skippedAll, cells, &s->cam, &s->ib))) pvmDie(rc, "%s", pvErrMsg());
@@ -265,7 +268,8 @@ int pvmRenderData(int argc, char **argv, double timeout, int nranks) {
   pvhScene s;
   pvSlab slab;
   loadSlab(&s, &h, rank, nranks, &slab, timeout);
-  itemBuffer(&s, &h, &slab, nranks, timeout, &setupBytes);
+  long nfaces = 0;
+  itemBuffer(&s, &h, &slab, nranks, timeout, &setupBytes, &nfaces);
   if (rank == 0 && s.ib->nfrag == 0)
     pvWarn("the view sees no part of the grid: every pixel is background");
   const pvItemBuffer *ib = s.ib;
@@ -495,10 +499,12 @@ int pvmRenderData(int argc, char **argv, double timeout, int nranks) {
                "  \"backend\": \"mpi\",\n  \"ranks\": %d,\n  \"threads_per_rank\": %d,\n  \"procs\": %d,\n"
                "  \"distribution\": \"data\",\n  \"slabs\": [%s],\n  \"rounds\": %ld,\n  \"rays_forwarded\": %ld,\n"
                "  \"reentries_forwarded\": %ld,\n  \"crossings_per_boundary\": [%s],\n  \"messages\": %ld,\n"
-               "  \"bytes\": %ld,\n  \"setup_bytes\": %ld,\n  \"gather_bytes\": %ld,\n  \"setup_s_max\": %.6f,\n"
+               "  \"bytes\": %ld,\n  \"state_bytes\": %zu,\n  \"boundary_faces\": %ld,\n  \"face_bytes\": %zu,\n"
+               "  \"setup_bytes\": %ld,\n  \"gather_bytes\": %ld,\n  \"setup_s_max\": %.6f,\n"
                "  \"rank_peak_rss_kib\": [%s],\n  \"peak_rss_kib_max\": %ld",
                s.source, h.c.function, h.c.weighting == PV_WEIGHT_EQUAL ? "equal" : "distance", W, H, nranks, h.threads,
-               nranks * h.threads, slabsj, tot.rounds, tot.forwarded, tot.reentries, perBj, msgs, tot.stateBytes, setupBytes,
+               nranks * h.threads, slabsj, tot.rounds, tot.forwarded, tot.reentries, perBj, msgs, tot.stateBytes, sizeof(pvWalkState), nfaces,
+               pvItemFaceBytes(), setupBytes,
                (long)((totalDone - nd[0]) * (long)sizeof *px), tot.setup_s, peaksj, maxPeak);
       if ((rc = pvStatsWriteJSON(&stt, stats, extra))) pvmDie(rc, "%s", pvErrMsg());
     }

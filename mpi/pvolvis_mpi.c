@@ -4,6 +4,8 @@
 **
 **   mpirun -np N build/pvolvis-mpi render [pvolvis render's flags]
 **          [--distribution static|dynamic] [--chunk L] [--timeout S]
+**          [--distribute image|data]   (data: a slab of the grid per rank,
+**          dataparallel.c; the rest of this banner is the image mode)
 **   mpirun -np 2 build/pvolvis-mpi pingpong [--reps N] [--bytes B] [--out F]
 **
 ** render: rank 0 parses the flags, loads the scene (pvhSceneLoad) and
@@ -493,7 +495,8 @@ int main(int argc, char **argv) {
     if (pvmRank == 0)
       fprintf(argc < 2 ? stderr : stdout,
               "usage: mpirun -np N pvolvis-mpi COMMAND [flags]   (COMMAND --help)\n"
-              "  render     render one image over N ranks (flags of pvolvis render, --distribution, --chunk, --timeout)\n"
+              "  render     render one image over N ranks (flags of pvolvis render, --distribution, --chunk, --timeout,\n"
+              "             --distribute image|data)\n"
               "  pingpong   round trip and bandwidth between ranks 0 and 1\n");
     rc = argc < 2 ? PV_EUSAGE : PV_OK;
   } else if (!strcmp(argv[1], "render")) {

@@ -28,7 +28,10 @@
 ** next place it enters the grid at or beyond the exit: that is how it crosses
 ** the gaps of the non-convex blunt-fin domain and the seam of an O-grid.  A
 ** walk with no exit plane is lost; it resumes at the next entry beyond, if
-** any.  A walk is bounded (pvScene.stepBound).
+** any.  A walk is bounded (pvScene.stepBound).  The walk can stop where
+** it would go on in a cell outside a slab of k and resume there from its
+** carried state (pvWalkSlab: the data-parallel walk of mpi/dataparallel.c);
+** pvWalkPixel is the same walk over the whole grid.
 */
 #include <math.h>
 #include <stddef.h>

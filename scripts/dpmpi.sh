@@ -1,10 +1,12 @@
 #!/bin/sh
-# measure.sh -- the data-parallel walk (pvolvis-mpi render --distribute data)
+# dpmpi.sh -- the data-parallel walk (pvolvis-mpi render --distribute data)
 # against one process on a big-ish synthetic blunt fin, the paper's walk:
 # the image (bitwise), each rank's peak resident set (VmHWM) against the
 # single process's, messages, bytes, rays forwarded per slab boundary.
-# Usage: sh results/dpmpi/measure.sh [DIMS] [RANKS]   (from the repository
-# root, after make; writes results/dpmpi/; the grid goes to $TMPDIR).
+# Then a rank sweep (pvolvis sweep, [sweep] backend = mpi, distribute =
+# data) of an 80x64x64 blunt fin: results/dpmpi/sweep/ (mpidata.csv).
+# Usage: sh scripts/dpmpi.sh [DIMS] [RANKS]   (from the repository
+# root, after make; writes results/dpmpi/; the grids go to $TMPDIR).
 DIMS=${1:-200x160x160}
 N=${2:-3}
 R=results/dpmpi
@@ -50,3 +52,18 @@ single=$(sed -n 's/^peak_rss_kib //p' "$R/single.txt")
   done
 } > "$R/summary.txt"
 cat "$R/summary.txt"
+# one row per rank: its slab, peak resident set against the single process
+{
+  echo "rank,k0,k1,peak_rss_kib,single_peak_rss_kib,ratio_to_single"
+  sed -n 's/^ *"slabs": \[\(.*\)\],*$/\1/p' "$R/data_np$N.json" | sed 's/\], *\[/\n/g' | tr -d '[] ' > "$D/slabs.txt"
+  sed -n 's/^ *"rank_peak_rss_kib": \[\(.*\)\],*$/\1/p' "$R/data_np$N.json" | tr ',' '\n' | tr -d ' ' > "$D/peaks.txt"
+  paste -d, "$D/slabs.txt" "$D/peaks.txt" | awk -F, -v s="$single" '{ printf "%d,%d,%d,%d,%d,%.4f\n", NR - 1, $1, $2, $3, s, $3 / s }'
+} > "$R/ranks.csv"
+cat "$R/ranks.csv"
+# the rank sweep of the data distribution on a smaller grid
+build/pvolvis gen bluntfin --dims 80x64x64 --out "$D/bfs" > /dev/null || exit 1
+printf '; the synthetic blunt fin of 80x64x64 points, the paper'"'"'s walk, ranks 1-3 of the data distribution\n[grid]\nxyz = %s\nq = %s\nfunction = mach\n[view]\nwidth = 256\nheight = 256\n[render]\nintersect = plane\nsampling = face\n[sweep]\nprocs = 1-3\nreps = 1\nbackend = mpi\ndistribute = data\n' \
+  "$D/bfs.xyz" "$D/bfs.q" > "$R/bluntfin_sweep.ini"
+build/pvolvis sweep "$R/bluntfin_sweep.ini" --wait 0 --out "$R/sweep" > "$R/sweep.txt" 2>&1 || { cat "$R/sweep.txt"; exit 1; }
+tail -n 8 "$R/sweep.txt"
+cat "$R/sweep/mpidata.csv"
