@@ -197,6 +197,62 @@ static void test_solution_roundtrip_all_layouts(void **state) {
   }
 }
 
+/* Slab reads: every layout, every k-range of a grid and a solution: the
+   slab's points are the whole read's k0..k1 bit for bit (a float64 grid
+   recentred as the whole one); a bad range is refused with a message. */
+static void test_slab_reads_all_layouts(void **state) {
+  (void)state;
+  for (int combo = 0; combo < 32; combo++) {
+    pvPlot3dLayout L = {0};
+    L.fortran = combo & 1;
+    L.bigEndian = (combo >> 1) & 1;
+    L.doublePrec = (combo >> 2) & 1;
+    L.multiGrid = (combo >> 3) & 1;
+    L.iblank = (combo >> 4) & 1;
+    const int nb = L.multiGrid ? 2 : 1, blk = nb - 1;
+    pvGrid *g0 = makeGrid(3, 6, 2, combo + 100, L.iblank), *g1 = makeGrid(5, 4, 6, combo, L.iblank);
+    pvSolution *s0 = makeSol(3, 6, 2, combo + 7), *s1 = makeSol(5, 4, 6, combo + 1);
+    const pvGrid *gb[2] = {nb == 1 ? g1 : g0, g1};
+    const pvSolution *sb[2] = {nb == 1 ? s1 : s0, s1};
+    pvPlot3dLayout LQ = L;
+    LQ.iblank = 0;
+    assert_int_equal(pvPlot3dWriteGrids(tmpPath("sl.xyz"), gb, nb, &L), PV_OK);
+    assert_int_equal(pvPlot3dWriteSolutions(tmpPath("sl.q"), sb, nb, &LQ), PV_OK);
+    pvGrid *whole = NULL;
+    pvSolution *wq = NULL;
+    assert_int_equal(pvPlot3dReadGrid(tmpPath("sl.xyz"), blk, &whole, NULL), PV_OK);
+    assert_int_equal(pvPlot3dReadSolution(tmpPath("sl.q"), blk, &wq, NULL), PV_OK);
+    const size_t layer = (size_t)whole->ni * whole->nj, n = layer * whole->nk;
+    for (int k0 = 0; k0 < whole->nk - 1; k0++)
+      for (int k1 = k0 + 1; k1 < whole->nk; k1++) {
+        pvGrid *r = NULL;
+        pvSolution *rq = NULL;
+        int rc = pvPlot3dReadGridSlab(tmpPath("sl.xyz"), blk, k0, k1, &r, NULL);
+        if (rc) fprintf(stderr, "combo %d slab %d..%d: %s\n", combo, k0, k1, pvErrMsg());
+        assert_int_equal(rc, PV_OK);
+        assert_int_equal(pvPlot3dReadSolutionSlab(tmpPath("sl.q"), blk, k0, k1, &rq, NULL), PV_OK);
+        const size_t ns = layer * (size_t)(k1 - k0 + 1);
+        assert_int_equal(r->nk, k1 - k0 + 1);
+        assert_memory_equal(r->origin, whole->origin, sizeof r->origin);
+        assert_memory_equal(r->xyz, whole->xyz + 3 * layer * k0, 3 * ns * sizeof(float));
+        if (L.iblank) assert_memory_equal(r->iblank, whole->iblank + layer * k0, ns * sizeof(int));
+        for (int v = 0; v < 5; v++)
+          assert_memory_equal(rq->q + v * ns, wq->q + v * n + layer * k0, ns * sizeof(float));
+        pvGridNix(r);
+        pvSolutionNix(rq);
+      }
+    pvGrid *r = NULL;
+    assert_int_equal(pvPlot3dReadGridSlab(tmpPath("sl.xyz"), blk, 2, 2, &r, NULL), PV_EUSAGE);
+    assert_non_null(strstr(pvErrMsg(), "slab of points k = 2 to 2"));
+    assert_int_equal(pvPlot3dReadGridSlab(tmpPath("sl.xyz"), blk, 0, whole->nk, &r, NULL), PV_EUSAGE);
+    assert_non_null(strstr(pvErrMsg(), "expected 0 <= k0 < k1"));
+    assert_null(r);
+    pvGridNix(whole);
+    pvSolutionNix(wq);
+    pvGridNix(g0); pvGridNix(g1); pvSolutionNix(s0); pvSolutionNix(s1);
+  }
+}
+
 static void test_block_picking(void **state) {
   pvPlot3dLayout L = {0};
   pvGrid *g[3], *r = NULL;
@@ -649,6 +705,7 @@ int main(void) {
       cmocka_unit_test(test_nonfinite_values_read_with_warning),
       cmocka_unit_test(test_mutations_never_crash),
       cmocka_unit_test(test_write_refuses_bad_input),
+      cmocka_unit_test(test_slab_reads_all_layouts),
       cmocka_unit_test(test_real_bluntfin),
       cmocka_unit_test(test_real_truncated),
   };
