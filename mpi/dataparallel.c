@@ -92,8 +92,6 @@ static void *grow(void *p, size_t n, size_t sz, const char *what) {
   return q;
 }
 
-static void waitOr(MPI_Request *q, double timeout, const char *what) { pvmWait(1, q, timeout, what); }
-
 /* The first cell of slab r of N over ck cells. */
 static int slabK0(long r, long N, long ck) { return (int)(r * ck / N); }
 
@@ -193,23 +191,23 @@ static void itemBuffer(pvhScene *s, const dataHeader *h, const pvSlab *slab, int
   long pair[2] = {n, skipped};
   MPI_Request q;
   pvmCheck(MPI_Iallgather(pair, 2, MPI_LONG, counts, 2, MPI_LONG, MPI_COMM_WORLD, &q), "gathering the boundary faces");
-  waitOr(&q, timeout, "gathering the boundary faces");
+  pvmWait(1, &q, timeout, "gathering the boundary faces");
   long total = 0, skippedAll = 0;
-  int *rc_ = pvMalloc((size_t)nranks, sizeof(int), "face counts"), *displ = pvMalloc((size_t)nranks, sizeof(int), "face counts");
-  if (!rc_ || !displ) pvmDie(PV_ERESOURCE, "%s", pvErrMsg());
+  int *faceBytes = pvMalloc((size_t)nranks, sizeof(int), "face counts"), *displ = pvMalloc((size_t)nranks, sizeof(int), "face counts");
+  if (!faceBytes || !displ) pvmDie(PV_ERESOURCE, "%s", pvErrMsg());
   for (int r = 0; r < nranks; r++) {
     if ((double)(total + counts[2 * r]) * fb > 2147483647.0)
       pvmDie(PV_ERESOURCE, "boundary faces: %ld of %zu bytes, more than one MPI message holds", total + counts[2 * r], fb);
-    rc_[r] = (int)(counts[2 * r] * (long)fb);
+    faceBytes[r] = (int)(counts[2 * r] * (long)fb);
     displ[r] = (int)(total * (long)fb);
     total += counts[2 * r];
     skippedAll += counts[2 * r + 1];
   }
   char *all = pvMalloc((size_t)(total ? total : 1), fb, "boundary faces");
   if (!all) pvmDie(PV_ERESOURCE, "%s", pvErrMsg());
-  pvmCheck(MPI_Iallgatherv(mine, (int)(n * (long)fb), MPI_BYTE, all, rc_, displ, MPI_BYTE, MPI_COMM_WORLD, &q),
+  pvmCheck(MPI_Iallgatherv(mine, (int)(n * (long)fb), MPI_BYTE, all, faceBytes, displ, MPI_BYTE, MPI_COMM_WORLD, &q),
            "gathering the boundary faces");
-  waitOr(&q, timeout, "gathering the boundary faces");
+  pvmWait(1, &q, timeout, "gathering the boundary faces");
   /* every rank's faces to every other rank */
   *bytes += total * (long)fb * (nranks - 1);
   *faces = total;
@@ -217,7 +215,7 @@ static void itemBuffer(pvhScene *s, const dataHeader *h, const pvSlab *slab, int
   size_t cells = (size_t)(h->dims[0] - 1) * (h->dims[1] - 1) * (h->dims[2] - 1);
   if ((rc = pvItemBufferOfFaces(all, total, skippedAll, cells, &s->cam, &s->ib))) pvmDie(rc, "%s", pvErrMsg());
   free(all);
-  free(rc_);
+  free(faceBytes);
   free(displ);
   free(counts);
   s->sc.ib = s->ib;
@@ -259,7 +257,7 @@ int pvmRenderData(int argc, char **argv, double timeout, int nranks) {
   {
     MPI_Request q;
     pvmCheck(MPI_Ibcast(&h, (int)sizeof h, MPI_BYTE, 0, MPI_COMM_WORLD, &q), "broadcasting the settings");
-    waitOr(&q, timeout, "broadcasting the settings");
+    pvmWait(1, &q, timeout, "broadcasting the settings");
   }
   if (h.status) return h.status < 0 || rank != 0 ? PV_OK : h.status;
   timeout = h.timeout;
