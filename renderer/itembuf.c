@@ -38,7 +38,18 @@ typedef struct {
   uint32_t cell;
   uint8_t face;
   int8_t hand;           /* the cell's handedness (pvFrag.hand) */
+  uint16_t block;        /* its block (multi-block scenes) */
 } bface;
+
+/* The faces of one block to draw: its grid, face planes, face model
+   (watertight walks) and, in a multi-block scene, its links (the faces
+   shared with another block are not drawn). */
+typedef struct {
+  const pvGrid *g;
+  const pvFacePlanes *fp;
+  const pvFaceModel *fm;
+  const pvMbBlock *mbb;
+} ibSource;
 
 static int edgeTopLeft(double dx, double dy) { return dy < 0 || (dy == 0 && dx > 0); }
 
@@ -105,15 +116,17 @@ static int fragCmp(const void *pa, const void *pb) {
   const pvFrag *a = pa, *b = pb;
   if (a->t != b->t) return a->t < b->t ? -1 : 1;
   if (a->cell != b->cell) return a->cell < b->cell ? -1 : 1;
-  return (int)a->face - (int)b->face;
+  if (a->face != b->face) return (int)a->face - (int)b->face;
+  return (int)a->block - (int)b->block;
 }
 
 /* Collect the boundary faces, projected. */
-static long collectFaces(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm, const pvCamera *cam,
-                         bface *out, long *skipped) {
+static long collectFaces(const ibSource *src, int blk, const pvCamera *cam, bface *out, long *skipped) {
+  const pvGrid *g = src->g;
+  const pvFacePlanes *fp = src->fp;
+  const pvFaceModel *fm = src->fm;
   int ci = g->ni - 1, cj = g->nj - 1, ck = g->nk - 1;
   long n = 0;
-  *skipped = 0;
   for (int face = 0; face < 6; face++) {
     int a0 = face / 2; /* the index direction fixed on this side */
     int lo[3] = {0, 0, 0}, hi[3] = {ci, cj, ck};
@@ -125,6 +138,7 @@ static long collectFaces(const pvGrid *g, const pvFacePlanes *fp, const pvFaceMo
           size_t v[4];
           double P[4][3], cc[3] = {0, 0, 0}, fc[3] = {0, 0, 0};
           int bad = 0, fam;
+          if (src->mbb && pvMultiBlockLink(src->mbb, i, j, k, face)->block >= 0) continue; /* shared */
           pvFaceVertices(g, i, j, k, face, v);
           for (int q = 0; q < 4; q++) {
             double depth;
@@ -165,6 +179,7 @@ static long collectFaces(const pvGrid *g, const pvFacePlanes *fp, const pvFaceMo
           }
           bf->cell = (uint32_t)PV_CIDX(g, i, j, k);
           bf->face = (uint8_t)face;
+          bf->block = (uint16_t)blk;
           n++;
         }
   }
@@ -172,25 +187,29 @@ static long collectFaces(const pvGrid *g, const pvFacePlanes *fp, const pvFaceMo
 }
 
 /* The item buffer of stratum s of n x n (n = 1: the pixel centres). */
-static int build(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm, const pvCamera *cam, int n, int s,
-                 pvItemBuffer **out) {
+static int build(const ibSource *src, int nsrc, const pvCamera *cam, int n, int s, pvItemBuffer **out) {
   int W = cam->width, H = cam->height;
-  int ci = g->ni - 1, cj = g->nj - 1, ck = g->nk - 1;
-  long maxFaces = 2L * ((long)cj * ck + (long)ci * ck + (long)ci * cj);
+  const int fm = src[0].fm != NULL;
+  long maxFaces = 0;
   pvItemBuffer *ib = NULL;
   bface *bf = NULL;
-  long nb, skipped;
+  long nb = 0, skipped = 0;
   int rc = PV_ERESOURCE;
 
-  if (pvGridCells(g) >= 0xffffffffu)
-    return pvErrSet(PV_ERESOURCE, "grid has %zu cells: the item buffer holds at most 2^32-1", pvGridCells(g));
-  bf = pvMalloc((size_t)maxFaces, sizeof *bf, "item buffer faces");
+  for (int b = 0; b < nsrc; b++) {
+    const pvGrid *g = src[b].g;
+    const long ci = g->ni - 1, cj = g->nj - 1, ck = g->nk - 1;
+    if (pvGridCells(g) >= 0xffffffffu)
+      return pvErrSet(PV_ERESOURCE, "grid has %zu cells: the item buffer holds at most 2^32-1", pvGridCells(g));
+    maxFaces += 2L * (cj * ck + ci * ck + ci * cj);
+  }
+  bf = pvMalloc((size_t)(maxFaces ? maxFaces : 1), sizeof *bf, "item buffer faces");
   ib = pvCalloc(1, sizeof *ib, "item buffer");
   if (!bf || !ib) goto fail;
   ib->width = W; ib->height = H;
   ib->start = pvCalloc((size_t)W * H + 1, sizeof(uint32_t), "item buffer");
   if (!ib->start) goto fail;
-  nb = collectFaces(g, fp, fm, cam, bf, &skipped);
+  for (int b = 0; b < nsrc; b++) nb += collectFaces(&src[b], b, cam, bf + nb, &skipped);
   ib->skippedFaces = skipped;
 
   /* two passes over the faces: count, then fill */
@@ -250,7 +269,7 @@ static int build(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm,
           else
             for (int e = 0; e < nt; e++) {
               pvFrag *fr = &ib->frag[cursor[p]++];
-              fr->t = t[e]; fr->cell = b->cell; fr->face = b->face; fr->hand = b->hand;
+              fr->t = t[e]; fr->cell = b->cell; fr->face = b->face; fr->hand = b->hand; fr->block = b->block;
             }
         }
     }
@@ -268,7 +287,9 @@ static int build(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm,
         const pvFrag *fr = &ib->frag[q];
         int dup = 0;
         for (size_t r = ib->start[p]; r < w; r++)
-          if (ib->frag[r].cell == fr->cell && ib->frag[r].face == fr->face && ib->frag[r].t == fr->t) dup = 1;
+          if (ib->frag[r].cell == fr->cell && ib->frag[r].face == fr->face && ib->frag[r].t == fr->t &&
+              ib->frag[r].block == fr->block)
+            dup = 1;
         if (!dup) ib->frag[w++] = *fr;
       }
     }
@@ -285,21 +306,43 @@ fail:
 }
 
 int pvItemBufferNew(const pvGrid *g, const pvFacePlanes *fp, const pvCamera *cam, pvItemBuffer **out) {
-  return build(g, fp, NULL, cam, 1, 0, out);
+  const ibSource src = {g, fp, NULL, NULL};
+  return build(&src, 1, cam, 1, 0, out);
 }
 
 int pvItemBufferBuild(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm, const pvCamera *cam, int n,
                       int s, pvItemBuffer **out) {
   if (n < 1 || s < 0 || s >= n * n)
     return pvErrSet(PV_EINTERNAL, "item buffer: stratum %d of %d x %d does not exist", s, n, n);
-  return build(g, fp, fm, cam, n, s, out);
+  const ibSource src = {g, fp, fm, NULL};
+  return build(&src, 1, cam, n, s, out);
+}
+
+int pvItemBufferBuildBlocks(const pvMultiBlock *mb, int watertight, const pvCamera *cam, int n, int s,
+                            pvItemBuffer **out) {
+  if (n < 1 || s < 0 || s >= n * n)
+    return pvErrSet(PV_EINTERNAL, "item buffer: stratum %d of %d x %d does not exist", s, n, n);
+  ibSource *src = pvMalloc((size_t)mb->nb, sizeof *src, "item buffer blocks");
+  if (!src) return PV_ERESOURCE;
+  for (int b = 0; b < mb->nb; b++) {
+    const pvMbBlock *B = &mb->blk[b];
+    src[b].g = B->grid; src[b].fp = B->planes; src[b].fm = watertight ? B->model : NULL; src[b].mbb = B;
+    if (watertight && !B->model) {
+      free(src);
+      return pvErrSet(PV_EINTERNAL, "item buffer: block %s has no face model for the watertight walk", B->name);
+    }
+  }
+  int rc = build(src, mb->nb, cam, n, s, out);
+  free(src);
+  return rc;
 }
 
 int pvItemBufferNewStratum(const pvGrid *g, const pvFacePlanes *fp, const pvCamera *cam, int n, int s,
                            pvItemBuffer **out) {
   if (n < 1 || s < 0 || s >= n * n)
     return pvErrSet(PV_EINTERNAL, "item buffer: stratum %d of %d x %d does not exist", s, n, n);
-  return build(g, fp, NULL, cam, n, s, out);
+  const ibSource src = {g, fp, NULL, NULL};
+  return build(&src, 1, cam, n, s, out);
 }
 
 void pvItemBufferNix(pvItemBuffer *ib) {

@@ -126,6 +126,10 @@
    file, and the longest block or array name kept. */
 #define PV_MAX_BLOCKS       4096
 #define PV_NAME_MAX         64
+/* Multi-block scenes (multiblock.c): the overlap test of two blocks tests
+   at most about this many (point, face) pairs, taking every n-th surface
+   cell of one when there are more; 65535 blocks is what pvFrag.block holds. */
+#define PV_OVERLAP_BUDGET   4e7
 /* VTK XML: the uncompressed size of one zlib block written (VTK's
    vtkZLibDataCompressor default), the longest XML head read before the
    appended data, and the most data arrays of one piece. */

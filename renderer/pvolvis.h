@@ -418,6 +418,7 @@ typedef struct {
   int8_t hand;    /* +1 if that cell is right-handed ((di x dj) . dk > 0,
                      by the side its centroid lies on), -1 if left: the
                      walk's outward orientation of the face planes */
+  uint16_t block; /* the block of a multi-block scene (multiblock.c); 0 */
 } pvFrag;
 
 /* The item buffer: for each pixel, every boundary face the ray enters the
@@ -449,6 +450,14 @@ int pvItemBufferNewStratum(const pvGrid *g, const pvFacePlanes *fp,
 int pvItemBufferBuild(const pvGrid *g, const pvFacePlanes *fp,
                       const pvFaceModel *fm, const pvCamera *cam, int n,
                       int s, pvItemBuffer **out);
+
+/* The item buffer of a multi-block scene (multiblock.c): the boundary
+   faces of every block but those shared with another block (a face the
+   walk crosses from one block into the next), each fragment naming its
+   block; watertight: with each block's face model (pvMultiBlockModels). */
+struct pvMultiBlock;
+int pvItemBufferBuildBlocks(const struct pvMultiBlock *mb, int watertight, const pvCamera *cam, int n, int s,
+                            pvItemBuffer **out);
 
 /* ------------------------------------------------------------- transfer.c */
 
@@ -608,6 +617,11 @@ typedef struct {
      runs: once it reads non-zero, the scanlines not yet dealt are left
      unrendered (the caller, who set it, discards the image) */
   const int *cancel;
+  /* NULL, or the blocks of a multi-block scene (multiblock.c): grid,
+     field, planes, cellBlank, model and planesD above are then block 0's,
+     and the item buffers (built by pvItemBufferBuildBlocks) name each
+     fragment's block */
+  const struct pvMultiBlock *mb;
 } pvScene;
 
 /* One face crossing of a walk, recorded on request. */
@@ -617,6 +631,7 @@ typedef struct {
                      grid): the cell entered; any other: the cell being
                      left, so the cells visited are the recorded cells */
   uint8_t face;   /* the face of `cell` crossed (entry face, or exit face) */
+  uint16_t block; /* the block of `cell` (multi-block scenes; else 0) */
   float value;    /* data interpolated on the face */
 } pvCrossing;
 
@@ -781,6 +796,59 @@ int pvPngWriteRGB8(const char *path, int width, int height,
 int pvImageEncodePNG(const pvImage *im, unsigned char **png, size_t *n);
 int pvPngEncodeRGB8(int width, int height, const uint8_t *rgb,
                     unsigned char **png, size_t *n);
+
+/* ----------------------------------------------------------- multiblock.c */
+
+/* Where a ray that leaves a block through one of its boundary faces goes
+   on: the cell and face of another block made of the same four points
+   (abutting, point-matched blocks), or block -1: no such face (the ray
+   leaves the domain there; the item buffer's next fragment takes it on). */
+typedef struct {
+  int32_t block;
+  uint32_t cell;
+  uint8_t face;
+  int8_t hand;   /* that cell's handedness by the item buffer's rule (its
+                    centroid's side of the face); the watertight walk takes
+                    its block's face model's */
+} pvLink;
+
+/* One block of a multi-block scene: its pieces (the caller's) and the
+   link of every boundary face, side by side: side 0, 1 (i faces) index
+   j + (nj-1) k, side 2, 3: i + (ni-1) k, side 4, 5: i + (ni-1) j. */
+typedef struct {
+  const pvGrid *grid;
+  const pvField *field;
+  const pvFacePlanes *planes;
+  const uint8_t *cellBlank;     /* NULL, or 1 per blanked cell */
+  const pvFaceModel *model;     /* watertight walks (set by the caller) */
+  const pvFacePlanesD *planesD; /* plane-double walks (set by the caller) */
+  pvLink *link[6];
+  char name[PV_NAME_MAX];
+} pvMbBlock;
+
+/* The blocks of a scene, shared read-only by every thread (pvScene.mb). */
+typedef struct pvMultiBlock {
+  int nb;
+  pvMbBlock *blk;
+  long faces;   /* boundary faces of every block */
+  long shared;  /* faces shared by two blocks, each counted once */
+} pvMultiBlock;
+
+/* The multi-block scene of nb blocks (pieces kept by the caller; names
+   for messages): every boundary face matched with the one of another
+   block made of the same four points (bitwise), the blocks' origins
+   checked equal.  PV_EFORMAT if two blocks overlap (overset grids): the
+   message names them. */
+int pvMultiBlockNew(int nb, const pvGrid *const *g, const pvField *const *f, const pvFacePlanes *const *fp,
+                    const uint8_t *const *blank, const char *const *names, pvMultiBlock **out);
+void pvMultiBlockNix(pvMultiBlock *mb);
+/* Whether blocks a and b overlap: a centroid of a cell of one, next to
+   the surface of its unblanked cells, lies inside the other's unblanked
+   cells (ray parity against that surface, by the watertight test).
+   Returns 1 and the cell found, or 0. */
+int pvMultiBlockOverlap(const pvMultiBlock *mb, int a, int b, size_t *cell);
+/* The link of face `face` of cell (i,j,k) of block B (a boundary face). */
+const pvLink *pvMultiBlockLink(const pvMbBlock *B, int i, int j, int k, int face);
 
 /* ----------------------------------------------------------- scenecheck.c */
 

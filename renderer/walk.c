@@ -79,36 +79,60 @@ double pvFaceInterp(const pvGrid *g, const pvField *f, int i, int j, int k, int 
 static const uint8_t pvOtherFaces[6][5] = {
     {1, 2, 3, 4, 5}, {0, 2, 3, 4, 5}, {0, 1, 3, 4, 5}, {0, 1, 2, 4, 5}, {0, 1, 2, 3, 5}, {0, 1, 2, 3, 4}};
 
-void pvWalkPixel(const pvScene *sc, int x, int y, pvRay *ray, pvCrossing *rec, long cap, long *nrec) {
-  const pvGrid *g = sc->grid;
+/* What the walk needs of the grid it is in: its data and the changes of
+   the cell index, the first point's index and each face family's plane
+   index on stepping across each face. */
+typedef struct {
+  const pvGrid *g;
+  const float *fv;
+  const uint8_t *blank;
+  const pvFacePlanes *planes;
+  int ci, cj, ck;
+  ptrdiff_t dCell[6], dPt[6], dPl[6][3];
+} walkGrid;
+
+PV_INLINE void walkGridSet(walkGrid *w, const pvGrid *g, const pvField *f, const uint8_t *blank,
+                           const pvFacePlanes *planes) {
+  w->g = g; w->fv = f->v; w->blank = blank; w->planes = planes;
+  w->ci = g->ni - 1; w->cj = g->nj - 1; w->ck = g->nk - 1;
+  const ptrdiff_t fni = planes->ni, fnj = planes->nj, ni = g->ni, nj = g->nj;
+  const ptrdiff_t dC[3] = {1, w->ci, (ptrdiff_t)w->ci * w->cj}, dP[3] = {1, ni, ni * nj};
+  const ptrdiff_t dF[3][3] = {{1, 1, 1}, {fni, fni - 1, fni - 1}, {fni * (fnj - 1), (fni - 1) * fnj, (fni - 1) * (fnj - 1)}};
+  for (int f = 0; f < 6; f++) {
+    const ptrdiff_t sg = f & 1 ? 1 : -1;
+    w->dCell[f] = sg * dC[f >> 1];
+    w->dPt[f] = sg * dP[f >> 1];
+    for (int m = 0; m < 3; m++) w->dPl[f][m] = sg * dF[f >> 1][m];
+  }
+}
+
+PV_INLINE void walkGridBlock(walkGrid *w, const pvMultiBlock *mb, int b) {
+  const pvMbBlock *B = &mb->blk[b];
+  walkGridSet(w, B->grid, B->field, B->cellBlank, B->planes);
+}
+
+/* The walk of one pixel, specialised by multi: 0 the one grid of the
+   scene, 1 its blocks (pvScene.mb), where leaving a block through a face
+   it shares with another walks on in that one. */
+PV_INLINE void walkPixelT(const pvScene *sc, int x, int y, pvRay *ray, pvCrossing *rec, long cap, long *nrec,
+                          const int multi) {
   const pvItemBuffer *ib = sc->ib;
   const pvTransfer *tf = sc->tf;
-  const float *fv = sc->field->v;
-  const uint8_t *blank = sc->cellBlank;
-  const int ci = g->ni - 1, cj = g->nj - 1, ck = g->nk - 1;
+  const pvMultiBlock *mb = multi ? sc->mb : NULL;
+  walkGrid G;
   const size_t p = (size_t)y * ib->width + x;
   uint32_t q = ib->start[p];
   const uint32_t qe = ib->start[p + 1];
   const int equal = sc->weighting == PV_WEIGHT_EQUAL;
   const double invUnit = 1.0 / sc->unit;
-  /* the change of the cell index, the first point's index and each face
-     family's plane index on stepping across each face */
-  const ptrdiff_t fni = sc->planes->ni, fnj = sc->planes->nj, ni = g->ni, nj = g->nj;
-  const ptrdiff_t dC[3] = {1, ci, (ptrdiff_t)ci * cj}, dP[3] = {1, ni, ni * nj};
-  const ptrdiff_t dF[3][3] = {{1, 1, 1}, {fni, fni - 1, fni - 1}, {fni * (fnj - 1), (fni - 1) * fnj, (fni - 1) * (fnj - 1)}};
-  ptrdiff_t dCell[6], dPt[6], dPl[6][3];
-  for (int f = 0; f < 6; f++) {
-    const ptrdiff_t sg = f & 1 ? 1 : -1;
-    dCell[f] = sg * dC[f >> 1];
-    dPt[f] = sg * dP[f >> 1];
-    for (int m = 0; m < 3; m++) dPl[f][m] = sg * dF[f >> 1][m];
-  }
   double dir[3], T = 1, tDone = -HUGE_VAL;
   long nr = 0, steps = 0, walls = 0, tests = 0;
+  int blk = 0;
 
   memset(ray, 0, sizeof *ray);
   if (nrec) *nrec = 0;
   if (q == qe) return;
+  if (!multi) walkGridSet(&G, sc->grid, sc->field, sc->cellBlank, sc->planes);
   ray->covered = 1;
   pvCameraRay(sc->cam, x + 0.5, y + 0.5, dir);
   const double e0 = sc->cam->eye[0], e1 = sc->cam->eye[1], e2 = sc->cam->eye[2];
@@ -117,23 +141,24 @@ void pvWalkPixel(const pvScene *sc, int x, int y, pvRay *ray, pvCrossing *rec, l
   for (; q < qe; q++) {
     const pvFrag *fr = &ib->frag[q];
     if (fr->t < tDone - PV_REENTRY_TOL * fabs(tDone)) continue; /* already behind the walk */
+    if (multi) walkGridBlock(&G, mb, blk = fr->block);
     int i, j, k, fe = fr->face;
     size_t cell = fr->cell;
     double tPrev = fr->t, X[3];
     const pvPlane *pl[6];
     /* the outward sign of each face's plane normal in this grid's
        handedness (the entry cell's, from the item buffer) */
-    const double h = fr->hand < 0 ? -1.0 : 1.0;
-    const double so[6] = {-h, h, h, -h, -h, h};
-    pvGridCellIJK(g, cell, &i, &j, &k);
-    size_t p0 = PV_PIDX(g, i, j, k);
-    cellPlanes(sc->planes, i, j, k, pl);
+    double h = fr->hand < 0 ? -1.0 : 1.0;
+    double so[6] = {-h, h, h, -h, -h, h};
+    pvGridCellIJK(G.g, cell, &i, &j, &k);
+    size_t p0 = PV_PIDX(G.g, i, j, k);
+    cellPlanes(G.planes, i, j, k, pl);
     ray->entries++;
     X[0] = e0 + tPrev * d0; X[1] = e1 + tPrev * d1; X[2] = e2 + tPrev * d2;
-    double v = faceValue(g, fv, p0, fe, pl[fe]->n, X);
+    double v = faceValue(G.g, G.fv, p0, fe, pl[fe]->n, X);
     walls++;
-    if (rec && nr < cap) { rec[nr].t = tPrev; rec[nr].cell = (uint32_t)cell; rec[nr].face = (uint8_t)fe; rec[nr].value = (float)v; nr++; }
-    if (equal && !(blank && blank[cell])) composite(tf, ray, &T, v, 1.0);
+    if (rec && nr < cap) { rec[nr].t = tPrev; rec[nr].cell = (uint32_t)cell; rec[nr].face = (uint8_t)fe; rec[nr].block = (uint16_t)blk; rec[nr].value = (float)v; nr++; }
+    if (equal && !(G.blank && G.blank[cell])) composite(tf, ray, &T, v, 1.0);
 
     for (;;) {
       if (++steps > sc->stepBound) { ray->stuck = 1; ray->lost = 1; goto done; }
@@ -153,30 +178,47 @@ void pvWalkPixel(const pvScene *sc, int x, int y, pvRay *ray, pvCrossing *rec, l
       if (bf < 0) { ray->lost = 1; tDone = tPrev; break; }
       if (best < tPrev) best = tPrev; /* the ray was already past that face: step over it */
       X[0] = e0 + best * d0; X[1] = e1 + best * d1; X[2] = e2 + best * d2;
-      v = faceValue(g, fv, p0, bf, pl[bf]->n, X);
+      v = faceValue(G.g, G.fv, p0, bf, pl[bf]->n, X);
       walls++;
-      if (!(blank && blank[cell])) composite(tf, ray, &T, v, equal ? 1.0 : (best - tPrev) * invUnit);
-      if (rec && nr < cap) { rec[nr].t = best; rec[nr].cell = (uint32_t)cell; rec[nr].face = (uint8_t)bf; rec[nr].value = (float)v; nr++; }
+      if (!(G.blank && G.blank[cell])) composite(tf, ray, &T, v, equal ? 1.0 : (best - tPrev) * invUnit);
+      if (rec && nr < cap) { rec[nr].t = best; rec[nr].cell = (uint32_t)cell; rec[nr].face = (uint8_t)bf; rec[nr].block = (uint16_t)blk; rec[nr].value = (float)v; nr++; }
       tPrev = best;
       /* step into the neighbour, or leave the grid */
       int leave = 0;
       switch (bf) {
       case 0: if (i == 0) leave = 1; else i--; break;
-      case 1: if (i == ci - 1) leave = 1; else i++; break;
+      case 1: if (i == G.ci - 1) leave = 1; else i++; break;
       case 2: if (j == 0) leave = 1; else j--; break;
-      case 3: if (j == cj - 1) leave = 1; else j++; break;
+      case 3: if (j == G.cj - 1) leave = 1; else j++; break;
       case 4: if (k == 0) leave = 1; else k--; break;
-      default: if (k == ck - 1) leave = 1; else k++; break;
+      default: if (k == G.ck - 1) leave = 1; else k++; break;
       }
-      if (leave) { tDone = tPrev; break; }
+      if (leave) {
+        const pvLink *ln;
+        if (multi && (ln = pvMultiBlockLink(&mb->blk[blk], i, j, k, bf))->block >= 0) {
+          /* a face shared with another block: the same face of its cell
+             ln->cell, entered at the same t (one wall, counted above) */
+          walkGridBlock(&G, mb, blk = ln->block);
+          cell = ln->cell;
+          fe = ln->face;
+          h = ln->hand < 0 ? -1.0 : 1.0;
+          so[0] = -h; so[1] = h; so[2] = h; so[3] = -h; so[4] = -h; so[5] = h;
+          pvGridCellIJK(G.g, cell, &i, &j, &k);
+          p0 = PV_PIDX(G.g, i, j, k);
+          cellPlanes(G.planes, i, j, k, pl);
+          continue;
+        }
+        tDone = tPrev;
+        break;
+      }
       /* the neighbour's cell and point indices and face planes by their
          change across face bf (the same indices as from (i, j, k)) */
       fe = bf ^ 1;
-      cell += dCell[bf];
-      p0 += dPt[bf];
-      pl[0] += dPl[bf][0]; pl[1] += dPl[bf][0];
-      pl[2] += dPl[bf][1]; pl[3] += dPl[bf][1];
-      pl[4] += dPl[bf][2]; pl[5] += dPl[bf][2];
+      cell += G.dCell[bf];
+      p0 += G.dPt[bf];
+      pl[0] += G.dPl[bf][0]; pl[1] += G.dPl[bf][0];
+      pl[2] += G.dPl[bf][1]; pl[3] += G.dPl[bf][1];
+      pl[4] += G.dPl[bf][2]; pl[5] += G.dPl[bf][2];
     }
   }
 done:
@@ -184,4 +226,9 @@ done:
   ray->tests = tests;
   ray->alpha = 1 - T;
   if (nrec) *nrec = nr;
+}
+
+void pvWalkPixel(const pvScene *sc, int x, int y, pvRay *ray, pvCrossing *rec, long cap, long *nrec) {
+  if (sc->mb) walkPixelT(sc, x, y, ray, rec, cap, nrec, 1);
+  else walkPixelT(sc, x, y, ray, rec, cap, nrec, 0);
 }

@@ -94,6 +94,11 @@ typedef struct {
   const float *fv;
   const pvTransfer *tf;
   const uint8_t *blank;
+  const pvFacePlanes *planes;   /* the grid's (the block's, multi-block) */
+  const pvFacePlanesD *planesD;
+  const pvFaceModel *model;
+  const pvMultiBlock *mb;       /* NULL, or the scene's blocks */
+  int blk;                      /* the block walked */
   pvRay *ray;
   double E[3], D[3];
   pvRayFrame rf;
@@ -390,7 +395,6 @@ typedef struct {
 
 PV_INLINE void wtFace(walker *w, const wcell *c, const double so[6], int f, int fe, double tPrev, const size_t idx[6],
                       wtCand *k) {
-  const pvScene *sc = w->sc;
   const float *xyz = w->g->xyz;
   const uint8_t *fc = pvWtFaceCorner[f];
   const int sac = wtSideMemo(w, fc[0], fc[2]);
@@ -407,8 +411,8 @@ PV_INLINE void wtFace(walker *w, const wcell *c, const double so[6], int f, int 
     const double za = w->cz[q0], zb = w->cz[q1], zc = w->cz[q2];
     const double lo = za < zb ? (za < zc ? za : zc) : (zb < zc ? zb : zc);
     const double hi = za > zb ? (za > zc ? za : zc) : (zb > zc ? zb : zc);
-    const int tri = sc->model->tri[f >> 1][idx[f]];
-    const pvPlane *pl = sc->planes->fam[f >> 1] + idx[f];
+    const int tri = w->model->tri[f >> 1][idx[f]];
+    const pvPlane *pl = w->planes->fam[f >> 1] + idx[f];
     const float *a = xyz + 3 * (c->p0 + w->corner[fc[0]]), *b = xyz + 3 * (c->p0 + w->corner[fc[1]]);
     const float *cc = xyz + 3 * (c->p0 + w->corner[fc[2]]), *d = xyz + 3 * (c->p0 + w->corner[fc[3]]);
     double th = pvWtSettle(pvWtFaceT(tri, pl, w->E, w->D, a, b, cc, d, t), lo, hi, tPrev);
@@ -455,7 +459,6 @@ PV_INLINE void wtCorners(walker *w, const wcell *c, int need) {
 static const uint8_t wtFaceMask[6] = {0x55, 0xaa, 0x33, 0xcc, 0x0f, 0xf0};
 
 PV_INLINE int wtExit(walker *w, const wcell *c, const double so[6], int fe, double tPrev, double *tOut) {
-  const pvScene *sc = w->sc;
   size_t idx[6];
   wtCand k;
   k.best = HUGE_VAL; k.behind = -HUGE_VAL; k.ef = -HUGE_VAL;
@@ -478,20 +481,20 @@ PV_INLINE int wtExit(walker *w, const wcell *c, const double so[6], int fe, doub
     w->cvalid = 0;
   }
   memset(w->sd, 2, sizeof w->sd);
-  cellFaceIdx((size_t)sc->planes->ni, (size_t)sc->planes->nj, c->i, c->j, c->k, idx);
+  cellFaceIdx((size_t)w->planes->ni, (size_t)w->planes->nj, c->i, c->j, c->k, idx);
   /* where every face is its face plane, the paper's rule (the nearest
      plane the ray goes out through) names the likely exit: if that face's
      exact test agrees, the ray leaves there (a cell of planar faces is
      left through one face only, unless it is not convex, when the full
      search below decides) */
   int planar = 1;
-  for (int f = 0; f < 6 && planar; f++) planar = !sc->model->tri[f >> 1][idx[f]];
+  for (int f = 0; f < 6 && planar; f++) planar = !w->model->tri[f >> 1][idx[f]];
   if (planar) {
     double bt = HUGE_VAL;
     int g = -1;
     for (int f = 0; f < 6; f++) {
       if (f == fe) continue;
-      const pvPlane *P = sc->planes->fam[f >> 1] + idx[f];
+      const pvPlane *P = w->planes->fam[f >> 1] + idx[f];
       const double nd = (double)P->n[0] * w->D[0] + (double)P->n[1] * w->D[1] + (double)P->n[2] * w->D[2];
       const double t = (P->d - ((double)P->n[0] * w->E[0] + (double)P->n[1] * w->E[1] + (double)P->n[2] * w->E[2])) / nd;
       if (so[f] * nd > 0 && t < bt) { bt = t; g = f; }
@@ -523,6 +526,21 @@ found:;
   return bf;
 }
 
+/* Walk block b of the scene's blocks from now on. */
+PV_INLINE void walkerBlock(walker *w, int b) {
+  const pvMbBlock *B = &w->mb->blk[b];
+  w->blk = b;
+  w->g = B->grid;
+  w->fv = B->field->v;
+  w->blank = B->cellBlank;
+  w->planes = B->planes;
+  w->planesD = B->planesD;
+  w->model = B->model;
+  w->sj = (size_t)B->grid->ni;
+  w->sk = (size_t)B->grid->ni * B->grid->nj;
+  for (int q = 0; q < 8; q++) w->corner[q] = (size_t)(q & 1) + (q >> 1 & 1) * w->sj + (q >> 2) * w->sk;
+}
+
 /* The walk of one ray from item buffer ib's pixel p, specialised by isect
    (PLANE, PLANE_DOUBLE, PATCH) and samp. */
 PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *rec, long cap, long *nrec,
@@ -530,7 +548,7 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
   const pvScene *sc = w->sc;
   const pvGrid *g = w->g;
   const int fexp = isect == PV_ISECT_PLANE || isect == PV_ISECT_WATERTIGHT;
-  const int ci = g->ni - 1, cj = g->nj - 1, ck = g->nk - 1;
+  int ci = g->ni - 1, cj = g->nj - 1, ck = g->nk - 1;
   pvRay *ray = w->ray;
   uint32_t q = ib->start[p];
   const uint32_t qe = ib->start[p + 1];
@@ -543,6 +561,10 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
     const pvFrag *fr = &ib->frag[q];
     wcell c;
     int i, j, k, fe = fr->face;
+    if (w->mb) {
+      walkerBlock(w, fr->block);
+      g = w->g; ci = g->ni - 1; cj = g->nj - 1; ck = g->nk - 1;
+    }
     double tPrev = fr->t, u = 0.5, v = 0.5;
     w->inPl = NULL;
     w->inSlack = 0;
@@ -550,7 +572,7 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
     w->cvalid = 0;
     /* the outward sign of each face (walk.c): the entry cell's handedness */
     const double hd = fr->hand < 0 ? -1.0 : 1.0;
-    const double so[6] = {-hd, hd, hd, -hd, -hd, hd};
+    double so[6] = {-hd, hd, hd, -hd, -hd, hd};
     w->hand = fr->hand < 0 ? -1 : 1;
     pvGridCellIJK(g, fr->cell, &i, &j, &k);
     cellAt(w, &c, i, j, k);
@@ -558,17 +580,17 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
     if (isect == PV_ISECT_PLANE) {
       if (tPrev < tDone - PV_REENTRY_TOL * fabs(tDone)) continue;
       const pvPlane *pl[6];
-      cellPlanes(sc->planes, i, j, k, pl);
+      cellPlanes(w->planes, i, j, k, pl);
       uvAt(w, &c, fe, dominantAxis(pl[fe]->n), tPrev, &u, &v);
     } else if (isect == PV_ISECT_WATERTIGHT) {
       /* the item buffer's t is this model's (pvItemBufferBuild) */
       if (tPrev < tDone - PV_REENTRY_TOL * fabs(tDone)) continue;
       const pvPlane *pl[6];
-      cellPlanes(sc->planes, i, j, k, pl);
+      cellPlanes(w->planes, i, j, k, pl);
       uvAt(w, &c, fe, dominantAxis(pl[fe]->n), tPrev, &u, &v);
     } else if (isect == PV_ISECT_PLANE_DOUBLE) {
       const pvPlaneD *pd[6];
-      cellPlanesD(sc->planesD, i, j, k, pd);
+      cellPlanesD(w->planesD, i, j, k, pd);
       const pvPlaneD *P = pd[fe];
       double t = (P->d - (P->n[0] * E[0] + P->n[1] * E[1] + P->n[2] * E[2])) / (P->n[0] * D[0] + P->n[1] * D[1] + P->n[2] * D[2]);
       if (isfinite(t)) tPrev = t;
@@ -590,7 +612,7 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
       int bf = -1;
       if (isect == PV_ISECT_PLANE) {
         const pvPlane *pl[6];
-        cellPlanes(sc->planes, c.i, c.j, c.k, pl);
+        cellPlanes(w->planes, c.i, c.j, c.k, pl);
         for (int f = 0; f < 6; f++) {
           const pvPlane *P = pl[f];
           double nd = (double)P->n[0] * D[0] + (double)P->n[1] * D[1] + (double)P->n[2] * D[2];
@@ -606,12 +628,12 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
         ray->tests += 6;
         if (bf >= 0) {
           const pvPlane *pl[6];
-          cellPlanes(sc->planes, c.i, c.j, c.k, pl);
+          cellPlanes(w->planes, c.i, c.j, c.k, pl);
           uvAt(w, &c, bf, dominantAxis(pl[bf]->n), best, &bu, &bv);
         }
       } else if (isect == PV_ISECT_PLANE_DOUBLE) {
         const pvPlaneD *pd[6];
-        cellPlanesD(sc->planesD, c.i, c.j, c.k, pd);
+        cellPlanesD(w->planesD, c.i, c.j, c.k, pd);
         for (int f = 0; f < 6; f++) {
           const pvPlaneD *P = pd[f];
           double nd = P->n[0] * D[0] + P->n[1] * D[1] + P->n[2] * D[2];
@@ -652,6 +674,23 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
       default: if (nk == ck - 1) leave = 1; else nk++; break;
       }
       if (leave) {
+        const pvLink *ln;
+        if (w->mb && (ln = pvMultiBlockLink(&w->mb->blk[w->blk], c.i, c.j, c.k, bf))->block >= 0) {
+          /* a face shared with another block: the same face of its cell
+             ln->cell, entered at the same t and point (one wall, counted
+             by onExit) */
+          walkerBlock(w, ln->block);
+          g = w->g; ci = g->ni - 1; cj = g->nj - 1; ck = g->nk - 1;
+          const double hn = isect == PV_ISECT_WATERTIGHT ? w->model->hand : ln->hand < 0 ? -1.0 : 1.0;
+          so[0] = -hn; so[1] = hn; so[2] = hn; so[3] = -hn; so[4] = -hn; so[5] = hn;
+          w->hand = hn < 0 ? -1 : 1;
+          pvGridCellIJK(g, ln->cell, &ni, &nj, &nk);
+          fe = ln->face;
+          if (samp == PV_SAMPLE_TRILINEAR) faceParam(fe, bu, bv, w->pe);
+          cellAt(w, &c, ni, nj, nk);
+          w->wtShift = -1;
+          continue;
+        }
         tDone = tPrev;
         if (isect == PV_ISECT_PATCH && patchEntry(w, &c, bf, tDone, 1, &tPrev, &u, &v)) { fe = bf; goto enter; }
         break;
@@ -744,6 +783,11 @@ static void walkerInit(walker *w, const pvScene *sc, const double org[3], const 
   w->fv = sc->field->v;
   w->tf = sc->tf;
   w->blank = sc->cellBlank;
+  w->planes = sc->planes;
+  w->planesD = sc->planesD;
+  w->model = sc->model;
+  w->mb = sc->mb;
+  w->blk = 0;
   w->ray = ray;
   for (int a = 0; a < 3; a++) { w->E[a] = org[a]; w->D[a] = dir[a]; }
   if (sc->intersect == PV_ISECT_PATCH) pvRayFrameSet(&w->rf, org, dir);

@@ -1,0 +1,299 @@
+/*
+** multiblock.c -- the blocks of a multi-block scene: which boundary face of
+** one block is the same face of another (abutting, point-matched blocks:
+** the same four points, bitwise), so that a ray leaving one block there
+** walks on in the other at the same t, the face counted as one wall; and
+** the refusal of overlapping (overset) blocks, which a walk of one block at
+** a time cannot composite in depth order (REPORT, "Multi-block scenes").
+** The item buffer of the scene (itembuf.c, pvItemBufferBuildBlocks) draws
+** every boundary face that is not shared.
+*/
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "pvolvis.h"
+#include "watertight.h"
+
+/* The faces of side `face` of a grid and the link index of cell (i,j,k)'s. */
+static size_t sideCount(const pvGrid *g, int face) {
+  const size_t ci = (size_t)g->ni - 1, cj = (size_t)g->nj - 1, ck = (size_t)g->nk - 1;
+  return face < 2 ? cj * ck : face < 4 ? ci * ck : ci * cj;
+}
+
+static size_t sideIndex(const pvGrid *g, int i, int j, int k, int face) {
+  const size_t ci = (size_t)g->ni - 1, cj = (size_t)g->nj - 1;
+  return face < 2 ? (size_t)j + cj * (size_t)k : face < 4 ? (size_t)i + ci * (size_t)k : (size_t)i + ci * (size_t)j;
+}
+
+const pvLink *pvMultiBlockLink(const pvMbBlock *B, int i, int j, int k, int face) {
+  return &B->link[face][sideIndex(B->grid, i, j, k, face)];
+}
+
+/* One boundary face: its four points sorted (the key) and where it is. */
+typedef struct {
+  float key[12];
+  int block;
+  uint32_t cell;
+  uint8_t face;
+} faceRec;
+
+static int pointCmp(const void *a, const void *b) { return memcmp(a, b, 3 * sizeof(float)); }
+
+static int recCmp(const void *pa, const void *pb) {
+  const faceRec *a = pa, *b = pb;
+  int c = memcmp(a->key, b->key, sizeof a->key);
+  if (c) return c;
+  if (a->block != b->block) return a->block < b->block ? -1 : 1;
+  if (a->cell != b->cell) return a->cell < b->cell ? -1 : 1;
+  return (int)a->face - (int)b->face;
+}
+
+/* The handedness the item buffer gives cell (i,j,k) entered through face
+   `face` (itembuf.c's rule: the side of the face its centroid lies on);
+   the grid's where the cell or face is degenerate. */
+static int8_t entryHand(const pvGrid *g, int i, int j, int k, int face, int gridHand) {
+  size_t v[4];
+  double P[4][3], cc[3] = {0, 0, 0}, fc[3] = {0, 0, 0}, e1[3], e2[3], nn[3];
+  pvFaceVertices(g, i, j, k, face, v);
+  for (int q = 0; q < 4; q++)
+    for (int a = 0; a < 3; a++) { P[q][a] = g->xyz[3 * v[q] + a]; fc[a] += 0.25 * P[q][a]; }
+  for (int dk = 0; dk < 2; dk++)
+    for (int dj = 0; dj < 2; dj++)
+      for (int di = 0; di < 2; di++)
+        for (int a = 0; a < 3; a++) cc[a] += 0.125 * g->xyz[3 * PV_PIDX(g, i + di, j + dj, k + dk) + a];
+  for (int a = 0; a < 3; a++) { e1[a] = P[2][a] - P[0][a]; e2[a] = P[3][a] - P[1][a]; }
+  nn[0] = e1[1] * e2[2] - e1[2] * e2[1];
+  nn[1] = e1[2] * e2[0] - e1[0] * e2[2];
+  nn[2] = e1[0] * e2[1] - e1[1] * e2[0];
+  double s = nn[0] * (cc[0] - fc[0]) + nn[1] * (cc[1] - fc[1]) + nn[2] * (cc[2] - fc[2]);
+  if (s == 0 || !isfinite(s)) return (int8_t)gridHand;
+  return (int8_t)((face == 0 || face == 3 || face == 4) == (s > 0) ? 1 : -1);
+}
+
+/* Match every boundary face with its twin in another block. */
+static int linkFaces(pvMultiBlock *mb) {
+  size_t n = 0, w = 0;
+  for (int b = 0; b < mb->nb; b++)
+    for (int f = 0; f < 6; f++) n += sideCount(mb->blk[b].grid, f);
+  mb->faces = (long)n;
+  faceRec *r = pvMalloc(n ? n : 1, sizeof *r, "multi-block face matching");
+  if (!r) return PV_ERESOURCE;
+  for (int b = 0; b < mb->nb; b++) {
+    const pvGrid *g = mb->blk[b].grid;
+    const int ci = g->ni - 1, cj = g->nj - 1, ck = g->nk - 1;
+    for (int f = 0; f < 6; f++) {
+      const int a0 = f / 2;
+      int lo[3] = {0, 0, 0}, hi[3] = {ci, cj, ck};
+      if (f % 2 == 0) hi[a0] = 1; else lo[a0] = hi[a0] - 1;
+      for (int k = lo[2]; k < hi[2]; k++)
+        for (int j = lo[1]; j < hi[1]; j++)
+          for (int i = lo[0]; i < hi[0]; i++) {
+            size_t v[4];
+            faceRec *e = &r[w++];
+            pvFaceVertices(g, i, j, k, f, v);
+            for (int q = 0; q < 4; q++) memcpy(e->key + 3 * q, g->xyz + 3 * v[q], 3 * sizeof(float));
+            qsort(e->key, 4, 3 * sizeof(float), pointCmp);
+            e->block = b;
+            e->cell = (uint32_t)PV_CIDX(g, i, j, k);
+            e->face = (uint8_t)f;
+          }
+    }
+  }
+  qsort(r, n, sizeof *r, recCmp);
+  /* within each run of one key, pair each unmatched face with the next
+     unmatched one of another block */
+  for (size_t s = 0; s < n;) {
+    size_t e = s + 1;
+    while (e < n && !memcmp(r[e].key, r[s].key, sizeof r[s].key)) e++;
+    for (size_t p = s; p < e; p++) {
+      const pvGrid *gp = mb->blk[r[p].block].grid;
+      int ip, jp, kp;
+      pvGridCellIJK(gp, r[p].cell, &ip, &jp, &kp);
+      pvLink *lp = &mb->blk[r[p].block].link[r[p].face][sideIndex(gp, ip, jp, kp, r[p].face)];
+      if (lp->block >= 0) continue;
+      for (size_t q = p + 1; q < e; q++) {
+        if (r[q].block == r[p].block) continue;
+        const pvGrid *gq = mb->blk[r[q].block].grid;
+        int iq, jq, kq;
+        pvGridCellIJK(gq, r[q].cell, &iq, &jq, &kq);
+        pvLink *lq = &mb->blk[r[q].block].link[r[q].face][sideIndex(gq, iq, jq, kq, r[q].face)];
+        if (lq->block >= 0) continue;
+        lp->block = r[q].block; lp->cell = r[q].cell; lp->face = r[q].face;
+        lp->hand = entryHand(gq, iq, jq, kq, r[q].face, pvGridHand(gq));
+        lq->block = r[p].block; lq->cell = r[p].cell; lq->face = r[p].face;
+        lq->hand = entryHand(gp, ip, jp, kp, r[p].face, pvGridHand(gp));
+        mb->shared++;
+        break;
+      }
+    }
+    s = e;
+  }
+  free(r);
+  return PV_OK;
+}
+
+/* ------------------------------------------------------------- overlap */
+
+static int cellBlanked(const pvMbBlock *B, size_t c) { return B->cellBlank && B->cellBlank[c]; }
+
+/* 1 if face `face` of unblanked cell (i,j,k) bounds the block's unblanked
+   cells (a boundary face, or one next to a blanked cell). */
+static int onSurface(const pvMbBlock *B, int i, int j, int k, int face) {
+  const pvGrid *g = B->grid;
+  int at[3] = {i, j, k};
+  const int n[3] = {g->ni - 1, g->nj - 1, g->nk - 1}, ax = face >> 1;
+  at[ax] += face & 1 ? 1 : -1;
+  if (at[ax] < 0 || at[ax] >= n[ax]) return 1;
+  return cellBlanked(B, PV_CIDX(g, at[0], at[1], at[2]));
+}
+
+/* The faces bounding B's unblanked cells, as their four point indices. */
+static size_t *surfaceFaces(const pvMbBlock *B, size_t *count) {
+  const pvGrid *g = B->grid;
+  size_t n = 0, *v = NULL;
+  for (int pass = 0; pass < 2; pass++) {
+    if (pass == 1 && !(v = pvMalloc(n ? 4 * n : 1, sizeof *v, "overlap test faces"))) return NULL;
+    n = 0;
+    for (int k = 0; k < g->nk - 1; k++)
+      for (int j = 0; j < g->nj - 1; j++)
+        for (int i = 0; i < g->ni - 1; i++) {
+          if (cellBlanked(B, PV_CIDX(g, i, j, k))) continue;
+          for (int f = 0; f < 6; f++)
+            if (onSurface(B, i, j, k, f)) {
+              if (pass == 1) pvFaceVertices(g, i, j, k, f, v + 4 * n);
+              n++;
+            }
+        }
+  }
+  *count = n;
+  return v;
+}
+
+/* The crossings of the ray from p along +x with the faces sv (n of them,
+   of grid g) beyond p: odd when p is inside the surface they close. */
+static long parity(const pvGrid *g, const size_t *sv, size_t n, const double p[3]) {
+  static const double D[3] = {1, 0, 0};
+  pvWtRay r;
+  long hits = 0;
+  pvWtRaySet(&r, p, D);
+  for (size_t s = 0; s < n; s++) {
+    const float *P[4];
+    float xy[4][2];
+    double z[4];
+    int sig[2], ylo = 0, yhi = 0, zlo = 0, zhi = 0, m;
+    for (int q = 0; q < 4; q++) {
+      P[q] = g->xyz + 3 * sv[4 * s + q];
+      ylo += P[q][1] < p[1]; yhi += P[q][1] > p[1];
+      zlo += P[q][2] < p[2]; zhi += P[q][2] > p[2];
+    }
+    if (ylo == 4 || yhi == 4 || zlo == 4 || zhi == 4) continue; /* the ray passes by */
+    for (int q = 0; q < 4; q++) pvWtProject(&r, P[q], xy[q], &z[q]);
+    if (!(m = pvWtFaceHits(xy[0], xy[1], xy[2], xy[3], sig))) continue;
+    for (int t = 0; t < 2; t++) {
+      if (!(m >> t & 1)) continue;
+      /* the crossing's distance: the triangle's z at the ray (the origin
+         of ray space), by its barycentric weights */
+      const int q1 = 1 + t, q2 = 2 + t;
+      const double a0 = (double)xy[q1][0] * xy[q2][1] - (double)xy[q1][1] * xy[q2][0];
+      const double a1 = (double)xy[q2][0] * xy[0][1] - (double)xy[q2][1] * xy[0][0];
+      const double a2 = (double)xy[0][0] * xy[q1][1] - (double)xy[0][1] * xy[q1][0];
+      const double A = a0 + a1 + a2;
+      if (A == 0) continue;
+      if ((a0 * z[0] + a1 * z[q1] + a2 * z[q2]) / A > 0) hits++;
+    }
+  }
+  return hits;
+}
+
+int pvMultiBlockOverlap(const pvMultiBlock *mb, int a, int b, size_t *cell) {
+  const pvMbBlock *A = &mb->blk[a], *B = &mb->blk[b];
+  const pvGrid *ga = A->grid, *gb = B->grid;
+  for (int e = 0; e < 3; e++)
+    if (ga->bmax[e] < gb->bmin[e] || gb->bmax[e] < ga->bmin[e]) return 0;
+  /* the cells of B next to the surface of its unblanked cells, a stride
+     apart so the test stays within a budget of face tests */
+  size_t nsa, nsb, seen = 0;
+  size_t *sa = surfaceFaces(A, &nsa), *sb = surfaceFaces(B, &nsb);
+  free(sb); /* its count: B's cells on its surface are at most that */
+  if (!sa) return 0;
+  const double work = (double)nsb * (double)nsa;
+  const size_t stride = work > PV_OVERLAP_BUDGET ? (size_t)ceil(work / PV_OVERLAP_BUDGET) : 1;
+  for (int k = 0; k < gb->nk - 1; k++)
+    for (int j = 0; j < gb->nj - 1; j++)
+      for (int i = 0; i < gb->ni - 1; i++) {
+        const size_t c = PV_CIDX(gb, i, j, k);
+        if (cellBlanked(B, c)) continue;
+        int surf = 0;
+        for (int f = 0; f < 6 && !surf; f++) surf = onSurface(B, i, j, k, f);
+        if (!surf || seen++ % stride) continue;
+        double p[3] = {0, 0, 0};
+        for (int q = 0; q < 8; q++)
+          for (int e = 0; e < 3; e++) p[e] += 0.125 * gb->xyz[3 * PV_PIDX(gb, i + (q & 1), j + (q >> 1 & 1), k + (q >> 2)) + e];
+        if (!isfinite(p[0] + p[1] + p[2])) continue;
+        if (p[0] <= ga->bmin[0] || p[0] >= ga->bmax[0] || p[1] <= ga->bmin[1] || p[1] >= ga->bmax[1] ||
+            p[2] <= ga->bmin[2] || p[2] >= ga->bmax[2])
+          continue;
+        if (parity(ga, sa, nsa, p) & 1) { *cell = c; free(sa); return 1; }
+      }
+  free(sa);
+  return 0;
+}
+
+int pvMultiBlockNew(int nb, const pvGrid *const *g, const pvField *const *f, const pvFacePlanes *const *fp,
+                    const uint8_t *const *blank, const char *const *names, pvMultiBlock **out) {
+  pvMultiBlock *mb;
+  int rc;
+  *out = NULL;
+  if (nb < 1 || nb > PV_MAX_BLOCKS) return pvErrSet(PV_EINTERNAL, "multi-block scene of %d blocks: expected 1 to %d", nb, PV_MAX_BLOCKS);
+  if (!(mb = pvCalloc(1, sizeof *mb, "multi-block scene"))) return PV_ERESOURCE;
+  mb->nb = nb;
+  if (!(mb->blk = pvCalloc((size_t)nb, sizeof *mb->blk, "multi-block scene"))) { free(mb); return PV_ERESOURCE; }
+  for (int b = 0; b < nb; b++) {
+    pvMbBlock *B = &mb->blk[b];
+    B->grid = g[b]; B->field = f[b]; B->planes = fp[b]; B->cellBlank = blank ? blank[b] : NULL;
+    snprintf(B->name, sizeof B->name, "%s", names && names[b] ? names[b] : "");
+    if (!B->name[0]) snprintf(B->name, sizeof B->name, "%d", b);
+    if (memcmp(g[b]->origin, g[0]->origin, sizeof g[0]->origin)) {
+      rc = pvErrSet(PV_EFORMAT, "block %s is stored relative to origin %g %g %g and block %s to %g %g %g: expected "
+                    "blocks of one scene in one frame", B->name, g[b]->origin[0], g[b]->origin[1], g[b]->origin[2],
+                    mb->blk[0].name, g[0]->origin[0], g[0]->origin[1], g[0]->origin[2]);
+      goto fail;
+    }
+    if (pvGridCells(g[b]) >= 0xffffffffu) {
+      rc = pvErrSet(PV_ERESOURCE, "block %s has %zu cells: the item buffer holds at most 2^32-1", B->name, pvGridCells(g[b]));
+      goto fail;
+    }
+    for (int s = 0; s < 6; s++) {
+      const size_t n = sideCount(g[b], s);
+      if (!(B->link[s] = pvMalloc(n ? n : 1, sizeof(pvLink), "multi-block face links"))) { rc = PV_ERESOURCE; goto fail; }
+      for (size_t q = 0; q < n; q++) { B->link[s][q].block = -1; B->link[s][q].cell = 0; B->link[s][q].face = 0; B->link[s][q].hand = 1; }
+    }
+  }
+  if ((rc = linkFaces(mb))) goto fail;
+  for (int a = 0; a < nb; a++)
+    for (int b = 0; b < nb; b++) {
+      size_t c;
+      if (a == b || !pvMultiBlockOverlap(mb, a, b, &c)) continue;
+      int i, j, k;
+      pvGridCellIJK(g[b], c, &i, &j, &k);
+      rc = pvErrSet(PV_EFORMAT, "blocks %s and %s overlap (overset grids: cell i=%d j=%d k=%d of %s lies inside %s's "
+                    "unblanked cells): expected abutting blocks, or IBLANK that blanks the overlap (an overset scene "
+                    "needs walks that composite the blocks in depth order: REPORT, \"Multi-block scenes\")",
+                    mb->blk[a].name, mb->blk[b].name, i, j, k, mb->blk[b].name, mb->blk[a].name);
+      goto fail;
+    }
+  *out = mb;
+  return PV_OK;
+fail:
+  pvMultiBlockNix(mb);
+  return rc;
+}
+
+void pvMultiBlockNix(pvMultiBlock *mb) {
+  if (!mb) return;
+  for (int b = 0; b < mb->nb; b++)
+    for (int s = 0; s < 6; s++) free(mb->blk[b].link[s]);
+  free(mb->blk);
+  free(mb);
+}
