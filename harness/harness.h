@@ -133,6 +133,9 @@ typedef struct {
   char source[2 * PV_PATH_MAX + 64];
   double setup_s, itembuf_s;
   struct pvhModes *modes; /* the accuracy modes' extra state (modes.c) */
+  struct pvhBlocks *blocks; /* NULL, or the blocks of a multi-block scene
+                               (blocks.c; grid, sol, field, planes, blank
+                               are then its first block's) */
 } pvhScene;
 
 /* Load the data and field named by the config (or the synthetic grid),
@@ -154,6 +157,29 @@ int pvhConfigSameGrid(const pvhConfig *a, const pvhConfig *b);
 /* Replace the view (and item buffer) of a loaded scene. */
 int pvhSceneSetView(pvhScene *s, const pvView *v);
 void pvhSceneNix(pvhScene *s);
+
+/* --------------------------------------------------------------- blocks.c */
+
+/* With [grid] blocks selecting several blocks of [grid] file or xyz/q:
+   load them all into s (*handled = 1; else nothing is done), joined into
+   one multi-block scene (shared faces matched, overset blocks refused). */
+int pvhSceneLoadBlocks(pvhScene *s, const pvhConfig *c, int *handled);
+void pvhBlocksNix(pvhScene *s);
+/* Point s->sc at the blocks (pvScene.mb). */
+void pvhBlocksWire(pvhScene *s);
+/* Every block's data for the scene's intersection mode (face models,
+   double planes); patch and embree refused. */
+int pvhBlocksModes(pvhScene *s);
+/* The item buffer of every block (stratum q of n x n). */
+int pvhBlocksItemBuffer(const pvhScene *s, int watertight, int n, int q, pvItemBuffer **ib);
+/* The grid whose box and origin frame the view (every block's box), the
+   field range over every block, and the cells of every block. */
+const pvGrid *pvhSceneFrameGrid(const pvhScene *s);
+void pvhSceneRange(const pvhScene *s, double *lo, double *hi);
+long pvhSceneCells(const pvhScene *s);
+/* PV_OK for a one-block scene, else PV_ECONFIG naming what cannot take
+   several blocks. */
+int pvhSceneOneBlock(const pvhScene *s, const char *what);
 
 /* ----------------------------------------------------------------- modes.c */
 

@@ -32,7 +32,7 @@ int pvhSceneItemBuffer(pvhScene *s) {
   struct pvhModes *m = s->modes;
   const pvFaceModel *fm = m && s->sc.intersect == PV_ISECT_WATERTIGHT ? s->sc.model : NULL;
   pvItemBuffer *ib;
-  int rc = pvItemBufferBuild(s->grid, s->planes, fm, &s->cam, 1, 0, &ib);
+  int rc = s->blocks ? pvhBlocksItemBuffer(s, fm != NULL, 1, 0, &ib) : pvItemBufferBuild(s->grid, s->planes, fm, &s->cam, 1, 0, &ib);
   if (rc) return rc;
   pvItemBufferNix(s->ib);
   s->ib = ib;
@@ -56,7 +56,9 @@ int pvhSceneModesView(pvhScene *s) {
   m->ibs = pvCalloc((size_t)n * n, sizeof *m->ibs, "strata item buffers");
   if (!m->ibs) return PV_ERESOURCE;
   for (int q = 0; q < n * n; q++) {
-    if ((rc = pvItemBufferBuild(s->grid, s->planes, fm, &s->cam, n, q, &m->ibs[q]))) { freeStrata(m); return rc; }
+    rc = s->blocks ? pvhBlocksItemBuffer(s, fm != NULL, n, q, &m->ibs[q])
+                   : pvItemBufferBuild(s->grid, s->planes, fm, &s->cam, n, q, &m->ibs[q]);
+    if (rc) { freeStrata(m); return rc; }
     m->nibs++;
   }
   s->sc.ibs = (const pvItemBuffer *const *)m->ibs;
@@ -79,6 +81,11 @@ int pvhSceneModes(pvhScene *s, int intersect, int sampling, double step, int ray
   s->sc.sampling = (pvSampling)sampling;
   s->sc.step = step > 0 ? step : PV_STEP_UNIT_FRACTION * s->sc.unit;
   s->sc.rays = rays > 1 ? rays : 1;
+  if (s->blocks && (intersect == PV_ISECT_PATCH || intersect == PV_ISECT_EMBREE)) {
+    s->sc.intersect = PV_ISECT_PLANE;
+    return pvErrSet(PV_ECONFIG, "[render] intersect = %s: a multi-block scene is walked with plane, plane-double or "
+                    "watertight intersection: expected one of those, or one block", pvIntersectName(intersect));
+  }
   if (intersect == PV_ISECT_PLANE_DOUBLE && !m->planesD && (rc = pvFacePlanesDNew(s->grid, &m->planesD))) return rc;
   s->sc.planesD = m->planesD;
   if (intersect == PV_ISECT_EMBREE && !m->path && (rc = pvhPathSourceNew(s->grid, 0, &m->path))) return rc;
@@ -91,6 +98,7 @@ int pvhSceneModes(pvhScene *s, int intersect, int sampling, double step, int ray
     pvPreintBuild(&m->preint, s->sc.tf);
     s->sc.preint = &m->preint;
   }
+  if ((rc = pvhBlocksModes(s))) return rc;
   return pvhSceneModesView(s);
 }
 

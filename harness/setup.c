@@ -181,16 +181,19 @@ static int sceneShading(pvhScene *s, const pvhConfig *c) {
   int rc;
   memset(&s->tf, 0, sizeof s->tf);
   if ((rc = pvTransferParse(&s->tf, c->colour, c->opacity, c->path[0] ? c->path : "config"))) return rc;
-  pvTransferDefault(&s->tf, s->field->vmin, s->field->vmax);
-  if (opacityZeroOver(&s->tf, s->field->vmin, s->field->vmax))
+  double vlo, vhi;
+  pvhSceneRange(s, &vlo, &vhi);
+  pvTransferDefault(&s->tf, vlo, vhi);
+  if (opacityZeroOver(&s->tf, vlo, vhi))
     return pvErrSet(PV_ECONFIG,
                     "%s: [transfer] opacity is zero over the whole range of the %s field, [%g, %g]: the image would be black: "
                     "expected an opacity above 0 somewhere in that range", c->path[0] ? c->path : "config",
-                    c->array[0] ? c->array : c->function, s->field->vmin, s->field->vmax);
+                    c->array[0] ? c->array : c->function, vlo, vhi);
   s->sc.weighting = (pvWeighting)c->weighting;
   {
     double diag = 0;
-    for (int a = 0; a < 3; a++) diag += (s->grid->bmax[a] - s->grid->bmin[a]) * (s->grid->bmax[a] - s->grid->bmin[a]);
+    const pvGrid *bx = pvhSceneFrameGrid(s);
+    for (int a = 0; a < 3; a++) diag += (bx->bmax[a] - bx->bmin[a]) * (bx->bmax[a] - bx->bmin[a]);
     diag = sqrt(diag);
     s->sc.unit = c->unit > 0 ? c->unit : (diag > 0 ? PV_UNIT_FRACTION * diag : 1);
   }
@@ -220,7 +223,11 @@ int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
            c->path[0] ? c->path : "flags", access(c->xyz, R_OK) ? c->xyz : c->q, c->dims[0], c->dims[1], c->dims[2]);
     useFiles = 0;
   }
-  if (c->file[0]) {
+  int multi = 0;
+  if ((c->file[0] || useFiles) && (rc = pvhSceneLoadBlocks(s, c, &multi))) goto fail;
+  if (multi) {
+    /* every block read, with its field, planes and IBLANK */
+  } else if (c->file[0]) {
     if ((rc = loadFile(s, c))) goto fail;
   } else if (useFiles) {
     int block = c->block;
@@ -242,7 +249,8 @@ int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
     snprintf(s->source, sizeof s->source, "synthetic %s %dx%dx%d", c->model ? "twisted duct" : "blunt fin", c->dims[0],
              c->dims[1], c->dims[2]);
   }
-  if (c->array[0] && !s->field) {
+  if (multi) {
+  } else if (c->array[0] && !s->field) {
     /* a stored array of a PLOT3D pair or the synthetic grid: its conserved
        variables under their SIDS names */
     pvDataset *d = pvDatasetNew(1);
@@ -256,16 +264,16 @@ int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
   } else if (!c->array[0] && (rc = pvFieldDerive(s->sol, fn, c->gamma, &s->field))) {
     goto fail;
   }
-  if ((rc = pvFacePlanesNew(s->grid, &s->planes))) goto fail;
-  if (s->grid->iblank && !(s->blank = pvCellBlankNew(s->grid))) { rc = PV_ERESOURCE; goto fail; }
+  if (!multi && (rc = pvFacePlanesNew(s->grid, &s->planes))) goto fail;
+  if (!multi && s->grid->iblank && !(s->blank = pvCellBlankNew(s->grid))) { rc = PV_ERESOURCE; goto fail; }
   pvhSceneWire(s);
   if ((rc = sceneShading(s, c))) goto fail;
   {
-    long cells = (long)pvGridCells(s->grid);
+    long cells = pvhSceneCells(s);
     s->sc.stepBound = PV_WALK_STEP_FACTOR * cells > PV_WALK_STEP_FLOOR ? PV_WALK_STEP_FACTOR * cells : PV_WALK_STEP_FLOOR;
   }
   s->view = c->view;
-  if (!c->hasEye) pvViewFrame(&s->view, s->grid);
+  if (!c->hasEye) pvViewFrame(&s->view, pvhSceneFrameGrid(s));
   s->setup_s = pvClockWall() - t0;
   if ((rc = setView(s, &s->view, 0))) goto fail;
   if ((rc = viewSees(s, c))) goto fail;
@@ -309,7 +317,7 @@ int pvhSceneUpdate(pvhScene *s, const pvhConfig *from, const pvhConfig *to, int 
       from->unit != to->unit) {
     if ((rc = sceneShading(s, to))) goto fail;
   }
-  if (!to->hasEye) pvViewFrame(&v, s->grid);
+  if (!to->hasEye) pvViewFrame(&v, pvhSceneFrameGrid(s));
   if (from->intersect != to->intersect || from->sampling != to->sampling || from->step != to->step ||
       from->rays != to->rays || from->unit != to->unit) {
     if ((rc = pvhSceneModes(s, to->intersect, to->sampling, to->step, to->rays))) goto fail;
@@ -332,6 +340,7 @@ void pvhSceneWire(pvhScene *s) {
   s->sc.planes = s->planes;
   s->sc.tf = &s->tf;
   s->sc.cellBlank = s->blank;
+  pvhBlocksWire(s);
 }
 
 int pvhSceneSetView(pvhScene *s, const pvView *v) { return setView(s, v, 1); }
@@ -355,6 +364,7 @@ static int setView(pvhScene *s, const pvView *v, int warn) {
 
 void pvhSceneNix(pvhScene *s) {
   pvhSceneModesNix(s);
+  pvhBlocksNix(s);
   pvItemBufferNix(s->ib);
   pvFacePlanesNix(s->planes);
   pvFieldNix(s->field);

@@ -40,6 +40,22 @@ int pvSceneCheck(const pvScene *sc) {
     if (!pvRaysSide(sc->rays)) return pvErrSet(PV_ECONFIG, "scene check: %d rays per pixel: expected 1, 4, 16 or 64", sc->rays);
     if (!sc->ibs) return pvErrSet(PV_ECONFIG, "scene check: %d rays per pixel need one item buffer per stratum", sc->rays);
   }
+  if (sc->mb) {
+    if (sc->intersect == PV_ISECT_PATCH || sc->intersect == PV_ISECT_EMBREE)
+      return pvErrSet(PV_ECONFIG, "scene check: intersect = %s cannot walk a multi-block scene: expected plane, "
+                      "plane-double or watertight", pvIntersectName(sc->intersect));
+    for (int b = 0; b < sc->mb->nb; b++) {
+      const pvMbBlock *B = &sc->mb->blk[b];
+      const pvGrid *bg = B->grid;
+      if (!bg || !B->field || !B->planes || B->field->ni != bg->ni || B->field->nj != bg->nj || B->field->nk != bg->nk ||
+          B->planes->ni != bg->ni || B->planes->nj != bg->nj || B->planes->nk != bg->nk)
+        return pvErrSet(PV_EINTERNAL, "scene check: block %s lacks a grid, field or face planes of its size", B->name);
+      if (sc->intersect == PV_ISECT_WATERTIGHT && !B->model)
+        return pvErrSet(PV_ECONFIG, "scene check: block %s has no face model for intersect = watertight", B->name);
+      if (sc->intersect == PV_ISECT_PLANE_DOUBLE && !B->planesD)
+        return pvErrSet(PV_ECONFIG, "scene check: block %s has no double face planes for intersect = plane-double", B->name);
+    }
+  }
   if (!(sc->unit > 0)) return pvErrSet(PV_ECONFIG, "scene check: opacity unit %g: expected a positive length", sc->unit);
   if (sc->stepBound < 1) return pvErrSet(PV_EINTERNAL, "scene check: step bound %ld: expected at least 1", sc->stepBound);
   return PV_OK;
