@@ -78,7 +78,9 @@ static int linkFaces(pvMultiBlock *mb) {
     for (int f = 0; f < 6; f++) n += sideCount(mb->blk[b].grid, f);
   mb->faces = (long)n;
   faceRec *r = pvMalloc(n ? n : 1, sizeof *r, "multi-block face matching");
-  if (!r) return PV_ERESOURCE;
+  int *hand = pvMalloc((size_t)mb->nb, sizeof *hand, "multi-block face matching");
+  if (!r || !hand) { free(r); free(hand); return PV_ERESOURCE; }
+  for (int b = 0; b < mb->nb; b++) hand[b] = pvGridHand(mb->blk[b].grid);
   for (int b = 0; b < mb->nb; b++) {
     const pvGrid *g = mb->blk[b].grid;
     const int ci = g->ni - 1, cj = g->nj - 1, ck = g->nk - 1;
@@ -120,9 +122,9 @@ static int linkFaces(pvMultiBlock *mb) {
         pvLink *lq = &mb->blk[r[q].block].link[r[q].face][sideIndex(gq, iq, jq, kq, r[q].face)];
         if (lq->block >= 0) continue;
         lp->block = r[q].block; lp->cell = r[q].cell; lp->face = r[q].face;
-        lp->hand = entryHand(gq, iq, jq, kq, r[q].face, pvGridHand(gq));
+        lp->hand = entryHand(gq, iq, jq, kq, r[q].face, hand[r[q].block]);
         lq->block = r[p].block; lq->cell = r[p].cell; lq->face = r[p].face;
-        lq->hand = entryHand(gp, ip, jp, kp, r[p].face, pvGridHand(gp));
+        lq->hand = entryHand(gp, ip, jp, kp, r[p].face, hand[r[p].block]);
         mb->shared++;
         break;
       }
@@ -130,6 +132,7 @@ static int linkFaces(pvMultiBlock *mb) {
     s = e;
   }
   free(r);
+  free(hand);
   return PV_OK;
 }
 
@@ -170,20 +173,86 @@ static size_t *surfaceFaces(const pvMbBlock *B, size_t *count) {
   return v;
 }
 
-/* The crossings of the ray from p along +x with the faces sv (n of them,
-   of grid g) beyond p: odd when p is inside the surface they close. */
-static long parity(const pvGrid *g, const size_t *sv, size_t n, const double p[3]) {
+/* A's surface faces binned by their extent in y and z: the ray from a
+   point along +x meets only the faces of the point's bin. */
+typedef struct {
+  const pvGrid *g;
+  const size_t *sv;
+  double lo[2], scale[2];
+  int nb;
+  size_t *start, *face;
+} faceBins;
+
+static void binRange(const faceBins *fb, const float *P[4], int r[4]) {
+  for (int e = 0; e < 2; e++) {
+    double mn = P[0][1 + e], mx = mn;
+    for (int q = 1; q < 4; q++) { mn = fmin(mn, P[q][1 + e]); mx = fmax(mx, P[q][1 + e]); }
+    double a = floor((mn - fb->lo[e]) * fb->scale[e]), b = floor((mx - fb->lo[e]) * fb->scale[e]);
+    r[2 * e] = !(a > 0) ? 0 : a > fb->nb - 1 ? fb->nb - 1 : (int)a;
+    r[2 * e + 1] = !(b > 0) ? 0 : b > fb->nb - 1 ? fb->nb - 1 : (int)b;
+  }
+}
+
+static int binsNew(faceBins *fb, const pvGrid *g, const size_t *sv, size_t n) {
+  fb->g = g; fb->sv = sv;
+  fb->nb = (int)fmin(256, fmax(1, ceil(sqrt((double)n / 4))));
+  for (int e = 0; e < 2; e++) {
+    const double ext = g->bmax[1 + e] - g->bmin[1 + e];
+    fb->lo[e] = g->bmin[1 + e];
+    fb->scale[e] = ext > 0 ? fb->nb / ext : 0;
+  }
+  const size_t nbin = (size_t)fb->nb * fb->nb;
+  fb->start = pvCalloc(nbin + 1, sizeof *fb->start, "overlap test bins");
+  fb->face = NULL;
+  if (!fb->start) return PV_ERESOURCE;
+  for (int pass = 0; pass < 2; pass++) {
+    size_t *cur = NULL;
+    if (pass == 1) {
+      size_t t = 0;
+      for (size_t q = 0; q < nbin; q++) { size_t c = fb->start[q]; fb->start[q] = t; t += c; }
+      fb->start[nbin] = t;
+      fb->face = pvMalloc(t ? t : 1, sizeof *fb->face, "overlap test bins");
+      cur = pvMalloc(nbin, sizeof *cur, "overlap test bins");
+      if (!fb->face || !cur) { free(cur); return PV_ERESOURCE; }
+      memcpy(cur, fb->start, nbin * sizeof *cur);
+    }
+    for (size_t s = 0; s < n; s++) {
+      const float *P[4];
+      int r[4];
+      for (int q = 0; q < 4; q++) P[q] = g->xyz + 3 * sv[4 * s + q];
+      binRange(fb, P, r);
+      for (int z = r[2]; z <= r[3]; z++)
+        for (int y = r[0]; y <= r[1]; y++) {
+          const size_t bin = (size_t)z * fb->nb + y;
+          if (pass == 0) fb->start[bin]++;
+          else fb->face[cur[bin]++] = s;
+        }
+    }
+    free(cur);
+  }
+  return PV_OK;
+}
+
+/* The crossings of the ray from p along +x with the binned faces beyond
+   p: odd when p is inside the surface they close. */
+static long parity(const faceBins *fb, const double p[3]) {
   static const double D[3] = {1, 0, 0};
+  const pvGrid *g = fb->g;
   pvWtRay r;
   long hits = 0;
+  double by = floor((p[1] - fb->lo[0]) * fb->scale[0]), bz = floor((p[2] - fb->lo[1]) * fb->scale[1]);
+  const int iy = !(by > 0) ? 0 : by > fb->nb - 1 ? fb->nb - 1 : (int)by;
+  const int iz = !(bz > 0) ? 0 : bz > fb->nb - 1 ? fb->nb - 1 : (int)bz;
+  const size_t bin = (size_t)iz * fb->nb + iy;
   pvWtRaySet(&r, p, D);
-  for (size_t s = 0; s < n; s++) {
+  for (size_t e = fb->start[bin]; e < fb->start[bin + 1]; e++) {
+    const size_t s = fb->face[e];
     const float *P[4];
     float xy[4][2];
     double z[4];
     int sig[2], ylo = 0, yhi = 0, zlo = 0, zhi = 0, m;
     for (int q = 0; q < 4; q++) {
-      P[q] = g->xyz + 3 * sv[4 * s + q];
+      P[q] = g->xyz + 3 * fb->sv[4 * s + q];
       ylo += P[q][1] < p[1]; yhi += P[q][1] > p[1];
       zlo += P[q][2] < p[2]; zhi += P[q][2] > p[2];
     }
@@ -215,9 +284,12 @@ int pvMultiBlockOverlap(const pvMultiBlock *mb, int a, int b, size_t *cell) {
      apart so the test stays within a budget of face tests */
   size_t nsa, nsb, seen = 0;
   size_t *sa = surfaceFaces(A, &nsa), *sb = surfaceFaces(B, &nsb);
+  faceBins fb;
   free(sb); /* its count: B's cells on its surface are at most that */
   if (!sa) return 0;
-  const double work = (double)nsb * (double)nsa;
+  if (binsNew(&fb, ga, sa, nsa)) { free(fb.start); free(fb.face); free(sa); return 0; }
+  /* each point meets about one bin's faces */
+  const double work = (double)nsb * (double)(fb.start[(size_t)fb.nb * fb.nb] / ((size_t)fb.nb * fb.nb) + 1);
   const size_t stride = work > PV_OVERLAP_BUDGET ? (size_t)ceil(work / PV_OVERLAP_BUDGET) : 1;
   for (int k = 0; k < gb->nk - 1; k++)
     for (int j = 0; j < gb->nj - 1; j++)
@@ -234,8 +306,10 @@ int pvMultiBlockOverlap(const pvMultiBlock *mb, int a, int b, size_t *cell) {
         if (p[0] <= ga->bmin[0] || p[0] >= ga->bmax[0] || p[1] <= ga->bmin[1] || p[1] >= ga->bmax[1] ||
             p[2] <= ga->bmin[2] || p[2] >= ga->bmax[2])
           continue;
-        if (parity(ga, sa, nsa, p) & 1) { *cell = c; free(sa); return 1; }
+        if (parity(&fb, p) & 1) { *cell = c; free(fb.start); free(fb.face); free(sa); return 1; }
       }
+  free(fb.start);
+  free(fb.face);
   free(sa);
   return 0;
 }

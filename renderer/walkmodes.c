@@ -263,7 +263,7 @@ PV_INLINE void onEntry(walker *w, const wcell *c, int fe, double t, double u, do
   }
   if (rec && *nr < cap) {
     pvCrossing *r = &rec[(*nr)++];
-    r->t = t; r->cell = (uint32_t)c->cell; r->face = (uint8_t)fe; r->value = val;
+    r->t = t; r->cell = (uint32_t)c->cell; r->face = (uint8_t)fe; r->block = (uint16_t)w->blk; r->value = val;
   }
 }
 
@@ -299,7 +299,7 @@ PV_INLINE void onExit(walker *w, const wcell *c, int bf, double tPrev, double t,
   }
   if (rec && *nr < cap) {
     pvCrossing *r = &rec[(*nr)++];
-    r->t = t; r->cell = (uint32_t)c->cell; r->face = (uint8_t)bf; r->value = val;
+    r->t = t; r->cell = (uint32_t)c->cell; r->face = (uint8_t)bf; r->block = (uint16_t)w->blk; r->value = val;
   }
 }
 

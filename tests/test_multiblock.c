@@ -1,0 +1,327 @@
+/*
+** test_multiblock.c -- multi-block scenes: the blunt fin (the real one when
+** ../shared/data/bluntfin is there, else the synthetic one) cut into 2, 3
+** and 8 abutting blocks across every index direction walks the same
+** crossings as the single block (the same t, face and cell, a shared face
+** one wall) and renders its image, under the paper's walk and the default
+** watertight, pre-integrated one; the same blocks read as PLOT3D, CGNS and
+** .vtm render the same image bitwise; a gap between blocks is crossed by
+** re-entry; overlapping blocks are refused unless IBLANK blanks the overlap.
+*/
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "harness.h"
+#include "testdir.h"
+
+#define W 64
+#define H 52
+
+static int setupDir(void **state) {
+  (void)state;
+  return testDirMake("multiblock");
+}
+
+static pvGrid *G;
+static pvSolution *S;
+
+/* The grid the tests cut: the real blunt fin, or the synthetic one. */
+static void loadFin(void) {
+  if (G) return;
+  const char *xyz = "../shared/data/bluntfin/bluntfinxyz.bin", *q = "../shared/data/bluntfin/bluntfinq.bin";
+  FILE *fp = fopen(xyz, "rb");
+  if (fp) {
+    fclose(fp);
+    assert_int_equal(pvhReadPlot3d(xyz, q, 0, &G, &S), PV_OK);
+    print_message("the real blunt fin, %d x %d x %d\n", G->ni, G->nj, G->nk);
+  } else {
+    assert_int_equal(pvSynthBluntFin(24, 20, 18, &G, &S), PV_OK);
+    print_message("real blunt fin absent: the synthetic one, 24 x 20 x 18\n");
+  }
+}
+
+static void config(pvhConfig *c, const char *xyz, const char *q, const char *blocks, int isect, int samp) {
+  pvhConfigDefaults(c);
+  c->view.width = W;
+  c->view.height = H;
+  snprintf(c->xyz, sizeof c->xyz, "%s", xyz);
+  snprintf(c->q, sizeof c->q, "%s", q);
+  snprintf(c->blocks, sizeof c->blocks, "%s", blocks);
+  snprintf(c->function, sizeof c->function, "mach");
+  c->intersect = isect;
+  c->sampling = samp;
+}
+
+static void writeOne(void) {
+  pvDataset *d = pvDatasetNew(1);
+  assert_non_null(d);
+  d->block[0].grid = G;
+  assert_int_equal(pvDatasetAddSolution(d, 0, S), PV_OK);
+  assert_int_equal(pvDatasetWritePlot3d(tmpPath("one.xyz"), tmpPath("one.q"), d, NULL), PV_OK);
+  d->block[0].grid = NULL;
+  pvDatasetNix(d);
+}
+
+static int cutAt(int c, int q, int p) { return (int)((long)c * p / q); }
+
+/* The cell of the whole grid that cell `cell` of block b of the cut is. */
+static uint32_t globalCell(const int parts[3], int b, uint32_t cell, const pvhScene *ms) {
+  const int cells[3] = {G->ni - 1, G->nj - 1, G->nk - 1};
+  const int p[3] = {b % parts[0], b / parts[0] % parts[1], b / (parts[0] * parts[1])};
+  int i, j, k;
+  pvGridCellIJK(ms->sc.mb->blk[b].grid, cell, &i, &j, &k);
+  i += cutAt(cells[0], parts[0], p[0]);
+  j += cutAt(cells[1], parts[1], p[1]);
+  k += cutAt(cells[2], parts[2], p[2]);
+  return (uint32_t)PV_CIDX(G, i, j, k);
+}
+
+/* Every pixel's crossings of the two scenes agree (t bitwise, face, cell
+   mapped back to the whole grid); then the images and counts. */
+static void compareScenes(const pvhScene *one, const pvhScene *ms, const int parts[3], const char *what) {
+  enum { CAP = 4096 };
+  pvCrossing *ra = malloc(CAP * sizeof *ra), *rb = malloc(CAP * sizeof *rb);
+  long covered = 0, walls = 0;
+  assert_non_null(ra);
+  assert_non_null(rb);
+  for (int y = 0; y < H; y++)
+    for (int x = 0; x < W; x++) {
+      pvRay a, b;
+      long na, nb;
+      pvWalkPixelRecord(&one->sc, x, y, &a, ra, CAP, &na);
+      pvWalkPixelRecord(&ms->sc, x, y, &b, rb, CAP, &nb);
+      if (a.covered != b.covered || a.walls != b.walls || na != nb || a.lost != b.lost)
+        fail_msg("%s: pixel %d,%d: covered %d/%d walls %ld/%ld crossings %ld/%ld lost %d/%d", what, x, y, a.covered,
+                 b.covered, a.walls, b.walls, na, nb, a.lost, b.lost);
+      for (long r = 0; r < na; r++)
+        if (ra[r].t != rb[r].t || ra[r].face != rb[r].face || ra[r].cell != globalCell(parts, rb[r].block, rb[r].cell, ms))
+          fail_msg("%s: pixel %d,%d crossing %ld: t %.17g/%.17g face %d/%d cell %u/%u", what, x, y, r, ra[r].t, rb[r].t,
+                   ra[r].face, rb[r].face, ra[r].cell, globalCell(parts, rb[r].block, rb[r].cell, ms));
+      covered += a.covered;
+      walls += a.walls;
+    }
+  free(ra);
+  free(rb);
+  assert_true(covered > W * H / 10);
+  pvImage *ia = pvImageNew(W, H), *ib = pvImageNew(W, H);
+  pvStats sa, sb;
+  assert_int_equal(pvRender(&one->sc, 2, ia, &sa), PV_OK);
+  assert_int_equal(pvRender(&ms->sc, 2, ib, &sb), PV_OK);
+  assert_int_equal(sa.pixels_covered, sb.pixels_covered);
+  assert_int_equal(sa.walls, sb.walls);
+  assert_int_equal(sa.lost_rays, sb.lost_rays);
+  double dmax = 0;
+  for (size_t p = 0; p < 4 * (size_t)W * H; p++) dmax = fmax(dmax, fabs((double)ia->rgba[p] - ib->rgba[p]));
+  if (dmax > 1.0 / 255) fail_msg("%s: images differ by %g, more than 1/255", what, dmax);
+  print_message("%s: %ld pixels covered, %.3f walls per ray, %ld lost: every crossing the same; image difference %g%s\n",
+                what, covered, (double)walls / covered, sb.lost_rays, dmax, dmax == 0 ? " (bitwise)" : "");
+  pvImageNix(ia);
+  pvImageNix(ib);
+}
+
+/* 2, 3 and 8 blocks, cut across each index direction and all three. */
+static void test_split_same_crossings(void **state) {
+  static const int cuts[][3] = {{2, 1, 1}, {1, 2, 1}, {1, 1, 2}, {3, 1, 1}, {1, 3, 1}, {1, 1, 3}, {2, 2, 2}};
+  static const int modes[2][2] = {{PV_ISECT_PLANE, PV_SAMPLE_FACE}, {PV_ISECT_WATERTIGHT, PV_SAMPLE_PREINT}};
+  (void)state;
+  loadFin();
+  writeOne();
+  for (size_t q = 0; q < sizeof cuts / sizeof cuts[0]; q++) {
+    pvDataset *d;
+    assert_int_equal(pvSplitGrid(G, S, cuts[q], &d), PV_OK);
+    assert_int_equal(pvDatasetWritePlot3d(tmpPath("cut.xyz"), tmpPath("cut.q"), d, NULL), PV_OK);
+    pvDatasetNix(d);
+    for (int m = 0; m < 2; m++) {
+      pvhConfig c1, c2;
+      pvhScene one, ms;
+      char what[128];
+      config(&c1, tmpPath("one.xyz"), tmpPath("one.q"), "", modes[m][0], modes[m][1]);
+      config(&c2, tmpPath("cut.xyz"), tmpPath("cut.q"), "all", modes[m][0], modes[m][1]);
+      if (pvhSceneLoad(&one, &c1)) fail_msg("single block: %s", pvErrMsg());
+      if (pvhSceneLoad(&ms, &c2)) fail_msg("%dx%dx%d blocks: %s", cuts[q][0], cuts[q][1], cuts[q][2], pvErrMsg());
+      assert_non_null(ms.sc.mb);
+      /* the faces of the cut planes, each shared by two blocks once */
+      long expect = 0;
+      const long ci = G->ni - 1, cj = G->nj - 1, ck = G->nk - 1;
+      expect += (cuts[q][0] - 1) * cj * ck + (cuts[q][1] - 1) * ci * ck + (cuts[q][2] - 1) * ci * cj;
+      assert_int_equal(ms.sc.mb->shared, expect);
+      snprintf(what, sizeof what, "%dx%dx%d blocks, %s/%s", cuts[q][0], cuts[q][1], cuts[q][2],
+               pvIntersectName(modes[m][0]), pvSamplingName(modes[m][1]));
+      compareScenes(&one, &ms, cuts[q], what);
+      pvhSceneNix(&one);
+      pvhSceneNix(&ms);
+    }
+  }
+}
+
+static pvImage *renderConfig(const pvhConfig *c) {
+  pvhScene sc;
+  pvStats st;
+  if (pvhSceneLoad(&sc, c)) fail_msg("%s: %s", c->file[0] ? c->file : c->xyz, pvErrMsg());
+  pvImage *im = pvImageNew(W, H);
+  assert_non_null(im);
+  assert_int_equal(pvRender(&sc.sc, 2, im, &st), PV_OK);
+  assert_true(st.pixels_covered > 0);
+  pvhSceneNix(&sc);
+  return im;
+}
+
+/* The 8 blocks as a multi-grid PLOT3D pair, one CGNS base and a .vtm:
+   the same image bitwise, and an image for every thread count. */
+static void test_formats_same_image(void **state) {
+  const int parts[3] = {2, 2, 2};
+  pvDataset *d;
+  pvhConfig c;
+  (void)state;
+  loadFin();
+  assert_int_equal(pvSplitGrid(G, S, parts, &d), PV_OK);
+  assert_int_equal(pvDatasetWritePlot3d(tmpPath("b8.xyz"), tmpPath("b8.q"), d, NULL), PV_OK);
+  assert_int_equal(pvDatasetWrite(tmpPath("b8.cgns"), PV_FMT_CGNS, d), PV_OK);
+  assert_int_equal(pvDatasetWrite(tmpPath("b8.vtm"), PV_FMT_VTM, d), PV_OK);
+  pvDatasetNix(d);
+  config(&c, tmpPath("b8.xyz"), tmpPath("b8.q"), "all", PV_ISECT_WATERTIGHT, PV_SAMPLE_PREINT);
+  pvImage *ref = renderConfig(&c);
+  c.xyz[0] = c.q[0] = 0;
+  for (int f = 0; f < 2; f++) {
+    snprintf(c.file, sizeof c.file, "%s", tmpPath(f ? "b8.vtm" : "b8.cgns"));
+    pvImage *im = renderConfig(&c);
+    if (memcmp(im->rgba, ref->rgba, 4 * sizeof(float) * W * H)) fail_msg("%s: image differs from the PLOT3D pair's", c.file);
+    pvImageNix(im);
+  }
+  {
+    pvhScene sc;
+    pvStats st;
+    pvImage *im = pvImageNew(W, H);
+    if (pvhSceneLoad(&sc, &c)) fail_msg("%s", pvErrMsg());
+    for (int t = 1; t <= 3; t++) {
+      assert_int_equal(pvRender(&sc.sc, t, im, &st), PV_OK);
+      assert_memory_equal(im->rgba, ref->rgba, 4 * sizeof(float) * W * H);
+    }
+    pvhSceneNix(&sc);
+    pvImageNix(im);
+  }
+  pvImageNix(ref);
+}
+
+/* Blocks 0 and 2 of a cut in three along i: the ray that leaves block 0
+   crosses the gap and enters block 2 by the item buffer's next fragment. */
+static void test_gap_reentry(void **state) {
+  const int parts[3] = {3, 1, 1};
+  pvDataset *d;
+  pvhConfig c;
+  pvhScene sc;
+  int twice = 0;
+  (void)state;
+  loadFin();
+  assert_int_equal(pvSplitGrid(G, S, parts, &d), PV_OK);
+  assert_int_equal(pvDatasetWritePlot3d(tmpPath("gap.xyz"), tmpPath("gap.q"), d, NULL), PV_OK);
+  pvDatasetNix(d);
+  for (int m = 0; m < 2; m++) {
+    config(&c, tmpPath("gap.xyz"), tmpPath("gap.q"), "0,2", m ? PV_ISECT_WATERTIGHT : PV_ISECT_PLANE,
+           m ? PV_SAMPLE_PREINT : PV_SAMPLE_FACE);
+    if (pvhSceneLoad(&sc, &c)) fail_msg("%s", pvErrMsg());
+    assert_int_equal(sc.sc.mb->shared, 0);
+    for (int y = 0; y < H; y++)
+      for (int x = 0; x < W; x++) {
+        pvRay r;
+        pvCrossing rec[2048];
+        long n;
+        pvWalkPixelRecord(&sc.sc, x, y, &r, rec, 2048, &n);
+        assert_int_equal(r.lost, 0);
+        int b0 = 0, b2 = 0;
+        for (long q = 0; q < n; q++) { b0 |= rec[q].block == 0; b2 |= rec[q].block == 1; }
+        if (b0 && b2) { twice++; assert_true(r.entries >= 2); }
+      }
+    pvhSceneNix(&sc);
+  }
+  assert_true(twice > 0);
+  print_message("%d rays walk both blocks across the gap\n", twice);
+}
+
+/* A block inside another is refused, naming both; blanking the region it
+   fills in the outer block (IBLANK) removes the overlap. */
+static void test_overset_refused(void **state) {
+  pvDataset *d = pvDatasetNew(2);
+  pvPlot3dLayout lay;
+  pvhConfig c;
+  pvhScene sc;
+  const int lo[3] = {G->ni / 4, G->nj / 4, G->nk / 4}, hi[3] = {G->ni / 2, G->nj / 2, G->nk / 2};
+  (void)state;
+  loadFin();
+  assert_non_null(d);
+  for (int b = 0; b < 2; b++) {
+    pvGrid *g = b == 0 ? pvGridNew(G->ni, G->nj, G->nk, 1) : pvGridNew(hi[0] - lo[0] + 1, hi[1] - lo[1] + 1, hi[2] - lo[2] + 1, 1);
+    pvSolution *s = pvSolutionNew(g->ni, g->nj, g->nk);
+    assert_non_null(g);
+    assert_non_null(s);
+    const size_t n = pvGridPoints(G), m = pvGridPoints(g);
+    for (int k = 0; k < g->nk; k++)
+      for (int j = 0; j < g->nj; j++)
+        for (int i = 0; i < g->ni; i++) {
+          const int o = b == 0 ? 0 : 1;
+          const size_t src = PV_PIDX(G, i + o * lo[0], j + o * lo[1], k + o * lo[2]), dst = PV_PIDX(g, i, j, k);
+          memcpy(g->xyz + 3 * dst, G->xyz + 3 * src, 3 * sizeof(float));
+          g->iblank[dst] = 1;
+          for (int v = 0; v < 5; v++) s->q[(size_t)v * m + dst] = S->q[(size_t)v * n + src];
+        }
+    pvGridBounds(g);
+    snprintf(d->block[b].name, sizeof d->block[b].name, b ? "inner" : "outer");
+    d->block[b].grid = g;
+    assert_int_equal(pvDatasetAddSolution(d, b, s), PV_OK);
+    pvSolutionNix(s);
+  }
+  memset(&lay, 0, sizeof lay);
+  lay.multiGrid = 1;
+  lay.iblank = 1;
+  assert_int_equal(pvDatasetWritePlot3d(tmpPath("over.xyz"), tmpPath("over.q"), d, &lay), PV_OK);
+  config(&c, tmpPath("over.xyz"), tmpPath("over.q"), "all", PV_ISECT_WATERTIGHT, PV_SAMPLE_PREINT);
+  assert_int_equal(pvhSceneLoad(&sc, &c), PV_EFORMAT);
+  print_message("refused: %s\n", pvErrMsg());
+  assert_non_null(strstr(pvErrMsg(), "blocks 0 and 1 overlap"));
+  assert_non_null(strstr(pvErrMsg(), "overset"));
+  /* the outer block's points over the inner one's extent blanked */
+  pvGrid *g = d->block[0].grid;
+  for (int k = lo[2]; k <= hi[2]; k++)
+    for (int j = lo[1]; j <= hi[1]; j++)
+      for (int i = lo[0]; i <= hi[0]; i++) g->iblank[PV_PIDX(g, i, j, k)] = 0;
+  assert_int_equal(pvDatasetWritePlot3d(tmpPath("over.xyz"), tmpPath("over.q"), d, &lay), PV_OK);
+  if (pvhSceneLoad(&sc, &c)) fail_msg("blanked overlap refused: %s", pvErrMsg());
+  assert_non_null(sc.sc.mb);
+  assert_non_null(sc.sc.mb->blk[0].cellBlank);
+  pvhSceneNix(&sc);
+  pvDatasetNix(d);
+}
+
+static void test_patch_refused(void **state) {
+  pvhConfig c;
+  pvhScene sc;
+  (void)state;
+  config(&c, tmpPath("b8.xyz"), tmpPath("b8.q"), "all", PV_ISECT_PATCH, PV_SAMPLE_FACE);
+  assert_int_equal(pvhSceneLoad(&sc, &c), PV_ECONFIG);
+  assert_non_null(strstr(pvErrMsg(), "multi-block"));
+}
+
+static int teardownAll(void **state) {
+  pvGridNix(G);
+  pvSolutionNix(S);
+  return teardownDir(state);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_split_same_crossings),
+      cmocka_unit_test(test_formats_same_image),
+      cmocka_unit_test(test_gap_reentry),
+      cmocka_unit_test(test_overset_refused),
+      cmocka_unit_test(test_patch_refused),
+  };
+  return cmocka_run_group_tests(tests, setupDir, teardownAll);
+}
