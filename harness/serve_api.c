@@ -110,6 +110,7 @@ int pvhServerNew(pvhServer **out, const pvhConfig *c) {
     return rc;
   }
   if ((rc = pvhSceneLoad(&sv->s, &sv->base))) { free(sv); return rc; }
+  if ((rc = pvhSceneOneBlock(&sv->s, "serve"))) { pvhSceneNix(&sv->s); free(sv); return rc; }
   /* the framed view written out: a saved INI names its eye */
   sv->base.view = sv->s.view;
   sv->base.hasEye = 1;
