@@ -49,6 +49,7 @@ typedef struct {
   const pvFacePlanes *fp;
   const pvFaceModel *fm;
   const pvMbBlock *mbb;
+  const pvMultiBlock *mb;
 } ibSource;
 
 static int edgeTopLeft(double dx, double dy) { return dy < 0 || (dy == 0 && dx > 0); }
@@ -120,11 +121,68 @@ static int fragCmp(const void *pa, const void *pb) {
   return (int)a->block - (int)b->block;
 }
 
-/* Collect the boundary faces, projected. */
-static long collectFaces(const ibSource *src, int blk, const pvCamera *cam, bface *out, long *skipped) {
+/* Face `face` of cell (i,j,k) of source src projected into *bf; 0 if it
+   is not drawn (behind the eye, not finite, or degenerate for the paper's
+   rule). */
+static int faceOf(const ibSource *src, int blk, const pvCamera *cam, int i, int j, int k, int face, bface *bf,
+                  long *skipped) {
   const pvGrid *g = src->g;
   const pvFacePlanes *fp = src->fp;
   const pvFaceModel *fm = src->fm;
+  size_t v[4];
+  double P[4][3], cc[3] = {0, 0, 0}, fc[3] = {0, 0, 0};
+  int bad = 0, fam;
+  pvFaceVertices(g, i, j, k, face, v);
+  for (int q = 0; q < 4; q++) {
+    double depth;
+    for (int a = 0; a < 3; a++) { P[q][a] = g->xyz[3 * v[q] + a]; fc[a] += 0.25 * P[q][a]; }
+    if (!isfinite(P[q][0] + P[q][1] + P[q][2])) bad = 1;
+    pvCameraProject(cam, P[q], &bf->sx[q], &bf->sy[q], &depth);
+    if (!(depth > 0)) bad = 1;
+  }
+  if (bad) { (*skipped)++; return 0; }
+  /* cell centroid, for the inward orientation */
+  for (int dk = 0; dk < 2; dk++)
+    for (int dj = 0; dj < 2; dj++)
+      for (int di = 0; di < 2; di++)
+        for (int a = 0; a < 3; a++)
+          cc[a] += 0.125 * g->xyz[3 * PV_PIDX(g, i + di, j + dj, k + dk) + a];
+  double e1[3], e2[3], nn[3];
+  for (int a = 0; a < 3; a++) { e1[a] = P[2][a] - P[0][a]; e2[a] = P[3][a] - P[1][a]; }
+  nn[0] = e1[1] * e2[2] - e1[2] * e2[1];
+  nn[1] = e1[2] * e2[0] - e1[0] * e2[2];
+  nn[2] = e1[0] * e2[1] - e1[1] * e2[0];
+  double s = nn[0] * (cc[0] - fc[0]) + nn[1] * (cc[1] - fc[1]) + nn[2] * (cc[2] - fc[2]);
+  /* the paper's rule: the inward side is the cell centroid's (a
+     degenerate face or cell is not drawn); the watertight walk's:
+     the grid's handedness (facemodel.c), which a strongly twisted
+     cell's centroid need not show */
+  if (!fm && (s == 0 || !isfinite(s))) return 0;
+  for (int a = 0; a < 3; a++) bf->nin[a] = s > 0 ? nn[a] : -nn[a];
+  /* inward = -(outward sign of the face in a right-handed cell) x
+     hand x nn, the outward signs being - + + - - + for faces 0..5 */
+  bf->hand = (int8_t)(fm ? fm->hand : (face == 0 || face == 3 || face == 4) == (s > 0) ? 1 : -1);
+  {
+    static const int sideOut[6] = {-1, 1, 1, -1, -1, 1};
+    size_t idx = pvFaceIndex(g, i, j, k, face, &fam);
+    bf->pl = fp->fam[fam][idx];
+    bf->tri = fm ? fm->tri[fam][idx] : 0;
+    bf->outSign = (int8_t)(sideOut[face] * bf->hand);
+    for (int q = 0; q < 4; q++) bf->P[q] = g->xyz + 3 * v[q];
+  }
+  bf->cell = (uint32_t)PV_CIDX(g, i, j, k);
+  bf->face = (uint8_t)face;
+  bf->block = (uint16_t)blk;
+  return 1;
+}
+
+/* Collect the boundary faces, projected: in a multi-block scene those not
+   shared with another block, and, where a block has IBLANK, the faces of
+   its unblanked cells only, with the faces between its blanked and
+   unblanked cells (a hole's surface, entered into the unblanked cell). */
+static long collectFaces(const ibSource *src, int blk, const pvCamera *cam, bface *out, long *skipped) {
+  const pvGrid *g = src->g;
+  const uint8_t *blank = src->mbb ? src->mbb->cellBlank : NULL;
   int ci = g->ni - 1, cj = g->nj - 1, ck = g->nk - 1;
   long n = 0;
   for (int face = 0; face < 6; face++) {
@@ -134,55 +192,29 @@ static long collectFaces(const ibSource *src, int blk, const pvCamera *cam, bfac
     for (int k = lo[2]; k < hi[2]; k++)
       for (int j = lo[1]; j < hi[1]; j++)
         for (int i = lo[0]; i < hi[0]; i++) {
-          bface *bf = &out[n];
-          size_t v[4];
-          double P[4][3], cc[3] = {0, 0, 0}, fc[3] = {0, 0, 0};
-          int bad = 0, fam;
-          if (src->mbb && pvMultiBlockLink(src->mbb, i, j, k, face)->block >= 0) continue; /* shared */
-          pvFaceVertices(g, i, j, k, face, v);
-          for (int q = 0; q < 4; q++) {
-            double depth;
-            for (int a = 0; a < 3; a++) { P[q][a] = g->xyz[3 * v[q] + a]; fc[a] += 0.25 * P[q][a]; }
-            if (!isfinite(P[q][0] + P[q][1] + P[q][2])) bad = 1;
-            pvCameraProject(cam, P[q], &bf->sx[q], &bf->sy[q], &depth);
-            if (!(depth > 0)) bad = 1;
+          if (src->mbb) {
+            /* shared with another block's unblanked cell: walked across */
+            const pvLink *ln = pvMultiBlockLink(src->mbb, i, j, k, face);
+            const uint8_t *ob = ln->block >= 0 ? src->mb->blk[ln->block].cellBlank : NULL;
+            if (ln->block >= 0 && !(ob && ob[ln->cell])) continue;
           }
-          if (bad) { (*skipped)++; continue; }
-          /* cell centroid, for the inward orientation */
-          for (int dk = 0; dk < 2; dk++)
-            for (int dj = 0; dj < 2; dj++)
-              for (int di = 0; di < 2; di++)
-                for (int a = 0; a < 3; a++)
-                  cc[a] += 0.125 * g->xyz[3 * PV_PIDX(g, i + di, j + dj, k + dk) + a];
-          double e1[3], e2[3], nn[3];
-          for (int a = 0; a < 3; a++) { e1[a] = P[2][a] - P[0][a]; e2[a] = P[3][a] - P[1][a]; }
-          nn[0] = e1[1] * e2[2] - e1[2] * e2[1];
-          nn[1] = e1[2] * e2[0] - e1[0] * e2[2];
-          nn[2] = e1[0] * e2[1] - e1[1] * e2[0];
-          double s = nn[0] * (cc[0] - fc[0]) + nn[1] * (cc[1] - fc[1]) + nn[2] * (cc[2] - fc[2]);
-          /* the paper's rule: the inward side is the cell centroid's (a
-             degenerate face or cell is not drawn); the watertight walk's:
-             the grid's handedness (facemodel.c), which a strongly twisted
-             cell's centroid need not show */
-          if (!fm && (s == 0 || !isfinite(s))) continue;
-          for (int a = 0; a < 3; a++) bf->nin[a] = s > 0 ? nn[a] : -nn[a];
-          /* inward = -(outward sign of the face in a right-handed cell) x
-             hand x nn, the outward signs being - + + - - + for faces 0..5 */
-          bf->hand = (int8_t)(fm ? fm->hand : (face == 0 || face == 3 || face == 4) == (s > 0) ? 1 : -1);
-          {
-            static const int sideOut[6] = {-1, 1, 1, -1, -1, 1};
-            size_t idx = pvFaceIndex(g, i, j, k, face, &fam);
-            bf->pl = fp->fam[fam][idx];
-            bf->tri = fm ? fm->tri[fam][idx] : 0;
-            bf->outSign = (int8_t)(sideOut[face] * bf->hand);
-            for (int q = 0; q < 4; q++) bf->P[q] = g->xyz + 3 * v[q];
-          }
-          bf->cell = (uint32_t)PV_CIDX(g, i, j, k);
-          bf->face = (uint8_t)face;
-          bf->block = (uint16_t)blk;
-          n++;
+          if (blank && blank[PV_CIDX(g, i, j, k)]) continue;
+          n += faceOf(src, blk, cam, i, j, k, face, &out[n], skipped);
         }
   }
+  if (blank)
+    for (int k = 0; k < ck; k++)
+      for (int j = 0; j < cj; j++)
+        for (int i = 0; i < ci; i++) {
+          if (blank[PV_CIDX(g, i, j, k)]) continue;
+          for (int face = 0; face < 6; face++) {
+            int at[3] = {i, j, k};
+            const int nc[3] = {ci, cj, ck}, ax = face >> 1;
+            at[ax] += face & 1 ? 1 : -1;
+            if (at[ax] < 0 || at[ax] >= nc[ax] || !blank[PV_CIDX(g, at[0], at[1], at[2])]) continue;
+            n += faceOf(src, blk, cam, i, j, k, face, &out[n], skipped);
+          }
+        }
   return n;
 }
 
@@ -202,6 +234,7 @@ static int build(const ibSource *src, int nsrc, const pvCamera *cam, int n, int 
     if (pvGridCells(g) >= 0xffffffffu)
       return pvErrSet(PV_ERESOURCE, "grid has %zu cells: the item buffer holds at most 2^32-1", pvGridCells(g));
     maxFaces += 2L * (cj * ck + ci * ck + ci * cj);
+    if (src[b].mbb && src[b].mbb->cellBlank) maxFaces += 6L * ci * cj * ck; /* hole faces */
   }
   bf = pvMalloc((size_t)(maxFaces ? maxFaces : 1), sizeof *bf, "item buffer faces");
   ib = pvCalloc(1, sizeof *ib, "item buffer");
@@ -306,7 +339,7 @@ fail:
 }
 
 int pvItemBufferNew(const pvGrid *g, const pvFacePlanes *fp, const pvCamera *cam, pvItemBuffer **out) {
-  const ibSource src = {g, fp, NULL, NULL};
+  const ibSource src = {g, fp, NULL, NULL, NULL};
   return build(&src, 1, cam, 1, 0, out);
 }
 
@@ -314,7 +347,7 @@ int pvItemBufferBuild(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel
                       int s, pvItemBuffer **out) {
   if (n < 1 || s < 0 || s >= n * n)
     return pvErrSet(PV_EINTERNAL, "item buffer: stratum %d of %d x %d does not exist", s, n, n);
-  const ibSource src = {g, fp, fm, NULL};
+  const ibSource src = {g, fp, fm, NULL, NULL};
   return build(&src, 1, cam, n, s, out);
 }
 
@@ -326,7 +359,7 @@ int pvItemBufferBuildBlocks(const pvMultiBlock *mb, int watertight, const pvCame
   if (!src) return PV_ERESOURCE;
   for (int b = 0; b < mb->nb; b++) {
     const pvMbBlock *B = &mb->blk[b];
-    src[b].g = B->grid; src[b].fp = B->planes; src[b].fm = watertight ? B->model : NULL; src[b].mbb = B;
+    src[b].g = B->grid; src[b].fp = B->planes; src[b].fm = watertight ? B->model : NULL; src[b].mbb = B; src[b].mb = mb;
     if (watertight && !B->model) {
       free(src);
       return pvErrSet(PV_EINTERNAL, "item buffer: block %s has no face model for the watertight walk", B->name);
@@ -341,7 +374,7 @@ int pvItemBufferNewStratum(const pvGrid *g, const pvFacePlanes *fp, const pvCame
                            pvItemBuffer **out) {
   if (n < 1 || s < 0 || s >= n * n)
     return pvErrSet(PV_EINTERNAL, "item buffer: stratum %d of %d x %d does not exist", s, n, n);
-  const ibSource src = {g, fp, NULL, NULL};
+  const ibSource src = {g, fp, NULL, NULL, NULL};
   return build(&src, 1, cam, n, s, out);
 }
 

@@ -91,9 +91,9 @@ typedef struct {
   ptrdiff_t dCell[6], dPt[6], dPl[6][3];
 } walkGrid;
 
-PV_INLINE void walkGridSet(walkGrid *w, const pvGrid *g, const pvField *f, const uint8_t *blank,
+PV_INLINE void walkGridSet(walkGrid *w, const pvGrid *g, const pvField *field, const uint8_t *blank,
                            const pvFacePlanes *planes) {
-  w->g = g; w->fv = f->v; w->blank = blank; w->planes = planes;
+  w->g = g; w->fv = field->v; w->blank = blank; w->planes = planes;
   w->ci = g->ni - 1; w->cj = g->nj - 1; w->ck = g->nk - 1;
   const ptrdiff_t fni = planes->ni, fnj = planes->nj, ni = g->ni, nj = g->nj;
   const ptrdiff_t dC[3] = {1, w->ci, (ptrdiff_t)w->ci * w->cj}, dP[3] = {1, ni, ni * nj};
@@ -195,7 +195,8 @@ PV_INLINE void walkPixelT(const pvScene *sc, int x, int y, pvRay *ray, pvCrossin
       }
       if (leave) {
         const pvLink *ln;
-        if (multi && (ln = pvMultiBlockLink(&mb->blk[blk], i, j, k, bf))->block >= 0) {
+        if (multi && (ln = pvMultiBlockLink(&mb->blk[blk], i, j, k, bf))->block >= 0 &&
+            !(mb->blk[ln->block].cellBlank && mb->blk[ln->block].cellBlank[ln->cell])) {
           /* a face shared with another block: the same face of its cell
              ln->cell, entered at the same t (one wall, counted above) */
           walkGridBlock(&G, mb, blk = ln->block);
@@ -211,6 +212,9 @@ PV_INLINE void walkPixelT(const pvScene *sc, int x, int y, pvRay *ray, pvCrossin
         tDone = tPrev;
         break;
       }
+      /* in a multi-block scene a blanked cell is outside the block (its
+         hole's far side is an item-buffer fragment) */
+      if (multi && G.blank && G.blank[cell + G.dCell[bf]]) { tDone = tPrev; break; }
       /* the neighbour's cell and point indices and face planes by their
          change across face bf (the same indices as from (i, j, k)) */
       fe = bf ^ 1;

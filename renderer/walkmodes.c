@@ -675,7 +675,8 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
       }
       if (leave) {
         const pvLink *ln;
-        if (w->mb && (ln = pvMultiBlockLink(&w->mb->blk[w->blk], c.i, c.j, c.k, bf))->block >= 0) {
+        if (w->mb && (ln = pvMultiBlockLink(&w->mb->blk[w->blk], c.i, c.j, c.k, bf))->block >= 0 &&
+            !(w->mb->blk[ln->block].cellBlank && w->mb->blk[ln->block].cellBlank[ln->cell])) {
           /* a face shared with another block: the same face of its cell
              ln->cell, entered at the same t and point (one wall, counted
              by onExit) */
@@ -695,6 +696,8 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
         if (isect == PV_ISECT_PATCH && patchEntry(w, &c, bf, tDone, 1, &tPrev, &u, &v)) { fe = bf; goto enter; }
         break;
       }
+      /* in a multi-block scene a blanked cell is outside the block (walk.c) */
+      if (w->mb && w->blank && w->blank[PV_CIDX(g, ni, nj, nk)]) { tDone = tPrev; break; }
       fe = bf ^ 1;
       cellAt(w, &c, ni, nj, nk);
       w->wtShift = bf;

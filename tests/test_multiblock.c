@@ -6,7 +6,8 @@
 ** one wall) and renders its image, under the paper's walk and the default
 ** watertight, pre-integrated one; the same blocks read as PLOT3D, CGNS and
 ** .vtm render the same image bitwise; a gap between blocks is crossed by
-** re-entry; overlapping blocks are refused unless IBLANK blanks the overlap.
+** re-entry; overlapping blocks are refused unless IBLANK blanks the overlap,
+** when the blocks render the whole grid's image.
 */
 #include <stdarg.h>
 #include <stddef.h>
@@ -247,7 +248,9 @@ static void test_gap_reentry(void **state) {
 }
 
 /* A block inside another is refused, naming both; blanking the region it
-   fills in the outer block (IBLANK) removes the overlap. */
+   fills in the outer block (IBLANK) removes the overlap, and the pair
+   renders the whole grid's image: rays leave the outer block at its hole,
+   walk the inner block and re-enter the outer one at the hole's far side. */
 static void test_overset_refused(void **state) {
   pvDataset *d = pvDatasetNew(2);
   pvPlot3dLayout lay;
@@ -287,16 +290,52 @@ static void test_overset_refused(void **state) {
   print_message("refused: %s\n", pvErrMsg());
   assert_non_null(strstr(pvErrMsg(), "blocks 0 and 1 overlap"));
   assert_non_null(strstr(pvErrMsg(), "overset"));
-  /* the outer block's points over the inner one's extent blanked */
+  /* the outer block's points inside the inner one's extent blanked: its
+     blanked cells are the inner block's, a hole the inner block fills */
   pvGrid *g = d->block[0].grid;
-  for (int k = lo[2]; k <= hi[2]; k++)
-    for (int j = lo[1]; j <= hi[1]; j++)
-      for (int i = lo[0]; i <= hi[0]; i++) g->iblank[PV_PIDX(g, i, j, k)] = 0;
+  for (int k = lo[2] + 1; k < hi[2]; k++)
+    for (int j = lo[1] + 1; j < hi[1]; j++)
+      for (int i = lo[0] + 1; i < hi[0]; i++) g->iblank[PV_PIDX(g, i, j, k)] = 0;
   assert_int_equal(pvDatasetWritePlot3d(tmpPath("over.xyz"), tmpPath("over.q"), d, &lay), PV_OK);
-  if (pvhSceneLoad(&sc, &c)) fail_msg("blanked overlap refused: %s", pvErrMsg());
-  assert_non_null(sc.sc.mb);
-  assert_non_null(sc.sc.mb->blk[0].cellBlank);
-  pvhSceneNix(&sc);
+  for (int m = 0; m < 2; m++) {
+    pvhConfig c1;
+    const int isect = m ? PV_ISECT_WATERTIGHT : PV_ISECT_PLANE, samp = m ? PV_SAMPLE_PREINT : PV_SAMPLE_FACE;
+    config(&c, tmpPath("over.xyz"), tmpPath("over.q"), "all", isect, samp);
+    if (pvhSceneLoad(&sc, &c)) fail_msg("blanked overlap refused: %s", pvErrMsg());
+    assert_non_null(sc.sc.mb);
+    assert_non_null(sc.sc.mb->blk[0].cellBlank);
+    /* rays cross the hole in the inner block and come back out */
+    int inner = 0;
+    for (int y = 0; y < H; y++)
+      for (int x = 0; x < W; x++) {
+        pvRay r;
+        pvCrossing rec[2048];
+        long n;
+        int b1 = 0, after = 0;
+        pvWalkPixelRecord(&sc.sc, x, y, &r, rec, 2048, &n);
+        assert_int_equal(r.lost, 0);
+        for (long q = 0; q < n; q++) {
+          if (rec[q].block == 1) b1 = 1;
+          else if (b1) after = 1;
+        }
+        inner += b1 && after;
+      }
+    assert_true(inner > 0);
+    /* the image is the whole grid's, within 1/255 */
+    writeOne();
+    config(&c1, tmpPath("one.xyz"), tmpPath("one.q"), "", isect, samp);
+    pvImage *ia = renderConfig(&c1), *ib = pvImageNew(W, H);
+    pvStats st;
+    assert_int_equal(pvRender(&sc.sc, 2, ib, &st), PV_OK);
+    double dmax = 0;
+    for (size_t p = 0; p < 4 * (size_t)W * H; p++) dmax = fmax(dmax, fabs((double)ia->rgba[p] - ib->rgba[p]));
+    print_message("outer block with a blanked hole and the inner block filling it, %s: %d rays walk through the inner "
+                  "block and on; image difference from the whole grid %g\n", pvIntersectName(isect), inner, dmax);
+    assert_true(dmax <= 1.0 / 255);
+    pvImageNix(ia);
+    pvImageNix(ib);
+    pvhSceneNix(&sc);
+  }
   pvDatasetNix(d);
 }
 

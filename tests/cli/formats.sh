@@ -97,7 +97,12 @@ printf '[grid]\nfile = data.vts\nblocks = 0,0\n' > sub/twice.ini
 one "[grid] blocks twice" 5 "given twice" "$P" render --config sub/twice.ini --out out.vts
 one "--blocks junk" 2 "expected all or block indices" "$P" render --file m.cgns --blocks 1,x --out out.vts
 one "--blocks past the end" 5 "expected blocks 0 to 7" "$P" render --file m.cgns --blocks 9 --out out.vts
-one "--blocks all (several)" 5 "expected one block" "$P" render --file m.cgns --blocks all --out out.vts
+# several blocks: one multi-block scene, the same image from the CGNS base and the PLOT3D pair
+"$P" render --file m.cgns --blocks all $R --out mb_c.png > /dev/null &&
+  "$P" render --xyz m.xyz --q m.q --blocks all $R --out mb_p.png > /dev/null && cmp -s mb_c.png mb_p.png &&
+  ok "--blocks all: one multi-block scene, CGNS and PLOT3D alike" || bad "--blocks all: one multi-block scene"
+one "--blocks all --intersect patch" 5 "multi-block" "$P" render --file m.cgns --blocks all --intersect patch --out out.vts
+one "validate --blocks all" 5 "expected one block" "$P" validate --file m.cgns --blocks all --width 8 --height 8
 one "--array unknown" 5 "found arrays Density" "$P" render --file b.cgns --array Pressure --out out.vts
 one "--file and --xyz" 2 "expected one of them" "$P" render --file b.cgns --xyz a.xyz --q a.q --out out.vts
 
