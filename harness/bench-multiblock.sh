@@ -42,7 +42,7 @@ while [ $r -le "$ROUNDS" ]; do
   done
   r=$((r + 1))
 done
-echo "source: $src, $ROUNDS interleaved rounds, 1 thread" > "$OUT/bench.txt"
+echo "source: $src, $ROUNDS interleaved rounds, 1 thread, load average $(cut -d" " -f1-3 /proc/loadavg) at the end" > "$OUT/bench.txt"
 for mode in plane watertight; do
   for scene in one b8; do
     grep "^$scene,$mode," "$OUT/bench.csv" | cut -d, -f4 | sort -n |
@@ -50,3 +50,27 @@ for mode in plane watertight; do
   done
 done >> "$OUT/bench.txt"
 cat "$OUT/bench.txt"
+
+# Instruction counts (CALLGRIND=1; the machine's load does not move them):
+# the scanline loop's instructions per intersection at 251 x 251, one
+# thread, single block against the 8 blocks; BASE=path/to/pvolvis adds
+# that build's single block (the build before multi-block scenes).
+if [ "${CALLGRIND:-0}" = 1 ]; then
+  ABS=$(cd "$(dirname "$P")" && pwd)/$(basename "$P")
+  for mode in "plane face" "watertight preintegrated"; do
+    set -- $mode
+    for scene in base one b8; do
+      bin=$ABS
+      if [ $scene = base ]; then [ -n "$BASE" ] || continue; bin=$BASE; fi
+      if [ $scene = b8 ]; then D="--xyz $TMP/b8.xyz --q $TMP/b8.q --blocks all"; else D="$ONE"; fi
+      valgrind --tool=callgrind --toggle-collect=scanlineLoop --callgrind-out-file="$TMP/cg" \
+        "$bin" render $VIEW $D --intersect "$1" --sampling "$2" --width 251 --height 251 --threads 1 \
+        --out "$TMP/$scene.$1.png" --stats "$TMP/s.json" >/dev/null 2>&1 || { echo "callgrind failed"; exit 1; }
+      ir=$(awk '/^(summary|totals):/ {print $2; exit}' "$TMP/cg")
+      n=$(sed -n 's/.*"intersections": \([0-9]*\).*/\1/p' "$TMP/s.json")
+      echo "$scene $1: $ir instructions, $n intersections, $(echo "scale=2; $ir / $n" | bc) per intersection"
+    done
+    cmp -s "$TMP/one.$1.png" "$TMP/b8.$1.png" && echo "  $1: the 8-block image is the single block's, bitwise"
+  done > "$OUT/callgrind.txt"
+  cat "$OUT/callgrind.txt"
+fi
