@@ -9,6 +9,7 @@
 #   make report     regenerate REPORT.md from results/
 #   make bench      benchmarks (speed targets live here, never in tests)
 #   make bench-serve  pvolvis serve's frame times (results/serve/)
+#   make bench-multiblock  a multi-block scene against one block (results/multiblock/)
 #   make accuracy-peer  VTK's renderers on the speed-against-error chart
 #   make noise-check  two reproduce runs, one with added load: Tables 1-3 side by side
 #
@@ -39,7 +40,7 @@ TEST_BIN = $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
 
 LIBS_A   = $(BUILD)/libpvharness.a $(BUILD)/libpvref.a $(BUILD)/libpvolvis.a
 
-.PHONY: format format-check all deps browser-deps depcheck test test-run compile_commands.json FORCE test-asan test-tsan reproduce report bench bench-peer bench-serve accuracy-peer noise-check fuzz fuzz-build clean
+.PHONY: format format-check all deps browser-deps depcheck test test-run compile_commands.json FORCE test-asan test-tsan reproduce report bench bench-peer bench-serve accuracy-peer noise-check fuzz fuzz-build clean bench-multiblock
 all: $(BUILD)/pvolvis $(if $(MPI_SRC),$(BUILD)/pvolvis-mpi)
 
 deps:
@@ -142,6 +143,11 @@ bench: all
 
 bench-peer: all
 	sh harness/bench-peer.sh $(BUILD)
+
+# a multi-block scene's speed per intersection against one block's
+# (results/multiblock/; CALLGRIND=1 adds instruction counts)
+bench-multiblock: all
+	sh harness/bench-multiblock.sh $(BUILD)
 
 # pvolvis serve's frame times (results/serve/frames.md)
 bench-serve: all

@@ -28,7 +28,9 @@
 ** next place it enters the grid at or beyond the exit: that is how it crosses
 ** the gaps of the non-convex blunt-fin domain and the seam of an O-grid.  A
 ** walk with no exit plane is lost; it resumes at the next entry beyond, if
-** any.  A walk is bounded (pvScene.stepBound).
+** any.  A walk is bounded (pvScene.stepBound).  In a multi-block scene
+** (pvScene.mb) a ray leaving a block through a face it shares with another
+** walks on in that block (multiblock.c), and a blanked cell is outside.
 */
 #include <math.h>
 #include <stddef.h>
