@@ -20,7 +20,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "harness.h"
+#include "scene.h"
 #include "testdir.h"
 
 #define W 64
