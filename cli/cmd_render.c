@@ -93,6 +93,16 @@ int pvhCmdRender(int argc, char **argv) {
   printf("  elapsed %.6f s, cpu %.6f s, %.3f ns per intersection (item buffer %.6f s)\n",
          st.elapsed_s, st.cpu_s, st.ns_per_intersection, s.itembuf_s);
   double triFrac = s.sc.model ? pvFaceModelTriangleFraction(s.sc.model) : 0;
+  if (s.sc.mb && s.sc.model) {
+    /* every block's faces */
+    double tri = 0, all = 0;
+    for (int b = 0; b < s.sc.mb->nb; b++)
+      for (int f = 0; f < 3; f++) {
+        tri += (double)s.sc.mb->blk[b].model->triangles[f];
+        all += (double)s.sc.mb->blk[b].model->count[f];
+      }
+    triFrac = all > 0 ? tri / all : 0;
+  }
   printf("  intersect %s, sampling %s", pvIntersectName(s.sc.intersect), pvSamplingName(s.sc.sampling));
   if (s.sc.model) printf(": %.4f%% of faces modelled as two triangles (planar tolerance %g)", 100 * triFrac, s.sc.model->tol);
   printf("\n");

@@ -29,14 +29,15 @@ struct pvhBlocks {
   long cells;
 };
 
-/* Blocks 1.. are the scene's own; block 0's pieces are s->grid etc. */
+/* Block 0's pieces are s->grid etc. once the blocks are read (freed with
+   the scene); the others are the blocks'. */
 void pvhBlocksNix(pvhScene *s) {
   struct pvhBlocks *B = s->blocks;
   if (!B) return;
   for (int b = 0; b < B->nb; b++) {
     if (B->model) pvFaceModelNix(b ? B->model[b] : NULL);
     if (B->planesD) pvFacePlanesDNix(b ? B->planesD[b] : NULL);
-    if (b == 0) continue;
+    if (b == 0 && B->grid && B->grid[0] == s->grid) continue; /* the scene's own */
     if (B->grid) pvGridNix(B->grid[b]);
     if (B->sol) pvSolutionNix(B->sol[b]);
     if (B->field) pvFieldNix(B->field[b]);
@@ -78,6 +79,10 @@ static int readBlock(const pvhConfig *c, const pvDataset *d, int blk, pvGrid **g
                          d->block[blk].grid->iblank != NULL)))
       return PV_ERESOURCE;
     const pvGrid *dg = d->block[blk].grid;
+    for (size_t p = 0; p < 3 * pvGridPoints(dg); p++)
+      if (!isfinite(dg->xyz[p]))
+        return pvErrSet(PV_EFORMAT, "%s block %d: coordinate %zu of the grid is not finite (%g): expected finite x, y, z "
+                        "at every point", src, blk, p, (double)dg->xyz[p]);
     memcpy((*g)->xyz, dg->xyz, 3 * pvGridPoints(dg) * sizeof(float));
     if (dg->iblank) memcpy((*g)->iblank, dg->iblank, pvGridPoints(dg) * sizeof(int));
     memcpy((*g)->origin, dg->origin, sizeof dg->origin);

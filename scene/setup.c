@@ -300,7 +300,8 @@ static int sameView(const pvView *a, const pvView *b) {
 
 int pvhConfigSameGrid(const pvhConfig *a, const pvhConfig *b) {
   return !strcmp(a->xyz, b->xyz) && !strcmp(a->q, b->q) && a->block == b->block && a->fallback == b->fallback &&
-         !memcmp(a->dims, b->dims, sizeof b->dims) && !strcmp(a->function, b->function) && a->gamma == b->gamma;
+         !memcmp(a->dims, b->dims, sizeof b->dims) && !strcmp(a->function, b->function) && a->gamma == b->gamma &&
+         !strcmp(a->file, b->file) && !strcmp(a->blocks, b->blocks);
 }
 
 int pvhSceneUpdate(pvhScene *s, const pvhConfig *from, const pvhConfig *to, int *loaded) {
