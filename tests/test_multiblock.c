@@ -5,7 +5,8 @@
 ** crossings as the single block (the same t, face and cell, a shared face
 ** one wall) and renders its image, under the paper's walk and the default
 ** watertight, pre-integrated one; the same blocks read as PLOT3D, CGNS and
-** .vtm render the same image bitwise; a gap between blocks is crossed by
+** .vtm render the same image bitwise, as do plane-double, trilinear
+** sampling and four rays per pixel; a gap between blocks is crossed by
 ** re-entry; overlapping blocks are refused unless IBLANK blanks the overlap,
 ** when the blocks render the whole grid's image.
 */
@@ -339,6 +340,30 @@ static void test_overset_refused(void **state) {
   pvDatasetNix(d);
 }
 
+/* The other modes that walk several blocks (plane-double, trilinear
+   sampling, four rays per pixel): the 8 blocks' image is the single
+   block's, bitwise. */
+static void test_other_modes(void **state) {
+  static const int modes[][3] = {{PV_ISECT_PLANE_DOUBLE, PV_SAMPLE_FACE, 1},
+                                 {PV_ISECT_WATERTIGHT, PV_SAMPLE_TRILINEAR, 1},
+                                 {PV_ISECT_PLANE, PV_SAMPLE_TRILINEAR, 1},
+                                 {PV_ISECT_WATERTIGHT, PV_SAMPLE_PREINT, 4}};
+  (void)state;
+  writeOne();
+  for (size_t q = 0; q < sizeof modes / sizeof modes[0]; q++) {
+    pvhConfig c1, c2;
+    config(&c1, tmpPath("one.xyz"), tmpPath("one.q"), "", modes[q][0], modes[q][1]);
+    config(&c2, tmpPath("b8.xyz"), tmpPath("b8.q"), "all", modes[q][0], modes[q][1]);
+    c1.rays = c2.rays = modes[q][2];
+    pvImage *a = renderConfig(&c1), *b = renderConfig(&c2);
+    if (memcmp(a->rgba, b->rgba, 4 * sizeof(float) * W * H))
+      fail_msg("%s/%s, %d rays: the 8 blocks' image differs from the single block's", pvIntersectName(modes[q][0]),
+               pvSamplingName(modes[q][1]), modes[q][2]);
+    pvImageNix(a);
+    pvImageNix(b);
+  }
+}
+
 static void test_patch_refused(void **state) {
   pvhConfig c;
   pvhScene sc;
@@ -360,6 +385,7 @@ int main(void) {
       cmocka_unit_test(test_formats_same_image),
       cmocka_unit_test(test_gap_reentry),
       cmocka_unit_test(test_overset_refused),
+      cmocka_unit_test(test_other_modes),
       cmocka_unit_test(test_patch_refused),
   };
   return cmocka_run_group_tests(tests, setupDir, teardownAll);
