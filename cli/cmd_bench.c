@@ -179,7 +179,7 @@ int pvhCmdBench(int argc, char **argv) {
   int cores = pvhCores(), quick = pvhArgHas(&a, "quick");
   long rss0 = currentRSSKiB();
   if ((rc = pvhSceneLoad(&s, &c))) goto err;
-  if ((rc = pvhSceneOneBlock(&s, "bench (the Embree reference traces one grid)"))) goto err;
+  if ((rc = pvhSceneOneBlock(&s, "bench (the Embree reference traces one grid)"))) { pvhSceneNix(&s); goto err; }
 
   /* ---- set-up, printed before any timing */
   size_t planeBytes = 0;

@@ -190,8 +190,8 @@ int pvhCmdValidate(int argc, char **argv) {
     goto err;
   }
   if ((rc = pvhSceneLoad(&s, &c))) goto err;
-  if ((rc = pvhSceneOneBlock(&s, "validate (the Embree reference traces one grid)"))) goto err;
   loaded = 1;
+  if ((rc = pvhSceneOneBlock(&s, "validate (the Embree reference traces one grid)"))) goto err;
   if (px >= s.cam.width || py >= s.cam.height) {
     rc = pvErrSet(PV_EUSAGE, "flag '--pixel': (%d,%d) is outside the %d x %d image", px, py, s.cam.width, s.cam.height);
     goto err;

@@ -217,7 +217,7 @@ static int rank0Setup(int argc, char **argv, pvhScene *s, pvmHeader *h, pvhConfi
   *stats = pvhArg(&a, "stats");
   *raw = pvhArg(&a, "raw");
   if ((rc = pvhSceneLoad(s, c))) return rc;
-  if ((rc = pvhSceneOneBlock(s, "pvolvis-mpi (ranks are sent one grid)"))) return rc;
+  if ((rc = pvhSceneOneBlock(s, "pvolvis-mpi (ranks are sent one grid)"))) { pvhSceneNix(s); return rc; }
   if (s->synthetic) fprintf(stderr, "pvolvis-mpi: rendering the synthetic blunt-fin grid (%s)\n", s->source);
   h->ni = s->grid->ni; h->nj = s->grid->nj; h->nk = s->grid->nk;
   h->hasIblank = s->grid->iblank != NULL;
