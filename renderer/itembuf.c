@@ -38,7 +38,21 @@ typedef struct {
   uint32_t cell;
   uint8_t face;
   int8_t hand;           /* the cell's handedness (pvFrag.hand) */
+  uint16_t block;        /* its block (multi-block scenes) */
 } bface;
+
+/* The faces of one block to draw: its grid, face planes, face model
+   (watertight walks) and, in a multi-block scene, its links (the faces
+   shared with another block are not drawn). */
+typedef struct {
+  const pvGrid *g;
+  const pvFacePlanes *fp;
+  const pvFaceModel *fm;
+  const pvMbBlock *mbb;
+  const pvMultiBlock *mb;
+  int kOff;  /* a slab of a grid (data-parallel walk): its first point's k */
+  int sides; /* the k-sides drawn: 0x10 low, 0x20 high (0x30: both, a whole grid) */
+} ibSource;
 
 static int edgeTopLeft(double dx, double dy) { return dy < 0 || (dy == 0 && dx > 0); }
 
@@ -105,75 +119,120 @@ static int fragCmp(const void *pa, const void *pb) {
   const pvFrag *a = pa, *b = pb;
   if (a->t != b->t) return a->t < b->t ? -1 : 1;
   if (a->cell != b->cell) return a->cell < b->cell ? -1 : 1;
-  return (int)a->face - (int)b->face;
+  if (a->face != b->face) return (int)a->face - (int)b->face;
+  return (int)a->block - (int)b->block;
 }
 
-/* Collect the boundary faces, projected: of the whole grid g (kOff 0,
-   sides 0x30), or of a slab of it, g holding its points from k = kOff on,
-   with its low and high k-sides (0x10, 0x20) only where they are the
-   grid's. */
-static long collectFaces(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm, const pvCamera *cam,
-                         int kOff, int sides, bface *out, long *skipped) {
+/* Face `face` of cell (i,j,k) of source src projected into *bf; 0 if it
+   is not drawn (behind the eye, not finite, or degenerate for the paper's
+   rule). */
+static int faceOf(const ibSource *src, int blk, const pvCamera *cam, int i, int j, int k, int face, bface *bf,
+                  long *skipped) {
+  const pvGrid *g = src->g;
+  const pvFacePlanes *fp = src->fp;
+  const pvFaceModel *fm = src->fm;
+  size_t v[4];
+  double P[4][3], cc[3] = {0, 0, 0}, fc[3] = {0, 0, 0};
+  int bad = 0, fam;
+  pvFaceVertices(g, i, j, k, face, v);
+  for (int q = 0; q < 4; q++) {
+    double depth;
+    for (int a = 0; a < 3; a++) { P[q][a] = g->xyz[3 * v[q] + a]; fc[a] += 0.25 * P[q][a]; }
+    if (!isfinite(P[q][0] + P[q][1] + P[q][2])) bad = 1;
+    pvCameraProject(cam, P[q], &bf->sx[q], &bf->sy[q], &depth);
+    if (!(depth > 0)) bad = 1;
+  }
+  if (bad) { (*skipped)++; return 0; }
+  /* cell centroid, for the inward orientation */
+  for (int dk = 0; dk < 2; dk++)
+    for (int dj = 0; dj < 2; dj++)
+      for (int di = 0; di < 2; di++)
+        for (int a = 0; a < 3; a++)
+          cc[a] += 0.125 * g->xyz[3 * PV_PIDX(g, i + di, j + dj, k + dk) + a];
+  double nn[3];
+  pvFaceDiagNormal(g->xyz + 3 * v[0], g->xyz + 3 * v[1], g->xyz + 3 * v[2], g->xyz + 3 * v[3], nn);
+  double s = nn[0] * (cc[0] - fc[0]) + nn[1] * (cc[1] - fc[1]) + nn[2] * (cc[2] - fc[2]);
+  /* the paper's rule: the inward side is the cell centroid's (a
+     degenerate face or cell is not drawn); the watertight walk's:
+     the grid's handedness (facemodel.c), which a strongly twisted
+     cell's centroid need not show */
+  if (!fm && (s == 0 || !isfinite(s))) return 0;
+  for (int a = 0; a < 3; a++) bf->nin[a] = s > 0 ? nn[a] : -nn[a];
+  /* inward = -(outward sign of the face in a right-handed cell) x
+     hand x nn, the outward signs being - + + - - + for faces 0..5 */
+  bf->hand = (int8_t)(fm ? fm->hand : (face == 0 || face == 3 || face == 4) == (s > 0) ? 1 : -1);
+  {
+    size_t idx = pvFaceIndex(g, i, j, k, face, &fam);
+    bf->pl = fp->fam[fam][idx];
+    bf->tri = fm ? fm->tri[fam][idx] : 0;
+    bf->outSign = (int8_t)(pvFaceSideOut[face] * bf->hand);
+    for (int q = 0; q < 4; q++) bf->P[q] = g->xyz + 3 * v[q];
+  }
+  bf->cell = (uint32_t)(PV_CIDX(g, i, j, k) + (size_t)src->kOff * (g->ni - 1) * (g->nj - 1));
+  bf->face = (uint8_t)face;
+  bf->block = (uint16_t)blk;
+  return 1;
+}
+
+/* Collect the boundary faces, projected (of a slab: its k-sides only
+   where they are the grid's, src->sides): in a multi-block scene those not
+   shared with another block, and, where a block has IBLANK, the faces of
+   its unblanked cells only, with the faces between its blanked and
+   unblanked cells (a hole's surface, entered into the unblanked cell). */
+static long collectFaces(const ibSource *src, int blk, const pvCamera *cam, bface *out, long *skipped) {
+  const pvGrid *g = src->g;
+  const uint8_t *blank = src->mbb ? src->mbb->cellBlank : NULL;
   int ci = g->ni - 1, cj = g->nj - 1, ck = g->nk - 1;
   long n = 0;
-  *skipped = 0;
   for (int face = 0; face < 6; face++) {
     int a0 = face / 2; /* the index direction fixed on this side */
-    if (face >= 4 && !(sides & (0x10 << (face - 4)))) continue;
+    if (face >= 4 && !(src->sides & (0x10 << (face - 4)))) continue;
     int lo[3] = {0, 0, 0}, hi[3] = {ci, cj, ck};
     if (face % 2 == 0) hi[a0] = 1; else lo[a0] = hi[a0] - 1;
     for (int k = lo[2]; k < hi[2]; k++)
       for (int j = lo[1]; j < hi[1]; j++)
         for (int i = lo[0]; i < hi[0]; i++) {
-          bface *bf = &out[n];
-          size_t v[4];
-          double P[4][3], cc[3] = {0, 0, 0}, fc[3] = {0, 0, 0};
-          int bad = 0, fam;
-          pvFaceVertices(g, i, j, k, face, v);
-          for (int q = 0; q < 4; q++) {
-            double depth;
-            for (int a = 0; a < 3; a++) { P[q][a] = g->xyz[3 * v[q] + a]; fc[a] += 0.25 * P[q][a]; }
-            if (!isfinite(P[q][0] + P[q][1] + P[q][2])) bad = 1;
-            pvCameraProject(cam, P[q], &bf->sx[q], &bf->sy[q], &depth);
-            if (!(depth > 0)) bad = 1;
+          if (src->mbb) {
+            /* shared with another block's unblanked cell: walked across */
+            const pvLink *ln = pvMultiBlockLink(src->mbb, i, j, k, face);
+            const uint8_t *ob = ln->block >= 0 ? src->mb->blk[ln->block].cellBlank : NULL;
+            if (ln->block >= 0 && !(ob && ob[ln->cell])) continue;
           }
-          if (bad) { (*skipped)++; continue; }
-          /* cell centroid, for the inward orientation */
-          for (int dk = 0; dk < 2; dk++)
-            for (int dj = 0; dj < 2; dj++)
-              for (int di = 0; di < 2; di++)
-                for (int a = 0; a < 3; a++)
-                  cc[a] += 0.125 * g->xyz[3 * PV_PIDX(g, i + di, j + dj, k + dk) + a];
-          double nn[3];
-          pvFaceDiagNormal(g->xyz + 3 * v[0], g->xyz + 3 * v[1], g->xyz + 3 * v[2], g->xyz + 3 * v[3], nn);
-          double s = nn[0] * (cc[0] - fc[0]) + nn[1] * (cc[1] - fc[1]) + nn[2] * (cc[2] - fc[2]);
-          /* the paper's rule: the inward side is the cell centroid's (a
-             degenerate face or cell is not drawn); the watertight walk's:
-             the grid's handedness (facemodel.c), which a strongly twisted
-             cell's centroid need not show */
-          if (!fm && (s == 0 || !isfinite(s))) continue;
-          for (int a = 0; a < 3; a++) bf->nin[a] = s > 0 ? nn[a] : -nn[a];
-          /* inward = -(outward sign of the face in a right-handed cell) x
-             hand x nn, the outward signs being - + + - - + for faces 0..5 */
-          bf->hand = (int8_t)(fm ? fm->hand : (face == 0 || face == 3 || face == 4) == (s > 0) ? 1 : -1);
-          {
-            size_t idx = pvFaceIndex(g, i, j, k, face, &fam);
-            bf->pl = fp->fam[fam][idx];
-            bf->tri = fm ? fm->tri[fam][idx] : 0;
-            bf->outSign = (int8_t)(pvFaceSideOut[face] * bf->hand);
-            for (int q = 0; q < 4; q++) bf->P[q] = g->xyz + 3 * v[q];
-          }
-          bf->cell = (uint32_t)(PV_CIDX(g, i, j, k) + (size_t)kOff * ci * cj);
-          bf->face = (uint8_t)face;
-          n++;
+          if (blank && blank[PV_CIDX(g, i, j, k)]) continue;
+          n += faceOf(src, blk, cam, i, j, k, face, &out[n], skipped);
         }
   }
+  if (blank)
+    for (int k = 0; k < ck; k++)
+      for (int j = 0; j < cj; j++)
+        for (int i = 0; i < ci; i++) {
+          if (blank[PV_CIDX(g, i, j, k)]) continue;
+          for (int face = 0; face < 6; face++) {
+            int at[3] = {i, j, k};
+            const int nc[3] = {ci, cj, ck}, ax = face >> 1;
+            at[ax] += face & 1 ? 1 : -1;
+            if (at[ax] < 0 || at[ax] >= nc[ax] || !blank[PV_CIDX(g, at[0], at[1], at[2])]) continue;
+            n += faceOf(src, blk, cam, i, j, k, face, &out[n], skipped);
+          }
+        }
   return n;
 }
 
+/* The most faces the sources can give (IBLANK holes' faces included). */
+static long maxFacesOf(const ibSource *src, int nsrc) {
+  long maxFaces = 0;
+  for (int b = 0; b < nsrc; b++) {
+    const pvGrid *g = src[b].g;
+    const long ci = g->ni - 1, cj = g->nj - 1, ck = g->nk - 1;
+    maxFaces += 2L * (cj * ck + ci * ck + ci * cj);
+    if (src[b].mbb && src[b].mbb->cellBlank) maxFaces += 6L * ci * cj * ck; /* hole faces */
+  }
+  return maxFaces ? maxFaces : 1;
+}
+
 /* The item buffer of stratum s of n x n (n = 1: the pixel centres) from
-   the nb collected faces bf. */
-static int draw(const bface *bf, long nb, long skipped, const pvFaceModel *fm, const pvCamera *cam, int n, int s,
+   the nb collected faces bf (fm: drawn by the watertight test). */
+static int draw(const bface *bf, long nb, long skipped, int fm, const pvCamera *cam, int n, int s,
                 pvItemBuffer **out) {
   int W = cam->width, H = cam->height;
   pvItemBuffer *ib = NULL;
@@ -243,7 +302,7 @@ static int draw(const bface *bf, long nb, long skipped, const pvFaceModel *fm, c
           else
             for (int e = 0; e < nt; e++) {
               pvFrag *fr = &ib->frag[cursor[p]++];
-              fr->t = t[e]; fr->cell = b->cell; fr->face = b->face; fr->hand = b->hand;
+              fr->t = t[e]; fr->cell = b->cell; fr->face = b->face; fr->hand = b->hand; fr->block = b->block;
             }
         }
     }
@@ -261,7 +320,9 @@ static int draw(const bface *bf, long nb, long skipped, const pvFaceModel *fm, c
         const pvFrag *fr = &ib->frag[q];
         int dup = 0;
         for (size_t r = ib->start[p]; r < w; r++)
-          if (ib->frag[r].cell == fr->cell && ib->frag[r].face == fr->face && ib->frag[r].t == fr->t) dup = 1;
+          if (ib->frag[r].cell == fr->cell && ib->frag[r].face == fr->face && ib->frag[r].t == fr->t &&
+              ib->frag[r].block == fr->block)
+            dup = 1;
         if (!dup) ib->frag[w++] = *fr;
       }
     }
@@ -275,21 +336,17 @@ fail:
   return rc;
 }
 
-static long maxFacesOf(const pvGrid *g) {
-  long ci = g->ni - 1, cj = g->nj - 1, ck = g->nk - 1;
-  return 2L * (cj * ck + ci * ck + ci * cj);
-}
-
-static int build(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm, const pvCamera *cam, int n, int s,
-                 pvItemBuffer **out) {
-  long nb, skipped;
+/* The item buffer of the sources' boundary faces. */
+static int build(const ibSource *src, int nsrc, const pvCamera *cam, int n, int s, pvItemBuffer **out) {
+  long nb = 0, skipped = 0;
   bface *bf;
   int rc;
-  if (pvGridCells(g) >= 0xffffffffu)
-    return pvErrSet(PV_ERESOURCE, "grid has %zu cells: the item buffer holds at most 2^32-1", pvGridCells(g));
-  if (!(bf = pvMalloc((size_t)maxFacesOf(g), sizeof *bf, "item buffer faces"))) return PV_ERESOURCE;
-  nb = collectFaces(g, fp, fm, cam, 0, 0x30, bf, &skipped);
-  rc = draw(bf, nb, skipped, fm, cam, n, s, out);
+  for (int b = 0; b < nsrc; b++)
+    if (pvGridCells(src[b].g) >= 0xffffffffu)
+      return pvErrSet(PV_ERESOURCE, "grid has %zu cells: the item buffer holds at most 2^32-1", pvGridCells(src[b].g));
+  if (!(bf = pvMalloc((size_t)maxFacesOf(src, nsrc), sizeof *bf, "item buffer faces"))) return PV_ERESOURCE;
+  for (int b = 0; b < nsrc; b++) nb += collectFaces(&src[b], b, cam, bf + nb, &skipped);
+  rc = draw(bf, nb, skipped, src[0].fm != NULL, cam, n, s, out);
   free(bf);
   return rc;
 }
@@ -298,12 +355,14 @@ size_t pvItemFaceBytes(void) { return sizeof(bface); }
 
 int pvItemFacesOfSlab(const pvGrid *g, const pvFacePlanes *fp, const pvCamera *cam, const pvSlab *slab, void **faces,
                       long *nfaces, long *skipped) {
+  const ibSource src = {g, fp, NULL, NULL, NULL, slab->k0,
+                        (slab->k0 == 0 ? 0x10 : 0) | (slab->k1 == slab->nk - 1 ? 0x20 : 0)};
   bface *bf;
   *faces = NULL;
   *nfaces = 0;
-  if (!(bf = pvMalloc((size_t)maxFacesOf(g), sizeof *bf, "item buffer faces"))) return PV_ERESOURCE;
-  *nfaces = collectFaces(g, fp, NULL, cam, slab->k0, (slab->k0 == 0 ? 0x10 : 0) | (slab->k1 == slab->nk - 1 ? 0x20 : 0),
-                         bf, skipped);
+  *skipped = 0;
+  if (!(bf = pvMalloc((size_t)maxFacesOf(&src, 1), sizeof *bf, "item buffer faces"))) return PV_ERESOURCE;
+  *nfaces = collectFaces(&src, 0, cam, bf, skipped);
   /* the vertices are the watertight test's, which this item buffer does
      not draw with; not pointers another process could follow */
   for (long f = 0; f < *nfaces; f++) memset(bf[f].P, 0, sizeof bf[f].P);
@@ -315,25 +374,48 @@ int pvItemBufferOfFaces(const void *faces, long nfaces, long skipped, size_t cel
                         pvItemBuffer **out) {
   if (cells >= 0xffffffffu)
     return pvErrSet(PV_ERESOURCE, "grid has %zu cells: the item buffer holds at most 2^32-1", cells);
-  return draw(faces, nfaces, skipped, NULL, cam, 1, 0, out);
+  return draw(faces, nfaces, skipped, 0, cam, 1, 0, out);
 }
 
 int pvItemBufferNew(const pvGrid *g, const pvFacePlanes *fp, const pvCamera *cam, pvItemBuffer **out) {
-  return build(g, fp, NULL, cam, 1, 0, out);
+  const ibSource src = {g, fp, NULL, NULL, NULL, 0, 0x30};
+  return build(&src, 1, cam, 1, 0, out);
 }
 
 int pvItemBufferBuild(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm, const pvCamera *cam, int n,
                       int s, pvItemBuffer **out) {
   if (n < 1 || s < 0 || s >= n * n)
     return pvErrSet(PV_EINTERNAL, "item buffer: stratum %d of %d x %d does not exist", s, n, n);
-  return build(g, fp, fm, cam, n, s, out);
+  const ibSource src = {g, fp, fm, NULL, NULL, 0, 0x30};
+  return build(&src, 1, cam, n, s, out);
+}
+
+int pvItemBufferBuildBlocks(const pvMultiBlock *mb, int watertight, const pvCamera *cam, int n, int s,
+                            pvItemBuffer **out) {
+  if (n < 1 || s < 0 || s >= n * n)
+    return pvErrSet(PV_EINTERNAL, "item buffer: stratum %d of %d x %d does not exist", s, n, n);
+  ibSource *src = pvMalloc((size_t)mb->nb, sizeof *src, "item buffer blocks");
+  if (!src) return PV_ERESOURCE;
+  for (int b = 0; b < mb->nb; b++) {
+    const pvMbBlock *B = &mb->blk[b];
+    src[b].g = B->grid; src[b].fp = B->planes; src[b].fm = watertight ? B->model : NULL; src[b].mbb = B; src[b].mb = mb;
+    src[b].kOff = 0; src[b].sides = 0x30;
+    if (watertight && !B->model) {
+      free(src);
+      return pvErrSet(PV_EINTERNAL, "item buffer: block %s has no face model for the watertight walk", B->name);
+    }
+  }
+  int rc = build(src, mb->nb, cam, n, s, out);
+  free(src);
+  return rc;
 }
 
 int pvItemBufferNewStratum(const pvGrid *g, const pvFacePlanes *fp, const pvCamera *cam, int n, int s,
                            pvItemBuffer **out) {
   if (n < 1 || s < 0 || s >= n * n)
     return pvErrSet(PV_EINTERNAL, "item buffer: stratum %d of %d x %d does not exist", s, n, n);
-  return build(g, fp, NULL, cam, n, s, out);
+  const ibSource src = {g, fp, NULL, NULL, NULL, 0, 0x30};
+  return build(&src, 1, cam, n, s, out);
 }
 
 void pvItemBufferNix(pvItemBuffer *ib) {

@@ -28,7 +28,9 @@
 ** next place it enters the grid at or beyond the exit: that is how it crosses
 ** the gaps of the non-convex blunt-fin domain and the seam of an O-grid.  A
 ** walk with no exit plane is lost; it resumes at the next entry beyond, if
-** any.  A walk is bounded (pvScene.stepBound).  The walk can stop where
+** any.  A walk is bounded (pvScene.stepBound).  In a multi-block scene
+** (pvScene.mb) a ray leaving a block through a face it shares with another
+** walks on in that block (multiblock.c), and a blanked cell is outside.  The walk can stop where
 ** it would go on in a cell outside a slab of k and resume there from its
 ** carried state (pvWalkSlab: the data-parallel walk of mpi/dataparallel.c);
 ** pvWalkPixel is the same walk over the whole grid.
@@ -157,7 +159,7 @@ PV_INLINE int walkRun(const pvScene *sc, const int kLo, const int kHi, const int
       X[0] = e0 + tPrev * d0; X[1] = e1 + tPrev * d1; X[2] = e2 + tPrev * d2;
       v = faceValue(g, fv, p0, fe, pl[fe]->n, X);
       walls++;
-      if (rec && nr < cap) { rec[nr].t = tPrev; rec[nr].cell = (uint32_t)(cell + cLo); rec[nr].face = (uint8_t)fe; rec[nr].value = (float)v; nr++; }
+      if (rec && nr < cap) { rec[nr].t = tPrev; rec[nr].cell = (uint32_t)(cell + cLo); rec[nr].face = (uint8_t)fe; rec[nr].block = 0; rec[nr].value = (float)v; nr++; }
       if (equal && !(blank && blank[cell])) composite(tf, ray, &T, v, 1.0);
     }
     st->inCell = 0;
@@ -183,7 +185,7 @@ PV_INLINE int walkRun(const pvScene *sc, const int kLo, const int kHi, const int
       v = faceValue(g, fv, p0, bf, pl[bf]->n, X);
       walls++;
       if (!(blank && blank[cell])) composite(tf, ray, &T, v, equal ? 1.0 : (best - tPrev) * invUnit);
-      if (rec && nr < cap) { rec[nr].t = best; rec[nr].cell = (uint32_t)(cell + cLo); rec[nr].face = (uint8_t)bf; rec[nr].value = (float)v; nr++; }
+      if (rec && nr < cap) { rec[nr].t = best; rec[nr].cell = (uint32_t)(cell + cLo); rec[nr].face = (uint8_t)bf; rec[nr].block = 0; rec[nr].value = (float)v; nr++; }
       tPrev = best;
       /* step into the neighbour, leave the grid, or go on in another
          slab (a k-face at this slab's end that is not the grid's) */
@@ -222,6 +224,160 @@ stop:
   return next;
 }
 
+/* What the walk needs of the grid it is in: its data and the changes of
+   the cell index, the first point's index and each face family's plane
+   index on stepping across each face. */
+typedef struct {
+  const pvGrid *g;
+  const float *fv;
+  const uint8_t *blank;
+  const pvFacePlanes *planes;
+  int ci, cj, ck;
+  ptrdiff_t dCell[6], dPt[6], dPl[6][3];
+} walkGrid;
+
+PV_INLINE void walkGridSet(walkGrid *w, const pvGrid *g, const pvField *field, const uint8_t *blank,
+                           const pvFacePlanes *planes) {
+  w->g = g; w->fv = field->v; w->blank = blank; w->planes = planes;
+  w->ci = g->ni - 1; w->cj = g->nj - 1; w->ck = g->nk - 1;
+  const ptrdiff_t fni = planes->ni, fnj = planes->nj, ni = g->ni, nj = g->nj;
+  const ptrdiff_t dC[3] = {1, w->ci, (ptrdiff_t)w->ci * w->cj}, dP[3] = {1, ni, ni * nj};
+  const ptrdiff_t dF[3][3] = {{1, 1, 1}, {fni, fni - 1, fni - 1}, {fni * (fnj - 1), (fni - 1) * fnj, (fni - 1) * (fnj - 1)}};
+  for (int f = 0; f < 6; f++) {
+    const ptrdiff_t sg = f & 1 ? 1 : -1;
+    w->dCell[f] = sg * dC[f >> 1];
+    w->dPt[f] = sg * dP[f >> 1];
+    for (int m = 0; m < 3; m++) w->dPl[f][m] = sg * dF[f >> 1][m];
+  }
+}
+
+PV_INLINE void walkGridBlock(walkGrid *w, const pvMultiBlock *mb, int b) {
+  const pvMbBlock *B = &mb->blk[b];
+  walkGridSet(w, B->grid, B->field, B->cellBlank, B->planes);
+}
+
+/* The walk of one pixel in a multi-block scene (pvScene.mb; multi = 1):
+   leaving a block through a face it shares with another walks on in that
+   one.  (The one-grid walk is walkRun, which a data-parallel rank also
+   runs on its slab; multi = 0 here walks one grid the same way.) */
+PV_INLINE void walkPixelT(const pvScene *sc, int x, int y, pvRay *ray, pvCrossing *rec, long cap, long *nrec,
+                          const int multi) {
+  const pvItemBuffer *ib = sc->ib;
+  const pvTransfer *tf = sc->tf;
+  const pvMultiBlock *mb = multi ? sc->mb : NULL;
+  walkGrid G;
+  const size_t p = (size_t)y * ib->width + x;
+  uint32_t q = ib->start[p];
+  const uint32_t qe = ib->start[p + 1];
+  const int equal = sc->weighting == PV_WEIGHT_EQUAL;
+  const double invUnit = 1.0 / sc->unit;
+  double dir[3], T = 1, tDone = -HUGE_VAL;
+  long nr = 0, steps = 0, walls = 0, tests = 0;
+  int blk = 0;
+
+  memset(ray, 0, sizeof *ray);
+  if (nrec) *nrec = 0;
+  if (q == qe) return;
+  if (!multi) walkGridSet(&G, sc->grid, sc->field, sc->cellBlank, sc->planes);
+  ray->covered = 1;
+  pvCameraRay(sc->cam, x + 0.5, y + 0.5, dir);
+  const double e0 = sc->cam->eye[0], e1 = sc->cam->eye[1], e2 = sc->cam->eye[2];
+  const double d0 = dir[0], d1 = dir[1], d2 = dir[2];
+
+  for (; q < qe; q++) {
+    const pvFrag *fr = &ib->frag[q];
+    if (fr->t < tDone - PV_REENTRY_TOL * fabs(tDone)) continue; /* already behind the walk */
+    if (multi) walkGridBlock(&G, mb, blk = fr->block);
+    int i, j, k, fe = fr->face;
+    size_t cell = fr->cell;
+    double tPrev = fr->t, X[3];
+    const pvPlane *pl[6];
+    /* the outward sign of each face's plane normal in this grid's
+       handedness (the entry cell's, from the item buffer) */
+    double h = fr->hand < 0 ? -1.0 : 1.0;
+    double so[6] = {-h, h, h, -h, -h, h};
+    pvGridCellIJK(G.g, cell, &i, &j, &k);
+    size_t p0 = PV_PIDX(G.g, i, j, k);
+    cellPlanes(G.planes, i, j, k, pl);
+    ray->entries++;
+    X[0] = e0 + tPrev * d0; X[1] = e1 + tPrev * d1; X[2] = e2 + tPrev * d2;
+    double v = faceValue(G.g, G.fv, p0, fe, pl[fe]->n, X);
+    walls++;
+    if (rec && nr < cap) { rec[nr].t = tPrev; rec[nr].cell = (uint32_t)cell; rec[nr].face = (uint8_t)fe; rec[nr].block = (uint16_t)blk; rec[nr].value = (float)v; nr++; }
+    if (equal && !(G.blank && G.blank[cell])) composite(tf, ray, &T, v, 1.0);
+
+    for (;;) {
+      if (++steps > sc->stepBound) { ray->stuck = 1; ray->lost = 1; goto done; }
+      double best = HUGE_VAL;
+      int bf = -1;
+      /* the five faces other than the entry one, in face order (ties go
+         to the first, as in a loop over all six skipping the entry) */
+      for (int m = 0; m < 5; m++) {
+        const int f = pvOtherFaces[fe][m];
+        const pvPlane *P = pl[f];
+        double nd = (double)P->n[0] * d0 + (double)P->n[1] * d1 + (double)P->n[2] * d2;
+        double no = (double)P->n[0] * e0 + (double)P->n[1] * e1 + (double)P->n[2] * e2;
+        double t = (P->d - no) / nd;
+        if (so[f] * nd > 0 && t < best) { best = t; bf = f; }
+      }
+      tests += 5;
+      if (bf < 0) { ray->lost = 1; tDone = tPrev; break; }
+      if (best < tPrev) best = tPrev; /* the ray was already past that face: step over it */
+      X[0] = e0 + best * d0; X[1] = e1 + best * d1; X[2] = e2 + best * d2;
+      v = faceValue(G.g, G.fv, p0, bf, pl[bf]->n, X);
+      walls++;
+      if (!(G.blank && G.blank[cell])) composite(tf, ray, &T, v, equal ? 1.0 : (best - tPrev) * invUnit);
+      if (rec && nr < cap) { rec[nr].t = best; rec[nr].cell = (uint32_t)cell; rec[nr].face = (uint8_t)bf; rec[nr].block = (uint16_t)blk; rec[nr].value = (float)v; nr++; }
+      tPrev = best;
+      /* step into the neighbour, or leave the grid */
+      int leave = 0;
+      switch (bf) {
+      case 0: if (i == 0) leave = 1; else i--; break;
+      case 1: if (i == G.ci - 1) leave = 1; else i++; break;
+      case 2: if (j == 0) leave = 1; else j--; break;
+      case 3: if (j == G.cj - 1) leave = 1; else j++; break;
+      case 4: if (k == 0) leave = 1; else k--; break;
+      default: if (k == G.ck - 1) leave = 1; else k++; break;
+      }
+      if (leave) {
+        const pvLink *ln;
+        if (multi && (ln = pvMultiBlockLink(&mb->blk[blk], i, j, k, bf))->block >= 0 &&
+            !(mb->blk[ln->block].cellBlank && mb->blk[ln->block].cellBlank[ln->cell])) {
+          /* a face shared with another block: the same face of its cell
+             ln->cell, entered at the same t (one wall, counted above) */
+          walkGridBlock(&G, mb, blk = ln->block);
+          cell = ln->cell;
+          fe = ln->face;
+          h = ln->hand < 0 ? -1.0 : 1.0;
+          so[0] = -h; so[1] = h; so[2] = h; so[3] = -h; so[4] = -h; so[5] = h;
+          pvGridCellIJK(G.g, cell, &i, &j, &k);
+          p0 = PV_PIDX(G.g, i, j, k);
+          cellPlanes(G.planes, i, j, k, pl);
+          continue;
+        }
+        tDone = tPrev;
+        break;
+      }
+      /* in a multi-block scene a blanked cell is outside the block (its
+         hole's far side is an item-buffer fragment) */
+      if (multi && G.blank && G.blank[cell + G.dCell[bf]]) { tDone = tPrev; break; }
+      /* the neighbour's cell and point indices and face planes by their
+         change across face bf (the same indices as from (i, j, k)) */
+      fe = bf ^ 1;
+      cell += G.dCell[bf];
+      p0 += G.dPt[bf];
+      pl[0] += G.dPl[bf][0]; pl[1] += G.dPl[bf][0];
+      pl[2] += G.dPl[bf][1]; pl[3] += G.dPl[bf][1];
+      pl[4] += G.dPl[bf][2]; pl[5] += G.dPl[bf][2];
+    }
+  }
+done:
+  ray->walls = walls;
+  ray->tests = tests;
+  ray->alpha = 1 - T;
+  if (nrec) *nrec = nr;
+}
+
 int pvWalkStart(const pvScene *sc, int x, int y, pvWalkState *st) {
   const pvItemBuffer *ib = sc->ib;
   const size_t p = (size_t)y * ib->width + x;
@@ -237,6 +393,7 @@ int pvWalkStart(const pvScene *sc, int x, int y, pvWalkState *st) {
 }
 
 void pvWalkPixel(const pvScene *sc, int x, int y, pvRay *ray, pvCrossing *rec, long cap, long *nrec) {
+  if (sc->mb) { walkPixelT(sc, x, y, ray, rec, cap, nrec, 1); return; }
   const int ck = sc->grid->nk - 1;
   pvWalkState st;
   if (nrec) *nrec = 0;
