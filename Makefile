@@ -56,6 +56,10 @@ $(BUILD)/obj/%.o: %.c | depcheck
 # env.json (harness/envinfo.c) records the compiler and flags of the build.
 $(BUILD)/obj/harness/envinfo.o: ALLCFLAGS += -DPV_CC='"$(CC)"' -DPV_CFLAGS='"$(CFLAGS) $(SAN)"'
 
+# the SIMD walk engine: its instruction sets give the same bits only with
+# no contraction into fused multiply-adds (and sqrt inline)
+$(BUILD)/obj/renderer/simdwalk.o: ALLCFLAGS += -ffp-contract=off -fno-math-errno -Wno-psabi
+
 # the page, built into the program (harness/web.c's .incbin)
 $(BUILD)/obj/harness/web.o: $(wildcard web/*.html web/*.js web/*.css)
 

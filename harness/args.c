@@ -27,6 +27,8 @@ const pvhFlag pvhSceneFlags[] = {
   {"threads", 1, "threads (default: the machine's cores)"},
   {"intersect", 1, "plane|plane-double|patch|embree|watertight (default: the config's, else watertight)"},
   {"sampling", 1, "face|trilinear|preintegrated (default: the config's, else preintegrated)"},
+  {"engine", 1, "scalar|simd: the paper's walk's engine (default: the config's, else simd)"},
+  {"simd", 1, "auto|avx2|sse|scalar: the SIMD engine's instruction set (default: the config's, else auto)"},
   {NULL, 0, NULL}
 };
 
@@ -196,6 +198,16 @@ int pvhConfigFromArgs(pvhConfig *c, const pvhArgs *a) {
     int m = pvSamplingParse(v);
     if (m < 0) return pvErrSet(PV_EUSAGE, "flag '--sampling': expected face, trilinear or preintegrated, found '%s'", v);
     c->sampling = m;
+  }
+  if ((v = pvhArg(a, "engine"))) {
+    int m = pvEngineParse(v);
+    if (m < 0) return pvErrSet(PV_EUSAGE, "flag '--engine': expected scalar or simd, found '%s'", v);
+    c->engine = m;
+  }
+  if ((v = pvhArg(a, "simd"))) {
+    int m = pvSimdPathParse(v);
+    if (m < 0) return pvErrSet(PV_EUSAGE, "flag '--simd': expected auto, avx2, sse or scalar, found '%s'", v);
+    c->simdPath = m;
   }
   if (c->threads == 0) c->threads = pvhCores();
   return PV_OK;

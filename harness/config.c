@@ -63,6 +63,8 @@ static const kDef keys[] = {
   {"render", "threads", K_INT, F(threads), 1, PV_MAX_PROCS, NULL},
   {"render", "intersect", K_CHOICE, F(intersect), 0, 0, "plane|plane-double|patch|embree|watertight"},
   {"render", "sampling", K_CHOICE, F(sampling), 0, 0, "face|trilinear|preintegrated"},
+  {"render", "engine", K_CHOICE, F(engine), 0, 0, "scalar|simd"},
+  {"render", "simd", K_CHOICE, F(simdPath), 0, 0, "auto|avx2|sse|scalar"},
   {"render", "step", K_DOUBLE, F(step), 1e-12, 1e12, NULL},
   {"render", "rays", K_INT, F(rays), 1, PV_RAYS_MAX, NULL},
   {"sweep", "procs", K_STR, F(procs), 0, 0, NULL},
@@ -93,6 +95,11 @@ void pvhConfigDefaults(pvhConfig *c) {
      planes and its face sampling (intersect = plane, sampling = face) */
   c->intersect = PV_ISECT_WATERTIGHT;
   c->sampling = PV_SAMPLE_PREINT;
+  /* the paper's walk by the SIMD engine (simdwalk.c): the same cells,
+     walls and values as the scalar walk, bit for bit, the colour within
+     rounding of it (tests/test_simdwalk.c), several times faster */
+  c->engine = PV_ENGINE_SIMD;
+  c->simdPath = PV_SIMD_AUTO;
   strcpy(c->procs, "1-2");
   c->reps = 3;
   strcpy(c->backend, "threads");

@@ -37,6 +37,7 @@ typedef struct {
   int threads;             /* 0: the machine's cores */
   int intersect, sampling, rays; /* accuracy modes (pvIntersect, pvSampling, rays per pixel; 0: 1) */
   double step;             /* trilinear sample step; <= 0: default */
+  int engine, simdPath;    /* the paper's walk's engine and SIMD path (pvEngine, pvSimdPath) */
   /* [sweep] */
   char procs[256];         /* processor-count list, like 1-8 or 1,2,4 */
   int reps;

@@ -272,6 +272,8 @@ int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
   if (s->ib->skippedFaces)
     pvWarn("view: %ld boundary faces lie behind the eye (or are not finite) and were not drawn", s->ib->skippedFaces);
   if ((rc = pvhSceneModes(s, c->intersect, c->sampling, c->step, c->rays))) goto fail;
+  s->sc.engine = c->engine;
+  s->sc.simdPath = c->simdPath;
   return PV_OK;
 blockfail:
   if (rc == PV_EUSAGE) {
@@ -318,6 +320,8 @@ int pvhSceneUpdate(pvhScene *s, const pvhConfig *from, const pvhConfig *to, int 
     if ((rc = setView(s, &v, 0))) goto fail;
     if ((rc = viewSees(s, to))) goto fail;
   }
+  s->sc.engine = to->engine;
+  s->sc.simdPath = to->simdPath;
   return PV_OK;
 fail:
   pvhSceneNix(s);

@@ -608,6 +608,12 @@ typedef struct {
      runs: once it reads non-zero, the scanlines not yet dealt are left
      unrendered (the caller, who set it, discards the image) */
   const int *cancel;
+  /* the paper's walk's engine (simdwalk.c): PV_ENGINE_SCALAR, pvWalkPixel;
+     PV_ENGINE_SIMD, pvSimdWalkScanline on simdPath's instruction set, its
+     per-frame planes made by pvRender (simd NULL) or given (simd) */
+  int engine;
+  int simdPath;
+  const struct pvSimdFrame *simd;
 } pvScene;
 
 /* One face crossing of a walk, recorded on request. */
@@ -809,6 +815,9 @@ typedef struct {
   double cpu_s;         /* all threads' cpu time during it */
   double ns_per_intersection; /* elapsed / intersections */
   int threads;
+  long lane_slots;      /* SIMD engine: lanes of every cell step taken */
+  long lane_busy;       /* ... of them walking a ray (utilisation:
+                           busy / slots) */
 } pvStats;
 
 /* Render scanline y into row (4 floats per pixel) and add to *st's
@@ -822,6 +831,40 @@ int pvStatsWriteJSON(const pvStats *st, const char *path, const char *extra);
 /* Monotonic and process-cpu clocks in seconds. */
 double pvClockWall(void);
 double pvClockCPU(void);
+
+/* ------------------------------------------------------------- simdwalk.c */
+
+/* The walk engines of the paper's mode (pvScene.engine). */
+typedef enum { PV_ENGINE_SCALAR = 0, PV_ENGINE_SIMD = 1 } pvEngine;
+/* The SIMD engine's instruction sets: auto picks the best this processor
+   runs; avx2 (8 lanes in two 256-bit registers), sse (the x86-64 baseline,
+   8 lanes in 128-bit registers), scalar (one lane).  All give the same
+   bits. */
+typedef enum { PV_SIMD_AUTO = 0, PV_SIMD_AVX2, PV_SIMD_SSE, PV_SIMD_SCALAR } pvSimdPath;
+/* One frame's state of the engine: the face planes with offsets relative
+   to the eye (d - n.e), and the instruction set chosen. */
+typedef struct pvSimdFrame pvSimdFrame;
+const char *pvSimdPathName(pvSimdPath p);
+const char *pvEngineName(int engine);
+/* -1 if unknown. */
+int pvSimdPathParse(const char *s);
+int pvEngineParse(const char *s);
+/* 1 if this processor runs path p. */
+int pvSimdPathSupported(pvSimdPath p);
+/* The path `want` resolves to (auto: avx2, else sse, else scalar). */
+pvSimdPath pvSimdPathChoose(pvSimdPath want);
+/* The frame of sc's camera and planes on path want (PV_ECONFIG if this
+   processor does not run it). */
+int pvSimdFrameNew(const pvScene *sc, pvSimdPath want, pvSimdFrame **out);
+void pvSimdFrameNix(pvSimdFrame *fr);
+pvSimdPath pvSimdFramePath(const pvSimdFrame *fr);
+/* Scanline y of the paper's walk by the engine: row as pvRenderScanline
+   fills it, *st's counters added to (lane_slots, lane_busy included), and,
+   if rays is not NULL, each pixel's pvRay (width of them).  fr NULL: the
+   face planes' own offsets, d - n.e taken at each test (the same bits;
+   pvRenderScanline's callers without a frame), on sc->simdPath. */
+void pvSimdWalkScanline(const pvScene *sc, const pvSimdFrame *fr, int y,
+                        float *row, pvStats *st, pvRay *rays);
 
 /* --------------------------------------------------------------- output.c */
 

@@ -40,6 +40,10 @@ static double threadCPU(void) {
 void pvRenderScanline(const pvScene *sc, int y, float *row, pvStats *st) {
   const int W = sc->cam->width;
   const int faithful = pvSceneFaithful(sc); /* the paper's walk, or a mode (walkmodes.c) */
+  if (faithful && sc->engine == PV_ENGINE_SIMD) {
+    pvSimdWalkScanline(sc, sc->simd, y, row, st, NULL); /* the same walk, 8 rays at once */
+    return;
+  }
   for (int x = 0; x < W; x++) {
     pvRay ray;
     if (faithful) pvWalkPixel(sc, x, y, &ray, NULL, 0, NULL);
@@ -96,17 +100,28 @@ int pvRender(const pvScene *sc, int threads, pvImage *im, pvStats *st) {
                     im->width, im->height, sc->cam->width, sc->cam->height);
   if (sc->sampling == PV_SAMPLE_PREINT && !sc->preint)
     return pvErrSet(PV_EINTERNAL, "pre-integrated sampling without its table (pvScene.preint, from pvPreintBuild)");
+  pvScene local;
+  pvSimdFrame *frame = NULL;
   out.im = im;
   out.slot = pvCalloc((size_t)threads, sizeof(pvStats), "thread statistics");
   out.cpu = pvCalloc((size_t)threads, sizeof(double), "thread statistics");
   if (!out.slot || !out.cpu) { free(out.slot); free(out.cpu); return PV_ERESOURCE; }
   if (m_set_procs(threads) != 0) { free(out.slot); free(out.cpu); return PV_ERESOURCE; }
+  /* the SIMD engine's frame: the planes relative to this eye (timed with
+     the walk: it is the frame's work) */
   t0 = pvClockWall();
+  if (sc->engine == PV_ENGINE_SIMD && pvSceneFaithful(sc) && !sc->simd) {
+    if ((rc = pvSimdFrameNew(sc, (pvSimdPath)sc->simdPath, &frame))) { free(out.slot); free(out.cpu); return rc; }
+    local = *sc;
+    local.simd = frame;
+    sc = &local;
+  }
   if (m_fork(scanlineLoop, sc->grid, sc->field, sc->planes, sc->ib, sc, &out) != 0) {
-    free(out.slot); free(out.cpu);
+    free(out.slot); free(out.cpu); pvSimdFrameNix(frame);
     return PV_ERESOURCE;
   }
   t1 = pvClockWall();
+  pvSimdFrameNix(frame);
   memset(st, 0, sizeof *st);
   for (int t = 0; t < threads; t++) {
     st->pixels_total += out.slot[t].pixels_total;
@@ -116,6 +131,8 @@ int pvRender(const pvScene *sc, int threads, pvImage *im, pvStats *st) {
     st->lost_rays += out.slot[t].lost_rays;
     st->stuck_rays += out.slot[t].stuck_rays;
     st->cpu_s += out.cpu[t];
+    st->lane_slots += out.slot[t].lane_slots;
+    st->lane_busy += out.slot[t].lane_busy;
   }
   free(out.slot); free(out.cpu);
   st->intersections = st->walls;
@@ -129,14 +146,18 @@ int pvRender(const pvScene *sc, int threads, pvImage *im, pvStats *st) {
 int pvStatsWriteJSON(const pvStats *st, const char *path, const char *extra) {
   pvOut o;
   int rc = pvOutOpen(&o, path);
+  char lanes[160] = "";
   if (rc) return rc;
+  if (st->lane_slots) /* the SIMD engine's */
+    snprintf(lanes, sizeof lanes, ",\n  \"lane_slots\": %ld,\n  \"lane_busy\": %ld,\n  \"lane_utilisation\": %.6f",
+             st->lane_slots, st->lane_busy, (double)st->lane_busy / st->lane_slots);
   fprintf(o.fp,
           "{\n  \"pixels_total\": %ld,\n  \"pixels_covered\": %ld,\n  \"walls_per_ray\": %.6f,\n"
           "  \"walls\": %ld,\n  \"intersections\": %ld,\n  \"plane_tests\": %ld,\n"
           "  \"elapsed_s\": %.9f,\n  \"cpu_s\": %.9f,\n  \"ns_per_intersection\": %.4f,\n"
-          "  \"lost_rays\": %ld,\n  \"stuck_rays\": %ld,\n  \"threads\": %d%s%s\n}\n",
+          "  \"lost_rays\": %ld,\n  \"stuck_rays\": %ld,\n  \"threads\": %d%s%s%s\n}\n",
           st->pixels_total, st->pixels_covered, st->walls_per_ray, st->walls, st->intersections,
           st->plane_tests, st->elapsed_s, st->cpu_s, st->ns_per_intersection, st->lost_rays,
-          st->stuck_rays, st->threads, extra && *extra ? ",\n" : "", extra ? extra : "");
+          st->stuck_rays, st->threads, lanes, extra && *extra ? ",\n" : "", extra ? extra : "");
   return pvOutCommit(&o);
 }

@@ -1,0 +1,490 @@
+/*
+** simdlanes.h -- the body of the SIMD walk engine (simdwalk.c), included
+** once per instruction set: SL_W lanes of 64-bit elements (GCC vector
+** extensions), SL_TARGET the functions' target, SL_NAME their suffix.  Every
+** lane is one ray and does, element by element, the scalar walk's double
+** arithmetic in its order (walk.c, walkinline.h), so every instantiation
+** gives the same bits; only the exponential differs from the scalar walk's
+** (slExp: no libm call).  Not a header of its own: no include guard.
+*/
+
+#define SLF(x) SL_CAT(x, SL_NAME)
+#define SL_CAT(a, b) SL_CAT2(a, b)
+#define SL_CAT2(a, b) a##b
+#define SL_FN static inline SL_TARGET __attribute__((always_inline))
+
+typedef double SLF(vd) __attribute__((vector_size(8 * SL_W)));
+typedef long long SLF(vl) __attribute__((vector_size(8 * SL_W)));
+#define vd SLF(vd)
+#define vl SLF(vl)
+
+#if SL_AVX2
+SL_FN vd SLF(sel)(vl m, vd a, vd b) { return (vd)_mm256_blendv_pd((__m256d)b, (__m256d)a, (__m256d)m); }
+#else
+SL_FN vd SLF(sel)(vl m, vd a, vd b) { return (vd)(((vl)a & m) | ((vl)b & ~m)); }
+#endif
+SL_FN vl SLF(seli)(vl m, vl a, vl b) { return (a & m) | (b & ~m); }
+SL_FN vd SLF(vabs)(vd a) { return (vd)((vl)a & ((vl){0} + 0x7fffffffffffffffLL)); }
+SL_FN int SLF(any)(vl m) {
+  long long r = 0;
+  for (int l = 0; l < SL_W; l++) r |= m[l];
+  return r != 0;
+}
+
+/* The four doubles at base + 4 idx of each lane, as four vectors (a
+   row per lane, transposed). */
+SL_FN void SLF(rows4d)(const double *base, vl idx, vd *a, vd *b, vd *c, vd *d) {
+#if SL_AVX2
+  const __m256d r0 = _mm256_loadu_pd(base + 4 * idx[0]), r1 = _mm256_loadu_pd(base + 4 * idx[1]);
+  const __m256d r2 = _mm256_loadu_pd(base + 4 * idx[2]), r3 = _mm256_loadu_pd(base + 4 * idx[3]);
+  const __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);
+  const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
+  *a = (vd)_mm256_permute2f128_pd(t0, t2, 0x20);
+  *b = (vd)_mm256_permute2f128_pd(t1, t3, 0x20);
+  *c = (vd)_mm256_permute2f128_pd(t0, t2, 0x31);
+  *d = (vd)_mm256_permute2f128_pd(t1, t3, 0x31);
+#else
+  for (int l = 0; l < SL_W; l++) {
+    const double *P = base + 4 * idx[l];
+    (*a)[l] = P[0]; (*b)[l] = P[1]; (*c)[l] = P[2]; (*d)[l] = P[3];
+  }
+#endif
+}
+
+/* The four floats at base + 4 idx of each lane, as four double vectors. */
+SL_FN void SLF(rows4f)(const float *base, vl idx, vd *a, vd *b, vd *c, vd *d) {
+#if SL_AVX2
+  __m128 r0 = _mm_loadu_ps(base + 4 * idx[0]), r1 = _mm_loadu_ps(base + 4 * idx[1]);
+  __m128 r2 = _mm_loadu_ps(base + 4 * idx[2]), r3 = _mm_loadu_ps(base + 4 * idx[3]);
+  _MM_TRANSPOSE4_PS(r0, r1, r2, r3);
+  *a = (vd)_mm256_cvtps_pd(r0); *b = (vd)_mm256_cvtps_pd(r1);
+  *c = (vd)_mm256_cvtps_pd(r2); *d = (vd)_mm256_cvtps_pd(r3);
+#else
+  for (int l = 0; l < SL_W; l++) {
+    const float *P = base + 4 * idx[l];
+    (*a)[l] = P[0]; (*b)[l] = P[1]; (*c)[l] = P[2]; (*d)[l] = P[3];
+  }
+#endif
+}
+
+SL_FN vd SLF(vsqrt)(vd w) {
+#if SL_AVX2
+  return (vd)_mm256_sqrt_pd((__m256d)w);
+#else
+  for (int l = 0; l < SL_W; l++) w[l] = __builtin_sqrt(w[l]);
+  return w;
+#endif
+}
+
+/* exp(x) for x <= 0 (0 below -708): 2^k exp(r), k = round(x / ln 2), r by
+   Cody and Waite's two-part ln 2, exp(r) by its Taylor series to order 13
+   (|r| <= 0.35: relative error below 1e-16), 2^k put into the exponent. */
+SL_FN vd SLF(vexp)(vd x) {
+  const vd shift = (vd){0} + 0x1.8p52, inv = (vd){0} + 0x1.71547652b82fep0;
+  const vd l2h = (vd){0} + 0x1.62e42fee00000p-1, l2l = (vd){0} + 0x1.a39ef35793c76p-33;
+  vd kd = x * inv + shift;
+  vl ki = (vl)kd - 0x4338000000000000LL;
+  kd = kd - shift;
+  vd r = (x - kd * l2h) - kd * l2l;
+  vd p = (vd){0} + 1.0 / 6227020800.0;
+  p = p * r + 1.0 / 479001600.0;
+  p = p * r + 1.0 / 39916800.0;
+  p = p * r + 1.0 / 3628800.0;
+  p = p * r + 1.0 / 362880.0;
+  p = p * r + 1.0 / 40320.0;
+  p = p * r + 1.0 / 5040.0;
+  p = p * r + 1.0 / 720.0;
+  p = p * r + 1.0 / 120.0;
+  p = p * r + 1.0 / 24.0;
+  p = p * r + 1.0 / 6.0;
+  p = p * r + 0.5;
+  p = p * r + 1.0;
+  p = p * r + 1.0;
+  vd s = (vd)((ki + 1023) << 52);
+  return SLF(sel)(x > -708.0, p * s, (vd){0});
+}
+
+/* One lane's exponential (the same numbers as vexp's lane). */
+SL_FN double SLF(exp1)(double x) {
+  vd v = (vd){0} + x;
+  return SLF(vexp)(v)[0];
+}
+
+/* The lanes' walks: state of each lane's ray (vectors), and what the
+   driver keeps per lane in scalars. */
+typedef struct {
+  vd tP, T, cr, cg, cb, dx, dy, dz;
+  vl fe, hs, cell, p0, bi, bj, bk, ii, jj, kk, steps, walls, tests;
+} SLF(lanes);
+
+/* The driver's per-lane bookkeeping. */
+typedef struct {
+  int x;              /* pixel, or -1: lane idle */
+  uint32_t q, qe;     /* item-buffer fragment being walked, end */
+  double tDone;
+  int lost, stuck, entries;
+} SLF(book);
+
+/* Compositing of one crossing in one lane (the vector step's numbers). */
+SL_FN void SLF(comp1)(SLF(lanes) *L, int l, const pvTransfer *tf, double v, double w) {
+  double rgb[3], sigma;
+  if (!(w > 0)) return;
+  pvTransferLookup(tf, v, rgb, &sigma);
+  if (!(sigma > 0)) return;
+  const double ta = L->T[l] * (1.0 - SLF(exp1)(-(sigma * w)));
+  L->cr[l] += ta * rgb[0];
+  L->cg[l] += ta * rgb[1];
+  L->cb[l] += ta * rgb[2];
+  L->T[l] -= ta;
+}
+
+/* Make lane l idle: a valid cell so its loads stay in the arrays. */
+SL_FN void SLF(idle)(SLF(lanes) *L, SLF(book) *B, int l) {
+  B[l].x = -1;
+  L->cell[l] = L->p0[l] = L->bi[l] = L->bj[l] = L->bk[l] = 0;
+  L->ii[l] = L->jj[l] = L->kk[l] = 0;
+  L->fe[l] = 0; L->hs[l] = 1;
+  L->dx[l] = 1; L->dy[l] = L->dz[l] = 0;
+  L->tP[l] = 0; L->T[l] = 1;
+}
+
+/* Finish lane l's pixel: write it and the counters. */
+SL_FN void SLF(finish)(const simdCtx *C, SLF(lanes) *L, SLF(book) *B, int l) {
+  const int x = B[l].x;
+  C->row[4 * x + 0] = (float)L->cr[l];
+  C->row[4 * x + 1] = (float)L->cg[l];
+  C->row[4 * x + 2] = (float)L->cb[l];
+  C->row[4 * x + 3] = (float)(1 - L->T[l]);
+  C->st->pixels_total++;
+  C->st->pixels_covered++;
+  C->st->walls += L->walls[l];
+  C->st->plane_tests += L->tests[l];
+  C->st->lost_rays += B[l].lost;
+  C->st->stuck_rays += B[l].stuck;
+  if (C->rays) {
+    pvRay *r = &C->rays[x];
+    memset(r, 0, sizeof *r);
+    r->covered = 1;
+    r->walls = L->walls[l]; r->tests = L->tests[l];
+    r->lost = B[l].lost; r->stuck = B[l].stuck; r->entries = B[l].entries;
+    r->rgb[0] = L->cr[l]; r->rgb[1] = L->cg[l]; r->rgb[2] = L->cb[l];
+    r->alpha = 1 - L->T[l];
+  }
+}
+
+/* Lane l enters the grid at its next fragment at or beyond tDone (the
+   entry crossing done here, in scalar code); 0 if there is none. */
+SL_FN int SLF(enter)(const simdCtx *C, SLF(lanes) *L, SLF(book) *B, int l) {
+  const pvScene *sc = C->sc;
+  const pvItemBuffer *ib = sc->ib;
+  const pvGrid *g = sc->grid;
+  for (; B[l].q < B[l].qe; B[l].q++) {
+    const pvFrag *fr = &ib->frag[B[l].q];
+    const double tDone = B[l].tDone;
+    if (fr->t < tDone - PV_REENTRY_TOL * fabs(tDone)) continue;
+    int i, j, k, fe = fr->face;
+    const size_t cell = fr->cell;
+    pvGridCellIJK(g, cell, &i, &j, &k);
+    const size_t p0 = PV_PIDX(g, i, j, k);
+    size_t idx[6];
+    cellFaceIdx((size_t)C->fni, (size_t)C->fnj, i, j, k, idx);
+    L->cell[l] = (long long)cell; L->p0[l] = (long long)p0;
+    L->bi[l] = (long long)idx[0]; L->bj[l] = (long long)idx[2]; L->bk[l] = (long long)idx[4];
+    L->ii[l] = i; L->jj[l] = j; L->kk[l] = k;
+    L->fe[l] = fe; L->hs[l] = fr->hand < 0 ? -1 : 1;
+    B[l].entries++;
+    const double t = fr->t;
+    double X[3];
+    X[0] = C->e[0] + t * L->dx[l]; X[1] = C->e[1] + t * L->dy[l]; X[2] = C->e[2] + t * L->dz[l];
+    const pvPlane *pe = sc->planes->fam[fe >> 1] + idx[fe];
+    const double v = faceValue(g, C->fv, p0, fe, pe->n, X);
+    L->walls[l]++;
+    L->tP[l] = t;
+    if (C->equal && !(C->blank && C->blank[cell])) SLF(comp1)(L, l, sc->tf, v, 1.0);
+    B[l].q++;
+    return 1;
+  }
+  return 0;
+}
+
+/* Give lane l the scanline's next pixel with a walk to do (pixels the
+   grid does not cover are written at once), or make it idle. */
+SL_FN void SLF(refill)(const simdCtx *C, SLF(lanes) *L, SLF(book) *B, int l, int *xNext) {
+  const pvItemBuffer *ib = C->sc->ib;
+  while (*xNext < C->width) {
+    const int x = (*xNext)++;
+    const size_t p = (size_t)C->y * ib->width + x;
+    C->row[4 * x + 0] = C->row[4 * x + 1] = C->row[4 * x + 2] = C->row[4 * x + 3] = 0;
+    if (ib->start[p] == ib->start[p + 1]) {
+      C->st->pixels_total++;
+      if (C->rays) memset(&C->rays[x], 0, sizeof C->rays[x]);
+      continue;
+    }
+    double dir[3];
+    pvCameraRay(C->sc->cam, x + 0.5, C->y + 0.5, dir);
+    B[l].x = x; B[l].q = ib->start[p]; B[l].qe = ib->start[p + 1];
+    B[l].tDone = -HUGE_VAL; B[l].lost = B[l].stuck = B[l].entries = 0;
+    L->dx[l] = dir[0]; L->dy[l] = dir[1]; L->dz[l] = dir[2];
+    L->T[l] = 1; L->cr[l] = L->cg[l] = L->cb[l] = 0;
+    L->walls[l] = L->tests[l] = L->steps[l] = 0;
+    if (SLF(enter)(C, L, B, l)) return;
+    SLF(finish)(C, L, B, l); /* no fragment ahead of the walk: cannot happen on the first, kept for safety */
+  }
+  SLF(idle)(L, B, l);
+}
+
+/* The transfer functions at every lane's value (pvprivate.h's
+   pvTransferLookup, the same numbers): the region from the frame's bin
+   table, a step either way, the region's row of the frame's table; a lane
+   whose value needs more steps (several points in one bin) is looked up
+   alone. */
+SL_FN void SLF(tfLook)(const simdCtx *C, vd v, vl use, vd *r, vd *g, vd *b, vd *sig) {
+  const pvTransfer *tf = C->sc->tf;
+  const int nm = tf->nm;
+  const vl below = ~(v > tf->mx[0]), above = ~below & (v >= tf->mx[nm - 1]);
+  const vl inner = ~below & ~above;
+  vd bd = SLF(sel)(inner, (v - tf->mLo) * tf->mScale, (vd){0});
+  vl bi, ri;
+#if SL_AVX2
+  bi = (vl)_mm256_cvtepi32_epi64(_mm256_cvttpd_epi32((__m256d)bd));
+#else
+  for (int l = 0; l < SL_W; l++) bi[l] = (long long)(int)bd[l];
+#endif
+  bi = SLF(seli)(bi > PV_TF_BINS - 1, (vl){0} + (PV_TF_BINS - 1), bi);
+  vd xr, xl;
+#if SL_AVX2
+  ri = (vl)_mm256_i64gather_epi64((const long long *)C->bin, (__m256i)bi, 8);
+  xr = (vd)_mm256_i64gather_pd(tf->mx, (__m256i)ri, 8);
+#else
+  for (int l = 0; l < SL_W; l++) { ri[l] = C->bin[bi[l]]; xr[l] = tf->mx[ri[l]]; }
+#endif
+  ri -= (ri < nm - 1) & (v >= xr);
+#if SL_AVX2
+  xr = (vd)_mm256_i64gather_pd(tf->mx, (__m256i)ri, 8);
+  xl = (vd)_mm256_i64gather_pd(tf->mx, (__m256i)(ri - 1), 8);
+#else
+  for (int l = 0; l < SL_W; l++) { xr[l] = tf->mx[ri[l]]; xl[l] = tf->mx[ri[l] - 1]; }
+#endif
+  const vl more = (ri < nm - 1) & (v >= xr);
+  const vl down = (ri > 1) & (v < xl);
+  ri += down;
+#if SL_AVX2
+  xl = (vd)_mm256_i64gather_pd(tf->mx, (__m256i)(ri - 1), 8);
+#else
+  for (int l = 0; l < SL_W; l++) xl[l] = tf->mx[ri[l] - 1];
+#endif
+  const vl odd = use & inner & (more | (down & (ri > 1) & (v < xl)));
+  ri = SLF(seli)(inner, ri, SLF(seli)(below, (vl){0}, (vl){0} + nm));
+  vd cx, c0, c1, c2, s0, s1, s2, ax, sg, ss, z0, z1;
+  SLF(rows4d)(C->reg, 3 * ri, &cx, &c0, &c1, &c2);
+  SLF(rows4d)(C->reg, 3 * ri + 1, &s0, &s1, &s2, &ax);
+  SLF(rows4d)(C->reg, 3 * ri + 2, &sg, &ss, &z0, &z1);
+  const vd dc = v - cx;
+  *r = SLF(sel)(inner, c0 + dc * s0, c0);
+  *g = SLF(sel)(inner, c1 + dc * s1, c1);
+  *b = SLF(sel)(inner, c2 + dc * s2, c2);
+  *sig = SLF(sel)(inner, sg + (v - ax) * ss, sg);
+  if (SLF(any)(odd))
+    for (int l = 0; l < SL_W; l++) {
+      if (!odd[l]) continue;
+      double rgb[3], s;
+      pvTransferLookup(tf, v[l], rgb, &s);
+      (*r)[l] = rgb[0]; (*g)[l] = rgb[1]; (*b)[l] = rgb[2]; (*sig)[l] = s;
+    }
+}
+
+/* One cell step of every lane: the exit plane, the exit point's value,
+   the compositing, the step into the neighbour.  Returns the lanes that
+   stopped (stuck, lost or left the grid) in *ev, with why in *why
+   (1 stuck, 2 lost, 3 left). */
+SL_FN void SLF(step)(const simdCtx *C, SLF(lanes) *L, vl active, vl *why) {
+  const vd e0 = (vd){0} + C->e[0], e1 = (vd){0} + C->e[1], e2 = (vd){0} + C->e[2];
+  const vd dx = L->dx, dy = L->dy, dz = L->dz;
+  const vl hpos = L->hs > 0;
+  vl stuck = active & (L->steps + 1 > C->stepBound);
+  L->steps += active & 1;
+  vl run = active & ~stuck;
+  vd best = (vd){0} + HUGE_VAL;
+  vl bf = (vl){0} - 1;
+  vd bn0 = (vd){0}, bn1 = (vd){0}, bn2 = (vd){0};
+  vl fidx[6];
+  fidx[0] = L->bi; fidx[1] = L->bi + 1;
+  fidx[2] = L->bj; fidx[3] = L->bj + C->dJ;
+  fidx[4] = L->bk; fidx[5] = L->bk + C->dK;
+  for (int f = 0; f < 6; f++) {
+    vd n0, n1, n2, dr;
+    if (C->rel) { /* the frame's planes, offsets relative to the eye */
+      SLF(rows4d)(C->fam[f >> 1], fidx[f], &n0, &n1, &n2, &dr);
+    } else { /* the face planes themselves (no frame): d - n.e here */
+      const pvPlane *fam = C->pfam[f >> 1];
+      for (int l = 0; l < SL_W; l++) {
+        const pvPlane *P = fam + fidx[f][l];
+        n0[l] = P->n[0]; n1[l] = P->n[1]; n2[l] = P->n[2]; dr[l] = P->d;
+      }
+      dr = dr - (n0 * e0 + n1 * e1 + n2 * e2);
+    }
+    const vd nd = n0 * dx + n1 * dy + n2 * dz;
+    const vd t = dr / nd;
+    /* outward: so[f] nd > 0, so = -h h h -h -h h */
+    const vl up = (f == 1 || f == 2 || f == 5) ? hpos : ~hpos;
+    const vl out = (up & (nd > 0)) | (~up & (nd < 0));
+    const vl ok = out & (L->fe != f) & (t < best);
+    best = SLF(sel)(ok, t, best);
+    bf = SLF(seli)(ok, (vl){0} + f, bf);
+    bn0 = SLF(sel)(ok, n0, bn0); bn1 = SLF(sel)(ok, n1, bn1); bn2 = SLF(sel)(ok, n2, bn2);
+  }
+  L->tests += run & 5;
+  const vl lost = run & (bf < 0);
+  run &= ~lost;
+  best = SLF(sel)(best < L->tP, L->tP, best);
+  const vd X0 = e0 + best * dx, X1 = e1 + best * dy, X2 = e2 + best * dz;
+  const vl m0 = bf == 0, m1 = bf == 1, m2 = bf == 2, m3 = bf == 3, m4 = bf == 4, m5 = bf == 5;
+
+  /* the bilinear value on face bf at X (walkinline.h's faceValue) */
+  vd P0x, P0y, P1x, P1y, P2x, P2y, P3x, P3y, a0, a1, a2, a3, hpx, hpy;
+  {
+    /* the dropped axis: the normal's dominant one */
+    const vd A0 = SLF(vabs)(bn0), A1 = SLF(vabs)(bn1), A2 = SLF(vabs)(bn2);
+    const vl ax2 = ((A1 > A0) & (A2 > A1)) | (~(A1 > A0) & (A2 > A0));
+    const vl ax0 = ~(A1 > A0) & ~(A2 > A0);
+    vd Px[4], Py[4], Pz[4], val[4];
+    /* the face's vertex offsets (walkinline.h's faceOffsets) by bf's masks;
+       face 0's for a lane with no exit */
+    vl pidx[4];
+    for (int c = 0; c < 4; c++)
+      pidx[c] = L->p0 + ((m1 & C->offs[1][c]) | (m2 & C->offs[2][c]) | (m3 & C->offs[3][c]) |
+                         (m4 & C->offs[4][c]) | (m5 & C->offs[5][c]) | (~(m1 | m2 | m3 | m4 | m5) & C->offs[0][c]));
+    if (C->xyzv) /* the frame's points: x y z value together */
+      for (int c = 0; c < 4; c++) SLF(rows4f)(C->xyzv, pidx[c], &Px[c], &Py[c], &Pz[c], &val[c]);
+    else
+      for (int l = 0; l < SL_W; l++)
+        for (int c = 0; c < 4; c++) {
+          const size_t pi = (size_t)pidx[c][l];
+          const float *P = C->xyz + 3 * pi;
+          Px[c][l] = P[0]; Py[c][l] = P[1]; Pz[c][l] = P[2];
+          val[c][l] = C->fv[pi];
+        }
+    /* x = ax == 0 ? 1 : 0, y = ax == 2 ? 1 : 2 */
+    P0x = SLF(sel)(ax0, Py[0], Px[0]); P0y = SLF(sel)(ax2, Py[0], Pz[0]);
+    P1x = SLF(sel)(ax0, Py[1], Px[1]); P1y = SLF(sel)(ax2, Py[1], Pz[1]);
+    P2x = SLF(sel)(ax0, Py[2], Px[2]); P2y = SLF(sel)(ax2, Py[2], Pz[2]);
+    P3x = SLF(sel)(ax0, Py[3], Px[3]); P3y = SLF(sel)(ax2, Py[3], Pz[3]);
+    hpx = SLF(sel)(ax0, X1, X0); hpy = SLF(sel)(ax2, X1, X2);
+    a0 = val[0]; a1 = val[1]; a2 = val[2]; a3 = val[3];
+  }
+  const vd ex = P1x - P0x, ey = P1y - P0y, fx = P3x - P0x, fy = P3y - P0y;
+  const vd gx = (P0x - P1x) + (P2x - P3x), gy = (P0y - P1y) + (P2y - P3y);
+  const vd hx = hpx - P0x, hy = hpy - P0y;
+  const vd k2 = gx * fy - gy * fx;
+  const vd k1 = ex * fy - ey * fx + hx * gy - hy * gx;
+  const vd k0 = hx * ey - hy * ex;
+  const vd scale = SLF(vabs)(ex * fy - ey * fx) + 1e-300;
+  const vl lin = SLF(vabs)(k2) < 1e-9 * scale;
+  const vd vlin = SLF(sel)(k1 != 0, -k0 / k1, (vd){0} + 0.5);
+  vd w = k1 * k1 - 4.0 * k0 * k2;
+  w = SLF(sel)(w > 0, w, (vd){0});
+  w = SLF(vsqrt)(w);
+  const vd ik2 = 0.5 / k2;
+  const vd va = (-k1 - w) * ik2, vb = (-k1 + w) * ik2;
+  const vl outA = (va < -1e-6) | (va > 1 + 1e-6);
+  const vl special = run & ~lin & ~outA & (vb >= -1e-6) & (vb <= 1 + 1e-6) & (vb != va);
+  vd v = SLF(sel)(lin, vlin, SLF(sel)(outA, vb, va));
+  const vd ddx = ex + gx * v, ddy = ey + gy * v;
+  vd u = SLF(sel)(SLF(vabs)(ddx) > SLF(vabs)(ddy), (hx - fx * v) / ddx,
+                  SLF(sel)(ddy != 0, (hy - fy * v) / ddy, (vd){0} + 0.5));
+  u = SLF(sel)(u >= 0.0, u, (vd){0});
+  u = SLF(sel)(u <= 1.0, u, (vd){0} + 1.0);
+  v = SLF(sel)(v >= 0.0, v, (vd){0});
+  v = SLF(sel)(v <= 1.0, v, (vd){0} + 1.0);
+  vd val = (1.0 - u) * (1.0 - v) * a0 + u * (1.0 - v) * a1 + u * v * a2 + (1.0 - u) * v * a3;
+  if (SLF(any)(special)) /* both roots on the face (a collapsed edge): the scalar rule */
+    for (int l = 0; l < SL_W; l++) {
+      if (!special[l]) continue;
+      const int f = (int)bf[l];
+      const pvPlane *pl = C->sc->planes->fam[f >> 1] + fidx[f][l];
+      const double X[3] = {X0[l], X1[l], X2[l]};
+      val[l] = faceValue(C->sc->grid, C->fv, (size_t)L->p0[l], f, pl->n, X);
+    }
+
+  /* compositing (walk.c's composite, with vexp) */
+  L->walls += run & 1;
+  vl comp = run;
+  if (C->blank)
+    for (int l = 0; l < SL_W; l++)
+      if (C->blank[L->cell[l]]) comp[l] = 0;
+  vd wt = C->equal ? (vd){0} + 1.0 : (best - L->tP) * C->invUnit;
+  comp &= wt > 0;
+  vd sr = (vd){0}, sg = (vd){0}, sb = (vd){0}, sig = (vd){0};
+  if (C->reg)
+    SLF(tfLook)(C, val, comp, &sr, &sg, &sb, &sig);
+  else
+    for (int l = 0; l < SL_W; l++) {
+      if (!comp[l]) continue;
+      double rgb[3], s;
+      pvTransferLookup(C->sc->tf, val[l], rgb, &s);
+      sr[l] = rgb[0]; sg[l] = rgb[1]; sb[l] = rgb[2]; sig[l] = s;
+    }
+  comp &= sig > 0;
+  const vd ta = L->T * (1.0 - SLF(vexp)(-(sig * wt)));
+  const vd tz = SLF(sel)(comp, ta, (vd){0});
+  L->cr += tz * sr; L->cg += tz * sg; L->cb += tz * sb;
+  L->T -= tz;
+  L->tP = SLF(sel)(run, best, L->tP);
+
+  /* into the neighbour across bf, or out of the grid */
+  const vl leave = run & ((m0 & (L->ii == 0)) | (m1 & (L->ii == C->ci - 1)) | (m2 & (L->jj == 0)) |
+                          (m3 & (L->jj == C->cj - 1)) | (m4 & (L->kk == 0)) | (m5 & (L->kk == C->ck - 1)));
+  const vl mv = run & ~leave;
+  L->ii += (m0 - m1) & mv; L->jj += (m2 - m3) & mv; L->kk += (m4 - m5) & mv;
+  L->fe = SLF(seli)(mv, bf ^ 1, L->fe);
+  /* cell, first point and plane bases by their change across bf
+     (walk.c's dCell, dPt, dPl): + across faces 1 3 5, - across 0 2 4 */
+#define SL_D(D) ((m1 & (D)[0]) - (m0 & (D)[0]) + (m3 & (D)[1]) - (m2 & (D)[1]) + (m5 & (D)[2]) - (m4 & (D)[2]))
+  L->cell += mv & SL_D(C->dC);
+  L->p0 += mv & SL_D(C->dP);
+  L->bi += mv & SL_D(C->dFi);
+  L->bj += mv & SL_D(C->dFj);
+  L->bk += mv & SL_D(C->dFk);
+#undef SL_D
+  *why = (stuck & 1) | (lost & 2) | (leave & 3);
+}
+
+/* The scanline: SL_W lanes, each refilled from the next pixel when its
+   ray ends. */
+static SL_TARGET void SLF(scan)(const simdCtx *C) {
+  SLF(lanes) L;
+  SLF(book) B[SL_W];
+  int xNext = 0;
+  memset(&L, 0, sizeof L);
+  memset(B, 0, sizeof B);
+  for (int l = 0; l < SL_W; l++) SLF(refill)(C, &L, B, l, &xNext);
+  for (;;) {
+    vl active;
+    int n = 0;
+    for (int l = 0; l < SL_W; l++) { active[l] = B[l].x >= 0 ? -1 : 0; n += B[l].x >= 0; }
+    if (!n) break;
+    C->st->lane_slots += SL_W;
+    C->st->lane_busy += n;
+    vl why;
+    SLF(step)(C, &L, active, &why);
+    if (!SLF(any)(why)) continue;
+    for (int l = 0; l < SL_W; l++) {
+      if (!why[l]) continue;
+      if (why[l] == 1) { B[l].stuck = 1; B[l].lost = 1; }
+      else {
+        if (why[l] == 2) B[l].lost = 1;
+        B[l].tDone = L.tP[l];
+        if (SLF(enter)(C, &L, B, l)) continue;
+      }
+      SLF(finish)(C, &L, B, l);
+      SLF(refill)(C, &L, B, l, &xNext);
+    }
+  }
+}
+
+#undef vd
+#undef vl
+#undef SLF
+#undef SL_CAT
+#undef SL_CAT2
+#undef SL_FN
