@@ -26,6 +26,9 @@ SL_FN vd SLF(sel)(vl m, vd a, vd b) { return (vd)(((vl)a & m) | ((vl)b & ~m)); }
 SL_FN vl SLF(seli)(vl m, vl a, vl b) { return (a & m) | (b & ~m); }
 SL_FN vd SLF(vabs)(vd a) { return (vd)((vl)a & ((vl){0} + 0x7fffffffffffffffLL)); }
 SL_FN int SLF(any)(vl m) {
+#if SL_AVX2
+  return !_mm256_testz_si256((__m256i)m, (__m256i)m);
+#endif
   long long r = 0;
   for (int l = 0; l < SL_W; l++) r |= m[l];
   return r != 0;
@@ -297,10 +300,12 @@ SL_FN void SLF(tfLook)(const simdCtx *C, vd v, vl use, vd *r, vd *g, vd *b, vd *
    the compositing, the step into the neighbour.  Returns the lanes that
    stopped (stuck, lost or left the grid) in *ev, with why in *why
    (1 stuck, 2 lost, 3 left). */
-SL_FN void SLF(step)(const simdCtx *C, SLF(lanes) *L, vl active, vl *why) {
+SL_FN void SLF(step)(const simdCtx *C, SLF(lanes) *L, vl active, vl *why, const int rel) {
   const vd e0 = (vd){0} + C->e[0], e1 = (vd){0} + C->e[1], e2 = (vd){0} + C->e[2];
   const vd dx = L->dx, dy = L->dy, dz = L->dz;
-  const vl hpos = L->hs > 0;
+  /* nd with the sign of the lane's handedness h: so[f] nd > 0 is hn > 0
+     for faces 1 2 5 (so = h) and hn < 0 for 0 3 4 (so = -h) */
+  const vl hsign = (L->hs < 0) & (vl)((vd){0} - 0.0);
   vl stuck = active & (L->steps + 1 > C->stepBound);
   L->steps += active & 1;
   vl run = active & ~stuck;
@@ -311,9 +316,10 @@ SL_FN void SLF(step)(const simdCtx *C, SLF(lanes) *L, vl active, vl *why) {
   fidx[0] = L->bi; fidx[1] = L->bi + 1;
   fidx[2] = L->bj; fidx[3] = L->bj + C->dJ;
   fidx[4] = L->bk; fidx[5] = L->bk + C->dK;
+#pragma GCC unroll 6
   for (int f = 0; f < 6; f++) {
     vd n0, n1, n2, dr;
-    if (C->rel) { /* the frame's planes, offsets relative to the eye */
+    if (rel) { /* the frame's planes, offsets relative to the eye */
       SLF(rows4d)(C->fam[f >> 1], fidx[f], &n0, &n1, &n2, &dr);
     } else { /* the face planes themselves (no frame): d - n.e here */
       const pvPlane *fam = C->pfam[f >> 1];
@@ -325,9 +331,8 @@ SL_FN void SLF(step)(const simdCtx *C, SLF(lanes) *L, vl active, vl *why) {
     }
     const vd nd = n0 * dx + n1 * dy + n2 * dz;
     const vd t = dr / nd;
-    /* outward: so[f] nd > 0, so = -h h h -h -h h */
-    const vl up = (f == 1 || f == 2 || f == 5) ? hpos : ~hpos;
-    const vl out = (up & (nd > 0)) | (~up & (nd < 0));
+    const vd hn = (vd)((vl)nd ^ hsign);
+    const vl out = (f == 1 || f == 2 || f == 5) ? hn > 0 : hn < 0;
     const vl ok = out & (L->fe != f) & (t < best);
     best = SLF(sel)(ok, t, best);
     bf = SLF(seli)(ok, (vl){0} + f, bf);
@@ -351,9 +356,16 @@ SL_FN void SLF(step)(const simdCtx *C, SLF(lanes) *L, vl active, vl *why) {
     /* the face's vertex offsets (walkinline.h's faceOffsets) by bf's masks;
        face 0's for a lane with no exit */
     vl pidx[4];
+#if SL_AVX2
+    /* offs32[c][bf & 7] in each lane's low half (entries 6, 7: face 0's) */
+    for (int c = 0; c < 4; c++)
+      pidx[c] = L->p0 + ((vl)_mm256_permutevar8x32_epi32(_mm256_loadu_si256((const __m256i *)C->offs32[c]), (__m256i)bf) &
+                         0xffffffffLL);
+#else
     for (int c = 0; c < 4; c++)
       pidx[c] = L->p0 + ((m1 & C->offs[1][c]) | (m2 & C->offs[2][c]) | (m3 & C->offs[3][c]) |
                          (m4 & C->offs[4][c]) | (m5 & C->offs[5][c]) | (~(m1 | m2 | m3 | m4 | m5) & C->offs[0][c]));
+#endif
     if (C->xyzv) /* the frame's points: x y z value together */
       for (int c = 0; c < 4; c++) SLF(rows4f)(C->xyzv, pidx[c], &Px[c], &Py[c], &Pz[c], &val[c]);
     else
@@ -380,18 +392,21 @@ SL_FN void SLF(step)(const simdCtx *C, SLF(lanes) *L, vl active, vl *why) {
   const vd k0 = hx * ey - hy * ex;
   const vd scale = SLF(vabs)(ex * fy - ey * fx) + 1e-300;
   const vl lin = SLF(vabs)(k2) < 1e-9 * scale;
-  const vd vlin = SLF(sel)(k1 != 0, -k0 / k1, (vd){0} + 0.5);
+  /* one division for -k0 / k1 (linear) or 0.5 / k2 (quadratic) */
+  const vd q = SLF(sel)(lin, -k0, (vd){0} + 0.5) / SLF(sel)(lin, k1, k2);
+  const vd vlin = SLF(sel)(k1 != 0, q, (vd){0} + 0.5);
   vd w = k1 * k1 - 4.0 * k0 * k2;
   w = SLF(sel)(w > 0, w, (vd){0});
   w = SLF(vsqrt)(w);
-  const vd ik2 = 0.5 / k2;
+  const vd ik2 = q;
   const vd va = (-k1 - w) * ik2, vb = (-k1 + w) * ik2;
   const vl outA = (va < -1e-6) | (va > 1 + 1e-6);
   const vl special = run & ~lin & ~outA & (vb >= -1e-6) & (vb <= 1 + 1e-6) & (vb != va);
   vd v = SLF(sel)(lin, vlin, SLF(sel)(outA, vb, va));
   const vd ddx = ex + gx * v, ddy = ey + gy * v;
-  vd u = SLF(sel)(SLF(vabs)(ddx) > SLF(vabs)(ddy), (hx - fx * v) / ddx,
-                  SLF(sel)(ddy != 0, (hy - fy * v) / ddy, (vd){0} + 0.5));
+  const vl alongX = SLF(vabs)(ddx) > SLF(vabs)(ddy);
+  const vd uq = SLF(sel)(alongX, hx - fx * v, hy - fy * v) / SLF(sel)(alongX, ddx, ddy);
+  vd u = SLF(sel)(alongX | (ddy != 0), uq, (vd){0} + 0.5);
   u = SLF(sel)(u >= 0.0, u, (vd){0});
   u = SLF(sel)(u <= 1.0, u, (vd){0} + 1.0);
   v = SLF(sel)(v >= 0.0, v, (vd){0});
@@ -440,11 +455,25 @@ SL_FN void SLF(step)(const simdCtx *C, SLF(lanes) *L, vl active, vl *why) {
   /* cell, first point and plane bases by their change across bf
      (walk.c's dCell, dPt, dPl): + across faces 1 3 5, - across 0 2 4 */
 #define SL_D(D) ((m1 & (D)[0]) - (m0 & (D)[0]) + (m3 & (D)[1]) - (m2 & (D)[1]) + (m5 & (D)[2]) - (m4 & (D)[2]))
+#if SL_AVX2
+  /* from (i, j, k) again (all below 2^32: 32-bit products) */
+#define SL_MUL(a, b) ((vl)_mm256_mul_epu32((__m256i)(a), (__m256i)((vl){0} + (b))))
+  {
+    const vl i = L->ii, j = L->jj, k = L->kk;
+    L->cell = i + SL_MUL(j, C->dC[1]) + SL_MUL(k, C->dC[2]);
+    L->p0 = i + SL_MUL(j, C->dP[1]) + SL_MUL(k, C->dP[2]);
+    L->bi = i + SL_MUL(j, C->dFi[1]) + SL_MUL(k, C->dFi[2]);
+    L->bj = i + SL_MUL(j, C->dFj[1]) + SL_MUL(k, C->dFj[2]);
+    L->bk = i + SL_MUL(j, C->dFk[1]) + SL_MUL(k, C->dFk[2]);
+  }
+#undef SL_MUL
+#else
   L->cell += mv & SL_D(C->dC);
   L->p0 += mv & SL_D(C->dP);
   L->bi += mv & SL_D(C->dFi);
   L->bj += mv & SL_D(C->dFj);
   L->bk += mv & SL_D(C->dFk);
+#endif
 #undef SL_D
   *why = (stuck & 1) | (lost & 2) | (leave & 3);
 }
@@ -458,15 +487,16 @@ static SL_TARGET void SLF(scan)(const simdCtx *C) {
   memset(&L, 0, sizeof L);
   memset(B, 0, sizeof B);
   for (int l = 0; l < SL_W; l++) SLF(refill)(C, &L, B, l, &xNext);
-  for (;;) {
-    vl active;
-    int n = 0;
-    for (int l = 0; l < SL_W; l++) { active[l] = B[l].x >= 0 ? -1 : 0; n += B[l].x >= 0; }
-    if (!n) break;
-    C->st->lane_slots += SL_W;
-    C->st->lane_busy += n;
+  vl active;
+  int n = 0;
+  long slots = 0, busy = 0;
+  for (int l = 0; l < SL_W; l++) { active[l] = B[l].x >= 0 ? -1 : 0; n += B[l].x >= 0; }
+  while (n) {
+    slots += SL_W;
+    busy += n;
     vl why;
-    SLF(step)(C, &L, active, &why);
+    if (C->rel) SLF(step)(C, &L, active, &why, 1); /* two copies: no test of rel inside */
+    else SLF(step)(C, &L, active, &why, 0);
     if (!SLF(any)(why)) continue;
     for (int l = 0; l < SL_W; l++) {
       if (!why[l]) continue;
@@ -478,8 +508,11 @@ static SL_TARGET void SLF(scan)(const simdCtx *C) {
       }
       SLF(finish)(C, &L, B, l);
       SLF(refill)(C, &L, B, l, &xNext);
+      if (B[l].x < 0) { active[l] = 0; n--; }
     }
   }
+  C->st->lane_slots += slots;
+  C->st->lane_busy += busy;
 }
 
 #undef vd

@@ -48,6 +48,7 @@ typedef struct {
   long long ci, cj, ck, fni, fnj, dJ, dK, stepBound;
   long long dC[3], dP[3], dFi[3], dFj[3], dFk[3];
   long long offs[6][4];
+  int32_t offs32[4][8];     /* offs by vertex, face 0's in entries 6, 7 */
   float *row;
   pvStats *st;
   pvRay *rays;
@@ -205,7 +206,9 @@ void pvSimdWalkScanline(const pvScene *sc, const pvSimdFrame *fr, int y, float *
     size_t o[4];
     faceOffsets(f, (size_t)ni, (size_t)(ni * nj), o);
     for (int c = 0; c < 4; c++) C.offs[f][c] = (long long)o[c];
+    for (int c = 0; c < 4; c++) C.offs32[c][f] = (int32_t)o[c];
   }
+  for (int c = 0; c < 4; c++) C.offs32[c][6] = C.offs32[c][7] = C.offs32[c][0];
   C.row = row; C.st = st; C.rays = rays;
   switch (fr ? fr->path : pvSimdPathChoose((pvSimdPath)sc->simdPath)) {
 #ifdef PV_SIMD_HAVE_AVX2
