@@ -19,7 +19,15 @@ typedef long long SLF(vl) __attribute__((vector_size(8 * SL_W)));
 #define vl SLF(vl)
 
 #if SL_AVX2
-SL_FN vd SLF(sel)(vl m, vd a, vd b) { return (vd)_mm256_blendv_pd((__m256d)b, (__m256d)a, (__m256d)m); }
+/* a vector as its 256-bit quarters of 4 lanes (SL_W / 4 of them) */
+#define SL_H (SL_W / 4)
+typedef union { vd v; vl l; __m256d d[SL_H]; __m256i i[SL_H]; } SLF(u);
+#define SL_EACH _Pragma("GCC unroll 2") for (int h = 0; h < SL_H; h++)
+SL_FN vd SLF(sel)(vl m, vd a, vd b) {
+  SLF(u) M = {.l = m}, A = {.v = a}, B = {.v = b}, R;
+  SL_EACH { R.d[h] = _mm256_blendv_pd(B.d[h], A.d[h], M.d[h]); }
+  return R.v;
+}
 #else
 SL_FN vd SLF(sel)(vl m, vd a, vd b) { return (vd)(((vl)a & m) | ((vl)b & ~m)); }
 #endif
@@ -27,25 +35,33 @@ SL_FN vl SLF(seli)(vl m, vl a, vl b) { return (a & m) | (b & ~m); }
 SL_FN vd SLF(vabs)(vd a) { return (vd)((vl)a & ((vl){0} + 0x7fffffffffffffffLL)); }
 SL_FN int SLF(any)(vl m) {
 #if SL_AVX2
-  return !_mm256_testz_si256((__m256i)m, (__m256i)m);
-#endif
+  SLF(u) M = {.l = m};
+  int r = 0;
+  SL_EACH { r |= !_mm256_testz_si256(M.i[h], M.i[h]); }
+  return r;
+#else
   long long r = 0;
   for (int l = 0; l < SL_W; l++) r |= m[l];
   return r != 0;
+#endif
 }
 
 /* The four doubles at base + 4 idx of each lane, as four vectors (a
    row per lane, transposed). */
 SL_FN void SLF(rows4d)(const double *base, vl idx, vd *a, vd *b, vd *c, vd *d) {
 #if SL_AVX2
-  const __m256d r0 = _mm256_loadu_pd(base + 4 * idx[0]), r1 = _mm256_loadu_pd(base + 4 * idx[1]);
-  const __m256d r2 = _mm256_loadu_pd(base + 4 * idx[2]), r3 = _mm256_loadu_pd(base + 4 * idx[3]);
-  const __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);
-  const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
-  *a = (vd)_mm256_permute2f128_pd(t0, t2, 0x20);
-  *b = (vd)_mm256_permute2f128_pd(t1, t3, 0x20);
-  *c = (vd)_mm256_permute2f128_pd(t0, t2, 0x31);
-  *d = (vd)_mm256_permute2f128_pd(t1, t3, 0x31);
+  SLF(u) A, B, Cc, D;
+  SL_EACH {
+    const __m256d r0 = _mm256_loadu_pd(base + 4 * idx[4 * h]), r1 = _mm256_loadu_pd(base + 4 * idx[4 * h + 1]);
+    const __m256d r2 = _mm256_loadu_pd(base + 4 * idx[4 * h + 2]), r3 = _mm256_loadu_pd(base + 4 * idx[4 * h + 3]);
+    const __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);
+    const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
+    A.d[h] = _mm256_permute2f128_pd(t0, t2, 0x20);
+    B.d[h] = _mm256_permute2f128_pd(t1, t3, 0x20);
+    Cc.d[h] = _mm256_permute2f128_pd(t0, t2, 0x31);
+    D.d[h] = _mm256_permute2f128_pd(t1, t3, 0x31);
+  }
+  *a = A.v; *b = B.v; *c = Cc.v; *d = D.v;
 #else
   for (int l = 0; l < SL_W; l++) {
     const double *P = base + 4 * idx[l];
@@ -57,11 +73,15 @@ SL_FN void SLF(rows4d)(const double *base, vl idx, vd *a, vd *b, vd *c, vd *d) {
 /* The four floats at base + 4 idx of each lane, as four double vectors. */
 SL_FN void SLF(rows4f)(const float *base, vl idx, vd *a, vd *b, vd *c, vd *d) {
 #if SL_AVX2
-  __m128 r0 = _mm_loadu_ps(base + 4 * idx[0]), r1 = _mm_loadu_ps(base + 4 * idx[1]);
-  __m128 r2 = _mm_loadu_ps(base + 4 * idx[2]), r3 = _mm_loadu_ps(base + 4 * idx[3]);
-  _MM_TRANSPOSE4_PS(r0, r1, r2, r3);
-  *a = (vd)_mm256_cvtps_pd(r0); *b = (vd)_mm256_cvtps_pd(r1);
-  *c = (vd)_mm256_cvtps_pd(r2); *d = (vd)_mm256_cvtps_pd(r3);
+  SLF(u) A, B, Cc, D;
+  SL_EACH {
+    __m128 r0 = _mm_loadu_ps(base + 4 * idx[4 * h]), r1 = _mm_loadu_ps(base + 4 * idx[4 * h + 1]);
+    __m128 r2 = _mm_loadu_ps(base + 4 * idx[4 * h + 2]), r3 = _mm_loadu_ps(base + 4 * idx[4 * h + 3]);
+    _MM_TRANSPOSE4_PS(r0, r1, r2, r3);
+    A.d[h] = _mm256_cvtps_pd(r0); B.d[h] = _mm256_cvtps_pd(r1);
+    Cc.d[h] = _mm256_cvtps_pd(r2); D.d[h] = _mm256_cvtps_pd(r3);
+  }
+  *a = A.v; *b = B.v; *c = Cc.v; *d = D.v;
 #else
   for (int l = 0; l < SL_W; l++) {
     const float *P = base + 4 * idx[l];
@@ -72,7 +92,9 @@ SL_FN void SLF(rows4f)(const float *base, vl idx, vd *a, vd *b, vd *c, vd *d) {
 
 SL_FN vd SLF(vsqrt)(vd w) {
 #if SL_AVX2
-  return (vd)_mm256_sqrt_pd((__m256d)w);
+  SLF(u) W = {.v = w};
+  SL_EACH { W.d[h] = _mm256_sqrt_pd(W.d[h]); }
+  return W.v;
 #else
   for (int l = 0; l < SL_W; l++) w[l] = __builtin_sqrt(w[l]);
   return w;
@@ -249,22 +271,31 @@ SL_FN void SLF(tfLook)(const simdCtx *C, vd v, vl use, vd *r, vd *g, vd *b, vd *
   vd bd = SLF(sel)(inner, (v - tf->mLo) * tf->mScale, (vd){0});
   vl bi, ri;
 #if SL_AVX2
-  bi = (vl)_mm256_cvtepi32_epi64(_mm256_cvttpd_epi32((__m256d)bd));
+  {
+    SLF(u) D = {.v = bd}, I;
+    SL_EACH { I.i[h] = _mm256_cvtepi32_epi64(_mm256_cvttpd_epi32(D.d[h])); }
+    bi = I.l;
+  }
 #else
   for (int l = 0; l < SL_W; l++) bi[l] = (long long)(int)bd[l];
 #endif
   bi = SLF(seli)(bi > PV_TF_BINS - 1, (vl){0} + (PV_TF_BINS - 1), bi);
   vd xr, xl;
 #if SL_AVX2
-  ri = (vl)_mm256_i64gather_epi64((const long long *)C->bin, (__m256i)bi, 8);
-  xr = (vd)_mm256_i64gather_pd(tf->mx, (__m256i)ri, 8);
+#define SL_GATHERD(base, idx) ({ SLF(u) I_ = {.l = (idx)}, R_; SL_EACH { R_.d[h] = _mm256_i64gather_pd((base), I_.i[h], 8); } R_.v; })
+  {
+    SLF(u) I = {.l = bi}, R;
+    SL_EACH { R.i[h] = _mm256_i64gather_epi64((const long long *)C->bin, I.i[h], 8); }
+    ri = R.l;
+  }
+  xr = SL_GATHERD(tf->mx, ri);
 #else
   for (int l = 0; l < SL_W; l++) { ri[l] = C->bin[bi[l]]; xr[l] = tf->mx[ri[l]]; }
 #endif
   ri -= (ri < nm - 1) & (v >= xr);
 #if SL_AVX2
-  xr = (vd)_mm256_i64gather_pd(tf->mx, (__m256i)ri, 8);
-  xl = (vd)_mm256_i64gather_pd(tf->mx, (__m256i)(ri - 1), 8);
+  xr = SL_GATHERD(tf->mx, ri);
+  xl = SL_GATHERD(tf->mx, ri - 1);
 #else
   for (int l = 0; l < SL_W; l++) { xr[l] = tf->mx[ri[l]]; xl[l] = tf->mx[ri[l] - 1]; }
 #endif
@@ -272,7 +303,8 @@ SL_FN void SLF(tfLook)(const simdCtx *C, vd v, vl use, vd *r, vd *g, vd *b, vd *
   const vl down = (ri > 1) & (v < xl);
   ri += down;
 #if SL_AVX2
-  xl = (vd)_mm256_i64gather_pd(tf->mx, (__m256i)(ri - 1), 8);
+  xl = SL_GATHERD(tf->mx, ri - 1);
+#undef SL_GATHERD
 #else
   for (int l = 0; l < SL_W; l++) xl[l] = tf->mx[ri[l] - 1];
 #endif
@@ -358,9 +390,12 @@ SL_FN void SLF(step)(const simdCtx *C, SLF(lanes) *L, vl active, vl *why, const 
     vl pidx[4];
 #if SL_AVX2
     /* offs32[c][bf & 7] in each lane's low half (entries 6, 7: face 0's) */
-    for (int c = 0; c < 4; c++)
-      pidx[c] = L->p0 + ((vl)_mm256_permutevar8x32_epi32(_mm256_loadu_si256((const __m256i *)C->offs32[c]), (__m256i)bf) &
-                         0xffffffffLL);
+    for (int c = 0; c < 4; c++) {
+      const __m256i tab = _mm256_loadu_si256((const __m256i *)C->offs32[c]);
+      SLF(u) F = {.l = bf}, O;
+      SL_EACH { O.i[h] = _mm256_permutevar8x32_epi32(tab, F.i[h]); }
+      pidx[c] = L->p0 + (O.l & 0xffffffffLL);
+    }
 #else
     for (int c = 0; c < 4; c++)
       pidx[c] = L->p0 + ((m1 & C->offs[1][c]) | (m2 & C->offs[2][c]) | (m3 & C->offs[3][c]) |
@@ -457,7 +492,8 @@ SL_FN void SLF(step)(const simdCtx *C, SLF(lanes) *L, vl active, vl *why, const 
 #define SL_D(D) ((m1 & (D)[0]) - (m0 & (D)[0]) + (m3 & (D)[1]) - (m2 & (D)[1]) + (m5 & (D)[2]) - (m4 & (D)[2]))
 #if SL_AVX2
   /* from (i, j, k) again (all below 2^32: 32-bit products) */
-#define SL_MUL(a, b) ((vl)_mm256_mul_epu32((__m256i)(a), (__m256i)((vl){0} + (b))))
+#define SL_MUL(a, b) ({ SLF(u) A_ = {.l = (a)}, R_; const __m256i B_ = _mm256_set1_epi64x(b); \
+                        SL_EACH { R_.i[h] = _mm256_mul_epu32(A_.i[h], B_); } R_.l; })
   {
     const vl i = L->ii, j = L->jj, k = L->kk;
     L->cell = i + SL_MUL(j, C->dC[1]) + SL_MUL(k, C->dC[2]);
@@ -515,6 +551,10 @@ static SL_TARGET void SLF(scan)(const simdCtx *C) {
   C->st->lane_busy += busy;
 }
 
+#ifdef SL_H
+#undef SL_H
+#undef SL_EACH
+#endif
 #undef vd
 #undef vl
 #undef SLF

@@ -69,7 +69,7 @@ typedef struct {
 #endif
 
 #define SL_AVX2 0
-#define SL_W 8
+#define SL_W 2
 #define SL_NAME Base
 #define SL_TARGET
 #include "simdlanes.h"
