@@ -102,29 +102,22 @@ SL_FN vd SLF(vsqrt)(vd w) {
 }
 
 /* exp(x) for x <= 0 (0 below -708): 2^k exp(r), k = round(x / ln 2), r by
-   Cody and Waite's two-part ln 2, exp(r) by its Taylor series to order 13
-   (|r| <= 0.35: relative error below 1e-16), 2^k put into the exponent. */
+   Cody and Waite's two-part ln 2, exp(r) by its Taylor series to order 10
+   (|r| <= 0.35: relative error below 1e-12, against the 6e-8 of the
+   scalar walk's float expf) in Estrin's scheme (a short dependency
+   chain), 2^k put into the exponent. */
 SL_FN vd SLF(vexp)(vd x) {
   const vd shift = (vd){0} + 0x1.8p52, inv = (vd){0} + 0x1.71547652b82fep0;
   const vd l2h = (vd){0} + 0x1.62e42fee00000p-1, l2l = (vd){0} + 0x1.a39ef35793c76p-33;
   vd kd = x * inv + shift;
   vl ki = (vl)kd - 0x4338000000000000LL;
   kd = kd - shift;
-  vd r = (x - kd * l2h) - kd * l2l;
-  vd p = (vd){0} + 1.0 / 6227020800.0;
-  p = p * r + 1.0 / 479001600.0;
-  p = p * r + 1.0 / 39916800.0;
-  p = p * r + 1.0 / 3628800.0;
-  p = p * r + 1.0 / 362880.0;
-  p = p * r + 1.0 / 40320.0;
-  p = p * r + 1.0 / 5040.0;
-  p = p * r + 1.0 / 720.0;
-  p = p * r + 1.0 / 120.0;
-  p = p * r + 1.0 / 24.0;
-  p = p * r + 1.0 / 6.0;
-  p = p * r + 0.5;
-  p = p * r + 1.0;
-  p = p * r + 1.0;
+  const vd r = (x - kd * l2h) - kd * l2l;
+  const vd r2 = r * r, r4 = r2 * r2, r8 = r4 * r4;
+  const vd p01 = 1.0 + r, p23 = 0.5 + r * (1.0 / 6.0), p45 = 1.0 / 24.0 + r * (1.0 / 120.0);
+  const vd p67 = 1.0 / 720.0 + r * (1.0 / 5040.0), p89 = 1.0 / 40320.0 + r * (1.0 / 362880.0);
+  const vd p10 = (vd){0} + 1.0 / 3628800.0;
+  const vd p = (p01 + r2 * p23) + r4 * (p45 + r2 * p67) + r8 * (p89 + r2 * p10);
   vd s = (vd)((ki + 1023) << 52);
   return SLF(sel)(x > -708.0, p * s, (vd){0});
 }
