@@ -132,6 +132,8 @@ SL_FN double SLF(exp1)(double x) {
    driver keeps per lane in scalars. */
 typedef struct {
   vd tP, T, cr, cg, cb, dx, dy, dz;
+  vd pv, pw;  /* the crossing still to composite: value, weight (pc: lanes) */
+  vl pc;
   vl fe, hs, cell, p0, bi, bj, bk, ii, jj, kk, steps, walls, tests;
 } SLF(lanes);
 
@@ -321,6 +323,29 @@ SL_FN void SLF(tfLook)(const simdCtx *C, vd v, vl use, vd *r, vd *g, vd *b, vd *
     }
 }
 
+/* Composite the lanes' pending crossings (walk.c's composite, with vexp),
+   in each lane's order. */
+SL_FN void SLF(compose)(const simdCtx *C, SLF(lanes) *L) {
+  vl comp = L->pc;
+  const vd val = L->pv, wt = L->pw;
+  vd sr = (vd){0}, sg = (vd){0}, sb = (vd){0}, sig = (vd){0};
+  if (C->reg)
+    SLF(tfLook)(C, val, comp, &sr, &sg, &sb, &sig);
+  else
+    for (int l = 0; l < SL_W; l++) {
+      if (!comp[l]) continue;
+      double rgb[3], s;
+      pvTransferLookup(C->sc->tf, val[l], rgb, &s);
+      sr[l] = rgb[0]; sg[l] = rgb[1]; sb[l] = rgb[2]; sig[l] = s;
+    }
+  comp &= sig > 0;
+  const vd ta = L->T * (1.0 - SLF(vexp)(-(sig * wt)));
+  const vd tz = SLF(sel)(comp, ta, (vd){0});
+  L->cr += tz * sr; L->cg += tz * sg; L->cb += tz * sb;
+  L->T -= tz;
+  L->pc = (vl){0};
+}
+
 /* One cell step of every lane: the exit plane, the exit point's value,
    the compositing, the step into the neighbour.  Returns the lanes that
    stopped (stuck, lost or left the grid) in *ev, with why in *why
@@ -331,6 +356,7 @@ SL_FN void SLF(step)(const simdCtx *C, SLF(lanes) *L, vl active, vl *why, const 
   /* nd with the sign of the lane's handedness h: so[f] nd > 0 is hn > 0
      for faces 1 2 5 (so = h) and hn < 0 for 0 3 4 (so = -h) */
   const vl hsign = (L->hs < 0) & (vl)((vd){0} - 0.0);
+  SLF(compose)(C, L); /* the previous step's crossing */
   vl stuck = active & (L->steps + 1 > C->stepBound);
   L->steps += active & 1;
   vl run = active & ~stuck;
@@ -457,21 +483,9 @@ SL_FN void SLF(step)(const simdCtx *C, SLF(lanes) *L, vl active, vl *why, const 
       if (C->blank[L->cell[l]]) comp[l] = 0;
   vd wt = C->equal ? (vd){0} + 1.0 : (best - L->tP) * C->invUnit;
   comp &= wt > 0;
-  vd sr = (vd){0}, sg = (vd){0}, sb = (vd){0}, sig = (vd){0};
-  if (C->reg)
-    SLF(tfLook)(C, val, comp, &sr, &sg, &sb, &sig);
-  else
-    for (int l = 0; l < SL_W; l++) {
-      if (!comp[l]) continue;
-      double rgb[3], s;
-      pvTransferLookup(C->sc->tf, val[l], rgb, &s);
-      sr[l] = rgb[0]; sg[l] = rgb[1]; sb[l] = rgb[2]; sig[l] = s;
-    }
-  comp &= sig > 0;
-  const vd ta = L->T * (1.0 - SLF(vexp)(-(sig * wt)));
-  const vd tz = SLF(sel)(comp, ta, (vd){0});
-  L->cr += tz * sr; L->cg += tz * sg; L->cb += tz * sb;
-  L->T -= tz;
+  /* composited at the start of the next step (or at an event): its
+     latency then overlaps that step's plane tests */
+  L->pv = val; L->pw = wt; L->pc = comp;
   L->tP = SLF(sel)(run, best, L->tP);
 
   /* into the neighbour across bf, or out of the grid */
@@ -527,6 +541,7 @@ static SL_TARGET void SLF(scan)(const simdCtx *C) {
     if (C->rel) SLF(step)(C, &L, active, &why, 1); /* two copies: no test of rel inside */
     else SLF(step)(C, &L, active, &why, 0);
     if (!SLF(any)(why)) continue;
+    SLF(compose)(C, &L); /* every lane's crossing before its ray ends or re-enters */
     for (int l = 0; l < SL_W; l++) {
       if (!why[l]) continue;
       if (why[l] == 1) { B[l].stuck = 1; B[l].lost = 1; }
