@@ -119,7 +119,8 @@ pvSimdPath pvSimdPathChoose(pvSimdPath want) {
 int pvSimdFrameNew(const pvScene *sc, pvSimdPath want, pvSimdFrame **out) {
   const pvFacePlanes *fp = sc->planes;
   if (want != PV_SIMD_AUTO && !pvSimdPathSupported(want))
-    return pvErrSet(PV_ECONFIG, "SIMD path '%s': expected one this processor runs (avx2 needs AVX2)", pvSimdPathName(want));
+    return pvErrSet(PV_ECONFIG, "[render] simd = %s: this processor does not run it; expected auto, sse or scalar",
+                    pvSimdPathName(want));
   pvSimdFrame *fr = pvCalloc(1, sizeof *fr, "SIMD walk planes");
   if (!fr) return PV_ERESOURCE;
   fr->path = pvSimdPathChoose(want);

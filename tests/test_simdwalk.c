@@ -272,6 +272,20 @@ static void test_config_and_flags(void **st) {
   assert_non_null(strstr(pvErrMsg(), "engine"));
   assert_int_equal(pvhConfigApply(&c, 1, names + 1, bad + 1, "test", 0), PV_ECONFIG);
   assert_non_null(strstr(pvErrMsg(), "neon"));
+  /* the flags: a bad value names the flag and what it found */
+  {
+    char a0[] = "--engine", a1[] = "vector", a2[] = "--simd", a3[] = "neon";
+    char *argv[2] = {a0, a1}, *argv2[2] = {a2, a3};
+    pvhArgs a;
+    pvhConfigDefaults(&c);
+    assert_int_equal(pvhArgsParse(&a, 2, argv, pvhSceneFlags, 0, "render"), PV_OK);
+    assert_int_equal(pvhConfigFromArgs(&c, &a), PV_EUSAGE);
+    assert_non_null(strstr(pvErrMsg(), "--engine"));
+    assert_non_null(strstr(pvErrMsg(), "vector"));
+    assert_int_equal(pvhArgsParse(&a, 2, argv2, pvhSceneFlags, 0, "render"), PV_OK);
+    assert_int_equal(pvhConfigFromArgs(&c, &a), PV_EUSAGE);
+    assert_non_null(strstr(pvErrMsg(), "--simd"));
+  }
   assert_int_equal(pvEngineParse("simd"), PV_ENGINE_SIMD);
   assert_int_equal(pvSimdPathParse("avx2"), PV_SIMD_AVX2);
   assert_int_equal(pvSimdPathParse("avx512"), -1);
