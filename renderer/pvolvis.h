@@ -837,9 +837,8 @@ double pvClockCPU(void);
 /* The walk engines of the paper's mode (pvScene.engine). */
 typedef enum { PV_ENGINE_SCALAR = 0, PV_ENGINE_SIMD = 1 } pvEngine;
 /* The SIMD engine's instruction sets: auto picks the best this processor
-   runs; avx2 (8 lanes in two 256-bit registers), sse (the x86-64 baseline,
-   8 lanes in 128-bit registers), scalar (one lane).  All give the same
-   bits. */
+   runs; avx2 (4 double lanes in a 256-bit register), sse (the x86-64
+   baseline, 2 lanes), scalar (one lane).  All give the same bits. */
 typedef enum { PV_SIMD_AUTO = 0, PV_SIMD_AVX2, PV_SIMD_SSE, PV_SIMD_SCALAR } pvSimdPath;
 /* One frame's state of the engine: the face planes with offsets relative
    to the eye (d - n.e), and the instruction set chosen. */
@@ -865,6 +864,15 @@ pvSimdPath pvSimdFramePath(const pvSimdFrame *fr);
    pvRenderScanline's callers without a frame), on sc->simdPath. */
 void pvSimdWalkScanline(const pvScene *sc, const pvSimdFrame *fr, int y,
                         float *row, pvStats *st, pvRay *rays);
+
+/* -------------------------------------------------------------- version.c */
+/* The release (PV_VERSION, pvconf.h), the git commit of the build (12 hex
+   digits, "-dirty" when the tree had changes; "unknown" outside git), the
+   compiler and its flags. */
+const char *pvVersion(void);
+const char *pvVersionCommit(void);
+const char *pvVersionCompiler(void);
+const char *pvVersionFlags(void);
 
 /* --------------------------------------------------------------- output.c */
 

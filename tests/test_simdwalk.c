@@ -19,7 +19,7 @@
 
 #include <cmocka.h>
 
-#include "harness.h"
+#include "scene.h"
 #include "pvolvis.h"
 
 /* Colour or opacity of one pixel from the engine against the scalar
