@@ -5,7 +5,8 @@
 ** lane is one ray and does, element by element, the scalar walk's double
 ** arithmetic in its order (walk.c, walkinline.h), so every instantiation
 ** gives the same bits; only the exponential differs from the scalar walk's
-** (slExp: no libm call).  Not a header of its own: no include guard.
+** (vexp: no libm call).  SL_AVX2 1: AVX2 intrinsics for the loads,
+** gathers and selects.  Not a header of its own: no include guard.
 */
 
 #define SLF(x) SL_CAT(x, SL_NAME)

@@ -1,17 +1,13 @@
 /*
-** simdwalk.c -- the SIMD walk engine: the paper's walk (walk.c; intersect =
-** plane, sampling = face) of eight rays at once, each lane one ray of the
-** scanline, a lane refilled from the next pixel when its ray ends (no
-** coherence between rays is needed).  Per frame the face planes are copied
-** with their offsets taken relative to the eye (d - n.e, the scalar walk's
-** own double numbers); per step every lane tests its cell's six planes, finds
-** its exit, the bilinear value there and composites it, all in the scalar
-** walk's double arithmetic and order, so the walk (cells, walls, values) is
-** the scalar walk's bit for bit; alpha = 1 - exp(-sigma w) takes its
-** exponential from a polynomial (simdlanes.h) instead of libm's expf, which
-** changes the colour by rounding only (tests/test_simdwalk.c says how much).
-** The body is compiled for AVX2, for the x86-64 baseline (SSE2) and for one
-** lane, chosen at run time; all three give the same bits.
+** simdwalk.c -- the SIMD walk engine: the paper's walk (walk.c; plane,
+** face) of several rays at once, each lane one ray, refilled from the
+** scanline's next pixel when its ray ends.  Per frame: the face planes with
+** offsets relative to the eye (d - n.e), points with their values, the
+** transfer regions.  Per step each lane does the scalar walk's double
+** arithmetic in its order, so cells, walls and values are the scalar walk's
+** bit for bit; only alpha's exponential (a polynomial in simdlanes.h, not
+** libm's expf) rounds differently.  Built for AVX2 (4 lanes), SSE2 (2) and
+** one lane, chosen at run time; all give the same bits.
 */
 #include <math.h>
 #include <stddef.h>
