@@ -64,6 +64,7 @@ SL_FN void SLF(rows4d)(const double *base, vl idx, vd *a, vd *b, vd *c, vd *d) {
   }
   *a = A.v; *b = B.v; *c = Cc.v; *d = D.v;
 #else
+  *a = *b = *c = *d = (vd){0};
   for (int l = 0; l < SL_W; l++) {
     const double *P = base + 4 * idx[l];
     (*a)[l] = P[0]; (*b)[l] = P[1]; (*c)[l] = P[2]; (*d)[l] = P[3];
@@ -84,6 +85,7 @@ SL_FN void SLF(rows4f)(const float *base, vl idx, vd *a, vd *b, vd *c, vd *d) {
   }
   *a = A.v; *b = B.v; *c = Cc.v; *d = D.v;
 #else
+  *a = *b = *c = *d = (vd){0};
   for (int l = 0; l < SL_W; l++) {
     const float *P = base + 4 * idx[l];
     (*a)[l] = P[0]; (*b)[l] = P[1]; (*c)[l] = P[2]; (*d)[l] = P[3];
@@ -265,7 +267,7 @@ SL_FN void SLF(tfLook)(const simdCtx *C, vd v, vl use, vd *r, vd *g, vd *b, vd *
   const vl below = ~(v > tf->mx[0]), above = ~below & (v >= tf->mx[nm - 1]);
   const vl inner = ~below & ~above;
   vd bd = SLF(sel)(inner, (v - tf->mLo) * tf->mScale, (vd){0});
-  vl bi, ri;
+  vl bi = (vl){0}, ri = (vl){0};
 #if SL_AVX2
   {
     SLF(u) D = {.v = bd}, I;
@@ -276,7 +278,7 @@ SL_FN void SLF(tfLook)(const simdCtx *C, vd v, vl use, vd *r, vd *g, vd *b, vd *
   for (int l = 0; l < SL_W; l++) bi[l] = (long long)(int)bd[l];
 #endif
   bi = SLF(seli)(bi > PV_TF_BINS - 1, (vl){0} + (PV_TF_BINS - 1), bi);
-  vd xr, xl;
+  vd xr = (vd){0}, xl = (vd){0};
 #if SL_AVX2
 #define SL_GATHERD(base, idx) ({ SLF(u) I_ = {.l = (idx)}, R_; SL_EACH { R_.d[h] = _mm256_i64gather_pd((base), I_.i[h], 8); } R_.v; })
   {
@@ -306,7 +308,7 @@ SL_FN void SLF(tfLook)(const simdCtx *C, vd v, vl use, vd *r, vd *g, vd *b, vd *
 #endif
   const vl odd = use & inner & (more | (down & (ri > 1) & (v < xl)));
   ri = SLF(seli)(inner, ri, SLF(seli)(below, (vl){0}, (vl){0} + nm));
-  vd cx, c0, c1, c2, s0, s1, s2, ax, sg, ss, z0, z1;
+  vd cx, c0, c1, c2, s0, s1, s2, ax, sg, ss, z0, z1; /* rows4d sets them whole */
   SLF(rows4d)(C->reg, 3 * ri, &cx, &c0, &c1, &c2);
   SLF(rows4d)(C->reg, 3 * ri + 1, &s0, &s1, &s2, &ax);
   SLF(rows4d)(C->reg, 3 * ri + 2, &sg, &ss, &z0, &z1);
@@ -370,7 +372,7 @@ SL_FN void SLF(step)(const simdCtx *C, SLF(lanes) *L, vl active, vl *why, const 
   fidx[4] = L->bk; fidx[5] = L->bk + C->dK;
 #pragma GCC unroll 6
   for (int f = 0; f < 6; f++) {
-    vd n0, n1, n2, dr;
+    vd n0 = (vd){0}, n1 = (vd){0}, n2 = (vd){0}, dr = (vd){0};
     if (rel) { /* the frame's planes, offsets relative to the eye */
       SLF(rows4d)(C->fam[f >> 1], fidx[f], &n0, &n1, &n2, &dr);
     } else { /* the face planes themselves (no frame): d - n.e here */
@@ -405,6 +407,7 @@ SL_FN void SLF(step)(const simdCtx *C, SLF(lanes) *L, vl active, vl *why, const 
     const vl ax2 = ((A1 > A0) & (A2 > A1)) | (~(A1 > A0) & (A2 > A0));
     const vl ax0 = ~(A1 > A0) & ~(A2 > A0);
     vd Px[4], Py[4], Pz[4], val[4];
+    for (int c = 0; c < 4; c++) Px[c] = Py[c] = Pz[c] = val[c] = (vd){0};
     /* the face's vertex offsets (walkinline.h's faceOffsets) by bf's masks;
        face 0's for a lane with no exit */
     vl pidx[4];
@@ -531,7 +534,7 @@ static SL_TARGET void SLF(scan)(const simdCtx *C) {
   memset(&L, 0, sizeof L);
   memset(B, 0, sizeof B);
   for (int l = 0; l < SL_W; l++) SLF(refill)(C, &L, B, l, &xNext);
-  vl active;
+  vl active = (vl){0};
   int n = 0;
   long slots = 0, busy = 0;
   for (int l = 0; l < SL_W; l++) { active[l] = B[l].x >= 0 ? -1 : 0; n += B[l].x >= 0; }
