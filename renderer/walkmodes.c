@@ -65,10 +65,6 @@
 #include "walkinline.h"
 #include "watertight.h"
 
-/* Outward sign of each cell face's plane normal (c - a) x (d - b) in a
-   right-handed cell. */
-static const int sideOut[6] = {-1, 1, 1, -1, -1, 1};
-
 int pvSceneFaithful(const pvScene *sc) {
   return sc->intersect == PV_ISECT_PLANE && sc->sampling == PV_SAMPLE_FACE && sc->rays <= 1;
 }
@@ -343,7 +339,7 @@ PV_INLINE int patchEntry(walker *w, wcell *c, int fe, double tGuess, int after, 
     faceCorners(w, &cc, fe, P, f4);
     int nh = pvPatchIntersect(&w->rf, P[0], P[1], P[2], P[3], h);
     for (int q = 0; q < nh; q++) {
-      if (!(sideOut[fe] * w->hand * h[q].nd < 0)) continue;
+      if (!(pvFaceSideOut[fe] * w->hand * h[q].nd < 0)) continue;
       double d = fabs(h[q].t - tGuess);
       if (after && !(h[q].t > tGuess + PV_PATCH_T_TOL * fabs(tGuess))) continue;
       if (d < bd) { bd = d; bi = at[0]; bj = at[1]; bk = at[2]; *t = h[q].t; *u = h[q].u; *v = h[q].v; }
@@ -360,9 +356,11 @@ PV_INLINE int patchEntry(walker *w, wcell *c, int fe, double tGuess, int after, 
    crosses going out (so: each face's outward sign), the nearest at or
    beyond tPrev; if rounding put every one behind, the latest, clamped to
    tPrev.  The entry face's other triangle (a face folded across the ray)
-   is taken only when no other face lets the ray out, and a triangle the
-   ray lies edge-on to within rounding (pvWtEdgeOn: which side of it the
-   ray is on is rounding) last of all, where the ray is.
+   is an exit like the others where the ray crosses it beyond the entry by
+   more than the two crossings' slack (pvWtSlack), and nearer than that
+   only when no other face lets the ray out; a triangle the ray lies
+   edge-on to within rounding (pvWtEdgeOn: which side of it the ray is on
+   is rounding) last of all, where the ray is.
    Each t is the face model's, settled into the crossed triangle's extent
    along the ray (pvWtSettle).  Returns the face (or -1: no way out, a
    lost ray) and its t. */
@@ -381,7 +379,7 @@ PV_INLINE int wtSideMemo(walker *w, int p, int q) {
    going out, its settled t, sorted into the three classes of wtExit. */
 typedef struct {
   double best, behind, ef, bestSlack;
-  int bf, bb, ill, efF;
+  int bf, bb, ill, illE, efF;
   const pvPlane *bPl;
   int bTri;
   const float *bV[3];
@@ -392,7 +390,7 @@ PV_INLINE void wtFace(walker *w, const wcell *c, const double so[6], int f, int 
                       wtCand *k) {
   const pvScene *sc = w->sc;
   const float *xyz = w->g->xyz;
-  const uint8_t *fc = pvWtFaceCorner[f];
+  const uint8_t *fc = pvFaceCorner[f];
   const int sac = wtSideMemo(w, fc[0], fc[2]);
   if (!sac) return;
   int m = 0, sig[2];
@@ -413,15 +411,24 @@ PV_INLINE void wtFace(walker *w, const wcell *c, const double so[6], int f, int 
     const float *cc = xyz + 3 * (c->p0 + w->corner[fc[2]]), *d = xyz + 3 * (c->p0 + w->corner[fc[3]]);
     double th = pvWtSettle(pvWtFaceT(tri, pl, w->E, w->D, a, b, cc, d, t), lo, hi, tPrev);
     if (pvWtEdgeOn(w->cxy[q0], w->cxy[q1], w->cxy[q2])) {
-      if (k->ill < 0) k->ill = f;
-      continue;
-    }
-    if (f == fe) {
-      if (th > k->ef) { k->ef = th; k->efF = f; }
+      /* the entry face's after every other face's */
+      if (f == fe) { if (k->illE < 0) k->illE = f; }
+      else if (k->ill < 0) k->ill = f;
       continue;
     }
     const float *v1 = t ? cc : b, *v2 = t ? d : cc;
-    if (th < tPrev) {
+    if (f == fe) {
+      /* the entry face's other triangle (the face folded across the ray):
+         beyond the entry by more than the two crossings' slack, an exit
+         like any other (the ray crosses the fold there); nearer, where
+         the ray entered, a last resort */
+      if (w->inSlack < 0)
+        w->inSlack = w->inPl ? pvWtSlack(w->inTri, w->inPl, w->D, w->inV[0], w->inV[1], w->inV[2], w->inLo, w->inHi) : 0;
+      if (!(th > tPrev + pvWtSlack(tri, pl, w->D, a, v1, v2, lo, hi) + w->inSlack)) {
+        if (th > k->ef) { k->ef = th; k->efF = f; }
+        continue;
+      }
+    } else if (th < tPrev) {
       /* behind the entry: by less than the two crossings' slack, it is at
          the entry (a vertex or edge both pass through) */
       if (w->inSlack < 0)
@@ -459,7 +466,7 @@ PV_INLINE int wtExit(walker *w, const wcell *c, const double so[6], int fe, doub
   size_t idx[6];
   wtCand k;
   k.best = HUGE_VAL; k.behind = -HUGE_VAL; k.ef = -HUGE_VAL;
-  k.bf = k.bb = k.ill = k.efF = -1;
+  k.bf = k.bb = k.ill = k.illE = k.efF = -1;
   k.bPl = NULL; k.bTri = 0; k.bLo = k.bHi = 0;
   /* the corners in ray space known so far: those of the entry face,
      carried over from the cell left when the walk stepped across it */
@@ -504,13 +511,13 @@ PV_INLINE int wtExit(walker *w, const wcell *c, const double so[6], int fe, doub
   }
   wtCorners(w, c, 0xff);
   for (int f = 0; f < 6; f++)
-    if (f != fe && f != k.bf) wtFace(w, c, so, f, fe, tPrev, idx, &k);
-  if (k.bf < 0 && k.bb < 0 && fe >= 0 && fe < 6) wtFace(w, c, so, fe, fe, tPrev, idx, &k);
+    if (f != k.bf) wtFace(w, c, so, f, fe, tPrev, idx, &k);
 found:;
   int bf = k.bf;
   double best = k.best;
   if (bf < 0 && k.bb >= 0) { bf = k.bb; best = tPrev; }
   if (bf < 0 && k.ef > -HUGE_VAL) { bf = fe; best = k.ef > tPrev ? k.ef : tPrev; }
+  if (k.ill < 0) k.ill = k.illE;
   if (bf < 0 && k.ill >= 0) { bf = k.ill; best = tPrev; }
   /* the exit's slack, for the next cell, if it needs it */
   w->inPl = k.bf >= 0 ? k.bPl : NULL;
@@ -642,15 +649,8 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
       onExit(w, &c, bf, tPrev, best, bu, bv, rec, cap, &nr, samp, fexp);
       tPrev = best;
       /* step into the neighbour, or leave the grid */
-      int leave = 0, ni = c.i, nj = c.j, nk = c.k;
-      switch (bf) {
-      case 0: if (ni == 0) leave = 1; else ni--; break;
-      case 1: if (ni == ci - 1) leave = 1; else ni++; break;
-      case 2: if (nj == 0) leave = 1; else nj--; break;
-      case 3: if (nj == cj - 1) leave = 1; else nj++; break;
-      case 4: if (nk == 0) leave = 1; else nk--; break;
-      default: if (nk == ck - 1) leave = 1; else nk++; break;
-      }
+      int ni = c.i, nj = c.j, nk = c.k;
+      const int leave = pvFaceAcross(bf, ci, cj, ck, &ni, &nj, &nk);
       if (leave) {
         tDone = tPrev;
         if (isect == PV_ISECT_PATCH && patchEntry(w, &c, bf, tDone, 1, &tPrev, &u, &v)) { fe = bf; goto enter; }
@@ -685,15 +685,10 @@ PV_INLINE void walkExtT(walker *w, pvCrossing *rec, long cap, long *nrec, const 
       cellAt(w, &c, i, j, k);
     }
     size_t vv[4];
-    double e1[3], e2[3], nn[3];
+    double nn[3];
+    const float *xyz = w->g->xyz;
     pvFaceVertices(w->g, i, j, k, f, vv);
-    for (int a = 0; a < 3; a++) {
-      e1[a] = (double)w->g->xyz[3 * vv[2] + a] - w->g->xyz[3 * vv[0] + a];
-      e2[a] = (double)w->g->xyz[3 * vv[3] + a] - w->g->xyz[3 * vv[1] + a];
-    }
-    nn[0] = e1[1] * e2[2] - e1[2] * e2[1];
-    nn[1] = e1[2] * e2[0] - e1[0] * e2[2];
-    nn[2] = e1[0] * e2[1] - e1[1] * e2[0];
+    pvFaceDiagNormal(xyz + 3 * vv[0], xyz + 3 * vv[1], xyz + 3 * vv[2], xyz + 3 * vv[3], nn);
     uvAt(w, &c, f, domAxisD(nn), h[q].t, &u, &v);
     if (h[q].entry) {
       ray->covered = 1;
@@ -750,7 +745,7 @@ static void walkerInit(walker *w, const pvScene *sc, const double org[3], const 
   if (sc->intersect == PV_ISECT_WATERTIGHT) {
     pvWtRaySet(&w->wr, org, dir);
     const size_t sj = (size_t)sc->grid->ni, sk = (size_t)sc->grid->ni * sc->grid->nj;
-    for (int q = 0; q < 8; q++) w->corner[q] = (size_t)(q & 1) + (q >> 1 & 1) * sj + (q >> 2) * sk;
+    for (int q = 0; q < 8; q++) w->corner[q] = pvCornerOffset(q, sj, sk);
   }
   w->T = 1;
   w->invUnit = 1.0 / sc->unit;
