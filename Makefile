@@ -8,6 +8,7 @@
 #   make reproduce  the paper's three processor sweeps into results/
 #   make report     regenerate REPORT.md from results/
 #   make bench      benchmarks (speed targets live here, never in tests)
+#   make bench-simd the SIMD walk engine against the scalar walk (results/bench/simd.csv)
 #   make bench-serve  pvolvis serve's frame times (results/serve/)
 #   make bench-multiblock  a multi-block scene against one block (results/multiblock/)
 #   make accuracy-peer  VTK's renderers on the speed-against-error chart
@@ -47,7 +48,7 @@ TEST_BIN = $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
 LIBS_A   = $(BUILD)/libpvcli.a $(BUILD)/libpvexperiments.a $(BUILD)/libpvscene.a $(BUILD)/libpvref.a $(BUILD)/libpvolvis.a
 MPI_LIBS = $(BUILD)/libpvscene.a $(BUILD)/libpvref.a $(BUILD)/libpvolvis.a
 
-.PHONY: format format-check all deps browser-deps depcheck test test-run compile_commands.json FORCE test-asan test-tsan reproduce report bench bench-peer bench-serve accuracy-peer noise-check fuzz fuzz-build clean bench-multiblock
+.PHONY: format format-check all deps browser-deps depcheck test test-run compile_commands.json FORCE test-asan test-tsan reproduce report bench bench-simd bench-peer bench-serve accuracy-peer noise-check fuzz fuzz-build clean bench-multiblock
 all: $(BUILD)/pvolvis $(if $(MPI_SRC),$(BUILD)/pvolvis-mpi)
 
 deps:
@@ -75,6 +76,10 @@ $(BUILD)/gen/pvbuild.h: FORCE
 	@if cmp -s $@.tmp $@; then rm -f $@.tmp; else mv $@.tmp $@; fi
 $(BUILD)/obj/renderer/version.o: $(BUILD)/gen/pvbuild.h
 $(BUILD)/obj/renderer/version.o: ALLCFLAGS += -I$(BUILD)/gen
+
+# the SIMD walk engine: its instruction sets give the same bits only with
+# no contraction into fused multiply-adds (and sqrt inline)
+$(BUILD)/obj/renderer/simdwalk.o: ALLCFLAGS += -ffp-contract=off -fno-math-errno -Wno-psabi
 
 # pvolvis-mpi's objects, built by mpicc, their header dependencies tracked.
 $(BUILD)/obj/mpi/%.o: mpi/%.c | depcheck
@@ -151,6 +156,11 @@ report: all
 
 bench: all
 	sh scripts/bench.sh $(BUILD)
+	sh scripts/bench-simd.sh $(BUILD)
+
+# the SIMD walk engine against the scalar walk (results/bench/simd.csv)
+bench-simd: all
+	sh scripts/bench-simd.sh $(BUILD)
 
 bench-peer: all
 	sh scripts/bench-peer.sh $(BUILD)
