@@ -96,10 +96,11 @@ void pvhConfigDefaults(pvhConfig *c) {
      planes and its face sampling (intersect = plane, sampling = face) */
   c->intersect = PV_ISECT_WATERTIGHT;
   c->sampling = PV_SAMPLE_PREINT;
-  /* the paper's walk by the SIMD engine (simdwalk.c): the same cells,
-     walls and values as the scalar walk, bit for bit, the colour within
-     rounding of it (tests/test_simdwalk.c), several times faster */
-  c->engine = PV_ENGINE_SIMD;
+  /* the paper's walk by the scalar walk (walk.c), the one every backend
+     walks (threads, MPI by image and by data), so the image is the same
+     bits on each; the SIMD engine (engine = simd, simdwalk.c: the same
+     cells, walls and values, the colour within rounding) is asked for */
+  c->engine = PV_ENGINE_SCALAR;
   c->simdPath = PV_SIMD_AUTO;
   strcpy(c->procs, "1-2");
   c->reps = 3;

@@ -262,11 +262,11 @@ static void test_config_and_flags(void **st) {
   (void)st;
   pvhConfig c;
   pvhConfigDefaults(&c);
-  assert_int_equal(c.engine, PV_ENGINE_SIMD);
+  assert_int_equal(c.engine, PV_ENGINE_SCALAR); /* the default: the walk every backend walks */
   const char *names[2] = {"render.engine", "render.simd"};
-  const char *good[2] = {"scalar", "sse"}, *bad[2] = {"vector", "neon"};
+  const char *good[2] = {"simd", "sse"}, *bad[2] = {"vector", "neon"};
   assert_int_equal(pvhConfigApply(&c, 2, names, good, "test", 0), PV_OK);
-  assert_int_equal(c.engine, PV_ENGINE_SCALAR);
+  assert_int_equal(c.engine, PV_ENGINE_SIMD);
   assert_int_equal(c.simdPath, PV_SIMD_SSE);
   assert_int_equal(pvhConfigApply(&c, 1, names, bad, "test", 0), PV_ECONFIG);
   assert_non_null(strstr(pvErrMsg(), "engine"));

@@ -148,6 +148,7 @@ refuse() { # name pattern ranks args...
   else fail "$name: exit $rc, message: $(grep pvolvis-mpi "$T/r.out" | head -n 2)"; fi
 }
 refuse "the default (watertight) mode" "walks the paper's walk only" 2 --distribute data --config "$T/sp.ini" --intersect watertight --sampling preintegrated
+refuse "the SIMD engine" "walks the scalar walk" 2 --distribute data --config "$T/sp.ini" --engine simd
 printf '[grid]\ndims = 16x12x12\n[render]\nintersect = plane\nsampling = face\n' > "$T/syn.ini"
 refuse "the synthetic grid" "reads its slabs from one block of a PLOT3D pair" 2 --distribute data --config "$T/syn.ini"
 mkini few "$T/hc/reentry.xyz" "$T/hc/reentry.q" 32 24
