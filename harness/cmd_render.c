@@ -79,7 +79,7 @@ int pvhCmdRender(int argc, char **argv) {
   if ((rc = pvhSceneLoad(&s, &c))) goto err;
   loaded = 1;
   if (!(im = pvImageNew(s.cam.width, s.cam.height))) { rc = PV_ERESOURCE; goto err; }
-  if ((rc = pvRender(&s.sc, c.threads, im, &st))) goto err;
+  if ((rc = pvhSceneFrame(&s, c.threads, im, &st))) goto err;
   if (st.pixels_covered == 0) {
     /* pvhSceneLoad refuses a view whose item buffer is empty; this is the same check after the fact */
     rc = pvErrSet(PV_ECONFIG, "%s: view sees no part of the grid: no pixel of the %d x %d image is covered: expected "
@@ -90,8 +90,10 @@ int pvhCmdRender(int argc, char **argv) {
   printf("render: %s, %s, %d x %d, %d thread%s\n", s.source, c.array[0] ? c.array : c.function, s.cam.width, s.cam.height, st.threads, st.threads == 1 ? "" : "s");
   printf("  pixels covered %ld of %ld, walls per ray %.3f, intersections %ld, lost rays %ld\n",
          st.pixels_covered, st.pixels_total, st.walls_per_ray, st.intersections, st.lost_rays);
-  printf("  elapsed %.6f s, cpu %.6f s, %.3f ns per intersection (item buffer %.6f s)\n",
-         st.elapsed_s, st.cpu_s, st.ns_per_intersection, s.itembuf_s);
+  printf("  frame %.6f s (item buffer %.6f s, walk %.6f s), %.3f ns per intersection for the frame, %.3f for the walk;"
+         " cpu %.6f s\n", st.frame_s, st.itembuf_s, st.walk_s, st.ns_per_intersection_frame, st.ns_per_intersection,
+         st.cpu_s);
+  printf("  set-up: load %.6f s, setup %.6f s\n", st.load_s, st.setup_s);
   double triFrac = s.sc.model ? pvFaceModelTriangleFraction(s.sc.model) : 0;
   printf("  intersect %s, sampling %s", pvIntersectName(s.sc.intersect), pvSamplingName(s.sc.sampling));
   if (s.sc.model) printf(": %.4f%% of faces modelled as two triangles (planar tolerance %g)", 100 * triFrac, s.sc.model->tol);
@@ -100,18 +102,22 @@ int pvhCmdRender(int argc, char **argv) {
     char extra[3 * PV_PATH_MAX], src[2 * PV_PATH_MAX];
     snprintf(extra, sizeof extra,
              "  \"source\": \"%s\",\n  \"synthetic\": %d,\n  \"function\": \"%s\",\n  \"weighting\": \"%s\",\n"
-             "  \"width\": %d,\n  \"height\": %d,\n  \"itembuf_s\": %.6f,\n  \"peak_rss_kib\": %ld,\n"
+             "  \"width\": %d,\n  \"height\": %d,\n  \"peak_rss_kib\": %ld,\n"
              "  \"intersect\": \"%s\",\n  \"sampling\": \"%s\",\n  \"face_triangle_fraction\": %.6f",
              jsonText(s.source, src, sizeof src), s.synthetic, c.array[0] ? c.array : c.function, c.weighting == PV_WEIGHT_EQUAL ? "equal" : "distance",
-             s.cam.width, s.cam.height, s.itembuf_s, pvhPeakRSSKiB(), pvIntersectName(s.sc.intersect),
+             s.cam.width, s.cam.height, pvhPeakRSSKiB(), pvIntersectName(s.sc.intersect),
              pvSamplingName(s.sc.sampling), triFrac);
-    /* regular files onto their temporaries, then devices, then the renames */
+    /* regular files onto their temporaries, then devices, then the
+       renames; output_s is the PNG's writing, when it precedes the stats'
+       (not measured when the PNG goes to a device and the stats to a file) */
     for (int pass = 0; pass < 2; pass++) {
       errno = 0;
+      double t0 = pvClockWall();
       if (png.direct == pass && (rc = pvImageWritePNG(im, pvhStageTarget(&png)))) {
         rc = pvhStageFail(&png, rc, errno);
         goto err;
       }
+      if (png.direct == pass) st.output_s = pvClockWall() - t0;
       errno = 0;
       if (stats && js.direct == pass && (rc = pvStatsWriteJSON(&st, pvhStageTarget(&js), extra))) {
         rc = pvhStageFail(&js, rc, errno);

@@ -131,7 +131,11 @@ typedef struct {
   pvScene sc;
   int synthetic;         /* 1: the synthetic blunt-fin grid */
   char source[2 * PV_PATH_MAX + 64];
-  double setup_s, itembuf_s;
+  double load_s;          /* reading the data */
+  double setup_s;         /* field, face planes, transfer functions, modes */
+  double itembuf_s;       /* the last view's item buffers */
+  int threads;            /* the item buffers are drawn with (>= 1) */
+  pvItemCache ibc;        /* the item buffers (s->ib, sc.ibs point here) */
   struct pvhModes *modes; /* the accuracy modes' extra state (modes.c) */
 } pvhScene;
 
@@ -154,6 +158,15 @@ int pvhConfigSameGrid(const pvhConfig *a, const pvhConfig *b);
 /* Replace the view (and item buffer) of a loaded scene. */
 int pvhSceneSetView(pvhScene *s, const pvView *v);
 void pvhSceneNix(pvhScene *s);
+
+/* ------------------------------------------------------------ sceneframe.c */
+
+/* One frame of the loaded scene (pvRenderFrame with the scene's item
+   buffer cache), its stats with the scene's load_s and setup_s; s->ib
+   follows the frame's item buffer. */
+int pvhSceneFrame(pvhScene *s, int threads, pvImage *im, pvStats *st);
+/* Forget the scene's item buffers, so the next frame draws them. */
+void pvhSceneFlushItemBuffers(pvhScene *s);
 
 /* ----------------------------------------------------------------- modes.c */
 

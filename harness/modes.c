@@ -16,27 +16,18 @@ struct pvhModes {
   const pvFaceModel *ibModel; /* the model the scene's item buffer was built with */
   pvFacePlanesD *planesD;
   pvPathSource *path;
-  pvItemBuffer **ibs;
-  int nibs;
   pvPreint preint;
 };
-
-static void freeStrata(struct pvhModes *m) {
-  for (int q = 0; q < m->nibs; q++) pvItemBufferNix(m->ibs[q]);
-  free(m->ibs);
-  m->ibs = NULL;
-  m->nibs = 0;
-}
 
 int pvhSceneItemBuffer(pvhScene *s) {
   struct pvhModes *m = s->modes;
   const pvFaceModel *fm = m && s->sc.intersect == PV_ISECT_WATERTIGHT ? s->sc.model : NULL;
-  pvItemBuffer *ib;
-  int rc = pvItemBufferBuild(s->grid, s->planes, fm, &s->cam, 1, 0, &ib);
+  pvItemCacheSlot *sl;
+  int drawn;
+  int rc = pvItemCacheGet(&s->ibc, s->grid, s->planes, fm, &s->cam, 1, s->threads > 0 ? s->threads : 1, &sl, &drawn);
   if (rc) return rc;
-  pvItemBufferNix(s->ib);
-  s->ib = ib;
-  s->sc.ib = ib;
+  s->ib = sl->ib[0];
+  s->sc.ib = s->ib;
   if (m) m->ibModel = fm;
   return PV_OK;
 }
@@ -45,21 +36,22 @@ int pvhSceneModesView(pvhScene *s) {
   struct pvhModes *m = s->modes;
   int rc, n;
   if (!m) return PV_OK;
-  freeStrata(m);
   s->sc.ibs = NULL;
+  if (!s->sc.cam) return PV_OK; /* no view yet: setView draws them */
   /* the watertight walk enters by its own test: its item buffers are built
      with its face model */
   const pvFaceModel *fm = s->sc.intersect == PV_ISECT_WATERTIGHT ? s->sc.model : NULL;
-  if (s->ib && fm != m->ibModel && (rc = pvhSceneItemBuffer(s))) return rc;
+  /* the centres' item buffer asked for again (drawn if the model changed,
+     else the cache's), so the strata below take the other slot */
+  if (s->ib && (rc = pvhSceneItemBuffer(s))) return rc;
+  (void)m->ibModel;
   n = s->sc.rays > 1 ? pvRaysSide(s->sc.rays) : 1;
   if (n <= 1) return PV_OK;
-  m->ibs = pvCalloc((size_t)n * n, sizeof *m->ibs, "strata item buffers");
-  if (!m->ibs) return PV_ERESOURCE;
-  for (int q = 0; q < n * n; q++) {
-    if ((rc = pvItemBufferBuild(s->grid, s->planes, fm, &s->cam, n, q, &m->ibs[q]))) { freeStrata(m); return rc; }
-    m->nibs++;
-  }
-  s->sc.ibs = (const pvItemBuffer *const *)m->ibs;
+  pvItemCacheSlot *sl;
+  int drawn;
+  if ((rc = pvItemCacheGet(&s->ibc, s->grid, s->planes, fm, &s->cam, n, s->threads > 0 ? s->threads : 1, &sl, &drawn)))
+    return rc;
+  s->sc.ibs = (const pvItemBuffer *const *)sl->ib;
   return PV_OK;
 }
 
@@ -97,7 +89,6 @@ int pvhSceneModes(pvhScene *s, int intersect, int sampling, double step, int ray
 void pvhSceneModesNix(pvhScene *s) {
   struct pvhModes *m = s->modes;
   if (!m) return;
-  freeStrata(m);
   pvFaceModelNix(m->model);
   pvFacePlanesDNix(m->planesD);
   pvhPathSourceNix(m->path);

@@ -213,6 +213,7 @@ int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
   pvFunction fn;
   double t0 = pvClockWall();
   memset(s, 0, sizeof *s);
+  s->threads = c->threads > 0 ? c->threads : 1;
   if ((rc = pvFunctionParse(c->function, &fn))) return rc;
   int useFiles = c->xyz[0] != 0;
   if (useFiles && c->fallback && (access(c->xyz, R_OK) != 0 || access(c->q, R_OK) != 0)) {
@@ -242,6 +243,7 @@ int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
     snprintf(s->source, sizeof s->source, "synthetic %s %dx%dx%d", c->model ? "twisted duct" : "blunt fin", c->dims[0],
              c->dims[1], c->dims[2]);
   }
+  s->load_s = pvClockWall() - t0;
   if (c->array[0] && !s->field) {
     /* a stored array of a PLOT3D pair or the synthetic grid: its conserved
        variables under their SIDS names */
@@ -266,12 +268,14 @@ int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
   }
   s->view = c->view;
   if (!c->hasEye) pvViewFrame(&s->view, s->grid);
-  s->setup_s = pvClockWall() - t0;
+  /* the modes before the view, so the view's item buffers are drawn once,
+     with the mode's face model */
+  if ((rc = pvhSceneModes(s, c->intersect, c->sampling, c->step, c->rays))) goto fail;
+  s->setup_s = pvClockWall() - t0 - s->load_s;
   if ((rc = setView(s, &s->view, 0))) goto fail;
   if ((rc = viewSees(s, c))) goto fail;
   if (s->ib->skippedFaces)
     pvWarn("view: %ld boundary faces lie behind the eye (or are not finite) and were not drawn", s->ib->skippedFaces);
-  if ((rc = pvhSceneModes(s, c->intersect, c->sampling, c->step, c->rays))) goto fail;
   return PV_OK;
 blockfail:
   if (rc == PV_EUSAGE) {
@@ -355,7 +359,7 @@ static int setView(pvhScene *s, const pvView *v, int warn) {
 
 void pvhSceneNix(pvhScene *s) {
   pvhSceneModesNix(s);
-  pvItemBufferNix(s->ib);
+  pvItemCacheFlush(&s->ibc);
   pvFacePlanesNix(s->planes);
   pvFieldNix(s->field);
   pvSolutionNix(s->sol);

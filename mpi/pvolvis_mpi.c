@@ -361,14 +361,17 @@ static int cmdRender(int argc, char **argv) {
       static char extra[3 * PV_PATH_MAX + 8192];
       snprintf(extra, sizeof extra,
                "  \"source\": \"%s\",\n  \"synthetic\": %d,\n  \"function\": \"%s\",\n  \"weighting\": \"%s\",\n"
-               "  \"width\": %d,\n  \"height\": %d,\n  \"itembuf_s\": %.6f,\n"
+               "  \"width\": %d,\n  \"height\": %d,\n"
                "  \"backend\": \"mpi\",\n  \"ranks\": %d,\n  \"threads_per_rank\": %d,\n  \"procs\": %d,\n"
                "  \"distribution\": \"%s\",\n  \"chunk\": %d,\n  \"lines_served\": %ld,\n  \"lines_per_rank\": [%s],\n"
                "  \"messages\": %ld,\n  \"bytes\": %ld,\n  \"heartbeats\": %ld,\n  \"setup_messages\": %ld,\n"
                "  \"setup_bytes\": %ld,\n  \"render_s_max\": %.9f",
                s.source, s.synthetic, h.function, h.weighting == PV_WEIGHT_EQUAL ? "equal" : "distance", run.W, run.H,
-               h.itembuf_s, nranks, h.threads, nranks * h.threads, dist, h.chunk, run.linesServed, perJson, tot.msgs,
+               nranks, h.threads, nranks * h.threads, dist, h.chunk, run.linesServed, perJson, tot.msgs,
                tot.bytes, tot.heartbeats, setupMsgs, setupBytes, renderMax);
+      st.itembuf_s = h.itembuf_s; /* drawn at set-up, on every rank */
+      st.walk_s = st.frame_s = st.elapsed_s;
+      st.load_s = st.setup_s = st.output_s = -1;
       if ((rc = pvStatsWriteJSON(&st, stats, extra))) pvmDie(rc, "%s", pvErrMsg());
     }
     termSay = 2;

@@ -19,11 +19,19 @@
 ** point of stratum s (stratify.c) instead of its centre; one is built per
 ** stratum, by the same drawing with the sample point in place of the
 ** centre.
+**
+** pvItemBufferDraw draws the same item buffer on several threads (m_fork):
+** the faces are binned by bands of rows, each band drawn, its pixels'
+** fragments sorted, by one thread; each pixel's list is made by the same
+** steps as the serial drawing's (pvItemBufferBuild), so it is bitwise the
+** same for every thread count.
 */
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "mproc.h"
 #include "pvolvis.h"
 #include "watertight.h"
 
@@ -171,6 +179,79 @@ static long collectFaces(const pvGrid *g, const pvFacePlanes *fp, const pvFaceMo
   return n;
 }
 
+/* The pixels of the W x H image whose sample point can lie in face b's
+   projected box: columns x0..x1, rows y0..y1; 0 if none. */
+static int faceBox(const bface *b, const pvFaceModel *fm, int n, int W, int H, int *x0, int *x1, int *y0, int *y1) {
+  double minx = b->sx[0], maxx = minx, miny = b->sy[0], maxy = miny;
+  for (int q = 1; q < 4; q++) {
+    if (b->sx[q] < minx) minx = b->sx[q];
+    if (b->sx[q] > maxx) maxx = b->sx[q];
+    if (b->sy[q] < miny) miny = b->sy[q];
+    if (b->sy[q] > maxy) maxy = b->sy[q];
+  }
+  if (maxx < 0 || maxy < 0 || minx > W || miny > H) return 0;
+  /* the pixels whose sample point can lie in the face's box: the
+     centre (n = 1), or anywhere in the pixel */
+  double fx0, fx1, fy0, fy1;
+  if (fm) {
+    /* the exact test decides: every pixel the projection's rounding
+       could put inside */
+    fx0 = floor(minx) - 1; fx1 = floor(maxx) + 1;
+    fy0 = floor(miny) - 1; fy1 = floor(maxy) + 1;
+  } else if (n == 1) {
+    fx0 = ceil(minx - 0.5); fx1 = floor(maxx - 0.5);
+    fy0 = ceil(miny - 0.5); fy1 = floor(maxy - 0.5);
+  } else {
+    fx0 = floor(minx); fx1 = floor(maxx);
+    fy0 = floor(miny); fy1 = floor(maxy);
+  }
+  /* clamped to the image before the conversion (a face beside the
+     eye's plane projects far beyond any int) */
+  if (!(fx0 >= 0)) fx0 = 0;
+  if (!(fy0 >= 0)) fy0 = 0;
+  if (!(fx1 <= W - 1)) fx1 = W - 1;
+  if (!(fy1 <= H - 1)) fy1 = H - 1;
+  *x0 = (int)fx0; *x1 = (int)fx1; *y0 = (int)fy0; *y1 = (int)fy1;
+  return *x0 <= *x1 && *y0 <= *y1;
+}
+
+/* Draw face b over columns x0..x1 of rows y0..y1: pass 0 counts each
+   pixel's fragments in ib->start, pass 1 stores them at cursor. */
+static void drawFace(const bface *b, const pvFaceModel *fm, const pvCamera *cam, int n, int s, pvItemBuffer *ib,
+                     uint32_t *cursor, int pass, int x0, int x1, int y0, int y1) {
+  const int W = ib->width;
+  for (int y = y0; y <= y1; y++)
+    for (int x = x0; x <= x1; x++) {
+      double t[2] = {0, 0}, px, py;
+      pvSamplePoint(x, y, s, n, &px, &py);
+      const int nt = fm ? fragOfWt(b, cam, px, py, t) : fragOf(b, cam, px, py, t);
+      if (!nt) continue;
+      size_t p = (size_t)y * W + x;
+      if (pass == 0) ib->start[p] += (uint32_t)nt;
+      else
+        for (int e = 0; e < nt; e++) {
+          pvFrag *fr = &ib->frag[cursor[p]++];
+          fr->t = t[e]; fr->cell = b->cell; fr->face = b->face; fr->hand = b->hand;
+        }
+    }
+}
+
+/* Sort pixel p's fragments and drop repeats of one face at one t (a folded
+   quad drawn twice), in place; returns how many are kept. */
+static uint32_t sortPixel(pvItemBuffer *ib, size_t p) {
+  const uint32_t b0 = ib->start[p], e = ib->start[p + 1];
+  uint32_t w = b0;
+  qsort(ib->frag + b0, e - b0, sizeof(pvFrag), fragCmp);
+  for (uint32_t q = b0; q < e; q++) {
+    const pvFrag *fr = &ib->frag[q];
+    int dup = 0;
+    for (uint32_t r = b0; r < w; r++)
+      if (ib->frag[r].cell == fr->cell && ib->frag[r].face == fr->face && ib->frag[r].t == fr->t) dup = 1;
+    if (!dup) ib->frag[w++] = *fr;
+  }
+  return w - b0;
+}
+
 /* The item buffer of stratum s of n x n (n = 1: the pixel centres). */
 static int build(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm, const pvCamera *cam, int n, int s,
                  pvItemBuffer **out) {
@@ -208,51 +289,8 @@ static int build(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm,
       memcpy(cursor, ib->start, (size_t)W * H * sizeof(uint32_t));
     }
     for (long f = 0; f < nb; f++) {
-      const bface *b = &bf[f];
-      double minx = b->sx[0], maxx = minx, miny = b->sy[0], maxy = miny;
-      for (int q = 1; q < 4; q++) {
-        if (b->sx[q] < minx) minx = b->sx[q];
-        if (b->sx[q] > maxx) maxx = b->sx[q];
-        if (b->sy[q] < miny) miny = b->sy[q];
-        if (b->sy[q] > maxy) maxy = b->sy[q];
-      }
-      if (maxx < 0 || maxy < 0 || minx > W || miny > H) continue;
-      /* the pixels whose sample point can lie in the face's box: the
-         centre (n = 1), or anywhere in the pixel */
-      double fx0, fx1, fy0, fy1;
-      if (fm) {
-        /* the exact test decides: every pixel the projection's rounding
-           could put inside */
-        fx0 = floor(minx) - 1; fx1 = floor(maxx) + 1;
-        fy0 = floor(miny) - 1; fy1 = floor(maxy) + 1;
-      } else if (n == 1) {
-        fx0 = ceil(minx - 0.5); fx1 = floor(maxx - 0.5);
-        fy0 = ceil(miny - 0.5); fy1 = floor(maxy - 0.5);
-      } else {
-        fx0 = floor(minx); fx1 = floor(maxx);
-        fy0 = floor(miny); fy1 = floor(maxy);
-      }
-      /* clamped to the image before the conversion (a face beside the
-         eye's plane projects far beyond any int) */
-      if (!(fx0 >= 0)) fx0 = 0;
-      if (!(fy0 >= 0)) fy0 = 0;
-      if (!(fx1 <= W - 1)) fx1 = W - 1;
-      if (!(fy1 <= H - 1)) fy1 = H - 1;
-      const int x0 = (int)fx0, x1 = (int)fx1, y0 = (int)fy0, y1 = (int)fy1;
-      for (int y = y0; y <= y1; y++)
-        for (int x = x0; x <= x1; x++) {
-          double t[2] = {0, 0}, px, py;
-          pvSamplePoint(x, y, s, n, &px, &py);
-          const int nt = fm ? fragOfWt(b, cam, px, py, t) : fragOf(b, cam, px, py, t);
-          if (!nt) continue;
-          size_t p = (size_t)y * W + x;
-          if (pass == 0) ib->start[p] += (uint32_t)nt;
-          else
-            for (int e = 0; e < nt; e++) {
-              pvFrag *fr = &ib->frag[cursor[p]++];
-              fr->t = t[e]; fr->cell = b->cell; fr->face = b->face; fr->hand = b->hand;
-            }
-        }
+      int x0, x1, y0, y1;
+      if (faceBox(&bf[f], fm, n, W, H, &x0, &x1, &y0, &y1)) drawFace(&bf[f], fm, cam, n, s, ib, cursor, pass, x0, x1, y0, y1);
     }
     if (pass == 1) free(cursor);
   }
@@ -281,6 +319,141 @@ static int build(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm,
 fail:
   free(bf);
   pvItemBufferNix(ib);
+  return rc;
+}
+
+/* ------------------------------------------------ drawn in parallel */
+
+/* The shared state of a parallel drawing: the faces binned by bands of
+   PV_ITEMBUF_BAND_ROWS rows (each band's faces in the serial order), the
+   item buffer being filled.  A band's pixels are written only by the
+   thread that drew the band, so nothing is locked. */
+typedef struct {
+  const bface *bf;
+  const pvFaceModel *fm;
+  const pvCamera *cam;
+  int n, s, nbands;
+  int (*box)[4];        /* per face: x0 x1 y0 y1 */
+  long *bandStart;      /* nbands + 1 offsets into bandFace */
+  long *bandFace;
+  pvItemBuffer *ib;
+  uint32_t *cursor;     /* pass 1: each pixel's next slot, then its kept count */
+  long dups;            /* fragments dropped as repeats (m_lock) */
+} drawJob;
+
+/* One thread's share of a pass: bands dealt by m_next; pass 0 counts,
+   pass 1 stores, sorts and de-duplicates each pixel's fragments. */
+static void drawBands(drawJob *job, void *passp) {
+  const int pass = (int)(intptr_t)passp, W = job->ib->width, H = job->ib->height;
+  long dups = 0;
+  unsigned b;
+  while ((b = m_next()) < (unsigned)job->nbands) {
+    const int r0 = (int)b * PV_ITEMBUF_BAND_ROWS, r1 = r0 + PV_ITEMBUF_BAND_ROWS - 1 < H - 1 ? r0 + PV_ITEMBUF_BAND_ROWS - 1 : H - 1;
+    for (long q = job->bandStart[b]; q < job->bandStart[b + 1]; q++) {
+      const long f = job->bandFace[q];
+      const int *bx = job->box[f];
+      drawFace(&job->bf[f], job->fm, job->cam, job->n, job->s, job->ib, job->cursor, pass, bx[0], bx[1],
+               bx[2] > r0 ? bx[2] : r0, bx[3] < r1 ? bx[3] : r1);
+    }
+    if (pass == 1)
+      for (size_t p = (size_t)r0 * W; p < (size_t)(r1 + 1) * W; p++) {
+        job->cursor[p] = sortPixel(job->ib, p);
+        dups += (long)(job->ib->start[p + 1] - job->ib->start[p]) - (long)job->cursor[p];
+      }
+  }
+  if (dups) { m_lock(); job->dups += dups; m_unlock(); }
+}
+
+static int forkPass(drawJob *job, int threads, int pass) {
+  if (m_set_procs(threads) || m_fork(drawBands, job, (void *)(intptr_t)pass)) return PV_ERESOURCE;
+  return PV_OK;
+}
+
+int pvItemBufferDraw(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm, const pvCamera *cam, int n,
+                     int s, int threads, pvItemBuffer **out) {
+  int W = cam->width, H = cam->height;
+  int ci = g->ni - 1, cj = g->nj - 1, ck = g->nk - 1;
+  long maxFaces = 2L * ((long)cj * ck + (long)ci * ck + (long)ci * cj);
+  drawJob job;
+  long nb, skipped;
+  int rc = PV_ERESOURCE;
+  const size_t npix = (size_t)W * H;
+
+  if (n < 1 || s < 0 || s >= n * n)
+    return pvErrSet(PV_EINTERNAL, "item buffer: stratum %d of %d x %d does not exist", s, n, n);
+  if (threads < 1 || threads > PV_MAX_PROCS)
+    return pvErrSet(PV_EUSAGE, "item buffer: threads %d: expected 1 to %d", threads, PV_MAX_PROCS);
+  if (pvGridCells(g) >= 0xffffffffu)
+    return pvErrSet(PV_ERESOURCE, "grid has %zu cells: the item buffer holds at most 2^32-1", pvGridCells(g));
+  memset(&job, 0, sizeof job);
+  job.fm = fm; job.cam = cam; job.n = n; job.s = s;
+  job.nbands = (H + PV_ITEMBUF_BAND_ROWS - 1) / PV_ITEMBUF_BAND_ROWS;
+  bface *bf = pvMalloc((size_t)maxFaces, sizeof *bf, "item buffer faces");
+  job.box = pvMalloc((size_t)maxFaces, sizeof *job.box, "item buffer faces");
+  job.bandStart = pvCalloc((size_t)job.nbands + 1, sizeof *job.bandStart, "item buffer bands");
+  job.ib = pvCalloc(1, sizeof *job.ib, "item buffer");
+  if (!bf || !job.box || !job.bandStart || !job.ib) goto fail;
+  job.bf = bf;
+  job.ib->width = W; job.ib->height = H;
+  job.ib->start = pvCalloc(npix + 1, sizeof(uint32_t), "item buffer");
+  job.cursor = pvMalloc(npix ? npix : 1, sizeof(uint32_t), "item buffer");
+  if (!job.ib->start || !job.cursor) goto fail;
+  nb = collectFaces(g, fp, fm, cam, bf, &skipped);
+  job.ib->skippedFaces = skipped;
+
+  /* every face's pixel box, and the faces of each band in face order */
+  for (long f = 0; f < nb; f++) {
+    int *bx = job.box[f];
+    if (!faceBox(&bf[f], fm, n, W, H, &bx[0], &bx[1], &bx[2], &bx[3])) { bx[2] = 1; bx[3] = 0; continue; }
+    for (int b = bx[2] / PV_ITEMBUF_BAND_ROWS; b <= bx[3] / PV_ITEMBUF_BAND_ROWS; b++) job.bandStart[b + 1]++;
+  }
+  for (int b = 0; b < job.nbands; b++) job.bandStart[b + 1] += job.bandStart[b];
+  job.bandFace = pvMalloc(job.bandStart[job.nbands] ? (size_t)job.bandStart[job.nbands] : 1, sizeof *job.bandFace,
+                          "item buffer bands");
+  if (!job.bandFace) goto fail;
+  {
+    long *fill = pvMalloc((size_t)job.nbands, sizeof *fill, "item buffer bands");
+    if (!fill) goto fail;
+    memcpy(fill, job.bandStart, (size_t)job.nbands * sizeof *fill);
+    for (long f = 0; f < nb; f++)
+      for (int b = job.box[f][2] / PV_ITEMBUF_BAND_ROWS; job.box[f][2] <= job.box[f][3] && b <= job.box[f][3] / PV_ITEMBUF_BAND_ROWS; b++)
+        job.bandFace[fill[b]++] = f;
+    free(fill);
+  }
+
+  /* count, offsets, store and sort: the serial drawing's fragments, pixel
+     by pixel, in its order */
+  if ((rc = forkPass(&job, threads, 0))) goto fail;
+  {
+    size_t total = 0;
+    for (size_t p = 0; p < npix; p++) { uint32_t c = job.ib->start[p]; job.ib->start[p] = (uint32_t)total; total += c; }
+    job.ib->start[npix] = (uint32_t)total;
+    if (total >= 0xffffffffu) { rc = pvErrSet(PV_ERESOURCE, "item buffer: %zu fragments, too many", total); goto fail; }
+    job.ib->nfrag = total;
+    job.ib->frag = pvMalloc(total ? total : 1, sizeof(pvFrag), "item buffer fragments");
+    rc = PV_ERESOURCE;
+    if (!job.ib->frag) goto fail;
+    memcpy(job.cursor, job.ib->start, npix * sizeof(uint32_t));
+  }
+  if ((rc = forkPass(&job, threads, 1))) goto fail;
+  if (job.dups) {
+    /* close the gaps the repeats left */
+    size_t w = 0;
+    for (size_t p = 0; p < npix; p++) {
+      const uint32_t b0 = job.ib->start[p], k = job.cursor[p];
+      job.ib->start[p] = (uint32_t)w;
+      memmove(job.ib->frag + w, job.ib->frag + b0, (size_t)k * sizeof(pvFrag));
+      w += k;
+    }
+    job.ib->start[npix] = (uint32_t)w;
+    job.ib->nfrag = w;
+  }
+  free(bf); free(job.box); free(job.bandStart); free(job.bandFace); free(job.cursor);
+  *out = job.ib;
+  return PV_OK;
+fail:
+  free(bf); free(job.box); free(job.bandStart); free(job.bandFace); free(job.cursor);
+  pvItemBufferNix(job.ib);
   return rc;
 }
 

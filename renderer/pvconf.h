@@ -11,6 +11,13 @@
    machine's processors; we allow oversubscription up to this bound). */
 #define PV_MAX_PROCS        256
 
+/* The item buffer drawn in parallel (itembuf.c): the image is dealt to the
+   threads in bands of this many rows. */
+#define PV_ITEMBUF_BAND_ROWS 4
+/* Item buffers kept across frames of the same view (frame.c): one set for
+   the pixel centres and one for the strata of several rays per pixel. */
+#define PV_ITEMCACHE_SLOTS   2
+
 /* m_fork passes at most this many arguments to its function (as on IRIX). */
 #define PV_MFORK_MAXARGS    6
 

@@ -449,6 +449,12 @@ int pvItemBufferNewStratum(const pvGrid *g, const pvFacePlanes *fp,
 int pvItemBufferBuild(const pvGrid *g, const pvFacePlanes *fp,
                       const pvFaceModel *fm, const pvCamera *cam, int n,
                       int s, pvItemBuffer **out);
+/* The same item buffer drawn by `threads` threads (m_fork over bands of
+   rows; not from inside an m_fork): every pixel's fragments bitwise those
+   of pvItemBufferBuild, for every thread count. */
+int pvItemBufferDraw(const pvGrid *g, const pvFacePlanes *fp,
+                     const pvFaceModel *fm, const pvCamera *cam, int n,
+                     int s, int threads, pvItemBuffer **out);
 
 /* ------------------------------------------------------------- transfer.c */
 
@@ -809,6 +815,20 @@ typedef struct {
   double cpu_s;         /* all threads' cpu time during it */
   double ns_per_intersection; /* elapsed / intersections */
   int threads;
+  /* the frame (frame.c): everything between a ready scene and an image in
+     memory, and its phases; the harness adds the ones it does itself */
+  double frame_s;       /* item buffer + walk and compositing (pvRender:
+                           the walk alone) */
+  double load_s;        /* reading the data (harness) */
+  double setup_s;       /* field, face planes, transfer functions, face
+                           model (harness) */
+  double itembuf_s;     /* the item buffer drawn for this frame; the
+                           cache look-up alone when it was reused */
+  double walk_s;        /* the walk and compositing, = elapsed_s */
+  double output_s;      /* writing the image (harness; -1 not measured) */
+  int itembuf_cached;   /* 1: the frame reused the item buffer of an
+                           earlier frame of the same view */
+  double ns_per_intersection_frame; /* frame_s / intersections */
 } pvStats;
 
 /* Render scanline y into row (4 floats per pixel) and add to *st's
@@ -819,9 +839,53 @@ void pvRenderScanline(const pvScene *sc, int y, float *row, pvStats *st);
 int pvRender(const pvScene *sc, int threads, pvImage *im, pvStats *st);
 /* Write stats as a JSON object (to a temporary name, renamed). */
 int pvStatsWriteJSON(const pvStats *st, const char *path, const char *extra);
+/* The stats as JSON members (no braces), for a larger object: buf of n
+   bytes; returns buf. */
+const char *pvStatsJSON(const pvStats *st, char *buf, size_t n);
 /* Monotonic and process-cpu clocks in seconds. */
 double pvClockWall(void);
 double pvClockCPU(void);
+
+/* ---------------------------------------------------------------- frame.c */
+
+/* Item buffers kept across frames: one slot holds the n x n strata (n = 1:
+   the pixel centres) of one view, keyed by grid, face planes, face model
+   and camera (pointers: a cache belongs to one scene and is flushed with
+   it). */
+typedef struct {
+  const pvGrid *grid;
+  const pvFacePlanes *planes;
+  const pvFaceModel *model;
+  pvCamera cam;
+  int n, nib;
+  pvItemBuffer **ib;    /* nib = n*n, NULL: the slot is empty */
+  double build_s;       /* what drawing them took */
+  int used;             /* a frame has used them */
+  unsigned long last;   /* the cache's clock when last asked for */
+} pvItemCacheSlot;
+
+typedef struct {
+  pvItemCacheSlot slot[PV_ITEMCACHE_SLOTS];
+  unsigned long clock;
+} pvItemCache;          /* all zero: empty */
+
+/* The item buffers of n x n strata of the view: the cache's if it holds
+   them (*drawn = 0), else drawn by `threads` threads (pvItemBufferDraw)
+   into the empty or least recently used slot (*drawn = 1).  The slot
+   belongs to the cache. */
+int pvItemCacheGet(pvItemCache *c, const pvGrid *g, const pvFacePlanes *fp,
+                   const pvFaceModel *fm, const pvCamera *cam, int n,
+                   int threads, pvItemCacheSlot **slot, int *drawn);
+/* Free every item buffer held (pointers into the cache become invalid). */
+void pvItemCacheFlush(pvItemCache *c);
+/* One frame: the scene's item buffers for its camera, face model (the
+   watertight walk's, or the paper's rule) and rays per pixel from the
+   cache or drawn, set into sc (ib, ibs), then pvRender.  *st as
+   pvRender's, with frame_s, itembuf_s (including the drawing of a view's
+   item buffer done when its view was set, counted in the first frame that
+   uses it), itembuf_cached and ns_per_intersection_frame. */
+int pvRenderFrame(pvScene *sc, pvItemCache *c, int threads, pvImage *im,
+                  pvStats *st);
 
 /* --------------------------------------------------------------- output.c */
 

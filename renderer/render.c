@@ -12,6 +12,7 @@
 ** same way whatever thread computes it, so the image is bitwise identical
 ** for every thread count.
 */
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -123,20 +124,44 @@ int pvRender(const pvScene *sc, int threads, pvImage *im, pvStats *st) {
   st->elapsed_s = t1 - t0;
   st->ns_per_intersection = st->intersections ? 1e9 * st->elapsed_s / st->intersections : 0;
   st->threads = threads;
+  /* the walk alone: pvRenderFrame adds the item buffer, the harness the
+     phases it does */
+  st->walk_s = st->frame_s = st->elapsed_s;
+  st->ns_per_intersection_frame = st->ns_per_intersection;
+  st->load_s = st->setup_s = st->output_s = -1;
   return PV_OK;
+}
+
+/* A seconds value, or null when not measured (negative). */
+static const char *secs(double v, char *buf, size_t n) {
+  if (v < 0) snprintf(buf, n, "null");
+  else snprintf(buf, n, "%.9f", v);
+  return buf;
+}
+
+const char *pvStatsJSON(const pvStats *st, char *buf, size_t n) {
+  char a[32], b[32], c[32];
+  snprintf(buf, n,
+           "  \"pixels_total\": %ld,\n  \"pixels_covered\": %ld,\n  \"walls_per_ray\": %.6f,\n"
+           "  \"walls\": %ld,\n  \"intersections\": %ld,\n  \"plane_tests\": %ld,\n"
+           "  \"elapsed_s\": %.9f,\n  \"cpu_s\": %.9f,\n  \"ns_per_intersection\": %.4f,\n"
+           "  \"lost_rays\": %ld,\n  \"stuck_rays\": %ld,\n  \"threads\": %d,\n"
+           "  \"frame_s\": %.9f,\n  \"load_s\": %s,\n  \"setup_s\": %s,\n  \"itembuf_s\": %.9f,\n"
+           "  \"walk_s\": %.9f,\n  \"output_s\": %s,\n  \"itembuf_cached\": %d,\n"
+           "  \"ns_per_intersection_frame\": %.4f",
+           st->pixels_total, st->pixels_covered, st->walls_per_ray, st->walls, st->intersections, st->plane_tests,
+           st->elapsed_s, st->cpu_s, st->ns_per_intersection, st->lost_rays, st->stuck_rays, st->threads,
+           st->frame_s, secs(st->load_s, a, sizeof a), secs(st->setup_s, b, sizeof b), st->itembuf_s, st->walk_s,
+           secs(st->output_s, c, sizeof c), st->itembuf_cached, st->ns_per_intersection_frame);
+  return buf;
 }
 
 int pvStatsWriteJSON(const pvStats *st, const char *path, const char *extra) {
   pvOut o;
+  char body[2048];
   int rc = pvOutOpen(&o, path);
   if (rc) return rc;
-  fprintf(o.fp,
-          "{\n  \"pixels_total\": %ld,\n  \"pixels_covered\": %ld,\n  \"walls_per_ray\": %.6f,\n"
-          "  \"walls\": %ld,\n  \"intersections\": %ld,\n  \"plane_tests\": %ld,\n"
-          "  \"elapsed_s\": %.9f,\n  \"cpu_s\": %.9f,\n  \"ns_per_intersection\": %.4f,\n"
-          "  \"lost_rays\": %ld,\n  \"stuck_rays\": %ld,\n  \"threads\": %d%s%s\n}\n",
-          st->pixels_total, st->pixels_covered, st->walls_per_ray, st->walls, st->intersections,
-          st->plane_tests, st->elapsed_s, st->cpu_s, st->ns_per_intersection, st->lost_rays,
-          st->stuck_rays, st->threads, extra && *extra ? ",\n" : "", extra ? extra : "");
+  fprintf(o.fp, "{\n%s%s%s\n}\n", pvStatsJSON(st, body, sizeof body), extra && *extra ? ",\n" : "",
+          extra ? extra : "");
   return pvOutCommit(&o);
 }
