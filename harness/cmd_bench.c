@@ -2,17 +2,22 @@
 ** cmd_bench.c -- `pvolvis bench`: the speed targets, measured in the manner
 ** of STREAM and the NAS Parallel Benchmarks: the set-up is printed before
 ** any timing, every timing is repeated in interleaved rounds (rounds.c:
-** ours at 1 thread and at p = cores and Embree, shuffled in each round;
-** ratios paired within a round) and summarised (min, median, max), the
+** our frame at 1 thread and at p = cores, each drawing its item buffer,
+** our frame at p reusing it, and Embree, shuffled in each round; ratios
+** paired within a round) and summarised (min, median, max), the
 ** result is verified independently (the image bitwise identical across
 ** thread counts, no lost ray, the traversal against Embree), and the run
 ** exits non-zero when it did not validate.  A target missed is printed as
 ** a shortfall, not an error: benchmarks measure, they do not decide tests.
 **
 **   targets (table1 view, 501 x 501, local Mach number):
-**     ns per intersection, 1 thread          <= 6
-**     efficiency at p = cores                >= 0.97
-**     speed against Embree's all-hits path   >= 5x (same view, threads)
+**     ns per intersection, 1 thread, walk    <= 6
+**     ns per intersection, 1 thread, frame   <= 8
+**     frame at p = cores                     <= 50 ms
+**     efficiency at p = cores, walk          >= 0.97
+**     efficiency at p = cores, frame         >= 0.95
+**     speed against Embree's all-hits path   >= 5x (same view, threads;
+**                                            our whole frame)
 **     peak resident set of a render          <= 3 x (grid + field + planes)
 **   and the cost growth: time against pixels covered x walls per ray over
 **   image sizes 125..2001 and synthetic grids 20^3..160^3, with its linear
@@ -55,13 +60,28 @@ static long peakRSSKiB(void) {
   getrusage(RUSAGE_SELF, &ru);
   return ru.ru_maxrss;
 }
-/* Peak resident set of a plain `pvolvis render` of the config, 1 thread, in
-   its own process: the render reports its VmHWM (exec resets it; the
-   rusage of a child forked from this larger process would not be). */
-static long renderPeakRSSKiB(const char *config, const char *dir) {
-  char stats[PV_PATH_MAX + 32], buf[8192];
+/* The number after "key": in JSON text buf (-1 if absent or null). */
+static double jsonNumber(const char *buf, const char *key) {
+  char k[64];
+  snprintf(k, sizeof k, "\"%s\":", key);
+  const char *p = strstr(buf, k);
+  if (!p) return -1;
+  p += strlen(k);
+  while (*p == ' ') p++;
+  return *p == 'n' ? -1 : strtod(p, NULL);
+}
+
+/* A plain `pvolvis render` of the config, 1 thread, in its own process:
+   its peak resident set (the render reports its VmHWM: exec resets it; the
+   rusage of a child forked from this larger process would not be) and its
+   phases (load_s, setup_s, itembuf_s, walk_s, frame_s, output_s). */
+static long renderPeakRSSKiB(const char *config, const char *dir, double phase[6]) {
+  static const char *const names[6] = {"load_s", "setup_s", "itembuf_s", "walk_s", "frame_s", "output_s"};
+  char stats[PV_PATH_MAX + 32], png[PV_PATH_MAX + 32], buf[8192];
   int status;
   snprintf(stats, sizeof stats, "%s/render_rss.json", dir);
+  snprintf(png, sizeof png, "%s/render_rss.png", dir);
+  for (int q = 0; q < 6; q++) phase[q] = -1;
   fflush(stdout);
   fflush(stderr);
   pid_t pid = fork();
@@ -69,7 +89,7 @@ static long renderPeakRSSKiB(const char *config, const char *dir) {
   if (pid == 0) {
     int fd = open("/dev/null", O_WRONLY);
     if (fd >= 0) { dup2(fd, 1); dup2(fd, 2); }
-    execl("/proc/self/exe", "pvolvis", "render", "--config", config, "--threads", "1", "--out", "/dev/null",
+    execl("/proc/self/exe", "pvolvis", "render", "--config", config, "--threads", "1", "--out", png,
           "--stats", stats, (char *)NULL);
     _exit(127);
   }
@@ -80,9 +100,11 @@ static long renderPeakRSSKiB(const char *config, const char *dir) {
   size_t n = fread(buf, 1, sizeof buf - 1, fp);
   fclose(fp);
   unlink(stats);
+  unlink(png);
   buf[n] = 0;
   const char *k = strstr(buf, "\"peak_rss_kib\":");
   if (k) kib = strtol(k + strlen("\"peak_rss_kib\":"), NULL, 10);
+  for (int q = 0; q < 6; q++) phase[q] = jsonNumber(buf, names[q]);
   return kib;
 }
 
@@ -189,96 +211,130 @@ int pvhCmdBench(int argc, char **argv) {
   printf("  data        %s%s\n", s.source, s.synthetic ? "  (SYNTHETIC: the real blunt fin was not found)" : "");
   printf("  view        %s (%s), %d x %d, %s, %s weighting\n", c.path[0] ? c.path : "framed", c.name, s.cam.width,
          s.cam.height, c.function, c.weighting == PV_WEIGHT_EQUAL ? "equal" : "distance");
-  printf("  machine     %d cores; repetitions %d; timings: image computation alone (monotonic)\n", cores, reps);
+  printf("  machine     %d cores; repetitions %d; timings: whole frames (item buffer + walk, monotonic) and their phases\n", cores, reps);
   printf("  bytes       grid %zu + field %zu + face planes %zu = %zu\n", gridBytes, fieldBytes, planeBytes,
          gridBytes + fieldBytes + planeBytes);
 
-  pvImage *im1 = pvImageNew(s.cam.width, s.cam.height), *imp = pvImageNew(s.cam.width, s.cam.height);
-  if (!im1 || !imp) { rc = PV_ERESOURCE; goto errs; }
-  pvStats st1, stp;
-  double t1min, t1med, tpmin, tpmed;
-  /* ---- interleaved rounds (rounds.c): ours at 1 thread, ours at p =
-     cores, Embree's all-hits path at p = cores, once each per round in a
-     shuffled order, at PV_BENCH_NICE and under SCHED_FIFO (PV_BENCH_REALTIME)
-     with idle cores held; efficiency and
-     the Embree ratio are paired within each round */
+  pvImage *im1 = pvImageNew(s.cam.width, s.cam.height), *imp = pvImageNew(s.cam.width, s.cam.height),
+          *imc = pvImageNew(s.cam.width, s.cam.height);
+  if (!im1 || !imp || !imc) { rc = PV_ERESOURCE; goto errs; }
+  pvStats st1, stp, stc;
+  /* ---- interleaved rounds (rounds.c): our frame at 1 thread and at p =
+     cores, each drawing its item buffer (the cache emptied first), our
+     frame at p reusing the item buffer of the frame before, Embree's
+     all-hits path at p = cores, once each per round in a shuffled order, at
+     PV_BENCH_NICE and under SCHED_FIFO (PV_BENCH_REALTIME) with idle cores
+     held; efficiencies and the Embree ratio are paired within each round */
+  enum { N1, NP, NE, NC, NWHO };
   pvrScene *ref = NULL;
   pvrSceneInfo info;
-  double temin = 0, temed = 0;
   pvrReport rep;
   memset(&rep, 0, sizeof rep);
   if ((rc = pvrSceneNew(s.grid, (pvrDiagonal)c.diagonal, &ref))) goto errs;
   pvrSceneInfoGet(ref, &info);
-  double T[3][64], effR[64], embR[64], oth[64];
+  double T[NWHO][64], IB[2][64], WK[2][64], effR[64], effW[64], embR[64], oth[64], temed = 0;
+  int cachedOK = 1;
   unsigned long long rng = PV_ROUNDS_SEED;
   int poolRt = 0;
   pvhPriority prio;
   pvhPriorityRaise(&prio);
   m_kill_procs(); /* the threads started anew, at the raised priority */
-  pvRender(&s.sc, 1, im1, &st1); /* warm-up, untimed */
+  pvhSceneFrame(&s, 1, im1, &st1); /* warm-up, untimed */
   for (int r = 0; r < reps; r++) {
-    int order[3] = {0, 1, 2};
+    int order[NWHO] = {N1, NP, NE, NC};
     pvhLoadMarks m0, m1;
-    pvhShuffle(order, 3, &rng);
+    pvhShuffle(order, NWHO, &rng);
     pvhLoadMark(&m0);
-    for (int k = 0; k < 3; k++) {
-      const int who = order[k], p = who == 0 ? 1 : cores;
+    for (int k = 0; k < NWHO; k++) {
+      const int who = order[k], p = who == N1 ? 1 : cores;
+      /* a reused item buffer is the one of a frame just made, untimed */
+      if (who == NC) rc = pvhSceneFrame(&s, p, imc, &stc);
+      else if (who != NE) pvhSceneFlushItemBuffers(&s);
+      if (rc) break;
       const int rt = PV_BENCH_REALTIME && pvhRealtimeEnter();
       if (rt != poolRt) { m_kill_procs(); poolRt = rt; } /* threads that inherit the policy */
       if (PV_BENCH_RESERVE && p < cores) pvhReserveStart(cores - p);
-      if (who == 2) {
-        rc = timeEmbree(&s.sc, ref, p, 1, &T[2][r], &temed);
+      if (who == NE) {
+        rc = timeEmbree(&s.sc, ref, p, 1, &T[NE][r], &temed);
       } else {
-        rc = pvRender(&s.sc, p, who ? imp : im1, who ? &stp : &st1);
-        T[who][r] = who ? stp.elapsed_s : st1.elapsed_s;
+        pvStats *st = who == N1 ? &st1 : who == NP ? &stp : &stc;
+        rc = pvhSceneFrame(&s, p, who == N1 ? im1 : who == NP ? imp : imc, st);
+        T[who][r] = st->frame_s;
+        if (who != NC) { IB[who][r] = st->itembuf_s; WK[who][r] = st->walk_s; }
+        if (who == NC) cachedOK &= st->itembuf_cached == 1;
+        else cachedOK &= st->itembuf_cached == 0;
       }
       pvhReserveStop();
       if (rt) pvhRealtimeLeave();
-      if (rc) { pvhPriorityRestore(&prio); pvrSceneNix(ref); goto errs; }
+      if (rc) break;
     }
+    if (rc) { pvhPriorityRestore(&prio); pvrSceneNix(ref); goto errs; }
     pvhLoadMark(&m1);
     oth[r] = pvhLoadSince(&m0, &m1).other;
-    effR[r] = T[0][r] / (cores * T[1][r]);
-    embR[r] = T[2][r] / T[1][r];
+    effR[r] = T[N1][r] / (cores * T[NP][r]);
+    effW[r] = WK[N1][r] / (cores * WK[NP][r]);
+    embR[r] = T[NE][r] / T[NP][r];
   }
   m_kill_procs();
   pvhPriorityRestore(&prio);
-  const pvhSpread s1 = pvhSpreadOf(T[0], reps), sp = pvhSpreadOf(T[1], reps), se = pvhSpreadOf(T[2], reps),
-                  sEff = pvhSpreadOf(effR, reps), sEmb = pvhSpreadOf(embR, reps), sOth = pvhSpreadOf(oth, reps);
-  t1min = s1.min; t1med = s1.median; tpmin = sp.min; tpmed = sp.median; temin = se.min; temed = se.median;
-  double ns1 = 1e9 * t1min / st1.intersections, ns1med = 1e9 * t1med / st1.intersections;
-  double eff = sEff.median;
-  int identical = !memcmp(im1->rgba, imp->rgba, (size_t)4 * s.cam.width * s.cam.height * sizeof(float));
+  const pvhSpread s1 = pvhSpreadOf(T[N1], reps), sp = pvhSpreadOf(T[NP], reps), se = pvhSpreadOf(T[NE], reps),
+                  scached = pvhSpreadOf(T[NC], reps), sEff = pvhSpreadOf(effR, reps), sEffW = pvhSpreadOf(effW, reps),
+                  sEmb = pvhSpreadOf(embR, reps), sOth = pvhSpreadOf(oth, reps), ib1 = pvhSpreadOf(IB[N1], reps),
+                  ibp = pvhSpreadOf(IB[NP], reps), wk1 = pvhSpreadOf(WK[N1], reps), wkp = pvhSpreadOf(WK[NP], reps);
+  const double isects = (double)st1.intersections;
+  double ns1 = 1e9 * wk1.min / isects, ns1med = 1e9 * wk1.median / isects;
+  double nsf = 1e9 * s1.min / isects, nsfmed = 1e9 * s1.median / isects;
+  double eff = sEff.median, effWalk = sEffW.median;
+  const size_t imBytes = (size_t)4 * s.cam.width * s.cam.height * sizeof(float);
+  int identical = !memcmp(im1->rgba, imp->rgba, imBytes) && !memcmp(im1->rgba, imc->rgba, imBytes);
   long peak = peakRSSKiB();
+  if (!s.ib && (rc = pvhSceneItemBuffer(&s))) { pvrSceneNix(ref); goto errs; }
   if ((rc = pvrValidate(&s.sc, ref, cores, &rep, NULL, NULL, NULL))) { pvrSceneNix(ref); goto errs; }
   pvrSceneNix(ref);
 
   printf("\n%-44s %12s %12s %10s %8s\n", "measure", "min", "median", "target", "");
-  printf("%-44s %12.3f %12.3f %10s %8s\n", "ns per intersection, 1 thread", ns1, ns1med, "<= 6", verdict(ns1 <= 6));
-  printf("%-44s %12.4f %12.4f %10s\n", "  image, 1 thread (s)", t1min, t1med, "");
-  printf("%-44s %12.4f %12.4f %10s\n", "  image, p = cores (s)", tpmin, tpmed, "");
-  printf("%-44s %12s %12.4f %10s %8s\n", "efficiency at p = cores (paired rounds)", "", eff, ">= 0.97", verdict(eff >= 0.97));
+  printf("%-44s %12.3f %12.3f %10s %8s\n", "ns per intersection, 1 thread, whole frame", nsf, nsfmed, "<= 8",
+         verdict(nsf <= 8));
+  printf("%-44s %12.3f %12.3f %10s %8s\n", "ns per intersection, 1 thread, walk", ns1, ns1med, "<= 6", verdict(ns1 <= 6));
+  printf("%-44s %12.4f %12.4f %10s\n", "  frame, 1 thread (s)", s1.min, s1.median, "");
+  printf("%-44s %12.4f %12.4f %10s\n", "    item buffer, 1 thread (s)", ib1.min, ib1.median, "");
+  printf("%-44s %12.4f %12.4f %10s\n", "    walk, 1 thread (s)", wk1.min, wk1.median, "");
+  printf("%-44s %12.4f %12.4f %10s %8s\n", "  frame, p = cores (s)", sp.min, sp.median, "<= 0.050",
+         verdict(sp.median <= 0.050));
+  printf("%-44s %12.4f %12.4f %10s\n", "    item buffer, p = cores (s)", ibp.min, ibp.median, "");
+  printf("%-44s %12.4f %12.4f %10s\n", "    walk, p = cores (s)", wkp.min, wkp.median, "");
+  printf("%-44s %12.4f %12.4f %10s\n", "  frame reusing its item buffer, p (s)", scached.min, scached.median, "");
+  printf("%-44s %12s %12.4f %10s %8s\n", "efficiency at p = cores, frame (paired)", "", eff, ">= 0.95", verdict(eff >= 0.95));
   printf("%-44s %12.4f %12.4f %10s\n", "  its min and max over the rounds", sEff.min, sEff.max, "");
-  printf("%-44s %12.3f %12.3f %10s\n", "  spread (max/min): 1 thread, p = cores", s1.spread, sp.spread, "");
+  printf("%-44s %12s %12.4f %10s %8s\n", "efficiency at p = cores, walk (paired)", "", effWalk, ">= 0.97",
+         verdict(effWalk >= 0.97));
+  printf("%-44s %12.3f %12.3f %10s\n", "  spread (max/min): frame at 1 thread, p", s1.spread, sp.spread, "");
   printf("%-44s %12s %12.1f%% %9s\n", "  other work during the rounds (median)", "", 100 * sOth.median, "");
-  printf("%-44s %12.4f %12.4f %10s\n", "  Embree all-hits path, p = cores (s)", temin, temed, "");
-  printf("%-44s %12.2f %12.2f %10s %8s\n", "speed against Embree (Embree / ours, paired)", sEmb.min, sEmb.median,
+  printf("%-44s %12.4f %12.4f %10s\n", "  Embree all-hits path, p = cores (s)", se.min, se.median, "");
+  printf("%-44s %12.2f %12.2f %10s %8s\n", "speed against Embree (Embree / our frame)", sEmb.min, sEmb.median,
          ">= 5x", verdict(sEmb.median >= 5));
   printf("%-44s %12s %12.3f\n", "  Embree scene build (s, not in the ratio)", "", info.build_s);
+  printf("%-44s %12s %12.4f\n", "  set-up of this scene: load (s)", "", s.load_s);
+  printf("%-44s %12s %12.4f\n", "  set-up of this scene: setup (s)", "", s.setup_s);
   size_t dataKiB = (gridBytes + fieldBytes + planeBytes) / 1024;
   if ((rc = pvhMakeDirs(out))) goto errs;
-  long rssRender = renderPeakRSSKiB(c.path, out);
+  double phase[6];
+  long rssRender = renderPeakRSSKiB(c.path, out, phase);
   printf("%-44s %12ld %12s %10zu %8s\n", "peak resident set, pvolvis render (KiB)", rssRender, "", 3 * dataKiB,
          verdict(rssRender > 0 && rssRender <= (long)(3 * dataKiB)));
   printf("%-44s %12.2f %12s %10s\n", "  over grid+field+planes", (double)rssRender / dataKiB, "", "<= 3");
   printf("%-44s %12ld %12s %10s\n", "  this bench process, peak (KiB)", peak, "", "");
   printf("%-44s %12ld %12s %10s\n", "  this bench process, growth after start-up", peak - rss0, "", "");
+  printf("%-44s load %.4f, setup %.4f, item buffer %.4f, walk %.4f, frame %.4f, output %.4f\n",
+         "  that render's phases, one run (s)", phase[0], phase[1], phase[2], phase[3], phase[4], phase[5]);
 
   /* ---- verification */
   int okIdent = identical, okLost = st1.lost_rays == 0, okEmbree = pvrReportPasses(&rep);
-  validated = okIdent && okLost && okEmbree;
+  validated = okIdent && okLost && okEmbree && cachedOK;
   printf("\nverification\n");
-  printf("  image bitwise identical, 1 and %d threads   %s\n", cores, okIdent ? "yes" : "NO");
+  printf("  image bitwise identical, 1 and %d threads,\n    item buffer drawn or reused               %s\n", cores,
+         okIdent ? "yes" : "NO");
+  printf("  frames said whether they reused it         %s\n", cachedOK ? "yes" : "NO");
   printf("  lost rays                                 %ld %s\n", st1.lost_rays, okLost ? "" : "(expected 0)");
   printf("  agreement with Embree                     %.6f of %ld covered rays, %ld lost  %s\n", rep.agreement,
          rep.rays_covered, rep.lost_rays, okEmbree ? "" : "(expected >= 0.9999, 0 lost)");
@@ -348,10 +404,26 @@ int pvhCmdBench(int argc, char **argv) {
     snprintf(path, sizeof path, "%s/bench.csv", out);
     if ((rc = pvOutOpen(&o, path))) goto errs;
     fprintf(o.fp, "measure,min,median,target,met,max,spread\n");
-    fprintf(o.fp, "ns_per_intersection_1thread,%.4f,%.4f,6,%d,%.4f,%.4f\n", ns1, ns1med, ns1 <= 6,
-            1e9 * s1.max / st1.intersections, s1.spread);
-    fprintf(o.fp, "efficiency_p%d,%.4f,%.4f,0.97,%d,%.4f,%.4f\n", cores, sEff.min, eff, eff >= 0.97, sEff.max,
+    fprintf(o.fp, "ns_per_intersection_frame_1thread,%.4f,%.4f,8,%d,%.4f,%.4f\n", nsf, nsfmed, nsf <= 8,
+            1e9 * s1.max / isects, s1.spread);
+    fprintf(o.fp, "ns_per_intersection_1thread,%.4f,%.4f,6,%d,%.4f,%.4f\n", ns1, ns1med, ns1 <= 6, 1e9 * wk1.max / isects,
+            wk1.spread);
+    fprintf(o.fp, "frame_s_1thread,%.6f,%.6f,,,%.6f,%.4f\n", s1.min, s1.median, s1.max, s1.spread);
+    fprintf(o.fp, "frame_s_p%d,%.6f,%.6f,0.05,%d,%.6f,%.4f\n", cores, sp.min, sp.median, sp.median <= 0.05, sp.max,
+            sp.spread);
+    fprintf(o.fp, "frame_cached_s_p%d,%.6f,%.6f,,,%.6f,%.4f\n", cores, scached.min, scached.median, scached.max, scached.spread);
+    fprintf(o.fp, "itembuf_s_1thread,%.6f,%.6f,,,%.6f,%.4f\n", ib1.min, ib1.median, ib1.max, ib1.spread);
+    fprintf(o.fp, "itembuf_s_p%d,%.6f,%.6f,,,%.6f,%.4f\n", cores, ibp.min, ibp.median, ibp.max, ibp.spread);
+    fprintf(o.fp, "walk_s_1thread,%.6f,%.6f,,,%.6f,%.4f\n", wk1.min, wk1.median, wk1.max, wk1.spread);
+    fprintf(o.fp, "walk_s_p%d,%.6f,%.6f,,,%.6f,%.4f\n", cores, wkp.min, wkp.median, wkp.max, wkp.spread);
+    fprintf(o.fp, "efficiency_frame_p%d,%.4f,%.4f,0.95,%d,%.4f,%.4f\n", cores, sEff.min, eff, eff >= 0.95, sEff.max,
             sEff.spread);
+    fprintf(o.fp, "efficiency_p%d,%.4f,%.4f,0.97,%d,%.4f,%.4f\n", cores, sEffW.min, effWalk, effWalk >= 0.97,
+            sEffW.max, sEffW.spread);
+    fprintf(o.fp, "load_s,,%.6f,,,,\nsetup_s,,%.6f,,,,\n", s.load_s, s.setup_s);
+    fprintf(o.fp, "render_1thread_load_s,,%.6f,,,,\nrender_1thread_setup_s,,%.6f,,,,\nrender_1thread_itembuf_s,,%.6f,,,,\n"
+            "render_1thread_walk_s,,%.6f,,,,\nrender_1thread_frame_s,,%.6f,,,,\nrender_1thread_output_s,,%.6f,,,,\n",
+            phase[0], phase[1], phase[2], phase[3], phase[4], phase[5]);
     fprintf(o.fp, "embree_over_ours,%.3f,%.3f,5,%d,%.3f,%.4f\n", sEmb.min, sEmb.median, sEmb.median >= 5, sEmb.max,
             sEmb.spread);
     fprintf(o.fp, "render_peak_rss_kib,%ld,,%zu,%d,,\n", rssRender, 3 * dataKiB,
@@ -378,7 +450,7 @@ int pvhCmdBench(int argc, char **argv) {
     printf("  wrote %s/bench.csv, %s/growth.csv, %s/growth.png\n", out, out, out);
   }
   printf("\n%s\n", validated ? "VALIDATED" : "NOT VALIDATED");
-  pvImageNix(im1); pvImageNix(imp);
+  pvImageNix(im1); pvImageNix(imp); pvImageNix(imc);
   pvhSceneNix(&s);
   return validated ? PV_OK : PV_EVALIDATE;
 errs:
