@@ -336,7 +336,7 @@ static int answerRender(pvhServer *sv, const pvhQuery *qy, pvhReply *r) {
   scene_s = pvClockWall() - t0;
   if (!(im = pvImageNew(sv->s.cam.width, sv->s.cam.height))) { rc = PV_ERESOURCE; goto fail; }
   sv->s.sc.cancel = &flag;
-  rc = pvRender(&sv->s.sc, c.threads, im, &st);
+  rc = pvhSceneFrame(&sv->s, c.threads, im, &st); /* the view's item buffer drawn, or the last frame's reused */
   sv->s.sc.cancel = NULL;
   if (rc) goto fail;
   pthread_mutex_lock(&sv->gate);
@@ -362,9 +362,11 @@ static int answerRender(pvhServer *sv, const pvhQuery *qy, pvhReply *r) {
     fprintf(fp, "{\"pixels_total\": %ld, \"pixels_covered\": %ld, \"walls_per_ray\": %.6f, \"walls\": %ld, "
             "\"intersections\": %ld, \"plane_tests\": %ld, \"elapsed_s\": %.9f, \"cpu_s\": %.9f, "
             "\"ns_per_intersection\": %.4f, \"lost_rays\": %ld, \"stuck_rays\": %ld, \"threads\": %d, "
-            "\"width\": %d, \"height\": %d, \"function\": ",
+            "\"frame_s\": %.9f, \"itembuf_s\": %.9f, \"walk_s\": %.9f, \"itembuf_cached\": %d, "
+            "\"ns_per_intersection_frame\": %.4f, \"width\": %d, \"height\": %d, \"function\": ",
             st.pixels_total, st.pixels_covered, st.walls_per_ray, st.walls, st.intersections, st.plane_tests,
-            st.elapsed_s, st.cpu_s, st.ns_per_intersection, st.lost_rays, st.stuck_rays, st.threads, sv->s.cam.width,
+            st.elapsed_s, st.cpu_s, st.ns_per_intersection, st.lost_rays, st.stuck_rays, st.threads, st.frame_s,
+            st.itembuf_s, st.walk_s, st.itembuf_cached, st.ns_per_intersection_frame, sv->s.cam.width,
             sv->s.cam.height);
     jsonStr(fp, c.function);
     fprintf(fp, ", \"intersect\": \"%s\", \"sampling\": \"%s\", \"rays\": %d, \"synthetic\": %d, \"scene_s\": %.6f, "
