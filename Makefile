@@ -38,7 +38,7 @@ TEST_BIN = $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
 LIBS_A   = $(BUILD)/libpvharness.a $(BUILD)/libpvref.a $(BUILD)/libpvolvis.a
 
 .PHONY: all deps browser-deps depcheck test test-asan test-tsan reproduce report bench bench-peer bench-serve accuracy-peer noise-check fuzz fuzz-build clean
-all: $(BUILD)/pvolvis $(if $(MPI_SRC),$(BUILD)/pvolvis-mpi)
+all: $(BUILD)/pvolvis $(if $(MPI_SRC),$(BUILD)/pvolvis-mpi) $(BUILD)/peer/embree_count
 
 deps:
 	@sh harness/deps.sh install
@@ -67,6 +67,11 @@ $(BUILD)/libpvharness.a: $(HAR_OBJ)
 	@mkdir -p $(dir $@); rm -f $@; ar rcs $@ $^
 
 $(BUILD)/pvolvis: $(BUILD)/obj/harness/main.o $(LIBS_A)
+	$(CC) $(ALLCFLAGS) -o $@ $< $(LIBS_A) $(LDLIBS)
+
+# the plain Embree all-hits count of make bench-peer (tests/peer/embree_count.c)
+$(BUILD)/peer/embree_count: $(BUILD)/obj/tests/peer/embree_count.o $(LIBS_A)
+	@mkdir -p $(dir $@)
 	$(CC) $(ALLCFLAGS) -o $@ $< $(LIBS_A) $(LDLIBS)
 
 $(BUILD)/pvolvis-mpi: $(MPI_SRC) $(LIBS_A) | depcheck
