@@ -7,6 +7,9 @@
 #ifndef PVCONF_H
 #define PVCONF_H
 
+/* The release: printed by `pvolvis --version` and in every statistics file. */
+#define PV_VERSION          "0.4.0"
+
 /* Threads: the most that m_set_procs accepts (IRIX allowed up to the
    machine's processors; we allow oversubscription up to this bound). */
 #define PV_MAX_PROCS        256
@@ -87,7 +90,7 @@
 #define PV_WIDTH_DEFAULT    501
 #define PV_HEIGHT_DEFAULT   501
 
-/* Benchmarks' interleaved rounds (harness/rounds.c; pvolvis sweep and
+/* Benchmarks' interleaved rounds (experiments/rounds.c; pvolvis sweep and
    bench): a count whose elapsed spread (max / min over its kept rounds)
    exceeds PV_ROUNDS_SPREAD_MAX is re-run in added rounds, at most
    PV_ROUNDS_EXTRA_MAX of them, and marked noisy if it stays so; a round
@@ -107,7 +110,7 @@
    benchmark leaves idle, rather than in slices of its rounds. */
 #define PV_BENCH_NICE          (-20)
 /* 1: a run of fewer threads than cores holds the other cores with
-   spinning threads (harness/rounds.c), so that other work does not share
+   spinning threads (experiments/rounds.c), so that other work does not share
    the machine's caches and memory with it; 0: it leaves them idle. */
 #define PV_BENCH_RESERVE       1
 /* 1: a run of at most as many threads as cores (threads backend) runs

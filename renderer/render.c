@@ -161,7 +161,7 @@ int pvStatsWriteJSON(const pvStats *st, const char *path, const char *extra) {
   char body[2048];
   int rc = pvOutOpen(&o, path);
   if (rc) return rc;
-  fprintf(o.fp, "{\n%s%s%s\n}\n", pvStatsJSON(st, body, sizeof body), extra && *extra ? ",\n" : "",
-          extra ? extra : "");
+  fprintf(o.fp, "{\n  \"version\": \"%s\",\n  \"git_commit\": \"%s\",\n%s%s%s\n}\n", pvVersion(), pvVersionCommit(),
+          pvStatsJSON(st, body, sizeof body), extra && *extra ? ",\n" : "", extra ? extra : "");
   return pvOutCommit(&o);
 }

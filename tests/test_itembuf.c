@@ -18,7 +18,7 @@
 
 #include <cmocka.h>
 
-#include "harness.h"
+#include "scene.h"
 
 /* a and b hold the same fragments, pixel by pixel, in the same order. */
 static void sameItemBuffer(const pvItemBuffer *a, const pvItemBuffer *b) {

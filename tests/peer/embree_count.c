@@ -16,7 +16,7 @@
 
 #include <embree3/rtcore.h>
 
-#include "harness.h"
+#include "scene.h"
 
 /* The intersection context with this ray's hit count. */
 typedef struct {
