@@ -78,6 +78,10 @@ typedef struct {
   long refInconsistent; /* rays whose reference path is not */
   long stuckRef;     /* centre rays at the step bound, of those whose
                         reference path is consistent (-1: not compared) */
+  long grazeTies;    /* centre rays the walk leaves early that are graze
+                        ties (pvrGrazeRatio <= 1: the rest of Embree's
+                        path runs along the boundary), not lost */
+  double grazeMax;   /* the largest graze ratio of those ties */
   long firstBad, firstLost, firstStuck; /* first pixels (y*W + x), or -1 */
 } pvhFuzzResult;
 
@@ -200,6 +204,7 @@ typedef struct {
   int ranks;                /* mpirun -np */
   int threads;              /* threads per rank (0: 1) */
   const char *distribution; /* "dynamic" | "static" (NULL: the config's) */
+  const char *distribute;   /* "data": --distribute data (NULL or "image": scanlines) */
   int chunk;                /* scanlines per request, dynamic (0: 1) */
   const char *config;       /* --config FILE (NULL: none, or in scene) */
   const pvhArgs *scene;     /* scene flags to pass on (NULL: none; --threads is never passed) */
@@ -215,6 +220,11 @@ typedef struct {
   long messages, bytes;     /* moved for the image (heartbeats included) */
   long heartbeats, setup_messages, setup_bytes, lines_served;
   double render_s_max;      /* the slowest rank's rendering */
+  /* --distribute data: rounds, rays forwarded (of them re-entries in
+     another slab), the largest rank's peak resident set, and the JSON
+     lists of crossings per slab boundary and each rank's peak (KiB) */
+  long rounds, forwarded, reentries, peakMaxKiB;
+  char crossings[512], rankPeaks[512];
   double wall_s;            /* mpirun from start to exit, seen from here */
   pvImage *image;           /* if wantImage: free with pvImageNix */
 } pvhMpiResult;

@@ -116,14 +116,18 @@ static int fragCmp(const void *pa, const void *pb) {
   return (int)a->face - (int)b->face;
 }
 
-/* Collect the boundary faces, projected. */
+/* Collect the boundary faces, projected: of the whole grid g (kOff 0,
+   sides 0x30), or of a slab of it, g holding its points from k = kOff on,
+   with its low and high k-sides (0x10, 0x20) only where they are the
+   grid's. */
 static long collectFaces(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm, const pvCamera *cam,
-                         bface *out, long *skipped) {
+                         int kOff, int sides, bface *out, long *skipped) {
   int ci = g->ni - 1, cj = g->nj - 1, ck = g->nk - 1;
   long n = 0;
   *skipped = 0;
   for (int face = 0; face < 6; face++) {
     int a0 = face / 2; /* the index direction fixed on this side */
+    if (face >= 4 && !(sides & (0x10 << (face - 4)))) continue;
     int lo[3] = {0, 0, 0}, hi[3] = {ci, cj, ck};
     if (face % 2 == 0) hi[a0] = 1; else lo[a0] = hi[a0] - 1;
     for (int k = lo[2]; k < hi[2]; k++)
@@ -148,11 +152,8 @@ static long collectFaces(const pvGrid *g, const pvFacePlanes *fp, const pvFaceMo
               for (int di = 0; di < 2; di++)
                 for (int a = 0; a < 3; a++)
                   cc[a] += 0.125 * g->xyz[3 * PV_PIDX(g, i + di, j + dj, k + dk) + a];
-          double e1[3], e2[3], nn[3];
-          for (int a = 0; a < 3; a++) { e1[a] = P[2][a] - P[0][a]; e2[a] = P[3][a] - P[1][a]; }
-          nn[0] = e1[1] * e2[2] - e1[2] * e2[1];
-          nn[1] = e1[2] * e2[0] - e1[0] * e2[2];
-          nn[2] = e1[0] * e2[1] - e1[1] * e2[0];
+          double nn[3];
+          pvFaceDiagNormal(g->xyz + 3 * v[0], g->xyz + 3 * v[1], g->xyz + 3 * v[2], g->xyz + 3 * v[3], nn);
           double s = nn[0] * (cc[0] - fc[0]) + nn[1] * (cc[1] - fc[1]) + nn[2] * (cc[2] - fc[2]);
           /* the paper's rule: the inward side is the cell centroid's (a
              degenerate face or cell is not drawn); the watertight walk's:
@@ -164,14 +165,13 @@ static long collectFaces(const pvGrid *g, const pvFacePlanes *fp, const pvFaceMo
              hand x nn, the outward signs being - + + - - + for faces 0..5 */
           bf->hand = (int8_t)(fm ? fm->hand : (face == 0 || face == 3 || face == 4) == (s > 0) ? 1 : -1);
           {
-            static const int sideOut[6] = {-1, 1, 1, -1, -1, 1};
             size_t idx = pvFaceIndex(g, i, j, k, face, &fam);
             bf->pl = fp->fam[fam][idx];
             bf->tri = fm ? fm->tri[fam][idx] : 0;
-            bf->outSign = (int8_t)(sideOut[face] * bf->hand);
+            bf->outSign = (int8_t)(pvFaceSideOut[face] * bf->hand);
             for (int q = 0; q < 4; q++) bf->P[q] = g->xyz + 3 * v[q];
           }
-          bf->cell = (uint32_t)PV_CIDX(g, i, j, k);
+          bf->cell = (uint32_t)(PV_CIDX(g, i, j, k) + (size_t)kOff * ci * cj);
           bf->face = (uint8_t)face;
           n++;
         }
@@ -252,26 +252,19 @@ static uint32_t sortPixel(pvItemBuffer *ib, size_t p) {
   return w - b0;
 }
 
-/* The item buffer of stratum s of n x n (n = 1: the pixel centres). */
-static int build(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm, const pvCamera *cam, int n, int s,
-                 pvItemBuffer **out) {
+/* The item buffer of stratum s of n x n (n = 1: the pixel centres) from
+   the nb collected faces bf. */
+static int draw(const bface *bf, long nb, long skipped, const pvFaceModel *fm, const pvCamera *cam, int n, int s,
+                pvItemBuffer **out) {
   int W = cam->width, H = cam->height;
-  int ci = g->ni - 1, cj = g->nj - 1, ck = g->nk - 1;
-  long maxFaces = 2L * ((long)cj * ck + (long)ci * ck + (long)ci * cj);
   pvItemBuffer *ib = NULL;
-  bface *bf = NULL;
-  long nb, skipped;
   int rc = PV_ERESOURCE;
 
-  if (pvGridCells(g) >= 0xffffffffu)
-    return pvErrSet(PV_ERESOURCE, "grid has %zu cells: the item buffer holds at most 2^32-1", pvGridCells(g));
-  bf = pvMalloc((size_t)maxFaces, sizeof *bf, "item buffer faces");
   ib = pvCalloc(1, sizeof *ib, "item buffer");
-  if (!bf || !ib) goto fail;
+  if (!ib) goto fail;
   ib->width = W; ib->height = H;
   ib->start = pvCalloc((size_t)W * H + 1, sizeof(uint32_t), "item buffer");
   if (!ib->start) goto fail;
-  nb = collectFaces(g, fp, fm, cam, bf, &skipped);
   ib->skippedFaces = skipped;
 
   /* two passes over the faces: count, then fill */
@@ -289,8 +282,51 @@ static int build(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm,
       memcpy(cursor, ib->start, (size_t)W * H * sizeof(uint32_t));
     }
     for (long f = 0; f < nb; f++) {
-      int x0, x1, y0, y1;
-      if (faceBox(&bf[f], fm, n, W, H, &x0, &x1, &y0, &y1)) drawFace(&bf[f], fm, cam, n, s, ib, cursor, pass, x0, x1, y0, y1);
+      const bface *b = &bf[f];
+      double minx = b->sx[0], maxx = minx, miny = b->sy[0], maxy = miny;
+      for (int q = 1; q < 4; q++) {
+        if (b->sx[q] < minx) minx = b->sx[q];
+        if (b->sx[q] > maxx) maxx = b->sx[q];
+        if (b->sy[q] < miny) miny = b->sy[q];
+        if (b->sy[q] > maxy) maxy = b->sy[q];
+      }
+      if (maxx < 0 || maxy < 0 || minx > W || miny > H) continue;
+      /* the pixels whose sample point can lie in the face's box: the
+         centre (n = 1), or anywhere in the pixel */
+      double fx0, fx1, fy0, fy1;
+      if (fm) {
+        /* the exact test decides: every pixel the projection's rounding
+           could put inside */
+        fx0 = floor(minx) - 1; fx1 = floor(maxx) + 1;
+        fy0 = floor(miny) - 1; fy1 = floor(maxy) + 1;
+      } else if (n == 1) {
+        fx0 = ceil(minx - 0.5); fx1 = floor(maxx - 0.5);
+        fy0 = ceil(miny - 0.5); fy1 = floor(maxy - 0.5);
+      } else {
+        fx0 = floor(minx); fx1 = floor(maxx);
+        fy0 = floor(miny); fy1 = floor(maxy);
+      }
+      /* clamped to the image before the conversion (a face beside the
+         eye's plane projects far beyond any int) */
+      if (!(fx0 >= 0)) fx0 = 0;
+      if (!(fy0 >= 0)) fy0 = 0;
+      if (!(fx1 <= W - 1)) fx1 = W - 1;
+      if (!(fy1 <= H - 1)) fy1 = H - 1;
+      const int x0 = (int)fx0, x1 = (int)fx1, y0 = (int)fy0, y1 = (int)fy1;
+      for (int y = y0; y <= y1; y++)
+        for (int x = x0; x <= x1; x++) {
+          double t[2] = {0, 0}, px, py;
+          pvSamplePoint(x, y, s, n, &px, &py);
+          const int nt = fm ? fragOfWt(b, cam, px, py, t) : fragOf(b, cam, px, py, t);
+          if (!nt) continue;
+          size_t p = (size_t)y * W + x;
+          if (pass == 0) ib->start[p] += (uint32_t)nt;
+          else
+            for (int e = 0; e < nt; e++) {
+              pvFrag *fr = &ib->frag[cursor[p]++];
+              fr->t = t[e]; fr->cell = b->cell; fr->face = b->face; fr->hand = b->hand;
+            }
+        }
     }
     if (pass == 1) free(cursor);
   }
@@ -313,13 +349,54 @@ static int build(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm,
     ib->start[(size_t)W * H] = (uint32_t)w;
     ib->nfrag = w;
   }
-  free(bf);
   *out = ib;
   return PV_OK;
 fail:
-  free(bf);
   pvItemBufferNix(ib);
   return rc;
+}
+
+static long maxFacesOf(const pvGrid *g) {
+  long ci = g->ni - 1, cj = g->nj - 1, ck = g->nk - 1;
+  return 2L * (cj * ck + ci * ck + ci * cj);
+}
+
+static int build(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm, const pvCamera *cam, int n, int s,
+                 pvItemBuffer **out) {
+  long nb, skipped;
+  bface *bf;
+  int rc;
+  if (pvGridCells(g) >= 0xffffffffu)
+    return pvErrSet(PV_ERESOURCE, "grid has %zu cells: the item buffer holds at most 2^32-1", pvGridCells(g));
+  if (!(bf = pvMalloc((size_t)maxFacesOf(g), sizeof *bf, "item buffer faces"))) return PV_ERESOURCE;
+  nb = collectFaces(g, fp, fm, cam, 0, 0x30, bf, &skipped);
+  rc = draw(bf, nb, skipped, fm, cam, n, s, out);
+  free(bf);
+  return rc;
+}
+
+size_t pvItemFaceBytes(void) { return sizeof(bface); }
+
+int pvItemFacesOfSlab(const pvGrid *g, const pvFacePlanes *fp, const pvCamera *cam, const pvSlab *slab, void **faces,
+                      long *nfaces, long *skipped) {
+  bface *bf;
+  *faces = NULL;
+  *nfaces = 0;
+  if (!(bf = pvMalloc((size_t)maxFacesOf(g), sizeof *bf, "item buffer faces"))) return PV_ERESOURCE;
+  *nfaces = collectFaces(g, fp, NULL, cam, slab->k0, (slab->k0 == 0 ? 0x10 : 0) | (slab->k1 == slab->nk - 1 ? 0x20 : 0),
+                         bf, skipped);
+  /* the vertices are the watertight test's, which this item buffer does
+     not draw with; not pointers another process could follow */
+  for (long f = 0; f < *nfaces; f++) memset(bf[f].P, 0, sizeof bf[f].P);
+  *faces = bf;
+  return PV_OK;
+}
+
+int pvItemBufferOfFaces(const void *faces, long nfaces, long skipped, size_t cells, const pvCamera *cam,
+                        pvItemBuffer **out) {
+  if (cells >= 0xffffffffu)
+    return pvErrSet(PV_ERESOURCE, "grid has %zu cells: the item buffer holds at most 2^32-1", cells);
+  return draw(faces, nfaces, skipped, NULL, cam, 1, 0, out);
 }
 
 /* ------------------------------------------------ drawn in parallel */
@@ -398,7 +475,7 @@ int pvItemBufferDraw(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel 
   job.ib->start = pvCalloc(npix + 1, sizeof(uint32_t), "item buffer");
   job.cursor = pvMalloc(npix ? npix : 1, sizeof(uint32_t), "item buffer");
   if (!job.ib->start || !job.cursor) goto fail;
-  nb = collectFaces(g, fp, fm, cam, bf, &skipped);
+  nb = collectFaces(g, fp, fm, cam, 0, 0x30, bf, &skipped);
   job.ib->skippedFaces = skipped;
 
   /* every face's pixel box, and the faces of each band in face order */

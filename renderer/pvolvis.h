@@ -116,6 +116,12 @@ int pvPlot3dReadGrid(const char *path, int block, pvGrid **out,
                      pvPlot3dLayout *lay);
 int pvPlot3dReadSolution(const char *path, int block, pvSolution **out,
                          pvPlot3dLayout *lay);
+/* The same for the slab of points k = k0..k1 (0 <= k0 < k1 <= KDIM-1)
+   only, read straight from the k-range of each array (a float64 grid
+   still recentred on the whole block's range, so the slab's values are
+   the whole grid's bit for bit); the same detection and messages. */
+int pvPlot3dReadGridSlab(const char *path, int block, int k0, int k1, pvGrid **out, pvPlot3dLayout *lay);
+int pvPlot3dReadSolutionSlab(const char *path, int block, int k0, int k1, pvSolution **out, pvPlot3dLayout *lay);
 int pvPlot3dWriteGrid(const char *path, const pvGrid *g,
                       const pvPlot3dLayout *lay);
 int pvPlot3dWriteSolution(const char *path, const pvSolution *s,
@@ -302,6 +308,11 @@ int pvSynthBluntFin(int ni, int nj, int nk, pvGrid **g, pvSolution **s);
    through a turning shock layer: the scene where face planes end rays
    early (synth.c says how it is built). */
 int pvSynthTwisted(int ni, int nj, int nk, pvGrid **g, pvSolution **s);
+/* The spiral sheet: a sheet rolled three turns about the z axis, k along
+   the roll, i across the sheet, j up, gaps between the turns: a grid
+   curved back on itself, whose rays leave and enter it again at distant k
+   (the data-parallel walk's test, synth.c says how it is built). */
+int pvSynthSpiral(int ni, int nj, int nk, pvGrid **g, pvSolution **s);
 /* A Cartesian grid of ni x nj x nk points, point (i,j,k) at
    origin + M * (i*h[0], j*h[1], k*h[2]) with M a 3x3 row-major matrix
    (NULL: identity).  For analytic tests. */
@@ -430,6 +441,23 @@ typedef struct {
   size_t nfrag;
   long skippedFaces; /* boundary faces behind the eye, not drawn */
 } pvItemBuffer;
+
+/* The slab of a grid a data-parallel rank holds: the cells k in [k0, k1)
+   of a grid of nk points in k, as a grid of the points k0..k1. */
+typedef struct {
+  int k0, k1, nk;
+} pvSlab;
+/* The data-parallel item buffer (the paper's walk, pixel centres): the
+   boundary faces of the slab a rank holds (g, its face planes fp),
+   projected for cam, as *nfaces records of pvItemFaceBytes() plain bytes
+   each (freed by the caller); the records of every slab together make
+   pvItemBufferOfFaces' item buffer of the whole grid (of `cells` cells),
+   bitwise pvItemBufferNew's, whatever their order. */
+size_t pvItemFaceBytes(void);
+int pvItemFacesOfSlab(const pvGrid *g, const pvFacePlanes *fp, const pvCamera *cam, const pvSlab *slab, void **faces,
+                      long *nfaces, long *skipped);
+int pvItemBufferOfFaces(const void *faces, long nfaces, long skipped, size_t cells, const pvCamera *cam,
+                        pvItemBuffer **out);
 
 int pvItemBufferNew(const pvGrid *g, const pvFacePlanes *fp,
                     const pvCamera *cam, pvItemBuffer **out);
@@ -642,6 +670,29 @@ typedef struct {
    NULL, up to cap crossings are recorded there and *nrec set. */
 void pvWalkPixel(const pvScene *sc, int x, int y, pvRay *ray,
                  pvCrossing *rec, long cap, long *nrec);
+/* A ray's walk carried from slab to slab of a data-parallel render: its
+   pixel, where it is (in a cell, entered through face fe at tPrev, or at
+   item-buffer entry q) and what it has gathered.  Plain bytes: it is sent
+   between ranks as it is. */
+typedef struct {
+  int32_t x, y;      /* its pixel */
+  uint32_t q;        /* the item-buffer entry it is at (index into ib->frag) */
+  int32_t inCell;    /* 1: in `cell`, entered through face fe at tPrev */
+  uint32_t cell;     /* the whole grid's cell index */
+  int32_t fe;
+  double tPrev, tDone, T; /* entry parameter, end of the last piece of
+                             the walk, transmittance */
+  long steps;        /* against pvScene.stepBound */
+  pvRay ray;         /* colour, walls, tests, entries, flags so far */
+} pvWalkState;
+/* The start of pixel (x,y)'s walk: 1 if its ray enters the grid, 0 if not
+   (st->ray then is the background's). */
+int pvWalkStart(const pvScene *sc, int x, int y, pvWalkState *st);
+/* Go on with the walk of st in the slab sc->grid holds (sc's item buffer
+   and camera the whole grid's): -1 when the walk is over (st->ray final,
+   bitwise what pvWalkPixel gives), else the k of the cell, in another
+   slab, it is to go on in (pass st to that slab's pvWalkSlab). */
+int pvWalkSlab(const pvScene *sc, const pvSlab *slab, pvWalkState *st);
 /* Bilinear interpolation of the field on face `face` of cell (i,j,k) at
    point p (assumed on or near the face). */
 double pvFaceInterp(const pvGrid *g, const pvField *f, int i, int j, int k,
