@@ -49,7 +49,7 @@ LIBS_A   = $(BUILD)/libpvcli.a $(BUILD)/libpvexperiments.a $(BUILD)/libpvscene.a
 MPI_LIBS = $(BUILD)/libpvscene.a $(BUILD)/libpvref.a $(BUILD)/libpvolvis.a
 
 .PHONY: format format-check all deps browser-deps depcheck test test-run compile_commands.json FORCE test-asan test-tsan reproduce report bench bench-simd bench-peer bench-serve accuracy-peer noise-check fuzz fuzz-build clean bench-multiblock
-all: $(BUILD)/pvolvis $(if $(MPI_SRC),$(BUILD)/pvolvis-mpi)
+all: $(BUILD)/pvolvis $(if $(MPI_SRC),$(BUILD)/pvolvis-mpi) $(BUILD)/peer/embree_count
 
 deps:
 	@sh scripts/deps.sh install
@@ -105,6 +105,11 @@ $(BUILD)/libpvcli.a: $(CLI_OBJ)
 
 $(BUILD)/pvolvis: $(BUILD)/obj/cli/main.o $(LIBS_A)
 	$(CC) $(ALLCFLAGS) -o $@ $< $(LIBS_A) $(LDLIBS)
+
+# the plain Embree all-hits count of make bench-peer (tests/peer/embree_count.c)
+$(BUILD)/peer/embree_count: $(BUILD)/obj/tests/peer/embree_count.o $(MPI_LIBS)
+	@mkdir -p $(dir $@)
+	$(CC) $(ALLCFLAGS) -o $@ $< $(MPI_LIBS) $(LDLIBS)
 
 $(BUILD)/pvolvis-mpi: $(MPI_OBJ) $(MPI_LIBS)
 	$(MPICC) $(ALLCFLAGS) -o $@ $(MPI_OBJ) $(MPI_LIBS) $(LDLIBS)

@@ -16,7 +16,7 @@ struct pvhModes {
   const pvFaceModel *ibModel; /* the model the scene's item buffer was built with */
   pvFacePlanesD *planesD;
   pvPathSource *path;
-  pvItemBuffer **ibs;
+  pvItemBuffer **ibs;         /* a multi-block scene's strata (its own, not the cache's) */
   int nibs;
   pvPreint preint;
 };
@@ -31,12 +31,22 @@ static void freeStrata(struct pvhModes *m) {
 int pvhSceneItemBuffer(pvhScene *s) {
   struct pvhModes *m = s->modes;
   const pvFaceModel *fm = m && s->sc.intersect == PV_ISECT_WATERTIGHT ? s->sc.model : NULL;
-  pvItemBuffer *ib;
-  int rc = s->blocks ? pvhBlocksItemBuffer(s, fm != NULL, 1, 0, &ib) : pvItemBufferBuild(s->grid, s->planes, fm, &s->cam, 1, 0, &ib);
-  if (rc) return rc;
-  pvItemBufferNix(s->ib);
-  s->ib = ib;
-  s->sc.ib = ib;
+  int rc;
+  if (s->blocks) {
+    /* a multi-block scene: every block's faces, drawn here and owned by the
+       scene (the frame's cache keys one grid) */
+    pvItemBuffer *ib;
+    if ((rc = pvhBlocksItemBuffer(s, fm != NULL, 1, 0, &ib))) return rc;
+    pvItemBufferNix(s->ibBlocks);
+    s->ib = s->ibBlocks = ib;
+  } else {
+    pvItemCacheSlot *sl;
+    int drawn;
+    rc = pvItemCacheGet(&s->ibc, s->grid, s->planes, fm, &s->cam, 1, s->threads > 0 ? s->threads : 1, &sl, &drawn);
+    if (rc) return rc;
+    s->ib = sl->ib[0];
+  }
+  s->sc.ib = s->ib;
   if (m) m->ibModel = fm;
   return PV_OK;
 }
@@ -47,21 +57,30 @@ int pvhSceneModesView(pvhScene *s) {
   if (!m) return PV_OK;
   freeStrata(m);
   s->sc.ibs = NULL;
+  if (!s->sc.cam) return PV_OK; /* no view yet: setView draws them */
   /* the watertight walk enters by its own test: its item buffers are built
      with its face model */
   const pvFaceModel *fm = s->sc.intersect == PV_ISECT_WATERTIGHT ? s->sc.model : NULL;
-  if (s->ib && fm != m->ibModel && (rc = pvhSceneItemBuffer(s))) return rc;
+  /* the centres' item buffer asked for again (drawn if the model changed,
+     else the cache's), so the strata below take the other slot */
+  if (s->ib && (!s->blocks || fm != m->ibModel) && (rc = pvhSceneItemBuffer(s))) return rc;
   n = s->sc.rays > 1 ? pvRaysSide(s->sc.rays) : 1;
   if (n <= 1) return PV_OK;
-  m->ibs = pvCalloc((size_t)n * n, sizeof *m->ibs, "strata item buffers");
-  if (!m->ibs) return PV_ERESOURCE;
-  for (int q = 0; q < n * n; q++) {
-    rc = s->blocks ? pvhBlocksItemBuffer(s, fm != NULL, n, q, &m->ibs[q])
-                   : pvItemBufferBuild(s->grid, s->planes, fm, &s->cam, n, q, &m->ibs[q]);
-    if (rc) { freeStrata(m); return rc; }
-    m->nibs++;
+  if (s->blocks) {
+    m->ibs = pvCalloc((size_t)n * n, sizeof *m->ibs, "strata item buffers");
+    if (!m->ibs) return PV_ERESOURCE;
+    for (int q = 0; q < n * n; q++) {
+      if ((rc = pvhBlocksItemBuffer(s, fm != NULL, n, q, &m->ibs[q]))) { freeStrata(m); return rc; }
+      m->nibs++;
+    }
+    s->sc.ibs = (const pvItemBuffer *const *)m->ibs;
+    return PV_OK;
   }
-  s->sc.ibs = (const pvItemBuffer *const *)m->ibs;
+  pvItemCacheSlot *sl;
+  int drawn;
+  if ((rc = pvItemCacheGet(&s->ibc, s->grid, s->planes, fm, &s->cam, n, s->threads > 0 ? s->threads : 1, &sl, &drawn)))
+    return rc;
+  s->sc.ibs = (const pvItemBuffer *const *)sl->ib;
   return PV_OK;
 }
 

@@ -135,7 +135,12 @@ typedef struct {
   pvScene sc;
   int synthetic;         /* 1: the synthetic blunt-fin grid */
   char source[2 * PV_PATH_MAX + 64];
-  double setup_s, itembuf_s;
+  double load_s;          /* reading the data */
+  double setup_s;         /* field, face planes, transfer functions, modes */
+  double itembuf_s;       /* the last view's item buffers */
+  int threads;            /* the item buffers are drawn with (>= 1) */
+  pvItemCache ibc;        /* the item buffers (s->ib, sc.ibs point here) */
+  pvItemBuffer *ibBlocks; /* a multi-block scene's item buffer (s->ib then), its own */
   struct pvhModes *modes; /* the accuracy modes' extra state (modes.c) */
   struct pvhBlocks *blocks; /* NULL, or the blocks of a multi-block scene
                                (blocks.c; grid, sol, field, planes, blank
@@ -191,6 +196,15 @@ long pvhSceneCells(const pvhScene *s);
 /* PV_OK for a one-block scene, else PV_ECONFIG naming what cannot take
    several blocks. */
 int pvhSceneOneBlock(const pvhScene *s, const char *what);
+
+/* ------------------------------------------------------------ sceneframe.c */
+
+/* One frame of the loaded scene (pvRenderFrame with the scene's item
+   buffer cache), its stats with the scene's load_s and setup_s; s->ib
+   follows the frame's item buffer. */
+int pvhSceneFrame(pvhScene *s, int threads, pvImage *im, pvStats *st);
+/* Forget the scene's item buffers, so the next frame draws them. */
+void pvhSceneFlushItemBuffers(pvhScene *s);
 
 /* ----------------------------------------------------------------- modes.c */
 
