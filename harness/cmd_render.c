@@ -92,6 +92,8 @@ int pvhCmdRender(int argc, char **argv) {
          st.pixels_covered, st.pixels_total, st.walls_per_ray, st.intersections, st.lost_rays);
   printf("  elapsed %.6f s, cpu %.6f s, %.3f ns per intersection (item buffer %.6f s)\n",
          st.elapsed_s, st.cpu_s, st.ns_per_intersection, s.itembuf_s);
+  printf("  set-up %.6f s: read %.6f, field %.6f, face planes %.6f, mode data %.6f\n",
+         s.read_s + s.field_s + s.planes_s + s.modes_s, s.read_s, s.field_s, s.planes_s, s.modes_s);
   double triFrac = s.sc.model ? pvFaceModelTriangleFraction(s.sc.model) : 0;
   printf("  intersect %s, sampling %s", pvIntersectName(s.sc.intersect), pvSamplingName(s.sc.sampling));
   if (s.sc.model) printf(": %.4f%% of faces modelled as two triangles (planar tolerance %g)", 100 * triFrac, s.sc.model->tol);
@@ -101,10 +103,11 @@ int pvhCmdRender(int argc, char **argv) {
     snprintf(extra, sizeof extra,
              "  \"source\": \"%s\",\n  \"synthetic\": %d,\n  \"function\": \"%s\",\n  \"weighting\": \"%s\",\n"
              "  \"width\": %d,\n  \"height\": %d,\n  \"itembuf_s\": %.6f,\n  \"peak_rss_kib\": %ld,\n"
-             "  \"intersect\": \"%s\",\n  \"sampling\": \"%s\",\n  \"face_triangle_fraction\": %.6f",
+             "  \"intersect\": \"%s\",\n  \"sampling\": \"%s\",\n  \"face_triangle_fraction\": %.6f,\n"
+             "  \"setup_read_s\": %.6f,\n  \"setup_field_s\": %.6f,\n  \"setup_planes_s\": %.6f,\n  \"setup_modes_s\": %.6f",
              jsonText(s.source, src, sizeof src), s.synthetic, c.array[0] ? c.array : c.function, c.weighting == PV_WEIGHT_EQUAL ? "equal" : "distance",
              s.cam.width, s.cam.height, s.itembuf_s, pvhPeakRSSKiB(), pvIntersectName(s.sc.intersect),
-             pvSamplingName(s.sc.sampling), triFrac);
+             pvSamplingName(s.sc.sampling), triFrac, s.read_s, s.field_s, s.planes_s, s.modes_s);
     /* regular files onto their temporaries, then devices, then the renames */
     for (int pass = 0; pass < 2; pass++) {
       errno = 0;

@@ -132,6 +132,9 @@ typedef struct {
   int synthetic;         /* 1: the synthetic blunt-fin grid */
   char source[2 * PV_PATH_MAX + 64];
   double setup_s, itembuf_s;
+  /* set-up's phases, seconds (setup.c): the data read, the field derived,
+     the face planes and blanking built, the mode's own data (modes.c) */
+  double read_s, field_s, planes_s, modes_s;
   struct pvhModes *modes; /* the accuracy modes' extra state (modes.c) */
 } pvhScene;
 

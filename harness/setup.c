@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include "harness.h"
+#include "mproc.h"
 
 /* plot3d.c (pvolvis.h is not this work's to change) */
 
@@ -30,13 +31,45 @@ static int memoryCheck(int ni, int nj, int nk, const char *what) {
   return PV_OK;
 }
 
+/* Values per work item of the parallel finiteness check. */
+#define FINITE_CHUNK ((size_t)1 << 18)
+
+typedef struct {
+  const float *v;
+  size_t (*part)[2]; /* per chunk: how many are not finite, the first */
+} finiteJob;
+
+static void finiteChunk(void *ctx, size_t lo, size_t hi, size_t c) {
+  const finiteJob *F = ctx;
+  size_t bad = 0, first = 0;
+  for (size_t p = lo; p < hi; p++)
+    if (!isfinite(F->v[p]) && bad++ == 0) first = p;
+  F->part[c][0] = bad;
+  F->part[c][1] = first;
+}
+
+/* How many of v[0..n) are not finite, and the first of them, checked on
+   the set-up's threads (-1: no memory for the partial counts). */
+static int countNonFinite(const float *v, size_t n, size_t *bad, size_t *first) {
+  const size_t nc = pvParallelChunks(n, FINITE_CHUNK);
+  finiteJob F = {v, pvCalloc(nc ? nc : 1, sizeof *F.part, "finiteness check")};
+  *bad = *first = 0;
+  if (!F.part) return -1;
+  pvParallelFor(n, FINITE_CHUNK, finiteChunk, &F);
+  for (size_t c = 0; c < nc; c++) {
+    if (F.part[c][0] && !*bad) *first = F.part[c][1];
+    *bad += F.part[c][0];
+  }
+  free(F.part);
+  return 0;
+}
+
 /* Non-finite coordinates would make NaN face planes and lost rays, and
    non-finite solution values a field the transfer functions cannot map:
    both are refused (the reader reads them as they are, with a warning). */
 static int finiteGrid(const pvGrid *g, const char *path) {
-  size_t n = pvGridPoints(g), bad = 0, first = 0;
-  for (size_t p = 0; p < 3 * n; p++)
-    if (!isfinite(g->xyz[p]) && bad++ == 0) first = p;
+  size_t n = pvGridPoints(g), bad, first;
+  if (countNonFinite(g->xyz, 3 * n, &bad, &first)) return PV_ERESOURCE;
   if (!bad) return PV_OK;
   {
     size_t pt = first / 3;
@@ -50,9 +83,8 @@ static int finiteGrid(const pvGrid *g, const char *path) {
 
 static int finiteSolution(const pvSolution *s, const char *path) {
   static const char *const var[5] = {"rho", "rho u", "rho v", "rho w", "rho e0"};
-  size_t n = (size_t)s->ni * s->nj * s->nk, bad = 0, first = 0;
-  for (size_t p = 0; p < 5 * n; p++)
-    if (!isfinite(s->q[p]) && bad++ == 0) first = p;
+  size_t n = (size_t)s->ni * s->nj * s->nk, bad, first;
+  if (countNonFinite(s->q, 5 * n, &bad, &first)) return PV_ERESOURCE;
   if (!bad) return PV_OK;
   {
     size_t pt = first % n;
@@ -211,9 +243,11 @@ static int viewSees(const pvhScene *s, const pvhConfig *c) {
 int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
   int rc;
   pvFunction fn;
-  double t0 = pvClockWall();
+  double t0 = pvClockWall(), t1;
   memset(s, 0, sizeof *s);
   if ((rc = pvFunctionParse(c->function, &fn))) return rc;
+  /* the set-up's parallel loops (parfor.c) run on the render's threads */
+  if (c->threads >= 1 && m_set_procs(c->threads) != 0) return PV_ERESOURCE;
   int useFiles = c->xyz[0] != 0;
   if (useFiles && c->fallback && (access(c->xyz, R_OK) != 0 || access(c->q, R_OK) != 0)) {
     pvWarn("%s: %s not found: falling back to the synthetic blunt-fin grid (%dx%dx%d)",
@@ -242,6 +276,8 @@ int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
     snprintf(s->source, sizeof s->source, "synthetic %s %dx%dx%d", c->model ? "twisted duct" : "blunt fin", c->dims[0],
              c->dims[1], c->dims[2]);
   }
+  t1 = pvClockWall();
+  s->read_s = t1 - t0;
   if (c->array[0] && !s->field) {
     /* a stored array of a PLOT3D pair or the synthetic grid: its conserved
        variables under their SIDS names */
@@ -256,8 +292,15 @@ int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
   } else if (!c->array[0] && (rc = pvFieldDerive(s->sol, fn, c->gamma, &s->field))) {
     goto fail;
   }
+  /* the solution's part is done once the field is: no mode reads it (a
+     change of function or gamma reloads the scene, pvhConfigSameGrid) */
+  pvSolutionNix(s->sol);
+  s->sol = NULL;
+  s->field_s = pvClockWall() - t1;
+  t1 = pvClockWall();
   if ((rc = pvFacePlanesNew(s->grid, &s->planes))) goto fail;
   if (s->grid->iblank && !(s->blank = pvCellBlankNew(s->grid))) { rc = PV_ERESOURCE; goto fail; }
+  s->planes_s = pvClockWall() - t1;
   pvhSceneWire(s);
   if ((rc = sceneShading(s, c))) goto fail;
   {
@@ -271,7 +314,9 @@ int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
   if ((rc = viewSees(s, c))) goto fail;
   if (s->ib->skippedFaces)
     pvWarn("view: %ld boundary faces lie behind the eye (or are not finite) and were not drawn", s->ib->skippedFaces);
+  t1 = pvClockWall();
   if ((rc = pvhSceneModes(s, c->intersect, c->sampling, c->step, c->rays))) goto fail;
+  s->modes_s = pvClockWall() - t1;
   return PV_OK;
 blockfail:
   if (rc == PV_EUSAGE) {

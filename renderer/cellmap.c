@@ -84,9 +84,18 @@ double pvCellMapValue(const pvCellMap *m, const double rst[3]) {
   return lo + q * (hi - lo);
 }
 
-int pvGridHand(const pvGrid *g) {
+typedef struct {
+  const pvGrid *g;
+  long (*part)[2];
+} handJob;
+
+/* The cells of layers k in [lo, hi) with a positive and a negative
+   Jacobian (at the centre). */
+static void handLayers(void *ctx, size_t lo, size_t hi, size_t ch) {
+  const handJob *H = ctx;
+  const pvGrid *g = H->g;
   long pos = 0, neg = 0;
-  for (int k = 0; k < g->nk - 1; k++)
+  for (int k = (int)lo; k < (int)hi; k++)
     for (int j = 0; j < g->nj - 1; j++)
       for (int i = 0; i < g->ni - 1; i++) {
         double di[3] = {0, 0, 0}, dj[3] = {0, 0, 0}, dk[3] = {0, 0, 0};
@@ -103,5 +112,16 @@ int pvGridHand(const pvGrid *g) {
         if (J > 0) pos++;
         else if (J < 0) neg++;
       }
+  H->part[ch][0] = pos;
+  H->part[ch][1] = neg;
+}
+
+int pvGridHand(const pvGrid *g) {
+  enum { MAXPART = 256 };
+  const size_t layers = g->nk > 1 ? (size_t)g->nk - 1 : 0, chunk = layers / MAXPART + 1;
+  long pos = 0, neg = 0, part[MAXPART][2] = {{0, 0}};
+  handJob H = {g, part};
+  pvParallelFor(layers, chunk, handLayers, &H);
+  for (size_t c = 0; c < pvParallelChunks(layers, chunk); c++) { pos += part[c][0]; neg += part[c][1]; }
   return neg > pos ? -1 : 1;
 }

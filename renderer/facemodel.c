@@ -7,6 +7,8 @@
 ** a-c diagonal as the Embree reference splits it.  Which face the ray
 ** crosses is decided for both models by the same ray-space edge tests
 ** (watertight.h); the model only gives the crossing's ray parameter.
+** Built in parallel (pvFaceForEach, parfor.c), the same for every thread
+** count.
 */
 #include <math.h>
 #include <stdlib.h>
@@ -44,9 +46,19 @@ double pvFaceNonPlanarity(const float *a, const float *b, const float *c, const 
 static void visitFace(void *ctx, const pvGrid *g, int fam, size_t idx, const size_t v[4]) {
   pvFaceModel *fm = ctx;
   double np = pvFaceNonPlanarity(g->xyz + 3 * v[0], g->xyz + 3 * v[1], g->xyz + 3 * v[2], g->xyz + 3 * v[3]);
-  uint8_t tri = !(np <= fm->tol);
-  fm->tri[fam][idx] = tri;
-  fm->triangles[fam] += tri;
+  fm->tri[fam][idx] = !(np <= fm->tol);
+}
+
+typedef struct {
+  const uint8_t *tri;
+  size_t *part;
+} triCount;
+
+static void countTriangles(void *ctx, size_t lo, size_t hi, size_t c) {
+  const triCount *T = ctx;
+  size_t n = 0;
+  for (size_t p = lo; p < hi; p++) n += T->tri[p];
+  T->part[c] = n;
 }
 
 int pvFaceModelNew(const pvGrid *g, double tol, pvFaceModel **out) {
@@ -62,6 +74,14 @@ int pvFaceModelNew(const pvGrid *g, double tol, pvFaceModel **out) {
     if (!fm->tri[f]) { pvFaceModelNix(fm); return PV_ERESOURCE; }
   }
   pvFaceForEach(g, visitFace, fm);
+  for (int f = 0; f < 3; f++) {
+    const size_t chunk = 1 << 20, nc = pvParallelChunks(fm->count[f], chunk);
+    triCount T = {fm->tri[f], pvCalloc(nc ? nc : 1, sizeof(size_t), "face model")};
+    if (!T.part) { pvFaceModelNix(fm); return PV_ERESOURCE; }
+    pvParallelFor(fm->count[f], chunk, countTriangles, &T);
+    for (size_t c = 0; c < nc; c++) fm->triangles[f] += T.part[c];
+    free(T.part);
+  }
   *out = fm;
   return PV_OK;
 }

@@ -12,6 +12,8 @@
 **
 ** A collapsed face (zero diagonal cross product) gets n = 0, d = 0: every
 ** ray parameter against it is NaN and the walk never takes it as an exit.
+** Planes and face visits are computed in parallel over layers of k
+** (parfor.c), each face alone: the same bytes for every thread count.
 */
 #include <math.h>
 #include <stdlib.h>
@@ -50,8 +52,18 @@ void pvFaceVertices(const pvGrid *g, int i, int j, int k, int face, size_t v[4])
   }
 }
 
-void pvFaceForEach(const pvGrid *g, pvFaceVisit visit, void *ctx) {
-  for (int k = 0; k < g->nk - 1; k++)
+typedef struct {
+  const pvGrid *g;
+  pvFaceVisit visit;
+  void *ctx;
+} faceLoop;
+
+/* The faces of the cells of layers k in [lo, hi). */
+static void visitLayers(void *ctx, size_t lo, size_t hi, size_t c) {
+  const faceLoop *L = ctx;
+  const pvGrid *g = L->g;
+  (void)c;
+  for (int k = (int)lo; k < (int)hi; k++)
     for (int j = 0; j < g->nj - 1; j++)
       for (int i = 0; i < g->ni - 1; i++)
         for (int face = 0; face < 6; face++) {
@@ -60,8 +72,13 @@ void pvFaceForEach(const pvGrid *g, pvFaceVisit visit, void *ctx) {
           int fam;
           size_t idx = pvFaceIndex(g, i, j, k, face, &fam);
           pvFaceVertices(g, i, j, k, face, v);
-          visit(ctx, g, fam, idx, v);
+          L->visit(L->ctx, g, fam, idx, v);
         }
+}
+
+void pvFaceForEach(const pvGrid *g, pvFaceVisit visit, void *ctx) {
+  faceLoop L = {g, visit, ctx};
+  pvParallelFor(g->nk > 1 ? (size_t)g->nk - 1 : 0, 1, visitLayers, &L);
 }
 
 int pvFaceOnBoundary(const pvGrid *g, int i, int j, int k, int face) {
@@ -102,44 +119,67 @@ void pvFaceFamilyCounts(const pvGrid *g, size_t count[3]) {
   count[2] = (ni - 1) * (nj - 1) * nk;
 }
 
+typedef struct {
+  const pvGrid *g;
+  pvFacePlanes *fp;
+} planeJob;
+
+/* Work items [lo, hi) of pvFacePlanesNew: item w is layer k of the i-faces
+   (w < nk-1), of the j-faces (then nk-1 more), or of the k-faces (nk). */
+static void planeLayers(void *ctx, size_t lo, size_t hi, size_t c) {
+  const planeJob *J = ctx;
+  const pvGrid *g = J->g;
+  const int ni = g->ni, nj = g->nj, nk = g->nk;
+  (void)c;
+  for (size_t w = lo; w < hi; w++) {
+    int fam = w < (size_t)(nk - 1) ? 0 : w < 2 * (size_t)(nk - 1) ? 1 : 2;
+    int k = (int)(w - (size_t)fam * (size_t)(nk - 1));
+    pvPlane *out = J->fp->fam[fam];
+    if (fam == 0) {
+      /* i-faces: cell (i,j,k) face 0 with i running to ni-1 */
+      for (int j = 0; j < nj - 1; j++)
+        for (int i = 0; i < ni; i++) {
+          size_t v[4];
+          v[0] = PV_PIDX(g, i, j, k); v[1] = PV_PIDX(g, i, j + 1, k);
+          v[2] = PV_PIDX(g, i, j + 1, k + 1); v[3] = PV_PIDX(g, i, j, k + 1);
+          size_t idx = (size_t)i + (size_t)ni * ((size_t)j + (size_t)(nj - 1) * k);
+          facePlane(g->xyz + 3 * v[0], g->xyz + 3 * v[1], g->xyz + 3 * v[2], g->xyz + 3 * v[3], &out[idx]);
+        }
+    } else if (fam == 1) {
+      for (int j = 0; j < nj; j++)
+        for (int i = 0; i < ni - 1; i++) {
+          size_t v[4];
+          v[0] = PV_PIDX(g, i, j, k); v[1] = PV_PIDX(g, i + 1, j, k);
+          v[2] = PV_PIDX(g, i + 1, j, k + 1); v[3] = PV_PIDX(g, i, j, k + 1);
+          size_t idx = (size_t)i + (size_t)(ni - 1) * ((size_t)j + (size_t)nj * k);
+          facePlane(g->xyz + 3 * v[0], g->xyz + 3 * v[1], g->xyz + 3 * v[2], g->xyz + 3 * v[3], &out[idx]);
+        }
+    } else {
+      for (int j = 0; j < nj - 1; j++)
+        for (int i = 0; i < ni - 1; i++) {
+          size_t v[4];
+          v[0] = PV_PIDX(g, i, j, k); v[1] = PV_PIDX(g, i + 1, j, k);
+          v[2] = PV_PIDX(g, i + 1, j + 1, k); v[3] = PV_PIDX(g, i, j + 1, k);
+          size_t idx = (size_t)i + (size_t)(ni - 1) * ((size_t)j + (size_t)(nj - 1) * k);
+          facePlane(g->xyz + 3 * v[0], g->xyz + 3 * v[1], g->xyz + 3 * v[2], g->xyz + 3 * v[3], &out[idx]);
+        }
+    }
+  }
+}
+
 int pvFacePlanesNew(const pvGrid *g, pvFacePlanes **out) {
   pvFacePlanes *fp = pvCalloc(1, sizeof *fp, "face planes");
-  int ni = g->ni, nj = g->nj, nk = g->nk;
+  const int nk = g->nk;
   if (!fp) return PV_ERESOURCE;
-  fp->ni = ni; fp->nj = nj; fp->nk = nk;
+  fp->ni = g->ni; fp->nj = g->nj; fp->nk = nk;
   pvFaceFamilyCounts(g, fp->count);
   for (int f = 0; f < 3; f++) {
     fp->fam[f] = pvMalloc(fp->count[f], sizeof(pvPlane), "face planes");
     if (!fp->fam[f]) { pvFacePlanesNix(fp); return PV_ERESOURCE; }
   }
-  /* i-faces: cell (i,j,k) face 0 with i running to ni-1 */
-  for (int k = 0; k < nk - 1; k++)
-    for (int j = 0; j < nj - 1; j++)
-      for (int i = 0; i < ni; i++) {
-        size_t v[4];
-        v[0] = PV_PIDX(g, i, j, k); v[1] = PV_PIDX(g, i, j + 1, k);
-        v[2] = PV_PIDX(g, i, j + 1, k + 1); v[3] = PV_PIDX(g, i, j, k + 1);
-        size_t idx = (size_t)i + (size_t)ni * ((size_t)j + (size_t)(nj - 1) * k);
-        facePlane(g->xyz + 3 * v[0], g->xyz + 3 * v[1], g->xyz + 3 * v[2], g->xyz + 3 * v[3], &fp->fam[0][idx]);
-      }
-  for (int k = 0; k < nk - 1; k++)
-    for (int j = 0; j < nj; j++)
-      for (int i = 0; i < ni - 1; i++) {
-        size_t v[4];
-        v[0] = PV_PIDX(g, i, j, k); v[1] = PV_PIDX(g, i + 1, j, k);
-        v[2] = PV_PIDX(g, i + 1, j, k + 1); v[3] = PV_PIDX(g, i, j, k + 1);
-        size_t idx = (size_t)i + (size_t)(ni - 1) * ((size_t)j + (size_t)nj * k);
-        facePlane(g->xyz + 3 * v[0], g->xyz + 3 * v[1], g->xyz + 3 * v[2], g->xyz + 3 * v[3], &fp->fam[1][idx]);
-      }
-  for (int k = 0; k < nk; k++)
-    for (int j = 0; j < nj - 1; j++)
-      for (int i = 0; i < ni - 1; i++) {
-        size_t v[4];
-        v[0] = PV_PIDX(g, i, j, k); v[1] = PV_PIDX(g, i + 1, j, k);
-        v[2] = PV_PIDX(g, i + 1, j + 1, k); v[3] = PV_PIDX(g, i, j + 1, k);
-        size_t idx = (size_t)i + (size_t)(ni - 1) * ((size_t)j + (size_t)(nj - 1) * k);
-        facePlane(g->xyz + 3 * v[0], g->xyz + 3 * v[1], g->xyz + 3 * v[2], g->xyz + 3 * v[3], &fp->fam[2][idx]);
-      }
+  /* one work item per layer k of each family: i-faces, j-faces, k-faces */
+  planeJob job = {g, fp};
+  pvParallelFor((size_t)(nk - 1) + (size_t)(nk - 1) + (size_t)nk, 1, planeLayers, &job);
   *out = fp;
   return PV_OK;
 }

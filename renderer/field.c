@@ -14,6 +14,8 @@
 ** Guards: where rho <= 0, velocity, pressure and Mach are 0; where p <= 0,
 ** Mach is 0.  Guarded points are counted and reported in one warning.
 ** Non-finite inputs give non-finite values (the range skips them).
+** The field and its range are computed in parallel (parfor.c), each point
+** alone: the same values for every thread count.
 */
 #include <math.h>
 #include <stdlib.h>
@@ -77,16 +79,49 @@ void pvFieldNix(pvField *f) {
   free(f);
 }
 
+/* Points per work item of the parallel loops here (parfor.c). */
+#define FIELD_CHUNK ((size_t)1 << 16)
+
+typedef struct {
+  const float *v;
+  double (*mm)[2];
+} rangeJob;
+
+static void rangeChunk(void *ctx, size_t lo, size_t hi, size_t c) {
+  const rangeJob *R = ctx;
+  double mn = HUGE_VAL, mx = -HUGE_VAL;
+  for (size_t p = lo; p < hi; p++) {
+    double v = R->v[p];
+    if (!isfinite(v)) continue;
+    if (v < mn) mn = v;
+    if (v > mx) mx = v;
+  }
+  R->mm[c][0] = mn;
+  R->mm[c][1] = mx;
+}
+
 void pvFieldRange(pvField *f) {
-  size_t n;
+  size_t n, nc;
   double lo = HUGE_VAL, hi = -HUGE_VAL;
   if (!f) return;
   n = (size_t)f->ni * f->nj * f->nk;
-  for (size_t p = 0; p < n; p++) {
-    double v = f->v[p];
-    if (!isfinite(v)) continue;
-    if (v < lo) lo = v;
-    if (v > hi) hi = v;
+  nc = pvParallelChunks(n, FIELD_CHUNK);
+  rangeJob R = {f->v, malloc((nc ? nc : 1) * sizeof *R.mm)};
+  if (R.mm) {
+    pvParallelFor(n, FIELD_CHUNK, rangeChunk, &R);
+    for (size_t c = 0; c < nc; c++) {
+      if (R.mm[c][0] < lo) lo = R.mm[c][0];
+      if (R.mm[c][1] > hi) hi = R.mm[c][1];
+    }
+    free(R.mm);
+  } else {
+    double one[1][2];
+    R.mm = one;
+    for (size_t c = 0; c < nc; c++) { /* no memory for the partials: one chunk at a time */
+      rangeChunk(&R, c * FIELD_CHUNK, (c + 1) * FIELD_CHUNK < n ? (c + 1) * FIELD_CHUNK : n, 0);
+      if (one[0][0] < lo) lo = one[0][0];
+      if (one[0][1] > hi) hi = one[0][1];
+    }
   }
   if (lo > hi) lo = hi = 0; /* no finite value */
   f->vmin = lo;
@@ -119,6 +154,28 @@ static double derive1(const float *q, size_t n, size_t p, pvFunction fn, double 
   return v / sqrt(a2);
 }
 
+typedef struct {
+  const float *q;
+  float *v;
+  size_t n;
+  pvFunction fn;
+  double gamma;
+  long *guarded; /* per chunk */
+} deriveJob;
+
+static void deriveChunk(void *ctx, size_t lo, size_t hi, size_t c) {
+  const deriveJob *D = ctx;
+  long guarded = 0;
+  for (size_t p = lo; p < hi; p++) {
+    int guard = 0;
+    double v = derive1(D->q, D->n, p, D->fn, D->gamma, &guard);
+    /* clamp so the float conversion is defined for huge values */
+    D->v[p] = v > FLT_MAX ? INFINITY : v < -FLT_MAX ? -INFINITY : (float)v;
+    guarded += guard;
+  }
+  D->guarded[c] = guarded;
+}
+
 int pvFieldDerive(const pvSolution *s, pvFunction fn, double gamma, pvField **out) {
   pvField *f;
   size_t n;
@@ -132,12 +189,13 @@ int pvFieldDerive(const pvSolution *s, pvFunction fn, double gamma, pvField **ou
   f = pvFieldNew(s->ni, s->nj, s->nk);
   if (!f) return PV_ERESOURCE;
   n = (size_t)s->ni * s->nj * s->nk;
-  for (size_t p = 0; p < n; p++) {
-    int guard = 0;
-    double v = derive1(s->q, n, p, fn, gamma, &guard);
-    /* clamp so the float conversion is defined for huge values */
-    f->v[p] = v > FLT_MAX ? INFINITY : v < -FLT_MAX ? -INFINITY : (float)v;
-    guarded += guard;
+  {
+    const size_t nc = pvParallelChunks(n, FIELD_CHUNK);
+    deriveJob D = {s->q, f->v, n, fn, gamma, pvCalloc(nc ? nc : 1, sizeof(long), "field")};
+    if (!D.guarded) { pvFieldNix(f); return PV_ERESOURCE; }
+    pvParallelFor(n, FIELD_CHUNK, deriveChunk, &D);
+    for (size_t c = 0; c < nc; c++) guarded += D.guarded[c];
+    free(D.guarded);
   }
   if (guarded)
     pvWarn("%s: %ld of %zu points have %s, set to 0", pvFunctionName(fn), guarded, n,

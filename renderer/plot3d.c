@@ -37,7 +37,8 @@
 ** plausible, the first bytes are shown (and recognised as text or PNG).
 **
 ** Values are converted to float (coordinates and solution arrays); the
-** four q header reals are kept as double.  Non-finite values are read as
+** four q header reals are kept as double.  A file's value arrays are read
+** and converted in chunks on the set-up's threads (pread, parfor.c).  Non-finite values are read as
 ** they are, with one warning giving their count.
 */
 #include <errno.h>
@@ -48,7 +49,9 @@
 #include <string.h>
 #include <sys/stat.h>
 #include <sys/types.h>
+#include <unistd.h>
 
+#include "mproc.h"
 #include "pvolvis.h"
 
 /* Header integers beyond this magnitude are not counts or dimensions. */
@@ -748,8 +751,91 @@ static void p3Layout(const P3Cand *c, long long size, pvPlot3dLayout *lay) {
 /* Read n reals at off: with dst, each less sub into dst[k*stride], the
    non-finite ones counted in *bad; with lo and hi, the range [*lo, *hi]
    of the finite ones, in double (a float64 grid's, before it is stored). */
+/* Convert m values of buf (values done.. of the array) into dst, counting
+   the non-finite ones and widening lo/hi to the finite ones' range. */
+static void convertReals(const unsigned char *buf, const P3Cand *c, size_t done, size_t m, double sub, float *dst,
+                         size_t stride, long *bad, double *lo, double *hi) {
+  for (size_t k = 0; k < m; k++) {
+    const double r = getReal(buf + k * c->prec, c->big, c->prec);
+    if (lo && isfinite(r)) {
+      if (r < *lo) *lo = r;
+      if (r > *hi) *hi = r;
+    }
+    if (!dst) continue;
+    float v = toFloat(r - sub);
+    if (!isfinite(v)) (*bad)++;
+    dst[(done + k) * stride] = v;
+  }
+}
+
+/* One parallel read (readReals on an open descriptor): every chunk of
+   P3_CHUNK bytes read with pread and converted alone; per chunk its count
+   of non-finite values, range, and whether the read failed. */
+typedef struct {
+  int fd;
+  const P3Cand *c;
+  long long off;
+  size_t n, per;
+  double sub;
+  float *dst;
+  size_t stride;
+  long *bad;
+  double (*mm)[2]; /* NULL: no range wanted */
+  unsigned char *failed;
+} p3Par;
+
+static void readChunk(void *ctx, size_t lo, size_t hi, size_t ch) {
+  const p3Par *P = ctx;
+  unsigned char buf[P3_CHUNK];
+  const size_t m = hi - lo, bytes = m * (size_t)P->c->prec;
+  size_t got = 0;
+  (void)ch;
+  const size_t w = lo / P->per;
+  while (got < bytes) {
+    ssize_t r = pread(P->fd, buf + got, bytes - got, (off_t)(P->off + (long long)(lo * P->c->prec) + (long long)got));
+    if (r <= 0) { P->failed[w] = 1; return; }
+    got += (size_t)r;
+  }
+  P->bad[w] = 0;
+  if (P->mm) { P->mm[w][0] = HUGE_VAL; P->mm[w][1] = -HUGE_VAL; }
+  convertReals(buf, P->c, lo, m, P->sub, P->dst, P->stride, &P->bad[w], P->mm ? &P->mm[w][0] : NULL,
+               P->mm ? &P->mm[w][1] : NULL);
+}
+
+/* readReals on the set-up's threads (parfor.c), for a file with a
+   descriptor: 1 if done, 0 if it is to be read on this thread instead (no
+   descriptor, one chunk, no memory, or a read failed: the serial read
+   then says why). */
+static int readRealsParallel(P3File *f, const P3Cand *c, long long off, size_t n, double sub, float *dst,
+                             size_t stride, long *bad, double *lo, double *hi) {
+  const size_t per = P3_CHUNK / (size_t)c->prec, nc = pvParallelChunks(n, per);
+  const int fd = f->fp ? fileno(f->fp) : -1;
+  if (fd < 0 || nc < 2 || m_get_numprocs() < 2) return 0;
+  if (off < 0 || off > f->size || (long long)(n * (size_t)c->prec) > f->size - off) return 0;
+  p3Par P = {fd, c, off, n, per, sub, dst, stride, calloc(nc, sizeof(long)), lo ? malloc(nc * sizeof(double[2])) : NULL,
+             calloc(nc, 1)};
+  int ok = P.bad && (P.mm || !lo) && P.failed;
+  if (ok) {
+    pvParallelFor(n, per, readChunk, &P);
+    for (size_t w = 0; w < nc && ok; w++) ok = !P.failed[w];
+  }
+  if (ok) {
+    if (lo) { *lo = HUGE_VAL; *hi = -HUGE_VAL; }
+    for (size_t w = 0; w < nc; w++) {
+      if (bad) *bad += P.bad[w];
+      if (lo && P.mm[w][0] < *lo) *lo = P.mm[w][0];
+      if (lo && P.mm[w][1] > *hi) *hi = P.mm[w][1];
+    }
+  }
+  free(P.bad);
+  free(P.mm);
+  free(P.failed);
+  return ok;
+}
+
 static int readReals(P3File *f, const P3Cand *c, long long off, size_t n, double sub, float *dst, size_t stride,
                      long *bad, double *lo, double *hi) {
+  if (readRealsParallel(f, c, off, n, sub, dst, stride, bad, lo, hi)) return PV_OK;
   unsigned char *buf = pvMalloc(P3_CHUNK, 1, "PLOT3D read buffer");
   size_t per = P3_CHUNK / (size_t)c->prec;
   if (!buf) return PV_ERESOURCE;
@@ -761,17 +847,7 @@ static int readReals(P3File *f, const P3Cand *c, long long off, size_t n, double
       free(buf);
       return rc;
     }
-    for (size_t k = 0; k < m; k++) {
-      const double r = getReal(buf + k * c->prec, c->big, c->prec);
-      if (lo && isfinite(r)) {
-        if (r < *lo) *lo = r;
-        if (r > *hi) *hi = r;
-      }
-      if (!dst) continue;
-      float v = toFloat(r - sub);
-      if (!isfinite(v)) (*bad)++;
-      dst[(done + k) * stride] = v;
-    }
+    convertReals(buf, c, done, m, sub, dst, stride, bad, lo, hi);
     done += m;
   }
   free(buf);

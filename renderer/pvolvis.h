@@ -57,6 +57,18 @@ extern int pvWarnCount;
 void *pvMalloc(size_t nmemb, size_t size, const char *what);
 void *pvCalloc(size_t nmemb, size_t size, const char *what);
 
+/* --------------------------------------------------------------- parfor.c */
+
+/* The set-up's parallel loop: fn(ctx, lo, hi, c) for each chunk c of
+   [0, n) (chunk items each, the last one shorter), on the m_set_procs
+   threads (m_fork, m_next); on the caller alone when m_fork is refused.
+   fn must write only its own items' places: the result is then the same
+   for every thread count.  pvParallelChunks is the number of chunks (for
+   per-chunk partial sums, added in chunk order). */
+typedef void (*pvRangeFn)(void *ctx, size_t lo, size_t hi, size_t c);
+void pvParallelFor(size_t n, size_t chunk, pvRangeFn fn, void *ctx);
+size_t pvParallelChunks(size_t n, size_t chunk);
+
 /* ----------------------------------------------------------------- grid.c */
 
 /* A structured curvilinear grid: ni x nj x nk points, i fastest.  The

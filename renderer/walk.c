@@ -46,11 +46,12 @@ void pvSceneDefaults(pvScene *sc) {
   sc->stepBound = PV_WALK_STEP_FLOOR;
 }
 
-uint8_t *pvCellBlankNew(const pvGrid *g) {
-  if (!g->iblank) return NULL;
-  uint8_t *b = pvCalloc(pvGridCells(g), 1, "cell IBLANK flags");
-  if (!b) return NULL;
-  for (int k = 0; k < g->nk - 1; k++)
+/* The blanked flags of the cells of layers k in [lo, hi). */
+static void blankLayers(void *ctx, size_t lo, size_t hi, size_t ch) {
+  const pvGrid *g = ((const void **)ctx)[0];
+  uint8_t *b = ((void **)ctx)[1];
+  (void)ch;
+  for (int k = (int)lo; k < (int)hi; k++)
     for (int j = 0; j < g->nj - 1; j++)
       for (int i = 0; i < g->ni - 1; i++) {
         int blank = 0;
@@ -58,6 +59,14 @@ uint8_t *pvCellBlankNew(const pvGrid *g) {
           if (g->iblank[PV_PIDX(g, i + (c & 1), j + ((c >> 1) & 1), k + (c >> 2))] == 0) blank = 1;
         b[PV_CIDX(g, i, j, k)] = (uint8_t)blank;
       }
+}
+
+uint8_t *pvCellBlankNew(const pvGrid *g) {
+  if (!g->iblank) return NULL;
+  uint8_t *b = pvCalloc(pvGridCells(g), 1, "cell IBLANK flags");
+  if (!b) return NULL;
+  void *job[2] = {(void *)g, b};
+  pvParallelFor(g->nk > 1 ? (size_t)g->nk - 1 : 0, 1, blankLayers, job);
   return b;
 }
 
