@@ -8,6 +8,7 @@
 #   make reproduce  the paper's three processor sweeps into results/
 #   make report     regenerate REPORT.md from results/
 #   make bench      benchmarks (speed targets live here, never in tests)
+#   make growth     set-up, memory and cost per crossing against grid size
 #   make bench-serve  pvolvis serve's frame times (results/serve/)
 #   make accuracy-peer  VTK's renderers on the speed-against-error chart
 #   make noise-check  two reproduce runs, one with added load: Tables 1-3 side by side
@@ -37,7 +38,7 @@ TEST_BIN = $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
 
 LIBS_A   = $(BUILD)/libpvharness.a $(BUILD)/libpvref.a $(BUILD)/libpvolvis.a
 
-.PHONY: all deps browser-deps depcheck test test-asan test-tsan reproduce report bench bench-peer bench-serve accuracy-peer noise-check fuzz fuzz-build clean
+.PHONY: all deps browser-deps depcheck test test-asan test-tsan reproduce report bench bench-peer growth bench-serve accuracy-peer noise-check fuzz fuzz-build clean
 all: $(BUILD)/pvolvis $(if $(MPI_SRC),$(BUILD)/pvolvis-mpi)
 
 deps:
@@ -108,6 +109,11 @@ bench: all
 
 bench-peer: all
 	sh harness/bench-peer.sh $(BUILD)
+
+# set-up, memory and cost per crossing against grid size, to 21M points
+# (results/growth/; minutes, several GB of /tmp: not part of make test)
+growth: all
+	sh harness/growth.sh $(BUILD)
 
 # pvolvis serve's frame times (results/serve/frames.md)
 bench-serve: all

@@ -11,6 +11,10 @@
    machine's processors; we allow oversubscription up to this bound). */
 #define PV_MAX_PROCS        256
 
+/* Blocks of at least this many bytes are advised onto transparent huge
+   pages (err.c): fewer page faults when the set-up first writes them. */
+#define PV_HUGE_PAGES_MIN   (32L << 20)
+
 /* m_fork passes at most this many arguments to its function (as on IRIX). */
 #define PV_MFORK_MAXARGS    6
 
