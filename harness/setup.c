@@ -246,8 +246,10 @@ int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
   double t0 = pvClockWall(), t1;
   memset(s, 0, sizeof *s);
   if ((rc = pvFunctionParse(c->function, &fn))) return rc;
-  /* the set-up's parallel loops (parfor.c) run on the render's threads */
-  if (c->threads >= 1 && m_set_procs(c->threads) != 0) return PV_ERESOURCE;
+  /* the set-up's parallel loops (parfor.c) run on the render's threads;
+     while another thread's m_fork runs (a render in pvolvis serve) the
+     count stays as it is and the loops run on this thread */
+  if (c->threads >= 1) (void)m_set_procs(c->threads);
   int useFiles = c->xyz[0] != 0;
   if (useFiles && c->fallback && (access(c->xyz, R_OK) != 0 || access(c->q, R_OK) != 0)) {
     pvWarn("%s: %s not found: falling back to the synthetic blunt-fin grid (%dx%dx%d)",
