@@ -145,7 +145,7 @@ bench-peer: all
 	sh harness/bench-peer.sh $(BUILD)
 
 # set-up, memory and cost per crossing against grid size, to 21M points
-# (results/growth/; minutes, several GB of /tmp: not part of make test)
+# (results/growth/; minutes, 1 GB of grids in /tmp: not part of make test)
 growth: all
 	sh harness/growth.sh $(BUILD)
 

@@ -356,7 +356,10 @@ void pvFaceVertices(const pvGrid *g, int i, int j, int k, int face,
 /* 1 if face `face` of cell (i,j,k) lies on the grid's index boundary. */
 int pvFaceOnBoundary(const pvGrid *g, int i, int j, int k, int face);
 /* Visit every face of the grid once (face 0, 2, 4 of every cell and the
-   last layer's 1, 3, 5): its family, index in it and vertices a b c d. */
+   last layer's 1, 3, 5): its family, index in it and vertices a b c d.
+   Layers of cells are visited in parallel (parfor.c): visit may write only
+   its own face's places (no shared sum), and the visits' order is not
+   fixed. */
 typedef void (*pvFaceVisit)(void *ctx, const pvGrid *g, int fam, size_t idx, const size_t v[4]);
 void pvFaceForEach(const pvGrid *g, pvFaceVisit visit, void *ctx);
 
