@@ -9,7 +9,9 @@
 ** the corner (i,j,k) and the c's differences of corners computed in double
 ** relative to it.  Newton: J d = x(rst) - X, rst -= d, until |d| <
 ** PV_NEWTON_TOL or PV_NEWTON_ITERS; each iterate is kept in [-1, 2] so a
-** poor guess cannot run away; the result is clamped to the cell.
+** poor guess cannot run away; the result is clamped to the cell.  The
+** grid's handedness counts its cells' Jacobian signs by layers in parallel
+** (parfor.c), the counts added in layer order.
 */
 #include <math.h>
 
