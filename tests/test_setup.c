@@ -17,7 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "harness.h"
+#include "scene.h"
 #include "mproc.h"
 #include "testdir.h"
 
