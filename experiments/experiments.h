@@ -204,6 +204,7 @@ typedef struct {
   int ranks;                /* mpirun -np */
   int threads;              /* threads per rank (0: 1) */
   const char *distribution; /* "dynamic" | "static" (NULL: the config's) */
+  const char *distribute;   /* "data": --distribute data (NULL or "image": scanlines) */
   int chunk;                /* scanlines per request, dynamic (0: 1) */
   const char *config;       /* --config FILE (NULL: none, or in scene) */
   const pvhArgs *scene;     /* scene flags to pass on (NULL: none; --threads is never passed) */
@@ -219,6 +220,11 @@ typedef struct {
   long messages, bytes;     /* moved for the image (heartbeats included) */
   long heartbeats, setup_messages, setup_bytes, lines_served;
   double render_s_max;      /* the slowest rank's rendering */
+  /* --distribute data: rounds, rays forwarded (of them re-entries in
+     another slab), the largest rank's peak resident set, and the JSON
+     lists of crossings per slab boundary and each rank's peak (KiB) */
+  long rounds, forwarded, reentries, peakMaxKiB;
+  char crossings[512], rankPeaks[512];
   double wall_s;            /* mpirun from start to exit, seen from here */
   pvImage *image;           /* if wantImage: free with pvImageNix */
 } pvhMpiResult;

@@ -44,6 +44,7 @@ typedef struct {
   int reps;
   char backend[16];        /* threads | mpi */
   char distribution[16];   /* dynamic | static (mpi) */
+  char distribute[16];     /* image | data (mpi): scanlines to ranks, or a slab of the grid to each */
   int table;               /* the paper's table to compare with (0: none) */
   /* [validate] */
   int diagonal;            /* Embree triangulation: 0 a-c, 1 b-d */
@@ -139,6 +140,13 @@ typedef struct {
   double read_s, field_s, planes_s, modes_s;
   struct pvhModes *modes; /* the accuracy modes' extra state (modes.c) */
 } pvhScene;
+
+/* A slab (points k0.. of the grid) checked finite as pvhSceneLoad checks
+   a whole grid and its solution, the messages naming the whole grid's k. */
+int pvhSlabFinite(const pvGrid *g, const pvSolution *s, int k0, const char *xyz, const char *q);
+/* The transfer functions, weighting and opacity unit of config c over
+   s->field's range and s->grid's bounds. */
+int pvhSceneShading(pvhScene *s, const pvhConfig *c);
 
 /* Load the data and field named by the config (or the synthetic grid),
    the face planes, the transfer functions, the view and its item buffer. */
