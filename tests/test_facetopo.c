@@ -138,12 +138,13 @@ static void test_faces_agree(void **state) {
    vertices pvFaceVertices gives one of its cells. */
 typedef struct {
   uint8_t *seen[3];
-  long visits;
+  uint8_t *wrong[3]; /* per face: its vertices or index disagree */
 } eachCtx;
 
 static void visitOnce(void *ctx, const pvGrid *g, int fam, size_t idx, const size_t v[4]) {
+  /* the visits run in parallel (pvFaceForEach): each writes only its own
+     face's bytes, and the checks are made after, on the test's thread */
   eachCtx *e = ctx;
-  e->visits++;
   e->seen[fam][idx]++;
   /* the cell on the face's low side (or, on the low boundary, its high
      side: the face at index 0 of its family) */
@@ -158,9 +159,11 @@ static void visitOnce(void *ctx, const pvGrid *g, int fam, size_t idx, const siz
   size_t w[4];
   int fam2;
   pvFaceVertices(g, i, j, k, f, w);
-  for (int q = 0; q < 4; q++) assert_int_equal(w[q], v[q]);
-  assert_int_equal(pvFaceIndex(g, i, j, k, f, &fam2), idx);
-  assert_int_equal(fam2, fam);
+  int bad = 0;
+  for (int q = 0; q < 4; q++) bad |= w[q] != v[q];
+  bad |= pvFaceIndex(g, i, j, k, f, &fam2) != idx;
+  bad |= fam2 != fam;
+  e->wrong[fam][idx] = (uint8_t)bad;
 }
 
 static void test_each_face_once(void **state) {
@@ -171,13 +174,18 @@ static void test_each_face_once(void **state) {
   memset(&e, 0, sizeof e);
   for (int f = 0; f < 3; f++) {
     e.seen[f] = calloc(sc.fp->count[f], 1);
+    e.wrong[f] = calloc(sc.fp->count[f], 1);
     assert_non_null(e.seen[f]);
+    assert_non_null(e.wrong[f]);
   }
   pvFaceForEach(sc.g, visitOnce, &e);
-  assert_int_equal(e.visits, (long)(sc.fp->count[0] + sc.fp->count[1] + sc.fp->count[2]));
   for (int f = 0; f < 3; f++) {
-    for (size_t q = 0; q < sc.fp->count[f]; q++) assert_int_equal(e.seen[f][q], 1);
+    for (size_t q = 0; q < sc.fp->count[f]; q++) {
+      assert_int_equal(e.seen[f][q], 1);
+      assert_int_equal(e.wrong[f][q], 0);
+    }
     free(e.seen[f]);
+    free(e.wrong[f]);
   }
   sceneFree(&sc);
 }
