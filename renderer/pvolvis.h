@@ -57,6 +57,18 @@ extern int pvWarnCount;
 void *pvMalloc(size_t nmemb, size_t size, const char *what);
 void *pvCalloc(size_t nmemb, size_t size, const char *what);
 
+/* --------------------------------------------------------------- parfor.c */
+
+/* The set-up's parallel loop: fn(ctx, lo, hi, c) for each chunk c of
+   [0, n) (chunk items each, the last one shorter), on the m_set_procs
+   threads (m_fork, m_next); on the caller alone when m_fork is refused.
+   fn must write only its own items' places: the result is then the same
+   for every thread count.  pvParallelChunks is the number of chunks (for
+   per-chunk partial sums, added in chunk order). */
+typedef void (*pvRangeFn)(void *ctx, size_t lo, size_t hi, size_t c);
+void pvParallelFor(size_t n, size_t chunk, pvRangeFn fn, void *ctx);
+size_t pvParallelChunks(size_t n, size_t chunk);
+
 /* ----------------------------------------------------------------- grid.c */
 
 /* A structured curvilinear grid: ni x nj x nk points, i fastest.  The
@@ -355,7 +367,10 @@ void pvFaceVertices(const pvGrid *g, int i, int j, int k, int face,
 /* 1 if face `face` of cell (i,j,k) lies on the grid's index boundary. */
 int pvFaceOnBoundary(const pvGrid *g, int i, int j, int k, int face);
 /* Visit every face of the grid once (face 0, 2, 4 of every cell and the
-   last layer's 1, 3, 5): its family, index in it and vertices a b c d. */
+   last layer's 1, 3, 5): its family, index in it and vertices a b c d.
+   Layers of cells are visited in parallel (parfor.c): visit may write only
+   its own face's places (no shared sum), and the visits' order is not
+   fixed. */
 typedef void (*pvFaceVisit)(void *ctx, const pvGrid *g, int fam, size_t idx, const size_t v[4]);
 void pvFaceForEach(const pvGrid *g, pvFaceVisit visit, void *ctx);
 

@@ -9,6 +9,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "mproc.h"
 #include "scene.h"
 
 /* plot3d.c (pvolvis.h is not this work's to change) */
@@ -30,13 +31,45 @@ static int memoryCheck(int ni, int nj, int nk, const char *what) {
   return PV_OK;
 }
 
+/* Values per work item of the parallel finiteness check. */
+#define FINITE_CHUNK ((size_t)1 << 18)
+
+typedef struct {
+  const float *v;
+  size_t (*part)[2]; /* per chunk: how many are not finite, the first */
+} finiteJob;
+
+static void finiteChunk(void *ctx, size_t lo, size_t hi, size_t c) {
+  const finiteJob *F = ctx;
+  size_t bad = 0, first = 0;
+  for (size_t p = lo; p < hi; p++)
+    if (!isfinite(F->v[p]) && bad++ == 0) first = p;
+  F->part[c][0] = bad;
+  F->part[c][1] = first;
+}
+
+/* How many of v[0..n) are not finite, and the first of them, checked on
+   the set-up's threads (-1: no memory for the partial counts). */
+static int countNonFinite(const float *v, size_t n, size_t *bad, size_t *first) {
+  const size_t nc = pvParallelChunks(n, FINITE_CHUNK);
+  finiteJob F = {v, pvCalloc(nc ? nc : 1, sizeof *F.part, "finiteness check")};
+  *bad = *first = 0;
+  if (!F.part) return -1;
+  pvParallelFor(n, FINITE_CHUNK, finiteChunk, &F);
+  for (size_t c = 0; c < nc; c++) {
+    if (F.part[c][0] && !*bad) *first = F.part[c][1];
+    *bad += F.part[c][0];
+  }
+  free(F.part);
+  return 0;
+}
+
 /* Non-finite coordinates would make NaN face planes and lost rays, and
    non-finite solution values a field the transfer functions cannot map:
    both are refused (the reader reads them as they are, with a warning). */
 static int finiteGrid(const pvGrid *g, const char *path, int kOff) {
-  size_t n = pvGridPoints(g), bad = 0, first = 0;
-  for (size_t p = 0; p < 3 * n; p++)
-    if (!isfinite(g->xyz[p]) && bad++ == 0) first = p;
+  size_t n = pvGridPoints(g), bad, first;
+  if (countNonFinite(g->xyz, 3 * n, &bad, &first)) return PV_ERESOURCE;
   if (!bad) return PV_OK;
   {
     size_t pt = first / 3;
@@ -50,9 +83,8 @@ static int finiteGrid(const pvGrid *g, const char *path, int kOff) {
 
 static int finiteSolution(const pvSolution *s, const char *path, int kOff) {
   static const char *const var[5] = {"rho", "rho u", "rho v", "rho w", "rho e0"};
-  size_t n = (size_t)s->ni * s->nj * s->nk, bad = 0, first = 0;
-  for (size_t p = 0; p < 5 * n; p++)
-    if (!isfinite(s->q[p]) && bad++ == 0) first = p;
+  size_t n = (size_t)s->ni * s->nj * s->nk, bad, first;
+  if (countNonFinite(s->q, 5 * n, &bad, &first)) return PV_ERESOURCE;
   if (!bad) return PV_OK;
   {
     size_t pt = first % n;
@@ -219,10 +251,14 @@ static int viewSees(const pvhScene *s, const pvhConfig *c) {
 int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
   int rc;
   pvFunction fn;
-  double t0 = pvClockWall();
+  double t0 = pvClockWall(), t1;
   memset(s, 0, sizeof *s);
   s->threads = c->threads > 0 ? c->threads : 1;
   if ((rc = pvFunctionParse(c->function, &fn))) return rc;
+  /* the set-up's parallel loops (parfor.c) run on the render's threads;
+     while another thread's m_fork runs (a render in pvolvis serve) the
+     count stays as it is and the loops run on this thread */
+  if (c->threads >= 1) (void)m_set_procs(c->threads);
   int useFiles = c->xyz[0] != 0;
   if (useFiles && c->fallback && (access(c->xyz, R_OK) != 0 || access(c->q, R_OK) != 0)) {
     pvWarn("%s: %s not found: falling back to the synthetic blunt-fin grid (%dx%dx%d)",
@@ -256,6 +292,8 @@ int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
              c->dims[1], c->dims[2]);
   }
   s->load_s = pvClockWall() - t0;
+  s->read_s = s->load_s;
+  t1 = pvClockWall();
   if (multi) {
   } else if (c->array[0] && !s->field) {
     /* a stored array of a PLOT3D pair or the synthetic grid: its conserved
@@ -271,8 +309,18 @@ int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
   } else if (!c->array[0] && (rc = pvFieldDerive(s->sol, fn, c->gamma, &s->field))) {
     goto fail;
   }
+  /* the solution's part is done once the field is: no mode reads it (a
+     change of function or gamma reloads the scene, pvhConfigSameGrid); a
+     multi-block scene's solutions are its blocks' (blocks.c) */
+  if (!multi) {
+    pvSolutionNix(s->sol);
+    s->sol = NULL;
+  }
+  s->field_s = pvClockWall() - t1;
+  t1 = pvClockWall();
   if (!multi && (rc = pvFacePlanesNew(s->grid, &s->planes))) goto fail;
   if (!multi && s->grid->iblank && !(s->blank = pvCellBlankNew(s->grid))) { rc = PV_ERESOURCE; goto fail; }
+  s->planes_s = pvClockWall() - t1;
   pvhSceneWire(s);
   if ((rc = pvhSceneShading(s, c))) goto fail;
   {
@@ -283,7 +331,9 @@ int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
   if (!c->hasEye) pvViewFrame(&s->view, pvhSceneFrameGrid(s));
   /* the modes before the view, so the view's item buffers are drawn once,
      with the mode's face model */
+  t1 = pvClockWall();
   if ((rc = pvhSceneModes(s, c->intersect, c->sampling, c->step, c->rays))) goto fail;
+  s->modes_s = pvClockWall() - t1;
   s->sc.engine = c->engine;
   s->sc.simdPath = c->simdPath;
   s->setup_s = pvClockWall() - t0 - s->load_s;
