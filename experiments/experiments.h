@@ -83,7 +83,20 @@ typedef struct {
                         path runs along the boundary), not lost */
   double grazeMax;   /* the largest graze ratio of those ties */
   long firstBad, firstLost, firstStuck; /* first pixels (y*W + x), or -1 */
+  /* the other engines (PV_ENGINE_SIMD on every instruction set the
+     machine has; pvRender walks the scalar walk in a mode the engine does
+     not take): */
+  int enginePaths;   /* instruction sets rendered */
+  long engineBad;    /* their channels not finite or outside [0, 1] */
+  long enginesDiffer; /* pixels not bitwise the same between their
+                        instruction sets and thread counts */
+  long engineApart;  /* pixels where the engine and the scalar walk differ
+                        by more than PVH_FUZZ_ENGINE_TOL (rounding may) */
+  double engineMax;  /* the largest difference of a channel there */
+  long engineLost;   /* rays the engine loses beyond the scalar walk's */
 } pvhFuzzResult;
+/* The colour difference between engines counted as apart. */
+#define PVH_FUZZ_ENGINE_TOL 1e-4
 
 /* The intersect and sampling modes the build names (pvIntersectName,
    pvSamplingName up to the first "?"). */
@@ -100,7 +113,11 @@ int pvhFuzzCaseCheck(pvhFuzzCase *fc, int againstReference, pvhFuzzResult *r);
    outside [0, 1], images differing between thread counts, and with exits
    set the two properties of the walk's exits: no walk at the step bound on
    a sound grid (of the centre rays whose reference path is consistent,
-   when compared), no ray lost against the reference. */
+   when compared), no ray lost against the reference; of the other
+   engines: a pixel not finite or outside [0, 1], instruction sets or
+   thread counts not giving the same bits, on a sound grid a pixel apart
+   from the scalar walk's by more than PVH_FUZZ_ENGINE_TOL, and with exits
+   set on a sound grid a ray lost that the scalar walk keeps. */
 const char *pvhFuzzCaseViolation(const pvhFuzzCase *fc, const pvhFuzzResult *r, int exits);
 
 /* -------------------------------------------------------------- accuracy.c */

@@ -429,6 +429,53 @@ void pvhFuzzCaseNix(pvhFuzzCase *fc) { pvhSceneNix(&fc->s); }
 
 /* ------------------------------------------------------------ check */
 
+/* The SIMD engine on every instruction set the machine has, against the
+   scalar walk's image ref (1 thread) and counts st: the first set at 1 and
+   fc->threads threads, the others at fc->threads. */
+static int checkEngines(const pvhFuzzCase *fc, const pvImage *ref, const pvStats *st, pvhFuzzResult *r) {
+  static const pvSimdPath paths[3] = {PV_SIMD_AVX2, PV_SIMD_SSE, PV_SIMD_SCALAR};
+  const pvhScene *s = &fc->s;
+  const int W = s->cam.width, H = s->cam.height;
+  const size_t n = (size_t)4 * W * H;
+  pvImage *first = pvImageNew(W, H), *im = pvImageNew(W, H);
+  int rc = PV_OK;
+  if (!first || !im) { rc = PV_ERESOURCE; goto out; }
+  for (int q = 0; q < 3 && !rc; q++) {
+    if (!pvSimdPathSupported(paths[q])) continue;
+    pvScene e = s->sc;
+    e.engine = PV_ENGINE_SIMD;
+    e.simdPath = paths[q];
+    e.simd = NULL;
+    for (int pass = r->enginePaths ? 1 : 0; pass < 2 && !rc; pass++) {
+      pvStats es;
+      pvImage *out = r->enginePaths || pass ? im : first;
+      if ((rc = pvRender(&e, pass ? fc->threads : 1, out, &es))) break;
+      if (out == first) {
+        if (es.lost_rays > st->lost_rays) r->engineLost += es.lost_rays - st->lost_rays;
+        for (size_t p = 0; p < n; p += 4) {
+          int apart = 0;
+          for (int c = 0; c < 4; c++) {
+            const float v = first->rgba[p + c];
+            if (!(v >= 0 && v <= 1)) r->engineBad++;
+            const double d = fabs((double)v - ref->rgba[p + c]);
+            if (!(d <= PVH_FUZZ_ENGINE_TOL)) apart = 1;
+            if (d > r->engineMax || d != d) r->engineMax = d;
+          }
+          r->engineApart += apart;
+        }
+      } else {
+        for (size_t p = 0; p < n; p += 4)
+          if (memcmp(first->rgba + p, out->rgba + p, 4 * sizeof(float)) != 0) r->enginesDiffer++;
+      }
+    }
+    r->enginePaths++;
+  }
+out:
+  pvImageNix(first);
+  pvImageNix(im);
+  return rc;
+}
+
 int pvhFuzzCaseCheck(pvhFuzzCase *fc, int againstReference, pvhFuzzResult *r) {
   pvhScene *s = &fc->s;
   const pvScene *sc = &s->sc;
@@ -454,6 +501,7 @@ int pvhFuzzCaseCheck(pvhFuzzCase *fc, int againstReference, pvhFuzzResult *r) {
     if (bad && r->badPixels++ == 0) r->firstBad = p;
     if (memcmp(x, im2->rgba + 4 * p, 4 * sizeof(float)) != 0) r->threadsDiffer++;
   }
+  if ((rc = checkEngines(fc, im1, &st1, r))) goto out;
   if (againstReference && fc->sound) {
     /* every centre ray walked with the scene's intersect and sampling,
        traced by Embree, compared crossing by crossing (validate.c) */
@@ -510,5 +558,9 @@ const char *pvhFuzzCaseViolation(const pvhFuzzCase *fc, const pvhFuzzResult *r, 
   if (exits && fc->sound && (r->stuckRef >= 0 ? r->stuckRef : r->stuck) > 0)
     return "a walk reached the step bound on a sound grid";
   if (exits && r->lostRef > 0) return "a ray lost that the Embree reference keeps inside the grid";
+  if (r->engineBad) return "the SIMD engine's pixel not finite or outside [0, 1]";
+  if (r->enginesDiffer) return "the SIMD engine's image differs between instruction sets or thread counts";
+  if (fc->sound && r->engineApart > 0) return "the SIMD engine's image apart from the scalar walk's on a sound grid";
+  if (exits && fc->sound && r->engineLost > 0) return "the SIMD engine loses a ray the scalar walk keeps";
   return NULL;
 }

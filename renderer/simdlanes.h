@@ -358,7 +358,7 @@ SL_FN void SLF(step)(const simdCtx *C, SLF(lanes) *L, vl active, vl *why, const 
   const vd dx = L->dx, dy = L->dy, dz = L->dz;
   /* nd with the sign of the lane's handedness h: so[f] nd > 0 is hn > 0
      for faces 1 2 5 (so = h) and hn < 0 for 0 3 4 (so = -h) */
-  const vl hsign = (L->hs < 0) & (vl)((vd){0} - 0.0);
+  const vl hsign = (L->hs < 0) & ((vl){0} + (-0x7fffffffffffffffLL - 1)); /* the sign bit */
   SLF(compose)(C, L); /* the previous step's crossing */
   vl stuck = active & (L->steps + 1 > C->stepBound);
   L->steps += active & 1;

@@ -223,6 +223,52 @@ static void test_nonfinite_points_lost(void **st) {
   pvGridNix(g);
 }
 
+/* A left-handed grid (a Cartesian grid mirrored in x, then sheared): the
+   outward sign of every face plane flips with the handedness the item
+   buffer gives each entry.  The engine once kept the right-handed signs
+   there (its sign-bit mask was +0.0), losing or misplacing exits on every
+   mirrored grid; the walk fuzzer found it. */
+static void test_mirrored_grid(void **st) {
+  (void)st;
+  const int n = 7, W = small() ? 40 : 80, H = small() ? 32 : 64;
+  const double o[3] = {0, 0, 0}, h[3] = {1, 1, 1};
+  pvGrid *g = pvSynthCartesian(n, n, n, o, h, NULL);
+  assert_non_null(g);
+  for (size_t p = 0; p < pvGridPoints(g); p++) {
+    float *P = g->xyz + 3 * p;
+    P[0] = -P[0] + 0.15f * P[1] * P[2] / n;
+  }
+  pvGridBounds(g);
+  pvField *f = pvFieldNew(n, n, n);
+  assert_non_null(f);
+  for (size_t p = 0; p < pvGridPoints(g); p++) f->v[p] = 0.3f * g->xyz[3 * p + 1] + 0.2f * g->xyz[3 * p + 2] - 0.1f * g->xyz[3 * p];
+  pvFieldRange(f);
+  pvFacePlanes *fp;
+  pvItemBuffer *ib;
+  pvCamera cam;
+  pvTransfer tf;
+  pvScene sc;
+  pvView v = {{6, -8, 12}, {-3, 3, 3}, {0, 0, 1}, 45, W, H};
+  memset(&tf, 0, sizeof tf);
+  assert_int_equal(pvFacePlanesNew(g, &fp), PV_OK);
+  assert_int_equal(pvCameraSet(&cam, &v), PV_OK);
+  assert_int_equal(pvItemBufferNew(g, fp, &cam, &ib), PV_OK);
+  long left = 0;
+  for (size_t q = 0; q < ib->nfrag; q++) left += ib->frag[q].hand < 0;
+  assert_true(left > 0); /* the entries are left-handed */
+  pvTransferDefault(&tf, f->vmin, f->vmax);
+  pvSceneDefaults(&sc);
+  sc.grid = g; sc.field = f; sc.planes = fp; sc.ib = ib; sc.cam = &cam; sc.tf = &tf;
+  sc.unit = 2;
+  sc.stepBound = 4096;
+  compareScene(&sc, "mirrored, sheared grid");
+  threadsBitwise(&sc);
+  pvItemBufferNix(ib);
+  pvFacePlanesNix(fp);
+  pvFieldNix(f);
+  pvGridNix(g);
+}
+
 static void test_twisted_reentry(void **st) {
   (void)st;
   pvhConfig c;
@@ -297,7 +343,8 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_table1_view),
       cmocka_unit_test(test_synthetic_fin_weightings),
-      cmocka_unit_test(test_twisted_reentry),
+      cmocka_unit_test(test_mirrored_grid),
+    cmocka_unit_test(test_twisted_reentry),
       cmocka_unit_test(test_nonfinite_points_lost),
       cmocka_unit_test(test_stuck_rays),
       cmocka_unit_test(test_config_and_flags),

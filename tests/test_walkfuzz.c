@@ -55,17 +55,20 @@ static long casesWanted(void) {
    whose Embree path is consistent: the ones the property counts). */
 typedef struct {
   long cases, sound, covered, lost, lostRef, lostCases, stuck, stuckSound, stuckRef, graze;
+  long simdApart, simdLost; /* the SIMD engine against the scalar walk */
 } tally;
 
 static void printTally(const tally *t, int nI, int nS) {
-  print_message("%-13s %-13s %6s %6s %8s %6s %8s %10s %6s %11s %9s %6s\n", "intersect", "sampling", "cases", "sound",
-                "covered", "lost", "lost-ref", "lost-cases", "stuck", "stuck-sound", "stuck-ref", "graze");
+  print_message("%-13s %-13s %6s %6s %8s %6s %8s %10s %6s %11s %9s %6s %10s %9s\n", "intersect", "sampling", "cases",
+                "sound", "covered", "lost", "lost-ref", "lost-cases", "stuck", "stuck-sound", "stuck-ref", "graze",
+                "simd-apart", "simd-lost");
   for (int i = 0; i < nI; i++)
     for (int s = 0; s < nS; s++) {
       const tally *m = &t[i * nS + s];
-      print_message("%-13s %-13s %6ld %6ld %8ld %6ld %8ld %10ld %6ld %11ld %9ld %6ld\n",
+      print_message("%-13s %-13s %6ld %6ld %8ld %6ld %8ld %10ld %6ld %11ld %9ld %6ld %10ld %9ld\n",
                     pvIntersectName((pvIntersect)i), pvSamplingName((pvSampling)s), m->cases, m->sound, m->covered,
-                    m->lost, m->lostRef, m->lostCases, m->stuck, m->stuckSound, m->stuckRef, m->graze);
+                    m->lost, m->lostRef, m->lostCases, m->stuck, m->stuckSound, m->stuckRef, m->graze, m->simdApart,
+                    m->simdLost);
     }
 }
 
@@ -89,7 +92,7 @@ static void runMode(const uint8_t *d, size_t n, const char *name, int exits, tal
   rc = pvhFuzzCaseCheck(&fc, 1, &r);
   const char *v = rc ? "the check failed" : pvhFuzzCaseViolation(&fc, &r, exits || fc.intersect == pvIntersectParse("watertight"));
   const char *save = getenv("PV_FUZZ_SAVE");
-  if (save && (v || r.lostRef > 0 || (fc.sound && r.stuck))) {
+  if (save && (v || r.lostRef > 0 || (fc.sound && r.stuck) || r.engineApart)) {
     char path[PV_PATH_MAX];
     snprintf(path, sizeof path, "%s/%s.bin", save, name);
     for (char *c = path + strlen(save) + 1; *c; c++)
@@ -97,12 +100,17 @@ static void runMode(const uint8_t *d, size_t n, const char *name, int exits, tal
     FILE *fp = fopen(path, "wb");
     if (fp) { fwrite(d, 1, n, fp); fclose(fp); }
   }
+  if (getenv("PV_FUZZ_VERBOSE") && r.engineApart)
+    fprintf(stderr, "%s: SIMD apart %ld pixels, max %g, lost %ld, sound %d, %s %s: %s\n", name, r.engineApart,
+            r.engineMax, r.engineLost, fc.sound, pvIntersectName((pvIntersect)fc.intersect),
+            pvSamplingName((pvSampling)fc.sampling), fc.what);
   if (v) {
     print_message("%s: %s (%s %s, rays %d, threads %d, %dx%d pixels, %s; bad %ld first %ld, thread diffs %ld, "
-                  "stuck %ld, lost vs Embree %ld first %ld; rc %d %s)\n", name, v,
+                  "stuck %ld, lost vs Embree %ld first %ld; SIMD bad %ld, differing %ld, lost %ld; rc %d %s)\n", name, v,
                   pvIntersectName((pvIntersect)fc.intersect), pvSamplingName((pvSampling)fc.sampling), fc.rays,
                   fc.threads, fc.s.cam.width, fc.s.cam.height, fc.what, r.badPixels, r.firstBad, r.threadsDiffer,
-                  r.stuck, r.lostRef, r.firstLost, rc, rc ? pvErrMsg() : "");
+                  r.stuck, r.lostRef, r.firstLost, r.engineBad, r.enginesDiffer, r.engineLost, rc,
+                  rc ? pvErrMsg() : "");
   }
   if (t) {
     tally *m = &t[fc.intersect * nS + fc.sampling];
@@ -115,6 +123,8 @@ static void runMode(const uint8_t *d, size_t n, const char *name, int exits, tal
     if (r.stuckRef > 0) m->stuckRef += r.stuckRef;
     if (r.lostRef > 0) { m->lostRef += r.lostRef; m->lostCases++; }
     m->graze += r.grazeTies;
+    m->simdApart += r.engineApart;
+    m->simdLost += r.engineLost;
   }
   pvhFuzzCaseNix(&fc);
   if (!getenv("PV_FUZZ_SAVE")) assert_null(v);

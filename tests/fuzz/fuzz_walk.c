@@ -8,7 +8,10 @@
 ** grid, or (in the watertight intersect mode, when the build has it) a
 ** walk at the step bound on a sound grid or a ray lost that Embree keeps
 ** inside the grid; in the other modes those two are only counted, printed
-** at exit, and the inputs kept.
+** at exit, and the inputs kept.  Every case is also rendered by the SIMD
+** engine on each instruction set the machine has: its pixels finite and in
+** [0, 1], the same bits for every set and thread count, and on a sound grid
+** within PVH_FUZZ_ENGINE_TOL of the scalar walk's.
 **
 **   PV_FUZZ_MODE=default|paper|bytes (the config default's intersect and
 **   sampling, the paper's plane and face, or the input's choice; default
@@ -24,13 +27,15 @@
 #include "cli.h"
 
 static int modeI = -1, modeS = -1, watertight = -1;
-static long inputs, built, sound, lostInputs, lostRays, stuckInputs, kept;
+static long inputs, built, sound, lostInputs, lostRays, stuckInputs, kept, apartInputs, apartPixels;
 static const char *lostDir;
 static int keepExits;
 
 static void summary(void) {
   fprintf(stderr, "fuzz_walk: %ld inputs, %ld built, %ld sound grids, %ld with rays lost against Embree (%ld rays), "
-          "%ld with a walk at the step bound on a sound grid\n", inputs, built, sound, lostInputs, lostRays, stuckInputs);
+          "%ld with a walk at the step bound on a sound grid, %ld where the SIMD engine and the scalar walk differ by more "
+          "than %g (%ld pixels)\n", inputs, built, sound, lostInputs, lostRays, stuckInputs, apartInputs,
+          PVH_FUZZ_ENGINE_TOL, apartPixels);
 }
 
 int LLVMFuzzerInitialize(int *argc, char ***argv) {
@@ -67,12 +72,14 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   if (rc == PV_OK) {
     const char *v = pvhFuzzCaseViolation(&fc, &r, fc.intersect == watertight && !keepExits);
     if (v) {
-      fprintf(stderr, "fuzz_walk: %s (%s %s, rays %d, %s; bad pixels %ld, thread diffs %ld, stuck %ld, lost vs Embree %ld)\n",
-              v, pvIntersectName((pvIntersect)fc.intersect), pvSamplingName((pvSampling)fc.sampling), fc.rays, fc.what,
-              r.badPixels, r.threadsDiffer, r.stuck, r.lostRef);
+      fprintf(stderr, "fuzz_walk: %s (%s %s, rays %d, %s; bad pixels %ld, thread diffs %ld, stuck %ld, lost vs Embree %ld; "
+              "SIMD bad %ld, differing %ld, lost %ld)\n", v, pvIntersectName((pvIntersect)fc.intersect),
+              pvSamplingName((pvSampling)fc.sampling), fc.rays, fc.what, r.badPixels, r.threadsDiffer, r.stuck,
+              r.lostRef, r.engineBad, r.enginesDiffer, r.engineLost);
       abort();
     }
     if (r.lostRef > 0) { lostInputs++; lostRays += r.lostRef; }
+    if (r.engineApart > 0) { apartInputs++; apartPixels += r.engineApart; }
     const int stuck = fc.sound && r.stuckRef > 0;
     if (stuck) stuckInputs++;
     if (r.lostRef > 0 || stuck) {
