@@ -173,6 +173,41 @@ static void test_synthetic_fin_weightings(void **st) {
   }
 }
 
+/* A hand-made scene: grid g (its bounds set here) and field f, their face
+   planes, an item buffer from view v, the default transfer functions. */
+typedef struct {
+  pvGrid *g;
+  pvField *f;
+  pvFacePlanes *fp;
+  pvItemBuffer *ib;
+  pvCamera cam;
+  pvTransfer tf;
+  pvScene sc;
+} handScene;
+
+static void handSceneMake(handScene *h, pvGrid *g, pvField *f, const pvView *v) {
+  memset(h, 0, sizeof *h);
+  h->g = g;
+  h->f = f;
+  pvGridBounds(g);
+  pvFieldRange(f);
+  assert_int_equal(pvFacePlanesNew(g, &h->fp), PV_OK);
+  assert_int_equal(pvCameraSet(&h->cam, v), PV_OK);
+  assert_int_equal(pvItemBufferNew(g, h->fp, &h->cam, &h->ib), PV_OK);
+  pvTransferDefault(&h->tf, f->vmin, f->vmax);
+  pvSceneDefaults(&h->sc);
+  h->sc.grid = g; h->sc.field = f; h->sc.planes = h->fp; h->sc.ib = h->ib; h->sc.cam = &h->cam; h->sc.tf = &h->tf;
+  h->sc.unit = 2;
+  h->sc.stepBound = 4096;
+}
+
+static void handSceneNix(handScene *h) {
+  pvItemBufferNix(h->ib);
+  pvFacePlanesNix(h->fp);
+  pvFieldNix(h->f);
+  pvGridNix(h->g);
+}
+
 /* A Cartesian grid with four inner points not finite: the faces that
    touch them get no plane (faceplane.c), so a ray in a cell whose other
    faces all face away finds no exit (lost rays, resumed at the next
@@ -180,47 +215,30 @@ static void test_synthetic_fin_weightings(void **st) {
 static void test_nonfinite_points_lost(void **st) {
   (void)st;
   const int n = 8, W = small() ? 40 : 80, H = small() ? 32 : 64;
-  const double o[3] = {0, 0, 0}, h[3] = {1, 1, 1};
-  pvGrid *g = pvSynthCartesian(n, n, n, o, h, NULL);
+  const double o[3] = {0, 0, 0}, hs[3] = {1, 1, 1};
+  pvGrid *g = pvSynthCartesian(n, n, n, o, hs, NULL);
   assert_non_null(g);
   for (int k = 2; k < 6; k += 3)
     for (int j = 2; j < 6; j += 3) {
       float *P = g->xyz + 3 * PV_PIDX(g, 4, j, k);
       P[0] = P[1] = P[2] = NAN;
     }
-  pvGridBounds(g);
   pvField *f = pvFieldNew(n, n, n);
   assert_non_null(f);
   for (size_t p = 0; p < pvGridPoints(g); p++) f->v[p] = g->xyz[3 * p] + 0.5f * g->xyz[3 * p + 2];
-  pvFieldRange(f);
-  pvFacePlanes *fp;
-  pvItemBuffer *ib;
-  pvCamera cam;
-  pvTransfer tf;
-  pvScene sc;
-  pvView v = {{-9, -6, 14}, {3.5, 3.5, 3.5}, {0, 0, 1}, 40, W, H};
-  memset(&tf, 0, sizeof tf);
-  assert_int_equal(pvFacePlanesNew(g, &fp), PV_OK);
-  assert_int_equal(pvCameraSet(&cam, &v), PV_OK);
-  assert_int_equal(pvItemBufferNew(g, fp, &cam, &ib), PV_OK);
-  pvTransferDefault(&tf, f->vmin, f->vmax);
-  pvSceneDefaults(&sc);
-  sc.grid = g; sc.field = f; sc.planes = fp; sc.ib = ib; sc.cam = &cam; sc.tf = &tf;
-  sc.unit = 2;
-  sc.stepBound = 4096;
-  compareScene(&sc, "non-finite points");
+  const pvView v = {{-9, -6, 14}, {3.5, 3.5, 3.5}, {0, 0, 1}, 40, W, H};
+  handScene h;
+  handSceneMake(&h, g, f, &v);
+  compareScene(&h.sc, "non-finite points");
   pvStats sa;
   pvImage *im = pvImageNew(W, H);
-  sc.engine = PV_ENGINE_SIMD;
-  assert_int_equal(pvRender(&sc, 1, im, &sa), PV_OK);
+  h.sc.engine = PV_ENGINE_SIMD;
+  assert_int_equal(pvRender(&h.sc, 1, im, &sa), PV_OK);
   print_message("non-finite points: %ld lost rays\n", sa.lost_rays);
   assert_true(sa.lost_rays > 0); /* the scene exercises the lost path */
   pvImageNix(im);
-  threadsBitwise(&sc);
-  pvItemBufferNix(ib);
-  pvFacePlanesNix(fp);
-  pvFieldNix(f);
-  pvGridNix(g);
+  threadsBitwise(&h.sc);
+  handSceneNix(&h);
 }
 
 /* A left-handed grid (a Cartesian grid mirrored in x, then sheared): the
@@ -231,42 +249,26 @@ static void test_nonfinite_points_lost(void **st) {
 static void test_mirrored_grid(void **st) {
   (void)st;
   const int n = 7, W = small() ? 40 : 80, H = small() ? 32 : 64;
-  const double o[3] = {0, 0, 0}, h[3] = {1, 1, 1};
-  pvGrid *g = pvSynthCartesian(n, n, n, o, h, NULL);
+  const double o[3] = {0, 0, 0}, hs[3] = {1, 1, 1};
+  pvGrid *g = pvSynthCartesian(n, n, n, o, hs, NULL);
   assert_non_null(g);
   for (size_t p = 0; p < pvGridPoints(g); p++) {
     float *P = g->xyz + 3 * p;
     P[0] = -P[0] + 0.15f * P[1] * P[2] / n;
   }
-  pvGridBounds(g);
   pvField *f = pvFieldNew(n, n, n);
   assert_non_null(f);
-  for (size_t p = 0; p < pvGridPoints(g); p++) f->v[p] = 0.3f * g->xyz[3 * p + 1] + 0.2f * g->xyz[3 * p + 2] - 0.1f * g->xyz[3 * p];
-  pvFieldRange(f);
-  pvFacePlanes *fp;
-  pvItemBuffer *ib;
-  pvCamera cam;
-  pvTransfer tf;
-  pvScene sc;
-  pvView v = {{6, -8, 12}, {-3, 3, 3}, {0, 0, 1}, 45, W, H};
-  memset(&tf, 0, sizeof tf);
-  assert_int_equal(pvFacePlanesNew(g, &fp), PV_OK);
-  assert_int_equal(pvCameraSet(&cam, &v), PV_OK);
-  assert_int_equal(pvItemBufferNew(g, fp, &cam, &ib), PV_OK);
+  for (size_t p = 0; p < pvGridPoints(g); p++)
+    f->v[p] = 0.3f * g->xyz[3 * p + 1] + 0.2f * g->xyz[3 * p + 2] - 0.1f * g->xyz[3 * p];
+  const pvView v = {{6, -8, 12}, {-3, 3, 3}, {0, 0, 1}, 45, W, H};
+  handScene h;
+  handSceneMake(&h, g, f, &v);
   long left = 0;
-  for (size_t q = 0; q < ib->nfrag; q++) left += ib->frag[q].hand < 0;
+  for (size_t q = 0; q < h.ib->nfrag; q++) left += h.ib->frag[q].hand < 0;
   assert_true(left > 0); /* the entries are left-handed */
-  pvTransferDefault(&tf, f->vmin, f->vmax);
-  pvSceneDefaults(&sc);
-  sc.grid = g; sc.field = f; sc.planes = fp; sc.ib = ib; sc.cam = &cam; sc.tf = &tf;
-  sc.unit = 2;
-  sc.stepBound = 4096;
-  compareScene(&sc, "mirrored, sheared grid");
-  threadsBitwise(&sc);
-  pvItemBufferNix(ib);
-  pvFacePlanesNix(fp);
-  pvFieldNix(f);
-  pvGridNix(g);
+  compareScene(&h.sc, "mirrored, sheared grid");
+  threadsBitwise(&h.sc);
+  handSceneNix(&h);
 }
 
 static void test_twisted_reentry(void **st) {
