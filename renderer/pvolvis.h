@@ -977,6 +977,12 @@ typedef struct {
 /* Render scanline y into row (4 floats per pixel) and add to *st's
    counters (pixels, walls, tests, lost). */
 void pvRenderScanline(const pvScene *sc, int y, float *row, pvStats *st);
+/* A scanline walk (the render callback): the paper's walk (walk.c), a
+   mode's (walkmodes.c) or the SIMD engine's (simdwalk.c). */
+typedef void (*pvScanlineFn)(const pvScene *sc, int y, float *row, pvStats *st);
+/* The engine table: the scanline walk sc's mode and engine take, chosen
+   once (pvRender picks it per frame; pvRenderScanline per call). */
+pvScanlineFn pvScanlineWalk(const pvScene *sc);
 /* Render the whole image with `threads` threads (m_fork over scanlines,
    m_next deals them).  Fills *st, timings included. */
 int pvRender(const pvScene *sc, int threads, pvImage *im, pvStats *st);

@@ -3,8 +3,10 @@
 **
 ** As in the paper, the loop over scanlines is isolated into one function
 ** run by m_fork on every thread.  The shared, read-only state travels
-** explicitly as six structures: grid geometry, solution values, face
-** planes, item buffer, view-and-shading, and the output.  Every pointer and
+** explicitly (the paper's six structures: grid, solution, face planes,
+** item buffer and view-and-shading, all held by the one pvScene, and the
+** output), and the scanline walk is chosen once for the frame from the
+** engine table (pvScanlineWalk).  Every pointer and
 ** the scanline index are local to the thread; each thread takes the next
 ** scanline with m_next and keeps its counters in its own slot of the
 ** output, so the inner loop takes no lock.  The image is complete (and
@@ -38,52 +40,73 @@ static double threadCPU(void) {
   return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
-void pvRenderScanline(const pvScene *sc, int y, float *row, pvStats *st) {
-  const int W = sc->cam->width;
-  const int faithful = pvSceneFaithful(sc); /* the paper's walk, or a mode (walkmodes.c) */
-  if (faithful && sc->engine == PV_ENGINE_SIMD && !sc->mb) { /* multi-block scenes: the scalar walk */
-    pvSimdWalkScanline(sc, sc->simd, y, row, st, NULL); /* the same walk, 8 rays at once */
-    return;
-  }
-  for (int x = 0; x < W; x++) {
-    pvRay ray;
-    if (faithful) pvWalkPixel(sc, x, y, &ray, NULL, 0, NULL);
-    else pvWalkModesPixel(sc, x, y, &ray);
-    row[4 * x + 0] = (float)ray.rgb[0];
-    row[4 * x + 1] = (float)ray.rgb[1];
-    row[4 * x + 2] = (float)ray.rgb[2];
-    row[4 * x + 3] = (float)ray.alpha;
-    st->pixels_total++;
-    if (ray.covered) {
-      st->pixels_covered++;
-      st->walls += ray.walls;
-      st->plane_tests += ray.tests;
-      st->lost_rays += ray.lost;
-      st->stuck_rays += ray.stuck;
-    }
+/* One pixel's walk result into row and st. */
+static inline void pixelOut(const pvRay *ray, float *px, pvStats *st) {
+  px[0] = (float)ray->rgb[0];
+  px[1] = (float)ray->rgb[1];
+  px[2] = (float)ray->rgb[2];
+  px[3] = (float)ray->alpha;
+  st->pixels_total++;
+  if (ray->covered) {
+    st->pixels_covered++;
+    st->walls += ray->walls;
+    st->plane_tests += ray->tests;
+    st->lost_rays += ray->lost;
+    st->stuck_rays += ray->stuck;
   }
 }
 
-/* The sixth structure: where the threads put their results. */
+/* The engines' scanlines (pvScanlineFn). */
+static void scanlinePaper(const pvScene *sc, int y, float *row, pvStats *st) { /* walk.c */
+  for (int x = 0; x < sc->cam->width; x++) {
+    pvRay ray;
+    pvWalkPixel(sc, x, y, &ray, NULL, 0, NULL);
+    pixelOut(&ray, row + 4 * x, st);
+  }
+}
+
+static void scanlineModes(const pvScene *sc, int y, float *row, pvStats *st) { /* walkmodes.c */
+  for (int x = 0; x < sc->cam->width; x++) {
+    pvRay ray;
+    pvWalkModesPixel(sc, x, y, &ray);
+    pixelOut(&ray, row + 4 * x, st);
+  }
+}
+
+static void scanlineSimd(const pvScene *sc, int y, float *row, pvStats *st) { /* simdwalk.c */
+  pvSimdWalkScanline(sc, sc->simd, y, row, st, NULL);
+}
+
+pvScanlineFn pvScanlineWalk(const pvScene *sc) {
+  const int faithful = pvSceneFaithful(sc); /* the paper's walk, or a mode (walkmodes.c) */
+  if (faithful && sc->engine == PV_ENGINE_SIMD && !sc->mb) return scanlineSimd; /* multi-block: the scalar walk */
+  return faithful ? scanlinePaper : scanlineModes;
+}
+
+void pvRenderScanline(const pvScene *sc, int y, float *row, pvStats *st) { pvScanlineWalk(sc)(sc, y, row, st); }
+
+/* Where the threads put their results, and the scanline walk chosen for
+   the frame. */
 typedef struct {
+  pvScanlineFn walk;
   pvImage *im;
   pvStats *slot;   /* one per thread, indexed by m_get_myid() */
   double *cpu;     /* thread cpu seconds, one per thread */
 } renderOut;
 
-/* The function given to m_fork: the scanline loop of one thread. */
-static void scanlineLoop(const pvGrid *grid, const pvField *field, const pvFacePlanes *planes,
-                         const pvItemBuffer *ib, const pvScene *shading, renderOut *out) {
+/* The function given to m_fork: the scanline loop of one thread, over the
+   scene (the one source of what is rendered) and the output. */
+static void scanlineLoop(const pvScene *shared, renderOut *out) {
   int id = m_get_myid();
   double c0 = threadCPU();
-  pvScene sc = *shading;             /* thread-local pointers */
+  const pvScene sc = *shared;        /* thread-local pointers */
+  const pvScanlineFn walk = out->walk;
   pvStats st;
   unsigned y;
   memset(&st, 0, sizeof st);
-  sc.grid = grid; sc.field = field; sc.planes = planes; sc.ib = ib;
   while ((y = m_next()) < (unsigned)sc.cam->height) {
     if (sc.cancel && __atomic_load_n(sc.cancel, __ATOMIC_RELAXED)) continue;
-    pvRenderScanline(&sc, (int)y, out->im->rgba + (size_t)4 * sc.cam->width * y, &st);
+    walk(&sc, (int)y, out->im->rgba + (size_t)4 * sc.cam->width * y, &st);
   }
   out->slot[id] = st;
   out->cpu[id] = threadCPU() - c0;
@@ -117,7 +140,8 @@ int pvRender(const pvScene *sc, int threads, pvImage *im, pvStats *st) {
     local.simd = frame;
     sc = &local;
   }
-  if (m_fork(scanlineLoop, sc->grid, sc->field, sc->planes, sc->ib, sc, &out) != 0) {
+  out.walk = pvScanlineWalk(sc); /* the engine, chosen once for the frame */
+  if (m_fork(scanlineLoop, sc, &out) != 0) {
     free(out.slot); free(out.cpu); pvSimdFrameNix(frame);
     return PV_ERESOURCE;
   }
