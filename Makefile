@@ -210,17 +210,27 @@ FUZZ_BUILD   ?= build-fuzz
 FUZZ_SECONDS ?= 600
 FUZZ_TARGETS ?= plot3d config walk-default walk-paper
 FUZZ_SAN      = -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
+# the library's objects instrumented for the fuzzer, compiled once (make -j)
+# and linked into every target
+FUZZ_CFLAGS   = -g -O1 -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined \
+                -fno-omit-frame-pointer -std=gnu11 -pthread $(INCS) -Itests/fuzz -MMD -MP
 FUZZ_SRC      = $(LIB_SRC) scene/config.c
+FUZZ_WALK_SRC = $(LIB_SRC) $(REF_SRC) $(SCN_SRC) experiments/fuzzcase.c
+FUZZ_OBJ      = $(FUZZ_SRC:%.c=$(FUZZ_BUILD)/obj/%.o)
+FUZZ_WALK_OBJ = $(FUZZ_WALK_SRC:%.c=$(FUZZ_BUILD)/obj/%.o)
 
-$(FUZZ_BUILD)/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_SRC) $(wildcard renderer/*.h scene/*.h tests/fuzz/*.h) | depcheck
+$(FUZZ_BUILD)/obj/%.o: %.c | depcheck
 	@mkdir -p $(dir $@)
-	$(FUZZ_CC) -g -O1 $(FUZZ_SAN) -std=gnu11 -pthread $(INCS) -Itests/fuzz -o $@ $< $(FUZZ_SRC) -lcgns -lexpat -lz -lpng -linih -lm
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -c $< -o $@
+$(FUZZ_BUILD)/obj/renderer/simdwalk.o: FUZZ_CFLAGS += -ffp-contract=off -fno-math-errno -Wno-psabi
 
-FUZZ_WALK_SRC = $(LIB_SRC) $(REF_SRC) scene/config.c scene/setup.c scene/modes.c scene/embreepath.c experiments/fuzzcase.c
+$(FUZZ_BUILD)/fuzz_walk: $(FUZZ_BUILD)/obj/tests/fuzz/fuzz_walk.o $(FUZZ_WALK_OBJ)
+	$(FUZZ_CC) $(FUZZ_SAN) -pthread -o $@ $^ -lembree3 -lcgns -lexpat -lz -lpng -linih -lm
 
-$(FUZZ_BUILD)/fuzz_walk: tests/fuzz/fuzz_walk.c $(FUZZ_WALK_SRC) $(wildcard renderer/*.h scene/*.h experiments/*.h reference/*.h) | depcheck
-	@mkdir -p $(dir $@)
-	$(FUZZ_CC) -g -O1 $(FUZZ_SAN) -std=gnu11 -pthread $(INCS) -o $@ $< $(FUZZ_WALK_SRC) -lembree3 -lcgns -lexpat -lz -lpng -linih -lm
+$(FUZZ_BUILD)/fuzz_%: $(FUZZ_BUILD)/obj/tests/fuzz/fuzz_%.o $(FUZZ_OBJ)
+	$(FUZZ_CC) $(FUZZ_SAN) -pthread -o $@ $^ -lcgns -lexpat -lz -lpng -linih -lm
+
+-include $(wildcard $(FUZZ_BUILD)/obj/*/*.d $(FUZZ_BUILD)/obj/*/*/*.d)
 
 fuzz-build: $(FUZZ_BUILD)/fuzz_plot3d $(FUZZ_BUILD)/fuzz_config $(FUZZ_BUILD)/fuzz_vts $(FUZZ_BUILD)/fuzz_cgns $(FUZZ_BUILD)/fuzz_walk
 
