@@ -103,6 +103,7 @@ typedef struct {
   double cz[8];       /* ... their z, */
   int8_t sd[8][8];    /* ... the sides of the ray from its edges (memo) */
   int wtShift;        /* the face stepped across into this cell, or -1 */
+  int wtReturned;     /* 1: this cell was entered by a return (wtExit) */
   int cvalid;         /* the corners of cxy known (a bit each) */
   /* the last crossing's face, for its slack (pvWtSlack) when the next
      cell needs it (inSlack < 0: not yet computed) */
@@ -518,10 +519,20 @@ PV_INLINE int wtExit(walker *w, const wcell *c, const double so[6], int fe, doub
 found:;
   int bf = k.bf;
   double best = k.best;
+  /* the last resorts: a face behind by more than the slack, the entry
+     face's other triangle at the entry, an edge-on face (the entry face's
+     last).  Going back through the entry face at no advance in t is a
+     return; a second return in a row would only go back to the cell the
+     first one left, at the same t and with the same choices (a grazing ray
+     on a boundary edge near 1e6 did so to the step bound), so a cell entered
+     by a return does not return: it takes another edge-on face, or none
+     (the ray is lost there and resumes at its next entry) */
+  const int noReturn = w->wtReturned;
   if (bf < 0 && k.bb >= 0) { bf = k.bb; best = tPrev; }
-  if (bf < 0 && k.ef > -HUGE_VAL) { bf = fe; best = k.ef > tPrev ? k.ef : tPrev; }
-  if (k.ill < 0) k.ill = k.illE;
+  if (bf < 0 && k.ef > -HUGE_VAL && !(noReturn && !(k.ef > tPrev))) { bf = fe; best = k.ef > tPrev ? k.ef : tPrev; }
+  if (k.ill < 0 && !noReturn) k.ill = k.illE;
   if (bf < 0 && k.ill >= 0) { bf = k.ill; best = tPrev; }
+  w->wtReturned = bf == fe && !(best > tPrev);
   /* the exit's slack, for the next cell, if it needs it */
   w->inPl = k.bf >= 0 ? k.bPl : NULL;
   if (w->inPl) {
@@ -576,6 +587,7 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
     w->inPl = NULL;
     w->inSlack = 0;
     w->wtShift = -1;
+    w->wtReturned = 0;
     w->cvalid = 0;
     /* the outward sign of each face (walk.c): the entry cell's handedness */
     const double hd = fr->hand < 0 ? -1.0 : 1.0;
@@ -690,6 +702,7 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
           if (samp == PV_SAMPLE_TRILINEAR) faceParam(fe, bu, bv, w->pe);
           cellAt(w, &c, ni, nj, nk);
           w->wtShift = -1;
+          w->wtReturned = 0;
           continue;
         }
         tDone = tPrev;
