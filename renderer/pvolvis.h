@@ -943,6 +943,9 @@ typedef struct {
   long lane_slots;      /* SIMD engine: lanes of every cell step taken */
   long lane_busy;       /* ... of them walking a ray (utilisation:
                            busy / slots) */
+  long lane_scalar;     /* ... of them whose exit the scalar walk's rule
+                           found (the watertight walk: a cell with a face
+                           of triangles, or an exit not confirmed) */
   /* the frame (frame.c): everything between a ready scene and an image in
      memory, and its phases; the harness adds the ones it does itself */
   double frame_s;       /* item buffer + walk and compositing (pvRender:
@@ -976,7 +979,8 @@ double pvClockCPU(void);
 
 /* ------------------------------------------------------------- simdwalk.c */
 
-/* The walk engines of the paper's mode (pvScene.engine). */
+/* The walk engines (pvScene.engine) of the paper's mode and of the
+   watertight walk with face or pre-integrated sampling (the default). */
 typedef enum { PV_ENGINE_SCALAR = 0, PV_ENGINE_SIMD = 1 } pvEngine;
 /* The SIMD engine's instruction sets: auto picks the best this processor
    runs; avx2 (4 double lanes in a 256-bit register), sse (the x86-64
@@ -1006,6 +1010,15 @@ pvSimdPath pvSimdFramePath(const pvSimdFrame *fr);
    pvRenderScanline's callers without a frame), on sc->simdPath. */
 void pvSimdWalkScanline(const pvScene *sc, const pvSimdFrame *fr, int y,
                         float *row, pvStats *st, pvRay *rays);
+/* 1 if the engine walks sc's mode: one grid, one ray per pixel, the
+   paper's walk (pvSceneFaithful) or the watertight walk with face or
+   pre-integrated sampling. */
+int pvSimdWalks(const pvScene *sc);
+/* pvSimdWalkScanline of a watertight scene with each pixel's crossings
+   recorded as pvWalkPixelRecord records them: pixel x's first (at most)
+   cap in rec[x cap ...], their number in nrec[x] (tests). */
+void pvSimdWalkScanlineRecord(const pvScene *sc, const pvSimdFrame *fr, int y, float *row, pvStats *st,
+                              pvRay *rays, pvCrossing *rec, long cap, long *nrec);
 /* ---------------------------------------------------------------- frame.c */
 
 /* Item buffers kept across frames: one slot holds the n x n strata (n = 1:

@@ -136,4 +136,33 @@ static inline __attribute__((always_inline)) void pvPreintPart(const double ca[3
   *D += dd;
 }
 
+/* The pre-integrated segment of length wt (opacity units) from the front
+   end fe to be, composited behind what the ray has (rgb, *T, its optical
+   depth *depth): in one part inline when no transfer point lies between
+   its ends and it is shallow (pvPreintSegmentEnds' numbers, bit for bit),
+   else by pvPreintSegmentEnds.  The one rule of the watertight walk
+   (walkmodes.c) and the SIMD engine (simdwalk.c). */
+static inline __attribute__((always_inline)) void pvPreintAdd(const pvPreint *pi, const pvPreintEnd *fe, const pvPreintEnd *be,
+                                                              double wt, double rgbAcc[3], double *T, double *depth) {
+  double rgb[3] = {0, 0, 0}, a, d;
+  if (!(wt > 0)) return;
+  const double dp = 0.5 * (fe->sig + be->sig) * wt;
+  if (fe->c == be->c && *depth < PV_PREINT_DEPTH_END && dp <= PV_PREINT_PIECE_DEPTH) {
+    if (!(dp > 0)) return;
+    const int dc = fe->rgb[0] != be->rgb[0] || fe->rgb[1] != be->rgb[1] || fe->rgb[2] != be->rgb[2];
+    double Tp = 1;
+    d = 0;
+    pvPreintPart(fe->rgb, be->rgb, fe->sig, be->sig, wt, dc, rgb, &Tp, &d);
+    a = 1 - Tp;
+  } else
+    pvPreintSegmentEnds(pi, fe, be, wt, PV_PREINT_DEPTH_END - *depth, rgb, &a, &d);
+  if (!(d > 0)) return;
+  const double Tw = *T;
+  rgbAcc[0] += Tw * rgb[0];
+  rgbAcc[1] += Tw * rgb[1];
+  rgbAcc[2] += Tw * rgb[2];
+  *T = Tw - Tw * a;
+  *depth += d;
+}
+
 #endif

@@ -41,8 +41,8 @@ static double threadCPU(void) {
 void pvRenderScanline(const pvScene *sc, int y, float *row, pvStats *st) {
   const int W = sc->cam->width;
   const int faithful = pvSceneFaithful(sc); /* the paper's walk, or a mode (walkmodes.c) */
-  if (faithful && sc->engine == PV_ENGINE_SIMD && !sc->mb) { /* multi-block scenes: the scalar walk */
-    pvSimdWalkScanline(sc, sc->simd, y, row, st, NULL); /* the same walk, 8 rays at once */
+  if (sc->engine == PV_ENGINE_SIMD && pvSimdWalks(sc)) { /* multi-block scenes: the scalar walk */
+    pvSimdWalkScanline(sc, sc->simd, y, row, st, NULL); /* the same walk, several rays at once */
     return;
   }
   for (int x = 0; x < W; x++) {
@@ -111,7 +111,7 @@ int pvRender(const pvScene *sc, int threads, pvImage *im, pvStats *st) {
   /* the SIMD engine's frame: the planes relative to this eye (timed with
      the walk: it is the frame's work) */
   t0 = pvClockWall();
-  if (sc->engine == PV_ENGINE_SIMD && !sc->mb && pvSceneFaithful(sc) && !sc->simd) {
+  if (sc->engine == PV_ENGINE_SIMD && pvSimdWalks(sc) && !sc->simd) {
     if ((rc = pvSimdFrameNew(sc, (pvSimdPath)sc->simdPath, &frame))) { free(out.slot); free(out.cpu); return rc; }
     local = *sc;
     local.simd = frame;
@@ -134,6 +134,7 @@ int pvRender(const pvScene *sc, int threads, pvImage *im, pvStats *st) {
     st->cpu_s += out.cpu[t];
     st->lane_slots += out.slot[t].lane_slots;
     st->lane_busy += out.slot[t].lane_busy;
+    st->lane_scalar += out.slot[t].lane_scalar;
   }
   free(out.slot); free(out.cpu);
   st->intersections = st->walls;
@@ -177,11 +178,12 @@ int pvStatsWriteJSON(const pvStats *st, const char *path, const char *extra) {
   pvOut o;
   char body[2048];
   int rc = pvOutOpen(&o, path);
-  char lanes[160] = "";
+  char lanes[224] = "";
   if (rc) return rc;
   if (st->lane_slots) /* the SIMD engine's */
-    snprintf(lanes, sizeof lanes, ",\n  \"lane_slots\": %ld,\n  \"lane_busy\": %ld,\n  \"lane_utilisation\": %.6f",
-             st->lane_slots, st->lane_busy, (double)st->lane_busy / st->lane_slots);
+    snprintf(lanes, sizeof lanes,
+             ",\n  \"lane_slots\": %ld,\n  \"lane_busy\": %ld,\n  \"lane_utilisation\": %.6f,\n  \"lane_scalar\": %ld",
+             st->lane_slots, st->lane_busy, (double)st->lane_busy / st->lane_slots, st->lane_scalar);
   fprintf(o.fp, "{\n  \"version\": \"%s\",\n  \"git_commit\": \"%s\",\n%s%s%s%s\n}\n", pvVersion(), pvVersionCommit(),
           pvStatsJSON(st, body, sizeof body), lanes, extra && *extra ? ",\n" : "", extra ? extra : "");
   return pvOutCommit(&o);

@@ -349,57 +349,11 @@ SL_FN void SLF(compose)(const simdCtx *C, SLF(lanes) *L) {
   L->pc = (vl){0};
 }
 
-/* One cell step of every lane: the exit plane, the exit point's value,
-   the compositing, the step into the neighbour.  Returns the lanes that
-   stopped (stuck, lost or left the grid) in *ev, with why in *why
-   (1 stuck, 2 lost, 3 left). */
-SL_FN void SLF(step)(const simdCtx *C, SLF(lanes) *L, vl active, vl *why, const int rel) {
-  const vd e0 = (vd){0} + C->e[0], e1 = (vd){0} + C->e[1], e2 = (vd){0} + C->e[2];
-  const vd dx = L->dx, dy = L->dy, dz = L->dz;
-  /* nd with the sign of the lane's handedness h: so[f] nd > 0 is hn > 0
-     for faces 1 2 5 (so = h) and hn < 0 for 0 3 4 (so = -h) */
-  const vl hsign = (L->hs < 0) & (vl)((vd){0} - 0.0);
-  SLF(compose)(C, L); /* the previous step's crossing */
-  vl stuck = active & (L->steps + 1 > C->stepBound);
-  L->steps += active & 1;
-  vl run = active & ~stuck;
-  vd best = (vd){0} + HUGE_VAL;
-  vl bf = (vl){0} - 1;
-  vd bn0 = (vd){0}, bn1 = (vd){0}, bn2 = (vd){0};
-  vl fidx[6];
-  fidx[0] = L->bi; fidx[1] = L->bi + 1;
-  fidx[2] = L->bj; fidx[3] = L->bj + C->dJ;
-  fidx[4] = L->bk; fidx[5] = L->bk + C->dK;
-#pragma GCC unroll 6
-  for (int f = 0; f < 6; f++) {
-    vd n0 = (vd){0}, n1 = (vd){0}, n2 = (vd){0}, dr = (vd){0};
-    if (rel) { /* the frame's planes, offsets relative to the eye */
-      SLF(rows4d)(C->fam[f >> 1], fidx[f], &n0, &n1, &n2, &dr);
-    } else { /* the face planes themselves (no frame): d - n.e here */
-      const pvPlane *fam = C->pfam[f >> 1];
-      for (int l = 0; l < SL_W; l++) {
-        const pvPlane *P = fam + fidx[f][l];
-        n0[l] = P->n[0]; n1[l] = P->n[1]; n2[l] = P->n[2]; dr[l] = P->d;
-      }
-      dr = dr - (n0 * e0 + n1 * e1 + n2 * e2);
-    }
-    const vd nd = n0 * dx + n1 * dy + n2 * dz;
-    const vd t = dr / nd;
-    const vd hn = (vd)((vl)nd ^ hsign);
-    const vl out = (f == 1 || f == 2 || f == 5) ? hn > 0 : hn < 0;
-    const vl ok = out & (L->fe != f) & (t < best);
-    best = SLF(sel)(ok, t, best);
-    bf = SLF(seli)(ok, (vl){0} + f, bf);
-    bn0 = SLF(sel)(ok, n0, bn0); bn1 = SLF(sel)(ok, n1, bn1); bn2 = SLF(sel)(ok, n2, bn2);
-  }
-  L->tests += run & 5;
-  const vl lost = run & (bf < 0);
-  run &= ~lost;
-  best = SLF(sel)(best < L->tP, L->tP, best);
-  const vd X0 = e0 + best * dx, X1 = e1 + best * dy, X2 = e2 + best * dz;
-  const vl m0 = bf == 0, m1 = bf == 1, m2 = bf == 2, m3 = bf == 3, m4 = bf == 4, m5 = bf == 5;
-
-  /* the bilinear value on face bf at X (walkinline.h's faceValue) */
+/* The bilinear value on face bf (its plane's float normal bn, its plane
+   indices fidx) of the cells whose first points are p0, at X
+   (walkinline.h's faceValue, its numbers); lanes not in run: any value. */
+SL_FN vd SLF(faceVal)(const simdCtx *C, vl p0, vl bf, const vl *fidx, vd bn0, vd bn1, vd bn2, vd X0, vd X1, vd X2,
+                      vl run) {
   vd P0x, P0y, P1x, P1y, P2x, P2y, P3x, P3y, a0, a1, a2, a3, hpx, hpy;
   {
     /* the dropped axis: the normal's dominant one */
@@ -417,11 +371,12 @@ SL_FN void SLF(step)(const simdCtx *C, SLF(lanes) *L, vl active, vl *why, const 
       const __m256i tab = _mm256_loadu_si256((const __m256i *)C->offs32[c]);
       SLF(u) F = {.l = bf}, O;
       SL_EACH { O.i[h] = _mm256_permutevar8x32_epi32(tab, F.i[h]); }
-      pidx[c] = L->p0 + (O.l & 0xffffffffLL);
+      pidx[c] = p0 + (O.l & 0xffffffffLL);
     }
 #else
+    const vl m1 = bf == 1, m2 = bf == 2, m3 = bf == 3, m4 = bf == 4, m5 = bf == 5;
     for (int c = 0; c < 4; c++)
-      pidx[c] = L->p0 + ((m1 & C->offs[1][c]) | (m2 & C->offs[2][c]) | (m3 & C->offs[3][c]) |
+      pidx[c] = p0 + ((m1 & C->offs[1][c]) | (m2 & C->offs[2][c]) | (m3 & C->offs[3][c]) |
                          (m4 & C->offs[4][c]) | (m5 & C->offs[5][c]) | (~(m1 | m2 | m3 | m4 | m5) & C->offs[0][c]));
 #endif
     if (C->xyzv) /* the frame's points: x y z value together */
@@ -476,8 +431,63 @@ SL_FN void SLF(step)(const simdCtx *C, SLF(lanes) *L, vl active, vl *why, const 
       const int f = (int)bf[l];
       const pvPlane *pl = C->sc->planes->fam[f >> 1] + fidx[f][l];
       const double X[3] = {X0[l], X1[l], X2[l]};
-      val[l] = faceValue(C->sc->grid, C->fv, (size_t)L->p0[l], f, pl->n, X);
+      val[l] = faceValue(C->sc->grid, C->fv, (size_t)p0[l], f, pl->n, X);
     }
+  return val;
+}
+
+/* One cell step of every lane: the exit plane, the exit point's value,
+   the compositing, the step into the neighbour.  Returns the lanes that
+   stopped (stuck, lost or left the grid) in *ev, with why in *why
+   (1 stuck, 2 lost, 3 left). */
+SL_FN void SLF(step)(const simdCtx *C, SLF(lanes) *L, vl active, vl *why, const int rel) {
+  const vd e0 = (vd){0} + C->e[0], e1 = (vd){0} + C->e[1], e2 = (vd){0} + C->e[2];
+  const vd dx = L->dx, dy = L->dy, dz = L->dz;
+  /* nd with the sign of the lane's handedness h: so[f] nd > 0 is hn > 0
+     for faces 1 2 5 (so = h) and hn < 0 for 0 3 4 (so = -h) */
+  const vl hsign = (L->hs < 0) & (vl)((vd){0} - 0.0);
+  SLF(compose)(C, L); /* the previous step's crossing */
+  vl stuck = active & (L->steps + 1 > C->stepBound);
+  L->steps += active & 1;
+  vl run = active & ~stuck;
+  vd best = (vd){0} + HUGE_VAL;
+  vl bf = (vl){0} - 1;
+  vd bn0 = (vd){0}, bn1 = (vd){0}, bn2 = (vd){0};
+  vl fidx[6];
+  fidx[0] = L->bi; fidx[1] = L->bi + 1;
+  fidx[2] = L->bj; fidx[3] = L->bj + C->dJ;
+  fidx[4] = L->bk; fidx[5] = L->bk + C->dK;
+#pragma GCC unroll 6
+  for (int f = 0; f < 6; f++) {
+    vd n0 = (vd){0}, n1 = (vd){0}, n2 = (vd){0}, dr = (vd){0};
+    if (rel) { /* the frame's planes, offsets relative to the eye */
+      SLF(rows4d)(C->fam[f >> 1], fidx[f], &n0, &n1, &n2, &dr);
+    } else { /* the face planes themselves (no frame): d - n.e here */
+      const pvPlane *fam = C->pfam[f >> 1];
+      for (int l = 0; l < SL_W; l++) {
+        const pvPlane *P = fam + fidx[f][l];
+        n0[l] = P->n[0]; n1[l] = P->n[1]; n2[l] = P->n[2]; dr[l] = P->d;
+      }
+      dr = dr - (n0 * e0 + n1 * e1 + n2 * e2);
+    }
+    const vd nd = n0 * dx + n1 * dy + n2 * dz;
+    const vd t = dr / nd;
+    const vd hn = (vd)((vl)nd ^ hsign);
+    const vl out = (f == 1 || f == 2 || f == 5) ? hn > 0 : hn < 0;
+    const vl ok = out & (L->fe != f) & (t < best);
+    best = SLF(sel)(ok, t, best);
+    bf = SLF(seli)(ok, (vl){0} + f, bf);
+    bn0 = SLF(sel)(ok, n0, bn0); bn1 = SLF(sel)(ok, n1, bn1); bn2 = SLF(sel)(ok, n2, bn2);
+  }
+  L->tests += run & 5;
+  const vl lost = run & (bf < 0);
+  run &= ~lost;
+  best = SLF(sel)(best < L->tP, L->tP, best);
+  const vd X0 = e0 + best * dx, X1 = e1 + best * dy, X2 = e2 + best * dz;
+  const vl m0 = bf == 0, m1 = bf == 1, m2 = bf == 2, m3 = bf == 3, m4 = bf == 4, m5 = bf == 5;
+
+  /* the bilinear value on face bf at X (walkinline.h's faceValue) */
+  const vd val = SLF(faceVal)(C, L->p0, bf, fidx, bn0, bn1, bn2, X0, X1, X2, run);
 
   /* compositing (walk.c's composite, with vexp) */
   L->walls += run & 1;
@@ -562,6 +572,9 @@ static SL_TARGET void SLF(scan)(const simdCtx *C) {
   C->st->lane_slots += slots;
   C->st->lane_busy += busy;
 }
+
+/* the watertight walk of the same lanes */
+#include "simdwtlanes.h"
 
 #ifdef SL_H
 #undef SL_H

@@ -17,6 +17,7 @@
 #include "pvolvis.h"
 #include "pvprivate.h"
 #include "walkinline.h"
+#include "watertight.h"
 
 struct pvSimdFrame {
   double *fam[3];   /* per face: n0, n1, n2 (the float normal), d - n.eye */
@@ -24,6 +25,7 @@ struct pvSimdFrame {
   double *reg;      /* per transfer region r (pvTransfer.mSeg): cx rgb,
                        slope ax, sig sigSlope 0 0 */
   long long bin[PV_TF_BINS]; /* pvTransfer.mBin */
+  uint8_t *planar;  /* watertight: per cell, 1 if its six faces are planes */
   size_t count[3];
   pvSimdPath path;
 };
@@ -39,6 +41,11 @@ typedef struct {
   const double *reg;        /* the frame's transfer regions, or NULL */
   const long long *bin;
   const uint8_t *blank;
+  const uint8_t *planar;    /* the frame's planar cells, or NULL */
+  const pvFaceModel *model; /* watertight: the face model */
+  int samp;                 /* watertight: face or pre-integrated */
+  pvCrossing *rec;          /* watertight: cap crossings per pixel, or NULL */
+  long cap, *nrec;
   double e[3], invUnit;
   int equal, width, y;
   long long ci, cj, ck, fni, fnj, dJ, dK, stepBound;
@@ -157,6 +164,20 @@ int pvSimdFrameNew(const pvScene *sc, pvSimdPath want, pvSimdFrame **out) {
     }
     for (int b = 0; b < PV_TF_BINS; b++) fr->bin[b] = tf->mBin[b];
   }
+  if (sc->intersect == PV_ISECT_WATERTIGHT && sc->model) {
+    const size_t nc = pvGridCells(g);
+    const pvFaceModel *fm = sc->model;
+    if (!(fr->planar = pvMalloc(nc ? nc : 1, 1, "SIMD walk planar cells"))) { pvSimdFrameNix(fr); return PV_ERESOURCE; }
+    for (int k = 0; k < g->nk - 1; k++)
+      for (int j = 0; j < g->nj - 1; j++)
+        for (int i = 0; i < g->ni - 1; i++) {
+          size_t idx[6];
+          int all = 1;
+          cellFaceIdx((size_t)sc->planes->ni, (size_t)sc->planes->nj, i, j, k, idx);
+          for (int f = 0; f < 6; f++) all &= !fm->tri[f >> 1][idx[f]];
+          fr->planar[PV_CIDX(g, i, j, k)] = (uint8_t)all;
+        }
+  }
   *out = fr;
   return PV_OK;
 }
@@ -166,12 +187,25 @@ void pvSimdFrameNix(pvSimdFrame *fr) {
   for (int f = 0; f < 3; f++) free(fr->fam[f]);
   free(fr->xyzv);
   free(fr->reg);
+  free(fr->planar);
   free(fr);
 }
 
 pvSimdPath pvSimdFramePath(const pvSimdFrame *fr) { return fr->path; }
 
+int pvSimdWalks(const pvScene *sc) {
+  if (sc->mb || sc->rays > 1) return 0;
+  if (pvSceneFaithful(sc)) return 1;
+  return sc->intersect == PV_ISECT_WATERTIGHT && sc->model &&
+         (sc->sampling == PV_SAMPLE_FACE || (sc->sampling == PV_SAMPLE_PREINT && sc->preint));
+}
+
 void pvSimdWalkScanline(const pvScene *sc, const pvSimdFrame *fr, int y, float *row, pvStats *st, pvRay *rays) {
+  pvSimdWalkScanlineRecord(sc, fr, y, row, st, rays, NULL, 0, NULL);
+}
+
+void pvSimdWalkScanlineRecord(const pvScene *sc, const pvSimdFrame *fr, int y, float *row, pvStats *st,
+                              pvRay *rays, pvCrossing *rec, long cap, long *nrec) {
   const pvGrid *g = sc->grid;
   simdCtx C;
   memset(&C, 0, sizeof C);
@@ -207,6 +241,20 @@ void pvSimdWalkScanline(const pvScene *sc, const pvSimdFrame *fr, int y, float *
   }
   for (int c = 0; c < 4; c++) C.offs32[c][6] = C.offs32[c][7] = C.offs32[c][0];
   C.row = row; C.st = st; C.rays = rays;
+  if (sc->intersect == PV_ISECT_WATERTIGHT) {
+    C.planar = fr ? fr->planar : NULL;
+    C.model = sc->model;
+    C.samp = sc->sampling;
+    C.rec = rec; C.cap = rec ? cap : 0; C.nrec = rec ? nrec : NULL;
+    switch (fr ? fr->path : pvSimdPathChoose((pvSimdPath)sc->simdPath)) {
+#ifdef PV_SIMD_HAVE_AVX2
+    case PV_SIMD_AVX2: wscanAvx2(&C); break;
+#endif
+    case PV_SIMD_SSE: wscanBase(&C); break;
+    default: wscanOne(&C); break;
+    }
+    return;
+  }
   switch (fr ? fr->path : pvSimdPathChoose((pvSimdPath)sc->simdPath)) {
 #ifdef PV_SIMD_HAVE_AVX2
   case PV_SIMD_AVX2: scanAvx2(&C); break;

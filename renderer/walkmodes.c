@@ -208,31 +208,10 @@ static void segment(walker *w, const wcell *c, double t0, double t1, const doubl
   }
 }
 
-/* The pre-integrated segment of length wt (opacity units) from the front
-   end to be, composited: in one part inline when no transfer point lies
-   between its ends and it is shallow (pvPreintSegmentEnds' numbers, bit for
-   bit), else by pvPreintSegmentEnds. */
+/* The pre-integrated segment of length wt from the front end to be,
+   composited (pvprivate.h's pvPreintAdd). */
 PV_INLINE void addSegment(walker *w, const pvPreintEnd *be, double wt) {
-  double rgb[3] = {0, 0, 0}, a, d;
-  if (!(wt > 0)) return;
-  const pvPreintEnd *fe = &w->front;
-  const double dp = 0.5 * (fe->sig + be->sig) * wt;
-  if (fe->c == be->c && w->depth < PV_PREINT_DEPTH_END && dp <= PV_PREINT_PIECE_DEPTH) {
-    if (!(dp > 0)) return;
-    const int dc = fe->rgb[0] != be->rgb[0] || fe->rgb[1] != be->rgb[1] || fe->rgb[2] != be->rgb[2];
-    double T = 1;
-    d = 0;
-    pvPreintPart(fe->rgb, be->rgb, fe->sig, be->sig, wt, dc, rgb, &T, &d);
-    a = 1 - T;
-  } else
-    pvPreintSegmentEnds(w->pi, fe, be, wt, PV_PREINT_DEPTH_END - w->depth, rgb, &a, &d);
-  if (!(d > 0)) return;
-  const double T = w->T;
-  w->ray->rgb[0] += T * rgb[0];
-  w->ray->rgb[1] += T * rgb[1];
-  w->ray->rgb[2] += T * rgb[2];
-  w->T = T - T * a;
-  w->depth += d;
+  pvPreintAdd(w->pi, &w->front, be, wt, w->ray->rgb, &w->T, &w->depth);
 }
 
 /* A crossing entering the grid through face fe of c at t, (u,v) on it. */
@@ -530,6 +509,55 @@ found:;
   }
   w->inSlack = -1;
   *tOut = best;
+  return bf;
+}
+
+int pvWtExitCell(const pvScene *sc, const pvWtRay *wr, const double E[3], const double D[3], int hand, int i, int j,
+                 int k, int fe, double tPrev, pvWtLast *last, double *tOut) {
+  walker w;
+  wcell c;
+  w.g = sc->grid;
+  w.fv = sc->field->v;
+  w.blank = sc->cellBlank;
+  w.planes = sc->planes;
+  w.model = sc->model;
+  w.wr = *wr;
+  for (int a = 0; a < 3; a++) { w.E[a] = E[a]; w.D[a] = D[a]; }
+  w.sj = (size_t)w.g->ni;
+  w.sk = (size_t)w.g->ni * w.g->nj;
+  for (int q = 0; q < 8; q++) w.corner[q] = pvCornerOffset(q, w.sj, w.sk);
+  w.wtShift = -1;
+  w.cvalid = 0;
+  w.inPl = NULL;
+  w.inSlack = -1;
+  const float *xyz = w.g->xyz;
+  if (last->face >= 0) {
+    const uint8_t *fc = pvFaceCorner[last->face];
+    w.inPl = w.planes->fam[last->face >> 1] + last->plane;
+    w.inTri = last->tri;
+    w.inV[0] = xyz + 3 * (last->p0 + w.corner[fc[0]]);
+    w.inV[1] = xyz + 3 * (last->p0 + w.corner[fc[1 + last->which]]);
+    w.inV[2] = xyz + 3 * (last->p0 + w.corner[fc[2 + last->which]]);
+    w.inLo = last->lo;
+    w.inHi = last->hi;
+  }
+  cellAt(&w, &c, i, j, k);
+  const double h = hand < 0 ? -1.0 : 1.0;
+  const double so[6] = {-h, h, h, -h, -h, h};
+  const int bf = wtExit(&w, &c, so, fe, tPrev, tOut);
+  last->face = -1;
+  if (w.inPl) {
+    /* the exit's face (inPl is set only for the face returned) */
+    size_t idx[6];
+    cellFaceIdx((size_t)w.planes->ni, (size_t)w.planes->nj, i, j, k, idx);
+    last->face = bf;
+    last->tri = w.inTri;
+    last->which = w.inV[1] == xyz + 3 * (c.p0 + w.corner[pvFaceCorner[bf][2]]);
+    last->p0 = c.p0;
+    last->plane = idx[bf];
+    last->lo = w.inLo;
+    last->hi = w.inHi;
+  }
   return bf;
 }
 

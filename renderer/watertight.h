@@ -170,4 +170,23 @@ PV_WT_INLINE double pvWtFaceT(int triangles, const pvPlane *P, const double E[3]
   return triangles ? pvWtTriangleT(E, D, a, b, c, d, t) : pvWtPlaneT(P, E, D);
 }
 
+/* The last exit of a watertight walk, for the slack of the next cell's
+   crossings (pvWtSlack): face (-1: none, as after an entry) of the cell
+   whose first point is p0, its face model tri, plane index in its family,
+   which of its triangles (0: a b c, 1: a c d) and that triangle's extent
+   [lo, hi] along the ray. */
+typedef struct {
+  int face, tri, which;
+  size_t p0, plane;
+  double lo, hi;
+} pvWtLast;
+
+/* The watertight exit (walkmodes.c's rule) from cell (i,j,k) of sc's grid
+   entered through face fe at tPrev by the ray E + t D (wr: in ray space)
+   in a cell of handedness hand, after the exit *last (updated to this
+   one): the face (-1: none) and its t, *tOut.  For walks that keep the ray
+   their own way (the SIMD engine, simdwalk.c). */
+int pvWtExitCell(const pvScene *sc, const pvWtRay *wr, const double E[3], const double D[3], int hand, int i, int j,
+                 int k, int fe, double tPrev, pvWtLast *last, double *tOut);
+
 #endif

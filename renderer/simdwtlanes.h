@@ -1,0 +1,432 @@
+/*
+** simdwtlanes.h -- the SIMD engine's watertight walk (the default mode:
+** walkmodes.c's PV_ISECT_WATERTIGHT with face or pre-integrated sampling),
+** included by simdlanes.h once per instruction set.  Each lane is one ray,
+** refilled from the scanline's next pixel.  Per step every lane does the
+** paper's plane rule (the likely exit of a cell whose faces are all planar)
+** and that face's watertight edge tests (watertight.h's numbers, element by
+** element); a lane whose cell has a face modelled as triangles, or whose
+** likely exit the edge tests do not confirm beyond the entry, takes the
+** scalar walk's exit (pvWtExitCell: walkmodes.c's rule, the one place it is
+** written).  The crossing's value is faceVal's, its compositing the scalar
+** walk's own (per lane), so every crossing is the scalar walk's bit for bit.
+*/
+
+/* The lanes' walks (vectors), as SLF(lanes) with the ray in ray space
+   (pvWtRay: Ek* the eye's coordinates on its axes, kz0 kz1 the lanes whose
+   dominant axis is 0 or 1, sz the lanes whose D[kz] < 0) and the last exit
+   (pvWtLast's fields: lf -1 none). */
+typedef struct {
+  vd tP, dx, dy, dz, Ekx, Eky, Ekz, Sx, Sy, Sz;
+  vl kz0, kz1, sz;
+  vl fe, hs, cell, p0, bi, bj, bk, ii, jj, kk, steps, walls, tests;
+  vl lf, ltri, lw, lp0, lpl;
+  vd llo, lhi;
+} SLF(wlanes);
+
+/* The driver's per-lane bookkeeping, and the ray's colour (composited in
+   scalar code, the scalar walk's functions). */
+typedef struct {
+  int x;
+  uint32_t q, qe;
+  double tDone, T, depth;
+  int lost, stuck, entries;
+  double rgb[3];
+  pvWtRay wr;
+  pvPreintEnd front;
+  long nrec;
+} SLF(wbook);
+
+/* x rounded to float, as a double (pvWtProject's rounding). */
+typedef float SLF(vf) __attribute__((vector_size(4 * SL_W)));
+SL_FN vd SLF(f2d)(vd x) { return __builtin_convertvector(__builtin_convertvector(x, SLF(vf)), vd); }
+
+/* pvWtSide of the directed edges p -> q, lane by lane. */
+SL_FN vl SLF(wside)(vd px, vd py, vd qx, vd qy) {
+  const vd e = px * qy - py * qx;
+  const vl pos = e > 0, neg = e < 0, tie = e == 0;
+  const vl one = (vl){0} + 1, mone = (vl){0} - 1, zero = (vl){0};
+  vl r = SLF(seli)(tie & (qx != px), SLF(seli)(qx > px, one, mone), zero);
+  r = SLF(seli)(tie & (py != qy), SLF(seli)(py > qy, one, mone), r);
+  return SLF(seli)(pos, one, SLF(seli)(neg, mone, r));
+}
+
+/* pvWtEdgeOn of triangle p q r, lane by lane. */
+SL_FN vl SLF(wedgeOn)(vd p0, vd p1, vd q0, vd q1, vd r0, vd r1) {
+  const vd det = (q0 - p0) * (r1 - p1) - (q1 - p1) * (r0 - p0);
+  vd M = SLF(vabs)(p0);
+  const vd c[5] = {p1, q0, q1, r0, r1};
+  for (int k = 0; k < 5; k++) {
+    const vd a = SLF(vabs)(c[k]);
+    M = SLF(sel)(a > M, a, M);
+  }
+  return SLF(vabs)(det) <= 0x1p-19 * M * M;
+}
+
+/* pvWtSettle, lane by lane. */
+SL_FN vd SLF(wsettle)(vd t, vd lo, vd hi, vd here) {
+  const vd w = hi - lo;
+  vd r = SLF(sel)(here < lo, lo, SLF(sel)(here > hi, hi, here));
+  r = SLF(sel)((t > hi) & (t - hi <= w), hi, r);
+  r = SLF(sel)((t < lo) & (lo - t <= w), lo, r);
+  return SLF(sel)((t >= lo) & (t <= hi), t, r);
+}
+
+/* One crossing recorded (pvCrossing) for lane l's pixel. */
+SL_FN void SLF(wrec)(const simdCtx *C, SLF(wbook) *B, int l, double t, long long cell, int face, double v) {
+  if (!C->rec || B[l].nrec >= C->cap) return;
+  pvCrossing *r = &C->rec[(size_t)B[l].x * C->cap + B[l].nrec++];
+  r->t = t; r->cell = (uint32_t)cell; r->face = (uint8_t)face; r->block = 0; r->value = (float)v;
+}
+
+/* Lane l's crossing of value v leaving its cell at t (walkmodes.c's
+   onExit for face and pre-integrated sampling). */
+SL_FN void SLF(wexit1)(const simdCtx *C, SLF(wbook) *B, int l, int blank, double v, double wt) {
+  if (C->samp == PV_SAMPLE_PREINT) {
+    pvPreintEnd be;
+    pvPreintEndSet(C->sc->preint, v, &be);
+    if (!blank) pvPreintAdd(C->sc->preint, &B[l].front, &be, wt, B[l].rgb, &B[l].T, &B[l].depth);
+    B[l].front = be;
+  } else if (!blank) {
+    pvRay r;
+    r.rgb[0] = B[l].rgb[0]; r.rgb[1] = B[l].rgb[1]; r.rgb[2] = B[l].rgb[2];
+    composite(C->sc->tf, &r, &B[l].T, v, wt);
+    B[l].rgb[0] = r.rgb[0]; B[l].rgb[1] = r.rgb[1]; B[l].rgb[2] = r.rgb[2];
+  }
+}
+
+/* Make lane l idle: a valid cell so its loads stay in the arrays. */
+SL_FN void SLF(widle)(SLF(wlanes) *L, SLF(wbook) *B, int l) {
+  B[l].x = -1;
+  L->cell[l] = L->p0[l] = L->bi[l] = L->bj[l] = L->bk[l] = 0;
+  L->ii[l] = L->jj[l] = L->kk[l] = 0;
+  L->fe[l] = 0; L->hs[l] = 1;
+  L->dx[l] = 1; L->dy[l] = L->dz[l] = 0;
+  L->tP[l] = 0;
+  L->lf[l] = -1;
+}
+
+/* Finish lane l's pixel: write it and the counters. */
+SL_FN void SLF(wfinish)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, int l) {
+  const int x = B[l].x;
+  C->row[4 * x + 0] = (float)B[l].rgb[0];
+  C->row[4 * x + 1] = (float)B[l].rgb[1];
+  C->row[4 * x + 2] = (float)B[l].rgb[2];
+  C->row[4 * x + 3] = (float)(1 - B[l].T);
+  C->st->pixels_total++;
+  C->st->pixels_covered++;
+  C->st->walls += L->walls[l];
+  C->st->plane_tests += L->tests[l];
+  C->st->lost_rays += B[l].lost;
+  C->st->stuck_rays += B[l].stuck;
+  if (C->nrec) C->nrec[x] = B[l].nrec;
+  if (C->rays) {
+    pvRay *r = &C->rays[x];
+    memset(r, 0, sizeof *r);
+    r->rgb[0] = B[l].rgb[0]; r->rgb[1] = B[l].rgb[1]; r->rgb[2] = B[l].rgb[2];
+    r->alpha = 1 - B[l].T;
+    r->walls = L->walls[l]; r->tests = L->tests[l];
+    r->covered = 1; r->lost = B[l].lost; r->stuck = B[l].stuck; r->entries = B[l].entries;
+  }
+}
+
+/* Lane l enters the grid at its next fragment at or beyond tDone
+   (walkmodes.c's watertight entry, in scalar code); 0 if there is none. */
+SL_FN int SLF(wenter)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, int l) {
+  const pvScene *sc = C->sc;
+  const pvItemBuffer *ib = sc->ib;
+  const pvGrid *g = sc->grid;
+  for (; B[l].q < B[l].qe; B[l].q++) {
+    const pvFrag *fr = &ib->frag[B[l].q];
+    const double tDone = B[l].tDone;
+    if (fr->t < tDone - PV_REENTRY_TOL * fabs(tDone)) continue;
+    int i, j, k, fe = fr->face;
+    const size_t cell = fr->cell;
+    pvGridCellIJK(g, cell, &i, &j, &k);
+    const size_t p0 = PV_PIDX(g, i, j, k);
+    size_t idx[6];
+    cellFaceIdx((size_t)C->fni, (size_t)C->fnj, i, j, k, idx);
+    L->cell[l] = (long long)cell; L->p0[l] = (long long)p0;
+    L->bi[l] = (long long)idx[0]; L->bj[l] = (long long)idx[2]; L->bk[l] = (long long)idx[4];
+    L->ii[l] = i; L->jj[l] = j; L->kk[l] = k;
+    L->fe[l] = fe; L->hs[l] = fr->hand < 0 ? -1 : 1;
+    L->lf[l] = -1;
+    B[l].entries++;
+    const double t = fr->t;
+    double X[3];
+    X[0] = C->e[0] + t * L->dx[l]; X[1] = C->e[1] + t * L->dy[l]; X[2] = C->e[2] + t * L->dz[l];
+    const pvPlane *pe = sc->planes->fam[fe >> 1] + idx[fe];
+    const double v = faceValue(g, C->fv, p0, fe, pe->n, X);
+    L->walls[l]++;
+    L->tP[l] = t;
+    SLF(wrec)(C, B, l, t, (long long)cell, fe, v);
+    if (C->samp == PV_SAMPLE_PREINT) pvPreintEndSet(sc->preint, v, &B[l].front);
+    else if (C->equal && !(C->blank && C->blank[cell])) SLF(wexit1)(C, B, l, 0, v, 1.0);
+    B[l].q++;
+    return 1;
+  }
+  return 0;
+}
+
+/* Give lane l the scanline's next pixel with a walk to do, or make it
+   idle. */
+SL_FN void SLF(wrefill)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, int l, int *xNext) {
+  const pvItemBuffer *ib = C->sc->ib;
+  while (*xNext < C->width) {
+    const int x = (*xNext)++;
+    const size_t p = (size_t)C->y * ib->width + x;
+    C->row[4 * x + 0] = C->row[4 * x + 1] = C->row[4 * x + 2] = C->row[4 * x + 3] = 0;
+    if (C->nrec) C->nrec[x] = 0;
+    if (ib->start[p] == ib->start[p + 1]) {
+      C->st->pixels_total++;
+      if (C->rays) memset(&C->rays[x], 0, sizeof C->rays[x]);
+      continue;
+    }
+    double dir[3];
+    pvCameraRay(C->sc->cam, x + 0.5, C->y + 0.5, dir);
+    B[l].x = x; B[l].q = ib->start[p]; B[l].qe = ib->start[p + 1];
+    B[l].tDone = -HUGE_VAL; B[l].lost = B[l].stuck = B[l].entries = 0;
+    B[l].T = 1; B[l].depth = 0; B[l].rgb[0] = B[l].rgb[1] = B[l].rgb[2] = 0;
+    B[l].nrec = 0;
+    memset(&B[l].front, 0, sizeof B[l].front);
+    pvWtRaySet(&B[l].wr, C->e, dir);
+    const pvWtRay *r = &B[l].wr;
+    L->dx[l] = dir[0]; L->dy[l] = dir[1]; L->dz[l] = dir[2];
+    L->Ekx[l] = r->E[r->kx]; L->Eky[l] = r->E[r->ky]; L->Ekz[l] = r->E[r->kz];
+    L->Sx[l] = r->Sx; L->Sy[l] = r->Sy; L->Sz[l] = r->Sz;
+    L->kz0[l] = r->kz == 0 ? -1 : 0; L->kz1[l] = r->kz == 1 ? -1 : 0; L->sz[l] = r->sgnz < 0 ? -1 : 0;
+    L->walls[l] = L->tests[l] = L->steps[l] = 0;
+    if (SLF(wenter)(C, L, B, l)) return;
+    SLF(wfinish)(C, L, B, l);
+  }
+  SLF(widle)(L, B, l);
+}
+
+/* One cell step of every lane (walkmodes.c's watertight step); returns
+   in *why the lanes that stopped (1 stuck, 2 lost, 3 left the grid) and in
+   *slow how many lanes took the scalar exit. */
+SL_FN void SLF(wstep)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, vl active, vl *why, long *slowN,
+                      const int rel) {
+  const vd e0 = (vd){0} + C->e[0], e1 = (vd){0} + C->e[1], e2 = (vd){0} + C->e[2];
+  const vd dx = L->dx, dy = L->dy, dz = L->dz;
+  const vl hsign = (L->hs < 0) & (vl)((vd){0} - 0.0);
+  vl stuck = active & (L->steps + 1 > C->stepBound);
+  L->steps += active & 1;
+  vl run = active & ~stuck;
+  vl fidx[6];
+  fidx[0] = L->bi; fidx[1] = L->bi + 1;
+  fidx[2] = L->bj; fidx[3] = L->bj + C->dJ;
+  fidx[4] = L->bk; fidx[5] = L->bk + C->dK;
+  /* the paper's rule: the nearest plane other than the entry's the ray
+     goes out through (wtExit's planar guess) */
+  vd nF[6][3], tF[6];
+  vd bt = (vd){0} + HUGE_VAL;
+  vl g = (vl){0} - 1;
+#pragma GCC unroll 6
+  for (int f = 0; f < 6; f++) {
+    vd n0 = (vd){0}, n1 = (vd){0}, n2 = (vd){0}, dr = (vd){0};
+    if (rel) {
+      SLF(rows4d)(C->fam[f >> 1], fidx[f], &n0, &n1, &n2, &dr);
+    } else {
+      const pvPlane *fam = C->pfam[f >> 1];
+      for (int l = 0; l < SL_W; l++) {
+        const pvPlane *P = fam + fidx[f][l];
+        n0[l] = P->n[0]; n1[l] = P->n[1]; n2[l] = P->n[2]; dr[l] = P->d;
+      }
+      dr = dr - (n0 * e0 + n1 * e1 + n2 * e2);
+    }
+    const vd nd = n0 * dx + n1 * dy + n2 * dz;
+    const vd t = dr / nd;
+    const vd hn = (vd)((vl)nd ^ hsign);
+    const vl out = (f == 1 || f == 2 || f == 5) ? hn > 0 : hn < 0;
+    const vl ok = out & (L->fe != f) & (t < bt);
+    bt = SLF(sel)(ok, t, bt);
+    g = SLF(seli)(ok, (vl){0} + f, g);
+    nF[f][0] = n0; nF[f][1] = n1; nF[f][2] = n2; tF[f] = t;
+  }
+  L->tests += run & 6;
+  /* cells whose six faces are all planes */
+  vl planar = (vl){0};
+  for (int l = 0; l < SL_W; l++) {
+    if (C->planar) planar[l] = C->planar[L->cell[l]] ? -1 : 0;
+    else {
+      int all = 1;
+      for (int f = 0; f < 6; f++) all &= !C->model->tri[f >> 1][fidx[f][l]];
+      planar[l] = all ? -1 : 0;
+    }
+  }
+  const vl fast = run & planar & (g >= 0);
+  vl bf = g, fastOk = (vl){0};
+  vd best = bt, lo = (vd){0}, hi = (vd){0};
+  vl which = (vl){0};
+  if (SLF(any)(fast)) {
+    /* face g's corners a b c d in ray space (pvWtProject) */
+    vl pidx[4];
+#if SL_AVX2
+    for (int c = 0; c < 4; c++) {
+      const __m256i tab = _mm256_loadu_si256((const __m256i *)C->offs32[c]);
+      SLF(u) F = {.l = g}, O;
+      SL_EACH { O.i[h] = _mm256_permutevar8x32_epi32(tab, F.i[h]); }
+      pidx[c] = L->p0 + (O.l & 0xffffffffLL);
+    }
+#else
+    {
+      const vl m1 = g == 1, m2 = g == 2, m3 = g == 3, m4 = g == 4, m5 = g == 5;
+      for (int c = 0; c < 4; c++)
+        pidx[c] = L->p0 + ((m1 & C->offs[1][c]) | (m2 & C->offs[2][c]) | (m3 & C->offs[3][c]) | (m4 & C->offs[4][c]) |
+                           (m5 & C->offs[5][c]) | (~(m1 | m2 | m3 | m4 | m5) & C->offs[0][c]));
+    }
+#endif
+    vd X[4], Y[4], Z[4];
+    for (int c = 0; c < 4; c++) {
+      vd Px = (vd){0}, Py = (vd){0}, Pz = (vd){0}, Pv = (vd){0};
+      if (C->xyzv) SLF(rows4f)(C->xyzv, pidx[c], &Px, &Py, &Pz, &Pv);
+      else
+        for (int l = 0; l < SL_W; l++) {
+          const float *P = C->xyz + 3 * (size_t)pidx[c][l];
+          Px[l] = P[0]; Py[l] = P[1]; Pz[l] = P[2];
+        }
+      (void)Pv;
+      /* kz = 0: (kx, ky) = (1, 2); 1: (2, 0); 2: (0, 1) */
+      const vd Pkz = SLF(sel)(L->kz0, Px, SLF(sel)(L->kz1, Py, Pz));
+      const vd Pkx = SLF(sel)(L->kz0, Py, SLF(sel)(L->kz1, Pz, Px));
+      const vd Pky = SLF(sel)(L->kz0, Pz, SLF(sel)(L->kz1, Px, Py));
+      const vd a = Pkx - L->Ekx, b = Pky - L->Eky, cz = Pkz - L->Ekz;
+      const vd xd = SLF(f2d)(a - L->Sx * cz), yd = SLF(f2d)(b - L->Sy * cz);
+      const vl okxy = (SLF(vabs)(xd) <= 0x1.fffffep127) & (SLF(vabs)(yd) <= 0x1.fffffep127);
+      X[c] = SLF(sel)(okxy, xd, (vd){0} + NAN);
+      Y[c] = SLF(sel)(okxy, yd, (vd){0} + NAN);
+      Z[c] = cz * L->Sz;
+    }
+    /* which of its triangles hold the ray (pvWtFaceHits' tests, as wtFace) */
+    const vl sac = SLF(wside)(X[0], Y[0], X[2], Y[2]);
+    const vl sab = SLF(wside)(X[0], Y[0], X[1], Y[1]), sbc = SLF(wside)(X[1], Y[1], X[2], Y[2]);
+    const vl scd = SLF(wside)(X[2], Y[2], X[3], Y[3]), sda = SLF(wside)(X[3], Y[3], X[0], Y[0]);
+    const vl nz = sac != 0;
+    const vl hit[2] = {nz & (sab == -sac) & (sbc == sab), nz & (scd == sac) & (sda == sac)};
+    const vl sig[2] = {sab, sac};
+    /* going out: so[g] sgnz sig > 0, so[g] = -h on faces 0 3 4, h on 1 2 5 */
+    const vl soNeg = ((g == 0) | (g == 3) | (g == 4)) ^ (L->hs < 0);
+    vd tg = tF[0];
+    for (int f = 1; f < 6; f++) tg = SLF(sel)(g == f, tF[f], tg);
+    vl behind = (vl){0}, got = (vl){0};
+    vd bw = (vd){0} + HUGE_VAL;
+    for (int t = 0; t < 2; t++) {
+      const vl outw = hit[t] & ~(soNeg ^ L->sz ^ (sig[t] < 0));
+      const int q1 = 1 + t, q2 = 2 + t;
+      const vd za = Z[0], zb = Z[q1], zc = Z[q2];
+      const vd tlo = SLF(sel)(za < zb, SLF(sel)(za < zc, za, zc), SLF(sel)(zb < zc, zb, zc));
+      const vd thi = SLF(sel)(za > zb, SLF(sel)(za > zc, za, zc), SLF(sel)(zb > zc, zb, zc));
+      const vd th = SLF(wsettle)(tg, tlo, thi, L->tP);
+      const vl cand = outw & ~SLF(wedgeOn)(X[0], Y[0], X[q1], Y[q1], X[q2], Y[q2]);
+      behind |= cand & (th < L->tP);
+      const vl take = cand & (th >= L->tP) & (th < bw);
+      bw = SLF(sel)(take, th, bw);
+      lo = SLF(sel)(take, tlo, lo);
+      hi = SLF(sel)(take, thi, hi);
+      which = SLF(seli)(take, (vl){0} + t, which);
+      got |= take;
+    }
+    fastOk = fast & got & ~behind;
+    best = SLF(sel)(fastOk, bw, best);
+    L->lf = SLF(seli)(fastOk, g, L->lf);
+    L->ltri = SLF(seli)(fastOk, (vl){0}, L->ltri);
+    L->lw = SLF(seli)(fastOk, which, L->lw);
+    L->lp0 = SLF(seli)(fastOk, L->p0, L->lp0);
+    vl gpl = fidx[0];
+    for (int f = 1; f < 6; f++) gpl = SLF(seli)(g == f, fidx[f], gpl);
+    L->lpl = SLF(seli)(fastOk, gpl, L->lpl);
+    L->llo = SLF(sel)(fastOk, lo, L->llo);
+    L->lhi = SLF(sel)(fastOk, hi, L->lhi);
+  }
+  /* every other lane: the scalar walk's exit */
+  const vl slow = run & ~fastOk;
+  if (SLF(any)(slow))
+    for (int l = 0; l < SL_W; l++) {
+      if (!slow[l]) continue;
+      const double D[3] = {dx[l], dy[l], dz[l]};
+      pvWtLast last = {(int)L->lf[l], (int)L->ltri[l], (int)L->lw[l], (size_t)L->lp0[l], (size_t)L->lpl[l],
+                       L->llo[l], L->lhi[l]};
+      double t;
+      const int f = pvWtExitCell(C->sc, &B[l].wr, C->e, D, (int)L->hs[l], (int)L->ii[l], (int)L->jj[l], (int)L->kk[l],
+                                 (int)L->fe[l], L->tP[l], &last, &t);
+      bf[l] = f; best[l] = t;
+      L->lf[l] = last.face; L->ltri[l] = last.tri; L->lw[l] = last.which;
+      L->lp0[l] = (long long)last.p0; L->lpl[l] = (long long)last.plane;
+      L->llo[l] = last.lo; L->lhi[l] = last.hi;
+      (*slowN)++;
+    }
+  const vl lost = run & (bf < 0);
+  run &= ~lost;
+  const vd X0 = e0 + best * dx, X1 = e1 + best * dy, X2 = e2 + best * dz;
+  const vl m0 = bf == 0, m1 = bf == 1, m2 = bf == 2, m3 = bf == 3, m4 = bf == 4, m5 = bf == 5;
+  vd bn0 = nF[0][0], bn1 = nF[0][1], bn2 = nF[0][2];
+  for (int f = 1; f < 6; f++) {
+    const vl m = bf == f;
+    bn0 = SLF(sel)(m, nF[f][0], bn0); bn1 = SLF(sel)(m, nF[f][1], bn1); bn2 = SLF(sel)(m, nF[f][2], bn2);
+  }
+  const vd val = SLF(faceVal)(C, L->p0, bf, fidx, bn0, bn1, bn2, X0, X1, X2, run);
+  L->walls += run & 1;
+  /* the crossing, composited lane by lane (walkmodes.c's onExit) */
+  if (SLF(any)(run))
+    for (int l = 0; l < SL_W; l++) {
+      if (!run[l]) continue;
+      SLF(wrec)(C, B, l, best[l], L->cell[l], (int)bf[l], val[l]);
+      const int blank = C->blank && C->blank[L->cell[l]];
+      SLF(wexit1)(C, B, l, blank, val[l], C->equal ? 1.0 : (best[l] - L->tP[l]) * C->invUnit);
+    }
+  L->tP = SLF(sel)(run, best, L->tP);
+
+  /* into the neighbour across bf, or out of the grid (simdlanes.h's step) */
+  const vl leave = run & ((m0 & (L->ii == 0)) | (m1 & (L->ii == C->ci - 1)) | (m2 & (L->jj == 0)) |
+                          (m3 & (L->jj == C->cj - 1)) | (m4 & (L->kk == 0)) | (m5 & (L->kk == C->ck - 1)));
+  const vl mv = run & ~leave;
+  L->ii += (m0 - m1) & mv; L->jj += (m2 - m3) & mv; L->kk += (m4 - m5) & mv;
+  L->fe = SLF(seli)(mv, bf ^ 1, L->fe);
+#define SL_D(D) ((m1 & (D)[0]) - (m0 & (D)[0]) + (m3 & (D)[1]) - (m2 & (D)[1]) + (m5 & (D)[2]) - (m4 & (D)[2]))
+  L->cell += mv & SL_D(C->dC);
+  L->p0 += mv & SL_D(C->dP);
+  L->bi += mv & SL_D(C->dFi);
+  L->bj += mv & SL_D(C->dFj);
+  L->bk += mv & SL_D(C->dFk);
+#undef SL_D
+  *why = (stuck & 1) | (lost & 2) | (leave & 3);
+}
+
+/* The watertight scanline: SL_W lanes, each refilled from the next pixel
+   when its ray ends. */
+static SL_TARGET void SLF(wscan)(const simdCtx *C) {
+  SLF(wlanes) L;
+  SLF(wbook) B[SL_W];
+  int xNext = 0;
+  memset(&L, 0, sizeof L);
+  memset(B, 0, sizeof B);
+  for (int l = 0; l < SL_W; l++) SLF(wrefill)(C, &L, B, l, &xNext);
+  vl active = (vl){0};
+  int n = 0;
+  long slots = 0, busy = 0, slow = 0;
+  for (int l = 0; l < SL_W; l++) { active[l] = B[l].x >= 0 ? -1 : 0; n += B[l].x >= 0; }
+  while (n) {
+    slots += SL_W;
+    busy += n;
+    vl why;
+    if (C->rel) SLF(wstep)(C, &L, B, active, &why, &slow, 1);
+    else SLF(wstep)(C, &L, B, active, &why, &slow, 0);
+    if (!SLF(any)(why)) continue;
+    for (int l = 0; l < SL_W; l++) {
+      if (!why[l]) continue;
+      if (why[l] == 1) { B[l].stuck = 1; B[l].lost = 1; }
+      else {
+        if (why[l] == 2) B[l].lost = 1;
+        B[l].tDone = L.tP[l];
+        if (SLF(wenter)(C, &L, B, l)) continue;
+      }
+      SLF(wfinish)(C, &L, B, l);
+      SLF(wrefill)(C, &L, B, l, &xNext);
+      if (B[l].x < 0) { active[l] = 0; n--; }
+    }
+  }
+  C->st->lane_slots += slots;
+  C->st->lane_busy += busy;
+  C->st->lane_scalar += slow;
+}
