@@ -1,0 +1,255 @@
+/*
+** test_simdwt.c -- the SIMD engine's watertight walk (the default mode;
+** simdwtlanes.h) against the scalar watertight walk (walkmodes.c,
+** pvWalkPixelRecord), crossing by crossing: every pixel's crossings (t,
+** cell, face, value) bit for bit, its walls, tests, entries, lost and stuck
+** flags, colour and opacity bit for bit (the engine composites each
+** crossing with the scalar walk's functions), no ray lost that the scalar
+** walk keeps; on every instruction set this processor runs and without a
+** frame; pre-integrated and face sampling, both weightings.  Scenes: the
+** Table 1 view (the NASA blunt fin when ../shared/data/bluntfin is there),
+** the twisted duct, and every hard case of experiments/hardcase.c (twisted,
+** sheared, bent and far-from-origin grids among them).  pvRender with the
+** engine: the same image for 1, 2 and 3 threads, and the scalar engine's.
+*/
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "experiments.h"
+#include "scene.h"
+#include "pvolvis.h"
+
+#define CAP 4096
+
+static int small(void) { return getenv("PV_SANITIZER") != NULL; }
+
+/* Every scanline of sc by every path and without a frame against
+   pvWalkPixelRecord; returns the SIMD rays that took the scalar exit. */
+static long compareScene(const pvScene *sc, const char *what) {
+  const int W = sc->cam->width, H = sc->cam->height;
+  pvRay *ref = calloc((size_t)W, sizeof *ref), *got = calloc((size_t)W, sizeof *got);
+  pvCrossing *rr = malloc(sizeof *rr * CAP), *gr = malloc(sizeof *gr * CAP * (size_t)W);
+  long *gn = calloc((size_t)W, sizeof *gn), *rn = calloc((size_t)W, sizeof *rn);
+  float *row = calloc((size_t)4 * W, sizeof *row);
+  assert_non_null(ref); assert_non_null(got); assert_non_null(rr); assert_non_null(gr);
+  assert_non_null(gn); assert_non_null(rn); assert_non_null(row);
+  const pvSimdPath paths[3] = {PV_SIMD_AVX2, PV_SIMD_SSE, PV_SIMD_SCALAR};
+  pvSimdFrame *fr[3] = {NULL, NULL, NULL};
+  assert_true(pvSimdWalks(sc));
+  for (int q = 0; q < 3; q++)
+    if (pvSimdPathSupported(paths[q])) assert_int_equal(pvSimdFrameNew(sc, paths[q], &fr[q]), PV_OK);
+  long covered = 0, crossings = 0, lost = 0, slow = 0;
+  for (int y = 0; y < H; y++) {
+    for (int q = 0; q < 4; q++) {
+      if (q < 3 && !fr[q]) continue;
+      pvStats rs;
+      memset(&rs, 0, sizeof rs);
+      memset(got, 0xff, sizeof *got * W);
+      /* q = 3: no frame (pvRenderScanline's callers without one) */
+      pvSimdWalkScanlineRecord(sc, q < 3 ? fr[q] : NULL, y, row, &rs, got, gr, CAP, gn);
+      long rw = 0;
+      for (int x = 0; x < W; x++) {
+        pvRay a;
+        long n;
+        pvWalkPixelRecord(sc, x, y, &a, rr, CAP, &n);
+        const pvRay *b = &got[x];
+        if (a.covered != b->covered || a.walls != b->walls || a.tests != b->tests || a.entries != b->entries ||
+            a.lost != b->lost || a.stuck != b->stuck || n != gn[x])
+          fail_msg("%s: pixel (%d,%d) path %d: walls %ld/%ld tests %ld/%ld entries %ld/%ld lost %d/%d stuck %d/%d "
+                   "crossings %ld/%ld (scalar walk/engine)",
+                   what, x, y, q, a.walls, b->walls, a.tests, b->tests, a.entries, b->entries, a.lost, b->lost,
+                   a.stuck, b->stuck, n, gn[x]);
+        for (long c = 0; c < n && c < CAP; c++) {
+          const pvCrossing *u = &rr[c], *v = &gr[(size_t)x * CAP + c];
+          if (memcmp(&u->t, &v->t, sizeof u->t) || u->cell != v->cell || u->face != v->face ||
+              memcmp(&u->value, &v->value, sizeof u->value))
+            fail_msg("%s: pixel (%d,%d) path %d crossing %ld: t %.17g/%.17g cell %u/%u face %d/%d value %.9g/%.9g",
+                     what, x, y, q, c, u->t, v->t, u->cell, v->cell, u->face, v->face, u->value, v->value);
+        }
+        assert_memory_equal(a.rgb, b->rgb, sizeof a.rgb);
+        assert_memory_equal(&a.alpha, &b->alpha, sizeof a.alpha);
+        for (int c = 0; c < 4; c++) assert_true(row[4 * x + c] == (float)(c < 3 ? a.rgb[c] : a.alpha));
+        rw += b->walls;
+        if (q == 0 || (q == 3 && !fr[0])) { covered += a.covered; crossings += n; lost += a.lost; }
+      }
+      assert_int_equal(rs.pixels_total, W);
+      assert_int_equal(rs.walls, rw);
+      assert_true(rs.lane_busy <= rs.lane_slots);
+      assert_true(rs.lane_scalar <= rs.lane_busy);
+      if (q == 0 || (q == 3 && !fr[0])) slow += rs.lane_scalar;
+    }
+  }
+  print_message("%s: %d x %d: %ld covered, %ld crossings, %ld lost, %ld lane steps by the scalar exit: "
+                "every crossing and pixel the scalar walk's bits\n",
+                what, W, H, covered, crossings, lost, slow);
+  for (int q = 0; q < 3; q++) pvSimdFrameNix(fr[q]);
+  free(ref); free(got); free(rr); free(gr); free(gn); free(rn); free(row);
+  return slow;
+}
+
+/* pvRender with the engine: the same image for 1, 2 and 3 threads, and the
+   scalar engine's image and counters. */
+static void threadsBitwise(pvScene *sc) {
+  const int W = sc->cam->width, H = sc->cam->height;
+  pvImage *a = pvImageNew(W, H), *b = pvImageNew(W, H);
+  pvStats sa, sb;
+  assert_non_null(a); assert_non_null(b);
+  sc->engine = PV_ENGINE_SIMD;
+  assert_int_equal(pvRender(sc, 1, a, &sa), PV_OK);
+  assert_true(sa.lane_slots > 0 && sa.lane_busy > 0 && sa.lane_busy <= sa.lane_slots);
+  for (int t = 2; t <= 3; t++) {
+    memset(b->rgba, 0xff, sizeof(float) * 4 * W * H);
+    assert_int_equal(pvRender(sc, t, b, &sb), PV_OK);
+    assert_memory_equal(a->rgba, b->rgba, sizeof(float) * 4 * W * H);
+    assert_int_equal(sa.walls, sb.walls);
+  }
+  sc->engine = PV_ENGINE_SCALAR;
+  memset(b->rgba, 0xff, sizeof(float) * 4 * W * H);
+  assert_int_equal(pvRender(sc, 2, b, &sb), PV_OK);
+  assert_memory_equal(a->rgba, b->rgba, sizeof(float) * 4 * W * H);
+  assert_int_equal(sb.walls, sa.walls);
+  assert_int_equal(sb.pixels_covered, sa.pixels_covered);
+  assert_int_equal(sb.lost_rays, sa.lost_rays);
+  assert_int_equal(sb.lane_slots, 0);
+  pvImageNix(a);
+  pvImageNix(b);
+}
+
+/* A config's scene in the default mode, under both samplings the engine
+   walks and both weightings. */
+static void configScene(pvhConfig *c, const char *what) {
+  for (int m = 0; m < 3; m++) {
+    pvhScene s;
+    char name[160];
+    c->intersect = PV_ISECT_WATERTIGHT;
+    c->sampling = m == 1 ? PV_SAMPLE_FACE : PV_SAMPLE_PREINT;
+    c->weighting = m == 2 ? PV_WEIGHT_EQUAL : PV_WEIGHT_DISTANCE;
+    assert_int_equal(pvhSceneLoad(&s, c), PV_OK);
+    snprintf(name, sizeof name, "%s, %s, %s weighting", what, pvSamplingName(c->sampling),
+             m == 2 ? "equal" : "distance");
+    compareScene(&s.sc, name);
+    if (m == 0) threadsBitwise(&s.sc);
+    pvhSceneNix(&s);
+  }
+}
+
+static void test_table1_view(void **st) {
+  (void)st;
+  pvhConfig c;
+  pvhConfigDefaults(&c);
+  pvWarnQuiet = 1;
+  assert_int_equal(pvhConfigLoad(&c, "configs/table1.ini"), PV_OK);
+  c.view.width = c.view.height = small() ? 40 : 120;
+  configScene(&c, "table1 view");
+}
+
+static void test_twisted_duct(void **st) {
+  (void)st;
+  pvhConfig c;
+  pvhConfigDefaults(&c);
+  pvWarnQuiet = 1;
+  c.model = 1; /* the twisted duct */
+  c.dims[0] = 14; c.dims[1] = 12; c.dims[2] = 16;
+  c.view.width = small() ? 40 : 96;
+  c.view.height = small() ? 32 : 80;
+  configScene(&c, "twisted duct");
+}
+
+/* Every hard case, walked watertight with pre-integrated and face
+   sampling. */
+static void test_hard_cases(void **st) {
+  (void)st;
+  long slowAll = 0;
+  for (int q = 0; q < pvhHardCaseCount(); q++) {
+    pvGrid *g = NULL;
+    pvField *f = NULL;
+    pvFacePlanes *fp = NULL;
+    pvFaceModel *fm = NULL;
+    pvItemBuffer *ib = NULL;
+    uint8_t *blank = NULL;
+    pvCamera cam;
+    pvTransfer tf;
+    pvPreint pi;
+    pvScene sc;
+    pvView v, local;
+    assert_int_equal(pvhHardCaseBuild(q, &g, &f, &v), PV_OK);
+    if (small()) { v.width = v.width > 32 ? 32 : v.width; v.height = v.height > 32 ? 32 : v.height; }
+    assert_int_equal(pvFacePlanesNew(g, &fp), PV_OK);
+    assert_int_equal(pvFaceModelNew(g, PV_FACE_PLANAR_TOL, &fm), PV_OK);
+    pvViewToGrid(&v, g, &local);
+    assert_int_equal(pvCameraSet(&cam, &local), PV_OK);
+    assert_int_equal(pvItemBufferBuild(g, fp, fm, &cam, 1, 0, &ib), PV_OK);
+    if (g->iblank) assert_non_null(blank = pvCellBlankNew(g));
+    memset(&tf, 0, sizeof tf);
+    assert_int_equal(pvTransferParse(&tf, "0.5 0.1 0.2 1, 1.2 0.1 1 0.3, 2.1 1 0.3 0.1", "0.5 0.05, 1.5 0.4, 2.1 0.2",
+                                     "hard case"), PV_OK);
+    pvPreintBuild(&pi, &tf);
+    pvSceneDefaults(&sc);
+    sc.grid = g; sc.field = f; sc.planes = fp; sc.ib = ib; sc.cam = &cam; sc.tf = &tf; sc.cellBlank = blank;
+    sc.model = fm; sc.preint = &pi;
+    sc.intersect = PV_ISECT_WATERTIGHT;
+    double d = 0;
+    for (int a = 0; a < 3; a++)
+      if (g->bmax[a] > g->bmin[a]) d += (g->bmax[a] - g->bmin[a]) * (g->bmax[a] - g->bmin[a]);
+    sc.unit = d > 0 ? 0.05 * sqrt(d) : 1;
+    const long cells = (long)pvGridCells(g);
+    sc.stepBound = PV_WALK_STEP_FACTOR * cells > PV_WALK_STEP_FLOOR ? PV_WALK_STEP_FACTOR * cells : PV_WALK_STEP_FLOOR;
+    for (int m = 0; m < 2; m++) {
+      char name[160];
+      sc.sampling = m ? PV_SAMPLE_FACE : PV_SAMPLE_PREINT;
+      snprintf(name, sizeof name, "hard case %s, %s", pvhHardCaseGet(q)->name, pvSamplingName(sc.sampling));
+      slowAll += compareScene(&sc, name);
+    }
+    threadsBitwise(&sc);
+    pvItemBufferNix(ib);
+    pvFaceModelNix(fm);
+    pvFacePlanesNix(fp);
+    free(blank);
+    pvFieldNix(f);
+    pvGridNix(g);
+  }
+  assert_true(slowAll > 0); /* the scalar exit was exercised */
+}
+
+/* The engine walks the default mode's samplings, not the others. */
+static void test_modes_walked(void **st) {
+  (void)st;
+  pvScene sc;
+  pvFaceModel fm;
+  pvPreint pi;
+  pvSceneDefaults(&sc);
+  sc.model = &fm;
+  sc.preint = &pi;
+  sc.intersect = PV_ISECT_WATERTIGHT;
+  sc.sampling = PV_SAMPLE_PREINT;
+  assert_true(pvSimdWalks(&sc));
+  sc.sampling = PV_SAMPLE_FACE;
+  assert_true(pvSimdWalks(&sc));
+  sc.sampling = PV_SAMPLE_TRILINEAR;
+  assert_false(pvSimdWalks(&sc));
+  sc.sampling = PV_SAMPLE_PREINT;
+  sc.rays = 4;
+  assert_false(pvSimdWalks(&sc));
+  sc.rays = 1;
+  sc.intersect = PV_ISECT_PATCH;
+  assert_false(pvSimdWalks(&sc));
+  sc.intersect = PV_ISECT_PLANE;
+  sc.sampling = PV_SAMPLE_FACE;
+  assert_true(pvSimdWalks(&sc));
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_table1_view),
+      cmocka_unit_test(test_twisted_duct),
+      cmocka_unit_test(test_hard_cases),
+      cmocka_unit_test(test_modes_walked),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
