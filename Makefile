@@ -8,7 +8,7 @@
 #   make reproduce  the paper's three processor sweeps into results/
 #   make report     regenerate REPORT.md from results/
 #   make bench      benchmarks (speed targets live here, never in tests)
-#   make bench-simd the SIMD walk engine against the scalar walk (results/bench/simd.csv)
+#   make bench-simd the SIMD walk engine against the scalar walk (results/bench/simd.csv; the default mode: results/simd/)
 #   make bench-serve  pvolvis serve's frame times (results/serve/)
 #   make bench-multiblock  a multi-block scene against one block (results/multiblock/)
 #   make accuracy-peer  VTK's renderers on the speed-against-error chart
@@ -166,6 +166,7 @@ bench: all
 # the SIMD walk engine against the scalar walk (results/bench/simd.csv)
 bench-simd: all
 	sh scripts/bench-simd.sh $(BUILD)
+	sh scripts/bench-simdwt.sh $(BUILD)
 
 bench-peer: all
 	sh scripts/bench-peer.sh $(BUILD)

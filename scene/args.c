@@ -27,7 +27,7 @@ const pvhFlag pvhSceneFlags[] = {
   {"threads", 1, "threads (default: the machine's cores)"},
   {"intersect", 1, "plane|plane-double|patch|embree|watertight (default: the config's, else watertight)"},
   {"sampling", 1, "face|trilinear|preintegrated (default: the config's, else preintegrated)"},
-  {"engine", 1, "scalar|simd: the paper's walk's engine (default: the config's, else simd)"},
+  {"engine", 1, "scalar|simd: the walk engine of the paper's and the default mode (default: the config's, else scalar)"},
   {"simd", 1, "auto|avx2|sse|scalar: the SIMD engine's instruction set (default: the config's, else auto)"},
   {NULL, 0, NULL}
 };
