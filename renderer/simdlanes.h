@@ -351,9 +351,10 @@ SL_FN void SLF(compose)(const simdCtx *C, SLF(lanes) *L) {
 
 /* The bilinear value on face bf (its plane's float normal bn, its plane
    indices fidx) of the cells whose first points are p0, at X
-   (walkinline.h's faceValue, its numbers); lanes not in run: any value. */
+   (walkinline.h's faceValue, its numbers), and if uo is not NULL the
+   point's (u, v) on the face (quadUV's); lanes not in run: any value. */
 SL_FN vd SLF(faceVal)(const simdCtx *C, vl p0, vl bf, const vl *fidx, vd bn0, vd bn1, vd bn2, vd X0, vd X1, vd X2,
-                      vl run) {
+                      vl run, vd *uo, vd *vo) {
   vd P0x, P0y, P1x, P1y, P2x, P2y, P3x, P3y, a0, a1, a2, a3, hpx, hpy;
   {
     /* the dropped axis: the normal's dominant one */
@@ -425,6 +426,7 @@ SL_FN vd SLF(faceVal)(const simdCtx *C, vl p0, vl bf, const vl *fidx, vd bn0, vd
   v = SLF(sel)(v >= 0.0, v, (vd){0});
   v = SLF(sel)(v <= 1.0, v, (vd){0} + 1.0);
   vd val = (1.0 - u) * (1.0 - v) * a0 + u * (1.0 - v) * a1 + u * v * a2 + (1.0 - u) * v * a3;
+  if (uo) { *uo = u; *vo = v; }
   if (SLF(any)(special)) /* both roots on the face (a collapsed edge): the scalar rule */
     for (int l = 0; l < SL_W; l++) {
       if (!special[l]) continue;
@@ -432,6 +434,15 @@ SL_FN vd SLF(faceVal)(const simdCtx *C, vl p0, vl bf, const vl *fidx, vd bn0, vd
       const pvPlane *pl = C->sc->planes->fam[f >> 1] + fidx[f][l];
       const double X[3] = {X0[l], X1[l], X2[l]};
       val[l] = faceValue(C->sc->grid, C->fv, (size_t)p0[l], f, pl->n, X);
+      if (uo) {
+        const pvGrid *g = C->sc->grid;
+        size_t o[4];
+        double uu, vv;
+        faceOffsets(f, (size_t)g->ni, (size_t)g->ni * g->nj, o);
+        const float *xyz = g->xyz + 3 * (size_t)p0[l];
+        quadUV(xyz + 3 * o[0], xyz + 3 * o[1], xyz + 3 * o[2], xyz + 3 * o[3], dominantAxis(pl->n), X, &uu, &vv);
+        (*uo)[l] = uu; (*vo)[l] = vv;
+      }
     }
   return val;
 }
@@ -487,7 +498,7 @@ SL_FN void SLF(step)(const simdCtx *C, SLF(lanes) *L, vl active, vl *why, const 
   const vl m0 = bf == 0, m1 = bf == 1, m2 = bf == 2, m3 = bf == 3, m4 = bf == 4, m5 = bf == 5;
 
   /* the bilinear value on face bf at X (walkinline.h's faceValue) */
-  const vd val = SLF(faceVal)(C, L->p0, bf, fidx, bn0, bn1, bn2, X0, X1, X2, run);
+  const vd val = SLF(faceVal)(C, L->p0, bf, fidx, bn0, bn1, bn2, X0, X1, X2, run, NULL, NULL);
 
   /* compositing (walk.c's composite, with vexp) */
   L->walls += run & 1;

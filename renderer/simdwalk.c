@@ -43,7 +43,7 @@ typedef struct {
   const uint8_t *blank;
   const uint8_t *planar;    /* the frame's planar cells, or NULL */
   const pvFaceModel *model; /* watertight: the face model */
-  int samp;                 /* watertight: face or pre-integrated */
+  int samp;                 /* watertight: the sampling */
   pvCrossing *rec;          /* watertight: cap crossings per pixel, or NULL */
   long cap, *nrec;
   double e[3], invUnit;
@@ -197,7 +197,8 @@ int pvSimdWalks(const pvScene *sc) {
   if (sc->mb || sc->rays > 1) return 0;
   if (pvSceneFaithful(sc)) return 1;
   return sc->intersect == PV_ISECT_WATERTIGHT && sc->model &&
-         (sc->sampling == PV_SAMPLE_FACE || (sc->sampling == PV_SAMPLE_PREINT && sc->preint));
+         (sc->sampling == PV_SAMPLE_FACE || sc->sampling == PV_SAMPLE_TRILINEAR ||
+          (sc->sampling == PV_SAMPLE_PREINT && sc->preint));
 }
 
 void pvSimdWalkScanline(const pvScene *sc, const pvSimdFrame *fr, int y, float *row, pvStats *st, pvRay *rays) {

@@ -1,6 +1,6 @@
 /*
 ** simdwtlanes.h -- the SIMD engine's watertight walk (the default mode:
-** walkmodes.c's PV_ISECT_WATERTIGHT with face or pre-integrated sampling),
+** walkmodes.c's PV_ISECT_WATERTIGHT, face, pre-integrated or trilinear),
 ** included by simdlanes.h once per instruction set.  Each lane is one ray,
 ** refilled from the scanline's next pixel.  Per step every lane does the
 ** paper's plane rule (the likely exit of a cell whose faces are all planar)
@@ -8,8 +8,10 @@
 ** element); a lane whose cell has a face modelled as triangles, or whose
 ** likely exit the edge tests do not confirm beyond the entry, takes the
 ** scalar walk's exit (pvWtExitCell: walkmodes.c's rule, the one place it is
-** written).  The crossing's value is faceVal's, its compositing the scalar
-** walk's own (per lane), so every crossing is the scalar walk's bit for bit.
+** written).  The crossing's value and point are faceVal's; each lane
+** composites with the scalar walk's own functions (composite, pvPreintAdd,
+** trilinear segments by pvWalkCellSegment), so every crossing and pixel is
+** the scalar walk's bit for bit.
 */
 
 /* The lanes' walks (vectors), as SLF(lanes) with the ray in ray space
@@ -34,6 +36,8 @@ typedef struct {
   double rgb[3];
   pvWtRay wr;
   pvPreintEnd front;
+  double pe[3];     /* trilinear: where the ray entered its cell (parametric) */
+  float lastValue;  /* trilinear: the last sample's value */
   long nrec;
 } SLF(wbook);
 
@@ -159,9 +163,19 @@ SL_FN int SLF(wenter)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, int l) {
     const double v = faceValue(g, C->fv, p0, fe, pe->n, X);
     L->walls[l]++;
     L->tP[l] = t;
-    SLF(wrec)(C, B, l, t, (long long)cell, fe, v);
-    if (C->samp == PV_SAMPLE_PREINT) pvPreintEndSet(sc->preint, v, &B[l].front);
-    else if (C->equal && !(C->blank && C->blank[cell])) SLF(wexit1)(C, B, l, 0, v, 1.0);
+    if (C->samp == PV_SAMPLE_TRILINEAR) { /* walkmodes.c's onEntry: the entry point's parametric coordinates */
+      size_t o[4];
+      double u, w;
+      faceOffsets(fe, (size_t)g->ni, (size_t)g->ni * g->nj, o);
+      const float *xyz = g->xyz + 3 * p0;
+      quadUV(xyz + 3 * o[0], xyz + 3 * o[1], xyz + 3 * o[2], xyz + 3 * o[3], dominantAxis(pe->n), X, &u, &w);
+      faceParam(fe, u, w, B[l].pe);
+      SLF(wrec)(C, B, l, t, (long long)cell, fe, 0);
+    } else {
+      SLF(wrec)(C, B, l, t, (long long)cell, fe, v);
+      if (C->samp == PV_SAMPLE_PREINT) pvPreintEndSet(sc->preint, v, &B[l].front);
+      else if (C->equal && !(C->blank && C->blank[cell])) SLF(wexit1)(C, B, l, 0, v, 1.0);
+    }
     B[l].q++;
     return 1;
   }
@@ -188,6 +202,8 @@ SL_FN void SLF(wrefill)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, int l, 
     B[l].tDone = -HUGE_VAL; B[l].lost = B[l].stuck = B[l].entries = 0;
     B[l].T = 1; B[l].depth = 0; B[l].rgb[0] = B[l].rgb[1] = B[l].rgb[2] = 0;
     B[l].nrec = 0;
+    B[l].lastValue = 0;
+    B[l].pe[0] = B[l].pe[1] = B[l].pe[2] = 0.5;
     memset(&B[l].front, 0, sizeof B[l].front);
     pvWtRaySet(&B[l].wr, C->e, dir);
     const pvWtRay *r = &B[l].wr;
@@ -365,15 +381,30 @@ SL_FN void SLF(wstep)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, vl active
     const vl m = bf == f;
     bn0 = SLF(sel)(m, nF[f][0], bn0); bn1 = SLF(sel)(m, nF[f][1], bn1); bn2 = SLF(sel)(m, nF[f][2], bn2);
   }
-  const vd val = SLF(faceVal)(C, L->p0, bf, fidx, bn0, bn1, bn2, X0, X1, X2, run);
+  const int tri = C->samp == PV_SAMPLE_TRILINEAR;
+  vd u = (vd){0}, v = (vd){0};
+  const vd val = SLF(faceVal)(C, L->p0, bf, fidx, bn0, bn1, bn2, X0, X1, X2, run, tri ? &u : NULL, tri ? &v : NULL);
   L->walls += run & 1;
   /* the crossing, composited lane by lane (walkmodes.c's onExit) */
   if (SLF(any)(run))
     for (int l = 0; l < SL_W; l++) {
       if (!run[l]) continue;
-      SLF(wrec)(C, B, l, best[l], L->cell[l], (int)bf[l], val[l]);
       const int blank = C->blank && C->blank[L->cell[l]];
-      SLF(wexit1)(C, B, l, blank, val[l], C->equal ? 1.0 : (best[l] - L->tP[l]) * C->invUnit);
+      const int f = (int)bf[l];
+      if (tri) { /* the cell's segment from its entry point to this one */
+        double px[3];
+        faceParam(f, u[l], v[l], px);
+        if (!blank) {
+          const double D[3] = {dx[l], dy[l], dz[l]};
+          pvWalkCellSegment(C->sc, C->e, D, (int)L->ii[l], (int)L->jj[l], (int)L->kk[l], L->tP[l], best[l], B[l].pe, px,
+                            B[l].rgb, &B[l].T, &B[l].lastValue);
+        }
+        faceParam(f ^ 1, u[l], v[l], B[l].pe); /* the neighbour's entry */
+        SLF(wrec)(C, B, l, best[l], L->cell[l], f, B[l].lastValue);
+      } else {
+        SLF(wexit1)(C, B, l, blank, val[l], C->equal ? 1.0 : (best[l] - L->tP[l]) * C->invUnit);
+        SLF(wrec)(C, B, l, best[l], L->cell[l], f, val[l]);
+      }
     }
   L->tP = SLF(sel)(run, best, L->tP);
 

@@ -93,6 +93,16 @@ PV_INLINE double faceValue(const pvGrid *g, const float *fv, size_t p0, int face
   return blend4(val4, u, v);
 }
 
+/* Parametric coordinates of point (u,v) of face f. */
+PV_INLINE void faceParam(int f, double u, double v, double rst[3]) {
+  const double s = (double)(f & 1);
+  switch (f >> 1) {
+  case 0: rst[0] = s; rst[1] = u; rst[2] = v; break;
+  case 1: rst[0] = u; rst[1] = s; rst[2] = v; break;
+  default: rst[0] = u; rst[1] = v; rst[2] = s; break;
+  }
+}
+
 /* The face plane of each face of cell (i,j,k). */
 PV_INLINE void cellPlanes(const pvFacePlanes *fp, int i, int j, int k, const pvPlane *pl[6]) {
   size_t idx[6];

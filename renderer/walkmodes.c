@@ -173,16 +173,6 @@ PV_INLINE void add(walker *w, double v, double wt, const int fexp) {
   else compositeD(w->tf, w->ray, &w->T, v, wt);
 }
 
-/* Parametric coordinates of point (u,v) of face f. */
-PV_INLINE void faceParam(int f, double u, double v, double rst[3]) {
-  const double s = (double)(f & 1);
-  switch (f >> 1) {
-  case 0: rst[0] = s; rst[1] = u; rst[2] = v; break;
-  case 1: rst[0] = u; rst[1] = s; rst[2] = v; break;
-  default: rst[0] = u; rst[1] = v; rst[2] = s; break;
-  }
-}
-
 /* Trilinear samples of the segment [t0, t1] of cell c, from parametric
    coordinates p0 to p1 (the guesses). */
 static void segment(walker *w, const wcell *c, double t0, double t1, const double p0[3], const double p1[3],
@@ -206,6 +196,30 @@ static void segment(walker *w, const wcell *c, double t0, double t1, const doubl
     w->lastValue = (float)v;
     add(w, v, wt, fexp);
   }
+}
+
+void pvWalkCellSegment(const pvScene *sc, const double E[3], const double D[3], int i, int j, int k, double t0,
+                       double t1, const double p0[3], const double p1[3], double rgb[3], double *T, float *lastValue) {
+  walker w;
+  wcell c;
+  pvRay ray;
+  w.g = sc->grid;
+  w.fv = sc->field->v;
+  w.tf = sc->tf;
+  w.blank = sc->cellBlank;
+  w.ray = &ray;
+  ray.rgb[0] = rgb[0]; ray.rgb[1] = rgb[1]; ray.rgb[2] = rgb[2];
+  for (int a = 0; a < 3; a++) { w.E[a] = E[a]; w.D[a] = D[a]; }
+  w.T = *T;
+  w.invUnit = 1.0 / sc->unit;
+  w.step = sc->step > 0 ? sc->step : PV_STEP_UNIT_FRACTION * sc->unit;
+  w.equal = sc->weighting == PV_WEIGHT_EQUAL;
+  w.lastValue = *lastValue;
+  cellAt(&w, &c, i, j, k);
+  segment(&w, &c, t0, t1, p0, p1, 1);
+  rgb[0] = ray.rgb[0]; rgb[1] = ray.rgb[1]; rgb[2] = ray.rgb[2];
+  *T = w.T;
+  *lastValue = w.lastValue;
 }
 
 /* The pre-integrated segment of length wt from the front end to be,

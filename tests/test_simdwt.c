@@ -6,7 +6,7 @@
 ** flags, colour and opacity bit for bit (the engine composites each
 ** crossing with the scalar walk's functions), no ray lost that the scalar
 ** walk keeps; on every instruction set this processor runs and without a
-** frame; pre-integrated and face sampling, both weightings.  Scenes: the
+** frame; pre-integrated, face and trilinear sampling, both weightings.  Scenes: the
 ** Table 1 view (the NASA blunt fin when ../shared/data/bluntfin is there),
 ** the twisted duct, and every hard case of experiments/hardcase.c (twisted,
 ** sheared, bent and far-from-origin grids among them).  pvRender with the
@@ -121,18 +121,18 @@ static void threadsBitwise(pvScene *sc) {
   pvImageNix(b);
 }
 
-/* A config's scene in the default mode, under both samplings the engine
-   walks and both weightings. */
+/* A config's scene in the default mode under each sampling and both
+   weightings. */
 static void configScene(pvhConfig *c, const char *what) {
-  for (int m = 0; m < 3; m++) {
+  for (int m = 0; m < 5; m++) {
     pvhScene s;
     char name[160];
     c->intersect = PV_ISECT_WATERTIGHT;
-    c->sampling = m == 1 ? PV_SAMPLE_FACE : PV_SAMPLE_PREINT;
-    c->weighting = m == 2 ? PV_WEIGHT_EQUAL : PV_WEIGHT_DISTANCE;
+    c->sampling = m == 1 || m == 3 ? PV_SAMPLE_FACE : m == 4 ? PV_SAMPLE_TRILINEAR : PV_SAMPLE_PREINT;
+    c->weighting = m == 2 || m == 3 ? PV_WEIGHT_EQUAL : PV_WEIGHT_DISTANCE;
     assert_int_equal(pvhSceneLoad(&s, c), PV_OK);
     snprintf(name, sizeof name, "%s, %s, %s weighting", what, pvSamplingName(c->sampling),
-             m == 2 ? "equal" : "distance");
+             m == 2 || m == 3 ? "equal" : "distance");
     compareScene(&s.sc, name);
     if (m == 0) threadsBitwise(&s.sc);
     pvhSceneNix(&s);
@@ -161,8 +161,8 @@ static void test_twisted_duct(void **st) {
   configScene(&c, "twisted duct");
 }
 
-/* Every hard case, walked watertight with pre-integrated and face
-   sampling. */
+/* Every hard case, walked watertight with pre-integrated, face and
+   trilinear sampling. */
 static void test_hard_cases(void **st) {
   (void)st;
   long slowAll = 0;
@@ -200,9 +200,9 @@ static void test_hard_cases(void **st) {
     sc.unit = d > 0 ? 0.05 * sqrt(d) : 1;
     const long cells = (long)pvGridCells(g);
     sc.stepBound = PV_WALK_STEP_FACTOR * cells > PV_WALK_STEP_FLOOR ? PV_WALK_STEP_FACTOR * cells : PV_WALK_STEP_FLOOR;
-    for (int m = 0; m < 2; m++) {
+    for (int m = 0; m < 3; m++) {
       char name[160];
-      sc.sampling = m ? PV_SAMPLE_FACE : PV_SAMPLE_PREINT;
+      sc.sampling = m == 2 ? PV_SAMPLE_TRILINEAR : m ? PV_SAMPLE_FACE : PV_SAMPLE_PREINT;
       snprintf(name, sizeof name, "hard case %s, %s", pvhHardCaseGet(q)->name, pvSamplingName(sc.sampling));
       slowAll += compareScene(&sc, name);
     }
@@ -217,7 +217,8 @@ static void test_hard_cases(void **st) {
   assert_true(slowAll > 0); /* the scalar exit was exercised */
 }
 
-/* The engine walks the default mode's samplings, not the others. */
+/* The engine walks the paper's mode and the watertight walk's samplings,
+   one ray per pixel, nothing else. */
 static void test_modes_walked(void **st) {
   (void)st;
   pvScene sc;
@@ -232,7 +233,7 @@ static void test_modes_walked(void **st) {
   sc.sampling = PV_SAMPLE_FACE;
   assert_true(pvSimdWalks(&sc));
   sc.sampling = PV_SAMPLE_TRILINEAR;
-  assert_false(pvSimdWalks(&sc));
+  assert_true(pvSimdWalks(&sc));
   sc.sampling = PV_SAMPLE_PREINT;
   sc.rays = 4;
   assert_false(pvSimdWalks(&sc));
