@@ -46,6 +46,9 @@ typedef struct {
   int samp;                 /* watertight: the sampling */
   pvCrossing *rec;          /* watertight: cap crossings per pixel, or NULL */
   long cap, *nrec;
+  /* pre-integrated: per point r of the table, rows 2r (colour, sigma) and
+     2r + 1 (their slopes to the next point; 0 for the last) */
+  double pre[16 * PV_TF_MAXPOINTS];
   double e[3], invUnit;
   int equal, width, y;
   long long ci, cj, ck, fni, fnj, dJ, dK, stepBound;
@@ -247,6 +250,17 @@ void pvSimdWalkScanlineRecord(const pvScene *sc, const pvSimdFrame *fr, int y, f
     C.model = sc->model;
     C.samp = sc->sampling;
     C.rec = rec; C.cap = rec ? cap : 0; C.nrec = rec ? nrec : NULL;
+    if (sc->sampling == PV_SAMPLE_PREINT)
+      for (int r = 0; r < sc->preint->n; r++) {
+        double *o = C.pre + 8 * r;
+        const int piece = r + 1 < sc->preint->n;
+        for (int a = 0; a < 3; a++) {
+          o[a] = sc->preint->rgb[r][a];
+          o[4 + a] = piece ? sc->preint->rgbSlope[r][a] : 0;
+        }
+        o[3] = sc->preint->sig[r];
+        o[7] = piece ? sc->preint->sigSlope[r] : 0;
+      }
     switch (fr ? fr->path : pvSimdPathChoose((pvSimdPath)sc->simdPath)) {
 #ifdef PV_SIMD_HAVE_AVX2
     case PV_SIMD_AVX2: wscanAvx2(&C); break;

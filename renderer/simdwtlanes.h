@@ -20,22 +20,22 @@
    (pvWtLast's fields: lf -1 none). */
 typedef struct {
   vd tP, dx, dy, dz, Ekx, Eky, Ekz, Sx, Sy, Sz;
+  vd T, cr, cg, cb, depth;      /* the ray's transparency, colour, optical depth */
+  vd fV, fR, fG, fB, fS;        /* pre-integrated: the front end (pvPreintEnd) */
+  vl fC;
   vl kz0, kz1, sz;
   vl fe, hs, cell, p0, bi, bj, bk, ii, jj, kk, steps, walls, tests;
   vl lf, ltri, lw, lp0, lpl;
   vd llo, lhi;
 } SLF(wlanes);
 
-/* The driver's per-lane bookkeeping, and the ray's colour (composited in
-   scalar code, the scalar walk's functions). */
+/* The driver's per-lane bookkeeping. */
 typedef struct {
   int x;
   uint32_t q, qe;
-  double tDone, T, depth;
+  double tDone;
   int lost, stuck, entries;
-  double rgb[3];
   pvWtRay wr;
-  pvPreintEnd front;
   double pe[3];     /* trilinear: where the ray entered its cell (parametric) */
   float lastValue;  /* trilinear: the last sample's value */
   long nrec;
@@ -83,20 +83,114 @@ SL_FN void SLF(wrec)(const simdCtx *C, SLF(wbook) *B, int l, double t, long long
   r->t = t; r->cell = (uint32_t)cell; r->face = (uint8_t)face; r->block = 0; r->value = (float)v;
 }
 
-/* Lane l's crossing of value v leaving its cell at t (walkmodes.c's
-   onExit for face and pre-integrated sampling). */
-SL_FN void SLF(wexit1)(const simdCtx *C, SLF(wbook) *B, int l, int blank, double v, double wt) {
-  if (C->samp == PV_SAMPLE_PREINT) {
-    pvPreintEnd be;
-    pvPreintEndSet(C->sc->preint, v, &be);
-    if (!blank) pvPreintAdd(C->sc->preint, &B[l].front, &be, wt, B[l].rgb, &B[l].T, &B[l].depth);
-    B[l].front = be;
-  } else if (!blank) {
-    pvRay r;
-    r.rgb[0] = B[l].rgb[0]; r.rgb[1] = B[l].rgb[1]; r.rgb[2] = B[l].rgb[2];
-    composite(C->sc->tf, &r, &B[l].T, v, wt);
-    B[l].rgb[0] = r.rgb[0]; B[l].rgb[1] = r.rgb[1]; B[l].rgb[2] = r.rgb[2];
+/* Lane l's front end (pre-integrated sampling) as a pvPreintEnd, and back. */
+SL_FN void SLF(frontGet)(const SLF(wlanes) *L, int l, pvPreintEnd *e) {
+  e->v = L->fV[l]; e->c = (int)L->fC[l];
+  e->rgb[0] = L->fR[l]; e->rgb[1] = L->fG[l]; e->rgb[2] = L->fB[l]; e->sig = L->fS[l];
+}
+SL_FN void SLF(frontPut)(SLF(wlanes) *L, int l, const pvPreintEnd *e) {
+  L->fV[l] = e->v; L->fC[l] = e->c;
+  L->fR[l] = e->rgb[0]; L->fG[l] = e->rgb[1]; L->fB[l] = e->rgb[2]; L->fS[l] = e->sig;
+}
+
+/* Lane l's face crossing of value v and weight wt composited (walkmodes.c's
+   onExit under face sampling, float exp). */
+SL_FN void SLF(wface1)(SLF(wlanes) *L, int l, const pvTransfer *tf, double v, double wt) {
+  pvRay r;
+  double T = L->T[l];
+  r.rgb[0] = L->cr[l]; r.rgb[1] = L->cg[l]; r.rgb[2] = L->cb[l];
+  composite(tf, &r, &T, v, wt);
+  L->cr[l] = r.rgb[0]; L->cg[l] = r.rgb[1]; L->cb[l] = r.rgb[2];
+  L->T[l] = T;
+}
+
+/* The pre-integrated segments of the lanes in go from their front ends to
+   the back ends b* over wt (pvPreintAdd's numbers, lane by lane): its
+   one-part branch in vectors, pvPreintSegmentEnds lane by lane. */
+SL_FN void SLF(wpreint)(const simdCtx *C, SLF(wlanes) *L, vl go, vd wt, vd bV, vl bC, vd bR, vd bG, vd bB, vd bS) {
+  go &= wt > 0;
+  const vd dp = 0.5 * (L->fS + bS) * wt;
+  const vl inl = (L->fC == bC) & (L->depth < PV_PREINT_DEPTH_END) & (dp <= PV_PREINT_PIECE_DEPTH);
+  const vl slow = go & ~inl;
+  if (SLF(any)(slow))
+    for (int l = 0; l < SL_W; l++) {
+      if (!slow[l]) continue;
+      pvPreintEnd fe, be = {bV[l], (int)bC[l], {bR[l], bG[l], bB[l]}, bS[l]};
+      double rgb[3] = {L->cr[l], L->cg[l], L->cb[l]}, T = L->T[l], depth = L->depth[l];
+      SLF(frontGet)(L, l, &fe);
+      pvPreintAdd(C->sc->preint, &fe, &be, wt[l], rgb, &T, &depth);
+      L->cr[l] = rgb[0]; L->cg[l] = rgb[1]; L->cb[l] = rgb[2]; L->T[l] = T; L->depth[l] = depth;
+    }
+  /* pvPreintPart of one part of length wt behind T = 1, then behind the ray */
+  const vd A = L->fS * wt, Bq = 0.5 * (bS - L->fS) * wt, dd = A + Bq;
+  const vl ok = go & inl & (dp > 0) & (dd > 0);
+  if (!SLF(any)(ok)) return;
+  const vd d2 = dd * dd, d4 = d2 * d2;
+  const vd p0 = 1 - dd * (1.0 / 2), p1 = 1.0 / 6 - dd * (1.0 / 24), p2 = 1.0 / 120 - dd * (1.0 / 720);
+  const vd p3 = 1.0 / 5040 - dd * (1.0 / 40320), p4 = 1.0 / 362880 - dd * (1.0 / 3628800);
+  const vd alpha = dd * ((p0 + d2 * p1) + d4 * ((p2 + d2 * p3) + d4 * p4));
+  const vd B = Bq;
+  const vd r0 = B * (2.0 / 3 + B * (-2.0 / 5 + B * (1.0 / 7 + B * (-1.0 / 27 + B * (1.0 / 132 + B * (-1.0 / 780))))));
+  const vd r1 = 1.0 / 2 + B * (-3.0 / 4 + B * (5.0 / 12 + B * (-7.0 / 48 + B * (3.0 / 80 + B * (-11.0 / 1440)))));
+  const vd r2 = -1.0 / 3 + B * (2.0 / 5 + B * (-3.0 / 14 + B * (2.0 / 27 + B * (-5.0 / 264))));
+  const vd r3 = 1.0 / 8 + B * (-5.0 / 36 + B * (7.0 / 96 + B * (-1.0 / 40)));
+  const vd r4 = -1.0 / 30 + B * (1.0 / 28 + B * (-1.0 / 54));
+  const vd r5 = 1.0 / 144 + B * (-7.0 / 960);
+  const double r6 = -1.0 / 840;
+  const vd K = r0 + A * (r1 + A * (r2 + A * (r3 + A * (r4 + A * (r5 + A * r6)))));
+  const vl dc = (L->fR != bR) | (L->fG != bG) | (L->fB != bB);
+  const vd w = (vd){0} + 1.0, z = (vd){0};
+  const vd cr = z + SLF(sel)(dc, w * (L->fR * alpha + (bR - L->fR) * K), w * L->fR * alpha);
+  const vd cg = z + SLF(sel)(dc, w * (L->fG * alpha + (bG - L->fG) * K), w * L->fG * alpha);
+  const vd cb = z + SLF(sel)(dc, w * (L->fB * alpha + (bB - L->fB) * K), w * L->fB * alpha);
+  const vd Tp = w - w * alpha, a = 1 - Tp, d = z + dd;
+  const vd Tw = L->T;
+  L->cr = SLF(sel)(ok, L->cr + Tw * cr, L->cr);
+  L->cg = SLF(sel)(ok, L->cg + Tw * cg, L->cg);
+  L->cb = SLF(sel)(ok, L->cb + Tw * cb, L->cb);
+  L->T = SLF(sel)(ok, Tw - Tw * a, Tw);
+  L->depth = SLF(sel)(ok, L->depth + d, L->depth);
+}
+
+/* The pre-integrated end at every lane's value v (pvPreintEndSet's numbers):
+   the points at or below v by the bin table, one step either way; a lane
+   whose bin holds several points is looked up alone. */
+SL_FN void SLF(wend)(const simdCtx *C, vd v, vl use, vl *eC, vd *eR, vd *eG, vd *eB, vd *eS) {
+  const pvPreint *pi = C->sc->preint;
+  const int n = pi->n;
+  const vl below = ~(v >= pi->x[0]), above = ~below & (v >= pi->x[n - 1]);
+  const vl mid = ~below & ~above;
+  vl c = (vl){0}, many = (vl){0};
+  const vd bd = SLF(sel)(mid, (v - pi->lo) * pi->scale, (vd){0});
+  for (int l = 0; l < SL_W; l++) {
+    int b = (int)bd[l];
+    if (b > PV_TF_BINS - 1) b = PV_TF_BINS - 1;
+    const int e = pi->bin[b];
+    c[l] = e & ~PV_PREINT_BIN_MANY;
+    many[l] = e & PV_PREINT_BIN_MANY ? -1 : 0;
   }
+  vd xc = (vd){0}, xm = (vd){0};
+  const vl cm = SLF(seli)(c > 0, c - 1, (vl){0});
+  for (int l = 0; l < SL_W; l++) { xc[l] = pi->x[c[l]]; xm[l] = pi->x[cm[l]]; }
+  c = c - (xc <= v) + ((c > 0) & (xm > v)); /* (xc <= v) is -1 where true */
+  c = SLF(seli)(below, (vl){0}, SLF(seli)(above, (vl){0} + n, c));
+  const vl odd = use & mid & many;
+  if (SLF(any)(odd))
+    for (int l = 0; l < SL_W; l++)
+      if (odd[l]) c[l] = pvPreintLocate(pi, v[l]);
+  /* colour and sigma: the point's row at the ends, else the piece's line */
+  const vl inner = (c > 0) & (c < n);
+  const vl r = SLF(seli)(inner, c - 1, SLF(seli)(c <= 0, (vl){0}, (vl){0} + (n - 1)));
+  vd a0, a1, a2, a3, s0, s1, s2, s3, xr = (vd){0};
+  SLF(rows4d)(C->pre, 2 * r, &a0, &a1, &a2, &a3);
+  SLF(rows4d)(C->pre, 2 * r + 1, &s0, &s1, &s2, &s3);
+  for (int l = 0; l < SL_W; l++) xr[l] = pi->x[r[l]];
+  const vd dv = v - xr;
+  *eC = c;
+  *eR = SLF(sel)(inner, a0 + dv * s0, a0);
+  *eG = SLF(sel)(inner, a1 + dv * s1, a1);
+  *eB = SLF(sel)(inner, a2 + dv * s2, a2);
+  *eS = SLF(sel)(inner, a3 + dv * s3, a3);
 }
 
 /* Make lane l idle: a valid cell so its loads stay in the arrays. */
@@ -113,10 +207,10 @@ SL_FN void SLF(widle)(SLF(wlanes) *L, SLF(wbook) *B, int l) {
 /* Finish lane l's pixel: write it and the counters. */
 SL_FN void SLF(wfinish)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, int l) {
   const int x = B[l].x;
-  C->row[4 * x + 0] = (float)B[l].rgb[0];
-  C->row[4 * x + 1] = (float)B[l].rgb[1];
-  C->row[4 * x + 2] = (float)B[l].rgb[2];
-  C->row[4 * x + 3] = (float)(1 - B[l].T);
+  C->row[4 * x + 0] = (float)L->cr[l];
+  C->row[4 * x + 1] = (float)L->cg[l];
+  C->row[4 * x + 2] = (float)L->cb[l];
+  C->row[4 * x + 3] = (float)(1 - L->T[l]);
   C->st->pixels_total++;
   C->st->pixels_covered++;
   C->st->walls += L->walls[l];
@@ -127,8 +221,8 @@ SL_FN void SLF(wfinish)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, int l) 
   if (C->rays) {
     pvRay *r = &C->rays[x];
     memset(r, 0, sizeof *r);
-    r->rgb[0] = B[l].rgb[0]; r->rgb[1] = B[l].rgb[1]; r->rgb[2] = B[l].rgb[2];
-    r->alpha = 1 - B[l].T;
+    r->rgb[0] = L->cr[l]; r->rgb[1] = L->cg[l]; r->rgb[2] = L->cb[l];
+    r->alpha = 1 - L->T[l];
     r->walls = L->walls[l]; r->tests = L->tests[l];
     r->covered = 1; r->lost = B[l].lost; r->stuck = B[l].stuck; r->entries = B[l].entries;
   }
@@ -173,8 +267,11 @@ SL_FN int SLF(wenter)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, int l) {
       SLF(wrec)(C, B, l, t, (long long)cell, fe, 0);
     } else {
       SLF(wrec)(C, B, l, t, (long long)cell, fe, v);
-      if (C->samp == PV_SAMPLE_PREINT) pvPreintEndSet(sc->preint, v, &B[l].front);
-      else if (C->equal && !(C->blank && C->blank[cell])) SLF(wexit1)(C, B, l, 0, v, 1.0);
+      if (C->samp == PV_SAMPLE_PREINT) {
+        pvPreintEnd e;
+        pvPreintEndSet(sc->preint, v, &e);
+        SLF(frontPut)(L, l, &e);
+      } else if (C->equal && !(C->blank && C->blank[cell])) SLF(wface1)(L, l, sc->tf, v, 1.0);
     }
     B[l].q++;
     return 1;
@@ -200,11 +297,11 @@ SL_FN void SLF(wrefill)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, int l, 
     pvCameraRay(C->sc->cam, x + 0.5, C->y + 0.5, dir);
     B[l].x = x; B[l].q = ib->start[p]; B[l].qe = ib->start[p + 1];
     B[l].tDone = -HUGE_VAL; B[l].lost = B[l].stuck = B[l].entries = 0;
-    B[l].T = 1; B[l].depth = 0; B[l].rgb[0] = B[l].rgb[1] = B[l].rgb[2] = 0;
+    L->T[l] = 1; L->depth[l] = 0; L->cr[l] = L->cg[l] = L->cb[l] = 0;
     B[l].nrec = 0;
     B[l].lastValue = 0;
     B[l].pe[0] = B[l].pe[1] = B[l].pe[2] = 0.5;
-    memset(&B[l].front, 0, sizeof B[l].front);
+    L->fV[l] = L->fR[l] = L->fG[l] = L->fB[l] = L->fS[l] = 0; L->fC[l] = 0;
     pvWtRaySet(&B[l].wr, C->e, dir);
     const pvWtRay *r = &B[l].wr;
     L->dx[l] = dir[0]; L->dy[l] = dir[1]; L->dz[l] = dir[2];
@@ -396,16 +493,34 @@ SL_FN void SLF(wstep)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, vl active
         faceParam(f, u[l], v[l], px);
         if (!blank) {
           const double D[3] = {dx[l], dy[l], dz[l]};
+          double rgb[3] = {L->cr[l], L->cg[l], L->cb[l]}, T = L->T[l];
           pvWalkCellSegment(C->sc, C->e, D, (int)L->ii[l], (int)L->jj[l], (int)L->kk[l], L->tP[l], best[l], B[l].pe, px,
-                            B[l].rgb, &B[l].T, &B[l].lastValue);
+                            rgb, &T, &B[l].lastValue);
+          L->cr[l] = rgb[0]; L->cg[l] = rgb[1]; L->cb[l] = rgb[2]; L->T[l] = T;
         }
         faceParam(f ^ 1, u[l], v[l], B[l].pe); /* the neighbour's entry */
         SLF(wrec)(C, B, l, best[l], L->cell[l], f, B[l].lastValue);
       } else {
-        SLF(wexit1)(C, B, l, blank, val[l], C->equal ? 1.0 : (best[l] - L->tP[l]) * C->invUnit);
+        if (C->samp == PV_SAMPLE_FACE && !blank)
+          SLF(wface1)(L, l, C->sc->tf, val[l], C->equal ? 1.0 : (best[l] - L->tP[l]) * C->invUnit);
         SLF(wrec)(C, B, l, best[l], L->cell[l], f, val[l]);
       }
     }
+  if (C->samp == PV_SAMPLE_PREINT && SLF(any)(run)) { /* walkmodes.c's onExit, pre-integrated */
+    vl bC;
+    vd bR, bG, bB, bS;
+    SLF(wend)(C, val, run, &bC, &bR, &bG, &bB, &bS);
+    vl go = run;
+    if (C->blank)
+      for (int l = 0; l < SL_W; l++)
+        if (C->blank[L->cell[l]]) go[l] = 0;
+    const vd wt = C->equal ? (vd){0} + 1.0 : (best - L->tP) * C->invUnit;
+    SLF(wpreint)(C, L, go, wt, val, bC, bR, bG, bB, bS);
+    /* the neighbour's entry: the same point of the same face */
+    L->fV = SLF(sel)(run, val, L->fV); L->fC = SLF(seli)(run, bC, L->fC);
+    L->fR = SLF(sel)(run, bR, L->fR); L->fG = SLF(sel)(run, bG, L->fG);
+    L->fB = SLF(sel)(run, bB, L->fB); L->fS = SLF(sel)(run, bS, L->fS);
+  }
   L->tP = SLF(sel)(run, best, L->tP);
 
   /* into the neighbour across bf, or out of the grid (simdlanes.h's step) */
