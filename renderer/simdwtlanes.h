@@ -322,7 +322,7 @@ SL_FN void SLF(wstep)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, vl active
                       const int rel) {
   const vd e0 = (vd){0} + C->e[0], e1 = (vd){0} + C->e[1], e2 = (vd){0} + C->e[2];
   const vd dx = L->dx, dy = L->dy, dz = L->dz;
-  const vl hsign = (L->hs < 0) & (vl)((vd){0} - 0.0);
+  const vl hsign = (L->hs < 0) & ((vl){0} + (-0x7fffffffffffffffLL - 1)); /* the sign bit */
   vl stuck = active & (L->steps + 1 > C->stepBound);
   L->steps += active & 1;
   vl run = active & ~stuck;

@@ -141,6 +141,9 @@ typedef struct {
   int threads;            /* the item buffers are drawn with (>= 1) */
   pvItemCache ibc;        /* the item buffers (s->ib, sc.ibs point here) */
   pvItemBuffer *ibBlocks; /* a multi-block scene's item buffer (s->ib then), its own */
+  /* set-up's phases, seconds (setup.c): the data read, the field derived,
+     the face planes and blanking built, the mode's own data (modes.c) */
+  double read_s, field_s, planes_s, modes_s;
   struct pvhModes *modes; /* the accuracy modes' extra state (modes.c) */
   struct pvhBlocks *blocks; /* NULL, or the blocks of a multi-block scene
                                (blocks.c; grid, sol, field, planes, blank

@@ -9,7 +9,8 @@
 ** frame; pre-integrated, face and trilinear sampling, both weightings.  Scenes: the
 ** Table 1 view (the NASA blunt fin when ../shared/data/bluntfin is there),
 ** the twisted duct, and every hard case of experiments/hardcase.c (twisted,
-** sheared, bent and far-from-origin grids among them).  pvRender with the
+** sheared, bent and far-from-origin grids among them) and left-handed
+** (mirrored) grids.  pvRender with the
 ** engine: the same image for 1, 2 and 3 threads, and the scalar engine's.
 */
 #include <math.h>
@@ -29,6 +30,10 @@
 
 static int small(void) { return getenv("PV_SANITIZER") != NULL; }
 
+/* The busy lane steps of compareScene's last scene (path avx2, else the
+   first one run). */
+static long lastBusy;
+
 /* Every scanline of sc by every path and without a frame against
    pvWalkPixelRecord; returns the SIMD rays that took the scalar exit. */
 static long compareScene(const pvScene *sc, const char *what) {
@@ -44,7 +49,7 @@ static long compareScene(const pvScene *sc, const char *what) {
   assert_true(pvSimdWalks(sc));
   for (int q = 0; q < 3; q++)
     if (pvSimdPathSupported(paths[q])) assert_int_equal(pvSimdFrameNew(sc, paths[q], &fr[q]), PV_OK);
-  long covered = 0, crossings = 0, lost = 0, slow = 0;
+  long covered = 0, crossings = 0, lost = 0, slow = 0, busy = 0;
   for (int y = 0; y < H; y++) {
     for (int q = 0; q < 4; q++) {
       if (q < 3 && !fr[q]) continue;
@@ -82,7 +87,7 @@ static long compareScene(const pvScene *sc, const char *what) {
       assert_int_equal(rs.walls, rw);
       assert_true(rs.lane_busy <= rs.lane_slots);
       assert_true(rs.lane_scalar <= rs.lane_busy);
-      if (q == 0 || (q == 3 && !fr[0])) slow += rs.lane_scalar;
+      if (q == 0 || (q == 3 && !fr[0])) { slow += rs.lane_scalar; busy += rs.lane_busy; }
     }
   }
   print_message("%s: %d x %d: %ld covered, %ld crossings, %ld lost, %ld lane steps by the scalar exit: "
@@ -90,6 +95,7 @@ static long compareScene(const pvScene *sc, const char *what) {
                 what, W, H, covered, crossings, lost, slow);
   for (int q = 0; q < 3; q++) pvSimdFrameNix(fr[q]);
   free(ref); free(got); free(rr); free(gr); free(gn); free(rn); free(row);
+  lastBusy = busy;
   return slow;
 }
 
@@ -161,60 +167,106 @@ static void test_twisted_duct(void **st) {
   configScene(&c, "twisted duct");
 }
 
-/* Every hard case, walked watertight with pre-integrated, face and
-   trilinear sampling. */
+/* Grid g with field f seen from v (world coordinates), walked watertight
+   with pre-integrated, face and trilinear sampling as the hard cases are
+   (hardcase.c's transfer, unit and walk bound); returns the lane steps by
+   the scalar exit, *busy the busy ones (pre-integrated sampling). */
+static long walkGrid(pvGrid *g, pvField *f, pvView v, const char *what, long *busy) {
+  pvFacePlanes *fp = NULL;
+  pvFaceModel *fm = NULL;
+  pvItemBuffer *ib = NULL;
+  uint8_t *blank = NULL;
+  pvCamera cam;
+  pvTransfer tf;
+  pvPreint pi;
+  pvScene sc;
+  pvView local;
+  long slow = 0;
+  if (small()) { v.width = v.width > 32 ? 32 : v.width; v.height = v.height > 32 ? 32 : v.height; }
+  assert_int_equal(pvFacePlanesNew(g, &fp), PV_OK);
+  assert_int_equal(pvFaceModelNew(g, PV_FACE_PLANAR_TOL, &fm), PV_OK);
+  pvViewToGrid(&v, g, &local);
+  assert_int_equal(pvCameraSet(&cam, &local), PV_OK);
+  assert_int_equal(pvItemBufferBuild(g, fp, fm, &cam, 1, 0, &ib), PV_OK);
+  if (g->iblank) assert_non_null(blank = pvCellBlankNew(g));
+  memset(&tf, 0, sizeof tf);
+  assert_int_equal(pvTransferParse(&tf, "0.5 0.1 0.2 1, 1.2 0.1 1 0.3, 2.1 1 0.3 0.1", "0.5 0.05, 1.5 0.4, 2.1 0.2",
+                                   "hard case"), PV_OK);
+  pvPreintBuild(&pi, &tf);
+  pvSceneDefaults(&sc);
+  sc.grid = g; sc.field = f; sc.planes = fp; sc.ib = ib; sc.cam = &cam; sc.tf = &tf; sc.cellBlank = blank;
+  sc.model = fm; sc.preint = &pi;
+  sc.intersect = PV_ISECT_WATERTIGHT;
+  double d = 0;
+  for (int a = 0; a < 3; a++)
+    if (g->bmax[a] > g->bmin[a]) d += (g->bmax[a] - g->bmin[a]) * (g->bmax[a] - g->bmin[a]);
+  sc.unit = d > 0 ? 0.05 * sqrt(d) : 1;
+  const long cells = (long)pvGridCells(g);
+  sc.stepBound = PV_WALK_STEP_FACTOR * cells > PV_WALK_STEP_FLOOR ? PV_WALK_STEP_FACTOR * cells : PV_WALK_STEP_FLOOR;
+  for (int m = 0; m < 3; m++) {
+    char name[160];
+    sc.sampling = m == 2 ? PV_SAMPLE_TRILINEAR : m ? PV_SAMPLE_FACE : PV_SAMPLE_PREINT;
+    snprintf(name, sizeof name, "%s, %s", what, pvSamplingName(sc.sampling));
+    const long n = compareScene(&sc, name);
+    if (m == 0) { slow = n; *busy = lastBusy; }
+  }
+  threadsBitwise(&sc);
+  pvItemBufferNix(ib);
+  pvFaceModelNix(fm);
+  pvFacePlanesNix(fp);
+  free(blank);
+  return slow;
+}
+
+/* Every hard case (twisted, sheared, bent, far-from-origin, non-finite
+   grids among them). */
 static void test_hard_cases(void **st) {
   (void)st;
-  long slowAll = 0;
+  long slowAll = 0, busy;
   for (int q = 0; q < pvhHardCaseCount(); q++) {
     pvGrid *g = NULL;
     pvField *f = NULL;
-    pvFacePlanes *fp = NULL;
-    pvFaceModel *fm = NULL;
-    pvItemBuffer *ib = NULL;
-    uint8_t *blank = NULL;
-    pvCamera cam;
-    pvTransfer tf;
-    pvPreint pi;
-    pvScene sc;
-    pvView v, local;
+    pvView v;
+    char name[96];
     assert_int_equal(pvhHardCaseBuild(q, &g, &f, &v), PV_OK);
-    if (small()) { v.width = v.width > 32 ? 32 : v.width; v.height = v.height > 32 ? 32 : v.height; }
-    assert_int_equal(pvFacePlanesNew(g, &fp), PV_OK);
-    assert_int_equal(pvFaceModelNew(g, PV_FACE_PLANAR_TOL, &fm), PV_OK);
-    pvViewToGrid(&v, g, &local);
-    assert_int_equal(pvCameraSet(&cam, &local), PV_OK);
-    assert_int_equal(pvItemBufferBuild(g, fp, fm, &cam, 1, 0, &ib), PV_OK);
-    if (g->iblank) assert_non_null(blank = pvCellBlankNew(g));
-    memset(&tf, 0, sizeof tf);
-    assert_int_equal(pvTransferParse(&tf, "0.5 0.1 0.2 1, 1.2 0.1 1 0.3, 2.1 1 0.3 0.1", "0.5 0.05, 1.5 0.4, 2.1 0.2",
-                                     "hard case"), PV_OK);
-    pvPreintBuild(&pi, &tf);
-    pvSceneDefaults(&sc);
-    sc.grid = g; sc.field = f; sc.planes = fp; sc.ib = ib; sc.cam = &cam; sc.tf = &tf; sc.cellBlank = blank;
-    sc.model = fm; sc.preint = &pi;
-    sc.intersect = PV_ISECT_WATERTIGHT;
-    double d = 0;
-    for (int a = 0; a < 3; a++)
-      if (g->bmax[a] > g->bmin[a]) d += (g->bmax[a] - g->bmin[a]) * (g->bmax[a] - g->bmin[a]);
-    sc.unit = d > 0 ? 0.05 * sqrt(d) : 1;
-    const long cells = (long)pvGridCells(g);
-    sc.stepBound = PV_WALK_STEP_FACTOR * cells > PV_WALK_STEP_FLOOR ? PV_WALK_STEP_FACTOR * cells : PV_WALK_STEP_FLOOR;
-    for (int m = 0; m < 3; m++) {
-      char name[160];
-      sc.sampling = m == 2 ? PV_SAMPLE_TRILINEAR : m ? PV_SAMPLE_FACE : PV_SAMPLE_PREINT;
-      snprintf(name, sizeof name, "hard case %s, %s", pvhHardCaseGet(q)->name, pvSamplingName(sc.sampling));
-      slowAll += compareScene(&sc, name);
-    }
-    threadsBitwise(&sc);
-    pvItemBufferNix(ib);
-    pvFaceModelNix(fm);
-    pvFacePlanesNix(fp);
-    free(blank);
+    snprintf(name, sizeof name, "hard case %s", pvhHardCaseGet(q)->name);
+    slowAll += walkGrid(g, f, v, name, &busy);
     pvFieldNix(f);
     pvGridNix(g);
   }
   assert_true(slowAll > 0); /* the scalar exit was exercised */
+}
+
+/* A left-handed (mirrored) grid, Cartesian and sheared: the engine's
+   outward signs in left-handed cells.  The Cartesian one has planar faces
+   only, so the vector exit must take nearly every step (a wrong outward
+   sign in the plane guess would send every step to the scalar exit). */
+static void test_mirrored_grid(void **st) {
+  (void)st;
+  const int n = 7;
+  for (int sheared = 0; sheared < 2; sheared++) {
+    const double o[3] = {0, 0, 0}, h[3] = {1, 1, 1};
+    pvGrid *g = pvSynthCartesian(n, n, n, o, h, NULL);
+    assert_non_null(g);
+    for (size_t p = 0; p < pvGridPoints(g); p++) {
+      float *P = g->xyz + 3 * p;
+      P[0] = -P[0] + (sheared ? 0.15f * P[1] * P[2] / n : 0.0f);
+    }
+    pvGridBounds(g);
+    assert_true(pvGridHand(g) < 0);
+    pvField *f = pvFieldNew(n, n, n);
+    assert_non_null(f);
+    for (size_t p = 0; p < pvGridPoints(g); p++)
+      f->v[p] = 0.5f + 0.2f * g->xyz[3 * p + 1] + 0.1f * g->xyz[3 * p + 2] - 0.1f * g->xyz[3 * p];
+    pvFieldRange(f);
+    pvView v = {{6.3, -8.1, 12.2}, {-3, 3, 3}, {0, 0, 1}, 45, 80, 64};
+    long busy = 0;
+    const long slow = walkGrid(g, f, v, sheared ? "mirrored, sheared grid" : "mirrored Cartesian grid", &busy);
+    assert_true(busy > 0);
+    if (!sheared) assert_true(slow * 20 < busy);
+    pvFieldNix(f);
+    pvGridNix(g);
+  }
 }
 
 /* The engine walks the paper's mode and the watertight walk's samplings,
@@ -250,6 +302,7 @@ int main(void) {
       cmocka_unit_test(test_table1_view),
       cmocka_unit_test(test_twisted_duct),
       cmocka_unit_test(test_hard_cases),
+      cmocka_unit_test(test_mirrored_grid),
       cmocka_unit_test(test_modes_walked),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
