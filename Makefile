@@ -8,7 +8,7 @@
 #   make reproduce  the paper's three processor sweeps into results/
 #   make report     regenerate REPORT.md from results/
 #   make bench      benchmarks (speed targets live here, never in tests)
-#   make bench-simd the SIMD walk engine against the scalar walk (results/bench/simd.csv)
+#   make bench-simd the SIMD walk engine against the scalar walk (results/bench/simd.csv; the default mode: results/simd/)
 #   make growth     set-up, memory and cost per crossing against grid size
 #   make roofline   one core's ceilings (likwid-bench) against the walk's work per intersection
 #   make bench-serve  pvolvis serve's frame times (results/serve/)
@@ -168,6 +168,7 @@ bench: all
 # the SIMD walk engine against the scalar walk (results/bench/simd.csv)
 bench-simd: all
 	sh scripts/bench-simd.sh $(BUILD)
+	sh scripts/bench-simdwt.sh $(BUILD)
 
 bench-peer: all
 	sh scripts/bench-peer.sh $(BUILD)

@@ -349,6 +349,104 @@ SL_FN void SLF(compose)(const simdCtx *C, SLF(lanes) *L) {
   L->pc = (vl){0};
 }
 
+/* The bilinear value on face bf (its plane's float normal bn, its plane
+   indices fidx) of the cells whose first points are p0, at X
+   (walkinline.h's faceValue, its numbers), and if uo is not NULL the
+   point's (u, v) on the face (quadUV's); lanes not in run: any value. */
+SL_FN vd SLF(faceVal)(const simdCtx *C, vl p0, vl bf, const vl *fidx, vd bn0, vd bn1, vd bn2, vd X0, vd X1, vd X2,
+                      vl run, vd *uo, vd *vo) {
+  vd P0x, P0y, P1x, P1y, P2x, P2y, P3x, P3y, a0, a1, a2, a3, hpx, hpy;
+  {
+    /* the dropped axis: the normal's dominant one */
+    const vd A0 = SLF(vabs)(bn0), A1 = SLF(vabs)(bn1), A2 = SLF(vabs)(bn2);
+    const vl ax2 = ((A1 > A0) & (A2 > A1)) | (~(A1 > A0) & (A2 > A0));
+    const vl ax0 = ~(A1 > A0) & ~(A2 > A0);
+    vd Px[4], Py[4], Pz[4], val[4];
+    for (int c = 0; c < 4; c++) Px[c] = Py[c] = Pz[c] = val[c] = (vd){0};
+    /* the face's vertex offsets (walkinline.h's faceOffsets) by bf's masks;
+       face 0's for a lane with no exit */
+    vl pidx[4];
+#if SL_AVX2
+    /* offs32[c][bf & 7] in each lane's low half (entries 6, 7: face 0's) */
+    for (int c = 0; c < 4; c++) {
+      const __m256i tab = _mm256_loadu_si256((const __m256i *)C->offs32[c]);
+      SLF(u) F = {.l = bf}, O;
+      SL_EACH { O.i[h] = _mm256_permutevar8x32_epi32(tab, F.i[h]); }
+      pidx[c] = p0 + (O.l & 0xffffffffLL);
+    }
+#else
+    const vl m1 = bf == 1, m2 = bf == 2, m3 = bf == 3, m4 = bf == 4, m5 = bf == 5;
+    for (int c = 0; c < 4; c++)
+      pidx[c] = p0 + ((m1 & C->offs[1][c]) | (m2 & C->offs[2][c]) | (m3 & C->offs[3][c]) |
+                         (m4 & C->offs[4][c]) | (m5 & C->offs[5][c]) | (~(m1 | m2 | m3 | m4 | m5) & C->offs[0][c]));
+#endif
+    if (C->xyzv) /* the frame's points: x y z value together */
+      for (int c = 0; c < 4; c++) SLF(rows4f)(C->xyzv, pidx[c], &Px[c], &Py[c], &Pz[c], &val[c]);
+    else
+      for (int l = 0; l < SL_W; l++)
+        for (int c = 0; c < 4; c++) {
+          const size_t pi = (size_t)pidx[c][l];
+          const float *P = C->xyz + 3 * pi;
+          Px[c][l] = P[0]; Py[c][l] = P[1]; Pz[c][l] = P[2];
+          val[c][l] = C->fv[pi];
+        }
+    /* x = ax == 0 ? 1 : 0, y = ax == 2 ? 1 : 2 */
+    P0x = SLF(sel)(ax0, Py[0], Px[0]); P0y = SLF(sel)(ax2, Py[0], Pz[0]);
+    P1x = SLF(sel)(ax0, Py[1], Px[1]); P1y = SLF(sel)(ax2, Py[1], Pz[1]);
+    P2x = SLF(sel)(ax0, Py[2], Px[2]); P2y = SLF(sel)(ax2, Py[2], Pz[2]);
+    P3x = SLF(sel)(ax0, Py[3], Px[3]); P3y = SLF(sel)(ax2, Py[3], Pz[3]);
+    hpx = SLF(sel)(ax0, X1, X0); hpy = SLF(sel)(ax2, X1, X2);
+    a0 = val[0]; a1 = val[1]; a2 = val[2]; a3 = val[3];
+  }
+  const vd ex = P1x - P0x, ey = P1y - P0y, fx = P3x - P0x, fy = P3y - P0y;
+  const vd gx = (P0x - P1x) + (P2x - P3x), gy = (P0y - P1y) + (P2y - P3y);
+  const vd hx = hpx - P0x, hy = hpy - P0y;
+  const vd k2 = gx * fy - gy * fx;
+  const vd k1 = ex * fy - ey * fx + hx * gy - hy * gx;
+  const vd k0 = hx * ey - hy * ex;
+  const vd scale = SLF(vabs)(ex * fy - ey * fx) + 1e-300;
+  const vl lin = SLF(vabs)(k2) < 1e-9 * scale;
+  /* one division for -k0 / k1 (linear) or 0.5 / k2 (quadratic) */
+  const vd q = SLF(sel)(lin, -k0, (vd){0} + 0.5) / SLF(sel)(lin, k1, k2);
+  const vd vlin = SLF(sel)(k1 != 0, q, (vd){0} + 0.5);
+  vd w = k1 * k1 - 4.0 * k0 * k2;
+  w = SLF(sel)(w > 0, w, (vd){0});
+  w = SLF(vsqrt)(w);
+  const vd ik2 = q;
+  const vd va = (-k1 - w) * ik2, vb = (-k1 + w) * ik2;
+  const vl outA = (va < -1e-6) | (va > 1 + 1e-6);
+  const vl special = run & ~lin & ~outA & (vb >= -1e-6) & (vb <= 1 + 1e-6) & (vb != va);
+  vd v = SLF(sel)(lin, vlin, SLF(sel)(outA, vb, va));
+  const vd ddx = ex + gx * v, ddy = ey + gy * v;
+  const vl alongX = SLF(vabs)(ddx) > SLF(vabs)(ddy);
+  const vd uq = SLF(sel)(alongX, hx - fx * v, hy - fy * v) / SLF(sel)(alongX, ddx, ddy);
+  vd u = SLF(sel)(alongX | (ddy != 0), uq, (vd){0} + 0.5);
+  u = SLF(sel)(u >= 0.0, u, (vd){0});
+  u = SLF(sel)(u <= 1.0, u, (vd){0} + 1.0);
+  v = SLF(sel)(v >= 0.0, v, (vd){0});
+  v = SLF(sel)(v <= 1.0, v, (vd){0} + 1.0);
+  vd val = (1.0 - u) * (1.0 - v) * a0 + u * (1.0 - v) * a1 + u * v * a2 + (1.0 - u) * v * a3;
+  if (uo) { *uo = u; *vo = v; }
+  if (SLF(any)(special)) /* both roots on the face (a collapsed edge): the scalar rule */
+    for (int l = 0; l < SL_W; l++) {
+      if (!special[l]) continue;
+      const int f = (int)bf[l];
+      const pvPlane *pl = C->sc->planes->fam[f >> 1] + fidx[f][l];
+      const double X[3] = {X0[l], X1[l], X2[l]};
+      val[l] = faceValue(C->sc->grid, C->fv, (size_t)p0[l], f, pl->n, X);
+      if (uo) {
+        const pvGrid *g = C->sc->grid;
+        size_t o[4];
+        double uu, vv;
+        faceOffsets(f, (size_t)g->ni, (size_t)g->ni * g->nj, o);
+        const float *xyz = g->xyz + 3 * (size_t)p0[l];
+        quadUV(xyz + 3 * o[0], xyz + 3 * o[1], xyz + 3 * o[2], xyz + 3 * o[3], dominantAxis(pl->n), X, &uu, &vv);
+        (*uo)[l] = uu; (*vo)[l] = vv;
+      }
+    }
+  return val;
+}
+
 /* One cell step of every lane: the exit plane, the exit point's value,
    the compositing, the step into the neighbour.  Returns the lanes that
    stopped (stuck, lost or left the grid) in *ev, with why in *why
@@ -400,84 +498,7 @@ SL_FN void SLF(step)(const simdCtx *C, SLF(lanes) *L, vl active, vl *why, const 
   const vl m0 = bf == 0, m1 = bf == 1, m2 = bf == 2, m3 = bf == 3, m4 = bf == 4, m5 = bf == 5;
 
   /* the bilinear value on face bf at X (walkinline.h's faceValue) */
-  vd P0x, P0y, P1x, P1y, P2x, P2y, P3x, P3y, a0, a1, a2, a3, hpx, hpy;
-  {
-    /* the dropped axis: the normal's dominant one */
-    const vd A0 = SLF(vabs)(bn0), A1 = SLF(vabs)(bn1), A2 = SLF(vabs)(bn2);
-    const vl ax2 = ((A1 > A0) & (A2 > A1)) | (~(A1 > A0) & (A2 > A0));
-    const vl ax0 = ~(A1 > A0) & ~(A2 > A0);
-    vd Px[4], Py[4], Pz[4], val[4];
-    for (int c = 0; c < 4; c++) Px[c] = Py[c] = Pz[c] = val[c] = (vd){0};
-    /* the face's vertex offsets (walkinline.h's faceOffsets) by bf's masks;
-       face 0's for a lane with no exit */
-    vl pidx[4];
-#if SL_AVX2
-    /* offs32[c][bf & 7] in each lane's low half (entries 6, 7: face 0's) */
-    for (int c = 0; c < 4; c++) {
-      const __m256i tab = _mm256_loadu_si256((const __m256i *)C->offs32[c]);
-      SLF(u) F = {.l = bf}, O;
-      SL_EACH { O.i[h] = _mm256_permutevar8x32_epi32(tab, F.i[h]); }
-      pidx[c] = L->p0 + (O.l & 0xffffffffLL);
-    }
-#else
-    for (int c = 0; c < 4; c++)
-      pidx[c] = L->p0 + ((m1 & C->offs[1][c]) | (m2 & C->offs[2][c]) | (m3 & C->offs[3][c]) |
-                         (m4 & C->offs[4][c]) | (m5 & C->offs[5][c]) | (~(m1 | m2 | m3 | m4 | m5) & C->offs[0][c]));
-#endif
-    if (C->xyzv) /* the frame's points: x y z value together */
-      for (int c = 0; c < 4; c++) SLF(rows4f)(C->xyzv, pidx[c], &Px[c], &Py[c], &Pz[c], &val[c]);
-    else
-      for (int l = 0; l < SL_W; l++)
-        for (int c = 0; c < 4; c++) {
-          const size_t pi = (size_t)pidx[c][l];
-          const float *P = C->xyz + 3 * pi;
-          Px[c][l] = P[0]; Py[c][l] = P[1]; Pz[c][l] = P[2];
-          val[c][l] = C->fv[pi];
-        }
-    /* x = ax == 0 ? 1 : 0, y = ax == 2 ? 1 : 2 */
-    P0x = SLF(sel)(ax0, Py[0], Px[0]); P0y = SLF(sel)(ax2, Py[0], Pz[0]);
-    P1x = SLF(sel)(ax0, Py[1], Px[1]); P1y = SLF(sel)(ax2, Py[1], Pz[1]);
-    P2x = SLF(sel)(ax0, Py[2], Px[2]); P2y = SLF(sel)(ax2, Py[2], Pz[2]);
-    P3x = SLF(sel)(ax0, Py[3], Px[3]); P3y = SLF(sel)(ax2, Py[3], Pz[3]);
-    hpx = SLF(sel)(ax0, X1, X0); hpy = SLF(sel)(ax2, X1, X2);
-    a0 = val[0]; a1 = val[1]; a2 = val[2]; a3 = val[3];
-  }
-  const vd ex = P1x - P0x, ey = P1y - P0y, fx = P3x - P0x, fy = P3y - P0y;
-  const vd gx = (P0x - P1x) + (P2x - P3x), gy = (P0y - P1y) + (P2y - P3y);
-  const vd hx = hpx - P0x, hy = hpy - P0y;
-  const vd k2 = gx * fy - gy * fx;
-  const vd k1 = ex * fy - ey * fx + hx * gy - hy * gx;
-  const vd k0 = hx * ey - hy * ex;
-  const vd scale = SLF(vabs)(ex * fy - ey * fx) + 1e-300;
-  const vl lin = SLF(vabs)(k2) < 1e-9 * scale;
-  /* one division for -k0 / k1 (linear) or 0.5 / k2 (quadratic) */
-  const vd q = SLF(sel)(lin, -k0, (vd){0} + 0.5) / SLF(sel)(lin, k1, k2);
-  const vd vlin = SLF(sel)(k1 != 0, q, (vd){0} + 0.5);
-  vd w = k1 * k1 - 4.0 * k0 * k2;
-  w = SLF(sel)(w > 0, w, (vd){0});
-  w = SLF(vsqrt)(w);
-  const vd ik2 = q;
-  const vd va = (-k1 - w) * ik2, vb = (-k1 + w) * ik2;
-  const vl outA = (va < -1e-6) | (va > 1 + 1e-6);
-  const vl special = run & ~lin & ~outA & (vb >= -1e-6) & (vb <= 1 + 1e-6) & (vb != va);
-  vd v = SLF(sel)(lin, vlin, SLF(sel)(outA, vb, va));
-  const vd ddx = ex + gx * v, ddy = ey + gy * v;
-  const vl alongX = SLF(vabs)(ddx) > SLF(vabs)(ddy);
-  const vd uq = SLF(sel)(alongX, hx - fx * v, hy - fy * v) / SLF(sel)(alongX, ddx, ddy);
-  vd u = SLF(sel)(alongX | (ddy != 0), uq, (vd){0} + 0.5);
-  u = SLF(sel)(u >= 0.0, u, (vd){0});
-  u = SLF(sel)(u <= 1.0, u, (vd){0} + 1.0);
-  v = SLF(sel)(v >= 0.0, v, (vd){0});
-  v = SLF(sel)(v <= 1.0, v, (vd){0} + 1.0);
-  vd val = (1.0 - u) * (1.0 - v) * a0 + u * (1.0 - v) * a1 + u * v * a2 + (1.0 - u) * v * a3;
-  if (SLF(any)(special)) /* both roots on the face (a collapsed edge): the scalar rule */
-    for (int l = 0; l < SL_W; l++) {
-      if (!special[l]) continue;
-      const int f = (int)bf[l];
-      const pvPlane *pl = C->sc->planes->fam[f >> 1] + fidx[f][l];
-      const double X[3] = {X0[l], X1[l], X2[l]};
-      val[l] = faceValue(C->sc->grid, C->fv, (size_t)L->p0[l], f, pl->n, X);
-    }
+  const vd val = SLF(faceVal)(C, L->p0, bf, fidx, bn0, bn1, bn2, X0, X1, X2, run, NULL, NULL);
 
   /* compositing (walk.c's composite, with vexp) */
   L->walls += run & 1;
@@ -562,6 +583,9 @@ static SL_TARGET void SLF(scan)(const simdCtx *C) {
   C->st->lane_slots += slots;
   C->st->lane_busy += busy;
 }
+
+/* the watertight walk of the same lanes */
+#include "simdwtlanes.h"
 
 #ifdef SL_H
 #undef SL_H
