@@ -1,6 +1,6 @@
 /*
-** plot3d.c -- PLOT3D grid (xyz) and solution (q) files: reading, with the
-** layout detected from the file itself, and writing in any layout.
+** plot3d.c -- PLOT3D grid (xyz) and solution (q) files: the layout detected
+** from the file itself (read in plot3dread.c, written in plot3dwrite.c).
 **
 ** Layouts (pvPlot3dLayout):
 **   plain binary, or Fortran unformatted (a 4-byte record length before and
@@ -42,89 +42,16 @@
 ** they are, with one warning giving their count.
 */
 #include <errno.h>
-#include <float.h>
-#include <math.h>
 #include <stdarg.h>
 #include <stdlib.h>
-#include <string.h>
 #include <sys/stat.h>
 #include <sys/types.h>
-#include <unistd.h>
 
-#include "mproc.h"
-#include "pvolvis.h"
-
-/* Header integers beyond this magnitude are not counts or dimensions. */
-#define P3_SANE_INT (1L << 24)
-/* Largest IBLANK magnitude taken as plausible when detecting IBLANK. */
-#define P3_IBLANK_MAX (1L << 20)
-/* Conversion buffer. */
-#define P3_CHUNK 65536
-
-enum { KIND_GRID = 0, KIND_SOL = 1 };
-static const char *const kindName[2] = {"grid", "solution"};
-
-/* ------------------------------------------------------- byte order */
-
-static uint32_t get32(const unsigned char *b, int big) {
-  if (big)
-    return (uint32_t)b[0] << 24 | (uint32_t)b[1] << 16 | (uint32_t)b[2] << 8 | (uint32_t)b[3];
-  return (uint32_t)b[3] << 24 | (uint32_t)b[2] << 16 | (uint32_t)b[1] << 8 | (uint32_t)b[0];
-}
-
-static uint64_t get64(const unsigned char *b, int big) {
-  uint64_t first = get32(b, big), second = get32(b + 4, big);
-  return big ? (first << 32 | second) : (second << 32 | first);
-}
-
-static int32_t geti32(const unsigned char *b, int big) {
-  return (int32_t)get32(b, big);
-}
-
-static double getReal(const unsigned char *b, int big, int prec) {
-  if (prec == 8) {
-    uint64_t u = get64(b, big);
-    double d;
-    memcpy(&d, &u, sizeof d);
-    return d;
-  } else {
-    uint32_t u = get32(b, big);
-    float f;
-    memcpy(&f, &u, sizeof f);
-    return f;
-  }
-}
-
-static void put32(unsigned char *b, uint32_t v, int big) {
-  for (int n = 0; n < 4; n++) {
-    int sh = big ? 24 - 8 * n : 8 * n;
-    b[n] = (unsigned char)(v >> sh);
-  }
-}
-
-static void put64(unsigned char *b, uint64_t v, int big) {
-  for (int n = 0; n < 8; n++) {
-    int sh = big ? 56 - 8 * n : 8 * n;
-    b[n] = (unsigned char)(v >> sh);
-  }
-}
-
-/* double -> float without undefined behaviour on overflow. */
-static float toFloat(double v) {
-  if (v > FLT_MAX) return INFINITY;
-  if (v < -FLT_MAX) return -INFINITY;
-  return (float)v;
-}
+#include "plot3dlayout.h"
 
 /* ------------------------------------------------------- file access */
 
-typedef struct {
-  const char *path;
-  FILE *fp;
-  long long size;
-} P3File;
-
-static int p3Open(P3File *f, const char *path, int kind) {
+int p3Open(P3File *f, const char *path, int kind) {
   struct stat st;
   memset(f, 0, sizeof *f);
   f->path = path;
@@ -147,7 +74,7 @@ static int p3Open(P3File *f, const char *path, int kind) {
 }
 
 /* An in-memory file (fuzzing, tests): the same reader over fmemopen. */
-static int p3OpenMem(P3File *f, const void *buf, size_t n, const char *name, int kind) {
+int p3OpenMem(P3File *f, const void *buf, size_t n, const char *name, int kind) {
   memset(f, 0, sizeof *f);
   f->path = name && *name ? name : "(memory)";
   f->size = (long long)n;
@@ -159,12 +86,12 @@ static int p3OpenMem(P3File *f, const void *buf, size_t n, const char *name, int
   return PV_OK;
 }
 
-static void p3Close(P3File *f) {
+void p3Close(P3File *f) {
   if (f->fp) fclose(f->fp);
   f->fp = NULL;
 }
 
-static int p3Read(P3File *f, long long off, void *buf, size_t n) {
+int p3Read(P3File *f, long long off, void *buf, size_t n) {
   if (off < 0 || off > f->size || (long long)n > f->size - off)
     return pvErrSet(PV_EFORMAT, "%s: file is %lld bytes, expected at least %lld", f->path, f->size, off + (long long)n);
   if (fseeko(f->fp, (off_t)off, SEEK_SET) != 0)
@@ -177,20 +104,6 @@ static int p3Read(P3File *f, long long off, void *buf, size_t n) {
 
 /* ------------------------------------------------------- candidates */
 
-/* One reading of the header, and its fit to the file's size. */
-typedef struct {
-  int fortran, big, multi;
-  int nb;
-  int32_t *dims;      /* 3 per block */
-  long long dataOff;  /* first byte of block 0 */
-  int prec, iblank;   /* from the fit */
-  long long total;    /* bytes used by header and data */
-  int fit;            /* 0 none, 1 with trailing bytes, 2 exact */
-  int score;          /* plausibility of a failed reading */
-  int evidence;       /* header parsed: 2 Fortran, 1 plain multi-grid of 2+ blocks, 0 plain */
-  int code;
-  char msg[PV_ERR_MAX];
-} P3Cand;
 
 static void candFail(P3Cand *c, int score, int code, const char *fmt, ...)
     __attribute__((format(printf, 4, 5)));
@@ -671,7 +584,7 @@ static int p3Garbage(P3File *f, const unsigned char *hb, size_t hn, int kind) {
 
 /* Detect the layout; on success *sel is a copy of the chosen candidate
    (dims owned by the caller). */
-static int p3Detect(P3File *f, int kind, P3Cand *sel) {
+int p3Detect(P3File *f, int kind, P3Cand *sel) {
   /* order: Fortran before plain (markers are strong evidence), multi before
      single (a multi-grid header read as single looks plausible) */
   static const int order[8][3] = {{1, 1, 1}, {1, 0, 1}, {1, 1, 0}, {1, 0, 0},
@@ -729,14 +642,14 @@ static int p3Detect(P3File *f, int kind, P3Cand *sel) {
   return PV_OK;
 }
 
-static int p3CheckBlock(P3File *f, const P3Cand *c, int block) {
+int p3CheckBlock(P3File *f, const P3Cand *c, int block) {
   if (block < 0 || block >= c->nb)
     return pvErrSet(PV_EUSAGE, "%s: block %d requested, but the file has %d block%s (0-based: expected 0 to %d)", f->path,
                     block, c->nb, c->nb == 1 ? "" : "s", c->nb - 1);
   return PV_OK;
 }
 
-static void p3Layout(const P3Cand *c, long long size, pvPlot3dLayout *lay) {
+void p3Layout(const P3Cand *c, long long size, pvPlot3dLayout *lay) {
   if (!lay) return;
   memset(lay, 0, sizeof *lay);
   lay->fortran = c->fortran;
@@ -748,317 +661,16 @@ static void p3Layout(const P3Cand *c, long long size, pvPlot3dLayout *lay) {
   lay->trailing = (long)(size - c->total);
 }
 
-/* Read n reals at off: with dst, each less sub into dst[k*stride], the
-   non-finite ones counted in *bad; with lo and hi, the range [*lo, *hi]
-   of the finite ones, in double (a float64 grid's, before it is stored). */
-/* Convert m values of buf (values done.. of the array) into dst, counting
-   the non-finite ones and widening lo/hi to the finite ones' range. */
-static void convertReals(const unsigned char *buf, const P3Cand *c, size_t done, size_t m, double sub, float *dst,
-                         size_t stride, long *bad, double *lo, double *hi) {
-  for (size_t k = 0; k < m; k++) {
-    const double r = getReal(buf + k * c->prec, c->big, c->prec);
-    if (lo && isfinite(r)) {
-      if (r < *lo) *lo = r;
-      if (r > *hi) *hi = r;
-    }
-    if (!dst) continue;
-    float v = toFloat(r - sub);
-    if (!isfinite(v)) (*bad)++;
-    dst[(done + k) * stride] = v;
-  }
-}
-
-/* One parallel read (readReals on an open descriptor): every chunk of
-   P3_CHUNK bytes read with pread and converted alone; per chunk its count
-   of non-finite values, range, and whether the read failed. */
-typedef struct {
-  int fd;
-  const P3Cand *c;
-  long long off;
-  size_t n, per;
-  double sub;
-  float *dst;
-  size_t stride;
-  long *bad;
-  double (*mm)[2]; /* NULL: no range wanted */
-  unsigned char *failed;
-} p3Par;
-
-static void readChunk(void *ctx, size_t lo, size_t hi, size_t ch) {
-  const p3Par *P = ctx;
-  unsigned char buf[P3_CHUNK];
-  const size_t m = hi - lo, bytes = m * (size_t)P->c->prec;
-  size_t got = 0;
-  (void)ch;
-  const size_t w = lo / P->per;
-  while (got < bytes) {
-    ssize_t r = pread(P->fd, buf + got, bytes - got, (off_t)(P->off + (long long)(lo * P->c->prec) + (long long)got));
-    if (r <= 0) { P->failed[w] = 1; return; }
-    got += (size_t)r;
-  }
-  P->bad[w] = 0;
-  if (P->mm) { P->mm[w][0] = HUGE_VAL; P->mm[w][1] = -HUGE_VAL; }
-  convertReals(buf, P->c, lo, m, P->sub, P->dst, P->stride, &P->bad[w], P->mm ? &P->mm[w][0] : NULL,
-               P->mm ? &P->mm[w][1] : NULL);
-}
-
-/* readReals on the set-up's threads (parfor.c), for a file with a
-   descriptor: 1 if done, 0 if it is to be read on this thread instead (no
-   descriptor, one chunk, no memory, or a read failed: the serial read
-   then says why). */
-static int readRealsParallel(P3File *f, const P3Cand *c, long long off, size_t n, double sub, float *dst,
-                             size_t stride, long *bad, double *lo, double *hi) {
-  const size_t per = P3_CHUNK / (size_t)c->prec, nc = pvParallelChunks(n, per);
-  const int fd = f->fp ? fileno(f->fp) : -1;
-  if (fd < 0 || nc < 2 || m_get_numprocs() < 2) return 0;
-  if (off < 0 || off > f->size || (long long)(n * (size_t)c->prec) > f->size - off) return 0;
-  p3Par P = {fd, c, off, n, per, sub, dst, stride, calloc(nc, sizeof(long)), lo ? malloc(nc * sizeof(double[2])) : NULL,
-             calloc(nc, 1)};
-  int ok = P.bad && (P.mm || !lo) && P.failed;
-  if (ok) {
-    pvParallelFor(n, per, readChunk, &P);
-    for (size_t w = 0; w < nc && ok; w++) ok = !P.failed[w];
-  }
-  if (ok) {
-    if (lo) { *lo = HUGE_VAL; *hi = -HUGE_VAL; }
-    for (size_t w = 0; w < nc; w++) {
-      if (bad) *bad += P.bad[w];
-      if (lo && P.mm[w][0] < *lo) *lo = P.mm[w][0];
-      if (lo && P.mm[w][1] > *hi) *hi = P.mm[w][1];
-    }
-  }
-  free(P.bad);
-  free(P.mm);
-  free(P.failed);
-  return ok;
-}
-
-static int readReals(P3File *f, const P3Cand *c, long long off, size_t n, double sub, float *dst, size_t stride,
-                     long *bad, double *lo, double *hi) {
-  if (readRealsParallel(f, c, off, n, sub, dst, stride, bad, lo, hi)) return PV_OK;
-  unsigned char *buf = pvMalloc(P3_CHUNK, 1, "PLOT3D read buffer");
-  size_t per = P3_CHUNK / (size_t)c->prec;
-  if (!buf) return PV_ERESOURCE;
-  if (lo) { *lo = HUGE_VAL; *hi = -HUGE_VAL; }
-  for (size_t done = 0; done < n;) {
-    size_t m = n - done < per ? n - done : per;
-    int rc = p3Read(f, off + (long long)(done * c->prec), buf, m * c->prec);
-    if (rc) {
-      free(buf);
-      return rc;
-    }
-    convertReals(buf, c, done, m, sub, dst, stride, bad, lo, hi);
-    done += m;
-  }
-  free(buf);
-  return PV_OK;
-}
-
-static int readInts(P3File *f, const P3Cand *c, long long off, size_t n, int *dst) {
-  unsigned char *buf = pvMalloc(P3_CHUNK, 1, "PLOT3D read buffer");
-  size_t per = P3_CHUNK / 4;
-  if (!buf) return PV_ERESOURCE;
-  for (size_t done = 0; done < n;) {
-    size_t m = n - done < per ? n - done : per;
-    int rc = p3Read(f, off + (long long)(done * 4), buf, m * 4);
-    if (rc) {
-      free(buf);
-      return rc;
-    }
-    for (size_t k = 0; k < m; k++) dst[done + k] = geti32(buf + 4 * k, c->big);
-    done += m;
-  }
-  free(buf);
-  return PV_OK;
-}
-
 /* Byte offset of block b's first record (its leading marker if Fortran). */
-static long long blockOffset(const P3Cand *c, int kind, int b) {
+long long p3BlockOffset(const P3Cand *c, int kind, int b) {
   long long off = c->dataOff;
   for (int q = 0; q < b; q++) off += blockBytes(kind, c->fortran, blockPoints(c, q), c->prec, c->iblank);
   return off;
 }
 
-static void warnTrailing(const P3File *f, const P3Cand *c) {
-  if (f->size > c->total)
-    pvWarn("%s: %lld bytes follow the data (file is %lld bytes, data end at %lld); ignored", f->path,
-           f->size - c->total, f->size, c->total);
-}
-
-/* A slab's points k0..k1 of a block of nk points in k (k1 < 0: all). */
-static int slabCheck(const P3File *f, const P3Cand *c, int block, int *k0, int *k1) {
-  const int nk = c->dims[3 * block + 2];
-  if (*k1 < 0) { *k0 = 0; *k1 = nk - 1; return PV_OK; }
-  if (*k0 < 0 || *k1 <= *k0 || *k1 > nk - 1)
-    return pvErrSet(PV_EUSAGE, "%s: slab of points k = %d to %d requested, but block %d has k = 0 to %d: expected 0 <= k0 < k1 <= %d",
-                    f->path, *k0, *k1, block, nk - 1, nk - 1);
-  return PV_OK;
-}
-
-static int readGrid(P3File *fp, int block, int k0, int k1, pvGrid **out, pvPlot3dLayout *lay) {
-  P3File f = *fp;
-  const char *path = f.path;
-  P3Cand c;
-  pvGrid *g = NULL;
-  long long off;
-  size_t n;
-  long bad = 0;
-  int rc;
-  rc = p3Detect(&f, KIND_GRID, &c);
-  if (rc) {
-    p3Close(&f);
-    return rc;
-  }
-  rc = p3CheckBlock(&f, &c, block);
-  if (!rc) rc = slabCheck(&f, &c, block, &k0, &k1);
-  if (rc) goto done;
-  g = pvGridNew(c.dims[3 * block], c.dims[3 * block + 1], k1 - k0 + 1, c.iblank);
-  if (!g) {
-    rc = PV_ERESOURCE;
-    goto done;
-  }
-  /* n: the block's points, each array's length in the file; the slab's
-     ns points start at point s0 of each */
-  n = (size_t)c.dims[3 * block] * c.dims[3 * block + 1] * c.dims[3 * block + 2];
-  const size_t ns = pvGridPoints(g), s0 = (size_t)k0 * g->ni * g->nj;
-  off = blockOffset(&c, KIND_GRID, block) + (c.fortran ? 4 : 0);
-  if (c.prec == 8) {
-    /* float64 far from the origin: stored relative to its centre (the
-       whole block's, whatever the slab) */
-    double lo[3], hi[3];
-    for (int a = 0; a < 3 && !rc; a++) rc = readReals(&f, &c, off + (long long)(a * n * c.prec), n, 0, NULL, 0, NULL, lo + a, hi + a);
-    if (!rc) pvGridRecentre(lo, hi, g->origin);
-  }
-  for (int a = 0; a < 3 && !rc; a++)
-    rc = readReals(&f, &c, off + (long long)((a * n + s0) * c.prec), ns, g->origin[a], g->xyz + a, 3, &bad, NULL, NULL);
-  if (!rc && c.iblank) rc = readInts(&f, &c, off + (long long)(3 * n * c.prec + 4 * s0), ns, g->iblank);
-  if (rc) goto done;
-  warnTrailing(&f, &c);
-  if (bad) pvWarn("%s: %ld non-finite coordinate values in block %d (read as they are)", path, bad, block);
-  pvGridBounds(g);
-  p3Layout(&c, f.size, lay);
-  *out = g;
-  g = NULL;
-done:
-  pvGridNix(g);
-  free(c.dims);
-  p3Close(&f);
-  return rc;
-}
-
-static int readSolution(P3File *fp, int block, int k0, int k1, pvSolution **out, pvPlot3dLayout *lay) {
-  P3File f = *fp;
-  const char *path = f.path;
-  P3Cand c;
-  pvSolution *s = NULL;
-  unsigned char hdr[32];
-  long long off;
-  size_t n;
-  long bad = 0;
-  int rc;
-  rc = p3Detect(&f, KIND_SOL, &c);
-  if (rc) {
-    p3Close(&f);
-    return rc;
-  }
-  rc = p3CheckBlock(&f, &c, block);
-  if (!rc) rc = slabCheck(&f, &c, block, &k0, &k1);
-  if (rc) goto done;
-  s = pvSolutionNew(c.dims[3 * block], c.dims[3 * block + 1], k1 - k0 + 1);
-  if (!s) {
-    rc = PV_ERESOURCE;
-    goto done;
-  }
-  n = (size_t)c.dims[3 * block] * c.dims[3 * block + 1] * c.dims[3 * block + 2];
-  const size_t ns = (size_t)s->ni * s->nj * s->nk, s0 = (size_t)k0 * s->ni * s->nj;
-  off = blockOffset(&c, KIND_SOL, block) + (c.fortran ? 4 : 0);
-  rc = p3Read(&f, off, hdr, 4 * (size_t)c.prec);
-  if (rc) goto done;
-  s->fsmach = getReal(hdr, c.big, c.prec);
-  s->alpha = getReal(hdr + c.prec, c.big, c.prec);
-  s->re = getReal(hdr + 2 * c.prec, c.big, c.prec);
-  s->time = getReal(hdr + 3 * c.prec, c.big, c.prec);
-  off += 4LL * c.prec + (c.fortran ? 8 : 0);
-  if (ns == n) rc = readReals(&f, &c, off, 5 * n, 0, s->q, 1, &bad, NULL, NULL);
-  else
-    for (int v = 0; v < 5 && !rc; v++)
-      rc = readReals(&f, &c, off + (long long)((v * n + s0) * c.prec), ns, 0, s->q + v * ns, 1, &bad, NULL, NULL);
-  if (rc) goto done;
-  warnTrailing(&f, &c);
-  if (bad) pvWarn("%s: %ld non-finite solution values in block %d (read as they are)", path, bad, block);
-  p3Layout(&c, f.size, lay);
-  *out = s;
-  s = NULL;
-done:
-  pvSolutionNix(s);
-  free(c.dims);
-  p3Close(&f);
-  return rc;
-}
-
-int pvPlot3dReadGrid(const char *path, int block, pvGrid **out, pvPlot3dLayout *lay) {
-  P3File f;
-  int rc;
-  if (out) *out = NULL;
-  if (!out) return pvErrSet(PV_EINTERNAL, "pvPlot3dReadGrid: no output pointer");
-  if ((rc = p3Open(&f, path, KIND_GRID))) return rc;
-  return readGrid(&f, block, 0, -1, out, lay);
-}
-
-int pvPlot3dReadSolution(const char *path, int block, pvSolution **out, pvPlot3dLayout *lay) {
-  P3File f;
-  int rc;
-  if (out) *out = NULL;
-  if (!out) return pvErrSet(PV_EINTERNAL, "pvPlot3dReadSolution: no output pointer");
-  if ((rc = p3Open(&f, path, KIND_SOL))) return rc;
-  return readSolution(&f, block, 0, -1, out, lay);
-}
-
-int pvPlot3dReadGridSlab(const char *path, int block, int k0, int k1, pvGrid **out, pvPlot3dLayout *lay) {
-  P3File f;
-  int rc;
-  if (out) *out = NULL;
-  if (!out || k1 < 0) return pvErrSet(PV_EINTERNAL, "pvPlot3dReadGridSlab: no output pointer, or k1 %d < 0", k1);
-  if ((rc = p3Open(&f, path, KIND_GRID))) return rc;
-  return readGrid(&f, block, k0, k1, out, lay);
-}
-
-int pvPlot3dReadSolutionSlab(const char *path, int block, int k0, int k1, pvSolution **out, pvPlot3dLayout *lay) {
-  P3File f;
-  int rc;
-  if (out) *out = NULL;
-  if (!out || k1 < 0) return pvErrSet(PV_EINTERNAL, "pvPlot3dReadSolutionSlab: no output pointer, or k1 %d < 0", k1);
-  if ((rc = p3Open(&f, path, KIND_SOL))) return rc;
-  return readSolution(&f, block, k0, k1, out, lay);
-}
-
-/* The same readers over n bytes in memory; `name` stands for the file in
-   messages (the fuzz targets and tests use them). */
-
-int pvPlot3dReadGridMem(const void *buf, size_t n, const char *name, int block, pvGrid **out, pvPlot3dLayout *lay) {
-  P3File f;
-  int rc;
-  if (out) *out = NULL;
-  if (!out) return pvErrSet(PV_EINTERNAL, "pvPlot3dReadGridMem: no output pointer");
-  if ((rc = p3OpenMem(&f, buf, n, name, KIND_GRID))) return rc;
-  return readGrid(&f, block, 0, -1, out, lay);
-}
-
-int pvPlot3dReadSolutionMem(const void *buf, size_t n, const char *name, int block, pvSolution **out,
-                            pvPlot3dLayout *lay) {
-  P3File f;
-  int rc;
-  if (out) *out = NULL;
-  if (!out) return pvErrSet(PV_EINTERNAL, "pvPlot3dReadSolutionMem: no output pointer");
-  if ((rc = p3OpenMem(&f, buf, n, name, KIND_SOL))) return rc;
-  return readSolution(&f, block, 0, -1, out, lay);
-}
-
 /* The dimensions of block `block` of a grid (solution 0) or solution
    (solution 1) file, from its header alone, after the same detection and
-   checks as a read: to size the work before allocating it.  (Declared in
-   tests/fuzz/p3mem.h and where used.) */
-int pvPlot3dReadDims(const char *path, int solution, int block, int dims[3], pvPlot3dLayout *lay);
+   checks as a read: to size the work before allocating it. */
 int pvPlot3dReadDims(const char *path, int solution, int block, int dims[3], pvPlot3dLayout *lay) {
   P3File f;
   P3Cand c;
@@ -1077,217 +689,4 @@ int pvPlot3dReadDims(const char *path, int solution, int block, int dims[3], pvP
   free(c.dims);
   p3Close(&f);
   return rc;
-}
-
-pvSolution *pvSolutionNew(int ni, int nj, int nk) {
-  pvSolution *s;
-  size_t n;
-  if (ni < 1 || nj < 1 || nk < 1) {
-    pvErrSet(PV_EFORMAT, "solution dimensions %d x %d x %d: expected at least 1 point in each direction", ni, nj, nk);
-    return NULL;
-  }
-  n = (size_t)ni * nj * nk;
-  if (n > (size_t)PV_MAX_POINTS) {
-    pvErrSet(PV_ERESOURCE, "solution dimensions %d x %d x %d: %zu points, more than the %ld allowed", ni, nj, nk, n,
-             (long)PV_MAX_POINTS);
-    return NULL;
-  }
-  s = pvCalloc(1, sizeof *s, "solution");
-  if (!s) return NULL;
-  s->ni = ni; s->nj = nj; s->nk = nk;
-  s->q = pvCalloc(5 * n, sizeof(float), "solution values");
-  if (!s->q) {
-    free(s);
-    return NULL;
-  }
-  return s;
-}
-
-void pvSolutionNix(pvSolution *s) {
-  if (!s) return;
-  free(s->q);
-  free(s);
-}
-
-/* ------------------------------------------------------- writing */
-
-typedef struct {
-  pvOut o;
-  int big, prec, fortran;
-  int err;
-  size_t n;
-  unsigned char buf[P3_CHUNK];
-} P3Writer;
-
-static void wFlush(P3Writer *w) {
-  if (w->n && !w->err && fwrite(w->buf, 1, w->n, w->o.fp) != w->n) w->err = errno ? errno : EIO;
-  w->n = 0;
-}
-
-static void wBytes(P3Writer *w, const unsigned char *b, size_t n) {
-  if (w->n + n > sizeof w->buf) wFlush(w);
-  memcpy(w->buf + w->n, b, n);
-  w->n += n;
-}
-
-static void wI32(P3Writer *w, int32_t v) {
-  unsigned char b[4];
-  put32(b, (uint32_t)v, w->big);
-  wBytes(w, b, 4);
-}
-
-static void wReal(P3Writer *w, double v) {
-  unsigned char b[8];
-  if (w->prec == 8) {
-    uint64_t u;
-    memcpy(&u, &v, 8);
-    put64(b, u, w->big);
-  } else {
-    float fv = toFloat(v);
-    uint32_t u;
-    memcpy(&u, &fv, 4);
-    put32(b, u, w->big);
-  }
-  wBytes(w, b, (size_t)w->prec);
-}
-
-static void wMarker(P3Writer *w, long long len) {
-  if (w->fortran) wI32(w, (int32_t)len);
-}
-
-/* Common checks of a layout and block list. */
-static int wCheck(const char *path, int nb, const pvPlot3dLayout *L, const int *dims, int kind) {
-  if (!path || !*path) return pvErrSet(PV_EOUTPUT, "PLOT3D %s output path is empty: expected a file name", kindName[kind]);
-  if (nb < 1) return pvErrSet(PV_EUSAGE, "%s: %d blocks to write: expected at least 1", path, nb);
-  if (!L->multiGrid && nb != 1)
-    return pvErrSet(PV_EUSAGE, "%s: a single-grid PLOT3D layout holds one block, %d given: expected multiGrid", path, nb);
-  for (int b = 0; b < nb; b++) {
-    const int *d = dims + 3 * b;
-    long long rec;
-    if (d[0] < 1 || d[1] < 1 || d[2] < 1)
-      return pvErrSet(PV_EUSAGE, "%s: block %d is missing or has dimensions %d x %d x %d: expected a block of at least 1 point each way",
-                      path, b, d[0], d[1], d[2]);
-    rec = (long long)d[0] * d[1] * d[2] * (kind == KIND_GRID ? 3 * (L->doublePrec ? 8 : 4) + 4 * !!L->iblank
-                                                             : 5 * (L->doublePrec ? 8 : 4));
-    if (L->fortran && rec > INT32_MAX)
-      return pvErrSet(PV_EOUTPUT, "%s: block %d needs a %lld-byte record, more than 4-byte Fortran record markers hold",
-                      path, b, rec);
-  }
-  return PV_OK;
-}
-
-static int wOpen(P3Writer **wp, const char *path, const pvPlot3dLayout *L) {
-  P3Writer *w = pvCalloc(1, sizeof *w, "PLOT3D writer");
-  int rc;
-  *wp = NULL;
-  if (!w) return PV_ERESOURCE;
-  w->big = !!L->bigEndian;
-  w->prec = L->doublePrec ? 8 : 4;
-  w->fortran = !!L->fortran;
-  rc = pvOutOpen(&w->o, path);
-  if (rc) {
-    free(w);
-    return rc;
-  }
-  *wp = w;
-  return PV_OK;
-}
-
-static void wHeader(P3Writer *w, int nb, const int *dims, int multi) {
-  if (multi) {
-    wMarker(w, 4);
-    wI32(w, nb);
-    wMarker(w, 4);
-  }
-  wMarker(w, 12LL * nb);
-  for (int b = 0; b < 3 * nb; b++) wI32(w, dims[b]);
-  wMarker(w, 12LL * nb);
-}
-
-static int wClose(P3Writer *w) {
-  int rc;
-  wFlush(w);
-  if (w->err) {
-    int e = w->err;
-    pvOutAbort(&w->o);
-    rc = pvErrSet(PV_EOUTPUT, "cannot write output '%s': %s", w->o.path, strerror(e));
-  } else {
-    rc = pvOutCommit(&w->o);
-  }
-  free(w);
-  return rc;
-}
-
-int pvPlot3dWriteGrids(const char *path, const pvGrid *const *g, int nb, const pvPlot3dLayout *lay) {
-  pvPlot3dLayout L;
-  P3Writer *w;
-  int *dims, rc;
-  if (lay) L = *lay;
-  else memset(&L, 0, sizeof L);
-  if (!g || nb < 1 || nb > P3_SANE_INT) return pvErrSet(PV_EUSAGE, "%s: %d grid blocks to write: expected at least 1", path ? path : "", nb);
-  dims = pvCalloc((size_t)nb * 3, sizeof *dims, "PLOT3D dimensions");
-  if (!dims) return PV_ERESOURCE;
-  for (int b = 0; b < nb; b++)
-    if (g[b] && g[b]->xyz) dims[3 * b] = g[b]->ni, dims[3 * b + 1] = g[b]->nj, dims[3 * b + 2] = g[b]->nk;
-  rc = wCheck(path, nb, &L, dims, KIND_GRID);
-  if (!rc) rc = wOpen(&w, path, &L);
-  if (rc) {
-    free(dims);
-    return rc;
-  }
-  wHeader(w, nb, dims, L.multiGrid);
-  for (int b = 0; b < nb; b++) {
-    size_t n = pvGridPoints(g[b]);
-    wMarker(w, (long long)n * (3 * w->prec + 4 * !!L.iblank));
-    for (int a = 0; a < 3; a++)
-      for (size_t p = 0; p < n; p++) wReal(w, g[b]->origin[a] + g[b]->xyz[3 * p + a]);
-    if (L.iblank)
-      for (size_t p = 0; p < n; p++) wI32(w, g[b]->iblank ? g[b]->iblank[p] : 1);
-    wMarker(w, (long long)n * (3 * w->prec + 4 * !!L.iblank));
-  }
-  free(dims);
-  return wClose(w);
-}
-
-int pvPlot3dWriteSolutions(const char *path, const pvSolution *const *s, int nb, const pvPlot3dLayout *lay) {
-  pvPlot3dLayout L;
-  P3Writer *w;
-  int *dims, rc;
-  if (lay) L = *lay;
-  else memset(&L, 0, sizeof L);
-  if (!s || nb < 1 || nb > P3_SANE_INT)
-    return pvErrSet(PV_EUSAGE, "%s: %d solution blocks to write: expected at least 1", path ? path : "", nb);
-  dims = pvCalloc((size_t)nb * 3, sizeof *dims, "PLOT3D dimensions");
-  if (!dims) return PV_ERESOURCE;
-  for (int b = 0; b < nb; b++)
-    if (s[b] && s[b]->q) dims[3 * b] = s[b]->ni, dims[3 * b + 1] = s[b]->nj, dims[3 * b + 2] = s[b]->nk;
-  rc = wCheck(path, nb, &L, dims, KIND_SOL);
-  if (!rc) rc = wOpen(&w, path, &L);
-  if (rc) {
-    free(dims);
-    return rc;
-  }
-  wHeader(w, nb, dims, L.multiGrid);
-  for (int b = 0; b < nb; b++) {
-    size_t n = (size_t)s[b]->ni * s[b]->nj * s[b]->nk;
-    wMarker(w, 4LL * w->prec);
-    wReal(w, s[b]->fsmach);
-    wReal(w, s[b]->alpha);
-    wReal(w, s[b]->re);
-    wReal(w, s[b]->time);
-    wMarker(w, 4LL * w->prec);
-    wMarker(w, 5LL * (long long)n * w->prec);
-    for (size_t p = 0; p < 5 * n; p++) wReal(w, s[b]->q[p]);
-    wMarker(w, 5LL * (long long)n * w->prec);
-  }
-  free(dims);
-  return wClose(w);
-}
-
-int pvPlot3dWriteGrid(const char *path, const pvGrid *g, const pvPlot3dLayout *lay) {
-  return pvPlot3dWriteGrids(path, &g, 1, lay);
-}
-
-int pvPlot3dWriteSolution(const char *path, const pvSolution *s, const pvPlot3dLayout *lay) {
-  return pvPlot3dWriteSolutions(path, &s, 1, lay);
 }

@@ -1,0 +1,343 @@
+/*
+** plot3dread.c -- PLOT3D grid (xyz) and solution (q) files read, whole or as
+** a slab of k, from a file or a buffer, in the layout plot3d.c detected.
+** Values are converted to float (a float64 grid far from the origin stored
+** relative to its centre), in chunks on the set-up's threads (pread,
+** parfor.c); non-finite values are read as they are, with one warning.
+*/
+#include <errno.h>
+#include <stdlib.h>
+#include <sys/types.h>
+#include <unistd.h>
+
+#include "mproc.h"
+#include "plot3dlayout.h"
+
+/* Convert m values of buf (values done.. of the array) into dst, counting
+   the non-finite ones and widening lo/hi to the finite ones' range. */
+static void convertReals(const unsigned char *buf, const P3Cand *c, size_t done, size_t m, double sub, float *dst,
+                         size_t stride, long *bad, double *lo, double *hi) {
+  for (size_t k = 0; k < m; k++) {
+    const double r = getReal(buf + k * c->prec, c->big, c->prec);
+    if (lo && isfinite(r)) {
+      if (r < *lo) *lo = r;
+      if (r > *hi) *hi = r;
+    }
+    if (!dst) continue;
+    float v = toFloat(r - sub);
+    if (!isfinite(v)) (*bad)++;
+    dst[(done + k) * stride] = v;
+  }
+}
+
+/* One parallel read (readReals on an open descriptor): every chunk of
+   P3_CHUNK bytes read with pread and converted alone; per chunk its count
+   of non-finite values, range, and whether the read failed. */
+typedef struct {
+  int fd;
+  const P3Cand *c;
+  long long off;
+  size_t n, per;
+  double sub;
+  float *dst;
+  size_t stride;
+  long *bad;
+  double (*mm)[2]; /* NULL: no range wanted */
+  unsigned char *failed;
+} p3Par;
+
+static void readChunk(void *ctx, size_t lo, size_t hi, size_t ch) {
+  const p3Par *P = ctx;
+  unsigned char buf[P3_CHUNK];
+  const size_t m = hi - lo, bytes = m * (size_t)P->c->prec;
+  size_t got = 0;
+  (void)ch;
+  const size_t w = lo / P->per;
+  while (got < bytes) {
+    ssize_t r = pread(P->fd, buf + got, bytes - got, (off_t)(P->off + (long long)(lo * P->c->prec) + (long long)got));
+    if (r <= 0) { P->failed[w] = 1; return; }
+    got += (size_t)r;
+  }
+  P->bad[w] = 0;
+  if (P->mm) { P->mm[w][0] = HUGE_VAL; P->mm[w][1] = -HUGE_VAL; }
+  convertReals(buf, P->c, lo, m, P->sub, P->dst, P->stride, &P->bad[w], P->mm ? &P->mm[w][0] : NULL,
+               P->mm ? &P->mm[w][1] : NULL);
+}
+
+/* readReals on the set-up's threads (parfor.c), for a file with a
+   descriptor: 1 if done, 0 if it is to be read on this thread instead (no
+   descriptor, one chunk, no memory, or a read failed: the serial read
+   then says why). */
+static int readRealsParallel(P3File *f, const P3Cand *c, long long off, size_t n, double sub, float *dst,
+                             size_t stride, long *bad, double *lo, double *hi) {
+  const size_t per = P3_CHUNK / (size_t)c->prec, nc = pvParallelChunks(n, per);
+  const int fd = f->fp ? fileno(f->fp) : -1;
+  if (fd < 0 || nc < 2 || m_get_numprocs() < 2) return 0;
+  if (off < 0 || off > f->size || (long long)(n * (size_t)c->prec) > f->size - off) return 0;
+  p3Par P = {fd, c, off, n, per, sub, dst, stride, calloc(nc, sizeof(long)), lo ? malloc(nc * sizeof(double[2])) : NULL,
+             calloc(nc, 1)};
+  int ok = P.bad && (P.mm || !lo) && P.failed;
+  if (ok) {
+    pvParallelFor(n, per, readChunk, &P);
+    for (size_t w = 0; w < nc && ok; w++) ok = !P.failed[w];
+  }
+  if (ok) {
+    if (lo) { *lo = HUGE_VAL; *hi = -HUGE_VAL; }
+    for (size_t w = 0; w < nc; w++) {
+      if (bad) *bad += P.bad[w];
+      if (lo && P.mm[w][0] < *lo) *lo = P.mm[w][0];
+      if (lo && P.mm[w][1] > *hi) *hi = P.mm[w][1];
+    }
+  }
+  free(P.bad);
+  free(P.mm);
+  free(P.failed);
+  return ok;
+}
+
+/* Read n reals at off: with dst, each less sub into dst[k*stride], the
+   non-finite ones counted in *bad; with lo and hi, the range [*lo, *hi]
+   of the finite ones, in double (a float64 grid's, before it is stored). */
+static int readReals(P3File *f, const P3Cand *c, long long off, size_t n, double sub, float *dst, size_t stride,
+                     long *bad, double *lo, double *hi) {
+  if (readRealsParallel(f, c, off, n, sub, dst, stride, bad, lo, hi)) return PV_OK;
+  unsigned char *buf = pvMalloc(P3_CHUNK, 1, "PLOT3D read buffer");
+  size_t per = P3_CHUNK / (size_t)c->prec;
+  if (!buf) return PV_ERESOURCE;
+  if (lo) { *lo = HUGE_VAL; *hi = -HUGE_VAL; }
+  for (size_t done = 0; done < n;) {
+    size_t m = n - done < per ? n - done : per;
+    int rc = p3Read(f, off + (long long)(done * c->prec), buf, m * c->prec);
+    if (rc) {
+      free(buf);
+      return rc;
+    }
+    convertReals(buf, c, done, m, sub, dst, stride, bad, lo, hi);
+    done += m;
+  }
+  free(buf);
+  return PV_OK;
+}
+
+static int readInts(P3File *f, const P3Cand *c, long long off, size_t n, int *dst) {
+  unsigned char *buf = pvMalloc(P3_CHUNK, 1, "PLOT3D read buffer");
+  size_t per = P3_CHUNK / 4;
+  if (!buf) return PV_ERESOURCE;
+  for (size_t done = 0; done < n;) {
+    size_t m = n - done < per ? n - done : per;
+    int rc = p3Read(f, off + (long long)(done * 4), buf, m * 4);
+    if (rc) {
+      free(buf);
+      return rc;
+    }
+    for (size_t k = 0; k < m; k++) dst[done + k] = geti32(buf + 4 * k, c->big);
+    done += m;
+  }
+  free(buf);
+  return PV_OK;
+}
+
+static void warnTrailing(const P3File *f, const P3Cand *c) {
+  if (f->size > c->total)
+    pvWarn("%s: %lld bytes follow the data (file is %lld bytes, data end at %lld); ignored", f->path,
+           f->size - c->total, f->size, c->total);
+}
+
+/* A slab's points k0..k1 of a block of nk points in k (k1 < 0: all). */
+static int slabCheck(const P3File *f, const P3Cand *c, int block, int *k0, int *k1) {
+  const int nk = c->dims[3 * block + 2];
+  if (*k1 < 0) { *k0 = 0; *k1 = nk - 1; return PV_OK; }
+  if (*k0 < 0 || *k1 <= *k0 || *k1 > nk - 1)
+    return pvErrSet(PV_EUSAGE, "%s: slab of points k = %d to %d requested, but block %d has k = 0 to %d: expected 0 <= k0 < k1 <= %d",
+                    f->path, *k0, *k1, block, nk - 1, nk - 1);
+  return PV_OK;
+}
+
+static int readGrid(P3File *fp, int block, int k0, int k1, pvGrid **out, pvPlot3dLayout *lay) {
+  P3File f = *fp;
+  const char *path = f.path;
+  P3Cand c;
+  pvGrid *g = NULL;
+  long long off;
+  size_t n;
+  long bad = 0;
+  int rc;
+  rc = p3Detect(&f, KIND_GRID, &c);
+  if (rc) {
+    p3Close(&f);
+    return rc;
+  }
+  rc = p3CheckBlock(&f, &c, block);
+  if (!rc) rc = slabCheck(&f, &c, block, &k0, &k1);
+  if (rc) goto done;
+  g = pvGridNew(c.dims[3 * block], c.dims[3 * block + 1], k1 - k0 + 1, c.iblank);
+  if (!g) {
+    rc = PV_ERESOURCE;
+    goto done;
+  }
+  /* n: the block's points, each array's length in the file; the slab's
+     ns points start at point s0 of each */
+  n = (size_t)c.dims[3 * block] * c.dims[3 * block + 1] * c.dims[3 * block + 2];
+  const size_t ns = pvGridPoints(g), s0 = (size_t)k0 * g->ni * g->nj;
+  off = p3BlockOffset(&c, KIND_GRID, block) + (c.fortran ? 4 : 0);
+  if (c.prec == 8) {
+    /* float64 far from the origin: stored relative to its centre (the
+       whole block's, whatever the slab) */
+    double lo[3], hi[3];
+    for (int a = 0; a < 3 && !rc; a++) rc = readReals(&f, &c, off + (long long)(a * n * c.prec), n, 0, NULL, 0, NULL, lo + a, hi + a);
+    if (!rc) pvGridRecentre(lo, hi, g->origin);
+  }
+  for (int a = 0; a < 3 && !rc; a++)
+    rc = readReals(&f, &c, off + (long long)((a * n + s0) * c.prec), ns, g->origin[a], g->xyz + a, 3, &bad, NULL, NULL);
+  if (!rc && c.iblank) rc = readInts(&f, &c, off + (long long)(3 * n * c.prec + 4 * s0), ns, g->iblank);
+  if (rc) goto done;
+  warnTrailing(&f, &c);
+  if (bad) pvWarn("%s: %ld non-finite coordinate values in block %d (read as they are)", path, bad, block);
+  pvGridBounds(g);
+  p3Layout(&c, f.size, lay);
+  *out = g;
+  g = NULL;
+done:
+  pvGridNix(g);
+  free(c.dims);
+  p3Close(&f);
+  return rc;
+}
+
+static int readSolution(P3File *fp, int block, int k0, int k1, pvSolution **out, pvPlot3dLayout *lay) {
+  P3File f = *fp;
+  const char *path = f.path;
+  P3Cand c;
+  pvSolution *s = NULL;
+  unsigned char hdr[32];
+  long long off;
+  size_t n;
+  long bad = 0;
+  int rc;
+  rc = p3Detect(&f, KIND_SOL, &c);
+  if (rc) {
+    p3Close(&f);
+    return rc;
+  }
+  rc = p3CheckBlock(&f, &c, block);
+  if (!rc) rc = slabCheck(&f, &c, block, &k0, &k1);
+  if (rc) goto done;
+  s = pvSolutionNew(c.dims[3 * block], c.dims[3 * block + 1], k1 - k0 + 1);
+  if (!s) {
+    rc = PV_ERESOURCE;
+    goto done;
+  }
+  n = (size_t)c.dims[3 * block] * c.dims[3 * block + 1] * c.dims[3 * block + 2];
+  const size_t ns = (size_t)s->ni * s->nj * s->nk, s0 = (size_t)k0 * s->ni * s->nj;
+  off = p3BlockOffset(&c, KIND_SOL, block) + (c.fortran ? 4 : 0);
+  rc = p3Read(&f, off, hdr, 4 * (size_t)c.prec);
+  if (rc) goto done;
+  s->fsmach = getReal(hdr, c.big, c.prec);
+  s->alpha = getReal(hdr + c.prec, c.big, c.prec);
+  s->re = getReal(hdr + 2 * c.prec, c.big, c.prec);
+  s->time = getReal(hdr + 3 * c.prec, c.big, c.prec);
+  off += 4LL * c.prec + (c.fortran ? 8 : 0);
+  if (ns == n) rc = readReals(&f, &c, off, 5 * n, 0, s->q, 1, &bad, NULL, NULL);
+  else
+    for (int v = 0; v < 5 && !rc; v++)
+      rc = readReals(&f, &c, off + (long long)((v * n + s0) * c.prec), ns, 0, s->q + v * ns, 1, &bad, NULL, NULL);
+  if (rc) goto done;
+  warnTrailing(&f, &c);
+  if (bad) pvWarn("%s: %ld non-finite solution values in block %d (read as they are)", path, bad, block);
+  p3Layout(&c, f.size, lay);
+  *out = s;
+  s = NULL;
+done:
+  pvSolutionNix(s);
+  free(c.dims);
+  p3Close(&f);
+  return rc;
+}
+
+int pvPlot3dReadGrid(const char *path, int block, pvGrid **out, pvPlot3dLayout *lay) {
+  P3File f;
+  int rc;
+  if (out) *out = NULL;
+  if (!out) return pvErrSet(PV_EINTERNAL, "pvPlot3dReadGrid: no output pointer");
+  if ((rc = p3Open(&f, path, KIND_GRID))) return rc;
+  return readGrid(&f, block, 0, -1, out, lay);
+}
+
+int pvPlot3dReadSolution(const char *path, int block, pvSolution **out, pvPlot3dLayout *lay) {
+  P3File f;
+  int rc;
+  if (out) *out = NULL;
+  if (!out) return pvErrSet(PV_EINTERNAL, "pvPlot3dReadSolution: no output pointer");
+  if ((rc = p3Open(&f, path, KIND_SOL))) return rc;
+  return readSolution(&f, block, 0, -1, out, lay);
+}
+
+int pvPlot3dReadGridSlab(const char *path, int block, int k0, int k1, pvGrid **out, pvPlot3dLayout *lay) {
+  P3File f;
+  int rc;
+  if (out) *out = NULL;
+  if (!out || k1 < 0) return pvErrSet(PV_EINTERNAL, "pvPlot3dReadGridSlab: no output pointer, or k1 %d < 0", k1);
+  if ((rc = p3Open(&f, path, KIND_GRID))) return rc;
+  return readGrid(&f, block, k0, k1, out, lay);
+}
+
+int pvPlot3dReadSolutionSlab(const char *path, int block, int k0, int k1, pvSolution **out, pvPlot3dLayout *lay) {
+  P3File f;
+  int rc;
+  if (out) *out = NULL;
+  if (!out || k1 < 0) return pvErrSet(PV_EINTERNAL, "pvPlot3dReadSolutionSlab: no output pointer, or k1 %d < 0", k1);
+  if ((rc = p3Open(&f, path, KIND_SOL))) return rc;
+  return readSolution(&f, block, k0, k1, out, lay);
+}
+
+/* The same readers over n bytes in memory; `name` stands for the file in
+   messages (the fuzz targets and tests use them). */
+
+int pvPlot3dReadGridMem(const void *buf, size_t n, const char *name, int block, pvGrid **out, pvPlot3dLayout *lay) {
+  P3File f;
+  int rc;
+  if (out) *out = NULL;
+  if (!out) return pvErrSet(PV_EINTERNAL, "pvPlot3dReadGridMem: no output pointer");
+  if ((rc = p3OpenMem(&f, buf, n, name, KIND_GRID))) return rc;
+  return readGrid(&f, block, 0, -1, out, lay);
+}
+
+int pvPlot3dReadSolutionMem(const void *buf, size_t n, const char *name, int block, pvSolution **out,
+                            pvPlot3dLayout *lay) {
+  P3File f;
+  int rc;
+  if (out) *out = NULL;
+  if (!out) return pvErrSet(PV_EINTERNAL, "pvPlot3dReadSolutionMem: no output pointer");
+  if ((rc = p3OpenMem(&f, buf, n, name, KIND_SOL))) return rc;
+  return readSolution(&f, block, 0, -1, out, lay);
+}
+
+pvSolution *pvSolutionNew(int ni, int nj, int nk) {
+  pvSolution *s;
+  size_t n;
+  if (ni < 1 || nj < 1 || nk < 1) {
+    pvErrSet(PV_EFORMAT, "solution dimensions %d x %d x %d: expected at least 1 point in each direction", ni, nj, nk);
+    return NULL;
+  }
+  n = (size_t)ni * nj * nk;
+  if (n > (size_t)PV_MAX_POINTS) {
+    pvErrSet(PV_ERESOURCE, "solution dimensions %d x %d x %d: %zu points, more than the %ld allowed", ni, nj, nk, n,
+             (long)PV_MAX_POINTS);
+    return NULL;
+  }
+  s = pvCalloc(1, sizeof *s, "solution");
+  if (!s) return NULL;
+  s->ni = ni; s->nj = nj; s->nk = nk;
+  s->q = pvCalloc(5 * n, sizeof(float), "solution values");
+  if (!s->q) {
+    free(s);
+    return NULL;
+  }
+  return s;
+}
+
+void pvSolutionNix(pvSolution *s) {
+  if (!s) return;
+  free(s->q);
+  free(s);
+}
