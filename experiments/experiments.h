@@ -45,6 +45,9 @@ int pvhHardCaseCount(void);
 const pvhHardCase *pvhHardCaseGet(int q);
 /* The case's grid, field and view (free with pvGridNix, pvFieldNix). */
 int pvhHardCaseBuild(int q, pvGrid **g, pvField **f, pvView *v);
+
+/* ----------------------------------------------------------- hardcaserun.c */
+
 /* Walk every ray of case q with face intersection `intersect` (face
    sampling, one ray per pixel), trace it with Embree, judge. */
 int pvhHardCaseRun(int q, int intersect, pvhHardResult *r);
