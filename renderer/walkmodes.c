@@ -56,14 +56,7 @@
 ** sampling, the template walkT specialised by constant arguments): the
 ** faithful path, pvWalkPixel, never sees any of this.
 */
-#include <math.h>
-#include <stdlib.h>
-#include <string.h>
-
-#include "pvolvis.h"
-#include "pvprivate.h"
-#include "walkinline.h"
-#include "watertight.h"
+#include "walkmodes.h"
 
 int pvSceneFaithful(const pvScene *sc) {
   return sc->intersect == PV_ISECT_PLANE && sc->sampling == PV_SAMPLE_FACE && sc->rays <= 1;
@@ -81,279 +74,6 @@ int pvIntersectParse(const char *s) {
 int pvSamplingParse(const char *s) {
   for (int q = 0; q < 3; q++) if (!strcmp(s, sampNames[q])) return q;
   return -1;
-}
-
-/* One ray being walked, and its compositing. */
-typedef struct {
-  const pvScene *sc;
-  const pvGrid *g;
-  const float *fv;
-  const pvTransfer *tf;
-  const uint8_t *blank;
-  const pvFacePlanes *planes;   /* the grid's (the block's, multi-block) */
-  const pvFacePlanesD *planesD;
-  const pvFaceModel *model;
-  const pvMultiBlock *mb;       /* NULL, or the scene's blocks */
-  int blk;                      /* the block walked */
-  pvRay *ray;
-  double E[3], D[3];
-  pvRayFrame rf;
-  pvWtRay wr;         /* watertight: the ray in ray space */
-  float cxy[8][2];    /* watertight: the cell's corners in ray space, */
-  double cz[8];       /* ... their z, */
-  int8_t sd[8][8];    /* ... the sides of the ray from its edges (memo) */
-  int wtShift;        /* the face stepped across into this cell, or -1 */
-  int cvalid;         /* the corners of cxy known (a bit each) */
-  /* the last crossing's face, for its slack (pvWtSlack) when the next
-     cell needs it (inSlack < 0: not yet computed) */
-  const pvPlane *inPl;
-  int inTri;
-  const float *inV[3];
-  double inLo, inHi, inSlack;
-  size_t corner[8];   /* watertight: point offsets of a cell's corners */
-  double T, invUnit, step;
-  int equal, hand;
-  size_t sj, sk;
-  double pe[3];       /* trilinear: where the ray entered the current cell */
-  float lastValue;
-  const pvPreint *pi; /* pre-integrated: the table, */
-  pvPreintEnd front;  /* the value where the ray entered the current cell, */
-  double depth;       /* the ray's optical depth so far */
-} walker;
-
-/* The cell being walked. */
-typedef struct {
-  int i, j, k;
-  size_t cell, p0;
-  int blank;
-} wcell;
-
-PV_INLINE void cellAt(const walker *w, wcell *c, int i, int j, int k) {
-  c->i = i; c->j = j; c->k = k;
-  c->cell = PV_CIDX(w->g, i, j, k);
-  c->p0 = PV_PIDX(w->g, i, j, k);
-  c->blank = w->blank && w->blank[c->cell];
-}
-
-PV_INLINE void faceCorners(const walker *w, const wcell *c, int f, const float *P[4], float val[4]) {
-  size_t o[4];
-  faceOffsets(f, w->sj, w->sk, o);
-  for (int q = 0; q < 4; q++) {
-    P[q] = w->g->xyz + 3 * (c->p0 + o[q]);
-    val[q] = w->fv[c->p0 + o[q]];
-  }
-}
-
-PV_INLINE int domAxisD(const double n[3]) {
-  double a0 = fabs(n[0]), a1 = fabs(n[1]), a2 = fabs(n[2]);
-  return a1 > a0 ? (a2 > a1 ? 2 : 1) : (a2 > a0 ? 2 : 0);
-}
-
-/* The double planes of cell (i,j,k), indexed as cellPlanes. */
-PV_INLINE void cellPlanesD(const pvFacePlanesD *fp, int i, int j, int k, const pvPlaneD *pl[6]) {
-  size_t idx[6];
-  cellFaceIdx((size_t)fp->ni, (size_t)fp->nj, i, j, k, idx);
-  for (int f = 0; f < 6; f++) pl[f] = fp->fam[f >> 1] + idx[f];
-}
-
-PV_INLINE void compositeD(const pvTransfer *tf, pvRay *ray, double *T, double v, double w) {
-  double rgb[3], sigma;
-  if (!(w > 0)) return;
-  pvTransferLookup(tf, v, rgb, &sigma);
-  if (!(sigma > 0)) return;
-  const double ta = *T * -expm1(-sigma * w);
-  ray->rgb[0] += ta * rgb[0];
-  ray->rgb[1] += ta * rgb[1];
-  ray->rgb[2] += ta * rgb[2];
-  *T -= ta;
-}
-
-PV_INLINE void add(walker *w, double v, double wt, const int fexp) {
-  if (fexp) composite(w->tf, w->ray, &w->T, v, wt);
-  else compositeD(w->tf, w->ray, &w->T, v, wt);
-}
-
-/* Parametric coordinates of point (u,v) of face f. */
-PV_INLINE void faceParam(int f, double u, double v, double rst[3]) {
-  const double s = (double)(f & 1);
-  switch (f >> 1) {
-  case 0: rst[0] = s; rst[1] = u; rst[2] = v; break;
-  case 1: rst[0] = u; rst[1] = s; rst[2] = v; break;
-  default: rst[0] = u; rst[1] = v; rst[2] = s; break;
-  }
-}
-
-/* Trilinear samples of the segment [t0, t1] of cell c, from parametric
-   coordinates p0 to p1 (the guesses). */
-static void segment(walker *w, const wcell *c, double t0, double t1, const double p0[3], const double p1[3],
-                    const int fexp) {
-  double L = t1 - t0;
-  if (!(L > 0)) return;
-  double ns = ceil(L / w->step);
-  long n = ns < 1 ? 1 : ns > (double)PV_STEP_MAX_PER_CELL ? PV_STEP_MAX_PER_CELL : (long)ns;
-  pvCellMap m;
-  pvCellMapSet(&m, w->g, w->fv, c->i, c->j, c->k);
-  const double h = L / n, wt = w->equal ? 1.0 / n : h * w->invUnit;
-  for (long s = 0; s < n; s++) {
-    const double f = (s + 0.5) / n, t = t0 + (s + 0.5) * h;
-    double X[3], rst[3];
-    for (int a = 0; a < 3; a++) {
-      X[a] = w->E[a] + t * w->D[a];
-      rst[a] = p0[a] + f * (p1[a] - p0[a]);
-    }
-    pvCellMapInvert(&m, X, rst);
-    double v = pvCellMapValue(&m, rst);
-    w->lastValue = (float)v;
-    add(w, v, wt, fexp);
-  }
-}
-
-/* The pre-integrated segment of length wt (opacity units) from the front
-   end to be, composited: in one part inline when no transfer point lies
-   between its ends and it is shallow (pvPreintSegmentEnds' numbers, bit for
-   bit), else by pvPreintSegmentEnds. */
-PV_INLINE void addSegment(walker *w, const pvPreintEnd *be, double wt) {
-  double rgb[3] = {0, 0, 0}, a, d;
-  if (!(wt > 0)) return;
-  const pvPreintEnd *fe = &w->front;
-  const double dp = 0.5 * (fe->sig + be->sig) * wt;
-  if (fe->c == be->c && w->depth < PV_PREINT_DEPTH_END && dp <= PV_PREINT_PIECE_DEPTH) {
-    if (!(dp > 0)) return;
-    const int dc = fe->rgb[0] != be->rgb[0] || fe->rgb[1] != be->rgb[1] || fe->rgb[2] != be->rgb[2];
-    double T = 1;
-    d = 0;
-    pvPreintPart(fe->rgb, be->rgb, fe->sig, be->sig, wt, dc, rgb, &T, &d);
-    a = 1 - T;
-  } else
-    pvPreintSegmentEnds(w->pi, fe, be, wt, PV_PREINT_DEPTH_END - w->depth, rgb, &a, &d);
-  if (!(d > 0)) return;
-  const double T = w->T;
-  w->ray->rgb[0] += T * rgb[0];
-  w->ray->rgb[1] += T * rgb[1];
-  w->ray->rgb[2] += T * rgb[2];
-  w->T = T - T * a;
-  w->depth += d;
-}
-
-/* A crossing entering the grid through face fe of c at t, (u,v) on it. */
-PV_INLINE void onEntry(walker *w, const wcell *c, int fe, double t, double u, double v, pvCrossing *rec, long cap,
-                       long *nr, const int samp, const int fexp) {
-  w->ray->walls++;
-  float val = 0;
-  if (samp == PV_SAMPLE_FACE) {
-    const float *P[4];
-    float f4[4];
-    faceCorners(w, c, fe, P, f4);
-    double x = blend4(f4, u, v);
-    val = (float)x;
-    if (w->equal && !c->blank) add(w, x, 1.0, fexp);
-  } else if (samp == PV_SAMPLE_PREINT) {
-    const float *P[4];
-    float f4[4];
-    faceCorners(w, c, fe, P, f4);
-    double x = blend4(f4, u, v);
-    pvPreintEndSet(w->pi, x, &w->front);
-    val = (float)x;
-  } else {
-    faceParam(fe, u, v, w->pe);
-  }
-  if (rec && *nr < cap) {
-    pvCrossing *r = &rec[(*nr)++];
-    r->t = t; r->cell = (uint32_t)c->cell; r->face = (uint8_t)fe; r->block = (uint16_t)w->blk; r->value = val;
-  }
-}
-
-/* A crossing leaving c through face bf at t (the previous crossing at
-   tPrev), (u,v) on it. */
-PV_INLINE void onExit(walker *w, const wcell *c, int bf, double tPrev, double t, double u, double v, pvCrossing *rec,
-                      long cap, long *nr, const int samp, const int fexp) {
-  w->ray->walls++;
-  float val;
-  if (samp == PV_SAMPLE_FACE) {
-    const float *P[4];
-    float f4[4];
-    faceCorners(w, c, bf, P, f4);
-    double x = blend4(f4, u, v);
-    val = (float)x;
-    if (!c->blank) add(w, x, w->equal ? 1.0 : (t - tPrev) * w->invUnit, fexp);
-  } else if (samp == PV_SAMPLE_PREINT) {
-    const float *P[4];
-    float f4[4];
-    faceCorners(w, c, bf, P, f4);
-    double x = blend4(f4, u, v);
-    pvPreintEnd be;
-    val = (float)x;
-    pvPreintEndSet(w->pi, x, &be);
-    if (!c->blank) addSegment(w, &be, w->equal ? 1.0 : (t - tPrev) * w->invUnit);
-    w->front = be; /* the neighbour's entry: the same point of the same face */
-  } else {
-    double px[3];
-    faceParam(bf, u, v, px);
-    if (!c->blank) segment(w, c, tPrev, t, w->pe, px, fexp);
-    val = w->lastValue;
-    faceParam(bf ^ 1, u, v, w->pe); /* the neighbour's entry */
-  }
-  if (rec && *nr < cap) {
-    pvCrossing *r = &rec[(*nr)++];
-    r->t = t; r->cell = (uint32_t)c->cell; r->face = (uint8_t)bf; r->block = (uint16_t)w->blk; r->value = val;
-  }
-}
-
-/* (u,v) of the point at t on face f of c, by the inverse bilinear map in
-   the plane of the axes other than ax. */
-PV_INLINE void uvAt(const walker *w, const wcell *c, int f, int ax, double t, double *u, double *v) {
-  const float *P[4];
-  float f4[4];
-  double X[3] = {w->E[0] + t * w->D[0], w->E[1] + t * w->D[1], w->E[2] + t * w->D[2]};
-  faceCorners(w, c, f, P, f4);
-  quadUV(P[0], P[1], P[2], P[3], ax, X, u, v);
-}
-
-/* Patch entry for the item buffer's fragment (cell c, boundary face fe,
-   plane parameter tGuess): the inward root of that face's patch nearest
-   tGuess, or, if that patch has none (the pixel's centre lies in the
-   face's projected triangles but the ray misses the curved patch: its
-   silhouette is not the quad's), of one of the eight boundary faces around
-   it on the same side of the grid.  *c is moved to the cell entered.
-   Returns 0 if none of them is hit going in: not an entry of the exact
-   geometry.  With after = 1 (c, fe the cell and boundary face the ray has
-   just left through at tGuess): the nearest inward root beyond tGuess of
-   those nine faces, a re-entry through a folded (twisted) boundary that
-   the item buffer, drawing each face once, does not list. */
-PV_INLINE int patchEntry(walker *w, wcell *c, int fe, double tGuess, int after, double *t, double *u, double *v) {
-  const pvGrid *g = w->g;
-  const int ax = fe >> 1;
-  const int n[3] = {g->ni - 1, g->nj - 1, g->nk - 1};
-  int bi = -1, bj = 0, bk = 0;
-  double bd = HUGE_VAL;
-  for (int r = 0; r < 9; r++) {
-    /* r = 0: the face itself; then its neighbours in the two directions
-       across the boundary side */
-    int d1 = r == 0 ? 0 : (r - 1) % 3 - 1, d2 = r == 0 ? 0 : (r - 1) / 3 - 1;
-    if (r > 0 && d1 == 0 && d2 == 0) continue;
-    if (r > 0 && bi >= 0 && !after) break; /* the face itself is hit */
-    int at[3] = {c->i, c->j, c->k};
-    at[ax == 0 ? 1 : 0] += d1;
-    at[ax == 2 ? 1 : 2] += d2;
-    if (at[0] < 0 || at[1] < 0 || at[2] < 0 || at[0] >= n[0] || at[1] >= n[1] || at[2] >= n[2]) continue;
-    wcell cc;
-    const float *P[4];
-    float f4[4];
-    pvPatchHit h[2];
-    cellAt(w, &cc, at[0], at[1], at[2]);
-    faceCorners(w, &cc, fe, P, f4);
-    int nh = pvPatchIntersect(&w->rf, P[0], P[1], P[2], P[3], h);
-    for (int q = 0; q < nh; q++) {
-      if (!(pvFaceSideOut[fe] * w->hand * h[q].nd < 0)) continue;
-      double d = fabs(h[q].t - tGuess);
-      if (after && !(h[q].t > tGuess + PV_PATCH_T_TOL * fabs(tGuess))) continue;
-      if (d < bd) { bd = d; bi = at[0]; bj = at[1]; bk = at[2]; *t = h[q].t; *u = h[q].u; *v = h[q].v; }
-    }
-    if (after && r == 0) continue; /* look at all nine */
-  }
-  if (bi < 0) return 0;
-  if (bi != c->i || bj != c->j || bk != c->k) cellAt(w, c, bi, bj, bk);
-  return 1;
 }
 
 /* The watertight exit from cell c entered through face fe at tPrev: of
@@ -605,7 +325,7 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
       uvAt(w, &c, fe, domAxisD(P->n), tPrev, &u, &v);
     } else {
       double t;
-      if (!patchEntry(w, &c, fe, fr->t, 0, &t, &u, &v)) continue;
+      if (!pvWalkPatchEntry(w, &c, fe, fr->t, 0, &t, &u, &v)) continue;
       tPrev = t;
       if (tPrev < tDone - PV_REENTRY_TOL * fabs(tDone)) continue;
     }
@@ -652,20 +372,8 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
         if (bf >= 0 && best < tPrev) best = tPrev;
         if (bf >= 0) uvAt(w, &c, bf, domAxisD(pd[bf]->n), best, &bu, &bv);
       } else {
-        const double tol = PV_PATCH_T_TOL * fabs(tPrev);
-        for (int f = 0; f < 6; f++) {
-          const float *P[4];
-          float f4[4];
-          pvPatchHit h[2];
-          faceCorners(w, &c, f, P, f4);
-          int n = pvPatchIntersect(&w->rf, P[0], P[1], P[2], P[3], h);
-          for (int r = 0; r < n; r++)
-            if (so[f] * h[r].nd > 0 && h[r].t > tPrev - tol && h[r].t < best) {
-              best = h[r].t; bf = f; bu = h[r].u; bv = h[r].v;
-            }
-        }
+        bf = pvWalkPatchExit(w, &c, so, tPrev, &best, &bu, &bv);
         ray->tests += 6;
-        if (bf >= 0 && best < tPrev) best = tPrev;
       }
       if (bf < 0) { ray->lost = 1; tDone = tPrev; break; }
       onExit(w, &c, bf, tPrev, best, bu, bv, rec, cap, &nr, samp, fexp);
@@ -693,7 +401,7 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
           continue;
         }
         tDone = tPrev;
-        if (isect == PV_ISECT_PATCH && patchEntry(w, &c, bf, tDone, 1, &tPrev, &u, &v)) { fe = bf; goto enter; }
+        if (isect == PV_ISECT_PATCH && pvWalkPatchEntry(w, &c, bf, tDone, 1, &tPrev, &u, &v)) { fe = bf; goto enter; }
         break;
       }
       /* in a multi-block scene a blanked cell is outside the block (walk.c) */
@@ -707,52 +415,6 @@ done:
   if (nrec) *nrec = nr;
 }
 
-/* The path of the external source (Embree), sampled as samp says. */
-PV_INLINE void walkExtT(walker *w, pvCrossing *rec, long cap, long *nrec, const int samp) {
-  const pvScene *sc = w->sc;
-  const pvPathHit *h;
-  long n = sc->path->trace(sc->path, w->E, w->D, &h), nr = 0;
-  pvRay *ray = w->ray;
-  wcell c;
-  double tPrev = 0;
-  int inside = 0;
-  memset(&c, 0, sizeof c);
-  if (n < 0) { ray->lost = 1; n = 0; }
-  for (long q = 0; q < n; q++) {
-    int i, j, k, f = h[q].face;
-    double u, v;
-    pvGridCellIJK(w->g, h[q].cell, &i, &j, &k);
-    if (h[q].entry || !inside || h[q].cell != c.cell) {
-      if (!h[q].entry && inside) ray->lost = 1; /* a path that jumps cells */
-      cellAt(w, &c, i, j, k);
-    }
-    size_t vv[4];
-    double nn[3];
-    const float *xyz = w->g->xyz;
-    pvFaceVertices(w->g, i, j, k, f, vv);
-    pvFaceDiagNormal(xyz + 3 * vv[0], xyz + 3 * vv[1], xyz + 3 * vv[2], xyz + 3 * vv[3], nn);
-    uvAt(w, &c, f, domAxisD(nn), h[q].t, &u, &v);
-    if (h[q].entry) {
-      ray->covered = 1;
-      ray->entries++;
-      onEntry(w, &c, f, h[q].t, u, v, rec, cap, &nr, samp, 0);
-      inside = 1;
-    } else {
-      onExit(w, &c, f, tPrev, h[q].t, u, v, rec, cap, &nr, samp, 0);
-      /* the next cell: across the face, if the next crossing agrees */
-      inside = q + 1 < n && !h[q + 1].entry;
-      if (inside) {
-        int ni, nj, nk;
-        pvGridCellIJK(w->g, h[q + 1].cell, &ni, &nj, &nk);
-        cellAt(w, &c, ni, nj, nk);
-        if (!(abs(ni - i) + abs(nj - j) + abs(nk - k) == 1)) w->pe[0] = w->pe[1] = w->pe[2] = 0.5;
-      }
-    }
-    tPrev = h[q].t;
-  }
-  ray->tests += n;
-  if (nrec) *nrec = nr;
-}
 
 static void wPF(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { walkT(w, ib, p, r, cap, n, PV_ISECT_PLANE, PV_SAMPLE_FACE); }
 static void wPT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { walkT(w, ib, p, r, cap, n, PV_ISECT_PLANE, PV_SAMPLE_TRILINEAR); }
@@ -760,12 +422,12 @@ static void wDF(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long
 static void wDT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { walkT(w, ib, p, r, cap, n, PV_ISECT_PLANE_DOUBLE, PV_SAMPLE_TRILINEAR); }
 static void wBF(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { walkT(w, ib, p, r, cap, n, PV_ISECT_PATCH, PV_SAMPLE_FACE); }
 static void wBT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { walkT(w, ib, p, r, cap, n, PV_ISECT_PATCH, PV_SAMPLE_TRILINEAR); }
-static void wEF(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { (void)ib; (void)p; walkExtT(w, r, cap, n, PV_SAMPLE_FACE); }
-static void wET(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { (void)ib; (void)p; walkExtT(w, r, cap, n, PV_SAMPLE_TRILINEAR); }
+static void wEF(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { (void)ib; (void)p; pvWalkPath(w, r, cap, n, PV_SAMPLE_FACE); }
+static void wET(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { (void)ib; (void)p; pvWalkPath(w, r, cap, n, PV_SAMPLE_TRILINEAR); }
 static void wPP(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { walkT(w, ib, p, r, cap, n, PV_ISECT_PLANE, PV_SAMPLE_PREINT); }
 static void wDP(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { walkT(w, ib, p, r, cap, n, PV_ISECT_PLANE_DOUBLE, PV_SAMPLE_PREINT); }
 static void wBP(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { walkT(w, ib, p, r, cap, n, PV_ISECT_PATCH, PV_SAMPLE_PREINT); }
-static void wEP(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { (void)ib; (void)p; walkExtT(w, r, cap, n, PV_SAMPLE_PREINT); }
+static void wEP(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { (void)ib; (void)p; pvWalkPath(w, r, cap, n, PV_SAMPLE_PREINT); }
 
 static void wWF(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { walkT(w, ib, p, r, cap, n, PV_ISECT_WATERTIGHT, PV_SAMPLE_FACE); }
 static void wWT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { walkT(w, ib, p, r, cap, n, PV_ISECT_WATERTIGHT, PV_SAMPLE_TRILINEAR); }
@@ -851,3 +513,4 @@ void pvWalkPixelRecord(const pvScene *sc, int x, int y, pvRay *ray, pvCrossing *
   pvCameraRay(sc->cam, x + 0.5, y + 0.5, dir);
   pvWalkModesRay(sc, sc->ib, (size_t)y * sc->cam->width + x, sc->cam->eye, dir, ray, rec, cap, nrec);
 }
+
