@@ -208,418 +208,490 @@ static void firstDifference(const pvImage *a, const pvImage *b, long *pix, doubl
   }
 }
 
-int pvhCmdSweep(int argc, char **argv) {
+/* One sweep's state, from its flags to its outputs. */
+typedef struct {
   pvhArgs a;
   pvhConfig c;
   pvhScene s;
-  pvhSweep sw;
-  pvImage *im1 = NULL, *im = NULL;
-  pvhSweepRow *rows = NULL;
-  sweepRun *runs = NULL;
-  sweepRound *rounds = NULL;
-  int *keptBuf = NULL;
-  unsigned long long seed = PV_ROUNDS_SEED;
-  int prioRaised = 0;
-  double waitMax = PV_ROUNDS_QUIET_WAIT_S;
-  int procs[PV_MAX_PROCS], np, rc, n = 0, loaded = 0, cores = pvhCores();
-  char dir[PV_PATH_MAX], path[PV_PATH_MAX + 32], gnuplot[PV_PATH_MAX];
+  pvImage *im1, *im;         /* the warm-up (1-processor) image, the one rendered */
+  pvhSweepRow *rows;
+  sweepRun *runs;
+  sweepRound *rounds;
+  int *keptBuf;
+  unsigned long long seed;
+  pvhPriority prio;
+  int prioRaised, loaded;
+  double waitMax;
+  int procs[PV_MAX_PROCS], np, cores, mpi, reserve;
+  char dir[PV_PATH_MAX], gnuplot[PV_PATH_MAX];
   const char *procStr;
-  const int tty = isatty(2);
-  int lineOpen = 0; /* a progress line awaits its newline */
+  int tty, lineOpen;         /* lineOpen: a progress line awaits its newline */
+  double busyBefore;
+  size_t imageBytes;
+  int renders, corruptP;
+  pvStats first;
+  int nruns, nrounds, loadedRounds, poolRt, realtimeRuns;
+  double waited;
+  unsigned long long rng;
+} sweepCtx;
 
+/* sweepParse's answer to --help (the usage printed): not an error. */
+#define SWEEP_HELP (-1)
+
+/* The flags, the config, the processor list, the output folder;
+   SWEEP_HELP for --help. */
+static int sweepParse(sweepCtx *x, int argc, char **argv) {
+  pvhArgs *a = &x->a;
+  pvhConfig *c = &x->c;
+  int rc, n = 0;
   for (const pvhFlag *f = sweepFlags; f->name; f++) allFlags[n++] = *f;
   for (const pvhFlag *f = pvhSceneFlags; f->name; f++)
     if (strcmp(f->name, "config") && strcmp(f->name, "threads")) allFlags[n++] = *f;
   allFlags[n].name = NULL;
-  memset(&s, 0, sizeof s);
-  if ((rc = pvhArgsParse(&a, argc, argv, allFlags, 1, "sweep"))) goto err;
-  if (pvhArgHas(&a, "help")) { usage(); return PV_OK; }
-  if (a.npos != 1) { rc = pvErrSet(PV_EUSAGE, "sweep: expected a config file (pvolvis sweep CONFIG), found none"); goto err; }
-  if (a.n >= PVH_MAXARGS) { rc = pvErrSet(PV_EUSAGE, "sweep: too many flags"); goto err; }
-  a.name[a.n] = "config";  /* CONFIG is --config to the shared set-up */
-  a.value[a.n++] = a.pos[0];
-  if ((rc = pvhConfigFromArgs(&c, &a))) goto err;
+  if ((rc = pvhArgsParse(a, argc, argv, allFlags, 1, "sweep"))) return rc;
+  if (pvhArgHas(a, "help")) { usage(); return SWEEP_HELP; }
+  if (a->npos != 1) return pvErrSet(PV_EUSAGE, "sweep: expected a config file (pvolvis sweep CONFIG), found none");
+  if (a->n >= PVH_MAXARGS) return pvErrSet(PV_EUSAGE, "sweep: too many flags");
+  a->name[a->n] = "config";  /* CONFIG is --config to the shared set-up */
+  a->value[a->n++] = a->pos[0];
+  if ((rc = pvhConfigFromArgs(c, a))) return rc;
 
   /* the processor list, the repetitions, the backend */
-  if ((procStr = pvhArg(&a, "procs"))) {
-    if ((np = pvhParseProcs(procStr, procs, PV_MAX_PROCS, "flag '--procs'")) < 0) { rc = PV_EUSAGE; goto err; }
+  if ((x->procStr = pvhArg(a, "procs"))) {
+    if ((x->np = pvhParseProcs(x->procStr, x->procs, PV_MAX_PROCS, "flag '--procs'")) < 0) return PV_EUSAGE;
   } else {
-    procStr = c.procs;
-    if ((np = pvhParseProcs(procStr, procs, PV_MAX_PROCS, c.path)) < 0) { rc = PV_ECONFIG; goto err; }
+    x->procStr = c->procs;
+    if ((x->np = pvhParseProcs(x->procStr, x->procs, PV_MAX_PROCS, c->path)) < 0) return PV_ECONFIG;
   }
-  qsort(procs, (size_t)np, sizeof procs[0], cmpInt);
-  for (int q = 1; q < np; q++)
-    if (procs[q] == procs[q - 1]) {
-      rc = pvErrSet(pvhArg(&a, "procs") ? PV_EUSAGE : PV_ECONFIG,
-                    "%s: processor list '%s' names %d twice: expected each count once",
-                    pvhArg(&a, "procs") ? "flag '--procs'" : c.path, procStr, procs[q]);
-      goto err;
-    }
-  if (procs[0] != 1) {
-    rc = pvErrSet(pvhArg(&a, "procs") ? PV_EUSAGE : PV_ECONFIG,
-                  "%s: processor list '%s' has no 1: expected 1 among the counts (speed-up and the "
-                  "image check are against the 1-processor run)",
-                  pvhArg(&a, "procs") ? "flag '--procs'" : c.path, procStr);
-    goto err;
-  }
-  if ((rc = pvhArgInt(&a, "reps", 1, 1000, &c.reps))) goto err;
+  qsort(x->procs, (size_t)x->np, sizeof x->procs[0], cmpInt);
+  for (int q = 1; q < x->np; q++)
+    if (x->procs[q] == x->procs[q - 1])
+      return pvErrSet(pvhArg(a, "procs") ? PV_EUSAGE : PV_ECONFIG,
+                      "%s: processor list '%s' names %d twice: expected each count once",
+                      pvhArg(a, "procs") ? "flag '--procs'" : c->path, x->procStr, x->procs[q]);
+  if (x->procs[0] != 1)
+    return pvErrSet(pvhArg(a, "procs") ? PV_EUSAGE : PV_ECONFIG,
+                    "%s: processor list '%s' has no 1: expected 1 among the counts (speed-up and the "
+                    "image check are against the 1-processor run)",
+                    pvhArg(a, "procs") ? "flag '--procs'" : c->path, x->procStr);
+  if ((rc = pvhArgInt(a, "reps", 1, 1000, &c->reps))) return rc;
   {
     int sd = PV_ROUNDS_SEED;
-    if ((rc = pvhArgInt(&a, "seed", 0, 2147483647, &sd))) goto err;
-    seed = (unsigned long long)sd;
+    if ((rc = pvhArgInt(a, "seed", 0, 2147483647, &sd))) return rc;
+    x->seed = (unsigned long long)sd;
   }
-  if ((rc = pvhArgDouble(&a, "wait", 0, 86400, &waitMax))) goto err;
-  const int mpi = !strcmp(c.backend, "mpi"); /* ranks of build/pvolvis-mpi under mpirun */
+  if ((rc = pvhArgDouble(a, "wait", 0, 86400, &x->waitMax))) return rc;
+  x->mpi = !strcmp(c->backend, "mpi"); /* ranks of build/pvolvis-mpi under mpirun */
   /* the figures need gnuplot: fail before the sweep, not after */
-  if ((rc = pvhGnuplotFind(gnuplot, sizeof gnuplot))) goto err;
-  if (pvhArg(&a, "out")) snprintf(dir, sizeof dir, "%s", pvhArg(&a, "out"));
-  else snprintf(dir, sizeof dir, "results/%s", c.name);
-  {
-    size_t l = strlen(dir);
-    while (l > 1 && dir[l - 1] == '/') dir[--l] = 0;
-    if (!l) { rc = pvErrSet(PV_EUSAGE, "flag '--out': expected a folder, found ''"); goto err; }
-  }
+  if ((rc = pvhGnuplotFind(x->gnuplot, sizeof x->gnuplot))) return rc;
+  if (pvhArg(a, "out")) snprintf(x->dir, sizeof x->dir, "%s", pvhArg(a, "out"));
+  else snprintf(x->dir, sizeof x->dir, "results/%s", c->name);
+  size_t l = strlen(x->dir);
+  while (l > 1 && x->dir[l - 1] == '/') x->dir[--l] = 0;
+  if (!l) return pvErrSet(PV_EUSAGE, "flag '--out': expected a folder, found ''");
+  return PV_OK;
+}
 
-  /* load once */
-  if ((rc = pvhSceneLoad(&s, &c))) goto err;
-  loaded = 1;
-  if (s.synthetic) fprintf(stderr, "pvolvis: sweeping the synthetic blunt-fin grid (%s)\n", s.source);
-  if (!(im1 = pvImageNew(s.cam.width, s.cam.height)) || !(im = pvImageNew(s.cam.width, s.cam.height)) ||
-      !(rows = pvCalloc((size_t)np, sizeof *rows, "sweep rows")) ||
-      !(runs = pvCalloc((size_t)(c.reps + PV_ROUNDS_EXTRA_MAX) * np, sizeof *runs, "sweep timings")) ||
-      !(rounds = pvCalloc((size_t)(c.reps + PV_ROUNDS_EXTRA_MAX), sizeof *rounds, "sweep rounds")) ||
-      !(keptBuf = pvCalloc((size_t)(c.reps + PV_ROUNDS_EXTRA_MAX), sizeof *keptBuf, "sweep rounds"))) {
-    rc = PV_ERESOURCE;
-    goto err;
-  }
+/* The scene loaded once, the images and tables allocated. */
+static int sweepLoad(sweepCtx *x) {
+  const pvhConfig *c = &x->c;
+  int rc;
+  if ((rc = pvhSceneLoad(&x->s, &x->c))) return rc;
+  x->loaded = 1;
+  if (x->s.synthetic) fprintf(stderr, "pvolvis: sweeping the synthetic blunt-fin grid (%s)\n", x->s.source);
+  if (!(x->im1 = pvImageNew(x->s.cam.width, x->s.cam.height)) || !(x->im = pvImageNew(x->s.cam.width, x->s.cam.height)) ||
+      !(x->rows = pvCalloc((size_t)x->np, sizeof *x->rows, "sweep rows")) ||
+      !(x->runs = pvCalloc((size_t)(c->reps + PV_ROUNDS_EXTRA_MAX) * x->np, sizeof *x->runs, "sweep timings")) ||
+      !(x->rounds = pvCalloc((size_t)(c->reps + PV_ROUNDS_EXTRA_MAX), sizeof *x->rounds, "sweep rounds")) ||
+      !(x->keptBuf = pvCalloc((size_t)(c->reps + PV_ROUNDS_EXTRA_MAX), sizeof *x->keptBuf, "sweep rounds")))
+    return PV_ERESOURCE;
+  return PV_OK;
+}
 
+/* Other work measured, the priority raised, and one untimed 1-processor
+   render: the images' pages are touched and the scene is in the caches
+   before the first timing, and that render is the image every timed one
+   must equal. */
+static int sweepWarmUp(sweepCtx *x) {
+  int rc;
   /* other work on the machine, measured while we sleep */
-  const double busyBefore = pvhCpuBusy(PVH_BUSY_WINDOW_S);
-  if (busyBefore > PVH_BUSY_WARN)
+  x->busyBefore = pvhCpuBusy(PVH_BUSY_WINDOW_S);
+  if (x->busyBefore > PVH_BUSY_WARN)
     pvWarn("the machine's CPUs were %.0f%% busy with other work just before the sweep: its timings "
-           "will be noisy", 100 * busyBefore);
+           "will be noisy", 100 * x->busyBefore);
 
   /* timed at PV_BENCH_NICE where allowed; the threads are started anew
      so that they run at it too */
-  pvhPriority prio;
-  pvhPriorityRaise(&prio);
-  prioRaised = 1;
-  const int reserve = PV_BENCH_RESERVE;
+  pvhPriorityRaise(&x->prio);
+  x->prioRaised = 1;
+  x->reserve = PV_BENCH_RESERVE;
   m_kill_procs();
 
-  /* the sweep, after one untimed 1-processor render: the images' pages
-     are touched and the scene is in the caches before the first timing,
-     and that render is the image every timed one must equal */
-  const size_t imageBytes = (size_t)s.cam.width * s.cam.height * 4 * sizeof(float);
-  int renders = 0, differ = 0;
+  x->imageBytes = (size_t)x->s.cam.width * x->s.cam.height * 4 * sizeof(float);
   /* for the tests alone: PVOLVIS_TEST_CORRUPT_P=N flips one bit of every
      image rendered with N threads, so that the bitwise check must fail */
   const char *corrupt = getenv("PVOLVIS_TEST_CORRUPT_P");
-  const int corruptP = corrupt ? atoi(corrupt) : 0;
-  pvStats first;
-  memset(&first, 0, sizeof first);
-  memset(im->rgba, 0, imageBytes);
-  if (tty) {
-    fprintf(stderr, "\rsweep %s: warm-up render ...\033[K", c.name);
-    lineOpen = 1;
+  x->corruptP = corrupt ? atoi(corrupt) : 0;
+  memset(&x->first, 0, sizeof x->first);
+  memset(x->im->rgba, 0, x->imageBytes);
+  if (x->tty) {
+    fprintf(stderr, "\rsweep %s: warm-up render ...\033[K", x->c.name);
+    x->lineOpen = 1;
   }
-  if ((rc = pvRender(&s.sc, 1, im1, &first))) goto err;
-  if (first.pixels_covered == 0) pvWarn("the view sees no part of the grid: every pixel is background");
-  for (int q = 0; q < np; q++) {
-    rows[q].p = procs[q];
-    rows[q].oversubscribed = procs[q] > cores;
-    rows[q].identical = 1;
+  if ((rc = pvRender(&x->s.sc, 1, x->im1, &x->first))) return rc;
+  if (x->first.pixels_covered == 0) pvWarn("the view sees no part of the grid: every pixel is background");
+  for (int q = 0; q < x->np; q++) {
+    x->rows[q].p = x->procs[q];
+    x->rows[q].oversubscribed = x->procs[q] > x->cores;
+    x->rows[q].identical = 1;
   }
+  return PV_OK;
+}
 
-  /* the rounds: all counts in each of the first `reps`; then, while a
-     count has fewer than `reps` clean rounds or too wide a spread, rounds
-     of those counts and p = 1 (its pair), after waiting for other work */
-  const int maxRounds = c.reps + PV_ROUNDS_EXTRA_MAX;
-  int nruns = 0, nrounds = 0, loadedRounds = 0, poolRt = 0, realtimeRuns = 0;
-  double waited = 0;
-  unsigned long long rng = seed;
-  for (;;) {
-    int list[PV_MAX_PROCS], nl = 0;
-    if (nrounds < c.reps) {
-      for (int q = 0; q < np; q++) list[nl++] = q;
-    } else {
-      if (nrounds >= maxRounds) break;
-      for (int q = 0; q < np; q++) {
-        if (cleanRounds(q, runs, nruns, rounds) < c.reps ||
-            keptSpread(q, runs, nruns, rounds, c.reps, keptBuf) > PV_ROUNDS_SPREAD_MAX)
-          list[nl++] = q;
-      }
-      if (!nl) break;
-      if (list[0] != 0) { memmove(list + 1, list, (size_t)nl * sizeof *list); list[0] = 0; nl++; }
-      int lastLoaded = 0; /* a render within the cores had other work beside it last round */
-      for (int i = nruns - 1; i >= 0 && runs[i].round == nrounds - 1; i--)
-        lastLoaded |= rows[runs[i].q].p <= cores && runs[i].load.other > PV_ROUNDS_LOAD_MAX;
-      if (nrounds > 0 && lastLoaded && waited + PVH_QUIET_WINDOW_S <= waitMax) {
-        double w, busy;
-        if (lineOpen) fputc('\n', stderr);
-        lineOpen = 0;
-        fprintf(stderr, "sweep %s: round %d: other work took %.0f%% of the CPUs' time it needed: waiting for "
-                "it to end\n", c.name, nrounds, 100 * rounds[nrounds - 1].contention);
-        /* the machine quiet enough for the widest count of the next round */
-        const int widest = procs[list[nl - 1]] < cores ? procs[list[nl - 1]] : cores;
-        busy = pvhQuietWait(PV_ROUNDS_LOAD_MAX + (reserve ? 0 : (double)(cores - widest) / cores), waitMax - waited,
-                            &w);
-        waited += w;
-        fprintf(stderr, "sweep %s: waited %.0f s (%.0f s in all); the CPUs are now %.0f%% busy\n", c.name, w,
-                waited, 100 * busy);
-      }
+/* The counts of the next round into list (returns how many; 0: no more
+   rounds): all counts in each of the first `reps`; then, while a count has
+   fewer than `reps` clean rounds or too wide a spread, those counts and
+   p = 1 (its pair), after waiting for other work. */
+static int sweepNextList(sweepCtx *x, int list[PV_MAX_PROCS]) {
+  const int maxRounds = x->c.reps + PV_ROUNDS_EXTRA_MAX;
+  int nl = 0;
+  if (x->nrounds < x->c.reps) {
+    for (int q = 0; q < x->np; q++) list[nl++] = q;
+    return nl;
+  }
+  if (x->nrounds >= maxRounds) return 0;
+  for (int q = 0; q < x->np; q++) {
+    if (cleanRounds(q, x->runs, x->nruns, x->rounds) < x->c.reps ||
+        keptSpread(q, x->runs, x->nruns, x->rounds, x->c.reps, x->keptBuf) > PV_ROUNDS_SPREAD_MAX)
+      list[nl++] = q;
+  }
+  if (!nl) return 0;
+  if (list[0] != 0) { memmove(list + 1, list, (size_t)nl * sizeof *list); list[0] = 0; nl++; }
+  int lastLoaded = 0; /* a render within the cores had other work beside it last round */
+  for (int i = x->nruns - 1; i >= 0 && x->runs[i].round == x->nrounds - 1; i--)
+    lastLoaded |= x->rows[x->runs[i].q].p <= x->cores && x->runs[i].load.other > PV_ROUNDS_LOAD_MAX;
+  if (x->nrounds > 0 && lastLoaded && x->waited + PVH_QUIET_WINDOW_S <= x->waitMax) {
+    double w, busy;
+    if (x->lineOpen) fputc('\n', stderr);
+    x->lineOpen = 0;
+    fprintf(stderr, "sweep %s: round %d: other work took %.0f%% of the CPUs' time it needed: waiting for "
+            "it to end\n", x->c.name, x->nrounds, 100 * x->rounds[x->nrounds - 1].contention);
+    /* the machine quiet enough for the widest count of the next round */
+    const int widest = x->procs[list[nl - 1]] < x->cores ? x->procs[list[nl - 1]] : x->cores;
+    busy = pvhQuietWait(PV_ROUNDS_LOAD_MAX + (x->reserve ? 0 : (double)(x->cores - widest) / x->cores),
+                        x->waitMax - x->waited, &w);
+    x->waited += w;
+    fprintf(stderr, "sweep %s: waited %.0f s (%.0f s in all); the CPUs are now %.0f%% busy\n", x->c.name, w,
+            x->waited, 100 * busy);
+  }
+  return nl;
+}
+
+/* One timed render of count q (k-th of the round's nl), its image and
+   counts checked against the warm-up's. */
+static int sweepRunOne(sweepCtx *x, int q, int k, int nl) {
+  pvhSweepRow *r = &x->rows[q];
+  sweepRun *ru = &x->runs[x->nruns];
+  pvStats st;
+  pvhLoadMarks m0, m1;
+  int rc;
+  if (x->tty) {
+    fprintf(stderr, "\rsweep %s: round %d, %d of %d, p = %d%s ...\033[K", x->c.name, x->nrounds + 1, k + 1, nl,
+            r->p, r->oversubscribed ? " (oversubscribed)" : "");
+    x->lineOpen = 1;
+  }
+  /* real time for counts within the cores; the pool is started anew
+     whenever the policy changes, so that its threads inherit it */
+  const int wantRt = PV_BENCH_REALTIME && !x->mpi && r->p <= x->cores;
+  int rt = 0;
+  if (wantRt) rt = pvhRealtimeEnter();
+  if (rt != x->poolRt) { m_kill_procs(); x->poolRt = rt; }
+  x->realtimeRuns += rt;
+  if (x->reserve && r->p < x->cores) pvhReserveStart(x->cores - r->p);
+  pvhLoadMark(&m0);
+  if (x->mpi) {
+    pvhMpiJob job;
+    pvhMpiResult res;
+    memset(&job, 0, sizeof job);
+    job.ranks = r->p;
+    job.threads = 1;
+    job.distribution = x->c.distribution;
+    job.distribute = x->c.distribute;
+    job.scene = &x->a; /* --config CONFIG and the scene flags */
+    job.wantImage = 1;
+    if ((rc = pvhMpiRender(&job, &res))) return rc;
+    st = res.st;
+    memcpy(x->im->rgba, res.image->rgba, x->imageBytes);
+    pvImageNix(res.image);
+    r->messages = res.messages;
+    r->bytes = res.bytes;
+    r->rounds = res.rounds;
+    r->forwarded = res.forwarded;
+    r->reentries = res.reentries;
+    r->peakMaxKiB = res.peakMaxKiB;
+    snprintf(r->crossings, sizeof r->crossings, "%s", res.crossings);
+    snprintf(r->rankPeaks, sizeof r->rankPeaks, "%s", res.rankPeaks);
+    listSpaces(r->crossings);
+    listSpaces(r->rankPeaks);
+  } else if ((rc = pvRender(&x->s.sc, r->p, x->im, &st))) return rc;
+  pvhLoadMark(&m1);
+  pvhReserveStop();
+  if (rt) pvhRealtimeLeave();
+  if (x->corruptP == r->p) ((unsigned char *)x->im->rgba)[x->imageBytes / 2] ^= 1;
+  x->renders++;
+  ru->round = x->nrounds;
+  ru->pos = k;
+  ru->q = q;
+  ru->el = st.elapsed_s;
+  ru->cpu = st.cpu_s;
+  ru->load = pvhLoadSince(&m0, &m1);
+  x->nruns++;
+  r->rounds_run++;
+  if (memcmp(x->im->rgba, x->im1->rgba, x->imageBytes) != 0) {
+    long pix;
+    double maxd;
+    firstDifference(x->im1, x->im, &pix, &maxd);
+    if (r->identical) {
+      if (x->lineOpen) fputc('\n', stderr);
+      x->lineOpen = 0;
+      fprintf(stderr, "pvolvis: sweep: p = %d round %d: image differs from the 1-processor image, first at "
+              "pixel (%ld, %ld), largest difference %.9g\n", r->p, x->nrounds + 1, pix % x->s.cam.width,
+              pix / x->s.cam.width, maxd);
     }
-    pvhShuffle(list, nl, &rng);
-    sweepRound *rd = &rounds[nrounds];
+    r->identical = 0;
+  }
+  if (st.pixels_covered != x->first.pixels_covered || st.walls != x->first.walls ||
+      st.pixels_total != x->first.pixels_total) {
+    if (x->lineOpen) fputc('\n', stderr);
+    x->lineOpen = 0;
+    fprintf(stderr, "pvolvis: sweep: p = %d round %d: counts differ from the 1-processor run "
+            "(covered %ld vs %ld, walls %ld vs %ld)\n", r->p, x->nrounds + 1, st.pixels_covered,
+            x->first.pixels_covered, st.walls, x->first.walls);
+    r->identical = 0;
+  }
+  r->pixels_total = st.pixels_total;
+  r->pixels_covered = st.pixels_covered;
+  r->intersections = st.intersections;
+  r->walls_per_ray = st.walls_per_ray;
+  return PV_OK;
+}
+
+/* The round's contention: other work beyond the CPUs each of its nl runs
+   left idle (cores less threads), weighted by the runs' lengths. */
+static double roundContention(const sweepCtx *x, int nl) {
+  double num = 0, den = 0;
+  for (int i = x->nruns - nl; i < x->nruns; i++) {
+    const sweepRun *u = &x->runs[i];
+    const int busyCpus = x->rows[u->q].p < x->cores ? x->rows[u->q].p : x->cores;
+    const double idle = x->reserve ? 0 : (double)(x->cores - busyCpus) / x->cores; /* held by the reserve */
+    if (u->load.other < 0) continue;
+    num += (u->load.other > idle ? u->load.other - idle : 0) * u->load.span_s;
+    den += u->load.span_s;
+  }
+  return den > 0 ? num / den : 0;
+}
+
+/* The rounds, until every count has its clean rounds or an image differs. */
+static int sweepRounds(sweepCtx *x) {
+  int rc;
+  x->rng = x->seed;
+  for (;;) {
+    int list[PV_MAX_PROCS], nl = sweepNextList(x, list);
+    if (!nl) break;
+    pvhShuffle(list, nl, &x->rng);
+    sweepRound *rd = &x->rounds[x->nrounds];
     pvhLoadMarks r0, r1;
     rd->n = nl;
     pvhLoadMark(&r0);
-    for (int k = 0; k < nl; k++) {
-      const int q = list[k];
-      pvhSweepRow *r = &rows[q];
-      sweepRun *ru = &runs[nruns];
-      pvStats st;
-      pvhLoadMarks m0, m1;
-      if (tty) {
-        fprintf(stderr, "\rsweep %s: round %d, %d of %d, p = %d%s ...\033[K", c.name, nrounds + 1, k + 1, nl,
-                r->p, r->oversubscribed ? " (oversubscribed)" : "");
-        lineOpen = 1;
-      }
-      /* real time for counts within the cores; the pool is started anew
-         whenever the policy changes, so that its threads inherit it */
-      const int wantRt = PV_BENCH_REALTIME && !mpi && r->p <= cores;
-      int rt = 0;
-      if (wantRt) rt = pvhRealtimeEnter();
-      if (rt != poolRt) { m_kill_procs(); poolRt = rt; }
-      realtimeRuns += rt;
-      if (reserve && r->p < cores) pvhReserveStart(cores - r->p);
-      pvhLoadMark(&m0);
-      if (mpi) {
-        pvhMpiJob job;
-        pvhMpiResult res;
-        memset(&job, 0, sizeof job);
-        job.ranks = r->p;
-        job.threads = 1;
-        job.distribution = c.distribution;
-        job.distribute = c.distribute;
-        job.scene = &a; /* --config CONFIG and the scene flags */
-        job.wantImage = 1;
-        if ((rc = pvhMpiRender(&job, &res))) goto err;
-        st = res.st;
-        memcpy(im->rgba, res.image->rgba, imageBytes);
-        pvImageNix(res.image);
-        r->messages = res.messages;
-        r->bytes = res.bytes;
-        r->rounds = res.rounds;
-        r->forwarded = res.forwarded;
-        r->reentries = res.reentries;
-        r->peakMaxKiB = res.peakMaxKiB;
-        snprintf(r->crossings, sizeof r->crossings, "%s", res.crossings);
-        snprintf(r->rankPeaks, sizeof r->rankPeaks, "%s", res.rankPeaks);
-        listSpaces(r->crossings);
-        listSpaces(r->rankPeaks);
-      } else if ((rc = pvRender(&s.sc, r->p, im, &st))) goto err;
-      pvhLoadMark(&m1);
-      pvhReserveStop();
-      if (rt) pvhRealtimeLeave();
-      if (corruptP == r->p) ((unsigned char *)im->rgba)[imageBytes / 2] ^= 1;
-      renders++;
-      ru->round = nrounds;
-      ru->pos = k;
-      ru->q = q;
-      ru->el = st.elapsed_s;
-      ru->cpu = st.cpu_s;
-      ru->load = pvhLoadSince(&m0, &m1);
-      nruns++;
-      r->rounds_run++;
-      if (memcmp(im->rgba, im1->rgba, imageBytes) != 0) {
-        long pix;
-        double maxd;
-        firstDifference(im1, im, &pix, &maxd);
-        if (r->identical) {
-          if (lineOpen) fputc('\n', stderr);
-          lineOpen = 0;
-          fprintf(stderr, "pvolvis: sweep: p = %d round %d: image differs from the 1-processor image, first at "
-                  "pixel (%ld, %ld), largest difference %.9g\n", r->p, nrounds + 1, pix % s.cam.width,
-                  pix / s.cam.width, maxd);
-        }
-        r->identical = 0;
-      }
-      if (st.pixels_covered != first.pixels_covered || st.walls != first.walls ||
-          st.pixels_total != first.pixels_total) {
-        if (lineOpen) fputc('\n', stderr);
-        lineOpen = 0;
-        fprintf(stderr, "pvolvis: sweep: p = %d round %d: counts differ from the 1-processor run "
-                "(covered %ld vs %ld, walls %ld vs %ld)\n", r->p, nrounds + 1, st.pixels_covered,
-                first.pixels_covered, st.walls, first.walls);
-        r->identical = 0;
-      }
-      r->pixels_total = st.pixels_total;
-      r->pixels_covered = st.pixels_covered;
-      r->intersections = st.intersections;
-      r->walls_per_ray = st.walls_per_ray;
-    }
+    for (int k = 0; k < nl; k++)
+      if ((rc = sweepRunOne(x, list[k], k, nl))) return rc;
     pvhLoadMark(&r1);
     rd->load = pvhLoadSince(&r0, &r1);
-    {
-      /* contention: other work beyond the CPUs each run left idle (cores
-         less threads), weighted by the runs' lengths */
-      double num = 0, den = 0;
-      for (int i = nruns - nl; i < nruns; i++) {
-        const sweepRun *u = &runs[i];
-        const int busyCpus = rows[u->q].p < cores ? rows[u->q].p : cores;
-        const double idle = reserve ? 0 : (double)(cores - busyCpus) / cores; /* held by the reserve */
-        if (u->load.other < 0) continue;
-        num += (u->load.other > idle ? u->load.other - idle : 0) * u->load.span_s;
-        den += u->load.span_s;
-      }
-      rd->contention = den > 0 ? num / den : 0;
-    }
+    rd->contention = roundContention(x, nl);
     rd->loaded = rd->contention > PV_ROUNDS_LOAD_MAX;
-    loadedRounds += rd->loaded;
-    nrounds++;
+    x->loadedRounds += rd->loaded;
+    x->nrounds++;
     /* images that differ: no need for more rounds */
-    for (int q = 0; q < np; q++)
-      if (!rows[q].identical) goto summary;
+    for (int q = 0; q < x->np; q++)
+      if (!x->rows[q].identical) return PV_OK;
   }
-summary:
-  for (int q = 0; q < np; q++) {
-    pvhSweepRow *r = &rows[q];
-    int nloaded = 0, *kept = keptBuf;
-    int nk = keptRounds(q, runs, nruns, rounds, c.reps, &nloaded, kept);
-    double *el = pvCalloc((size_t)nk + 1, 4 * sizeof(double), "sweep summary");
-    if (!el) { rc = PV_ERESOURCE; goto err; }
-    double *cpu = el + nk, *su = cpu + nk, *oth = su + nk;
-    int nko = 0;
-    r->steal_max = 0;
-    for (int k = 0; k < nk; k++) {
-      const sweepRun *u = findRun(runs, nruns, kept[k], q), *one = findRun(runs, nruns, kept[k], 0);
-      el[k] = u->el;
-      cpu[k] = u->cpu;
-      su[k] = one->el / u->el;
-      if (u->load.other >= 0) oth[nko++] = u->load.other; /* known: the render spanned a clock tick */
-      if (u->load.steal > r->steal_max) r->steal_max = u->load.steal;
-    }
-    pvhSpread e = pvhSpreadOf(el, nk), cp = pvhSpreadOf(cpu, nk), sp = pvhSpreadOf(su, nk),
-              ot = pvhSpreadOf(oth, nko);
-    free(el);
-    r->reps = nk;
-    r->elapsed_min = e.min;
-    r->elapsed_median = e.median;
-    r->elapsed_max = e.max;
-    r->elapsed_spread = e.spread;
-    r->cpu_min = cp.min;
-    r->cpu_median = cp.median;
-    r->speedup = q == 0 ? 1 : sp.median;
-    r->speedup_min = q == 0 ? 1 : sp.min;
-    r->speedup_max = q == 0 ? 1 : sp.max;
-    r->speedup_spread = q == 0 ? 1 : sp.spread;
-    r->efficiency = r->speedup / r->p;
-    r->other_median = nko ? ot.median : -1;
-    r->other_max = nko ? ot.max : -1;
-    r->noisy = (e.spread > PV_ROUNDS_SPREAD_MAX ? 1 : 0) | (nloaded ? 2 : 0);
-    r->s_per_intersection = r->intersections ? r->elapsed_median / r->intersections : 0;
-    if (!r->identical) differ++;
-    if (!tty)
-      fprintf(stderr, "sweep %s: p = %d done: elapsed median %.6f s (min %.6f, spread %.3f), cpu median %.6f s, "
-              "speed-up %.3f (%.3f-%.3f), efficiency %.3f, other work %.1f%% (steal %.1f%%), %d of %d rounds "
-              "kept%s%s%s\n", c.name, r->p, r->elapsed_median, r->elapsed_min, r->elapsed_spread, r->cpu_median,
-              r->speedup, r->speedup_min, r->speedup_max, r->efficiency, 100 * r->other_median,
-              100 * r->steal_max, r->reps, r->rounds_run, r->oversubscribed ? ", oversubscribed" : "",
-              r->noisy ? ", NOISY" : "", r->identical ? "" : ", IMAGE DIFFERS");
+  return PV_OK;
+}
+
+/* Row q's medians and spreads over its kept rounds (speed-up paired with
+   p = 1 of the same round). */
+static int sweepSummarise(sweepCtx *x, int q) {
+  pvhSweepRow *r = &x->rows[q];
+  int nloaded = 0, *kept = x->keptBuf;
+  int nk = keptRounds(q, x->runs, x->nruns, x->rounds, x->c.reps, &nloaded, kept);
+  double *el = pvCalloc((size_t)nk + 1, 4 * sizeof(double), "sweep summary");
+  if (!el) return PV_ERESOURCE;
+  double *cpu = el + nk, *su = cpu + nk, *oth = su + nk;
+  int nko = 0;
+  r->steal_max = 0;
+  for (int k = 0; k < nk; k++) {
+    const sweepRun *u = findRun(x->runs, x->nruns, kept[k], q), *one = findRun(x->runs, x->nruns, kept[k], 0);
+    el[k] = u->el;
+    cpu[k] = u->cpu;
+    su[k] = one->el / u->el;
+    if (u->load.other >= 0) oth[nko++] = u->load.other; /* known: the render spanned a clock tick */
+    if (u->load.steal > r->steal_max) r->steal_max = u->load.steal;
   }
-  if (tty) fprintf(stderr, "\rsweep %s: %d counts, %d rounds done\033[K\n", c.name, np, nrounds);
-  lineOpen = 0;
+  pvhSpread e = pvhSpreadOf(el, nk), cp = pvhSpreadOf(cpu, nk), sp = pvhSpreadOf(su, nk),
+            ot = pvhSpreadOf(oth, nko);
+  free(el);
+  r->reps = nk;
+  r->elapsed_min = e.min;
+  r->elapsed_median = e.median;
+  r->elapsed_max = e.max;
+  r->elapsed_spread = e.spread;
+  r->cpu_min = cp.min;
+  r->cpu_median = cp.median;
+  r->speedup = q == 0 ? 1 : sp.median;
+  r->speedup_min = q == 0 ? 1 : sp.min;
+  r->speedup_max = q == 0 ? 1 : sp.max;
+  r->speedup_spread = q == 0 ? 1 : sp.spread;
+  r->efficiency = r->speedup / r->p;
+  r->other_median = nko ? ot.median : -1;
+  r->other_max = nko ? ot.max : -1;
+  r->noisy = (e.spread > PV_ROUNDS_SPREAD_MAX ? 1 : 0) | (nloaded ? 2 : 0);
+  r->s_per_intersection = r->intersections ? r->elapsed_median / r->intersections : 0;
+  if (!x->tty)
+    fprintf(stderr, "sweep %s: p = %d done: elapsed median %.6f s (min %.6f, spread %.3f), cpu median %.6f s, "
+            "speed-up %.3f (%.3f-%.3f), efficiency %.3f, other work %.1f%% (steal %.1f%%), %d of %d rounds "
+            "kept%s%s%s\n", x->c.name, r->p, r->elapsed_median, r->elapsed_min, r->elapsed_spread, r->cpu_median,
+            r->speedup, r->speedup_min, r->speedup_max, r->efficiency, 100 * r->other_median,
+            100 * r->steal_max, r->reps, r->rounds_run, r->oversubscribed ? ", oversubscribed" : "",
+            r->noisy ? ", NOISY" : "", r->identical ? "" : ", IMAGE DIFFERS");
+  return PV_OK;
+}
+
+/* Every row summarised, the priority restored; PV_EVALIDATE if an image
+   differs from the 1-processor one. */
+static int sweepSummary(sweepCtx *x) {
+  int rc, differ = 0;
+  for (int q = 0; q < x->np; q++) {
+    if ((rc = sweepSummarise(x, q))) return rc;
+    if (!x->rows[q].identical) differ++;
+  }
+  if (x->tty) fprintf(stderr, "\rsweep %s: %d counts, %d rounds done\033[K\n", x->c.name, x->np, x->nrounds);
+  x->lineOpen = 0;
   m_kill_procs(); /* no idle threads while gnuplot and git are forked */
-  pvhPriorityRestore(&prio);
-  prioRaised = 0;
-  if (differ) {
-    rc = pvErrSet(PV_EVALIDATE, "sweep %s: the image of %d processor count%s differs from the 1-processor "
-                  "image (bitwise): no results written", c.name, differ, differ == 1 ? "" : "s");
-    goto err;
-  }
+  pvhPriorityRestore(&x->prio);
+  x->prioRaised = 0;
+  if (differ)
+    return pvErrSet(PV_EVALIDATE, "sweep %s: the image of %d processor count%s differs from the 1-processor "
+                    "image (bitwise): no results written", x->c.name, differ, differ == 1 ? "" : "s");
+  return PV_OK;
+}
 
-  /* the outputs */
-  memset(&sw, 0, sizeof sw);
-  sw.name = c.name;
-  sw.configPath = c.path;
-  sw.source = s.source;
-  sw.function = c.function;
-  sw.weighting = c.weighting == PV_WEIGHT_EQUAL ? "equal" : "distance";
-  sw.procs = procStr;
-  sw.width = s.cam.width;
-  sw.height = s.cam.height;
-  sw.cores = cores;
-  sw.reps = c.reps;
-  sw.table = c.table;
-  sw.synthetic = s.synthetic;
-  sw.renders = renders;
-  sw.backend = c.backend;
-  sw.distribution = c.distribution;
-  sw.busyBefore = busyBefore;
-  sw.seed = seed;
-  sw.rounds = nrounds;
-  sw.roundsLoaded = loadedRounds;
-  sw.waited_s = waited;
-  sw.realtimeRuns = realtimeRuns;
-  sw.nice = prio.gotNice ? PV_BENCH_NICE : prio.nice;
-  sw.autogroupNice = prio.gotAutogroup ? PV_BENCH_NICE : prio.autogroup;
-  sw.n = np;
-  sw.rows = rows;
-  if ((rc = pvhMakeDirs(dir))) goto err;
-  snprintf(path, sizeof path, "%s/sweep.csv", dir);
-  if ((rc = writeCSV(&sw, path))) goto err;
-  const int dataDist = mpi && !strcmp(c.distribute, "data");
-  sw.distribute = mpi ? c.distribute : NULL;
-  if (dataDist) {
-    snprintf(path, sizeof path, "%s/mpidata.csv", dir);
-    if ((rc = writeDataCSV(&sw, path))) goto err;
+/* The outputs in x->dir, each atomic; sw filled for them. */
+static int sweepWrite(sweepCtx *x, pvhSweep *sw) {
+  const pvhConfig *c = &x->c;
+  char path[PV_PATH_MAX + 32];
+  int rc;
+  memset(sw, 0, sizeof *sw);
+  sw->name = c->name;
+  sw->configPath = c->path;
+  sw->source = x->s.source;
+  sw->function = c->function;
+  sw->weighting = c->weighting == PV_WEIGHT_EQUAL ? "equal" : "distance";
+  sw->procs = x->procStr;
+  sw->width = x->s.cam.width;
+  sw->height = x->s.cam.height;
+  sw->cores = x->cores;
+  sw->reps = c->reps;
+  sw->table = c->table;
+  sw->synthetic = x->s.synthetic;
+  sw->renders = x->renders;
+  sw->backend = c->backend;
+  sw->distribution = c->distribution;
+  sw->busyBefore = x->busyBefore;
+  sw->seed = x->seed;
+  sw->rounds = x->nrounds;
+  sw->roundsLoaded = x->loadedRounds;
+  sw->waited_s = x->waited;
+  sw->realtimeRuns = x->realtimeRuns;
+  sw->nice = x->prio.gotNice ? PV_BENCH_NICE : x->prio.nice;
+  sw->autogroupNice = x->prio.gotAutogroup ? PV_BENCH_NICE : x->prio.autogroup;
+  sw->n = x->np;
+  sw->rows = x->rows;
+  if ((rc = pvhMakeDirs(x->dir))) return rc;
+  snprintf(path, sizeof path, "%s/sweep.csv", x->dir);
+  if ((rc = writeCSV(sw, path))) return rc;
+  sw->distribute = x->mpi ? c->distribute : NULL;
+  if (x->mpi && !strcmp(c->distribute, "data")) {
+    snprintf(path, sizeof path, "%s/mpidata.csv", x->dir);
+    if ((rc = writeDataCSV(sw, path))) return rc;
   }
-  snprintf(path, sizeof path, "%s/rounds.csv", dir);
-  if ((rc = writeRounds(&sw, runs, nruns, rounds, keptBuf, path))) goto err;
-  snprintf(path, sizeof path, "%s/table.md", dir);
-  if ((rc = pvhTableWrite(&sw, path))) goto err;
-  if ((rc = pvhPlotWrite(&sw, dir))) goto err;
-  snprintf(path, sizeof path, "%s/image.png", dir);
-  if ((rc = pvImageWritePNG(im1, path))) goto err;
-  snprintf(path, sizeof path, "%s/env.json", dir);
-  if ((rc = pvhEnvWrite(&sw, path))) goto err;
+  snprintf(path, sizeof path, "%s/rounds.csv", x->dir);
+  if ((rc = writeRounds(sw, x->runs, x->nruns, x->rounds, x->keptBuf, path))) return rc;
+  snprintf(path, sizeof path, "%s/table.md", x->dir);
+  if ((rc = pvhTableWrite(sw, path))) return rc;
+  if ((rc = pvhPlotWrite(sw, x->dir))) return rc;
+  snprintf(path, sizeof path, "%s/image.png", x->dir);
+  if ((rc = pvImageWritePNG(x->im1, path))) return rc;
+  snprintf(path, sizeof path, "%s/env.json", x->dir);
+  return pvhEnvWrite(sw, path);
+}
 
-  printf("sweep %s: %s, %s, %d x %d, procs %s, %d reps, %d core%s\n", c.name, s.source, c.function,
-         s.cam.width, s.cam.height, procStr, c.reps, cores, cores == 1 ? "" : "s");
+/* The sweep's table on stdout. */
+static void sweepPrint(const sweepCtx *x, const pvhSweep *sw) {
+  const pvhConfig *c = &x->c;
+  const pvhSweepRow *rows = x->rows;
+  const int dataDist = x->mpi && !strcmp(c->distribute, "data");
+  printf("sweep %s: %s, %s, %d x %d, procs %s, %d reps, %d core%s\n", c->name, x->s.source, c->function,
+         x->s.cam.width, x->s.cam.height, x->procStr, c->reps, x->cores, x->cores == 1 ? "" : "s");
   printf("  pixels covered %ld of %ld, walls per ray %.3f, intersections %ld\n", rows[0].pixels_covered,
          rows[0].pixels_total, rows[0].walls_per_ray, rows[0].intersections);
   printf("  %d rounds (seed %llu, nice %d, %d renders under SCHED_FIFO, %d with other work above %.0f%% of the CPUs it needed, %.0f s waited "
-         "for it to end)\n", nrounds, seed, sw.nice, realtimeRuns, loadedRounds, 100 * PV_ROUNDS_LOAD_MAX, waited);
+         "for it to end)\n", x->nrounds, x->seed, sw->nice, x->realtimeRuns, x->loadedRounds, 100 * PV_ROUNDS_LOAD_MAX,
+         x->waited);
   printf("  %5s %10s %7s %10s %8s %13s %10s %6s %6s\n", "procs", "elapsed s", "spread", "cpu s", "speedup",
          "(min-max)", "efficiency", "other", "steal");
-  for (int q = 0; q < np; q++) {
+  for (int q = 0; q < x->np; q++) {
     const pvhSweepRow *r = &rows[q];
     printf("  %5d %10.6f %7.3f %10.6f %8.3f %6.3f-%-6.3f %10.3f %5.1f%% %5.1f%%%s%s", r->p, r->elapsed_median,
            r->elapsed_spread, r->cpu_median, r->speedup, r->speedup_min, r->speedup_max, r->efficiency,
            100 * r->other_median, 100 * r->steal_max, r->oversubscribed ? "  oversubscribed" : "",
            r->noisy & 1 ? "  noisy" : r->noisy & 2 ? "  loaded" : "");
-    if (mpi) printf("  %ld messages, %ld bytes per image", r->messages, r->bytes);
+    if (x->mpi) printf("  %ld messages, %ld bytes per image", r->messages, r->bytes);
     if (dataDist) printf(", %ld rays forwarded, peak RSS %ld KiB", r->forwarded, r->peakMaxKiB);
     printf("\n");
   }
-  printf("  images: all %d renders bitwise identical to the %s image\n", renders,
-         mpi ? "threaded 1-processor" : "1-processor");
-  printf("  wrote %s/{sweep.csv,%srounds.csv,table.md,speedup.png,efficiency.png,image.png,env.json}\n", dir,
+  printf("  images: all %d renders bitwise identical to the %s image\n", x->renders,
+         x->mpi ? "threaded 1-processor" : "1-processor");
+  printf("  wrote %s/{sweep.csv,%srounds.csv,table.md,speedup.png,efficiency.png,image.png,env.json}\n", x->dir,
          dataDist ? "mpidata.csv," : "");
+}
 
-  free(runs); free(rounds); free(keptBuf); free(rows);
-  pvImageNix(im); pvImageNix(im1);
-  pvhSceneNix(&s);
-  return PV_OK;
-err:
-  pvhReserveStop();
-  pvhRealtimeLeave();
-  if (prioRaised) pvhPriorityRestore(&prio);
-  if (lineOpen) fprintf(stderr, "\n");
-  fprintf(stderr, "pvolvis: %s\n", pvErrMsg());
-  free(runs); free(rounds); free(keptBuf); free(rows);
-  pvImageNix(im); pvImageNix(im1);
-  if (loaded) pvhSceneNix(&s);
+int pvhCmdSweep(int argc, char **argv) {
+  sweepCtx *x = calloc(1, sizeof *x);
+  pvhSweep sw;
+  int rc;
+  if (!x) { fprintf(stderr, "pvolvis: sweep: out of memory\n"); return PV_ERESOURCE; }
+  x->seed = PV_ROUNDS_SEED;
+  x->waitMax = PV_ROUNDS_QUIET_WAIT_S;
+  x->cores = pvhCores();
+  x->tty = isatty(2);
+  rc = sweepParse(x, argc, argv);
+  if (rc == SWEEP_HELP) { free(x); return PV_OK; }
+  if (!rc) rc = sweepLoad(x);
+  if (!rc) rc = sweepWarmUp(x);
+  if (!rc) rc = sweepRounds(x);
+  if (!rc) rc = sweepSummary(x);
+  if (!rc) rc = sweepWrite(x, &sw);
+  if (!rc) sweepPrint(x, &sw);
+  if (rc) {
+    pvhReserveStop();
+    pvhRealtimeLeave();
+    if (x->prioRaised) pvhPriorityRestore(&x->prio);
+    if (x->lineOpen) fprintf(stderr, "\n");
+    fprintf(stderr, "pvolvis: %s\n", pvErrMsg());
+  }
+  free(x->runs); free(x->rounds); free(x->keptBuf); free(x->rows);
+  pvImageNix(x->im); pvImageNix(x->im1);
+  if (x->loaded) pvhSceneNix(&x->s);
+  free(x);
   return rc;
 }
