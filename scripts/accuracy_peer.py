@@ -34,21 +34,10 @@ import time
 
 import vtk
 
+import peervtk
+
 OUT = "results/accuracy"
 SENTINEL_ABOVE = 0.2  # outside-grid value: this far past the data's maximum
-
-
-def vec(s):
-    return [float(x) for x in s.replace(",", " ").split()]
-
-
-def points(s, per):
-    out = []
-    for part in s.split(","):
-        v = [float(x) for x in part.split()]
-        if len(v) == per:
-            out.append(v)
-    return out
 
 
 def read_config(path):
@@ -83,75 +72,15 @@ def read_plot3d(xyz, field):
     rd.AutoDetectFormatOn()
     rd.SetForceRead(1)
     rd.Update()
-    sg = rd.GetOutput().GetBlock(0)
-    import array
-    vals = array.array("f")
-    with open(field, "rb") as f:
-        vals.frombytes(f.read())
-    if sys.byteorder != "little":
-        vals.byteswap()
-    if len(vals) != sg.GetNumberOfPoints():
-        raise SystemExit("accuracy-peer: %s has %d values for %d grid points" % (field, len(vals), sg.GetNumberOfPoints()))
-    arr = vtk.vtkFloatArray()
-    arr.SetName("value")
-    arr.SetNumberOfTuples(len(vals))
-    for i, v in enumerate(vals):
-        arr.SetValue(i, v)
-    sg.GetPointData().SetScalars(arr)
-    return sg
+    return peervtk.attach_field(rd.GetOutput().GetBlock(0), field, "value", "accuracy-peer")
 
 
 def volume_property(cfg, unit, sentinel=None):
-    tr = cfg["transfer"] if cfg.has_section("transfer") else {}
-    ctf = vtk.vtkColorTransferFunction()
-    otf = vtk.vtkPiecewiseFunction()
-    for v, r, g, b in points(tr.get("colour", "0 0 0 1, 3.4 1 0 0"), 4):
-        ctf.AddRGBPoint(v, r, g, b)
-    ops = points(tr.get("opacity", "0 0, 3.4 0.1"), 2)
-    for v, a in ops:
-        otf.AddPoint(v, a)
+    ctf, otf, ops = peervtk.transfer_functions(cfg)
     if sentinel is not None:  # outside the grid: clear
         otf.AddPoint(sentinel - 1e-6 * abs(sentinel), ops[-1][1])
         otf.AddPoint(sentinel, 0.0)
-    prop = vtk.vtkVolumeProperty()
-    prop.SetColor(ctf)
-    prop.SetScalarOpacity(otf)
-    prop.SetScalarOpacityUnitDistance(unit)
-    prop.SetInterpolationTypeToLinear()
-    prop.ShadeOff()
-    return prop
-
-
-def window(cfg, W, H, mapper, prop):
-    view = cfg["view"]
-    vol = vtk.vtkVolume()
-    vol.SetMapper(mapper)
-    vol.SetProperty(prop)
-    ren = vtk.vtkRenderer()
-    ren.AddVolume(vol)
-    ren.SetBackground(0, 0, 0)
-    cam = ren.GetActiveCamera()
-    cam.SetPosition(*vec(view["eye"]))
-    cam.SetFocalPoint(*vec(view["center"]))
-    cam.SetViewUp(*vec(view.get("up", "0 0 1")))
-    cam.SetViewAngle(float(view.get("fov", "30")))
-    ren.ResetCameraClippingRange()
-    win = vtk.vtkRenderWindow()
-    win.SetOffScreenRendering(1)
-    win.AddRenderer(ren)
-    win.SetSize(W, H)
-    return win, vol
-
-
-def grab(win):
-    g = vtk.vtkWindowToImageFilter()
-    g.SetInput(win)
-    g.SetInputBufferTypeToRGB()
-    g.ReadFrontBufferOff()
-    g.Update()
-    img = vtk.vtkImageData()
-    img.DeepCopy(g.GetOutput())
-    return img
+    return peervtk.volume_property(ctf, otf, unit)
 
 
 def rgb_bytes(img):
@@ -175,14 +104,6 @@ def read_png(path):
 def rmse(a, b):
     se = sum((x - y) * (x - y) for x, y in zip(a, b))
     return math.sqrt(se / len(a)) / 255.0
-
-
-def write_png(img, path):
-    w = vtk.vtkPNGWriter()
-    w.SetFileName(path + ".tmp.png")
-    w.SetInputData(img)
-    w.Write()
-    os.replace(path + ".tmp.png", path)
 
 
 def configs_for(sg, cfg, unit, threads):
@@ -274,24 +195,18 @@ def main():
         confs = configs_for(sg, cfg, unit, threads)
         wins = []
         for cname, label, mapper, prop, setup in confs:
-            win, vol = window(cfg, W, H, mapper, prop)
-            t0 = time.perf_counter()
-            win.Render()  # builds the mapper's structures; timed apart
-            first = time.perf_counter() - t0
+            win, vol, _ = peervtk.window(cfg["view"], W, H, mapper, prop)
+            first = peervtk.timed_render(win)  # builds the mapper's structures; timed apart
             wins.append([cname, label, win, vol, setup, first, []])
-        for r in range(reps):  # interleaved rounds, shuffled
-            order = list(range(len(wins)))
-            rng.shuffle(order)
-            for k in order:
-                w = wins[k]
-                w[3].Modified()
-                t0 = time.perf_counter()
-                w[2].Render()
-                w[6].append(time.perf_counter() - t0)
+        rounds = peervtk.interleaved_rounds(reps, range(len(wins)), rng,
+                                            lambda k: peervtk.timed_render(wins[k][2], wins[k][3]))
+        for r in rounds:
+            for k, t in r.items():
+                wins[k][6].append(t)
         block = []
         for cname, label, win, vol, setup, first, ts in wins:
-            img = grab(win)
-            write_png(img, os.path.join(OUT, "peer_%s_%s.png" % (name, cname)))
+            img = peervtk.grab(win)
+            peervtk.write_png(img, os.path.join(OUT, "peer_%s_%s.png" % (name, cname)))
             err = rmse(rgb_bytes(img), refrgb)
             med, mn, mx = statistics.median(ts), min(ts), max(ts)
             rows.append((name, cname, label, W, H, threads, mn, med, mx / mn, first, setup, err))

@@ -41,21 +41,10 @@ import time
 
 import vtk
 
+import peervtk
+
 FP_DIMS = 128       # the resampled grid of the fixed-point ray caster
 FP_SAMPLE = 0.05    # its sample distance (world units)
-
-
-def vec(s):
-    return [float(x) for x in s.replace(",", " ").split()]
-
-
-def points(s, per):
-    out = []
-    for part in s.split(","):
-        v = [float(x) for x in part.split()]
-        if len(v) == per:
-            out.append(v)
-    return out
 
 
 def cpu_marks():
@@ -112,19 +101,7 @@ def main():
     rd.IBlankingOff()
     rd.SetForceRead(1)
     rd.Update()
-    sg = rd.GetOutput().GetBlock(0)
-    import array
-    vals = array.array("f")
-    with open(field, "rb") as f:
-        vals.frombytes(f.read())
-    if sys.byteorder != "little":
-        vals.byteswap()
-    arr = vtk.vtkFloatArray()
-    arr.SetName("mach")
-    arr.SetNumberOfTuples(len(vals))
-    for i, v in enumerate(vals):
-        arr.SetValue(i, v)
-    sg.GetPointData().SetScalars(arr)
+    sg = peervtk.attach_field(rd.GetOutput().GetBlock(0), field, "mach", "bench-peer")
     t0 = time.perf_counter()
     tet = vtk.vtkDataSetTriangleFilter()
     tet.SetInputData(sg)
@@ -132,45 +109,17 @@ def main():
     t_tet = time.perf_counter() - t0
     ug = tet.GetOutput()
 
-    ctf = vtk.vtkColorTransferFunction()
-    otf = vtk.vtkPiecewiseFunction()
-    tr = cfg["transfer"] if cfg.has_section("transfer") else {}
-    for v, r, g, b in points(tr.get("colour", "0 0 0 1, 3.4 1 0 0"), 4):
-        ctf.AddRGBPoint(v, r, g, b)
-    for v, a in points(tr.get("opacity", "0 0, 3.4 0.1"), 2):
-        otf.AddPoint(v, a)
-    prop = vtk.vtkVolumeProperty()
-    prop.SetColor(ctf)
-    prop.SetScalarOpacity(otf)
+    ctf, otf, _ = peervtk.transfer_functions(cfg)
     diag = ug.GetLength()
     unit = float(cfg["render"].get("unit", "0")) if cfg.has_section("render") else 0
-    prop.SetScalarOpacityUnitDistance(unit if unit > 0 else 0.02 * diag)
-    prop.SetInterpolationTypeToLinear()
-    prop.ShadeOff()
+    prop = peervtk.volume_property(ctf, otf, unit if unit > 0 else 0.02 * diag)
 
     mapper = vtk.vtkUnstructuredGridVolumeRayCastMapper()
     mapper.SetInputData(ug)
     mapper.SetAutoAdjustSampleDistances(0)
     mapper.SetNumberOfThreads(threads)
-    vol = vtk.vtkVolume()
-    vol.SetMapper(mapper)
-    vol.SetProperty(prop)
-    ren = vtk.vtkRenderer()
-    ren.AddVolume(vol)
-    ren.SetBackground(0, 0, 0)
-    cam = ren.GetActiveCamera()
-    cam.SetPosition(*vec(view["eye"]))
-    cam.SetFocalPoint(*vec(view["center"]))
-    cam.SetViewUp(*vec(view.get("up", "0 0 1")))
-    cam.SetViewAngle(float(view.get("fov", "30")))
-    ren.ResetCameraClippingRange()
-    win = vtk.vtkRenderWindow()
-    win.SetOffScreenRendering(1)
-    win.AddRenderer(ren)
-    win.SetSize(W, H)
-    t0 = time.perf_counter()
-    win.Render()
-    t_first = time.perf_counter() - t0
+    win, vol, cam = peervtk.window(view, W, H, mapper, prop)
+    t_first = peervtk.timed_render(win)
 
     # ---- VTK's fixed-point ray caster on the resampled grid: the same
     # camera, the same transfer functions, the box outside the grid
@@ -199,12 +148,7 @@ def main():
     otf2.DeepCopy(otf)
     ctf2.AddRGBPoint(-1, 0, 0, 0)
     otf2.AddPoint(-1, 0)
-    prop2 = vtk.vtkVolumeProperty()
-    prop2.SetColor(ctf2)
-    prop2.SetScalarOpacity(otf2)
-    prop2.SetScalarOpacityUnitDistance(prop.GetScalarOpacityUnitDistance())
-    prop2.SetInterpolationTypeToLinear()
-    prop2.ShadeOff()
+    prop2 = peervtk.volume_property(ctf2, otf2, prop.GetScalarOpacityUnitDistance())
     fp = vtk.vtkFixedPointVolumeRayCastMapper()
     fp.SetInputData(img)
     fp.SetAutoAdjustSampleDistances(0)
@@ -212,25 +156,8 @@ def main():
     fp.SetSampleDistance(FP_SAMPLE)
     fp.SetImageSampleDistance(1.0)
     fp.SetNumberOfThreads(threads)
-    vol2 = vtk.vtkVolume()
-    vol2.SetMapper(fp)
-    vol2.SetProperty(prop2)
-    ren2 = vtk.vtkRenderer()
-    ren2.AddVolume(vol2)
-    ren2.SetBackground(0, 0, 0)
-    cam2 = ren2.GetActiveCamera()
-    cam2.SetPosition(*vec(view["eye"]))
-    cam2.SetFocalPoint(*vec(view["center"]))
-    cam2.SetViewUp(*vec(view.get("up", "0 0 1")))
-    cam2.SetViewAngle(float(view.get("fov", "30")))
-    ren2.ResetCameraClippingRange()
-    win2 = vtk.vtkRenderWindow()
-    win2.SetOffScreenRendering(1)
-    win2.AddRenderer(ren2)
-    win2.SetSize(W, H)
-    t0 = time.perf_counter()
-    win2.Render()
-    t_first_fp = time.perf_counter() - t0
+    win2, vol2, cam2 = peervtk.window(view, W, H, fp, prop2)
+    t_first_fp = peervtk.timed_render(win2)
 
     def render_ours():
         js = os.path.join(tmp, "st.json")
@@ -242,13 +169,6 @@ def main():
         st = json.load(open(js))
         st["process_s"] = wall
         return st
-
-    def render_vtk(w, c, v):
-        c.Modified()
-        v.Modified()
-        t0 = time.perf_counter()
-        w.Render()
-        return time.perf_counter() - t0
 
     def count_embree():
         t0 = time.perf_counter()
@@ -266,47 +186,42 @@ def main():
     em = count_embree()
     rng = random.Random(1)
     names = ["ours", "vtk", "vtk_fixed", "embree"]
-    got = {k: [] for k in ["ours_frame", "ours_process", "ours_itembuf", "ours_walk", "vtk", "vtk_fixed",
-                           "embree_trace", "embree_bvh", "embree_process"]}
-    ratios = {k: [] for k in ["vtk", "vtk_fixed", "embree_trace", "embree_process"]}
-    loads, steals = [], []
-    for _ in range(reps):
-        order = list(names)
-        rng.shuffle(order)
-        s0 = cpu_marks()
-        r = {}
-        for who in order:
-            if who == "ours":
-                st = render_ours()
-                r["ours_frame"], r["ours_process"] = st["frame_s"], st["process_s"]
-                r["ours_itembuf"], r["ours_walk"] = st["itembuf_s"], st["walk_s"]
-            elif who == "vtk":
-                r["vtk"] = render_vtk(win, cam, vol)
-            elif who == "vtk_fixed":
-                r["vtk_fixed"] = render_vtk(win2, cam2, vol2)
-            else:
-                em = count_embree()
-                r["embree_trace"], r["embree_bvh"], r["embree_process"] = em["trace_s"], em["bvh_s"], em["process_s"]
-        s1 = cpu_marks()
-        for k in got:
-            got[k].append(r[k])
-        ratios["vtk"].append(r["vtk"] / r["ours_frame"])
-        ratios["vtk_fixed"].append(r["vtk_fixed"] / r["ours_frame"])
-        ratios["embree_trace"].append(r["embree_trace"] / r["ours_frame"])
-        ratios["embree_process"].append(r["embree_process"] / r["ours_process"])
+    loads, steals, marks = [], [], []
+
+    def run(who):
+        nonlocal st, em
+        if who == "ours":
+            st = render_ours()
+            return st
+        if who == "vtk":
+            return peervtk.timed_render(win, cam, vol)
+        if who == "vtk_fixed":
+            return peervtk.timed_render(win2, cam2, vol2)
+        em = count_embree()
+        return em
+
+    def load(_):
+        s0, s1 = marks.pop(), cpu_marks()
         tot = s1[2] - s0[2]
         loads.append((s1[0] - s0[0]) / tot if tot > 0 else -1)
         steals.append((s1[1] - s0[1]) / tot if tot > 0 else -1)
+
+    rounds = peervtk.interleaved_rounds(reps, names, rng, run, lambda: marks.append(cpu_marks()), load)
+    got = {"ours_frame": [r["ours"]["frame_s"] for r in rounds],
+           "ours_process": [r["ours"]["process_s"] for r in rounds],
+           "ours_itembuf": [r["ours"]["itembuf_s"] for r in rounds],
+           "ours_walk": [r["ours"]["walk_s"] for r in rounds],
+           "vtk": [r["vtk"] for r in rounds], "vtk_fixed": [r["vtk_fixed"] for r in rounds],
+           "embree_trace": [r["embree"]["trace_s"] for r in rounds],
+           "embree_bvh": [r["embree"]["bvh_s"] for r in rounds],
+           "embree_process": [r["embree"]["process_s"] for r in rounds]}
+    ratios = {"vtk": [a / b for a, b in zip(got["vtk"], got["ours_frame"])],
+              "vtk_fixed": [a / b for a, b in zip(got["vtk_fixed"], got["ours_frame"])],
+              "embree_trace": [a / b for a, b in zip(got["embree_trace"], got["ours_frame"])],
+              "embree_process": [a / b for a, b in zip(got["embree_process"], got["ours_process"])]}
     os.makedirs(out, exist_ok=True)
     for w, name in ((win, "peer_vtk.png"), (win2, "peer_vtk_fixed.png")):
-        grab = vtk.vtkWindowToImageFilter()
-        grab.SetInput(w)
-        grab.Update()
-        png = vtk.vtkPNGWriter()
-        png.SetFileName(os.path.join(out, name + ".tmp.png"))
-        png.SetInputConnection(grab.GetOutputPort())
-        png.Write()
-        os.replace(os.path.join(out, name + ".tmp.png"), os.path.join(out, name))
+        peervtk.write_png(peervtk.grab(w), os.path.join(out, name))
 
     def row(label, v, note=""):
         print("%-50s %10.4f %10.4f %10.4f %8.3f%s" % (label, min(v), statistics.median(v), max(v), max(v) / min(v), note))
