@@ -10,46 +10,9 @@
 # files); the data mode refuses what it does not do, with one message; a
 # killed or hung rank fails the run (hung: PV_EMPI) with no image.  Run by
 # tests/run.sh with $PVOLVIS and $BUILD.  Timings decide nothing.
-PVOLVIS=${PVOLVIS:-build/pvolvis}
-case "$PVOLVIS" in /*) ;; *) PVOLVIS=$(pwd)/$PVOLVIS ;; esac
-BUILD=${BUILD:-$(dirname "$PVOLVIS")}
-case "$BUILD" in /*) ;; *) BUILD=$(pwd)/$BUILD ;; esac
-PVMPI=$BUILD/pvolvis-mpi
 T=$(mktemp -d "${TMPDIR:-/tmp}/pvmpid.XXXXXX") || exit 1
 trap 'rm -rf "$T"' EXIT
-fails=0
-fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
-ok() { echo "ok: $*"; }
-
-[ -x "$PVMPI" ] || { echo "FAIL: $PVMPI is missing (make builds it from mpi/*.c)"; exit 1; }
-command -v mpirun > /dev/null || { echo "FAIL: mpirun is not on PATH (make deps installs openmpi-bin)"; exit 1; }
-export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
-export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0"
-printf 'deadlock:mca_btl_tcp\nrace:libopen-pal.so\nrace:libopen-rte.so\nrace:libmpi.so\nrace:mca_\n' > "$T/tsan.supp"
-export TSAN_OPTIONS="${TSAN_OPTIONS:+$TSAN_OPTIONS:}suppressions=$T/tsan.supp"
-MPIRUN="mpirun --oversubscribe --bind-to none -x ASAN_OPTIONS -x TSAN_OPTIONS"
-
-# as mpi.sh: mpirun in its own session, killed past the bound (124) or
-# 5 s after it reported a failed job (200)
-runmpi() { # bound log command...
-  bound=$1; log=$2; shift 2
-  setsid "$@" > "$log" 2>&1 &
-  pid=$!
-  start=$(date +%s); said=""
-  while kill -0 $pid 2>/dev/null; do
-    now=$(date +%s)
-    if [ -z "$said" ] && grep -q 'mpirun noticed\|mpirun detected\|Primary job  terminated\|ORTE was unable' "$log"; then said=$now; fi
-    if [ $((now - start)) -ge "$bound" ] || { [ -n "$said" ] && [ $((now - said)) -ge 5 ]; }; then
-      env kill -KILL -- -$pid 2>/dev/null || kill -9 $pid 2>/dev/null
-      wait $pid 2>/dev/null
-      [ -n "$said" ] && return 200
-      return 124
-    fi
-    sleep 0.1
-  done
-  wait $pid
-}
-jget() { sed -n "s/^ *\"$2\": *\(.*\)$/\1/p" "$1" | sed 's/,$//' | head -n 1; }
+. "$(dirname "$0")/lib/mpirun.sh"
 
 # the threaded reference of config $1 into $T/$2.ref.*; 0 if it rendered
 ref() { "$PVOLVIS" render --config "$1" --threads 2 --out "$T/$2.ref.png" --stats "$T/$2.ref.json" > "$T/$2.ref.out" 2>&1; }
