@@ -240,7 +240,7 @@ static long maxFacesOf(const ibSource *src, int nsrc) {
 
 /* The pixels of the W x H image whose sample point can lie in face b's
    projected box: columns x0..x1, rows y0..y1; 0 if none. */
-static int faceBox(const bface *b, const pvFaceModel *fm, int n, int W, int H, int *x0, int *x1, int *y0, int *y1) {
+static int faceBox(const bface *b, int wt, int n, int W, int H, int *x0, int *x1, int *y0, int *y1) {
   double minx = b->sx[0], maxx = minx, miny = b->sy[0], maxy = miny;
   for (int q = 1; q < 4; q++) {
     if (b->sx[q] < minx) minx = b->sx[q];
@@ -252,7 +252,7 @@ static int faceBox(const bface *b, const pvFaceModel *fm, int n, int W, int H, i
   /* the pixels whose sample point can lie in the face's box: the
      centre (n = 1), or anywhere in the pixel */
   double fx0, fx1, fy0, fy1;
-  if (fm) {
+  if (wt) {
     /* the exact test decides: every pixel the projection's rounding
        could put inside */
     fx0 = floor(minx) - 1; fx1 = floor(maxx) + 1;
@@ -276,14 +276,14 @@ static int faceBox(const bface *b, const pvFaceModel *fm, int n, int W, int H, i
 
 /* Draw face b over columns x0..x1 of rows y0..y1: pass 0 counts each
    pixel's fragments in ib->start, pass 1 stores them at cursor. */
-static void drawFace(const bface *b, const pvFaceModel *fm, const pvCamera *cam, int n, int s, pvItemBuffer *ib,
+static void drawFace(const bface *b, int wt, const pvCamera *cam, int n, int s, pvItemBuffer *ib,
                      uint32_t *cursor, int pass, int x0, int x1, int y0, int y1) {
   const int W = ib->width;
   for (int y = y0; y <= y1; y++)
     for (int x = x0; x <= x1; x++) {
       double t[2] = {0, 0}, px, py;
       pvSamplePoint(x, y, s, n, &px, &py);
-      const int nt = fm ? fragOfWt(b, cam, px, py, t) : fragOf(b, cam, px, py, t);
+      const int nt = wt ? fragOfWt(b, cam, px, py, t) : fragOf(b, cam, px, py, t);
       if (!nt) continue;
       size_t p = (size_t)y * W + x;
       if (pass == 0) ib->start[p] += (uint32_t)nt;
@@ -313,108 +313,73 @@ static uint32_t sortPixel(pvItemBuffer *ib, size_t p) {
   return w - b0;
 }
 
+/* Pass 0's counts in ib->start made offsets (ib->start[npix] the total),
+   and room for that many fragments. */
+static int fragOffsets(pvItemBuffer *ib, size_t npix) {
+  size_t total = 0;
+  for (size_t p = 0; p < npix; p++) { uint32_t c = ib->start[p]; ib->start[p] = (uint32_t)total; total += c; }
+  ib->start[npix] = (uint32_t)total;
+  if (total >= 0xffffffffu) return pvErrSet(PV_ERESOURCE, "item buffer: %zu fragments, too many", total);
+  ib->nfrag = total;
+  ib->frag = pvMalloc(total ? total : 1, sizeof(pvFrag), "item buffer fragments");
+  return ib->frag ? PV_OK : PV_ERESOURCE;
+}
+
+/* Close the gaps sortPixel left: pixel p keeps its first kept[p]
+   fragments, moved down to follow the pixel before. */
+static void closeGaps(pvItemBuffer *ib, const uint32_t *kept, size_t npix) {
+  size_t w = 0;
+  for (size_t p = 0; p < npix; p++) {
+    const uint32_t b0 = ib->start[p], k = kept[p];
+    ib->start[p] = (uint32_t)w;
+    memmove(ib->frag + w, ib->frag + b0, (size_t)k * sizeof(pvFrag));
+    w += k;
+  }
+  ib->start[npix] = (uint32_t)w;
+  ib->nfrag = w;
+}
+
 /* The item buffer of stratum s of n x n (n = 1: the pixel centres) from
-   the nb collected faces bf (fm: drawn by the watertight test). */
-static int draw(const bface *bf, long nb, long skipped, int fm, const pvCamera *cam, int n, int s,
+   the nb collected faces bf (wt: drawn by the watertight test), on this
+   thread: the reference the parallel drawing (pvItemBufferDraw) equals. */
+static int draw(const bface *bf, long nb, long skipped, int wt, const pvCamera *cam, int n, int s,
                 pvItemBuffer **out) {
-  int W = cam->width, H = cam->height;
+  const int W = cam->width, H = cam->height;
+  const size_t npix = (size_t)W * H;
   pvItemBuffer *ib = NULL;
+  uint32_t *cursor = NULL;
   int rc = PV_ERESOURCE;
 
   ib = pvCalloc(1, sizeof *ib, "item buffer");
   if (!ib) goto fail;
   ib->width = W; ib->height = H;
-  ib->start = pvCalloc((size_t)W * H + 1, sizeof(uint32_t), "item buffer");
+  ib->start = pvCalloc(npix + 1, sizeof(uint32_t), "item buffer");
   if (!ib->start) goto fail;
   ib->skippedFaces = skipped;
 
   /* two passes over the faces: count, then fill */
   for (int pass = 0; pass < 2; pass++) {
-    uint32_t *cursor = NULL;
     if (pass == 1) {
-      size_t total = 0;
-      for (size_t p = 0; p < (size_t)W * H; p++) { uint32_t c = ib->start[p]; ib->start[p] = (uint32_t)total; total += c; }
-      ib->start[(size_t)W * H] = (uint32_t)total;
-      if (total >= 0xffffffffu) { rc = pvErrSet(PV_ERESOURCE, "item buffer: %zu fragments, too many", total); goto fail; }
-      ib->nfrag = total;
-      ib->frag = pvMalloc(total ? total : 1, sizeof(pvFrag), "item buffer fragments");
-      cursor = pvMalloc((size_t)W * H, sizeof(uint32_t), "item buffer");
-      if (!ib->frag || !cursor) { free(cursor); goto fail; }
-      memcpy(cursor, ib->start, (size_t)W * H * sizeof(uint32_t));
+      if ((rc = fragOffsets(ib, npix))) goto fail;
+      rc = PV_ERESOURCE;
+      if (!(cursor = pvMalloc(npix, sizeof(uint32_t), "item buffer"))) goto fail;
+      memcpy(cursor, ib->start, npix * sizeof(uint32_t));
     }
     for (long f = 0; f < nb; f++) {
-      const bface *b = &bf[f];
-      double minx = b->sx[0], maxx = minx, miny = b->sy[0], maxy = miny;
-      for (int q = 1; q < 4; q++) {
-        if (b->sx[q] < minx) minx = b->sx[q];
-        if (b->sx[q] > maxx) maxx = b->sx[q];
-        if (b->sy[q] < miny) miny = b->sy[q];
-        if (b->sy[q] > maxy) maxy = b->sy[q];
-      }
-      if (maxx < 0 || maxy < 0 || minx > W || miny > H) continue;
-      /* the pixels whose sample point can lie in the face's box: the
-         centre (n = 1), or anywhere in the pixel */
-      double fx0, fx1, fy0, fy1;
-      if (fm) {
-        /* the exact test decides: every pixel the projection's rounding
-           could put inside */
-        fx0 = floor(minx) - 1; fx1 = floor(maxx) + 1;
-        fy0 = floor(miny) - 1; fy1 = floor(maxy) + 1;
-      } else if (n == 1) {
-        fx0 = ceil(minx - 0.5); fx1 = floor(maxx - 0.5);
-        fy0 = ceil(miny - 0.5); fy1 = floor(maxy - 0.5);
-      } else {
-        fx0 = floor(minx); fx1 = floor(maxx);
-        fy0 = floor(miny); fy1 = floor(maxy);
-      }
-      /* clamped to the image before the conversion (a face beside the
-         eye's plane projects far beyond any int) */
-      if (!(fx0 >= 0)) fx0 = 0;
-      if (!(fy0 >= 0)) fy0 = 0;
-      if (!(fx1 <= W - 1)) fx1 = W - 1;
-      if (!(fy1 <= H - 1)) fy1 = H - 1;
-      const int x0 = (int)fx0, x1 = (int)fx1, y0 = (int)fy0, y1 = (int)fy1;
-      for (int y = y0; y <= y1; y++)
-        for (int x = x0; x <= x1; x++) {
-          double t[2] = {0, 0}, px, py;
-          pvSamplePoint(x, y, s, n, &px, &py);
-          const int nt = fm ? fragOfWt(b, cam, px, py, t) : fragOf(b, cam, px, py, t);
-          if (!nt) continue;
-          size_t p = (size_t)y * W + x;
-          if (pass == 0) ib->start[p] += (uint32_t)nt;
-          else
-            for (int e = 0; e < nt; e++) {
-              pvFrag *fr = &ib->frag[cursor[p]++];
-              fr->t = t[e]; fr->cell = b->cell; fr->face = b->face; fr->hand = b->hand; fr->block = b->block;
-            }
-        }
+      int x0, x1, y0, y1;
+      if (faceBox(&bf[f], wt, n, W, H, &x0, &x1, &y0, &y1))
+        drawFace(&bf[f], wt, cam, n, s, ib, cursor, pass, x0, x1, y0, y1);
     }
-    if (pass == 1) free(cursor);
   }
   /* sort each pixel's fragments; drop repeats of one face at one t (a folded
      quad drawn twice) */
-  {
-    size_t w = 0;
-    for (size_t p = 0; p < (size_t)W * H; p++) {
-      uint32_t b0 = ib->start[p], e = ib->start[p + 1];
-      qsort(ib->frag + b0, e - b0, sizeof(pvFrag), fragCmp);
-      ib->start[p] = (uint32_t)w;
-      for (uint32_t q = b0; q < e; q++) {
-        const pvFrag *fr = &ib->frag[q];
-        int dup = 0;
-        for (size_t r = ib->start[p]; r < w; r++)
-          if (ib->frag[r].cell == fr->cell && ib->frag[r].face == fr->face && ib->frag[r].t == fr->t &&
-              ib->frag[r].block == fr->block)
-            dup = 1;
-        if (!dup) ib->frag[w++] = *fr;
-      }
-    }
-    ib->start[(size_t)W * H] = (uint32_t)w;
-    ib->nfrag = w;
-  }
+  for (size_t p = 0; p < npix; p++) cursor[p] = sortPixel(ib, p);
+  closeGaps(ib, cursor, npix);
+  free(cursor);
   *out = ib;
   return PV_OK;
 fail:
+  free(cursor);
   pvItemBufferNix(ib);
   return rc;
 }
@@ -490,7 +455,7 @@ static void drawBands(drawJob *job, void *passp) {
     for (long q = job->bandStart[b]; q < job->bandStart[b + 1]; q++) {
       const long f = job->bandFace[q];
       const int *bx = job->box[f];
-      drawFace(&job->bf[f], job->fm, job->cam, job->n, job->s, job->ib, job->cursor, pass, bx[0], bx[1],
+      drawFace(&job->bf[f], job->fm != NULL, job->cam, job->n, job->s, job->ib, job->cursor, pass, bx[0], bx[1],
                bx[2] > r0 ? bx[2] : r0, bx[3] < r1 ? bx[3] : r1);
     }
     if (pass == 1)
@@ -542,7 +507,7 @@ int pvItemBufferDraw(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel 
   /* every face's pixel box, and the faces of each band in face order */
   for (long f = 0; f < nb; f++) {
     int *bx = job.box[f];
-    if (!faceBox(&bf[f], fm, n, W, H, &bx[0], &bx[1], &bx[2], &bx[3])) { bx[2] = 1; bx[3] = 0; continue; }
+    if (!faceBox(&bf[f], fm != NULL, n, W, H, &bx[0], &bx[1], &bx[2], &bx[3])) { bx[2] = 1; bx[3] = 0; continue; }
     for (int b = bx[2] / PV_ITEMBUF_BAND_ROWS; b <= bx[3] / PV_ITEMBUF_BAND_ROWS; b++) job.bandStart[b + 1]++;
   }
   for (int b = 0; b < job.nbands; b++) job.bandStart[b + 1] += job.bandStart[b];
@@ -562,30 +527,10 @@ int pvItemBufferDraw(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel 
   /* count, offsets, store and sort: the serial drawing's fragments, pixel
      by pixel, in its order */
   if ((rc = forkPass(&job, threads, 0))) goto fail;
-  {
-    size_t total = 0;
-    for (size_t p = 0; p < npix; p++) { uint32_t c = job.ib->start[p]; job.ib->start[p] = (uint32_t)total; total += c; }
-    job.ib->start[npix] = (uint32_t)total;
-    if (total >= 0xffffffffu) { rc = pvErrSet(PV_ERESOURCE, "item buffer: %zu fragments, too many", total); goto fail; }
-    job.ib->nfrag = total;
-    job.ib->frag = pvMalloc(total ? total : 1, sizeof(pvFrag), "item buffer fragments");
-    rc = PV_ERESOURCE;
-    if (!job.ib->frag) goto fail;
-    memcpy(job.cursor, job.ib->start, npix * sizeof(uint32_t));
-  }
+  if ((rc = fragOffsets(job.ib, npix))) goto fail;
+  memcpy(job.cursor, job.ib->start, npix * sizeof(uint32_t));
   if ((rc = forkPass(&job, threads, 1))) goto fail;
-  if (job.dups) {
-    /* close the gaps the repeats left */
-    size_t w = 0;
-    for (size_t p = 0; p < npix; p++) {
-      const uint32_t b0 = job.ib->start[p], k = job.cursor[p];
-      job.ib->start[p] = (uint32_t)w;
-      memmove(job.ib->frag + w, job.ib->frag + b0, (size_t)k * sizeof(pvFrag));
-      w += k;
-    }
-    job.ib->start[npix] = (uint32_t)w;
-    job.ib->nfrag = w;
-  }
+  if (job.dups) closeGaps(job.ib, job.cursor, npix); /* the gaps the repeats left */
   free(bf); free(job.box); free(job.bandStart); free(job.bandFace); free(job.cursor);
   *out = job.ib;
   return PV_OK;
