@@ -87,6 +87,34 @@ double pvFaceInterp(const pvGrid *g, const pvField *f, int i, int j, int k, int 
 static const uint8_t pvOtherFaces[6][5] = {
     {1, 2, 3, 4, 5}, {0, 2, 3, 4, 5}, {0, 1, 3, 4, 5}, {0, 1, 2, 4, 5}, {0, 1, 2, 3, 5}, {0, 1, 2, 3, 4}};
 
+/* The exit of the ray E + t D from the cell of first point p0 and face
+   planes pl, entered through face fe at tPrev: the nearest of the five
+   other planes it goes out through (so: each face's outward sign), in face
+   order (ties go to the first, as in a loop over all six skipping the
+   entry), clamped to tPrev (*t; the ray already past that face steps over
+   it), and the field's value there (*v).  Returns the face, or -1 (a lost
+   ray). */
+PV_INLINE int planeExit(const pvGrid *g, const float *fv, size_t p0, const pvPlane *const *pl, const double *so, int fe,
+                        double tPrev, double e0, double e1, double e2, double d0, double d1, double d2, double *t,
+                        double *v) {
+  double best = HUGE_VAL, X[3];
+  int bf = -1;
+  for (int m = 0; m < 5; m++) {
+    const int f = pvOtherFaces[fe][m];
+    const pvPlane *P = pl[f];
+    double nd = (double)P->n[0] * d0 + (double)P->n[1] * d1 + (double)P->n[2] * d2;
+    double no = (double)P->n[0] * e0 + (double)P->n[1] * e1 + (double)P->n[2] * e2;
+    double tf = (P->d - no) / nd;
+    if (so[f] * nd > 0 && tf < best) { best = tf; bf = f; }
+  }
+  if (bf < 0) return -1;
+  if (best < tPrev) best = tPrev;
+  X[0] = e0 + best * d0; X[1] = e1 + best * d1; X[2] = e2 + best * d2;
+  *t = best;
+  *v = faceValue(g, fv, p0, bf, pl[bf]->n, X);
+  return bf;
+}
+
 /* The walk of one ray from its carried state, through the cells k in
    [kLo, kHi) of a grid of ckAll cells in k, which sc->grid holds as a grid
    of points kLo..kHi (the whole grid: 0, ck, ck).  Returns -1 when the walk
@@ -175,23 +203,10 @@ PV_INLINE int walkRun(const pvScene *sc, const int kLo, const int kHi, const int
 
     for (;;) {
       if (++steps > sc->stepBound) { ray->stuck = 1; ray->lost = 1; goto done; }
-      double best = HUGE_VAL;
-      int bf = -1;
-      /* the five faces other than the entry one, in face order (ties go
-         to the first, as in a loop over all six skipping the entry) */
-      for (int m = 0; m < 5; m++) {
-        const int f = pvOtherFaces[fe][m];
-        const pvPlane *P = pl[f];
-        double nd = (double)P->n[0] * d0 + (double)P->n[1] * d1 + (double)P->n[2] * d2;
-        double no = (double)P->n[0] * e0 + (double)P->n[1] * e1 + (double)P->n[2] * e2;
-        double t = (P->d - no) / nd;
-        if (so[f] * nd > 0 && t < best) { best = t; bf = f; }
-      }
+      double best;
+      const int bf = planeExit(g, fv, p0, pl, so, fe, tPrev, e0, e1, e2, d0, d1, d2, &best, &v);
       tests += 5;
       if (bf < 0) { ray->lost = 1; tDone = tPrev; break; }
-      if (best < tPrev) best = tPrev; /* the ray was already past that face: step over it */
-      X[0] = e0 + best * d0; X[1] = e1 + best * d1; X[2] = e2 + best * d2;
-      v = faceValue(g, fv, p0, bf, pl[bf]->n, X);
       walls++;
       if (!(blank && blank[cell])) composite(tf, ray, &T, v, equal ? 1.0 : (best - tPrev) * invUnit);
       if (rec && nr < cap) { rec[nr].t = best; rec[nr].cell = (uint32_t)(cell + cLo); rec[nr].face = (uint8_t)bf; rec[nr].block = 0; rec[nr].value = (float)v; nr++; }
@@ -317,23 +332,10 @@ PV_INLINE void walkPixelT(const pvScene *sc, int x, int y, pvRay *ray, pvCrossin
 
     for (;;) {
       if (++steps > sc->stepBound) { ray->stuck = 1; ray->lost = 1; goto done; }
-      double best = HUGE_VAL;
-      int bf = -1;
-      /* the five faces other than the entry one, in face order (ties go
-         to the first, as in a loop over all six skipping the entry) */
-      for (int m = 0; m < 5; m++) {
-        const int f = pvOtherFaces[fe][m];
-        const pvPlane *P = pl[f];
-        double nd = (double)P->n[0] * d0 + (double)P->n[1] * d1 + (double)P->n[2] * d2;
-        double no = (double)P->n[0] * e0 + (double)P->n[1] * e1 + (double)P->n[2] * e2;
-        double t = (P->d - no) / nd;
-        if (so[f] * nd > 0 && t < best) { best = t; bf = f; }
-      }
+      double best;
+      const int bf = planeExit(G.g, G.fv, p0, pl, so, fe, tPrev, e0, e1, e2, d0, d1, d2, &best, &v);
       tests += 5;
       if (bf < 0) { ray->lost = 1; tDone = tPrev; break; }
-      if (best < tPrev) best = tPrev; /* the ray was already past that face: step over it */
-      X[0] = e0 + best * d0; X[1] = e1 + best * d1; X[2] = e2 + best * d2;
-      v = faceValue(G.g, G.fv, p0, bf, pl[bf]->n, X);
       walls++;
       if (!(G.blank && G.blank[cell])) composite(tf, ray, &T, v, equal ? 1.0 : (best - tPrev) * invUnit);
       if (rec && nr < cap) { rec[nr].t = best; rec[nr].cell = (uint32_t)cell; rec[nr].face = (uint8_t)bf; rec[nr].block = (uint16_t)blk; rec[nr].value = (float)v; nr++; }
