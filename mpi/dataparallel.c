@@ -66,14 +66,8 @@ typedef struct {
   double *cpu;
 } roundWork;
 
-static double threadCPU(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
 static void walkShare(roundWork *w) {
-  double c0 = threadCPU();
+  double c0 = pvClockThreadCPU();
   size_t c;
   while ((c = (size_t)m_next() * PVD_WALK_CHUNK) < w->n) {
     size_t e = c + PVD_WALK_CHUNK < w->n ? c + PVD_WALK_CHUNK : w->n;
@@ -82,7 +76,7 @@ static void walkShare(roundWork *w) {
       w->dest[q] = k < 0 ? -1 : w->kOwner[k];
     }
   }
-  w->cpu[m_get_myid()] += threadCPU() - c0;
+  w->cpu[m_get_myid()] += pvClockThreadCPU() - c0;
 }
 
 /* realloc to n elements of sz bytes; on failure the rank fails. */

@@ -77,12 +77,6 @@ void pvmWait(int n, MPI_Request *r, double timeout, const char *what) {
   pvmWaitSpin(n, r, timeout, PVM_SPIN_S, what);
 }
 
-static double threadCPU(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
 /* A small message, counted, sent and completed within the timeout. */
 static void sendSmall(pvmRun *r, const void *buf, int bytes, int dest, int tag, const char *what) {
   MPI_Request q;
@@ -307,13 +301,13 @@ static void workerLoop(pvmRun *r, int id, pvStats *st) {
 /* The function m_fork runs on every thread of a rank. */
 static void shareLoop(pvmRun *r) {
   int id = m_get_myid();
-  double c0 = threadCPU();
+  double c0 = pvClockThreadCPU();
   pvStats st;
   memset(&st, 0, sizeof st);
   if (r->rank == 0) rank0Loop(r, id, &st);
   else workerLoop(r, id, &st);
   r->slot[id] = st;
-  r->cpu[id] = threadCPU() - c0;
+  r->cpu[id] = pvClockThreadCPU() - c0;
 }
 
 int pvmRenderShare(pvmRun *r) {

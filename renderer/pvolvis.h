@@ -985,9 +985,10 @@ int pvStatsWriteJSON(const pvStats *st, const char *path, const char *extra);
 /* The stats as JSON members (no braces), for a larger object: buf of n
    bytes; returns buf. */
 const char *pvStatsJSON(const pvStats *st, char *buf, size_t n);
-/* Monotonic and process-cpu clocks in seconds. */
+/* Monotonic, process-cpu and calling-thread-cpu clocks in seconds. */
 double pvClockWall(void);
 double pvClockCPU(void);
+double pvClockThreadCPU(void);
 
 /* ------------------------------------------------------------- simdwalk.c */
 

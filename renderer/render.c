@@ -32,7 +32,7 @@ double pvClockCPU(void) {
   return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
-static double threadCPU(void) {
+double pvClockThreadCPU(void) {
   struct timespec ts;
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
   return ts.tv_sec + 1e-9 * ts.tv_nsec;
@@ -75,7 +75,7 @@ typedef struct {
 static void scanlineLoop(const pvGrid *grid, const pvField *field, const pvFacePlanes *planes,
                          const pvItemBuffer *ib, const pvScene *shading, renderOut *out) {
   int id = m_get_myid();
-  double c0 = threadCPU();
+  double c0 = pvClockThreadCPU();
   pvScene sc = *shading;             /* thread-local pointers */
   pvStats st;
   unsigned y;
@@ -86,7 +86,7 @@ static void scanlineLoop(const pvGrid *grid, const pvField *field, const pvFaceP
     pvRenderScanline(&sc, (int)y, out->im->rgba + (size_t)4 * sc.cam->width * y, &st);
   }
   out->slot[id] = st;
-  out->cpu[id] = threadCPU() - c0;
+  out->cpu[id] = pvClockThreadCPU() - c0;
 }
 
 int pvRender(const pvScene *sc, int threads, pvImage *im, pvStats *st) {
