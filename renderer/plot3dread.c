@@ -153,23 +153,42 @@ static int slabCheck(const P3File *f, const P3Cand *c, int block, int *k0, int *
   return PV_OK;
 }
 
-static int readGrid(P3File *fp, int block, int k0, int k1, pvGrid **out, pvPlot3dLayout *lay) {
+/* Detect f's layout as kind and check the block and the slab (k1 < 0: the
+   whole block, *k0 and *k1 set to it); on failure f is closed and *c
+   holds nothing to free. */
+static int openBlock(P3File *f, int kind, int block, int *k0, int *k1, P3Cand *c) {
+  int rc = p3Detect(f, kind, c);
+  if (rc) {
+    p3Close(f);
+    return rc;
+  }
+  rc = p3CheckBlock(f, c, block);
+  if (!rc) rc = slabCheck(f, c, block, k0, k1);
+  if (rc) {
+    free(c->dims);
+    p3Close(f);
+  }
+  return rc;
+}
+
+/* A block read: the warnings (trailing bytes; bad non-finite `what`
+   values) and the layout. */
+static void readDone(const P3File *f, const P3Cand *c, long bad, const char *what, int block, pvPlot3dLayout *lay) {
+  warnTrailing(f, c);
+  if (bad) pvWarn("%s: %ld non-finite %s values in block %d (read as they are)", f->path, bad, what, block);
+  p3Layout(c, f->size, lay);
+}
+
+static int readGrid(P3File *fp, int block, int k0, int k1, void *outp, pvPlot3dLayout *lay) {
+  pvGrid **out = outp;
   P3File f = *fp;
-  const char *path = f.path;
   P3Cand c;
   pvGrid *g = NULL;
   long long off;
   size_t n;
   long bad = 0;
   int rc;
-  rc = p3Detect(&f, KIND_GRID, &c);
-  if (rc) {
-    p3Close(&f);
-    return rc;
-  }
-  rc = p3CheckBlock(&f, &c, block);
-  if (!rc) rc = slabCheck(&f, &c, block, &k0, &k1);
-  if (rc) goto done;
+  if ((rc = openBlock(&f, KIND_GRID, block, &k0, &k1, &c))) return rc;
   g = pvGridNew(c.dims[3 * block], c.dims[3 * block + 1], k1 - k0 + 1, c.iblank);
   if (!g) {
     rc = PV_ERESOURCE;
@@ -191,10 +210,8 @@ static int readGrid(P3File *fp, int block, int k0, int k1, pvGrid **out, pvPlot3
     rc = readReals(&f, &c, off + (long long)((a * n + s0) * c.prec), ns, g->origin[a], g->xyz + a, 3, &bad, NULL, NULL);
   if (!rc && c.iblank) rc = readInts(&f, &c, off + (long long)(3 * n * c.prec + 4 * s0), ns, g->iblank);
   if (rc) goto done;
-  warnTrailing(&f, &c);
-  if (bad) pvWarn("%s: %ld non-finite coordinate values in block %d (read as they are)", path, bad, block);
+  readDone(&f, &c, bad, "coordinate", block, lay);
   pvGridBounds(g);
-  p3Layout(&c, f.size, lay);
   *out = g;
   g = NULL;
 done:
@@ -204,9 +221,9 @@ done:
   return rc;
 }
 
-static int readSolution(P3File *fp, int block, int k0, int k1, pvSolution **out, pvPlot3dLayout *lay) {
+static int readSolution(P3File *fp, int block, int k0, int k1, void *outp, pvPlot3dLayout *lay) {
+  pvSolution **out = outp;
   P3File f = *fp;
-  const char *path = f.path;
   P3Cand c;
   pvSolution *s = NULL;
   unsigned char hdr[32];
@@ -214,14 +231,7 @@ static int readSolution(P3File *fp, int block, int k0, int k1, pvSolution **out,
   size_t n;
   long bad = 0;
   int rc;
-  rc = p3Detect(&f, KIND_SOL, &c);
-  if (rc) {
-    p3Close(&f);
-    return rc;
-  }
-  rc = p3CheckBlock(&f, &c, block);
-  if (!rc) rc = slabCheck(&f, &c, block, &k0, &k1);
-  if (rc) goto done;
+  if ((rc = openBlock(&f, KIND_SOL, block, &k0, &k1, &c))) return rc;
   s = pvSolutionNew(c.dims[3 * block], c.dims[3 * block + 1], k1 - k0 + 1);
   if (!s) {
     rc = PV_ERESOURCE;
@@ -242,9 +252,7 @@ static int readSolution(P3File *fp, int block, int k0, int k1, pvSolution **out,
     for (int v = 0; v < 5 && !rc; v++)
       rc = readReals(&f, &c, off + (long long)((v * n + s0) * c.prec), ns, 0, s->q + v * ns, 1, &bad, NULL, NULL);
   if (rc) goto done;
-  warnTrailing(&f, &c);
-  if (bad) pvWarn("%s: %ld non-finite solution values in block %d (read as they are)", path, bad, block);
-  p3Layout(&c, f.size, lay);
+  readDone(&f, &c, bad, "solution", block, lay);
   *out = s;
   s = NULL;
 done:
@@ -254,62 +262,54 @@ done:
   return rc;
 }
 
-int pvPlot3dReadGrid(const char *path, int block, pvGrid **out, pvPlot3dLayout *lay) {
+/* A reader of block `block` (points k0..k1 of it; k1 < 0: all) of file f. */
+typedef int (*p3Reader)(P3File *f, int block, int k0, int k1, void *out, pvPlot3dLayout *lay);
+
+/* Every public reader: its output checked (fn names it; slab: k1 must be
+   given), the file opened (mem: the n bytes at buf, `path` naming them),
+   and the block read by rd. */
+static int readAt(const char *fn, p3Reader rd, int kind, int mem, const char *path, const void *buf, size_t n,
+                  int block, int k0, int k1, int slab, void *out, pvPlot3dLayout *lay) {
   P3File f;
   int rc;
+  if (!out && !slab) return pvErrSet(PV_EINTERNAL, "%s: no output pointer", fn);
+  if (!out || k1 < (slab ? 0 : -1)) return pvErrSet(PV_EINTERNAL, "%s: no output pointer, or k1 %d < 0", fn, k1);
+  if ((rc = mem ? p3OpenMem(&f, buf, n, path, kind) : p3Open(&f, path, kind))) return rc;
+  return rd(&f, block, k0, k1, out, lay);
+}
+
+int pvPlot3dReadGrid(const char *path, int block, pvGrid **out, pvPlot3dLayout *lay) {
   if (out) *out = NULL;
-  if (!out) return pvErrSet(PV_EINTERNAL, "pvPlot3dReadGrid: no output pointer");
-  if ((rc = p3Open(&f, path, KIND_GRID))) return rc;
-  return readGrid(&f, block, 0, -1, out, lay);
+  return readAt("pvPlot3dReadGrid", readGrid, KIND_GRID, 0, path, NULL, 0, block, 0, -1, 0, out, lay);
 }
 
 int pvPlot3dReadSolution(const char *path, int block, pvSolution **out, pvPlot3dLayout *lay) {
-  P3File f;
-  int rc;
   if (out) *out = NULL;
-  if (!out) return pvErrSet(PV_EINTERNAL, "pvPlot3dReadSolution: no output pointer");
-  if ((rc = p3Open(&f, path, KIND_SOL))) return rc;
-  return readSolution(&f, block, 0, -1, out, lay);
+  return readAt("pvPlot3dReadSolution", readSolution, KIND_SOL, 0, path, NULL, 0, block, 0, -1, 0, out, lay);
 }
 
 int pvPlot3dReadGridSlab(const char *path, int block, int k0, int k1, pvGrid **out, pvPlot3dLayout *lay) {
-  P3File f;
-  int rc;
   if (out) *out = NULL;
-  if (!out || k1 < 0) return pvErrSet(PV_EINTERNAL, "pvPlot3dReadGridSlab: no output pointer, or k1 %d < 0", k1);
-  if ((rc = p3Open(&f, path, KIND_GRID))) return rc;
-  return readGrid(&f, block, k0, k1, out, lay);
+  return readAt("pvPlot3dReadGridSlab", readGrid, KIND_GRID, 0, path, NULL, 0, block, k0, k1, 1, out, lay);
 }
 
 int pvPlot3dReadSolutionSlab(const char *path, int block, int k0, int k1, pvSolution **out, pvPlot3dLayout *lay) {
-  P3File f;
-  int rc;
   if (out) *out = NULL;
-  if (!out || k1 < 0) return pvErrSet(PV_EINTERNAL, "pvPlot3dReadSolutionSlab: no output pointer, or k1 %d < 0", k1);
-  if ((rc = p3Open(&f, path, KIND_SOL))) return rc;
-  return readSolution(&f, block, k0, k1, out, lay);
+  return readAt("pvPlot3dReadSolutionSlab", readSolution, KIND_SOL, 0, path, NULL, 0, block, k0, k1, 1, out, lay);
 }
 
 /* The same readers over n bytes in memory; `name` stands for the file in
    messages (the fuzz targets and tests use them). */
 
 int pvPlot3dReadGridMem(const void *buf, size_t n, const char *name, int block, pvGrid **out, pvPlot3dLayout *lay) {
-  P3File f;
-  int rc;
   if (out) *out = NULL;
-  if (!out) return pvErrSet(PV_EINTERNAL, "pvPlot3dReadGridMem: no output pointer");
-  if ((rc = p3OpenMem(&f, buf, n, name, KIND_GRID))) return rc;
-  return readGrid(&f, block, 0, -1, out, lay);
+  return readAt("pvPlot3dReadGridMem", readGrid, KIND_GRID, 1, name, buf, n, block, 0, -1, 0, out, lay);
 }
 
 int pvPlot3dReadSolutionMem(const void *buf, size_t n, const char *name, int block, pvSolution **out,
                             pvPlot3dLayout *lay) {
-  P3File f;
-  int rc;
   if (out) *out = NULL;
-  if (!out) return pvErrSet(PV_EINTERNAL, "pvPlot3dReadSolutionMem: no output pointer");
-  if ((rc = p3OpenMem(&f, buf, n, name, KIND_SOL))) return rc;
-  return readSolution(&f, block, 0, -1, out, lay);
+  return readAt("pvPlot3dReadSolutionMem", readSolution, KIND_SOL, 1, name, buf, n, block, 0, -1, 0, out, lay);
 }
 
 pvSolution *pvSolutionNew(int ni, int nj, int nk) {

@@ -115,24 +115,31 @@ static int wClose(P3Writer *w) {
   return rc;
 }
 
+/* The writer of nb blocks of dimensions dims (3 a block; freed here) at
+   path in layout lay (NULL: plain little-endian single-grid float32, into
+   *L): checked, opened, its header written. */
+static int wStart(P3Writer **wp, const char *path, int nb, const pvPlot3dLayout *lay, int *dims, int kind,
+                  pvPlot3dLayout *L) {
+  int rc;
+  if (lay) *L = *lay;
+  else memset(L, 0, sizeof *L);
+  rc = wCheck(path, nb, L, dims, kind);
+  if (!rc) rc = wOpen(wp, path, L);
+  if (!rc) wHeader(*wp, nb, dims, L->multiGrid);
+  free(dims);
+  return rc;
+}
+
 int pvPlot3dWriteGrids(const char *path, const pvGrid *const *g, int nb, const pvPlot3dLayout *lay) {
   pvPlot3dLayout L;
   P3Writer *w;
   int *dims, rc;
-  if (lay) L = *lay;
-  else memset(&L, 0, sizeof L);
   if (!g || nb < 1 || nb > P3_SANE_INT) return pvErrSet(PV_EUSAGE, "%s: %d grid blocks to write: expected at least 1", path ? path : "", nb);
   dims = pvCalloc((size_t)nb * 3, sizeof *dims, "PLOT3D dimensions");
   if (!dims) return PV_ERESOURCE;
   for (int b = 0; b < nb; b++)
     if (g[b] && g[b]->xyz) dims[3 * b] = g[b]->ni, dims[3 * b + 1] = g[b]->nj, dims[3 * b + 2] = g[b]->nk;
-  rc = wCheck(path, nb, &L, dims, KIND_GRID);
-  if (!rc) rc = wOpen(&w, path, &L);
-  if (rc) {
-    free(dims);
-    return rc;
-  }
-  wHeader(w, nb, dims, L.multiGrid);
+  if ((rc = wStart(&w, path, nb, lay, dims, KIND_GRID, &L))) return rc;
   for (int b = 0; b < nb; b++) {
     size_t n = pvGridPoints(g[b]);
     wMarker(w, (long long)n * (3 * w->prec + 4 * !!L.iblank));
@@ -142,7 +149,6 @@ int pvPlot3dWriteGrids(const char *path, const pvGrid *const *g, int nb, const p
       for (size_t p = 0; p < n; p++) wI32(w, g[b]->iblank ? g[b]->iblank[p] : 1);
     wMarker(w, (long long)n * (3 * w->prec + 4 * !!L.iblank));
   }
-  free(dims);
   return wClose(w);
 }
 
@@ -150,21 +156,13 @@ int pvPlot3dWriteSolutions(const char *path, const pvSolution *const *s, int nb,
   pvPlot3dLayout L;
   P3Writer *w;
   int *dims, rc;
-  if (lay) L = *lay;
-  else memset(&L, 0, sizeof L);
   if (!s || nb < 1 || nb > P3_SANE_INT)
     return pvErrSet(PV_EUSAGE, "%s: %d solution blocks to write: expected at least 1", path ? path : "", nb);
   dims = pvCalloc((size_t)nb * 3, sizeof *dims, "PLOT3D dimensions");
   if (!dims) return PV_ERESOURCE;
   for (int b = 0; b < nb; b++)
     if (s[b] && s[b]->q) dims[3 * b] = s[b]->ni, dims[3 * b + 1] = s[b]->nj, dims[3 * b + 2] = s[b]->nk;
-  rc = wCheck(path, nb, &L, dims, KIND_SOL);
-  if (!rc) rc = wOpen(&w, path, &L);
-  if (rc) {
-    free(dims);
-    return rc;
-  }
-  wHeader(w, nb, dims, L.multiGrid);
+  if ((rc = wStart(&w, path, nb, lay, dims, KIND_SOL, &L))) return rc;
   for (int b = 0; b < nb; b++) {
     size_t n = (size_t)s[b]->ni * s[b]->nj * s[b]->nk;
     wMarker(w, 4LL * w->prec);
@@ -177,7 +175,6 @@ int pvPlot3dWriteSolutions(const char *path, const pvSolution *const *s, int nb,
     for (size_t p = 0; p < 5 * n; p++) wReal(w, s[b]->q[p]);
     wMarker(w, 5LL * (long long)n * w->prec);
   }
-  free(dims);
   return wClose(w);
 }
 
