@@ -51,17 +51,8 @@ const char *pvFunctionName(pvFunction f) {
 
 pvField *pvFieldNew(int ni, int nj, int nk) {
   pvField *f;
-  size_t n;
-  if (ni < 1 || nj < 1 || nk < 1) {
-    pvErrSet(PV_EUSAGE, "field dimensions %d x %d x %d: expected at least 1 point in each direction", ni, nj, nk);
-    return NULL;
-  }
-  n = (size_t)ni * nj * nk;
-  if (n > (size_t)PV_MAX_POINTS) {
-    pvErrSet(PV_ERESOURCE, "field dimensions %d x %d x %d: %zu points, more than the %ld allowed", ni, nj, nk, n,
-             (long)PV_MAX_POINTS);
-    return NULL;
-  }
+  const size_t n = pvPointsCheck("field", ni, nj, nk, 1, PV_EUSAGE);
+  if (!n) return NULL;
   f = pvCalloc(1, sizeof *f, "field");
   if (!f) return NULL;
   f->ni = ni; f->nj = nj; f->nk = nk;

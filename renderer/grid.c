@@ -6,18 +6,25 @@
 
 #include "pvolvis.h"
 
+size_t pvPointsCheck(const char *what, int ni, int nj, int nk, int min, int code) {
+  if (ni < min || nj < min || nk < min) {
+    pvErrSet(code, "%s dimensions %d x %d x %d: expected at least %d point%s in each direction", what, ni, nj, nk, min,
+             min == 1 ? "" : "s");
+    return 0;
+  }
+  const size_t n = (size_t)ni * nj * nk;
+  if (n > (size_t)PV_MAX_POINTS) {
+    pvErrSet(PV_ERESOURCE, "%s dimensions %d x %d x %d: %zu points, more than the %ld allowed", what, ni, nj, nk, n,
+             (long)PV_MAX_POINTS);
+    return 0;
+  }
+  return n;
+}
+
 pvGrid *pvGridNew(int ni, int nj, int nk, int withIblank) {
   pvGrid *g;
-  size_t n;
-  if (ni < 2 || nj < 2 || nk < 2) {
-    pvErrSet(PV_EFORMAT, "grid dimensions %d x %d x %d: expected at least 2 points in each direction", ni, nj, nk);
-    return NULL;
-  }
-  n = (size_t)ni * nj * nk;
-  if (n > (size_t)PV_MAX_POINTS) {
-    pvErrSet(PV_ERESOURCE, "grid dimensions %d x %d x %d: %zu points, more than the %ld allowed", ni, nj, nk, n, (long)PV_MAX_POINTS);
-    return NULL;
-  }
+  const size_t n = pvPointsCheck("grid", ni, nj, nk, 2, PV_EFORMAT);
+  if (!n) return NULL;
   g = pvCalloc(1, sizeof *g, "grid");
   if (!g) return NULL;
   g->ni = ni; g->nj = nj; g->nk = nk;

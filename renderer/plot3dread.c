@@ -314,17 +314,8 @@ int pvPlot3dReadSolutionMem(const void *buf, size_t n, const char *name, int blo
 
 pvSolution *pvSolutionNew(int ni, int nj, int nk) {
   pvSolution *s;
-  size_t n;
-  if (ni < 1 || nj < 1 || nk < 1) {
-    pvErrSet(PV_EFORMAT, "solution dimensions %d x %d x %d: expected at least 1 point in each direction", ni, nj, nk);
-    return NULL;
-  }
-  n = (size_t)ni * nj * nk;
-  if (n > (size_t)PV_MAX_POINTS) {
-    pvErrSet(PV_ERESOURCE, "solution dimensions %d x %d x %d: %zu points, more than the %ld allowed", ni, nj, nk, n,
-             (long)PV_MAX_POINTS);
-    return NULL;
-  }
+  const size_t n = pvPointsCheck("solution", ni, nj, nk, 1, PV_EFORMAT);
+  if (!n) return NULL;
   s = pvCalloc(1, sizeof *s, "solution");
   if (!s) return NULL;
   s->ni = ni; s->nj = nj; s->nk = nk;

@@ -89,6 +89,10 @@ typedef struct {
 #define PV_CIDX(g, i, j, k) ((size_t)(i) + (size_t)((g)->ni - 1) * ((size_t)(j) + (size_t)((g)->nj - 1) * (size_t)(k)))
 
 pvGrid *pvGridNew(int ni, int nj, int nk, int withIblank);
+/* The points ni*nj*nk of a `what` (grid, field, solution), each count at
+   least min and the product at most PV_MAX_POINTS; else 0 with the error
+   set (code: too few points; PV_ERESOURCE: too many). */
+size_t pvPointsCheck(const char *what, int ni, int nj, int nk, int min, int code);
 void pvGridNix(pvGrid *g);
 /* Recompute bmin/bmax; returns the number of non-finite coordinates. */
 long pvGridBounds(pvGrid *g);
