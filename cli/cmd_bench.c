@@ -197,10 +197,8 @@ typedef struct {
 /* The flags and the config (the table1 view by default). */
 static int benchParse(benchCtx *x, int argc, char **argv) {
   pvhFlag flags[64];
-  int n = 0, rc;
-  for (const pvhFlag *f = pvhSceneFlags; f->name; f++) flags[n++] = *f;
-  for (const pvhFlag *f = benchFlags; f->name; f++) flags[n++] = *f;
-  flags[n].name = NULL;
+  int rc;
+  pvhFlagsJoin(flags, 64, pvhSceneFlags, benchFlags, NULL);
   if ((rc = pvhArgsParse(&x->a, argc, argv, flags, 0, "bench"))) return rc;
   if ((rc = pvhArgInt(&x->a, "reps", 1, 64, &x->reps))) return rc;
   if (!pvhArgHas(&x->a, "config") && x->a.n < PVH_MAXARGS) { /* the table1 view by default */

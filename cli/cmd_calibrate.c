@@ -59,11 +59,9 @@ int pvhCmdCalibrate(int argc, char **argv) {
   pvhConfig c;
   pvhScene s;
   pvhFlag flags[64];
-  int n = 0, rc, maxEvals = 200;
+  int rc, maxEvals = 200;
   double P = 0, W = 0, tol = 0.002;
-  for (const pvhFlag *f = pvhSceneFlags; f->name; f++) flags[n++] = *f;
-  for (const pvhFlag *f = calFlags; f->name; f++) flags[n++] = *f;
-  flags[n].name = NULL;
+  pvhFlagsJoin(flags, 64, pvhSceneFlags, calFlags, NULL);
   if ((rc = pvhArgsParse(&a, argc, argv, flags, 0, "calibrate"))) goto err;
   if (!pvhArgHas(&a, "pixels") || !pvhArgHas(&a, "walls")) { rc = pvErrSet(PV_EUSAGE, "calibrate: expected --pixels N and --walls W"); goto err; }
   if ((rc = pvhArgDouble(&a, "pixels", 1, 1e9, &P)) || (rc = pvhArgDouble(&a, "walls", 1, 1e6, &W)) ||

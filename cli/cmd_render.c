@@ -59,12 +59,10 @@ int pvhCmdRender(int argc, char **argv) {
   pvStats st;
   pvImage *im = NULL;
   pvhStaged png, js;
-  int rc, n = 0, loaded = 0;
+  int rc, loaded = 0;
   memset(&png, 0, sizeof png);
   memset(&js, 0, sizeof js);
-  for (const pvhFlag *f = pvhSceneFlags; f->name; f++) allFlags[n++] = *f;
-  for (const pvhFlag *f = renderFlags; f->name; f++) allFlags[n++] = *f;
-  allFlags[n].name = NULL;
+  pvhFlagsJoin(allFlags, 64, pvhSceneFlags, renderFlags, NULL);
   if ((rc = pvhArgsParse(&a, argc, argv, allFlags, 0, "render"))) goto err;
   if (pvhArgHas(&a, "help")) { usage(); return PV_OK; }
   if ((rc = pvhConfigFromArgs(&c, &a))) goto err;

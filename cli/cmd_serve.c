@@ -167,11 +167,9 @@ int pvhCmdServe(int argc, char **argv) {
   struct sockaddr_in addr;
   struct MHD_Daemon *d = NULL;
   sigset_t sigs;
-  int rc, n = 0, port = PV_SERVE_PORT_DEFAULT, sig, fd = -1;
+  int rc, port = PV_SERVE_PORT_DEFAULT, sig, fd = -1;
   const char *bind = "127.0.0.1";
-  for (const pvhFlag *f = pvhSceneFlags; f->name; f++) allFlags[n++] = *f;
-  for (const pvhFlag *f = serveFlags; f->name; f++) allFlags[n++] = *f;
-  allFlags[n].name = NULL;
+  pvhFlagsJoin(allFlags, 64, pvhSceneFlags, serveFlags, NULL);
   if ((rc = pvhArgsParse(&a, argc, argv, allFlags, 0, "serve"))) goto err;
   if (pvhArgHas(&a, "help")) {
     printf("usage: pvolvis serve [flags]   (then open http://ADDR:PORT/ in a browser)\n");

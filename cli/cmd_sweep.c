@@ -243,11 +243,8 @@ typedef struct {
 static int sweepParse(sweepCtx *x, int argc, char **argv) {
   pvhArgs *a = &x->a;
   pvhConfig *c = &x->c;
-  int rc, n = 0;
-  for (const pvhFlag *f = sweepFlags; f->name; f++) allFlags[n++] = *f;
-  for (const pvhFlag *f = pvhSceneFlags; f->name; f++)
-    if (strcmp(f->name, "config") && strcmp(f->name, "threads")) allFlags[n++] = *f;
-  allFlags[n].name = NULL;
+  int rc;
+  pvhFlagsJoin(allFlags, 64, sweepFlags, pvhSceneFlags, "config threads");
   if ((rc = pvhArgsParse(a, argc, argv, allFlags, 1, "sweep"))) return rc;
   if (pvhArgHas(a, "help")) { usage(); return SWEEP_HELP; }
   if (a->npos != 1) return pvErrSet(PV_EUSAGE, "sweep: expected a config file (pvolvis sweep CONFIG), found none");

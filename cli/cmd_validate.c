@@ -172,10 +172,8 @@ int pvhCmdValidate(int argc, char **argv) {
   pvrReport rep;
   pvImage *faithful = NULL, *embree = NULL;
   uint8_t *cls = NULL;
-  int rc, n = 0, loaded = 0, px = -1, py = -1;
-  for (const pvhFlag *f = pvhSceneFlags; f->name; f++) allFlags[n++] = *f;
-  for (const pvhFlag *f = validateFlags; f->name; f++) allFlags[n++] = *f;
-  allFlags[n].name = NULL;
+  int rc, loaded = 0, px = -1, py = -1;
+  pvhFlagsJoin(allFlags, 64, pvhSceneFlags, validateFlags, NULL);
   if ((rc = pvhArgsParse(&a, argc, argv, allFlags, 0, "validate"))) goto err;
   if (pvhArgHas(&a, "help")) { usage(); return PV_OK; }
   if ((rc = pvhConfigFromArgs(&c, &a))) goto err;

@@ -196,11 +196,9 @@ int pvmDistribute(int argc, char **argv) {
 int pvmParseRender(int argc, char **argv, pvmHeader *h, pvhConfig *c, const char **out, const char **stats,
                    const char **raw, int *help) {
   static pvhArgs a;
-  int rc, n = 0;
+  int rc;
   const char *v;
-  for (const pvhFlag *f = pvhSceneFlags; f->name; f++) allFlags[n++] = *f;
-  for (const pvhFlag *f = mpiFlags; f->name; f++) allFlags[n++] = *f;
-  allFlags[n].name = NULL;
+  pvhFlagsJoin(allFlags, 64, pvhSceneFlags, mpiFlags, NULL);
   if ((rc = pvhArgsParse(&a, argc, argv, allFlags, 0, "render"))) return rc;
   if (pvhArgHas(&a, "help")) { usage(); *help = 1; return PV_OK; }
   if ((v = pvhArg(&a, "distribute")) && strcmp(v, "image") && strcmp(v, "data"))

@@ -89,6 +89,27 @@ void pvhFlagsPrint(const pvhFlag *flags, int width) {
     printf("  --%-*s %s %s\n", width, f->name, f->hasValue ? "V" : " ", f->help);
 }
 
+/* 1 if name is a word of the space-separated list. */
+static int inList(const char *list, const char *name) {
+  const size_t n = strlen(name);
+  for (const char *p = list; p && *p;) {
+    while (*p == ' ') p++;
+    const size_t w = strcspn(p, " ");
+    if (w == n && !strncmp(p, name, n)) return 1;
+    p += w;
+  }
+  return 0;
+}
+
+void pvhFlagsJoin(pvhFlag *out, int max, const pvhFlag *a, const pvhFlag *b, const char *except) {
+  int n = 0;
+  for (const pvhFlag *f = a; f && f->name && n < max - 1; f++)
+    if (!inList(except, f->name)) out[n++] = *f;
+  for (const pvhFlag *f = b; f && f->name && n < max - 1; f++)
+    if (!inList(except, f->name)) out[n++] = *f;
+  out[n].name = NULL;
+}
+
 const char *pvhArg(const pvhArgs *a, const char *name) {
   const char *v = NULL;
   for (int q = 0; q < a->n; q++)

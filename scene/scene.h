@@ -103,6 +103,10 @@ int pvhArgsParse(pvhArgs *a, int argc, char **argv, const pvhFlag *allowed, int 
                  const char *cmd);
 /* Print a flag list for --help: one line each, names padded to width. */
 void pvhFlagsPrint(const pvhFlag *flags, int width);
+/* A command's flag list into out (room for max, the last a NULL name): the
+   flags of a then of b, less those named in `except` (a space-separated
+   list, or NULL). */
+void pvhFlagsJoin(pvhFlag *out, int max, const pvhFlag *a, const pvhFlag *b, const char *except);
 /* The value of flag `name` or NULL. */
 const char *pvhArg(const pvhArgs *a, const char *name);
 int pvhArgHas(const pvhArgs *a, const char *name);
