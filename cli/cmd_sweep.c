@@ -238,6 +238,12 @@ typedef struct {
 /* sweepParse's answer to --help (the usage printed): not an error. */
 #define SWEEP_HELP (-1)
 
+/* The progress line ended, if one is open, before other output. */
+static void lineEnd(sweepCtx *x) {
+  if (x->lineOpen) fputc('\n', stderr);
+  x->lineOpen = 0;
+}
+
 /* The flags, the config, the processor list, the output folder;
    SWEEP_HELP for --help. */
 static int sweepParse(sweepCtx *x, int argc, char **argv) {
@@ -369,8 +375,7 @@ static int sweepNextList(sweepCtx *x, int list[PV_MAX_PROCS]) {
     lastLoaded |= x->rows[x->runs[i].q].p <= x->cores && x->runs[i].load.other > PV_ROUNDS_LOAD_MAX;
   if (x->nrounds > 0 && lastLoaded && x->waited + PVH_QUIET_WINDOW_S <= x->waitMax) {
     double w, busy;
-    if (x->lineOpen) fputc('\n', stderr);
-    x->lineOpen = 0;
+    lineEnd(x);
     fprintf(stderr, "sweep %s: round %d: other work took %.0f%% of the CPUs' time it needed: waiting for "
             "it to end\n", x->c.name, x->nrounds, 100 * x->rounds[x->nrounds - 1].contention);
     /* the machine quiet enough for the widest count of the next round */
@@ -449,8 +454,7 @@ static int sweepRunOne(sweepCtx *x, int q, int k, int nl) {
     double maxd;
     firstDifference(x->im1, x->im, &pix, &maxd);
     if (r->identical) {
-      if (x->lineOpen) fputc('\n', stderr);
-      x->lineOpen = 0;
+      lineEnd(x);
       fprintf(stderr, "pvolvis: sweep: p = %d round %d: image differs from the 1-processor image, first at "
               "pixel (%ld, %ld), largest difference %.9g\n", r->p, x->nrounds + 1, pix % x->s.cam.width,
               pix / x->s.cam.width, maxd);
@@ -459,8 +463,7 @@ static int sweepRunOne(sweepCtx *x, int q, int k, int nl) {
   }
   if (st.pixels_covered != x->first.pixels_covered || st.walls != x->first.walls ||
       st.pixels_total != x->first.pixels_total) {
-    if (x->lineOpen) fputc('\n', stderr);
-    x->lineOpen = 0;
+    lineEnd(x);
     fprintf(stderr, "pvolvis: sweep: p = %d round %d: counts differ from the 1-processor run "
             "(covered %ld vs %ld, walls %ld vs %ld)\n", r->p, x->nrounds + 1, st.pixels_covered,
             x->first.pixels_covered, st.walls, x->first.walls);
@@ -683,7 +686,7 @@ int pvhCmdSweep(int argc, char **argv) {
     pvhReserveStop();
     pvhRealtimeLeave();
     if (x->prioRaised) pvhPriorityRestore(&x->prio);
-    if (x->lineOpen) fprintf(stderr, "\n");
+    lineEnd(x);
     fprintf(stderr, "pvolvis: %s\n", pvErrMsg());
   }
   free(x->runs); free(x->rounds); free(x->keptBuf); free(x->rows);

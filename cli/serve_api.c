@@ -75,6 +75,15 @@ static int statusFor(int rc) {
   return rc == PV_ECONFIG || rc == PV_EUSAGE ? 400 : rc == PV_ERESOURCE ? 503 : 500;
 }
 
+/* A 200 reply of n bytes at buf (malloc'd, the reply's from now on). */
+static int replyOK(pvhReply *r, const char *type, char *buf, size_t n) {
+  r->status = 200;
+  r->type = type;
+  r->body = (unsigned char *)buf;
+  r->n = n;
+  return 200;
+}
+
 static int replyError(pvhReply *r, int rc) {
   return replyText(r, statusFor(rc), "text/plain; charset=utf-8", "%s\n", pvErrMsg());
 }
@@ -198,11 +207,7 @@ static int answerConfig(pvhServer *sv, const pvhQuery *qy, pvhReply *r) {
   rc = pvhConfigWrite(&c, fp);
   fclose(fp);
   if (rc) { free(buf); return replyError(r, rc); }
-  r->status = 200;
-  r->type = "text/plain; charset=utf-8";
-  r->body = (unsigned char *)buf;
-  r->n = n;
-  return 200;
+  return replyOK(r, "text/plain; charset=utf-8", buf, n);
 }
 
 /* The field's histogram, range, effective transfer functions and view. */
@@ -273,11 +278,7 @@ static int answerScene(pvhServer *sv, const pvhQuery *qy, pvhReply *r) {
           pvIntersectName(s->sc.intersect), pvSamplingName(s->sc.sampling), s->sc.rays, c.threads, pvhCores(), c.table);
   pthread_mutex_unlock(&sv->scene);
   fclose(fp);
-  r->status = 200;
-  r->type = "application/json";
-  r->body = (unsigned char *)buf;
-  r->n = n;
-  return 200;
+  return replyOK(r, "application/json", buf, n);
 }
 
 /* The paper's run facts of Tables 1-3 and their 1-processor rows. */
@@ -304,11 +305,7 @@ static int answerPaper(pvhReply *r) {
   }
   fprintf(fp, "]\n");
   fclose(fp);
-  r->status = 200;
-  r->type = "application/json";
-  r->body = (unsigned char *)buf;
-  r->n = n;
-  return 200;
+  return replyOK(r, "application/json", buf, n);
 }
 
 static int answerRender(pvhServer *sv, const pvhQuery *qy, pvhReply *r) {

@@ -169,32 +169,40 @@ PV_INLINE void addSegment(walker *w, const pvPreintEnd *be, double wt) {
   w->depth += d;
 }
 
+/* The field's bilinear value at (u,v) on face f of c. */
+PV_INLINE double faceSample(const walker *w, const wcell *c, int f, double u, double v) {
+  const float *P[4];
+  float f4[4];
+  faceCorners(w, c, f, P, f4);
+  return blend4(f4, u, v);
+}
+
+/* Crossing number *nr (if it is below cap): face f of c at t, value val. */
+PV_INLINE void record(const walker *w, const wcell *c, int f, double t, float val, pvCrossing *rec, long cap,
+                      long *nr) {
+  if (rec && *nr < cap) {
+    pvCrossing *r = &rec[(*nr)++];
+    r->t = t; r->cell = (uint32_t)c->cell; r->face = (uint8_t)f; r->block = (uint16_t)w->blk; r->value = val;
+  }
+}
+
 /* A crossing entering the grid through face fe of c at t, (u,v) on it. */
 PV_INLINE void onEntry(walker *w, const wcell *c, int fe, double t, double u, double v, pvCrossing *rec, long cap,
                        long *nr, const int samp, const int fexp) {
   w->ray->walls++;
   float val = 0;
   if (samp == PV_SAMPLE_FACE) {
-    const float *P[4];
-    float f4[4];
-    faceCorners(w, c, fe, P, f4);
-    double x = blend4(f4, u, v);
+    const double x = faceSample(w, c, fe, u, v);
     val = (float)x;
     if (w->equal && !c->blank) add(w, x, 1.0, fexp);
   } else if (samp == PV_SAMPLE_PREINT) {
-    const float *P[4];
-    float f4[4];
-    faceCorners(w, c, fe, P, f4);
-    double x = blend4(f4, u, v);
+    const double x = faceSample(w, c, fe, u, v);
     pvPreintEndSet(w->pi, x, &w->front);
     val = (float)x;
   } else {
     faceParam(fe, u, v, w->pe);
   }
-  if (rec && *nr < cap) {
-    pvCrossing *r = &rec[(*nr)++];
-    r->t = t; r->cell = (uint32_t)c->cell; r->face = (uint8_t)fe; r->block = (uint16_t)w->blk; r->value = val;
-  }
+  record(w, c, fe, t, val, rec, cap, nr);
 }
 
 /* A crossing leaving c through face bf at t (the previous crossing at
@@ -204,17 +212,11 @@ PV_INLINE void onExit(walker *w, const wcell *c, int bf, double tPrev, double t,
   w->ray->walls++;
   float val;
   if (samp == PV_SAMPLE_FACE) {
-    const float *P[4];
-    float f4[4];
-    faceCorners(w, c, bf, P, f4);
-    double x = blend4(f4, u, v);
+    const double x = faceSample(w, c, bf, u, v);
     val = (float)x;
     if (!c->blank) add(w, x, w->equal ? 1.0 : (t - tPrev) * w->invUnit, fexp);
   } else if (samp == PV_SAMPLE_PREINT) {
-    const float *P[4];
-    float f4[4];
-    faceCorners(w, c, bf, P, f4);
-    double x = blend4(f4, u, v);
+    const double x = faceSample(w, c, bf, u, v);
     pvPreintEnd be;
     val = (float)x;
     pvPreintEndSet(w->pi, x, &be);
@@ -227,10 +229,7 @@ PV_INLINE void onExit(walker *w, const wcell *c, int bf, double tPrev, double t,
     val = w->lastValue;
     faceParam(bf ^ 1, u, v, w->pe); /* the neighbour's entry */
   }
-  if (rec && *nr < cap) {
-    pvCrossing *r = &rec[(*nr)++];
-    r->t = t; r->cell = (uint32_t)c->cell; r->face = (uint8_t)bf; r->block = (uint16_t)w->blk; r->value = val;
-  }
+  record(w, c, bf, t, val, rec, cap, nr);
 }
 
 /* (u,v) of the point at t on face f of c, by the inverse bilinear map in
