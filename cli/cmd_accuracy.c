@@ -1,23 +1,10 @@
 /*
 ** cmd_accuracy.c -- `pvolvis accuracy`: speed against error of the walk's
-** modes (experiments/accuracy.c) on three scenes, the Table 1 view of the real
-** blunt fin (configs/table1.ini) and the same view of the synthetic grid
-** (configs/accuracy_synthetic.ini) and the twisted duct (configs/twisted.ini,
-** where faces are not planar), each against a reference image: exact
-** patches, trilinear sampling at a small step, many stratified rays per
-** pixel, compositing in double.  The reference is shown converged: its
-** step halved changes it by less than the smallest error it measures (both
-** numbers printed and written), and so does a quarter of its rays.
-**
-** Writes to DIR (results/accuracy): accuracy.csv (one row per scene and
-** mode), reference.json (the references, their convergence, the default
-** chosen, the pre-integration table's size and build time), accuracy.png (time per ray against colour RMSE, the Pareto front
-** drawn and named, the threshold line; accuracy.dat and accuracy.gp beside
-** it), diff_SCENE_MODE.png (|mode - reference| x DIFF_SCALE) and
-** ref_SCENE.png.  Every file atomically (pvOutOpen / pvOutCommit).
-**
-** The default for a scene: the cheapest mode whose colour RMSE against the
-** reference is below the threshold (1/255 unless --threshold).
+** modes (experiments/accuracy.c) on three scenes (the Table 1 view of the
+** real blunt fin, the synthetic grid, the twisted duct), each against a
+** converged reference image; writes accuracy.csv, reference.json,
+** accuracy.png and difference images.  The reference and the chart:
+** docs/DESIGN.md, "cli/cmd_accuracy.c"; REPORT.md.
 */
 #include <errno.h>
 #include <math.h>

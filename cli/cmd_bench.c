@@ -1,27 +1,10 @@
 /*
-** cmd_bench.c -- `pvolvis bench`: the speed targets, measured in the manner
-** of STREAM and the NAS Parallel Benchmarks: the set-up is printed before
-** any timing, every timing is repeated in interleaved rounds (rounds.c:
-** our frame at 1 thread and at p = cores, each drawing its item buffer,
-** our frame at p reusing it, and Embree, shuffled in each round; ratios
-** paired within a round) and summarised (min, median, max), the
-** result is verified independently (the image bitwise identical across
-** thread counts, no lost ray, the traversal against Embree), and the run
-** exits non-zero when it did not validate.  A target missed is printed as
-** a shortfall, not an error: benchmarks measure, they do not decide tests.
-**
-**   targets (table1 view, 501 x 501, local Mach number):
-**     ns per intersection, 1 thread, walk    <= 6
-**     ns per intersection, 1 thread, frame   <= 8
-**     frame at p = cores                     <= 50 ms
-**     efficiency at p = cores, walk          >= 0.97
-**     efficiency at p = cores, frame         >= 0.95
-**     speed against Embree's all-hits path   >= 5x (same view, threads;
-**                                            our whole frame)
-**     peak resident set of a render          <= 3 x (grid + field + planes)
-**   and the cost growth: time against pixels covered x walls per ray over
-**   image sizes 125..2001 and synthetic grids 20^3..160^3, with its linear
-**   fit and R^2, drawn by gnuplot.
+** cmd_bench.c -- `pvolvis bench`: the speed targets of the Table 1 view,
+** measured in interleaved rounds (rounds.c) in the manner of STREAM and the
+** NAS Parallel Benchmarks: the set-up printed first, min/median/max of each
+** timing, the result verified (bitwise images, no lost ray, Embree), a
+** missed target printed as a shortfall; and the cost growth against pixels
+** covered x walls per ray.  The targets: docs/DESIGN.md, "cli/cmd_bench.c".
 */
 #include <math.h>
 #include <stdlib.h>

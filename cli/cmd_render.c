@@ -1,18 +1,7 @@
 /*
 ** cmd_render.c -- `pvolvis render`: one image of a scene, its PNG and its
-** statistics.
-**
-** Outputs are all or nothing.  Both the PNG and the --stats file are
-** reserved before any work (pvOutOpen makes their temporaries at once, so a
-** missing folder, a folder given as the file or a folder that cannot be
-** written fails before the scene is even loaded); when the image is done,
-** each is written in full onto its temporary, and only when both are
-** written are they renamed to their final names.  A failing render, a
-** stats file that cannot be written, or an interrupted run (SIGINT,
-** SIGTERM, SIGHUP: see renderer/output.c) leaves neither file, nor a
-** temporary.  A final name that is a device (/dev/null, /dev/full,
-** /dev/stdout) is written in place, after the regular files are written
-** and before they are renamed.
+** statistics, all or nothing (both outputs reserved before any work,
+** committed together).  Details: docs/DESIGN.md, "cli/cmd_render.c".
 */
 #include <errno.h>
 #include <stdlib.h>

@@ -1,16 +1,10 @@
 /*
 ** cmd_sweep.c -- `pvolvis sweep CONFIG [--procs LIST] [--reps N] [--seed S]
-** [--out DIR]`: the paper's experiment, in interleaved rounds (rounds.c).
-** The scene is loaded once; each round renders the image once with every
-** processor count, in a shuffled order; a count keeps `reps` rounds free of
-** other work, and one too noisy (spread) is re-run in added rounds.
-** Speed-up is T(1)/T(p) of one round, its median over the kept rounds
-** (paired), efficiency speed-up / p.  Every image is compared bitwise with
-** the 1-processor warm-up image: a sweep whose images differ fails
-** (PV_EVALIDATE) and writes nothing.  Counts above the cores are run and
-** marked oversubscribed.  Outputs in DIR (default results/<config name>/),
-** each atomic: sweep.csv, rounds.csv, table.md (paper.c), speedup.png and
-** efficiency.png with .dat and .gp (plot.c), image.png, env.json.
+** [--out DIR]`: the paper's experiment in interleaved rounds (rounds.c),
+** speed-up paired within a round, every image compared bitwise with the
+** 1-processor one (PV_EVALIDATE and nothing written if one differs), the
+** outputs in DIR each atomic.  The rounds and the outputs: docs/DESIGN.md,
+** "cli/cmd_sweep.c".
 */
 #include <errno.h>
 #include <math.h>

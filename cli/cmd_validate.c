@@ -2,15 +2,9 @@
 ** cmd_validate.c -- `pvolvis validate`: the renderer's traversal checked
 ** ray by ray against the independent Embree reference (reference/), with a
 ** readable summary, a JSON report, an agreement image and the Embree-driven
-** render.  Exit status PV_OK when at least 99.99% of the covered rays
-** match and none is lost, else PV_EVALIDATE.
-**
-** Agreement image colours (--image): grey match, white edge tie (the two
-** go round an edge or vertex by different cells, within PVR_TIE_SPAN cell
-** diagonals, and agree elsewhere), black covered by neither, red wrong
-** coverage, magenta lost ray, yellow missed crossing, cyan reordered
-** crossings, blue extra crossing.  Edge ties count as agreeing; the exact
-** agreement is reported beside.
+** render.  Exit status PV_OK when at least 99.99% of the covered rays match
+** and none is lost, else PV_EVALIDATE.  Details: docs/DESIGN.md,
+** "cli/cmd_validate.c".
 */
 #include <stdio.h>
 #include <stdlib.h>

@@ -1,21 +1,9 @@
 /*
-** fuzzcase.c -- a traversal case made from bytes, and the properties every
-** render of it must have: the fuzzed walk (tests/fuzz/fuzz_walk.c, the
-** seeded driver tests/test_walkfuzz.c).  The bytes choose a mode (any
-** intersect and sampling the build names), a small grid (2-8 points a side)
-** made by perturbing a box (twists, shears, bends, folds, collapsed edges,
-** faces and layers, inverted cells, a mirror, jittered points, coordinates
-** near 1e6 or 1e-6, NaN and infinite coordinates and data, IBLANK holes)
-** and a camera (framing it, aimed at it, inside it, grazing a boundary
-** face, through two vertices, along a grid line).  Missing bytes read as 0.
-** The scene is wired as the harness wires a loaded one (pvhSceneWire,
-** pvhSceneSetView, pvhSceneModes), and checked: every pixel finite and in
-** [0, 1], the image bitwise the same for 1 and 2 or 3 threads, no walk at
-** the step bound on a sound grid, and (where asked) the rays the walk loses
-** that the Embree reference (reference/) keeps inside the grid.  A grid is
-** sound when its coordinates are finite (and within Embree's range) and no
-** cell's trilinear map has a Jacobian against the grid's handedness at any
-** of 27 points of the cell (no inverted or folded cell).
+** fuzzcase.c -- a traversal case made from bytes (a mode, a perturbed
+** small grid, its field and a view), and the properties every render of it
+** must have: the fuzzed walk (tests/fuzz/fuzz_walk.c) and its seeded driver
+** (tests/test_walkfuzz.c).  The perturbations and the properties:
+** docs/DESIGN.md, "experiments/fuzzcase.c".
 */
 #include <math.h>
 #include <stdlib.h>

@@ -1,17 +1,9 @@
 /*
 ** hardcase.c -- the hard cases of the traversal: small grids and views
 ** built to put rays where a walk can go wrong, each with its expected
-** outcome written down (the runner that judges them: hardcaserun.c).
-**
-** The rays of a case are the pixel centres of its view.  Where a case
-** needs a ray exactly on a vertex, an edge or a face plane, the grid is
-** built around the camera: with the eye at the origin looking along +z,
-** up +y, a W x W image and tan(fov/2) = h, pixel (x, y)'s ray has the
-** direction (-(2x+1-W) h/W, (W-2y-1) h/W, 1) (normalised; camera.c), so
-** with h/W a power of two times an integer the points where the rays cross
-** the planes z = const are exact in float, and a grid with its vertices
-** there has them on the rays to the last bit of the camera's double
-** arithmetic.
+** outcome written down (the runner that judges them: hardcaserun.c).  How a
+** ray is put exactly on a vertex, an edge or a face plane: docs/DESIGN.md,
+** "experiments/hardcase.c".
 */
 #include <math.h>
 #include <stdlib.h>

@@ -2,16 +2,8 @@
 ** hardcaserun.c -- the runner of the hard cases (hardcase.c): it walks every
 ** ray of a case's view, traces it through Embree's triangles (reference/),
 ** compares it with the case's analytic truth where it has one, and judges
-** the outcome against the case's expectation.
-**
-** What is counted for each case: rays (pixels), covered (by the walk or
-** the reference), lost (the walk ended inside the grid without an exit, or
-** the comparison found it stopped short), stuck (it hit pvScene.stepBound),
-** disagreeing (the walk's crossings differ from Embree's other than by an
-** edge or vertex tie: coverage, missed, extra or reordered crossings),
-** colour mismatches (composited colour or opacity differing from Embree's
-** by more than PVH_HC_COLOUR_TOL), and whether every pixel is finite.
-** The verdict is PASS when every count is within the case's expectation.
+** the outcome against the case's expectation.  What is counted:
+** docs/DESIGN.md, "experiments/hardcaserun.c".
 */
 #include <math.h>
 #include <stdlib.h>

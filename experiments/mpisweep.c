@@ -1,24 +1,9 @@
 /*
 ** mpisweep.c -- running build/pvolvis-mpi under mpirun from the harness
-** (pvolvis sweep with [sweep] backend = mpi, and pvolvis model's ping-pong):
-**
-**   mpirun [--allow-run-as-root] --oversubscribe --bind-to none -np P
-**          pvolvis-mpi render [flags] --stats DIR/stats.json [--raw ...]
-**
-** in its own process group, with its output kept in a log, under a wall
-** bound; the statistics come back from the JSON the program writes
-** (elapsed_s is measured inside it: the image computation and the gather,
-** not mpirun's start-up).  Any failure -- mpirun cannot start a host, a
-** rank dies, the bound passes -- is PV_EMPI with a message that says what
-** mpirun said; a failure of the program's own (a bad config, say) keeps
-** its status.  Open MPI 4.1's mpirun sometimes hangs in its own teardown
-** (PMIx_server_finalize) after a rank has died: once its log says the job
-** failed, it gets 5 s to exit before it is killed, and the run is PV_EMPI.
-** Only the processes started here are ever signalled, by their process
-** group.
-**
-** The programs: PVOLVIS_MPIRUN (default: mpirun on PATH) and PVOLVIS_MPI
-** (default: pvolvis-mpi beside the running executable).
+** (pvolvis sweep with [sweep] backend = mpi, and pvolvis model's ping-pong),
+** in its own process group under a wall-clock bound, its stats read back.
+** The command line and the failure handling: docs/DESIGN.md,
+** "experiments/mpisweep.c".
 */
 #include <errno.h>
 #include <fcntl.h>

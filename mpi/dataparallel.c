@@ -1,20 +1,10 @@
 /*
-** dataparallel.c -- pvolvis-mpi render --distribute data: the grid is cut
-** into slabs of cells along k (the slowest index), one per rank, each read
-** by its rank alone straight from the PLOT3D pair (the points k0..k1, one
-** layer shared with the next slab); the slabs' boundary faces are
-** gathered by every rank, which draws the item buffer of the whole grid.
-** A ray starts in the rank that owns its first entry's cell and walks the
-** paper's walk there (pvWalkSlab) until the walk ends or goes on in another
-** slab; its state (pvWalkState) is then sent to that slab's rank.  The
-** ranks go in rounds: walk every ray in hand (the rank's threads sharing
-** them through m_next), then exchange the states that leave, in one batch
-** per pair of ranks (MPI_Ialltoallv), until no ray is left anywhere.  Each
-** ray is walked in the order of its own crossings, so the image is bitwise
-** the threaded one; rank 0 gathers the finished pixels, checks that every
-** pixel the item buffer covers came exactly once, and only then writes.
-** Every wait has the image mode's deadline (a hung rank fails the run
-** with PV_EMPI, a dead one is seen by mpirun); no partial image is written.
+** dataparallel.c -- pvolvis-mpi render --distribute data: each rank reads
+** a slab of the grid along k, every rank draws the whole grid's item
+** buffer from the gathered boundary faces, a ray walks (pvWalkSlab) in the
+** rank that owns its cell and is forwarded to the next slab's rank in
+** batches; the image is the threaded one bitwise.  The rounds, forwarding
+** and termination: docs/DESIGN.md, "mpi/dataparallel.c".
 */
 #include <math.h>
 #include <signal.h>

@@ -1,27 +1,8 @@
 /*
-** distrib.c -- how build/pvolvis-mpi deals the scanlines to the ranks and
-** gathers the image on rank 0.
-**
-** Static: rank r of N takes the lines y = r, r+N, r+2N, ...; its threads
-** share them through m_next (thread k of the rank takes the rank's next
-** line), so no message moves until the gather.
-**
-** Dynamic: the image is cut into chunks of `chunk` lines; chunk c is lines
-** c*chunk .. (c+1)*chunk-1.  Rank 0 holds the counter: it is m_next itself,
-** shared by rank 0's own threads (which render chunks as in the threaded
-** renderer) and by the requests of the other ranks, which rank 0's thread 0
-** answers between its own scanlines (and, once its own work is done, in a
-** polling loop).  A worker rank keeps one request in flight while it has
-** fewer chunks in hand than threads, so its threads seldom wait for an
-** answer; its thread 0 talks to rank 0 and the other threads take chunks
-** from a queue.  Rank 0 records the rank each chunk went to.
-**
-** Both: a worker sends heartbeats while it renders, then FIN (with its
-** counters), its line list and its rows.  Rank 0 checks that every line of
-** the image was rendered exactly once, by the rank it was given to, before
-** it writes anything.  Each pixel is computed by pvRenderScanline exactly
-** as in the threaded renderer, so the gathered image is bitwise identical
-** to pvolvis render's for every rank count and distribution.
+** distrib.c -- how build/pvolvis-mpi deals the scanlines to the ranks
+** (static: interleaved; dynamic: rank 0 hands out lines on request, m_next
+** over messages) and gathers the image on rank 0, every wait bounded.  The
+** protocols and their timeouts: docs/DESIGN.md, "mpi/distrib.c".
 */
 #include <signal.h>
 #include <stdarg.h>

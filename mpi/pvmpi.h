@@ -1,17 +1,8 @@
 /*
 ** pvmpi.h -- the insides of build/pvolvis-mpi, the distributed-memory
-** PVOLVIS: every rank holds the whole grid (rank 0 reads it and broadcasts
-** it), the scanlines are dealt to the ranks statically (interleaved) or
-** dynamically (rank 0 hands out the next scanline, or chunk of scanlines,
-** on request: m_next over messages), threads inside a rank share the
-** rank's lines through m_fork/m_next as in the threaded renderer, and the
-** image is gathered on rank 0, which alone writes the outputs.
-**
-** Only the thread that called MPI_Init_thread (thread 0 of every m_fork,
-** since m_fork's caller is thread 0) makes MPI calls: MPI_THREAD_FUNNELED.
-** Every wait is a test loop with a deadline, so a rank that hangs makes the
-** others fail with PV_EMPI within the timeout; a rank that dies is seen by
-** mpirun, which ends the job with a non-zero status.
+** PVOLVIS (every rank the whole grid; scanlines dealt statically or
+** dynamically; threads inside a rank share its lines through m_next), and
+** its data-parallel mode.  Design: docs/DESIGN.md, "mpi/pvmpi.h".
 */
 #ifndef PVMPI_H
 #define PVMPI_H

@@ -1,34 +1,11 @@
 /*
 ** pvolvis_mpi.c -- build/pvolvis-mpi, the distributed-memory PVOLVIS,
-** started by mpirun:
-**
-**   mpirun -np N build/pvolvis-mpi render [pvolvis render's flags]
-**          [--distribution static|dynamic] [--chunk L] [--timeout S]
-**          [--distribute image|data]   (data: a slab of the grid per rank,
-**          dataparallel.c; the rest of this banner is the image mode)
-**   mpirun -np 2 build/pvolvis-mpi pingpong [--reps N] [--bytes B] [--out F]
-**
-** render: rank 0 parses the flags, loads the scene (pvhSceneLoad) and
-** broadcasts the resolved settings, the grid coordinates, IBLANK and the
-** derived field; every other rank builds the same scene from them (face
-** planes and item buffer computed locally) and proves it by a hash that
-** rank 0 compares.  The scanlines are then dealt as distrib.c says, the
-** image is gathered on rank 0, checked line by line, and only then written
-** (PNG and stats JSON, both atomic) with the same summary as pvolvis render
-** plus the messages and bytes moved.  Threads per rank: --threads T, or the
-** config's [render] threads, else 1 (the ranks are the processors).
-**
-** Failures: every wait has a deadline (--timeout, default 120 s, without
-** progress); a rank that gives up prints why and leaves with PV_EMPI (9),
-** and mpirun then ends the job with that status.  A rank that dies is seen
-** by mpirun, which kills the others and exits non-zero (137 for SIGKILL
-** with Open MPI 4.1).  Test hooks: PVOLVIS_MPI_KILL_RANK=r makes rank r
-** raise SIGKILL after its first scanline; PVOLVIS_MPI_HANG_RANK=r makes it
-** stop itself (SIGSTOP), a hung rank that only the deadlines catch.
-**
-** pingpong: the round trip of a 4-byte message and the bandwidth of a
-** large one between ranks 0 and 1, medians over single round trips (for
-** pvolvis model).
+** started by mpirun: `mpirun -np N build/pvolvis-mpi render [render's
+** flags] [--distribution static|dynamic] [--chunk L] [--timeout S]
+** [--distribute image|data]` (data: dataparallel.c).  Rank 0 reads and
+** broadcasts the scene, the scanlines are dealt (distrib.c), the image is
+** gathered and written by rank 0.  Failures, timeouts and the image mode's
+** steps: docs/DESIGN.md, "mpi/pvolvis_mpi.c"; README, "MPI".
 */
 #include <errno.h>
 #include <signal.h>

@@ -1,34 +1,9 @@
 /*
 ** compare.c -- one ray's walk against its reference path: which crossings
-** agree, which the walk missed, added or took out of order, whether it
-** was lost, and how far its ray parameters are from the reference's.
-**
-** A crossing is named by (cell, face of that cell), in pvCrossing's
-** convention.  The two lists are matched as multisets of names (the k-th
-** occurrence of a name in one with the k-th in the other); a name of the
-** reference the walk lacks is a missed crossing, one of the walk the
-** reference lacks an extra crossing, and matched crossings that are not in
-** the same relative order (the matched count less the longest run in
-** order) are reordered.  The t error of a matched crossing is
-** |t_walk - t_ref| over the bounding-box diagonal of its cell.
-**
-** The matched crossings in order are anchors; between two consecutive
-** anchors both lists agree, or both differ.  When every such gap holds
-** crossings of both lists, all within PVR_TIE_SPAN cell diagonals of ray
-** parameter, the two went round an edge or vertex by different cells and
-** agree elsewhere: an edge tie.
-**
-** A ray's class is the first that applies of: wrong coverage, lost (the
-** walk flagged itself lost; or its last crossing lies before the
-** reference's last by more than half that cell's diagonal, and the
-** differences are not all ties), edge tie, missed, reordered, extra; else
-** it matches.  A ray that only touches the grid (enters and leaves at one
-** point) in one list and misses it in the other is a tie too, as is such a
-** touch in one list only, anywhere along the ray.  A ray that would be
-** lost is a graze tie instead when every stretch of the reference's path
-** inside the grid beyond the walk's last crossing runs along the grid's
-** boundary within rounding (pvrGrazeRatio <= 1): there inside and outside
-** are decided by the two sides' rounding, not by the grid.
+** agree, which the walk missed, added or took out of order, whether it was
+** lost, and how far its ray parameters are from the reference's.  The
+** matching, edge and graze ties and the classes of a ray: docs/DESIGN.md,
+** "reference/compare.c".
 */
 #include <math.h>
 #include <stdlib.h>

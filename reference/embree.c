@@ -1,29 +1,9 @@
 /*
 ** embree.c -- the reference path of a ray through a curvilinear grid, by
-** Embree, sharing no code with the walk, the face planes or the item
-** buffer.
-**
-** The scene holds every cell face of the grid, interior and boundary, each
-** quadrilateral a b c d as two triangles (a b c + a c d, or a b d + b c d
-** for the other diagonal), in one Embree triangle geometry built with
-** RTC_SCENE_FLAG_ROBUST (watertight: a ray through an edge shared by two
-** triangles hits at least one).  Triangles with non-finite or coincident
-** vertices, vertices beyond Embree's range (PVR_MAX_COORD), or no area,
-** are left out; a ray beyond that range is refused.  A table maps each primitive back to
-** its face; the face's number gives the cells on either side.
-**
-** One rtcIntersect1 per ray collects every hit: the intersection filter
-** records the hit and rejects it, so Embree goes on to the next.  The hit's
-** ray parameter is then refined in double on its triangle (Embree traces in
-** float), the hits are sorted by t, and the hits of one face within a small
-** relative tolerance merged (a ray through the diagonal hits both
-** triangles).  The cells follow: the ray is outside before the first hit,
-** and each face hit moves it from one of the face's cells to the other
-** (a boundary face has one: the ray enters or leaves the grid).  Among hits
-** whose t agree within the tolerance (a ray through an edge or vertex), a
-** face of the current cell is taken first; a hit that is no face of the
-** current cell (Embree reported only some faces of an edge) is taken by the
-** ray's direction through it, and the path is marked inconsistent.
+** Embree, sharing no code with the walk, the face planes or the item buffer:
+** every cell face as two triangles, every hit along the ray collected by an
+** intersection filter, the hits sorted into the ray's cells.  The scene,
+** the hit merging and its tolerances: docs/DESIGN.md, "reference/embree.c".
 */
 #include <math.h>
 #include <pthread.h>

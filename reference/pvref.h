@@ -1,19 +1,9 @@
 /*
 ** pvref.h -- the public header of libpvref, the independent reference that
-** pvolvis's traversal is checked against.
-**
-** Every cell face of the grid, interior and boundary, is given to Embree
-** as two triangles; one rtcIntersect1 call per ray collects every hit along
-** the ray (an intersection filter records each hit and rejects it), and
-** the sorted face hits give the ray's sequence of cells.  Nothing here uses
-** the face planes, the item buffer or the walk: the face vertices, the face
-** numbering and the cells on each side of a face are computed afresh.
-** What the reference does share with the renderer is the camera model
-** (pvCameraRay), the data interpolation on a face (pvFaceInterp) and the
-** transfer functions, so that its render can be compared pixel by pixel.
-**
-** Prototypes are grouped by the file that defines them.  Functions that can
-** fail return a pvStatus and leave a message in pvErrMsg().
+** pvolvis's traversal is checked against: Embree over every cell face as
+** two triangles, every hit of a ray collected, the ray's cells compared
+** with the walk's (compare.c) and composited by the walk's rule (shade.c).
+** Design: docs/DESIGN.md, "reference/pvref.h".
 */
 #ifndef PVREF_H
 #define PVREF_H
@@ -126,9 +116,9 @@ int pvrTraceRay(const pvrScene *s, const double org[3], const double dir[3],
 /* --------------------------------------------------------------- shade.c */
 
 /* Composite the reference path of the ray (org, dir) with the scene's
-   field, transfer functions, weighting and IBLANK flags, by the rule of
-   renderer/walk.c's banner (front to back, emission and absorption; the
-   data interpolated at each hit point with pvFaceInterp). */
+   field, transfer functions, weighting and IBLANK flags, by the walk's
+   rule (docs/DESIGN.md, "renderer/walk.c": front to back, emission and
+   absorption; the data interpolated at each hit point with pvFaceInterp). */
 void pvrShadePath(const pvScene *sc, const pvrPath *p, const double org[3],
                   const double dir[3], double rgb[3], double *alpha);
 

@@ -1,19 +1,8 @@
 /*
 ** shade.c -- the Embree-driven render: the reference path of a ray
-** composited by the rule written in renderer/walk.c's banner, so that the
-** two renders differ only where their crossings do.
-**
-** At each crossing the data is interpolated on the face crossed, at the
-** reference's hit point (pvFaceInterp), mapped through the transfer
-** functions (colour, and extinction sigma per unit) and composited front to
-** back as glowing smoke:
-**     C += T * alpha * colour,   T *= 1 - alpha,
-** with alpha = 1 - exp(-sigma w) for the crossing's weight w: the distance
-** from the previous crossing over the unit length (distance weighting; a
-** crossing that enters the grid weighs 0) or 1 for every face crossed
-** (equal weighting, entries included).  A crossing that leaves a blanked
-** cell adds nothing.  The rule is written here afresh from that
-** description (in double throughout), not taken from walk.c.
+** composited by the walk's rule (docs/DESIGN.md, "renderer/walk.c"), so
+** that the two renders differ only where their crossings do.  Details:
+** docs/DESIGN.md, "reference/shade.c".
 */
 #include <math.h>
 

@@ -1,17 +1,9 @@
 /*
 ** cellmap.c -- the trilinear map of a hexahedral cell, its inverse by
 ** Newton's method, and the data's trilinear blend: the exact continuous
-** model of a curvilinear grid (the geometry and the data both trilinear
-** in the cell's parametric coordinates r, s, q in [0,1]^3), which the
-** trilinear sampling mode samples and the reference image integrates.
-**
-** x(r,s,q) = o + c1 r + c2 s + c3 q + c4 rs + c5 rq + c6 sq + c7 rsq, with o
-** the corner (i,j,k) and the c's differences of corners computed in double
-** relative to it.  Newton: J d = x(rst) - X, rst -= d, until |d| <
-** PV_NEWTON_TOL or PV_NEWTON_ITERS; each iterate is kept in [-1, 2] so a
-** poor guess cannot run away; the result is clamped to the cell.  The
-** grid's handedness counts its cells' Jacobian signs by layers in parallel
-** (parfor.c), the counts added in layer order.
+** model of a curvilinear grid, which the trilinear sampling mode samples
+** and the reference image integrates.  The iteration and its fallbacks:
+** docs/DESIGN.md, "renderer/cellmap.c".
 */
 #include <math.h>
 

@@ -1,21 +1,8 @@
 /*
-** field.c -- derived scalar fields of a PLOT3D solution: the value the
-** renderer maps to colour and opacity, one per grid point.
-**
-** With q = (rho, rho*u, rho*v, rho*w, rho*e0) at a point and gamma the ratio
-** of specific heats (computed in double, stored as float):
-**   density   rho
-**   velocity  |v| = sqrt((rho u)^2 + (rho v)^2 + (rho w)^2) / rho
-**   pressure  p   = (gamma - 1) (rho*e0 - rho |v|^2 / 2)
-**             with rho |v|^2 = ((rho u)^2 + (rho v)^2 + (rho w)^2) / rho
-**   mach      M   = |v| / sqrt(gamma p / rho)   (the local Mach number, as
-**                   VTK's PLOT3D reader computes it)
-**   energy    rho*e0, the stagnation energy per unit volume
-** Guards: where rho <= 0, velocity, pressure and Mach are 0; where p <= 0,
-** Mach is 0.  Guarded points are counted and reported in one warning.
-** Non-finite inputs give non-finite values (the range skips them).
-** The field and its range are computed in parallel (parfor.c), each point
-** alone: the same values for every thread count.
+** field.c -- derived scalar fields of a PLOT3D solution (density,
+** velocity, pressure, Mach number, energy): the value the renderer maps to
+** colour and opacity, one per grid point, computed in double and stored as
+** float.  The formulas: docs/DESIGN.md, "renderer/field.c".
 */
 #include <math.h>
 #include <stdlib.h>

@@ -1,30 +1,10 @@
 /*
 ** itembuf.c -- the item buffer: the grid's boundary faces drawn, in
-** software, into a per-pixel list of the cells where each pixel's ray
-** enters the grid.  The paper drew the boundary quadrilaterals into the
-** workstation's Z-buffer with i, j, k as red, green, blue and read back the
-** nearest; we keep every entering fragment, sorted by ray parameter, so a
-** ray that leaves the non-convex blunt-fin domain finds where it enters
-** again further on (and a ray crossing a periodic seam re-enters at once).
-**
-** Each boundary quadrilateral a b c d is projected with the camera model and
-** drawn as the triangles a b c and a c d with the top-left fill rule, so a
-** pixel centre on an edge shared by two faces is drawn by exactly one.
-** A fragment is kept when the ray enters the grid there (the face's inward
-** normal points along the ray); its ray parameter is taken on the face plane
-** that the walk uses, so the walk starts exactly on its entry plane.
-**
-** Several rays per pixel (walkmodes.c): the item buffer of stratum s holds,
-** for each pixel, the fragments of the ray through that pixel's sample
-** point of stratum s (stratify.c) instead of its centre; one is built per
-** stratum, by the same drawing with the sample point in place of the
-** centre.
-**
-** pvItemBufferDraw draws the same item buffer on several threads (m_fork):
-** the faces are binned by bands of rows, each band drawn, its pixels'
-** fragments sorted, by one thread; each pixel's list is made by the same
-** steps as the serial drawing's (pvItemBufferBuild), so it is bitwise the
-** same for every thread count.
+** software, into a per-pixel list of the cells where each pixel's ray enters
+** the grid, every fragment kept and sorted by ray parameter (so a ray finds
+** where it enters the non-convex domain again); drawn serially (draw) or in
+** parallel in bands of rows, bitwise alike.  What is drawn, the sample
+** points and the watertight test: docs/DESIGN.md, "renderer/itembuf.c".
 */
 #include <math.h>
 #include <stdint.h>

@@ -1,17 +1,8 @@
 /*
 ** mproc.c -- the IRIX m_* parallel-programming primitives over POSIX
-** threads (interface and semantics in mproc.h).
-**
-** One process-wide pool.  Its state is guarded by poolMu; the pool itself
-** (the slave threads and their count) belongs to whichever thread holds the
-** `busy` token, taken under poolMu by m_fork and m_kill_procs, so only one
-** of them works on it at a time and neither ever waits for the other.
-**
-** A fork publishes the job (function, arguments, thread count) under poolMu
-** and bumps `gen`; each slave sleeps on workCv until gen moves past the last
-** one it ran, runs the job, and counts itself out on doneCv, where thread 0
-** waits.  m_sync is a generation barrier of its own (syncMu, syncCv).  No
-** thread ever spins.
+** threads (interface and semantics in mproc.h): one process-wide pool of
+** threads kept between m_forks.  The pool's locking and lifetime:
+** docs/DESIGN.md, "renderer/mproc.c".
 */
 #include <errno.h>
 #include <stdarg.h>

@@ -1,25 +1,8 @@
 /*
-** mproc.h -- the IRIX m_* parallel-programming primitives (m_fork,
-** m_next, m_sync, m_lock, ...) of the paper's SGI version of VOLVIS,
-** reproduced over POSIX threads.
-**
-** The model is IRIX's (and Sequent's before it): a program sets a number of
-** threads with m_set_procs and calls m_fork(func, args...); func then runs
-** on every thread, the caller taking part as thread 0, and m_fork returns
-** when every thread has returned from func.  The n-1 slave threads are made
-** by the first m_fork and reused by the later ones (they sleep on a
-** condition variable in between) until m_kill_procs ends them.  Inside func
-** a thread learns its number with m_get_myid and draws work with m_next, a
-** shared counter that hands out 0, 1, 2, ... each value once.
-**
-** Nothing here busy-waits: idle, parked and synchronising threads sleep in
-** pthread_cond_wait.  Functions that can fail return -1 and leave a message
-** in pvErrMsg() (renderer/err.c) of the calling thread.
-**
-** One m_fork runs at a time in the process: a nested m_fork (from inside
-** func) or an m_fork from another thread while one is in progress is
-** refused, never waited for, so no call here can deadlock on the pool.
-** The pool does not survive fork(2): a child process must not use it.
+** mproc.h -- the IRIX m_* parallel-programming primitives (m_fork, m_next,
+** m_sync, m_lock, ...) of the paper's SGI version of VOLVIS, over POSIX
+** threads (mproc.c).  The model and each primitive's semantics:
+** docs/DESIGN.md, "renderer/mproc.h".
 */
 #ifndef MPROC_H
 #define MPROC_H

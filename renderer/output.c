@@ -1,27 +1,9 @@
 /*
 ** output.c -- atomic output files: written under a temporary name beside
-** the final one and renamed only when complete, so a failed or interrupted
-** run never leaves a partial file under the final name.
-**
-**   - The temporary is PATH.tmpXXXXXX (mkstemp), in the final file's own
-**     folder, so the rename is atomic.  It is given mode 0644 before the
-**     rename, so the final name never shows a 0600 file.
-**   - A final path that names an existing symbolic link is resolved: the
-**     link's target is replaced, the link kept.
-**   - A final path that exists and is not a regular file (a character
-**     device such as /dev/null, /dev/full or /dev/stdout, a FIFO, a socket)
-**     is written directly: nothing can be renamed onto a device, and the
-**     old code's rename replaced the device node itself with a file.  A
-**     folder is refused.
-**   - Open temporaries are listed; SIGINT, SIGTERM and SIGHUP (where their
-**     disposition is the default when the first output is opened) remove
-**     them before the signal takes its default action, so an interrupted
-**     run leaves neither a partial final file nor a temporary.  Only
-**     SIGKILL (or a crash) can leave a PATH.tmpXXXXXX behind.
-**   - An output that is one of the inputs named by pvOutProtect (the same
-**     device and inode) is refused before anything is written.
-**   - Every failure is PV_EOUTPUT with one message naming the final path,
-**     what was expected and the system's reason (ENOSPC: disk full).
+** the final one (mode 0644) and renamed only when complete, so a failed or
+** interrupted run never leaves a partial file under the final name, and no
+** output overwrites a named input.  The rules: docs/DESIGN.md,
+** "renderer/output.c".
 */
 #include <errno.h>
 #include <limits.h>

@@ -1,21 +1,8 @@
 /*
 ** patch.c -- the exact intersection of a ray with a bilinear patch, the
 ** true shape of a curvilinear cell's face (after Ramsey, Potter & Hansen,
-** "Ray bilinear patch intersections", JGT 2004, with their reference axes
-** replaced by two planes through the ray).
-**
-** The patch is P(u,v) = a + u (b - a) + v (d - a) + uv g, g = a - b + c - d.
-** The ray E + t D (D unit) lies in the two planes through E with unit
-** normals n1, n2 across D; P(u,v) is on the ray when it is on both:
-**     f_i(u,v) = n_i.(a - E) + u n_i.(b - a) + v n_i.(d - a) + uv n_i.g = 0.
-** Eliminating u gives a quadratic in v, solved in the stable form
-** (q = -(B + sign(B) sqrt(B^2 - 4AC)) / 2, roots q/A and C/q, so a planar
-** patch, A = 0, gives its one root C/q = -C/B); u comes from whichever
-** f_i is better conditioned, t = D.(P(u,v) - E).  A root counts when u and
-** v are within PV_PATCH_UV_TOL of [0,1] and P(u,v) is within rounding of
-** the ray (so a degenerate patch, a line or a point, whose equations
-** vanish, gives no spurious root).  Everything is in double, relative to
-** the vertex a, so a grid far from the origin loses nothing.
+** JGT 2004, their reference axes replaced by two planes through the ray).
+** The equations and the root selection: docs/DESIGN.md, "renderer/patch.c".
 */
 #include <math.h>
 

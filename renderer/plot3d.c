@@ -1,45 +1,9 @@
 /*
 ** plot3d.c -- PLOT3D grid (xyz) and solution (q) files: the layout detected
-** from the file itself (read in plot3dread.c, written in plot3dwrite.c).
-**
-** Layouts (pvPlot3dLayout):
-**   plain binary, or Fortran unformatted (a 4-byte record length before and
-**   after every record); big- or little-endian; float32 or float64 values;
-**   single-grid header (IDIM JDIM KDIM) or multi-grid header (NGRID, then
-**   IDIM JDIM KDIM of every block); grids optionally carry IBLANK (one
-**   int32 per point after the block's coordinates).  Records:
-**     single header      IDIM JDIM KDIM
-**     multi header       NGRID | IDIM(1) JDIM(1) KDIM(1) ... (two records)
-**     grid block         x[N] y[N] z[N] [iblank[N]]              (one)
-**     solution block     FSMACH ALPHA RE TIME | rho[N] rhou[N] rhov[N]
-**                        rhow[N] rhoe0[N]                        (two)
-**   every array i fastest, then j, then k; N = IDIM*JDIM*KDIM.
-**
-** Detection.  Eight header readings are tried: {Fortran, plain} x
-** {multi, single} x {big, little endian}.  A Fortran reading needs the
-** record markers of the header to hold the header's lengths (12, or 4 and
-** 12*NGRID); every reading needs dimensions that are plausible (each at
-** least 2, product at most PV_MAX_POINTS).  Precision and IBLANK then come
-** from the sizes: for Fortran, from the first data record's length (12N,
-** 16N, 24N, 28N bytes for float32, float32+IBLANK, float64, float64+IBLANK
-** grids; 16 or 32 bytes for a solution's four-real header), after which
-** every marker of the file is checked; for plain files, from the file size,
-** an exact fit winning over a fit that leaves trailing bytes, and an
-** IBLANK option taken only if its values are small integers.  Trailing
-** bytes (the real bluntfinq.bin has 484 zero bytes after its data) are
-** accepted with a warning when they are zero padding of fewer than half a
-** value array of the smallest block (N*P/2 bytes); anything else is
-** refused as a size mismatch (the header does not describe the file): this
-** catches a solution given as a grid, a float64 grid given as a float32
-** solution, and a block count that lies low.  When no reading
-** fits, the message of the most plausible one is reported (a short file:
-** "file is X bytes, expected at least Y for a ..."); when none is even
-** plausible, the first bytes are shown (and recognised as text or PNG).
-**
-** Values are converted to float (coordinates and solution arrays); the
-** four q header reals are kept as double.  A file's value arrays are read
-** and converted in chunks on the set-up's threads (pread, parfor.c).  Non-finite values are read as
-** they are, with one warning giving their count.
+** from the file itself (read in plot3dread.c, written in plot3dwrite.c):
+** plain or Fortran records, either byte order, float32 or float64, single-
+** or multi-grid, IBLANK.  The layouts, the eight readings tried and how a
+** file that fits none is described: docs/DESIGN.md, "renderer/plot3d.c".
 */
 #include <errno.h>
 #include <stdarg.h>

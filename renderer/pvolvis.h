@@ -1,19 +1,10 @@
 /*
 ** pvolvis.h -- the public header of libpvolvis, the VOLVIS ray caster for
-** curvilinear (structured hexahedral) CFD grids, as described in Uselton,
-** "Parallelizing VOLVIS for Multiprocessor SGI Workstations".
-**
-** One ray per pixel.  The first cell of each ray comes from the item buffer
-** (the grid's boundary faces drawn into a Z-buffer holding cell ids); the
-** ray then walks cell to cell by grid coherence: each quadrilateral face is
-** approximated by a face plane (normal = cross product of the diagonals,
-** offset = mean over the four vertices), and the exit is the face plane with
-** the smallest ray parameter beyond the entry.  At every crossing the data
-** is interpolated bilinearly on the face, mapped to colour and opacity and
-** composited as glowing smoke.
-**
-** Prototypes are grouped by the file that defines them.  Functions that can
-** fail return a pvStatus and leave a message in pvErrMsg().
+** curvilinear (structured hexahedral) CFD grids of Uselton's "Parallelizing
+** VOLVIS for Multiprocessor SGI Workstations": one ray per pixel, the first
+** cell from the item buffer, the grid-coherence walk, glowing-smoke
+** compositing.  Prototypes are grouped by the file that defines them; the
+** design: docs/DESIGN.md, "renderer/pvolvis.h".
 */
 #ifndef PVOLVIS_H
 #define PVOLVIS_H

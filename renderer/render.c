@@ -1,16 +1,9 @@
 /*
-** render.c -- the image loop, serial and parallel (PVOLVIS).
-**
-** As in the paper, the loop over scanlines is isolated into one function
-** run by m_fork on every thread.  The shared, read-only state travels
-** explicitly as six structures: grid geometry, solution values, face
-** planes, item buffer, view-and-shading, and the output.  Every pointer and
-** the scanline index are local to the thread; each thread takes the next
-** scanline with m_next and keeps its counters in its own slot of the
-** output, so the inner loop takes no lock.  The image is complete (and
-** could be written) only when m_fork returns.  Each pixel is computed the
-** same way whatever thread computes it, so the image is bitwise identical
-** for every thread count.
+** render.c -- the image loop, serial and parallel (PVOLVIS): the loop over
+** scanlines isolated into one function run by m_fork on every thread, the
+** shared read-only state passed explicitly, lines dealt by m_next, the image
+** bitwise the same for every thread count.  The shared state and the
+** timing: docs/DESIGN.md, "renderer/render.c".
 */
 #include <stdio.h>
 #include <stdlib.h>

@@ -1,54 +1,10 @@
 /*
 ** synth.c -- synthetic grids: a blunt-fin-style curvilinear grid with an
-** analytic supersonic flow (the embedded default data set; about 1 ms for
-** 40 x 32 x 32 once warm, deterministic), and Cartesian grids for analytic
-** tests.
-**
-** Blunt fin grid, ni x nj x nk points (same topology and extents as the
-** NASA blunt fin of Hung & Buning, 40 x 32 x 32):
-**   fin surface (j = 0): a quarter circle of radius R = 1 about the origin
-**     from the leading edge (-1, 0) to (0, 1) (the upper half of the
-**     semicircular nose; y = 0 is the symmetry plane), then the flat side
-**     y = 1 from x = 0 to x = 14.3622 (the outflow);
-**   outer boundary (j = max): the quarter ellipse (-A cos t, B sin t),
-**     A = 7.81575, B = 8.32756, then y = B to the outflow;
-**   i: the first ni/2 (integer division) intervals run the nose at equal angle
-**     steps from the symmetry plane (i = 0: y = 0, x from -7.8 to -1),
-**     the rest run the flat side with geometric stretching (first step
-**     equal to the nose's arc step) to the outflow (i = max, x = 14.3622);
-**   j: straight lines from the fin point to the outer point of the same
-**     i, geometric stretching, first interval 4e-4 of the line (about
-**     0.003: aspect ratios near 1000 against the downstream i steps);
-**   k: z = 0 (the plate) to z = 5.72425 (the top), geometric stretching,
-**     first interval 0.0014 as in the real grid.
-**   Collapsed line: at i = 0 the first j interval is zero: point (0,1,k)
-**     coincides with (0,0,k) for every k, so the nk j-edges (0,0,k)-(0,1,k)
-**     have zero length and the cells (0,0,k) are wedges (their -i face,
-**     on the symmetry plane, has no area).  The real grid has 39 zero
-**     j-edges along its plate instead (j = 0..1 at k = 0, i = 1..39).
-**   The grid is right-handed: (di x dj) . dk > 0 in every cell corner that
-**   is not on the collapsed line.
-**
-** Flow (non-dimensional: free-stream density 1, speed of sound 1, so
-** u = M = 2.95, p = 1/gamma; total enthalpy h0 constant everywhere):
-**   bow shock: Billig's correlation for a cylinder, standoff
-**     D = 0.386 R exp(4.67/M^2), vertex radius Rc = 1.386 R exp(1.8/(M-1)^0.75),
-**     x_s(y) = -R - D + Rc cot^2(b) (sqrt(1 + (y tan b / Rc)^2) - 1), b the
-**     Mach angle; the jump is a tanh of width 0.1 in the distance normal
-**     to it; behind it the oblique-shock (Rankine-Hugoniot) state for the
-**     local shock angle: normal velocity divided by the density ratio,
-**     stagnation pressure reduced;
-**   shock layer: near the nose the speed falls towards the stagnation
-**     point (factor 1 - (1 - sin phi) exp(-d/L), phi the angle round the
-**     nose, d the distance from the fin, L = D/2) and the direction turns
-**     to the fin's tangent;
-**   inviscid static state from h0 and the local stagnation pressure
-**     (isentropic); boundary layers at the plate and the fin multiply the
-**     speed by tanh(3 d / delta) (delta growing downstream), at the edge's
-**     pressure and constant h0 (adiabatic walls: hot, light gas); so the
-**     speed, and the Mach number, are exactly 0 on the walls;
-**   conserved variables: rho, rho u, rho v, rho w = 0,
-**     rho e0 = p/(gamma-1) + rho |v|^2 / 2.
+** analytic supersonic flow (the embedded default data set, deterministic;
+** same topology and extents as the NASA blunt fin, 40 x 32 x 32), and
+** Cartesian grids for analytic tests.  The grid's lines, its collapsed line
+** and the flow's model (bow shock, shock layer, boundary layers):
+** docs/DESIGN.md, "renderer/synth.c".
 */
 #include <math.h>
 #include <stdlib.h>

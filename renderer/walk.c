@@ -1,39 +1,11 @@
 /*
-** walk.c -- the grid-coherence walk of one ray, and its compositing.
-**
-** A ray enters a cell through one face; assuming planar faces it must leave
-** through one of the other five.  The ray parameter of each of the five face
-** planes is computed, and the exit is the nearest of the planes through
-** which the ray goes out of the cell: the planes whose outward normal (the
-** face plane's normal, signed by the face's side and the cell's handedness,
-** which the item buffer's entry carries) points along the ray.  The
-** parameter is clamped to the entry's.  In a cell the ray truly crosses
-** this is the paper's rule (the smallest parameter beyond the entry, its
-** Figure 1); at an edge or a vertex, where rounding puts the plane the ray
-** leaves by just behind the entry, the paper's rule skips that plane and
-** walks on in the wrong column of cells, while this one steps across it
-** with zero length (README, "Numerical strategy"; the hard cases
-** through-vertices, parallel-faces and twisted-faces).
-** At each crossing the data is interpolated
-** bilinearly on the face, mapped through the transfer functions and
-** composited front to back as glowing smoke (emission and absorption):
-**     C += T * alpha * colour,   T *= 1 - alpha,
-** where alpha = 1 - exp(-sigma w) for the transfer's extinction sigma of
-** one unit (-ln(1 - a) at a point of opacity a, linear between points, see
-** transfer.c) and the crossing's weight w: the distance from the previous
-** crossing over the unit length (distance weighting; the entry crossing
-** weighs 0) or 1 for every face crossed (equal weighting, entry included).
-**
-** Leaving through a boundary face, the ray looks in the item buffer for the
-** next place it enters the grid at or beyond the exit: that is how it crosses
-** the gaps of the non-convex blunt-fin domain and the seam of an O-grid.  A
-** walk with no exit plane is lost; it resumes at the next entry beyond, if
-** any.  A walk is bounded (pvScene.stepBound).  In a multi-block scene
-** (pvScene.mb) a ray leaving a block through a face it shares with another
-** walks on in that block (multiblock.c), and a blanked cell is outside.  The walk can stop where
-** it would go on in a cell outside a slab of k and resume there from its
-** carried state (pvWalkSlab: the data-parallel walk of mpi/dataparallel.c);
-** pvWalkPixel is the same walk over the whole grid.
+** walk.c -- the grid-coherence walk of one ray (the paper's), and its
+** compositing: from the item buffer's entry, cell to cell through the
+** nearest face plane the ray goes out by, values bilinear on each face,
+** composited front to back as glowing smoke; re-entry of the non-convex
+** domain, a bounded walk, multi-block hand-over, and the walk resumable at a
+** slab's end (pvWalkSlab).  The exit rule, the compositing and the
+** weighting: docs/DESIGN.md, "renderer/walk.c"; README, "Numerical strategy".
 */
 #include <math.h>
 #include <stddef.h>

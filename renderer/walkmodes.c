@@ -1,60 +1,11 @@
 /*
-** walkmodes.c -- the accuracy modes of the walk: the same grid-coherence
-** walk as walk.c (the item buffer's entries, cell to cell, re-entry of the
-** non-convex domain, the step bound), with any of
-**   intersection  PV_ISECT_PLANE         the paper's averaged face plane
-**                                        in float (walk.c's rule exactly),
-**                 PV_ISECT_PLANE_DOUBLE  the same plane in double,
-**                 PV_ISECT_PATCH         the face's exact bilinear patch
-**                                        (patch.c),
-**                 PV_ISECT_EMBREE        the path of Embree's triangles,
-**                                        from pvScene.path (not a walk);
-**   sampling      PV_SAMPLE_FACE         one value per face crossing,
-**                                        bilinear on the face (the paper),
-**                 PV_SAMPLE_TRILINEAR    inside each cell crossed, the
-**                                        segment split into the fewest equal
-**                                        steps no longer than pvScene.step,
-**                                        one sample at each step's middle,
-**                                        trilinear in the cell's parametric
-**                                        coordinates (cellmap.c: Newton from
-**                                        the straight line between the entry
-**                                        and exit coordinates),
-**                 PV_SAMPLE_PREINT       each segment between two face
-**                                        crossings of a cell, its value linear
-**                                        from the entry face's bilinear value
-**                                        to the exit face's, integrated
-**                                        exactly (preint.c, pvScene.preint);
-**   rays          1 (the pixel centre) or n x n stratified rays, each from
-**                 its stratum's item buffer (pvScene.ibs), averaged (a box
-**                 filter over the pixel).
-** Weighting as walk.c's: under distance weighting a face crossing weighs
-** its distance from the previous one, a trilinear sample its step, over the
-** unit, a pre-integrated segment its length; under equal weighting every
-** face crossing weighs 1, and with trilinear or pre-integrated sampling
-** every cell crossed weighs 1, shared by its samples.
-** Compositing is walk.c's with float exp under PV_ISECT_PLANE (so plane,
-** face, 1 ray is pvWalkPixel's image) and PV_ISECT_WATERTIGHT, and in
-** double (expm1) otherwise;
-** pre-integrated segments composite in double under every intersection.
-**
-** The exit from a cell.  Planes (float and double): walk.c's rule, the
-** nearest of the other five planes through which the ray goes out (the
-** plane normal, oriented outward by the face's side and the entry cell's
-** handedness, along the ray), clamped to the entry.  Patch: every root of
-** the six patches at which the ray goes out of the cell (the patch normal
-** so oriented, along the ray), beyond the entry less PV_PATCH_T_TOL of it;
-** the nearest is the exit, clamped to the entry (a ray through an edge
-** steps through the cell with zero length).  The entry face takes part: a
-** twisted face can be left through its second root.  The patch walk enters
-** where the item buffer says, on the entry face's patch or, if the ray
-** misses that patch, on one of the eight boundary patches around it; and
-** after leaving through a boundary patch it looks at the nine around the
-** exit for a patch the ray enters again beyond it (a folded boundary that
-** the item buffer, drawing each face once, cannot list).
-**
-** The mode is chosen once per ray (a function per intersection and
-** sampling, the template walkT specialised by constant arguments): the
-** faithful path, pvWalkPixel, never sees any of this.
+** walkmodes.c -- the accuracy modes of the walk: walk.c's grid-coherence
+** walk with any face intersection (plane, plane-double, patch, Embree's
+** path, watertight), sampling (face, trilinear, pre-integrated) and rays per
+** pixel, chosen once per ray (walkT specialised by constant arguments); the
+** patch walk's steps are in walkpatch.c, the path walk in walkpath.c.
+** The modes, their weighting, compositing and exits: docs/DESIGN.md,
+** "renderer/walkmodes.c".
 */
 #include "walkmodes.h"
 

@@ -1,19 +1,10 @@
 /*
 ** watertight.h -- the watertight face crossing test (inline, private to
-** libpvolvis): a ray is carried into ray space (Woop, Benthin and Wald,
-** "Watertight Ray/Triangle Intersection", 2013: the axis of the ray's
-** largest component made z, the other two sheared so the ray is the z
-** axis), each grid point becomes a 2-D point rounded to float, and a face
-** triangle holds the ray when the ray lies on the same side of its three
-** edges.  The side of an edge is the sign of a 2-D cross product of two
-** float points computed in double, where both products are exact, so the
-** sign is exact; a ray exactly on an edge's line is moved off it by a
-** fixed symbolic perturbation of the ray (Edelsbrunner and Muecke's
-** simulation of simplicity: first by -y, then by +x), the same for every
-** edge.  An edge seen from its two faces gives opposite signs bit for bit,
-** so every ray crosses a closed cell's surface as often going out as going
-** in: no ray passes between two faces, none is counted by both.  README,
-** "Numerical strategy", says how the face model gives the crossing's t.
+** libpvolvis): the ray carried into ray space (Woop, Benthin and Wald 2013),
+** grid points projected to 2-D floats, a face triangle holding the ray when
+** the ray is on one side of its three edges, shared edges deciding alike
+** for both faces.  The test, its slack and settling: docs/DESIGN.md,
+** "renderer/watertight.h".
 */
 #ifndef WATERTIGHT_H
 #define WATERTIGHT_H

@@ -1,18 +1,9 @@
 /*
 ** config.c -- the INI config files (read with inih): one table of every
-** section and key, its type, its range and where it goes.  Unknown
-** sections or keys, and values of the wrong type or out of range, are
-** errors naming the file, section and key, what was expected and what
-** was found.  Relative data paths are taken from the config's folder.
-**
-** Lines are read by our own reader (inih takes at most 199 characters a
-** line and would split a longer one silently): a line longer than that, a
-** NUL byte or a read error is refused with its line number.  Every message
-** names the file and line.  A key given twice is an error; an indented line
-** continues the value before it (only [transfer] colour and opacity and
-** [sweep] procs take continuations; the pieces are joined by a space).
-** Values are checked where they are read, transfer functions and processor
-** lists included, and the view (eye, center, up) once the file is read.
+** section and key, its type, its range and where it goes; unknown sections
+** or keys, wrong types and values out of range are errors naming the file,
+** section and key, what was expected and what was found.  Reading and
+** writing rules: docs/DESIGN.md, "scene/config.c"; README, "Configs".
 */
 #include <ctype.h>
 #include <errno.h>
