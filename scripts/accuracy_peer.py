@@ -109,13 +109,9 @@ def rmse(a, b):
 def configs_for(sg, cfg, unit, threads):
     """(name, label, mapper, property, set-up seconds) of every VTK configuration."""
     out = []
-    t0 = time.perf_counter()
-    tet = vtk.vtkDataSetTriangleFilter()
-    tet.SetInputData(sg)
-    tet.Update()
-    t_tet = time.perf_counter() - t0
+    ug, t_tet = peervtk.tetrahedralize(sg)
     m = vtk.vtkUnstructuredGridVolumeRayCastMapper()
-    m.SetInputData(tet.GetOutput())
+    m.SetInputData(ug)
     m.SetAutoAdjustSampleDistances(0)
     m.SetNumberOfThreads(threads)
     out.append(("vtk_ug_tet", "VTK unstructured (tets)", m, volume_property(cfg, unit), t_tet))

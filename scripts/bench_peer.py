@@ -102,12 +102,7 @@ def main():
     rd.SetForceRead(1)
     rd.Update()
     sg = peervtk.attach_field(rd.GetOutput().GetBlock(0), field, "mach", "bench-peer")
-    t0 = time.perf_counter()
-    tet = vtk.vtkDataSetTriangleFilter()
-    tet.SetInputData(sg)
-    tet.Update()
-    t_tet = time.perf_counter() - t0
-    ug = tet.GetOutput()
+    ug, t_tet = peervtk.tetrahedralize(sg)
 
     ctf, otf, _ = peervtk.transfer_functions(cfg)
     diag = ug.GetLength()

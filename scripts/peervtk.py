@@ -44,6 +44,15 @@ def attach_field(sg, field, name, who):
     return sg
 
 
+def tetrahedralize(sg):
+    """sg's cells as tetrahedra (vtkDataSetTriangleFilter), and the seconds that took."""
+    t0 = time.perf_counter()
+    tet = vtk.vtkDataSetTriangleFilter()
+    tet.SetInputData(sg)
+    tet.Update()
+    return tet.GetOutput(), time.perf_counter() - t0
+
+
 def transfer_functions(cfg):
     """The config's colour and opacity as VTK transfer functions, and the opacity points."""
     tr = cfg["transfer"] if cfg.has_section("transfer") else {}
