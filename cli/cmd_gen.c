@@ -1,15 +1,8 @@
 /*
-** cmd_gen.c -- `pvolvis gen bluntfin|twisted|spiral`: the synthetic blunt-fin-style grid
-** and solution written as PLOT3D (PREFIX.xyz and PREFIX.q), in the real
-** blunt fin's layout (plain binary, big-endian, float32, single grid)
-** unless flags say otherwise; --blocks N cuts it into N abutting
-** point-matched blocks (PLOT3D multi-grid), --format adds or chooses CGNS
-** (PREFIX.cgns), .vts (one block) and .vtm (PREFIX.vtm and folder PREFIX).
-**
-** The pair is all or nothing: both files are reserved first (a bad prefix
-** fails before any work), both are written in full onto their temporaries,
-** and only then are both renamed; if either cannot be written, neither
-** appears (an existing pair is left as it was).
+** cmd_gen.c -- `pvolvis gen bluntfin|twisted|spiral`: the synthetic grids
+** and solutions written as PLOT3D (by default in the real blunt fin's
+** layout), cut into blocks (--blocks) or in CGNS, .vts and .vtm (--format),
+** all or nothing.  Details: docs/DESIGN.md, "cli/cmd_gen.c".
 */
 #include <errno.h>
 #include <stdio.h>

@@ -1,15 +1,8 @@
 /*
 ** paper.c -- the paper's Tables 1-3 and their run facts, transcribed as C
-** data (from the paper's text, as tables.csv and runs.csv of the project's
-** shared notes give them), and table.md: a sweep laid out like the paper's
-** tables with the paper's numbers beside ours.
-**
-** Values are kept as printed ("1.00", ".955" written 0.955) so that
-** table.md quotes the paper exactly; "" marks a value the paper leaves out
-** (N/A, NA).  Speed-up in the paper's tables is T(1 proc, elapsed) /
-** T(p procs, elapsed): every printed speed-up matches that to its two
-** decimals, while the sentence in the text ("cpu time divided by the
-** single processor elapsed time") matches none of them.
+** data, and table.md: a sweep laid out like the paper's tables with the
+** paper's numbers beside ours.  How values are kept and which speed-up the
+** paper's tables use: docs/DESIGN.md, "experiments/paper.c".
 */
 #include <math.h>
 #include <stdlib.h>

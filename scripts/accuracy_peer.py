@@ -1,24 +1,9 @@
 #!/usr/bin/python3
 """accuracy_peer.py -- `make accuracy-peer`: VTK's volume renderers on the
-speed-against-error chart of `pvolvis accuracy` (results/accuracy).
-
-For each scene of results/accuracy/reference.json (the blunt fin's Table 1
-view, the synthetic grid's), at the reference's size and with the scene's
-camera (eye, center, up, vertical fov; rays through pixel centres, as
-renderer/camera.c and VTK's perspective camera both cast them), transfer
-functions (opacity of one unit length -> SetScalarOpacityUnitDistance(unit))
-and black background:
-  vtkUnstructuredGridVolumeRayCastMapper on the grid tetrahedralized
-    (vtkDataSetTriangleFilter);
-  vtkFixedPointVolumeRayCastMapper on the grid resampled (vtkResampleToImage)
-    to 64^3, 128^3, 256^3, sampled every half voxel; points outside the
-    curvilinear grid take a value past the data whose opacity is 0.
-Each image's colour RMSE is taken against the scene's reference image
-(ref_SCENE.png, 8 bits) and each is timed at reference.json's timing
-thread count, in interleaved rounds (every configuration once per round,
-in an order shuffled from --seed; min, median, spread = max / min).
-Writes results/accuracy/peer.csv, peer.dat (one block per scene, the
-chart's order), peer_SCENE_CONFIG.png, and redraws accuracy.png.
+speed-against-error chart of `pvolvis accuracy` (results/accuracy), each
+image's colour RMSE against the scene's reference and its time in
+interleaved rounds; writes peer.csv, peer.dat, peer_SCENE_CONFIG.png and
+redraws accuracy.png.  The method: docs/DESIGN.md, "scripts/accuracy_peer.py".
 Usage: accuracy_peer.py BUILD [--reps N] [--seed S]   (run under xvfb-run)
 """
 import configparser

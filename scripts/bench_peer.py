@@ -1,32 +1,9 @@
 #!/usr/bin/python3
-"""bench_peer.py -- `make bench-peer`: pvolvis against what a CFD user would
-otherwise pick, on the same view (same camera: eye, center, up, fov; same
-image size; same thread count, 1 by default; the same local Mach number
-field, exported by `pvolvis field`):
-
-- VTK's vtkUnstructuredGridVolumeRayCastMapper: the PLOT3D grid read by
-  vtkMultiBlockPLOT3DReader, the field attached as point scalars, the
-  hexahedra tetrahedralized by vtkDataSetTriangleFilter, automatic
-  sample-distance adjustment off;
-- VTK's vtkFixedPointVolumeRayCastMapper, the fast path: the grid resampled
-  to 128^3 by vtkResampleToImage (timed apart; points of the box outside
-  the grid get the value -1, mapped transparent), sample distance 0.05,
-  automatic adjustment off, one ray per pixel;
-- a plain Embree 3 all-hits count (tests/peer/embree_count.c): a BVH over
-  every face as two triangles (its build timed apart), every hit of the
-  same rays counted by an intersection filter, a process per round.
-
-Both VTK mappers render offscreen (under Xvfb) with the config's transfer
-functions on vtkColorTransferFunction and vtkPiecewiseFunction; their
-first render (which builds the mappers' structures) is timed apart.
-pvolvis runs as `pvolvis render` per round: its whole frame (frame_s: item
-buffer, walk, compositing) and its whole process (wall time of the
-command) are kept.  Set-up is printed first; the contenders run in
-interleaved rounds (each once per round, shuffled, seed 1), summarised by
-min, median, max and spread; the ratios peer / pvolvis are paired within
-each round, printed against the targets, with the host's load over the
-rounds.  Writes OUT/peer.txt (by the caller), peer.csv, peer_vtk.png and
-peer_vtk_fixed.png.
+"""bench_peer.py -- `make bench-peer`: pvolvis against VTK's unstructured-grid
+and fixed-point volume ray casters and a plain Embree all-hits count on the
+same view, field and thread count, in interleaved rounds, ratios paired
+within a round; writes peer.csv and the VTK images.  The contenders' set-up:
+docs/DESIGN.md, "scripts/bench_peer.py".
 Usage: bench_peer.py BUILD CONFIG [REPS [THREADS [OUT]]]   (under xvfb-run)
 """
 import configparser

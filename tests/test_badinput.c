@@ -1,19 +1,8 @@
 /*
-** test_badinput.c -- bad input at the library level (the command-line cases
-** are tests/cli/badinput.sh):
-**   - error messages that wrap the previous one (pvErrSet over pvErrMsg);
-**   - atomic outputs: folders, missing folders, devices written in place
-**     (/dev/null, /dev/full: disk full), symbolic links kept, mode 0644,
-**     abort and failure leave nothing, more outputs at once than the
-**     signal list holds, a SIGTERM between open and commit leaves nothing;
-**   - the PLOT3D reader: every seed of the fuzz corpus read from memory and
-**     from its file, with the same result, the layout its name says; every
-**     truncation of seeds refused; header-only dimensions;
-**   - the config reader: continuation lines, keys twice, the first error
-**     wins, line numbers;
-**   - replay of every fuzz corpus and regression file
-**     (tests/fuzz/regressions/{plot3d,config}/: each crash or hang the
-**     fuzzers found): each must load or fail with a status and a message.
+** test_badinput.c -- bad input at the library level (the command-line
+** cases are tests/cli/badinput.sh): wrapped error messages, atomic outputs,
+** the PLOT3D and config readers on every fuzz seed, truncation and
+** regression file.  The cases: docs/DESIGN.md, "tests/test_badinput.c".
 ** Paths are relative to the repository root (tests/run.sh runs from it).
 */
 #include <stdarg.h>

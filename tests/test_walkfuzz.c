@@ -1,21 +1,9 @@
 /*
-** test_walkfuzz.c -- the walk's fuzz properties on a fixed-seed stream of
-** random cases (experiments/fuzzcase.c: perturbed box grids, cameras, every
-** intersect and sampling the build names), and on every committed
-** regression input (tests/fuzz/regressions/walk/ and walk_open/, each also
-** in the watertight mode with every sampling): pixels finite and in [0, 1],
-** the image bitwise the same for 1 and 2 or 3 threads, no walk at the step
-** bound on a sound grid.  Rays lost against the Embree reference (graze
-** ties, along the boundary within rounding, not counted: pvrGrazeRatio) are
-** counted per mode and printed; they fail the test only in the watertight
-** intersect mode.  Fewer cases under the sanitizers (PV_SANITIZER).
-**
-**   build/tests/test_walkfuzz             the tests
-**   build/tests/test_walkfuzz [-i INTERSECT] [-s SAMPLING] FILE...
-**       replay inputs (fuzz findings, tests/fuzz/regressions/walk_open/)
-**       in their own mode or the one named, the exits' properties (no walk
-**       at the step bound on a sound grid, no ray lost against Embree)
-**       failing in every mode; exit 1 if any fails
+** test_walkfuzz.c -- the walk's fuzz properties (experiments/fuzzcase.c) on
+** a fixed-seed stream of random cases and on every committed regression
+** input (tests/fuzz/regressions/walk/, walk_open/); `test_walkfuzz [-i
+** INTERSECT] [-s SAMPLING] FILE...` replays inputs.  The properties and
+** what fails in which mode: docs/DESIGN.md, "tests/test_walkfuzz.c".
 */
 #include <dirent.h>
 #include <setjmp.h>

@@ -1,24 +1,11 @@
 /*
-** fuzz_walk.c -- libFuzzer target for the traversal: each input is made
-** into a small perturbed grid, a camera and a mode (experiments/fuzzcase.c),
-** rendered with 1 and 2 or 3 threads and, on a sound grid, every centre ray
-** compared with the Embree reference's path.  A finding is a crash, a
-** sanitizer report, a hang, a pixel not finite or outside [0, 1], images
-** that differ between thread counts, a walk at the step bound on a sound
-** grid, or (in the watertight intersect mode, when the build has it) a
-** walk at the step bound on a sound grid or a ray lost that Embree keeps
-** inside the grid; in the other modes those two are only counted, printed
-** at exit, and the inputs kept.  Every case is also rendered by the SIMD
-** engine on each instruction set the machine has: its pixels finite and in
-** [0, 1], the same bits for every set and thread count, and on a sound grid
-** within PVH_FUZZ_ENGINE_TOL of the scalar walk's.
-**
-**   PV_FUZZ_MODE=default|paper|bytes (the config default's intersect and
-**   sampling, the paper's plane and face, or the input's choice; default
-**   bytes); PV_FUZZ_LOST_DIR=dir keeps the first 50 inputs that lose rays or
-**   reach the step bound on a sound grid; PV_FUZZ_EXITS=keep makes those
-**   two counted and kept in the watertight mode too (default abort).
-**   make fuzz-build; build-fuzz/fuzz_walk tests/fuzz/corpus_walk
+** fuzz_walk.c -- libFuzzer target for the traversal: each input made into a
+** small perturbed grid, a camera and a mode (experiments/fuzzcase.c),
+** rendered with 1 and 2 or 3 threads and by the SIMD engine, every centre
+** ray of a sound grid compared with Embree's path.  What is a finding, and
+** PV_FUZZ_MODE, PV_FUZZ_LOST_DIR, PV_FUZZ_EXITS: docs/DESIGN.md,
+** "tests/fuzz/fuzz_walk.c".  make fuzz-build; build-fuzz/fuzz_walk
+** tests/fuzz/corpus_walk
 */
 #include <stdio.h>
 #include <stdlib.h>

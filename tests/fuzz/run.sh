@@ -1,28 +1,10 @@
 #!/bin/sh
-# run.sh -- `make fuzz`: the libFuzzer targets, the PLOT3D reader
-# (fuzz_plot3d), the config reader (fuzz_config), the VTK XML readers
-# (fuzz_vts), the CGNS reader (fuzz_cgns) and the traversal
-# (fuzz_walk, once per mode: walk-default is the config default's intersect
-# and sampling, walk-paper the paper's plane and face, walk-bytes the
-# input's choice), run at once for FUZZ_SECONDS each (default 600), at nice
-# 10 (the machine is shared), each from its seed corpus (tests/fuzz/corpus_*;
-# read-only) into a working corpus under BUILD (build-fuzz/work_*), with a
-# 10 s per-input timeout (fuzz_walk 60 s) and a 2 GiB memory limit.  FUZZ_TARGETS picks
-# (default: plot3d config vts cgns walk-default walk-paper).  Findings (crash-*,
-# leak-*, timeout-*, oom-*) land in BUILD/artifacts_*/; each must become a
-# regression file in tests/fuzz/regressions/{plot3d,config,vts,cgns,walk}/,
-# replayed by tests/test_badinput.c, tests/test_formats.c and
-# tests/test_walkfuzz.c.  fuzz_walk keeps the
-# inputs whose rays are lost against Embree, or that reach the step bound on
-# a sound grid, in BUILD/lost_walk-*/ (findings only in the watertight
-# mode, and there too only counted and kept with PV_FUZZ_EXITS=keep).
-# Prints, per target, the time, executions, coverage and findings (the
-# numbers results/fuzz/summary.md records) and exits non-zero if anything
-# was found.
-#
-#   make fuzz                       (builds build-fuzz/fuzz_*, then this)
+# run.sh -- `make fuzz`: the libFuzzer targets (fuzz_plot3d, fuzz_config,
+# fuzz_vts, fuzz_cgns, fuzz_walk once per mode) run at once for FUZZ_SECONDS
+# each, at nice 10, from their seed corpora into working corpora under
+# BUILD; prints each target's numbers and exits non-zero on a finding.
+# Targets, limits and where findings go: docs/DESIGN.md, "tests/fuzz/run.sh".
 #   FUZZ_SECONDS=60 FUZZ_TARGETS="walk-default walk-paper" make fuzz
-#   sh tests/fuzz/run.sh build-fuzz
 B=${1:-build-fuzz}
 S=${FUZZ_SECONDS:-600}
 T=${FUZZ_TARGETS:-plot3d config vts cgns walk-default walk-paper}
