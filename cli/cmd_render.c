@@ -1,18 +1,7 @@
 /*
 ** cmd_render.c -- `pvolvis render`: one image of a scene, its PNG and its
-** statistics.
-**
-** Outputs are all or nothing.  Both the PNG and the --stats file are
-** reserved before any work (pvOutOpen makes their temporaries at once, so a
-** missing folder, a folder given as the file or a folder that cannot be
-** written fails before the scene is even loaded); when the image is done,
-** each is written in full onto its temporary, and only when both are
-** written are they renamed to their final names.  A failing render, a
-** stats file that cannot be written, or an interrupted run (SIGINT,
-** SIGTERM, SIGHUP: see renderer/output.c) leaves neither file, nor a
-** temporary.  A final name that is a device (/dev/null, /dev/full,
-** /dev/stdout) is written in place, after the regular files are written
-** and before they are renamed.
+** statistics, all or nothing (both outputs reserved before any work,
+** committed together).  Details: docs/DESIGN.md, "cli/cmd_render.c".
 */
 #include <errno.h>
 #include <stdlib.h>
@@ -59,12 +48,10 @@ int pvhCmdRender(int argc, char **argv) {
   pvStats st;
   pvImage *im = NULL;
   pvhStaged png, js;
-  int rc, n = 0, loaded = 0;
+  int rc, loaded = 0;
   memset(&png, 0, sizeof png);
   memset(&js, 0, sizeof js);
-  for (const pvhFlag *f = pvhSceneFlags; f->name; f++) allFlags[n++] = *f;
-  for (const pvhFlag *f = renderFlags; f->name; f++) allFlags[n++] = *f;
-  allFlags[n].name = NULL;
+  pvhFlagsJoin(allFlags, 64, pvhSceneFlags, renderFlags, NULL);
   if ((rc = pvhArgsParse(&a, argc, argv, allFlags, 0, "render"))) goto err;
   if (pvhArgHas(&a, "help")) { usage(); return PV_OK; }
   if ((rc = pvhConfigFromArgs(&c, &a))) goto err;

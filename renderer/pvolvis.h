@@ -1,19 +1,10 @@
 /*
 ** pvolvis.h -- the public header of libpvolvis, the VOLVIS ray caster for
-** curvilinear (structured hexahedral) CFD grids, as described in Uselton,
-** "Parallelizing VOLVIS for Multiprocessor SGI Workstations".
-**
-** One ray per pixel.  The first cell of each ray comes from the item buffer
-** (the grid's boundary faces drawn into a Z-buffer holding cell ids); the
-** ray then walks cell to cell by grid coherence: each quadrilateral face is
-** approximated by a face plane (normal = cross product of the diagonals,
-** offset = mean over the four vertices), and the exit is the face plane with
-** the smallest ray parameter beyond the entry.  At every crossing the data
-** is interpolated bilinearly on the face, mapped to colour and opacity and
-** composited as glowing smoke.
-**
-** Prototypes are grouped by the file that defines them.  Functions that can
-** fail return a pvStatus and leave a message in pvErrMsg().
+** curvilinear (structured hexahedral) CFD grids of Uselton's "Parallelizing
+** VOLVIS for Multiprocessor SGI Workstations": one ray per pixel, the first
+** cell from the item buffer, the grid-coherence walk, glowing-smoke
+** compositing.  Prototypes are grouped by the file that defines them; the
+** design: docs/DESIGN.md, "renderer/pvolvis.h".
 */
 #ifndef PVOLVIS_H
 #define PVOLVIS_H
@@ -89,6 +80,10 @@ typedef struct {
 #define PV_CIDX(g, i, j, k) ((size_t)(i) + (size_t)((g)->ni - 1) * ((size_t)(j) + (size_t)((g)->nj - 1) * (size_t)(k)))
 
 pvGrid *pvGridNew(int ni, int nj, int nk, int withIblank);
+/* The points ni*nj*nk of a `what` (grid, field, solution), each count at
+   least min and the product at most PV_MAX_POINTS; else 0 with the error
+   set (code: too few points; PV_ERESOURCE: too many). */
+size_t pvPointsCheck(const char *what, int ni, int nj, int nk, int min, int code);
 void pvGridNix(pvGrid *g);
 /* Recompute bmin/bmax; returns the number of non-finite coordinates. */
 long pvGridBounds(pvGrid *g);
@@ -994,9 +989,10 @@ int pvStatsWriteJSON(const pvStats *st, const char *path, const char *extra);
 /* The stats as JSON members (no braces), for a larger object: buf of n
    bytes; returns buf. */
 const char *pvStatsJSON(const pvStats *st, char *buf, size_t n);
-/* Monotonic and process-cpu clocks in seconds. */
+/* Monotonic, process-cpu and calling-thread-cpu clocks in seconds. */
 double pvClockWall(void);
 double pvClockCPU(void);
+double pvClockThreadCPU(void);
 
 /* ------------------------------------------------------------- simdwalk.c */
 

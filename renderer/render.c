@@ -1,18 +1,10 @@
 /*
-** render.c -- the image loop, serial and parallel (PVOLVIS).
-**
-** As in the paper, the loop over scanlines is isolated into one function
-** run by m_fork on every thread.  The shared, read-only state travels
-** explicitly (the paper's six structures: grid, solution, face planes,
-** item buffer and view-and-shading, all held by the one pvScene, and the
-** output), and the scanline walk is chosen once for the frame from the
-** engine table (pvScanlineWalk).  Every pointer and
-** the scanline index are local to the thread; each thread takes the next
-** scanline with m_next and keeps its counters in its own slot of the
-** output, so the inner loop takes no lock.  The image is complete (and
-** could be written) only when m_fork returns.  Each pixel is computed the
-** same way whatever thread computes it, so the image is bitwise identical
-** for every thread count.
+** render.c -- the image loop, serial and parallel (PVOLVIS): the loop over
+** scanlines isolated into one function run by m_fork on every thread, the
+** scene (the one source of what is rendered) passed explicitly, the
+** scanline walk chosen once a frame from the engine table
+** (pvScanlineWalk), lines dealt by m_next, the image bitwise the same for
+** every thread count.  Details: docs/DESIGN.md, "renderer/render.c".
 */
 #include <stdio.h>
 #include <stdlib.h>
@@ -34,7 +26,7 @@ double pvClockCPU(void) {
   return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
-static double threadCPU(void) {
+double pvClockThreadCPU(void) {
   struct timespec ts;
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
   return ts.tv_sec + 1e-9 * ts.tv_nsec;
@@ -98,7 +90,7 @@ typedef struct {
    scene (the one source of what is rendered) and the output. */
 static void scanlineLoop(const pvScene *shared, renderOut *out) {
   int id = m_get_myid();
-  double c0 = threadCPU();
+  double c0 = pvClockThreadCPU();
   const pvScene sc = *shared;        /* thread-local pointers */
   const pvScanlineFn walk = out->walk;
   pvStats st;
@@ -109,7 +101,7 @@ static void scanlineLoop(const pvScene *shared, renderOut *out) {
     walk(&sc, (int)y, out->im->rgba + (size_t)4 * sc.cam->width * y, &st);
   }
   out->slot[id] = st;
-  out->cpu[id] = threadCPU() - c0;
+  out->cpu[id] = pvClockThreadCPU() - c0;
 }
 
 int pvRender(const pvScene *sc, int threads, pvImage *im, pvStats *st) {
