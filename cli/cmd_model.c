@@ -1,37 +1,20 @@
 /*
-** cmd_model.c -- `pvolvis model [--config FILE] [--procs 1-36] [--reps N]
-** [--out DIR]`: a scaling model of PVOLVIS built from measured costs.
-**
-** Inputs, all measured here at p = 1: the cost of every scanline (each line
-** of the image rendered alone with pvRenderScanline between two pvClockWall
-** readings, the whole image `reps` times after one untimed pass; the median
-** per line), the cost of one m_next call (a loop of calls, and the same
-** under contention by all the machine's cores), and for the MPI variant the
-** round trip of a small message and the bandwidth of a large one
-** (`mpirun -np 2 pvolvis-mpi pingpong`; if that cannot run, stated
-** assumed values).
-**
-** The schedules, simulated for every p:
-**   dynamic  p threads; a free thread takes the next scanline (one m_next
-**            call, then the line's cost); the earliest free thread goes
-**            first, ties to the lower thread; each thread ends with one more
-**            m_next that finds no line.
-**   static   thread r takes lines r, r+p, ...: the largest such sum.
-**   mpi-dyn  p ranks of one rendering thread; rank 0 takes lines with
-**            m_next, a worker pays one round trip per line (no overlap
-**            credited, although pvolvis-mpi asks ahead), then every
-**            worker's rows go to rank 0 one after another at the measured
-**            bandwidth, plus one round trip each.
-**   mpi-st   the static interleave over ranks, then the same gather.
-** Speed-up is T(1)/T(p) of the same variant (as the paper's tables:
-** the parallel program on one processor), efficiency speed-up / p.
-** Not modelled: memory-bus and cache contention, the operating system,
-** hardware threads; each thread has a processor of its own.
-**
-** Outputs in DIR (default results/model/), atomic: model.csv, lines.csv
-** (the per-line costs), efficiency.png (gnuplot, pngcairo: the model's
-** curves over the paper's Tables 1-3 and any measured results/<name>/
-** sweep.csv) with its efficiency.gp, paper.dat and measured.dat.
+** cmd_model.c -- `pvolvis model [--config FILE] [--procs LIST] [--reps N]
+** [--out DIR] [--no-mpi] [--distribute image|data] [--ranks LIST]
+** [--memory GIB]`: the flags and the printing of the scaling model built
+** from measured costs (experiments/model.c simulates; README, "The scaling
+** model", states its inputs and assumptions).  Measured here at p = 1: every
+** scanline's cost (median of --reps timed renders, each pass in its own
+** shuffled order), one m_next call, and an MPI round trip and bandwidth
+** (`mpirun -np 2 pvolvis-mpi pingpong`, else stated assumed values).
+** --distribute image (the default): the m_next schedule, the static
+** interleave and their MPI versions for every p, against the paper's Tables
+** 1-3: model.csv, lines.csv, efficiency.png (.gp, paper.dat, measured.dat).
+** --distribute data: the data-parallel walk's rounds from every ray's trace
+** through the grid's k-layers, its memory and set-up fitted on measured
+** `pvolvis-mpi render --distribute data` runs (--ranks), against replicating
+** the grid, for grids scaled from the config's: dp_model.csv, dp_rounds.csv,
+** dp_measured.csv.  Outputs in DIR (default results/model/), atomic.
 */
 #include <dirent.h>
 #include <errno.h>
@@ -46,17 +29,16 @@
 #include "mproc.h"
 #include "sweep.h"
 
-#define MODEL_MAXP          PV_MAX_PROCS
-#define MODEL_MNEXT_CALLS   10000000L
-#define MODEL_ASSUMED_RTT   5e-6   /* s: a shared-memory MPI round trip */
-#define MODEL_ASSUMED_BW    5e9    /* bytes/s: shared-memory MPI bandwidth */
-#define MODEL_ROW_OVERHEAD  4      /* bytes per line: the line list */
+#define MODEL_MAXP PV_MAX_PROCS
 
 static const pvhFlag modelFlags[] = {
-  {"procs", 1, "processor counts to model (default 1-36)"},
+  {"procs", 1, "processor (or, with --distribute data, rank) counts to model (default 1-36; data: " PV_MODEL_DP_RANKS ")"},
   {"reps", 1, "timed renders of every scanline (default 5)"},
   {"out", 1, "output folder (default results/model/)"},
-  {"no-mpi", 0, "do not run the MPI ping-pong: use the assumed round trip and bandwidth"},
+  {"no-mpi", 0, "do not run the MPI ping-pong: use the assumed round trip and bandwidth (image distribution only)"},
+  {"distribute", 1, "image|data: model the image distribution (default) or the data-parallel walk"},
+  {"ranks", 1, "--distribute data: rank counts of the measured pvolvis-mpi runs (default 1-3)"},
+  {"memory", 1, "--distribute data: one machine's memory in GiB (default: this machine's)"},
   {"help", 0, "this list"},
   {NULL, 0, NULL}
 };
@@ -77,82 +59,20 @@ static int cmpD(const void *a, const void *b) {
   return x < y ? -1 : x > y;
 }
 
-/* ---------------------------------------------------------- simulation */
-
-/* Dynamic: the free worker with the earliest time takes the next line,
-   paying take[w] first.  Returns the finishing time of the last. */
-static double simDynamic(const double *c, int H, int p, const double *take, double *fin) {
-  for (int w = 0; w < p; w++) fin[w] = 0;
-  for (int y = 0; y < H; y++) {
-    int best = 0;
-    for (int w = 1; w < p; w++)
-      if (fin[w] < fin[best]) best = w;
-    fin[best] += take[best] + c[y];
-  }
-  double t = 0;
-  for (int w = 0; w < p; w++) {
-    fin[w] += take[w]; /* the take that finds no line */
-    if (fin[w] > t) t = fin[w];
-  }
-  return t;
-}
-
-static double simStatic(const double *c, int H, int p, double *fin) {
-  for (int w = 0; w < p; w++) fin[w] = 0;
-  for (int y = 0; y < H; y++) fin[y % p] += c[y];
-  double t = 0;
-  for (int w = 0; w < p; w++)
-    if (fin[w] > t) t = fin[w];
-  return t;
-}
-
-/* The gather after an MPI schedule: lines per worker known from the
-   schedule (counted again here). */
-static double gatherTime(long remoteLines, int p, int W, double rtt, double bw) {
-  if (p < 2) return 0;
-  double bytes = (double)remoteLines * ((double)W * 16 + MODEL_ROW_OVERHEAD);
-  return bytes / bw + (p - 1) * rtt;
-}
-
-static double simMpiDynamic(const double *c, int H, int W, int p, double mnext, double rtt, double bw, double *fin) {
-  long remote = 0;
-  for (int w = 0; w < p; w++) fin[w] = 0;
-  for (int y = 0; y < H; y++) {
-    int best = 0;
-    for (int w = 1; w < p; w++)
-      if (fin[w] < fin[best]) best = w;
-    fin[best] += (best == 0 ? mnext : rtt) + c[y];
-    if (best) remote++;
-  }
-  double t = 0;
-  for (int w = 0; w < p; w++) {
-    fin[w] += w == 0 ? mnext : rtt;
-    if (fin[w] > t) t = fin[w];
-  }
-  return t + gatherTime(remote, p, W, rtt, bw);
-}
-
-static double simMpiStatic(const double *c, int H, int W, int p, double rtt, double bw, double *fin) {
-  double t = simStatic(c, H, p, fin);
-  long remote = 0;
-  for (int y = 0; y < H; y++) remote += y % p != 0;
-  return t + gatherTime(remote, p, W, rtt, bw);
-}
-
 /* --------------------------------------------------------- measurements */
 
 static double mnextCost(void) {
   volatile unsigned sink = 0;
   double t0 = pvClockWall();
-  for (long q = 0; q < MODEL_MNEXT_CALLS; q++) sink += m_next();
+  for (long q = 0; q < PV_MODEL_MNEXT_CALLS; q++) sink += m_next();
   (void)sink;
-  return (pvClockWall() - t0) / MODEL_MNEXT_CALLS;
+  return (pvClockWall() - t0) / PV_MODEL_MNEXT_CALLS;
 }
 
 static double contendedTotal;
 static void hammer(void) {
   unsigned n = 0;
-  long calls = MODEL_MNEXT_CALLS / m_get_numprocs();
+  long calls = PV_MODEL_MNEXT_CALLS / m_get_numprocs();
   for (long q = 0; q < calls; q++) n += m_next();
   (void)n;
 }
@@ -163,7 +83,7 @@ static double mnextContended(int threads) {
   double t0 = pvClockWall();
   if (m_fork(hammer) != 0) return NAN;
   contendedTotal = pvClockWall() - t0;
-  long calls = MODEL_MNEXT_CALLS / threads * threads;
+  long calls = PV_MODEL_MNEXT_CALLS / threads * threads;
   return contendedTotal / calls;
 }
 
@@ -250,6 +170,356 @@ static int measuredSweeps(textBuf *dat, char titles[][128], int max, const char 
   return n;
 }
 
+/* --------------------------------------------- the data-parallel walk */
+
+/* The flags only the data model takes. */
+static int imageFlagsCheck(const pvhArgs *a) {
+  static const char *const only[] = {"ranks", "memory", NULL};
+  for (int q = 0; only[q]; q++)
+    if (pvhArg(a, only[q]))
+      return pvErrSet(PV_EUSAGE, "flag '--%s': models the data-parallel walk: expected it with --distribute data, found "
+                      "--distribute image", only[q]);
+  return PV_OK;
+}
+
+/* What the data model needs, before any work: the paper's walk on one
+   PLOT3D pair (what pvolvis-mpi render --distribute data walks), mpirun,
+   at least two measured rank counts, a machine memory. */
+static int dataFlagsCheck(const pvhArgs *a, const pvhConfig *c) {
+  int ranks[MODEL_MAXP], nr;
+  double gib;
+  if (pvhArgHas(a, "no-mpi"))
+    return pvErrSet(PV_EUSAGE, "flag '--no-mpi': --distribute data is made from a measured ping-pong and measured "
+                    "pvolvis-mpi runs: expected no --no-mpi, found it");
+  if (!pvSceneFaithful(&(pvScene){.intersect = c->intersect, .sampling = c->sampling, .rays = c->rays}))
+    return pvErrSet(PV_EUSAGE, "--distribute data models the paper's walk only: expected intersect = plane, sampling = face "
+                    "and one ray per pixel (--intersect plane --sampling face), found intersect = %s, sampling = %s, rays = %d",
+                    pvIntersectName(c->intersect), pvSamplingName(c->sampling), c->rays > 1 ? c->rays : 1);
+  if (c->engine == PV_ENGINE_SIMD)
+    return pvErrSet(PV_EUSAGE, "--distribute data models the scalar walk: expected engine = scalar, found engine = simd");
+  if (c->file[0] || c->array[0] || c->blocks[0] || !c->xyz[0] || access(c->xyz, R_OK) || access(c->q, R_OK))
+    return pvErrSet(PV_EUSAGE, "--distribute data measures pvolvis-mpi runs that read one block of a PLOT3D pair: expected "
+                    "[grid] xyz and q naming readable files, found %s", c->file[0] ? "[grid] file" : c->array[0] ? "[grid] array"
+                    : c->blocks[0] ? "[grid] blocks" : !c->xyz[0] ? "no xyz (the synthetic grid)"
+                    : access(c->xyz, R_OK) ? c->xyz : c->q);
+  if ((nr = pvhParseProcs(pvhArg(a, "ranks") ? pvhArg(a, "ranks") : "1-3", ranks, MODEL_MAXP, "flag '--ranks'")) < 0)
+    return PV_EUSAGE;
+  int distinct = 0;
+  for (int q = 0; q < nr; q++) {
+    int seen = 0;
+    for (int r = 0; r < q; r++) seen |= ranks[r] == ranks[q];
+    distinct += !seen;
+  }
+  if (distinct < 2)
+    return pvErrSet(PV_EUSAGE, "flag '--ranks': expected at least two rank counts (the memory and set-up fits need two slab "
+                    "sizes), found '%s'", pvhArg(a, "ranks"));
+  if (pvhArg(a, "memory")) return pvhArgDouble(a, "memory", 1.0 / 1024, 1e9, &gib);
+  return PV_OK;
+}
+
+typedef struct {
+  const pvhArgs *a;
+  const pvhConfig *c;
+  pvhScene *s;
+  const pvStats *st;        /* the untimed pass's counts */
+  const double *med;        /* the median scanline costs */
+  int H, W;
+  double total, mnext, rtt, bw;
+  const int *procs;
+  int np;
+  const char *dir;
+} dataInputs;
+
+/* The comma list of a JSON list's numbers into v (at most max). */
+static int listNums(const char *s, long *v, int max) {
+  int n = 0;
+  while (*s && n < max) {
+    char *e;
+    long x = strtol(s, &e, 10);
+    if (e == s) { s++; continue; }
+    v[n++] = x;
+    s = e;
+  }
+  return n;
+}
+
+/* The image distribution's walk at scale s (its scanline costs times s). */
+static double repWalk(const dataInputs *in, double s, int P, double *scaled, double *fin) {
+  for (int y = 0; y < in->H; y++) scaled[y] = s * in->med[y];
+  return pvhModelMpiDynamic(scaled, in->H, in->W, P, in->mnext, in->rtt, in->bw, fin);
+}
+
+static int dataModel(const dataInputs *in) {
+  const pvGrid *g = in->s->grid;
+  const int ni = g->ni, nj = g->nj, ck = g->nk - 1;
+  int ranks[MODEL_MAXP], nr, rc = PV_OK, P[MODEL_MAXP], np = 0;
+  pvhDpTrace tr;
+  pvhMpiResult *res = NULL;
+  pvhDpSim *sims = NULL, *msim = NULL;
+  double *scaled = NULL, *fin = NULL, *mx = NULL, *my = NULL;
+  textBuf model = {0}, rounds = {0}, meas = {0};
+  memset(&tr, 0, sizeof tr);
+  nr = pvhParseProcs(pvhArg(in->a, "ranks") ? pvhArg(in->a, "ranks") : "1-3", ranks, MODEL_MAXP, "flag '--ranks'");
+  qsort(ranks, (size_t)nr, sizeof ranks[0], cmpInt);
+  if (ranks[nr - 1] > ck)
+    return pvErrSet(PV_EUSAGE, "flag '--ranks': %d ranks for %d cells in k: expected at most %d (a layer of cells per rank)",
+                    ranks[nr - 1], ck, ck);
+  for (int q = 0; q < in->np; q++)
+    if (in->procs[q] <= ck) P[np++] = in->procs[q];
+  if (np == 0)
+    return pvErrSet(PV_EUSAGE, "flag '--procs': every count is above the grid's %d cells in k: expected at most %d", ck, ck);
+  double machineKiB;
+  if (pvhArg(in->a, "memory")) {
+    double gib;
+    pvhArgDouble(in->a, "memory", 1.0 / 1024, 1e9, &gib);
+    machineKiB = gib * 1024 * 1024;
+  } else {
+    long pages = sysconf(_SC_PHYS_PAGES), psz = sysconf(_SC_PAGESIZE);
+    if (pages <= 0 || psz <= 0) return pvErrSet(PV_ERESOURCE, "cannot read this machine's memory (sysconf): give --memory GIB");
+    machineKiB = (double)pages * psz / 1024;
+  }
+
+  /* every ray's walk through the k-layers, checked against the render */
+  double t0 = pvClockWall();
+  if ((rc = pvhDpTraceBuild(&in->s->sc, &tr))) return rc;
+  const double traceS = pvClockWall() - t0;
+  if (tr.walls != in->st->walls || tr.rays != in->st->pixels_covered) {
+    rc = pvErrSet(PV_EINTERNAL, "model: the trace has %ld walls of %ld rays, the render %ld of %ld: expected the same", tr.walls,
+                  tr.rays, in->st->walls, in->st->pixels_covered);
+    goto done;
+  }
+  const pvhDpCosts k = {in->total / (double)tr.walls, in->rtt, in->bw, (double)sizeof(pvWalkState), 4.0 + 4 * sizeof(float)};
+
+  /* the measured runs */
+  res = pvCalloc((size_t)nr, sizeof *res, "measured runs");
+  msim = pvCalloc((size_t)nr, sizeof *msim, "measured runs");
+  sims = pvCalloc((size_t)np, sizeof *sims, "rounds");
+  scaled = pvMalloc((size_t)in->H, sizeof(double), "scanline costs");
+  fin = pvMalloc(MODEL_MAXP, sizeof(double), "model");
+  int npts = 0;
+  for (int q = 0; q < nr; q++) npts += ranks[q];
+  mx = pvMalloc((size_t)npts + 1, sizeof(double), "fits");
+  my = pvMalloc((size_t)npts + 1, sizeof(double), "fits");
+  if (!res || !msim || !sims || !scaled || !fin || !mx || !my) { rc = PV_ERESOURCE; goto done; }
+  for (int q = 0; q < nr; q++) {
+    pvhMpiJob job;
+    memset(&job, 0, sizeof job);
+    job.ranks = ranks[q];
+    job.threads = 1;
+    job.distribute = "data";
+    job.config = pvhArg(in->a, "config");
+    job.scene = in->a;
+    job.limit_s = 600;
+    if ((rc = pvhMpiRender(&job, &res[q]))) goto done;
+    if (res[q].st.walls != tr.walls || res[q].st.pixels_covered != tr.rays) {
+      rc = pvErrSet(PV_EINTERNAL, "model: pvolvis-mpi with %d ranks walked %ld walls of %ld rays, this process %ld of %ld: "
+                    "expected the same", ranks[q], res[q].st.walls, res[q].st.pixels_covered, tr.walls, tr.rays);
+      goto done;
+    }
+    if ((rc = pvhDpSimulate(&tr, ranks[q], &k, &msim[q]))) goto done;
+  }
+
+  /* the fits: a rank's peak resident set against the points it holds,
+     the slowest set-up against the largest slab */
+  int nm = 0;
+  for (int q = 0; q < nr; q++) {
+    long peaks[MODEL_MAXP];
+    if (listNums(res[q].rankPeaks, peaks, MODEL_MAXP) != ranks[q]) {
+      rc = pvErrSet(PV_EMPI, "model: the %d-rank run's statistics list %s as rank peaks: expected %d", ranks[q], res[q].rankPeaks,
+                    ranks[q]);
+      goto done;
+    }
+    for (int r = 0; r < ranks[q]; r++) {
+      mx[nm] = (double)ni * nj * (pvhDpSlabK0(r + 1, ranks[q], ck) - pvhDpSlabK0(r, ranks[q], ck) + 1);
+      my[nm++] = (double)peaks[r];
+    }
+  }
+  double memA, memB;
+  const double memRes = pvhFitLine(mx, my, nm, &memA, &memB);
+  /* the set-up of a point (read, field, face planes) and of the item
+     buffer, measured in this process's load of the whole grid */
+  const double N0 = (double)ni * nj * g->nk;
+  const pvhDpInputs pin = {{ni, nj, g->nk}, (double)res[nr - 1].boundaryFaces, (double)res[nr - 1].faceBytes,
+                           (in->s->load_s + in->s->setup_s) / N0, in->s->itembuf_s, memA, memB, PV_MODEL_BCAST_BYTES,
+                           in->rtt, in->bw, machineKiB};
+  if (!isfinite(memB)) {
+    rc = pvErrSet(PV_EINTERNAL, "model: the memory fit over %d measured runs has no slope", nr);
+    goto done;
+  }
+
+  printf("data-parallel walk (pvolvis-mpi render --distribute data), the grid %d x %d x %d (%ld points, %d cells in k):\n", ni, nj,
+         g->nk, (long)ni * nj * g->nk, ck);
+  printf("  trace: every covered ray walked once here (pvWalkPixel's crossings, %.3f s): %ld rays, %ld walls, %ld pieces\n"
+         "    (runs of walls in one k-layer), %ld lost, %ld stuck; the same walls and rays as the render\n",
+         traceS, tr.rays, tr.walls, tr.npiece, tr.lost, tr.stuck);
+  printf("  cost of a wall: %.3f ns (the scanline costs' sum / walls, one thread)\n", 1e9 * k.wall_s);
+  printf("  forwarding: a ray state of %.0f bytes, a finished pixel of %.0f bytes, at the ping-pong's %.3f us and %.3f GB/s\n",
+         k.stateBytes, k.pixelBytes, 1e6 * in->rtt, 1e-9 * in->bw);
+  printf("  measured runs (mpirun -np R pvolvis-mpi render --distribute data, 1 thread per rank, %d core%s: R above it\n"
+         "    oversubscribed): R =", pvhCores(), pvhCores() == 1 ? "" : "s");
+  for (int q = 0; q < nr; q++) printf(" %d", ranks[q]);
+  printf("\n  memory fit over their %d ranks: peak = %.0f KiB + %.2f bytes x points held (largest residual %.1f%%)\n", nm, memA,
+         1024 * memB, 100 * memRes);
+  printf("  set-up, measured here loading the whole grid (%d thread%s): %.1f ns a point (read %.4f s, field and face planes\n"
+         "    %.4f s), the item buffer %.4f s (grows with the faces)\n", in->s->threads, in->s->threads == 1 ? "" : "s",
+         1e9 * pin.setupPerPoint_s, in->s->load_s, in->s->setup_s, pin.itembuf_s);
+  printf("  boundary faces for the view: %.0f of %.0f bytes (every rank gathers them all; they grow as the square of the scale)\n",
+         pin.faces, pin.faceBytes);
+  printf("  replicating: rank 0 reads the grid and broadcasts %.0f bytes a point (a binomial tree of ceil(log2 R) steps);\n"
+         "    every rank then sets up the whole grid at the measured cost per point and walks by scanlines (the mpi-dyn schedule)\n",
+         pin.bcastBytes);
+  printf("  one machine's memory: %.2f GiB (%s)\n", machineKiB / 1048576, pvhArg(in->a, "memory") ? "--memory" : "this machine's");
+  printf("assumptions: one thread per rank and a processor for each; a wall costs the same in every slab and round; a grid\n"
+         "  scaled s per axis crosses s times the walls of the same rays and the same slab boundaries as often (the forwards\n"
+         "  and rounds are the measured grid's); the set-up is linear in the points a rank holds, the memory too, plus the\n"
+         "  boundary faces; a replicating rank holds what one data rank holding the whole grid holds.\n");
+  (void)N0;
+
+  /* the measured runs against the model */
+  tb(&meas, "ranks,rounds,rounds_model,forwarded,forwarded_model,reentries,reentries_model,crossings,crossings_model,"
+            "batches,batches_model,state_bytes,state_bytes_model,walk_s,walk_s_model,setup_s,setup_s_model,"
+            "peak_kib_max,peak_kib_max_model\n");
+  printf("measured against the model (walk_s: the walk's rounds and the gather, inside pvolvis-mpi; machine shared):\n");
+  printf("  %5s %13s %15s %13s %21s %13s %19s %19s %s\n", "ranks", "rounds", "forwarded", "reentries", "crossings/boundary",
+         "batches", "walk s", "set-up s", "peak KiB (largest rank)");
+  int counted = 1;
+  for (int q = 0; q < nr; q++) {
+    const pvhDpSim *m = &msim[q];
+    const pvhMpiResult *r = &res[q];
+    char cm[512] = "";
+    size_t l = 0;
+    for (int b = 0; b + 1 < ranks[q] && l + 24 < sizeof cm; b++) l += (size_t)snprintf(cm + l, sizeof cm - l, "%s%ld", b ? " " : "", m->crossings[b]);
+    char cr[512];
+    snprintf(cr, sizeof cr, "%s", r->crossings);
+    for (char *x = cr; *x; x++) if (*x == ',') *x = ' ';
+    { /* collapse the spaces the JSON list's ", " leaves */
+      char *o = cr;
+      for (char *x = cr; *x; x++) if (!(*x == ' ' && (o == cr || o[-1] == ' '))) *o++ = *x;
+      *o = 0;
+    }
+    double held = 0;
+    for (int rr = 0; rr < ranks[q]; rr++) {
+      double h = (double)ni * nj * (pvhDpSlabK0(rr + 1, ranks[q], ck) - pvhDpSlabK0(rr, ranks[q], ck) + 1);
+      if (h > held) held = h;
+    }
+    const double peakM = memA + memB * held;
+    pvhDpPoint pt1;
+    pvhDpPredict(&pin, m, 1, 0, &pt1);
+    const double setM = pt1.dataSetup_s;
+    const int same = r->rounds == m->rounds && r->forwarded == m->forwarded && r->reentries == m->reentries &&
+                     !strcmp(cr, cm) && r->messages == m->batches && r->bytes == m->stateBytes;
+    counted &= same;
+    printf("  %5d %6ld/%-6ld %7ld/%-7ld %6ld/%-6ld %10s/%-10s %6ld/%-6ld %9.4f/%-9.4f %9.4f/%-9.4f %ld/%.0f%s\n", ranks[q], r->rounds,
+           m->rounds, r->forwarded, m->forwarded, r->reentries, m->reentries, ranks[q] > 1 ? cr : "-", ranks[q] > 1 ? cm : "-",
+           r->messages, m->batches, r->st.elapsed_s, m->walk_s, r->setup_s_max, setM, r->peakMaxKiB, peakM,
+           same ? "" : "  COUNTS DIFFER");
+    tb(&meas, "%d,%ld,%ld,%ld,%ld,%ld,%ld,%s,%s,%ld,%ld,%ld,%ld,%.6f,%.6f,%.6f,%.6f,%ld,%.0f\n", ranks[q], r->rounds, m->rounds,
+       r->forwarded, m->forwarded, r->reentries, m->reentries, ranks[q] > 1 ? cr : "-", ranks[q] > 1 ? cm : "-", r->messages,
+       m->batches, r->bytes, m->stateBytes, r->st.elapsed_s, m->walk_s, r->setup_s_max, setM, r->peakMaxKiB, peakM);
+  }
+  printf("  (measured/model; the counts: rounds, rays forwarded, re-entries, crossings per boundary, batches and bytes of ray\n"
+         "   state are %s)\n", counted ? "the model's exactly at every measured rank count" : "NOT all the model's: see COUNTS DIFFER");
+
+  /* the rounds for every rank count modelled */
+  tb(&rounds, "ranks,rounds,forwarded,reentries,crossings_per_boundary,batches,state_bytes,balance,work_s,exchange_s,gather_s,walk_s\n");
+  printf("the rounds on this grid (the trace, per rank count):\n  %5s %6s %9s %9s %8s %8s %10s %10s %10s\n", "ranks", "rounds",
+         "forwarded", "reentries", "batches", "balance", "work s", "exchange s", "walk s");
+  for (int q = 0; q < np; q++) {
+    if ((rc = pvhDpSimulate(&tr, P[q], &k, &sims[q]))) goto done;
+    const pvhDpSim *m = &sims[q];
+    printf("  %5d %6ld %9ld %9ld %8ld %8.3f %10.6f %10.6f %10.6f\n", P[q], m->rounds, m->forwarded, m->reentries, m->batches,
+           m->balance, m->work_s, m->exchange_s, m->walk_s);
+    tb(&rounds, "%d,%ld,%ld,%ld,", P[q], m->rounds, m->forwarded, m->reentries);
+    for (int b = 0; b + 1 < P[q]; b++) tb(&rounds, "%s%ld", b ? " " : "", m->crossings[b]);
+    tb(&rounds, "%s,%ld,%ld,%.6f,%.9f,%.9f,%.9f,%.9f\n", P[q] > 1 ? "" : "-", m->batches, m->stateBytes, m->balance, m->work_s,
+       m->exchange_s, m->gather_s, m->walk_s);
+  }
+
+  /* the predictions over the grid scales */
+  double scales[64];
+  int ns = 0;
+  {
+    char buf[256], *tok, *save = NULL;
+    snprintf(buf, sizeof buf, "%s", PV_MODEL_DP_SCALES);
+    for (tok = strtok_r(buf, ",", &save); tok && ns < 64; tok = strtok_r(NULL, ",", &save)) scales[ns++] = strtod(tok, NULL);
+  }
+  tb(&model, "scale,ni,nj,nk,points,ranks,data_setup_s,data_walk_s,data_s,rep_setup_s,rep_walk_s,rep_s,data_peak_gib,rep_peak_gib,"
+             "data_fits,rep_fits,faster\n");
+  printf("prediction: one frame (set-up and walk), one rank per machine of %.2f GiB; grids (dims - 1) s + 1 per axis:\n",
+         machineKiB / 1048576);
+  printf("  %6s %16s %6s %11s %11s %10s %10s %s\n", "scale", "points", "ranks", "data s", "replic. s", "data GiB", "repl. GiB",
+         "(faster; fits)");
+  for (int z = 0; z < ns; z++)
+    for (int q = 0; q < np; q++) {
+      pvhDpPoint pt;
+      double d[3];
+      pvhDpScaleDims(pin.dims, scales[z], d);
+      pvhDpPredict(&pin, &sims[q], scales[z], repWalk(in, scales[z], P[q], scaled, fin), &pt);
+      const char *faster = !pt.dataFits && !pt.repFits ? "neither fits" : !pt.repFits ? "data (only it fits)"
+                         : !pt.dataFits ? "replicated (only it fits)" : pt.data_s < pt.rep_s ? "data" : "replicated";
+      tb(&model, "%g,%.0f,%.0f,%.0f,%.0f,%d,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.4f,%.4f,%d,%d,%s\n", scales[z], d[0], d[1], d[2], pt.points,
+         P[q], pt.dataSetup_s, pt.dataWalk_s, pt.data_s, pt.repSetup_s, pt.repWalk_s, pt.rep_s, pt.dataMem_kib / 1048576,
+         pt.repMem_kib / 1048576, pt.dataFits, pt.repFits, faster);
+      printf("  %6g %16.0f %6d %11.4f %11.4f %10.3f %10.3f %s\n", scales[z], pt.points, P[q], pt.data_s, pt.rep_s,
+             pt.dataMem_kib / 1048576, pt.repMem_kib / 1048576, faster);
+    }
+  /* where each wins: the scale at which the data walk becomes faster, per
+     rank count; where replicating stops fitting one machine */
+  printf("where the data-parallel walk beats replicating the grid:\n");
+  double repMax = 0;
+  for (double sc = 1; sc <= 64; sc *= 1.01) {
+    pvhDpPoint pt;
+    pvhDpPredict(&pin, &sims[0], sc, 0, &pt);
+    if (pt.repFits) repMax = sc; else break;
+  }
+  {
+    double d[3];
+    pvhDpScaleDims(pin.dims, repMax, d);
+    if (repMax > 0)
+      printf("  in memory: replicating needs the whole grid on every machine: it fits %.2f GiB up to %.0f x %.0f x %.0f = %.3g points\n"
+             "    (scale %.2f); past that only the data walk runs, with at least the ranks below\n",
+             machineKiB / 1048576, d[0], d[1], d[2], d[0] * d[1] * d[2], repMax);
+    else printf("  in memory: replicating does not fit %.2f GiB even at the measured grid\n", machineKiB / 1048576);
+  }
+  for (int z = 0; z < ns; z++) {
+    double d[3];
+    pvhDpScaleDims(pin.dims, scales[z], d);
+    const int need = pvhDpRanksToFit(&pin, scales[z], MODEL_MAXP);
+    if (need > 1) printf("    scale %g (%.3g points): at least %d ranks\n", scales[z], d[0] * d[1] * d[2], need);
+  }
+  for (int q = 0; q < np; q++) {
+    if (P[q] < 2) continue;
+    double from[2] = {-1, -1}; /* one frame; the walk alone */
+    for (double sc = 1; sc <= 64 && (from[0] < 0 || from[1] < 0); sc *= 1.01) {
+      pvhDpPoint pt;
+      pvhDpPredict(&pin, &sims[q], sc, repWalk(in, sc, P[q], scaled, fin), &pt);
+      if (from[0] < 0 && pt.data_s < pt.rep_s) from[0] = sc;
+      if (from[1] < 0 && pt.dataWalk_s < pt.repWalk_s) from[1] = sc;
+    }
+    printf("  in time, %2d ranks:", P[q]);
+    for (int v = 0; v < 2; v++) {
+      double d[3];
+      pvhDpScaleDims(pin.dims, from[v], d);
+      printf("%s", v ? ";\n    the walk alone (a later frame, the grid set up): " : " one frame (set-up and walk): ");
+      if (from[v] == 1) printf("faster from the measured grid on (%.3g points)", d[0] * d[1] * d[2]);
+      else if (from[v] > 0) printf("faster from scale %.2f on (%.3g points)", from[v], d[0] * d[1] * d[2]);
+      else printf("not faster up to scale 64");
+    }
+    printf(" (walls balance %.3f)\n", sims[q].balance);
+  }
+  if ((rc = pvhMakeDirs(in->dir))) goto done;
+  if ((rc = writeFile(in->dir, "dp_model.csv", model.s)) || (rc = writeFile(in->dir, "dp_rounds.csv", rounds.s)) ||
+      (rc = writeFile(in->dir, "dp_measured.csv", meas.s)))
+    goto done;
+  printf("  wrote %s/{dp_model.csv,dp_rounds.csv,dp_measured.csv}\n", in->dir);
+done:
+  for (int q = 0; res && q < nr; q++) pvImageNix(res[q].image);
+  free(res); free(msim); free(sims); free(scaled); free(fin); free(mx); free(my);
+  free(model.s); free(rounds.s); free(meas.s);
+  pvhDpTraceNix(&tr);
+  return rc;
+}
+
 /* ------------------------------------------------------------------ main */
 
 int pvhCmdModel(int argc, char **argv) {
@@ -270,8 +540,15 @@ int pvhCmdModel(int argc, char **argv) {
   if (pvhArgHas(&a, "help")) { usage(); return PV_OK; }
   if ((rc = pvhConfigFromArgs(&c, &a))) goto err;
   if ((rc = pvhArgInt(&a, "reps", 1, 1000, &reps))) goto err;
+  const char *dist = pvhArg(&a, "distribute") ? pvhArg(&a, "distribute") : "image";
+  if (strcmp(dist, "image") && strcmp(dist, "data")) {
+    rc = pvErrSet(PV_EUSAGE, "flag '--distribute': expected image or data, found '%s'", dist);
+    goto err;
+  }
+  const int data = !strcmp(dist, "data");
+  if ((rc = data ? dataFlagsCheck(&a, &c) : imageFlagsCheck(&a))) goto err;
   {
-    const char *ps = pvhArg(&a, "procs") ? pvhArg(&a, "procs") : "1-36";
+    const char *ps = pvhArg(&a, "procs") ? pvhArg(&a, "procs") : data ? PV_MODEL_DP_RANKS : "1-36";
     if ((np = pvhParseProcs(ps, procs, MODEL_MAXP, "flag '--procs'")) < 0) { rc = PV_EUSAGE; goto err; }
     qsort(procs, (size_t)np, sizeof procs[0], cmpInt);
   }
@@ -280,10 +557,11 @@ int pvhCmdModel(int argc, char **argv) {
     size_t l = strlen(dir);
     while (l > 1 && dir[l - 1] == '/') dir[--l] = 0;
   }
-  {
+  if (!data) {
     char g[PV_PATH_MAX];
     if ((rc = pvhGnuplotFind(g, sizeof g))) goto err; /* before the work, not after */
   }
+  if (data) c.threads = 1; /* as each rank of the measured runs */
   if ((rc = pvhSceneLoad(&s, &c))) goto err;
   loaded = 1;
   const int W = s.cam.width, H = s.cam.height;
@@ -343,7 +621,7 @@ int pvhCmdModel(int argc, char **argv) {
   int cores = pvhCores();
   double mnextC = mnextContended(cores);
   m_kill_procs();
-  double rtt = MODEL_ASSUMED_RTT, bw = MODEL_ASSUMED_BW;
+  double rtt = PV_MODEL_ASSUMED_RTT, bw = PV_MODEL_ASSUMED_BW;
   int measured = 0;
   char why[PV_ERR_MAX] = "";
   if (!pvhArgHas(&a, "no-mpi")) {
@@ -361,26 +639,34 @@ int pvhCmdModel(int argc, char **argv) {
          "    each pass in its own shuffled line order, after one untimed pass: sum %.6f s, per line min %.3g s, mean %.3g s, max %.3g s\n", reps, H, total, lmin,
          total / H, lmax);
   printf("  clock reading: %.1f ns (inside each line's time, not removed)\n", 1e9 * clkOver);
-  printf("  m_next: %.2f ns per call (%ld calls, one thread)", 1e9 * mnext, MODEL_MNEXT_CALLS);
+  printf("  m_next: %.2f ns per call (%ld calls, one thread)", 1e9 * mnext, PV_MODEL_MNEXT_CALLS);
   if (isfinite(mnextC)) printf("; %.2f ns per call with %d threads calling at once (not used: lines are far apart)", 1e9 * mnextC, cores);
   printf("\n  MPI round trip: %.3f us, bandwidth %.3f GB/s: %s\n", 1e6 * rtt, 1e-9 * bw,
          measured ? "measured (mpirun -np 2 pvolvis-mpi pingpong)" : "ASSUMED");
   if (!measured) printf("    (no ping-pong: %s)\n", why);
+  if (data) {
+    if (!measured) { rc = pvErrSet(PV_EMPI, "--distribute data: the MPI ping-pong failed: %s", why); goto err; }
+    const dataInputs in = {&a, &c, &s, &st, med, H, W, total, mnext, rtt, bw, procs, np, dir};
+    if ((rc = dataModel(&in))) goto err;
+    free(cost); free(med); free(all); free(fin); free(take);
+    pvhSceneNix(&s);
+    return PV_OK;
+  }
   printf("assumptions: every thread or rank has a processor of its own; no memory-bus, cache or OS effects;\n"
          "  dynamic: a free thread takes the next line, paying one m_next; static: thread r does lines r, r+p, ...;\n"
          "  mpi: rank 0 takes lines with m_next, a worker pays one round trip per line (no overlap credited),\n"
          "  then the workers' rows (%d bytes a line) reach rank 0 one after another at the bandwidth, plus a round trip each;\n"
-         "  speed-up T(1)/T(p) of the same variant, efficiency speed-up / p.\n", W * 16 + MODEL_ROW_OVERHEAD);
+         "  speed-up T(1)/T(p) of the same variant, efficiency speed-up / p.\n", W * 16 + PV_MODEL_ROW_OVERHEAD);
 
   /* the schedules */
   tb(&csv, "p,dynamic_s,dynamic_speedup,dynamic_efficiency,static_s,static_speedup,static_efficiency,"
            "mpi_dynamic_s,mpi_dynamic_speedup,mpi_dynamic_efficiency,mpi_static_s,mpi_static_speedup,mpi_static_efficiency\n");
   double one[4];
   for (int w = 0; w < MODEL_MAXP; w++) take[w] = mnext;
-  one[0] = simDynamic(med, H, 1, take, fin);
-  one[1] = simStatic(med, H, 1, fin);
-  one[2] = simMpiDynamic(med, H, W, 1, mnext, rtt, bw, fin);
-  one[3] = simMpiStatic(med, H, W, 1, rtt, bw, fin);
+  one[0] = pvhModelDynamic(med, H, 1, take, fin);
+  one[1] = pvhModelStatic(med, H, 1, fin);
+  one[2] = pvhModelMpiDynamic(med, H, W, 1, mnext, rtt, bw, fin);
+  one[3] = pvhModelMpiStatic(med, H, W, 1, rtt, bw, fin);
   printf("  %5s %10s %8s %8s %8s %8s\n", "p", "dynamic s", "dynamic", "static", "mpi-dyn", "mpi-st");
   printf("  %5s %10s %8s %8s %8s %8s\n", "", "", "eff", "eff", "eff", "eff");
   double effAt[MODEL_MAXP + 1][4];
@@ -388,10 +674,10 @@ int pvhCmdModel(int argc, char **argv) {
   for (int q = 0; q < np; q++) {
     int p = procs[q];
     double t[4];
-    t[0] = simDynamic(med, H, p, take, fin);
-    t[1] = simStatic(med, H, p, fin);
-    t[2] = simMpiDynamic(med, H, W, p, mnext, rtt, bw, fin);
-    t[3] = simMpiStatic(med, H, W, p, rtt, bw, fin);
+    t[0] = pvhModelDynamic(med, H, p, take, fin);
+    t[1] = pvhModelStatic(med, H, p, fin);
+    t[2] = pvhModelMpiDynamic(med, H, W, p, mnext, rtt, bw, fin);
+    t[3] = pvhModelMpiStatic(med, H, W, p, rtt, bw, fin);
     tb(&csv, "%d", p);
     for (int v = 0; v < 4; v++) {
       double sp = one[v] / t[v];

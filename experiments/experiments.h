@@ -1,8 +1,8 @@
 /*
 ** experiments.h -- the experiments (experiments/): the hard cases, the
 ** traversal fuzzer's cases, speed against error, interleaved rounds, the
-** MPI sweep, and the helpers they share (folders, gnuplot).  Prototypes
-** are grouped by the file that defines them.
+** MPI sweep, the scaling model, and the helpers they share (folders,
+** gnuplot).  Prototypes are grouped by the file that defines them.
 */
 #ifndef EXPERIMENTS_H
 #define EXPERIMENTS_H
@@ -225,6 +225,11 @@ typedef struct {
      lists of crossings per slab boundary and each rank's peak (KiB) */
   long rounds, forwarded, reentries, peakMaxKiB;
   char crossings[512], rankPeaks[512];
+  /* --distribute data: the slowest rank's set-up (its slab read, field,
+     face planes, the gathered boundary faces and item buffer), the
+     boundary faces, the bytes of one face and of one ray state */
+  double setup_s_max;
+  long boundaryFaces, faceBytes, stateBytes;
   double wall_s;            /* mpirun from start to exit, seen from here */
   pvImage *image;           /* if wantImage: free with pvImageNix */
 } pvhMpiResult;
@@ -239,6 +244,101 @@ int pvhMpiPingPong(double *rtt_s, double *bw_Bps, double limit_s);
    the running program). */
 int pvhMpirunFind(char *buf, size_t n);
 int pvhMpiExe(char *buf, size_t n);
+
+/* ----------------------------------------------------------------- model.c */
+
+/* The image distribution's schedules (pvolvis model) over the measured
+   scanline costs c[0..H): the finishing time of the last of p workers.
+   Dynamic: the earliest free worker w takes the next line, paying take[w]
+   first (ties to the lower), and each ends with one more take; static:
+   worker r does lines r, r+p, ...; the MPI versions: rank 0 takes lines
+   with m_next, a worker pays one round trip, then the gather of the
+   workers' rows (W pixels of 16 bytes and PV_MODEL_ROW_OVERHEAD each) at
+   bandwidth bw plus a round trip per worker.  fin: p scratch doubles. */
+double pvhModelDynamic(const double *c, int H, int p, const double *take, double *fin);
+double pvhModelStatic(const double *c, int H, int p, double *fin);
+double pvhModelGather(long remoteLines, int p, int W, double rtt, double bw);
+double pvhModelMpiDynamic(const double *c, int H, int W, int p, double mnext, double rtt, double bw, double *fin);
+double pvhModelMpiStatic(const double *c, int H, int W, int p, double rtt, double bw, double *fin);
+
+/* The data-parallel walk: every covered ray's walk (the paper's walk,
+   pvWalkPixel) as pieces, each its walls in one k-layer of cells; a piece
+   begins where the ray steps into another layer or enters the grid
+   (entry = 1) in another layer.  A partition of the layers into slabs
+   then gives each ray's segments (its pieces in one slab between two
+   forwards), which is what the ranks of `pvolvis-mpi render --distribute
+   data` walk. */
+typedef struct {
+  int32_t k, walls, entry;
+} pvhDpPiece;
+typedef struct {
+  int ck;                /* cells in k */
+  long rays, walls, lost, stuck;
+  long *start;           /* rays + 1 offsets into piece */
+  pvhDpPiece *piece;
+  long npiece;
+} pvhDpTrace;
+int pvhDpTraceBuild(const pvScene *sc, pvhDpTrace *tr);
+void pvhDpTraceNix(pvhDpTrace *tr);
+/* The first cell layer of slab r of `ranks` over ck layers (the data
+   walk's cut). */
+int pvhDpSlabK0(int r, int ranks, int ck);
+/* Measured costs the rounds are charged. */
+typedef struct {
+  double wall_s;         /* one wall of the walk (one thread) */
+  double rtt, bw;        /* MPI round trip (s) and bandwidth (bytes/s) */
+  double stateBytes;     /* one forwarded ray's state (pvWalkState) */
+  double pixelBytes;     /* one finished pixel sent to rank 0 */
+} pvhDpCosts;
+/* The rounds of P ranks (one thread each): in round n every rank walks
+   the n-th segments of its rays, then the ranks exchange the rays that
+   go on elsewhere (three collectives of ceil(log2 P) one-way latencies,
+   rtt / 2, and the largest batch out of one rank at bw); then rank 0
+   gathers the finished pixels.  The counts are what the data walk's
+   statistics count. */
+typedef struct {
+  int ranks;
+  long rounds, forwarded, reentries, batches, stateBytes;
+  long crossings[PV_MAX_PROCS];  /* per slab boundary b (slabs b, b+1) */
+  long maxWalls, totalWalls;     /* sum over rounds of the busiest rank's walls; all walls */
+  double work_s, exchange_s, gather_s, walk_s; /* walk_s = the three */
+  double balance;                /* totalWalls / (P maxWalls) */
+} pvhDpSim;
+int pvhDpSimulate(const pvhDpTrace *tr, int P, const pvhDpCosts *k, pvhDpSim *out);
+/* Least squares y = a + b x over n points; returns the largest relative
+   residual |fit - y| / |y| (NAN, and a, b NAN, with fewer than two
+   distinct x). */
+double pvhFitLine(const double *x, const double *y, int n, double *a, double *b);
+/* The measured grid's inputs to a prediction. */
+typedef struct {
+  int dims[3];              /* points of the measured grid */
+  double faces;             /* its boundary faces for the view (all slabs') */
+  double faceBytes;         /* a boundary face as gathered */
+  double setupPerPoint_s;   /* read, field, face planes, per point */
+  double itembuf_s;         /* the item buffer (grows with the faces) */
+  double memFixed_kib, memPerPoint_kib; /* a rank's peak = fixed + per point held */
+  double bcastBytes;        /* per point, the image distribution's broadcast */
+  double rtt, bw;
+  double machine_kib;       /* one machine's memory */
+} pvhDpInputs;
+/* A grid of (dims - 1) s + 1 points per axis, the same view, P ranks. */
+typedef struct {
+  double scale, points, heldPoints;
+  int ranks;
+  double dataSetup_s, dataWalk_s, data_s;  /* the data distribution */
+  double repSetup_s, repWalk_s, rep_s;     /* every rank the whole grid */
+  double dataMem_kib, repMem_kib;          /* one rank's peak */
+  int dataFits, repFits;                   /* within machine_kib */
+} pvhDpPoint;
+/* The prediction at scale s from the measured grid's rounds sim (its
+   walls scale with s, its forwards and exchanges not: a ray crosses the
+   same slab boundaries whatever the resolution) and the image
+   distribution's walk at that scale, repWalk_s. */
+void pvhDpScaleDims(const int dims[3], double s, double out[3]);
+void pvhDpPredict(const pvhDpInputs *in, const pvhDpSim *sim, double s, double repWalk_s, pvhDpPoint *pt);
+/* The fewest ranks (up to maxRanks) whose largest slab fits one machine
+   at scale s; -1 if none. */
+int pvhDpRanksToFit(const pvhDpInputs *in, double s, int maxRanks);
 
 /* ------------------------------------------------------------------ util.c */
 

@@ -122,6 +122,20 @@
 #define PV_BENCH_RT_PRIORITY   1
 #define PV_BENCH_RT_REST_S     0.1
 
+/* The scaling model (experiments/model.c, pvolvis model): the MPI round
+   trip and bandwidth assumed where no ping-pong can run, the m_next calls
+   timed, the bytes of the line list per gathered scanline, the bytes per
+   grid point the image distribution broadcasts (points and field as
+   floats), and the data-parallel prediction's grid scales (cells per axis,
+   times the measured grid's) and rank counts. */
+#define PV_MODEL_ASSUMED_RTT   5e-6
+#define PV_MODEL_ASSUMED_BW    5e9
+#define PV_MODEL_MNEXT_CALLS   10000000L
+#define PV_MODEL_ROW_OVERHEAD  4
+#define PV_MODEL_BCAST_BYTES   16
+#define PV_MODEL_DP_SCALES     "1,2,3,4,6,8,12,16,24,32"
+#define PV_MODEL_DP_RANKS      "1,2,3,4,6,8,12,16,24,32"
+
 /* Longest path or config string. */
 #define PV_PATH_MAX         4096
 
