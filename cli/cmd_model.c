@@ -211,8 +211,8 @@ static int dataFlagsCheck(const pvhArgs *a, const pvhConfig *c) {
     distinct += !seen;
   }
   if (distinct < 2)
-    return pvErrSet(PV_EUSAGE, "flag '--ranks': expected at least two rank counts (the memory and set-up fits need two slab "
-                    "sizes), found '%s'", pvhArg(a, "ranks"));
+    return pvErrSet(PV_EUSAGE, "flag '--ranks': expected at least two rank counts (the memory fit needs two slab sizes), "
+                    "found '%s'", pvhArg(a, "ranks"));
   if (pvhArg(a, "memory")) return pvhArgDouble(a, "memory", 1.0 / 1024, 1e9, &gib);
   return PV_OK;
 }
@@ -255,6 +255,7 @@ static int dataModel(const dataInputs *in) {
   int ranks[MODEL_MAXP], nr, rc = PV_OK, P[MODEL_MAXP], np = 0;
   pvhDpTrace tr;
   pvhMpiResult *res = NULL;
+  pvhMpiResult *img = NULL;
   pvhDpSim *sims = NULL, *msim = NULL;
   double *scaled = NULL, *fin = NULL, *mx = NULL, *my = NULL;
   textBuf model = {0}, rounds = {0}, meas = {0};
@@ -292,6 +293,7 @@ static int dataModel(const dataInputs *in) {
 
   /* the measured runs */
   res = pvCalloc((size_t)nr, sizeof *res, "measured runs");
+  img = pvCalloc((size_t)nr, sizeof *img, "measured runs");
   msim = pvCalloc((size_t)nr, sizeof *msim, "measured runs");
   sims = pvCalloc((size_t)np, sizeof *sims, "rounds");
   scaled = pvMalloc((size_t)in->H, sizeof(double), "scanline costs");
@@ -300,7 +302,7 @@ static int dataModel(const dataInputs *in) {
   for (int q = 0; q < nr; q++) npts += ranks[q];
   mx = pvMalloc((size_t)npts + 1, sizeof(double), "fits");
   my = pvMalloc((size_t)npts + 1, sizeof(double), "fits");
-  if (!res || !msim || !sims || !scaled || !fin || !mx || !my) { rc = PV_ERESOURCE; goto done; }
+  if (!res || !img || !msim || !sims || !scaled || !fin || !mx || !my) { rc = PV_ERESOURCE; goto done; }
   for (int q = 0; q < nr; q++) {
     pvhMpiJob job;
     memset(&job, 0, sizeof job);
@@ -311,6 +313,9 @@ static int dataModel(const dataInputs *in) {
     job.scene = in->a;
     job.limit_s = 600;
     if ((rc = pvhMpiRender(&job, &res[q]))) goto done;
+    /* and the same ranks replicating the grid (the image distribution) */
+    job.distribute = "image";
+    if ((rc = pvhMpiRender(&job, &img[q]))) goto done;
     if (res[q].st.walls != tr.walls || res[q].st.pixels_covered != tr.rays) {
       rc = pvErrSet(PV_EINTERNAL, "model: pvolvis-mpi with %d ranks walked %ld walls of %ld rays, this process %ld of %ld: "
                     "expected the same", ranks[q], res[q].st.walls, res[q].st.pixels_covered, tr.walls, tr.rays);
@@ -378,7 +383,8 @@ static int dataModel(const dataInputs *in) {
   /* the measured runs against the model */
   tb(&meas, "ranks,rounds,rounds_model,forwarded,forwarded_model,reentries,reentries_model,crossings,crossings_model,"
             "batches,batches_model,state_bytes,state_bytes_model,walk_s,walk_s_model,setup_s,setup_s_model,"
-            "peak_kib_max,peak_kib_max_model\n");
+            "peak_kib_max,peak_kib_max_model,image_walk_s,image_walk_s_model,data_mpirun_s,image_mpirun_s,data_frame_s_model,"
+            "rep_frame_s_model\n");
   printf("measured against the model (walk_s: the walk's rounds and the gather, inside pvolvis-mpi; machine shared):\n");
   printf("  %5s %13s %15s %13s %21s %13s %19s %19s %s\n", "ranks", "rounds", "forwarded", "reentries", "crossings/boundary",
          "batches", "walk s", "set-up s", "peak KiB (largest rank)");
@@ -404,7 +410,7 @@ static int dataModel(const dataInputs *in) {
     }
     const double peakM = memA + memB * held;
     pvhDpPoint pt1;
-    pvhDpPredict(&pin, m, 1, 0, &pt1);
+    pvhDpPredict(&pin, m, 1, repWalk(in, 1, ranks[q], scaled, fin), &pt1);
     const double setM = pt1.dataSetup_s;
     const int same = r->rounds == m->rounds && r->forwarded == m->forwarded && r->reentries == m->reentries &&
                      !strcmp(cr, cm) && r->messages == m->batches && r->bytes == m->stateBytes;
@@ -413,12 +419,22 @@ static int dataModel(const dataInputs *in) {
            m->rounds, r->forwarded, m->forwarded, r->reentries, m->reentries, ranks[q] > 1 ? cr : "-", ranks[q] > 1 ? cm : "-",
            r->messages, m->batches, r->st.elapsed_s, m->walk_s, r->setup_s_max, setM, r->peakMaxKiB, peakM,
            same ? "" : "  COUNTS DIFFER");
-    tb(&meas, "%d,%ld,%ld,%ld,%ld,%ld,%ld,%s,%s,%ld,%ld,%ld,%ld,%.6f,%.6f,%.6f,%.6f,%ld,%.0f\n", ranks[q], r->rounds, m->rounds,
-       r->forwarded, m->forwarded, r->reentries, m->reentries, ranks[q] > 1 ? cr : "-", ranks[q] > 1 ? cm : "-", r->messages,
-       m->batches, r->bytes, m->stateBytes, r->st.elapsed_s, m->walk_s, r->setup_s_max, setM, r->peakMaxKiB, peakM);
+    tb(&meas, "%d,%ld,%ld,%ld,%ld,%ld,%ld,%s,%s,%ld,%ld,%ld,%ld,%.6f,%.6f,%.6f,%.6f,%ld,%.0f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f\n",
+       ranks[q], r->rounds, m->rounds, r->forwarded, m->forwarded, r->reentries, m->reentries, ranks[q] > 1 ? cr : "-",
+       ranks[q] > 1 ? cm : "-", r->messages, m->batches, r->bytes, m->stateBytes, r->st.elapsed_s, m->walk_s, r->setup_s_max, setM,
+       r->peakMaxKiB, peakM, img[q].st.elapsed_s, pt1.repWalk_s, r->wall_s, img[q].wall_s, pt1.data_s, pt1.rep_s);
   }
   printf("  (measured/model; the counts: rounds, rays forwarded, re-entries, crossings per boundary, batches and bytes of ray\n"
          "   state are %s)\n", counted ? "the model's exactly at every measured rank count" : "NOT all the model's: see COUNTS DIFFER");
+  printf("replicating (pvolvis-mpi render by scanlines, every rank the whole grid, 1 thread per rank) against the model,\n"
+         "  and both whole runs (mpirun start to exit: MPI start-up and the PNG written included, which the model leaves out):\n");
+  printf("  %5s %21s %21s %23s\n", "ranks", "image walk s", "mpirun s data/image", "model frame s data/repl.");
+  for (int q = 0; q < nr; q++) {
+    pvhDpPoint pt1;
+    pvhDpPredict(&pin, &msim[q], 1, repWalk(in, 1, ranks[q], scaled, fin), &pt1);
+    printf("  %5d %10.4f/%-10.4f %10.4f/%-10.4f %11.4f/%.4f\n", ranks[q], img[q].st.elapsed_s, pt1.repWalk_s, res[q].wall_s,
+           img[q].wall_s, pt1.data_s, pt1.rep_s);
+  }
 
   /* the rounds for every rank count modelled */
   tb(&rounds, "ranks,rounds,forwarded,reentries,crossings_per_boundary,batches,state_bytes,balance,work_s,exchange_s,gather_s,walk_s\n");
@@ -455,8 +471,9 @@ static int dataModel(const dataInputs *in) {
       double d[3];
       pvhDpScaleDims(pin.dims, scales[z], d);
       pvhDpPredict(&pin, &sims[q], scales[z], repWalk(in, scales[z], P[q], scaled, fin), &pt);
-      const char *faster = !pt.dataFits && !pt.repFits ? "neither fits" : !pt.repFits ? "data (only it fits)"
-                         : !pt.dataFits ? "replicated (only it fits)" : pt.data_s < pt.rep_s ? "data" : "replicated";
+      const char *faster = !pt.dataFits && !pt.repFits ? "neither fits" : P[q] == 1 ? "one rank: the same"
+                         : !pt.repFits ? "data (only it fits)" : !pt.dataFits ? "replicated (only it fits)"
+                         : pt.data_s < pt.rep_s ? "data" : "replicated";
       tb(&model, "%g,%.0f,%.0f,%.0f,%.0f,%d,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.4f,%.4f,%d,%d,%s\n", scales[z], d[0], d[1], d[2], pt.points,
          P[q], pt.dataSetup_s, pt.dataWalk_s, pt.data_s, pt.repSetup_s, pt.repWalk_s, pt.rep_s, pt.dataMem_kib / 1048576,
          pt.repMem_kib / 1048576, pt.dataFits, pt.repFits, faster);
@@ -514,7 +531,7 @@ static int dataModel(const dataInputs *in) {
   printf("  wrote %s/{dp_model.csv,dp_rounds.csv,dp_measured.csv}\n", in->dir);
 done:
   for (int q = 0; res && q < nr; q++) pvImageNix(res[q].image);
-  free(res); free(msim); free(sims); free(scaled); free(fin); free(mx); free(my);
+  free(res); free(img); free(msim); free(sims); free(scaled); free(fin); free(mx); free(my);
   free(model.s); free(rounds.s); free(meas.s);
   pvhDpTraceNix(&tr);
   return rc;

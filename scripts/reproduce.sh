@@ -53,6 +53,8 @@ step "watertight" sh scripts/watertight.sh "$B"
 step "mpi sweep" "$P" sweep configs/mpi_table1.ini --out results/mpi_table1
 # the scaling model past our cores, over the paper's points and our sweeps
 step "model" "$P" model --config configs/table3.ini --out results/model
+# the data-parallel walk's model against replicating the grid (results/model/dp_*)
+step "model (data-parallel)" sh scripts/dpmodel.sh "$B"
 step "report" sh scripts/report.sh "$B"
 
 echo "reproduce: all steps done in $(( $(date +%s) - start )) s; results in results/" >&2

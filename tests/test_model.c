@@ -1,0 +1,369 @@
+/*
+** test_model.c -- tests of the scaling model (experiments/model.c): the
+** image distribution's schedules within their bounds and at their limits;
+** the data-parallel walk's trace and rounds against an independent walk of
+** the same rays slab by slab (pvWalkSlab over slab grids, as the ranks of
+** pvolvis-mpi render --distribute data walk them) on the spiral sheet:
+** every count equal, every colour bitwise pvWalkPixel's; forwards that
+** grow with nested slab cuts; the fit reproducing the points it was made
+** from; the prediction's limits and its monotonicity in ranks and scale.
+** The command end to end (against measured pvolvis-mpi runs):
+** tests/cli/model.sh.
+*/
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "experiments.h"
+#include "testdir.h"
+
+/* |a - b| <= eps, saying both where not */
+#define assertNear(a, b, eps) nearAt((a), (b), (eps), #a, __FILE__, __LINE__)
+static void nearAt(double a, double b, double eps, const char *what, const char *file, int line) {
+  if (fabs(a - b) <= eps) return;
+  print_error("%s = %.17g, expected %.17g within %g\n", what, a, b, eps);
+  _fail(file, line);
+}
+
+/* ------------------------------------------------ the schedules */
+
+static void test_schedule_bounds(void **state) {
+  (void)state;
+  enum { H = 97 };
+  double c[H], take[64], fin[64], sum = 0, most = 0;
+  unsigned long long rng = 7;
+  for (int y = 0; y < H; y++) {
+    c[y] = 1e-3 * (1 + (double)(pvhRandNext(&rng) % 1000) / 100); /* 1 to 11 ms */
+    sum += c[y];
+    if (c[y] > most) most = c[y];
+  }
+  const double mn = 5e-8;
+  for (int w = 0; w < 64; w++) take[w] = mn;
+  /* p = 1 is the sum, with one take per line and the last one */
+  assertNear(pvhModelDynamic(c, H, 1, take, fin), sum + (H + 1) * mn, 1e-12);
+  assertNear(pvhModelStatic(c, H, 1, fin), sum, 1e-12);
+  assertNear(pvhModelMpiDynamic(c, H, 640, 1, mn, 1e-5, 1e9, fin), sum + (H + 1) * mn, 1e-12);
+  for (int p = 1; p <= 64; p++) {
+    const double t = pvhModelDynamic(c, H, p, take, fin), ts = pvhModelStatic(c, H, p, fin);
+    /* no schedule beats the work spread evenly or the longest line;
+       the greedy one is within one line of the even spread (Graham) */
+    assert_true(t >= sum / p - 1e-15 && t >= most);
+    assert_true(t <= sum / p + most + (H + 1) * mn + 1e-12);
+    assert_true(ts >= sum / p - 1e-15 && ts >= most - 1e-15);
+    /* with a line per worker or more workers than lines: the longest line */
+    if (p >= H) assertNear(t, most + 2 * mn, 1e-12);
+  }
+  /* static: worker r's lines r, r+p, ...; exact for a known case */
+  const double d[5] = {1, 2, 3, 4, 5};
+  assertNear(pvhModelStatic(d, 5, 2, fin), 1 + 3 + 5, 0);
+  assertNear(pvhModelStatic(d, 5, 3, fin), 2 + 5, 0);
+  /* the gather: none for one rank; bytes of the remote lines, a round trip each worker */
+  assertNear(pvhModelGather(10, 1, 100, 1e-5, 1e9), 0, 0);
+  assertNear(pvhModelGather(10, 3, 100, 1e-5, 1e9), 10 * (100 * 16.0 + PV_MODEL_ROW_OVERHEAD) / 1e9 + 2e-5, 1e-15);
+  assertNear(pvhModelMpiStatic(d, 5, 100, 2, 1e-5, 1e9, fin), 9 + 2 * (1600.0 + PV_MODEL_ROW_OVERHEAD) / 1e9 + 1e-5,
+                      1e-12);
+}
+
+/* ------------------------------------------------- the fit */
+
+static void test_fit_line(void **state) {
+  (void)state;
+  double x[6] = {1e5, 2e5, 3e5, 4e5, 5e5, 6e5}, y[6], a, b;
+  for (int q = 0; q < 6; q++) y[q] = 24000 + 0.105 * x[q];
+  assert_true(pvhFitLine(x, y, 6, &a, &b) < 1e-12);
+  assertNear(a, 24000, 1e-6);
+  assertNear(b, 0.105, 1e-12);
+  /* points off the line by at most 1%: the fit reproduces them within 2% */
+  const double off[6] = {0.01, -0.01, 0.005, -0.007, 0.01, -0.01};
+  for (int q = 0; q < 6; q++) y[q] = (24000 + 0.105 * x[q]) * (1 + off[q]);
+  const double res = pvhFitLine(x, y, 6, &a, &b);
+  assert_true(res < 0.02);
+  for (int q = 0; q < 6; q++) assert_true(fabs(a + b * x[q] - y[q]) <= res * fabs(y[q]) + 1e-9);
+  /* one distinct x: no line */
+  double x1[3] = {5, 5, 5};
+  assert_true(isnan(pvhFitLine(x1, y, 3, &a, &b)) && isnan(a) && isnan(b));
+  assert_true(isnan(pvhFitLine(x, y, 1, &a, &b)));
+}
+
+/* --------------------------------------- the trace and the rounds */
+
+static pvhScene SP;
+static int spLoaded;
+static pvhDpTrace TR;
+
+/* The spiral sheet, 6 x 8 x 96, at 48 x 36, the paper's walk. */
+static int setupSpiral(void **state) {
+  (void)state;
+  pvGrid *g;
+  pvSolution *s;
+  pvhConfig c;
+  if (testDirMake("model")) return -1;
+  if (pvSynthSpiral(6, 8, 96, &g, &s) || pvPlot3dWriteGrid(tmpPath("sp.xyz"), g, NULL) ||
+      pvPlot3dWriteSolution(tmpPath("sp.q"), s, NULL))
+    return -1;
+  pvGridNix(g);
+  pvSolutionNix(s);
+  pvhConfigDefaults(&c);
+  c.view.width = 48;
+  c.view.height = 36;
+  c.threads = 1;
+  snprintf(c.xyz, sizeof c.xyz, "%s", tmpPath("sp.xyz"));
+  snprintf(c.q, sizeof c.q, "%s", tmpPath("sp.q"));
+  snprintf(c.function, sizeof c.function, "density");
+  c.intersect = PV_ISECT_PLANE;
+  c.sampling = PV_SAMPLE_FACE;
+  c.engine = PV_ENGINE_SCALAR;
+  if (pvhSceneLoad(&SP, &c)) { fprintf(stderr, "%s\n", pvErrMsg()); return -1; }
+  spLoaded = 1;
+  if (pvhDpTraceBuild(&SP.sc, &TR)) { fprintf(stderr, "%s\n", pvErrMsg()); return -1; }
+  return 0;
+}
+
+static int teardownSpiral(void **state) {
+  pvhDpTraceNix(&TR);
+  if (spLoaded) pvhSceneNix(&SP);
+  return teardownDir(state);
+}
+
+/* The data walk over P slab grids in this process: what the ranks of
+   pvolvis-mpi render --distribute data count. */
+typedef struct {
+  long rounds, forwarded, reentries, batches, crossings[8], walls, rays;
+} slabCounts;
+
+static void slabWalk(int P, slabCounts *sc) {
+  const pvGrid *g = SP.grid;
+  const int ni = g->ni, nj = g->nj, ci = ni - 1, cj = nj - 1, ck = g->nk - 1;
+  const pvItemBuffer *ib = SP.ib;
+  pvScene rs[8];
+  pvSlab sl[8];
+  pvGrid *sg[8];
+  pvField *sf[8];
+  pvFacePlanes *fp[8];
+  memset(sc, 0, sizeof *sc);
+  int *owner = malloc((size_t)ck * sizeof *owner);
+  assert_non_null(owner);
+  for (int r = 0; r < P; r++) {
+    const int k0 = pvhDpSlabK0(r, P, ck), k1 = pvhDpSlabK0(r + 1, P, ck), nk = k1 - k0 + 1;
+    const size_t layer = (size_t)ni * nj;
+    for (int k = k0; k < k1; k++) owner[k] = r;
+    sg[r] = pvGridNew(ni, nj, nk, 0);
+    sf[r] = pvFieldNew(ni, nj, nk);
+    assert_non_null(sg[r]);
+    assert_non_null(sf[r]);
+    memcpy(sg[r]->xyz, g->xyz + 3 * layer * k0, 3 * layer * nk * sizeof(float));
+    memcpy(sf[r]->v, SP.field->v + layer * k0, layer * nk * sizeof(float));
+    memcpy(sg[r]->bmin, g->bmin, sizeof g->bmin);
+    memcpy(sg[r]->bmax, g->bmax, sizeof g->bmax);
+    memcpy(sg[r]->origin, g->origin, sizeof g->origin);
+    sf[r]->vmin = SP.field->vmin;
+    sf[r]->vmax = SP.field->vmax;
+    assert_int_equal(pvFacePlanesNew(sg[r], &fp[r]), PV_OK);
+    rs[r] = SP.sc;
+    rs[r].grid = sg[r];
+    rs[r].field = sf[r];
+    rs[r].planes = fp[r];
+    rs[r].cellBlank = NULL;
+    sl[r].k0 = k0;
+    sl[r].k1 = k1;
+    sl[r].nk = g->nk;
+  }
+  /* the rays in hand, each with the rank that holds it */
+  const long n = (long)ib->width * ib->height;
+  pvWalkState *st = calloc((size_t)n, sizeof *st);
+  int *at = calloc((size_t)n, sizeof *at);
+  unsigned char *live = calloc((size_t)n, 1);
+  assert_true(st && at && live);
+  long left = 0;
+  for (int y = 0; y < ib->height; y++)
+    for (int x = 0; x < ib->width; x++) {
+      const long p = (long)y * ib->width + x;
+      if (!pvWalkStart(&SP.sc, x, y, &st[p])) continue;
+      at[p] = owner[ib->frag[ib->start[p]].cell / ((size_t)ci * cj)];
+      live[p] = 1;
+      left++;
+    }
+  sc->rays = left;
+  while (left) {
+    unsigned char pair[8][8];
+    memset(pair, 0, sizeof pair);
+    sc->rounds++;
+    int *next = malloc((size_t)n * sizeof *next);
+    assert_non_null(next);
+    for (long p = 0; p < n; p++) {
+      next[p] = -1;
+      if (!live[p]) continue;
+      const int r = at[p], k = pvWalkSlab(&rs[r], &sl[r], &st[p]);
+      if (k < 0) {
+        pvRay ref;
+        pvWalkPixel(&SP.sc, st[p].x, st[p].y, &ref, NULL, 0, NULL);
+        assert_memory_equal(st[p].ray.rgb, ref.rgb, sizeof ref.rgb);
+        assert_memory_equal(&st[p].ray.alpha, &ref.alpha, sizeof ref.alpha);
+        assert_int_equal(st[p].ray.walls, ref.walls);
+        sc->walls += ref.walls;
+        live[p] = 0;
+        left--;
+        continue;
+      }
+      const int d = owner[k];
+      assert_int_not_equal(d, r);
+      sc->forwarded++;
+      if (st[p].inCell) sc->crossings[d < r ? d : r]++;
+      else sc->reentries++;
+      pair[r][d] = 1;
+      next[p] = d;
+    }
+    for (long p = 0; p < n; p++)
+      if (next[p] >= 0) at[p] = next[p];
+    for (int a = 0; a < P; a++)
+      for (int b = 0; b < P; b++) sc->batches += pair[a][b];
+    free(next);
+  }
+  for (int r = 0; r < P; r++) { pvGridNix(sg[r]); pvFieldNix(sf[r]); pvFacePlanesNix(fp[r]); }
+  free(st); free(at); free(live); free(owner);
+}
+
+static const pvhDpCosts K = {50e-9, 2e-6, 2e9, sizeof(pvWalkState), 20};
+
+static void test_trace_is_the_render(void **state) {
+  (void)state;
+  pvStats st;
+  pvImage *im = pvImageNew(SP.cam.width, SP.cam.height);
+  assert_non_null(im);
+  assert_int_equal(pvRender(&SP.sc, 1, im, &st), PV_OK);
+  pvImageNix(im);
+  assert_true(TR.rays > 100);
+  assert_int_equal(TR.rays, st.pixels_covered);
+  assert_int_equal(TR.walls, st.walls);
+  long walls = 0;
+  for (long q = 0; q < TR.npiece; q++) {
+    assert_true(TR.piece[q].k >= 0 && TR.piece[q].k < TR.ck);
+    walls += TR.piece[q].walls;
+  }
+  assert_int_equal(walls, TR.walls);
+  /* each ray's first piece is an entry; the spiral makes rays enter again
+     in other layers */
+  long entries = 0;
+  for (long r = 0; r < TR.rays; r++) {
+    assert_true(TR.start[r + 1] > TR.start[r]);
+    assert_int_equal(TR.piece[TR.start[r]].entry, 1);
+    for (long q = TR.start[r] + 1; q < TR.start[r + 1]; q++) entries += TR.piece[q].entry;
+  }
+  assert_true(entries > 0);
+}
+
+static void test_rounds_are_the_slab_walk(void **state) {
+  (void)state;
+  for (int P = 1; P <= 5; P++) {
+    slabCounts w;
+    pvhDpSim m;
+    slabWalk(P, &w);
+    assert_int_equal(pvhDpSimulate(&TR, P, &K, &m), PV_OK);
+    print_message("%d ranks: %ld rounds, %ld forwarded (%ld re-entries), %ld batches\n", P, w.rounds, w.forwarded, w.reentries,
+                  w.batches);
+    assert_int_equal(w.rays, TR.rays);
+    assert_int_equal(w.walls, TR.walls);
+    assert_int_equal(m.rounds, w.rounds);
+    assert_int_equal(m.forwarded, w.forwarded);
+    assert_int_equal(m.reentries, w.reentries);
+    assert_int_equal(m.batches, w.batches);
+    for (int b = 0; b + 1 < P; b++) assert_int_equal(m.crossings[b], w.crossings[b]);
+    assert_int_equal(m.stateBytes, w.forwarded * (long)sizeof(pvWalkState));
+    assert_int_equal(m.totalWalls, TR.walls);
+    if (P >= 3) assert_true(w.reentries > 0 && w.rounds >= 3);
+  }
+}
+
+static void test_rounds_limits(void **state) {
+  (void)state;
+  pvhDpSim m1, m;
+  assert_int_equal(pvhDpSimulate(&TR, 1, &K, &m1), PV_OK);
+  /* one rank: one round, nothing forwarded, the walls at their cost */
+  assert_int_equal(m1.rounds, 1);
+  assert_int_equal(m1.forwarded, 0);
+  assertNear(m1.walk_s, TR.walls * K.wall_s, 1e-12);
+  assertNear(m1.balance, 1, 1e-12);
+  /* nested cuts (every boundary of P one of 2P): no fewer forwards; no
+     rank count walks faster than the walls spread evenly */
+  long prev = 0;
+  for (int P = 1; P <= 16; P *= 2) {
+    assert_int_equal(pvhDpSimulate(&TR, P, &K, &m), PV_OK);
+    assert_true(m.forwarded >= prev);
+    prev = m.forwarded;
+    assert_true(m.work_s >= TR.walls * K.wall_s / P - 1e-12);
+    assert_true(m.work_s <= m1.work_s + 1e-12);
+    assert_true(m.balance > 0 && m.balance <= 1 + 1e-12);
+  }
+  assert_int_equal(pvhDpSimulate(&TR, TR.ck + 1, &K, &m), PV_EUSAGE);
+  assert_int_equal(pvhDpSimulate(&TR, 0, &K, &m), PV_EUSAGE);
+}
+
+/* ------------------------------------------------- the prediction */
+
+static void test_predict(void **state) {
+  (void)state;
+  const pvhDpInputs in = {{81, 65, 65}, 20000, 160, 400e-9, 0.02, 25000, 0.105, PV_MODEL_BCAST_BYTES, 2e-6, 2e9,
+                          24.0 * 1048576};
+  pvhDpSim m1, m;
+  assert_int_equal(pvhDpSimulate(&TR, 1, &K, &m1), PV_OK);
+  pvhDpPoint a, b;
+  /* one rank: the data walk is replicating (no forwards, no broadcast) */
+  pvhDpPredict(&in, &m1, 1, m1.walk_s, &a);
+  assertNear(a.data_s, a.rep_s, 1e-12);
+  assertNear(a.dataMem_kib, a.repMem_kib, 1e-9);
+  assertNear(a.points, 81.0 * 65 * 65, 0);
+  assertNear(a.repMem_kib, 25000 + 0.105 * a.points, 1e-6);
+  /* at scale s: (dims - 1) s + 1 points a side, the walk's work s times */
+  pvhDpPredict(&in, &m1, 4, 0, &b);
+  assertNear(b.points, 321.0 * 257 * 257, 0);
+  assertNear(b.dataWalk_s, 4 * m1.work_s, 1e-12);
+  /* more ranks: no more memory a rank; replicating's the same */
+  for (double s = 1; s <= 32; s *= 2) {
+    double prevMem = HUGE_VAL, prevHeld = HUGE_VAL, repMem = -1;
+    for (int P = 1; P <= 16 && P <= TR.ck; P++) {
+      assert_int_equal(pvhDpSimulate(&TR, P, &K, &m), PV_OK);
+      pvhDpPredict(&in, &m, s, 0, &a);
+      assert_true(a.dataMem_kib <= prevMem);
+      assert_true(a.heldPoints <= prevHeld);
+      assert_true(a.dataSetup_s >= in.setupPerPoint_s * a.heldPoints + in.itembuf_s * s * s - 1e-12);
+      if (repMem >= 0) assertNear(a.repMem_kib, repMem, 1e-9);
+      repMem = a.repMem_kib;
+      prevMem = a.dataMem_kib;
+      prevHeld = a.heldPoints;
+      assert_int_equal(a.repFits, a.repMem_kib <= in.machine_kib);
+      assert_int_equal(a.dataFits, a.dataMem_kib <= in.machine_kib);
+    }
+  }
+  /* the ranks a grid needs to fit grow with the grid; none needed past
+     what replicating holds is 1 */
+  int prev = 1;
+  for (double s = 1; s <= 40; s += 1) {
+    const int need = pvhDpRanksToFit(&in, s, 1000);
+    assert_true(need >= prev || need == -1);
+    pvhDpPredict(&in, &m1, s, 0, &a);
+    assert_int_equal(need == 1, a.repFits);
+    if (need > 0) prev = need;
+  }
+  assert_true(prev > 1); /* the largest grids need several ranks */
+}
+
+int main(void) {
+  const struct CMUnitTest plain[] = {
+    cmocka_unit_test(test_schedule_bounds),
+    cmocka_unit_test(test_fit_line),
+  };
+  const struct CMUnitTest spiral[] = {
+    cmocka_unit_test(test_trace_is_the_render),
+    cmocka_unit_test(test_rounds_are_the_slab_walk),
+    cmocka_unit_test(test_rounds_limits),
+    cmocka_unit_test(test_predict),
+  };
+  int f = cmocka_run_group_tests_name("model", plain, NULL, NULL);
+  return f + cmocka_run_group_tests_name("model on the spiral sheet", spiral, setupSpiral, teardownSpiral);
+}
