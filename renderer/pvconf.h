@@ -20,6 +20,9 @@
 /* Item buffers kept across frames of the same view (frame.c): one set for
    the pixel centres and one for the strata of several rays per pixel. */
 #define PV_ITEMCACHE_SLOTS   2
+/* Blocks of at least this many bytes are advised onto transparent huge
+   pages (err.c): fewer page faults when the set-up first writes them. */
+#define PV_HUGE_PAGES_MIN   (32L << 20)
 
 /* m_fork passes at most this many arguments to its function (as on IRIX). */
 #define PV_MFORK_MAXARGS    6
