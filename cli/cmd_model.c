@@ -14,7 +14,8 @@
 ** through the grid's k-layers, its memory and set-up fitted on measured
 ** `pvolvis-mpi render --distribute data` runs (--ranks), against replicating
 ** the grid, for grids scaled from the config's: dp_model.csv, dp_rounds.csv,
-** dp_measured.csv.  Outputs in DIR (default results/model/), atomic.
+** dp_measured.csv, dp_fits.csv, dp_wins.csv.  Outputs in DIR (default
+** results/model/), atomic.
 */
 #include <dirent.h>
 #include <errno.h>
@@ -258,7 +259,7 @@ static int dataModel(const dataInputs *in) {
   pvhMpiResult *img = NULL;
   pvhDpSim *sims = NULL, *msim = NULL;
   double *scaled = NULL, *fin = NULL, *mx = NULL, *my = NULL;
-  textBuf model = {0}, rounds = {0}, meas = {0};
+  textBuf model = {0}, rounds = {0}, meas = {0}, fits = {0}, wins = {0};
   memset(&tr, 0, sizeof tr);
   nr = pvhParseProcs(pvhArg(in->a, "ranks") ? pvhArg(in->a, "ranks") : "1-3", ranks, MODEL_MAXP, "flag '--ranks'");
   qsort(ranks, (size_t)nr, sizeof ranks[0], cmpInt);
@@ -347,8 +348,10 @@ static int dataModel(const dataInputs *in) {
   const pvhDpInputs pin = {{ni, nj, g->nk}, (double)res[nr - 1].boundaryFaces, (double)res[nr - 1].faceBytes,
                            (in->s->load_s + in->s->setup_s) / N0, in->s->itembuf_s, memA, memB, PV_MODEL_BCAST_BYTES,
                            in->rtt, in->bw, machineKiB};
-  if (!isfinite(memB)) {
-    rc = pvErrSet(PV_EINTERNAL, "model: the memory fit over %d measured runs has no slope", nr);
+  if (!(memB > 0)) {
+    rc = pvErrSet(PV_EUSAGE, "model: the memory fit over the %d measured runs' ranks gives %.2f bytes a point held: expected "
+                  "a positive cost (the grid, %ld points, is too small for its memory to show beside the program's: give a "
+                  "larger one)", nr, 1024 * memB, (long)N0);
     goto done;
   }
 
@@ -498,12 +501,15 @@ static int dataModel(const dataInputs *in) {
              machineKiB / 1048576, d[0], d[1], d[2], d[0] * d[1] * d[2], repMax);
     else printf("  in memory: replicating does not fit %.2f GiB even at the measured grid\n", machineKiB / 1048576);
   }
+  tb(&fits, "scale,points,replicated_fits,data_ranks_to_fit\n");
   for (int z = 0; z < ns; z++) {
     double d[3];
     pvhDpScaleDims(pin.dims, scales[z], d);
     const int need = pvhDpRanksToFit(&pin, scales[z], MODEL_MAXP);
     if (need > 1) printf("    scale %g (%.3g points): at least %d ranks\n", scales[z], d[0] * d[1] * d[2], need);
+    tb(&fits, "%g,%.0f,%d,%d\n", scales[z], d[0] * d[1] * d[2], need == 1, need);
   }
+  tb(&wins, "ranks,balance,frame_from_scale,frame_from_points,walk_from_scale,walk_from_points\n");
   for (int q = 0; q < np; q++) {
     if (P[q] < 2) continue;
     double from[2] = {-1, -1}; /* one frame; the walk alone */
@@ -523,16 +529,24 @@ static int dataModel(const dataInputs *in) {
       else printf("not faster up to scale 64");
     }
     printf(" (walls balance %.3f)\n", sims[q].balance);
+    tb(&wins, "%d,%.4f", P[q], sims[q].balance);
+    for (int v = 0; v < 2; v++) {
+      double d[3];
+      pvhDpScaleDims(pin.dims, from[v], d);
+      tb(&wins, ",%.2f,%.0f", from[v], from[v] > 0 ? d[0] * d[1] * d[2] : -1);
+    }
+    tb(&wins, "\n");
   }
   if ((rc = pvhMakeDirs(in->dir))) goto done;
   if ((rc = writeFile(in->dir, "dp_model.csv", model.s)) || (rc = writeFile(in->dir, "dp_rounds.csv", rounds.s)) ||
-      (rc = writeFile(in->dir, "dp_measured.csv", meas.s)))
+      (rc = writeFile(in->dir, "dp_measured.csv", meas.s)) || (rc = writeFile(in->dir, "dp_fits.csv", fits.s)) ||
+      (rc = writeFile(in->dir, "dp_wins.csv", wins.s)))
     goto done;
-  printf("  wrote %s/{dp_model.csv,dp_rounds.csv,dp_measured.csv}\n", in->dir);
+  printf("  wrote %s/{dp_model.csv,dp_rounds.csv,dp_measured.csv,dp_fits.csv,dp_wins.csv}\n", in->dir);
 done:
   for (int q = 0; res && q < nr; q++) pvImageNix(res[q].image);
   free(res); free(img); free(msim); free(sims); free(scaled); free(fin); free(mx); free(my);
-  free(model.s); free(rounds.s); free(meas.s);
+  free(model.s); free(rounds.s); free(meas.s); free(fits.s); free(wins.s);
   pvhDpTraceNix(&tr);
   return rc;
 }

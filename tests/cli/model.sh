@@ -1,7 +1,7 @@
 #!/bin/sh
 # model.sh -- `pvolvis model --distribute data`: the data-parallel walk's
 # model against measured pvolvis-mpi render --distribute data runs (1 and 2
-# ranks) on the spiral sheet: it prints its inputs, assumptions and
+# ranks) on a 40x32x32 blunt fin: it prints its inputs, assumptions and
 # prediction, and its counts (rounds, rays forwarded, re-entries, crossings
 # per slab boundary, batches, bytes of ray state) equal the measured ones;
 # dp_model.csv, dp_rounds.csv, dp_measured.csv hold a row per scale and
@@ -26,8 +26,8 @@ export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0"
 printf 'deadlock:mca_btl_tcp\nrace:libopen-pal.so\nrace:libopen-rte.so\nrace:libmpi.so\nrace:mca_\n' > "$T/tsan.supp"
 export TSAN_OPTIONS="${TSAN_OPTIONS:+$TSAN_OPTIONS:}suppressions=$T/tsan.supp"
 
-"$PVOLVIS" gen spiral --dims 6x8x48 --out "$T/sp" > /dev/null || { echo "FAIL: gen spiral"; exit 1; }
-printf '[grid]\nxyz = %s\nq = %s\nfunction = density\n[view]\nwidth = 48\nheight = 36\n[render]\nintersect = plane\nsampling = face\n' \
+"$PVOLVIS" gen bluntfin --dims 40x32x32 --out "$T/sp" > /dev/null || { echo "FAIL: gen bluntfin"; exit 1; }
+printf '[grid]\nxyz = %s\nq = %s\nfunction = mach\n[view]\nwidth = 64\nheight = 64\n[render]\nintersect = plane\nsampling = face\n' \
   "$T/sp.xyz" "$T/sp.q" > "$T/sp.ini"
 
 # ---- the model against the measured runs
@@ -55,6 +55,13 @@ if "$PVOLVIS" model --config "$T/sp.ini" --distribute data --ranks 1-2 --procs 1
            END { exit bad || rows != 30 || !slabsOnly }' "$T/m/dp_model.csv" &&
     ok "dp_model.csv: 10 scales x 3 rank counts; a rank's memory falls with the ranks; big grids fit only in slabs" ||
     fail "dp_model.csv: $(head -n 4 "$T/m/dp_model.csv")"
+  [ "$(tail -n +2 "$T/m/dp_wins.csv" | cut -d, -f1 | tr '\n' ' ')" = "2 4 " ] && head -n 1 "$T/m/dp_wins.csv" |
+    grep -q '^ranks,balance,frame_from_scale,frame_from_points,walk_from_scale,walk_from_points$' ||
+    fail "dp_wins.csv: $(cat "$T/m/dp_wins.csv")"
+  # at 0.05 GiB: the measured grid fits one machine, the largest scale does not
+  awk -F, 'NR == 2 && $3 == 1 && $4 == 1 { a = 1 } END { if ($3 == 0 && ($4 > 1 || $4 == -1)) b = 1; exit !(a && b) }' \
+    "$T/m/dp_fits.csv" && ok "dp_fits.csv: the measured grid fits one machine, the largest scale only in slabs" ||
+    fail "dp_fits.csv: $(cat "$T/m/dp_fits.csv")"
   ls -a "$T/m" | grep -q '\.tmp' && fail "model left temporary files"
 else
   fail "model --distribute data exited $?"; cat "$T/m.out"
@@ -80,7 +87,20 @@ refuse "one rank count" "expected at least two rank counts" --config "$T/sp.ini"
 refuse "a bad memory" "memory" --config "$T/sp.ini" --distribute data --memory lots
 refuse "the watertight walk" "models the paper's walk only" --config "$T/sp.ini" --distribute data --intersect watertight
 refuse "the synthetic grid" "expected \[grid\] xyz and q" --distribute data --intersect plane --sampling face
-refuse "more ranks than cells" "flag '--ranks': 60 ranks for 47 cells in k" --config "$T/sp.ini" --distribute data --ranks 1,60
+"$PVOLVIS" gen spiral --dims 6x8x48 --out "$T/tiny" > /dev/null || fail "gen spiral"
+printf '[grid]\nxyz = %s\nq = %s\nfunction = density\n[view]\nwidth = 24\nheight = 18\n[render]\nintersect = plane\nsampling = face\n' \
+  "$T/tiny.xyz" "$T/tiny.q" > "$T/tiny.ini"
+"$PVOLVIS" model --config "$T/tiny.ini" --distribute data --ranks 1-2 --procs 1,2 --reps 1 --out "$T/tinyout" > "$T/tiny.out" 2> "$T/tiny.err"
+rc=$?
+# a grid whose memory does not show: refused, or a positive cost a point
+if [ $rc -ne 0 ]; then
+  grep -q "expected a positive cost" "$T/tiny.err" && [ ! -e "$T/tinyout" ] && ok "a grid too small for its memory to show: refused ($rc)" ||
+    fail "tiny grid: exited $rc: $(cat "$T/tiny.err")"
+else
+  grep -q "memory fit over their 3 ranks: peak = [0-9]* KiB + [0-9]" "$T/tiny.out" && ok "tiny grid: a positive cost a point" ||
+    fail "tiny grid: $(grep 'memory fit' "$T/tiny.out")"
+fi
+refuse "more ranks than cells" "flag '--ranks': 60 ranks for 31 cells in k" --config "$T/sp.ini" --distribute data --ranks 1,60
 
 [ $fails -eq 0 ] && echo "all passed" || echo "$fails failed"
 [ $fails -eq 0 ]
