@@ -267,7 +267,10 @@ double pvhModelMpiStatic(const double *c, int H, int W, int p, double rtt, doubl
    (entry = 1) in another layer.  A partition of the layers into slabs
    then gives each ray's segments (its pieces in one slab between two
    forwards), which is what the ranks of `pvolvis-mpi render --distribute
-   data` walk. */
+   data` walk.  The pieces are read from the walk's crossings (an entry is
+   a crossing not where the walk was); they are exact where no ray is lost
+   (lost = 0): a ray lost in a cell that enters the grid again at that cell
+   reads as one walk. */
 typedef struct {
   int32_t k, walls, entry;
 } pvhDpPiece;
