@@ -47,7 +47,8 @@ double pvhModelGather(long remoteLines, int p, int W, double rtt, double bw) {
   return bytes / bw + (p - 1) * rtt;
 }
 
-double pvhModelMpiDynamic(const double *c, int H, int W, int p, double mnext, double rtt, double bw, double *fin) {
+double pvhModelMpiDynamic(const double *c, int H, int W, int p, double mnext, double rtt, double bw,
+                          double *fin) {
   long remote = 0;
   for (int w = 0; w < p; w++) fin[w] = 0;
   for (int y = 0; y < H; y++) {
@@ -92,7 +93,10 @@ static int tracePush(pvhDpTrace *tr, long *cap, int k, int entry) {
 
 int pvhDpTraceBuild(const pvScene *sc, pvhDpTrace *tr) {
   memset(tr, 0, sizeof *tr);
-  if (sc->mb) return pvErrSet(PV_EUSAGE, "model: the data-parallel walk has one grid: expected one block, found a multi-block scene");
+  if (sc->mb)
+    return pvErrSet(
+        PV_EUSAGE,
+        "model: the data-parallel walk has one grid: expected one block, found a multi-block scene");
   const pvItemBuffer *ib = sc->ib;
   const int W = ib->width, H = ib->height;
   const int ci = sc->grid->ni - 1, cj = sc->grid->nj - 1, ck = sc->grid->nk - 1;
@@ -101,7 +105,12 @@ int pvhDpTraceBuild(const pvScene *sc, pvhDpTrace *tr) {
   int rc = PV_OK;
   pvCrossing *rec = pvMalloc((size_t)rcap, sizeof *rec, "walk records");
   tr->start = pvMalloc((size_t)scap, sizeof *tr->start, "trace");
-  if (!rec || !tr->start) { free(rec); free(tr->start); tr->start = NULL; return PV_ERESOURCE; }
+  if (!rec || !tr->start) {
+    free(rec);
+    free(tr->start);
+    tr->start = NULL;
+    return PV_ERESOURCE;
+  }
   tr->ck = ck;
   tr->start[0] = 0;
   for (int y = 0; y < H && !rc; y++)
@@ -113,12 +122,18 @@ int pvhDpTraceBuild(const pvScene *sc, pvhDpTrace *tr) {
       if (ray.walls > rcap) { /* the records did not hold them all: again, with room */
         free(rec);
         rcap = ray.walls;
-        if (!(rec = pvMalloc((size_t)rcap, sizeof *rec, "walk records"))) { rc = PV_ERESOURCE; break; }
+        if (!(rec = pvMalloc((size_t)rcap, sizeof *rec, "walk records"))) {
+          rc = PV_ERESOURCE;
+          break;
+        }
         pvWalkPixel(sc, x, y, &ray, rec, rcap, &nrec);
       }
       if (tr->rays + 2 > scap) {
         long *q = realloc(tr->start, (size_t)(scap *= 2) * sizeof *q);
-        if (!q) { rc = pvErrSet(PV_ERESOURCE, "model: out of memory for the trace"); break; }
+        if (!q) {
+          rc = pvErrSet(PV_ERESOURCE, "model: out of memory for the trace");
+          break;
+        }
         tr->start = q;
       }
       /* where the ray is after each record: the cell entered (an entry;
@@ -142,7 +157,10 @@ int pvhDpTraceBuild(const pvScene *sc, pvhDpTrace *tr) {
         if (isEntry) continue;
         /* an exit of `cell` through rec.face: the neighbour, or out */
         int i = (int)((size_t)c % ci), j = (int)((size_t)c / ci % cj), k = kc;
-        if (pvFaceAcross(rec[r].face, ci, cj, ck, &i, &j, &k)) { cell = -1; continue; }
+        if (pvFaceAcross(rec[r].face, ci, cj, ck, &i, &j, &k)) {
+          cell = -1;
+          continue;
+        }
         cell = (long)((size_t)i + (size_t)ci * ((size_t)j + (size_t)cj * k));
         if (k != kc) rc = tracePush(tr, &cap, k, 0);
       }
@@ -152,7 +170,10 @@ int pvhDpTraceBuild(const pvScene *sc, pvhDpTrace *tr) {
       tr->start[++tr->rays] = tr->npiece;
     }
   free(rec);
-  if (rc) { pvhDpTraceNix(tr); return rc; }
+  if (rc) {
+    pvhDpTraceNix(tr);
+    return rc;
+  }
   return PV_OK;
 }
 
@@ -187,7 +208,8 @@ int pvhDpSimulate(const pvhDpTrace *tr, int P, const pvhDpCosts *k, pvhDpSim *ou
   long R = 1;
   for (long ray = 0; ray < tr->rays; ray++) {
     long seg = 1;
-    for (long q = tr->start[ray] + 1; q < tr->start[ray + 1]; q++) seg += owner[tr->piece[q].k] != owner[tr->piece[q - 1].k];
+    for (long q = tr->start[ray] + 1; q < tr->start[ray + 1]; q++)
+      seg += owner[tr->piece[q].k] != owner[tr->piece[q - 1].k];
     if (seg > R) R = seg;
   }
   long *walls = pvCalloc((size_t)R * P, sizeof(long), "round work");
@@ -195,7 +217,11 @@ int pvhDpSimulate(const pvhDpTrace *tr, int P, const pvhDpCosts *k, pvhDpSim *ou
   unsigned char *pair = pvCalloc((size_t)R * P * P, 1, "round batches");
   long *finished = pvCalloc((size_t)P, sizeof(long), "finished rays");
   if (!walls || !sent || !pair || !finished) {
-    free(owner); free(walls); free(sent); free(pair); free(finished);
+    free(owner);
+    free(walls);
+    free(sent);
+    free(pair);
+    free(finished);
     return PV_ERESOURCE;
   }
   for (long ray = 0; ray < tr->rays; ray++) {
@@ -209,8 +235,10 @@ int pvhDpSimulate(const pvhDpTrace *tr, int P, const pvhDpCosts *k, pvhDpSim *ou
       if (o != at) {
         /* forwarded from `at` at the end of this round to o */
         out->forwarded++;
-        if (pc->entry) out->reentries++;
-        else out->crossings[o < at ? o : at]++;
+        if (pc->entry)
+          out->reentries++;
+        else
+          out->crossings[o < at ? o : at]++;
         sent[round * P + at]++;
         pair[(round * P + at) * P + o] = 1;
         round++;
@@ -245,7 +273,11 @@ int pvhDpSimulate(const pvhDpTrace *tr, int P, const pvhDpCosts *k, pvhDpSim *ou
   out->gather_s = P > 1 ? 3 * lat + (double)remote * k->pixelBytes / k->bw : 0;
   out->walk_s = out->work_s + out->exchange_s + out->gather_s;
   out->balance = out->maxWalls ? (double)out->totalWalls / ((double)P * out->maxWalls) : 1;
-  free(owner); free(walls); free(sent); free(pair); free(finished);
+  free(owner);
+  free(walls);
+  free(sent);
+  free(pair);
+  free(finished);
   return PV_OK;
 }
 
@@ -253,9 +285,17 @@ int pvhDpSimulate(const pvhDpTrace *tr, int P, const pvhDpCosts *k, pvhDpSim *ou
 
 double pvhFitLine(const double *x, const double *y, int n, double *a, double *b) {
   double sx = 0, sy = 0, sxx = 0, sxy = 0;
-  for (int q = 0; q < n; q++) { sx += x[q]; sy += y[q]; sxx += x[q] * x[q]; sxy += x[q] * y[q]; }
+  for (int q = 0; q < n; q++) {
+    sx += x[q];
+    sy += y[q];
+    sxx += x[q] * x[q];
+    sxy += x[q] * y[q];
+  }
   const double d = n * sxx - sx * sx;
-  if (n < 2 || !(fabs(d) > 1e-12 * (sxx * n + 1))) { *a = *b = NAN; return NAN; }
+  if (n < 2 || !(fabs(d) > 1e-12 * (sxx * n + 1))) {
+    *a = *b = NAN;
+    return NAN;
+  }
   *b = (n * sxy - sx * sy) / d;
   *a = (sy - *b * sx) / n;
   double worst = 0;
@@ -287,8 +327,9 @@ void pvhDpPredict(const pvhDpInputs *in, const pvhDpSim *sim, double s, double r
   pt->heldPoints = held;
   /* the data distribution: its slab read and set up, every rank's
      boundary faces to every other, the item buffer of all of them */
-  pt->dataSetup_s = in->setupPerPoint_s * held + in->itembuf_s * s2 +
-                    (P > 1 ? faces * in->faceBytes * (double)(P - 1) / P / in->bw + steps * 0.5 * in->rtt : 0);
+  pt->dataSetup_s =
+      in->setupPerPoint_s * held + in->itembuf_s * s2 +
+      (P > 1 ? faces * in->faceBytes * (double)(P - 1) / P / in->bw + steps * 0.5 * in->rtt : 0);
   pt->dataWalk_s = s * sim->work_s + sim->exchange_s + sim->gather_s;
   pt->data_s = pt->dataSetup_s + pt->dataWalk_s;
   /* replicating: every rank the whole grid, rank 0's read broadcast */

@@ -65,9 +65,10 @@ static void test_schedule_bounds(void **state) {
   assertNear(pvhModelStatic(d, 5, 3, fin), 2 + 5, 0);
   /* the gather: none for one rank; bytes of the remote lines, a round trip each worker */
   assertNear(pvhModelGather(10, 1, 100, 1e-5, 1e9), 0, 0);
-  assertNear(pvhModelGather(10, 3, 100, 1e-5, 1e9), 10 * (100 * 16.0 + PV_MODEL_ROW_OVERHEAD) / 1e9 + 2e-5, 1e-15);
-  assertNear(pvhModelMpiStatic(d, 5, 100, 2, 1e-5, 1e9, fin), 9 + 2 * (1600.0 + PV_MODEL_ROW_OVERHEAD) / 1e9 + 1e-5,
-                      1e-12);
+  assertNear(pvhModelGather(10, 3, 100, 1e-5, 1e9), 10 * (100 * 16.0 + PV_MODEL_ROW_OVERHEAD) / 1e9 + 2e-5,
+             1e-15);
+  assertNear(pvhModelMpiStatic(d, 5, 100, 2, 1e-5, 1e9, fin),
+             9 + 2 * (1600.0 + PV_MODEL_ROW_OVERHEAD) / 1e9 + 1e-5, 1e-12);
 }
 
 /* ------------------------------------------------- the fit */
@@ -119,9 +120,15 @@ static int setupSpiral(void **state) {
   c.intersect = PV_ISECT_PLANE;
   c.sampling = PV_SAMPLE_FACE;
   c.engine = PV_ENGINE_SCALAR;
-  if (pvhSceneLoad(&SP, &c)) { fprintf(stderr, "%s\n", pvErrMsg()); return -1; }
+  if (pvhSceneLoad(&SP, &c)) {
+    fprintf(stderr, "%s\n", pvErrMsg());
+    return -1;
+  }
   spLoaded = 1;
-  if (pvhDpTraceBuild(&SP.sc, &TR)) { fprintf(stderr, "%s\n", pvErrMsg()); return -1; }
+  if (pvhDpTraceBuild(&SP.sc, &TR)) {
+    fprintf(stderr, "%s\n", pvErrMsg());
+    return -1;
+  }
   return 0;
 }
 
@@ -214,8 +221,10 @@ static void slabWalk(int P, slabCounts *sc) {
       const int d = owner[k];
       assert_int_not_equal(d, r);
       sc->forwarded++;
-      if (st[p].inCell) sc->crossings[d < r ? d : r]++;
-      else sc->reentries++;
+      if (st[p].inCell)
+        sc->crossings[d < r ? d : r]++;
+      else
+        sc->reentries++;
       pair[r][d] = 1;
       next[p] = d;
     }
@@ -225,8 +234,15 @@ static void slabWalk(int P, slabCounts *sc) {
       for (int b = 0; b < P; b++) sc->batches += pair[a][b];
     free(next);
   }
-  for (int r = 0; r < P; r++) { pvGridNix(sg[r]); pvFieldNix(sf[r]); pvFacePlanesNix(fp[r]); }
-  free(st); free(at); free(live); free(owner);
+  for (int r = 0; r < P; r++) {
+    pvGridNix(sg[r]);
+    pvFieldNix(sf[r]);
+    pvFacePlanesNix(fp[r]);
+  }
+  free(st);
+  free(at);
+  free(live);
+  free(owner);
 }
 
 static const pvhDpCosts K = {50e-9, 2e-6, 2e9, sizeof(pvWalkState), 20};
@@ -265,8 +281,8 @@ static void test_rounds_are_the_slab_walk(void **state) {
     pvhDpSim m;
     slabWalk(P, &w);
     assert_int_equal(pvhDpSimulate(&TR, P, &K, &m), PV_OK);
-    print_message("%d ranks: %ld rounds, %ld forwarded (%ld re-entries), %ld batches\n", P, w.rounds, w.forwarded, w.reentries,
-                  w.batches);
+    print_message("%d ranks: %ld rounds, %ld forwarded (%ld re-entries), %ld batches\n", P, w.rounds,
+                  w.forwarded, w.reentries, w.batches);
     assert_int_equal(w.rays, TR.rays);
     assert_int_equal(w.walls, TR.walls);
     assert_int_equal(m.rounds, w.rounds);
@@ -308,8 +324,8 @@ static void test_rounds_limits(void **state) {
 
 static void test_predict(void **state) {
   (void)state;
-  const pvhDpInputs in = {{81, 65, 65}, 20000, 160, 400e-9, 0.02, 25000, 0.105, PV_MODEL_BCAST_BYTES, 2e-6, 2e9,
-                          24.0 * 1048576};
+  const pvhDpInputs in = {{81, 65, 65},         20000, 160, 400e-9,        0.02, 25000, 0.105,
+                          PV_MODEL_BCAST_BYTES, 2e-6,  2e9, 24.0 * 1048576};
   pvhDpSim m1, m;
   assert_int_equal(pvhDpSimulate(&TR, 1, &K, &m1), PV_OK);
   pvhDpPoint a, b;
@@ -355,14 +371,14 @@ static void test_predict(void **state) {
 
 int main(void) {
   const struct CMUnitTest plain[] = {
-    cmocka_unit_test(test_schedule_bounds),
-    cmocka_unit_test(test_fit_line),
+      cmocka_unit_test(test_schedule_bounds),
+      cmocka_unit_test(test_fit_line),
   };
   const struct CMUnitTest spiral[] = {
-    cmocka_unit_test(test_trace_is_the_render),
-    cmocka_unit_test(test_rounds_are_the_slab_walk),
-    cmocka_unit_test(test_rounds_limits),
-    cmocka_unit_test(test_predict),
+      cmocka_unit_test(test_trace_is_the_render),
+      cmocka_unit_test(test_rounds_are_the_slab_walk),
+      cmocka_unit_test(test_rounds_limits),
+      cmocka_unit_test(test_predict),
   };
   int f = cmocka_run_group_tests_name("model", plain, NULL, NULL);
   return f + cmocka_run_group_tests_name("model on the spiral sheet", spiral, setupSpiral, teardownSpiral);
