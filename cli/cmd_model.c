@@ -360,6 +360,9 @@ static int dataModel(const dataInputs *in) {
   printf("  trace: every covered ray walked once here (pvWalkPixel's crossings, %.3f s): %ld rays, %ld walls, %ld pieces\n"
          "    (runs of walls in one k-layer), %ld lost, %ld stuck; the same walls and rays as the render\n",
          traceS, tr.rays, tr.walls, tr.npiece, tr.lost, tr.stuck);
+  if (tr.lost)
+    printf("    (%ld rays lost: one lost in a cell that enters the grid again at that cell reads as one walk, so the\n"
+           "    counts below may differ from the measured ones)\n", tr.lost);
   printf("  cost of a wall: %.3f ns (the scanline costs' sum / walls, one thread)\n", 1e9 * k.wall_s);
   printf("  forwarding: a ray state of %.0f bytes, a finished pixel of %.0f bytes, at the ping-pong's %.3f us and %.3f GB/s\n",
          k.stateBytes, k.pixelBytes, 1e6 * in->rtt, 1e-9 * in->bw);
