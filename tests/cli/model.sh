@@ -31,11 +31,11 @@ printf '[grid]\nxyz = %s\nq = %s\nfunction = mach\n[view]\nwidth = 64\nheight = 
   "$T/sp.xyz" "$T/sp.q" > "$T/sp.ini"
 
 # ---- the model against the measured runs
-if "$PVOLVIS" model --config "$T/sp.ini" --distribute data --ranks 1-2 --procs 1,2,4 --reps 1 --memory 0.05 \
+if "$PVOLVIS" model --config "$T/sp.ini" --distribute data --ranks 1-2 --procs 1,2,4 --reps 1 --memory 1 \
      --out "$T/m" > "$T/m.out" 2>&1; then
   ok "model --distribute data exits 0"
   for w in "^inputs" "^assumptions" "MPI round trip: .*measured" "^data-parallel walk" "memory fit over their 3 ranks" \
-           "^prediction" "in memory: replicating" "in time,  2 ranks" "one machine's memory: 0.05 GiB (--memory)"; do
+           "^prediction" "in memory: replicating" "in time,  2 ranks" "one machine's memory: 1.00 GiB (--memory)"; do
     grep -q "$w" "$T/m.out" || fail "model output lacks '$w'"
   done
   grep -q "are the model's exactly at every measured rank count" "$T/m.out" && ok "the model's counts are the measured runs'" ||
@@ -49,7 +49,7 @@ if "$PVOLVIS" model --config "$T/sp.ini" --distribute data --ranks 1-2 --procs 1
     fail "dp_measured.csv rows: $(cat "$m")"
   [ "$(tail -n +2 "$T/m/dp_rounds.csv" | cut -d, -f1 | tr '\n' ' ')" = "1 2 4 " ] || fail "dp_rounds.csv rows are not ranks 1, 2, 4"
   # a row per scale and rank count; memory per rank falls with the ranks;
-  # at 0.05 GiB the largest grids fit only in slabs
+  # at 1 GiB the largest grids fit only in slabs
   awk -F, 'NR > 1 { rows++; if ($6 == 1) one[$1] = $13; else if ($13 > one[$1] + 1e-9) bad = 1;
                     if ($6 == 1 && $13 != $14) bad = 1; if ($15 == 1 && $16 == 0) slabsOnly = 1 }
            END { exit bad || rows != 30 || !slabsOnly }' "$T/m/dp_model.csv" &&
@@ -58,7 +58,7 @@ if "$PVOLVIS" model --config "$T/sp.ini" --distribute data --ranks 1-2 --procs 1
   [ "$(tail -n +2 "$T/m/dp_wins.csv" | cut -d, -f1 | tr '\n' ' ')" = "2 4 " ] && head -n 1 "$T/m/dp_wins.csv" |
     grep -q '^ranks,balance,frame_from_scale,frame_from_points,walk_from_scale,walk_from_points$' ||
     fail "dp_wins.csv: $(cat "$T/m/dp_wins.csv")"
-  # at 0.05 GiB: the measured grid fits one machine, the largest scale does not
+  # at 1 GiB: the measured grid fits one machine, the largest scale does not
   awk -F, 'NR == 2 && $3 == 1 && $4 == 1 { a = 1 } END { if ($3 == 0 && ($4 > 1 || $4 == -1)) b = 1; exit !(a && b) }' \
     "$T/m/dp_fits.csv" && ok "dp_fits.csv: the measured grid fits one machine, the largest scale only in slabs" ||
     fail "dp_fits.csv: $(cat "$T/m/dp_fits.csv")"
