@@ -117,6 +117,11 @@ fault() { # name expect(any|9) env args...
   echo "   $name: exit $rc after $((t1 - t0)) s"
   if [ $rc -eq 200 ] && { [ "$expect" != 9 ] || grep -q 'Exit code: *9' "$T/f.out"; }; then
     ok "$name: failed in $((t1 - t0)) s (mpirun reported it, then hung in its own teardown: killed)"
+  elif [ $rc -eq 139 ] && grep -q 'orte_finalize' "$T/f.out" &&
+       { [ "$expect" != 9 ] || grep -q 'Exit code: *9' "$T/f.out"; }; then
+    # Open MPI 4.1's mpirun, after the failure it reports, crashing in its
+    # own teardown (PMIx_server_finalize under orte_finalize), seen under load
+    ok "$name: failed in $((t1 - t0)) s (mpirun reported it, then crashed in its own teardown, orte_finalize)"
   elif [ $rc -eq 0 ]; then fail "$name: exited 0"
   elif [ $rc -eq 124 ]; then fail "$name: still running after 60 s"
   elif [ "$expect" = 9 ] && [ $rc -ne 9 ]; then fail "$name: exited $rc, expected 9 (PV_EMPI)"; tail -n 10 "$T/f.out"
