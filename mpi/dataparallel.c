@@ -164,7 +164,7 @@ static void loadSlab(pvhScene *s, const dataHeader *h, int rank, int nranks, pvS
     s->field->vmin = glo[3];
     s->field->vmax = ghi[3];
   }
-  if ((rc = pvFacePlanesNew(s->grid, &s->planes))) pvmDie(rc, "%s", pvErrMsg());
+  if ((rc = pvFacePlanesMake(s->grid, (pvPlaneStore)c->planes, &s->planes))) pvmDie(rc, "%s", pvErrMsg());
   if (s->grid->iblank && !(s->blank = pvCellBlankNew(s->grid))) pvmDie(PV_ERESOURCE, "%s", pvErrMsg());
   pvhSceneWire(s);
   if ((rc = pvhSceneShading(s, c))) pvmDie(rc, "%s", pvErrMsg());

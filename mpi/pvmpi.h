@@ -56,6 +56,7 @@ typedef struct {
   int intersect, sampling, rays; /* the accuracy modes (pvIntersect, ...) */
   double step;                   /* trilinear step, resolved */
   int synthetic;
+  int planes;           /* rank 0's face-plane store (pvPlaneStore, resolved) */
   int threads;          /* per rank */
   int distribution;     /* PVM_DYNAMIC | PVM_STATIC */
   int chunk;            /* scanlines per request (dynamic) */

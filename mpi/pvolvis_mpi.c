@@ -86,7 +86,10 @@ static uint64_t fnv(uint64_t h, const void *p, size_t n) {
 static uint64_t sceneHash(const pvhScene *s) {
   uint64_t h = 14695981039346656037ULL;
   const pvScene *sc = &s->sc;
-  for (int f = 0; f < 3; f++) h = fnv(h, s->planes->fam[f], s->planes->count[f] * sizeof(pvPlane));
+  /* stored planes hashed; computed ones are the grid's, hashed below */
+  h = fnv(h, &s->planes->computed, sizeof s->planes->computed);
+  if (!s->planes->computed)
+    for (int f = 0; f < 3; f++) h = fnv(h, s->planes->fam[f], s->planes->count[f] * sizeof(pvPlane));
   const pvItemBuffer *ib = s->ib;
   h = fnv(h, &ib->width, sizeof ib->width);
   h = fnv(h, &ib->height, sizeof ib->height);
@@ -130,7 +133,7 @@ static int buildScene(pvhScene *s, const pvmHeader *h) {
   for (int a = 0; a < 3; a++) s->grid->origin[a] = h->origin[a];
   s->field->vmin = h->vmin;
   s->field->vmax = h->vmax;
-  if ((rc = pvFacePlanesNew(s->grid, &s->planes))) return rc;
+  if ((rc = pvFacePlanesMake(s->grid, (pvPlaneStore)h->planes, &s->planes))) return rc;
   if (s->grid->iblank && !(s->blank = pvCellBlankNew(s->grid))) return PV_ERESOURCE;
   s->tf = h->tf;
   pvhSceneWire(s);
@@ -256,6 +259,7 @@ static int rank0Setup(int argc, char **argv, pvhScene *s, pvmHeader *h, pvhConfi
   h->step = s->sc.step;
   h->rays = s->sc.rays;
   h->synthetic = s->synthetic;
+  h->planes = s->planes->computed ? PV_PLANES_COMPUTED : PV_PLANES_STORED;
   h->itembuf_s = s->itembuf_s;
   snprintf(h->function, sizeof h->function, "%s", c->function);
   snprintf(h->source, sizeof h->source, "%s", s->source);

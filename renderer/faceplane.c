@@ -1,25 +1,19 @@
 /*
 ** faceplane.c -- the face planes: every quadrilateral cell face replaced by
-** one plane, as VOLVIS (and much of aeronautics) does.  The normal is the
-** cross product of the face's diagonals; the offset is the mean of the
-** offsets of the planes through each of the four vertices, which is the
-** offset through their centroid.  The normal is computed in double and
-** stored as float; the offset is then computed in double from that float
-** normal and kept in double, so the stored plane passes through the face's
-** centroid to double precision: a float offset n.x of a face near
-** coordinates of 1e6 would be off by about 0.06 |n|, a whole cell's
-** width at worst (the far-origin hard case, experiments/hardcase.c).
-**
-** A collapsed face (zero diagonal cross product) gets n = 0, d = 0: every
-** ray parameter against it is NaN and the walk never takes it as an exit.
-** Planes and face visits are computed in parallel over layers of k
-** (parfor.c), each face alone: the same bytes for every thread count.
+** one plane, as VOLVIS (and much of aeronautics) does, by planestore.h's
+** rule (diagonals' cross product as a float normal, double offset through
+** the centroid; a collapsed face n = 0, d = 0, never an exit).  They are
+** stored (computed in parallel over layers of k, parfor.c, each face
+** alone: the same bytes for every thread count) or, in the computed store,
+** not kept at all: the walk makes each cell's planes from its corners by
+** the same rule.  Here: the store picked per scene, the face visits, the
+** face topology's index and vertices.
 */
-#include <math.h>
 #include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
 
-#include "facetopo.h"
-#include "pvolvis.h"
+#include "planestore.h"
 
 size_t pvFaceIndex(const pvGrid *g, int i, int j, int k, int face, int *fam) {
   size_t idx[6];
@@ -75,23 +69,6 @@ int pvFaceOnBoundary(const pvGrid *g, int i, int j, int k, int face) {
   }
 }
 
-/* The plane of the quadrilateral a b c d. */
-static void facePlane(const float *a, const float *b, const float *c,
-                      const float *d, pvPlane *pl) {
-  double n[3], off;
-  pvFaceDiagNormal(a, b, c, d, n);
-  pl->n[0] = (float)n[0]; pl->n[1] = (float)n[1]; pl->n[2] = (float)n[2];
-  pl->spare = 0;
-  off = 0;
-  for (int q = 0; q < 3; q++)
-    off += (double)pl->n[q] * (((double)a[q] + b[q]) + ((double)c[q] + d[q]));
-  off *= 0.25;
-  if (!isfinite(off) || !isfinite(pl->n[0]) || !isfinite(pl->n[1]) || !isfinite(pl->n[2])) {
-    pl->n[0] = pl->n[1] = pl->n[2] = 0; off = 0;
-  }
-  pl->d = off;
-}
-
 void pvFaceFamilyCounts(const pvGrid *g, size_t count[3]) {
   const size_t ni = (size_t)g->ni, nj = (size_t)g->nj, nk = (size_t)g->nk;
   count[0] = ni * (nj - 1) * (nk - 1);
@@ -104,62 +81,96 @@ typedef struct {
   pvFacePlanes *fp;
 } planeJob;
 
-/* Work items [lo, hi) of pvFacePlanesNew: item w is layer k of the i-faces
-   (w < nk-1), of the j-faces (then nk-1 more), or of the k-faces (nk). */
+/* The vertices a b c d of the face at (i,j,k) of family fam (the i-face of
+   point column i, the j-face of row j, the k-face of layer k: face 0, 2 or
+   4 of cell (i,j,k), pvFaceVertices' order written out;
+   tests/test_facetopo.c checks them). */
+static void familyFaceVertices(const pvGrid *g, int fam, int i, int j, int k, size_t v[4]) {
+  if (fam == 0) {
+    v[0] = PV_PIDX(g, i, j, k); v[1] = PV_PIDX(g, i, j + 1, k);
+    v[2] = PV_PIDX(g, i, j + 1, k + 1); v[3] = PV_PIDX(g, i, j, k + 1);
+  } else if (fam == 1) {
+    v[0] = PV_PIDX(g, i, j, k); v[1] = PV_PIDX(g, i + 1, j, k);
+    v[2] = PV_PIDX(g, i + 1, j, k + 1); v[3] = PV_PIDX(g, i, j, k + 1);
+  } else {
+    v[0] = PV_PIDX(g, i, j, k); v[1] = PV_PIDX(g, i + 1, j, k);
+    v[2] = PV_PIDX(g, i + 1, j + 1, k); v[3] = PV_PIDX(g, i, j + 1, k);
+  }
+}
+
+/* The plane of the face at (i,j,k) of family fam. */
+static void familyFacePlane(const pvGrid *g, int fam, int i, int j, int k, pvPlane *pl) {
+  size_t v[4];
+  familyFaceVertices(g, fam, i, j, k, v);
+  pvFacePlaneOf(g->xyz + 3 * v[0], g->xyz + 3 * v[1], g->xyz + 3 * v[2], g->xyz + 3 * v[3], pl);
+}
+
+/* Work items [lo, hi) of the stored planes: item w is layer k of the
+   i-faces (w < nk-1), of the j-faces (then nk-1 more), or of the k-faces
+   (nk); each family's index i + (its i count)*(j + (its j count)*k). */
 static void planeLayers(void *ctx, size_t lo, size_t hi, size_t c) {
   const planeJob *J = ctx;
   const pvGrid *g = J->g;
   const int ni = g->ni, nj = g->nj, nk = g->nk;
   (void)c;
   for (size_t w = lo; w < hi; w++) {
-    int fam = w < (size_t)(nk - 1) ? 0 : w < 2 * (size_t)(nk - 1) ? 1 : 2;
-    int k = (int)(w - (size_t)fam * (size_t)(nk - 1));
-    pvPlane *out = J->fp->fam[fam];
-    if (fam == 0) {
-      /* i-faces: cell (i,j,k) face 0 with i running to ni-1 */
-      for (int j = 0; j < nj - 1; j++)
-        for (int i = 0; i < ni; i++) {
-          size_t v[4];
-          v[0] = PV_PIDX(g, i, j, k); v[1] = PV_PIDX(g, i, j + 1, k);
-          v[2] = PV_PIDX(g, i, j + 1, k + 1); v[3] = PV_PIDX(g, i, j, k + 1);
-          size_t idx = (size_t)i + (size_t)ni * ((size_t)j + (size_t)(nj - 1) * k);
-          facePlane(g->xyz + 3 * v[0], g->xyz + 3 * v[1], g->xyz + 3 * v[2], g->xyz + 3 * v[3], &out[idx]);
-        }
-    } else if (fam == 1) {
-      for (int j = 0; j < nj; j++)
-        for (int i = 0; i < ni - 1; i++) {
-          size_t v[4];
-          v[0] = PV_PIDX(g, i, j, k); v[1] = PV_PIDX(g, i + 1, j, k);
-          v[2] = PV_PIDX(g, i + 1, j, k + 1); v[3] = PV_PIDX(g, i, j, k + 1);
-          size_t idx = (size_t)i + (size_t)(ni - 1) * ((size_t)j + (size_t)nj * k);
-          facePlane(g->xyz + 3 * v[0], g->xyz + 3 * v[1], g->xyz + 3 * v[2], g->xyz + 3 * v[3], &out[idx]);
-        }
-    } else {
-      for (int j = 0; j < nj - 1; j++)
-        for (int i = 0; i < ni - 1; i++) {
-          size_t v[4];
-          v[0] = PV_PIDX(g, i, j, k); v[1] = PV_PIDX(g, i + 1, j, k);
-          v[2] = PV_PIDX(g, i + 1, j + 1, k); v[3] = PV_PIDX(g, i, j + 1, k);
-          size_t idx = (size_t)i + (size_t)(ni - 1) * ((size_t)j + (size_t)(nj - 1) * k);
-          facePlane(g->xyz + 3 * v[0], g->xyz + 3 * v[1], g->xyz + 3 * v[2], g->xyz + 3 * v[3], &out[idx]);
-        }
-    }
+    const int fam = w < (size_t)(nk - 1) ? 0 : w < 2 * (size_t)(nk - 1) ? 1 : 2;
+    const int k = (int)(w - (size_t)fam * (size_t)(nk - 1));
+    const int fi = fam == 0 ? ni : ni - 1, fj = fam == 1 ? nj : nj - 1;
+    pvPlane *out = J->fp->fam[fam] + (size_t)fi * fj * k;
+    for (int j = 0; j < fj; j++)
+      for (int i = 0; i < fi; i++) familyFacePlane(g, fam, i, j, k, &out[(size_t)i + (size_t)fi * j]);
   }
 }
 
-int pvFacePlanesNew(const pvGrid *g, pvFacePlanes **out) {
+void pvFacePlaneGet(const pvFacePlanes *fp, int fam, size_t idx, pvPlane *out) {
+  if (!fp->computed) { *out = fp->fam[fam][idx]; return; }
+  const size_t fi = (size_t)(fam == 0 ? fp->ni : fp->ni - 1), fj = (size_t)(fam == 1 ? fp->nj : fp->nj - 1);
+  familyFacePlane(fp->grid, fam, (int)(idx % fi), (int)(idx / fi % fj), (int)(idx / fi / fj), out);
+}
+
+pvPlaneStore pvPlaneStorePick(const pvGrid *g, pvPlaneStore store) {
+  if (store != PV_PLANES_AUTO) return store;
+  const size_t points = pvGridPoints(g);
+  if (points >= (size_t)PV_PLANES_COMPUTED_POINTS) return PV_PLANES_COMPUTED;
+  const long pages = sysconf(_SC_AVPHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+  size_t count[3];
+  pvFaceFamilyCounts(g, count);
+  const double bytes = (double)(count[0] + count[1] + count[2]) * sizeof(pvPlane);
+  if (pages > 0 && page > 0 && bytes > PV_PLANES_MEMORY_SHARE * (double)pages * (double)page) return PV_PLANES_COMPUTED;
+  return PV_PLANES_STORED;
+}
+
+const char *pvPlaneStoreName(pvPlaneStore store) {
+  return store == PV_PLANES_STORED ? "stored" : store == PV_PLANES_COMPUTED ? "computed" : "auto";
+}
+
+int pvPlaneStoreParse(const char *s) {
+  if (!strcmp(s, "auto")) return PV_PLANES_AUTO;
+  if (!strcmp(s, "stored")) return PV_PLANES_STORED;
+  if (!strcmp(s, "computed")) return PV_PLANES_COMPUTED;
+  return -1;
+}
+
+int pvFacePlanesNew(const pvGrid *g, pvFacePlanes **out) { return pvFacePlanesMake(g, PV_PLANES_STORED, out); }
+
+int pvFacePlanesMake(const pvGrid *g, pvPlaneStore store, pvFacePlanes **out) {
   pvFacePlanes *fp = pvCalloc(1, sizeof *fp, "face planes");
   const int nk = g->nk;
   if (!fp) return PV_ERESOURCE;
   fp->ni = g->ni; fp->nj = g->nj; fp->nk = nk;
+  fp->grid = g;
   pvFaceFamilyCounts(g, fp->count);
+  if (pvPlaneStorePick(g, store) == PV_PLANES_COMPUTED) {
+    fp->computed = 1;
+    *out = fp;
+    return PV_OK;
+  }
   for (int f = 0; f < 3; f++) {
     fp->fam[f] = pvMalloc(fp->count[f], sizeof(pvPlane), "face planes");
     if (!fp->fam[f]) { pvFacePlanesNix(fp); return PV_ERESOURCE; }
   }
-  /* one work item per layer k of each family: i-faces, j-faces, k-faces
-     (planeLayers: the vertices and index of pvFaceVertices and
-     pvFaceIndex, written out; tests/test_facetopo.c checks them) */
+  /* one work item per layer k of each family: i-faces, j-faces, k-faces */
   planeJob job = {g, fp};
   pvParallelFor((size_t)(nk - 1) + (size_t)(nk - 1) + (size_t)nk, 1, planeLayers, &job);
   *out = fp;

@@ -171,7 +171,7 @@ static int faceOf(const ibSource *src, int blk, const pvCamera *cam, int i, int 
   bf->hand = (int8_t)(fm ? fm->hand : (face == 0 || face == 3 || face == 4) == (s > 0) ? 1 : -1);
   {
     size_t idx = pvFaceIndex(g, i, j, k, face, &fam);
-    bf->pl = fp->fam[fam][idx];
+    pvFacePlaneGet(fp, fam, idx, &bf->pl);
     bf->tri = fm ? fm->tri[fam][idx] : 0;
     bf->outSign = (int8_t)(pvFaceSideOut[face] * bf->hand);
     for (int q = 0; q < 4; q++) bf->P[q] = g->xyz + 3 * v[q];

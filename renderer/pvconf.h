@@ -24,6 +24,14 @@
    pages (err.c): fewer page faults when the set-up first writes them. */
 #define PV_HUGE_PAGES_MIN   (32L << 20)
 
+/* The face planes' store (faceplane.c, [grid] planes = auto): computed
+   from the cells' corners as the walk needs them, instead of stored (72
+   bytes a grid point), for grids of at least this many points, or where
+   the stored planes would take more than this share of the memory
+   available when the scene is set up. */
+#define PV_PLANES_COMPUTED_POINTS (4L << 20)
+#define PV_PLANES_MEMORY_SHARE    0.5
+
 /* m_fork passes at most this many arguments to its function (as on IRIX). */
 #define PV_MFORK_MAXARGS    6
 

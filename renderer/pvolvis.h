@@ -349,14 +349,36 @@ typedef struct {
    k-faces: (ni-1) x (nj-1) x nk, index i + (ni-1)*(j + (nj-1)*k) */
 typedef struct {
   int ni, nj, nk;
-  pvPlane *fam[3];
+  pvPlane *fam[3];     /* NULL in the computed store */
   size_t count[3];
+  const pvGrid *grid;  /* the grid they are the planes of */
+  int computed;        /* 1: none stored, each plane computed from its
+                          face's corners when the walk reads it (by the
+                          set-up's own rule, so the same bits) */
 } pvFacePlanes;
+
+/* Where the face planes are kept (pvFacePlanesMake, [grid] planes): AUTO
+   picks COMPUTED from PV_PLANES_COMPUTED_POINTS grid points on, or where
+   the stored planes would take more than PV_PLANES_MEMORY_SHARE of the
+   machine's available memory; STORED otherwise. */
+typedef enum { PV_PLANES_AUTO = 0, PV_PLANES_STORED, PV_PLANES_COMPUTED } pvPlaneStore;
 
 /* Cell faces: 0 = -i, 1 = +i, 2 = -j, 3 = +j, 4 = -k, 5 = +k. */
 /* The number of faces in each family (i-, j-, k-faces) of grid g. */
 void pvFaceFamilyCounts(const pvGrid *g, size_t count[3]);
+/* The stored face planes (pvFacePlanesMake with PV_PLANES_STORED). */
 int pvFacePlanesNew(const pvGrid *g, pvFacePlanes **out);
+/* The face planes of g in store `store` (AUTO resolved by
+   pvPlaneStorePick). */
+int pvFacePlanesMake(const pvGrid *g, pvPlaneStore store, pvFacePlanes **out);
+/* AUTO resolved for grid g: STORED or COMPUTED (others as given). */
+pvPlaneStore pvPlaneStorePick(const pvGrid *g, pvPlaneStore store);
+/* "stored", "computed" or "auto"; and back (-1: none of them). */
+const char *pvPlaneStoreName(pvPlaneStore store);
+int pvPlaneStoreParse(const char *s);
+/* The face plane of face idx of family fam (indexed as above), read or
+   computed. */
+void pvFacePlaneGet(const pvFacePlanes *fp, int fam, size_t idx, pvPlane *out);
 void pvFacePlanesNix(pvFacePlanes *fp);
 /* Family (0,1,2) and index within it of face `face` of cell (i,j,k). */
 size_t pvFaceIndex(const pvGrid *g, int i, int j, int k, int face, int *fam);

@@ -117,6 +117,8 @@ int pvSimdFrameNew(const pvScene *sc, pvSimdPath want, pvSimdFrame **out) {
   if (want != PV_SIMD_AUTO && !pvSimdPathSupported(want))
     return pvErrSet(PV_ECONFIG, "[render] simd = %s: this processor does not run it; expected auto, sse or scalar",
                     pvSimdPathName(want));
+  if (fp->computed) return pvErrSet(PV_ECONFIG, "the SIMD engine (engine = simd) reads stored face planes, found the computed store ([grid] planes = computed, "
+                    "or auto on a grid of %zu points): expected planes = stored, or engine = scalar", pvGridPoints(sc->grid));
   pvSimdFrame *fr = pvCalloc(1, sizeof *fr, "SIMD walk planes");
   if (!fr) return PV_ERESOURCE;
   fr->path = pvSimdPathChoose(want);

@@ -136,7 +136,7 @@ PV_INLINE int walkRun(const pvScene *sc, const int kLo, const int kHi, const int
     int i, j, k, fe;
     size_t cell;
     double tPrev, X[3], v;
-    const pvPlane *pl[6];
+    pvCellPlanes pl;
     if (resume) {
       /* in a cell, carried from the slab before */
       resume = 0;
@@ -161,12 +161,12 @@ PV_INLINE int walkRun(const pvScene *sc, const int kLo, const int kHi, const int
     const double so[6] = {-h, h, h, -h, -h, h};
     pvGridCellIJK(g, cell, &i, &j, &k);
     size_t p0 = PV_PIDX(g, i, j, k);
-    cellPlanes(sc->planes, i, j, k, pl);
+    pvCellPlanesAt(sc->planes, i, j, k, &pl);
     k += kLo;
     if (!st->inCell) {
       ray->entries++;
       X[0] = e0 + tPrev * d0; X[1] = e1 + tPrev * d1; X[2] = e2 + tPrev * d2;
-      v = faceValue(g, fv, p0, fe, pl[fe]->n, X);
+      v = faceValue(g, fv, p0, fe, pl.p[fe]->n, X);
       walls++;
       if (rec && nr < cap) { rec[nr].t = tPrev; rec[nr].cell = (uint32_t)(cell + cLo); rec[nr].face = (uint8_t)fe; rec[nr].block = 0; rec[nr].value = (float)v; nr++; }
       if (equal && !(blank && blank[cell])) composite(tf, ray, &T, v, 1.0);
@@ -181,7 +181,7 @@ PV_INLINE int walkRun(const pvScene *sc, const int kLo, const int kHi, const int
          to the first, as in a loop over all six skipping the entry) */
       for (int m = 0; m < 5; m++) {
         const int f = pvOtherFaces[fe][m];
-        const pvPlane *P = pl[f];
+        const pvPlane *P = pl.p[f];
         double nd = (double)P->n[0] * d0 + (double)P->n[1] * d1 + (double)P->n[2] * d2;
         double no = (double)P->n[0] * e0 + (double)P->n[1] * e1 + (double)P->n[2] * e2;
         double t = (P->d - no) / nd;
@@ -191,7 +191,7 @@ PV_INLINE int walkRun(const pvScene *sc, const int kLo, const int kHi, const int
       if (bf < 0) { ray->lost = 1; tDone = tPrev; break; }
       if (best < tPrev) best = tPrev; /* the ray was already past that face: step over it */
       X[0] = e0 + best * d0; X[1] = e1 + best * d1; X[2] = e2 + best * d2;
-      v = faceValue(g, fv, p0, bf, pl[bf]->n, X);
+      v = faceValue(g, fv, p0, bf, pl.p[bf]->n, X);
       walls++;
       if (!(blank && blank[cell])) composite(tf, ray, &T, v, equal ? 1.0 : (best - tPrev) * invUnit);
       if (rec && nr < cap) { rec[nr].t = best; rec[nr].cell = (uint32_t)(cell + cLo); rec[nr].face = (uint8_t)bf; rec[nr].block = 0; rec[nr].value = (float)v; nr++; }
@@ -212,9 +212,7 @@ PV_INLINE int walkRun(const pvScene *sc, const int kLo, const int kHi, const int
       fe = bf ^ 1;
       cell += dCell[bf];
       p0 += dPt[bf];
-      pl[0] += dPl[bf][0]; pl[1] += dPl[bf][0];
-      pl[2] += dPl[bf][1]; pl[3] += dPl[bf][1];
-      pl[4] += dPl[bf][2]; pl[5] += dPl[bf][2];
+      pvCellPlanesStep(sc->planes, &pl, bf, dPl[bf], p0);
     }
   }
 done:
@@ -300,17 +298,17 @@ PV_INLINE void walkPixelT(const pvScene *sc, int x, int y, pvRay *ray, pvCrossin
     int i, j, k, fe = fr->face;
     size_t cell = fr->cell;
     double tPrev = fr->t, X[3];
-    const pvPlane *pl[6];
+    pvCellPlanes pl;
     /* the outward sign of each face's plane normal in this grid's
        handedness (the entry cell's, from the item buffer) */
     double h = fr->hand < 0 ? -1.0 : 1.0;
     double so[6] = {-h, h, h, -h, -h, h};
     pvGridCellIJK(G.g, cell, &i, &j, &k);
     size_t p0 = PV_PIDX(G.g, i, j, k);
-    cellPlanes(G.planes, i, j, k, pl);
+    pvCellPlanesAt(G.planes, i, j, k, &pl);
     ray->entries++;
     X[0] = e0 + tPrev * d0; X[1] = e1 + tPrev * d1; X[2] = e2 + tPrev * d2;
-    double v = faceValue(G.g, G.fv, p0, fe, pl[fe]->n, X);
+    double v = faceValue(G.g, G.fv, p0, fe, pl.p[fe]->n, X);
     walls++;
     if (rec && nr < cap) { rec[nr].t = tPrev; rec[nr].cell = (uint32_t)cell; rec[nr].face = (uint8_t)fe; rec[nr].block = (uint16_t)blk; rec[nr].value = (float)v; nr++; }
     if (equal && !(G.blank && G.blank[cell])) composite(tf, ray, &T, v, 1.0);
@@ -323,7 +321,7 @@ PV_INLINE void walkPixelT(const pvScene *sc, int x, int y, pvRay *ray, pvCrossin
          to the first, as in a loop over all six skipping the entry) */
       for (int m = 0; m < 5; m++) {
         const int f = pvOtherFaces[fe][m];
-        const pvPlane *P = pl[f];
+        const pvPlane *P = pl.p[f];
         double nd = (double)P->n[0] * d0 + (double)P->n[1] * d1 + (double)P->n[2] * d2;
         double no = (double)P->n[0] * e0 + (double)P->n[1] * e1 + (double)P->n[2] * e2;
         double t = (P->d - no) / nd;
@@ -333,7 +331,7 @@ PV_INLINE void walkPixelT(const pvScene *sc, int x, int y, pvRay *ray, pvCrossin
       if (bf < 0) { ray->lost = 1; tDone = tPrev; break; }
       if (best < tPrev) best = tPrev; /* the ray was already past that face: step over it */
       X[0] = e0 + best * d0; X[1] = e1 + best * d1; X[2] = e2 + best * d2;
-      v = faceValue(G.g, G.fv, p0, bf, pl[bf]->n, X);
+      v = faceValue(G.g, G.fv, p0, bf, pl.p[bf]->n, X);
       walls++;
       if (!(G.blank && G.blank[cell])) composite(tf, ray, &T, v, equal ? 1.0 : (best - tPrev) * invUnit);
       if (rec && nr < cap) { rec[nr].t = best; rec[nr].cell = (uint32_t)cell; rec[nr].face = (uint8_t)bf; rec[nr].block = (uint16_t)blk; rec[nr].value = (float)v; nr++; }
@@ -361,7 +359,7 @@ PV_INLINE void walkPixelT(const pvScene *sc, int x, int y, pvRay *ray, pvCrossin
           so[0] = -h; so[1] = h; so[2] = h; so[3] = -h; so[4] = -h; so[5] = h;
           pvGridCellIJK(G.g, cell, &i, &j, &k);
           p0 = PV_PIDX(G.g, i, j, k);
-          cellPlanes(G.planes, i, j, k, pl);
+          pvCellPlanesAt(G.planes, i, j, k, &pl);
           continue;
         }
         tDone = tPrev;
@@ -375,9 +373,7 @@ PV_INLINE void walkPixelT(const pvScene *sc, int x, int y, pvRay *ray, pvCrossin
       fe = bf ^ 1;
       cell += G.dCell[bf];
       p0 += G.dPt[bf];
-      pl[0] += G.dPl[bf][0]; pl[1] += G.dPl[bf][0];
-      pl[2] += G.dPl[bf][1]; pl[3] += G.dPl[bf][1];
-      pl[4] += G.dPl[bf][2]; pl[5] += G.dPl[bf][2];
+      pvCellPlanesStep(G.planes, &pl, bf, G.dPl[bf], p0);
     }
   }
 done:

@@ -17,6 +17,7 @@
 #include "pvolvis.h"
 #include "pvprivate.h"
 #include "facetopo.h"
+#include "planestore.h"
 
 #define PV_INLINE static inline __attribute__((always_inline))
 
@@ -91,13 +92,6 @@ PV_INLINE double faceValue(const pvGrid *g, const float *fv, size_t p0, int face
   quadUV(g->xyz + 3 * (p0 + o[0]), g->xyz + 3 * (p0 + o[1]), g->xyz + 3 * (p0 + o[2]), g->xyz + 3 * (p0 + o[3]),
          dominantAxis(n), x, &u, &v);
   return blend4(val4, u, v);
-}
-
-/* The face plane of each face of cell (i,j,k). */
-PV_INLINE void cellPlanes(const pvFacePlanes *fp, int i, int j, int k, const pvPlane *pl[6]) {
-  size_t idx[6];
-  cellFaceIdx((size_t)fp->ni, (size_t)fp->nj, i, j, k, idx);
-  for (int f = 0; f < 6; f++) pl[f] = fp->fam[f >> 1] + idx[f];
 }
 
 /* Composite one crossing of value v with weight w (front to back, float

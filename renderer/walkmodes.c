@@ -106,11 +106,12 @@ typedef struct {
   int cvalid;         /* the corners of cxy known (a bit each) */
   /* the last crossing's face, for its slack (pvWtSlack) when the next
      cell needs it (inSlack < 0: not yet computed) */
-  const pvPlane *inPl;
-  int inTri;
+  pvPlane inPl;       /* (a copy: the cell's planes may be computed) */
+  int inHas, inTri;
   const float *inV[3];
   double inLo, inHi, inSlack;
   size_t corner[8];   /* watertight: point offsets of a cell's corners */
+  pvCellPlanes cp;    /* watertight: the planes of the cell wtExit is in */
   double T, invUnit, step;
   int equal, hand;
   size_t sj, sk;
@@ -410,7 +411,7 @@ PV_INLINE void wtFace(walker *w, const wcell *c, const double so[6], int f, int 
     const double lo = za < zb ? (za < zc ? za : zc) : (zb < zc ? zb : zc);
     const double hi = za > zb ? (za > zc ? za : zc) : (zb > zc ? zb : zc);
     const int tri = w->model->tri[f >> 1][idx[f]];
-    const pvPlane *pl = w->planes->fam[f >> 1] + idx[f];
+    const pvPlane *pl = w->cp.p[f];
     const float *a = xyz + 3 * (c->p0 + w->corner[fc[0]]), *b = xyz + 3 * (c->p0 + w->corner[fc[1]]);
     const float *cc = xyz + 3 * (c->p0 + w->corner[fc[2]]), *d = xyz + 3 * (c->p0 + w->corner[fc[3]]);
     double th = pvWtSettle(pvWtFaceT(tri, pl, w->E, w->D, a, b, cc, d, t), lo, hi, tPrev);
@@ -427,7 +428,7 @@ PV_INLINE void wtFace(walker *w, const wcell *c, const double so[6], int f, int 
          like any other (the ray crosses the fold there); nearer, where
          the ray entered, a last resort */
       if (w->inSlack < 0)
-        w->inSlack = w->inPl ? pvWtSlack(w->inTri, w->inPl, w->D, w->inV[0], w->inV[1], w->inV[2], w->inLo, w->inHi) : 0;
+        w->inSlack = w->inHas ? pvWtSlack(w->inTri, &w->inPl, w->D, w->inV[0], w->inV[1], w->inV[2], w->inLo, w->inHi) : 0;
       if (!(th > tPrev + pvWtSlack(tri, pl, w->D, a, v1, v2, lo, hi) + w->inSlack)) {
         if (th > k->ef) { k->ef = th; k->efF = f; }
         continue;
@@ -436,7 +437,7 @@ PV_INLINE void wtFace(walker *w, const wcell *c, const double so[6], int f, int 
       /* behind the entry: by less than the two crossings' slack, it is at
          the entry (a vertex or edge both pass through) */
       if (w->inSlack < 0)
-        w->inSlack = w->inPl ? pvWtSlack(w->inTri, w->inPl, w->D, w->inV[0], w->inV[1], w->inV[2], w->inLo, w->inHi) : 0;
+        w->inSlack = w->inHas ? pvWtSlack(w->inTri, &w->inPl, w->D, w->inV[0], w->inV[1], w->inV[2], w->inLo, w->inHi) : 0;
       const double slack = pvWtSlack(tri, pl, w->D, a, v1, v2, lo, hi);
       if (!(th >= tPrev - (slack + w->inSlack))) {
         if (th > k->behind) { k->behind = th; k->bb = f; }
@@ -489,6 +490,7 @@ PV_INLINE int wtExit(walker *w, const wcell *c, const double so[6], int fe, doub
   }
   memset(w->sd, 2, sizeof w->sd);
   cellFaceIdx((size_t)w->planes->ni, (size_t)w->planes->nj, c->i, c->j, c->k, idx);
+  pvCellPlanesAt(w->planes, c->i, c->j, c->k, &w->cp);
   /* where every face is its face plane, the paper's rule (the nearest
      plane the ray goes out through) names the likely exit: if that face's
      exact test agrees, the ray leaves there (a cell of planar faces is
@@ -501,7 +503,7 @@ PV_INLINE int wtExit(walker *w, const wcell *c, const double so[6], int fe, doub
     int g = -1;
     for (int f = 0; f < 6; f++) {
       if (f == fe) continue;
-      const pvPlane *P = w->planes->fam[f >> 1] + idx[f];
+      const pvPlane *P = w->cp.p[f];
       const double nd = (double)P->n[0] * w->D[0] + (double)P->n[1] * w->D[1] + (double)P->n[2] * w->D[2];
       const double t = (P->d - ((double)P->n[0] * w->E[0] + (double)P->n[1] * w->E[1] + (double)P->n[2] * w->E[2])) / nd;
       if (so[f] * nd > 0 && t < bt) { bt = t; g = f; }
@@ -523,8 +525,9 @@ found:;
   if (k.ill < 0) k.ill = k.illE;
   if (bf < 0 && k.ill >= 0) { bf = k.ill; best = tPrev; }
   /* the exit's slack, for the next cell, if it needs it */
-  w->inPl = k.bf >= 0 ? k.bPl : NULL;
-  if (w->inPl) {
+  w->inHas = k.bf >= 0 && k.bPl;
+  if (w->inHas) {
+    w->inPl = *k.bPl;
     w->inTri = k.bTri; w->inV[0] = k.bV[0]; w->inV[1] = k.bV[1]; w->inV[2] = k.bV[2];
     w->inLo = k.bLo; w->inHi = k.bHi;
   }
@@ -573,7 +576,7 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
       g = w->g; ci = g->ni - 1; cj = g->nj - 1; ck = g->nk - 1;
     }
     double tPrev = fr->t, u = 0.5, v = 0.5;
-    w->inPl = NULL;
+    w->inHas = 0;
     w->inSlack = 0;
     w->wtShift = -1;
     w->cvalid = 0;
@@ -586,15 +589,15 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
     /* where this mode enters */
     if (isect == PV_ISECT_PLANE) {
       if (tPrev < tDone - PV_REENTRY_TOL * fabs(tDone)) continue;
-      const pvPlane *pl[6];
-      cellPlanes(w->planes, i, j, k, pl);
-      uvAt(w, &c, fe, dominantAxis(pl[fe]->n), tPrev, &u, &v);
+      pvCellPlanes pl;
+      pvCellPlanesAt(w->planes, i, j, k, &pl);
+      uvAt(w, &c, fe, dominantAxis(pl.p[fe]->n), tPrev, &u, &v);
     } else if (isect == PV_ISECT_WATERTIGHT) {
       /* the item buffer's t is this model's (pvItemBufferBuild) */
       if (tPrev < tDone - PV_REENTRY_TOL * fabs(tDone)) continue;
-      const pvPlane *pl[6];
-      cellPlanes(w->planes, i, j, k, pl);
-      uvAt(w, &c, fe, dominantAxis(pl[fe]->n), tPrev, &u, &v);
+      pvCellPlanes pl;
+      pvCellPlanesAt(w->planes, i, j, k, &pl);
+      uvAt(w, &c, fe, dominantAxis(pl.p[fe]->n), tPrev, &u, &v);
     } else if (isect == PV_ISECT_PLANE_DOUBLE) {
       const pvPlaneD *pd[6];
       cellPlanesD(w->planesD, i, j, k, pd);
@@ -618,10 +621,10 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
       double best = HUGE_VAL, bu = 0.5, bv = 0.5;
       int bf = -1;
       if (isect == PV_ISECT_PLANE) {
-        const pvPlane *pl[6];
-        cellPlanes(w->planes, c.i, c.j, c.k, pl);
+        pvCellPlanes pl;
+        pvCellPlanesAt(w->planes, c.i, c.j, c.k, &pl);
         for (int f = 0; f < 6; f++) {
-          const pvPlane *P = pl[f];
+          const pvPlane *P = pl.p[f];
           double nd = (double)P->n[0] * D[0] + (double)P->n[1] * D[1] + (double)P->n[2] * D[2];
           double no = (double)P->n[0] * E[0] + (double)P->n[1] * E[1] + (double)P->n[2] * E[2];
           double t = (P->d - no) / nd;
@@ -629,15 +632,12 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
         }
         if (bf >= 0 && best < tPrev) best = tPrev;
         ray->tests += 5;
-        if (bf >= 0) uvAt(w, &c, bf, dominantAxis(pl[bf]->n), best, &bu, &bv);
+        if (bf >= 0) uvAt(w, &c, bf, dominantAxis(pl.p[bf]->n), best, &bu, &bv);
       } else if (isect == PV_ISECT_WATERTIGHT) {
         bf = wtExit(w, &c, so, fe, tPrev, &best);
         ray->tests += 6;
-        if (bf >= 0) {
-          const pvPlane *pl[6];
-          cellPlanes(w->planes, c.i, c.j, c.k, pl);
-          uvAt(w, &c, bf, dominantAxis(pl[bf]->n), best, &bu, &bv);
-        }
+        /* the exit's plane from wtExit's (the cell's) */
+        if (bf >= 0) uvAt(w, &c, bf, dominantAxis(w->cp.p[bf]->n), best, &bu, &bv);
       } else if (isect == PV_ISECT_PLANE_DOUBLE) {
         const pvPlaneD *pd[6];
         cellPlanesD(w->planesD, c.i, c.j, c.k, pd);

@@ -27,6 +27,7 @@ const pvhFlag pvhSceneFlags[] = {
   {"threads", 1, "threads (default: the machine's cores)"},
   {"intersect", 1, "plane|plane-double|patch|embree|watertight (default: the config's, else watertight)"},
   {"sampling", 1, "face|trilinear|preintegrated (default: the config's, else preintegrated)"},
+  {"planes", 1, "auto|stored|computed: the face planes' store ([grid] planes; default: the config's, else auto)"},
   {"engine", 1, "scalar|simd: the paper's walk's engine (default: the config's, else simd)"},
   {"simd", 1, "auto|avx2|sse|scalar: the SIMD engine's instruction set (default: the config's, else auto)"},
   {NULL, 0, NULL}
@@ -198,6 +199,11 @@ int pvhConfigFromArgs(pvhConfig *c, const pvhArgs *a) {
     int m = pvSamplingParse(v);
     if (m < 0) return pvErrSet(PV_EUSAGE, "flag '--sampling': expected face, trilinear or preintegrated, found '%s'", v);
     c->sampling = m;
+  }
+  if ((v = pvhArg(a, "planes"))) {
+    int m = pvPlaneStoreParse(v);
+    if (m < 0) return pvErrSet(PV_EUSAGE, "flag '--planes': expected auto, stored or computed, found '%s'", v);
+    c->planes = m;
   }
   if ((v = pvhArg(a, "engine"))) {
     int m = pvEngineParse(v);

@@ -150,7 +150,7 @@ int pvhSceneLoadBlocks(pvhScene *s, const pvhConfig *c, int *handled) {
   }
   for (int q = 0; q < n; q++) {
     if ((rc = readBlock(c, d, sel[q], &B->grid[q], &B->sol[q], &B->field[q]))) goto done;
-    if ((rc = pvFacePlanesNew(B->grid[q], &B->planes[q]))) goto done;
+    if ((rc = pvFacePlanesMake(B->grid[q], (pvPlaneStore)c->planes, &B->planes[q]))) goto done;
     if (B->grid[q]->iblank && !(B->blank[q] = pvCellBlankNew(B->grid[q]))) { rc = PV_ERESOURCE; goto done; }
     if (d && d->block[sel[q]].name[0]) snprintf(B->name[q], PV_NAME_MAX, "%s", d->block[sel[q]].name);
     else snprintf(B->name[q], PV_NAME_MAX, "%d", sel[q]);

@@ -50,6 +50,7 @@ static const kDef keys[] = {
   {"grid", "fallback", K_CHOICE, F(fallback), 0, 0, "none|synthetic"},
   {"grid", "dims", K_DIMS, F(dims), 0, 0, NULL},
   {"grid", "synthetic", K_CHOICE, F(model), 0, 0, "bluntfin|twisted"},
+  {"grid", "planes", K_CHOICE, F(planes), 0, 0, "auto|stored|computed"},
   {"view", "eye", K_VEC3, F(view.eye), 0, 0, NULL},
   {"view", "center", K_VEC3, F(view.center), 0, 0, NULL},
   {"view", "up", K_VEC3, F(view.up), 0, 0, NULL},

@@ -28,6 +28,7 @@ typedef struct {
   int fallback;            /* 1: missing files fall back to the synthetic grid */
   int model;               /* the synthetic grid: 0 blunt fin, 1 twisted duct */
   int dims[3];             /* synthetic grid dimensions */
+  int planes;              /* the face planes' store (pvPlaneStore: auto, stored, computed) */
   /* [view] */
   int hasEye;              /* eye, center, up given (else framed) */
   pvView view;

@@ -318,7 +318,7 @@ int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
   }
   s->field_s = pvClockWall() - t1;
   t1 = pvClockWall();
-  if (!multi && (rc = pvFacePlanesNew(s->grid, &s->planes))) goto fail;
+  if (!multi && (rc = pvFacePlanesMake(s->grid, (pvPlaneStore)c->planes, &s->planes))) goto fail;
   if (!multi && s->grid->iblank && !(s->blank = pvCellBlankNew(s->grid))) { rc = PV_ERESOURCE; goto fail; }
   s->planes_s = pvClockWall() - t1;
   pvhSceneWire(s);
@@ -362,7 +362,7 @@ static int sameView(const pvView *a, const pvView *b) {
 int pvhConfigSameGrid(const pvhConfig *a, const pvhConfig *b) {
   return !strcmp(a->xyz, b->xyz) && !strcmp(a->q, b->q) && a->block == b->block && a->fallback == b->fallback &&
          !memcmp(a->dims, b->dims, sizeof b->dims) && !strcmp(a->function, b->function) && a->gamma == b->gamma &&
-         !strcmp(a->file, b->file) && !strcmp(a->blocks, b->blocks);
+         !strcmp(a->file, b->file) && !strcmp(a->blocks, b->blocks) && a->planes == b->planes;
 }
 
 int pvhSceneUpdate(pvhScene *s, const pvhConfig *from, const pvhConfig *to, int *loaded) {

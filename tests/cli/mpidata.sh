@@ -117,6 +117,9 @@ else fail "data sweep: $(tail -n 2 "$T/spsw.out")"; fi
 mkini tw "$T/tw.xyz" "$T/tw.q" 64 48 mach
 if ref "$T/tw.ini" tw; then
   for nr in 3 5; do same "$T/tw.ini" tw $nr && ok "twisted duct, $nr ranks: bitwise the threaded image"; done
+  # the computed face planes (none stored; each slab's made as the walk needs them)
+  cp "$T/tw.ref.png" "$T/twc.ref.png"; cp "$T/tw.ref.json" "$T/twc.ref.json"
+  same "$T/tw.ini" twc 3 --planes computed && ok "twisted duct, 3 ranks, computed face planes: bitwise the threaded stored-plane image"
   cr=$(jget "$T/tw.3.json" crossings_per_boundary | tr -d '[] ')
   a=${cr%,*}; b=${cr#*,}
   [ -n "$a" ] && [ "$a" -gt 0 ] && [ "$b" -gt 0 ] && ok "twisted duct, 3 ranks: crossings per slab boundary [$cr]" ||
