@@ -30,13 +30,19 @@ PV_TOPO_INLINE size_t pvCornerOffset(int q, size_t sj, size_t sk) {
    (times the grid's handedness in any cell). */
 static const int pvFaceSideOut[6] = {-1, 1, 1, -1, -1, 1};
 
-/* The diagonal normal (c - a) x (d - b) of the face a b c d, in double. */
-PV_TOPO_INLINE void pvFaceDiagNormal(const float *a, const float *b, const float *c, const float *d, double n[3]) {
+/* The diagonal normal (c - a) x (d - b) of the face a b c d, in double
+   (of float corners, or of corners already widened to double: the same
+   bits). */
+PV_TOPO_INLINE void pvFaceDiagNormalD(const double *a, const double *b, const double *c, const double *d, double n[3]) {
   double e1[3], e2[3];
-  for (int q = 0; q < 3; q++) { e1[q] = (double)c[q] - a[q]; e2[q] = (double)d[q] - b[q]; }
+  for (int q = 0; q < 3; q++) { e1[q] = c[q] - a[q]; e2[q] = d[q] - b[q]; }
   n[0] = e1[1] * e2[2] - e1[2] * e2[1];
   n[1] = e1[2] * e2[0] - e1[0] * e2[2];
   n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+}
+PV_TOPO_INLINE void pvFaceDiagNormal(const float *a, const float *b, const float *c, const float *d, double n[3]) {
+  const double A[3] = {a[0], a[1], a[2]}, B[3] = {b[0], b[1], b[2]}, C[3] = {c[0], c[1], c[2]}, D[3] = {d[0], d[1], d[2]};
+  pvFaceDiagNormalD(A, B, C, D, n);
 }
 
 /* Point-index offsets of the vertices a b c d of each cell face from the

@@ -18,22 +18,28 @@
 
 #define PV_PS_INLINE static inline __attribute__((always_inline))
 
-/* The face plane of the quadrilateral a b c d: the diagonals' cross product
-   rounded to float, the offset in double through the centroid from that
-   float normal; a collapsed or non-finite face gets n = 0, d = 0. */
-PV_PS_INLINE void pvFacePlaneOf(const float *a, const float *b, const float *c, const float *d, pvPlane *pl) {
+/* The face plane of the quadrilateral a b c d (its corners widened to
+   double): the diagonals' cross product rounded to float, the offset in
+   double through the centroid from that float normal; a collapsed or
+   non-finite face gets n = 0, d = 0. */
+PV_PS_INLINE void pvFacePlaneOfD(const double *a, const double *b, const double *c, const double *d, pvPlane *pl) {
   double n[3], off;
-  pvFaceDiagNormal(a, b, c, d, n);
+  pvFaceDiagNormalD(a, b, c, d, n);
   pl->n[0] = (float)n[0]; pl->n[1] = (float)n[1]; pl->n[2] = (float)n[2];
   pl->spare = 0;
   off = 0;
-  for (int q = 0; q < 3; q++)
-    off += (double)pl->n[q] * (((double)a[q] + b[q]) + ((double)c[q] + d[q]));
+  for (int q = 0; q < 3; q++) off += (double)pl->n[q] * ((a[q] + b[q]) + (c[q] + d[q]));
   off *= 0.25;
   if (!isfinite(off) || !isfinite(pl->n[0]) || !isfinite(pl->n[1]) || !isfinite(pl->n[2])) {
     pl->n[0] = pl->n[1] = pl->n[2] = 0; off = 0;
   }
   pl->d = off;
+}
+
+/* The same of float corners (the grid's points). */
+PV_PS_INLINE void pvFacePlaneOf(const float *a, const float *b, const float *c, const float *d, pvPlane *pl) {
+  const double A[3] = {a[0], a[1], a[2]}, B[3] = {b[0], b[1], b[2]}, C[3] = {c[0], c[1], c[2]}, D[3] = {d[0], d[1], d[2]};
+  pvFacePlaneOfD(A, B, C, D, pl);
 }
 
 /* A cell's six face planes: p[f] points into the store or at buf[f]. */
@@ -42,12 +48,21 @@ typedef struct {
   pvPlane buf[6];
 } pvCellPlanes;
 
-/* The plane of face f of the cell whose first point is p0 (computed). */
-PV_PS_INLINE void cellPlaneCompute(const pvGrid *g, size_t p0, int f, pvPlane *pl) {
-  size_t o[4];
+/* The planes of the faces other than `skip` (-1: all six) of the cell
+   whose first point is p0, into buf (the computed store): its eight
+   corners found once, each face's a b c d by pvFaceCorner. */
+PV_PS_INLINE void cellPlanesCompute(const pvGrid *g, size_t p0, int skip, pvPlane buf[6]) {
+  const size_t sj = (size_t)g->ni, sk = sj * (size_t)g->nj;
   const float *x = g->xyz + 3 * p0;
-  faceOffsets(f, (size_t)g->ni, (size_t)g->ni * g->nj, o);
-  pvFacePlaneOf(x + 3 * o[0], x + 3 * o[1], x + 3 * o[2], x + 3 * o[3], pl);
+  double C[8][3];
+#pragma GCC unroll 8
+  for (int q = 0; q < 8; q++) {
+    const float *P = x + 3 * pvCornerOffset(q, sj, sk);
+    C[q][0] = P[0]; C[q][1] = P[1]; C[q][2] = P[2];
+  }
+#pragma GCC unroll 6
+  for (int f = 0; f < 6; f++)
+    if (f != skip) pvFacePlaneOfD(C[pvFaceCorner[f][0]], C[pvFaceCorner[f][1]], C[pvFaceCorner[f][2]], C[pvFaceCorner[f][3]], &buf[f]);
 }
 
 /* The six planes of cell (i,j,k). */
@@ -59,11 +74,8 @@ PV_PS_INLINE void pvCellPlanesAt(const pvFacePlanes *fp, int i, int j, int k, pv
     return;
   }
   const pvGrid *g = fp->grid;
-  const size_t p0 = (size_t)i + (size_t)g->ni * ((size_t)j + (size_t)g->nj * (size_t)k);
-  for (int f = 0; f < 6; f++) {
-    cellPlaneCompute(g, p0, f, &cp->buf[f]);
-    cp->p[f] = &cp->buf[f];
-  }
+  cellPlanesCompute(g, (size_t)i + (size_t)g->ni * ((size_t)j + (size_t)g->nj * (size_t)k), -1, cp->buf);
+  for (int f = 0; f < 6; f++) cp->p[f] = &cp->buf[f];
 }
 
 /* The planes of the neighbour across face bf, whose first point is p0;
@@ -75,10 +87,8 @@ PV_PS_INLINE void pvCellPlanesStep(const pvFacePlanes *fp, pvCellPlanes *cp, int
     cp->p[4] += dPl[2]; cp->p[5] += dPl[2];
     return;
   }
-  const int fe = bf ^ 1;
-  cp->buf[fe] = cp->buf[bf];
-  for (int f = 0; f < 6; f++)
-    if (f != fe) cellPlaneCompute(fp->grid, p0, f, &cp->buf[f]);
+  cp->buf[bf ^ 1] = cp->buf[bf];
+  cellPlanesCompute(fp->grid, p0, bf ^ 1, cp->buf);
 }
 
 #endif
