@@ -205,7 +205,7 @@ int pvhCmdBench(int argc, char **argv) {
 
   /* ---- set-up, printed before any timing */
   size_t planeBytes = 0;
-  for (int f = 0; f < 3; f++) planeBytes += s.planes->count[f] * sizeof(pvPlane);
+  for (int f = 0; f < 3 && !s.planes->computed; f++) planeBytes += s.planes->count[f] * sizeof(pvPlane);
   size_t gridBytes = pvGridPoints(s.grid) * 3 * sizeof(float);
   size_t fieldBytes = pvGridPoints(s.grid) * sizeof(float);
   printf("pvolvis bench\n");

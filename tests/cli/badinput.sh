@@ -83,6 +83,7 @@ cfg range '[view]\nwidth = 0\n'
 cfg fovr '[view]\nfov = 180\n'
 cfg vec '[view]\neye = 1 2\ncenter = 0 0 0\n'
 cfg choice '[grid]\nfallback = maybe\n'
+cfg planes '[grid]\nplanes = compact\n'
 cfg func '[grid]\nfunction = vorticity\n'
 cfg dims '[grid]\ndims = 4x4\n'
 cfg dimsbig '[grid]\ndims = 4096x4096x4096\n'
@@ -225,6 +226,7 @@ cf-range-fov    | 5 | fov: 180 out of range                | -      | "\$P" $R -
 cf-huge-number  | 5 | gamma: expected a number             | -      | "\$P" $R --config "\$T/gamma.ini"
 cf-vec3         | 5 | expected three numbers               | -      | "\$P" $R --config "\$T/vec.ini"
 cf-choice       | 5 | fallback: expected one of            | -      | "\$P" $R --config "\$T/choice.ini"
+cf-planes       | 5 | planes: expected one of              | -      | "\$P" $R --config "\$T/planes.ini"
 cf-function     | 5 | unknown function 'vorticity'         | -      | "\$P" $R --config "\$T/func.ini"
 cf-dims         | 5 | expected NIxNJxNK                    | -      | "\$P" $R --config "\$T/dims.ini"
 cf-dims-points  | 5 | makes 68719476736 points             | -      | "\$P" $R --config "\$T/dimsbig.ini"
@@ -276,6 +278,8 @@ fl-xyz-alone    | 2 | --xyz and --q go together            | -      | "\$P" $R -
 fl-function     | 2 | unknown function 'vorticity'         | -      | "\$P" $R --function vorticity
 fl-gamma        | 2 | '--gamma': 0.5 out of range          | -      | "\$P" $R --gamma 0.5
 fl-weighting    | 2 | expected 'distance' or 'equal'       | -      | "\$P" $R --weighting heavy
+fl-planes       | 2 | expected auto, stored or computed, found 'packed' | - | "\$P" $R --planes packed
+fl-simd-computed| 5 | reads stored face planes             | -      | "\$P" $R --engine simd --intersect plane --sampling face --planes computed
 fl-block-neg    | 2 | '--block': -1 out of range           | -      | "\$P" $R --block -1
 fl-same-out     | 2 | both name                            | -      | "\$P" render --width 16 --height 16 --out "\$O/x" --stats "\$O/x"
 fl-field-no-q   | 2 | found no --q                         | -      | "\$P" field --out "\$O/f.raw"
