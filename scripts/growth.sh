@@ -4,8 +4,9 @@
 # size, for the synthetic blunt fin written as PLOT3D files (pvolvis gen)
 # from 40x32x32 to 320x256x256 (GROWTH_SIZES to change), rendered at
 # 501 x 501 from the synthetic accuracy config's view on GROWTH_THREADS (2)
-# threads in the paper's mode (plane, face) and the default mode.  Rounds
-# are interleaved (every size and mode once per round, GROWTH_ROUNDS of
+# threads in the paper's mode (plane, face) and the default mode, with each
+# face-plane store of GROWTH_PLANES (default "stored computed").  Rounds
+# are interleaved (every size, mode and store once per round, GROWTH_ROUNDS of
 # them); each row records the load average beside its timings.  Grids are
 # kept in GROWTH_DATA (default /tmp/pvolvis_growth) for later runs.
 # Results: results/growth/growth.csv, summary.csv (medians), *.png.
@@ -16,28 +17,30 @@ DATA=${GROWTH_DATA:-/tmp/pvolvis_growth}
 SIZES=${GROWTH_SIZES:-"40x32x32 80x64x64 160x128x128 240x192x192 320x256x256"}
 ROUNDS=${GROWTH_ROUNDS:-2}
 T=${GROWTH_THREADS:-2}
+PLANES=${GROWTH_PLANES:-"stored computed"}
 CFG=configs/accuracy_synthetic.ini
 mkdir -p "$OUT" "$DATA" || exit 1
 for d in $SIZES; do
   [ -s "$DATA/bf$d.q" ] || "$B/pvolvis" gen bluntfin --dims "$d" --out "$DATA/bf$d" >/dev/null || exit 1
 done
 CSV=$OUT/growth.csv.tmp
-echo "round,dims,points,mode,threads,setup_s,read_s,field_s,planes_s,modes_s,itembuf_s,render_s,whole_s,process_cpu_s,walk_cpu_s,setup_cpu_s,intersections,ns_per_crossing,cpu_ns_per_crossing,peak_rss_kib,bytes_per_point,load1" > "$CSV"
+echo "round,dims,points,mode,planes,threads,setup_s,read_s,field_s,planes_s,modes_s,itembuf_s,render_s,whole_s,process_cpu_s,walk_cpu_s,setup_cpu_s,intersections,ns_per_crossing,cpu_ns_per_crossing,peak_rss_kib,bytes_per_point,load1" > "$CSV"
 r=1
 while [ "$r" -le "$ROUNDS" ]; do
   for d in $SIZES; do
-    for mode in paper default; do
+    for mode in paper default; do for pl in $PLANES; do
       if [ "$mode" = paper ]; then flags="--intersect plane --sampling face"; else flags=""; fi
+      flags="$flags --planes $pl"
       js=$DATA/run.json
       rm -f "$js"
       t0=$(date +%s.%N)
       # shellcheck disable=SC2086
       /usr/bin/time -f "%U %S" -o "$DATA/time.txt" "$B/pvolvis" render --config "$CFG" --xyz "$DATA/bf$d.xyz" \
         --q "$DATA/bf$d.q" --threads "$T" $flags --out "$DATA/run.png" --stats "$js" >/dev/null 2>&1 || {
-        echo "growth: render of $d ($mode) failed" >&2; exit 1; }
+        echo "growth: render of $d ($mode, $pl planes) failed" >&2; exit 1; }
       t1=$(date +%s.%N)
       load=$(cut -d' ' -f1 /proc/loadavg)
-      awk -v r="$r" -v d="$d" -v mode="$mode" -v t0="$t0" -v t1="$t1" -v load="$load" -v tf="$DATA/time.txt" '
+      awk -v r="$r" -v d="$d" -v mode="$mode" -v pl="$pl" -v t0="$t0" -v t1="$t1" -v load="$load" -v tf="$DATA/time.txt" '
         { if (match($0, /"[a-z_0-9]+": /)) { k = substr($0, RSTART + 1, RLENGTH - 4); v = substr($0, RSTART + RLENGTH);
           gsub(/[",]/, "", v); J[k] = v } }
         END {
@@ -45,28 +48,28 @@ while [ "$r" -le "$ROUNDS" ]; do
           split(d, n, "x"); pts = n[1] * n[2] * n[3];
           setup = J["setup_read_s"] + J["setup_field_s"] + J["setup_planes_s"] + J["setup_modes_s"] + J["itembuf_s"];
           pcpu = tc[1] + tc[2];
-          printf "%d,%s,%d,%s,%d,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.3f,%.6f,%.3f,%d,%.3f,%.3f,%d,%.2f,%s\n",
-            r, d, pts, mode, J["threads"], setup, J["setup_read_s"], J["setup_field_s"], J["setup_planes_s"],
+          printf "%d,%s,%d,%s,%s,%d,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.3f,%.6f,%.3f,%d,%.3f,%.3f,%d,%.2f,%s\n",
+            r, d, pts, mode, J["planes"], J["threads"], setup, J["setup_read_s"], J["setup_field_s"], J["setup_planes_s"],
             J["setup_modes_s"], J["itembuf_s"], J["elapsed_s"], t1 - t0, pcpu, J["cpu_s"], pcpu - J["cpu_s"],
             J["intersections"], J["ns_per_intersection"], 1e9 * J["cpu_s"] / J["intersections"], J["peak_rss_kib"],
             1024.0 * J["peak_rss_kib"] / pts, load }' "$js" >> "$CSV" || exit 1
       tail -1 "$CSV"
-    done
+    done; done
   done
   r=$((r + 1))
 done
 mv "$CSV" "$OUT/growth.csv"
 # medians over the rounds, per size and mode
-awk -F, 'NR > 1 { k = $3 "," $4; n[k]++; for (c = 6; c <= 22; c++) v[k, c, n[k]] = $c; key[k] = $2 }
+awk -F, 'NR > 1 { k = $3 "," $4 "," $5; n[k]++; for (c = 7; c <= 23; c++) v[k, c, n[k]] = $c; key[k] = $2 }
   function med(k, c,   m, i, j, a, t) { m = n[k]; for (i = 1; i <= m; i++) a[i] = v[k, c, i];
     for (i = 1; i <= m; i++) for (j = i + 1; j <= m; j++) if (a[j] < a[i]) { t = a[i]; a[i] = a[j]; a[j] = t }
     return m % 2 ? a[(m + 1) / 2] : (a[m / 2] + a[m / 2 + 1]) / 2 }
   function lo(k, c,   i, x) { x = v[k, c, 1]; for (i = 2; i <= n[k]; i++) if (v[k, c, i] < x) x = v[k, c, i]; return x }
   function hi(k, c,   i, x) { x = v[k, c, 1]; for (i = 2; i <= n[k]; i++) if (v[k, c, i] > x) x = v[k, c, i]; return x }
-  END { for (k in n) printf "%s,%s,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%.3f,%.2f,%.2f\n", k, key[k], n[k], med(k, 6), lo(k, 6), hi(k, 6),
-      med(k, 13), med(k, 16), med(k, 18), med(k, 19), lo(k, 19), hi(k, 19), med(k, 21), med(k, 22) }' "$OUT/growth.csv" |
-  sort -t, -k2,2 -k1,1n > "$OUT/summary.csv.tmp"
-{ echo "points,mode,dims,rounds,setup_s_med,setup_s_min,setup_s_max,whole_s_med,setup_cpu_s_med,ns_per_crossing_med,cpu_ns_per_crossing_med,cpu_ns_min,cpu_ns_max,bytes_per_point_med,load1_med"
+  END { for (k in n) printf "%s,%s,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%.3f,%.2f,%.2f\n", k, key[k], n[k], med(k, 7), lo(k, 7), hi(k, 7),
+      med(k, 14), med(k, 17), med(k, 19), med(k, 20), lo(k, 20), hi(k, 20), med(k, 22), med(k, 23) }' "$OUT/growth.csv" |
+  sort -t, -k2,2 -k3,3 -k1,1n > "$OUT/summary.csv.tmp"
+{ echo "points,mode,planes,dims,rounds,setup_s_med,setup_s_min,setup_s_max,whole_s_med,setup_cpu_s_med,ns_per_crossing_med,cpu_ns_per_crossing_med,cpu_ns_min,cpu_ns_max,bytes_per_point_med,load1_med"
   cat "$OUT/summary.csv.tmp"; } > "$OUT/summary.csv" && rm -f "$OUT/summary.csv.tmp"
 cat "$OUT/summary.csv"
 # the plots (gnuplot, pngcairo), one script kept beside them
@@ -81,21 +84,26 @@ set output "setup.png"
 set title "set-up (read, field, face planes, mode data, item buffer) on 2 threads, median of rounds"
 set ylabel "seconds"
 set logscale y
-plot "< grep ',paper,' summary.csv" using 1:5:6:7 with yerrorlines title "paper's mode, wall", \
-     "< grep ',default,' summary.csv" using 1:5:6:7 with yerrorlines title "default mode, wall", \
-     "< grep ',paper,' summary.csv" using 1:9 with linespoints title "paper's mode, CPU", \
-     "< grep ',default,' summary.csv" using 1:9 with linespoints title "default mode, CPU"
+plot "< grep ',paper,stored,' summary.csv" using 1:6:7:8 with yerrorlines title "paper's mode, stored planes, wall", \
+     "< grep ',paper,computed,' summary.csv" using 1:6:7:8 with yerrorlines title "paper's mode, computed planes, wall", \
+     "< grep ',default,stored,' summary.csv" using 1:6:7:8 with yerrorlines title "default mode, stored planes, wall", \
+     "< grep ',default,computed,' summary.csv" using 1:6:7:8 with yerrorlines title "default mode, computed planes, wall", \
+     2 with lines dt 2 title "target"
 set output "memory.png"
 set title "peak resident set per grid point"
 set ylabel "bytes per point"
-unset logscale y
-plot "< grep ',paper,' summary.csv" using 1:14 with linespoints title "paper's mode", \
-     "< grep ',default,' summary.csv" using 1:14 with linespoints title "default mode", \
+plot "< grep ',paper,stored,' summary.csv" using 1:15 with linespoints title "paper's mode, stored planes", \
+     "< grep ',paper,computed,' summary.csv" using 1:15 with linespoints title "paper's mode, computed planes", \
+     "< grep ',default,stored,' summary.csv" using 1:15 with linespoints title "default mode, stored planes", \
+     "< grep ',default,computed,' summary.csv" using 1:15 with linespoints title "default mode, computed planes", \
      40 with lines dt 2 title "target, paper's mode", 48 with lines dt 3 title "target, default mode"
 set output "crossing.png"
 set title "cost per crossing (thread CPU time / crossings), 501 x 501, same view"
 set ylabel "ns per crossing"
-plot "< grep ',paper,' summary.csv" using 1:11:12:13 with yerrorlines title "paper's mode", \
-     "< grep ',default,' summary.csv" using 1:11:12:13 with yerrorlines title "default mode"
+unset logscale y
+plot "< grep ',paper,stored,' summary.csv" using 1:12:13:14 with yerrorlines title "paper's mode, stored planes", \
+     "< grep ',paper,computed,' summary.csv" using 1:12:13:14 with yerrorlines title "paper's mode, computed planes", \
+     "< grep ',default,stored,' summary.csv" using 1:12:13:14 with yerrorlines title "default mode, stored planes", \
+     "< grep ',default,computed,' summary.csv" using 1:12:13:14 with yerrorlines title "default mode, computed planes"
 GP
 (cd "$OUT" && gnuplot growth.gp) || echo "growth: gnuplot failed; growth.gp kept" >&2
