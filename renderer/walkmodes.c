@@ -472,6 +472,7 @@ PV_INLINE int wtExit(walker *w, const wcell *c, const double so[6], int fe, doub
   k.best = HUGE_VAL; k.behind = -HUGE_VAL; k.ef = -HUGE_VAL;
   k.bf = k.bb = k.ill = k.illE = k.efF = -1;
   k.bPl = NULL; k.bTri = 0; k.bLo = k.bHi = 0;
+  k.bV[0] = k.bV[1] = k.bV[2] = NULL;
   /* the corners in ray space known so far: those of the entry face,
      carried over from the cell left when the walk stepped across it */
   if (w->wtShift >= 0) {
