@@ -205,7 +205,7 @@ static int benchLoad(benchCtx *x) {
   if ((rc = pvhSceneLoad(s, &x->c))) return rc;
   x->loaded = 1;
   if ((rc = pvhSceneOneBlock(s, "bench (the Embree reference traces one grid)"))) return rc;
-  for (int f = 0; f < 3; f++) x->planeBytes += s->planes->count[f] * sizeof(pvPlane);
+  for (int f = 0; f < 3 && !s->planes->computed; f++) x->planeBytes += s->planes->count[f] * sizeof(pvPlane);
   x->gridBytes = pvGridPoints(s->grid) * 3 * sizeof(float);
   x->fieldBytes = pvGridPoints(s->grid) * sizeof(float);
   printf("pvolvis bench\n");

@@ -136,7 +136,7 @@ PV_INLINE int walkRun(const pvScene *sc, const int kLo, const int kHi, const int
     int i, j, k, fe;
     size_t cell;
     double tPrev, X[3], v;
-    const pvPlane *pl[6];
+    pvCellPlanes pl;
     if (resume) {
       /* in a cell, carried from the slab before */
       resume = 0;
@@ -161,12 +161,12 @@ PV_INLINE int walkRun(const pvScene *sc, const int kLo, const int kHi, const int
     const double so[6] = {-h, h, h, -h, -h, h};
     pvGridCellIJK(g, cell, &i, &j, &k);
     size_t p0 = PV_PIDX(g, i, j, k);
-    cellPlanes(sc->planes, i, j, k, pl);
+    pvCellPlanesAt(sc->planes, i, j, k, &pl);
     k += kLo;
     if (!st->inCell) {
       ray->entries++;
       X[0] = e0 + tPrev * d0; X[1] = e1 + tPrev * d1; X[2] = e2 + tPrev * d2;
-      v = faceValue(g, fv, p0, fe, pl[fe]->n, X);
+      v = faceValue(g, fv, p0, fe, pl.p[fe]->n, X);
       walls++;
       if (rec && nr < cap) { rec[nr].t = tPrev; rec[nr].cell = (uint32_t)(cell + cLo); rec[nr].face = (uint8_t)fe; rec[nr].block = 0; rec[nr].value = (float)v; nr++; }
       if (equal && !(blank && blank[cell])) composite(tf, ray, &T, v, 1.0);
@@ -176,7 +176,7 @@ PV_INLINE int walkRun(const pvScene *sc, const int kLo, const int kHi, const int
     for (;;) {
       if (++steps > sc->stepBound) { ray->stuck = 1; ray->lost = 1; goto done; }
       double best;
-      const int bf = planeExit(g, fv, p0, pl, so, fe, tPrev, e0, e1, e2, d0, d1, d2, &best, &v);
+      const int bf = planeExit(g, fv, p0, pl.p, so, fe, tPrev, e0, e1, e2, d0, d1, d2, &best, &v);
       tests += 5;
       if (bf < 0) { ray->lost = 1; tDone = tPrev; break; }
       walls++;
@@ -199,9 +199,7 @@ PV_INLINE int walkRun(const pvScene *sc, const int kLo, const int kHi, const int
       fe = bf ^ 1;
       cell += dCell[bf];
       p0 += dPt[bf];
-      pl[0] += dPl[bf][0]; pl[1] += dPl[bf][0];
-      pl[2] += dPl[bf][1]; pl[3] += dPl[bf][1];
-      pl[4] += dPl[bf][2]; pl[5] += dPl[bf][2];
+      pvCellPlanesStep(sc->planes, &pl, bf, dPl[bf], p0);
     }
   }
 done:
@@ -287,17 +285,17 @@ PV_INLINE void walkPixelT(const pvScene *sc, int x, int y, pvRay *ray, pvCrossin
     int i, j, k, fe = fr->face;
     size_t cell = fr->cell;
     double tPrev = fr->t, X[3];
-    const pvPlane *pl[6];
+    pvCellPlanes pl;
     /* the outward sign of each face's plane normal in this grid's
        handedness (the entry cell's, from the item buffer) */
     double h = fr->hand < 0 ? -1.0 : 1.0;
     double so[6] = {-h, h, h, -h, -h, h};
     pvGridCellIJK(G.g, cell, &i, &j, &k);
     size_t p0 = PV_PIDX(G.g, i, j, k);
-    cellPlanes(G.planes, i, j, k, pl);
+    pvCellPlanesAt(G.planes, i, j, k, &pl);
     ray->entries++;
     X[0] = e0 + tPrev * d0; X[1] = e1 + tPrev * d1; X[2] = e2 + tPrev * d2;
-    double v = faceValue(G.g, G.fv, p0, fe, pl[fe]->n, X);
+    double v = faceValue(G.g, G.fv, p0, fe, pl.p[fe]->n, X);
     walls++;
     if (rec && nr < cap) { rec[nr].t = tPrev; rec[nr].cell = (uint32_t)cell; rec[nr].face = (uint8_t)fe; rec[nr].block = (uint16_t)blk; rec[nr].value = (float)v; nr++; }
     if (equal && !(G.blank && G.blank[cell])) composite(tf, ray, &T, v, 1.0);
@@ -305,7 +303,7 @@ PV_INLINE void walkPixelT(const pvScene *sc, int x, int y, pvRay *ray, pvCrossin
     for (;;) {
       if (++steps > sc->stepBound) { ray->stuck = 1; ray->lost = 1; goto done; }
       double best;
-      const int bf = planeExit(G.g, G.fv, p0, pl, so, fe, tPrev, e0, e1, e2, d0, d1, d2, &best, &v);
+      const int bf = planeExit(G.g, G.fv, p0, pl.p, so, fe, tPrev, e0, e1, e2, d0, d1, d2, &best, &v);
       tests += 5;
       if (bf < 0) { ray->lost = 1; tDone = tPrev; break; }
       walls++;
@@ -335,7 +333,7 @@ PV_INLINE void walkPixelT(const pvScene *sc, int x, int y, pvRay *ray, pvCrossin
           so[0] = -h; so[1] = h; so[2] = h; so[3] = -h; so[4] = -h; so[5] = h;
           pvGridCellIJK(G.g, cell, &i, &j, &k);
           p0 = PV_PIDX(G.g, i, j, k);
-          cellPlanes(G.planes, i, j, k, pl);
+          pvCellPlanesAt(G.planes, i, j, k, &pl);
           continue;
         }
         tDone = tPrev;
@@ -349,9 +347,7 @@ PV_INLINE void walkPixelT(const pvScene *sc, int x, int y, pvRay *ray, pvCrossin
       fe = bf ^ 1;
       cell += G.dCell[bf];
       p0 += G.dPt[bf];
-      pl[0] += G.dPl[bf][0]; pl[1] += G.dPl[bf][0];
-      pl[2] += G.dPl[bf][1]; pl[3] += G.dPl[bf][1];
-      pl[4] += G.dPl[bf][2]; pl[5] += G.dPl[bf][2];
+      pvCellPlanesStep(G.planes, &pl, bf, G.dPl[bf], p0);
     }
   }
 done:

@@ -17,6 +17,7 @@
 #include "pvolvis.h"
 #include "pvprivate.h"
 #include "facetopo.h"
+#include "planestore.h"
 
 #define PV_INLINE static inline __attribute__((always_inline))
 
@@ -101,13 +102,6 @@ PV_INLINE void faceParam(int f, double u, double v, double rst[3]) {
   case 1: rst[0] = u; rst[1] = s; rst[2] = v; break;
   default: rst[0] = u; rst[1] = v; rst[2] = s; break;
   }
-}
-
-/* The face plane of each face of cell (i,j,k). */
-PV_INLINE void cellPlanes(const pvFacePlanes *fp, int i, int j, int k, const pvPlane *pl[6]) {
-  size_t idx[6];
-  cellFaceIdx((size_t)fp->ni, (size_t)fp->nj, i, j, k, idx);
-  for (int f = 0; f < 6; f++) pl[f] = fp->fam[f >> 1] + idx[f];
 }
 
 /* Composite one crossing of value v with weight w (front to back, float

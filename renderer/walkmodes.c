@@ -107,7 +107,7 @@ PV_INLINE void wtFace(walker *w, const wcell *c, const double so[6], int f, int 
     const double lo = za < zb ? (za < zc ? za : zc) : (zb < zc ? zb : zc);
     const double hi = za > zb ? (za > zc ? za : zc) : (zb > zc ? zb : zc);
     const int tri = w->model->tri[f >> 1][idx[f]];
-    const pvPlane *pl = w->planes->fam[f >> 1] + idx[f];
+    const pvPlane *pl = w->cp.p[f];
     const float *a = xyz + 3 * (c->p0 + w->corner[fc[0]]), *b = xyz + 3 * (c->p0 + w->corner[fc[1]]);
     const float *cc = xyz + 3 * (c->p0 + w->corner[fc[2]]), *d = xyz + 3 * (c->p0 + w->corner[fc[3]]);
     double th = pvWtSettle(pvWtFaceT(tri, pl, w->E, w->D, a, b, cc, d, t), lo, hi, tPrev);
@@ -124,7 +124,7 @@ PV_INLINE void wtFace(walker *w, const wcell *c, const double so[6], int f, int 
          like any other (the ray crosses the fold there); nearer, where
          the ray entered, a last resort */
       if (w->inSlack < 0)
-        w->inSlack = w->inPl ? pvWtSlack(w->inTri, w->inPl, w->D, w->inV[0], w->inV[1], w->inV[2], w->inLo, w->inHi) : 0;
+        w->inSlack = w->inHas ? pvWtSlack(w->inTri, &w->inPl, w->D, w->inV[0], w->inV[1], w->inV[2], w->inLo, w->inHi) : 0;
       if (!(th > tPrev + pvWtSlack(tri, pl, w->D, a, v1, v2, lo, hi) + w->inSlack)) {
         if (th > k->ef) { k->ef = th; k->efF = f; }
         continue;
@@ -133,7 +133,7 @@ PV_INLINE void wtFace(walker *w, const wcell *c, const double so[6], int f, int 
       /* behind the entry: by less than the two crossings' slack, it is at
          the entry (a vertex or edge both pass through) */
       if (w->inSlack < 0)
-        w->inSlack = w->inPl ? pvWtSlack(w->inTri, w->inPl, w->D, w->inV[0], w->inV[1], w->inV[2], w->inLo, w->inHi) : 0;
+        w->inSlack = w->inHas ? pvWtSlack(w->inTri, &w->inPl, w->D, w->inV[0], w->inV[1], w->inV[2], w->inLo, w->inHi) : 0;
       const double slack = pvWtSlack(tri, pl, w->D, a, v1, v2, lo, hi);
       if (!(th >= tPrev - (slack + w->inSlack))) {
         if (th > k->behind) { k->behind = th; k->bb = f; }
@@ -168,6 +168,7 @@ PV_INLINE int wtExit(walker *w, const wcell *c, const double so[6], int fe, doub
   k.best = HUGE_VAL; k.behind = -HUGE_VAL; k.ef = -HUGE_VAL;
   k.bf = k.bb = k.ill = k.illE = k.efF = -1;
   k.bPl = NULL; k.bTri = 0; k.bLo = k.bHi = 0;
+  k.bV[0] = k.bV[1] = k.bV[2] = NULL;
   /* the corners in ray space known so far: those of the entry face,
      carried over from the cell left when the walk stepped across it */
   if (w->wtShift >= 0) {
@@ -186,6 +187,7 @@ PV_INLINE int wtExit(walker *w, const wcell *c, const double so[6], int fe, doub
   }
   memset(w->sd, 2, sizeof w->sd);
   cellFaceIdx((size_t)w->planes->ni, (size_t)w->planes->nj, c->i, c->j, c->k, idx);
+  pvCellPlanesAt(w->planes, c->i, c->j, c->k, &w->cp);
   /* where every face is its face plane, the paper's rule (the nearest
      plane the ray goes out through) names the likely exit: if that face's
      exact test agrees, the ray leaves there (a cell of planar faces is
@@ -198,7 +200,7 @@ PV_INLINE int wtExit(walker *w, const wcell *c, const double so[6], int fe, doub
     int g = -1;
     for (int f = 0; f < 6; f++) {
       if (f == fe) continue;
-      const pvPlane *P = w->planes->fam[f >> 1] + idx[f];
+      const pvPlane *P = w->cp.p[f];
       const double nd = (double)P->n[0] * w->D[0] + (double)P->n[1] * w->D[1] + (double)P->n[2] * w->D[2];
       const double t = (P->d - ((double)P->n[0] * w->E[0] + (double)P->n[1] * w->E[1] + (double)P->n[2] * w->E[2])) / nd;
       if (so[f] * nd > 0 && t < bt) { bt = t; g = f; }
@@ -230,8 +232,9 @@ found:;
   if (bf < 0 && k.ill >= 0) { bf = k.ill; best = tPrev; }
   w->wtReturned = bf == fe && !(best > tPrev);
   /* the exit's slack, for the next cell, if it needs it */
-  w->inPl = k.bf >= 0 ? k.bPl : NULL;
-  if (w->inPl) {
+  w->inHas = k.bf >= 0 && k.bPl;
+  if (w->inHas) {
+    w->inPl = *k.bPl;
     w->inTri = k.bTri; w->inV[0] = k.bV[0]; w->inV[1] = k.bV[1]; w->inV[2] = k.bV[2];
     w->inLo = k.bLo; w->inHi = k.bHi;
   }
@@ -257,12 +260,13 @@ int pvWtExitCell(const pvScene *sc, const pvWtRay *wr, const double E[3], const 
   w.wtShift = -1;
   w.wtReturned = last->returned;
   w.cvalid = 0;
-  w.inPl = NULL;
+  w.inHas = 0;
   w.inSlack = -1;
   const float *xyz = w.g->xyz;
-  if (last->face >= 0) {
+  if (last->face >= 0) { /* the SIMD engine walks stored planes only */
     const uint8_t *fc = pvFaceCorner[last->face];
-    w.inPl = w.planes->fam[last->face >> 1] + last->plane;
+    w.inHas = 1;
+    w.inPl = w.planes->fam[last->face >> 1][last->plane];
     w.inTri = last->tri;
     w.inV[0] = xyz + 3 * (last->p0 + w.corner[fc[0]]);
     w.inV[1] = xyz + 3 * (last->p0 + w.corner[fc[1 + last->which]]);
@@ -276,8 +280,8 @@ int pvWtExitCell(const pvScene *sc, const pvWtRay *wr, const double E[3], const 
   const int bf = wtExit(&w, &c, so, fe, tPrev, tOut);
   last->returned = w.wtReturned;
   last->face = -1;
-  if (w.inPl) {
-    /* the exit's face (inPl is set only for the face returned) */
+  if (w.inHas) {
+    /* the exit's face (inHas is set only for the face returned) */
     size_t idx[6];
     cellFaceIdx((size_t)w.planes->ni, (size_t)w.planes->nj, i, j, k, idx);
     last->face = bf;
@@ -331,7 +335,7 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
       g = w->g; ci = g->ni - 1; cj = g->nj - 1; ck = g->nk - 1;
     }
     double tPrev = fr->t, u = 0.5, v = 0.5;
-    w->inPl = NULL;
+    w->inHas = 0;
     w->inSlack = 0;
     w->wtShift = -1;
     w->wtReturned = 0;
@@ -345,15 +349,15 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
     /* where this mode enters */
     if (isect == PV_ISECT_PLANE) {
       if (tPrev < tDone - PV_REENTRY_TOL * fabs(tDone)) continue;
-      const pvPlane *pl[6];
-      cellPlanes(w->planes, i, j, k, pl);
-      uvAt(w, &c, fe, dominantAxis(pl[fe]->n), tPrev, &u, &v);
+      pvCellPlanes pl;
+      pvCellPlanesAt(w->planes, i, j, k, &pl);
+      uvAt(w, &c, fe, dominantAxis(pl.p[fe]->n), tPrev, &u, &v);
     } else if (isect == PV_ISECT_WATERTIGHT) {
       /* the item buffer's t is this model's (pvItemBufferBuild) */
       if (tPrev < tDone - PV_REENTRY_TOL * fabs(tDone)) continue;
-      const pvPlane *pl[6];
-      cellPlanes(w->planes, i, j, k, pl);
-      uvAt(w, &c, fe, dominantAxis(pl[fe]->n), tPrev, &u, &v);
+      pvCellPlanes pl;
+      pvCellPlanesAt(w->planes, i, j, k, &pl);
+      uvAt(w, &c, fe, dominantAxis(pl.p[fe]->n), tPrev, &u, &v);
     } else if (isect == PV_ISECT_PLANE_DOUBLE) {
       const pvPlaneD *pd[6];
       cellPlanesD(w->planesD, i, j, k, pd);
@@ -377,10 +381,10 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
       double best = HUGE_VAL, bu = 0.5, bv = 0.5;
       int bf = -1;
       if (isect == PV_ISECT_PLANE) {
-        const pvPlane *pl[6];
-        cellPlanes(w->planes, c.i, c.j, c.k, pl);
+        pvCellPlanes pl;
+        pvCellPlanesAt(w->planes, c.i, c.j, c.k, &pl);
         for (int f = 0; f < 6; f++) {
-          const pvPlane *P = pl[f];
+          const pvPlane *P = pl.p[f];
           double nd = (double)P->n[0] * D[0] + (double)P->n[1] * D[1] + (double)P->n[2] * D[2];
           double no = (double)P->n[0] * E[0] + (double)P->n[1] * E[1] + (double)P->n[2] * E[2];
           double t = (P->d - no) / nd;
@@ -388,15 +392,12 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
         }
         if (bf >= 0 && best < tPrev) best = tPrev;
         ray->tests += 5;
-        if (bf >= 0) uvAt(w, &c, bf, dominantAxis(pl[bf]->n), best, &bu, &bv);
+        if (bf >= 0) uvAt(w, &c, bf, dominantAxis(pl.p[bf]->n), best, &bu, &bv);
       } else if (isect == PV_ISECT_WATERTIGHT) {
         bf = wtExit(w, &c, so, fe, tPrev, &best);
         ray->tests += 6;
-        if (bf >= 0) {
-          const pvPlane *pl[6];
-          cellPlanes(w->planes, c.i, c.j, c.k, pl);
-          uvAt(w, &c, bf, dominantAxis(pl[bf]->n), best, &bu, &bv);
-        }
+        /* the exit's plane from wtExit's (the cell's) */
+        if (bf >= 0) uvAt(w, &c, bf, dominantAxis(w->cp.p[bf]->n), best, &bu, &bv);
       } else if (isect == PV_ISECT_PLANE_DOUBLE) {
         const pvPlaneD *pd[6];
         cellPlanesD(w->planesD, c.i, c.j, c.k, pd);

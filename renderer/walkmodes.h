@@ -41,11 +41,12 @@ typedef struct {
   int cvalid;         /* the corners of cxy known (a bit each) */
   /* the last crossing's face, for its slack (pvWtSlack) when the next
      cell needs it (inSlack < 0: not yet computed) */
-  const pvPlane *inPl;
-  int inTri;
+  pvPlane inPl;       /* (a copy: the cell's planes may be computed) */
+  int inHas, inTri;
   const float *inV[3];
   double inLo, inHi, inSlack;
   size_t corner[8];   /* watertight: point offsets of a cell's corners */
+  pvCellPlanes cp;    /* watertight: the planes of the cell wtExit is in */
   double T, invUnit, step;
   int equal, hand;
   size_t sj, sk;
