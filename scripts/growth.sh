@@ -8,11 +8,12 @@
 # face-plane store of GROWTH_PLANES (default "stored computed").  Rounds
 # are interleaved (every size, mode and store once per round, GROWTH_ROUNDS of
 # them); each row records the load average beside its timings.  Grids are
-# kept in GROWTH_DATA (default /tmp/pvolvis_growth) for later runs.
+# kept in GROWTH_DATA (default /tmp/pvolvis_growth) for later runs; results
+# into GROWTH_OUT (default results/growth).
 # Results: results/growth/growth.csv, summary.csv (medians), *.png.
 set -u
 B=${1:-build}
-OUT=results/growth
+OUT=${GROWTH_OUT:-results/growth}
 DATA=${GROWTH_DATA:-/tmp/pvolvis_growth}
 SIZES=${GROWTH_SIZES:-"40x32x32 80x64x64 160x128x128 240x192x192 320x256x256"}
 ROUNDS=${GROWTH_ROUNDS:-2}
