@@ -82,6 +82,8 @@ $(BUILD)/obj/renderer/version.o: ALLCFLAGS += -I$(BUILD)/gen
 # the SIMD walk engine: its instruction sets give the same bits only with
 # no contraction into fused multiply-adds (and sqrt inline)
 $(BUILD)/obj/renderer/simdwalk.o: ALLCFLAGS += -ffp-contract=off -fno-math-errno -Wno-psabi
+# the float engine: its fused multiply-adds written out (SF_MADD), none added
+$(BUILD)/obj/renderer/simdfloat.o: ALLCFLAGS += -ffp-contract=off -fno-math-errno -Wno-psabi
 
 # pvolvis-mpi's objects, built by mpicc, their header dependencies tracked.
 $(BUILD)/obj/mpi/%.o: mpi/%.c | depcheck
@@ -224,6 +226,7 @@ $(FUZZ_BUILD)/obj/%.o: %.c | depcheck
 	@mkdir -p $(dir $@)
 	$(FUZZ_CC) $(FUZZ_CFLAGS) -c $< -o $@
 $(FUZZ_BUILD)/obj/renderer/simdwalk.o: FUZZ_CFLAGS += -ffp-contract=off -fno-math-errno -Wno-psabi
+$(FUZZ_BUILD)/obj/renderer/simdfloat.o: FUZZ_CFLAGS += -ffp-contract=off -fno-math-errno -Wno-psabi
 
 $(FUZZ_BUILD)/fuzz_walk: $(FUZZ_BUILD)/obj/tests/fuzz/fuzz_walk.o $(FUZZ_WALK_OBJ)
 	$(FUZZ_CC) $(FUZZ_SAN) -pthread -o $@ $^ -lembree3 -lcgns -lexpat -lz -lpng -linih -lm

@@ -196,8 +196,8 @@ static int dataFlagsCheck(const pvhArgs *a, const pvhConfig *c) {
     return pvErrSet(PV_EUSAGE, "--distribute data models the paper's walk only: expected intersect = plane, sampling = face "
                     "and one ray per pixel (--intersect plane --sampling face), found intersect = %s, sampling = %s, rays = %d",
                     pvIntersectName(c->intersect), pvSamplingName(c->sampling), c->rays > 1 ? c->rays : 1);
-  if (c->engine == PV_ENGINE_SIMD)
-    return pvErrSet(PV_EUSAGE, "--distribute data models the scalar walk: expected engine = scalar, found engine = simd");
+  if (c->engine != PV_ENGINE_SCALAR)
+    return pvErrSet(PV_EUSAGE, "--distribute data models the scalar walk: expected engine = scalar, found engine = %s", pvEngineName(c->engine));
   if (c->file[0] || c->array[0] || c->blocks[0] || !c->xyz[0] || access(c->xyz, R_OK) || access(c->q, R_OK))
     return pvErrSet(PV_EUSAGE, "--distribute data measures pvolvis-mpi runs that read one block of a PLOT3D pair: expected "
                     "[grid] xyz and q naming readable files, found %s", c->file[0] ? "[grid] file" : c->array[0] ? "[grid] array"

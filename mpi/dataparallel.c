@@ -89,10 +89,10 @@ static int rank0Check(dataHeader *h, int nranks) {
                     "--distribute data walks the paper's walk only: expected intersect = plane, sampling = face and one ray "
                     "per pixel (--intersect plane --sampling face), found intersect = %s, sampling = %s, rays = %d",
                     pvIntersectName(c->intersect), pvSamplingName(c->sampling), c->rays > 1 ? c->rays : 1);
-  if (c->engine == PV_ENGINE_SIMD)
+  if (c->engine != PV_ENGINE_SCALAR)
     return pvErrSet(PV_EUSAGE,
                     "--distribute data walks the scalar walk (the threaded image's, bit for bit): expected engine = "
-                    "scalar (--engine scalar), found engine = simd");
+                    "scalar (--engine scalar), found engine = %s", pvEngineName(c->engine));
   if (c->file[0] || c->array[0] || c->blocks[0] || !c->xyz[0])
     return pvErrSet(PV_EUSAGE,
                     "--distribute data reads its slabs from one block of a PLOT3D pair: expected [grid] xyz and q (and "

@@ -690,10 +690,14 @@ typedef struct {
   const struct pvMultiBlock *mb;
   /* the paper's walk's engine (simdwalk.c): PV_ENGINE_SCALAR, pvWalkPixel;
      PV_ENGINE_SIMD, pvSimdWalkScanline on simdPath's instruction set, its
-     per-frame planes made by pvRender (simd NULL) or given (simd) */
+     per-frame planes made by pvRender (simd NULL) or given (simd);
+     PV_ENGINE_SIMD_FLOAT, pvSimdFloatWalkScanline (simdfloat.c) */
   int engine;
   int simdPath;
   const struct pvSimdFrame *simd;
+  /* PV_ENGINE_SIMD_FLOAT (simdfloat.c): the float engine's per-frame
+     planes and points, made by pvRender (NULL) or given */
+  const struct pvSimdFloatFrame *simdFloat;
 } pvScene;
 
 /* One face crossing of a walk, recorded on request. */
@@ -1020,7 +1024,7 @@ double pvClockThreadCPU(void);
 
 /* The walk engines (pvScene.engine) of the paper's mode and of the
    watertight walk with face or pre-integrated sampling (the default). */
-typedef enum { PV_ENGINE_SCALAR = 0, PV_ENGINE_SIMD = 1 } pvEngine;
+typedef enum { PV_ENGINE_SCALAR = 0, PV_ENGINE_SIMD = 1, PV_ENGINE_SIMD_FLOAT = 2 } pvEngine;
 /* The SIMD engine's instruction sets: auto picks the best this processor
    runs; avx2 (4 double lanes in a 256-bit register), sse (the x86-64
    baseline, 2 lanes), scalar (one lane).  All give the same bits. */
@@ -1058,6 +1062,35 @@ int pvSimdWalks(const pvScene *sc);
    cap in rec[x cap ...], their number in nrec[x] (tests). */
 void pvSimdWalkScanlineRecord(const pvScene *sc, const pvSimdFrame *fr, int y, float *row, pvStats *st,
                               pvRay *rays, pvCrossing *rec, long cap, long *nrec);
+/* ------------------------------------------------------------ simdfloat.c */
+
+/* The float engine (PV_ENGINE_SIMD_FLOAT, engine = simd-float): the
+   paper's walk in 8 float lanes (AVX2, FMA where the processor has it).
+   Not the scalar walk's bits; where it does not walk (pvSimdFloatWalks 0:
+   another mode, no AVX2, [render] simd = sse or scalar) the double
+   engine walks instead. */
+typedef struct pvSimdFloatFrame pvSimdFloatFrame;
+/* 1 if this processor runs the float engine (AVX2). */
+int pvSimdFloatSupported(void);
+/* 1 if the float engine walks sc: the paper's mode of one grid, one ray a
+   pixel, stored planes, fewer than 2^29 points and planes of a family, an
+   AVX2 processor, simdPath auto or avx2. */
+int pvSimdFloatWalks(const pvScene *sc);
+/* The frame of sc's camera: planes' offsets and points relative to the
+   eye, rounded to float once; fma -1: FMA if the processor has it, 0: not,
+   1: if it has it.  PV_ECONFIG where pvSimdFloatWalks(sc) is 0. */
+int pvSimdFloatFrameNew(const pvScene *sc, int fma, pvSimdFloatFrame **out);
+void pvSimdFloatFrameNix(pvSimdFloatFrame *fr);
+/* 1 if the frame's walk fuses multiply-adds. */
+int pvSimdFloatFrameFma(const pvSimdFloatFrame *fr);
+/* Scanline y by the float engine: as pvSimdWalkScanline (fr NULL: a frame
+   made for the line, the same bits). */
+void pvSimdFloatWalkScanline(const pvScene *sc, const pvSimdFloatFrame *fr, int y, float *row, pvStats *st, pvRay *rays);
+/* Pixel (x, y) by the float engine (the same bits as in its scanline),
+   its crossings recorded as pvWalkPixelRecord records them: at most cap
+   in rec, their number in *nrec. */
+void pvSimdFloatWalkPixelRecord(const pvScene *sc, const pvSimdFloatFrame *fr, int x, int y, pvRay *ray,
+                                pvCrossing *rec, long cap, long *nrec);
 /* ---------------------------------------------------------------- frame.c */
 
 /* Item buffers kept across frames: one slot holds the n x n strata (n = 1:

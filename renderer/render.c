@@ -69,9 +69,21 @@ static void scanlineSimd(const pvScene *sc, int y, float *row, pvStats *st) { /*
   pvSimdWalkScanline(sc, sc->simd, y, row, st, NULL);
 }
 
+static void scanlineFloat(const pvScene *sc, int y, float *row, pvStats *st) { /* simdfloat.c */
+  pvSimdFloatWalkScanline(sc, sc->simdFloat, y, row, st, NULL);
+}
+
+/* 1 if sc's engine is the double SIMD engine, or the float engine where
+   it does not walk (the double engine walks instead). */
+static int doubleSimdWalks(const pvScene *sc) {
+  if (sc->engine == PV_ENGINE_SIMD_FLOAT && pvSimdFloatWalks(sc)) return 0;
+  return (sc->engine == PV_ENGINE_SIMD || sc->engine == PV_ENGINE_SIMD_FLOAT) && pvSimdWalks(sc);
+}
+
 pvScanlineFn pvScanlineWalk(const pvScene *sc) {
   const int faithful = pvSceneFaithful(sc); /* the paper's walk, or a mode (walkmodes.c) */
-  if (sc->engine == PV_ENGINE_SIMD && pvSimdWalks(sc)) return scanlineSimd; /* multi-block: the scalar walk */
+  if (sc->engine == PV_ENGINE_SIMD_FLOAT && pvSimdFloatWalks(sc)) return scanlineFloat;
+  if (doubleSimdWalks(sc)) return scanlineSimd; /* multi-block: the scalar walk */
   return faithful ? scanlinePaper : scanlineModes;
 }
 
@@ -118,6 +130,7 @@ int pvRender(const pvScene *sc, int threads, pvImage *im, pvStats *st) {
     return pvErrSet(PV_EINTERNAL, "pre-integrated sampling without its table (pvScene.preint, from pvPreintBuild)");
   pvScene local;
   pvSimdFrame *frame = NULL;
+  pvSimdFloatFrame *fframe = NULL;
   out.im = im;
   out.slot = pvCalloc((size_t)threads, sizeof(pvStats), "thread statistics");
   out.cpu = pvCalloc((size_t)threads, sizeof(double), "thread statistics");
@@ -126,19 +139,29 @@ int pvRender(const pvScene *sc, int threads, pvImage *im, pvStats *st) {
   /* the SIMD engine's frame: the planes relative to this eye (timed with
      the walk: it is the frame's work) */
   t0 = pvClockWall();
-  if (sc->engine == PV_ENGINE_SIMD && pvSimdWalks(sc) && !sc->simd) {
+  if (doubleSimdWalks(sc) && !sc->simd) {
     if ((rc = pvSimdFrameNew(sc, (pvSimdPath)sc->simdPath, &frame))) { free(out.slot); free(out.cpu); return rc; }
     local = *sc;
     local.simd = frame;
     sc = &local;
   }
+  if (sc->engine == PV_ENGINE_SIMD_FLOAT && pvSimdFloatWalks(sc) && !sc->simdFloat) {
+    if ((rc = pvSimdFloatFrameNew(sc, sc->simdPath == PV_SIMD_AVX2 ? 0 : -1, &fframe))) {
+      free(out.slot); free(out.cpu);
+      return rc;
+    }
+    local = *sc;
+    local.simdFloat = fframe;
+    sc = &local;
+  }
   out.walk = pvScanlineWalk(sc); /* the engine, chosen once for the frame */
   if (m_fork(scanlineLoop, sc, &out) != 0) {
-    free(out.slot); free(out.cpu); pvSimdFrameNix(frame);
+    free(out.slot); free(out.cpu); pvSimdFrameNix(frame); pvSimdFloatFrameNix(fframe);
     return PV_ERESOURCE;
   }
   t1 = pvClockWall();
   pvSimdFrameNix(frame);
+  pvSimdFloatFrameNix(fframe);
   memset(st, 0, sizeof *st);
   for (int t = 0; t < threads; t++) {
     st->pixels_total += out.slot[t].pixels_total;

@@ -27,9 +27,9 @@ int pvSceneCheck(const pvScene *sc) {
     return pvErrSet(PV_ECONFIG, "scene check: intersection mode %d: expected 0 to %d", (int)sc->intersect, PV_ISECT_COUNT - 1);
   if (sc->sampling != PV_SAMPLE_FACE && sc->sampling != PV_SAMPLE_TRILINEAR && pvSamplingName(sc->sampling)[0] == '?')
     return pvErrSet(PV_ECONFIG, "scene check: sampling mode %d is not one this build has", (int)sc->sampling);
-  if (sc->engine == PV_ENGINE_SIMD && !sc->mb && pvSceneFaithful(sc) && sc->planes->computed)
-    return pvErrSet(PV_ECONFIG, "the SIMD engine (engine = simd) reads stored face planes, found the computed store ([grid] planes = computed, "
-                    "or auto on a grid of %zu points): expected planes = stored, or engine = scalar", pvGridPoints(g));
+  if ((sc->engine == PV_ENGINE_SIMD || sc->engine == PV_ENGINE_SIMD_FLOAT) && !sc->mb && pvSceneFaithful(sc) && sc->planes->computed)
+    return pvErrSet(PV_ECONFIG, "the SIMD engine (engine = %s) reads stored face planes, found the computed store ([grid] planes = computed, "
+                    "or auto on a grid of %zu points): expected planes = stored, or engine = scalar", pvEngineName(sc->engine), pvGridPoints(g));
   if (sc->intersect == PV_ISECT_PLANE_DOUBLE && !sc->planesD)
     return pvErrSet(PV_ECONFIG, "scene check: intersect = plane-double needs the double face planes (pvFacePlanesDNew)");
   if (sc->intersect == PV_ISECT_EMBREE && !sc->path)

@@ -281,12 +281,12 @@ void pvSimdWalkScanlineRecord(const pvScene *sc, const pvSimdFrame *fr, int y, f
   }
 }
 
-static const char *const engineNames[] = {"scalar", "simd"};
+static const char *const engineNames[] = {"scalar", "simd", "simd-float"};
 
-const char *pvEngineName(int engine) { return (unsigned)engine < 2 ? engineNames[engine] : "?"; }
+const char *pvEngineName(int engine) { return (unsigned)engine < 3 ? engineNames[engine] : "?"; }
 
 int pvEngineParse(const char *s) {
-  for (int e = 0; e < 2; e++)
+  for (int e = 0; e < 3; e++)
     if (!strcmp(s, engineNames[e])) return e;
   return -1;
 }

@@ -28,7 +28,7 @@ const pvhFlag pvhSceneFlags[] = {
   {"intersect", 1, "plane|plane-double|patch|embree|watertight (default: the config's, else watertight)"},
   {"sampling", 1, "face|trilinear|preintegrated (default: the config's, else preintegrated)"},
   {"planes", 1, "auto|stored|computed: the face planes' store ([grid] planes; default: the config's, else auto)"},
-  {"engine", 1, "scalar|simd: the walk engine of the paper's and the default mode (default: the config's, else scalar)"},
+  {"engine", 1, "scalar|simd|simd-float: the walk engine of the paper's and the default mode; simd-float: the paper's mode in 8 float lanes (default: the config's, else scalar)"},
   {"simd", 1, "auto|avx2|sse|scalar: the SIMD engine's instruction set (default: the config's, else auto)"},
   {NULL, 0, NULL}
 };
@@ -228,7 +228,7 @@ int pvhConfigFromArgs(pvhConfig *c, const pvhArgs *a) {
   }
   if ((v = pvhArg(a, "engine"))) {
     int m = pvEngineParse(v);
-    if (m < 0) return pvErrSet(PV_EUSAGE, "flag '--engine': expected scalar or simd, found '%s'", v);
+    if (m < 0) return pvErrSet(PV_EUSAGE, "flag '--engine': expected scalar, simd or simd-float, found '%s'", v);
     c->engine = m;
   }
   if ((v = pvhArg(a, "simd"))) {

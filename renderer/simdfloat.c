@@ -1,0 +1,230 @@
+/*
+** simdfloat.c -- the paper's walk (walk.c; plane, face) in 8 float lanes
+** (engine = simd-float): one AVX2 register of 8 rays, each lane refilled
+** from the scanline's next pixel when its ray ends.  Per frame, in double
+** and then rounded once: the face planes' offsets relative to the eye
+** (d - n.e) and the points relative to the eye, so float keeps its 24 bits
+** for the cell at hand wherever the grid lies.  Per step in float: the
+** plane tests, the exit point, the face value (the inverse bilinear map
+** with its roots taken stably), the transfer lookup, the exponential and
+** the compositing.  FMA where the processor has it (chosen at run time).
+** Not the scalar walk's bits: docs/DESIGN.md, "The float engine".
+*/
+#include <math.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "pvolvis.h"
+#include "pvprivate.h"
+#include "walkinline.h"
+
+struct pvSimdFloatFrame {
+  float *fam[3];    /* per face plane: n0 n1 n2 (its float normal), d - n.eye */
+  float *pts;       /* per point: x y z relative to the eye, the field's value */
+  float *reg;       /* per transfer region: cx rgb | slopes ax | sig sigSlope 0 0 */
+  int32_t bin[PV_TF_BINS];
+  float mx[2 * PV_TF_MAXPOINTS];
+  int fma;          /* the FMA instantiation */
+};
+
+/* What every lane of one scanline reads. */
+typedef struct {
+  const pvScene *sc;
+  const pvSimdFloatFrame *fr;
+  double e[3];
+  float invUnit, mLo, mScale;
+  int equal, width, y, x0, x1; /* pixels [x0, x1) of scanline y */
+  int32_t ci, cj, ck, dJ, dK, stepBound;
+  int32_t dC[3], dP[3], dFi[3], dFj[3], dFk[3];
+  int32_t offs32[4][8]; /* vertex c of face f at p0 + offs32[c][f]; 6, 7: face 0's */
+  float *row;           /* pixel x at row + 4 (x - x0) */
+  pvStats *st;
+  pvRay *rays;          /* pixel x at rays[x - x0], or NULL */
+  pvCrossing *rec;      /* pixel x's crossings at rec + (x - x0) cap, or NULL */
+  long cap, *nrec;
+} sfCtx;
+
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#define PV_SF_HAVE 1
+
+typedef float sfVf __attribute__((vector_size(32)));
+typedef int32_t sfVi __attribute__((vector_size(32)));
+
+#define SF_FMA 0
+#define SF_NAME Avx2
+#define SF_TARGET __attribute__((target("avx2")))
+#include "simdflanes.h"
+#undef SF_FMA
+#undef SF_NAME
+#undef SF_TARGET
+
+#define SF_FMA 1
+#define SF_NAME Fma
+#define SF_TARGET __attribute__((target("avx2,fma")))
+#include "simdflanes.h"
+#undef SF_FMA
+#undef SF_NAME
+#undef SF_TARGET
+#endif
+
+int pvSimdFloatSupported(void) {
+#ifdef PV_SF_HAVE
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2");
+#else
+  return 0;
+#endif
+}
+
+static int haveFma(void) {
+#ifdef PV_SF_HAVE
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+#else
+  return 0;
+#endif
+}
+
+int pvSimdFloatWalks(const pvScene *sc) {
+  if (sc->mb || sc->rays > 1 || !pvSceneFaithful(sc) || !pvSimdFloatSupported()) return 0;
+  if (sc->simdPath != PV_SIMD_AUTO && sc->simdPath != PV_SIMD_AVX2) return 0;
+  if (sc->planes->computed || sc->tf->nm < 1) return 0;
+  const pvGrid *g = sc->grid;
+  /* 32-bit lane indices: points, cells and planes below 2^31 / 4 */
+  const size_t lim = (size_t)INT32_MAX / 4;
+  if (pvGridPoints(g) >= lim) return 0;
+  for (int f = 0; f < 3; f++)
+    if (sc->planes->count[f] >= lim) return 0;
+  return 1;
+}
+
+int pvSimdFloatFrameNew(const pvScene *sc, int fma, pvSimdFloatFrame **out) {
+  const pvFacePlanes *fp = sc->planes;
+  *out = NULL;
+  if (!pvSimdFloatWalks(sc))
+    return pvErrSet(PV_ECONFIG, "the float engine (engine = simd-float) walks the paper's mode of one grid with stored planes "
+                    "on an AVX2 processor, grids below 2^29 points: found another mode, grid or processor");
+  pvSimdFloatFrame *fr = pvCalloc(1, sizeof *fr, "float engine frame");
+  if (!fr) return PV_ERESOURCE;
+  fr->fma = fma < 0 ? haveFma() : fma && haveFma();
+  const double e0 = sc->cam->eye[0], e1 = sc->cam->eye[1], e2 = sc->cam->eye[2];
+  for (int f = 0; f < 3; f++) {
+    fr->fam[f] = pvMalloc(fp->count[f] ? 4 * fp->count[f] : 4, sizeof(float), "float engine planes");
+    if (!fr->fam[f]) { pvSimdFloatFrameNix(fr); return PV_ERESOURCE; }
+    for (size_t q = 0; q < fp->count[f]; q++) {
+      const pvPlane *P = fp->fam[f] + q;
+      float *o = fr->fam[f] + 4 * q;
+      /* walk.c's n.e in double; the offset relative to the eye rounded once */
+      const double no = (double)P->n[0] * e0 + (double)P->n[1] * e1 + (double)P->n[2] * e2;
+      o[0] = P->n[0]; o[1] = P->n[1]; o[2] = P->n[2];
+      o[3] = (float)(P->d - no);
+    }
+  }
+  const pvGrid *g = sc->grid;
+  const size_t np = pvGridPoints(g);
+  if (!(fr->pts = pvMalloc(4 * np, sizeof(float), "float engine points"))) { pvSimdFloatFrameNix(fr); return PV_ERESOURCE; }
+  for (size_t q = 0; q < np; q++) {
+    fr->pts[4 * q + 0] = (float)((double)g->xyz[3 * q + 0] - e0);
+    fr->pts[4 * q + 1] = (float)((double)g->xyz[3 * q + 1] - e1);
+    fr->pts[4 * q + 2] = (float)((double)g->xyz[3 * q + 2] - e2);
+    fr->pts[4 * q + 3] = sc->field->v[q];
+  }
+  const pvTransfer *tf = sc->tf;
+  if (!(fr->reg = pvCalloc(12 * ((size_t)(tf->nm > 0 ? tf->nm : 0) + 1), sizeof(float), "float engine transfer table"))) {
+    pvSimdFloatFrameNix(fr);
+    return PV_ERESOURCE;
+  }
+  for (int r = 0; r <= tf->nm; r++) {
+    float *o = fr->reg + 12 * r;
+    const int inner = r > 0 && r < tf->nm; /* outer regions: constant (slopes 0) */
+    o[0] = inner ? (float)tf->mSeg[r].cx : 0;
+    for (int a = 0; a < 3; a++) {
+      o[1 + a] = (float)tf->mSeg[r].rgb[a];
+      o[4 + a] = inner ? (float)tf->mSeg[r].slope[a] : 0;
+    }
+    o[7] = inner ? (float)tf->mSeg[r].ax : 0;
+    o[8] = (float)tf->mSeg[r].sig;
+    o[9] = inner ? (float)tf->mSeg[r].sigSlope : 0;
+  }
+  for (int b = 0; b < PV_TF_BINS; b++) fr->bin[b] = tf->mBin[b];
+  for (int r = 0; r < 2 * PV_TF_MAXPOINTS; r++) fr->mx[r] = (float)tf->mx[r];
+  *out = fr;
+  return PV_OK;
+}
+
+void pvSimdFloatFrameNix(pvSimdFloatFrame *fr) {
+  if (!fr) return;
+  for (int f = 0; f < 3; f++) free(fr->fam[f]);
+  free(fr->pts);
+  free(fr->reg);
+  free(fr);
+}
+
+int pvSimdFloatFrameFma(const pvSimdFloatFrame *fr) { return fr->fma; }
+
+/* Pixels [x0, x1) of scanline y by the float engine. */
+static void walkSpan(const pvScene *sc, const pvSimdFloatFrame *fr, int y, int x0, int x1, float *row, pvStats *st,
+                     pvRay *rays, pvCrossing *rec, long cap, long *nrec) {
+  const pvGrid *g = sc->grid;
+  sfCtx C;
+  memset(&C, 0, sizeof C);
+  C.sc = sc;
+  C.fr = fr;
+  C.e[0] = sc->cam->eye[0]; C.e[1] = sc->cam->eye[1]; C.e[2] = sc->cam->eye[2];
+  C.invUnit = (float)(1.0 / sc->unit);
+  C.mLo = (float)sc->tf->mLo;
+  C.mScale = (float)sc->tf->mScale;
+  C.equal = sc->weighting == PV_WEIGHT_EQUAL;
+  C.width = sc->cam->width; C.y = y; C.x0 = x0; C.x1 = x1;
+  C.ci = g->ni - 1; C.cj = g->nj - 1; C.ck = g->nk - 1;
+  const int32_t ni = g->ni, nj = g->nj, fni = (int32_t)sc->planes->ni, fnj = (int32_t)sc->planes->nj;
+  C.dJ = fni - 1; C.dK = (fni - 1) * (fnj - 1);
+  C.stepBound = sc->stepBound > INT32_MAX - 1 ? INT32_MAX - 1 : (int32_t)sc->stepBound;
+  const int32_t dC[3] = {1, C.ci, C.ci * C.cj}, dP[3] = {1, ni, ni * nj};
+  const int32_t dFi[3] = {1, fni, fni * (fnj - 1)}, dFj[3] = {1, fni - 1, (fni - 1) * fnj},
+                dFk[3] = {1, fni - 1, (fni - 1) * (fnj - 1)};
+  memcpy(C.dC, dC, sizeof dC); memcpy(C.dP, dP, sizeof dP);
+  memcpy(C.dFi, dFi, sizeof dFi); memcpy(C.dFj, dFj, sizeof dFj); memcpy(C.dFk, dFk, sizeof dFk);
+  for (int f = 0; f < 6; f++) {
+    size_t o[4];
+    faceOffsets(f, (size_t)ni, (size_t)ni * nj, o);
+    for (int c = 0; c < 4; c++) C.offs32[c][f] = (int32_t)o[c];
+  }
+  for (int c = 0; c < 4; c++) C.offs32[c][6] = C.offs32[c][7] = C.offs32[c][0];
+  C.row = row; C.st = st; C.rays = rays;
+  C.rec = rec; C.cap = rec ? cap : 0; C.nrec = rec ? nrec : NULL;
+#ifdef PV_SF_HAVE
+  if (fr->fma) sfScanFma(&C);
+  else sfScanAvx2(&C);
+#else
+  (void)C;
+#endif
+}
+
+void pvSimdFloatWalkScanline(const pvScene *sc, const pvSimdFloatFrame *fr, int y, float *row, pvStats *st, pvRay *rays) {
+  pvSimdFloatFrame *own = NULL;
+  if (!fr) { /* a caller without a frame: this line's own (the same bits) */
+    if (pvSimdFloatFrameNew(sc, sc->simdPath == PV_SIMD_AVX2 ? 0 : -1, &own)) {
+      pvWarn("float engine: %s; scanline %d left black", pvErrMsg(), y);
+      memset(row, 0, sizeof(float) * 4 * sc->cam->width);
+      st->pixels_total += sc->cam->width;
+      return;
+    }
+    fr = own;
+  }
+  walkSpan(sc, fr, y, 0, sc->cam->width, row, st, rays, NULL, 0, NULL);
+  pvSimdFloatFrameNix(own);
+}
+
+void pvSimdFloatWalkPixelRecord(const pvScene *sc, const pvSimdFloatFrame *fr, int x, int y, pvRay *ray,
+                                pvCrossing *rec, long cap, long *nrec) {
+  float px[4];
+  pvStats st;
+  long n = 0;
+  memset(&st, 0, sizeof st);
+  walkSpan(sc, fr, y, x, x + 1, px, &st, ray, rec, rec ? cap : 0, &n);
+  if (nrec) *nrec = rec ? n : 0;
+}
