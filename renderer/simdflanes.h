@@ -75,6 +75,7 @@ typedef struct {
   int x;           /* pixel, or -1: lane idle */
   uint32_t q, qe;  /* item-buffer fragment being walked, end */
   double tDone;
+  double dir[3];   /* the ray's direction in double (the entries') */
   int lost, stuck, entries;
   long nr;         /* crossings recorded */
 } SFF(book);
@@ -120,11 +121,12 @@ SF_FN void SFF(tfLook)(const sfCtx *C, sfVf v, sfVi use, sfVf *r, sfVf *g, sfVf 
   SFF(rows4)(fr->reg, 3 * ri + 1, &s0, &s1, &s2, &ax);
   SFF(rows4)(fr->reg, 3 * ri + 2, &sg, &ss, &z0, &z1);
   (void)z0; (void)z1;
-  const sfVf dc = v - cx;
+  /* outside the inner regions the row's slopes are 0 and v may be NaN */
+  const sfVf dc = SFF(sel)(inner, v - cx, SF_ALL(0.0f)), da = SFF(sel)(inner, v - ax, SF_ALL(0.0f));
   *r = SF_MADD(dc, s0, c0);
   *g = SF_MADD(dc, s1, c1);
   *b = SF_MADD(dc, s2, c2);
-  *sig = SF_MADD(v - ax, ss, sg);
+  *sig = SF_MADD(da, ss, sg);
   if (SFF(any)(odd))
     for (int l = 0; l < SF_W; l++) {
       if (!odd[l]) continue;
@@ -216,7 +218,7 @@ SF_FN int SFF(enter)(const sfCtx *C, SFF(lanes) *L, SFF(book) *B, int l) {
     L->ii[l] = i; L->jj[l] = j; L->kk[l] = k;
     L->fe[l] = fe; L->hs[l] = fr->hand < 0 ? (int32_t)0x80000000u : 0;
     B[l].entries++;
-    const double t = fr->t, d[3] = {L->dx[l], L->dy[l], L->dz[l]};
+    const double t = fr->t, *d = B[l].dir;
     double X[3];
     X[0] = C->e[0] + t * d[0]; X[1] = C->e[1] + t * d[1]; X[2] = C->e[2] + t * d[2];
     const pvPlane *pe = sc->planes->fam[fe >> 1] + idx[fe];
@@ -246,7 +248,7 @@ SF_FN void SFF(refill)(const sfCtx *C, SFF(lanes) *L, SFF(book) *B, int l, int *
       if (C->rays) memset(&C->rays[x - C->x0], 0, sizeof C->rays[0]);
       continue;
     }
-    double dir[3];
+    double *dir = B[l].dir;
     pvCameraRay(C->sc->cam, x + 0.5, C->y + 0.5, dir);
     B[l].x = x; B[l].q = ib->start[p]; B[l].qe = ib->start[p + 1];
     B[l].tDone = -HUGE_VAL; B[l].lost = B[l].stuck = B[l].entries = 0; B[l].nr = 0;
@@ -265,7 +267,7 @@ SF_FN void SFF(refill)(const sfCtx *C, SFF(lanes) *L, SFF(book) *B, int l, int *
    roots q / k2 and k0 / q); both roots on the face (a collapsed edge): the
    scalar walk's rule for that lane, in double. */
 SF_FN sfVf SFF(faceVal)(const sfCtx *C, sfVi p0, sfVi bf, const sfVi *fidx, sfVf bn0, sfVf bn1, sfVf bn2, sfVf X0,
-                        sfVf X1, sfVf X2, sfVf best, const SFF(lanes) *L, sfVi run) {
+                        sfVf X1, sfVf X2, sfVf best, const SFF(book) *B, sfVi run) {
   sfVf P0x, P0y, P1x, P1y, P2x, P2y, P3x, P3y, a0, a1, a2, a3, hpx, hpy;
   {
     /* the dropped axis: the normal's dominant one (dominantAxis) */
@@ -313,15 +315,16 @@ SF_FN sfVf SFF(faceVal)(const sfCtx *C, sfVi p0, sfVi bf, const sfVi *fidx, sfVf
   u = SFF(sel)(u <= 1.0f, u, SF_ALL(1.0f));
   v = SFF(sel)(v >= 0.0f, v, SF_ALL(0.0f));
   v = SFF(sel)(v <= 1.0f, v, SF_ALL(1.0f));
-  const sfVf top = SF_MADD(u, a1 - a0, a0), bot = SF_MADD(u, a2 - a3, a3);
-  sfVf val = SF_MADD(v, bot - top, top);
+  /* blend4's weights (so non-finite values blend as in the scalar walk) */
+  const sfVf iu = 1.0f - u, iv = 1.0f - v;
+  sfVf val = SF_MADD(iu * v, a3, SF_MADD(u * v, a2, SF_MADD(u * iv, a1, iu * iv * a0)));
   if (SFF(any)(special)) /* both roots on the face: the scalar rule, in double */
     for (int l = 0; l < SF_W; l++) {
       if (!special[l]) continue;
       const int f = (int)bf[l];
       const pvPlane *pl = C->sc->planes->fam[f >> 1] + fidx[f][l];
       const double t = best[l];
-      const double X[3] = {C->e[0] + t * L->dx[l], C->e[1] + t * L->dy[l], C->e[2] + t * L->dz[l]};
+      const double *d = B[l].dir, X[3] = {C->e[0] + t * d[0], C->e[1] + t * d[1], C->e[2] + t * d[2]};
       val[l] = (float)faceValue(C->sc->grid, C->sc->field->v, (size_t)(uint32_t)p0[l], f, pl->n, X);
     }
   return val;
@@ -365,7 +368,7 @@ SF_FN void SFF(step)(const sfCtx *C, SFF(lanes) *L, SFF(book) *B, sfVi active, s
   const sfVf X0 = best * dx, X1 = best * dy, X2 = best * dz;
   const sfVi m0 = bf == 0, m1 = bf == 1, m2 = bf == 2, m3 = bf == 3, m4 = bf == 4, m5 = bf == 5;
 
-  const sfVf val = SFF(faceVal)(C, L->p0, bf, fidx, bn0, bn1, bn2, X0, X1, X2, best, L, run);
+  const sfVf val = SFF(faceVal)(C, L->p0, bf, fidx, bn0, bn1, bn2, X0, X1, X2, best, B, run);
 
   L->walls += run & 1;
   sfVi comp = run;
