@@ -97,9 +97,27 @@ typedef struct {
                         by more than PVH_FUZZ_ENGINE_TOL (rounding may) */
   double engineMax;  /* the largest difference of a channel there */
   long engineLost;   /* rays the engine loses beyond the scalar walk's */
+  /* the float engine (PV_ENGINE_SIMD_FLOAT, the paper's mode on an AVX2
+     processor), rendered at 1 and fc->threads threads: */
+  int floatRan;      /* 1 if it walked the case */
+  long floatBad;     /* its channels not finite or outside [0, 1] */
+  long floatDiffer;  /* pixels not bitwise the same between thread counts */
+  long floatApart;   /* pixels apart from the scalar walk's by more than
+                        PVH_FUZZ_FLOAT_TOL (a cell sequence that differs
+                        by float's rounding may) */
+  double floatMax;   /* the largest difference of a channel */
+  long floatLost;    /* rays it loses beyond the scalar walk's */
 } pvhFuzzResult;
 /* The colour difference between engines counted as apart. */
 #define PVH_FUZZ_ENGINE_TOL 1e-4
+/* The float engine: the colour difference counted as apart, the share of
+   covered pixels (and two more) allowed apart on a sound grid, and the
+   largest difference allowed there (a twisted face's inverse bilinear map,
+   ill-conditioned, moves a value by more than float's rounding; a cell
+   sequence that differs moves more). */
+#define PVH_FUZZ_FLOAT_TOL 1e-3
+#define PVH_FUZZ_FLOAT_SHARE 0.01
+#define PVH_FUZZ_FLOAT_MAX 0.05
 
 /* The intersect and sampling modes the build names (pvIntersectName,
    pvSamplingName up to the first "?"). */
@@ -120,7 +138,12 @@ int pvhFuzzCaseCheck(pvhFuzzCase *fc, int againstReference, pvhFuzzResult *r);
    engines: a pixel not finite or outside [0, 1], instruction sets or
    thread counts not giving the same bits, on a sound grid a pixel apart
    from the scalar walk's by more than PVH_FUZZ_ENGINE_TOL, and with exits
-   set on a sound grid a ray lost that the scalar walk keeps. */
+   set on a sound grid a ray lost that the scalar walk keeps; of the float
+   engine: a pixel not finite or outside [0, 1], thread counts not giving
+   the same bits, on a sound grid a pixel apart by more than
+   PVH_FUZZ_FLOAT_MAX or more than PVH_FUZZ_FLOAT_SHARE of the covered
+   pixels (and two) apart by more than PVH_FUZZ_FLOAT_TOL, and with
+   exits set on a sound grid a ray lost that the scalar walk keeps. */
 const char *pvhFuzzCaseViolation(const pvhFuzzCase *fc, const pvhFuzzResult *r, int exits);
 
 /* -------------------------------------------------------------- accuracy.c */

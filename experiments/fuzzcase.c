@@ -464,6 +464,44 @@ out:
   return rc;
 }
 
+/* The float engine (the paper's mode, where the processor runs it)
+   against the scalar walk's image ref and counts st, within a tolerance:
+   at 1 and fc->threads threads, which must give the same bits. */
+static int checkFloatEngine(const pvhFuzzCase *fc, const pvImage *ref, const pvStats *st, pvhFuzzResult *r) {
+  const pvhScene *s = &fc->s;
+  pvScene e = s->sc;
+  e.engine = PV_ENGINE_SIMD_FLOAT;
+  e.simdPath = PV_SIMD_AUTO;
+  e.simd = NULL;
+  e.simdFloat = NULL;
+  if (!pvSimdFloatWalks(&e)) return PV_OK;
+  const int W = s->cam.width, H = s->cam.height;
+  const size_t n = (size_t)4 * W * H;
+  pvImage *a = pvImageNew(W, H), *b = pvImageNew(W, H);
+  pvStats sa, sb;
+  int rc = PV_OK;
+  if (!a || !b) { rc = PV_ERESOURCE; goto out; }
+  if ((rc = pvRender(&e, 1, a, &sa)) || (rc = pvRender(&e, fc->threads, b, &sb))) goto out;
+  r->floatRan = 1;
+  if (sa.lost_rays > st->lost_rays) r->floatLost += sa.lost_rays - st->lost_rays;
+  for (size_t p = 0; p < n; p += 4) {
+    int apart = 0;
+    for (int c = 0; c < 4; c++) {
+      const float v = a->rgba[p + c];
+      if (!(v >= 0 && v <= 1)) r->floatBad++;
+      const double d = fabs((double)v - ref->rgba[p + c]);
+      if (!(d <= PVH_FUZZ_FLOAT_TOL)) apart = 1;
+      if (d > r->floatMax || d != d) r->floatMax = d;
+    }
+    r->floatApart += apart;
+    if (memcmp(a->rgba + p, b->rgba + p, 4 * sizeof(float)) != 0) r->floatDiffer++;
+  }
+out:
+  pvImageNix(a);
+  pvImageNix(b);
+  return rc;
+}
+
 int pvhFuzzCaseCheck(pvhFuzzCase *fc, int againstReference, pvhFuzzResult *r) {
   pvhScene *s = &fc->s;
   const pvScene *sc = &s->sc;
@@ -490,6 +528,7 @@ int pvhFuzzCaseCheck(pvhFuzzCase *fc, int againstReference, pvhFuzzResult *r) {
     if (memcmp(x, im2->rgba + 4 * p, 4 * sizeof(float)) != 0) r->threadsDiffer++;
   }
   if ((rc = checkEngines(fc, im1, &st1, r))) goto out;
+  if ((rc = checkFloatEngine(fc, im1, &st1, r))) goto out;
   if (againstReference && fc->sound) {
     /* every centre ray walked with the scene's intersect and sampling,
        traced by Embree, compared crossing by crossing (validate.c) */
@@ -550,5 +589,12 @@ const char *pvhFuzzCaseViolation(const pvhFuzzCase *fc, const pvhFuzzResult *r, 
   if (r->enginesDiffer) return "the SIMD engine's image differs between instruction sets or thread counts";
   if (fc->sound && r->engineApart > 0) return "the SIMD engine's image apart from the scalar walk's on a sound grid";
   if (exits && fc->sound && r->engineLost > 0) return "the SIMD engine loses a ray the scalar walk keeps";
+  if (r->floatBad) return "the float engine's pixel not finite or outside [0, 1]";
+  if (r->floatDiffer) return "the float engine's image differs between thread counts";
+  if (fc->sound && !(r->floatMax <= PVH_FUZZ_FLOAT_MAX))
+    return "the float engine's pixel apart from the scalar walk's on a sound grid by more than PVH_FUZZ_FLOAT_MAX";
+  if (fc->sound && r->floatApart > (long)(PVH_FUZZ_FLOAT_SHARE * r->covered) + 2)
+    return "the float engine's image apart from the scalar walk's on a sound grid beyond its share";
+  if (exits && fc->sound && r->floatLost > 0) return "the float engine loses a ray the scalar walk keeps";
   return NULL;
 }

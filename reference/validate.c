@@ -1,6 +1,7 @@
 /*
 ** validate.c -- the validation of a whole image: every pixel's ray walked
-** by the renderer (pvWalkPixel, from the item buffer) and traced by the
+** by the renderer (pvWalkPixel, from the item buffer; engine = simd-float:
+** the float engine's walk of the pixel) and traced by the
 ** Embree reference, compared crossing by crossing, and both composited.
 **
 ** Rows are dealt to POSIX threads from one atomic counter; each thread
@@ -18,6 +19,7 @@
 
 typedef struct {
   const pvScene *sc;
+  const pvSimdFloatFrame *fframe; /* engine = simd-float: its frame (its walk recorded) */
   const pvrScene *ref;
   uint8_t *cls;
   pvImage *faithful, *embree;
@@ -32,6 +34,13 @@ typedef struct {
   long firstAt[PVR_NCLASS];
   pthread_t tid;
 } worker;
+
+/* Pixel (x, y) walked by the scene's walk, its crossings recorded: the
+   scalar walk (pvWalkPixelRecord), or the float engine's. */
+static void walkRecord(const job *jb, int x, int y, pvRay *ray, pvCrossing *rec, long cap, long *nrec) {
+  if (jb->fframe) pvSimdFloatWalkPixelRecord(jb->sc, jb->fframe, x, y, ray, rec, cap, nrec);
+  else pvWalkPixelRecord(jb->sc, x, y, ray, rec, cap, nrec);
+}
 
 static void *workRows(void *arg) {
   worker *wk = arg;
@@ -55,7 +64,7 @@ static void *workRows(void *arg) {
       double dir[3], rgb[3], alpha, t0, t1, t2, t3;
       pvrRayCmp cmp;
       t0 = pvClockWall();
-      pvWalkPixelRecord(sc, x, y, &ray, rec, cap, &nrec);
+      walkRecord(jb, x, y, &ray, rec, cap, &nrec);
       if (ray.walls > cap) { /* the record was cut short: again, with room */
         long ncap = cap;
         while (ncap < ray.walls) ncap *= 2;
@@ -63,7 +72,7 @@ static void *workRows(void *arg) {
         if (!nr) { rc = pvErrSet(PV_ERESOURCE, "validate: out of memory for %ld walk records", ray.walls); goto out; }
         rec = nr;
         cap = ncap;
-        pvWalkPixelRecord(sc, x, y, &ray, rec, cap, &nrec);
+        walkRecord(jb, x, y, &ray, rec, cap, &nrec);
       }
       t1 = pvClockWall();
       pvCameraRay(cam, x + 0.5, y + 0.5, dir);
@@ -143,8 +152,14 @@ int pvrValidate(const pvScene *sc, const pvrScene *ref, int threads, pvrReport *
     return pvErrSet(PV_EINTERNAL, "validate: the item buffer does not match the view's %d x %d", W, H);
   memset(&jb, 0, sizeof jb);
   jb.sc = sc; jb.ref = ref; jb.cls = cls; jb.faithful = faithful; jb.embree = embree;
+  pvSimdFloatFrame *ff = NULL;
+  if (sc->engine == PV_ENGINE_SIMD_FLOAT && pvSimdFloatWalks(sc)) {
+    if (sc->simdFloat) jb.fframe = sc->simdFloat;
+    else if ((rc = pvSimdFloatFrameNew(sc, sc->simdPath == PV_SIMD_AVX2 ? 0 : -1, &ff))) return rc;
+    else jb.fframe = ff;
+  }
   wk = pvCalloc((size_t)threads, sizeof *wk, "validate threads");
-  if (!wk) return PV_ERESOURCE;
+  if (!wk) { pvSimdFloatFrameNix(ff); return PV_ERESOURCE; }
   t0 = pvClockWall();
   for (int t = 0; t < threads; t++) {
     wk[t].jb = &jb;
@@ -198,6 +213,7 @@ int pvrValidate(const pvScene *sc, const pvrScene *ref, int threads, pvrReport *
     se_alpha += wk[t].se_alpha;
   }
   free(wk);
+  pvSimdFloatFrameNix(ff);
   rep->lost_rays = rep->cls[PVR_LOST];
   rep->threads = threads;
   rep->agreement = rep->rays_covered ? (double)(rep->rays_matching + rep->rays_tied) / rep->rays_covered : 1.0;

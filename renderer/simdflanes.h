@@ -21,6 +21,8 @@
 #endif
 #define SF_ALL(x) ((sfVf){0} + (x))
 #define SF_ALLI(x) ((sfVi){0} + (x))
+/* a near tie: within 2^-17 (about 128 float roundings) */
+#define SF_TIE 0x1p-17f
 
 SF_FN sfVf SFF(sel)(sfVi m, sfVf a, sfVf b) { return (sfVf)_mm256_blendv_ps((__m256)b, (__m256)a, (__m256)m); }
 SF_FN sfVi SFF(seli)(sfVi m, sfVi a, sfVi b) { return (a & m) | (b & ~m); }
@@ -330,6 +332,35 @@ SF_FN sfVf SFF(faceVal)(const sfCtx *C, sfVi p0, sfVi bf, const sfVi *fidx, sfVf
   return val;
 }
 
+/* Lane l's exit as the scalar walk takes it (walk.c's planeExit: the
+   face planes' double offsets, the double direction), from the lane's
+   cell and entry face: the face (-1: none), its t (clamped to the
+   lane's), the value there. */
+SF_FN void SFF(exitD)(const sfCtx *C, const SFF(lanes) *L, const SFF(book) *B, int l, int *face, double *tOut, double *v) {
+  const pvScene *sc = C->sc;
+  const double *d = B[l].dir, e0 = C->e[0], e1 = C->e[1], e2 = C->e[2];
+  const double h = L->hs[l] ? -1.0 : 1.0, so[6] = {-h, h, h, -h, -h, h};
+  const int32_t idx[6] = {L->bi[l], L->bi[l] + 1, L->bj[l], L->bj[l] + C->dJ, L->bk[l], L->bk[l] + C->dK};
+  double best = HUGE_VAL;
+  int bf = -1;
+  for (int f = 0; f < 6; f++) {
+    if (f == L->fe[l]) continue;
+    const pvPlane *P = sc->planes->fam[f >> 1] + idx[f];
+    const double nd = (double)P->n[0] * d[0] + (double)P->n[1] * d[1] + (double)P->n[2] * d[2];
+    const double no = (double)P->n[0] * e0 + (double)P->n[1] * e1 + (double)P->n[2] * e2;
+    const double tf = (P->d - no) / nd;
+    if (so[f] * nd > 0 && tf < best) { best = tf; bf = f; }
+  }
+  *face = bf;
+  *v = 0;
+  if (bf < 0) { *tOut = HUGE_VAL; return; }
+  if (best < (double)L->tP[l]) best = L->tP[l];
+  const double X[3] = {e0 + best * d[0], e1 + best * d[1], e2 + best * d[2]};
+  const pvPlane *P = sc->planes->fam[bf >> 1] + idx[bf];
+  *tOut = best;
+  *v = faceValue(sc->grid, sc->field->v, (size_t)(uint32_t)L->p0[l], bf, P->n, X);
+}
+
 /* One cell step of every lane: the exit plane, the exit point's value,
    the compositing, the step into the neighbour.  Returns why lanes
    stopped in *why (1 stuck, 2 lost, 3 left the grid; 0 going on). */
@@ -339,8 +370,8 @@ SF_FN void SFF(step)(const sfCtx *C, SFF(lanes) *L, SFF(book) *B, sfVi active, s
   const sfVi stuck = active & (L->steps + 1 > C->stepBound);
   L->steps += active & 1;
   sfVi run = active & ~stuck;
-  sfVf best = SF_ALL(HUGE_VALF);
-  sfVi bf = SF_ALLI(-1);
+  sfVf best = SF_ALL(HUGE_VALF), second = SF_ALL(HUGE_VALF);
+  sfVi bf = SF_ALLI(-1), edgeOn = SF_ALLI(0);
   sfVf bn0 = SF_ALL(0.0f), bn1 = SF_ALL(0.0f), bn2 = SF_ALL(0.0f);
   sfVi fidx[6];
   fidx[0] = L->bi; fidx[1] = L->bi + 1;
@@ -356,11 +387,30 @@ SF_FN void SFF(step)(const sfCtx *C, SFF(lanes) *L, SFF(book) *B, sfVi active, s
        faces 1 2 5, hn < 0 for 0 3 4 */
     const sfVf hn = (sfVf)((sfVi)nd ^ L->hs);
     const sfVi out = (f == 1 || f == 2 || f == 5) ? hn > 0 : hn < 0;
-    const sfVi ok = out & (L->fe != f) & (t < best);
+    const sfVi other = L->fe != f;
+    const sfVi cand = out & other;
+    const sfVi ok = cand & (t < best);
+    /* the runner-up, and planes the ray runs nearly in (the sign of nd
+       rounding's): near ties the float test may decide otherwise */
+    second = SFF(sel)(ok, best, SFF(sel)(cand & (t < second), t, second));
+    edgeOn |= other & (SFF(vabs)(nd) <= SF_TIE * (SFF(vabs)(n0) + SFF(vabs)(n1) + SFF(vabs)(n2)));
     best = SFF(sel)(ok, t, best);
     bf = SFF(seli)(ok, SF_ALLI(f), bf);
     bn0 = SFF(sel)(ok, n0, bn0); bn1 = SFF(sel)(ok, n1, bn1); bn2 = SFF(sel)(ok, n2, bn2);
   }
+  /* near ties (the runner-up within SF_TIE of the exit, or a plane the
+     ray runs nearly in): the scalar walk's exit in double for that lane */
+  const sfVi tie = run & ((second - best <= SF_TIE * SFF(vabs)(best)) | edgeOn);
+  double tieVal[SF_W];
+  if (SFF(any)(tie))
+    for (int l = 0; l < SF_W; l++)
+      if (tie[l]) {
+        int f;
+        double t;
+        SFF(exitD)(C, L, B, l, &f, &t, &tieVal[l]);
+        bf[l] = f;
+        best[l] = (float)t;
+      }
   L->tests += run & 5;
   const sfVi lost = run & (bf < 0);
   run &= ~lost;
@@ -368,7 +418,10 @@ SF_FN void SFF(step)(const sfCtx *C, SFF(lanes) *L, SFF(book) *B, sfVi active, s
   const sfVf X0 = best * dx, X1 = best * dy, X2 = best * dz;
   const sfVi m0 = bf == 0, m1 = bf == 1, m2 = bf == 2, m3 = bf == 3, m4 = bf == 4, m5 = bf == 5;
 
-  const sfVf val = SFF(faceVal)(C, L->p0, bf, fidx, bn0, bn1, bn2, X0, X1, X2, best, B, run);
+  sfVf val = SFF(faceVal)(C, L->p0, bf, fidx, bn0, bn1, bn2, X0, X1, X2, best, B, run & ~tie);
+  if (SFF(any)(tie))
+    for (int l = 0; l < SF_W; l++)
+      if (tie[l] && bf[l] >= 0) val[l] = (float)tieVal[l];
 
   L->walls += run & 1;
   sfVi comp = run;
@@ -448,3 +501,4 @@ static SF_TARGET void SFF(sfScan)(const sfCtx *C) {
 #undef SF_MADD
 #undef SF_ALL
 #undef SF_ALLI
+#undef SF_TIE

@@ -30,8 +30,8 @@
    face's values and of t), the compositing in float: about walls 2^-20. */
 #define SAME_TOL(walls) (1e-5 + (double)(walls) * 0x1p-20)
 /* A pixel of a ray whose cell sequence differs (a crossing near an edge
-   or a vertex, where float and double pick neighbouring faces): the
-   colour of the few cells walked otherwise. */
+   or a vertex that the near-tie rule does not catch): the colour of the
+   few cells walked otherwise. */
 #define DIFF_TOL 0.05
 /* The rays whose cell sequence may differ, of the covered ones. */
 #define SEQ_SHARE 1e-3
@@ -262,7 +262,7 @@ static void test_twisted_duct(void **st) {
   c.dims[0] = 14; c.dims[1] = 12; c.dims[2] = 16;
   paperMode(&c, small() ? 40 : 96, small() ? 32 : 80);
   assert_int_equal(pvhSceneLoad(&s, &c), PV_OK);
-  compareScene(&s.sc, "twisted duct", 0.02, 2, 1);
+  compareScene(&s.sc, "twisted duct", SEQ_SHARE, 0, 1);
   threadsBitwise(&s.sc, 1e-2);
   pvhSceneNix(&s);
 }
@@ -354,9 +354,10 @@ static void test_nonfinite_points(void **st) {
   handSceneNix(&h);
 }
 
-/* Every hard case in the paper's mode: the rays whose cells differ are
-   reported; the float engine loses at most a few rays more than the
-   scalar walk (against every covered ray). */
+/* Every hard case in the paper's mode (ties at vertices, edges and in
+   face planes, which the near-tie rule sends to the scalar walk's double
+   exit): the rays whose cells differ within SEQ_SHARE of all, none lost
+   that the scalar walk keeps. */
 static void test_hard_cases(void **st) {
   (void)st;
   if (!pvSimdFloatSupported()) skip();
@@ -378,6 +379,8 @@ static void test_hard_cases(void **st) {
     handSceneNix(&h);
   }
   print_message("hard cases: %ld covered rays, cell sequence differs on %ld, %ld more lost\n", cov, seq, more);
+  assert_true(seq <= (long)(SEQ_SHARE * cov) + 1);
+  assert_int_equal(more, 0);
 }
 
 static void test_config_and_flags(void **st) {

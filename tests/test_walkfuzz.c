@@ -44,6 +44,8 @@ static long casesWanted(void) {
 typedef struct {
   long cases, sound, covered, lost, lostRef, lostCases, stuck, stuckSound, stuckRef, graze;
   long simdApart, simdLost; /* the SIMD engine against the scalar walk */
+  long floatCases, floatApart, floatLost; /* the float engine's */
+  double floatMax;
 } tally;
 
 static void printTally(const tally *t, int nI, int nS) {
@@ -57,6 +59,9 @@ static void printTally(const tally *t, int nI, int nS) {
                     pvIntersectName((pvIntersect)i), pvSamplingName((pvSampling)s), m->cases, m->sound, m->covered,
                     m->lost, m->lostRef, m->lostCases, m->stuck, m->stuckSound, m->stuckRef, m->graze, m->simdApart,
                     m->simdLost);
+      if (m->floatCases)
+        print_message("%-27s float engine: %ld cases, %ld pixels apart (> %g), largest %.3g, %ld more lost\n", "",
+                      m->floatCases, m->floatApart, PVH_FUZZ_FLOAT_TOL, m->floatMax, m->floatLost);
     }
 }
 
@@ -88,6 +93,9 @@ static void runMode(const uint8_t *d, size_t n, const char *name, int exits, tal
     FILE *fp = fopen(path, "wb");
     if (fp) { fwrite(d, 1, n, fp); fclose(fp); }
   }
+  if (getenv("PV_FUZZ_VERBOSE") && r.floatApart)
+    fprintf(stderr, "%s: float apart %ld pixels of %ld covered, max %g, lost %ld, sound %d: %s\n", name, r.floatApart,
+            r.covered, r.floatMax, r.floatLost, fc.sound, fc.what);
   if (getenv("PV_FUZZ_VERBOSE") && r.engineApart)
     fprintf(stderr, "%s: SIMD apart %ld pixels, max %g, lost %ld, sound %d, %s %s: %s\n", name, r.engineApart,
             r.engineMax, r.engineLost, fc.sound, pvIntersectName((pvIntersect)fc.intersect),
@@ -113,6 +121,10 @@ static void runMode(const uint8_t *d, size_t n, const char *name, int exits, tal
     m->graze += r.grazeTies;
     m->simdApart += r.engineApart;
     m->simdLost += r.engineLost;
+    m->floatCases += r.floatRan;
+    m->floatApart += r.floatApart;
+    m->floatLost += r.floatLost;
+    if (r.floatMax > m->floatMax) m->floatMax = r.floatMax;
   }
   pvhFuzzCaseNix(&fc);
   if (!getenv("PV_FUZZ_SAVE")) assert_null(v);

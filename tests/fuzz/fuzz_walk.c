@@ -14,15 +14,17 @@
 #include "cli.h"
 
 static int modeI = -1, modeS = -1, watertight = -1;
-static long inputs, built, sound, lostInputs, lostRays, stuckInputs, kept, apartInputs, apartPixels;
+static long inputs, built, sound, lostInputs, lostRays, stuckInputs, kept, apartInputs, apartPixels, floatInputs, floatApartInputs,
+    floatApartPixels;
 static const char *lostDir;
 static int keepExits;
 
 static void summary(void) {
   fprintf(stderr, "fuzz_walk: %ld inputs, %ld built, %ld sound grids, %ld with rays lost against Embree (%ld rays), "
           "%ld with a walk at the step bound on a sound grid, %ld where the SIMD engine and the scalar walk differ by more "
-          "than %g (%ld pixels)\n", inputs, built, sound, lostInputs, lostRays, stuckInputs, apartInputs,
-          PVH_FUZZ_ENGINE_TOL, apartPixels);
+          "than %g (%ld pixels); the float engine walked %ld, %ld apart by more than %g (%ld pixels)\n", inputs, built,
+          sound, lostInputs, lostRays, stuckInputs, apartInputs, PVH_FUZZ_ENGINE_TOL, apartPixels, floatInputs,
+          floatApartInputs, PVH_FUZZ_FLOAT_TOL, floatApartPixels);
 }
 
 int LLVMFuzzerInitialize(int *argc, char ***argv) {
@@ -60,13 +62,16 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     const char *v = pvhFuzzCaseViolation(&fc, &r, fc.intersect == watertight && !keepExits);
     if (v) {
       fprintf(stderr, "fuzz_walk: %s (%s %s, rays %d, %s; bad pixels %ld, thread diffs %ld, stuck %ld, lost vs Embree %ld; "
-              "SIMD bad %ld, differing %ld, lost %ld)\n", v, pvIntersectName((pvIntersect)fc.intersect),
-              pvSamplingName((pvSampling)fc.sampling), fc.rays, fc.what, r.badPixels, r.threadsDiffer, r.stuck,
-              r.lostRef, r.engineBad, r.enginesDiffer, r.engineLost);
+              "SIMD bad %ld, differing %ld, lost %ld; float bad %ld, differing %ld, apart %ld by up to %g, lost %ld)\n", v,
+              pvIntersectName((pvIntersect)fc.intersect), pvSamplingName((pvSampling)fc.sampling), fc.rays, fc.what,
+              r.badPixels, r.threadsDiffer, r.stuck, r.lostRef, r.engineBad, r.enginesDiffer, r.engineLost, r.floatBad,
+              r.floatDiffer, r.floatApart, r.floatMax, r.floatLost);
       abort();
     }
     if (r.lostRef > 0) { lostInputs++; lostRays += r.lostRef; }
     if (r.engineApart > 0) { apartInputs++; apartPixels += r.engineApart; }
+    floatInputs += r.floatRan;
+    if (r.floatApart > 0) { floatApartInputs++; floatApartPixels += r.floatApart; }
     const int stuck = fc.sound && r.stuckRef > 0;
     if (stuck) stuckInputs++;
     if (r.lostRef > 0 || stuck) {
