@@ -29,7 +29,7 @@ const pvhFlag pvhSceneFlags[] = {
   {"sampling", 1, "face|trilinear|preintegrated (default: the config's, else preintegrated)"},
   {"planes", 1, "auto|stored|computed: the face planes' store ([grid] planes; default: the config's, else auto)"},
   {"engine", 1, "scalar|simd|simd-float: the walk engine of the paper's and the default mode; simd-float: the paper's mode in 8 float lanes (default: the config's, else scalar)"},
-  {"simd", 1, "auto|avx2|sse|scalar: the SIMD engine's instruction set (default: the config's, else auto)"},
+  {"simd", 1, "auto|avx2|sse|scalar: the SIMD engine's instruction set; simd-float: auto with FMA where there is, avx2 without, sse|scalar the double engine (default: the config's, else auto)"},
   {NULL, 0, NULL}
 };
 

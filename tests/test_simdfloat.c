@@ -5,6 +5,8 @@
 ** differs counted and bounded; t and value of every crossing of the others
 ** within float's rounding; every pixel's colour within a stated tolerance;
 ** pixels covered and walls per ray of configs/table1-3 within 0.01%; the
+** colour RMSE against the scalar walk's image on the accuracy scenes
+** below 1e-4 (so against any reference it changes by less); the
 ** one-pixel record walk the scanline's bits; pvRender's image the same for
 ** 1, 2 and 3 threads and by pvRenderScanline without a frame.  Scenes: the
 ** Table 1-3 views (the NASA blunt fin when ../shared/data/bluntfin is
@@ -233,6 +235,44 @@ static void test_tables_pinned(void **st) {
   }
 }
 
+/* The accuracy scenes (pvolvis accuracy's: configs/table1.ini,
+   accuracy_synthetic.ini, twisted.ini) in the paper's mode at its 167 x
+   167, both weightings: the colour RMSE between the float engine's image
+   and the scalar walk's.  By the triangle inequality the colour RMSE
+   against any reference changes by at most that: below 1e-4. */
+static void test_accuracy_scenes(void **st) {
+  (void)st;
+  if (!pvSimdFloatSupported()) skip();
+  const char *cfg[3] = {"configs/table1.ini", "configs/accuracy_synthetic.ini", "configs/twisted.ini"};
+  for (int q = 0; q < 3; q++)
+    for (int wt = 0; wt < 2; wt++) {
+      pvhConfig c;
+      pvhScene s;
+      pvStats sa, sb;
+      pvhImgErr e;
+      pvhConfigDefaults(&c);
+      pvWarnQuiet = 1;
+      assert_int_equal(pvhConfigLoad(&c, cfg[q]), PV_OK);
+      paperMode(&c, small() ? 48 : 167, small() ? 48 : 167);
+      c.weighting = wt ? PV_WEIGHT_EQUAL : PV_WEIGHT_DISTANCE;
+      assert_int_equal(pvhSceneLoad(&s, &c), PV_OK);
+      pvImage *a = pvImageNew(s.sc.cam->width, s.sc.cam->height), *b = pvImageNew(s.sc.cam->width, s.sc.cam->height);
+      assert_non_null(a); assert_non_null(b);
+      s.sc.engine = PV_ENGINE_SCALAR;
+      assert_int_equal(pvRender(&s.sc, 2, a, &sa), PV_OK);
+      s.sc.engine = PV_ENGINE_SIMD_FLOAT;
+      assert_int_equal(pvRender(&s.sc, 2, b, &sb), PV_OK);
+      pvhImageError(b, a, &e);
+      print_message("%s, %s weighting: colour RMSE float - scalar %.3g (largest %.3g), opacity %.3g; walls %ld / %ld\n", cfg[q],
+                    wt ? "equal" : "distance", e.rmse_rgb, e.max_rgb, e.rmse_alpha, sb.walls, sa.walls);
+      assert_true(e.rmse_rgb < 1e-4);
+      assert_true(e.rmse_alpha < 1e-4);
+      pvImageNix(a);
+      pvImageNix(b);
+      pvhSceneNix(&s);
+    }
+}
+
 static void test_synthetic_fin_weightings(void **st) {
   (void)st;
   if (!pvSimdFloatSupported()) skip();
@@ -412,6 +452,7 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_table_views),
       cmocka_unit_test(test_tables_pinned),
+      cmocka_unit_test(test_accuracy_scenes),
       cmocka_unit_test(test_synthetic_fin_weightings),
       cmocka_unit_test(test_twisted_duct),
       cmocka_unit_test(test_mirrored_grid),
