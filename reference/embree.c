@@ -315,22 +315,36 @@ static int hitCmp(const void *pa, const void *pb) {
 }
 
 /* The ray parameter of the ray on the plane of triangle tri, in double;
-   Embree's float value where the plane is too oblique to the ray. */
+   Embree's float value where the plane is too oblique to the ray.  Either
+   is then brought into the range of the vertices' own ray parameters
+   ((P - org) . dir / dir . dir): a point of the triangle on the ray is a
+   convex combination of the vertices, so its t lies between theirs.  Only
+   a triangle edge-on to the ray (within rounding of holding it), whose t
+   is rounding, is moved by more than rounding. */
 static double refineT(const pvrScene *s, unsigned tri, const double org[3], const double dir[3], double tEmbree) {
-  const float *p0 = s->g->xyz + 3 * (size_t)s->tri[3 * tri];
-  const float *p1 = s->g->xyz + 3 * (size_t)s->tri[3 * tri + 1];
-  const float *p2 = s->g->xyz + 3 * (size_t)s->tri[3 * tri + 2];
-  double e1[3], e2[3], n[3], w[3];
-  for (int a = 0; a < 3; a++) { e1[a] = (double)p1[a] - p0[a]; e2[a] = (double)p2[a] - p0[a]; w[a] = (double)p0[a] - org[a]; }
+  const float *p[3];
+  double e1[3], e2[3], n[3], w[3], lo = HUGE_VAL, hi = -HUGE_VAL;
+  const double dd = dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2];
+  for (int v = 0; v < 3; v++) {
+    p[v] = s->g->xyz + 3 * (size_t)s->tri[3 * tri + v];
+    const double z = (((double)p[v][0] - org[0]) * dir[0] + ((double)p[v][1] - org[1]) * dir[1] +
+                      ((double)p[v][2] - org[2]) * dir[2]) / dd;
+    lo = z < lo ? z : lo;
+    hi = z > hi ? z : hi;
+  }
+  for (int a = 0; a < 3; a++) { e1[a] = (double)p[1][a] - p[0][a]; e2[a] = (double)p[2][a] - p[0][a]; w[a] = (double)p[0][a] - org[a]; }
   n[0] = e1[1] * e2[2] - e1[2] * e2[1];
   n[1] = e1[2] * e2[0] - e1[0] * e2[2];
   n[2] = e1[0] * e2[1] - e1[1] * e2[0];
   double nn = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
   double dn = n[0] * dir[0] + n[1] * dir[1] + n[2] * dir[2];
-  if (!(fabs(dn) > 1e-9 * nn)) return tEmbree;
-  double t = (n[0] * w[0] + n[1] * w[1] + n[2] * w[2]) / dn;
-  /* a refinement that moves far from Embree's hit is not one */
-  if (!isfinite(t) || fabs(t - tEmbree) > 1e-3 * (fabs(tEmbree) + s->info.diag)) return tEmbree;
+  double t = tEmbree;
+  if (fabs(dn) > 1e-9 * nn) {
+    const double tp = (n[0] * w[0] + n[1] * w[1] + n[2] * w[2]) / dn;
+    /* a refinement that moves far from Embree's hit is not one */
+    if (isfinite(tp) && !(fabs(tp - tEmbree) > 1e-3 * (fabs(tEmbree) + s->info.diag))) t = tp;
+  }
+  if (lo <= hi) t = t < lo ? lo : t > hi ? hi : t;
   return t;
 }
 

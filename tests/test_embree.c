@@ -180,6 +180,68 @@ static void test_two_cells_path(void **state) {
   pvGridNix(g);
 }
 
+/* A ray along a grid line of a twisted grid lies in the faces beside it:
+   a triangle holding the line is edge-on to the ray, and the t Embree (or
+   the plane refinement) gives it is rounding.  Every hit's t must still
+   lie within the ray parameters of its face's points, as any point of the
+   face on the ray does. */
+static void test_edge_on_hits_within_face(void **state) {
+  (void)state;
+  const int n = 5;
+  pvGrid *g = pvGridNew(n, n, n, 0);
+  assert_non_null(g);
+  for (int k = 0; k < n; k++)
+    for (int j = 0; j < n; j++)
+      for (int i = 0; i < n; i++) {
+        const double a = 0.35 * k / (n - 1), x = i / 4.0 - 0.5, y = j / 4.0 - 0.5;
+        float *P = g->xyz + 3 * PV_PIDX(g, i, j, k);
+        P[0] = (float)(x * cos(a) - y * sin(a));
+        P[1] = (float)(x * sin(a) + y * cos(a) + 0.1 * x * x);
+        P[2] = (float)(k / 4.0 + 0.05 * x * y);
+      }
+  pvGridBounds(g);
+  pvrScene *s;
+  pvrPath p;
+  assert_int_equal(pvrSceneNew(g, PVR_DIAG_AC, &s), PV_OK);
+  pvrPathInit(&p);
+  long hits = 0;
+  for (int axis = 0; axis < 3; axis++)
+    for (int b = 0; b < n; b++)
+      for (int a = 0; a < n; a++)
+        for (int m = 0; m + 1 < n; m++) {
+          /* the grid line through point m and m + 1 along axis, from one
+             segment before it */
+          int q0[3], q1[3];
+          q0[axis] = m; q0[(axis + 1) % 3] = a; q0[(axis + 2) % 3] = b;
+          for (int c = 0; c < 3; c++) q1[c] = q0[c] + (c == axis);
+          const float *A = g->xyz + 3 * PV_PIDX(g, q0[0], q0[1], q0[2]);
+          const float *B = g->xyz + 3 * PV_PIDX(g, q1[0], q1[1], q1[2]);
+          double org[3], dir[3];
+          for (int c = 0; c < 3; c++) { dir[c] = (double)B[c] - A[c]; org[c] = A[c] - dir[c]; }
+          assert_int_equal(pvrTraceRay(s, org, dir, &p), PV_OK);
+          const double dd = dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2];
+          for (long h = 0; h < p.nhit; h++) {
+            size_t v[4];
+            double lo = HUGE_VAL, hi = -HUGE_VAL;
+            pvrFacePoints(g, p.hit[h].face, v);
+            for (int c = 0; c < 4; c++) {
+              const float *X = g->xyz + 3 * v[c];
+              const double z = ((X[0] - org[0]) * dir[0] + (X[1] - org[1]) * dir[1] + (X[2] - org[2]) * dir[2]) / dd;
+              lo = fmin(lo, z); hi = fmax(hi, z);
+            }
+            const double eps = 1e-12 * (1 + fabs(hi));
+            if (!(p.hit[h].t >= lo - eps && p.hit[h].t <= hi + eps))
+              fail_msg("axis %d line (%d,%d) segment %d: hit at t %.17g on face %u, whose points span t %.17g to %.17g",
+                       axis, a, b, m, p.hit[h].t, p.hit[h].face, lo, hi);
+            hits++;
+          }
+        }
+  assert_true(hits > 0);
+  pvrPathFree(&p);
+  pvrSceneNix(s);
+  pvGridNix(g);
+}
+
 /* A collapsed edge: the two triangles with coincident vertices are left
    out; a NaN point drops every triangle that uses it. */
 static void test_degenerate_triangles_skipped(void **state) {
@@ -305,6 +367,7 @@ int main(void) {
     cmocka_unit_test(test_face_numbering_agrees),
     cmocka_unit_test(test_single_cell_crossings),
     cmocka_unit_test(test_two_cells_path),
+    cmocka_unit_test(test_edge_on_hits_within_face),
     cmocka_unit_test(test_degenerate_triangles_skipped),
     cmocka_unit_test(test_uniform_cartesian_exact),
     cmocka_unit_test(test_sheared_exact),
