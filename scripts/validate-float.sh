@@ -20,7 +20,7 @@ jget() { sed -n "s/^ *\"$2\": *\([^,]*\),*$/\1/p" "$1" | head -n 1; }
 echo "scene,engine,rays_covered,agreement,agreement_exact,lost_rays,walls_mismatch" > "$T/v.csv"
 : > "$T/v.txt"
 fail=0
-for ini in configs/table1.ini configs/table2.ini configs/table3.ini "$T"/hc/*.ini; do
+for ini in configs/table1.ini configs/table2.ini configs/table3.ini configs/twisted.ini "$T"/hc/*.ini; do
   n=$(basename "$ini" .ini)
   for e in scalar simd-float; do
     "$P" validate --config "$ini" --intersect plane --sampling face --engine $e --json "$T/$n.$e.json" > "$T/$n.$e.txt" 2>&1
