@@ -29,10 +29,10 @@ SF_FN sfVi SFF(seli)(sfVi m, sfVi a, sfVi b) { return (a & m) | (b & ~m); }
 SF_FN sfVf SFF(vabs)(sfVf a) { return (sfVf)((sfVi)a & SF_ALLI(0x7fffffff)); }
 SF_FN int SFF(any)(sfVi m) { return !_mm256_testz_si256((__m256i)m, (__m256i)m); }
 
-/* The four floats at base + 4 idx of each lane, transposed into four
-   vectors. */
-SF_FN void SFF(rows4)(const float *base, sfVi idx, sfVf *a, sfVf *b, sfVf *c, sfVf *d) {
-#define SF_ROW(l) _mm_loadu_ps(base + 4 * (size_t)(uint32_t)idx[l])
+/* The four floats at base + off of each lane (off: a row's index times 4,
+   as the lanes keep them), transposed into four vectors. */
+SF_FN void SFF(rows4)(const float *base, sfVi off, sfVf *a, sfVf *b, sfVf *c, sfVf *d) {
+#define SF_ROW(l) _mm_loadu_ps(base + (uint32_t)off[l])
   const __m256 r0 = _mm256_insertf128_ps(_mm256_castps128_ps256(SF_ROW(0)), SF_ROW(4), 1);
   const __m256 r1 = _mm256_insertf128_ps(_mm256_castps128_ps256(SF_ROW(1)), SF_ROW(5), 1);
   const __m256 r2 = _mm256_insertf128_ps(_mm256_castps128_ps256(SF_ROW(2)), SF_ROW(6), 1);
@@ -70,7 +70,8 @@ typedef struct {
   sfVf tP, T, cr, cg, cb, dx, dy, dz;
   sfVf pv, pw; /* the crossing still to composite: value, weight (pc: lanes) */
   sfVi pc;
-  sfVi fe, hs, cell, p0, bi, bj, bk, ii, jj, kk, steps, walls, tests;
+  sfVi fe, hs, cell, ii, jj, kk, steps, walls, tests;
+  sfVi p0, bi, bj, bk; /* first point, plane bases: their indices times 4 (float offsets) */
 } SFF(lanes);
 
 typedef struct {
@@ -119,9 +120,9 @@ SF_FN void SFF(tfLook)(const sfCtx *C, sfVf v, sfVi use, sfVf *r, sfVf *g, sfVf 
   const sfVi odd = use & inner & (more | (down & (ri > 1) & (v < xl)));
   ri = SFF(seli)(inner, ri, SFF(seli)(below, SF_ALLI(0), SF_ALLI(nm)));
   sfVf cx, c0, c1, c2, s0, s1, s2, ax, sg, ss, z0, z1;
-  SFF(rows4)(fr->reg, 3 * ri, &cx, &c0, &c1, &c2);
-  SFF(rows4)(fr->reg, 3 * ri + 1, &s0, &s1, &s2, &ax);
-  SFF(rows4)(fr->reg, 3 * ri + 2, &sg, &ss, &z0, &z1);
+  SFF(rows4)(fr->reg, 12 * ri, &cx, &c0, &c1, &c2);
+  SFF(rows4)(fr->reg, 12 * ri + 4, &s0, &s1, &s2, &ax);
+  SFF(rows4)(fr->reg, 12 * ri + 8, &sg, &ss, &z0, &z1);
   (void)z0; (void)z1;
   /* outside the inner regions the row's slopes are 0 and v may be NaN */
   const sfVf dc = SFF(sel)(inner, v - cx, SF_ALL(0.0f)), da = SFF(sel)(inner, v - ax, SF_ALL(0.0f));
@@ -215,8 +216,8 @@ SF_FN int SFF(enter)(const sfCtx *C, SFF(lanes) *L, SFF(book) *B, int l) {
     const size_t p0 = PV_PIDX(g, i, j, k);
     size_t idx[6];
     cellFaceIdx((size_t)sc->planes->ni, (size_t)sc->planes->nj, i, j, k, idx);
-    L->cell[l] = (int32_t)cell; L->p0[l] = (int32_t)p0;
-    L->bi[l] = (int32_t)idx[0]; L->bj[l] = (int32_t)idx[2]; L->bk[l] = (int32_t)idx[4];
+    L->cell[l] = (int32_t)cell; L->p0[l] = (int32_t)(4 * p0);
+    L->bi[l] = (int32_t)(4 * idx[0]); L->bj[l] = (int32_t)(4 * idx[2]); L->bk[l] = (int32_t)(4 * idx[4]);
     L->ii[l] = i; L->jj[l] = j; L->kk[l] = k;
     L->fe[l] = fe; L->hs[l] = fr->hand < 0 ? (int32_t)0x80000000u : 0;
     B[l].entries++;
@@ -324,10 +325,10 @@ SF_FN sfVf SFF(faceVal)(const sfCtx *C, sfVi p0, sfVi bf, const sfVi *fidx, sfVf
     for (int l = 0; l < SF_W; l++) {
       if (!special[l]) continue;
       const int f = (int)bf[l];
-      const pvPlane *pl = C->sc->planes->fam[f >> 1] + fidx[f][l];
+      const pvPlane *pl = C->sc->planes->fam[f >> 1] + ((uint32_t)fidx[f][l] >> 2);
       const double t = best[l];
       const double *d = B[l].dir, X[3] = {C->e[0] + t * d[0], C->e[1] + t * d[1], C->e[2] + t * d[2]};
-      val[l] = (float)faceValue(C->sc->grid, C->sc->field->v, (size_t)(uint32_t)p0[l], f, pl->n, X);
+      val[l] = (float)faceValue(C->sc->grid, C->sc->field->v, (size_t)((uint32_t)p0[l] >> 2), f, pl->n, X);
     }
   return val;
 }
@@ -340,7 +341,9 @@ SF_FN void SFF(exitD)(const sfCtx *C, const SFF(lanes) *L, const SFF(book) *B, i
   const pvScene *sc = C->sc;
   const double *d = B[l].dir, e0 = C->e[0], e1 = C->e[1], e2 = C->e[2];
   const double h = L->hs[l] ? -1.0 : 1.0, so[6] = {-h, h, h, -h, -h, h};
-  const int32_t idx[6] = {L->bi[l], L->bi[l] + 1, L->bj[l], L->bj[l] + C->dJ, L->bk[l], L->bk[l] + C->dK};
+  const int32_t bi = (int32_t)((uint32_t)L->bi[l] >> 2), bj = (int32_t)((uint32_t)L->bj[l] >> 2),
+                bk = (int32_t)((uint32_t)L->bk[l] >> 2);
+  const int32_t idx[6] = {bi, bi + 1, bj, bj + C->dJ, bk, bk + C->dK};
   double best = HUGE_VAL;
   int bf = -1;
   for (int f = 0; f < 6; f++) {
@@ -358,7 +361,7 @@ SF_FN void SFF(exitD)(const sfCtx *C, const SFF(lanes) *L, const SFF(book) *B, i
   const double X[3] = {e0 + best * d[0], e1 + best * d[1], e2 + best * d[2]};
   const pvPlane *P = sc->planes->fam[bf >> 1] + idx[bf];
   *tOut = best;
-  *v = faceValue(sc->grid, sc->field->v, (size_t)(uint32_t)L->p0[l], bf, P->n, X);
+  *v = faceValue(sc->grid, sc->field->v, (size_t)((uint32_t)L->p0[l] >> 2), bf, P->n, X);
 }
 
 /* One cell step of every lane: the exit plane, the exit point's value,
@@ -374,9 +377,9 @@ SF_FN void SFF(step)(const sfCtx *C, SFF(lanes) *L, SFF(book) *B, sfVi active, s
   sfVi bf = SF_ALLI(-1), edgeOn = SF_ALLI(0);
   sfVf bn0 = SF_ALL(0.0f), bn1 = SF_ALL(0.0f), bn2 = SF_ALL(0.0f);
   sfVi fidx[6];
-  fidx[0] = L->bi; fidx[1] = L->bi + 1;
-  fidx[2] = L->bj; fidx[3] = L->bj + C->dJ;
-  fidx[4] = L->bk; fidx[5] = L->bk + C->dK;
+  fidx[0] = L->bi; fidx[1] = L->bi + 4;
+  fidx[2] = L->bj; fidx[3] = L->bj + 4 * C->dJ;
+  fidx[4] = L->bk; fidx[5] = L->bk + 4 * C->dK;
 #pragma GCC unroll 6
   for (int f = 0; f < 6; f++) {
     sfVf n0, n1, n2, dr;
@@ -448,10 +451,10 @@ SF_FN void SFF(step)(const sfCtx *C, SFF(lanes) *L, SFF(book) *B, sfVi active, s
      (walk.c's dCell, dPt, dPl): + across faces 1 3 5, - across 0 2 4 */
 #define SF_D(D) ((m1 & (D)[0]) - (m0 & (D)[0]) + (m3 & (D)[1]) - (m2 & (D)[1]) + (m5 & (D)[2]) - (m4 & (D)[2]))
   L->cell += mv & SF_D(C->dC);
-  L->p0 += mv & SF_D(C->dP);
-  L->bi += mv & SF_D(C->dFi);
-  L->bj += mv & SF_D(C->dFj);
-  L->bk += mv & SF_D(C->dFk);
+  L->p0 += mv & SF_D(C->dP4);
+  L->bi += mv & SF_D(C->dFi4);
+  L->bj += mv & SF_D(C->dFj4);
+  L->bk += mv & SF_D(C->dFk4);
 #undef SF_D
   *why = (stuck & 1) | (lost & 2) | (leave & 3);
 }

@@ -37,8 +37,9 @@ typedef struct {
   float invUnit, mLo, mScale;
   int equal, width, y, x0, x1; /* pixels [x0, x1) of scanline y */
   int32_t ci, cj, ck, dJ, dK, stepBound;
-  int32_t dC[3], dP[3], dFi[3], dFj[3], dFk[3];
-  int32_t offs32[4][8]; /* vertex c of face f at p0 + offs32[c][f]; 6, 7: face 0's */
+  int32_t dC[3];
+  int32_t dP4[3], dFi4[3], dFj4[3], dFk4[3]; /* times 4, as the lanes keep points and planes */
+  int32_t offs32[4][8]; /* vertex c of face f at p0 + offs32[c][f] (times 4); 6, 7: face 0's */
   float *row;           /* pixel x at row + 4 (x - x0) */
   pvStats *st;
   pvRay *rays;          /* pixel x at rays[x - x0], or NULL */
@@ -186,12 +187,12 @@ static void walkSpan(const pvScene *sc, const pvSimdFloatFrame *fr, int y, int x
   const int32_t dC[3] = {1, C.ci, C.ci * C.cj}, dP[3] = {1, ni, ni * nj};
   const int32_t dFi[3] = {1, fni, fni * (fnj - 1)}, dFj[3] = {1, fni - 1, (fni - 1) * fnj},
                 dFk[3] = {1, fni - 1, (fni - 1) * (fnj - 1)};
-  memcpy(C.dC, dC, sizeof dC); memcpy(C.dP, dP, sizeof dP);
-  memcpy(C.dFi, dFi, sizeof dFi); memcpy(C.dFj, dFj, sizeof dFj); memcpy(C.dFk, dFk, sizeof dFk);
+  memcpy(C.dC, dC, sizeof dC);
+  for (int a = 0; a < 3; a++) { C.dP4[a] = 4 * dP[a]; C.dFi4[a] = 4 * dFi[a]; C.dFj4[a] = 4 * dFj[a]; C.dFk4[a] = 4 * dFk[a]; }
   for (int f = 0; f < 6; f++) {
     size_t o[4];
     faceOffsets(f, (size_t)ni, (size_t)ni * nj, o);
-    for (int c = 0; c < 4; c++) C.offs32[c][f] = (int32_t)o[c];
+    for (int c = 0; c < 4; c++) C.offs32[c][f] = (int32_t)(4 * o[c]);
   }
   for (int c = 0; c < 4; c++) C.offs32[c][6] = C.offs32[c][7] = C.offs32[c][0];
   C.row = row; C.st = st; C.rays = rays;
