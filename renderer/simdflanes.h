@@ -449,12 +449,12 @@ SF_FN void SFF(step)(const sfCtx *C, SFF(lanes) *L, SFF(book) *B, sfVi active, s
   L->fe = SFF(seli)(mv, bf ^ 1, L->fe);
   /* cell, first point and plane bases by their change across bf
      (walk.c's dCell, dPt, dPl): + across faces 1 3 5, - across 0 2 4 */
-#define SF_D(D) ((m1 & (D)[0]) - (m0 & (D)[0]) + (m3 & (D)[1]) - (m2 & (D)[1]) + (m5 & (D)[2]) - (m4 & (D)[2]))
-  L->cell += mv & SF_D(C->dC);
-  L->p0 += mv & SF_D(C->dP4);
-  L->bi += mv & SF_D(C->dFi4);
-  L->bj += mv & SF_D(C->dFj4);
-  L->bk += mv & SF_D(C->dFk4);
+#define SF_D(q) (mv & (sfVi)_mm256_permutevar8x32_epi32(_mm256_loadu_si256((const __m256i *)C->dTab[q]), (__m256i)(bf & 7)))
+  L->cell += SF_D(0);
+  L->p0 += SF_D(1);
+  L->bi += SF_D(2);
+  L->bj += SF_D(3);
+  L->bk += SF_D(4);
 #undef SF_D
   *why = (stuck & 1) | (lost & 2) | (leave & 3);
 }

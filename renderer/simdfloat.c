@@ -37,8 +37,10 @@ typedef struct {
   float invUnit, mLo, mScale;
   int equal, width, y, x0, x1; /* pixels [x0, x1) of scanline y */
   int32_t ci, cj, ck, dJ, dK, stepBound;
-  int32_t dC[3];
-  int32_t dP4[3], dFi4[3], dFj4[3], dFk4[3]; /* times 4, as the lanes keep points and planes */
+  /* the change across face f (entry f; 6, 7: none) of the cell index, and
+     times 4 (as the lanes keep them) of the first point's and each plane
+     family's base */
+  int32_t dTab[5][8];
   int32_t offs32[4][8]; /* vertex c of face f at p0 + offs32[c][f] (times 4); 6, 7: face 0's */
   float *row;           /* pixel x at row + 4 (x - x0) */
   pvStats *st;
@@ -187,8 +189,10 @@ static void walkSpan(const pvScene *sc, const pvSimdFloatFrame *fr, int y, int x
   const int32_t dC[3] = {1, C.ci, C.ci * C.cj}, dP[3] = {1, ni, ni * nj};
   const int32_t dFi[3] = {1, fni, fni * (fnj - 1)}, dFj[3] = {1, fni - 1, (fni - 1) * fnj},
                 dFk[3] = {1, fni - 1, (fni - 1) * (fnj - 1)};
-  memcpy(C.dC, dC, sizeof dC);
-  for (int a = 0; a < 3; a++) { C.dP4[a] = 4 * dP[a]; C.dFi4[a] = 4 * dFi[a]; C.dFj4[a] = 4 * dFj[a]; C.dFk4[a] = 4 * dFk[a]; }
+  const int32_t *dAll[5] = {dC, dP, dFi, dFj, dFk};
+  for (int q = 0; q < 5; q++)
+    for (int f = 0; f < 8; f++)
+      C.dTab[q][f] = f > 5 ? 0 : (f & 1 ? 1 : -1) * (q ? 4 : 1) * dAll[q][f >> 1];
   for (int f = 0; f < 6; f++) {
     size_t o[4];
     faceOffsets(f, (size_t)ni, (size_t)ni * nj, o);
