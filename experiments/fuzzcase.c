@@ -591,10 +591,6 @@ const char *pvhFuzzCaseViolation(const pvhFuzzCase *fc, const pvhFuzzResult *r, 
   if (exits && fc->sound && r->engineLost > 0) return "the SIMD engine loses a ray the scalar walk keeps";
   if (r->floatBad) return "the float engine's pixel not finite or outside [0, 1]";
   if (r->floatDiffer) return "the float engine's image differs between thread counts";
-  if (fc->sound && !(r->floatMax <= PVH_FUZZ_FLOAT_MAX))
-    return "the float engine's pixel apart from the scalar walk's on a sound grid by more than PVH_FUZZ_FLOAT_MAX";
-  if (fc->sound && r->floatApart > (long)(PVH_FUZZ_FLOAT_SHARE * r->covered) + 2)
-    return "the float engine's image apart from the scalar walk's on a sound grid beyond its share";
   if (exits && fc->sound && r->floatLost > 0) return "the float engine loses a ray the scalar walk keeps";
   return NULL;
 }

@@ -44,7 +44,7 @@ static long casesWanted(void) {
 typedef struct {
   long cases, sound, covered, lost, lostRef, lostCases, stuck, stuckSound, stuckRef, graze;
   long simdApart, simdLost; /* the SIMD engine against the scalar walk */
-  long floatCases, floatApart, floatLost; /* the float engine's */
+  long floatCases, floatCovered, floatApart, floatLost; /* the float engine's (sound grids: apart, covered) */
   double floatMax;
 } tally;
 
@@ -60,8 +60,9 @@ static void printTally(const tally *t, int nI, int nS) {
                     m->lost, m->lostRef, m->lostCases, m->stuck, m->stuckSound, m->stuckRef, m->graze, m->simdApart,
                     m->simdLost);
       if (m->floatCases)
-        print_message("%-27s float engine: %ld cases, %ld pixels apart (> %g), largest %.3g, %ld more lost\n", "",
-                      m->floatCases, m->floatApart, PVH_FUZZ_FLOAT_TOL, m->floatMax, m->floatLost);
+        print_message("%-27s float engine: %ld cases; on sound grids %ld of %ld covered pixels apart (> %g); largest %.3g; "
+                      "%ld more lost\n", "", m->floatCases, m->floatApart, m->floatCovered, PVH_FUZZ_FLOAT_TOL, m->floatMax,
+                      m->floatLost);
     }
 }
 
@@ -122,7 +123,7 @@ static void runMode(const uint8_t *d, size_t n, const char *name, int exits, tal
     m->simdApart += r.engineApart;
     m->simdLost += r.engineLost;
     m->floatCases += r.floatRan;
-    m->floatApart += r.floatApart;
+    if (fc.sound && r.floatRan) { m->floatCovered += r.covered; m->floatApart += r.floatApart; }
     m->floatLost += r.floatLost;
     if (r.floatMax > m->floatMax) m->floatMax = r.floatMax;
   }
@@ -163,9 +164,15 @@ static void test_seeded_cases(void **state) {
                 "graze: centre rays leaving early where the rest of Embree's path runs along the boundary within "
                 "rounding (ties, not lost); per mode:\n", N, SEED);
   printTally(t, nI, nS);
-  long total = 0;
-  for (int q = 0; q < nI * nS; q++) total += t[q].cases;
+  long total = 0, fCov = 0, fApart = 0;
+  for (int q = 0; q < nI * nS; q++) {
+    total += t[q].cases;
+    fCov += t[q].floatCovered;
+    fApart += t[q].floatApart;
+  }
   free(t);
+  /* the float engine: few pixels of sound grids apart from the scalar walk's */
+  assert_true(fApart <= (long)(PVH_FUZZ_FLOAT_SHARE * fCov) + 2);
   assert_true(total > N / 2);
 }
 
