@@ -82,6 +82,7 @@ void pvWalkCellSegment(const pvScene *sc, const double E[3], const double D[3], 
 typedef struct {
   double best, behind, ef, bestSlack;
   int bf, bb, ill, illE, efF;
+  int efFar; /* ef is behind the entry by more than the two crossings' slack */
   const pvPlane *bPl;
   int bTri;
   const float *bV[3];
@@ -125,8 +126,9 @@ PV_INLINE void wtFace(walker *w, const wcell *c, const double so[6], int f, int 
          the ray entered, a last resort */
       if (w->inSlack < 0)
         w->inSlack = w->inHas ? pvWtSlack(w->inTri, &w->inPl, w->D, w->inV[0], w->inV[1], w->inV[2], w->inLo, w->inHi) : 0;
-      if (!(th > tPrev + pvWtSlack(tri, pl, w->D, a, v1, v2, lo, hi) + w->inSlack)) {
-        if (th > k->ef) { k->ef = th; k->efF = f; }
+      const double slack = pvWtSlack(tri, pl, w->D, a, v1, v2, lo, hi) + w->inSlack;
+      if (!(th > tPrev + slack)) {
+        if (th > k->ef) { k->ef = th; k->efF = f; k->efFar = !(th >= tPrev - slack); }
         continue;
       }
     } else if (th < tPrev) {
@@ -167,6 +169,7 @@ PV_INLINE int wtExit(walker *w, const wcell *c, const double so[6], int fe, doub
   wtCand k;
   k.best = HUGE_VAL; k.behind = -HUGE_VAL; k.ef = -HUGE_VAL;
   k.bf = k.bb = k.ill = k.illE = k.efF = -1;
+  k.efFar = 0;
   k.bPl = NULL; k.bTri = 0; k.bLo = k.bHi = 0;
   k.bV[0] = k.bV[1] = k.bV[2] = NULL;
   /* the corners in ray space known so far: those of the entry face,
@@ -219,17 +222,23 @@ found:;
   double best = k.best;
   /* the last resorts: a face behind by more than the slack, the entry
      face's other triangle at the entry, an edge-on face (the entry face's
-     last).  Going back through the entry face at no advance in t is a
-     return; a second return in a row would only go back to the cell the
-     first one left, at the same t and with the same choices (a grazing ray
-     on a boundary edge near 1e6 did so to the step bound), so a cell entered
-     by a return does not return: it takes another edge-on face, or none
-     (the ray is lost there and resumes at its next entry) */
+     last), the entry face's other triangle behind the entry by more than
+     the slack (crossed before the entry by its own t, where an edge-on
+     face's t is rounding: a ray along a twisted grid's boundary edge,
+     through a face folded across it near a vertex, leaves by the edge-on
+     boundary face).  Going back through the entry face at no advance in t
+     is a return; a second return in a row would only go back to the cell
+     the first one left, at the same t and with the same choices (a grazing
+     ray on a boundary edge near 1e6 did so to the step bound), so a cell
+     entered by a return does not return: it takes another edge-on face, or
+     none (the ray is lost there and resumes at its next entry) */
   const int noReturn = w->wtReturned;
+  const int efOk = k.ef > -HUGE_VAL && !(noReturn && !(k.ef > tPrev));
   if (bf < 0 && k.bb >= 0) { bf = k.bb; best = tPrev; }
-  if (bf < 0 && k.ef > -HUGE_VAL && !(noReturn && !(k.ef > tPrev))) { bf = fe; best = k.ef > tPrev ? k.ef : tPrev; }
+  if (bf < 0 && efOk && !k.efFar) { bf = fe; best = k.ef > tPrev ? k.ef : tPrev; }
   if (k.ill < 0 && !noReturn) k.ill = k.illE;
   if (bf < 0 && k.ill >= 0) { bf = k.ill; best = tPrev; }
+  if (bf < 0 && efOk) { bf = fe; best = k.ef > tPrev ? k.ef : tPrev; }
   w->wtReturned = bf == fe && !(best > tPrev);
   /* the exit's slack, for the next cell, if it needs it */
   w->inHas = k.bf >= 0 && k.bPl;
