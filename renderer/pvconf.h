@@ -48,6 +48,11 @@
 #define PV_WALK_STEP_FLOOR  4096
 #define PV_WALK_STEP_FACTOR 4
 
+/* The watertight walk's exits taken at one t without advancing that it
+   remembers (wtExit, pvWtStill): enough for the cells round a vertex of
+   a structured grid (8 cells, 3 faces each). */
+#define PV_WT_STILL_MAX     24
+
 /* Re-entry of a non-convex domain: an entering boundary fragment is taken
    when its ray parameter is at least t_exit - PV_REENTRY_TOL * t_exit. */
 #define PV_REENTRY_TOL      1e-9

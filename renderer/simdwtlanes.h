@@ -36,6 +36,7 @@ typedef struct {
   double tDone;
   int lost, stuck, entries;
   pvWtRay wr;
+  pvWtStill still;  /* the exits taken at no advance in t (pvWtExitCell) */
   double pe[3];     /* trilinear: where the ray entered its cell (parametric) */
   float lastValue;  /* trilinear: the last sample's value */
   long nrec;
@@ -203,6 +204,7 @@ SL_FN void SLF(widle)(SLF(wlanes) *L, SLF(wbook) *B, int l) {
   L->tP[l] = 0;
   L->lf[l] = -1;
   L->lret[l] = 0;
+  B[l].still.n = 0;
 }
 
 /* Finish lane l's pixel: write it and the counters. */
@@ -251,6 +253,8 @@ SL_FN int SLF(wenter)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, int l) {
     L->fe[l] = fe; L->hs[l] = fr->hand < 0 ? -1 : 1;
     L->lf[l] = -1;
     L->lret[l] = 0;
+    B[l].still.n = 0;
+    B[l].still.t = NAN;
     B[l].entries++;
     const double t = fr->t;
     double X[3];
@@ -442,7 +446,9 @@ SL_FN void SLF(wstep)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, vl active
       which = SLF(seli)(take, (vl){0} + t, which);
       got |= take;
     }
-    fastOk = fast & got & ~behind;
+    /* (an exit at no advance in t is the scalar walk's: it keeps the
+       exits taken at that t, pvWtStill) */
+    fastOk = fast & got & ~behind & (bw > L->tP);
     best = SLF(sel)(fastOk, bw, best);
     L->lf = SLF(seli)(fastOk, g, L->lf);
     L->lret = SLF(seli)(fastOk, (vl){0}, L->lret); /* the guess is never the entry face */
@@ -462,7 +468,7 @@ SL_FN void SLF(wstep)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, vl active
       if (!slow[l]) continue;
       const double D[3] = {dx[l], dy[l], dz[l]};
       pvWtLast last = {(int)L->lf[l], (int)L->ltri[l], (int)L->lw[l], (size_t)L->lp0[l], (size_t)L->lpl[l],
-                       L->llo[l], L->lhi[l], (int)L->lret[l]};
+                       L->llo[l], L->lhi[l], (int)L->lret[l], &B[l].still};
       double t;
       const int f = pvWtExitCell(C->sc, &B[l].wr, C->e, D, (int)L->hs[l], (int)L->ii[l], (int)L->jj[l], (int)L->kk[l],
                                  (int)L->fe[l], L->tP[l], &last, &t);

@@ -89,6 +89,15 @@ typedef struct {
   double bLo, bHi;
 } wtCand;
 
+/* 1 if the walk has left cell c through face f at this t already. */
+PV_INLINE int wtTaken(const walker *w, const wcell *c, int f) {
+  const pvWtStill *st = w->still;
+  const uint64_t key = (uint64_t)c->p0 * 8 + (uint64_t)f;
+  for (int q = 0; q < st->n; q++)
+    if (st->key[q] == key) return 1;
+  return 0;
+}
+
 PV_INLINE void wtFace(walker *w, const wcell *c, const double so[6], int f, int fe, double tPrev, const size_t idx[6],
                       wtCand *k) {
   const float *xyz = w->g->xyz;
@@ -113,7 +122,9 @@ PV_INLINE void wtFace(walker *w, const wcell *c, const double so[6], int f, int 
     const float *cc = xyz + 3 * (c->p0 + w->corner[fc[2]]), *d = xyz + 3 * (c->p0 + w->corner[fc[3]]);
     double th = pvWtSettle(pvWtFaceT(tri, pl, w->E, w->D, a, b, cc, d, t), lo, hi, tPrev);
     if (pvWtEdgeOn(w->cxy[q0], w->cxy[q1], w->cxy[q2])) {
-      /* the entry face's after every other face's */
+      /* the entry face's after every other face's (an edge-on exit is
+         at no advance in t: not through a face taken at this t) */
+      if (w->still->n && wtTaken(w, c, f)) continue;
       if (f == fe) { if (k->illE < 0) k->illE = f; }
       else if (k->ill < 0) k->ill = f;
       continue;
@@ -128,7 +139,9 @@ PV_INLINE void wtFace(walker *w, const wcell *c, const double so[6], int f, int 
         w->inSlack = w->inHas ? pvWtSlack(w->inTri, &w->inPl, w->D, w->inV[0], w->inV[1], w->inV[2], w->inLo, w->inHi) : 0;
       const double slack = pvWtSlack(tri, pl, w->D, a, v1, v2, lo, hi) + w->inSlack;
       if (!(th > tPrev + slack)) {
-        if (th > k->ef) { k->ef = th; k->efF = f; k->efFar = !(th >= tPrev - slack); }
+        if (th > k->ef && !(th <= tPrev && w->still->n && wtTaken(w, c, f))) {
+          k->ef = th; k->efF = f; k->efFar = !(th >= tPrev - slack);
+        }
         continue;
       }
     } else if (th < tPrev) {
@@ -138,11 +151,13 @@ PV_INLINE void wtFace(walker *w, const wcell *c, const double so[6], int f, int 
         w->inSlack = w->inHas ? pvWtSlack(w->inTri, &w->inPl, w->D, w->inV[0], w->inV[1], w->inV[2], w->inLo, w->inHi) : 0;
       const double slack = pvWtSlack(tri, pl, w->D, a, v1, v2, lo, hi);
       if (!(th >= tPrev - (slack + w->inSlack))) {
-        if (th > k->behind) { k->behind = th; k->bb = f; }
+        if (th > k->behind && !(w->still->n && wtTaken(w, c, f))) { k->behind = th; k->bb = f; }
         continue;
       }
       th = tPrev;
     }
+    /* an exit at no advance in t: not through a face taken at this t */
+    if (th <= tPrev && w->still->n && wtTaken(w, c, f)) continue;
     if (th < k->best) {
       k->best = th; k->bf = f;
       k->bPl = pl; k->bTri = tri; k->bV[0] = a; k->bV[1] = v1; k->bV[2] = v2; k->bLo = lo; k->bHi = hi;
@@ -167,6 +182,8 @@ static const uint8_t wtFaceMask[6] = {0x55, 0xaa, 0x33, 0xcc, 0x0f, 0xf0};
 PV_INLINE int wtExit(walker *w, const wcell *c, const double so[6], int fe, double tPrev, double *tOut) {
   size_t idx[6];
   wtCand k;
+  /* the exits taken at no advance are those at this t */
+  if (!(tPrev == w->still->t)) w->still->n = 0;
   k.best = HUGE_VAL; k.behind = -HUGE_VAL; k.ef = -HUGE_VAL;
   k.bf = k.bb = k.ill = k.illE = k.efF = -1;
   k.efFar = 0;
@@ -240,6 +257,10 @@ found:;
   if (bf < 0 && k.ill >= 0) { bf = k.ill; best = tPrev; }
   if (bf < 0 && efOk) { bf = fe; best = k.ef > tPrev ? k.ef : tPrev; }
   w->wtReturned = bf == fe && !(best > tPrev);
+  if (bf >= 0 && !(best > tPrev) && w->still->n < PV_WT_STILL_MAX) {
+    w->still->t = best;
+    w->still->key[w->still->n++] = (uint64_t)c->p0 * 8 + (uint64_t)bf;
+  }
   /* the exit's slack, for the next cell, if it needs it */
   w->inHas = k.bf >= 0 && k.bPl;
   if (w->inHas) {
@@ -268,6 +289,9 @@ int pvWtExitCell(const pvScene *sc, const pvWtRay *wr, const double E[3], const 
   for (int q = 0; q < 8; q++) w.corner[q] = pvCornerOffset(q, w.sj, w.sk);
   w.wtShift = -1;
   w.wtReturned = last->returned;
+  w.still0.n = 0;
+  w.still0.t = NAN;
+  w.still = last->still ? last->still : &w.still0;
   w.cvalid = 0;
   w.inHas = 0;
   w.inSlack = -1;
@@ -348,6 +372,7 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
     w->inSlack = 0;
     w->wtShift = -1;
     w->wtReturned = 0;
+    w->still->n = 0;
     w->cvalid = 0;
     /* the outward sign of each face (walk.c): the entry cell's handedness */
     const double hd = fr->hand < 0 ? -1.0 : 1.0;
@@ -448,6 +473,7 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
           cellAt(w, &c, ni, nj, nk);
           w->wtShift = -1;
           w->wtReturned = 0;
+          w->still->n = 0;
           continue;
         }
         tDone = tPrev;
@@ -499,6 +525,9 @@ static void walkerInit(walker *w, const pvScene *sc, const double org[3], const 
   w->mb = sc->mb;
   w->blk = 0;
   w->ray = ray;
+  w->still = &w->still0;
+  w->still0.n = 0;
+  w->still0.t = NAN;
   for (int a = 0; a < 3; a++) { w->E[a] = org[a]; w->D[a] = dir[a]; }
   if (sc->intersect == PV_ISECT_PATCH) pvRayFrameSet(&w->rf, org, dir);
   if (sc->intersect == PV_ISECT_WATERTIGHT) {

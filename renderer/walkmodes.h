@@ -38,6 +38,8 @@ typedef struct {
   int8_t sd[8][8];    /* ... the sides of the ray from its edges (memo) */
   int wtShift;        /* the face stepped across into this cell, or -1 */
   int wtReturned;     /* 1: this cell was entered by a return (wtExit) */
+  pvWtStill *still;   /* the exits taken at no advance in t (wtExit) */
+  pvWtStill still0;   /* ... this walker's own */
   int cvalid;         /* the corners of cxy known (a bit each) */
   /* the last crossing's face, for its slack (pvWtSlack) when the next
      cell needs it (inSlack < 0: not yet computed) */

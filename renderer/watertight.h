@@ -161,17 +161,29 @@ PV_WT_INLINE double pvWtFaceT(int triangles, const pvPlane *P, const double E[3]
   return triangles ? pvWtTriangleT(E, D, a, b, c, d, t) : pvWtPlaneT(P, E, D);
 }
 
+/* The exits a watertight walk took at t without advancing (wtExit), each
+   a cell's first point and face as p0 * 8 + face: none is taken twice, so
+   a ray at a point where several cells meet (a vertex, or a collapsed
+   layer's sheet) goes on through them instead of round them. */
+typedef struct {
+  double t;
+  int n;
+  uint64_t key[PV_WT_STILL_MAX];
+} pvWtStill;
+
 /* The last exit of a watertight walk, for the slack of the next cell's
    crossings (pvWtSlack): face (-1: none, as after an entry) of the cell
    whose first point is p0, its face model tri, plane index in its family,
    which of its triangles (0: a b c, 1: a c d) and that triangle's extent
    [lo, hi] along the ray; returned: 1 when that exit went back through
-   its cell's entry face at no advance in t (wtExit's return). */
+   its cell's entry face at no advance in t (wtExit's return); still: the
+   walk's exits at no advance (NULL: none kept). */
 typedef struct {
   int face, tri, which;
   size_t p0, plane;
   double lo, hi;
   int returned;
+  pvWtStill *still;
 } pvWtLast;
 
 /* The watertight exit (walkmodes.c's rule) from cell (i,j,k) of sc's grid
