@@ -82,11 +82,21 @@ void pvWalkCellSegment(const pvScene *sc, const double E[3], const double D[3], 
 typedef struct {
   double best, behind, ef, bestSlack;
   int bf, bb, ill, illE, efF;
+  int efFar; /* ef is behind the entry by more than the two crossings' slack */
   const pvPlane *bPl;
   int bTri;
   const float *bV[3];
   double bLo, bHi;
 } wtCand;
+
+/* 1 if the walk has left cell c through face f at this t already. */
+PV_INLINE int wtTaken(const walker *w, const wcell *c, int f) {
+  const pvWtStill *st = w->still;
+  const uint64_t key = (uint64_t)c->p0 * 8 + (uint64_t)f;
+  for (int q = 0; q < st->n; q++)
+    if (st->key[q] == key) return 1;
+  return 0;
+}
 
 PV_INLINE void wtFace(walker *w, const wcell *c, const double so[6], int f, int fe, double tPrev, const size_t idx[6],
                       wtCand *k) {
@@ -112,7 +122,9 @@ PV_INLINE void wtFace(walker *w, const wcell *c, const double so[6], int f, int 
     const float *cc = xyz + 3 * (c->p0 + w->corner[fc[2]]), *d = xyz + 3 * (c->p0 + w->corner[fc[3]]);
     double th = pvWtSettle(pvWtFaceT(tri, pl, w->E, w->D, a, b, cc, d, t), lo, hi, tPrev);
     if (pvWtEdgeOn(w->cxy[q0], w->cxy[q1], w->cxy[q2])) {
-      /* the entry face's after every other face's */
+      /* the entry face's after every other face's (an edge-on exit is
+         at no advance in t: not through a face taken at this t) */
+      if (w->still->n && wtTaken(w, c, f)) continue;
       if (f == fe) { if (k->illE < 0) k->illE = f; }
       else if (k->ill < 0) k->ill = f;
       continue;
@@ -125,8 +137,11 @@ PV_INLINE void wtFace(walker *w, const wcell *c, const double so[6], int f, int 
          the ray entered, a last resort */
       if (w->inSlack < 0)
         w->inSlack = w->inHas ? pvWtSlack(w->inTri, &w->inPl, w->D, w->inV[0], w->inV[1], w->inV[2], w->inLo, w->inHi) : 0;
-      if (!(th > tPrev + pvWtSlack(tri, pl, w->D, a, v1, v2, lo, hi) + w->inSlack)) {
-        if (th > k->ef) { k->ef = th; k->efF = f; }
+      const double slack = pvWtSlack(tri, pl, w->D, a, v1, v2, lo, hi) + w->inSlack;
+      if (!(th > tPrev + slack)) {
+        if (th > k->ef && !(th <= tPrev && w->still->n && wtTaken(w, c, f))) {
+          k->ef = th; k->efF = f; k->efFar = !(th >= tPrev - slack);
+        }
         continue;
       }
     } else if (th < tPrev) {
@@ -136,11 +151,13 @@ PV_INLINE void wtFace(walker *w, const wcell *c, const double so[6], int f, int 
         w->inSlack = w->inHas ? pvWtSlack(w->inTri, &w->inPl, w->D, w->inV[0], w->inV[1], w->inV[2], w->inLo, w->inHi) : 0;
       const double slack = pvWtSlack(tri, pl, w->D, a, v1, v2, lo, hi);
       if (!(th >= tPrev - (slack + w->inSlack))) {
-        if (th > k->behind) { k->behind = th; k->bb = f; }
+        if (th > k->behind && !(w->still->n && wtTaken(w, c, f))) { k->behind = th; k->bb = f; }
         continue;
       }
       th = tPrev;
     }
+    /* an exit at no advance in t: not through a face taken at this t */
+    if (th <= tPrev && w->still->n && wtTaken(w, c, f)) continue;
     if (th < k->best) {
       k->best = th; k->bf = f;
       k->bPl = pl; k->bTri = tri; k->bV[0] = a; k->bV[1] = v1; k->bV[2] = v2; k->bLo = lo; k->bHi = hi;
@@ -165,8 +182,11 @@ static const uint8_t wtFaceMask[6] = {0x55, 0xaa, 0x33, 0xcc, 0x0f, 0xf0};
 PV_INLINE int wtExit(walker *w, const wcell *c, const double so[6], int fe, double tPrev, double *tOut) {
   size_t idx[6];
   wtCand k;
+  /* the exits taken at no advance are those at this t */
+  if (!(tPrev == w->still->t)) w->still->n = 0;
   k.best = HUGE_VAL; k.behind = -HUGE_VAL; k.ef = -HUGE_VAL;
   k.bf = k.bb = k.ill = k.illE = k.efF = -1;
+  k.efFar = 0;
   k.bPl = NULL; k.bTri = 0; k.bLo = k.bHi = 0;
   k.bV[0] = k.bV[1] = k.bV[2] = NULL;
   /* the corners in ray space known so far: those of the entry face,
@@ -219,18 +239,28 @@ found:;
   double best = k.best;
   /* the last resorts: a face behind by more than the slack, the entry
      face's other triangle at the entry, an edge-on face (the entry face's
-     last).  Going back through the entry face at no advance in t is a
-     return; a second return in a row would only go back to the cell the
-     first one left, at the same t and with the same choices (a grazing ray
-     on a boundary edge near 1e6 did so to the step bound), so a cell entered
-     by a return does not return: it takes another edge-on face, or none
-     (the ray is lost there and resumes at its next entry) */
+     last), the entry face's other triangle behind the entry by more than
+     the slack (crossed before the entry by its own t, where an edge-on
+     face's t is rounding: a ray along a twisted grid's boundary edge,
+     through a face folded across it near a vertex, leaves by the edge-on
+     boundary face).  Going back through the entry face at no advance in t
+     is a return; a second return in a row would only go back to the cell
+     the first one left, at the same t and with the same choices (a grazing
+     ray on a boundary edge near 1e6 did so to the step bound), so a cell
+     entered by a return does not return: it takes another edge-on face, or
+     none (the ray is lost there and resumes at its next entry) */
   const int noReturn = w->wtReturned;
+  const int efOk = k.ef > -HUGE_VAL && !(noReturn && !(k.ef > tPrev));
   if (bf < 0 && k.bb >= 0) { bf = k.bb; best = tPrev; }
-  if (bf < 0 && k.ef > -HUGE_VAL && !(noReturn && !(k.ef > tPrev))) { bf = fe; best = k.ef > tPrev ? k.ef : tPrev; }
+  if (bf < 0 && efOk && !k.efFar) { bf = fe; best = k.ef > tPrev ? k.ef : tPrev; }
   if (k.ill < 0 && !noReturn) k.ill = k.illE;
   if (bf < 0 && k.ill >= 0) { bf = k.ill; best = tPrev; }
+  if (bf < 0 && efOk) { bf = fe; best = k.ef > tPrev ? k.ef : tPrev; }
   w->wtReturned = bf == fe && !(best > tPrev);
+  if (bf >= 0 && !(best > tPrev) && w->still->n < PV_WT_STILL_MAX) {
+    w->still->t = best;
+    w->still->key[w->still->n++] = (uint64_t)c->p0 * 8 + (uint64_t)bf;
+  }
   /* the exit's slack, for the next cell, if it needs it */
   w->inHas = k.bf >= 0 && k.bPl;
   if (w->inHas) {
@@ -259,6 +289,9 @@ int pvWtExitCell(const pvScene *sc, const pvWtRay *wr, const double E[3], const 
   for (int q = 0; q < 8; q++) w.corner[q] = pvCornerOffset(q, w.sj, w.sk);
   w.wtShift = -1;
   w.wtReturned = last->returned;
+  w.still0.n = 0;
+  w.still0.t = NAN;
+  w.still = last->still ? last->still : &w.still0;
   w.cvalid = 0;
   w.inHas = 0;
   w.inSlack = -1;
@@ -339,6 +372,7 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
     w->inSlack = 0;
     w->wtShift = -1;
     w->wtReturned = 0;
+    w->still->n = 0;
     w->cvalid = 0;
     /* the outward sign of each face (walk.c): the entry cell's handedness */
     const double hd = fr->hand < 0 ? -1.0 : 1.0;
@@ -439,6 +473,7 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
           cellAt(w, &c, ni, nj, nk);
           w->wtShift = -1;
           w->wtReturned = 0;
+          w->still->n = 0;
           continue;
         }
         tDone = tPrev;
@@ -490,6 +525,9 @@ static void walkerInit(walker *w, const pvScene *sc, const double org[3], const 
   w->mb = sc->mb;
   w->blk = 0;
   w->ray = ray;
+  w->still = &w->still0;
+  w->still0.n = 0;
+  w->still0.t = NAN;
   for (int a = 0; a < 3; a++) { w->E[a] = org[a]; w->D[a] = dir[a]; }
   if (sc->intersect == PV_ISECT_PATCH) pvRayFrameSet(&w->rf, org, dir);
   if (sc->intersect == PV_ISECT_WATERTIGHT) {
