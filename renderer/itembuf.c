@@ -111,6 +111,38 @@ static int fragCmp(const void *pa, const void *pb) {
   return (int)a->block - (int)b->block;
 }
 
+/* A face some of whose points are behind the eye (depth[q] <= 0): bf's sx,
+   sy made the corners of the box of the projections of its part before
+   the eye, that is of its points there and of the points of its edges and
+   diagonals just before the eye's plane (at a depth of 1e-12 of the
+   edge's; beyond the image, where faceBox clamps).  0 if none is finite. */
+static int boxBeforeEye(const pvCamera *cam, double P[4][3], const double depth[4], bface *bf) {
+  static const int ends[6][2] = {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {0, 2}, {1, 3}};
+  double x0 = HUGE_VAL, x1 = -HUGE_VAL, y0 = HUGE_VAL, y1 = -HUGE_VAL;
+  for (int q = 0; q < 4; q++)
+    if (depth[q] > 0) {
+      x0 = fmin(x0, bf->sx[q]); x1 = fmax(x1, bf->sx[q]);
+      y0 = fmin(y0, bf->sy[q]); y1 = fmax(y1, bf->sy[q]);
+    }
+  for (int e = 0; e < 6; e++) {
+    const int a = ends[e][0], b = ends[e][1];
+    if ((depth[a] > 0) == (depth[b] > 0)) continue;
+    const int f = depth[a] > 0 ? a : b, r = f == a ? b : a;
+    const double eps = 1e-12 * (depth[f] - depth[r]);
+    const double u = (depth[f] - eps) / (depth[f] - depth[r]);
+    double X[3], sx, sy, z;
+    for (int c = 0; c < 3; c++) X[c] = P[f][c] + u * (P[r][c] - P[f][c]);
+    pvCameraProject(cam, X, &sx, &sy, &z);
+    if (!(z > 0 && isfinite(sx) && isfinite(sy))) continue;
+    x0 = fmin(x0, sx); x1 = fmax(x1, sx);
+    y0 = fmin(y0, sy); y1 = fmax(y1, sy);
+  }
+  if (!(x0 <= x1 && y0 <= y1)) return 0;
+  bf->sx[0] = bf->sx[3] = x0; bf->sx[1] = bf->sx[2] = x1;
+  bf->sy[0] = bf->sy[1] = y0; bf->sy[2] = bf->sy[3] = y1;
+  return 1;
+}
+
 /* Face `face` of cell (i,j,k) of source src projected into *bf; 0 if it
    is not drawn (behind the eye, not finite, or degenerate for the paper's
    rule). */
@@ -121,16 +153,19 @@ static int faceOf(const ibSource *src, int blk, const pvCamera *cam, int i, int 
   const pvFaceModel *fm = src->fm;
   size_t v[4];
   double P[4][3], cc[3] = {0, 0, 0}, fc[3] = {0, 0, 0};
-  int bad = 0, fam;
+  int bad = 0, behind = 0, fam;
+  double depth[4];
   pvFaceVertices(g, i, j, k, face, v);
   for (int q = 0; q < 4; q++) {
-    double depth;
     for (int a = 0; a < 3; a++) { P[q][a] = g->xyz[3 * v[q] + a]; fc[a] += 0.25 * P[q][a]; }
     if (!isfinite(P[q][0] + P[q][1] + P[q][2])) bad = 1;
-    pvCameraProject(cam, P[q], &bf->sx[q], &bf->sy[q], &depth);
-    if (!(depth > 0)) bad = 1;
+    pvCameraProject(cam, P[q], &bf->sx[q], &bf->sy[q], &depth[q]);
+    if (!(depth[q] > 0)) behind++;
   }
-  if (bad) { (*skipped)++; return 0; }
+  /* the paper's rule draws only faces wholly before the eye; the
+     watertight walk's, every face some of which is (an eye near the
+     boundary): its box is that of the part before the eye */
+  if (bad || behind == 4 || (behind && (!fm || !boxBeforeEye(cam, P, depth, bf)))) { (*skipped)++; return 0; }
   /* cell centroid, for the inward orientation */
   for (int dk = 0; dk < 2; dk++)
     for (int dj = 0; dj < 2; dj++)
