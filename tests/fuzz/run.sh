@@ -12,6 +12,8 @@ found=0
 for t in $T; do
   bin=fuzz_${t%%-*}
   [ -x "$B/$bin" ] || { echo "run.sh: $B/$bin missing: run make fuzz-build first"; exit 2; }
+  # a run's findings are its own (earlier ones are kept as regressions)
+  rm -rf "$B/artifacts_$t"
   mkdir -p "$B/work_$t" "$B/artifacts_$t"
   # fuzz_walk: 60 s per input (an input takes under 0.2 s of CPU, but on
   # the shared machine at nice 10 under a load of 18, 10 s of wall time
