@@ -80,7 +80,7 @@ static long currentRSSKiB(void) {
 }
 
 /* Time `reps` renders with p threads; min and median elapsed; *st the last. */
-static int timeRender(const pvScene *sc, int p, int reps, pvImage *im, double *tmin, double *tmed, pvStats *st) {
+static int timeRender(const pvContext *sc, int p, int reps, pvImage *im, double *tmin, double *tmed, pvStats *st) {
   double t[64] = {0};
   if (reps > 64) reps = 64;
   for (int r = 0; r < reps; r++) {
@@ -96,8 +96,8 @@ static int timeRender(const pvScene *sc, int p, int reps, pvImage *im, double *t
 
 /* The Embree all-hits path over the whole image, m_fork over scanlines. */
 typedef struct {
-  const pvScene *sc;
-  const pvrScene *ref;
+  const pvContext *sc;
+  const pvrFaceBVH *ref;
   int failed;
 } embreeJob;
 
@@ -116,7 +116,7 @@ static void embreeLoop(embreeJob *job) {
   pvrPathFree(&path);
 }
 
-static int timeEmbree(const pvScene *sc, const pvrScene *ref, int p, int reps, double *tmin, double *tmed) {
+static int timeEmbree(const pvContext *sc, const pvrFaceBVH *ref, int p, int reps, double *tmin, double *tmed) {
   double t[64] = {0};
   embreeJob job = {sc, ref, 0};
   if (reps > 64) reps = 64;
@@ -159,8 +159,8 @@ typedef struct {
   size_t gridBytes, fieldBytes, planeBytes, dataKiB;
   pvImage *im1, *imp, *imc;
   pvStats st1, stp, stc;
-  pvrScene *ref;
-  pvrSceneInfo info;
+  pvrFaceBVH *ref;
+  pvrFaceBVHInfo info;
   pvrReport rep;
   /* the rounds: frames at 1 thread (N1) and p (NP), Embree (NE), a frame
      reusing its item buffer (NC) */
@@ -235,8 +235,8 @@ static int benchRounds(benchCtx *x) {
   const int cores = x->cores, reps = x->reps;
   double temed = 0;
   int rc = PV_OK;
-  if ((rc = pvrSceneNew(s->grid, (pvrDiagonal)x->c.diagonal, &x->ref))) return rc;
-  pvrSceneInfoGet(x->ref, &x->info);
+  if ((rc = pvrFaceBVHNew(s->grid, (pvrDiagonal)x->c.diagonal, &x->ref))) return rc;
+  pvrFaceBVHInfoGet(x->ref, &x->info);
   x->cachedOK = 1;
   unsigned long long rng = PV_ROUNDS_SEED;
   int poolRt = 0;
@@ -303,7 +303,7 @@ static int benchVerify(benchCtx *x) {
   x->peak = pvhPeakRSSKiB();
   if (!x->s.ib && (rc = pvhSceneItemBuffer(&x->s))) return rc;
   if ((rc = pvrValidate(&x->s.sc, x->ref, x->cores, &x->rep, NULL, NULL, NULL))) return rc;
-  pvrSceneNix(x->ref);
+  pvrFaceBVHNix(x->ref);
   x->ref = NULL;
   return PV_OK;
 }
@@ -501,7 +501,7 @@ int pvhCmdBench(int argc, char **argv) {
     printf("\n%s\n", x->validated ? "VALIDATED" : "NOT VALIDATED");
     rc = x->validated ? PV_OK : PV_EVALIDATE;
   }
-  pvrSceneNix(x->ref);
+  pvrFaceBVHNix(x->ref);
   pvImageNix(x->im1); pvImageNix(x->imp); pvImageNix(x->imc);
   if (x->loaded) pvhSceneNix(&x->s);
   free(x);

@@ -192,7 +192,7 @@ static int dataFlagsCheck(const pvhArgs *a, const pvhConfig *c) {
   if (pvhArgHas(a, "no-mpi"))
     return pvErrSet(PV_EUSAGE, "flag '--no-mpi': --distribute data is made from a measured ping-pong and measured "
                     "pvolvis-mpi runs: expected no --no-mpi, found it");
-  if (!pvSceneFaithful(&(pvScene){.intersect = c->intersect, .sampling = c->sampling, .rays = c->rays}))
+  if (!pvContextFaithful(&(pvContext){.intersect = c->intersect, .sampling = c->sampling, .rays = c->rays}))
     return pvErrSet(PV_EUSAGE, "--distribute data models the paper's walk only: expected intersect = plane, sampling = face "
                     "and one ray per pixel (--intersect plane --sampling face), found intersect = %s, sampling = %s, rays = %d",
                     pvIntersectName(c->intersect), pvSamplingName(c->sampling), c->rays > 1 ? c->rays : 1);

@@ -47,7 +47,7 @@ static void jsonString(FILE *fp, const char *s) {
   fputc('"', fp);
 }
 
-static int writeJSON(const char *path, const pvhScene *s, const pvhConfig *c, const pvrSceneInfo *info,
+static int writeJSON(const char *path, const pvhScene *s, const pvhConfig *c, const pvrFaceBVHInfo *info,
                      const pvrReport *r, int diagonal) {
   pvOut o;
   int rc = pvOutOpen(&o, path);
@@ -108,11 +108,11 @@ static int writeAgreement(const char *path, const uint8_t *cls, int W, int H) {
 }
 
 /* Both crossing lists of one pixel, side by side. */
-static int explainPixel(const pvhScene *s, const pvrScene *ref, int x, int y) {
+static int explainPixel(const pvhScene *s, const pvrFaceBVH *ref, int x, int y) {
   const pvGrid *g = s->grid;
   long cap = 8 * (long)(g->ni + g->nj + g->nk) + 64, nw = 0;
   pvCrossing *w;
-  pvRay ray;
+  pvWalkResult ray;
   pvrPath p;
   pvrRayCmp cmp;
   double dir[3];
@@ -161,8 +161,8 @@ int pvhCmdValidate(int argc, char **argv) {
   pvhArgs a;
   pvhConfig c;
   pvhScene s;
-  pvrScene *ref = NULL;
-  pvrSceneInfo info;
+  pvrFaceBVH *ref = NULL;
+  pvrFaceBVHInfo info;
   pvrReport rep;
   pvImage *faithful = NULL, *embree = NULL;
   uint8_t *cls = NULL;
@@ -189,12 +189,12 @@ int pvhCmdValidate(int argc, char **argv) {
     goto err;
   }
   if (s.synthetic) fprintf(stderr, "pvolvis: validating on the synthetic blunt-fin grid (%s)\n", s.source);
-  if ((rc = pvrSceneNew(s.grid, c.diagonal ? PVR_DIAG_BD : PVR_DIAG_AC, &ref))) goto err;
-  pvrSceneInfoGet(ref, &info);
+  if ((rc = pvrFaceBVHNew(s.grid, c.diagonal ? PVR_DIAG_BD : PVR_DIAG_AC, &ref))) goto err;
+  pvrFaceBVHInfoGet(ref, &info);
   if (px >= 0) {
     rc = explainPixel(&s, ref, px, py);
     if (rc) goto err;
-    pvrSceneNix(ref);
+    pvrFaceBVHNix(ref);
     pvhSceneNix(&s);
     return PV_OK;
   }
@@ -241,7 +241,7 @@ int pvhCmdValidate(int argc, char **argv) {
   pvImageNix(faithful);
   pvImageNix(embree);
   free(cls);
-  pvrSceneNix(ref);
+  pvrFaceBVHNix(ref);
   pvhSceneNix(&s);
   return ok ? PV_OK : PV_EVALIDATE;
 err:
@@ -249,7 +249,7 @@ err:
   pvImageNix(faithful);
   pvImageNix(embree);
   free(cls);
-  pvrSceneNix(ref);
+  pvrFaceBVHNix(ref);
   if (loaded) pvhSceneNix(&s);
   return rc;
 }

@@ -5,7 +5,7 @@
 ** loaded scene brought to them (pvhSceneUpdate), and the answer: a PNG
 ** with its statistics, the INI of the settings, the field's histogram, or
 ** the paper's table facts.  One render at a time; a newer render cancels
-** an older one still running (pvScene.cancel).
+** an older one still running (pvContext.cancel).
 */
 #include <ctype.h>
 #include <limits.h>
@@ -29,7 +29,7 @@ struct pvhServer {
   pvhConfig cur;           /* what the scene was brought to */
   pvhScene s;
   int loaded;
-  pvrScene *ref;           /* validate's Embree reference of the grid, made on first use */
+  pvrFaceBVH *ref;           /* validate's Embree reference of the grid, made on first use */
   int refDiagonal;
 };
 
@@ -134,7 +134,7 @@ int pvhServerNew(pvhServer **out, const pvhConfig *c) {
 void pvhServerNix(pvhServer *sv) {
   if (!sv) return;
   if (sv->loaded) pvhSceneNix(&sv->s);
-  pvrSceneNix(sv->ref);
+  pvrFaceBVHNix(sv->ref);
   pthread_mutex_destroy(&sv->scene);
   pthread_mutex_destroy(&sv->gate);
   free(sv);
@@ -177,7 +177,7 @@ static int sceneTo(pvhServer *sv, const pvhConfig *c) {
   int rc;
   if (!sv->loaded || !pvhConfigSameGrid(&sv->cur, c)) {
     /* a new grid: the reference goes with the old one */
-    pvrSceneNix(sv->ref);
+    pvrFaceBVHNix(sv->ref);
     sv->ref = NULL;
   }
   if (sv->loaded) {
@@ -406,11 +406,11 @@ static int answerValidate(pvhServer *sv, const pvhQuery *qy, pvhReply *r) {
   pthread_mutex_lock(&sv->scene);
   if ((rc = sceneTo(sv, &c))) goto fail;
   if (sv->ref && sv->refDiagonal != c.diagonal) {
-    pvrSceneNix(sv->ref);
+    pvrFaceBVHNix(sv->ref);
     sv->ref = NULL;
   }
   if (!sv->ref) {
-    if ((rc = pvrSceneNew(sv->s.grid, c.diagonal ? PVR_DIAG_BD : PVR_DIAG_AC, &sv->ref))) goto fail;
+    if ((rc = pvrFaceBVHNew(sv->s.grid, c.diagonal ? PVR_DIAG_BD : PVR_DIAG_AC, &sv->ref))) goto fail;
     sv->refDiagonal = c.diagonal;
   }
   {

@@ -59,7 +59,7 @@ int pvhHardCaseRun(int q, int intersect, pvhHardResult *r);
    s as pvhSceneLoad wires a scene. */
 typedef struct {
   pvhScene s;
-  int intersect, sampling, rays, weighting; /* pvScene's meanings */
+  int intersect, sampling, rays, weighting; /* pvContext's meanings */
   int threads;       /* the second render's thread count (2 or 3) */
   int nanPoints;     /* 1: some coordinate is not finite (or beyond
                         PVR_MAX_COORD, Embree's range) */
@@ -301,7 +301,7 @@ typedef struct {
   pvhDpPiece *piece;
   long npiece;
 } pvhDpTrace;
-int pvhDpTraceBuild(const pvScene *sc, pvhDpTrace *tr);
+int pvhDpTraceBuild(const pvContext *sc, pvhDpTrace *tr);
 void pvhDpTraceNix(pvhDpTrace *tr);
 /* The first cell layer of slab r of `ranks` over ck layers (the data
    walk's cut). */

@@ -430,7 +430,7 @@ static int checkEngines(const pvhFuzzCase *fc, const pvImage *ref, const pvStats
   if (!first || !im) { rc = PV_ERESOURCE; goto out; }
   for (int q = 0; q < 3 && !rc; q++) {
     if (!pvSimdPathSupported(paths[q])) continue;
-    pvScene e = s->sc;
+    pvContext e = s->sc;
     e.engine = PV_ENGINE_SIMD;
     e.simdPath = paths[q];
     e.simd = NULL;
@@ -466,7 +466,7 @@ out:
 
 int pvhFuzzCaseCheck(pvhFuzzCase *fc, int againstReference, pvhFuzzResult *r) {
   pvhScene *s = &fc->s;
-  const pvScene *sc = &s->sc;
+  const pvContext *sc = &s->sc;
   const int W = s->cam.width, H = s->cam.height;
   pvImage *im1 = pvImageNew(W, H), *im2 = pvImageNew(W, H);
   pvStats st1, st2;
@@ -493,24 +493,24 @@ int pvhFuzzCaseCheck(pvhFuzzCase *fc, int againstReference, pvhFuzzResult *r) {
   if (againstReference && fc->sound) {
     /* every centre ray walked with the scene's intersect and sampling,
        traced by Embree, compared crossing by crossing (validate.c) */
-    pvrScene *ref = NULL;
+    pvrFaceBVH *ref = NULL;
     pvrPath path;
     long cap = 1024;
     pvCrossing *rec = pvMalloc((size_t)cap, sizeof *rec, "fuzz walk records");
     pvrPathInit(&path);
     if (!rec) { rc = PV_ERESOURCE; goto out; }
-    if ((rc = pvrSceneNew(s->grid, PVR_DIAG_AC, &ref))) { free(rec); goto out; }
+    if ((rc = pvrFaceBVHNew(s->grid, PVR_DIAG_AC, &ref))) { free(rec); goto out; }
     r->lostRef = r->stuckRef = 0;
     for (int y = 0; y < H && !rc; y++)
       for (int x = 0; x < W && !rc; x++) {
-        pvRay ray;
+        pvWalkResult ray;
         long nrec;
         double dir[3];
         pvrRayCmp cmp;
         const size_t p = (size_t)y * W + x;
         pvCameraRay(&s->cam, x + 0.5, y + 0.5, dir);
         for (int again = 0; again < 2; again++) {
-          if (pvSceneFaithful(sc)) pvWalkPixel(sc, x, y, &ray, rec, cap, &nrec);
+          if (pvContextFaithful(sc)) pvWalkPixel(sc, x, y, &ray, rec, cap, &nrec);
           else pvWalkModesRay(sc, sc->ib, p, s->cam.eye, dir, &ray, rec, cap, &nrec);
           if (nrec < cap) break;
           pvCrossing *nr = realloc(rec, (size_t)(4 * cap) * sizeof *nr);
@@ -531,7 +531,7 @@ int pvhFuzzCaseCheck(pvhFuzzCase *fc, int againstReference, pvhFuzzResult *r) {
         if (ray.stuck && r->stuckRef++ == 0) r->firstStuck = (long)p;
       }
     pvrPathFree(&path);
-    pvrSceneNix(ref);
+    pvrFaceBVHNix(ref);
     free(rec);
   }
 out:

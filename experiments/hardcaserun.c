@@ -58,7 +58,7 @@ static void truthCoords(const built *b, const double E[3], const double D[3], do
    (face crossings, each valued bilinearly on its face, weighted by the
    distance from the previous one; the entry weighs 0), from the crossings
    in closed form.  Returns 0 if the ray misses the grid. */
-static int truthRay(const built *b, const pvScene *sc, const double E[3], const double D[3], double rgb[3],
+static int truthRay(const built *b, const pvContext *sc, const double E[3], const double D[3], double rgb[3],
                     double *alpha) {
   truthX x[3 * TRUTH_MAXN];
   int nx = 0;
@@ -134,12 +134,12 @@ int pvhHardCaseRun(int q, int intersect, pvhHardResult *res) {
   pvFaceModel *fm = NULL;
   pvItemBuffer *ib = NULL;
   uint8_t *blank = NULL;
-  pvrScene *ref = NULL;
+  pvrFaceBVH *ref = NULL;
   pvCrossing *rec = NULL;
   pvrPath path;
   pvCamera cam;
   pvTransfer tf;
-  pvScene sc;
+  pvContext sc;
   pvView v;
   built b;
   int rc;
@@ -165,12 +165,12 @@ int pvhHardCaseRun(int q, int intersect, pvhHardResult *res) {
   }
   if ((rc = pvItemBufferBuild(g, fp, fm, &cam, 1, 0, &ib))) goto out;
   if (g->iblank && !(blank = pvCellBlankNew(g))) { rc = PV_ERESOURCE; goto out; }
-  if ((rc = pvrSceneNew(g, PVR_DIAG_AC, &ref))) goto out;
+  if ((rc = pvrFaceBVHNew(g, PVR_DIAG_AC, &ref))) goto out;
   if (!(rec = pvMalloc((size_t)cap, sizeof *rec, "hard case crossings"))) { rc = PV_ERESOURCE; goto out; }
   memset(&tf, 0, sizeof tf);
   if ((rc = pvTransferParse(&tf, "0.5 0.1 0.2 1, 1.2 0.1 1 0.3, 2.1 1 0.3 0.1", "0.5 0.05, 1.5 0.4, 2.1 0.2",
                             "hard case"))) goto out;
-  pvSceneDefaults(&sc);
+  pvContextDefaults(&sc);
   sc.grid = g; sc.field = f; sc.planes = fp; sc.ib = ib; sc.cam = &cam; sc.tf = &tf; sc.cellBlank = blank;
   sc.planesD = fpd;
   sc.model = fm;
@@ -185,13 +185,13 @@ int pvhHardCaseRun(int q, int intersect, pvhHardResult *res) {
   }
   for (int y = 0; y < v.height; y++)
     for (int x = 0; x < v.width; x++) {
-      pvRay ray;
+      pvWalkResult ray;
       long nrec;
       double dir[3], rgb[3], alpha;
       pvrRayCmp cmp;
       size_t p = (size_t)y * v.width + x;
       pvCameraRay(&cam, x + 0.5, y + 0.5, dir);
-      if (pvSceneFaithful(&sc)) pvWalkPixel(&sc, x, y, &ray, rec, cap, &nrec);
+      if (pvContextFaithful(&sc)) pvWalkPixel(&sc, x, y, &ray, rec, cap, &nrec);
       else pvWalkModesRay(&sc, ib, p, cam.eye, dir, &ray, rec, cap, &nrec);
       if ((rc = pvrTraceRay(ref, cam.eye, dir, &path))) goto out;
       pvrShadePath(&sc, &path, cam.eye, dir, rgb, &alpha);
@@ -238,7 +238,7 @@ int pvhHardCaseRun(int q, int intersect, pvhHardResult *res) {
 out:
   pvrPathFree(&path);
   free(rec);
-  pvrSceneNix(ref);
+  pvrFaceBVHNix(ref);
   free(blank);
   pvItemBufferNix(ib);
   pvFaceModelNix(fm);

@@ -91,7 +91,7 @@ static int tracePush(pvhDpTrace *tr, long *cap, int k, int entry) {
   return PV_OK;
 }
 
-int pvhDpTraceBuild(const pvScene *sc, pvhDpTrace *tr) {
+int pvhDpTraceBuild(const pvContext *sc, pvhDpTrace *tr) {
   memset(tr, 0, sizeof *tr);
   if (sc->mb)
     return pvErrSet(
@@ -115,7 +115,7 @@ int pvhDpTraceBuild(const pvScene *sc, pvhDpTrace *tr) {
   tr->start[0] = 0;
   for (int y = 0; y < H && !rc; y++)
     for (int x = 0; x < W && !rc; x++) {
-      pvRay ray;
+      pvWalkResult ray;
       long nrec = 0;
       pvWalkPixel(sc, x, y, &ray, rec, rcap, &nrec);
       if (!ray.covered) continue;

@@ -47,7 +47,7 @@ typedef struct {
 
 /* One round's walking, shared by the threads of a rank. */
 typedef struct {
-  const pvScene *sc;
+  const pvContext *sc;
   const pvSlab *slab;
   pvWalkState *st;
   size_t n;
@@ -84,7 +84,7 @@ static int rank0Check(dataHeader *h, int nranks) {
   const pvhConfig *c = &h->c;
   int dq[3], rc;
   pvPlot3dLayout lg, lq;
-  if (!pvSceneFaithful(&(pvScene){.intersect = c->intersect, .sampling = c->sampling, .rays = c->rays}))
+  if (!pvContextFaithful(&(pvContext){.intersect = c->intersect, .sampling = c->sampling, .rays = c->rays}))
     return pvErrSet(PV_EUSAGE,
                     "--distribute data walks the paper's walk only: expected intersect = plane, sampling = face and one ray "
                     "per pixel (--intersect plane --sampling face), found intersect = %s, sampling = %s, rays = %d",
@@ -307,7 +307,7 @@ int pvmRenderData(int argc, char **argv, double timeout, int nranks) {
     memset(sendN, 0, (size_t)nranks * sizeof(int));
     for (size_t q = 0; q < nq; q++) {
       if (dest[q] >= 0) { sendN[dest[q]]++; continue; }
-      const pvRay *r = &st[q].ray;
+      const pvWalkResult *r = &st[q].ray;
       if (ndone == doneCap) {
         doneCap = doneCap ? 2 * doneCap : 1024;
         done = grow(done, doneCap, sizeof *done, "finished pixels");

@@ -77,7 +77,7 @@ typedef struct {
 
 /* The run, shared by the threads of one rank. */
 typedef struct {
-  const pvScene *sc;
+  const pvContext *sc;
   int W, H;
   int rank, nranks, threads, distribution, chunk, nchunks;
   double timeout;

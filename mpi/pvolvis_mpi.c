@@ -62,7 +62,7 @@ static uint64_t fnv(uint64_t h, const void *p, size_t n) {
 
 static uint64_t sceneHash(const pvhScene *s) {
   uint64_t h = 14695981039346656037ULL;
-  const pvScene *sc = &s->sc;
+  const pvContext *sc = &s->sc;
   /* stored planes hashed; computed ones are the grid's, hashed below */
   h = fnv(h, &s->planes->computed, sizeof s->planes->computed);
   if (!s->planes->computed)

@@ -229,7 +229,7 @@ static double gapSpan(const pvGrid *g, const pvCrossing *w, long w0, long w1, co
   return dmin > 0 ? (tmax - tmin) / dmin : HUGE_VAL;
 }
 
-int pvrCompareRay(const pvGrid *g, const pvRay *ray, const pvCrossing *w, long nw, const pvrPath *ref,
+int pvrCompareRay(const pvGrid *g, const pvWalkResult *ray, const pvCrossing *w, long nw, const pvrPath *ref,
                   pvrRayCmp *out, pvrTErr *h) {
   const pvrCrossing *r = ref->x;
   const long nr = ref->nx;

@@ -27,13 +27,13 @@ struct pvrRawHit {
   unsigned prim;
 };
 
-struct pvrScene {
+struct pvrFaceBVH {
   RTCDevice dev;
   RTCScene scene;
   const pvGrid *g;
   uint32_t *tri;       /* 3 point indices per triangle */
   pvrFace *triFace;    /* the face of each triangle */
-  pvrSceneInfo info;
+  pvrFaceBVHInfo info;
   size_t nfam[3];      /* faces in each family */
   pthread_mutex_t errLock;
   int errCode;
@@ -108,7 +108,7 @@ void pvrFacePoints(const pvGrid *g, pvrFace gf, size_t v[4]) {
 /* ------------------------------------------------------------ scene */
 
 static void onError(void *user, enum RTCError code, const char *str) {
-  pvrScene *s = user;
+  pvrFaceBVH *s = user;
   pthread_mutex_lock(&s->errLock);
   if (!s->errCode) {
     s->errCode = (int)code ? (int)code : -1;
@@ -117,7 +117,7 @@ static void onError(void *user, enum RTCError code, const char *str) {
   pthread_mutex_unlock(&s->errLock);
 }
 
-static int embreeFailed(pvrScene *s, const char *what) {
+static int embreeFailed(pvrFaceBVH *s, const char *what) {
   int code;
   pthread_mutex_lock(&s->errLock);
   code = s->errCode;
@@ -143,11 +143,11 @@ static int triangleGood(const float *p, const float *q, const float *r) {
 
 static void recordHit(const struct RTCFilterFunctionNArguments *args);
 
-int pvrSceneNew(const pvGrid *g, pvrDiagonal diagonal, pvrScene **out) {
+int pvrFaceBVHNew(const pvGrid *g, pvrDiagonal diagonal, pvrFaceBVH **out) {
   double t0 = pvClockWall();
   size_t ni = (size_t)g->ni, nj = (size_t)g->nj, nk = (size_t)g->nk;
   size_t np = ni * nj * nk, nfaces, ntri = 0;
-  pvrScene *s;
+  pvrFaceBVH *s;
   int rc;
 
   *out = NULL;
@@ -230,11 +230,11 @@ int pvrSceneNew(const pvGrid *g, pvrDiagonal diagonal, pvrScene **out) {
   *out = s;
   return PV_OK;
 fail:
-  pvrSceneNix(s);
+  pvrFaceBVHNix(s);
   return rc;
 }
 
-void pvrSceneNix(pvrScene *s) {
+void pvrFaceBVHNix(pvrFaceBVH *s) {
   if (!s) return;
   if (s->scene) rtcReleaseScene(s->scene);
   if (s->dev) rtcReleaseDevice(s->dev);
@@ -244,7 +244,7 @@ void pvrSceneNix(pvrScene *s) {
   free(s);
 }
 
-void pvrSceneInfoGet(const pvrScene *s, pvrSceneInfo *info) { *info = s->info; }
+void pvrFaceBVHInfoGet(const pvrFaceBVH *s, pvrFaceBVHInfo *info) { *info = s->info; }
 
 /* ------------------------------------------------------------ tracing */
 
@@ -316,7 +316,7 @@ static int hitCmp(const void *pa, const void *pb) {
 
 /* The ray parameter of the ray on the plane of triangle tri, in double;
    Embree's float value where the plane is too oblique to the ray. */
-static double refineT(const pvrScene *s, unsigned tri, const double org[3], const double dir[3], double tEmbree) {
+static double refineT(const pvrFaceBVH *s, unsigned tri, const double org[3], const double dir[3], double tEmbree) {
   const float *p0 = s->g->xyz + 3 * (size_t)s->tri[3 * tri];
   const float *p1 = s->g->xyz + 3 * (size_t)s->tri[3 * tri + 1];
   const float *p2 = s->g->xyz + 3 * (size_t)s->tri[3 * tri + 2];
@@ -416,7 +416,7 @@ static int fitHit(const pvGrid *g, const double dir[3], uint32_t cur, const int 
    and, outside, an interior face at the t of a boundary crossing.
    Anything else is mended by the ray's direction through the face and
    marks the path inconsistent. */
-static int derivePath(const pvrScene *s, const double dir[3], pvrPath *p) {
+static int derivePath(const pvrFaceBVH *s, const double dir[3], pvrPath *p) {
   const pvGrid *g = s->g;
   uint32_t cur = PVR_OUTSIDE;
   int cc[3] = {0, 0, 0}; /* (i,j,k) of cur */
@@ -503,7 +503,7 @@ static int derivePath(const pvrScene *s, const double dir[3], pvrPath *p) {
   return PV_OK;
 }
 
-int pvrTraceRay(const pvrScene *s, const double org[3], const double dir[3], pvrPath *p) {
+int pvrTraceRay(const pvrFaceBVH *s, const double org[3], const double dir[3], pvrPath *p) {
   traceCtx tc;
   struct RTCRayHit rh;
   int rc;

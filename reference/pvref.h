@@ -34,7 +34,7 @@ typedef enum {
 } pvrDiagonal;
 
 /* The Embree scene of a grid's faces (opaque). */
-typedef struct pvrScene pvrScene;
+typedef struct pvrFaceBVH pvrFaceBVH;
 
 /* What went into the scene. */
 typedef struct {
@@ -44,12 +44,12 @@ typedef struct {
                         vertices, or zero area */
   double build_s;    /* rtcCommitScene and the buffers, seconds */
   double diag;       /* bounding-box diagonal of the finite points */
-} pvrSceneInfo;
+} pvrFaceBVHInfo;
 
 /* Build the scene: every face of g as two triangles split on `diagonal`. */
-int pvrSceneNew(const pvGrid *g, pvrDiagonal diagonal, pvrScene **out);
-void pvrSceneNix(pvrScene *s);
-void pvrSceneInfoGet(const pvrScene *s, pvrSceneInfo *info);
+int pvrFaceBVHNew(const pvGrid *g, pvrDiagonal diagonal, pvrFaceBVH **out);
+void pvrFaceBVHNix(pvrFaceBVH *s);
+void pvrFaceBVHInfoGet(const pvrFaceBVH *s, pvrFaceBVHInfo *info);
 
 /* A global face number: i-faces first, then j-faces, then k-faces, each
    family numbered as in pvolvis.h's pvFacePlanes. */
@@ -110,7 +110,7 @@ void pvrPathInit(pvrPath *p);
 void pvrPathFree(pvrPath *p);
 /* Trace the ray org + t dir (t > 0): every face hit, merged and sorted,
    and the crossings derived from them.  Returns PV_OK or PV_ERESOURCE. */
-int pvrTraceRay(const pvrScene *s, const double org[3], const double dir[3],
+int pvrTraceRay(const pvrFaceBVH *s, const double org[3], const double dir[3],
                 pvrPath *p);
 
 /* --------------------------------------------------------------- shade.c */
@@ -119,7 +119,7 @@ int pvrTraceRay(const pvrScene *s, const double org[3], const double dir[3],
    field, transfer functions, weighting and IBLANK flags, by the walk's
    rule (docs/DESIGN.md, "renderer/walk.c": front to back, emission and
    absorption; the data interpolated at each hit point with pvFaceInterp). */
-void pvrShadePath(const pvScene *sc, const pvrPath *p, const double org[3],
+void pvrShadePath(const pvContext *sc, const pvrPath *p, const double org[3],
                   const double dir[3], double rgb[3], double *alpha);
 
 /* -------------------------------------------------------------- compare.c */
@@ -201,10 +201,10 @@ typedef struct {
                        pvrGrazeRatio of that tail (else 0) */
 } pvrRayCmp;
 
-/* Compare the walk's crossings w[0..nw) (and its pvRay) with the reference
+/* Compare the walk's crossings w[0..nw) (and its pvWalkResult) with the reference
    path; add the relative t error of every matched crossing to *h (may be
    NULL).  Scratch memory is allocated as needed (and freed). */
-int pvrCompareRay(const pvGrid *g, const pvRay *ray, const pvCrossing *w,
+int pvrCompareRay(const pvGrid *g, const pvWalkResult *ray, const pvCrossing *w,
                   long nw, const pvrPath *ref, pvrRayCmp *out, pvrTErr *h);
 /* The bounding-box diagonal of a cell. */
 double pvrCellDiag(const pvGrid *g, uint32_t cell);
@@ -255,7 +255,7 @@ typedef struct {
    fill *rep, and if not NULL: cls (one pvrClass per pixel), faithful and
    embree (the walk's and the reference's composited images, the size of
    the view).  threads >= 1. */
-int pvrValidate(const pvScene *sc, const pvrScene *ref, int threads,
+int pvrValidate(const pvContext *sc, const pvrFaceBVH *ref, int threads,
                 pvrReport *rep, uint8_t *cls, pvImage *faithful,
                 pvImage *embree);
 /* 1 if the report passes: agreement (edge ties counted as agreeing) >=

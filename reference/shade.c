@@ -19,7 +19,7 @@ static void addCrossing(const pvTransfer *tf, double v, double w, double rgb[3],
   *T *= 1 - alpha;
 }
 
-void pvrShadePath(const pvScene *sc, const pvrPath *p, const double org[3], const double dir[3], double rgb[3],
+void pvrShadePath(const pvContext *sc, const pvrPath *p, const double org[3], const double dir[3], double rgb[3],
                   double *alpha) {
   const pvGrid *g = sc->grid;
   const int equal = sc->weighting == PV_WEIGHT_EQUAL;

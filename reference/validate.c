@@ -17,8 +17,8 @@
 #include "pvref.h"
 
 typedef struct {
-  const pvScene *sc;
-  const pvrScene *ref;
+  const pvContext *sc;
+  const pvrFaceBVH *ref;
   uint8_t *cls;
   pvImage *faithful, *embree;
   int nextRow;          /* atomic */
@@ -36,7 +36,7 @@ typedef struct {
 static void *workRows(void *arg) {
   worker *wk = arg;
   job *jb = wk->jb;
-  const pvScene *sc = jb->sc;
+  const pvContext *sc = jb->sc;
   const pvCamera *cam = sc->cam;
   const int W = cam->width, H = cam->height;
   pvrReport *rep = &wk->rep;
@@ -50,7 +50,7 @@ static void *workRows(void *arg) {
   while ((y = __atomic_fetch_add(&jb->nextRow, 1, __ATOMIC_SEQ_CST)) < H) {
     if (__atomic_load_n(&jb->failed, __ATOMIC_SEQ_CST)) break;
     for (int x = 0; x < W; x++) {
-      pvRay ray;
+      pvWalkResult ray;
       long nrec;
       double dir[3], rgb[3], alpha, t0, t1, t2, t3;
       pvrRayCmp cmp;
@@ -123,9 +123,9 @@ out:
   return NULL;
 }
 
-int pvrValidate(const pvScene *sc, const pvrScene *ref, int threads, pvrReport *rep, uint8_t *cls,
+int pvrValidate(const pvContext *sc, const pvrFaceBVH *ref, int threads, pvrReport *rep, uint8_t *cls,
                 pvImage *faithful, pvImage *embree) {
-  int rc = pvSceneCheck(sc);
+  int rc = pvContextCheck(sc);
   memset(rep, 0, sizeof *rep);
   if (rc) return rc;
   const int W = sc->cam->width, H = sc->cam->height;

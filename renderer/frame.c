@@ -65,7 +65,7 @@ int pvItemCacheGet(pvItemCache *c, const pvGrid *g, const pvFacePlanes *fp, cons
   return PV_OK;
 }
 
-int pvRenderFrame(pvScene *sc, pvItemCache *c, int threads, pvImage *im, pvStats *st) {
+int pvRenderFrame(pvContext *sc, pvItemCache *c, int threads, pvImage *im, pvStats *st) {
   const pvFaceModel *fm = sc->intersect == PV_ISECT_WATERTIGHT ? sc->model : NULL;
   const int n = sc->rays > 1 ? pvRaysSide(sc->rays) : 1;
   pvItemCacheSlot *use[2] = {NULL, NULL};

@@ -582,8 +582,8 @@ typedef enum {
   PV_ISECT_PLANE = 0,   /* the averaged face plane, float (pvWalkPixel) */
   PV_ISECT_PLANE_DOUBLE,/* the same plane computed and kept in double */
   PV_ISECT_PATCH,       /* the exact bilinear patch of the face */
-  PV_ISECT_EMBREE,      /* Embree's two triangles per face (pvScene.path) */
-  PV_ISECT_WATERTIGHT,  /* the watertight face model (pvScene.model):
+  PV_ISECT_EMBREE,      /* Embree's two triangles per face (pvContext.path) */
+  PV_ISECT_WATERTIGHT,  /* the watertight face model (pvContext.model):
                            the face crossed by ray-space edge tests, its t
                            on the face plane or the face's triangles */
   PV_ISECT_COUNT
@@ -694,7 +694,7 @@ typedef struct {
   int engine;
   int simdPath;
   const struct pvSimdFrame *simd;
-} pvScene;
+} pvContext;
 
 /* One face crossing of a walk, recorded on request. */
 typedef struct {
@@ -717,11 +717,11 @@ typedef struct {
   int entries;     /* times the ray entered the grid */
   double rgb[3];   /* composited colour over black */
   double alpha;    /* accumulated opacity */
-} pvRay;
+} pvWalkResult;
 
 /* Walk pixel (x,y)'s ray through the grid and composite it.  If rec is not
    NULL, up to cap crossings are recorded there and *nrec set. */
-void pvWalkPixel(const pvScene *sc, int x, int y, pvRay *ray,
+void pvWalkPixel(const pvContext *sc, int x, int y, pvWalkResult *ray,
                  pvCrossing *rec, long cap, long *nrec);
 /* A ray's walk carried from slab to slab of a data-parallel render: its
    pixel, where it is (in a cell, entered through face fe at tPrev, or at
@@ -735,47 +735,47 @@ typedef struct {
   int32_t fe;
   double tPrev, tDone, T; /* entry parameter, end of the last piece of
                              the walk, transmittance */
-  long steps;        /* against pvScene.stepBound */
-  pvRay ray;         /* colour, walls, tests, entries, flags so far */
+  long steps;        /* against pvContext.stepBound */
+  pvWalkResult ray;         /* colour, walls, tests, entries, flags so far */
 } pvWalkState;
 /* The start of pixel (x,y)'s walk: 1 if its ray enters the grid, 0 if not
    (st->ray then is the background's). */
-int pvWalkStart(const pvScene *sc, int x, int y, pvWalkState *st);
+int pvWalkStart(const pvContext *sc, int x, int y, pvWalkState *st);
 /* Go on with the walk of st in the slab sc->grid holds (sc's item buffer
    and camera the whole grid's): -1 when the walk is over (st->ray final,
    bitwise what pvWalkPixel gives), else the k of the cell, in another
    slab, it is to go on in (pass st to that slab's pvWalkSlab). */
-int pvWalkSlab(const pvScene *sc, const pvSlab *slab, pvWalkState *st);
+int pvWalkSlab(const pvContext *sc, const pvSlab *slab, pvWalkState *st);
 /* Bilinear interpolation of the field on face `face` of cell (i,j,k) at
    point p (assumed on or near the face). */
 double pvFaceInterp(const pvGrid *g, const pvField *f, int i, int j, int k,
                     int face, const double p[3]);
 /* Per-cell IBLANK flags (NULL if the grid has no IBLANK). */
 uint8_t *pvCellBlankNew(const pvGrid *g);
-void pvSceneDefaults(pvScene *sc);
+void pvContextDefaults(pvContext *sc);
 
 /* ----------------------------------------------------------- walkmodes.c */
 
 /* 1 if sc selects the paper's walk (pvWalkPixel), 0 if an accuracy mode. */
-int pvSceneFaithful(const pvScene *sc);
+int pvContextFaithful(const pvContext *sc);
 /* Walk pixel (x,y) under sc's modes: sc->rays stratified rays (averaged),
    each walked with sc->intersect and sampled with sc->sampling.  ray gets
    the average colour and opacity; walls and tests are summed over the
    rays; covered, lost, stuck are 1 if any ray's is. */
-void pvWalkModesPixel(const pvScene *sc, int x, int y, pvRay *ray);
+void pvWalkModesPixel(const pvContext *sc, int x, int y, pvWalkResult *ray);
 /* One ray of the modes: org + t dir entering where item buffer ib's pixel
    p says (dir must be the ray of that item buffer's sample; ib unused by
    PV_ISECT_EMBREE).  Crossings are recorded as by pvWalkPixel if rec is
    not NULL (value: the face value (face and pre-integrated sampling), or
    with trilinear sampling the last
    sample's). */
-void pvWalkModesRay(const pvScene *sc, const pvItemBuffer *ib, size_t p,
-                    const double org[3], const double dir[3], pvRay *ray,
+void pvWalkModesRay(const pvContext *sc, const pvItemBuffer *ib, size_t p,
+                    const double org[3], const double dir[3], pvWalkResult *ray,
                     pvCrossing *rec, long cap, long *nrec);
 /* Walk pixel (x,y)'s centre ray under sc's intersection and sampling
    (the paper's walk, pvWalkPixel, when sc is faithful), recording up to cap
    crossings (validate, hard cases). */
-void pvWalkPixelRecord(const pvScene *sc, int x, int y, pvRay *ray,
+void pvWalkPixelRecord(const pvContext *sc, int x, int y, pvWalkResult *ray,
                        pvCrossing *rec, long cap, long *nrec);
 /* Names of the modes (for configs and tables); Parse returns -1 if
    unknown. */
@@ -921,7 +921,7 @@ typedef struct {
   char name[PV_NAME_MAX];
 } pvMbBlock;
 
-/* The blocks of a scene, shared read-only by every thread (pvScene.mb). */
+/* The blocks of a scene, shared read-only by every thread (pvContext.mb). */
 typedef struct pvMultiBlock {
   int nb;
   pvMbBlock *blk;
@@ -945,14 +945,14 @@ int pvMultiBlockOverlap(const pvMultiBlock *mb, int a, int b, size_t *cell);
 /* The link of face `face` of cell (i,j,k) of block B (a boundary face). */
 const pvLink *pvMultiBlockLink(const pvMbBlock *B, int i, int j, int k, int face);
 
-/* ----------------------------------------------------------- scenecheck.c */
+/* ----------------------------------------------------------- contextcheck.c */
 
 /* PV_OK if sc holds everything its walk reads and the pieces agree (grid,
    field, planes, item buffer and camera sizes; the mode's own data: double
    planes, path source, face model, strata item buffers); otherwise
    PV_EINTERNAL or PV_ECONFIG with a message.  pvRender and pvrValidate
    call it first. */
-int pvSceneCheck(const pvScene *sc);
+int pvContextCheck(const pvContext *sc);
 
 /* --------------------------------------------------------------- render.c */
 
@@ -996,16 +996,16 @@ typedef struct {
 
 /* Render scanline y into row (4 floats per pixel) and add to *st's
    counters (pixels, walls, tests, lost). */
-void pvRenderScanline(const pvScene *sc, int y, float *row, pvStats *st);
+void pvRenderScanline(const pvContext *sc, int y, float *row, pvStats *st);
 /* A scanline walk (the render callback): the paper's walk (walk.c), a
    mode's (walkmodes.c) or the SIMD engine's (simdwalk.c). */
-typedef void (*pvScanlineFn)(const pvScene *sc, int y, float *row, pvStats *st);
+typedef void (*pvScanlineFn)(const pvContext *sc, int y, float *row, pvStats *st);
 /* The engine table: the scanline walk sc's mode and engine take, chosen
    once (pvRender picks it per frame; pvRenderScanline per call). */
-pvScanlineFn pvScanlineWalk(const pvScene *sc);
+pvScanlineFn pvScanlineWalk(const pvContext *sc);
 /* Render the whole image with `threads` threads (m_fork over scanlines,
    m_next deals them).  Fills *st, timings included. */
-int pvRender(const pvScene *sc, int threads, pvImage *im, pvStats *st);
+int pvRender(const pvContext *sc, int threads, pvImage *im, pvStats *st);
 /* Write stats as a JSON object (to a temporary name, renamed). */
 int pvStatsWriteJSON(const pvStats *st, const char *path, const char *extra);
 /* The stats as JSON members (no braces), for a larger object: buf of n
@@ -1018,7 +1018,7 @@ double pvClockThreadCPU(void);
 
 /* ------------------------------------------------------------- simdwalk.c */
 
-/* The walk engines (pvScene.engine) of the paper's mode and of the
+/* The walk engines (pvContext.engine) of the paper's mode and of the
    watertight walk with face or pre-integrated sampling (the default). */
 typedef enum { PV_ENGINE_SCALAR = 0, PV_ENGINE_SIMD = 1 } pvEngine;
 /* The SIMD engine's instruction sets: auto picks the best this processor
@@ -1039,25 +1039,25 @@ int pvSimdPathSupported(pvSimdPath p);
 pvSimdPath pvSimdPathChoose(pvSimdPath want);
 /* The frame of sc's camera and planes on path want (PV_ECONFIG if this
    processor does not run it). */
-int pvSimdFrameNew(const pvScene *sc, pvSimdPath want, pvSimdFrame **out);
+int pvSimdFrameNew(const pvContext *sc, pvSimdPath want, pvSimdFrame **out);
 void pvSimdFrameNix(pvSimdFrame *fr);
 pvSimdPath pvSimdFramePath(const pvSimdFrame *fr);
 /* Scanline y of the paper's walk by the engine: row as pvRenderScanline
    fills it, *st's counters added to (lane_slots, lane_busy included), and,
-   if rays is not NULL, each pixel's pvRay (width of them).  fr NULL: the
+   if rays is not NULL, each pixel's pvWalkResult (width of them).  fr NULL: the
    face planes' own offsets, d - n.e taken at each test (the same bits;
    pvRenderScanline's callers without a frame), on sc->simdPath. */
-void pvSimdWalkScanline(const pvScene *sc, const pvSimdFrame *fr, int y,
-                        float *row, pvStats *st, pvRay *rays);
+void pvSimdWalkScanline(const pvContext *sc, const pvSimdFrame *fr, int y,
+                        float *row, pvStats *st, pvWalkResult *rays);
 /* 1 if the engine walks sc's mode: one grid, one ray per pixel, the
-   paper's walk (pvSceneFaithful) or the watertight walk with face or
+   paper's walk (pvContextFaithful) or the watertight walk with face or
    pre-integrated sampling. */
-int pvSimdWalks(const pvScene *sc);
+int pvSimdWalks(const pvContext *sc);
 /* pvSimdWalkScanline of a watertight scene with each pixel's crossings
    recorded as pvWalkPixelRecord records them: pixel x's first (at most)
    cap in rec[x cap ...], their number in nrec[x] (tests). */
-void pvSimdWalkScanlineRecord(const pvScene *sc, const pvSimdFrame *fr, int y, float *row, pvStats *st,
-                              pvRay *rays, pvCrossing *rec, long cap, long *nrec);
+void pvSimdWalkScanlineRecord(const pvContext *sc, const pvSimdFrame *fr, int y, float *row, pvStats *st,
+                              pvWalkResult *rays, pvCrossing *rec, long cap, long *nrec);
 /* ---------------------------------------------------------------- frame.c */
 
 /* Item buffers kept across frames: one slot holds the n x n strata (n = 1:
@@ -1096,7 +1096,7 @@ void pvItemCacheFlush(pvItemCache *c);
    pvRender's, with frame_s, itembuf_s (including the drawing of a view's
    item buffer done when its view was set, counted in the first frame that
    uses it), itembuf_cached and ns_per_intersection_frame. */
-int pvRenderFrame(pvScene *sc, pvItemCache *c, int threads, pvImage *im,
+int pvRenderFrame(pvContext *sc, pvItemCache *c, int threads, pvImage *im,
                   pvStats *st);
 
 /* -------------------------------------------------------------- version.c */

@@ -171,7 +171,7 @@ static inline __attribute__((always_inline)) void pvPreintAdd(const pvPreint *pi
    (i,j,k), from parametric coordinates p0 to p1, composited with float exp
    behind rgb, *T (walkmodes.c's segment, the watertight walk's; *lastValue:
    the last sample's value, unchanged if none).  For the SIMD engine. */
-void pvWalkCellSegment(const pvScene *sc, const double E[3], const double D[3], int i, int j, int k, double t0,
+void pvWalkCellSegment(const pvContext *sc, const double E[3], const double D[3], int i, int j, int k, double t0,
                        double t1, const double p0[3], const double p1[3], double rgb[3], double *T, float *lastValue);
 
 #endif

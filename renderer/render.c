@@ -33,7 +33,7 @@ double pvClockThreadCPU(void) {
 }
 
 /* One pixel's walk result into row and st. */
-static inline void pixelOut(const pvRay *ray, float *px, pvStats *st) {
+static inline void pixelOut(const pvWalkResult *ray, float *px, pvStats *st) {
   px[0] = (float)ray->rgb[0];
   px[1] = (float)ray->rgb[1];
   px[2] = (float)ray->rgb[2];
@@ -49,33 +49,33 @@ static inline void pixelOut(const pvRay *ray, float *px, pvStats *st) {
 }
 
 /* The engines' scanlines (pvScanlineFn). */
-static void scanlinePaper(const pvScene *sc, int y, float *row, pvStats *st) { /* walk.c */
+static void scanlinePaper(const pvContext *sc, int y, float *row, pvStats *st) { /* walk.c */
   for (int x = 0; x < sc->cam->width; x++) {
-    pvRay ray;
+    pvWalkResult ray;
     pvWalkPixel(sc, x, y, &ray, NULL, 0, NULL);
     pixelOut(&ray, row + 4 * x, st);
   }
 }
 
-static void scanlineModes(const pvScene *sc, int y, float *row, pvStats *st) { /* walkmodes.c */
+static void scanlineModes(const pvContext *sc, int y, float *row, pvStats *st) { /* walkmodes.c */
   for (int x = 0; x < sc->cam->width; x++) {
-    pvRay ray;
+    pvWalkResult ray;
     pvWalkModesPixel(sc, x, y, &ray);
     pixelOut(&ray, row + 4 * x, st);
   }
 }
 
-static void scanlineSimd(const pvScene *sc, int y, float *row, pvStats *st) { /* simdwalk.c */
+static void scanlineSimd(const pvContext *sc, int y, float *row, pvStats *st) { /* simdwalk.c */
   pvSimdWalkScanline(sc, sc->simd, y, row, st, NULL);
 }
 
-pvScanlineFn pvScanlineWalk(const pvScene *sc) {
-  const int faithful = pvSceneFaithful(sc); /* the paper's walk, or a mode (walkmodes.c) */
+pvScanlineFn pvScanlineWalk(const pvContext *sc) {
+  const int faithful = pvContextFaithful(sc); /* the paper's walk, or a mode (walkmodes.c) */
   if (sc->engine == PV_ENGINE_SIMD && pvSimdWalks(sc)) return scanlineSimd; /* multi-block: the scalar walk */
   return faithful ? scanlinePaper : scanlineModes;
 }
 
-void pvRenderScanline(const pvScene *sc, int y, float *row, pvStats *st) { pvScanlineWalk(sc)(sc, y, row, st); }
+void pvRenderScanline(const pvContext *sc, int y, float *row, pvStats *st) { pvScanlineWalk(sc)(sc, y, row, st); }
 
 /* Where the threads put their results, and the scanline walk chosen for
    the frame. */
@@ -88,10 +88,10 @@ typedef struct {
 
 /* The function given to m_fork: the scanline loop of one thread, over the
    scene (the one source of what is rendered) and the output. */
-static void scanlineLoop(const pvScene *shared, renderOut *out) {
+static void scanlineLoop(const pvContext *shared, renderOut *out) {
   int id = m_get_myid();
   double c0 = pvClockThreadCPU();
-  const pvScene sc = *shared;        /* thread-local pointers */
+  const pvContext sc = *shared;        /* thread-local pointers */
   const pvScanlineFn walk = out->walk;
   pvStats st;
   unsigned y;
@@ -104,19 +104,19 @@ static void scanlineLoop(const pvScene *shared, renderOut *out) {
   out->cpu[id] = pvClockThreadCPU() - c0;
 }
 
-int pvRender(const pvScene *sc, int threads, pvImage *im, pvStats *st) {
+int pvRender(const pvContext *sc, int threads, pvImage *im, pvStats *st) {
   renderOut out;
   double t0, t1;
   int rc;
   if (threads < 1 || threads > PV_MAX_PROCS)
     return pvErrSet(PV_EUSAGE, "threads %d: expected 1 to %d", threads, PV_MAX_PROCS);
-  if ((rc = pvSceneCheck(sc))) return rc;
+  if ((rc = pvContextCheck(sc))) return rc;
   if (im->width != sc->cam->width || im->height != sc->cam->height)
     return pvErrSet(PV_EINTERNAL, "image %d x %d does not match the view's %d x %d",
                     im->width, im->height, sc->cam->width, sc->cam->height);
   if (sc->sampling == PV_SAMPLE_PREINT && !sc->preint)
-    return pvErrSet(PV_EINTERNAL, "pre-integrated sampling without its table (pvScene.preint, from pvPreintBuild)");
-  pvScene local;
+    return pvErrSet(PV_EINTERNAL, "pre-integrated sampling without its table (pvContext.preint, from pvPreintBuild)");
+  pvContext local;
   pvSimdFrame *frame = NULL;
   out.im = im;
   out.slot = pvCalloc((size_t)threads, sizeof(pvStats), "thread statistics");

@@ -185,7 +185,7 @@ SL_FN void SLF(finish)(const simdCtx *C, SLF(lanes) *L, SLF(book) *B, int l) {
   C->st->lost_rays += B[l].lost;
   C->st->stuck_rays += B[l].stuck;
   if (C->rays) {
-    pvRay *r = &C->rays[x];
+    pvWalkResult *r = &C->rays[x];
     memset(r, 0, sizeof *r);
     r->covered = 1;
     r->walls = L->walls[l]; r->tests = L->tests[l];
@@ -198,7 +198,7 @@ SL_FN void SLF(finish)(const simdCtx *C, SLF(lanes) *L, SLF(book) *B, int l) {
 /* Lane l enters the grid at its next fragment at or beyond tDone (the
    entry crossing done here, in scalar code); 0 if there is none. */
 SL_FN int SLF(enter)(const simdCtx *C, SLF(lanes) *L, SLF(book) *B, int l) {
-  const pvScene *sc = C->sc;
+  const pvContext *sc = C->sc;
   const pvItemBuffer *ib = sc->ib;
   const pvGrid *g = sc->grid;
   for (; B[l].q < B[l].qe; B[l].q++) {

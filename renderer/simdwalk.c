@@ -32,7 +32,7 @@ struct pvSimdFrame {
 
 /* What every lane of one scanline reads. */
 typedef struct {
-  const pvScene *sc;
+  const pvContext *sc;
   const double *fam[3];     /* the frame's planes (rel), or */
   const pvPlane *pfam[3];   /* the face planes (no frame) */
   int rel;
@@ -57,7 +57,7 @@ typedef struct {
   int32_t offs32[4][8];     /* offs by vertex, face 0's in entries 6, 7 */
   float *row;
   pvStats *st;
-  pvRay *rays;
+  pvWalkResult *rays;
 } simdCtx;
 
 #if defined(__x86_64__) || defined(__i386__)
@@ -122,7 +122,7 @@ pvSimdPath pvSimdPathChoose(pvSimdPath want) {
   return PV_SIMD_SCALAR;
 }
 
-int pvSimdFrameNew(const pvScene *sc, pvSimdPath want, pvSimdFrame **out) {
+int pvSimdFrameNew(const pvContext *sc, pvSimdPath want, pvSimdFrame **out) {
   const pvFacePlanes *fp = sc->planes;
   if (want != PV_SIMD_AUTO && !pvSimdPathSupported(want))
     return pvErrSet(PV_ECONFIG, "[render] simd = %s: this processor does not run it; expected auto, sse or scalar",
@@ -198,20 +198,20 @@ void pvSimdFrameNix(pvSimdFrame *fr) {
 
 pvSimdPath pvSimdFramePath(const pvSimdFrame *fr) { return fr->path; }
 
-int pvSimdWalks(const pvScene *sc) {
+int pvSimdWalks(const pvContext *sc) {
   if (sc->mb || sc->rays > 1) return 0;
-  if (pvSceneFaithful(sc)) return 1;
+  if (pvContextFaithful(sc)) return 1;
   return sc->intersect == PV_ISECT_WATERTIGHT && sc->model &&
          (sc->sampling == PV_SAMPLE_FACE || sc->sampling == PV_SAMPLE_TRILINEAR ||
           (sc->sampling == PV_SAMPLE_PREINT && sc->preint));
 }
 
-void pvSimdWalkScanline(const pvScene *sc, const pvSimdFrame *fr, int y, float *row, pvStats *st, pvRay *rays) {
+void pvSimdWalkScanline(const pvContext *sc, const pvSimdFrame *fr, int y, float *row, pvStats *st, pvWalkResult *rays) {
   pvSimdWalkScanlineRecord(sc, fr, y, row, st, rays, NULL, 0, NULL);
 }
 
-void pvSimdWalkScanlineRecord(const pvScene *sc, const pvSimdFrame *fr, int y, float *row, pvStats *st,
-                              pvRay *rays, pvCrossing *rec, long cap, long *nrec) {
+void pvSimdWalkScanlineRecord(const pvContext *sc, const pvSimdFrame *fr, int y, float *row, pvStats *st,
+                              pvWalkResult *rays, pvCrossing *rec, long cap, long *nrec) {
   const pvGrid *g = sc->grid;
   simdCtx C;
   memset(&C, 0, sizeof C);

@@ -96,7 +96,7 @@ SL_FN void SLF(frontPut)(SLF(wlanes) *L, int l, const pvPreintEnd *e) {
 /* Lane l's face crossing of value v and weight wt composited (walkmodes.c's
    onExit under face sampling, float exp). */
 SL_FN void SLF(wface1)(SLF(wlanes) *L, int l, const pvTransfer *tf, double v, double wt) {
-  pvRay r;
+  pvWalkResult r;
   double T = L->T[l];
   r.rgb[0] = L->cr[l]; r.rgb[1] = L->cg[l]; r.rgb[2] = L->cb[l];
   composite(tf, &r, &T, v, wt);
@@ -220,7 +220,7 @@ SL_FN void SLF(wfinish)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, int l) 
   C->st->stuck_rays += B[l].stuck;
   if (C->nrec) C->nrec[x] = B[l].nrec;
   if (C->rays) {
-    pvRay *r = &C->rays[x];
+    pvWalkResult *r = &C->rays[x];
     memset(r, 0, sizeof *r);
     r->rgb[0] = L->cr[l]; r->rgb[1] = L->cg[l]; r->rgb[2] = L->cb[l];
     r->alpha = 1 - L->T[l];
@@ -232,7 +232,7 @@ SL_FN void SLF(wfinish)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, int l) 
 /* Lane l enters the grid at its next fragment at or beyond tDone
    (walkmodes.c's watertight entry, in scalar code); 0 if there is none. */
 SL_FN int SLF(wenter)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, int l) {
-  const pvScene *sc = C->sc;
+  const pvContext *sc = C->sc;
   const pvItemBuffer *ib = sc->ib;
   const pvGrid *g = sc->grid;
   for (; B[l].q < B[l].qe; B[l].q++) {

@@ -16,7 +16,7 @@
 #include "pvprivate.h"
 #include "walkinline.h"
 
-void pvSceneDefaults(pvScene *sc) {
+void pvContextDefaults(pvContext *sc) {
   memset(sc, 0, sizeof *sc);
   sc->weighting = PV_WEIGHT_DISTANCE;
   sc->unit = 1.0;
@@ -94,7 +94,7 @@ PV_INLINE int planeExit(const pvGrid *g, const float *fv, size_t p0, const pvPla
    walk goes on in, st holding where it is (in a cell, or at an item-buffer
    entry): resumed there, the walk does exactly what it would have done
    without the stop, so a ray walked in pieces gives the same bits. */
-PV_INLINE int walkRun(const pvScene *sc, const int kLo, const int kHi, const int ckAll, pvWalkState *st,
+PV_INLINE int walkRun(const pvContext *sc, const int kLo, const int kHi, const int ckAll, pvWalkState *st,
                       pvCrossing *rec, long cap, long *nrec) {
   const pvGrid *g = sc->grid;
   const pvItemBuffer *ib = sc->ib;
@@ -122,7 +122,7 @@ PV_INLINE int walkRun(const pvScene *sc, const int kLo, const int kHi, const int
     dPt[f] = sg * dP[f >> 1];
     for (int m = 0; m < 3; m++) dPl[f][m] = sg * dF[f >> 1][m];
   }
-  pvRay *ray = &st->ray;
+  pvWalkResult *ray = &st->ray;
   double dir[3], T = st->T, tDone = st->tDone;
   long nr = 0, steps = st->steps, walls = ray->walls, tests = ray->tests;
   int resume = st->inCell, next = -1;
@@ -250,11 +250,11 @@ PV_INLINE void walkGridBlock(walkGrid *w, const pvMultiBlock *mb, int b) {
   walkGridSet(w, B->grid, B->field, B->cellBlank, B->planes);
 }
 
-/* The walk of one pixel in a multi-block scene (pvScene.mb; multi = 1):
+/* The walk of one pixel in a multi-block scene (pvContext.mb; multi = 1):
    leaving a block through a face it shares with another walks on in that
    one.  (The one-grid walk is walkRun, which a data-parallel rank also
    runs on its slab; multi = 0 here walks one grid the same way.) */
-PV_INLINE void walkPixelT(const pvScene *sc, int x, int y, pvRay *ray, pvCrossing *rec, long cap, long *nrec,
+PV_INLINE void walkPixelT(const pvContext *sc, int x, int y, pvWalkResult *ray, pvCrossing *rec, long cap, long *nrec,
                           const int multi) {
   const pvItemBuffer *ib = sc->ib;
   const pvTransfer *tf = sc->tf;
@@ -357,7 +357,7 @@ done:
   if (nrec) *nrec = nr;
 }
 
-int pvWalkStart(const pvScene *sc, int x, int y, pvWalkState *st) {
+int pvWalkStart(const pvContext *sc, int x, int y, pvWalkState *st) {
   const pvItemBuffer *ib = sc->ib;
   const size_t p = (size_t)y * ib->width + x;
   memset(st, 0, sizeof *st);
@@ -371,7 +371,7 @@ int pvWalkStart(const pvScene *sc, int x, int y, pvWalkState *st) {
   return 1;
 }
 
-void pvWalkPixel(const pvScene *sc, int x, int y, pvRay *ray, pvCrossing *rec, long cap, long *nrec) {
+void pvWalkPixel(const pvContext *sc, int x, int y, pvWalkResult *ray, pvCrossing *rec, long cap, long *nrec) {
   if (sc->mb) { walkPixelT(sc, x, y, ray, rec, cap, nrec, 1); return; }
   const int ck = sc->grid->nk - 1;
   pvWalkState st;
@@ -380,6 +380,6 @@ void pvWalkPixel(const pvScene *sc, int x, int y, pvRay *ray, pvCrossing *rec, l
   *ray = st.ray;
 }
 
-int pvWalkSlab(const pvScene *sc, const pvSlab *slab, pvWalkState *st) {
+int pvWalkSlab(const pvContext *sc, const pvSlab *slab, pvWalkState *st) {
   return walkRun(sc, slab->k0, slab->k1, slab->nk - 1, st, NULL, 0, NULL);
 }

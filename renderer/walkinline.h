@@ -106,7 +106,7 @@ PV_INLINE void faceParam(int f, double u, double v, double rst[3]) {
 
 /* Composite one crossing of value v with weight w (front to back, float
    exp as the faithful walk has always done). */
-PV_INLINE void composite(const pvTransfer *tf, pvRay *ray, double *T, double v, double w) {
+PV_INLINE void composite(const pvTransfer *tf, pvWalkResult *ray, double *T, double v, double w) {
   double rgb[3], sigma;
   if (!(w > 0)) return;
   pvTransferLookup(tf, v, rgb, &sigma);

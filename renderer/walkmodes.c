@@ -9,7 +9,7 @@
 */
 #include "walkmodes.h"
 
-int pvSceneFaithful(const pvScene *sc) {
+int pvContextFaithful(const pvContext *sc) {
   return sc->intersect == PV_ISECT_PLANE && sc->sampling == PV_SAMPLE_FACE && sc->rays <= 1;
 }
 
@@ -53,11 +53,11 @@ PV_INLINE int wtSideMemo(walker *w, int p, int q) {
 
 /* A trilinear segment of one cell, for walks that keep the ray their own
    way (the SIMD engine, pvprivate.h). */
-void pvWalkCellSegment(const pvScene *sc, const double E[3], const double D[3], int i, int j, int k, double t0,
+void pvWalkCellSegment(const pvContext *sc, const double E[3], const double D[3], int i, int j, int k, double t0,
                        double t1, const double p0[3], const double p1[3], double rgb[3], double *T, float *lastValue) {
   walker w;
   wcell c;
-  pvRay ray;
+  pvWalkResult ray;
   w.g = sc->grid;
   w.fv = sc->field->v;
   w.tf = sc->tf;
@@ -243,7 +243,7 @@ found:;
   return bf;
 }
 
-int pvWtExitCell(const pvScene *sc, const pvWtRay *wr, const double E[3], const double D[3], int hand, int i, int j,
+int pvWtExitCell(const pvContext *sc, const pvWtRay *wr, const double E[3], const double D[3], int hand, int i, int j,
                  int k, int fe, double tPrev, pvWtLast *last, double *tOut) {
   walker w;
   wcell c;
@@ -314,11 +314,11 @@ PV_INLINE void walkerBlock(walker *w, int b) {
    (PLANE, PLANE_DOUBLE, PATCH) and samp. */
 PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *rec, long cap, long *nrec,
                      const int isect, const int samp) {
-  const pvScene *sc = w->sc;
+  const pvContext *sc = w->sc;
   const pvGrid *g = w->g;
   const int fexp = isect == PV_ISECT_PLANE || isect == PV_ISECT_WATERTIGHT;
   int ci = g->ni - 1, cj = g->nj - 1, ck = g->nk - 1;
-  pvRay *ray = w->ray;
+  pvWalkResult *ray = w->ray;
   uint32_t q = ib->start[p];
   const uint32_t qe = ib->start[p + 1];
   const double *E = w->E, *D = w->D;
@@ -478,7 +478,7 @@ typedef void (*walkFn)(walker *, const pvItemBuffer *, size_t, pvCrossing *, lon
 static const walkFn walks[PV_ISECT_COUNT][3] = {
   {wPF, wPT, wPP}, {wDF, wDT, wDP}, {wBF, wBT, wBP}, {wEF, wET, wEP}, {wWF, wWT, wWP}};
 
-static void walkerInit(walker *w, const pvScene *sc, const double org[3], const double dir[3], pvRay *ray) {
+static void walkerInit(walker *w, const pvContext *sc, const double org[3], const double dir[3], pvWalkResult *ray) {
   w->sc = sc;
   w->g = sc->grid;
   w->fv = sc->field->v;
@@ -511,8 +511,8 @@ static void walkerInit(walker *w, const pvScene *sc, const double org[3], const 
   w->depth = 0;
 }
 
-void pvWalkModesRay(const pvScene *sc, const pvItemBuffer *ib, size_t p, const double org[3], const double dir[3],
-                    pvRay *ray, pvCrossing *rec, long cap, long *nrec) {
+void pvWalkModesRay(const pvContext *sc, const pvItemBuffer *ib, size_t p, const double org[3], const double dir[3],
+                    pvWalkResult *ray, pvCrossing *rec, long cap, long *nrec) {
   walker w;
   memset(ray, 0, sizeof *ray);
   if (nrec) *nrec = 0;
@@ -522,13 +522,13 @@ void pvWalkModesRay(const pvScene *sc, const pvItemBuffer *ib, size_t p, const d
   ray->alpha = 1 - w.T;
 }
 
-void pvWalkModesPixel(const pvScene *sc, int x, int y, pvRay *ray) {
+void pvWalkModesPixel(const pvContext *sc, int x, int y, pvWalkResult *ray) {
   const int n = sc->rays > 1 ? pvRaysSide(sc->rays) : 1;
   const size_t p = (size_t)y * sc->cam->width + x;
   memset(ray, 0, sizeof *ray);
   for (int s = 0; s < n * n; s++) {
     double px, py, dir[3];
-    pvRay r;
+    pvWalkResult r;
     pvSamplePoint(x, y, s, n, &px, &py);
     pvCameraRay(sc->cam, px, py, dir);
     pvWalkModesRay(sc, n == 1 ? sc->ib : sc->ibs[s], p, sc->cam->eye, dir, &r, NULL, 0, NULL);
@@ -548,8 +548,8 @@ void pvWalkModesPixel(const pvScene *sc, int x, int y, pvRay *ray) {
   }
 }
 
-void pvWalkPixelRecord(const pvScene *sc, int x, int y, pvRay *ray, pvCrossing *rec, long cap, long *nrec) {
-  if (pvSceneFaithful(sc)) { pvWalkPixel(sc, x, y, ray, rec, cap, nrec); return; }
+void pvWalkPixelRecord(const pvContext *sc, int x, int y, pvWalkResult *ray, pvCrossing *rec, long cap, long *nrec) {
+  if (pvContextFaithful(sc)) { pvWalkPixel(sc, x, y, ray, rec, cap, nrec); return; }
   double dir[3];
   pvCameraRay(sc->cam, x + 0.5, y + 0.5, dir);
   pvWalkModesRay(sc, sc->ib, (size_t)y * sc->cam->width + x, sc->cam->eye, dir, ray, rec, cap, nrec);

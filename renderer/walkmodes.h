@@ -19,7 +19,7 @@
 
 /* One ray being walked, and its compositing. */
 typedef struct {
-  const pvScene *sc;
+  const pvContext *sc;
   const pvGrid *g;
   const float *fv;
   const pvTransfer *tf;
@@ -29,7 +29,7 @@ typedef struct {
   const pvFaceModel *model;
   const pvMultiBlock *mb;       /* NULL, or the scene's blocks */
   int blk;                      /* the block walked */
-  pvRay *ray;
+  pvWalkResult *ray;
   double E[3], D[3];
   pvRayFrame rf;
   pvWtRay wr;         /* watertight: the ray in ray space */
@@ -92,7 +92,7 @@ PV_INLINE void cellPlanesD(const pvFacePlanesD *fp, int i, int j, int k, const p
   for (int f = 0; f < 6; f++) pl[f] = fp->fam[f >> 1] + idx[f];
 }
 
-PV_INLINE void compositeD(const pvTransfer *tf, pvRay *ray, double *T, double v, double w) {
+PV_INLINE void compositeD(const pvTransfer *tf, pvWalkResult *ray, double *T, double v, double w) {
   double rgb[3], sigma;
   if (!(w > 0)) return;
   pvTransferLookup(tf, v, rgb, &sigma);

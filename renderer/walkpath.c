@@ -1,16 +1,16 @@
 /*
 ** walkpath.c -- the path walk (PV_ISECT_EMBREE, walkmodes.c): the crossings
-** of an external source's path (Embree's triangles, pvScene.path), valued
+** of an external source's path (Embree's triangles, pvContext.path), valued
 ** and composited by the walker's steps, as the grid walks would.
 */
 #include "walkmodes.h"
 
 /* The path of the external source (Embree), sampled as samp says. */
 PV_INLINE void walkExtT(walker *w, pvCrossing *rec, long cap, long *nrec, const int samp) {
-  const pvScene *sc = w->sc;
+  const pvContext *sc = w->sc;
   const pvPathHit *h;
   long n = sc->path->trace(sc->path, w->E, w->D, &h), nr = 0;
-  pvRay *ray = w->ray;
+  pvWalkResult *ray = w->ray;
   wcell c;
   double tPrev = 0;
   int inside = 0;

@@ -179,7 +179,7 @@ typedef struct {
    in a cell of handedness hand, after the exit *last (updated to this
    one): the face (-1: none) and its t, *tOut.  For walks that keep the ray
    their own way (the SIMD engine, simdwalk.c). */
-int pvWtExitCell(const pvScene *sc, const pvWtRay *wr, const double E[3], const double D[3], int hand, int i, int j,
+int pvWtExitCell(const pvContext *sc, const pvWtRay *wr, const double E[3], const double D[3], int hand, int i, int j,
                  int k, int fe, double tPrev, pvWtLast *last, double *tOut);
 
 #endif

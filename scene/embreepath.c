@@ -1,6 +1,6 @@
 /*
 ** embreepath.c -- the Embree reference as a path source for the walk's
-** accuracy modes (pvScene.path, PV_ISECT_EMBREE): each ray traced by
+** accuracy modes (pvContext.path, PV_ISECT_EMBREE): each ray traced by
 ** pvrTraceRay through Embree's two triangles per face, its crossings handed
 ** to walkmodes.c to be sampled and composited like a walk's.  One pvrPath
 ** workspace per m_fork thread (m_get_myid), so the threads never share one.
@@ -13,7 +13,7 @@
 #include "pvref.h"
 
 typedef struct {
-  pvrScene *ref;
+  pvrFaceBVH *ref;
   pvrPath path[PV_MAX_PROCS];
   pvPathHit *hit[PV_MAX_PROCS];
   long cap[PV_MAX_PROCS];
@@ -50,7 +50,7 @@ int pvhPathSourceNew(const pvGrid *g, int diagonal, pvPathSource **out) {
   int rc;
   *out = NULL;
   if (!es) return PV_ERESOURCE;
-  if ((rc = pvrSceneNew(g, diagonal ? PVR_DIAG_BD : PVR_DIAG_AC, &es->ref))) { free(es); return rc; }
+  if ((rc = pvrFaceBVHNew(g, diagonal ? PVR_DIAG_BD : PVR_DIAG_AC, &es->ref))) { free(es); return rc; }
   for (int t = 0; t < PV_MAX_PROCS; t++) pvrPathInit(&es->path[t]);
   es->src.trace = trace;
   es->src.ctx = es;
@@ -65,6 +65,6 @@ void pvhPathSourceNix(pvPathSource *ps) {
     pvrPathFree(&es->path[t]);
     free(es->hit[t]);
   }
-  pvrSceneNix(es->ref);
+  pvrFaceBVHNix(es->ref);
   free(es);
 }

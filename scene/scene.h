@@ -137,7 +137,7 @@ typedef struct {
   pvView view;
   pvCamera cam;
   pvTransfer tf;
-  pvScene sc;
+  pvContext sc;
   int synthetic;         /* 1: the synthetic blunt-fin grid */
   char source[2 * PV_PATH_MAX + 64];
   double load_s;          /* reading the data */
@@ -168,7 +168,7 @@ int pvhSceneLoad(pvhScene *s, const pvhConfig *c);
 /* Read a grid and solution pair (xyz may be NULL), refusing non-finite
    values and dimensions that disagree. */
 int pvhReadPlot3d(const char *xyz, const char *q, int block, pvGrid **g, pvSolution **s);
-/* Point the scene's pvScene at its grid, field, face planes, transfer
+/* Point the scene's pvContext at its grid, field, face planes, transfer
    functions and IBLANK flags, every other setting at its default. */
 void pvhSceneWire(pvhScene *s);
 /* Bring scene s, loaded from config `from`, to config `to`, rebuilding
@@ -189,7 +189,7 @@ void pvhSceneNix(pvhScene *s);
    one multi-block scene (shared faces matched, overset blocks refused). */
 int pvhSceneLoadBlocks(pvhScene *s, const pvhConfig *c, int *handled);
 void pvhBlocksNix(pvhScene *s);
-/* Point s->sc at the blocks (pvScene.mb). */
+/* Point s->sc at the blocks (pvContext.mb). */
 void pvhBlocksWire(pvhScene *s);
 /* Every block's data for the scene's intersection mode (face models,
    double planes); patch and embree refused. */
@@ -217,7 +217,7 @@ void pvhSceneFlushItemBuffers(pvhScene *s);
 /* ----------------------------------------------------------------- modes.c */
 
 /* Set the scene's accuracy modes (intersect, sampling, step, rays:
-   pvScene's meaning) and build what they need: double face planes, an
+   pvContext's meaning) and build what they need: double face planes, an
    item buffer per stratum for the current view, the Embree path source.
    Called by pvhSceneLoad with the config's; again to change them. */
 int pvhSceneModes(pvhScene *s, int intersect, int sampling, double step, int rays);

@@ -398,7 +398,7 @@ fail:
 }
 
 void pvhSceneWire(pvhScene *s) {
-  pvSceneDefaults(&s->sc);
+  pvContextDefaults(&s->sc);
   s->sc.grid = s->grid;
   s->sc.field = s->field;
   s->sc.planes = s->planes;

@@ -45,7 +45,7 @@ typedef struct {
   pvCamera cam;
   pvItemBuffer *ib;
   pvTransfer tf;
-  pvScene sc;
+  pvContext sc;
 } fixture;
 
 static void fixtureSet(fixture *fx, pvGrid *g, const pvView *v) {
@@ -66,7 +66,7 @@ static void fixtureSet(fixture *fx, pvGrid *g, const pvView *v) {
   assert_int_equal(pvCameraSet(&fx->cam, v), PV_OK);
   assert_int_equal(pvItemBufferNew(g, fx->fp, &fx->cam, &fx->ib), PV_OK);
   pvTransferDefault(&fx->tf, fx->f.vmin, fx->f.vmax);
-  pvSceneDefaults(&fx->sc);
+  pvContextDefaults(&fx->sc);
   fx->sc.grid = g; fx->sc.field = &fx->f; fx->sc.planes = fx->fp; fx->sc.ib = fx->ib;
   fx->sc.cam = &fx->cam; fx->sc.tf = &fx->tf;
   double d = 0;
@@ -119,11 +119,11 @@ static void test_single_cell_crossings(void **state) {
   double o[3] = {0, 0, 0}, h[3] = {1, 1, 1};
   pvGrid *g = buildGrid(2, 2, 2, o, h, ident);
   for (int diag = 0; diag < 2; diag++) {
-    pvrScene *s;
-    pvrSceneInfo info;
+    pvrFaceBVH *s;
+    pvrFaceBVHInfo info;
     pvrPath p;
-    assert_int_equal(pvrSceneNew(g, (pvrDiagonal)diag, &s), PV_OK);
-    pvrSceneInfoGet(s, &info);
+    assert_int_equal(pvrFaceBVHNew(g, (pvrDiagonal)diag, &s), PV_OK);
+    pvrFaceBVHInfoGet(s, &info);
     assert_int_equal(info.faces, 6);
     assert_int_equal(info.triangles, 12);
     assert_int_equal(info.skipped, 0);
@@ -153,7 +153,7 @@ static void test_single_cell_crossings(void **state) {
     assert_int_equal(pvrTraceRay(s, org3, dir, &p), PV_OK);
     assert_int_equal(p.nx, 0);
     pvrPathFree(&p);
-    pvrSceneNix(s);
+    pvrFaceBVHNix(s);
   }
   pvGridNix(g);
 }
@@ -164,9 +164,9 @@ static void test_two_cells_path(void **state) {
   (void)state;
   double o[3] = {0, 0, 0}, h[3] = {1, 1, 1};
   pvGrid *g = buildGrid(3, 2, 2, o, h, ident);
-  pvrScene *s;
+  pvrFaceBVH *s;
   pvrPath p;
-  assert_int_equal(pvrSceneNew(g, PVR_DIAG_AC, &s), PV_OK);
+  assert_int_equal(pvrFaceBVHNew(g, PVR_DIAG_AC, &s), PV_OK);
   pvrPathInit(&p);
   double org[3] = {3, 0.3, 0.6}, dir[3] = {-1, 0, 0}; /* along -x */
   assert_int_equal(pvrTraceRay(s, org, dir, &p), PV_OK);
@@ -176,7 +176,7 @@ static void test_two_cells_path(void **state) {
   assert_int_equal(p.x[2].cell, 0); assert_int_equal(p.x[2].face, 0); assert_int_equal(p.x[2].next, PVR_OUTSIDE);
   assert_true(fabs(p.x[0].t - 1) < 1e-12 && fabs(p.x[1].t - 2) < 1e-12 && fabs(p.x[2].t - 3) < 1e-12);
   pvrPathFree(&p);
-  pvrSceneNix(s);
+  pvrFaceBVHNix(s);
   pvGridNix(g);
 }
 
@@ -186,21 +186,21 @@ static void test_degenerate_triangles_skipped(void **state) {
   (void)state;
   double o[3] = {0, 0, 0}, h[3] = {1, 1, 1};
   pvGrid *g = buildGrid(2, 2, 2, o, h, ident);
-  pvrScene *s;
-  pvrSceneInfo info;
+  pvrFaceBVH *s;
+  pvrFaceBVHInfo info;
   /* collapse the j-edge at i=0,k=0: point (0,1,0) onto (0,0,0) */
   memcpy(g->xyz + 3 * PV_PIDX(g, 0, 1, 0), g->xyz + 3 * PV_PIDX(g, 0, 0, 0), 3 * sizeof(float));
-  assert_int_equal(pvrSceneNew(g, PVR_DIAG_AC, &s), PV_OK);
-  pvrSceneInfoGet(s, &info);
+  assert_int_equal(pvrFaceBVHNew(g, PVR_DIAG_AC, &s), PV_OK);
+  pvrFaceBVHInfoGet(s, &info);
   /* the -i face (a=b) and the -k face (a=d) each lose one triangle */
   assert_int_equal(info.skipped, 2);
   assert_int_equal(info.triangles, 10);
-  pvrSceneNix(s);
+  pvrFaceBVHNix(s);
   g->xyz[3 * PV_PIDX(g, 1, 1, 1)] = NAN;
-  assert_int_equal(pvrSceneNew(g, PVR_DIAG_BD, &s), PV_OK);
-  pvrSceneInfoGet(s, &info);
+  assert_int_equal(pvrFaceBVHNew(g, PVR_DIAG_BD, &s), PV_OK);
+  pvrFaceBVHInfoGet(s, &info);
   assert_true(info.skipped >= 2 + 3);
-  pvrSceneNix(s);
+  pvrFaceBVHNix(s);
   pvGridNix(g);
 }
 
@@ -212,12 +212,12 @@ static void expectExact(pvGrid *g, const pvView *v, const char *what) {
   fixture fx;
   fixtureSet(&fx, g, v);
   for (int diag = 0; diag < 2; diag++) {
-    pvrScene *ref;
+    pvrFaceBVH *ref;
     pvrReport rep;
     pvImage *a = pvImageNew(v->width, v->height), *b = pvImageNew(v->width, v->height);
     uint8_t *cls = calloc((size_t)v->width * v->height, 1);
     assert_non_null(a); assert_non_null(b); assert_non_null(cls);
-    assert_int_equal(pvrSceneNew(g, (pvrDiagonal)diag, &ref), PV_OK);
+    assert_int_equal(pvrFaceBVHNew(g, (pvrDiagonal)diag, &ref), PV_OK);
     assert_int_equal(pvrValidate(&fx.sc, ref, 2, &rep, cls, a, b), PV_OK);
     if (rep.rays_matching != rep.rays_covered)
       fail_msg("%s, diagonal %s: %ld of %ld covered rays match (coverage %ld lost %ld missed %ld reordered %ld extra %ld); first %s at (%d,%d)",
@@ -241,7 +241,7 @@ static void expectExact(pvGrid *g, const pvView *v, const char *what) {
     pvImageNix(a);
     pvImageNix(b);
     free(cls);
-    pvrSceneNix(ref);
+    pvrFaceBVHNix(ref);
   }
   fixtureFree(&fx);
 }

@@ -128,7 +128,7 @@ static void test_frames_cache(void **st) {
   assert_non_null(im);
   assert_int_equal(pvItemBufferBuild(s.grid, s.planes, NULL, &s.cam, 1, 0, &serial), PV_OK);
   {
-    pvScene sc = s.sc;
+    pvContext sc = s.sc;
     sc.ib = serial;
     assert_int_equal(pvRender(&sc, 1, ref, &a), PV_OK);
   }

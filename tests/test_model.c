@@ -148,7 +148,7 @@ static void slabWalk(int P, slabCounts *sc) {
   const pvGrid *g = SP.grid;
   const int ni = g->ni, nj = g->nj, ci = ni - 1, cj = nj - 1, ck = g->nk - 1;
   const pvItemBuffer *ib = SP.ib;
-  pvScene rs[8];
+  pvContext rs[8];
   pvSlab sl[8];
   pvGrid *sg[8];
   pvField *sf[8];
@@ -208,7 +208,7 @@ static void slabWalk(int P, slabCounts *sc) {
       if (!live[p]) continue;
       const int r = at[p], k = pvWalkSlab(&rs[r], &sl[r], &st[p]);
       if (k < 0) {
-        pvRay ref;
+        pvWalkResult ref;
         pvWalkPixel(&SP.sc, st[p].x, st[p].y, &ref, NULL, 0, NULL);
         assert_memory_equal(st[p].ray.rgb, ref.rgb, sizeof ref.rgb);
         assert_memory_equal(&st[p].ray.alpha, &ref.alpha, sizeof ref.alpha);

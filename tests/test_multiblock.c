@@ -96,7 +96,7 @@ static void compareScenes(const pvhScene *one, const pvhScene *ms, const int par
   assert_non_null(rb);
   for (int y = 0; y < H; y++)
     for (int x = 0; x < W; x++) {
-      pvRay a, b;
+      pvWalkResult a, b;
       long na, nb;
       pvWalkPixelRecord(&one->sc, x, y, &a, ra, CAP, &na);
       pvWalkPixelRecord(&ms->sc, x, y, &b, rb, CAP, &nb);
@@ -233,7 +233,7 @@ static void test_gap_reentry(void **state) {
     assert_int_equal(sc.sc.mb->shared, 0);
     for (int y = 0; y < H; y++)
       for (int x = 0; x < W; x++) {
-        pvRay r;
+        pvWalkResult r;
         pvCrossing rec[2048];
         long n;
         pvWalkPixelRecord(&sc.sc, x, y, &r, rec, 2048, &n);
@@ -309,7 +309,7 @@ static void test_overset_refused(void **state) {
     int inner = 0;
     for (int y = 0; y < H; y++)
       for (int x = 0; x < W; x++) {
-        pvRay r;
+        pvWalkResult r;
         pvCrossing rec[2048];
         long n;
         int b1 = 0, after = 0;

@@ -191,7 +191,7 @@ static void test_walk_segments(void **st) {
   long rays = 0, segs = 0;
   for (int y = 0; y < 40; y++)
     for (int x = 0; x < 48; x++) {
-      pvRay r;
+      pvWalkResult r;
       pvCrossing c[1024];
       long n;
       double dir[3], T = 1, rgb[3] = {0, 0, 0};
@@ -234,7 +234,7 @@ static void test_walk_constant(void **st) {
   pvView v;
   pvTransfer tf;
   pvPreint pi;
-  pvScene sc;
+  pvContext sc;
   for (size_t p = 0; p < pvGridPoints(g); p++) f->v[p] = 2.0f;
   pvGridBounds(g);
   pvFieldRange(f);
@@ -251,7 +251,7 @@ static void test_walk_constant(void **st) {
   assert_int_equal(pvItemBufferBuild(g, fp, fm, &cam, 1, 0, &ibw), PV_OK);
   transferOf(&tf, "0 0.9 0.5 0.25, 5 0.9 0.5 0.25", "0 0.3, 5 0.3");
   pvPreintBuild(&pi, &tf);
-  pvSceneDefaults(&sc);
+  pvContextDefaults(&sc);
   sc.grid = g; sc.field = f; sc.planes = fp; sc.ib = ib; sc.cam = &cam; sc.tf = &tf;
   sc.planesD = fpd; sc.path = ps; sc.preint = &pi; sc.model = fm;
   sc.stepBound = 100000;
@@ -263,7 +263,7 @@ static void test_walk_constant(void **st) {
     long n = 0;
     for (int y = 0; y < v.height; y++)
       for (int x = 0; x < v.width; x++) {
-        pvRay r;
+        pvWalkResult r;
         pvCrossing c[256];
         long nc;
         double dir[3];

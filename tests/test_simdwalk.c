@@ -32,9 +32,9 @@ static double pixelTol(long walls) { return (double)(walls + 1) * 0x1p-22; }
 static int small(void) { return getenv("PV_SANITIZER") != NULL; }
 
 /* Every scanline of s by every path against pvWalkPixel. */
-static void compareScene(const pvScene *sc, const char *what) {
+static void compareScene(const pvContext *sc, const char *what) {
   const int W = sc->cam->width, H = sc->cam->height;
-  pvRay *ref = calloc((size_t)W, sizeof *ref), *got = calloc((size_t)W, sizeof *got), *first = calloc((size_t)W, sizeof *first);
+  pvWalkResult *ref = calloc((size_t)W, sizeof *ref), *got = calloc((size_t)W, sizeof *got), *first = calloc((size_t)W, sizeof *first);
   float *row = calloc((size_t)4 * W, sizeof *row);
   assert_non_null(ref); assert_non_null(got); assert_non_null(first); assert_non_null(row);
   const pvSimdPath paths[4] = {PV_SIMD_AVX2, PV_SIMD_SSE, PV_SIMD_SCALAR, PV_SIMD_AUTO};
@@ -62,7 +62,7 @@ static void compareScene(const pvScene *sc, const char *what) {
       pvSimdWalkScanline(sc, q < 3 ? fr[q] : NULL, y, row, &rs, got);
       long rw = 0;
       for (int x = 0; x < W; x++) {
-        const pvRay *a = &ref[x], *b = &got[x];
+        const pvWalkResult *a = &ref[x], *b = &got[x];
         assert_int_equal(a->covered, b->covered);
         assert_int_equal(a->walls, b->walls);
         assert_int_equal(a->tests, b->tests);
@@ -105,7 +105,7 @@ static void compareScene(const pvScene *sc, const char *what) {
 
 /* pvRender with the engine: the same image for 1, 2 and 3 threads, and
    the same as the scanlines of the engine without a frame. */
-static void threadsBitwise(pvScene *sc) {
+static void threadsBitwise(pvContext *sc) {
   const int W = sc->cam->width, H = sc->cam->height;
   pvImage *a = pvImageNew(W, H), *b = pvImageNew(W, H);
   pvStats sa, sb, sl;
@@ -182,7 +182,7 @@ typedef struct {
   pvItemBuffer *ib;
   pvCamera cam;
   pvTransfer tf;
-  pvScene sc;
+  pvContext sc;
 } handScene;
 
 static void handSceneMake(handScene *h, pvGrid *g, pvField *f, const pvView *v) {
@@ -195,7 +195,7 @@ static void handSceneMake(handScene *h, pvGrid *g, pvField *f, const pvView *v) 
   assert_int_equal(pvCameraSet(&h->cam, v), PV_OK);
   assert_int_equal(pvItemBufferNew(g, h->fp, &h->cam, &h->ib), PV_OK);
   pvTransferDefault(&h->tf, f->vmin, f->vmax);
-  pvSceneDefaults(&h->sc);
+  pvContextDefaults(&h->sc);
   h->sc.grid = g; h->sc.field = f; h->sc.planes = h->fp; h->sc.ib = h->ib; h->sc.cam = &h->cam; h->sc.tf = &h->tf;
   h->sc.unit = 2;
   h->sc.stepBound = 4096;

@@ -36,9 +36,9 @@ static long lastBusy;
 
 /* Every scanline of sc by every path and without a frame against
    pvWalkPixelRecord; returns the SIMD rays that took the scalar exit. */
-static long compareScene(const pvScene *sc, const char *what) {
+static long compareScene(const pvContext *sc, const char *what) {
   const int W = sc->cam->width, H = sc->cam->height;
-  pvRay *ref = calloc((size_t)W, sizeof *ref), *got = calloc((size_t)W, sizeof *got);
+  pvWalkResult *ref = calloc((size_t)W, sizeof *ref), *got = calloc((size_t)W, sizeof *got);
   pvCrossing *rr = malloc(sizeof *rr * CAP), *gr = malloc(sizeof *gr * CAP * (size_t)W);
   long *gn = calloc((size_t)W, sizeof *gn), *rn = calloc((size_t)W, sizeof *rn);
   float *row = calloc((size_t)4 * W, sizeof *row);
@@ -60,10 +60,10 @@ static long compareScene(const pvScene *sc, const char *what) {
       pvSimdWalkScanlineRecord(sc, q < 3 ? fr[q] : NULL, y, row, &rs, got, gr, CAP, gn);
       long rw = 0;
       for (int x = 0; x < W; x++) {
-        pvRay a;
+        pvWalkResult a;
         long n;
         pvWalkPixelRecord(sc, x, y, &a, rr, CAP, &n);
-        const pvRay *b = &got[x];
+        const pvWalkResult *b = &got[x];
         if (a.covered != b->covered || a.walls != b->walls || a.tests != b->tests || a.entries != b->entries ||
             a.lost != b->lost || a.stuck != b->stuck || n != gn[x])
           fail_msg("%s: pixel (%d,%d) path %d: walls %ld/%ld tests %ld/%ld entries %ld/%ld lost %d/%d stuck %d/%d "
@@ -101,7 +101,7 @@ static long compareScene(const pvScene *sc, const char *what) {
 
 /* pvRender with the engine: the same image for 1, 2 and 3 threads, and the
    scalar engine's image and counters. */
-static void threadsBitwise(pvScene *sc) {
+static void threadsBitwise(pvContext *sc) {
   const int W = sc->cam->width, H = sc->cam->height;
   pvImage *a = pvImageNew(W, H), *b = pvImageNew(W, H);
   pvStats sa, sb;
@@ -179,7 +179,7 @@ static long walkGrid(pvGrid *g, pvField *f, pvView v, const char *what, long *bu
   pvCamera cam;
   pvTransfer tf;
   pvPreint pi;
-  pvScene sc;
+  pvContext sc;
   pvView local;
   long slow = 0;
   if (small()) { v.width = v.width > 32 ? 32 : v.width; v.height = v.height > 32 ? 32 : v.height; }
@@ -193,7 +193,7 @@ static long walkGrid(pvGrid *g, pvField *f, pvView v, const char *what, long *bu
   assert_int_equal(pvTransferParse(&tf, "0.5 0.1 0.2 1, 1.2 0.1 1 0.3, 2.1 1 0.3 0.1", "0.5 0.05, 1.5 0.4, 2.1 0.2",
                                    "hard case"), PV_OK);
   pvPreintBuild(&pi, &tf);
-  pvSceneDefaults(&sc);
+  pvContextDefaults(&sc);
   sc.grid = g; sc.field = f; sc.planes = fp; sc.ib = ib; sc.cam = &cam; sc.tf = &tf; sc.cellBlank = blank;
   sc.model = fm; sc.preint = &pi;
   sc.intersect = PV_ISECT_WATERTIGHT;
@@ -273,10 +273,10 @@ static void test_mirrored_grid(void **st) {
    one ray per pixel, nothing else. */
 static void test_modes_walked(void **st) {
   (void)st;
-  pvScene sc;
+  pvContext sc;
   pvFaceModel fm;
   pvPreint pi;
-  pvSceneDefaults(&sc);
+  pvContextDefaults(&sc);
   sc.model = &fm;
   sc.preint = &pi;
   sc.intersect = PV_ISECT_WATERTIGHT;

@@ -36,8 +36,8 @@ typedef struct {
   pvCamera cam;
   pvItemBuffer *ib;
   pvTransfer tf;
-  pvScene sc;
-  pvrScene *ref;
+  pvContext sc;
+  pvrFaceBVH *ref;
 } fixture;
 
 /* A uniform ni x nj x nk grid of unit cells, viewed from above and to the
@@ -69,12 +69,12 @@ static void fixtureSet(fixture *fx, int n, int W) {
   v.fov = 28; v.width = W; v.height = W;
   assert_int_equal(pvCameraSet(&fx->cam, &v), PV_OK);
   pvTransferDefault(&fx->tf, 0, n - 1);
-  pvSceneDefaults(&fx->sc);
+  pvContextDefaults(&fx->sc);
   fx->sc.grid = g; fx->sc.field = &fx->f; fx->sc.planes = fx->fp;
   fx->sc.cam = &fx->cam; fx->sc.tf = &fx->tf;
   fx->sc.unit = 1;
   fx->sc.stepBound = 4 * (long)pvGridCells(g) + 4096;
-  assert_int_equal(pvrSceneNew(g, PVR_DIAG_AC, &fx->ref), PV_OK);
+  assert_int_equal(pvrFaceBVHNew(g, PVR_DIAG_AC, &fx->ref), PV_OK);
 }
 
 /* The item buffer after the planes are final (it takes t on them). */
@@ -84,7 +84,7 @@ static void fixtureView(fixture *fx) {
 }
 
 static void fixtureFree(fixture *fx) {
-  pvrSceneNix(fx->ref);
+  pvrFaceBVHNix(fx->ref);
   pvItemBufferNix(fx->ib);
   pvFacePlanesNix(fx->fp);
   free(fx->f.v);
@@ -215,7 +215,7 @@ static pvrRayCmp grazeCompare(const pvGrid *g, double y0, double z0) {
   pvrPath p;
   pvrCrossing x[3] = {{1, 0, 0, 0}, {2, 0, 1, 1}, {3, 1, 1, PVR_OUTSIDE}};
   pvCrossing w[2] = {{.t = 1, .cell = 0, .face = 0}, {.t = 1, .cell = 0, .face = 4}};
-  pvRay ray;
+  pvWalkResult ray;
   pvrRayCmp cmp;
   memset(&p, 0, sizeof p);
   memset(&ray, 0, sizeof ray);

@@ -24,7 +24,7 @@ typedef struct {
   pvItemBuffer *ib;
   pvCamera cam;
   pvTransfer tf;
-  pvScene sc;
+  pvContext sc;
 } scene;
 
 static void sceneBuild(scene *s, pvGrid *g, const pvView *v, double value) {
@@ -39,7 +39,7 @@ static void sceneBuild(scene *s, pvGrid *g, const pvView *v, double value) {
   assert_int_equal(pvCameraSet(&s->cam, v), PV_OK);
   assert_int_equal(pvItemBufferNew(g, s->fp, &s->cam, &s->ib), PV_OK);
   pvTransferDefault(&s->tf, s->f->vmin, s->f->vmax);
-  pvSceneDefaults(&s->sc);
+  pvContextDefaults(&s->sc);
   s->sc.grid = g; s->sc.field = s->f; s->sc.planes = s->fp; s->sc.ib = s->ib;
   s->sc.cam = &s->cam; s->sc.tf = &s->tf;
   s->sc.stepBound = 100000;
@@ -99,7 +99,7 @@ static void checkAffine(const double M[9], const pvView *v) {
   long covered = 0, mismatched = 0, coverWrong = 0;
   for (int y = 0; y < v->height; y++)
     for (int x = 0; x < v->width; x++) {
-      pvRay ray;
+      pvWalkResult ray;
       pvCrossing rec[256];
       long nrec;
       double d[3], tin = 0, tout = 0;
@@ -184,7 +184,7 @@ static void test_nonconvex_reentry(void **st) {
   long reentered = 0, lost = 0, covered = 0;
   for (int y = 0; y < v.height; y++)
     for (int x = 0; x < v.width; x++) {
-      pvRay ray;
+      pvWalkResult ray;
       pvWalkPixel(&s.sc, x, y, &ray, NULL, 0, NULL);
       covered += ray.covered;
       lost += ray.lost;
@@ -276,7 +276,7 @@ static void test_constant_field_closed_form(void **st) {
     long n = 0;
     for (int y = 0; y < v.height; y++)
       for (int x = 0; x < v.width; x++) {
-        pvRay ray;
+        pvWalkResult ray;
         pvCrossing rec[256];
         long nrec;
         pvWalkPixel(&s.sc, x, y, &ray, rec, 256, &nrec);

@@ -198,23 +198,23 @@ static void test_regressions(void **state) {
 /* The walk's and Embree's crossings of pixel p's centre ray (with several
    rays per pixel, the one stuck or lost may be another). */
 static void printCrossings(pvhFuzzCase *fc, long p) {
-  const pvScene *sc = &fc->s.sc;
+  const pvContext *sc = &fc->s.sc;
   const int W = fc->s.cam.width, x = (int)(p % W), y = (int)(p / W);
   pvCrossing rec[256];
   long nrec = 0;
-  pvRay ray;
+  pvWalkResult ray;
   double dir[3];
-  pvrScene *ref = NULL;
+  pvrFaceBVH *ref = NULL;
   pvrPath path;
   pvCameraRay(&fc->s.cam, x + 0.5, y + 0.5, dir);
-  if (pvSceneFaithful(sc)) pvWalkPixel(sc, x, y, &ray, rec, 256, &nrec);
+  if (pvContextFaithful(sc)) pvWalkPixel(sc, x, y, &ray, rec, 256, &nrec);
   else pvWalkModesRay(sc, sc->ib, (size_t)p, fc->s.cam.eye, dir, &ray, rec, 256, &nrec);
   printf("  pixel x %d y %d: eye %.9g %.9g %.9g dir %.17g %.17g %.17g\n  walk (lost %d stuck %d, %ld crossings):",
          x, y, fc->s.cam.eye[0], fc->s.cam.eye[1], fc->s.cam.eye[2], dir[0], dir[1], dir[2], ray.lost, ray.stuck,
          nrec);
   for (long q = 0; q < nrec && q < 40; q++) printf(" t %.9g cell %u face %d;", rec[q].t, rec[q].cell, rec[q].face);
   pvrPathInit(&path);
-  if (pvrSceneNew(fc->s.grid, PVR_DIAG_AC, &ref) == PV_OK && pvrTraceRay(ref, fc->s.cam.eye, dir, &path) == PV_OK) {
+  if (pvrFaceBVHNew(fc->s.grid, PVR_DIAG_AC, &ref) == PV_OK && pvrTraceRay(ref, fc->s.cam.eye, dir, &path) == PV_OK) {
     printf("\n  embree (%ld crossings%s):", path.nx, path.inconsistent ? ", inconsistent" : "");
     for (long q = 0; q < path.nx && q < 40; q++) printf(" t %.9g cell %u face %d;", path.x[q].t, path.x[q].cell, path.x[q].face);
     /* how far the reference's path beyond the walk's end strays from the
@@ -223,7 +223,7 @@ static void printCrossings(pvhFuzzCase *fc, long p) {
   }
   printf("\n");
   pvrPathFree(&path);
-  pvrSceneNix(ref);
+  pvrFaceBVHNix(ref);
 }
 
 /* Replay files given on the command line: every property, lost rays
@@ -262,9 +262,9 @@ static int replay(int argc, char **argv) {
       long p = r.firstLost;
       if (p < 0 && r.stuck)
         for (long px = 0; px < (long)fc.s.cam.width * fc.s.cam.height && p < 0; px++) {
-          pvRay ray;
+          pvWalkResult ray;
           const int x = (int)(px % fc.s.cam.width), y = (int)(px / fc.s.cam.width);
-          if (pvSceneFaithful(&fc.s.sc)) pvWalkPixel(&fc.s.sc, x, y, &ray, NULL, 0, NULL);
+          if (pvContextFaithful(&fc.s.sc)) pvWalkPixel(&fc.s.sc, x, y, &ray, NULL, 0, NULL);
           else pvWalkModesPixel(&fc.s.sc, x, y, &ray);
           if (ray.stuck) p = px;
         }

@@ -150,7 +150,7 @@ typedef struct {
   pvItemBuffer *ib;
   pvCamera cam;
   pvTransfer tf;
-  pvScene sc;
+  pvContext sc;
 } scene;
 
 static void viewOf(pvView *v, double ex, double ey, double ez, double cx, double cy, double cz, int W, int H, double fov) {
@@ -171,7 +171,7 @@ static void sceneBuild(scene *s, pvGrid *g, pvField *f, const pvView *v) {
   assert_int_equal(pvCameraSet(&s->cam, v), PV_OK);
   assert_int_equal(pvItemBufferNew(g, s->fp, &s->cam, &s->ib), PV_OK);
   pvTransferDefault(&s->tf, f->vmin, f->vmax);
-  pvSceneDefaults(&s->sc);
+  pvContextDefaults(&s->sc);
   s->sc.grid = g; s->sc.field = f; s->sc.planes = s->fp; s->sc.ib = s->ib;
   s->sc.cam = &s->cam; s->sc.tf = &s->tf; s->sc.planesD = s->fpd;
   s->sc.stepBound = 100000;
@@ -217,7 +217,7 @@ static void test_plane_mode_is_faithful(void **st) {
     long covered = 0;
     for (int y = 0; y < v.height; y++)
       for (int x = 0; x < v.width; x++) {
-        pvRay a, b;
+        pvWalkResult a, b;
         pvCrossing ra[512], rb[512];
         long na, nb;
         double dir[3];
@@ -258,7 +258,7 @@ static void test_modes_exact_on_affine(void **st) {
   long covered = 0;
   for (int y = 0; y < v.height; y++)
     for (int x = 0; x < v.width; x++) {
-      pvRay r0, r;
+      pvWalkResult r0, r;
       pvCrossing c0[256], c[256];
       long n0, n;
       double dir[3];
@@ -305,7 +305,7 @@ static void test_trilinear_constant_closed_form(void **st) {
     long n = 0;
     for (int y = 0; y < v.height; y++)
       for (int x = 0; x < v.width; x++) {
-        pvRay r;
+        pvWalkResult r;
         pvCrossing c[256];
         long nc;
         double dir[3];
@@ -346,7 +346,7 @@ static void test_trilinear_converges(void **st) {
     s.sc.step = s.sc.unit / (8 << q); /* unit/8 .. unit/128: past the coarse, pre-asymptotic steps */
     double se = 0;
     for (int p = 0; p < 40 * 32; p++) {
-      pvRay r;
+      pvWalkResult r;
       double dir[3];
       pvCameraRay(&s.cam, p % 40 + 0.5, p / 40 + 0.5, dir);
       pvWalkModesRay(&s.sc, s.ib, (size_t)p, s.cam.eye, dir, &r, NULL, 0, NULL);
@@ -417,7 +417,7 @@ static void test_strata_itembuffers(void **st) {
   long covered = 0, partial = 0;
   for (int y = 0; y < v.height; y++)
     for (int x = 0; x < v.width; x++) {
-      pvRay r;
+      pvWalkResult r;
       pvWalkModesPixel(&s.sc, x, y, &r);
       assert_int_equal(r.lost, 0);
       covered += r.covered;

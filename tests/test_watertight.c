@@ -137,7 +137,7 @@ typedef struct {
 /* One ray of a 1 x 1 view aimed at `target`, walked by the watertight
    walk (and traced by Embree when ref is not NULL). */
 static void walkAt(const pvGrid *g, const pvField *f, const pvFacePlanes *fp, const pvFaceModel *fm,
-                   const pvrScene *ref, const pvTransfer *tf, const double eye[3], const double target[3], walked *w) {
+                   const pvrFaceBVH *ref, const pvTransfer *tf, const double eye[3], const double target[3], walked *w) {
   pvView v;
   pvCamera cam;
   pvItemBuffer *ib;
@@ -150,15 +150,15 @@ static void walkAt(const pvGrid *g, const pvField *f, const pvFacePlanes *fp, co
   v.width = v.height = 1;
   assert_int_equal(pvCameraSet(&cam, &v), PV_OK);
   assert_int_equal(pvItemBufferBuild(g, fp, fm, &cam, 1, 0, &ib), PV_OK);
-  pvScene sc;
-  pvSceneDefaults(&sc);
+  pvContext sc;
+  pvContextDefaults(&sc);
   sc.grid = g; sc.field = f; sc.planes = fp; sc.ib = ib; sc.cam = &cam; sc.tf = tf; sc.model = fm;
   sc.intersect = PV_ISECT_WATERTIGHT;
   sc.sampling = PV_SAMPLE_FACE;
   sc.unit = 1;
   pvCrossing rec[256];
   long nrec;
-  pvRay ray;
+  pvWalkResult ray;
   pvWalkPixelRecord(&sc, 0, 0, &ray, rec, 256, &nrec);
   w->n = nrec < 256 ? nrec : 256;
   for (long q = 0; q < w->n; q++) { w->cell[q] = rec[q].cell; w->face[q] = rec[q].face; }
@@ -211,13 +211,13 @@ static void test_rays_through_vertices_and_edges(void **st) {
   pvFieldRange(f);
   pvFacePlanes *fp;
   pvFaceModel *fm;
-  pvrScene *ref;
+  pvrFaceBVH *ref;
   pvTransfer tf;
   memset(&tf, 0, sizeof tf);
   assert_int_equal(pvTransferParse(&tf, "1 1 0 0, 2 0 0 1", "1 0.2, 2 0.4", "test"), PV_OK);
   assert_int_equal(pvFacePlanesNew(g, &fp), PV_OK);
   assert_int_equal(pvFaceModelNew(g, PV_FACE_PLANAR_TOL, &fm), PV_OK);
-  assert_int_equal(pvrSceneNew(g, PVR_DIAG_AC, &ref), PV_OK);
+  assert_int_equal(pvrFaceBVHNew(g, PVR_DIAG_AC, &ref), PV_OK);
   const double eyes[4][3] = {{-7.1, -6.3, 5.2}, {8.3, -5.9, 0.9}, {-0.4, 9.7, 7.7}, {0.2, 0.1, -9.1}};
   long rays = 0, agree = 0, covered = 0;
   for (int e = 0; e < 4; e++)
@@ -258,7 +258,7 @@ static void test_rays_through_vertices_and_edges(void **st) {
   print_message("%ld rays through vertices and edges, %ld covered: none lost, each walked as a nearby ray is; "
                 "%ld agree with Embree's float test (edge ties included)\n", rays, covered, agree);
   assert_true(covered > 100);
-  pvrSceneNix(ref);
+  pvrFaceBVHNix(ref);
   pvFaceModelNix(fm);
   pvFacePlanesNix(fp);
   pvFieldNix(f);
@@ -300,7 +300,7 @@ static void writeTwisted(int n, double O, int doublePrec, const char *xyz, const
 static void validateFiles(const char *xyz, const char *q, int intersect, pvrReport *rep, pvImage **im) {
   pvhConfig c;
   pvhScene s;
-  pvrScene *ref;
+  pvrFaceBVH *ref;
   pvhConfigDefaults(&c);
   snprintf(c.xyz, sizeof c.xyz, "%s", xyz);
   snprintf(c.q, sizeof c.q, "%s", q);
@@ -310,14 +310,14 @@ static void validateFiles(const char *xyz, const char *q, int intersect, pvrRepo
   if (intersect >= 0) c.intersect = intersect;
   assert_int_equal(pvhSceneLoad(&s, &c), PV_OK);
   if (intersect < 0) assert_int_equal(s.sc.intersect, PV_ISECT_WATERTIGHT);
-  assert_int_equal(pvrSceneNew(s.grid, PVR_DIAG_AC, &ref), PV_OK);
+  assert_int_equal(pvrFaceBVHNew(s.grid, PVR_DIAG_AC, &ref), PV_OK);
   assert_int_equal(pvrValidate(&s.sc, ref, 2, rep, NULL, NULL, NULL), PV_OK);
   if (im) {
     pvStats st;
     *im = pvImageNew(96, 80);
     assert_int_equal(pvRender(&s.sc, 2, *im, &st), PV_OK);
   }
-  pvrSceneNix(ref);
+  pvrFaceBVHNix(ref);
   pvhSceneNix(&s);
 }
 
@@ -378,8 +378,8 @@ static void test_scene_check(void **st) {
   assert_int_equal(pvFacePlanesNew(g, &fp), PV_OK);
   assert_int_equal(pvCameraSet(&cam, &v), PV_OK);
   assert_int_equal(pvItemBufferNew(g, fp, &cam, &ib), PV_OK);
-  pvScene sc;
-  pvSceneDefaults(&sc);
+  pvContext sc;
+  pvContextDefaults(&sc);
   sc.grid = g; sc.field = f; sc.planes = fp; sc.ib = ib; sc.cam = &cam; sc.tf = &tf;
   pvImage *im = pvImageNew(16, 16);
   pvStats s;

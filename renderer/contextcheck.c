@@ -1,5 +1,5 @@
 /*
-** scenecheck.c -- the check of a scene before a render (Teem's
+** contextcheck.c -- the check of a scene before a render (Teem's
 ** hooverContextCheck is the model): every structure the chosen walk reads
 ** is there and agrees with the others, so a scene wired by hand fails with
 ** one message instead of a NULL dereference inside the walk.
@@ -8,7 +8,7 @@
 
 #include "pvolvis.h"
 
-int pvSceneCheck(const pvScene *sc) {
+int pvContextCheck(const pvContext *sc) {
   if (!sc) return pvErrSet(PV_EINTERNAL, "scene check: no scene");
   const char *miss = !sc->grid ? "grid" : !sc->field ? "field" : !sc->planes ? "face planes" : !sc->ib ? "item buffer"
                      : !sc->cam ? "camera" : !sc->tf ? "transfer functions" : NULL;
@@ -27,13 +27,13 @@ int pvSceneCheck(const pvScene *sc) {
     return pvErrSet(PV_ECONFIG, "scene check: intersection mode %d: expected 0 to %d", (int)sc->intersect, PV_ISECT_COUNT - 1);
   if (sc->sampling != PV_SAMPLE_FACE && sc->sampling != PV_SAMPLE_TRILINEAR && pvSamplingName(sc->sampling)[0] == '?')
     return pvErrSet(PV_ECONFIG, "scene check: sampling mode %d is not one this build has", (int)sc->sampling);
-  if (sc->engine == PV_ENGINE_SIMD && !sc->mb && pvSceneFaithful(sc) && sc->planes->computed)
+  if (sc->engine == PV_ENGINE_SIMD && !sc->mb && pvContextFaithful(sc) && sc->planes->computed)
     return pvErrSet(PV_ECONFIG, "the SIMD engine (engine = simd) reads stored face planes, found the computed store ([grid] planes = computed, "
                     "or auto on a grid of %zu points): expected planes = stored, or engine = scalar", pvGridPoints(g));
   if (sc->intersect == PV_ISECT_PLANE_DOUBLE && !sc->planesD)
     return pvErrSet(PV_ECONFIG, "scene check: intersect = plane-double needs the double face planes (pvFacePlanesDNew)");
   if (sc->intersect == PV_ISECT_EMBREE && !sc->path)
-    return pvErrSet(PV_ECONFIG, "scene check: intersect = embree needs a path source (pvScene.path)");
+    return pvErrSet(PV_ECONFIG, "scene check: intersect = embree needs a path source (pvContext.path)");
   if (sc->intersect == PV_ISECT_WATERTIGHT) {
     if (!sc->model) return pvErrSet(PV_ECONFIG, "scene check: intersect = watertight needs the face model (pvFaceModelNew)");
     if (sc->model->ni != g->ni || sc->model->nj != g->nj || sc->model->nk != g->nk)
