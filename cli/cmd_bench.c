@@ -116,7 +116,8 @@ static void embreeLoop(embreeJob *job) {
   pvrPathFree(&path);
 }
 
-static int timeEmbree(const pvContext *sc, const pvrFaceBVH *ref, int p, int reps, double *tmin, double *tmed) {
+static int timeEmbree(const pvContext *sc, const pvrFaceBVH *ref, int p, int reps, double *tmin,
+                      double *tmed) {
   double t[64] = {0};
   embreeJob job = {sc, ref, 0};
   if (reps > 64) reps = 64;

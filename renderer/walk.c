@@ -254,8 +254,8 @@ PV_INLINE void walkGridBlock(walkGrid *w, const pvMultiBlock *mb, int b) {
    leaving a block through a face it shares with another walks on in that
    one.  (The one-grid walk is walkRun, which a data-parallel rank also
    runs on its slab; multi = 0 here walks one grid the same way.) */
-PV_INLINE void walkPixelT(const pvContext *sc, int x, int y, pvWalkResult *ray, pvCrossing *rec, long cap, long *nrec,
-                          const int multi) {
+PV_INLINE void walkPixelT(const pvContext *sc, int x, int y, pvWalkResult *ray, pvCrossing *rec, long cap,
+                          long *nrec, const int multi) {
   const pvItemBuffer *ib = sc->ib;
   const pvTransfer *tf = sc->tf;
   const pvMultiBlock *mb = multi ? sc->mb : NULL;
@@ -371,7 +371,8 @@ int pvWalkStart(const pvContext *sc, int x, int y, pvWalkState *st) {
   return 1;
 }
 
-void pvWalkPixel(const pvContext *sc, int x, int y, pvWalkResult *ray, pvCrossing *rec, long cap, long *nrec) {
+void pvWalkPixel(const pvContext *sc, int x, int y, pvWalkResult *ray, pvCrossing *rec, long cap,
+                 long *nrec) {
   if (sc->mb) { walkPixelT(sc, x, y, ray, rec, cap, nrec, 1); return; }
   const int ck = sc->grid->nk - 1;
   pvWalkState st;

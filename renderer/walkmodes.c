@@ -478,7 +478,8 @@ typedef void (*walkFn)(walker *, const pvItemBuffer *, size_t, pvCrossing *, lon
 static const walkFn walks[PV_ISECT_COUNT][3] = {
   {wPF, wPT, wPP}, {wDF, wDT, wDP}, {wBF, wBT, wBP}, {wEF, wET, wEP}, {wWF, wWT, wWP}};
 
-static void walkerInit(walker *w, const pvContext *sc, const double org[3], const double dir[3], pvWalkResult *ray) {
+static void walkerInit(walker *w, const pvContext *sc, const double org[3], const double dir[3],
+                       pvWalkResult *ray) {
   w->sc = sc;
   w->g = sc->grid;
   w->fv = sc->field->v;
@@ -548,7 +549,8 @@ void pvWalkModesPixel(const pvContext *sc, int x, int y, pvWalkResult *ray) {
   }
 }
 
-void pvWalkPixelRecord(const pvContext *sc, int x, int y, pvWalkResult *ray, pvCrossing *rec, long cap, long *nrec) {
+void pvWalkPixelRecord(const pvContext *sc, int x, int y, pvWalkResult *ray, pvCrossing *rec, long cap,
+                       long *nrec) {
   if (pvContextFaithful(sc)) { pvWalkPixel(sc, x, y, ray, rec, cap, nrec); return; }
   double dir[3];
   pvCameraRay(sc->cam, x + 0.5, y + 0.5, dir);
