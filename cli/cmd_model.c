@@ -1,21 +1,10 @@
 /*
-** cmd_model.c -- `pvolvis model [--config FILE] [--procs LIST] [--reps N]
-** [--out DIR] [--no-mpi] [--distribute image|data] [--ranks LIST]
-** [--memory GIB]`: the flags and the printing of the scaling model built
-** from measured costs (experiments/model.c simulates; README, "The scaling
-** model", states its inputs and assumptions).  Measured here at p = 1: every
-** scanline's cost (median of --reps timed renders, each pass in its own
-** shuffled order), one m_next call, and an MPI round trip and bandwidth
-** (`mpirun -np 2 pvolvis-mpi pingpong`, else stated assumed values).
-** --distribute image (the default): the m_next schedule, the static
-** interleave and their MPI versions for every p, against the paper's Tables
-** 1-3: model.csv, lines.csv, efficiency.png (.gp, paper.dat, measured.dat).
-** --distribute data: the data-parallel walk's rounds from every ray's trace
-** through the grid's k-layers, its memory and set-up fitted on measured
-** `pvolvis-mpi render --distribute data` runs (--ranks), against replicating
-** the grid, for grids scaled from the config's: dp_model.csv, dp_rounds.csv,
-** dp_measured.csv, dp_fits.csv, dp_wins.csv.  Outputs in DIR (default
-** results/model/), atomic.
+** cmd_model.c -- `pvolvis model`: the flags and the printing of the scaling
+** model built from costs measured here at p = 1 (experiments/model.c
+** simulates): --distribute image against the paper's Tables 1-3, --distribute
+** data against replicating the grid; outputs in DIR (results/model/), atomic.
+** Flags, measurements, outputs: docs/DESIGN.md, "cli/cmd_model.c"; the
+** model's inputs and assumptions: docs/GUIDE.md, "The scaling model".
 */
 #include <dirent.h>
 #include <errno.h>

@@ -1,14 +1,9 @@
 /*
 ** plot.c -- the sweep's figures, drawn by gnuplot (pngcairo): speed-up and
-** efficiency against the number of processors, with the measured points,
-** the ideal line, the paper's curve (the table named by [sweep] table) and
-** the oversubscribed counts marked, as the paper's Figures 3-5.
-**
-** The data (sweep.dat, paper.dat) and the programs (speedup.gp,
-** efficiency.gp) stay in the output folder so a figure can be redrawn
-** there with `gnuplot speedup.gp`.  gnuplot runs in that folder and writes
-** its PNG under a temporary name (the program's outfile variable), renamed
-** only once gnuplot has exited with status 0.
+** efficiency against processors, with the ideal line and the paper's curve,
+** as the paper's Figures 3-5; data and programs kept beside the PNGs, each
+** PNG renamed into place only once gnuplot succeeds.  Details:
+** docs/DESIGN.md, "experiments/plot.c".
 */
 #include <errno.h>
 #include <math.h>

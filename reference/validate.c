@@ -1,13 +1,8 @@
 /*
 ** validate.c -- the validation of a whole image: every pixel's ray walked
-** by the renderer (pvWalkPixel, from the item buffer) and traced by the
-** Embree reference, compared crossing by crossing, and both composited.
-**
-** Rows are dealt to POSIX threads from one atomic counter; each thread
-** keeps its own counters, t-error histogram and clocks (thread-seconds in
-** the walk, in the reference trace and in the reference's compositing),
-** merged at the end.  The faithful image is the walk's own compositing
-** (what pvRender gives for the pixel); the Embree image is pvrShadePath's.
+** by the renderer and traced by the Embree reference, compared crossing by
+** crossing, and both composited; rows dealt to threads, counters merged.
+** Details: docs/DESIGN.md, "reference/validate.c".
 */
 #include <math.h>
 #include <pthread.h>

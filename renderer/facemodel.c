@@ -1,14 +1,9 @@
 /*
 ** facemodel.c -- the watertight walk's face model, chosen once per face at
-** load: a face whose four vertices lie within PV_FACE_PLANAR_TOL of its
-** face plane (relative to the face's longer diagonal) keeps the paper's
-** face plane for its ray parameter; any other face (twisted, curved,
-** collapsed) is modelled as its two triangles a b c and a c d, split on the
-** a-c diagonal as the Embree reference splits it.  Which face the ray
-** crosses is decided for both models by the same ray-space edge tests
-** (watertight.h); the model only gives the crossing's ray parameter.
-** Built in parallel (pvFaceForEach, parfor.c), the same for every thread
-** count.
+** load: a planar face (PV_FACE_PLANAR_TOL) keeps the paper's face plane for
+** its ray parameter, any other is its two triangles split on the a-c
+** diagonal; the face crossed is decided by watertight.h's edge tests.
+** Details: docs/DESIGN.md, "renderer/facemodel.c".
 */
 #include <math.h>
 #include <stdlib.h>

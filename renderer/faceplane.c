@@ -1,13 +1,8 @@
 /*
-** faceplane.c -- the face planes: every quadrilateral cell face replaced by
-** one plane, as VOLVIS (and much of aeronautics) does, by planestore.h's
-** rule (diagonals' cross product as a float normal, double offset through
-** the centroid; a collapsed face n = 0, d = 0, never an exit).  They are
-** stored (computed in parallel over layers of k, parfor.c, each face
-** alone: the same bytes for every thread count) or, in the computed store,
-** not kept at all: the walk makes each cell's planes from its corners by
-** the same rule.  Here: the store picked per scene, the face visits, the
-** face topology's index and vertices.
+** faceplane.c -- the face planes (planestore.h's rule: one plane per
+** quadrilateral face, as VOLVIS does), stored or computed per scene; the face
+** visits, the face topology's index and vertices.  Details: docs/DESIGN.md,
+** "renderer/faceplane.c".
 */
 #include <stdlib.h>
 #include <string.h>

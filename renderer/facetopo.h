@@ -1,13 +1,9 @@
 /*
 ** facetopo.h -- the one face topology of a cell (inline, private to
-** libpvolvis): which of a cell's corners (q = di + 2 dj + 4 dk) make each of
-** its six faces and in which order (a b c d, pvFaceVertices' order), their
-** point offsets, each face's index in its face-plane family, the cell
-** across each face, the diagonal normal (c - a) x (d - b) of a face (the
-** face plane's, in double) and its outward sign in a right-handed cell.
-** Faces 0, 1 are the i = const faces (low, high), 2, 3 the j, 4, 5 the k.
-** tests/test_facetopo.c checks that all of these agree on every face of a
-** twisted grid.
+** libpvolvis): each face's corners and their order, point offsets, index in
+** its face-plane family, the cell across it, its diagonal normal and outward
+** sign; tests/test_facetopo.c checks that they agree.  Details:
+** docs/DESIGN.md, "renderer/facetopo.h".
 */
 #ifndef FACETOPO_H
 #define FACETOPO_H

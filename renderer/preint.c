@@ -1,14 +1,9 @@
 /*
-** preint.c -- pre-integrated segments (Roettger, Kraus and Ertl 2000; Engel,
-** Kraus and Ertl 2001): the emission-absorption integral of a segment over
-** which the value varies linearly from sf to sb, exactly for the
-** piecewise-linear transfer functions.  The table is the merged colour and
-** extinction points with their values; a segment is cut at the points it
-** passes (however narrow the feature), each piece has linear colour and
-** linear sigma, so its opacity is exact (depth = mean sigma times length)
-** and its colour is c0 alpha + (c1 - c0) K(A, B) with K a short series,
-** pieces of depth above PV_PREINT_PIECE_DEPTH being split (README,
-** "Pre-integrated segments").
+** preint.c -- pre-integrated segments (Roettger, Kraus and Ertl 2000): the
+** emission-absorption integral of a segment over which the value varies
+** linearly, exact for the piecewise-linear transfer functions.  The method:
+** docs/DESIGN.md, "renderer/preint.c"; docs/GUIDE.md, "Pre-integrated
+** segments".
 */
 #include <math.h>
 #include <string.h>

@@ -1,13 +1,9 @@
 /*
 ** simdwalk.c -- the SIMD walk engine: the paper's walk (walk.c; plane,
 ** face) of several rays at once, each lane one ray, refilled from the
-** scanline's next pixel when its ray ends.  Per frame: the face planes with
-** offsets relative to the eye (d - n.e), points with their values, the
-** transfer regions.  Per step each lane does the scalar walk's double
-** arithmetic in its order, so cells, walls and values are the scalar walk's
-** bit for bit; only alpha's exponential (a polynomial in simdlanes.h, not
-** libm's expf) rounds differently.  Built for AVX2 (4 lanes), SSE2 (2) and
-** one lane, chosen at run time; all give the same bits.
+** scanline's next pixel; cells, walls and values the scalar walk's bit for
+** bit.  AVX2, SSE2 or one lane, chosen at run time.  Details:
+** docs/DESIGN.md, "renderer/simdwalk.c".
 */
 #include <math.h>
 #include <stddef.h>

@@ -1,17 +1,10 @@
 /*
-** simdwtlanes.h -- the SIMD engine's watertight walk (the default mode:
-** walkmodes.c's PV_ISECT_WATERTIGHT, face, pre-integrated or trilinear),
-** included by simdlanes.h once per instruction set.  Each lane is one ray,
-** refilled from the scanline's next pixel.  Per step every lane does the
-** paper's plane rule (the likely exit of a cell whose faces are all planar)
-** and that face's watertight edge tests (watertight.h's numbers, element by
-** element); a lane whose cell has a face modelled as triangles, or whose
-** likely exit the edge tests do not confirm beyond the entry, takes the
-** scalar walk's exit (pvWtExitCell: walkmodes.c's rule, the one place it is
-** written).  The crossing's value and point are faceVal's; each lane
-** composites with the scalar walk's own functions (composite, pvPreintAdd,
-** trilinear segments by pvWalkCellSegment), so every crossing and pixel is
-** the scalar walk's bit for bit.
+** simdwtlanes.h -- the SIMD engine's watertight walk (the default mode),
+** included by simdlanes.h once per instruction set: each lane one ray, the
+** paper's plane rule and watertight.h's edge tests per step, the scalar
+** walk's exit (pvWtExitCell) where they do not settle it; every crossing and
+** pixel the scalar walk's bit for bit.  Details: docs/DESIGN.md,
+** "renderer/simdwtlanes.h".
 */
 
 /* The lanes' walks (vectors), as SLF(lanes) with the ray in ray space

@@ -1,14 +1,8 @@
 /*
-** vts.c -- VTK XML structured grids (.vts) and multiblock sets (.vtm):
-** the XML through expat, compressed data through zlib.  A .vts piece's
-** Points become a block's grid, its scalar and 3-vector PointData arrays
-** the block's arrays (an integer IBLANK array, or vtkGhostType's hidden
-** point bit, the grid's IBLANK), FieldData Properties (as VTK's PLOT3D
-** reader writes it) the q header's reals.  Data may be ascii, inline binary (base64) or
-** appended (raw or base64), plain or vtkZLibDataCompressor blocks, with
-** UInt32 or UInt64 size headers in either byte order.  Appended data is
-** not XML: the parser is stopped at the AppendedData element and the data
-** read from the byte after its '_' marker, as VTK's own reader does.
+** vts.c -- VTK XML structured grids (.vts) and multiblock sets (.vtm),
+** through expat and zlib: points, point arrays, IBLANK and the q header's
+** reals, from ascii, inline or appended data.  Details: docs/DESIGN.md,
+** "renderer/vts.c".
 */
 #include <errno.h>
 #include <float.h>

@@ -1,13 +1,8 @@
 /*
-** walkinline.h -- the inline pieces of a walk step, shared by the faithful
-** walk (walk.c) and the accuracy modes (walkmodes.c), not part of the
-** public interface: the inverse bilinear map on a face, the planes of a
-** cell's faces (their vertices and indices: facetopo.h), and one
-** glowing-smoke compositing step.
-** Everything here is static inline (the faithful walk's inner loop makes
-** no call for them).  quadUV takes, when both roots of its quadratic lie
-** in [0,1] (a face with a collapsed edge), the one that maps back onto the
-** point (README, "Numerical strategy").
+** walkinline.h -- the inline pieces of a walk step shared by the faithful
+** walk (walk.c) and the accuracy modes (walkmodes.c), not public: the inverse
+** bilinear map on a face, a cell's face planes, one glowing-smoke
+** compositing step.  Details: docs/DESIGN.md, "renderer/walkinline.h".
 */
 #ifndef WALKINLINE_H
 #define WALKINLINE_H

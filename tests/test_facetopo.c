@@ -1,13 +1,8 @@
 /*
 ** test_facetopo.c -- the one face topology (renderer/facetopo.h) agrees
-** with everything built on it, for all six faces of every cell of the
-** twisted duct (pvSynthTwisted): a face's four vertices (pvFaceVertices,
-** the corner table, the point offsets), its index (pvFaceIndex,
-** cellFaceIdx), its plane (the float and double face planes: the diagonal
-** normal), its model (facemodel.c), the cell across it (pvFaceAcross,
-** pvFaceOnBoundary: the neighbour sees the same face, vertices in the same
-** order, under the same index) and its outward side (pvFaceSideOut and the
-** grid's handedness); and pvFaceForEach visits every face once.
+** with everything built on it (vertices, index, plane, model, neighbour,
+** outward side) for all six faces of every cell of the twisted duct.  What
+** is checked: docs/DESIGN.md, "tests/test_facetopo.c".
 */
 #include <math.h>
 #include <setjmp.h>

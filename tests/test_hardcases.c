@@ -1,13 +1,9 @@
 /*
-** test_hardcases.c -- every hard case of the traversal (experiments/hardcase.c)
-** as its own test: walked by the watertight walk (the default mode), the
-** faithful plane walk and the exact patch walk, traced with Embree, and judged against the case's written
-** expectation (lost, stuck, disagreements, colour against the analytic
-** truth or Embree, a finite image).  Also, in closed form, the two defects
-** the cases found in the face arithmetic itself: the bilinear inverse on a
-** face with a collapsed edge (a triangle, as on the real blunt fin's
-** plate) took the spurious apex root, and a face plane's offset kept in
-** float is a whole cell off at coordinates near 1e6.
+** test_hardcases.c -- every hard case of the traversal
+** (experiments/hardcase.c) as its own test, walked in three modes, traced
+** with Embree and judged against the case's written expectation; and the two
+** face-arithmetic defects the cases found, in closed form.  Details:
+** docs/DESIGN.md, "tests/test_hardcases.c".
 */
 #include <math.h>
 #include <setjmp.h>

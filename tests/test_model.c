@@ -1,14 +1,8 @@
 /*
 ** test_model.c -- tests of the scaling model (experiments/model.c): the
-** image distribution's schedules within their bounds and at their limits;
-** the data-parallel walk's trace and rounds against an independent walk of
-** the same rays slab by slab (pvWalkSlab over slab grids, as the ranks of
-** pvolvis-mpi render --distribute data walk them) on the spiral sheet:
-** every count equal, every colour bitwise pvWalkPixel's; forwards that
-** grow with nested slab cuts; the fit reproducing the points it was made
-** from; the prediction's limits and its monotonicity in ranks and scale.
-** The command end to end (against measured pvolvis-mpi runs):
-** tests/cli/model.sh.
+** image distribution's schedules, the data-parallel walk's trace against an
+** independent slab-by-slab walk, the fit and the prediction; the command end
+** to end: tests/cli/model.sh.  Details: docs/DESIGN.md, "tests/test_model.c".
 */
 #include <math.h>
 #include <setjmp.h>

@@ -1,14 +1,8 @@
 /*
-** test_multiblock.c -- multi-block scenes: the blunt fin (the real one when
-** ../shared/data/bluntfin is there, else the synthetic one) cut into 2, 3
-** and 8 abutting blocks across every index direction walks the same
-** crossings as the single block (the same t, face and cell, a shared face
-** one wall) and renders its image, under the paper's walk and the default
-** watertight, pre-integrated one; the same blocks read as PLOT3D, CGNS and
-** .vtm render the same image bitwise, as do plane-double, trilinear
-** sampling and four rays per pixel; a gap between blocks is crossed by
-** re-entry; overlapping blocks are refused unless IBLANK blanks the overlap,
-** when the blocks render the whole grid's image.
+** test_multiblock.c -- multi-block scenes: the blunt fin cut into abutting
+** blocks walks the single block's crossings and renders its image, in every
+** format and mode; a gap is crossed by re-entry, an overlap refused unless
+** IBLANK blanks it.  Details: docs/DESIGN.md, "tests/test_multiblock.c".
 */
 #include <stdarg.h>
 #include <stddef.h>

@@ -1,14 +1,8 @@
 /*
 ** test_simdwalk.c -- the SIMD walk engine (simdwalk.c) against the scalar
-** walk (pvWalkPixel), pixel by pixel: the same coverage, walls, plane tests,
-** entries, lost and stuck rays, bit for bit, and colour and opacity within
-** the exponential's rounding; every instruction set this processor runs
-** (avx2, sse, scalar) and the engine without a frame give the same bits,
-** and pvRender the same image for 1, 2 and 3 threads.  Scenes: the Table 1
-** view (the NASA blunt fin when ../shared/data/bluntfin is there, else the
-** synthetic fin), the synthetic fin framed under both weightings, the
-** twisted duct (re-entries), a Cartesian grid with non-finite points
-** (rays the paper's walk loses) and a walk bound low enough to leave rays stuck.
+** walk (pvWalkPixel), pixel by pixel, bit for bit but for the exponential's
+** rounding, on every instruction set and thread count.  The scenes and what
+** is compared: docs/DESIGN.md, "tests/test_simdwalk.c".
 */
 #include <math.h>
 #include <setjmp.h>

@@ -1,17 +1,9 @@
 /*
-** test_simdwt.c -- the SIMD engine's watertight walk (the default mode;
-** simdwtlanes.h) against the scalar watertight walk (walkmodes.c,
-** pvWalkPixelRecord), crossing by crossing: every pixel's crossings (t,
-** cell, face, value) bit for bit, its walls, tests, entries, lost and stuck
-** flags, colour and opacity bit for bit (the engine composites each
-** crossing with the scalar walk's functions), no ray lost that the scalar
-** walk keeps; on every instruction set this processor runs and without a
-** frame; pre-integrated, face and trilinear sampling, both weightings.  Scenes: the
-** Table 1 view (the NASA blunt fin when ../shared/data/bluntfin is there),
-** the twisted duct, and every hard case of experiments/hardcase.c (twisted,
-** sheared, bent and far-from-origin grids among them) and left-handed
-** (mirrored) grids.  pvRender with the
-** engine: the same image for 1, 2 and 3 threads, and the scalar engine's.
+** test_simdwt.c -- the SIMD engine's watertight walk (simdwtlanes.h)
+** against the scalar watertight walk (pvWalkPixelRecord), crossing by
+** crossing and bit for bit, on every instruction set, sampling and
+** weighting.  The scenes and what is compared: docs/DESIGN.md,
+** "tests/test_simdwt.c".
 */
 #include <math.h>
 #include <setjmp.h>

@@ -1,13 +1,8 @@
 /*
-** test_validate.c -- the validation catches a broken traversal, with the
-** right mismatch class: a zeroed interior face plane makes exactly the rays
-** whose reference path crosses that face mismatch, as missed crossings (or
-** lost); a boundary cell with no exit planes loses the rays that enter it;
-** a walk that leaves early is lost unless the rest of the reference's path
-** runs along the boundary within rounding (a graze tie).
-** Then `pvolvis validate` end to end on the real blunt fin (skipped when
-** ../shared/data/bluntfin is absent): it validates a small default view,
-** writes its JSON, agreement image and Embree render, and refuses bad flags.
+** test_validate.c -- the validation catches a broken traversal with the
+** right mismatch class (a zeroed face plane, a cell with no exit, an early
+** stop), and `pvolvis validate` end to end on the real blunt fin.  Details:
+** docs/DESIGN.md, "tests/test_validate.c".
 */
 #include <math.h>
 #include <setjmp.h>

@@ -1,14 +1,8 @@
 /*
 ** test_walkmodes.c -- the accuracy modes (renderer/walkmodes.c, patch.c,
-** cellmap.c, stratify.c, planed.c, the strata's item buffers): the exact
-** patch intersection against closed forms (planar quad, hyperbolic
-** paraboloid with one and two roots, degenerate faces), the trilinear
-** inversion round trip, the plane/face/1-ray mode bitwise equal to the
-** faithful walk, every intersection mode exact on an affine grid,
-** trilinear sampling of a constant field against the closed form and
-** converging as the step halves, strata that tile the pixel, stratum item
-** buffers (n = 1 is the faithful one), and a 4-ray image bitwise the same
-** for 1, 2 and 3 threads.
+** cellmap.c, stratify.c, planed.c, the strata's item buffers) against closed
+** forms, the faithful walk and each other.  The list: docs/DESIGN.md,
+** "tests/test_walkmodes.c".
 */
 #include <math.h>
 #include <setjmp.h>

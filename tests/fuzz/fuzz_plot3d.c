@@ -1,13 +1,8 @@
 /*
-** fuzz_plot3d.c -- libFuzzer target for the PLOT3D reader (renderer/plot3d.c):
-** the input bytes are read as a grid file and as a solution file (through
-** the in-memory readers, the same code as the file readers), block 0 and,
-** when the header says there are more, the last block.  A read must either
-** succeed with a consistent result or fail with a status and a message;
-** anything else (a crash, a sanitizer report, a hang) is a finding.
-**
-**   make fuzz              (tests/fuzz/run.sh: both targets, FUZZ_SECONDS each)
-**   build-fuzz/fuzz_plot3d tests/fuzz/corpus_plot3d   (by hand)
+** fuzz_plot3d.c -- libFuzzer target for the PLOT3D reader: the input bytes
+** read as a grid and as a solution file; a read succeeds consistently or
+** fails with a message, anything else is a finding.  `make fuzz`; details:
+** docs/DESIGN.md, "tests/fuzz/fuzz_plot3d.c".
 */
 #include <math.h>
 #include <stdlib.h>

@@ -1,13 +1,8 @@
 /*
 ** make_seeds.c -- the PLOT3D seed corpus (tests/fuzz/corpus_plot3d/): the
-** synthetic blunt fin at 4 x 4 x 4 (as `pvolvis gen bluntfin --dims 4x4x4`
-** writes it) in every layout the reader knows: plain or Fortran records,
-** big or little endian, float32 or float64, single-grid or multi-grid (two
-** blocks, 4x4x4 and 4x3x4), and grids with and without IBLANK; grid and
-** solution files.  Run once by hand; the files are committed:
-**
-**   cc -Irenderer tests/fuzz/make_seeds.c build/libpvolvis.a -lpng -lm -pthread -o /tmp/mk
-**   /tmp/mk tests/fuzz/corpus_plot3d
+** synthetic blunt fin at 4 x 4 x 4 in every layout the reader knows, run
+** once by hand (the files are committed).  The layouts and the command:
+** docs/DESIGN.md, "tests/fuzz/make_seeds.c".
 */
 #include <stdio.h>
 #include <string.h>

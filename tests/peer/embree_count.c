@@ -1,13 +1,8 @@
 /*
-** embree_count.c -- the plain Embree peer of `make bench-peer`: the grid of
-** a config (read with pvolvis's PLOT3D reader, the view's rays from its
-** camera model, so both sides trace the same rays), a BVH over every face
-** of every cell as two triangles (Embree 3, RTC_BUILD_QUALITY_MEDIUM), and
-** every hit of every pixel's ray counted by an intersection filter that
-** rejects each hit so traversal goes on to the next.  Prints one JSON line:
-** load, BVH build and trace times (monotonic), hits, triangles, threads.
-**
-**   embree_count CONFIG [THREADS]
+** embree_count.c -- the plain Embree peer of `make bench-peer`: a config's
+** grid as two triangles per face in an Embree BVH, every hit of every
+** pixel's ray counted; one JSON line.  `embree_count CONFIG [THREADS]`;
+** details: docs/DESIGN.md, "tests/peer/embree_count.c".
 */
 #include <pthread.h>
 #include <stdio.h>
