@@ -161,99 +161,106 @@ SL_FN void SLF(comp1)(SLF(lanes) *L, int l, const pvTransfer *tf, double v, doub
   L->T[l] -= ta;
 }
 
-/* Make lane l idle: a valid cell so its loads stay in the arrays. */
-SL_FN void SLF(idle)(SLF(lanes) *L, SLF(book) *B, int l) {
-  B[l].x = -1;
-  L->cell[l] = L->p0[l] = L->bi[l] = L->bj[l] = L->bk[l] = 0;
-  L->ii[l] = L->jj[l] = L->kk[l] = 0;
-  L->fe[l] = 0; L->hs[l] = 1;
-  L->dx[l] = 1; L->dy[l] = L->dz[l] = 0;
-  L->tP[l] = 0; L->T[l] = 1;
-}
-
-/* Finish lane l's pixel: write it and the counters. */
-SL_FN void SLF(finish)(const simdCtx *C, SLF(lanes) *L, SLF(book) *B, int l) {
-  const int x = B[l].x;
-  C->row[4 * x + 0] = (float)L->cr[l];
-  C->row[4 * x + 1] = (float)L->cg[l];
-  C->row[4 * x + 2] = (float)L->cb[l];
-  C->row[4 * x + 3] = (float)(1 - L->T[l]);
-  C->st->pixels_total++;
-  C->st->pixels_covered++;
-  C->st->walls += L->walls[l];
-  C->st->plane_tests += L->tests[l];
-  C->st->lost_rays += B[l].lost;
-  C->st->stuck_rays += B[l].stuck;
-  if (C->rays) {
-    pvWalkResult *r = &C->rays[x];
-    memset(r, 0, sizeof *r);
-    r->covered = 1;
-    r->walls = L->walls[l]; r->tests = L->tests[l];
-    r->lost = B[l].lost; r->stuck = B[l].stuck; r->entries = B[l].entries;
-    r->rgb[0] = L->cr[l]; r->rgb[1] = L->cg[l]; r->rgb[2] = L->cb[l];
-    r->alpha = 1 - L->T[l];
-  }
-}
-
-/* Lane l enters the grid at its next fragment at or beyond tDone (the
-   entry crossing done here, in scalar code); 0 if there is none. */
-SL_FN int SLF(enter)(const simdCtx *C, SLF(lanes) *L, SLF(book) *B, int l) {
-  const pvContext *sc = C->sc;
-  const pvItemBuffer *ib = sc->ib;
-  const pvGrid *g = sc->grid;
-  for (; B[l].q < B[l].qe; B[l].q++) {
-    const pvFrag *fr = &ib->frag[B[l].q];
-    const double tDone = B[l].tDone;
-    if (fr->t < tDone - PV_REENTRY_TOL * fabs(tDone)) continue;
-    int i, j, k, fe = fr->face;
-    const size_t cell = fr->cell;
-    pvGridCellIJK(g, cell, &i, &j, &k);
-    const size_t p0 = PV_PIDX(g, i, j, k);
-    size_t idx[6];
-    cellFaceIdx((size_t)C->fni, (size_t)C->fnj, i, j, k, idx);
-    L->cell[l] = (long long)cell; L->p0[l] = (long long)p0;
-    L->bi[l] = (long long)idx[0]; L->bj[l] = (long long)idx[2]; L->bk[l] = (long long)idx[4];
-    L->ii[l] = i; L->jj[l] = j; L->kk[l] = k;
-    L->fe[l] = fe; L->hs[l] = fr->hand < 0 ? -1 : 1;
-    B[l].entries++;
-    const double t = fr->t;
-    double X[3];
-    X[0] = C->e[0] + t * L->dx[l]; X[1] = C->e[1] + t * L->dy[l]; X[2] = C->e[2] + t * L->dz[l];
-    const pvPlane *pe = sc->planes->fam[fe >> 1] + idx[fe];
-    const double v = faceValue(g, C->fv, p0, fe, pe->n, X);
-    L->walls[l]++;
-    L->tP[l] = t;
-    if (C->equal && !(C->blank && C->blank[cell])) SLF(comp1)(L, l, sc->tf, v, 1.0);
-    B[l].q++;
-    return 1;
-  }
-  return 0;
-}
-
-/* Give lane l the scanline's next pixel with a walk to do (pixels the
-   grid does not cover are written at once), or make it idle. */
-SL_FN void SLF(refill)(const simdCtx *C, SLF(lanes) *L, SLF(book) *B, int l, int *xNext) {
+/* The scanline's next pixel the grid covers, from *xNext on (those it
+   does not cover are written at once, their pvWalkResult and crossing count
+   zeroed): its item-buffer pixel in *p, its ray in dir; -1 at the line's
+   end. */
+SL_FN int SLF(nextPixel)(const simdCtx *C, int *xNext, size_t *p, double dir[3]) {
   const pvItemBuffer *ib = C->sc->ib;
   while (*xNext < C->width) {
     const int x = (*xNext)++;
-    const size_t p = (size_t)C->y * ib->width + x;
+    *p = (size_t)C->y * ib->width + x;
     C->row[4 * x + 0] = C->row[4 * x + 1] = C->row[4 * x + 2] = C->row[4 * x + 3] = 0;
-    if (ib->start[p] == ib->start[p + 1]) {
+    if (C->nrec) C->nrec[x] = 0;
+    if (ib->start[*p] == ib->start[*p + 1]) {
       C->st->pixels_total++;
       if (C->rays) memset(&C->rays[x], 0, sizeof C->rays[x]);
       continue;
     }
-    double dir[3];
     pvCameraRay(C->sc->cam, x + 0.5, C->y + 0.5, dir);
-    B[l].x = x; B[l].q = ib->start[p]; B[l].qe = ib->start[p + 1];
-    B[l].tDone = -HUGE_VAL; B[l].lost = B[l].stuck = B[l].entries = 0;
-    L->dx[l] = dir[0]; L->dy[l] = dir[1]; L->dz[l] = dir[2];
-    L->T[l] = 1; L->cr[l] = L->cg[l] = L->cb[l] = 0;
-    L->walls[l] = L->tests[l] = L->steps[l] = 0;
-    if (SLF(enter)(C, L, B, l)) return;
-    SLF(finish)(C, L, B, l); /* no fragment ahead of the walk: cannot happen on the first, kept for safety */
+    return x;
   }
-  SLF(idle)(L, B, l);
+  return -1;
+}
+
+/* Face f's plane in every lane (fi its index in the face's family): the
+   frame's, offsets relative to the eye, or with no frame the face plane
+   itself, d - n.e here.  Its normal in n, the lanes whose ray goes out
+   through it in *out (nd with the sign of the lane's handedness: so[f] nd
+   > 0 is hn > 0 for faces 1 2 5, so = h, and hn < 0 for 0 3 4, so = -h);
+   returns the ray's parameter on it. */
+SL_FN vd SLF(facePlane)(const simdCtx *C, int f, vl fi, vd dx, vd dy, vd dz, vl hsign, const int rel, vd n[3],
+                        vl *out) {
+  const vd e0 = (vd){0} + C->e[0], e1 = (vd){0} + C->e[1], e2 = (vd){0} + C->e[2];
+  vd n0 = (vd){0}, n1 = (vd){0}, n2 = (vd){0}, dr = (vd){0};
+  if (rel) {
+    SLF(rows4d)(C->fam[f >> 1], fi, &n0, &n1, &n2, &dr);
+  } else {
+    const pvPlane *fam = C->pfam[f >> 1];
+    for (int l = 0; l < SL_W; l++) {
+      const pvPlane *P = fam + fi[l];
+      n0[l] = P->n[0]; n1[l] = P->n[1]; n2[l] = P->n[2]; dr[l] = P->d;
+    }
+    dr = dr - (n0 * e0 + n1 * e1 + n2 * e2);
+  }
+  const vd nd = n0 * dx + n1 * dy + n2 * dz;
+  const vd t = dr / nd;
+  const vd hn = (vd)((vl)nd ^ hsign);
+  *out = (f == 1 || f == 2 || f == 5) ? hn > 0 : hn < 0;
+  n[0] = n0; n[1] = n1; n[2] = n2;
+  return t;
+}
+
+/* The point indices of face bf's four corners (walkinline.h's faceOffsets)
+   of the cells whose first points are p0; face 0's for a lane with no
+   exit. */
+SL_FN void SLF(faceCorners)(const simdCtx *C, vl p0, vl bf, vl pidx[4]) {
+#if SL_AVX2
+  /* offs32[c][bf & 7] in each lane's low half (entries 6, 7: face 0's) */
+  for (int c = 0; c < 4; c++) {
+    const __m256i tab = _mm256_loadu_si256((const __m256i *)C->offs32[c]);
+    SLF(u) F = {.l = bf}, O;
+    SL_EACH { O.i[h] = _mm256_permutevar8x32_epi32(tab, F.i[h]); }
+    pidx[c] = p0 + (O.l & 0xffffffffLL);
+  }
+#else
+  const vl m1 = bf == 1, m2 = bf == 2, m3 = bf == 3, m4 = bf == 4, m5 = bf == 5;
+  for (int c = 0; c < 4; c++)
+    pidx[c] = p0 + ((m1 & C->offs[1][c]) | (m2 & C->offs[2][c]) | (m3 & C->offs[3][c]) | (m4 & C->offs[4][c]) |
+                    (m5 & C->offs[5][c]) | (~(m1 | m2 | m3 | m4 | m5) & C->offs[0][c]));
+#endif
+}
+
+/* the paper's walk's share of simdlanecell.h */
+#define SL_LT SLF(lanes)
+#define SL_BT SLF(book)
+#define SL_P(x) SLF(x)
+#define SL_START(C, L, B, l, dir)
+#define SL_FLUSH(C, L) SLF(compose)(C, L) /* every lane's crossing before its ray ends or re-enters */
+SL_FN void SLF(compose)(const simdCtx *C, SLF(lanes) *L);
+#include "simdlanecell.h"
+#undef SL_LT
+#undef SL_BT
+#undef SL_P
+#undef SL_START
+#undef SL_FLUSH
+
+SL_FN void SLF(idle)(SLF(lanes) *L, SLF(book) *B, int l) {
+  SLF(laneIdle)(L, B, l);
+  L->T[l] = 1;
+}
+
+SL_FN void SLF(finish)(const simdCtx *C, SLF(lanes) *L, SLF(book) *B, int l) { SLF(laneFinish)(C, L, B, l); }
+
+/* Lane l enters the grid at its next fragment at or beyond tDone (the
+   entry crossing done here, in scalar code); 0 if there is none. */
+SL_FN int SLF(enter)(const simdCtx *C, SLF(lanes) *L, SLF(book) *B, int l) {
+  double X[3], v;
+  const pvPlane *pe;
+  const pvFrag *fr = SLF(laneEnter)(C, L, B, l, X, &v, &pe);
+  if (!fr) return 0;
+  if (C->equal && !(C->blank && C->blank[fr->cell])) SLF(comp1)(L, l, C->sc->tf, v, 1.0);
+  return 1;
 }
 
 /* The transfer functions at every lane's value (pvprivate.h's
@@ -363,23 +370,8 @@ SL_FN vd SLF(faceVal)(const simdCtx *C, vl p0, vl bf, const vl *fidx, vd bn0, vd
     const vl ax0 = ~(A1 > A0) & ~(A2 > A0);
     vd Px[4], Py[4], Pz[4], val[4];
     for (int c = 0; c < 4; c++) Px[c] = Py[c] = Pz[c] = val[c] = (vd){0};
-    /* the face's vertex offsets (walkinline.h's faceOffsets) by bf's masks;
-       face 0's for a lane with no exit */
     vl pidx[4];
-#if SL_AVX2
-    /* offs32[c][bf & 7] in each lane's low half (entries 6, 7: face 0's) */
-    for (int c = 0; c < 4; c++) {
-      const __m256i tab = _mm256_loadu_si256((const __m256i *)C->offs32[c]);
-      SLF(u) F = {.l = bf}, O;
-      SL_EACH { O.i[h] = _mm256_permutevar8x32_epi32(tab, F.i[h]); }
-      pidx[c] = p0 + (O.l & 0xffffffffLL);
-    }
-#else
-    const vl m1 = bf == 1, m2 = bf == 2, m3 = bf == 3, m4 = bf == 4, m5 = bf == 5;
-    for (int c = 0; c < 4; c++)
-      pidx[c] = p0 + ((m1 & C->offs[1][c]) | (m2 & C->offs[2][c]) | (m3 & C->offs[3][c]) |
-                         (m4 & C->offs[4][c]) | (m5 & C->offs[5][c]) | (~(m1 | m2 | m3 | m4 | m5) & C->offs[0][c]));
-#endif
+    SLF(faceCorners)(C, p0, bf, pidx);
     if (C->xyzv) /* the frame's points: x y z value together */
       for (int c = 0; c < 4; c++) SLF(rows4f)(C->xyzv, pidx[c], &Px[c], &Py[c], &Pz[c], &val[c]);
     else
@@ -451,51 +443,33 @@ SL_FN vd SLF(faceVal)(const simdCtx *C, vl p0, vl bf, const vl *fidx, vd bn0, vd
    the compositing, the step into the neighbour.  Returns the lanes that
    stopped (stuck, lost or left the grid) in *ev, with why in *why
    (1 stuck, 2 lost, 3 left). */
-SL_FN void SLF(step)(const simdCtx *C, SLF(lanes) *L, vl active, vl *why, const int rel) {
+SL_FN void SLF(step)(const simdCtx *C, SLF(lanes) *L, SLF(book) *B, vl active, vl *why, long *slowN,
+                     const int rel) {
+  (void)B, (void)slowN; /* the watertight step's */
   const vd e0 = (vd){0} + C->e[0], e1 = (vd){0} + C->e[1], e2 = (vd){0} + C->e[2];
   const vd dx = L->dx, dy = L->dy, dz = L->dz;
-  /* nd with the sign of the lane's handedness h: so[f] nd > 0 is hn > 0
-     for faces 1 2 5 (so = h) and hn < 0 for 0 3 4 (so = -h) */
   const vl hsign = (L->hs < 0) & ((vl){0} + (-0x7fffffffffffffffLL - 1)); /* the sign bit */
   SLF(compose)(C, L); /* the previous step's crossing */
-  vl stuck = active & (L->steps + 1 > C->stepBound);
-  L->steps += active & 1;
-  vl run = active & ~stuck;
+  vl stuck, fidx[6];
+  vl run = SLF(stepStart)(C, L, active, &stuck, fidx);
   vd best = (vd){0} + HUGE_VAL;
   vl bf = (vl){0} - 1;
   vd bn0 = (vd){0}, bn1 = (vd){0}, bn2 = (vd){0};
-  vl fidx[6];
-  fidx[0] = L->bi; fidx[1] = L->bi + 1;
-  fidx[2] = L->bj; fidx[3] = L->bj + C->dJ;
-  fidx[4] = L->bk; fidx[5] = L->bk + C->dK;
 #pragma GCC unroll 6
   for (int f = 0; f < 6; f++) {
-    vd n0 = (vd){0}, n1 = (vd){0}, n2 = (vd){0}, dr = (vd){0};
-    if (rel) { /* the frame's planes, offsets relative to the eye */
-      SLF(rows4d)(C->fam[f >> 1], fidx[f], &n0, &n1, &n2, &dr);
-    } else { /* the face planes themselves (no frame): d - n.e here */
-      const pvPlane *fam = C->pfam[f >> 1];
-      for (int l = 0; l < SL_W; l++) {
-        const pvPlane *P = fam + fidx[f][l];
-        n0[l] = P->n[0]; n1[l] = P->n[1]; n2[l] = P->n[2]; dr[l] = P->d;
-      }
-      dr = dr - (n0 * e0 + n1 * e1 + n2 * e2);
-    }
-    const vd nd = n0 * dx + n1 * dy + n2 * dz;
-    const vd t = dr / nd;
-    const vd hn = (vd)((vl)nd ^ hsign);
-    const vl out = (f == 1 || f == 2 || f == 5) ? hn > 0 : hn < 0;
+    vd n[3];
+    vl out;
+    const vd t = SLF(facePlane)(C, f, fidx[f], dx, dy, dz, hsign, rel, n, &out);
     const vl ok = out & (L->fe != f) & (t < best);
     best = SLF(sel)(ok, t, best);
     bf = SLF(seli)(ok, (vl){0} + f, bf);
-    bn0 = SLF(sel)(ok, n0, bn0); bn1 = SLF(sel)(ok, n1, bn1); bn2 = SLF(sel)(ok, n2, bn2);
+    bn0 = SLF(sel)(ok, n[0], bn0); bn1 = SLF(sel)(ok, n[1], bn1); bn2 = SLF(sel)(ok, n[2], bn2);
   }
   L->tests += run & 5;
   const vl lost = run & (bf < 0);
   run &= ~lost;
   best = SLF(sel)(best < L->tP, L->tP, best);
   const vd X0 = e0 + best * dx, X1 = e1 + best * dy, X2 = e2 + best * dz;
-  const vl m0 = bf == 0, m1 = bf == 1, m2 = bf == 2, m3 = bf == 3, m4 = bf == 4, m5 = bf == 5;
 
   /* the bilinear value on face bf at X (walkinline.h's faceValue) */
   const vd val = SLF(faceVal)(C, L->p0, bf, fidx, bn0, bn1, bn2, X0, X1, X2, run, NULL, NULL);
@@ -514,74 +488,8 @@ SL_FN void SLF(step)(const simdCtx *C, SLF(lanes) *L, vl active, vl *why, const 
   L->tP = SLF(sel)(run, best, L->tP);
 
   /* into the neighbour across bf, or out of the grid */
-  const vl leave = run & ((m0 & (L->ii == 0)) | (m1 & (L->ii == C->ci - 1)) | (m2 & (L->jj == 0)) |
-                          (m3 & (L->jj == C->cj - 1)) | (m4 & (L->kk == 0)) | (m5 & (L->kk == C->ck - 1)));
-  const vl mv = run & ~leave;
-  L->ii += (m0 - m1) & mv; L->jj += (m2 - m3) & mv; L->kk += (m4 - m5) & mv;
-  L->fe = SLF(seli)(mv, bf ^ 1, L->fe);
-  /* cell, first point and plane bases by their change across bf
-     (walk.c's dCell, dPt, dPl): + across faces 1 3 5, - across 0 2 4 */
-#define SL_D(D) ((m1 & (D)[0]) - (m0 & (D)[0]) + (m3 & (D)[1]) - (m2 & (D)[1]) + (m5 & (D)[2]) - (m4 & (D)[2]))
-#if SL_AVX2
-  /* from (i, j, k) again (all below 2^32: 32-bit products) */
-#define SL_MUL(a, b) ({ SLF(u) A_ = {.l = (a)}, R_; const __m256i B_ = _mm256_set1_epi64x(b); \
-                        SL_EACH { R_.i[h] = _mm256_mul_epu32(A_.i[h], B_); } R_.l; })
-  {
-    const vl i = L->ii, j = L->jj, k = L->kk;
-    L->cell = i + SL_MUL(j, C->dC[1]) + SL_MUL(k, C->dC[2]);
-    L->p0 = i + SL_MUL(j, C->dP[1]) + SL_MUL(k, C->dP[2]);
-    L->bi = i + SL_MUL(j, C->dFi[1]) + SL_MUL(k, C->dFi[2]);
-    L->bj = i + SL_MUL(j, C->dFj[1]) + SL_MUL(k, C->dFj[2]);
-    L->bk = i + SL_MUL(j, C->dFk[1]) + SL_MUL(k, C->dFk[2]);
-  }
-#undef SL_MUL
-#else
-  L->cell += mv & SL_D(C->dC);
-  L->p0 += mv & SL_D(C->dP);
-  L->bi += mv & SL_D(C->dFi);
-  L->bj += mv & SL_D(C->dFj);
-  L->bk += mv & SL_D(C->dFk);
-#endif
-#undef SL_D
+  const vl leave = SLF(cross)(C, L, run, bf, 1);
   *why = (stuck & 1) | (lost & 2) | (leave & 3);
-}
-
-/* The scanline: SL_W lanes, each refilled from the next pixel when its
-   ray ends. */
-static SL_TARGET void SLF(scan)(const simdCtx *C) {
-  SLF(lanes) L;
-  SLF(book) B[SL_W];
-  int xNext = 0;
-  memset(&L, 0, sizeof L);
-  memset(B, 0, sizeof B);
-  for (int l = 0; l < SL_W; l++) SLF(refill)(C, &L, B, l, &xNext);
-  vl active = (vl){0};
-  int n = 0;
-  long slots = 0, busy = 0;
-  for (int l = 0; l < SL_W; l++) { active[l] = B[l].x >= 0 ? -1 : 0; n += B[l].x >= 0; }
-  while (n) {
-    slots += SL_W;
-    busy += n;
-    vl why;
-    if (C->rel) SLF(step)(C, &L, active, &why, 1); /* two copies: no test of rel inside */
-    else SLF(step)(C, &L, active, &why, 0);
-    if (!SLF(any)(why)) continue;
-    SLF(compose)(C, &L); /* every lane's crossing before its ray ends or re-enters */
-    for (int l = 0; l < SL_W; l++) {
-      if (!why[l]) continue;
-      if (why[l] == 1) { B[l].stuck = 1; B[l].lost = 1; }
-      else {
-        if (why[l] == 2) B[l].lost = 1;
-        B[l].tDone = L.tP[l];
-        if (SLF(enter)(C, &L, B, l)) continue;
-      }
-      SLF(finish)(C, &L, B, l);
-      SLF(refill)(C, &L, B, l, &xNext);
-      if (B[l].x < 0) { active[l] = 0; n--; }
-    }
-  }
-  C->st->lane_slots += slots;
-  C->st->lane_busy += busy;
 }
 
 /* the watertight walk of the same lanes */

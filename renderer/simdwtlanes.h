@@ -34,6 +34,20 @@ typedef struct {
   long nrec;
 } SLF(wbook);
 
+/* the watertight walk's share of simdlanecell.h */
+SL_FN void SLF(wstart)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, int l, const double dir[3]);
+#define SL_LT SLF(wlanes)
+#define SL_BT SLF(wbook)
+#define SL_P(x) SLF(w##x)
+#define SL_START(C, L, B, l, dir) SLF(wstart)(C, L, B, l, dir)
+#define SL_FLUSH(C, L)
+#include "simdlanecell.h"
+#undef SL_LT
+#undef SL_BT
+#undef SL_P
+#undef SL_START
+#undef SL_FLUSH
+
 /* x rounded to float, as a double (pvWtProject's rounding). */
 typedef float SLF(vf) __attribute__((vector_size(4 * SL_W)));
 SL_FN vd SLF(f2d)(vd x) { return __builtin_convertvector(__builtin_convertvector(x, SLF(vf)), vd); }
@@ -186,128 +200,63 @@ SL_FN void SLF(wend)(const simdCtx *C, vd v, vl use, vl *eC, vd *eR, vd *eG, vd 
   *eS = SLF(sel)(inner, a3 + dv * s3, a3);
 }
 
-/* Make lane l idle: a valid cell so its loads stay in the arrays. */
 SL_FN void SLF(widle)(SLF(wlanes) *L, SLF(wbook) *B, int l) {
-  B[l].x = -1;
-  L->cell[l] = L->p0[l] = L->bi[l] = L->bj[l] = L->bk[l] = 0;
-  L->ii[l] = L->jj[l] = L->kk[l] = 0;
-  L->fe[l] = 0; L->hs[l] = 1;
-  L->dx[l] = 1; L->dy[l] = L->dz[l] = 0;
-  L->tP[l] = 0;
+  SLF(wlaneIdle)(L, B, l);
   L->lf[l] = -1;
   L->lret[l] = 0;
 }
 
-/* Finish lane l's pixel: write it and the counters. */
 SL_FN void SLF(wfinish)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, int l) {
-  const int x = B[l].x;
-  C->row[4 * x + 0] = (float)L->cr[l];
-  C->row[4 * x + 1] = (float)L->cg[l];
-  C->row[4 * x + 2] = (float)L->cb[l];
-  C->row[4 * x + 3] = (float)(1 - L->T[l]);
-  C->st->pixels_total++;
-  C->st->pixels_covered++;
-  C->st->walls += L->walls[l];
-  C->st->plane_tests += L->tests[l];
-  C->st->lost_rays += B[l].lost;
-  C->st->stuck_rays += B[l].stuck;
-  if (C->nrec) C->nrec[x] = B[l].nrec;
-  if (C->rays) {
-    pvWalkResult *r = &C->rays[x];
-    memset(r, 0, sizeof *r);
-    r->rgb[0] = L->cr[l]; r->rgb[1] = L->cg[l]; r->rgb[2] = L->cb[l];
-    r->alpha = 1 - L->T[l];
-    r->walls = L->walls[l]; r->tests = L->tests[l];
-    r->covered = 1; r->lost = B[l].lost; r->stuck = B[l].stuck; r->entries = B[l].entries;
-  }
+  if (C->nrec) C->nrec[B[l].x] = B[l].nrec;
+  SLF(wlaneFinish)(C, L, B, l);
 }
 
 /* Lane l enters the grid at its next fragment at or beyond tDone
    (walkmodes.c's watertight entry, in scalar code); 0 if there is none. */
 SL_FN int SLF(wenter)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, int l) {
   const pvContext *sc = C->sc;
-  const pvItemBuffer *ib = sc->ib;
   const pvGrid *g = sc->grid;
-  for (; B[l].q < B[l].qe; B[l].q++) {
-    const pvFrag *fr = &ib->frag[B[l].q];
-    const double tDone = B[l].tDone;
-    if (fr->t < tDone - PV_REENTRY_TOL * fabs(tDone)) continue;
-    int i, j, k, fe = fr->face;
-    const size_t cell = fr->cell;
-    pvGridCellIJK(g, cell, &i, &j, &k);
-    const size_t p0 = PV_PIDX(g, i, j, k);
-    size_t idx[6];
-    cellFaceIdx((size_t)C->fni, (size_t)C->fnj, i, j, k, idx);
-    L->cell[l] = (long long)cell; L->p0[l] = (long long)p0;
-    L->bi[l] = (long long)idx[0]; L->bj[l] = (long long)idx[2]; L->bk[l] = (long long)idx[4];
-    L->ii[l] = i; L->jj[l] = j; L->kk[l] = k;
-    L->fe[l] = fe; L->hs[l] = fr->hand < 0 ? -1 : 1;
-    L->lf[l] = -1;
-    L->lret[l] = 0;
-    B[l].entries++;
-    const double t = fr->t;
-    double X[3];
-    X[0] = C->e[0] + t * L->dx[l]; X[1] = C->e[1] + t * L->dy[l]; X[2] = C->e[2] + t * L->dz[l];
-    const pvPlane *pe = sc->planes->fam[fe >> 1] + idx[fe];
-    const double v = faceValue(g, C->fv, p0, fe, pe->n, X);
-    L->walls[l]++;
-    L->tP[l] = t;
-    if (C->samp == PV_SAMPLE_TRILINEAR) { /* walkmodes.c's onEntry: the entry point's parametric coordinates */
-      size_t o[4];
-      double u, w;
-      faceOffsets(fe, (size_t)g->ni, (size_t)g->ni * g->nj, o);
-      const float *xyz = g->xyz + 3 * p0;
-      quadUV(xyz + 3 * o[0], xyz + 3 * o[1], xyz + 3 * o[2], xyz + 3 * o[3], dominantAxis(pe->n), X, &u, &w);
-      faceParam(fe, u, w, B[l].pe);
-      SLF(wrec)(C, B, l, t, (long long)cell, fe, 0);
-    } else {
-      SLF(wrec)(C, B, l, t, (long long)cell, fe, v);
-      if (C->samp == PV_SAMPLE_PREINT) {
-        pvPreintEnd e;
-        pvPreintEndSet(sc->preint, v, &e);
-        SLF(frontPut)(L, l, &e);
-      } else if (C->equal && !(C->blank && C->blank[cell])) SLF(wface1)(L, l, sc->tf, v, 1.0);
-    }
-    B[l].q++;
-    return 1;
+  double X[3], v;
+  const pvPlane *pe;
+  const pvFrag *fr = SLF(wlaneEnter)(C, L, B, l, X, &v, &pe);
+  if (!fr) return 0;
+  const int fe = fr->face;
+  const size_t cell = fr->cell, p0 = (size_t)L->p0[l];
+  const double t = fr->t;
+  L->lf[l] = -1;
+  L->lret[l] = 0;
+  if (C->samp == PV_SAMPLE_TRILINEAR) { /* walkmodes.c's onEntry: the entry point's parametric coordinates */
+    size_t o[4];
+    double u, w;
+    faceOffsets(fe, (size_t)g->ni, (size_t)g->ni * g->nj, o);
+    const float *xyz = g->xyz + 3 * p0;
+    quadUV(xyz + 3 * o[0], xyz + 3 * o[1], xyz + 3 * o[2], xyz + 3 * o[3], dominantAxis(pe->n), X, &u, &w);
+    faceParam(fe, u, w, B[l].pe);
+    SLF(wrec)(C, B, l, t, (long long)cell, fe, 0);
+  } else {
+    SLF(wrec)(C, B, l, t, (long long)cell, fe, v);
+    if (C->samp == PV_SAMPLE_PREINT) {
+      pvPreintEnd e;
+      pvPreintEndSet(sc->preint, v, &e);
+      SLF(frontPut)(L, l, &e);
+    } else if (C->equal && !(C->blank && C->blank[cell])) SLF(wface1)(L, l, sc->tf, v, 1.0);
   }
-  return 0;
+  return 1;
 }
 
-/* Give lane l the scanline's next pixel with a walk to do, or make it
-   idle. */
-SL_FN void SLF(wrefill)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, int l, int *xNext) {
-  const pvItemBuffer *ib = C->sc->ib;
-  while (*xNext < C->width) {
-    const int x = (*xNext)++;
-    const size_t p = (size_t)C->y * ib->width + x;
-    C->row[4 * x + 0] = C->row[4 * x + 1] = C->row[4 * x + 2] = C->row[4 * x + 3] = 0;
-    if (C->nrec) C->nrec[x] = 0;
-    if (ib->start[p] == ib->start[p + 1]) {
-      C->st->pixels_total++;
-      if (C->rays) memset(&C->rays[x], 0, sizeof C->rays[x]);
-      continue;
-    }
-    double dir[3];
-    pvCameraRay(C->sc->cam, x + 0.5, C->y + 0.5, dir);
-    B[l].x = x; B[l].q = ib->start[p]; B[l].qe = ib->start[p + 1];
-    B[l].tDone = -HUGE_VAL; B[l].lost = B[l].stuck = B[l].entries = 0;
-    L->T[l] = 1; L->depth[l] = 0; L->cr[l] = L->cg[l] = L->cb[l] = 0;
-    B[l].nrec = 0;
-    B[l].lastValue = 0;
-    B[l].pe[0] = B[l].pe[1] = B[l].pe[2] = 0.5;
-    L->fV[l] = L->fR[l] = L->fG[l] = L->fB[l] = L->fS[l] = 0; L->fC[l] = 0;
-    pvWtRaySet(&B[l].wr, C->e, dir);
-    const pvWtRay *r = &B[l].wr;
-    L->dx[l] = dir[0]; L->dy[l] = dir[1]; L->dz[l] = dir[2];
-    L->Ekx[l] = r->E[r->kx]; L->Eky[l] = r->E[r->ky]; L->Ekz[l] = r->E[r->kz];
-    L->Sx[l] = r->Sx; L->Sy[l] = r->Sy; L->Sz[l] = r->Sz;
-    L->kz0[l] = r->kz == 0 ? -1 : 0; L->kz1[l] = r->kz == 1 ? -1 : 0; L->sz[l] = r->sgnz < 0 ? -1 : 0;
-    L->walls[l] = L->tests[l] = L->steps[l] = 0;
-    if (SLF(wenter)(C, L, B, l)) return;
-    SLF(wfinish)(C, L, B, l);
-  }
-  SLF(widle)(L, B, l);
+/* Lane l's watertight state for a new pixel's ray along dir (the rest is
+   wlaneStart's). */
+SL_FN void SLF(wstart)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, int l, const double dir[3]) {
+  L->depth[l] = 0;
+  B[l].nrec = 0;
+  B[l].lastValue = 0;
+  B[l].pe[0] = B[l].pe[1] = B[l].pe[2] = 0.5;
+  L->fV[l] = L->fR[l] = L->fG[l] = L->fB[l] = L->fS[l] = 0; L->fC[l] = 0;
+  pvWtRaySet(&B[l].wr, C->e, dir);
+  const pvWtRay *r = &B[l].wr;
+  L->Ekx[l] = r->E[r->kx]; L->Eky[l] = r->E[r->ky]; L->Ekz[l] = r->E[r->kz];
+  L->Sx[l] = r->Sx; L->Sy[l] = r->Sy; L->Sz[l] = r->Sz;
+  L->kz0[l] = r->kz == 0 ? -1 : 0; L->kz1[l] = r->kz == 1 ? -1 : 0; L->sz[l] = r->sgnz < 0 ? -1 : 0;
 }
 
 /* One cell step of every lane (walkmodes.c's watertight step); returns
@@ -318,13 +267,8 @@ SL_FN void SLF(wstep)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, vl active
   const vd e0 = (vd){0} + C->e[0], e1 = (vd){0} + C->e[1], e2 = (vd){0} + C->e[2];
   const vd dx = L->dx, dy = L->dy, dz = L->dz;
   const vl hsign = (L->hs < 0) & ((vl){0} + (-0x7fffffffffffffffLL - 1)); /* the sign bit */
-  vl stuck = active & (L->steps + 1 > C->stepBound);
-  L->steps += active & 1;
-  vl run = active & ~stuck;
-  vl fidx[6];
-  fidx[0] = L->bi; fidx[1] = L->bi + 1;
-  fidx[2] = L->bj; fidx[3] = L->bj + C->dJ;
-  fidx[4] = L->bk; fidx[5] = L->bk + C->dK;
+  vl stuck, fidx[6];
+  vl run = SLF(wstepStart)(C, L, active, &stuck, fidx);
   /* the paper's rule: the nearest plane other than the entry's the ray
      goes out through (wtExit's planar guess) */
   vd nF[6][3], tF[6];
@@ -332,25 +276,12 @@ SL_FN void SLF(wstep)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, vl active
   vl g = (vl){0} - 1;
 #pragma GCC unroll 6
   for (int f = 0; f < 6; f++) {
-    vd n0 = (vd){0}, n1 = (vd){0}, n2 = (vd){0}, dr = (vd){0};
-    if (rel) {
-      SLF(rows4d)(C->fam[f >> 1], fidx[f], &n0, &n1, &n2, &dr);
-    } else {
-      const pvPlane *fam = C->pfam[f >> 1];
-      for (int l = 0; l < SL_W; l++) {
-        const pvPlane *P = fam + fidx[f][l];
-        n0[l] = P->n[0]; n1[l] = P->n[1]; n2[l] = P->n[2]; dr[l] = P->d;
-      }
-      dr = dr - (n0 * e0 + n1 * e1 + n2 * e2);
-    }
-    const vd nd = n0 * dx + n1 * dy + n2 * dz;
-    const vd t = dr / nd;
-    const vd hn = (vd)((vl)nd ^ hsign);
-    const vl out = (f == 1 || f == 2 || f == 5) ? hn > 0 : hn < 0;
+    vl out;
+    const vd t = SLF(facePlane)(C, f, fidx[f], dx, dy, dz, hsign, rel, nF[f], &out);
     const vl ok = out & (L->fe != f) & (t < bt);
     bt = SLF(sel)(ok, t, bt);
     g = SLF(seli)(ok, (vl){0} + f, g);
-    nF[f][0] = n0; nF[f][1] = n1; nF[f][2] = n2; tF[f] = t;
+    tF[f] = t;
   }
   L->tests += run & 6;
   /* cells whose six faces are all planes */
@@ -370,21 +301,7 @@ SL_FN void SLF(wstep)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, vl active
   if (SLF(any)(fast)) {
     /* face g's corners a b c d in ray space (pvWtProject) */
     vl pidx[4];
-#if SL_AVX2
-    for (int c = 0; c < 4; c++) {
-      const __m256i tab = _mm256_loadu_si256((const __m256i *)C->offs32[c]);
-      SLF(u) F = {.l = g}, O;
-      SL_EACH { O.i[h] = _mm256_permutevar8x32_epi32(tab, F.i[h]); }
-      pidx[c] = L->p0 + (O.l & 0xffffffffLL);
-    }
-#else
-    {
-      const vl m1 = g == 1, m2 = g == 2, m3 = g == 3, m4 = g == 4, m5 = g == 5;
-      for (int c = 0; c < 4; c++)
-        pidx[c] = L->p0 + ((m1 & C->offs[1][c]) | (m2 & C->offs[2][c]) | (m3 & C->offs[3][c]) | (m4 & C->offs[4][c]) |
-                           (m5 & C->offs[5][c]) | (~(m1 | m2 | m3 | m4 | m5) & C->offs[0][c]));
-    }
-#endif
+    SLF(faceCorners)(C, L->p0, g, pidx);
     vd X[4], Y[4], Z[4];
     for (int c = 0; c < 4; c++) {
       vd Px = (vd){0}, Py = (vd){0}, Pz = (vd){0}, Pv = (vd){0};
@@ -468,7 +385,6 @@ SL_FN void SLF(wstep)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, vl active
   const vl lost = run & (bf < 0);
   run &= ~lost;
   const vd X0 = e0 + best * dx, X1 = e1 + best * dy, X2 = e2 + best * dz;
-  const vl m0 = bf == 0, m1 = bf == 1, m2 = bf == 2, m3 = bf == 3, m4 = bf == 4, m5 = bf == 5;
   vd bn0 = nF[0][0], bn1 = nF[0][1], bn2 = nF[0][2];
   for (int f = 1; f < 6; f++) {
     const vl m = bf == f;
@@ -519,56 +435,7 @@ SL_FN void SLF(wstep)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, vl active
   }
   L->tP = SLF(sel)(run, best, L->tP);
 
-  /* into the neighbour across bf, or out of the grid (simdlanes.h's step) */
-  const vl leave = run & ((m0 & (L->ii == 0)) | (m1 & (L->ii == C->ci - 1)) | (m2 & (L->jj == 0)) |
-                          (m3 & (L->jj == C->cj - 1)) | (m4 & (L->kk == 0)) | (m5 & (L->kk == C->ck - 1)));
-  const vl mv = run & ~leave;
-  L->ii += (m0 - m1) & mv; L->jj += (m2 - m3) & mv; L->kk += (m4 - m5) & mv;
-  L->fe = SLF(seli)(mv, bf ^ 1, L->fe);
-#define SL_D(D) ((m1 & (D)[0]) - (m0 & (D)[0]) + (m3 & (D)[1]) - (m2 & (D)[1]) + (m5 & (D)[2]) - (m4 & (D)[2]))
-  L->cell += mv & SL_D(C->dC);
-  L->p0 += mv & SL_D(C->dP);
-  L->bi += mv & SL_D(C->dFi);
-  L->bj += mv & SL_D(C->dFj);
-  L->bk += mv & SL_D(C->dFk);
-#undef SL_D
+  /* into the neighbour across bf, or out of the grid */
+  const vl leave = SLF(wcross)(C, L, run, bf, 0);
   *why = (stuck & 1) | (lost & 2) | (leave & 3);
-}
-
-/* The watertight scanline: SL_W lanes, each refilled from the next pixel
-   when its ray ends. */
-static SL_TARGET void SLF(wscan)(const simdCtx *C) {
-  SLF(wlanes) L;
-  SLF(wbook) B[SL_W];
-  int xNext = 0;
-  memset(&L, 0, sizeof L);
-  memset(B, 0, sizeof B);
-  for (int l = 0; l < SL_W; l++) SLF(wrefill)(C, &L, B, l, &xNext);
-  vl active = (vl){0};
-  int n = 0;
-  long slots = 0, busy = 0, slow = 0;
-  for (int l = 0; l < SL_W; l++) { active[l] = B[l].x >= 0 ? -1 : 0; n += B[l].x >= 0; }
-  while (n) {
-    slots += SL_W;
-    busy += n;
-    vl why;
-    if (C->rel) SLF(wstep)(C, &L, B, active, &why, &slow, 1);
-    else SLF(wstep)(C, &L, B, active, &why, &slow, 0);
-    if (!SLF(any)(why)) continue;
-    for (int l = 0; l < SL_W; l++) {
-      if (!why[l]) continue;
-      if (why[l] == 1) { B[l].stuck = 1; B[l].lost = 1; }
-      else {
-        if (why[l] == 2) B[l].lost = 1;
-        B[l].tDone = L.tP[l];
-        if (SLF(wenter)(C, &L, B, l)) continue;
-      }
-      SLF(wfinish)(C, &L, B, l);
-      SLF(wrefill)(C, &L, B, l, &xNext);
-      if (B[l].x < 0) { active[l] = 0; n--; }
-    }
-  }
-  C->st->lane_slots += slots;
-  C->st->lane_busy += busy;
-  C->st->lane_scalar += slow;
 }
