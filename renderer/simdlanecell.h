@@ -3,10 +3,10 @@
 ** simdlanes.h, and the watertight, simdwtlanes.h) share, written once: a
 ** lane made idle, its pixel written, a pixel's walk started, its entry at
 ** the next item-buffer fragment, the step into the neighbour cell, the
-** refill and the scanline driver.  Included by simdlanes.h before each walk
-** with SL_LT and SL_BT (its lanes' and bookkeeping's types), SL_P(name)
-** (its functions' names) and the hooks SL_START and SL_FLUSH; the walk
-** defines SL_P(idle, finish, enter, step).  No include guard.
+** refill and the scanline driver.  Included before each walk's own code
+** (simdlanes.h, simdwtlanes.h) with SL_LT and SL_BT (its lanes' and
+** bookkeeping's types), SL_P(name) (its functions' names) and the hooks
+** SL_START, SL_FLUSH; the walk defines SL_P(idle, finish, enter, step).
 */
 
 SL_FN void SL_P(idle)(SL_LT *L, SL_BT *B, int l);
