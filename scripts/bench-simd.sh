@@ -9,45 +9,15 @@
 # walls per ray of configs/table1-3 by both engines.  Results:
 # results/bench/simd.csv, simd.txt.  A benchmark: it measures and decides
 # nothing.
-B=${1:-build}
-P=$B/pvolvis
-O=results/bench
-R=${SIMD_ROUNDS:-5}
-T=$(mktemp -d /tmp/pv_bench_simd_XXXXXX) || exit 1
-trap 'rm -rf "$T"' EXIT
-mkdir -p "$O"
-cfg=configs/table1.ini
+. "$(dirname "$0")/lib/simdbench.sh"
+bench_init bench-simd results/bench "$1"
 V="scalar avx2 sse one"
 flags() { case $1 in scalar) echo "--engine scalar";; avx2) echo "--engine simd --simd avx2";;
   sse) echo "--engine simd --simd sse";; one) echo "--engine simd --simd scalar";; esac; }
-jget() { sed -n "s/^ *\"$2\": *\([^,]*\),*$/\1/p" "$1" | head -n 1; }
-busy() { awk '/^cpu /{print $2+$3+$4+$7+$8+$9, $2+$3+$4+$5+$6+$7+$8+$9}' /proc/stat; }
-
-: > "$T/rounds.txt"
-set -- $(busy); b0=$1; a0=$2
-r=1
-while [ $r -le $R ]; do
-  # rotate the order each round
-  order=$(echo $V | awk -v r=$r '{n=NF; for (i=0;i<n;i++) printf "%s ", $(((i+r)%n)+1)}')
-  for v in $order; do
-    $P render --config $cfg --threads 1 $(flags $v) --out "$T/$v.png" --stats "$T/$v.json" > /dev/null 2>&1 ||
-      { echo "bench-simd: render $v failed" >&2; exit 1; }
-    echo "$r $v $(jget "$T/$v.json" elapsed_s) $(jget "$T/$v.json" cpu_s) $(jget "$T/$v.json" intersections) $(jget "$T/$v.json" lane_utilisation)" >> "$T/rounds.txt"
-  done
-  r=$((r + 1))
-done
-set -- $(busy); b1=$1; a1=$2
-# the fraction of the machine's cpu time busy during the rounds (ours included: one of its cores)
-load=$(awk -v b=$((b1 - b0)) -v a=$((a1 - a0)) 'BEGIN{printf "%.3f", a ? b / a : 0}')
+rounds "$V"
 
 # callgrind: instructions inside scanlineLoop (render.c), one thread
-for v in scalar avx2; do
-  valgrind --tool=callgrind --toggle-collect=scanlineLoop --callgrind-out-file="$T/cg.$v" \
-    $P render --config $cfg --threads 1 $(flags $v) --out "$T/cg$v.png" --stats "$T/cg$v.json" > /dev/null 2>&1 ||
-    { echo "bench-simd: callgrind $v failed" >&2; exit 1; }
-  ir=$(callgrind_annotate "$T/cg.$v" 2>/dev/null | awk '/PROGRAM TOTALS/{gsub(",","",$1); print $1}')
-  echo "$v $ir $(jget "$T/cg$v.json" intersections)" >> "$T/cg.txt"
-done
+cgcount "scalar avx2"
 
 # pinned: pixels covered and walls per ray, both engines, table1-3
 : > "$T/pinned.txt"
@@ -81,9 +51,7 @@ done
 } > "$O/simd.csv.tmp" && mv "$O/simd.csv.tmp" "$O/simd.csv"
 
 {
-  echo "bench-simd: Table 1 view, 501 x 501, one thread, $R interleaved rounds (order rotated)"
-  echo "host: $(nproc) cpus, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'); load average at the end: $(cut -d' ' -f1-3 /proc/loadavg)"
-  echo "the machine's cpu busy during the rounds (ours included): $load"
+  report_head
   echo
   echo "rounds (round, variant, elapsed_s, cpu_s, intersections, lane utilisation):"
   cat "$T/rounds.txt"

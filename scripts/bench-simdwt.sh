@@ -9,14 +9,8 @@
 # the scalar rule found; the twisted duct (configs/twisted.ini) by both
 # engines; whether each SIMD image is the scalar one's (cmp).  Results:
 # results/simd/default.csv, default.txt.  A benchmark: it decides nothing.
-B=${1:-build}
-P=$B/pvolvis
-O=results/simd
-R=${SIMD_ROUNDS:-5}
-T=$(mktemp -d /tmp/pv_bench_simdwt_XXXXXX) || exit 1
-trap 'rm -rf "$T"' EXIT
-mkdir -p "$O"
-cfg=configs/table1.ini
+. "$(dirname "$0")/lib/simdbench.sh"
+bench_init bench-simdwt results/simd "$1"
 V="paper-scalar paper-simd default-scalar default-simd"
 flags() { case $1 in
   paper-scalar) echo "--intersect plane --sampling face --engine scalar";;
@@ -25,23 +19,7 @@ flags() { case $1 in
   default-simd) echo "--intersect watertight --sampling preintegrated --engine simd --simd avx2";;
   default-face-scalar) echo "--intersect watertight --sampling face --engine scalar";;
   default-face-simd) echo "--intersect watertight --sampling face --engine simd --simd avx2";; esac; }
-jget() { sed -n "s/^ *\"$2\": *\([^,]*\),*$/\1/p" "$1" | head -n 1; }
-busy() { awk '/^cpu /{print $2+$3+$4+$7+$8+$9, $2+$3+$4+$5+$6+$7+$8+$9}' /proc/stat; }
-
-: > "$T/rounds.txt"
-set -- $(busy); b0=$1; a0=$2
-r=1
-while [ $r -le $R ]; do
-  order=$(echo $V | awk -v r=$r '{n=NF; for (i=0;i<n;i++) printf "%s ", $(((i+r)%n)+1)}')
-  for v in $order; do
-    $P render --config $cfg --threads 1 $(flags $v) --out "$T/$v.png" --stats "$T/$v.json" > /dev/null 2>&1 ||
-      { echo "bench-simdwt: render $v failed" >&2; exit 1; }
-    echo "$r $v $(jget "$T/$v.json" elapsed_s) $(jget "$T/$v.json" cpu_s) $(jget "$T/$v.json" intersections) $(jget "$T/$v.json" lane_utilisation) $(jget "$T/$v.json" lane_scalar) $(jget "$T/$v.json" lane_busy)" >> "$T/rounds.txt"
-  done
-  r=$((r + 1))
-done
-set -- $(busy); b1=$1; a1=$2
-load=$(awk -v b=$((b1 - b0)) -v a=$((a1 - a0)) 'BEGIN{printf "%.3f", a ? b / a : 0}')
+rounds "$V" lane_scalar lane_busy
 
 # the images: each engine's against the scalar walk's, both samplings and the twisted duct
 : > "$T/same.txt"
@@ -62,16 +40,8 @@ cmp -s "$T/twscalar.png" "$T/twsimd.png" && s=identical || s=differs
 echo "twisted default: simd PNG $s to the scalar walk's" >> "$T/same.txt"
 
 # callgrind: instructions inside scanlineLoop (render.c), one thread
-for v in $V; do
-  valgrind --tool=callgrind --toggle-collect=scanlineLoop --callgrind-out-file="$T/cg.$v" \
-    $P render --config $cfg --threads 1 $(flags $v) --out "$T/cg$v.png" --stats "$T/cg$v.json" > /dev/null 2>&1 ||
-    { echo "bench-simdwt: callgrind $v failed" >&2; exit 1; }
-  ir=$(callgrind_annotate "$T/cg.$v" 2>/dev/null | awk '/PROGRAM TOTALS/{gsub(",","",$1); print $1}')
-  echo "$v $ir $(jget "$T/cg$v.json" intersections)" >> "$T/cg.txt"
-  callgrind_annotate "$T/cg.$v" 2>/dev/null | sed -n '/file:function/,/^$/p' | head -n 14 > "$T/cgf.$v"
-done
+cgcount "$V" byfn
 
-med() { sort -g | awk '{x[NR]=$1} END {m = NR % 2 ? x[(NR+1)/2] : (x[NR/2]+x[NR/2+1])/2; printf "%.4f,%.4f,%.4f,%.4f", x[1], m, x[NR], x[NR] / x[1]}'; }
 {
   echo "measure,variant,min,median,max,spread"
   for v in $V; do
@@ -90,9 +60,7 @@ med() { sort -g | awk '{x[NR]=$1} END {m = NR % 2 ? x[(NR+1)/2] : (x[NR/2]+x[NR/
 } > "$O/default.csv.tmp" && mv "$O/default.csv.tmp" "$O/default.csv"
 
 {
-  echo "bench-simdwt: Table 1 view, 501 x 501, one thread, $R interleaved rounds (order rotated)"
-  echo "host: $(nproc) cpus, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'); load average at the end: $(cut -d' ' -f1-3 /proc/loadavg)"
-  echo "the machine's cpu busy during the rounds (ours included): $load"
+  report_head
   echo
   echo "rounds (round, variant, elapsed_s, cpu_s, intersections, lane utilisation, lane steps by the scalar exit, lane steps busy):"
   cat "$T/rounds.txt"
