@@ -475,21 +475,18 @@ int pvmRenderData(int argc, char **argv, double timeout, int nranks) {
     printf("  mpi: %ld rounds, %ld rays forwarded (%ld to an entry in another slab), %ld batches, %ld bytes of ray state\n",
            tot.rounds, tot.forwarded, tot.reentries, tot.batches, tot.stateBytes);
     printf("  mpi: crossings per slab boundary %s; peak resident set per rank %s KiB\n", nranks > 1 ? perB : "(none)", peaks);
-    if ((rc = pvImageWritePNG(im, out))) pvmDie(rc, "%s", pvErrMsg());
-    if (raw && (rc = pvOutWriteAll(raw, im->rgba, (size_t)W * H * 4 * sizeof(float)))) pvmDie(rc, "%s", pvErrMsg());
+    pvmWriteImage(im, out, raw);
     if (stats) {
       static char extra[3 * PV_PATH_MAX + 32768];
-      snprintf(extra, sizeof extra,
-               "  \"source\": \"%s\",\n  \"synthetic\": 0,\n  \"function\": \"%s\",\n  \"weighting\": \"%s\",\n"
-               "  \"width\": %d,\n  \"height\": %d,\n"
-               "  \"backend\": \"mpi\",\n  \"ranks\": %d,\n  \"threads_per_rank\": %d,\n  \"procs\": %d,\n"
-               "  \"distribution\": \"data\",\n  \"slabs\": [%s],\n  \"rounds\": %ld,\n  \"rays_forwarded\": %ld,\n"
+      const size_t k = pvmStatsHead(extra, sizeof extra, s.source, 0, h.c.function, h.c.weighting, W, H, nranks,
+                                    h.threads, "data");
+      snprintf(extra + k, sizeof extra - k,
+               "  \"slabs\": [%s],\n  \"rounds\": %ld,\n  \"rays_forwarded\": %ld,\n"
                "  \"reentries_forwarded\": %ld,\n  \"crossings_per_boundary\": [%s],\n  \"messages\": %ld,\n"
                "  \"bytes\": %ld,\n  \"state_bytes\": %zu,\n  \"boundary_faces\": %ld,\n  \"face_bytes\": %zu,\n"
                "  \"setup_bytes\": %ld,\n  \"gather_bytes\": %ld,\n  \"setup_s_max\": %.6f,\n"
                "  \"rank_peak_rss_kib\": [%s],\n  \"peak_rss_kib_max\": %ld",
-               s.source, h.c.function, h.c.weighting == PV_WEIGHT_EQUAL ? "equal" : "distance", W, H, nranks, h.threads,
-               nranks * h.threads, slabsj, tot.rounds, tot.forwarded, tot.reentries, perBj, msgs, tot.stateBytes, sizeof(pvWalkState), nfaces,
+               slabsj, tot.rounds, tot.forwarded, tot.reentries, perBj, msgs, tot.stateBytes, sizeof(pvWalkState), nfaces,
                pvItemFaceBytes(), setupBytes,
                (long)((totalDone - nd[0]) * (long)sizeof *px), tot.setup_s, peaksj, maxPeak);
       if ((rc = pvStatsWriteJSON(&stt, stats, extra))) pvmDie(rc, "%s", pvErrMsg());

@@ -36,6 +36,25 @@ void pvmCheck(int err, const char *what) {
   pvmDie(PV_EMPI, "%s: MPI error: %s", what, s);
 }
 
+void pvmWriteImage(const pvImage *im, const char *out, const char *raw) {
+  int rc;
+  if ((rc = pvImageWritePNG(im, out))) pvmDie(rc, "%s", pvErrMsg());
+  if (raw && (rc = pvOutWriteAll(raw, im->rgba, (size_t)im->width * im->height * 4 * sizeof(float))))
+    pvmDie(rc, "%s", pvErrMsg());
+}
+
+size_t pvmStatsHead(char *buf, size_t n, const char *source, int synthetic, const char *function, int weighting,
+                    int W, int H, int nranks, int threads, const char *distribution) {
+  const int k = snprintf(buf, n,
+                         "  \"source\": \"%s\",\n  \"synthetic\": %d,\n  \"function\": \"%s\",\n  \"weighting\": \"%s\",\n"
+                         "  \"width\": %d,\n  \"height\": %d,\n"
+                         "  \"backend\": \"mpi\",\n  \"ranks\": %d,\n  \"threads_per_rank\": %d,\n  \"procs\": %d,\n"
+                         "  \"distribution\": \"%s\",\n",
+                         source, synthetic, function, weighting == PV_WEIGHT_EQUAL ? "equal" : "distance", W, H, nranks,
+                         threads, nranks * threads, distribution);
+  return k < 0 ? 0 : (size_t)k < n ? (size_t)k : n - 1;
+}
+
 void pvmNap(void) {
   struct timespec ts = {0, 50000};
   nanosleep(&ts, NULL);

@@ -124,6 +124,14 @@ void pvmDie(int code, const char *fmt, ...)
     __attribute__((format(printf, 2, 3), noreturn));
 /* Check an MPI return code (the communicator returns errors). */
 void pvmCheck(int err, const char *what);
+/* Rank 0's image outputs: the PNG out, and the raw floats where raw is not
+   NULL; a failure ends the run (pvmDie). */
+void pvmWriteImage(const pvImage *im, const char *out, const char *raw);
+/* The stats JSON's members that both distributions write first (the
+   scene, the view's size, ranks, threads, distribution) into buf of n
+   bytes, each line ending ",\n"; returns the length written. */
+size_t pvmStatsHead(char *buf, size_t n, const char *source, int synthetic, const char *function, int weighting,
+                    int W, int H, int nranks, int threads, const char *distribution);
 /* Wait for n requests; fail with PV_EMPI if they are not all complete
    within timeout seconds.  Polls without sleeping for the first spin
    seconds (PVM_SPIN_S for pvmWait), then naps between polls. */

@@ -355,20 +355,16 @@ static int cmdRender(int argc, char **argv) {
     printf("  mpi: lines per rank %s; lines served %ld of %d, each rendered once\n", per, run.linesServed, run.H);
     printf("  mpi: image %ld messages, %ld bytes (%ld heartbeats); setup %ld messages, %ld bytes; slowest rank %.6f s\n",
            tot.msgs, tot.bytes, tot.heartbeats, setupMsgs, setupBytes, renderMax);
-    if ((rc = pvImageWritePNG(run.im, out))) pvmDie(rc, "%s", pvErrMsg());
-    if (raw && (rc = pvOutWriteAll(raw, run.im->rgba, (size_t)run.W * run.H * 4 * sizeof(float))))
-      pvmDie(rc, "%s", pvErrMsg());
+    pvmWriteImage(run.im, out, raw);
     if (stats) {
       static char extra[3 * PV_PATH_MAX + 8192];
-      snprintf(extra, sizeof extra,
-               "  \"source\": \"%s\",\n  \"synthetic\": %d,\n  \"function\": \"%s\",\n  \"weighting\": \"%s\",\n"
-               "  \"width\": %d,\n  \"height\": %d,\n"
-               "  \"backend\": \"mpi\",\n  \"ranks\": %d,\n  \"threads_per_rank\": %d,\n  \"procs\": %d,\n"
-               "  \"distribution\": \"%s\",\n  \"chunk\": %d,\n  \"lines_served\": %ld,\n  \"lines_per_rank\": [%s],\n"
+      const size_t k = pvmStatsHead(extra, sizeof extra, s.source, s.synthetic, h.function, h.weighting, run.W, run.H,
+                                    nranks, h.threads, dist);
+      snprintf(extra + k, sizeof extra - k,
+               "  \"chunk\": %d,\n  \"lines_served\": %ld,\n  \"lines_per_rank\": [%s],\n"
                "  \"messages\": %ld,\n  \"bytes\": %ld,\n  \"heartbeats\": %ld,\n  \"setup_messages\": %ld,\n"
                "  \"setup_bytes\": %ld,\n  \"render_s_max\": %.9f",
-               s.source, s.synthetic, h.function, h.weighting == PV_WEIGHT_EQUAL ? "equal" : "distance", run.W, run.H,
-               nranks, h.threads, nranks * h.threads, dist, h.chunk, run.linesServed, perJson, tot.msgs,
+               h.chunk, run.linesServed, perJson, tot.msgs,
                tot.bytes, tot.heartbeats, setupMsgs, setupBytes, renderMax);
       st.itembuf_s = h.itembuf_s; /* drawn at set-up, on every rank */
       st.walk_s = st.frame_s = st.elapsed_s;
