@@ -53,9 +53,6 @@ done
 {
   report_head
   echo
-  echo "rounds (round, variant, elapsed_s, cpu_s, intersections, lane utilisation):"
-  cat "$T/rounds.txt"
-  echo
   echo "callgrind, inside scanlineLoop (variant, instructions, intersections):"
   cat "$T/cg.txt"
   echo

@@ -60,10 +60,7 @@ cgcount "$V" byfn
 } > "$O/default.csv.tmp" && mv "$O/default.csv.tmp" "$O/default.csv"
 
 {
-  report_head
-  echo
-  echo "rounds (round, variant, elapsed_s, cpu_s, intersections, lane utilisation, lane steps by the scalar exit, lane steps busy):"
-  cat "$T/rounds.txt"
+  report_head ", lane steps by the scalar exit, lane steps busy"
   echo
   echo "twisted duct (config, variant, elapsed_s, cpu_s, intersections, lost, lane steps by the scalar exit, busy):"
   cat "$T/twisted.txt"

@@ -67,9 +67,13 @@ cgcount() {
   done
 }
 
-# report_head: the report's first lines (what ran, the host, the load).
+# report_head [FIELDS]: the report's first lines (what ran, the host, the
+# load) and the rounds (FIELDS: what the rounds' extra fields are).
 report_head() {
   echo "$NAME: Table 1 view, 501 x 501, one thread, $R interleaved rounds (order rotated)"
   echo "host: $(nproc) cpus, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'); load average at the end: $(cut -d' ' -f1-3 /proc/loadavg)"
   echo "the machine's cpu busy during the rounds (ours included): $load"
+  echo
+  echo "rounds (round, variant, elapsed_s, cpu_s, intersections, lane utilisation$1):"
+  cat "$T/rounds.txt"
 }
