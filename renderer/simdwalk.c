@@ -259,22 +259,16 @@ void pvSimdWalkScanlineRecord(const pvContext *sc, const pvSimdFrame *fr, int y,
         o[3] = sc->preint->sig[r];
         o[7] = piece ? sc->preint->sigSlope[r] : 0;
       }
-    switch (fr ? fr->path : pvSimdPathChoose((pvSimdPath)sc->simdPath)) {
-#ifdef PV_SIMD_HAVE_AVX2
-    case PV_SIMD_AVX2: wscanAvx2(&C); break;
-#endif
-    case PV_SIMD_SSE: wscanBase(&C); break;
-    default: wscanOne(&C); break;
-    }
-    return;
   }
-  switch (fr ? fr->path : pvSimdPathChoose((pvSimdPath)sc->simdPath)) {
+  /* the walk's scanline for the instruction set (one lane where none fits) */
+  const int wt = sc->intersect == PV_ISECT_WATERTIGHT;
+  const pvSimdPath path = fr ? fr->path : pvSimdPathChoose((pvSimdPath)sc->simdPath);
+  void (*scan)(const simdCtx *) = wt ? wscanOne : scanOne;
 #ifdef PV_SIMD_HAVE_AVX2
-  case PV_SIMD_AVX2: scanAvx2(&C); break;
+  if (path == PV_SIMD_AVX2) scan = wt ? wscanAvx2 : scanAvx2;
 #endif
-  case PV_SIMD_SSE: scanBase(&C); break;
-  default: scanOne(&C); break;
-  }
+  if (path == PV_SIMD_SSE) scan = wt ? wscanBase : scanBase;
+  scan(&C);
 }
 
 static const char *const engineNames[] = {"scalar", "simd"};
