@@ -286,26 +286,31 @@ void pvrPathFree(pvrPath *p) {
   memset(p, 0, sizeof *p);
 }
 
-static int growHits(pvrPath *p, long n) {
-  if (n <= p->capHit) return PV_OK;
-  long cap = p->capHit ? p->capHit : 256;
-  while (cap < n) cap *= 2;
-  pvrHit *nh = realloc(p->hit, (size_t)cap * sizeof *nh);
-  if (!nh) return pvErrSet(PV_ERESOURCE, "reference: out of memory for %ld hits", n);
-  p->hit = nh;
-  p->capHit = cap;
+/* *arr (capacity *cap items of size bytes) grown to hold n, the capacity
+   doubled from 256; what names the items in the message. */
+static int growTo(void **arr, long *cap, long n, size_t size, const char *what) {
+  if (n <= *cap) return PV_OK;
+  long c = *cap ? *cap : 256;
+  while (c < n) c *= 2;
+  void *na = realloc(*arr, (size_t)c * size);
+  if (!na) return pvErrSet(PV_ERESOURCE, "reference: out of memory for %ld %s", n, what);
+  *arr = na;
+  *cap = c;
   return PV_OK;
 }
 
+static int growHits(pvrPath *p, long n) {
+  void *a = p->hit;
+  const int rc = growTo(&a, &p->capHit, n, sizeof *p->hit, "hits");
+  p->hit = a;
+  return rc;
+}
+
 static int growCrossings(pvrPath *p, long n) {
-  if (n <= p->capX) return PV_OK;
-  long cap = p->capX ? p->capX : 256;
-  while (cap < n) cap *= 2;
-  pvrCrossing *nx = realloc(p->x, (size_t)cap * sizeof *nx);
-  if (!nx) return pvErrSet(PV_ERESOURCE, "reference: out of memory for %ld crossings", n);
-  p->x = nx;
-  p->capX = cap;
-  return PV_OK;
+  void *a = p->x;
+  const int rc = growTo(&a, &p->capX, n, sizeof *p->x, "crossings");
+  p->x = a;
+  return rc;
 }
 
 static int hitCmp(const void *pa, const void *pb) {
