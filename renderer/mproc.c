@@ -71,25 +71,20 @@ static int procsLocked(void) {
   return nprocs;
 }
 
+static int takePool(const char *who);
+
 int m_set_procs(int n) {
   if (n < 1 || n > PV_MAX_PROCS) {
     pvErrSet(PV_EUSAGE, "m_set_procs: %d threads asked for, expected 1..%d "
              "(PV_MAX_PROCS)", n, PV_MAX_PROCS);
     return -1;
   }
-  if (inFunc) {
-    pvErrSet(PV_EUSAGE, "m_set_procs(%d): called inside m_fork (thread %d); "
-             "the thread count cannot change during an m_fork", n, myId);
-    return -1;
-  }
+  char who[32];
+  snprintf(who, sizeof who, "m_set_procs(%d)", n);
+  if (takePool(who) < 0) return -1; /* the thread count cannot change during an m_fork */
   pthread_mutex_lock(&poolMu);
-  if (busy) {
-    pthread_mutex_unlock(&poolMu);
-    pvErrSet(PV_EUSAGE, "m_set_procs(%d): another thread's m_fork or "
-             "m_kill_procs is in progress", n);
-    return -1;
-  }
   nprocs = n;
+  busy = 0;
   pthread_mutex_unlock(&poolMu);
   return 0;
 }
