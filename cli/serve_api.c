@@ -383,9 +383,7 @@ static int answerRender(pvhServer *sv, const pvhQuery *qy, pvhReply *r) {
     return replyError(r, rc);
   }
   pvImageNix(im);
-  r->status = 200;
-  r->type = "image/png";
-  return 200;
+  return replyOK(r, "image/png", (char *)r->body, r->n);
 fail:
   pthread_mutex_lock(&sv->gate);
   if (sv->running == &flag) sv->running = NULL;
@@ -438,9 +436,7 @@ static int answerValidate(pvhServer *sv, const pvhQuery *qy, pvhReply *r) {
   }
   free(cls);
   free(rgb);
-  r->status = 200;
-  r->type = "image/png";
-  return 200;
+  return replyOK(r, "image/png", (char *)r->body, r->n);
 fail:
   pthread_mutex_unlock(&sv->scene);
   free(cls);
