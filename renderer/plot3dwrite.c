@@ -130,13 +130,23 @@ static int wStart(P3Writer **wp, const char *path, int nb, const pvPlot3dLayout 
   return rc;
 }
 
+/* The zeroed dimensions of nb blocks of what (grid, solution) to write at
+   path, after the blocks' check; NULL, *rc and its message on failure. */
+static int *blockDims(const char *path, const void *blocks, int nb, const char *what, int *rc) {
+  if (!blocks || nb < 1 || nb > P3_SANE_INT) {
+    *rc = pvErrSet(PV_EUSAGE, "%s: %d %s blocks to write: expected at least 1", path ? path : "", nb, what);
+    return NULL;
+  }
+  int *dims = pvCalloc((size_t)nb * 3, sizeof *dims, "PLOT3D dimensions");
+  *rc = dims ? PV_OK : PV_ERESOURCE;
+  return dims;
+}
+
 int pvPlot3dWriteGrids(const char *path, const pvGrid *const *g, int nb, const pvPlot3dLayout *lay) {
   pvPlot3dLayout L;
   P3Writer *w;
-  int *dims, rc;
-  if (!g || nb < 1 || nb > P3_SANE_INT) return pvErrSet(PV_EUSAGE, "%s: %d grid blocks to write: expected at least 1", path ? path : "", nb);
-  dims = pvCalloc((size_t)nb * 3, sizeof *dims, "PLOT3D dimensions");
-  if (!dims) return PV_ERESOURCE;
+  int rc, *dims = blockDims(path, g, nb, "grid", &rc);
+  if (!dims) return rc;
   for (int b = 0; b < nb; b++)
     if (g[b] && g[b]->xyz) dims[3 * b] = g[b]->ni, dims[3 * b + 1] = g[b]->nj, dims[3 * b + 2] = g[b]->nk;
   if ((rc = wStart(&w, path, nb, lay, dims, KIND_GRID, &L))) return rc;
@@ -155,11 +165,8 @@ int pvPlot3dWriteGrids(const char *path, const pvGrid *const *g, int nb, const p
 int pvPlot3dWriteSolutions(const char *path, const pvSolution *const *s, int nb, const pvPlot3dLayout *lay) {
   pvPlot3dLayout L;
   P3Writer *w;
-  int *dims, rc;
-  if (!s || nb < 1 || nb > P3_SANE_INT)
-    return pvErrSet(PV_EUSAGE, "%s: %d solution blocks to write: expected at least 1", path ? path : "", nb);
-  dims = pvCalloc((size_t)nb * 3, sizeof *dims, "PLOT3D dimensions");
-  if (!dims) return PV_ERESOURCE;
+  int rc, *dims = blockDims(path, s, nb, "solution", &rc);
+  if (!dims) return rc;
   for (int b = 0; b < nb; b++)
     if (s[b] && s[b]->q) dims[3 * b] = s[b]->ni, dims[3 * b + 1] = s[b]->nj, dims[3 * b + 2] = s[b]->nk;
   if ((rc = wStart(&w, path, nb, lay, dims, KIND_SOL, &L))) return rc;
