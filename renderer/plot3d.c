@@ -187,6 +187,29 @@ static const char *countHint(P3File *f, const P3Cand *c, char *buf, size_t n) {
   return buf;
 }
 
+/* Candidate c's first Fortran record (len bytes: 12 the dimensions, 4 the
+   block count, named what) framed right: its leading marker, a file of at
+   least need bytes, its trailing marker.  0, or -1 after candFail. */
+static int fortranFirst(const P3File *f, const unsigned char *hb, size_t hn, P3Cand *c, int len, int need,
+                        const char *ln, const char *what) {
+  const int big = c->big;
+  if (hn < 4 || geti32(hb, big) != len) {
+    candFail(c, 0, PV_EFORMAT, "%s: no %s header", f->path, ln);
+    return -1;
+  }
+  if (f->size < need) {
+    candFail(c, 1, PV_EFORMAT, "%s: file is %lld bytes, expected at least %d for a %s header", f->path, f->size, need,
+             ln);
+    return -1;
+  }
+  if (geti32(hb + 4 + len, big) != len) {
+    candFail(c, 1, PV_EFORMAT, "%s: record marker at byte %d is %d, expected %d (end of the %s %s record)", f->path,
+             4 + len, geti32(hb + 4 + len, big), len, ln, what);
+    return -1;
+  }
+  return 0;
+}
+
 /* Parse the header under candidate c's reading.  On success c->nb, dims
    and dataOff are set and 0 returned. */
 static int candHeader(P3File *f, const unsigned char *hb, size_t hn, P3Cand *c) {
@@ -197,21 +220,7 @@ static int candHeader(P3File *f, const unsigned char *hb, size_t hn, P3Cand *c) 
   if (!c->multi) {
     long long off = c->fortran ? 4 : 0;
     int32_t d[3];
-    if (c->fortran) {
-      if (hn < 4 || geti32(hb, big) != 12) {
-        candFail(c, 0, PV_EFORMAT, "%s: no %s header", f->path, ln);
-        return -1;
-      }
-      if (size < 20) {
-        candFail(c, 1, PV_EFORMAT, "%s: file is %lld bytes, expected at least 20 for a %s header", f->path, size, ln);
-        return -1;
-      }
-      if (geti32(hb + 16, big) != 12) {
-        candFail(c, 1, PV_EFORMAT, "%s: record marker at byte 16 is %d, expected 12 (end of the %s dimensions record)",
-                 f->path, geti32(hb + 16, big), ln);
-        return -1;
-      }
-    }
+    if (c->fortran && fortranFirst(f, hb, hn, c, 12, 20, ln, "dimensions")) return -1;
     for (int a = 0; a < 3; a++) d[a] = geti32(hb + off + 4 * a, big);
     r = dimsCheck(d);
     if (r != 0) {
@@ -237,19 +246,7 @@ static int candHeader(P3File *f, const unsigned char *hb, size_t hn, P3Cand *c) 
     long long nb, dimOff, need;
     unsigned char *db;
     if (c->fortran) {
-      if (hn < 4 || geti32(hb, big) != 4) {
-        candFail(c, 0, PV_EFORMAT, "%s: no %s header", f->path, ln);
-        return -1;
-      }
-      if (size < 16) {
-        candFail(c, 1, PV_EFORMAT, "%s: file is %lld bytes, expected at least 16 for a %s header", f->path, size, ln);
-        return -1;
-      }
-      if (geti32(hb + 8, big) != 4) {
-        candFail(c, 1, PV_EFORMAT, "%s: record marker at byte 8 is %d, expected 4 (end of the %s block count record)",
-                 f->path, geti32(hb + 8, big), ln);
-        return -1;
-      }
+      if (fortranFirst(f, hb, hn, c, 4, 16, ln, "block count")) return -1;
       nb = geti32(hb + 4, big);
       if (nb < 1 || nb > P3_SANE_INT) {
         candFail(c, 2, PV_EFORMAT, "%s: block count %lld (%s): expected at least 1", f->path, nb, ln);
