@@ -363,6 +363,24 @@ static int benchPrintMeasures(benchCtx *x) {
   return PV_OK;
 }
 
+/* One point of the cost growth: scene s rendered (the median of x->reps
+   at x->cores threads), its covered pixels x walls per ray and time kept
+   as study kind (param), and printed (size: param as the table shows it). */
+static int growthPoint(benchCtx *x, const pvhScene *s, const char *kind, int param, const char *size) {
+  pvImage *im = pvImageNew(s->cam.width, s->cam.height);
+  pvStats st;
+  double tmin, tmed;
+  const int rc = im ? timeRender(&s->sc, x->cores, x->reps, im, &tmin, &tmed, &st) : PV_ERESOURCE;
+  pvImageNix(im);
+  if (rc) return rc;
+  x->X[x->np] = (double)st.pixels_covered * st.walls_per_ray; x->Y[x->np] = tmed;
+  snprintf(x->kind[x->np], sizeof x->kind[x->np], "%s", kind); x->param[x->np] = param;
+  printf("  %-8s %s %12ld %10.3f %14.0f %10.5f\n", kind, size, st.pixels_covered, st.walls_per_ray, x->X[x->np],
+         x->Y[x->np]);
+  x->np++;
+  return PV_OK;
+}
+
 /* The cost growth: time against pixels covered x walls per ray over image
    sizes and synthetic grids, and its linear fit. */
 static int benchGrowth(benchCtx *x) {
@@ -377,18 +395,9 @@ static int benchGrowth(benchCtx *x) {
     pvView v = x->s.view;
     v.width = v.height = sizes[q];
     if ((rc = pvhSceneSetView(&x->s, &v))) return rc;
-    pvImage *im = pvImageNew(v.width, v.height);
-    pvStats st;
-    double tmin, tmed;
-    if (!im) return PV_ERESOURCE;
-    rc = timeRender(&x->s.sc, cores, reps, im, &tmin, &tmed, &st);
-    pvImageNix(im);
-    if (rc) return rc;
-    x->X[x->np] = (double)st.pixels_covered * st.walls_per_ray; x->Y[x->np] = tmed;
-    strcpy(x->kind[x->np], "image"); x->param[x->np] = sizes[q];
-    printf("  %-8s %6d %12ld %10.3f %14.0f %10.5f\n", "image", sizes[q], st.pixels_covered, st.walls_per_ray,
-           x->X[x->np], x->Y[x->np]);
-    x->np++;
+    char size[16];
+    snprintf(size, sizeof size, "%6d", sizes[q]);
+    if ((rc = growthPoint(x, &x->s, "image", sizes[q], size))) return rc;
   }
   for (int q = 0; q < ngr; q++) {
     pvhConfig cg;
@@ -402,18 +411,11 @@ static int benchGrowth(benchCtx *x) {
     cg.rays = c->rays;
     cg.weighting = c->weighting;
     if ((rc = pvhSceneLoad(&sg, &cg))) return rc;
-    pvImage *im = pvImageNew(sg.cam.width, sg.cam.height);
-    pvStats st;
-    double tmin, tmed;
-    rc = im ? timeRender(&sg.sc, cores, reps, im, &tmin, &tmed, &st) : PV_ERESOURCE;
-    pvImageNix(im);
+    char size[16];
+    snprintf(size, sizeof size, "%5d^3", grids[q]);
+    rc = growthPoint(x, &sg, "grid", grids[q], size);
     pvhSceneNix(&sg);
     if (rc) return rc;
-    x->X[x->np] = (double)st.pixels_covered * st.walls_per_ray; x->Y[x->np] = tmed;
-    strcpy(x->kind[x->np], "grid"); x->param[x->np] = grids[q];
-    printf("  %-8s %5d^3 %12ld %10.3f %14.0f %10.5f\n", "grid", grids[q], st.pixels_covered, st.walls_per_ray,
-           x->X[x->np], x->Y[x->np]);
-    x->np++;
   }
   fitLine(x->X, x->Y, x->np, &x->fa, &x->fb, &x->r2);
   printf("  linear fit: time = %.4g s x covered*walls + %.4g s, R^2 = %.5f (%d points)\n", x->fa, x->fb, x->r2, x->np);

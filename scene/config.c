@@ -295,32 +295,29 @@ static int handler(void *user, const char *section, const char *name, const char
     strcpy(dst, value);
     break;
   }
-  case K_INT: {
-    char *end;
+  case K_INT:
+  case K_DOUBLE: { /* a number in [lo, hi]: an int (strtol, base 10) or a double */
+    const int isInt = d->type == K_INT;
+    char *end = NULL, shown[32];
+    double v = 0;
+    long iv = 0;
     errno = 0;
-    long v = strtol(value, &end, 10);
-    if (end == value || *end || errno) {
-      pvErrSet(PV_ECONFIG, "%s: [%s] %s: expected an integer, found '%s'", where, section, name, value);
+    if (isInt) iv = strtol(value, &end, 10);
+    if (isInt ? end == value || *end || errno : parseDoubles(value, &v, 1)) {
+      pvErrSet(PV_ECONFIG, "%s: [%s] %s: expected %s, found '%s'", where, section, name,
+               isInt ? "an integer" : "a number", value);
       return handlerFail(L, PV_ECONFIG);
     }
+    if (isInt) v = (double)iv;
     if (v < d->lo || v > d->hi) {
-      pvErrSet(PV_ECONFIG, "%s: [%s] %s: %ld out of range: expected %g to %g", where, section, name, v, d->lo, d->hi);
+      if (isInt) snprintf(shown, sizeof shown, "%ld", iv);
+      else snprintf(shown, sizeof shown, "%g", v);
+      pvErrSet(PV_ECONFIG, "%s: [%s] %s: %s out of range: expected %g to %g", where, section, name, shown, d->lo,
+               d->hi);
       return handlerFail(L, PV_ECONFIG);
     }
-    *(int *)dst = (int)v;
-    break;
-  }
-  case K_DOUBLE: {
-    double v;
-    if (parseDoubles(value, &v, 1)) {
-      pvErrSet(PV_ECONFIG, "%s: [%s] %s: expected a number, found '%s'", where, section, name, value);
-      return handlerFail(L, PV_ECONFIG);
-    }
-    if (v < d->lo || v > d->hi) {
-      pvErrSet(PV_ECONFIG, "%s: [%s] %s: %g out of range: expected %g to %g", where, section, name, v, d->lo, d->hi);
-      return handlerFail(L, PV_ECONFIG);
-    }
-    *(double *)dst = v;
+    if (isInt) *(int *)dst = (int)iv;
+    else *(double *)dst = v;
     break;
   }
   case K_VEC3:
