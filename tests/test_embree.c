@@ -20,18 +20,10 @@
 #include "pvolvis.h"
 #include "pvref.h"
 
-/* A grid of ni x nj x nk points at origin + M (i h0, j h1, k h2). */
+/* A grid of ni x nj x nk points at origin + M (i h0, j h1, k h2) (pvSynthCartesian). */
 static pvGrid *buildGrid(int ni, int nj, int nk, const double o[3], const double h[3], const double M[9]) {
-  pvGrid *g = pvGridNew(ni, nj, nk, 0);
+  pvGrid *g = pvSynthCartesian(ni, nj, nk, o, h, M);
   assert_non_null(g);
-  for (int k = 0; k < nk; k++)
-    for (int j = 0; j < nj; j++)
-      for (int i = 0; i < ni; i++) {
-        double l[3] = {i * h[0], j * h[1], k * h[2]};
-        float *x = g->xyz + 3 * PV_PIDX(g, i, j, k);
-        for (int a = 0; a < 3; a++) x[a] = (float)(o[a] + M[3 * a] * l[0] + M[3 * a + 1] * l[1] + M[3 * a + 2] * l[2]);
-      }
-  pvGridBounds(g);
   return g;
 }
 
