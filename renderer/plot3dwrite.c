@@ -115,12 +115,23 @@ static int wClose(P3Writer *w) {
   return rc;
 }
 
-/* The writer of nb blocks of dimensions dims (3 a block; freed here) at
-   path in layout lay (NULL: plain little-endian single-grid float32, into
-   *L): checked, opened, its header written. */
-static int wStart(P3Writer **wp, const char *path, int nb, const pvPlot3dLayout *lay, int *dims, int kind,
+/* The writer of nb blocks (grids or solutions, by kind) at path in layout
+   lay (NULL: plain little-endian single-grid float32, into *L): the
+   blocks' count and dimensions checked, opened, its header written. */
+static int wStart(P3Writer **wp, const char *path, const void *blocks, int nb, const pvPlot3dLayout *lay, int kind,
                   pvPlot3dLayout *L) {
   int rc;
+  if (!blocks || nb < 1 || nb > P3_SANE_INT)
+    return pvErrSet(PV_EUSAGE, "%s: %d %s blocks to write: expected at least 1", path ? path : "", nb,
+                    kind == KIND_GRID ? "grid" : "solution");
+  int *dims = pvCalloc((size_t)nb * 3, sizeof *dims, "PLOT3D dimensions");
+  if (!dims) return PV_ERESOURCE;
+  for (int b = 0; b < nb; b++) {
+    const pvGrid *g = kind == KIND_GRID ? ((const pvGrid *const *)blocks)[b] : NULL;
+    const pvSolution *q = kind == KIND_GRID ? NULL : ((const pvSolution *const *)blocks)[b];
+    if (g && g->xyz) dims[3 * b] = g->ni, dims[3 * b + 1] = g->nj, dims[3 * b + 2] = g->nk;
+    if (q && q->q) dims[3 * b] = q->ni, dims[3 * b + 1] = q->nj, dims[3 * b + 2] = q->nk;
+  }
   if (lay) *L = *lay;
   else memset(L, 0, sizeof *L);
   rc = wCheck(path, nb, L, dims, kind);
@@ -130,26 +141,11 @@ static int wStart(P3Writer **wp, const char *path, int nb, const pvPlot3dLayout 
   return rc;
 }
 
-/* The zeroed dimensions of nb blocks of what (grid, solution) to write at
-   path, after the blocks' check; NULL, *rc and its message on failure. */
-static int *blockDims(const char *path, const void *blocks, int nb, const char *what, int *rc) {
-  if (!blocks || nb < 1 || nb > P3_SANE_INT) {
-    *rc = pvErrSet(PV_EUSAGE, "%s: %d %s blocks to write: expected at least 1", path ? path : "", nb, what);
-    return NULL;
-  }
-  int *dims = pvCalloc((size_t)nb * 3, sizeof *dims, "PLOT3D dimensions");
-  *rc = dims ? PV_OK : PV_ERESOURCE;
-  return dims;
-}
-
 int pvPlot3dWriteGrids(const char *path, const pvGrid *const *g, int nb, const pvPlot3dLayout *lay) {
   pvPlot3dLayout L;
   P3Writer *w;
-  int rc, *dims = blockDims(path, g, nb, "grid", &rc);
-  if (!dims) return rc;
-  for (int b = 0; b < nb; b++)
-    if (g[b] && g[b]->xyz) dims[3 * b] = g[b]->ni, dims[3 * b + 1] = g[b]->nj, dims[3 * b + 2] = g[b]->nk;
-  if ((rc = wStart(&w, path, nb, lay, dims, KIND_GRID, &L))) return rc;
+  int rc;
+  if ((rc = wStart(&w, path, g, nb, lay, KIND_GRID, &L))) return rc;
   for (int b = 0; b < nb; b++) {
     size_t n = pvGridPoints(g[b]);
     wMarker(w, (long long)n * (3 * w->prec + 4 * !!L.iblank));
@@ -165,11 +161,8 @@ int pvPlot3dWriteGrids(const char *path, const pvGrid *const *g, int nb, const p
 int pvPlot3dWriteSolutions(const char *path, const pvSolution *const *s, int nb, const pvPlot3dLayout *lay) {
   pvPlot3dLayout L;
   P3Writer *w;
-  int rc, *dims = blockDims(path, s, nb, "solution", &rc);
-  if (!dims) return rc;
-  for (int b = 0; b < nb; b++)
-    if (s[b] && s[b]->q) dims[3 * b] = s[b]->ni, dims[3 * b + 1] = s[b]->nj, dims[3 * b + 2] = s[b]->nk;
-  if ((rc = wStart(&w, path, nb, lay, dims, KIND_SOL, &L))) return rc;
+  int rc;
+  if ((rc = wStart(&w, path, s, nb, lay, KIND_SOL, &L))) return rc;
   for (int b = 0; b < nb; b++) {
     size_t n = (size_t)s[b]->ni * s[b]->nj * s[b]->nk;
     wMarker(w, 4LL * w->prec);
