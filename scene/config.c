@@ -147,6 +147,16 @@ typedef struct {
   int noLine;              /* messages name `path` alone (pvhConfigApply) */
 } loadCtx;
 
+/* A load of path's keys into c, line reader rd, started. */
+static void loadStart(loadCtx *L, lineReader *rd, pvhConfig *c, const char *path) {
+  memset(L, 0, sizeof *L);
+  memset(rd, 0, sizeof *rd);
+  L->c = c;
+  L->path = path;
+  L->rd = rd;
+  L->last = -1;
+}
+
 /* The first error of the handler, with its line. */
 static int handlerFail(loadCtx *L, int code) {
   L->rc = code;
@@ -424,12 +434,7 @@ int pvhConfigLoad(pvhConfig *c, const char *path) {
   lineReader rd;
   struct stat st;
   int r;
-  memset(&L, 0, sizeof L);
-  memset(&rd, 0, sizeof rd);
-  L.c = c;
-  L.path = path;
-  L.rd = &rd;
-  L.last = -1;
+  loadStart(&L, &rd, c, path);
   if (!path || !*path) return pvErrSet(PV_EFILE, "config file name is empty: expected the path of an INI file");
   if (strlen(path) >= sizeof c->path)
     return pvErrSet(PV_EFILE, "config path '%.64s...' is too long: expected at most %zu characters", path, sizeof c->path - 1);
@@ -558,12 +563,7 @@ int pvhConfigApply(pvhConfig *c, int n, const char *const *names, const char *co
   loadCtx L;
   lineReader rd;
   int hadEye = c->hasEye;
-  memset(&L, 0, sizeof L);
-  memset(&rd, 0, sizeof rd);
-  L.c = c;
-  L.path = what;
-  L.rd = &rd;
-  L.last = -1;
+  loadStart(&L, &rd, c, what);
   L.noLine = 1;
   for (int q = 0; q < n; q++) {
     char section[64];
