@@ -304,19 +304,28 @@ int pvWtExitCell(const pvContext *sc, const pvWtRay *wr, const double E[3], cons
   return bf;
 }
 
+/* Walk grid g from now on: its field values fv, cell blanks, face planes
+   (float, double), face model and point strides, and with corners a
+   cell's corner offsets (the watertight walk's). */
+PV_INLINE void walkerGrid(walker *w, const pvGrid *g, const float *fv, const uint8_t *blank, const pvFacePlanes *planes,
+                          const pvFacePlanesD *planesD, const pvFaceModel *model, int corners) {
+  w->g = g;
+  w->fv = fv;
+  w->blank = blank;
+  w->planes = planes;
+  w->planesD = planesD;
+  w->model = model;
+  w->sj = (size_t)g->ni;
+  w->sk = (size_t)g->ni * g->nj;
+  if (corners)
+    for (int q = 0; q < 8; q++) w->corner[q] = pvCornerOffset(q, w->sj, w->sk);
+}
+
 /* Walk block b of the scene's blocks from now on. */
 PV_INLINE void walkerBlock(walker *w, int b) {
   const pvMbBlock *B = &w->mb->blk[b];
   w->blk = b;
-  w->g = B->grid;
-  w->fv = B->field->v;
-  w->blank = B->cellBlank;
-  w->planes = B->planes;
-  w->planesD = B->planesD;
-  w->model = B->model;
-  w->sj = (size_t)B->grid->ni;
-  w->sk = (size_t)B->grid->ni * B->grid->nj;
-  for (int q = 0; q < 8; q++) w->corner[q] = (size_t)(q & 1) + (q >> 1 & 1) * w->sj + (q >> 2) * w->sk;
+  walkerGrid(w, B->grid, B->field->v, B->cellBlank, B->planes, B->planesD, B->model, 1);
 }
 
 /* The walk of one ray from item buffer ib's pixel p, specialised by isect
@@ -490,30 +499,20 @@ static const walkFn walks[PV_ISECT_COUNT][3] = {
 static void walkerInit(walker *w, const pvContext *sc, const double org[3], const double dir[3],
                        pvWalkResult *ray) {
   w->sc = sc;
-  w->g = sc->grid;
-  w->fv = sc->field->v;
+  walkerGrid(w, sc->grid, sc->field->v, sc->cellBlank, sc->planes, sc->planesD, sc->model,
+             sc->intersect == PV_ISECT_WATERTIGHT);
   w->tf = sc->tf;
-  w->blank = sc->cellBlank;
-  w->planes = sc->planes;
-  w->planesD = sc->planesD;
-  w->model = sc->model;
   w->mb = sc->mb;
   w->blk = 0;
   w->ray = ray;
   for (int a = 0; a < 3; a++) { w->E[a] = org[a]; w->D[a] = dir[a]; }
   if (sc->intersect == PV_ISECT_PATCH) pvRayFrameSet(&w->rf, org, dir);
-  if (sc->intersect == PV_ISECT_WATERTIGHT) {
-    pvWtRaySet(&w->wr, org, dir);
-    const size_t sj = (size_t)sc->grid->ni, sk = (size_t)sc->grid->ni * sc->grid->nj;
-    for (int q = 0; q < 8; q++) w->corner[q] = pvCornerOffset(q, sj, sk);
-  }
+  if (sc->intersect == PV_ISECT_WATERTIGHT) pvWtRaySet(&w->wr, org, dir);
   w->T = 1;
   w->invUnit = 1.0 / sc->unit;
   w->step = sc->step > 0 ? sc->step : PV_STEP_UNIT_FRACTION * sc->unit;
   w->equal = sc->weighting == PV_WEIGHT_EQUAL;
   w->hand = 1;
-  w->sj = (size_t)sc->grid->ni;
-  w->sk = (size_t)sc->grid->ni * sc->grid->nj;
   w->pe[0] = w->pe[1] = w->pe[2] = 0.5;
   w->lastValue = 0;
   w->pi = sc->preint;
