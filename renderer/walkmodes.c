@@ -51,6 +51,23 @@ PV_INLINE int wtSideMemo(walker *w, int p, int q) {
   return s;
 }
 
+/* Walk grid g from now on: its field values fv, cell blanks, face planes
+   (float, double), face model and point strides, and with corners a
+   cell's corner offsets (the watertight walk's). */
+PV_INLINE void walkerGrid(walker *w, const pvGrid *g, const float *fv, const uint8_t *blank, const pvFacePlanes *planes,
+                          const pvFacePlanesD *planesD, const pvFaceModel *model, int corners) {
+  w->g = g;
+  w->fv = fv;
+  w->blank = blank;
+  w->planes = planes;
+  w->planesD = planesD;
+  w->model = model;
+  w->sj = (size_t)g->ni;
+  w->sk = (size_t)g->ni * g->nj;
+  if (corners)
+    for (int q = 0; q < 8; q++) w->corner[q] = pvCornerOffset(q, w->sj, w->sk);
+}
+
 /* A trilinear segment of one cell, for walks that keep the ray their own
    way (the SIMD engine, pvprivate.h). */
 void pvWalkCellSegment(const pvContext *sc, const double E[3], const double D[3], int i, int j, int k, double t0,
@@ -58,10 +75,8 @@ void pvWalkCellSegment(const pvContext *sc, const double E[3], const double D[3]
   walker w;
   wcell c;
   pvWalkResult ray;
-  w.g = sc->grid;
-  w.fv = sc->field->v;
+  walkerGrid(&w, sc->grid, sc->field->v, sc->cellBlank, sc->planes, sc->planesD, sc->model, 0);
   w.tf = sc->tf;
-  w.blank = sc->cellBlank;
   w.ray = &ray;
   ray.rgb[0] = rgb[0]; ray.rgb[1] = rgb[1]; ray.rgb[2] = rgb[2];
   for (int a = 0; a < 3; a++) { w.E[a] = E[a]; w.D[a] = D[a]; }
@@ -256,16 +271,9 @@ int pvWtExitCell(const pvContext *sc, const pvWtRay *wr, const double E[3], cons
                  int k, int fe, double tPrev, pvWtLast *last, double *tOut) {
   walker w;
   wcell c;
-  w.g = sc->grid;
-  w.fv = sc->field->v;
-  w.blank = sc->cellBlank;
-  w.planes = sc->planes;
-  w.model = sc->model;
+  walkerGrid(&w, sc->grid, sc->field->v, sc->cellBlank, sc->planes, sc->planesD, sc->model, 1);
   w.wr = *wr;
   for (int a = 0; a < 3; a++) { w.E[a] = E[a]; w.D[a] = D[a]; }
-  w.sj = (size_t)w.g->ni;
-  w.sk = (size_t)w.g->ni * w.g->nj;
-  for (int q = 0; q < 8; q++) w.corner[q] = pvCornerOffset(q, w.sj, w.sk);
   w.wtShift = -1;
   w.wtReturned = last->returned;
   w.cvalid = 0;
@@ -302,23 +310,6 @@ int pvWtExitCell(const pvContext *sc, const pvWtRay *wr, const double E[3], cons
     last->hi = w.inHi;
   }
   return bf;
-}
-
-/* Walk grid g from now on: its field values fv, cell blanks, face planes
-   (float, double), face model and point strides, and with corners a
-   cell's corner offsets (the watertight walk's). */
-PV_INLINE void walkerGrid(walker *w, const pvGrid *g, const float *fv, const uint8_t *blank, const pvFacePlanes *planes,
-                          const pvFacePlanesD *planesD, const pvFaceModel *model, int corners) {
-  w->g = g;
-  w->fv = fv;
-  w->blank = blank;
-  w->planes = planes;
-  w->planesD = planesD;
-  w->model = model;
-  w->sj = (size_t)g->ni;
-  w->sk = (size_t)g->ni * g->nj;
-  if (corners)
-    for (int q = 0; q < 8; q++) w->corner[q] = pvCornerOffset(q, w->sj, w->sk);
 }
 
 /* Walk block b of the scene's blocks from now on. */
