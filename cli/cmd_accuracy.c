@@ -86,11 +86,6 @@ static void jstr(FILE *fp, const char *s) {
 }
 
 
-static int cmpDouble(const void *a, const void *b) {
-  double x = *(const double *)a, y = *(const double *)b;
-  return x < y ? -1 : x > y;
-}
-
 /* Each pair timed in PREINT_ROUNDS interleaved rounds (face, then
    preintegrated, every pair in each round): the ratio of the fastest
    times, and of the median times. */
@@ -108,8 +103,8 @@ static int timePreint(pvhScene *s, int threads, pvImage *im, double ratio[PREINT
       tp[q][k] = b.time_s;
     }
   for (int q = 0; q < PREINT_PAIRS; q++) {
-    qsort(tf[q], PREINT_ROUNDS, sizeof(double), cmpDouble);
-    qsort(tp[q], PREINT_ROUNDS, sizeof(double), cmpDouble);
+    qsort(tf[q], PREINT_ROUNDS, sizeof(double), pvhCmpDouble);
+    qsort(tp[q], PREINT_ROUNDS, sizeof(double), pvhCmpDouble);
     ratio[q][0] = tp[q][0] / tf[q][0];
     ratio[q][1] = tp[q][PREINT_ROUNDS / 2] / tf[q][PREINT_ROUNDS / 2];
   }

@@ -39,16 +39,6 @@ static void usage(void) {
   pvhFlagsPrint(allFlags, 10);
 }
 
-static int cmpInt(const void *a, const void *b) {
-  int x = *(const int *)a, y = *(const int *)b;
-  return x < y ? -1 : x > y;
-}
-
-static int cmpD(const void *a, const void *b) {
-  double x = *(const double *)a, y = *(const double *)b;
-  return x < y ? -1 : x > y;
-}
-
 /* --------------------------------------------------------- measurements */
 
 static double mnextCost(void) {
@@ -251,7 +241,7 @@ static int dataModel(const dataInputs *in) {
   textBuf model = {0}, rounds = {0}, meas = {0}, fits = {0}, wins = {0};
   memset(&tr, 0, sizeof tr);
   nr = pvhParseProcs(pvhArg(in->a, "ranks") ? pvhArg(in->a, "ranks") : "1-3", ranks, MODEL_MAXP, "flag '--ranks'");
-  qsort(ranks, (size_t)nr, sizeof ranks[0], cmpInt);
+  qsort(ranks, (size_t)nr, sizeof ranks[0], pvhCmpInt);
   if (ranks[nr - 1] > ck)
     return pvErrSet(PV_EUSAGE, "flag '--ranks': %d ranks for %d cells in k: expected at most %d (a layer of cells per rank)",
                     ranks[nr - 1], ck, ck);
@@ -573,7 +563,7 @@ int pvhCmdModel(int argc, char **argv) {
   {
     const char *ps = pvhArg(&a, "procs") ? pvhArg(&a, "procs") : data ? PV_MODEL_DP_RANKS : "1-36";
     if ((np = pvhParseProcs(ps, procs, MODEL_MAXP, "flag '--procs'")) < 0) { rc = PV_EUSAGE; goto err; }
-    qsort(procs, (size_t)np, sizeof procs[0], cmpInt);
+    qsort(procs, (size_t)np, sizeof procs[0], pvhCmpInt);
   }
   snprintf(dir, sizeof dir, "%s", pvhArg(&a, "out") ? pvhArg(&a, "out") : "results/model");
   {
@@ -628,7 +618,7 @@ int pvhCmdModel(int argc, char **argv) {
   double total = 0, lmin = HUGE_VAL, lmax = 0;
   for (int y = 0; y < H; y++) {
     for (int k = 0; k < reps; k++) all[k] = cost[(size_t)k * H + y];
-    qsort(all, (size_t)reps, sizeof *all, cmpD);
+    qsort(all, (size_t)reps, sizeof *all, pvhCmpDouble);
     med[y] = reps % 2 ? all[reps / 2] : 0.5 * (all[reps / 2 - 1] + all[reps / 2]);
     total += med[y];
     if (med[y] < lmin) lmin = med[y];

@@ -40,11 +40,6 @@ static void usage(void) {
   pvhFlagsPrint(allFlags, 10);
 }
 
-static int cmpInt(const void *a, const void *b) {
-  int x = *(const int *)a, y = *(const int *)b;
-  return x < y ? -1 : x > y;
-}
-
 static int writeCSV(const pvhSweep *sw, const char *path) {
   pvOut o;
   int rc = pvOutOpen(&o, path);
@@ -146,7 +141,7 @@ static int keptRounds(int q, const sweepRun *runs, int nruns, const sweepRound *
     nl++;
   }
   if (loaded) *loaded = nl;
-  qsort(kept, (size_t)n, sizeof *kept, cmpInt);
+  qsort(kept, (size_t)n, sizeof *kept, pvhCmpInt);
   return n;
 }
 
@@ -260,7 +255,7 @@ static int sweepParse(sweepCtx *x, int argc, char **argv) {
     x->procStr = c->procs;
     if ((x->np = pvhParseProcs(x->procStr, x->procs, PV_MAX_PROCS, c->path)) < 0) return PV_ECONFIG;
   }
-  qsort(x->procs, (size_t)x->np, sizeof x->procs[0], cmpInt);
+  qsort(x->procs, (size_t)x->np, sizeof x->procs[0], pvhCmpInt);
   for (int q = 1; q < x->np; q++)
     if (x->procs[q] == x->procs[q - 1])
       return pvErrSet(pvhArg(a, "procs") ? PV_EUSAGE : PV_ECONFIG,

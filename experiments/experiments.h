@@ -370,6 +370,9 @@ int pvhMakeDirs(const char *dir);
 /* Median of v[0..n-1] (sorts v in place; mean of the middle two when n is
    even); NAN for n = 0. */
 double pvhMedian(double *v, int n);
+/* qsort's comparisons of doubles and of ints, ascending. */
+int pvhCmpDouble(const void *a, const void *b);
+int pvhCmpInt(const void *a, const void *b);
 
 /* ------------------------------------------------------------------ plot.c */
 

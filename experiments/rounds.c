@@ -89,17 +89,12 @@ double pvhQuietWait(double maxLoad, double budget_s, double *waited_s) {
   return busy;
 }
 
-static int cmpD(const void *a, const void *b) {
-  double x = *(const double *)a, y = *(const double *)b;
-  return x < y ? -1 : x > y;
-}
-
 pvhSpread pvhSpreadOf(const double *v, int n) {
   pvhSpread s = {NAN, NAN, NAN, NAN};
   double *w;
   if (n <= 0 || !(w = malloc((size_t)n * sizeof *w))) return s;
   memcpy(w, v, (size_t)n * sizeof *w);
-  qsort(w, (size_t)n, sizeof *w, cmpD);
+  qsort(w, (size_t)n, sizeof *w, pvhCmpDouble);
   s.min = w[0];
   s.max = w[n - 1];
   s.median = n % 2 ? w[n / 2] : 0.5 * (w[n / 2 - 1] + w[n / 2]);

@@ -12,14 +12,19 @@
 
 #include "experiments.h"
 
-static int cmpDouble(const void *a, const void *b) {
+int pvhCmpDouble(const void *a, const void *b) {
   double x = *(const double *)a, y = *(const double *)b;
+  return x < y ? -1 : x > y;
+}
+
+int pvhCmpInt(const void *a, const void *b) {
+  int x = *(const int *)a, y = *(const int *)b;
   return x < y ? -1 : x > y;
 }
 
 double pvhMedian(double *v, int n) {
   if (n <= 0) return NAN;
-  qsort(v, (size_t)n, sizeof *v, cmpDouble);
+  qsort(v, (size_t)n, sizeof *v, pvhCmpDouble);
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
