@@ -19,8 +19,10 @@ SL_FN void SL_P(laneIdle)(SL_LT *L, SL_BT *B, int l) {
   B[l].x = -1;
   L->cell[l] = L->p0[l] = L->bi[l] = L->bj[l] = L->bk[l] = 0;
   L->ii[l] = L->jj[l] = L->kk[l] = 0;
-  L->fe[l] = 0; L->hs[l] = 1;
-  L->dx[l] = 1; L->dy[l] = L->dz[l] = 0;
+  L->fe[l] = 0;
+  L->hs[l] = 1;
+  L->dx[l] = 1;
+  L->dy[l] = L->dz[l] = 0;
   L->tP[l] = 0;
 }
 
@@ -41,20 +43,32 @@ SL_FN void SL_P(laneFinish)(const simdCtx *C, SL_LT *L, SL_BT *B, int l) {
     pvWalkResult *r = &C->rays[x];
     memset(r, 0, sizeof *r);
     r->covered = 1;
-    r->walls = L->walls[l]; r->tests = L->tests[l];
-    r->lost = B[l].lost; r->stuck = B[l].stuck; r->entries = B[l].entries;
-    r->rgb[0] = L->cr[l]; r->rgb[1] = L->cg[l]; r->rgb[2] = L->cb[l];
+    r->walls = L->walls[l];
+    r->tests = L->tests[l];
+    r->lost = B[l].lost;
+    r->stuck = B[l].stuck;
+    r->entries = B[l].entries;
+    r->rgb[0] = L->cr[l];
+    r->rgb[1] = L->cg[l];
+    r->rgb[2] = L->cb[l];
     r->alpha = 1 - L->T[l];
   }
 }
 
 /* Lane l's walk of pixel x (item-buffer pixel p, ray direction dir) started. */
-SL_FN void SL_P(laneStart)(const simdCtx *C, SL_LT *L, SL_BT *B, int l, int x, size_t p, const double dir[3]) {
+SL_FN void SL_P(laneStart)(const simdCtx *C, SL_LT *L, SL_BT *B, int l, int x, size_t p,
+                           const double dir[3]) {
   const pvItemBuffer *ib = C->sc->ib;
-  B[l].x = x; B[l].q = ib->start[p]; B[l].qe = ib->start[p + 1];
-  B[l].tDone = -HUGE_VAL; B[l].lost = B[l].stuck = B[l].entries = 0;
-  L->dx[l] = dir[0]; L->dy[l] = dir[1]; L->dz[l] = dir[2];
-  L->T[l] = 1; L->cr[l] = L->cg[l] = L->cb[l] = 0;
+  B[l].x = x;
+  B[l].q = ib->start[p];
+  B[l].qe = ib->start[p + 1];
+  B[l].tDone = -HUGE_VAL;
+  B[l].lost = B[l].stuck = B[l].entries = 0;
+  L->dx[l] = dir[0];
+  L->dy[l] = dir[1];
+  L->dz[l] = dir[2];
+  L->T[l] = 1;
+  L->cr[l] = L->cg[l] = L->cb[l] = 0;
   L->walls[l] = L->tests[l] = L->steps[l] = 0;
 }
 
@@ -78,13 +92,21 @@ SL_FN const pvFrag *SL_P(laneEnter)(const simdCtx *C, SL_LT *L, SL_BT *B, int l,
     const size_t p0 = PV_PIDX(g, i, j, k);
     size_t idx[6];
     cellFaceIdx((size_t)C->fni, (size_t)C->fnj, i, j, k, idx);
-    L->cell[l] = (long long)cell; L->p0[l] = (long long)p0;
-    L->bi[l] = (long long)idx[0]; L->bj[l] = (long long)idx[2]; L->bk[l] = (long long)idx[4];
-    L->ii[l] = i; L->jj[l] = j; L->kk[l] = k;
-    L->fe[l] = fe; L->hs[l] = fr->hand < 0 ? -1 : 1;
+    L->cell[l] = (long long)cell;
+    L->p0[l] = (long long)p0;
+    L->bi[l] = (long long)idx[0];
+    L->bj[l] = (long long)idx[2];
+    L->bk[l] = (long long)idx[4];
+    L->ii[l] = i;
+    L->jj[l] = j;
+    L->kk[l] = k;
+    L->fe[l] = fe;
+    L->hs[l] = fr->hand < 0 ? -1 : 1;
     B[l].entries++;
     const double t = fr->t;
-    X[0] = C->e[0] + t * L->dx[l]; X[1] = C->e[1] + t * L->dy[l]; X[2] = C->e[2] + t * L->dz[l];
+    X[0] = C->e[0] + t * L->dx[l];
+    X[1] = C->e[1] + t * L->dy[l];
+    X[2] = C->e[2] + t * L->dz[l];
     *pe = sc->planes->fam[fe >> 1] + idx[fe];
     *v = faceValue(g, C->fv, p0, fe, (*pe)->n, X);
     L->walls[l]++;
@@ -101,9 +123,12 @@ SL_FN const pvFrag *SL_P(laneEnter)(const simdCtx *C, SL_LT *L, SL_BT *B, int l,
 SL_FN vl SL_P(stepStart)(const simdCtx *C, SL_LT *L, vl active, vl *stuck, vl fidx[6]) {
   *stuck = active & (L->steps + 1 > C->stepBound);
   L->steps += active & 1;
-  fidx[0] = L->bi; fidx[1] = L->bi + 1;
-  fidx[2] = L->bj; fidx[3] = L->bj + C->dJ;
-  fidx[4] = L->bk; fidx[5] = L->bk + C->dK;
+  fidx[0] = L->bi;
+  fidx[1] = L->bi + 1;
+  fidx[2] = L->bj;
+  fidx[3] = L->bj + C->dJ;
+  fidx[4] = L->bk;
+  fidx[5] = L->bk + C->dK;
   return active & ~*stuck;
 }
 
@@ -117,11 +142,18 @@ SL_FN vl SL_P(cross)(const simdCtx *C, SL_LT *L, vl run, vl bf, const int byIJK)
   const vl leave = run & ((m0 & (L->ii == 0)) | (m1 & (L->ii == C->ci - 1)) | (m2 & (L->jj == 0)) |
                           (m3 & (L->jj == C->cj - 1)) | (m4 & (L->kk == 0)) | (m5 & (L->kk == C->ck - 1)));
   const vl mv = run & ~leave;
-  L->ii += (m0 - m1) & mv; L->jj += (m2 - m3) & mv; L->kk += (m4 - m5) & mv;
+  L->ii += (m0 - m1) & mv;
+  L->jj += (m2 - m3) & mv;
+  L->kk += (m4 - m5) & mv;
   L->fe = SLF(seli)(mv, bf ^ 1, L->fe);
 #if SL_AVX2
-#define SL_MUL(a, b) ({ SLF(u) A_ = {.l = (a)}, R_; const __m256i B_ = _mm256_set1_epi64x(b); \
-                        SL_EACH { R_.i[h] = _mm256_mul_epu32(A_.i[h], B_); } R_.l; })
+#define SL_MUL(a, b)                                                                                         \
+  ({                                                                                                         \
+    SLF(u) A_ = {.l = (a)}, R_;                                                                              \
+    const __m256i B_ = _mm256_set1_epi64x(b);                                                                \
+    SL_EACH { R_.i[h] = _mm256_mul_epu32(A_.i[h], B_); }                                                     \
+    R_.l;                                                                                                    \
+  })
   if (byIJK) {
     const vl i = L->ii, j = L->jj, k = L->kk;
     L->cell = i + SL_MUL(j, C->dC[1]) + SL_MUL(k, C->dC[2]);
@@ -135,7 +167,8 @@ SL_FN vl SL_P(cross)(const simdCtx *C, SL_LT *L, vl run, vl bf, const int byIJK)
 #else
   (void)byIJK;
 #endif
-#define SL_D(D) ((m1 & (D)[0]) - (m0 & (D)[0]) + (m3 & (D)[1]) - (m2 & (D)[1]) + (m5 & (D)[2]) - (m4 & (D)[2]))
+#define SL_D(D)                                                                                              \
+  ((m1 & (D)[0]) - (m0 & (D)[0]) + (m3 & (D)[1]) - (m2 & (D)[1]) + (m5 & (D)[2]) - (m4 & (D)[2]))
   L->cell += mv & SL_D(C->dC);
   L->p0 += mv & SL_D(C->dP);
   L->bi += mv & SL_D(C->dFi);
@@ -171,26 +204,36 @@ static SL_TARGET void SL_P(scan)(const simdCtx *C) {
   vl active = (vl){0};
   int n = 0;
   long slots = 0, busy = 0, slow = 0;
-  for (int l = 0; l < SL_W; l++) { active[l] = B[l].x >= 0 ? -1 : 0; n += B[l].x >= 0; }
+  for (int l = 0; l < SL_W; l++) {
+    active[l] = B[l].x >= 0 ? -1 : 0;
+    n += B[l].x >= 0;
+  }
   while (n) {
     slots += SL_W;
     busy += n;
     vl why;
-    if (C->rel) SL_P(step)(C, &L, B, active, &why, &slow, 1); /* two copies: no test of rel inside */
-    else SL_P(step)(C, &L, B, active, &why, &slow, 0);
+    if (C->rel)
+      SL_P(step)(C, &L, B, active, &why, &slow, 1); /* two copies: no test of rel inside */
+    else
+      SL_P(step)(C, &L, B, active, &why, &slow, 0);
     if (!SLF(any)(why)) continue;
     SL_FLUSH(C, &L);
     for (int l = 0; l < SL_W; l++) {
       if (!why[l]) continue;
-      if (why[l] == 1) { B[l].stuck = 1; B[l].lost = 1; }
-      else {
+      if (why[l] == 1) {
+        B[l].stuck = 1;
+        B[l].lost = 1;
+      } else {
         if (why[l] == 2) B[l].lost = 1;
         B[l].tDone = L.tP[l];
         if (SL_P(enter)(C, &L, B, l)) continue;
       }
       SL_P(finish)(C, &L, B, l);
       SL_P(refill)(C, &L, B, l, &xNext);
-      if (B[l].x < 0) { active[l] = 0; n--; }
+      if (B[l].x < 0) {
+        active[l] = 0;
+        n--;
+      }
     }
   }
   C->st->lane_slots += slots;
