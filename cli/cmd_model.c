@@ -1,21 +1,10 @@
 /*
-** cmd_model.c -- `pvolvis model [--config FILE] [--procs LIST] [--reps N]
-** [--out DIR] [--no-mpi] [--distribute image|data] [--ranks LIST]
-** [--memory GIB]`: the flags and the printing of the scaling model built
-** from measured costs (experiments/model.c simulates; README, "The scaling
-** model", states its inputs and assumptions).  Measured here at p = 1: every
-** scanline's cost (median of --reps timed renders, each pass in its own
-** shuffled order), one m_next call, and an MPI round trip and bandwidth
-** (`mpirun -np 2 pvolvis-mpi pingpong`, else stated assumed values).
-** --distribute image (the default): the m_next schedule, the static
-** interleave and their MPI versions for every p, against the paper's Tables
-** 1-3: model.csv, lines.csv, efficiency.png (.gp, paper.dat, measured.dat).
-** --distribute data: the data-parallel walk's rounds from every ray's trace
-** through the grid's k-layers, its memory and set-up fitted on measured
-** `pvolvis-mpi render --distribute data` runs (--ranks), against replicating
-** the grid, for grids scaled from the config's: dp_model.csv, dp_rounds.csv,
-** dp_measured.csv, dp_fits.csv, dp_wins.csv.  Outputs in DIR (default
-** results/model/), atomic.
+** cmd_model.c -- `pvolvis model`: the flags and the printing of the scaling
+** model built from costs measured here at p = 1 (experiments/model.c
+** simulates): --distribute image against the paper's Tables 1-3, --distribute
+** data against replicating the grid; outputs in DIR (results/model/), atomic.
+** Flags, measurements, outputs: docs/DESIGN.md, "cli/cmd_model.c"; the
+** model's inputs and assumptions: docs/GUIDE.md, "The scaling model".
 */
 #include <dirent.h>
 #include <errno.h>
@@ -48,16 +37,6 @@ static pvhFlag allFlags[64];
 static void usage(void) {
   printf("usage: pvolvis model [flags]\n");
   pvhFlagsPrint(allFlags, 10);
-}
-
-static int cmpInt(const void *a, const void *b) {
-  int x = *(const int *)a, y = *(const int *)b;
-  return x < y ? -1 : x > y;
-}
-
-static int cmpD(const void *a, const void *b) {
-  double x = *(const double *)a, y = *(const double *)b;
-  return x < y ? -1 : x > y;
 }
 
 /* --------------------------------------------------------- measurements */
@@ -192,7 +171,7 @@ static int dataFlagsCheck(const pvhArgs *a, const pvhConfig *c) {
   if (pvhArgHas(a, "no-mpi"))
     return pvErrSet(PV_EUSAGE, "flag '--no-mpi': --distribute data is made from a measured ping-pong and measured "
                     "pvolvis-mpi runs: expected no --no-mpi, found it");
-  if (!pvSceneFaithful(&(pvScene){.intersect = c->intersect, .sampling = c->sampling, .rays = c->rays}))
+  if (!pvContextFaithful(&(pvContext){.intersect = c->intersect, .sampling = c->sampling, .rays = c->rays}))
     return pvErrSet(PV_EUSAGE, "--distribute data models the paper's walk only: expected intersect = plane, sampling = face "
                     "and one ray per pixel (--intersect plane --sampling face), found intersect = %s, sampling = %s, rays = %d",
                     pvIntersectName(c->intersect), pvSamplingName(c->sampling), c->rays > 1 ? c->rays : 1);
@@ -262,7 +241,7 @@ static int dataModel(const dataInputs *in) {
   textBuf model = {0}, rounds = {0}, meas = {0}, fits = {0}, wins = {0};
   memset(&tr, 0, sizeof tr);
   nr = pvhParseProcs(pvhArg(in->a, "ranks") ? pvhArg(in->a, "ranks") : "1-3", ranks, MODEL_MAXP, "flag '--ranks'");
-  qsort(ranks, (size_t)nr, sizeof ranks[0], cmpInt);
+  qsort(ranks, (size_t)nr, sizeof ranks[0], pvhCmpInt);
   if (ranks[nr - 1] > ck)
     return pvErrSet(PV_EUSAGE, "flag '--ranks': %d ranks for %d cells in k: expected at most %d (a layer of cells per rank)",
                     ranks[nr - 1], ck, ck);
@@ -584,7 +563,7 @@ int pvhCmdModel(int argc, char **argv) {
   {
     const char *ps = pvhArg(&a, "procs") ? pvhArg(&a, "procs") : data ? PV_MODEL_DP_RANKS : "1-36";
     if ((np = pvhParseProcs(ps, procs, MODEL_MAXP, "flag '--procs'")) < 0) { rc = PV_EUSAGE; goto err; }
-    qsort(procs, (size_t)np, sizeof procs[0], cmpInt);
+    qsort(procs, (size_t)np, sizeof procs[0], pvhCmpInt);
   }
   snprintf(dir, sizeof dir, "%s", pvhArg(&a, "out") ? pvhArg(&a, "out") : "results/model");
   {
@@ -639,7 +618,7 @@ int pvhCmdModel(int argc, char **argv) {
   double total = 0, lmin = HUGE_VAL, lmax = 0;
   for (int y = 0; y < H; y++) {
     for (int k = 0; k < reps; k++) all[k] = cost[(size_t)k * H + y];
-    qsort(all, (size_t)reps, sizeof *all, cmpD);
+    qsort(all, (size_t)reps, sizeof *all, pvhCmpDouble);
     med[y] = reps % 2 ? all[reps / 2] : 0.5 * (all[reps / 2 - 1] + all[reps / 2]);
     total += med[y];
     if (med[y] < lmin) lmin = med[y];

@@ -1,13 +1,8 @@
 /*
 ** validate.c -- the validation of a whole image: every pixel's ray walked
-** by the renderer (pvWalkPixel, from the item buffer) and traced by the
-** Embree reference, compared crossing by crossing, and both composited.
-**
-** Rows are dealt to POSIX threads from one atomic counter; each thread
-** keeps its own counters, t-error histogram and clocks (thread-seconds in
-** the walk, in the reference trace and in the reference's compositing),
-** merged at the end.  The faithful image is the walk's own compositing
-** (what pvRender gives for the pixel); the Embree image is pvrShadePath's.
+** by the renderer and traced by the Embree reference, compared crossing by
+** crossing, and both composited; rows dealt to threads, counters merged.
+** Details: docs/DESIGN.md, "reference/validate.c".
 */
 #include <math.h>
 #include <pthread.h>
@@ -17,8 +12,8 @@
 #include "pvref.h"
 
 typedef struct {
-  const pvScene *sc;
-  const pvrScene *ref;
+  const pvContext *sc;
+  const pvrFaceBVH *ref;
   uint8_t *cls;
   pvImage *faithful, *embree;
   int nextRow;          /* atomic */
@@ -36,7 +31,7 @@ typedef struct {
 static void *workRows(void *arg) {
   worker *wk = arg;
   job *jb = wk->jb;
-  const pvScene *sc = jb->sc;
+  const pvContext *sc = jb->sc;
   const pvCamera *cam = sc->cam;
   const int W = cam->width, H = cam->height;
   pvrReport *rep = &wk->rep;
@@ -50,7 +45,7 @@ static void *workRows(void *arg) {
   while ((y = __atomic_fetch_add(&jb->nextRow, 1, __ATOMIC_SEQ_CST)) < H) {
     if (__atomic_load_n(&jb->failed, __ATOMIC_SEQ_CST)) break;
     for (int x = 0; x < W; x++) {
-      pvRay ray;
+      pvWalkResult ray;
       long nrec;
       double dir[3], rgb[3], alpha, t0, t1, t2, t3;
       pvrRayCmp cmp;
@@ -123,9 +118,9 @@ out:
   return NULL;
 }
 
-int pvrValidate(const pvScene *sc, const pvrScene *ref, int threads, pvrReport *rep, uint8_t *cls,
+int pvrValidate(const pvContext *sc, const pvrFaceBVH *ref, int threads, pvrReport *rep, uint8_t *cls,
                 pvImage *faithful, pvImage *embree) {
-  int rc = pvSceneCheck(sc);
+  int rc = pvContextCheck(sc);
   memset(rep, 0, sizeof *rep);
   if (rc) return rc;
   const int W = sc->cam->width, H = sc->cam->height;

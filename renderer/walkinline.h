@@ -1,13 +1,8 @@
 /*
-** walkinline.h -- the inline pieces of a walk step, shared by the faithful
-** walk (walk.c) and the accuracy modes (walkmodes.c), not part of the
-** public interface: the inverse bilinear map on a face, the planes of a
-** cell's faces (their vertices and indices: facetopo.h), and one
-** glowing-smoke compositing step.
-** Everything here is static inline (the faithful walk's inner loop makes
-** no call for them).  quadUV takes, when both roots of its quadratic lie
-** in [0,1] (a face with a collapsed edge), the one that maps back onto the
-** point (README, "Numerical strategy").
+** walkinline.h -- the inline pieces of a walk step shared by the faithful
+** walk (walk.c) and the accuracy modes (walkmodes.c), not public: the inverse
+** bilinear map on a face, a cell's face planes, one glowing-smoke
+** compositing step.  Details: docs/DESIGN.md, "renderer/walkinline.h".
 */
 #ifndef WALKINLINE_H
 #define WALKINLINE_H
@@ -106,7 +101,7 @@ PV_INLINE void faceParam(int f, double u, double v, double rst[3]) {
 
 /* Composite one crossing of value v with weight w (front to back, float
    exp as the faithful walk has always done). */
-PV_INLINE void composite(const pvTransfer *tf, pvRay *ray, double *T, double v, double w) {
+PV_INLINE void composite(const pvTransfer *tf, pvWalkResult *ray, double *T, double v, double w) {
   double rgb[3], sigma;
   if (!(w > 0)) return;
   pvTransferLookup(tf, v, rgb, &sigma);

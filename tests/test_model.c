@@ -1,14 +1,8 @@
 /*
 ** test_model.c -- tests of the scaling model (experiments/model.c): the
-** image distribution's schedules within their bounds and at their limits;
-** the data-parallel walk's trace and rounds against an independent walk of
-** the same rays slab by slab (pvWalkSlab over slab grids, as the ranks of
-** pvolvis-mpi render --distribute data walk them) on the spiral sheet:
-** every count equal, every colour bitwise pvWalkPixel's; forwards that
-** grow with nested slab cuts; the fit reproducing the points it was made
-** from; the prediction's limits and its monotonicity in ranks and scale.
-** The command end to end (against measured pvolvis-mpi runs):
-** tests/cli/model.sh.
+** image distribution's schedules, the data-parallel walk's trace against an
+** independent slab-by-slab walk, the fit and the prediction; the command end
+** to end: tests/cli/model.sh.  Details: docs/DESIGN.md, "tests/test_model.c".
 */
 #include <math.h>
 #include <setjmp.h>
@@ -148,7 +142,7 @@ static void slabWalk(int P, slabCounts *sc) {
   const pvGrid *g = SP.grid;
   const int ni = g->ni, nj = g->nj, ci = ni - 1, cj = nj - 1, ck = g->nk - 1;
   const pvItemBuffer *ib = SP.ib;
-  pvScene rs[8];
+  pvContext rs[8];
   pvSlab sl[8];
   pvGrid *sg[8];
   pvField *sf[8];
@@ -208,7 +202,7 @@ static void slabWalk(int P, slabCounts *sc) {
       if (!live[p]) continue;
       const int r = at[p], k = pvWalkSlab(&rs[r], &sl[r], &st[p]);
       if (k < 0) {
-        pvRay ref;
+        pvWalkResult ref;
         pvWalkPixel(&SP.sc, st[p].x, st[p].y, &ref, NULL, 0, NULL);
         assert_memory_equal(st[p].ray.rgb, ref.rgb, sizeof ref.rgb);
         assert_memory_equal(&st[p].ray.alpha, &ref.alpha, sizeof ref.alpha);

@@ -1,14 +1,8 @@
 /*
 ** test_walkmodes.c -- the accuracy modes (renderer/walkmodes.c, patch.c,
-** cellmap.c, stratify.c, planed.c, the strata's item buffers): the exact
-** patch intersection against closed forms (planar quad, hyperbolic
-** paraboloid with one and two roots, degenerate faces), the trilinear
-** inversion round trip, the plane/face/1-ray mode bitwise equal to the
-** faithful walk, every intersection mode exact on an affine grid,
-** trilinear sampling of a constant field against the closed form and
-** converging as the step halves, strata that tile the pixel, stratum item
-** buffers (n = 1 is the faithful one), and a 4-ray image bitwise the same
-** for 1, 2 and 3 threads.
+** cellmap.c, stratify.c, planed.c, the strata's item buffers) against closed
+** forms, the faithful walk and each other.  The list: docs/DESIGN.md,
+** "tests/test_walkmodes.c".
 */
 #include <math.h>
 #include <setjmp.h>
@@ -150,7 +144,7 @@ typedef struct {
   pvItemBuffer *ib;
   pvCamera cam;
   pvTransfer tf;
-  pvScene sc;
+  pvContext sc;
 } scene;
 
 static void viewOf(pvView *v, double ex, double ey, double ez, double cx, double cy, double cz, int W, int H, double fov) {
@@ -171,7 +165,7 @@ static void sceneBuild(scene *s, pvGrid *g, pvField *f, const pvView *v) {
   assert_int_equal(pvCameraSet(&s->cam, v), PV_OK);
   assert_int_equal(pvItemBufferNew(g, s->fp, &s->cam, &s->ib), PV_OK);
   pvTransferDefault(&s->tf, f->vmin, f->vmax);
-  pvSceneDefaults(&s->sc);
+  pvContextDefaults(&s->sc);
   s->sc.grid = g; s->sc.field = f; s->sc.planes = s->fp; s->sc.ib = s->ib;
   s->sc.cam = &s->cam; s->sc.tf = &s->tf; s->sc.planesD = s->fpd;
   s->sc.stepBound = 100000;
@@ -217,7 +211,7 @@ static void test_plane_mode_is_faithful(void **st) {
     long covered = 0;
     for (int y = 0; y < v.height; y++)
       for (int x = 0; x < v.width; x++) {
-        pvRay a, b;
+        pvWalkResult a, b;
         pvCrossing ra[512], rb[512];
         long na, nb;
         double dir[3];
@@ -258,7 +252,7 @@ static void test_modes_exact_on_affine(void **st) {
   long covered = 0;
   for (int y = 0; y < v.height; y++)
     for (int x = 0; x < v.width; x++) {
-      pvRay r0, r;
+      pvWalkResult r0, r;
       pvCrossing c0[256], c[256];
       long n0, n;
       double dir[3];
@@ -305,7 +299,7 @@ static void test_trilinear_constant_closed_form(void **st) {
     long n = 0;
     for (int y = 0; y < v.height; y++)
       for (int x = 0; x < v.width; x++) {
-        pvRay r;
+        pvWalkResult r;
         pvCrossing c[256];
         long nc;
         double dir[3];
@@ -346,7 +340,7 @@ static void test_trilinear_converges(void **st) {
     s.sc.step = s.sc.unit / (8 << q); /* unit/8 .. unit/128: past the coarse, pre-asymptotic steps */
     double se = 0;
     for (int p = 0; p < 40 * 32; p++) {
-      pvRay r;
+      pvWalkResult r;
       double dir[3];
       pvCameraRay(&s.cam, p % 40 + 0.5, p / 40 + 0.5, dir);
       pvWalkModesRay(&s.sc, s.ib, (size_t)p, s.cam.eye, dir, &r, NULL, 0, NULL);
@@ -417,7 +411,7 @@ static void test_strata_itembuffers(void **st) {
   long covered = 0, partial = 0;
   for (int y = 0; y < v.height; y++)
     for (int x = 0; x < v.width; x++) {
-      pvRay r;
+      pvWalkResult r;
       pvWalkModesPixel(&s.sc, x, y, &r);
       assert_int_equal(r.lost, 0);
       covered += r.covered;
