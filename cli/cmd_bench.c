@@ -80,7 +80,7 @@ static long currentRSSKiB(void) {
 }
 
 /* Time `reps` renders with p threads; min and median elapsed; *st the last. */
-static int timeRender(const pvScene *sc, int p, int reps, pvImage *im, double *tmin, double *tmed, pvStats *st) {
+static int timeRender(const pvContext *sc, int p, int reps, pvImage *im, double *tmin, double *tmed, pvStats *st) {
   double t[64] = {0};
   if (reps > 64) reps = 64;
   for (int r = 0; r < reps; r++) {
@@ -96,8 +96,8 @@ static int timeRender(const pvScene *sc, int p, int reps, pvImage *im, double *t
 
 /* The Embree all-hits path over the whole image, m_fork over scanlines. */
 typedef struct {
-  const pvScene *sc;
-  const pvrScene *ref;
+  const pvContext *sc;
+  const pvrFaceBVH *ref;
   int failed;
 } embreeJob;
 
@@ -116,7 +116,8 @@ static void embreeLoop(embreeJob *job) {
   pvrPathFree(&path);
 }
 
-static int timeEmbree(const pvScene *sc, const pvrScene *ref, int p, int reps, double *tmin, double *tmed) {
+static int timeEmbree(const pvContext *sc, const pvrFaceBVH *ref, int p, int reps, double *tmin,
+                      double *tmed) {
   double t[64] = {0};
   embreeJob job = {sc, ref, 0};
   if (reps > 64) reps = 64;
@@ -159,8 +160,8 @@ typedef struct {
   size_t gridBytes, fieldBytes, planeBytes, dataKiB;
   pvImage *im1, *imp, *imc;
   pvStats st1, stp, stc;
-  pvrScene *ref;
-  pvrSceneInfo info;
+  pvrFaceBVH *ref;
+  pvrFaceBVHInfo info;
   pvrReport rep;
   /* the rounds: frames at 1 thread (N1) and p (NP), Embree (NE), a frame
      reusing its item buffer (NC) */
@@ -235,8 +236,8 @@ static int benchRounds(benchCtx *x) {
   const int cores = x->cores, reps = x->reps;
   double temed = 0;
   int rc = PV_OK;
-  if ((rc = pvrSceneNew(s->grid, (pvrDiagonal)x->c.diagonal, &x->ref))) return rc;
-  pvrSceneInfoGet(x->ref, &x->info);
+  if ((rc = pvrFaceBVHNew(s->grid, (pvrDiagonal)x->c.diagonal, &x->ref))) return rc;
+  pvrFaceBVHInfoGet(x->ref, &x->info);
   x->cachedOK = 1;
   unsigned long long rng = PV_ROUNDS_SEED;
   int poolRt = 0;
@@ -303,7 +304,7 @@ static int benchVerify(benchCtx *x) {
   x->peak = pvhPeakRSSKiB();
   if (!x->s.ib && (rc = pvhSceneItemBuffer(&x->s))) return rc;
   if ((rc = pvrValidate(&x->s.sc, x->ref, x->cores, &x->rep, NULL, NULL, NULL))) return rc;
-  pvrSceneNix(x->ref);
+  pvrFaceBVHNix(x->ref);
   x->ref = NULL;
   return PV_OK;
 }
@@ -362,6 +363,24 @@ static int benchPrintMeasures(benchCtx *x) {
   return PV_OK;
 }
 
+/* One point of the cost growth: scene s rendered (the median of x->reps
+   at x->cores threads), its covered pixels x walls per ray and time kept
+   as study kind (param), and printed (size: param as the table shows it). */
+static int growthPoint(benchCtx *x, const pvhScene *s, const char *kind, int param, const char *size) {
+  pvImage *im = pvImageNew(s->cam.width, s->cam.height);
+  pvStats st;
+  double tmin, tmed;
+  const int rc = im ? timeRender(&s->sc, x->cores, x->reps, im, &tmin, &tmed, &st) : PV_ERESOURCE;
+  pvImageNix(im);
+  if (rc) return rc;
+  x->X[x->np] = (double)st.pixels_covered * st.walls_per_ray; x->Y[x->np] = tmed;
+  snprintf(x->kind[x->np], sizeof x->kind[x->np], "%s", kind); x->param[x->np] = param;
+  printf("  %-8s %s %12ld %10.3f %14.0f %10.5f\n", kind, size, st.pixels_covered, st.walls_per_ray, x->X[x->np],
+         x->Y[x->np]);
+  x->np++;
+  return PV_OK;
+}
+
 /* The cost growth: time against pixels covered x walls per ray over image
    sizes and synthetic grids, and its linear fit. */
 static int benchGrowth(benchCtx *x) {
@@ -376,18 +395,9 @@ static int benchGrowth(benchCtx *x) {
     pvView v = x->s.view;
     v.width = v.height = sizes[q];
     if ((rc = pvhSceneSetView(&x->s, &v))) return rc;
-    pvImage *im = pvImageNew(v.width, v.height);
-    pvStats st;
-    double tmin, tmed;
-    if (!im) return PV_ERESOURCE;
-    rc = timeRender(&x->s.sc, cores, reps, im, &tmin, &tmed, &st);
-    pvImageNix(im);
-    if (rc) return rc;
-    x->X[x->np] = (double)st.pixels_covered * st.walls_per_ray; x->Y[x->np] = tmed;
-    strcpy(x->kind[x->np], "image"); x->param[x->np] = sizes[q];
-    printf("  %-8s %6d %12ld %10.3f %14.0f %10.5f\n", "image", sizes[q], st.pixels_covered, st.walls_per_ray,
-           x->X[x->np], x->Y[x->np]);
-    x->np++;
+    char size[16];
+    snprintf(size, sizeof size, "%6d", sizes[q]);
+    if ((rc = growthPoint(x, &x->s, "image", sizes[q], size))) return rc;
   }
   for (int q = 0; q < ngr; q++) {
     pvhConfig cg;
@@ -401,18 +411,11 @@ static int benchGrowth(benchCtx *x) {
     cg.rays = c->rays;
     cg.weighting = c->weighting;
     if ((rc = pvhSceneLoad(&sg, &cg))) return rc;
-    pvImage *im = pvImageNew(sg.cam.width, sg.cam.height);
-    pvStats st;
-    double tmin, tmed;
-    rc = im ? timeRender(&sg.sc, cores, reps, im, &tmin, &tmed, &st) : PV_ERESOURCE;
-    pvImageNix(im);
+    char size[16];
+    snprintf(size, sizeof size, "%5d^3", grids[q]);
+    rc = growthPoint(x, &sg, "grid", grids[q], size);
     pvhSceneNix(&sg);
     if (rc) return rc;
-    x->X[x->np] = (double)st.pixels_covered * st.walls_per_ray; x->Y[x->np] = tmed;
-    strcpy(x->kind[x->np], "grid"); x->param[x->np] = grids[q];
-    printf("  %-8s %5d^3 %12ld %10.3f %14.0f %10.5f\n", "grid", grids[q], st.pixels_covered, st.walls_per_ray,
-           x->X[x->np], x->Y[x->np]);
-    x->np++;
   }
   fitLine(x->X, x->Y, x->np, &x->fa, &x->fb, &x->r2);
   printf("  linear fit: time = %.4g s x covered*walls + %.4g s, R^2 = %.5f (%d points)\n", x->fa, x->fb, x->r2, x->np);
@@ -501,7 +504,7 @@ int pvhCmdBench(int argc, char **argv) {
     printf("\n%s\n", x->validated ? "VALIDATED" : "NOT VALIDATED");
     rc = x->validated ? PV_OK : PV_EVALIDATE;
   }
-  pvrSceneNix(x->ref);
+  pvrFaceBVHNix(x->ref);
   pvImageNix(x->im1); pvImageNix(x->imp); pvImageNix(x->imc);
   if (x->loaded) pvhSceneNix(&x->s);
   free(x);

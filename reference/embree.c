@@ -27,13 +27,13 @@ struct pvrRawHit {
   unsigned prim;
 };
 
-struct pvrScene {
+struct pvrFaceBVH {
   RTCDevice dev;
   RTCScene scene;
   const pvGrid *g;
   uint32_t *tri;       /* 3 point indices per triangle */
   pvrFace *triFace;    /* the face of each triangle */
-  pvrSceneInfo info;
+  pvrFaceBVHInfo info;
   size_t nfam[3];      /* faces in each family */
   pthread_mutex_t errLock;
   int errCode;
@@ -108,7 +108,7 @@ void pvrFacePoints(const pvGrid *g, pvrFace gf, size_t v[4]) {
 /* ------------------------------------------------------------ scene */
 
 static void onError(void *user, enum RTCError code, const char *str) {
-  pvrScene *s = user;
+  pvrFaceBVH *s = user;
   pthread_mutex_lock(&s->errLock);
   if (!s->errCode) {
     s->errCode = (int)code ? (int)code : -1;
@@ -117,7 +117,7 @@ static void onError(void *user, enum RTCError code, const char *str) {
   pthread_mutex_unlock(&s->errLock);
 }
 
-static int embreeFailed(pvrScene *s, const char *what) {
+static int embreeFailed(pvrFaceBVH *s, const char *what) {
   int code;
   pthread_mutex_lock(&s->errLock);
   code = s->errCode;
@@ -143,11 +143,11 @@ static int triangleGood(const float *p, const float *q, const float *r) {
 
 static void recordHit(const struct RTCFilterFunctionNArguments *args);
 
-int pvrSceneNew(const pvGrid *g, pvrDiagonal diagonal, pvrScene **out) {
+int pvrFaceBVHNew(const pvGrid *g, pvrDiagonal diagonal, pvrFaceBVH **out) {
   double t0 = pvClockWall();
   size_t ni = (size_t)g->ni, nj = (size_t)g->nj, nk = (size_t)g->nk;
   size_t np = ni * nj * nk, nfaces, ntri = 0;
-  pvrScene *s;
+  pvrFaceBVH *s;
   int rc;
 
   *out = NULL;
@@ -230,11 +230,11 @@ int pvrSceneNew(const pvGrid *g, pvrDiagonal diagonal, pvrScene **out) {
   *out = s;
   return PV_OK;
 fail:
-  pvrSceneNix(s);
+  pvrFaceBVHNix(s);
   return rc;
 }
 
-void pvrSceneNix(pvrScene *s) {
+void pvrFaceBVHNix(pvrFaceBVH *s) {
   if (!s) return;
   if (s->scene) rtcReleaseScene(s->scene);
   if (s->dev) rtcReleaseDevice(s->dev);
@@ -244,7 +244,7 @@ void pvrSceneNix(pvrScene *s) {
   free(s);
 }
 
-void pvrSceneInfoGet(const pvrScene *s, pvrSceneInfo *info) { *info = s->info; }
+void pvrFaceBVHInfoGet(const pvrFaceBVH *s, pvrFaceBVHInfo *info) { *info = s->info; }
 
 /* ------------------------------------------------------------ tracing */
 
@@ -286,26 +286,31 @@ void pvrPathFree(pvrPath *p) {
   memset(p, 0, sizeof *p);
 }
 
-static int growHits(pvrPath *p, long n) {
-  if (n <= p->capHit) return PV_OK;
-  long cap = p->capHit ? p->capHit : 256;
-  while (cap < n) cap *= 2;
-  pvrHit *nh = realloc(p->hit, (size_t)cap * sizeof *nh);
-  if (!nh) return pvErrSet(PV_ERESOURCE, "reference: out of memory for %ld hits", n);
-  p->hit = nh;
-  p->capHit = cap;
+/* *arr (capacity *cap items of size bytes) grown to hold n, the capacity
+   doubled from 256; what names the items in the message. */
+static int growTo(void **arr, long *cap, long n, size_t size, const char *what) {
+  if (n <= *cap) return PV_OK;
+  long c = *cap ? *cap : 256;
+  while (c < n) c *= 2;
+  void *na = realloc(*arr, (size_t)c * size);
+  if (!na) return pvErrSet(PV_ERESOURCE, "reference: out of memory for %ld %s", n, what);
+  *arr = na;
+  *cap = c;
   return PV_OK;
 }
 
+static int growHits(pvrPath *p, long n) {
+  void *a = p->hit;
+  const int rc = growTo(&a, &p->capHit, n, sizeof *p->hit, "hits");
+  p->hit = a;
+  return rc;
+}
+
 static int growCrossings(pvrPath *p, long n) {
-  if (n <= p->capX) return PV_OK;
-  long cap = p->capX ? p->capX : 256;
-  while (cap < n) cap *= 2;
-  pvrCrossing *nx = realloc(p->x, (size_t)cap * sizeof *nx);
-  if (!nx) return pvErrSet(PV_ERESOURCE, "reference: out of memory for %ld crossings", n);
-  p->x = nx;
-  p->capX = cap;
-  return PV_OK;
+  void *a = p->x;
+  const int rc = growTo(&a, &p->capX, n, sizeof *p->x, "crossings");
+  p->x = a;
+  return rc;
 }
 
 static int hitCmp(const void *pa, const void *pb) {
@@ -321,7 +326,7 @@ static int hitCmp(const void *pa, const void *pb) {
    convex combination of the vertices, so its t lies between theirs.  Only
    a triangle edge-on to the ray (within rounding of holding it), whose t
    is rounding, is moved by more than rounding. */
-static double refineT(const pvrScene *s, unsigned tri, const double org[3], const double dir[3], double tEmbree) {
+static double refineT(const pvrFaceBVH *s, unsigned tri, const double org[3], const double dir[3], double tEmbree) {
   const float *p[3];
   double e1[3], e2[3], n[3], w[3], lo = HUGE_VAL, hi = -HUGE_VAL;
   const double dd = dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2];
@@ -430,7 +435,7 @@ static int fitHit(const pvGrid *g, const double dir[3], uint32_t cur, const int 
    and, outside, an interior face at the t of a boundary crossing.
    Anything else is mended by the ray's direction through the face and
    marks the path inconsistent. */
-static int derivePath(const pvrScene *s, const double dir[3], pvrPath *p) {
+static int derivePath(const pvrFaceBVH *s, const double dir[3], pvrPath *p) {
   const pvGrid *g = s->g;
   uint32_t cur = PVR_OUTSIDE;
   int cc[3] = {0, 0, 0}; /* (i,j,k) of cur */
@@ -517,7 +522,7 @@ static int derivePath(const pvrScene *s, const double dir[3], pvrPath *p) {
   return PV_OK;
 }
 
-int pvrTraceRay(const pvrScene *s, const double org[3], const double dir[3], pvrPath *p) {
+int pvrTraceRay(const pvrFaceBVH *s, const double org[3], const double dir[3], pvrPath *p) {
   traceCtx tc;
   struct RTCRayHit rh;
   int rc;

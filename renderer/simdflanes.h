@@ -189,7 +189,7 @@ SF_FN void SFF(finish)(const sfCtx *C, SFF(lanes) *L, SFF(book) *B, int l) {
   C->st->stuck_rays += B[l].stuck;
   if (C->nrec) C->nrec[x - C->x0] = B[l].nr;
   if (C->rays) {
-    pvRay *r = &C->rays[x - C->x0];
+    pvWalkResult *r = &C->rays[x - C->x0];
     memset(r, 0, sizeof *r);
     r->covered = 1;
     r->walls = L->walls[l]; r->tests = L->tests[l];
@@ -203,7 +203,7 @@ SF_FN void SFF(finish)(const sfCtx *C, SFF(lanes) *L, SFF(book) *B, int l) {
    entry crossing done here, in scalar code: the scalar walk's value in
    double, rounded); 0 if there is none. */
 SF_FN int SFF(enter)(const sfCtx *C, SFF(lanes) *L, SFF(book) *B, int l) {
-  const pvScene *sc = C->sc;
+  const pvContext *sc = C->sc;
   const pvItemBuffer *ib = sc->ib;
   const pvGrid *g = sc->grid;
   for (; B[l].q < B[l].qe; B[l].q++) {
@@ -338,7 +338,7 @@ SF_FN sfVf SFF(faceVal)(const sfCtx *C, sfVi p0, sfVi bf, const sfVi *fidx, sfVf
    cell and entry face: the face (-1: none), its t (clamped to the
    lane's), the value there. */
 SF_FN void SFF(exitD)(const sfCtx *C, const SFF(lanes) *L, const SFF(book) *B, int l, int *face, double *tOut, double *v) {
-  const pvScene *sc = C->sc;
+  const pvContext *sc = C->sc;
   const double *d = B[l].dir, e0 = C->e[0], e1 = C->e[1], e2 = C->e[2];
   const double h = L->hs[l] ? -1.0 : 1.0, so[6] = {-h, h, h, -h, -h, h};
   const int32_t bi = (int32_t)((uint32_t)L->bi[l] >> 2), bj = (int32_t)((uint32_t)L->bj[l] >> 2),

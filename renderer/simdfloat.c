@@ -31,7 +31,7 @@ struct pvSimdFloatFrame {
 
 /* What every lane of one scanline reads. */
 typedef struct {
-  const pvScene *sc;
+  const pvContext *sc;
   const pvSimdFloatFrame *fr;
   double e[3];
   float invUnit, mLo, mScale;
@@ -44,7 +44,7 @@ typedef struct {
   int32_t offs32[4][8]; /* vertex c of face f at p0 + offs32[c][f] (times 4); 6, 7: face 0's */
   float *row;           /* pixel x at row + 4 (x - x0) */
   pvStats *st;
-  pvRay *rays;          /* pixel x at rays[x - x0], or NULL */
+  pvWalkResult *rays;          /* pixel x at rays[x - x0], or NULL */
   pvCrossing *rec;      /* pixel x's crossings at rec + (x - x0) cap, or NULL */
   long cap, *nrec;
 } sfCtx;
@@ -91,8 +91,8 @@ static int haveFma(void) {
 #endif
 }
 
-int pvSimdFloatWalks(const pvScene *sc) {
-  if (sc->mb || sc->rays > 1 || !pvSceneFaithful(sc) || !pvSimdFloatSupported()) return 0;
+int pvSimdFloatWalks(const pvContext *sc) {
+  if (sc->mb || sc->rays > 1 || !pvContextFaithful(sc) || !pvSimdFloatSupported()) return 0;
   if (sc->simdPath != PV_SIMD_AUTO && sc->simdPath != PV_SIMD_AVX2) return 0;
   if (sc->planes->computed || sc->tf->nm < 1) return 0;
   const pvGrid *g = sc->grid;
@@ -104,7 +104,7 @@ int pvSimdFloatWalks(const pvScene *sc) {
   return 1;
 }
 
-int pvSimdFloatFrameNew(const pvScene *sc, int fma, pvSimdFloatFrame **out) {
+int pvSimdFloatFrameNew(const pvContext *sc, int fma, pvSimdFloatFrame **out) {
   const pvFacePlanes *fp = sc->planes;
   *out = NULL;
   if (!pvSimdFloatWalks(sc))
@@ -169,8 +169,8 @@ void pvSimdFloatFrameNix(pvSimdFloatFrame *fr) {
 int pvSimdFloatFrameFma(const pvSimdFloatFrame *fr) { return fr->fma; }
 
 /* Pixels [x0, x1) of scanline y by the float engine. */
-static void walkSpan(const pvScene *sc, const pvSimdFloatFrame *fr, int y, int x0, int x1, float *row, pvStats *st,
-                     pvRay *rays, pvCrossing *rec, long cap, long *nrec) {
+static void walkSpan(const pvContext *sc, const pvSimdFloatFrame *fr, int y, int x0, int x1, float *row, pvStats *st,
+                     pvWalkResult *rays, pvCrossing *rec, long cap, long *nrec) {
   const pvGrid *g = sc->grid;
   sfCtx C;
   memset(&C, 0, sizeof C);
@@ -209,7 +209,7 @@ static void walkSpan(const pvScene *sc, const pvSimdFloatFrame *fr, int y, int x
 #endif
 }
 
-void pvSimdFloatWalkScanline(const pvScene *sc, const pvSimdFloatFrame *fr, int y, float *row, pvStats *st, pvRay *rays) {
+void pvSimdFloatWalkScanline(const pvContext *sc, const pvSimdFloatFrame *fr, int y, float *row, pvStats *st, pvWalkResult *rays) {
   pvSimdFloatFrame *own = NULL;
   if (!fr) { /* a caller without a frame: this line's own (the same bits) */
     if (pvSimdFloatFrameNew(sc, sc->simdPath == PV_SIMD_AVX2 ? 0 : -1, &own)) {
@@ -224,7 +224,7 @@ void pvSimdFloatWalkScanline(const pvScene *sc, const pvSimdFloatFrame *fr, int 
   pvSimdFloatFrameNix(own);
 }
 
-void pvSimdFloatWalkPixelRecord(const pvScene *sc, const pvSimdFloatFrame *fr, int x, int y, pvRay *ray,
+void pvSimdFloatWalkPixelRecord(const pvContext *sc, const pvSimdFloatFrame *fr, int x, int y, pvWalkResult *ray,
                                 pvCrossing *rec, long cap, long *nrec) {
   float px[4];
   pvStats st;

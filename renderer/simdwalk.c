@@ -1,13 +1,9 @@
 /*
 ** simdwalk.c -- the SIMD walk engine: the paper's walk (walk.c; plane,
 ** face) of several rays at once, each lane one ray, refilled from the
-** scanline's next pixel when its ray ends.  Per frame: the face planes with
-** offsets relative to the eye (d - n.e), points with their values, the
-** transfer regions.  Per step each lane does the scalar walk's double
-** arithmetic in its order, so cells, walls and values are the scalar walk's
-** bit for bit; only alpha's exponential (a polynomial in simdlanes.h, not
-** libm's expf) rounds differently.  Built for AVX2 (4 lanes), SSE2 (2) and
-** one lane, chosen at run time; all give the same bits.
+** scanline's next pixel; cells, walls and values the scalar walk's bit for
+** bit.  AVX2, SSE2 or one lane, chosen at run time.  Details:
+** docs/DESIGN.md, "renderer/simdwalk.c".
 */
 #include <math.h>
 #include <stddef.h>
@@ -32,7 +28,7 @@ struct pvSimdFrame {
 
 /* What every lane of one scanline reads. */
 typedef struct {
-  const pvScene *sc;
+  const pvContext *sc;
   const double *fam[3];     /* the frame's planes (rel), or */
   const pvPlane *pfam[3];   /* the face planes (no frame) */
   int rel;
@@ -57,7 +53,7 @@ typedef struct {
   int32_t offs32[4][8];     /* offs by vertex, face 0's in entries 6, 7 */
   float *row;
   pvStats *st;
-  pvRay *rays;
+  pvWalkResult *rays;
 } simdCtx;
 
 #if defined(__x86_64__) || defined(__i386__)
@@ -122,7 +118,7 @@ pvSimdPath pvSimdPathChoose(pvSimdPath want) {
   return PV_SIMD_SCALAR;
 }
 
-int pvSimdFrameNew(const pvScene *sc, pvSimdPath want, pvSimdFrame **out) {
+int pvSimdFrameNew(const pvContext *sc, pvSimdPath want, pvSimdFrame **out) {
   const pvFacePlanes *fp = sc->planes;
   if (want != PV_SIMD_AUTO && !pvSimdPathSupported(want))
     return pvErrSet(PV_ECONFIG, "[render] simd = %s: this processor does not run it; expected auto, sse or scalar",
@@ -198,20 +194,20 @@ void pvSimdFrameNix(pvSimdFrame *fr) {
 
 pvSimdPath pvSimdFramePath(const pvSimdFrame *fr) { return fr->path; }
 
-int pvSimdWalks(const pvScene *sc) {
+int pvSimdWalks(const pvContext *sc) {
   if (sc->mb || sc->rays > 1) return 0;
-  if (pvSceneFaithful(sc)) return 1;
+  if (pvContextFaithful(sc)) return 1;
   return sc->intersect == PV_ISECT_WATERTIGHT && sc->model &&
          (sc->sampling == PV_SAMPLE_FACE || sc->sampling == PV_SAMPLE_TRILINEAR ||
           (sc->sampling == PV_SAMPLE_PREINT && sc->preint));
 }
 
-void pvSimdWalkScanline(const pvScene *sc, const pvSimdFrame *fr, int y, float *row, pvStats *st, pvRay *rays) {
+void pvSimdWalkScanline(const pvContext *sc, const pvSimdFrame *fr, int y, float *row, pvStats *st, pvWalkResult *rays) {
   pvSimdWalkScanlineRecord(sc, fr, y, row, st, rays, NULL, 0, NULL);
 }
 
-void pvSimdWalkScanlineRecord(const pvScene *sc, const pvSimdFrame *fr, int y, float *row, pvStats *st,
-                              pvRay *rays, pvCrossing *rec, long cap, long *nrec) {
+void pvSimdWalkScanlineRecord(const pvContext *sc, const pvSimdFrame *fr, int y, float *row, pvStats *st,
+                              pvWalkResult *rays, pvCrossing *rec, long cap, long *nrec) {
   const pvGrid *g = sc->grid;
   simdCtx C;
   memset(&C, 0, sizeof C);
@@ -263,22 +259,16 @@ void pvSimdWalkScanlineRecord(const pvScene *sc, const pvSimdFrame *fr, int y, f
         o[3] = sc->preint->sig[r];
         o[7] = piece ? sc->preint->sigSlope[r] : 0;
       }
-    switch (fr ? fr->path : pvSimdPathChoose((pvSimdPath)sc->simdPath)) {
-#ifdef PV_SIMD_HAVE_AVX2
-    case PV_SIMD_AVX2: wscanAvx2(&C); break;
-#endif
-    case PV_SIMD_SSE: wscanBase(&C); break;
-    default: wscanOne(&C); break;
-    }
-    return;
   }
-  switch (fr ? fr->path : pvSimdPathChoose((pvSimdPath)sc->simdPath)) {
+  /* the walk's scanline for the instruction set (one lane where none fits) */
+  const int wt = sc->intersect == PV_ISECT_WATERTIGHT;
+  const pvSimdPath path = fr ? fr->path : pvSimdPathChoose((pvSimdPath)sc->simdPath);
+  void (*scan)(const simdCtx *) = wt ? wscanOne : scanOne;
 #ifdef PV_SIMD_HAVE_AVX2
-  case PV_SIMD_AVX2: scanAvx2(&C); break;
+  if (path == PV_SIMD_AVX2) scan = wt ? wscanAvx2 : scanAvx2;
 #endif
-  case PV_SIMD_SSE: scanBase(&C); break;
-  default: scanOne(&C); break;
-  }
+  if (path == PV_SIMD_SSE) scan = wt ? wscanBase : scanBase;
+  scan(&C);
 }
 
 static const char *const engineNames[] = {"scalar", "simd", "simd-float"};

@@ -9,7 +9,7 @@
 */
 #include "walkmodes.h"
 
-int pvSceneFaithful(const pvScene *sc) {
+int pvContextFaithful(const pvContext *sc) {
   return sc->intersect == PV_ISECT_PLANE && sc->sampling == PV_SAMPLE_FACE && sc->rays <= 1;
 }
 
@@ -51,17 +51,32 @@ PV_INLINE int wtSideMemo(walker *w, int p, int q) {
   return s;
 }
 
+/* Walk grid g from now on: its field values fv, cell blanks, face planes
+   (float, double), face model and point strides, and with corners a
+   cell's corner offsets (the watertight walk's). */
+PV_INLINE void walkerGrid(walker *w, const pvGrid *g, const float *fv, const uint8_t *blank, const pvFacePlanes *planes,
+                          const pvFacePlanesD *planesD, const pvFaceModel *model, int corners) {
+  w->g = g;
+  w->fv = fv;
+  w->blank = blank;
+  w->planes = planes;
+  w->planesD = planesD;
+  w->model = model;
+  w->sj = (size_t)g->ni;
+  w->sk = (size_t)g->ni * g->nj;
+  if (corners)
+    for (int q = 0; q < 8; q++) w->corner[q] = pvCornerOffset(q, w->sj, w->sk);
+}
+
 /* A trilinear segment of one cell, for walks that keep the ray their own
    way (the SIMD engine, pvprivate.h). */
-void pvWalkCellSegment(const pvScene *sc, const double E[3], const double D[3], int i, int j, int k, double t0,
+void pvWalkCellSegment(const pvContext *sc, const double E[3], const double D[3], int i, int j, int k, double t0,
                        double t1, const double p0[3], const double p1[3], double rgb[3], double *T, float *lastValue) {
   walker w;
   wcell c;
-  pvRay ray;
-  w.g = sc->grid;
-  w.fv = sc->field->v;
+  pvWalkResult ray;
+  walkerGrid(&w, sc->grid, sc->field->v, sc->cellBlank, sc->planes, sc->planesD, sc->model, 0);
   w.tf = sc->tf;
-  w.blank = sc->cellBlank;
   w.ray = &ray;
   ray.rgb[0] = rgb[0]; ray.rgb[1] = rgb[1]; ray.rgb[2] = rgb[2];
   for (int a = 0; a < 3; a++) { w.E[a] = E[a]; w.D[a] = D[a]; }
@@ -273,20 +288,13 @@ found:;
   return bf;
 }
 
-int pvWtExitCell(const pvScene *sc, const pvWtRay *wr, const double E[3], const double D[3], int hand, int i, int j,
+int pvWtExitCell(const pvContext *sc, const pvWtRay *wr, const double E[3], const double D[3], int hand, int i, int j,
                  int k, int fe, double tPrev, pvWtLast *last, double *tOut) {
   walker w;
   wcell c;
-  w.g = sc->grid;
-  w.fv = sc->field->v;
-  w.blank = sc->cellBlank;
-  w.planes = sc->planes;
-  w.model = sc->model;
+  walkerGrid(&w, sc->grid, sc->field->v, sc->cellBlank, sc->planes, sc->planesD, sc->model, 1);
   w.wr = *wr;
   for (int a = 0; a < 3; a++) { w.E[a] = E[a]; w.D[a] = D[a]; }
-  w.sj = (size_t)w.g->ni;
-  w.sk = (size_t)w.g->ni * w.g->nj;
-  for (int q = 0; q < 8; q++) w.corner[q] = pvCornerOffset(q, w.sj, w.sk);
   w.wtShift = -1;
   w.wtReturned = last->returned;
   w.still0.n = 0;
@@ -332,26 +340,18 @@ int pvWtExitCell(const pvScene *sc, const pvWtRay *wr, const double E[3], const 
 PV_INLINE void walkerBlock(walker *w, int b) {
   const pvMbBlock *B = &w->mb->blk[b];
   w->blk = b;
-  w->g = B->grid;
-  w->fv = B->field->v;
-  w->blank = B->cellBlank;
-  w->planes = B->planes;
-  w->planesD = B->planesD;
-  w->model = B->model;
-  w->sj = (size_t)B->grid->ni;
-  w->sk = (size_t)B->grid->ni * B->grid->nj;
-  for (int q = 0; q < 8; q++) w->corner[q] = (size_t)(q & 1) + (q >> 1 & 1) * w->sj + (q >> 2) * w->sk;
+  walkerGrid(w, B->grid, B->field->v, B->cellBlank, B->planes, B->planesD, B->model, 1);
 }
 
 /* The walk of one ray from item buffer ib's pixel p, specialised by isect
    (PLANE, PLANE_DOUBLE, PATCH) and samp. */
 PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *rec, long cap, long *nrec,
                      const int isect, const int samp) {
-  const pvScene *sc = w->sc;
+  const pvContext *sc = w->sc;
   const pvGrid *g = w->g;
   const int fexp = isect == PV_ISECT_PLANE || isect == PV_ISECT_WATERTIGHT;
   int ci = g->ni - 1, cj = g->nj - 1, ck = g->nk - 1;
-  pvRay *ray = w->ray;
+  pvWalkResult *ray = w->ray;
   uint32_t q = ib->start[p];
   const uint32_t qe = ib->start[p + 1];
   const double *E = w->E, *D = w->D;
@@ -513,15 +513,12 @@ typedef void (*walkFn)(walker *, const pvItemBuffer *, size_t, pvCrossing *, lon
 static const walkFn walks[PV_ISECT_COUNT][3] = {
   {wPF, wPT, wPP}, {wDF, wDT, wDP}, {wBF, wBT, wBP}, {wEF, wET, wEP}, {wWF, wWT, wWP}};
 
-static void walkerInit(walker *w, const pvScene *sc, const double org[3], const double dir[3], pvRay *ray) {
+static void walkerInit(walker *w, const pvContext *sc, const double org[3], const double dir[3],
+                       pvWalkResult *ray) {
   w->sc = sc;
-  w->g = sc->grid;
-  w->fv = sc->field->v;
+  walkerGrid(w, sc->grid, sc->field->v, sc->cellBlank, sc->planes, sc->planesD, sc->model,
+             sc->intersect == PV_ISECT_WATERTIGHT);
   w->tf = sc->tf;
-  w->blank = sc->cellBlank;
-  w->planes = sc->planes;
-  w->planesD = sc->planesD;
-  w->model = sc->model;
   w->mb = sc->mb;
   w->blk = 0;
   w->ray = ray;
@@ -530,18 +527,12 @@ static void walkerInit(walker *w, const pvScene *sc, const double org[3], const 
   w->still0.t = NAN;
   for (int a = 0; a < 3; a++) { w->E[a] = org[a]; w->D[a] = dir[a]; }
   if (sc->intersect == PV_ISECT_PATCH) pvRayFrameSet(&w->rf, org, dir);
-  if (sc->intersect == PV_ISECT_WATERTIGHT) {
-    pvWtRaySet(&w->wr, org, dir);
-    const size_t sj = (size_t)sc->grid->ni, sk = (size_t)sc->grid->ni * sc->grid->nj;
-    for (int q = 0; q < 8; q++) w->corner[q] = pvCornerOffset(q, sj, sk);
-  }
+  if (sc->intersect == PV_ISECT_WATERTIGHT) pvWtRaySet(&w->wr, org, dir);
   w->T = 1;
   w->invUnit = 1.0 / sc->unit;
   w->step = sc->step > 0 ? sc->step : PV_STEP_UNIT_FRACTION * sc->unit;
   w->equal = sc->weighting == PV_WEIGHT_EQUAL;
   w->hand = 1;
-  w->sj = (size_t)sc->grid->ni;
-  w->sk = (size_t)sc->grid->ni * sc->grid->nj;
   w->pe[0] = w->pe[1] = w->pe[2] = 0.5;
   w->lastValue = 0;
   w->pi = sc->preint;
@@ -549,8 +540,8 @@ static void walkerInit(walker *w, const pvScene *sc, const double org[3], const 
   w->depth = 0;
 }
 
-void pvWalkModesRay(const pvScene *sc, const pvItemBuffer *ib, size_t p, const double org[3], const double dir[3],
-                    pvRay *ray, pvCrossing *rec, long cap, long *nrec) {
+void pvWalkModesRay(const pvContext *sc, const pvItemBuffer *ib, size_t p, const double org[3], const double dir[3],
+                    pvWalkResult *ray, pvCrossing *rec, long cap, long *nrec) {
   walker w;
   memset(ray, 0, sizeof *ray);
   if (nrec) *nrec = 0;
@@ -560,13 +551,13 @@ void pvWalkModesRay(const pvScene *sc, const pvItemBuffer *ib, size_t p, const d
   ray->alpha = 1 - w.T;
 }
 
-void pvWalkModesPixel(const pvScene *sc, int x, int y, pvRay *ray) {
+void pvWalkModesPixel(const pvContext *sc, int x, int y, pvWalkResult *ray) {
   const int n = sc->rays > 1 ? pvRaysSide(sc->rays) : 1;
   const size_t p = (size_t)y * sc->cam->width + x;
   memset(ray, 0, sizeof *ray);
   for (int s = 0; s < n * n; s++) {
     double px, py, dir[3];
-    pvRay r;
+    pvWalkResult r;
     pvSamplePoint(x, y, s, n, &px, &py);
     pvCameraRay(sc->cam, px, py, dir);
     pvWalkModesRay(sc, n == 1 ? sc->ib : sc->ibs[s], p, sc->cam->eye, dir, &r, NULL, 0, NULL);
@@ -586,8 +577,9 @@ void pvWalkModesPixel(const pvScene *sc, int x, int y, pvRay *ray) {
   }
 }
 
-void pvWalkPixelRecord(const pvScene *sc, int x, int y, pvRay *ray, pvCrossing *rec, long cap, long *nrec) {
-  if (pvSceneFaithful(sc)) { pvWalkPixel(sc, x, y, ray, rec, cap, nrec); return; }
+void pvWalkPixelRecord(const pvContext *sc, int x, int y, pvWalkResult *ray, pvCrossing *rec, long cap,
+                       long *nrec) {
+  if (pvContextFaithful(sc)) { pvWalkPixel(sc, x, y, ray, rec, cap, nrec); return; }
   double dir[3];
   pvCameraRay(sc->cam, x + 0.5, y + 0.5, dir);
   pvWalkModesRay(sc, sc->ib, (size_t)y * sc->cam->width + x, sc->cam->eye, dir, ray, rec, cap, nrec);

@@ -147,6 +147,16 @@ typedef struct {
   int noLine;              /* messages name `path` alone (pvhConfigApply) */
 } loadCtx;
 
+/* A load of path's keys into c, line reader rd, started. */
+static void loadStart(loadCtx *L, lineReader *rd, pvhConfig *c, const char *path) {
+  memset(L, 0, sizeof *L);
+  memset(rd, 0, sizeof *rd);
+  L->c = c;
+  L->path = path;
+  L->rd = rd;
+  L->last = -1;
+}
+
 /* The first error of the handler, with its line. */
 static int handlerFail(loadCtx *L, int code) {
   L->rc = code;
@@ -295,32 +305,29 @@ static int handler(void *user, const char *section, const char *name, const char
     strcpy(dst, value);
     break;
   }
-  case K_INT: {
-    char *end;
+  case K_INT:
+  case K_DOUBLE: { /* a number in [lo, hi]: an int (strtol, base 10) or a double */
+    const int isInt = d->type == K_INT;
+    char *end = NULL, shown[32];
+    double v = 0;
+    long iv = 0;
     errno = 0;
-    long v = strtol(value, &end, 10);
-    if (end == value || *end || errno) {
-      pvErrSet(PV_ECONFIG, "%s: [%s] %s: expected an integer, found '%s'", where, section, name, value);
+    if (isInt) iv = strtol(value, &end, 10);
+    if (isInt ? end == value || *end || errno : parseDoubles(value, &v, 1)) {
+      pvErrSet(PV_ECONFIG, "%s: [%s] %s: expected %s, found '%s'", where, section, name,
+               isInt ? "an integer" : "a number", value);
       return handlerFail(L, PV_ECONFIG);
     }
+    if (isInt) v = (double)iv;
     if (v < d->lo || v > d->hi) {
-      pvErrSet(PV_ECONFIG, "%s: [%s] %s: %ld out of range: expected %g to %g", where, section, name, v, d->lo, d->hi);
+      if (isInt) snprintf(shown, sizeof shown, "%ld", iv);
+      else snprintf(shown, sizeof shown, "%g", v);
+      pvErrSet(PV_ECONFIG, "%s: [%s] %s: %s out of range: expected %g to %g", where, section, name, shown, d->lo,
+               d->hi);
       return handlerFail(L, PV_ECONFIG);
     }
-    *(int *)dst = (int)v;
-    break;
-  }
-  case K_DOUBLE: {
-    double v;
-    if (parseDoubles(value, &v, 1)) {
-      pvErrSet(PV_ECONFIG, "%s: [%s] %s: expected a number, found '%s'", where, section, name, value);
-      return handlerFail(L, PV_ECONFIG);
-    }
-    if (v < d->lo || v > d->hi) {
-      pvErrSet(PV_ECONFIG, "%s: [%s] %s: %g out of range: expected %g to %g", where, section, name, v, d->lo, d->hi);
-      return handlerFail(L, PV_ECONFIG);
-    }
-    *(double *)dst = v;
+    if (isInt) *(int *)dst = (int)iv;
+    else *(double *)dst = v;
     break;
   }
   case K_VEC3:
@@ -427,12 +434,7 @@ int pvhConfigLoad(pvhConfig *c, const char *path) {
   lineReader rd;
   struct stat st;
   int r;
-  memset(&L, 0, sizeof L);
-  memset(&rd, 0, sizeof rd);
-  L.c = c;
-  L.path = path;
-  L.rd = &rd;
-  L.last = -1;
+  loadStart(&L, &rd, c, path);
   if (!path || !*path) return pvErrSet(PV_EFILE, "config file name is empty: expected the path of an INI file");
   if (strlen(path) >= sizeof c->path)
     return pvErrSet(PV_EFILE, "config path '%.64s...' is too long: expected at most %zu characters", path, sizeof c->path - 1);
@@ -561,12 +563,7 @@ int pvhConfigApply(pvhConfig *c, int n, const char *const *names, const char *co
   loadCtx L;
   lineReader rd;
   int hadEye = c->hasEye;
-  memset(&L, 0, sizeof L);
-  memset(&rd, 0, sizeof rd);
-  L.c = c;
-  L.path = what;
-  L.rd = &rd;
-  L.last = -1;
+  loadStart(&L, &rd, c, what);
   L.noLine = 1;
   for (int q = 0; q < n; q++) {
     char section[64];

@@ -20,18 +20,10 @@
 #include "pvolvis.h"
 #include "pvref.h"
 
-/* A grid of ni x nj x nk points at origin + M (i h0, j h1, k h2). */
+/* A grid of ni x nj x nk points at origin + M (i h0, j h1, k h2) (pvSynthCartesian). */
 static pvGrid *buildGrid(int ni, int nj, int nk, const double o[3], const double h[3], const double M[9]) {
-  pvGrid *g = pvGridNew(ni, nj, nk, 0);
+  pvGrid *g = pvSynthCartesian(ni, nj, nk, o, h, M);
   assert_non_null(g);
-  for (int k = 0; k < nk; k++)
-    for (int j = 0; j < nj; j++)
-      for (int i = 0; i < ni; i++) {
-        double l[3] = {i * h[0], j * h[1], k * h[2]};
-        float *x = g->xyz + 3 * PV_PIDX(g, i, j, k);
-        for (int a = 0; a < 3; a++) x[a] = (float)(o[a] + M[3 * a] * l[0] + M[3 * a + 1] * l[1] + M[3 * a + 2] * l[2]);
-      }
-  pvGridBounds(g);
   return g;
 }
 
@@ -45,7 +37,7 @@ typedef struct {
   pvCamera cam;
   pvItemBuffer *ib;
   pvTransfer tf;
-  pvScene sc;
+  pvContext sc;
 } fixture;
 
 static void fixtureSet(fixture *fx, pvGrid *g, const pvView *v) {
@@ -66,7 +58,7 @@ static void fixtureSet(fixture *fx, pvGrid *g, const pvView *v) {
   assert_int_equal(pvCameraSet(&fx->cam, v), PV_OK);
   assert_int_equal(pvItemBufferNew(g, fx->fp, &fx->cam, &fx->ib), PV_OK);
   pvTransferDefault(&fx->tf, fx->f.vmin, fx->f.vmax);
-  pvSceneDefaults(&fx->sc);
+  pvContextDefaults(&fx->sc);
   fx->sc.grid = g; fx->sc.field = &fx->f; fx->sc.planes = fx->fp; fx->sc.ib = fx->ib;
   fx->sc.cam = &fx->cam; fx->sc.tf = &fx->tf;
   double d = 0;
@@ -119,11 +111,11 @@ static void test_single_cell_crossings(void **state) {
   double o[3] = {0, 0, 0}, h[3] = {1, 1, 1};
   pvGrid *g = buildGrid(2, 2, 2, o, h, ident);
   for (int diag = 0; diag < 2; diag++) {
-    pvrScene *s;
-    pvrSceneInfo info;
+    pvrFaceBVH *s;
+    pvrFaceBVHInfo info;
     pvrPath p;
-    assert_int_equal(pvrSceneNew(g, (pvrDiagonal)diag, &s), PV_OK);
-    pvrSceneInfoGet(s, &info);
+    assert_int_equal(pvrFaceBVHNew(g, (pvrDiagonal)diag, &s), PV_OK);
+    pvrFaceBVHInfoGet(s, &info);
     assert_int_equal(info.faces, 6);
     assert_int_equal(info.triangles, 12);
     assert_int_equal(info.skipped, 0);
@@ -153,7 +145,7 @@ static void test_single_cell_crossings(void **state) {
     assert_int_equal(pvrTraceRay(s, org3, dir, &p), PV_OK);
     assert_int_equal(p.nx, 0);
     pvrPathFree(&p);
-    pvrSceneNix(s);
+    pvrFaceBVHNix(s);
   }
   pvGridNix(g);
 }
@@ -164,9 +156,9 @@ static void test_two_cells_path(void **state) {
   (void)state;
   double o[3] = {0, 0, 0}, h[3] = {1, 1, 1};
   pvGrid *g = buildGrid(3, 2, 2, o, h, ident);
-  pvrScene *s;
+  pvrFaceBVH *s;
   pvrPath p;
-  assert_int_equal(pvrSceneNew(g, PVR_DIAG_AC, &s), PV_OK);
+  assert_int_equal(pvrFaceBVHNew(g, PVR_DIAG_AC, &s), PV_OK);
   pvrPathInit(&p);
   double org[3] = {3, 0.3, 0.6}, dir[3] = {-1, 0, 0}; /* along -x */
   assert_int_equal(pvrTraceRay(s, org, dir, &p), PV_OK);
@@ -176,7 +168,7 @@ static void test_two_cells_path(void **state) {
   assert_int_equal(p.x[2].cell, 0); assert_int_equal(p.x[2].face, 0); assert_int_equal(p.x[2].next, PVR_OUTSIDE);
   assert_true(fabs(p.x[0].t - 1) < 1e-12 && fabs(p.x[1].t - 2) < 1e-12 && fabs(p.x[2].t - 3) < 1e-12);
   pvrPathFree(&p);
-  pvrSceneNix(s);
+  pvrFaceBVHNix(s);
   pvGridNix(g);
 }
 
@@ -200,9 +192,9 @@ static void test_edge_on_hits_within_face(void **state) {
         P[2] = (float)(k / 4.0 + 0.05 * x * y);
       }
   pvGridBounds(g);
-  pvrScene *s;
+  pvrFaceBVH *s;
   pvrPath p;
-  assert_int_equal(pvrSceneNew(g, PVR_DIAG_AC, &s), PV_OK);
+  assert_int_equal(pvrFaceBVHNew(g, PVR_DIAG_AC, &s), PV_OK);
   pvrPathInit(&p);
   long hits = 0;
   for (int axis = 0; axis < 3; axis++)
@@ -238,7 +230,7 @@ static void test_edge_on_hits_within_face(void **state) {
         }
   assert_true(hits > 0);
   pvrPathFree(&p);
-  pvrSceneNix(s);
+  pvrFaceBVHNix(s);
   pvGridNix(g);
 }
 
@@ -248,21 +240,21 @@ static void test_degenerate_triangles_skipped(void **state) {
   (void)state;
   double o[3] = {0, 0, 0}, h[3] = {1, 1, 1};
   pvGrid *g = buildGrid(2, 2, 2, o, h, ident);
-  pvrScene *s;
-  pvrSceneInfo info;
+  pvrFaceBVH *s;
+  pvrFaceBVHInfo info;
   /* collapse the j-edge at i=0,k=0: point (0,1,0) onto (0,0,0) */
   memcpy(g->xyz + 3 * PV_PIDX(g, 0, 1, 0), g->xyz + 3 * PV_PIDX(g, 0, 0, 0), 3 * sizeof(float));
-  assert_int_equal(pvrSceneNew(g, PVR_DIAG_AC, &s), PV_OK);
-  pvrSceneInfoGet(s, &info);
+  assert_int_equal(pvrFaceBVHNew(g, PVR_DIAG_AC, &s), PV_OK);
+  pvrFaceBVHInfoGet(s, &info);
   /* the -i face (a=b) and the -k face (a=d) each lose one triangle */
   assert_int_equal(info.skipped, 2);
   assert_int_equal(info.triangles, 10);
-  pvrSceneNix(s);
+  pvrFaceBVHNix(s);
   g->xyz[3 * PV_PIDX(g, 1, 1, 1)] = NAN;
-  assert_int_equal(pvrSceneNew(g, PVR_DIAG_BD, &s), PV_OK);
-  pvrSceneInfoGet(s, &info);
+  assert_int_equal(pvrFaceBVHNew(g, PVR_DIAG_BD, &s), PV_OK);
+  pvrFaceBVHInfoGet(s, &info);
   assert_true(info.skipped >= 2 + 3);
-  pvrSceneNix(s);
+  pvrFaceBVHNix(s);
   pvGridNix(g);
 }
 
@@ -274,12 +266,12 @@ static void expectExact(pvGrid *g, const pvView *v, const char *what) {
   fixture fx;
   fixtureSet(&fx, g, v);
   for (int diag = 0; diag < 2; diag++) {
-    pvrScene *ref;
+    pvrFaceBVH *ref;
     pvrReport rep;
     pvImage *a = pvImageNew(v->width, v->height), *b = pvImageNew(v->width, v->height);
     uint8_t *cls = calloc((size_t)v->width * v->height, 1);
     assert_non_null(a); assert_non_null(b); assert_non_null(cls);
-    assert_int_equal(pvrSceneNew(g, (pvrDiagonal)diag, &ref), PV_OK);
+    assert_int_equal(pvrFaceBVHNew(g, (pvrDiagonal)diag, &ref), PV_OK);
     assert_int_equal(pvrValidate(&fx.sc, ref, 2, &rep, cls, a, b), PV_OK);
     if (rep.rays_matching != rep.rays_covered)
       fail_msg("%s, diagonal %s: %ld of %ld covered rays match (coverage %ld lost %ld missed %ld reordered %ld extra %ld); first %s at (%d,%d)",
@@ -303,7 +295,7 @@ static void expectExact(pvGrid *g, const pvView *v, const char *what) {
     pvImageNix(a);
     pvImageNix(b);
     free(cls);
-    pvrSceneNix(ref);
+    pvrFaceBVHNix(ref);
   }
   fixtureFree(&fx);
 }

@@ -46,11 +46,11 @@ typedef struct {
 } cmpStats;
 
 /* Every pixel of sc by the float engine (fma: 0 or 1) against pvWalkPixel. */
-static void compareOne(const pvScene *sc, int fma, const char *what, cmpStats *S) {
+static void compareOne(const pvContext *sc, int fma, const char *what, cmpStats *S) {
   const int W = sc->cam->width, H = sc->cam->height;
   const long cap = 1 << 14;
   pvCrossing *ra = malloc(sizeof *ra * cap), *rb = malloc(sizeof *rb * cap);
-  pvRay *got = calloc((size_t)W, sizeof *got);
+  pvWalkResult *got = calloc((size_t)W, sizeof *got);
   float *row = calloc((size_t)4 * W, sizeof *row);
   assert_non_null(ra); assert_non_null(rb); assert_non_null(got); assert_non_null(row);
   pvSimdFloatFrame *fr = NULL;
@@ -63,7 +63,7 @@ static void compareOne(const pvScene *sc, int fma, const char *what, cmpStats *S
     pvSimdFloatWalkScanline(sc, fr, y, row, &rs, got);
     assert_int_equal(rs.pixels_total, W);
     for (int x = 0; x < W; x++) {
-      pvRay a, b;
+      pvWalkResult a, b;
       long na = 0, nb = 0;
       pvWalkPixel(sc, x, y, &a, ra, cap, &na);
       pvSimdFloatWalkPixelRecord(sc, fr, x, y, &b, rb, cap, &nb);
@@ -125,7 +125,7 @@ static void compareOne(const pvScene *sc, int fma, const char *what, cmpStats *S
    face: small cells far from the eye, twisted faces, where the inverse
    map is ill-conditioned, move it most); returns the no-FMA walk's
    counts. */
-static cmpStats compareScene(const pvScene *sc, const char *what, double maxShare, long maxLostMore, double maxDv) {
+static cmpStats compareScene(const pvContext *sc, const char *what, double maxShare, long maxLostMore, double maxDv) {
   cmpStats S, first;
   memset(&first, 0, sizeof first);
   for (int fma = 0; fma < 2; fma++) {
@@ -143,7 +143,7 @@ static cmpStats compareScene(const pvScene *sc, const char *what, double maxShar
 /* pvRender with the float engine: the same image for 1, 2 and 3 threads,
    the same as pvRenderScanline's lines without a frame; pixels covered
    the scalar walk's, walls within maxRel. */
-static void threadsBitwise(pvScene *sc, double maxRel) {
+static void threadsBitwise(pvContext *sc, double maxRel) {
   const int W = sc->cam->width, H = sc->cam->height;
   pvImage *a = pvImageNew(W, H), *b = pvImageNew(W, H);
   pvStats sa, sb, sl;
@@ -316,7 +316,7 @@ typedef struct {
   pvItemBuffer *ib;
   pvCamera cam;
   pvTransfer tf;
-  pvScene sc;
+  pvContext sc;
 } handScene;
 
 static void handSceneMake(handScene *h, pvGrid *g, pvField *f, const pvView *v) {
@@ -329,7 +329,7 @@ static void handSceneMake(handScene *h, pvGrid *g, pvField *f, const pvView *v) 
   assert_int_equal(pvCameraSet(&h->cam, v), PV_OK);
   assert_int_equal(pvItemBufferNew(g, h->fp, &h->cam, &h->ib), PV_OK);
   pvTransferDefault(&h->tf, f->vmin, f->vmax);
-  pvSceneDefaults(&h->sc);
+  pvContextDefaults(&h->sc);
   h->sc.grid = g; h->sc.field = f; h->sc.planes = h->fp; h->sc.ib = h->ib; h->sc.cam = &h->cam; h->sc.tf = &h->tf;
   double d = 0;
   for (int a = 0; a < 3; a++) d += (g->bmax[a] - g->bmin[a]) * (g->bmax[a] - g->bmin[a]);

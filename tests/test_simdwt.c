@@ -1,17 +1,9 @@
 /*
-** test_simdwt.c -- the SIMD engine's watertight walk (the default mode;
-** simdwtlanes.h) against the scalar watertight walk (walkmodes.c,
-** pvWalkPixelRecord), crossing by crossing: every pixel's crossings (t,
-** cell, face, value) bit for bit, its walls, tests, entries, lost and stuck
-** flags, colour and opacity bit for bit (the engine composites each
-** crossing with the scalar walk's functions), no ray lost that the scalar
-** walk keeps; on every instruction set this processor runs and without a
-** frame; pre-integrated, face and trilinear sampling, both weightings.  Scenes: the
-** Table 1 view (the NASA blunt fin when ../shared/data/bluntfin is there),
-** the twisted duct, and every hard case of experiments/hardcase.c (twisted,
-** sheared, bent and far-from-origin grids among them) and left-handed
-** (mirrored) grids.  pvRender with the
-** engine: the same image for 1, 2 and 3 threads, and the scalar engine's.
+** test_simdwt.c -- the SIMD engine's watertight walk (simdwtlanes.h)
+** against the scalar watertight walk (pvWalkPixelRecord), crossing by
+** crossing and bit for bit, on every instruction set, sampling and
+** weighting.  The scenes and what is compared: docs/DESIGN.md,
+** "tests/test_simdwt.c".
 */
 #include <math.h>
 #include <setjmp.h>
@@ -36,9 +28,9 @@ static long lastBusy;
 
 /* Every scanline of sc by every path and without a frame against
    pvWalkPixelRecord; returns the SIMD rays that took the scalar exit. */
-static long compareScene(const pvScene *sc, const char *what) {
+static long compareScene(const pvContext *sc, const char *what) {
   const int W = sc->cam->width, H = sc->cam->height;
-  pvRay *ref = calloc((size_t)W, sizeof *ref), *got = calloc((size_t)W, sizeof *got);
+  pvWalkResult *ref = calloc((size_t)W, sizeof *ref), *got = calloc((size_t)W, sizeof *got);
   pvCrossing *rr = malloc(sizeof *rr * CAP), *gr = malloc(sizeof *gr * CAP * (size_t)W);
   long *gn = calloc((size_t)W, sizeof *gn), *rn = calloc((size_t)W, sizeof *rn);
   float *row = calloc((size_t)4 * W, sizeof *row);
@@ -60,10 +52,10 @@ static long compareScene(const pvScene *sc, const char *what) {
       pvSimdWalkScanlineRecord(sc, q < 3 ? fr[q] : NULL, y, row, &rs, got, gr, CAP, gn);
       long rw = 0;
       for (int x = 0; x < W; x++) {
-        pvRay a;
+        pvWalkResult a;
         long n;
         pvWalkPixelRecord(sc, x, y, &a, rr, CAP, &n);
-        const pvRay *b = &got[x];
+        const pvWalkResult *b = &got[x];
         if (a.covered != b->covered || a.walls != b->walls || a.tests != b->tests || a.entries != b->entries ||
             a.lost != b->lost || a.stuck != b->stuck || n != gn[x])
           fail_msg("%s: pixel (%d,%d) path %d: walls %ld/%ld tests %ld/%ld entries %ld/%ld lost %d/%d stuck %d/%d "
@@ -101,7 +93,7 @@ static long compareScene(const pvScene *sc, const char *what) {
 
 /* pvRender with the engine: the same image for 1, 2 and 3 threads, and the
    scalar engine's image and counters. */
-static void threadsBitwise(pvScene *sc) {
+static void threadsBitwise(pvContext *sc) {
   const int W = sc->cam->width, H = sc->cam->height;
   pvImage *a = pvImageNew(W, H), *b = pvImageNew(W, H);
   pvStats sa, sb;
@@ -179,7 +171,7 @@ static long walkGrid(pvGrid *g, pvField *f, pvView v, const char *what, long *bu
   pvCamera cam;
   pvTransfer tf;
   pvPreint pi;
-  pvScene sc;
+  pvContext sc;
   pvView local;
   long slow = 0;
   if (small()) { v.width = v.width > 32 ? 32 : v.width; v.height = v.height > 32 ? 32 : v.height; }
@@ -193,7 +185,7 @@ static long walkGrid(pvGrid *g, pvField *f, pvView v, const char *what, long *bu
   assert_int_equal(pvTransferParse(&tf, "0.5 0.1 0.2 1, 1.2 0.1 1 0.3, 2.1 1 0.3 0.1", "0.5 0.05, 1.5 0.4, 2.1 0.2",
                                    "hard case"), PV_OK);
   pvPreintBuild(&pi, &tf);
-  pvSceneDefaults(&sc);
+  pvContextDefaults(&sc);
   sc.grid = g; sc.field = f; sc.planes = fp; sc.ib = ib; sc.cam = &cam; sc.tf = &tf; sc.cellBlank = blank;
   sc.model = fm; sc.preint = &pi;
   sc.intersect = PV_ISECT_WATERTIGHT;
@@ -273,10 +265,10 @@ static void test_mirrored_grid(void **st) {
    one ray per pixel, nothing else. */
 static void test_modes_walked(void **st) {
   (void)st;
-  pvScene sc;
+  pvContext sc;
   pvFaceModel fm;
   pvPreint pi;
-  pvSceneDefaults(&sc);
+  pvContextDefaults(&sc);
   sc.model = &fm;
   sc.preint = &pi;
   sc.intersect = PV_ISECT_WATERTIGHT;
