@@ -5,7 +5,7 @@
 ** data-parallel walk's rounds over a trace of every ray's walk through the
 ** k-layers of cells, with its forwarding cost from a measured ping-pong and
 ** its set-up and memory against replicating the grid, for grids scaled
-** from the measured one.  The rules: README, "The scaling model".
+** from the measured one.  The rules: docs/GUIDE.md, "The scaling model".
 */
 #include <math.h>
 #include <stdlib.h>

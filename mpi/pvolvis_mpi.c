@@ -5,7 +5,7 @@
 ** [--distribute image|data]` (data: dataparallel.c).  Rank 0 reads and
 ** broadcasts the scene, the scanlines are dealt (distrib.c), the image is
 ** gathered and written by rank 0.  Failures, timeouts and the image mode's
-** steps: docs/DESIGN.md, "mpi/pvolvis_mpi.c"; README, "MPI".
+** steps: docs/DESIGN.md, "mpi/pvolvis_mpi.c"; docs/GUIDE.md, "MPI".
 */
 #include <errno.h>
 #include <signal.h>

@@ -5,7 +5,7 @@
 ** composited front to back as glowing smoke; re-entry of the non-convex
 ** domain, a bounded walk, multi-block hand-over, and the walk resumable at a
 ** slab's end (pvWalkSlab).  The exit rule, the compositing and the
-** weighting: docs/DESIGN.md, "renderer/walk.c"; README, "Numerical strategy".
+** weighting: docs/DESIGN.md, "renderer/walk.c"; docs/GUIDE.md, "Numerical strategy".
 */
 #include <math.h>
 #include <stddef.h>
