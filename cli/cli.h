@@ -12,12 +12,12 @@
 
 /* Each takes argc/argv after the subcommand name and returns an exit
    status (pvStatus), having printed the error message if any. */
-int pvhCmdRender(int argc, char **argv);   /* cmd_render.c */
-int pvhCmdField(int argc, char **argv);    /* cmd_field.c */
-int pvhCmdGen(int argc, char **argv);      /* cmd_gen.c */
-int pvhCmdSweep(int argc, char **argv);    /* cmd_sweep.c */
+int pvhCmdRender(int argc, char **argv);    /* cmd_render.c */
+int pvhCmdField(int argc, char **argv);     /* cmd_field.c */
+int pvhCmdGen(int argc, char **argv);       /* cmd_gen.c */
+int pvhCmdSweep(int argc, char **argv);     /* cmd_sweep.c */
 int pvhCmdCalibrate(int argc, char **argv); /* cmd_calibrate.c */
-int pvhCmdModel(int argc, char **argv);    /* cmd_model.c */
+int pvhCmdModel(int argc, char **argv);     /* cmd_model.c */
 int pvhCmdBench(int argc, char **argv);     /* cmd_bench.c */
 int pvhCmdValidate(int argc, char **argv);  /* cmd_validate.c */
 int pvhCmdHardcases(int argc, char **argv); /* cmd_hardcases.c */
@@ -25,6 +25,6 @@ int pvhCmdAccuracy(int argc, char **argv);  /* cmd_accuracy.c */
 int pvhCmdConvert(int argc, char **argv);   /* cmd_convert.c */
 /* The format an output file name asks for (.cgns, .vts, .vtm). */
 int pvhFormatFromName(const char *path, pvFormat *f); /* cmd_convert.c */
-int pvhCmdServe(int argc, char **argv);     /* cmd_serve.c */
+int pvhCmdServe(int argc, char **argv);               /* cmd_serve.c */
 
 #endif

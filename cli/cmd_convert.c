@@ -13,27 +13,31 @@
 #include "cli.h"
 
 static const pvhFlag convertFlags[] = {
-  {"xyz", 1, "PLOT3D grid file to read (with --q)"},
-  {"q", 1, "PLOT3D solution file to read (with --xyz)"},
-  {"out-xyz", 1, "PLOT3D grid file to write (with --out-q)"},
-  {"out-q", 1, "PLOT3D solution file to write (with --out-xyz)"},
-  {"big", 0, "PLOT3D output big-endian (default little)"},
-  {"blocks", 1, "cut a one-block input into N abutting point-matched blocks"},
-  {"split", 1, "AxBxC blocks along i, j, k instead of --blocks' choice"},
-  {"help", 0, "this list"},
-  {NULL, 0, NULL}
-};
+    {"xyz", 1, "PLOT3D grid file to read (with --q)"},
+    {"q", 1, "PLOT3D solution file to read (with --xyz)"},
+    {"out-xyz", 1, "PLOT3D grid file to write (with --out-q)"},
+    {"out-q", 1, "PLOT3D solution file to write (with --out-xyz)"},
+    {"big", 0, "PLOT3D output big-endian (default little)"},
+    {"blocks", 1, "cut a one-block input into N abutting point-matched blocks"},
+    {"split", 1, "AxBxC blocks along i, j, k instead of --blocks' choice"},
+    {"help", 0, "this list"},
+    {NULL, 0, NULL}};
 
 /* The format an output name asks for by its extension. */
 int pvhFormatFromName(const char *path, pvFormat *f) {
   size_t n = strlen(path);
   *f = PV_FMT_UNKNOWN;
-  if (n > 5 && !strcmp(path + n - 5, ".cgns")) *f = PV_FMT_CGNS;
-  else if (n > 4 && !strcmp(path + n - 4, ".vts")) *f = PV_FMT_VTS;
-  else if (n > 4 && !strcmp(path + n - 4, ".vtm")) *f = PV_FMT_VTM;
+  if (n > 5 && !strcmp(path + n - 5, ".cgns"))
+    *f = PV_FMT_CGNS;
+  else if (n > 4 && !strcmp(path + n - 4, ".vts"))
+    *f = PV_FMT_VTS;
+  else if (n > 4 && !strcmp(path + n - 4, ".vtm"))
+    *f = PV_FMT_VTM;
   if (*f == PV_FMT_UNKNOWN)
-    return pvErrSet(PV_EUSAGE, "output '%s': expected a name ending in .cgns, .vts or .vtm (or --out-xyz and --out-q "
-                    "for PLOT3D)", path);
+    return pvErrSet(PV_EUSAGE,
+                    "output '%s': expected a name ending in .cgns, .vts or .vtm (or --out-xyz and --out-q "
+                    "for PLOT3D)",
+                    path);
   return PV_OK;
 }
 
@@ -46,27 +50,36 @@ int pvhCmdConvert(int argc, char **argv) {
   if ((rc = pvhArgsParse(&a, argc, argv, convertFlags, 2, "convert"))) goto err;
   if (pvhArgHas(&a, "help")) {
     printf("usage: pvolvis convert {IN | --xyz F --q F} {OUT | --out-xyz F --out-q F}\n"
-           "  IN: a .cgns, .vts or .vtm file (format from its content); OUT: .cgns, .vts or .vtm (by extension)\n");
+           "  IN: a .cgns, .vts or .vtm file (format from its content); OUT: .cgns, .vts or .vtm (by "
+           "extension)\n");
     pvhFlagsPrint(convertFlags, 10);
     return PV_OK;
   }
-  xyz = pvhArg(&a, "xyz"); q = pvhArg(&a, "q"); oxyz = pvhArg(&a, "out-xyz"); oq = pvhArg(&a, "out-q");
+  xyz = pvhArg(&a, "xyz");
+  q = pvhArg(&a, "q");
+  oxyz = pvhArg(&a, "out-xyz");
+  oq = pvhArg(&a, "out-q");
   if (!xyz != !q || !oxyz != !oq) {
-    rc = pvErrSet(PV_EUSAGE, "convert: --%s goes with --%s: found only one of them", !xyz != !q ? "xyz" : "out-xyz",
-                  !xyz != !q ? "q" : "out-q");
+    rc = pvErrSet(PV_EUSAGE, "convert: --%s goes with --%s: found only one of them",
+                  !xyz != !q ? "xyz" : "out-xyz", !xyz != !q ? "q" : "out-q");
     goto err;
   }
   if (a.npos != (xyz ? 0 : 1) + (oxyz ? 0 : 1)) {
-    rc = pvErrSet(PV_EUSAGE, "convert: expected %s and %s, found %d file name%s", xyz ? "--xyz/--q" : "an input file IN",
-                  oxyz ? "--out-xyz/--out-q" : "an output file OUT", a.npos, a.npos == 1 ? "" : "s");
+    rc = pvErrSet(PV_EUSAGE, "convert: expected %s and %s, found %d file name%s",
+                  xyz ? "--xyz/--q" : "an input file IN", oxyz ? "--out-xyz/--out-q" : "an output file OUT",
+                  a.npos, a.npos == 1 ? "" : "s");
     goto err;
   }
   if (!xyz) in = a.pos[0];
   if (!oxyz) out = a.pos[a.npos - 1];
   if (out && (rc = pvhFormatFromName(out, &of))) goto err;
-  pvOutProtect(xyz); pvOutProtect(q); pvOutProtect(in);
-  if (xyz) rc = pvDatasetReadPlot3d(xyz, q, &d);
-  else rc = pvDatasetRead(in, &d);
+  pvOutProtect(xyz);
+  pvOutProtect(q);
+  pvOutProtect(in);
+  if (xyz)
+    rc = pvDatasetReadPlot3d(xyz, q, &d);
+  else
+    rc = pvDatasetRead(in, &d);
   if (rc) goto err;
   for (int b = 0; b < d->nb; b++) pvOutProtect(d->block[b].file);
   if (pvhArg(&a, "blocks") || pvhArg(&a, "split")) {
@@ -75,12 +88,14 @@ int pvhCmdConvert(int argc, char **argv) {
     pvDataset *cut = NULL;
     if ((rc = pvhArgInt(&a, "blocks", 1, PV_MAX_BLOCKS, &nb))) goto err;
     if (d->nb != 1) {
-      rc = pvErrSet(PV_EUSAGE, "convert: --blocks/--split cut a one-block input, '%s' has %d blocks", xyz ? xyz : in, d->nb);
+      rc = pvErrSet(PV_EUSAGE, "convert: --blocks/--split cut a one-block input, '%s' has %d blocks",
+                    xyz ? xyz : in, d->nb);
       goto err;
     }
     if (pvhArg(&a, "split")) {
       if (pvhParseDims(pvhArg(&a, "split"), 1, PV_MAX_BLOCKS, parts) != 0) {
-        rc = pvErrSet(PV_EUSAGE, "flag '--split': expected AxBxC block counts along i, j, k, found '%s'", pvhArg(&a, "split"));
+        rc = pvErrSet(PV_EUSAGE, "flag '--split': expected AxBxC block counts along i, j, k, found '%s'",
+                      pvhArg(&a, "split"));
         goto err;
       }
     } else if ((rc = pvSplitParts(d->block[0].grid, nb, parts))) {

@@ -10,16 +10,14 @@
 
 #include "cli.h"
 
-static const pvhFlag fieldFlags[] = {
-  {"xyz", 1, "PLOT3D grid file (optional: checked against the solution)"},
-  {"q", 1, "PLOT3D solution file"},
-  {"block", 1, "block (0-based)"},
-  {"function", 1, "density|pressure|mach|velocity|energy"},
-  {"gamma", 1, "ratio of specific heats (default 1.4)"},
-  {"out", 1, "raw float32 output file"},
-  {"help", 0, "this list"},
-  {NULL, 0, NULL}
-};
+static const pvhFlag fieldFlags[] = {{"xyz", 1, "PLOT3D grid file (optional: checked against the solution)"},
+                                     {"q", 1, "PLOT3D solution file"},
+                                     {"block", 1, "block (0-based)"},
+                                     {"function", 1, "density|pressure|mach|velocity|energy"},
+                                     {"gamma", 1, "ratio of specific heats (default 1.4)"},
+                                     {"out", 1, "raw float32 output file"},
+                                     {"help", 0, "this list"},
+                                     {NULL, 0, NULL}};
 
 int pvhCmdField(int argc, char **argv) {
   pvhArgs a;
@@ -33,16 +31,25 @@ int pvhCmdField(int argc, char **argv) {
   if ((rc = pvhArgsParse(&a, argc, argv, fieldFlags, 0, "field"))) goto err;
   if (pvhArgHas(&a, "help")) {
     printf("usage: pvolvis field --q FILE --out FILE [flags]\n");
-    for (const pvhFlag *fl = fieldFlags; fl->name; fl++) printf("  --%-10s %s %s\n", fl->name, fl->hasValue ? "V" : " ", fl->help);
+    for (const pvhFlag *fl = fieldFlags; fl->name; fl++)
+      printf("  --%-10s %s %s\n", fl->name, fl->hasValue ? "V" : " ", fl->help);
     return PV_OK;
   }
-  xyz = pvhArg(&a, "xyz"); q = pvhArg(&a, "q"); out = pvhArg(&a, "out");
+  xyz = pvhArg(&a, "xyz");
+  q = pvhArg(&a, "q");
+  out = pvhArg(&a, "out");
   if (!q || !out) {
-    rc = pvErrSet(PV_EUSAGE, "field: expected --q FILE and --out FILE (and optionally --xyz FILE), found no %s",
-                  !q && !out ? "--q and no --out" : !q ? "--q" : "--out");
+    rc = pvErrSet(PV_EUSAGE,
+                  "field: expected --q FILE and --out FILE (and optionally --xyz FILE), found no %s",
+                  !q && !out ? "--q and no --out"
+                  : !q       ? "--q"
+                             : "--out");
     goto err;
   }
-  if ((fname = pvhArg(&a, "function")) && pvFunctionParse(fname, &fn)) { rc = pvErrSet(PV_EUSAGE, "flag '--function': %s", pvErrMsg()); goto err; }
+  if ((fname = pvhArg(&a, "function")) && pvFunctionParse(fname, &fn)) {
+    rc = pvErrSet(PV_EUSAGE, "flag '--function': %s", pvErrMsg());
+    goto err;
+  }
   if ((rc = pvhArgDouble(&a, "gamma", 1.0000001, 3, &gamma))) goto err;
   if ((rc = pvhArgInt(&a, "block", 0, 1000000, &block))) goto err;
   pvOutProtect(xyz);
@@ -58,22 +65,32 @@ int pvhCmdField(int argc, char **argv) {
   {
     size_t n = (size_t)f->ni * f->nj * f->nk;
     uint8_t *buf = pvMalloc(n, 4, "field output");
-    if (!buf) { rc = PV_ERESOURCE; goto err; }
+    if (!buf) {
+      rc = PV_ERESOURCE;
+      goto err;
+    }
     for (size_t p = 0; p < n; p++) {
       uint32_t u;
       memcpy(&u, &f->v[p], 4);
-      buf[4 * p] = (uint8_t)u; buf[4 * p + 1] = (uint8_t)(u >> 8);
-      buf[4 * p + 2] = (uint8_t)(u >> 16); buf[4 * p + 3] = (uint8_t)(u >> 24);
+      buf[4 * p] = (uint8_t)u;
+      buf[4 * p + 1] = (uint8_t)(u >> 8);
+      buf[4 * p + 2] = (uint8_t)(u >> 16);
+      buf[4 * p + 3] = (uint8_t)(u >> 24);
     }
     rc = pvOutWriteAll(out, buf, 4 * n);
     free(buf);
     if (rc) goto err;
-    printf("field: %s %d x %d x %d, range [%.6g, %.6g] -> %s\n", pvFunctionName(fn), f->ni, f->nj, f->nk, f->vmin, f->vmax, out);
+    printf("field: %s %d x %d x %d, range [%.6g, %.6g] -> %s\n", pvFunctionName(fn), f->ni, f->nj, f->nk,
+           f->vmin, f->vmax, out);
   }
-  pvFieldNix(f); pvSolutionNix(s); pvGridNix(g);
+  pvFieldNix(f);
+  pvSolutionNix(s);
+  pvGridNix(g);
   return PV_OK;
 err:
   fprintf(stderr, "pvolvis: %s\n", pvErrMsg());
-  pvFieldNix(f); pvSolutionNix(s); pvGridNix(g);
+  pvFieldNix(f);
+  pvSolutionNix(s);
+  pvGridNix(g);
   return rc;
 }

@@ -10,20 +10,16 @@
 
 #include "cli.h"
 
-
-static const pvhFlag genFlags[] = {
-  {"dims", 1, "NIxNJxNK (default 40x32x32)"},
-  {"out", 1, "output prefix"},
-  {"fortran", 0, "Fortran unformatted records"},
-  {"little", 0, "little-endian"},
-  {"double", 0, "float64 values"},
-  {"blocks", 1, "N abutting point-matched blocks (default 1)"},
-  {"split", 1, "AxBxC blocks along i, j, k instead of --blocks' choice"},
-  {"format", 1, "comma list of plot3d, cgns, vts, vtm (default plot3d)"},
-  {"help", 0, "this list"},
-  {NULL, 0, NULL}
-};
-
+static const pvhFlag genFlags[] = {{"dims", 1, "NIxNJxNK (default 40x32x32)"},
+                                   {"out", 1, "output prefix"},
+                                   {"fortran", 0, "Fortran unformatted records"},
+                                   {"little", 0, "little-endian"},
+                                   {"double", 0, "float64 values"},
+                                   {"blocks", 1, "N abutting point-matched blocks (default 1)"},
+                                   {"split", 1, "AxBxC blocks along i, j, k instead of --blocks' choice"},
+                                   {"format", 1, "comma list of plot3d, cgns, vts, vtm (default plot3d)"},
+                                   {"help", 0, "this list"},
+                                   {NULL, 0, NULL}};
 
 int pvhCmdGen(int argc, char **argv) {
   pvhArgs a;
@@ -42,8 +38,10 @@ int pvhCmdGen(int argc, char **argv) {
     pvhFlagsPrint(genFlags, 10);
     return PV_OK;
   }
-  if (a.npos != 1 || (strcmp(a.pos[0], "bluntfin") && strcmp(a.pos[0], "twisted") && strcmp(a.pos[0], "spiral"))) {
-    rc = pvErrSet(PV_EUSAGE, "gen: expected the model name 'bluntfin', 'twisted' or 'spiral', found '%s'", a.npos ? a.pos[0] : "nothing");
+  if (a.npos != 1 ||
+      (strcmp(a.pos[0], "bluntfin") && strcmp(a.pos[0], "twisted") && strcmp(a.pos[0], "spiral"))) {
+    rc = pvErrSet(PV_EUSAGE, "gen: expected the model name 'bluntfin', 'twisted' or 'spiral', found '%s'",
+                  a.npos ? a.pos[0] : "nothing");
     goto err;
   }
   const int twistedModel = !strcmp(a.pos[0], "twisted"), spiralModel = !strcmp(a.pos[0], "spiral");
@@ -54,38 +52,54 @@ int pvhCmdGen(int argc, char **argv) {
     goto err;
   }
   if ((double)d[0] * d[1] * d[2] > (double)PV_MAX_POINTS) {
-    rc = pvErrSet(PV_EUSAGE, "flag '--dims': %s makes %.0f points: expected at most %ld", dims ? dims : "", (double)d[0] * d[1] * d[2],
-                  (long)PV_MAX_POINTS);
+    rc = pvErrSet(PV_EUSAGE, "flag '--dims': %s makes %.0f points: expected at most %ld", dims ? dims : "",
+                  (double)d[0] * d[1] * d[2], (long)PV_MAX_POINTS);
     goto err;
   }
-  if (!out || !*out) { rc = pvErrSet(PV_EUSAGE, "gen: expected --out PREFIX, found none"); goto err; }
+  if (!out || !*out) {
+    rc = pvErrSet(PV_EUSAGE, "gen: expected --out PREFIX, found none");
+    goto err;
+  }
   if ((rc = pvhArgInt(&a, "blocks", 1, PV_MAX_BLOCKS, &nb))) goto err;
   {
     const char *f = pvhArg(&a, "format");
     char buf[128], *tok, *save = NULL;
     snprintf(buf, sizeof buf, "%s", f ? f : "plot3d");
     for (tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
-      pvFormat k = !strcmp(tok, "plot3d") ? PV_FMT_PLOT3D : !strcmp(tok, "cgns") ? PV_FMT_CGNS
-                 : !strcmp(tok, "vts") ? PV_FMT_VTS : !strcmp(tok, "vtm") ? PV_FMT_VTM : PV_FMT_UNKNOWN;
+      pvFormat k = !strcmp(tok, "plot3d") ? PV_FMT_PLOT3D
+                   : !strcmp(tok, "cgns") ? PV_FMT_CGNS
+                   : !strcmp(tok, "vts")  ? PV_FMT_VTS
+                   : !strcmp(tok, "vtm")  ? PV_FMT_VTM
+                                          : PV_FMT_UNKNOWN;
       if (k == PV_FMT_UNKNOWN) {
-        rc = pvErrSet(PV_EUSAGE, "flag '--format': expected a comma list of plot3d, cgns, vts, vtm, found '%s'", tok);
+        rc = pvErrSet(PV_EUSAGE,
+                      "flag '--format': expected a comma list of plot3d, cgns, vts, vtm, found '%s'", tok);
         goto err;
       }
       want[k] = 1;
     }
   }
-  if (strlen(out) + 24 > sizeof px) { rc = pvErrSet(PV_EUSAGE, "flag '--out': prefix too long: expected at most %zu characters", sizeof px - 24); goto err; }
+  if (strlen(out) + 24 > sizeof px) {
+    rc =
+        pvErrSet(PV_EUSAGE, "flag '--out': prefix too long: expected at most %zu characters", sizeof px - 24);
+    goto err;
+  }
   snprintf(px, sizeof px, "%s.xyz", out);
   snprintf(pq, sizeof pq, "%s.q", out);
   if (want[PV_FMT_PLOT3D] && ((rc = pvhStageOpen(&sx, px)) || (rc = pvhStageOpen(&sq, pq)))) goto err;
-  if ((rc = (twistedModel ? pvSynthTwisted : spiralModel ? pvSynthSpiral : pvSynthBluntFin)(d[0], d[1], d[2], &g, &s))) goto err;
+  if ((rc = (twistedModel  ? pvSynthTwisted
+             : spiralModel ? pvSynthSpiral
+                           : pvSynthBluntFin)(d[0], d[1], d[2], &g, &s)))
+    goto err;
   if (pvhArg(&a, "split")) {
     if (pvhParseDims(pvhArg(&a, "split"), 1, PV_MAX_BLOCKS, parts) != 0) {
-      rc = pvErrSet(PV_EUSAGE, "flag '--split': expected AxBxC block counts along i, j, k, found '%s'", pvhArg(&a, "split"));
+      rc = pvErrSet(PV_EUSAGE, "flag '--split': expected AxBxC block counts along i, j, k, found '%s'",
+                    pvhArg(&a, "split"));
       goto err;
     }
     if (pvhArg(&a, "blocks") && parts[0] * parts[1] * parts[2] != nb) {
-      rc = pvErrSet(PV_EUSAGE, "flag '--split': %s makes %d blocks but --blocks says %d: expected the same count",
+      rc = pvErrSet(PV_EUSAGE,
+                    "flag '--split': %s makes %d blocks but --blocks says %d: expected the same count",
                     pvhArg(&a, "split"), parts[0] * parts[1] * parts[2], nb);
       goto err;
     }
@@ -109,7 +123,8 @@ int pvhCmdGen(int argc, char **argv) {
     if (!want[f]) continue;
     snprintf(p, sizeof p, "%s.%s", out, f == PV_FMT_CGNS ? "cgns" : f == PV_FMT_VTS ? "vts" : "vtm");
     if ((rc = pvDatasetWrite(p, (pvFormat)f, ds))) goto err;
-    printf("gen: synthetic %s %d x %d x %d, %d block%s -> %s\n", modelName, d[0], d[1], d[2], nb, nb == 1 ? "" : "s", p);
+    printf("gen: synthetic %s %d x %d x %d, %d block%s -> %s\n", modelName, d[0], d[1], d[2], nb,
+           nb == 1 ? "" : "s", p);
   }
   if (want[PV_FMT_PLOT3D]) {
     for (int pass = 0; pass < 2; pass++) {
@@ -123,20 +138,30 @@ int pvhCmdGen(int argc, char **argv) {
         continue;
       }
       errno = 0;
-      if (sx.direct == pass && (rc = pvPlot3dWriteGrid(pvhStageTarget(&sx), g, &lay))) { rc = pvhStageFail(&sx, rc, errno); goto err; }
+      if (sx.direct == pass && (rc = pvPlot3dWriteGrid(pvhStageTarget(&sx), g, &lay))) {
+        rc = pvhStageFail(&sx, rc, errno);
+        goto err;
+      }
       errno = 0;
-      if (sq.direct == pass && (rc = pvPlot3dWriteSolution(pvhStageTarget(&sq), s, &lay))) { rc = pvhStageFail(&sq, rc, errno); goto err; }
+      if (sq.direct == pass && (rc = pvPlot3dWriteSolution(pvhStageTarget(&sq), s, &lay))) {
+        rc = pvhStageFail(&sq, rc, errno);
+        goto err;
+      }
     }
     if ((rc = pvhStageCommit(&sx)) || (rc = pvhStageCommit(&sq))) goto err;
     printf("gen: synthetic %s %d x %d x %d%s -> %s, %s\n", modelName, d[0], d[1], d[2],
            nb > 1 ? ", multi-grid" : "", px, pq);
   }
-  pvGridNix(g); pvSolutionNix(s); pvDatasetNix(ds);
+  pvGridNix(g);
+  pvSolutionNix(s);
+  pvDatasetNix(ds);
   return PV_OK;
 err:
   pvhStageAbort(&sx);
   pvhStageAbort(&sq);
   fprintf(stderr, "pvolvis: %s\n", pvErrMsg());
-  pvGridNix(g); pvSolutionNix(s); pvDatasetNix(ds);
+  pvGridNix(g);
+  pvSolutionNix(s);
+  pvDatasetNix(ds);
   return rc;
 }

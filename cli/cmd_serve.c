@@ -20,19 +20,17 @@
 
 #include "serve.h"
 
-static const pvhFlag serveFlags[] = {
-  {"port", 1, "TCP port (0: any free one; default 8357)"},
-  {"bind", 1, "IPv4 address to listen on (default 127.0.0.1)"},
-  {"help", 0, "this list"},
-  {NULL, 0, NULL}
-};
+static const pvhFlag serveFlags[] = {{"port", 1, "TCP port (0: any free one; default 8357)"},
+                                     {"bind", 1, "IPv4 address to listen on (default 127.0.0.1)"},
+                                     {"help", 0, "this list"},
+                                     {NULL, 0, NULL}};
 
 static pvhFlag allFlags[64];
 
 typedef struct {
   pvhServer *sv;
   int port;
-  int loopback;   /* bound to a loopback address: check Host */
+  int loopback; /* bound to a loopback address: check Host */
 } serveCtx;
 
 /* Per connection: whether a body came with the request. */
@@ -46,8 +44,8 @@ static enum MHD_Result sendReply(struct MHD_Connection *con, pvhReply *r, int he
   if (r->stat)
     res = MHD_create_response_from_buffer(r->n, (void *)r->stat, MHD_RESPMEM_PERSISTENT);
   else {
-    res = MHD_create_response_from_buffer(r->n, r->body ? r->body : (void *)"", r->body ? MHD_RESPMEM_MUST_FREE
-                                                                                        : MHD_RESPMEM_PERSISTENT);
+    res = MHD_create_response_from_buffer(r->n, r->body ? r->body : (void *)"",
+                                          r->body ? MHD_RESPMEM_MUST_FREE : MHD_RESPMEM_PERSISTENT);
     r->body = NULL; /* the response owns it */
   }
   if (!res) return MHD_NO;
@@ -82,7 +80,10 @@ typedef struct {
 static enum MHD_Result addArg(void *cls, enum MHD_ValueKind kind, const char *key, const char *value) {
   argWalk *w = cls;
   (void)kind;
-  if (w->q->n >= PV_SERVE_MAX_PARAMS) { w->over = 1; return MHD_NO; }
+  if (w->q->n >= PV_SERVE_MAX_PARAMS) {
+    w->over = 1;
+    return MHD_NO;
+  }
   w->q->name[w->q->n] = key ? key : "";
   w->q->value[w->q->n] = value ? value : "";
   w->q->n++;
@@ -127,7 +128,8 @@ static enum MHD_Result answer(void *cls, struct MHD_Connection *con, const char 
     return refuse(con, 405, "method not allowed: expected GET\n");
   if (cs->body) return refuse(con, 413, "request body: expected none (GET only)\n");
   if (cx->loopback && !hostOk(cx, MHD_lookup_connection_value(con, MHD_HEADER_KIND, "Host")))
-    return refuse(con, 403, "Host header does not name this server: expected 127.0.0.1:PORT or localhost:PORT\n");
+    return refuse(con, 403,
+                  "Host header does not name this server: expected 127.0.0.1:PORT or localhost:PORT\n");
   memset(&qy, 0, sizeof qy);
   w.q = &qy;
   w.over = 0;
@@ -139,7 +141,8 @@ static enum MHD_Result answer(void *cls, struct MHD_Connection *con, const char 
   return ret;
 }
 
-static void completed(void *cls, struct MHD_Connection *con, void **conCls, enum MHD_RequestTerminationCode toe) {
+static void completed(void *cls, struct MHD_Connection *con, void **conCls,
+                      enum MHD_RequestTerminationCode toe) {
   (void)cls;
   (void)con;
   (void)toe;
@@ -203,19 +206,22 @@ int pvhCmdServe(int argc, char **argv) {
     socklen_t al = sizeof addr;
     int one = 1;
     if ((fd = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0)) < 0 ||
-        setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one) != 0 ||
-        bindSock(fd, &addr) != 0 || listen(fd, 32) != 0 || getsockname(fd, (struct sockaddr *)&addr, &al) != 0) {
-      rc = pvErrSet(PV_EUSAGE, "serve: cannot listen on %s port %d: %s: expected a free port (--port) and an address "
-                    "of this machine (--bind)", bind, port, strerror(errno));
+        setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one) != 0 || bindSock(fd, &addr) != 0 ||
+        listen(fd, 32) != 0 || getsockname(fd, (struct sockaddr *)&addr, &al) != 0) {
+      rc = pvErrSet(PV_EUSAGE,
+                    "serve: cannot listen on %s port %d: %s: expected a free port (--port) and an address "
+                    "of this machine (--bind)",
+                    bind, port, strerror(errno));
       goto err;
     }
     cx.port = ntohs(addr.sin_port);
   }
-  d = MHD_start_daemon(MHD_USE_THREAD_PER_CONNECTION | MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_ERROR_LOG, 0, NULL,
-                       NULL, answer, &cx, MHD_OPTION_EXTERNAL_LOGGER, mhdLog, NULL, MHD_OPTION_LISTEN_SOCKET, fd, MHD_OPTION_CONNECTION_LIMIT,
-                       (unsigned)PV_SERVE_CONNECTIONS, MHD_OPTION_CONNECTION_TIMEOUT, (unsigned)PV_SERVE_TIMEOUT_S,
-                       MHD_OPTION_CONNECTION_MEMORY_LIMIT, (size_t)PV_SERVE_CONN_MEMORY, MHD_OPTION_NOTIFY_COMPLETED,
-                       completed, NULL, MHD_OPTION_END);
+  d = MHD_start_daemon(
+      MHD_USE_THREAD_PER_CONNECTION | MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_ERROR_LOG, 0, NULL, NULL,
+      answer, &cx, MHD_OPTION_EXTERNAL_LOGGER, mhdLog, NULL, MHD_OPTION_LISTEN_SOCKET, fd,
+      MHD_OPTION_CONNECTION_LIMIT, (unsigned)PV_SERVE_CONNECTIONS, MHD_OPTION_CONNECTION_TIMEOUT,
+      (unsigned)PV_SERVE_TIMEOUT_S, MHD_OPTION_CONNECTION_MEMORY_LIMIT, (size_t)PV_SERVE_CONN_MEMORY,
+      MHD_OPTION_NOTIFY_COMPLETED, completed, NULL, MHD_OPTION_END);
   if (!d) {
     rc = pvErrSet(PV_ERESOURCE, "serve: libmicrohttpd could not start on %s port %d", bind, cx.port);
     goto err;
@@ -228,8 +234,10 @@ int pvhCmdServe(int argc, char **argv) {
   pvhServerNix(sv);
   return PV_OK;
 err:
-  if (d) MHD_stop_daemon(d);
-  else if (fd >= 0) close(fd);
+  if (d)
+    MHD_stop_daemon(d);
+  else if (fd >= 0)
+    close(fd);
   pvhServerNix(sv);
   fprintf(stderr, "pvolvis: %s\n", pvErrMsg());
   return rc;

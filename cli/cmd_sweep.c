@@ -22,14 +22,13 @@
 #define PVH_BUSY_WARN     0.10
 
 static const pvhFlag sweepFlags[] = {
-  {"procs", 1, "processor counts, like 1-8, 1,2,4 or 1-4,8,16 (overrides [sweep] procs)"},
-  {"reps", 1, "rounds kept per count (overrides [sweep] reps)"},
-  {"wait", 1, "most seconds to wait, in all, for other work to end before re-run rounds (default 150)"},
-  {"seed", 1, "seed of the rounds' shuffled order (default PV_ROUNDS_SEED, renderer/pvconf.h)"},
-  {"out", 1, "output folder (default results/<config name>/)"},
-  {"help", 0, "this list"},
-  {NULL, 0, NULL}
-};
+    {"procs", 1, "processor counts, like 1-8, 1,2,4 or 1-4,8,16 (overrides [sweep] procs)"},
+    {"reps", 1, "rounds kept per count (overrides [sweep] reps)"},
+    {"wait", 1, "most seconds to wait, in all, for other work to end before re-run rounds (default 150)"},
+    {"seed", 1, "seed of the rounds' shuffled order (default PV_ROUNDS_SEED, renderer/pvconf.h)"},
+    {"out", 1, "output folder (default results/<config name>/)"},
+    {"help", 0, "this list"},
+    {NULL, 0, NULL}};
 
 /* The sweep's flags and the scene flags but --config (CONFIG is the
    argument) and --threads (the sweep sets the threads). */
@@ -44,19 +43,21 @@ static int writeCSV(const pvhSweep *sw, const char *path) {
   pvOut o;
   int rc = pvOutOpen(&o, path);
   if (rc) return rc;
-  fprintf(o.fp, "p,oversubscribed,reps,elapsed_min,elapsed_median,cpu_min,cpu_median,speedup,efficiency,"
+  fprintf(o.fp,
+          "p,oversubscribed,reps,elapsed_min,elapsed_median,cpu_min,cpu_median,speedup,efficiency,"
           "pixels_covered,walls_per_ray,intersections,s_per_intersection,messages,bytes,"
           "elapsed_max,elapsed_spread,speedup_min,speedup_max,speedup_spread,efficiency_min,efficiency_max,"
           "rounds_run,other_median,other_max,steal_max,noisy\n");
   for (int q = 0; q < sw->n; q++) {
     const pvhSweepRow *r = &sw->rows[q];
-    fprintf(o.fp, "%d,%d,%d,%.9f,%.9f,%.9f,%.9f,%.6f,%.6f,%ld,%.6f,%ld,%.6e,%ld,%ld,"
-            "%.9f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%d,%.4f,%.4f,%.4f,%d\n", r->p, r->oversubscribed,
-            r->reps, r->elapsed_min, r->elapsed_median, r->cpu_min, r->cpu_median, r->speedup,
-            r->efficiency, r->pixels_covered, r->walls_per_ray, r->intersections, r->s_per_intersection,
-            r->messages, r->bytes, r->elapsed_max, r->elapsed_spread, r->speedup_min, r->speedup_max,
-            r->speedup_spread, r->speedup_min / r->p, r->speedup_max / r->p, r->rounds_run, r->other_median,
-            r->other_max, r->steal_max, r->noisy);
+    fprintf(o.fp,
+            "%d,%d,%d,%.9f,%.9f,%.9f,%.9f,%.6f,%.6f,%ld,%.6f,%ld,%.6e,%ld,%ld,"
+            "%.9f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%d,%.4f,%.4f,%.4f,%d\n",
+            r->p, r->oversubscribed, r->reps, r->elapsed_min, r->elapsed_median, r->cpu_min, r->cpu_median,
+            r->speedup, r->efficiency, r->pixels_covered, r->walls_per_ray, r->intersections,
+            r->s_per_intersection, r->messages, r->bytes, r->elapsed_max, r->elapsed_spread, r->speedup_min,
+            r->speedup_max, r->speedup_spread, r->speedup_min / r->p, r->speedup_max / r->p, r->rounds_run,
+            r->other_median, r->other_max, r->steal_max, r->noisy);
   }
   return pvOutCommit(&o);
 }
@@ -80,23 +81,23 @@ static int writeDataCSV(const pvhSweep *sw, const char *path) {
                 "messages,bytes,bytes_per_forward,peak_rss_kib_max,rank_peak_rss_kib\n");
   for (int q = 0; q < sw->n; q++) {
     const pvhSweepRow *r = &sw->rows[q];
-    fprintf(o.fp, "%d,%ld,%ld,%ld,%ld,%s,%ld,%ld,%.3f,%ld,%s\n", r->p, r->rounds, r->forwarded, r->forwarded - r->reentries,
-            r->reentries, r->crossings[0] ? r->crossings : "-", r->messages, r->bytes,
-            r->forwarded ? (double)r->bytes / r->forwarded : 0.0, r->peakMaxKiB, r->rankPeaks);
+    fprintf(o.fp, "%d,%ld,%ld,%ld,%ld,%s,%ld,%ld,%.3f,%ld,%s\n", r->p, r->rounds, r->forwarded,
+            r->forwarded - r->reentries, r->reentries, r->crossings[0] ? r->crossings : "-", r->messages,
+            r->bytes, r->forwarded ? (double)r->bytes / r->forwarded : 0.0, r->peakMaxKiB, r->rankPeaks);
   }
   return pvOutCommit(&o);
 }
 
 /* One timed render of a round, and a round. */
 typedef struct {
-  int round, pos, q;         /* q: index into the sorted counts */
+  int round, pos, q; /* q: index into the sorted counts */
   double el, cpu;
-  pvhLoad load;              /* during this render */
+  pvhLoad load; /* during this render */
 } sweepRun;
 typedef struct {
-  int n, loaded;             /* loaded: contention above PV_ROUNDS_LOAD_MAX */
-  pvhLoad load;              /* over the whole round */
-  double contention;         /* other work beyond the CPUs its runs left idle */
+  int n, loaded;     /* loaded: contention above PV_ROUNDS_LOAD_MAX */
+  pvhLoad load;      /* over the whole round */
+  double contention; /* other work beyond the CPUs its runs left idle */
 } sweepRound;
 
 static const sweepRun *findRun(const sweepRun *runs, int n, int round, int q) {
@@ -124,7 +125,8 @@ static int keptRounds(int q, const sweepRun *runs, int nruns, const sweepRound *
   int n = 0, nl = 0;
   (void)rounds;
   for (int i = nruns - 1; i >= 0 && n < want; i--)
-    if (runs[i].q == q && pairLoad(q, runs[i].round, runs, nruns) <= PV_ROUNDS_LOAD_MAX) kept[n++] = runs[i].round;
+    if (runs[i].q == q && pairLoad(q, runs[i].round, runs, nruns) <= PV_ROUNDS_LOAD_MAX)
+      kept[n++] = runs[i].round;
   while (n < want) { /* the least loaded round not yet taken */
     int best = -1;
     double bestLoad = 0;
@@ -134,7 +136,10 @@ static int keptRounds(int q, const sweepRun *runs, int nruns, const sweepRound *
       if (l <= PV_ROUNDS_LOAD_MAX) continue;
       int taken = 0;
       for (int k = 0; k < n; k++) taken |= kept[k] == runs[i].round;
-      if (!taken && (best < 0 || l < bestLoad)) { best = runs[i].round; bestLoad = l; }
+      if (!taken && (best < 0 || l < bestLoad)) {
+        best = runs[i].round;
+        bestLoad = l;
+      }
     }
     if (best < 0) break;
     kept[n++] = best;
@@ -149,12 +154,14 @@ static int keptRounds(int q, const sweepRun *runs, int nruns, const sweepRound *
 static int cleanRounds(int q, const sweepRun *runs, int nruns, const sweepRound *rounds) {
   int n = 0;
   (void)rounds;
-  for (int i = 0; i < nruns; i++) n += runs[i].q == q && pairLoad(q, runs[i].round, runs, nruns) <= PV_ROUNDS_LOAD_MAX;
+  for (int i = 0; i < nruns; i++)
+    n += runs[i].q == q && pairLoad(q, runs[i].round, runs, nruns) <= PV_ROUNDS_LOAD_MAX;
   return n;
 }
 
 /* The elapsed spread (max / min) of count q's kept rounds. */
-static double keptSpread(int q, const sweepRun *runs, int nruns, const sweepRound *rounds, int want, int *kept) {
+static double keptSpread(int q, const sweepRun *runs, int nruns, const sweepRound *rounds, int want,
+                         int *kept) {
   int n = keptRounds(q, runs, nruns, rounds, want, NULL, kept);
   double lo = INFINITY, hi = 0;
   for (int k = 0; k < n; k++) {
@@ -177,9 +184,9 @@ static int writeRounds(const pvhSweep *sw, const sweepRun *runs, int nruns, cons
     const sweepRun *u = &runs[i];
     int n = keptRounds(u->q, runs, nruns, rounds, sw->reps, NULL, kept), isKept = 0;
     for (int k = 0; k < n; k++) isKept |= kept[k] == u->round;
-    fprintf(o.fp, "%d,%d,%d,%.9f,%.9f,%.4f,%.4f,%.4f,%.4f,%d,%d\n", u->round + 1, u->pos + 1, sw->rows[u->q].p,
-            u->el, u->cpu, u->load.other, u->load.steal, rounds[u->round].load.other, rounds[u->round].contention,
-            rounds[u->round].loaded, isKept);
+    fprintf(o.fp, "%d,%d,%d,%.9f,%.9f,%.4f,%.4f,%.4f,%.4f,%d,%d\n", u->round + 1, u->pos + 1,
+            sw->rows[u->q].p, u->el, u->cpu, u->load.other, u->load.steal, rounds[u->round].load.other,
+            rounds[u->round].contention, rounds[u->round].loaded, isKept);
   }
   return pvOutCommit(&o);
 }
@@ -202,7 +209,7 @@ typedef struct {
   pvhArgs a;
   pvhConfig c;
   pvhScene s;
-  pvImage *im1, *im;         /* the warm-up (1-processor) image, the one rendered */
+  pvImage *im1, *im; /* the warm-up (1-processor) image, the one rendered */
   pvhSweepRow *rows;
   sweepRun *runs;
   sweepRound *rounds;
@@ -214,7 +221,7 @@ typedef struct {
   int procs[PV_MAX_PROCS], np, cores, mpi, reserve;
   char dir[PV_PATH_MAX], gnuplot[PV_PATH_MAX];
   const char *procStr;
-  int tty, lineOpen;         /* lineOpen: a progress line awaits its newline */
+  int tty, lineOpen; /* lineOpen: a progress line awaits its newline */
   double busyBefore;
   size_t imageBytes;
   int renders, corruptP;
@@ -241,10 +248,14 @@ static int sweepParse(sweepCtx *x, int argc, char **argv) {
   int rc;
   pvhFlagsJoin(allFlags, 64, sweepFlags, pvhSceneFlags, "config threads");
   if ((rc = pvhArgsParse(a, argc, argv, allFlags, 1, "sweep"))) return rc;
-  if (pvhArgHas(a, "help")) { usage(); return SWEEP_HELP; }
-  if (a->npos != 1) return pvErrSet(PV_EUSAGE, "sweep: expected a config file (pvolvis sweep CONFIG), found none");
+  if (pvhArgHas(a, "help")) {
+    usage();
+    return SWEEP_HELP;
+  }
+  if (a->npos != 1)
+    return pvErrSet(PV_EUSAGE, "sweep: expected a config file (pvolvis sweep CONFIG), found none");
   if (a->n >= PVH_MAXARGS) return pvErrSet(PV_EUSAGE, "sweep: too many flags");
-  a->name[a->n] = "config";  /* CONFIG is --config to the shared set-up */
+  a->name[a->n] = "config"; /* CONFIG is --config to the shared set-up */
   a->value[a->n++] = a->pos[0];
   if ((rc = pvhConfigFromArgs(c, a))) return rc;
 
@@ -276,8 +287,10 @@ static int sweepParse(sweepCtx *x, int argc, char **argv) {
   x->mpi = !strcmp(c->backend, "mpi"); /* ranks of build/pvolvis-mpi under mpirun */
   /* the figures need gnuplot: fail before the sweep, not after */
   if ((rc = pvhGnuplotFind(x->gnuplot, sizeof x->gnuplot))) return rc;
-  if (pvhArg(a, "out")) snprintf(x->dir, sizeof x->dir, "%s", pvhArg(a, "out"));
-  else snprintf(x->dir, sizeof x->dir, "results/%s", c->name);
+  if (pvhArg(a, "out"))
+    snprintf(x->dir, sizeof x->dir, "%s", pvhArg(a, "out"));
+  else
+    snprintf(x->dir, sizeof x->dir, "results/%s", c->name);
   size_t l = strlen(x->dir);
   while (l > 1 && x->dir[l - 1] == '/') x->dir[--l] = 0;
   if (!l) return pvErrSet(PV_EUSAGE, "flag '--out': expected a folder, found ''");
@@ -291,9 +304,11 @@ static int sweepLoad(sweepCtx *x) {
   if ((rc = pvhSceneLoad(&x->s, &x->c))) return rc;
   x->loaded = 1;
   if (x->s.synthetic) fprintf(stderr, "pvolvis: sweeping the synthetic blunt-fin grid (%s)\n", x->s.source);
-  if (!(x->im1 = pvImageNew(x->s.cam.width, x->s.cam.height)) || !(x->im = pvImageNew(x->s.cam.width, x->s.cam.height)) ||
+  if (!(x->im1 = pvImageNew(x->s.cam.width, x->s.cam.height)) ||
+      !(x->im = pvImageNew(x->s.cam.width, x->s.cam.height)) ||
       !(x->rows = pvCalloc((size_t)x->np, sizeof *x->rows, "sweep rows")) ||
-      !(x->runs = pvCalloc((size_t)(c->reps + PV_ROUNDS_EXTRA_MAX) * x->np, sizeof *x->runs, "sweep timings")) ||
+      !(x->runs =
+            pvCalloc((size_t)(c->reps + PV_ROUNDS_EXTRA_MAX) * x->np, sizeof *x->runs, "sweep timings")) ||
       !(x->rounds = pvCalloc((size_t)(c->reps + PV_ROUNDS_EXTRA_MAX), sizeof *x->rounds, "sweep rounds")) ||
       !(x->keptBuf = pvCalloc((size_t)(c->reps + PV_ROUNDS_EXTRA_MAX), sizeof *x->keptBuf, "sweep rounds")))
     return PV_ERESOURCE;
@@ -310,7 +325,8 @@ static int sweepWarmUp(sweepCtx *x) {
   x->busyBefore = pvhCpuBusy(PVH_BUSY_WINDOW_S);
   if (x->busyBefore > PVH_BUSY_WARN)
     pvWarn("the machine's CPUs were %.0f%% busy with other work just before the sweep: its timings "
-           "will be noisy", 100 * x->busyBefore);
+           "will be noisy",
+           100 * x->busyBefore);
 
   /* timed at PV_BENCH_NICE where allowed; the threads are started anew
      so that they run at it too */
@@ -358,15 +374,21 @@ static int sweepNextList(sweepCtx *x, int list[PV_MAX_PROCS]) {
       list[nl++] = q;
   }
   if (!nl) return 0;
-  if (list[0] != 0) { memmove(list + 1, list, (size_t)nl * sizeof *list); list[0] = 0; nl++; }
+  if (list[0] != 0) {
+    memmove(list + 1, list, (size_t)nl * sizeof *list);
+    list[0] = 0;
+    nl++;
+  }
   int lastLoaded = 0; /* a render within the cores had other work beside it last round */
   for (int i = x->nruns - 1; i >= 0 && x->runs[i].round == x->nrounds - 1; i--)
     lastLoaded |= x->rows[x->runs[i].q].p <= x->cores && x->runs[i].load.other > PV_ROUNDS_LOAD_MAX;
   if (x->nrounds > 0 && lastLoaded && x->waited + PVH_QUIET_WINDOW_S <= x->waitMax) {
     double w, busy;
     lineEnd(x);
-    fprintf(stderr, "sweep %s: round %d: other work took %.0f%% of the CPUs' time it needed: waiting for "
-            "it to end\n", x->c.name, x->nrounds, 100 * x->rounds[x->nrounds - 1].contention);
+    fprintf(stderr,
+            "sweep %s: round %d: other work took %.0f%% of the CPUs' time it needed: waiting for "
+            "it to end\n",
+            x->c.name, x->nrounds, 100 * x->rounds[x->nrounds - 1].contention);
     /* the machine quiet enough for the widest count of the next round */
     const int widest = x->procs[list[nl - 1]] < x->cores ? x->procs[list[nl - 1]] : x->cores;
     busy = pvhQuietWait(PV_ROUNDS_LOAD_MAX + (x->reserve ? 0 : (double)(x->cores - widest) / x->cores),
@@ -387,8 +409,8 @@ static int sweepRunOne(sweepCtx *x, int q, int k, int nl) {
   pvhLoadMarks m0, m1;
   int rc;
   if (x->tty) {
-    fprintf(stderr, "\rsweep %s: round %d, %d of %d, p = %d%s ...\033[K", x->c.name, x->nrounds + 1, k + 1, nl,
-            r->p, r->oversubscribed ? " (oversubscribed)" : "");
+    fprintf(stderr, "\rsweep %s: round %d, %d of %d, p = %d%s ...\033[K", x->c.name, x->nrounds + 1, k + 1,
+            nl, r->p, r->oversubscribed ? " (oversubscribed)" : "");
     x->lineOpen = 1;
   }
   /* real time for counts within the cores; the pool is started anew
@@ -396,7 +418,10 @@ static int sweepRunOne(sweepCtx *x, int q, int k, int nl) {
   const int wantRt = PV_BENCH_REALTIME && !x->mpi && r->p <= x->cores;
   int rt = 0;
   if (wantRt) rt = pvhRealtimeEnter();
-  if (rt != x->poolRt) { m_kill_procs(); x->poolRt = rt; }
+  if (rt != x->poolRt) {
+    m_kill_procs();
+    x->poolRt = rt;
+  }
   x->realtimeRuns += rt;
   if (x->reserve && r->p < x->cores) pvhReserveStart(x->cores - r->p);
   pvhLoadMark(&m0);
@@ -424,7 +449,8 @@ static int sweepRunOne(sweepCtx *x, int q, int k, int nl) {
     snprintf(r->rankPeaks, sizeof r->rankPeaks, "%s", res.rankPeaks);
     listSpaces(r->crossings);
     listSpaces(r->rankPeaks);
-  } else if ((rc = pvRender(&x->s.sc, r->p, x->im, &st))) return rc;
+  } else if ((rc = pvRender(&x->s.sc, r->p, x->im, &st)))
+    return rc;
   pvhLoadMark(&m1);
   pvhReserveStop();
   if (rt) pvhRealtimeLeave();
@@ -444,18 +470,20 @@ static int sweepRunOne(sweepCtx *x, int q, int k, int nl) {
     firstDifference(x->im1, x->im, &pix, &maxd);
     if (r->identical) {
       lineEnd(x);
-      fprintf(stderr, "pvolvis: sweep: p = %d round %d: image differs from the 1-processor image, first at "
-              "pixel (%ld, %ld), largest difference %.9g\n", r->p, x->nrounds + 1, pix % x->s.cam.width,
-              pix / x->s.cam.width, maxd);
+      fprintf(stderr,
+              "pvolvis: sweep: p = %d round %d: image differs from the 1-processor image, first at "
+              "pixel (%ld, %ld), largest difference %.9g\n",
+              r->p, x->nrounds + 1, pix % x->s.cam.width, pix / x->s.cam.width, maxd);
     }
     r->identical = 0;
   }
   if (st.pixels_covered != x->first.pixels_covered || st.walls != x->first.walls ||
       st.pixels_total != x->first.pixels_total) {
     lineEnd(x);
-    fprintf(stderr, "pvolvis: sweep: p = %d round %d: counts differ from the 1-processor run "
-            "(covered %ld vs %ld, walls %ld vs %ld)\n", r->p, x->nrounds + 1, st.pixels_covered,
-            x->first.pixels_covered, st.walls, x->first.walls);
+    fprintf(stderr,
+            "pvolvis: sweep: p = %d round %d: counts differ from the 1-processor run "
+            "(covered %ld vs %ld, walls %ld vs %ld)\n",
+            r->p, x->nrounds + 1, st.pixels_covered, x->first.pixels_covered, st.walls, x->first.walls);
     r->identical = 0;
   }
   r->pixels_total = st.pixels_total;
@@ -546,12 +574,14 @@ static int sweepSummarise(sweepCtx *x, int q) {
   r->noisy = (e.spread > PV_ROUNDS_SPREAD_MAX ? 1 : 0) | (nloaded ? 2 : 0);
   r->s_per_intersection = r->intersections ? r->elapsed_median / r->intersections : 0;
   if (!x->tty)
-    fprintf(stderr, "sweep %s: p = %d done: elapsed median %.6f s (min %.6f, spread %.3f), cpu median %.6f s, "
+    fprintf(stderr,
+            "sweep %s: p = %d done: elapsed median %.6f s (min %.6f, spread %.3f), cpu median %.6f s, "
             "speed-up %.3f (%.3f-%.3f), efficiency %.3f, other work %.1f%% (steal %.1f%%), %d of %d rounds "
-            "kept%s%s%s\n", x->c.name, r->p, r->elapsed_median, r->elapsed_min, r->elapsed_spread, r->cpu_median,
-            r->speedup, r->speedup_min, r->speedup_max, r->efficiency, 100 * r->other_median,
-            100 * r->steal_max, r->reps, r->rounds_run, r->oversubscribed ? ", oversubscribed" : "",
-            r->noisy ? ", NOISY" : "", r->identical ? "" : ", IMAGE DIFFERS");
+            "kept%s%s%s\n",
+            x->c.name, r->p, r->elapsed_median, r->elapsed_min, r->elapsed_spread, r->cpu_median, r->speedup,
+            r->speedup_min, r->speedup_max, r->efficiency, 100 * r->other_median, 100 * r->steal_max, r->reps,
+            r->rounds_run, r->oversubscribed ? ", oversubscribed" : "", r->noisy ? ", NOISY" : "",
+            r->identical ? "" : ", IMAGE DIFFERS");
   return PV_OK;
 }
 
@@ -569,8 +599,10 @@ static int sweepSummary(sweepCtx *x) {
   pvhPriorityRestore(&x->prio);
   x->prioRaised = 0;
   if (differ)
-    return pvErrSet(PV_EVALIDATE, "sweep %s: the image of %d processor count%s differs from the 1-processor "
-                    "image (bitwise): no results written", x->c.name, differ, differ == 1 ? "" : "s");
+    return pvErrSet(PV_EVALIDATE,
+                    "sweep %s: the image of %d processor count%s differs from the 1-processor "
+                    "image (bitwise): no results written",
+                    x->c.name, differ, differ == 1 ? "" : "s");
   return PV_OK;
 }
 
@@ -633,8 +665,10 @@ static void sweepPrint(const sweepCtx *x, const pvhSweep *sw) {
          x->s.cam.width, x->s.cam.height, x->procStr, c->reps, x->cores, x->cores == 1 ? "" : "s");
   printf("  pixels covered %ld of %ld, walls per ray %.3f, intersections %ld\n", rows[0].pixels_covered,
          rows[0].pixels_total, rows[0].walls_per_ray, rows[0].intersections);
-  printf("  %d rounds (seed %llu, nice %d, %d renders under SCHED_FIFO, %d with other work above %.0f%% of the CPUs it needed, %.0f s waited "
-         "for it to end)\n", x->nrounds, x->seed, sw->nice, x->realtimeRuns, x->loadedRounds, 100 * PV_ROUNDS_LOAD_MAX,
+  printf("  %d rounds (seed %llu, nice %d, %d renders under SCHED_FIFO, %d with other work above %.0f%% of "
+         "the CPUs it needed, %.0f s waited "
+         "for it to end)\n",
+         x->nrounds, x->seed, sw->nice, x->realtimeRuns, x->loadedRounds, 100 * PV_ROUNDS_LOAD_MAX,
          x->waited);
   printf("  %5s %10s %7s %10s %8s %13s %10s %6s %6s\n", "procs", "elapsed s", "spread", "cpu s", "speedup",
          "(min-max)", "efficiency", "other", "steal");
@@ -643,28 +677,36 @@ static void sweepPrint(const sweepCtx *x, const pvhSweep *sw) {
     printf("  %5d %10.6f %7.3f %10.6f %8.3f %6.3f-%-6.3f %10.3f %5.1f%% %5.1f%%%s%s", r->p, r->elapsed_median,
            r->elapsed_spread, r->cpu_median, r->speedup, r->speedup_min, r->speedup_max, r->efficiency,
            100 * r->other_median, 100 * r->steal_max, r->oversubscribed ? "  oversubscribed" : "",
-           r->noisy & 1 ? "  noisy" : r->noisy & 2 ? "  loaded" : "");
+           r->noisy & 1   ? "  noisy"
+           : r->noisy & 2 ? "  loaded"
+                          : "");
     if (x->mpi) printf("  %ld messages, %ld bytes per image", r->messages, r->bytes);
     if (dataDist) printf(", %ld rays forwarded, peak RSS %ld KiB", r->forwarded, r->peakMaxKiB);
     printf("\n");
   }
   printf("  images: all %d renders bitwise identical to the %s image\n", x->renders,
          x->mpi ? "threaded 1-processor" : "1-processor");
-  printf("  wrote %s/{sweep.csv,%srounds.csv,table.md,speedup.png,efficiency.png,image.png,env.json}\n", x->dir,
-         dataDist ? "mpidata.csv," : "");
+  printf("  wrote %s/{sweep.csv,%srounds.csv,table.md,speedup.png,efficiency.png,image.png,env.json}\n",
+         x->dir, dataDist ? "mpidata.csv," : "");
 }
 
 int pvhCmdSweep(int argc, char **argv) {
   sweepCtx *x = calloc(1, sizeof *x);
   pvhSweep sw;
   int rc;
-  if (!x) { fprintf(stderr, "pvolvis: sweep: out of memory\n"); return PV_ERESOURCE; }
+  if (!x) {
+    fprintf(stderr, "pvolvis: sweep: out of memory\n");
+    return PV_ERESOURCE;
+  }
   x->seed = PV_ROUNDS_SEED;
   x->waitMax = PV_ROUNDS_QUIET_WAIT_S;
   x->cores = pvhCores();
   x->tty = isatty(2);
   rc = sweepParse(x, argc, argv);
-  if (rc == SWEEP_HELP) { free(x); return PV_OK; }
+  if (rc == SWEEP_HELP) {
+    free(x);
+    return PV_OK;
+  }
   if (!rc) rc = sweepLoad(x);
   if (!rc) rc = sweepWarmUp(x);
   if (!rc) rc = sweepRounds(x);
@@ -678,8 +720,12 @@ int pvhCmdSweep(int argc, char **argv) {
     lineEnd(x);
     fprintf(stderr, "pvolvis: %s\n", pvErrMsg());
   }
-  free(x->runs); free(x->rounds); free(x->keptBuf); free(x->rows);
-  pvImageNix(x->im); pvImageNix(x->im1);
+  free(x->runs);
+  free(x->rounds);
+  free(x->keptBuf);
+  free(x->rows);
+  pvImageNix(x->im);
+  pvImageNix(x->im1);
   if (x->loaded) pvhSceneNix(&x->s);
   free(x);
   return rc;

@@ -43,8 +43,8 @@ void pvhReplyNix(pvhReply *r);
 
 /* One file of the page (web/), built into the program. */
 typedef struct {
-  const char *path;   /* "/index.html" */
-  const char *type;   /* content type */
+  const char *path;                /* "/index.html" */
+  const char *type;                /* content type */
   const unsigned char *data, *end; /* its bytes, end one past the last */
 } pvhWebFile;
 

@@ -21,15 +21,15 @@
 #include "sweep.h"
 
 struct pvhServer {
-  pthread_mutex_t scene;   /* the scene and cur */
-  pthread_mutex_t gate;    /* ticket and running */
-  unsigned long ticket;    /* render requests so far */
-  int *running;            /* the cancel flag of the render under way */
-  pvhConfig base;          /* the command line's, view framed, paths absolute */
-  pvhConfig cur;           /* what the scene was brought to */
+  pthread_mutex_t scene; /* the scene and cur */
+  pthread_mutex_t gate;  /* ticket and running */
+  unsigned long ticket;  /* render requests so far */
+  int *running;          /* the cancel flag of the render under way */
+  pvhConfig base;        /* the command line's, view framed, paths absolute */
+  pvhConfig cur;         /* what the scene was brought to */
   pvhScene s;
   int loaded;
-  pvrFaceBVH *ref;           /* validate's Embree reference of the grid, made on first use */
+  pvrFaceBVH *ref; /* validate's Embree reference of the grid, made on first use */
   int refDiagonal;
 };
 
@@ -38,21 +38,26 @@ static void jsonStr(FILE *fp, const char *s) {
   fputc('"', fp);
   for (; *s; s++) {
     unsigned char ch = (unsigned char)*s;
-    if (ch == '"' || ch == '\\') fprintf(fp, "\\%c", ch);
-    else if (ch < 0x20 || ch == 0x7f) fprintf(fp, "\\u%04x", ch);
-    else fputc(ch, fp);
+    if (ch == '"' || ch == '\\')
+      fprintf(fp, "\\%c", ch);
+    else if (ch < 0x20 || ch == 0x7f)
+      fprintf(fp, "\\u%04x", ch);
+    else
+      fputc(ch, fp);
   }
   fputc('"', fp);
 }
 
 /* A number JSON can hold (null for NaN and infinities). */
 static void jsonNum(FILE *fp, double v) {
-  if (isfinite(v)) fprintf(fp, "%.17g", v);
-  else fputs("null", fp);
+  if (isfinite(v))
+    fprintf(fp, "%.17g", v);
+  else
+    fputs("null", fp);
 }
 
 static int replyText(pvhReply *r, int status, const char *type, const char *fmt, ...)
-  __attribute__((format(printf, 4, 5)));
+    __attribute__((format(printf, 4, 5)));
 static int replyText(pvhReply *r, int status, const char *type, const char *fmt, ...) {
   va_list ap;
   char *buf = NULL;
@@ -60,7 +65,12 @@ static int replyText(pvhReply *r, int status, const char *type, const char *fmt,
   FILE *fp = open_memstream(&buf, &n);
   r->status = status;
   r->type = type;
-  if (!fp) { r->status = 503; r->body = NULL; r->n = 0; return status; }
+  if (!fp) {
+    r->status = 503;
+    r->body = NULL;
+    r->n = 0;
+    return status;
+  }
   va_start(ap, fmt);
   vfprintf(fp, fmt, ap);
   va_end(ap);
@@ -114,12 +124,20 @@ int pvhServerNew(pvhServer **out, const pvhConfig *c) {
   *out = NULL;
   if (!sv) return PV_ERESOURCE;
   sv->base = *c;
-  if ((rc = absolutePath(sv->base.xyz, sizeof sv->base.xyz)) || (rc = absolutePath(sv->base.q, sizeof sv->base.q))) {
+  if ((rc = absolutePath(sv->base.xyz, sizeof sv->base.xyz)) ||
+      (rc = absolutePath(sv->base.q, sizeof sv->base.q))) {
     free(sv);
     return rc;
   }
-  if ((rc = pvhSceneLoad(&sv->s, &sv->base))) { free(sv); return rc; }
-  if ((rc = pvhSceneOneBlock(&sv->s, "serve"))) { pvhSceneNix(&sv->s); free(sv); return rc; }
+  if ((rc = pvhSceneLoad(&sv->s, &sv->base))) {
+    free(sv);
+    return rc;
+  }
+  if ((rc = pvhSceneOneBlock(&sv->s, "serve"))) {
+    pvhSceneNix(&sv->s);
+    free(sv);
+    return rc;
+  }
   /* the framed view written out: a saved INI names its eye */
   sv->base.view = sv->s.view;
   sv->base.hasEye = 1;
@@ -156,17 +174,21 @@ static int requestConfig(const pvhServer *sv, const pvhQuery *qy, pvhConfig *c) 
     for (int w = 0; w < 2; w++)
       for (const unsigned char *p = (const unsigned char *)strs[w]; *p; p++)
         if (*p < 0x20 || *p == 0x7f)
-          return pvErrSet(PV_ECONFIG, "query: parameter '%.64s': control character (byte 0x%02x) in its %s: expected "
-                          "printable text", w ? qy->name[q] : "", *p, w ? "value" : "name");
+          return pvErrSet(PV_ECONFIG,
+                          "query: parameter '%.64s': control character (byte 0x%02x) in its %s: expected "
+                          "printable text",
+                          w ? qy->name[q] : "", *p, w ? "value" : "name");
   }
-  if ((rc = pvhConfigApply(c, qy->n, (const char *const *)qy->name, (const char *const *)qy->value, "query", 0)))
+  if ((rc = pvhConfigApply(c, qy->n, (const char *const *)qy->name, (const char *const *)qy->value, "query",
+                           0)))
     return rc;
   if ((double)c->view.width * c->view.height > PV_SERVE_MAX_PIXELS)
-    return pvErrSet(PV_ECONFIG, "query: [view] width x height = %d x %d: expected at most %ld pixels from the server",
+    return pvErrSet(PV_ECONFIG,
+                    "query: [view] width x height = %d x %d: expected at most %ld pixels from the server",
                     c->view.width, c->view.height, (long)PV_SERVE_MAX_PIXELS);
   if ((double)c->dims[0] * c->dims[1] * c->dims[2] > PV_SERVE_MAX_POINTS)
-    return pvErrSet(PV_ECONFIG, "query: [grid] dims %dx%dx%d: expected at most %ld points from the server", c->dims[0],
-                    c->dims[1], c->dims[2], (long)PV_SERVE_MAX_POINTS);
+    return pvErrSet(PV_ECONFIG, "query: [grid] dims %dx%dx%d: expected at most %ld points from the server",
+                    c->dims[0], c->dims[1], c->dims[2], (long)PV_SERVE_MAX_POINTS);
   if (c->threads == 0) c->threads = pvhCores();
   snprintf(c->path, sizeof c->path, "query");
   return PV_OK;
@@ -206,7 +228,10 @@ static int answerConfig(pvhServer *sv, const pvhQuery *qy, pvhReply *r) {
   fprintf(fp, "; pvolvis serve: a saved view (pvolvis render --config FILE renders it)\n");
   rc = pvhConfigWrite(&c, fp);
   fclose(fp);
-  if (rc) { free(buf); return replyError(r, rc); }
+  if (rc) {
+    free(buf);
+    return replyError(r, rc);
+  }
   return replyOK(r, "text/plain; charset=utf-8", buf, n);
 }
 
@@ -243,8 +268,8 @@ static int answerScene(pvhServer *sv, const pvhQuery *qy, pvhReply *r) {
   jsonStr(fp, c.function);
   fprintf(fp, ", \"source\": ");
   jsonStr(fp, s->source);
-  fprintf(fp, ", \"synthetic\": %d, \"dims\": [%d, %d, %d], \"vmin\": ", s->synthetic, s->grid->ni, s->grid->nj,
-          s->grid->nk);
+  fprintf(fp, ", \"synthetic\": %d, \"dims\": [%d, %d, %d], \"vmin\": ", s->synthetic, s->grid->ni,
+          s->grid->nj, s->grid->nk);
   jsonNum(fp, f->vmin);
   fprintf(fp, ", \"vmax\": ");
   jsonNum(fp, f->vmax);
@@ -274,8 +299,11 @@ static int answerScene(pvhServer *sv, const pvhQuery *qy, pvhReply *r) {
   fprintf(fp, "], \"fov\": ");
   jsonNum(fp, s->view.fov);
   fprintf(fp, ", \"width\": %d, \"height\": %d}", s->view.width, s->view.height);
-  fprintf(fp, ", \"intersect\": \"%s\", \"sampling\": \"%s\", \"rays\": %d, \"threads\": %d, \"cores\": %d, \"table\": %d}\n",
-          pvIntersectName(s->sc.intersect), pvSamplingName(s->sc.sampling), s->sc.rays, c.threads, pvhCores(), c.table);
+  fprintf(fp,
+          ", \"intersect\": \"%s\", \"sampling\": \"%s\", \"rays\": %d, \"threads\": %d, \"cores\": %d, "
+          "\"table\": %d}\n",
+          pvIntersectName(s->sc.intersect), pvSamplingName(s->sc.sampling), s->sc.rays, c.threads, pvhCores(),
+          c.table);
   pthread_mutex_unlock(&sv->scene);
   fclose(fp);
   return replyOK(r, "application/json", buf, n);
@@ -294,9 +322,11 @@ static int answerPaper(pvhReply *r) {
     jsonStr(fp, pt->machine);
     fprintf(fp, ", \"cpu\": ");
     jsonStr(fp, pt->cpu);
-    fprintf(fp, ", \"width\": %d, \"height\": %d, \"pixels_total\": %ld, \"pixels_covered\": %ld, \"walls_per_ray\": %s, "
-            "\"intersections\": %.0f, \"s_per_intersection\": %s, \"rows\": [", pt->image_w, pt->image_h,
-            pt->pixels_total, pt->pixels_covered, pt->walls_per_ray,
+    fprintf(fp,
+            ", \"width\": %d, \"height\": %d, \"pixels_total\": %ld, \"pixels_covered\": %ld, "
+            "\"walls_per_ray\": %s, "
+            "\"intersections\": %.0f, \"s_per_intersection\": %s, \"rows\": [",
+            pt->image_w, pt->image_h, pt->pixels_total, pt->pixels_covered, pt->walls_per_ray,
             pt->pixels_covered * pvhPaperNum(pt->walls_per_ray), pt->s_per_intersection);
     for (int q = 0; q < pt->nrows; q++)
       fprintf(fp, "%s{\"procs\": %d, \"elapsed_s\": %s, \"cpu_s\": %s}", q ? ", " : "", pt->rows[q].procs,
@@ -332,9 +362,13 @@ static int answerRender(pvhServer *sv, const pvhQuery *qy, pvhReply *r) {
   }
   if ((rc = sceneTo(sv, &c))) goto fail;
   scene_s = pvClockWall() - t0;
-  if (!(im = pvImageNew(sv->s.cam.width, sv->s.cam.height))) { rc = PV_ERESOURCE; goto fail; }
+  if (!(im = pvImageNew(sv->s.cam.width, sv->s.cam.height))) {
+    rc = PV_ERESOURCE;
+    goto fail;
+  }
   sv->s.sc.cancel = &flag;
-  rc = pvhSceneFrame(&sv->s, c.threads, im, &st); /* the view's item buffer drawn, or the last frame's reused */
+  rc = pvhSceneFrame(&sv->s, c.threads, im,
+                     &st); /* the view's item buffer drawn, or the last frame's reused */
   sv->s.sc.cancel = NULL;
   if (rc) goto fail;
   pthread_mutex_lock(&sv->gate);
@@ -346,8 +380,10 @@ static int answerRender(pvhServer *sv, const pvhQuery *qy, pvhReply *r) {
     return replyText(r, 409, "text/plain; charset=utf-8", "render superseded by a newer request\n");
   }
   if (st.pixels_covered == 0) {
-    rc = pvErrSet(PV_ECONFIG, "query: view sees no part of the grid: no pixel of the %d x %d image is covered: expected "
-                  "[view] eye and center that look at the grid", sv->s.cam.width, sv->s.cam.height);
+    rc = pvErrSet(PV_ECONFIG,
+                  "query: view sees no part of the grid: no pixel of the %d x %d image is covered: expected "
+                  "[view] eye and center that look at the grid",
+                  sv->s.cam.width, sv->s.cam.height);
     pthread_mutex_unlock(&sv->scene);
     pvImageNix(im);
     return replyError(r, rc);
@@ -356,20 +392,27 @@ static int answerRender(pvhServer *sv, const pvhQuery *qy, pvhReply *r) {
     char *js = NULL;
     size_t jn = 0;
     FILE *fp = open_memstream(&js, &jn);
-    if (!fp) { rc = PV_ERESOURCE; goto fail; }
-    fprintf(fp, "{\"pixels_total\": %ld, \"pixels_covered\": %ld, \"walls_per_ray\": %.6f, \"walls\": %ld, "
+    if (!fp) {
+      rc = PV_ERESOURCE;
+      goto fail;
+    }
+    fprintf(fp,
+            "{\"pixels_total\": %ld, \"pixels_covered\": %ld, \"walls_per_ray\": %.6f, \"walls\": %ld, "
             "\"intersections\": %ld, \"plane_tests\": %ld, \"elapsed_s\": %.9f, \"cpu_s\": %.9f, "
             "\"ns_per_intersection\": %.4f, \"lost_rays\": %ld, \"stuck_rays\": %ld, \"threads\": %d, "
             "\"frame_s\": %.9f, \"itembuf_s\": %.9f, \"walk_s\": %.9f, \"itembuf_cached\": %d, "
             "\"ns_per_intersection_frame\": %.4f, \"width\": %d, \"height\": %d, \"function\": ",
             st.pixels_total, st.pixels_covered, st.walls_per_ray, st.walls, st.intersections, st.plane_tests,
-            st.elapsed_s, st.cpu_s, st.ns_per_intersection, st.lost_rays, st.stuck_rays, st.threads, st.frame_s,
-            st.itembuf_s, st.walk_s, st.itembuf_cached, st.ns_per_intersection_frame, sv->s.cam.width,
-            sv->s.cam.height);
+            st.elapsed_s, st.cpu_s, st.ns_per_intersection, st.lost_rays, st.stuck_rays, st.threads,
+            st.frame_s, st.itembuf_s, st.walk_s, st.itembuf_cached, st.ns_per_intersection_frame,
+            sv->s.cam.width, sv->s.cam.height);
     jsonStr(fp, c.function);
-    fprintf(fp, ", \"intersect\": \"%s\", \"sampling\": \"%s\", \"rays\": %d, \"synthetic\": %d, \"scene_s\": %.6f, "
-            "\"source\": ", pvIntersectName(sv->s.sc.intersect), pvSamplingName(sv->s.sc.sampling), sv->s.sc.rays,
-            sv->s.synthetic, scene_s);
+    fprintf(
+        fp,
+        ", \"intersect\": \"%s\", \"sampling\": \"%s\", \"rays\": %d, \"synthetic\": %d, \"scene_s\": %.6f, "
+        "\"source\": ",
+        pvIntersectName(sv->s.sc.intersect), pvSamplingName(sv->s.sc.sampling), sv->s.sc.rays,
+        sv->s.synthetic, scene_s);
     jsonStr(fp, sv->s.source);
     fprintf(fp, "}");
     fclose(fp);
@@ -415,7 +458,10 @@ static int answerValidate(pvhServer *sv, const pvhQuery *qy, pvhReply *r) {
     size_t np = (size_t)sv->s.cam.width * sv->s.cam.height;
     cls = pvCalloc(np, 1, "agreement classes");
     rgb = pvMalloc(np, 3, "agreement image");
-    if (!cls || !rgb) { rc = PV_ERESOURCE; goto fail; }
+    if (!cls || !rgb) {
+      rc = PV_ERESOURCE;
+      goto fail;
+    }
     if ((rc = pvrValidate(&sv->s.sc, sv->ref, c.threads, &rep, cls, NULL, NULL))) goto fail;
     for (size_t p = 0; p < np; p++) pvrClassColour((pvrClass)cls[p], rgb + 3 * p);
     if ((rc = pvPngEncodeRGB8(sv->s.cam.width, sv->s.cam.height, rgb, &r->body, &r->n))) goto fail;
@@ -428,7 +474,8 @@ static int answerValidate(pvhServer *sv, const pvhQuery *qy, pvhReply *r) {
     if (fp) {
       fprintf(fp, "{\"agreement\": %.9f, \"agreement_exact\": %.9f, \"rays_covered\": %ld, \"validated\": %s",
               rep.agreement, rep.agreement_exact, rep.rays_covered, pvrReportPasses(&rep) ? "true" : "false");
-      for (int k = 0; k < PVR_NCLASS; k++) fprintf(fp, ", \"%s\": %ld", pvrClassName((pvrClass)k), rep.cls[k]);
+      for (int k = 0; k < PVR_NCLASS; k++)
+        fprintf(fp, ", \"%s\": %ld", pvrClassName((pvrClass)k), rep.cls[k]);
       fprintf(fp, "}");
       fclose(fp);
       r->stats = js;
@@ -451,13 +498,15 @@ int pvhServerAnswer(pvhServer *sv, const char *path, const pvhQuery *qy, pvhRepl
   if (!strcmp(path, "/api/config")) return answerConfig(sv, qy, r);
   if (!strcmp(path, "/api/scene")) return answerScene(sv, qy, r);
   if (!strcmp(path, "/api/paper")) {
-    if (qy->n) return replyText(r, 400, "text/plain; charset=utf-8", "query: /api/paper takes no parameters\n");
+    if (qy->n)
+      return replyText(r, 400, "text/plain; charset=utf-8", "query: /api/paper takes no parameters\n");
     return answerPaper(r);
   }
   for (int q = 0; q < pvhWebCount(); q++) {
     const pvhWebFile *w = pvhWebGet(q);
     if (!strcmp(path, w->path) || (!strcmp(path, "/") && !strcmp(w->path, "/index.html"))) {
-      if (qy->n) return replyText(r, 400, "text/plain; charset=utf-8", "query: %s takes no parameters\n", path);
+      if (qy->n)
+        return replyText(r, 400, "text/plain; charset=utf-8", "query: %s takes no parameters\n", path);
       r->status = 200;
       r->type = w->type;
       r->body = NULL;
@@ -466,8 +515,10 @@ int pvhServerAnswer(pvhServer *sv, const char *path, const pvhQuery *qy, pvhRepl
       return 200;
     }
   }
-  return replyText(r, 404, "text/plain; charset=utf-8", "%.200s: no such page: expected /, /api/render, /api/config, "
-                   "/api/scene, /api/validate or /api/paper\n", path);
+  return replyText(r, 404, "text/plain; charset=utf-8",
+                   "%.200s: no such page: expected /, /api/render, /api/config, "
+                   "/api/scene, /api/validate or /api/paper\n",
+                   path);
 }
 
 void pvhReplyNix(pvhReply *r) {

@@ -5,9 +5,9 @@
 */
 #include "serve.h"
 
-#define WEB_FILE(sym, file)                                                       \
-  __asm__(".section .rodata\n.balign 16\n.global " #sym "\n" #sym ":\n"            \
-          ".incbin \"" file "\"\n.global " #sym "_end\n" #sym "_end:\n.byte 0\n.previous\n"); \
+#define WEB_FILE(sym, file)                                                                                  \
+  __asm__(".section .rodata\n.balign 16\n.global " #sym "\n" #sym ":\n"                                      \
+          ".incbin \"" file "\"\n.global " #sym "_end\n" #sym "_end:\n.byte 0\n.previous\n");                \
   extern const unsigned char sym[], sym##_end[];
 
 WEB_FILE(pvhWebIndex, "web/index.html")
@@ -15,9 +15,9 @@ WEB_FILE(pvhWebApp, "web/app.js")
 WEB_FILE(pvhWebStyle, "web/style.css")
 
 static const pvhWebFile files[] = {
-  {"/index.html", "text/html; charset=utf-8", pvhWebIndex, pvhWebIndex_end},
-  {"/app.js", "text/javascript; charset=utf-8", pvhWebApp, pvhWebApp_end},
-  {"/style.css", "text/css; charset=utf-8", pvhWebStyle, pvhWebStyle_end},
+    {"/index.html", "text/html; charset=utf-8", pvhWebIndex, pvhWebIndex_end},
+    {"/app.js", "text/javascript; charset=utf-8", pvhWebApp, pvhWebApp_end},
+    {"/style.css", "text/css; charset=utf-8", pvhWebStyle, pvhWebStyle_end},
 };
 
 int pvhWebCount(void) { return (int)(sizeof files / sizeof files[0]); }

@@ -14,36 +14,53 @@
 
 /* Relative differences of errors, and of times, below which two modes
    are equally good, and equally fast. */
-#define PVH_PARETO_TIE 0.01
+#define PVH_PARETO_TIE      0.01
 #define PVH_PARETO_TIME_TIE 0.02
 
 /* The modes measured, the paper's first.  stepFrac: the trilinear step as
    a fraction of the opacity unit. */
 static const pvhAccMode modes[] = {
-  {"plane face 1 ray", "plane_face_r1", PV_ISECT_PLANE, PV_SAMPLE_FACE, 0, 1, PV_WEIGHT_DISTANCE, 1},
-  {"plane face 1 ray, equal weights", "plane_face_r1_equal", PV_ISECT_PLANE, PV_SAMPLE_FACE, 0, 1, PV_WEIGHT_EQUAL, 0},
-  {"plane-double face 1 ray", "planedouble_face_r1", PV_ISECT_PLANE_DOUBLE, PV_SAMPLE_FACE, 0, 1, PV_WEIGHT_DISTANCE, 0},
-  {"patch face 1 ray", "patch_face_r1", PV_ISECT_PATCH, PV_SAMPLE_FACE, 0, 1, PV_WEIGHT_DISTANCE, 0},
-  {"embree face 1 ray", "embree_face_r1", PV_ISECT_EMBREE, PV_SAMPLE_FACE, 0, 1, PV_WEIGHT_DISTANCE, 0},
-  {"watertight face 1 ray", "watertight_face_r1", PV_ISECT_WATERTIGHT, PV_SAMPLE_FACE, 0, 1, PV_WEIGHT_DISTANCE, 0},
-  {"watertight trilinear u 1 ray (default)", "watertight_tri1_r1", PV_ISECT_WATERTIGHT, PV_SAMPLE_TRILINEAR, 1.0, 1,
-   PV_WEIGHT_DISTANCE, 0},
-  {"plane trilinear 1 per cell 1 ray", "plane_tri1cell_r1", PV_ISECT_PLANE, PV_SAMPLE_TRILINEAR, 1e9, 1, PV_WEIGHT_DISTANCE, 0},
-  {"plane trilinear u 1 ray", "plane_tri1_r1", PV_ISECT_PLANE, PV_SAMPLE_TRILINEAR, 1.0, 1, PV_WEIGHT_DISTANCE, 0},
-  {"plane trilinear u/2 1 ray", "plane_tri2_r1", PV_ISECT_PLANE, PV_SAMPLE_TRILINEAR, 0.5, 1, PV_WEIGHT_DISTANCE, 0},
-  {"plane trilinear u/4 1 ray", "plane_tri4_r1", PV_ISECT_PLANE, PV_SAMPLE_TRILINEAR, 0.25, 1, PV_WEIGHT_DISTANCE, 0},
-  {"plane trilinear u/8 1 ray", "plane_tri8_r1", PV_ISECT_PLANE, PV_SAMPLE_TRILINEAR, 0.125, 1, PV_WEIGHT_DISTANCE, 0},
-  {"patch trilinear u/8 1 ray", "patch_tri8_r1", PV_ISECT_PATCH, PV_SAMPLE_TRILINEAR, 0.125, 1, PV_WEIGHT_DISTANCE, 0},
-  {"plane preintegrated 1 ray", "plane_preint_r1", PV_ISECT_PLANE, PV_SAMPLE_PREINT, 0, 1, PV_WEIGHT_DISTANCE, 0},
-  {"plane-double preintegrated 1 ray", "planedouble_preint_r1", PV_ISECT_PLANE_DOUBLE, PV_SAMPLE_PREINT, 0, 1, PV_WEIGHT_DISTANCE, 0},
-  {"patch preintegrated 1 ray", "patch_preint_r1", PV_ISECT_PATCH, PV_SAMPLE_PREINT, 0, 1, PV_WEIGHT_DISTANCE, 0},
-  {"embree preintegrated 1 ray", "embree_preint_r1", PV_ISECT_EMBREE, PV_SAMPLE_PREINT, 0, 1, PV_WEIGHT_DISTANCE, 0},
-  {"watertight preintegrated 1 ray", "watertight_preint_r1", PV_ISECT_WATERTIGHT, PV_SAMPLE_PREINT, 0, 1, PV_WEIGHT_DISTANCE, 0},
-  {"plane face 4 rays", "plane_face_r4", PV_ISECT_PLANE, PV_SAMPLE_FACE, 0, 4, PV_WEIGHT_DISTANCE, 0},
-  {"plane face 16 rays", "plane_face_r16", PV_ISECT_PLANE, PV_SAMPLE_FACE, 0, 16, PV_WEIGHT_DISTANCE, 0},
-  {"plane trilinear u/4 4 rays", "plane_tri4_r4", PV_ISECT_PLANE, PV_SAMPLE_TRILINEAR, 0.25, 4, PV_WEIGHT_DISTANCE, 0},
-  {"plane trilinear u/8 16 rays", "plane_tri8_r16", PV_ISECT_PLANE, PV_SAMPLE_TRILINEAR, 0.125, 16, PV_WEIGHT_DISTANCE, 0},
-  {"patch trilinear u/16 16 rays", "patch_tri16_r16", PV_ISECT_PATCH, PV_SAMPLE_TRILINEAR, 0.0625, 16, PV_WEIGHT_DISTANCE, 0},
+    {"plane face 1 ray", "plane_face_r1", PV_ISECT_PLANE, PV_SAMPLE_FACE, 0, 1, PV_WEIGHT_DISTANCE, 1},
+    {"plane face 1 ray, equal weights", "plane_face_r1_equal", PV_ISECT_PLANE, PV_SAMPLE_FACE, 0, 1,
+     PV_WEIGHT_EQUAL, 0},
+    {"plane-double face 1 ray", "planedouble_face_r1", PV_ISECT_PLANE_DOUBLE, PV_SAMPLE_FACE, 0, 1,
+     PV_WEIGHT_DISTANCE, 0},
+    {"patch face 1 ray", "patch_face_r1", PV_ISECT_PATCH, PV_SAMPLE_FACE, 0, 1, PV_WEIGHT_DISTANCE, 0},
+    {"embree face 1 ray", "embree_face_r1", PV_ISECT_EMBREE, PV_SAMPLE_FACE, 0, 1, PV_WEIGHT_DISTANCE, 0},
+    {"watertight face 1 ray", "watertight_face_r1", PV_ISECT_WATERTIGHT, PV_SAMPLE_FACE, 0, 1,
+     PV_WEIGHT_DISTANCE, 0},
+    {"watertight trilinear u 1 ray (default)", "watertight_tri1_r1", PV_ISECT_WATERTIGHT, PV_SAMPLE_TRILINEAR,
+     1.0, 1, PV_WEIGHT_DISTANCE, 0},
+    {"plane trilinear 1 per cell 1 ray", "plane_tri1cell_r1", PV_ISECT_PLANE, PV_SAMPLE_TRILINEAR, 1e9, 1,
+     PV_WEIGHT_DISTANCE, 0},
+    {"plane trilinear u 1 ray", "plane_tri1_r1", PV_ISECT_PLANE, PV_SAMPLE_TRILINEAR, 1.0, 1,
+     PV_WEIGHT_DISTANCE, 0},
+    {"plane trilinear u/2 1 ray", "plane_tri2_r1", PV_ISECT_PLANE, PV_SAMPLE_TRILINEAR, 0.5, 1,
+     PV_WEIGHT_DISTANCE, 0},
+    {"plane trilinear u/4 1 ray", "plane_tri4_r1", PV_ISECT_PLANE, PV_SAMPLE_TRILINEAR, 0.25, 1,
+     PV_WEIGHT_DISTANCE, 0},
+    {"plane trilinear u/8 1 ray", "plane_tri8_r1", PV_ISECT_PLANE, PV_SAMPLE_TRILINEAR, 0.125, 1,
+     PV_WEIGHT_DISTANCE, 0},
+    {"patch trilinear u/8 1 ray", "patch_tri8_r1", PV_ISECT_PATCH, PV_SAMPLE_TRILINEAR, 0.125, 1,
+     PV_WEIGHT_DISTANCE, 0},
+    {"plane preintegrated 1 ray", "plane_preint_r1", PV_ISECT_PLANE, PV_SAMPLE_PREINT, 0, 1,
+     PV_WEIGHT_DISTANCE, 0},
+    {"plane-double preintegrated 1 ray", "planedouble_preint_r1", PV_ISECT_PLANE_DOUBLE, PV_SAMPLE_PREINT, 0,
+     1, PV_WEIGHT_DISTANCE, 0},
+    {"patch preintegrated 1 ray", "patch_preint_r1", PV_ISECT_PATCH, PV_SAMPLE_PREINT, 0, 1,
+     PV_WEIGHT_DISTANCE, 0},
+    {"embree preintegrated 1 ray", "embree_preint_r1", PV_ISECT_EMBREE, PV_SAMPLE_PREINT, 0, 1,
+     PV_WEIGHT_DISTANCE, 0},
+    {"watertight preintegrated 1 ray", "watertight_preint_r1", PV_ISECT_WATERTIGHT, PV_SAMPLE_PREINT, 0, 1,
+     PV_WEIGHT_DISTANCE, 0},
+    {"plane face 4 rays", "plane_face_r4", PV_ISECT_PLANE, PV_SAMPLE_FACE, 0, 4, PV_WEIGHT_DISTANCE, 0},
+    {"plane face 16 rays", "plane_face_r16", PV_ISECT_PLANE, PV_SAMPLE_FACE, 0, 16, PV_WEIGHT_DISTANCE, 0},
+    {"plane trilinear u/4 4 rays", "plane_tri4_r4", PV_ISECT_PLANE, PV_SAMPLE_TRILINEAR, 0.25, 4,
+     PV_WEIGHT_DISTANCE, 0},
+    {"plane trilinear u/8 16 rays", "plane_tri8_r16", PV_ISECT_PLANE, PV_SAMPLE_TRILINEAR, 0.125, 16,
+     PV_WEIGHT_DISTANCE, 0},
+    {"patch trilinear u/16 16 rays", "patch_tri16_r16", PV_ISECT_PATCH, PV_SAMPLE_TRILINEAR, 0.0625, 16,
+     PV_WEIGHT_DISTANCE, 0},
 };
 
 int pvhAccModeCount(void) { return (int)(sizeof modes / sizeof modes[0]); }
@@ -103,7 +120,8 @@ void pvhPareto(const double *time, const double *err, int n, int *front) {
     for (int r = 0; r < n && front[q]; r++) {
       if (r == q) continue;
       int errLE = err[r] <= err[q] * (1 + PVH_PARETO_TIE), errLT = err[r] < err[q] * (1 - PVH_PARETO_TIE);
-      int timeLE = time[r] <= time[q] * (1 + PVH_PARETO_TIME_TIE), timeLT = time[r] < time[q] * (1 - PVH_PARETO_TIME_TIE);
+      int timeLE = time[r] <= time[q] * (1 + PVH_PARETO_TIME_TIE),
+          timeLT = time[r] < time[q] * (1 - PVH_PARETO_TIME_TIE);
       if (timeLE && errLE && (timeLT || errLT)) front[q] = 0;
     }
   }

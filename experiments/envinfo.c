@@ -55,8 +55,8 @@ static void procValue(const char *file, const char *key, char *buf, size_t n) {
 
 void pvhCpuModel(char *buf, size_t n) {
   procValue("/proc/cpuinfo", "model name", buf, n);
-  if (!buf[0]) procValue("/proc/cpuinfo", "Model", buf, n);         /* ARM boards */
-  if (!buf[0]) procValue("/proc/cpuinfo", "cpu model", buf, n);     /* MIPS */
+  if (!buf[0]) procValue("/proc/cpuinfo", "Model", buf, n);     /* ARM boards */
+  if (!buf[0]) procValue("/proc/cpuinfo", "cpu model", buf, n); /* MIPS */
   if (!buf[0]) snprintf(buf, n, "unknown");
 }
 
@@ -66,8 +66,8 @@ static int procStat(unsigned long long *busy, unsigned long long *total) {
   unsigned long long v[10] = {0};
   int n;
   if (!fp) return -1;
-  n = fscanf(fp, "cpu %llu %llu %llu %llu %llu %llu %llu %llu %llu %llu", &v[0], &v[1], &v[2], &v[3],
-             &v[4], &v[5], &v[6], &v[7], &v[8], &v[9]);
+  n = fscanf(fp, "cpu %llu %llu %llu %llu %llu %llu %llu %llu %llu %llu", &v[0], &v[1], &v[2], &v[3], &v[4],
+             &v[5], &v[6], &v[7], &v[8], &v[9]);
   fclose(fp);
   if (n < 4) return -1;
   *total = 0;
@@ -108,11 +108,16 @@ static void firstLine(const char *cmd, char *buf, size_t n) {
 static void jstr(FILE *fp, const char *s) {
   fputc('"', fp);
   for (const unsigned char *p = (const unsigned char *)(s ? s : ""); *p; p++) {
-    if (*p == '"' || *p == '\\') fprintf(fp, "\\%c", *p);
-    else if (*p == '\n') fputs("\\n", fp);
-    else if (*p == '\t') fputs("\\t", fp);
-    else if (*p < 0x20) fprintf(fp, "\\u%04x", *p);
-    else fputc(*p, fp);
+    if (*p == '"' || *p == '\\')
+      fprintf(fp, "\\%c", *p);
+    else if (*p == '\n')
+      fputs("\\n", fp);
+    else if (*p == '\t')
+      fputs("\\t", fp);
+    else if (*p < 0x20)
+      fprintf(fp, "\\u%04x", *p);
+    else
+      fputc(*p, fp);
   }
   fputc('"', fp);
 }
@@ -149,12 +154,13 @@ int pvhEnvWrite(const pvhSweep *sw, const char *path) {
   }
   if (uname(&un) != 0) memset(&un, 0, sizeof un);
   firstLine("git rev-parse HEAD", commit, sizeof commit);
-  if (strlen(commit) != 40 || strspn(commit, "0123456789abcdef") != 40) snprintf(commit, sizeof commit, "unknown");
+  if (strlen(commit) != 40 || strspn(commit, "0123456789abcdef") != 40)
+    snprintf(commit, sizeof commit, "unknown");
   dirty[0] = 0;
-  if (strcmp(commit, "unknown")) firstLine("git status --porcelain --untracked-files=no", dirty, sizeof dirty);
-  snprintf(machine, sizeof machine, "%s, %d core%s online (%ld configured), %.1f GiB memory, %s %s %s",
-           cpu, cores, cores == 1 ? "" : "s", conf, memKb / (1024.0 * 1024.0), un.sysname, un.release,
-           un.machine);
+  if (strcmp(commit, "unknown"))
+    firstLine("git status --porcelain --untracked-files=no", dirty, sizeof dirty);
+  snprintf(machine, sizeof machine, "%s, %d core%s online (%ld configured), %.1f GiB memory, %s %s %s", cpu,
+           cores, cores == 1 ? "" : "s", conf, memKb / (1024.0 * 1024.0), un.sysname, un.release, un.machine);
 
   if ((rc = pvOutOpen(&o, path))) return rc;
   FILE *fp = o.fp;
@@ -173,12 +179,16 @@ int pvhEnvWrite(const pvhSweep *sw, const char *path) {
   kv(fp, "git_commit", commit, 0);
   kv(fp, "version", pvVersion(), 0);
   kv(fp, "build_commit", pvVersionCommit(), 0);
-  if (sw->busyBefore >= 0) fprintf(fp, "  \"cpu_busy_before_sweep\": %.3f,\n", sw->busyBefore);
-  else fprintf(fp, "  \"cpu_busy_before_sweep\": null,\n");
-  fprintf(fp, "  \"rounds\": {\"seed\": %llu, \"run\": %d, \"loaded\": %d, \"waited_s\": %.1f, \"nice\": %d, "
-          "\"autogroup_nice\": %d, \"reserve\": %d, \"realtime_renders\": %d, \"spread_max\": %.3f, \"load_max\": %.3f},\n",
-          sw->seed, sw->rounds, sw->roundsLoaded, sw->waited_s, sw->nice, sw->autogroupNice, PV_BENCH_RESERVE, sw->realtimeRuns,
-          PV_ROUNDS_SPREAD_MAX, PV_ROUNDS_LOAD_MAX);
+  if (sw->busyBefore >= 0)
+    fprintf(fp, "  \"cpu_busy_before_sweep\": %.3f,\n", sw->busyBefore);
+  else
+    fprintf(fp, "  \"cpu_busy_before_sweep\": null,\n");
+  fprintf(fp,
+          "  \"rounds\": {\"seed\": %llu, \"run\": %d, \"loaded\": %d, \"waited_s\": %.1f, \"nice\": %d, "
+          "\"autogroup_nice\": %d, \"reserve\": %d, \"realtime_renders\": %d, \"spread_max\": %.3f, "
+          "\"load_max\": %.3f},\n",
+          sw->seed, sw->rounds, sw->roundsLoaded, sw->waited_s, sw->nice, sw->autogroupNice, PV_BENCH_RESERVE,
+          sw->realtimeRuns, PV_ROUNDS_SPREAD_MAX, PV_ROUNDS_LOAD_MAX);
   fprintf(fp, "  \"git_dirty\": %s,\n", !strcmp(commit, "unknown") ? "null" : dirty[0] ? "true" : "false");
   fprintf(fp, "  \"sweep\": {\n  ");
   kv(fp, "config", sw->configPath, 0);
@@ -194,7 +204,8 @@ int pvhEnvWrite(const pvhSweep *sw, const char *path) {
   kv(fp, "backend", sw->backend ? sw->backend : "threads", 0);
   fprintf(fp, "  ");
   kv(fp, "procs", sw->procs, 0);
-  fprintf(fp, "    \"width\": %d,\n    \"height\": %d,\n    \"reps\": %d,\n    \"paper_table\": %d,\n"
+  fprintf(fp,
+          "    \"width\": %d,\n    \"height\": %d,\n    \"reps\": %d,\n    \"paper_table\": %d,\n"
           "    \"renders\": %d\n  }\n}\n",
           sw->width, sw->height, sw->reps, sw->table, sw->renders);
   return pvOutCommit(&o);

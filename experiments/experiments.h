@@ -20,7 +20,7 @@
 typedef struct {
   const char *name, *what, *expect;
   long maxLost, maxStuck, maxDisagree, maxColour, minCovered;
-  long maxLostPatch;  /* lost allowed to the patch walk (-2: maxLost) */
+  long maxLostPatch; /* lost allowed to the patch walk (-2: maxLost) */
   /* the watertight walk (the default mode): rays disagreeing with Embree
      allowed, as a fraction of the covered rays (-1: reported only, where
      Embree is not the reference); it may lose none, except where maxLost
@@ -32,12 +32,12 @@ typedef struct {
   const char *name;
   long rays, covered, lost, stuck, ties, disagree, colourMismatch;
   double maxColourDiff;
-  int hasTruth;                /* the case has an analytic truth ... */
-  long truthMismatch;          /* ... rays whose colour differs from it */
+  int hasTruth;       /* the case has an analytic truth ... */
+  long truthMismatch; /* ... rays whose colour differs from it */
   double maxTruthDiff;
   int imageFinite, pass;
-  int firstX, firstY;          /* the first disagreeing ray */
-  long maxLost, maxDisagree;   /* the bounds judged by (-1: any) */
+  int firstX, firstY;        /* the first disagreeing ray */
+  long maxLost, maxDisagree; /* the bounds judged by (-1: any) */
   const char *firstClass;
 } pvhHardResult;
 
@@ -60,53 +60,53 @@ int pvhHardCaseRun(int q, int intersect, pvhHardResult *r);
 typedef struct {
   pvhScene s;
   int intersect, sampling, rays, weighting; /* pvContext's meanings */
-  int threads;       /* the second render's thread count (2 or 3) */
-  int nanPoints;     /* 1: some coordinate is not finite (or beyond
+  int threads;                              /* the second render's thread count (2 or 3) */
+  int nanPoints;                            /* 1: some coordinate is not finite (or beyond
                         PVR_MAX_COORD, Embree's range) */
-  int nanData;       /* 1: some data value is not finite */
-  long inverted;     /* inverted or folded cells (-1: not counted) */
-  int blanked;       /* 1: some points are IBLANK = 0 */
-  int sound;         /* finite points, no inverted or folded cell */
-  char what[256];    /* how it was made: perturbations, view */
+  int nanData;                              /* 1: some data value is not finite */
+  long inverted;                            /* inverted or folded cells (-1: not counted) */
+  int blanked;                              /* 1: some points are IBLANK = 0 */
+  int sound;                                /* finite points, no inverted or folded cell */
+  char what[256];                           /* how it was made: perturbations, view */
 } pvhFuzzCase;
 
 /* What the renders of a case showed. */
 typedef struct {
-  long rays, covered, lost, stuck; /* the 1-thread render's counts */
-  long badPixels;    /* channels not finite or outside [0, 1] */
-  long threadsDiffer; /* pixels not bitwise the same with fc->threads */
-  long lostRef;      /* centre rays lost where Embree keeps them inside
+  long rays, covered, lost, stuck;      /* the 1-thread render's counts */
+  long badPixels;                       /* channels not finite or outside [0, 1] */
+  long threadsDiffer;                   /* pixels not bitwise the same with fc->threads */
+  long lostRef;                         /* centre rays lost where Embree keeps them inside
                         the grid (-1: not compared), of the rays whose
                         reference path is consistent (pvrPath) */
-  long refInconsistent; /* rays whose reference path is not */
-  long stuckRef;     /* centre rays at the step bound, of those whose
+  long refInconsistent;                 /* rays whose reference path is not */
+  long stuckRef;                        /* centre rays at the step bound, of those whose
                         reference path is consistent (-1: not compared) */
-  long grazeTies;    /* centre rays the walk leaves early that are graze
+  long grazeTies;                       /* centre rays the walk leaves early that are graze
                         ties (pvrGrazeRatio <= 1: the rest of Embree's
                         path runs along the boundary), not lost */
-  double grazeMax;   /* the largest graze ratio of those ties */
+  double grazeMax;                      /* the largest graze ratio of those ties */
   long firstBad, firstLost, firstStuck; /* first pixels (y*W + x), or -1 */
   /* the other engines (PV_ENGINE_SIMD on every instruction set the
      machine has; pvRender walks the scalar walk in a mode the engine does
      not take): */
-  int enginePaths;   /* instruction sets rendered */
-  long engineBad;    /* their channels not finite or outside [0, 1] */
+  int enginePaths;    /* instruction sets rendered */
+  long engineBad;     /* their channels not finite or outside [0, 1] */
   long enginesDiffer; /* pixels not bitwise the same between their
                         instruction sets and thread counts */
-  long engineApart;  /* pixels where the engine and the scalar walk differ
+  long engineApart;   /* pixels where the engine and the scalar walk differ
                         by more than PVH_FUZZ_ENGINE_TOL (rounding may) */
-  double engineMax;  /* the largest difference of a channel there */
-  long engineLost;   /* rays the engine loses beyond the scalar walk's */
+  double engineMax;   /* the largest difference of a channel there */
+  long engineLost;    /* rays the engine loses beyond the scalar walk's */
   /* the float engine (PV_ENGINE_SIMD_FLOAT, the paper's mode on an AVX2
      processor), rendered at 1 and fc->threads threads: */
-  int floatRan;      /* 1 if it walked the case */
-  long floatBad;     /* its channels not finite or outside [0, 1] */
-  long floatDiffer;  /* pixels not bitwise the same between thread counts */
-  long floatApart;   /* pixels apart from the scalar walk's by more than
+  int floatRan;     /* 1 if it walked the case */
+  long floatBad;    /* its channels not finite or outside [0, 1] */
+  long floatDiffer; /* pixels not bitwise the same between thread counts */
+  long floatApart;  /* pixels apart from the scalar walk's by more than
                         PVH_FUZZ_FLOAT_TOL (a cell sequence that differs
                         by float's rounding may) */
-  double floatMax;   /* the largest difference of a channel */
-  long floatLost;    /* rays it loses beyond the scalar walk's */
+  double floatMax;  /* the largest difference of a channel */
+  long floatLost;   /* rays it loses beyond the scalar walk's */
 } pvhFuzzResult;
 /* The colour difference between engines counted as apart. */
 #define PVH_FUZZ_ENGINE_TOL 1e-4
@@ -118,7 +118,7 @@ typedef struct {
    catch walk other cells (fuzz_walk found 0.107 on one pixel of a
    jittered, twisted grid near 1e6, and 3 pixels to 0.100 of a twisted grid
    seen through its vertices). */
-#define PVH_FUZZ_FLOAT_TOL 1e-3
+#define PVH_FUZZ_FLOAT_TOL   1e-3
 #define PVH_FUZZ_FLOAT_SHARE 0.01
 
 /* The intersect and sampling modes the build names (pvIntersectName,
@@ -152,14 +152,14 @@ const char *pvhFuzzCaseViolation(const pvhFuzzCase *fc, const pvhFuzzResult *r, 
 /* A mode measured by `pvolvis accuracy`. */
 typedef struct {
   const char *label, *file;
-  int intersect, sampling;  /* pvIntersect, pvSampling */
-  double stepFrac;          /* trilinear step / opacity unit (0: face) */
-  int rays, weighting;      /* rays per pixel, pvWeighting */
-  int paper;                /* 1: the paper's (the faithful default) */
+  int intersect, sampling; /* pvIntersect, pvSampling */
+  double stepFrac;         /* trilinear step / opacity unit (0: face) */
+  int rays, weighting;     /* rays per pixel, pvWeighting */
+  int paper;               /* 1: the paper's (the faithful default) */
 } pvhAccMode;
 
 typedef struct {
-  double time_s, ns_per_ray;  /* the fastest of the repetitions */
+  double time_s, ns_per_ray;     /* the fastest of the repetitions */
   long rays, walls, lost, stuck; /* rays: covered pixels x rays per pixel */
 } pvhAccTiming;
 
@@ -180,12 +180,11 @@ void pvhPareto(const double *time, const double *err, int n, int *front);
 /* |a - ref| per colour channel times scale, clamped, as an 8-bit PNG. */
 int pvhDiffPNG(const pvImage *a, const pvImage *ref, double scale, const char *path);
 
-
 /* ---------------------------------------------------------------- rounds.c */
 
 /* The benchmarks' interleaved rounds: a seeded shuffle, the host's load
    around each run, and the spread of repeated measurements. */
-#define PVH_QUIET_WINDOW_S 1.0  /* pvhQuietWait's sampling window */
+#define PVH_QUIET_WINDOW_S 1.0 /* pvhQuietWait's sampling window */
 
 /* splitmix64: the next number of the sequence started at *state. */
 unsigned long long pvhRandNext(unsigned long long *state);
@@ -203,7 +202,7 @@ void pvhLoadMark(pvhLoadMarks *m);
    included) and steal time, as fractions of all CPUs' time; -1 unknown. */
 typedef struct {
   double other, steal;
-  double span_s;             /* all CPUs' seconds between the marks */
+  double span_s; /* all CPUs' seconds between the marks */
 } pvhLoad;
 pvhLoad pvhLoadSince(const pvhLoadMarks *a, const pvhLoadMarks *b);
 /* Sleeps in windows of PVH_QUIET_WINDOW_S until the machine's busy fraction
@@ -259,11 +258,11 @@ typedef struct {
 } pvhMpiJob;
 
 typedef struct {
-  pvStats st;               /* pvolvis render's: elapsed_s (image + gather, measured inside), cpu_s, counts */
-  int ranks, threads;       /* threads per rank */
-  long messages, bytes;     /* moved for the image (heartbeats included) */
+  pvStats st;           /* pvolvis render's: elapsed_s (image + gather, measured inside), cpu_s, counts */
+  int ranks, threads;   /* threads per rank */
+  long messages, bytes; /* moved for the image (heartbeats included) */
   long heartbeats, setup_messages, setup_bytes, lines_served;
-  double render_s_max;      /* the slowest rank's rendering */
+  double render_s_max; /* the slowest rank's rendering */
   /* --distribute data: rounds, rays forwarded (of them re-entries in
      another slab), the largest rank's peak resident set, and the JSON
      lists of crossings per slab boundary and each rank's peak (KiB) */
@@ -274,8 +273,8 @@ typedef struct {
      boundary faces, the bytes of one face and of one ray state */
   double setup_s_max;
   long boundaryFaces, faceBytes, stateBytes;
-  double wall_s;            /* mpirun from start to exit, seen from here */
-  pvImage *image;           /* if wantImage: free with pvImageNix */
+  double wall_s;  /* mpirun from start to exit, seen from here */
+  pvImage *image; /* if wantImage: free with pvImageNix */
 } pvhMpiResult;
 
 /* Run one image; PV_EMPI (with mpirun's words) if a rank dies, a host
@@ -302,7 +301,8 @@ int pvhMpiExe(char *buf, size_t n);
 double pvhModelDynamic(const double *c, int H, int p, const double *take, double *fin);
 double pvhModelStatic(const double *c, int H, int p, double *fin);
 double pvhModelGather(long remoteLines, int p, int W, double rtt, double bw);
-double pvhModelMpiDynamic(const double *c, int H, int W, int p, double mnext, double rtt, double bw, double *fin);
+double pvhModelMpiDynamic(const double *c, int H, int W, int p, double mnext, double rtt, double bw,
+                          double *fin);
 double pvhModelMpiStatic(const double *c, int H, int W, int p, double rtt, double bw, double *fin);
 
 /* The data-parallel walk: every covered ray's walk (the paper's walk,
@@ -319,9 +319,9 @@ typedef struct {
   int32_t k, walls, entry;
 } pvhDpPiece;
 typedef struct {
-  int ck;                /* cells in k */
+  int ck; /* cells in k */
   long rays, walls, lost, stuck;
-  long *start;           /* rays + 1 offsets into piece */
+  long *start; /* rays + 1 offsets into piece */
   pvhDpPiece *piece;
   long npiece;
 } pvhDpTrace;
@@ -332,10 +332,10 @@ void pvhDpTraceNix(pvhDpTrace *tr);
 int pvhDpSlabK0(int r, int ranks, int ck);
 /* Measured costs the rounds are charged. */
 typedef struct {
-  double wall_s;         /* one wall of the walk (one thread) */
-  double rtt, bw;        /* MPI round trip (s) and bandwidth (bytes/s) */
-  double stateBytes;     /* one forwarded ray's state (pvWalkState) */
-  double pixelBytes;     /* one finished pixel sent to rank 0 */
+  double wall_s;     /* one wall of the walk (one thread) */
+  double rtt, bw;    /* MPI round trip (s) and bandwidth (bytes/s) */
+  double stateBytes; /* one forwarded ray's state (pvWalkState) */
+  double pixelBytes; /* one finished pixel sent to rank 0 */
 } pvhDpCosts;
 /* The rounds of P ranks (one thread each): in round n every rank walks
    the n-th segments of its rays, then the ranks exchange the rays that
@@ -346,10 +346,10 @@ typedef struct {
 typedef struct {
   int ranks;
   long rounds, forwarded, reentries, batches, stateBytes;
-  long crossings[PV_MAX_PROCS];  /* per slab boundary b (slabs b, b+1) */
-  long maxWalls, totalWalls;     /* sum over rounds of the busiest rank's walls; all walls */
+  long crossings[PV_MAX_PROCS];                /* per slab boundary b (slabs b, b+1) */
+  long maxWalls, totalWalls;                   /* sum over rounds of the busiest rank's walls; all walls */
   double work_s, exchange_s, gather_s, walk_s; /* walk_s = the three */
-  double balance;                /* totalWalls / (P maxWalls) */
+  double balance;                              /* totalWalls / (P maxWalls) */
 } pvhDpSim;
 int pvhDpSimulate(const pvhDpTrace *tr, int P, const pvhDpCosts *k, pvhDpSim *out);
 /* Least squares y = a + b x over n points; returns the largest relative
@@ -358,24 +358,24 @@ int pvhDpSimulate(const pvhDpTrace *tr, int P, const pvhDpCosts *k, pvhDpSim *ou
 double pvhFitLine(const double *x, const double *y, int n, double *a, double *b);
 /* The measured grid's inputs to a prediction. */
 typedef struct {
-  int dims[3];              /* points of the measured grid */
-  double faces;             /* its boundary faces for the view (all slabs') */
-  double faceBytes;         /* a boundary face as gathered */
-  double setupPerPoint_s;   /* read, field, face planes, per point */
-  double itembuf_s;         /* the item buffer (grows with the faces) */
+  int dims[3];                          /* points of the measured grid */
+  double faces;                         /* its boundary faces for the view (all slabs') */
+  double faceBytes;                     /* a boundary face as gathered */
+  double setupPerPoint_s;               /* read, field, face planes, per point */
+  double itembuf_s;                     /* the item buffer (grows with the faces) */
   double memFixed_kib, memPerPoint_kib; /* a rank's peak = fixed + per point held */
-  double bcastBytes;        /* per point, the image distribution's broadcast */
+  double bcastBytes;                    /* per point, the image distribution's broadcast */
   double rtt, bw;
-  double machine_kib;       /* one machine's memory */
+  double machine_kib; /* one machine's memory */
 } pvhDpInputs;
 /* A grid of (dims - 1) s + 1 points per axis, the same view, P ranks. */
 typedef struct {
   double scale, points, heldPoints;
   int ranks;
-  double dataSetup_s, dataWalk_s, data_s;  /* the data distribution */
-  double repSetup_s, repWalk_s, rep_s;     /* every rank the whole grid */
-  double dataMem_kib, repMem_kib;          /* one rank's peak */
-  int dataFits, repFits;                   /* within machine_kib */
+  double dataSetup_s, dataWalk_s, data_s; /* the data distribution */
+  double repSetup_s, repWalk_s, rep_s;    /* every rank the whole grid */
+  double dataMem_kib, repMem_kib;         /* one rank's peak */
+  int dataFits, repFits;                  /* within machine_kib */
 } pvhDpPoint;
 /* The prediction at scale s from the measured grid's rounds sim (its
    walls scale with s, its forwards and exchanges not: a ray crosses the

@@ -13,13 +13,21 @@
 
 /* ------------------------------------------------------------ builders */
 
-static void viewSet(pvView *v, double ex, double ey, double ez, double cx, double cy, double cz, double ux, double uy,
-                    double uz, double fov, int W, int H) {
+static void viewSet(pvView *v, double ex, double ey, double ez, double cx, double cy, double cz, double ux,
+                    double uy, double uz, double fov, int W, int H) {
   memset(v, 0, sizeof *v);
-  v->eye[0] = ex; v->eye[1] = ey; v->eye[2] = ez;
-  v->center[0] = cx; v->center[1] = cy; v->center[2] = cz;
-  v->up[0] = ux; v->up[1] = uy; v->up[2] = uz;
-  v->fov = fov; v->width = W; v->height = H;
+  v->eye[0] = ex;
+  v->eye[1] = ey;
+  v->eye[2] = ez;
+  v->center[0] = cx;
+  v->center[1] = cy;
+  v->center[2] = cz;
+  v->up[0] = ux;
+  v->up[1] = uy;
+  v->up[2] = uz;
+  v->fov = fov;
+  v->width = W;
+  v->height = H;
 }
 
 /* The field: a smooth function of the position relative to the grid's
@@ -48,19 +56,24 @@ static pvField *positionField(const pvGrid *g) {
 
 static void put(pvGrid *g, int i, int j, int k, double x, double y, double z) {
   float *p = g->xyz + 3 * PV_PIDX(g, i, j, k);
-  p[0] = (float)x; p[1] = (float)y; p[2] = (float)z;
+  p[0] = (float)x;
+  p[1] = (float)y;
+  p[2] = (float)z;
 }
 
 /* A rectilinear grid from its three coordinate tables (recorded as the
    case's truth). */
-static pvGrid *rectilinear(built *b, int ni, int nj, int nk, const double *X, const double *Y, const double *Z) {
+static pvGrid *rectilinear(built *b, int ni, int nj, int nk, const double *X, const double *Y,
+                           const double *Z) {
   pvGrid *g = pvGridNew(ni, nj, nk, 0);
   if (!g) return NULL;
   for (int k = 0; k < nk; k++)
     for (int j = 0; j < nj; j++)
       for (int i = 0; i < ni; i++) put(g, i, j, k, X[i], Y[j], Z[k]);
   b->truth = ni <= TRUTH_MAXN && nj <= TRUTH_MAXN && nk <= TRUTH_MAXN ? TRUTH_WORLD : TRUTH_NONE;
-  b->n[0] = ni; b->n[1] = nj; b->n[2] = nk;
+  b->n[0] = ni;
+  b->n[1] = nj;
+  b->n[2] = nk;
   for (int q = 0; q < ni && q < TRUTH_MAXN; q++) b->tab[0][q] = X[q];
   for (int q = 0; q < nj && q < TRUTH_MAXN; q++) b->tab[1][q] = Y[q];
   for (int q = 0; q < nk && q < TRUTH_MAXN; q++) b->tab[2][q] = Z[q];
@@ -68,7 +81,8 @@ static pvGrid *rectilinear(built *b, int ni, int nj, int nk, const double *X, co
 }
 
 /* A Cartesian grid of unit cells from (x0, y0, z0). */
-static pvGrid *cartesian(int ni, int nj, int nk, double x0, double y0, double z0, double hx, double hy, double hz) {
+static pvGrid *cartesian(int ni, int nj, int nk, double x0, double y0, double z0, double hx, double hy,
+                         double hz) {
   pvGrid *g = pvGridNew(ni, nj, nk, 0);
   if (!g) return NULL;
   for (int k = 0; k < nk; k++)
@@ -164,7 +178,8 @@ static int bThroughVertices(built *b) {
 
 /* The k lines of a grid built on the rays: point (i,j,k) at s_k times
    (X_i, Y_j, 1) (recorded as the case's projective truth). */
-static pvGrid *rayGrid(built *b, int ni, int nj, int nk, const double *X, const double *Y, double s0, double ds) {
+static pvGrid *rayGrid(built *b, int ni, int nj, int nk, const double *X, const double *Y, double s0,
+                       double ds) {
   pvGrid *g = pvGridNew(ni, nj, nk, 0);
   if (!g) return NULL;
   for (int k = 0; k < nk; k++)
@@ -174,7 +189,9 @@ static pvGrid *rayGrid(built *b, int ni, int nj, int nk, const double *X, const 
         put(g, i, j, k, s * X[i], s * Y[j], s);
       }
   b->truth = TRUTH_PROJ;
-  b->n[0] = ni; b->n[1] = nj; b->n[2] = nk;
+  b->n[0] = ni;
+  b->n[1] = nj;
+  b->n[2] = nk;
   for (int q = 0; q < ni; q++) b->tab[0][q] = X[q];
   for (int q = 0; q < nj; q++) b->tab[1][q] = Y[q];
   for (int q = 0; q < nk; q++) b->tab[2][q] = s0 + q * ds;
@@ -190,7 +207,10 @@ static int bAlongEdges(built *b) {
   /* one line more on each side than the rays, so no ray runs along the
      grid's boundary (where entering or not is a matter of rounding) */
   double X[14], Y[14];
-  for (int q = 0; q < 14; q++) { X[q] = (2 * q - 13) / 8.0; Y[q] = (13 - 2 * q) / 8.0; }
+  for (int q = 0; q < 14; q++) {
+    X[q] = (2 * q - 13) / 8.0;
+    Y[q] = (13 - 2 * q) / 8.0;
+  }
   b->g = rayGrid(b, 14, 14, 7, X, Y, 2, 0.5);
   if (!b->g) return PV_ERESOURCE;
   axisView(&b->v, 12, 1.5);
@@ -297,7 +317,10 @@ static int bIblank(built *b) {
   pvGrid *c = cartesian(9, 8, 6, 0, 0, 0, 1, 1, 1);
   if (!c) return PV_ERESOURCE;
   b->g = pvGridNew(9, 8, 6, 1);
-  if (!b->g) { pvGridNix(c); return PV_ERESOURCE; }
+  if (!b->g) {
+    pvGridNix(c);
+    return PV_ERESOURCE;
+  }
   memcpy(b->g->xyz, c->xyz, 3 * sizeof(float) * pvGridPoints(c));
   pvGridNix(c);
   for (int k = 2; k <= 3; k++)
@@ -420,7 +443,8 @@ static int bFarBump(built *b) {
     for (int j = 0; j < nj; j++)
       for (int i = 0; i < ni; i++) {
         double u = (double)i / (ni - 1), v = (double)j / (nj - 1), w = (double)k / (nk - 1);
-        double x = O + 3 * u, y = O + 2.5 * v, z = O + 0.6 * w + 0.35 * (0.4 + 0.6 * w) * sin(M_PI * u) * sin(M_PI * v);
+        double x = O + 3 * u, y = O + 2.5 * v,
+               z = O + 0.6 * w + 0.35 * (0.4 + 0.6 * w) * sin(M_PI * u) * sin(M_PI * v);
         put(b->g, i, j, k, x - b->g->origin[0], y - b->g->origin[1], z - b->g->origin[2]);
       }
   viewSet(&b->v, O - 2.2, O - 3.1, O + 3.4, O + 1.5, O + 1.25, O + 0.4, 0, 0, 1, 40, 96, 80);
@@ -447,66 +471,112 @@ typedef struct {
    tolerance) the case has an analytic truth and the disagreements are only
    reported. */
 static const caseDef cases[] = {
-  {{"collapsed-edges", "zero-length edges on the plate (as the real blunt fin's), wedge cells, faces of no area",
-    "no ray lost or stuck; every ray's crossings and colour as Embree's, in the plane walk and in the patch walk "
-    "(whose face values come from the exact (u,v) of the patch, not the inverse bilinear map)", 0, 0, 0, 0, 500, -2, 0},
-   bCollapsedEdges},
-  {{"degenerate-faces", "a cone: faces collapsed to a point at the apex (pyramid cells), a polar axis of zero-area faces (wedges)",
-    "no ray lost or stuck; crossings and colour as Embree's on every ray", 0, 0, 0, 0, 500, -2, 0}, bDegenerateFaces},
-  {{"thin-cells", "cells 1e-6 thick and 1 long (aspect 1e6) at the wall, seen obliquely",
-    "no ray lost or stuck; crossings as Embree's, colour as the analytic truth", 0, 0, 0, 0, 500, -2, 0}, bThinCells},
-  {{"twisted-faces", "every side face a hyperbolic paraboloid (layers turned 0.5 rad apart)",
-    "no ray stuck, image finite; planes and patches are other surfaces than Embree's triangles here, so their "
-    "disagreements are only reported; the plane walk may end early on at most 1% of the covered rays (an "
-    "item-buffer entry whose plane is far from its face), the patch walk on none; the watertight walk (Embree's "
-    "triangles) loses none and agrees on >= 99.99%", 15, 0, -1, -1, 500, 0, 1e-4},
-   bTwisted},
-  {{"through-vertices", "every ray through a vertex of every k plane (exact to the camera's rounding)",
-    "no ray lost or stuck; colour as the analytic truth on every ray (the cells around a vertex are ties)", 0, 0, -1,
-    0, 100, -2, -1}, bThroughVertices},
-  {{"along-edges", "every ray along a grid edge (k lines built on the rays), crossing k faces at their corners",
-    "no ray lost or stuck; colour as the analytic truth on every ray (which of the four cells is walked is a tie)",
-    0, 0, -1, 0, 100, -2, -1}, bAlongEdges},
-  {{"in-face-plane", "every ray inside the plane of a column of i faces, between edges",
-    "no ray lost or stuck; colour as the analytic truth on every ray", 0, 0, -1, 0, 100, -2, -1}, bInFacePlane},
-  {{"parallel-faces", "rays exactly parallel to i faces, j faces, or both (the centre ray)",
-    "no ray lost or stuck; crossings as Embree's, colour as the analytic truth", 0, 0, 0, 0, 100, -2, 0},
-   bParallelFaces},
-  {{"grazing", "rays in the plane of the top boundary face and tangent to the outer cylinder",
-    "no ray lost or stuck; a ray in a boundary face's plane enters or not by rounding, so coverage may differ from "
-    "Embree's on the middle row and the silhouette (at most 120 rays)", 0, 0, 120, 120, 300, -2, -1}, bGrazing},
-  {{"far-origin", "a grid of cells about 1.2 wide at coordinates near 1e6",
-    "no ray lost or stuck; crossings as Embree's, colour as the analytic truth", 0, 0, 0, 0, 500, -2, 0}, bFarOrigin},
-  {{"reentry", "a C-shaped (non-convex) grid that rays leave and enter again",
-    "no ray lost or stuck; every re-entry found: crossings and colour as Embree's", 0, 0, 0, 0, 300, -2, 0}, bReentry},
-  {{"o-grid-seam", "a full annulus whose first and last i planes coincide (a periodic seam rays cross)",
-    "no ray lost or stuck; rays cross the seam and go on: crossings and colour as Embree's", 0, 0, 0, 0, 300, -2, 0},
-   bOGridSeam},
-  {{"iblank-holes", "a block of IBLANK = 0 points and one lone blanked point",
-    "no ray lost or stuck; blanked cells walked through but add nothing, as in Embree's render", 0, 0, 0, 0, 500, -2, 0},
-   bIblank},
-  {{"nan-coords", "NaN and +-inf coordinates at five points",
-    "no ray stuck and the image finite; the faces around a bad point have no plane (n = 0), so rays reaching those "
-    "cells may be lost there (resuming at their next entry) or disagree with Embree: counted only", -1, 0, -1, -1,
-    500, -2, -1}, bNanCoords},
-  {{"nan-data", "NaN, +inf and -inf data values at four points",
-    "no ray lost or stuck, the image finite; crossings and colour as Embree's (a NaN sample takes the transfer "
-    "function's first point; +-inf its last or first)", 0, 0, 0, 0, 500, -2, 0}, bNanData},
-  {{"twisted-sheared", "a box twisted 0.45 rad per layer about an off-centre line and sheared, its twisted side boundary grazed",
-    "no ray stuck, image finite; the watertight walk loses none and agrees with Embree's triangles on >= 99.99%; the "
-    "plane walk's losses are reported only", -2, 0, -1, -1, 2000, -2, 1e-4}, bTwistShear},
-  {{"bump-graze", "a slab whose index planes carry a smooth bump, the eye skimming its curved top boundary",
-    "no ray stuck, image finite; the watertight walk loses none and agrees with Embree on >= 99.99%; the plane walk's "
-    "losses reported only", -2, 0, -1, -1, 1500, -2, 1e-4}, bBumpGraze},
-  {{"bent-duct", "a square duct bent through a quarter circle, widening and turning about its axis",
-    "no ray stuck, image finite; the watertight walk loses none and agrees with Embree on >= 99.99%; the plane walk's "
-    "losses reported only", -2, 0, -1, -1, 600, -2, 1e-4}, bBentDuct},
-  {{"shear-aspect", "sheared cells 1e-4 thick over unit widths (aspect 1e4), slightly twisted",
-    "no ray stuck, image finite; the watertight walk loses none and agrees with Embree on >= 99.99%; the plane walk's "
-    "losses reported only", -2, 0, -1, -1, 600, -2, 1e-4}, bShearAspect},
-  {{"far-bumped", "a slab with a bumped (curved) top at coordinates near 1e6, given in double (stored relative to its centre)",
-    "no ray stuck, image finite; the watertight walk loses none and agrees with Embree (scene built in the grid's "
-    "local coordinates) on >= 99.99%; the plane walk's losses reported only", -2, 0, -1, -1, 1500, -2, 1e-4}, bFarBump},
+    {{"collapsed-edges",
+      "zero-length edges on the plate (as the real blunt fin's), wedge cells, faces of no area",
+      "no ray lost or stuck; every ray's crossings and colour as Embree's, in the plane walk and in the "
+      "patch walk "
+      "(whose face values come from the exact (u,v) of the patch, not the inverse bilinear map)",
+      0, 0, 0, 0, 500, -2, 0},
+     bCollapsedEdges},
+    {{"degenerate-faces",
+      "a cone: faces collapsed to a point at the apex (pyramid cells), a polar axis of zero-area faces "
+      "(wedges)",
+      "no ray lost or stuck; crossings and colour as Embree's on every ray", 0, 0, 0, 0, 500, -2, 0},
+     bDegenerateFaces},
+    {{"thin-cells", "cells 1e-6 thick and 1 long (aspect 1e6) at the wall, seen obliquely",
+      "no ray lost or stuck; crossings as Embree's, colour as the analytic truth", 0, 0, 0, 0, 500, -2, 0},
+     bThinCells},
+    {{"twisted-faces", "every side face a hyperbolic paraboloid (layers turned 0.5 rad apart)",
+      "no ray stuck, image finite; planes and patches are other surfaces than Embree's triangles here, so "
+      "their "
+      "disagreements are only reported; the plane walk may end early on at most 1% of the covered rays (an "
+      "item-buffer entry whose plane is far from its face), the patch walk on none; the watertight walk "
+      "(Embree's "
+      "triangles) loses none and agrees on >= 99.99%",
+      15, 0, -1, -1, 500, 0, 1e-4},
+     bTwisted},
+    {{"through-vertices", "every ray through a vertex of every k plane (exact to the camera's rounding)",
+      "no ray lost or stuck; colour as the analytic truth on every ray (the cells around a vertex are ties)",
+      0, 0, -1, 0, 100, -2, -1},
+     bThroughVertices},
+    {{"along-edges",
+      "every ray along a grid edge (k lines built on the rays), crossing k faces at their corners",
+      "no ray lost or stuck; colour as the analytic truth on every ray (which of the four cells is walked is "
+      "a tie)",
+      0, 0, -1, 0, 100, -2, -1},
+     bAlongEdges},
+    {{"in-face-plane", "every ray inside the plane of a column of i faces, between edges",
+      "no ray lost or stuck; colour as the analytic truth on every ray", 0, 0, -1, 0, 100, -2, -1},
+     bInFacePlane},
+    {{"parallel-faces", "rays exactly parallel to i faces, j faces, or both (the centre ray)",
+      "no ray lost or stuck; crossings as Embree's, colour as the analytic truth", 0, 0, 0, 0, 100, -2, 0},
+     bParallelFaces},
+    {{"grazing", "rays in the plane of the top boundary face and tangent to the outer cylinder",
+      "no ray lost or stuck; a ray in a boundary face's plane enters or not by rounding, so coverage may "
+      "differ from "
+      "Embree's on the middle row and the silhouette (at most 120 rays)",
+      0, 0, 120, 120, 300, -2, -1},
+     bGrazing},
+    {{"far-origin", "a grid of cells about 1.2 wide at coordinates near 1e6",
+      "no ray lost or stuck; crossings as Embree's, colour as the analytic truth", 0, 0, 0, 0, 500, -2, 0},
+     bFarOrigin},
+    {{"reentry", "a C-shaped (non-convex) grid that rays leave and enter again",
+      "no ray lost or stuck; every re-entry found: crossings and colour as Embree's", 0, 0, 0, 0, 300, -2, 0},
+     bReentry},
+    {{"o-grid-seam", "a full annulus whose first and last i planes coincide (a periodic seam rays cross)",
+      "no ray lost or stuck; rays cross the seam and go on: crossings and colour as Embree's", 0, 0, 0, 0,
+      300, -2, 0},
+     bOGridSeam},
+    {{"iblank-holes", "a block of IBLANK = 0 points and one lone blanked point",
+      "no ray lost or stuck; blanked cells walked through but add nothing, as in Embree's render", 0, 0, 0, 0,
+      500, -2, 0},
+     bIblank},
+    {{"nan-coords", "NaN and +-inf coordinates at five points",
+      "no ray stuck and the image finite; the faces around a bad point have no plane (n = 0), so rays "
+      "reaching those "
+      "cells may be lost there (resuming at their next entry) or disagree with Embree: counted only",
+      -1, 0, -1, -1, 500, -2, -1},
+     bNanCoords},
+    {{"nan-data", "NaN, +inf and -inf data values at four points",
+      "no ray lost or stuck, the image finite; crossings and colour as Embree's (a NaN sample takes the "
+      "transfer "
+      "function's first point; +-inf its last or first)",
+      0, 0, 0, 0, 500, -2, 0},
+     bNanData},
+    {{"twisted-sheared",
+      "a box twisted 0.45 rad per layer about an off-centre line and sheared, its twisted side boundary "
+      "grazed",
+      "no ray stuck, image finite; the watertight walk loses none and agrees with Embree's triangles on >= "
+      "99.99%; the "
+      "plane walk's losses are reported only",
+      -2, 0, -1, -1, 2000, -2, 1e-4},
+     bTwistShear},
+    {{"bump-graze", "a slab whose index planes carry a smooth bump, the eye skimming its curved top boundary",
+      "no ray stuck, image finite; the watertight walk loses none and agrees with Embree on >= 99.99%; the "
+      "plane walk's "
+      "losses reported only",
+      -2, 0, -1, -1, 1500, -2, 1e-4},
+     bBumpGraze},
+    {{"bent-duct", "a square duct bent through a quarter circle, widening and turning about its axis",
+      "no ray stuck, image finite; the watertight walk loses none and agrees with Embree on >= 99.99%; the "
+      "plane walk's "
+      "losses reported only",
+      -2, 0, -1, -1, 600, -2, 1e-4},
+     bBentDuct},
+    {{"shear-aspect", "sheared cells 1e-4 thick over unit widths (aspect 1e4), slightly twisted",
+      "no ray stuck, image finite; the watertight walk loses none and agrees with Embree on >= 99.99%; the "
+      "plane walk's "
+      "losses reported only",
+      -2, 0, -1, -1, 600, -2, 1e-4},
+     bShearAspect},
+    {{"far-bumped",
+      "a slab with a bumped (curved) top at coordinates near 1e6, given in double (stored relative to its "
+      "centre)",
+      "no ray stuck, image finite; the watertight walk loses none and agrees with Embree (scene built in the "
+      "grid's "
+      "local coordinates) on >= 99.99%; the plane walk's losses reported only",
+      -2, 0, -1, -1, 1500, -2, 1e-4},
+     bFarBump},
 };
 
 #define NCASES ((int)(sizeof cases / sizeof cases[0]))
@@ -524,7 +594,10 @@ int pvhHardCaseBuildTruth(int q, built *out) {
   if ((rc = cases[q].build(&b))) return rc;
   pvGridBounds(b.g);
   b.f = positionField(b.g);
-  if (!b.f) { pvGridNix(b.g); return PV_ERESOURCE; }
+  if (!b.f) {
+    pvGridNix(b.g);
+    return PV_ERESOURCE;
+  }
   if (!strcmp(cases[q].hc.name, "nan-data")) {
     b.f->v[PV_PIDX(b.g, 3, 3, 2)] = NAN;
     b.f->v[PV_PIDX(b.g, 5, 4, 3)] = INFINITY;

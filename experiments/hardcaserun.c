@@ -76,7 +76,12 @@ static int truthRay(const built *b, const pvContext *sc, const double E[3], cons
       truthCoords(b, E, D, t, c);
       for (int o = 0; o < 3; o++)
         if (o != a && !locate(b->tab[o], b->n[o], c[o], &m, &fr)) inside = 0;
-      if (inside) { x[nx].t = t; x[nx].axis = a; x[nx].plane = q; nx++; }
+      if (inside) {
+        x[nx].t = t;
+        x[nx].axis = a;
+        x[nx].plane = q;
+        nx++;
+      }
     }
   }
   if (nx == 0) return 0;
@@ -88,7 +93,8 @@ static int truthRay(const built *b, const pvContext *sc, const double E[3], cons
     int m[3];
     truthCoords(b, E, D, 0.5 * (x[q - 1].t + x[q].t), mid);
     for (int a = 0; a < 3; a++)
-      if (!locate(b->tab[a], b->n[a], mid[a], &m[a], &fr[a])) return 1; /* left the grid: cannot, it is convex */
+      if (!locate(b->tab[a], b->n[a], mid[a], &m[a], &fr[a]))
+        return 1; /* left the grid: cannot, it is convex */
     if (sc->cellBlank && sc->cellBlank[PV_CIDX(g, m[0], m[1], m[2])]) continue;
     /* the face crossed: on plane x[q].plane of x[q].axis */
     truthCoords(b, E, D, x[q].t, c);
@@ -99,14 +105,17 @@ static int truthRay(const built *b, const pvContext *sc, const double E[3], cons
     double u = fr[ua], v = fr[va];
     int o[4][3];
     for (int r = 0; r < 4; r++) {
-      o[r][0] = base[0]; o[r][1] = base[1]; o[r][2] = base[2];
+      o[r][0] = base[0];
+      o[r][1] = base[1];
+      o[r][2] = base[2];
       if (r == 1 || r == 2) o[r][ua]++;
       if (r >= 2) o[r][va]++;
     }
     const float *fv = sc->field->v;
     double val = (1 - u) * (1 - v) * fv[PV_PIDX(g, o[0][0], o[0][1], o[0][2])] +
                  u * (1 - v) * fv[PV_PIDX(g, o[1][0], o[1][1], o[1][2])] +
-                 u * v * fv[PV_PIDX(g, o[2][0], o[2][1], o[2][2])] + (1 - u) * v * fv[PV_PIDX(g, o[3][0], o[3][1], o[3][2])];
+                 u * v * fv[PV_PIDX(g, o[2][0], o[2][1], o[2][2])] +
+                 (1 - u) * v * fv[PV_PIDX(g, o[3][0], o[3][1], o[3][2])];
     double w = (x[q].t - x[q - 1].t) / sc->unit, col[3], sigma;
     if (!(w > 0)) continue;
     pvTransferEval(sc->tf, val, col, &sigma);
@@ -164,14 +173,27 @@ int pvhHardCaseRun(int q, int intersect, pvhHardResult *res) {
     if ((rc = pvCameraSet(&cam, &local))) goto out;
   }
   if ((rc = pvItemBufferBuild(g, fp, fm, &cam, 1, 0, &ib))) goto out;
-  if (g->iblank && !(blank = pvCellBlankNew(g))) { rc = PV_ERESOURCE; goto out; }
+  if (g->iblank && !(blank = pvCellBlankNew(g))) {
+    rc = PV_ERESOURCE;
+    goto out;
+  }
   if ((rc = pvrFaceBVHNew(g, PVR_DIAG_AC, &ref))) goto out;
-  if (!(rec = pvMalloc((size_t)cap, sizeof *rec, "hard case crossings"))) { rc = PV_ERESOURCE; goto out; }
+  if (!(rec = pvMalloc((size_t)cap, sizeof *rec, "hard case crossings"))) {
+    rc = PV_ERESOURCE;
+    goto out;
+  }
   memset(&tf, 0, sizeof tf);
   if ((rc = pvTransferParse(&tf, "0.5 0.1 0.2 1, 1.2 0.1 1 0.3, 2.1 1 0.3 0.1", "0.5 0.05, 1.5 0.4, 2.1 0.2",
-                            "hard case"))) goto out;
+                            "hard case")))
+    goto out;
   pvContextDefaults(&sc);
-  sc.grid = g; sc.field = f; sc.planes = fp; sc.ib = ib; sc.cam = &cam; sc.tf = &tf; sc.cellBlank = blank;
+  sc.grid = g;
+  sc.field = f;
+  sc.planes = fp;
+  sc.ib = ib;
+  sc.cam = &cam;
+  sc.tf = &tf;
+  sc.cellBlank = blank;
   sc.planesD = fpd;
   sc.model = fm;
   sc.intersect = (pvIntersect)intersect;
@@ -181,7 +203,8 @@ int pvhHardCaseRun(int q, int intersect, pvhHardResult *res) {
       if (g->bmax[a] > g->bmin[a]) d += (g->bmax[a] - g->bmin[a]) * (g->bmax[a] - g->bmin[a]);
     sc.unit = d > 0 ? 0.05 * sqrt(d) : 1;
     long cells = (long)pvGridCells(g);
-    sc.stepBound = PV_WALK_STEP_FACTOR * cells > PV_WALK_STEP_FLOOR ? PV_WALK_STEP_FACTOR * cells : PV_WALK_STEP_FLOOR;
+    sc.stepBound =
+        PV_WALK_STEP_FACTOR * cells > PV_WALK_STEP_FLOOR ? PV_WALK_STEP_FACTOR * cells : PV_WALK_STEP_FLOOR;
   }
   for (int y = 0; y < v.height; y++)
     for (int x = 0; x < v.width; x++) {
@@ -191,8 +214,10 @@ int pvhHardCaseRun(int q, int intersect, pvhHardResult *res) {
       pvrRayCmp cmp;
       size_t p = (size_t)y * v.width + x;
       pvCameraRay(&cam, x + 0.5, y + 0.5, dir);
-      if (pvContextFaithful(&sc)) pvWalkPixel(&sc, x, y, &ray, rec, cap, &nrec);
-      else pvWalkModesRay(&sc, ib, p, cam.eye, dir, &ray, rec, cap, &nrec);
+      if (pvContextFaithful(&sc))
+        pvWalkPixel(&sc, x, y, &ray, rec, cap, &nrec);
+      else
+        pvWalkModesRay(&sc, ib, p, cam.eye, dir, &ray, rec, cap, &nrec);
       if ((rc = pvrTraceRay(ref, cam.eye, dir, &path))) goto out;
       pvrShadePath(&sc, &path, cam.eye, dir, rgb, &alpha);
       if ((rc = pvrCompareRay(g, &ray, rec, nrec < cap ? nrec : cap, &path, &cmp, NULL))) goto out;
@@ -203,7 +228,11 @@ int pvhHardCaseRun(int q, int intersect, pvhHardResult *res) {
       if (cmp.cls == PVR_TIE) res->ties++;
       if (cmp.cls != PVR_MATCH && cmp.cls != PVR_UNCOVERED && cmp.cls != PVR_TIE) {
         res->disagree++;
-        if (res->firstX < 0 || res->disagree == 1) { res->firstX = x; res->firstY = y; res->firstClass = pvrClassName(cmp.cls); }
+        if (res->firstX < 0 || res->disagree == 1) {
+          res->firstX = x;
+          res->firstY = y;
+          res->firstClass = pvrClassName(cmp.cls);
+        }
       }
       if (!finite4(ray.rgb, ray.alpha)) res->imageFinite = 0;
       double dmax = fabs(ray.alpha - alpha);
@@ -230,11 +259,11 @@ int pvhHardCaseRun(int q, int intersect, pvhHardResult *res) {
   }
   res->maxLost = maxLost;
   res->maxDisagree = maxDisagree;
-  res->pass = (maxLost < 0 || res->lost <= maxLost) && (hc->maxStuck < 0 || res->stuck <= hc->maxStuck) &&
-              (maxDisagree < 0 || res->disagree <= maxDisagree) &&
-              (hc->maxColour < 0 || (res->hasTruth ? res->truthMismatch : res->colourMismatch) <= hc->maxColour) &&
-              res->imageFinite &&
-              res->covered >= hc->minCovered;
+  res->pass =
+      (maxLost < 0 || res->lost <= maxLost) && (hc->maxStuck < 0 || res->stuck <= hc->maxStuck) &&
+      (maxDisagree < 0 || res->disagree <= maxDisagree) &&
+      (hc->maxColour < 0 || (res->hasTruth ? res->truthMismatch : res->colourMismatch) <= hc->maxColour) &&
+      res->imageFinite && res->covered >= hc->minCovered;
 out:
   pvrPathFree(&path);
   free(rec);

@@ -21,16 +21,18 @@ int pvhGnuplotFind(char *buf, size_t n) {
   while (*p) {
     const char *colon = strchr(p, ':');
     size_t l = colon ? (size_t)(colon - p) : strlen(p);
-    if (l == 0) snprintf(buf, n, "./gnuplot");
-    else snprintf(buf, n, "%.*s/gnuplot", (int)l, p);
+    if (l == 0)
+      snprintf(buf, n, "./gnuplot");
+    else
+      snprintf(buf, n, "%.*s/gnuplot", (int)l, p);
     if (access(buf, X_OK) == 0) return PV_OK;
     if (!colon) break;
     p = colon + 1;
   }
   buf[0] = 0;
   return pvErrSet(PV_EOUTPUT, "gnuplot is not installed (not found on PATH): the sweep's figures "
-                  "speedup.png and efficiency.png need it (Debian: apt-get install gnuplot-nox, "
-                  "or make deps)");
+                              "speedup.png and efficiency.png need it (Debian: apt-get install gnuplot-nox, "
+                              "or make deps)");
 }
 
 static void joinPath(char *out, size_t n, const char *dir, const char *name) {
@@ -75,8 +77,8 @@ int pvhGnuplotRun(const char *dir, const char *gp, const char *png) {
     if (WIFEXITED(status) && WEXITSTATUS(status) == 127)
       return pvErrSet(PV_EOUTPUT, "gnuplot (%s) could not be run for '%s'", gnuplot, final);
     if (WIFEXITED(status))
-      return pvErrSet(PV_EOUTPUT, "gnuplot failed on %s/%s (exit status %d): '%s' not written",
-                      dir, gp, WEXITSTATUS(status), final);
+      return pvErrSet(PV_EOUTPUT, "gnuplot failed on %s/%s (exit status %d): '%s' not written", dir, gp,
+                      WEXITSTATUS(status), final);
     return pvErrSet(PV_EOUTPUT, "gnuplot was killed by signal %d on %s/%s: '%s' not written",
                     WTERMSIG(status), dir, gp, final);
   }
@@ -84,8 +86,8 @@ int pvhGnuplotRun(const char *dir, const char *gp, const char *png) {
     struct stat sb;
     if (stat(tmp, &sb) != 0 || sb.st_size == 0) {
       unlink(tmp);
-      return pvErrSet(PV_EOUTPUT, "gnuplot exited 0 on %s/%s but wrote no image: '%s' not written",
-                      dir, gp, final);
+      return pvErrSet(PV_EOUTPUT, "gnuplot exited 0 on %s/%s but wrote no image: '%s' not written", dir, gp,
+                      final);
     }
   }
   if (rename(tmp, final) != 0) {
@@ -115,7 +117,8 @@ static int writeDat(const pvhSweep *sw, const char *dir) {
   if (!pt) return PV_OK;
   joinPath(path, sizeof path, dir, "paper.dat");
   if ((rc = pvOutOpen(&o, path))) return rc;
-  fprintf(o.fp, "# paper.dat -- the paper's Table %d (%s): speed-up and efficiency as printed;\n"
+  fprintf(o.fp,
+          "# paper.dat -- the paper's Table %d (%s): speed-up and efficiency as printed;\n"
           "# where it prints none (N/A), the value its rule T1/Tp gives from its elapsed seconds\n",
           pt->table, pt->caption);
   fprintf(o.fp, "# p speedup efficiency elapsed_s\n");
@@ -151,38 +154,48 @@ static int writeGp(const pvhSweep *sw, const char *dir, int what) {
   snprintf(path, sizeof path, "%s/%s.gp", dir, name);
   if ((rc = pvOutOpen(&o, path))) return rc;
   FILE *fp = o.fp;
-  fprintf(fp, "# %s.gp -- written by pvolvis sweep %s; redraw in this folder with: gnuplot %s.gp\n",
-          name, sw->name, name);
+  fprintf(fp, "# %s.gp -- written by pvolvis sweep %s; redraw in this folder with: gnuplot %s.gp\n", name,
+          sw->name, name);
   fprintf(fp, "if (!exists(\"outfile\")) outfile = \"%s.png\"\n", name);
   fprintf(fp, "set terminal pngcairo size 800,600 enhanced font \"sans,11\"\n");
   fprintf(fp, "set output outfile\n");
-  fprintf(fp, "set title \"%s: %s vs processors (%s, %d x %d, medians of %d)\" noenhanced\n",
-          sw->name, what ? "efficiency" : "speed-up", sw->synthetic ? "synthetic grid" : "data files",
-          sw->width, sw->height, sw->reps);
+  fprintf(fp, "set title \"%s: %s vs processors (%s, %d x %d, medians of %d)\" noenhanced\n", sw->name,
+          what ? "efficiency" : "speed-up", sw->synthetic ? "synthetic grid" : "data files", sw->width,
+          sw->height, sw->reps);
   fprintf(fp, "set xlabel \"Num Procs\"\nset ylabel \"%s\"\n",
           what ? "efficiency = speed-up / p" : "speed-up = T(1) / T(p), elapsed");
   fprintf(fp, "set grid\nset key %s left box opaque\n", what ? "bottom" : "top");
   fprintf(fp, "set xrange [0.5:%g]\n", maxp + 0.5);
-  if (what) fprintf(fp, "set yrange [0:%g]\n", ymax * 1.1 > 1.1 ? ymax * 1.1 : 1.1);
-  else fprintf(fp, "set yrange [0:%g]\n", ymax * 1.1 + 0.5);
+  if (what)
+    fprintf(fp, "set yrange [0:%g]\n", ymax * 1.1 > 1.1 ? ymax * 1.1 : 1.1);
+  else
+    fprintf(fp, "set yrange [0:%g]\n", ymax * 1.1 + 0.5);
   if (maxp <= 20) fprintf(fp, "set xtics 1\n");
   if (anyOver) {
     fprintf(fp, "# the machine's cores: counts to the right are oversubscribed\n");
     fprintf(fp, "set arrow 1 from %g, graph 0 to %g, graph 1 nohead dashtype 3 lc rgb \"#e7298a\"\n",
             sw->cores + 0.5, sw->cores + 0.5);
-    fprintf(fp, "set label 1 \"oversubscribed: p > %d core%s\" at %g, graph %s left textcolor rgb \"#e7298a\" noenhanced\n",
+    fprintf(fp,
+            "set label 1 \"oversubscribed: p > %d core%s\" at %g, graph %s left textcolor rgb \"#e7298a\" "
+            "noenhanced\n",
             sw->cores, sw->cores == 1 ? "" : "s", sw->cores + 0.6, what ? "0.96" : "0.04");
   }
   fprintf(fp, "plot %s title \"ideal\" with lines dashtype 2 lc rgb \"gray40\"", what ? "1" : "x");
   if (pt)
-    fprintf(fp, ", \\\n     \"paper.dat\" using 1:%d with linespoints pt 6 ps 1.2 lc rgb \"#d95f02\" "
-            "title \"paper, Table %d (%s)\" noenhanced", col, pt->table, pt->machine);
+    fprintf(fp,
+            ", \\\n     \"paper.dat\" using 1:%d with linespoints pt 6 ps 1.2 lc rgb \"#d95f02\" "
+            "title \"paper, Table %d (%s)\" noenhanced",
+            col, pt->table, pt->machine);
   fprintf(fp, ", \\\n     \"sweep.dat\" using 1:%d with lines lc rgb \"#1b9e77\" notitle", col);
-  fprintf(fp, ", \\\n     \"sweep.dat\" using 1:($4 == 0 ? $%d : 1/0) with points pt 7 ps 1.4 "
-          "lc rgb \"#1b9e77\" title \"this run\"", col);
+  fprintf(fp,
+          ", \\\n     \"sweep.dat\" using 1:($4 == 0 ? $%d : 1/0) with points pt 7 ps 1.4 "
+          "lc rgb \"#1b9e77\" title \"this run\"",
+          col);
   if (anyOver)
-    fprintf(fp, ", \\\n     \"sweep.dat\" using 1:($4 == 1 ? $%d : 1/0) with points pt 4 ps 1.6 "
-            "lc rgb \"#e7298a\" title \"this run, oversubscribed (p > %d cores)\"", col, sw->cores);
+    fprintf(fp,
+            ", \\\n     \"sweep.dat\" using 1:($4 == 1 ? $%d : 1/0) with points pt 4 ps 1.6 "
+            "lc rgb \"#e7298a\" title \"this run, oversubscribed (p > %d cores)\"",
+            col, sw->cores);
   fprintf(fp, "\n");
   return pvOutCommit(&o);
 }

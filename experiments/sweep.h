@@ -21,10 +21,10 @@ typedef struct {
 
 /* One of the paper's tables with its run facts (the text and captions). */
 typedef struct {
-  int table;                  /* 1, 2, 3 */
-  const char *machine;        /* "SGI 4D/380" */
-  const char *cpu;            /* "8x 33 MHz R3000" */
-  const char *caption;        /* the caption's words */
+  int table;           /* 1, 2, 3 */
+  const char *machine; /* "SGI 4D/380" */
+  const char *cpu;     /* "8x 33 MHz R3000" */
+  const char *caption; /* the caption's words */
   int image_w, image_h;
   long pixels_total, pixels_covered;
   const char *walls_per_ray;      /* as printed: "33.75" */
@@ -54,11 +54,11 @@ double pvhPaperEfficiency(const pvhPaperTable *t, const pvhPaperRow *r);
    stayed under PV_ROUNDS_LOAD_MAX (or, short of those, the least loaded). */
 typedef struct {
   int p;
-  int oversubscribed;        /* p > the machine's cores */
-  int reps;                  /* rounds kept */
+  int oversubscribed; /* p > the machine's cores */
+  int reps;           /* rounds kept */
   double elapsed_min, elapsed_median, cpu_min, cpu_median;
-  double speedup;            /* median over the kept rounds of T(1)/T(p), both of one round */
-  double efficiency;         /* speedup / p */
+  double speedup;    /* median over the kept rounds of T(1)/T(p), both of one round */
+  double efficiency; /* speedup / p */
   long pixels_total, pixels_covered, intersections;
   double walls_per_ray;
   double s_per_intersection; /* elapsed_median / intersections */
@@ -69,41 +69,40 @@ typedef struct {
      crossings per slab boundary and each rank's peak (space-separated) */
   long rounds, forwarded, reentries, peakMaxKiB;
   char crossings[512], rankPeaks[512];
-  double elapsed_max, elapsed_spread;        /* spread = max / min, kept rounds */
+  double elapsed_max, elapsed_spread;              /* spread = max / min, kept rounds */
   double speedup_min, speedup_max, speedup_spread; /* of the per-round speed-ups */
-  int rounds_run;            /* rounds this count ran in, kept or not */
-  double other_median, other_max, steal_max; /* load of the kept rounds (fractions of all CPUs) */
-  int noisy;                 /* 1: spread above PV_ROUNDS_SPREAD_MAX, 2: a kept round was loaded, 3: both */
+  int rounds_run;                                  /* rounds this count ran in, kept or not */
+  double other_median, other_max, steal_max;       /* load of the kept rounds (fractions of all CPUs) */
+  int noisy; /* 1: spread above PV_ROUNDS_SPREAD_MAX, 2: a kept round was loaded, 3: both */
 } pvhSweepRow;
 
 /* A finished sweep: what every output is made from. */
 typedef struct {
-  const char *name;          /* config name: "table1" */
+  const char *name; /* config name: "table1" */
   const char *configPath;
-  const char *source;        /* data description */
-  const char *function;      /* derived field */
+  const char *source;   /* data description */
+  const char *function; /* derived field */
   const char *weighting;
-  const char *procs;         /* the processor list as given */
+  const char *procs; /* the processor list as given */
   int width, height;
-  int cores;                 /* pvhCores() */
+  int cores; /* pvhCores() */
   int reps;
-  int table;                 /* paper table to compare with, 0: none */
+  int table; /* paper table to compare with, 0: none */
   int synthetic;
-  int renders;               /* images computed and compared */
-  const char *backend;       /* "threads" | "mpi" */
-  const char *distribution;  /* mpi: "dynamic" | "static" */
-  const char *distribute;    /* mpi: "image" | "data" */
-  double busyBefore;         /* other work: pvhCpuBusy before the sweep */
-  unsigned long long seed;   /* the rounds' shuffle */
-  int rounds;                /* rounds run */
-  int roundsLoaded;          /* of them, over PV_ROUNDS_LOAD_MAX */
-  double waited_s;           /* waited for other work to end */
-  int nice, autogroupNice;   /* the priority the rounds ran at (99: no autogroup) */
-  int realtimeRuns;          /* renders timed under SCHED_FIFO */
+  int renders;              /* images computed and compared */
+  const char *backend;      /* "threads" | "mpi" */
+  const char *distribution; /* mpi: "dynamic" | "static" */
+  const char *distribute;   /* mpi: "image" | "data" */
+  double busyBefore;        /* other work: pvhCpuBusy before the sweep */
+  unsigned long long seed;  /* the rounds' shuffle */
+  int rounds;               /* rounds run */
+  int roundsLoaded;         /* of them, over PV_ROUNDS_LOAD_MAX */
+  double waited_s;          /* waited for other work to end */
+  int nice, autogroupNice;  /* the priority the rounds ran at (99: no autogroup) */
+  int realtimeRuns;         /* renders timed under SCHED_FIFO */
   int n;
-  pvhSweepRow *rows;         /* sorted by p, rows[0].p == 1 */
+  pvhSweepRow *rows; /* sorted by p, rows[0].p == 1 */
 } pvhSweep;
-
 
 /* ---------------------------------------------------------------- paper.c */
 

@@ -34,13 +34,13 @@ typedef struct {
 /* A rank's counters, gathered on rank 0. */
 typedef struct {
   long rays, walls, tests, lost, stuck, entries;
-  long forwarded;   /* states sent: crossings of a slab boundary and entries in another slab */
-  long reentries;   /* of them, entries in another slab (the ray had left the grid) */
-  long batches;     /* non-empty state batches sent (one per destination per round) */
-  long stateBytes;  /* bytes of those */
+  long forwarded;  /* states sent: crossings of a slab boundary and entries in another slab */
+  long reentries;  /* of them, entries in another slab (the ray had left the grid) */
+  long batches;    /* non-empty state batches sent (one per destination per round) */
+  long stateBytes; /* bytes of those */
   long rounds;
-  long peakKiB;     /* VmHWM */
-  long gridPoints;  /* points of its slab */
+  long peakKiB;    /* VmHWM */
+  long gridPoints; /* points of its slab */
   double cpu_s, walk_s, setup_s;
   int k0, k1;
 } rankCounters;
@@ -85,30 +85,44 @@ static int rank0Check(dataHeader *h, int nranks) {
   int dq[3], rc;
   pvPlot3dLayout lg, lq;
   if (!pvContextFaithful(&(pvContext){.intersect = c->intersect, .sampling = c->sampling, .rays = c->rays}))
-    return pvErrSet(PV_EUSAGE,
-                    "--distribute data walks the paper's walk only: expected intersect = plane, sampling = face and one ray "
-                    "per pixel (--intersect plane --sampling face), found intersect = %s, sampling = %s, rays = %d",
-                    pvIntersectName(c->intersect), pvSamplingName(c->sampling), c->rays > 1 ? c->rays : 1);
+    return pvErrSet(
+        PV_EUSAGE,
+        "--distribute data walks the paper's walk only: expected intersect = plane, sampling = face and one "
+        "ray "
+        "per pixel (--intersect plane --sampling face), found intersect = %s, sampling = %s, rays = %d",
+        pvIntersectName(c->intersect), pvSamplingName(c->sampling), c->rays > 1 ? c->rays : 1);
   if (c->engine != PV_ENGINE_SCALAR)
-    return pvErrSet(PV_EUSAGE,
-                    "--distribute data walks the scalar walk (the threaded image's, bit for bit): expected engine = "
-                    "scalar (--engine scalar), found engine = %s", pvEngineName(c->engine));
+    return pvErrSet(
+        PV_EUSAGE,
+        "--distribute data walks the scalar walk (the threaded image's, bit for bit): expected engine = "
+        "scalar (--engine scalar), found engine = %s",
+        pvEngineName(c->engine));
   if (c->file[0] || c->array[0] || c->blocks[0] || !c->xyz[0])
-    return pvErrSet(PV_EUSAGE,
-                    "--distribute data reads its slabs from one block of a PLOT3D pair: expected [grid] xyz and q (and "
-                    "block), found %s", c->file[0] ? "[grid] file" : c->array[0] ? "[grid] array" : c->blocks[0] ? "[grid] blocks"
-                    : "no xyz (the synthetic grid)");
+    return pvErrSet(
+        PV_EUSAGE,
+        "--distribute data reads its slabs from one block of a PLOT3D pair: expected [grid] xyz and q (and "
+        "block), found %s",
+        c->file[0]     ? "[grid] file"
+        : c->array[0]  ? "[grid] array"
+        : c->blocks[0] ? "[grid] blocks"
+                       : "no xyz (the synthetic grid)");
   if (access(c->xyz, R_OK) || access(c->q, R_OK))
-    return pvErrSet(PV_EUSAGE, "%s: cannot read it: --distribute data reads the PLOT3D pair itself (no fallback to the synthetic grid)",
+    return pvErrSet(PV_EUSAGE,
+                    "%s: cannot read it: --distribute data reads the PLOT3D pair itself (no fallback to the "
+                    "synthetic grid)",
                     access(c->xyz, R_OK) ? c->xyz : c->q);
   if ((rc = pvPlot3dReadDims(c->xyz, 0, c->block, h->dims, &lg))) return rc;
   if ((rc = pvPlot3dReadDims(c->q, 1, c->block, dq, &lq))) return rc;
   if (dq[0] != h->dims[0] || dq[1] != h->dims[1] || dq[2] != h->dims[2])
-    return pvErrSet(PV_EFORMAT, "%s: solution is %d x %d x %d but the grid %s is %d x %d x %d: expected the same dimensions",
-                    c->q, dq[0], dq[1], dq[2], c->xyz, h->dims[0], h->dims[1], h->dims[2]);
+    return pvErrSet(
+        PV_EFORMAT,
+        "%s: solution is %d x %d x %d but the grid %s is %d x %d x %d: expected the same dimensions", c->q,
+        dq[0], dq[1], dq[2], c->xyz, h->dims[0], h->dims[1], h->dims[2]);
   if (h->dims[2] - 1 < nranks)
-    return pvErrSet(PV_EUSAGE, "%s: %d cells in k for %d ranks: expected at least one layer of cells per rank (fewer ranks)",
-                    c->xyz, h->dims[2] - 1, nranks);
+    return pvErrSet(
+        PV_EUSAGE,
+        "%s: %d cells in k for %d ranks: expected at least one layer of cells per rank (fewer ranks)", c->xyz,
+        h->dims[2] - 1, nranks);
   if (lg.trailing > 0) pvWarn("%s: %ld bytes follow the data; ignored", c->xyz, lg.trailing);
   if (lq.trailing > 0) pvWarn("%s: %ld bytes follow the data; ignored", c->q, lq.trailing);
   return PV_OK;
@@ -141,10 +155,15 @@ static void loadSlab(pvhScene *s, const dataHeader *h, int rank, int nranks, pvS
     double hi[4] = {s->grid->bmax[0], s->grid->bmax[1], s->grid->bmax[2], s->field->vmax};
     double glo[4], ghi[4];
     MPI_Request q[2];
-    pvmCheck(MPI_Iallreduce(lo, glo, 4, MPI_DOUBLE, MPI_MIN, MPI_COMM_WORLD, &q[0]), "agreeing the grid's bounds");
-    pvmCheck(MPI_Iallreduce(hi, ghi, 4, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD, &q[1]), "agreeing the grid's bounds");
+    pvmCheck(MPI_Iallreduce(lo, glo, 4, MPI_DOUBLE, MPI_MIN, MPI_COMM_WORLD, &q[0]),
+             "agreeing the grid's bounds");
+    pvmCheck(MPI_Iallreduce(hi, ghi, 4, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD, &q[1]),
+             "agreeing the grid's bounds");
     pvmWait(2, q, timeout, "agreeing the grid's bounds and field range");
-    for (int a = 0; a < 3; a++) { s->grid->bmin[a] = glo[a]; s->grid->bmax[a] = ghi[a]; }
+    for (int a = 0; a < 3; a++) {
+      s->grid->bmin[a] = glo[a];
+      s->grid->bmax[a] = ghi[a];
+    }
     s->field->vmin = glo[3];
     s->field->vmax = ghi[3];
   }
@@ -154,7 +173,8 @@ static void loadSlab(pvhScene *s, const dataHeader *h, int rank, int nranks, pvS
   if ((rc = pvhSceneShading(s, c))) pvmDie(rc, "%s", pvErrMsg());
   {
     long cells = (long)(h->dims[0] - 1) * (h->dims[1] - 1) * ck;
-    s->sc.stepBound = PV_WALK_STEP_FACTOR * cells > PV_WALK_STEP_FLOOR ? PV_WALK_STEP_FACTOR * cells : PV_WALK_STEP_FLOOR;
+    s->sc.stepBound =
+        PV_WALK_STEP_FACTOR * cells > PV_WALK_STEP_FLOOR ? PV_WALK_STEP_FACTOR * cells : PV_WALK_STEP_FLOOR;
   }
   s->view = c->view;
   if (!c->hasEye) pvViewFrame(&s->view, s->grid);
@@ -168,24 +188,28 @@ static void loadSlab(pvhScene *s, const dataHeader *h, int rank, int nranks, pvS
 
 /* Every rank: the item buffer of the whole grid from every slab's
    boundary faces (allgathered). */
-static void itemBuffer(pvhScene *s, const dataHeader *h, const pvSlab *slab, int nranks, double timeout, long *bytes,
-                       long *faces) {
+static void itemBuffer(pvhScene *s, const dataHeader *h, const pvSlab *slab, int nranks, double timeout,
+                       long *bytes, long *faces) {
   void *mine;
   long n, skipped, *counts = pvMalloc((size_t)nranks * 2, sizeof(long), "face counts");
   int rc;
   const size_t fb = pvItemFaceBytes();
   if (!counts) pvmDie(PV_ERESOURCE, "%s", pvErrMsg());
-  if ((rc = pvItemFacesOfSlab(s->grid, s->planes, &s->cam, slab, &mine, &n, &skipped))) pvmDie(rc, "%s", pvErrMsg());
+  if ((rc = pvItemFacesOfSlab(s->grid, s->planes, &s->cam, slab, &mine, &n, &skipped)))
+    pvmDie(rc, "%s", pvErrMsg());
   long pair[2] = {n, skipped};
   MPI_Request q;
-  pvmCheck(MPI_Iallgather(pair, 2, MPI_LONG, counts, 2, MPI_LONG, MPI_COMM_WORLD, &q), "gathering the boundary faces");
+  pvmCheck(MPI_Iallgather(pair, 2, MPI_LONG, counts, 2, MPI_LONG, MPI_COMM_WORLD, &q),
+           "gathering the boundary faces");
   pvmWait(1, &q, timeout, "gathering the boundary faces");
   long total = 0, skippedAll = 0;
-  int *faceBytes = pvMalloc((size_t)nranks, sizeof(int), "face counts"), *displ = pvMalloc((size_t)nranks, sizeof(int), "face counts");
+  int *faceBytes = pvMalloc((size_t)nranks, sizeof(int), "face counts"),
+      *displ = pvMalloc((size_t)nranks, sizeof(int), "face counts");
   if (!faceBytes || !displ) pvmDie(PV_ERESOURCE, "%s", pvErrMsg());
   for (int r = 0; r < nranks; r++) {
     if ((double)(total + counts[2 * r]) * fb > 2147483647.0)
-      pvmDie(PV_ERESOURCE, "boundary faces: %ld of %zu bytes, more than one MPI message holds", total + counts[2 * r], fb);
+      pvmDie(PV_ERESOURCE, "boundary faces: %ld of %zu bytes, more than one MPI message holds",
+             total + counts[2 * r], fb);
     faceBytes[r] = (int)(counts[2 * r] * (long)fb);
     displ[r] = (int)(total * (long)fb);
     total += counts[2 * r];
@@ -193,7 +217,8 @@ static void itemBuffer(pvhScene *s, const dataHeader *h, const pvSlab *slab, int
   }
   char *all = pvMalloc((size_t)(total ? total : 1), fb, "boundary faces");
   if (!all) pvmDie(PV_ERESOURCE, "%s", pvErrMsg());
-  pvmCheck(MPI_Iallgatherv(mine, (int)(n * (long)fb), MPI_BYTE, all, faceBytes, displ, MPI_BYTE, MPI_COMM_WORLD, &q),
+  pvmCheck(MPI_Iallgatherv(mine, (int)(n * (long)fb), MPI_BYTE, all, faceBytes, displ, MPI_BYTE,
+                           MPI_COMM_WORLD, &q),
            "gathering the boundary faces");
   pvmWait(1, &q, timeout, "gathering the boundary faces");
   /* every rank's faces to every other rank */
@@ -201,7 +226,8 @@ static void itemBuffer(pvhScene *s, const dataHeader *h, const pvSlab *slab, int
   *faces = total;
   free(mine);
   size_t cells = (size_t)(h->dims[0] - 1) * (h->dims[1] - 1) * (h->dims[2] - 1);
-  if ((rc = pvItemBufferOfFaces(all, total, skippedAll, cells, &s->cam, &s->ib))) pvmDie(rc, "%s", pvErrMsg());
+  if ((rc = pvItemBufferOfFaces(all, total, skippedAll, cells, &s->cam, &s->ib)))
+    pvmDie(rc, "%s", pvErrMsg());
   free(all);
   free(faceBytes);
   free(displ);
@@ -213,12 +239,14 @@ static void itemBuffer(pvhScene *s, const dataHeader *h, const pvSlab *slab, int
 /* The test hooks of the image mode, after the rank's first round. */
 static void hooks(int rank, int killRank, int hangRank) {
   if (killRank == rank) {
-    fprintf(stderr, "pvolvis-mpi: rank %d: PVOLVIS_MPI_KILL_RANK: raising SIGKILL after its first round\n", rank);
+    fprintf(stderr, "pvolvis-mpi: rank %d: PVOLVIS_MPI_KILL_RANK: raising SIGKILL after its first round\n",
+            rank);
     fflush(stderr);
     raise(SIGKILL);
   }
   if (hangRank == rank) {
-    fprintf(stderr, "pvolvis-mpi: rank %d: PVOLVIS_MPI_HANG_RANK: stopping (SIGSTOP) after its first round\n", rank);
+    fprintf(stderr, "pvolvis-mpi: rank %d: PVOLVIS_MPI_HANG_RANK: stopping (SIGSTOP) after its first round\n",
+            rank);
     fflush(stderr);
     raise(SIGSTOP);
   }
@@ -232,7 +260,8 @@ int pvmRenderData(int argc, char **argv, double timeout, int nranks) {
   memset(&h, 0, sizeof h);
   memset(&ih, 0, sizeof ih);
   if (rank == 0) {
-    if (!(rc = pvmParseRender(argc, argv, &ih, &h.c, &out, &stats, &raw, &help)) && !help) rc = rank0Check(&h, nranks);
+    if (!(rc = pvmParseRender(argc, argv, &ih, &h.c, &out, &stats, &raw, &help)) && !help)
+      rc = rank0Check(&h, nranks);
     if (rc) {
       fprintf(stderr, "pvolvis-mpi: %s\n", pvErrMsg());
       h.status = rc;
@@ -256,8 +285,7 @@ int pvmRenderData(int argc, char **argv, double timeout, int nranks) {
   loadSlab(&s, &h, rank, nranks, &slab, timeout);
   long nfaces = 0;
   itemBuffer(&s, &h, &slab, nranks, timeout, &setupBytes, &nfaces);
-  if (rank == 0 && s.ib->nfrag == 0)
-    pvWarn("the view sees no part of the grid: every pixel is background");
+  if (rank == 0 && s.ib->nfrag == 0) pvWarn("the view sees no part of the grid: every pixel is background");
   const pvItemBuffer *ib = s.ib;
   const int W = ib->width, H = ib->height, ci = h.dims[0] - 1, cj = h.dims[1] - 1, ck = h.dims[2] - 1;
   int *kOwner = pvMalloc((size_t)ck, sizeof(int), "slab owners");
@@ -289,24 +317,33 @@ int pvmRenderData(int argc, char **argv, double timeout, int nranks) {
   donePixel *done = NULL;
   size_t ndone = 0, doneCap = 0;
   int *dest = NULL, *sendN = pvCalloc((size_t)nranks, sizeof(int), "batch sizes"),
-      *recvN = pvCalloc((size_t)nranks, sizeof(int), "batch sizes"), *sdis = pvCalloc((size_t)nranks, sizeof(int), "batches"),
-      *rdis = pvCalloc((size_t)nranks, sizeof(int), "batches"), *sb = pvCalloc((size_t)nranks, sizeof(int), "batches"),
-      *rb = pvCalloc((size_t)nranks, sizeof(int), "batches"), *fill = pvCalloc((size_t)nranks, sizeof(int), "batches");
-  long *crossings = pvCalloc((size_t)nranks, sizeof(long), "crossings"); /* [b]: boundary between slabs b and b+1 */
+      *recvN = pvCalloc((size_t)nranks, sizeof(int), "batch sizes"),
+      *sdis = pvCalloc((size_t)nranks, sizeof(int), "batches"),
+      *rdis = pvCalloc((size_t)nranks, sizeof(int), "batches"),
+      *sb = pvCalloc((size_t)nranks, sizeof(int), "batches"),
+      *rb = pvCalloc((size_t)nranks, sizeof(int), "batches"),
+      *fill = pvCalloc((size_t)nranks, sizeof(int), "batches");
+  long *crossings =
+      pvCalloc((size_t)nranks, sizeof(long), "crossings"); /* [b]: boundary between slabs b and b+1 */
   double *cpu = pvCalloc((size_t)h.threads, sizeof(double), "thread cpu");
-  if (!sendN || !recvN || !sdis || !rdis || !sb || !rb || !fill || !crossings || !cpu) pvmDie(PV_ERESOURCE, "%s", pvErrMsg());
+  if (!sendN || !recvN || !sdis || !rdis || !sb || !rb || !fill || !crossings || !cpu)
+    pvmDie(PV_ERESOURCE, "%s", pvErrMsg());
   int killRank = pvmEnvRank("PVOLVIS_MPI_KILL_RANK"), hangRank = pvmEnvRank("PVOLVIS_MPI_HANG_RANK");
   if (m_set_procs(h.threads) != 0) pvmDie(PV_ERESOURCE, "%s", pvErrMsg());
   for (;;) {
     free(dest);
-    if (!(dest = pvMalloc(nq ? nq : 1, sizeof(int), "ray destinations"))) pvmDie(PV_ERESOURCE, "%s", pvErrMsg());
+    if (!(dest = pvMalloc(nq ? nq : 1, sizeof(int), "ray destinations")))
+      pvmDie(PV_ERESOURCE, "%s", pvErrMsg());
     roundWork w = {&s.sc, &slab, st, nq, dest, kOwner, cpu};
     if (m_fork(walkShare, &w) != 0) pvmDie(PV_ERESOURCE, "%s", pvErrMsg());
     rcnt.rounds++;
     /* the finished rays; the others counted per destination */
     memset(sendN, 0, (size_t)nranks * sizeof(int));
     for (size_t q = 0; q < nq; q++) {
-      if (dest[q] >= 0) { sendN[dest[q]]++; continue; }
+      if (dest[q] >= 0) {
+        sendN[dest[q]]++;
+        continue;
+      }
       const pvWalkResult *r = &st[q].ray;
       if (ndone == doneCap) {
         doneCap = doneCap ? 2 * doneCap : 1024;
@@ -329,28 +366,36 @@ int pvmRenderData(int argc, char **argv, double timeout, int nranks) {
     long sent = 0;
     for (int r = 0, o = 0; r < nranks; r++) {
       if (sendN[r] > 0 && (double)sendN[r] * sizeof *st > 1073741824.0)
-        pvmDie(PV_ERESOURCE, "a batch of %d ray states for rank %d: more than one MPI message holds", sendN[r], r);
+        pvmDie(PV_ERESOURCE, "a batch of %d ray states for rank %d: more than one MPI message holds",
+               sendN[r], r);
       sdis[r] = o * (int)sizeof *st;
       sb[r] = sendN[r] * (int)sizeof *st;
       fill[r] = o;
       o += sendN[r];
       sent += sendN[r];
-      if (sendN[r]) { rcnt.batches++; rcnt.stateBytes += sb[r]; }
+      if (sendN[r]) {
+        rcnt.batches++;
+        rcnt.stateBytes += sb[r];
+      }
     }
     pvWalkState *sendBuf = pvMalloc(sent ? (size_t)sent : 1, sizeof *st, "ray batches");
     if (!sendBuf) pvmDie(PV_ERESOURCE, "%s", pvErrMsg());
     for (size_t q = 0; q < nq; q++)
       if (dest[q] >= 0) {
         const int d = dest[q];
-        if (st[q].inCell) crossings[d < rank ? d : rank] += 1;
-        else rcnt.reentries++;
+        if (st[q].inCell)
+          crossings[d < rank ? d : rank] += 1;
+        else
+          rcnt.reentries++;
         rcnt.forwarded++;
         sendBuf[fill[d]++] = st[q];
       }
     MPI_Request rq[2];
-    pvmCheck(MPI_Ialltoall(sendN, 1, MPI_INT, recvN, 1, MPI_INT, MPI_COMM_WORLD, &rq[0]), "exchanging batch sizes");
+    pvmCheck(MPI_Ialltoall(sendN, 1, MPI_INT, recvN, 1, MPI_INT, MPI_COMM_WORLD, &rq[0]),
+             "exchanging batch sizes");
     long left = 0;
-    pvmCheck(MPI_Iallreduce(&sent, &left, 1, MPI_LONG, MPI_SUM, MPI_COMM_WORLD, &rq[1]), "counting the rays left");
+    pvmCheck(MPI_Iallreduce(&sent, &left, 1, MPI_LONG, MPI_SUM, MPI_COMM_WORLD, &rq[1]),
+             "counting the rays left");
     pvmWait(2, rq, timeout, "exchanging ray batches with the other ranks");
     size_t nrecv = 0;
     for (int r = 0; r < nranks; r++) {
@@ -363,7 +408,8 @@ int pvmRenderData(int argc, char **argv, double timeout, int nranks) {
       cap = nrecv;
       if (!(st = pvMalloc(cap, sizeof *st, "ray states"))) pvmDie(PV_ERESOURCE, "%s", pvErrMsg());
     }
-    pvmCheck(MPI_Ialltoallv(sendBuf, sb, sdis, MPI_BYTE, st, rb, rdis, MPI_BYTE, MPI_COMM_WORLD, &rq[0]), "exchanging ray batches");
+    pvmCheck(MPI_Ialltoallv(sendBuf, sb, sdis, MPI_BYTE, st, rb, rdis, MPI_BYTE, MPI_COMM_WORLD, &rq[0]),
+             "exchanging ray batches");
     pvmWait(1, rq, timeout, "exchanging ray batches with the other ranks");
     free(sendBuf);
     nq = nrecv;
@@ -382,9 +428,13 @@ int pvmRenderData(int argc, char **argv, double timeout, int nranks) {
   int myDone = (int)ndone;
   {
     MPI_Request q[3];
-    pvmCheck(MPI_Igather(&rcnt, (int)sizeof rcnt, MPI_BYTE, all, (int)sizeof rcnt, MPI_BYTE, 0, MPI_COMM_WORLD, &q[0]), "gathering counters");
-    pvmCheck(MPI_Igather(crossings, nranks, MPI_LONG, allCross, nranks, MPI_LONG, 0, MPI_COMM_WORLD, &q[1]), "gathering counters");
-    pvmCheck(MPI_Igather(&myDone, 1, MPI_INT, nd, 1, MPI_INT, 0, MPI_COMM_WORLD, &q[2]), "gathering counters");
+    pvmCheck(MPI_Igather(&rcnt, (int)sizeof rcnt, MPI_BYTE, all, (int)sizeof rcnt, MPI_BYTE, 0,
+                         MPI_COMM_WORLD, &q[0]),
+             "gathering counters");
+    pvmCheck(MPI_Igather(crossings, nranks, MPI_LONG, allCross, nranks, MPI_LONG, 0, MPI_COMM_WORLD, &q[1]),
+             "gathering counters");
+    pvmCheck(MPI_Igather(&myDone, 1, MPI_INT, nd, 1, MPI_INT, 0, MPI_COMM_WORLD, &q[2]),
+             "gathering counters");
     pvmWait(3, q, timeout, "gathering the ranks' counters");
   }
   int *pdis = NULL, *pb = NULL;
@@ -399,11 +449,13 @@ int pvmRenderData(int argc, char **argv, double timeout, int nranks) {
       pb[r] = nd[r] * (int)sizeof *px;
       totalDone += nd[r];
     }
-    if (!(px = pvMalloc(totalDone ? (size_t)totalDone : 1, sizeof *px, "finished pixels"))) pvmDie(PV_ERESOURCE, "%s", pvErrMsg());
+    if (!(px = pvMalloc(totalDone ? (size_t)totalDone : 1, sizeof *px, "finished pixels")))
+      pvmDie(PV_ERESOURCE, "%s", pvErrMsg());
   }
   {
     MPI_Request q;
-    pvmCheck(MPI_Igatherv(done, myDone * (int)sizeof *done, MPI_BYTE, px, pb, pdis, MPI_BYTE, 0, MPI_COMM_WORLD, &q),
+    pvmCheck(MPI_Igatherv(done, myDone * (int)sizeof *done, MPI_BYTE, px, pb, pdis, MPI_BYTE, 0,
+                          MPI_COMM_WORLD, &q),
              "gathering the finished pixels");
     pvmWait(1, &q, timeout, "gathering the finished pixels on rank 0");
   }
@@ -416,12 +468,15 @@ int pvmRenderData(int argc, char **argv, double timeout, int nranks) {
     for (long q = 0; q < totalDone; q++) {
       const int p = px[q].pixel;
       if (p < 0 || p >= W * H) pvmDie(PV_EINTERNAL, "a rank sent pixel %d of an image of %d", p, W * H);
-      if (seen[p]++) pvmDie(PV_EINTERNAL, "pixel %d (x %d, y %d) came twice: expected exactly once", p, p % W, p / W);
-      if (ib->start[p] == ib->start[p + 1]) pvmDie(PV_EINTERNAL, "pixel %d came back, but its ray never enters the grid", p);
+      if (seen[p]++)
+        pvmDie(PV_EINTERNAL, "pixel %d (x %d, y %d) came twice: expected exactly once", p, p % W, p / W);
+      if (ib->start[p] == ib->start[p + 1])
+        pvmDie(PV_EINTERNAL, "pixel %d came back, but its ray never enters the grid", p);
       memcpy(im->rgba + 4 * (size_t)p, px[q].rgba, sizeof px[q].rgba);
     }
     if (totalDone != covered)
-      pvmDie(PV_EINTERNAL, "%ld pixels came back: the item buffer covers %ld; no image written", totalDone, covered);
+      pvmDie(PV_EINTERNAL, "%ld pixels came back: the item buffer covers %ld; no image written", totalDone,
+             covered);
     pvStats stt;
     memset(&stt, 0, sizeof stt);
     rankCounters tot;
@@ -429,9 +484,16 @@ int pvmRenderData(int argc, char **argv, double timeout, int nranks) {
     long maxPeak = 0, msgs = 0;
     for (int r = 0; r < nranks; r++) {
       const rankCounters *a = &all[r];
-      tot.rays += a->rays; tot.walls += a->walls; tot.tests += a->tests; tot.lost += a->lost; tot.stuck += a->stuck;
-      tot.forwarded += a->forwarded; tot.reentries += a->reentries; tot.batches += a->batches;
-      tot.stateBytes += a->stateBytes; tot.cpu_s += a->cpu_s;
+      tot.rays += a->rays;
+      tot.walls += a->walls;
+      tot.tests += a->tests;
+      tot.lost += a->lost;
+      tot.stuck += a->stuck;
+      tot.forwarded += a->forwarded;
+      tot.reentries += a->reentries;
+      tot.batches += a->batches;
+      tot.stateBytes += a->stateBytes;
+      tot.cpu_s += a->cpu_s;
       if (a->walk_s > tot.walk_s) tot.walk_s = a->walk_s;
       if (a->setup_s > tot.setup_s) tot.setup_s = a->setup_s;
       if (a->peakKiB > maxPeak) maxPeak = a->peakKiB;
@@ -456,47 +518,72 @@ int pvmRenderData(int argc, char **argv, double timeout, int nranks) {
     for (int b = 0; b + 1 < nranks; b++) {
       long n = 0;
       for (int r = 0; r < nranks; r++) n += allCross[(size_t)r * nranks + b];
-      if (l1 < sizeof perB - 32) l1 += (size_t)snprintf(perB + l1, sizeof perB - l1, "%s%ld", b ? " " : "", n);
-      if (l2 < sizeof perBj - 32) l2 += (size_t)snprintf(perBj + l2, sizeof perBj - l2, "%s%ld", b ? ", " : "", n);
+      if (l1 < sizeof perB - 32)
+        l1 += (size_t)snprintf(perB + l1, sizeof perB - l1, "%s%ld", b ? " " : "", n);
+      if (l2 < sizeof perBj - 32)
+        l2 += (size_t)snprintf(perBj + l2, sizeof perBj - l2, "%s%ld", b ? ", " : "", n);
     }
     for (int r = 0; r < nranks; r++) {
-      if (l3 < sizeof peaks - 32) l3 += (size_t)snprintf(peaks + l3, sizeof peaks - l3, "%s%ld", r ? " " : "", all[r].peakKiB);
-      if (l4 < sizeof peaksj - 32) l4 += (size_t)snprintf(peaksj + l4, sizeof peaksj - l4, "%s%ld", r ? ", " : "", all[r].peakKiB);
+      if (l3 < sizeof peaks - 32)
+        l3 += (size_t)snprintf(peaks + l3, sizeof peaks - l3, "%s%ld", r ? " " : "", all[r].peakKiB);
+      if (l4 < sizeof peaksj - 32)
+        l4 += (size_t)snprintf(peaksj + l4, sizeof peaksj - l4, "%s%ld", r ? ", " : "", all[r].peakKiB);
       if (l5 < sizeof slabsj - 64)
-        l5 += (size_t)snprintf(slabsj + l5, sizeof slabsj - l5, "%s[%d, %d]", r ? ", " : "", all[r].k0, all[r].k1);
+        l5 += (size_t)snprintf(slabsj + l5, sizeof slabsj - l5, "%s[%d, %d]", r ? ", " : "", all[r].k0,
+                               all[r].k1);
     }
     if (covered == 0) pvWarn("the view sees no part of the grid: every pixel is background");
-    printf("render: %s, %s, %d x %d, %d rank%s x %d thread%s, data distribution (slabs along k)\n", s.source, h.c.function, W, H,
-           nranks, nranks == 1 ? "" : "s", h.threads, h.threads == 1 ? "" : "s");
-    printf("  pixels covered %ld of %ld, walls per ray %.3f, intersections %ld, lost rays %ld\n", stt.pixels_covered,
-           stt.pixels_total, stt.walls_per_ray, stt.intersections, stt.lost_rays);
-    printf("  elapsed %.6f s (walk and gather), cpu %.6f s, %.3f ns per intersection; slowest set-up %.6f s\n", stt.elapsed_s,
-           stt.cpu_s, stt.ns_per_intersection, tot.setup_s);
-    printf("  mpi: %ld rounds, %ld rays forwarded (%ld to an entry in another slab), %ld batches, %ld bytes of ray state\n",
+    printf("render: %s, %s, %d x %d, %d rank%s x %d thread%s, data distribution (slabs along k)\n", s.source,
+           h.c.function, W, H, nranks, nranks == 1 ? "" : "s", h.threads, h.threads == 1 ? "" : "s");
+    printf("  pixels covered %ld of %ld, walls per ray %.3f, intersections %ld, lost rays %ld\n",
+           stt.pixels_covered, stt.pixels_total, stt.walls_per_ray, stt.intersections, stt.lost_rays);
+    printf(
+        "  elapsed %.6f s (walk and gather), cpu %.6f s, %.3f ns per intersection; slowest set-up %.6f s\n",
+        stt.elapsed_s, stt.cpu_s, stt.ns_per_intersection, tot.setup_s);
+    printf("  mpi: %ld rounds, %ld rays forwarded (%ld to an entry in another slab), %ld batches, %ld bytes "
+           "of ray state\n",
            tot.rounds, tot.forwarded, tot.reentries, tot.batches, tot.stateBytes);
-    printf("  mpi: crossings per slab boundary %s; peak resident set per rank %s KiB\n", nranks > 1 ? perB : "(none)", peaks);
+    printf("  mpi: crossings per slab boundary %s; peak resident set per rank %s KiB\n",
+           nranks > 1 ? perB : "(none)", peaks);
     pvmWriteImage(im, out, raw);
     if (stats) {
       static char extra[3 * PV_PATH_MAX + 32768];
-      const size_t k = pvmStatsHead(extra, sizeof extra, s.source, 0, h.c.function, h.c.weighting, W, H, nranks,
-                                    h.threads, "data");
-      snprintf(extra + k, sizeof extra - k,
-               "  \"slabs\": [%s],\n  \"rounds\": %ld,\n  \"rays_forwarded\": %ld,\n"
-               "  \"reentries_forwarded\": %ld,\n  \"crossings_per_boundary\": [%s],\n  \"messages\": %ld,\n"
-               "  \"bytes\": %ld,\n  \"state_bytes\": %zu,\n  \"boundary_faces\": %ld,\n  \"face_bytes\": %zu,\n"
-               "  \"setup_bytes\": %ld,\n  \"gather_bytes\": %ld,\n  \"setup_s_max\": %.6f,\n"
-               "  \"rank_peak_rss_kib\": [%s],\n  \"peak_rss_kib_max\": %ld",
-               slabsj, tot.rounds, tot.forwarded, tot.reentries, perBj, msgs, tot.stateBytes, sizeof(pvWalkState), nfaces,
-               pvItemFaceBytes(), setupBytes,
-               (long)((totalDone - nd[0]) * (long)sizeof *px), tot.setup_s, peaksj, maxPeak);
+      const size_t k = pvmStatsHead(extra, sizeof extra, s.source, 0, h.c.function, h.c.weighting, W, H,
+                                    nranks, h.threads, "data");
+      snprintf(
+          extra + k, sizeof extra - k,
+          "  \"slabs\": [%s],\n  \"rounds\": %ld,\n  \"rays_forwarded\": %ld,\n"
+          "  \"reentries_forwarded\": %ld,\n  \"crossings_per_boundary\": [%s],\n  \"messages\": %ld,\n"
+          "  \"bytes\": %ld,\n  \"state_bytes\": %zu,\n  \"boundary_faces\": %ld,\n  \"face_bytes\": %zu,\n"
+          "  \"setup_bytes\": %ld,\n  \"gather_bytes\": %ld,\n  \"setup_s_max\": %.6f,\n"
+          "  \"rank_peak_rss_kib\": [%s],\n  \"peak_rss_kib_max\": %ld",
+          slabsj, tot.rounds, tot.forwarded, tot.reentries, perBj, msgs, tot.stateBytes, sizeof(pvWalkState),
+          nfaces, pvItemFaceBytes(), setupBytes, (long)((totalDone - nd[0]) * (long)sizeof *px), tot.setup_s,
+          peaksj, maxPeak);
       if ((rc = pvStatsWriteJSON(&stt, stats, extra))) pvmDie(rc, "%s", pvErrMsg());
     }
     pvImageNix(im);
     free(seen);
   }
-  free(px); free(pdis); free(pb); free(nd); free(all); free(allCross);
-  free(done); free(dest); free(sendN); free(recvN); free(sdis); free(rdis); free(sb); free(rb); free(fill);
-  free(crossings); free(cpu); free(st); free(kOwner);
+  free(px);
+  free(pdis);
+  free(pb);
+  free(nd);
+  free(all);
+  free(allCross);
+  free(done);
+  free(dest);
+  free(sendN);
+  free(recvN);
+  free(sdis);
+  free(rdis);
+  free(sb);
+  free(rb);
+  free(fill);
+  free(crossings);
+  free(cpu);
+  free(st);
+  free(kOwner);
   pvhSceneNix(&s);
   return PV_OK;
 }

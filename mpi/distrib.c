@@ -43,15 +43,16 @@ void pvmWriteImage(const pvImage *im, const char *out, const char *raw) {
     pvmDie(rc, "%s", pvErrMsg());
 }
 
-size_t pvmStatsHead(char *buf, size_t n, const char *source, int synthetic, const char *function, int weighting,
-                    int W, int H, int nranks, int threads, const char *distribution) {
-  const int k = snprintf(buf, n,
-                         "  \"source\": \"%s\",\n  \"synthetic\": %d,\n  \"function\": \"%s\",\n  \"weighting\": \"%s\",\n"
-                         "  \"width\": %d,\n  \"height\": %d,\n"
-                         "  \"backend\": \"mpi\",\n  \"ranks\": %d,\n  \"threads_per_rank\": %d,\n  \"procs\": %d,\n"
-                         "  \"distribution\": \"%s\",\n",
-                         source, synthetic, function, weighting == PV_WEIGHT_EQUAL ? "equal" : "distance", W, H, nranks,
-                         threads, nranks * threads, distribution);
+size_t pvmStatsHead(char *buf, size_t n, const char *source, int synthetic, const char *function,
+                    int weighting, int W, int H, int nranks, int threads, const char *distribution) {
+  const int k = snprintf(
+      buf, n,
+      "  \"source\": \"%s\",\n  \"synthetic\": %d,\n  \"function\": \"%s\",\n  \"weighting\": \"%s\",\n"
+      "  \"width\": %d,\n  \"height\": %d,\n"
+      "  \"backend\": \"mpi\",\n  \"ranks\": %d,\n  \"threads_per_rank\": %d,\n  \"procs\": %d,\n"
+      "  \"distribution\": \"%s\",\n",
+      source, synthetic, function, weighting == PV_WEIGHT_EQUAL ? "equal" : "distance", W, H, nranks, threads,
+      nranks * threads, distribution);
   return k < 0 ? 0 : (size_t)k < n ? (size_t)k : n - 1;
 }
 
@@ -68,7 +69,8 @@ void pvmWaitSpin(int n, MPI_Request *r, double timeout, double spin, const char 
     if (flag) return;
     double dt = pvClockWall() - t0;
     if (dt > timeout)
-      pvmDie(PV_EMPI, "%s: not complete after %g s (another rank has hung or died); no image written", what, timeout);
+      pvmDie(PV_EMPI, "%s: not complete after %g s (another rank has hung or died); no image written", what,
+             timeout);
     if (dt > spin) pvmNap();
   }
 }
@@ -99,8 +101,10 @@ static void hooks(pvmRun *r, int y) {
   if (r->killRank != r->rank && r->hangRank != r->rank) return;
   if (__atomic_exchange_n(&r->firstLine, 1, __ATOMIC_RELAXED)) return;
   char when[64];
-  if (y >= 0) snprintf(when, sizeof when, "after line %d", y);
-  else snprintf(when, sizeof when, "before the gather (it rendered no line)");
+  if (y >= 0)
+    snprintf(when, sizeof when, "after line %d", y);
+  else
+    snprintf(when, sizeof when, "before the gather (it rendered no line)");
   if (r->killRank == r->rank) {
     fprintf(stderr, "pvolvis-mpi: rank %d: PVOLVIS_MPI_KILL_RANK: raising SIGKILL %s\n", r->rank, when);
     fflush(stderr);
@@ -155,12 +159,14 @@ static void serve(pvmRun *r) {
     }
     /* FIN is a rank's last control message: after the last one, none */
     if (r->finCount == r->nranks - 1) break;
-    pvmCheck(MPI_Irecv(&r->ctl, (int)sizeof r->ctl, MPI_BYTE, MPI_ANY_SOURCE, PVM_TAG_CTL, MPI_COMM_WORLD, &r->ctlReq),
+    pvmCheck(MPI_Irecv(&r->ctl, (int)sizeof r->ctl, MPI_BYTE, MPI_ANY_SOURCE, PVM_TAG_CTL, MPI_COMM_WORLD,
+                       &r->ctlReq),
              "rank 0: receiving requests");
   }
   for (int w = 1; w < r->nranks; w++)
     if (r->finLines[w] < 0 && now - r->lastHeard[w] > r->timeout)
-      pvmDie(PV_EMPI, "no word from rank %d for %.3g s (it has hung or died); no image written", w, now - r->lastHeard[w]);
+      pvmDie(PV_EMPI, "no word from rank %d for %.3g s (it has hung or died); no image written", w,
+             now - r->lastHeard[w]);
 }
 
 /* Rank 0, any thread: the next line of its own share, or -1. */
@@ -217,18 +223,22 @@ static void pump(pvmRun *r) {
     pvmCheck(MPI_Test(&r->rq[k], &flag, MPI_STATUS_IGNORE), "waiting for scanlines from rank 0");
     if (!flag) {
       if (pvClockWall() - r->rqSince[k] > r->timeout)
-        pvmDie(PV_EMPI, "rank 0 has not answered a request for scanlines in %g s (it has hung or died); no image written",
-               r->timeout);
+        pvmDie(
+            PV_EMPI,
+            "rank 0 has not answered a request for scanlines in %g s (it has hung or died); no image written",
+            r->timeout);
       break;
     }
     r->rqHead = (k + 1) % r->depth;
     r->nInflight--;
     int c = r->rqBuf[k];
     pthread_mutex_lock(&r->mu);
-    if (c < 0) r->qdone = 1;
+    if (c < 0)
+      r->qdone = 1;
     else if (c >= r->nchunks || r->qlen + r->nInflight >= r->depth)
       pvmDie(PV_EINTERNAL, "rank 0 sent chunk %d (of %d) with %d in hand", c, r->nchunks, r->qlen);
-    else r->q[(r->qhead + r->qlen++) % r->depth] = c;
+    else
+      r->q[(r->qhead + r->qlen++) % r->depth] = c;
     pthread_cond_broadcast(&r->cv);
     pthread_mutex_unlock(&r->mu);
   }
@@ -239,7 +249,8 @@ static void pump(pvmRun *r) {
     if (!want) break;
     static const int req[2] = {PVM_CTL_REQ, 0};
     int k = (r->rqHead + r->nInflight) % r->depth;
-    pvmCheck(MPI_Irecv(&r->rqBuf[k], 1, MPI_INT, 0, PVM_TAG_CHUNK, MPI_COMM_WORLD, &r->rq[k]), "asking rank 0 for scanlines");
+    pvmCheck(MPI_Irecv(&r->rqBuf[k], 1, MPI_INT, 0, PVM_TAG_CHUNK, MPI_COMM_WORLD, &r->rq[k]),
+             "asking rank 0 for scanlines");
     sendSmall(r, req, (int)sizeof req, 0, PVM_TAG_CTL, "asking rank 0 for scanlines");
     r->rqSince[k] = pvClockWall();
     r->nInflight++;
@@ -286,7 +297,10 @@ static void workerLoop(pvmRun *r, int id, pvStats *st) {
   for (;;) {
     if (lo >= hi) popChunk(r, 0, &lo, &hi);
     pump(r);
-    if (lo < hi) { renderLine(r, lo++, st); continue; }
+    if (lo < hi) {
+      renderLine(r, lo++, st);
+      continue;
+    }
     if (r->qdone && r->nInflight == 0) {
       pthread_mutex_lock(&r->mu);
       int empty = r->qlen == 0;
@@ -304,8 +318,10 @@ static void shareLoop(pvmRun *r) {
   double c0 = pvClockThreadCPU();
   pvStats st;
   memset(&st, 0, sizeof st);
-  if (r->rank == 0) rank0Loop(r, id, &st);
-  else workerLoop(r, id, &st);
+  if (r->rank == 0)
+    rank0Loop(r, id, &st);
+  else
+    workerLoop(r, id, &st);
   r->slot[id] = st;
   r->cpu[id] = pvClockThreadCPU() - c0;
 }
@@ -327,8 +343,8 @@ int pvmRenderShare(pvmRun *r) {
   r->rq = pvMalloc((size_t)r->depth, sizeof(MPI_Request), "chunk requests");
   r->rqBuf = pvMalloc((size_t)r->depth, sizeof(int), "chunk requests");
   r->rqSince = pvMalloc((size_t)r->depth, sizeof(double), "chunk requests");
-  if (!r->mine || !r->slot || !r->cpu || !r->owner || !r->finLines || !r->lastHeard || !r->servedLines || !r->fin ||
-      !r->q || !r->rq || !r->rqBuf || !r->rqSince)
+  if (!r->mine || !r->slot || !r->cpu || !r->owner || !r->finLines || !r->lastHeard || !r->servedLines ||
+      !r->fin || !r->q || !r->rq || !r->rqBuf || !r->rqSince)
     return PV_ERESOURCE;
   for (int c = 0; c < r->nchunks; c++) r->owner[c] = -1;
   for (int w = 0; w < r->nranks; w++) r->finLines[w] = -1;
@@ -338,7 +354,8 @@ int pvmRenderShare(pvmRun *r) {
   if (r->rank == 0) {
     for (int w = 0; w < r->nranks; w++) r->lastHeard[w] = r->lastSend;
     if (r->nranks > 1)
-      pvmCheck(MPI_Irecv(&r->ctl, (int)sizeof r->ctl, MPI_BYTE, MPI_ANY_SOURCE, PVM_TAG_CTL, MPI_COMM_WORLD, &r->ctlReq),
+      pvmCheck(MPI_Irecv(&r->ctl, (int)sizeof r->ctl, MPI_BYTE, MPI_ANY_SOURCE, PVM_TAG_CTL, MPI_COMM_WORLD,
+                         &r->ctlReq),
                "rank 0: receiving requests");
   }
   if (m_set_procs(r->nthreads) != 0) return PV_ERESOURCE;
@@ -405,7 +422,8 @@ int pvmGather(pvmRun *r, pvmRowsHeader *tot, long *linesPerRank, double *renderM
       }
     /* count what is sent from here on, FIN included */
     m.h.msgs = r->msgs + 3;
-    m.h.bytes = r->bytes + (long)sizeof m + (long)n * (long)sizeof(int) + (long)n * (long)(rowFloats * sizeof(float));
+    m.h.bytes =
+        r->bytes + (long)sizeof m + (long)n * (long)sizeof(int) + (long)n * (long)(rowFloats * sizeof(float));
     m.h.heartbeats = r->heartbeats;
     m.kind = PVM_CTL_FIN;
     m.value = n;
@@ -442,7 +460,8 @@ int pvmGather(pvmRun *r, pvmRowsHeader *tot, long *linesPerRank, double *renderM
     lines[w] = pvMalloc((size_t)n, sizeof(int), "line list");
     rows[w] = pvMalloc((size_t)n * rowFloats, sizeof(float), "rows");
     if (!lines[w] || !rows[w]) return PV_ERESOURCE;
-    pvmCheck(MPI_Irecv(lines[w], n, MPI_INT, w, PVM_TAG_ROWS, MPI_COMM_WORLD, &q[nq++]), "receiving a line list");
+    pvmCheck(MPI_Irecv(lines[w], n, MPI_INT, w, PVM_TAG_ROWS, MPI_COMM_WORLD, &q[nq++]),
+             "receiving a line list");
     pvmCheck(MPI_Irecv(rows[w], n, rowType, w, PVM_TAG_ROWS + 1, MPI_COMM_WORLD, &q[nq++]), "receiving rows");
   }
   pvmWait(nq, q, r->timeout, "rank 0: receiving the rows of every rank");
@@ -466,7 +485,8 @@ int pvmGather(pvmRun *r, pvmRowsHeader *tot, long *linesPerRank, double *renderM
     free(rows[w]);
   }
   for (int y = 0; y < r->H; y++)
-    if (count[y] != 1) pvmDie(PV_EINTERNAL, "line %d was rendered %d times: expected exactly once", y, count[y]);
+    if (count[y] != 1)
+      pvmDie(PV_EINTERNAL, "line %d was rendered %d times: expected exactly once", y, count[y]);
   if (r->distribution == PVM_DYNAMIC && r->linesServed != r->H)
     pvmDie(PV_EINTERNAL, "rank 0 handed out %ld lines: expected %d", r->linesServed, r->H);
   if (r->distribution == PVM_STATIC) r->linesServed = r->H;
@@ -480,8 +500,18 @@ int pvmGather(pvmRun *r, pvmRowsHeader *tot, long *linesPerRank, double *renderM
 }
 
 void pvmRunNix(pvmRun *r) {
-  free(r->mine); free(r->slot); free(r->cpu); free(r->owner); free(r->finLines); free(r->lastHeard);
-  free(r->servedLines); free(r->fin); free(r->q); free(r->rq); free(r->rqBuf); free(r->rqSince);
+  free(r->mine);
+  free(r->slot);
+  free(r->cpu);
+  free(r->owner);
+  free(r->finLines);
+  free(r->lastHeard);
+  free(r->servedLines);
+  free(r->fin);
+  free(r->q);
+  free(r->rq);
+  free(r->rqBuf);
+  free(r->rqSince);
   pvImageNix(r->im);
   memset(r, 0, sizeof *r);
 }

@@ -14,10 +14,10 @@
 
 /* Message tags. */
 enum {
-  PVM_TAG_CTL = 1,  /* worker -> 0: int[2] {kind, value} */
+  PVM_TAG_CTL = 1,   /* worker -> 0: int[2] {kind, value} */
   PVM_TAG_CHUNK = 2, /* 0 -> worker: int chunk index, -1 = no more */
-  PVM_TAG_ROWS = 3, /* worker -> 0: rowsHeader, line list, rows */
-  PVM_TAG_PING = 4  /* pingpong */
+  PVM_TAG_ROWS = 3,  /* worker -> 0: rowsHeader, line list, rows */
+  PVM_TAG_PING = 4   /* pingpong */
 };
 /* Kinds of control message. */
 enum { PVM_CTL_REQ = 1, PVM_CTL_HB = 2, PVM_CTL_FIN = 3 };
@@ -35,24 +35,24 @@ enum { PVM_DYNAMIC = 0, PVM_STATIC = 1 };
    the run's settings: broadcast first, as bytes (every rank runs the same
    binary on the same kind of machine). */
 typedef struct {
-  int status;           /* PV_OK, or the status every rank leaves with */
+  int status; /* PV_OK, or the status every rank leaves with */
   int ni, nj, nk, hasIblank;
   double bmin[3], bmax[3], origin[3];
   double vmin, vmax;
-  pvView view;          /* resolved (framed if the config gave no eye) */
-  pvTransfer tf;        /* parsed and defaulted */
+  pvView view;   /* resolved (framed if the config gave no eye) */
+  pvTransfer tf; /* parsed and defaulted */
   int weighting;
   double unit;
   long stepBound;
   int intersect, sampling, rays; /* the accuracy modes (pvIntersect, ...) */
   double step;                   /* trilinear step, resolved */
   int synthetic;
-  int planes;           /* rank 0's face-plane store (pvPlaneStore, resolved) */
-  int threads;          /* per rank */
-  int distribution;     /* PVM_DYNAMIC | PVM_STATIC */
-  int chunk;            /* scanlines per request (dynamic) */
-  double timeout;       /* seconds any wait may last without progress */
-  double itembuf_s;     /* rank 0's, for the stats */
+  int planes;       /* rank 0's face-plane store (pvPlaneStore, resolved) */
+  int threads;      /* per rank */
+  int distribution; /* PVM_DYNAMIC | PVM_STATIC */
+  int chunk;        /* scanlines per request (dynamic) */
+  double timeout;   /* seconds any wait may last without progress */
+  double itembuf_s; /* rank 0's, for the stats */
   char function[32];
   char source[2 * PV_PATH_MAX + 64];
 } pvmHeader;
@@ -62,9 +62,9 @@ typedef struct {
   int rank;
   int nlines;
   long pixels_total, pixels_covered, walls, plane_tests, lost_rays, stuck_rays;
-  double cpu_s;         /* its threads' cpu seconds */
-  double render_s;      /* its m_fork, wall */
-  long msgs, bytes;     /* sent by it during the image, rows included */
+  double cpu_s;     /* its threads' cpu seconds */
+  double render_s;  /* its m_fork, wall */
+  long msgs, bytes; /* sent by it during the image, rows included */
   long heartbeats;
 } pvmRowsHeader;
 
@@ -81,28 +81,28 @@ typedef struct {
   int W, H;
   int rank, nranks, threads, distribution, chunk, nchunks;
   double timeout;
-  int killRank, hangRank;   /* test hooks (-1: none) */
-  pvImage *im;              /* full size; this rank writes its rows */
-  uint8_t *mine;            /* H flags: 1 where this rank rendered y */
-  pvStats *slot;            /* per thread */
-  double *cpu;              /* per thread */
-  int firstLine;            /* set once a line is done (hooks) */
+  int killRank, hangRank; /* test hooks (-1: none) */
+  pvImage *im;            /* full size; this rank writes its rows */
+  uint8_t *mine;          /* H flags: 1 where this rank rendered y */
+  pvStats *slot;          /* per thread */
+  double *cpu;            /* per thread */
+  int firstLine;          /* set once a line is done (hooks) */
   /* messages sent during the image (thread 0 only) */
   long msgs, bytes, heartbeats;
   double lastSend;
   /* rank 0 */
-  long linesServed;         /* lines handed out, local ones included */
-  int *owner;               /* per chunk: the rank it went to */
-  int serverThread;         /* 1: thread 0 of rank 0 only serves */
-  int nthreads;             /* threads of the m_fork: threads + serverThread */
+  long linesServed; /* lines handed out, local ones included */
+  int *owner;       /* per chunk: the rank it went to */
+  int serverThread; /* 1: thread 0 of rank 0 only serves */
+  int nthreads;     /* threads of the m_fork: threads + serverThread */
   int replyBuf;
   int finCount;
-  int *finLines;            /* per rank: lines it says it rendered, -1 */
-  double *lastHeard;        /* per rank: when rank 0 last heard from it */
-  long *servedLines;        /* per rank: lines handed to it */
-  pvmRowsHeader *fin;       /* per rank: its FIN counters */
+  int *finLines;      /* per rank: lines it says it rendered, -1 */
+  double *lastHeard;  /* per rank: when rank 0 last heard from it */
+  long *servedLines;  /* per rank: lines handed to it */
+  pvmRowsHeader *fin; /* per rank: its FIN counters */
   MPI_Request ctlReq;
-  pvmCtlMsg ctl;            /* the posted control receive */
+  pvmCtlMsg ctl; /* the posted control receive */
   /* worker, dynamic: chunks received and not yet taken, and requests out
      (answered in order); together at most `depth` */
   int depth;
@@ -110,18 +110,17 @@ typedef struct {
   pthread_cond_t cv;
   int *q;
   int qhead, qlen;
-  int qdone;                /* rank 0 said there is no more */
-  MPI_Request *rq;          /* ring of `depth` answers awaited */
+  int qdone;       /* rank 0 said there is no more */
+  MPI_Request *rq; /* ring of `depth` answers awaited */
   int *rqBuf;
   double *rqSince;
   int rqHead, nInflight;
-  double render_s;          /* this rank's m_fork, wall */
+  double render_s; /* this rank's m_fork, wall */
 } pvmRun;
 
 /* Fail the whole run: print "pvolvis-mpi: rank R: MSG" and leave the
    process with `code` at once (mpirun then ends the job). */
-void pvmDie(int code, const char *fmt, ...)
-    __attribute__((format(printf, 2, 3), noreturn));
+void pvmDie(int code, const char *fmt, ...) __attribute__((format(printf, 2, 3), noreturn));
 /* Check an MPI return code (the communicator returns errors). */
 void pvmCheck(int err, const char *what);
 /* Rank 0's image outputs: the PNG out, and the raw floats where raw is not
@@ -130,8 +129,8 @@ void pvmWriteImage(const pvImage *im, const char *out, const char *raw);
 /* The stats JSON's members that both distributions write first (the
    scene, the view's size, ranks, threads, distribution) into buf of n
    bytes, each line ending ",\n"; returns the length written. */
-size_t pvmStatsHead(char *buf, size_t n, const char *source, int synthetic, const char *function, int weighting,
-                    int W, int H, int nranks, int threads, const char *distribution);
+size_t pvmStatsHead(char *buf, size_t n, const char *source, int synthetic, const char *function,
+                    int weighting, int W, int H, int nranks, int threads, const char *distribution);
 /* Wait for n requests; fail with PV_EMPI if they are not all complete
    within timeout seconds.  Polls without sleeping for the first spin
    seconds (PVM_SPIN_S for pvmWait), then naps between polls. */

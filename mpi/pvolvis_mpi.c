@@ -16,7 +16,7 @@
 #include "pvmpi.h"
 
 #define PVM_TIMEOUT_DEFAULT 120.0
-#define PVM_BCAST_PIECE (1 << 26)
+#define PVM_BCAST_PIECE     (1 << 26)
 
 static int nranks = 1;
 
@@ -30,8 +30,10 @@ static volatile sig_atomic_t termSay = 0;
 static void onTerm(int sig) {
   (void)sig;
   if (pvmRank == 0 && termSay) {
-    static const char m1[] = "pvolvis-mpi: rank 0: terminated by mpirun (another rank failed); no image written\n";
-    static const char m2[] = "pvolvis-mpi: rank 0: terminated by mpirun (another rank failed) after the outputs were complete\n";
+    static const char m1[] =
+        "pvolvis-mpi: rank 0: terminated by mpirun (another rank failed); no image written\n";
+    static const char m2[] =
+        "pvolvis-mpi: rank 0: terminated by mpirun (another rank failed) after the outputs were complete\n";
     ssize_t w = termSay == 1 ? write(2, m1, sizeof m1 - 1) : write(2, m2, sizeof m2 - 1);
     (void)w;
   }
@@ -56,7 +58,10 @@ static void bcast(void *buf, size_t n, MPI_Datatype type, size_t size, double ti
 /* FNV-1a over the scene a rank renders from. */
 static uint64_t fnv(uint64_t h, const void *p, size_t n) {
   const unsigned char *b = p;
-  for (size_t q = 0; q < n; q++) { h ^= b[q]; h *= 1099511628211ULL; }
+  for (size_t q = 0; q < n; q++) {
+    h ^= b[q];
+    h *= 1099511628211ULL;
+  }
   return h;
 }
 
@@ -105,8 +110,12 @@ static uint64_t sceneHash(const pvhScene *s) {
 /* The rest of the scene on a rank other than 0, from rank 0's data. */
 static int buildScene(pvhScene *s, const pvmHeader *h) {
   int rc;
-  s->grid->bmin[0] = h->bmin[0]; s->grid->bmin[1] = h->bmin[1]; s->grid->bmin[2] = h->bmin[2];
-  s->grid->bmax[0] = h->bmax[0]; s->grid->bmax[1] = h->bmax[1]; s->grid->bmax[2] = h->bmax[2];
+  s->grid->bmin[0] = h->bmin[0];
+  s->grid->bmin[1] = h->bmin[1];
+  s->grid->bmin[2] = h->bmin[2];
+  s->grid->bmax[0] = h->bmax[0];
+  s->grid->bmax[1] = h->bmax[1];
+  s->grid->bmax[2] = h->bmax[2];
   for (int a = 0; a < 3; a++) s->grid->origin[a] = h->origin[a];
   s->field->vmin = h->vmin;
   s->field->vmax = h->vmax;
@@ -146,23 +155,25 @@ int pvmEnvRank(const char *name) {
 }
 
 static const pvhFlag mpiFlags[] = {
-  {"out", 1, "PNG file to write (default render.png)"},
-  {"stats", 1, "JSON file for the statistics"},
-  {"raw", 1, "also write the float RGBA image (width*height*4 float32, native order)"},
-  {"distribution", 1, "dynamic|static (default: the config's [sweep] distribution)"},
-  {"chunk", 1, "scanlines per request, dynamic (default 1)"},
-  {"timeout", 1, "seconds any wait may last without progress (default 120)"},
-  {"distribute", 1, "image|data: deal scanlines to ranks that hold the whole grid (default), or give each rank a slab of it"},
-  {"help", 0, "this list"},
-  {NULL, 0, NULL}
-};
+    {"out", 1, "PNG file to write (default render.png)"},
+    {"stats", 1, "JSON file for the statistics"},
+    {"raw", 1, "also write the float RGBA image (width*height*4 float32, native order)"},
+    {"distribution", 1, "dynamic|static (default: the config's [sweep] distribution)"},
+    {"chunk", 1, "scanlines per request, dynamic (default 1)"},
+    {"timeout", 1, "seconds any wait may last without progress (default 120)"},
+    {"distribute", 1,
+     "image|data: deal scanlines to ranks that hold the whole grid (default), or give each rank a slab of "
+     "it"},
+    {"help", 0, "this list"},
+    {NULL, 0, NULL}};
 static pvhFlag allFlags[64];
 
 static void usage(void) {
   printf("usage: mpirun -np N pvolvis-mpi render [flags]\n");
   pvhFlagsPrint(allFlags, 12);
   printf("Threads per rank: --threads, or the config's [render] threads, else 1.\n"
-         "Test hooks: PVOLVIS_MPI_KILL_RANK=r (SIGKILL after its first line), PVOLVIS_MPI_HANG_RANK=r (SIGSTOP).\n");
+         "Test hooks: PVOLVIS_MPI_KILL_RANK=r (SIGKILL after its first line), PVOLVIS_MPI_HANG_RANK=r "
+         "(SIGSTOP).\n");
 }
 
 int pvmDistribute(int argc, char **argv) {
@@ -180,7 +191,11 @@ int pvmParseRender(int argc, char **argv, pvmHeader *h, pvhConfig *c, const char
   const char *v;
   pvhFlagsJoin(allFlags, 64, pvhSceneFlags, mpiFlags, NULL);
   if ((rc = pvhArgsParse(&a, argc, argv, allFlags, 0, "render"))) return rc;
-  if (pvhArgHas(&a, "help")) { usage(); *help = 1; return PV_OK; }
+  if (pvhArgHas(&a, "help")) {
+    usage();
+    *help = 1;
+    return PV_OK;
+  }
   if ((v = pvhArg(&a, "distribute")) && strcmp(v, "image") && strcmp(v, "data"))
     return pvErrSet(PV_EUSAGE, "flag '--distribute': expected 'image' or 'data', found '%s'", v);
   if ((rc = pvhConfigFromArgs(c, &a))) return rc;
@@ -194,9 +209,12 @@ int pvmParseRender(int argc, char **argv, pvmHeader *h, pvhConfig *c, const char
   h->threads = c->threads;
   h->distribution = !strcmp(c->distribution, "static") ? PVM_STATIC : PVM_DYNAMIC;
   if ((v = pvhArg(&a, "distribution"))) {
-    if (!strcmp(v, "static")) h->distribution = PVM_STATIC;
-    else if (!strcmp(v, "dynamic")) h->distribution = PVM_DYNAMIC;
-    else return pvErrSet(PV_EUSAGE, "flag '--distribution': expected 'static' or 'dynamic', found '%s'", v);
+    if (!strcmp(v, "static"))
+      h->distribution = PVM_STATIC;
+    else if (!strcmp(v, "dynamic"))
+      h->distribution = PVM_DYNAMIC;
+    else
+      return pvErrSet(PV_EUSAGE, "flag '--distribution': expected 'static' or 'dynamic', found '%s'", v);
   }
   h->chunk = 1;
   if ((rc = pvhArgInt(&a, "chunk", 1, 1 << 20, &h->chunk))) return rc;
@@ -215,9 +233,14 @@ static int rank0Setup(int argc, char **argv, pvhScene *s, pvmHeader *h, pvhConfi
   int rc;
   if ((rc = pvmParseRender(argc, argv, h, c, out, stats, raw, help)) || *help) return rc;
   if ((rc = pvhSceneLoad(s, c))) return rc;
-  if ((rc = pvhSceneOneBlock(s, "pvolvis-mpi (ranks are sent one grid)"))) { pvhSceneNix(s); return rc; }
+  if ((rc = pvhSceneOneBlock(s, "pvolvis-mpi (ranks are sent one grid)"))) {
+    pvhSceneNix(s);
+    return rc;
+  }
   if (s->synthetic) fprintf(stderr, "pvolvis-mpi: rendering the synthetic blunt-fin grid (%s)\n", s->source);
-  h->ni = s->grid->ni; h->nj = s->grid->nj; h->nk = s->grid->nk;
+  h->ni = s->grid->ni;
+  h->nj = s->grid->nj;
+  h->nk = s->grid->nk;
   h->hasIblank = s->grid->iblank != NULL;
   memcpy(h->bmin, s->grid->bmin, sizeof h->bmin);
   memcpy(h->bmax, s->grid->bmax, sizeof h->bmax);
@@ -262,7 +285,10 @@ static int cmdRender(int argc, char **argv) {
   bcast(&h, sizeof h, MPI_BYTE, 1, timeout, "broadcasting the settings");
   /* an error of rank 0's (a bad flag or config): rank 0 alone returns
      it, so that mpirun reports its status and no rank is killed */
-  if (h.status) { pvhSceneNix(&s); return h.status < 0 || pvmRank != 0 ? PV_OK : h.status; }
+  if (h.status) {
+    pvhSceneNix(&s);
+    return h.status < 0 || pvmRank != 0 ? PV_OK : h.status;
+  }
   termSay = 1;
   timeout = h.timeout;
   /* the data: straight into the grid and field of the other ranks */
@@ -277,10 +303,12 @@ static int cmdRender(int argc, char **argv) {
   if (pvmRank != 0 && (rc = buildScene(&s, &h))) pvmDie(rc, "building the scene: %s", pvErrMsg());
   /* every rank proves it holds rank 0's scene */
   uint64_t mine = sceneHash(&s), *all = NULL;
-  if (pvmRank == 0 && !(all = pvMalloc((size_t)nranks, sizeof(uint64_t), "scene hashes"))) pvmDie(PV_ERESOURCE, "%s", pvErrMsg());
+  if (pvmRank == 0 && !(all = pvMalloc((size_t)nranks, sizeof(uint64_t), "scene hashes")))
+    pvmDie(PV_ERESOURCE, "%s", pvErrMsg());
   {
     MPI_Request q;
-    pvmCheck(MPI_Igather(&mine, 8, MPI_BYTE, all, 8, MPI_BYTE, 0, MPI_COMM_WORLD, &q), "gathering the scene hashes");
+    pvmCheck(MPI_Igather(&mine, 8, MPI_BYTE, all, 8, MPI_BYTE, 0, MPI_COMM_WORLD, &q),
+             "gathering the scene hashes");
     pvmWait(1, &q, timeout, "gathering the scene hashes");
     setupMsgs += nranks - 1;
     setupBytes += 8L * (nranks - 1);
@@ -296,7 +324,10 @@ static int cmdRender(int argc, char **argv) {
     free(all);
   }
   bcast(&go, 1, MPI_INT, sizeof(int), timeout, "starting the render");
-  if (go) { pvhSceneNix(&s); return pvmRank == 0 ? go : PV_OK; }
+  if (go) {
+    pvhSceneNix(&s);
+    return pvmRank == 0 ? go : PV_OK;
+  }
 
   /* the image */
   double t0 = pvClockWall();
@@ -341,31 +372,35 @@ static int cmdRender(int argc, char **argv) {
     char per[4096] = "", perJson[8192] = "";
     size_t pl = 0, jl = 0;
     for (int w = 0; w < nranks; w++) {
-      if (pl < sizeof per - 32) pl += (size_t)snprintf(per + pl, sizeof per - pl, "%s%ld", w ? " " : "", perRank[w]);
-      if (jl < sizeof perJson - 32) jl += (size_t)snprintf(perJson + jl, sizeof perJson - jl, "%s%ld", w ? ", " : "", perRank[w]);
+      if (pl < sizeof per - 32)
+        pl += (size_t)snprintf(per + pl, sizeof per - pl, "%s%ld", w ? " " : "", perRank[w]);
+      if (jl < sizeof perJson - 32)
+        jl += (size_t)snprintf(perJson + jl, sizeof perJson - jl, "%s%ld", w ? ", " : "", perRank[w]);
     }
-    printf("render: %s, %s, %d x %d, %d rank%s x %d thread%s, %s distribution", s.source, h.function, run.W, run.H,
-           nranks, nranks == 1 ? "" : "s", h.threads, h.threads == 1 ? "" : "s", dist);
+    printf("render: %s, %s, %d x %d, %d rank%s x %d thread%s, %s distribution", s.source, h.function, run.W,
+           run.H, nranks, nranks == 1 ? "" : "s", h.threads, h.threads == 1 ? "" : "s", dist);
     if (h.distribution == PVM_DYNAMIC) printf(" (chunk %d)", h.chunk);
     if (run.serverThread) printf(", rank 0 + 1 serving thread");
-    printf("\n  pixels covered %ld of %ld, walls per ray %.3f, intersections %ld, lost rays %ld\n", st.pixels_covered,
-           st.pixels_total, st.walls_per_ray, st.intersections, st.lost_rays);
-    printf("  elapsed %.6f s, cpu %.6f s, %.3f ns per intersection (item buffer %.6f s)\n", st.elapsed_s, st.cpu_s,
-           st.ns_per_intersection, h.itembuf_s);
-    printf("  mpi: lines per rank %s; lines served %ld of %d, each rendered once\n", per, run.linesServed, run.H);
-    printf("  mpi: image %ld messages, %ld bytes (%ld heartbeats); setup %ld messages, %ld bytes; slowest rank %.6f s\n",
+    printf("\n  pixels covered %ld of %ld, walls per ray %.3f, intersections %ld, lost rays %ld\n",
+           st.pixels_covered, st.pixels_total, st.walls_per_ray, st.intersections, st.lost_rays);
+    printf("  elapsed %.6f s, cpu %.6f s, %.3f ns per intersection (item buffer %.6f s)\n", st.elapsed_s,
+           st.cpu_s, st.ns_per_intersection, h.itembuf_s);
+    printf("  mpi: lines per rank %s; lines served %ld of %d, each rendered once\n", per, run.linesServed,
+           run.H);
+    printf("  mpi: image %ld messages, %ld bytes (%ld heartbeats); setup %ld messages, %ld bytes; slowest "
+           "rank %.6f s\n",
            tot.msgs, tot.bytes, tot.heartbeats, setupMsgs, setupBytes, renderMax);
     pvmWriteImage(run.im, out, raw);
     if (stats) {
       static char extra[3 * PV_PATH_MAX + 8192];
-      const size_t k = pvmStatsHead(extra, sizeof extra, s.source, s.synthetic, h.function, h.weighting, run.W, run.H,
-                                    nranks, h.threads, dist);
+      const size_t k = pvmStatsHead(extra, sizeof extra, s.source, s.synthetic, h.function, h.weighting,
+                                    run.W, run.H, nranks, h.threads, dist);
       snprintf(extra + k, sizeof extra - k,
                "  \"chunk\": %d,\n  \"lines_served\": %ld,\n  \"lines_per_rank\": [%s],\n"
                "  \"messages\": %ld,\n  \"bytes\": %ld,\n  \"heartbeats\": %ld,\n  \"setup_messages\": %ld,\n"
                "  \"setup_bytes\": %ld,\n  \"render_s_max\": %.9f",
-               h.chunk, run.linesServed, perJson, tot.msgs,
-               tot.bytes, tot.heartbeats, setupMsgs, setupBytes, renderMax);
+               h.chunk, run.linesServed, perJson, tot.msgs, tot.bytes, tot.heartbeats, setupMsgs, setupBytes,
+               renderMax);
       st.itembuf_s = h.itembuf_s; /* drawn at set-up, on every rank */
       st.walk_s = st.frame_s = st.elapsed_s;
       st.load_s = st.setup_s = st.output_s = -1;
@@ -386,25 +421,26 @@ static int cmpDouble(const void *a, const void *b) {
   return x < y ? -1 : x > y;
 }
 
-static const pvhFlag pingFlags[] = {
-  {"reps", 1, "small-message round trips (default 20000)"},
-  {"bytes", 1, "size of the large message (default 4 MiB)"},
-  {"out", 1, "JSON file for the result"},
-  {"timeout", 1, "seconds any wait may last (default 120)"},
-  {NULL, 0, NULL}
-};
+static const pvhFlag pingFlags[] = {{"reps", 1, "small-message round trips (default 20000)"},
+                                    {"bytes", 1, "size of the large message (default 4 MiB)"},
+                                    {"out", 1, "JSON file for the result"},
+                                    {"timeout", 1, "seconds any wait may last (default 120)"},
+                                    {NULL, 0, NULL}};
 
 static int cmdPingPong(int argc, char **argv) {
   pvhArgs a;
   int reps = 20000, bytes = 4 << 20, rc;
   double timeout = PVM_TIMEOUT_DEFAULT;
-  if ((rc = pvhArgsParse(&a, argc, argv, pingFlags, 0, "pingpong")) || (rc = pvhArgInt(&a, "reps", 1, 100000000, &reps)) ||
-      (rc = pvhArgInt(&a, "bytes", 1, 1 << 30, &bytes)) || (rc = pvhArgDouble(&a, "timeout", 1e-3, 1e6, &timeout))) {
+  if ((rc = pvhArgsParse(&a, argc, argv, pingFlags, 0, "pingpong")) ||
+      (rc = pvhArgInt(&a, "reps", 1, 100000000, &reps)) ||
+      (rc = pvhArgInt(&a, "bytes", 1, 1 << 30, &bytes)) ||
+      (rc = pvhArgDouble(&a, "timeout", 1e-3, 1e6, &timeout))) {
     if (pvmRank == 0) fprintf(stderr, "pvolvis-mpi: %s\n", pvErrMsg());
     return rc;
   }
   if (nranks < 2) {
-    if (pvmRank == 0) fprintf(stderr, "pvolvis-mpi: pingpong: needs 2 ranks (mpirun -np 2), found %d\n", nranks);
+    if (pvmRank == 0)
+      fprintf(stderr, "pvolvis-mpi: pingpong: needs 2 ranks (mpirun -np 2), found %d\n", nranks);
     return PV_EUSAGE;
   }
   if (pvmRank > 1) return PV_OK;
@@ -438,22 +474,29 @@ static int cmdPingPong(int argc, char **argv) {
     }
     qsort(dt, (size_t)n, sizeof *dt, cmpDouble);
     double med = n % 2 ? dt[n / 2] : 0.5 * (dt[n / 2 - 1] + dt[n / 2]);
-    if (phase == 0) rtt = med;
-    else bw = 2.0 * bytes / med;
+    if (phase == 0)
+      rtt = med;
+    else
+      bw = 2.0 * bytes / med;
   }
   free(dt);
   free(buf);
   if (pvmRank != 0) return PV_OK;
-  printf("pingpong: round trip %.3f us (4 bytes, median of %d); bandwidth %.3f GB/s (%d bytes, median of %d round trips)\n", 1e6 * rtt,
-         reps, 1e-9 * bw, bytes, bigReps);
+  printf("pingpong: round trip %.3f us (4 bytes, median of %d); bandwidth %.3f GB/s (%d bytes, median of %d "
+         "round trips)\n",
+         1e6 * rtt, reps, 1e-9 * bw, bytes, bigReps);
   const char *out = pvhArg(&a, "out");
   if (out) {
     char json[512];
-    int n = snprintf(json, sizeof json,
-                     "{\n  \"rtt_s\": %.9g,\n  \"bandwidth_Bps\": %.6g,\n  \"small_bytes\": 4,\n  \"reps\": %d,\n"
-                     "  \"large_bytes\": %d,\n  \"large_reps\": %d\n}\n",
-                     rtt, bw, reps, bytes, bigReps);
-    if ((rc = pvOutWriteAll(out, json, (size_t)n))) { fprintf(stderr, "pvolvis-mpi: %s\n", pvErrMsg()); return rc; }
+    int n =
+        snprintf(json, sizeof json,
+                 "{\n  \"rtt_s\": %.9g,\n  \"bandwidth_Bps\": %.6g,\n  \"small_bytes\": 4,\n  \"reps\": %d,\n"
+                 "  \"large_bytes\": %d,\n  \"large_reps\": %d\n}\n",
+                 rtt, bw, reps, bytes, bigReps);
+    if ((rc = pvOutWriteAll(out, json, (size_t)n))) {
+      fprintf(stderr, "pvolvis-mpi: %s\n", pvErrMsg());
+      return rc;
+    }
   }
   return PV_OK;
 }
@@ -467,14 +510,16 @@ int main(int argc, char **argv) {
   MPI_Comm_set_errhandler(MPI_COMM_WORLD, MPI_ERRORS_RETURN);
   MPI_Comm_rank(MPI_COMM_WORLD, &pvmRank);
   MPI_Comm_size(MPI_COMM_WORLD, &nranks);
-  if (provided < MPI_THREAD_FUNNELED) pvmDie(PV_EMPI, "MPI gives thread level %d: expected MPI_THREAD_FUNNELED", provided);
+  if (provided < MPI_THREAD_FUNNELED)
+    pvmDie(PV_EMPI, "MPI gives thread level %d: expected MPI_THREAD_FUNNELED", provided);
   signal(SIGTERM, onTerm);
   if (pvmRank != 0) pvWarnQuiet = 1;
   if (argc < 2 || !strcmp(argv[1], "--help") || !strcmp(argv[1], "help")) {
     if (pvmRank == 0)
       fprintf(argc < 2 ? stderr : stdout,
               "usage: mpirun -np N pvolvis-mpi COMMAND [flags]   (COMMAND --help)\n"
-              "  render     render one image over N ranks (flags of pvolvis render, --distribution, --chunk, --timeout,\n"
+              "  render     render one image over N ranks (flags of pvolvis render, --distribution, --chunk, "
+              "--timeout,\n"
               "             --distribute image|data)\n"
               "  pingpong   round trip and bandwidth between ranks 0 and 1\n");
     rc = argc < 2 ? PV_EUSAGE : PV_OK;
@@ -483,7 +528,8 @@ int main(int argc, char **argv) {
   } else if (!strcmp(argv[1], "pingpong")) {
     rc = cmdPingPong(argc - 2, argv + 2);
   } else {
-    if (pvmRank == 0) fprintf(stderr, "pvolvis-mpi: unknown command '%s': expected render or pingpong\n", argv[1]);
+    if (pvmRank == 0)
+      fprintf(stderr, "pvolvis-mpi: unknown command '%s': expected render or pingpong\n", argv[1]);
     rc = PV_EUSAGE;
   }
   fflush(stdout);

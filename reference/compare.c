@@ -11,25 +11,27 @@
 
 #include "pvref.h"
 
-static const char *const className[PVR_NCLASS] = {
-  "match", "uncovered", "coverage", "lost", "missed", "reordered", "extra", "tie"
-};
+static const char *const className[PVR_NCLASS] = {"match",  "uncovered", "coverage", "lost",
+                                                  "missed", "reordered", "extra",    "tie"};
 
 static const uint8_t classRGB[PVR_NCLASS][3] = {
-  {128, 128, 128}, /* match: grey */
-  {0, 0, 0},       /* uncovered: black */
-  {255, 0, 0},     /* wrong coverage: red */
-  {255, 0, 255},   /* lost: magenta */
-  {255, 255, 0},   /* missed crossing: yellow */
-  {0, 255, 255},   /* reordered: cyan */
-  {0, 96, 255},    /* extra crossing: blue */
-  {255, 255, 255}  /* edge tie: white */
+    {128, 128, 128}, /* match: grey */
+    {0, 0, 0},       /* uncovered: black */
+    {255, 0, 0},     /* wrong coverage: red */
+    {255, 0, 255},   /* lost: magenta */
+    {255, 255, 0},   /* missed crossing: yellow */
+    {0, 255, 255},   /* reordered: cyan */
+    {0, 96, 255},    /* extra crossing: blue */
+    {255, 255, 255}  /* edge tie: white */
 };
 
 const char *pvrClassName(pvrClass c) { return (unsigned)c < PVR_NCLASS ? className[c] : "?"; }
 
 void pvrClassColour(pvrClass c, uint8_t rgb[3]) {
-  if ((unsigned)c >= PVR_NCLASS) { rgb[0] = rgb[1] = rgb[2] = 255; return; }
+  if ((unsigned)c >= PVR_NCLASS) {
+    rgb[0] = rgb[1] = rgb[2] = 255;
+    return;
+  }
   memcpy(rgb, classRGB[c], 3);
 }
 
@@ -40,9 +42,15 @@ void pvrTErrAdd(pvrTErr *h, double e) {
   h->n++;
   h->sum += isfinite(e) ? e : 0;
   if (e > h->max) h->max = e;
-  if (e == 0) { h->zero++; return; }
+  if (e == 0) {
+    h->zero++;
+    return;
+  }
   double b = (log10(e) + PVR_TERR_DECADES - 4) * PVR_TERR_PER_DECADE;
-  if (!(b < PVR_TERR_BINS)) { h->above++; return; }
+  if (!(b < PVR_TERR_BINS)) {
+    h->above++;
+    return;
+  }
   h->bin[b < 0 ? 0 : (int)b]++;
 }
 
@@ -93,8 +101,11 @@ double pvrCellDiag(const pvGrid *g, uint32_t cell) {
 static double triDist(const double X[3], const double A[3], const double B[3], const double C[3]) {
   double ab[3], ac[3], ax[3], bx[3], cx[3], P[3];
   for (int a = 0; a < 3; a++) {
-    ab[a] = B[a] - A[a]; ac[a] = C[a] - A[a];
-    ax[a] = X[a] - A[a]; bx[a] = X[a] - B[a]; cx[a] = X[a] - C[a];
+    ab[a] = B[a] - A[a];
+    ac[a] = C[a] - A[a];
+    ax[a] = X[a] - A[a];
+    bx[a] = X[a] - B[a];
+    cx[a] = X[a] - C[a];
   }
 #define DOT(u, v) ((u)[0] * (v)[0] + (u)[1] * (v)[1] + (u)[2] * (v)[2])
   const double d1 = DOT(ab, ax), d2 = DOT(ac, ax), d3 = DOT(ab, bx), d4 = DOT(ac, bx), d5 = DOT(ab, cx),
@@ -102,13 +113,29 @@ static double triDist(const double X[3], const double A[3], const double B[3], c
 #undef DOT
   const double va = d3 * d6 - d5 * d4, vb = d5 * d2 - d1 * d6, vc = d1 * d4 - d3 * d2;
   double u, v; /* P = A + u ab + v ac */
-  if (d1 <= 0 && d2 <= 0) { u = 0; v = 0; }
-  else if (d3 >= 0 && d4 <= d3) { u = 1; v = 0; }
-  else if (d6 >= 0 && d5 <= d6) { u = 0; v = 1; }
-  else if (vc <= 0 && d1 >= 0 && d3 <= 0) { u = d1 / (d1 - d3); v = 0; }
-  else if (vb <= 0 && d2 >= 0 && d6 <= 0) { u = 0; v = d2 / (d2 - d6); }
-  else if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) { v = (d4 - d3) / ((d4 - d3) + (d5 - d6)); u = 1 - v; }
-  else { const double den = 1 / (va + vb + vc); u = vb * den; v = vc * den; }
+  if (d1 <= 0 && d2 <= 0) {
+    u = 0;
+    v = 0;
+  } else if (d3 >= 0 && d4 <= d3) {
+    u = 1;
+    v = 0;
+  } else if (d6 >= 0 && d5 <= d6) {
+    u = 0;
+    v = 1;
+  } else if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+    u = d1 / (d1 - d3);
+    v = 0;
+  } else if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+    u = 0;
+    v = d2 / (d2 - d6);
+  } else if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) {
+    v = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+    u = 1 - v;
+  } else {
+    const double den = 1 / (va + vb + vc);
+    u = vb * den;
+    v = vc * den;
+  }
   for (int a = 0; a < 3; a++) P[a] = A[a] + u * ab[a] + v * ac[a] - X[a];
   const double d = sqrt(P[0] * P[0] + P[1] * P[1] + P[2] * P[2]);
   return d == d ? d : HUGE_VAL;
@@ -149,7 +176,8 @@ static double boundaryDist(const pvGrid *g, uint32_t cell, const double X[3], do
 
 double pvrGrazeRatio(const pvGrid *g, const pvrPath *ref, double t0) {
   const double *E = ref->org, *D = ref->dir;
-  const double me = fmax(fabs(E[0]), fmax(fabs(E[1]), fabs(E[2]))), md = fmax(fabs(D[0]), fmax(fabs(D[1]), fabs(D[2])));
+  const double me = fmax(fabs(E[0]), fmax(fabs(E[1]), fabs(E[2]))),
+               md = fmax(fabs(D[0]), fmax(fabs(D[1]), fabs(D[2])));
   double worst = 0;
   for (long q = 0; q + 1 < ref->nx; q++) {
     const uint32_t cell = ref->x[q].next;
@@ -172,8 +200,8 @@ double pvrGrazeRatio(const pvGrid *g, const pvrPath *ref, double t0) {
 /* ------------------------------------------------------------ matching */
 
 typedef struct {
-  uint64_t key;  /* cell << 3 | face */
-  long pos;      /* position in its list */
+  uint64_t key; /* cell << 3 | face */
+  long pos;     /* position in its list */
 } named;
 
 static int namedCmp(const void *pa, const void *pb) {
@@ -190,7 +218,10 @@ static long markIncreasing(const long *v, long n, long *tail, long *prev, char *
     long lo = 0, hi = len;
     while (lo < hi) {
       long mid = (lo + hi) / 2;
-      if (v[tail[mid]] < v[q]) lo = mid + 1; else hi = mid;
+      if (v[tail[mid]] < v[q])
+        lo = mid + 1;
+      else
+        hi = mid;
     }
     prev[q] = lo > 0 ? tail[lo - 1] : -1;
     tail[lo] = q;
@@ -211,7 +242,8 @@ static void addTErr(const pvGrid *g, uint32_t cell, double tw, double tr, pvrRay
 
 /* The span of the crossings w[w0..w1) and r[r0..r1), in cell diagonals
    (the smallest of their cells). */
-static double gapSpan(const pvGrid *g, const pvCrossing *w, long w0, long w1, const pvrCrossing *r, long r0, long r1) {
+static double gapSpan(const pvGrid *g, const pvCrossing *w, long w0, long w1, const pvrCrossing *r, long r0,
+                      long r1) {
   double tmin = HUGE_VAL, tmax = -HUGE_VAL, dmin = HUGE_VAL;
   for (long q = w0; q < w1; q++) {
     double d = pvrCellDiag(g, w[q].cell);
@@ -237,13 +269,20 @@ int pvrCompareRay(const pvGrid *g, const pvWalkResult *ray, const pvCrossing *w,
   int tie = 1;
   memset(out, 0, sizeof *out);
   out->lostFlag = ray->lost;
-  if (!walkCov && !refCov) { out->cls = PVR_UNCOVERED; out->wallsMatch = 1; return PV_OK; }
+  if (!walkCov && !refCov) {
+    out->cls = PVR_UNCOVERED;
+    out->wallsMatch = 1;
+    return PV_OK;
+  }
   out->wallsMatch = nw == nr;
   if (walkCov != refCov) {
     /* a touch (in and out at one point, an edge of the grid) is a tie */
     out->tieSpan = walkCov ? gapSpan(g, w, 0, nw, NULL, 0, 0) : gapSpan(g, NULL, 0, 0, r, 0, nr);
     out->cls = (walkCov ? nw : nr) >= 2 && out->tieSpan <= PVR_TIE_SPAN ? PVR_TIE : PVR_COVERAGE;
-    if (walkCov) out->extra = nw; else out->missed = nr;
+    if (walkCov)
+      out->extra = nw;
+    else
+      out->missed = nr;
     return PV_OK;
   }
   out->entryMatch = w[0].cell == r[0].cell;
@@ -257,20 +296,40 @@ int pvrCompareRay(const pvGrid *g, const pvWalkResult *ray, const pvCrossing *w,
     named *a = pvMalloc((size_t)(nw + nr), sizeof *a, "ray comparison");
     long *refPos = pvMalloc((size_t)(nw + nr + 4 * mx + 4), sizeof *refPos, "ray comparison");
     char *inRun = pvMalloc((size_t)mx + 1, 1, "ray comparison");
-    if (!a || !refPos || !inRun) { free(a); free(refPos); free(inRun); return PV_ERESOURCE; }
+    if (!a || !refPos || !inRun) {
+      free(a);
+      free(refPos);
+      free(inRun);
+      return PV_ERESOURCE;
+    }
     named *b = a + nw;
     long *order = refPos + nw, *walkAt = order + mx + 1, *tail = walkAt + mx + 1, *prev = tail + mx + 1;
-    for (long q = 0; q < nw; q++) { a[q].key = (uint64_t)w[q].cell << 3 | w[q].face; a[q].pos = q; }
-    for (long q = 0; q < nr; q++) { b[q].key = (uint64_t)r[q].cell << 3 | r[q].face; b[q].pos = q; }
+    for (long q = 0; q < nw; q++) {
+      a[q].key = (uint64_t)w[q].cell << 3 | w[q].face;
+      a[q].pos = q;
+    }
+    for (long q = 0; q < nr; q++) {
+      b[q].key = (uint64_t)r[q].cell << 3 | r[q].face;
+      b[q].pos = q;
+    }
     qsort(a, (size_t)nw, sizeof *a, namedCmp);
     qsort(b, (size_t)nr, sizeof *b, namedCmp);
     /* the k-th occurrence of a name in one list with the k-th in the other */
     for (long q = 0; q < nw; q++) refPos[q] = -1;
     long p = 0, q = 0, matched = 0;
     while (p < nw && q < nr) {
-      if (a[p].key == b[q].key) { refPos[a[p].pos] = b[q].pos; matched++; p++; q++; }
-      else if (a[p].key < b[q].key) { out->extra++; p++; }
-      else { out->missed++; q++; }
+      if (a[p].key == b[q].key) {
+        refPos[a[p].pos] = b[q].pos;
+        matched++;
+        p++;
+        q++;
+      } else if (a[p].key < b[q].key) {
+        out->extra++;
+        p++;
+      } else {
+        out->missed++;
+        q++;
+      }
     }
     out->extra += nw - p;
     out->missed += nr - q;
@@ -308,16 +367,21 @@ int pvrCompareRay(const pvGrid *g, const pvWalkResult *ray, const pvCrossing *w,
   }
   double tol = 0.5 * pvrCellDiag(g, r[nr - 1].cell);
   int differ = out->missed || out->extra || out->reordered;
-  if (ray->lost) out->cls = PVR_LOST;
-  else if (!differ) out->cls = PVR_MATCH;
-  else if (tie) out->cls = PVR_TIE;
+  if (ray->lost)
+    out->cls = PVR_LOST;
+  else if (!differ)
+    out->cls = PVR_MATCH;
+  else if (tie)
+    out->cls = PVR_TIE;
   else if (w[nw - 1].t < r[nr - 1].t - tol) {
     out->grazeRatio = pvrGrazeRatio(g, ref, w[nw - 1].t);
     out->graze = out->grazeRatio <= 1;
     out->cls = out->graze ? PVR_TIE : PVR_LOST;
-  }
-  else if (out->missed) out->cls = PVR_MISSED;
-  else if (out->reordered) out->cls = PVR_REORDERED;
-  else out->cls = PVR_EXTRA;
+  } else if (out->missed)
+    out->cls = PVR_MISSED;
+  else if (out->reordered)
+    out->cls = PVR_REORDERED;
+  else
+    out->cls = PVR_EXTRA;
   return PV_OK;
 }

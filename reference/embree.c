@@ -31,10 +31,10 @@ struct pvrFaceBVH {
   RTCDevice dev;
   RTCScene scene;
   const pvGrid *g;
-  uint32_t *tri;       /* 3 point indices per triangle */
-  pvrFace *triFace;    /* the face of each triangle */
+  uint32_t *tri;    /* 3 point indices per triangle */
+  pvrFace *triFace; /* the face of each triangle */
   pvrFaceBVHInfo info;
-  size_t nfam[3];      /* faces in each family */
+  size_t nfam[3]; /* faces in each family */
   pthread_mutex_t errLock;
   int errCode;
   char err[512];
@@ -56,16 +56,25 @@ static int faceDecode(const pvGrid *g, pvrFace gf, int *i, int *j, int *k) {
   size_t n0 = ni * (nj - 1) * (nk - 1), n1 = (ni - 1) * nj * (nk - 1);
   size_t idx = gf, r;
   if (idx < n0) {
-    *i = (int)(idx % ni); r = idx / ni; *j = (int)(r % (nj - 1)); *k = (int)(r / (nj - 1));
+    *i = (int)(idx % ni);
+    r = idx / ni;
+    *j = (int)(r % (nj - 1));
+    *k = (int)(r / (nj - 1));
     return 0;
   }
   idx -= n0;
   if (idx < n1) {
-    *i = (int)(idx % (ni - 1)); r = idx / (ni - 1); *j = (int)(r % nj); *k = (int)(r / nj);
+    *i = (int)(idx % (ni - 1));
+    r = idx / (ni - 1);
+    *j = (int)(r % nj);
+    *k = (int)(r / nj);
     return 1;
   }
   idx -= n1;
-  *i = (int)(idx % (ni - 1)); r = idx / (ni - 1); *j = (int)(r % (nj - 1)); *k = (int)(r / (nj - 1));
+  *i = (int)(idx % (ni - 1));
+  r = idx / (ni - 1);
+  *j = (int)(r % (nj - 1));
+  *k = (int)(r / (nj - 1));
   return 2;
 }
 
@@ -96,9 +105,16 @@ void pvrFacePoints(const pvGrid *g, pvrFace gf, size_t v[4]) {
   /* the two index directions spanning the face, in a b c d order:
      a = (0,0), b = step u, c = step u and w, d = step w */
   int du[3] = {0, 0, 0}, dw[3] = {0, 0, 0};
-  if (fam == 0) { du[1] = 1; dw[2] = 1; }
-  else if (fam == 1) { du[0] = 1; dw[2] = 1; }
-  else { du[0] = 1; dw[1] = 1; }
+  if (fam == 0) {
+    du[1] = 1;
+    dw[2] = 1;
+  } else if (fam == 1) {
+    du[0] = 1;
+    dw[2] = 1;
+  } else {
+    du[0] = 1;
+    dw[1] = 1;
+  }
   v[0] = pointIndex(g, i, j, k);
   v[1] = pointIndex(g, i + du[0], j + du[1], k + du[2]);
   v[2] = pointIndex(g, i + du[0] + dw[0], j + du[1] + dw[1], k + du[2] + dw[2]);
@@ -123,8 +139,8 @@ static int embreeFailed(pvrFaceBVH *s, const char *what) {
   code = s->errCode;
   pthread_mutex_unlock(&s->errLock);
   if (!code) return 0;
-  return pvErrSet(code == RTC_ERROR_OUT_OF_MEMORY ? PV_ERESOURCE : PV_EINTERNAL,
-                  "embree: %s: %s (error %d)", what, s->err, code);
+  return pvErrSet(code == RTC_ERROR_OUT_OF_MEMORY ? PV_ERESOURCE : PV_EINTERNAL, "embree: %s: %s (error %d)",
+                  what, s->err, code);
 }
 
 /* Is the triangle of points p q r usable: finite and within Embree's
@@ -132,9 +148,13 @@ static int embreeFailed(pvrFaceBVH *s, const char *what) {
 static int triangleGood(const float *p, const float *q, const float *r) {
   double e1[3], e2[3], n[3];
   for (int a = 0; a < 3; a++)
-    if (!(fabsf(p[a]) <= PVR_MAX_COORD && fabsf(q[a]) <= PVR_MAX_COORD && fabsf(r[a]) <= PVR_MAX_COORD)) return 0;
+    if (!(fabsf(p[a]) <= PVR_MAX_COORD && fabsf(q[a]) <= PVR_MAX_COORD && fabsf(r[a]) <= PVR_MAX_COORD))
+      return 0;
   if (!memcmp(p, q, 3 * sizeof *p) || !memcmp(q, r, 3 * sizeof *p) || !memcmp(p, r, 3 * sizeof *p)) return 0;
-  for (int a = 0; a < 3; a++) { e1[a] = (double)q[a] - p[a]; e2[a] = (double)r[a] - p[a]; }
+  for (int a = 0; a < 3; a++) {
+    e1[a] = (double)q[a] - p[a];
+    e2[a] = (double)r[a] - p[a];
+  }
   n[0] = e1[1] * e2[2] - e1[2] * e2[1];
   n[1] = e1[2] * e2[0] - e1[0] * e2[2];
   n[2] = e1[0] * e2[1] - e1[1] * e2[0];
@@ -162,13 +182,17 @@ int pvrFaceBVHNew(const pvGrid *g, pvrDiagonal diagonal, pvrFaceBVH **out) {
   s->nfam[2] = (ni - 1) * (nj - 1) * nk;
   nfaces = s->nfam[0] + s->nfam[1] + s->nfam[2];
   if (nfaces >= 0x7fffffffu || np >= 0xffffffffu) {
-    rc = pvErrSet(PV_ERESOURCE, "reference: grid %d x %d x %d has %zu faces: at most 2^31-1", g->ni, g->nj, g->nk, nfaces);
+    rc = pvErrSet(PV_ERESOURCE, "reference: grid %d x %d x %d has %zu faces: at most 2^31-1", g->ni, g->nj,
+                  g->nk, nfaces);
     goto fail;
   }
   s->info.faces = (long)nfaces;
   s->tri = pvMalloc(2 * nfaces, 3 * sizeof(uint32_t), "reference triangles");
   s->triFace = pvMalloc(2 * nfaces, sizeof(pvrFace), "reference triangle map");
-  if (!s->tri || !s->triFace) { rc = PV_ERESOURCE; goto fail; }
+  if (!s->tri || !s->triFace) {
+    rc = PV_ERESOURCE;
+    goto fail;
+  }
 
   /* the triangles of every face */
   for (size_t f = 0; f < nfaces; f++) {
@@ -208,8 +232,10 @@ int pvrFaceBVHNew(const pvGrid *g, pvrDiagonal diagonal, pvrFaceBVH **out) {
   if (ntri > 0) {
     RTCGeometry geom = rtcNewGeometry(s->dev, RTC_GEOMETRY_TYPE_TRIANGLE);
     if ((rc = embreeFailed(s, "new geometry"))) goto fail;
-    float *vb = rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), np);
-    uint32_t *ib = rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), ntri);
+    float *vb =
+        rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), np);
+    uint32_t *ib =
+        rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), ntri);
     if (!vb || !ib) {
       rtcReleaseGeometry(geom);
       rc = embreeFailed(s, "geometry buffers");
@@ -267,11 +293,14 @@ static void recordHit(const struct RTCFilterFunctionNArguments *args) {
     if (p->nraw == p->capRaw) {
       long cap = p->capRaw ? 2 * p->capRaw : 256;
       struct pvrRawHit *nh = realloc(p->rawHit, (size_t)cap * sizeof *nh);
-      if (!nh) { p->overflow = 1; continue; }
+      if (!nh) {
+        p->overflow = 1;
+        continue;
+      }
       p->rawHit = nh;
       p->capRaw = cap;
     }
-    p->rawHit[p->nraw].t = ray[8 * N + q];   /* tfar: the hit's distance */
+    p->rawHit[p->nraw].t = ray[8 * N + q];    /* tfar: the hit's distance */
     p->rawHit[p->nraw].prim = hit[5 * N + q]; /* primID */
     p->nraw++;
   }
@@ -326,18 +355,24 @@ static int hitCmp(const void *pa, const void *pb) {
    convex combination of the vertices, so its t lies between theirs.  Only
    a triangle edge-on to the ray (within rounding of holding it), whose t
    is rounding, is moved by more than rounding. */
-static double refineT(const pvrFaceBVH *s, unsigned tri, const double org[3], const double dir[3], double tEmbree) {
+static double refineT(const pvrFaceBVH *s, unsigned tri, const double org[3], const double dir[3],
+                      double tEmbree) {
   const float *p[3];
   double e1[3], e2[3], n[3], w[3], lo = HUGE_VAL, hi = -HUGE_VAL;
   const double dd = dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2];
   for (int v = 0; v < 3; v++) {
     p[v] = s->g->xyz + 3 * (size_t)s->tri[3 * tri + v];
     const double z = (((double)p[v][0] - org[0]) * dir[0] + ((double)p[v][1] - org[1]) * dir[1] +
-                      ((double)p[v][2] - org[2]) * dir[2]) / dd;
+                      ((double)p[v][2] - org[2]) * dir[2]) /
+                     dd;
     lo = z < lo ? z : lo;
     hi = z > hi ? z : hi;
   }
-  for (int a = 0; a < 3; a++) { e1[a] = (double)p[1][a] - p[0][a]; e2[a] = (double)p[2][a] - p[0][a]; w[a] = (double)p[0][a] - org[a]; }
+  for (int a = 0; a < 3; a++) {
+    e1[a] = (double)p[1][a] - p[0][a];
+    e2[a] = (double)p[2][a] - p[0][a];
+    w[a] = (double)p[0][a] - org[a];
+  }
   n[0] = e1[1] * e2[2] - e1[2] * e2[1];
   n[1] = e1[2] * e2[0] - e1[0] * e2[2];
   n[2] = e1[0] * e2[1] - e1[1] * e2[0];
@@ -362,8 +397,14 @@ static int goesLoToHi(const pvGrid *g, pvrFace gf, const double dir[3]) {
   int loF, hiF, i, j, k, side;
   pvrFacePoints(g, gf, v);
   for (int q = 0; q < 4; q++)
-    for (int a = 0; a < 3; a++) { P[q][a] = g->xyz[3 * v[q] + a]; fc[a] += 0.25 * P[q][a]; }
-  for (int a = 0; a < 3; a++) { e1[a] = P[2][a] - P[0][a]; e2[a] = P[3][a] - P[1][a]; }
+    for (int a = 0; a < 3; a++) {
+      P[q][a] = g->xyz[3 * v[q] + a];
+      fc[a] += 0.25 * P[q][a];
+    }
+  for (int a = 0; a < 3; a++) {
+    e1[a] = P[2][a] - P[0][a];
+    e2[a] = P[3][a] - P[1][a];
+  }
   n[0] = e1[1] * e2[2] - e1[2] * e2[1];
   n[1] = e1[2] * e2[0] - e1[0] * e2[2];
   n[2] = e1[0] * e2[1] - e1[1] * e2[0];
@@ -372,7 +413,8 @@ static int goesLoToHi(const pvGrid *g, pvrFace gf, const double dir[3]) {
   side = hi != PVR_OUTSIDE ? 1 : -1;
   pvGridCellIJK(g, c, &i, &j, &k);
   for (int q = 0; q < 8; q++)
-    for (int a = 0; a < 3; a++) cc[a] += 0.125 * g->xyz[3 * pointIndex(g, i + (q & 1), j + ((q >> 1) & 1), k + (q >> 2)) + a];
+    for (int a = 0; a < 3; a++)
+      cc[a] += 0.125 * g->xyz[3 * pointIndex(g, i + (q & 1), j + ((q >> 1) & 1), k + (q >> 2)) + a];
   double s = side * (n[0] * (cc[0] - fc[0]) + n[1] * (cc[1] - fc[1]) + n[2] * (cc[2] - fc[2]));
   double d = n[0] * dir[0] + n[1] * dir[1] + n[2] * dir[2];
   return (s > 0) == (d > 0);
@@ -382,11 +424,11 @@ static int goesLoToHi(const pvGrid *g, pvrFace gf, const double dir[3]) {
 enum { FIT_OK, FIT_AGAINST, FIT_ASTRAY };
 
 typedef struct {
-  pvrFace used;          /* the face taken (the hit's, or the current
+  pvrFace used; /* the face taken (the hit's, or the current
                             cell's beside it) */
   uint32_t from, to;
   int fromF, toF;
-  int fixed;             /* 1: taken as the current cell's face beside */
+  int fixed; /* 1: taken as the current cell's face beside */
 } fit;
 
 /* Does hit face gf fit the current cell cur (at cc; PVR_OUTSIDE: the ray
@@ -394,8 +436,8 @@ typedef struct {
    the face of cur on the same grid surface beside it; FIT_AGAINST: such a
    face, but when checkDir (or it is a boundary face) the ray's direction
    through it is into cur (outside: out of the grid); FIT_ASTRAY: none. */
-static int fitHit(const pvGrid *g, const double dir[3], uint32_t cur, const int cc[3], pvrFace gf, int checkDir,
-                  fit *f) {
+static int fitHit(const pvGrid *g, const double dir[3], uint32_t cur, const int cc[3], pvrFace gf,
+                  int checkDir, fit *f) {
   uint32_t lo, hi;
   int loF, hiF, at[3];
   int fam = faceDecode(g, gf, &at[0], &at[1], &at[2]);
@@ -413,8 +455,17 @@ static int fitHit(const pvGrid *g, const double dir[3], uint32_t cur, const int 
   }
   int boundary = lo == PVR_OUTSIDE || hi == PVR_OUTSIDE;
   if (cur == PVR_OUTSIDE && !boundary) return FIT_ASTRAY;
-  if (lo == cur) { f->from = lo; f->fromF = loF; f->to = hi; f->toF = hiF; }
-  else { f->from = hi; f->fromF = hiF; f->to = lo; f->toF = loF; }
+  if (lo == cur) {
+    f->from = lo;
+    f->fromF = loF;
+    f->to = hi;
+    f->toF = hiF;
+  } else {
+    f->from = hi;
+    f->fromF = hiF;
+    f->to = lo;
+    f->toF = loF;
+  }
   if ((checkDir || boundary) && goesLoToHi(g, f->used, dir) != (f->from == lo)) return FIT_AGAINST;
   return FIT_OK;
 }
@@ -453,7 +504,8 @@ static int derivePath(const pvrFaceBVH *s, const double dir[3], pvrPath *p) {
     if (r != FIT_OK) /* a hit at the same t that fits better goes first */
       for (long m = h + 1; m < p->nhit && p->hit[m].t <= p->hit[h].t + tol; m++) {
         fit f2;
-        if (p->hit[m].face == PVR_DROPPED || fitHit(g, dir, cur, cc, p->hit[m].face, 1, &f2) != FIT_OK) continue;
+        if (p->hit[m].face == PVR_DROPPED || fitHit(g, dir, cur, cc, p->hit[m].face, 1, &f2) != FIT_OK)
+          continue;
         pvrHit keep = p->hit[h];
         p->hit[h] = p->hit[m];
         p->hit[m] = keep;
@@ -462,7 +514,11 @@ static int derivePath(const pvrFaceBVH *s, const double dir[3], pvrPath *p) {
         break;
       }
     pvrHit *ht = &p->hit[h];
-    if (r == FIT_AGAINST && recent) { ht->face = PVR_DROPPED; p->edgeDups++; continue; }
+    if (r == FIT_AGAINST && recent) {
+      ht->face = PVR_DROPPED;
+      p->edgeDups++;
+      continue;
+    }
     if (r == FIT_AGAINST) p->inconsistent = 1; /* taken all the same */
     if (r == FIT_ASTRAY) {
       if (cur == PVR_OUTSIDE) {
@@ -474,7 +530,11 @@ static int derivePath(const pvrFaceBVH *s, const double dir[3], pvrPath *p) {
           pvrFaceCells(g, p->hit[m].face, &l2, &lf2, &h2, &hf2);
           if (l2 == PVR_OUTSIDE || h2 == PVR_OUTSIDE) edge = 1;
         }
-        if (edge) { ht->face = PVR_DROPPED; p->edgeDups++; continue; }
+        if (edge) {
+          ht->face = PVR_DROPPED;
+          p->edgeDups++;
+          continue;
+        }
       }
       uint32_t lo, hi;
       int loF, hiF;
@@ -482,16 +542,34 @@ static int derivePath(const pvrFaceBVH *s, const double dir[3], pvrPath *p) {
       f.used = ht->face;
       f.fixed = 0;
       pvrFaceCells(g, f.used, &lo, &loF, &hi, &hiF);
-      if (goesLoToHi(g, f.used, dir)) { f.from = lo; f.fromF = loF; f.to = hi; f.toF = hiF; }
-      else { f.from = hi; f.fromF = hiF; f.to = lo; f.toF = loF; }
+      if (goesLoToHi(g, f.used, dir)) {
+        f.from = lo;
+        f.fromF = loF;
+        f.to = hi;
+        f.toF = hiF;
+      } else {
+        f.from = hi;
+        f.fromF = hiF;
+        f.to = lo;
+        f.toF = loF;
+      }
     }
     if (f.fixed) p->edgeFixes++;
     pvrCrossing *x = &p->x[p->nx++];
     x->t = ht->t;
     x->next = f.to;
-    if (f.from == PVR_OUTSIDE) { x->cell = f.to; x->face = (uint8_t)f.toF; }
-    else { x->cell = f.from; x->face = (uint8_t)f.fromF; }
-    if (x->cell == PVR_OUTSIDE) { p->nx--; p->inconsistent = 1; continue; }
+    if (f.from == PVR_OUTSIDE) {
+      x->cell = f.to;
+      x->face = (uint8_t)f.toF;
+    } else {
+      x->cell = f.from;
+      x->face = (uint8_t)f.fromF;
+    }
+    if (x->cell == PVR_OUTSIDE) {
+      p->nx--;
+      p->inconsistent = 1;
+      continue;
+    }
     cur = f.to;
     if (cur != PVR_OUTSIDE) pvGridCellIJK(g, cur, &cc[0], &cc[1], &cc[2]);
     /* the same surface crossed again at the same t nearby: one crossing */
@@ -509,7 +587,10 @@ static int derivePath(const pvrFaceBVH *s, const double dir[3], pvrPath *p) {
           if (abs(bt[a] - at[a]) > 1) nearA = 0;
           if (abs(bt[a] - ua[a]) > 1) nearB = 0;
         }
-      if (nearA || nearB) { p->hit[m].face = PVR_DROPPED; p->edgeDups++; }
+      if (nearA || nearB) {
+        p->hit[m].face = PVR_DROPPED;
+        p->edgeDups++;
+      }
     }
   }
   /* a path that ends inside the grid lost its exit */
@@ -532,18 +613,27 @@ int pvrTraceRay(const pvrFaceBVH *s, const double org[3], const double dir[3], p
   p->raw = 0;
   p->inconsistent = 0;
   p->overflow = 0;
-  for (int a = 0; a < 3; a++) { p->org[a] = org[a]; p->dir[a] = dir[a]; }
+  for (int a = 0; a < 3; a++) {
+    p->org[a] = org[a];
+    p->dir[a] = dir[a];
+  }
   if (!s->info.triangles) return PV_OK;
   /* Embree asserts (aborts) on a ray beyond its range */
   for (int a = 0; a < 3; a++)
     if (!(fabs(org[a]) <= PVR_MAX_COORD && fabs(dir[a]) <= PVR_MAX_COORD))
-      return pvErrSet(PV_EFORMAT, "reference: ray from (%g %g %g) along (%g %g %g): expected finite coordinates within "
-                      "+-%g (Embree's range)", org[0], org[1], org[2], dir[0], dir[1], dir[2], PVR_MAX_COORD);
+      return pvErrSet(PV_EFORMAT,
+                      "reference: ray from (%g %g %g) along (%g %g %g): expected finite coordinates within "
+                      "+-%g (Embree's range)",
+                      org[0], org[1], org[2], dir[0], dir[1], dir[2], PVR_MAX_COORD);
   rtcInitIntersectContext(&tc.ctx);
   tc.path = p;
   memset(&rh, 0, sizeof rh);
-  rh.ray.org_x = (float)org[0]; rh.ray.org_y = (float)org[1]; rh.ray.org_z = (float)org[2];
-  rh.ray.dir_x = (float)dir[0]; rh.ray.dir_y = (float)dir[1]; rh.ray.dir_z = (float)dir[2];
+  rh.ray.org_x = (float)org[0];
+  rh.ray.org_y = (float)org[1];
+  rh.ray.org_z = (float)org[2];
+  rh.ray.dir_x = (float)dir[0];
+  rh.ray.dir_y = (float)dir[1];
+  rh.ray.dir_z = (float)dir[2];
   rh.ray.tnear = 0.0f;
   rh.ray.tfar = INFINITY;
   rh.ray.mask = 0xffffffffu;
@@ -567,7 +657,10 @@ int pvrTraceRay(const pvrFaceBVH *s, const double org[3], const double dir[3], p
     double tol = PVR_TIE_REL * fabs(ht->t) + PVR_TIE_ABS * s->info.diag;
     int dup = 0;
     for (long r = n - 1; r >= 0 && p->hit[r].t >= ht->t - tol; r--)
-      if (p->hit[r].face == ht->face) { dup = 1; break; }
+      if (p->hit[r].face == ht->face) {
+        dup = 1;
+        break;
+      }
     if (!dup) p->hit[n++] = *ht;
   }
   p->nhit = n;

@@ -19,8 +19,8 @@ static void addCrossing(const pvTransfer *tf, double v, double w, double rgb[3],
   *T *= 1 - alpha;
 }
 
-void pvrShadePath(const pvContext *sc, const pvrPath *p, const double org[3], const double dir[3], double rgb[3],
-                  double *alpha) {
+void pvrShadePath(const pvContext *sc, const pvrPath *p, const double org[3], const double dir[3],
+                  double rgb[3], double *alpha) {
   const pvGrid *g = sc->grid;
   const int equal = sc->weighting == PV_WEIGHT_EQUAL;
   double T = 1, tPrev = 0;
@@ -35,8 +35,10 @@ void pvrShadePath(const pvContext *sc, const pvrPath *p, const double org[3], co
     pvGridCellIJK(g, x->cell, &i, &j, &k);
     double v = pvFaceInterp(g, sc->field, i, j, k, x->face, X);
     if (!blank) {
-      if (entering) { if (equal) addCrossing(sc->tf, v, 1.0, rgb, &T); }
-      else addCrossing(sc->tf, v, equal ? 1.0 : (x->t - tPrev) / sc->unit, rgb, &T);
+      if (entering) {
+        if (equal) addCrossing(sc->tf, v, 1.0, rgb, &T);
+      } else
+        addCrossing(sc->tf, v, equal ? 1.0 : (x->t - tPrev) / sc->unit, rgb, &T);
     }
     tPrev = x->t;
   }

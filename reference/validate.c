@@ -18,13 +18,13 @@ typedef struct {
   const pvrFaceBVH *ref;
   uint8_t *cls;
   pvImage *faithful, *embree;
-  int nextRow;          /* atomic */
-  int failed;           /* atomic: first failure status */
+  int nextRow; /* atomic */
+  int failed;  /* atomic: first failure status */
 } job;
 
 typedef struct {
   job *jb;
-  pvrReport rep;        /* this thread's counters */
+  pvrReport rep;           /* this thread's counters */
   double se_rgb, se_alpha; /* sums of squared differences */
   long firstAt[PVR_NCLASS];
   pthread_t tid;
@@ -32,9 +32,12 @@ typedef struct {
 
 /* Pixel (x, y) walked by the scene's walk, its crossings recorded: the
    scalar walk (pvWalkPixelRecord), or the float engine's. */
-static void walkRecord(const job *jb, int x, int y, pvWalkResult *ray, pvCrossing *rec, long cap, long *nrec) {
-  if (jb->fframe) pvSimdFloatWalkPixelRecord(jb->sc, jb->fframe, x, y, ray, rec, cap, nrec);
-  else pvWalkPixelRecord(jb->sc, x, y, ray, rec, cap, nrec);
+static void walkRecord(const job *jb, int x, int y, pvWalkResult *ray, pvCrossing *rec, long cap,
+                       long *nrec) {
+  if (jb->fframe)
+    pvSimdFloatWalkPixelRecord(jb->sc, jb->fframe, x, y, ray, rec, cap, nrec);
+  else
+    pvWalkPixelRecord(jb->sc, x, y, ray, rec, cap, nrec);
 }
 
 static void *workRows(void *arg) {
@@ -50,7 +53,10 @@ static void *workRows(void *arg) {
   int y, rc = PV_OK;
 
   pvrPathInit(&path);
-  if (!rec) { __atomic_store_n(&jb->failed, PV_ERESOURCE, __ATOMIC_SEQ_CST); return NULL; }
+  if (!rec) {
+    __atomic_store_n(&jb->failed, PV_ERESOURCE, __ATOMIC_SEQ_CST);
+    return NULL;
+  }
   while ((y = __atomic_fetch_add(&jb->nextRow, 1, __ATOMIC_SEQ_CST)) < H) {
     if (__atomic_load_n(&jb->failed, __ATOMIC_SEQ_CST)) break;
     for (int x = 0; x < W; x++) {
@@ -64,7 +70,10 @@ static void *workRows(void *arg) {
         long ncap = cap;
         while (ncap < ray.walls) ncap *= 2;
         pvCrossing *nr = realloc(rec, (size_t)ncap * sizeof *nr);
-        if (!nr) { rc = pvErrSet(PV_ERESOURCE, "validate: out of memory for %ld walk records", ray.walls); goto out; }
+        if (!nr) {
+          rc = pvErrSet(PV_ERESOURCE, "validate: out of memory for %ld walk records", ray.walls);
+          goto out;
+        }
         rec = nr;
         cap = ncap;
         walkRecord(jb, x, y, &ray, rec, cap, &nrec);
@@ -95,7 +104,8 @@ static void *workRows(void *arg) {
       rep->crossings_reordered += cmp.reordered;
       if (path.inconsistent) {
         rep->ref_inconsistent++;
-        if (cmp.cls != PVR_MATCH && cmp.cls != PVR_UNCOVERED && cmp.cls != PVR_TIE) rep->ref_inconsistent_mismatch++;
+        if (cmp.cls != PVR_MATCH && cmp.cls != PVR_UNCOVERED && cmp.cls != PVR_TIE)
+          rep->ref_inconsistent_mismatch++;
       }
       rep->walk_walls += nrec;
       rep->ref_walls += path.nx;
@@ -106,8 +116,13 @@ static void *workRows(void *arg) {
       double fe[4] = {rgb[0], rgb[1], rgb[2], alpha};
       for (int c = 0; c < 4; c++) {
         double d = fabs(fw[c] - fe[c]);
-        if (c < 3) { wk->se_rgb += d * d; if (d > rep->max_rgb) rep->max_rgb = d; }
-        else { wk->se_alpha += d * d; if (d > rep->max_alpha) rep->max_alpha = d; }
+        if (c < 3) {
+          wk->se_rgb += d * d;
+          if (d > rep->max_rgb) rep->max_rgb = d;
+        } else {
+          wk->se_alpha += d * d;
+          if (d > rep->max_alpha) rep->max_alpha = d;
+        }
       }
       if (jb->faithful)
         for (int c = 0; c < 4; c++) jb->faithful->rgba[4 * pix + c] = (float)fw[c];
@@ -146,15 +161,25 @@ int pvrValidate(const pvContext *sc, const pvrFaceBVH *ref, int threads, pvrRepo
   if (!sc->ib || sc->ib->width != W || sc->ib->height != H)
     return pvErrSet(PV_EINTERNAL, "validate: the item buffer does not match the view's %d x %d", W, H);
   memset(&jb, 0, sizeof jb);
-  jb.sc = sc; jb.ref = ref; jb.cls = cls; jb.faithful = faithful; jb.embree = embree;
+  jb.sc = sc;
+  jb.ref = ref;
+  jb.cls = cls;
+  jb.faithful = faithful;
+  jb.embree = embree;
   pvSimdFloatFrame *ff = NULL;
   if (sc->engine == PV_ENGINE_SIMD_FLOAT && pvSimdFloatWalks(sc)) {
-    if (sc->simdFloat) jb.fframe = sc->simdFloat;
-    else if ((rc = pvSimdFloatFrameNew(sc, sc->simdPath == PV_SIMD_AVX2 ? 0 : -1, &ff))) return rc;
-    else jb.fframe = ff;
+    if (sc->simdFloat)
+      jb.fframe = sc->simdFloat;
+    else if ((rc = pvSimdFloatFrameNew(sc, sc->simdPath == PV_SIMD_AVX2 ? 0 : -1, &ff)))
+      return rc;
+    else
+      jb.fframe = ff;
   }
   wk = pvCalloc((size_t)threads, sizeof *wk, "validate threads");
-  if (!wk) { pvSimdFloatFrameNix(ff); return PV_ERESOURCE; }
+  if (!wk) {
+    pvSimdFloatFrameNix(ff);
+    return PV_ERESOURCE;
+  }
   t0 = pvClockWall();
   for (int t = 0; t < threads; t++) {
     wk[t].jb = &jb;
@@ -211,19 +236,21 @@ int pvrValidate(const pvContext *sc, const pvrFaceBVH *ref, int threads, pvrRepo
   pvSimdFloatFrameNix(ff);
   rep->lost_rays = rep->cls[PVR_LOST];
   rep->threads = threads;
-  rep->agreement = rep->rays_covered ? (double)(rep->rays_matching + rep->rays_tied) / rep->rays_covered : 1.0;
+  rep->agreement =
+      rep->rays_covered ? (double)(rep->rays_matching + rep->rays_tied) / rep->rays_covered : 1.0;
   rep->agreement_exact = rep->rays_covered ? (double)rep->rays_matching / rep->rays_covered : 1.0;
   if (rep->rays_total) {
     rep->rmse_rgb = sqrt(se_rgb / (3.0 * rep->rays_total));
     rep->rmse_alpha = sqrt(se_alpha / rep->rays_total);
   }
   for (int c = 0; c < PVR_NCLASS; c++) {
-    if (firstAt[c] < (long)W * H) { rep->firstX[c] = (int)(firstAt[c] % W); rep->firstY[c] = (int)(firstAt[c] / W); }
-    else rep->firstX[c] = rep->firstY[c] = -1;
+    if (firstAt[c] < (long)W * H) {
+      rep->firstX[c] = (int)(firstAt[c] % W);
+      rep->firstY[c] = (int)(firstAt[c] / W);
+    } else
+      rep->firstX[c] = rep->firstY[c] = -1;
   }
   return rc;
 }
 
-int pvrReportPasses(const pvrReport *rep) {
-  return rep->agreement >= PVR_AGREEMENT && rep->lost_rays == 0;
-}
+int pvrReportPasses(const pvrReport *rep) { return rep->agreement >= PVR_AGREEMENT && rep->lost_rays == 0; }

@@ -19,7 +19,11 @@ static void cross3(const double *a, const double *b, double *c) {
 }
 static double norm3(double *a) {
   double l = sqrt(dot3(a, a));
-  if (l > 0) { a[0] /= l; a[1] /= l; a[2] /= l; }
+  if (l > 0) {
+    a[0] /= l;
+    a[1] /= l;
+    a[2] /= l;
+  }
   return l;
 }
 
@@ -40,7 +44,10 @@ int pvCameraSet(pvCamera *cam, const pvView *v) {
     return pvErrSet(PV_ECONFIG, "view: eye and center are the same point: expected distinct points");
   cross3(cam->f, v->up, fr);
   if (norm3(fr) < 1e-12 * (sqrt(dot3(v->up, v->up)) + 1e-300))
-    return pvErrSet(PV_ECONFIG, "view: up (%g %g %g) is parallel to the view direction (or zero): expected a vector across it", v->up[0], v->up[1], v->up[2]);
+    return pvErrSet(
+        PV_ECONFIG,
+        "view: up (%g %g %g) is parallel to the view direction (or zero): expected a vector across it",
+        v->up[0], v->up[1], v->up[2]);
   memcpy(cam->r, fr, sizeof fr);
   cross3(cam->r, cam->f, cam->u);
   cam->h = tan(v->fov * M_PI / 360.0);
@@ -86,7 +93,9 @@ void pvViewFrame(pvView *v, const pvGrid *g) {
     v->center[a] = g->origin[a] + c[a];
     v->eye[a] = g->origin[a] + c[a] + dist * d[a] / l;
   }
-  v->up[0] = 0; v->up[1] = 0; v->up[2] = 1;
+  v->up[0] = 0;
+  v->up[1] = 0;
+  v->up[2] = 1;
 }
 
 void pvViewToGrid(const pvView *world, const pvGrid *g, pvView *local) {

@@ -36,7 +36,7 @@ int pvCellMapInvert(const pvCellMap *m, const double X[3], double rst[3]) {
   int it, ok = 1;
   for (it = 0; it < PV_NEWTON_ITERS; it++) {
     double F[3], Jr[3], Js[3], Jq[3];
-    const double (*c)[3] = m->c;
+    const double(*c)[3] = m->c;
     for (int a = 0; a < 3; a++) {
       F[a] = c[1][a] * r + c[2][a] * s + c[3][a] * q + c[4][a] * r * s + c[5][a] * r * q + c[6][a] * s * q +
              c[7][a] * r * s * q - x[a];
@@ -45,20 +45,42 @@ int pvCellMapInvert(const pvCellMap *m, const double X[3], double rst[3]) {
       Jq[a] = c[3][a] + c[5][a] * r + c[6][a] * s + c[7][a] * r * s;
     }
     /* Cramer: J = [Jr Js Jq] */
-    double cx[3] = {Js[1] * Jq[2] - Js[2] * Jq[1], Js[2] * Jq[0] - Js[0] * Jq[2], Js[0] * Jq[1] - Js[1] * Jq[0]};
+    double cx[3] = {Js[1] * Jq[2] - Js[2] * Jq[1], Js[2] * Jq[0] - Js[0] * Jq[2],
+                    Js[0] * Jq[1] - Js[1] * Jq[0]};
     double det = Jr[0] * cx[0] + Jr[1] * cx[1] + Jr[2] * cx[2];
-    if (!(fabs(det) > 0) || !isfinite(det)) { ok = 0; break; }
+    if (!(fabs(det) > 0) || !isfinite(det)) {
+      ok = 0;
+      break;
+    }
     double fx[3] = {F[1] * Jq[2] - F[2] * Jq[1], F[2] * Jq[0] - F[0] * Jq[2], F[0] * Jq[1] - F[1] * Jq[0]};
-    double rs[3] = {Jr[1] * Js[2] - Jr[2] * Js[1], Jr[2] * Js[0] - Jr[0] * Js[2], Jr[0] * Js[1] - Jr[1] * Js[0]};
+    double rs[3] = {Jr[1] * Js[2] - Jr[2] * Js[1], Jr[2] * Js[0] - Jr[0] * Js[2],
+                    Jr[0] * Js[1] - Jr[1] * Js[0]};
     double dr = (F[0] * cx[0] + F[1] * cx[1] + F[2] * cx[2]) / det;
     double ds = (Jr[0] * fx[0] + Jr[1] * fx[1] + Jr[2] * fx[2]) / det;
     double dq = (F[0] * rs[0] + F[1] * rs[1] + F[2] * rs[2]) / det;
-    if (!isfinite(dr) || !isfinite(ds) || !isfinite(dq)) { ok = 0; break; }
-    r -= dr; s -= ds; q -= dq;
-    if (r < -1) r = -1; else if (r > 2) r = 2;
-    if (s < -1) s = -1; else if (s > 2) s = 2;
-    if (q < -1) q = -1; else if (q > 2) q = 2;
-    if (fabs(dr) + fabs(ds) + fabs(dq) < PV_NEWTON_TOL) { it++; break; }
+    if (!isfinite(dr) || !isfinite(ds) || !isfinite(dq)) {
+      ok = 0;
+      break;
+    }
+    r -= dr;
+    s -= ds;
+    q -= dq;
+    if (r < -1)
+      r = -1;
+    else if (r > 2)
+      r = 2;
+    if (s < -1)
+      s = -1;
+    else if (s > 2)
+      s = 2;
+    if (q < -1)
+      q = -1;
+    else if (q > 2)
+      q = 2;
+    if (fabs(dr) + fabs(ds) + fabs(dq) < PV_NEWTON_TOL) {
+      it++;
+      break;
+    }
   }
   rst[0] = r < 0 ? 0 : r > 1 ? 1 : r;
   rst[1] = s < 0 ? 0 : s > 1 ? 1 : s;
@@ -103,8 +125,10 @@ static void handLayers(void *ctx, size_t lo, size_t hi, size_t ch) {
         }
         double J = (di[1] * dj[2] - di[2] * dj[1]) * dk[0] + (di[2] * dj[0] - di[0] * dj[2]) * dk[1] +
                    (di[0] * dj[1] - di[1] * dj[0]) * dk[2];
-        if (J > 0) pos++;
-        else if (J < 0) neg++;
+        if (J > 0)
+          pos++;
+        else if (J < 0)
+          neg++;
       }
   H->part[ch][0] = pos;
   H->part[ch][1] = neg;
@@ -116,6 +140,9 @@ int pvGridHand(const pvGrid *g) {
   long pos = 0, neg = 0, part[MAXPART][2] = {{0, 0}};
   handJob H = {g, part};
   pvParallelFor(layers, chunk, handLayers, &H);
-  for (size_t c = 0; c < pvParallelChunks(layers, chunk); c++) { pos += part[c][0]; neg += part[c][1]; }
+  for (size_t c = 0; c < pvParallelChunks(layers, chunk); c++) {
+    pos += part[c][0];
+    neg += part[c][1];
+  }
   return neg > pos ? -1 : 1;
 }

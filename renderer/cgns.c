@@ -25,7 +25,8 @@
 static const char *const refName[4] = {"Mach", "AngleofAttack", "Reynolds", "Time"};
 
 static int cgFail(const char *path, const char *what) {
-  return pvErrSet(PV_EFORMAT, "%s: CGNS %s: %s: expected a well-formed CGNS file", path, what, cg_get_error());
+  return pvErrSet(PV_EFORMAT, "%s: CGNS %s: %s: expected a well-formed CGNS file", path, what,
+                  cg_get_error());
 }
 
 /* The q header reals, if the base has them (0 otherwise). */
@@ -40,7 +41,8 @@ static void readReference(int fn, int B, pvDataset *d) {
     int dd;
     cgsize_t dims[12];
     if (cg_array_info(A, name, &type, &dd, dims) != CG_OK) continue;
-    if (dd != 1 || dims[0] != 1 || (type != CGNS_ENUMV(RealDouble) && type != CGNS_ENUMV(RealSingle))) continue;
+    if (dd != 1 || dims[0] != 1 || (type != CGNS_ENUMV(RealDouble) && type != CGNS_ENUMV(RealSingle)))
+      continue;
     for (int r = 0; r < 4; r++)
       if (!strcmp(name, refName[r])) {
         double v;
@@ -65,11 +67,12 @@ static int readZone(int fn, int B, int Z, const char *path, pvBlock *blk) {
   snprintf(blk->name, sizeof blk->name, "%s", zname);
   for (int a = 0; a < 3; a++)
     if (size[a] < 2 || size[a] > PV_MAX_POINTS)
-      return pvErrSet(PV_EFORMAT, "%s: zone '%s' is %ld x %ld x %ld vertices: expected at least 2 in each direction",
+      return pvErrSet(PV_EFORMAT,
+                      "%s: zone '%s' is %ld x %ld x %ld vertices: expected at least 2 in each direction",
                       path, zname, (long)size[0], (long)size[1], (long)size[2]);
   if ((double)size[0] * size[1] * size[2] > (double)PV_MAX_POINTS)
-    return pvErrSet(PV_EFORMAT, "%s: zone '%s' is %ld x %ld x %ld vertices: expected at most %ld points", path, zname,
-                    (long)size[0], (long)size[1], (long)size[2], (long)PV_MAX_POINTS);
+    return pvErrSet(PV_EFORMAT, "%s: zone '%s' is %ld x %ld x %ld vertices: expected at most %ld points",
+                    path, zname, (long)size[0], (long)size[1], (long)size[2], (long)PV_MAX_POINTS);
   for (int a = 0; a < 3; a++) rmax[a] = size[a];
   if (cg_ncoords(fn, B, Z, &nc) != CG_OK) return cgFail(path, "coordinates");
   for (int C = 1; C <= nc; C++) {
@@ -80,8 +83,13 @@ static int readZone(int fn, int B, int Z, const char *path, pvBlock *blk) {
       if (!strcmp(name, cname[a])) have[a] = 1;
   }
   if (!have[0] || !have[1] || !have[2])
-    return pvErrSet(PV_EFORMAT, "%s: zone '%s' has %d coordinate arrays without %s: expected CoordinateX, CoordinateY, "
-                    "CoordinateZ", path, zname, nc, !have[0] ? cname[0] : !have[1] ? cname[1] : cname[2]);
+    return pvErrSet(PV_EFORMAT,
+                    "%s: zone '%s' has %d coordinate arrays without %s: expected CoordinateX, CoordinateY, "
+                    "CoordinateZ",
+                    path, zname, nc,
+                    !have[0]   ? cname[0]
+                    : !have[1] ? cname[1]
+                               : cname[2]);
   if (!(blk->grid = pvGridNew((int)size[0], (int)size[1], (int)size[2], 0))) return PV_ERESOURCE;
   n = pvGridPoints(blk->grid);
   {
@@ -99,12 +107,17 @@ static int readZone(int fn, int B, int Z, const char *path, pvBlock *blk) {
     }
     for (int a = 0; a < 3; a++) dbl |= dt[a] == CGNS_ENUMV(RealDouble);
     if (!(dv = pvMalloc(3 * n, sizeof(double), "CGNS coordinates"))) return PV_ERESOURCE;
-    if (!(tmp = pvMalloc(n, sizeof(float), "CGNS coordinates"))) { free(dv); return PV_ERESOURCE; }
+    if (!(tmp = pvMalloc(n, sizeof(float), "CGNS coordinates"))) {
+      free(dv);
+      return PV_ERESOURCE;
+    }
     for (int a = 0; a < 3; a++) {
-      int bad = dbl ? cg_coord_read(fn, B, Z, cname[a], CGNS_ENUMV(RealDouble), rmin, rmax, dv + (size_t)a * n)
-                    : cg_coord_read(fn, B, Z, cname[a], CGNS_ENUMV(RealSingle), rmin, rmax, tmp);
+      int bad =
+          dbl ? cg_coord_read(fn, B, Z, cname[a], CGNS_ENUMV(RealDouble), rmin, rmax, dv + (size_t)a * n)
+              : cg_coord_read(fn, B, Z, cname[a], CGNS_ENUMV(RealSingle), rmin, rmax, tmp);
       if (bad != CG_OK) {
-        free(tmp); free(dv);
+        free(tmp);
+        free(dv);
         return cgFail(path, cname[a]);
       }
       if (!dbl)
@@ -113,10 +126,14 @@ static int readZone(int fn, int B, int Z, const char *path, pvBlock *blk) {
     if (dbl) {
       double lo[3], hi[3];
       for (int a = 0; a < 3; a++) {
-        lo[a] = INFINITY; hi[a] = -INFINITY;
+        lo[a] = INFINITY;
+        hi[a] = -INFINITY;
         for (size_t p = 0; p < n; p++) {
           double x = dv[(size_t)a * n + p];
-          if (isfinite(x)) { if (x < lo[a]) lo[a] = x; if (x > hi[a]) hi[a] = x; }
+          if (isfinite(x)) {
+            if (x < lo[a]) lo[a] = x;
+            if (x > hi[a]) hi[a] = x;
+          }
         }
         if (lo[a] > hi[a]) lo[a] = hi[a] = 0;
       }
@@ -143,9 +160,11 @@ static int readZone(int fn, int B, int Z, const char *path, pvBlock *blk) {
     }
     if (cg_sol_size(fn, B, Z, S, &dd, dv) != CG_OK) return cgFail(path, "flow solution size");
     if (dd != 3 || dv[0] != size[0] || dv[1] != size[1] || dv[2] != size[2])
-      return pvErrSet(PV_EFORMAT, "%s: zone '%s': FlowSolution '%s' is %ld x %ld x %ld: expected the zone's %ld x %ld x "
-                      "%ld vertices (no rind)", path, zname, sname, (long)dv[0], (long)(dd > 1 ? dv[1] : 0),
-                      (long)(dd > 2 ? dv[2] : 0), (long)size[0], (long)size[1], (long)size[2]);
+      return pvErrSet(PV_EFORMAT,
+                      "%s: zone '%s': FlowSolution '%s' is %ld x %ld x %ld: expected the zone's %ld x %ld x "
+                      "%ld vertices (no rind)",
+                      path, zname, sname, (long)dv[0], (long)(dd > 1 ? dv[1] : 0), (long)(dd > 2 ? dv[2] : 0),
+                      (long)size[0], (long)size[1], (long)size[2]);
     if (cg_nfields(fn, B, Z, S, &nf) != CG_OK) return cgFail(path, "fields");
     for (int F = 1; F <= nf; F++) {
       char fname[CG_NAME_MAX + 1];
@@ -186,35 +205,59 @@ int pvCgnsRead(const char *path, pvDataset **out) {
   pvDataset *d = NULL;
   *out = NULL;
   if (!path || !*path) return pvErrSet(PV_EFILE, "CGNS file name is empty: expected a path");
-  if (stat(path, &st) != 0) return pvErrSet(PV_EFILE, "%s: cannot open CGNS file: %s: expected a readable file", path, strerror(errno));
+  if (stat(path, &st) != 0)
+    return pvErrSet(PV_EFILE, "%s: cannot open CGNS file: %s: expected a readable file", path,
+                    strerror(errno));
   if (!S_ISREG(st.st_mode)) return pvErrSet(PV_EFILE, "%s: not a regular file: expected a CGNS file", path);
-  if (access(path, R_OK) != 0) return pvErrSet(PV_EFILE, "%s: cannot open CGNS file: %s: expected a readable file", path, strerror(errno));
+  if (access(path, R_OK) != 0)
+    return pvErrSet(PV_EFILE, "%s: cannot open CGNS file: %s: expected a readable file", path,
+                    strerror(errno));
   if (cg_open(path, CG_MODE_READ, &fn) != CG_OK)
-    return pvErrSet(PV_EFORMAT, "%s: not a readable CGNS file (%s): expected a CGNS file (HDF5 or ADF) that libcgns opens", path,
-                    cg_get_error());
-  if (cg_nbases(fn, &nb) != CG_OK) { rc = cgFail(path, "bases"); goto done; }
-  if (nb < 1) { rc = pvErrSet(PV_EFORMAT, "%s: CGNS file has no base: expected a CGNSBase_t with zones", path); goto done; }
+    return pvErrSet(
+        PV_EFORMAT,
+        "%s: not a readable CGNS file (%s): expected a CGNS file (HDF5 or ADF) that libcgns opens", path,
+        cg_get_error());
+  if (cg_nbases(fn, &nb) != CG_OK) {
+    rc = cgFail(path, "bases");
+    goto done;
+  }
+  if (nb < 1) {
+    rc = pvErrSet(PV_EFORMAT, "%s: CGNS file has no base: expected a CGNSBase_t with zones", path);
+    goto done;
+  }
   if (nb > 1) pvWarn("%s: %d CGNS bases: reading the first", path, nb);
-  if (cg_base_read(fn, 1, bname, &cd, &pd) != CG_OK) { rc = cgFail(path, "base"); goto done; }
+  if (cg_base_read(fn, 1, bname, &cd, &pd) != CG_OK) {
+    rc = cgFail(path, "base");
+    goto done;
+  }
   if (cd != 3 || pd != 3) {
-    rc = pvErrSet(PV_EFORMAT, "%s: base '%s' has cell dimension %d and physical dimension %d: expected 3 and 3", path,
+    rc = pvErrSet(PV_EFORMAT,
+                  "%s: base '%s' has cell dimension %d and physical dimension %d: expected 3 and 3", path,
                   bname, cd, pd);
     goto done;
   }
-  if (cg_nzones(fn, 1, &nz) != CG_OK) { rc = cgFail(path, "zones"); goto done; }
+  if (cg_nzones(fn, 1, &nz) != CG_OK) {
+    rc = cgFail(path, "zones");
+    goto done;
+  }
   if (nz < 1 || nz > PV_MAX_BLOCKS) {
     rc = pvErrSet(PV_EFORMAT, "%s: base '%s' has %d zones: expected 1 to %d", path, bname, nz, PV_MAX_BLOCKS);
     goto done;
   }
-  if (!(d = pvDatasetNew(nz))) { rc = PV_ERESOURCE; goto done; }
+  if (!(d = pvDatasetNew(nz))) {
+    rc = PV_ERESOURCE;
+    goto done;
+  }
   for (int Z = 1; Z <= nz; Z++)
     if ((rc = readZone(fn, 1, Z, path, &d->block[Z - 1]))) goto done;
   readReference(fn, 1, d);
   rc = PV_OK;
 done:
   cg_close(fn);
-  if (rc) pvDatasetNix(d);
-  else *out = d;
+  if (rc)
+    pvDatasetNix(d);
+  else
+    *out = d;
   return rc;
 }
 
@@ -228,13 +271,17 @@ static int writeZone(int fn, int B, const pvBlock *blk, const char *path) {
   int Z, C, S, F;
   float *tmp = pvMalloc(n, sizeof(float), "CGNS output");
   if (!tmp) return PV_ERESOURCE;
-  if (cg_zone_write(fn, B, blk->name[0] ? blk->name : "Zone", size, CGNS_ENUMV(Structured), &Z) != CG_OK) goto cgerr;
+  if (cg_zone_write(fn, B, blk->name[0] ? blk->name : "Zone", size, CGNS_ENUMV(Structured), &Z) != CG_OK)
+    goto cgerr;
   for (int a = 0; a < 3; a++) {
     if (g->origin[0] != 0 || g->origin[1] != 0 || g->origin[2] != 0) {
       /* a grid kept relative to an origin: world coordinates in float64 */
       double *dv = pvMalloc(n, sizeof(double), "CGNS output");
       int bad;
-      if (!dv) { free(tmp); return PV_ERESOURCE; }
+      if (!dv) {
+        free(tmp);
+        return PV_ERESOURCE;
+      }
       for (size_t p = 0; p < n; p++) dv[p] = g->origin[a] + (double)g->xyz[3 * p + a];
       bad = cg_coord_write(fn, B, Z, CGNS_ENUMV(RealDouble), cname[a], dv, &C) != CG_OK;
       free(dv);
@@ -250,8 +297,11 @@ static int writeZone(int fn, int B, const pvBlock *blk, const char *path) {
       const pvArray *ar = &blk->arr[a];
       for (int c = 0; c < ar->ncomp; c++) {
         char name[PV_NAME_MAX + 2];
-        if (ar->ncomp == 3) snprintf(name, sizeof name, "%s%c", ar->name, "XYZ"[c]);
-        else snprintf(name, sizeof name, "%s", strcmp(ar->name, "StagnationEnergy") ? ar->name : "EnergyStagnationDensity");
+        if (ar->ncomp == 3)
+          snprintf(name, sizeof name, "%s%c", ar->name, "XYZ"[c]);
+        else
+          snprintf(name, sizeof name, "%s",
+                   strcmp(ar->name, "StagnationEnergy") ? ar->name : "EnergyStagnationDensity");
         if (strlen(name) > CG_NAME_MAX) {
           free(tmp);
           return pvErrSet(PV_EOUTPUT, "%s: array name '%s' is longer than CGNS's %d characters", path, name,
@@ -261,7 +311,8 @@ static int writeZone(int fn, int B, const pvBlock *blk, const char *path) {
         if (cg_field_write(fn, B, Z, S, CGNS_ENUMV(RealSingle), name, tmp, &F) != CG_OK) goto cgerr;
       }
     }
-    if (g->iblank && cg_field_write(fn, B, Z, S, CGNS_ENUMV(Integer), "IBLANK", g->iblank, &F) != CG_OK) goto cgerr;
+    if (g->iblank && cg_field_write(fn, B, Z, S, CGNS_ENUMV(Integer), "IBLANK", g->iblank, &F) != CG_OK)
+      goto cgerr;
   }
   free(tmp);
   return PV_OK;
@@ -277,7 +328,8 @@ int pvCgnsWrite(const char *path, const pvDataset *d) {
   if ((rc = pvOutOpen(&o, path))) return rc;
   if (!o.tmp[0]) {
     pvOutAbort(&o);
-    return pvErrSet(PV_EOUTPUT, "cannot write CGNS file '%s': not a regular file (CGNS needs a file it can seek in)",
+    return pvErrSet(PV_EOUTPUT,
+                    "cannot write CGNS file '%s': not a regular file (CGNS needs a file it can seek in)",
                     path);
   }
   fclose(o.fp);
@@ -289,13 +341,17 @@ int pvCgnsWrite(const char *path, const pvDataset *d) {
   if (cg_base_write(fn, "Base", 3, 3, &B) != CG_OK) goto cgerr;
   for (int b = 0; b < d->nb; b++)
     if ((rc = writeZone(fn, B, &d->block[b], path))) goto fail;
-  if (cg_goto(fn, B, "end") != CG_OK || cg_state_write("PLOT3D q header: FSMACH, ALPHA, RE, TIME") != CG_OK) goto cgerr;
+  if (cg_goto(fn, B, "end") != CG_OK || cg_state_write("PLOT3D q header: FSMACH, ALPHA, RE, TIME") != CG_OK)
+    goto cgerr;
   if (cg_goto(fn, B, "ReferenceState_t", 1, "end") != CG_OK) goto cgerr;
   for (int r = 0; r < 4; r++) {
     cgsize_t one = 1;
     if (cg_array_write(refName[r], CGNS_ENUMV(RealDouble), 1, &one, &ref[r]) != CG_OK) goto cgerr;
   }
-  if (cg_close(fn) != CG_OK) { fn = -1; goto cgerr; }
+  if (cg_close(fn) != CG_OK) {
+    fn = -1;
+    goto cgerr;
+  }
   fn = -1;
   if (!(o.fp = fopen(o.tmp, "ab"))) {
     rc = pvErrSet(PV_EOUTPUT, "cannot write CGNS file '%s': %s", path, strerror(errno));

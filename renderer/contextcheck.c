@@ -10,56 +10,85 @@
 
 int pvContextCheck(const pvContext *sc) {
   if (!sc) return pvErrSet(PV_EINTERNAL, "scene check: no scene");
-  const char *miss = !sc->grid ? "grid" : !sc->field ? "field" : !sc->planes ? "face planes" : !sc->ib ? "item buffer"
-                     : !sc->cam ? "camera" : !sc->tf ? "transfer functions" : NULL;
-  if (miss) return pvErrSet(PV_EINTERNAL, "scene check: the scene has no %s: expected every structure a walk reads", miss);
+  const char *miss = !sc->grid     ? "grid"
+                     : !sc->field  ? "field"
+                     : !sc->planes ? "face planes"
+                     : !sc->ib     ? "item buffer"
+                     : !sc->cam    ? "camera"
+                     : !sc->tf     ? "transfer functions"
+                                   : NULL;
+  if (miss)
+    return pvErrSet(PV_EINTERNAL, "scene check: the scene has no %s: expected every structure a walk reads",
+                    miss);
   const pvGrid *g = sc->grid;
   if (sc->field->ni != g->ni || sc->field->nj != g->nj || sc->field->nk != g->nk || !sc->field->v)
-    return pvErrSet(PV_EINTERNAL, "scene check: field %d x %d x %d on a grid of %d x %d x %d: expected one value per point",
+    return pvErrSet(PV_EINTERNAL,
+                    "scene check: field %d x %d x %d on a grid of %d x %d x %d: expected one value per point",
                     sc->field->ni, sc->field->nj, sc->field->nk, g->ni, g->nj, g->nk);
   if (sc->planes->ni != g->ni || sc->planes->nj != g->nj || sc->planes->nk != g->nk)
-    return pvErrSet(PV_EINTERNAL, "scene check: face planes of a %d x %d x %d grid on one of %d x %d x %d", sc->planes->ni,
-                    sc->planes->nj, sc->planes->nk, g->ni, g->nj, g->nk);
+    return pvErrSet(PV_EINTERNAL, "scene check: face planes of a %d x %d x %d grid on one of %d x %d x %d",
+                    sc->planes->ni, sc->planes->nj, sc->planes->nk, g->ni, g->nj, g->nk);
   if (sc->ib->width != sc->cam->width || sc->ib->height != sc->cam->height)
-    return pvErrSet(PV_EINTERNAL, "scene check: item buffer %d x %d for a %d x %d view", sc->ib->width, sc->ib->height,
-                    sc->cam->width, sc->cam->height);
+    return pvErrSet(PV_EINTERNAL, "scene check: item buffer %d x %d for a %d x %d view", sc->ib->width,
+                    sc->ib->height, sc->cam->width, sc->cam->height);
   if ((unsigned)sc->intersect >= PV_ISECT_COUNT)
-    return pvErrSet(PV_ECONFIG, "scene check: intersection mode %d: expected 0 to %d", (int)sc->intersect, PV_ISECT_COUNT - 1);
-  if (sc->sampling != PV_SAMPLE_FACE && sc->sampling != PV_SAMPLE_TRILINEAR && pvSamplingName(sc->sampling)[0] == '?')
+    return pvErrSet(PV_ECONFIG, "scene check: intersection mode %d: expected 0 to %d", (int)sc->intersect,
+                    PV_ISECT_COUNT - 1);
+  if (sc->sampling != PV_SAMPLE_FACE && sc->sampling != PV_SAMPLE_TRILINEAR &&
+      pvSamplingName(sc->sampling)[0] == '?')
     return pvErrSet(PV_ECONFIG, "scene check: sampling mode %d is not one this build has", (int)sc->sampling);
-  if ((sc->engine == PV_ENGINE_SIMD || sc->engine == PV_ENGINE_SIMD_FLOAT) && !sc->mb && pvContextFaithful(sc) && sc->planes->computed)
-    return pvErrSet(PV_ECONFIG, "the SIMD engine (engine = %s) reads stored face planes, found the computed store ([grid] planes = computed, "
-                    "or auto on a grid of %zu points): expected planes = stored, or engine = scalar", pvEngineName(sc->engine), pvGridPoints(g));
+  if ((sc->engine == PV_ENGINE_SIMD || sc->engine == PV_ENGINE_SIMD_FLOAT) && !sc->mb &&
+      pvContextFaithful(sc) && sc->planes->computed)
+    return pvErrSet(PV_ECONFIG,
+                    "the SIMD engine (engine = %s) reads stored face planes, found the computed store "
+                    "([grid] planes = computed, "
+                    "or auto on a grid of %zu points): expected planes = stored, or engine = scalar",
+                    pvEngineName(sc->engine), pvGridPoints(g));
   if (sc->intersect == PV_ISECT_PLANE_DOUBLE && !sc->planesD)
-    return pvErrSet(PV_ECONFIG, "scene check: intersect = plane-double needs the double face planes (pvFacePlanesDNew)");
+    return pvErrSet(PV_ECONFIG,
+                    "scene check: intersect = plane-double needs the double face planes (pvFacePlanesDNew)");
   if (sc->intersect == PV_ISECT_EMBREE && !sc->path)
     return pvErrSet(PV_ECONFIG, "scene check: intersect = embree needs a path source (pvContext.path)");
   if (sc->intersect == PV_ISECT_WATERTIGHT) {
-    if (!sc->model) return pvErrSet(PV_ECONFIG, "scene check: intersect = watertight needs the face model (pvFaceModelNew)");
+    if (!sc->model)
+      return pvErrSet(PV_ECONFIG,
+                      "scene check: intersect = watertight needs the face model (pvFaceModelNew)");
     if (sc->model->ni != g->ni || sc->model->nj != g->nj || sc->model->nk != g->nk)
       return pvErrSet(PV_EINTERNAL, "scene check: face model of another grid");
   }
   if (sc->rays > 1) {
-    if (!pvRaysSide(sc->rays)) return pvErrSet(PV_ECONFIG, "scene check: %d rays per pixel: expected 1, 4, 16 or 64", sc->rays);
-    if (!sc->ibs) return pvErrSet(PV_ECONFIG, "scene check: %d rays per pixel need one item buffer per stratum", sc->rays);
+    if (!pvRaysSide(sc->rays))
+      return pvErrSet(PV_ECONFIG, "scene check: %d rays per pixel: expected 1, 4, 16 or 64", sc->rays);
+    if (!sc->ibs)
+      return pvErrSet(PV_ECONFIG, "scene check: %d rays per pixel need one item buffer per stratum",
+                      sc->rays);
   }
   if (sc->mb) {
     if (sc->intersect == PV_ISECT_PATCH || sc->intersect == PV_ISECT_EMBREE)
-      return pvErrSet(PV_ECONFIG, "scene check: intersect = %s cannot walk a multi-block scene: expected plane, "
-                      "plane-double or watertight", pvIntersectName(sc->intersect));
+      return pvErrSet(PV_ECONFIG,
+                      "scene check: intersect = %s cannot walk a multi-block scene: expected plane, "
+                      "plane-double or watertight",
+                      pvIntersectName(sc->intersect));
     for (int b = 0; b < sc->mb->nb; b++) {
       const pvMbBlock *B = &sc->mb->blk[b];
       const pvGrid *bg = B->grid;
-      if (!bg || !B->field || !B->planes || B->field->ni != bg->ni || B->field->nj != bg->nj || B->field->nk != bg->nk ||
-          B->planes->ni != bg->ni || B->planes->nj != bg->nj || B->planes->nk != bg->nk)
-        return pvErrSet(PV_EINTERNAL, "scene check: block %s lacks a grid, field or face planes of its size", B->name);
+      if (!bg || !B->field || !B->planes || B->field->ni != bg->ni || B->field->nj != bg->nj ||
+          B->field->nk != bg->nk || B->planes->ni != bg->ni || B->planes->nj != bg->nj ||
+          B->planes->nk != bg->nk)
+        return pvErrSet(PV_EINTERNAL, "scene check: block %s lacks a grid, field or face planes of its size",
+                        B->name);
       if (sc->intersect == PV_ISECT_WATERTIGHT && !B->model)
-        return pvErrSet(PV_ECONFIG, "scene check: block %s has no face model for intersect = watertight", B->name);
+        return pvErrSet(PV_ECONFIG, "scene check: block %s has no face model for intersect = watertight",
+                        B->name);
       if (sc->intersect == PV_ISECT_PLANE_DOUBLE && !B->planesD)
-        return pvErrSet(PV_ECONFIG, "scene check: block %s has no double face planes for intersect = plane-double", B->name);
+        return pvErrSet(PV_ECONFIG,
+                        "scene check: block %s has no double face planes for intersect = plane-double",
+                        B->name);
     }
   }
-  if (!(sc->unit > 0)) return pvErrSet(PV_ECONFIG, "scene check: opacity unit %g: expected a positive length", sc->unit);
-  if (sc->stepBound < 1) return pvErrSet(PV_EINTERNAL, "scene check: step bound %ld: expected at least 1", sc->stepBound);
+  if (!(sc->unit > 0))
+    return pvErrSet(PV_ECONFIG, "scene check: opacity unit %g: expected a positive length", sc->unit);
+  if (sc->stepBound < 1)
+    return pvErrSet(PV_EINTERNAL, "scene check: step bound %ld: expected at least 1", sc->stepBound);
   return PV_OK;
 }

@@ -92,13 +92,21 @@ int pvBlockConserved(const pvBlock *b, const float *src[5], int stride[5]) {
     if (!a[c] || a[c]->ncomp != 1) sids = 0;
   }
   if (sids) {
-    for (int c = 0; c < 5; c++) { src[c] = a[c]->v; stride[c] = 1; }
+    for (int c = 0; c < 5; c++) {
+      src[c] = a[c]->v;
+      stride[c] = 1;
+    }
     return PV_OK;
   }
   if (a[0] && a[0]->ncomp == 1 && mom && mom->ncomp == 3 && e && e->ncomp == 1) {
-    src[0] = a[0]->v; stride[0] = 1;
-    for (int c = 0; c < 3; c++) { src[1 + c] = mom->v + c; stride[1 + c] = 3; }
-    src[4] = e->v; stride[4] = 1;
+    src[0] = a[0]->v;
+    stride[0] = 1;
+    for (int c = 0; c < 3; c++) {
+      src[1 + c] = mom->v + c;
+      stride[1 + c] = 3;
+    }
+    src[4] = e->v;
+    stride[4] = 1;
     return PV_OK;
   }
   return PV_EFORMAT;
@@ -127,10 +135,12 @@ int pvDatasetSolution(const pvDataset *d, int block, const char *what, pvSolutio
     return pvErrSet(PV_EUSAGE, "%s: block %d: expected 0 to %d", what, block, d->nb - 1);
   b = &d->block[block];
   if (pvBlockConserved(b, src, stride))
-    return pvErrSet(PV_EFORMAT,
-                    "%s: block %d (%s) has no conserved variables: expected point arrays Density, MomentumX, MomentumY, "
-                    "MomentumZ, EnergyStagnationDensity (CGNS SIDS) or Density, Momentum, StagnationEnergy (VTK), "
-                    "found %s", what, block, b->name, arrayList(b, list, sizeof list));
+    return pvErrSet(
+        PV_EFORMAT,
+        "%s: block %d (%s) has no conserved variables: expected point arrays Density, MomentumX, MomentumY, "
+        "MomentumZ, EnergyStagnationDensity (CGNS SIDS) or Density, Momentum, StagnationEnergy (VTK), "
+        "found %s",
+        what, block, b->name, arrayList(b, list, sizeof list));
   if (!(s = pvSolutionNew(b->grid->ni, b->grid->nj, b->grid->nk))) return PV_ERESOURCE;
   n = pvGridPoints(b->grid);
   for (int c = 0; c < 5; c++)
@@ -154,8 +164,10 @@ int pvDatasetField(const pvDataset *d, int block, const char *name, const char *
   b = &d->block[block];
   a = pvBlockArrayFind(b, name);
   if (!a || a->ncomp != 1)
-    return pvErrSet(PV_ECONFIG, "%s: block %d (%s): [grid] array '%s': expected the name of a stored scalar point array, "
-                    "found %s%s", what, block, b->name, name, a ? "a 3-component array; the arrays are " : "arrays ",
+    return pvErrSet(PV_ECONFIG,
+                    "%s: block %d (%s): [grid] array '%s': expected the name of a stored scalar point array, "
+                    "found %s%s",
+                    what, block, b->name, name, a ? "a 3-component array; the arrays are " : "arrays ",
                     arrayList(b, list, sizeof list));
   if (!(f = pvFieldNew(b->grid->ni, b->grid->nj, b->grid->nk))) return PV_ERESOURCE;
   memcpy(f->v, a->v, pvGridPoints(b->grid) * sizeof(float));
@@ -168,8 +180,10 @@ int pvDatasetAddSolution(pvDataset *d, int block, const pvSolution *s) {
   pvBlock *b = &d->block[block];
   size_t n = pvGridPoints(b->grid);
   if (s->ni != b->grid->ni || s->nj != b->grid->nj || s->nk != b->grid->nk)
-    return pvErrSet(PV_EFORMAT, "block %d: solution is %d x %d x %d but the grid is %d x %d x %d: expected the same "
-                    "dimensions", block, s->ni, s->nj, s->nk, b->grid->ni, b->grid->nj, b->grid->nk);
+    return pvErrSet(PV_EFORMAT,
+                    "block %d: solution is %d x %d x %d but the grid is %d x %d x %d: expected the same "
+                    "dimensions",
+                    block, s->ni, s->nj, s->nk, b->grid->ni, b->grid->nj, b->grid->nk);
   for (int c = 0; c < 5; c++) {
     float *v = pvBlockArrayAdd(b, sidsName[c], 1);
     if (!v) return pvErrMsg()[0] ? PV_ERESOURCE : PV_EINTERNAL;
@@ -192,8 +206,8 @@ int pvDatasetReadPlot3d(const char *xyz, const char *q, pvDataset **out) {
   if ((rc = pvPlot3dReadDims(xyz, 0, 0, dims, &lg))) return rc;
   if ((rc = pvPlot3dReadDims(q, 1, 0, dims, &lq))) return rc;
   if (lg.nblocks != lq.nblocks)
-    return pvErrSet(PV_EFORMAT, "%s: solution has %d blocks but the grid %s has %d: expected the same blocks", q,
-                    lq.nblocks, xyz, lg.nblocks);
+    return pvErrSet(PV_EFORMAT, "%s: solution has %d blocks but the grid %s has %d: expected the same blocks",
+                    q, lq.nblocks, xyz, lg.nblocks);
   if (!(d = pvDatasetNew(lg.nblocks))) return PV_EFORMAT;
   for (int b = 0; b < d->nb; b++) {
     pvSolution *s = NULL;
@@ -221,8 +235,15 @@ int pvDatasetWritePlot3d(const char *xyz, const char *q, const pvDataset *d, con
   pvSolution **s = pvCalloc((size_t)d->nb, sizeof *s, "PLOT3D blocks");
   pvPlot3dLayout l;
   int rc = PV_OK;
-  if (!g || !s) { free(g); free(s); return PV_ERESOURCE; }
-  if (lay) l = *lay; else memset(&l, 0, sizeof l);
+  if (!g || !s) {
+    free(g);
+    free(s);
+    return PV_ERESOURCE;
+  }
+  if (lay)
+    l = *lay;
+  else
+    memset(&l, 0, sizeof l);
   l.multiGrid = l.multiGrid || d->nb > 1;
   for (int b = 0; b < d->nb && !rc; b++) {
     g[b] = d->block[b].grid;
@@ -256,7 +277,9 @@ int pvFormatDetect(const char *path, pvFormat *fmt) {
   FILE *fp;
   *fmt = PV_FMT_UNKNOWN;
   if (!path || !*path) return pvErrSet(PV_EFILE, "data file name is empty: expected a path");
-  if (!(fp = fopen(path, "rb"))) return pvErrSet(PV_EFILE, "%s: cannot open data file: %s: expected a readable file", path, strerror(errno));
+  if (!(fp = fopen(path, "rb")))
+    return pvErrSet(PV_EFILE, "%s: cannot open data file: %s: expected a readable file", path,
+                    strerror(errno));
   if (fstat(fileno(fp), &st) != 0 || !S_ISREG(st.st_mode)) {
     fclose(fp);
     return pvErrSet(PV_EFILE, "%s: not a regular file: expected a CGNS, .vts or .vtm file", path);
@@ -266,16 +289,28 @@ int pvFormatDetect(const char *path, pvFormat *fmt) {
   buf[n] = 0;
   /* HDF5 signature (CGNS/HDF5) at 0 or a user-block offset; ADF header */
   for (size_t off = 0; off + 8 <= n; off = off ? 2 * off : 512)
-    if (!memcmp(buf + off, "\x89HDF\r\n\x1a\n", 8)) { *fmt = PV_FMT_CGNS; return PV_OK; }
-  if (n >= 24 && !memcmp(buf, "@(#)ADF Database Version", 24)) { *fmt = PV_FMT_CGNS; return PV_OK; }
+    if (!memcmp(buf + off, "\x89HDF\r\n\x1a\n", 8)) {
+      *fmt = PV_FMT_CGNS;
+      return PV_OK;
+    }
+  if (n >= 24 && !memcmp(buf, "@(#)ADF Database Version", 24)) {
+    *fmt = PV_FMT_CGNS;
+    return PV_OK;
+  }
   {
     const char *s = (const char *)buf, *v;
     if (n >= 3 && !memcmp(s, "\xef\xbb\xbf", 3)) s += 3;
     while (*s == ' ' || *s == '\t' || *s == '\r' || *s == '\n') s++;
     if (*s == '<' && (v = strstr(s, "<VTKFile"))) {
       const char *t = strstr(v, "type=");
-      if (t && (!strncmp(t + 6, "StructuredGrid", 14))) { *fmt = PV_FMT_VTS; return PV_OK; }
-      if (t && (!strncmp(t + 6, "vtkMultiBlockDataSet", 20))) { *fmt = PV_FMT_VTM; return PV_OK; }
+      if (t && (!strncmp(t + 6, "StructuredGrid", 14))) {
+        *fmt = PV_FMT_VTS;
+        return PV_OK;
+      }
+      if (t && (!strncmp(t + 6, "vtkMultiBlockDataSet", 20))) {
+        *fmt = PV_FMT_VTM;
+        return PV_OK;
+      }
     }
   }
   {
@@ -283,7 +318,8 @@ int pvFormatDetect(const char *path, pvFormat *fmt) {
     pvPlot3dLayout lay;
     int q = pvWarnQuiet;
     pvWarnQuiet = 1;
-    if (pvPlot3dReadDims(path, 0, 0, dims, &lay) == PV_OK || pvPlot3dReadDims(path, 1, 0, dims, &lay) == PV_OK) {
+    if (pvPlot3dReadDims(path, 0, 0, dims, &lay) == PV_OK ||
+        pvPlot3dReadDims(path, 1, 0, dims, &lay) == PV_OK) {
       pvWarnQuiet = q;
       *fmt = PV_FMT_PLOT3D;
       return PV_OK;
@@ -295,10 +331,11 @@ int pvFormatDetect(const char *path, pvFormat *fmt) {
     size_t k = 0;
     for (size_t p = 0; p < n && p < 16 && k + 4 < sizeof shown; p++)
       k += (size_t)snprintf(shown + k, sizeof shown - k, "%02x", buf[p]);
-    return pvErrSet(PV_EFORMAT,
-                    "%s: not a known data file: expected CGNS (HDF5 or ADF), a VTK XML StructuredGrid or multiblock "
-                    "file, or PLOT3D; its first bytes are %s%s", path, n ? shown : "(the file is empty)",
-                    n > 16 ? "..." : "");
+    return pvErrSet(
+        PV_EFORMAT,
+        "%s: not a known data file: expected CGNS (HDF5 or ADF), a VTK XML StructuredGrid or multiblock "
+        "file, or PLOT3D; its first bytes are %s%s",
+        path, n ? shown : "(the file is empty)", n > 16 ? "..." : "");
   }
 }
 
@@ -308,25 +345,27 @@ int pvDatasetRead(const char *path, pvDataset **out) {
   *out = NULL;
   if ((rc = pvFormatDetect(path, &f))) return rc;
   switch (f) {
-  case PV_FMT_CGNS: return pvCgnsRead(path, out);
-  case PV_FMT_VTS: return pvVtsRead(path, out);
-  case PV_FMT_VTM: return pvVtmRead(path, out);
-  case PV_FMT_PLOT3D:
-    return pvErrSet(PV_EUSAGE, "%s: is a PLOT3D file: expected a file holding both geometry and solution (CGNS, "
-                    ".vts, .vtm); give a PLOT3D pair as xyz and q", path);
-  default: return pvErrSet(PV_EINTERNAL, "%s: format not handled", path);
+    case PV_FMT_CGNS: return pvCgnsRead(path, out);
+    case PV_FMT_VTS: return pvVtsRead(path, out);
+    case PV_FMT_VTM: return pvVtmRead(path, out);
+    case PV_FMT_PLOT3D:
+      return pvErrSet(PV_EUSAGE,
+                      "%s: is a PLOT3D file: expected a file holding both geometry and solution (CGNS, "
+                      ".vts, .vtm); give a PLOT3D pair as xyz and q",
+                      path);
+    default: return pvErrSet(PV_EINTERNAL, "%s: format not handled", path);
   }
 }
 
 int pvDatasetWrite(const char *path, pvFormat f, const pvDataset *d) {
   switch (f) {
-  case PV_FMT_CGNS: return pvCgnsWrite(path, d);
-  case PV_FMT_VTS:
-    if (d->nb != 1)
-      return pvErrSet(PV_EUSAGE, "%s: a .vts file holds one block, the data has %d: expected .vtm", path, d->nb);
-    return pvVtsWrite(path, d, 0, 0);
-  case PV_FMT_VTM: return pvVtmWrite(path, d);
-  default: return pvErrSet(PV_EUSAGE, "%s: cannot write format %s here", path, pvFormatName(f));
+    case PV_FMT_CGNS: return pvCgnsWrite(path, d);
+    case PV_FMT_VTS:
+      if (d->nb != 1)
+        return pvErrSet(PV_EUSAGE, "%s: a .vts file holds one block, the data has %d: expected .vtm", path,
+                        d->nb);
+      return pvVtsWrite(path, d, 0, 0);
+    case PV_FMT_VTM: return pvVtmWrite(path, d);
+    default: return pvErrSet(PV_EUSAGE, "%s: cannot write format %s here", path, pvFormatName(f));
   }
 }
-

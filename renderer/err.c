@@ -58,7 +58,8 @@ static void adviseHuge(void *p, size_t n) {
   const uintptr_t hi = ((uintptr_t)p + n) & ~(uintptr_t)(ps - 1);
   if (hi > lo) (void)madvise((void *)lo, hi - lo, MADV_HUGEPAGE);
 #else
-  (void)p; (void)n;
+  (void)p;
+  (void)n;
 #endif
 }
 
@@ -76,7 +77,9 @@ void *pvMalloc(size_t nmemb, size_t size, const char *what) {
 
 void *pvCalloc(size_t nmemb, size_t size, const char *what) {
   void *p = calloc(nmemb ? nmemb : 1, size ? size : 1);
-  if (!p) pvErrSet(PV_ERESOURCE, "%s: cannot allocate %zu x %zu bytes", what, nmemb, size);
-  else if (size && nmemb <= (size_t)-1 / size) adviseHuge(p, nmemb * size);
+  if (!p)
+    pvErrSet(PV_ERESOURCE, "%s: cannot allocate %zu x %zu bytes", what, nmemb, size);
+  else if (size && nmemb <= (size_t)-1 / size)
+    adviseHuge(p, nmemb * size);
   return p;
 }

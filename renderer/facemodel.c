@@ -59,19 +59,27 @@ int pvFaceModelNew(const pvGrid *g, double tol, pvFaceModel **out) {
   pvFaceModel *fm = pvCalloc(1, sizeof *fm, "face model");
   const int ni = g->ni, nj = g->nj, nk = g->nk;
   if (!fm) return PV_ERESOURCE;
-  fm->ni = ni; fm->nj = nj; fm->nk = nk;
+  fm->ni = ni;
+  fm->nj = nj;
+  fm->nk = nk;
   fm->tol = tol;
   fm->hand = pvGridHand(g);
   pvFaceFamilyCounts(g, fm->count);
   for (int f = 0; f < 3; f++) {
     fm->tri[f] = pvCalloc(fm->count[f] ? fm->count[f] : 1, 1, "face model");
-    if (!fm->tri[f]) { pvFaceModelNix(fm); return PV_ERESOURCE; }
+    if (!fm->tri[f]) {
+      pvFaceModelNix(fm);
+      return PV_ERESOURCE;
+    }
   }
   pvFaceForEach(g, visitFace, fm);
   for (int f = 0; f < 3; f++) {
     const size_t chunk = 1 << 20, nc = pvParallelChunks(fm->count[f], chunk);
     triCount T = {fm->tri[f], pvCalloc(nc ? nc : 1, sizeof(size_t), "face model")};
-    if (!T.part) { pvFaceModelNix(fm); return PV_ERESOURCE; }
+    if (!T.part) {
+      pvFaceModelNix(fm);
+      return PV_ERESOURCE;
+    }
     pvParallelFor(fm->count[f], chunk, countTriangles, &T);
     for (size_t c = 0; c < nc; c++) fm->triangles[f] += T.part[c];
     free(T.part);

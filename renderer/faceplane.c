@@ -55,12 +55,12 @@ void pvFaceForEach(const pvGrid *g, pvFaceVisit visit, void *ctx) {
 
 int pvFaceOnBoundary(const pvGrid *g, int i, int j, int k, int face) {
   switch (face) {
-  case 0: return i == 0;
-  case 1: return i == g->ni - 2;
-  case 2: return j == 0;
-  case 3: return j == g->nj - 2;
-  case 4: return k == 0;
-  default: return k == g->nk - 2;
+    case 0: return i == 0;
+    case 1: return i == g->ni - 2;
+    case 2: return j == 0;
+    case 3: return j == g->nj - 2;
+    case 4: return k == 0;
+    default: return k == g->nk - 2;
   }
 }
 
@@ -82,14 +82,20 @@ typedef struct {
    tests/test_facetopo.c checks them). */
 static void familyFaceVertices(const pvGrid *g, int fam, int i, int j, int k, size_t v[4]) {
   if (fam == 0) {
-    v[0] = PV_PIDX(g, i, j, k); v[1] = PV_PIDX(g, i, j + 1, k);
-    v[2] = PV_PIDX(g, i, j + 1, k + 1); v[3] = PV_PIDX(g, i, j, k + 1);
+    v[0] = PV_PIDX(g, i, j, k);
+    v[1] = PV_PIDX(g, i, j + 1, k);
+    v[2] = PV_PIDX(g, i, j + 1, k + 1);
+    v[3] = PV_PIDX(g, i, j, k + 1);
   } else if (fam == 1) {
-    v[0] = PV_PIDX(g, i, j, k); v[1] = PV_PIDX(g, i + 1, j, k);
-    v[2] = PV_PIDX(g, i + 1, j, k + 1); v[3] = PV_PIDX(g, i, j, k + 1);
+    v[0] = PV_PIDX(g, i, j, k);
+    v[1] = PV_PIDX(g, i + 1, j, k);
+    v[2] = PV_PIDX(g, i + 1, j, k + 1);
+    v[3] = PV_PIDX(g, i, j, k + 1);
   } else {
-    v[0] = PV_PIDX(g, i, j, k); v[1] = PV_PIDX(g, i + 1, j, k);
-    v[2] = PV_PIDX(g, i + 1, j + 1, k); v[3] = PV_PIDX(g, i, j + 1, k);
+    v[0] = PV_PIDX(g, i, j, k);
+    v[1] = PV_PIDX(g, i + 1, j, k);
+    v[2] = PV_PIDX(g, i + 1, j + 1, k);
+    v[3] = PV_PIDX(g, i, j + 1, k);
   }
 }
 
@@ -119,7 +125,10 @@ static void planeLayers(void *ctx, size_t lo, size_t hi, size_t c) {
 }
 
 void pvFacePlaneGet(const pvFacePlanes *fp, int fam, size_t idx, pvPlane *out) {
-  if (!fp->computed) { *out = fp->fam[fam][idx]; return; }
+  if (!fp->computed) {
+    *out = fp->fam[fam][idx];
+    return;
+  }
   const size_t fi = (size_t)(fam == 0 ? fp->ni : fp->ni - 1), fj = (size_t)(fam == 1 ? fp->nj : fp->nj - 1);
   familyFacePlane(fp->grid, fam, (int)(idx % fi), (int)(idx / fi % fj), (int)(idx / fi / fj), out);
 }
@@ -132,7 +141,8 @@ pvPlaneStore pvPlaneStorePick(const pvGrid *g, pvPlaneStore store) {
   size_t count[3];
   pvFaceFamilyCounts(g, count);
   const double bytes = (double)(count[0] + count[1] + count[2]) * sizeof(pvPlane);
-  if (pages > 0 && page > 0 && bytes > PV_PLANES_MEMORY_SHARE * (double)pages * (double)page) return PV_PLANES_COMPUTED;
+  if (pages > 0 && page > 0 && bytes > PV_PLANES_MEMORY_SHARE * (double)pages * (double)page)
+    return PV_PLANES_COMPUTED;
   return PV_PLANES_STORED;
 }
 
@@ -147,13 +157,17 @@ int pvPlaneStoreParse(const char *s) {
   return -1;
 }
 
-int pvFacePlanesNew(const pvGrid *g, pvFacePlanes **out) { return pvFacePlanesMake(g, PV_PLANES_STORED, out); }
+int pvFacePlanesNew(const pvGrid *g, pvFacePlanes **out) {
+  return pvFacePlanesMake(g, PV_PLANES_STORED, out);
+}
 
 int pvFacePlanesMake(const pvGrid *g, pvPlaneStore store, pvFacePlanes **out) {
   pvFacePlanes *fp = pvCalloc(1, sizeof *fp, "face planes");
   const int nk = g->nk;
   if (!fp) return PV_ERESOURCE;
-  fp->ni = g->ni; fp->nj = g->nj; fp->nk = nk;
+  fp->ni = g->ni;
+  fp->nj = g->nj;
+  fp->nk = nk;
   fp->grid = g;
   pvFaceFamilyCounts(g, fp->count);
   if (pvPlaneStorePick(g, store) == PV_PLANES_COMPUTED) {
@@ -163,7 +177,10 @@ int pvFacePlanesMake(const pvGrid *g, pvPlaneStore store, pvFacePlanes **out) {
   }
   for (int f = 0; f < 3; f++) {
     fp->fam[f] = pvMalloc(fp->count[f], sizeof(pvPlane), "face planes");
-    if (!fp->fam[f]) { pvFacePlanesNix(fp); return PV_ERESOURCE; }
+    if (!fp->fam[f]) {
+      pvFacePlanesNix(fp);
+      return PV_ERESOURCE;
+    }
   }
   /* one work item per layer k of each family: i-faces, j-faces, k-faces */
   planeJob job = {g, fp};

@@ -14,8 +14,8 @@
 #define PV_TOPO_INLINE static inline __attribute__((always_inline))
 
 /* The corners a b c d of each face. */
-static const uint8_t pvFaceCorner[6][4] = {
-    {0, 2, 6, 4}, {1, 3, 7, 5}, {0, 1, 5, 4}, {2, 3, 7, 6}, {0, 1, 3, 2}, {4, 5, 7, 6}};
+static const uint8_t pvFaceCorner[6][4] = {{0, 2, 6, 4}, {1, 3, 7, 5}, {0, 1, 5, 4},
+                                           {2, 3, 7, 6}, {0, 1, 3, 2}, {4, 5, 7, 6}};
 
 /* The point-index offset of corner q from the cell's first point. */
 PV_TOPO_INLINE size_t pvCornerOffset(int q, size_t sj, size_t sk) {
@@ -29,15 +29,21 @@ static const int pvFaceSideOut[6] = {-1, 1, 1, -1, -1, 1};
 /* The diagonal normal (c - a) x (d - b) of the face a b c d, in double
    (of float corners, or of corners already widened to double: the same
    bits). */
-PV_TOPO_INLINE void pvFaceDiagNormalD(const double *a, const double *b, const double *c, const double *d, double n[3]) {
+PV_TOPO_INLINE void pvFaceDiagNormalD(const double *a, const double *b, const double *c, const double *d,
+                                      double n[3]) {
   double e1[3], e2[3];
-  for (int q = 0; q < 3; q++) { e1[q] = c[q] - a[q]; e2[q] = d[q] - b[q]; }
+  for (int q = 0; q < 3; q++) {
+    e1[q] = c[q] - a[q];
+    e2[q] = d[q] - b[q];
+  }
   n[0] = e1[1] * e2[2] - e1[2] * e2[1];
   n[1] = e1[2] * e2[0] - e1[0] * e2[2];
   n[2] = e1[0] * e2[1] - e1[1] * e2[0];
 }
-PV_TOPO_INLINE void pvFaceDiagNormal(const float *a, const float *b, const float *c, const float *d, double n[3]) {
-  const double A[3] = {a[0], a[1], a[2]}, B[3] = {b[0], b[1], b[2]}, C[3] = {c[0], c[1], c[2]}, D[3] = {d[0], d[1], d[2]};
+PV_TOPO_INLINE void pvFaceDiagNormal(const float *a, const float *b, const float *c, const float *d,
+                                     double n[3]) {
+  const double A[3] = {a[0], a[1], a[2]}, B[3] = {b[0], b[1], b[2]}, C[3] = {c[0], c[1], c[2]},
+               D[3] = {d[0], d[1], d[2]};
   pvFaceDiagNormalD(A, B, C, D, n);
 }
 
@@ -46,12 +52,42 @@ PV_TOPO_INLINE void pvFaceDiagNormal(const float *a, const float *b, const float
    corners written out). */
 PV_TOPO_INLINE void faceOffsets(int face, size_t sj, size_t sk, size_t o[4]) {
   switch (face) {
-  case 0: o[0] = 0; o[1] = sj; o[2] = sj + sk; o[3] = sk; break;
-  case 1: o[0] = 1; o[1] = 1 + sj; o[2] = 1 + sj + sk; o[3] = 1 + sk; break;
-  case 2: o[0] = 0; o[1] = 1; o[2] = 1 + sk; o[3] = sk; break;
-  case 3: o[0] = sj; o[1] = sj + 1; o[2] = sj + 1 + sk; o[3] = sj + sk; break;
-  case 4: o[0] = 0; o[1] = 1; o[2] = 1 + sj; o[3] = sj; break;
-  default: o[0] = sk; o[1] = sk + 1; o[2] = sk + 1 + sj; o[3] = sk + sj; break;
+    case 0:
+      o[0] = 0;
+      o[1] = sj;
+      o[2] = sj + sk;
+      o[3] = sk;
+      break;
+    case 1:
+      o[0] = 1;
+      o[1] = 1 + sj;
+      o[2] = 1 + sj + sk;
+      o[3] = 1 + sk;
+      break;
+    case 2:
+      o[0] = 0;
+      o[1] = 1;
+      o[2] = 1 + sk;
+      o[3] = sk;
+      break;
+    case 3:
+      o[0] = sj;
+      o[1] = sj + 1;
+      o[2] = sj + 1 + sk;
+      o[3] = sj + sk;
+      break;
+    case 4:
+      o[0] = 0;
+      o[1] = 1;
+      o[2] = 1 + sj;
+      o[3] = sj;
+      break;
+    default:
+      o[0] = sk;
+      o[1] = sk + 1;
+      o[2] = sk + 1 + sj;
+      o[3] = sk + sj;
+      break;
   }
 }
 
@@ -74,12 +110,30 @@ PV_TOPO_INLINE void cellFaceIdx(size_t ni, size_t nj, int i, int j, int k, size_
    unchanged, where that face is on the grid's boundary. */
 PV_TOPO_INLINE int pvFaceAcross(int face, int ci, int cj, int ck, int *i, int *j, int *k) {
   switch (face) {
-  case 0: if (*i == 0) return 1; --*i; return 0;
-  case 1: if (*i == ci - 1) return 1; ++*i; return 0;
-  case 2: if (*j == 0) return 1; --*j; return 0;
-  case 3: if (*j == cj - 1) return 1; ++*j; return 0;
-  case 4: if (*k == 0) return 1; --*k; return 0;
-  default: if (*k == ck - 1) return 1; ++*k; return 0;
+    case 0:
+      if (*i == 0) return 1;
+      --*i;
+      return 0;
+    case 1:
+      if (*i == ci - 1) return 1;
+      ++*i;
+      return 0;
+    case 2:
+      if (*j == 0) return 1;
+      --*j;
+      return 0;
+    case 3:
+      if (*j == cj - 1) return 1;
+      ++*j;
+      return 0;
+    case 4:
+      if (*k == 0) return 1;
+      --*k;
+      return 0;
+    default:
+      if (*k == ck - 1) return 1;
+      ++*k;
+      return 0;
   }
 }
 

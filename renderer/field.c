@@ -26,9 +26,10 @@ int pvFunctionParse(const char *name, pvFunction *out) {
       return PV_OK;
     }
   }
-  return pvErrSet(PV_EUSAGE,
-                  "unknown function '%s': expected one of density, pressure, mach (or local_mach), velocity, energy",
-                  name ? name : "(null)");
+  return pvErrSet(
+      PV_EUSAGE,
+      "unknown function '%s': expected one of density, pressure, mach (or local_mach), velocity, energy",
+      name ? name : "(null)");
 }
 
 const char *pvFunctionName(pvFunction f) {
@@ -42,7 +43,9 @@ pvField *pvFieldNew(int ni, int nj, int nk) {
   if (!n) return NULL;
   f = pvCalloc(1, sizeof *f, "field");
   if (!f) return NULL;
-  f->ni = ni; f->nj = nj; f->nk = nk;
+  f->ni = ni;
+  f->nj = nj;
+  f->nk = nk;
   f->v = pvCalloc(n, sizeof(float), "field values");
   if (!f->v) {
     free(f);
@@ -111,9 +114,9 @@ static double derive1(const float *q, size_t n, size_t p, pvFunction fn, double 
   double rho = q[p], mu = q[n + p], mv = q[2 * n + p], mw = q[3 * n + p], re0 = q[4 * n + p];
   double m2, v, pr, a2;
   switch (fn) {
-  case PV_FN_DENSITY: return rho;
-  case PV_FN_ENERGY: return re0;
-  default: break;
+    case PV_FN_DENSITY: return rho;
+    case PV_FN_ENERGY: return re0;
+    default: break;
   }
   if (rho <= 0) {
     *guard = 1;
@@ -161,7 +164,8 @@ int pvFieldDerive(const pvSolution *s, pvFunction fn, double gamma, pvField **ou
   if (out) *out = NULL;
   if (!out || !s || !s->q) return pvErrSet(PV_EINTERNAL, "pvFieldDerive: no solution or no output pointer");
   if ((int)fn < 0 || fn >= PV_FN_COUNT)
-    return pvErrSet(PV_EUSAGE, "derived field %d: expected one of density, pressure, mach, velocity, energy", (int)fn);
+    return pvErrSet(PV_EUSAGE, "derived field %d: expected one of density, pressure, mach, velocity, energy",
+                    (int)fn);
   if (!isfinite(gamma) || gamma <= 1)
     return pvErrSet(PV_EUSAGE, "ratio of specific heats gamma = %g: expected a finite value above 1", gamma);
   f = pvFieldNew(s->ni, s->nj, s->nk);
@@ -170,7 +174,10 @@ int pvFieldDerive(const pvSolution *s, pvFunction fn, double gamma, pvField **ou
   {
     const size_t nc = pvParallelChunks(n, FIELD_CHUNK);
     deriveJob D = {s->q, f->v, n, fn, gamma, pvCalloc(nc ? nc : 1, sizeof(long), "field")};
-    if (!D.guarded) { pvFieldNix(f); return PV_ERESOURCE; }
+    if (!D.guarded) {
+      pvFieldNix(f);
+      return PV_ERESOURCE;
+    }
     pvParallelFor(n, FIELD_CHUNK, deriveChunk, &D);
     for (size_t c = 0; c < nc; c++) guarded += D.guarded[c];
     free(D.guarded);

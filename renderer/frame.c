@@ -16,8 +16,8 @@ _Static_assert(PV_ITEMCACHE_SLOTS >= 2, "frame.c: the centres and the strata nee
 
 static int sameCamera(const pvCamera *a, const pvCamera *b) {
   return !memcmp(a->eye, b->eye, sizeof a->eye) && !memcmp(a->f, b->f, sizeof a->f) &&
-         !memcmp(a->r, b->r, sizeof a->r) && !memcmp(a->u, b->u, sizeof a->u) && a->h == b->h && a->w == b->w &&
-         a->width == b->width && a->height == b->height;
+         !memcmp(a->r, b->r, sizeof a->r) && !memcmp(a->u, b->u, sizeof a->u) && a->h == b->h &&
+         a->w == b->w && a->width == b->width && a->height == b->height;
 }
 
 static void slotEmpty(pvItemCacheSlot *sl) {
@@ -36,7 +36,8 @@ int pvItemCacheGet(pvItemCache *c, const pvGrid *g, const pvFacePlanes *fp, cons
   pvItemCacheSlot *sl = NULL;
   *drawn = 0;
   if (n < 1 || n * n > PV_RAYS_MAX)
-    return pvErrSet(PV_EINTERNAL, "item buffer cache: %d x %d strata: expected 1 to %d rays", n, n, PV_RAYS_MAX);
+    return pvErrSet(PV_EINTERNAL, "item buffer cache: %d x %d strata: expected 1 to %d rays", n, n,
+                    PV_RAYS_MAX);
   for (int q = 0; q < PV_ITEMCACHE_SLOTS; q++) {
     pvItemCacheSlot *t = &c->slot[q];
     if (t->ib && t->grid == g && t->planes == fp && t->model == fm && t->n == n && sameCamera(&t->cam, cam)) {
@@ -53,11 +54,19 @@ int pvItemCacheGet(pvItemCache *c, const pvGrid *g, const pvFacePlanes *fp, cons
   if (!(sl->ib = pvCalloc((size_t)n * n, sizeof *sl->ib, "item buffer cache"))) return PV_ERESOURCE;
   for (int q = 0; q < n * n; q++) {
     int rc = pvItemBufferDraw(g, fp, fm, cam, n, q, threads, &sl->ib[q]);
-    if (rc) { sl->nib = q; slotEmpty(sl); return rc; }
+    if (rc) {
+      sl->nib = q;
+      slotEmpty(sl);
+      return rc;
+    }
   }
   sl->nib = n * n;
   sl->build_s = pvClockWall() - t0;
-  sl->grid = g; sl->planes = fp; sl->model = fm; sl->cam = *cam; sl->n = n;
+  sl->grid = g;
+  sl->planes = fp;
+  sl->model = fm;
+  sl->cam = *cam;
+  sl->n = n;
   sl->used = 0;
   sl->last = ++c->clock;
   *out = sl;
@@ -72,7 +81,10 @@ int pvRenderFrame(pvContext *sc, pvItemCache *c, int threads, pvImage *im, pvSta
   int drawn[2] = {0, 0}, rc, fresh = 0;
   double earlier = 0;
   if (!sc->grid || !sc->planes || !sc->cam)
-    return pvErrSet(PV_EINTERNAL, "frame: the scene has no %s", !sc->grid ? "grid" : !sc->planes ? "face planes" : "camera");
+    return pvErrSet(PV_EINTERNAL, "frame: the scene has no %s",
+                    !sc->grid     ? "grid"
+                    : !sc->planes ? "face planes"
+                                  : "camera");
   if (threads < 1 || threads > PV_MAX_PROCS)
     return pvErrSet(PV_EUSAGE, "threads %d: expected 1 to %d", threads, PV_MAX_PROCS);
   if (n < 1) return pvErrSet(PV_ECONFIG, "frame: %d rays per pixel: expected 1, 4, 16 or 64", sc->rays);
@@ -80,7 +92,8 @@ int pvRenderFrame(pvContext *sc, pvItemCache *c, int threads, pvImage *im, pvSta
   /* the centres first: the strata then replace the least recently used
      slot, never the centres' */
   if ((rc = pvItemCacheGet(c, sc->grid, sc->planes, fm, sc->cam, 1, threads, &use[0], &drawn[0]))) return rc;
-  if (n > 1 && (rc = pvItemCacheGet(c, sc->grid, sc->planes, fm, sc->cam, n, threads, &use[1], &drawn[1]))) return rc;
+  if (n > 1 && (rc = pvItemCacheGet(c, sc->grid, sc->planes, fm, sc->cam, n, threads, &use[1], &drawn[1])))
+    return rc;
   const double t1 = pvClockWall();
   /* item buffers drawn for this view before the frame (when the view was
      set, to check that it sees the grid) and used by no frame yet are this

@@ -8,14 +8,14 @@
 
 size_t pvPointsCheck(const char *what, int ni, int nj, int nk, int min, int code) {
   if (ni < min || nj < min || nk < min) {
-    pvErrSet(code, "%s dimensions %d x %d x %d: expected at least %d point%s in each direction", what, ni, nj, nk, min,
-             min == 1 ? "" : "s");
+    pvErrSet(code, "%s dimensions %d x %d x %d: expected at least %d point%s in each direction", what, ni, nj,
+             nk, min, min == 1 ? "" : "s");
     return 0;
   }
   const size_t n = (size_t)ni * nj * nk;
   if (n > (size_t)PV_MAX_POINTS) {
-    pvErrSet(PV_ERESOURCE, "%s dimensions %d x %d x %d: %zu points, more than the %ld allowed", what, ni, nj, nk, n,
-             (long)PV_MAX_POINTS);
+    pvErrSet(PV_ERESOURCE, "%s dimensions %d x %d x %d: %zu points, more than the %ld allowed", what, ni, nj,
+             nk, n, (long)PV_MAX_POINTS);
     return 0;
   }
   return n;
@@ -27,12 +27,21 @@ pvGrid *pvGridNew(int ni, int nj, int nk, int withIblank) {
   if (!n) return NULL;
   g = pvCalloc(1, sizeof *g, "grid");
   if (!g) return NULL;
-  g->ni = ni; g->nj = nj; g->nk = nk;
+  g->ni = ni;
+  g->nj = nj;
+  g->nk = nk;
   g->xyz = pvMalloc(3 * n, sizeof(float), "grid coordinates");
-  if (!g->xyz) { free(g); return NULL; }
+  if (!g->xyz) {
+    free(g);
+    return NULL;
+  }
   if (withIblank) {
     g->iblank = pvMalloc(n, sizeof(int), "grid IBLANK");
-    if (!g->iblank) { free(g->xyz); free(g); return NULL; }
+    if (!g->iblank) {
+      free(g->xyz);
+      free(g);
+      return NULL;
+    }
     for (size_t p = 0; p < n; p++) g->iblank[p] = 1;
   }
   return g;
@@ -47,17 +56,21 @@ void pvGridNix(pvGrid *g) {
 
 size_t pvGridPoints(const pvGrid *g) { return (size_t)g->ni * g->nj * g->nk; }
 
-size_t pvGridCells(const pvGrid *g) {
-  return (size_t)(g->ni - 1) * (g->nj - 1) * (g->nk - 1);
-}
+size_t pvGridCells(const pvGrid *g) { return (size_t)(g->ni - 1) * (g->nj - 1) * (g->nk - 1); }
 
 long pvGridBounds(pvGrid *g) {
   size_t n = pvGridPoints(g);
   long bad = 0;
-  for (int a = 0; a < 3; a++) { g->bmin[a] = HUGE_VAL; g->bmax[a] = -HUGE_VAL; }
+  for (int a = 0; a < 3; a++) {
+    g->bmin[a] = HUGE_VAL;
+    g->bmax[a] = -HUGE_VAL;
+  }
   for (size_t p = 0; p < n; p++) {
     const float *x = g->xyz + 3 * p;
-    if (!isfinite(x[0]) || !isfinite(x[1]) || !isfinite(x[2])) { bad++; continue; }
+    if (!isfinite(x[0]) || !isfinite(x[1]) || !isfinite(x[2])) {
+      bad++;
+      continue;
+    }
     for (int a = 0; a < 3; a++) {
       if (x[a] < g->bmin[a]) g->bmin[a] = x[a];
       if (x[a] > g->bmax[a]) g->bmax[a] = x[a];

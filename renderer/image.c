@@ -13,9 +13,13 @@
 pvImage *pvImageNew(int width, int height) {
   pvImage *im = pvCalloc(1, sizeof *im, "image");
   if (!im) return NULL;
-  im->width = width; im->height = height;
+  im->width = width;
+  im->height = height;
   im->rgba = pvCalloc((size_t)width * height * 4, sizeof(float), "image pixels");
-  if (!im->rgba) { free(im); return NULL; }
+  if (!im->rgba) {
+    free(im);
+    return NULL;
+  }
   return im;
 }
 
@@ -41,7 +45,10 @@ static void pngError(png_structp png, png_const_charp msg) {
   snprintf(buf, 256, "%s", msg);
   png_longjmp(png, 1);
 }
-static void pngWarning(png_structp png, png_const_charp msg) { (void)png; (void)msg; }
+static void pngWarning(png_structp png, png_const_charp msg) {
+  (void)png;
+  (void)msg;
+}
 
 /* The PNG of rgb onto fp (emsg: libpng's message on failure). */
 static int pngWrite(FILE *fp, int width, int height, const uint8_t *rgb, char *emsg, const char *what) {
@@ -57,8 +64,8 @@ static int pngWrite(FILE *fp, int width, int height, const uint8_t *rgb, char *e
     return pvErrSet(PV_EOUTPUT, "%s: libpng: %s", what, emsg);
   }
   png_init_io(png, fp);
-  png_set_IHDR(png, info, (png_uint_32)width, (png_uint_32)height, 8, PNG_COLOR_TYPE_RGB,
-               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_set_IHDR(png, info, (png_uint_32)width, (png_uint_32)height, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
+               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_write_info(png, info);
   for (int y = 0; y < height; y++) png_write_row(png, (png_const_bytep)(rgb + (size_t)3 * width * y));
   png_write_end(png, NULL);
@@ -86,10 +93,14 @@ int pvPngEncodeRGB8(int width, int height, const uint8_t *rgb, unsigned char **p
   FILE *fp;
   *png = NULL;
   *n = 0;
-  if (!(fp = open_memstream(&buf, &len))) return pvErrSet(PV_ERESOURCE, "PNG in memory: cannot open a memory stream");
+  if (!(fp = open_memstream(&buf, &len)))
+    return pvErrSet(PV_ERESOURCE, "PNG in memory: cannot open a memory stream");
   rc = pngWrite(fp, width, height, rgb, emsg, "PNG in memory");
   if (fclose(fp) != 0 && !rc) rc = pvErrSet(PV_ERESOURCE, "PNG in memory: out of memory");
-  if (rc) { free(buf); return rc; }
+  if (rc) {
+    free(buf);
+    return rc;
+  }
   *png = (unsigned char *)buf;
   *n = len;
   return PV_OK;

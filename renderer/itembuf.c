@@ -17,16 +17,16 @@
 
 /* One drawable boundary face. */
 typedef struct {
-  double sx[4], sy[4];   /* projected vertices */
-  double nin[3];         /* inward normal (cross of diagonals, oriented) */
-  pvPlane pl;            /* the walk's face plane */
-  const float *P[4];     /* the vertices (watertight test) */
-  int8_t outSign;        /* the face normal's outward sign for its cell */
-  uint8_t tri;           /* the face model: 1 = two triangles */
+  double sx[4], sy[4]; /* projected vertices */
+  double nin[3];       /* inward normal (cross of diagonals, oriented) */
+  pvPlane pl;          /* the walk's face plane */
+  const float *P[4];   /* the vertices (watertight test) */
+  int8_t outSign;      /* the face normal's outward sign for its cell */
+  uint8_t tri;         /* the face model: 1 = two triangles */
   uint32_t cell;
   uint8_t face;
-  int8_t hand;           /* the cell's handedness (pvFrag.hand) */
-  uint16_t block;        /* its block (multi-block scenes) */
+  int8_t hand;    /* the cell's handedness (pvFrag.hand) */
+  uint16_t block; /* its block (multi-block scenes) */
 } bface;
 
 /* The faces of one block to draw: its grid, face planes, face model
@@ -45,11 +45,18 @@ typedef struct {
 static int edgeTopLeft(double dx, double dy) { return dy < 0 || (dy == 0 && dx > 0); }
 
 /* Is (px,py) inside the triangle p0 p1 p2 under the top-left rule? */
-static int triInside(double x0, double y0, double x1, double y1, double x2, double y2,
-                     double px, double py) {
+static int triInside(double x0, double y0, double x1, double y1, double x2, double y2, double px, double py) {
   double area = (x1 - x0) * (y2 - y0) - (y1 - y0) * (x2 - x0);
   if (area == 0 || !isfinite(area)) return 0;
-  if (area < 0) { double t; t = x1; x1 = x2; x2 = t; t = y1; y1 = y2; y2 = t; }
+  if (area < 0) {
+    double t;
+    t = x1;
+    x1 = x2;
+    x2 = t;
+    t = y1;
+    y1 = y2;
+    y2 = t;
+  }
   double xs[3] = {x0, x1, x2}, ys[3] = {y0, y1, y2};
   for (int e = 0; e < 3; e++) {
     double ax = xs[e], ay = ys[e], bx = xs[(e + 1) % 3], by = ys[(e + 1) % 3];
@@ -70,7 +77,8 @@ static int fragOf(const bface *bf, const pvCamera *cam, double px, double py, do
   double dn = bf->nin[0] * dir[0] + bf->nin[1] * dir[1] + bf->nin[2] * dir[2];
   if (!(dn > 0)) return 0; /* leaving, grazing or degenerate */
   double nd = (double)bf->pl.n[0] * dir[0] + (double)bf->pl.n[1] * dir[1] + (double)bf->pl.n[2] * dir[2];
-  double no = (double)bf->pl.n[0] * cam->eye[0] + (double)bf->pl.n[1] * cam->eye[1] + (double)bf->pl.n[2] * cam->eye[2];
+  double no = (double)bf->pl.n[0] * cam->eye[0] + (double)bf->pl.n[1] * cam->eye[1] +
+              (double)bf->pl.n[2] * cam->eye[2];
   *t = (bf->pl.d - no) / nd;
   return isfinite(*t) && *t > 0;
 }
@@ -99,7 +107,11 @@ static int fragOfWt(const bface *bf, const pvCamera *cam, double px, double py, 
     if (!(isfinite(tq) && tq > 0)) continue;
     t[hit++] = tq;
   }
-  if (hit == 2 && t[1] < t[0]) { double u = t[0]; t[0] = t[1]; t[1] = u; }
+  if (hit == 2 && t[1] < t[0]) {
+    double u = t[0];
+    t[0] = t[1];
+    t[1] = u;
+  }
   return hit;
 }
 
@@ -121,8 +133,10 @@ static int boxBeforeEye(const pvCamera *cam, double P[4][3], const double depth[
   double x0 = HUGE_VAL, x1 = -HUGE_VAL, y0 = HUGE_VAL, y1 = -HUGE_VAL;
   for (int q = 0; q < 4; q++)
     if (depth[q] > 0) {
-      x0 = fmin(x0, bf->sx[q]); x1 = fmax(x1, bf->sx[q]);
-      y0 = fmin(y0, bf->sy[q]); y1 = fmax(y1, bf->sy[q]);
+      x0 = fmin(x0, bf->sx[q]);
+      x1 = fmax(x1, bf->sx[q]);
+      y0 = fmin(y0, bf->sy[q]);
+      y1 = fmax(y1, bf->sy[q]);
     }
   for (int e = 0; e < 6; e++) {
     const int a = ends[e][0], b = ends[e][1];
@@ -134,12 +148,16 @@ static int boxBeforeEye(const pvCamera *cam, double P[4][3], const double depth[
     for (int c = 0; c < 3; c++) X[c] = P[f][c] + u * (P[r][c] - P[f][c]);
     pvCameraProject(cam, X, &sx, &sy, &z);
     if (!(z > 0 && isfinite(sx) && isfinite(sy))) continue;
-    x0 = fmin(x0, sx); x1 = fmax(x1, sx);
-    y0 = fmin(y0, sy); y1 = fmax(y1, sy);
+    x0 = fmin(x0, sx);
+    x1 = fmax(x1, sx);
+    y0 = fmin(y0, sy);
+    y1 = fmax(y1, sy);
   }
   if (!(x0 <= x1 && y0 <= y1)) return 0;
-  bf->sx[0] = bf->sx[3] = x0; bf->sx[1] = bf->sx[2] = x1;
-  bf->sy[0] = bf->sy[1] = y0; bf->sy[2] = bf->sy[3] = y1;
+  bf->sx[0] = bf->sx[3] = x0;
+  bf->sx[1] = bf->sx[2] = x1;
+  bf->sy[0] = bf->sy[1] = y0;
+  bf->sy[2] = bf->sy[3] = y1;
   return 1;
 }
 
@@ -157,7 +175,10 @@ static int faceOf(const ibSource *src, int blk, const pvCamera *cam, int i, int 
   double depth[4];
   pvFaceVertices(g, i, j, k, face, v);
   for (int q = 0; q < 4; q++) {
-    for (int a = 0; a < 3; a++) { P[q][a] = g->xyz[3 * v[q] + a]; fc[a] += 0.25 * P[q][a]; }
+    for (int a = 0; a < 3; a++) {
+      P[q][a] = g->xyz[3 * v[q] + a];
+      fc[a] += 0.25 * P[q][a];
+    }
     if (!isfinite(P[q][0] + P[q][1] + P[q][2])) bad = 1;
     pvCameraProject(cam, P[q], &bf->sx[q], &bf->sy[q], &depth[q]);
     if (!(depth[q] > 0)) behind++;
@@ -165,13 +186,15 @@ static int faceOf(const ibSource *src, int blk, const pvCamera *cam, int i, int 
   /* the paper's rule draws only faces wholly before the eye; the
      watertight walk's, every face some of which is (an eye near the
      boundary): its box is that of the part before the eye */
-  if (bad || behind == 4 || (behind && (!fm || !boxBeforeEye(cam, P, depth, bf)))) { (*skipped)++; return 0; }
+  if (bad || behind == 4 || (behind && (!fm || !boxBeforeEye(cam, P, depth, bf)))) {
+    (*skipped)++;
+    return 0;
+  }
   /* cell centroid, for the inward orientation */
   for (int dk = 0; dk < 2; dk++)
     for (int dj = 0; dj < 2; dj++)
       for (int di = 0; di < 2; di++)
-        for (int a = 0; a < 3; a++)
-          cc[a] += 0.125 * g->xyz[3 * PV_PIDX(g, i + di, j + dj, k + dk) + a];
+        for (int a = 0; a < 3; a++) cc[a] += 0.125 * g->xyz[3 * PV_PIDX(g, i + di, j + dj, k + dk) + a];
   double nn[3];
   pvFaceDiagNormal(g->xyz + 3 * v[0], g->xyz + 3 * v[1], g->xyz + 3 * v[2], g->xyz + 3 * v[3], nn);
   double s = nn[0] * (cc[0] - fc[0]) + nn[1] * (cc[1] - fc[1]) + nn[2] * (cc[2] - fc[2]);
@@ -211,7 +234,10 @@ static long collectFaces(const ibSource *src, int blk, const pvCamera *cam, bfac
     int a0 = face / 2; /* the index direction fixed on this side */
     if (face >= 4 && !(src->sides & (0x10 << (face - 4)))) continue;
     int lo[3] = {0, 0, 0}, hi[3] = {ci, cj, ck};
-    if (face % 2 == 0) hi[a0] = 1; else lo[a0] = hi[a0] - 1;
+    if (face % 2 == 0)
+      hi[a0] = 1;
+    else
+      lo[a0] = hi[a0] - 1;
     for (int k = lo[2]; k < hi[2]; k++)
       for (int j = lo[1]; j < hi[1]; j++)
         for (int i = lo[0]; i < hi[0]; i++) {
@@ -270,14 +296,20 @@ static int faceBox(const bface *b, int wt, int n, int W, int H, int *x0, int *x1
   if (wt) {
     /* the exact test decides: every pixel the projection's rounding
        could put inside */
-    fx0 = floor(minx) - 1; fx1 = floor(maxx) + 1;
-    fy0 = floor(miny) - 1; fy1 = floor(maxy) + 1;
+    fx0 = floor(minx) - 1;
+    fx1 = floor(maxx) + 1;
+    fy0 = floor(miny) - 1;
+    fy1 = floor(maxy) + 1;
   } else if (n == 1) {
-    fx0 = ceil(minx - 0.5); fx1 = floor(maxx - 0.5);
-    fy0 = ceil(miny - 0.5); fy1 = floor(maxy - 0.5);
+    fx0 = ceil(minx - 0.5);
+    fx1 = floor(maxx - 0.5);
+    fy0 = ceil(miny - 0.5);
+    fy1 = floor(maxy - 0.5);
   } else {
-    fx0 = floor(minx); fx1 = floor(maxx);
-    fy0 = floor(miny); fy1 = floor(maxy);
+    fx0 = floor(minx);
+    fx1 = floor(maxx);
+    fy0 = floor(miny);
+    fy1 = floor(maxy);
   }
   /* clamped to the image before the conversion (a face beside the
      eye's plane projects far beyond any int) */
@@ -285,7 +317,10 @@ static int faceBox(const bface *b, int wt, int n, int W, int H, int *x0, int *x1
   if (!(fy0 >= 0)) fy0 = 0;
   if (!(fx1 <= W - 1)) fx1 = W - 1;
   if (!(fy1 <= H - 1)) fy1 = H - 1;
-  *x0 = (int)fx0; *x1 = (int)fx1; *y0 = (int)fy0; *y1 = (int)fy1;
+  *x0 = (int)fx0;
+  *x1 = (int)fx1;
+  *y0 = (int)fy0;
+  *y1 = (int)fy1;
   return *x0 <= *x1 && *y0 <= *y1;
 }
 
@@ -301,11 +336,16 @@ static void drawFace(const bface *b, int wt, const pvCamera *cam, int n, int s, 
       const int nt = wt ? fragOfWt(b, cam, px, py, t) : fragOf(b, cam, px, py, t);
       if (!nt) continue;
       size_t p = (size_t)y * W + x;
-      if (pass == 0) ib->start[p] += (uint32_t)nt;
+      if (pass == 0)
+        ib->start[p] += (uint32_t)nt;
       else
         for (int e = 0; e < nt; e++) {
           pvFrag *fr = &ib->frag[cursor[p]++];
-          fr->t = t[e]; fr->cell = b->cell; fr->face = b->face; fr->hand = b->hand; fr->block = b->block;
+          fr->t = t[e];
+          fr->cell = b->cell;
+          fr->face = b->face;
+          fr->hand = b->hand;
+          fr->block = b->block;
         }
     }
 }
@@ -332,7 +372,11 @@ static uint32_t sortPixel(pvItemBuffer *ib, size_t p) {
    and room for that many fragments. */
 static int fragOffsets(pvItemBuffer *ib, size_t npix) {
   size_t total = 0;
-  for (size_t p = 0; p < npix; p++) { uint32_t c = ib->start[p]; ib->start[p] = (uint32_t)total; total += c; }
+  for (size_t p = 0; p < npix; p++) {
+    uint32_t c = ib->start[p];
+    ib->start[p] = (uint32_t)total;
+    total += c;
+  }
   ib->start[npix] = (uint32_t)total;
   if (total >= 0xffffffffu) return pvErrSet(PV_ERESOURCE, "item buffer: %zu fragments, too many", total);
   ib->nfrag = total;
@@ -367,7 +411,8 @@ static int draw(const bface *bf, long nb, long skipped, int wt, const pvCamera *
 
   ib = pvCalloc(1, sizeof *ib, "item buffer");
   if (!ib) goto fail;
-  ib->width = W; ib->height = H;
+  ib->width = W;
+  ib->height = H;
   ib->start = pvCalloc(npix + 1, sizeof(uint32_t), "item buffer");
   if (!ib->start) goto fail;
   ib->skippedFaces = skipped;
@@ -406,7 +451,8 @@ static int build(const ibSource *src, int nsrc, const pvCamera *cam, int n, int 
   int rc;
   for (int b = 0; b < nsrc; b++)
     if (pvGridCells(src[b].g) >= 0xffffffffu)
-      return pvErrSet(PV_ERESOURCE, "grid has %zu cells: the item buffer holds at most 2^32-1", pvGridCells(src[b].g));
+      return pvErrSet(PV_ERESOURCE, "grid has %zu cells: the item buffer holds at most 2^32-1",
+                      pvGridCells(src[b].g));
   if (!(bf = pvMalloc((size_t)maxFacesOf(src, nsrc), sizeof *bf, "item buffer faces"))) return PV_ERESOURCE;
   for (int b = 0; b < nsrc; b++) nb += collectFaces(&src[b], b, cam, bf + nb, &skipped);
   rc = draw(bf, nb, skipped, src[0].fm != NULL, cam, n, s, out);
@@ -416,10 +462,10 @@ static int build(const ibSource *src, int nsrc, const pvCamera *cam, int n, int 
 
 size_t pvItemFaceBytes(void) { return sizeof(bface); }
 
-int pvItemFacesOfSlab(const pvGrid *g, const pvFacePlanes *fp, const pvCamera *cam, const pvSlab *slab, void **faces,
-                      long *nfaces, long *skipped) {
-  const ibSource src = {g, fp, NULL, NULL, NULL, slab->k0,
-                        (slab->k0 == 0 ? 0x10 : 0) | (slab->k1 == slab->nk - 1 ? 0x20 : 0)};
+int pvItemFacesOfSlab(const pvGrid *g, const pvFacePlanes *fp, const pvCamera *cam, const pvSlab *slab,
+                      void **faces, long *nfaces, long *skipped) {
+  const ibSource src = {
+      g, fp, NULL, NULL, NULL, slab->k0, (slab->k0 == 0 ? 0x10 : 0) | (slab->k1 == slab->nk - 1 ? 0x20 : 0)};
   bface *bf;
   *faces = NULL;
   *nfaces = 0;
@@ -451,12 +497,12 @@ typedef struct {
   const pvFaceModel *fm;
   const pvCamera *cam;
   int n, s, nbands;
-  int (*box)[4];        /* per face: x0 x1 y0 y1 */
-  long *bandStart;      /* nbands + 1 offsets into bandFace */
+  int (*box)[4];   /* per face: x0 x1 y0 y1 */
+  long *bandStart; /* nbands + 1 offsets into bandFace */
   long *bandFace;
   pvItemBuffer *ib;
-  uint32_t *cursor;     /* pass 1: each pixel's next slot, then its kept count */
-  long dups;            /* fragments dropped as repeats (m_lock) */
+  uint32_t *cursor; /* pass 1: each pixel's next slot, then its kept count */
+  long dups;        /* fragments dropped as repeats (m_lock) */
 } drawJob;
 
 /* One thread's share of a pass: bands dealt by m_next; pass 0 counts,
@@ -466,12 +512,13 @@ static void drawBands(drawJob *job, void *passp) {
   long dups = 0;
   unsigned b;
   while ((b = m_next()) < (unsigned)job->nbands) {
-    const int r0 = (int)b * PV_ITEMBUF_BAND_ROWS, r1 = r0 + PV_ITEMBUF_BAND_ROWS - 1 < H - 1 ? r0 + PV_ITEMBUF_BAND_ROWS - 1 : H - 1;
+    const int r0 = (int)b * PV_ITEMBUF_BAND_ROWS,
+              r1 = r0 + PV_ITEMBUF_BAND_ROWS - 1 < H - 1 ? r0 + PV_ITEMBUF_BAND_ROWS - 1 : H - 1;
     for (long q = job->bandStart[b]; q < job->bandStart[b + 1]; q++) {
       const long f = job->bandFace[q];
       const int *bx = job->box[f];
-      drawFace(&job->bf[f], job->fm != NULL, job->cam, job->n, job->s, job->ib, job->cursor, pass, bx[0], bx[1],
-               bx[2] > r0 ? bx[2] : r0, bx[3] < r1 ? bx[3] : r1);
+      drawFace(&job->bf[f], job->fm != NULL, job->cam, job->n, job->s, job->ib, job->cursor, pass, bx[0],
+               bx[1], bx[2] > r0 ? bx[2] : r0, bx[3] < r1 ? bx[3] : r1);
     }
     if (pass == 1)
       for (size_t p = (size_t)r0 * W; p < (size_t)(r1 + 1) * W; p++) {
@@ -479,7 +526,11 @@ static void drawBands(drawJob *job, void *passp) {
         dups += (long)(job->ib->start[p + 1] - job->ib->start[p]) - (long)job->cursor[p];
       }
   }
-  if (dups) { m_lock(); job->dups += dups; m_unlock(); }
+  if (dups) {
+    m_lock();
+    job->dups += dups;
+    m_unlock();
+  }
 }
 
 static int forkPass(drawJob *job, int threads, int pass) {
@@ -487,8 +538,8 @@ static int forkPass(drawJob *job, int threads, int pass) {
   return PV_OK;
 }
 
-int pvItemBufferDraw(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm, const pvCamera *cam, int n,
-                     int s, int threads, pvItemBuffer **out) {
+int pvItemBufferDraw(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm, const pvCamera *cam,
+                     int n, int s, int threads, pvItemBuffer **out) {
   int W = cam->width, H = cam->height;
   const ibSource src = {g, fp, fm, NULL, NULL, 0, 0x30};
   long maxFaces = maxFacesOf(&src, 1);
@@ -504,7 +555,10 @@ int pvItemBufferDraw(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel 
   if (pvGridCells(g) >= 0xffffffffu)
     return pvErrSet(PV_ERESOURCE, "grid has %zu cells: the item buffer holds at most 2^32-1", pvGridCells(g));
   memset(&job, 0, sizeof job);
-  job.fm = fm; job.cam = cam; job.n = n; job.s = s;
+  job.fm = fm;
+  job.cam = cam;
+  job.n = n;
+  job.s = s;
   job.nbands = (H + PV_ITEMBUF_BAND_ROWS - 1) / PV_ITEMBUF_BAND_ROWS;
   bface *bf = pvMalloc((size_t)maxFaces, sizeof *bf, "item buffer faces");
   job.box = pvMalloc((size_t)maxFaces, sizeof *job.box, "item buffer faces");
@@ -512,7 +566,8 @@ int pvItemBufferDraw(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel 
   job.ib = pvCalloc(1, sizeof *job.ib, "item buffer");
   if (!bf || !job.box || !job.bandStart || !job.ib) goto fail;
   job.bf = bf;
-  job.ib->width = W; job.ib->height = H;
+  job.ib->width = W;
+  job.ib->height = H;
   job.ib->start = pvCalloc(npix + 1, sizeof(uint32_t), "item buffer");
   job.cursor = pvMalloc(npix ? npix : 1, sizeof(uint32_t), "item buffer");
   if (!job.ib->start || !job.cursor) goto fail;
@@ -522,19 +577,24 @@ int pvItemBufferDraw(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel 
   /* every face's pixel box, and the faces of each band in face order */
   for (long f = 0; f < nb; f++) {
     int *bx = job.box[f];
-    if (!faceBox(&bf[f], fm != NULL, n, W, H, &bx[0], &bx[1], &bx[2], &bx[3])) { bx[2] = 1; bx[3] = 0; continue; }
+    if (!faceBox(&bf[f], fm != NULL, n, W, H, &bx[0], &bx[1], &bx[2], &bx[3])) {
+      bx[2] = 1;
+      bx[3] = 0;
+      continue;
+    }
     for (int b = bx[2] / PV_ITEMBUF_BAND_ROWS; b <= bx[3] / PV_ITEMBUF_BAND_ROWS; b++) job.bandStart[b + 1]++;
   }
   for (int b = 0; b < job.nbands; b++) job.bandStart[b + 1] += job.bandStart[b];
-  job.bandFace = pvMalloc(job.bandStart[job.nbands] ? (size_t)job.bandStart[job.nbands] : 1, sizeof *job.bandFace,
-                          "item buffer bands");
+  job.bandFace = pvMalloc(job.bandStart[job.nbands] ? (size_t)job.bandStart[job.nbands] : 1,
+                          sizeof *job.bandFace, "item buffer bands");
   if (!job.bandFace) goto fail;
   {
     long *fill = pvMalloc((size_t)job.nbands, sizeof *fill, "item buffer bands");
     if (!fill) goto fail;
     memcpy(fill, job.bandStart, (size_t)job.nbands * sizeof *fill);
     for (long f = 0; f < nb; f++)
-      for (int b = job.box[f][2] / PV_ITEMBUF_BAND_ROWS; job.box[f][2] <= job.box[f][3] && b <= job.box[f][3] / PV_ITEMBUF_BAND_ROWS; b++)
+      for (int b = job.box[f][2] / PV_ITEMBUF_BAND_ROWS;
+           job.box[f][2] <= job.box[f][3] && b <= job.box[f][3] / PV_ITEMBUF_BAND_ROWS; b++)
         job.bandFace[fill[b]++] = f;
     free(fill);
   }
@@ -546,11 +606,19 @@ int pvItemBufferDraw(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel 
   memcpy(job.cursor, job.ib->start, npix * sizeof(uint32_t));
   if ((rc = forkPass(&job, threads, 1))) goto fail;
   if (job.dups) closeGaps(job.ib, job.cursor, npix); /* the gaps the repeats left */
-  free(bf); free(job.box); free(job.bandStart); free(job.bandFace); free(job.cursor);
+  free(bf);
+  free(job.box);
+  free(job.bandStart);
+  free(job.bandFace);
+  free(job.cursor);
   *out = job.ib;
   return PV_OK;
 fail:
-  free(bf); free(job.box); free(job.bandStart); free(job.bandFace); free(job.cursor);
+  free(bf);
+  free(job.box);
+  free(job.bandStart);
+  free(job.bandFace);
+  free(job.cursor);
   pvItemBufferNix(job.ib);
   return rc;
 }
@@ -560,8 +628,8 @@ int pvItemBufferNew(const pvGrid *g, const pvFacePlanes *fp, const pvCamera *cam
   return build(&src, 1, cam, 1, 0, out);
 }
 
-int pvItemBufferBuild(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm, const pvCamera *cam, int n,
-                      int s, pvItemBuffer **out) {
+int pvItemBufferBuild(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm, const pvCamera *cam,
+                      int n, int s, pvItemBuffer **out) {
   if (n < 1 || s < 0 || s >= n * n)
     return pvErrSet(PV_EINTERNAL, "item buffer: stratum %d of %d x %d does not exist", s, n, n);
   const ibSource src = {g, fp, fm, NULL, NULL, 0, 0x30};
@@ -576,11 +644,17 @@ int pvItemBufferBuildBlocks(const pvMultiBlock *mb, int watertight, const pvCame
   if (!src) return PV_ERESOURCE;
   for (int b = 0; b < mb->nb; b++) {
     const pvMbBlock *B = &mb->blk[b];
-    src[b].g = B->grid; src[b].fp = B->planes; src[b].fm = watertight ? B->model : NULL; src[b].mbb = B; src[b].mb = mb;
-    src[b].kOff = 0; src[b].sides = 0x30;
+    src[b].g = B->grid;
+    src[b].fp = B->planes;
+    src[b].fm = watertight ? B->model : NULL;
+    src[b].mbb = B;
+    src[b].mb = mb;
+    src[b].kOff = 0;
+    src[b].sides = 0x30;
     if (watertight && !B->model) {
       free(src);
-      return pvErrSet(PV_EINTERNAL, "item buffer: block %s has no face model for the watertight walk", B->name);
+      return pvErrSet(PV_EINTERNAL, "item buffer: block %s has no face model for the watertight walk",
+                      B->name);
     }
   }
   int rc = build(src, mb->nb, cam, n, s, out);

@@ -22,40 +22,40 @@ typedef struct {
 } Slave;
 
 static pthread_mutex_t poolMu = PTHREAD_MUTEX_INITIALIZER;
-static pthread_cond_t workCv = PTHREAD_COND_INITIALIZER;  /* slaves wait */
-static pthread_cond_t doneCv = PTHREAD_COND_INITIALIZER;  /* thread 0 waits */
+static pthread_cond_t workCv = PTHREAD_COND_INITIALIZER; /* slaves wait */
+static pthread_cond_t doneCv = PTHREAD_COND_INITIALIZER; /* thread 0 waits */
 
 /* Under poolMu. */
-static int nprocs;              /* m_set_procs setting; 0: not yet set */
-static int busy;                /* an m_fork or m_kill_procs owns the pool */
-static int parked;              /* m_park_procs in effect */
-static int killing;             /* slaves must leave */
-static unsigned long gen;       /* forks published so far */
-static int remaining;           /* slaves still in the current job */
+static int nprocs;        /* m_set_procs setting; 0: not yet set */
+static int busy;          /* an m_fork or m_kill_procs owns the pool */
+static int parked;        /* m_park_procs in effect */
+static int killing;       /* slaves must leave */
+static unsigned long gen; /* forks published so far */
+static int remaining;     /* slaves still in the current job */
 static m_func jobFunc;
 static void *jobArg[PV_MFORK_MAXARGS];
 
 /* Owned by the `busy` holder. */
-static int poolN = 1;           /* threads of the pool, thread 0 included */
+static int poolN = 1; /* threads of the pool, thread 0 included */
 static pthread_t tids[PV_MAX_PROCS];
 static Slave slaves[PV_MAX_PROCS];
 
 /* The m_sync barrier, under syncMu. */
 static pthread_mutex_t syncMu = PTHREAD_MUTEX_INITIALIZER;
 static pthread_cond_t syncCv = PTHREAD_COND_INITIALIZER;
-static int syncN = 1;           /* threads of the current fork */
+static int syncN = 1; /* threads of the current fork */
 static int syncWaiting;
 static unsigned long syncPhase;
 
 static pthread_mutex_t userMu = PTHREAD_MUTEX_INITIALIZER; /* m_lock */
 
-static atomic_uint nextCounter;  /* m_next */
-static atomic_long created;      /* m_threads_created */
-static atomic_long failAfter;    /* m_test_fail_create */
+static atomic_uint nextCounter; /* m_next */
+static atomic_long created;     /* m_threads_created */
+static atomic_long failAfter;   /* m_test_fail_create */
 static atomic_int failErr;
 
-static _Thread_local int myId;     /* 0..n-1 */
-static _Thread_local int inFunc;   /* running func inside m_fork */
+static _Thread_local int myId;   /* 0..n-1 */
+static _Thread_local int inFunc; /* running func inside m_fork */
 
 /* The default thread count: the online processors, clamped. */
 static int defaultProcs(void) {
@@ -75,8 +75,10 @@ static int takePool(const char *who);
 
 int m_set_procs(int n) {
   if (n < 1 || n > PV_MAX_PROCS) {
-    pvErrSet(PV_EUSAGE, "m_set_procs: %d threads asked for, expected 1..%d "
-             "(PV_MAX_PROCS)", n, PV_MAX_PROCS);
+    pvErrSet(PV_EUSAGE,
+             "m_set_procs: %d threads asked for, expected 1..%d "
+             "(PV_MAX_PROCS)",
+             n, PV_MAX_PROCS);
     return -1;
   }
   char who[32];
@@ -99,9 +101,7 @@ int m_get_numprocs(void) {
 
 int m_get_myid(void) { return myId; }
 
-unsigned m_next(void) {
-  return atomic_fetch_add_explicit(&nextCounter, 1u, memory_order_relaxed);
-}
+unsigned m_next(void) { return atomic_fetch_add_explicit(&nextCounter, 1u, memory_order_relaxed); }
 
 void m_lock(void) { pthread_mutex_lock(&userMu); }
 void m_unlock(void) { pthread_mutex_unlock(&userMu); }
@@ -139,8 +139,7 @@ static void *slaveMain(void *p) {
   pthread_mutex_lock(&poolMu);
   done = s->gen;
   for (;;) {
-    while (!killing && (gen == done || parked))
-      pthread_cond_wait(&workCv, &poolMu);
+    while (!killing && (gen == done || parked)) pthread_cond_wait(&workCv, &poolMu);
     if (killing) break;
     done = gen;
     f = jobFunc;
@@ -159,7 +158,8 @@ static void *slaveMain(void *p) {
 /* Take the pool for m_fork or m_kill_procs; -1 with a message if taken. */
 static int takePool(const char *who) {
   if (inFunc) {
-    pvErrSet(PV_EUSAGE, "%s: called inside m_fork (thread %d); nested "
+    pvErrSet(PV_EUSAGE,
+             "%s: called inside m_fork (thread %d); nested "
              "m_fork and pool changes from func are not supported",
              who, myId);
     return -1;
@@ -167,8 +167,10 @@ static int takePool(const char *who) {
   pthread_mutex_lock(&poolMu);
   if (busy) {
     pthread_mutex_unlock(&poolMu);
-    pvErrSet(PV_EUSAGE, "%s: another thread's m_fork or m_kill_procs is in "
-             "progress; only one runs at a time", who);
+    pvErrSet(PV_EUSAGE,
+             "%s: another thread's m_fork or m_kill_procs is in "
+             "progress; only one runs at a time",
+             who);
     return -1;
   }
   busy = 1;
@@ -227,8 +229,10 @@ static int makePool(int n) {
     if (err != 0) {
       poolN = i;
       killPool();
-      pvErrSet(PV_ERESOURCE, "m_fork: cannot create thread %d of %d: "
-               "pthread_create: %s", i, n, strerror(err));
+      pvErrSet(PV_ERESOURCE,
+               "m_fork: cannot create thread %d of %d: "
+               "pthread_create: %s",
+               i, n, strerror(err));
       return -1;
     }
     poolN = i + 1;
@@ -246,8 +250,10 @@ int m_fork_n(m_func func, int nargs, ...) {
     return -1;
   }
   if (nargs < 0 || nargs > PV_MFORK_MAXARGS) {
-    pvErrSet(PV_EUSAGE, "m_fork: %d arguments given, expected 0..%d "
-             "(PV_MFORK_MAXARGS)", nargs, PV_MFORK_MAXARGS);
+    pvErrSet(PV_EUSAGE,
+             "m_fork: %d arguments given, expected 0..%d "
+             "(PV_MFORK_MAXARGS)",
+             nargs, PV_MFORK_MAXARGS);
     return -1;
   }
   va_start(ap, nargs);
@@ -301,8 +307,7 @@ static int setParked(int to, const char *who) {
   }
   if (parked == to) {
     pthread_mutex_unlock(&poolMu);
-    pvErrSet(PV_EUSAGE, "%s: the slave threads are %s parked", who,
-             to ? "already" : "not");
+    pvErrSet(PV_EUSAGE, "%s: the slave threads are %s parked", who, to ? "already" : "not");
     return -1;
   }
   parked = to;

@@ -14,8 +14,7 @@ extern "C" {
 #endif
 
 /* The argument-passing macros below are written for IRIX's six. */
-_Static_assert(PV_MFORK_MAXARGS == 6,
-               "mproc.h: m_fork's macros are written for 6 arguments");
+_Static_assert(PV_MFORK_MAXARGS == 6, "mproc.h: m_fork's macros are written for 6 arguments");
 
 /* The type func is called through: six pointer arguments. */
 typedef void (*m_func)(void *, void *, void *, void *, void *, void *);
@@ -80,15 +79,12 @@ int m_get_numprocs(void);
 ** cannot be created (the message carries pthread_create's error text; the
 ** slaves made so far are ended, and a later m_fork tries again).
 */
-#define m_fork(func, ...)                                                    \
-  m_fork_n((m_func)(void (*)(void))(func),                                 \
-           MPROC_PICK_(func, ##__VA_ARGS__, MPROC_ARGSX_, MPROC_ARGSX_,     \
-                       MPROC_ARGSX_, MPROC_ARGSX_, MPROC_ARGSX_,            \
-                       MPROC_ARGSX_, MPROC_ARGSX_, MPROC_ARGSX_,            \
-                       MPROC_ARGSX_, MPROC_ARGSX_, MPROC_ARGS6_,            \
-                       MPROC_ARGS5_, MPROC_ARGS4_, MPROC_ARGS3_,            \
-                       MPROC_ARGS2_, MPROC_ARGS1_, MPROC_ARGS0_)            \
-           (__VA_ARGS__))
+#define m_fork(func, ...)                                                                                    \
+  m_fork_n((m_func)(void (*)(void))(func),                                                                   \
+           MPROC_PICK_(func, ##__VA_ARGS__, MPROC_ARGSX_, MPROC_ARGSX_, MPROC_ARGSX_, MPROC_ARGSX_,          \
+                       MPROC_ARGSX_, MPROC_ARGSX_, MPROC_ARGSX_, MPROC_ARGSX_, MPROC_ARGSX_, MPROC_ARGSX_,   \
+                       MPROC_ARGS6_, MPROC_ARGS5_, MPROC_ARGS4_, MPROC_ARGS3_, MPROC_ARGS2_, MPROC_ARGS1_,   \
+                       MPROC_ARGS0_)(__VA_ARGS__))
 
 /*
 ** m_fork_n -- m_fork with an explicit argument count
@@ -202,25 +198,20 @@ void m_test_fail_create(long after, int err);
 
 /* ------------------------------------------------ the macros' insides */
 
-#define MPROC_PICK_(f, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, a11, a12,   \
-                    a13, a14, a15, a16, name, ...)                          \
-  name
-#define MPROC_ARGS0_() 0
-#define MPROC_ARGS1_(a) 1, (void *)(a)
-#define MPROC_ARGS2_(a, b) 2, (void *)(a), (void *)(b)
-#define MPROC_ARGS3_(a, b, c) 3, (void *)(a), (void *)(b), (void *)(c)
-#define MPROC_ARGS4_(a, b, c, d)                                            \
-  4, (void *)(a), (void *)(b), (void *)(c), (void *)(d)
-#define MPROC_ARGS5_(a, b, c, d, e)                                         \
-  5, (void *)(a), (void *)(b), (void *)(c), (void *)(d), (void *)(e)
-#define MPROC_ARGS6_(a, b, c, d, e, f)                                      \
-  6, (void *)(a), (void *)(b), (void *)(c), (void *)(d), (void *)(e),       \
-      (void *)(f)
-#define MPROC_ARGSX_(...)                                                   \
-  (int)(0 * sizeof(struct {                                                 \
-          _Static_assert(0, "m_fork: more than PV_MFORK_MAXARGS (6) "      \
-                            "arguments");                                   \
-          int m_x;                                                          \
+#define MPROC_PICK_(f, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, a11, a12, a13, a14, a15, a16, name, ...) name
+#define MPROC_ARGS0_()                                                                                   0
+#define MPROC_ARGS1_(a)                                                                                  1, (void *)(a)
+#define MPROC_ARGS2_(a, b)                                                                               2, (void *)(a), (void *)(b)
+#define MPROC_ARGS3_(a, b, c)                                                                            3, (void *)(a), (void *)(b), (void *)(c)
+#define MPROC_ARGS4_(a, b, c, d)                                                                         4, (void *)(a), (void *)(b), (void *)(c), (void *)(d)
+#define MPROC_ARGS5_(a, b, c, d, e)                                                                      5, (void *)(a), (void *)(b), (void *)(c), (void *)(d), (void *)(e)
+#define MPROC_ARGS6_(a, b, c, d, e, f)                                                                       \
+  6, (void *)(a), (void *)(b), (void *)(c), (void *)(d), (void *)(e), (void *)(f)
+#define MPROC_ARGSX_(...)                                                                                    \
+  (int)(0 * sizeof(struct {                                                                                  \
+          _Static_assert(0, "m_fork: more than PV_MFORK_MAXARGS (6) "                                        \
+                            "arguments");                                                                    \
+          int m_x;                                                                                           \
         }))
 
 #ifdef __cplusplus

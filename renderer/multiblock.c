@@ -23,7 +23,9 @@ static size_t sideCount(const pvGrid *g, int face) {
 
 static size_t sideIndex(const pvGrid *g, int i, int j, int k, int face) {
   const size_t ci = (size_t)g->ni - 1, cj = (size_t)g->nj - 1;
-  return face < 2 ? (size_t)j + cj * (size_t)k : face < 4 ? (size_t)i + ci * (size_t)k : (size_t)i + ci * (size_t)j;
+  return face < 2   ? (size_t)j + cj * (size_t)k
+         : face < 4 ? (size_t)i + ci * (size_t)k
+                    : (size_t)i + ci * (size_t)j;
 }
 
 const pvLink *pvMultiBlockLink(const pvMbBlock *B, int i, int j, int k, int face) {
@@ -57,12 +59,18 @@ static int8_t entryHand(const pvGrid *g, int i, int j, int k, int face, int grid
   double P[4][3], cc[3] = {0, 0, 0}, fc[3] = {0, 0, 0}, e1[3], e2[3], nn[3];
   pvFaceVertices(g, i, j, k, face, v);
   for (int q = 0; q < 4; q++)
-    for (int a = 0; a < 3; a++) { P[q][a] = g->xyz[3 * v[q] + a]; fc[a] += 0.25 * P[q][a]; }
+    for (int a = 0; a < 3; a++) {
+      P[q][a] = g->xyz[3 * v[q] + a];
+      fc[a] += 0.25 * P[q][a];
+    }
   for (int dk = 0; dk < 2; dk++)
     for (int dj = 0; dj < 2; dj++)
       for (int di = 0; di < 2; di++)
         for (int a = 0; a < 3; a++) cc[a] += 0.125 * g->xyz[3 * PV_PIDX(g, i + di, j + dj, k + dk) + a];
-  for (int a = 0; a < 3; a++) { e1[a] = P[2][a] - P[0][a]; e2[a] = P[3][a] - P[1][a]; }
+  for (int a = 0; a < 3; a++) {
+    e1[a] = P[2][a] - P[0][a];
+    e2[a] = P[3][a] - P[1][a];
+  }
   nn[0] = e1[1] * e2[2] - e1[2] * e2[1];
   nn[1] = e1[2] * e2[0] - e1[0] * e2[2];
   nn[2] = e1[0] * e2[1] - e1[1] * e2[0];
@@ -79,7 +87,11 @@ static int linkFaces(pvMultiBlock *mb) {
   mb->faces = (long)n;
   faceRec *r = pvMalloc(n ? n : 1, sizeof *r, "multi-block face matching");
   int *hand = pvMalloc((size_t)mb->nb, sizeof *hand, "multi-block face matching");
-  if (!r || !hand) { free(r); free(hand); return PV_ERESOURCE; }
+  if (!r || !hand) {
+    free(r);
+    free(hand);
+    return PV_ERESOURCE;
+  }
   for (int b = 0; b < mb->nb; b++) hand[b] = pvGridHand(mb->blk[b].grid);
   for (int b = 0; b < mb->nb; b++) {
     const pvGrid *g = mb->blk[b].grid;
@@ -87,7 +99,10 @@ static int linkFaces(pvMultiBlock *mb) {
     for (int f = 0; f < 6; f++) {
       const int a0 = f / 2;
       int lo[3] = {0, 0, 0}, hi[3] = {ci, cj, ck};
-      if (f % 2 == 0) hi[a0] = 1; else lo[a0] = hi[a0] - 1;
+      if (f % 2 == 0)
+        hi[a0] = 1;
+      else
+        lo[a0] = hi[a0] - 1;
       for (int k = lo[2]; k < hi[2]; k++)
         for (int j = lo[1]; j < hi[1]; j++)
           for (int i = lo[0]; i < hi[0]; i++) {
@@ -121,9 +136,13 @@ static int linkFaces(pvMultiBlock *mb) {
         pvGridCellIJK(gq, r[q].cell, &iq, &jq, &kq);
         pvLink *lq = &mb->blk[r[q].block].link[r[q].face][sideIndex(gq, iq, jq, kq, r[q].face)];
         if (lq->block >= 0) continue;
-        lp->block = r[q].block; lp->cell = r[q].cell; lp->face = r[q].face;
+        lp->block = r[q].block;
+        lp->cell = r[q].cell;
+        lp->face = r[q].face;
         lp->hand = entryHand(gq, iq, jq, kq, r[q].face, hand[r[q].block]);
-        lq->block = r[p].block; lq->cell = r[p].cell; lq->face = r[p].face;
+        lq->block = r[p].block;
+        lq->cell = r[p].cell;
+        lq->face = r[p].face;
         lq->hand = entryHand(gp, ip, jp, kp, r[p].face, hand[r[p].block]);
         mb->shared++;
         break;
@@ -186,7 +205,10 @@ typedef struct {
 static void binRange(const faceBins *fb, const float *P[4], int r[4]) {
   for (int e = 0; e < 2; e++) {
     double mn = P[0][1 + e], mx = mn;
-    for (int q = 1; q < 4; q++) { mn = fmin(mn, P[q][1 + e]); mx = fmax(mx, P[q][1 + e]); }
+    for (int q = 1; q < 4; q++) {
+      mn = fmin(mn, P[q][1 + e]);
+      mx = fmax(mx, P[q][1 + e]);
+    }
     double a = floor((mn - fb->lo[e]) * fb->scale[e]), b = floor((mx - fb->lo[e]) * fb->scale[e]);
     r[2 * e] = !(a > 0) ? 0 : a > fb->nb - 1 ? fb->nb - 1 : (int)a;
     r[2 * e + 1] = !(b > 0) ? 0 : b > fb->nb - 1 ? fb->nb - 1 : (int)b;
@@ -194,7 +216,8 @@ static void binRange(const faceBins *fb, const float *P[4], int r[4]) {
 }
 
 static int binsNew(faceBins *fb, const pvGrid *g, const size_t *sv, size_t n) {
-  fb->g = g; fb->sv = sv;
+  fb->g = g;
+  fb->sv = sv;
   fb->nb = (int)fmin(256, fmax(1, ceil(sqrt((double)n / 4))));
   for (int e = 0; e < 2; e++) {
     const double ext = g->bmax[1 + e] - g->bmin[1 + e];
@@ -209,11 +232,18 @@ static int binsNew(faceBins *fb, const pvGrid *g, const size_t *sv, size_t n) {
     size_t *cur = NULL;
     if (pass == 1) {
       size_t t = 0;
-      for (size_t q = 0; q < nbin; q++) { size_t c = fb->start[q]; fb->start[q] = t; t += c; }
+      for (size_t q = 0; q < nbin; q++) {
+        size_t c = fb->start[q];
+        fb->start[q] = t;
+        t += c;
+      }
       fb->start[nbin] = t;
       fb->face = pvMalloc(t ? t : 1, sizeof *fb->face, "overlap test bins");
       cur = pvMalloc(nbin, sizeof *cur, "overlap test bins");
-      if (!fb->face || !cur) { free(cur); return PV_ERESOURCE; }
+      if (!fb->face || !cur) {
+        free(cur);
+        return PV_ERESOURCE;
+      }
       memcpy(cur, fb->start, nbin * sizeof *cur);
     }
     for (size_t s = 0; s < n; s++) {
@@ -224,8 +254,10 @@ static int binsNew(faceBins *fb, const pvGrid *g, const size_t *sv, size_t n) {
       for (int z = r[2]; z <= r[3]; z++)
         for (int y = r[0]; y <= r[1]; y++) {
           const size_t bin = (size_t)z * fb->nb + y;
-          if (pass == 0) fb->start[bin]++;
-          else fb->face[cur[bin]++] = s;
+          if (pass == 0)
+            fb->start[bin]++;
+          else
+            fb->face[cur[bin]++] = s;
         }
     }
     free(cur);
@@ -253,8 +285,10 @@ static long parity(const faceBins *fb, const double p[3]) {
     int sig[2], ylo = 0, yhi = 0, zlo = 0, zhi = 0, m;
     for (int q = 0; q < 4; q++) {
       P[q] = g->xyz + 3 * fb->sv[4 * s + q];
-      ylo += P[q][1] < p[1]; yhi += P[q][1] > p[1];
-      zlo += P[q][2] < p[2]; zhi += P[q][2] > p[2];
+      ylo += P[q][1] < p[1];
+      yhi += P[q][1] > p[1];
+      zlo += P[q][2] < p[2];
+      zhi += P[q][2] > p[2];
     }
     if (ylo == 4 || yhi == 4 || zlo == 4 || zhi == 4) continue; /* the ray passes by */
     for (int q = 0; q < 4; q++) pvWtProject(&r, P[q], xy[q], &z[q]);
@@ -287,7 +321,12 @@ int pvMultiBlockOverlap(const pvMultiBlock *mb, int a, int b, size_t *cell) {
   faceBins fb;
   free(sb); /* its count: B's cells on its surface are at most that */
   if (!sa) return 0;
-  if (binsNew(&fb, ga, sa, nsa)) { free(fb.start); free(fb.face); free(sa); return 0; }
+  if (binsNew(&fb, ga, sa, nsa)) {
+    free(fb.start);
+    free(fb.face);
+    free(sa);
+    return 0;
+  }
   /* each point meets about one bin's faces */
   const double work = (double)nsb * (double)(fb.start[(size_t)fb.nb * fb.nb] / ((size_t)fb.nb * fb.nb) + 1);
   const size_t stride = work > PV_OVERLAP_BUDGET ? (size_t)ceil(work / PV_OVERLAP_BUDGET) : 1;
@@ -301,12 +340,19 @@ int pvMultiBlockOverlap(const pvMultiBlock *mb, int a, int b, size_t *cell) {
         if (!surf || seen++ % stride) continue;
         double p[3] = {0, 0, 0};
         for (int q = 0; q < 8; q++)
-          for (int e = 0; e < 3; e++) p[e] += 0.125 * gb->xyz[3 * PV_PIDX(gb, i + (q & 1), j + (q >> 1 & 1), k + (q >> 2)) + e];
+          for (int e = 0; e < 3; e++)
+            p[e] += 0.125 * gb->xyz[3 * PV_PIDX(gb, i + (q & 1), j + (q >> 1 & 1), k + (q >> 2)) + e];
         if (!isfinite(p[0] + p[1] + p[2])) continue;
         if (p[0] <= ga->bmin[0] || p[0] >= ga->bmax[0] || p[1] <= ga->bmin[1] || p[1] >= ga->bmax[1] ||
             p[2] <= ga->bmin[2] || p[2] >= ga->bmax[2])
           continue;
-        if (parity(&fb, p) & 1) { *cell = c; free(fb.start); free(fb.face); free(sa); return 1; }
+        if (parity(&fb, p) & 1) {
+          *cell = c;
+          free(fb.start);
+          free(fb.face);
+          free(sa);
+          return 1;
+        }
       }
   free(fb.start);
   free(fb.face);
@@ -319,29 +365,47 @@ int pvMultiBlockNew(int nb, const pvGrid *const *g, const pvField *const *f, con
   pvMultiBlock *mb;
   int rc;
   *out = NULL;
-  if (nb < 1 || nb > PV_MAX_BLOCKS) return pvErrSet(PV_EINTERNAL, "multi-block scene of %d blocks: expected 1 to %d", nb, PV_MAX_BLOCKS);
+  if (nb < 1 || nb > PV_MAX_BLOCKS)
+    return pvErrSet(PV_EINTERNAL, "multi-block scene of %d blocks: expected 1 to %d", nb, PV_MAX_BLOCKS);
   if (!(mb = pvCalloc(1, sizeof *mb, "multi-block scene"))) return PV_ERESOURCE;
   mb->nb = nb;
-  if (!(mb->blk = pvCalloc((size_t)nb, sizeof *mb->blk, "multi-block scene"))) { free(mb); return PV_ERESOURCE; }
+  if (!(mb->blk = pvCalloc((size_t)nb, sizeof *mb->blk, "multi-block scene"))) {
+    free(mb);
+    return PV_ERESOURCE;
+  }
   for (int b = 0; b < nb; b++) {
     pvMbBlock *B = &mb->blk[b];
-    B->grid = g[b]; B->field = f[b]; B->planes = fp[b]; B->cellBlank = blank ? blank[b] : NULL;
+    B->grid = g[b];
+    B->field = f[b];
+    B->planes = fp[b];
+    B->cellBlank = blank ? blank[b] : NULL;
     snprintf(B->name, sizeof B->name, "%s", names && names[b] ? names[b] : "");
     if (!B->name[0]) snprintf(B->name, sizeof B->name, "%d", b);
     if (memcmp(g[b]->origin, g[0]->origin, sizeof g[0]->origin)) {
-      rc = pvErrSet(PV_EFORMAT, "block %s is stored relative to origin %g %g %g and block %s to %g %g %g: expected "
-                    "blocks of one scene in one frame", B->name, g[b]->origin[0], g[b]->origin[1], g[b]->origin[2],
-                    mb->blk[0].name, g[0]->origin[0], g[0]->origin[1], g[0]->origin[2]);
+      rc = pvErrSet(PV_EFORMAT,
+                    "block %s is stored relative to origin %g %g %g and block %s to %g %g %g: expected "
+                    "blocks of one scene in one frame",
+                    B->name, g[b]->origin[0], g[b]->origin[1], g[b]->origin[2], mb->blk[0].name,
+                    g[0]->origin[0], g[0]->origin[1], g[0]->origin[2]);
       goto fail;
     }
     if (pvGridCells(g[b]) >= 0xffffffffu) {
-      rc = pvErrSet(PV_ERESOURCE, "block %s has %zu cells: the item buffer holds at most 2^32-1", B->name, pvGridCells(g[b]));
+      rc = pvErrSet(PV_ERESOURCE, "block %s has %zu cells: the item buffer holds at most 2^32-1", B->name,
+                    pvGridCells(g[b]));
       goto fail;
     }
     for (int s = 0; s < 6; s++) {
       const size_t n = sideCount(g[b], s);
-      if (!(B->link[s] = pvMalloc(n ? n : 1, sizeof(pvLink), "multi-block face links"))) { rc = PV_ERESOURCE; goto fail; }
-      for (size_t q = 0; q < n; q++) { B->link[s][q].block = -1; B->link[s][q].cell = 0; B->link[s][q].face = 0; B->link[s][q].hand = 1; }
+      if (!(B->link[s] = pvMalloc(n ? n : 1, sizeof(pvLink), "multi-block face links"))) {
+        rc = PV_ERESOURCE;
+        goto fail;
+      }
+      for (size_t q = 0; q < n; q++) {
+        B->link[s][q].block = -1;
+        B->link[s][q].cell = 0;
+        B->link[s][q].face = 0;
+        B->link[s][q].hand = 1;
+      }
     }
   }
   if ((rc = linkFaces(mb))) goto fail;
@@ -351,10 +415,12 @@ int pvMultiBlockNew(int nb, const pvGrid *const *g, const pvField *const *f, con
       if (a == b || !pvMultiBlockOverlap(mb, a, b, &c)) continue;
       int i, j, k;
       pvGridCellIJK(g[b], c, &i, &j, &k);
-      rc = pvErrSet(PV_EFORMAT, "blocks %s and %s overlap (overset grids: cell i=%d j=%d k=%d of %s lies inside %s's "
-                    "unblanked cells): expected abutting blocks, or IBLANK that blanks the overlap (an overset scene "
-                    "needs walks that composite the blocks in depth order: REPORT, \"Multi-block scenes\")",
-                    mb->blk[a].name, mb->blk[b].name, i, j, k, mb->blk[b].name, mb->blk[a].name);
+      rc = pvErrSet(
+          PV_EFORMAT,
+          "blocks %s and %s overlap (overset grids: cell i=%d j=%d k=%d of %s lies inside %s's "
+          "unblanked cells): expected abutting blocks, or IBLANK that blanks the overlap (an overset scene "
+          "needs walks that composite the blocks in depth order: REPORT, \"Multi-block scenes\")",
+          mb->blk[a].name, mb->blk[b].name, i, j, k, mb->blk[b].name, mb->blk[a].name);
       goto fail;
     }
   *out = mb;

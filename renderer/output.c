@@ -91,15 +91,16 @@ static pthread_mutex_t protLock = PTHREAD_MUTEX_INITIALIZER;
 int pvOutProtect(const char *path) {
   struct stat st;
   int rc = PV_OK;
-  if (!path || !*path || stat(path, &st) != 0 || !S_ISREG(st.st_mode)) return PV_OK; /* its reader reports it */
+  if (!path || !*path || stat(path, &st) != 0 || !S_ISREG(st.st_mode))
+    return PV_OK; /* its reader reports it */
   pthread_mutex_lock(&protLock);
   if (nprot < PROTECT_SLOTS && (prot[nprot].path = strdup(path))) {
     prot[nprot].dev = st.st_dev;
     prot[nprot].ino = st.st_ino;
     nprot++;
   } else {
-    rc = pvErrSet(PV_ERESOURCE, "cannot note input '%s' among the %d inputs guarded from being overwritten", path,
-                  nprot);
+    rc = pvErrSet(PV_ERESOURCE, "cannot note input '%s' among the %d inputs guarded from being overwritten",
+                  path, nprot);
   }
   pthread_mutex_unlock(&protLock);
   return rc;
@@ -119,8 +120,10 @@ static int protectCheck(const char *path, const char *given) {
   pthread_mutex_lock(&protLock);
   for (int q = 0; q < nprot && !rc; q++)
     if (prot[q].dev == st.st_dev && prot[q].ino == st.st_ino)
-      rc = pvErrSet(PV_EOUTPUT, "output '%s' is the input '%s' (the same file): expected an output path that names "
-                    "none of the command's inputs", given, prot[q].path);
+      rc = pvErrSet(PV_EOUTPUT,
+                    "output '%s' is the input '%s' (the same file): expected an output path that names "
+                    "none of the command's inputs",
+                    given, prot[q].path);
   pthread_mutex_unlock(&protLock);
   return rc;
 }
@@ -130,9 +133,12 @@ static int protectCheck(const char *path, const char *given) {
 /* The folder part of path, for messages ("." if none). */
 static void folderOf(const char *path, char *dir, size_t n) {
   const char *slash = strrchr(path, '/');
-  if (!slash) snprintf(dir, n, ".");
-  else if (slash == path) snprintf(dir, n, "/");
-  else snprintf(dir, n, "%.*s", (int)(slash - path), path);
+  if (!slash)
+    snprintf(dir, n, ".");
+  else if (slash == path)
+    snprintf(dir, n, "/");
+  else
+    snprintf(dir, n, "%.*s", (int)(slash - path), path);
 }
 
 int pvOutOpen(pvOut *o, const char *path) {
@@ -141,7 +147,8 @@ int pvOutOpen(pvOut *o, const char *path) {
   memset(o, 0, sizeof *o);
   if (!path || !*path) return pvErrSet(PV_EOUTPUT, "output path is empty: expected a file name");
   if (strlen(path) + 16 >= sizeof o->path)
-    return pvErrSet(PV_EOUTPUT, "output path '%.64s...' is too long (at most %d characters)", path, PV_PATH_MAX - 16);
+    return pvErrSet(PV_EOUTPUT, "output path '%.64s...' is too long (at most %d characters)", path,
+                    PV_PATH_MAX - 16);
   strcpy(o->path, path);
   if (path[strlen(path) - 1] == '/')
     return pvErrSet(PV_EOUTPUT, "output '%s' names a folder: expected a file name", path);
@@ -158,13 +165,15 @@ int pvOutOpen(pvOut *o, const char *path) {
       /* a device, FIFO or socket: written in place, never renamed onto */
       o->fp = fopen(o->path, "wb");
       if (!o->fp)
-        return pvErrSet(PV_EOUTPUT, "cannot open output '%s' (not a regular file): %s", path, strerror(errno));
+        return pvErrSet(PV_EOUTPUT, "cannot open output '%s' (not a regular file): %s", path,
+                        strerror(errno));
       o->tmp[0] = 0;
       return PV_OK;
     }
   }
   if (snprintf(o->tmp, sizeof o->tmp, "%s.tmpXXXXXX", o->path) >= (int)sizeof o->tmp)
-    return pvErrSet(PV_EOUTPUT, "output path '%.64s...' is too long (at most %d characters)", path, PV_PATH_MAX - 16);
+    return pvErrSet(PV_EOUTPUT, "output path '%.64s...' is too long (at most %d characters)", path,
+                    PV_PATH_MAX - 16);
   fd = mkstemp(o->tmp);
   if (fd < 0) {
     int e = errno;
@@ -172,13 +181,15 @@ int pvOutOpen(pvOut *o, const char *path) {
     folderOf(o->path, dir, sizeof dir);
     o->tmp[0] = 0;
     if (e == ENOENT)
-      return pvErrSet(PV_EOUTPUT, "cannot create output '%s': folder '%s' does not exist: expected an existing folder",
+      return pvErrSet(PV_EOUTPUT,
+                      "cannot create output '%s': folder '%s' does not exist: expected an existing folder",
                       path, dir);
     if (e == ENOTDIR)
-      return pvErrSet(PV_EOUTPUT, "cannot create output '%s': '%s' is not a folder: expected an existing folder",
-                      path, dir);
-    return pvErrSet(PV_EOUTPUT, "cannot create output '%s' in folder '%s': %s: expected a writable folder", path, dir,
-                    strerror(e));
+      return pvErrSet(PV_EOUTPUT,
+                      "cannot create output '%s': '%s' is not a folder: expected an existing folder", path,
+                      dir);
+    return pvErrSet(PV_EOUTPUT, "cannot create output '%s' in folder '%s': %s: expected a writable folder",
+                    path, dir, strerror(e));
   }
   o->fp = fdopen(fd, "wb");
   if (!o->fp) {

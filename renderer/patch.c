@@ -12,7 +12,10 @@ static double dot3(const double *a, const double *b) { return a[0] * b[0] + a[1]
 
 void pvRayFrameSet(pvRayFrame *rf, const double E[3], const double D[3]) {
   double l = sqrt(dot3(D, D));
-  for (int q = 0; q < 3; q++) { rf->E[q] = E[q]; rf->D[q] = l > 0 ? D[q] / l : D[q]; }
+  for (int q = 0; q < 3; q++) {
+    rf->E[q] = E[q];
+    rf->D[q] = l > 0 ? D[q] / l : D[q];
+  }
   /* n1: D crossed with the axis it is least along */
   const double *d = rf->D;
   double ax = fabs(d[0]), ay = fabs(d[1]), az = fabs(d[2]), e[3] = {0, 0, 0};
@@ -45,8 +48,10 @@ int pvPatchIntersect(const pvRayFrame *rf, const float *a, const float *b, const
   const double size = sqrt(dot3(eb, eb)) + sqrt(dot3(ed, ed)) + sqrt(dot3(g, g));
   if (!(size > 0) || !isfinite(size)) return 0;
   if (disc < 0) {
-    if (disc > -1e-12 * B * B) disc = 0; /* tangent, within rounding */
-    else return 0;
+    if (disc > -1e-12 * B * B)
+      disc = 0; /* tangent, within rounding */
+    else
+      return 0;
   }
   double sq = sqrt(disc);
   double qq = -0.5 * (B + (B >= 0 ? sq : -sq));
@@ -59,8 +64,11 @@ int pvPatchIntersect(const pvRayFrame *rf, const float *a, const float *b, const
     double v = vr[r];
     if (!(v >= lo && v <= hi)) continue;
     double da = kua + kwa * v, db = kub + kwb * v, u;
-    if (fabs(da) >= fabs(db)) { if (da == 0) continue; u = -(k0a + kva * v) / da; }
-    else u = -(k0b + kvb * v) / db;
+    if (fabs(da) >= fabs(db)) {
+      if (da == 0) continue;
+      u = -(k0a + kva * v) / da;
+    } else
+      u = -(k0b + kvb * v) / db;
     if (!(u >= lo && u <= hi)) continue;
     /* on the ray: both plane residuals within rounding of the patch */
     double ra = k0a + kua * u + kva * v + kwa * u * v, rb = k0b + kub * u + kvb * v + kwb * u * v;
@@ -86,4 +94,3 @@ int pvPatchIntersect(const pvRayFrame *rf, const float *a, const float *b, const
   }
   return n;
 }
-

@@ -18,7 +18,10 @@ static void planeOf(const pvGrid *g, const size_t v[4], pvPlaneD *pl) {
   pvFaceDiagNormal(a, b, c, d, n);
   for (int q = 0; q < 3; q++) off += n[q] * (((double)a[q] + b[q]) + ((double)c[q] + d[q]));
   off *= 0.25;
-  if (!isfinite(off) || !isfinite(n[0]) || !isfinite(n[1]) || !isfinite(n[2])) { n[0] = n[1] = n[2] = 0; off = 0; }
+  if (!isfinite(off) || !isfinite(n[0]) || !isfinite(n[1]) || !isfinite(n[2])) {
+    n[0] = n[1] = n[2] = 0;
+    off = 0;
+  }
   for (int q = 0; q < 3; q++) pl->n[q] = n[q];
   pl->d = off;
 }
@@ -32,11 +35,16 @@ int pvFacePlanesDNew(const pvGrid *g, pvFacePlanesD **out) {
   pvFacePlanesD *fp = pvCalloc(1, sizeof *fp, "double face planes");
   const int ni = g->ni, nj = g->nj, nk = g->nk;
   if (!fp) return PV_ERESOURCE;
-  fp->ni = ni; fp->nj = nj; fp->nk = nk;
+  fp->ni = ni;
+  fp->nj = nj;
+  fp->nk = nk;
   pvFaceFamilyCounts(g, fp->count);
   for (int f = 0; f < 3; f++) {
     fp->fam[f] = pvMalloc(fp->count[f], sizeof(pvPlaneD), "double face planes");
-    if (!fp->fam[f]) { pvFacePlanesDNix(fp); return PV_ERESOURCE; }
+    if (!fp->fam[f]) {
+      pvFacePlanesDNix(fp);
+      return PV_ERESOURCE;
+    }
   }
   pvFaceForEach(g, visitPlane, fp);
   *out = fp;

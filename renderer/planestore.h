@@ -22,23 +22,28 @@
    double): the diagonals' cross product rounded to float, the offset in
    double through the centroid from that float normal; a collapsed or
    non-finite face gets n = 0, d = 0. */
-PV_PS_INLINE void pvFacePlaneOfD(const double *a, const double *b, const double *c, const double *d, pvPlane *pl) {
+PV_PS_INLINE void pvFacePlaneOfD(const double *a, const double *b, const double *c, const double *d,
+                                 pvPlane *pl) {
   double n[3], off;
   pvFaceDiagNormalD(a, b, c, d, n);
-  pl->n[0] = (float)n[0]; pl->n[1] = (float)n[1]; pl->n[2] = (float)n[2];
+  pl->n[0] = (float)n[0];
+  pl->n[1] = (float)n[1];
+  pl->n[2] = (float)n[2];
   pl->spare = 0;
   off = 0;
   for (int q = 0; q < 3; q++) off += (double)pl->n[q] * ((a[q] + b[q]) + (c[q] + d[q]));
   off *= 0.25;
   if (!isfinite(off) || !isfinite(pl->n[0]) || !isfinite(pl->n[1]) || !isfinite(pl->n[2])) {
-    pl->n[0] = pl->n[1] = pl->n[2] = 0; off = 0;
+    pl->n[0] = pl->n[1] = pl->n[2] = 0;
+    off = 0;
   }
   pl->d = off;
 }
 
 /* The same of float corners (the grid's points). */
 PV_PS_INLINE void pvFacePlaneOf(const float *a, const float *b, const float *c, const float *d, pvPlane *pl) {
-  const double A[3] = {a[0], a[1], a[2]}, B[3] = {b[0], b[1], b[2]}, C[3] = {c[0], c[1], c[2]}, D[3] = {d[0], d[1], d[2]};
+  const double A[3] = {a[0], a[1], a[2]}, B[3] = {b[0], b[1], b[2]}, C[3] = {c[0], c[1], c[2]},
+               D[3] = {d[0], d[1], d[2]};
   pvFacePlaneOfD(A, B, C, D, pl);
 }
 
@@ -58,11 +63,15 @@ PV_PS_INLINE void cellPlanesCompute(const pvGrid *g, size_t p0, int skip, pvPlan
 #pragma GCC unroll 8
   for (int q = 0; q < 8; q++) {
     const float *P = x + 3 * pvCornerOffset(q, sj, sk);
-    C[q][0] = P[0]; C[q][1] = P[1]; C[q][2] = P[2];
+    C[q][0] = P[0];
+    C[q][1] = P[1];
+    C[q][2] = P[2];
   }
 #pragma GCC unroll 6
   for (int f = 0; f < 6; f++)
-    if (f != skip) pvFacePlaneOfD(C[pvFaceCorner[f][0]], C[pvFaceCorner[f][1]], C[pvFaceCorner[f][2]], C[pvFaceCorner[f][3]], &buf[f]);
+    if (f != skip)
+      pvFacePlaneOfD(C[pvFaceCorner[f][0]], C[pvFaceCorner[f][1]], C[pvFaceCorner[f][2]],
+                     C[pvFaceCorner[f][3]], &buf[f]);
 }
 
 /* The six planes of cell (i,j,k). */
@@ -80,11 +89,15 @@ PV_PS_INLINE void pvCellPlanesAt(const pvFacePlanes *fp, int i, int j, int k, pv
 
 /* The planes of the neighbour across face bf, whose first point is p0;
    dPl: each family's plane-index change across bf (the stored form). */
-PV_PS_INLINE void pvCellPlanesStep(const pvFacePlanes *fp, pvCellPlanes *cp, int bf, const ptrdiff_t dPl[3], size_t p0) {
+PV_PS_INLINE void pvCellPlanesStep(const pvFacePlanes *fp, pvCellPlanes *cp, int bf, const ptrdiff_t dPl[3],
+                                   size_t p0) {
   if (!fp->computed) {
-    cp->p[0] += dPl[0]; cp->p[1] += dPl[0];
-    cp->p[2] += dPl[1]; cp->p[3] += dPl[1];
-    cp->p[4] += dPl[2]; cp->p[5] += dPl[2];
+    cp->p[0] += dPl[0];
+    cp->p[1] += dPl[0];
+    cp->p[2] += dPl[1];
+    cp->p[3] += dPl[1];
+    cp->p[4] += dPl[2];
+    cp->p[5] += dPl[2];
     return;
   }
   cp->buf[bf ^ 1] = cp->buf[bf];

@@ -26,11 +26,13 @@ int p3Open(P3File *f, const char *path, int kind) {
     return pvErrSet(PV_EFILE, "%s: cannot open PLOT3D %s file: %s", path, kindName[kind], strerror(errno));
   if (fstat(fileno(f->fp), &st) != 0) {
     int e = errno;
-    fclose(f->fp); f->fp = NULL;
+    fclose(f->fp);
+    f->fp = NULL;
     return pvErrSet(PV_EFILE, "%s: cannot stat PLOT3D %s file: %s", path, kindName[kind], strerror(e));
   }
   if (!S_ISREG(st.st_mode)) {
-    fclose(f->fp); f->fp = NULL;
+    fclose(f->fp);
+    f->fp = NULL;
     return pvErrSet(PV_EFILE, "%s: not a regular file: expected a PLOT3D %s file", path, kindName[kind]);
   }
   f->size = (long long)st.st_size;
@@ -57,7 +59,8 @@ void p3Close(P3File *f) {
 
 int p3Read(P3File *f, long long off, void *buf, size_t n) {
   if (off < 0 || off > f->size || (long long)n > f->size - off)
-    return pvErrSet(PV_EFORMAT, "%s: file is %lld bytes, expected at least %lld", f->path, f->size, off + (long long)n);
+    return pvErrSet(PV_EFORMAT, "%s: file is %lld bytes, expected at least %lld", f->path, f->size,
+                    off + (long long)n);
   if (fseeko(f->fp, (off_t)off, SEEK_SET) != 0)
     return pvErrSet(PV_EFILE, "%s: cannot seek to byte %lld: %s", f->path, off, strerror(errno));
   if (fread(buf, 1, n, f->fp) != n)
@@ -67,7 +70,6 @@ int p3Read(P3File *f, long long off, void *buf, size_t n) {
 }
 
 /* ------------------------------------------------------- candidates */
-
 
 static void candFail(P3Cand *c, int score, int code, const char *fmt, ...)
     __attribute__((format(printf, 4, 5)));
@@ -182,8 +184,10 @@ static const char *countHint(P3File *f, const P3Cand *c, char *buf, size_t n) {
   if (p3Read(f, c->dataOff, b, 12) != PV_OK) return buf;
   for (int a = 0; a < 3; a++) d[a] = geti32(b + 4 * a, c->big);
   if (d[0] >= 2 && d[1] >= 2 && d[2] >= 2 && d[0] <= 65536 && d[1] <= 65536 && d[2] <= 65536)
-    snprintf(buf, n, " (the dimensions of the header's %d block%s are followed by what reads as another block's, "
-             "%d x %d x %d: does the block count lie?)", c->nb, c->nb == 1 ? "" : "s", d[0], d[1], d[2]);
+    snprintf(buf, n,
+             " (the dimensions of the header's %d block%s are followed by what reads as another block's, "
+             "%d x %d x %d: does the block count lie?)",
+             c->nb, c->nb == 1 ? "" : "s", d[0], d[1], d[2]);
   return buf;
 }
 
@@ -198,13 +202,13 @@ static int fortranFirst(const P3File *f, const unsigned char *hb, size_t hn, P3C
     return -1;
   }
   if (f->size < need) {
-    candFail(c, 1, PV_EFORMAT, "%s: file is %lld bytes, expected at least %d for a %s header", f->path, f->size, need,
-             ln);
+    candFail(c, 1, PV_EFORMAT, "%s: file is %lld bytes, expected at least %d for a %s header", f->path,
+             f->size, need, ln);
     return -1;
   }
   if (geti32(hb + 4 + len, big) != len) {
-    candFail(c, 1, PV_EFORMAT, "%s: record marker at byte %d is %d, expected %d (end of the %s %s record)", f->path,
-             4 + len, geti32(hb + 4 + len, big), len, ln, what);
+    candFail(c, 1, PV_EFORMAT, "%s: record marker at byte %d is %d, expected %d (end of the %s %s record)",
+             f->path, 4 + len, geti32(hb + 4 + len, big), len, ln, what);
     return -1;
   }
   return 0;
@@ -229,8 +233,9 @@ static int candHeader(P3File *f, const unsigned char *hb, size_t hn, P3Cand *c) 
         candFail(c, sc, PV_EFORMAT, "%s: dimensions %d x %d x %d (%s) make more than the %ld points allowed",
                  f->path, d[0], d[1], d[2], ln, (long)PV_MAX_POINTS);
       else
-        candFail(c, sc, PV_EFORMAT, "%s: dimensions %d x %d x %d (%s): expected at least 2 points in each direction",
-                 f->path, d[0], d[1], d[2], ln);
+        candFail(c, sc, PV_EFORMAT,
+                 "%s: dimensions %d x %d x %d (%s): expected at least 2 points in each direction", f->path,
+                 d[0], d[1], d[2], ln);
       return -1;
     }
     c->nb = 1;
@@ -273,8 +278,8 @@ static int candHeader(P3File *f, const unsigned char *hb, size_t hn, P3Cand *c) 
     }
     if (need > size) {
       candFail(c, c->fortran ? 3 : 1, PV_EFORMAT,
-               "%s: file is %lld bytes, expected at least %lld for the header of %lld blocks (%s)", f->path, size, need,
-               nb, ln);
+               "%s: file is %lld bytes, expected at least %lld for the header of %lld blocks (%s)", f->path,
+               size, need, nb, ln);
       /* a plain count with no room for its dimensions is weak evidence:
          below a single-grid header's implausible dimensions */
       if (!c->fortran) c->score = 1;
@@ -291,7 +296,8 @@ static int candHeader(P3File *f, const unsigned char *hb, size_t hn, P3Cand *c) 
       return -1;
     }
     if (c->fortran && geti32(db + 12 * nb, big) != 12 * nb) {
-      candFail(c, 3, PV_EFORMAT, "%s: record marker at byte %lld is %d, expected %lld (end of the %s dimensions record)",
+      candFail(c, 3, PV_EFORMAT,
+               "%s: record marker at byte %lld is %d, expected %lld (end of the %s dimensions record)",
                f->path, dimOff + 12 * nb, geti32(db + 12 * nb, big), 12 * nb, ln);
       free(db);
       return -1;
@@ -313,11 +319,14 @@ static int candHeader(P3File *f, const unsigned char *hb, size_t hn, P3Cand *c) 
         else
           sc = 3 + (c->fortran ? 2 : 0);
         if (r == 2)
-          candFail(c, sc, PV_EFORMAT, "%s: block %lld of %lld has dimensions %d x %d x %d (%s): more than the %ld points allowed",
-                   f->path, b, nb, d[0], d[1], d[2], ln, (long)PV_MAX_POINTS);
+          candFail(
+              c, sc, PV_EFORMAT,
+              "%s: block %lld of %lld has dimensions %d x %d x %d (%s): more than the %ld points allowed",
+              f->path, b, nb, d[0], d[1], d[2], ln, (long)PV_MAX_POINTS);
         else
           candFail(c, sc, PV_EFORMAT,
-                   "%s: block %lld of %lld has dimensions %d x %d x %d (%s): expected at least 2 points in each direction%s",
+                   "%s: block %lld of %lld has dimensions %d x %d x %d (%s): expected at least 2 points in "
+                   "each direction%s",
                    f->path, b, nb, d[0], d[1], d[2], ln, b > 0 ? " (does the block count lie?)" : "");
         free(db);
         free(c->dims);
@@ -374,10 +383,14 @@ static void candFitPlain(P3File *f, P3Cand *c, int kind) {
   for (int o = 0; o < nopt; o++) {
     int p = kind == KIND_GRID ? opt[o][0] : 4 * (o + 1), ib = kind == KIND_GRID ? opt[o][1] : 0;
     tot[o] = totalBytes(c, kind, p, ib);
-    if (tot[o] > size || (tot[o] < size && (size - tot[o] >= padLimit(c, p) || !tailIsZero(f, tot[o])))) continue;
+    if (tot[o] > size || (tot[o] < size && (size - tot[o] >= padLimit(c, p) || !tailIsZero(f, tot[o]))))
+      continue;
     if (ib && !iblankPlausible(f, c, p)) continue;
     if (tot[o] == size) {
-      c->prec = p; c->iblank = ib; c->total = size; c->fit = 2;
+      c->prec = p;
+      c->iblank = ib;
+      c->total = size;
+      c->fit = 2;
       return;
     }
     if (tot[o] > bestTot) {
@@ -398,18 +411,21 @@ static void candFitPlain(P3File *f, P3Cand *c, int kind) {
   char lie[200];
   if (!*hint) hint = countHint(f, c, lie, sizeof lie);
   if (tot[0] > size) {
-    candFail(c, 3, PV_EFORMAT, "%s: file is %lld bytes, expected at least %lld for %s (%s, float32)%s", f->path, size,
-             tot[0], wn, ln, hint);
+    candFail(c, 3, PV_EFORMAT, "%s: file is %lld bytes, expected at least %lld for %s (%s, float32)%s",
+             f->path, size, tot[0], wn, ln, hint);
   } else if (kind == KIND_GRID) {
-    candFail(c, 3, PV_EFORMAT,
-             "%s: file is %lld bytes, which fits no layout of %s (%s): expected %lld (float32), %lld (float32 + "
-             "IBLANK), %lld (float64) or %lld (float64 + IBLANK), with less than half a value array of zero padding%s",
-             f->path, size, wn, ln, tot[0], tot[1], tot[2], tot[3], hint);
+    candFail(
+        c, 3, PV_EFORMAT,
+        "%s: file is %lld bytes, which fits no layout of %s (%s): expected %lld (float32), %lld (float32 + "
+        "IBLANK), %lld (float64) or %lld (float64 + IBLANK), with less than half a value array of zero "
+        "padding%s",
+        f->path, size, wn, ln, tot[0], tot[1], tot[2], tot[3], hint);
   } else {
-    candFail(c, 3, PV_EFORMAT,
-             "%s: file is %lld bytes, which fits no layout of %s (%s): expected %lld (float32) or %lld (float64), "
-             "with less than half a value array of zero padding%s",
-             f->path, size, wn, ln, tot[0], tot[1], hint);
+    candFail(
+        c, 3, PV_EFORMAT,
+        "%s: file is %lld bytes, which fits no layout of %s (%s): expected %lld (float32) or %lld (float64), "
+        "with less than half a value array of zero padding%s",
+        f->path, size, wn, ln, tot[0], tot[1], hint);
   }
 }
 
@@ -433,8 +449,8 @@ static void candFitFortran(P3File *f, P3Cand *c, int kind) {
   whatName(c, kind, wn, sizeof wn);
   minTot = totalBytes(c, kind, 4, 0);
   if (c->dataOff + 4 > size) {
-    candFail(c, 5, PV_EFORMAT, "%s: file is %lld bytes, expected at least %lld for %s (%s, float32)", f->path, size,
-             minTot, wn, ln);
+    candFail(c, 5, PV_EFORMAT, "%s: file is %lld bytes, expected at least %lld for %s (%s, float32)", f->path,
+             size, minTot, wn, ln);
     return;
   }
   if (readMarker(f, c, c->dataOff, &m)) {
@@ -442,28 +458,42 @@ static void candFitFortran(P3File *f, P3Cand *c, int kind) {
     return;
   }
   if (kind == KIND_GRID) {
-    if (m == 12 * n0) prec = 4, ib = 0;
-    else if (m == 16 * n0) prec = 4, ib = 1;
-    else if (m == 24 * n0) prec = 8, ib = 0;
-    else if (m == 28 * n0) prec = 8, ib = 1;
+    if (m == 12 * n0)
+      prec = 4, ib = 0;
+    else if (m == 16 * n0)
+      prec = 4, ib = 1;
+    else if (m == 24 * n0)
+      prec = 8, ib = 0;
+    else if (m == 28 * n0)
+      prec = 8, ib = 1;
     else {
       candFail(c, 5, PV_EFORMAT,
-               "%s: record marker at byte %lld is %d, expected the coordinates record of block 0 (%d x %d x %d, %s): "
+               "%s: record marker at byte %lld is %d, expected the coordinates record of block 0 (%d x %d x "
+               "%d, %s): "
                "%lld (float32), %lld (float32 + IBLANK), %lld (float64) or %lld (float64 + IBLANK) bytes%s",
-               f->path, c->dataOff, m, c->dims[0], c->dims[1], c->dims[2], ln, 12 * n0, 16 * n0, 24 * n0, 28 * n0,
-               (m == 16 || m == 32) ? " (it is the length of a solution's header record: was a q file given as the grid?)" : "");
+               f->path, c->dataOff, m, c->dims[0], c->dims[1], c->dims[2], ln, 12 * n0, 16 * n0, 24 * n0,
+               28 * n0,
+               (m == 16 || m == 32)
+                   ? " (it is the length of a solution's header record: was a q file given as the grid?)"
+                   : "");
       return;
     }
   } else {
-    if (m == 16) prec = 4;
-    else if (m == 32) prec = 8;
+    if (m == 16)
+      prec = 4;
+    else if (m == 32)
+      prec = 8;
     else {
       int gridLike = m == 12 * n0 || m == 16 * n0 || m == 24 * n0 || m == 28 * n0;
-      candFail(c, 5, PV_EFORMAT,
-               "%s: record marker at byte %lld is %d, expected 16 (float32) or 32 (float64) for the four header reals "
-               "of block 0 (%s)%s",
-               f->path, c->dataOff, m, ln,
-               gridLike ? " (it is the length of a grid's coordinates record: was an xyz file given as the solution?)" : "");
+      candFail(
+          c, 5, PV_EFORMAT,
+          "%s: record marker at byte %lld is %d, expected 16 (float32) or 32 (float64) for the four header "
+          "reals "
+          "of block 0 (%s)%s",
+          f->path, c->dataOff, m, ln,
+          gridLike
+              ? " (it is the length of a grid's coordinates record: was an xyz file given as the solution?)"
+              : "");
       return;
     }
   }
@@ -471,8 +501,8 @@ static void candFitFortran(P3File *f, P3Cand *c, int kind) {
   c->iblank = ib;
   c->total = totalBytes(c, kind, prec, ib);
   if (c->total > size) {
-    candFail(c, 5, PV_EFORMAT, "%s: file is %lld bytes, expected %lld for %s (%s, %s)", f->path, size, c->total, wn, ln,
-             precName(prec, ib));
+    candFail(c, 5, PV_EFORMAT, "%s: file is %lld bytes, expected %lld for %s (%s, %s)", f->path, size,
+             c->total, wn, ln, precName(prec, ib));
     return;
   }
   off = c->dataOff;
@@ -496,12 +526,13 @@ static void candFitFortran(P3File *f, P3Cand *c, int kind) {
           return;
         }
         if (m != rec[r]) {
-          candFail(c, 5, PV_EFORMAT,
-                   "%s: record marker at byte %lld is %d, expected %lld (%s of the %s record of block %d of %d, "
-                   "%d x %d x %d, %s)",
-                   f->path, at[e], m, rec[r], e ? "end" : "start",
-                   kind == KIND_GRID ? "coordinates" : (r == 0 ? "header" : "solution"), b, c->nb, c->dims[3 * b],
-                   c->dims[3 * b + 1], c->dims[3 * b + 2], precName(prec, ib));
+          candFail(
+              c, 5, PV_EFORMAT,
+              "%s: record marker at byte %lld is %d, expected %lld (%s of the %s record of block %d of %d, "
+              "%d x %d x %d, %s)",
+              f->path, at[e], m, rec[r], e ? "end" : "start",
+              kind == KIND_GRID ? "coordinates" : (r == 0 ? "header" : "solution"), b, c->nb, c->dims[3 * b],
+              c->dims[3 * b + 1], c->dims[3 * b + 2], precName(prec, ib));
           return;
         }
       }
@@ -509,10 +540,11 @@ static void candFitFortran(P3File *f, P3Cand *c, int kind) {
     }
   }
   if (size > c->total && (size - c->total >= padLimit(c, prec) || !tailIsZero(f, c->total))) {
-    candFail(c, 5, PV_EFORMAT,
-             "%s: file is %lld bytes, expected %lld for %s (%s, %s): the %lld bytes after the data are not zero "
-             "padding of less than half a value array",
-             f->path, size, c->total, wn, ln, precName(prec, ib), size - c->total);
+    candFail(
+        c, 5, PV_EFORMAT,
+        "%s: file is %lld bytes, expected %lld for %s (%s, %s): the %lld bytes after the data are not zero "
+        "padding of less than half a value array",
+        f->path, size, c->total, wn, ln, precName(prec, ib), size - c->total);
     return;
   }
   c->fit = size == c->total ? 2 : 1;
@@ -529,18 +561,22 @@ static int p3Garbage(P3File *f, const unsigned char *hb, size_t hn, int kind) {
   asc[nh] = 0;
   for (size_t b = 0; b < hn; b++)
     if (!((hb[b] >= 32 && hb[b] < 127) || hb[b] == '\n' || hb[b] == '\r' || hb[b] == '\t')) text = 0;
-  if (hn >= 8 && memcmp(hb, "\x89PNG\r\n\x1a\n", 8) == 0) what = ", a PNG image signature";
-  else if (hn >= 2 && hb[0] == 0x1f && hb[1] == 0x8b) what = ", a gzip signature";
-  else if (text) what = ", text";
+  if (hn >= 8 && memcmp(hb, "\x89PNG\r\n\x1a\n", 8) == 0)
+    what = ", a PNG image signature";
+  else if (hn >= 2 && hb[0] == 0x1f && hb[1] == 0x8b)
+    what = ", a gzip signature";
+  else if (text)
+    what = ", text";
   if (hn >= 12)
-    return pvErrSet(PV_EFORMAT,
-                    "%s: not a PLOT3D %s file: no plausible layout (plain or Fortran, single- or multi-grid, either byte "
-                    "order); the first bytes are %s (\"%s\"%s), as int32 %d %d %d big-endian or %d %d %d little-endian, "
-                    "not dimensions",
-                    f->path, kindName[kind], hex, asc, what, geti32(hb, 1), geti32(hb + 4, 1), geti32(hb + 8, 1),
-                    geti32(hb, 0), geti32(hb + 4, 0), geti32(hb + 8, 0));
-  return pvErrSet(PV_EFORMAT, "%s: not a PLOT3D %s file: the first bytes are %s (\"%s\"%s)", f->path, kindName[kind],
-                  hex, asc, what);
+    return pvErrSet(
+        PV_EFORMAT,
+        "%s: not a PLOT3D %s file: no plausible layout (plain or Fortran, single- or multi-grid, either byte "
+        "order); the first bytes are %s (\"%s\"%s), as int32 %d %d %d big-endian or %d %d %d little-endian, "
+        "not dimensions",
+        f->path, kindName[kind], hex, asc, what, geti32(hb, 1), geti32(hb + 4, 1), geti32(hb + 8, 1),
+        geti32(hb, 0), geti32(hb + 4, 0), geti32(hb + 8, 0));
+  return pvErrSet(PV_EFORMAT, "%s: not a PLOT3D %s file: the first bytes are %s (\"%s\"%s)", f->path,
+                  kindName[kind], hex, asc, what);
 }
 
 /* Detect the layout; on success *sel is a copy of the chosen candidate
@@ -554,12 +590,13 @@ int p3Detect(P3File *f, int kind, P3Cand *sel) {
   unsigned char hb[64];
   size_t hn = f->size < (long long)sizeof hb ? (size_t)f->size : sizeof hb;
   int rc, pick = -1, best = -1, maxEv = 0;
-  if (f->size == 0) return pvErrSet(PV_EFORMAT, "%s: file is empty: expected a PLOT3D %s file", f->path, kindName[kind]);
+  if (f->size == 0)
+    return pvErrSet(PV_EFORMAT, "%s: file is empty: expected a PLOT3D %s file", f->path, kindName[kind]);
   rc = p3Read(f, 0, hb, hn);
   if (rc) return rc;
   if (f->size < 12)
-    return pvErrSet(PV_EFORMAT, "%s: file is %lld bytes, expected at least 12 for a PLOT3D %s header", f->path, f->size,
-                    kindName[kind]);
+    return pvErrSet(PV_EFORMAT, "%s: file is %lld bytes, expected at least 12 for a PLOT3D %s header",
+                    f->path, f->size, kindName[kind]);
   for (int n = 0; n < 8; n++) {
     P3Cand *c = cand + n;
     memset(c, 0, sizeof *c);
@@ -582,8 +619,10 @@ int p3Detect(P3File *f, int kind, P3Cand *sel) {
       continue;
     }
     maxEv = c->evidence;
-    if (c->fortran) candFitFortran(f, c, kind);
-    else candFitPlain(f, c, kind);
+    if (c->fortran)
+      candFitFortran(f, c, kind);
+    else
+      candFitPlain(f, c, kind);
   }
   for (int n = 0; n < 8 && pick < 0; n++)
     if (cand[n].fit == 2) pick = n;
@@ -591,10 +630,13 @@ int p3Detect(P3File *f, int kind, P3Cand *sel) {
     if (cand[n].fit == 1) pick = n;
   if (pick < 0) {
     for (int n = 0; n < 8; n++)
-      if ((!maxEv || (cand[n].dims && cand[n].evidence >= maxEv)) && (best < 0 || cand[n].score > cand[best].score))
+      if ((!maxEv || (cand[n].dims && cand[n].evidence >= maxEv)) &&
+          (best < 0 || cand[n].score > cand[best].score))
         best = n;
-    if (cand[best].score > 0) rc = pvErrSet(cand[best].code, "%s", cand[best].msg);
-    else rc = p3Garbage(f, hb, hn, kind);
+    if (cand[best].score > 0)
+      rc = pvErrSet(cand[best].code, "%s", cand[best].msg);
+    else
+      rc = p3Garbage(f, hb, hn, kind);
   }
   for (int n = 0; n < 8; n++)
     if (n != pick) free(cand[n].dims);
@@ -605,8 +647,9 @@ int p3Detect(P3File *f, int kind, P3Cand *sel) {
 
 int p3CheckBlock(P3File *f, const P3Cand *c, int block) {
   if (block < 0 || block >= c->nb)
-    return pvErrSet(PV_EUSAGE, "%s: block %d requested, but the file has %d block%s (0-based: expected 0 to %d)", f->path,
-                    block, c->nb, c->nb == 1 ? "" : "s", c->nb - 1);
+    return pvErrSet(PV_EUSAGE,
+                    "%s: block %d requested, but the file has %d block%s (0-based: expected 0 to %d)",
+                    f->path, block, c->nb, c->nb == 1 ? "" : "s", c->nb - 1);
   return PV_OK;
 }
 

@@ -28,8 +28,7 @@ static const char *const kindName[2] = {"grid", "solution"};
 /* ------------------------------------------------------- byte order */
 
 static inline uint32_t get32(const unsigned char *b, int big) {
-  if (big)
-    return (uint32_t)b[0] << 24 | (uint32_t)b[1] << 16 | (uint32_t)b[2] << 8 | (uint32_t)b[3];
+  if (big) return (uint32_t)b[0] << 24 | (uint32_t)b[1] << 16 | (uint32_t)b[2] << 8 | (uint32_t)b[3];
   return (uint32_t)b[3] << 24 | (uint32_t)b[2] << 16 | (uint32_t)b[1] << 8 | (uint32_t)b[0];
 }
 
@@ -38,9 +37,7 @@ static inline uint64_t get64(const unsigned char *b, int big) {
   return big ? (first << 32 | second) : (second << 32 | first);
 }
 
-static inline int32_t geti32(const unsigned char *b, int big) {
-  return (int32_t)get32(b, big);
-}
+static inline int32_t geti32(const unsigned char *b, int big) { return (int32_t)get32(b, big); }
 
 static inline double getReal(const unsigned char *b, int big, int prec) {
   if (prec == 8) {
@@ -87,13 +84,13 @@ typedef struct {
 typedef struct {
   int fortran, big, multi;
   int nb;
-  int32_t *dims;      /* 3 per block */
-  long long dataOff;  /* first byte of block 0 */
-  int prec, iblank;   /* from the fit */
-  long long total;    /* bytes used by header and data */
-  int fit;            /* 0 none, 1 with trailing bytes, 2 exact */
-  int score;          /* plausibility of a failed reading */
-  int evidence;       /* header parsed: 2 Fortran, 1 plain multi-grid of 2+ blocks, 0 plain */
+  int32_t *dims;     /* 3 per block */
+  long long dataOff; /* first byte of block 0 */
+  int prec, iblank;  /* from the fit */
+  long long total;   /* bytes used by header and data */
+  int fit;           /* 0 none, 1 with trailing bytes, 2 exact */
+  int score;         /* plausibility of a failed reading */
+  int evidence;      /* header parsed: 2 Fortran, 1 plain multi-grid of 2+ blocks, 0 plain */
   int code;
   char msg[PV_ERR_MAX];
 } P3Cand;

@@ -15,8 +15,8 @@
 
 /* Convert m values of buf (values done.. of the array) into dst, counting
    the non-finite ones and widening lo/hi to the finite ones' range. */
-static void convertReals(const unsigned char *buf, const P3Cand *c, size_t done, size_t m, double sub, float *dst,
-                         size_t stride, long *bad, double *lo, double *hi) {
+static void convertReals(const unsigned char *buf, const P3Cand *c, size_t done, size_t m, double sub,
+                         float *dst, size_t stride, long *bad, double *lo, double *hi) {
   for (size_t k = 0; k < m; k++) {
     const double r = getReal(buf + k * c->prec, c->big, c->prec);
     if (lo && isfinite(r)) {
@@ -54,12 +54,19 @@ static void readChunk(void *ctx, size_t lo, size_t hi, size_t ch) {
   (void)ch;
   const size_t w = lo / P->per;
   while (got < bytes) {
-    ssize_t r = pread(P->fd, buf + got, bytes - got, (off_t)(P->off + (long long)(lo * P->c->prec) + (long long)got));
-    if (r <= 0) { P->failed[w] = 1; return; }
+    ssize_t r =
+        pread(P->fd, buf + got, bytes - got, (off_t)(P->off + (long long)(lo * P->c->prec) + (long long)got));
+    if (r <= 0) {
+      P->failed[w] = 1;
+      return;
+    }
     got += (size_t)r;
   }
   P->bad[w] = 0;
-  if (P->mm) { P->mm[w][0] = HUGE_VAL; P->mm[w][1] = -HUGE_VAL; }
+  if (P->mm) {
+    P->mm[w][0] = HUGE_VAL;
+    P->mm[w][1] = -HUGE_VAL;
+  }
   convertReals(buf, P->c, lo, m, P->sub, P->dst, P->stride, &P->bad[w], P->mm ? &P->mm[w][0] : NULL,
                P->mm ? &P->mm[w][1] : NULL);
 }
@@ -74,7 +81,16 @@ static int readRealsParallel(P3File *f, const P3Cand *c, long long off, size_t n
   const int fd = f->fp ? fileno(f->fp) : -1;
   if (fd < 0 || nc < 2 || m_get_numprocs() < 2) return 0;
   if (off < 0 || off > f->size || (long long)(n * (size_t)c->prec) > f->size - off) return 0;
-  p3Par P = {fd, c, off, n, per, sub, dst, stride, calloc(nc, sizeof(long)), lo ? malloc(nc * sizeof(double[2])) : NULL,
+  p3Par P = {fd,
+             c,
+             off,
+             n,
+             per,
+             sub,
+             dst,
+             stride,
+             calloc(nc, sizeof(long)),
+             lo ? malloc(nc * sizeof(double[2])) : NULL,
              calloc(nc, 1)};
   int ok = P.bad && (P.mm || !lo) && P.failed;
   if (ok) {
@@ -82,7 +98,10 @@ static int readRealsParallel(P3File *f, const P3Cand *c, long long off, size_t n
     for (size_t w = 0; w < nc && ok; w++) ok = !P.failed[w];
   }
   if (ok) {
-    if (lo) { *lo = HUGE_VAL; *hi = -HUGE_VAL; }
+    if (lo) {
+      *lo = HUGE_VAL;
+      *hi = -HUGE_VAL;
+    }
     for (size_t w = 0; w < nc; w++) {
       if (bad) *bad += P.bad[w];
       if (lo && P.mm[w][0] < *lo) *lo = P.mm[w][0];
@@ -98,13 +117,16 @@ static int readRealsParallel(P3File *f, const P3Cand *c, long long off, size_t n
 /* Read n reals at off: with dst, each less sub into dst[k*stride], the
    non-finite ones counted in *bad; with lo and hi, the range [*lo, *hi]
    of the finite ones, in double (a float64 grid's, before it is stored). */
-static int readReals(P3File *f, const P3Cand *c, long long off, size_t n, double sub, float *dst, size_t stride,
-                     long *bad, double *lo, double *hi) {
+static int readReals(P3File *f, const P3Cand *c, long long off, size_t n, double sub, float *dst,
+                     size_t stride, long *bad, double *lo, double *hi) {
   if (readRealsParallel(f, c, off, n, sub, dst, stride, bad, lo, hi)) return PV_OK;
   unsigned char *buf = pvMalloc(P3_CHUNK, 1, "PLOT3D read buffer");
   size_t per = P3_CHUNK / (size_t)c->prec;
   if (!buf) return PV_ERESOURCE;
-  if (lo) { *lo = HUGE_VAL; *hi = -HUGE_VAL; }
+  if (lo) {
+    *lo = HUGE_VAL;
+    *hi = -HUGE_VAL;
+  }
   for (size_t done = 0; done < n;) {
     size_t m = n - done < per ? n - done : per;
     int rc = p3Read(f, off + (long long)(done * c->prec), buf, m * c->prec);
@@ -146,9 +168,15 @@ static void warnTrailing(const P3File *f, const P3Cand *c) {
 /* A slab's points k0..k1 of a block of nk points in k (k1 < 0: all). */
 static int slabCheck(const P3File *f, const P3Cand *c, int block, int *k0, int *k1) {
   const int nk = c->dims[3 * block + 2];
-  if (*k1 < 0) { *k0 = 0; *k1 = nk - 1; return PV_OK; }
+  if (*k1 < 0) {
+    *k0 = 0;
+    *k1 = nk - 1;
+    return PV_OK;
+  }
   if (*k0 < 0 || *k1 <= *k0 || *k1 > nk - 1)
-    return pvErrSet(PV_EUSAGE, "%s: slab of points k = %d to %d requested, but block %d has k = 0 to %d: expected 0 <= k0 < k1 <= %d",
+    return pvErrSet(PV_EUSAGE,
+                    "%s: slab of points k = %d to %d requested, but block %d has k = 0 to %d: expected 0 <= "
+                    "k0 < k1 <= %d",
                     f->path, *k0, *k1, block, nk - 1, nk - 1);
   return PV_OK;
 }
@@ -173,7 +201,8 @@ static int openBlock(P3File *f, int kind, int block, int *k0, int *k1, P3Cand *c
 
 /* A block read: the warnings (trailing bytes; bad non-finite `what`
    values) and the layout. */
-static void readDone(const P3File *f, const P3Cand *c, long bad, const char *what, int block, pvPlot3dLayout *lay) {
+static void readDone(const P3File *f, const P3Cand *c, long bad, const char *what, int block,
+                     pvPlot3dLayout *lay) {
   warnTrailing(f, c);
   if (bad) pvWarn("%s: %ld non-finite %s values in block %d (read as they are)", f->path, bad, what, block);
   p3Layout(c, f->size, lay);
@@ -203,11 +232,13 @@ static int readGrid(P3File *fp, int block, int k0, int k1, void *outp, pvPlot3dL
     /* float64 far from the origin: stored relative to its centre (the
        whole block's, whatever the slab) */
     double lo[3], hi[3];
-    for (int a = 0; a < 3 && !rc; a++) rc = readReals(&f, &c, off + (long long)(a * n * c.prec), n, 0, NULL, 0, NULL, lo + a, hi + a);
+    for (int a = 0; a < 3 && !rc; a++)
+      rc = readReals(&f, &c, off + (long long)(a * n * c.prec), n, 0, NULL, 0, NULL, lo + a, hi + a);
     if (!rc) pvGridRecentre(lo, hi, g->origin);
   }
   for (int a = 0; a < 3 && !rc; a++)
-    rc = readReals(&f, &c, off + (long long)((a * n + s0) * c.prec), ns, g->origin[a], g->xyz + a, 3, &bad, NULL, NULL);
+    rc = readReals(&f, &c, off + (long long)((a * n + s0) * c.prec), ns, g->origin[a], g->xyz + a, 3, &bad,
+                   NULL, NULL);
   if (!rc && c.iblank) rc = readInts(&f, &c, off + (long long)(3 * n * c.prec + 4 * s0), ns, g->iblank);
   if (rc) goto done;
   readDone(&f, &c, bad, "coordinate", block, lay);
@@ -247,10 +278,12 @@ static int readSolution(P3File *fp, int block, int k0, int k1, void *outp, pvPlo
   s->re = getReal(hdr + 2 * c.prec, c.big, c.prec);
   s->time = getReal(hdr + 3 * c.prec, c.big, c.prec);
   off += 4LL * c.prec + (c.fortran ? 8 : 0);
-  if (ns == n) rc = readReals(&f, &c, off, 5 * n, 0, s->q, 1, &bad, NULL, NULL);
+  if (ns == n)
+    rc = readReals(&f, &c, off, 5 * n, 0, s->q, 1, &bad, NULL, NULL);
   else
     for (int v = 0; v < 5 && !rc; v++)
-      rc = readReals(&f, &c, off + (long long)((v * n + s0) * c.prec), ns, 0, s->q + v * ns, 1, &bad, NULL, NULL);
+      rc = readReals(&f, &c, off + (long long)((v * n + s0) * c.prec), ns, 0, s->q + v * ns, 1, &bad, NULL,
+                     NULL);
   if (rc) goto done;
   readDone(&f, &c, bad, "solution", block, lay);
   *out = s;
@@ -273,7 +306,8 @@ static int readAt(const char *fn, p3Reader rd, int kind, int mem, const char *pa
   P3File f;
   int rc;
   if (!out && !slab) return pvErrSet(PV_EINTERNAL, "%s: no output pointer", fn);
-  if (!out || k1 < (slab ? 0 : -1)) return pvErrSet(PV_EINTERNAL, "%s: no output pointer, or k1 %d < 0", fn, k1);
+  if (!out || k1 < (slab ? 0 : -1))
+    return pvErrSet(PV_EINTERNAL, "%s: no output pointer, or k1 %d < 0", fn, k1);
   if ((rc = mem ? p3OpenMem(&f, buf, n, path, kind) : p3Open(&f, path, kind))) return rc;
   return rd(&f, block, k0, k1, out, lay);
 }
@@ -293,15 +327,18 @@ int pvPlot3dReadGridSlab(const char *path, int block, int k0, int k1, pvGrid **o
   return readAt("pvPlot3dReadGridSlab", readGrid, KIND_GRID, 0, path, NULL, 0, block, k0, k1, 1, out, lay);
 }
 
-int pvPlot3dReadSolutionSlab(const char *path, int block, int k0, int k1, pvSolution **out, pvPlot3dLayout *lay) {
+int pvPlot3dReadSolutionSlab(const char *path, int block, int k0, int k1, pvSolution **out,
+                             pvPlot3dLayout *lay) {
   if (out) *out = NULL;
-  return readAt("pvPlot3dReadSolutionSlab", readSolution, KIND_SOL, 0, path, NULL, 0, block, k0, k1, 1, out, lay);
+  return readAt("pvPlot3dReadSolutionSlab", readSolution, KIND_SOL, 0, path, NULL, 0, block, k0, k1, 1, out,
+                lay);
 }
 
 /* The same readers over n bytes in memory; `name` stands for the file in
    messages (the fuzz targets and tests use them). */
 
-int pvPlot3dReadGridMem(const void *buf, size_t n, const char *name, int block, pvGrid **out, pvPlot3dLayout *lay) {
+int pvPlot3dReadGridMem(const void *buf, size_t n, const char *name, int block, pvGrid **out,
+                        pvPlot3dLayout *lay) {
   if (out) *out = NULL;
   return readAt("pvPlot3dReadGridMem", readGrid, KIND_GRID, 1, name, buf, n, block, 0, -1, 0, out, lay);
 }
@@ -309,7 +346,8 @@ int pvPlot3dReadGridMem(const void *buf, size_t n, const char *name, int block, 
 int pvPlot3dReadSolutionMem(const void *buf, size_t n, const char *name, int block, pvSolution **out,
                             pvPlot3dLayout *lay) {
   if (out) *out = NULL;
-  return readAt("pvPlot3dReadSolutionMem", readSolution, KIND_SOL, 1, name, buf, n, block, 0, -1, 0, out, lay);
+  return readAt("pvPlot3dReadSolutionMem", readSolution, KIND_SOL, 1, name, buf, n, block, 0, -1, 0, out,
+                lay);
 }
 
 pvSolution *pvSolutionNew(int ni, int nj, int nk) {
@@ -318,7 +356,9 @@ pvSolution *pvSolutionNew(int ni, int nj, int nk) {
   if (!n) return NULL;
   s = pvCalloc(1, sizeof *s, "solution");
   if (!s) return NULL;
-  s->ni = ni; s->nj = nj; s->nk = nk;
+  s->ni = ni;
+  s->nj = nj;
+  s->nk = nk;
   s->q = pvCalloc(5 * n, sizeof(float), "solution values");
   if (!s->q) {
     free(s);

@@ -54,20 +54,25 @@ static void wMarker(P3Writer *w, long long len) {
 
 /* Common checks of a layout and block list. */
 static int wCheck(const char *path, int nb, const pvPlot3dLayout *L, const int *dims, int kind) {
-  if (!path || !*path) return pvErrSet(PV_EOUTPUT, "PLOT3D %s output path is empty: expected a file name", kindName[kind]);
+  if (!path || !*path)
+    return pvErrSet(PV_EOUTPUT, "PLOT3D %s output path is empty: expected a file name", kindName[kind]);
   if (nb < 1) return pvErrSet(PV_EUSAGE, "%s: %d blocks to write: expected at least 1", path, nb);
   if (!L->multiGrid && nb != 1)
-    return pvErrSet(PV_EUSAGE, "%s: a single-grid PLOT3D layout holds one block, %d given: expected multiGrid", path, nb);
+    return pvErrSet(
+        PV_EUSAGE, "%s: a single-grid PLOT3D layout holds one block, %d given: expected multiGrid", path, nb);
   for (int b = 0; b < nb; b++) {
     const int *d = dims + 3 * b;
     long long rec;
     if (d[0] < 1 || d[1] < 1 || d[2] < 1)
-      return pvErrSet(PV_EUSAGE, "%s: block %d is missing or has dimensions %d x %d x %d: expected a block of at least 1 point each way",
+      return pvErrSet(PV_EUSAGE,
+                      "%s: block %d is missing or has dimensions %d x %d x %d: expected a block of at least "
+                      "1 point each way",
                       path, b, d[0], d[1], d[2]);
-    rec = (long long)d[0] * d[1] * d[2] * (kind == KIND_GRID ? 3 * (L->doublePrec ? 8 : 4) + 4 * !!L->iblank
-                                                             : 5 * (L->doublePrec ? 8 : 4));
+    rec = (long long)d[0] * d[1] * d[2] *
+          (kind == KIND_GRID ? 3 * (L->doublePrec ? 8 : 4) + 4 * !!L->iblank : 5 * (L->doublePrec ? 8 : 4));
     if (L->fortran && rec > INT32_MAX)
-      return pvErrSet(PV_EOUTPUT, "%s: block %d needs a %lld-byte record, more than 4-byte Fortran record markers hold",
+      return pvErrSet(PV_EOUTPUT,
+                      "%s: block %d needs a %lld-byte record, more than 4-byte Fortran record markers hold",
                       path, b, rec);
   }
   return PV_OK;
@@ -118,8 +123,8 @@ static int wClose(P3Writer *w) {
 /* The writer of nb blocks (grids or solutions, by kind) at path in layout
    lay (NULL: plain little-endian single-grid float32, into *L): the
    blocks' count and dimensions checked, opened, its header written. */
-static int wStart(P3Writer **wp, const char *path, const void *blocks, int nb, const pvPlot3dLayout *lay, int kind,
-                  pvPlot3dLayout *L) {
+static int wStart(P3Writer **wp, const char *path, const void *blocks, int nb, const pvPlot3dLayout *lay,
+                  int kind, pvPlot3dLayout *L) {
   int rc;
   if (!blocks || nb < 1 || nb > P3_SANE_INT)
     return pvErrSet(PV_EUSAGE, "%s: %d %s blocks to write: expected at least 1", path ? path : "", nb,
@@ -132,8 +137,10 @@ static int wStart(P3Writer **wp, const char *path, const void *blocks, int nb, c
     if (g && g->xyz) dims[3 * b] = g->ni, dims[3 * b + 1] = g->nj, dims[3 * b + 2] = g->nk;
     if (q && q->q) dims[3 * b] = q->ni, dims[3 * b + 1] = q->nj, dims[3 * b + 2] = q->nk;
   }
-  if (lay) *L = *lay;
-  else memset(L, 0, sizeof *L);
+  if (lay)
+    *L = *lay;
+  else
+    memset(L, 0, sizeof *L);
   rc = wCheck(path, nb, L, dims, kind);
   if (!rc) rc = wOpen(wp, path, L);
   if (!rc) wHeader(*wp, nb, dims, L->multiGrid);

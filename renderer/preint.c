@@ -51,18 +51,27 @@ void pvPreintBuild(pvPreint *pi, const pvTransfer *tf) {
    PV_PREINT_PIECE_DEPTH, it is cut into parts of equal depth (where the
    depth from its start, quadratic along it, reaches each share); once the
    segment's depth *D passes dEnd the rest adds its depth alone. */
-static inline void addPiece(const double c0[3], const double c1[3], double s0, double s1, double h, double dEnd,
-                     double acc[3], double *T, double *D) {
+static inline void addPiece(const double c0[3], const double c1[3], double s0, double s1, double h,
+                            double dEnd, double acc[3], double *T, double *D) {
   const double d = 0.5 * (s0 + s1) * h;
   const int dc = c0[0] != c1[0] || c0[1] != c1[1] || c0[2] != c1[2];
   if (!(d > 0)) return;
-  if (*D >= dEnd) { *D += d; return; }
-  if (d <= PV_PREINT_PIECE_DEPTH) { pvPreintPart(c0, c1, s0, s1, h, dc, acc, T, D); return; }
+  if (*D >= dEnd) {
+    *D += d;
+    return;
+  }
+  if (d <= PV_PREINT_PIECE_DEPTH) {
+    pvPreintPart(c0, c1, s0, s1, h, dc, acc, T, D);
+    return;
+  }
   const double np = ceil(d / PV_PREINT_PIECE_DEPTH), share = d / np;
   const double a1 = h * s0, a2 = 0.5 * h * (s1 - s0);
   double f0 = 0, P0 = 0, sa = s0, ca[3] = {c0[0], c0[1], c0[2]};
   for (double q = 1;; q++) {
-    if (*D >= dEnd) { *D += d - P0; return; }
+    if (*D >= dEnd) {
+      *D += d - P0;
+      return;
+    }
     const int last = q >= np;
     const double P1 = last ? d : q * share;
     double f1 = 1, cb[3];
@@ -76,17 +85,17 @@ static inline void addPiece(const double c0[3], const double c1[3], double s0, d
     for (int a = 0; a < 3; a++) cb[a] = last ? c1[a] : c0[a] + f1 * (c1[a] - c0[a]);
     pvPreintPart(ca, cb, sa, sb, (f1 - f0) * h, dc, acc, T, D);
     if (last) return;
-    f0 = f1; P0 = P1; sa = sb;
+    f0 = f1;
+    P0 = P1;
+    sa = sb;
     memcpy(ca, cb, sizeof ca);
   }
 }
 
-void pvPreintEndAt(const pvPreint *pi, double v, pvPreintEnd *e) {
-  pvPreintEndSet(pi, v, e);
-}
+void pvPreintEndAt(const pvPreint *pi, double v, pvPreintEnd *e) { pvPreintEndSet(pi, v, e); }
 
-void pvPreintSegmentEnds(const pvPreint *pi, const pvPreintEnd *fe, const pvPreintEnd *be, double len, double dEnd,
-                         double rgb[3], double *alpha, double *depth) {
+void pvPreintSegmentEnds(const pvPreint *pi, const pvPreintEnd *fe, const pvPreintEnd *be, double len,
+                         double dEnd, double rgb[3], double *alpha, double *depth) {
   double acc[3] = {0, 0, 0}, T = 1, D = 0;
   if (!(dEnd <= PV_PREINT_DEPTH_END)) dEnd = PV_PREINT_DEPTH_END;
   if (!(len > 0) || pi->n < 1) {
@@ -98,15 +107,16 @@ void pvPreintSegmentEnds(const pvPreint *pi, const pvPreintEnd *fe, const pvPrei
   if (fe->c == be->c || !isfinite(sb - sf)) {
     /* no point between the two (sf == sb, the limit, among them), or no
        line to follow (a value not finite): one piece */
-    addPiece(fe->rgb, isfinite(sb - sf) ? be->rgb : fe->rgb, fe->sig, isfinite(sb - sf) ? be->sig : fe->sig, len, dEnd,
-             acc, &T, &D);
+    addPiece(fe->rgb, isfinite(sb - sf) ? be->rgb : fe->rgb, fe->sig, isfinite(sb - sf) ? be->sig : fe->sig,
+             len, dEnd, acc, &T, &D);
   } else {
     const int up = sb > sf;
     const double inv = 1 / (sb - sf);
     const double *c0 = fe->rgb;
     double s0 = fe->sig, fPrev = 0;
     /* the points strictly between sf and sb, in the ray's order */
-    for (int r = up ? fe->c : fe->c - 1; up ? (r < pi->n && pi->x[r] < sb) : (r >= 0 && pi->x[r] > sb); r += up ? 1 : -1) {
+    for (int r = up ? fe->c : fe->c - 1; up ? (r < pi->n && pi->x[r] < sb) : (r >= 0 && pi->x[r] > sb);
+         r += up ? 1 : -1) {
       if (!up && pi->x[r] == sf) continue; /* sf itself, on a point */
       const double f = (pi->x[r] - sf) * inv;
       addPiece(c0, pi->rgb[r], s0, pi->sig[r], (f - fPrev) * len, dEnd, acc, &T, &D);
@@ -116,13 +126,15 @@ void pvPreintSegmentEnds(const pvPreint *pi, const pvPreintEnd *fe, const pvPrei
     }
     addPiece(c0, be->rgb, s0, be->sig, (1 - fPrev) * len, dEnd, acc, &T, &D);
   }
-  rgb[0] = acc[0]; rgb[1] = acc[1]; rgb[2] = acc[2];
+  rgb[0] = acc[0];
+  rgb[1] = acc[1];
+  rgb[2] = acc[2];
   *alpha = 1 - T;
   *depth = D;
 }
 
-void pvPreintSegment(const pvPreint *pi, double sf, double sb, double len, double dEnd, double rgb[3], double *alpha,
-                     double *depth) {
+void pvPreintSegment(const pvPreint *pi, double sf, double sb, double len, double dEnd, double rgb[3],
+                     double *alpha, double *depth) {
   pvPreintEnd fe, be;
   pvPreintEndAt(pi, sf, &fe);
   pvPreintEndAt(pi, sb, &be);

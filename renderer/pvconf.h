@@ -8,21 +8,21 @@
 #define PVCONF_H
 
 /* The release: printed by `pvolvis --version` and in every statistics file. */
-#define PV_VERSION          "0.4.0"
+#define PV_VERSION "0.4.0"
 
 /* Threads: the most that m_set_procs accepts (IRIX allowed up to the
    machine's processors; we allow oversubscription up to this bound). */
-#define PV_MAX_PROCS        256
+#define PV_MAX_PROCS 256
 
 /* The item buffer drawn in parallel (itembuf.c): the image is dealt to the
    threads in bands of this many rows. */
 #define PV_ITEMBUF_BAND_ROWS 4
 /* Item buffers kept across frames of the same view (frame.c): one set for
    the pixel centres and one for the strata of several rays per pixel. */
-#define PV_ITEMCACHE_SLOTS   2
+#define PV_ITEMCACHE_SLOTS 2
 /* Blocks of at least this many bytes are advised onto transparent huge
    pages (err.c): fewer page faults when the set-up first writes them. */
-#define PV_HUGE_PAGES_MIN   (32L << 20)
+#define PV_HUGE_PAGES_MIN (32L << 20)
 
 /* The face planes' store (faceplane.c, [grid] planes = auto): computed
    from the cells' corners as the walk needs them, instead of stored (72
@@ -33,15 +33,15 @@
 #define PV_PLANES_MEMORY_SHARE    0.5
 
 /* m_fork passes at most this many arguments to its function (as on IRIX). */
-#define PV_MFORK_MAXARGS    6
+#define PV_MFORK_MAXARGS 6
 
 /* Transfer functions: the most control points of each curve. */
-#define PV_TF_MAXPOINTS     64
+#define PV_TF_MAXPOINTS 64
 /* Bins of the transfer functions' segment lookup (exact, only faster). */
-#define PV_TF_BINS          256
+#define PV_TF_BINS 256
 
 /* Default ratio of specific heats for derived fields. */
-#define PV_GAMMA_DEFAULT    1.4
+#define PV_GAMMA_DEFAULT 1.4
 
 /* The walk gives up after this many cell steps per grid cell count, with a
    floor, so a cycling walk always ends (it is then counted as lost). */
@@ -51,11 +51,11 @@
 /* The watertight walk's exits taken at one t without advancing that it
    remembers (wtExit, pvWtStill): enough for the cells round a vertex of
    a structured grid (8 cells, 3 faces each). */
-#define PV_WT_STILL_MAX     24
+#define PV_WT_STILL_MAX 24
 
 /* Re-entry of a non-convex domain: an entering boundary fragment is taken
    when its ray parameter is at least t_exit - PV_REENTRY_TOL * t_exit. */
-#define PV_REENTRY_TOL      1e-9
+#define PV_REENTRY_TOL 1e-9
 
 /* The watertight walk's face model (facemodel.c): a face whose vertices
    lie within this fraction of its longer diagonal from its face plane
@@ -63,18 +63,18 @@
    as two triangles.  The crossing itself is decided by exact edge tests
    whatever the model, so this bounds only where on the face a crossing is
    placed (docs/GUIDE.md, "Numerical strategy"). */
-#define PV_FACE_PLANAR_TOL  1e-4
+#define PV_FACE_PLANAR_TOL 1e-4
 
 /* Accuracy modes (walkmodes.c, patch.c, cellmap.c).
    A patch root counts when its u and v are within this of [0,1]. */
-#define PV_PATCH_UV_TOL     1e-7
+#define PV_PATCH_UV_TOL 1e-7
 /* ... and when its ray parameter is beyond the previous crossing's less
    this fraction of that parameter (a ray leaving through an edge). */
-#define PV_PATCH_T_TOL      1e-9
+#define PV_PATCH_T_TOL 1e-9
 /* Newton inversion of the trilinear map: most iterations, and the step
    (in parametric coordinates) below which it has converged. */
-#define PV_NEWTON_ITERS     20
-#define PV_NEWTON_TOL       1e-12
+#define PV_NEWTON_ITERS 20
+#define PV_NEWTON_TOL   1e-12
 /* Trilinear sampling: default step as a fraction of the opacity unit (one
    unit: below 1/255 colour RMSE on both scenes of results/accuracy, the
    cheapest trilinear step that is), and the most samples in one cell. */
@@ -88,23 +88,23 @@
 #define PV_PREINT_PIECE_DEPTH 0.125
 #define PV_PREINT_DEPTH_END   40.0
 /* The most rays per pixel (a square: n x n strata). */
-#define PV_RAYS_MAX         64
+#define PV_RAYS_MAX 64
 
 /* A grid read from float64 values is stored relative to its centre when
    its largest coordinate magnitude exceeds this times its extent (float
    coordinates would lose more than 4 bits to the offset). */
-#define PV_RECENTRE_RATIO   16.0
+#define PV_RECENTRE_RATIO 16.0
 
 /* Default opacity unit length, as a fraction of the grid's bounding-box
    diagonal: opacity values are the opacity of one unit of length. */
-#define PV_UNIT_FRACTION    0.02
+#define PV_UNIT_FRACTION 0.02
 
 /* Default vertical field of view (degrees) when a view frames the grid. */
-#define PV_FOV_DEFAULT      30.0
+#define PV_FOV_DEFAULT 30.0
 
 /* Default image size. */
-#define PV_WIDTH_DEFAULT    501
-#define PV_HEIGHT_DEFAULT   501
+#define PV_WIDTH_DEFAULT  501
+#define PV_HEIGHT_DEFAULT 501
 
 /* Benchmarks' interleaved rounds (experiments/rounds.c; pvolvis sweep and
    bench): a count whose elapsed spread (max / min over its kept rounds)
@@ -124,19 +124,19 @@
 /* ... and timed at this nice value (process and autogroup) where the
    system allows it (root): other work then runs in the time the
    benchmark leaves idle, rather than in slices of its rounds. */
-#define PV_BENCH_NICE          (-20)
+#define PV_BENCH_NICE (-20)
 /* 1: a run of fewer threads than cores holds the other cores with
    spinning threads (experiments/rounds.c), so that other work does not share
    the machine's caches and memory with it; 0: it leaves them idle. */
-#define PV_BENCH_RESERVE       1
+#define PV_BENCH_RESERVE 1
 /* 1: a run of at most as many threads as cores (threads backend) runs
    under SCHED_FIFO at PV_BENCH_RT_PRIORITY where the system allows it, so
    that no other work is scheduled beside it at all, and rests
    PV_BENCH_RT_REST_S after it (the kernel lets real-time work have 95% of
    each second); oversubscribed counts stay time-sliced, as they measure. */
-#define PV_BENCH_REALTIME      1
-#define PV_BENCH_RT_PRIORITY   1
-#define PV_BENCH_RT_REST_S     0.1
+#define PV_BENCH_REALTIME    1
+#define PV_BENCH_RT_PRIORITY 1
+#define PV_BENCH_RT_REST_S   0.1
 
 /* The scaling model (experiments/model.c, pvolvis model): the MPI round
    trip and bandwidth assumed where no ping-pong can run, the m_next calls
@@ -144,38 +144,38 @@
    grid point the image distribution broadcasts (points and field as
    floats), and the data-parallel prediction's grid scales (cells per axis,
    times the measured grid's) and rank counts. */
-#define PV_MODEL_ASSUMED_RTT   5e-6
-#define PV_MODEL_ASSUMED_BW    5e9
-#define PV_MODEL_MNEXT_CALLS   10000000L
-#define PV_MODEL_ROW_OVERHEAD  4
-#define PV_MODEL_BCAST_BYTES   16
-#define PV_MODEL_DP_SCALES     "1,2,3,4,6,8,12,16,24,32"
-#define PV_MODEL_DP_RANKS      "1,2,3,4,6,8,12,16,24,32"
+#define PV_MODEL_ASSUMED_RTT  5e-6
+#define PV_MODEL_ASSUMED_BW   5e9
+#define PV_MODEL_MNEXT_CALLS  10000000L
+#define PV_MODEL_ROW_OVERHEAD 4
+#define PV_MODEL_BCAST_BYTES  16
+#define PV_MODEL_DP_SCALES    "1,2,3,4,6,8,12,16,24,32"
+#define PV_MODEL_DP_RANKS     "1,2,3,4,6,8,12,16,24,32"
 
 /* Longest path or config string. */
-#define PV_PATH_MAX         4096
+#define PV_PATH_MAX 4096
 
 /* Largest grid accepted, in points (guards dimension products that would
    overflow or exhaust memory). */
-#define PV_MAX_POINTS       (1L << 30)
+#define PV_MAX_POINTS (1L << 30)
 
 /* Error message buffer. */
-#define PV_ERR_MAX          1024
+#define PV_ERR_MAX 1024
 
 /* Multi-block data sets (dataset.c, cgns.c, vts.c): the most blocks of one
    file, and the longest block or array name kept. */
-#define PV_MAX_BLOCKS       4096
-#define PV_NAME_MAX         64
+#define PV_MAX_BLOCKS 4096
+#define PV_NAME_MAX   64
 /* Multi-block scenes (multiblock.c): the overlap test of two blocks tests
    at most about this many (point, face) pairs, taking every n-th surface
    cell of one when there are more; 65535 blocks is what pvFrag.block holds. */
-#define PV_OVERLAP_BUDGET   4e7
+#define PV_OVERLAP_BUDGET 4e7
 /* VTK XML: the uncompressed size of one zlib block written (VTK's
    vtkZLibDataCompressor default), the longest XML head read before the
    appended data, and the most data arrays of one piece. */
-#define PV_VTK_ZBLOCK       32768
-#define PV_VTK_HEAD_MAX     (1L << 24)
-#define PV_VTK_MAX_ARRAYS   256
+#define PV_VTK_ZBLOCK     32768
+#define PV_VTK_HEAD_MAX   (1L << 24)
+#define PV_VTK_MAX_ARRAYS 256
 /* pvolvis serve: the most parameters of one request, the largest image
    and synthetic grid it may ask for, the longest request line and header
    block (bytes: libmicrohttpd's memory per connection), connections at

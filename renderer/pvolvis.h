@@ -24,20 +24,19 @@ extern "C" {
 /* Exit statuses of the program; every failure has its own (README lists). */
 typedef enum {
   PV_OK = 0,
-  PV_EUSAGE = 2,     /* unknown flag, missing or malformed flag value */
-  PV_EFILE = 3,      /* an input file cannot be opened or read */
-  PV_EFORMAT = 4,    /* an input file is not the format it claims */
-  PV_ECONFIG = 5,    /* config: unknown section/key, bad value, bad view */
-  PV_EOUTPUT = 6,    /* an output cannot be written */
-  PV_ERESOURCE = 7,  /* memory or threads could not be had */
-  PV_EVALIDATE = 8,  /* a validation or hard case did not pass */
-  PV_EMPI = 9,       /* a distributed run failed (rank died, no start) */
-  PV_EINTERNAL = 10  /* a bug: an invariant did not hold */
+  PV_EUSAGE = 2,    /* unknown flag, missing or malformed flag value */
+  PV_EFILE = 3,     /* an input file cannot be opened or read */
+  PV_EFORMAT = 4,   /* an input file is not the format it claims */
+  PV_ECONFIG = 5,   /* config: unknown section/key, bad value, bad view */
+  PV_EOUTPUT = 6,   /* an output cannot be written */
+  PV_ERESOURCE = 7, /* memory or threads could not be had */
+  PV_EVALIDATE = 8, /* a validation or hard case did not pass */
+  PV_EMPI = 9,      /* a distributed run failed (rank died, no start) */
+  PV_EINTERNAL = 10 /* a bug: an invariant did not hold */
 } pvStatus;
 
 /* Set the calling thread's error message (printf-style); returns code. */
-int pvErrSet(int code, const char *fmt, ...)
-    __attribute__((format(printf, 2, 3)));
+int pvErrSet(int code, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 /* The calling thread's last error message ("" if none). */
 const char *pvErrMsg(void);
 /* Warnings go to stderr unless silenced; count is kept for tests. */
@@ -68,16 +67,17 @@ size_t pvParallelChunks(size_t n, size_t chunk);
    its precision; everything inside libpvolvis works in these local
    coordinates, and a view is brought into them with pvViewToGrid. */
 typedef struct {
-  int ni, nj, nk;     /* point counts in each index direction */
-  float *xyz;         /* 3 * ni*nj*nk, x,y,z interleaved per point */
-  int *iblank;        /* NULL, or ni*nj*nk flags: 0 = blanked point */
+  int ni, nj, nk;          /* point counts in each index direction */
+  float *xyz;              /* 3 * ni*nj*nk, x,y,z interleaved per point */
+  int *iblank;             /* NULL, or ni*nj*nk flags: 0 = blanked point */
   double bmin[3], bmax[3]; /* bounding box of the finite points (local) */
-  double origin[3];   /* world position of local (0,0,0); 0 for most */
+  double origin[3];        /* world position of local (0,0,0); 0 for most */
 } pvGrid;
 
 /* Point and cell linear indices. */
 #define PV_PIDX(g, i, j, k) ((size_t)(i) + (size_t)(g)->ni * ((size_t)(j) + (size_t)(g)->nj * (size_t)(k)))
-#define PV_CIDX(g, i, j, k) ((size_t)(i) + (size_t)((g)->ni - 1) * ((size_t)(j) + (size_t)((g)->nj - 1) * (size_t)(k)))
+#define PV_CIDX(g, i, j, k)                                                                                  \
+  ((size_t)(i) + (size_t)((g)->ni - 1) * ((size_t)(j) + (size_t)((g)->nj - 1) * (size_t)(k)))
 
 pvGrid *pvGridNew(int ni, int nj, int nk, int withIblank);
 /* The points ni*nj*nk of a `what` (grid, field, solution), each count at
@@ -103,7 +103,7 @@ int pvGridRecentre(const double lo[3], const double hi[3], double c[3]);
 typedef struct {
   int ni, nj, nk;
   double fsmach, alpha, re, time; /* the q header's four reals */
-  float *q;      /* 5 arrays of ni*nj*nk: rho, rho*u, rho*v, rho*w, rho*e0 */
+  float *q;                       /* 5 arrays of ni*nj*nk: rho, rho*u, rho*v, rho*w, rho*e0 */
 } pvSolution;
 
 /* A file layout, detected on read and chosen on write. */
@@ -119,38 +119,32 @@ typedef struct {
 
 /* Read block `block` (0-based) of a grid / solution file; the layout is
    detected from the header (and returned in *lay if not NULL). */
-int pvPlot3dReadGrid(const char *path, int block, pvGrid **out,
-                     pvPlot3dLayout *lay);
-int pvPlot3dReadSolution(const char *path, int block, pvSolution **out,
-                         pvPlot3dLayout *lay);
+int pvPlot3dReadGrid(const char *path, int block, pvGrid **out, pvPlot3dLayout *lay);
+int pvPlot3dReadSolution(const char *path, int block, pvSolution **out, pvPlot3dLayout *lay);
 /* The same for the slab of points k = k0..k1 (0 <= k0 < k1 <= KDIM-1)
    only, read straight from the k-range of each array (a float64 grid
    still recentred on the whole block's range, so the slab's values are
    the whole grid's bit for bit); the same detection and messages. */
 int pvPlot3dReadGridSlab(const char *path, int block, int k0, int k1, pvGrid **out, pvPlot3dLayout *lay);
-int pvPlot3dReadSolutionSlab(const char *path, int block, int k0, int k1, pvSolution **out, pvPlot3dLayout *lay);
-int pvPlot3dWriteGrid(const char *path, const pvGrid *g,
-                      const pvPlot3dLayout *lay);
-int pvPlot3dWriteSolution(const char *path, const pvSolution *s,
-                          const pvPlot3dLayout *lay);
+int pvPlot3dReadSolutionSlab(const char *path, int block, int k0, int k1, pvSolution **out,
+                             pvPlot3dLayout *lay);
+int pvPlot3dWriteGrid(const char *path, const pvGrid *g, const pvPlot3dLayout *lay);
+int pvPlot3dWriteSolution(const char *path, const pvSolution *s, const pvPlot3dLayout *lay);
 /* The readers over a buffer (fmemopen): the same detection and checks,
    `name` standing for the file in messages (fuzzing, tests). */
-int pvPlot3dReadGridMem(const void *buf, size_t n, const char *name, int block,
-                        pvGrid **out, pvPlot3dLayout *lay);
-int pvPlot3dReadSolutionMem(const void *buf, size_t n, const char *name,
-                            int block, pvSolution **out, pvPlot3dLayout *lay);
+int pvPlot3dReadGridMem(const void *buf, size_t n, const char *name, int block, pvGrid **out,
+                        pvPlot3dLayout *lay);
+int pvPlot3dReadSolutionMem(const void *buf, size_t n, const char *name, int block, pvSolution **out,
+                            pvPlot3dLayout *lay);
 /* Block `block`'s dimensions from the header alone (solution: 1 for a q
    file), with the same detection and checks as a read. */
-int pvPlot3dReadDims(const char *path, int solution, int block, int dims[3],
-                     pvPlot3dLayout *lay);
+int pvPlot3dReadDims(const char *path, int solution, int block, int dims[3], pvPlot3dLayout *lay);
 pvSolution *pvSolutionNew(int ni, int nj, int nk);
 void pvSolutionNix(pvSolution *s);
 /* Write nb blocks into one file (lay->multiGrid must be set when nb > 1);
    lay NULL: plain little-endian single-grid float32.  Atomic. */
-int pvPlot3dWriteGrids(const char *path, const pvGrid *const *g, int nb,
-                       const pvPlot3dLayout *lay);
-int pvPlot3dWriteSolutions(const char *path, const pvSolution *const *s,
-                           int nb, const pvPlot3dLayout *lay);
+int pvPlot3dWriteGrids(const char *path, const pvGrid *const *g, int nb, const pvPlot3dLayout *lay);
+int pvPlot3dWriteSolutions(const char *path, const pvSolution *const *s, int nb, const pvPlot3dLayout *lay);
 
 /* ---------------------------------------------------------------- field.c */
 
@@ -173,8 +167,7 @@ typedef struct {
 
 int pvFunctionParse(const char *name, pvFunction *out);
 const char *pvFunctionName(pvFunction f);
-int pvFieldDerive(const pvSolution *s, pvFunction f, double gamma,
-                  pvField **out);
+int pvFieldDerive(const pvSolution *s, pvFunction f, double gamma, pvField **out);
 pvField *pvFieldNew(int ni, int nj, int nk);
 void pvFieldRange(pvField *f);
 void pvFieldNix(pvField *f);
@@ -196,7 +189,7 @@ typedef struct {
   pvGrid *grid;
   int narr;
   pvArray *arr;
-  char *file;  /* the file it was read from when not the data set's own
+  char *file; /* the file it was read from when not the data set's own
                   (a .vtm's .vts), else NULL */
 } pvBlock;
 
@@ -209,13 +202,7 @@ typedef struct {
 } pvDataset;
 
 /* File formats, told apart by content (pvFormatDetect). */
-typedef enum {
-  PV_FMT_UNKNOWN = 0,
-  PV_FMT_PLOT3D,
-  PV_FMT_CGNS,
-  PV_FMT_VTS,
-  PV_FMT_VTM
-} pvFormat;
+typedef enum { PV_FMT_UNKNOWN = 0, PV_FMT_PLOT3D, PV_FMT_CGNS, PV_FMT_VTS, PV_FMT_VTM } pvFormat;
 
 pvDataset *pvDatasetNew(int nb);
 void pvDatasetNix(pvDataset *d);
@@ -278,10 +265,10 @@ int pvVtmReadMem(const void *buf, size_t n, const char *name, const char *dir, p
 /* Encodings of pvVtsWrite (or'ed; 0: appended raw data, zlib-compressed,
    UInt64 headers: VTK 9.1's writer with EncodeAppendedData off and
    HeaderType UInt64). */
-#define PV_VTS_BINARY   1  /* inline base64 instead of appended */
-#define PV_VTS_ASCII    2  /* inline text (%.9g float32, %.17g float64) */
-#define PV_VTS_NOZLIB   4  /* no compression */
-#define PV_VTS_HEADER32 8  /* UInt32 size headers */
+#define PV_VTS_BINARY   1 /* inline base64 instead of appended */
+#define PV_VTS_ASCII    2 /* inline text (%.9g float32, %.17g float64) */
+#define PV_VTS_NOZLIB   4 /* no compression */
+#define PV_VTS_HEADER32 8 /* UInt32 size headers */
 /* Write block `block` of d, little-endian, the SIDS conserved variables as
    VTK's PLOT3D reader names them (Density, Momentum, StagnationEnergy),
    IBLANK as an Int32 point array, the q header reals as FieldData
@@ -323,8 +310,8 @@ int pvSynthSpiral(int ni, int nj, int nk, pvGrid **g, pvSolution **s);
 /* A Cartesian grid of ni x nj x nk points, point (i,j,k) at
    origin + M * (i*h[0], j*h[1], k*h[2]) with M a 3x3 row-major matrix
    (NULL: identity).  For analytic tests. */
-pvGrid *pvSynthCartesian(int ni, int nj, int nk, const double origin[3],
-                         const double h[3], const double M[9]);
+pvGrid *pvSynthCartesian(int ni, int nj, int nk, const double origin[3], const double h[3],
+                         const double M[9]);
 
 /* ------------------------------------------------------------ faceplane.c */
 
@@ -344,10 +331,10 @@ typedef struct {
    k-faces: (ni-1) x (nj-1) x nk, index i + (ni-1)*(j + (nj-1)*k) */
 typedef struct {
   int ni, nj, nk;
-  pvPlane *fam[3];     /* NULL in the computed store */
+  pvPlane *fam[3]; /* NULL in the computed store */
   size_t count[3];
-  const pvGrid *grid;  /* the grid they are the planes of */
-  int computed;        /* 1: none stored, each plane computed from its
+  const pvGrid *grid; /* the grid they are the planes of */
+  int computed;       /* 1: none stored, each plane computed from its
                           face's corners when the walk reads it (by the
                           set-up's own rule, so the same bits) */
 } pvFacePlanes;
@@ -379,8 +366,7 @@ void pvFacePlanesNix(pvFacePlanes *fp);
 size_t pvFaceIndex(const pvGrid *g, int i, int j, int k, int face, int *fam);
 /* The four vertices (point indices) of face `face` of cell (i,j,k), in the
    order a, b, c, d around the quadrilateral (diagonals a-c and b-d). */
-void pvFaceVertices(const pvGrid *g, int i, int j, int k, int face,
-                    size_t v[4]);
+void pvFaceVertices(const pvGrid *g, int i, int j, int k, int face, size_t v[4]);
 /* 1 if face `face` of cell (i,j,k) lies on the grid's index boundary. */
 int pvFaceOnBoundary(const pvGrid *g, int i, int j, int k, int face);
 /* Visit every face of the grid once (face 0, 2, 4 of every cell and the
@@ -411,8 +397,7 @@ typedef struct {
 
 /* Largest vertex distance from the face plane over the longer diagonal
    (HUGE_VAL for a collapsed or non-finite face). */
-double pvFaceNonPlanarity(const float *a, const float *b, const float *c,
-                          const float *d);
+double pvFaceNonPlanarity(const float *a, const float *b, const float *c, const float *d);
 int pvFaceModelNew(const pvGrid *g, double tol, pvFaceModel **out);
 void pvFaceModelNix(pvFaceModel *fm);
 /* The fraction of all faces modelled as two triangles. */
@@ -442,8 +427,7 @@ int pvCameraSet(pvCamera *cam, const pvView *v);
    (x,y) is (x+0.5, y+0.5). */
 void pvCameraRay(const pvCamera *cam, double px, double py, double dir[3]);
 /* Project a point: continuous image coordinates and depth along f. */
-void pvCameraProject(const pvCamera *cam, const double p[3], double *px,
-                     double *py, double *depth);
+void pvCameraProject(const pvCamera *cam, const double p[3], double *px, double *py, double *depth);
 /* Fill eye/center/up so the view frames the grid's bounding box
    (fov, width, height must be set). */
 void pvViewFrame(pvView *v, const pvGrid *g);
@@ -487,19 +471,17 @@ typedef struct {
    pvItemBufferOfFaces' item buffer of the whole grid (of `cells` cells),
    bitwise pvItemBufferNew's, whatever their order. */
 size_t pvItemFaceBytes(void);
-int pvItemFacesOfSlab(const pvGrid *g, const pvFacePlanes *fp, const pvCamera *cam, const pvSlab *slab, void **faces,
-                      long *nfaces, long *skipped);
+int pvItemFacesOfSlab(const pvGrid *g, const pvFacePlanes *fp, const pvCamera *cam, const pvSlab *slab,
+                      void **faces, long *nfaces, long *skipped);
 int pvItemBufferOfFaces(const void *faces, long nfaces, long skipped, size_t cells, const pvCamera *cam,
                         pvItemBuffer **out);
 
-int pvItemBufferNew(const pvGrid *g, const pvFacePlanes *fp,
-                    const pvCamera *cam, pvItemBuffer **out);
+int pvItemBufferNew(const pvGrid *g, const pvFacePlanes *fp, const pvCamera *cam, pvItemBuffer **out);
 void pvItemBufferNix(pvItemBuffer *ib);
 /* The item buffer of stratum s of n x n: each pixel's fragments for the
    ray through its sample point pvSamplePoint(x, y, s, n) instead of its
    centre (n = 1: exactly pvItemBufferNew). */
-int pvItemBufferNewStratum(const pvGrid *g, const pvFacePlanes *fp,
-                           const pvCamera *cam, int n, int s,
+int pvItemBufferNewStratum(const pvGrid *g, const pvFacePlanes *fp, const pvCamera *cam, int n, int s,
                            pvItemBuffer **out);
 /* The item buffer of stratum s of n x n for a walk with face model fm:
    fm NULL, the paper's (the projected faces drawn with the top-left rule,
@@ -507,15 +489,13 @@ int pvItemBufferNewStratum(const pvGrid *g, const pvFacePlanes *fp,
    boundary faces by the watertight walk's own test and t (watertight.h),
    so the walk's exits through the boundary and the item buffer's entries
    are the same surfaces. */
-int pvItemBufferBuild(const pvGrid *g, const pvFacePlanes *fp,
-                      const pvFaceModel *fm, const pvCamera *cam, int n,
-                      int s, pvItemBuffer **out);
+int pvItemBufferBuild(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm, const pvCamera *cam,
+                      int n, int s, pvItemBuffer **out);
 /* The same item buffer drawn by `threads` threads (m_fork over bands of
    rows; not from inside an m_fork): every pixel's fragments bitwise those
    of pvItemBufferBuild, for every thread count. */
-int pvItemBufferDraw(const pvGrid *g, const pvFacePlanes *fp,
-                     const pvFaceModel *fm, const pvCamera *cam, int n,
-                     int s, int threads, pvItemBuffer **out);
+int pvItemBufferDraw(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm, const pvCamera *cam,
+                     int n, int s, int threads, pvItemBuffer **out);
 
 /* The item buffer of a multi-block scene (multiblock.c): the boundary
    faces of every block but those shared with another block (a face the
@@ -529,12 +509,12 @@ int pvItemBufferBuildBlocks(const struct pvMultiBlock *mb, int watertight, const
 
 /* Piecewise-linear transfer functions over the data value. */
 typedef struct {
-  int nc;                        /* colour points */
-  double cv[PV_TF_MAXPOINTS];    /* their values, increasing */
+  int nc;                     /* colour points */
+  double cv[PV_TF_MAXPOINTS]; /* their values, increasing */
   double crgb[PV_TF_MAXPOINTS][3];
-  int na;                        /* opacity points */
+  int na; /* opacity points */
   double av[PV_TF_MAXPOINTS];
-  double aa[PV_TF_MAXPOINTS];    /* opacity of one unit, in [0,1) */
+  double aa[PV_TF_MAXPOINTS]; /* opacity of one unit, in [0,1) */
   /* prepared by pvTransferPrepare: for each of PV_TF_BINS equal bins over a
      curve's range, the segment holding the bin's start (exact lookup) */
   double cLo, cScale, aLo, aScale;
@@ -551,13 +531,14 @@ typedef struct {
   double mLo, mScale;
   uint8_t mBin[PV_TF_BINS];
   double mx[2 * PV_TF_MAXPOINTS];
-  struct { double cx, rgb[3], slope[3], ax, sig, sigSlope; } mSeg[2 * PV_TF_MAXPOINTS + 1];
+  struct {
+    double cx, rgb[3], slope[3], ax, sig, sigSlope;
+  } mSeg[2 * PV_TF_MAXPOINTS + 1];
 } pvTransfer;
 
 /* Parse "v r g b, v r g b, ..." and "v a, v a, ..."; NULL or "" keeps the
    curve unset.  `what` names the source for messages. */
-int pvTransferParse(pvTransfer *tf, const char *colour, const char *opacity,
-                    const char *what);
+int pvTransferParse(pvTransfer *tf, const char *colour, const char *opacity, const char *what);
 /* Fill unset curves by spreading a default over [vmin, vmax]. */
 void pvTransferDefault(pvTransfer *tf, double vmin, double vmax);
 /* Build the lookup tables (Parse and Default call it). */
@@ -566,8 +547,7 @@ void pvTransferPrepare(pvTransfer *tf);
    points' -ln(1 - a), so a unit (of length or of faces) at a point's value
    has exactly that point's opacity a; alpha over weight w is
    1 - exp(-sigma w). */
-void pvTransferEval(const pvTransfer *tf, double v, double rgb[3],
-                    double *sigma);
+void pvTransferEval(const pvTransfer *tf, double v, double rgb[3], double *sigma);
 
 /* --------------------------------------------------------------- walk.c */
 
@@ -579,11 +559,11 @@ typedef enum {
 
 /* Face intersection of a walk (walkmodes.c; PLANE is the paper's). */
 typedef enum {
-  PV_ISECT_PLANE = 0,   /* the averaged face plane, float (pvWalkPixel) */
-  PV_ISECT_PLANE_DOUBLE,/* the same plane computed and kept in double */
-  PV_ISECT_PATCH,       /* the exact bilinear patch of the face */
-  PV_ISECT_EMBREE,      /* Embree's two triangles per face (pvContext.path) */
-  PV_ISECT_WATERTIGHT,  /* the watertight face model (pvContext.model):
+  PV_ISECT_PLANE = 0,    /* the averaged face plane, float (pvWalkPixel) */
+  PV_ISECT_PLANE_DOUBLE, /* the same plane computed and kept in double */
+  PV_ISECT_PATCH,        /* the exact bilinear patch of the face */
+  PV_ISECT_EMBREE,       /* Embree's two triangles per face (pvContext.path) */
+  PV_ISECT_WATERTIGHT,   /* the watertight face model (pvContext.model):
                            the face crossed by ray-space edge tests, its t
                            on the face plane or the face's triangles */
   PV_ISECT_COUNT
@@ -591,10 +571,10 @@ typedef enum {
 
 /* Where the data is sampled (walkmodes.c; FACE is the paper's). */
 typedef enum {
-  PV_SAMPLE_FACE = 0,   /* one value per face crossing, bilinear on it */
-  PV_SAMPLE_TRILINEAR,  /* inside each cell at steps of at most `step`,
+  PV_SAMPLE_FACE = 0,  /* one value per face crossing, bilinear on it */
+  PV_SAMPLE_TRILINEAR, /* inside each cell at steps of at most `step`,
                            trilinear in the cell's parametric coordinates */
-  PV_SAMPLE_PREINT      /* each segment between two face crossings of a
+  PV_SAMPLE_PREINT     /* each segment between two face crossings of a
                            cell, its value linear between the two face
                            values, integrated exactly (preint.c) */
 } pvSampling;
@@ -646,8 +626,8 @@ typedef struct {
    per thread, valid until that thread's next call) and returns their
    count, or -1 on failure (message in pvErrMsg()). */
 typedef struct pvPathSource {
-  long (*trace)(const struct pvPathSource *ps, const double org[3],
-                const double dir[3], const pvPathHit **hits);
+  long (*trace)(const struct pvPathSource *ps, const double org[3], const double dir[3],
+                const pvPathHit **hits);
   void *ctx;
 } pvPathSource;
 
@@ -663,14 +643,14 @@ typedef struct {
   const pvTransfer *tf;
   const uint8_t *cellBlank; /* NULL, or 1 per blanked cell */
   pvWeighting weighting;
-  double unit;              /* opacity unit length (distance weighting) */
-  long stepBound;           /* most cell steps of one walk */
+  double unit;    /* opacity unit length (distance weighting) */
+  long stepBound; /* most cell steps of one walk */
   /* accuracy modes (walkmodes.c): all zero, the paper's walk
      (pvWalkPixel); anything else is walked by pvWalkModesPixel */
   pvIntersect intersect;
   pvSampling sampling;
-  double step;              /* trilinear: longest sample step (length) */
-  int rays;                 /* rays per pixel, n x n stratified: 1 (or 0),
+  double step;                    /* trilinear: longest sample step (length) */
+  int rays;                       /* rays per pixel, n x n stratified: 1 (or 0),
                                4, 16, 64 */
   const pvItemBuffer *const *ibs; /* rays > 1: stratum s's item buffer */
   const pvFacePlanesD *planesD;   /* PV_ISECT_PLANE_DOUBLE */
@@ -713,34 +693,33 @@ typedef struct {
 
 /* What a walk did. */
 typedef struct {
-  long walls;      /* faces crossed, entry face included */
-  long tests;      /* face planes evaluated */
-  int covered;     /* 1 if the ray entered the grid */
-  int lost;        /* 1 if the walk ended inside the grid with no exit */
-  int stuck;       /* 1 if the walk hit the step bound */
-  int entries;     /* times the ray entered the grid */
-  double rgb[3];   /* composited colour over black */
-  double alpha;    /* accumulated opacity */
+  long walls;    /* faces crossed, entry face included */
+  long tests;    /* face planes evaluated */
+  int covered;   /* 1 if the ray entered the grid */
+  int lost;      /* 1 if the walk ended inside the grid with no exit */
+  int stuck;     /* 1 if the walk hit the step bound */
+  int entries;   /* times the ray entered the grid */
+  double rgb[3]; /* composited colour over black */
+  double alpha;  /* accumulated opacity */
 } pvWalkResult;
 
 /* Walk pixel (x,y)'s ray through the grid and composite it.  If rec is not
    NULL, up to cap crossings are recorded there and *nrec set. */
-void pvWalkPixel(const pvContext *sc, int x, int y, pvWalkResult *ray,
-                 pvCrossing *rec, long cap, long *nrec);
+void pvWalkPixel(const pvContext *sc, int x, int y, pvWalkResult *ray, pvCrossing *rec, long cap, long *nrec);
 /* A ray's walk carried from slab to slab of a data-parallel render: its
    pixel, where it is (in a cell, entered through face fe at tPrev, or at
    item-buffer entry q) and what it has gathered.  Plain bytes: it is sent
    between ranks as it is. */
 typedef struct {
-  int32_t x, y;      /* its pixel */
-  uint32_t q;        /* the item-buffer entry it is at (index into ib->frag) */
-  int32_t inCell;    /* 1: in `cell`, entered through face fe at tPrev */
-  uint32_t cell;     /* the whole grid's cell index */
+  int32_t x, y;   /* its pixel */
+  uint32_t q;     /* the item-buffer entry it is at (index into ib->frag) */
+  int32_t inCell; /* 1: in `cell`, entered through face fe at tPrev */
+  uint32_t cell;  /* the whole grid's cell index */
   int32_t fe;
   double tPrev, tDone, T; /* entry parameter, end of the last piece of
                              the walk, transmittance */
-  long steps;        /* against pvContext.stepBound */
-  pvWalkResult ray;         /* colour, walls, tests, entries, flags so far */
+  long steps;             /* against pvContext.stepBound */
+  pvWalkResult ray;       /* colour, walls, tests, entries, flags so far */
 } pvWalkState;
 /* The start of pixel (x,y)'s walk: 1 if its ray enters the grid, 0 if not
    (st->ray then is the background's). */
@@ -752,8 +731,7 @@ int pvWalkStart(const pvContext *sc, int x, int y, pvWalkState *st);
 int pvWalkSlab(const pvContext *sc, const pvSlab *slab, pvWalkState *st);
 /* Bilinear interpolation of the field on face `face` of cell (i,j,k) at
    point p (assumed on or near the face). */
-double pvFaceInterp(const pvGrid *g, const pvField *f, int i, int j, int k,
-                    int face, const double p[3]);
+double pvFaceInterp(const pvGrid *g, const pvField *f, int i, int j, int k, int face, const double p[3]);
 /* Per-cell IBLANK flags (NULL if the grid has no IBLANK). */
 uint8_t *pvCellBlankNew(const pvGrid *g);
 void pvContextDefaults(pvContext *sc);
@@ -773,14 +751,13 @@ void pvWalkModesPixel(const pvContext *sc, int x, int y, pvWalkResult *ray);
    not NULL (value: the face value (face and pre-integrated sampling), or
    with trilinear sampling the last
    sample's). */
-void pvWalkModesRay(const pvContext *sc, const pvItemBuffer *ib, size_t p,
-                    const double org[3], const double dir[3], pvWalkResult *ray,
-                    pvCrossing *rec, long cap, long *nrec);
+void pvWalkModesRay(const pvContext *sc, const pvItemBuffer *ib, size_t p, const double org[3],
+                    const double dir[3], pvWalkResult *ray, pvCrossing *rec, long cap, long *nrec);
 /* Walk pixel (x,y)'s centre ray under sc's intersection and sampling
    (the paper's walk, pvWalkPixel, when sc is faithful), recording up to cap
    crossings (validate, hard cases). */
-void pvWalkPixelRecord(const pvContext *sc, int x, int y, pvWalkResult *ray,
-                       pvCrossing *rec, long cap, long *nrec);
+void pvWalkPixelRecord(const pvContext *sc, int x, int y, pvWalkResult *ray, pvCrossing *rec, long cap,
+                       long *nrec);
 /* Names of the modes (for configs and tables); Parse returns -1 if
    unknown. */
 const char *pvIntersectName(pvIntersect m);
@@ -798,9 +775,8 @@ void pvPreintBuild(pvPreint *pi, const pvTransfer *tf);
    emission-absorption integral with the transfer functions' colour and
    sigma.  Colour is dropped once the segment's depth passes dEnd (at most
    PV_PREINT_DEPTH_END; the walk passes that less the ray's depth so far). */
-void pvPreintSegment(const pvPreint *pi, double sf, double sb, double len,
-                     double dEnd, double rgb[3], double *alpha,
-                     double *depth);
+void pvPreintSegment(const pvPreint *pi, double sf, double sb, double len, double dEnd, double rgb[3],
+                     double *alpha, double *depth);
 /* A segment's end looked up once (the walk's exit value is the next
    segment's entry value): the value, the points at or below it, colour
    and sigma there. */
@@ -811,9 +787,8 @@ typedef struct {
 } pvPreintEnd;
 void pvPreintEndAt(const pvPreint *pi, double v, pvPreintEnd *e);
 /* pvPreintSegment from two ends (the same numbers). */
-void pvPreintSegmentEnds(const pvPreint *pi, const pvPreintEnd *f,
-                         const pvPreintEnd *b, double len, double dEnd,
-                         double rgb[3], double *alpha, double *depth);
+void pvPreintSegmentEnds(const pvPreint *pi, const pvPreintEnd *f, const pvPreintEnd *b, double len,
+                         double dEnd, double rgb[3], double *alpha, double *depth);
 
 /* --------------------------------------------------------------- planed.c */
 
@@ -839,21 +814,20 @@ void pvRayFrameSet(pvRayFrame *rf, const double E[3], const double D[3]);
 /* Intersections of the ray with the bilinear patch
    P(u,v) = (1-u)(1-v) a + u(1-v) b + uv c + (1-u)v d: the roots with u and
    v within PV_PATCH_UV_TOL of [0,1], sorted by t.  Returns 0, 1 or 2. */
-int pvPatchIntersect(const pvRayFrame *rf, const float *a, const float *b,
-                     const float *c, const float *d, pvPatchHit hit[2]);
+int pvPatchIntersect(const pvRayFrame *rf, const float *a, const float *b, const float *c, const float *d,
+                     pvPatchHit hit[2]);
 
 /* -------------------------------------------------------------- cellmap.c */
 
 /* The trilinear map of one cell, x(r,s,q) = o + sum of coefficient vectors
    times 1, r, s, q, rs, rq, sq, rsq, and the data's trilinear blend. */
 typedef struct {
-  double o[3];      /* corner (i,j,k) */
-  double c[8][3];   /* c[0] = 0 */
-  double f[8];      /* data at the corners, index di + 2 dj + 4 dk */
+  double o[3];    /* corner (i,j,k) */
+  double c[8][3]; /* c[0] = 0 */
+  double f[8];    /* data at the corners, index di + 2 dj + 4 dk */
 } pvCellMap;
 
-void pvCellMapSet(pvCellMap *m, const pvGrid *g, const float *fv, int i,
-                  int j, int k);
+void pvCellMapSet(pvCellMap *m, const pvGrid *g, const float *fv, int i, int j, int k);
 /* Parametric coordinates rst of point X in the cell by Newton's method
    from the guess rst (PV_NEWTON_ITERS at most); returns the iterations, or
    -1 if the Jacobian was singular.  rst is clamped to [0,1]. */
@@ -888,13 +862,11 @@ void pvImageRGB8(const pvImage *im, uint8_t *rgb);
 /* Write an 8-bit RGB PNG through libpng, to a temporary name renamed when
    complete. */
 int pvImageWritePNG(const pvImage *im, const char *path);
-int pvPngWriteRGB8(const char *path, int width, int height,
-                   const uint8_t *rgb);
+int pvPngWriteRGB8(const char *path, int width, int height, const uint8_t *rgb);
 /* The same PNG bytes as pvImageWritePNG writes, in memory (*png from
    malloc, free it). */
 int pvImageEncodePNG(const pvImage *im, unsigned char **png, size_t *n);
-int pvPngEncodeRGB8(int width, int height, const uint8_t *rgb,
-                    unsigned char **png, size_t *n);
+int pvPngEncodeRGB8(int width, int height, const uint8_t *rgb, unsigned char **png, size_t *n);
 
 /* ----------------------------------------------------------- multiblock.c */
 
@@ -906,7 +878,7 @@ typedef struct {
   int32_t block;
   uint32_t cell;
   uint8_t face;
-  int8_t hand;   /* that cell's handedness by the item buffer's rule (its
+  int8_t hand; /* that cell's handedness by the item buffer's rule (its
                     centroid's side of the face); the watertight walk takes
                     its block's face model's */
 } pvLink;
@@ -929,8 +901,8 @@ typedef struct {
 typedef struct pvMultiBlock {
   int nb;
   pvMbBlock *blk;
-  long faces;   /* boundary faces of every block */
-  long shared;  /* faces shared by two blocks, each counted once */
+  long faces;  /* boundary faces of every block */
+  long shared; /* faces shared by two blocks, each counted once */
 } pvMultiBlock;
 
 /* The multi-block scene of nb blocks (pieces kept by the caller; names
@@ -972,28 +944,28 @@ typedef struct {
   long plane_tests;     /* face planes evaluated (5 per cell step) */
   long lost_rays;
   long stuck_rays;
-  double elapsed_s;     /* monotonic, image computation alone */
-  double cpu_s;         /* all threads' cpu time during it */
+  double elapsed_s;           /* monotonic, image computation alone */
+  double cpu_s;               /* all threads' cpu time during it */
   double ns_per_intersection; /* elapsed / intersections */
   int threads;
-  long lane_slots;      /* SIMD engine: lanes of every cell step taken */
-  long lane_busy;       /* ... of them walking a ray (utilisation:
+  long lane_slots;  /* SIMD engine: lanes of every cell step taken */
+  long lane_busy;   /* ... of them walking a ray (utilisation:
                            busy / slots) */
-  long lane_scalar;     /* ... of them whose exit the scalar walk's rule
+  long lane_scalar; /* ... of them whose exit the scalar walk's rule
                            found (the watertight walk: a cell with a face
                            of triangles, or an exit not confirmed) */
   /* the frame (frame.c): everything between a ready scene and an image in
      memory, and its phases; the harness adds the ones it does itself */
-  double frame_s;       /* item buffer + walk and compositing (pvRender:
+  double frame_s;                   /* item buffer + walk and compositing (pvRender:
                            the walk alone) */
-  double load_s;        /* reading the data (harness) */
-  double setup_s;       /* field, face planes, transfer functions, face
+  double load_s;                    /* reading the data (harness) */
+  double setup_s;                   /* field, face planes, transfer functions, face
                            model (harness) */
-  double itembuf_s;     /* the item buffer drawn for this frame; the
+  double itembuf_s;                 /* the item buffer drawn for this frame; the
                            cache look-up alone when it was reused */
-  double walk_s;        /* the walk and compositing, = elapsed_s */
-  double output_s;      /* writing the image (harness; -1 not measured) */
-  int itembuf_cached;   /* 1: the frame reused the item buffer of an
+  double walk_s;                    /* the walk and compositing, = elapsed_s */
+  double output_s;                  /* writing the image (harness; -1 not measured) */
+  int itembuf_cached;               /* 1: the frame reused the item buffer of an
                            earlier frame of the same view */
   double ns_per_intersection_frame; /* frame_s / intersections */
 } pvStats;
@@ -1051,8 +1023,8 @@ pvSimdPath pvSimdFramePath(const pvSimdFrame *fr);
    if rays is not NULL, each pixel's pvWalkResult (width of them).  fr NULL: the
    face planes' own offsets, d - n.e taken at each test (the same bits;
    pvRenderScanline's callers without a frame), on sc->simdPath. */
-void pvSimdWalkScanline(const pvContext *sc, const pvSimdFrame *fr, int y,
-                        float *row, pvStats *st, pvWalkResult *rays);
+void pvSimdWalkScanline(const pvContext *sc, const pvSimdFrame *fr, int y, float *row, pvStats *st,
+                        pvWalkResult *rays);
 /* 1 if the engine walks sc's mode: one grid, one ray per pixel, the
    paper's walk (pvContextFaithful) or the watertight walk with face or
    pre-integrated sampling. */
@@ -1085,12 +1057,13 @@ void pvSimdFloatFrameNix(pvSimdFloatFrame *fr);
 int pvSimdFloatFrameFma(const pvSimdFloatFrame *fr);
 /* Scanline y by the float engine: as pvSimdWalkScanline (fr NULL: a frame
    made for the line, the same bits). */
-void pvSimdFloatWalkScanline(const pvContext *sc, const pvSimdFloatFrame *fr, int y, float *row, pvStats *st, pvWalkResult *rays);
+void pvSimdFloatWalkScanline(const pvContext *sc, const pvSimdFloatFrame *fr, int y, float *row, pvStats *st,
+                             pvWalkResult *rays);
 /* Pixel (x, y) by the float engine (the same bits as in its scanline),
    its crossings recorded as pvWalkPixelRecord records them: at most cap
    in rec, their number in *nrec. */
-void pvSimdFloatWalkPixelRecord(const pvContext *sc, const pvSimdFloatFrame *fr, int x, int y, pvWalkResult *ray,
-                                pvCrossing *rec, long cap, long *nrec);
+void pvSimdFloatWalkPixelRecord(const pvContext *sc, const pvSimdFloatFrame *fr, int x, int y,
+                                pvWalkResult *ray, pvCrossing *rec, long cap, long *nrec);
 /* ---------------------------------------------------------------- frame.c */
 
 /* Item buffers kept across frames: one slot holds the n x n strata (n = 1:
@@ -1103,24 +1076,23 @@ typedef struct {
   const pvFaceModel *model;
   pvCamera cam;
   int n, nib;
-  pvItemBuffer **ib;    /* nib = n*n, NULL: the slot is empty */
-  double build_s;       /* what drawing them took */
-  int used;             /* a frame has used them */
-  unsigned long last;   /* the cache's clock when last asked for */
+  pvItemBuffer **ib;  /* nib = n*n, NULL: the slot is empty */
+  double build_s;     /* what drawing them took */
+  int used;           /* a frame has used them */
+  unsigned long last; /* the cache's clock when last asked for */
 } pvItemCacheSlot;
 
 typedef struct {
   pvItemCacheSlot slot[PV_ITEMCACHE_SLOTS];
   unsigned long clock;
-} pvItemCache;          /* all zero: empty */
+} pvItemCache; /* all zero: empty */
 
 /* The item buffers of n x n strata of the view: the cache's if it holds
    them (*drawn = 0), else drawn by `threads` threads (pvItemBufferDraw)
    into the empty or least recently used slot (*drawn = 1).  The slot
    belongs to the cache. */
-int pvItemCacheGet(pvItemCache *c, const pvGrid *g, const pvFacePlanes *fp,
-                   const pvFaceModel *fm, const pvCamera *cam, int n,
-                   int threads, pvItemCacheSlot **slot, int *drawn);
+int pvItemCacheGet(pvItemCache *c, const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm,
+                   const pvCamera *cam, int n, int threads, pvItemCacheSlot **slot, int *drawn);
 /* Free every item buffer held (pointers into the cache become invalid). */
 void pvItemCacheFlush(pvItemCache *c);
 /* One frame: the scene's item buffers for its camera, face model (the
@@ -1129,8 +1101,7 @@ void pvItemCacheFlush(pvItemCache *c);
    pvRender's, with frame_s, itembuf_s (including the drawing of a view's
    item buffer done when its view was set, counted in the first frame that
    uses it), itembuf_cached and ns_per_intersection_frame. */
-int pvRenderFrame(pvContext *sc, pvItemCache *c, int threads, pvImage *im,
-                  pvStats *st);
+int pvRenderFrame(pvContext *sc, pvItemCache *c, int threads, pvImage *im, pvStats *st);
 
 /* -------------------------------------------------------------- version.c */
 /* The release (PV_VERSION, pvconf.h), the git commit of the build (12 hex

@@ -14,8 +14,8 @@
 /* Segment lookup: the bin of v gives the segment holding the bin's start;
    a step or two finds v's.  Returns s with xs[s] <= v < xs[s+1], or the end
    point (and *out 0) outside the curve's range. */
-static inline __attribute__((always_inline)) int pvTfLocate(const double *xs, int n, const uint8_t *bin, double lo, double scale, double v,
-                             int *inside) {
+static inline __attribute__((always_inline)) int pvTfLocate(const double *xs, int n, const uint8_t *bin,
+                                                            double lo, double scale, double v, int *inside) {
   *inside = 0;
   if (n == 1 || !(v > xs[0])) return 0;
   if (v >= xs[n - 1]) return n - 1;
@@ -32,11 +32,14 @@ static inline __attribute__((always_inline)) int pvTfLocate(const double *xs, in
    lookup in the merged table, the same numbers as a lookup in each curve
    (pvTfLocate) would give.  Outside the points (or for a NaN) the end
    points' values, without arithmetic. */
-static inline __attribute__((always_inline)) void pvTransferLookup(const pvTransfer *tf, double v, double rgb[3], double *sigma) {
+static inline __attribute__((always_inline)) void pvTransferLookup(const pvTransfer *tf, double v,
+                                                                   double rgb[3], double *sigma) {
   const int nm = tf->nm;
   int r;
-  if (!(v > tf->mx[0])) r = 0;
-  else if (v >= tf->mx[nm - 1]) r = nm;
+  if (!(v > tf->mx[0]))
+    r = 0;
+  else if (v >= tf->mx[nm - 1])
+    r = nm;
   else {
     int b = (int)((v - tf->mLo) * tf->mScale);
     if (b > PV_TF_BINS - 1) b = PV_TF_BINS - 1;
@@ -76,14 +79,21 @@ static inline __attribute__((always_inline)) int pvPreintLocate(const pvPreint *
 
 /* A segment end at v (pvPreintEndAt): the points at or below it, colour
    and extinction there. */
-static inline __attribute__((always_inline)) void pvPreintEndSet(const pvPreint *pi, double v, pvPreintEnd *e) {
+static inline __attribute__((always_inline)) void pvPreintEndSet(const pvPreint *pi, double v,
+                                                                 pvPreintEnd *e) {
   const int n = pi->n;
   e->v = v;
-  if (n < 1) { e->c = 0; e->rgb[0] = e->rgb[1] = e->rgb[2] = e->sig = 0; return; }
+  if (n < 1) {
+    e->c = 0;
+    e->rgb[0] = e->rgb[1] = e->rgb[2] = e->sig = 0;
+    return;
+  }
   const int c = e->c = pvPreintLocate(pi, v);
   if (c <= 0 || c >= n) {
     const int q = c <= 0 ? 0 : n - 1;
-    e->rgb[0] = pi->rgb[q][0]; e->rgb[1] = pi->rgb[q][1]; e->rgb[2] = pi->rgb[q][2];
+    e->rgb[0] = pi->rgb[q][0];
+    e->rgb[1] = pi->rgb[q][1];
+    e->rgb[2] = pi->rgb[q][2];
     e->sig = pi->sig[q];
     return;
   }
@@ -100,8 +110,10 @@ static inline __attribute__((always_inline)) void pvPreintEndSet(const pvPreint 
    polynomials in B.  Its remainder is below d^7 / 7!, 1.3e-10 at d = 1/8
    (times the part's colour change). */
 static inline __attribute__((always_inline)) double pvPreintK(double A, double B) {
-  const double r0 = B * (2.0 / 3 + B * (-2.0 / 5 + B * (1.0 / 7 + B * (-1.0 / 27 + B * (1.0 / 132 + B * (-1.0 / 780))))));
-  const double r1 = 1.0 / 2 + B * (-3.0 / 4 + B * (5.0 / 12 + B * (-7.0 / 48 + B * (3.0 / 80 + B * (-11.0 / 1440)))));
+  const double r0 =
+      B * (2.0 / 3 + B * (-2.0 / 5 + B * (1.0 / 7 + B * (-1.0 / 27 + B * (1.0 / 132 + B * (-1.0 / 780))))));
+  const double r1 =
+      1.0 / 2 + B * (-3.0 / 4 + B * (5.0 / 12 + B * (-7.0 / 48 + B * (3.0 / 80 + B * (-11.0 / 1440)))));
   const double r2 = -1.0 / 3 + B * (2.0 / 5 + B * (-3.0 / 14 + B * (2.0 / 27 + B * (-5.0 / 264))));
   const double r3 = 1.0 / 8 + B * (-5.0 / 36 + B * (7.0 / 96 + B * (-1.0 / 40)));
   const double r4 = -1.0 / 30 + B * (1.0 / 28 + B * (-1.0 / 54));
@@ -122,8 +134,9 @@ static inline __attribute__((always_inline)) double pvPreintAlpha(double d) {
 
 /* One part of a piece, colour ca -> cb and extinction sa -> sb linear over
    length hh: composited behind what the segment has (acc, *T, *D). */
-static inline __attribute__((always_inline)) void pvPreintPart(const double ca[3], const double cb[3], double sa, double sb, double hh, int dc,
-                           double acc[3], double *T, double *D) {
+static inline __attribute__((always_inline)) void pvPreintPart(const double ca[3], const double cb[3],
+                                                               double sa, double sb, double hh, int dc,
+                                                               double acc[3], double *T, double *D) {
   const double A = sa * hh, B = 0.5 * (sb - sa) * hh, dd = A + B;
   if (!(dd > 0)) return;
   const double alpha = pvPreintAlpha(dd), w = *T;
@@ -142,8 +155,9 @@ static inline __attribute__((always_inline)) void pvPreintPart(const double ca[3
    its ends and it is shallow (pvPreintSegmentEnds' numbers, bit for bit),
    else by pvPreintSegmentEnds.  The one rule of the watertight walk
    (walkmodes.c) and the SIMD engine (simdwalk.c). */
-static inline __attribute__((always_inline)) void pvPreintAdd(const pvPreint *pi, const pvPreintEnd *fe, const pvPreintEnd *be,
-                                                              double wt, double rgbAcc[3], double *T, double *depth) {
+static inline __attribute__((always_inline)) void pvPreintAdd(const pvPreint *pi, const pvPreintEnd *fe,
+                                                              const pvPreintEnd *be, double wt,
+                                                              double rgbAcc[3], double *T, double *depth) {
   double rgb[3] = {0, 0, 0}, a, d;
   if (!(wt > 0)) return;
   const double dp = 0.5 * (fe->sig + be->sig) * wt;
@@ -171,7 +185,8 @@ static inline __attribute__((always_inline)) void pvPreintAdd(const pvPreint *pi
    (i,j,k), from parametric coordinates p0 to p1, composited with float exp
    behind rgb, *T (walkmodes.c's segment, the watertight walk's; *lastValue:
    the last sample's value, unchanged if none).  For the SIMD engine. */
-void pvWalkCellSegment(const pvContext *sc, const double E[3], const double D[3], int i, int j, int k, double t0,
-                       double t1, const double p0[3], const double p1[3], double rgb[3], double *T, float *lastValue);
+void pvWalkCellSegment(const pvContext *sc, const double E[3], const double D[3], int i, int j, int k,
+                       double t0, double t1, const double p0[3], const double p1[3], double rgb[3], double *T,
+                       float *lastValue);
 
 #endif

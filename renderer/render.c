@@ -87,15 +87,17 @@ pvScanlineFn pvScanlineWalk(const pvContext *sc) {
   return faithful ? scanlinePaper : scanlineModes;
 }
 
-void pvRenderScanline(const pvContext *sc, int y, float *row, pvStats *st) { pvScanlineWalk(sc)(sc, y, row, st); }
+void pvRenderScanline(const pvContext *sc, int y, float *row, pvStats *st) {
+  pvScanlineWalk(sc)(sc, y, row, st);
+}
 
 /* Where the threads put their results, and the scanline walk chosen for
    the frame. */
 typedef struct {
   pvScanlineFn walk;
   pvImage *im;
-  pvStats *slot;   /* one per thread, indexed by m_get_myid() */
-  double *cpu;     /* thread cpu seconds, one per thread */
+  pvStats *slot; /* one per thread, indexed by m_get_myid() */
+  double *cpu;   /* thread cpu seconds, one per thread */
 } renderOut;
 
 /* The function given to m_fork: the scanline loop of one thread, over the
@@ -103,7 +105,7 @@ typedef struct {
 static void scanlineLoop(const pvContext *shared, renderOut *out) {
   int id = m_get_myid();
   double c0 = pvClockThreadCPU();
-  const pvContext sc = *shared;        /* thread-local pointers */
+  const pvContext sc = *shared; /* thread-local pointers */
   const pvScanlineFn walk = out->walk;
   pvStats st;
   unsigned y;
@@ -124,30 +126,44 @@ int pvRender(const pvContext *sc, int threads, pvImage *im, pvStats *st) {
     return pvErrSet(PV_EUSAGE, "threads %d: expected 1 to %d", threads, PV_MAX_PROCS);
   if ((rc = pvContextCheck(sc))) return rc;
   if (im->width != sc->cam->width || im->height != sc->cam->height)
-    return pvErrSet(PV_EINTERNAL, "image %d x %d does not match the view's %d x %d",
-                    im->width, im->height, sc->cam->width, sc->cam->height);
+    return pvErrSet(PV_EINTERNAL, "image %d x %d does not match the view's %d x %d", im->width, im->height,
+                    sc->cam->width, sc->cam->height);
   if (sc->sampling == PV_SAMPLE_PREINT && !sc->preint)
-    return pvErrSet(PV_EINTERNAL, "pre-integrated sampling without its table (pvContext.preint, from pvPreintBuild)");
+    return pvErrSet(PV_EINTERNAL,
+                    "pre-integrated sampling without its table (pvContext.preint, from pvPreintBuild)");
   pvContext local;
   pvSimdFrame *frame = NULL;
   pvSimdFloatFrame *fframe = NULL;
   out.im = im;
   out.slot = pvCalloc((size_t)threads, sizeof(pvStats), "thread statistics");
   out.cpu = pvCalloc((size_t)threads, sizeof(double), "thread statistics");
-  if (!out.slot || !out.cpu) { free(out.slot); free(out.cpu); return PV_ERESOURCE; }
-  if (m_set_procs(threads) != 0) { free(out.slot); free(out.cpu); return PV_ERESOURCE; }
+  if (!out.slot || !out.cpu) {
+    free(out.slot);
+    free(out.cpu);
+    return PV_ERESOURCE;
+  }
+  if (m_set_procs(threads) != 0) {
+    free(out.slot);
+    free(out.cpu);
+    return PV_ERESOURCE;
+  }
   /* the SIMD engine's frame: the planes relative to this eye (timed with
      the walk: it is the frame's work) */
   t0 = pvClockWall();
   if (doubleSimdWalks(sc) && !sc->simd) {
-    if ((rc = pvSimdFrameNew(sc, (pvSimdPath)sc->simdPath, &frame))) { free(out.slot); free(out.cpu); return rc; }
+    if ((rc = pvSimdFrameNew(sc, (pvSimdPath)sc->simdPath, &frame))) {
+      free(out.slot);
+      free(out.cpu);
+      return rc;
+    }
     local = *sc;
     local.simd = frame;
     sc = &local;
   }
   if (sc->engine == PV_ENGINE_SIMD_FLOAT && pvSimdFloatWalks(sc) && !sc->simdFloat) {
     if ((rc = pvSimdFloatFrameNew(sc, sc->simdPath == PV_SIMD_AVX2 ? 0 : -1, &fframe))) {
-      free(out.slot); free(out.cpu);
+      free(out.slot);
+      free(out.cpu);
       return rc;
     }
     local = *sc;
@@ -156,7 +172,10 @@ int pvRender(const pvContext *sc, int threads, pvImage *im, pvStats *st) {
   }
   out.walk = pvScanlineWalk(sc); /* the engine, chosen once for the frame */
   if (m_fork(scanlineLoop, sc, &out) != 0) {
-    free(out.slot); free(out.cpu); pvSimdFrameNix(frame); pvSimdFloatFrameNix(fframe);
+    free(out.slot);
+    free(out.cpu);
+    pvSimdFrameNix(frame);
+    pvSimdFloatFrameNix(fframe);
     return PV_ERESOURCE;
   }
   t1 = pvClockWall();
@@ -175,7 +194,8 @@ int pvRender(const pvContext *sc, int threads, pvImage *im, pvStats *st) {
     st->lane_busy += out.slot[t].lane_busy;
     st->lane_scalar += out.slot[t].lane_scalar;
   }
-  free(out.slot); free(out.cpu);
+  free(out.slot);
+  free(out.cpu);
   st->intersections = st->walls;
   st->walls_per_ray = st->pixels_covered ? (double)st->walls / st->pixels_covered : 0;
   st->elapsed_s = t1 - t0;
@@ -191,8 +211,10 @@ int pvRender(const pvContext *sc, int threads, pvImage *im, pvStats *st) {
 
 /* A seconds value, or null when not measured (negative). */
 static const char *secs(double v, char *buf, size_t n) {
-  if (v < 0) snprintf(buf, n, "null");
-  else snprintf(buf, n, "%.9f", v);
+  if (v < 0)
+    snprintf(buf, n, "null");
+  else
+    snprintf(buf, n, "%.9f", v);
   return buf;
 }
 
@@ -206,10 +228,11 @@ const char *pvStatsJSON(const pvStats *st, char *buf, size_t n) {
            "  \"frame_s\": %.9f,\n  \"load_s\": %s,\n  \"setup_s\": %s,\n  \"itembuf_s\": %.9f,\n"
            "  \"walk_s\": %.9f,\n  \"output_s\": %s,\n  \"itembuf_cached\": %d,\n"
            "  \"ns_per_intersection_frame\": %.4f",
-           st->pixels_total, st->pixels_covered, st->walls_per_ray, st->walls, st->intersections, st->plane_tests,
-           st->elapsed_s, st->cpu_s, st->ns_per_intersection, st->lost_rays, st->stuck_rays, st->threads,
-           st->frame_s, secs(st->load_s, a, sizeof a), secs(st->setup_s, b, sizeof b), st->itembuf_s, st->walk_s,
-           secs(st->output_s, c, sizeof c), st->itembuf_cached, st->ns_per_intersection_frame);
+           st->pixels_total, st->pixels_covered, st->walls_per_ray, st->walls, st->intersections,
+           st->plane_tests, st->elapsed_s, st->cpu_s, st->ns_per_intersection, st->lost_rays, st->stuck_rays,
+           st->threads, st->frame_s, secs(st->load_s, a, sizeof a), secs(st->setup_s, b, sizeof b),
+           st->itembuf_s, st->walk_s, secs(st->output_s, c, sizeof c), st->itembuf_cached,
+           st->ns_per_intersection_frame);
   return buf;
 }
 
@@ -221,9 +244,11 @@ int pvStatsWriteJSON(const pvStats *st, const char *path, const char *extra) {
   if (rc) return rc;
   if (st->lane_slots) /* the SIMD engine's */
     snprintf(lanes, sizeof lanes,
-             ",\n  \"lane_slots\": %ld,\n  \"lane_busy\": %ld,\n  \"lane_utilisation\": %.6f,\n  \"lane_scalar\": %ld",
+             ",\n  \"lane_slots\": %ld,\n  \"lane_busy\": %ld,\n  \"lane_utilisation\": %.6f,\n  "
+             "\"lane_scalar\": %ld",
              st->lane_slots, st->lane_busy, (double)st->lane_busy / st->lane_slots, st->lane_scalar);
-  fprintf(o.fp, "{\n  \"version\": \"%s\",\n  \"git_commit\": \"%s\",\n%s%s%s%s\n}\n", pvVersion(), pvVersionCommit(),
-          pvStatsJSON(st, body, sizeof body), lanes, extra && *extra ? ",\n" : "", extra ? extra : "");
+  fprintf(o.fp, "{\n  \"version\": \"%s\",\n  \"git_commit\": \"%s\",\n%s%s%s%s\n}\n", pvVersion(),
+          pvVersionCommit(), pvStatsJSON(st, body, sizeof body), lanes, extra && *extra ? ",\n" : "",
+          extra ? extra : "");
   return pvOutCommit(&o);
 }

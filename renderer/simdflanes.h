@@ -8,23 +8,25 @@
 ** include guard.
 */
 
-#define SFF(x) SF_CAT(x, SF_NAME)
-#define SF_CAT(a, b) SF_CAT2(a, b)
+#define SFF(x)        SF_CAT(x, SF_NAME)
+#define SF_CAT(a, b)  SF_CAT2(a, b)
 #define SF_CAT2(a, b) a##b
-#define SF_FN static inline SF_TARGET __attribute__((always_inline))
-#define SF_W 8
+#define SF_FN         static inline SF_TARGET __attribute__((always_inline))
+#define SF_W          8
 
 #if SF_FMA
 #define SF_MADD(a, b, c) ((sfVf)_mm256_fmadd_ps((__m256)(a), (__m256)(b), (__m256)(c)))
 #else
 #define SF_MADD(a, b, c) ((a) * (b) + (c))
 #endif
-#define SF_ALL(x) ((sfVf){0} + (x))
+#define SF_ALL(x)  ((sfVf){0} + (x))
 #define SF_ALLI(x) ((sfVi){0} + (x))
 /* a near tie: within 2^-17 (about 128 float roundings) */
 #define SF_TIE 0x1p-17f
 
-SF_FN sfVf SFF(sel)(sfVi m, sfVf a, sfVf b) { return (sfVf)_mm256_blendv_ps((__m256)b, (__m256)a, (__m256)m); }
+SF_FN sfVf SFF(sel)(sfVi m, sfVf a, sfVf b) {
+  return (sfVf)_mm256_blendv_ps((__m256)b, (__m256)a, (__m256)m);
+}
 SF_FN sfVi SFF(seli)(sfVi m, sfVi a, sfVi b) { return (a & m) | (b & ~m); }
 SF_FN sfVf SFF(vabs)(sfVf a) { return (sfVf)((sfVi)a & SF_ALLI(0x7fffffff)); }
 SF_FN int SFF(any)(sfVi m) { return !_mm256_testz_si256((__m256i)m, (__m256i)m); }
@@ -58,7 +60,8 @@ SF_FN sfVf SFF(vexp)(sfVf x) {
   const sfVf r = SF_MADD(kf, SF_ALL(2.12194440e-4f), SF_MADD(kf, SF_ALL(-0.693359375f), x));
   const sfVf r2 = r * r, r4 = r2 * r2;
   const sfVf p01 = SF_MADD(r, SF_ALL(1.0f), SF_ALL(1.0f)), p23 = SF_MADD(r, SF_ALL(1.0f / 6), SF_ALL(0.5f));
-  const sfVf p45 = SF_MADD(r, SF_ALL(1.0f / 120), SF_ALL(1.0f / 24)), p67 = SF_MADD(r, SF_ALL(1.0f / 5040), SF_ALL(1.0f / 720));
+  const sfVf p45 = SF_MADD(r, SF_ALL(1.0f / 120), SF_ALL(1.0f / 24)),
+             p67 = SF_MADD(r, SF_ALL(1.0f / 5040), SF_ALL(1.0f / 720));
   const sfVf p = SF_MADD(r4, SF_MADD(r2, p67, p45), SF_MADD(r2, p23, p01));
   const sfVf s = (sfVf)((ki + 127) << 23);
   return SFF(sel)(x > -87.0f, p * s, SF_ALL(0.0f));
@@ -75,20 +78,24 @@ typedef struct {
 } SFF(lanes);
 
 typedef struct {
-  int x;           /* pixel, or -1: lane idle */
-  uint32_t q, qe;  /* item-buffer fragment being walked, end */
+  int x;          /* pixel, or -1: lane idle */
+  uint32_t q, qe; /* item-buffer fragment being walked, end */
   double tDone;
-  double dir[3];   /* the ray's direction in double (the entries') */
+  double dir[3]; /* the ray's direction in double (the entries') */
   int lost, stuck, entries;
-  long nr;         /* crossings recorded */
+  long nr; /* crossings recorded */
 } SFF(book);
 
 /* Lane l's crossing into the record (when recording). */
-SF_FN void SFF(record)(const sfCtx *C, SFF(book) *B, int l, double t, long cell, int face, float v) {
+SF_FN void SFF(record)(const sfCtx *C, SFF(book) * B, int l, double t, long cell, int face, float v) {
   SFF(book) *b = &B[l];
   if (!C->rec || b->nr >= C->cap) return;
   pvCrossing *r = C->rec + (size_t)(b->x - C->x0) * C->cap + b->nr++;
-  r->t = t; r->cell = (uint32_t)cell; r->face = (uint8_t)face; r->block = 0; r->value = v;
+  r->t = t;
+  r->cell = (uint32_t)cell;
+  r->face = (uint8_t)face;
+  r->block = 0;
+  r->value = v;
 }
 
 /* The transfer functions at every lane's value in float (pvTransferLookup's
@@ -123,7 +130,8 @@ SF_FN void SFF(tfLook)(const sfCtx *C, sfVf v, sfVi use, sfVf *r, sfVf *g, sfVf 
   SFF(rows4)(fr->reg, 12 * ri, &cx, &c0, &c1, &c2);
   SFF(rows4)(fr->reg, 12 * ri + 4, &s0, &s1, &s2, &ax);
   SFF(rows4)(fr->reg, 12 * ri + 8, &sg, &ss, &z0, &z1);
-  (void)z0; (void)z1;
+  (void)z0;
+  (void)z1;
   /* outside the inner regions the row's slopes are 0 and v may be NaN */
   const sfVf dc = SFF(sel)(inner, v - cx, SF_ALL(0.0f)), da = SFF(sel)(inner, v - ax, SF_ALL(0.0f));
   *r = SF_MADD(dc, s0, c0);
@@ -135,12 +143,15 @@ SF_FN void SFF(tfLook)(const sfCtx *C, sfVf v, sfVi use, sfVf *r, sfVf *g, sfVf 
       if (!odd[l]) continue;
       double rgb[3], s;
       pvTransferLookup(tf, v[l], rgb, &s);
-      (*r)[l] = (float)rgb[0]; (*g)[l] = (float)rgb[1]; (*b)[l] = (float)rgb[2]; (*sig)[l] = (float)s;
+      (*r)[l] = (float)rgb[0];
+      (*g)[l] = (float)rgb[1];
+      (*b)[l] = (float)rgb[2];
+      (*sig)[l] = (float)s;
     }
 }
 
 /* Composite the lanes' pending crossings (walk.c's composite). */
-SF_FN void SFF(compose)(const sfCtx *C, SFF(lanes) *L) {
+SF_FN void SFF(compose)(const sfCtx *C, SFF(lanes) * L) {
   sfVi comp = L->pc;
   if (!SFF(any)(comp)) return;
   sfVf sr, sg, sb, sig;
@@ -156,31 +167,40 @@ SF_FN void SFF(compose)(const sfCtx *C, SFF(lanes) *L) {
 }
 
 /* Lane l's crossing of value v, weight w, composited alone (an entry). */
-SF_FN void SFF(comp1)(const sfCtx *C, SFF(lanes) *L, int l, float v, float w) {
+SF_FN void SFF(comp1)(const sfCtx *C, SFF(lanes) * L, int l, float v, float w) {
   SFF(lanes) one = *L;
   one.pv = SF_ALL(v);
   one.pw = SF_ALL(w);
   one.pc = SF_ALLI(0);
   one.pc[l] = -1;
   SFF(compose)(C, &one);
-  L->cr[l] = one.cr[l]; L->cg[l] = one.cg[l]; L->cb[l] = one.cb[l]; L->T[l] = one.T[l];
+  L->cr[l] = one.cr[l];
+  L->cg[l] = one.cg[l];
+  L->cb[l] = one.cb[l];
+  L->T[l] = one.T[l];
 }
 
 /* Make lane l idle: a valid cell so its loads stay in the arrays. */
-SF_FN void SFF(idle)(SFF(lanes) *L, SFF(book) *B, int l) {
+SF_FN void SFF(idle)(SFF(lanes) * L, SFF(book) * B, int l) {
   B[l].x = -1;
   L->cell[l] = L->p0[l] = L->bi[l] = L->bj[l] = L->bk[l] = 0;
   L->ii[l] = L->jj[l] = L->kk[l] = 0;
-  L->fe[l] = 0; L->hs[l] = 0;
-  L->dx[l] = 1; L->dy[l] = L->dz[l] = 0;
-  L->tP[l] = 0; L->T[l] = 1;
+  L->fe[l] = 0;
+  L->hs[l] = 0;
+  L->dx[l] = 1;
+  L->dy[l] = L->dz[l] = 0;
+  L->tP[l] = 0;
+  L->T[l] = 1;
 }
 
 /* Finish lane l's pixel: write it and the counters. */
-SF_FN void SFF(finish)(const sfCtx *C, SFF(lanes) *L, SFF(book) *B, int l) {
+SF_FN void SFF(finish)(const sfCtx *C, SFF(lanes) * L, SFF(book) * B, int l) {
   const int x = B[l].x;
   float *px = C->row + 4 * (x - C->x0);
-  px[0] = L->cr[l]; px[1] = L->cg[l]; px[2] = L->cb[l]; px[3] = 1.0f - L->T[l];
+  px[0] = L->cr[l];
+  px[1] = L->cg[l];
+  px[2] = L->cb[l];
+  px[3] = 1.0f - L->T[l];
   C->st->pixels_total++;
   C->st->pixels_covered++;
   C->st->walls += L->walls[l];
@@ -192,9 +212,14 @@ SF_FN void SFF(finish)(const sfCtx *C, SFF(lanes) *L, SFF(book) *B, int l) {
     pvWalkResult *r = &C->rays[x - C->x0];
     memset(r, 0, sizeof *r);
     r->covered = 1;
-    r->walls = L->walls[l]; r->tests = L->tests[l];
-    r->lost = B[l].lost; r->stuck = B[l].stuck; r->entries = B[l].entries;
-    r->rgb[0] = px[0]; r->rgb[1] = px[1]; r->rgb[2] = px[2];
+    r->walls = L->walls[l];
+    r->tests = L->tests[l];
+    r->lost = B[l].lost;
+    r->stuck = B[l].stuck;
+    r->entries = B[l].entries;
+    r->rgb[0] = px[0];
+    r->rgb[1] = px[1];
+    r->rgb[2] = px[2];
     r->alpha = px[3];
   }
 }
@@ -202,7 +227,7 @@ SF_FN void SFF(finish)(const sfCtx *C, SFF(lanes) *L, SFF(book) *B, int l) {
 /* Lane l enters the grid at its next fragment at or beyond tDone (the
    entry crossing done here, in scalar code: the scalar walk's value in
    double, rounded); 0 if there is none. */
-SF_FN int SFF(enter)(const sfCtx *C, SFF(lanes) *L, SFF(book) *B, int l) {
+SF_FN int SFF(enter)(const sfCtx *C, SFF(lanes) * L, SFF(book) * B, int l) {
   const pvContext *sc = C->sc;
   const pvItemBuffer *ib = sc->ib;
   const pvGrid *g = sc->grid;
@@ -216,14 +241,22 @@ SF_FN int SFF(enter)(const sfCtx *C, SFF(lanes) *L, SFF(book) *B, int l) {
     const size_t p0 = PV_PIDX(g, i, j, k);
     size_t idx[6];
     cellFaceIdx((size_t)sc->planes->ni, (size_t)sc->planes->nj, i, j, k, idx);
-    L->cell[l] = (int32_t)cell; L->p0[l] = (int32_t)(4 * p0);
-    L->bi[l] = (int32_t)(4 * idx[0]); L->bj[l] = (int32_t)(4 * idx[2]); L->bk[l] = (int32_t)(4 * idx[4]);
-    L->ii[l] = i; L->jj[l] = j; L->kk[l] = k;
-    L->fe[l] = fe; L->hs[l] = fr->hand < 0 ? (int32_t)0x80000000u : 0;
+    L->cell[l] = (int32_t)cell;
+    L->p0[l] = (int32_t)(4 * p0);
+    L->bi[l] = (int32_t)(4 * idx[0]);
+    L->bj[l] = (int32_t)(4 * idx[2]);
+    L->bk[l] = (int32_t)(4 * idx[4]);
+    L->ii[l] = i;
+    L->jj[l] = j;
+    L->kk[l] = k;
+    L->fe[l] = fe;
+    L->hs[l] = fr->hand < 0 ? (int32_t)0x80000000u : 0;
     B[l].entries++;
     const double t = fr->t, *d = B[l].dir;
     double X[3];
-    X[0] = C->e[0] + t * d[0]; X[1] = C->e[1] + t * d[1]; X[2] = C->e[2] + t * d[2];
+    X[0] = C->e[0] + t * d[0];
+    X[1] = C->e[1] + t * d[1];
+    X[2] = C->e[2] + t * d[2];
     const pvPlane *pe = sc->planes->fam[fe >> 1] + idx[fe];
     const float v = (float)faceValue(g, sc->field->v, p0, fe, pe->n, X);
     L->walls[l]++;
@@ -238,7 +271,7 @@ SF_FN int SFF(enter)(const sfCtx *C, SFF(lanes) *L, SFF(book) *B, int l) {
 
 /* Give lane l the span's next pixel with a walk to do (pixels the grid
    does not cover are written at once), or make it idle. */
-SF_FN void SFF(refill)(const sfCtx *C, SFF(lanes) *L, SFF(book) *B, int l, int *xNext) {
+SF_FN void SFF(refill)(const sfCtx *C, SFF(lanes) * L, SFF(book) * B, int l, int *xNext) {
   const pvItemBuffer *ib = C->sc->ib;
   while (*xNext < C->x1) {
     const int x = (*xNext)++;
@@ -253,10 +286,17 @@ SF_FN void SFF(refill)(const sfCtx *C, SFF(lanes) *L, SFF(book) *B, int l, int *
     }
     double *dir = B[l].dir;
     pvCameraRay(C->sc->cam, x + 0.5, C->y + 0.5, dir);
-    B[l].x = x; B[l].q = ib->start[p]; B[l].qe = ib->start[p + 1];
-    B[l].tDone = -HUGE_VAL; B[l].lost = B[l].stuck = B[l].entries = 0; B[l].nr = 0;
-    L->dx[l] = (float)dir[0]; L->dy[l] = (float)dir[1]; L->dz[l] = (float)dir[2];
-    L->T[l] = 1; L->cr[l] = L->cg[l] = L->cb[l] = 0;
+    B[l].x = x;
+    B[l].q = ib->start[p];
+    B[l].qe = ib->start[p + 1];
+    B[l].tDone = -HUGE_VAL;
+    B[l].lost = B[l].stuck = B[l].entries = 0;
+    B[l].nr = 0;
+    L->dx[l] = (float)dir[0];
+    L->dy[l] = (float)dir[1];
+    L->dz[l] = (float)dir[2];
+    L->T[l] = 1;
+    L->cr[l] = L->cg[l] = L->cb[l] = 0;
     L->walls[l] = L->tests[l] = L->steps[l] = 0;
     if (SFF(enter)(C, L, B, l)) return;
     SFF(finish)(C, L, B, l); /* no fragment ahead of the walk: cannot happen on the first */
@@ -269,8 +309,8 @@ SF_FN void SFF(refill)(const sfCtx *C, SFF(lanes) *L, SFF(book) *B, int l, int *
    in float, the quadratic's roots taken stably (q = -(k1 + sign(k1) w) / 2,
    roots q / k2 and k0 / q); both roots on the face (a collapsed edge): the
    scalar walk's rule for that lane, in double. */
-SF_FN sfVf SFF(faceVal)(const sfCtx *C, sfVi p0, sfVi bf, const sfVi *fidx, sfVf bn0, sfVf bn1, sfVf bn2, sfVf X0,
-                        sfVf X1, sfVf X2, sfVf best, const SFF(book) *B, sfVi run) {
+SF_FN sfVf SFF(faceVal)(const sfCtx *C, sfVi p0, sfVi bf, const sfVi *fidx, sfVf bn0, sfVf bn1, sfVf bn2,
+                        sfVf X0, sfVf X1, sfVf X2, sfVf best, const SFF(book) * B, sfVi run) {
   sfVf P0x, P0y, P1x, P1y, P2x, P2y, P3x, P3y, a0, a1, a2, a3, hpx, hpy;
   {
     /* the dropped axis: the normal's dominant one (dominantAxis) */
@@ -284,12 +324,20 @@ SF_FN sfVf SFF(faceVal)(const sfCtx *C, sfVi p0, sfVi bf, const sfVi *fidx, sfVf
       SFF(rows4)(C->fr->pts, pidx, &Px[c], &Py[c], &Pz[c], &val[c]);
     }
     /* x = ax == 0 ? 1 : 0, y = ax == 2 ? 1 : 2 */
-    P0x = SFF(sel)(ax0, Py[0], Px[0]); P0y = SFF(sel)(ax2, Py[0], Pz[0]);
-    P1x = SFF(sel)(ax0, Py[1], Px[1]); P1y = SFF(sel)(ax2, Py[1], Pz[1]);
-    P2x = SFF(sel)(ax0, Py[2], Px[2]); P2y = SFF(sel)(ax2, Py[2], Pz[2]);
-    P3x = SFF(sel)(ax0, Py[3], Px[3]); P3y = SFF(sel)(ax2, Py[3], Pz[3]);
-    hpx = SFF(sel)(ax0, X1, X0); hpy = SFF(sel)(ax2, X1, X2);
-    a0 = val[0]; a1 = val[1]; a2 = val[2]; a3 = val[3];
+    P0x = SFF(sel)(ax0, Py[0], Px[0]);
+    P0y = SFF(sel)(ax2, Py[0], Pz[0]);
+    P1x = SFF(sel)(ax0, Py[1], Px[1]);
+    P1y = SFF(sel)(ax2, Py[1], Pz[1]);
+    P2x = SFF(sel)(ax0, Py[2], Px[2]);
+    P2y = SFF(sel)(ax2, Py[2], Pz[2]);
+    P3x = SFF(sel)(ax0, Py[3], Px[3]);
+    P3y = SFF(sel)(ax2, Py[3], Pz[3]);
+    hpx = SFF(sel)(ax0, X1, X0);
+    hpy = SFF(sel)(ax2, X1, X2);
+    a0 = val[0];
+    a1 = val[1];
+    a2 = val[2];
+    a3 = val[3];
   }
   const sfVf ex = P1x - P0x, ey = P1y - P0y, fx = P3x - P0x, fy = P3y - P0y;
   const sfVf gx = (P0x - P1x) + (P2x - P3x), gy = (P0y - P1y) + (P2y - P3y);
@@ -337,7 +385,8 @@ SF_FN sfVf SFF(faceVal)(const sfCtx *C, sfVi p0, sfVi bf, const sfVi *fidx, sfVf
    face planes' double offsets, the double direction), from the lane's
    cell and entry face: the face (-1: none), its t (clamped to the
    lane's), the value there. */
-SF_FN void SFF(exitD)(const sfCtx *C, const SFF(lanes) *L, const SFF(book) *B, int l, int *face, double *tOut, double *v) {
+SF_FN void SFF(exitD)(const sfCtx *C, const SFF(lanes) * L, const SFF(book) * B, int l, int *face,
+                      double *tOut, double *v) {
   const pvContext *sc = C->sc;
   const double *d = B[l].dir, e0 = C->e[0], e1 = C->e[1], e2 = C->e[2];
   const double h = L->hs[l] ? -1.0 : 1.0, so[6] = {-h, h, h, -h, -h, h};
@@ -352,11 +401,17 @@ SF_FN void SFF(exitD)(const sfCtx *C, const SFF(lanes) *L, const SFF(book) *B, i
     const double nd = (double)P->n[0] * d[0] + (double)P->n[1] * d[1] + (double)P->n[2] * d[2];
     const double no = (double)P->n[0] * e0 + (double)P->n[1] * e1 + (double)P->n[2] * e2;
     const double tf = (P->d - no) / nd;
-    if (so[f] * nd > 0 && tf < best) { best = tf; bf = f; }
+    if (so[f] * nd > 0 && tf < best) {
+      best = tf;
+      bf = f;
+    }
   }
   *face = bf;
   *v = 0;
-  if (bf < 0) { *tOut = HUGE_VAL; return; }
+  if (bf < 0) {
+    *tOut = HUGE_VAL;
+    return;
+  }
   if (best < (double)L->tP[l]) best = L->tP[l];
   const double X[3] = {e0 + best * d[0], e1 + best * d[1], e2 + best * d[2]};
   const pvPlane *P = sc->planes->fam[bf >> 1] + idx[bf];
@@ -367,7 +422,7 @@ SF_FN void SFF(exitD)(const sfCtx *C, const SFF(lanes) *L, const SFF(book) *B, i
 /* One cell step of every lane: the exit plane, the exit point's value,
    the compositing, the step into the neighbour.  Returns why lanes
    stopped in *why (1 stuck, 2 lost, 3 left the grid; 0 going on). */
-SF_FN void SFF(step)(const sfCtx *C, SFF(lanes) *L, SFF(book) *B, sfVi active, sfVi *why) {
+SF_FN void SFF(step)(const sfCtx *C, SFF(lanes) * L, SFF(book) * B, sfVi active, sfVi *why) {
   const sfVf dx = L->dx, dy = L->dy, dz = L->dz;
   SFF(compose)(C, L); /* the previous step's crossing */
   const sfVi stuck = active & (L->steps + 1 > C->stepBound);
@@ -377,9 +432,12 @@ SF_FN void SFF(step)(const sfCtx *C, SFF(lanes) *L, SFF(book) *B, sfVi active, s
   sfVi bf = SF_ALLI(-1), edgeOn = SF_ALLI(0);
   sfVf bn0 = SF_ALL(0.0f), bn1 = SF_ALL(0.0f), bn2 = SF_ALL(0.0f);
   sfVi fidx[6];
-  fidx[0] = L->bi; fidx[1] = L->bi + 4;
-  fidx[2] = L->bj; fidx[3] = L->bj + 4 * C->dJ;
-  fidx[4] = L->bk; fidx[5] = L->bk + 4 * C->dK;
+  fidx[0] = L->bi;
+  fidx[1] = L->bi + 4;
+  fidx[2] = L->bj;
+  fidx[3] = L->bj + 4 * C->dJ;
+  fidx[4] = L->bk;
+  fidx[5] = L->bk + 4 * C->dK;
 #pragma GCC unroll 6
   for (int f = 0; f < 6; f++) {
     sfVf n0, n1, n2, dr;
@@ -399,7 +457,9 @@ SF_FN void SFF(step)(const sfCtx *C, SFF(lanes) *L, SFF(book) *B, sfVi active, s
     edgeOn |= other & (SFF(vabs)(nd) <= SF_TIE * (SFF(vabs)(n0) + SFF(vabs)(n1) + SFF(vabs)(n2)));
     best = SFF(sel)(ok, t, best);
     bf = SFF(seli)(ok, SF_ALLI(f), bf);
-    bn0 = SFF(sel)(ok, n0, bn0); bn1 = SFF(sel)(ok, n1, bn1); bn2 = SFF(sel)(ok, n2, bn2);
+    bn0 = SFF(sel)(ok, n0, bn0);
+    bn1 = SFF(sel)(ok, n1, bn1);
+    bn2 = SFF(sel)(ok, n2, bn2);
   }
   /* near ties (the runner-up within SF_TIE of the exit, or a plane the
      ray runs nearly in): the scalar walk's exit in double for that lane */
@@ -438,18 +498,23 @@ SF_FN void SFF(step)(const sfCtx *C, SFF(lanes) *L, SFF(book) *B, sfVi active, s
       if (run[l]) SFF(record)(C, B, l, best[l], L->cell[l], bf[l], val[l]);
   /* composited at the start of the next step (or at an event): its
      latency then overlaps that step's plane tests */
-  L->pv = val; L->pw = wt; L->pc = comp;
+  L->pv = val;
+  L->pw = wt;
+  L->pc = comp;
   L->tP = SFF(sel)(run, best, L->tP);
 
   /* into the neighbour across bf, or out of the grid */
   const sfVi leave = run & ((m0 & (L->ii == 0)) | (m1 & (L->ii == C->ci - 1)) | (m2 & (L->jj == 0)) |
                             (m3 & (L->jj == C->cj - 1)) | (m4 & (L->kk == 0)) | (m5 & (L->kk == C->ck - 1)));
   const sfVi mv = run & ~leave;
-  L->ii += (m0 - m1) & mv; L->jj += (m2 - m3) & mv; L->kk += (m4 - m5) & mv;
+  L->ii += (m0 - m1) & mv;
+  L->jj += (m2 - m3) & mv;
+  L->kk += (m4 - m5) & mv;
   L->fe = SFF(seli)(mv, bf ^ 1, L->fe);
   /* cell, first point and plane bases by their change across bf
      (walk.c's dCell, dPt, dPl): + across faces 1 3 5, - across 0 2 4 */
-#define SF_D(q) (mv & (sfVi)_mm256_permutevar8x32_epi32(_mm256_loadu_si256((const __m256i *)C->dTab[q]), (__m256i)(bf & 7)))
+#define SF_D(q)                                                                                              \
+  (mv & (sfVi)_mm256_permutevar8x32_epi32(_mm256_loadu_si256((const __m256i *)C->dTab[q]), (__m256i)(bf & 7)))
   L->cell += SF_D(0);
   L->p0 += SF_D(1);
   L->bi += SF_D(2);
@@ -471,7 +536,10 @@ static SF_TARGET void SFF(sfScan)(const sfCtx *C) {
   sfVi active = SF_ALLI(0);
   int n = 0;
   long slots = 0, busy = 0;
-  for (int l = 0; l < SF_W; l++) { active[l] = B[l].x >= 0 ? -1 : 0; n += B[l].x >= 0; }
+  for (int l = 0; l < SF_W; l++) {
+    active[l] = B[l].x >= 0 ? -1 : 0;
+    n += B[l].x >= 0;
+  }
   while (n) {
     slots += SF_W;
     busy += n;
@@ -481,15 +549,20 @@ static SF_TARGET void SFF(sfScan)(const sfCtx *C) {
     SFF(compose)(C, &L); /* every lane's crossing before its ray ends or re-enters */
     for (int l = 0; l < SF_W; l++) {
       if (!why[l]) continue;
-      if (why[l] == 1) { B[l].stuck = 1; B[l].lost = 1; }
-      else {
+      if (why[l] == 1) {
+        B[l].stuck = 1;
+        B[l].lost = 1;
+      } else {
         if (why[l] == 2) B[l].lost = 1;
         B[l].tDone = L.tP[l];
         if (SFF(enter)(C, &L, B, l)) continue;
       }
       SFF(finish)(C, &L, B, l);
       SFF(refill)(C, &L, B, l, &xNext);
-      if (B[l].x < 0) { active[l] = 0; n--; }
+      if (B[l].x < 0) {
+        active[l] = 0;
+        n--;
+      }
     }
   }
   C->st->lane_slots += slots;

@@ -21,12 +21,12 @@
 #include "walkinline.h"
 
 struct pvSimdFloatFrame {
-  float *fam[3];    /* per face plane: n0 n1 n2 (its float normal), d - n.eye */
-  float *pts;       /* per point: x y z relative to the eye, the field's value */
-  float *reg;       /* per transfer region: cx rgb | slopes ax | sig sigSlope 0 0 */
+  float *fam[3]; /* per face plane: n0 n1 n2 (its float normal), d - n.eye */
+  float *pts;    /* per point: x y z relative to the eye, the field's value */
+  float *reg;    /* per transfer region: cx rgb | slopes ax | sig sigSlope 0 0 */
   int32_t bin[PV_TF_BINS];
   float mx[2 * PV_TF_MAXPOINTS];
-  int fma;          /* the FMA instantiation */
+  int fma; /* the FMA instantiation */
 };
 
 /* What every lane of one scanline reads. */
@@ -44,8 +44,8 @@ typedef struct {
   int32_t offs32[4][8]; /* vertex c of face f at p0 + offs32[c][f] (times 4); 6, 7: face 0's */
   float *row;           /* pixel x at row + 4 (x - x0) */
   pvStats *st;
-  pvWalkResult *rays;          /* pixel x at rays[x - x0], or NULL */
-  pvCrossing *rec;      /* pixel x's crossings at rec + (x - x0) cap, or NULL */
+  pvWalkResult *rays; /* pixel x at rays[x - x0], or NULL */
+  pvCrossing *rec;    /* pixel x's crossings at rec + (x - x0) cap, or NULL */
   long cap, *nrec;
 } sfCtx;
 
@@ -56,16 +56,16 @@ typedef struct {
 typedef float sfVf __attribute__((vector_size(32)));
 typedef int32_t sfVi __attribute__((vector_size(32)));
 
-#define SF_FMA 0
-#define SF_NAME Avx2
+#define SF_FMA    0
+#define SF_NAME   Avx2
 #define SF_TARGET __attribute__((target("avx2")))
 #include "simdflanes.h"
 #undef SF_FMA
 #undef SF_NAME
 #undef SF_TARGET
 
-#define SF_FMA 1
-#define SF_NAME Fma
+#define SF_FMA    1
+#define SF_NAME   Fma
 #define SF_TARGET __attribute__((target("avx2,fma")))
 #include "simdflanes.h"
 #undef SF_FMA
@@ -108,27 +108,37 @@ int pvSimdFloatFrameNew(const pvContext *sc, int fma, pvSimdFloatFrame **out) {
   const pvFacePlanes *fp = sc->planes;
   *out = NULL;
   if (!pvSimdFloatWalks(sc))
-    return pvErrSet(PV_ECONFIG, "the float engine (engine = simd-float) walks the paper's mode of one grid with stored planes "
-                    "on an AVX2 processor, grids below 2^29 points: found another mode, grid or processor");
+    return pvErrSet(
+        PV_ECONFIG,
+        "the float engine (engine = simd-float) walks the paper's mode of one grid with stored planes "
+        "on an AVX2 processor, grids below 2^29 points: found another mode, grid or processor");
   pvSimdFloatFrame *fr = pvCalloc(1, sizeof *fr, "float engine frame");
   if (!fr) return PV_ERESOURCE;
   fr->fma = fma < 0 ? haveFma() : fma && haveFma();
   const double e0 = sc->cam->eye[0], e1 = sc->cam->eye[1], e2 = sc->cam->eye[2];
   for (int f = 0; f < 3; f++) {
     fr->fam[f] = pvMalloc(fp->count[f] ? 4 * fp->count[f] : 4, sizeof(float), "float engine planes");
-    if (!fr->fam[f]) { pvSimdFloatFrameNix(fr); return PV_ERESOURCE; }
+    if (!fr->fam[f]) {
+      pvSimdFloatFrameNix(fr);
+      return PV_ERESOURCE;
+    }
     for (size_t q = 0; q < fp->count[f]; q++) {
       const pvPlane *P = fp->fam[f] + q;
       float *o = fr->fam[f] + 4 * q;
       /* walk.c's n.e in double; the offset relative to the eye rounded once */
       const double no = (double)P->n[0] * e0 + (double)P->n[1] * e1 + (double)P->n[2] * e2;
-      o[0] = P->n[0]; o[1] = P->n[1]; o[2] = P->n[2];
+      o[0] = P->n[0];
+      o[1] = P->n[1];
+      o[2] = P->n[2];
       o[3] = (float)(P->d - no);
     }
   }
   const pvGrid *g = sc->grid;
   const size_t np = pvGridPoints(g);
-  if (!(fr->pts = pvMalloc(4 * np, sizeof(float), "float engine points"))) { pvSimdFloatFrameNix(fr); return PV_ERESOURCE; }
+  if (!(fr->pts = pvMalloc(4 * np, sizeof(float), "float engine points"))) {
+    pvSimdFloatFrameNix(fr);
+    return PV_ERESOURCE;
+  }
   for (size_t q = 0; q < np; q++) {
     fr->pts[4 * q + 0] = (float)((double)g->xyz[3 * q + 0] - e0);
     fr->pts[4 * q + 1] = (float)((double)g->xyz[3 * q + 1] - e1);
@@ -136,7 +146,8 @@ int pvSimdFloatFrameNew(const pvContext *sc, int fma, pvSimdFloatFrame **out) {
     fr->pts[4 * q + 3] = sc->field->v[q];
   }
   const pvTransfer *tf = sc->tf;
-  if (!(fr->reg = pvCalloc(12 * ((size_t)(tf->nm > 0 ? tf->nm : 0) + 1), sizeof(float), "float engine transfer table"))) {
+  if (!(fr->reg = pvCalloc(12 * ((size_t)(tf->nm > 0 ? tf->nm : 0) + 1), sizeof(float),
+                           "float engine transfer table"))) {
     pvSimdFloatFrameNix(fr);
     return PV_ERESOURCE;
   }
@@ -169,47 +180,61 @@ void pvSimdFloatFrameNix(pvSimdFloatFrame *fr) {
 int pvSimdFloatFrameFma(const pvSimdFloatFrame *fr) { return fr->fma; }
 
 /* Pixels [x0, x1) of scanline y by the float engine. */
-static void walkSpan(const pvContext *sc, const pvSimdFloatFrame *fr, int y, int x0, int x1, float *row, pvStats *st,
-                     pvWalkResult *rays, pvCrossing *rec, long cap, long *nrec) {
+static void walkSpan(const pvContext *sc, const pvSimdFloatFrame *fr, int y, int x0, int x1, float *row,
+                     pvStats *st, pvWalkResult *rays, pvCrossing *rec, long cap, long *nrec) {
   const pvGrid *g = sc->grid;
   sfCtx C;
   memset(&C, 0, sizeof C);
   C.sc = sc;
   C.fr = fr;
-  C.e[0] = sc->cam->eye[0]; C.e[1] = sc->cam->eye[1]; C.e[2] = sc->cam->eye[2];
+  C.e[0] = sc->cam->eye[0];
+  C.e[1] = sc->cam->eye[1];
+  C.e[2] = sc->cam->eye[2];
   C.invUnit = (float)(1.0 / sc->unit);
   C.mLo = (float)sc->tf->mLo;
   C.mScale = (float)sc->tf->mScale;
   C.equal = sc->weighting == PV_WEIGHT_EQUAL;
-  C.width = sc->cam->width; C.y = y; C.x0 = x0; C.x1 = x1;
-  C.ci = g->ni - 1; C.cj = g->nj - 1; C.ck = g->nk - 1;
+  C.width = sc->cam->width;
+  C.y = y;
+  C.x0 = x0;
+  C.x1 = x1;
+  C.ci = g->ni - 1;
+  C.cj = g->nj - 1;
+  C.ck = g->nk - 1;
   const int32_t ni = g->ni, nj = g->nj, fni = (int32_t)sc->planes->ni, fnj = (int32_t)sc->planes->nj;
-  C.dJ = fni - 1; C.dK = (fni - 1) * (fnj - 1);
+  C.dJ = fni - 1;
+  C.dK = (fni - 1) * (fnj - 1);
   C.stepBound = sc->stepBound > INT32_MAX - 1 ? INT32_MAX - 1 : (int32_t)sc->stepBound;
   const int32_t dC[3] = {1, C.ci, C.ci * C.cj}, dP[3] = {1, ni, ni * nj};
   const int32_t dFi[3] = {1, fni, fni * (fnj - 1)}, dFj[3] = {1, fni - 1, (fni - 1) * fnj},
                 dFk[3] = {1, fni - 1, (fni - 1) * (fnj - 1)};
   const int32_t *dAll[5] = {dC, dP, dFi, dFj, dFk};
   for (int q = 0; q < 5; q++)
-    for (int f = 0; f < 8; f++)
-      C.dTab[q][f] = f > 5 ? 0 : (f & 1 ? 1 : -1) * (q ? 4 : 1) * dAll[q][f >> 1];
+    for (int f = 0; f < 8; f++) C.dTab[q][f] = f > 5 ? 0 : (f & 1 ? 1 : -1) * (q ? 4 : 1) * dAll[q][f >> 1];
   for (int f = 0; f < 6; f++) {
     size_t o[4];
     faceOffsets(f, (size_t)ni, (size_t)ni * nj, o);
     for (int c = 0; c < 4; c++) C.offs32[c][f] = (int32_t)(4 * o[c]);
   }
   for (int c = 0; c < 4; c++) C.offs32[c][6] = C.offs32[c][7] = C.offs32[c][0];
-  C.row = row; C.st = st; C.rays = rays;
-  C.rec = rec; C.cap = rec ? cap : 0; C.nrec = rec ? nrec : NULL;
+  C.row = row;
+  C.st = st;
+  C.rays = rays;
+  C.rec = rec;
+  C.cap = rec ? cap : 0;
+  C.nrec = rec ? nrec : NULL;
 #ifdef PV_SF_HAVE
-  if (fr->fma) sfScanFma(&C);
-  else sfScanAvx2(&C);
+  if (fr->fma)
+    sfScanFma(&C);
+  else
+    sfScanAvx2(&C);
 #else
   (void)C;
 #endif
 }
 
-void pvSimdFloatWalkScanline(const pvContext *sc, const pvSimdFloatFrame *fr, int y, float *row, pvStats *st, pvWalkResult *rays) {
+void pvSimdFloatWalkScanline(const pvContext *sc, const pvSimdFloatFrame *fr, int y, float *row, pvStats *st,
+                             pvWalkResult *rays) {
   pvSimdFloatFrame *own = NULL;
   if (!fr) { /* a caller without a frame: this line's own (the same bits) */
     if (pvSimdFloatFrameNew(sc, sc->simdPath == PV_SIMD_AVX2 ? 0 : -1, &own)) {
@@ -224,8 +249,8 @@ void pvSimdFloatWalkScanline(const pvContext *sc, const pvSimdFloatFrame *fr, in
   pvSimdFloatFrameNix(own);
 }
 
-void pvSimdFloatWalkPixelRecord(const pvContext *sc, const pvSimdFloatFrame *fr, int x, int y, pvWalkResult *ray,
-                                pvCrossing *rec, long cap, long *nrec) {
+void pvSimdFloatWalkPixelRecord(const pvContext *sc, const pvSimdFloatFrame *fr, int x, int y,
+                                pvWalkResult *ray, pvCrossing *rec, long cap, long *nrec) {
   float px[4];
   pvStats st;
   long n = 0;

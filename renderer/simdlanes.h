@@ -9,10 +9,10 @@
 ** gathers and selects.  Not a header of its own: no include guard.
 */
 
-#define SLF(x) SL_CAT(x, SL_NAME)
-#define SL_CAT(a, b) SL_CAT2(a, b)
+#define SLF(x)        SL_CAT(x, SL_NAME)
+#define SL_CAT(a, b)  SL_CAT2(a, b)
 #define SL_CAT2(a, b) a##b
-#define SL_FN static inline SL_TARGET __attribute__((always_inline))
+#define SL_FN         static inline SL_TARGET __attribute__((always_inline))
 
 typedef double SLF(vd) __attribute__((vector_size(8 * SL_W)));
 typedef long long SLF(vl) __attribute__((vector_size(8 * SL_W)));
@@ -22,7 +22,12 @@ typedef long long SLF(vl) __attribute__((vector_size(8 * SL_W)));
 #if SL_AVX2
 /* a vector as its 256-bit quarters of 4 lanes (SL_W / 4 of them) */
 #define SL_H (SL_W / 4)
-typedef union { vd v; vl l; __m256d d[SL_H]; __m256i i[SL_H]; } SLF(u);
+typedef union {
+  vd v;
+  vl l;
+  __m256d d[SL_H];
+  __m256i i[SL_H];
+} SLF(u);
 #define SL_EACH _Pragma("GCC unroll 2") for (int h = 0; h < SL_H; h++)
 SL_FN vd SLF(sel)(vl m, vd a, vd b) {
   SLF(u) M = {.l = m}, A = {.v = a}, B = {.v = b}, R;
@@ -53,8 +58,10 @@ SL_FN void SLF(rows4d)(const double *base, vl idx, vd *a, vd *b, vd *c, vd *d) {
 #if SL_AVX2
   SLF(u) A, B, Cc, D;
   SL_EACH {
-    const __m256d r0 = _mm256_loadu_pd(base + 4 * idx[4 * h]), r1 = _mm256_loadu_pd(base + 4 * idx[4 * h + 1]);
-    const __m256d r2 = _mm256_loadu_pd(base + 4 * idx[4 * h + 2]), r3 = _mm256_loadu_pd(base + 4 * idx[4 * h + 3]);
+    const __m256d r0 = _mm256_loadu_pd(base + 4 * idx[4 * h]),
+                  r1 = _mm256_loadu_pd(base + 4 * idx[4 * h + 1]);
+    const __m256d r2 = _mm256_loadu_pd(base + 4 * idx[4 * h + 2]),
+                  r3 = _mm256_loadu_pd(base + 4 * idx[4 * h + 3]);
     const __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);
     const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
     A.d[h] = _mm256_permute2f128_pd(t0, t2, 0x20);
@@ -62,12 +69,18 @@ SL_FN void SLF(rows4d)(const double *base, vl idx, vd *a, vd *b, vd *c, vd *d) {
     Cc.d[h] = _mm256_permute2f128_pd(t0, t2, 0x31);
     D.d[h] = _mm256_permute2f128_pd(t1, t3, 0x31);
   }
-  *a = A.v; *b = B.v; *c = Cc.v; *d = D.v;
+  *a = A.v;
+  *b = B.v;
+  *c = Cc.v;
+  *d = D.v;
 #else
   *a = *b = *c = *d = (vd){0};
   for (int l = 0; l < SL_W; l++) {
     const double *P = base + 4 * idx[l];
-    (*a)[l] = P[0]; (*b)[l] = P[1]; (*c)[l] = P[2]; (*d)[l] = P[3];
+    (*a)[l] = P[0];
+    (*b)[l] = P[1];
+    (*c)[l] = P[2];
+    (*d)[l] = P[3];
   }
 #endif
 }
@@ -80,15 +93,23 @@ SL_FN void SLF(rows4f)(const float *base, vl idx, vd *a, vd *b, vd *c, vd *d) {
     __m128 r0 = _mm_loadu_ps(base + 4 * idx[4 * h]), r1 = _mm_loadu_ps(base + 4 * idx[4 * h + 1]);
     __m128 r2 = _mm_loadu_ps(base + 4 * idx[4 * h + 2]), r3 = _mm_loadu_ps(base + 4 * idx[4 * h + 3]);
     _MM_TRANSPOSE4_PS(r0, r1, r2, r3);
-    A.d[h] = _mm256_cvtps_pd(r0); B.d[h] = _mm256_cvtps_pd(r1);
-    Cc.d[h] = _mm256_cvtps_pd(r2); D.d[h] = _mm256_cvtps_pd(r3);
+    A.d[h] = _mm256_cvtps_pd(r0);
+    B.d[h] = _mm256_cvtps_pd(r1);
+    Cc.d[h] = _mm256_cvtps_pd(r2);
+    D.d[h] = _mm256_cvtps_pd(r3);
   }
-  *a = A.v; *b = B.v; *c = Cc.v; *d = D.v;
+  *a = A.v;
+  *b = B.v;
+  *c = Cc.v;
+  *d = D.v;
 #else
   *a = *b = *c = *d = (vd){0};
   for (int l = 0; l < SL_W; l++) {
     const float *P = base + 4 * idx[l];
-    (*a)[l] = P[0]; (*b)[l] = P[1]; (*c)[l] = P[2]; (*d)[l] = P[3];
+    (*a)[l] = P[0];
+    (*b)[l] = P[1];
+    (*c)[l] = P[2];
+    (*d)[l] = P[3];
   }
 #endif
 }
@@ -135,21 +156,21 @@ SL_FN double SLF(exp1)(double x) {
    driver keeps per lane in scalars. */
 typedef struct {
   vd tP, T, cr, cg, cb, dx, dy, dz;
-  vd pv, pw;  /* the crossing still to composite: value, weight (pc: lanes) */
+  vd pv, pw; /* the crossing still to composite: value, weight (pc: lanes) */
   vl pc;
   vl fe, hs, cell, p0, bi, bj, bk, ii, jj, kk, steps, walls, tests;
 } SLF(lanes);
 
 /* The driver's per-lane bookkeeping. */
 typedef struct {
-  int x;              /* pixel, or -1: lane idle */
-  uint32_t q, qe;     /* item-buffer fragment being walked, end */
+  int x;          /* pixel, or -1: lane idle */
+  uint32_t q, qe; /* item-buffer fragment being walked, end */
   double tDone;
   int lost, stuck, entries;
 } SLF(book);
 
 /* Compositing of one crossing in one lane (the vector step's numbers). */
-SL_FN void SLF(comp1)(SLF(lanes) *L, int l, const pvTransfer *tf, double v, double w) {
+SL_FN void SLF(comp1)(SLF(lanes) * L, int l, const pvTransfer *tf, double v, double w) {
   double rgb[3], sigma;
   if (!(w > 0)) return;
   pvTransferLookup(tf, v, rgb, &sigma);
@@ -199,7 +220,10 @@ SL_FN vd SLF(facePlane)(const simdCtx *C, int f, vl fi, vd dx, vd dy, vd dz, vl 
     const pvPlane *fam = C->pfam[f >> 1];
     for (int l = 0; l < SL_W; l++) {
       const pvPlane *P = fam + fi[l];
-      n0[l] = P->n[0]; n1[l] = P->n[1]; n2[l] = P->n[2]; dr[l] = P->d;
+      n0[l] = P->n[0];
+      n1[l] = P->n[1];
+      n2[l] = P->n[2];
+      dr[l] = P->d;
     }
     dr = dr - (n0 * e0 + n1 * e1 + n2 * e2);
   }
@@ -207,7 +231,9 @@ SL_FN vd SLF(facePlane)(const simdCtx *C, int f, vl fi, vd dx, vd dy, vd dz, vl 
   const vd t = dr / nd;
   const vd hn = (vd)((vl)nd ^ hsign);
   *out = (f == 1 || f == 2 || f == 5) ? hn > 0 : hn < 0;
-  n[0] = n0; n[1] = n1; n[2] = n2;
+  n[0] = n0;
+  n[1] = n1;
+  n[2] = n2;
   return t;
 }
 
@@ -226,18 +252,19 @@ SL_FN void SLF(faceCorners)(const simdCtx *C, vl p0, vl bf, vl pidx[4]) {
 #else
   const vl m1 = bf == 1, m2 = bf == 2, m3 = bf == 3, m4 = bf == 4, m5 = bf == 5;
   for (int c = 0; c < 4; c++)
-    pidx[c] = p0 + ((m1 & C->offs[1][c]) | (m2 & C->offs[2][c]) | (m3 & C->offs[3][c]) | (m4 & C->offs[4][c]) |
-                    (m5 & C->offs[5][c]) | (~(m1 | m2 | m3 | m4 | m5) & C->offs[0][c]));
+    pidx[c] =
+        p0 + ((m1 & C->offs[1][c]) | (m2 & C->offs[2][c]) | (m3 & C->offs[3][c]) | (m4 & C->offs[4][c]) |
+              (m5 & C->offs[5][c]) | (~(m1 | m2 | m3 | m4 | m5) & C->offs[0][c]));
 #endif
 }
 
 /* the paper's walk's share of simdlanecell.h */
-#define SL_LT SLF(lanes)
-#define SL_BT SLF(book)
+#define SL_LT   SLF(lanes)
+#define SL_BT   SLF(book)
 #define SL_P(x) SLF(x)
 #define SL_START(C, L, B, l, dir)
 #define SL_FLUSH(C, L) SLF(compose)(C, L) /* every lane's crossing before its ray ends or re-enters */
-SL_FN void SLF(compose)(const simdCtx *C, SLF(lanes) *L);
+SL_FN void SLF(compose)(const simdCtx *C, SLF(lanes) * L);
 #include "simdlanecell.h"
 #undef SL_LT
 #undef SL_BT
@@ -245,16 +272,18 @@ SL_FN void SLF(compose)(const simdCtx *C, SLF(lanes) *L);
 #undef SL_START
 #undef SL_FLUSH
 
-SL_FN void SLF(idle)(SLF(lanes) *L, SLF(book) *B, int l) {
+SL_FN void SLF(idle)(SLF(lanes) * L, SLF(book) * B, int l) {
   SLF(laneIdle)(L, B, l);
   L->T[l] = 1;
 }
 
-SL_FN void SLF(finish)(const simdCtx *C, SLF(lanes) *L, SLF(book) *B, int l) { SLF(laneFinish)(C, L, B, l); }
+SL_FN void SLF(finish)(const simdCtx *C, SLF(lanes) * L, SLF(book) * B, int l) {
+  SLF(laneFinish)(C, L, B, l);
+}
 
 /* Lane l enters the grid at its next fragment at or beyond tDone (the
    entry crossing done here, in scalar code); 0 if there is none. */
-SL_FN int SLF(enter)(const simdCtx *C, SLF(lanes) *L, SLF(book) *B, int l) {
+SL_FN int SLF(enter)(const simdCtx *C, SLF(lanes) * L, SLF(book) * B, int l) {
   double X[3], v;
   const pvPlane *pe;
   const pvFrag *fr = SLF(laneEnter)(C, L, B, l, X, &v, &pe);
@@ -287,7 +316,12 @@ SL_FN void SLF(tfLook)(const simdCtx *C, vd v, vl use, vd *r, vd *g, vd *b, vd *
   bi = SLF(seli)(bi > PV_TF_BINS - 1, (vl){0} + (PV_TF_BINS - 1), bi);
   vd xr = (vd){0}, xl = (vd){0};
 #if SL_AVX2
-#define SL_GATHERD(base, idx) ({ SLF(u) I_ = {.l = (idx)}, R_; SL_EACH { R_.d[h] = _mm256_i64gather_pd((base), I_.i[h], 8); } R_.v; })
+#define SL_GATHERD(base, idx)                                                                                \
+  ({                                                                                                         \
+    SLF(u) I_ = {.l = (idx)}, R_;                                                                            \
+    SL_EACH { R_.d[h] = _mm256_i64gather_pd((base), I_.i[h], 8); }                                           \
+    R_.v;                                                                                                    \
+  })
   {
     SLF(u) I = {.l = bi}, R;
     SL_EACH { R.i[h] = _mm256_i64gather_epi64((const long long *)C->bin, I.i[h], 8); }
@@ -295,14 +329,20 @@ SL_FN void SLF(tfLook)(const simdCtx *C, vd v, vl use, vd *r, vd *g, vd *b, vd *
   }
   xr = SL_GATHERD(tf->mx, ri);
 #else
-  for (int l = 0; l < SL_W; l++) { ri[l] = C->bin[bi[l]]; xr[l] = tf->mx[ri[l]]; }
+  for (int l = 0; l < SL_W; l++) {
+    ri[l] = C->bin[bi[l]];
+    xr[l] = tf->mx[ri[l]];
+  }
 #endif
   ri -= (ri < nm - 1) & (v >= xr);
 #if SL_AVX2
   xr = SL_GATHERD(tf->mx, ri);
   xl = SL_GATHERD(tf->mx, ri - 1);
 #else
-  for (int l = 0; l < SL_W; l++) { xr[l] = tf->mx[ri[l]]; xl[l] = tf->mx[ri[l] - 1]; }
+  for (int l = 0; l < SL_W; l++) {
+    xr[l] = tf->mx[ri[l]];
+    xl[l] = tf->mx[ri[l] - 1];
+  }
 #endif
   const vl more = (ri < nm - 1) & (v >= xr);
   const vl down = (ri > 1) & (v < xl);
@@ -329,13 +369,16 @@ SL_FN void SLF(tfLook)(const simdCtx *C, vd v, vl use, vd *r, vd *g, vd *b, vd *
       if (!odd[l]) continue;
       double rgb[3], s;
       pvTransferLookup(tf, v[l], rgb, &s);
-      (*r)[l] = rgb[0]; (*g)[l] = rgb[1]; (*b)[l] = rgb[2]; (*sig)[l] = s;
+      (*r)[l] = rgb[0];
+      (*g)[l] = rgb[1];
+      (*b)[l] = rgb[2];
+      (*sig)[l] = s;
     }
 }
 
 /* Composite the lanes' pending crossings (walk.c's composite, with vexp),
    in each lane's order. */
-SL_FN void SLF(compose)(const simdCtx *C, SLF(lanes) *L) {
+SL_FN void SLF(compose)(const simdCtx *C, SLF(lanes) * L) {
   vl comp = L->pc;
   const vd val = L->pv, wt = L->pw;
   vd sr = (vd){0}, sg = (vd){0}, sb = (vd){0}, sig = (vd){0};
@@ -346,12 +389,17 @@ SL_FN void SLF(compose)(const simdCtx *C, SLF(lanes) *L) {
       if (!comp[l]) continue;
       double rgb[3], s;
       pvTransferLookup(C->sc->tf, val[l], rgb, &s);
-      sr[l] = rgb[0]; sg[l] = rgb[1]; sb[l] = rgb[2]; sig[l] = s;
+      sr[l] = rgb[0];
+      sg[l] = rgb[1];
+      sb[l] = rgb[2];
+      sig[l] = s;
     }
   comp &= sig > 0;
   const vd ta = L->T * (1.0 - SLF(vexp)(-(sig * wt)));
   const vd tz = SLF(sel)(comp, ta, (vd){0});
-  L->cr += tz * sr; L->cg += tz * sg; L->cb += tz * sb;
+  L->cr += tz * sr;
+  L->cg += tz * sg;
+  L->cb += tz * sb;
   L->T -= tz;
   L->pc = (vl){0};
 }
@@ -360,8 +408,8 @@ SL_FN void SLF(compose)(const simdCtx *C, SLF(lanes) *L) {
    indices fidx) of the cells whose first points are p0, at X
    (walkinline.h's faceValue, its numbers), and if uo is not NULL the
    point's (u, v) on the face (quadUV's); lanes not in run: any value. */
-SL_FN vd SLF(faceVal)(const simdCtx *C, vl p0, vl bf, const vl *fidx, vd bn0, vd bn1, vd bn2, vd X0, vd X1, vd X2,
-                      vl run, vd *uo, vd *vo) {
+SL_FN vd SLF(faceVal)(const simdCtx *C, vl p0, vl bf, const vl *fidx, vd bn0, vd bn1, vd bn2, vd X0, vd X1,
+                      vd X2, vl run, vd *uo, vd *vo) {
   vd P0x, P0y, P1x, P1y, P2x, P2y, P3x, P3y, a0, a1, a2, a3, hpx, hpy;
   {
     /* the dropped axis: the normal's dominant one */
@@ -379,16 +427,26 @@ SL_FN vd SLF(faceVal)(const simdCtx *C, vl p0, vl bf, const vl *fidx, vd bn0, vd
         for (int c = 0; c < 4; c++) {
           const size_t pi = (size_t)pidx[c][l];
           const float *P = C->xyz + 3 * pi;
-          Px[c][l] = P[0]; Py[c][l] = P[1]; Pz[c][l] = P[2];
+          Px[c][l] = P[0];
+          Py[c][l] = P[1];
+          Pz[c][l] = P[2];
           val[c][l] = C->fv[pi];
         }
     /* x = ax == 0 ? 1 : 0, y = ax == 2 ? 1 : 2 */
-    P0x = SLF(sel)(ax0, Py[0], Px[0]); P0y = SLF(sel)(ax2, Py[0], Pz[0]);
-    P1x = SLF(sel)(ax0, Py[1], Px[1]); P1y = SLF(sel)(ax2, Py[1], Pz[1]);
-    P2x = SLF(sel)(ax0, Py[2], Px[2]); P2y = SLF(sel)(ax2, Py[2], Pz[2]);
-    P3x = SLF(sel)(ax0, Py[3], Px[3]); P3y = SLF(sel)(ax2, Py[3], Pz[3]);
-    hpx = SLF(sel)(ax0, X1, X0); hpy = SLF(sel)(ax2, X1, X2);
-    a0 = val[0]; a1 = val[1]; a2 = val[2]; a3 = val[3];
+    P0x = SLF(sel)(ax0, Py[0], Px[0]);
+    P0y = SLF(sel)(ax2, Py[0], Pz[0]);
+    P1x = SLF(sel)(ax0, Py[1], Px[1]);
+    P1y = SLF(sel)(ax2, Py[1], Pz[1]);
+    P2x = SLF(sel)(ax0, Py[2], Px[2]);
+    P2y = SLF(sel)(ax2, Py[2], Pz[2]);
+    P3x = SLF(sel)(ax0, Py[3], Px[3]);
+    P3y = SLF(sel)(ax2, Py[3], Pz[3]);
+    hpx = SLF(sel)(ax0, X1, X0);
+    hpy = SLF(sel)(ax2, X1, X2);
+    a0 = val[0];
+    a1 = val[1];
+    a2 = val[2];
+    a3 = val[3];
   }
   const vd ex = P1x - P0x, ey = P1y - P0y, fx = P3x - P0x, fy = P3y - P0y;
   const vd gx = (P0x - P1x) + (P2x - P3x), gy = (P0y - P1y) + (P2y - P3y);
@@ -418,7 +476,10 @@ SL_FN vd SLF(faceVal)(const simdCtx *C, vl p0, vl bf, const vl *fidx, vd bn0, vd
   v = SLF(sel)(v >= 0.0, v, (vd){0});
   v = SLF(sel)(v <= 1.0, v, (vd){0} + 1.0);
   vd val = (1.0 - u) * (1.0 - v) * a0 + u * (1.0 - v) * a1 + u * v * a2 + (1.0 - u) * v * a3;
-  if (uo) { *uo = u; *vo = v; }
+  if (uo) {
+    *uo = u;
+    *vo = v;
+  }
   if (SLF(any)(special)) /* both roots on the face (a collapsed edge): the scalar rule */
     for (int l = 0; l < SL_W; l++) {
       if (!special[l]) continue;
@@ -432,8 +493,10 @@ SL_FN vd SLF(faceVal)(const simdCtx *C, vl p0, vl bf, const vl *fidx, vd bn0, vd
         double uu, vv;
         faceOffsets(f, (size_t)g->ni, (size_t)g->ni * g->nj, o);
         const float *xyz = g->xyz + 3 * (size_t)p0[l];
-        quadUV(xyz + 3 * o[0], xyz + 3 * o[1], xyz + 3 * o[2], xyz + 3 * o[3], dominantAxis(pl->n), X, &uu, &vv);
-        (*uo)[l] = uu; (*vo)[l] = vv;
+        quadUV(xyz + 3 * o[0], xyz + 3 * o[1], xyz + 3 * o[2], xyz + 3 * o[3], dominantAxis(pl->n), X, &uu,
+               &vv);
+        (*uo)[l] = uu;
+        (*vo)[l] = vv;
       }
     }
   return val;
@@ -443,13 +506,13 @@ SL_FN vd SLF(faceVal)(const simdCtx *C, vl p0, vl bf, const vl *fidx, vd bn0, vd
    the compositing, the step into the neighbour.  Returns the lanes that
    stopped (stuck, lost or left the grid) in *ev, with why in *why
    (1 stuck, 2 lost, 3 left). */
-SL_FN void SLF(step)(const simdCtx *C, SLF(lanes) *L, SLF(book) *B, vl active, vl *why, long *slowN,
+SL_FN void SLF(step)(const simdCtx *C, SLF(lanes) * L, SLF(book) * B, vl active, vl *why, long *slowN,
                      const int rel) {
   (void)B, (void)slowN; /* the watertight step's */
   const vd e0 = (vd){0} + C->e[0], e1 = (vd){0} + C->e[1], e2 = (vd){0} + C->e[2];
   const vd dx = L->dx, dy = L->dy, dz = L->dz;
   const vl hsign = (L->hs < 0) & ((vl){0} + (-0x7fffffffffffffffLL - 1)); /* the sign bit */
-  SLF(compose)(C, L); /* the previous step's crossing */
+  SLF(compose)(C, L);                                                     /* the previous step's crossing */
   vl stuck, fidx[6];
   vl run = SLF(stepStart)(C, L, active, &stuck, fidx);
   vd best = (vd){0} + HUGE_VAL;
@@ -463,7 +526,9 @@ SL_FN void SLF(step)(const simdCtx *C, SLF(lanes) *L, SLF(book) *B, vl active, v
     const vl ok = out & (L->fe != f) & (t < best);
     best = SLF(sel)(ok, t, best);
     bf = SLF(seli)(ok, (vl){0} + f, bf);
-    bn0 = SLF(sel)(ok, n[0], bn0); bn1 = SLF(sel)(ok, n[1], bn1); bn2 = SLF(sel)(ok, n[2], bn2);
+    bn0 = SLF(sel)(ok, n[0], bn0);
+    bn1 = SLF(sel)(ok, n[1], bn1);
+    bn2 = SLF(sel)(ok, n[2], bn2);
   }
   L->tests += run & 5;
   const vl lost = run & (bf < 0);
@@ -484,7 +549,9 @@ SL_FN void SLF(step)(const simdCtx *C, SLF(lanes) *L, SLF(book) *B, vl active, v
   comp &= wt > 0;
   /* composited at the start of the next step (or at an event): its
      latency then overlaps that step's plane tests */
-  L->pv = val; L->pw = wt; L->pc = comp;
+  L->pv = val;
+  L->pw = wt;
+  L->pc = comp;
   L->tP = SLF(sel)(run, best, L->tP);
 
   /* into the neighbour across bf, or out of the grid */

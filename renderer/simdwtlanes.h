@@ -13,8 +13,8 @@
    (pvWtLast's fields: lf -1 none). */
 typedef struct {
   vd tP, dx, dy, dz, Ekx, Eky, Ekz, Sx, Sy, Sz;
-  vd T, cr, cg, cb, depth;      /* the ray's transparency, colour, optical depth */
-  vd fV, fR, fG, fB, fS;        /* pre-integrated: the front end (pvPreintEnd) */
+  vd T, cr, cg, cb, depth; /* the ray's transparency, colour, optical depth */
+  vd fV, fR, fG, fB, fS;   /* pre-integrated: the front end (pvPreintEnd) */
   vl fC;
   vl kz0, kz1, sz;
   vl fe, hs, cell, p0, bi, bj, bk, ii, jj, kk, steps, walls, tests;
@@ -29,17 +29,17 @@ typedef struct {
   double tDone;
   int lost, stuck, entries;
   pvWtRay wr;
-  pvWtStill still;  /* the exits taken at no advance in t (pvWtExitCell) */
-  double pe[3];     /* trilinear: where the ray entered its cell (parametric) */
-  float lastValue;  /* trilinear: the last sample's value */
+  pvWtStill still; /* the exits taken at no advance in t (pvWtExitCell) */
+  double pe[3];    /* trilinear: where the ray entered its cell (parametric) */
+  float lastValue; /* trilinear: the last sample's value */
   long nrec;
 } SLF(wbook);
 
 /* the watertight walk's share of simdlanecell.h */
-SL_FN void SLF(wstart)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, int l, const double dir[3]);
-#define SL_LT SLF(wlanes)
-#define SL_BT SLF(wbook)
-#define SL_P(x) SLF(w##x)
+SL_FN void SLF(wstart)(const simdCtx *C, SLF(wlanes) * L, SLF(wbook) * B, int l, const double dir[3]);
+#define SL_LT                     SLF(wlanes)
+#define SL_BT                     SLF(wbook)
+#define SL_P(x)                   SLF(w##x)
 #define SL_START(C, L, B, l, dir) SLF(wstart)(C, L, B, l, dir)
 #define SL_FLUSH(C, L)
 #include "simdlanecell.h"
@@ -85,37 +85,54 @@ SL_FN vd SLF(wsettle)(vd t, vd lo, vd hi, vd here) {
 }
 
 /* One crossing recorded (pvCrossing) for lane l's pixel. */
-SL_FN void SLF(wrec)(const simdCtx *C, SLF(wbook) *B, int l, double t, long long cell, int face, double v) {
+SL_FN void SLF(wrec)(const simdCtx *C, SLF(wbook) * B, int l, double t, long long cell, int face, double v) {
   if (!C->rec || B[l].nrec >= C->cap) return;
   pvCrossing *r = &C->rec[(size_t)B[l].x * C->cap + B[l].nrec++];
-  r->t = t; r->cell = (uint32_t)cell; r->face = (uint8_t)face; r->block = 0; r->value = (float)v;
+  r->t = t;
+  r->cell = (uint32_t)cell;
+  r->face = (uint8_t)face;
+  r->block = 0;
+  r->value = (float)v;
 }
 
 /* Lane l's front end (pre-integrated sampling) as a pvPreintEnd, and back. */
-SL_FN void SLF(frontGet)(const SLF(wlanes) *L, int l, pvPreintEnd *e) {
-  e->v = L->fV[l]; e->c = (int)L->fC[l];
-  e->rgb[0] = L->fR[l]; e->rgb[1] = L->fG[l]; e->rgb[2] = L->fB[l]; e->sig = L->fS[l];
+SL_FN void SLF(frontGet)(const SLF(wlanes) * L, int l, pvPreintEnd *e) {
+  e->v = L->fV[l];
+  e->c = (int)L->fC[l];
+  e->rgb[0] = L->fR[l];
+  e->rgb[1] = L->fG[l];
+  e->rgb[2] = L->fB[l];
+  e->sig = L->fS[l];
 }
-SL_FN void SLF(frontPut)(SLF(wlanes) *L, int l, const pvPreintEnd *e) {
-  L->fV[l] = e->v; L->fC[l] = e->c;
-  L->fR[l] = e->rgb[0]; L->fG[l] = e->rgb[1]; L->fB[l] = e->rgb[2]; L->fS[l] = e->sig;
+SL_FN void SLF(frontPut)(SLF(wlanes) * L, int l, const pvPreintEnd *e) {
+  L->fV[l] = e->v;
+  L->fC[l] = e->c;
+  L->fR[l] = e->rgb[0];
+  L->fG[l] = e->rgb[1];
+  L->fB[l] = e->rgb[2];
+  L->fS[l] = e->sig;
 }
 
 /* Lane l's face crossing of value v and weight wt composited (walkmodes.c's
    onExit under face sampling, float exp). */
-SL_FN void SLF(wface1)(SLF(wlanes) *L, int l, const pvTransfer *tf, double v, double wt) {
+SL_FN void SLF(wface1)(SLF(wlanes) * L, int l, const pvTransfer *tf, double v, double wt) {
   pvWalkResult r;
   double T = L->T[l];
-  r.rgb[0] = L->cr[l]; r.rgb[1] = L->cg[l]; r.rgb[2] = L->cb[l];
+  r.rgb[0] = L->cr[l];
+  r.rgb[1] = L->cg[l];
+  r.rgb[2] = L->cb[l];
   composite(tf, &r, &T, v, wt);
-  L->cr[l] = r.rgb[0]; L->cg[l] = r.rgb[1]; L->cb[l] = r.rgb[2];
+  L->cr[l] = r.rgb[0];
+  L->cg[l] = r.rgb[1];
+  L->cb[l] = r.rgb[2];
   L->T[l] = T;
 }
 
 /* The pre-integrated segments of the lanes in go from their front ends to
    the back ends b* over wt (pvPreintAdd's numbers, lane by lane): its
    one-part branch in vectors, pvPreintSegmentEnds lane by lane. */
-SL_FN void SLF(wpreint)(const simdCtx *C, SLF(wlanes) *L, vl go, vd wt, vd bV, vl bC, vd bR, vd bG, vd bB, vd bS) {
+SL_FN void SLF(wpreint)(const simdCtx *C, SLF(wlanes) * L, vl go, vd wt, vd bV, vl bC, vd bR, vd bG, vd bB,
+                        vd bS) {
   go &= wt > 0;
   const vd dp = 0.5 * (L->fS + bS) * wt;
   const vl inl = (L->fC == bC) & (L->depth < PV_PREINT_DEPTH_END) & (dp <= PV_PREINT_PIECE_DEPTH);
@@ -127,7 +144,11 @@ SL_FN void SLF(wpreint)(const simdCtx *C, SLF(wlanes) *L, vl go, vd wt, vd bV, v
       double rgb[3] = {L->cr[l], L->cg[l], L->cb[l]}, T = L->T[l], depth = L->depth[l];
       SLF(frontGet)(L, l, &fe);
       pvPreintAdd(C->sc->preint, &fe, &be, wt[l], rgb, &T, &depth);
-      L->cr[l] = rgb[0]; L->cg[l] = rgb[1]; L->cb[l] = rgb[2]; L->T[l] = T; L->depth[l] = depth;
+      L->cr[l] = rgb[0];
+      L->cg[l] = rgb[1];
+      L->cb[l] = rgb[2];
+      L->T[l] = T;
+      L->depth[l] = depth;
     }
   /* pvPreintPart of one part of length wt behind T = 1, then behind the ray */
   const vd A = L->fS * wt, Bq = 0.5 * (bS - L->fS) * wt, dd = A + Bq;
@@ -138,8 +159,10 @@ SL_FN void SLF(wpreint)(const simdCtx *C, SLF(wlanes) *L, vl go, vd wt, vd bV, v
   const vd p3 = 1.0 / 5040 - dd * (1.0 / 40320), p4 = 1.0 / 362880 - dd * (1.0 / 3628800);
   const vd alpha = dd * ((p0 + d2 * p1) + d4 * ((p2 + d2 * p3) + d4 * p4));
   const vd B = Bq;
-  const vd r0 = B * (2.0 / 3 + B * (-2.0 / 5 + B * (1.0 / 7 + B * (-1.0 / 27 + B * (1.0 / 132 + B * (-1.0 / 780))))));
-  const vd r1 = 1.0 / 2 + B * (-3.0 / 4 + B * (5.0 / 12 + B * (-7.0 / 48 + B * (3.0 / 80 + B * (-11.0 / 1440)))));
+  const vd r0 =
+      B * (2.0 / 3 + B * (-2.0 / 5 + B * (1.0 / 7 + B * (-1.0 / 27 + B * (1.0 / 132 + B * (-1.0 / 780))))));
+  const vd r1 =
+      1.0 / 2 + B * (-3.0 / 4 + B * (5.0 / 12 + B * (-7.0 / 48 + B * (3.0 / 80 + B * (-11.0 / 1440)))));
   const vd r2 = -1.0 / 3 + B * (2.0 / 5 + B * (-3.0 / 14 + B * (2.0 / 27 + B * (-5.0 / 264))));
   const vd r3 = 1.0 / 8 + B * (-5.0 / 36 + B * (7.0 / 96 + B * (-1.0 / 40)));
   const vd r4 = -1.0 / 30 + B * (1.0 / 28 + B * (-1.0 / 54));
@@ -179,7 +202,10 @@ SL_FN void SLF(wend)(const simdCtx *C, vd v, vl use, vl *eC, vd *eR, vd *eG, vd 
   }
   vd xc = (vd){0}, xm = (vd){0};
   const vl cm = SLF(seli)(c > 0, c - 1, (vl){0});
-  for (int l = 0; l < SL_W; l++) { xc[l] = pi->x[c[l]]; xm[l] = pi->x[cm[l]]; }
+  for (int l = 0; l < SL_W; l++) {
+    xc[l] = pi->x[c[l]];
+    xm[l] = pi->x[cm[l]];
+  }
   c = c - (xc <= v) + ((c > 0) & (xm > v)); /* (xc <= v) is -1 where true */
   c = SLF(seli)(below, (vl){0}, SLF(seli)(above, (vl){0} + n, c));
   const vl odd = use & mid & many;
@@ -201,21 +227,21 @@ SL_FN void SLF(wend)(const simdCtx *C, vd v, vl use, vl *eC, vd *eR, vd *eG, vd 
   *eS = SLF(sel)(inner, a3 + dv * s3, a3);
 }
 
-SL_FN void SLF(widle)(SLF(wlanes) *L, SLF(wbook) *B, int l) {
+SL_FN void SLF(widle)(SLF(wlanes) * L, SLF(wbook) * B, int l) {
   SLF(wlaneIdle)(L, B, l);
   L->lf[l] = -1;
   L->lret[l] = 0;
   B[l].still.n = 0;
 }
 
-SL_FN void SLF(wfinish)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, int l) {
+SL_FN void SLF(wfinish)(const simdCtx *C, SLF(wlanes) * L, SLF(wbook) * B, int l) {
   if (C->nrec) C->nrec[B[l].x] = B[l].nrec;
   SLF(wlaneFinish)(C, L, B, l);
 }
 
 /* Lane l enters the grid at its next fragment at or beyond tDone
    (walkmodes.c's watertight entry, in scalar code); 0 if there is none. */
-SL_FN int SLF(wenter)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, int l) {
+SL_FN int SLF(wenter)(const simdCtx *C, SLF(wlanes) * L, SLF(wbook) * B, int l) {
   const pvContext *sc = C->sc;
   const pvGrid *g = sc->grid;
   double X[3], v;
@@ -243,30 +269,38 @@ SL_FN int SLF(wenter)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, int l) {
       pvPreintEnd e;
       pvPreintEndSet(sc->preint, v, &e);
       SLF(frontPut)(L, l, &e);
-    } else if (C->equal && !(C->blank && C->blank[cell])) SLF(wface1)(L, l, sc->tf, v, 1.0);
+    } else if (C->equal && !(C->blank && C->blank[cell]))
+      SLF(wface1)(L, l, sc->tf, v, 1.0);
   }
   return 1;
 }
 
 /* Lane l's watertight state for a new pixel's ray along dir (the rest is
    wlaneStart's). */
-SL_FN void SLF(wstart)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, int l, const double dir[3]) {
+SL_FN void SLF(wstart)(const simdCtx *C, SLF(wlanes) * L, SLF(wbook) * B, int l, const double dir[3]) {
   L->depth[l] = 0;
   B[l].nrec = 0;
   B[l].lastValue = 0;
   B[l].pe[0] = B[l].pe[1] = B[l].pe[2] = 0.5;
-  L->fV[l] = L->fR[l] = L->fG[l] = L->fB[l] = L->fS[l] = 0; L->fC[l] = 0;
+  L->fV[l] = L->fR[l] = L->fG[l] = L->fB[l] = L->fS[l] = 0;
+  L->fC[l] = 0;
   pvWtRaySet(&B[l].wr, C->e, dir);
   const pvWtRay *r = &B[l].wr;
-  L->Ekx[l] = r->E[r->kx]; L->Eky[l] = r->E[r->ky]; L->Ekz[l] = r->E[r->kz];
-  L->Sx[l] = r->Sx; L->Sy[l] = r->Sy; L->Sz[l] = r->Sz;
-  L->kz0[l] = r->kz == 0 ? -1 : 0; L->kz1[l] = r->kz == 1 ? -1 : 0; L->sz[l] = r->sgnz < 0 ? -1 : 0;
+  L->Ekx[l] = r->E[r->kx];
+  L->Eky[l] = r->E[r->ky];
+  L->Ekz[l] = r->E[r->kz];
+  L->Sx[l] = r->Sx;
+  L->Sy[l] = r->Sy;
+  L->Sz[l] = r->Sz;
+  L->kz0[l] = r->kz == 0 ? -1 : 0;
+  L->kz1[l] = r->kz == 1 ? -1 : 0;
+  L->sz[l] = r->sgnz < 0 ? -1 : 0;
 }
 
 /* One cell step of every lane (walkmodes.c's watertight step); returns
    in *why the lanes that stopped (1 stuck, 2 lost, 3 left the grid) and in
    *slow how many lanes took the scalar exit. */
-SL_FN void SLF(wstep)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, vl active, vl *why, long *slowN,
+SL_FN void SLF(wstep)(const simdCtx *C, SLF(wlanes) * L, SLF(wbook) * B, vl active, vl *why, long *slowN,
                       const int rel) {
   const vd e0 = (vd){0} + C->e[0], e1 = (vd){0} + C->e[1], e2 = (vd){0} + C->e[2];
   const vd dx = L->dx, dy = L->dy, dz = L->dz;
@@ -291,7 +325,8 @@ SL_FN void SLF(wstep)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, vl active
   /* cells whose six faces are all planes */
   vl planar = (vl){0};
   for (int l = 0; l < SL_W; l++) {
-    if (C->planar) planar[l] = C->planar[L->cell[l]] ? -1 : 0;
+    if (C->planar)
+      planar[l] = C->planar[L->cell[l]] ? -1 : 0;
     else {
       int all = 1;
       for (int f = 0; f < 6; f++) all &= !C->model->tri[f >> 1][fidx[f][l]];
@@ -309,11 +344,14 @@ SL_FN void SLF(wstep)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, vl active
     vd X[4], Y[4], Z[4];
     for (int c = 0; c < 4; c++) {
       vd Px = (vd){0}, Py = (vd){0}, Pz = (vd){0}, Pv = (vd){0};
-      if (C->xyzv) SLF(rows4f)(C->xyzv, pidx[c], &Px, &Py, &Pz, &Pv);
+      if (C->xyzv)
+        SLF(rows4f)(C->xyzv, pidx[c], &Px, &Py, &Pz, &Pv);
       else
         for (int l = 0; l < SL_W; l++) {
           const float *P = C->xyz + 3 * (size_t)pidx[c][l];
-          Px[l] = P[0]; Py[l] = P[1]; Pz[l] = P[2];
+          Px[l] = P[0];
+          Py[l] = P[1];
+          Pz[l] = P[2];
         }
       (void)Pv;
       /* kz = 0: (kx, ky) = (1, 2); 1: (2, 0); 2: (0, 1) */
@@ -377,15 +415,21 @@ SL_FN void SLF(wstep)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, vl active
     for (int l = 0; l < SL_W; l++) {
       if (!slow[l]) continue;
       const double D[3] = {dx[l], dy[l], dz[l]};
-      pvWtLast last = {(int)L->lf[l], (int)L->ltri[l], (int)L->lw[l], (size_t)L->lp0[l], (size_t)L->lpl[l],
-                       L->llo[l], L->lhi[l], (int)L->lret[l], &B[l].still};
+      pvWtLast last = {(int)L->lf[l], (int)L->ltri[l], (int)L->lw[l],   (size_t)L->lp0[l], (size_t)L->lpl[l],
+                       L->llo[l],     L->lhi[l],       (int)L->lret[l], &B[l].still};
       double t;
-      const int f = pvWtExitCell(C->sc, &B[l].wr, C->e, D, (int)L->hs[l], (int)L->ii[l], (int)L->jj[l], (int)L->kk[l],
-                                 (int)L->fe[l], L->tP[l], &last, &t);
-      bf[l] = f; best[l] = t;
-      L->lf[l] = last.face; L->ltri[l] = last.tri; L->lw[l] = last.which;
-      L->lp0[l] = (long long)last.p0; L->lpl[l] = (long long)last.plane; L->lret[l] = last.returned;
-      L->llo[l] = last.lo; L->lhi[l] = last.hi;
+      const int f = pvWtExitCell(C->sc, &B[l].wr, C->e, D, (int)L->hs[l], (int)L->ii[l], (int)L->jj[l],
+                                 (int)L->kk[l], (int)L->fe[l], L->tP[l], &last, &t);
+      bf[l] = f;
+      best[l] = t;
+      L->lf[l] = last.face;
+      L->ltri[l] = last.tri;
+      L->lw[l] = last.which;
+      L->lp0[l] = (long long)last.p0;
+      L->lpl[l] = (long long)last.plane;
+      L->lret[l] = last.returned;
+      L->llo[l] = last.lo;
+      L->lhi[l] = last.hi;
       (*slowN)++;
     }
   const vl lost = run & (bf < 0);
@@ -394,11 +438,14 @@ SL_FN void SLF(wstep)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, vl active
   vd bn0 = nF[0][0], bn1 = nF[0][1], bn2 = nF[0][2];
   for (int f = 1; f < 6; f++) {
     const vl m = bf == f;
-    bn0 = SLF(sel)(m, nF[f][0], bn0); bn1 = SLF(sel)(m, nF[f][1], bn1); bn2 = SLF(sel)(m, nF[f][2], bn2);
+    bn0 = SLF(sel)(m, nF[f][0], bn0);
+    bn1 = SLF(sel)(m, nF[f][1], bn1);
+    bn2 = SLF(sel)(m, nF[f][2], bn2);
   }
   const int tri = C->samp == PV_SAMPLE_TRILINEAR;
   vd u = (vd){0}, v = (vd){0};
-  const vd val = SLF(faceVal)(C, L->p0, bf, fidx, bn0, bn1, bn2, X0, X1, X2, run, tri ? &u : NULL, tri ? &v : NULL);
+  const vd val =
+      SLF(faceVal)(C, L->p0, bf, fidx, bn0, bn1, bn2, X0, X1, X2, run, tri ? &u : NULL, tri ? &v : NULL);
   L->walls += run & 1;
   /* the crossing, composited lane by lane (walkmodes.c's onExit) */
   if (SLF(any)(run))
@@ -412,9 +459,12 @@ SL_FN void SLF(wstep)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, vl active
         if (!blank) {
           const double D[3] = {dx[l], dy[l], dz[l]};
           double rgb[3] = {L->cr[l], L->cg[l], L->cb[l]}, T = L->T[l];
-          pvWalkCellSegment(C->sc, C->e, D, (int)L->ii[l], (int)L->jj[l], (int)L->kk[l], L->tP[l], best[l], B[l].pe, px,
-                            rgb, &T, &B[l].lastValue);
-          L->cr[l] = rgb[0]; L->cg[l] = rgb[1]; L->cb[l] = rgb[2]; L->T[l] = T;
+          pvWalkCellSegment(C->sc, C->e, D, (int)L->ii[l], (int)L->jj[l], (int)L->kk[l], L->tP[l], best[l],
+                            B[l].pe, px, rgb, &T, &B[l].lastValue);
+          L->cr[l] = rgb[0];
+          L->cg[l] = rgb[1];
+          L->cb[l] = rgb[2];
+          L->T[l] = T;
         }
         faceParam(f ^ 1, u[l], v[l], B[l].pe); /* the neighbour's entry */
         SLF(wrec)(C, B, l, best[l], L->cell[l], f, B[l].lastValue);
@@ -435,9 +485,12 @@ SL_FN void SLF(wstep)(const simdCtx *C, SLF(wlanes) *L, SLF(wbook) *B, vl active
     const vd wt = C->equal ? (vd){0} + 1.0 : (best - L->tP) * C->invUnit;
     SLF(wpreint)(C, L, go, wt, val, bC, bR, bG, bB, bS);
     /* the neighbour's entry: the same point of the same face */
-    L->fV = SLF(sel)(run, val, L->fV); L->fC = SLF(seli)(run, bC, L->fC);
-    L->fR = SLF(sel)(run, bR, L->fR); L->fG = SLF(sel)(run, bG, L->fG);
-    L->fB = SLF(sel)(run, bB, L->fB); L->fS = SLF(sel)(run, bS, L->fS);
+    L->fV = SLF(sel)(run, val, L->fV);
+    L->fC = SLF(seli)(run, bC, L->fC);
+    L->fR = SLF(sel)(run, bR, L->fR);
+    L->fG = SLF(sel)(run, bG, L->fG);
+    L->fB = SLF(sel)(run, bB, L->fB);
+    L->fS = SLF(sel)(run, bS, L->fS);
   }
   L->tP = SLF(sel)(run, best, L->tP);
 

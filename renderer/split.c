@@ -19,19 +19,28 @@ int pvSplitParts(const pvGrid *g, int nb, int parts[3]) {
   while (n > 1) {
     int f = n, best = -1;
     for (int d = 2; d * d <= n; d++)
-      if (n % d == 0) { f = n / d; break; }
+      if (n % d == 0) {
+        f = n / d;
+        break;
+      }
     for (int d = f; d >= 2; d--)
       if (n % d == 0) {
         int prime = 1;
         for (int e = 2; e * e <= d; e++)
           if (d % e == 0) prime = 0;
-        if (prime) { f = d; break; }
+        if (prime) {
+          f = d;
+          break;
+        }
       }
     for (int a = 0; a < 3; a++)
-      if (cells[a] / (parts[a] * f) >= 1 && (best < 0 || cells[a] / parts[a] > cells[best] / parts[best])) best = a;
+      if (cells[a] / (parts[a] * f) >= 1 && (best < 0 || cells[a] / parts[a] > cells[best] / parts[best]))
+        best = a;
     if (best < 0)
-      return pvErrSet(PV_EUSAGE, "%d blocks: a %d x %d x %d grid has too few cells to cut into so many: expected at "
-                      "most one block per cell in each direction", nb, g->ni, g->nj, g->nk);
+      return pvErrSet(PV_EUSAGE,
+                      "%d blocks: a %d x %d x %d grid has too few cells to cut into so many: expected at "
+                      "most one block per cell in each direction",
+                      nb, g->ni, g->nj, g->nk);
     parts[best] *= f;
     n /= f;
   }
@@ -47,33 +56,48 @@ int pvSplitGrid(const pvGrid *g, const pvSolution *s, const int parts[3], pvData
   *out = NULL;
   for (int a = 0; a < 3; a++)
     if (parts[a] < 1 || parts[a] > cells[a])
-      return pvErrSet(PV_EUSAGE, "cut %d x %d x %d of a %d x %d x %d grid: expected 1 to its cell count in each "
-                      "direction", parts[0], parts[1], parts[2], g->ni, g->nj, g->nk);
+      return pvErrSet(PV_EUSAGE,
+                      "cut %d x %d x %d of a %d x %d x %d grid: expected 1 to its cell count in each "
+                      "direction",
+                      parts[0], parts[1], parts[2], g->ni, g->nj, g->nk);
   if (s && (s->ni != g->ni || s->nj != g->nj || s->nk != g->nk))
-    return pvErrSet(PV_EFORMAT, "solution is %d x %d x %d but the grid %d x %d x %d: expected the same dimensions",
-                    s->ni, s->nj, s->nk, g->ni, g->nj, g->nk);
+    return pvErrSet(PV_EFORMAT,
+                    "solution is %d x %d x %d but the grid %d x %d x %d: expected the same dimensions", s->ni,
+                    s->nj, s->nk, g->ni, g->nj, g->nk);
   if (!(d = pvDatasetNew(nb))) return PV_EUSAGE;
-  if (s) { d->fsmach = s->fsmach; d->alpha = s->alpha; d->re = s->re; d->time = s->time; }
+  if (s) {
+    d->fsmach = s->fsmach;
+    d->alpha = s->alpha;
+    d->re = s->re;
+    d->time = s->time;
+  }
   for (int pk = 0, b = 0; pk < parts[2]; pk++)
     for (int pj = 0; pj < parts[1]; pj++)
       for (int pi = 0; pi < parts[0]; pi++, b++) {
         int lo[3] = {cut(cells[0], parts[0], pi), cut(cells[1], parts[1], pj), cut(cells[2], parts[2], pk)};
-        int hi[3] = {cut(cells[0], parts[0], pi + 1), cut(cells[1], parts[1], pj + 1), cut(cells[2], parts[2], pk + 1)};
+        int hi[3] = {cut(cells[0], parts[0], pi + 1), cut(cells[1], parts[1], pj + 1),
+                     cut(cells[2], parts[2], pk + 1)};
         pvBlock *blk = &d->block[b];
         pvGrid *o;
         float *q[5] = {0};
         size_t np, n = pvGridPoints(g);
         snprintf(blk->name, sizeof blk->name, "Block%d", b + 1);
-        if (!(o = blk->grid = pvGridNew(hi[0] - lo[0] + 1, hi[1] - lo[1] + 1, hi[2] - lo[2] + 1, g->iblank != NULL))) {
+        if (!(o = blk->grid =
+                  pvGridNew(hi[0] - lo[0] + 1, hi[1] - lo[1] + 1, hi[2] - lo[2] + 1, g->iblank != NULL))) {
           pvDatasetNix(d);
           return PV_ERESOURCE;
         }
         np = pvGridPoints(o);
         memcpy(o->origin, g->origin, sizeof o->origin);
         if (s) {
-          static const char *const nm[5] = {"Density", "MomentumX", "MomentumY", "MomentumZ", "EnergyStagnationDensity"};
+          static const char *const nm[5] = {"Density", "MomentumX", "MomentumY", "MomentumZ",
+                                            "EnergyStagnationDensity"};
           for (int c = 0; c < 5; c++)
-            if (!(q[c] = pvBlockArrayAdd(blk, nm[c], 1))) { rc = PV_ERESOURCE; pvDatasetNix(d); return rc; }
+            if (!(q[c] = pvBlockArrayAdd(blk, nm[c], 1))) {
+              rc = PV_ERESOURCE;
+              pvDatasetNix(d);
+              return rc;
+            }
         }
         for (int k = lo[2]; k <= hi[2]; k++)
           for (int j = lo[1]; j <= hi[1]; j++)

@@ -24,8 +24,9 @@ void pvSamplePoint(int x, int y, int s, int n, double *px, double *py) {
     *py = y + 0.5;
     return;
   }
-  uint64_t h = mix64(((uint64_t)(uint32_t)x << 32 | (uint32_t)y) ^ mix64(((uint64_t)(uint32_t)s << 8) | (uint64_t)(n & 0xff)));
-  double jx = (double)(h >> 40) / (double)(1ULL << 24);           /* [0,1) */
+  uint64_t h = mix64(((uint64_t)(uint32_t)x << 32 | (uint32_t)y) ^
+                     mix64(((uint64_t)(uint32_t)s << 8) | (uint64_t)(n & 0xff)));
+  double jx = (double)(h >> 40) / (double)(1ULL << 24); /* [0,1) */
   double jy = (double)((h >> 16) & 0xffffffULL) / (double)(1ULL << 24);
   *px = x + ((s % n) + jx) / n;
   *py = y + ((s / n) + jy) / n;

@@ -12,16 +12,16 @@
 
 #include "pvolvis.h"
 
-#define SY_R      1.0       /* fin nose radius */
-#define SY_A      7.81575   /* outer boundary, x semi-axis */
-#define SY_B      8.32756   /* outer boundary, y semi-axis and flat part */
-#define SY_XOUT   14.3622   /* outflow plane */
-#define SY_ZTOP   5.72425   /* top of the grid */
-#define SY_DJ     4e-4      /* first j interval, fraction of the j line */
-#define SY_DZ     0.0014    /* first k interval */
-#define SY_MACH   2.95      /* free-stream Mach number */
+#define SY_R      1.0     /* fin nose radius */
+#define SY_A      7.81575 /* outer boundary, x semi-axis */
+#define SY_B      8.32756 /* outer boundary, y semi-axis and flat part */
+#define SY_XOUT   14.3622 /* outflow plane */
+#define SY_ZTOP   5.72425 /* top of the grid */
+#define SY_DJ     4e-4    /* first j interval, fraction of the j line */
+#define SY_DZ     0.0014  /* first k interval */
+#define SY_MACH   2.95    /* free-stream Mach number */
 #define SY_RE     2.1e6
-#define SY_SHOCKW 0.1       /* shock thickness */
+#define SY_SHOCKW 0.1 /* shock thickness */
 
 /* Ratio r with first * (1 + r + ... + r^(n-1)) = total (bisection). */
 static double geomRatio(double first, double total, int n) {
@@ -37,8 +37,10 @@ static double geomRatio(double first, double total, int n) {
   for (int it = 0; it < 100; it++) {
     double r = 0.5 * (lo + hi), s = 0, t = first;
     for (int m = 0; m < n; m++, t *= r) s += t;
-    if (s < total) lo = r;
-    else hi = r;
+    if (s < total)
+      lo = r;
+    else
+      hi = r;
   }
   return 0.5 * (lo + hi);
 }
@@ -52,7 +54,8 @@ static void stretch(double *s, int n, double first, double total) {
   s[n] = total;
 }
 
-pvGrid *pvSynthCartesian(int ni, int nj, int nk, const double origin[3], const double h[3], const double M[9]) {
+pvGrid *pvSynthCartesian(int ni, int nj, int nk, const double origin[3], const double h[3],
+                         const double M[9]) {
   static const double I[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
   static const double zero[3] = {0, 0, 0}, one[3] = {1, 1, 1};
   pvGrid *g = pvGridNew(ni, nj, nk, 0);
@@ -65,7 +68,8 @@ pvGrid *pvSynthCartesian(int ni, int nj, int nk, const double origin[3], const d
       for (int i = 0; i < ni; i++) {
         double l[3] = {i * h[0], j * h[1], k * h[2]};
         float *x = g->xyz + 3 * PV_PIDX(g, i, j, k);
-        for (int a = 0; a < 3; a++) x[a] = (float)(origin[a] + M[3 * a] * l[0] + M[3 * a + 1] * l[1] + M[3 * a + 2] * l[2]);
+        for (int a = 0; a < 3; a++)
+          x[a] = (float)(origin[a] + M[3 * a] * l[0] + M[3 * a + 1] * l[1] + M[3 * a + 2] * l[2]);
       }
   pvGridBounds(g);
   return g;
@@ -76,10 +80,10 @@ static double blTanh(double x) { return x > 19 ? 1 : tanh(x); }
 
 /* The flow at one (x, y) column, outside the boundary layers. */
 typedef struct {
-  double dir[2];  /* unit direction of the inviscid velocity (or 0) */
-  double ve;      /* inviscid speed */
-  double pe;      /* static pressure */
-  double dfin;    /* distance from the fin surface */
+  double dir[2]; /* unit direction of the inviscid velocity (or 0) */
+  double ve;     /* inviscid speed */
+  double pe;     /* static pressure */
+  double dfin;   /* distance from the fin surface */
 } SyColumn;
 
 static void syColumn(double x, double y, double gamma, SyColumn *c) {
@@ -156,7 +160,8 @@ int pvSynthBluntFin(int ni, int nj, int nk, pvGrid **gout, pvSolution **sout) {
   if (sout) *sout = NULL;
   if (!gout) return pvErrSet(PV_EINTERNAL, "pvSynthBluntFin: no output pointer");
   if (ni < 3 || nj < 3 || nk < 2)
-    return pvErrSet(PV_EUSAGE, "synthetic blunt fin of %d x %d x %d points: expected at least 3 x 3 x 2", ni, nj, nk);
+    return pvErrSet(PV_EUSAGE, "synthetic blunt fin of %d x %d x %d points: expected at least 3 x 3 x 2", ni,
+                    nj, nk);
   g = pvGridNew(ni, nj, nk, 0);
   if (!g) return PV_ERESOURCE;
   n = pvGridPoints(g);
@@ -260,7 +265,11 @@ int pvSynthBluntFin(int ni, int nj, int nk, pvGrid **gout, pvSolution **sout) {
 int pvSynthTwisted(int ni, int nj, int nk, pvGrid **gout, pvSolution **sout) {
   pvGrid *g = pvGridNew(ni, nj, nk, 0);
   pvSolution *s = g ? pvSolutionNew(ni, nj, nk) : NULL;
-  if (!g || !s) { pvGridNix(g); pvSolutionNix(s); return PV_ERESOURCE; }
+  if (!g || !s) {
+    pvGridNix(g);
+    pvSolutionNix(s);
+    return PV_ERESOURCE;
+  }
   const size_t n = pvGridPoints(g);
   const double gamma = PV_GAMMA_DEFAULT;
   for (int k = 0; k < nk; k++)
@@ -296,7 +305,11 @@ int pvSynthTwisted(int ni, int nj, int nk, pvGrid **gout, pvSolution **sout) {
 int pvSynthSpiral(int ni, int nj, int nk, pvGrid **gout, pvSolution **sout) {
   pvGrid *g = pvGridNew(ni, nj, nk, 0);
   pvSolution *s = g ? pvSolutionNew(ni, nj, nk) : NULL;
-  if (!g || !s) { pvGridNix(g); pvSolutionNix(s); return PV_ERESOURCE; }
+  if (!g || !s) {
+    pvGridNix(g);
+    pvSolutionNix(s);
+    return PV_ERESOURCE;
+  }
   const size_t n = pvGridPoints(g);
   for (int k = 0; k < nk; k++)
     for (int j = 0; j < nj; j++)

@@ -34,22 +34,25 @@ static int parsePoints(const char *s, int per, double out[][4], const char *what
       errno = 0;
       double v = strtod(p, &end);
       if (end == p || errno || !isfinite(v)) {
-        pvErrSet(PV_ECONFIG, "%s: [transfer] %s: point %d: expected %d numbers (%s), found '%.20s'",
-                 what, key, n + 1, per, per == 4 ? "value r g b" : "value opacity", p);
+        pvErrSet(PV_ECONFIG, "%s: [transfer] %s: point %d: expected %d numbers (%s), found '%.20s'", what,
+                 key, n + 1, per, per == 4 ? "value r g b" : "value opacity", p);
         return -1;
       }
       out[n][q] = v;
       p = end;
       while (isspace((unsigned char)*p)) p++;
     }
-    if (*p == ',') p++;
+    if (*p == ',')
+      p++;
     else if (*p) {
-      pvErrSet(PV_ECONFIG, "%s: [transfer] %s: point %d: expected ',' or the end after %d numbers, found '%.20s'",
-               what, key, n + 1, per, p);
+      pvErrSet(PV_ECONFIG,
+               "%s: [transfer] %s: point %d: expected ',' or the end after %d numbers, found '%.20s'", what,
+               key, n + 1, per, p);
       return -1;
     }
     if (n > 0 && !(out[n][0] > out[n - 1][0])) {
-      pvErrSet(PV_ECONFIG, "%s: [transfer] %s: point %d: value %g not above the previous %g: expected increasing values",
+      pvErrSet(PV_ECONFIG,
+               "%s: [transfer] %s: point %d: value %g not above the previous %g: expected increasing values",
                what, key, n + 1, out[n][0], out[n - 1][0]);
       return -1;
     }
@@ -69,7 +72,9 @@ int pvTransferParse(pvTransfer *tf, const char *colour, const char *opacity, con
   if (colour && *colour) {
     int n = parsePoints(colour, 4, pts, what, "colour");
     if (n < 0) return PV_ECONFIG;
-    if (n < 1) return pvErrSet(PV_ECONFIG, "%s: [transfer] colour is empty: expected at least one 'value r g b' point", what);
+    if (n < 1)
+      return pvErrSet(PV_ECONFIG, "%s: [transfer] colour is empty: expected at least one 'value r g b' point",
+                      what);
     tf->nc = n;
     for (int q = 0; q < n; q++) {
       tf->cv[q] = pts[q][0];
@@ -79,10 +84,18 @@ int pvTransferParse(pvTransfer *tf, const char *colour, const char *opacity, con
   if (opacity && *opacity) {
     int n = parsePoints(opacity, 2, pts, what, "opacity");
     if (n < 0) return PV_ECONFIG;
-    if (n < 1) return pvErrSet(PV_ECONFIG, "%s: [transfer] opacity is empty: expected at least one 'value opacity' point", what);
+    if (n < 1)
+      return pvErrSet(PV_ECONFIG,
+                      "%s: [transfer] opacity is empty: expected at least one 'value opacity' point", what);
     int any = 0;
-    for (int q = 0; q < n; q++) { tf->av[q] = pts[q][0]; tf->aa[q] = pts[q][1]; if (pts[q][1] > 0) any = 1; }
-    if (!any) return pvErrSet(PV_ECONFIG, "%s: [transfer] opacity is zero everywhere: the image would be empty", what);
+    for (int q = 0; q < n; q++) {
+      tf->av[q] = pts[q][0];
+      tf->aa[q] = pts[q][1];
+      if (pts[q][1] > 0) any = 1;
+    }
+    if (!any)
+      return pvErrSet(PV_ECONFIG, "%s: [transfer] opacity is zero everywhere: the image would be empty",
+                      what);
     tf->na = n;
   }
   pvTransferPrepare(tf);
@@ -101,8 +114,10 @@ void pvTransferDefault(pvTransfer *tf, double vmin, double vmax) {
   }
   if (tf->na == 0) {
     tf->na = 2;
-    tf->av[0] = vmin; tf->aa[0] = 0.0;
-    tf->av[1] = vmax; tf->aa[1] = 0.1;
+    tf->av[0] = vmin;
+    tf->aa[0] = 0.0;
+    tf->av[1] = vmax;
+    tf->aa[1] = 0.1;
   }
   pvTransferPrepare(tf);
 }
@@ -122,7 +137,10 @@ static void prepareCurve(const double *xs, int n, uint8_t *bin, double *lo, doub
    ending at x1: *s and whether the curve is inside there (its exact
    pvTfLocate answer for every v in [x0, x1)). */
 static int regionSegment(const double *xs, int n, double x0, double x1, int *s) {
-  if (n < 2 || x0 < xs[0] || x1 > xs[n - 1]) { *s = n < 1 ? 0 : x0 < xs[0] ? 0 : n - 1; return 0; }
+  if (n < 2 || x0 < xs[0] || x1 > xs[n - 1]) {
+    *s = n < 1 ? 0 : x0 < xs[0] ? 0 : n - 1;
+    return 0;
+  }
   int q = 0;
   while (q < n - 2 && x0 >= xs[q + 1]) q++;
   *s = q;
@@ -138,7 +156,8 @@ static void prepareMerged(pvTransfer *tf) {
     if (c < tf->nc && (a >= tf->na || tf->cv[c] <= tf->av[a])) {
       x = tf->cv[c++];
       if (a < tf->na && tf->av[a] == x) a++;
-    } else x = tf->av[a++];
+    } else
+      x = tf->av[a++];
     tf->mx[nm++] = x;
   }
   tf->nm = nm;
@@ -171,7 +190,8 @@ void pvTransferPrepare(pvTransfer *tf) {
   if (tf->na) prepareCurve(tf->av, tf->na, tf->aBin, &tf->aLo, &tf->aScale);
   for (int q = 0; q < tf->nc; q++)
     for (int a = 0; a < 3; a++)
-      tf->cSlope[q][a] = q + 1 < tf->nc ? (tf->crgb[q + 1][a] - tf->crgb[q][a]) / (tf->cv[q + 1] - tf->cv[q]) : 0;
+      tf->cSlope[q][a] =
+          q + 1 < tf->nc ? (tf->crgb[q + 1][a] - tf->crgb[q][a]) / (tf->cv[q + 1] - tf->cv[q]) : 0;
   for (int q = 0; q < tf->na; q++) tf->sig[q] = -log1p(-tf->aa[q]);
   for (int q = 0; q < tf->na; q++)
     tf->sigSlope[q] = q + 1 < tf->na ? (tf->sig[q + 1] - tf->sig[q]) / (tf->av[q + 1] - tf->av[q]) : 0;

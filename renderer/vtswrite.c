@@ -73,7 +73,8 @@ static int blobMake(WArr *a, int enc, const char *path) {
 static void b64write(FILE *fp, const unsigned char *b, size_t n) {
   static const char T[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
   for (size_t q = 0; q < n; q += 3) {
-    unsigned v = (unsigned)b[q] << 16 | (q + 1 < n ? (unsigned)b[q + 1] << 8 : 0) | (q + 2 < n ? b[q + 2] : 0);
+    unsigned v =
+        (unsigned)b[q] << 16 | (q + 1 < n ? (unsigned)b[q + 1] << 8 : 0) | (q + 2 < n ? b[q + 2] : 0);
     fputc(T[v >> 18 & 63], fp);
     fputc(T[v >> 12 & 63], fp);
     fputc(q + 1 < n ? T[v >> 6 & 63] : '=', fp);
@@ -89,7 +90,9 @@ static void rangeOf(WArr *a) {
     double m = 0;
     for (int c = 0; c < a->ncomp; c++) {
       size_t q = t * (size_t)a->ncomp + (size_t)c;
-      double x = a->isInt ? ((const int *)a->v)[q] : a->isDouble ? ((const double *)a->v)[q] : ((const float *)a->v)[q];
+      double x = a->isInt      ? ((const int *)a->v)[q]
+                 : a->isDouble ? ((const double *)a->v)[q]
+                               : ((const float *)a->v)[q];
       m = a->ncomp == 1 ? x : m + x * x;
     }
     if (a->ncomp > 1) m = sqrt(m);
@@ -111,9 +114,12 @@ static void arrayXML(FILE *fp, const WArr *a, int enc, const char *ind) {
   fprintf(fp, ">\n%s  ", ind);
   if (enc & PV_VTS_ASCII) {
     for (size_t q = 0; q < a->count; q++) {
-      if (a->isInt) fprintf(fp, "%d", ((const int *)a->v)[q]);
-      else if (a->isDouble) fprintf(fp, "%.17g", ((const double *)a->v)[q]);
-      else fprintf(fp, "%.9g", (double)((const float *)a->v)[q]);
+      if (a->isInt)
+        fprintf(fp, "%d", ((const int *)a->v)[q]);
+      else if (a->isDouble)
+        fprintf(fp, "%.17g", ((const double *)a->v)[q]);
+      else
+        fprintf(fp, "%.9g", (double)((const float *)a->v)[q]);
       fputc(q + 1 == a->count ? '\n' : (q % 6 == 5 ? '\n' : ' '), fp);
     }
   } else if (enc & PV_VTS_NOZLIB) {
@@ -141,44 +147,77 @@ int pvVtsWrite(const char *path, const pvDataset *d, int block, int enc) {
   g = b->grid;
   np = pvGridPoints(g);
   memset(w, 0, sizeof w);
-  q4[0] = d->fsmach; q4[1] = d->alpha; q4[2] = d->re; q4[3] = d->time;
-  w[nw].ctx = "FieldData"; w[nw].name = "Properties"; w[nw].type = "Float64"; w[nw].ncomp = 1;
-  w[nw].isDouble = 1; w[nw].count = 4; w[nw].v = q4;
+  q4[0] = d->fsmach;
+  q4[1] = d->alpha;
+  q4[2] = d->re;
+  q4[3] = d->time;
+  w[nw].ctx = "FieldData";
+  w[nw].name = "Properties";
+  w[nw].type = "Float64";
+  w[nw].ncomp = 1;
+  w[nw].isDouble = 1;
+  w[nw].count = 4;
+  w[nw].v = q4;
   nw++;
   {
     const pvArray *mx = pvBlockArrayFind(b, "MomentumX"), *my = pvBlockArrayFind(b, "MomentumY"),
                   *mz = pvBlockArrayFind(b, "MomentumZ");
-    int combine = mx && my && mz && mx->ncomp == 1 && my->ncomp == 1 && mz->ncomp == 1 && !pvBlockArrayFind(b, "Momentum");
+    int combine = mx && my && mz && mx->ncomp == 1 && my->ncomp == 1 && mz->ncomp == 1 &&
+                  !pvBlockArrayFind(b, "Momentum");
     if (combine) {
       if (!(mom = pvMalloc(3 * np, sizeof(float), "VTK Momentum"))) return PV_ERESOURCE;
-      for (size_t p = 0; p < np; p++) { mom[3 * p] = mx->v[p]; mom[3 * p + 1] = my->v[p]; mom[3 * p + 2] = mz->v[p]; }
+      for (size_t p = 0; p < np; p++) {
+        mom[3 * p] = mx->v[p];
+        mom[3 * p + 1] = my->v[p];
+        mom[3 * p + 2] = mz->v[p];
+      }
     }
     for (int a = 0; a < b->narr; a++) {
       const pvArray *ar = &b->arr[a];
       if (combine && (ar == mx || ar == my || ar == mz)) {
         if (ar != mx) continue;
-        w[nw].name = "Momentum"; w[nw].ncomp = 3; w[nw].v = mom;
+        w[nw].name = "Momentum";
+        w[nw].ncomp = 3;
+        w[nw].v = mom;
       } else {
         w[nw].name = !strcmp(ar->name, "EnergyStagnationDensity") && !pvBlockArrayFind(b, "StagnationEnergy")
-                         ? "StagnationEnergy" : ar->name;
-        w[nw].ncomp = ar->ncomp; w[nw].v = ar->v;
+                         ? "StagnationEnergy"
+                         : ar->name;
+        w[nw].ncomp = ar->ncomp;
+        w[nw].v = ar->v;
       }
-      w[nw].ctx = "PointData"; w[nw].type = "Float32"; w[nw].count = np * (size_t)w[nw].ncomp;
+      w[nw].ctx = "PointData";
+      w[nw].type = "Float32";
+      w[nw].count = np * (size_t)w[nw].ncomp;
       nw++;
     }
   }
   if (g->iblank) {
-    w[nw].ctx = "PointData"; w[nw].name = "IBLANK"; w[nw].type = "Int32"; w[nw].ncomp = 1; w[nw].isInt = 1;
-    w[nw].count = np; w[nw].v = g->iblank;
+    w[nw].ctx = "PointData";
+    w[nw].name = "IBLANK";
+    w[nw].type = "Int32";
+    w[nw].ncomp = 1;
+    w[nw].isInt = 1;
+    w[nw].count = np;
+    w[nw].v = g->iblank;
     nw++;
   }
-  w[nw].ctx = "Points"; w[nw].name = "Points"; w[nw].type = "Float32"; w[nw].ncomp = 3; w[nw].count = 3 * np;
+  w[nw].ctx = "Points";
+  w[nw].name = "Points";
+  w[nw].type = "Float32";
+  w[nw].ncomp = 3;
+  w[nw].count = 3 * np;
   w[nw].v = g->xyz;
   if (g->origin[0] != 0 || g->origin[1] != 0 || g->origin[2] != 0) {
     /* a grid kept relative to an origin: world coordinates in float64 */
-    if (!(pts = pvMalloc(3 * np, sizeof(double), "VTK Points"))) { free(mom); return PV_ERESOURCE; }
+    if (!(pts = pvMalloc(3 * np, sizeof(double), "VTK Points"))) {
+      free(mom);
+      return PV_ERESOURCE;
+    }
     for (size_t p = 0; p < 3 * np; p++) pts[p] = g->origin[p % 3] + (double)g->xyz[p];
-    w[nw].type = "Float64"; w[nw].isDouble = 1; w[nw].v = pts;
+    w[nw].type = "Float64";
+    w[nw].isDouble = 1;
+    w[nw].v = pts;
   }
   nw++;
   {
@@ -186,8 +225,10 @@ int pvVtsWrite(const char *path, const pvDataset *d, int block, int enc) {
     for (int a = 0; a < nw && !rc; a++) {
       for (const char *c = w[a].name; *c; c++)
         if (*c == '"' || *c == '<' || *c == '&' || (unsigned char)*c < 32) {
-          rc = pvErrSet(PV_EOUTPUT, "cannot write '%s': array name '%s' has a character XML attributes cannot hold "
-                        "plainly", path, w[a].name);
+          rc = pvErrSet(PV_EOUTPUT,
+                        "cannot write '%s': array name '%s' has a character XML attributes cannot hold "
+                        "plainly",
+                        path, w[a].name);
           break;
         }
       rangeOf(&w[a]);
@@ -201,24 +242,30 @@ int pvVtsWrite(const char *path, const pvDataset *d, int block, int enc) {
     int ext[6] = {0, g->ni - 1, 0, g->nj - 1, 0, g->nk - 1};
     const char *ctx = NULL;
     int zl = !(enc & (PV_VTS_NOZLIB | PV_VTS_ASCII));
-    fprintf(fp, "<?xml version=\"1.0\"?>\n<VTKFile type=\"StructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
-            "header_type=\"%s\"%s>\n", enc & PV_VTS_HEADER32 ? "UInt32" : "UInt64",
-            zl ? " compressor=\"vtkZLibDataCompressor\"" : "");
-    fprintf(fp, "  <StructuredGrid WholeExtent=\"%d %d %d %d %d %d\">\n", ext[0], ext[1], ext[2], ext[3], ext[4], ext[5]);
+    fprintf(fp,
+            "<?xml version=\"1.0\"?>\n<VTKFile type=\"StructuredGrid\" version=\"1.0\" "
+            "byte_order=\"LittleEndian\" "
+            "header_type=\"%s\"%s>\n",
+            enc & PV_VTS_HEADER32 ? "UInt32" : "UInt64", zl ? " compressor=\"vtkZLibDataCompressor\"" : "");
+    fprintf(fp, "  <StructuredGrid WholeExtent=\"%d %d %d %d %d %d\">\n", ext[0], ext[1], ext[2], ext[3],
+            ext[4], ext[5]);
     for (int a = 0; a < nw; a++) {
       const char *ind = "      ";
       if (!ctx || strcmp(ctx, w[a].ctx)) {
         if (ctx) fprintf(fp, "%s</%s>\n", strcmp(ctx, "FieldData") ? "      " : "    ", ctx);
         if (ctx && !strcmp(ctx, "FieldData"))
-          fprintf(fp, "  <Piece Extent=\"%d %d %d %d %d %d\">\n", ext[0], ext[1], ext[2], ext[3], ext[4], ext[5]);
+          fprintf(fp, "  <Piece Extent=\"%d %d %d %d %d %d\">\n", ext[0], ext[1], ext[2], ext[3], ext[4],
+                  ext[5]);
         if (ctx && !strcmp(ctx, "PointData")) fprintf(fp, "      <CellData>\n      </CellData>\n");
         if (!strcmp(w[a].ctx, "Points") && ctx && !strcmp(ctx, "FieldData"))
           fprintf(fp, "      <PointData>\n      </PointData>\n      <CellData>\n      </CellData>\n");
         ctx = w[a].ctx;
         fprintf(fp, "%s<%s>\n", strcmp(ctx, "FieldData") ? "      " : "    ", ctx);
       }
-      if (!strcmp(ctx, "FieldData")) ind = "      ";
-      else ind = "        ";
+      if (!strcmp(ctx, "FieldData"))
+        ind = "      ";
+      else
+        ind = "        ";
       arrayXML(fp, &w[a], enc, ind);
     }
     fprintf(fp, "      </Points>\n    </Piece>\n  </StructuredGrid>\n");
@@ -258,14 +305,14 @@ int pvVtmWrite(const char *path, const pvDataset *d) {
   }
   if ((rc = pvOutOpen(&o, path))) return rc;
   fprintf(o.fp, "<?xml version=\"1.0\"?>\n<VTKFile type=\"vtkMultiBlockDataSet\" version=\"1.0\" "
-          "byte_order=\"LittleEndian\" header_type=\"UInt64\">\n  <vtkMultiBlockDataSet>\n");
+                "byte_order=\"LittleEndian\" header_type=\"UInt64\">\n  <vtkMultiBlockDataSet>\n");
   for (int b = 0; b < d->nb; b++) {
     const char *nm = d->block[b].name;
     int plain = 1;
     for (const char *c = nm; *c; c++)
       if (*c == '"' || *c == '<' || *c == '&' || (unsigned char)*c < 32) plain = 0;
-    fprintf(o.fp, "    <DataSet index=\"%d\" name=\"%s\" file=\"%s/%s_%d.vts\"/>\n", b, plain && *nm ? nm : "Block", base,
-            base, b);
+    fprintf(o.fp, "    <DataSet index=\"%d\" name=\"%s\" file=\"%s/%s_%d.vts\"/>\n", b,
+            plain && *nm ? nm : "Block", base, base, b);
   }
   fprintf(o.fp, "  </vtkMultiBlockDataSet>\n</VTKFile>\n");
   return pvOutCommit(&o);

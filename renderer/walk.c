@@ -56,8 +56,8 @@ double pvFaceInterp(const pvGrid *g, const pvField *f, int i, int j, int k, int 
   return faceValue(g, f->v, PV_PIDX(g, i, j, k), face, n, p);
 }
 
-static const uint8_t pvOtherFaces[6][5] = {
-    {1, 2, 3, 4, 5}, {0, 2, 3, 4, 5}, {0, 1, 3, 4, 5}, {0, 1, 2, 4, 5}, {0, 1, 2, 3, 5}, {0, 1, 2, 3, 4}};
+static const uint8_t pvOtherFaces[6][5] = {{1, 2, 3, 4, 5}, {0, 2, 3, 4, 5}, {0, 1, 3, 4, 5},
+                                           {0, 1, 2, 4, 5}, {0, 1, 2, 3, 5}, {0, 1, 2, 3, 4}};
 
 /* The exit of the ray E + t D from the cell of first point p0 and face
    planes pl, entered through face fe at tPrev: the nearest of the five
@@ -66,9 +66,9 @@ static const uint8_t pvOtherFaces[6][5] = {
    entry), clamped to tPrev (*t; the ray already past that face steps over
    it), and the field's value there (*v).  Returns the face, or -1 (a lost
    ray). */
-PV_INLINE int planeExit(const pvGrid *g, const float *fv, size_t p0, const pvPlane *const *pl, const double *so, int fe,
-                        double tPrev, double e0, double e1, double e2, double d0, double d1, double d2, double *t,
-                        double *v) {
+PV_INLINE int planeExit(const pvGrid *g, const float *fv, size_t p0, const pvPlane *const *pl,
+                        const double *so, int fe, double tPrev, double e0, double e1, double e2, double d0,
+                        double d1, double d2, double *t, double *v) {
   double best = HUGE_VAL, X[3];
   int bf = -1;
   for (int m = 0; m < 5; m++) {
@@ -77,11 +77,16 @@ PV_INLINE int planeExit(const pvGrid *g, const float *fv, size_t p0, const pvPla
     double nd = (double)P->n[0] * d0 + (double)P->n[1] * d1 + (double)P->n[2] * d2;
     double no = (double)P->n[0] * e0 + (double)P->n[1] * e1 + (double)P->n[2] * e2;
     double tf = (P->d - no) / nd;
-    if (so[f] * nd > 0 && tf < best) { best = tf; bf = f; }
+    if (so[f] * nd > 0 && tf < best) {
+      best = tf;
+      bf = f;
+    }
   }
   if (bf < 0) return -1;
   if (best < tPrev) best = tPrev;
-  X[0] = e0 + best * d0; X[1] = e1 + best * d1; X[2] = e2 + best * d2;
+  X[0] = e0 + best * d0;
+  X[1] = e1 + best * d1;
+  X[2] = e2 + best * d2;
   *t = best;
   *v = faceValue(g, fv, p0, bf, pl[bf]->n, X);
   return bf;
@@ -114,7 +119,8 @@ PV_INLINE int walkRun(const pvContext *sc, const int kLo, const int kHi, const i
      family's plane index on stepping across each face */
   const ptrdiff_t fni = sc->planes->ni, fnj = sc->planes->nj, ni = g->ni, nj = g->nj;
   const ptrdiff_t dC[3] = {1, ci, (ptrdiff_t)ci * cj}, dP[3] = {1, ni, ni * nj};
-  const ptrdiff_t dF[3][3] = {{1, 1, 1}, {fni, fni - 1, fni - 1}, {fni * (fnj - 1), (fni - 1) * fnj, (fni - 1) * (fnj - 1)}};
+  const ptrdiff_t dF[3][3] = {
+      {1, 1, 1}, {fni, fni - 1, fni - 1}, {fni * (fnj - 1), (fni - 1) * fnj, (fni - 1) * (fnj - 1)}};
   ptrdiff_t dCell[6], dPt[6], dPl[6][3];
   for (int f = 0; f < 6; f++) {
     const ptrdiff_t sg = f & 1 ? 1 : -1;
@@ -165,27 +171,54 @@ PV_INLINE int walkRun(const pvContext *sc, const int kLo, const int kHi, const i
     k += kLo;
     if (!st->inCell) {
       ray->entries++;
-      X[0] = e0 + tPrev * d0; X[1] = e1 + tPrev * d1; X[2] = e2 + tPrev * d2;
+      X[0] = e0 + tPrev * d0;
+      X[1] = e1 + tPrev * d1;
+      X[2] = e2 + tPrev * d2;
       v = faceValue(g, fv, p0, fe, pl.p[fe]->n, X);
       walls++;
-      if (rec && nr < cap) { rec[nr].t = tPrev; rec[nr].cell = (uint32_t)(cell + cLo); rec[nr].face = (uint8_t)fe; rec[nr].block = 0; rec[nr].value = (float)v; nr++; }
+      if (rec && nr < cap) {
+        rec[nr].t = tPrev;
+        rec[nr].cell = (uint32_t)(cell + cLo);
+        rec[nr].face = (uint8_t)fe;
+        rec[nr].block = 0;
+        rec[nr].value = (float)v;
+        nr++;
+      }
       if (equal && !(blank && blank[cell])) composite(tf, ray, &T, v, 1.0);
     }
     st->inCell = 0;
 
     for (;;) {
-      if (++steps > sc->stepBound) { ray->stuck = 1; ray->lost = 1; goto done; }
+      if (++steps > sc->stepBound) {
+        ray->stuck = 1;
+        ray->lost = 1;
+        goto done;
+      }
       double best;
       const int bf = planeExit(g, fv, p0, pl.p, so, fe, tPrev, e0, e1, e2, d0, d1, d2, &best, &v);
       tests += 5;
-      if (bf < 0) { ray->lost = 1; tDone = tPrev; break; }
+      if (bf < 0) {
+        ray->lost = 1;
+        tDone = tPrev;
+        break;
+      }
       walls++;
       if (!(blank && blank[cell])) composite(tf, ray, &T, v, equal ? 1.0 : (best - tPrev) * invUnit);
-      if (rec && nr < cap) { rec[nr].t = best; rec[nr].cell = (uint32_t)(cell + cLo); rec[nr].face = (uint8_t)bf; rec[nr].block = 0; rec[nr].value = (float)v; nr++; }
+      if (rec && nr < cap) {
+        rec[nr].t = best;
+        rec[nr].cell = (uint32_t)(cell + cLo);
+        rec[nr].face = (uint8_t)bf;
+        rec[nr].block = 0;
+        rec[nr].value = (float)v;
+        nr++;
+      }
       tPrev = best;
       /* step into the neighbour, leave the grid, or go on in another
          slab (a k-face at this slab's end that is not the grid's) */
-      if (pvFaceAcross(bf, ci, cj, ckAll, &i, &j, &k)) { tDone = tPrev; break; }
+      if (pvFaceAcross(bf, ci, cj, ckAll, &i, &j, &k)) {
+        tDone = tPrev;
+        break;
+      }
       if (k < kLo || k >= kHi) {
         next = k;
         st->inCell = 1;
@@ -232,11 +265,17 @@ typedef struct {
 
 PV_INLINE void walkGridSet(walkGrid *w, const pvGrid *g, const pvField *field, const uint8_t *blank,
                            const pvFacePlanes *planes) {
-  w->g = g; w->fv = field->v; w->blank = blank; w->planes = planes;
-  w->ci = g->ni - 1; w->cj = g->nj - 1; w->ck = g->nk - 1;
+  w->g = g;
+  w->fv = field->v;
+  w->blank = blank;
+  w->planes = planes;
+  w->ci = g->ni - 1;
+  w->cj = g->nj - 1;
+  w->ck = g->nk - 1;
   const ptrdiff_t fni = planes->ni, fnj = planes->nj, ni = g->ni, nj = g->nj;
   const ptrdiff_t dC[3] = {1, w->ci, (ptrdiff_t)w->ci * w->cj}, dP[3] = {1, ni, ni * nj};
-  const ptrdiff_t dF[3][3] = {{1, 1, 1}, {fni, fni - 1, fni - 1}, {fni * (fnj - 1), (fni - 1) * fnj, (fni - 1) * (fnj - 1)}};
+  const ptrdiff_t dF[3][3] = {
+      {1, 1, 1}, {fni, fni - 1, fni - 1}, {fni * (fnj - 1), (fni - 1) * fnj, (fni - 1) * (fnj - 1)}};
   for (int f = 0; f < 6; f++) {
     const ptrdiff_t sg = f & 1 ? 1 : -1;
     w->dCell[f] = sg * dC[f >> 1];
@@ -294,31 +333,85 @@ PV_INLINE void walkPixelT(const pvContext *sc, int x, int y, pvWalkResult *ray, 
     size_t p0 = PV_PIDX(G.g, i, j, k);
     pvCellPlanesAt(G.planes, i, j, k, &pl);
     ray->entries++;
-    X[0] = e0 + tPrev * d0; X[1] = e1 + tPrev * d1; X[2] = e2 + tPrev * d2;
+    X[0] = e0 + tPrev * d0;
+    X[1] = e1 + tPrev * d1;
+    X[2] = e2 + tPrev * d2;
     double v = faceValue(G.g, G.fv, p0, fe, pl.p[fe]->n, X);
     walls++;
-    if (rec && nr < cap) { rec[nr].t = tPrev; rec[nr].cell = (uint32_t)cell; rec[nr].face = (uint8_t)fe; rec[nr].block = (uint16_t)blk; rec[nr].value = (float)v; nr++; }
+    if (rec && nr < cap) {
+      rec[nr].t = tPrev;
+      rec[nr].cell = (uint32_t)cell;
+      rec[nr].face = (uint8_t)fe;
+      rec[nr].block = (uint16_t)blk;
+      rec[nr].value = (float)v;
+      nr++;
+    }
     if (equal && !(G.blank && G.blank[cell])) composite(tf, ray, &T, v, 1.0);
 
     for (;;) {
-      if (++steps > sc->stepBound) { ray->stuck = 1; ray->lost = 1; goto done; }
+      if (++steps > sc->stepBound) {
+        ray->stuck = 1;
+        ray->lost = 1;
+        goto done;
+      }
       double best;
       const int bf = planeExit(G.g, G.fv, p0, pl.p, so, fe, tPrev, e0, e1, e2, d0, d1, d2, &best, &v);
       tests += 5;
-      if (bf < 0) { ray->lost = 1; tDone = tPrev; break; }
+      if (bf < 0) {
+        ray->lost = 1;
+        tDone = tPrev;
+        break;
+      }
       walls++;
       if (!(G.blank && G.blank[cell])) composite(tf, ray, &T, v, equal ? 1.0 : (best - tPrev) * invUnit);
-      if (rec && nr < cap) { rec[nr].t = best; rec[nr].cell = (uint32_t)cell; rec[nr].face = (uint8_t)bf; rec[nr].block = (uint16_t)blk; rec[nr].value = (float)v; nr++; }
+      if (rec && nr < cap) {
+        rec[nr].t = best;
+        rec[nr].cell = (uint32_t)cell;
+        rec[nr].face = (uint8_t)bf;
+        rec[nr].block = (uint16_t)blk;
+        rec[nr].value = (float)v;
+        nr++;
+      }
       tPrev = best;
       /* step into the neighbour, or leave the grid */
       int leave = 0;
       switch (bf) {
-      case 0: if (i == 0) leave = 1; else i--; break;
-      case 1: if (i == G.ci - 1) leave = 1; else i++; break;
-      case 2: if (j == 0) leave = 1; else j--; break;
-      case 3: if (j == G.cj - 1) leave = 1; else j++; break;
-      case 4: if (k == 0) leave = 1; else k--; break;
-      default: if (k == G.ck - 1) leave = 1; else k++; break;
+        case 0:
+          if (i == 0)
+            leave = 1;
+          else
+            i--;
+          break;
+        case 1:
+          if (i == G.ci - 1)
+            leave = 1;
+          else
+            i++;
+          break;
+        case 2:
+          if (j == 0)
+            leave = 1;
+          else
+            j--;
+          break;
+        case 3:
+          if (j == G.cj - 1)
+            leave = 1;
+          else
+            j++;
+          break;
+        case 4:
+          if (k == 0)
+            leave = 1;
+          else
+            k--;
+          break;
+        default:
+          if (k == G.ck - 1)
+            leave = 1;
+          else
+            k++;
+          break;
       }
       if (leave) {
         const pvLink *ln;
@@ -330,7 +423,12 @@ PV_INLINE void walkPixelT(const pvContext *sc, int x, int y, pvWalkResult *ray, 
           cell = ln->cell;
           fe = ln->face;
           h = ln->hand < 0 ? -1.0 : 1.0;
-          so[0] = -h; so[1] = h; so[2] = h; so[3] = -h; so[4] = -h; so[5] = h;
+          so[0] = -h;
+          so[1] = h;
+          so[2] = h;
+          so[3] = -h;
+          so[4] = -h;
+          so[5] = h;
           pvGridCellIJK(G.g, cell, &i, &j, &k);
           p0 = PV_PIDX(G.g, i, j, k);
           pvCellPlanesAt(G.planes, i, j, k, &pl);
@@ -341,7 +439,10 @@ PV_INLINE void walkPixelT(const pvContext *sc, int x, int y, pvWalkResult *ray, 
       }
       /* in a multi-block scene a blanked cell is outside the block (its
          hole's far side is an item-buffer fragment) */
-      if (multi && G.blank && G.blank[cell + G.dCell[bf]]) { tDone = tPrev; break; }
+      if (multi && G.blank && G.blank[cell + G.dCell[bf]]) {
+        tDone = tPrev;
+        break;
+      }
       /* the neighbour's cell and point indices and face planes by their
          change across face bf (the same indices as from (i, j, k)) */
       fe = bf ^ 1;
@@ -373,7 +474,10 @@ int pvWalkStart(const pvContext *sc, int x, int y, pvWalkState *st) {
 
 void pvWalkPixel(const pvContext *sc, int x, int y, pvWalkResult *ray, pvCrossing *rec, long cap,
                  long *nrec) {
-  if (sc->mb) { walkPixelT(sc, x, y, ray, rec, cap, nrec, 1); return; }
+  if (sc->mb) {
+    walkPixelT(sc, x, y, ray, rec, cap, nrec, 1);
+    return;
+  }
   const int ck = sc->grid->nk - 1;
   pvWalkState st;
   if (nrec) *nrec = 0;

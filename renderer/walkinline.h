@@ -19,12 +19,13 @@
 /* Inverse bilinear map of p on the quad P0 P1 P2 P3 (2-D, after dropping
    the axis `ax`, the face normal's dominant one): the (u, v) of p, clamped
    to [0,1], u along P0->P1 and v along P0->P3. */
-PV_INLINE void quadUV(const float *P0, const float *P1, const float *P2, const float *P3, int ax, const double p[3],
-                      double *uo, double *vo) {
+PV_INLINE void quadUV(const float *P0, const float *P1, const float *P2, const float *P3, int ax,
+                      const double p[3], double *uo, double *vo) {
   const int x = ax == 0 ? 1 : 0, y = ax == 2 ? 1 : 2;
   double ex = (double)P1[x] - P0[x], ey = (double)P1[y] - P0[y];
   double fx = (double)P3[x] - P0[x], fy = (double)P3[y] - P0[y];
-  double gx = ((double)P0[x] - P1[x]) + ((double)P2[x] - P3[x]), gy = ((double)P0[y] - P1[y]) + ((double)P2[y] - P3[y]);
+  double gx = ((double)P0[x] - P1[x]) + ((double)P2[x] - P3[x]),
+         gy = ((double)P0[y] - P1[y]) + ((double)P2[y] - P3[y]);
   double hx = p[x] - P0[x], hy = p[y] - P0[y];
   double k2 = gx * fy - gy * fx;
   double k1 = ex * fy - ey * fx + hx * gy - hy * gx;
@@ -38,7 +39,8 @@ PV_INLINE void quadUV(const float *P0, const float *P1, const float *P2, const f
     w = w > 0 ? sqrt(w) : 0;
     double ik2 = 0.5 / k2;
     v = (-k1 - w) * ik2;
-    if (v < -1e-6 || v > 1 + 1e-6) v = (-k1 + w) * ik2;
+    if (v < -1e-6 || v > 1 + 1e-6)
+      v = (-k1 + w) * ik2;
     else {
       /* both roots may lie in [0,1]: a quad with a collapsed (or nearly
          collapsed) edge, where one root is the spurious apex, at which u
@@ -57,8 +59,10 @@ PV_INLINE void quadUV(const float *P0, const float *P1, const float *P2, const f
     }
   }
   double dx = ex + gx * v, dy = ey + gy * v;
-  if (fabs(dx) > fabs(dy)) u = (hx - fx * v) / dx;
-  else u = dy != 0 ? (hy - fy * v) / dy : 0.5;
+  if (fabs(dx) > fabs(dy))
+    u = (hx - fx * v) / dx;
+  else
+    u = dy != 0 ? (hy - fy * v) / dy : 0.5;
   if (!(u >= 0)) u = 0;
   if (!(u <= 1)) u = 1;
   if (!(v >= 0)) v = 0;
@@ -78,14 +82,15 @@ PV_INLINE int dominantAxis(const float n[3]) {
 }
 
 /* The value on face `face` of the cell whose first point is p0, at x. */
-PV_INLINE double faceValue(const pvGrid *g, const float *fv, size_t p0, int face, const float *n, const double x[3]) {
+PV_INLINE double faceValue(const pvGrid *g, const float *fv, size_t p0, int face, const float *n,
+                           const double x[3]) {
   size_t o[4];
   double u, v;
   const size_t sj = (size_t)g->ni, sk = (size_t)g->ni * g->nj;
   faceOffsets(face, sj, sk, o);
   const float val4[4] = {fv[p0 + o[0]], fv[p0 + o[1]], fv[p0 + o[2]], fv[p0 + o[3]]};
-  quadUV(g->xyz + 3 * (p0 + o[0]), g->xyz + 3 * (p0 + o[1]), g->xyz + 3 * (p0 + o[2]), g->xyz + 3 * (p0 + o[3]),
-         dominantAxis(n), x, &u, &v);
+  quadUV(g->xyz + 3 * (p0 + o[0]), g->xyz + 3 * (p0 + o[1]), g->xyz + 3 * (p0 + o[2]),
+         g->xyz + 3 * (p0 + o[3]), dominantAxis(n), x, &u, &v);
   return blend4(val4, u, v);
 }
 
@@ -93,9 +98,21 @@ PV_INLINE double faceValue(const pvGrid *g, const float *fv, size_t p0, int face
 PV_INLINE void faceParam(int f, double u, double v, double rst[3]) {
   const double s = (double)(f & 1);
   switch (f >> 1) {
-  case 0: rst[0] = s; rst[1] = u; rst[2] = v; break;
-  case 1: rst[0] = u; rst[1] = s; rst[2] = v; break;
-  default: rst[0] = u; rst[1] = v; rst[2] = s; break;
+    case 0:
+      rst[0] = s;
+      rst[1] = u;
+      rst[2] = v;
+      break;
+    case 1:
+      rst[0] = u;
+      rst[1] = s;
+      rst[2] = v;
+      break;
+    default:
+      rst[0] = u;
+      rst[1] = v;
+      rst[2] = s;
+      break;
   }
 }
 

@@ -13,17 +13,20 @@ int pvContextFaithful(const pvContext *sc) {
   return sc->intersect == PV_ISECT_PLANE && sc->sampling == PV_SAMPLE_FACE && sc->rays <= 1;
 }
 
-static const char *const isectNames[PV_ISECT_COUNT] = {"plane", "plane-double", "patch", "embree", "watertight"};
+static const char *const isectNames[PV_ISECT_COUNT] = {"plane", "plane-double", "patch", "embree",
+                                                       "watertight"};
 static const char *const sampNames[] = {"face", "trilinear", "preintegrated"};
 
 const char *pvIntersectName(pvIntersect m) { return (unsigned)m < PV_ISECT_COUNT ? isectNames[m] : "?"; }
 const char *pvSamplingName(pvSampling m) { return (unsigned)m < 3 ? sampNames[m] : "?"; }
 int pvIntersectParse(const char *s) {
-  for (int q = 0; q < PV_ISECT_COUNT; q++) if (!strcmp(s, isectNames[q])) return q;
+  for (int q = 0; q < PV_ISECT_COUNT; q++)
+    if (!strcmp(s, isectNames[q])) return q;
   return -1;
 }
 int pvSamplingParse(const char *s) {
-  for (int q = 0; q < 3; q++) if (!strcmp(s, sampNames[q])) return q;
+  for (int q = 0; q < 3; q++)
+    if (!strcmp(s, sampNames[q])) return q;
   return -1;
 }
 
@@ -54,8 +57,9 @@ PV_INLINE int wtSideMemo(walker *w, int p, int q) {
 /* Walk grid g from now on: its field values fv, cell blanks, face planes
    (float, double), face model and point strides, and with corners a
    cell's corner offsets (the watertight walk's). */
-PV_INLINE void walkerGrid(walker *w, const pvGrid *g, const float *fv, const uint8_t *blank, const pvFacePlanes *planes,
-                          const pvFacePlanesD *planesD, const pvFaceModel *model, int corners) {
+PV_INLINE void walkerGrid(walker *w, const pvGrid *g, const float *fv, const uint8_t *blank,
+                          const pvFacePlanes *planes, const pvFacePlanesD *planesD, const pvFaceModel *model,
+                          int corners) {
   w->g = g;
   w->fv = fv;
   w->blank = blank;
@@ -70,16 +74,22 @@ PV_INLINE void walkerGrid(walker *w, const pvGrid *g, const float *fv, const uin
 
 /* A trilinear segment of one cell, for walks that keep the ray their own
    way (the SIMD engine, pvprivate.h). */
-void pvWalkCellSegment(const pvContext *sc, const double E[3], const double D[3], int i, int j, int k, double t0,
-                       double t1, const double p0[3], const double p1[3], double rgb[3], double *T, float *lastValue) {
+void pvWalkCellSegment(const pvContext *sc, const double E[3], const double D[3], int i, int j, int k,
+                       double t0, double t1, const double p0[3], const double p1[3], double rgb[3], double *T,
+                       float *lastValue) {
   walker w;
   wcell c;
   pvWalkResult ray;
   walkerGrid(&w, sc->grid, sc->field->v, sc->cellBlank, sc->planes, sc->planesD, sc->model, 0);
   w.tf = sc->tf;
   w.ray = &ray;
-  ray.rgb[0] = rgb[0]; ray.rgb[1] = rgb[1]; ray.rgb[2] = rgb[2];
-  for (int a = 0; a < 3; a++) { w.E[a] = E[a]; w.D[a] = D[a]; }
+  ray.rgb[0] = rgb[0];
+  ray.rgb[1] = rgb[1];
+  ray.rgb[2] = rgb[2];
+  for (int a = 0; a < 3; a++) {
+    w.E[a] = E[a];
+    w.D[a] = D[a];
+  }
   w.T = *T;
   w.invUnit = 1.0 / sc->unit;
   w.step = sc->step > 0 ? sc->step : PV_STEP_UNIT_FRACTION * sc->unit;
@@ -87,7 +97,9 @@ void pvWalkCellSegment(const pvContext *sc, const double E[3], const double D[3]
   w.lastValue = *lastValue;
   cellAt(&w, &c, i, j, k);
   segment(&w, &c, t0, t1, p0, p1, 1);
-  rgb[0] = ray.rgb[0]; rgb[1] = ray.rgb[1]; rgb[2] = ray.rgb[2];
+  rgb[0] = ray.rgb[0];
+  rgb[1] = ray.rgb[1];
+  rgb[2] = ray.rgb[2];
   *T = w.T;
   *lastValue = w.lastValue;
 }
@@ -113,8 +125,8 @@ PV_INLINE int wtTaken(const walker *w, const wcell *c, int f) {
   return 0;
 }
 
-PV_INLINE void wtFace(walker *w, const wcell *c, const double so[6], int f, int fe, double tPrev, const size_t idx[6],
-                      wtCand *k) {
+PV_INLINE void wtFace(walker *w, const wcell *c, const double so[6], int f, int fe, double tPrev,
+                      const size_t idx[6], wtCand *k) {
   const float *xyz = w->g->xyz;
   const uint8_t *fc = pvFaceCorner[f];
   const int sac = wtSideMemo(w, fc[0], fc[2]);
@@ -122,8 +134,14 @@ PV_INLINE void wtFace(walker *w, const wcell *c, const double so[6], int f, int 
   int m = 0, sig[2];
   {
     const int sab = wtSideMemo(w, fc[0], fc[1]);
-    if (sab == -sac && wtSideMemo(w, fc[1], fc[2]) == sab) { m |= 1; sig[0] = sab; }
-    if (wtSideMemo(w, fc[2], fc[3]) == sac && wtSideMemo(w, fc[3], fc[0]) == sac) { m |= 2; sig[1] = sac; }
+    if (sab == -sac && wtSideMemo(w, fc[1], fc[2]) == sab) {
+      m |= 1;
+      sig[0] = sab;
+    }
+    if (wtSideMemo(w, fc[2], fc[3]) == sac && wtSideMemo(w, fc[3], fc[0]) == sac) {
+      m |= 2;
+      sig[1] = sac;
+    }
   }
   for (int t = 0; t < 2; t++) {
     if (!(m >> t & 1) || !(so[f] * pvWtDirSign(&w->wr, sig[t]) > 0)) continue;
@@ -140,8 +158,10 @@ PV_INLINE void wtFace(walker *w, const wcell *c, const double so[6], int f, int 
       /* the entry face's after every other face's (an edge-on exit is
          at no advance in t: not through a face taken at this t) */
       if (w->still->n && wtTaken(w, c, f)) continue;
-      if (f == fe) { if (k->illE < 0) k->illE = f; }
-      else if (k->ill < 0) k->ill = f;
+      if (f == fe) {
+        if (k->illE < 0) k->illE = f;
+      } else if (k->ill < 0)
+        k->ill = f;
       continue;
     }
     const float *v1 = t ? cc : b, *v2 = t ? d : cc;
@@ -151,11 +171,15 @@ PV_INLINE void wtFace(walker *w, const wcell *c, const double so[6], int f, int 
          like any other (the ray crosses the fold there); nearer, where
          the ray entered, a last resort */
       if (w->inSlack < 0)
-        w->inSlack = w->inHas ? pvWtSlack(w->inTri, &w->inPl, w->D, w->inV[0], w->inV[1], w->inV[2], w->inLo, w->inHi) : 0;
+        w->inSlack =
+            w->inHas ? pvWtSlack(w->inTri, &w->inPl, w->D, w->inV[0], w->inV[1], w->inV[2], w->inLo, w->inHi)
+                     : 0;
       const double slack = pvWtSlack(tri, pl, w->D, a, v1, v2, lo, hi) + w->inSlack;
       if (!(th > tPrev + slack)) {
         if (th > k->ef && !(th <= tPrev && w->still->n && wtTaken(w, c, f))) {
-          k->ef = th; k->efF = f; k->efFar = !(th >= tPrev - slack);
+          k->ef = th;
+          k->efF = f;
+          k->efFar = !(th >= tPrev - slack);
         }
         continue;
       }
@@ -163,10 +187,15 @@ PV_INLINE void wtFace(walker *w, const wcell *c, const double so[6], int f, int 
       /* behind the entry: by less than the two crossings' slack, it is at
          the entry (a vertex or edge both pass through) */
       if (w->inSlack < 0)
-        w->inSlack = w->inHas ? pvWtSlack(w->inTri, &w->inPl, w->D, w->inV[0], w->inV[1], w->inV[2], w->inLo, w->inHi) : 0;
+        w->inSlack =
+            w->inHas ? pvWtSlack(w->inTri, &w->inPl, w->D, w->inV[0], w->inV[1], w->inV[2], w->inLo, w->inHi)
+                     : 0;
       const double slack = pvWtSlack(tri, pl, w->D, a, v1, v2, lo, hi);
       if (!(th >= tPrev - (slack + w->inSlack))) {
-        if (th > k->behind && !(w->still->n && wtTaken(w, c, f))) { k->behind = th; k->bb = f; }
+        if (th > k->behind && !(w->still->n && wtTaken(w, c, f))) {
+          k->behind = th;
+          k->bb = f;
+        }
         continue;
       }
       th = tPrev;
@@ -174,8 +203,15 @@ PV_INLINE void wtFace(walker *w, const wcell *c, const double so[6], int f, int 
     /* an exit at no advance in t: not through a face taken at this t */
     if (th <= tPrev && w->still->n && wtTaken(w, c, f)) continue;
     if (th < k->best) {
-      k->best = th; k->bf = f;
-      k->bPl = pl; k->bTri = tri; k->bV[0] = a; k->bV[1] = v1; k->bV[2] = v2; k->bLo = lo; k->bHi = hi;
+      k->best = th;
+      k->bf = f;
+      k->bPl = pl;
+      k->bTri = tri;
+      k->bV[0] = a;
+      k->bV[1] = v1;
+      k->bV[2] = v2;
+      k->bLo = lo;
+      k->bHi = hi;
     }
   }
 }
@@ -199,10 +235,14 @@ PV_INLINE int wtExit(walker *w, const wcell *c, const double so[6], int fe, doub
   wtCand k;
   /* the exits taken at no advance are those at this t */
   if (!(tPrev == w->still->t)) w->still->n = 0;
-  k.best = HUGE_VAL; k.behind = -HUGE_VAL; k.ef = -HUGE_VAL;
+  k.best = HUGE_VAL;
+  k.behind = -HUGE_VAL;
+  k.ef = -HUGE_VAL;
   k.bf = k.bb = k.ill = k.illE = k.efF = -1;
   k.efFar = 0;
-  k.bPl = NULL; k.bTri = 0; k.bLo = k.bHi = 0;
+  k.bPl = NULL;
+  k.bTri = 0;
+  k.bLo = k.bHi = 0;
   k.bV[0] = k.bV[1] = k.bV[2] = NULL;
   /* the corners in ray space known so far: those of the entry face,
      carried over from the cell left when the walk stepped across it */
@@ -213,7 +253,9 @@ PV_INLINE int wtExit(walker *w, const wcell *c, const double so[6], int fe, doub
       if (!(q & bit) == !up) continue; /* q is on the far side */
       const int o = q ^ bit;
       if (!(w->cvalid >> o & 1)) continue;
-      w->cxy[q][0] = w->cxy[o][0]; w->cxy[q][1] = w->cxy[o][1]; w->cz[q] = w->cz[o];
+      w->cxy[q][0] = w->cxy[o][0];
+      w->cxy[q][1] = w->cxy[o][1];
+      w->cz[q] = w->cz[o];
       valid |= 1 << q;
     }
     w->cvalid = valid;
@@ -237,8 +279,12 @@ PV_INLINE int wtExit(walker *w, const wcell *c, const double so[6], int fe, doub
       if (f == fe) continue;
       const pvPlane *P = w->cp.p[f];
       const double nd = (double)P->n[0] * w->D[0] + (double)P->n[1] * w->D[1] + (double)P->n[2] * w->D[2];
-      const double t = (P->d - ((double)P->n[0] * w->E[0] + (double)P->n[1] * w->E[1] + (double)P->n[2] * w->E[2])) / nd;
-      if (so[f] * nd > 0 && t < bt) { bt = t; g = f; }
+      const double t =
+          (P->d - ((double)P->n[0] * w->E[0] + (double)P->n[1] * w->E[1] + (double)P->n[2] * w->E[2])) / nd;
+      if (so[f] * nd > 0 && t < bt) {
+        bt = t;
+        g = f;
+      }
     }
     if (g >= 0) {
       wtCorners(w, c, wtFaceMask[g]);
@@ -266,11 +312,23 @@ found:;
      none (the ray is lost there and resumes at its next entry) */
   const int noReturn = w->wtReturned;
   const int efOk = k.ef > -HUGE_VAL && !(noReturn && !(k.ef > tPrev));
-  if (bf < 0 && k.bb >= 0) { bf = k.bb; best = tPrev; }
-  if (bf < 0 && efOk && !k.efFar) { bf = fe; best = k.ef > tPrev ? k.ef : tPrev; }
+  if (bf < 0 && k.bb >= 0) {
+    bf = k.bb;
+    best = tPrev;
+  }
+  if (bf < 0 && efOk && !k.efFar) {
+    bf = fe;
+    best = k.ef > tPrev ? k.ef : tPrev;
+  }
   if (k.ill < 0 && !noReturn) k.ill = k.illE;
-  if (bf < 0 && k.ill >= 0) { bf = k.ill; best = tPrev; }
-  if (bf < 0 && efOk) { bf = fe; best = k.ef > tPrev ? k.ef : tPrev; }
+  if (bf < 0 && k.ill >= 0) {
+    bf = k.ill;
+    best = tPrev;
+  }
+  if (bf < 0 && efOk) {
+    bf = fe;
+    best = k.ef > tPrev ? k.ef : tPrev;
+  }
   w->wtReturned = bf == fe && !(best > tPrev);
   if (bf >= 0 && !(best > tPrev) && w->still->n < PV_WT_STILL_MAX) {
     w->still->t = best;
@@ -280,21 +338,28 @@ found:;
   w->inHas = k.bf >= 0 && k.bPl;
   if (w->inHas) {
     w->inPl = *k.bPl;
-    w->inTri = k.bTri; w->inV[0] = k.bV[0]; w->inV[1] = k.bV[1]; w->inV[2] = k.bV[2];
-    w->inLo = k.bLo; w->inHi = k.bHi;
+    w->inTri = k.bTri;
+    w->inV[0] = k.bV[0];
+    w->inV[1] = k.bV[1];
+    w->inV[2] = k.bV[2];
+    w->inLo = k.bLo;
+    w->inHi = k.bHi;
   }
   w->inSlack = -1;
   *tOut = best;
   return bf;
 }
 
-int pvWtExitCell(const pvContext *sc, const pvWtRay *wr, const double E[3], const double D[3], int hand, int i, int j,
-                 int k, int fe, double tPrev, pvWtLast *last, double *tOut) {
+int pvWtExitCell(const pvContext *sc, const pvWtRay *wr, const double E[3], const double D[3], int hand,
+                 int i, int j, int k, int fe, double tPrev, pvWtLast *last, double *tOut) {
   walker w;
   wcell c;
   walkerGrid(&w, sc->grid, sc->field->v, sc->cellBlank, sc->planes, sc->planesD, sc->model, 1);
   w.wr = *wr;
-  for (int a = 0; a < 3; a++) { w.E[a] = E[a]; w.D[a] = D[a]; }
+  for (int a = 0; a < 3; a++) {
+    w.E[a] = E[a];
+    w.D[a] = D[a];
+  }
   w.wtShift = -1;
   w.wtReturned = last->returned;
   w.still0.n = 0;
@@ -365,7 +430,10 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
     int i, j, k, fe = fr->face;
     if (w->mb) {
       walkerBlock(w, fr->block);
-      g = w->g; ci = g->ni - 1; cj = g->nj - 1; ck = g->nk - 1;
+      g = w->g;
+      ci = g->ni - 1;
+      cj = g->nj - 1;
+      ck = g->nk - 1;
     }
     double tPrev = fr->t, u = 0.5, v = 0.5;
     w->inHas = 0;
@@ -396,7 +464,8 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
       const pvPlaneD *pd[6];
       cellPlanesD(w->planesD, i, j, k, pd);
       const pvPlaneD *P = pd[fe];
-      double t = (P->d - (P->n[0] * E[0] + P->n[1] * E[1] + P->n[2] * E[2])) / (P->n[0] * D[0] + P->n[1] * D[1] + P->n[2] * D[2]);
+      double t = (P->d - (P->n[0] * E[0] + P->n[1] * E[1] + P->n[2] * E[2])) /
+                 (P->n[0] * D[0] + P->n[1] * D[1] + P->n[2] * D[2]);
       if (isfinite(t)) tPrev = t;
       if (tPrev < tDone - PV_REENTRY_TOL * fabs(tDone)) continue;
       uvAt(w, &c, fe, domAxisD(P->n), tPrev, &u, &v);
@@ -411,7 +480,11 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
     onEntry(w, &c, fe, tPrev, u, v, rec, cap, &nr, samp, fexp);
 
     for (;;) {
-      if (++steps > sc->stepBound) { ray->stuck = 1; ray->lost = 1; goto done; }
+      if (++steps > sc->stepBound) {
+        ray->stuck = 1;
+        ray->lost = 1;
+        goto done;
+      }
       double best = HUGE_VAL, bu = 0.5, bv = 0.5;
       int bf = -1;
       if (isect == PV_ISECT_PLANE) {
@@ -422,7 +495,10 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
           double nd = (double)P->n[0] * D[0] + (double)P->n[1] * D[1] + (double)P->n[2] * D[2];
           double no = (double)P->n[0] * E[0] + (double)P->n[1] * E[1] + (double)P->n[2] * E[2];
           double t = (P->d - no) / nd;
-          if (f != fe && so[f] * nd > 0 && t < best) { best = t; bf = f; }
+          if (f != fe && so[f] * nd > 0 && t < best) {
+            best = t;
+            bf = f;
+          }
         }
         if (bf >= 0 && best < tPrev) best = tPrev;
         ray->tests += 5;
@@ -440,7 +516,10 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
           double nd = P->n[0] * D[0] + P->n[1] * D[1] + P->n[2] * D[2];
           double no = P->n[0] * E[0] + P->n[1] * E[1] + P->n[2] * E[2];
           double t = (P->d - no) / nd;
-          if (f != fe && so[f] * nd > 0 && t < best) { best = t; bf = f; }
+          if (f != fe && so[f] * nd > 0 && t < best) {
+            best = t;
+            bf = f;
+          }
         }
         ray->tests += 5;
         if (bf >= 0 && best < tPrev) best = tPrev;
@@ -449,7 +528,11 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
         bf = pvWalkPatchExit(w, &c, so, tPrev, &best, &bu, &bv);
         ray->tests += 6;
       }
-      if (bf < 0) { ray->lost = 1; tDone = tPrev; break; }
+      if (bf < 0) {
+        ray->lost = 1;
+        tDone = tPrev;
+        break;
+      }
       onExit(w, &c, bf, tPrev, best, bu, bv, rec, cap, &nr, samp, fexp);
       tPrev = best;
       /* step into the neighbour, or leave the grid */
@@ -463,9 +546,17 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
              ln->cell, entered at the same t and point (one wall, counted
              by onExit) */
           walkerBlock(w, ln->block);
-          g = w->g; ci = g->ni - 1; cj = g->nj - 1; ck = g->nk - 1;
+          g = w->g;
+          ci = g->ni - 1;
+          cj = g->nj - 1;
+          ck = g->nk - 1;
           const double hn = isect == PV_ISECT_WATERTIGHT ? w->model->hand : ln->hand < 0 ? -1.0 : 1.0;
-          so[0] = -hn; so[1] = hn; so[2] = hn; so[3] = -hn; so[4] = -hn; so[5] = hn;
+          so[0] = -hn;
+          so[1] = hn;
+          so[2] = hn;
+          so[3] = -hn;
+          so[4] = -hn;
+          so[5] = hn;
           w->hand = hn < 0 ? -1 : 1;
           pvGridCellIJK(g, ln->cell, &ni, &nj, &nk);
           fe = ln->face;
@@ -477,11 +568,17 @@ PV_INLINE void walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *re
           continue;
         }
         tDone = tPrev;
-        if (isect == PV_ISECT_PATCH && pvWalkPatchEntry(w, &c, bf, tDone, 1, &tPrev, &u, &v)) { fe = bf; goto enter; }
+        if (isect == PV_ISECT_PATCH && pvWalkPatchEntry(w, &c, bf, tDone, 1, &tPrev, &u, &v)) {
+          fe = bf;
+          goto enter;
+        }
         break;
       }
       /* in a multi-block scene a blanked cell is outside the block (walk.c) */
-      if (w->mb && w->blank && w->blank[PV_CIDX(g, ni, nj, nk)]) { tDone = tPrev; break; }
+      if (w->mb && w->blank && w->blank[PV_CIDX(g, ni, nj, nk)]) {
+        tDone = tPrev;
+        break;
+      }
       fe = bf ^ 1;
       cellAt(w, &c, ni, nj, nk);
       w->wtShift = bf;
@@ -491,27 +588,62 @@ done:
   if (nrec) *nrec = nr;
 }
 
+static void wPF(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) {
+  walkT(w, ib, p, r, cap, n, PV_ISECT_PLANE, PV_SAMPLE_FACE);
+}
+static void wPT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) {
+  walkT(w, ib, p, r, cap, n, PV_ISECT_PLANE, PV_SAMPLE_TRILINEAR);
+}
+static void wDF(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) {
+  walkT(w, ib, p, r, cap, n, PV_ISECT_PLANE_DOUBLE, PV_SAMPLE_FACE);
+}
+static void wDT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) {
+  walkT(w, ib, p, r, cap, n, PV_ISECT_PLANE_DOUBLE, PV_SAMPLE_TRILINEAR);
+}
+static void wBF(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) {
+  walkT(w, ib, p, r, cap, n, PV_ISECT_PATCH, PV_SAMPLE_FACE);
+}
+static void wBT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) {
+  walkT(w, ib, p, r, cap, n, PV_ISECT_PATCH, PV_SAMPLE_TRILINEAR);
+}
+static void wEF(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) {
+  (void)ib;
+  (void)p;
+  pvWalkPath(w, r, cap, n, PV_SAMPLE_FACE);
+}
+static void wET(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) {
+  (void)ib;
+  (void)p;
+  pvWalkPath(w, r, cap, n, PV_SAMPLE_TRILINEAR);
+}
+static void wPP(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) {
+  walkT(w, ib, p, r, cap, n, PV_ISECT_PLANE, PV_SAMPLE_PREINT);
+}
+static void wDP(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) {
+  walkT(w, ib, p, r, cap, n, PV_ISECT_PLANE_DOUBLE, PV_SAMPLE_PREINT);
+}
+static void wBP(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) {
+  walkT(w, ib, p, r, cap, n, PV_ISECT_PATCH, PV_SAMPLE_PREINT);
+}
+static void wEP(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) {
+  (void)ib;
+  (void)p;
+  pvWalkPath(w, r, cap, n, PV_SAMPLE_PREINT);
+}
 
-static void wPF(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { walkT(w, ib, p, r, cap, n, PV_ISECT_PLANE, PV_SAMPLE_FACE); }
-static void wPT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { walkT(w, ib, p, r, cap, n, PV_ISECT_PLANE, PV_SAMPLE_TRILINEAR); }
-static void wDF(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { walkT(w, ib, p, r, cap, n, PV_ISECT_PLANE_DOUBLE, PV_SAMPLE_FACE); }
-static void wDT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { walkT(w, ib, p, r, cap, n, PV_ISECT_PLANE_DOUBLE, PV_SAMPLE_TRILINEAR); }
-static void wBF(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { walkT(w, ib, p, r, cap, n, PV_ISECT_PATCH, PV_SAMPLE_FACE); }
-static void wBT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { walkT(w, ib, p, r, cap, n, PV_ISECT_PATCH, PV_SAMPLE_TRILINEAR); }
-static void wEF(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { (void)ib; (void)p; pvWalkPath(w, r, cap, n, PV_SAMPLE_FACE); }
-static void wET(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { (void)ib; (void)p; pvWalkPath(w, r, cap, n, PV_SAMPLE_TRILINEAR); }
-static void wPP(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { walkT(w, ib, p, r, cap, n, PV_ISECT_PLANE, PV_SAMPLE_PREINT); }
-static void wDP(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { walkT(w, ib, p, r, cap, n, PV_ISECT_PLANE_DOUBLE, PV_SAMPLE_PREINT); }
-static void wBP(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { walkT(w, ib, p, r, cap, n, PV_ISECT_PATCH, PV_SAMPLE_PREINT); }
-static void wEP(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { (void)ib; (void)p; pvWalkPath(w, r, cap, n, PV_SAMPLE_PREINT); }
-
-static void wWF(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { walkT(w, ib, p, r, cap, n, PV_ISECT_WATERTIGHT, PV_SAMPLE_FACE); }
-static void wWT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { walkT(w, ib, p, r, cap, n, PV_ISECT_WATERTIGHT, PV_SAMPLE_TRILINEAR); }
-static void wWP(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) { walkT(w, ib, p, r, cap, n, PV_ISECT_WATERTIGHT, PV_SAMPLE_PREINT); }
+static void wWF(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) {
+  walkT(w, ib, p, r, cap, n, PV_ISECT_WATERTIGHT, PV_SAMPLE_FACE);
+}
+static void wWT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) {
+  walkT(w, ib, p, r, cap, n, PV_ISECT_WATERTIGHT, PV_SAMPLE_TRILINEAR);
+}
+static void wWP(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *r, long cap, long *n) {
+  walkT(w, ib, p, r, cap, n, PV_ISECT_WATERTIGHT, PV_SAMPLE_PREINT);
+}
 
 typedef void (*walkFn)(walker *, const pvItemBuffer *, size_t, pvCrossing *, long, long *);
 static const walkFn walks[PV_ISECT_COUNT][3] = {
-  {wPF, wPT, wPP}, {wDF, wDT, wDP}, {wBF, wBT, wBP}, {wEF, wET, wEP}, {wWF, wWT, wWP}};
+    {wPF, wPT, wPP}, {wDF, wDT, wDP}, {wBF, wBT, wBP}, {wEF, wET, wEP}, {wWF, wWT, wWP}};
 
 static void walkerInit(walker *w, const pvContext *sc, const double org[3], const double dir[3],
                        pvWalkResult *ray) {
@@ -525,7 +657,10 @@ static void walkerInit(walker *w, const pvContext *sc, const double org[3], cons
   w->still = &w->still0;
   w->still0.n = 0;
   w->still0.t = NAN;
-  for (int a = 0; a < 3; a++) { w->E[a] = org[a]; w->D[a] = dir[a]; }
+  for (int a = 0; a < 3; a++) {
+    w->E[a] = org[a];
+    w->D[a] = dir[a];
+  }
   if (sc->intersect == PV_ISECT_PATCH) pvRayFrameSet(&w->rf, org, dir);
   if (sc->intersect == PV_ISECT_WATERTIGHT) pvWtRaySet(&w->wr, org, dir);
   w->T = 1;
@@ -540,14 +675,14 @@ static void walkerInit(walker *w, const pvContext *sc, const double org[3], cons
   w->depth = 0;
 }
 
-void pvWalkModesRay(const pvContext *sc, const pvItemBuffer *ib, size_t p, const double org[3], const double dir[3],
-                    pvWalkResult *ray, pvCrossing *rec, long cap, long *nrec) {
+void pvWalkModesRay(const pvContext *sc, const pvItemBuffer *ib, size_t p, const double org[3],
+                    const double dir[3], pvWalkResult *ray, pvCrossing *rec, long cap, long *nrec) {
   walker w;
   memset(ray, 0, sizeof *ray);
   if (nrec) *nrec = 0;
   walkerInit(&w, sc, org, dir, ray);
-  walks[(unsigned)sc->intersect < PV_ISECT_COUNT ? sc->intersect : 0][(unsigned)sc->sampling < 3 ? sc->sampling : 0](
-      &w, ib, p, rec, cap, nrec);
+  walks[(unsigned)sc->intersect < PV_ISECT_COUNT ? sc->intersect : 0]
+       [(unsigned)sc->sampling < 3 ? sc->sampling : 0](&w, ib, p, rec, cap, nrec);
   ray->alpha = 1 - w.T;
 }
 
@@ -579,9 +714,11 @@ void pvWalkModesPixel(const pvContext *sc, int x, int y, pvWalkResult *ray) {
 
 void pvWalkPixelRecord(const pvContext *sc, int x, int y, pvWalkResult *ray, pvCrossing *rec, long cap,
                        long *nrec) {
-  if (pvContextFaithful(sc)) { pvWalkPixel(sc, x, y, ray, rec, cap, nrec); return; }
+  if (pvContextFaithful(sc)) {
+    pvWalkPixel(sc, x, y, ray, rec, cap, nrec);
+    return;
+  }
   double dir[3];
   pvCameraRay(sc->cam, x + 0.5, y + 0.5, dir);
   pvWalkModesRay(sc, sc->ib, (size_t)y * sc->cam->width + x, sc->cam->eye, dir, ray, rec, cap, nrec);
 }
-

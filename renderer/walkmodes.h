@@ -24,35 +24,35 @@ typedef struct {
   const float *fv;
   const pvTransfer *tf;
   const uint8_t *blank;
-  const pvFacePlanes *planes;   /* the grid's (the block's, multi-block) */
+  const pvFacePlanes *planes; /* the grid's (the block's, multi-block) */
   const pvFacePlanesD *planesD;
   const pvFaceModel *model;
-  const pvMultiBlock *mb;       /* NULL, or the scene's blocks */
-  int blk;                      /* the block walked */
+  const pvMultiBlock *mb; /* NULL, or the scene's blocks */
+  int blk;                /* the block walked */
   pvWalkResult *ray;
   double E[3], D[3];
   pvRayFrame rf;
-  pvWtRay wr;         /* watertight: the ray in ray space */
-  float cxy[8][2];    /* watertight: the cell's corners in ray space, */
-  double cz[8];       /* ... their z, */
-  int8_t sd[8][8];    /* ... the sides of the ray from its edges (memo) */
-  int wtShift;        /* the face stepped across into this cell, or -1 */
-  int wtReturned;     /* 1: this cell was entered by a return (wtExit) */
-  pvWtStill *still;   /* the exits taken at no advance in t (wtExit) */
-  pvWtStill still0;   /* ... this walker's own */
-  int cvalid;         /* the corners of cxy known (a bit each) */
+  pvWtRay wr;       /* watertight: the ray in ray space */
+  float cxy[8][2];  /* watertight: the cell's corners in ray space, */
+  double cz[8];     /* ... their z, */
+  int8_t sd[8][8];  /* ... the sides of the ray from its edges (memo) */
+  int wtShift;      /* the face stepped across into this cell, or -1 */
+  int wtReturned;   /* 1: this cell was entered by a return (wtExit) */
+  pvWtStill *still; /* the exits taken at no advance in t (wtExit) */
+  pvWtStill still0; /* ... this walker's own */
+  int cvalid;       /* the corners of cxy known (a bit each) */
   /* the last crossing's face, for its slack (pvWtSlack) when the next
      cell needs it (inSlack < 0: not yet computed) */
-  pvPlane inPl;       /* (a copy: the cell's planes may be computed) */
+  pvPlane inPl; /* (a copy: the cell's planes may be computed) */
   int inHas, inTri;
   const float *inV[3];
   double inLo, inHi, inSlack;
-  size_t corner[8];   /* watertight: point offsets of a cell's corners */
-  pvCellPlanes cp;    /* watertight: the planes of the cell wtExit is in */
+  size_t corner[8]; /* watertight: point offsets of a cell's corners */
+  pvCellPlanes cp;  /* watertight: the planes of the cell wtExit is in */
   double T, invUnit, step;
   int equal, hand;
   size_t sj, sk;
-  double pe[3];       /* trilinear: where the ray entered the current cell */
+  double pe[3]; /* trilinear: where the ray entered the current cell */
   float lastValue;
   const pvPreint *pi; /* pre-integrated: the table, */
   pvPreintEnd front;  /* the value where the ray entered the current cell, */
@@ -67,7 +67,9 @@ typedef struct {
 } wcell;
 
 PV_INLINE void cellAt(const walker *w, wcell *c, int i, int j, int k) {
-  c->i = i; c->j = j; c->k = k;
+  c->i = i;
+  c->j = j;
+  c->k = k;
   c->cell = PV_CIDX(w->g, i, j, k);
   c->p0 = PV_PIDX(w->g, i, j, k);
   c->blank = w->blank && w->blank[c->cell];
@@ -107,14 +109,16 @@ PV_INLINE void compositeD(const pvTransfer *tf, pvWalkResult *ray, double *T, do
 }
 
 PV_INLINE void add(walker *w, double v, double wt, const int fexp) {
-  if (fexp) composite(w->tf, w->ray, &w->T, v, wt);
-  else compositeD(w->tf, w->ray, &w->T, v, wt);
+  if (fexp)
+    composite(w->tf, w->ray, &w->T, v, wt);
+  else
+    compositeD(w->tf, w->ray, &w->T, v, wt);
 }
 
 /* Trilinear samples of the segment [t0, t1] of cell c, from parametric
    coordinates p0 to p1 (the guesses). */
-static inline void segment(walker *w, const wcell *c, double t0, double t1, const double p0[3], const double p1[3],
-                           const int fexp) {
+static inline void segment(walker *w, const wcell *c, double t0, double t1, const double p0[3],
+                           const double p1[3], const int fexp) {
   double L = t1 - t0;
   if (!(L > 0)) return;
   double ns = ceil(L / w->step);
@@ -155,13 +159,17 @@ PV_INLINE void record(const walker *w, const wcell *c, int f, double t, float va
                       long *nr) {
   if (rec && *nr < cap) {
     pvCrossing *r = &rec[(*nr)++];
-    r->t = t; r->cell = (uint32_t)c->cell; r->face = (uint8_t)f; r->block = (uint16_t)w->blk; r->value = val;
+    r->t = t;
+    r->cell = (uint32_t)c->cell;
+    r->face = (uint8_t)f;
+    r->block = (uint16_t)w->blk;
+    r->value = val;
   }
 }
 
 /* A crossing entering the grid through face fe of c at t, (u,v) on it. */
-PV_INLINE void onEntry(walker *w, const wcell *c, int fe, double t, double u, double v, pvCrossing *rec, long cap,
-                       long *nr, const int samp, const int fexp) {
+PV_INLINE void onEntry(walker *w, const wcell *c, int fe, double t, double u, double v, pvCrossing *rec,
+                       long cap, long *nr, const int samp, const int fexp) {
   w->ray->walls++;
   float val = 0;
   if (samp == PV_SAMPLE_FACE) {
@@ -180,8 +188,8 @@ PV_INLINE void onEntry(walker *w, const wcell *c, int fe, double t, double u, do
 
 /* A crossing leaving c through face bf at t (the previous crossing at
    tPrev), (u,v) on it. */
-PV_INLINE void onExit(walker *w, const wcell *c, int bf, double tPrev, double t, double u, double v, pvCrossing *rec,
-                      long cap, long *nr, const int samp, const int fexp) {
+PV_INLINE void onExit(walker *w, const wcell *c, int bf, double tPrev, double t, double u, double v,
+                      pvCrossing *rec, long cap, long *nr, const int samp, const int fexp) {
   w->ray->walls++;
   float val;
   if (samp == PV_SAMPLE_FACE) {

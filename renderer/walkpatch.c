@@ -43,7 +43,15 @@ int pvWalkPatchEntry(walker *w, wcell *c, int fe, double tGuess, int after, doub
       if (!(pvFaceSideOut[fe] * w->hand * h[q].nd < 0)) continue;
       double d = fabs(h[q].t - tGuess);
       if (after && !(h[q].t > tGuess + PV_PATCH_T_TOL * fabs(tGuess))) continue;
-      if (d < bd) { bd = d; bi = at[0]; bj = at[1]; bk = at[2]; *t = h[q].t; *u = h[q].u; *v = h[q].v; }
+      if (d < bd) {
+        bd = d;
+        bi = at[0];
+        bj = at[1];
+        bk = at[2];
+        *t = h[q].t;
+        *u = h[q].u;
+        *v = h[q].v;
+      }
     }
     if (after && r == 0) continue; /* look at all nine */
   }
@@ -51,7 +59,6 @@ int pvWalkPatchEntry(walker *w, wcell *c, int fe, double tGuess, int after, doub
   if (bi != c->i || bj != c->j || bk != c->k) cellAt(w, c, bi, bj, bk);
   return 1;
 }
-
 
 /* The patch exit from cell c entered at tPrev: every root of the six
    patches at which the ray goes out of the cell (the patch normal oriented
@@ -70,7 +77,10 @@ int pvWalkPatchExit(walker *w, const wcell *c, const double so[6], double tPrev,
     int n = pvPatchIntersect(&w->rf, P[0], P[1], P[2], P[3], h);
     for (int r = 0; r < n; r++)
       if (so[f] * h[r].nd > 0 && h[r].t > tPrev - tol && h[r].t < *best) {
-        *best = h[r].t; bf = f; *bu = h[r].u; *bv = h[r].v;
+        *best = h[r].t;
+        bf = f;
+        *bu = h[r].u;
+        *bv = h[r].v;
       }
   }
   if (bf >= 0 && *best < tPrev) *best = tPrev;

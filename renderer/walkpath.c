@@ -15,7 +15,10 @@ PV_INLINE void walkExtT(walker *w, pvCrossing *rec, long cap, long *nrec, const 
   double tPrev = 0;
   int inside = 0;
   memset(&c, 0, sizeof c);
-  if (n < 0) { ray->lost = 1; n = 0; }
+  if (n < 0) {
+    ray->lost = 1;
+    n = 0;
+  }
   for (long q = 0; q < n; q++) {
     int i, j, k, f = h[q].face;
     double u, v;
@@ -53,7 +56,10 @@ PV_INLINE void walkExtT(walker *w, pvCrossing *rec, long cap, long *nrec, const 
 }
 
 void pvWalkPath(walker *w, pvCrossing *rec, long cap, long *nrec, int samp) {
-  if (samp == PV_SAMPLE_FACE) walkExtT(w, rec, cap, nrec, PV_SAMPLE_FACE);
-  else if (samp == PV_SAMPLE_TRILINEAR) walkExtT(w, rec, cap, nrec, PV_SAMPLE_TRILINEAR);
-  else walkExtT(w, rec, cap, nrec, PV_SAMPLE_PREINT);
+  if (samp == PV_SAMPLE_FACE)
+    walkExtT(w, rec, cap, nrec, PV_SAMPLE_FACE);
+  else if (samp == PV_SAMPLE_TRILINEAR)
+    walkExtT(w, rec, cap, nrec, PV_SAMPLE_TRILINEAR);
+  else
+    walkExtT(w, rec, cap, nrec, PV_SAMPLE_PREINT);
 }

@@ -18,11 +18,11 @@
 
 /* A ray in ray space. */
 typedef struct {
-  double E[3];      /* origin */
-  double Sx, Sy;    /* shear of the two minor axes */
-  double Sz;        /* 1 / D[kz]: z in units of t */
-  int kx, ky, kz;   /* the axes, kz the ray's dominant one */
-  int sgnz;         /* sign of D[kz]: +1 when ray space keeps orientation */
+  double E[3];    /* origin */
+  double Sx, Sy;  /* shear of the two minor axes */
+  double Sz;      /* 1 / D[kz]: z in units of t */
+  int kx, ky, kz; /* the axes, kz the ray's dominant one */
+  int sgnz;       /* sign of D[kz]: +1 when ray space keeps orientation */
 } pvWtRay;
 
 PV_WT_INLINE void pvWtRaySet(pvWtRay *r, const double E[3], const double D[3]) {
@@ -36,7 +36,9 @@ PV_WT_INLINE void pvWtRaySet(pvWtRay *r, const double E[3], const double D[3]) {
   r->Sy = D[r->ky] / D[kz];
   r->Sz = 1.0 / D[kz];
   r->sgnz = D[kz] < 0 ? -1 : 1;
-  r->E[0] = E[0]; r->E[1] = E[1]; r->E[2] = E[2];
+  r->E[0] = E[0];
+  r->E[1] = E[1];
+  r->E[2] = E[2];
 }
 
 /* Point P in ray space: (x, y) rounded to float (both NaN if either is
@@ -87,9 +89,15 @@ PV_WT_INLINE int pvWtFaceHits(const float *a, const float *b, const float *c, co
   int m = 0;
   if (!sac) return 0;
   const int sab = pvWtSide(a, b);
-  if (sab == -sac && pvWtSide(b, c) == sab) { m |= 1; sig[0] = sab; }
+  if (sab == -sac && pvWtSide(b, c) == sab) {
+    m |= 1;
+    sig[0] = sab;
+  }
   const int scd = pvWtSide(c, d);
-  if (scd == sac && pvWtSide(d, a) == sac) { m |= 2; sig[1] = sac; }
+  if (scd == sac && pvWtSide(d, a) == sac) {
+    m |= 2;
+    sig[1] = sac;
+  }
   return m;
 }
 
@@ -105,7 +113,8 @@ PV_WT_INLINE int pvWtDirSign(const pvWtRay *r, int sig) { return r->sgnz * sig; 
    Such a triangle lies in a plane the ray (nearly) lies in: which side of
    it the ray is on, and where it would cross, are rounding. */
 PV_WT_INLINE int pvWtEdgeOn(const float *p, const float *q, const float *r) {
-  const double det = ((double)q[0] - p[0]) * ((double)r[1] - p[1]) - ((double)q[1] - p[1]) * ((double)r[0] - p[0]);
+  const double det =
+      ((double)q[0] - p[0]) * ((double)r[1] - p[1]) - ((double)q[1] - p[1]) * ((double)r[0] - p[0]);
   double M = fabs((double)p[0]);
   const double c[5] = {p[1], q[0], q[1], r[0], r[1]};
   for (int k = 0; k < 5; k++) M = fabs(c[k]) > M ? fabs(c[k]) : M;
@@ -134,15 +143,16 @@ PV_WT_INLINE double pvWtTriangleT(const double E[3], const double D[3], const fl
    triangle itself, the rounding of its double t (2^-40 of the range).
    Two crossings through one vertex or edge are the same point when their
    t differ by less than the sum of their slacks. */
-PV_WT_INLINE double pvWtSlack(int triangles, const pvPlane *P, const double D[3], const float *p, const float *q,
-                              const float *r, double lo, double hi) {
+PV_WT_INLINE double pvWtSlack(int triangles, const pvPlane *P, const double D[3], const float *p,
+                              const float *q, const float *r, double lo, double hi) {
   const double rnd = 0x1p-40 * (fabs(lo) + fabs(hi));
   if (triangles) return rnd;
   const double nd = fabs((double)P->n[0] * D[0] + (double)P->n[1] * D[1] + (double)P->n[2] * D[2]);
   const float *v[3] = {p, q, r};
   double dev = 0;
   for (int k = 0; k < 3; k++)
-    dev = fmax(dev, fabs((double)P->n[0] * v[k][0] + (double)P->n[1] * v[k][1] + (double)P->n[2] * v[k][2] - P->d));
+    dev = fmax(
+        dev, fabs((double)P->n[0] * v[k][0] + (double)P->n[1] * v[k][1] + (double)P->n[2] * v[k][2] - P->d));
   const double s = dev / nd;
   return rnd + (s == s ? s : 0);
 }
@@ -156,8 +166,8 @@ PV_WT_INLINE double pvWtPlaneT(const pvPlane *P, const double E[3], const double
 
 /* The crossing's ray parameter under the face's model: its face plane, or
    triangle t of its two. */
-PV_WT_INLINE double pvWtFaceT(int triangles, const pvPlane *P, const double E[3], const double D[3], const float *a,
-                              const float *b, const float *c, const float *d, int t) {
+PV_WT_INLINE double pvWtFaceT(int triangles, const pvPlane *P, const double E[3], const double D[3],
+                              const float *a, const float *b, const float *c, const float *d, int t) {
   return triangles ? pvWtTriangleT(E, D, a, b, c, d, t) : pvWtPlaneT(P, E, D);
 }
 
@@ -191,7 +201,7 @@ typedef struct {
    in a cell of handedness hand, after the exit *last (updated to this
    one): the face (-1: none) and its t, *tOut.  For walks that keep the ray
    their own way (the SIMD engine, simdwalk.c). */
-int pvWtExitCell(const pvContext *sc, const pvWtRay *wr, const double E[3], const double D[3], int hand, int i, int j,
-                 int k, int fe, double tPrev, pvWtLast *last, double *tOut);
+int pvWtExitCell(const pvContext *sc, const pvWtRay *wr, const double E[3], const double D[3], int hand,
+                 int i, int j, int k, int fe, double tPrev, pvWtLast *last, double *tOut);
 
 #endif

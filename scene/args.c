@@ -12,26 +12,30 @@
 #include "scene.h"
 
 const pvhFlag pvhSceneFlags[] = {
-  {"config", 1, "INI file (configs/*.ini)"},
-  {"xyz", 1, "PLOT3D grid file"},
-  {"q", 1, "PLOT3D solution file"},
-  {"file", 1, "one CGNS, .vts or .vtm file (geometry and solution; format from its content)"},
-  {"block", 1, "block of a multi-grid file (0-based)"},
-  {"blocks", 1, "all | a list like 0,2,4-6 ([grid] blocks)"},
-  {"function", 1, "density|pressure|mach|velocity|energy"},
-  {"array", 1, "a stored point scalar by name instead of --function"},
-  {"gamma", 1, "ratio of specific heats"},
-  {"width", 1, "image width"},
-  {"height", 1, "image height"},
-  {"weighting", 1, "distance|equal"},
-  {"threads", 1, "threads (default: the machine's cores)"},
-  {"intersect", 1, "plane|plane-double|patch|embree|watertight (default: the config's, else watertight)"},
-  {"sampling", 1, "face|trilinear|preintegrated (default: the config's, else preintegrated)"},
-  {"planes", 1, "auto|stored|computed: the face planes' store ([grid] planes; default: the config's, else auto)"},
-  {"engine", 1, "scalar|simd|simd-float: the walk engine of the paper's and the default mode; simd-float: the paper's mode in 8 float lanes (default: the config's, else scalar)"},
-  {"simd", 1, "auto|avx2|sse|scalar: the SIMD engine's instruction set; simd-float: auto with FMA where there is, avx2 without, sse|scalar the double engine (default: the config's, else auto)"},
-  {NULL, 0, NULL}
-};
+    {"config", 1, "INI file (configs/*.ini)"},
+    {"xyz", 1, "PLOT3D grid file"},
+    {"q", 1, "PLOT3D solution file"},
+    {"file", 1, "one CGNS, .vts or .vtm file (geometry and solution; format from its content)"},
+    {"block", 1, "block of a multi-grid file (0-based)"},
+    {"blocks", 1, "all | a list like 0,2,4-6 ([grid] blocks)"},
+    {"function", 1, "density|pressure|mach|velocity|energy"},
+    {"array", 1, "a stored point scalar by name instead of --function"},
+    {"gamma", 1, "ratio of specific heats"},
+    {"width", 1, "image width"},
+    {"height", 1, "image height"},
+    {"weighting", 1, "distance|equal"},
+    {"threads", 1, "threads (default: the machine's cores)"},
+    {"intersect", 1, "plane|plane-double|patch|embree|watertight (default: the config's, else watertight)"},
+    {"sampling", 1, "face|trilinear|preintegrated (default: the config's, else preintegrated)"},
+    {"planes", 1,
+     "auto|stored|computed: the face planes' store ([grid] planes; default: the config's, else auto)"},
+    {"engine", 1,
+     "scalar|simd|simd-float: the walk engine of the paper's and the default mode; simd-float: the paper's "
+     "mode in 8 float lanes (default: the config's, else scalar)"},
+    {"simd", 1,
+     "auto|avx2|sse|scalar: the SIMD engine's instruction set; simd-float: auto with FMA where there is, "
+     "avx2 without, sse|scalar the double engine (default: the config's, else auto)"},
+    {NULL, 0, NULL}};
 
 static const pvhFlag *findFlag(const pvhFlag *allowed, const char *name) {
   for (const pvhFlag *f = allowed; f && f->name; f++)
@@ -53,7 +57,8 @@ int pvhArgsParse(pvhArgs *a, int argc, char **argv, const pvhFlag *allowed, int 
           char base[64];
           snprintf(base, sizeof base, "%.*s", (int)(eq - name) < 60 ? (int)(eq - name) : 60, name);
           if (findFlag(allowed, base))
-            return pvErrSet(PV_EUSAGE, "%s: flag '%s': expected the value after a space ('--%s %s'), found '='", cmd, s,
+            return pvErrSet(PV_EUSAGE,
+                            "%s: flag '%s': expected the value after a space ('--%s %s'), found '='", cmd, s,
                             base, eq + 1);
         }
         return pvErrSet(PV_EUSAGE, "%s: unknown flag '%s' (see 'pvolvis %s --help')", cmd, s, cmd);
@@ -61,15 +66,19 @@ int pvhArgsParse(pvhArgs *a, int argc, char **argv, const pvhFlag *allowed, int 
       for (int p = 0; p < a->n; p++)
         if (!strcmp(a->name[p], f->name))
           return pvErrSet(PV_EUSAGE, "%s: flag '%s' given twice: expected each flag once", cmd, s);
-      if (a->n == PVH_MAXARGS) return pvErrSet(PV_EUSAGE, "%s: too many flags: expected at most %d", cmd, PVH_MAXARGS);
+      if (a->n == PVH_MAXARGS)
+        return pvErrSet(PV_EUSAGE, "%s: too many flags: expected at most %d", cmd, PVH_MAXARGS);
       a->name[a->n] = f->name;
       a->value[a->n] = NULL;
       if (f->hasValue) {
-        if (q + 1 >= argc) return pvErrSet(PV_EUSAGE, "%s: flag '%s' needs a value (%s), found nothing", cmd, s, f->help);
+        if (q + 1 >= argc)
+          return pvErrSet(PV_EUSAGE, "%s: flag '%s' needs a value (%s), found nothing", cmd, s, f->help);
         if (argv[q + 1][0] == '-' && argv[q + 1][1] == '-' && argv[q + 1][2])
-          return pvErrSet(PV_EUSAGE, "%s: flag '%s' needs a value (%s), found the flag '%s'", cmd, s, f->help, argv[q + 1]);
+          return pvErrSet(PV_EUSAGE, "%s: flag '%s' needs a value (%s), found the flag '%s'", cmd, s, f->help,
+                          argv[q + 1]);
         if (!argv[q + 1][0])
-          return pvErrSet(PV_EUSAGE, "%s: flag '%s' needs a value (%s), found an empty string", cmd, s, f->help);
+          return pvErrSet(PV_EUSAGE, "%s: flag '%s' needs a value (%s), found an empty string", cmd, s,
+                          f->help);
         a->value[a->n] = argv[++q];
       }
       a->n++;
@@ -156,7 +165,10 @@ long pvhPeakRSSKiB(void) {
   long kib = -1;
   if (!fp) return -1;
   while (fgets(line, sizeof line, fp))
-    if (!strncmp(line, "VmHWM:", 6)) { kib = strtol(line + 6, NULL, 10); break; }
+    if (!strncmp(line, "VmHWM:", 6)) {
+      kib = strtol(line + 6, NULL, 10);
+      break;
+    }
   fclose(fp);
   return kib;
 }
@@ -173,15 +185,19 @@ int pvhConfigFromArgs(pvhConfig *c, const pvhArgs *a) {
   if ((v = pvhArg(a, "config")) && (rc = pvhConfigLoad(c, v))) return rc;
   if ((v = pvhArg(a, "xyz"))) snprintf(c->xyz, sizeof c->xyz, "%s", v), c->fallback = 0;
   if ((v = pvhArg(a, "q"))) snprintf(c->q, sizeof c->q, "%s", v), c->fallback = 0;
-  if ((v = pvhArg(a, "file"))) snprintf(c->file, sizeof c->file, "%s", v), c->fallback = 0, c->xyz[0] = c->q[0] = 0;
+  if ((v = pvhArg(a, "file")))
+    snprintf(c->file, sizeof c->file, "%s", v), c->fallback = 0, c->xyz[0] = c->q[0] = 0;
   if ((c->xyz[0] != 0) != (c->q[0] != 0))
-    return pvErrSet(PV_EUSAGE, "flags: --xyz and --q go together: found only %s", c->xyz[0] ? "the grid (xyz)" : "the solution (q)");
+    return pvErrSet(PV_EUSAGE, "flags: --xyz and --q go together: found only %s",
+                    c->xyz[0] ? "the grid (xyz)" : "the solution (q)");
   if (pvhArg(a, "file") && pvhArg(a, "xyz"))
     return pvErrSet(PV_EUSAGE, "flags: --file and --xyz/--q both name data: expected one of them");
-  if ((pvhArg(a, "xyz")) && c->file[0]) c->file[0] = 0; /* the flags' PLOT3D pair replaces the config's file */
+  if ((pvhArg(a, "xyz")) && c->file[0])
+    c->file[0] = 0; /* the flags' PLOT3D pair replaces the config's file */
   if ((v = pvhArg(a, "blocks"))) {
     int tmp[1];
-    if (pvhParseBlocks(v, PV_MAX_BLOCKS, tmp, 0, "flag '--blocks'") < 0) return pvErrSet(PV_EUSAGE, "%s", pvErrMsg());
+    if (pvhParseBlocks(v, PV_MAX_BLOCKS, tmp, 0, "flag '--blocks'") < 0)
+      return pvErrSet(PV_EUSAGE, "%s", pvErrMsg());
     snprintf(c->blocks, sizeof c->blocks, "%s", v);
   }
   if ((v = pvhArg(a, "array"))) {
@@ -206,29 +222,38 @@ int pvhConfigFromArgs(pvhConfig *c, const pvhArgs *a) {
   if ((rc = pvhArgInt(a, "height", 1, 16384, &c->view.height))) return rc;
   if ((rc = pvhArgInt(a, "threads", 1, PV_MAX_PROCS, &c->threads))) return rc;
   if ((v = pvhArg(a, "weighting"))) {
-    if (!strcmp(v, "distance")) c->weighting = PV_WEIGHT_DISTANCE;
-    else if (!strcmp(v, "equal")) c->weighting = PV_WEIGHT_EQUAL;
-    else return pvErrSet(PV_EUSAGE, "flag '--weighting': expected 'distance' or 'equal', found '%s'", v);
+    if (!strcmp(v, "distance"))
+      c->weighting = PV_WEIGHT_DISTANCE;
+    else if (!strcmp(v, "equal"))
+      c->weighting = PV_WEIGHT_EQUAL;
+    else
+      return pvErrSet(PV_EUSAGE, "flag '--weighting': expected 'distance' or 'equal', found '%s'", v);
   }
   if ((v = pvhArg(a, "intersect"))) {
     int m = pvIntersectParse(v);
     if (m < 0)
-      return pvErrSet(PV_EUSAGE, "flag '--intersect': expected plane, plane-double, patch, embree or watertight, found '%s'", v);
+      return pvErrSet(
+          PV_EUSAGE,
+          "flag '--intersect': expected plane, plane-double, patch, embree or watertight, found '%s'", v);
     c->intersect = m;
   }
   if ((v = pvhArg(a, "sampling"))) {
     int m = pvSamplingParse(v);
-    if (m < 0) return pvErrSet(PV_EUSAGE, "flag '--sampling': expected face, trilinear or preintegrated, found '%s'", v);
+    if (m < 0)
+      return pvErrSet(PV_EUSAGE, "flag '--sampling': expected face, trilinear or preintegrated, found '%s'",
+                      v);
     c->sampling = m;
   }
   if ((v = pvhArg(a, "planes"))) {
     int m = pvPlaneStoreParse(v);
-    if (m < 0) return pvErrSet(PV_EUSAGE, "flag '--planes': expected auto, stored or computed, found '%s'", v);
+    if (m < 0)
+      return pvErrSet(PV_EUSAGE, "flag '--planes': expected auto, stored or computed, found '%s'", v);
     c->planes = m;
   }
   if ((v = pvhArg(a, "engine"))) {
     int m = pvEngineParse(v);
-    if (m < 0) return pvErrSet(PV_EUSAGE, "flag '--engine': expected scalar, simd or simd-float, found '%s'", v);
+    if (m < 0)
+      return pvErrSet(PV_EUSAGE, "flag '--engine': expected scalar, simd or simd-float, found '%s'", v);
     c->engine = m;
   }
   if ((v = pvhArg(a, "simd"))) {

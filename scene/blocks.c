@@ -24,8 +24,8 @@ struct pvhBlocks {
   pvFacePlanesD **planesD;
   char (*name)[PV_NAME_MAX];
   pvMultiBlock *mb;
-  pvGrid box;          /* block 0's header with every block's bounding box */
-  double vmin, vmax;   /* every block's field range */
+  pvGrid box;        /* block 0's header with every block's bounding box */
+  double vmin, vmax; /* every block's field range */
   long cells;
 };
 
@@ -45,7 +45,13 @@ void pvhBlocksNix(pvhScene *s) {
     if (B->blank) free(B->blank[b]);
   }
   pvMultiBlockNix(B->mb);
-  free(B->grid); free(B->sol); free(B->field); free(B->planes); free(B->blank); free(B->model); free(B->planesD);
+  free(B->grid);
+  free(B->sol);
+  free(B->field);
+  free(B->planes);
+  free(B->blank);
+  free(B->model);
+  free(B->planesD);
   free(B->name);
   free(B);
   s->blocks = NULL;
@@ -63,15 +69,20 @@ long pvhSceneCells(const pvhScene *s) { return s->blocks ? s->blocks->cells : (l
 
 int pvhSceneOneBlock(const pvhScene *s, const char *what) {
   if (!s->blocks) return PV_OK;
-  return pvErrSet(PV_ECONFIG, "%s: the scene has %d blocks ([grid] blocks): expected one block here (multi-block "
-                  "scenes are rendered by pvolvis render and sweep)", what, s->blocks->nb);
+  return pvErrSet(PV_ECONFIG,
+                  "%s: the scene has %d blocks ([grid] blocks): expected one block here (multi-block "
+                  "scenes are rendered by pvolvis render and sweep)",
+                  what, s->blocks->nb);
 }
 
 /* Read block `blk` of the config's data: grid, and solution or field. */
-static int readBlock(const pvhConfig *c, const pvDataset *d, int blk, pvGrid **g, pvSolution **sol, pvField **f) {
+static int readBlock(const pvhConfig *c, const pvDataset *d, int blk, pvGrid **g, pvSolution **sol,
+                     pvField **f) {
   int rc;
   pvFunction fn;
-  *g = NULL; *sol = NULL; *f = NULL;
+  *g = NULL;
+  *sol = NULL;
+  *f = NULL;
   if ((rc = pvFunctionParse(c->function, &fn))) return rc;
   if (d) {
     const char *src = c->file;
@@ -81,14 +92,18 @@ static int readBlock(const pvhConfig *c, const pvDataset *d, int blk, pvGrid **g
     const pvGrid *dg = d->block[blk].grid;
     for (size_t p = 0; p < 3 * pvGridPoints(dg); p++)
       if (!isfinite(dg->xyz[p]))
-        return pvErrSet(PV_EFORMAT, "%s block %d: coordinate %zu of the grid is not finite (%g): expected finite x, y, z "
-                        "at every point", src, blk, p, (double)dg->xyz[p]);
+        return pvErrSet(PV_EFORMAT,
+                        "%s block %d: coordinate %zu of the grid is not finite (%g): expected finite x, y, z "
+                        "at every point",
+                        src, blk, p, (double)dg->xyz[p]);
     memcpy((*g)->xyz, dg->xyz, 3 * pvGridPoints(dg) * sizeof(float));
     if (dg->iblank) memcpy((*g)->iblank, dg->iblank, pvGridPoints(dg) * sizeof(int));
     memcpy((*g)->origin, dg->origin, sizeof dg->origin);
     pvGridBounds(*g);
-    if (c->array[0]) rc = pvDatasetField(d, blk, c->array, src, f);
-    else if (!(rc = pvDatasetSolution(d, blk, src, sol))) rc = pvFieldDerive(*sol, fn, c->gamma, f);
+    if (c->array[0])
+      rc = pvDatasetField(d, blk, c->array, src, f);
+    else if (!(rc = pvDatasetSolution(d, blk, src, sol)))
+      rc = pvFieldDerive(*sol, fn, c->gamma, f);
   } else {
     if ((rc = pvhReadPlot3d(c->xyz, c->q, blk, g, sol))) return rc;
     if (c->array[0]) {
@@ -106,7 +121,8 @@ static int readBlock(const pvhConfig *c, const pvDataset *d, int blk, pvGrid **g
   if (!rc)
     for (size_t p = 0; p < pvGridPoints(*g); p++)
       if (!isfinite((*f)->v[p])) {
-        rc = pvErrSet(PV_EFORMAT, "%s block %d: a field value is not finite (point %zu, %g): expected finite values",
+        rc = pvErrSet(PV_EFORMAT,
+                      "%s block %d: a field value is not finite (point %zu, %g): expected finite values",
                       d ? c->file : c->q, blk, p, (double)(*f)->v[p]);
         break;
       }
@@ -129,12 +145,24 @@ int pvhSceneLoadBlocks(pvhScene *s, const pvhConfig *c, int *handled) {
     if ((rc = pvPlot3dReadDims(c->xyz, 0, 0, dims, &lay))) return rc;
     nfile = lay.nblocks;
   }
-  if (!(sel = pvMalloc((size_t)nfile + 1, sizeof *sel, "block list"))) { rc = PV_ERESOURCE; goto done; }
-  if ((n = pvhParseBlocks(c->blocks, nfile, sel, nfile, where)) < 0) { rc = PV_ECONFIG; goto done; }
-  if (n == 1) { rc = PV_OK; goto done; } /* one block: the single-block scene */
+  if (!(sel = pvMalloc((size_t)nfile + 1, sizeof *sel, "block list"))) {
+    rc = PV_ERESOURCE;
+    goto done;
+  }
+  if ((n = pvhParseBlocks(c->blocks, nfile, sel, nfile, where)) < 0) {
+    rc = PV_ECONFIG;
+    goto done;
+  }
+  if (n == 1) {
+    rc = PV_OK;
+    goto done;
+  } /* one block: the single-block scene */
   *handled = 1;
   struct pvhBlocks *B = s->blocks = pvCalloc(1, sizeof *B, "multi-block scene");
-  if (!B) { rc = PV_ERESOURCE; goto done; }
+  if (!B) {
+    rc = PV_ERESOURCE;
+    goto done;
+  }
   B->nb = n;
   B->grid = pvCalloc((size_t)n, sizeof *B->grid, "blocks");
   B->sol = pvCalloc((size_t)n, sizeof *B->sol, "blocks");
@@ -151,16 +179,26 @@ int pvhSceneLoadBlocks(pvhScene *s, const pvhConfig *c, int *handled) {
   for (int q = 0; q < n; q++) {
     if ((rc = readBlock(c, d, sel[q], &B->grid[q], &B->sol[q], &B->field[q]))) goto done;
     if ((rc = pvFacePlanesMake(B->grid[q], (pvPlaneStore)c->planes, &B->planes[q]))) goto done;
-    if (B->grid[q]->iblank && !(B->blank[q] = pvCellBlankNew(B->grid[q]))) { rc = PV_ERESOURCE; goto done; }
-    if (d && d->block[sel[q]].name[0]) snprintf(B->name[q], PV_NAME_MAX, "%s", d->block[sel[q]].name);
-    else snprintf(B->name[q], PV_NAME_MAX, "%d", sel[q]);
+    if (B->grid[q]->iblank && !(B->blank[q] = pvCellBlankNew(B->grid[q]))) {
+      rc = PV_ERESOURCE;
+      goto done;
+    }
+    if (d && d->block[sel[q]].name[0])
+      snprintf(B->name[q], PV_NAME_MAX, "%s", d->block[sel[q]].name);
+    else
+      snprintf(B->name[q], PV_NAME_MAX, "%d", sel[q]);
   }
-  s->grid = B->grid[0]; s->sol = B->sol[0]; s->field = B->field[0]; s->planes = B->planes[0]; s->blank = B->blank[0];
+  s->grid = B->grid[0];
+  s->sol = B->sol[0];
+  s->field = B->field[0];
+  s->planes = B->planes[0];
+  s->blank = B->blank[0];
   {
     const char *names[PV_MAX_BLOCKS];
     for (int q = 0; q < n; q++) names[q] = B->name[q];
     rc = pvMultiBlockNew(n, (const pvGrid *const *)B->grid, (const pvField *const *)B->field,
-                         (const pvFacePlanes *const *)B->planes, (const uint8_t *const *)B->blank, names, &B->mb);
+                         (const pvFacePlanes *const *)B->planes, (const uint8_t *const *)B->blank, names,
+                         &B->mb);
     if (rc) {
       char m[PV_ERR_MAX];
       snprintf(m, sizeof m, "%s", pvErrMsg());
@@ -169,7 +207,8 @@ int pvhSceneLoadBlocks(pvhScene *s, const pvhConfig *c, int *handled) {
     }
   }
   B->box = *B->grid[0];
-  B->vmin = B->field[0]->vmin; B->vmax = B->field[0]->vmax;
+  B->vmin = B->field[0]->vmin;
+  B->vmax = B->field[0]->vmax;
   for (int q = 0; q < n; q++) {
     for (int a = 0; a < 3; a++) {
       B->box.bmin[a] = fmin(B->box.bmin[a], B->grid[q]->bmin[a]);
@@ -179,8 +218,8 @@ int pvhSceneLoadBlocks(pvhScene *s, const pvhConfig *c, int *handled) {
     B->vmax = fmax(B->vmax, B->field[q]->vmax);
     B->cells += (long)pvGridCells(B->grid[q]);
   }
-  snprintf(s->source, sizeof s->source, "%s: %d blocks (%s), %ld faces shared", c->file[0] ? c->file : c->xyz, n,
-           c->blocks, B->mb->shared);
+  snprintf(s->source, sizeof s->source, "%s: %d blocks (%s), %ld faces shared", c->file[0] ? c->file : c->xyz,
+           n, c->blocks, B->mb->shared);
   rc = PV_OK;
 done:
   free(sel);
@@ -197,19 +236,24 @@ int pvhBlocksModes(pvhScene *s) {
   int rc;
   if (!B) return PV_OK;
   if (s->sc.intersect == PV_ISECT_PATCH || s->sc.intersect == PV_ISECT_EMBREE)
-    return pvErrSet(PV_ECONFIG, "[render] intersect = %s: a multi-block scene (%d blocks) is walked with plane, "
+    return pvErrSet(PV_ECONFIG,
+                    "[render] intersect = %s: a multi-block scene (%d blocks) is walked with plane, "
                     "plane-double or watertight intersection: expected one of those, or one block",
                     pvIntersectName(s->sc.intersect), B->nb);
   for (int b = 0; b < B->nb; b++) {
     pvMbBlock *mbb = &B->mb->blk[b];
     if (s->sc.intersect == PV_ISECT_WATERTIGHT) {
-      if (b == 0) B->model[0] = (pvFaceModel *)s->sc.model;
-      else if (!B->model[b] && (rc = pvFaceModelNew(B->grid[b], PV_FACE_PLANAR_TOL, &B->model[b]))) return rc;
+      if (b == 0)
+        B->model[0] = (pvFaceModel *)s->sc.model;
+      else if (!B->model[b] && (rc = pvFaceModelNew(B->grid[b], PV_FACE_PLANAR_TOL, &B->model[b])))
+        return rc;
       mbb->model = B->model[b];
     }
     if (s->sc.intersect == PV_ISECT_PLANE_DOUBLE) {
-      if (b == 0) B->planesD[0] = (pvFacePlanesD *)s->sc.planesD;
-      else if (!B->planesD[b] && (rc = pvFacePlanesDNew(B->grid[b], &B->planesD[b]))) return rc;
+      if (b == 0)
+        B->planesD[0] = (pvFacePlanesD *)s->sc.planesD;
+      else if (!B->planesD[b] && (rc = pvFacePlanesDNew(B->grid[b], &B->planesD[b])))
+        return rc;
       mbb->planesD = B->planesD[b];
     }
   }

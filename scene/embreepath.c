@@ -30,7 +30,10 @@ static long trace(const pvPathSource *ps, const double org[3], const double dir[
     long cap = es->cap[id] ? es->cap[id] : 256;
     while (cap < p->nx) cap *= 2;
     pvPathHit *nh = realloc(es->hit[id], (size_t)cap * sizeof *nh);
-    if (!nh) { pvErrSet(PV_ERESOURCE, "embree path: out of memory for %ld crossings", p->nx); return -1; }
+    if (!nh) {
+      pvErrSet(PV_ERESOURCE, "embree path: out of memory for %ld crossings", p->nx);
+      return -1;
+    }
     es->hit[id] = nh;
     es->cap[id] = cap;
   }
@@ -50,7 +53,10 @@ int pvhPathSourceNew(const pvGrid *g, int diagonal, pvPathSource **out) {
   int rc;
   *out = NULL;
   if (!es) return PV_ERESOURCE;
-  if ((rc = pvrFaceBVHNew(g, diagonal ? PVR_DIAG_BD : PVR_DIAG_AC, &es->ref))) { free(es); return rc; }
+  if ((rc = pvrFaceBVHNew(g, diagonal ? PVR_DIAG_BD : PVR_DIAG_AC, &es->ref))) {
+    free(es);
+    return rc;
+  }
   for (int t = 0; t < PV_MAX_PROCS; t++) pvrPathInit(&es->path[t]);
   es->src.trace = trace;
   es->src.ctx = es;

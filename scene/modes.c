@@ -16,7 +16,7 @@ struct pvhModes {
   const pvFaceModel *ibModel; /* the model the scene's item buffer was built with */
   pvFacePlanesD *planesD;
   pvPathSource *path;
-  pvItemBuffer **ibs;         /* a multi-block scene's strata (its own, not the cache's) */
+  pvItemBuffer **ibs; /* a multi-block scene's strata (its own, not the cache's) */
   int nibs;
   pvPreint preint;
 };
@@ -42,7 +42,8 @@ int pvhSceneItemBuffer(pvhScene *s) {
   } else {
     pvItemCacheSlot *sl;
     int drawn;
-    rc = pvItemCacheGet(&s->ibc, s->grid, s->planes, fm, &s->cam, 1, s->threads > 0 ? s->threads : 1, &sl, &drawn);
+    rc = pvItemCacheGet(&s->ibc, s->grid, s->planes, fm, &s->cam, 1, s->threads > 0 ? s->threads : 1, &sl,
+                        &drawn);
     if (rc) return rc;
     s->ib = sl->ib[0];
   }
@@ -70,7 +71,10 @@ int pvhSceneModesView(pvhScene *s) {
     m->ibs = pvCalloc((size_t)n * n, sizeof *m->ibs, "strata item buffers");
     if (!m->ibs) return PV_ERESOURCE;
     for (int q = 0; q < n * n; q++) {
-      if ((rc = pvhBlocksItemBuffer(s, fm != NULL, n, q, &m->ibs[q]))) { freeStrata(m); return rc; }
+      if ((rc = pvhBlocksItemBuffer(s, fm != NULL, n, q, &m->ibs[q]))) {
+        freeStrata(m);
+        return rc;
+      }
       m->nibs++;
     }
     s->sc.ibs = (const pvItemBuffer *const *)m->ibs;
@@ -78,7 +82,8 @@ int pvhSceneModesView(pvhScene *s) {
   }
   pvItemCacheSlot *sl;
   int drawn;
-  if ((rc = pvItemCacheGet(&s->ibc, s->grid, s->planes, fm, &s->cam, n, s->threads > 0 ? s->threads : 1, &sl, &drawn)))
+  if ((rc = pvItemCacheGet(&s->ibc, s->grid, s->planes, fm, &s->cam, n, s->threads > 0 ? s->threads : 1, &sl,
+                           &drawn)))
     return rc;
   s->sc.ibs = (const pvItemBuffer *const *)sl->ib;
   return PV_OK;
@@ -87,10 +92,12 @@ int pvhSceneModesView(pvhScene *s) {
 int pvhSceneModes(pvhScene *s, int intersect, int sampling, double step, int rays) {
   int rc;
   if (intersect < PV_ISECT_PLANE || intersect >= PV_ISECT_COUNT)
-    return pvErrSet(PV_ECONFIG, "[render] intersect: mode %d: expected plane, plane-double, patch, embree or watertight",
+    return pvErrSet(PV_ECONFIG,
+                    "[render] intersect: mode %d: expected plane, plane-double, patch, embree or watertight",
                     intersect);
   if (sampling != PV_SAMPLE_FACE && sampling != PV_SAMPLE_TRILINEAR && sampling != PV_SAMPLE_PREINT)
-    return pvErrSet(PV_ECONFIG, "[render] sampling: mode %d: expected face, trilinear or preintegrated", sampling);
+    return pvErrSet(PV_ECONFIG, "[render] sampling: mode %d: expected face, trilinear or preintegrated",
+                    sampling);
   if (rays < 0 || rays > PV_RAYS_MAX || (rays > 1 && !pvRaysSide(rays)))
     return pvErrSet(PV_ECONFIG, "[render] rays: %d: expected 1, 4, 16 or 64 (n x n strata)", rays);
   if (!(step >= 0)) return pvErrSet(PV_ECONFIG, "[render] step: %g: expected a positive length", step);
@@ -102,14 +109,18 @@ int pvhSceneModes(pvhScene *s, int intersect, int sampling, double step, int ray
   s->sc.rays = rays > 1 ? rays : 1;
   if (s->blocks && (intersect == PV_ISECT_PATCH || intersect == PV_ISECT_EMBREE)) {
     s->sc.intersect = PV_ISECT_PLANE;
-    return pvErrSet(PV_ECONFIG, "[render] intersect = %s: a multi-block scene is walked with plane, plane-double or "
-                    "watertight intersection: expected one of those, or one block", pvIntersectName(intersect));
+    return pvErrSet(PV_ECONFIG,
+                    "[render] intersect = %s: a multi-block scene is walked with plane, plane-double or "
+                    "watertight intersection: expected one of those, or one block",
+                    pvIntersectName(intersect));
   }
-  if (intersect == PV_ISECT_PLANE_DOUBLE && !m->planesD && (rc = pvFacePlanesDNew(s->grid, &m->planesD))) return rc;
+  if (intersect == PV_ISECT_PLANE_DOUBLE && !m->planesD && (rc = pvFacePlanesDNew(s->grid, &m->planesD)))
+    return rc;
   s->sc.planesD = m->planesD;
   if (intersect == PV_ISECT_EMBREE && !m->path && (rc = pvhPathSourceNew(s->grid, 0, &m->path))) return rc;
   s->sc.path = m->path;
-  if (intersect == PV_ISECT_WATERTIGHT && !m->model && (rc = pvFaceModelNew(s->grid, PV_FACE_PLANAR_TOL, &m->model)))
+  if (intersect == PV_ISECT_WATERTIGHT && !m->model &&
+      (rc = pvFaceModelNew(s->grid, PV_FACE_PLANAR_TOL, &m->model)))
     return rc;
   s->sc.model = m->model;
   s->sc.preint = NULL;

@@ -14,42 +14,42 @@
 
 /* Everything a config file (INI) can say; flags override it. */
 typedef struct {
-  char path[PV_PATH_MAX];  /* the config file ("" for none) */
-  char name[128];          /* its base name without .ini ("default") */
+  char path[PV_PATH_MAX]; /* the config file ("" for none) */
+  char name[128];         /* its base name without .ini ("default") */
   /* [grid] */
   char xyz[PV_PATH_MAX], q[PV_PATH_MAX]; /* resolved paths ("" = synthetic) */
-  char file[PV_PATH_MAX];  /* one file with geometry and solution (CGNS,
+  char file[PV_PATH_MAX];                /* one file with geometry and solution (CGNS,
                               .vts, .vtm; format from its content), or "" */
-  char blocks[256];        /* "all" or a list like 0,2,4-6 ("" = block) */
-  char array[PV_NAME_MAX]; /* a stored point scalar by name ("" = function) */
-  char function[32];       /* derived field name */
+  char blocks[256];                      /* "all" or a list like 0,2,4-6 ("" = block) */
+  char array[PV_NAME_MAX];               /* a stored point scalar by name ("" = function) */
+  char function[32];                     /* derived field name */
   double gamma;
-  int block;               /* 0-based block of a multi-grid file */
-  int fallback;            /* 1: missing files fall back to the synthetic grid */
-  int model;               /* the synthetic grid: 0 blunt fin, 1 twisted duct */
-  int dims[3];             /* synthetic grid dimensions */
-  int planes;              /* the face planes' store (pvPlaneStore: auto, stored, computed) */
+  int block;    /* 0-based block of a multi-grid file */
+  int fallback; /* 1: missing files fall back to the synthetic grid */
+  int model;    /* the synthetic grid: 0 blunt fin, 1 twisted duct */
+  int dims[3];  /* synthetic grid dimensions */
+  int planes;   /* the face planes' store (pvPlaneStore: auto, stored, computed) */
   /* [view] */
-  int hasEye;              /* eye, center, up given (else framed) */
+  int hasEye; /* eye, center, up given (else framed) */
   pvView view;
   /* [transfer] */
   char colour[4096], opacity[4096];
   /* [render] */
-  int weighting;           /* pvWeighting */
-  double unit;             /* opacity unit length; <= 0: default */
-  int threads;             /* 0: the machine's cores */
+  int weighting;                 /* pvWeighting */
+  double unit;                   /* opacity unit length; <= 0: default */
+  int threads;                   /* 0: the machine's cores */
   int intersect, sampling, rays; /* accuracy modes (pvIntersect, pvSampling, rays per pixel; 0: 1) */
-  double step;             /* trilinear sample step; <= 0: default */
-  int engine, simdPath;    /* the paper's walk's engine and SIMD path (pvEngine, pvSimdPath) */
+  double step;                   /* trilinear sample step; <= 0: default */
+  int engine, simdPath;          /* the paper's walk's engine and SIMD path (pvEngine, pvSimdPath) */
   /* [sweep] */
-  char procs[256];         /* processor-count list, like 1-8 or 1,2,4 */
+  char procs[256]; /* processor-count list, like 1-8 or 1,2,4 */
   int reps;
-  char backend[16];        /* threads | mpi */
-  char distribution[16];   /* dynamic | static (mpi) */
-  char distribute[16];     /* image | data (mpi): scanlines to ranks, or a slab of the grid to each */
-  int table;               /* the paper's table to compare with (0: none) */
+  char backend[16];      /* threads | mpi */
+  char distribution[16]; /* dynamic | static (mpi) */
+  char distribute[16];   /* image | data (mpi): scanlines to ranks, or a slab of the grid to each */
+  int table;             /* the paper's table to compare with (0: none) */
   /* [validate] */
-  int diagonal;            /* Embree triangulation: 0 a-c, 1 b-d */
+  int diagonal; /* Embree triangulation: 0 a-c, 1 b-d */
 } pvhConfig;
 
 void pvhConfigDefaults(pvhConfig *c);
@@ -83,7 +83,7 @@ int pvhParseDims(const char *v, int lo, int hi, int out[3]);
 
 /* A command line: flags of the form --name value or --name. */
 typedef struct {
-  const char *name;   /* without the dashes */
+  const char *name; /* without the dashes */
   int hasValue;
   const char *help;
 } pvhFlag;
@@ -100,8 +100,7 @@ typedef struct {
 /* Parse argv (after the subcommand) against the allowed flags; unknown
    flags, missing values and stray arguments (beyond maxPos positional) are
    PV_EUSAGE errors naming the flag. */
-int pvhArgsParse(pvhArgs *a, int argc, char **argv, const pvhFlag *allowed, int maxPos,
-                 const char *cmd);
+int pvhArgsParse(pvhArgs *a, int argc, char **argv, const pvhFlag *allowed, int maxPos, const char *cmd);
 /* Print a flag list for --help: one line each, names padded to width. */
 void pvhFlagsPrint(const pvhFlag *flags, int width);
 /* A command's flag list into out (room for max, the last a NULL name): the
@@ -138,7 +137,7 @@ typedef struct {
   pvCamera cam;
   pvTransfer tf;
   pvContext sc;
-  int synthetic;         /* 1: the synthetic blunt-fin grid */
+  int synthetic; /* 1: the synthetic blunt-fin grid */
   char source[2 * PV_PATH_MAX + 64];
   double load_s;          /* reading the data */
   double setup_s;         /* field, face planes, transfer functions, modes */
@@ -149,7 +148,7 @@ typedef struct {
   /* set-up's phases, seconds (setup.c): the data read, the field derived,
      the face planes and blanking built, the mode's own data (modes.c) */
   double read_s, field_s, planes_s, modes_s;
-  struct pvhModes *modes; /* the accuracy modes' extra state (modes.c) */
+  struct pvhModes *modes;   /* the accuracy modes' extra state (modes.c) */
   struct pvhBlocks *blocks; /* NULL, or the blocks of a multi-block scene
                                (blocks.c; grid, sol, field, planes, blank
                                are then its first block's) */

@@ -25,9 +25,11 @@ static int memoryCheck(int ni, int nj, int nk, const char *what) {
   long pages = sysconf(_SC_PHYS_PAGES), psize = sysconf(_SC_PAGESIZE);
   double have = pages > 0 && psize > 0 ? (double)pages * psize : 0;
   if (have > 0 && need > have)
-    return pvErrSet(PV_ERESOURCE,
-                    "%s: a %d x %d x %d grid needs about %.1f GiB for its scene, more than the machine's %.1f GiB: "
-                    "expected a smaller grid", what, ni, nj, nk, need / 1073741824.0, have / 1073741824.0);
+    return pvErrSet(
+        PV_ERESOURCE,
+        "%s: a %d x %d x %d grid needs about %.1f GiB for its scene, more than the machine's %.1f GiB: "
+        "expected a smaller grid",
+        what, ni, nj, nk, need / 1073741824.0, have / 1073741824.0);
   return PV_OK;
 }
 
@@ -73,11 +75,13 @@ static int finiteGrid(const pvGrid *g, const char *path, int kOff) {
   if (!bad) return PV_OK;
   {
     size_t pt = first / 3;
-    int i = (int)(pt % (size_t)g->ni), j = (int)(pt / (size_t)g->ni % (size_t)g->nj), k = kOff + (int)(pt / ((size_t)g->ni * g->nj));
+    int i = (int)(pt % (size_t)g->ni), j = (int)(pt / (size_t)g->ni % (size_t)g->nj),
+        k = kOff + (int)(pt / ((size_t)g->ni * g->nj));
     return pvErrSet(PV_EFORMAT,
-                    "%s: %zu of the grid's %zu coordinates are not finite (the first, %c of point i=%d j=%d k=%d, is %g): "
-                    "expected finite x, y, z at every point", path, bad, 3 * n, "xyz"[first % 3], i, j, k,
-                    (double)g->xyz[first]);
+                    "%s: %zu of the grid's %zu coordinates are not finite (the first, %c of point i=%d j=%d "
+                    "k=%d, is %g): "
+                    "expected finite x, y, z at every point",
+                    path, bad, 3 * n, "xyz"[first % 3], i, j, k, (double)g -> xyz[first]);
   }
 }
 
@@ -88,10 +92,13 @@ static int finiteSolution(const pvSolution *s, const char *path, int kOff) {
   if (!bad) return PV_OK;
   {
     size_t pt = first % n;
-    int i = (int)(pt % (size_t)s->ni), j = (int)(pt / (size_t)s->ni % (size_t)s->nj), k = kOff + (int)(pt / ((size_t)s->ni * s->nj));
-    return pvErrSet(PV_EFORMAT,
-                    "%s: %zu of the solution's %zu values are not finite (the first, %s at point i=%d j=%d k=%d, is %g): "
-                    "expected finite values", path, bad, 5 * n, var[first / n], i, j, k, (double)s->q[first]);
+    int i = (int)(pt % (size_t)s->ni), j = (int)(pt / (size_t)s->ni % (size_t)s->nj),
+        k = kOff + (int)(pt / ((size_t)s->ni * s->nj));
+    return pvErrSet(
+        PV_EFORMAT,
+        "%s: %zu of the solution's %zu values are not finite (the first, %s at point i=%d j=%d k=%d, is %g): "
+        "expected finite values",
+        path, bad, 5 * n, var[first / n], i, j, k, (double)s->q[first]);
   }
 }
 
@@ -114,8 +121,10 @@ int pvhReadPlot3d(const char *xyz, const char *q, int block, pvGrid **g, pvSolut
   if ((rc = pvPlot3dReadDims(q, 1, block, dq, &lq))) return rc;
   if (!xyz && (rc = memoryCheck(dq[0], dq[1], dq[2], q))) return rc;
   if (xyz && (dg[0] != dq[0] || dg[1] != dq[1] || dg[2] != dq[2]))
-    return pvErrSet(PV_EFORMAT, "%s: solution is %d x %d x %d but the grid %s is %d x %d x %d: expected the same dimensions",
-                    q, dq[0], dq[1], dq[2], xyz, dg[0], dg[1], dg[2]);
+    return pvErrSet(
+        PV_EFORMAT,
+        "%s: solution is %d x %d x %d but the grid %s is %d x %d x %d: expected the same dimensions", q,
+        dq[0], dq[1], dq[2], xyz, dg[0], dg[1], dg[2]);
   if (xyz && lg.trailing > 0) pvWarn("%s: %ld bytes follow the data; ignored", xyz, lg.trailing);
   if (lq.trailing > 0) pvWarn("%s: %ld bytes follow the data; ignored", q, lq.trailing);
   pvWarnQuiet = 1;
@@ -164,13 +173,17 @@ static int pickBlock(const pvhConfig *c, int nb, const char *src, int *block) {
     int sel[2], n = pvhParseBlocks(c->blocks, nb, sel, 2, where);
     if (n < 0) return PV_ECONFIG;
     if (n != 1)
-      return pvErrSet(PV_ECONFIG, "%s: [grid] blocks '%s' selects %d of %s's %d blocks: expected one block (a scene "
-                      "renders one block of a multi-block set)", where, c->blocks, n, src, nb);
+      return pvErrSet(PV_ECONFIG,
+                      "%s: [grid] blocks '%s' selects %d of %s's %d blocks: expected one block (a scene "
+                      "renders one block of a multi-block set)",
+                      where, c->blocks, n, src, nb);
     *block = sel[0];
   }
   if (*block >= nb)
-    return pvErrSet(PV_EUSAGE, "%s: block %d: expected 0 to %d (the file has %d block%s) (the block is --block or "
-                    "[grid] block%s%s)", src, *block, nb - 1, nb, nb == 1 ? "" : "s", c->path[0] ? " in " : "", c->path);
+    return pvErrSet(PV_EUSAGE,
+                    "%s: block %d: expected 0 to %d (the file has %d block%s) (the block is --block or "
+                    "[grid] block%s%s)",
+                    src, *block, nb - 1, nb, nb == 1 ? "" : "s", c->path[0] ? " in " : "", c->path);
   return PV_OK;
 }
 
@@ -180,7 +193,8 @@ static int arrayField(pvhScene *s, const pvDataset *d, int block, const pvhConfi
   if (rc) return rc;
   for (size_t p = 0; p < pvGridPoints(s->grid); p++)
     if (!isfinite(s->field->v[p]))
-      return pvErrSet(PV_EFORMAT, "%s: array '%s' has a value that is not finite (point %zu, %g): expected finite values",
+      return pvErrSet(PV_EFORMAT,
+                      "%s: array '%s' has a value that is not finite (point %zu, %g): expected finite values",
                       src, c->array, p, (double)s->field->v[p]);
   return PV_OK;
 }
@@ -201,8 +215,10 @@ static int loadFile(pvhScene *s, const pvhConfig *c) {
   d->block[block].grid = NULL;
   if ((rc = finiteGrid(s->grid, c->file, 0))) goto done;
   d->block[block].grid = s->grid; /* for the lookups below; taken back after */
-  if (c->array[0]) rc = arrayField(s, d, block, c, c->file);
-  else if (!(rc = pvDatasetSolution(d, block, c->file, &s->sol))) rc = finiteSolution(s->sol, c->file, 0);
+  if (c->array[0])
+    rc = arrayField(s, d, block, c, c->file);
+  else if (!(rc = pvDatasetSolution(d, block, c->file, &s->sol)))
+    rc = finiteSolution(s->sol, c->file, 0);
   d->block[block].grid = NULL;
   if (!rc)
     snprintf(s->source, sizeof s->source, "%s%s%.*s", c->file, d->nb > 1 ? " block " : "", d->nb > 1 ? 64 : 0,
@@ -223,9 +239,10 @@ int pvhSceneShading(pvhScene *s, const pvhConfig *c) {
   pvTransferDefault(&s->tf, vlo, vhi);
   if (opacityZeroOver(&s->tf, vlo, vhi))
     return pvErrSet(PV_ECONFIG,
-                    "%s: [transfer] opacity is zero over the whole range of the %s field, [%g, %g]: the image would be black: "
-                    "expected an opacity above 0 somewhere in that range", c->path[0] ? c->path : "config",
-                    c->array[0] ? c->array : c->function, vlo, vhi);
+                    "%s: [transfer] opacity is zero over the whole range of the %s field, [%g, %g]: the "
+                    "image would be black: "
+                    "expected an opacity above 0 somewhere in that range",
+                    c->path[0] ? c->path : "config", c->array[0] ? c->array : c->function, vlo, vhi);
   s->sc.weighting = (pvWeighting)c->weighting;
   {
     double diag = 0;
@@ -242,10 +259,12 @@ static int viewSees(const pvhScene *s, const pvhConfig *c) {
   if (s->ib->nfrag > 0) return PV_OK;
   /* a render would silently write a black image */
   return pvErrSet(PV_ECONFIG,
-                  "%s: view sees no part of the grid: no ray of the %d x %d image enters it (eye %g %g %g, center %g %g %g, "
+                  "%s: view sees no part of the grid: no ray of the %d x %d image enters it (eye %g %g %g, "
+                  "center %g %g %g, "
                   "fov %g): expected [view] eye and center that look at the grid (or neither, to frame it)",
-                  c->path[0] ? c->path : "default view", s->view.width, s->view.height, s->view.eye[0], s->view.eye[1],
-                  s->view.eye[2], s->view.center[0], s->view.center[1], s->view.center[2], s->view.fov);
+                  c->path[0] ? c->path : "default view", s->view.width, s->view.height, s->view.eye[0],
+                  s->view.eye[1], s->view.eye[2], s->view.center[0], s->view.center[1], s->view.center[2],
+                  s->view.fov);
 }
 
 int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
@@ -262,7 +281,8 @@ int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
   int useFiles = c->xyz[0] != 0;
   if (useFiles && c->fallback && (access(c->xyz, R_OK) != 0 || access(c->q, R_OK) != 0)) {
     pvWarn("%s: %s not found: falling back to the synthetic blunt-fin grid (%dx%dx%d)",
-           c->path[0] ? c->path : "flags", access(c->xyz, R_OK) ? c->xyz : c->q, c->dims[0], c->dims[1], c->dims[2]);
+           c->path[0] ? c->path : "flags", access(c->xyz, R_OK) ? c->xyz : c->q, c->dims[0], c->dims[1],
+           c->dims[2]);
     useFiles = 0;
   }
   int multi = 0;
@@ -285,11 +305,12 @@ int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
     char what[PV_PATH_MAX + 16];
     snprintf(what, sizeof what, "%s%s[grid] dims", c->path[0] ? c->path : "", c->path[0] ? ": " : "");
     if ((rc = memoryCheck(c->dims[0], c->dims[1], c->dims[2], what))) goto fail;
-    if ((rc = (c->model ? pvSynthTwisted : pvSynthBluntFin)(c->dims[0], c->dims[1], c->dims[2], &s->grid, &s->sol)))
+    if ((rc = (c->model ? pvSynthTwisted : pvSynthBluntFin)(c->dims[0], c->dims[1], c->dims[2], &s->grid,
+                                                            &s->sol)))
       goto fail;
     s->synthetic = 1;
-    snprintf(s->source, sizeof s->source, "synthetic %s %dx%dx%d", c->model ? "twisted duct" : "blunt fin", c->dims[0],
-             c->dims[1], c->dims[2]);
+    snprintf(s->source, sizeof s->source, "synthetic %s %dx%dx%d", c->model ? "twisted duct" : "blunt fin",
+             c->dims[0], c->dims[1], c->dims[2]);
   }
   s->load_s = pvClockWall() - t0;
   s->read_s = s->load_s;
@@ -299,7 +320,10 @@ int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
     /* a stored array of a PLOT3D pair or the synthetic grid: its conserved
        variables under their SIDS names */
     pvDataset *d = pvDatasetNew(1);
-    if (!d) { rc = PV_ERESOURCE; goto fail; }
+    if (!d) {
+      rc = PV_ERESOURCE;
+      goto fail;
+    }
     d->block[0].grid = s->grid;
     rc = pvDatasetAddSolution(d, 0, s->sol);
     if (!rc) rc = arrayField(s, d, 0, c, s->source);
@@ -319,13 +343,17 @@ int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
   s->field_s = pvClockWall() - t1;
   t1 = pvClockWall();
   if (!multi && (rc = pvFacePlanesMake(s->grid, (pvPlaneStore)c->planes, &s->planes))) goto fail;
-  if (!multi && s->grid->iblank && !(s->blank = pvCellBlankNew(s->grid))) { rc = PV_ERESOURCE; goto fail; }
+  if (!multi && s->grid->iblank && !(s->blank = pvCellBlankNew(s->grid))) {
+    rc = PV_ERESOURCE;
+    goto fail;
+  }
   s->planes_s = pvClockWall() - t1;
   pvhSceneWire(s);
   if ((rc = pvhSceneShading(s, c))) goto fail;
   {
     long cells = pvhSceneCells(s);
-    s->sc.stepBound = PV_WALK_STEP_FACTOR * cells > PV_WALK_STEP_FLOOR ? PV_WALK_STEP_FACTOR * cells : PV_WALK_STEP_FLOOR;
+    s->sc.stepBound =
+        PV_WALK_STEP_FACTOR * cells > PV_WALK_STEP_FLOOR ? PV_WALK_STEP_FACTOR * cells : PV_WALK_STEP_FLOOR;
   }
   s->view = c->view;
   if (!c->hasEye) pvViewFrame(&s->view, pvhSceneFrameGrid(s));
@@ -340,7 +368,8 @@ int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
   if ((rc = setView(s, &s->view, 0))) goto fail;
   if ((rc = viewSees(s, c))) goto fail;
   if (s->ib->skippedFaces)
-    pvWarn("view: %ld boundary faces lie behind the eye (or are not finite) and were not drawn", s->ib->skippedFaces);
+    pvWarn("view: %ld boundary faces lie behind the eye (or are not finite) and were not drawn",
+           s->ib->skippedFaces);
   return PV_OK;
 blockfail:
   if (rc == PV_EUSAGE) {
@@ -356,13 +385,15 @@ fail:
 
 static int sameView(const pvView *a, const pvView *b) {
   return !memcmp(a->eye, b->eye, sizeof a->eye) && !memcmp(a->center, b->center, sizeof a->center) &&
-         !memcmp(a->up, b->up, sizeof a->up) && a->fov == b->fov && a->width == b->width && a->height == b->height;
+         !memcmp(a->up, b->up, sizeof a->up) && a->fov == b->fov && a->width == b->width &&
+         a->height == b->height;
 }
 
 int pvhConfigSameGrid(const pvhConfig *a, const pvhConfig *b) {
-  return !strcmp(a->xyz, b->xyz) && !strcmp(a->q, b->q) && a->block == b->block && a->fallback == b->fallback &&
-         !memcmp(a->dims, b->dims, sizeof b->dims) && !strcmp(a->function, b->function) && a->gamma == b->gamma &&
-         !strcmp(a->file, b->file) && !strcmp(a->blocks, b->blocks) && a->planes == b->planes;
+  return !strcmp(a->xyz, b->xyz) && !strcmp(a->q, b->q) && a->block == b->block &&
+         a->fallback == b->fallback && !memcmp(a->dims, b->dims, sizeof b->dims) &&
+         !strcmp(a->function, b->function) && a->gamma == b->gamma && !strcmp(a->file, b->file) &&
+         !strcmp(a->blocks, b->blocks) && a->planes == b->planes;
 }
 
 int pvhSceneUpdate(pvhScene *s, const pvhConfig *from, const pvhConfig *to, int *loaded) {
@@ -375,8 +406,8 @@ int pvhSceneUpdate(pvhScene *s, const pvhConfig *from, const pvhConfig *to, int 
     *loaded = 1;
     return PV_OK;
   }
-  if (strcmp(from->colour, to->colour) || strcmp(from->opacity, to->opacity) || from->weighting != to->weighting ||
-      from->unit != to->unit) {
+  if (strcmp(from->colour, to->colour) || strcmp(from->opacity, to->opacity) ||
+      from->weighting != to->weighting || from->unit != to->unit) {
     if ((rc = pvhSceneShading(s, to))) goto fail;
   }
   if (!to->hasEye) pvViewFrame(&v, pvhSceneFrameGrid(s));
@@ -418,7 +449,8 @@ static int setView(pvhScene *s, const pvView *v, int warn) {
   s->view = *v;
   if ((rc = pvhSceneItemBuffer(s))) return rc;
   if (warn && s->ib->skippedFaces)
-    pvWarn("view: %ld boundary faces lie behind the eye (or are not finite) and were not drawn", s->ib->skippedFaces);
+    pvWarn("view: %ld boundary faces lie behind the eye (or are not finite) and were not drawn",
+           s->ib->skippedFaces);
   s->sc.ib = s->ib;
   s->sc.cam = &s->cam;
   if (s->modes && (rc = pvhSceneModesView(s))) return rc;

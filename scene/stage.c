@@ -11,7 +11,6 @@
 
 #include "scene.h"
 
-
 int pvhStageOpen(pvhStaged *st, const char *path) {
   int rc;
   memset(st, 0, sizeof *st);
@@ -33,8 +32,8 @@ int pvhStageCommit(pvhStaged *st) {
   if (!(st->o.fp = fopen(st->o.tmp, "ab"))) {
     int e = errno;
     pvOutAbort(&st->o);
-    return pvErrSet(PV_EOUTPUT, "cannot write output '%s': its temporary '%s' went away: %s", st->o.path, st->o.tmp,
-                    strerror(e));
+    return pvErrSet(PV_EOUTPUT, "cannot write output '%s': its temporary '%s' went away: %s", st->o.path,
+                    st->o.tmp, strerror(e));
   }
   return pvOutCommit(&st->o);
 }

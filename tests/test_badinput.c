@@ -65,7 +65,10 @@ static unsigned char *slurp(const char *path, size_t *n) {
   sz = ftell(fp);
   fseek(fp, 0, SEEK_SET);
   b = malloc(sz > 0 ? (size_t)sz : 1);
-  if (b && sz > 0 && fread(b, 1, (size_t)sz, fp) != (size_t)sz) { free(b); b = NULL; }
+  if (b && sz > 0 && fread(b, 1, (size_t)sz, fp) != (size_t)sz) {
+    free(b);
+    b = NULL;
+  }
   fclose(fp);
   *n = sz > 0 ? (size_t)sz : 0;
   return b;
@@ -165,8 +168,10 @@ static void test_output_many_open(void **state) {
     fprintf(o[q].fp, "%d\n", q);
   }
   for (int q = 0; q < N; q++) {
-    if (q % 2) pvOutAbort(&o[q]);
-    else assert_int_equal(pvOutCommit(&o[q]), PV_OK);
+    if (q % 2)
+      pvOutAbort(&o[q]);
+    else
+      assert_int_equal(pvOutCommit(&o[q]), PV_OK);
   }
   assert_int_equal(entries(), before + N / 2);
   for (int q = 0; q < N; q += 2) {
@@ -203,8 +208,8 @@ static void test_output_signal_cleanup(void **state) {
 
 #define CORPUS_P3 "tests/fuzz/corpus_plot3d"
 #define CORPUS_CF "tests/fuzz/corpus_config"
-#define REGR_P3 "tests/fuzz/regressions/plot3d"
-#define REGR_CF "tests/fuzz/regressions/config"
+#define REGR_P3   "tests/fuzz/regressions/plot3d"
+#define REGR_CF   "tests/fuzz/regressions/config"
 
 static char names[512][256];
 
@@ -286,7 +291,8 @@ static void test_truncations_refused(void **state) {
       pvGrid *g = NULL;
       pvSolution *s = NULL;
       assert_int_equal(isGrid ? pvPlot3dReadGridMem(b, len, path, 0, &g, &full)
-                              : pvPlot3dReadSolutionMem(b, len, path, 0, &s, &full), PV_OK);
+                              : pvPlot3dReadSolutionMem(b, len, path, 0, &s, &full),
+                       PV_OK);
       pvGridNix(g);
       pvSolutionNix(s);
     }
@@ -299,7 +305,8 @@ static void test_truncations_refused(void **state) {
       if (r == PV_OK) {
         if (L.fortran == full.fortran && L.bigEndian == full.bigEndian && L.doublePrec == full.doublePrec &&
             L.multiGrid == full.multiGrid && L.iblank == full.iblank && L.nblocks == full.nblocks)
-          fail_msg("%s cut to %zu bytes was read as a %s of its own layout", names[q], cut, isGrid ? "grid" : "solution");
+          fail_msg("%s cut to %zu bytes was read as a %s of its own layout", names[q], cut,
+                   isGrid ? "grid" : "solution");
         other++;
       } else {
         assert_int_equal(r, PV_EFORMAT);
@@ -325,15 +332,19 @@ static int replayPlot3d(const char *path) {
     pvGrid *g = NULL;
     pvSolution *s = NULL;
     pvPlot3dLayout L;
-    int rc = kind ? pvPlot3dReadSolutionMem(b, len, path, 0, &s, &L) : pvPlot3dReadGridMem(b, len, path, 0, &g, &L);
+    int rc = kind ? pvPlot3dReadSolutionMem(b, len, path, 0, &s, &L)
+                  : pvPlot3dReadGridMem(b, len, path, 0, &g, &L);
     if (rc == PV_OK) {
       ok++;
       if (L.nblocks > 1) {
-        pvGridNix(g); g = NULL;
-        pvSolutionNix(s); s = NULL;
+        pvGridNix(g);
+        g = NULL;
+        pvSolutionNix(s);
+        s = NULL;
         rc = kind ? pvPlot3dReadSolutionMem(b, len, path, L.nblocks - 1, &s, NULL)
                   : pvPlot3dReadGridMem(b, len, path, L.nblocks - 1, &g, NULL);
-        if (rc != PV_OK && !pvErrMsg()[0]) fail_msg("%s: block %d failed without a message", path, L.nblocks - 1);
+        if (rc != PV_OK && !pvErrMsg()[0])
+          fail_msg("%s: block %d failed without a message", path, L.nblocks - 1);
       }
     } else {
       if (!(rc == PV_EFORMAT || rc == PV_EFILE || rc == PV_ERESOURCE || rc == PV_EUSAGE))
@@ -388,7 +399,8 @@ static void test_config_lines(void **state) {
   /* keys twice, sections twice (allowed), comments, a BOM */
   assert_int_equal(loadText("[view]\nfov = 20\n[grid]\n[view]\nfov = 25\n", &c), PV_ECONFIG);
   assert_non_null(strstr(pvErrMsg(), "given twice (first on line 2)"));
-  assert_int_equal(loadText("\xef\xbb\xbf; c\n# c\n[view]\nwidth = 9 ; nine\n[view]\nheight = 7\n", &c), PV_OK);
+  assert_int_equal(loadText("\xef\xbb\xbf; c\n# c\n[view]\nwidth = 9 ; nine\n[view]\nheight = 7\n", &c),
+                   PV_OK);
   assert_int_equal(c.view.width, 9);
   assert_int_equal(c.view.height, 7);
   /* a line of 199 characters is taken, 200 is refused */

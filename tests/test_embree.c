@@ -44,10 +44,13 @@ static void fixtureSet(fixture *fx, pvGrid *g, const pvView *v) {
   memset(fx, 0, sizeof *fx);
   fx->g = g;
   size_t n = pvGridPoints(g);
-  fx->f.ni = g->ni; fx->f.nj = g->nj; fx->f.nk = g->nk;
+  fx->f.ni = g->ni;
+  fx->f.nj = g->nj;
+  fx->f.nk = g->nk;
   fx->f.v = malloc(n * sizeof(float));
   assert_non_null(fx->f.v);
-  fx->f.vmin = HUGE_VAL; fx->f.vmax = -HUGE_VAL;
+  fx->f.vmin = HUGE_VAL;
+  fx->f.vmax = -HUGE_VAL;
   for (size_t p = 0; p < n; p++) {
     const float *x = g->xyz + 3 * p;
     fx->f.v[p] = (float)(1 + sin(x[0]) * cos(0.7 * x[1]) + 0.3 * x[2]);
@@ -59,8 +62,12 @@ static void fixtureSet(fixture *fx, pvGrid *g, const pvView *v) {
   assert_int_equal(pvItemBufferNew(g, fx->fp, &fx->cam, &fx->ib), PV_OK);
   pvTransferDefault(&fx->tf, fx->f.vmin, fx->f.vmax);
   pvContextDefaults(&fx->sc);
-  fx->sc.grid = g; fx->sc.field = &fx->f; fx->sc.planes = fx->fp; fx->sc.ib = fx->ib;
-  fx->sc.cam = &fx->cam; fx->sc.tf = &fx->tf;
+  fx->sc.grid = g;
+  fx->sc.field = &fx->f;
+  fx->sc.planes = fx->fp;
+  fx->sc.ib = fx->ib;
+  fx->sc.cam = &fx->cam;
+  fx->sc.tf = &fx->tf;
   double d = 0;
   for (int a = 0; a < 3; a++) d += (g->bmax[a] - g->bmin[a]) * (g->bmax[a] - g->bmin[a]);
   fx->sc.unit = 0.05 * sqrt(d);
@@ -96,8 +103,13 @@ static void test_face_numbering_agrees(void **state) {
           int loF, hiF;
           pvrFaceCells(g, gf, &lo, &loF, &hi, &hiF);
           uint32_t me = (uint32_t)PV_CIDX(g, i, j, k);
-          if (face % 2) { assert_int_equal(lo, me); assert_int_equal(loF, face); }
-          else { assert_int_equal(hi, me); assert_int_equal(hiF, face); }
+          if (face % 2) {
+            assert_int_equal(lo, me);
+            assert_int_equal(loF, face);
+          } else {
+            assert_int_equal(hi, me);
+            assert_int_equal(hiF, face);
+          }
           int onB = pvFaceOnBoundary(g, i, j, k, face);
           assert_int_equal(onB, (face % 2 ? hi : lo) == PVR_OUTSIDE);
         }
@@ -163,9 +175,15 @@ static void test_two_cells_path(void **state) {
   double org[3] = {3, 0.3, 0.6}, dir[3] = {-1, 0, 0}; /* along -x */
   assert_int_equal(pvrTraceRay(s, org, dir, &p), PV_OK);
   assert_int_equal(p.nx, 3);
-  assert_int_equal(p.x[0].cell, 1); assert_int_equal(p.x[0].face, 1); assert_int_equal(p.x[0].next, 1);
-  assert_int_equal(p.x[1].cell, 1); assert_int_equal(p.x[1].face, 0); assert_int_equal(p.x[1].next, 0);
-  assert_int_equal(p.x[2].cell, 0); assert_int_equal(p.x[2].face, 0); assert_int_equal(p.x[2].next, PVR_OUTSIDE);
+  assert_int_equal(p.x[0].cell, 1);
+  assert_int_equal(p.x[0].face, 1);
+  assert_int_equal(p.x[0].next, 1);
+  assert_int_equal(p.x[1].cell, 1);
+  assert_int_equal(p.x[1].face, 0);
+  assert_int_equal(p.x[1].next, 0);
+  assert_int_equal(p.x[2].cell, 0);
+  assert_int_equal(p.x[2].face, 0);
+  assert_int_equal(p.x[2].next, PVR_OUTSIDE);
   assert_true(fabs(p.x[0].t - 1) < 1e-12 && fabs(p.x[1].t - 2) < 1e-12 && fabs(p.x[2].t - 3) < 1e-12);
   pvrPathFree(&p);
   pvrFaceBVHNix(s);
@@ -204,12 +222,17 @@ static void test_edge_on_hits_within_face(void **state) {
           /* the grid line through point m and m + 1 along axis, from one
              segment before it */
           int q0[3], q1[3];
-          q0[axis] = m; q0[(axis + 1) % 3] = a; q0[(axis + 2) % 3] = b;
+          q0[axis] = m;
+          q0[(axis + 1) % 3] = a;
+          q0[(axis + 2) % 3] = b;
           for (int c = 0; c < 3; c++) q1[c] = q0[c] + (c == axis);
           const float *A = g->xyz + 3 * PV_PIDX(g, q0[0], q0[1], q0[2]);
           const float *B = g->xyz + 3 * PV_PIDX(g, q1[0], q1[1], q1[2]);
           double org[3], dir[3];
-          for (int c = 0; c < 3; c++) { dir[c] = (double)B[c] - A[c]; org[c] = A[c] - dir[c]; }
+          for (int c = 0; c < 3; c++) {
+            dir[c] = (double)B[c] - A[c];
+            org[c] = A[c] - dir[c];
+          }
           assert_int_equal(pvrTraceRay(s, org, dir, &p), PV_OK);
           const double dd = dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2];
           for (long h = 0; h < p.nhit; h++) {
@@ -218,12 +241,15 @@ static void test_edge_on_hits_within_face(void **state) {
             pvrFacePoints(g, p.hit[h].face, v);
             for (int c = 0; c < 4; c++) {
               const float *X = g->xyz + 3 * v[c];
-              const double z = ((X[0] - org[0]) * dir[0] + (X[1] - org[1]) * dir[1] + (X[2] - org[2]) * dir[2]) / dd;
-              lo = fmin(lo, z); hi = fmax(hi, z);
+              const double z =
+                  ((X[0] - org[0]) * dir[0] + (X[1] - org[1]) * dir[1] + (X[2] - org[2]) * dir[2]) / dd;
+              lo = fmin(lo, z);
+              hi = fmax(hi, z);
             }
             const double eps = 1e-12 * (1 + fabs(hi));
             if (!(p.hit[h].t >= lo - eps && p.hit[h].t <= hi + eps))
-              fail_msg("axis %d line (%d,%d) segment %d: hit at t %.17g on face %u, whose points span t %.17g to %.17g",
+              fail_msg("axis %d line (%d,%d) segment %d: hit at t %.17g on face %u, whose points span t "
+                       "%.17g to %.17g",
                        axis, a, b, m, p.hit[h].t, p.hit[h].face, lo, hi);
             hits++;
           }
@@ -270,16 +296,26 @@ static void expectExact(pvGrid *g, const pvView *v, const char *what) {
     pvrReport rep;
     pvImage *a = pvImageNew(v->width, v->height), *b = pvImageNew(v->width, v->height);
     uint8_t *cls = calloc((size_t)v->width * v->height, 1);
-    assert_non_null(a); assert_non_null(b); assert_non_null(cls);
+    assert_non_null(a);
+    assert_non_null(b);
+    assert_non_null(cls);
     assert_int_equal(pvrFaceBVHNew(g, (pvrDiagonal)diag, &ref), PV_OK);
     assert_int_equal(pvrValidate(&fx.sc, ref, 2, &rep, cls, a, b), PV_OK);
     if (rep.rays_matching != rep.rays_covered)
-      fail_msg("%s, diagonal %s: %ld of %ld covered rays match (coverage %ld lost %ld missed %ld reordered %ld extra %ld); first %s at (%d,%d)",
-               what, diag ? "bd" : "ac", rep.rays_matching, rep.rays_covered, rep.cls[PVR_COVERAGE], rep.cls[PVR_LOST],
-               rep.cls[PVR_MISSED], rep.cls[PVR_REORDERED], rep.cls[PVR_EXTRA],
-               rep.cls[PVR_COVERAGE] ? "coverage" : rep.cls[PVR_LOST] ? "lost" : rep.cls[PVR_MISSED] ? "missed" : "other",
-               rep.firstX[PVR_COVERAGE] >= 0 ? rep.firstX[PVR_COVERAGE] : rep.firstX[PVR_LOST] >= 0 ? rep.firstX[PVR_LOST] : rep.firstX[PVR_MISSED],
-               rep.firstY[PVR_COVERAGE] >= 0 ? rep.firstY[PVR_COVERAGE] : rep.firstY[PVR_LOST] >= 0 ? rep.firstY[PVR_LOST] : rep.firstY[PVR_MISSED]);
+      fail_msg("%s, diagonal %s: %ld of %ld covered rays match (coverage %ld lost %ld missed %ld reordered "
+               "%ld extra %ld); first %s at (%d,%d)",
+               what, diag ? "bd" : "ac", rep.rays_matching, rep.rays_covered, rep.cls[PVR_COVERAGE],
+               rep.cls[PVR_LOST], rep.cls[PVR_MISSED], rep.cls[PVR_REORDERED], rep.cls[PVR_EXTRA],
+               rep.cls[PVR_COVERAGE] ? "coverage"
+               : rep.cls[PVR_LOST]   ? "lost"
+               : rep.cls[PVR_MISSED] ? "missed"
+                                     : "other",
+               rep.firstX[PVR_COVERAGE] >= 0 ? rep.firstX[PVR_COVERAGE]
+               : rep.firstX[PVR_LOST] >= 0   ? rep.firstX[PVR_LOST]
+                                             : rep.firstX[PVR_MISSED],
+               rep.firstY[PVR_COVERAGE] >= 0 ? rep.firstY[PVR_COVERAGE]
+               : rep.firstY[PVR_LOST] >= 0   ? rep.firstY[PVR_LOST]
+                                             : rep.firstY[PVR_MISSED]);
     assert_true(rep.rays_covered > v->width * v->height / 10);
     assert_int_equal(rep.lost_rays, 0);
     assert_int_equal(rep.walk_lost, 0);
@@ -288,7 +324,8 @@ static void expectExact(pvGrid *g, const pvView *v, const char *what) {
     assert_int_equal(rep.ref_inconsistent, 0);
     assert_int_equal(rep.walk_walls, rep.ref_walls);
     assert_true(pvrReportPasses(&rep));
-    if (!(rep.terr.max < 1e-5)) fail_msg("%s: t error max %g (relative to the cell diagonal)", what, rep.terr.max);
+    if (!(rep.terr.max < 1e-5))
+      fail_msg("%s: t error max %g (relative to the cell diagonal)", what, rep.terr.max);
     assert_true(rep.max_rgb < 1e-4 && rep.max_alpha < 1e-4);
     for (size_t p = 0; p < (size_t)v->width * v->height; p++)
       assert_true(cls[p] == PVR_MATCH || cls[p] == PVR_UNCOVERED);
@@ -302,7 +339,9 @@ static void expectExact(pvGrid *g, const pvView *v, const char *what) {
 
 static void framedView(pvView *v, const pvGrid *g, int w, int h) {
   memset(v, 0, sizeof *v);
-  v->fov = 30; v->width = w; v->height = h;
+  v->fov = 30;
+  v->width = w;
+  v->height = h;
   pvViewFrame(v, g);
 }
 
@@ -314,9 +353,15 @@ static void test_uniform_cartesian_exact(void **state) {
   framedView(&v, g, 64, 48);
   expectExact(g, &v, "uniform framed");
   /* close, from another side, wide: rays cross many cells and some miss */
-  v.eye[0] = 3.1; v.eye[1] = 2.3; v.eye[2] = -1.7;
-  v.center[0] = 0.13; v.center[1] = 0.21; v.center[2] = 1.9;
-  v.up[0] = 0.1; v.up[1] = 0; v.up[2] = 1;
+  v.eye[0] = 3.1;
+  v.eye[1] = 2.3;
+  v.eye[2] = -1.7;
+  v.center[0] = 0.13;
+  v.center[1] = 0.21;
+  v.center[2] = 1.9;
+  v.up[0] = 0.1;
+  v.up[1] = 0;
+  v.up[2] = 1;
   v.fov = 55;
   expectExact(g, &v, "uniform close");
   pvGridNix(g);
@@ -330,7 +375,9 @@ static void test_sheared_exact(void **state) {
   pvView v;
   framedView(&v, g, 64, 64);
   expectExact(g, &v, "sheared framed");
-  v.eye[0] = -2.2; v.eye[1] = 3.7; v.eye[2] = 2.9;
+  v.eye[0] = -2.2;
+  v.eye[1] = 3.7;
+  v.eye[2] = 2.9;
   v.fov = 40;
   expectExact(g, &v, "sheared oblique");
   pvGridNix(g);
@@ -342,8 +389,8 @@ static void test_rotated_exact(void **state) {
   double ax[3] = {1, 2, 3}, l = sqrt(14.0), c = cos(0.7), s = sin(0.7), M[9];
   for (int a = 0; a < 3; a++) ax[a] /= l;
   double x = ax[0], y = ax[1], z = ax[2];
-  double R[9] = {c + x * x * (1 - c), x * y * (1 - c) - z * s, x * z * (1 - c) + y * s,
-                 y * x * (1 - c) + z * s, c + y * y * (1 - c), y * z * (1 - c) - x * s,
+  double R[9] = {c + x * x * (1 - c),     x * y * (1 - c) - z * s, x * z * (1 - c) + y * s,
+                 y * x * (1 - c) + z * s, c + y * y * (1 - c),     y * z * (1 - c) - x * s,
                  z * x * (1 - c) - y * s, z * y * (1 - c) + x * s, c + z * z * (1 - c)};
   memcpy(M, R, sizeof M);
   double o[3] = {1, 2, -1}, h[3] = {0.2, 0.3, 0.15};
@@ -356,14 +403,14 @@ static void test_rotated_exact(void **state) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-    cmocka_unit_test(test_face_numbering_agrees),
-    cmocka_unit_test(test_single_cell_crossings),
-    cmocka_unit_test(test_two_cells_path),
-    cmocka_unit_test(test_edge_on_hits_within_face),
-    cmocka_unit_test(test_degenerate_triangles_skipped),
-    cmocka_unit_test(test_uniform_cartesian_exact),
-    cmocka_unit_test(test_sheared_exact),
-    cmocka_unit_test(test_rotated_exact),
+      cmocka_unit_test(test_face_numbering_agrees),
+      cmocka_unit_test(test_single_cell_crossings),
+      cmocka_unit_test(test_two_cells_path),
+      cmocka_unit_test(test_edge_on_hits_within_face),
+      cmocka_unit_test(test_degenerate_triangles_skipped),
+      cmocka_unit_test(test_uniform_cartesian_exact),
+      cmocka_unit_test(test_sheared_exact),
+      cmocka_unit_test(test_rotated_exact),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

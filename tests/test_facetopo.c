@@ -122,8 +122,10 @@ static void test_faces_agree(void **state) {
           assert_false(pvFaceOnBoundary(g, ni, nj, nk, f ^ 1));
         }
       }
-  print_message("%ld cell faces of a %d x %d x %d twisted duct (%ld interior, seen from both cells; %ld modelled as "
-                "triangles) agree\n", faces, g->ni, g->nj, g->nk, interior, triangles);
+  print_message(
+      "%ld cell faces of a %d x %d x %d twisted duct (%ld interior, seen from both cells; %ld modelled as "
+      "triangles) agree\n",
+      faces, g->ni, g->nj, g->nk, interior, triangles);
   assert_int_equal(faces, 6L * ci * cj * ck);
   assert_true(triangles > 0 && triangles < faces);
   sceneFree(&sc);
@@ -150,7 +152,12 @@ static void visitOnce(void *ctx, const pvGrid *g, int fam, size_t idx, const siz
   k = (int)(np / ((size_t)g->ni * g->nj));
   const int lowSide = (fam == 0 ? i : fam == 1 ? j : k) > 0;
   const int f = 2 * fam + lowSide;
-  if (fam == 0) i -= lowSide; else if (fam == 1) j -= lowSide; else k -= lowSide;
+  if (fam == 0)
+    i -= lowSide;
+  else if (fam == 1)
+    j -= lowSide;
+  else
+    k -= lowSide;
   size_t w[4];
   int fam2;
   pvFaceVertices(g, i, j, k, f, w);
@@ -187,8 +194,8 @@ static void test_each_face_once(void **state) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-    cmocka_unit_test(test_faces_agree),
-    cmocka_unit_test(test_each_face_once),
+      cmocka_unit_test(test_faces_agree),
+      cmocka_unit_test(test_each_face_once),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -25,10 +25,12 @@ static int setupQuiet(void **state) {
 }
 
 static void test_parse_names(void **state) {
-  static const struct { const char *name; pvFunction f; } ok[] = {
-      {"density", PV_FN_DENSITY}, {"PRESSURE", PV_FN_PRESSURE}, {"Mach", PV_FN_MACH},
-      {"local_mach", PV_FN_MACH}, {"Local_Mach", PV_FN_MACH},   {"velocity", PV_FN_VELOCITY},
-      {"energy", PV_FN_ENERGY}};
+  static const struct {
+    const char *name;
+    pvFunction f;
+  } ok[] = {{"density", PV_FN_DENSITY}, {"PRESSURE", PV_FN_PRESSURE}, {"Mach", PV_FN_MACH},
+            {"local_mach", PV_FN_MACH}, {"Local_Mach", PV_FN_MACH},   {"velocity", PV_FN_VELOCITY},
+            {"energy", PV_FN_ENERGY}};
   pvFunction f;
   (void)state;
   for (size_t n = 0; n < sizeof ok / sizeof ok[0]; n++) {
@@ -51,7 +53,8 @@ static void test_parse_names(void **state) {
 }
 
 /* One point per case: q given, expected values by hand. */
-static void setPoint(pvSolution *s, size_t p, double rho, double u, double v, double w, double pr, double gamma) {
+static void setPoint(pvSolution *s, size_t p, double rho, double u, double v, double w, double pr,
+                     double gamma) {
   size_t n = (size_t)s->ni * s->nj * s->nk;
   s->q[p] = (float)rho;
   s->q[n + p] = (float)(rho * u);
@@ -73,7 +76,8 @@ static void test_formulas(void **state) {
   /* 3-D velocity (1, 2, 2): |v| = 3 */
   setPoint(s, 2, 0.5, 1, -2, 2, 2, gamma);
   for (size_t p = 3; p < 8; p++) setPoint(s, p, 1, 2.95, 0, 0, 1 / gamma, gamma);
-  for (int k = 0; k < PV_FN_COUNT; k++) assert_int_equal(pvFieldDerive(s, (pvFunction)k, gamma, &f[k]), PV_OK);
+  for (int k = 0; k < PV_FN_COUNT; k++)
+    assert_int_equal(pvFieldDerive(s, (pvFunction)k, gamma, &f[k]), PV_OK);
   assert_float_equal(f[PV_FN_DENSITY]->v[0], 2, 1e-6);
   assert_float_equal(f[PV_FN_VELOCITY]->v[0], 5, 1e-5);
   assert_float_equal(f[PV_FN_PRESSURE]->v[0], 1, 1e-5);
@@ -205,10 +209,8 @@ static void test_real_bluntfin_ranges(void **state) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_parse_names),
-      cmocka_unit_test(test_formulas),
-      cmocka_unit_test(test_guards_warn_once),
-      cmocka_unit_test(test_range_finite_only),
+      cmocka_unit_test(test_parse_names),          cmocka_unit_test(test_formulas),
+      cmocka_unit_test(test_guards_warn_once),     cmocka_unit_test(test_range_finite_only),
       cmocka_unit_test(test_real_bluntfin_ranges),
   };
   return cmocka_run_group_tests(tests, setupQuiet, NULL);

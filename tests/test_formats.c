@@ -69,11 +69,15 @@ static pvDataset *makeSet(int iblank) {
     n = pvGridPoints(d->block[b].grid);
     for (size_t p = 0; p < 3 * n; p++) d->block[b].grid->xyz[p] = (float)(sin(0.37 * p + b) * (1 + p) / 3.0);
     if (iblank)
-      for (size_t p = 0; p < n; p++) d->block[b].grid->iblank[p] = (p + b) % 5 == 0 ? 0 : (p % 7 == 0 ? -2 : 1);
+      for (size_t p = 0; p < n; p++)
+        d->block[b].grid->iblank[p] = (p + b) % 5 == 0 ? 0 : (p % 7 == 0 ? -2 : 1);
     pvGridBounds(d->block[b].grid);
     s = pvSolutionNew(dim[b][0], dim[b][1], dim[b][2]);
     assert_non_null(s);
-    s->fsmach = 2.95; s->alpha = 0.125; s->re = 2.1e6; s->time = 1.3911;
+    s->fsmach = 2.95;
+    s->alpha = 0.125;
+    s->re = 2.1e6;
+    s->time = 1.3911;
     for (size_t p = 0; p < 5 * n; p++) s->q[p] = (float)(cos(0.11 * p + b) * 7.0 / (1 + p % 13));
     assert_int_equal(pvDatasetAddSolution(d, b, s), PV_OK);
     pvSolutionNix(s);
@@ -105,8 +109,8 @@ static void setsEqual(const pvDataset *a, const pvDataset *b) {
 
 /* VTK 9.1's writer's files (make.py) against the PLOT3D pair. */
 static void test_vtk91_files(void **state) {
-  static const char *const f[] = {"fin.vts", "fin_raw.vts", "fin_binary.vts", "fin_ascii.vts", "fin_raw64.vts",
-                                  "fin.vtm"};
+  static const char *const f[] = {"fin.vts",       "fin_raw.vts",   "fin_binary.vts",
+                                  "fin_ascii.vts", "fin_raw64.vts", "fin.vtm"};
   static const pvFormat want[] = {PV_FMT_VTS, PV_FMT_VTS, PV_FMT_VTS, PV_FMT_VTS, PV_FMT_VTS, PV_FMT_VTM};
   pvDataset *p3;
   (void)state;
@@ -127,8 +131,14 @@ static void test_vtk91_files(void **state) {
 }
 
 static void test_vts_encodings_roundtrip(void **state) {
-  static const int enc[] = {0, PV_VTS_BINARY, PV_VTS_ASCII, PV_VTS_NOZLIB, PV_VTS_BINARY | PV_VTS_NOZLIB,
-                            PV_VTS_HEADER32, PV_VTS_HEADER32 | PV_VTS_NOZLIB, PV_VTS_HEADER32 | PV_VTS_BINARY};
+  static const int enc[] = {0,
+                            PV_VTS_BINARY,
+                            PV_VTS_ASCII,
+                            PV_VTS_NOZLIB,
+                            PV_VTS_BINARY | PV_VTS_NOZLIB,
+                            PV_VTS_HEADER32,
+                            PV_VTS_HEADER32 | PV_VTS_NOZLIB,
+                            PV_VTS_HEADER32 | PV_VTS_BINARY};
   pvDataset *d = makeSet(1);
   (void)state;
   for (size_t q = 0; q < sizeof enc / sizeof enc[0]; q++)
@@ -198,18 +208,27 @@ static void test_roundtrip_plot3d_cgns_vts_plot3d(void **state) {
     assert_int_equal(pvDatasetReadPlot3d(tmpPath("r0.xyz"), tmpPath("r0.q"), &a), PV_OK);
     assert_int_equal(pvDatasetWrite(tmpPath("r.cgns"), PV_FMT_CGNS, a), PV_OK);
     assert_int_equal(pvDatasetRead(tmpPath("r.cgns"), &b), PV_OK);
-    assert_int_equal(pvDatasetWrite(tmpPath(multi ? "r.vtm" : "r.vts"), multi ? PV_FMT_VTM : PV_FMT_VTS, b), PV_OK);
+    assert_int_equal(pvDatasetWrite(tmpPath(multi ? "r.vtm" : "r.vts"), multi ? PV_FMT_VTM : PV_FMT_VTS, b),
+                     PV_OK);
     assert_int_equal(pvDatasetRead(tmpPath(multi ? "r.vtm" : "r.vts"), &c), PV_OK);
     assert_int_equal(pvDatasetWritePlot3d(tmpPath("r1.xyz"), tmpPath("r1.q"), c, NULL), PV_OK);
-    x0 = readBytes(tmpPath("r0.xyz"), &nx0); x1 = readBytes(tmpPath("r1.xyz"), &nx1);
-    q0 = readBytes(tmpPath("r0.q"), &nq0); q1 = readBytes(tmpPath("r1.q"), &nq1);
+    x0 = readBytes(tmpPath("r0.xyz"), &nx0);
+    x1 = readBytes(tmpPath("r1.xyz"), &nx1);
+    q0 = readBytes(tmpPath("r0.q"), &nq0);
+    q1 = readBytes(tmpPath("r1.q"), &nq1);
     assert_int_equal(nx0, nx1);
     assert_int_equal(nq0, nq1);
     assert_memory_equal(x0, x1, nx0);
     assert_memory_equal(q0, q1, nq0);
-    free(x0); free(x1); free(q0); free(q1);
+    free(x0);
+    free(x1);
+    free(q0);
+    free(q1);
     d->nb = 2;
-    pvDatasetNix(a); pvDatasetNix(b); pvDatasetNix(c); pvDatasetNix(d);
+    pvDatasetNix(a);
+    pvDatasetNix(b);
+    pvDatasetNix(c);
+    pvDatasetNix(d);
   }
 }
 
@@ -237,7 +256,8 @@ static void test_far_origin_roundtrip(void **state) {
       for (size_t p = 0; p < 3 * pvGridPoints(g); p++) {
         double w0 = g->origin[p % 3] + g->xyz[p], w1 = h->origin[p % 3] + h->xyz[p];
         /* the local floats are rounded again about the reader's own centre */
-        if (fabs(w0 - w1) > 2.5e-7 * (fabs(g->xyz[p]) + fabs(h->xyz[p])) + 1e-9) fail_msg("%s block %d value %zu: %.17g against %.17g", nm[q], b, p, w1, w0);
+        if (fabs(w0 - w1) > 2.5e-7 * (fabs(g->xyz[p]) + fabs(h->xyz[p])) + 1e-9)
+          fail_msg("%s block %d value %zu: %.17g against %.17g", nm[q], b, p, w1, w0);
       }
     }
     if (fm[q] == PV_FMT_VTS) d->nb = 2;
@@ -251,7 +271,8 @@ static void test_field_by_name(void **state) {
   pvField *f = NULL;
   (void)state;
   assert_int_equal(pvDatasetField(d, 1, "MomentumZ", "set", &f), PV_OK);
-  assert_memory_equal(f->v, pvBlockArrayFind(&d->block[1], "MomentumZ")->v, pvGridPoints(d->block[1].grid) * 4);
+  assert_memory_equal(f->v, pvBlockArrayFind(&d->block[1], "MomentumZ")->v,
+                      pvGridPoints(d->block[1].grid) * 4);
   pvFieldNix(f);
   f = NULL;
   assert_int_equal(pvDatasetField(d, 0, "Pressure", "set", &f), PV_ECONFIG);
@@ -292,21 +313,27 @@ static const char *edited(const char *fixture, const char *from, const char *to,
 
 static void test_bad_vts(void **state) {
   (void)state;
-  refused(edited(FIX "/fin_raw.vts", "type=\"StructuredGrid\"", "type=\"StructuredGrim\"", "t1.vts"), PV_EFORMAT);
+  refused(edited(FIX "/fin_raw.vts", "type=\"StructuredGrid\"", "type=\"StructuredGrim\"", "t1.vts"),
+          PV_EFORMAT);
   refused(edited(FIX "/fin_raw.vts", "WholeExtent=\"0 8", "WholeExtent=\"0 9", "t2.vts"), PV_EFORMAT);
-  refused(edited(FIX "/fin_raw.vts", "Extent=\"0 8 0 6 0 5\"", "Extent=\"0 8 0 6 0 6\"", "t3.vts"), PV_EFORMAT);
-  refused(edited(FIX "/fin_raw.vts", "Name=\"Points\"", "Name=\"Points\" NumberOfComponents=\"2\"", "t4.vts"), PV_EFORMAT);
+  refused(edited(FIX "/fin_raw.vts", "Extent=\"0 8 0 6 0 5\"", "Extent=\"0 8 0 6 0 6\"", "t3.vts"),
+          PV_EFORMAT);
+  refused(edited(FIX "/fin_raw.vts", "Name=\"Points\"", "Name=\"Points\" NumberOfComponents=\"2\"", "t4.vts"),
+          PV_EFORMAT);
   refused(edited(FIX "/fin_raw.vts", "<Points>", "<Pts>", "t5.vts"), PV_EFORMAT);
   refused(edited(FIX "/fin_raw.vts", "vtkZLibDataCompressor", "vtkLZ4DataCompressor", "t6.vts"), PV_EFORMAT);
   refused(edited(FIX "/fin_binary.vts", "eJ", "e*", "t7.vts"), PV_EFORMAT);
   refused(edited(FIX "/fin_ascii.vts", "0 0 0 0 0 0", "0 0 0 x 0 0", "t8.vts"), PV_EFORMAT);
-  refused(edited(FIX "/fin_raw.vts", "type=\"Float32\" Name=\"Density\"", "type=\"Float31\" Name=\"Density\"", "t9.vts"), PV_EFORMAT);
+  refused(edited(FIX "/fin_raw.vts", "type=\"Float32\" Name=\"Density\"", "type=\"Float31\" Name=\"Density\"",
+                 "t9.vts"),
+          PV_EFORMAT);
   refused(edited(FIX "/fin.vtm", "fin/fin_0.vts", "fin/none.vts", "t.vtm"), PV_EFILE);
   {
     /* every cut of the XML head and the data fails cleanly */
     size_t n;
     unsigned char *b = readBytes(FIX "/fin_raw.vts", &n);
-    size_t end = (size_t)((unsigned char *)memmem(b, n, "</AppendedData>", 15) - b) - 3; /* the data's last byte is end - 1 */
+    size_t end = (size_t)((unsigned char *)memmem(b, n, "</AppendedData>", 15) - b) -
+                 3; /* the data's last byte is end - 1 */
     for (size_t cut = 0; cut < end; cut += cut < 1600 ? 37 : 211) {
       writeBytes(tmpPath("cut.vts"), b, cut);
       refused(tmpPath("cut.vts"), PV_EFORMAT);
@@ -317,8 +344,10 @@ static void test_bad_vts(void **state) {
       pvDataset *d = NULL;
       b[p] ^= 0x5a;
       writeBytes(tmpPath("flip.vts"), b, n);
-      if (pvDatasetRead(tmpPath("flip.vts"), &d) == PV_OK) assert_non_null(d);
-      else assert_null(d);
+      if (pvDatasetRead(tmpPath("flip.vts"), &d) == PV_OK)
+        assert_non_null(d);
+      else
+        assert_null(d);
       pvDatasetNix(d);
       b[p] ^= 0x5a;
     }
@@ -407,8 +436,8 @@ static pvImage *renderConfig(const pvhConfig *c) {
    encoding) and .vtm renders the same float image bitwise; a stored
    Density array renders as the density function does. */
 static void test_same_image_every_format(void **state) {
-  static const char *const files[] = {"fin.vts", "fin_raw.vts", "fin_binary.vts", "fin_ascii.vts", "fin_raw64.vts",
-                                      "fin.vtm"};
+  static const char *const files[] = {"fin.vts",       "fin_raw.vts",   "fin_binary.vts",
+                                      "fin_ascii.vts", "fin_raw64.vts", "fin.vtm"};
   pvhConfig c;
   pvImage *ref, *im;
   pvDataset *d;
@@ -427,9 +456,12 @@ static void test_same_image_every_format(void **state) {
   pvDatasetNix(d);
   c.xyz[0] = c.q[0] = 0;
   for (int q = -2; q < (int)(sizeof files / sizeof files[0]); q++) {
-    if (q == -2) snprintf(c.file, sizeof c.file, "%s", tmpPath("same.cgns"));
-    else if (q == -1) snprintf(c.file, sizeof c.file, "%s", tmpPath("same.vts"));
-    else snprintf(c.file, sizeof c.file, FIX "/%s", files[q]);
+    if (q == -2)
+      snprintf(c.file, sizeof c.file, "%s", tmpPath("same.cgns"));
+    else if (q == -1)
+      snprintf(c.file, sizeof c.file, "%s", tmpPath("same.vts"));
+    else
+      snprintf(c.file, sizeof c.file, FIX "/%s", files[q]);
     im = renderConfig(&c);
     if (memcmp(im->rgba, ref->rgba, bytes)) fail_msg("%s: image differs from the PLOT3D pair's", c.file);
     pvImageNix(im);
@@ -455,7 +487,10 @@ static void test_real_bluntfin_same_image(void **state) {
   pvImage *ref, *im;
   FILE *fp = fopen(xyz, "rb");
   (void)state;
-  if (!fp) { print_message("real blunt fin absent: skipped\n"); return; }
+  if (!fp) {
+    print_message("real blunt fin absent: skipped\n");
+    return;
+  }
   fclose(fp);
   pvhConfigDefaults(&c);
   c.view.width = 80;
@@ -471,7 +506,8 @@ static void test_real_bluntfin_same_image(void **state) {
   for (int f = 0; f < 2; f++) {
     snprintf(c.file, sizeof c.file, "%s", tmpPath(f ? "real.vts" : "real.cgns"));
     im = renderConfig(&c);
-    if (memcmp(im->rgba, ref->rgba, 4 * sizeof(float) * 80 * 60)) fail_msg("%s: image differs from the PLOT3D pair's", c.file);
+    if (memcmp(im->rgba, ref->rgba, 4 * sizeof(float) * 80 * 60))
+      fail_msg("%s: image differs from the PLOT3D pair's", c.file);
     pvImageNix(im);
   }
   pvImageNix(ref);
@@ -480,8 +516,8 @@ static void test_real_bluntfin_same_image(void **state) {
 /* Every fuzz seed and regression file: read, or refused with nothing
    returned; never a crash (the sanitizer builds check the rest). */
 static void test_replay_fuzz_files(void **state) {
-  static const char *const dirs[] = {"tests/fuzz/corpus_vts", "tests/fuzz/regressions/vts", "tests/fuzz/corpus_cgns",
-                                     "tests/fuzz/regressions/cgns"};
+  static const char *const dirs[] = {"tests/fuzz/corpus_vts", "tests/fuzz/regressions/vts",
+                                     "tests/fuzz/corpus_cgns", "tests/fuzz/regressions/cgns"};
   int total = 0;
   (void)state;
   for (size_t q = 0; q < sizeof dirs / sizeof dirs[0]; q++) {

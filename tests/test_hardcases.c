@@ -27,9 +27,10 @@ static void runCase(const char *name) {
   for (int m = 0; m < 3; m++) {
     pvhHardResult r;
     assert_int_equal(pvhHardCaseRun(q, modes[m], &r), PV_OK);
-    print_message("%-16s %-6s rays %ld covered %ld lost %ld stuck %ld ties %ld disagree %ld colour %ld truth %ld %s\n",
-                  name, pvIntersectName((pvIntersect)modes[m]), r.rays, r.covered, r.lost, r.stuck, r.ties, r.disagree,
-                  r.colourMismatch, r.hasTruth ? r.truthMismatch : -1L, r.pass ? "PASS" : "FAIL");
+    print_message(
+        "%-16s %-6s rays %ld covered %ld lost %ld stuck %ld ties %ld disagree %ld colour %ld truth %ld %s\n",
+        name, pvIntersectName((pvIntersect)modes[m]), r.rays, r.covered, r.lost, r.stuck, r.ties, r.disagree,
+        r.colourMismatch, r.hasTruth ? r.truthMismatch : -1L, r.pass ? "PASS" : "FAIL");
     if (!r.pass) print_message("  expected: %s\n", pvhHardCaseGet(q)->expect);
     assert_true(r.imageFinite);
     assert_int_equal(r.stuck, 0);
@@ -37,7 +38,11 @@ static void runCase(const char *name) {
   }
 }
 
-#define CASE(fn, name) static void fn(void **st) { (void)st; runCase(name); }
+#define CASE(fn, name)                                                                                       \
+  static void fn(void **st) {                                                                                \
+    (void)st;                                                                                                \
+    runCase(name);                                                                                           \
+  }
 CASE(test_collapsed_edges, "collapsed-edges")
 CASE(test_degenerate_faces, "degenerate-faces")
 CASE(test_thin_cells, "thin-cells")
@@ -70,7 +75,9 @@ static void test_face_interp_collapsed_edge(void **st) {
   /* the unit cube with the -i face's edge (0,0,0)-(0,1,0) collapsed */
   for (int c = 0; c < 8; c++) {
     float *x = g->xyz + 3 * c;
-    x[0] = (float)(c & 1); x[1] = (float)((c >> 1) & 1); x[2] = (float)(c >> 2);
+    x[0] = (float)(c & 1);
+    x[1] = (float)((c >> 1) & 1);
+    x[2] = (float)(c >> 2);
     f->v[c] = (float)(1 + c);
   }
   g->xyz[3 * 2 + 1] = 0; /* point (0,1,0) onto (0,0,0) */
@@ -80,7 +87,8 @@ static void test_face_interp_collapsed_edge(void **st) {
      P(u,v) = (0, uv, v) */
   for (int s = 1; s < 10; s++) {
     double u = 0.1 * s, v = 0.95 - 0.08 * s, p[3] = {0, u * v, v};
-    double want = (1 - u) * (1 - v) * f->v[0] + u * (1 - v) * f->v[2] + u * v * f->v[6] + (1 - u) * v * f->v[4];
+    double want =
+        (1 - u) * (1 - v) * f->v[0] + u * (1 - v) * f->v[2] + u * v * f->v[6] + (1 - u) * v * f->v[4];
     double got = pvFaceInterp(g, f, 0, 0, 0, 0, p);
     assert_true(fabs(got - want) < 1e-6);
   }
@@ -124,28 +132,28 @@ static void test_plane_far_from_origin(void **st) {
 int main(void) {
   pvWarnQuiet = 1;
   const struct CMUnitTest tests[] = {
-    cmocka_unit_test(test_collapsed_edges),
-    cmocka_unit_test(test_degenerate_faces),
-    cmocka_unit_test(test_thin_cells),
-    cmocka_unit_test(test_twisted_faces),
-    cmocka_unit_test(test_through_vertices),
-    cmocka_unit_test(test_along_edges),
-    cmocka_unit_test(test_in_face_plane),
-    cmocka_unit_test(test_parallel_faces),
-    cmocka_unit_test(test_grazing),
-    cmocka_unit_test(test_far_origin),
-    cmocka_unit_test(test_reentry),
-    cmocka_unit_test(test_o_grid_seam),
-    cmocka_unit_test(test_iblank_holes),
-    cmocka_unit_test(test_nan_coords),
-    cmocka_unit_test(test_nan_data),
-    cmocka_unit_test(test_twisted_sheared),
-    cmocka_unit_test(test_bump_graze),
-    cmocka_unit_test(test_bent_duct),
-    cmocka_unit_test(test_shear_aspect),
-    cmocka_unit_test(test_far_bumped),
-    cmocka_unit_test(test_face_interp_collapsed_edge),
-    cmocka_unit_test(test_plane_far_from_origin),
+      cmocka_unit_test(test_collapsed_edges),
+      cmocka_unit_test(test_degenerate_faces),
+      cmocka_unit_test(test_thin_cells),
+      cmocka_unit_test(test_twisted_faces),
+      cmocka_unit_test(test_through_vertices),
+      cmocka_unit_test(test_along_edges),
+      cmocka_unit_test(test_in_face_plane),
+      cmocka_unit_test(test_parallel_faces),
+      cmocka_unit_test(test_grazing),
+      cmocka_unit_test(test_far_origin),
+      cmocka_unit_test(test_reentry),
+      cmocka_unit_test(test_o_grid_seam),
+      cmocka_unit_test(test_iblank_holes),
+      cmocka_unit_test(test_nan_coords),
+      cmocka_unit_test(test_nan_data),
+      cmocka_unit_test(test_twisted_sheared),
+      cmocka_unit_test(test_bump_graze),
+      cmocka_unit_test(test_bent_duct),
+      cmocka_unit_test(test_shear_aspect),
+      cmocka_unit_test(test_far_bumped),
+      cmocka_unit_test(test_face_interp_collapsed_edge),
+      cmocka_unit_test(test_plane_far_from_origin),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -100,8 +100,11 @@ static void test_twisted_watertight(void **st) {
   pvhScene s;
   pvhConfigDefaults(&c);
   c.model = 1;
-  c.dims[0] = 14; c.dims[1] = 12; c.dims[2] = 16;
-  c.view.width = 97; c.view.height = 83;
+  c.dims[0] = 14;
+  c.dims[1] = 12;
+  c.dims[2] = 16;
+  c.view.width = 97;
+  c.view.height = 83;
   c.intersect = PV_ISECT_WATERTIGHT;
   c.threads = 3;
   pvWarnQuiet = 1;
@@ -181,8 +184,11 @@ static void test_frames_cache_strata(void **st) {
   pvhScene s;
   pvStats a, b;
   pvhConfigDefaults(&c);
-  c.dims[0] = 20; c.dims[1] = 16; c.dims[2] = 12;
-  c.view.width = 48; c.view.height = 40;
+  c.dims[0] = 20;
+  c.dims[1] = 16;
+  c.dims[2] = 12;
+  c.view.width = 48;
+  c.view.height = 40;
   c.rays = 4;
   c.sampling = PV_SAMPLE_TRILINEAR;
   c.intersect = PV_ISECT_WATERTIGHT;
@@ -219,12 +225,9 @@ static void test_draw_refuses(void **st) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-    cmocka_unit_test(test_bluntfin_paper_rule),
-    cmocka_unit_test(test_bluntfin_watertight),
-    cmocka_unit_test(test_twisted_watertight),
-    cmocka_unit_test(test_frames_cache),
-    cmocka_unit_test(test_frames_cache_strata),
-    cmocka_unit_test(test_draw_refuses),
+      cmocka_unit_test(test_bluntfin_paper_rule), cmocka_unit_test(test_bluntfin_watertight),
+      cmocka_unit_test(test_twisted_watertight),  cmocka_unit_test(test_frames_cache),
+      cmocka_unit_test(test_frames_cache_strata), cmocka_unit_test(test_draw_refuses),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

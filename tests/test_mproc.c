@@ -49,8 +49,7 @@ static void test_next_each_index_once(void **state) {
     memset(nextCalls, 0, sizeof nextCalls);
     assert_int_equal(m_fork(nextWorker), 0);
     for (i = 0; i < NEXT_TOTAL; i++) {
-      if (hits[i] != 1) fail_msg("round %d: index %u handed out %d times",
-                                 round, i, hits[i]);
+      if (hits[i] != 1) fail_msg("round %d: index %u handed out %d times", round, i, hits[i]);
     }
     for (total = 0, t = 0; t < NTHREADS; t++) total += nextCalls[t];
     assert_int_equal(total, NEXT_TOTAL);
@@ -68,18 +67,15 @@ static int argOk[PV_MAX_PROCS];
 static int argRuns;
 
 static void sixArgs(int *a, int *b, int *c, int *d, int *e, int *f) {
-  int ok = a == &argA && b == &argB && c == &argC && d == &argD &&
-           e == &argE && f == &argF;
+  int ok = a == &argA && b == &argB && c == &argC && d == &argD && e == &argE && f == &argF;
   argOk[m_get_myid()] = ok;
   m_lock();
   argRuns++;
   m_unlock();
 }
 
-static void threeOfSix(void *a, void *b, void *c, void *d, void *e,
-                       void *f) {
-  argOk[m_get_myid()] = a == &argA && b == &argB && c == &argC &&
-                        d == NULL && e == NULL && f == NULL;
+static void threeOfSix(void *a, void *b, void *c, void *d, void *e, void *f) {
+  argOk[m_get_myid()] = a == &argA && b == &argB && c == &argC && d == NULL && e == NULL && f == NULL;
 }
 
 static void oneArg(long *counter) {
@@ -95,8 +91,7 @@ static void test_six_args_reach_every_thread(void **state) {
   assert_int_equal(m_set_procs(NTHREADS), 0);
   memset(argOk, 0, sizeof argOk);
   argRuns = 0;
-  assert_int_equal(m_fork(sixArgs, &argA, &argB, &argC, &argD, &argE, &argF),
-                   0);
+  assert_int_equal(m_fork(sixArgs, &argA, &argB, &argC, &argD, &argE, &argF), 0);
   assert_int_equal(argRuns, NTHREADS);
   for (t = 0; t < NTHREADS; t++) assert_int_equal(argOk[t], 1);
 
@@ -346,9 +341,9 @@ static void twoPhase(void) {
   int id = m_get_myid(), n = m_get_numprocs(), r, t, sum, want;
   for (r = 0; r < SYNC_ROUNDS; r++) {
     int *buf = slot[r & 1];
-    buf[id] = r * 1000 + id + 1;       /* phase 1: write own slot */
+    buf[id] = r * 1000 + id + 1; /* phase 1: write own slot */
     m_sync();
-    sum = 0;                           /* phase 2: read everyone's */
+    sum = 0; /* phase 2: read everyone's */
     for (t = 0; t < n; t++) sum += buf[t];
     want = n * r * 1000 + n * (n + 1) / 2;
     if (sum != want) {
@@ -391,18 +386,12 @@ static void test_park_rele(void **state) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_next_each_index_once),
-      cmocka_unit_test(test_six_args_reach_every_thread),
-      cmocka_unit_test(test_myid_each_once),
-      cmocka_unit_test(test_thousand_forks_reuse_threads),
-      cmocka_unit_test(test_resize_and_kill),
-      cmocka_unit_test(test_max_procs),
-      cmocka_unit_test(test_set_procs_range),
-      cmocka_unit_test(test_nested_fork_refused),
-      cmocka_unit_test(test_concurrent_fork_refused),
-      cmocka_unit_test(test_create_failure),
-      cmocka_unit_test(test_sync_two_phase),
-      cmocka_unit_test(test_park_rele),
+      cmocka_unit_test(test_next_each_index_once),    cmocka_unit_test(test_six_args_reach_every_thread),
+      cmocka_unit_test(test_myid_each_once),          cmocka_unit_test(test_thousand_forks_reuse_threads),
+      cmocka_unit_test(test_resize_and_kill),         cmocka_unit_test(test_max_procs),
+      cmocka_unit_test(test_set_procs_range),         cmocka_unit_test(test_nested_fork_refused),
+      cmocka_unit_test(test_concurrent_fork_refused), cmocka_unit_test(test_create_failure),
+      cmocka_unit_test(test_sync_two_phase),          cmocka_unit_test(test_park_rele),
   };
   int rc = cmocka_run_group_tests(tests, NULL, NULL);
   m_kill_procs();

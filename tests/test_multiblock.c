@@ -95,12 +95,14 @@ static void compareScenes(const pvhScene *one, const pvhScene *ms, const int par
       pvWalkPixelRecord(&one->sc, x, y, &a, ra, CAP, &na);
       pvWalkPixelRecord(&ms->sc, x, y, &b, rb, CAP, &nb);
       if (a.covered != b.covered || a.walls != b.walls || na != nb || a.lost != b.lost)
-        fail_msg("%s: pixel %d,%d: covered %d/%d walls %ld/%ld crossings %ld/%ld lost %d/%d", what, x, y, a.covered,
-                 b.covered, a.walls, b.walls, na, nb, a.lost, b.lost);
+        fail_msg("%s: pixel %d,%d: covered %d/%d walls %ld/%ld crossings %ld/%ld lost %d/%d", what, x, y,
+                 a.covered, b.covered, a.walls, b.walls, na, nb, a.lost, b.lost);
       for (long r = 0; r < na; r++)
-        if (ra[r].t != rb[r].t || ra[r].face != rb[r].face || ra[r].cell != globalCell(parts, rb[r].block, rb[r].cell, ms))
-          fail_msg("%s: pixel %d,%d crossing %ld: t %.17g/%.17g face %d/%d cell %u/%u", what, x, y, r, ra[r].t, rb[r].t,
-                   ra[r].face, rb[r].face, ra[r].cell, globalCell(parts, rb[r].block, rb[r].cell, ms));
+        if (ra[r].t != rb[r].t || ra[r].face != rb[r].face ||
+            ra[r].cell != globalCell(parts, rb[r].block, rb[r].cell, ms))
+          fail_msg("%s: pixel %d,%d crossing %ld: t %.17g/%.17g face %d/%d cell %u/%u", what, x, y, r,
+                   ra[r].t, rb[r].t, ra[r].face, rb[r].face, ra[r].cell,
+                   globalCell(parts, rb[r].block, rb[r].cell, ms));
       covered += a.covered;
       walls += a.walls;
     }
@@ -117,7 +119,8 @@ static void compareScenes(const pvhScene *one, const pvhScene *ms, const int par
   double dmax = 0;
   for (size_t p = 0; p < 4 * (size_t)W * H; p++) dmax = fmax(dmax, fabs((double)ia->rgba[p] - ib->rgba[p]));
   if (dmax > 1.0 / 255) fail_msg("%s: images differ by %g, more than 1/255", what, dmax);
-  print_message("%s: %ld pixels covered, %.3f walls per ray, %ld lost: every crossing the same; image difference %g%s\n",
+  print_message("%s: %ld pixels covered, %.3f walls per ray, %ld lost: every crossing the same; image "
+                "difference %g%s\n",
                 what, covered, (double)walls / covered, sb.lost_rays, dmax, dmax == 0 ? " (bitwise)" : "");
   pvImageNix(ia);
   pvImageNix(ib);
@@ -142,7 +145,8 @@ static void test_split_same_crossings(void **state) {
       config(&c1, tmpPath("one.xyz"), tmpPath("one.q"), "", modes[m][0], modes[m][1]);
       config(&c2, tmpPath("cut.xyz"), tmpPath("cut.q"), "all", modes[m][0], modes[m][1]);
       if (pvhSceneLoad(&one, &c1)) fail_msg("single block: %s", pvErrMsg());
-      if (pvhSceneLoad(&ms, &c2)) fail_msg("%dx%dx%d blocks: %s", cuts[q][0], cuts[q][1], cuts[q][2], pvErrMsg());
+      if (pvhSceneLoad(&ms, &c2))
+        fail_msg("%dx%dx%d blocks: %s", cuts[q][0], cuts[q][1], cuts[q][2], pvErrMsg());
       assert_non_null(ms.sc.mb);
       /* the faces of the cut planes, each shared by two blocks once */
       long expect = 0;
@@ -189,7 +193,8 @@ static void test_formats_same_image(void **state) {
   for (int f = 0; f < 2; f++) {
     snprintf(c.file, sizeof c.file, "%s", tmpPath(f ? "b8.vtm" : "b8.cgns"));
     pvImage *im = renderConfig(&c);
-    if (memcmp(im->rgba, ref->rgba, 4 * sizeof(float) * W * H)) fail_msg("%s: image differs from the PLOT3D pair's", c.file);
+    if (memcmp(im->rgba, ref->rgba, 4 * sizeof(float) * W * H))
+      fail_msg("%s: image differs from the PLOT3D pair's", c.file);
     pvImageNix(im);
   }
   {
@@ -233,8 +238,14 @@ static void test_gap_reentry(void **state) {
         pvWalkPixelRecord(&sc.sc, x, y, &r, rec, 2048, &n);
         assert_int_equal(r.lost, 0);
         int b0 = 0, b2 = 0;
-        for (long q = 0; q < n; q++) { b0 |= rec[q].block == 0; b2 |= rec[q].block == 1; }
-        if (b0 && b2) { twice++; assert_true(r.entries >= 2); }
+        for (long q = 0; q < n; q++) {
+          b0 |= rec[q].block == 0;
+          b2 |= rec[q].block == 1;
+        }
+        if (b0 && b2) {
+          twice++;
+          assert_true(r.entries >= 2);
+        }
       }
     pvhSceneNix(&sc);
   }
@@ -256,7 +267,8 @@ static void test_overset_refused(void **state) {
   loadFin();
   assert_non_null(d);
   for (int b = 0; b < 2; b++) {
-    pvGrid *g = b == 0 ? pvGridNew(G->ni, G->nj, G->nk, 1) : pvGridNew(hi[0] - lo[0] + 1, hi[1] - lo[1] + 1, hi[2] - lo[2] + 1, 1);
+    pvGrid *g = b == 0 ? pvGridNew(G->ni, G->nj, G->nk, 1)
+                       : pvGridNew(hi[0] - lo[0] + 1, hi[1] - lo[1] + 1, hi[2] - lo[2] + 1, 1);
     pvSolution *s = pvSolutionNew(g->ni, g->nj, g->nk);
     assert_non_null(g);
     assert_non_null(s);
@@ -265,7 +277,8 @@ static void test_overset_refused(void **state) {
       for (int j = 0; j < g->nj; j++)
         for (int i = 0; i < g->ni; i++) {
           const int o = b == 0 ? 0 : 1;
-          const size_t src = PV_PIDX(G, i + o * lo[0], j + o * lo[1], k + o * lo[2]), dst = PV_PIDX(g, i, j, k);
+          const size_t src = PV_PIDX(G, i + o * lo[0], j + o * lo[1], k + o * lo[2]),
+                       dst = PV_PIDX(g, i, j, k);
           memcpy(g->xyz + 3 * dst, G->xyz + 3 * src, 3 * sizeof(float));
           g->iblank[dst] = 1;
           for (int v = 0; v < 5; v++) s->q[(size_t)v * m + dst] = S->q[(size_t)v * n + src];
@@ -310,8 +323,10 @@ static void test_overset_refused(void **state) {
         pvWalkPixelRecord(&sc.sc, x, y, &r, rec, 2048, &n);
         assert_int_equal(r.lost, 0);
         for (long q = 0; q < n; q++) {
-          if (rec[q].block == 1) b1 = 1;
-          else if (b1) after = 1;
+          if (rec[q].block == 1)
+            b1 = 1;
+          else if (b1)
+            after = 1;
         }
         inner += b1 && after;
       }
@@ -324,8 +339,10 @@ static void test_overset_refused(void **state) {
     assert_int_equal(pvRender(&sc.sc, 2, ib, &st), PV_OK);
     double dmax = 0;
     for (size_t p = 0; p < 4 * (size_t)W * H; p++) dmax = fmax(dmax, fabs((double)ia->rgba[p] - ib->rgba[p]));
-    print_message("outer block with a blanked hole and the inner block filling it, %s: %d rays walk through the inner "
-                  "block and on; image difference from the whole grid %g\n", pvIntersectName(isect), inner, dmax);
+    print_message(
+        "outer block with a blanked hole and the inner block filling it, %s: %d rays walk through the inner "
+        "block and on; image difference from the whole grid %g\n",
+        pvIntersectName(isect), inner, dmax);
     assert_true(dmax <= 1.0 / 255);
     pvImageNix(ia);
     pvImageNix(ib);
@@ -351,8 +368,8 @@ static void test_other_modes(void **state) {
     c1.rays = c2.rays = modes[q][2];
     pvImage *a = renderConfig(&c1), *b = renderConfig(&c2);
     if (memcmp(a->rgba, b->rgba, 4 * sizeof(float) * W * H))
-      fail_msg("%s/%s, %d rays: the 8 blocks' image differs from the single block's", pvIntersectName(modes[q][0]),
-               pvSamplingName(modes[q][1]), modes[q][2]);
+      fail_msg("%s/%s, %d rays: the 8 blocks' image differs from the single block's",
+               pvIntersectName(modes[q][0]), pvSamplingName(modes[q][1]), modes[q][2]);
     pvImageNix(a);
     pvImageNix(b);
   }
@@ -375,12 +392,9 @@ static int teardownAll(void **state) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_split_same_crossings),
-      cmocka_unit_test(test_formats_same_image),
-      cmocka_unit_test(test_gap_reentry),
-      cmocka_unit_test(test_overset_refused),
-      cmocka_unit_test(test_other_modes),
-      cmocka_unit_test(test_patch_refused),
+      cmocka_unit_test(test_split_same_crossings), cmocka_unit_test(test_formats_same_image),
+      cmocka_unit_test(test_gap_reentry),          cmocka_unit_test(test_overset_refused),
+      cmocka_unit_test(test_other_modes),          cmocka_unit_test(test_patch_refused),
   };
   return cmocka_run_group_tests(tests, setupDir, teardownAll);
 }

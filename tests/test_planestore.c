@@ -30,7 +30,8 @@ static int setupDir(void **state) {
   return testDirMake("planestore");
 }
 
-static const char *finXyz = "../shared/data/bluntfin/bluntfinxyz.bin", *finQ = "../shared/data/bluntfin/bluntfinq.bin";
+static const char *finXyz = "../shared/data/bluntfin/bluntfinxyz.bin",
+                  *finQ = "../shared/data/bluntfin/bluntfinq.bin";
 
 static int haveFin(void) {
   FILE *fp = fopen(finXyz, "rb");
@@ -50,7 +51,8 @@ static void comparePlanes(const pvGrid *g, const char *what) {
     for (size_t q = 0; q < st->count[f]; q++) {
       pvPlane p;
       pvFacePlaneGet(cp, f, q, &p);
-      if (memcmp(&p, &st->fam[f][q], sizeof p)) fail_msg("%s: family %d face %zu: computed plane differs", what, f, q);
+      if (memcmp(&p, &st->fam[f][q], sizeof p))
+        fail_msg("%s: family %d face %zu: computed plane differs", what, f, q);
     }
   }
   const int ci = g->ni - 1, cj = g->nj - 1, ck = g->nk - 1;
@@ -62,7 +64,8 @@ static void comparePlanes(const pvGrid *g, const char *what) {
         pvCellPlanesAt(st, i, j, k, &a);
         pvCellPlanesAt(cp, i, j, k, &b);
         for (int f = 0; f < 6; f++)
-          if (memcmp(a.p[f], b.p[f], sizeof(pvPlane))) fail_msg("%s: cell (%d,%d,%d) face %d differs", what, i, j, k, f);
+          if (memcmp(a.p[f], b.p[f], sizeof(pvPlane)))
+            fail_msg("%s: cell (%d,%d,%d) face %d differs", what, i, j, k, f);
         /* a step across each face the walk can take, as the walk steps */
         for (int bf = 1; bf < 6; bf += 2) {
           int ii = i, jj = j, kk = k;
@@ -73,7 +76,8 @@ static void comparePlanes(const pvGrid *g, const char *what) {
           pvCellPlanesStep(cp, &s, bf, none, PV_PIDX(g, ii, jj, kk));
           pvCellPlanesAt(st, ii, jj, kk, &t);
           for (int f = 0; f < 6; f++)
-            if (memcmp(s.p[f], t.p[f], sizeof(pvPlane))) fail_msg("%s: step across %d from (%d,%d,%d): face %d", what, bf, i, j, k, f);
+            if (memcmp(s.p[f], t.p[f], sizeof(pvPlane)))
+              fail_msg("%s: step across %d from (%d,%d,%d): face %d", what, bf, i, j, k, f);
           steps++;
         }
       }
@@ -86,13 +90,17 @@ static void test_planes_bitwise(void **state) {
   pvGrid *g;
   pvSolution *s;
   (void)state;
-  if (haveFin()) assert_int_equal(pvhReadPlot3d(finXyz, finQ, 0, &g, &s), PV_OK);
-  else assert_int_equal(pvSynthBluntFin(24, 20, 18, &g, &s), PV_OK);
+  if (haveFin())
+    assert_int_equal(pvhReadPlot3d(finXyz, finQ, 0, &g, &s), PV_OK);
+  else
+    assert_int_equal(pvSynthBluntFin(24, 20, 18, &g, &s), PV_OK);
   comparePlanes(g, "blunt fin");
-  pvGridNix(g); pvSolutionNix(s);
+  pvGridNix(g);
+  pvSolutionNix(s);
   assert_int_equal(pvSynthTwisted(17, 13, 21, &g, &s), PV_OK);
   comparePlanes(g, "twisted duct");
-  pvGridNix(g); pvSolutionNix(s);
+  pvGridNix(g);
+  pvSolutionNix(s);
 }
 
 /* Render config c (its planes store set) on t threads. */
@@ -103,7 +111,8 @@ static pvImage *renderWith(pvhConfig *c, int planes, int t) {
   if (pvhSceneLoad(&sc, c)) fail_msg("%s: %s", c->xyz[0] ? c->xyz : "synthetic", pvErrMsg());
   assert_int_equal(sc.planes->computed, planes == PV_PLANES_COMPUTED);
   if (sc.blocks)
-    for (int b = 0; b < sc.sc.mb->nb; b++) assert_int_equal(sc.sc.mb->blk[b].planes->computed, planes == PV_PLANES_COMPUTED);
+    for (int b = 0; b < sc.sc.mb->nb; b++)
+      assert_int_equal(sc.sc.mb->blk[b].planes->computed, planes == PV_PLANES_COMPUTED);
   pvImage *im = pvImageNew(W, H);
   assert_non_null(im);
   assert_int_equal(pvRender(&sc.sc, t, im, &st), PV_OK);
@@ -121,10 +130,13 @@ static void sameImages(pvhConfig *c, const char *what) {
     pvImage *ref = renderWith(c, PV_PLANES_STORED, 1);
     for (int t = 1; t <= 2; t++) {
       pvImage *a = renderWith(c, PV_PLANES_STORED, t), *b = renderWith(c, PV_PLANES_COMPUTED, t);
-      if (memcmp(a->rgba, ref->rgba, 4 * sizeof(float) * W * H)) fail_msg("%s, mode %d: stored, %d threads vs 1", what, m, t);
+      if (memcmp(a->rgba, ref->rgba, 4 * sizeof(float) * W * H))
+        fail_msg("%s, mode %d: stored, %d threads vs 1", what, m, t);
       if (memcmp(b->rgba, a->rgba, 4 * sizeof(float) * W * H))
-        fail_msg("%s, %s mode, %d threads: computed planes' image differs from stored", what, m ? "default" : "paper's", t);
-      pvImageNix(a); pvImageNix(b);
+        fail_msg("%s, %s mode, %d threads: computed planes' image differs from stored", what,
+                 m ? "default" : "paper's", t);
+      pvImageNix(a);
+      pvImageNix(b);
     }
     pvImageNix(ref);
   }
@@ -145,7 +157,9 @@ static void test_images_bluntfin(void **state) {
     snprintf(c.xyz, sizeof c.xyz, "%s", finXyz);
     snprintf(c.q, sizeof c.q, "%s", finQ);
   } else {
-    c.dims[0] = 24; c.dims[1] = 20; c.dims[2] = 18;
+    c.dims[0] = 24;
+    c.dims[1] = 20;
+    c.dims[2] = 18;
   }
   sameImages(&c, "blunt fin");
 }
@@ -155,7 +169,9 @@ static void test_images_twisted(void **state) {
   (void)state;
   config(&c);
   c.model = 1;
-  c.dims[0] = 17; c.dims[1] = 13; c.dims[2] = 21;
+  c.dims[0] = 17;
+  c.dims[1] = 13;
+  c.dims[2] = 21;
   sameImages(&c, "twisted duct");
 }
 
@@ -171,7 +187,8 @@ static void test_images_multiblock(void **state) {
   assert_int_equal(pvSplitGrid(g, s, parts, &d), PV_OK);
   assert_int_equal(pvDatasetWritePlot3d(tmpPath("b8.xyz"), tmpPath("b8.q"), d, NULL), PV_OK);
   pvDatasetNix(d);
-  pvGridNix(g); pvSolutionNix(s);
+  pvGridNix(g);
+  pvSolutionNix(s);
   config(&c);
   snprintf(c.xyz, sizeof c.xyz, "%s", tmpPath("b8.xyz"));
   snprintf(c.q, sizeof c.q, "%s", tmpPath("b8.q"));
@@ -183,7 +200,9 @@ static void test_auto_and_simd(void **state) {
   (void)state;
   pvGrid big;
   memset(&big, 0, sizeof big);
-  big.ni = 256; big.nj = 128; big.nk = 128; /* 4M points: no coordinates needed */
+  big.ni = 256;
+  big.nj = 128;
+  big.nk = 128; /* 4M points: no coordinates needed */
   assert_int_equal(pvPlaneStorePick(&big, PV_PLANES_AUTO), PV_PLANES_COMPUTED);
   assert_int_equal(pvPlaneStorePick(&big, PV_PLANES_STORED), PV_PLANES_STORED);
   big.nk = 16;
@@ -196,7 +215,9 @@ static void test_auto_and_simd(void **state) {
   pvhScene sc;
   pvStats st;
   config(&c);
-  c.dims[0] = 24; c.dims[1] = 20; c.dims[2] = 18;
+  c.dims[0] = 24;
+  c.dims[1] = 20;
+  c.dims[2] = 18;
   c.intersect = PV_ISECT_PLANE;
   c.sampling = PV_SAMPLE_FACE;
   c.engine = PV_ENGINE_SIMD;
@@ -212,10 +233,8 @@ static void test_auto_and_simd(void **state) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_planes_bitwise),
-      cmocka_unit_test(test_images_bluntfin),
-      cmocka_unit_test(test_images_twisted),
-      cmocka_unit_test(test_images_multiblock),
+      cmocka_unit_test(test_planes_bitwise), cmocka_unit_test(test_images_bluntfin),
+      cmocka_unit_test(test_images_twisted), cmocka_unit_test(test_images_multiblock),
       cmocka_unit_test(test_auto_and_simd),
   };
   return cmocka_run_group_tests(tests, setupDir, teardownDir);

@@ -23,7 +23,7 @@
 
 #define REAL_DIR "../shared/data/bluntfin"
 #define REAL_XYZ REAL_DIR "/bluntfinxyz.bin"
-#define REAL_Q REAL_DIR "/bluntfinq.bin"
+#define REAL_Q   REAL_DIR "/bluntfinq.bin"
 
 static int setupDir(void **state) {
   (void)state;
@@ -105,7 +105,10 @@ static void appendZeros(const char *path, size_t n) {
 }
 
 static void put32be(unsigned char *b, uint32_t v) {
-  b[0] = (unsigned char)(v >> 24); b[1] = (unsigned char)(v >> 16); b[2] = (unsigned char)(v >> 8); b[3] = (unsigned char)v;
+  b[0] = (unsigned char)(v >> 24);
+  b[1] = (unsigned char)(v >> 16);
+  b[2] = (unsigned char)(v >> 8);
+  b[3] = (unsigned char)v;
 }
 
 /* Every grid layout, written then read back: data and layout exact. */
@@ -249,7 +252,10 @@ static void test_slab_reads_all_layouts(void **state) {
     assert_null(r);
     pvGridNix(whole);
     pvSolutionNix(wq);
-    pvGridNix(g0); pvGridNix(g1); pvSolutionNix(s0); pvSolutionNix(s1);
+    pvGridNix(g0);
+    pvGridNix(g1);
+    pvSolutionNix(s0);
+    pvSolutionNix(s1);
   }
 }
 
@@ -358,8 +364,9 @@ static void test_short_file_refused(void **state) {
 }
 
 static void test_bad_files_refused(void **state) {
-  static const unsigned char png[] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n', 0, 0, 0, 13, 'I', 'H', 'D', 'R',
-                                      0, 0, 1, 0, 0, 0, 1, 0, 8, 2, 0, 0, 0, 0x12, 0x34, 0x56, 0x78};
+  static const unsigned char png[] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n', 0,    0,    0,
+                                      13,   'I', 'H', 'D', 'R',  0,    0,    1,    0,    0,    0,
+                                      1,    0,   8,   2,   0,    0,    0,    0x12, 0x34, 0x56, 0x78};
   const char *text = "# not PLOT3D\n40 32 32\n0.0 1.0 2.0\n";
   unsigned char hdr[64];
   pvGrid *r = NULL;
@@ -389,12 +396,16 @@ static void test_bad_files_refused(void **state) {
 
   /* huge dimensions: the product exceeds PV_MAX_POINTS */
   memset(hdr, 0, sizeof hdr);
-  put32be(hdr, 100000); put32be(hdr + 4, 100000); put32be(hdr + 8, 100000);
+  put32be(hdr, 100000);
+  put32be(hdr + 4, 100000);
+  put32be(hdr + 8, 100000);
   writeBytes(tmpPath("huge.xyz"), hdr, sizeof hdr);
   assert_int_equal(pvPlot3dReadGrid(tmpPath("huge.xyz"), 0, &r, NULL), PV_EFORMAT);
   assert_non_null(strstr(pvErrMsg(), "100000 x 100000 x 100000"));
   /* dimensions whose 32-bit product would overflow to a small number */
-  put32be(hdr, 65536); put32be(hdr + 4, 65536); put32be(hdr + 8, 2);
+  put32be(hdr, 65536);
+  put32be(hdr + 4, 65536);
+  put32be(hdr + 8, 2);
   writeBytes(tmpPath("huge.xyz"), hdr, sizeof hdr);
   assert_int_equal(pvPlot3dReadGrid(tmpPath("huge.xyz"), 0, &r, NULL), PV_EFORMAT);
   /* zero, one and negative dimensions */
@@ -571,8 +582,10 @@ static void test_mutations_never_crash(void **state) {
     writeBytes(tmpPath("mut2.xyz"), m, len);
     rc = pvPlot3dReadGrid(tmpPath("mut2.xyz"), (int)(seed % 3), &r, NULL);
     assert_true(rc == PV_OK || rc == PV_EFORMAT || rc == PV_EUSAGE);
-    if (rc == PV_OK) assert_non_null(r);
-    else assert_null(r);
+    if (rc == PV_OK)
+      assert_non_null(r);
+    else
+      assert_null(r);
     pvGridNix(r);
     r = NULL;
     rc = pvPlot3dReadSolution(tmpPath("mut2.xyz"), 0, &rs, NULL);
@@ -687,7 +700,8 @@ static void test_real_truncated(void **state) {
   writeBytes(tmpPath("bluntfinxyz.bin"), b, 1000);
   assert_int_equal(pvPlot3dReadGrid(tmpPath("bluntfinxyz.bin"), 0, &g, NULL), PV_EFORMAT);
   assert_null(g);
-  assert_non_null(strstr(pvErrMsg(), "bluntfinxyz.bin: file is 1000 bytes, expected at least 491532 for a 40 x 32 x 32 grid"));
+  assert_non_null(strstr(
+      pvErrMsg(), "bluntfinxyz.bin: file is 1000 bytes, expected at least 491532 for a 40 x 32 x 32 grid"));
   free(b);
 }
 

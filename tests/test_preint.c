@@ -26,7 +26,8 @@
    each two of the transfer points the segment passes (where the midpoint
    rule's error would otherwise be of the order of h^2 times the jump in
    slope), n steps per the segment's length, at least 4096. */
-static void numeric(const pvTransfer *tf, double sf, double sb, double len, long n, double rgb[3], double *alpha) {
+static void numeric(const pvTransfer *tf, double sf, double sb, double len, long n, double rgb[3],
+                    double *alpha) {
   double T = 1, acc[3] = {0, 0, 0}, cut[2 * PV_TF_MAXPOINTS + 2];
   int nc = 0;
   cut[nc++] = 0;
@@ -37,7 +38,11 @@ static void numeric(const pvTransfer *tf, double sf, double sb, double len, long
   }
   cut[nc++] = 1;
   for (int a = 1; a < nc; a++)
-    for (int b = a; b > 0 && cut[b] < cut[b - 1]; b--) { double t = cut[b]; cut[b] = cut[b - 1]; cut[b - 1] = t; }
+    for (int b = a; b > 0 && cut[b] < cut[b - 1]; b--) {
+      double t = cut[b];
+      cut[b] = cut[b - 1];
+      cut[b - 1] = t;
+    }
   for (int p = 1; p < nc; p++) {
     const double f0 = cut[p - 1], f1 = cut[p];
     long m = (long)((f1 - f0) * n);
@@ -115,7 +120,8 @@ static void test_ramp_numeric(void **st) {
       pvTransferEval(&tf, ends[e][1], c, &s);
       if (ls[q] >= 1) assert_true(fabs(r[0] - c[0] * a) > 1e-3);
     }
-  print_message("ramps through a transfer point: largest difference from the numerical integral %.2e\n", worst);
+  print_message("ramps through a transfer point: largest difference from the numerical integral %.2e\n",
+                worst);
 }
 
 /* An opacity spike 1e-4 wide, narrower than the table's bins (the range
@@ -171,8 +177,11 @@ static void test_deep(void **st) {
 static void sceneLoad(pvhScene *s, int intersect, int weighting) {
   pvhConfig c;
   pvhConfigDefaults(&c);
-  c.dims[0] = 20; c.dims[1] = 16; c.dims[2] = 12;
-  c.view.width = 48; c.view.height = 40;
+  c.dims[0] = 20;
+  c.dims[1] = 16;
+  c.dims[2] = 12;
+  c.view.width = 48;
+  c.view.height = 40;
   c.sampling = PV_SAMPLE_PREINT;
   c.intersect = intersect;
   c.weighting = weighting;
@@ -239,9 +248,16 @@ static void test_walk_constant(void **st) {
   pvGridBounds(g);
   pvFieldRange(f);
   memset(&v, 0, sizeof v);
-  v.eye[0] = -3.3; v.eye[1] = -4.1; v.eye[2] = 3.9;
-  v.center[0] = 1.5; v.center[1] = 1.5; v.center[2] = 1.2;
-  v.up[2] = 1; v.fov = 35; v.width = 29; v.height = 27;
+  v.eye[0] = -3.3;
+  v.eye[1] = -4.1;
+  v.eye[2] = 3.9;
+  v.center[0] = 1.5;
+  v.center[1] = 1.5;
+  v.center[2] = 1.2;
+  v.up[2] = 1;
+  v.fov = 35;
+  v.width = 29;
+  v.height = 27;
   assert_int_equal(pvFacePlanesNew(g, &fp), PV_OK);
   assert_int_equal(pvFacePlanesDNew(g, &fpd), PV_OK);
   assert_int_equal(pvCameraSet(&cam, &v), PV_OK);
@@ -252,8 +268,16 @@ static void test_walk_constant(void **st) {
   transferOf(&tf, "0 0.9 0.5 0.25, 5 0.9 0.5 0.25", "0 0.3, 5 0.3");
   pvPreintBuild(&pi, &tf);
   pvContextDefaults(&sc);
-  sc.grid = g; sc.field = f; sc.planes = fp; sc.ib = ib; sc.cam = &cam; sc.tf = &tf;
-  sc.planesD = fpd; sc.path = ps; sc.preint = &pi; sc.model = fm;
+  sc.grid = g;
+  sc.field = f;
+  sc.planes = fp;
+  sc.ib = ib;
+  sc.cam = &cam;
+  sc.tf = &tf;
+  sc.planesD = fpd;
+  sc.path = ps;
+  sc.preint = &pi;
+  sc.model = fm;
   sc.stepBound = 100000;
   sc.unit = 0.37;
   sc.sampling = PV_SAMPLE_PREINT;
@@ -326,14 +350,14 @@ static void test_no_table(void **st) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-    cmocka_unit_test(test_constant_closed_form),
-    cmocka_unit_test(test_ramp_numeric),
-    cmocka_unit_test(test_spike),
-    cmocka_unit_test(test_deep),
-    cmocka_unit_test(test_walk_segments),
-    cmocka_unit_test(test_walk_constant),
-    cmocka_unit_test(test_threads_bitwise),
-    cmocka_unit_test(test_no_table),
+      cmocka_unit_test(test_constant_closed_form),
+      cmocka_unit_test(test_ramp_numeric),
+      cmocka_unit_test(test_spike),
+      cmocka_unit_test(test_deep),
+      cmocka_unit_test(test_walk_segments),
+      cmocka_unit_test(test_walk_constant),
+      cmocka_unit_test(test_threads_bitwise),
+      cmocka_unit_test(test_no_table),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -121,16 +121,25 @@ static void checkGrid(int twisted) {
   pvSolutionNix(s);
 }
 
-static void test_bluntfin_threads_bitwise(void **st) { (void)st; checkGrid(0); }
-static void test_twisted_threads_bitwise(void **st) { (void)st; checkGrid(1); }
+static void test_bluntfin_threads_bitwise(void **st) {
+  (void)st;
+  checkGrid(0);
+}
+static void test_twisted_threads_bitwise(void **st) {
+  (void)st;
+  checkGrid(1);
+}
 
 static void test_scene_threads_bitwise(void **st) {
   (void)st;
   pvhConfig c;
   pvhScene s[3];
   pvhConfigDefaults(&c);
-  c.dims[0] = 61; c.dims[1] = 47; c.dims[2] = 53;
-  c.view.width = 40; c.view.height = 32;
+  c.dims[0] = 61;
+  c.dims[1] = 47;
+  c.dims[2] = 53;
+  c.view.width = 40;
+  c.view.height = 32;
   c.intersect = PV_ISECT_WATERTIGHT;
   for (int t = 0; t < 3; t++) {
     c.threads = t + 1;
@@ -170,7 +179,7 @@ static void test_read_threads_bitwise(void **st) {
     pvPlot3dLayout L;
     memset(&L, 0, sizeof L);
     L.iblank = 1;
-    L.doublePrec = layout;     /* float64: the range pass and recentring too */
+    L.doublePrec = layout; /* float64: the range pass and recentring too */
     L.bigEndian = layout;
     L.fortran = layout;
     assert_int_equal(pvPlot3dWriteGrid(tmpPath("p.xyz"), g0, &L), PV_OK);
@@ -205,11 +214,9 @@ static int setupDir(void **state) {
 int main(void) {
   pvWarnQuiet = 1;
   const struct CMUnitTest tests[] = {
-    cmocka_unit_test(test_parallel_for_covers),
-    cmocka_unit_test(test_bluntfin_threads_bitwise),
-    cmocka_unit_test(test_twisted_threads_bitwise),
-    cmocka_unit_test(test_scene_threads_bitwise),
-    cmocka_unit_test(test_read_threads_bitwise),
+      cmocka_unit_test(test_parallel_for_covers),     cmocka_unit_test(test_bluntfin_threads_bitwise),
+      cmocka_unit_test(test_twisted_threads_bitwise), cmocka_unit_test(test_scene_threads_bitwise),
+      cmocka_unit_test(test_read_threads_bitwise),
   };
   int rc = cmocka_run_group_tests(tests, setupDir, teardownDir);
   m_kill_procs();

@@ -30,7 +30,7 @@
 /* A pixel of a ray whose cell sequence is the scalar walk's: each
    crossing's value and weight in float (relative error about 2^-24 of the
    face's values and of t), the compositing in float: about walls 2^-20. */
-#define SAME_TOL(walls) (1e-5 + (double)(walls) * 0x1p-20)
+#define SAME_TOL(walls) (1e-5 + (double)(walls)*0x1p-20)
 /* A pixel of a ray whose cell sequence differs (a crossing near an edge
    or a vertex that the near-tie rule does not catch): the colour of the
    few cells walked otherwise. */
@@ -52,7 +52,10 @@ static void compareOne(const pvContext *sc, int fma, const char *what, cmpStats 
   pvCrossing *ra = malloc(sizeof *ra * cap), *rb = malloc(sizeof *rb * cap);
   pvWalkResult *got = calloc((size_t)W, sizeof *got);
   float *row = calloc((size_t)4 * W, sizeof *row);
-  assert_non_null(ra); assert_non_null(rb); assert_non_null(got); assert_non_null(row);
+  assert_non_null(ra);
+  assert_non_null(rb);
+  assert_non_null(got);
+  assert_non_null(row);
   pvSimdFloatFrame *fr = NULL;
   assert_int_equal(pvSimdFloatFrameNew(sc, fma, &fr), PV_OK);
   memset(S, 0, sizeof *S);
@@ -94,28 +97,36 @@ static void compareOne(const pvContext *sc, int fma, const char *what, cmpStats 
           if (dv > S->maxDv) {
             S->maxDv = dv;
             if (getenv("PV_SF_VERBOSE"))
-              print_message("  worst value: pixel (%d,%d) crossing %ld of %ld: cell %u face %d t %.9g / %.9g value %.9g / %.9g\n", x, y,
-                            q, na, ra[q].cell, ra[q].face, ra[q].t, rb[q].t, ra[q].value, rb[q].value);
+              print_message("  worst value: pixel (%d,%d) crossing %ld of %ld: cell %u face %d t %.9g / %.9g "
+                            "value %.9g / %.9g\n",
+                            x, y, q, na, ra[q].cell, ra[q].face, ra[q].t, rb[q].t, ra[q].value, rb[q].value);
           }
         }
         S->crossings += na;
         if (d > S->maxSame) S->maxSame = d;
         if (d > SAME_TOL(a.walls))
-          fail_msg("%s: pixel (%d,%d), the scalar walk's cells: colour apart by %.3g (tolerance %.3g, %ld walls)", what, x, y,
-                   d, SAME_TOL(a.walls), a.walls);
+          fail_msg(
+              "%s: pixel (%d,%d), the scalar walk's cells: colour apart by %.3g (tolerance %.3g, %ld walls)",
+              what, x, y, d, SAME_TOL(a.walls), a.walls);
       } else {
         S->seqDiff++;
         if (d > S->maxDiff) S->maxDiff = d;
-        if (d > DIFF_TOL) fail_msg("%s: pixel (%d,%d), its cells not the scalar walk's: colour apart by %.3g", what, x, y, d);
+        if (d > DIFF_TOL)
+          fail_msg("%s: pixel (%d,%d), its cells not the scalar walk's: colour apart by %.3g", what, x, y, d);
       }
     }
   }
-  print_message("%s%s: %d x %d, %ld covered; cell sequence differs on %ld rays, walls on %ld, lost +%ld -%ld; "
-                "same cells: %ld crossings, t apart %.2g (relative), value %.2g (of the range), colour %.2g; others' colour %.2g\n",
-                what, fma ? " (fma)" : "", W, H, S->covered, S->seqDiff, S->wallsDiff, S->lostMore, S->lostFewer, S->crossings,
-                S->maxDt, S->maxDv, S->maxSame, S->maxDiff);
+  print_message(
+      "%s%s: %d x %d, %ld covered; cell sequence differs on %ld rays, walls on %ld, lost +%ld -%ld; "
+      "same cells: %ld crossings, t apart %.2g (relative), value %.2g (of the range), colour %.2g; others' "
+      "colour %.2g\n",
+      what, fma ? " (fma)" : "", W, H, S->covered, S->seqDiff, S->wallsDiff, S->lostMore, S->lostFewer,
+      S->crossings, S->maxDt, S->maxDv, S->maxSame, S->maxDiff);
   pvSimdFloatFrameNix(fr);
-  free(ra); free(rb); free(got); free(row);
+  free(ra);
+  free(rb);
+  free(got);
+  free(row);
 }
 
 /* Both instantiations where the processor has them; the cell sequence
@@ -125,7 +136,8 @@ static void compareOne(const pvContext *sc, int fma, const char *what, cmpStats 
    face: small cells far from the eye, twisted faces, where the inverse
    map is ill-conditioned, move it most); returns the no-FMA walk's
    counts. */
-static cmpStats compareScene(const pvContext *sc, const char *what, double maxShare, long maxLostMore, double maxDv) {
+static cmpStats compareScene(const pvContext *sc, const char *what, double maxShare, long maxLostMore,
+                             double maxDv) {
   cmpStats S, first;
   memset(&first, 0, sizeof first);
   for (int fma = 0; fma < 2; fma++) {
@@ -147,7 +159,8 @@ static void threadsBitwise(pvContext *sc, double maxRel) {
   const int W = sc->cam->width, H = sc->cam->height;
   pvImage *a = pvImageNew(W, H), *b = pvImageNew(W, H);
   pvStats sa, sb, sl;
-  assert_non_null(a); assert_non_null(b);
+  assert_non_null(a);
+  assert_non_null(b);
   sc->engine = PV_ENGINE_SIMD_FLOAT;
   assert_int_equal(pvRender(sc, 1, a, &sa), PV_OK);
   assert_true(sa.lane_slots > 0 && sa.lane_busy > 0 && sa.lane_busy <= sa.lane_slots);
@@ -168,8 +181,8 @@ static void threadsBitwise(pvContext *sc, double maxRel) {
   assert_int_equal(pvRender(sc, 2, b, &sb), PV_OK);
   assert_int_equal(sb.pixels_covered, sa.pixels_covered);
   const double rel = fabs((double)sa.walls - sb.walls) / (double)sb.walls;
-  print_message("  pvRender: walls %ld against the scalar walk's %ld (%.2g apart), lost %ld against %ld\n", sa.walls, sb.walls,
-                rel, sa.lost_rays, sb.lost_rays);
+  print_message("  pvRender: walls %ld against the scalar walk's %ld (%.2g apart), lost %ld against %ld\n",
+                sa.walls, sb.walls, rel, sa.lost_rays, sb.lost_rays);
   assert_true(rel <= maxRel);
   pvImageNix(a);
   pvImageNix(b);
@@ -201,7 +214,10 @@ static void tableView(int n, int w, double maxShare) {
 
 static void test_table_views(void **st) {
   (void)st;
-  if (!pvSimdFloatSupported()) { print_message("no AVX2: the float engine is not built to run here\n"); skip(); }
+  if (!pvSimdFloatSupported()) {
+    print_message("no AVX2: the float engine is not built to run here\n");
+    skip();
+  }
   for (int n = 1; n <= 3; n++) tableView(n, small() ? 40 : 167, SEQ_SHARE);
 }
 
@@ -226,8 +242,9 @@ static void test_tables_pinned(void **st) {
     assert_int_equal(pvRender(&s.sc, 2, im, &a), PV_OK);
     s.sc.engine = PV_ENGINE_SIMD_FLOAT;
     assert_int_equal(pvRender(&s.sc, 2, im, &b), PV_OK);
-    print_message("table%d: covered %ld / %ld, walls per ray %.6f / %.6f (scalar / float), lost %ld / %ld\n", n,
-                  a.pixels_covered, b.pixels_covered, a.walls_per_ray, b.walls_per_ray, a.lost_rays, b.lost_rays);
+    print_message("table%d: covered %ld / %ld, walls per ray %.6f / %.6f (scalar / float), lost %ld / %ld\n",
+                  n, a.pixels_covered, b.pixels_covered, a.walls_per_ray, b.walls_per_ray, a.lost_rays,
+                  b.lost_rays);
     assert_true(fabs((double)a.pixels_covered - b.pixels_covered) <= 1e-4 * a.pixels_covered);
     assert_true(fabs(a.walls_per_ray - b.walls_per_ray) <= 1e-4 * a.walls_per_ray);
     pvImageNix(im);
@@ -256,15 +273,18 @@ static void test_accuracy_scenes(void **st) {
       paperMode(&c, small() ? 48 : 167, small() ? 48 : 167);
       c.weighting = wt ? PV_WEIGHT_EQUAL : PV_WEIGHT_DISTANCE;
       assert_int_equal(pvhSceneLoad(&s, &c), PV_OK);
-      pvImage *a = pvImageNew(s.sc.cam->width, s.sc.cam->height), *b = pvImageNew(s.sc.cam->width, s.sc.cam->height);
-      assert_non_null(a); assert_non_null(b);
+      pvImage *a = pvImageNew(s.sc.cam->width, s.sc.cam->height),
+              *b = pvImageNew(s.sc.cam->width, s.sc.cam->height);
+      assert_non_null(a);
+      assert_non_null(b);
       s.sc.engine = PV_ENGINE_SCALAR;
       assert_int_equal(pvRender(&s.sc, 2, a, &sa), PV_OK);
       s.sc.engine = PV_ENGINE_SIMD_FLOAT;
       assert_int_equal(pvRender(&s.sc, 2, b, &sb), PV_OK);
       pvhImageError(b, a, &e);
-      print_message("%s, %s weighting: colour RMSE float - scalar %.3g (largest %.3g), opacity %.3g; walls %ld / %ld\n", cfg[q],
-                    wt ? "equal" : "distance", e.rmse_rgb, e.max_rgb, e.rmse_alpha, sb.walls, sa.walls);
+      print_message(
+          "%s, %s weighting: colour RMSE float - scalar %.3g (largest %.3g), opacity %.3g; walls %ld / %ld\n",
+          cfg[q], wt ? "equal" : "distance", e.rmse_rgb, e.max_rgb, e.rmse_alpha, sb.walls, sa.walls);
       assert_true(e.rmse_rgb < 1e-4);
       assert_true(e.rmse_alpha < 1e-4);
       pvImageNix(a);
@@ -281,11 +301,14 @@ static void test_synthetic_fin_weightings(void **st) {
     pvhScene s;
     pvhConfigDefaults(&c);
     pvWarnQuiet = 1;
-    c.dims[0] = 24; c.dims[1] = 20; c.dims[2] = 18;
+    c.dims[0] = 24;
+    c.dims[1] = 20;
+    c.dims[2] = 18;
     c.weighting = wt ? PV_WEIGHT_EQUAL : PV_WEIGHT_DISTANCE;
     paperMode(&c, small() ? 40 : 96, small() ? 32 : 80);
     assert_int_equal(pvhSceneLoad(&s, &c), PV_OK);
-    compareScene(&s.sc, wt ? "synthetic fin, equal weighting" : "synthetic fin, distance weighting", SEQ_SHARE, 0, 1e-3);
+    compareScene(&s.sc, wt ? "synthetic fin, equal weighting" : "synthetic fin, distance weighting",
+                 SEQ_SHARE, 0, 1e-3);
     threadsBitwise(&s.sc, 1e-3);
     pvhSceneNix(&s);
   }
@@ -299,7 +322,9 @@ static void test_twisted_duct(void **st) {
   pvhConfigDefaults(&c);
   pvWarnQuiet = 1;
   c.model = 1; /* the twisted duct: the paper's planes lose rays there (re-entries) */
-  c.dims[0] = 14; c.dims[1] = 12; c.dims[2] = 16;
+  c.dims[0] = 14;
+  c.dims[1] = 12;
+  c.dims[2] = 16;
   paperMode(&c, small() ? 40 : 96, small() ? 32 : 80);
   assert_int_equal(pvhSceneLoad(&s, &c), PV_OK);
   compareScene(&s.sc, "twisted duct", SEQ_SHARE, 0, 1);
@@ -330,7 +355,12 @@ static void handSceneMake(handScene *h, pvGrid *g, pvField *f, const pvView *v) 
   assert_int_equal(pvItemBufferNew(g, h->fp, &h->cam, &h->ib), PV_OK);
   pvTransferDefault(&h->tf, f->vmin, f->vmax);
   pvContextDefaults(&h->sc);
-  h->sc.grid = g; h->sc.field = f; h->sc.planes = h->fp; h->sc.ib = h->ib; h->sc.cam = &h->cam; h->sc.tf = &h->tf;
+  h->sc.grid = g;
+  h->sc.field = f;
+  h->sc.planes = h->fp;
+  h->sc.ib = h->ib;
+  h->sc.cam = &h->cam;
+  h->sc.tf = &h->tf;
   double d = 0;
   for (int a = 0; a < 3; a++) d += (g->bmax[a] - g->bmin[a]) * (g->bmax[a] - g->bmin[a]);
   h->sc.unit = d > 0 && isfinite(d) ? 0.05 * sqrt(d) : 1;
@@ -409,16 +439,25 @@ static void test_hard_cases(void **st) {
     handScene h;
     const pvhHardCase *hc = pvhHardCaseGet(q);
     assert_int_equal(pvhHardCaseBuild(q, &g, &f, &v), PV_OK);
-    if (small()) { v.width = v.width > 48 ? 48 : v.width; v.height = v.height > 48 ? 48 : v.height; }
+    if (small()) {
+      v.width = v.width > 48 ? 48 : v.width;
+      v.height = v.height > 48 ? 48 : v.height;
+    }
     handSceneMake(&h, g, f, &v);
-    if (!pvSimdFloatWalks(&h.sc)) { handSceneNix(&h); continue; }
+    if (!pvSimdFloatWalks(&h.sc)) {
+      handSceneNix(&h);
+      continue;
+    }
     cmpStats S;
     compareOne(&h.sc, 0, hc->name, &S);
-    seq += S.seqDiff; cov += S.covered; more += S.lostMore;
+    seq += S.seqDiff;
+    cov += S.covered;
+    more += S.lostMore;
     assert_true(S.lostMore <= 2 + S.covered / 1000);
     handSceneNix(&h);
   }
-  print_message("hard cases: %ld covered rays, cell sequence differs on %ld, %ld more lost\n", cov, seq, more);
+  print_message("hard cases: %ld covered rays, cell sequence differs on %ld, %ld more lost\n", cov, seq,
+                more);
   assert_true(seq <= (long)(SEQ_SHARE * cov) + 1);
   assert_int_equal(more, 0);
 }
@@ -450,14 +489,10 @@ static void test_config_and_flags(void **st) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_table_views),
-      cmocka_unit_test(test_tables_pinned),
-      cmocka_unit_test(test_accuracy_scenes),
-      cmocka_unit_test(test_synthetic_fin_weightings),
-      cmocka_unit_test(test_twisted_duct),
-      cmocka_unit_test(test_mirrored_grid),
-      cmocka_unit_test(test_nonfinite_points),
-      cmocka_unit_test(test_hard_cases),
+      cmocka_unit_test(test_table_views),      cmocka_unit_test(test_tables_pinned),
+      cmocka_unit_test(test_accuracy_scenes),  cmocka_unit_test(test_synthetic_fin_weightings),
+      cmocka_unit_test(test_twisted_duct),     cmocka_unit_test(test_mirrored_grid),
+      cmocka_unit_test(test_nonfinite_points), cmocka_unit_test(test_hard_cases),
       cmocka_unit_test(test_config_and_flags),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

@@ -28,9 +28,13 @@ static int small(void) { return getenv("PV_SANITIZER") != NULL; }
 /* Every scanline of s by every path against pvWalkPixel. */
 static void compareScene(const pvContext *sc, const char *what) {
   const int W = sc->cam->width, H = sc->cam->height;
-  pvWalkResult *ref = calloc((size_t)W, sizeof *ref), *got = calloc((size_t)W, sizeof *got), *first = calloc((size_t)W, sizeof *first);
+  pvWalkResult *ref = calloc((size_t)W, sizeof *ref), *got = calloc((size_t)W, sizeof *got),
+               *first = calloc((size_t)W, sizeof *first);
   float *row = calloc((size_t)4 * W, sizeof *row);
-  assert_non_null(ref); assert_non_null(got); assert_non_null(first); assert_non_null(row);
+  assert_non_null(ref);
+  assert_non_null(got);
+  assert_non_null(first);
+  assert_non_null(row);
   const pvSimdPath paths[4] = {PV_SIMD_AVX2, PV_SIMD_SSE, PV_SIMD_SCALAR, PV_SIMD_AUTO};
   pvSimdFrame *fr[4] = {NULL, NULL, NULL, NULL};
   int npaths = 0;
@@ -39,7 +43,8 @@ static void compareScene(const pvContext *sc, const char *what) {
       assert_int_equal(pvSimdFrameNew(sc, paths[q], &fr[q]), PV_OK);
       assert_int_equal(pvSimdFramePath(fr[q]), paths[q]);
       npaths++;
-    } else assert_int_equal(pvSimdFrameNew(sc, paths[q], &fr[q]), PV_ECONFIG);
+    } else
+      assert_int_equal(pvSimdFrameNew(sc, paths[q], &fr[q]), PV_ECONFIG);
   long covered = 0, walls = 0, lost = 0, stuck = 0, reentered = 0, worstWalls = 0;
   double worst = 0;
   pvStats st;
@@ -66,8 +71,13 @@ static void compareScene(const pvContext *sc, const char *what) {
         for (int c = 0; c < 4; c++) {
           const double va = c < 3 ? a->rgb[c] : a->alpha, vb = c < 3 ? b->rgb[c] : b->alpha;
           const double d = fabs(va - vb);
-          if (d > pixelTol(a->walls)) fail_msg("%s: pixel (%d,%d) channel %d: engine %.9g, scalar walk %.9g (%ld walls)", what, x, y, c, vb, va, a->walls);
-          if (d > worst) { worst = d; worstWalls = a->walls; }
+          if (d > pixelTol(a->walls))
+            fail_msg("%s: pixel (%d,%d) channel %d: engine %.9g, scalar walk %.9g (%ld walls)", what, x, y, c,
+                     vb, va, a->walls);
+          if (d > worst) {
+            worst = d;
+            worstWalls = a->walls;
+          }
           assert_true(row[4 * x + c] == (float)vb);
         }
         rw += b->walls;
@@ -85,16 +95,23 @@ static void compareScene(const pvContext *sc, const char *what) {
         }
     }
     for (int x = 0; x < W; x++) {
-      covered += ref[x].covered; walls += ref[x].walls; lost += ref[x].lost; stuck += ref[x].stuck;
+      covered += ref[x].covered;
+      walls += ref[x].walls;
+      lost += ref[x].lost;
+      stuck += ref[x].stuck;
       reentered += ref[x].entries > 1;
     }
   }
-  print_message("%s: %d x %d, %d paths + no frame: %ld covered, %ld walls, %ld lost, %ld stuck, %ld re-entered; "
-                "largest colour difference %.3g (a ray of %ld walls)\n",
-                what, W, H, npaths, covered, walls, lost, stuck, reentered, worst, worstWalls);
+  print_message(
+      "%s: %d x %d, %d paths + no frame: %ld covered, %ld walls, %ld lost, %ld stuck, %ld re-entered; "
+      "largest colour difference %.3g (a ray of %ld walls)\n",
+      what, W, H, npaths, covered, walls, lost, stuck, reentered, worst, worstWalls);
   assert_true(covered > 0);
   for (int q = 0; q < 3; q++) pvSimdFrameNix(fr[q]);
-  free(ref); free(got); free(first); free(row);
+  free(ref);
+  free(got);
+  free(first);
+  free(row);
 }
 
 /* pvRender with the engine: the same image for 1, 2 and 3 threads, and
@@ -103,7 +120,8 @@ static void threadsBitwise(pvContext *sc) {
   const int W = sc->cam->width, H = sc->cam->height;
   pvImage *a = pvImageNew(W, H), *b = pvImageNew(W, H);
   pvStats sa, sb, sl;
-  assert_non_null(a); assert_non_null(b);
+  assert_non_null(a);
+  assert_non_null(b);
   sc->engine = PV_ENGINE_SIMD;
   assert_int_equal(pvRender(sc, 1, a, &sa), PV_OK);
   assert_true(sa.lane_slots > 0 && sa.lane_busy > 0 && sa.lane_busy <= sa.lane_slots);
@@ -145,7 +163,8 @@ static void test_table1_view(void **st) {
   assert_int_equal(pvhConfigLoad(&c, "configs/table1.ini"), PV_OK);
   paperMode(&c, small() ? 48 : 167, small() ? 48 : 167);
   assert_int_equal(pvhSceneLoad(&s, &c), PV_OK);
-  print_message("table1 view: %s\n", s.synthetic ? "the synthetic fin (no ../shared/data/bluntfin)" : "the NASA blunt fin");
+  print_message("table1 view: %s\n",
+                s.synthetic ? "the synthetic fin (no ../shared/data/bluntfin)" : "the NASA blunt fin");
   compareScene(&s.sc, "table1 view");
   threadsBitwise(&s.sc);
   pvhSceneNix(&s);
@@ -158,7 +177,9 @@ static void test_synthetic_fin_weightings(void **st) {
     pvhScene s;
     pvhConfigDefaults(&c);
     pvWarnQuiet = 1;
-    c.dims[0] = 24; c.dims[1] = 20; c.dims[2] = 18;
+    c.dims[0] = 24;
+    c.dims[1] = 20;
+    c.dims[2] = 18;
     c.weighting = wt ? PV_WEIGHT_EQUAL : PV_WEIGHT_DISTANCE;
     paperMode(&c, small() ? 40 : 96, small() ? 32 : 80);
     assert_int_equal(pvhSceneLoad(&s, &c), PV_OK);
@@ -190,7 +211,12 @@ static void handSceneMake(handScene *h, pvGrid *g, pvField *f, const pvView *v) 
   assert_int_equal(pvItemBufferNew(g, h->fp, &h->cam, &h->ib), PV_OK);
   pvTransferDefault(&h->tf, f->vmin, f->vmax);
   pvContextDefaults(&h->sc);
-  h->sc.grid = g; h->sc.field = f; h->sc.planes = h->fp; h->sc.ib = h->ib; h->sc.cam = &h->cam; h->sc.tf = &h->tf;
+  h->sc.grid = g;
+  h->sc.field = f;
+  h->sc.planes = h->fp;
+  h->sc.ib = h->ib;
+  h->sc.cam = &h->cam;
+  h->sc.tf = &h->tf;
   h->sc.unit = 2;
   h->sc.stepBound = 4096;
 }
@@ -272,7 +298,9 @@ static void test_twisted_reentry(void **st) {
   pvhConfigDefaults(&c);
   pvWarnQuiet = 1;
   c.model = 1; /* the twisted duct: the paper's planes lose rays there */
-  c.dims[0] = 14; c.dims[1] = 12; c.dims[2] = 16;
+  c.dims[0] = 14;
+  c.dims[1] = 12;
+  c.dims[2] = 16;
   paperMode(&c, small() ? 40 : 96, small() ? 32 : 80);
   assert_int_equal(pvhSceneLoad(&s, &c), PV_OK);
   compareScene(&s.sc, "twisted duct");
@@ -286,7 +314,9 @@ static void test_stuck_rays(void **st) {
   pvhScene s;
   pvhConfigDefaults(&c);
   pvWarnQuiet = 1;
-  c.dims[0] = 20; c.dims[1] = 16; c.dims[2] = 12;
+  c.dims[0] = 20;
+  c.dims[1] = 16;
+  c.dims[2] = 12;
   paperMode(&c, 48, 40);
   assert_int_equal(pvhSceneLoad(&s, &c), PV_OK);
   s.sc.stepBound = 9; /* most rays cross more cells than that */
@@ -337,12 +367,9 @@ static void test_config_and_flags(void **st) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_table1_view),
-      cmocka_unit_test(test_synthetic_fin_weightings),
-      cmocka_unit_test(test_mirrored_grid),
-    cmocka_unit_test(test_twisted_reentry),
-      cmocka_unit_test(test_nonfinite_points_lost),
-      cmocka_unit_test(test_stuck_rays),
+      cmocka_unit_test(test_table1_view),           cmocka_unit_test(test_synthetic_fin_weightings),
+      cmocka_unit_test(test_mirrored_grid),         cmocka_unit_test(test_twisted_reentry),
+      cmocka_unit_test(test_nonfinite_points_lost), cmocka_unit_test(test_stuck_rays),
       cmocka_unit_test(test_config_and_flags),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

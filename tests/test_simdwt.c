@@ -34,8 +34,13 @@ static long compareScene(const pvContext *sc, const char *what) {
   pvCrossing *rr = malloc(sizeof *rr * CAP), *gr = malloc(sizeof *gr * CAP * (size_t)W);
   long *gn = calloc((size_t)W, sizeof *gn), *rn = calloc((size_t)W, sizeof *rn);
   float *row = calloc((size_t)4 * W, sizeof *row);
-  assert_non_null(ref); assert_non_null(got); assert_non_null(rr); assert_non_null(gr);
-  assert_non_null(gn); assert_non_null(rn); assert_non_null(row);
+  assert_non_null(ref);
+  assert_non_null(got);
+  assert_non_null(rr);
+  assert_non_null(gr);
+  assert_non_null(gn);
+  assert_non_null(rn);
+  assert_non_null(row);
   const pvSimdPath paths[3] = {PV_SIMD_AVX2, PV_SIMD_SSE, PV_SIMD_SCALAR};
   pvSimdFrame *fr[3] = {NULL, NULL, NULL};
   assert_true(pvSimdWalks(sc));
@@ -56,37 +61,52 @@ static long compareScene(const pvContext *sc, const char *what) {
         long n;
         pvWalkPixelRecord(sc, x, y, &a, rr, CAP, &n);
         const pvWalkResult *b = &got[x];
-        if (a.covered != b->covered || a.walls != b->walls || a.tests != b->tests || a.entries != b->entries ||
-            a.lost != b->lost || a.stuck != b->stuck || n != gn[x])
-          fail_msg("%s: pixel (%d,%d) path %d: walls %ld/%ld tests %ld/%ld entries %ld/%ld lost %d/%d stuck %d/%d "
-                   "crossings %ld/%ld (scalar walk/engine)",
-                   what, x, y, q, a.walls, b->walls, a.tests, b->tests, a.entries, b->entries, a.lost, b->lost,
-                   a.stuck, b->stuck, n, gn[x]);
+        if (a.covered != b->covered || a.walls != b->walls || a.tests != b->tests ||
+            a.entries != b->entries || a.lost != b->lost || a.stuck != b->stuck || n != gn[x])
+          fail_msg(
+              "%s: pixel (%d,%d) path %d: walls %ld/%ld tests %ld/%ld entries %ld/%ld lost %d/%d stuck %d/%d "
+              "crossings %ld/%ld (scalar walk/engine)",
+              what, x, y, q, a.walls, b->walls, a.tests, b->tests, a.entries, b->entries, a.lost, b->lost,
+              a.stuck, b->stuck, n, gn[x]);
         for (long c = 0; c < n && c < CAP; c++) {
           const pvCrossing *u = &rr[c], *v = &gr[(size_t)x * CAP + c];
           if (memcmp(&u->t, &v->t, sizeof u->t) || u->cell != v->cell || u->face != v->face ||
               memcmp(&u->value, &v->value, sizeof u->value))
-            fail_msg("%s: pixel (%d,%d) path %d crossing %ld: t %.17g/%.17g cell %u/%u face %d/%d value %.9g/%.9g",
-                     what, x, y, q, c, u->t, v->t, u->cell, v->cell, u->face, v->face, u->value, v->value);
+            fail_msg(
+                "%s: pixel (%d,%d) path %d crossing %ld: t %.17g/%.17g cell %u/%u face %d/%d value %.9g/%.9g",
+                what, x, y, q, c, u->t, v->t, u->cell, v->cell, u->face, v->face, u->value, v->value);
         }
         assert_memory_equal(a.rgb, b->rgb, sizeof a.rgb);
         assert_memory_equal(&a.alpha, &b->alpha, sizeof a.alpha);
         for (int c = 0; c < 4; c++) assert_true(row[4 * x + c] == (float)(c < 3 ? a.rgb[c] : a.alpha));
         rw += b->walls;
-        if (q == 0 || (q == 3 && !fr[0])) { covered += a.covered; crossings += n; lost += a.lost; }
+        if (q == 0 || (q == 3 && !fr[0])) {
+          covered += a.covered;
+          crossings += n;
+          lost += a.lost;
+        }
       }
       assert_int_equal(rs.pixels_total, W);
       assert_int_equal(rs.walls, rw);
       assert_true(rs.lane_busy <= rs.lane_slots);
       assert_true(rs.lane_scalar <= rs.lane_busy);
-      if (q == 0 || (q == 3 && !fr[0])) { slow += rs.lane_scalar; busy += rs.lane_busy; }
+      if (q == 0 || (q == 3 && !fr[0])) {
+        slow += rs.lane_scalar;
+        busy += rs.lane_busy;
+      }
     }
   }
   print_message("%s: %d x %d: %ld covered, %ld crossings, %ld lost, %ld lane steps by the scalar exit: "
                 "every crossing and pixel the scalar walk's bits\n",
                 what, W, H, covered, crossings, lost, slow);
   for (int q = 0; q < 3; q++) pvSimdFrameNix(fr[q]);
-  free(ref); free(got); free(rr); free(gr); free(gn); free(rn); free(row);
+  free(ref);
+  free(got);
+  free(rr);
+  free(gr);
+  free(gn);
+  free(rn);
+  free(row);
   lastBusy = busy;
   return slow;
 }
@@ -97,7 +117,8 @@ static void threadsBitwise(pvContext *sc) {
   const int W = sc->cam->width, H = sc->cam->height;
   pvImage *a = pvImageNew(W, H), *b = pvImageNew(W, H);
   pvStats sa, sb;
-  assert_non_null(a); assert_non_null(b);
+  assert_non_null(a);
+  assert_non_null(b);
   sc->engine = PV_ENGINE_SIMD;
   assert_int_equal(pvRender(sc, 1, a, &sa), PV_OK);
   assert_true(sa.lane_slots > 0 && sa.lane_busy > 0 && sa.lane_busy <= sa.lane_slots);
@@ -153,7 +174,9 @@ static void test_twisted_duct(void **st) {
   pvhConfigDefaults(&c);
   pvWarnQuiet = 1;
   c.model = 1; /* the twisted duct */
-  c.dims[0] = 14; c.dims[1] = 12; c.dims[2] = 16;
+  c.dims[0] = 14;
+  c.dims[1] = 12;
+  c.dims[2] = 16;
   c.view.width = small() ? 40 : 96;
   c.view.height = small() ? 32 : 80;
   configScene(&c, "twisted duct");
@@ -174,7 +197,10 @@ static long walkGrid(pvGrid *g, pvField *f, pvView v, const char *what, long *bu
   pvContext sc;
   pvView local;
   long slow = 0;
-  if (small()) { v.width = v.width > 32 ? 32 : v.width; v.height = v.height > 32 ? 32 : v.height; }
+  if (small()) {
+    v.width = v.width > 32 ? 32 : v.width;
+    v.height = v.height > 32 ? 32 : v.height;
+  }
   assert_int_equal(pvFacePlanesNew(g, &fp), PV_OK);
   assert_int_equal(pvFaceModelNew(g, PV_FACE_PLANAR_TOL, &fm), PV_OK);
   pvViewToGrid(&v, g, &local);
@@ -182,25 +208,37 @@ static long walkGrid(pvGrid *g, pvField *f, pvView v, const char *what, long *bu
   assert_int_equal(pvItemBufferBuild(g, fp, fm, &cam, 1, 0, &ib), PV_OK);
   if (g->iblank) assert_non_null(blank = pvCellBlankNew(g));
   memset(&tf, 0, sizeof tf);
-  assert_int_equal(pvTransferParse(&tf, "0.5 0.1 0.2 1, 1.2 0.1 1 0.3, 2.1 1 0.3 0.1", "0.5 0.05, 1.5 0.4, 2.1 0.2",
-                                   "hard case"), PV_OK);
+  assert_int_equal(pvTransferParse(&tf, "0.5 0.1 0.2 1, 1.2 0.1 1 0.3, 2.1 1 0.3 0.1",
+                                   "0.5 0.05, 1.5 0.4, 2.1 0.2", "hard case"),
+                   PV_OK);
   pvPreintBuild(&pi, &tf);
   pvContextDefaults(&sc);
-  sc.grid = g; sc.field = f; sc.planes = fp; sc.ib = ib; sc.cam = &cam; sc.tf = &tf; sc.cellBlank = blank;
-  sc.model = fm; sc.preint = &pi;
+  sc.grid = g;
+  sc.field = f;
+  sc.planes = fp;
+  sc.ib = ib;
+  sc.cam = &cam;
+  sc.tf = &tf;
+  sc.cellBlank = blank;
+  sc.model = fm;
+  sc.preint = &pi;
   sc.intersect = PV_ISECT_WATERTIGHT;
   double d = 0;
   for (int a = 0; a < 3; a++)
     if (g->bmax[a] > g->bmin[a]) d += (g->bmax[a] - g->bmin[a]) * (g->bmax[a] - g->bmin[a]);
   sc.unit = d > 0 ? 0.05 * sqrt(d) : 1;
   const long cells = (long)pvGridCells(g);
-  sc.stepBound = PV_WALK_STEP_FACTOR * cells > PV_WALK_STEP_FLOOR ? PV_WALK_STEP_FACTOR * cells : PV_WALK_STEP_FLOOR;
+  sc.stepBound =
+      PV_WALK_STEP_FACTOR * cells > PV_WALK_STEP_FLOOR ? PV_WALK_STEP_FACTOR * cells : PV_WALK_STEP_FLOOR;
   for (int m = 0; m < 3; m++) {
     char name[160];
     sc.sampling = m == 2 ? PV_SAMPLE_TRILINEAR : m ? PV_SAMPLE_FACE : PV_SAMPLE_PREINT;
     snprintf(name, sizeof name, "%s, %s", what, pvSamplingName(sc.sampling));
     const long n = compareScene(&sc, name);
-    if (m == 0) { slow = n; *busy = lastBusy; }
+    if (m == 0) {
+      slow = n;
+      *busy = lastBusy;
+    }
   }
   threadsBitwise(&sc);
   pvItemBufferNix(ib);
@@ -253,7 +291,8 @@ static void test_mirrored_grid(void **st) {
     pvFieldRange(f);
     pvView v = {{6.3, -8.1, 12.2}, {-3, 3, 3}, {0, 0, 1}, 45, 80, 64};
     long busy = 0;
-    const long slow = walkGrid(g, f, v, sheared ? "mirrored, sheared grid" : "mirrored Cartesian grid", &busy);
+    const long slow =
+        walkGrid(g, f, v, sheared ? "mirrored, sheared grid" : "mirrored Cartesian grid", &busy);
     assert_true(busy > 0);
     if (!sheared) assert_true(slow * 20 < busy);
     pvFieldNix(f);
@@ -291,10 +330,8 @@ static void test_modes_walked(void **st) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_table1_view),
-      cmocka_unit_test(test_twisted_duct),
-      cmocka_unit_test(test_hard_cases),
-      cmocka_unit_test(test_mirrored_grid),
+      cmocka_unit_test(test_table1_view),  cmocka_unit_test(test_twisted_duct),
+      cmocka_unit_test(test_hard_cases),   cmocka_unit_test(test_mirrored_grid),
       cmocka_unit_test(test_modes_walked),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

@@ -90,8 +90,8 @@ static void test_tables_consistent(void **state) {
       if (!isnan(ef)) {
         double e1 = fabs(ef - rule / r->procs), e2 = isnan(sp) ? 1 : fabs(ef - sp / r->procs);
         if (fmin(e1, e2) > 0.001)
-          fail_msg("table %d p=%d: efficiency %s vs %.4f / %.4f", t, r->procs, r->efficiency,
-                   rule / r->procs, sp / r->procs);
+          fail_msg("table %d p=%d: efficiency %s vs %.4f / %.4f", t, r->procs, r->efficiency, rule / r->procs,
+                   sp / r->procs);
       }
     }
     /* caption: seconds per intersection = T1 / (covered x walls per ray), to its rounding */
@@ -115,10 +115,10 @@ static void test_median(void **state) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-    cmocka_unit_test(test_tables_exist),
-    cmocka_unit_test(test_known_cells),
-    cmocka_unit_test(test_tables_consistent),
-    cmocka_unit_test(test_median),
+      cmocka_unit_test(test_tables_exist),
+      cmocka_unit_test(test_known_cells),
+      cmocka_unit_test(test_tables_consistent),
+      cmocka_unit_test(test_median),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -58,7 +58,8 @@ static void handedness(const pvGrid *g, long *negative, long *zero, long *zeroOf
           }
           J = ei[0] * (ej[1] * ek[2] - ej[2] * ek[1]) - ei[1] * (ej[0] * ek[2] - ej[2] * ek[0]) +
               ei[2] * (ej[0] * ek[1] - ej[1] * ek[0]);
-          if (J < 0) (*negative)++;
+          if (J < 0)
+            (*negative)++;
           else if (J == 0) {
             (*zero)++;
             if (!(i == 0 && j == 0 && a == 0)) (*zeroOffLine)++;
@@ -106,24 +107,28 @@ static void test_dims_extents_topology(void **state) {
   assert_float_equal(g->bmax[2], ZMAX, 1e-4);
   for (int j = 0; j < g->nj; j++)
     for (int i = 0; i < g->ni; i++) {
-      assert_true(P(g, i, j, 0)[2] == 0);                          /* k=0: the plate */
-      assert_float_equal(P(g, i, j, g->nk - 1)[2], ZMAX, 1e-5);    /* k=max: the top */
+      assert_true(P(g, i, j, 0)[2] == 0);                       /* k=0: the plate */
+      assert_float_equal(P(g, i, j, g->nk - 1)[2], ZMAX, 1e-5); /* k=max: the top */
     }
   for (int k = 0; k < g->nk; k++) {
     for (int j = 0; j < g->nj; j++) {
       const float *a = P(g, 0, j, k), *b = P(g, g->ni - 1, j, k);
-      assert_true(a[1] == 0);                                      /* i=0: symmetry plane */
-      assert_true(a[0] <= -1 + 1e-6 && a[0] >= XMIN - 1e-4);       /* ahead of the fin */
-      assert_float_equal(b[0], XMAX, 1e-4);                        /* i=max: outflow */
+      assert_true(a[1] == 0);                                /* i=0: symmetry plane */
+      assert_true(a[0] <= -1 + 1e-6 && a[0] >= XMIN - 1e-4); /* ahead of the fin */
+      assert_float_equal(b[0], XMAX, 1e-4);                  /* i=max: outflow */
     }
     for (int i = 0; i < g->ni; i++) {
       const float *f = P(g, i, 0, k), *o = P(g, i, g->nj - 1, k);
       /* j=0: the fin, nose circle of radius 1 then the flat side y=1 */
-      if (f[0] < 0) assert_float_equal(hypot(f[0], f[1]), 1, 1e-5);
-      else assert_float_equal(f[1], 1, 1e-6);
+      if (f[0] < 0)
+        assert_float_equal(hypot(f[0], f[1]), 1, 1e-5);
+      else
+        assert_float_equal(f[1], 1, 1e-6);
       /* j=max: the outer boundary, ellipse then y = YMAX */
-      if (o[0] < 0) assert_float_equal(hypot(o[0] / -XMIN, o[1] / YMAX), 1, 1e-5);
-      else assert_float_equal(o[1], YMAX, 1e-4);
+      if (o[0] < 0)
+        assert_float_equal(hypot(o[0] / -XMIN, o[1] / YMAX), 1, 1e-5);
+      else
+        assert_float_equal(o[1], YMAX, 1e-4);
     }
   }
   /* leading edge on the symmetry plane, fin reaching the outflow */
@@ -244,7 +249,8 @@ static void test_deterministic_and_fast(void **state) {
   assert_int_equal(pvSynthBluntFin(40, 32, 32, &g2, &s2), PV_OK);
   clock_gettime(CLOCK_MONOTONIC, &t1);
   /* reported, not asserted: speed targets live in make bench */
-  printf("pvSynthBluntFin(40, 32, 32): %.3f ms\n", (t1.tv_sec - t0.tv_sec) * 1e3 + (t1.tv_nsec - t0.tv_nsec) * 1e-6);
+  printf("pvSynthBluntFin(40, 32, 32): %.3f ms\n",
+         (t1.tv_sec - t0.tv_sec) * 1e3 + (t1.tv_nsec - t0.tv_nsec) * 1e-6);
   n = pvGridPoints(g1);
   assert_memory_equal(g1->xyz, g2->xyz, 3 * n * sizeof(float));
   assert_memory_equal(s1->q, s2->q, 5 * n * sizeof(float));

@@ -20,7 +20,7 @@
 #include "pvref.h"
 
 #define BF_XYZ "../shared/data/bluntfin/bluntfinxyz.bin"
-#define BF_Q "../shared/data/bluntfin/bluntfinq.bin"
+#define BF_Q   "../shared/data/bluntfin/bluntfinq.bin"
 
 /* ------------------------------------------------------------ a small scene */
 
@@ -45,7 +45,9 @@ static void fixtureSet(fixture *fx, int n, int W) {
     for (int j = 0; j < n; j++)
       for (int i = 0; i < n; i++) {
         float *x = g->xyz + 3 * PV_PIDX(g, i, j, k);
-        x[0] = (float)i; x[1] = (float)j; x[2] = (float)k;
+        x[0] = (float)i;
+        x[1] = (float)j;
+        x[2] = (float)k;
       }
   pvGridBounds(g);
   size_t np = pvGridPoints(g);
@@ -53,20 +55,30 @@ static void fixtureSet(fixture *fx, int n, int W) {
   fx->f.v = malloc(np * sizeof(float));
   assert_non_null(fx->f.v);
   for (size_t p = 0; p < np; p++) fx->f.v[p] = g->xyz[3 * p + 2];
-  fx->f.vmin = 0; fx->f.vmax = n - 1;
+  fx->f.vmin = 0;
+  fx->f.vmax = n - 1;
   assert_int_equal(pvFacePlanesNew(g, &fx->fp), PV_OK);
   pvView v;
   memset(&v, 0, sizeof v);
   double c = 0.5 * (n - 1);
-  v.eye[0] = c + 0.37; v.eye[1] = c - 0.61; v.eye[2] = 3.3 * n;
-  v.center[0] = c + 0.013; v.center[1] = c + 0.021; v.center[2] = c;
+  v.eye[0] = c + 0.37;
+  v.eye[1] = c - 0.61;
+  v.eye[2] = 3.3 * n;
+  v.center[0] = c + 0.013;
+  v.center[1] = c + 0.021;
+  v.center[2] = c;
   v.up[1] = 1;
-  v.fov = 28; v.width = W; v.height = W;
+  v.fov = 28;
+  v.width = W;
+  v.height = W;
   assert_int_equal(pvCameraSet(&fx->cam, &v), PV_OK);
   pvTransferDefault(&fx->tf, 0, n - 1);
   pvContextDefaults(&fx->sc);
-  fx->sc.grid = g; fx->sc.field = &fx->f; fx->sc.planes = fx->fp;
-  fx->sc.cam = &fx->cam; fx->sc.tf = &fx->tf;
+  fx->sc.grid = g;
+  fx->sc.field = &fx->f;
+  fx->sc.planes = fx->fp;
+  fx->sc.cam = &fx->cam;
+  fx->sc.tf = &fx->tf;
   fx->sc.unit = 1;
   fx->sc.stepBound = 4 * (long)pvGridCells(g) + 4096;
   assert_int_equal(pvrFaceBVHNew(g, PVR_DIAG_AC, &fx->ref), PV_OK);
@@ -145,8 +157,9 @@ static void test_zeroed_face_is_missed(void **state) {
         fail_msg("pixel (%d,%d) does not cross the zeroed face but is classed %s", x, y, pvrClassName(c));
     }
   pvrPathFree(&p);
-  print_message("zeroed face: %ld rays cross it; classes missed %ld lost %ld; crossings missed %ld extra %ld\n", crossing,
-                rep.cls[PVR_MISSED], rep.cls[PVR_LOST], rep.crossings_missed, rep.crossings_extra);
+  print_message(
+      "zeroed face: %ld rays cross it; classes missed %ld lost %ld; crossings missed %ld extra %ld\n",
+      crossing, rep.cls[PVR_MISSED], rep.cls[PVR_LOST], rep.crossings_missed, rep.crossings_extra);
   assert_true(crossing >= 20);
   assert_int_equal(rep.rays_covered - rep.rays_matching, crossing);
   assert_true(rep.cls[PVR_MISSED] > 0);
@@ -191,8 +204,8 @@ static void test_cell_without_exit_loses_rays(void **state) {
       }
     }
   pvrPathFree(&p);
-  print_message("no-exit cell: %ld rays enter it; lost %ld (walk-flagged %ld), missed %ld\n", entering, rep.lost_rays,
-                rep.walk_lost, rep.cls[PVR_MISSED]);
+  print_message("no-exit cell: %ld rays enter it; lost %ld (walk-flagged %ld), missed %ld\n", entering,
+                rep.lost_rays, rep.walk_lost, rep.cls[PVR_MISSED]);
   assert_true(entering > 0);
   assert_true(rep.lost_rays >= entering);
   assert_true(rep.walk_lost >= entering);
@@ -217,7 +230,9 @@ static pvrRayCmp grazeCompare(const pvGrid *g, double y0, double z0) {
   ray.covered = 1;
   p.x = x;
   p.nx = 3;
-  p.org[0] = -1; p.org[1] = y0; p.org[2] = z0;
+  p.org[0] = -1;
+  p.org[1] = y0;
+  p.org[2] = z0;
   p.dir[0] = 1;
   assert_int_equal(pvrCompareRay(g, &ray, w, 2, &p, &cmp, NULL), PV_OK);
   return cmp;
@@ -276,15 +291,18 @@ static long jsonLong(const char *js, const char *key) {
 
 static void test_bluntfin_validates(void **state) {
   (void)state;
-  if (access(BF_XYZ, R_OK) != 0 || access(BF_Q, R_OK) != 0) { skip(); return; }
+  if (access(BF_XYZ, R_OK) != 0 || access(BF_Q, R_OK) != 0) {
+    skip();
+    return;
+  }
   char dir[] = "/tmp/pvvalidateXXXXXX";
   assert_non_null(mkdtemp(dir));
   char json[128], img[128], emb[128];
   snprintf(json, sizeof json, "%s/v.json", dir);
   snprintf(img, sizeof img, "%s/agree.png", dir);
   snprintf(emb, sizeof emb, "%s/embree.png", dir);
-  const char *args[] = {"--xyz", BF_XYZ, "--q", BF_Q, "--width", "64", "--height", "64",
-                        "--json", json, "--image", img, "--embree-image", emb};
+  const char *args[] = {"--xyz",  BF_XYZ, "--q",     BF_Q, "--width",        "64", "--height", "64",
+                        "--json", json,   "--image", img,  "--embree-image", emb};
   pvWarnQuiet = 1;
   double t0 = pvClockWall();
   int rc = runValidate(args, (int)(sizeof args / sizeof args[0]));
@@ -308,10 +326,12 @@ static void test_bluntfin_validates(void **state) {
   assert_int_equal(access(img, R_OK), 0);
   assert_int_equal(access(emb, R_OK), 0);
   /* the other diagonal validates as well */
-  const char *args2[] = {"--xyz", BF_XYZ, "--q", BF_Q, "--width", "48", "--height", "40", "--diagonal", "bd",
-                         "--threads", "1"};
+  const char *args2[] = {"--xyz",    BF_XYZ, "--q",        BF_Q, "--width",   "48",
+                         "--height", "40",   "--diagonal", "bd", "--threads", "1"};
   assert_int_equal(runValidate(args2, (int)(sizeof args2 / sizeof args2[0])), PV_OK);
-  unlink(json); unlink(img); unlink(emb);
+  unlink(json);
+  unlink(img);
+  unlink(emb);
   rmdir(dir);
   pvWarnQuiet = 0;
 }
@@ -330,12 +350,9 @@ static void test_bad_flags_refused(void **state) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-    cmocka_unit_test(test_intact_walk_matches),
-    cmocka_unit_test(test_zeroed_face_is_missed),
-    cmocka_unit_test(test_cell_without_exit_loses_rays),
-    cmocka_unit_test(test_graze_tie),
-    cmocka_unit_test(test_bluntfin_validates),
-    cmocka_unit_test(test_bad_flags_refused),
+      cmocka_unit_test(test_intact_walk_matches),          cmocka_unit_test(test_zeroed_face_is_missed),
+      cmocka_unit_test(test_cell_without_exit_loses_rays), cmocka_unit_test(test_graze_tie),
+      cmocka_unit_test(test_bluntfin_validates),           cmocka_unit_test(test_bad_flags_refused),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

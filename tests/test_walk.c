@@ -40,8 +40,12 @@ static void sceneBuild(scene *s, pvGrid *g, const pvView *v, double value) {
   assert_int_equal(pvItemBufferNew(g, s->fp, &s->cam, &s->ib), PV_OK);
   pvTransferDefault(&s->tf, s->f->vmin, s->f->vmax);
   pvContextDefaults(&s->sc);
-  s->sc.grid = g; s->sc.field = s->f; s->sc.planes = s->fp; s->sc.ib = s->ib;
-  s->sc.cam = &s->cam; s->sc.tf = &s->tf;
+  s->sc.grid = g;
+  s->sc.field = s->f;
+  s->sc.planes = s->fp;
+  s->sc.ib = s->ib;
+  s->sc.cam = &s->cam;
+  s->sc.tf = &s->tf;
   s->sc.stepBound = 100000;
 }
 
@@ -59,14 +63,23 @@ static int analyticWalls(const double Minv[9], const double o[3], const double h
                          const double E[3], const double d[3], double *tin, double *tout) {
   double xe[3], xd[3], t0 = -HUGE_VAL, t1 = HUGE_VAL;
   for (int a = 0; a < 3; a++) {
-    xe[a] = (Minv[3 * a] * (E[0] - o[0]) + Minv[3 * a + 1] * (E[1] - o[1]) + Minv[3 * a + 2] * (E[2] - o[2])) / h[a];
+    xe[a] =
+        (Minv[3 * a] * (E[0] - o[0]) + Minv[3 * a + 1] * (E[1] - o[1]) + Minv[3 * a + 2] * (E[2] - o[2])) /
+        h[a];
     xd[a] = (Minv[3 * a] * d[0] + Minv[3 * a + 1] * d[1] + Minv[3 * a + 2] * d[2]) / h[a];
   }
   for (int a = 0; a < 3; a++) {
     double lo = 0, hi = n[a] - 1;
-    if (xd[a] == 0) { if (xe[a] < lo || xe[a] > hi) return 0; continue; }
+    if (xd[a] == 0) {
+      if (xe[a] < lo || xe[a] > hi) return 0;
+      continue;
+    }
     double ta = (lo - xe[a]) / xd[a], tb = (hi - xe[a]) / xd[a];
-    if (ta > tb) { double t = ta; ta = tb; tb = t; }
+    if (ta > tb) {
+      double t = ta;
+      ta = tb;
+      tb = t;
+    }
     if (ta > t0) t0 = ta;
     if (tb < t1) t1 = tb;
   }
@@ -74,19 +87,31 @@ static int analyticWalls(const double Minv[9], const double o[3], const double h
   int walls = 2;
   for (int a = 0; a < 3; a++) {
     double u0 = xe[a] + t0 * xd[a], u1 = xe[a] + t1 * xd[a];
-    if (u0 > u1) { double t = u0; u0 = u1; u1 = t; }
+    if (u0 > u1) {
+      double t = u0;
+      u0 = u1;
+      u1 = t;
+    }
     for (int m = 1; m < n[a] - 1; m++)
       if (m > u0 + 1e-9 && m < u1 - 1e-9) walls++;
   }
-  *tin = t0; *tout = t1;
+  *tin = t0;
+  *tout = t1;
   return walls;
 }
 
 static void inv3(const double M[9], double R[9]) {
-  double det = M[0] * (M[4] * M[8] - M[5] * M[7]) - M[1] * (M[3] * M[8] - M[5] * M[6]) + M[2] * (M[3] * M[7] - M[4] * M[6]);
-  R[0] = (M[4] * M[8] - M[5] * M[7]) / det; R[1] = (M[2] * M[7] - M[1] * M[8]) / det; R[2] = (M[1] * M[5] - M[2] * M[4]) / det;
-  R[3] = (M[5] * M[6] - M[3] * M[8]) / det; R[4] = (M[0] * M[8] - M[2] * M[6]) / det; R[5] = (M[2] * M[3] - M[0] * M[5]) / det;
-  R[6] = (M[3] * M[7] - M[4] * M[6]) / det; R[7] = (M[1] * M[6] - M[0] * M[7]) / det; R[8] = (M[0] * M[4] - M[1] * M[3]) / det;
+  double det = M[0] * (M[4] * M[8] - M[5] * M[7]) - M[1] * (M[3] * M[8] - M[5] * M[6]) +
+               M[2] * (M[3] * M[7] - M[4] * M[6]);
+  R[0] = (M[4] * M[8] - M[5] * M[7]) / det;
+  R[1] = (M[2] * M[7] - M[1] * M[8]) / det;
+  R[2] = (M[1] * M[5] - M[2] * M[4]) / det;
+  R[3] = (M[5] * M[6] - M[3] * M[8]) / det;
+  R[4] = (M[0] * M[8] - M[2] * M[6]) / det;
+  R[5] = (M[2] * M[3] - M[0] * M[5]) / det;
+  R[6] = (M[3] * M[7] - M[4] * M[6]) / det;
+  R[7] = (M[1] * M[6] - M[0] * M[7]) / det;
+  R[8] = (M[0] * M[4] - M[1] * M[3]) / det;
 }
 
 static void checkAffine(const double M[9], const pvView *v) {
@@ -106,7 +131,10 @@ static void checkAffine(const double M[9], const pvView *v) {
       pvCameraRay(&s.cam, x + 0.5, y + 0.5, d);
       int want = analyticWalls(Minv, o, h, n, s.cam.eye, d, &tin, &tout);
       pvWalkPixel(&s.sc, x, y, &ray, rec, 256, &nrec);
-      if ((want > 0) != ray.covered) { coverWrong++; continue; }
+      if ((want > 0) != ray.covered) {
+        coverWrong++;
+        continue;
+      }
       if (!want) continue;
       covered++;
       assert_int_equal(ray.lost, 0);
@@ -116,18 +144,27 @@ static void checkAffine(const double M[9], const pvView *v) {
       assert_true(fabs(rec[nrec - 1].t - tout) <= 1e-4 * tout);
       for (long q = 1; q < nrec; q++) assert_true(rec[q].t > rec[q - 1].t);
     }
-  print_message("affine grid: %ld covered, %ld wall-count mismatches, %ld coverage mismatches\n", covered, mismatched, coverWrong);
+  print_message("affine grid: %ld covered, %ld wall-count mismatches, %ld coverage mismatches\n", covered,
+                mismatched, coverWrong);
   assert_true(covered > v->width * v->height / 10);
   assert_int_equal(mismatched, 0);
   assert_int_equal(coverWrong, 0);
   sceneNix(&s);
 }
 
-static void viewOf(pvView *v, double ex, double ey, double ez, double cx, double cy, double cz, int W, int H, double fov) {
+static void viewOf(pvView *v, double ex, double ey, double ez, double cx, double cy, double cz, int W, int H,
+                   double fov) {
   memset(v, 0, sizeof *v);
-  v->eye[0] = ex; v->eye[1] = ey; v->eye[2] = ez;
-  v->center[0] = cx; v->center[1] = cy; v->center[2] = cz;
-  v->up[2] = 1; v->fov = fov; v->width = W; v->height = H;
+  v->eye[0] = ex;
+  v->eye[1] = ey;
+  v->eye[2] = ez;
+  v->center[0] = cx;
+  v->center[1] = cy;
+  v->center[2] = cz;
+  v->up[2] = 1;
+  v->fov = fov;
+  v->width = W;
+  v->height = H;
 }
 
 static void test_cartesian_exact(void **st) {
@@ -137,7 +174,9 @@ static void test_cartesian_exact(void **st) {
   viewOf(&v, -6.1, -7.3, 5.2, 2.1, 2.2, 1.1, 61, 47, 35);
   checkAffine(I, &v);
   viewOf(&v, 2.05, 2.11, 14.3, 2.1, 2.2, 1.1, 40, 40, 30); /* looking down z */
-  v.up[0] = 0; v.up[1] = 1; v.up[2] = 0;
+  v.up[0] = 0;
+  v.up[1] = 1;
+  v.up[2] = 0;
   checkAffine(I, &v);
 }
 
@@ -170,7 +209,9 @@ static pvGrid *cGrid(int ni, int nj, int nk) {
       for (int i = 0; i < ni; i++) {
         double th = 0.25 * M_PI + 1.5 * M_PI * i / (ni - 1), r = 1.0 + 0.6 * j / (nj - 1);
         float *p = g->xyz + 3 * PV_PIDX(g, i, j, k);
-        p[0] = (float)(r * cos(th)); p[1] = (float)(r * sin(th)); p[2] = (float)(0.8 * k / (nk - 1));
+        p[0] = (float)(r * cos(th));
+        p[1] = (float)(r * sin(th));
+        p[2] = (float)(0.8 * k / (nk - 1));
       }
   return g;
 }
@@ -204,14 +245,23 @@ static void test_nonconvex_reentry(void **st) {
 
 /* Brute force: nearest boundary face whose quad (two triangles a b c, a c d)
    the ray crosses while entering; compared with the item buffer's first. */
-static int triHit(const double E[3], const double d[3], const double *A, const double *B, const double *C, double *t) {
+static int triHit(const double E[3], const double d[3], const double *A, const double *B, const double *C,
+                  double *t) {
   double e1[3], e2[3], p[3], q[3], s[3];
-  for (int a = 0; a < 3; a++) { e1[a] = B[a] - A[a]; e2[a] = C[a] - A[a]; s[a] = E[a] - A[a]; }
-  p[0] = d[1] * e2[2] - d[2] * e2[1]; p[1] = d[2] * e2[0] - d[0] * e2[2]; p[2] = d[0] * e2[1] - d[1] * e2[0];
+  for (int a = 0; a < 3; a++) {
+    e1[a] = B[a] - A[a];
+    e2[a] = C[a] - A[a];
+    s[a] = E[a] - A[a];
+  }
+  p[0] = d[1] * e2[2] - d[2] * e2[1];
+  p[1] = d[2] * e2[0] - d[0] * e2[2];
+  p[2] = d[0] * e2[1] - d[1] * e2[0];
   double det = e1[0] * p[0] + e1[1] * p[1] + e1[2] * p[2];
   if (fabs(det) < 1e-14) return 0;
   double u = (s[0] * p[0] + s[1] * p[1] + s[2] * p[2]) / det;
-  q[0] = s[1] * e1[2] - s[2] * e1[1]; q[1] = s[2] * e1[0] - s[0] * e1[2]; q[2] = s[0] * e1[1] - s[1] * e1[0];
+  q[0] = s[1] * e1[2] - s[2] * e1[1];
+  q[1] = s[2] * e1[0] - s[0] * e1[2];
+  q[2] = s[0] * e1[1] - s[1] * e1[0];
   double v = (d[0] * q[0] + d[1] * q[1] + d[2] * q[2]) / det;
   if (u < 0 || v < 0 || u + v > 1) return 0;
   *t = (e2[0] * q[0] + e2[1] * q[1] + e2[2] * q[2]) / det;
@@ -241,14 +291,19 @@ static void test_itembuffer_bruteforce(void **st) {
               pvFaceVertices(g, i, j, k, f, vi);
               for (int q = 0; q < 4; q++)
                 for (int a = 0; a < 3; a++) P[q][a] = g->xyz[3 * vi[q] + a];
-              if ((triHit(s.cam.eye, d, P[0], P[1], P[2], &t) || triHit(s.cam.eye, d, P[0], P[2], P[3], &t)) && t < best) {
+              if ((triHit(s.cam.eye, d, P[0], P[1], P[2], &t) ||
+                   triHit(s.cam.eye, d, P[0], P[2], P[3], &t)) &&
+                  t < best) {
                 best = t;
                 bestCell = (long)PV_CIDX(g, i, j, k);
               }
             }
       size_t p = (size_t)y * v.width + x;
       long ibCell = s.ib->start[p] < s.ib->start[p + 1] ? (long)s.ib->frag[s.ib->start[p]].cell : -1;
-      if (ibCell == bestCell) agree++; else disagree++;
+      if (ibCell == bestCell)
+        agree++;
+      else
+        disagree++;
     }
   print_message("item buffer vs brute force: %ld agree, %ld disagree\n", agree, disagree);
   /* only pixel centres within rounding of a silhouette edge may differ */
@@ -302,7 +357,9 @@ static void test_threads_bitwise(void **st) {
   assert_int_equal(pvSynthBluntFin(40, 32, 32, &g, &sol), PV_OK);
   pvGridBounds(g);
   memset(&v, 0, sizeof v);
-  v.fov = 30; v.width = 96; v.height = 80;
+  v.fov = 30;
+  v.width = 96;
+  v.height = 80;
   pvViewFrame(&v, g);
   sceneBuild(&s, g, &v, NAN);
   pvFieldNix(s.f);
@@ -322,19 +379,20 @@ static void test_threads_bitwise(void **st) {
     assert_int_equal(stn.walls, st1.walls);
     assert_int_equal(stn.threads, counts[q]);
   }
-  pvImageNix(ref); pvImageNix(im);
+  pvImageNix(ref);
+  pvImageNix(im);
   pvSolutionNix(sol);
   sceneNix(&s);
 }
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-    cmocka_unit_test(test_cartesian_exact),
-    cmocka_unit_test(test_sheared_rotated_exact),
-    cmocka_unit_test(test_nonconvex_reentry),
-    cmocka_unit_test(test_itembuffer_bruteforce),
-    cmocka_unit_test(test_constant_field_closed_form),
-    cmocka_unit_test(test_threads_bitwise),
+      cmocka_unit_test(test_cartesian_exact),
+      cmocka_unit_test(test_sheared_rotated_exact),
+      cmocka_unit_test(test_nonconvex_reentry),
+      cmocka_unit_test(test_itembuffer_bruteforce),
+      cmocka_unit_test(test_constant_field_closed_form),
+      cmocka_unit_test(test_threads_bitwise),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -19,7 +19,7 @@
 #include "cli.h"
 #include "pvref.h"
 
-#define SEED 0x5eed2026u
+#define SEED   0x5eed2026u
 #define MAXLEN 160
 
 static uint64_t rng = SEED;
@@ -43,25 +43,27 @@ static long casesWanted(void) {
    whose Embree path is consistent: the ones the property counts). */
 typedef struct {
   long cases, sound, covered, lost, lostRef, lostCases, stuck, stuckSound, stuckRef, graze;
-  long simdApart, simdLost; /* the SIMD engine against the scalar walk */
+  long simdApart, simdLost;                             /* the SIMD engine against the scalar walk */
   long floatCases, floatCovered, floatApart, floatLost; /* the float engine's (sound grids: apart, covered) */
   double floatMax;
 } tally;
 
 static void printTally(const tally *t, int nI, int nS) {
-  print_message("%-13s %-13s %6s %6s %8s %6s %8s %10s %6s %11s %9s %6s %10s %9s\n", "intersect", "sampling", "cases",
-                "sound", "covered", "lost", "lost-ref", "lost-cases", "stuck", "stuck-sound", "stuck-ref", "graze",
-                "simd-apart", "simd-lost");
+  print_message("%-13s %-13s %6s %6s %8s %6s %8s %10s %6s %11s %9s %6s %10s %9s\n", "intersect", "sampling",
+                "cases", "sound", "covered", "lost", "lost-ref", "lost-cases", "stuck", "stuck-sound",
+                "stuck-ref", "graze", "simd-apart", "simd-lost");
   for (int i = 0; i < nI; i++)
     for (int s = 0; s < nS; s++) {
       const tally *m = &t[i * nS + s];
       print_message("%-13s %-13s %6ld %6ld %8ld %6ld %8ld %10ld %6ld %11ld %9ld %6ld %10ld %9ld\n",
-                    pvIntersectName((pvIntersect)i), pvSamplingName((pvSampling)s), m->cases, m->sound, m->covered,
-                    m->lost, m->lostRef, m->lostCases, m->stuck, m->stuckSound, m->stuckRef, m->graze, m->simdApart,
-                    m->simdLost);
+                    pvIntersectName((pvIntersect)i), pvSamplingName((pvSampling)s), m->cases, m->sound,
+                    m->covered, m->lost, m->lostRef, m->lostCases, m->stuck, m->stuckSound, m->stuckRef,
+                    m->graze, m->simdApart, m->simdLost);
       if (m->floatCases)
-        print_message("%-27s float engine: %ld cases; on sound grids %ld of %ld covered pixels apart (> %g); largest %.3g; "
-                      "%ld more lost\n", "", m->floatCases, m->floatApart, m->floatCovered, PVH_FUZZ_FLOAT_TOL, m->floatMax,
+        print_message("%-27s float engine: %ld cases; on sound grids %ld of %ld covered pixels apart (> %g); "
+                      "largest %.3g; "
+                      "%ld more lost\n",
+                      "", m->floatCases, m->floatApart, m->floatCovered, PVH_FUZZ_FLOAT_TOL, m->floatMax,
                       m->floatLost);
     }
 }
@@ -84,7 +86,8 @@ static void runMode(const uint8_t *d, size_t n, const char *name, int exits, tal
     return;
   }
   rc = pvhFuzzCaseCheck(&fc, 1, &r);
-  const char *v = rc ? "the check failed" : pvhFuzzCaseViolation(&fc, &r, exits || fc.intersect == pvIntersectParse("watertight"));
+  const char *v = rc ? "the check failed"
+                     : pvhFuzzCaseViolation(&fc, &r, exits || fc.intersect == pvIntersectParse("watertight"));
   const char *save = getenv("PV_FUZZ_SAVE");
   if (save && (v || r.lostRef > 0 || (fc.sound && r.stuck) || r.engineApart)) {
     char path[PV_PATH_MAX];
@@ -92,22 +95,26 @@ static void runMode(const uint8_t *d, size_t n, const char *name, int exits, tal
     for (char *c = path + strlen(save) + 1; *c; c++)
       if (*c == ' ') *c = '-';
     FILE *fp = fopen(path, "wb");
-    if (fp) { fwrite(d, 1, n, fp); fclose(fp); }
+    if (fp) {
+      fwrite(d, 1, n, fp);
+      fclose(fp);
+    }
   }
   if (getenv("PV_FUZZ_VERBOSE") && r.floatApart)
-    fprintf(stderr, "%s: float apart %ld pixels of %ld covered, max %g, lost %ld, sound %d: %s\n", name, r.floatApart,
-            r.covered, r.floatMax, r.floatLost, fc.sound, fc.what);
+    fprintf(stderr, "%s: float apart %ld pixels of %ld covered, max %g, lost %ld, sound %d: %s\n", name,
+            r.floatApart, r.covered, r.floatMax, r.floatLost, fc.sound, fc.what);
   if (getenv("PV_FUZZ_VERBOSE") && r.engineApart)
     fprintf(stderr, "%s: SIMD apart %ld pixels, max %g, lost %ld, sound %d, %s %s: %s\n", name, r.engineApart,
             r.engineMax, r.engineLost, fc.sound, pvIntersectName((pvIntersect)fc.intersect),
             pvSamplingName((pvSampling)fc.sampling), fc.what);
   if (v) {
-    print_message("%s: %s (%s %s, rays %d, threads %d, %dx%d pixels, %s; bad %ld first %ld, thread diffs %ld, "
-                  "stuck %ld, lost vs Embree %ld first %ld; SIMD bad %ld, differing %ld, lost %ld; rc %d %s)\n", name, v,
-                  pvIntersectName((pvIntersect)fc.intersect), pvSamplingName((pvSampling)fc.sampling), fc.rays,
-                  fc.threads, fc.s.cam.width, fc.s.cam.height, fc.what, r.badPixels, r.firstBad, r.threadsDiffer,
-                  r.stuck, r.lostRef, r.firstLost, r.engineBad, r.enginesDiffer, r.engineLost, rc,
-                  rc ? pvErrMsg() : "");
+    print_message(
+        "%s: %s (%s %s, rays %d, threads %d, %dx%d pixels, %s; bad %ld first %ld, thread diffs %ld, "
+        "stuck %ld, lost vs Embree %ld first %ld; SIMD bad %ld, differing %ld, lost %ld; rc %d %s)\n",
+        name, v, pvIntersectName((pvIntersect)fc.intersect), pvSamplingName((pvSampling)fc.sampling), fc.rays,
+        fc.threads, fc.s.cam.width, fc.s.cam.height, fc.what, r.badPixels, r.firstBad, r.threadsDiffer,
+        r.stuck, r.lostRef, r.firstLost, r.engineBad, r.enginesDiffer, r.engineLost, rc,
+        rc ? pvErrMsg() : "");
   }
   if (t) {
     tally *m = &t[fc.intersect * nS + fc.sampling];
@@ -118,12 +125,18 @@ static void runMode(const uint8_t *d, size_t n, const char *name, int exits, tal
     m->stuck += r.stuck;
     if (fc.sound) m->stuckSound += r.stuck;
     if (r.stuckRef > 0) m->stuckRef += r.stuckRef;
-    if (r.lostRef > 0) { m->lostRef += r.lostRef; m->lostCases++; }
+    if (r.lostRef > 0) {
+      m->lostRef += r.lostRef;
+      m->lostCases++;
+    }
     m->graze += r.grazeTies;
     m->simdApart += r.engineApart;
     m->simdLost += r.engineLost;
     m->floatCases += r.floatRan;
-    if (fc.sound && r.floatRan) { m->floatCovered += r.covered; m->floatApart += r.floatApart; }
+    if (fc.sound && r.floatRan) {
+      m->floatCovered += r.covered;
+      m->floatApart += r.floatApart;
+    }
     m->floatLost += r.floatLost;
     if (r.floatMax > m->floatMax) m->floatMax = r.floatMax;
   }
@@ -160,9 +173,11 @@ static void test_seeded_cases(void **state) {
     snprintf(name, sizeof name, "seeded case %ld", c);
     runMode(buf, n, name, 0, t, -1, -1);
   }
-  print_message("%ld cases, seed 0x%x; lost-ref: centre rays lost where Embree keeps them in the grid (sound grids); "
-                "graze: centre rays leaving early where the rest of Embree's path runs along the boundary within "
-                "rounding (ties, not lost); per mode:\n", N, SEED);
+  print_message(
+      "%ld cases, seed 0x%x; lost-ref: centre rays lost where Embree keeps them in the grid (sound grids); "
+      "graze: centre rays leaving early where the rest of Embree's path runs along the boundary within "
+      "rounding (ties, not lost); per mode:\n",
+      N, SEED);
   printTally(t, nI, nS);
   long total = 0, fCov = 0, fApart = 0;
   for (int q = 0; q < nI * nS; q++) {
@@ -226,19 +241,27 @@ static void printCrossings(pvhFuzzCase *fc, long p) {
   pvrFaceBVH *ref = NULL;
   pvrPath path;
   pvCameraRay(&fc->s.cam, x + 0.5, y + 0.5, dir);
-  if (pvContextFaithful(sc)) pvWalkPixel(sc, x, y, &ray, rec, 256, &nrec);
-  else pvWalkModesRay(sc, sc->ib, (size_t)p, fc->s.cam.eye, dir, &ray, rec, 256, &nrec);
-  printf("  pixel x %d y %d: eye %.9g %.9g %.9g dir %.17g %.17g %.17g\n  walk (lost %d stuck %d, %ld crossings):",
-         x, y, fc->s.cam.eye[0], fc->s.cam.eye[1], fc->s.cam.eye[2], dir[0], dir[1], dir[2], ray.lost, ray.stuck,
-         nrec);
-  for (long q = 0; q < nrec && q < 40; q++) printf(" t %.9g cell %u face %d;", rec[q].t, rec[q].cell, rec[q].face);
+  if (pvContextFaithful(sc))
+    pvWalkPixel(sc, x, y, &ray, rec, 256, &nrec);
+  else
+    pvWalkModesRay(sc, sc->ib, (size_t)p, fc->s.cam.eye, dir, &ray, rec, 256, &nrec);
+  printf("  pixel x %d y %d: eye %.9g %.9g %.9g dir %.17g %.17g %.17g\n  walk (lost %d stuck %d, %ld "
+         "crossings):",
+         x, y, fc->s.cam.eye[0], fc->s.cam.eye[1], fc->s.cam.eye[2], dir[0], dir[1], dir[2], ray.lost,
+         ray.stuck, nrec);
+  for (long q = 0; q < nrec && q < 40; q++)
+    printf(" t %.9g cell %u face %d;", rec[q].t, rec[q].cell, rec[q].face);
   pvrPathInit(&path);
-  if (pvrFaceBVHNew(fc->s.grid, PVR_DIAG_AC, &ref) == PV_OK && pvrTraceRay(ref, fc->s.cam.eye, dir, &path) == PV_OK) {
+  if (pvrFaceBVHNew(fc->s.grid, PVR_DIAG_AC, &ref) == PV_OK &&
+      pvrTraceRay(ref, fc->s.cam.eye, dir, &path) == PV_OK) {
     printf("\n  embree (%ld crossings%s):", path.nx, path.inconsistent ? ", inconsistent" : "");
-    for (long q = 0; q < path.nx && q < 40; q++) printf(" t %.9g cell %u face %d;", path.x[q].t, path.x[q].cell, path.x[q].face);
+    for (long q = 0; q < path.nx && q < 40; q++)
+      printf(" t %.9g cell %u face %d;", path.x[q].t, path.x[q].cell, path.x[q].face);
     /* how far the reference's path beyond the walk's end strays from the
        boundary, in rounding bounds (<= 1: a graze tie) */
-    if (nrec > 0) printf("\n  graze ratio beyond the walk's end: %.3g", pvrGrazeRatio(fc->s.grid, &path, rec[nrec - 1].t));
+    if (nrec > 0)
+      printf("\n  graze ratio beyond the walk's end: %.3g",
+             pvrGrazeRatio(fc->s.grid, &path, rec[nrec - 1].t));
   }
   printf("\n");
   pvrPathFree(&path);
@@ -252,30 +275,44 @@ static int replay(int argc, char **argv) {
   for (int q = 1; q < argc; q++) {
     if ((!strcmp(argv[q], "-i") || !strcmp(argv[q], "-s")) && q + 1 < argc) {
       int m = argv[q][1] == 'i' ? pvIntersectParse(argv[q + 1]) : pvSamplingParse(argv[q + 1]);
-      if (m < 0) { fprintf(stderr, "%s %s: unknown mode\n", argv[q], argv[q + 1]); return 2; }
-      if (argv[q][1] == 'i') mi = m; else ms = m;
+      if (m < 0) {
+        fprintf(stderr, "%s %s: unknown mode\n", argv[q], argv[q + 1]);
+        return 2;
+      }
+      if (argv[q][1] == 'i')
+        mi = m;
+      else
+        ms = m;
       q++;
       continue;
     }
     FILE *fp = fopen(argv[q], "rb");
     uint8_t buf[4096];
-    if (!fp) { fprintf(stderr, "%s: cannot open\n", argv[q]); return 2; }
+    if (!fp) {
+      fprintf(stderr, "%s: cannot open\n", argv[q]);
+      return 2;
+    }
     size_t len = fread(buf, 1, sizeof buf, fp);
     fclose(fp);
     pvhFuzzCase fc;
     pvhFuzzResult r;
     int rc = pvhFuzzCaseBuild(buf, len, mi, ms, &fc);
-    if (rc) { printf("%s: not built: %s\n", argv[q], pvErrMsg()); continue; }
+    if (rc) {
+      printf("%s: not built: %s\n", argv[q], pvErrMsg());
+      continue;
+    }
     rc = pvhFuzzCaseCheck(&fc, 1, &r);
     const char *v = rc ? pvErrMsg() : pvhFuzzCaseViolation(&fc, &r, 1);
     printf("%s: %s %s rays %d threads %d, %d x %d pixels, grid %d x %d x %d (%s), %s: covered %ld, lost %ld, "
-           "stuck %ld, lost vs Embree %ld (first pixel x %ld y %ld), graze ties %ld (largest ratio %.3g), bad pixels %ld, "
+           "stuck %ld, lost vs Embree %ld (first pixel x %ld y %ld), graze ties %ld (largest ratio %.3g), "
+           "bad pixels %ld, "
            "thread diffs %ld: %s\n",
-           argv[q], pvIntersectName((pvIntersect)fc.intersect), pvSamplingName((pvSampling)fc.sampling), fc.rays,
-           fc.threads, fc.s.cam.width, fc.s.cam.height, fc.s.grid->ni, fc.s.grid->nj, fc.s.grid->nk,
+           argv[q], pvIntersectName((pvIntersect)fc.intersect), pvSamplingName((pvSampling)fc.sampling),
+           fc.rays, fc.threads, fc.s.cam.width, fc.s.cam.height, fc.s.grid->ni, fc.s.grid->nj, fc.s.grid->nk,
            fc.sound ? "sound" : "not sound", fc.what, r.covered, r.lost, r.stuck, r.lostRef,
-           r.firstLost >= 0 ? r.firstLost % fc.s.cam.width : -1, r.firstLost >= 0 ? r.firstLost / fc.s.cam.width : -1,
-           r.grazeTies, r.grazeMax, r.badPixels, r.threadsDiffer, v ? v : "ok");
+           r.firstLost >= 0 ? r.firstLost % fc.s.cam.width : -1,
+           r.firstLost >= 0 ? r.firstLost / fc.s.cam.width : -1, r.grazeTies, r.grazeMax, r.badPixels,
+           r.threadsDiffer, v ? v : "ok");
     if (v) bad = 1;
     if (getenv("PV_FUZZ_VERBOSE")) {
       long p = r.firstLost;
@@ -283,8 +320,10 @@ static int replay(int argc, char **argv) {
         for (long px = 0; px < (long)fc.s.cam.width * fc.s.cam.height && p < 0; px++) {
           pvWalkResult ray;
           const int x = (int)(px % fc.s.cam.width), y = (int)(px / fc.s.cam.width);
-          if (pvContextFaithful(&fc.s.sc)) pvWalkPixel(&fc.s.sc, x, y, &ray, NULL, 0, NULL);
-          else pvWalkModesPixel(&fc.s.sc, x, y, &ray);
+          if (pvContextFaithful(&fc.s.sc))
+            pvWalkPixel(&fc.s.sc, x, y, &ray, NULL, 0, NULL);
+          else
+            pvWalkModesPixel(&fc.s.sc, x, y, &ray);
           if (ray.stuck) p = px;
         }
       if (p >= 0) printCrossings(&fc, p);
@@ -298,9 +337,9 @@ int main(int argc, char **argv) {
   pvWarnQuiet = 1;
   if (argc > 1) return replay(argc, argv);
   const struct CMUnitTest tests[] = {
-    cmocka_unit_test(test_modes_named),
-    cmocka_unit_test(test_regressions),
-    cmocka_unit_test(test_seeded_cases),
+      cmocka_unit_test(test_modes_named),
+      cmocka_unit_test(test_regressions),
+      cmocka_unit_test(test_seeded_cases),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

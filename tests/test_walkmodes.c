@@ -24,7 +24,8 @@ static void test_patch_planar(void **st) {
   /* a planar parallelogram-ish quad in a tilted plane */
   const float a[3] = {0.1f, 0.2f, 0.3f}, b[3] = {1.1f, 0.4f, 0.5f}, d[3] = {0.0f, 1.2f, 0.8f};
   float c[3];
-  for (int q = 0; q < 3; q++) c[q] = b[q] + d[q] - a[q] + 0.25f * (b[q] - a[q]); /* a trapezoid, still planar */
+  for (int q = 0; q < 3; q++)
+    c[q] = b[q] + d[q] - a[q] + 0.25f * (b[q] - a[q]); /* a trapezoid, still planar */
   pvRayFrame rf;
   pvPatchHit h[2];
   int hits = 0;
@@ -117,7 +118,8 @@ static void test_cellmap_roundtrip(void **st) {
     double rst[3] = {fmod(0.37 * s, 1.0), fmod(0.61 * s + 0.1, 1.0), fmod(0.23 * s + 0.5, 1.0)}, X[3];
     double w[8];
     for (int c = 0; c < 8; c++)
-      w[c] = ((c & 1) ? rst[0] : 1 - rst[0]) * (((c >> 1) & 1) ? rst[1] : 1 - rst[1]) * ((c >> 2) ? rst[2] : 1 - rst[2]);
+      w[c] = ((c & 1) ? rst[0] : 1 - rst[0]) * (((c >> 1) & 1) ? rst[1] : 1 - rst[1]) *
+             ((c >> 2) ? rst[2] : 1 - rst[2]);
     double fw = 0;
     for (int a = 0; a < 3; a++) {
       X[a] = 0;
@@ -147,11 +149,19 @@ typedef struct {
   pvContext sc;
 } scene;
 
-static void viewOf(pvView *v, double ex, double ey, double ez, double cx, double cy, double cz, int W, int H, double fov) {
+static void viewOf(pvView *v, double ex, double ey, double ez, double cx, double cy, double cz, int W, int H,
+                   double fov) {
   memset(v, 0, sizeof *v);
-  v->eye[0] = ex; v->eye[1] = ey; v->eye[2] = ez;
-  v->center[0] = cx; v->center[1] = cy; v->center[2] = cz;
-  v->up[2] = 1; v->fov = fov; v->width = W; v->height = H;
+  v->eye[0] = ex;
+  v->eye[1] = ey;
+  v->eye[2] = ez;
+  v->center[0] = cx;
+  v->center[1] = cy;
+  v->center[2] = cz;
+  v->up[2] = 1;
+  v->fov = fov;
+  v->width = W;
+  v->height = H;
 }
 
 static void sceneBuild(scene *s, pvGrid *g, pvField *f, const pvView *v) {
@@ -166,8 +176,13 @@ static void sceneBuild(scene *s, pvGrid *g, pvField *f, const pvView *v) {
   assert_int_equal(pvItemBufferNew(g, s->fp, &s->cam, &s->ib), PV_OK);
   pvTransferDefault(&s->tf, f->vmin, f->vmax);
   pvContextDefaults(&s->sc);
-  s->sc.grid = g; s->sc.field = f; s->sc.planes = s->fp; s->sc.ib = s->ib;
-  s->sc.cam = &s->cam; s->sc.tf = &s->tf; s->sc.planesD = s->fpd;
+  s->sc.grid = g;
+  s->sc.field = f;
+  s->sc.planes = s->fp;
+  s->sc.ib = s->ib;
+  s->sc.cam = &s->cam;
+  s->sc.tf = &s->tf;
+  s->sc.planesD = s->fpd;
   s->sc.stepBound = 100000;
   double d = 0;
   for (int a = 0; a < 3; a++) d += (g->bmax[a] - g->bmin[a]) * (g->bmax[a] - g->bmin[a]);
@@ -203,7 +218,9 @@ static void test_plane_mode_is_faithful(void **st) {
   assert_int_equal(pvFieldDerive(sol, PV_FN_MACH, 1.4, &f), PV_OK);
   pvGridBounds(g);
   memset(&v, 0, sizeof v);
-  v.fov = 30; v.width = 56; v.height = 44;
+  v.fov = 30;
+  v.width = 56;
+  v.height = 44;
   pvViewFrame(&v, g);
   sceneBuild(&s, g, f, &v);
   for (int wt = 0; wt < 2; wt++) {
@@ -329,7 +346,9 @@ static void test_trilinear_converges(void **st) {
   assert_int_equal(pvFieldDerive(sol, PV_FN_MACH, 1.4, &f), PV_OK);
   pvGridBounds(g);
   memset(&v, 0, sizeof v);
-  v.fov = 30; v.width = 40; v.height = 32;
+  v.fov = 30;
+  v.width = 40;
+  v.height = 32;
   pvViewFrame(&v, g);
   sceneBuild(&s, g, f, &v);
   s.sc.sampling = PV_SAMPLE_TRILINEAR;
@@ -352,7 +371,8 @@ static void test_trilinear_converges(void **st) {
     }
     if (q) diff[q - 1] = sqrt(se / (3 * 40 * 32));
   }
-  print_message("trilinear step halvings: rmse change %.3g %.3g %.3g %.3g\n", diff[0], diff[1], diff[2], diff[3]);
+  print_message("trilinear step halvings: rmse change %.3g %.3g %.3g %.3g\n", diff[0], diff[1], diff[2],
+                diff[3]);
   for (int q = 1; q < 4; q++) assert_true(diff[q] < 0.6 * diff[q - 1]);
   assert_true(diff[3] < diff[0] / 16); /* about second order: 1/4 per halving */
   pvSolutionNix(sol);
@@ -371,7 +391,10 @@ static void test_strata_points(void **st) {
           pvSamplePoint(x, y, s, n, &px, &py);
           pvSamplePoint(x, y, s, n, &px2, &py2);
           assert_true(px == px2 && py == py2);
-          if (n == 1) { assert_true(px == x + 0.5 && py == y + 0.5); continue; }
+          if (n == 1) {
+            assert_true(px == x + 0.5 && py == y + 0.5);
+            continue;
+          }
           /* inside its stratum */
           assert_true(px >= x + (double)(s % n) / n && px < x + (double)(s % n + 1) / n);
           assert_true(py >= y + (double)(s / n) / n && py < y + (double)(s / n + 1) / n);
@@ -404,7 +427,8 @@ static void test_strata_itembuffers(void **st) {
   /* each stratum's first entry is the one its own ray finds by the walk's
      planes: the walk from it is never lost, and enters */
   pvItemBuffer *ibs[16];
-  for (int q = 0; q < 16; q++) assert_int_equal(pvItemBufferNewStratum(g, s.fp, &s.cam, 4, q, &ibs[q]), PV_OK);
+  for (int q = 0; q < 16; q++)
+    assert_int_equal(pvItemBufferNewStratum(g, s.fp, &s.cam, 4, q, &ibs[q]), PV_OK);
   assert_int_not_equal(pvItemBufferNewStratum(g, s.fp, &s.cam, 4, 16, &one), PV_OK);
   s.sc.rays = 16;
   s.sc.ibs = (const pvItemBuffer *const *)ibs;
@@ -428,8 +452,11 @@ static void test_strata_threads_bitwise(void **st) {
   pvhConfig c;
   pvhScene s;
   pvhConfigDefaults(&c);
-  c.dims[0] = 20; c.dims[1] = 16; c.dims[2] = 12;
-  c.view.width = 48; c.view.height = 40;
+  c.dims[0] = 20;
+  c.dims[1] = 16;
+  c.dims[2] = 12;
+  c.view.width = 48;
+  c.view.height = 40;
   c.rays = 4;
   c.sampling = PV_SAMPLE_TRILINEAR;
   c.intersect = PV_ISECT_PATCH;
@@ -452,17 +479,17 @@ static void test_strata_threads_bitwise(void **st) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-    cmocka_unit_test(test_patch_planar),
-    cmocka_unit_test(test_patch_twisted),
-    cmocka_unit_test(test_patch_degenerate),
-    cmocka_unit_test(test_cellmap_roundtrip),
-    cmocka_unit_test(test_plane_mode_is_faithful),
-    cmocka_unit_test(test_modes_exact_on_affine),
-    cmocka_unit_test(test_trilinear_constant_closed_form),
-    cmocka_unit_test(test_trilinear_converges),
-    cmocka_unit_test(test_strata_points),
-    cmocka_unit_test(test_strata_itembuffers),
-    cmocka_unit_test(test_strata_threads_bitwise),
+      cmocka_unit_test(test_patch_planar),
+      cmocka_unit_test(test_patch_twisted),
+      cmocka_unit_test(test_patch_degenerate),
+      cmocka_unit_test(test_cellmap_roundtrip),
+      cmocka_unit_test(test_plane_mode_is_faithful),
+      cmocka_unit_test(test_modes_exact_on_affine),
+      cmocka_unit_test(test_trilinear_constant_closed_form),
+      cmocka_unit_test(test_trilinear_converges),
+      cmocka_unit_test(test_strata_points),
+      cmocka_unit_test(test_strata_itembuffers),
+      cmocka_unit_test(test_strata_threads_bitwise),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

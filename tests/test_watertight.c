@@ -78,9 +78,12 @@ static void test_cell_surface_closed(void **st) {
         seed = seed * 1103515245u + 12345u;
         E[a] = P[0][a] + 8.0 * ((seed >> 8) / 16777216.0 - 0.5);
       }
-      if (r < 8) for (int a = 0; a < 3; a++) T[a] = P[r][a];                       /* through a corner */
-      else if (r < 20) for (int a = 0; a < 3; a++) T[a] = 0.5 * ((double)P[r % 8][a] + P[(r + 1) % 8][a]);
-      else for (int a = 0; a < 3; a++) T[a] = 0.125 * (P[0][a] + P[7][a]) + 0.75 * P[r % 8][a];
+      if (r < 8)
+        for (int a = 0; a < 3; a++) T[a] = P[r][a]; /* through a corner */
+      else if (r < 20)
+        for (int a = 0; a < 3; a++) T[a] = 0.5 * ((double)P[r % 8][a] + P[(r + 1) % 8][a]);
+      else
+        for (int a = 0; a < 3; a++) T[a] = 0.125 * (P[0][a] + P[7][a]) + 0.75 * P[r % 8][a];
       for (int a = 0; a < 3; a++) D[a] = T[a] - E[a];
       pvWtRay wr;
       pvWtRaySet(&wr, E, D);
@@ -94,8 +97,10 @@ static void test_cell_surface_closed(void **st) {
         int m = pvWtFaceHits(xy[fc[0]], xy[fc[1]], xy[fc[2]], xy[fc[3]], sig);
         for (int t = 0; t < 2; t++)
           if (m >> t & 1) {
-            if (so[f] * pvWtDirSign(&wr, sig[t]) > 0) out++;
-            else in++;
+            if (so[f] * pvWtDirSign(&wr, sig[t]) > 0)
+              out++;
+            else
+              in++;
           }
       }
       assert_int_equal(in, out);
@@ -113,7 +118,8 @@ static void test_cell_surface_closed(void **st) {
    the edge's line (never 0 unless the two points coincide). */
 static void test_edge_side_antisymmetric(void **st) {
   (void)st;
-  const float pts[][2] = {{0, 0}, {1, 0}, {0, 1}, {-1, -1}, {2, 2}, {1e-30f, 3}, {-3, 1e-30f}, {0.1f, 0.3f}, {0.3f, 0.9f}};
+  const float pts[][2] = {{0, 0},      {1, 0},       {0, 1},       {-1, -1},    {2, 2},
+                          {1e-30f, 3}, {-3, 1e-30f}, {0.1f, 0.3f}, {0.3f, 0.9f}};
   const int n = sizeof pts / sizeof pts[0];
   for (int a = 0; a < n; a++)
     for (int b = 0; b < n; b++) {
@@ -137,22 +143,35 @@ typedef struct {
 /* One ray of a 1 x 1 view aimed at `target`, walked by the watertight
    walk (and traced by Embree when ref is not NULL). */
 static void walkAt(const pvGrid *g, const pvField *f, const pvFacePlanes *fp, const pvFaceModel *fm,
-                   const pvrFaceBVH *ref, const pvTransfer *tf, const double eye[3], const double target[3], walked *w) {
+                   const pvrFaceBVH *ref, const pvTransfer *tf, const double eye[3], const double target[3],
+                   walked *w) {
   pvView v;
   pvCamera cam;
   pvItemBuffer *ib;
   memset(&v, 0, sizeof v);
   memset(w, 0, sizeof *w);
-  for (int a = 0; a < 3; a++) { v.eye[a] = eye[a]; v.center[a] = target[a]; }
+  for (int a = 0; a < 3; a++) {
+    v.eye[a] = eye[a];
+    v.center[a] = target[a];
+  }
   v.up[2] = 1;
-  if (fabs(target[0] - eye[0]) + fabs(target[1] - eye[1]) < 1e-9) { v.up[2] = 0; v.up[1] = 1; }
+  if (fabs(target[0] - eye[0]) + fabs(target[1] - eye[1]) < 1e-9) {
+    v.up[2] = 0;
+    v.up[1] = 1;
+  }
   v.fov = 1;
   v.width = v.height = 1;
   assert_int_equal(pvCameraSet(&cam, &v), PV_OK);
   assert_int_equal(pvItemBufferBuild(g, fp, fm, &cam, 1, 0, &ib), PV_OK);
   pvContext sc;
   pvContextDefaults(&sc);
-  sc.grid = g; sc.field = f; sc.planes = fp; sc.ib = ib; sc.cam = &cam; sc.tf = tf; sc.model = fm;
+  sc.grid = g;
+  sc.field = f;
+  sc.planes = fp;
+  sc.ib = ib;
+  sc.cam = &cam;
+  sc.tf = tf;
+  sc.model = fm;
   sc.intersect = PV_ISECT_WATERTIGHT;
   sc.sampling = PV_SAMPLE_FACE;
   sc.unit = 1;
@@ -161,7 +180,10 @@ static void walkAt(const pvGrid *g, const pvField *f, const pvFacePlanes *fp, co
   pvWalkResult ray;
   pvWalkPixelRecord(&sc, 0, 0, &ray, rec, 256, &nrec);
   w->n = nrec < 256 ? nrec : 256;
-  for (long q = 0; q < w->n; q++) { w->cell[q] = rec[q].cell; w->face[q] = rec[q].face; }
+  for (long q = 0; q < w->n; q++) {
+    w->cell[q] = rec[q].cell;
+    w->face[q] = rec[q].face;
+  }
   w->lost = ray.lost;
   w->stuck = ray.stuck;
   w->covered = ray.covered;
@@ -238,9 +260,16 @@ static void test_rays_through_vertices_and_edges(void **st) {
         /* the ray moved 1e-6 off the point across it, in 720 directions */
         double D[3], U[3], V[3], l;
         for (int a = 0; a < 3; a++) D[a] = T[a] - eyes[e][a];
-        U[0] = -D[1]; U[1] = D[0]; U[2] = 0;
-        if (fabs(U[0]) + fabs(U[1]) < 1e-12) { U[0] = 1; U[1] = 0; }
-        V[0] = D[1] * U[2] - D[2] * U[1]; V[1] = D[2] * U[0] - D[0] * U[2]; V[2] = D[0] * U[1] - D[1] * U[0];
+        U[0] = -D[1];
+        U[1] = D[0];
+        U[2] = 0;
+        if (fabs(U[0]) + fabs(U[1]) < 1e-12) {
+          U[0] = 1;
+          U[1] = 0;
+        }
+        V[0] = D[1] * U[2] - D[2] * U[1];
+        V[1] = D[2] * U[0] - D[0] * U[2];
+        V[2] = D[0] * U[1] - D[1] * U[0];
         l = sqrt(U[0] * U[0] + U[1] * U[1] + U[2] * U[2]);
         for (int a = 0; a < 3; a++) U[a] /= l;
         l = sqrt(V[0] * V[0] + V[1] * V[1] + V[2] * V[2]);
@@ -252,11 +281,15 @@ static void test_rays_through_vertices_and_edges(void **st) {
           walkAt(g, f, fp, fm, NULL, &tf, eyes[e], J, &wj);
           found = sameWalk(&w, &wj);
         }
-        if (!found) print_message("  ray to (%.9g %.9g %.9g) from eye %d: no nearby ray walks the same cells\n", T[0], T[1], T[2], e);
+        if (!found)
+          print_message("  ray to (%.9g %.9g %.9g) from eye %d: no nearby ray walks the same cells\n", T[0],
+                        T[1], T[2], e);
         assert_true(found);
       }
-  print_message("%ld rays through vertices and edges, %ld covered: none lost, each walked as a nearby ray is; "
-                "%ld agree with Embree's float test (edge ties included)\n", rays, covered, agree);
+  print_message(
+      "%ld rays through vertices and edges, %ld covered: none lost, each walked as a nearby ray is; "
+      "%ld agree with Embree's float test (edge ties included)\n",
+      rays, covered, agree);
   assert_true(covered > 100);
   pvrFaceBVHNix(ref);
   pvFaceModelNix(fm);
@@ -281,7 +314,9 @@ static void writeTwisted(int n, double O, int doublePrec, const char *xyz, const
     double x = pts[3 * p] - O, y = pts[3 * p + 1] - O;
     size_t np = pvGridPoints(g);
     s->q[p] = (float)(1.0 + 0.3 * sin(1.3 * x) * cos(0.9 * y));
-    s->q[np + p] = 0.5f; s->q[2 * np + p] = 0.1f; s->q[3 * np + p] = 0;
+    s->q[np + p] = 0.5f;
+    s->q[2 * np + p] = 0.1f;
+    s->q[3 * np + p] = 0;
     s->q[4 * np + p] = 2.5f;
   }
   pvPlot3dLayout lay;
@@ -342,7 +377,8 @@ static void test_validate_twisted_default_mode(void **st) {
   pvrReport fr;
   writeTwisted(7, 1e6, 1, tmpPath("twf.x"), tmpPath("twf.q"));
   validateFiles(tmpPath("twf.x"), tmpPath("twf.q"), -1, &fr, &far);
-  print_message("twisted grid at 1e6 (float64): %.4f%% agreement, %ld lost\n", 100 * fr.agreement, fr.lost_rays);
+  print_message("twisted grid at 1e6 (float64): %.4f%% agreement, %ld lost\n", 100 * fr.agreement,
+                fr.lost_rays);
   assert_int_equal(fr.lost_rays, 0);
   assert_true(fr.agreement >= PVR_AGREEMENT);
   uint8_t *a = malloc(3 * 96 * 80), *b = malloc(3 * 96 * 80);
@@ -372,7 +408,12 @@ static void test_scene_check(void **st) {
   pvTransfer tf;
   pvView v;
   memset(&v, 0, sizeof v);
-  v.eye[0] = -6; v.eye[1] = -5; v.eye[2] = 4; v.up[2] = 1; v.fov = 40; v.width = v.height = 16;
+  v.eye[0] = -6;
+  v.eye[1] = -5;
+  v.eye[2] = 4;
+  v.up[2] = 1;
+  v.fov = 40;
+  v.width = v.height = 16;
   memset(&tf, 0, sizeof tf);
   assert_int_equal(pvTransferParse(&tf, "1 1 0 0, 2 0 0 1", "1 0.2, 2 0.4", "test"), PV_OK);
   assert_int_equal(pvFacePlanesNew(g, &fp), PV_OK);
@@ -380,7 +421,12 @@ static void test_scene_check(void **st) {
   assert_int_equal(pvItemBufferNew(g, fp, &cam, &ib), PV_OK);
   pvContext sc;
   pvContextDefaults(&sc);
-  sc.grid = g; sc.field = f; sc.planes = fp; sc.ib = ib; sc.cam = &cam; sc.tf = &tf;
+  sc.grid = g;
+  sc.field = f;
+  sc.planes = fp;
+  sc.ib = ib;
+  sc.cam = &cam;
+  sc.tf = &tf;
   pvImage *im = pvImageNew(16, 16);
   pvStats s;
   assert_int_equal(pvRender(&sc, 1, im, &s), PV_OK);

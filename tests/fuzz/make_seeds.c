@@ -35,7 +35,8 @@ int main(int argc, char **argv) {
     const char *prec = L.doublePrec ? "f64" : "f32";
     const char *multi = L.multiGrid ? "multi" : "single";
     int nb = L.multiGrid ? 2 : 1;
-    snprintf(path, sizeof path, "%s/%s_%s_%s_%s%s.xyz", argv[1], name, end, prec, multi, L.iblank ? "_iblank" : "");
+    snprintf(path, sizeof path, "%s/%s_%s_%s_%s%s.xyz", argv[1], name, end, prec, multi,
+             L.iblank ? "_iblank" : "");
     if (pvPlot3dWriteGrids(path, (const pvGrid *const *)g, nb, &L)) goto bad;
     count++;
     if (!L.iblank) {
