@@ -939,20 +939,11 @@ int pvhCmdModel(int argc, char **argv) {
     goto err;
   if ((rc = pvhGnuplotRun(dir, "efficiency.gp", "efficiency.png"))) goto err;
   printf("  wrote %s/{model.csv,lines.csv,efficiency.png,efficiency.gp,paper.dat,measured.dat}\n", dir);
-  free(csv.s);
-  free(lines.s);
-  free(paper.s);
-  free(meas.s);
-  free(gp.s);
-  free(cost);
-  free(med);
-  free(all);
-  free(fin);
-  free(take);
-  pvhSceneNix(&s);
-  return PV_OK;
+  rc = PV_OK;
+  goto out;
 err:
   fprintf(stderr, "pvolvis: %s\n", pvErrMsg());
+out:
   free(csv.s);
   free(lines.s);
   free(paper.s);
