@@ -25,8 +25,10 @@ MPIRUN="mpirun --oversubscribe --bind-to none -x ASAN_OPTIONS -x TSAN_OPTIONS"
 
 # mpirun in its own session, in the background: its status; 124 if it ran
 # past the bound; 200 if it reported a failed job and then did not exit
-# within 5 s -- Open MPI 4.1's mpirun can hang in PMIx_server_finalize after
-# a rank has died (seen about once in 25 failed runs) -- both killed
+# within 30 s -- Open MPI 4.1's mpirun can hang in PMIx_server_finalize after
+# a rank has died (seen about once in 25 failed runs) -- both killed.  (The
+# grace was 5 s: under a load of about 4, an orderly refusal's mpirun once
+# took longer than that to exit and was counted as a hang.)
 runmpi() { # bound log command...
   bound=$1; log=$2; shift 2
   setsid "$@" > "$log" 2>&1 &
@@ -35,7 +37,7 @@ runmpi() { # bound log command...
   while kill -0 $pid 2>/dev/null; do
     now=$(date +%s)
     if [ -z "$said" ] && grep -q 'mpirun noticed\|mpirun detected\|Primary job  terminated\|ORTE was unable' "$log"; then said=$now; fi
-    if [ $((now - start)) -ge "$bound" ] || { [ -n "$said" ] && [ $((now - said)) -ge 5 ]; }; then
+    if [ $((now - start)) -ge "$bound" ] || { [ -n "$said" ] && [ $((now - said)) -ge 30 ]; }; then
       env kill -KILL -- -$pid 2>/dev/null || kill -9 $pid 2>/dev/null  # (dash's kill takes no group)
       wait $pid 2>/dev/null
       [ -n "$said" ] && return 200
