@@ -31,8 +31,11 @@
 
 typedef LC_T LCF(vt) __attribute__((vector_size(sizeof(LC_T) * LC_W)));
 typedef LC_IT LCF(vi) __attribute__((vector_size(sizeof(LC_T) * LC_W)));
+/* doubles of the lanes' width (the float watertight step's ray in double) */
+typedef double LCF(vd) __attribute__((vector_size(8 * LC_W)));
 #define vt         LCF(vt)
 #define vi         LCF(vi)
+#define vd         LCF(vd)
 #define LC_ALL(x)  ((vt){0} + (LC_T)(x))
 #define LC_ALLI(x) ((vi){0} + (LC_IT)(x))
 /* the sign bit of a lane */
@@ -83,7 +86,13 @@ LC_FN int LCF(any)(vi m) {
   return r != 0;
 }
 #endif
+#if LC_AVX2 && LC_F32
+/* (on AVX2 float lanes sel and seli read the mask's sign bit alone: the
+   watertight float step's sign-bit masks) */
+LC_FN vi LCF(seli)(vi m, vi a, vi b) { return (vi)LCF(sel)(m, (vt)a, (vt)b); }
+#else
 LC_FN vi LCF(seli)(vi m, vi a, vi b) { return (a & m) | (b & ~m); }
+#endif
 LC_FN vt LCF(vabs)(vt a) { return (vt)((vi)a & ~LC_ALLI(LC_SIGN)); }
 
 /* The four elements at base + off of each lane (off in elements), as four
@@ -321,58 +330,17 @@ LC_FN void LCF(faceCorners)(const LC_CTX *C, vi p0, vi bf, vi pidx[4]) {
 #endif
 }
 
-/* The bilinear value on face bf (its plane's normal bn, its plane indices
-   fidx) of the cells whose first points are p0, at X (walkinline.h's
-   faceValue: the dropped axis the normal's dominant one, quadUV, blend4's
-   weights, so non-finite values blend as in the scalar walk), and if uo is
-   not NULL the point's (u, v) on the face.  The quadratic's roots: double,
-   quadUV's; float, taken stably (q = -(k1 + sign(k1) w) / 2, roots q / k2
-   and k0 / q).  Both roots on the face (a collapsed edge): the scalar
-   walk's rule for that lane in double, at t = best on its ray (the lane's
-   direction at dir0 + l dstride).  Lanes not in run: any value. */
-LC_FN vt LCF(faceVal)(const LC_CTX *C, vi p0, vi bf, const vi *fidx, vt bn0, vt bn1, vt bn2, vt X0, vt X1,
-                      vt X2, vt best, const double *dir0, size_t dstride, vi run, vt *uo, vt *vo) {
-  vt P0x, P0y, P1x, P1y, P2x, P2y, P3x, P3y, a0, a1, a2, a3, hpx, hpy;
-  {
-    const vt A0 = LCF(vabs)(bn0), A1 = LCF(vabs)(bn1), A2 = LCF(vabs)(bn2);
-    const vi ax2 = ((A1 > A0) & (A2 > A1)) | (~(A1 > A0) & (A2 > A0));
-    const vi ax0 = ~(A1 > A0) & ~(A2 > A0);
-    vt Px[4], Py[4], Pz[4], val[4];
-    vi pidx[4];
-    LCF(faceCorners)(C, p0, bf, pidx);
-    if (C->pts) /* the frame's points: x y z value together */
-      for (int c = 0; c < 4; c++) LCF(rows4f)(C->pts, LC_ROW(pidx[c]), &Px[c], &Py[c], &Pz[c], &val[c]);
-    else {
-      for (int c = 0; c < 4; c++) Px[c] = Py[c] = Pz[c] = val[c] = (vt){0};
-      for (int l = 0; l < LC_W; l++)
-        for (int c = 0; c < 4; c++) {
-          const size_t pi = (size_t)pidx[c][l] / LC_ISCALE;
-          const float *P = C->xyz + 3 * pi;
-          Px[c][l] = P[0];
-          Py[c][l] = P[1];
-          Pz[c][l] = P[2];
-          val[c][l] = C->fv[pi];
-        }
-    }
-    /* x = ax == 0 ? 1 : 0, y = ax == 2 ? 1 : 2 */
-    P0x = LCF(sel)(ax0, Py[0], Px[0]);
-    P0y = LCF(sel)(ax2, Py[0], Pz[0]);
-    P1x = LCF(sel)(ax0, Py[1], Px[1]);
-    P1y = LCF(sel)(ax2, Py[1], Pz[1]);
-    P2x = LCF(sel)(ax0, Py[2], Px[2]);
-    P2y = LCF(sel)(ax2, Py[2], Pz[2]);
-    P3x = LCF(sel)(ax0, Py[3], Px[3]);
-    P3y = LCF(sel)(ax2, Py[3], Pz[3]);
-    hpx = LCF(sel)(ax0, X1, X0);
-    hpy = LCF(sel)(ax2, X1, X2);
-    a0 = val[0];
-    a1 = val[1];
-    a2 = val[2];
-    a3 = val[3];
-  }
-  const vt ex = P1x - P0x, ey = P1y - P0y, fx = P3x - P0x, fy = P3y - P0y;
-  const vt gx = (P0x - P1x) + (P2x - P3x), gy = (P0y - P1y) + (P2y - P3y);
-  const vt hx = hpx - P0x, hy = hpy - P0y;
+/* walkinline.h's quadUV and blend4 on the quad P0 P1 P2 P3 (2-D: P*x,
+   P*y) at the point h = (hx, hy) from P0, the corners' values A: the
+   value there, (u, v) in *uo, *vo, and in *special the lanes of run with
+   both roots on the face (a collapsed edge: the scalar rule's).  The
+   quadratic's roots: double, quadUV's; float, taken stably (q = -(k1 +
+   sign(k1) w) / 2, roots q / k2 and k0 / q), a linear map's -k0 / k1 by
+   its own division where divLin, else k0 / q. */
+LC_FN vt LCF(bilin)(const vt Px[4], const vt Py[4], vt hx, vt hy, const vt A[4], vi run, const int divLin,
+                    vi *special, vt *uo, vt *vo) {
+  const vt ex = Px[1] - Px[0], ey = Py[1] - Py[0], fx = Px[3] - Px[0], fy = Py[3] - Py[0];
+  const vt gx = (Px[0] - Px[1]) + (Px[2] - Px[3]), gy = (Py[0] - Py[1]) + (Py[2] - Py[3]);
   const vt k2 = LC_MSUB(gx, fy, gy * fx);
   const vt k0 = LC_MSUB(hx, ey, hy * ex);
   const vt scale = LCF(vabs)(LC_MSUB(ex, fy, ey * fx)) + (LC_T)(LC_F32 ? 1e-30 : 1e-300);
@@ -387,8 +355,9 @@ LC_FN vt LCF(faceVal)(const LC_CTX *C, vi p0, vi bf, const vi *fidx, vt bn0, vt 
   const vt qq = -0.5f * (k1 + LCF(sel)(k1neg, -w, w));
   const vt rA = qq / k2, rB = k0 / qq;
   const vt va = LCF(sel)(k1neg, rB, rA), vb = LCF(sel)(k1neg, rA, rB);
-  const vt vlin = LCF(sel)(k1 != 0, rB, LC_ALL(0.5));
+  const vt vlin = LCF(sel)(k1 != 0, divLin ? -k0 / k1 : rB, LC_ALL(0.5));
 #else
+  (void)divLin;
   const vt k1 = ex * fy - ey * fx + hx * gy - hy * gx;
   /* one division for -k0 / k1 (linear) or 0.5 / k2 (quadratic) */
   const vt q = LCF(sel)(lin, -k0, LC_ALL(0.5)) / LCF(sel)(lin, k1, k2);
@@ -399,7 +368,7 @@ LC_FN vt LCF(faceVal)(const LC_CTX *C, vi p0, vi bf, const vi *fidx, vt bn0, vt 
   const vt va = (-k1 - w) * q, vb = (-k1 + w) * q;
 #endif
   const vi outA = (va < -tol) | (va > 1 + tol);
-  const vi special = run & ~lin & ~outA & (vb >= -tol) & (vb <= 1 + tol) & (vb != va);
+  *special = run & ~lin & ~outA & (vb >= -tol) & (vb <= 1 + tol) & (vb != va);
   vt v = LCF(sel)(lin, vlin, LCF(sel)(outA, vb, va));
   const vt ddx = LC_MADD(gx, v, ex), ddy = LC_MADD(gy, v, ey);
   const vi alongX = LCF(vabs)(ddx) > LCF(vabs)(ddy);
@@ -410,7 +379,54 @@ LC_FN vt LCF(faceVal)(const LC_CTX *C, vi p0, vi bf, const vi *fidx, vt bn0, vt 
   v = LCF(sel)(v >= 0, v, LC_ALL(0));
   v = LCF(sel)(v <= 1, v, LC_ALL(1));
   const vt iu = 1 - u, iv = 1 - v;
-  vt val = LC_MADD(iu * v, a3, LC_MADD(u * v, a2, LC_MADD(u * iv, a1, iu * iv * a0)));
+  *uo = u;
+  *vo = v;
+  return LC_MADD(iu * v, A[3], LC_MADD(u * v, A[2], LC_MADD(u * iv, A[1], iu * iv * A[0])));
+}
+
+/* The bilinear value on face bf (its plane's normal bn, its plane indices
+   fidx) of the cells whose first points are p0, at X (walkinline.h's
+   faceValue: the dropped axis the normal's dominant one, bilin's quadUV
+   and blend4, so non-finite values blend as in the scalar walk), and if
+   uo is not NULL the point's (u, v) on the face.  Both roots on the face
+   (a collapsed edge): the scalar walk's rule for that lane in double, at
+   t = best on its ray (the lane's direction at dir0 + l dstride).  Lanes
+   not in run: any value. */
+LC_FN vt LCF(faceVal)(const LC_CTX *C, vi p0, vi bf, const vi *fidx, vt bn0, vt bn1, vt bn2, vt X0, vt X1,
+                      vt X2, vt best, const double *dir0, size_t dstride, vi run, vt *uo, vt *vo) {
+  vt Pq[2][4], A[4], hpx, hpy;
+  {
+    const vt A0 = LCF(vabs)(bn0), A1 = LCF(vabs)(bn1), A2 = LCF(vabs)(bn2);
+    const vi ax2 = ((A1 > A0) & (A2 > A1)) | (~(A1 > A0) & (A2 > A0));
+    const vi ax0 = ~(A1 > A0) & ~(A2 > A0);
+    vt Px[4], Py[4], Pz[4];
+    vi pidx[4];
+    LCF(faceCorners)(C, p0, bf, pidx);
+    if (C->pts) /* the frame's points: x y z value together */
+      for (int c = 0; c < 4; c++) LCF(rows4f)(C->pts, LC_ROW(pidx[c]), &Px[c], &Py[c], &Pz[c], &A[c]);
+    else {
+      for (int c = 0; c < 4; c++) Px[c] = Py[c] = Pz[c] = A[c] = (vt){0};
+      for (int l = 0; l < LC_W; l++)
+        for (int c = 0; c < 4; c++) {
+          const size_t pi = (size_t)pidx[c][l] / LC_ISCALE;
+          const float *Q = C->xyz + 3 * pi;
+          Px[c][l] = Q[0];
+          Py[c][l] = Q[1];
+          Pz[c][l] = Q[2];
+          A[c][l] = C->fv[pi];
+        }
+    }
+    /* x = ax == 0 ? 1 : 0, y = ax == 2 ? 1 : 2 */
+    for (int c = 0; c < 4; c++) {
+      Pq[0][c] = LCF(sel)(ax0, Py[c], Px[c]);
+      Pq[1][c] = LCF(sel)(ax2, Py[c], Pz[c]);
+    }
+    hpx = LCF(sel)(ax0, X1, X0);
+    hpy = LCF(sel)(ax2, X1, X2);
+  }
+  vi special;
+  vt u, v;
+  vt val = LCF(bilin)(Pq[0], Pq[1], hpx - Pq[0][0], hpy - Pq[1][0], A, run, 0, &special, &u, &v);
   if (uo) {
     *uo = u;
     *vo = v;
@@ -446,8 +462,25 @@ LC_FN vt LCF(faceVal)(const LC_CTX *C, vi p0, vi bf, const vi *fidx, vt bn0, vt 
 #define LC_RAY_OWN
 #endif
 
-/* the paper's walk, then the watertight walk */
+/* Every walk's lanes' state (LC_LANES). */
+#define LC_LANES                                                                                             \
+  vt tP, T, cr, cg, cb, dx, dy, dz;                                                                          \
+  vi fe, hs, cell, p0, bi, bj, bk, ii, jj, kk, steps, walls, tests
+/* The driver's per-lane bookkeeping (LC_BOOK): pixel (-1: lane idle), the
+   item-buffer fragment being walked and the end, the re-entry bound, the
+   ray's direction in double, counts, crossings recorded. */
+#define LC_BOOK                                                                                              \
+  int x;                                                                                                     \
+  uint32_t q, qe;                                                                                            \
+  double tDone;                                                                                              \
+  double dir[3];                                                                                             \
+  int lost, stuck, entries;                                                                                  \
+  long nr
+
+/* the paper's walk (unless LC_PAPER is 0), then the watertight walk */
+#if !defined(LC_PAPER) || LC_PAPER
 #include "lanepaper.h"
+#endif
 #if LC_WT
 #include "lanewt.h"
 #endif
@@ -458,6 +491,7 @@ LC_FN vt LCF(faceVal)(const LC_CTX *C, vi p0, vi bf, const vi *fidx, vt bn0, vt 
 #endif
 #undef vt
 #undef vi
+#undef vd
 #undef LCF
 #undef LC_CAT
 #undef LC_CAT2

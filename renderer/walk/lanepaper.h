@@ -13,20 +13,6 @@
 
 /* The lanes: every walk's state (LC_LANES), and the crossing still to
    composite: value, weight, lanes. */
-#define LC_LANES                                                                                             \
-  vt tP, T, cr, cg, cb, dx, dy, dz;                                                                          \
-  vi fe, hs, cell, p0, bi, bj, bk, ii, jj, kk, steps, walls, tests
-/* The driver's per-lane bookkeeping (LC_BOOK): pixel (-1: lane idle), the
-   item-buffer fragment being walked and the end, the re-entry bound, the
-   ray's direction in double, counts, crossings recorded. */
-#define LC_BOOK                                                                                              \
-  int x;                                                                                                     \
-  uint32_t q, qe;                                                                                            \
-  double tDone;                                                                                              \
-  double dir[3];                                                                                             \
-  int lost, stuck, entries;                                                                                  \
-  long nr
-
 typedef struct {
   LC_LANES;
   vt pv, pw;

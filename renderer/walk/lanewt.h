@@ -1,25 +1,45 @@
 /*
-** lanewt.h -- the watertight walk (the default mode) in the double lanes
-** of lanecore.h, included by it once per instruction set: each lane one ray, the
-** paper's plane rule and watertight.h's edge tests per step, the scalar
-** walk's exit (pvWtExitCell) where they do not settle it; every crossing and
-** pixel the scalar walk's bit for bit.  Details: docs/DESIGN.md,
-** "renderer/walk/lanewt.h".
+** lanewt.h -- the watertight walk (the default mode) in the lanes of
+** lanecore.h, included by it once per lane type and instruction set: each
+** lane one ray; per step the face model's exit, the crossing's value, the
+** segment composited by the sampler, the step into the neighbour.  The
+** exit is the precision's: double lanes take the paper's plane rule and
+** watertight.h's edge tests, the scalar walk's exit (pvWtExitCell) where
+** they do not settle it, so every crossing and pixel is the scalar walk's
+** bit for bit; float lanes (simdfwt.c, pre-integrated only) carry the
+** cell's eight corners into ray space from corner 0 and take the exit
+** triangle from the 18 edge functions' signs within a widened bound (a
+** lane near a tie redone in double on pvWtProject's points), t and the
+** value from the triangle's barycentrics and the face's bilinear map in
+** ray space; a lane they cannot settle is handed to the scalar walk.
+** The precision's hooks besides the exit: the transfer tables' reads
+** (float: permutes for a small function), the one-part compositing
+** (double: pvPreintPart's exp; float: series to PV_FWT_PART_DEPTH, one or
+** two pieces), the entry value (float: from the corners at the first
+** step).  Details: docs/DESIGN.md, "renderer/walk/lanewt.h".
 */
 
 /* The lanes' walks (vectors), as LCF(lanes) with the ray in ray space
-   (pvWtRay: Ek* the eye's coordinates on its axes, kz0 kz1 the lanes whose
-   dominant axis is 0 or 1, sz the lanes whose D[kz] < 0) and the last exit
-   (pvWtLast's fields: lf -1 none). */
+   (pvWtRay: Ek* the eye's coordinates on its axes, S* the shears and 1 /
+   D[kz], kz0 kz1 the lanes whose dominant axis is 0 or 1, sz the lanes
+   whose D[kz] < 0) and, double, the last exit (pvWtLast's fields: lf -1
+   none); float, the shears rounded to float, the copy of the frame's
+   points for the lane's kz (kzOff) and the lanes whose entry value is
+   still to take (fresh: their first step after an entry). */
 typedef struct {
   LC_LANES;
-  vt Ekx, Eky, Ekz, Sx, Sy, Sz;
+  vd Ekx, Eky, Ekz, Sx, Sy, Sz;
   vt depth;              /* the ray's optical depth */
   vt fV, fR, fG, fB, fS; /* pre-integrated: the front end (pvPreintEnd) */
   vi fC;
   vi kz0, kz1, sz;
+#if LC_F32
+  vt fSx, fSy, fSz;
+  vi kzOff, fresh;
+#else
   vi lf, ltri, lw, lp0, lpl, lret;
   vt llo, lhi;
+#endif
 } LCF(wlanes);
 
 /* The driver's per-lane bookkeeping. */
@@ -29,10 +49,19 @@ typedef struct {
   pvWtStill still; /* the exits taken at no advance in t (pvWtExitCell) */
   double pe[3];    /* trilinear: where the ray entered its cell (parametric) */
   float lastValue; /* trilinear: the last sample's value */
+  double tIn;      /* float: the entry's t (the item buffer's) */
 } LCF(wbook);
 
-/* the watertight walk's share of lanedrive.h */
+/* the watertight walk's share of lanedrive.h (float lanes: a ray they
+   cannot settle, or a re-entry within float rounding of the re-entry
+   bound, handed to the scalar walk: its events) */
 LC_FN void LCF(wstart)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l, const double dir[3]);
+#if LC_F32
+#define LC_EVENTS
+#define LC_NEAR(t, tDone) (isfinite(tDone) && fabs((t) - (tDone)) <= 0x1p-18 * fabs(tDone))
+LC_FN int LCF(wevent)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l, LC_IT why);
+LC_FN void LCF(wunentered)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l);
+#endif
 #define LC_LT                     LCF(wlanes)
 #define LC_BT                     LCF(wbook)
 #define LC_P(x)                   LCF(w##x)
@@ -44,7 +73,435 @@ LC_FN void LCF(wstart)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l, 
 #undef LC_P
 #undef LC_START
 #undef LC_FLUSH
+#ifdef LC_EVENTS
+#undef LC_EVENTS
+#undef LC_NEAR
+#endif
 
+/* Lane l's front end (pre-integrated sampling) as a pvPreintEnd, and back. */
+LC_FN void LCF(frontGet)(const LCF(wlanes) * L, int l, pvPreintEnd *e) {
+  e->v = L->fV[l];
+  e->c = (int)L->fC[l];
+  e->rgb[0] = L->fR[l];
+  e->rgb[1] = L->fG[l];
+  e->rgb[2] = L->fB[l];
+  e->sig = L->fS[l];
+}
+LC_FN void LCF(frontPut)(LCF(wlanes) * L, int l, const pvPreintEnd *e) {
+  L->fV[l] = e->v;
+  L->fC[l] = e->c;
+  L->fR[l] = e->rgb[0];
+  L->fG[l] = e->rgb[1];
+  L->fB[l] = e->rgb[2];
+  L->fS[l] = e->sig;
+}
+
+/* The front end of the lanes in m: the end at value v (wend's). */
+LC_FN void LCF(wfrontSet)(LCF(wlanes) * L, vi m, vt v, vi c, vt r, vt g, vt b, vt sig) {
+  L->fV = LCF(sel)(m, v, L->fV);
+  L->fC = LCF(seli)(m, c, L->fC);
+  L->fR = LCF(sel)(m, r, L->fR);
+  L->fG = LCF(sel)(m, g, L->fG);
+  L->fB = LCF(sel)(m, b, L->fB);
+  L->fS = LCF(sel)(m, sig, L->fS);
+}
+
+/* Lane l's face crossing of value v and weight wt composited (walkmodes.c's
+   onExit under face sampling, float exp). */
+LC_FN void LCF(wface1)(LCF(wlanes) * L, int l, const pvTransfer *tf, double v, double wt) {
+  pvWalkResult r;
+  double T = L->T[l];
+  r.rgb[0] = L->cr[l];
+  r.rgb[1] = L->cg[l];
+  r.rgb[2] = L->cb[l];
+  composite(tf, &r, &T, v, wt);
+  L->cr[l] = r.rgb[0];
+  L->cg[l] = r.rgb[1];
+  L->cb[l] = r.rgb[2];
+  L->T[l] = T;
+}
+
+#if LC_F32
+/* Table k of the transfer function's points (pre[8 r + k]) at every
+   lane's point r: a permute where the function is small, else a gather. */
+LC_FN vt LCF(wtab)(const LC_CTX *C, int k, vi r) {
+  const pvFwtFrame *fr = C->fr;
+  if (fr->small) return (vt)_mm256_permutevar8x32_ps(_mm256_loadu_ps(fr->preT[k]), (__m256i)r);
+  return LCF(gather)(fr->pre + k, 8 * r);
+}
+/* x[r] at every lane's point r: rounded up (up: v >= x[r] exactly when v
+   >= xu[r]) or rounded (as wtab) */
+LC_FN vt LCF(wtabx)(const LC_CTX *C, vi r, const int up) {
+  const pvFwtFrame *fr = C->fr;
+  if (!up && fr->small) return (vt)_mm256_permutevar8x32_ps(_mm256_loadu_ps(fr->xfT), (__m256i)r);
+  return LCF(gather)(up ? fr->xu : fr->xf, r);
+}
+#define LC_WX(C, r)      LCF(wtabx)(C, r, 1)
+#define LC_WXR(C, r)     LCF(wtabx)(C, r, 0)
+#define LC_WX0(C, q)     ((C)->fr->xu[q])
+#define LC_WTAB(C, k, r) LCF(wtab)(C, k, r)
+#else
+/* the table's x at every lane's point r, and row k of C->pre's */
+LC_FN vt LCF(wx)(const LC_CTX *C, vi r) {
+  vt x = (vt){0};
+  for (int l = 0; l < LC_W; l++) x[l] = C->sc->preint->x[r[l]];
+  return x;
+}
+#define LC_WX(C, r)  LCF(wx)(C, r)
+#define LC_WXR(C, r) LCF(wx)(C, r)
+#define LC_WX0(C, q) ((C)->sc->preint->x[q])
+#endif
+
+/* The pre-integrated end at every lane's value v (pvPreintEndSet's numbers
+   in the lanes' precision): the points at or below v by the bin table, one
+   step either way; a lane whose bin holds several points (float: or whose
+   count float's rounding leaves one off) is looked up alone.  Float: a
+   small function counts the points instead (v >= x[r] exactly when v >=
+   xu[r]). */
+LC_FN void LCF(wend)(const LC_CTX *C, vt v, vi use, vi *eC, vt *eR, vt *eG, vt *eB, vt *eS) {
+  const pvPreint *pi = C->sc->preint;
+  const int n = pi->n;
+  vi c = (vi){0};
+#if LC_F32
+  if (C->fr->small) {
+#pragma GCC unroll 8
+    for (int r = 0; r < 8; r++) c += v >= C->fr->xuT[r]; /* -1 where true */
+    c = -c;
+  } else
+#endif
+  {
+    const vi below = ~(v >= LC_WX0(C, 0)), above = ~below & (v >= LC_WX0(C, n - 1));
+    const vi mid = ~below & ~above;
+    const vt bd = LCF(sel)(mid, (v - (LC_T)pi->lo) * (LC_T)pi->scale, LC_ALL(0));
+    vi b = LCF(trunc)(bd);
+    b = LCF(seli)(b > PV_TF_BINS - 1, LC_ALLI(PV_TF_BINS - 1), b);
+    b = b & ~(b < 0);
+#if LC_F32
+    const vi e = LCF(gatheri)(C->fr->bin, b);
+#else
+    vi e = (vi){0};
+    for (int l = 0; l < LC_W; l++) e[l] = pi->bin[b[l]];
+#endif
+    c = e & ~PV_PREINT_BIN_MANY;
+    vi odd = use & mid & ((e & PV_PREINT_BIN_MANY) != 0);
+    const vi cm = LCF(seli)(c > 0, c - 1, (vi){0});
+    const vt xc = LC_WX(C, c), xm = LC_WX(C, cm);
+    c = c - (xc <= v) + ((c > 0) & (xm > v)); /* (xc <= v) is -1 where true */
+    c = LCF(seli)(below, (vi){0}, LCF(seli)(above, LC_ALLI(n), c));
+#if LC_F32
+    { /* the count checked: x[c - 1] <= v < x[c] (a float bin one off) */
+      const vt xl = LC_WX(C, LCF(seli)(c > 0, c - 1, LC_ALLI(0)));
+      const vt xh = LC_WX(C, LCF(seli)(c < n, c, LC_ALLI(n)));
+      odd |= use & mid & (((c > 0) & ~(xl <= v)) | ((c < n) & ~(v < xh)) | (c < 0) | (c > n));
+    }
+#endif
+    if (LCF(any)(odd))
+      for (int l = 0; l < LC_W; l++)
+        if (odd[l]) c[l] = pvPreintLocate(pi, v[l]);
+  }
+  /* colour and sigma: the point's row at the ends, else the piece's line */
+  const vi inner = (c > 0) & (c < n);
+  const vi r = LCF(seli)(inner, c - 1, LCF(seli)(c <= 0, (vi){0}, LC_ALLI(n - 1)));
+  vt a0, a1, a2, a3, s0, s1, s2, s3;
+#if LC_F32
+  a0 = LC_WTAB(C, 0, r), a1 = LC_WTAB(C, 1, r), a2 = LC_WTAB(C, 2, r), a3 = LC_WTAB(C, 3, r);
+  s0 = LC_WTAB(C, 4, r), s1 = LC_WTAB(C, 5, r), s2 = LC_WTAB(C, 6, r), s3 = LC_WTAB(C, 7, r);
+#else
+  LCF(rows4)(C->pre, 8 * r, &a0, &a1, &a2, &a3);
+  LCF(rows4)(C->pre, 8 * r + 4, &s0, &s1, &s2, &s3);
+#endif
+  const vt dv = v - LC_WXR(C, r);
+  *eC = c;
+  *eR = LCF(sel)(inner, a0 + dv * s0, a0);
+  *eG = LCF(sel)(inner, a1 + dv * s1, a1);
+  *eB = LCF(sel)(inner, a2 + dv * s2, a2);
+  *eS = LCF(sel)(inner, a3 + dv * s3, a3);
+}
+#undef LC_WX
+#undef LC_WXR
+#undef LC_WX0
+#undef LC_WTAB
+
+#if LC_F32
+/* One part (pvPreintPart) of every lane: colour c0 -> c1 and extinction
+   s0 -> s1 linear over length h, behind T = 1: its colour col, its opacity
+   *alpha, its depth *dd (all 0 where dd <= 0).  For d <= PV_FWT_PART_DEPTH
+   (1/4): 1 - exp(-d) by its series to order 7 (relative remainder below
+   d^7 / 8!, 1.5e-9), K to order 6 as pvPreintK (remainder below d^7 / 7!
+   of the colour change, 4.8e-8 of the part's colour, about d: under
+   float's 2^-24); a colour that does not change adds 0 K, so no branch. */
+LC_FN void LCF(wpart)(const vt c0[3], const vt c1[3], vt s0, vt s1, vt h, vt col[3], vt *alpha, vt *ddOut) {
+  const vt A = s0 * h, B = 0.5f * (s1 - s0) * h, dd = A + B;
+  const vi ok = dd > 0;
+  const vt d2 = dd * dd, d4 = d2 * d2;
+  const vt p0 = 1 - dd * (1.0f / 2), p1 = 1.0f / 6 - dd * (1.0f / 24), p2 = 1.0f / 120 - dd * (1.0f / 720);
+  const vt p3 = LC_ALL(1.0f / 5040);
+  const vt al = dd * ((p0 + d2 * p1) + d4 * (p2 + d2 * p3));
+  const vt r0 =
+      B *
+      (2.0f / 3 + B * (-2.0f / 5 + B * (1.0f / 7 + B * (-1.0f / 27 + B * (1.0f / 132 + B * (-1.0f / 780))))));
+  const vt r1 =
+      1.0f / 2 + B * (-3.0f / 4 + B * (5.0f / 12 + B * (-7.0f / 48 + B * (3.0f / 80 + B * (-11.0f / 1440)))));
+  const vt r2 = -1.0f / 3 + B * (2.0f / 5 + B * (-3.0f / 14 + B * (2.0f / 27 + B * (-5.0f / 264))));
+  const vt r3 = 1.0f / 8 + B * (-5.0f / 36 + B * (7.0f / 96 + B * (-1.0f / 40)));
+  const vt r4 = -1.0f / 30 + B * (1.0f / 28 + B * (-1.0f / 54));
+  const vt r5 = 1.0f / 144 + B * (-7.0f / 960);
+  const float r6 = -1.0f / 840;
+  const vt K = r0 + A * (r1 + A * (r2 + A * (r3 + A * (r4 + A * (r5 + A * r6)))));
+  for (int a = 0; a < 3; a++) col[a] = (vt)((vi)(c0[a] * al + (c1[a] - c0[a]) * K) & ok);
+  *alpha = (vt)((vi)al & ok);
+  *ddOut = (vt)((vi)dd & ok);
+}
+
+#else
+/* pvPreintAlpha and pvPreintK (pvprivate.h) in the lanes: the same bodies. */
+LC_FN vt LCF(preAlpha)(vt d) { PV_PREINT_ALPHA_BODY(vt, d); }
+LC_FN vt LCF(preK)(vt A, vt B) { PV_PREINT_K_BODY(vt, A, B); }
+
+#endif
+
+/* The pre-integrated segments of the lanes in go from their front ends to
+   the back ends b* over wt (pvPreintAdd's numbers, lane by lane): in the
+   lanes the segments of one part, the rest by pvPreintAdd in double for
+   their lane.  Double lanes: pvPreintAdd's one-part branch (its depth
+   bound PV_PREINT_PIECE_DEPTH, pvPreintPart's exp), so the scalar walk's
+   bits; float lanes: one piece or two (one transfer point between the
+   ends), each at most PV_FWT_PART_DEPTH deep, by wpart's series, and past
+   PV_PREINT_DEPTH_END the depth alone. */
+LC_FN void LCF(wpreint)(const LC_CTX *C, LCF(wlanes) * L, vi go, vt wt, vt bV, vi bC, vt bR, vt bG, vt bB,
+                        vt bS) {
+  go &= wt > 0;
+  const vt dp = (LC_T)0.5 * (L->fS + bS) * wt;
+#if LC_F32
+  const int n = C->sc->preint->n;
+  /* past PV_PREINT_DEPTH_END a segment adds its depth alone */
+  const vi deep = go & (L->depth >= (float)PV_PREINT_DEPTH_END);
+  L->depth = LCF(sel)(deep & (dp > 0), L->depth + dp, L->depth);
+  go &= ~deep;
+  /* the one point strictly between the ends, r (up: fC, down: fC - 1) */
+  const vi up = bV > L->fV, one = L->fC == bC;
+  const vi two = ((bC - L->fC == 1) & up) | ((L->fC - bC == 1) & ~up);
+  /* one piece (no lane with a point between): the point is the back end,
+     the second piece empty */
+  const vt bc[3] = {bR, bG, bB}, fc[3] = {L->fR, L->fG, L->fB};
+  vt pc[3] = {bR, bG, bB}, ps = bS, h1 = wt, h2 = LC_ALL(0.0f);
+  vi between = LC_ALLI(0);
+  if (LCF(any)(two & go)) {
+    vi r = LCF(seli)(up, L->fC, L->fC - 1);
+    r = LCF(seli)(two, r, LC_ALLI(0));
+    r = LCF(seli)(r > n - 1, LC_ALLI(n - 1), r & ~(r < 0));
+    const vt xr = LCF(wtabx)(C, r, 0);
+    /* (ends whose difference is not finite: pvPreintSegmentEnds' one
+       constant piece, in double) */
+    between = two & (xr != bV) & (xr != L->fV) & (LCF(vabs)(bV - L->fV) <= 0x1.fffffep127f);
+    const vt f = LCF(sel)(between, (xr - L->fV) / (bV - L->fV), LC_ALL(1.0f));
+    for (int a = 0; a < 3; a++) pc[a] = LCF(sel)(between, LCF(wtab)(C, a, r), bc[a]);
+    ps = LCF(sel)(between, LCF(wtab)(C, 3, r), bS);
+    h1 = LCF(sel)(between, f * wt, wt);
+    h2 = LCF(sel)(between, (1 - f) * wt, LC_ALL(0.0f));
+  }
+  const vt d1 = 0.5f * (L->fS + ps) * h1, d2 = 0.5f * (ps + bS) * h2;
+  const vi vec = go & (one | between) & (d1 <= (float)PV_FWT_PART_DEPTH) & (d2 <= (float)PV_FWT_PART_DEPTH) &
+                 (L->depth + (d1 + d2) < (float)(PV_PREINT_DEPTH_END - 2 * PV_FWT_PART_DEPTH));
+#else
+  const vi vec = go & (L->fC == bC) & (L->depth < PV_PREINT_DEPTH_END) & (dp <= PV_PREINT_PIECE_DEPTH);
+#endif
+  const vi slow = go & ~vec;
+  if (LCF(any)(slow))
+    for (int l = 0; l < LC_W; l++) {
+      if (!slow[l]) continue;
+      pvPreintEnd fe, be = {bV[l], (int)bC[l], {bR[l], bG[l], bB[l]}, bS[l]};
+      double rgb[3] = {L->cr[l], L->cg[l], L->cb[l]}, T = L->T[l], depth = L->depth[l];
+      LCF(frontGet)(L, l, &fe);
+      pvPreintAdd(C->sc->preint, &fe, &be, wt[l], rgb, &T, &depth);
+      L->cr[l] = (LC_T)rgb[0];
+      L->cg[l] = (LC_T)rgb[1];
+      L->cb[l] = (LC_T)rgb[2];
+      L->T[l] = (LC_T)T;
+      L->depth[l] = (LC_T)depth;
+    }
+#if LC_F32
+  if (!LCF(any)(vec)) return;
+  vt col1[3], col2[3] = {LC_ALL(0.0f), LC_ALL(0.0f), LC_ALL(0.0f)}, a1, a2 = LC_ALL(0.0f), e1,
+              e2 = LC_ALL(0.0f);
+  LCF(wpart)(fc, pc, L->fS, ps, h1, col1, &a1, &e1);
+  if (LCF(any)(between & vec)) /* (the empty second piece adds 0) */
+    LCF(wpart)(pc, bc, ps, bS, h2, col2, &a2, &e2);
+  const vt T1 = 1 - a1, Tw = L->T;
+  const vi ok = vec & ((e1 + e2) > 0);
+  L->cr = LCF(sel)(ok, L->cr + Tw * (col1[0] + T1 * col2[0]), L->cr);
+  L->cg = LCF(sel)(ok, L->cg + Tw * (col1[1] + T1 * col2[1]), L->cg);
+  L->cb = LCF(sel)(ok, L->cb + Tw * (col1[2] + T1 * col2[2]), L->cb);
+  L->T = LCF(sel)(ok, Tw * (T1 * (1 - a2)), Tw);
+  L->depth = LCF(sel)(ok, L->depth + (e1 + e2), L->depth);
+#else
+  /* pvPreintPart of one part of length wt behind T = 1, then behind the ray */
+  const vt A = L->fS * wt, Bq = 0.5 * (bS - L->fS) * wt, dd = A + Bq;
+  const vi ok = vec & (dp > 0) & (dd > 0);
+  if (!LCF(any)(ok)) return;
+  const vt alpha = LCF(preAlpha)(dd), K = LCF(preK)(A, Bq);
+  const vi dc = (L->fR != bR) | (L->fG != bG) | (L->fB != bB);
+  const vt w = (vt){0} + 1.0, z = (vt){0};
+  const vt cr = z + LCF(sel)(dc, w * (L->fR * alpha + (bR - L->fR) * K), w * L->fR * alpha);
+  const vt cg = z + LCF(sel)(dc, w * (L->fG * alpha + (bG - L->fG) * K), w * L->fG * alpha);
+  const vt cb = z + LCF(sel)(dc, w * (L->fB * alpha + (bB - L->fB) * K), w * L->fB * alpha);
+  const vt Tp = w - w * alpha, a = 1 - Tp, d = z + dd;
+  const vt Tw = L->T;
+  L->cr = LCF(sel)(ok, L->cr + Tw * cr, L->cr);
+  L->cg = LCF(sel)(ok, L->cg + Tw * cg, L->cg);
+  L->cb = LCF(sel)(ok, L->cb + Tw * cb, L->cb);
+  L->T = LCF(sel)(ok, Tw - Tw * a, Tw);
+  L->depth = LCF(sel)(ok, L->depth + d, L->depth);
+#endif
+}
+
+LC_FN void LCF(widle)(LCF(wlanes) * L, LCF(wbook) * B, int l) {
+  LCF(wlaneIdle)(L, B, l);
+  L->Ekx[l] = L->Eky[l] = L->Ekz[l] = L->Sx[l] = L->Sy[l] = 0;
+  L->Sz[l] = 1;
+  L->fV[l] = L->fR[l] = L->fG[l] = L->fB[l] = L->fS[l] = 0;
+  L->fC[l] = 0;
+  B[l].still.n = 0;
+#if LC_F32
+  L->fSx[l] = L->fSy[l] = 0;
+  L->fSz[l] = 1;
+  L->kzOff[l] = L->fresh[l] = 0;
+#else
+  L->lf[l] = -1;
+  L->lret[l] = 0;
+#endif
+}
+
+LC_FN void LCF(wfinish)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l) {
+  LCF(wlaneFinish)(C, L, B, l);
+}
+
+/* Lane l enters the grid at its next fragment at or beyond tDone
+   (walkmodes.c's watertight entry, in scalar code): 1, or 0 if there is
+   none; float lanes take the entry face's value from the cell's corners at
+   their first step (wentry), and give 2 for a fragment within float
+   rounding of the re-entry bound (LC_NEAR: the lane hands its ray off). */
+LC_FN int LCF(wenter)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l) {
+#if LC_F32
+  size_t idx[6];
+  int near;
+  const pvFrag *fr = LCF(wlaneCell)(C, L, B, l, idx, &near);
+  if (!fr) return near ? 2 : 0;
+  L->fresh[l] = -1;
+  B[l].tIn = fr->t;
+  return 1;
+#else
+  const pvContext *sc = C->sc;
+  const pvGrid *g = sc->data->grid;
+  double X[3], v;
+  pvPlane pe;
+  const pvFrag *fr = LCF(wlaneEnter)(C, L, B, l, X, &v, &pe);
+  if (!fr) return 0;
+  const int fe = fr->face;
+  const size_t cell = fr->cell, p0 = (size_t)L->p0[l];
+  const double t = fr->t;
+  L->lf[l] = -1;
+  L->lret[l] = 0;
+  B[l].still.n = 0;
+  B[l].still.t = NAN;
+  if (C->samp == PV_SAMPLE_TRILINEAR) { /* walkmodes.c's onEntry: the entry point's parametric coordinates */
+    size_t o[4];
+    double u, w;
+    faceOffsets(fe, (size_t)g->ni, (size_t)g->ni * g->nj, o);
+    const float *xyz = g->xyz + 3 * p0;
+    quadUV(xyz + 3 * o[0], xyz + 3 * o[1], xyz + 3 * o[2], xyz + 3 * o[3], dominantAxis(pe.n), X, &u, &w);
+    faceParam(fe, u, w, B[l].pe);
+    LCF(wrecord)(C, B, l, t, (long long)cell, fe, 0);
+  } else {
+    LCF(wrecord)(C, B, l, t, (long long)cell, fe, v);
+    if (C->samp == PV_SAMPLE_PREINT) {
+      pvPreintEnd e;
+      pvPreintEndSet(sc->preint, v, &e);
+      LCF(frontPut)(L, l, &e);
+    } else if (C->equal && !(C->blank && C->blank[cell]))
+      LCF(wface1)(L, l, sc->tf, v, 1.0);
+  }
+  return 1;
+#endif
+}
+
+#if LC_F32
+/* Lane l's pixel handed to the scalar watertight walk (pvWalkModesRay):
+   its whole ray walked again there, the pixel and counters its. */
+LC_FN void LCF(whandoff)(const LC_CTX *C, LCF(wbook) * B, int l) {
+  const pvContext *sc = C->sc;
+  const int x = B[l].x;
+  pvWalkResult ray;
+  long nr = 0;
+  pvCrossing *rec = C->rec ? C->rec + (size_t)(x - C->x0) * C->cap : NULL;
+  pvWalkModesRay(sc, sc->frame.ib, (size_t)C->y * sc->frame.ib->width + x, sc->frame.cam->eye, B[l].dir, &ray,
+                 rec, C->cap, rec ? &nr : NULL);
+  pvPixelOut(&ray, C->row + 4 * (x - C->x0), C->st,
+             sc->frame.badRays && sc->frame.badRays[(size_t)C->y * C->width + x]);
+  C->st->handoffs++;
+  if (C->nrec) C->nrec[x - C->x0] = nr;
+  if (C->rays) C->rays[x - C->x0] = ray;
+}
+
+/* Lane l's ray stopped (why: 1 at the step bound, 2 not settled in float,
+   3 left the grid): the first two handed off; 1 if it enters the grid
+   again further on, else 0, its pixel written. */
+LC_FN int LCF(wevent)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l, LC_IT why) {
+  int in = 2;
+  if (why == 3) {
+    B[l].tDone = L->tP[l];
+    in = LCF(wenter)(C, L, B, l);
+    if (in == 1) return 1;
+  }
+  if (in == 2)
+    LCF(whandoff)(C, B, l);
+  else
+    LCF(wfinish)(C, L, B, l);
+  return 0;
+}
+
+/* Lane l's new ray found no entry to walk (cannot happen on the first
+   fragment), or one too near the re-entry bound: handed off. */
+LC_FN void LCF(wunentered)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l) {
+  (void)L;
+  LCF(whandoff)(C, B, l);
+}
+#endif
+
+/* Lane l's watertight state for a new pixel's ray along dir (the rest is
+   wlaneStart's): the ray in ray space (LC_WTRAY: where the engine keeps
+   the scanline's, pvWtRaySet's numbers). */
+LC_FN void LCF(wstart)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l, const double dir[3]) {
+  L->depth[l] = 0;
+  B[l].lastValue = 0;
+  B[l].pe[0] = B[l].pe[1] = B[l].pe[2] = 0.5;
+  L->fV[l] = L->fR[l] = L->fG[l] = L->fB[l] = L->fS[l] = 0;
+  L->fC[l] = 0;
+#ifdef LC_WTRAY
+  (void)dir;
+  B[l].wr = LC_WTRAY(C, B[l].x);
+#else
+  pvWtRaySet(&B[l].wr, C->e, dir);
+#endif
+  const pvWtRay *r = &B[l].wr;
+  L->Ekx[l] = r->E[r->kx];
+  L->Eky[l] = r->E[r->ky];
+  L->Ekz[l] = r->E[r->kz];
+  L->Sx[l] = r->Sx;
+  L->Sy[l] = r->Sy;
+  L->Sz[l] = r->Sz;
+  L->kz0[l] = r->kz == 0 ? -1 : 0;
+  L->kz1[l] = r->kz == 1 ? -1 : 0;
+  L->sz[l] = r->sgnz < 0 ? -1 : 0;
+#if LC_F32
+  L->fSx[l] = (float)r->Sx;
+  L->fSy[l] = (float)r->Sy;
+  L->fSz[l] = (float)r->Sz;
+  L->kzOff[l] = (LC_IT)(r->kz * C->copy);
+#endif
+}
+
+#if !LC_F32
 /* x rounded to float, as a double (pvWtProject's rounding). */
 typedef float LCF(vf) __attribute__((vector_size(4 * LC_W)));
 LC_FN vt LCF(f2d)(vt x) { return __builtin_convertvector(__builtin_convertvector(x, LCF(vf)), vt); }
@@ -80,205 +537,16 @@ LC_FN vt LCF(wsettle)(vt t, vt lo, vt hi, vt here) {
   return LCF(sel)((t >= lo) & (t <= hi), t, r);
 }
 
-/* Lane l's front end (pre-integrated sampling) as a pvPreintEnd, and back. */
-LC_FN void LCF(frontGet)(const LCF(wlanes) * L, int l, pvPreintEnd *e) {
-  e->v = L->fV[l];
-  e->c = (int)L->fC[l];
-  e->rgb[0] = L->fR[l];
-  e->rgb[1] = L->fG[l];
-  e->rgb[2] = L->fB[l];
-  e->sig = L->fS[l];
-}
-LC_FN void LCF(frontPut)(LCF(wlanes) * L, int l, const pvPreintEnd *e) {
-  L->fV[l] = e->v;
-  L->fC[l] = e->c;
-  L->fR[l] = e->rgb[0];
-  L->fG[l] = e->rgb[1];
-  L->fB[l] = e->rgb[2];
-  L->fS[l] = e->sig;
-}
-
-/* Lane l's face crossing of value v and weight wt composited (walkmodes.c's
-   onExit under face sampling, float exp). */
-LC_FN void LCF(wface1)(LCF(wlanes) * L, int l, const pvTransfer *tf, double v, double wt) {
-  pvWalkResult r;
-  double T = L->T[l];
-  r.rgb[0] = L->cr[l];
-  r.rgb[1] = L->cg[l];
-  r.rgb[2] = L->cb[l];
-  composite(tf, &r, &T, v, wt);
-  L->cr[l] = r.rgb[0];
-  L->cg[l] = r.rgb[1];
-  L->cb[l] = r.rgb[2];
-  L->T[l] = T;
-}
-
-/* pvPreintAlpha and pvPreintK (pvprivate.h) in the lanes: the same bodies. */
-LC_FN vt LCF(preAlpha)(vt d) { PV_PREINT_ALPHA_BODY(vt, d); }
-LC_FN vt LCF(preK)(vt A, vt B) { PV_PREINT_K_BODY(vt, A, B); }
-
-/* The pre-integrated segments of the lanes in go from their front ends to
-   the back ends b* over wt (pvPreintAdd's numbers, lane by lane): its
-   one-part branch in vectors, pvPreintSegmentEnds lane by lane. */
-LC_FN void LCF(wpreint)(const LC_CTX *C, LCF(wlanes) * L, vi go, vt wt, vt bV, vi bC, vt bR, vt bG, vt bB,
-                        vt bS) {
-  go &= wt > 0;
-  const vt dp = 0.5 * (L->fS + bS) * wt;
-  const vi inl = (L->fC == bC) & (L->depth < PV_PREINT_DEPTH_END) & (dp <= PV_PREINT_PIECE_DEPTH);
-  const vi slow = go & ~inl;
-  if (LCF(any)(slow))
-    for (int l = 0; l < LC_W; l++) {
-      if (!slow[l]) continue;
-      pvPreintEnd fe, be = {bV[l], (int)bC[l], {bR[l], bG[l], bB[l]}, bS[l]};
-      double rgb[3] = {L->cr[l], L->cg[l], L->cb[l]}, T = L->T[l], depth = L->depth[l];
-      LCF(frontGet)(L, l, &fe);
-      pvPreintAdd(C->sc->preint, &fe, &be, wt[l], rgb, &T, &depth);
-      L->cr[l] = rgb[0];
-      L->cg[l] = rgb[1];
-      L->cb[l] = rgb[2];
-      L->T[l] = T;
-      L->depth[l] = depth;
-    }
-  /* pvPreintPart of one part of length wt behind T = 1, then behind the ray */
-  const vt A = L->fS * wt, Bq = 0.5 * (bS - L->fS) * wt, dd = A + Bq;
-  const vi ok = go & inl & (dp > 0) & (dd > 0);
-  if (!LCF(any)(ok)) return;
-  const vt alpha = LCF(preAlpha)(dd), K = LCF(preK)(A, Bq);
-  const vi dc = (L->fR != bR) | (L->fG != bG) | (L->fB != bB);
-  const vt w = (vt){0} + 1.0, z = (vt){0};
-  const vt cr = z + LCF(sel)(dc, w * (L->fR * alpha + (bR - L->fR) * K), w * L->fR * alpha);
-  const vt cg = z + LCF(sel)(dc, w * (L->fG * alpha + (bG - L->fG) * K), w * L->fG * alpha);
-  const vt cb = z + LCF(sel)(dc, w * (L->fB * alpha + (bB - L->fB) * K), w * L->fB * alpha);
-  const vt Tp = w - w * alpha, a = 1 - Tp, d = z + dd;
-  const vt Tw = L->T;
-  L->cr = LCF(sel)(ok, L->cr + Tw * cr, L->cr);
-  L->cg = LCF(sel)(ok, L->cg + Tw * cg, L->cg);
-  L->cb = LCF(sel)(ok, L->cb + Tw * cb, L->cb);
-  L->T = LCF(sel)(ok, Tw - Tw * a, Tw);
-  L->depth = LCF(sel)(ok, L->depth + d, L->depth);
-}
-
-/* The pre-integrated end at every lane's value v (pvPreintEndSet's numbers):
-   the points at or below v by the bin table, one step either way; a lane
-   whose bin holds several points is looked up alone. */
-LC_FN void LCF(wend)(const LC_CTX *C, vt v, vi use, vi *eC, vt *eR, vt *eG, vt *eB, vt *eS) {
-  const pvPreint *pi = C->sc->preint;
-  const int n = pi->n;
-  const vi below = ~(v >= pi->x[0]), above = ~below & (v >= pi->x[n - 1]);
-  const vi mid = ~below & ~above;
-  vi c = (vi){0}, many = (vi){0};
-  const vt bd = LCF(sel)(mid, (v - pi->lo) * pi->scale, (vt){0});
-  for (int l = 0; l < LC_W; l++) {
-    int b = (int)bd[l];
-    if (b > PV_TF_BINS - 1) b = PV_TF_BINS - 1;
-    const int e = pi->bin[b];
-    c[l] = e & ~PV_PREINT_BIN_MANY;
-    many[l] = e & PV_PREINT_BIN_MANY ? -1 : 0;
-  }
-  vt xc = (vt){0}, xm = (vt){0};
-  const vi cm = LCF(seli)(c > 0, c - 1, (vi){0});
-  for (int l = 0; l < LC_W; l++) {
-    xc[l] = pi->x[c[l]];
-    xm[l] = pi->x[cm[l]];
-  }
-  c = c - (xc <= v) + ((c > 0) & (xm > v)); /* (xc <= v) is -1 where true */
-  c = LCF(seli)(below, (vi){0}, LCF(seli)(above, (vi){0} + n, c));
-  const vi odd = use & mid & many;
-  if (LCF(any)(odd))
-    for (int l = 0; l < LC_W; l++)
-      if (odd[l]) c[l] = pvPreintLocate(pi, v[l]);
-  /* colour and sigma: the point's row at the ends, else the piece's line */
-  const vi inner = (c > 0) & (c < n);
-  const vi r = LCF(seli)(inner, c - 1, LCF(seli)(c <= 0, (vi){0}, (vi){0} + (n - 1)));
-  vt a0, a1, a2, a3, s0, s1, s2, s3, xr = (vt){0};
-  LCF(rows4)(C->pre, 8 * r, &a0, &a1, &a2, &a3);
-  LCF(rows4)(C->pre, 8 * r + 4, &s0, &s1, &s2, &s3);
-  for (int l = 0; l < LC_W; l++) xr[l] = pi->x[r[l]];
-  const vt dv = v - xr;
-  *eC = c;
-  *eR = LCF(sel)(inner, a0 + dv * s0, a0);
-  *eG = LCF(sel)(inner, a1 + dv * s1, a1);
-  *eB = LCF(sel)(inner, a2 + dv * s2, a2);
-  *eS = LCF(sel)(inner, a3 + dv * s3, a3);
-}
-
-LC_FN void LCF(widle)(LCF(wlanes) * L, LCF(wbook) * B, int l) {
-  LCF(wlaneIdle)(L, B, l);
-  L->lf[l] = -1;
-  L->lret[l] = 0;
-  B[l].still.n = 0;
-}
-
-LC_FN void LCF(wfinish)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l) {
-  LCF(wlaneFinish)(C, L, B, l);
-}
-
-/* Lane l enters the grid at its next fragment at or beyond tDone
-   (walkmodes.c's watertight entry, in scalar code); 0 if there is none. */
-LC_FN int LCF(wenter)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l) {
-  const pvContext *sc = C->sc;
-  const pvGrid *g = sc->data->grid;
-  double X[3], v;
-  pvPlane pe;
-  const pvFrag *fr = LCF(wlaneEnter)(C, L, B, l, X, &v, &pe);
-  if (!fr) return 0;
-  const int fe = fr->face;
-  const size_t cell = fr->cell, p0 = (size_t)L->p0[l];
-  const double t = fr->t;
-  L->lf[l] = -1;
-  L->lret[l] = 0;
-  B[l].still.n = 0;
-  B[l].still.t = NAN;
-  if (C->samp == PV_SAMPLE_TRILINEAR) { /* walkmodes.c's onEntry: the entry point's parametric coordinates */
-    size_t o[4];
-    double u, w;
-    faceOffsets(fe, (size_t)g->ni, (size_t)g->ni * g->nj, o);
-    const float *xyz = g->xyz + 3 * p0;
-    quadUV(xyz + 3 * o[0], xyz + 3 * o[1], xyz + 3 * o[2], xyz + 3 * o[3], dominantAxis(pe.n), X, &u, &w);
-    faceParam(fe, u, w, B[l].pe);
-    LCF(wrecord)(C, B, l, t, (long long)cell, fe, 0);
-  } else {
-    LCF(wrecord)(C, B, l, t, (long long)cell, fe, v);
-    if (C->samp == PV_SAMPLE_PREINT) {
-      pvPreintEnd e;
-      pvPreintEndSet(sc->preint, v, &e);
-      LCF(frontPut)(L, l, &e);
-    } else if (C->equal && !(C->blank && C->blank[cell]))
-      LCF(wface1)(L, l, sc->tf, v, 1.0);
-  }
-  return 1;
-}
-
-/* Lane l's watertight state for a new pixel's ray along dir (the rest is
-   wlaneStart's). */
-LC_FN void LCF(wstart)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l, const double dir[3]) {
-  L->depth[l] = 0;
-  B[l].lastValue = 0;
-  B[l].pe[0] = B[l].pe[1] = B[l].pe[2] = 0.5;
-  L->fV[l] = L->fR[l] = L->fG[l] = L->fB[l] = L->fS[l] = 0;
-  L->fC[l] = 0;
-  pvWtRaySet(&B[l].wr, C->e, dir);
-  const pvWtRay *r = &B[l].wr;
-  L->Ekx[l] = r->E[r->kx];
-  L->Eky[l] = r->E[r->ky];
-  L->Ekz[l] = r->E[r->kz];
-  L->Sx[l] = r->Sx;
-  L->Sy[l] = r->Sy;
-  L->Sz[l] = r->Sz;
-  L->kz0[l] = r->kz == 0 ? -1 : 0;
-  L->kz1[l] = r->kz == 1 ? -1 : 0;
-  L->sz[l] = r->sgnz < 0 ? -1 : 0;
-}
-
-/* One cell step of every lane (walkmodes.c's watertight step); returns
-   in *why the lanes that stopped (1 stuck, 2 lost, 3 left the grid) and in
-   *slow how many lanes took the scalar exit. */
-LC_FN void LCF(wstep)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi active, vi *why, long *slowN,
-                      const int rel) {
+/* The double lanes' exit from their cells (walkmodes.c's watertight
+   exit): the paper's rule guesses the face, watertight.h's edge tests on
+   its triangles settle it where the cell is planar, else the scalar walk's
+   exit (pvWtExitCell, counted in *slowN); the exit face in *bfo, its t in
+   *besto, the bilinear value there in *valo (trilinear: the point's (u, v)
+   on the face in *uo, *vo).  Returns the lanes of run with no exit (lost). */
+LC_FN vi LCF(wexit)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi run, const vi fidx[6], const int rel,
+                    vi *bfo, vt *besto, vt *valo, vt *uo, vt *vo, long *slowN) {
   const vt e0 = (vt){0} + C->e[0], e1 = (vt){0} + C->e[1], e2 = (vt){0} + C->e[2];
   const vt dx = L->dx, dy = L->dy, dz = L->dz;
-  vi stuck, fidx[6];
-  vi run = LCF(wstepStart)(C, L, active, &stuck, fidx);
   /* the paper's rule: the nearest plane other than the entry's the ray
      goes out through (wtExit's planar guess) */
   vt nF[6][3], tF[6];
@@ -437,12 +705,315 @@ LC_FN void LCF(wstep)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi activ
     bn2 = LCF(sel)(m, nF[f][2], bn2);
   }
   const int tri = C->samp == PV_SAMPLE_TRILINEAR;
-  vt u = (vt){0}, v = (vt){0};
-  const vt val = LCF(faceVal)(C, L->p0, bf, fidx, bn0, bn1, bn2, X0, X1, X2, best, B[0].dir,
-                              sizeof B[0] / sizeof(double), run, tri ? &u : NULL, tri ? &v : NULL);
+  *valo = LCF(faceVal)(C, L->p0, bf, fidx, bn0, bn1, bn2, X0, X1, X2, best, B[0].dir,
+                       sizeof B[0] / sizeof(double), run, tri ? uo : NULL, tri ? vo : NULL);
+  *bfo = bf;
+  *besto = best;
+  return lost;
+}
+#endif
+
+#if LC_F32
+/* The corners of every lane's face f (pvFaceCorner's order) in ray space
+   and their values. */
+LC_FN void LCF(faceSel)(vi f, const vt X[8], const vt Y[8], const vt V[8], vt Px[4], vt Py[4], vt A[4]) {
+#pragma GCC unroll 4
+  for (int c = 0; c < 4; c++) {
+    Px[c] = X[pvFaceCorner[0][c]];
+    Py[c] = Y[pvFaceCorner[0][c]];
+    A[c] = V[pvFaceCorner[0][c]];
+  }
+#pragma GCC unroll 5
+  for (int g = 1; g < 6; g++) {
+    const vi m = f == g;
+#pragma GCC unroll 4
+    for (int c = 0; c < 4; c++) {
+      Px[c] = LCF(sel)(m, X[pvFaceCorner[g][c]], Px[c]);
+      Py[c] = LCF(sel)(m, Y[pvFaceCorner[g][c]], Py[c]);
+      A[c] = LCF(sel)(m, V[pvFaceCorner[g][c]], A[c]);
+    }
+  }
+}
+
+/* The bilinear value on the face whose corners in ray space are Px, Py
+   (their values A) at the ray (the origin of ray space): lanecore.h's
+   bilin (for a planar face the ray-space (u, v) are those of any
+   projection: a parallel projection keeps the bilinear parameters of a
+   point of the face's plane); *special: both roots on the face. */
+LC_FN vt LCF(wbilin)(const vt Px[4], const vt Py[4], const vt A[4], vi *special) {
+  vt u, v;
+  return LCF(bilin)(Px, Py, -Px[0], -Py[0], A, LC_ALLI(-1), 1, special, &u, &v);
+}
+
+/* Lane l's value on face f (its plane P) at t on its ray, in double: the
+   scalar walk's rule (faceValue). */
+LC_FN float LCF(wvalue1)(const LC_CTX *C, const LCF(wlanes) * L, const LCF(wbook) * B, int l, int f,
+                         const pvPlane *P, double t) {
+  const double *d = B[l].dir;
+  const double Xw[3] = {C->e[0] + t * d[0], C->e[1] + t * d[1], C->e[2] + t * d[2]};
+  return (float)faceValue(C->sc->data->grid, C->fv, (size_t)L->p0[l] / LC_ISCALE, f, P->n, Xw);
+}
+
+/* The front end of the lanes in fresh (their first step after an entry):
+   the entry face's bilinear value at the ray from the cell's corners, as
+   step() takes the exit's; a face of two triangles or with both roots on
+   it by the scalar walk's rule (faceValue at the item buffer's t, in
+   double). */
+LC_FN void LCF(entry)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi fresh, const vt X[8],
+                      const vt Y[8], const vt V[8], vi cw) {
+  vt Px[4], Py[4], A[4];
+  LCF(faceSel)(L->fe, X, Y, V, Px, Py, A);
+  vi special;
+  vt v = LCF(wbilin)(Px, Py, A, &special);
+  special = (special | ((((cw & 63) >> L->fe) & 1) != 0)) & fresh;
+  if (LCF(any)(special))
+    for (int l = 0; l < LC_W; l++) {
+      if (!special[l]) continue;
+      pvCellPlanes pl;
+      pvCellPlanesAt(C->sc->data->planes, L->ii[l], L->jj[l], L->kk[l], &pl);
+      v[l] = LCF(wvalue1)(C, L, B, l, (int)L->fe[l], pl.p[L->fe[l]], B[l].tIn);
+    }
+  vi eC;
+  vt eR, eG, eB, eS;
+  LCF(wend)(C, v, fresh, &eC, &eR, &eG, &eB, &eS);
+  LCF(wfrontSet)(L, fresh, v, eC, eR, eG, eB, eS);
+  L->fresh &= ~fresh;
+  if (C->rec)
+    for (int l = 0; l < LC_W; l++)
+      if (fresh[l]) LCF(wrecord)(C, B, l, B[l].tIn, L->cell[l], (int)L->fe[l], v[l]);
+}
+
+/* The 18 edge functions: the cell's 12 edges and its faces' diagonals a c,
+   each from its lower corner to its higher. */
+static const uint8_t LCF(edge)[18][2] = {{0, 1}, {2, 3}, {4, 5}, {6, 7}, {0, 2}, {1, 3},
+                                         {4, 6}, {5, 7}, {0, 4}, {1, 5}, {2, 6}, {3, 7},
+                                         {0, 6}, {1, 7}, {0, 5}, {2, 7}, {0, 3}, {4, 7}};
+/* Face f's edges a b, b c, c d, d a, a c (pvFaceCorner's order) as edge
+   indices, +32 where the face runs the edge from its higher corner. */
+static const uint8_t LCF(fedge)[6][5] = {{4, 10, 6 + 32, 8 + 32, 12}, {5, 11, 7 + 32, 9 + 32, 13},
+                                         {0, 9, 2 + 32, 8 + 32, 14},  {1, 11, 3 + 32, 10 + 32, 15},
+                                         {0, 5, 1 + 32, 4 + 32, 16},  {2, 7, 3 + 32, 6 + 32, 17}};
+
+/* The float lanes' exit from their cells: the corners in ray space, the
+   edge functions, the exit triangle, its t (*besto) and value (*valo), on
+   face *bfo.  Returns the lanes of run the float walk does not settle (no
+   single exit, an edge-on or non-advancing exit, an edge through the ray):
+   their rays go to the scalar walk; *slowN counts the lanes whose edge
+   signs were redone in double. */
+LC_FN vi LCF(wexit)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi run, const vi fidx[6], const int rel,
+                    vi *bfo, vt *besto, vt *valo, vt *uo, vt *vo, long *slowN) {
+  (void)fidx, (void)rel, (void)uo, (void)vo;
+  const vi run0 = run;
+  /* the corners in ray space: corner 0 as pvWtProject carries it (in
+     double, rounded to float), the others from it in float by their
+     offsets from it, x_q = ((P_q - P_0)_x - Sx (P_q - P_0)_z) + x_0 */
+  vt X[8], Y[8], Z[8], V[8];
+  vt P0x, P0y, P0z;
+  const vi ib = L->kzOff + L->p0; /* (p0 as the lanes keep it: 4 floats a point) */
+  LCF(rows4)(C->fr->pts, ib, &P0x, &P0y, &P0z, &V[0]);
+  {
+    const vd cz = __builtin_convertvector(P0z, vd) - L->Ekz;
+    X[0] = __builtin_convertvector((__builtin_convertvector(P0x, vd) - L->Ekx) - L->Sx * cz, vt);
+    Y[0] = __builtin_convertvector((__builtin_convertvector(P0y, vd) - L->Eky) - L->Sy * cz, vt);
+    Z[0] = __builtin_convertvector(cz * L->Sz, vt);
+  }
+#pragma GCC unroll 7
+  for (int q = 1; q < 8; q++) {
+    vt px, py, pz;
+    LCF(rows4)(C->fr->pts + 4 * (uint32_t)C->coff[q], ib, &px, &py, &pz, &V[q]);
+    const vt dx = px - P0x, dy = py - P0y, dz = pz - P0z;
+    X[q] = (dx - L->fSx * dz) + X[0];
+    Y[q] = (dy - L->fSy * dz) + Y[0];
+    Z[q] = dz * L->fSz + Z[0];
+  }
+  /* |x| + |y| of every corner at most XY.  Each coordinate is within Dl =
+     2^-22 H + 2^-21 XY + dFix of the scalar walk's (H the cell's extent:
+     the offsets' and shear's rounding; x_0's, the sum's and pvWtProject's
+     own), so an edge function of the scalar walk's points, x_p y_q - y_p
+     x_q, is within 2 Dl (XY + Dl) of the one of these points, and float
+     rounds that within 2^-23 XY^2: beyond Bc = 2^-22 XY^2 + 2.125 Dl (XY
+     + Dl) its sign is the scalar walk's (pvWtSide's).  A corner not
+     finite makes the sum so (the lane's edges in double) */
+  vt XY = LCF(vabs)(X[0]) + LCF(vabs)(Y[0]), sum = XY;
+#pragma GCC unroll 8
+  for (int q = 1; q < 8; q++) {
+    const vt m = LCF(vabs)(X[q]) + LCF(vabs)(Y[q]);
+    XY = LCF(sel)(XY > m, XY, m);
+    sum += m;
+  }
+  const vi cw = (vi)_mm256_i32gather_epi32((const int *)C->fr->cellw, (__m256i)L->cell, 4);
+  const vt H = (vt)cw;
+  const vt Dl = (0x1p-22f * H + 0x1p-21f * XY) + C->fr->dFix, XYD = XY + Dl;
+  const vt XY2 = XY * XY, Bc = 0x1p-22f * XY2 + 2.125f * Dl * XYD;
+  sum += H;
+  vt e[18];
+  /* e[k]'s sign bit is the edge's side (only the sign bits of the masks
+     made from it are read); mn: the least |e| (an e not finite only where
+     XY^2 is not, and Bc with it) */
+  vt mn = LC_ALL(HUGE_VALF);
+#pragma GCC unroll 18
+  for (int k = 0; k < 18; k++) {
+    const int p = LCF(edge)[k][0], q = LCF(edge)[k][1];
+    e[k] = X[p] * Y[q] - Y[p] * X[q];
+    mn = (vt)_mm256_min_ps((__m256)LCF(vabs)(e[k]), (__m256)mn);
+  }
+  vi unc = ~(mn > Bc) | ~(sum <= 0x1.fffffep127f);
+  unc &= run;
+  if (LCF(any)(unc)) /* the exact sides (pvWtSide) of a lane's edges near the ray */
+    for (int l = 0; l < LC_W; l++) {
+      if (!unc[l]) continue;
+      (*slowN)++;
+      /* the corners as the scalar walk projects them (pvWtProject: exact
+         near the ray, where the lanes' float arithmetic is noise) */
+      const float *xyz = C->xyz + 3 * ((size_t)L->p0[l] / LC_ISCALE);
+      float xy[8][2];
+      for (int q = 0; q < 8; q++) {
+        double zq;
+        pvWtProject(&B[l].wr, xyz + 3 * (size_t)C->coff[q], xy[q], &zq);
+      }
+      for (int k = 0; k < 18; k++) {
+        const int p = LCF(edge)[k][0], q = LCF(edge)[k][1];
+        const int s = pvWtSide(xy[p], xy[q]);
+        if (!s) { /* coincident or not finite: the scalar walk's rule for this ray */
+          run[l] = 0;
+          break;
+        }
+        e[k][l] = copysignf(e[k][l], (float)s); /* (its size, below Bc, kept for the weights) */
+      }
+    }
+  /* a lane's first step after an entry: its front end */
+  const vi fresh = L->fresh & run;
+  if (LCF(any)(fresh)) LCF(entry)(C, L, B, fresh, X, Y, V, cw);
+  /* the sign of so[f] sgnz for faces 1 2 5 (sign bits): the cell's
+     handedness times D[kz]'s sign */
+  const vi sNeg = L->hs ^ L->sz;
+  /* the triangles that hold the ray going out (pvWtFaceHits; out: so[f]
+     sgnz sig > 0), the corners' barycentric weights of the one found */
+  vt w[8];
+#pragma GCC unroll 8
+  for (int q = 0; q < 8; q++) w[q] = LC_ALL(0.0f);
+  /* sign-bit masks: ones, twos: the lanes with one triangle holding the
+     ray, with two or more; bf its face; tri: the sign of c1 (a c d) of the
+     last face found */
+  vi ones = LC_ALLI(0), twos = LC_ALLI(0), bf = LC_ALLI(0), tri = LC_ALLI(0);
+#pragma GCC unroll 6
+  for (int f = 0; f < 6; f++) {
+    const uint8_t *fc = pvFaceCorner[f], *fe = LCF(fedge)[f];
+    vt E[5];
+    vi N[5];
+#pragma GCC unroll 5
+    for (int s = 0; s < 5; s++) {
+      const int k = fe[s] & 31, rev = fe[s] >> 5;
+      E[s] = rev ? -e[k] : e[k];
+      N[s] = rev ? ~(vi)e[k] : (vi)e[k];
+    }
+    /* E: ab bc cd da ac */
+    const vi h0 = (N[0] ^ N[4]) & ~(N[1] ^ N[0]);
+    const vi h1 = ~(N[2] ^ N[4]) & ~(N[3] ^ N[4]);
+    const vi K = (f == 1 || f == 2 || f == 5) ? sNeg : ~sNeg;
+    const vi c0 = h0 & ~(K ^ N[0]), c1 = h1 & ~(K ^ N[4]), c = c0 | c1;
+    twos |= (ones & c) | (c0 & c1);
+    ones |= c;
+    bf = LCF(seli)(c, LC_ALLI(f), bf);
+    tri = LCF(seli)(c, c1, tri);
+    /* a b c: a by E(b, c), b by E(c, a), c by E(a, b); a c d: a by
+       E(c, d), c by E(d, a), d by E(a, c) */
+    w[fc[0]] = LCF(sel)(c1, E[2], LCF(sel)(c0, E[1], w[fc[0]]));
+    w[fc[1]] = LCF(sel)(c0, -E[4], w[fc[1]]);
+    w[fc[2]] = LCF(sel)(c1, E[3], LCF(sel)(c0, E[0], w[fc[2]]));
+    w[fc[3]] = LCF(sel)(c1, E[4], w[fc[3]]);
+  }
+  /* one triangle, not on the entry face */
+  vi go = run & ((ones & ~twos) >> 31) & (bf != L->fe);
+  vt S = w[0], St = w[0] * Z[0];
+#pragma GCC unroll 8
+  for (int q = 1; q < 8; q++) {
+    S += w[q];
+    St += w[q] * Z[q];
+  }
+  const vt t = St / S;
+  vt val;
+  { /* the face's bilinear value */
+    vt Px[4], Py[4], A[4];
+    LCF(faceSel)(bf, X, Y, V, Px, Py, A);
+    vi special;
+    val = LCF(wbilin)(Px, Py, A, &special);
+    /* a face of two triangles: its value by the scalar walk's projection
+       (along its plane's dominant axis), not the ray's */
+    const vi tf = cw & 63;
+    special = (special | (((tf >> bf) & 1) != 0)) & go;
+    if (LCF(any)(special)) /* both roots on the face: the scalar walk's rule, in double */
+      for (int l = 0; l < LC_W; l++) {
+        if (!special[l]) continue;
+        pvCellPlanes pl;
+        pvCellPlanesAt(C->sc->data->planes, L->ii[l], L->jj[l], L->kk[l], &pl);
+        /* at the scalar walk's t (such a face's inverse map can be ill
+           conditioned: float's t would move the value): the face model's
+           t in double, settled into the triangle's extent */
+        const int f = bf[l], tr = tri[l] < 0;
+        const double *d = B[l].dir;
+        const float *xyz = C->xyz + 3 * ((size_t)L->p0[l] / LC_ISCALE);
+        const uint8_t *fc = pvFaceCorner[f];
+        const float *P[4];
+        for (int c = 0; c < 4; c++) P[c] = xyz + 3 * (size_t)C->coff[fc[c]];
+        const int isTri = (int)((tf[l] >> f) & 1);
+        double tl = pvWtFaceT(isTri, pl.p[f], C->e, d, P[0], P[1], P[2], P[3], tr);
+        {
+          const pvWtRay *wr = &B[l].wr;
+          float xy[2];
+          double z[3];
+          pvWtProject(wr, P[0], xy, &z[0]);
+          pvWtProject(wr, P[1 + tr], xy, &z[1]);
+          pvWtProject(wr, P[2 + tr], xy, &z[2]);
+          const double lo = fmin(z[0], fmin(z[1], z[2])), hi = fmax(z[0], fmax(z[1], z[2]));
+          tl = pvWtSettle(tl, lo, hi, L->tP[l]);
+        }
+        if (!(tl == tl)) tl = t[l];
+        val[l] = LCF(wvalue1)(C, L, B, l, f, pl.p[f], tl);
+      }
+  }
+  /* not edge-on (pvWtEdgeOn: twice the area, S, above 2^-19 M^2, M <= XY
+     + Dl for the scalar walk's points) beyond S's distance from theirs, 3
+     Bc; else the exact test, lane by lane */
+  const vi eo = go & ~(LCF(vabs)(S) > 0x1.02p-19f * (XYD * XYD) + 3.0f * Bc);
+  if (LCF(any)(eo))
+    for (int l = 0; l < LC_W; l++) {
+      if (!eo[l]) continue;
+      const uint8_t *fc = pvFaceCorner[bf[l]];
+      const int tr = tri[l] < 0, a = fc[0], b = fc[1 + tr], c = fc[2 + tr];
+      const float P[2] = {X[a][l], Y[a][l]}, Q[2] = {X[b][l], Y[b][l]}, R[2] = {X[c][l], Y[c][l]};
+      if (pvWtEdgeOn(P, Q, R)) go[l] = 0;
+    }
+  /* an exit beyond the entry by more than float rounding (the scalar
+     walk's rules for exits at no advance are its own) */
+  go &= (t - L->tP > 0x1p-20f * LCF(vabs)(L->tP)) & (LCF(vabs)(t) <= 0x1.fffffep127f);
+  L->tests += run & 6;
+  L->tests += run & 6;
+  *bfo = bf;
+  *besto = t;
+  *valo = val;
+  return run0 & ~go;
+}
+#endif
+
+/* One cell step of every lane (walkmodes.c's watertight step): the
+   precision's exit (wexit), the crossing composited by the sampler (float
+   lanes: pre-integrated only), the step into the neighbour; returns in *why
+   the lanes that stopped (1 stuck, 2 lost or, float, not settled, 3 left
+   the grid) and in *slowN how many lanes took the scalar exit (float: the
+   edge signs in double). */
+LC_FN void LCF(wstep)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi active, vi *why, long *slowN,
+                      const int rel) {
+  vi stuck, fidx[6];
+  vi run = LCF(wstepStart)(C, L, active, &stuck, fidx);
+  vi bf;
+  vt best, val, u = (vt){0}, v = (vt){0};
+  const vi lost = LCF(wexit)(C, L, B, run, fidx, rel, &bf, &best, &val, &u, &v, slowN);
+  run &= ~lost;
   L->walls += run & 1;
   /* the crossing, composited lane by lane (walkmodes.c's onExit) */
-  if (LCF(any)(run))
+  const int tri = C->samp == PV_SAMPLE_TRILINEAR;
+  if (C->samp != PV_SAMPLE_PREINT && LCF(any)(run))
     for (int l = 0; l < LC_W; l++) {
       if (!run[l]) continue;
       const int blank = C->blank && C->blank[L->cell[l]];
@@ -451,7 +1022,7 @@ LC_FN void LCF(wstep)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi activ
         double px[3];
         faceParam(f, u[l], v[l], px);
         if (!blank) {
-          const double D[3] = {dx[l], dy[l], dz[l]};
+          const double D[3] = {L->dx[l], L->dy[l], L->dz[l]};
           double rgb[3] = {L->cr[l], L->cg[l], L->cb[l]}, T = L->T[l];
           pvWalkCellSegment(C->sc, C->e, D, (int)L->ii[l], (int)L->jj[l], (int)L->kk[l], L->tP[l], best[l],
                             B[l].pe, px, rgb, &T, &B[l].lastValue);
@@ -476,15 +1047,13 @@ LC_FN void LCF(wstep)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi activ
     if (C->blank)
       for (int l = 0; l < LC_W; l++)
         if (C->blank[L->cell[l]]) go[l] = 0;
-    const vt wt = C->equal ? (vt){0} + 1.0 : (best - L->tP) * C->invUnit;
+    const vt wt = C->equal ? LC_ALL(1) : (best - L->tP) * C->invUnit;
     LCF(wpreint)(C, L, go, wt, val, bC, bR, bG, bB, bS);
+    if (C->rec)
+      for (int l = 0; l < LC_W; l++)
+        if (run[l]) LCF(wrecord)(C, B, l, best[l], L->cell[l], (int)bf[l], val[l]);
     /* the neighbour's entry: the same point of the same face */
-    L->fV = LCF(sel)(run, val, L->fV);
-    L->fC = LCF(seli)(run, bC, L->fC);
-    L->fR = LCF(sel)(run, bR, L->fR);
-    L->fG = LCF(sel)(run, bG, L->fG);
-    L->fB = LCF(sel)(run, bB, L->fB);
-    L->fS = LCF(sel)(run, bS, L->fS);
+    LCF(wfrontSet)(L, run, val, bC, bR, bG, bB, bS);
   }
   L->tP = LCF(sel)(run, best, L->tP);
 

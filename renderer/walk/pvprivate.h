@@ -115,6 +115,35 @@ static inline float *pvPointRows(const pvContext *sc, const double o[3], const c
     (C).rec = (REC), (C).cap = (REC) ? (CAP) : 0, (C).nrec = (REC) ? (NREC) : NULL;                          \
   } while (0)
 
+/* The float engines' 32-bit lanes (lanecore.h, LC_IT int32_t) read from
+   the scene: the grid's points and values, the blanked cells, the image's
+   width, the plane families' sizes and the family steps dJ dK; dTab[q][f],
+   lanedrive.h's cross: the change across face f (entries 6, 7: none) of the
+   cell index (q 0) and, times S (LC_ISCALE), of the first point (1) and
+   each plane family's base (2-4); offs32[c][f]: vertex c of face f at p0 +
+   offs32[c][f] (times S; 6, 7: face 0's). */
+#define PV_LANE_GRID32(C, sc, S)                                                                             \
+  do {                                                                                                       \
+    const pvGrid *G_ = (sc)->data->grid;                                                                     \
+    (C).sc = (sc), (C).xyz = G_->xyz, (C).fv = (sc)->data->field->v, (C).blank = (sc)->data->cellBlank;      \
+    (C).width = (sc)->frame.cam->width;                                                                      \
+    (C).fni = (int32_t)(sc)->data->planes->ni, (C).fnj = (int32_t)(sc)->data->planes->nj;                    \
+    (C).dJ = (C).fni - 1, (C).dK = ((C).fni - 1) * ((C).fnj - 1);                                            \
+    ptrdiff_t c_[3], p_[3], d_[3][3];                                                                        \
+    pvAxisDeltas(G_->ni, G_->nj, (C).fni, (C).fnj, c_, p_, d_);                                              \
+    for (int f_ = 0; f_ < 8; f_++) {                                                                         \
+      const int a_ = f_ > 5 ? 0 : f_ >> 1, s_ = f_ > 5 ? 0 : f_ & 1 ? 1 : -1;                                \
+      const ptrdiff_t q_[5] = {c_[a_], p_[a_], d_[a_][0], d_[a_][1], d_[a_][2]};                             \
+      for (int k_ = 0; k_ < 5; k_++) (C).dTab[k_][f_] = (int32_t)(s_ * (k_ ? (S) : 1) * q_[k_]);             \
+    }                                                                                                        \
+    for (int f_ = 0; f_ < 6; f_++) {                                                                         \
+      size_t o_[4];                                                                                          \
+      faceOffsets(f_, (size_t)G_->ni, (size_t)G_->ni * G_->nj, o_);                                          \
+      for (int c2_ = 0; c2_ < 4; c2_++) (C).offs32[c2_][f_] = (int32_t)((S)*o_[c2_]);                        \
+    }                                                                                                        \
+    for (int c2_ = 0; c2_ < 4; c2_++) (C).offs32[c2_][6] = (C).offs32[c2_][7] = (C).offs32[c2_][0];          \
+  } while (0)
+
 /* One pixel's walk result into its place in a row (4 floats) and st's
    counters: the pixel as pvRender stores it (render.c, segments.c); bad:
    its ray crosses a bad cell (the frame's pvBadRaysNew mask). */

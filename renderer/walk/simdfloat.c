@@ -215,51 +215,19 @@ const char *pvSimdFloatFrameIsa(const pvSimdFloatFrame *fr) {
 /* Pixels [x0, x1) of scanline y by the float engine. */
 static void walkSpan(const pvContext *sc, const pvSimdFloatFrame *fr, int y, int x0, int x1, float *row,
                      pvStats *st, pvWalkResult *rays, pvCrossing *rec, long cap, long *nrec) {
-  const pvGrid *g = sc->data->grid;
   sfCtx C;
   memset(&C, 0, sizeof C);
-  C.sc = sc;
   C.fr = fr;
   C.rel = 1;
   for (int f = 0; f < 3; f++) C.fam[f] = fr->fam[f];
   C.pts = fr->pts;
-  C.xyz = g->xyz;
-  C.fv = sc->data->field->v;
   C.reg = fr->reg;
   C.bin = fr->bin;
   C.mx = fr->mx;
-  C.blank = sc->data->cellBlank;
-  C.width = sc->frame.cam->width;
+  PV_LANE_GRID32(C, sc, 4);
   PV_LANE_LINE(C, sc, y, x0, x1, row, st, rays, rec, cap, nrec);
   C.mLo = (float)sc->tf->mLo;
   C.mScale = (float)sc->tf->mScale;
-  const int32_t ni = g->ni, nj = g->nj, fni = (int32_t)sc->data->planes->ni,
-                fnj = (int32_t)sc->data->planes->nj;
-  C.fni = fni;
-  C.fnj = fnj;
-  C.dJ = fni - 1;
-  C.dK = (fni - 1) * (fnj - 1);
-  int32_t dC[3], dP[3], dFi[3], dFj[3], dFk[3];
-  {
-    ptrdiff_t c[3], p[3], dF[3][3];
-    pvAxisDeltas(ni, nj, fni, fnj, c, p, dF);
-    for (int a = 0; a < 3; a++) {
-      dC[a] = (int32_t)c[a];
-      dP[a] = (int32_t)p[a];
-      dFi[a] = (int32_t)dF[a][0];
-      dFj[a] = (int32_t)dF[a][1];
-      dFk[a] = (int32_t)dF[a][2];
-    }
-  }
-  const int32_t *dAll[5] = {dC, dP, dFi, dFj, dFk};
-  for (int q = 0; q < 5; q++)
-    for (int f = 0; f < 8; f++) C.dTab[q][f] = f > 5 ? 0 : (f & 1 ? 1 : -1) * (q ? 4 : 1) * dAll[q][f >> 1];
-  for (int f = 0; f < 6; f++) {
-    size_t o[4];
-    faceOffsets(f, (size_t)ni, (size_t)ni * nj, o);
-    for (int c = 0; c < 4; c++) C.offs32[c][f] = (int32_t)(4 * o[c]);
-  }
-  for (int c = 0; c < 4; c++) C.offs32[c][6] = C.offs32[c][7] = C.offs32[c][0];
 #ifdef PV_SF_HAVE
   if (fr->fma)
     scanFFma(&C);

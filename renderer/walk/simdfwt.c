@@ -63,46 +63,71 @@ struct pvFwtFrame {
   pvFwtIsa isa;
 };
 
-/* What every lane of one scanline reads. */
+/* What every lane of one scanline reads (lanecore.h's LC_CTX). */
 typedef struct {
   const pvContext *sc;
   const pvFwtFrame *fr;
+  const float *xyz, *fv; /* the grid's points, the field's values */
+  const uint8_t *blank;
   double e[3];
-  float invUnit, pLo, pScale;
-  int equal, y, x0, x1; /* pixels [x0, x1) of scanline y */
-  int32_t ci, cj, ck, stepBound;
-  int32_t coff[8];        /* corner q's point at p0 + coff[q] */
-  int32_t dC[8], dP[8];   /* the change of the cell and first point across face f (6, 7: 0) */
-  size_t copy;            /* doubles per copy of the points */
+  float invUnit;
+  int samp, equal, width, y, x0, x1; /* pixels [x0, x1) of scanline y */
+  int32_t ci, cj, ck, fni, fnj, dJ, dK, stepBound;
+  int32_t coff[8];    /* corner q's point at p0 + coff[q] */
+  int32_t dTab[5][8]; /* lanedrive.h's cross: the change across face f (6, 7: 0), times 4 but the cell's */
+  size_t copy;        /* floats per copy of the frame's points, 4 a point */
   const double (*dir)[3]; /* pixel x's ray at dir[x - x0] (pvCameraRay), */
   const pvWtRay *wr;      /* ... in ray space at wr[x - x0] (pvWtRaySet) */
-  float *row;             /* pixel x at row + 4 (x - x0) */
+  /* (what lanecore.h's paper pieces read: no planes relative to the eye,
+     no frame points but the float engine's own) */
+  const float *fam[3], *pts;
+  int32_t offs32[4][8];
+  float *row; /* pixel x at row + 4 (x - x0) */
   pvStats *st;
   pvWalkResult *rays; /* pixel x at rays[x - x0], or NULL */
   pvCrossing *rec;    /* pixel x's crossings at rec + (x - x0) cap, or NULL */
   long cap, *nrec;
 } fwCtx;
 
+/* Face f's plane fi (the planes' hook; the walk reads pvCellPlanesAt's). */
+static inline void fwPlane(const fwCtx *C, int f, size_t fi, size_t p0, pvPlane *out) {
+  (void)p0;
+  *out = C->sc->data->planes->fam[f >> 1][fi];
+}
+
 #if defined(__x86_64__)
 #include <immintrin.h>
 #define PV_FW_HAVE 1
 
-typedef double fwVd __attribute__((vector_size(64)));
+/* the lanes (lanecore.h): 8 floats in one AVX2 register, the watertight
+   walk alone (lanewt.h), no fused multiply-add: the same bits on AVX2 and
+   AVX-512 (its EVEX form, 32 registers) */
+#define LC_T                        float
+#define LC_IT                       int32_t
+#define LC_F32                      1
+#define LC_W                        8
+#define LC_AVX2                     1
+#define LC_FMA                      0
+#define LC_CTX                      fwCtx
+#define LC_ISCALE                   4
+#define LC_PLANE(C, f, fi, p0, out) fwPlane(C, f, fi, p0, out)
+#define LC_PAPER                    0
+#define LC_WT                       1
+#define LC_REL(C)                   0
+#define LC_RAY(C, x, d)             memcpy(d, (C)->dir[(x) - (C)->x0], sizeof(double[3]))
+#define LC_WTRAY(C, x)              ((C)->wr[(x) - (C)->x0])
 
-typedef float fwVf __attribute__((vector_size(32)));
-typedef int32_t fwVi __attribute__((vector_size(32)));
+#define LC_NAME   Avx2
+#define LC_TARGET __attribute__((target("avx2")))
+#include "lanecore.h"
+#undef LC_NAME
+#undef LC_TARGET
 
-#define FW_NAME   Avx2
-#define FW_TARGET __attribute__((target("avx2")))
-#include "simdfwtlanes.h"
-#undef FW_NAME
-#undef FW_TARGET
-
-#define FW_NAME   Avx512
-#define FW_TARGET __attribute__((target("avx2,avx512f,avx512vl,avx512dq,avx512bw")))
-#include "simdfwtlanes.h"
-#undef FW_NAME
-#undef FW_TARGET
+#define LC_NAME   Avx512
+#define LC_TARGET __attribute__((target("avx2,avx512f,avx512vl,avx512dq,avx512bw")))
+#include "lanecore.h"
+#undef LC_NAME
+#undef LC_TARGET
 #endif
 
 static const char *const isaNames[] = {"auto", "avx2", "avx512"};
@@ -257,37 +282,15 @@ pvFwtIsa pvFwtFrameIsa(const pvFwtFrame *fr) { return fr->isa; }
 /* Pixels [x0, x1) of scanline y. */
 static void walkSpan(const pvContext *sc, const pvFwtFrame *fr, int y, int x0, int x1, float *row,
                      pvStats *st, pvWalkResult *rays, pvCrossing *rec, long cap, long *nrec) {
-  const pvGrid *g = sc->data->grid;
   fwCtx C;
   memset(&C, 0, sizeof C);
-  C.sc = sc;
   C.fr = fr;
-  for (int a = 0; a < 3; a++) C.e[a] = sc->frame.cam->eye[a];
-  C.invUnit = (float)(1.0 / sc->mode.unit);
-  C.pLo = (float)sc->preint->lo;
-  C.pScale = (float)sc->preint->scale;
-  C.equal = sc->mode.weighting == PV_WEIGHT_EQUAL;
-  C.y = y;
-  C.x0 = x0;
-  C.x1 = x1;
-  C.ci = g->ni - 1;
-  C.cj = g->nj - 1;
-  C.ck = g->nk - 1;
-  C.stepBound = sc->stepBound > INT32_MAX - 1 ? INT32_MAX - 1 : (int32_t)sc->stepBound;
-  const int32_t ni = g->ni, nj = g->nj;
-  for (int q = 0; q < 8; q++) C.coff[q] = (int32_t)pvCornerOffset(q, (size_t)ni, (size_t)ni * nj);
-  const int32_t dC[3] = {1, C.ci, C.ci * C.cj}, dP[3] = {1, ni, ni * nj};
-  for (int f = 0; f < 8; f++) {
-    C.dC[f] = f > 5 ? 0 : (f & 1 ? 1 : -1) * dC[f >> 1];
-    C.dP[f] = f > 5 ? 0 : (f & 1 ? 1 : -1) * dP[f >> 1];
-  }
+  C.samp = PV_SAMPLE_PREINT;
+  PV_LANE_GRID32(C, sc, 4);
+  PV_LANE_LINE(C, sc, y, x0, x1, row, st, rays, rec, cap, nrec);
+  const pvGrid *g = sc->data->grid;
+  for (int q = 0; q < 8; q++) C.coff[q] = (int32_t)pvCornerOffset(q, (size_t)g->ni, (size_t)g->ni * g->nj);
   C.copy = 4 * fr->np;
-  C.row = row;
-  C.st = st;
-  C.rays = rays;
-  C.rec = rec;
-  C.cap = rec ? cap : 0;
-  C.nrec = rec ? nrec : NULL;
   /* the rays, here in plain x86-64 code (pvCameraRay's, outside the
      lanes: no vector state to carry across each call) */
   const int n = x1 - x0;
@@ -309,9 +312,9 @@ static void walkSpan(const pvContext *sc, const pvFwtFrame *fr, int y, int x0, i
   C.wr = wr;
 #ifdef PV_FW_HAVE
   if (fr->isa == PV_FWT_AVX512)
-    fwScanAvx512(&C);
+    wscanAvx512(&C);
   else
-    fwScanAvx2(&C);
+    wscanAvx2(&C);
 #else
   (void)C;
 #endif
