@@ -174,9 +174,11 @@ LC_FN vi LC_P(cross)(const LC_CTX *C, LC_LT *L, vi run, vi bf, const int byIJK) 
   (mv & (vi)_mm256_permutevar8x32_epi32(_mm256_loadu_si256((const __m256i *)C->dTab[q]), (__m256i)(bf & 7)))
   L->cell += LC_D(0);
   L->p0 += LC_D(1);
+#if !defined(LC_PLANEIDX) || LC_PLANEIDX /* (0: the walk reads no plane indices) */
   L->bi += LC_D(2);
   L->bj += LC_D(3);
   L->bk += LC_D(4);
+#endif
 #undef LC_D
   return leave;
 #else

@@ -96,6 +96,17 @@ static inline float *pvPointRows(const pvContext *sc, const double o[3], const c
   return r;
 }
 
+/* The outputs of a lane engine's scanline context, as PV_LANE_LINE sets
+   them: pixel x at row + 4 (x - x0), the statistics, pixel x's result at
+   rays[x - x0] (or NULL), its crossings at rec + (x - x0) cap (or NULL)
+   and their counts in nrec. */
+#define PV_LANE_OUT                                                                                          \
+  float *row;                                                                                                \
+  pvStats *st;                                                                                               \
+  pvWalkResult *rays;                                                                                        \
+  pvCrossing *rec;                                                                                           \
+  long cap, *nrec
+
 /* What every SIMD engine's scanline context (lanecore.h's LC_CTX) takes
    from the scene and the call: the eye, the weighting, pixels [x0, x1) of
    scanline y, the grid's cell counts, the step bound (within the lanes'
@@ -113,6 +124,20 @@ static inline float *pvPointRows(const pvContext *sc, const double o[3], const c
                                                                                           : (sc)->stepBound; \
     (C).row = (ROW), (C).st = (ST), (C).rays = (RAYS);                                                       \
     (C).rec = (REC), (C).cap = (REC) ? (CAP) : 0, (C).nrec = (REC) ? (NREC) : NULL;                          \
+  } while (0)
+
+/* Pixel (x, y) of a lane engine by its span function SPAN(sc, fr, y, x0,
+   x1, row, st, rays, rec, cap, nrec) (pixels [x0, x1) of scanline y: the
+   same bits as in its scanline), its crossings recorded: at most cap in
+   rec, their number in *nrec (NREC may be NULL). */
+#define PV_LANE_PIXEL(SPAN, sc, fr, X, Y, RAY, REC, CAP, NREC)                                               \
+  do {                                                                                                       \
+    float px_[4];                                                                                            \
+    pvStats st_;                                                                                             \
+    long n_ = 0;                                                                                             \
+    memset(&st_, 0, sizeof st_);                                                                             \
+    SPAN(sc, fr, Y, X, (X) + 1, px_, &st_, RAY, REC, (REC) ? (CAP) : 0, &n_);                                \
+    if (NREC) *(NREC) = (REC) ? n_ : 0;                                                                      \
   } while (0)
 
 /* The float engines' 32-bit lanes (lanecore.h, LC_IT int32_t) read from

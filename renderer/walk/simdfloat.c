@@ -51,11 +51,7 @@ typedef struct {
      family's base */
   int32_t dTab[5][8];
   int32_t offs32[4][8]; /* vertex c of face f at p0 + offs32[c][f] (times 4); 6, 7: face 0's */
-  float *row;           /* pixel x at row + 4 (x - x0) */
-  pvStats *st;
-  pvWalkResult *rays; /* pixel x at rays[x - x0], or NULL */
-  pvCrossing *rec;    /* pixel x's crossings at rec + (x - x0) cap, or NULL */
-  long cap, *nrec;
+  PV_LANE_OUT;
 } sfCtx;
 
 /* Face f's plane fi of the cell whose first point is p0 (the planes'
@@ -263,10 +259,5 @@ void pvSimdFloatWalkPixelRecord(const pvContext *sc, const pvSimdFloatFrame *fr,
     pvFwtPixelRecord(sc, fr->fwt, x, y, ray, rec, cap, nrec);
     return;
   }
-  float px[4];
-  pvStats st;
-  long n = 0;
-  memset(&st, 0, sizeof st);
-  walkSpan(sc, fr, y, x, x + 1, px, &st, ray, rec, rec ? cap : 0, &n);
-  if (nrec) *nrec = rec ? n : 0;
+  PV_LANE_PIXEL(walkSpan, sc, fr, x, y, ray, rec, cap, nrec);
 }

@@ -82,11 +82,7 @@ typedef struct {
      no frame points but the float engine's own) */
   const float *fam[3], *pts;
   int32_t offs32[4][8];
-  float *row; /* pixel x at row + 4 (x - x0) */
-  pvStats *st;
-  pvWalkResult *rays; /* pixel x at rays[x - x0], or NULL */
-  pvCrossing *rec;    /* pixel x's crossings at rec + (x - x0) cap, or NULL */
-  long cap, *nrec;
+  PV_LANE_OUT;
 } fwCtx;
 
 /* Face f's plane fi (the planes' hook; the walk reads pvCellPlanesAt's). */
@@ -114,6 +110,7 @@ static inline void fwPlane(const fwCtx *C, int f, size_t fi, size_t p0, pvPlane 
 #define LC_PAPER                    0
 #define LC_WT                       1
 #define LC_REL(C)                   0
+#define LC_PLANEIDX                 0
 #define LC_RAY(C, x, d)             memcpy(d, (C)->dir[(x) - (C)->x0], sizeof(double[3]))
 #define LC_WTRAY(C, x)              ((C)->wr[(x) - (C)->x0])
 
@@ -340,10 +337,5 @@ void pvFwtScanline(const pvContext *sc, const pvFwtFrame *fr, int y, float *row,
 
 void pvFwtPixelRecord(const pvContext *sc, const pvFwtFrame *fr, int x, int y, pvWalkResult *ray,
                       pvCrossing *rec, long cap, long *nrec) {
-  float px[4];
-  pvStats st;
-  long n = 0;
-  memset(&st, 0, sizeof st);
-  walkSpan(sc, fr, y, x, x + 1, px, &st, ray, rec, rec ? cap : 0, &n);
-  if (nrec) *nrec = rec ? n : 0;
+  PV_LANE_PIXEL(walkSpan, sc, fr, x, y, ray, rec, cap, nrec);
 }
