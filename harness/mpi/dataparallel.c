@@ -141,7 +141,7 @@ static int rank0Check(dataHeader *h, int nranks) {
        by the scalar walk: a rank holding one slab would have to resume a
        float-walked ray at the slab's boundary, from the lanes' state, and
        hand an undecided one back to its entry's rank; the lanes take no
-       such state (renderer/walk/simdfwtlanes.h), so a data-parallel image
+       such state (renderer/walk/lanewt.h), so a data-parallel image
        would not be the threaded simd-float image bit for bit */
     return pvErrSet(
         PV_EUSAGE,
