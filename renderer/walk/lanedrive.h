@@ -73,30 +73,29 @@ LC_FN void LC_P(record)(const LC_CTX *C, LC_BT *B, int l, double t, long long ce
                   (float)v);
 }
 
-/* Lane l's next fragment at or beyond tDone, in scalar code: its cell,
-   first point, plane bases, (i, j, k), entry face and handedness set, the
-   entry and its wall counted, tP the entry's t, the cell's plane indices
-   in idx.  Returns the fragment, or NULL if there is none, or (*near set)
-   where the walk's LC_NEAR(t, tDone) finds a fragment too near the
-   re-entry bound for its precision. */
-LC_FN const pvFrag *LC_P(laneCell)(const LC_CTX *C, LC_LT *L, LC_BT *B, int l, size_t idx[6], int *near) {
+/* Lane l enters the grid at its next fragment at or beyond tDone, in
+   scalar code: its cell, first point, plane bases, (i, j, k), entry face
+   and handedness set, the entry and its wall counted, tP the entry's t; X
+   the entry point (on the double ray), *v the value there, *pe the entry
+   face's plane (X NULL: the walk takes the value itself).  Returns the
+   fragment, or NULL if there is none (or if the walk's LC_NEAR finds one
+   too near the re-entry bound for its precision). */
+LC_FN const pvFrag *LC_P(laneEnter)(const LC_CTX *C, LC_LT *L, LC_BT *B, int l, double X[3], double *v,
+                                    pvPlane *pe) {
   const pvContext *sc = C->sc;
   const pvItemBuffer *ib = sc->frame.ib;
   const pvGrid *g = sc->data->grid;
-  *near = 0;
   for (; B[l].q < B[l].qe; B[l].q++) {
     const pvFrag *fr = &ib->frag[B[l].q];
 #ifdef LC_NEAR
-    if (LC_NEAR(fr->t, B[l].tDone)) {
-      *near = 1;
-      return NULL;
-    }
+    if (LC_NEAR(B, l, fr->t, B[l].tDone)) return NULL;
 #endif
     if (pvReentryBehind(fr->t, B[l].tDone)) continue;
-    int i, j, k;
+    int i, j, k, fe = fr->face;
     const size_t cell = fr->cell;
     pvGridCellIJK(g, cell, &i, &j, &k);
     const size_t p0 = PV_PIDX(g, i, j, k);
+    size_t idx[6];
     cellFaceIdx((size_t)C->fni, (size_t)C->fnj, i, j, k, idx);
     L->cell[l] = (LC_IT)cell;
     L->p0[l] = (LC_IT)(LC_ISCALE * p0);
@@ -106,36 +105,23 @@ LC_FN const pvFrag *LC_P(laneCell)(const LC_CTX *C, LC_LT *L, LC_BT *B, int l, s
     L->ii[l] = i;
     L->jj[l] = j;
     L->kk[l] = k;
-    L->fe[l] = fr->face;
+    L->fe[l] = fe;
     L->hs[l] = fr->hand < 0 ? LC_SIGN : 0;
     B[l].entries++;
+    const double t = fr->t, *d = B[l].dir;
+    if (X) {
+      X[0] = C->e[0] + t * d[0];
+      X[1] = C->e[1] + t * d[1];
+      X[2] = C->e[2] + t * d[2];
+      LC_PLANE(C, fe, idx[fe], p0, pe);
+      *v = faceValue(g, C->fv, p0, fe, pe->n, X);
+    }
     L->walls[l]++;
-    L->tP[l] = (LC_T)fr->t;
+    L->tP[l] = (LC_T)t;
     B[l].q++;
     return fr;
   }
   return NULL;
-}
-
-/* Lane l enters the grid at its next fragment at or beyond tDone
-   (laneCell); X the entry point (on the double ray), *v the value there,
-   *pe the entry face's plane.  Returns the fragment, or NULL if there is
-   none. */
-LC_FN const pvFrag *LC_P(laneEnter)(const LC_CTX *C, LC_LT *L, LC_BT *B, int l, double X[3], double *v,
-                                    pvPlane *pe) {
-  int near;
-  size_t idx[6];
-  const pvFrag *fr = LC_P(laneCell)(C, L, B, l, idx, &near);
-  if (!fr) return NULL;
-  const int fe = fr->face;
-  const size_t p0 = (size_t)L->p0[l] / LC_ISCALE;
-  const double t = fr->t, *d = B[l].dir;
-  X[0] = C->e[0] + t * d[0];
-  X[1] = C->e[1] + t * d[1];
-  X[2] = C->e[2] + t * d[2];
-  LC_PLANE(C, fe, idx[fe], p0, pe);
-  *v = faceValue(C->sc->data->grid, C->fv, p0, fe, pe->n, X);
-  return fr;
 }
 
 /* The start of a cell step: the lanes at the step bound in *stuck, every

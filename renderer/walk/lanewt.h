@@ -50,6 +50,7 @@ typedef struct {
   double pe[3];    /* trilinear: where the ray entered its cell (parametric) */
   float lastValue; /* trilinear: the last sample's value */
   double tIn;      /* float: the entry's t (the item buffer's) */
+  int near;        /* float: the last fragment looked at was too near the re-entry bound (LC_NEAR) */
 } LCF(wbook);
 
 /* the watertight walk's share of lanedrive.h (float lanes: a ray they
@@ -58,7 +59,8 @@ typedef struct {
 LC_FN void LCF(wstart)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l, const double dir[3]);
 #if LC_F32
 #define LC_EVENTS
-#define LC_NEAR(t, tDone) (isfinite(tDone) && fabs((t) - (tDone)) <= 0x1p-18 * fabs(tDone))
+#define LC_NEAR(B, l, t, tDone)                                                                              \
+  ((B)[l].near = isfinite(tDone) && fabs((t) - (tDone)) <= 0x1p-18 * fabs(tDone))
 LC_FN int LCF(wevent)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l, LC_IT why);
 LC_FN void LCF(wunentered)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l);
 #endif
@@ -383,10 +385,9 @@ LC_FN void LCF(wfinish)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l)
    rounding of the re-entry bound (LC_NEAR: the lane hands its ray off). */
 LC_FN int LCF(wenter)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l) {
 #if LC_F32
-  size_t idx[6];
-  int near;
-  const pvFrag *fr = LCF(wlaneCell)(C, L, B, l, idx, &near);
-  if (!fr) return near ? 2 : 0;
+  B[l].near = 0;
+  const pvFrag *fr = LCF(wlaneEnter)(C, L, B, l, NULL, NULL, NULL);
+  if (!fr) return B[l].near ? 2 : 0;
   L->fresh[l] = -1;
   B[l].tIn = fr->t;
   return 1;
