@@ -2,7 +2,9 @@
 ** lanecore.h -- the SIMD engines' walk step, written once over a lane type
 ** and width: every lane one ray, refilled from the scanline's next pixel.
 ** Included once per instantiation by an engine (simdwalk.c: double lanes,
-** 4 on AVX2, 2 on SSE2, 1; simdfloat.c: 8 float lanes on AVX2) with
+** 4 on AVX2, 2 on SSE2, 1; simdfloat.c: 8 float lanes on AVX2, the
+** paper's walk; simdfwt.c: 8 float lanes on AVX2 and AVX-512, the
+** watertight walk) with
 **   LC_T      the lanes' element type (double or float), LC_IT the integer
 **             lane of the same size (long long or int32_t), LC_F32 1 for float
 **   LC_W      the lane count, LC_AVX2 1 for AVX2 intrinsics (256 bits)
@@ -12,7 +14,12 @@
 **   LC_ISCALE the lanes keep point and plane indices times this (1 or 4)
 **   LC_PLANE(C, f, fi, p0, out): face f's plane (fi its family index, p0
 **             the cell's first point, both unscaled): the planes' hook
-**   LC_WT     1: the watertight walk too (lanewt.h)
+**   LC_WT     1: the watertight walk too (lanewt.h); LC_PAPER 0: not the
+**             paper's (lanepaper.h; default 1)
+** and optional hooks: LC_RAY(C, x, dir) pixel x's ray (default the
+** camera's), LC_REL(C) whether the lanes read the frame's planes (default
+** C->rel), LC_PLANEIDX 0 (the lanes keep no plane indices), LC_WTRAY(C, x)
+** pixel x's ray in ray space (default pvWtRaySet).
 ** Here: the vector operations (select, loads, gathers, exponential), the
 ** face pieces both walks read (a face's plane in every lane, its corners,
 ** the bilinear value at the exit); lanedrive.h: a lane's pixel, entry, the
@@ -20,7 +27,8 @@
 ** driver; lanepaper.h: the paper's step and compositing; lanewt.h: the
 ** watertight step.  A lane's numbers are its own, so every width gives
 ** the same bits; where the double and float engines' arithmetic differs
-** (the quadratic's roots, the float engine's near ties) the type decides.
+** (the quadratic's roots, the float engines' near ties, the float
+** watertight exit and compositing) the type decides.
 ** Not a header of its own: no include guard.
 */
 

@@ -17,10 +17,12 @@
 ** float path cannot decide (no single exit, an edge-on or non-advancing
 ** exit, the step bound, a re-entry within rounding of the exit) hands its
 ** ray to the scalar watertight walk (pvWalkModesRay), counted in
-** pvStats.handoffs.  Every lane's numbers are
-** its own: the image is the same for every thread count and instruction
-** set (AVX2, AVX-512; no fused multiply-add).  Details: docs/DESIGN.md,
-** "renderer/walk/simdfwt.c".
+** pvStats.handoffs.  Every lane's numbers are its own: the image is the
+** same for every thread count and instruction set (AVX2, AVX-512; no
+** fused multiply-add).  The walk is lanewt.h's (the watertight walk of
+** lanecore.h's lanes, its float exit and compositing) in 8 float lanes;
+** this file holds the frame, the scanline's context and the entry
+** points.  Details: docs/DESIGN.md, "renderer/walk/simdfwt.c".
 */
 #include <math.h>
 #include <stddef.h>
