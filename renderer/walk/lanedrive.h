@@ -21,6 +21,10 @@ LC_FN void LC_P(step)(const LC_CTX *C, LC_LT *L, LC_BT *B, vi active, vi *why, l
 #define LC_REL(C) ((C)->rel)
 #define LC_REL_OWN
 #endif
+#ifndef LC_PLANEIDX /* 0: the walk reads no plane indices (bi, bj, bk) */
+#define LC_PLANEIDX 1
+#define LC_PLANEIDX_OWN
+#endif
 
 /* Lane l made idle: a valid cell so its loads stay in the arrays. */
 LC_FN void LC_P(laneIdle)(LC_LT *L, LC_BT *B, int l) {
@@ -95,13 +99,15 @@ LC_FN const pvFrag *LC_P(laneEnter)(const LC_CTX *C, LC_LT *L, LC_BT *B, int l, 
     const size_t cell = fr->cell;
     pvGridCellIJK(g, cell, &i, &j, &k);
     const size_t p0 = PV_PIDX(g, i, j, k);
-    size_t idx[6];
-    cellFaceIdx((size_t)C->fni, (size_t)C->fnj, i, j, k, idx);
+    size_t idx[6] = {0, 0, 0, 0, 0, 0};
     L->cell[l] = (LC_IT)cell;
     L->p0[l] = (LC_IT)(LC_ISCALE * p0);
+#if LC_PLANEIDX
+    cellFaceIdx((size_t)C->fni, (size_t)C->fnj, i, j, k, idx);
     L->bi[l] = (LC_IT)(LC_ISCALE * idx[0]);
     L->bj[l] = (LC_IT)(LC_ISCALE * idx[2]);
     L->bk[l] = (LC_IT)(LC_ISCALE * idx[4]);
+#endif
     L->ii[l] = i;
     L->jj[l] = j;
     L->kk[l] = k;
@@ -160,7 +166,7 @@ LC_FN vi LC_P(cross)(const LC_CTX *C, LC_LT *L, vi run, vi bf, const int byIJK) 
   (mv & (vi)_mm256_permutevar8x32_epi32(_mm256_loadu_si256((const __m256i *)C->dTab[q]), (__m256i)(bf & 7)))
   L->cell += LC_D(0);
   L->p0 += LC_D(1);
-#if !defined(LC_PLANEIDX) || LC_PLANEIDX /* (0: the walk reads no plane indices) */
+#if LC_PLANEIDX
   L->bi += LC_D(2);
   L->bj += LC_D(3);
   L->bk += LC_D(4);
@@ -309,4 +315,8 @@ static LC_TARGET void LC_P(scan)(const LC_CTX *C) {
 #ifdef LC_REL_OWN
 #undef LC_REL
 #undef LC_REL_OWN
+#endif
+#ifdef LC_PLANEIDX_OWN
+#undef LC_PLANEIDX
+#undef LC_PLANEIDX_OWN
 #endif

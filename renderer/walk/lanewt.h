@@ -45,7 +45,7 @@ typedef struct {
 /* The driver's per-lane bookkeeping. */
 typedef struct {
   LC_BOOK;
-  pvWtRay wr;
+  pvWtRay wr;      /* the ray in ray space (without LC_WTRAY) */
   pvWtStill still; /* the exits taken at no advance in t (pvWtExitCell) */
   double pe[3];    /* trilinear: where the ray entered its cell (parametric) */
   float lastValue; /* trilinear: the last sample's value */
@@ -469,22 +469,28 @@ LC_FN void LCF(wunentered)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int
 }
 #endif
 
+/* Lane l's ray in ray space: the book's (pvWtRaySet at its start), or
+   where the engine keeps the scanline's (LC_WTRAY: pixel x's). */
+#ifdef LC_WTRAY
+#define LC_WR(C, B, l) (&LC_WTRAY(C, (B)[l].x))
+#else
+#define LC_WR(C, B, l) (&(B)[l].wr)
+#endif
+
 /* Lane l's watertight state for a new pixel's ray along dir (the rest is
-   wlaneStart's): the ray in ray space (LC_WTRAY: where the engine keeps
-   the scanline's, pvWtRaySet's numbers). */
+   wlaneStart's). */
 LC_FN void LCF(wstart)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l, const double dir[3]) {
   L->depth[l] = 0;
-  B[l].lastValue = 0;
-  B[l].pe[0] = B[l].pe[1] = B[l].pe[2] = 0.5;
   L->fV[l] = L->fR[l] = L->fG[l] = L->fB[l] = L->fS[l] = 0;
   L->fC[l] = 0;
 #ifdef LC_WTRAY
   (void)dir;
-  B[l].wr = LC_WTRAY(C, B[l].x);
 #else
+  B[l].lastValue = 0;
+  B[l].pe[0] = B[l].pe[1] = B[l].pe[2] = 0.5;
   pvWtRaySet(&B[l].wr, C->e, dir);
 #endif
-  const pvWtRay *r = &B[l].wr;
+  const pvWtRay *r = LC_WR(C, B, l);
   L->Ekx[l] = r->E[r->kx];
   L->Eky[l] = r->E[r->ky];
   L->Ekz[l] = r->E[r->kz];
@@ -681,8 +687,8 @@ LC_FN vi LCF(wexit)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi run, co
       pvWtLast last = {(int)L->lf[l], (int)L->ltri[l], (int)L->lw[l],   (size_t)L->lp0[l], (size_t)L->lpl[l],
                        L->llo[l],     L->lhi[l],       (int)L->lret[l], &B[l].still};
       double t;
-      const int f = pvWtExitCell(C->sc, &B[l].wr, C->e, D, L->hs[l] ? -1 : 1, (int)L->ii[l], (int)L->jj[l],
-                                 (int)L->kk[l], (int)L->fe[l], L->tP[l], &last, &t);
+      const int f = pvWtExitCell(C->sc, LC_WR(C, B, l), C->e, D, L->hs[l] ? -1 : 1, (int)L->ii[l],
+                                 (int)L->jj[l], (int)L->kk[l], (int)L->fe[l], L->tP[l], &last, &t);
       bf[l] = f;
       best[l] = t;
       L->lf[l] = last.face;
@@ -870,7 +876,7 @@ LC_FN vi LCF(wexit)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi run, co
       float xy[8][2];
       for (int q = 0; q < 8; q++) {
         double zq;
-        pvWtProject(&B[l].wr, xyz + 3 * (size_t)C->coff[q], xy[q], &zq);
+        pvWtProject(LC_WR(C, B, l), xyz + 3 * (size_t)C->coff[q], xy[q], &zq);
       }
       for (int k = 0; k < 18; k++) {
         const int p = LCF(edge)[k][0], q = LCF(edge)[k][1];
@@ -960,7 +966,7 @@ LC_FN vi LCF(wexit)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi run, co
         const int isTri = (int)((tf[l] >> f) & 1);
         double tl = pvWtFaceT(isTri, pl.p[f], C->e, d, P[0], P[1], P[2], P[3], tr);
         {
-          const pvWtRay *wr = &B[l].wr;
+          const pvWtRay *wr = LC_WR(C, B, l);
           float xy[2];
           double z[3];
           pvWtProject(wr, P[0], xy, &z[0]);
@@ -1062,3 +1068,4 @@ LC_FN void LCF(wstep)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi activ
   const vi leave = LCF(wcross)(C, L, run, bf, 0);
   *why = (stuck & 1) | (lost & 2) | (leave & 3);
 }
+#undef LC_WR
