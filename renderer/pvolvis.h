@@ -1298,9 +1298,10 @@ pvSimdPath pvSimdFramePath(const pvSimdFrame *fr);
    pvRenderScanline's callers without a frame), on sc->mode.simdPath. */
 void pvSimdWalkScanline(const pvContext *sc, const pvSimdFrame *fr, int y, float *row, pvStats *st,
                         pvWalkResult *rays);
-/* 1 if the engine walks sc's mode: one grid, one ray per pixel, the
-   paper's walk (pvContextFaithful) or the watertight walk with face or
-   pre-integrated sampling. */
+/* 1 if the engine walks sc's mode: one grid or a multi-block scene (each
+   lane handed over at a linked face, laneblock.h), one ray per pixel, the
+   paper's walk (pvContextFaithful) or the watertight walk with face,
+   trilinear or pre-integrated sampling. */
 int pvSimdWalks(const pvContext *sc);
 /* pvSimdWalkScanline of a watertight scene with each pixel's crossings
    recorded as pvWalkPixelRecord records them: pixel x's first (at most)

@@ -281,14 +281,18 @@ typedef struct {
   double lo, hi;
   int returned;
   pvWtStill *still;
+  int block; /* a multi-block scene: the block of that cell */
 } pvWtLast;
 
 /* The watertight exit (walkmodes.c's rule) from cell (i,j,k) of sc's grid
-   entered through face fe at tPrev by the ray E + t D (wr: in ray space)
-   in a cell of handedness hand, after the exit *last (updated to this
-   one): the face (-1: none) and its t, *tOut.  For walks that keep the ray
-   their own way (the SIMD engine, simdwalk.c). */
-int pvWtExitCell(const pvContext *sc, const pvWtRay *wr, const double E[3], const double D[3], int hand,
-                 int i, int j, int k, int fe, double tPrev, pvWtLast *last, double *tOut);
+   (blk >= 0: of block blk of sc's multi-block scene, whose linked faces
+   are not its boundary; -1: one grid) entered through face fe at tPrev by
+   the ray E + t D (wr: in ray space) in a cell of handedness hand, after
+   the exit *last (updated to this one; its face in block last->block,
+   which may be another than blk after a hand-over): the face (-1: none)
+   and its t, *tOut.  For walks that keep the ray their own way (the SIMD
+   engine, simdwalk.c). */
+int pvWtExitCell(const pvContext *sc, int blk, const pvWtRay *wr, const double E[3], const double D[3],
+                 int hand, int i, int j, int k, int fe, double tPrev, pvWtLast *last, double *tOut);
 
 #endif

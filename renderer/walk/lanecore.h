@@ -13,6 +13,10 @@
 **   LC_PLANE(C, f, fi, p0, out): face f's plane (fi its family index, p0
 **             the cell's first point, both unscaled): the planes' hook
 **   LC_WT     1: the watertight walk too (lanewt.h)
+**   LC_MB     1: a multi-block scene (laneblock.h: the lanes' indices into
+**             every block's stores, C->lb the blocks; each lane carries its
+**             block's shape, gd, and is handed over at a linked face,
+**             lanedrive.h's handover); 0 or unset: one grid
 ** Here: the vector operations (select, loads, gathers, exponential), the
 ** face pieces both walks read (a face's plane in every lane, its corners,
 ** the bilinear value at the exit); lanedrive.h: a lane's pixel, entry, the
@@ -23,6 +27,14 @@
 ** (the quadratic's roots, the float engine's near ties) the type decides.
 ** Not a header of its own: no include guard.
 */
+
+#ifndef LC_MB
+#define LC_MB 0
+#define LC_MB_OWN
+#endif
+#if LC_MB && LC_ISCALE != 1
+#error "the multi-block lanes keep indices unscaled (LC_ISCALE 1)"
+#endif
 
 #define LCF(x)        LC_CAT(x, LC_NAME)
 #define LC_CAT(a, b)  LC_CAT2(a, b)
@@ -262,6 +274,38 @@ LC_FN vt LCF(vexp)(vt x) {
 #endif
 }
 
+/* The lanes' shape (LC_LANES' gd, multi-block), as faceCorners and
+   faceVal take it: NULL on one grid. */
+#if LC_MB
+#define LC_GD(L) ((L)->gd)
+#else
+#define LC_GD(L) NULL
+#endif
+
+/* Where a lane's point index p (as the lanes keep it) is: the grid it is
+   a point of (on a multi-block scene its block's), that grid's field in
+   *fv and p's index there in *q; with P, face f's plane of index fi (as
+   the lanes keep it) of that grid's cell whose first point is p.  *blk:
+   the block (0 on one grid). */
+LC_FN const pvGrid *LCF(gridAt)(const LC_CTX *C, long long p, int f, long long fi, const float **fv,
+                                size_t *q, pvPlane *P, int *blk) {
+#if LC_MB
+  const int b = pvLaneBlockOfPoint(C->lb, p);
+  const pvLaneBlock *lk = &C->lb->blk[b];
+  *q = (size_t)(p - lk->point);
+  *fv = lk->mb->field->v;
+  if (P) *P = lk->mb->planes->fam[f >> 1][fi - lk->plane[f >> 1]];
+  if (blk) *blk = b;
+  return lk->mb->grid;
+#else
+  *q = (size_t)p / LC_ISCALE;
+  *fv = C->fv;
+  if (P) LC_PLANE(C, f, (size_t)fi / LC_ISCALE, *q, P);
+  if (blk) *blk = 0;
+  return C->sc->data->grid;
+#endif
+}
+
 /* Face f's plane in every lane (fi its index in the face's family, as the
    lanes keep it): the frame's (rel: offsets relative to the eye), or with
    no frame the face plane itself (LC_PLANE), d - n.e here.  Its normal in
@@ -298,9 +342,30 @@ LC_FN vt LCF(facePlane)(const LC_CTX *C, int f, vi fi, vi p0, vt dx, vt dy, vt d
 
 /* The point indices (as the lanes keep them) of face bf's four corners
    (walkinline.h's faceOffsets) of the cells whose first points are p0;
-   face 0's for a lane with no exit. */
-LC_FN void LCF(faceCorners)(const LC_CTX *C, vi p0, vi bf, vi pidx[4]) {
-#if LC_AVX2
+   face 0's for a lane with no exit.  gd: the lanes' shapes (multi-block:
+   each lane's block's point steps), or NULL. */
+LC_FN void LCF(faceCorners)(const LC_CTX *C, vi p0, vi bf, const vi *gd, vi pidx[4]) {
+  (void)gd;
+#if LC_MB
+  /* corner q of a cell is q & 1 + (q >> 1 & 1) sj + (q >> 2) sk
+     (pvCornerOffset): faceOffsets' corners with sj = 2, sk = 4 */
+  const vi one = LC_ALLI(1), sj = gd[PV_LB_DP1], sk = gd[PV_LB_DP2];
+  vi m[6];
+  for (int f = 0; f < 6; f++) m[f] = bf == f;
+  m[0] |= ~(m[1] | m[2] | m[3] | m[4] | m[5]);
+  for (int c = 0; c < 4; c++) {
+    vi o = LC_ALLI(0);
+#pragma GCC unroll 6
+    for (int f = 0; f < 6; f++) {
+      size_t q[4];
+      faceOffsets(f, 2, 4, q);
+      o |= m[f] &
+           ((q[c] & 1 ? one : LC_ALLI(0)) + (q[c] & 2 ? sj : LC_ALLI(0)) + (q[c] & 4 ? sk : LC_ALLI(0)));
+    }
+    pidx[c] = p0 + o;
+  }
+  (void)C;
+#elif LC_AVX2
   /* offs32[c][bf & 7] in each lane (its low half: entries 6, 7 face 0's) */
   for (int c = 0; c < 4; c++) {
     const __m256i tab = _mm256_loadu_si256((const __m256i *)C->offs32[c]);
@@ -330,8 +395,9 @@ LC_FN void LCF(faceCorners)(const LC_CTX *C, vi p0, vi bf, vi pidx[4]) {
    and k0 / q).  Both roots on the face (a collapsed edge): the scalar
    walk's rule for that lane in double, at t = best on its ray (the lane's
    direction at dir0 + l dstride).  Lanes not in run: any value. */
-LC_FN vt LCF(faceVal)(const LC_CTX *C, vi p0, vi bf, const vi *fidx, vt bn0, vt bn1, vt bn2, vt X0, vt X1,
-                      vt X2, vt best, const double *dir0, size_t dstride, vi run, vt *uo, vt *vo) {
+LC_FN vt LCF(faceVal)(const LC_CTX *C, vi p0, vi bf, const vi *fidx, const vi *gd, vt bn0, vt bn1, vt bn2,
+                      vt X0, vt X1, vt X2, vt best, const double *dir0, size_t dstride, vi run, vt *uo,
+                      vt *vo) {
   vt P0x, P0y, P1x, P1y, P2x, P2y, P3x, P3y, a0, a1, a2, a3, hpx, hpy;
   {
     const vt A0 = LCF(vabs)(bn0), A1 = LCF(vabs)(bn1), A2 = LCF(vabs)(bn2);
@@ -339,7 +405,7 @@ LC_FN vt LCF(faceVal)(const LC_CTX *C, vi p0, vi bf, const vi *fidx, vt bn0, vt 
     const vi ax0 = ~(A1 > A0) & ~(A2 > A0);
     vt Px[4], Py[4], Pz[4], val[4];
     vi pidx[4];
-    LCF(faceCorners)(C, p0, bf, pidx);
+    LCF(faceCorners)(C, p0, bf, gd, pidx);
     if (C->pts) /* the frame's points: x y z value together */
       for (int c = 0; c < 4; c++) LCF(rows4f)(C->pts, LC_ROW(pidx[c]), &Px[c], &Py[c], &Pz[c], &val[c]);
     else {
@@ -419,14 +485,14 @@ LC_FN vt LCF(faceVal)(const LC_CTX *C, vi p0, vi bf, const vi *fidx, vt bn0, vt 
     for (int l = 0; l < LC_W; l++) {
       if (!special[l]) continue;
       const int f = (int)bf[l];
-      const size_t q0 = (size_t)p0[l] / LC_ISCALE;
+      size_t q0;
+      const float *fv;
       pvPlane P;
-      LC_PLANE(C, f, (size_t)fidx[f][l] / LC_ISCALE, q0, &P);
+      const pvGrid *g = LCF(gridAt)(C, p0[l], f, fidx[f][l], &fv, &q0, &P, NULL);
       const double t = best[l], *d = dir0 + (size_t)l * dstride;
       const double X[3] = {C->e[0] + t * d[0], C->e[1] + t * d[1], C->e[2] + t * d[2]};
-      val[l] = (LC_T)faceValue(C->sc->data->grid, C->fv, q0, f, P.n, X);
+      val[l] = (LC_T)faceValue(g, fv, q0, f, P.n, X);
       if (uo) {
-        const pvGrid *g = C->sc->data->grid;
         size_t o[4];
         double uu, vv;
         faceOffsets(f, (size_t)g->ni, (size_t)g->ni * g->nj, o);
@@ -469,6 +535,12 @@ LC_FN vt LCF(faceVal)(const LC_CTX *C, vi p0, vi bf, const vi *fidx, vt bn0, vt 
 #undef LC_MADD
 #undef LC_MSUB
 #undef LC_ROWS_LOOP
+#undef LC_GD
+#undef LC_LANES_MB
+#ifdef LC_MB_OWN
+#undef LC_MB
+#undef LC_MB_OWN
+#endif
 #ifdef LC_RAY_OWN
 #undef LC_RAY
 #undef LC_RAY_OWN

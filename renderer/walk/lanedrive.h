@@ -7,9 +7,12 @@
 ** lanes' and bookkeeping's types, each opening with LC_LANES and LC_BOOK),
 ** LC_P(name) (its functions' names) and the hooks LC_START (a new ray's
 ** walk state), LC_FLUSH (every lane's pending crossing composited),
-** LC_RAY (pixel x's ray direction); the walk defines LC_P(idle, finish,
-** enter, step), and with LC_EVENTS its own LC_P(event, unentered) (what a
-** stopped ray or a ray with no entry does: a hand-over, for one).
+** LC_RAY (pixel x's ray direction), and on a multi-block scene (LC_MB)
+** LC_HANDOVER (what the walk changes when a lane is handed over to a
+** linked block's cell: its handedness and walk state); the walk defines
+** LC_P(idle, finish, enter, step), and with LC_EVENTS its own
+** LC_P(event, unentered) (what a stopped ray or a ray with no entry does:
+** a hand-over, for one).
 */
 
 LC_FN void LC_P(idle)(LC_LT *L, LC_BT *B, int l);
@@ -61,11 +64,60 @@ LC_FN void LC_P(laneFinish)(const LC_CTX *C, LC_LT *L, LC_BT *B, int l) {
   }
 }
 
-/* One crossing recorded (pvCrossing) for lane l's pixel. */
+/* One crossing recorded (pvCrossing) for lane l's pixel (cell as the
+   lanes keep it: on a multi-block scene its block's cell and the block). */
 LC_FN void LC_P(record)(const LC_CTX *C, LC_BT *B, int l, double t, long long cell, int face, double v) {
-  if (C->rec)
-    pvCrossingPut(C->rec + (size_t)(B[l].x - C->x0) * C->cap, C->cap, &B[l].nr, t, (size_t)cell, face, 0,
-                  (float)v);
+  if (!C->rec) return;
+  int blk = 0;
+#if LC_MB
+  blk = pvLaneBlockOf(C->lb, cell);
+  cell -= C->lb->blk[blk].cell;
+#endif
+  pvCrossingPut(C->rec + (size_t)(B[l].x - C->x0) * C->cap, C->cap, &B[l].nr, t, (size_t)cell, face, blk,
+                (float)v);
+}
+
+/* Lane l put in cell `cell` of block b (0 on one grid), entered through
+   face fe: its cell, first point and plane bases as the lanes keep them,
+   (i, j, k), the entry face, and on a multi-block scene its block's shape.
+   Returns that grid, its field in *fv, the cell's first point (in the
+   grid) in *p0 and its six plane indices (in the grid's families) in
+   idx. */
+LC_FN const pvGrid *LC_P(laneCell)(const LC_CTX *C, LC_LT *L, int l, int b, size_t cell, int fe,
+                                   const float **fv, size_t *p0, size_t idx[6], const pvFacePlanes **pl) {
+  long long bc = 0, bp = 0, bpl[3] = {0, 0, 0};
+  const pvGrid *g = C->sc->data->grid;
+  size_t fni = (size_t)C->fni, fnj = (size_t)C->fnj;
+  *fv = C->fv;
+  *pl = C->sc->data->planes;
+#if LC_MB
+  const pvLaneBlock *lk = &C->lb->blk[b];
+  g = lk->mb->grid;
+  *fv = lk->mb->field->v;
+  *pl = lk->mb->planes;
+  fni = (size_t)lk->mb->planes->ni;
+  fnj = (size_t)lk->mb->planes->nj;
+  bc = lk->cell;
+  bp = lk->point;
+  for (int f = 0; f < 3; f++) bpl[f] = lk->plane[f];
+  for (int q = 0; q < PV_LB_N; q++) L->gd[q][l] = (LC_IT)lk->gd[q];
+#else
+  (void)b;
+#endif
+  int i, j, k;
+  pvGridCellIJK(g, cell, &i, &j, &k);
+  *p0 = PV_PIDX(g, i, j, k);
+  cellFaceIdx(fni, fnj, i, j, k, idx);
+  L->cell[l] = (LC_IT)(bc + (long long)cell);
+  L->p0[l] = (LC_IT)(LC_ISCALE * (bp + (long long)*p0));
+  L->bi[l] = (LC_IT)(LC_ISCALE * (bpl[0] + (long long)idx[0]));
+  L->bj[l] = (LC_IT)(LC_ISCALE * (bpl[1] + (long long)idx[2]));
+  L->bk[l] = (LC_IT)(LC_ISCALE * (bpl[2] + (long long)idx[4]));
+  L->ii[l] = i;
+  L->jj[l] = j;
+  L->kk[l] = k;
+  L->fe[l] = fe;
+  return g;
 }
 
 /* Lane l enters the grid at its next fragment at or beyond tDone, in
@@ -77,33 +129,27 @@ LC_FN const pvFrag *LC_P(laneEnter)(const LC_CTX *C, LC_LT *L, LC_BT *B, int l, 
                                     pvPlane *pe) {
   const pvContext *sc = C->sc;
   const pvItemBuffer *ib = sc->frame.ib;
-  const pvGrid *g = sc->data->grid;
   for (; B[l].q < B[l].qe; B[l].q++) {
     const pvFrag *fr = &ib->frag[B[l].q];
     if (pvReentryBehind(fr->t, B[l].tDone)) continue;
-    int i, j, k, fe = fr->face;
-    const size_t cell = fr->cell;
-    pvGridCellIJK(g, cell, &i, &j, &k);
-    const size_t p0 = PV_PIDX(g, i, j, k);
-    size_t idx[6];
-    cellFaceIdx((size_t)C->fni, (size_t)C->fnj, i, j, k, idx);
-    L->cell[l] = (LC_IT)cell;
-    L->p0[l] = (LC_IT)(LC_ISCALE * p0);
-    L->bi[l] = (LC_IT)(LC_ISCALE * idx[0]);
-    L->bj[l] = (LC_IT)(LC_ISCALE * idx[2]);
-    L->bk[l] = (LC_IT)(LC_ISCALE * idx[4]);
-    L->ii[l] = i;
-    L->jj[l] = j;
-    L->kk[l] = k;
-    L->fe[l] = fe;
+    const int fe = fr->face;
+    size_t idx[6], p0;
+    const float *fv;
+    const pvFacePlanes *fp;
+    const pvGrid *g = LC_P(laneCell)(C, L, l, fr->block, fr->cell, fe, &fv, &p0, idx, &fp);
     L->hs[l] = fr->hand < 0 ? LC_SIGN : 0;
     B[l].entries++;
     const double t = fr->t, *d = B[l].dir;
     X[0] = C->e[0] + t * d[0];
     X[1] = C->e[1] + t * d[1];
     X[2] = C->e[2] + t * d[2];
+#if LC_MB
+    *pe = fp->fam[fe >> 1][idx[fe]];
+#else
+    (void)fp;
     LC_PLANE(C, fe, idx[fe], p0, pe);
-    *v = faceValue(g, C->fv, p0, fe, pe->n, X);
+#endif
+    *v = faceValue(g, fv, p0, fe, pe->n, X);
     L->walls[l]++;
     L->tP[l] = (LC_T)t;
     B[l].q++;
@@ -121,9 +167,15 @@ LC_FN vi LC_P(stepStart)(const LC_CTX *C, LC_LT *L, vi active, vi *stuck, vi fid
   fidx[0] = L->bi;
   fidx[1] = L->bi + LC_ISCALE;
   fidx[2] = L->bj;
+#if LC_MB
+  fidx[3] = L->bj + L->gd[PV_LB_DFJ1];
+  fidx[4] = L->bk;
+  fidx[5] = L->bk + L->gd[PV_LB_DFK2];
+#else
   fidx[3] = L->bj + LC_ISCALE * C->dJ;
   fidx[4] = L->bk;
   fidx[5] = L->bk + LC_ISCALE * C->dK;
+#endif
   return active & ~*stuck;
 }
 
@@ -135,6 +187,34 @@ LC_FN vi LC_P(stepStart)(const LC_CTX *C, LC_LT *L, vi active, vi *stuck, vi fid
    2^32: 32-bit products); else by the face's masks. */
 LC_FN vi LC_P(cross)(const LC_CTX *C, LC_LT *L, vi run, vi bf, const int byIJK) {
   const vi m0 = bf == 0, m1 = bf == 1, m2 = bf == 2, m3 = bf == 3, m4 = bf == 4, m5 = bf == 5;
+#if LC_MB
+  /* each lane by its block's shape; a lane that leaves its block keeps
+     the face it left by in fe, flagged 8 (handover reads it), and a lane
+     that steps into a blanked cell leaves too: in a multi-block scene
+     that cell is outside the block (walk.c) */
+  (void)byIJK;
+  const vi *gd = L->gd;
+  const vi leave =
+      run & ((m0 & (L->ii == 0)) | (m1 & (L->ii == gd[PV_LB_CI] - 1)) | (m2 & (L->jj == 0)) |
+             (m3 & (L->jj == gd[PV_LB_CJ] - 1)) | (m4 & (L->kk == 0)) | (m5 & (L->kk == gd[PV_LB_CK] - 1)));
+  const vi mv = run & ~leave, one = LC_ALLI(1);
+  L->ii += (m0 - m1) & mv;
+  L->jj += (m2 - m3) & mv;
+  L->kk += (m4 - m5) & mv;
+  L->fe = LCF(seli)(mv, bf ^ 1, LCF(seli)(leave, bf | 8, L->fe));
+#define LC_D(d1, d2) ((m1 & one) - (m0 & one) + (m3 & (d1)) - (m2 & (d1)) + (m5 & (d2)) - (m4 & (d2)))
+  L->cell += mv & LC_D(gd[PV_LB_DC1], gd[PV_LB_DC2]);
+  L->p0 += mv & LC_D(gd[PV_LB_DP1], gd[PV_LB_DP2]);
+  L->bi += mv & LC_D(gd[PV_LB_DFI1], gd[PV_LB_DFI2]);
+  L->bj += mv & LC_D(gd[PV_LB_DFJ1], gd[PV_LB_DFJ2]);
+  L->bk += mv & LC_D(gd[PV_LB_DFK1], gd[PV_LB_DFK2]);
+#undef LC_D
+  vi into = LC_ALLI(0);
+  if (C->blank && LCF(any)(mv))
+    for (int l = 0; l < LC_W; l++)
+      if (mv[l] && C->blank[L->cell[l]]) into[l] = -1;
+  return leave | into;
+#else
   const vi leave = run & ((m0 & (L->ii == 0)) | (m1 & (L->ii == C->ci - 1)) | (m2 & (L->jj == 0)) |
                           (m3 & (L->jj == C->cj - 1)) | (m4 & (L->kk == 0)) | (m5 & (L->kk == C->ck - 1)));
   const vi mv = run & ~leave;
@@ -183,7 +263,33 @@ LC_FN vi LC_P(cross)(const LC_CTX *C, LC_LT *L, vi run, vi bf, const int byIJK) 
 #undef LC_D
   return leave;
 #endif
+#endif
 }
+
+#if LC_MB
+/* Lane l left its block (cross): if through a face the scene links to a
+   cell of another block that is not blanked, it goes on in that cell,
+   entered through the linked face at the same t and point (one wall,
+   counted at the exit; walk.c's and walkmodes.c's hand-over), the walk's
+   own part by LC_HANDOVER: 1.  Else (a face on the domain's boundary, or
+   a step into a blanked cell): 0. */
+LC_FN int LC_P(handover)(const LC_CTX *C, LC_LT *L, LC_BT *B, int l) {
+  if (!(L->fe[l] & 8)) return 0;
+  const int f = (int)(L->fe[l] & 7);
+  const pvLaneBlocks *lb = C->lb;
+  const pvLaneBlock *from = &lb->blk[pvLaneBlockOf(lb, L->cell[l])];
+  const pvLink *ln = pvMultiBlockLink(from->mb, (int)L->ii[l], (int)L->jj[l], (int)L->kk[l], f);
+  if (ln->block < 0) return 0;
+  const pvMbBlock *to = lb->blk[ln->block].mb;
+  if (to->cellBlank && to->cellBlank[ln->cell]) return 0;
+  size_t idx[6], p0;
+  const float *fv;
+  const pvFacePlanes *fp;
+  LC_P(laneCell)(C, L, l, ln->block, ln->cell, ln->face, &fv, &p0, idx, &fp);
+  LC_HANDOVER(C, L, B, l, ln, f);
+  return 1;
+}
+#endif
 
 /* Lane l's walk of the scanline's next pixel the grid covers, from *xNext
    on (those it does not cover are written at once, their pvWalkResult and
@@ -230,6 +336,9 @@ LC_FN int LC_P(event)(const LC_CTX *C, LC_LT *L, LC_BT *B, int l, LC_IT why) {
     B[l].lost = 1;
   } else {
     if (why == 2) B[l].lost = 1;
+#if LC_MB
+    if (why == 3 && LC_P(handover)(C, L, B, l)) return 1;
+#endif
     B[l].tDone = L->tP[l];
     if (LC_P(enter)(C, L, B, l) == 1) return 1;
   }

@@ -15,7 +15,13 @@
    composite: value, weight, lanes. */
 #define LC_LANES                                                                                             \
   vt tP, T, cr, cg, cb, dx, dy, dz;                                                                          \
-  vi fe, hs, cell, p0, bi, bj, bk, ii, jj, kk, steps, walls, tests
+  vi fe, hs, cell, p0, bi, bj, bk, ii, jj, kk, steps, walls, tests LC_LANES_MB
+/* (a multi-block scene: each lane's block's shape, laneblock.h) */
+#if LC_MB
+#define LC_LANES_MB , gd[PV_LB_N]
+#else
+#define LC_LANES_MB
+#endif
 /* The driver's per-lane bookkeeping (LC_BOOK): pixel (-1: lane idle), the
    item-buffer fragment being walked and the end, the re-entry bound, the
    ray's direction in double, counts, crossings recorded. */
@@ -42,6 +48,8 @@ typedef struct {
 #define LC_P(x) LCF(x)
 #define LC_START(C, L, B, l, dir)
 #define LC_FLUSH(C, L) LCF(compose)(C, L) /* every lane's crossing before its ray ends or re-enters */
+/* handed over: the neighbour cell's handedness by the link (walk.c) */
+#define LC_HANDOVER(C, L, B, l, ln, f) ((void)(B), (void)(f), (L)->hs[l] = (ln)->hand < 0 ? LC_SIGN : 0)
 LC_FN void LCF(compose)(const LC_CTX *C, LCF(lanes) * L);
 #include "lanedrive.h"
 #undef LC_LT
@@ -49,6 +57,7 @@ LC_FN void LCF(compose)(const LC_CTX *C, LCF(lanes) * L);
 #undef LC_P
 #undef LC_START
 #undef LC_FLUSH
+#undef LC_HANDOVER
 
 /* The transfer functions at every lane's value (pvprivate.h's
    pvTransferLookup, its regions): the region from the frame's bin table,
@@ -259,7 +268,7 @@ LC_FN void LCF(step)(const LC_CTX *C, LCF(lanes) * L, LCF(book) * B, vi active, 
   const vt X0 = C->e[0] + best * dx, X1 = C->e[1] + best * dy, X2 = C->e[2] + best * dz;
 #endif
 
-  vt val = LCF(faceVal)(C, L->p0, bf, fidx, bn0, bn1, bn2, X0, X1, X2, best, B[0].dir,
+  vt val = LCF(faceVal)(C, L->p0, bf, fidx, LC_GD(L), bn0, bn1, bn2, X0, X1, X2, best, B[0].dir,
                         sizeof B[0] / sizeof(double), run & ~tie, NULL, NULL);
 #if LC_F32
   if (LCF(any)(tie))

@@ -38,16 +38,51 @@ LC_FN void LCF(wstart)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l, 
 #define LC_P(x)                   LCF(w##x)
 #define LC_START(C, L, B, l, dir) LCF(wstart)(C, L, B, l, dir)
 #define LC_FLUSH(C, L)
+#if LC_MB
+LC_FN void LCF(whand)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l, const pvLink *ln, int f);
+#endif
+#define LC_HANDOVER(C, L, B, l, ln, f) LCF(whand)(C, L, B, l, ln, f)
 #include "lanedrive.h"
 #undef LC_LT
 #undef LC_BT
 #undef LC_P
 #undef LC_START
 #undef LC_FLUSH
+#undef LC_HANDOVER
+
+#if LC_MB
+/* Lane l handed over to the linked cell (lanedrive.h's handover;
+   walkmodes.c's) from face f: the handedness of that block's face model,
+   no return and no exits at no advance kept, the last exit kept (its
+   block's face: the next cell's slack); trilinear: the entry point's
+   (u, v) on face f, on the linked face. */
+LC_FN void LCF(whand)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l, const pvLink *ln, int f) {
+  L->hs[l] = C->lb->blk[ln->block].mb->model->hand < 0 ? LC_SIGN : 0;
+  L->lret[l] = 0;
+  B[l].still.n = 0;
+  if (C->samp == PV_SAMPLE_TRILINEAR) { /* pe: faceParam(f ^ 1, u, v), set at the exit */
+    const double *pe = B[l].pe;
+    const int a = f >> 1;
+    const double u = a == 0 ? pe[1] : pe[0], v = a == 2 ? pe[1] : pe[2];
+    faceParam(ln->face, u, v, B[l].pe);
+  }
+}
+#endif
 
 /* x rounded to float, as a double (pvWtProject's rounding). */
 typedef float LCF(vf) __attribute__((vector_size(4 * LC_W)));
 LC_FN vt LCF(f2d)(vt x) { return __builtin_convertvector(__builtin_convertvector(x, LCF(vf)), vt); }
+
+/* A lane's point index p as its grid's (on a multi-block scene, its
+   block's): the still exits' key (pvWtStillNote) is the scalar walk's. */
+LC_FN size_t LCF(wpoint)(const LC_CTX *C, long long p) {
+#if LC_MB
+  return (size_t)(p - C->lb->blk[pvLaneBlockOfPoint(C->lb, p)].point);
+#else
+  (void)C;
+  return (size_t)p;
+#endif
+}
 
 /* pvWtSide of the directed edges p -> q, lane by lane. */
 LC_FN vi LCF(wside)(vt px, vt py, vt qx, vt qy) {
@@ -217,13 +252,15 @@ LC_FN void LCF(wfinish)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l)
    (walkmodes.c's watertight entry, in scalar code); 0 if there is none. */
 LC_FN int LCF(wenter)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l) {
   const pvContext *sc = C->sc;
-  const pvGrid *g = sc->data->grid;
   double X[3], v;
   pvPlane pe;
   const pvFrag *fr = LCF(wlaneEnter)(C, L, B, l, X, &v, &pe);
   if (!fr) return 0;
   const int fe = fr->face;
-  const size_t cell = fr->cell, p0 = (size_t)L->p0[l];
+  const size_t cell = (size_t)L->cell[l];
+  size_t p0;
+  const float *fv;
+  const pvGrid *g = LCF(gridAt)(C, L->p0[l], 0, 0, &fv, &p0, NULL, NULL);
   const double t = fr->t;
   L->lf[l] = -1;
   L->lret[l] = 0;
@@ -313,7 +350,7 @@ LC_FN void LCF(wstep)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi activ
   if (LCF(any)(fast)) {
     /* face g's corners a b c d in ray space (pvWtProject) */
     vi pidx[4];
-    LCF(faceCorners)(C, L->p0, g, pidx);
+    LCF(faceCorners)(C, L->p0, g, LC_GD(L), pidx);
     vt X[4], Y[4], Z[4];
     for (int c = 0; c < 4; c++) {
       vt Px = (vt){0}, Py = (vt){0}, Pz = (vt){0}, Pv = (vt){0};
@@ -401,7 +438,9 @@ LC_FN void LCF(wstep)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi activ
     /* the exits taken at this point (wtExit's pvWtStillNote) */
     if (LCF(any)(fastOk))
       for (int l = 0; l < LC_W; l++)
-        if (fastOk[l]) pvWtStillNote(&B[l].still, L->tP[l], bw[l], (uint64_t)L->p0[l] * 8 + (uint64_t)g[l]);
+        if (fastOk[l])
+          pvWtStillNote(&B[l].still, L->tP[l], bw[l],
+                        (uint64_t)LCF(wpoint)(C, L->p0[l]) * 8 + (uint64_t)g[l]);
   }
   /* every other lane: the scalar walk's exit */
   const vi slow = run & ~fastOk;
@@ -410,15 +449,31 @@ LC_FN void LCF(wstep)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi activ
       if (!slow[l]) continue;
       const double D[3] = {dx[l], dy[l], dz[l]};
       pvWtLast last = {(int)L->lf[l], (int)L->ltri[l], (int)L->lw[l],   (size_t)L->lp0[l], (size_t)L->lpl[l],
-                       L->llo[l],     L->lhi[l],       (int)L->lret[l], &B[l].still};
+                       L->llo[l],     L->lhi[l],       (int)L->lret[l], &B[l].still,       0};
       double t;
-      const int f = pvWtExitCell(C->sc, &B[l].wr, C->e, D, L->hs[l] ? -1 : 1, (int)L->ii[l], (int)L->jj[l],
-                                 (int)L->kk[l], (int)L->fe[l], L->tP[l], &last, &t);
+      int blk = -1; /* (one grid) */
+#if LC_MB
+      /* the cell's block, and the last exit's (its indices in its block) */
+      blk = pvLaneBlockOf(C->lb, L->cell[l]);
+      if (last.face >= 0) {
+        last.block = pvLaneBlockOfPoint(C->lb, L->lp0[l]);
+        last.p0 -= (size_t)C->lb->blk[last.block].point;
+        last.plane -= (size_t)C->lb->blk[last.block].plane[last.face >> 1];
+      }
+#endif
+      const int f = pvWtExitCell(C->sc, blk, &B[l].wr, C->e, D, L->hs[l] ? -1 : 1, (int)L->ii[l],
+                                 (int)L->jj[l], (int)L->kk[l], (int)L->fe[l], L->tP[l], &last, &t);
       bf[l] = f;
       best[l] = t;
       L->lf[l] = last.face;
       L->ltri[l] = last.tri;
       L->lw[l] = last.which;
+#if LC_MB
+      if (last.face >= 0) {
+        last.p0 += (size_t)C->lb->blk[blk].point;
+        last.plane += (size_t)C->lb->blk[blk].plane[last.face >> 1];
+      }
+#endif
       L->lp0[l] = (long long)last.p0;
       L->lpl[l] = (long long)last.plane;
       L->lret[l] = last.returned;
@@ -438,7 +493,7 @@ LC_FN void LCF(wstep)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi activ
   }
   const int tri = C->samp == PV_SAMPLE_TRILINEAR;
   vt u = (vt){0}, v = (vt){0};
-  const vt val = LCF(faceVal)(C, L->p0, bf, fidx, bn0, bn1, bn2, X0, X1, X2, best, B[0].dir,
+  const vt val = LCF(faceVal)(C, L->p0, bf, fidx, LC_GD(L), bn0, bn1, bn2, X0, X1, X2, best, B[0].dir,
                               sizeof B[0] / sizeof(double), run, tri ? &u : NULL, tri ? &v : NULL);
   L->walls += run & 1;
   /* the crossing, composited lane by lane (walkmodes.c's onExit) */
@@ -453,8 +508,9 @@ LC_FN void LCF(wstep)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi activ
         if (!blank) {
           const double D[3] = {dx[l], dy[l], dz[l]};
           double rgb[3] = {L->cr[l], L->cg[l], L->cb[l]}, T = L->T[l];
-          pvWalkCellSegment(C->sc, C->e, D, (int)L->ii[l], (int)L->jj[l], (int)L->kk[l], L->tP[l], best[l],
-                            B[l].pe, px, rgb, &T, &B[l].lastValue);
+          pvWalkCellSegment(C->sc, LC_MB ? pvLaneBlockOf(C->lb, L->cell[l]) : -1, C->e, D, (int)L->ii[l],
+                            (int)L->jj[l], (int)L->kk[l], L->tP[l], best[l], B[l].pe, px, rgb, &T,
+                            &B[l].lastValue);
           L->cr[l] = rgb[0];
           L->cg[l] = rgb[1];
           L->cb[l] = rgb[2];

@@ -264,11 +264,12 @@ static inline __attribute__((always_inline)) void pvPreintAdd(const pvPreint *pi
 /* ------------------------------------------------------- walkmodes.c */
 
 /* The trilinear samples of the segment [t0, t1] of the ray E + t D in cell
-   (i,j,k), from parametric coordinates p0 to p1, composited with float exp
-   behind rgb, *T (walkmodes.c's segment, the watertight walk's; *lastValue:
-   the last sample's value, unchanged if none).  For the SIMD engine. */
-void pvWalkCellSegment(const pvContext *sc, const double E[3], const double D[3], int i, int j, int k,
-                       double t0, double t1, const double p0[3], const double p1[3], double rgb[3], double *T,
-                       float *lastValue);
+   (i,j,k) (of block blk of a multi-block scene; -1: of the one grid), from
+   parametric coordinates p0 to p1, composited with float exp behind rgb,
+   *T (walkmodes.c's segment, the watertight walk's; *lastValue: the last
+   sample's value, unchanged if none).  For the SIMD engine. */
+void pvWalkCellSegment(const pvContext *sc, int blk, const double E[3], const double D[3], int i, int j,
+                       int k, double t0, double t1, const double p0[3], const double p1[3], double rgb[3],
+                       double *T, float *lastValue);
 
 #endif

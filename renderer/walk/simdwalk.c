@@ -11,7 +11,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "laneblock.h"
 #include "planestore.h"
+#include "pvgeom.h"
 #include "pvolvis.h"
 #include "pvprivate.h"
 #include "walkinline.h"
@@ -26,6 +28,11 @@ struct pvSimdFrame {
   uint8_t *planar;           /* watertight: per cell, 1 if its six faces are planes */
   size_t count[3];
   pvSimdPath path;
+  /* a multi-block scene: every block's planes, points and planar cells in
+     the stores above one after another (laneblock.h), and its blanked
+     cells (NULL: none) */
+  pvLaneBlocks lb;
+  uint8_t *blank;
 };
 
 /* What every lane of one scanline reads. */
@@ -42,6 +49,7 @@ typedef struct {
   double mLo, mScale;
   const uint8_t *blank;
   const uint8_t *planar;    /* the frame's planar cells, or NULL */
+  const pvLaneBlocks *lb;   /* a multi-block scene: the frame's blocks */
   const pvFaceModel *model; /* watertight: the face model */
   int samp;                 /* watertight: the sampling */
   pvCrossing *rec;          /* watertight: cap crossings per pixel, or NULL */
@@ -91,9 +99,14 @@ static inline void simdPlane(const simdCtx *C, int f, size_t fi, size_t p0, pvPl
 #include <immintrin.h>
 #define LC_W      4
 #define LC_AVX2   1
-#define LC_NAME   Avx2
 #define LC_TARGET __attribute__((target("avx2")))
+#define LC_NAME   Avx2
 #include "lanecore.h"
+#undef LC_NAME
+#define LC_MB   1 /* (the multi-block lanes: laneblock.h) */
+#define LC_NAME Avx2Mb
+#include "lanecore.h"
+#undef LC_MB
 #undef LC_AVX2
 #undef LC_W
 #undef LC_NAME
@@ -103,17 +116,25 @@ static inline void simdPlane(const simdCtx *C, int f, size_t fi, size_t p0, pvPl
 
 #define LC_AVX2 0
 #define LC_W    2
-#define LC_NAME Base
 #define LC_TARGET
+#define LC_NAME Base
 #include "lanecore.h"
+#undef LC_NAME
+#define LC_MB   1
+#define LC_NAME BaseMb
+#include "lanecore.h"
+#undef LC_MB
 #undef LC_W
 #undef LC_NAME
-#undef LC_TARGET
 
 #define LC_W    1
 #define LC_NAME One
-#define LC_TARGET
 #include "lanecore.h"
+#undef LC_NAME
+#define LC_MB   1
+#define LC_NAME OneMb
+#include "lanecore.h"
+#undef LC_MB
 #undef LC_AVX2
 #undef LC_W
 #undef LC_NAME
@@ -151,8 +172,98 @@ pvSimdPath pvSimdPathChoose(pvSimdPath want) {
   return PV_SIMD_SCALAR;
 }
 
-int pvSimdFrameNew(const pvContext *sc, pvSimdPath want, pvSimdFrame **out) {
+/* A one-grid frame: the planes relative to the eye (none for the computed
+   store: the lanes compute each plane where they reach its cell,
+   simdPlane), the points with values, the planar cells. */
+static int simdFrameGrid(const pvContext *sc, pvSimdFrame *fr) {
   const pvFacePlanes *fp = sc->data->planes;
+  for (int f = 0; f < 3 && !fp->computed; f++) {
+    fr->count[f] = fp->count[f];
+    if (!(fr->fam[f] = pvMalloc(fp->count[f] ? 4 * fp->count[f] : 4, sizeof(double), "SIMD walk planes")))
+      return PV_ERESOURCE;
+    for (size_t q = 0; q < fp->count[f]; q++)
+      pvPlaneEyeRow(fp->fam[f] + q, sc->frame.cam->eye, fr->fam[f] + 4 * q);
+  }
+  const pvGrid *g = sc->data->grid;
+  const double zero[3] = {0, 0, 0};
+  if (!(fr->xyzv = pvPointRows(sc, zero, "SIMD walk points"))) return PV_ERESOURCE;
+  if (sc->mode.intersect == PV_ISECT_WATERTIGHT && sc->data->model) {
+    const size_t nc = pvGridCells(g);
+    const pvFaceModel *fm = sc->data->model;
+    if (!(fr->planar = pvMalloc(nc ? nc : 1, 1, "SIMD walk planar cells"))) return PV_ERESOURCE;
+    for (int k = 0; k < g->nk - 1; k++)
+      for (int j = 0; j < g->nj - 1; j++)
+        for (int i = 0; i < g->ni - 1; i++)
+          fr->planar[PV_CIDX(g, i, j, k)] = pvCellTriFaces(fm, i, j, k) == 0;
+  }
+  return PV_OK;
+}
+
+/* A multi-block scene's frame: every block's planes (relative to the
+   eye), points with values and planar cells one after another in fr's
+   stores, its blanked cells, and where each block's part starts with its
+   shape (laneblock.h).  (Stored planes: the engine's refusal of the
+   computed store, engine.c.) */
+static int simdFrameBlocks(const pvContext *sc, pvSimdFrame *fr) {
+  const pvMultiBlock *mb = sc->data->mb;
+  const int wt = sc->mode.intersect == PV_ISECT_WATERTIGHT;
+  size_t np = 0, nc = 0, npl[3] = {0, 0, 0};
+  int blanks = 0;
+  if (!(fr->lb.blk = pvCalloc((size_t)mb->nb, sizeof *fr->lb.blk, "SIMD walk blocks"))) return PV_ERESOURCE;
+  fr->lb.nb = mb->nb;
+  for (int b = 0; b < mb->nb; b++) {
+    const pvMbBlock *B = &mb->blk[b];
+    const pvGrid *g = B->grid;
+    pvLaneBlock *L = &fr->lb.blk[b];
+    L->mb = B;
+    L->cell = (long long)nc;
+    L->point = (long long)np;
+    for (int f = 0; f < 3; f++) {
+      L->plane[f] = (long long)npl[f];
+      npl[f] += B->planes->count[f];
+    }
+    L->cells = (long long)pvGridCells(g);
+    ptrdiff_t dC[3], dP[3], dF[3][3];
+    pvAxisDeltas(g->ni, g->nj, (ptrdiff_t)B->planes->ni, (ptrdiff_t)B->planes->nj, dC, dP, dF);
+    const long long gd[PV_LB_N] = {g->ni - 1, g->nj - 1, g->nk - 1, dC[1],    dC[2],    dP[1],   dP[2],
+                                   dF[1][0],  dF[2][0],  dF[1][1],  dF[2][1], dF[1][2], dF[2][2]};
+    memcpy(L->gd, gd, sizeof gd);
+    np += pvGridPoints(g);
+    nc += pvGridCells(g);
+    blanks |= B->cellBlank != NULL;
+    if (wt && !B->model) return pvErrSet(PV_EINTERNAL, "SIMD walk: block %d has no face model", b);
+  }
+  for (int f = 0; f < 3; f++) {
+    fr->count[f] = npl[f];
+    if (!(fr->fam[f] = pvMalloc(npl[f] ? 4 * npl[f] : 4, sizeof(double), "SIMD walk planes")))
+      return PV_ERESOURCE;
+  }
+  if (!(fr->xyzv = pvMalloc(4 * (np ? np : 1), sizeof(float), "SIMD walk points"))) return PV_ERESOURCE;
+  if (wt && !(fr->planar = pvMalloc(nc ? nc : 1, 1, "SIMD walk planar cells"))) return PV_ERESOURCE;
+  if (blanks && !(fr->blank = pvCalloc(nc ? nc : 1, 1, "SIMD walk blanked cells"))) return PV_ERESOURCE;
+  for (int b = 0; b < mb->nb; b++) {
+    const pvMbBlock *B = &mb->blk[b];
+    const pvLaneBlock *L = &fr->lb.blk[b];
+    const pvGrid *g = B->grid;
+    for (int f = 0; f < 3; f++)
+      for (size_t q = 0; q < B->planes->count[f]; q++)
+        pvPlaneEyeRow(B->planes->fam[f] + q, sc->frame.cam->eye, fr->fam[f] + 4 * ((size_t)L->plane[f] + q));
+    float *r = fr->xyzv + 4 * (size_t)L->point;
+    for (size_t q = 0; q < pvGridPoints(g); q++) {
+      for (int a = 0; a < 3; a++) r[4 * q + a] = g->xyz[3 * q + a];
+      r[4 * q + 3] = B->field->v[q];
+    }
+    if (B->cellBlank) memcpy(fr->blank + L->cell, B->cellBlank, (size_t)L->cells);
+    if (wt)
+      for (int k = 0; k < g->nk - 1; k++)
+        for (int j = 0; j < g->nj - 1; j++)
+          for (int i = 0; i < g->ni - 1; i++)
+            fr->planar[L->cell + (long long)PV_CIDX(g, i, j, k)] = pvCellTriFaces(B->model, i, j, k) == 0;
+  }
+  return PV_OK;
+}
+
+int pvSimdFrameNew(const pvContext *sc, pvSimdPath want, pvSimdFrame **out) {
   if (want != PV_SIMD_AUTO && !pvSimdPathSupported(want))
     return pvErrSet(PV_ECONFIG,
                     "[render] simd = %s: this processor does not run it; expected auto, sse or scalar",
@@ -166,23 +277,10 @@ int pvSimdFrameNew(const pvContext *sc, pvSimdPath want, pvSimdFrame **out) {
   pvSimdFrame *fr = pvCalloc(1, sizeof *fr, "SIMD walk planes");
   if (!fr) return PV_ERESOURCE;
   fr->path = pvSimdPathChoose(want);
-  /* the computed store: no planes relative to the eye (the lanes compute
-     each plane where they reach its cell, simdPlane) */
-  for (int f = 0; f < 3 && !fp->computed; f++) {
-    fr->count[f] = fp->count[f];
-    fr->fam[f] = pvMalloc(fp->count[f] ? 4 * fp->count[f] : 4, sizeof(double), "SIMD walk planes");
-    if (!fr->fam[f]) {
-      pvSimdFrameNix(fr);
-      return PV_ERESOURCE;
-    }
-    for (size_t q = 0; q < fp->count[f]; q++)
-      pvPlaneEyeRow(fp->fam[f] + q, sc->frame.cam->eye, fr->fam[f] + 4 * q);
-  }
-  const pvGrid *g = sc->data->grid;
-  const double zero[3] = {0, 0, 0};
-  if (!(fr->xyzv = pvPointRows(sc, zero, "SIMD walk points"))) {
+  const int rc = sc->data->mb ? simdFrameBlocks(sc, fr) : simdFrameGrid(sc, fr);
+  if (rc) {
     pvSimdFrameNix(fr);
-    return PV_ERESOURCE;
+    return rc;
   }
   const pvTransfer *tf = sc->tf;
   if (tf->nm >= 1) {
@@ -203,18 +301,6 @@ int pvSimdFrameNew(const pvContext *sc, pvSimdPath want, pvSimdFrame **out) {
     }
     for (int b = 0; b < PV_TF_BINS; b++) fr->bin[b] = tf->mBin[b];
   }
-  if (sc->mode.intersect == PV_ISECT_WATERTIGHT && sc->data->model) {
-    const size_t nc = pvGridCells(g);
-    const pvFaceModel *fm = sc->data->model;
-    if (!(fr->planar = pvMalloc(nc ? nc : 1, 1, "SIMD walk planar cells"))) {
-      pvSimdFrameNix(fr);
-      return PV_ERESOURCE;
-    }
-    for (int k = 0; k < g->nk - 1; k++)
-      for (int j = 0; j < g->nj - 1; j++)
-        for (int i = 0; i < g->ni - 1; i++)
-          fr->planar[PV_CIDX(g, i, j, k)] = pvCellTriFaces(fm, i, j, k) == 0;
-  }
   *out = fr;
   return PV_OK;
 }
@@ -225,13 +311,15 @@ void pvSimdFrameNix(pvSimdFrame *fr) {
   free(fr->xyzv);
   free(fr->reg);
   free(fr->planar);
+  free(fr->blank);
+  free(fr->lb.blk);
   free(fr);
 }
 
 pvSimdPath pvSimdFramePath(const pvSimdFrame *fr) { return fr->path; }
 
 int pvSimdWalks(const pvContext *sc) {
-  if (sc->data->mb || sc->mode.rays > 1) return 0;
+  if (sc->mode.rays > 1) return 0;
   if (pvContextFaithful(sc)) return 1;
   return sc->mode.intersect == PV_ISECT_WATERTIGHT && sc->data->model &&
          (sc->mode.sampling == PV_SAMPLE_FACE || sc->mode.sampling == PV_SAMPLE_TRILINEAR ||
@@ -246,17 +334,26 @@ void pvSimdWalkScanline(const pvContext *sc, const pvSimdFrame *fr, int y, float
 void pvSimdWalkScanlineRecord(const pvContext *sc, const pvSimdFrame *fr, int y, float *row, pvStats *st,
                               pvWalkResult *rays, pvCrossing *rec, long cap, long *nrec) {
   const pvGrid *g = sc->data->grid;
+  const int mb = sc->data->mb != NULL;
+  if (mb && !fr) { /* the multi-block lanes read the frame's stores */
+    pvSimdFrame *own = NULL;
+    if (pvSimdFrameNew(sc, (pvSimdPath)sc->mode.simdPath, &own) == PV_OK)
+      pvSimdWalkScanlineRecord(sc, own, y, row, st, rays, rec, cap, nrec);
+    pvSimdFrameNix(own);
+    return;
+  }
   simdCtx C;
   memset(&C, 0, sizeof C);
   C.sc = sc;
-  C.rel = fr != NULL && !sc->data->planes->computed;
+  C.rel = fr != NULL && (mb || !sc->data->planes->computed);
+  C.lb = mb ? &fr->lb : NULL;
   for (int f = 0; f < 3; f++) {
     C.fam[f] = fr ? fr->fam[f] : NULL;
     C.pfam[f] = sc->data->planes->fam[f];
   }
   C.xyz = g->xyz;
   C.fv = sc->data->field->v;
-  C.blank = sc->data->cellBlank;
+  C.blank = mb ? fr->blank : sc->data->cellBlank;
   C.pts = fr ? fr->xyzv : NULL;
   C.reg = fr ? fr->reg : NULL;
   C.bin = fr ? fr->bin : NULL;
@@ -309,10 +406,13 @@ void pvSimdWalkScanlineRecord(const pvContext *sc, const pvSimdFrame *fr, int y,
   /* the walk's scanline for the instruction set (one lane where none fits) */
   const int wt = sc->mode.intersect == PV_ISECT_WATERTIGHT;
   const pvSimdPath path = fr ? fr->path : pvSimdPathChoose((pvSimdPath)sc->mode.simdPath);
-  void (*scan)(const simdCtx *) = wt ? wscanOne : scanOne;
+  /* (a multi-block scene: the lanes that carry their block, LC_MB) */
+#define SIMD_SCAN(isa) (mb ? (wt ? wscan##isa##Mb : scan##isa##Mb) : (wt ? wscan##isa : scan##isa))
+  void (*scan)(const simdCtx *) = SIMD_SCAN(One);
 #ifdef PV_SIMD_HAVE_AVX2
-  if (path == PV_SIMD_AVX2) scan = wt ? wscanAvx2 : scanAvx2;
+  if (path == PV_SIMD_AVX2) scan = SIMD_SCAN(Avx2);
 #endif
-  if (path == PV_SIMD_SSE) scan = wt ? wscanBase : scanBase;
+  if (path == PV_SIMD_SSE) scan = SIMD_SCAN(Base);
+#undef SIMD_SCAN
   scan(&C);
 }

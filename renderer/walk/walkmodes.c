@@ -79,14 +79,18 @@ PV_INLINE void walkerGrid(walker *w, const pvGrid *g, const float *fv, const uin
 
 /* A trilinear segment of one cell, for walks that keep the ray their own
    way (the SIMD engine, pvprivate.h). */
-void pvWalkCellSegment(const pvContext *sc, const double E[3], const double D[3], int i, int j, int k,
-                       double t0, double t1, const double p0[3], const double p1[3], double rgb[3], double *T,
-                       float *lastValue) {
+void pvWalkCellSegment(const pvContext *sc, int blk, const double E[3], const double D[3], int i, int j,
+                       int k, double t0, double t1, const double p0[3], const double p1[3], double rgb[3],
+                       double *T, float *lastValue) {
   walker w;
   wcell c;
   pvWalkResult ray;
-  walkerGrid(&w, sc->data->grid, sc->data->field->v, sc->data->cellBlank, sc->data->planes, sc->data->planesD,
-             sc->data->model, 0);
+  if (blk >= 0) {
+    const pvMbBlock *B = &sc->data->mb->blk[blk];
+    walkerGrid(&w, B->grid, B->field->v, B->cellBlank, B->planes, B->planesD, B->model, 0);
+  } else
+    walkerGrid(&w, sc->data->grid, sc->data->field->v, sc->data->cellBlank, sc->data->planes,
+               sc->data->planesD, sc->data->model, 0);
   w.tf = sc->tf;
   w.ray = &ray;
   ray.rgb[0] = rgb[0];
@@ -517,14 +521,26 @@ found:
   return bf;
 }
 
-int pvWtExitCell(const pvContext *sc, const pvWtRay *wr, const double E[3], const double D[3], int hand,
-                 int i, int j, int k, int fe, double tPrev, pvWtLast *last, double *tOut) {
+/* Walk block b of the scene's blocks from now on. */
+PV_INLINE void walkerBlock(walker *w, int b) {
+  const pvMbBlock *B = &w->mb->blk[b];
+  w->blk = b;
+  walkerGrid(w, B->grid, B->field->v, B->cellBlank, B->planes, B->planesD, B->model, 1);
+}
+
+int pvWtExitCell(const pvContext *sc, int blk, const pvWtRay *wr, const double E[3], const double D[3],
+                 int hand, int i, int j, int k, int fe, double tPrev, pvWtLast *last, double *tOut) {
   walker w;
   wcell c;
-  walkerGrid(&w, sc->data->grid, sc->data->field->v, sc->data->cellBlank, sc->data->planes, sc->data->planesD,
-             sc->data->model, 1);
-  w.mb = NULL; /* (the SIMD engine walks one grid) */
-  w.blk = 0;
+  const pvMultiBlock *mb = blk >= 0 ? sc->data->mb : NULL;
+  w.mb = mb;
+  if (mb)
+    walkerBlock(&w, blk);
+  else {
+    walkerGrid(&w, sc->data->grid, sc->data->field->v, sc->data->cellBlank, sc->data->planes,
+               sc->data->planesD, sc->data->model, 1);
+    w.blk = 0;
+  }
   w.wr = *wr;
   for (int a = 0; a < 3; a++) {
     w.E[a] = E[a];
@@ -541,17 +557,24 @@ int pvWtExitCell(const pvContext *sc, const pvWtRay *wr, const double E[3], cons
   w.inSlack = -1;
   const float *xyz = w.g->xyz;
   if (last->face >= 0) {
+    /* the last exit's face, in its own grid (another block's after a
+       hand-over: its points and plane, as the scalar walk keeps them) */
+    const pvGrid *lg = mb ? mb->blk[last->block].grid : w.g;
+    const pvFacePlanes *lp = mb ? mb->blk[last->block].planes : w.planes;
+    const float *lx = lg->xyz;
+    size_t lc[8];
+    for (int q = 0; q < 8; q++) lc[q] = pvCornerOffset(q, (size_t)lg->ni, (size_t)lg->ni * lg->nj);
     const uint8_t *fc = pvFaceCorner[last->face];
     w.inHas = 1;
-    if (w.planes->computed) /* the store's rule (planestore.h): the stored plane's bits */
-      pvFacePlaneOf(xyz + 3 * (last->p0 + w.corner[fc[0]]), xyz + 3 * (last->p0 + w.corner[fc[1]]),
-                    xyz + 3 * (last->p0 + w.corner[fc[2]]), xyz + 3 * (last->p0 + w.corner[fc[3]]), &w.inPl);
+    if (lp->computed) /* the store's rule (planestore.h): the stored plane's bits */
+      pvFacePlaneOf(lx + 3 * (last->p0 + lc[fc[0]]), lx + 3 * (last->p0 + lc[fc[1]]),
+                    lx + 3 * (last->p0 + lc[fc[2]]), lx + 3 * (last->p0 + lc[fc[3]]), &w.inPl);
     else
-      w.inPl = w.planes->fam[last->face >> 1][last->plane];
+      w.inPl = lp->fam[last->face >> 1][last->plane];
     w.inTri = last->tri;
-    w.inV[0] = xyz + 3 * (last->p0 + w.corner[fc[0]]);
-    w.inV[1] = xyz + 3 * (last->p0 + w.corner[fc[1 + last->which]]);
-    w.inV[2] = xyz + 3 * (last->p0 + w.corner[fc[2 + last->which]]);
+    w.inV[0] = lx + 3 * (last->p0 + lc[fc[0]]);
+    w.inV[1] = lx + 3 * (last->p0 + lc[fc[1 + last->which]]);
+    w.inV[2] = lx + 3 * (last->p0 + lc[fc[2 + last->which]]);
     w.inLo = last->lo;
     w.inHi = last->hi;
   }
@@ -572,15 +595,9 @@ int pvWtExitCell(const pvContext *sc, const pvWtRay *wr, const double E[3], cons
     last->plane = idx[bf];
     last->lo = w.inLo;
     last->hi = w.inHi;
+    last->block = w.blk;
   }
   return bf;
-}
-
-/* Walk block b of the scene's blocks from now on. */
-PV_INLINE void walkerBlock(walker *w, int b) {
-  const pvMbBlock *B = &w->mb->blk[b];
-  w->blk = b;
-  walkerGrid(w, B->grid, B->field->v, B->cellBlank, B->planes, B->planesD, B->model, 1);
 }
 
 /* A ray tends to go on the way it came: the points and values of the cell

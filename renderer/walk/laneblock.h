@@ -1,0 +1,70 @@
+/*
+** laneblock.h -- a multi-block scene as the SIMD lanes walk it: every
+** block's cells, points and face planes one after another in the frame's
+** stores (one index space), and per block where its part starts and its
+** shape (the index changes of a step, which a lane carries for the block
+** it is in).  A lane's cell, point and plane indices are indices into the
+** whole store, so the vector loads of one block's walk read every block;
+** the block a lane is in is the one whose cells hold its cell index
+** (pvLaneBlockOf).  The lanes' hand-over at a block's linked face
+** (lanedrive.h, LC_MB) is what reads the rest.
+*/
+#ifndef LANEBLOCK_H
+#define LANEBLOCK_H
+
+#include <stddef.h>
+
+#include "pvolvis.h"
+
+/* The shape a lane carries (LC_LANES' gd, as lanes keep indices: the
+   changes times LC_ISCALE): the block's cells along i, j, k, and the
+   changes of the cell, first point and plane indices of families i, j, k
+   on a step of +1 along j and along k (along i every change is 1;
+   facetopo.h's pvAxisDeltas). */
+enum {
+  PV_LB_CI,
+  PV_LB_CJ,
+  PV_LB_CK,
+  PV_LB_DC1,
+  PV_LB_DC2,
+  PV_LB_DP1,
+  PV_LB_DP2,
+  PV_LB_DFI1,
+  PV_LB_DFI2,
+  PV_LB_DFJ1,
+  PV_LB_DFJ2,
+  PV_LB_DFK1,
+  PV_LB_DFK2,
+  PV_LB_N
+};
+
+/* One block: the first cell, point and plane (per family) of its part of
+   the stores, its pieces and link (the scene's pvMbBlock), its shape. */
+typedef struct {
+  long long cell, point, plane[3];
+  long long cells;
+  const pvMbBlock *mb;
+  long long gd[PV_LB_N]; /* unscaled */
+} pvLaneBlock;
+
+/* The blocks of the frame's stores, and their count. */
+typedef struct {
+  int nb;
+  pvLaneBlock *blk;
+} pvLaneBlocks;
+
+/* The block whose cells hold store cell index cell. */
+static inline int pvLaneBlockOf(const pvLaneBlocks *lb, long long cell) {
+  int b = lb->nb - 1;
+  while (b > 0 && cell < lb->blk[b].cell) b--;
+  return b;
+}
+
+/* The block whose points hold store point index p. */
+static inline int pvLaneBlockOfPoint(const pvLaneBlocks *lb, long long p) {
+  int b = lb->nb - 1;
+  while (b > 0 && p < lb->blk[b].point) b--;
+  return b;
+}
+
+#endif
