@@ -16,6 +16,7 @@
 #include <string.h>
 
 #include "pvgeom.h"
+#include "pvwalk.h"
 #include "scene.h"
 #include "testdir.h"
 
@@ -130,6 +131,117 @@ static void compareScenes(const pvhScene *one, const pvhScene *ms, const int par
   pvImageNix(ib);
 }
 
+/* Colour or opacity of one pixel from the SIMD engine's paper's mode
+   against the scalar walk's (test_simdwalk.c's pixelTol: float exp there,
+   the engine's own exponential here). */
+static double pixelTol(long walls) { return (double)(walls + 1) * 0x1p-22; }
+
+/* The SIMD engine (engine = simd) on multi-block scene ms against the
+   scalar walk, on every instruction set it runs here: every pixel's
+   counts the scalar walk's, in the watertight walk every crossing (t,
+   cell, face, block, value) and the pixel bit for bit, in the paper's mode
+   the pixel within pixelTol; then pvRender with the engine at 1 and 3
+   threads: the scalar engine's image (watertight: bitwise) and walls.
+   Returns the rays handed over from one block to another (crossings in
+   two blocks or more from one entry), which a wrong hand-over would walk
+   otherwise. */
+static long simdAgrees(const pvhScene *ms, const char *what) {
+  enum { CAP = 4096 };
+  pvContext *sc = (pvContext *)&ms->sc;
+  const int wt = sc->mode.intersect == PV_ISECT_WATERTIGHT;
+  pvWalkResult *got = calloc(W, sizeof *got);
+  pvCrossing *rr = malloc(CAP * sizeof *rr), *gr = malloc((size_t)W * CAP * sizeof *gr);
+  long *gn = calloc(W, sizeof *gn), handed = 0, steps = 0, walls = 0;
+  float *row = calloc(4 * W, sizeof *row);
+  assert_non_null(got);
+  assert_non_null(rr);
+  assert_non_null(gr);
+  assert_non_null(gn);
+  assert_non_null(row);
+  assert_true(pvSimdWalks(sc));
+  const pvSimdPath paths[3] = {PV_SIMD_AVX2, PV_SIMD_SSE, PV_SIMD_SCALAR};
+  for (int q = 0; q < 3; q++) {
+    if (!pvSimdPathSupported(paths[q])) continue;
+    pvSimdFrame *fr = NULL;
+    assert_int_equal(pvSimdFrameNew(sc, paths[q], &fr), PV_OK);
+    for (int y = 0; y < H; y++) {
+      pvStats rs;
+      memset(&rs, 0, sizeof rs);
+      memset(got, 0xff, sizeof *got * W);
+      pvSimdWalkScanlineRecord(sc, fr, y, row, &rs, got, gr, CAP, gn);
+      for (int x = 0; x < W; x++) {
+        pvWalkResult a;
+        long n;
+        const pvWalkResult *b = &got[x];
+        pvWalkPixelRecord(sc, x, y, &a, rr, CAP, &n);
+        if (a.covered != b->covered || a.walls != b->walls || a.tests != b->tests ||
+            a.entries != b->entries || a.lost != b->lost || a.stuck != b->stuck || (wt && n != gn[x]))
+          fail_msg("%s: pixel (%d,%d) path %s: walls %ld/%ld tests %ld/%ld entries %ld/%ld lost %d/%d stuck "
+                   "%d/%d crossings %ld/%ld (scalar walk/engine)",
+                   what, x, y, pvSimdPathName(paths[q]), a.walls, b->walls, a.tests, b->tests, a.entries,
+                   b->entries, a.lost, b->lost, a.stuck, b->stuck, n, wt ? gn[x] : n);
+        for (long c = 0; wt && c < n && c < CAP; c++) {
+          const pvCrossing *u = &rr[c], *v = &gr[(size_t)x * CAP + c];
+          if (memcmp(&u->t, &v->t, sizeof u->t) || u->cell != v->cell || u->face != v->face ||
+              u->block != v->block || memcmp(&u->value, &v->value, sizeof u->value))
+            fail_msg(
+                "%s: pixel (%d,%d) path %s crossing %ld: t %.17g/%.17g block:cell %d:%u/%d:%u face %d/%d "
+                "value %.9g/%.9g",
+                what, x, y, pvSimdPathName(paths[q]), c, u->t, v->t, u->block, u->cell, v->block, v->cell,
+                u->face, v->face, u->value, v->value);
+        }
+        for (int c = 0; c < 4; c++) {
+          const double va = c < 3 ? a.rgb[c] : a.alpha, vb = c < 3 ? b->rgb[c] : b->alpha;
+          if (wt ? memcmp(&va, &vb, sizeof va) != 0 : fabs(va - vb) > pixelTol(a.walls))
+            fail_msg("%s: pixel (%d,%d) path %s channel %d: engine %.17g, scalar walk %.17g", what, x, y,
+                     pvSimdPathName(paths[q]), c, vb, va);
+        }
+        if (q == 0) {
+          int blocks = 0;
+          for (long c = 1; c < n && c < CAP; c++) blocks |= rr[c].block != rr[0].block;
+          handed += a.entries == 1 && blocks;
+          walls += a.walls;
+        }
+      }
+      if (q == 0) steps += rs.laneBusy;
+    }
+    pvSimdFrameNix(fr);
+  }
+  /* the frame's image by pvRender: the engine named, every thread count */
+  pvImage *ia = NULL, *ib = NULL;
+  pvStats sa, sb;
+  assert_int_equal(pvImageNew(W, H, &ia), PV_OK);
+  assert_int_equal(pvImageNew(W, H, &ib), PV_OK);
+  const int engine = sc->mode.engine;
+  sc->mode.engine = PV_ENGINE_SCALAR;
+  assert_int_equal(pvRender(sc, 2, ia, &sa), PV_OK);
+  sc->mode.engine = PV_ENGINE_SIMD;
+  double dmax = 0;
+  for (int t = 1; t <= 3; t += 2) {
+    memset(ib->rgba, 0xff, sizeof(float) * 4 * W * H);
+    assert_int_equal(pvRender(sc, t, ib, &sb), PV_OK);
+    assert_string_equal(sb.engine, "simd");
+    assert_true(sb.laneBusy > 0);
+    assert_int_equal(sb.walls, sa.walls);
+    assert_int_equal(sb.pixelsCovered, sa.pixelsCovered);
+    assert_int_equal(sb.lostRays, sa.lostRays);
+    for (size_t p = 0; p < 4 * (size_t)W * H; p++) dmax = fmax(dmax, fabs((double)ia->rgba[p] - ib->rgba[p]));
+    if (wt) assert_memory_equal(ia->rgba, ib->rgba, sizeof(float) * 4 * W * H);
+  }
+  sc->mode.engine = engine;
+  print_message("%s, engine = simd: %ld lane steps, %ld walls, every pixel's counts%s the scalar walk's; %ld "
+                "rays handed over between blocks; pvRender at 1 and 3 threads: image difference %g\n",
+                what, steps, walls, wt ? ", crossings and bits" : "", handed, dmax);
+  pvImageNix(ia);
+  pvImageNix(ib);
+  free(got);
+  free(rr);
+  free(gr);
+  free(gn);
+  free(row);
+  return handed;
+}
+
 /* 2, 3 and 8 blocks, cut across each index direction and all three. */
 static void test_split_same_crossings(void **state) {
   static const int cuts[][3] = {{2, 1, 1}, {1, 2, 1}, {1, 1, 2}, {3, 1, 1}, {1, 3, 1}, {1, 1, 3}, {2, 2, 2}};
@@ -160,6 +272,8 @@ static void test_split_same_crossings(void **state) {
       snprintf(what, sizeof what, "%dx%dx%d blocks, %s/%s", cuts[q][0], cuts[q][1], cuts[q][2],
                pvIntersectName(modes[m][0]), pvSamplingName(modes[m][1]));
       compareScenes(&one, &ms, cuts[q], what);
+      /* the SIMD engine hands the rays over where the scalar walk does */
+      assert_true(simdAgrees(&ms, what) > 0);
       pvhSceneNix(&one);
       pvhSceneNix(&ms);
     }
@@ -236,6 +350,10 @@ static void test_gap_reentry(void **state) {
            m ? PV_SAMPLE_PREINT : PV_SAMPLE_FACE);
     if (pvhSceneLoad(&sc, &c)) fail_msg("%s", pvErrMsg());
     assert_int_equal(sc.sc.data->mb->shared, 0);
+    /* no face linked: the SIMD engine's rays leave at the gap and re-enter */
+    assert_int_equal(
+        simdAgrees(&sc, m ? "blocks 0 and 2 across a gap, watertight" : "blocks 0 and 2 across a gap, plane"),
+        0);
     for (int y = 0; y < H; y++)
       for (int x = 0; x < W; x++) {
         pvWalkResult r;
@@ -341,6 +459,9 @@ static void test_overset_refused(void **state) {
         inner += b1 && after;
       }
     assert_true(inner > 0);
+    /* the SIMD engine: a step into the outer block's hole ends the walk
+       there as the scalar walk's does (no link into it) */
+    simdAgrees(&sc, m ? "blanked hole and inner block, watertight" : "blanked hole and inner block, plane");
     /* the image is the whole grid's, within 1/255 */
     writeOne();
     config(&c1, tmpPath("one.xyz"), tmpPath("one.q"), "", isect, samp);
@@ -377,6 +498,18 @@ static void test_other_modes(void **state) {
     config(&c1, tmpPath("one.xyz"), tmpPath("one.q"), "", modes[q][0], modes[q][1]);
     config(&c2, tmpPath("b8.xyz"), tmpPath("b8.q"), "all", modes[q][0], modes[q][1]);
     c1.rays = c2.rays = modes[q][2];
+    if (modes[q][2] == 1 && modes[q][0] == PV_ISECT_WATERTIGHT) { /* the SIMD engine's trilinear hand-over */
+      pvhScene ms;
+      if (pvhSceneLoad(&ms, &c2)) fail_msg("%s", pvErrMsg());
+      assert_true(simdAgrees(&ms, "2x2x2 blocks, watertight/trilinear") > 0);
+      for (int f = 0; f < 2; f++) { /* and face sampling, both weightings */
+        ms.sc.mode.sampling = PV_SAMPLE_FACE;
+        ms.sc.mode.weighting = f ? PV_WEIGHT_EQUAL : PV_WEIGHT_DISTANCE;
+        assert_true(simdAgrees(&ms, f ? "2x2x2 blocks, watertight/face, equal"
+                                      : "2x2x2 blocks, watertight/face") > 0);
+      }
+      pvhSceneNix(&ms);
+    }
     pvImage *a = renderConfig(&c1), *b = renderConfig(&c2);
     if (memcmp(a->rgba, b->rgba, 4 * sizeof(float) * W * H))
       fail_msg("%s/%s, %d rays: the 8 blocks' image differs from the single block's",
