@@ -7,7 +7,9 @@
 # blunt fin's default mode 100.0000%, 0 lost; --pixel names each crossing's
 # block; every hard case that validates as one block validates cut in
 # blocks; bench validates the split scene and times frames that draw its
-# item buffers.  (serve's /api/validate on a multi-block scene: serve.sh;
+# item buffers; engine = simd walks 8 blocks with the scalar walk's PNG
+# bytes (watertight) and walls, auto takes it, simd-float is refused
+# naming why.  (serve's /api/validate on a multi-block scene: serve.sh;
 # pvolvis-mpi on one: mpi.sh, mpidata.sh.)  Run by tests/run.sh with
 # $PVOLVIS.  Timings decide nothing.
 PVOLVIS=${PVOLVIS:-build/pvolvis}
@@ -130,6 +132,68 @@ if "$P" bench --config "$ROOT/configs/table1.ini" --xyz "$T/bf8.xyz" --q "$T/bf8
   awk -v v="$ib" 'BEGIN { exit !(v > 0) }' && ok "bench on 8 blocks: a frame after the cache is emptied draws the item buffers ($ib s)" ||
     bad "bench on 8 blocks: item buffer time '$ib' (expected > 0: the frames draw them)"
 else bad "bench on 8 blocks exited $?: $(tail -n 2 "$T/bench.out")"; fi
+
+# ---- engine = simd on 8 blocks: each lane handed over at a linked face (lanedrive.h's handover):
+# the scalar walk's PNG bytes in the watertight modes at 1 and 3 threads, its walls, lost rays and
+# plane tests in the paper's mode too (its colour within the one-block engine's rounding); the
+# stats name the engine; a hand-over that failed would end the rays at the first block's boundary
+# (the item buffer has no fragment on a shared face): fewer walls than the one-block scene's,
+# which the 8 blocks' walk must have (the counts above)
+jn() { tr -d '\n ' < "$1" | sed -n "s/.*\"$2\":\([0-9]*\).*/\1/p"; }
+RS="--width 161 --height 161"
+for scene in "bf8 $T/bf8.xyz $T/bf8.q table1 $bx $bq" "tw8 $T/tw8.xyz $T/tw8.q twisted $T/tw.xyz $T/tw.q"; do
+  set -- $scene; n=$1; x=$2; q=$3; cfg=$4; x1=$5; q1=$6
+  for m in "watertight preintegrated" "watertight face" "watertight trilinear" "plane face"; do
+    set -- $m; ms="--intersect $1 --sampling $2"; lab="$n, $1/$2"
+    "$P" render --config "$ROOT/configs/$cfg.ini" $ms $RS --threads 2 --xyz "$x1" --q "$q1" --engine scalar \
+      --out "$T/r1.png" --stats "$T/r1.json" > /dev/null 2>&1 || bad "$lab: the one-block render"
+    for th in 1 3; do
+      "$P" render --config "$ROOT/configs/$cfg.ini" $ms $RS --threads $th --xyz "$x" --q "$q" --blocks all \
+        --engine scalar --out "$T/rs.png" --stats "$T/rs.json" > /dev/null 2>&1 &&
+      "$P" render --config "$ROOT/configs/$cfg.ini" $ms $RS --threads $th --xyz "$x" --q "$q" --blocks all \
+        --engine simd --out "$T/rv.png" --stats "$T/rv.json" > "$T/rv.out" 2>&1 ||
+        { bad "$lab, $th threads: render --engine simd: $(tail -n 1 "$T/rv.out")"; continue; }
+      grep -q '"engine": "simd"' "$T/rv.json" || { bad "$lab: the stats do not name engine simd"; continue; }
+      for k in walls lost_rays plane_tests pixels_covered; do
+        [ "$(jn "$T/rs.json" $k)" = "$(jn "$T/rv.json" $k)" ] && [ -n "$(jn "$T/rv.json" $k)" ] ||
+          { bad "$lab, $th threads: $k $(jn "$T/rv.json" $k) with simd, $(jn "$T/rs.json" $k) scalar"; continue 2; }
+      done
+      [ "$(jn "$T/rv.json" walls)" = "$(jn "$T/r1.json" walls)" ] ||
+        { bad "$lab, $th threads: engine simd walks $(jn "$T/rv.json" walls) walls on 8 blocks, the one block's scene $(jn "$T/r1.json" walls) (rays not handed over?)"; continue; }
+      if [ $1 = watertight ]; then
+        cmp -s "$T/rs.png" "$T/rv.png" && ok "$lab, $th threads: engine simd gives the scalar walk's PNG bytes, $(jn "$T/rv.json" walls) walls (the one block's)" ||
+          bad "$lab, $th threads: engine simd's PNG differs from the scalar walk's"
+      else ok "$lab, $th threads: engine simd walks the scalar walk's $(jn "$T/rv.json" walls) walls (the one block's), $(jn "$T/rv.json" plane_tests) plane tests"; fi
+    done
+  done
+done
+# engine = auto on 8 blocks: simd where its image is the scalar walk's (watertight), scalar in the paper's mode
+"$P" render --config "$ROOT/configs/twisted.ini" $DEF $RS --xyz "$T/tw8.xyz" --q "$T/tw8.q" --blocks all \
+  --engine auto --out "$T/ra.png" --stats "$T/ra.json" > /dev/null 2>&1 && grep -q '"engine": "simd"' "$T/ra.json" &&
+  "$P" render --config "$ROOT/configs/twisted.ini" $PAP $RS --xyz "$T/tw8.xyz" --q "$T/tw8.q" --blocks all \
+  --engine auto --out "$T/rp.png" --stats "$T/rp.json" > /dev/null 2>&1 && grep -q '"engine": "scalar"' "$T/rp.json" &&
+  ok "engine = auto on 8 blocks: simd in the default mode, scalar in the paper's" ||
+  bad "engine = auto on 8 blocks: $(grep '"engine"' "$T/ra.json" "$T/rp.json" | tr '\n' ' ')"
+# what still is not walked is refused, naming why, with no image written
+rm -f "$T/rf.png"
+err=$("$P" render --config "$ROOT/configs/twisted.ini" $DEF $RS --xyz "$T/tw8.xyz" --q "$T/tw8.q" --blocks all \
+  --engine simd-float --out "$T/rf.png" 2>&1); rc=$?
+[ $rc != 0 ] && [ ! -e "$T/rf.png" ] && echo "$err" | grep -q "simd-float walks one grid.*multi-block scene of 8 blocks" &&
+  ok "engine = simd-float on 8 blocks refused: $(echo "$err" | head -n 1 | cut -c1-90)..." || bad "simd-float on 8 blocks: exit $rc, $err"
+err=$("$P" render --config "$ROOT/configs/twisted.ini" $DEF $RS --xyz "$T/tw8.xyz" --q "$T/tw8.q" --blocks all \
+  --planes computed --engine simd --out "$T/rf.png" 2>&1); rc=$?
+[ $rc != 0 ] && [ ! -e "$T/rf.png" ] && echo "$err" | grep -q "stored face planes, found the computed store in block 0" &&
+  ok "engine = simd on 8 blocks of computed planes refused, naming the block" || bad "simd, computed planes, 8 blocks: exit $rc, $err"
+# validate with engine = simd on 8 blocks: the scalar engine's counts
+for m in default paper; do
+  if [ $m = default ]; then mode=$DEF; else mode=$PAP; fi
+  validate tw8s$m twisted "$mode" "$T/tw8.xyz" "$T/tw8.q" --blocks all --engine simd
+  grep -q "engine simd" "$T/tw8s$m.out" || bad "validate --engine simd, $m mode: the engine is not named: $(head -n 1 "$T/tw8s$m.out")"
+  for k in $KEYS; do
+    [ "$(jget "$T/tw8$m.json" $k)" = "$(jget "$T/tw8s$m.json" $k)" ] || { bad "validate --engine simd, twisted 8 blocks, $m mode: $k $(jget "$T/tw8s$m.json" $k), scalar $(jget "$T/tw8$m.json" $k)"; continue 2; }
+  done
+  ok "validate --engine simd, twisted duct 8 blocks, $m mode: the scalar engine's counts (agreement $(jget "$T/tw8s$m.json" agreement))"
+done
 
 [ $fails -eq 0 ] && echo "all passed" || echo "$fails failed"
 [ $fails -eq 0 ]
