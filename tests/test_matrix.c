@@ -43,8 +43,14 @@ static const int stores[2] = {PV_PLANES_STORED, PV_PLANES_COMPUTED};
 static const char *expected(int e, int isect, int samp, int store, int blocks) {
   const int paper = isect == PV_ISECT_PLANE && samp == PV_SAMPLE_FACE;
   if (e == PV_ENGINE_SCALAR) return NULL;
-  if (blocks > 1) return "walks one grid, found a multi-block scene of 8 blocks";
+  if (blocks > 1 && e == PV_ENGINE_SIMD_FLOAT)
+    return "engine = simd-float walks one grid (its lanes are not handed over at a block's linked face), "
+           "found a "
+           "multi-block scene of 8 blocks";
   if (e == PV_ENGINE_SIMD) {
+    if (blocks > 1 && store == PV_PLANES_COMPUTED)
+      return "engine = simd walks a multi-block scene with stored face planes, found the computed store in "
+             "block 0";
     if (isect == PV_ISECT_PLANE && !paper)
       return "engine = simd walks the paper's mode (intersect = plane, sampling = face) and the watertight "
              "walk";
