@@ -528,11 +528,14 @@ PV_INLINE void walkerBlock(walker *w, int b) {
   walkerGrid(w, B->grid, B->field->v, B->cellBlank, B->planes, B->planesD, B->model, 1);
 }
 
-int pvWtExitCell(const pvContext *sc, int blk, const pvWtRay *wr, const double E[3], const double D[3],
-                 int hand, int i, int j, int k, int fe, double tPrev, pvWtLast *last, double *tOut) {
+/* pvWtExitCell on one grid (multi 0: no link looked up, as the one-grid
+   walk's wtOnBoundary) or in block blk (multi 1). */
+PV_INLINE int wtExitCellT(const pvContext *sc, int blk, const pvWtRay *wr, const double E[3],
+                          const double D[3], int hand, int i, int j, int k, int fe, double tPrev,
+                          pvWtLast *last, double *tOut, const int multi) {
   walker w;
   wcell c;
-  const pvMultiBlock *mb = blk >= 0 ? sc->data->mb : NULL;
+  const pvMultiBlock *mb = multi ? sc->data->mb : NULL;
   w.mb = mb;
   if (mb)
     walkerBlock(&w, blk);
@@ -559,11 +562,16 @@ int pvWtExitCell(const pvContext *sc, int blk, const pvWtRay *wr, const double E
   if (last->face >= 0) {
     /* the last exit's face, in its own grid (another block's after a
        hand-over: its points and plane, as the scalar walk keeps them) */
-    const pvGrid *lg = mb ? mb->blk[last->block].grid : w.g;
-    const pvFacePlanes *lp = mb ? mb->blk[last->block].planes : w.planes;
+    const int other = mb && last->block != blk;
+    const pvGrid *lg = other ? mb->blk[last->block].grid : w.g;
+    const pvFacePlanes *lp = other ? mb->blk[last->block].planes : w.planes;
     const float *lx = lg->xyz;
-    size_t lc[8];
-    for (int q = 0; q < 8; q++) lc[q] = pvCornerOffset(q, (size_t)lg->ni, (size_t)lg->ni * lg->nj);
+    size_t own[8];
+    const size_t *lc = w.corner;
+    if (other) {
+      for (int q = 0; q < 8; q++) own[q] = pvCornerOffset(q, (size_t)lg->ni, (size_t)lg->ni * lg->nj);
+      lc = own;
+    }
     const uint8_t *fc = pvFaceCorner[last->face];
     w.inHas = 1;
     if (lp->computed) /* the store's rule (planestore.h): the stored plane's bits */
@@ -598,6 +606,13 @@ int pvWtExitCell(const pvContext *sc, int blk, const pvWtRay *wr, const double E
     last->block = w.blk;
   }
   return bf;
+}
+
+int pvWtExitCell(const pvContext *sc, int blk, const pvWtRay *wr, const double E[3], const double D[3],
+                 int hand, int i, int j, int k, int fe, double tPrev, pvWtLast *last, double *tOut) {
+  if (blk >= 0 && sc->data->mb)
+    return wtExitCellT(sc, blk, wr, E, D, hand, i, j, k, fe, tPrev, last, tOut, 1);
+  return wtExitCellT(sc, -1, wr, E, D, hand, i, j, k, fe, tPrev, last, tOut, 0);
 }
 
 /* A ray tends to go on the way it came: the points and values of the cell
