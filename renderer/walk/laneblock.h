@@ -13,6 +13,7 @@
 #define LANEBLOCK_H
 
 #include <stddef.h>
+#include <stdint.h>
 
 #include "pvolvis.h"
 
@@ -20,7 +21,8 @@
    changes times LC_ISCALE): the block's cells along i, j, k, and the
    changes of the cell, first point and plane indices of families i, j, k
    on a step of +1 along j and along k (along i every change is 1;
-   facetopo.h's pvAxisDeltas). */
+   facetopo.h's pvAxisDeltas); and where the block's points start, and
+   which block it is. */
 enum {
   PV_LB_CI,
   PV_LB_CJ,
@@ -35,6 +37,8 @@ enum {
   PV_LB_DFJ2,
   PV_LB_DFK1,
   PV_LB_DFK2,
+  PV_LB_POINT, /* (read lane by lane: the block's first point, its index) */
+  PV_LB_BLOCK,
   PV_LB_N
 };
 
@@ -47,10 +51,13 @@ typedef struct {
   long long gd[PV_LB_N]; /* unscaled */
 } pvLaneBlock;
 
-/* The blocks of the frame's stores, and their count. */
+/* The blocks of the frame's stores, and their count; code[c][f]: corner
+   c of face f as a cell's corner number q (pvCornerOffset: q & 1 + (q >> 1
+   & 1) sj + (q >> 2) sk), 6 and 7 face 0's (a lane with no exit). */
 typedef struct {
   int nb;
   pvLaneBlock *blk;
+  int32_t code[4][8];
 } pvLaneBlocks;
 
 /* The block whose cells hold store cell index cell. */

@@ -347,24 +347,21 @@ LC_FN vt LCF(facePlane)(const LC_CTX *C, int f, vi fi, vi p0, vt dx, vt dy, vt d
 LC_FN void LCF(faceCorners)(const LC_CTX *C, vi p0, vi bf, const vi *gd, vi pidx[4]) {
   (void)gd;
 #if LC_MB
-  /* corner q of a cell is q & 1 + (q >> 1 & 1) sj + (q >> 2) sk
-     (pvCornerOffset): faceOffsets' corners with sj = 2, sk = 4 */
-  const vi one = LC_ALLI(1), sj = gd[PV_LB_DP1], sk = gd[PV_LB_DP2];
-  vi m[6];
-  for (int f = 0; f < 6; f++) m[f] = bf == f;
-  m[0] |= ~(m[1] | m[2] | m[3] | m[4] | m[5]);
+  /* corner c's number q on face bf (C->lb->code), its offset q & 1 +
+     (q >> 1 & 1) sj + (q >> 2) sk by the lane's block's sj, sk */
+  const vi sj = gd[PV_LB_DP1], sk = gd[PV_LB_DP2];
   for (int c = 0; c < 4; c++) {
-    vi o = LC_ALLI(0);
-#pragma GCC unroll 6
-    for (int f = 0; f < 6; f++) {
-      size_t q[4];
-      faceOffsets(f, 2, 4, q);
-      o |= m[f] &
-           ((q[c] & 1 ? one : LC_ALLI(0)) + (q[c] & 2 ? sj : LC_ALLI(0)) + (q[c] & 4 ? sk : LC_ALLI(0)));
-    }
-    pidx[c] = p0 + o;
+#if LC_AVX2
+    const __m256i tab = _mm256_loadu_si256((const __m256i *)C->lb->code[c]);
+    LCF(u) F = {.l = bf & 7}, O;
+    LC_EACH { O.i[h] = _mm256_permutevar8x32_epi32(tab, F.i[h]); }
+    const vi q = O.l & 7;
+#else
+    vi q = LC_ALLI(0);
+    for (int l = 0; l < LC_W; l++) q[l] = C->lb->code[c][bf[l] & 7];
+#endif
+    pidx[c] = p0 + (q & 1) + (-(q >> 1 & 1) & sj) + (-(q >> 2 & 1) & sk);
   }
-  (void)C;
 #elif LC_AVX2
   /* offs32[c][bf & 7] in each lane (its low half: entries 6, 7 face 0's) */
   for (int c = 0; c < 4; c++) {

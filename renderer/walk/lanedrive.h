@@ -277,7 +277,7 @@ LC_FN int LC_P(handover)(const LC_CTX *C, LC_LT *L, LC_BT *B, int l) {
   if (!(L->fe[l] & 8)) return 0;
   const int f = (int)(L->fe[l] & 7);
   const pvLaneBlocks *lb = C->lb;
-  const pvLaneBlock *from = &lb->blk[pvLaneBlockOf(lb, L->cell[l])];
+  const pvLaneBlock *from = &lb->blk[L->gd[PV_LB_BLOCK][l]];
   const pvLink *ln = pvMultiBlockLink(from->mb, (int)L->ii[l], (int)L->jj[l], (int)L->kk[l], f);
   if (ln->block < 0) return 0;
   const pvMbBlock *to = lb->blk[ln->block].mb;

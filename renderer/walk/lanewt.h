@@ -73,16 +73,13 @@ LC_FN void LCF(whand)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l, c
 typedef float LCF(vf) __attribute__((vector_size(4 * LC_W)));
 LC_FN vt LCF(f2d)(vt x) { return __builtin_convertvector(__builtin_convertvector(x, LCF(vf)), vt); }
 
-/* A lane's point index p as its grid's (on a multi-block scene, its
+/* Lane l's point index p as its grid's (on a multi-block scene, its
    block's): the still exits' key (pvWtStillNote) is the scalar walk's. */
-LC_FN size_t LCF(wpoint)(const LC_CTX *C, long long p) {
 #if LC_MB
-  return (size_t)(p - C->lb->blk[pvLaneBlockOfPoint(C->lb, p)].point);
+#define LC_WPOINT(L, l, p) ((size_t)((p) - (L)->gd[PV_LB_POINT][l]))
 #else
-  (void)C;
-  return (size_t)p;
+#define LC_WPOINT(L, l, p) ((size_t)(p))
 #endif
-}
 
 /* pvWtSide of the directed edges p -> q, lane by lane. */
 LC_FN vi LCF(wside)(vt px, vt py, vt qx, vt qy) {
@@ -440,7 +437,7 @@ LC_FN void LCF(wstep)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi activ
       for (int l = 0; l < LC_W; l++)
         if (fastOk[l])
           pvWtStillNote(&B[l].still, L->tP[l], bw[l],
-                        (uint64_t)LCF(wpoint)(C, L->p0[l]) * 8 + (uint64_t)g[l]);
+                        (uint64_t)LC_WPOINT(L, l, L->p0[l]) * 8 + (uint64_t)g[l]);
   }
   /* every other lane: the scalar walk's exit */
   const vi slow = run & ~fastOk;
@@ -454,7 +451,7 @@ LC_FN void LCF(wstep)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi activ
       int blk = -1; /* (one grid) */
 #if LC_MB
       /* the cell's block, and the last exit's (its indices in its block) */
-      blk = pvLaneBlockOf(C->lb, L->cell[l]);
+      blk = (int)L->gd[PV_LB_BLOCK][l];
       if (last.face >= 0) {
         last.block = pvLaneBlockOfPoint(C->lb, L->lp0[l]);
         last.p0 -= (size_t)C->lb->blk[last.block].point;
@@ -508,9 +505,13 @@ LC_FN void LCF(wstep)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi activ
         if (!blank) {
           const double D[3] = {dx[l], dy[l], dz[l]};
           double rgb[3] = {L->cr[l], L->cg[l], L->cb[l]}, T = L->T[l];
-          pvWalkCellSegment(C->sc, LC_MB ? pvLaneBlockOf(C->lb, L->cell[l]) : -1, C->e, D, (int)L->ii[l],
-                            (int)L->jj[l], (int)L->kk[l], L->tP[l], best[l], B[l].pe, px, rgb, &T,
-                            &B[l].lastValue);
+#if LC_MB
+          const int blk = (int)L->gd[PV_LB_BLOCK][l];
+#else
+          const int blk = -1; /* (one grid) */
+#endif
+          pvWalkCellSegment(C->sc, blk, C->e, D, (int)L->ii[l], (int)L->jj[l], (int)L->kk[l], L->tP[l],
+                            best[l], B[l].pe, px, rgb, &T, &B[l].lastValue);
           L->cr[l] = rgb[0];
           L->cg[l] = rgb[1];
           L->cb[l] = rgb[2];
@@ -548,3 +549,4 @@ LC_FN void LCF(wstep)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi activ
   const vi leave = LCF(wcross)(C, L, run, bf, 0);
   *why = (stuck & 1) | (lost & 2) | (leave & 3);
 }
+#undef LC_WPOINT
