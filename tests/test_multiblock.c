@@ -242,6 +242,41 @@ static long simdAgrees(const pvhScene *ms, const char *what) {
   return handed;
 }
 
+/* The float engine (engine = simd-float) in the paper's mode on the cut
+   ms and on the one block: the same image bits and walls at 1 and 3
+   threads (its lanes handed over at the cut's faces walk the one block's
+   cells in the same float arithmetic). */
+static void floatAgrees(const pvhScene *one, const pvhScene *ms, const char *what) {
+  pvContext *a = (pvContext *)&one->sc, *b = (pvContext *)&ms->sc;
+  if (!pvSimdFloatSupported()) {
+    print_message("%s: no AVX2, the float engine not run\n", what);
+    return;
+  }
+  pvImage *ia = NULL, *ib = NULL;
+  pvStats sa, sb;
+  assert_int_equal(pvImageNew(W, H, &ia), PV_OK);
+  assert_int_equal(pvImageNew(W, H, &ib), PV_OK);
+  const int ea = a->mode.engine, eb = b->mode.engine;
+  a->mode.engine = b->mode.engine = PV_ENGINE_SIMD_FLOAT;
+  for (int t = 1; t <= 3; t += 2) {
+    assert_int_equal(pvRender(a, t, ia, &sa), PV_OK);
+    memset(ib->rgba, 0xff, sizeof(float) * 4 * W * H);
+    if (pvRender(b, t, ib, &sb)) fail_msg("%s: engine = simd-float: %s", what, pvErrMsg());
+    assert_string_equal(sb.engine, "simd-float");
+    assert_int_equal(sb.walls, sa.walls);
+    assert_int_equal(sb.pixelsCovered, sa.pixelsCovered);
+    if (memcmp(ia->rgba, ib->rgba, sizeof(float) * 4 * W * H))
+      fail_msg("%s: engine = simd-float at %d threads: the blocks' image differs from the one block's", what,
+               t);
+  }
+  a->mode.engine = ea;
+  b->mode.engine = eb;
+  print_message("%s, engine = simd-float: the one block's image bits and %ld walls at 1 and 3 threads\n",
+                what, sb.walls);
+  pvImageNix(ia);
+  pvImageNix(ib);
+}
+
 /* 2, 3 and 8 blocks, cut across each index direction and all three. */
 static void test_split_same_crossings(void **state) {
   static const int cuts[][3] = {{2, 1, 1}, {1, 2, 1}, {1, 1, 2}, {3, 1, 1}, {1, 3, 1}, {1, 1, 3}, {2, 2, 2}};
@@ -274,6 +309,7 @@ static void test_split_same_crossings(void **state) {
       compareScenes(&one, &ms, cuts[q], what);
       /* the SIMD engine hands the rays over where the scalar walk does */
       assert_true(simdAgrees(&ms, what) > 0);
+      if (m == 0) floatAgrees(&one, &ms, what);
       pvhSceneNix(&one);
       pvhSceneNix(&ms);
     }

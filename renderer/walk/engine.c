@@ -163,7 +163,14 @@ static void simdRecord(const pvContext *sc, const void *frame, int x, int y, pvW
 
 static int floatWalks(const pvContext *sc, char *buf, size_t n) {
   if (sc->mode.intersect == PV_ISECT_WATERTIGHT && sc->mode.sampling == PV_SAMPLE_PREINT) {
-    /* the default mode: simdfwt.c (computed planes too) */
+    /* the default mode: simdfwt.c (computed planes too; one grid) */
+    if (sc->data->mb)
+      return refuse(buf, n,
+                    "engine = simd-float in the default mode (watertight, preintegrated: simdfwt.c's lanes) "
+                    "walks one grid (its lanes are not handed over at a block's linked face), found a "
+                    "multi-block scene of %d blocks; the paper's mode (intersect = plane, sampling = face) "
+                    "walks it",
+                    sc->data->mb->nb);
     if (!simdLayout(sc, "simd-float", 1, 0, buf, n)) return 0;
     if (!pvSimdFloatSupported())
       return refuse(buf, n, "engine = simd-float runs AVX2 lanes: this processor has no AVX2");
@@ -171,7 +178,7 @@ static int floatWalks(const pvContext *sc, char *buf, size_t n) {
     if (why) return refuse(buf, n, "engine = simd-float in the default mode does not walk %s", why);
     return 1;
   }
-  if (!simdLayout(sc, "simd-float", 0, 0, buf, n)) return 0;
+  if (!simdLayout(sc, "simd-float", 0, 1, buf, n)) return 0;
   if (!pvContextFaithful(sc))
     return refuse(buf, n,
                   "engine = simd-float walks the paper's mode (intersect = plane, sampling = face) and the "
@@ -183,9 +190,10 @@ static int floatWalks(const pvContext *sc, char *buf, size_t n) {
     return refuse(buf, n, "engine = simd-float runs AVX2 lanes, found [render] simd = %s",
                   pvSimdPathName((pvSimdPath)sc->mode.simdPath));
   if (!pvSimdFloatWalks(sc))
-    return refuse(buf, n,
-                  "engine = simd-float walks grids below 2^29 points and planes of a family, with a transfer "
-                  "function of at least two points");
+    return refuse(
+        buf, n,
+        "engine = simd-float walks grids (every block's together) below 2^29 points and planes of a "
+        "family, with a transfer function of at least two points");
   return 1;
 }
 

@@ -32,9 +32,6 @@
 #define LC_MB 0
 #define LC_MB_OWN
 #endif
-#if LC_MB && LC_ISCALE != 1
-#error "the multi-block lanes keep indices unscaled (LC_ISCALE 1)"
-#endif
 
 #define LCF(x)        LC_CAT(x, LC_NAME)
 #define LC_CAT(a, b)  LC_CAT2(a, b)
@@ -290,11 +287,11 @@ LC_FN vt LCF(vexp)(vt x) {
 LC_FN const pvGrid *LCF(gridAt)(const LC_CTX *C, long long p, int f, long long fi, const float **fv,
                                 size_t *q, pvPlane *P, int *blk) {
 #if LC_MB
-  const int b = pvLaneBlockOfPoint(C->lb, p);
+  const int b = pvLaneBlockOfPoint(C->lb, p / LC_ISCALE);
   const pvLaneBlock *lk = &C->lb->blk[b];
-  *q = (size_t)(p - lk->point);
+  *q = (size_t)(p / LC_ISCALE - lk->point);
   *fv = lk->mb->field->v;
-  if (P) *P = lk->mb->planes->fam[f >> 1][fi - lk->plane[f >> 1]];
+  if (P) *P = lk->mb->planes->fam[f >> 1][fi / LC_ISCALE - lk->plane[f >> 1]];
   if (blk) *blk = b;
   return lk->mb->grid;
 #else
@@ -348,7 +345,8 @@ LC_FN void LCF(faceCorners)(const LC_CTX *C, vi p0, vi bf, const vi *gd, vi pidx
   (void)gd;
 #if LC_MB
   /* corner c's number q on face bf (C->lb->code), its offset q & 1 +
-     (q >> 1 & 1) sj + (q >> 2) sk by the lane's block's sj, sk */
+     (q >> 1 & 1) sj + (q >> 2) sk by the lane's block's sj, sk (as the
+     lanes keep indices: times LC_ISCALE) */
   const vi sj = gd[PV_LB_DP1], sk = gd[PV_LB_DP2];
   for (int c = 0; c < 4; c++) {
 #if LC_AVX2
@@ -360,7 +358,7 @@ LC_FN void LCF(faceCorners)(const LC_CTX *C, vi p0, vi bf, const vi *gd, vi pidx
     vi q = LC_ALLI(0);
     for (int l = 0; l < LC_W; l++) q[l] = C->lb->code[c][bf[l] & 7];
 #endif
-    pidx[c] = p0 + (q & 1) + (-(q >> 1 & 1) & sj) + (-(q >> 2 & 1) & sk);
+    pidx[c] = p0 + LC_ISCALE * (q & 1) + (-(q >> 1 & 1) & sj) + (-(q >> 2 & 1) & sk);
   }
 #elif LC_AVX2
   /* offs32[c][bf & 7] in each lane (its low half: entries 6, 7 face 0's) */

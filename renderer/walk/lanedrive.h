@@ -100,7 +100,9 @@ LC_FN const pvGrid *LC_P(laneCell)(const LC_CTX *C, LC_LT *L, int l, int b, size
   bc = lk->cell;
   bp = lk->point;
   for (int f = 0; f < 3; f++) bpl[f] = lk->plane[f];
-  for (int q = 0; q < PV_LB_N; q++) L->gd[q][l] = (LC_IT)lk->gd[q];
+  /* (the point and plane steps as the lanes keep indices) */
+  for (int q = 0; q < PV_LB_N; q++)
+    L->gd[q][l] = (LC_IT)(lk->gd[q] * (q >= PV_LB_DP1 && q <= PV_LB_DFK2 ? LC_ISCALE : 1));
 #else
   (void)b;
 #endif
@@ -197,17 +199,17 @@ LC_FN vi LC_P(cross)(const LC_CTX *C, LC_LT *L, vi run, vi bf, const int byIJK) 
   const vi leave =
       run & ((m0 & (L->ii == 0)) | (m1 & (L->ii == gd[PV_LB_CI] - 1)) | (m2 & (L->jj == 0)) |
              (m3 & (L->jj == gd[PV_LB_CJ] - 1)) | (m4 & (L->kk == 0)) | (m5 & (L->kk == gd[PV_LB_CK] - 1)));
-  const vi mv = run & ~leave, one = LC_ALLI(1);
+  const vi mv = run & ~leave, one = LC_ALLI(1), onei = LC_ALLI(LC_ISCALE);
   L->ii += (m0 - m1) & mv;
   L->jj += (m2 - m3) & mv;
   L->kk += (m4 - m5) & mv;
   L->fe = LCF(seli)(mv, bf ^ 1, LCF(seli)(leave, bf | 8, L->fe));
-#define LC_D(d1, d2) ((m1 & one) - (m0 & one) + (m3 & (d1)) - (m2 & (d1)) + (m5 & (d2)) - (m4 & (d2)))
-  L->cell += mv & LC_D(gd[PV_LB_DC1], gd[PV_LB_DC2]);
-  L->p0 += mv & LC_D(gd[PV_LB_DP1], gd[PV_LB_DP2]);
-  L->bi += mv & LC_D(gd[PV_LB_DFI1], gd[PV_LB_DFI2]);
-  L->bj += mv & LC_D(gd[PV_LB_DFJ1], gd[PV_LB_DFJ2]);
-  L->bk += mv & LC_D(gd[PV_LB_DFK1], gd[PV_LB_DFK2]);
+#define LC_D(d0, d1, d2) ((m1 & (d0)) - (m0 & (d0)) + (m3 & (d1)) - (m2 & (d1)) + (m5 & (d2)) - (m4 & (d2)))
+  L->cell += mv & LC_D(one, gd[PV_LB_DC1], gd[PV_LB_DC2]);
+  L->p0 += mv & LC_D(onei, gd[PV_LB_DP1], gd[PV_LB_DP2]);
+  L->bi += mv & LC_D(onei, gd[PV_LB_DFI1], gd[PV_LB_DFI2]);
+  L->bj += mv & LC_D(onei, gd[PV_LB_DFJ1], gd[PV_LB_DFJ2]);
+  L->bk += mv & LC_D(onei, gd[PV_LB_DFK1], gd[PV_LB_DFK2]);
 #undef LC_D
   vi into = LC_ALLI(0);
   if (C->blank && LCF(any)(mv))

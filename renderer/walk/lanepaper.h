@@ -184,13 +184,21 @@ LC_FN void LCF(exitD)(const LC_CTX *C, const LCF(lanes) * L, const LCF(book) * B
   const double *d = B[l].dir, e0 = C->e[0], e1 = C->e[1], e2 = C->e[2];
   double so[6];
   pvFaceSignsOut(L->hs[l] ? -1.0 : 1.0, so);
-  const size_t p0 = (size_t)L->p0[l] / LC_ISCALE, bi = (size_t)L->bi[l] / LC_ISCALE,
-               bj = (size_t)L->bj[l] / LC_ISCALE, bk = (size_t)L->bk[l] / LC_ISCALE;
-  const size_t idx[6] = {bi, bi + 1, bj, bj + C->dJ, bk, bk + C->dK};
+  const size_t bi = (size_t)L->bi[l] / LC_ISCALE, bj = (size_t)L->bj[l] / LC_ISCALE,
+               bk = (size_t)L->bk[l] / LC_ISCALE;
+#if LC_MB
+  const size_t dJ = (size_t)L->gd[PV_LB_DFJ1][l] / LC_ISCALE, dK = (size_t)L->gd[PV_LB_DFK2][l] / LC_ISCALE;
+#else
+  const size_t dJ = (size_t)C->dJ, dK = (size_t)C->dK;
+#endif
+  const size_t idx[6] = {bi, bi + 1, bj, bj + dJ, bk, bk + dK};
   pvPlane P[6];
   const pvPlane *pl[6];
-  for (int f = 0; f < 6; f++) {
-    LC_PLANE(C, f, idx[f], p0, &P[f]);
+  size_t p0;
+  const float *fv;
+  const pvGrid *g = NULL;
+  for (int f = 0; f < 6; f++) { /* (the lane's grid, its block's on a multi-block scene) */
+    g = LCF(gridAt)(C, L->p0[l], f, (long long)(LC_ISCALE * idx[f]), &fv, &p0, &P[f], NULL);
     pl[f] = &P[f];
   }
   double best;
@@ -204,7 +212,7 @@ LC_FN void LCF(exitD)(const LC_CTX *C, const LCF(lanes) * L, const LCF(book) * B
   if (best < (double)L->tP[l]) best = L->tP[l];
   const double X[3] = {e0 + best * d[0], e1 + best * d[1], e2 + best * d[2]};
   *tOut = best;
-  *v = faceValue(C->sc->data->grid, C->fv, p0, bf, pl[bf]->n, X);
+  *v = faceValue(g, fv, p0, bf, pl[bf]->n, X);
 }
 #endif
 

@@ -16,6 +16,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "laneblock.h"
+#include "pvgeom.h"
 #include "pvolvis.h"
 #include "pvprivate.h"
 #include "walkinline.h"
@@ -28,6 +30,10 @@ struct pvSimdFloatFrame {
   float mx[2 * PV_TF_MAXPOINTS];
   int fma;         /* the FMA instantiation */
   pvFwtFrame *fwt; /* the default mode's engine (simdfwt.c), or NULL */
+  /* a multi-block scene: every block's planes and points in fam and pts
+     one after another (laneblock.h), its blanked cells (NULL: none) */
+  pvLaneBlocks lb;
+  uint8_t *blank;
 };
 
 /* What every lane of one scanline reads. */
@@ -42,6 +48,7 @@ typedef struct {
   const int32_t *bin;
   const float *mx;
   const uint8_t *blank;
+  const pvLaneBlocks *lb; /* a multi-block scene: the frame's blocks */
   double e[3];
   float invUnit, mLo, mScale;
   int equal, width, y, x0, x1; /* pixels [x0, x1) of scanline y */
@@ -81,17 +88,27 @@ static inline void sfPlane(const sfCtx *C, int f, size_t fi, size_t p0, pvPlane 
 #define LC_WT                       0
 
 #define LC_FMA    0
-#define LC_NAME   FAvx2
 #define LC_TARGET __attribute__((target("avx2")))
+#define LC_NAME   FAvx2
 #include "lanecore.h"
+#undef LC_NAME
+#define LC_MB   1 /* (the multi-block lanes: laneblock.h) */
+#define LC_NAME FAvx2Mb
+#include "lanecore.h"
+#undef LC_MB
 #undef LC_FMA
 #undef LC_NAME
 #undef LC_TARGET
 
 #define LC_FMA    1
-#define LC_NAME   FFma
 #define LC_TARGET __attribute__((target("avx2,fma")))
+#define LC_NAME   FFma
 #include "lanecore.h"
+#undef LC_NAME
+#define LC_MB   1
+#define LC_NAME FFmaMb
+#include "lanecore.h"
+#undef LC_MB
 #undef LC_FMA
 #undef LC_NAME
 #undef LC_TARGET
@@ -119,26 +136,111 @@ int pvSimdFloatFmaFor(const pvContext *sc) { return sc->mode.simdPath == PV_SIMD
 
 int pvSimdFloatWalks(const pvContext *sc) {
   if (!pvContextFaithful(sc)) return pvFwtWalks(sc); /* the default mode: simdfwt.c */
-  if (sc->data->mb || sc->mode.rays > 1 || !pvContextFaithful(sc) || !pvSimdFloatSupported()) return 0;
+  if (sc->mode.rays > 1 || !pvContextFaithful(sc) || !pvSimdFloatSupported()) return 0;
   if (sc->mode.simdPath != PV_SIMD_AUTO && sc->mode.simdPath != PV_SIMD_AVX2) return 0;
-  if (sc->data->planes->computed || sc->tf->nm < 1) return 0;
-  const pvGrid *g = sc->data->grid;
-  /* 32-bit lane indices: points, cells and planes below 2^31 / 4 */
+  if (sc->tf->nm < 1) return 0;
+  /* 32-bit lane indices: points, cells and planes (every block's) below
+     2^31 / 4 */
   const size_t lim = (size_t)INT32_MAX / 4;
-  if (pvGridPoints(g) >= lim) return 0;
+  const pvMultiBlock *mb = sc->data->mb;
+  size_t np = 0, nc = 0, npl[3] = {0, 0, 0};
+  for (int b = 0; b < (mb ? mb->nb : 1); b++) {
+    const pvGrid *g = mb ? mb->blk[b].grid : sc->data->grid;
+    const pvFacePlanes *fp = mb ? mb->blk[b].planes : sc->data->planes;
+    if (fp->computed) return 0;
+    np += pvGridPoints(g);
+    nc += pvGridCells(g);
+    for (int f = 0; f < 3; f++) npl[f] += fp->count[f];
+  }
+  if (np >= lim || nc >= lim) return 0;
   for (int f = 0; f < 3; f++)
-    if (sc->data->planes->count[f] >= lim) return 0;
+    if (npl[f] >= lim) return 0;
   return 1;
 }
 
+/* One grid's planes (relative to the eye, rounded once) and points
+   (relative to the eye) with values into fam and pts from plane q0[f] and
+   point p0 on. */
+static void sfGridRows(const pvContext *sc, const pvGrid *g, const pvField *fd, const pvFacePlanes *fp,
+                       pvSimdFloatFrame *fr, const long long q0[3], long long p0) {
+  for (int f = 0; f < 3; f++)
+    for (size_t q = 0; q < fp->count[f]; q++) { /* the offset relative to the eye rounded once */
+      double o[4];
+      pvPlaneEyeRow(fp->fam[f] + q, sc->frame.cam->eye, o);
+      for (int a = 0; a < 4; a++) fr->fam[f][4 * ((size_t)q0[f] + q) + a] = (float)o[a];
+    }
+  const double *e = sc->frame.cam->eye;
+  float *r = fr->pts + 4 * (size_t)p0;
+  for (size_t q = 0; q < pvGridPoints(g); q++) {
+    for (int a = 0; a < 3; a++) r[4 * q + a] = (float)((double)g->xyz[3 * q + a] - e[a]);
+    r[4 * q + 3] = fd->v[q];
+  }
+}
+
+/* The planes and points of every block of sc (one grid: sc's), one after
+   another, and a multi-block scene's blocks (laneblock.h) and blanked
+   cells. */
+static int sfFrameRows(const pvContext *sc, pvSimdFloatFrame *fr) {
+  const pvMultiBlock *mb = sc->data->mb;
+  const int nb = mb ? mb->nb : 1;
+  size_t np = 0, nc = 0, npl[3] = {0, 0, 0};
+  int blanks = 0;
+  if (mb) {
+    if (!(fr->lb.blk = pvCalloc((size_t)nb, sizeof *fr->lb.blk, "float engine blocks"))) return PV_ERESOURCE;
+    fr->lb.nb = nb;
+    for (int f = 0; f < 8; f++) {
+      size_t o[4];
+      faceOffsets(f < 6 ? f : 0, 2, 4, o);
+      for (int c = 0; c < 4; c++) fr->lb.code[c][f] = (int32_t)o[c];
+    }
+  }
+  for (int b = 0; b < nb; b++) {
+    const pvGrid *g = mb ? mb->blk[b].grid : sc->data->grid;
+    const pvFacePlanes *fp = mb ? mb->blk[b].planes : sc->data->planes;
+    if (mb) {
+      pvLaneBlock *L = &fr->lb.blk[b];
+      ptrdiff_t dC[3], dP[3], dF[3][3];
+      L->mb = &mb->blk[b];
+      L->cell = (long long)nc;
+      L->point = (long long)np;
+      for (int f = 0; f < 3; f++) L->plane[f] = (long long)npl[f];
+      L->cells = (long long)pvGridCells(g);
+      pvAxisDeltas(g->ni, g->nj, (ptrdiff_t)fp->ni, (ptrdiff_t)fp->nj, dC, dP, dF);
+      const long long gd[PV_LB_N] = {g->ni - 1, g->nj - 1, g->nk - 1, dC[1],    dC[2],
+                                     dP[1],     dP[2],     dF[1][0],  dF[2][0], dF[1][1],
+                                     dF[2][1],  dF[1][2],  dF[2][2],  L->point, b};
+      memcpy(L->gd, gd, sizeof gd);
+      blanks |= mb->blk[b].cellBlank != NULL;
+    }
+    np += pvGridPoints(g);
+    nc += pvGridCells(g);
+    for (int f = 0; f < 3; f++) npl[f] += fp->count[f];
+  }
+  for (int f = 0; f < 3; f++)
+    if (!(fr->fam[f] = pvMalloc(npl[f] ? 4 * npl[f] : 4, sizeof(float), "float engine planes")))
+      return PV_ERESOURCE;
+  if (!(fr->pts = pvMalloc(4 * (np ? np : 1), sizeof(float), "float engine points"))) return PV_ERESOURCE;
+  if (blanks && !(fr->blank = pvCalloc(nc ? nc : 1, 1, "float engine blanked cells"))) return PV_ERESOURCE;
+  for (int b = 0; b < nb; b++) {
+    const long long zero[3] = {0, 0, 0};
+    if (!mb) {
+      sfGridRows(sc, sc->data->grid, sc->data->field, sc->data->planes, fr, zero, 0);
+      continue;
+    }
+    const pvLaneBlock *L = &fr->lb.blk[b];
+    sfGridRows(sc, L->mb->grid, L->mb->field, L->mb->planes, fr, L->plane, L->point);
+    if (L->mb->cellBlank) memcpy(fr->blank + L->cell, L->mb->cellBlank, (size_t)L->cells);
+  }
+  return PV_OK;
+}
+
 int pvSimdFloatFrameNew(const pvContext *sc, int fma, pvSimdFloatFrame **out) {
-  const pvFacePlanes *fp = sc->data->planes;
   *out = NULL;
   if (!pvSimdFloatWalks(sc))
     return pvErrSet(
         PV_ECONFIG,
-        "the float engine (engine = simd-float) walks the paper's mode of one grid with stored planes "
-        "on an AVX2 processor, grids below 2^29 points, and the default mode (watertight, "
+        "the float engine (engine = simd-float) walks the paper's mode of one grid or several blocks with "
+        "stored planes on an AVX2 processor, below 2^29 points in all, and the default mode (watertight, "
         "preintegrated): found another mode, grid or processor%s%s",
         pvContextFaithful(sc) ? "" : ": ", pvContextFaithful(sc) ? "" : pvFwtWhyNot(sc));
   pvSimdFloatFrame *fr = pvCalloc(1, sizeof *fr, "float engine frame");
@@ -156,21 +258,10 @@ int pvSimdFloatFrameNew(const pvContext *sc, int fma, pvSimdFloatFrame **out) {
     return rc;
   }
   fr->fma = fma < 0 ? haveFma() : fma && haveFma();
-  for (int f = 0; f < 3; f++) {
-    fr->fam[f] = pvMalloc(fp->count[f] ? 4 * fp->count[f] : 4, sizeof(float), "float engine planes");
-    if (!fr->fam[f]) {
-      pvSimdFloatFrameNix(fr);
-      return PV_ERESOURCE;
-    }
-    for (size_t q = 0; q < fp->count[f]; q++) { /* the offset relative to the eye rounded once */
-      double o[4];
-      pvPlaneEyeRow(fp->fam[f] + q, sc->frame.cam->eye, o);
-      for (int a = 0; a < 4; a++) fr->fam[f][4 * q + a] = (float)o[a];
-    }
-  }
-  if (!(fr->pts = pvPointRows(sc, sc->frame.cam->eye, "float engine points"))) {
+  const int rc = sfFrameRows(sc, fr);
+  if (rc) {
     pvSimdFloatFrameNix(fr);
-    return PV_ERESOURCE;
+    return rc;
   }
   const pvTransfer *tf = sc->tf;
   if (!(fr->reg = pvCalloc(12 * ((size_t)(tf->nm > 0 ? tf->nm : 0) + 1), sizeof(float),
@@ -202,6 +293,8 @@ void pvSimdFloatFrameNix(pvSimdFloatFrame *fr) {
   for (int f = 0; f < 3; f++) free(fr->fam[f]);
   free(fr->pts);
   free(fr->reg);
+  free(fr->blank);
+  free(fr->lb.blk);
   free(fr);
 }
 
@@ -228,7 +321,9 @@ static void walkSpan(const pvContext *sc, const pvSimdFloatFrame *fr, int y, int
   C.reg = fr->reg;
   C.bin = fr->bin;
   C.mx = fr->mx;
-  C.blank = sc->data->cellBlank;
+  const int mb = sc->data->mb != NULL;
+  C.blank = mb ? fr->blank : sc->data->cellBlank;
+  C.lb = mb ? &fr->lb : NULL;
   C.width = sc->frame.cam->width;
   PV_LANE_LINE(C, sc, y, x0, x1, row, st, rays, rec, cap, nrec);
   C.mLo = (float)sc->tf->mLo;
@@ -262,9 +357,9 @@ static void walkSpan(const pvContext *sc, const pvSimdFloatFrame *fr, int y, int
   for (int c = 0; c < 4; c++) C.offs32[c][6] = C.offs32[c][7] = C.offs32[c][0];
 #ifdef PV_SF_HAVE
   if (fr->fma)
-    scanFFma(&C);
+    (mb ? scanFFmaMb : scanFFma)(&C);
   else
-    scanFAvx2(&C);
+    (mb ? scanFAvx2Mb : scanFAvx2)(&C);
 #else
   (void)C;
 #endif

@@ -140,7 +140,8 @@ if "$PVOLVIS" gen twisted --dims 13x11x12 --split 2x2x2 --out "$T/tw8" > /dev/nu
     fi
   done
   # engine = simd walks the blocks (each lane handed over at a linked face): at 2 ranks the
-  # threaded scalar walk's PNG in the default mode; the float engine, which does not, is refused
+  # threaded scalar walk's PNG in the default mode; the float engine's default mode, which does
+  # not (simdfwt.c), is refused
   B="--xyz $T/tw8.xyz --q $T/tw8.q --blocks all --function mach --width 48 --height 40"
   if "$PVOLVIS" render $B --threads 2 --engine scalar --out "$T/mbsr.png" > /dev/null 2>&1 &&
      timeout -k 5 120 $MPIRUN -np 2 "$PVMPI" render $B --engine simd --out "$T/mbs.png" --stats "$T/mbs.json" \
@@ -149,8 +150,8 @@ if "$PVOLVIS" gen twisted --dims 13x11x12 --split 2x2x2 --out "$T/tw8" > /dev/nu
   else fail "8 blocks, --engine simd at np 2: $(tail -n 2 "$T/mbs.out")"; fi
   if timeout -k 5 120 $MPIRUN -np 2 "$PVMPI" render $B --engine simd-float --out "$T/mbf.png" > "$T/mbf.out" 2>&1; then
     fail "8 blocks, --engine simd-float: rendered, expected the refusal"
-  elif grep -q "engine = simd-float walks one grid (its lanes are not handed over at a block's linked face), found a multi-block scene of 8 blocks" "$T/mbf.out" && [ ! -e "$T/mbf.png" ]; then
-    ok "8 blocks, --engine simd-float: refused with the reason, no PNG"
+  elif grep -q "engine = simd-float in the default mode (watertight, preintegrated: simdfwt.c's lanes) walks one grid (its lanes are not handed over at a block's linked face), found a multi-block scene of 8 blocks" "$T/mbf.out" && [ ! -e "$T/mbf.png" ]; then
+    ok "8 blocks, --engine simd-float, default mode: refused with the reason, no PNG"
   else fail "8 blocks, --engine simd-float: $(tail -n 2 "$T/mbf.out")"; fi
 else fail "gen twisted --split 2x2x2"; fi
 

@@ -8,8 +8,9 @@
 # block; every hard case that validates as one block validates cut in
 # blocks; bench validates the split scene and times frames that draw its
 # item buffers; engine = simd walks 8 blocks with the scalar walk's PNG
-# bytes (watertight) and walls, auto takes it, simd-float is refused
-# naming why.  (serve's /api/validate on a multi-block scene: serve.sh;
+# bytes (watertight) and walls, auto takes it; simd-float walks them in
+# the paper's mode (the one block's float PNG) and is refused naming why
+# in the default mode.  (serve's /api/validate on a multi-block scene: serve.sh;
 # pvolvis-mpi on one: mpi.sh, mpidata.sh.)  Run by tests/run.sh with
 # $PVOLVIS.  Timings decide nothing.
 PVOLVIS=${PVOLVIS:-build/pvolvis}
@@ -178,8 +179,25 @@ done
 rm -f "$T/rf.png"
 err=$("$P" render --config "$ROOT/configs/twisted.ini" $DEF $RS --xyz "$T/tw8.xyz" --q "$T/tw8.q" --blocks all \
   --engine simd-float --out "$T/rf.png" 2>&1); rc=$?
-[ $rc != 0 ] && [ ! -e "$T/rf.png" ] && echo "$err" | grep -q "simd-float walks one grid.*multi-block scene of 8 blocks" &&
-  ok "engine = simd-float on 8 blocks refused: $(echo "$err" | head -n 1 | cut -c1-90)..." || bad "simd-float on 8 blocks: exit $rc, $err"
+[ $rc != 0 ] && [ ! -e "$T/rf.png" ] &&
+  echo "$err" | grep -q "simd-float in the default mode (watertight, preintegrated: simdfwt.c's lanes) walks one grid.*multi-block scene of 8 blocks" &&
+  ok "engine = simd-float in the default mode on 8 blocks refused: $(echo "$err" | head -n 1 | cut -c1-100)..." ||
+  bad "simd-float, default mode, 8 blocks: exit $rc, $err"
+# engine = simd-float in the paper's mode walks the 8 blocks: the one block's float image (PNG
+# bytes) and the scalar walk's walls, at 1 and 3 threads
+for th in 1 3; do
+  "$P" render --config "$ROOT/configs/table1.ini" $PAP $RS --threads $th --xyz "$bx" --q "$bq" --engine simd-float \
+    --out "$T/rf1.png" > /dev/null 2>&1 &&
+  "$P" render --config "$ROOT/configs/table1.ini" $PAP $RS --threads $th --xyz "$T/bf8.xyz" --q "$T/bf8.q" --blocks all \
+    --engine simd-float --out "$T/rf8.png" --stats "$T/rf8.json" > "$T/rf8.out" 2>&1 &&
+  "$P" render --config "$ROOT/configs/table1.ini" $PAP $RS --threads $th --xyz "$T/bf8.xyz" --q "$T/bf8.q" --blocks all \
+    --engine scalar --out "$T/rs8.png" --stats "$T/rs8.json" > /dev/null 2>&1 ||
+    { bad "simd-float, paper's mode, 8 blocks, $th threads: $(tail -n 1 "$T/rf8.out")"; continue; }
+  grep -q '"engine": "simd-float"' "$T/rf8.json" && cmp -s "$T/rf1.png" "$T/rf8.png" &&
+    [ "$(jn "$T/rf8.json" walls)" = "$(jn "$T/rs8.json" walls)" ] &&
+    ok "engine = simd-float, paper's mode, 8 blocks, $th threads: the one block's float PNG bytes, the scalar walk's $(jn "$T/rf8.json" walls) walls" ||
+    bad "simd-float, paper's mode, 8 blocks, $th threads: PNG or walls ($(jn "$T/rf8.json" walls), scalar $(jn "$T/rs8.json" walls)) differ"
+done
 err=$("$P" render --config "$ROOT/configs/twisted.ini" $DEF $RS --xyz "$T/tw8.xyz" --q "$T/tw8.q" --blocks all \
   --planes computed --engine simd --out "$T/rf.png" 2>&1); rc=$?
 [ $rc != 0 ] && [ ! -e "$T/rf.png" ] && echo "$err" | grep -q "stored face planes, found the computed store in block 0" &&
