@@ -15,7 +15,13 @@
    composite: value, weight, lanes. */
 #define LC_LANES                                                                                             \
   vt tP, T, cr, cg, cb, dx, dy, dz;                                                                          \
-  vi fe, hs, cell, p0, bi, bj, bk, ii, jj, kk, steps, walls, tests
+  vi fe, hs, cell, p0, bi, bj, bk, ii, jj, kk, steps, walls, tests LC_LANES_MB
+/* (a multi-block scene: each lane's block's shape, laneblock.h) */
+#if LC_MB
+#define LC_LANES_MB , gd[PV_LB_N]
+#else
+#define LC_LANES_MB
+#endif
 /* The driver's per-lane bookkeeping (LC_BOOK): pixel (-1: lane idle), the
    item-buffer fragment being walked and the end, the re-entry bound, the
    ray's direction in double, counts, crossings recorded. */
@@ -42,6 +48,8 @@ typedef struct {
 #define LC_P(x) LCF(x)
 #define LC_START(C, L, B, l, dir)
 #define LC_FLUSH(C, L) LCF(compose)(C, L) /* every lane's crossing before its ray ends or re-enters */
+/* handed over: the neighbour cell's handedness by the link (walk.c) */
+#define LC_HANDOVER(C, L, B, l, ln, f) ((void)(B), (void)(f), (L)->hs[l] = (ln)->hand < 0 ? LC_SIGN : 0)
 LC_FN void LCF(compose)(const LC_CTX *C, LCF(lanes) * L);
 #include "lanedrive.h"
 #undef LC_LT
@@ -49,6 +57,7 @@ LC_FN void LCF(compose)(const LC_CTX *C, LCF(lanes) * L);
 #undef LC_P
 #undef LC_START
 #undef LC_FLUSH
+#undef LC_HANDOVER
 
 /* The transfer functions at every lane's value (pvprivate.h's
    pvTransferLookup, its regions): the region from the frame's bin table,
@@ -175,13 +184,21 @@ LC_FN void LCF(exitD)(const LC_CTX *C, const LCF(lanes) * L, const LCF(book) * B
   const double *d = B[l].dir, e0 = C->e[0], e1 = C->e[1], e2 = C->e[2];
   double so[6];
   pvFaceSignsOut(L->hs[l] ? -1.0 : 1.0, so);
-  const size_t p0 = (size_t)L->p0[l] / LC_ISCALE, bi = (size_t)L->bi[l] / LC_ISCALE,
-               bj = (size_t)L->bj[l] / LC_ISCALE, bk = (size_t)L->bk[l] / LC_ISCALE;
-  const size_t idx[6] = {bi, bi + 1, bj, bj + C->dJ, bk, bk + C->dK};
+  const size_t bi = (size_t)L->bi[l] / LC_ISCALE, bj = (size_t)L->bj[l] / LC_ISCALE,
+               bk = (size_t)L->bk[l] / LC_ISCALE;
+#if LC_MB
+  const size_t dJ = (size_t)L->gd[PV_LB_DFJ1][l] / LC_ISCALE, dK = (size_t)L->gd[PV_LB_DFK2][l] / LC_ISCALE;
+#else
+  const size_t dJ = (size_t)C->dJ, dK = (size_t)C->dK;
+#endif
+  const size_t idx[6] = {bi, bi + 1, bj, bj + dJ, bk, bk + dK};
   pvPlane P[6];
   const pvPlane *pl[6];
-  for (int f = 0; f < 6; f++) {
-    LC_PLANE(C, f, idx[f], p0, &P[f]);
+  size_t p0;
+  const float *fv;
+  const pvGrid *g = NULL;
+  for (int f = 0; f < 6; f++) { /* (the lane's grid, its block's on a multi-block scene) */
+    g = LCF(gridAt)(C, L->p0[l], f, (long long)(LC_ISCALE * idx[f]), &fv, &p0, &P[f], NULL);
     pl[f] = &P[f];
   }
   double best;
@@ -195,7 +212,7 @@ LC_FN void LCF(exitD)(const LC_CTX *C, const LCF(lanes) * L, const LCF(book) * B
   if (best < (double)L->tP[l]) best = L->tP[l];
   const double X[3] = {e0 + best * d[0], e1 + best * d[1], e2 + best * d[2]};
   *tOut = best;
-  *v = faceValue(C->sc->data->grid, C->fv, p0, bf, pl[bf]->n, X);
+  *v = faceValue(g, fv, p0, bf, pl[bf]->n, X);
 }
 #endif
 
@@ -259,7 +276,7 @@ LC_FN void LCF(step)(const LC_CTX *C, LCF(lanes) * L, LCF(book) * B, vi active, 
   const vt X0 = C->e[0] + best * dx, X1 = C->e[1] + best * dy, X2 = C->e[2] + best * dz;
 #endif
 
-  vt val = LCF(faceVal)(C, L->p0, bf, fidx, bn0, bn1, bn2, X0, X1, X2, best, B[0].dir,
+  vt val = LCF(faceVal)(C, L->p0, bf, fidx, LC_GD(L), bn0, bn1, bn2, X0, X1, X2, best, B[0].dir,
                         sizeof B[0] / sizeof(double), run & ~tie, NULL, NULL);
 #if LC_F32
   if (LCF(any)(tie))
