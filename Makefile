@@ -129,6 +129,9 @@ $(BUILD)/obj/renderer/walk/segpreview.o: XCFLAGS += -ffp-contract=off -Wno-psabi
 # the float default-mode engine: the same bits on AVX2 and AVX-512 (no
 # contraction; its operations plain IEEE ones)
 $(BUILD)/obj/renderer/walk/simdfwt.o: XCFLAGS += -ffp-contract=off -fno-math-errno -Wno-psabi
+# the 8-bit pixels of a PNG (image.c): rounded by adding and taking away
+# 2^23, lrintf's bytes only with no contraction into a fused multiply-add
+$(BUILD)/obj/renderer/base/image.o: XCFLAGS += -ffp-contract=off
 # the grid check: four cells in lanes give each cell's numbers bit for bit
 # only with no contraction into fused multiply-adds
 $(BUILD)/obj/renderer/geom/cellquality.o: XCFLAGS += -ffp-contract=off -Wno-psabi
@@ -294,6 +297,7 @@ $(FUZZ_BUILD)/obj/%.o: %.c | depcheck
 $(FUZZ_BUILD)/obj/renderer/walk/simdwalk.o: FUZZ_CFLAGS += -ffp-contract=off -fno-math-errno -Wno-psabi
 $(FUZZ_BUILD)/obj/renderer/walk/simdfloat.o: FUZZ_CFLAGS += -ffp-contract=off -fno-math-errno -Wno-psabi
 $(FUZZ_BUILD)/obj/renderer/walk/simdfwt.o: FUZZ_CFLAGS += -ffp-contract=off -fno-math-errno -Wno-psabi
+$(FUZZ_BUILD)/obj/renderer/base/image.o: FUZZ_CFLAGS += -ffp-contract=off
 # (clang refuses the AVX2 clones' vector helpers without -mavx: the fuzz
 # build, made for this machine only, compiles those files for AVX2 throughout)
 $(FUZZ_BUILD)/obj/renderer/geom/cellquality.o: FUZZ_CFLAGS += -ffp-contract=off -Wno-psabi -mavx2

@@ -122,7 +122,7 @@ check_saved "$E3"
   ok "after the preview, the same edit composited exactly (stage recomposite)" ||
   bad "after the preview: stage $(header "$T/q$n.png" X-Pvolvis-Stats | json stage), expected recomposite"
 check_saved "view.eye=30,-20,25&view.width=80&view.height=48"
-# png=fast: other PNG bytes (zlib level 1, the Sub filter), the same pixels
+# png=fast: other PNG bytes (zlib level 1, run-length, the Sub filter), the same pixels
 s=$(get "/api/render?view.eye=30,-20,25&view.width=80&view.height=48&png=fast" "$T/fast.png")
 if [ "$s" = 200 ] && ! cmp -s "$T/fast.png" "$T/q$n.png" && python3 "$ROOT/tests/cli/lib/pngpix.py" "$T/fast.png" "$T/q$n.png" &&
    [ "$(header "$T/fast.png" X-Pvolvis-Stats | json png)" = '"fast"' ]; then
