@@ -65,8 +65,15 @@ typedef int v8i __attribute__((vector_size(32)));
    the value where it starts, sigma there and its slope, colour (3) there
    and its slope (3), then point c (the one that ends it): its value,
    sigma and colour (3), and 2 unused.  bin[b]: the points at or below the
-   bin's start, -1 where more than one lies in the bin. */
+   bin's start, -1 where more than one lies in the bin.  col: the same
+   rows by column, pieces 0 .. 7 and 8 .. 15 in two vectors (at most
+   COL_PIECES pieces): a lane's float of its piece's row picked by one
+   permutation (two with more than 8 pieces) instead of a load and a
+   transposition. */
+#define COL_PIECES 16
+#define COL_FIELDS 14 /* the row's floats the lanes read */
 typedef struct {
+  v8f col[COL_FIELDS][2];
   float lo, scale, x0, x1;
   int n, nb;
   int *bin;
@@ -107,6 +114,8 @@ static int tableBuild(const pvPreint *pi, previewTable *t) {
     r[9] = c < n ? (float)pi->x[e] : HUGE_VALF;
     r[10] = (float)pi->sig[e];
     for (int a = 0; a < 3; a++) r[11 + a] = (float)pi->rgb[e][a];
+    if (c < COL_PIECES)
+      for (int k = 0; k < COL_FIELDS; k++) t->col[k][c / 8][c % 8] = r[k];
   }
   /* bins over the points' range in float, as the lanes find them */
   int c = 0;
@@ -223,7 +232,16 @@ static inline __attribute__((always_inline)) void endsOf(const previewTable *t, 
     c = (v8i)vsel(x >= x1, (v8f)((v8i){0} + n1), (v8f)c);
     c = (v8i)vsel(fin, (v8f)c, (v8f)none);
     v8f r[16];
-    gatherRows(t->row, c, r);
+#if !defined(__clang__)
+    /* GCC's shuffle by a variable mask: vpermps (AVX2), vpermt2ps
+       (AVX-512) */
+    if (n1 + 1 <= 8)
+      for (int k = 0; k < COL_FIELDS; k++) r[k] = __builtin_shuffle(t->col[k][0], c);
+    else if (n1 + 1 <= COL_PIECES)
+      for (int k = 0; k < COL_FIELDS; k++) r[k] = __builtin_shuffle(t->col[k][0], t->col[k][1], c);
+    else
+#endif
+      gatherRows(t->row, c, r);
     const v8f dv = vsel(fin, x, x0) - r[0];
     float *o = &s->e[0][0] + 1 + j;
 #define PUT(k, val)                                                                                          \
@@ -309,9 +327,14 @@ static inline __attribute__((always_inline)) void segmentsOf(const float *w, int
     const v8f xp = vsel(up, pxf, pxb), sp = vsel(one, vsel(up, psf, psb), sb);
     const v8f frac = vsel(one, (xp - vf) / vsel(one, vb - vf, zero + 1), zero + 1);
     const v8f w1 = wt * frac, w2 = vsel(one, wt - w1, zero);
-    v8f a1, a2, e1[3], e2[3], d1, d2;
+    v8f a1, a2 = zero, e1[3], e2[3] = {zero, zero, zero}, d1, d2 = zero;
     partOf(sf, sp, cf, cp, w1, &a1, e1, &d1);
-    partOf(sp, sb, cp, cb, w2, &a2, e2, &d2);
+    /* the second part only where a lane has a point between its ends
+       (else w2 = 0 in every lane, and partOf's alpha, colour and depth
+       are 0: the same numbers) */
+    int cut = 0;
+    for (int l = 0; l < LANES; l++) cut |= one[l];
+    if (cut) partOf(sp, sb, cp, cb, w2, &a2, e2, &d2);
     const v8f t1 = 1 - a1;
     const v8f keep = t1 - t1 * a2;
     const v8i pos = wt > zero;
