@@ -38,17 +38,25 @@ void pvImageNix(pvImage *im) {
    0 .. 255, ties to even: lrintf(c * 255) in the default rounding mode,
    written as (x + 2^23) - 2^23, which rounds x in [0, 255] to an integer
    the same way without a call to libm (the same byte for every float,
-   checked over all 2^32). */
+   checked over all 2^32).  A pixel's four channels at once in a vector
+   (the baseline's SSE2 lanes), its bytes stored four at a time (the
+   fourth overwritten by the next pixel's first). */
+typedef float v4f __attribute__((vector_size(16)));
+typedef int v4i __attribute__((vector_size(16)));
+typedef uint8_t v4b __attribute__((vector_size(4)));
 void pvImageRGB8(const pvImage *im, uint8_t *rgb) {
   const size_t n = (size_t)im->width * im->height;
-  const float *in = im->rgba;
-  for (size_t p = 0; p < n; p++)
-    for (int a = 0; a < 3; a++) {
-      float c = in[4 * p + a];
-      c = c > 0 ? c : 0;
-      c = c < 1 ? c : 1;
-      rgb[3 * p + a] = (uint8_t)(int)((c * 255.0f + 0x1.0p23f) - 0x1.0p23f);
-    }
+  const v4f zero = {0, 0, 0, 0}, one = zero + 1;
+  for (size_t p = 0; p < n; p++) {
+    v4f c;
+    memcpy(&c, im->rgba + 4 * p, sizeof c);
+    c = (v4f)((v4i)c & (c > zero)); /* NaN and below 0: 0 */
+    const v4i big = c < one;        /* false above 1 */
+    c = (v4f)(((v4i)c & big) | ((v4i)one & ~big));
+    const v4b b =
+        __builtin_convertvector(__builtin_convertvector((c * 255.0f + 0x1.0p23f) - 0x1.0p23f, v4i), v4b);
+    memcpy(rgb + 3 * p, &b, p + 1 < n ? 4 : 3);
+  }
 }
 
 static void pngError(png_structp png, png_const_charp msg) {

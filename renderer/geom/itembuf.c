@@ -331,10 +331,25 @@ static int faceBox(const bface *b, int wt, int n, int W, int H, int *x0, int *x1
   return *x0 <= *x1 && *y0 <= *y1;
 }
 
+/* A fragment as it is sent between ranks, or kept between the passes of
+   a parallel drawing: its pixel and itself. */
+typedef struct {
+  uint32_t pixel;
+  pvFrag fr;
+} pixFrag;
+
+/* The fragments a band's faces gave in pass 0, in the order drawn. */
+typedef struct {
+  pixFrag *f;
+  size_t n, cap;
+  int failed; /* no memory: the drawing fails */
+} fragList;
+
 /* Draw face b over columns x0..x1 of rows y0..y1: pass 0 counts each
-   pixel's fragments in ib->start, pass 1 stores them at cursor. */
+   pixel's fragments in ib->start (and with keep, appends each to it),
+   pass 1 stores them at cursor. */
 static void drawFace(const bface *b, int wt, const pvCamera *cam, int n, int s, pvItemBuffer *ib,
-                     uint32_t *cursor, int pass, int x0, int x1, int y0, int y1) {
+                     uint32_t *cursor, int pass, int x0, int x1, int y0, int y1, fragList *keep) {
   const int W = ib->width;
   for (int y = y0; y <= y1; y++)
     for (int x = x0; x <= x1; x++) {
@@ -343,17 +358,33 @@ static void drawFace(const bface *b, int wt, const pvCamera *cam, int n, int s, 
       const int nt = wt ? fragOfWt(b, cam, px, py, t) : fragOf(b, cam, px, py, t);
       if (!nt) continue;
       size_t p = (size_t)y * W + x;
-      if (pass == 0)
-        ib->start[p] += (uint32_t)nt;
-      else
-        for (int e = 0; e < nt; e++) {
-          pvFrag *fr = &ib->frag[cursor[p]++];
-          fr->t = t[e];
-          fr->cell = b->cell;
-          fr->face = b->face;
-          fr->hand = b->hand;
-          fr->block = b->block;
+      for (int e = 0; e < nt; e++) {
+        pvFrag fr;
+        memset(&fr, 0, sizeof fr);
+        fr.t = t[e];
+        fr.cell = b->cell;
+        fr.face = b->face;
+        fr.hand = b->hand;
+        fr.block = b->block;
+        if (pass == 1) {
+          ib->frag[cursor[p]++] = fr;
+          continue;
         }
+        ib->start[p]++;
+        if (!keep) continue;
+        if (keep->n == keep->cap) {
+          const size_t cap = keep->cap ? 2 * keep->cap : 256;
+          pixFrag *grown = realloc(keep->f, cap * sizeof *grown);
+          if (!grown) {
+            keep->failed = 1;
+            return;
+          }
+          keep->f = grown;
+          keep->cap = cap;
+        }
+        keep->f[keep->n].pixel = (uint32_t)p;
+        keep->f[keep->n++].fr = fr;
+      }
     }
 }
 
@@ -465,7 +496,7 @@ static int draw(const bface *bf, long nb, long skipped, int wt, const pvCamera *
     for (long f = 0; f < nb; f++) {
       int x0, x1, y0, y1;
       if (faceBox(&bf[f], wt, n, W, H, &x0, &x1, &y0, &y1))
-        drawFace(&bf[f], wt, cam, n, s, ib, cursor, pass, x0, x1, y0, y1);
+        drawFace(&bf[f], wt, cam, n, s, ib, cursor, pass, x0, x1, y0, y1, NULL);
     }
   }
   return ibDone(ib, cursor, npix, PV_OK, out);
@@ -488,12 +519,6 @@ static int build(const ibSource *src, int nsrc, const pvCamera *cam, int n, int 
   free(bf);
   return rc;
 }
-
-/* A fragment as it is sent between ranks: its pixel and itself. */
-typedef struct {
-  uint32_t pixel;
-  pvFrag fr;
-} pixFrag;
 
 size_t pvItemFragBytes(void) { return sizeof(pixFrag); }
 
@@ -611,11 +636,14 @@ typedef struct {
   long *bandFace;
   pvItemBuffer *ib;
   uint32_t *cursor; /* pass 1: each pixel's next slot, then its kept count */
+  fragList *kept;   /* per band: pass 0's fragments, which pass 1 stores */
   long dups;        /* fragments dropped as repeats (m_lock) */
 } drawJob;
 
-/* One thread's share of a pass: bands dealt by m_next; pass 0 counts,
-   pass 1 stores, sorts and de-duplicates each pixel's fragments. */
+/* One thread's share of a pass: bands dealt by m_next; pass 0 draws the
+   band's faces, counting each pixel's fragments and keeping them in the
+   order drawn, pass 1 stores those (no face drawn twice), sorts and
+   de-duplicates each pixel's fragments. */
 static void drawBands(drawJob *job, void *passp) {
   const int pass = (int)(intptr_t)passp, W = job->ib->width, H = job->ib->height;
   long dups = 0;
@@ -623,12 +651,16 @@ static void drawBands(drawJob *job, void *passp) {
   while ((b = m_next()) < (unsigned)job->nbands) {
     const int r0 = (int)b * PV_ITEMBUF_BAND_ROWS,
               r1 = r0 + PV_ITEMBUF_BAND_ROWS - 1 < H - 1 ? r0 + PV_ITEMBUF_BAND_ROWS - 1 : H - 1;
-    for (long q = job->bandStart[b]; q < job->bandStart[b + 1]; q++) {
-      const long f = job->bandFace[q];
-      const int *bx = job->box[f];
-      drawFace(&job->bf[f], job->fm != NULL, job->cam, job->n, job->s, job->ib, job->cursor, pass, bx[0],
-               bx[1], bx[2] > r0 ? bx[2] : r0, bx[3] < r1 ? bx[3] : r1);
-    }
+    fragList *kl = &job->kept[b];
+    if (pass == 0)
+      for (long q = job->bandStart[b]; q < job->bandStart[b + 1] && !kl->failed; q++) {
+        const long f = job->bandFace[q];
+        const int *bx = job->box[f];
+        drawFace(&job->bf[f], job->fm != NULL, job->cam, job->n, job->s, job->ib, job->cursor, 0, bx[0],
+                 bx[1], bx[2] > r0 ? bx[2] : r0, bx[3] < r1 ? bx[3] : r1, kl);
+      }
+    else
+      for (size_t q = 0; q < kl->n; q++) job->ib->frag[job->cursor[kl->f[q].pixel]++] = kl->f[q].fr;
     if (pass == 1)
       for (size_t p = (size_t)r0 * W; p < (size_t)(r1 + 1) * W; p++) {
         job->cursor[p] = sortPixel(job->ib, p);
@@ -640,6 +672,12 @@ static void drawBands(drawJob *job, void *passp) {
     job->dups += dups;
     m_unlock();
   }
+}
+
+static void keptNix(fragList *kept, int nbands) {
+  if (!kept) return;
+  for (int b = 0; b < nbands; b++) free(kept[b].f);
+  free(kept);
 }
 
 static int forkPass(drawJob *job, int threads, int pass) {
@@ -673,7 +711,8 @@ int pvItemBufferDraw(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel 
   job.box = pvMalloc((size_t)maxFaces, sizeof *job.box, "item buffer faces");
   job.bandStart = pvCalloc((size_t)job.nbands + 1, sizeof *job.bandStart, "item buffer bands");
   job.ib = pvCalloc(1, sizeof *job.ib, "item buffer");
-  if (!bf || !job.box || !job.bandStart || !job.ib) goto fail;
+  job.kept = pvCalloc((size_t)job.nbands, sizeof *job.kept, "item buffer bands");
+  if (!bf || !job.box || !job.bandStart || !job.ib || !job.kept) goto fail;
   job.bf = bf;
   job.ib->width = W;
   job.ib->height = H;
@@ -711,10 +750,16 @@ int pvItemBufferDraw(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel 
   /* count, offsets, store and sort: the serial drawing's fragments, pixel
      by pixel, in its order */
   if ((rc = forkPass(&job, threads, 0))) goto fail;
+  for (int b = 0; b < job.nbands; b++)
+    if (job.kept[b].failed) {
+      rc = pvErrSet(PV_ERESOURCE, "item buffer: no memory for band %d's fragments", b);
+      goto fail;
+    }
   if ((rc = fragOffsets(job.ib, npix))) goto fail;
   memcpy(job.cursor, job.ib->start, npix * sizeof(uint32_t));
   if ((rc = forkPass(&job, threads, 1))) goto fail;
   if (job.dups) closeGaps(job.ib, job.cursor, npix); /* the gaps the repeats left */
+  keptNix(job.kept, job.nbands);
   free(bf);
   free(job.box);
   free(job.bandStart);
@@ -723,6 +768,7 @@ int pvItemBufferDraw(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel 
   *out = job.ib;
   return PV_OK;
 fail:
+  keptNix(job.kept, job.nbands);
   free(bf);
   free(job.box);
   free(job.bandStart);
