@@ -4,9 +4,10 @@
 # from SHARED, default /work/shared) at 501 x 501 on 2 threads in the
 # default mode, and ROUNDS interleaved rounds (A then B, then B then A in
 # the next round) of a full frame, a slider step (the Mach 2.6 opacity
-# point moved: recomposite), every opacity point changed (recomposite, all
-# rays) and a coarse frame of a moved eye (stage=coarse), each with
-# png=fast as the page's drag frames ask.  Prints one CSV line a request:
+# point moved: as a preview, stage=preview, then exactly: recomposite),
+# every opacity point changed (recomposite, all rays) and a coarse frame
+# of a moved eye (stage=coarse), each with png=fast as the page's drag
+# frames ask.  Prints one CSV line a request:
 # binary,round,frame,stage,engine,round_trip_s,elapsed_s,cpu_s,rays.
 # Usage: harness/scripts/serve-ab.sh A_BINARY B_BINARY [ROUNDS]
 A=$1 B=$2 ROUNDS=${3:-6}
@@ -43,6 +44,7 @@ round() { # name port round
   eye="$(awk -v r=$3 'BEGIN{printf "%.6f,2.703699,16.592870", 2.191277 + 0.05 * r}')"
   eye2="$(awk -v r=$3 'BEGIN{printf "%.6f,2.803699,16.592870", 2.191277 + 0.05 * r}')"
   one "$1" "$2" "$3" full "view.eye=$eye" || exit 1
+  one "$1" "$2" "$3" tf-preview "view.eye=$eye&stage=preview&transfer.opacity=0%200.35,1%200.2,2.6%200.07,2.95%200.004,3.4%200.02" || exit 1
   one "$1" "$2" "$3" tf-edit "view.eye=$eye&transfer.opacity=0%200.35,1%200.2,2.6%200.06,2.95%200.004,3.4%200.02" || exit 1
   one "$1" "$2" "$3" tf-all "view.eye=$eye&transfer.opacity=0%200.2,1%200.3,2.6%200.04,2.95%200.006,3.4%200.0$(($3 % 5 + 1))" || exit 1
   one "$1" "$2" "$3" coarse "view.eye=$eye2&stage=coarse" || exit 1

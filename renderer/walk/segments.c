@@ -249,7 +249,7 @@ void pvSegChangedRange(const pvPreint *a, const pvPreint *b, double *lo, double 
   *hi = k > 0 ? a->x[a->n - k] : HUGE_VAL;
 }
 
-int pvSegFrameCheck(const pvContext *sc, int threads, const pvImage *im) {
+int pvSegFrameCheck(const pvSegments *sg, const pvContext *sc, int threads, const pvImage *im) {
   int rc;
   if (threads < 1 || threads > PV_MAX_PROCS)
     return pvErrSet(PV_EARG, "threads %d: expected 1 to %d", threads, PV_MAX_PROCS);
@@ -259,6 +259,10 @@ int pvSegFrameCheck(const pvContext *sc, int threads, const pvImage *im) {
   if (im->width != sc->frame.cam->width || im->height != sc->frame.cam->height)
     return pvErrSet(PV_EINTERNAL, "image %d x %d does not match the view's %d x %d", im->width, im->height,
                     sc->frame.cam->width, sc->frame.cam->height);
+  if (sg && (im->width != sg->width || im->height != sg->height ||
+             sg->nr != (sc->mode.rays > 1 ? pvRaysSide(sc->mode.rays) * pvRaysSide(sc->mode.rays) : 1)))
+    return pvErrSet(PV_EINTERNAL, "recorded segments of a %d x %d view, %d rays per pixel, for a %d x %d one",
+                    sg->width, sg->height, sg->nr, im->width, im->height);
   return PV_OK;
 }
 
@@ -267,7 +271,7 @@ int pvSegmentsRender(const pvContext *sc, int threads, size_t maxBytes, pvImage 
   int rc;
   recordOut o;
   *out = NULL;
-  if ((rc = pvSegFrameCheck(sc, threads, im))) return rc;
+  if ((rc = pvSegFrameCheck(NULL, sc, threads, im))) return rc;
   const int n = sc->mode.rays > 1 ? pvRaysSide(sc->mode.rays) : 1, H = sc->frame.cam->height;
   pvSegments *sg = pvCalloc(1, sizeof *sg, "recorded segments");
   memset(&o, 0, sizeof o);
@@ -566,9 +570,7 @@ static void compositeLoop(const pvContext *shared, compositeOut *o) {
     int nray = 0, ntodo = 0;
     for (int x = 0; x < W; x++) {
       const size_t r0 = ((size_t)y * W + x) * nr;
-      int same = 1;
-      for (int s = 0; s < nr && same; s++) same = sg->vhi[r0 + s] < lo || sg->vlo[r0 + s] > hi;
-      if (same) {
+      if (pvSegPixelKept(sg, r0, lo, hi)) {
         /* no end in the changed values: the last image's pixel */
         memcpy(row + 4 * x, sg->last + 4 * r0 / nr, 4 * sizeof(float));
         for (int s = 0; s < nr; s++) e += cnt[(size_t)x * nr + s];
@@ -596,11 +598,7 @@ static void compositeLoop(const pvContext *shared, compositeOut *o) {
 int pvSegmentsComposite(pvSegments *sg, const pvContext *sc, int threads, pvImage *im, pvStats *st) {
   int rc;
   compositeOut o;
-  if ((rc = pvSegFrameCheck(sc, threads, im))) return rc;
-  if (im->width != sg->width || im->height != sg->height ||
-      sg->nr != (sc->mode.rays > 1 ? pvRaysSide(sc->mode.rays) * pvRaysSide(sc->mode.rays) : 1))
-    return pvErrSet(PV_EINTERNAL, "recorded segments of a %d x %d view, %d rays per pixel, for a %d x %d one",
-                    sg->width, sg->height, sg->nr, im->width, im->height);
+  if ((rc = pvSegFrameCheck(sg, sc, threads, im))) return rc;
   o.sg = sg;
   o.im = im;
   o.cpu = pvCalloc((size_t)threads, sizeof *o.cpu, "thread statistics");

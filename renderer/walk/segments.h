@@ -42,10 +42,18 @@ struct pvSegments {
    [*lo, *hi] (empty, lo > hi, when they are the same) (segments.c). */
 void pvSegChangedRange(const pvPreint *a, const pvPreint *b, double *lo, double *hi);
 
-/* A compositing's checks of sc, threads and im against sg's view, and
-   its statistics finished (times, the scalar walk named) (segments.c). */
-int pvSegFrameCheck(const pvContext *sc, int threads, const pvImage *im);
+/* A compositing's checks of sc, threads and im against sg's view (sg
+   NULL: against sc's alone), and its statistics finished (times, the
+   scalar walk named) (segments.c). */
+int pvSegFrameCheck(const pvSegments *sg, const pvContext *sc, int threads, const pvImage *im);
 void pvSegStatsFinish(pvStats *st, int threads, double elapsed);
+/* Whether the pixel whose first ray is r0 keeps the last image's
+   colour: none of its rays has an end in the changed values [lo, hi]. */
+static inline int pvSegPixelKept(const pvSegments *sg, size_t r0, double lo, double hi) {
+  for (int s = 0; s < sg->nr; s++)
+    if (!(sg->vhi[r0 + s] < lo || sg->vlo[r0 + s] > hi)) return 0;
+  return 1;
+}
 /* Pixels todo[0 .. ntodo-1] of row from their rays' results res (nr
    per pixel, in order: r, g, b and the transmittance left): the mean of
    their colours and opacities (segments.c). */

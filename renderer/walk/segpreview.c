@@ -462,9 +462,7 @@ static void previewLoop(const pvContext *shared, previewOut *o) {
     /* runs of pixels to composite: their crossings are contiguous */
     for (int x = 0; x < W;) {
       const size_t r0 = ((size_t)y * W + x) * nr;
-      int same = 1;
-      for (int k = 0; k < nr && same; k++) same = sg->vhi[r0 + k] < lo || sg->vlo[r0 + k] > hi;
-      if (same) {
+      if (pvSegPixelKept(sg, r0, lo, hi)) {
         memcpy(row + 4 * x, sg->last + 4 * r0 / nr, 4 * sizeof(float));
         for (int k = 0; k < nr; k++) e += cnt[(size_t)x * nr + k];
         x++;
@@ -473,10 +471,7 @@ static void previewLoop(const pvContext *shared, previewOut *o) {
       int x1 = x;
       size_t e1 = e;
       for (; x1 < W; x1++) {
-        const size_t r1 = ((size_t)y * W + x1) * nr;
-        int same1 = 1;
-        for (int k = 0; k < nr && same1; k++) same1 = sg->vhi[r1 + k] < lo || sg->vlo[r1 + k] > hi;
-        if (same1) break;
+        if (pvSegPixelKept(sg, ((size_t)y * W + x1) * nr, lo, hi)) break;
         todo[ntodo++] = x1;
         for (int k = 0; k < nr; k++) e1 += cnt[(size_t)x1 * nr + k];
       }
@@ -500,11 +495,7 @@ int pvSegmentsPreview(pvSegments *sg, const pvContext *sc, int threads, pvImage 
   int rc;
   previewOut o;
   previewTable t;
-  if ((rc = pvSegFrameCheck(sc, threads, im))) return rc;
-  if (im->width != sg->width || im->height != sg->height ||
-      sg->nr != (sc->mode.rays > 1 ? pvRaysSide(sc->mode.rays) * pvRaysSide(sc->mode.rays) : 1))
-    return pvErrSet(PV_EINTERNAL, "recorded segments of a %d x %d view, %d rays per pixel, for a %d x %d one",
-                    sg->width, sg->height, sg->nr, im->width, im->height);
+  if ((rc = pvSegFrameCheck(sg, sc, threads, im))) return rc;
   const double t0 = pvClockWall();
   if ((rc = tableBuild(sc->preint, &t))) return rc;
   memset(&o, 0, sizeof o);
@@ -514,33 +505,24 @@ int pvSegmentsPreview(pvSegments *sg, const pvContext *sc, int threads, pvImage 
   o.cpu = pvCalloc((size_t)threads, sizeof *o.cpu, "thread statistics");
   o.rays = pvCalloc((size_t)threads, sizeof *o.rays, "thread statistics");
   o.exact = pvCalloc((size_t)threads, sizeof *o.exact, "thread statistics");
-  if (!o.cpu || !o.rays || !o.exact || m_set_procs(threads) != 0) {
-    free(o.cpu);
-    free(o.rays);
-    free(o.exact);
-    free(t.row);
-    free(t.bin);
-    return PV_ERESOURCE;
-  }
   pvSegChangedRange(&sg->lastTable, sc->preint, &o.lo, &o.hi);
-  if (m_fork(previewLoop, sc, &o) != 0 || o.failed) {
-    free(o.cpu);
-    free(o.rays);
-    free(o.exact);
-    free(t.row);
-    free(t.bin);
-    return PV_ERESOURCE;
-  }
+  rc = !o.cpu || !o.rays || !o.exact || m_set_procs(threads) != 0 || m_fork(previewLoop, sc, &o) != 0 ||
+               o.failed
+           ? PV_ERESOURCE
+           : PV_OK;
   const double t1 = pvClockWall();
   free(t.row);
   free(t.bin);
-  *st = sg->rec;
-  st->cpu_s = 0;
   long rays = 0, exact = 0;
-  for (int k = 0; k < threads; k++) st->cpu_s += o.cpu[k], rays += o.rays[k], exact += o.exact[k];
+  if (!rc) {
+    *st = sg->rec;
+    st->cpu_s = 0;
+    for (int k = 0; k < threads; k++) st->cpu_s += o.cpu[k], rays += o.rays[k], exact += o.exact[k];
+  }
   free(o.cpu);
   free(o.rays);
   free(o.exact);
+  if (rc) return rc;
   pvSegStatsFinish(st, threads, t1 - t0);
   st->itembuf_s = 0;
   st->itembufCached = 1;
