@@ -93,14 +93,12 @@ static int fragOf(const bface *bf, const pvCamera *cam, double px, double py, do
    by the face's model (watertight.h); a face folded across the ray is
    entered through each of its two triangles (t[0] <= t[1]).  Returns the
    entries, 0 to 2. */
-static int fragOfWt(const bface *bf, const pvCamera *cam, double px, double py, double t[2]) {
-  double dir[3];
-  pvWtRay r;
+static int fragOfWtRay(const bface *bf, const pvCamera *cam, const double dir[3], const pvWtRay *rp,
+                       double t[2]) {
+  const pvWtRay r = *rp;
   float xy[4][2];
   double z[4];
   int sig[2], m, hit = 0;
-  pvCameraRay(cam, px, py, dir);
-  pvWtRaySet(&r, cam->eye, dir);
   for (int q = 0; q < 4; q++) pvWtProject(&r, bf->P[q], xy[q], &z[q]);
   if (!(m = pvWtFaceHits(xy[0], xy[1], xy[2], xy[3], sig))) return 0;
   for (int q = 0; q < 2; q++) {
@@ -118,6 +116,15 @@ static int fragOfWt(const bface *bf, const pvCamera *cam, double px, double py, 
     t[1] = u;
   }
   return hit;
+}
+
+/* fragOfWtRay for the ray of (px, py). */
+static int fragOfWt(const bface *bf, const pvCamera *cam, double px, double py, double t[2]) {
+  double dir[3];
+  pvWtRay r;
+  pvCameraRay(cam, px, py, dir);
+  pvWtRaySet(&r, cam->eye, dir);
+  return fragOfWtRay(bf, cam, dir, &r, t);
 }
 
 static int fragCmp(const void *pa, const void *pb) {
@@ -345,17 +352,61 @@ typedef struct {
   int failed; /* no memory: the drawing fails */
 } fragList;
 
+/* The rays of a band's pixels (rows y0 .. y0 + rows - 1, each of W
+   pixels) in ray space, made once for all the band's faces: what
+   fragOfWt makes for each face (made for every pixel of the band: fewer
+   instructions than making each on its first use). */
+typedef struct {
+  int y0, rows, W;
+  double (*dir)[3];
+  pvWtRay *ray;
+} bandRays;
+
+static int bandRaysMake(bandRays *br, const pvCamera *cam, int n, int s, int y0, int y1, int W) {
+  const size_t np = (size_t)(y1 - y0 + 1) * W;
+  if (np > (size_t)br->rows * br->W) {
+    free(br->dir);
+    free(br->ray);
+    br->dir = malloc(np * sizeof *br->dir);
+    br->ray = malloc(np * sizeof *br->ray);
+    if (!br->dir || !br->ray) {
+      br->rows = 0;
+      return 0;
+    }
+  }
+  br->y0 = y0;
+  br->rows = y1 - y0 + 1;
+  br->W = W;
+  for (int y = y0; y <= y1; y++)
+    for (int x = 0; x < W; x++) {
+      const size_t q = (size_t)(y - y0) * W + x;
+      double px, py;
+      pvSamplePoint(x, y, s, n, &px, &py);
+      pvCameraRay(cam, px, py, br->dir[q]);
+      pvWtRaySet(&br->ray[q], cam->eye, br->dir[q]);
+    }
+  return 1;
+}
+
 /* Draw face b over columns x0..x1 of rows y0..y1: pass 0 counts each
    pixel's fragments in ib->start (and with keep, appends each to it),
-   pass 1 stores them at cursor. */
+   pass 1 stores them at cursor; br (or NULL): the watertight test's rays
+   of those rows, made beforehand. */
 static void drawFace(const bface *b, int wt, const pvCamera *cam, int n, int s, pvItemBuffer *ib,
-                     uint32_t *cursor, int pass, int x0, int x1, int y0, int y1, fragList *keep) {
+                     uint32_t *cursor, int pass, int x0, int x1, int y0, int y1, fragList *keep,
+                     const bandRays *br) {
   const int W = ib->width;
   for (int y = y0; y <= y1; y++)
     for (int x = x0; x <= x1; x++) {
       double t[2] = {0, 0}, px, py;
-      pvSamplePoint(x, y, s, n, &px, &py);
-      const int nt = wt ? fragOfWt(b, cam, px, py, t) : fragOf(b, cam, px, py, t);
+      int nt;
+      if (wt && br) {
+        const size_t q = (size_t)(y - br->y0) * br->W + x;
+        nt = fragOfWtRay(b, cam, br->dir[q], &br->ray[q], t);
+      } else {
+        pvSamplePoint(x, y, s, n, &px, &py);
+        nt = wt ? fragOfWt(b, cam, px, py, t) : fragOf(b, cam, px, py, t);
+      }
       if (!nt) continue;
       size_t p = (size_t)y * W + x;
       for (int e = 0; e < nt; e++) {
@@ -496,7 +547,7 @@ static int draw(const bface *bf, long nb, long skipped, int wt, const pvCamera *
     for (long f = 0; f < nb; f++) {
       int x0, x1, y0, y1;
       if (faceBox(&bf[f], wt, n, W, H, &x0, &x1, &y0, &y1))
-        drawFace(&bf[f], wt, cam, n, s, ib, cursor, pass, x0, x1, y0, y1, NULL);
+        drawFace(&bf[f], wt, cam, n, s, ib, cursor, pass, x0, x1, y0, y1, NULL, NULL);
     }
   }
   return ibDone(ib, cursor, npix, PV_OK, out);
@@ -648,18 +699,25 @@ static void drawBands(drawJob *job, void *passp) {
   const int pass = (int)(intptr_t)passp, W = job->ib->width, H = job->ib->height;
   long dups = 0;
   unsigned b;
+  bandRays br = {0, 0, 0, NULL, NULL};
   while ((b = m_next()) < (unsigned)job->nbands) {
     const int r0 = (int)b * PV_ITEMBUF_BAND_ROWS,
               r1 = r0 + PV_ITEMBUF_BAND_ROWS - 1 < H - 1 ? r0 + PV_ITEMBUF_BAND_ROWS - 1 : H - 1;
     fragList *kl = &job->kept[b];
-    if (pass == 0)
+    if (pass == 0) {
+      /* the watertight test's rays of the band's pixels, where it has faces */
+      const int rays = job->fm && job->bandStart[b + 1] > job->bandStart[b];
+      if (rays && !bandRaysMake(&br, job->cam, job->n, job->s, r0, r1, W)) {
+        kl->failed = 1;
+        continue;
+      }
       for (long q = job->bandStart[b]; q < job->bandStart[b + 1] && !kl->failed; q++) {
         const long f = job->bandFace[q];
         const int *bx = job->box[f];
         drawFace(&job->bf[f], job->fm != NULL, job->cam, job->n, job->s, job->ib, job->cursor, 0, bx[0],
-                 bx[1], bx[2] > r0 ? bx[2] : r0, bx[3] < r1 ? bx[3] : r1, kl);
+                 bx[1], bx[2] > r0 ? bx[2] : r0, bx[3] < r1 ? bx[3] : r1, kl, rays ? &br : NULL);
       }
-    else
+    } else
       for (size_t q = 0; q < kl->n; q++) job->ib->frag[job->cursor[kl->f[q].pixel]++] = kl->f[q].fr;
     if (pass == 1)
       for (size_t p = (size_t)r0 * W; p < (size_t)(r1 + 1) * W; p++) {
@@ -667,6 +725,8 @@ static void drawBands(drawJob *job, void *passp) {
         dups += (long)(job->ib->start[p + 1] - job->ib->start[p]) - (long)job->cursor[p];
       }
   }
+  free(br.dir);
+  free(br.ray);
   if (dups) {
     m_lock();
     job->dups += dups;
