@@ -373,20 +373,24 @@ static inline __attribute__((always_inline)) v4d vK(v4d A, v4d B) { PV_PREINT_K_
 
 /* The rays' ends composited as the walk composites them (onEntry, onExit
    in walkmodes.h): out[q] = acc[0..2], T of ray q.  The lanes' state is
-   kept in vectors, each step's ends built into vectors from scalars (no
-   store of a lane followed by a load of the vector); a lane without a
-   ray reads a crossing of weight 0, which composites nothing. */
+   kept in vectors, their segment ends too: each step's back ends located
+   per lane (pvPreintLocate) and their colour and extinction interpolated
+   in the lanes with pvPreintEndSet's operations (the ends beyond the
+   points: its constants, selected); the front ends are the last step's
+   back ends.  A lane without a ray reads a crossing of weight 0, which
+   composites nothing. */
 PV_CLONES_AVX2 static void compositeRays(const pvPreint *pi, const segRay *ray, int nray, double (*out)[4]) {
   static const pvSegEnd none = {0, 0};
   const v4d zero = {0, 0, 0, 0}, one = {1, 1, 1, 1};
+  const int np = pi->n;
   int who[SEG_LANES], next = 0, live = 0;
   const pvSegEnd *p[SEG_LANES];
   uint32_t left[SEG_LANES];
-  pvPreintEnd fe[SEG_LANES], be[SEG_LANES];
+  /* the front ends: value, points at or below it, extinction, colour */
+  v4d fv = zero, fc = zero, fsig = zero, frgb[3] = {zero, zero, zero};
   v4d acc[3] = {zero, zero, zero}, T = one, depth = zero;
   long long fresh[SEG_LANES];
   int anyFresh = 0;
-  memset(fe, 0, sizeof fe);
   for (int l = 0; l < SEG_LANES; l++) {
     who[l] = -1;
     left[l] = 0;
@@ -418,7 +422,6 @@ PV_CLONES_AVX2 static void compositeRays(const pvPreint *pi, const segRay *ray, 
       live++;                                                                                                \
       fresh[l] = -1;                                                                                         \
       anyFresh = 1;                                                                                          \
-      memset(&fe[l], 0, sizeof fe[l]);                                                                       \
     }                                                                                                        \
   } while (0)
   for (int l = 0; l < SEG_LANES; l++) SEG_REFILL(l);
@@ -427,57 +430,82 @@ PV_CLONES_AVX2 static void compositeRays(const pvPreint *pi, const segRay *ray, 
     if (anyFresh) {
 #define FRESH(l_) fresh[l_]
       const v4l f = V4(FRESH);
-      for (int a = 0; a < 3; a++) acc[a] = vsel(f, zero, acc[a]);
+      for (int a = 0; a < 3; a++) {
+        acc[a] = vsel(f, zero, acc[a]);
+        frgb[a] = vsel(f, zero, frgb[a]);
+      }
       T = vsel(f, one, T);
       depth = vsel(f, zero, depth);
+      fv = vsel(f, zero, fv);
+      fc = vsel(f, zero, fc);
+      fsig = vsel(f, zero, fsig);
       for (int l = 0; l < SEG_LANES; l++) fresh[l] = 0;
       anyFresh = 0;
     }
-    double w[SEG_LANES], dl[SEG_LANES];
-    long long fast[SEG_LANES], dc[SEG_LANES];
-    int slow = 0;
-    for (int l = 0; l < SEG_LANES; l++) dl[l] = depth[l];
+    /* the back ends (pvPreintEndSet): each lane's crossing, located */
+    double vb[SEG_LANES], wb[SEG_LANES], cb[SEG_LANES];
+    int qi[SEG_LANES];
+    long long in[SEG_LANES];
     for (int l = 0; l < SEG_LANES; l++) {
-      /* the back end looked up; it is the next segment's front */
       const pvSegEnd *q = p[l];
       __builtin_prefetch(q + 16);
-      pvPreintEndSet(pi, q->v, &be[l]);
-      w[l] = q->wt;
-      /* pvPreintAdd's cases, without branches: nothing (weight 0), one
-         part (fast), or pvPreintSegmentEnds (slow) */
-      const double dp = 0.5 * (fe[l].sig + be[l].sig) * w[l];
-      const int pos = w[l] > 0;
-      const int part = (fe[l].c == be[l].c) & (dl[l] < PV_PREINT_DEPTH_END) & (dp <= PV_PREINT_PIECE_DEPTH);
-      fast[l] = -(long long)(pos & part & (dp > 0));
-      dc[l] = -(long long)((fe[l].rgb[0] != be[l].rgb[0]) | (fe[l].rgb[1] != be[l].rgb[1]) |
-                           (fe[l].rgb[2] != be[l].rgb[2]));
-      slow |= (pos & !part) << l;
+      vb[l] = q->v;
+      wb[l] = q->wt;
+      const int c = np < 1 ? 0 : pvPreintLocate(pi, vb[l]);
+      cb[l] = c;
+      in[l] = -(long long)(c > 0 && c < np);
+      qi[l] = c <= 0 || np < 1 ? 0 : c >= np ? np - 1 : c - 1; /* the piece's start, or the end point */
     }
+#define VB(l_)  vb[l_]
+#define WB(l_)  wb[l_]
+#define CB(l_)  cb[l_]
+#define IN(l_)  in[l_]
+#define PX(l_)  pi->x[qi[l_]]
+#define PS(l_)  pi->sig[qi[l_]]
+#define PSS(l_) pi->sigSlope[qi[l_]]
+#define PR(l_)  pi->rgb[qi[l_]][a]
+#define PRS(l_) pi->rgbSlope[qi[l_]][a]
+    const v4d bv = V4(VB), wt = V4(WB), bc = V4(CB);
+    v4d bsig, brgb[3];
+    {
+      const v4l inner = V4(IN);
+      const v4d dv = bv - (v4d)V4(PX), s0 = V4(PS), ss = V4(PSS);
+      bsig = vsel(inner, s0 + dv * ss, s0);
+      for (int a = 0; a < 3; a++) {
+        const v4d r0 = V4(PR), rs = V4(PRS);
+        brgb[a] = vsel(inner, r0 + dv * rs, r0);
+      }
+      if (np < 1) { /* no points: nothing anywhere */
+        bsig = zero;
+        for (int a = 0; a < 3; a++) brgb[a] = zero;
+      }
+    }
+    /* pvPreintAdd's cases, without branches: nothing (weight 0), one
+       part (fast), or pvPreintSegmentEnds (slow) */
+    const v4d dp = 0.5 * (fsig + bsig) * wt;
+    const v4l pos = wt > zero;
+    const v4l part = (fc == bc) & (depth < PV_PREINT_DEPTH_END) & (dp <= PV_PREINT_PIECE_DEPTH);
+    const v4l slowm = pos & ~part;
     /* the one-part case in the lanes (pvPreintAdd, pvPreintPart with
        rgb = 0, Tp = 1, d = 0, w = 1) */
-#define FSIG(l_) fe[l_].sig
-#define BSIG(l_) be[l_].sig
-#define WT(l_)   w[l_]
-#define FAST(l_) fast[l_]
-#define DC(l_)   dc[l_]
     {
-      const v4d fsig = V4(FSIG), bsig = V4(BSIG), wt = V4(WT);
-      const v4l mf = V4(FAST), mdc = V4(DC);
+      const v4l mf = pos & part & (dp > zero);
+      const v4l mdc = (frgb[0] != brgb[0]) | (frgb[1] != brgb[1]) | (frgb[2] != brgb[2]);
       const v4d A = fsig * wt, B = 0.5 * (bsig - fsig) * wt, dd = A + B;
       const v4l m = mf & (dd > zero);
       const v4d alpha = vAlpha(dd), K = vK(A, B);
       const v4d Tp = 1 - alpha, aa = 1 - Tp;
       const v4d Tw = T;
       for (int a = 0; a < 3; a++) {
-#define FRGB(l_) fe[l_].rgb[a]
-#define BRGB(l_) be[l_].rgb[a]
-        const v4d fr = V4(FRGB), br = V4(BRGB);
+        const v4d fr = frgb[a], br = brgb[a];
         const v4d r = zero + vsel(mdc, fr * alpha + (br - fr) * K, fr * alpha);
         acc[a] = vsel(m, acc[a] + Tw * r, acc[a]);
       }
       T = vsel(m, Tw - Tw * aa, T);
       depth = vsel(m, depth + dd, depth);
     }
+    int slow = 0;
+    for (int l = 0; l < SEG_LANES; l++) slow |= (slowm[l] != 0) << l;
     if (slow) {
       /* a point inside, or deep: pvPreintAdd (pvPreintSegmentEnds) */
       double sa[SEG_LANES][5];
@@ -489,7 +517,10 @@ PV_CLONES_AVX2 static void compositeRays(const pvPreint *pi, const segRay *ray, 
         sa[l][3] = T[l];
         sa[l][4] = depth[l];
         ms[l] = slow >> l & 1 ? -1 : 0;
-        if (ms[l]) pvPreintAdd(pi, &fe[l], &be[l], w[l], sa[l], &sa[l][3], &sa[l][4]);
+        if (!ms[l]) continue;
+        const pvPreintEnd fe = {fv[l], (int)fc[l], {frgb[0][l], frgb[1][l], frgb[2][l]}, fsig[l]},
+                          be = {bv[l], (int)bc[l], {brgb[0][l], brgb[1][l], brgb[2][l]}, bsig[l]};
+        pvPreintAdd(pi, &fe, &be, wt[l], sa[l], &sa[l][3], &sa[l][4]);
       }
 #define MS(l_) ms[l_]
 #define SA(l_) sa[l_][a]
@@ -504,8 +535,12 @@ PV_CLONES_AVX2 static void compositeRays(const pvPreint *pi, const segRay *ray, 
           depth = vsel(m, v, depth);
       }
     }
+    /* the back ends are the next step's front ends */
+    fv = bv;
+    fc = bc;
+    fsig = bsig;
+    for (int a = 0; a < 3; a++) frgb[a] = brgb[a];
     for (int l = 0; l < SEG_LANES; l++) {
-      fe[l] = be[l];
       if (who[l] < 0) continue;
       p[l]++;
       if (--left[l] == 0) {
@@ -519,13 +554,15 @@ PV_CLONES_AVX2 static void compositeRays(const pvPreint *pi, const segRay *ray, 
   }
 #undef SEG_REFILL
 #undef FRESH
-#undef FSIG
-#undef BSIG
-#undef WT
-#undef FAST
-#undef DC
-#undef FRGB
-#undef BRGB
+#undef VB
+#undef WB
+#undef CB
+#undef IN
+#undef PX
+#undef PS
+#undef PSS
+#undef PR
+#undef PRS
 #undef MS
 #undef SA
 }
