@@ -8,6 +8,9 @@
 #include <stdlib.h>
 #include <string.h>
 #include <zlib.h>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "pvolvis.h"
 #include "pvbase.h"
@@ -38,25 +41,40 @@ void pvImageNix(pvImage *im) {
    0 .. 255, ties to even: lrintf(c * 255) in the default rounding mode,
    written as (x + 2^23) - 2^23, which rounds x in [0, 255] to an integer
    the same way without a call to libm (the same byte for every float,
-   checked over all 2^32).  A pixel's four channels at once in a vector
-   (the baseline's SSE2 lanes), its bytes stored four at a time (the
-   fourth overwritten by the next pixel's first). */
-typedef float v4f __attribute__((vector_size(16)));
-typedef int v4i __attribute__((vector_size(16)));
-typedef uint8_t v4b __attribute__((vector_size(4)));
+   checked over all 2^32).  With SSE2 four pixels at once, packed to
+   bytes by the saturating packs (exact here: 0 .. 255). */
+static inline uint8_t byteOf(float c) {
+  c = c > 0 ? c : 0;
+  c = c < 1 ? c : 1;
+  return (uint8_t)(int)((c * 255.0f + 0x1.0p23f) - 0x1.0p23f);
+}
+#if defined(__SSE2__)
+static inline __m128i lanesOf(const float *f) {
+  const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1), k = _mm_set1_ps(255),
+               r = _mm_set1_ps(0x1.0p23f);
+  __m128 c = _mm_loadu_ps(f);
+  c = _mm_and_ps(c, _mm_cmpgt_ps(c, zero)); /* NaN and below 0: 0 */
+  c = _mm_min_ps(c, one);
+  return _mm_cvttps_epi32(_mm_sub_ps(_mm_add_ps(_mm_mul_ps(c, k), r), r));
+}
+#endif
 void pvImageRGB8(const pvImage *im, uint8_t *rgb) {
   const size_t n = (size_t)im->width * im->height;
-  const v4f zero = {0, 0, 0, 0}, one = zero + 1;
-  for (size_t p = 0; p < n; p++) {
-    v4f c;
-    memcpy(&c, im->rgba + 4 * p, sizeof c);
-    c = (v4f)((v4i)c & (c > zero)); /* NaN and below 0: 0 */
-    const v4i big = c < one;        /* false above 1 */
-    c = (v4f)(((v4i)c & big) | ((v4i)one & ~big));
-    const v4b b =
-        __builtin_convertvector(__builtin_convertvector((c * 255.0f + 0x1.0p23f) - 0x1.0p23f, v4i), v4b);
-    memcpy(rgb + 3 * p, &b, p + 1 < n ? 4 : 3);
+  const float *in = im->rgba;
+  size_t p = 0;
+#if defined(__SSE2__)
+  /* (each pixel's four bytes stored, the fourth overwritten by the next
+     pixel: not for the last one) */
+  for (; p + 5 <= n; p += 4) {
+    const __m128i a = _mm_packs_epi32(lanesOf(in + 4 * p), lanesOf(in + 4 * p + 4)),
+                  b = _mm_packs_epi32(lanesOf(in + 4 * p + 8), lanesOf(in + 4 * p + 12));
+    uint8_t q[16];
+    _mm_storeu_si128((__m128i *)q, _mm_packus_epi16(a, b));
+    for (int k = 0; k < 4; k++) memcpy(rgb + 3 * (p + k), q + 4 * k, 4);
   }
+#endif
+  for (; p < n; p++)
+    for (int a = 0; a < 3; a++) rgb[3 * p + a] = byteOf(in[4 * p + a]);
 }
 
 static void pngError(png_structp png, png_const_charp msg) {
