@@ -65,8 +65,15 @@ typedef int v8i __attribute__((vector_size(32)));
    the value where it starts, sigma there and its slope, colour (3) there
    and its slope (3), then point c (the one that ends it): its value,
    sigma and colour (3), and 2 unused.  bin[b]: the points at or below the
-   bin's start, -1 where more than one lies in the bin. */
+   bin's start, -1 where more than one lies in the bin.  col: the same
+   rows by column, pieces 0 .. 7 and 8 .. 15 in two vectors (at most
+   COL_PIECES pieces): a lane's float of its piece's row picked by one
+   permutation (two with more than 8 pieces) instead of a load and a
+   transposition. */
+#define COL_PIECES 16
+#define COL_FIELDS 14 /* the row's floats the lanes read */
 typedef struct {
+  v8f col[COL_FIELDS][2];
   float lo, scale, x0, x1;
   int n, nb;
   int *bin;
@@ -107,6 +114,8 @@ static int tableBuild(const pvPreint *pi, previewTable *t) {
     r[9] = c < n ? (float)pi->x[e] : HUGE_VALF;
     r[10] = (float)pi->sig[e];
     for (int a = 0; a < 3; a++) r[11 + a] = (float)pi->rgb[e][a];
+    if (c < COL_PIECES)
+      for (int k = 0; k < COL_FIELDS; k++) t->col[k][c / 8][c % 8] = r[k];
   }
   /* bins over the points' range in float, as the lanes find them */
   int c = 0;
@@ -223,7 +232,16 @@ static inline __attribute__((always_inline)) void endsOf(const previewTable *t, 
     c = (v8i)vsel(x >= x1, (v8f)((v8i){0} + n1), (v8f)c);
     c = (v8i)vsel(fin, (v8f)c, (v8f)none);
     v8f r[16];
-    gatherRows(t->row, c, r);
+#if !defined(__clang__)
+    /* GCC's shuffle by a variable mask: vpermps (AVX2), vpermt2ps
+       (AVX-512) */
+    if (n1 + 1 <= 8)
+      for (int k = 0; k < COL_FIELDS; k++) r[k] = __builtin_shuffle(t->col[k][0], c);
+    else if (n1 + 1 <= COL_PIECES)
+      for (int k = 0; k < COL_FIELDS; k++) r[k] = __builtin_shuffle(t->col[k][0], t->col[k][1], c);
+    else
+#endif
+      gatherRows(t->row, c, r);
     const v8f dv = vsel(fin, x, x0) - r[0];
     float *o = &s->e[0][0] + 1 + j;
 #define PUT(k, val)                                                                                          \
@@ -309,9 +327,14 @@ static inline __attribute__((always_inline)) void segmentsOf(const float *w, int
     const v8f xp = vsel(up, pxf, pxb), sp = vsel(one, vsel(up, psf, psb), sb);
     const v8f frac = vsel(one, (xp - vf) / vsel(one, vb - vf, zero + 1), zero + 1);
     const v8f w1 = wt * frac, w2 = vsel(one, wt - w1, zero);
-    v8f a1, a2, e1[3], e2[3], d1, d2;
+    v8f a1, a2 = zero, e1[3], e2[3] = {zero, zero, zero}, d1, d2 = zero;
     partOf(sf, sp, cf, cp, w1, &a1, e1, &d1);
-    partOf(sp, sb, cp, cb, w2, &a2, e2, &d2);
+    /* the second part only where a lane has a point between its ends
+       (else w2 = 0 in every lane, and partOf's alpha, colour and depth
+       are 0: the same numbers) */
+    int cut = 0;
+    for (int l = 0; l < LANES; l++) cut |= one[l];
+    if (cut) partOf(sp, sb, cp, cb, w2, &a2, e2, &d2);
     const v8f t1 = 1 - a1;
     const v8f keep = t1 - t1 * a2;
     const v8i pos = wt > zero;
@@ -439,9 +462,7 @@ static void previewLoop(const pvContext *shared, previewOut *o) {
     /* runs of pixels to composite: their crossings are contiguous */
     for (int x = 0; x < W;) {
       const size_t r0 = ((size_t)y * W + x) * nr;
-      int same = 1;
-      for (int k = 0; k < nr && same; k++) same = sg->vhi[r0 + k] < lo || sg->vlo[r0 + k] > hi;
-      if (same) {
+      if (pvSegPixelKept(sg, r0, lo, hi)) {
         memcpy(row + 4 * x, sg->last + 4 * r0 / nr, 4 * sizeof(float));
         for (int k = 0; k < nr; k++) e += cnt[(size_t)x * nr + k];
         x++;
@@ -450,10 +471,7 @@ static void previewLoop(const pvContext *shared, previewOut *o) {
       int x1 = x;
       size_t e1 = e;
       for (; x1 < W; x1++) {
-        const size_t r1 = ((size_t)y * W + x1) * nr;
-        int same1 = 1;
-        for (int k = 0; k < nr && same1; k++) same1 = sg->vhi[r1 + k] < lo || sg->vlo[r1 + k] > hi;
-        if (same1) break;
+        if (pvSegPixelKept(sg, ((size_t)y * W + x1) * nr, lo, hi)) break;
         todo[ntodo++] = x1;
         for (int k = 0; k < nr; k++) e1 += cnt[(size_t)x1 * nr + k];
       }
@@ -477,11 +495,7 @@ int pvSegmentsPreview(pvSegments *sg, const pvContext *sc, int threads, pvImage 
   int rc;
   previewOut o;
   previewTable t;
-  if ((rc = pvSegFrameCheck(sc, threads, im))) return rc;
-  if (im->width != sg->width || im->height != sg->height ||
-      sg->nr != (sc->mode.rays > 1 ? pvRaysSide(sc->mode.rays) * pvRaysSide(sc->mode.rays) : 1))
-    return pvErrSet(PV_EINTERNAL, "recorded segments of a %d x %d view, %d rays per pixel, for a %d x %d one",
-                    sg->width, sg->height, sg->nr, im->width, im->height);
+  if ((rc = pvSegFrameCheck(sg, sc, threads, im))) return rc;
   const double t0 = pvClockWall();
   if ((rc = tableBuild(sc->preint, &t))) return rc;
   memset(&o, 0, sizeof o);
@@ -491,33 +505,24 @@ int pvSegmentsPreview(pvSegments *sg, const pvContext *sc, int threads, pvImage 
   o.cpu = pvCalloc((size_t)threads, sizeof *o.cpu, "thread statistics");
   o.rays = pvCalloc((size_t)threads, sizeof *o.rays, "thread statistics");
   o.exact = pvCalloc((size_t)threads, sizeof *o.exact, "thread statistics");
-  if (!o.cpu || !o.rays || !o.exact || m_set_procs(threads) != 0) {
-    free(o.cpu);
-    free(o.rays);
-    free(o.exact);
-    free(t.row);
-    free(t.bin);
-    return PV_ERESOURCE;
-  }
   pvSegChangedRange(&sg->lastTable, sc->preint, &o.lo, &o.hi);
-  if (m_fork(previewLoop, sc, &o) != 0 || o.failed) {
-    free(o.cpu);
-    free(o.rays);
-    free(o.exact);
-    free(t.row);
-    free(t.bin);
-    return PV_ERESOURCE;
-  }
+  rc = !o.cpu || !o.rays || !o.exact || m_set_procs(threads) != 0 || m_fork(previewLoop, sc, &o) != 0 ||
+               o.failed
+           ? PV_ERESOURCE
+           : PV_OK;
   const double t1 = pvClockWall();
   free(t.row);
   free(t.bin);
-  *st = sg->rec;
-  st->cpu_s = 0;
   long rays = 0, exact = 0;
-  for (int k = 0; k < threads; k++) st->cpu_s += o.cpu[k], rays += o.rays[k], exact += o.exact[k];
+  if (!rc) {
+    *st = sg->rec;
+    st->cpu_s = 0;
+    for (int k = 0; k < threads; k++) st->cpu_s += o.cpu[k], rays += o.rays[k], exact += o.exact[k];
+  }
   free(o.cpu);
   free(o.rays);
   free(o.exact);
+  if (rc) return rc;
   pvSegStatsFinish(st, threads, t1 - t0);
   st->itembuf_s = 0;
   st->itembufCached = 1;
