@@ -12,13 +12,23 @@
 ** linked block's cell: its handedness and walk state); the walk defines
 ** LC_P(idle, finish, enter, step), and with LC_EVENTS its own
 ** LC_P(event, unentered) (what a stopped ray or a ray with no entry does:
-** a hand-over, for one).
+** a hand-over, for one).  LC_LT, LC_BT, LC_P, LC_START, LC_FLUSH and
+** LC_HANDOVER are undefined at its end.
 */
 
 LC_FN void LC_P(idle)(LC_LT *L, LC_BT *B, int l);
 LC_FN void LC_P(finish)(const LC_CTX *C, LC_LT *L, LC_BT *B, int l);
 LC_FN int LC_P(enter)(const LC_CTX *C, LC_LT *L, LC_BT *B, int l);
 LC_FN void LC_P(step)(const LC_CTX *C, LC_LT *L, LC_BT *B, vi active, vi *why, long *slowN, const int rel);
+
+#ifndef LC_REL /* whether the lanes read the frame's planes (relative to the eye) */
+#define LC_REL(C) ((C)->rel)
+#define LC_REL_OWN
+#endif
+#ifndef LC_PLANEIDX /* 0: the walk reads no plane indices (bi, bj, bk) */
+#define LC_PLANEIDX 1
+#define LC_PLANEIDX_OWN
+#endif
 
 /* Lane l made idle: a valid cell so its loads stay in the arrays. */
 LC_FN void LC_P(laneIdle)(LC_LT *L, LC_BT *B, int l) {
@@ -82,7 +92,7 @@ LC_FN void LC_P(record)(const LC_CTX *C, LC_BT *B, int l, double t, long long ce
    (i, j, k), the entry face, and on a multi-block scene its block's shape.
    Returns that grid, its field in *fv, the cell's first point (in the
    grid) in *p0 and its six plane indices (in the grid's families) in
-   idx. */
+   idx (0 with LC_PLANEIDX 0: the walk reads none). */
 LC_FN const pvGrid *LC_P(laneCell)(const LC_CTX *C, LC_LT *L, int l, int b, size_t cell, int fe,
                                    const float **fv, size_t *p0, size_t idx[6], const pvFacePlanes **pl) {
   long long bc = 0, bp = 0, bpl[3] = {0, 0, 0};
@@ -109,12 +119,17 @@ LC_FN const pvGrid *LC_P(laneCell)(const LC_CTX *C, LC_LT *L, int l, int b, size
   int i, j, k;
   pvGridCellIJK(g, cell, &i, &j, &k);
   *p0 = PV_PIDX(g, i, j, k);
-  cellFaceIdx(fni, fnj, i, j, k, idx);
   L->cell[l] = (LC_IT)(bc + (long long)cell);
   L->p0[l] = (LC_IT)(LC_ISCALE * (bp + (long long)*p0));
+#if LC_PLANEIDX
+  cellFaceIdx(fni, fnj, i, j, k, idx);
   L->bi[l] = (LC_IT)(LC_ISCALE * (bpl[0] + (long long)idx[0]));
   L->bj[l] = (LC_IT)(LC_ISCALE * (bpl[1] + (long long)idx[2]));
   L->bk[l] = (LC_IT)(LC_ISCALE * (bpl[2] + (long long)idx[4]));
+#else
+  (void)fni, (void)fnj, (void)bpl;
+  for (int f = 0; f < 6; f++) idx[f] = 0;
+#endif
   L->ii[l] = i;
   L->jj[l] = j;
   L->kk[l] = k;
@@ -126,13 +141,18 @@ LC_FN const pvGrid *LC_P(laneCell)(const LC_CTX *C, LC_LT *L, int l, int b, size
    scalar code: its cell, first point, plane bases, (i, j, k), entry face
    and handedness set, the entry and its wall counted, tP the entry's t; X
    the entry point (on the double ray), *v the value there, *pe the entry
-   face's plane.  Returns the fragment, or NULL if there is none. */
+   face's plane (X NULL: the walk takes the value itself).  Returns the
+   fragment, or NULL if there is none (or if the walk's LC_NEAR finds one
+   too near the re-entry bound for its precision). */
 LC_FN const pvFrag *LC_P(laneEnter)(const LC_CTX *C, LC_LT *L, LC_BT *B, int l, double X[3], double *v,
                                     pvPlane *pe) {
   const pvContext *sc = C->sc;
   const pvItemBuffer *ib = sc->frame.ib;
   for (; B[l].q < B[l].qe; B[l].q++) {
     const pvFrag *fr = &ib->frag[B[l].q];
+#ifdef LC_NEAR
+    if (LC_NEAR(B, l, fr->t, B[l].tDone)) return NULL;
+#endif
     if (pvReentryBehind(fr->t, B[l].tDone)) continue;
     const int fe = fr->face;
     size_t idx[6], p0;
@@ -142,16 +162,18 @@ LC_FN const pvFrag *LC_P(laneEnter)(const LC_CTX *C, LC_LT *L, LC_BT *B, int l, 
     L->hs[l] = fr->hand < 0 ? LC_SIGN : 0;
     B[l].entries++;
     const double t = fr->t, *d = B[l].dir;
-    X[0] = C->e[0] + t * d[0];
-    X[1] = C->e[1] + t * d[1];
-    X[2] = C->e[2] + t * d[2];
+    if (X) {
+      X[0] = C->e[0] + t * d[0];
+      X[1] = C->e[1] + t * d[1];
+      X[2] = C->e[2] + t * d[2];
 #if LC_MB
-    *pe = fp->fam[fe >> 1][idx[fe]];
+      *pe = fp->fam[fe >> 1][idx[fe]];
 #else
-    (void)fp;
-    LC_PLANE(C, fe, idx[fe], p0, pe);
+      LC_PLANE(C, fe, idx[fe], p0, pe);
 #endif
-    *v = faceValue(g, fv, p0, fe, pe->n, X);
+      *v = faceValue(g, fv, p0, fe, pe->n, X);
+    }
+    (void)fp, (void)g;
     L->walls[l]++;
     L->tP[l] = (LC_T)t;
     B[l].q++;
@@ -230,9 +252,11 @@ LC_FN vi LC_P(cross)(const LC_CTX *C, LC_LT *L, vi run, vi bf, const int byIJK) 
   (mv & (vi)_mm256_permutevar8x32_epi32(_mm256_loadu_si256((const __m256i *)C->dTab[q]), (__m256i)(bf & 7)))
   L->cell += LC_D(0);
   L->p0 += LC_D(1);
+#if LC_PLANEIDX
   L->bi += LC_D(2);
   L->bj += LC_D(3);
   L->bk += LC_D(4);
+#endif
 #undef LC_D
   return leave;
 #else
@@ -384,7 +408,7 @@ static LC_TARGET void LC_P(scan)(const LC_CTX *C) {
     slots += LC_W;
     busy += n;
     vi why;
-    if (C->rel)
+    if (LC_REL(C))
       LC_P(step)(C, &L, B, active, &why, &slow, 1); /* two copies: no test of rel inside */
     else
       LC_P(step)(C, &L, B, active, &why, &slow, 0);
@@ -403,3 +427,18 @@ static LC_TARGET void LC_P(scan)(const LC_CTX *C) {
   C->st->laneBusy += busy;
   C->st->laneScalar += slow;
 }
+#ifdef LC_REL_OWN
+#undef LC_REL
+#undef LC_REL_OWN
+#endif
+#ifdef LC_PLANEIDX_OWN
+#undef LC_PLANEIDX
+#undef LC_PLANEIDX_OWN
+#endif
+/* the walk's hooks, for the next walk */
+#undef LC_LT
+#undef LC_BT
+#undef LC_P
+#undef LC_START
+#undef LC_FLUSH
+#undef LC_HANDOVER

@@ -13,26 +13,6 @@
 
 /* The lanes: every walk's state (LC_LANES), and the crossing still to
    composite: value, weight, lanes. */
-#define LC_LANES                                                                                             \
-  vt tP, T, cr, cg, cb, dx, dy, dz;                                                                          \
-  vi fe, hs, cell, p0, bi, bj, bk, ii, jj, kk, steps, walls, tests LC_LANES_MB
-/* (a multi-block scene: each lane's block's shape, laneblock.h) */
-#if LC_MB
-#define LC_LANES_MB , gd[PV_LB_N]
-#else
-#define LC_LANES_MB
-#endif
-/* The driver's per-lane bookkeeping (LC_BOOK): pixel (-1: lane idle), the
-   item-buffer fragment being walked and the end, the re-entry bound, the
-   ray's direction in double, counts, crossings recorded. */
-#define LC_BOOK                                                                                              \
-  int x;                                                                                                     \
-  uint32_t q, qe;                                                                                            \
-  double tDone;                                                                                              \
-  double dir[3];                                                                                             \
-  int lost, stuck, entries;                                                                                  \
-  long nr
-
 typedef struct {
   LC_LANES;
   vt pv, pw;
@@ -51,13 +31,7 @@ typedef struct {
 /* handed over: the neighbour cell's handedness by the link (walk.c) */
 #define LC_HANDOVER(C, L, B, l, ln, f) ((void)(B), (void)(f), (L)->hs[l] = (ln)->hand < 0 ? LC_SIGN : 0)
 LC_FN void LCF(compose)(const LC_CTX *C, LCF(lanes) * L);
-#include "lanedrive.h"
-#undef LC_LT
-#undef LC_BT
-#undef LC_P
-#undef LC_START
-#undef LC_FLUSH
-#undef LC_HANDOVER
+#include "lanedrive.h" /* (it undefines the walk's hooks above) */
 
 /* The transfer functions at every lane's value (pvprivate.h's
    pvTransferLookup, its regions): the region from the frame's bin table,
