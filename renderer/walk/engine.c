@@ -163,15 +163,9 @@ static void simdRecord(const pvContext *sc, const void *frame, int x, int y, pvW
 
 static int floatWalks(const pvContext *sc, char *buf, size_t n) {
   if (sc->mode.intersect == PV_ISECT_WATERTIGHT && sc->mode.sampling == PV_SAMPLE_PREINT) {
-    /* the default mode: simdfwt.c (computed planes too; one grid) */
-    if (sc->data->mb)
-      return refuse(buf, n,
-                    "engine = simd-float in the default mode (watertight, preintegrated: simdfwt.c's lanes) "
-                    "walks one grid (its lanes are not handed over at a block's linked face), found a "
-                    "multi-block scene of %d blocks; the paper's mode (intersect = plane, sampling = face) "
-                    "walks it",
-                    sc->data->mb->nb);
-    if (!simdLayout(sc, "simd-float", 1, 0, buf, n)) return 0;
+    /* the default mode: simdfwt.c (one grid of computed planes too; blocks
+       of stored planes, each lane handed over at a linked face) */
+    if (!simdLayout(sc, "simd-float", 1, 1, buf, n)) return 0;
     if (!pvSimdFloatSupported())
       return refuse(buf, n, "engine = simd-float runs AVX2 lanes: this processor has no AVX2");
     const char *why = pvFwtWhyNot(sc);

@@ -14,8 +14,11 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include <string.h>
 
+#include "facetopo.h"
 #include "pvolvis.h"
+#include "pvprivate.h"
 
 /* The shape a lane carries (LC_LANES' gd, as lanes keep indices: the
    changes times LC_ISCALE): the block's cells along i, j, k, and the
@@ -72,6 +75,44 @@ static inline int pvLaneBlockOfPoint(const pvLaneBlocks *lb, long long p) {
   int b = lb->nb - 1;
   while (b > 0 && p < lb->blk[b].point) b--;
   return b;
+}
+
+/* lb's blocks for the scene's blocks mb, one after another in the stores
+   (each block's cells, points and plane families from the totals before
+   it on), with their shapes and the corner numbers; the totals in *np,
+   *nc, npl.  PV_OK, or PV_ERESOURCE (lb->blk NULL). */
+static inline int pvLaneBlocksSet(pvLaneBlocks *lb, const pvMultiBlock *mb, const char *what, size_t *np,
+                                  size_t *nc, size_t npl[3]) {
+  *np = *nc = npl[0] = npl[1] = npl[2] = 0;
+  if (!(lb->blk = pvCalloc((size_t)mb->nb, sizeof *lb->blk, what))) return PV_ERESOURCE;
+  lb->nb = mb->nb;
+  for (int f = 0; f < 8; f++) {
+    size_t o[4];
+    faceOffsets(f < 6 ? f : 0, 2, 4, o); /* (sj 2, sk 4: the corner's number) */
+    for (int c = 0; c < 4; c++) lb->code[c][f] = (int32_t)o[c];
+  }
+  for (int b = 0; b < mb->nb; b++) {
+    const pvMbBlock *B = &mb->blk[b];
+    const pvGrid *g = B->grid;
+    pvLaneBlock *L = &lb->blk[b];
+    L->mb = B;
+    L->cell = (long long)*nc;
+    L->point = (long long)*np;
+    for (int f = 0; f < 3; f++) {
+      L->plane[f] = (long long)npl[f];
+      npl[f] += B->planes->count[f];
+    }
+    L->cells = (long long)pvGridCells(g);
+    ptrdiff_t dC[3], dP[3], dF[3][3];
+    pvAxisDeltas(g->ni, g->nj, (ptrdiff_t)B->planes->ni, (ptrdiff_t)B->planes->nj, dC, dP, dF);
+    const long long gd[PV_LB_N] = {g->ni - 1, g->nj - 1, g->nk - 1, dC[1],    dC[2],
+                                   dP[1],     dP[2],     dF[1][0],  dF[2][0], dF[1][1],
+                                   dF[2][1],  dF[1][2],  dF[2][2],  L->point, b};
+    memcpy(L->gd, gd, sizeof gd);
+    *np += pvGridPoints(g);
+    *nc += pvGridCells(g);
+  }
+  return PV_OK;
 }
 
 #endif

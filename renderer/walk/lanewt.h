@@ -87,6 +87,9 @@ LC_FN void LCF(whand)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l, c
    (u, v) on face f, on the linked face. */
 LC_FN void LCF(whand)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l, const pvLink *ln, int f) {
   L->hs[l] = C->lb->blk[ln->block].mb->model->hand < 0 ? LC_SIGN : 0;
+#if LC_F32 /* (the front end goes on: the same point of the same face) */
+  (void)B, (void)f;
+#else
   L->lret[l] = 0;
   B[l].still.n = 0;
   if (C->samp == PV_SAMPLE_TRILINEAR) { /* pe: faceParam(f ^ 1, u, v), set at the exit */
@@ -95,6 +98,7 @@ LC_FN void LCF(whand)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l, c
     const double u = a == 0 ? pe[1] : pe[0], v = a == 2 ? pe[1] : pe[2];
     faceParam(ln->face, u, v, B[l].pe);
   }
+#endif
 }
 #endif
 
@@ -469,6 +473,9 @@ LC_FN void LCF(whandoff)(const LC_CTX *C, LCF(wbook) * B, int l) {
    again further on, else 0, its pixel written. */
 LC_FN int LCF(wevent)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l, LC_IT why) {
   int in = 2;
+#if LC_MB
+  if (why == 3 && LCF(whandover)(C, L, B, l)) return 1;
+#endif
   if (why == 3) {
     B[l].tDone = L->tP[l];
     in = LCF(wenter)(C, L, B, l);
@@ -804,7 +811,35 @@ LC_FN float LCF(wvalue1)(const LC_CTX *C, const LCF(wlanes) * L, const LCF(wbook
                          const pvPlane *P, double t) {
   const double *d = B[l].dir;
   const double Xw[3] = {C->e[0] + t * d[0], C->e[1] + t * d[1], C->e[2] + t * d[2]};
-  return (float)faceValue(C->sc->data->grid, C->fv, (size_t)L->p0[l] / LC_ISCALE, f, P->n, Xw);
+  const float *fv;
+  size_t p0;
+  const pvGrid *g = LCF(gridAt)(C, L->p0[l], 0, 0, &fv, &p0, NULL, NULL);
+  return (float)faceValue(g, fv, p0, f, P->n, Xw);
+}
+
+/* Lane l's cell's first point in its grid's points (on a multi-block
+   scene its block's), corner q's at that + 3 co[q]. */
+LC_FN const float *LCF(wxyz)(const LC_CTX *C, const LCF(wlanes) * L, int l, int32_t co[8]) {
+#if LC_MB
+  const float *fv;
+  size_t p0;
+  const pvGrid *g = LCF(gridAt)(C, L->p0[l], 0, 0, &fv, &p0, NULL, NULL);
+  for (int q = 0; q < 8; q++) co[q] = (int32_t)pvCornerOffset(q, (size_t)g->ni, (size_t)g->ni * g->nj);
+  return g->xyz + 3 * p0;
+#else
+  memcpy(co, C->coff, sizeof(int32_t[8]));
+  return C->xyz + 3 * ((size_t)L->p0[l] / LC_ISCALE);
+#endif
+}
+
+/* Lane l's cell's six face planes (its block's on a multi-block scene). */
+LC_FN void LCF(wcellPlanes)(const LC_CTX *C, const LCF(wlanes) * L, int l, pvCellPlanes *pl) {
+#if LC_MB
+  const pvFacePlanes *fp = C->lb->blk[L->gd[PV_LB_BLOCK][l]].mb->planes;
+#else
+  const pvFacePlanes *fp = C->sc->data->planes;
+#endif
+  pvCellPlanesAt(fp, L->ii[l], L->jj[l], L->kk[l], pl);
 }
 
 /* The front end of the lanes in fresh (their first step after an entry):
@@ -823,7 +858,7 @@ LC_FN void LCF(entry)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi fresh
     for (int l = 0; l < LC_W; l++) {
       if (!special[l]) continue;
       pvCellPlanes pl;
-      pvCellPlanesAt(C->sc->data->planes, L->ii[l], L->jj[l], L->kk[l], &pl);
+      LCF(wcellPlanes)(C, L, l, &pl);
       v[l] = LCF(wvalue1)(C, L, B, l, (int)L->fe[l], pl.p[L->fe[l]], B[l].tIn);
     }
   vi eC;
@@ -873,7 +908,13 @@ LC_FN vi LCF(wexit)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi run, co
 #pragma GCC unroll 7
   for (int q = 1; q < 8; q++) {
     vt px, py, pz;
+#if LC_MB /* corner q by its block's shape: q & 1 + (q >> 1 & 1) sj + (q >> 2) sk */
+    const vi cq = LC_ALLI((q & 1) * LC_ISCALE) + (((q >> 1) & 1) ? L->gd[PV_LB_DP1] : LC_ALLI(0)) +
+                  ((q >> 2) ? L->gd[PV_LB_DP2] : LC_ALLI(0));
+    LCF(rows4)(C->fr->pts, ib + cq, &px, &py, &pz, &V[q]);
+#else
     LCF(rows4)(C->fr->pts + 4 * (uint32_t)C->coff[q], ib, &px, &py, &pz, &V[q]);
+#endif
     const vt dx = px - P0x, dy = py - P0y, dz = pz - P0z;
     X[q] = (dx - L->fSx * dz) + X[0];
     Y[q] = (dy - L->fSy * dz) + Y[0];
@@ -918,11 +959,12 @@ LC_FN vi LCF(wexit)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi run, co
       (*slowN)++;
       /* the corners as the scalar walk projects them (pvWtProject: exact
          near the ray, where the lanes' float arithmetic is noise) */
-      const float *xyz = C->xyz + 3 * ((size_t)L->p0[l] / LC_ISCALE);
+      int32_t co[8];
+      const float *xyz = LCF(wxyz)(C, L, l, co);
       float xy[8][2];
       for (int q = 0; q < 8; q++) {
         double zq;
-        pvWtProject(LC_WR(C, B, l), xyz + 3 * (size_t)C->coff[q], xy[q], &zq);
+        pvWtProject(LC_WR(C, B, l), xyz + 3 * (size_t)co[q], xy[q], &zq);
       }
       for (int k = 0; k < 18; k++) {
         const int p = LCF(edge)[k][0], q = LCF(edge)[k][1];
@@ -999,16 +1041,17 @@ LC_FN vi LCF(wexit)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi run, co
       for (int l = 0; l < LC_W; l++) {
         if (!special[l]) continue;
         pvCellPlanes pl;
-        pvCellPlanesAt(C->sc->data->planes, L->ii[l], L->jj[l], L->kk[l], &pl);
+        LCF(wcellPlanes)(C, L, l, &pl);
         /* at the scalar walk's t (such a face's inverse map can be ill
            conditioned: float's t would move the value): the face model's
            t in double, settled into the triangle's extent */
         const int f = bf[l], tr = tri[l] < 0;
         const double *d = B[l].dir;
-        const float *xyz = C->xyz + 3 * ((size_t)L->p0[l] / LC_ISCALE);
+        int32_t co[8];
+        const float *xyz = LCF(wxyz)(C, L, l, co);
         const uint8_t *fc = pvFaceCorner[f];
         const float *P[4];
-        for (int c = 0; c < 4; c++) P[c] = xyz + 3 * (size_t)C->coff[fc[c]];
+        for (int c = 0; c < 4; c++) P[c] = xyz + 3 * (size_t)co[fc[c]];
         const int isTri = (int)((tf[l] >> f) & 1);
         double tl = pvWtFaceT(isTri, pl.p[f], C->e, d, P[0], P[1], P[2], P[3], tr);
         {

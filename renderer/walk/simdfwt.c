@@ -30,6 +30,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "laneblock.h"
+#include "pvgeom.h"
 #include "pvolvis.h"
 #include "pvprivate.h"
 #include "walkinline.h"
@@ -63,6 +65,11 @@ struct pvFwtFrame {
   int small;
   float preT[8][8], xuT[8], xfT[8];
   pvFwtIsa isa;
+  /* a multi-block scene: every block's points and cell words one after
+     another in pts and cellw (laneblock.h), its blanked cells (NULL:
+     none) */
+  pvLaneBlocks lb;
+  uint8_t *blank;
 };
 
 /* What every lane of one scanline reads (lanecore.h's LC_CTX). */
@@ -71,11 +78,12 @@ typedef struct {
   const pvFwtFrame *fr;
   const float *xyz, *fv; /* the grid's points, the field's values */
   const uint8_t *blank;
+  const pvLaneBlocks *lb; /* a multi-block scene: the frame's blocks */
   double e[3];
   float invUnit;
   int samp, equal, width, y, x0, x1; /* pixels [x0, x1) of scanline y */
   int32_t ci, cj, ck, fni, fnj, dJ, dK, stepBound;
-  int32_t coff[8];    /* corner q's point at p0 + coff[q] */
+  int32_t coff[8];    /* corner q's point at p0 + coff[q] (one grid; the blocks': their shapes) */
   int32_t dTab[5][8]; /* lanedrive.h's cross: the change across face f (6, 7: 0), times 4 but the cell's */
   size_t copy;        /* floats per copy of the frame's points, 4 a point */
   const double (*dir)[3]; /* pixel x's ray at dir[x - x0] (pvCameraRay), */
@@ -120,11 +128,21 @@ static inline void fwPlane(const fwCtx *C, int f, size_t fi, size_t p0, pvPlane 
 #define LC_TARGET __attribute__((target("avx2")))
 #include "lanecore.h"
 #undef LC_NAME
+#define LC_MB   1 /* (the multi-block lanes: laneblock.h) */
+#define LC_NAME Avx2Mb
+#include "lanecore.h"
+#undef LC_MB
+#undef LC_NAME
 #undef LC_TARGET
 
 #define LC_NAME   Avx512
 #define LC_TARGET __attribute__((target("avx2,avx512f,avx512vl,avx512dq,avx512bw")))
 #include "lanecore.h"
+#undef LC_NAME
+#define LC_MB   1
+#define LC_NAME Avx512Mb
+#include "lanecore.h"
+#undef LC_MB
 #undef LC_NAME
 #undef LC_TARGET
 #endif
@@ -151,8 +169,24 @@ int pvFwtIsaSupported(pvFwtIsa isa) {
 #endif
 }
 
+/* The scene's points and cells, every block's (one grid: its). */
+static void fwtSize(const pvContext *sc, size_t *np, size_t *nc) {
+  const pvMultiBlock *mb = sc->data->mb;
+  *np = *nc = 0;
+  for (int b = 0; b < (mb ? mb->nb : 1); b++) {
+    const pvGrid *g = mb ? mb->blk[b].grid : sc->data->grid;
+    *np += pvGridPoints(g);
+    *nc += pvGridCells(g);
+  }
+}
+
 const char *pvFwtWhyNot(const pvContext *sc) {
-  if (sc->data->mb) return "a multi-block scene (the float default-mode engine walks one grid)";
+  const pvMultiBlock *mb = sc->data->mb;
+  if (mb)
+    for (int b = 0; b < mb->nb; b++) {
+      if (!mb->blk[b].model) return "a block without a face model";
+      if (mb->blk[b].planes->computed) return "a multi-block scene of computed face planes";
+    }
   if (sc->mode.rays > 1) return "several rays per pixel (it walks one)";
   if (sc->mode.intersect != PV_ISECT_WATERTIGHT || !sc->data->model)
     return "an intersect other than watertight";
@@ -164,8 +198,12 @@ const char *pvFwtWhyNot(const pvContext *sc) {
     return "[render] simd other than auto, avx2 or avx512";
   if (sc->mode.simdPath == PV_SIMD_AVX512 && !pvFwtIsaSupported(PV_FWT_AVX512))
     return "a processor without AVX-512";
-  /* 32-bit lane indices: three copies of 4 floats a point below 2^31 */
-  if (pvGridPoints(sc->data->grid) >= (size_t)INT32_MAX / 16) return "a grid of 2^27 points or more";
+  /* 32-bit lane indices: three copies of 4 floats a point (every
+     block's) below 2^31 */
+  size_t np, nc;
+  fwtSize(sc, &np, &nc);
+  if (np >= (size_t)INT32_MAX / 16 || nc >= (size_t)INT32_MAX)
+    return mb ? "blocks of 2^27 points or more in all" : "a grid of 2^27 points or more";
   return NULL;
 }
 
@@ -195,53 +233,73 @@ int pvFwtFrameNew(const pvContext *sc, pvFwtIsa isa, pvFwtFrame **out) {
      form, 32 vector registers: about 3% less cpu time than AVX2 on the
      Table 1 view, results/fastwt), else AVX2; the same bits */
   fr->isa = isa != PV_FWT_AUTO ? isa : pvFwtIsaSupported(PV_FWT_AVX512) ? PV_FWT_AVX512 : PV_FWT_AVX2;
-  const pvGrid *g = sc->data->grid;
-  const size_t np = pvGridPoints(g);
+  /* the parts of the stores: one grid, or every block one after another
+     (laneblock.h) */
+  const pvMultiBlock *mb = sc->data->mb;
+  const int nb = mb ? mb->nb : 1;
+  size_t np, nc;
+  if (mb) {
+    size_t npl[3];
+    if (pvLaneBlocksSet(&fr->lb, mb, "float default-mode blocks", &np, &nc, npl)) {
+      pvFwtFrameNix(fr);
+      return PV_ERESOURCE;
+    }
+  } else
+    fwtSize(sc, &np, &nc);
   fr->np = np;
-  if (!(fr->pts = pvMalloc(12 * (np ? np : 1), sizeof(float), "float default-mode points"))) {
+  int blanks = 0;
+  for (int b = 0; b < nb; b++) blanks |= mb && mb->blk[b].cellBlank != NULL;
+  if (!(fr->pts = pvMalloc(12 * (np ? np : 1), sizeof(float), "float default-mode points")) ||
+      !(fr->cellw = pvMalloc(nc ? nc : 1, sizeof(uint32_t), "float default-mode cell words")) ||
+      (blanks && !(fr->blank = pvCalloc(nc ? nc : 1, 1, "float default-mode blanked cells")))) {
     pvFwtFrameNix(fr);
     return PV_ERESOURCE;
   }
-  const size_t nc = pvGridCells(g);
   const double *E = sc->frame.cam->eye;
   double D = 0;
-  for (size_t q = 0; q < 3 * np; q++)
-    if (isfinite(g->xyz[q])) D = fmax(D, fabs(g->xyz[q] - E[q % 3]));
-  fr->dFix = floatUp(0x1p-47 * D + 0x1p-120);
-  if (!(fr->cellw = pvMalloc(nc ? nc : 1, sizeof(uint32_t), "float default-mode cell words"))) {
-    pvFwtFrameNix(fr);
-    return PV_ERESOURCE;
+  for (int b = 0; b < nb; b++) {
+    const pvGrid *g = mb ? mb->blk[b].grid : sc->data->grid;
+    for (size_t q = 0; q < 3 * pvGridPoints(g); q++)
+      if (isfinite(g->xyz[q])) D = fmax(D, fabs(g->xyz[q] - E[q % 3]));
   }
-  for (int k = 0; k < g->nk - 1; k++)
-    for (int j = 0; j < g->nj - 1; j++)
-      for (int i = 0; i < g->ni - 1; i++) {
-        const float *p0 = g->xyz + 3 * PV_PIDX(g, i, j, k);
-        double h = 0;
-        for (int q = 1; q < 8; q++) {
-          const float *p = p0 + 3 * pvCornerOffset(q, (size_t)g->ni, (size_t)g->ni * g->nj);
-          for (int a = 0; a < 3; a++) {
-            const double d = fabs((double)p[a] - p0[a]);
-            h = d > h || d != d ? d : h; /* NaN kept */
+  fr->dFix = floatUp(0x1p-47 * D + 0x1p-120);
+  for (int b = 0; b < nb; b++) {
+    const pvGrid *g = mb ? mb->blk[b].grid : sc->data->grid;
+    const pvFaceModel *fm = mb ? mb->blk[b].model : sc->data->model;
+    const float *fv = mb ? mb->blk[b].field->v : sc->data->field->v;
+    const size_t c0 = mb ? (size_t)fr->lb.blk[b].cell : 0, p0 = mb ? (size_t)fr->lb.blk[b].point : 0;
+    if (mb && mb->blk[b].cellBlank) memcpy(fr->blank + c0, mb->blk[b].cellBlank, pvGridCells(g));
+    for (int k = 0; k < g->nk - 1; k++)
+      for (int j = 0; j < g->nj - 1; j++)
+        for (int i = 0; i < g->ni - 1; i++) {
+          const float *P0 = g->xyz + 3 * PV_PIDX(g, i, j, k);
+          double h = 0;
+          for (int q = 1; q < 8; q++) {
+            const float *p = P0 + 3 * pvCornerOffset(q, (size_t)g->ni, (size_t)g->ni * g->nj);
+            for (int a = 0; a < 3; a++) {
+              const double d = fabs((double)p[a] - P0[a]);
+              h = d > h || d != d ? d : h; /* NaN kept */
+            }
           }
+          const float hf = h == h ? floatUp(h * (1 + 0x1p-40)) : NAN;
+          uint32_t w;
+          memcpy(&w, &hf, sizeof w);
+          if (h == h) w = (w + 63) & ~63u; /* (up to infinity at most) */
+          size_t idx[6];
+          cellFaceIdx((size_t)fm->ni, (size_t)fm->nj, i, j, k, idx);
+          for (int f = 0; f < 6; f++) w |= (fm->tri[f >> 1][idx[f]] ? 1u : 0u) << f;
+          fr->cellw[c0 + PV_CIDX(g, i, j, k)] = w;
         }
-        const float hf = h == h ? floatUp(h * (1 + 0x1p-40)) : NAN;
-        uint32_t w;
-        memcpy(&w, &hf, sizeof w);
-        if (h == h) w = (w + 63) & ~63u; /* (up to infinity at most) */
-        size_t idx[6];
-        cellFaceIdx((size_t)sc->data->model->ni, (size_t)sc->data->model->nj, i, j, k, idx);
-        for (int f = 0; f < 6; f++) w |= (sc->data->model->tri[f >> 1][idx[f]] ? 1u : 0u) << f;
-        fr->cellw[PV_CIDX(g, i, j, k)] = w;
+    for (int kz = 0; kz < 3; kz++) {
+      const int kx = (kz + 1) % 3, ky = (kz + 2) % 3; /* pvWtRaySet's axes */
+      float *o = fr->pts + 4 * np * (size_t)kz + 4 * p0;
+      for (size_t q = 0; q < pvGridPoints(g); q++) {
+        const float *P = g->xyz + 3 * q;
+        o[4 * q + 0] = P[kx];
+        o[4 * q + 1] = P[ky];
+        o[4 * q + 2] = P[kz];
+        o[4 * q + 3] = fv[q];
       }
-  for (int kz = 0; kz < 3; kz++) {
-    const int kx = (kz + 1) % 3, ky = (kz + 2) % 3; /* pvWtRaySet's axes */
-    float *o = fr->pts + 4 * np * (size_t)kz;
-    for (size_t q = 0; q < np; q++) {
-      const float *P = g->xyz + 3 * q;
-      o[4 * q + 0] = P[kx];
-      o[4 * q + 1] = P[ky];
-      o[4 * q + 2] = P[kz];
-      o[4 * q + 3] = sc->data->field->v[q];
     }
   }
   const pvPreint *pi = sc->preint;
@@ -273,6 +331,8 @@ void pvFwtFrameNix(pvFwtFrame *fr) {
   if (!fr) return;
   free(fr->pts);
   free(fr->cellw);
+  free(fr->blank);
+  free(fr->lb.blk);
   free(fr);
 }
 
@@ -290,6 +350,9 @@ static void walkSpan(const pvContext *sc, const pvFwtFrame *fr, int y, int x0, i
   const pvGrid *g = sc->data->grid;
   for (int q = 0; q < 8; q++) C.coff[q] = (int32_t)pvCornerOffset(q, (size_t)g->ni, (size_t)g->ni * g->nj);
   C.copy = 4 * fr->np;
+  const int mb = sc->data->mb != NULL;
+  if (mb) C.blank = fr->blank; /* (every block's, one after another) */
+  C.lb = mb ? &fr->lb : NULL;
   /* the rays, here in plain x86-64 code (pvCameraRay's, outside the
      lanes: no vector state to carry across each call) */
   const int n = x1 - x0;
@@ -311,9 +374,9 @@ static void walkSpan(const pvContext *sc, const pvFwtFrame *fr, int y, int x0, i
   C.wr = wr;
 #ifdef PV_FW_HAVE
   if (fr->isa == PV_FWT_AVX512)
-    wscanAvx512(&C);
+    (mb ? wscanAvx512Mb : wscanAvx512)(&C);
   else
-    wscanAvx2(&C);
+    (mb ? wscanAvx2Mb : wscanAvx2)(&C);
 #else
   (void)C;
 #endif
