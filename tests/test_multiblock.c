@@ -242,10 +242,13 @@ static long simdAgrees(const pvhScene *ms, const char *what) {
   return handed;
 }
 
-/* The float engine (engine = simd-float) in the paper's mode on the cut
-   ms and on the one block: the same image bits and walls at 1 and 3
-   threads (its lanes handed over at the cut's faces walk the one block's
-   cells in the same float arithmetic). */
+/* The float engine (engine = simd-float) in the paper's mode (simdfloat.c)
+   or the default mode (simdfwt.c) on the cut ms and on the one block: the
+   same image bits, walls, lost rays, covered pixels and rays handed to the
+   scalar walk at 1 and 3 threads (its lanes handed over at the cut's faces
+   walk the one block's cells in the same float arithmetic; without the
+   hand-over a lane re-enters from the item buffer at the next block's
+   entry face, and the walls or bits differ). */
 static void floatAgrees(const pvhScene *one, const pvhScene *ms, const char *what) {
   pvContext *a = (pvContext *)&one->sc, *b = (pvContext *)&ms->sc;
   if (!pvSimdFloatSupported()) {
@@ -265,14 +268,17 @@ static void floatAgrees(const pvhScene *one, const pvhScene *ms, const char *wha
     assert_string_equal(sb.engine, "simd-float");
     assert_int_equal(sb.walls, sa.walls);
     assert_int_equal(sb.pixelsCovered, sa.pixelsCovered);
+    assert_int_equal(sb.lostRays, sa.lostRays);
+    assert_int_equal(sb.handoffs, sa.handoffs);
     if (memcmp(ia->rgba, ib->rgba, sizeof(float) * 4 * W * H))
       fail_msg("%s: engine = simd-float at %d threads: the blocks' image differs from the one block's", what,
                t);
   }
   a->mode.engine = ea;
   b->mode.engine = eb;
-  print_message("%s, engine = simd-float: the one block's image bits and %ld walls at 1 and 3 threads\n",
-                what, sb.walls);
+  print_message("%s, engine = simd-float (%s): the one block's image bits, %ld walls, %ld lost, %ld handed "
+                "to the scalar walk at 1 and 3 threads\n",
+                what, sb.isa, sb.walls, sb.lostRays, sb.handoffs);
   pvImageNix(ia);
   pvImageNix(ib);
 }
@@ -309,7 +315,7 @@ static void test_split_same_crossings(void **state) {
       compareScenes(&one, &ms, cuts[q], what);
       /* the SIMD engine hands the rays over where the scalar walk does */
       assert_true(simdAgrees(&ms, what) > 0);
-      if (m == 0) floatAgrees(&one, &ms, what);
+      floatAgrees(&one, &ms, what);
       pvhSceneNix(&one);
       pvhSceneNix(&ms);
     }

@@ -9,8 +9,9 @@
 # blocks; bench validates the split scene and times frames that draw its
 # item buffers; engine = simd walks 8 blocks with the scalar walk's PNG
 # bytes (watertight) and walls, auto takes it; simd-float walks them in
-# the paper's mode (the one block's float PNG) and is refused naming why
-# in the default mode.  (serve's /api/validate on a multi-block scene: serve.sh;
+# the paper's mode and the default mode (the one block's float PNG, the
+# scalar walk's walls), and validate --engine simd-float gives the scalar
+# engine's counts.  (serve's /api/validate on a multi-block scene: serve.sh;
 # pvolvis-mpi on one: mpi.sh, mpidata.sh.)  Run by tests/run.sh with
 # $PVOLVIS.  Timings decide nothing.
 PVOLVIS=${PVOLVIS:-build/pvolvis}
@@ -175,14 +176,27 @@ done
   --engine auto --out "$T/rp.png" --stats "$T/rp.json" > /dev/null 2>&1 && grep -q '"engine": "scalar"' "$T/rp.json" &&
   ok "engine = auto on 8 blocks: simd in the default mode, scalar in the paper's" ||
   bad "engine = auto on 8 blocks: $(grep '"engine"' "$T/ra.json" "$T/rp.json" | tr '\n' ' ')"
-# what still is not walked is refused, naming why, with no image written
-rm -f "$T/rf.png"
-err=$("$P" render --config "$ROOT/configs/twisted.ini" $DEF $RS --xyz "$T/tw8.xyz" --q "$T/tw8.q" --blocks all \
-  --engine simd-float --out "$T/rf.png" 2>&1); rc=$?
-[ $rc != 0 ] && [ ! -e "$T/rf.png" ] &&
-  echo "$err" | grep -q "simd-float in the default mode (watertight, preintegrated: simdfwt.c's lanes) walks one grid.*multi-block scene of 8 blocks" &&
-  ok "engine = simd-float in the default mode on 8 blocks refused: $(echo "$err" | head -n 1 | cut -c1-100)..." ||
-  bad "simd-float, default mode, 8 blocks: exit $rc, $err"
+# engine = simd-float in the default mode (simdfwt.c) walks the 8 blocks, each lane handed over at
+# a linked face: the one block's float image (PNG bytes), the scalar walk's walls and lost rays, and
+# the one block's rays handed to the scalar walk, at 1 and 3 threads, on the blunt fin and the duct
+for sc in bf tw; do
+  if [ $sc = bf ]; then C1="--config $ROOT/configs/table1.ini --xyz $bx --q $bq"; C8="--config $ROOT/configs/table1.ini --xyz $T/bf8.xyz --q $T/bf8.q"
+  else C1="--config $ROOT/configs/twisted.ini --xyz $T/tw.xyz --q $T/tw.q"; C8="--config $ROOT/configs/twisted.ini --xyz $T/tw8.xyz --q $T/tw8.q"; fi
+  for th in 1 3; do
+    "$P" render $C1 $DEF $RS --threads $th --engine simd-float --out "$T/wf1.png" --stats "$T/wf1.json" > /dev/null 2>&1 &&
+    "$P" render $C8 $DEF $RS --threads $th --blocks all --engine simd-float --out "$T/wf8.png" --stats "$T/wf8.json" \
+      > "$T/wf8.out" 2>&1 &&
+    "$P" render $C8 $DEF $RS --threads $th --blocks all --engine scalar --out "$T/ws8.png" --stats "$T/ws8.json" \
+      > /dev/null 2>&1 || { bad "simd-float, default mode, 8 blocks ($sc), $th threads: $(tail -n 1 "$T/wf8.out")"; continue; }
+    grep -q '"engine": "simd-float"' "$T/wf8.json" && cmp -s "$T/wf1.png" "$T/wf8.png" &&
+      [ "$(jn "$T/wf8.json" walls)" = "$(jn "$T/ws8.json" walls)" ] &&
+      [ "$(jn "$T/wf8.json" lost_rays)" = "$(jn "$T/ws8.json" lost_rays)" ] &&
+      [ "$(jn "$T/wf8.json" pixels_covered)" = "$(jn "$T/ws8.json" pixels_covered)" ] &&
+      [ "$(jn "$T/wf8.json" handoffs)" = "$(jn "$T/wf1.json" handoffs)" ] &&
+      ok "engine = simd-float, default mode, 8 blocks ($sc), $th threads: the one block's float PNG bytes, the scalar walk's $(jn "$T/wf8.json" walls) walls and $(jn "$T/wf8.json" lost_rays) lost, $(jn "$T/wf8.json" handoffs) handed off as on one block" ||
+      bad "simd-float, default mode, 8 blocks ($sc), $th threads: PNG or counts differ (walls $(jn "$T/wf8.json" walls), scalar $(jn "$T/ws8.json" walls); lost $(jn "$T/wf8.json" lost_rays), scalar $(jn "$T/ws8.json" lost_rays); handoffs $(jn "$T/wf8.json" handoffs), one block $(jn "$T/wf1.json" handoffs))"
+  done
+done
 # engine = simd-float in the paper's mode walks the 8 blocks: the one block's float image (PNG
 # bytes) and the scalar walk's walls, at 1 and 3 threads
 for th in 1 3; do
@@ -202,15 +216,17 @@ err=$("$P" render --config "$ROOT/configs/twisted.ini" $DEF $RS --xyz "$T/tw8.xy
   --planes computed --engine simd --out "$T/rf.png" 2>&1); rc=$?
 [ $rc != 0 ] && [ ! -e "$T/rf.png" ] && echo "$err" | grep -q "stored face planes, found the computed store in block 0" &&
   ok "engine = simd on 8 blocks of computed planes refused, naming the block" || bad "simd, computed planes, 8 blocks: exit $rc, $err"
-# validate with engine = simd on 8 blocks: the scalar engine's counts
-for m in default paper; do
+# validate with engine = simd (both modes) and simd-float (the default mode) on 8 blocks: the
+# scalar engine's counts
+for em in simd:default simd:paper simd-float:default; do
+  e=${em%%:*}; m=${em#*:}
   if [ $m = default ]; then mode=$DEF; else mode=$PAP; fi
-  validate tw8s$m twisted "$mode" "$T/tw8.xyz" "$T/tw8.q" --blocks all --engine simd
-  grep -q "engine simd" "$T/tw8s$m.out" || bad "validate --engine simd, $m mode: the engine is not named: $(head -n 1 "$T/tw8s$m.out")"
+  validate tw8s$m twisted "$mode" "$T/tw8.xyz" "$T/tw8.q" --blocks all --engine $e
+  grep -q "engine $e " "$T/tw8s$m.out" || bad "validate --engine $e, $m mode: the engine is not named: $(head -n 1 "$T/tw8s$m.out")"
   for k in $KEYS; do
-    [ "$(jget "$T/tw8$m.json" $k)" = "$(jget "$T/tw8s$m.json" $k)" ] || { bad "validate --engine simd, twisted 8 blocks, $m mode: $k $(jget "$T/tw8s$m.json" $k), scalar $(jget "$T/tw8$m.json" $k)"; continue 2; }
+    [ "$(jget "$T/tw8$m.json" $k)" = "$(jget "$T/tw8s$m.json" $k)" ] || { bad "validate --engine $e, twisted 8 blocks, $m mode: $k $(jget "$T/tw8s$m.json" $k), scalar $(jget "$T/tw8$m.json" $k)"; continue 2; }
   done
-  ok "validate --engine simd, twisted duct 8 blocks, $m mode: the scalar engine's counts (agreement $(jget "$T/tw8s$m.json" agreement))"
+  ok "validate --engine $e, twisted duct 8 blocks, $m mode: the scalar engine's counts (agreement $(jget "$T/tw8s$m.json" agreement))"
 done
 
 [ $fails -eq 0 ] && echo "all passed" || echo "$fails failed"
