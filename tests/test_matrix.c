@@ -43,17 +43,10 @@ static const int stores[2] = {PV_PLANES_STORED, PV_PLANES_COMPUTED};
 static const char *expected(int e, int isect, int samp, int store, int blocks) {
   const int paper = isect == PV_ISECT_PLANE && samp == PV_SAMPLE_FACE;
   if (e == PV_ENGINE_SCALAR) return NULL;
-  if (blocks > 1 && e == PV_ENGINE_SIMD_FLOAT) { /* the paper's mode walks the blocks */
-    if (isect == PV_ISECT_WATERTIGHT && samp == PV_SAMPLE_PREINT)
-      return "engine = simd-float in the default mode (watertight, preintegrated: simdfwt.c's lanes) walks "
-             "one "
-             "grid (its lanes are not handed over at a block's linked face), found a multi-block scene of 8 "
-             "blocks";
-    if (store == PV_PLANES_COMPUTED)
-      return "engine = simd-float walks a multi-block scene with stored face planes, found the computed "
-             "store in "
-             "block 0";
-  }
+  /* the paper's mode and the default mode walk blocks of stored planes */
+  if (blocks > 1 && e == PV_ENGINE_SIMD_FLOAT && store == PV_PLANES_COMPUTED)
+    return "engine = simd-float walks a multi-block scene with stored face planes, found the computed "
+           "store in block 0";
   if (e == PV_ENGINE_SIMD) {
     if (blocks > 1 && store == PV_PLANES_COMPUTED)
       return "engine = simd walks a multi-block scene with stored face planes, found the computed store in "

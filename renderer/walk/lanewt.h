@@ -811,36 +811,43 @@ LC_FN float LCF(wvalue1)(const LC_CTX *C, const LCF(wlanes) * L, const LCF(wbook
                          const pvPlane *P, double t) {
   const double *d = B[l].dir;
   const double Xw[3] = {C->e[0] + t * d[0], C->e[1] + t * d[1], C->e[2] + t * d[2]};
+#if LC_MB
   const float *fv;
   size_t p0;
   const pvGrid *g = LCF(gridAt)(C, L->p0[l], 0, 0, &fv, &p0, NULL, NULL);
   return (float)faceValue(g, fv, p0, f, P->n, Xw);
+#else
+  return (float)faceValue(C->sc->data->grid, C->fv, (size_t)L->p0[l] / LC_ISCALE, f, P->n, Xw);
+#endif
 }
 
-/* Lane l's cell's first point in its grid's points (on a multi-block
-   scene its block's), corner q's at that + 3 co[q]. */
-LC_FN const float *LCF(wxyz)(const LC_CTX *C, const LCF(wlanes) * L, int l, int32_t co[8]) {
+/* Lane l's cell's first point in its grid's points as xyz, corner q's at
+   xyz + 3 co[q] (LC_WCELL(C, L, l) declares them): on one grid the
+   context's offsets, on a multi-block scene the lane's block's grid and
+   offsets (wxyz). */
 #if LC_MB
+LC_FN const float *LCF(wxyz)(const LC_CTX *C, const LCF(wlanes) * L, int l, int32_t co[8]) {
   const float *fv;
   size_t p0;
   const pvGrid *g = LCF(gridAt)(C, L->p0[l], 0, 0, &fv, &p0, NULL, NULL);
   for (int q = 0; q < 8; q++) co[q] = (int32_t)pvCornerOffset(q, (size_t)g->ni, (size_t)g->ni * g->nj);
   return g->xyz + 3 * p0;
-#else
-  memcpy(co, C->coff, sizeof(int32_t[8]));
-  return C->xyz + 3 * ((size_t)L->p0[l] / LC_ISCALE);
-#endif
 }
+#define LC_WCELL(C, L, l)                                                                                    \
+  int32_t co[8];                                                                                             \
+  const float *xyz = LCF(wxyz)(C, L, l, co)
+#else
+#define LC_WCELL(C, L, l)                                                                                    \
+  const int32_t *co = (C)->coff;                                                                             \
+  const float *xyz = (C)->xyz + 3 * ((size_t)(L)->p0[l] / LC_ISCALE)
+#endif
 
-/* Lane l's cell's six face planes (its block's on a multi-block scene). */
-LC_FN void LCF(wcellPlanes)(const LC_CTX *C, const LCF(wlanes) * L, int l, pvCellPlanes *pl) {
+/* Lane l's grid's face planes (its block's on a multi-block scene). */
 #if LC_MB
-  const pvFacePlanes *fp = C->lb->blk[L->gd[PV_LB_BLOCK][l]].mb->planes;
+#define LC_WPLANES(C, L, l) ((C)->lb->blk[(L)->gd[PV_LB_BLOCK][l]].mb->planes)
 #else
-  const pvFacePlanes *fp = C->sc->data->planes;
+#define LC_WPLANES(C, L, l) ((C)->sc->data->planes)
 #endif
-  pvCellPlanesAt(fp, L->ii[l], L->jj[l], L->kk[l], pl);
-}
 
 /* The front end of the lanes in fresh (their first step after an entry):
    the entry face's bilinear value at the ray from the cell's corners, as
@@ -858,7 +865,7 @@ LC_FN void LCF(entry)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi fresh
     for (int l = 0; l < LC_W; l++) {
       if (!special[l]) continue;
       pvCellPlanes pl;
-      LCF(wcellPlanes)(C, L, l, &pl);
+      pvCellPlanesAt(LC_WPLANES(C, L, l), L->ii[l], L->jj[l], L->kk[l], &pl);
       v[l] = LCF(wvalue1)(C, L, B, l, (int)L->fe[l], pl.p[L->fe[l]], B[l].tIn);
     }
   vi eC;
@@ -959,8 +966,7 @@ LC_FN vi LCF(wexit)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi run, co
       (*slowN)++;
       /* the corners as the scalar walk projects them (pvWtProject: exact
          near the ray, where the lanes' float arithmetic is noise) */
-      int32_t co[8];
-      const float *xyz = LCF(wxyz)(C, L, l, co);
+      LC_WCELL(C, L, l);
       float xy[8][2];
       for (int q = 0; q < 8; q++) {
         double zq;
@@ -1041,14 +1047,13 @@ LC_FN vi LCF(wexit)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi run, co
       for (int l = 0; l < LC_W; l++) {
         if (!special[l]) continue;
         pvCellPlanes pl;
-        LCF(wcellPlanes)(C, L, l, &pl);
+        pvCellPlanesAt(LC_WPLANES(C, L, l), L->ii[l], L->jj[l], L->kk[l], &pl);
         /* at the scalar walk's t (such a face's inverse map can be ill
            conditioned: float's t would move the value): the face model's
            t in double, settled into the triangle's extent */
         const int f = bf[l], tr = tri[l] < 0;
         const double *d = B[l].dir;
-        int32_t co[8];
-        const float *xyz = LCF(wxyz)(C, L, l, co);
+        LC_WCELL(C, L, l);
         const uint8_t *fc = pvFaceCorner[f];
         const float *P[4];
         for (int c = 0; c < 4; c++) P[c] = xyz + 3 * (size_t)co[fc[c]];
@@ -1164,3 +1169,5 @@ LC_FN void LCF(wstep)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi activ
 }
 #undef LC_WR
 #undef LC_WPOINT
+#undef LC_WCELL
+#undef LC_WPLANES

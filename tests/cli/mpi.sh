@@ -139,20 +139,19 @@ if "$PVOLVIS" gen twisted --dims 13x11x12 --split 2x2x2 --out "$T/tw8" > /dev/nu
       fail "8 blocks, $1 $2: render or mpirun exited $?"; tail -n 3 "$T/mbref.out" "$T/mb2.out" "$T/mb3.out"
     fi
   done
-  # engine = simd walks the blocks (each lane handed over at a linked face): at 2 ranks the
-  # threaded scalar walk's PNG in the default mode; the float engine's default mode, which does
-  # not (simdfwt.c), is refused
+  # engine = simd and simd-float walk the blocks (each lane handed over at a linked face): at 2
+  # ranks the threaded walk's PNG in the default mode (simd: the scalar walk's)
   B="--xyz $T/tw8.xyz --q $T/tw8.q --blocks all --function mach --width 48 --height 40"
   if "$PVOLVIS" render $B --threads 2 --engine scalar --out "$T/mbsr.png" > /dev/null 2>&1 &&
      timeout -k 5 120 $MPIRUN -np 2 "$PVMPI" render $B --engine simd --out "$T/mbs.png" --stats "$T/mbs.json" \
        > "$T/mbs.out" 2>&1 && cmp -s "$T/mbsr.png" "$T/mbs.png" && [ "$(jget "$T/mbs.json" engine)" = '"simd"' ]; then
     ok "8 blocks, --engine simd at np 2: the threaded scalar walk's PNG, the stats name simd"
   else fail "8 blocks, --engine simd at np 2: $(tail -n 2 "$T/mbs.out")"; fi
-  if timeout -k 5 120 $MPIRUN -np 2 "$PVMPI" render $B --engine simd-float --out "$T/mbf.png" > "$T/mbf.out" 2>&1; then
-    fail "8 blocks, --engine simd-float: rendered, expected the refusal"
-  elif grep -q "engine = simd-float in the default mode (watertight, preintegrated: simdfwt.c's lanes) walks one grid (its lanes are not handed over at a block's linked face), found a multi-block scene of 8 blocks" "$T/mbf.out" && [ ! -e "$T/mbf.png" ]; then
-    ok "8 blocks, --engine simd-float, default mode: refused with the reason, no PNG"
-  else fail "8 blocks, --engine simd-float: $(tail -n 2 "$T/mbf.out")"; fi
+  if "$PVOLVIS" render $B --threads 2 --engine simd-float --out "$T/mbfr.png" > /dev/null 2>&1 &&
+     timeout -k 5 120 $MPIRUN -np 2 "$PVMPI" render $B --engine simd-float --out "$T/mbf.png" --stats "$T/mbf.json" \
+       > "$T/mbf.out" 2>&1 && cmp -s "$T/mbfr.png" "$T/mbf.png" && [ "$(jget "$T/mbf.json" engine)" = '"simd-float"' ]; then
+    ok "8 blocks, --engine simd-float, default mode, at np 2: the threaded float engine's PNG, the stats name simd-float"
+  else fail "8 blocks, --engine simd-float at np 2: $(tail -n 2 "$T/mbf.out")"; fi
 else fail "gen twisted --split 2x2x2"; fi
 
 # ---- help and a bad flag: rank 0 alone speaks, its status is mpirun's
