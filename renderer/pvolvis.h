@@ -1492,9 +1492,11 @@ typedef struct {
 } pvSceneSpec;
 
 /* What making a scene took, seconds: the data read, the field derived,
-   the face planes and blanking built, the grid check. */
+   the face planes and blanking built, the grid check; the process CPU
+   (every thread's) of the whole making and of the grid check alone. */
 typedef struct {
   double read_s, field_s, planes_s, check_s;
+  double cpu_s, check_cpu_s;
 } pvSceneTimes;
 
 /* The scene of spec: the data read and checked finite -- one block, or

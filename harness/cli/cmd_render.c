@@ -132,12 +132,13 @@ int pvhCmdRender(int argc, char **argv) {
         "  \"intersect\": \"%s\",\n  \"sampling\": \"%s\",\n  \"face_triangle_fraction\": %.6f,\n"
         "  \"setup_read_s\": %.6f,\n  \"setup_field_s\": %.6f,\n  \"setup_planes_s\": %.6f,\n  "
         "\"setup_modes_s\": %.6f,\n"
+        "  \"load_cpu_s\": %.6f,\n  \"setup_cpu_s\": %.6f,\n  \"itembuf_cpu_s\": %.6f,\n"
         "  \"planes\": \"%s\",\n  \"field_as_read\": %d,\n%s",
         jsonText(s.source, src, sizeof src), s.synthetic, c.array[0] ? c.array : c.function,
         c.weighting == PV_WEIGHT_EQUAL ? "equal" : "distance", s.cam.width, s.cam.height, pvhPeakRSSKiB(),
         pvIntersectName(s.sc.mode.intersect), pvSamplingName(s.sc.mode.sampling), triFrac, s.read_s,
-        s.field_s, s.planes_s, s.modes_s, s.planes->computed ? "computed" : "stored", s.fieldAsRead,
-        pvCellQualityJSON(&s.cq, cq, sizeof cq));
+        s.field_s, s.planes_s, s.modes_s, s.load_cpu_s, s.setup_cpu_s, s.itembuf_cpu_s,
+        s.planes->computed ? "computed" : "stored", s.fieldAsRead, pvCellQualityJSON(&s.cq, cq, sizeof cq));
     /* regular files onto their temporaries, then devices, then the
        renames; output_s is the PNG's writing, when it precedes the stats'
        (not measured when the PNG goes to a device and the stats to a file) */

@@ -161,9 +161,13 @@ typedef struct {
   pvContext sc;
   int synthetic; /* 1: the synthetic blunt-fin grid */
   char source[2 * PV_PATH_MAX + 64];
-  double load_s;          /* reading the data */
-  double setup_s;         /* field, face planes, transfer functions, modes */
-  double itembuf_s;       /* the last view's item buffers */
+  double load_s;    /* reading the data */
+  double setup_s;   /* field, face planes, transfer functions, modes */
+  double itembuf_s; /* the last view's item buffers */
+  /* the process CPU (every thread's) of the same three: the load (up to
+     the grid check), the set-up after it (the check, the modes) and the
+     last view's item buffers */
+  double load_cpu_s, setup_cpu_s, itembuf_cpu_s;
   int threads;            /* the item buffers are drawn with (>= 1) */
   pvItemCache ibc;        /* the item buffers (s->ib, sc.ibs point here) */
   pvItemBuffer *ibBlocks; /* a multi-block scene's item buffer (s->ib then), its own */

@@ -111,6 +111,7 @@ int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
   int rc;
   pvFunction fn;
   double t0 = pvClockWall();
+  const double c0 = pvClockCPU();
   memset(s, 0, sizeof *s);
   s->threads = c->threads > 0 ? c->threads : 1;
   if ((rc = pvFunctionParse(c->function, &fn))) return rc;
@@ -137,6 +138,7 @@ int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
     snprintf(s->source, sizeof s->source, "%s", pvSceneSource(s->scene));
     s->read_s = tm.read_s;
     s->load_s = pvClockWall() - t0 - tm.field_s - tm.planes_s - tm.check_s;
+    s->load_cpu_s = pvClockCPU() - c0 - tm.check_cpu_s;
     s->field_s = tm.field_s;
     s->planes_s = tm.planes_s;
     s->fieldAsRead = pvSceneFieldAsRead(s->scene);
@@ -159,6 +161,7 @@ int pvhSceneLoad(pvhScene *s, const pvhConfig *c) {
   s->sc.mode.engine = c->engine;
   s->sc.mode.simdPath = c->simdPath;
   s->setup_s = pvClockWall() - t0 - s->load_s;
+  s->setup_cpu_s = pvClockCPU() - c0 - s->load_cpu_s;
   if ((rc = setView(s, &s->view, 0))) goto fail;
   if ((rc = viewSees(s, c))) goto fail;
   if (s->ib->skippedFaces)
@@ -227,6 +230,7 @@ int pvhSceneSetView(pvhScene *s, const pvView *v) { return setView(s, v, 1); }
 static int setView(pvhScene *s, const pvView *v, int warn) {
   int rc;
   double t0 = pvClockWall();
+  const double c0 = pvClockCPU();
   pvView view;
   pvViewToGrid(v, s->grid, &view);
   if ((rc = pvCameraSet(&s->cam, &view))) return rc;
@@ -239,6 +243,7 @@ static int setView(pvhScene *s, const pvView *v, int warn) {
   s->sc.frame.cam = &s->cam;
   if (s->modes && (rc = pvhSceneModesView(s))) return rc;
   s->itembuf_s = pvClockWall() - t0;
+  s->itembuf_cpu_s = pvClockCPU() - c0;
   return PV_OK;
 }
 

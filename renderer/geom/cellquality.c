@@ -466,6 +466,32 @@ static void countLayers(void *ctx, size_t lo, size_t hi, size_t ch) {
         if (lanes && l == 0) {
           cellGeom4At(g, i, j, k, tolm2, &c4);
           plainCells4(&c4, plain);
+          /* four plain cells inside the grid, not blanked, with no face
+             for the face model to decide: the counts of the cell-by-cell
+             code below, four at once (a plain cell of hand +1 is folded,
+             and so bad, in hand -1 only, and the other way about; it has
+             no degenerate, collapsed or stretched class; it owns its
+             -i, -j, -k faces only) */
+          if (!Q->blank && i + 3 < ci - 1 && j < g->nj - 2 && k < g->nk - 2 && plain[0] && plain[1] &&
+              plain[2] && plain[3] &&
+              (!fm || !(((c4.unsure[0] | c4.unsure[1]) | c4.unsure[2])[0] |
+                        ((c4.unsure[0] | c4.unsure[1]) | c4.unsure[2])[1] |
+                        ((c4.unsure[0] | c4.unsure[1]) | c4.unsure[2])[2] |
+                        ((c4.unsure[0] | c4.unsure[1]) | c4.unsure[2])[3]))) {
+            for (int q = 0; q < 4; q++) {
+              const double J = c4.J[q];
+              P.pos += J > 0;
+              P.neg += J < 0;
+              const int h = plain[q] > 0; /* the hand it is folded in: 1 (-1) or 0 (+1) */
+              P.folded[h]++;
+              if (P.bad[h]++ == 0) P.first[h] = cell + (size_t)q;
+              P.warped += c4.warped[q];
+            }
+            P.cells += 4;
+            P.faces += 12;
+            i += 3;
+            continue;
+          }
         }
         if (fm) {
           /* the face model (facemodel.c's modelLayers): faces 0, 2, 4 of

@@ -231,33 +231,118 @@ static int collectOne(const ibSource *src, int blk, const pvCamera *cam, int i, 
   return 0;
 }
 
+/* Boundary cell (i,j,k)'s face `face` made (collectOne) unless another
+   block's unblanked cell shares it (walked across) or its cell is
+   blanked: 1 if kept. */
+static int boundaryOne(const ibSource *src, int blk, const pvCamera *cam, int i, int j, int k, int face,
+                       bface *out, long *skipped) {
+  const pvGrid *g = src->g;
+  const uint8_t *blank = src->mbb ? src->mbb->cellBlank : NULL;
+  if (src->mbb) {
+    /* shared with another block's unblanked cell: walked across */
+    const pvLink *ln = pvMultiBlockLink(src->mbb, i, j, k, face);
+    const uint8_t *ob = ln->block >= 0 ? src->mb->blk[ln->block].cellBlank : NULL;
+    if (ln->block >= 0 && !(ob && ob[ln->cell])) return 0;
+  }
+  if (blank && blank[PV_CIDX(g, i, j, k)]) return 0;
+  return collectOne(src, blk, cam, i, j, k, face, out, skipped);
+}
+
+/* The boundary cells of the sides drawn, in the serial order (side, then
+   k, j, i): side f's first index in that order (start[f], start[6] all). */
+static void boundaryStarts(const ibSource *src, size_t start[7]) {
+  start[0] = 0;
+  for (int face = 0; face < 6; face++) {
+    int lo[3], hi[3];
+    pvBoundaryCells(src->g, face, lo, hi);
+    const int drawn = !(face >= 4 && !(src->sides & (0x10 << (face - 4))));
+    start[face + 1] =
+        start[face] +
+        (drawn ? (size_t)(hi[0] - lo[0]) * (size_t)(hi[1] - lo[1]) * (size_t)(hi[2] - lo[2]) : 0);
+  }
+}
+
+/* The set-up's parallel loop over the boundary cells: chunk c of
+   IB_COLLECT_CHUNK cells writes its kept faces from out + its first
+   cell's index on (never past the next chunk's first), with its count
+   and its skipped faces; boundaryFaces closes the gaps in order. */
+#define IB_COLLECT_CHUNK 2048
+typedef struct {
+  const ibSource *src;
+  int blk;
+  const pvCamera *cam;
+  bface *out;
+  size_t start[7];
+  long *kept, *skipped; /* per chunk */
+} collectJob;
+
+static void collectChunk(void *ctx, size_t lo, size_t hi, size_t ch) {
+  const collectJob *C = ctx;
+  int face = 0;
+  long n = 0, sk = 0;
+  while (C->start[face + 1] <= lo) face++;
+  int blo[3], bhi[3];
+  pvBoundaryCells(C->src->g, face, blo, bhi);
+  for (size_t q = lo; q < hi; q++) {
+    while (q >= C->start[face + 1]) pvBoundaryCells(C->src->g, ++face, blo, bhi);
+    const size_t r = q - C->start[face], ni = (size_t)(bhi[0] - blo[0]), nj = (size_t)(bhi[1] - blo[1]);
+    const int i = blo[0] + (int)(r % ni), j = blo[1] + (int)(r / ni % nj), k = blo[2] + (int)(r / ni / nj);
+    n += boundaryOne(C->src, C->blk, C->cam, i, j, k, face, C->out + lo + n, &sk);
+  }
+  C->kept[ch] = n;
+  C->skipped[ch] = sk;
+}
+
+/* The boundary faces (boundaryOne over the sides drawn) into out, in the
+   serial order, made on the set-up's threads; -1 where out of memory. */
+static long boundaryFaces(const ibSource *src, int blk, const pvCamera *cam, bface *out, long *skipped) {
+  collectJob C = {src, blk, cam, out, {0}, NULL, NULL};
+  boundaryStarts(src, C.start);
+  const size_t nc = pvParallelChunks(C.start[6], IB_COLLECT_CHUNK);
+  C.kept = pvCalloc(nc ? nc : 1, sizeof *C.kept, "item buffer faces");
+  C.skipped = pvCalloc(nc ? nc : 1, sizeof *C.skipped, "item buffer faces");
+  if (!C.kept || !C.skipped) {
+    free(C.kept);
+    free(C.skipped);
+    return -1;
+  }
+  pvParallelFor(C.start[6], IB_COLLECT_CHUNK, collectChunk, &C);
+  long n = 0;
+  for (size_t c = 0; c < nc; c++) {
+    const size_t at = c * IB_COLLECT_CHUNK;
+    if ((size_t)n != at && C.kept[c]) memmove(out + n, out + at, (size_t)C.kept[c] * sizeof *out);
+    n += C.kept[c];
+    *skipped += C.skipped[c];
+  }
+  free(C.kept);
+  free(C.skipped);
+  return n;
+}
+
 /* Collect the boundary faces, projected (of a slab: its k-sides only
    where they are the grid's, src->sides): in a multi-block scene those not
    shared with another block, and, where a block has IBLANK, the faces of
    its unblanked cells only, with the faces between its blanked and
-   unblanked cells (a hole's surface, entered into the unblanked cell). */
+   unblanked cells (a hole's surface, entered into the unblanked cell).
+   Kept faces go into out on the set-up's threads (boundaryFaces), faces
+   handed to src->emit one by one on this one; -1 where out of memory. */
 static long collectFaces(const ibSource *src, int blk, const pvCamera *cam, bface *out, long *skipped) {
   const pvGrid *g = src->g;
   const uint8_t *blank = src->mbb ? src->mbb->cellBlank : NULL;
   const int ci = g->ni - 1, cj = g->nj - 1, ck = g->nk - 1;
   long n = 0;
-  for (int face = 0; face < 6; face++) {
-    if (face >= 4 && !(src->sides & (0x10 << (face - 4)))) continue;
-    int lo[3], hi[3];
-    pvBoundaryCells(g, face, lo, hi);
-    for (int k = lo[2]; k < hi[2]; k++)
-      for (int j = lo[1]; j < hi[1]; j++)
-        for (int i = lo[0]; i < hi[0]; i++) {
-          if (src->mbb) {
-            /* shared with another block's unblanked cell: walked across */
-            const pvLink *ln = pvMultiBlockLink(src->mbb, i, j, k, face);
-            const uint8_t *ob = ln->block >= 0 ? src->mb->blk[ln->block].cellBlank : NULL;
-            if (ln->block >= 0 && !(ob && ob[ln->cell])) continue;
-          }
-          if (blank && blank[PV_CIDX(g, i, j, k)]) continue;
-          n += collectOne(src, blk, cam, i, j, k, face, out + n, skipped);
-        }
-  }
+  if (!src->emit) {
+    if ((n = boundaryFaces(src, blk, cam, out, skipped)) < 0) return -1;
+  } else
+    for (int face = 0; face < 6; face++) {
+      if (face >= 4 && !(src->sides & (0x10 << (face - 4)))) continue;
+      int lo[3], hi[3];
+      pvBoundaryCells(g, face, lo, hi);
+      for (int k = lo[2]; k < hi[2]; k++)
+        for (int j = lo[1]; j < hi[1]; j++)
+          for (int i = lo[0]; i < hi[0]; i++)
+            n += boundaryOne(src, blk, cam, i, j, k, face, out + n, skipped);
+    }
   if (blank)
     for (int k = 0; k < ck; k++)
       for (int j = 0; j < cj; j++)
@@ -483,7 +568,14 @@ static int build(const ibSource *src, int nsrc, const pvCamera *cam, int n, int 
       return pvErrSet(PV_ERESOURCE, "grid has %zu cells: the item buffer holds at most 2^32-1",
                       pvGridCells(src[b].g));
   if (!(bf = pvMalloc((size_t)maxFacesOf(src, nsrc), sizeof *bf, "item buffer faces"))) return PV_ERESOURCE;
-  for (int b = 0; b < nsrc; b++) nb += collectFaces(&src[b], b, cam, bf + nb, &skipped);
+  for (int b = 0; b < nsrc; b++) {
+    const long nf = collectFaces(&src[b], b, cam, bf + nb, &skipped);
+    if (nf < 0) {
+      free(bf);
+      return PV_ERESOURCE;
+    }
+    nb += nf;
+  }
   rc = draw(bf, nb, skipped, src[0].fm != NULL, cam, n, s, out);
   free(bf);
   return rc;
@@ -680,7 +772,9 @@ int pvItemBufferDraw(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel 
   job.ib->start = pvCalloc(npix + 1, sizeof(uint32_t), "item buffer");
   job.cursor = pvMalloc(npix ? npix : 1, sizeof(uint32_t), "item buffer");
   if (!job.ib->start || !job.cursor) goto fail;
-  nb = collectFaces(&src, 0, cam, bf, &skipped);
+  /* the faces made on the draw's threads (where no m_fork runs already) */
+  (void)m_set_procs(threads);
+  if ((nb = collectFaces(&src, 0, cam, bf, &skipped)) < 0) goto fail;
   job.ib->skippedFaces = skipped;
 
   /* every face's pixel box, and the faces of each band in face order */

@@ -216,7 +216,7 @@ static void fillData(pvScene *sc) {
    (pvCellQualityCheckModel: pvSceneMakeFaceModels' model, the same bits,
    without a second pass over the cells). */
 static int checkGrids(pvScene *sc, int faceModel) {
-  const double t0 = pvClockWall();
+  const double t0 = pvClockWall(), c0 = pvClockCPU();
   int rc;
   if (faceModel && sc->nb == 1 && !sc->models) {
     pvCellQuality q;
@@ -233,6 +233,7 @@ static int checkGrids(pvScene *sc, int faceModel) {
                                      (const uint8_t *const *)sc->blanks, &sc->cq, &sc->bad)))
     return rc;
   sc->times.check_s = pvClockWall() - t0;
+  sc->times.check_cpu_s = pvClockCPU() - c0;
   sc->cq.check_s = sc->times.check_s;
   pvCellQualityWarn(&sc->cq, sc->source);
   return PV_OK;
@@ -242,6 +243,7 @@ int pvSceneNew(const pvSceneSpec *spec, pvScene **out) {
   int rc, multi = 0;
   pvSolution *sol = NULL;
   double t0 = pvClockWall(), t1;
+  const double c0 = pvClockCPU();
   pvScene *sc = pvCalloc(1, sizeof *sc, "scene");
   *out = NULL;
   if (!sc) return PV_ERESOURCE;
@@ -276,6 +278,7 @@ int pvSceneNew(const pvSceneSpec *spec, pvScene **out) {
   }
   if ((rc = checkGrids(sc, spec->faceModel))) goto fail;
   fillData(sc);
+  sc->times.cpu_s = pvClockCPU() - c0;
   *out = sc;
   return PV_OK;
 fail:
