@@ -18,6 +18,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "pvbase.h"
 #include "scene.h"
 #include "mproc.h"
 #include "testdir.h"
@@ -283,6 +284,57 @@ static void test_streamed_field_bitwise(void **st) {
   pvSolutionNix(s0);
 }
 
+/* The scans in lanes (scan.c) against the loops in order they stand for:
+   the non-finite count of arrays of every length 0..40 with infinities and
+   NaNs anywhere (the tail included); the range of 1 and 3 components,
+   bitwise the strict in-order scan's where it answers, and refusing (0)
+   where a bound is zero, whose sign only the order decides. */
+static void test_scans_in_lanes(void **st) {
+  (void)st;
+  float v[48];
+  unsigned seed = 12345;
+  for (int trial = 0; trial < 4000; trial++) {
+    const size_t n = (size_t)(trial % 41);
+    size_t bad = 0;
+    for (size_t p = 0; p < n; p++) {
+      seed = seed * 1103515245u + 12345u;
+      const unsigned r = seed >> 16;
+      v[p] = r % 23 == 0   ? INFINITY
+             : r % 29 == 0 ? -INFINITY
+             : r % 31 == 0 ? NAN
+                           : (float)((int)(r % 2001) - 1000) / 7.0f;
+      bad += !isfinite(v[p]);
+    }
+    assert_int_equal(pvFloatsNonFinite(v, n), bad);
+    if (bad) continue;
+    for (int comps = 1; comps <= 3; comps += 2) {
+      const size_t m = n - n % (size_t)comps;
+      float mn[3], mx[3], smn[3] = {HUGE_VALF, HUGE_VALF, HUGE_VALF},
+                          smx[3] = {-HUGE_VALF, -HUGE_VALF, -HUGE_VALF};
+      for (size_t p = 0; p < m; p++) {
+        const int a = (int)(p % (size_t)comps);
+        if (v[p] < smn[a]) smn[a] = v[p];
+        if (v[p] > smx[a]) smx[a] = v[p];
+      }
+      int zero = 0;
+      for (int a = 0; a < comps; a++) zero |= smn[a] == 0 || smx[a] == 0;
+      const int ok = pvFloatsRange(v, m, comps, mn, mx);
+      assert_int_equal(ok, !zero);
+      if (ok) {
+        assert_memory_equal(mn, smn, (size_t)comps * sizeof *mn);
+        assert_memory_equal(mx, smx, (size_t)comps * sizeof *mx);
+      }
+    }
+  }
+  /* a -0 after a +0: the in-order scan keeps the +0, the lanes refuse */
+  float z[24];
+  for (int p = 0; p < 24; p++) z[p] = 1.0f + (float)p;
+  z[2] = 0.0f;
+  z[17] = -0.0f;
+  float mn, mx;
+  assert_int_equal(pvFloatsRange(z, 24, 1, &mn, &mx), 0);
+}
+
 static int setupDir(void **state) {
   (void)state;
   return testDirMake("setup");
@@ -294,6 +346,7 @@ int main(void) {
       cmocka_unit_test(test_parallel_for_covers),     cmocka_unit_test(test_bluntfin_threads_bitwise),
       cmocka_unit_test(test_twisted_threads_bitwise), cmocka_unit_test(test_scene_threads_bitwise),
       cmocka_unit_test(test_read_threads_bitwise),    cmocka_unit_test(test_streamed_field_bitwise),
+      cmocka_unit_test(test_scans_in_lanes),
   };
   int rc = cmocka_run_group_tests(tests, setupDir, teardownDir);
   m_kill_procs();

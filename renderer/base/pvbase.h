@@ -19,6 +19,16 @@
 #define PV_CLONES_AVX2 __attribute__((target_clones("avx2", "default")))
 #endif
 
+/* ---------------------------------------------------------------- scan.c */
+/* How many of v[0..n) are not finite (infinite or NaN). */
+size_t pvFloatsNonFinite(const float *v, size_t n);
+/* The least and largest value of each of comps (1 or 3; n a multiple of
+   it) interleaved components of v[0..n), every value finite, into mn[],
+   mx[] (HUGE_VALF, -HUGE_VALF where none): 1 where no bound is zero (each
+   then the bits of a scan in order with strict comparisons); 0 where one
+   is, and the caller scans in order for the sign of its zero. */
+int pvFloatsRange(const float *v, size_t n, int comps, float *mn, float *mx);
+
 /* --------------------------------------------------------------- image.c */
 /* 8-bit RGB of the image (round(255 * clamp(c))), 3 bytes per pixel. */
 void pvImageRGB8(const pvImage *im, uint8_t *rgb);

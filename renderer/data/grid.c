@@ -4,6 +4,7 @@
 #include <math.h>
 #include <stdlib.h>
 
+#include "pvbase.h"
 #include "pvolvis.h"
 #include "pvdata.h"
 
@@ -69,6 +70,19 @@ static void boundsChunk(void *ctx, size_t lo, size_t hi, size_t ch) {
   const boundsJob *B = ctx;
   double mn[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, mx[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
   long bad = 0;
+  double *o = B->part[ch];
+  float fmn[3], fmx[3];
+  /* every coordinate finite and no bound zero: the lanes' range is the
+     loop's below */
+  if (!pvFloatsNonFinite(B->xyz + 3 * lo, 3 * (hi - lo)) &&
+      pvFloatsRange(B->xyz + 3 * lo, 3 * (hi - lo), 3, fmn, fmx)) {
+    for (int a = 0; a < 3; a++) {
+      o[a] = fmn[a];
+      o[3 + a] = fmx[a];
+    }
+    o[6] = 0;
+    return;
+  }
   for (size_t p = lo; p < hi; p++) {
     const float *x = B->xyz + 3 * p;
     if (!isfinite(x[0]) || !isfinite(x[1]) || !isfinite(x[2])) {
@@ -80,7 +94,6 @@ static void boundsChunk(void *ctx, size_t lo, size_t hi, size_t ch) {
       if (x[a] > mx[a]) mx[a] = x[a];
     }
   }
-  double *o = B->part[ch];
   for (int a = 0; a < 3; a++) {
     o[a] = mn[a];
     o[3 + a] = mx[a];

@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <unistd.h>
 
+#include "pvbase.h"
 #include "pvscene.h"
 #include "pvdata.h"
 
@@ -42,8 +43,10 @@ typedef struct {
 static void finiteChunk(void *ctx, size_t lo, size_t hi, size_t c) {
   const finiteJob *F = ctx;
   size_t bad = 0, first = 0;
-  for (size_t p = lo; p < hi; p++)
-    if (!isfinite(F->v[p]) && bad++ == 0) first = p;
+  /* counted in lanes first: the first one looked for only where there is one */
+  if (pvFloatsNonFinite(F->v + lo, hi - lo))
+    for (size_t p = lo; p < hi; p++)
+      if (!isfinite(F->v[p]) && bad++ == 0) first = p;
   F->part[c][0] = bad;
   F->part[c][1] = first;
 }
@@ -157,7 +160,9 @@ static void fieldChunk(void *ctx, const float *q, size_t m, size_t p0, size_t c)
   long bad = 0;
   size_t first = 0;
   float fv = 0;
-  for (int v = 0; v < 5; v++)
+  /* the chunk's 5 m values counted in lanes first */
+  const int any = pvFloatsNonFinite(q, 5 * m) != 0;
+  for (int v = 0; v < 5 && any; v++)
     for (size_t p = 0; p < m; p++)
       if (!isfinite(q[v * m + p])) {
         const size_t at = (size_t)v * F->ns + p0 + p;
