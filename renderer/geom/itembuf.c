@@ -93,18 +93,28 @@ static int fragOf(const bface *bf, const pvCamera *cam, double px, double py, do
    by the face's model (watertight.h); a face folded across the ray is
    entered through each of its two triangles (t[0] <= t[1]).  Returns the
    entries, 0 to 2. */
-static int fragOfWt(const bface *bf, const pvCamera *cam, double px, double py, double t[2]) {
+/* A sample point's ray: its direction and its ray space (fragOfWt's). */
+typedef struct {
   double dir[3];
   pvWtRay r;
+} ibRay;
+
+static void ibRaySet(const pvCamera *cam, double px, double py, ibRay *ray) {
+  pvCameraRay(cam, px, py, ray->dir);
+  pvWtRaySet(&ray->r, cam->eye, ray->dir);
+}
+
+/* fragOfWt of the ray made already (ibRaySet). */
+static int fragOfWtRay(const bface *bf, const pvCamera *cam, const ibRay *ray, double t[2]) {
+  const double *dir = ray->dir;
+  const pvWtRay *r = &ray->r;
   float xy[4][2];
   double z[4];
   int sig[2], m, hit = 0;
-  pvCameraRay(cam, px, py, dir);
-  pvWtRaySet(&r, cam->eye, dir);
-  for (int q = 0; q < 4; q++) pvWtProject(&r, bf->P[q], xy[q], &z[q]);
+  for (int q = 0; q < 4; q++) pvWtProject(r, bf->P[q], xy[q], &z[q]);
   if (!(m = pvWtFaceHits(xy[0], xy[1], xy[2], xy[3], sig))) return 0;
   for (int q = 0; q < 2; q++) {
-    if (!(m >> q & 1) || !(bf->outSign * pvWtDirSign(&r, sig[q]) < 0)) continue;
+    if (!(m >> q & 1) || !(bf->outSign * pvWtDirSign(r, sig[q]) < 0)) continue;
     const double za = z[0], zb = z[1 + q], zc = z[2 + q];
     const double lo = fmin(za, fmin(zb, zc)), hi = fmax(za, fmax(zb, zc));
     double tq = pvWtFaceT(bf->tri, &bf->pl, cam->eye, dir, bf->P[0], bf->P[1], bf->P[2], bf->P[3], q);
@@ -118,6 +128,12 @@ static int fragOfWt(const bface *bf, const pvCamera *cam, double px, double py, 
     t[1] = u;
   }
   return hit;
+}
+
+static int fragOfWt(const bface *bf, const pvCamera *cam, double px, double py, double t[2]) {
+  ibRay ray;
+  ibRaySet(cam, px, py, &ray);
+  return fragOfWtRay(bf, cam, &ray, t);
 }
 
 static int fragCmp(const void *pa, const void *pb) {
@@ -417,15 +433,21 @@ static int faceBox(const bface *b, int wt, int n, int W, int H, int *x0, int *x1
 }
 
 /* Draw face b over columns x0..x1 of rows y0..y1: pass 0 counts each
-   pixel's fragments in ib->start, pass 1 stores them at cursor. */
+   pixel's fragments in ib->start, pass 1 stores them at cursor.  rays
+   (or NULL): the watertight rays of rows r0 on, W a row, made already. */
 static void drawFace(const bface *b, int wt, const pvCamera *cam, int n, int s, pvItemBuffer *ib,
-                     uint32_t *cursor, int pass, int x0, int x1, int y0, int y1) {
+                     uint32_t *cursor, int pass, int x0, int x1, int y0, int y1, const ibRay *rays, int r0) {
   const int W = ib->width;
   for (int y = y0; y <= y1; y++)
     for (int x = x0; x <= x1; x++) {
       double t[2] = {0, 0}, px, py;
-      pvSamplePoint(x, y, s, n, &px, &py);
-      const int nt = wt ? fragOfWt(b, cam, px, py, t) : fragOf(b, cam, px, py, t);
+      int nt;
+      if (wt && rays)
+        nt = fragOfWtRay(b, cam, &rays[(size_t)(y - r0) * W + x], t);
+      else {
+        pvSamplePoint(x, y, s, n, &px, &py);
+        nt = wt ? fragOfWt(b, cam, px, py, t) : fragOf(b, cam, px, py, t);
+      }
       if (!nt) continue;
       size_t p = (size_t)y * W + x;
       if (pass == 0)
@@ -550,7 +572,7 @@ static int draw(const bface *bf, long nb, long skipped, int wt, const pvCamera *
     for (long f = 0; f < nb; f++) {
       int x0, x1, y0, y1;
       if (faceBox(&bf[f], wt, n, W, H, &x0, &x1, &y0, &y1))
-        drawFace(&bf[f], wt, cam, n, s, ib, cursor, pass, x0, x1, y0, y1);
+        drawFace(&bf[f], wt, cam, n, s, ib, cursor, pass, x0, x1, y0, y1, NULL, 0);
     }
   }
   return ibDone(ib, cursor, npix, PV_OK, out);
@@ -707,19 +729,30 @@ typedef struct {
 } drawJob;
 
 /* One thread's share of a pass: bands dealt by m_next; pass 0 counts,
-   pass 1 stores, sorts and de-duplicates each pixel's fragments. */
+   pass 1 stores, sorts and de-duplicates each pixel's fragments.  The
+   watertight rays of a band's pixels are made once for the band (each of
+   its faces tests a few pixels, and a pixel is tested by many faces);
+   without the memory for them, each face makes its own. */
 static void drawBands(drawJob *job, void *passp) {
   const int pass = (int)(intptr_t)passp, W = job->ib->width, H = job->ib->height;
   long dups = 0;
   unsigned b;
+  ibRay *rays = job->fm ? malloc((size_t)W * PV_ITEMBUF_BAND_ROWS * sizeof *rays) : NULL;
   while ((b = m_next()) < (unsigned)job->nbands) {
     const int r0 = (int)b * PV_ITEMBUF_BAND_ROWS,
               r1 = r0 + PV_ITEMBUF_BAND_ROWS - 1 < H - 1 ? r0 + PV_ITEMBUF_BAND_ROWS - 1 : H - 1;
+    if (rays && job->bandStart[b] < job->bandStart[b + 1])
+      for (int y = r0; y <= r1; y++)
+        for (int x = 0; x < W; x++) {
+          double px, py;
+          pvSamplePoint(x, y, job->s, job->n, &px, &py);
+          ibRaySet(job->cam, px, py, &rays[(size_t)(y - r0) * W + x]);
+        }
     for (long q = job->bandStart[b]; q < job->bandStart[b + 1]; q++) {
       const long f = job->bandFace[q];
       const int *bx = job->box[f];
       drawFace(&job->bf[f], job->fm != NULL, job->cam, job->n, job->s, job->ib, job->cursor, pass, bx[0],
-               bx[1], bx[2] > r0 ? bx[2] : r0, bx[3] < r1 ? bx[3] : r1);
+               bx[1], bx[2] > r0 ? bx[2] : r0, bx[3] < r1 ? bx[3] : r1, rays, r0);
     }
     if (pass == 1)
       for (size_t p = (size_t)r0 * W; p < (size_t)(r1 + 1) * W; p++) {
@@ -727,6 +760,7 @@ static void drawBands(drawJob *job, void *passp) {
         dups += (long)(job->ib->start[p + 1] - job->ib->start[p]) - (long)job->cursor[p];
       }
   }
+  free(rays);
   if (dups) {
     m_lock();
     job->dups += dups;
