@@ -287,22 +287,26 @@ static void test_streamed_field_bitwise(void **st) {
 /* The scans in lanes (scan.c) against the loops in order they stand for:
    the non-finite count of arrays of every length 0..40 with infinities and
    NaNs anywhere (the tail included); the range of 1 and 3 components,
-   bitwise the strict in-order scan's where it answers, and refusing (0)
-   where a bound is zero, whose sign only the order decides. */
+   bitwise the strict in-order scan's, zeros of both signs among the values
+   (a bound of zero is the first zero's). */
 static void test_scans_in_lanes(void **st) {
   (void)st;
   float v[48];
   unsigned seed = 12345;
-  for (int trial = 0; trial < 4000; trial++) {
+  long zeros = 0;
+  for (int trial = 0; trial < 8000; trial++) {
     const size_t n = (size_t)(trial % 41);
+    const int nonneg = trial % 3 == 1, nonpos = trial % 3 == 2;
     size_t bad = 0;
     for (size_t p = 0; p < n; p++) {
       seed = seed * 1103515245u + 12345u;
       const unsigned r = seed >> 16;
-      v[p] = r % 23 == 0   ? INFINITY
-             : r % 29 == 0 ? -INFINITY
-             : r % 31 == 0 ? NAN
-                           : (float)((int)(r % 2001) - 1000) / 7.0f;
+      float x = (float)((int)(r % 41) - 20) / 7.0f;
+      if (nonneg) x = fabsf(x);
+      if (nonpos) x = -fabsf(x);
+      if (r % 5 == 0) x = r % 10 == 0 ? 0.0f : -0.0f;
+      if (trial & 1) x = r % 23 == 0 ? INFINITY : r % 29 == 0 ? -INFINITY : r % 31 == 0 ? NAN : x;
+      v[p] = x;
       bad += !isfinite(v[p]);
     }
     assert_int_equal(pvFloatsNonFinite(v, n), bad);
@@ -316,23 +320,13 @@ static void test_scans_in_lanes(void **st) {
         if (v[p] < smn[a]) smn[a] = v[p];
         if (v[p] > smx[a]) smx[a] = v[p];
       }
-      int zero = 0;
-      for (int a = 0; a < comps; a++) zero |= smn[a] == 0 || smx[a] == 0;
-      const int ok = pvFloatsRange(v, m, comps, mn, mx);
-      assert_int_equal(ok, !zero);
-      if (ok) {
-        assert_memory_equal(mn, smn, (size_t)comps * sizeof *mn);
-        assert_memory_equal(mx, smx, (size_t)comps * sizeof *mx);
-      }
+      for (int a = 0; a < comps; a++) zeros += (smn[a] == 0) + (smx[a] == 0);
+      pvFloatsRange(v, m, comps, mn, mx);
+      assert_memory_equal(mn, smn, (size_t)comps * sizeof *mn);
+      assert_memory_equal(mx, smx, (size_t)comps * sizeof *mx);
     }
   }
-  /* a -0 after a +0: the in-order scan keeps the +0, the lanes refuse */
-  float z[24];
-  for (int p = 0; p < 24; p++) z[p] = 1.0f + (float)p;
-  z[2] = 0.0f;
-  z[17] = -0.0f;
-  float mn, mx;
-  assert_int_equal(pvFloatsRange(z, 24, 1, &mn, &mx), 0);
+  assert_true(zeros > 100); /* the zero bounds were exercised */
 }
 
 static int setupDir(void **state) {

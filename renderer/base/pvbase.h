@@ -24,10 +24,9 @@
 size_t pvFloatsNonFinite(const float *v, size_t n);
 /* The least and largest value of each of comps (1 or 3; n a multiple of
    it) interleaved components of v[0..n), every value finite, into mn[],
-   mx[] (HUGE_VALF, -HUGE_VALF where none): 1 where no bound is zero (each
-   then the bits of a scan in order with strict comparisons); 0 where one
-   is, and the caller scans in order for the sign of its zero. */
-int pvFloatsRange(const float *v, size_t n, int comps, float *mn, float *mx);
+   mx[] (HUGE_VALF, -HUGE_VALF where none): the bits of a scan in order
+   with strict comparisons (a bound of zero: the first zero's sign). */
+void pvFloatsRange(const float *v, size_t n, int comps, float *mn, float *mx);
 
 /* --------------------------------------------------------------- image.c */
 /* 8-bit RGB of the image (round(255 * clamp(c))), 3 bytes per pixel. */

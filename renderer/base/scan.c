@@ -5,8 +5,8 @@
 ** or three interleaved components.  The finiteness count is exact for
 ** every array; the range is that of a scan in order with strict
 ** comparisons (the first value in order that has the bound, as grid.c and
-** field.c keep it) wherever the bound is not zero, since only +0 and -0
-** compare equal with different bits among finite values.
+** field.c keep it): among finite values only +0 and -0 compare equal with
+** different bits, and a bound of zero takes the first zero's.
 */
 #include <math.h>
 #include <stdint.h>
@@ -50,7 +50,7 @@ static inline v4f vmax(v4f a, v4f b) {
   return (v4f)((m & (v4i)a) | (~m & (v4i)b));
 }
 
-int pvFloatsRange(const float *v, size_t n, int comps, float *mn, float *mx) {
+void pvFloatsRange(const float *v, size_t n, int comps, float *mn, float *mx) {
   /* 12 values a step (4 points of 3 components, 12 of 1): lane e of
      accumulator r holds component (4 r + e) % comps */
   v4f lo[3], hi[3];
@@ -83,7 +83,17 @@ int pvFloatsRange(const float *v, size_t n, int comps, float *mn, float *mx) {
     if (v[p] < mn[a]) mn[a] = v[p];
     if (v[p] > mx[a]) mx[a] = v[p];
   }
+  /* a bound of zero: the in-order scan's is the first zero of its
+     component (every value before it is on the other side of zero, and
+     -0 < +0 is false) */
   for (int a = 0; a < comps; a++)
-    if (mn[a] == 0 || mx[a] == 0) return 0;
-  return 1;
+    for (int side = 0; side < 2; side++) {
+      float *b = side ? &mx[a] : &mn[a];
+      if (*b != 0) continue;
+      for (size_t q = (size_t)a; q < n; q += (size_t)comps)
+        if (v[q] == 0) {
+          *b = v[q];
+          break;
+        }
+    }
 }

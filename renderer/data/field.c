@@ -75,9 +75,9 @@ static void rangeChunk(void *ctx, size_t lo, size_t hi, size_t c) {
   const rangeJob *R = ctx;
   double mn = HUGE_VAL, mx = -HUGE_VAL;
   float fmn, fmx;
-  /* every value finite and neither bound zero: the lanes' range is the
-     loop's below */
-  if (!pvFloatsNonFinite(R->v + lo, hi - lo) && pvFloatsRange(R->v + lo, hi - lo, 1, &fmn, &fmx)) {
+  /* every value finite: the lanes' range is the loop's below */
+  if (!pvFloatsNonFinite(R->v + lo, hi - lo)) {
+    pvFloatsRange(R->v + lo, hi - lo, 1, &fmn, &fmx);
     R->mm[c][0] = fmn;
     R->mm[c][1] = fmx;
     return;

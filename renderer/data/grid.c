@@ -72,10 +72,9 @@ static void boundsChunk(void *ctx, size_t lo, size_t hi, size_t ch) {
   long bad = 0;
   double *o = B->part[ch];
   float fmn[3], fmx[3];
-  /* every coordinate finite and no bound zero: the lanes' range is the
-     loop's below */
-  if (!pvFloatsNonFinite(B->xyz + 3 * lo, 3 * (hi - lo)) &&
-      pvFloatsRange(B->xyz + 3 * lo, 3 * (hi - lo), 3, fmn, fmx)) {
+  /* every coordinate finite: the lanes' range is the loop's below */
+  if (!pvFloatsNonFinite(B->xyz + 3 * lo, 3 * (hi - lo))) {
+    pvFloatsRange(B->xyz + 3 * lo, 3 * (hi - lo), 3, fmn, fmx);
     for (int a = 0; a < 3; a++) {
       o[a] = fmn[a];
       o[3 + a] = fmx[a];
