@@ -18,10 +18,32 @@
    bytes and convertReals' arithmetic (the same bits), each byte order and
    a zero sub its own loop: less a zero, a finite or infinite value is
    itself bit for bit, so only a NaN takes the arithmetic there. */
+typedef uint32_t p3v4u __attribute__((vector_size(16)));
+typedef int32_t p3v4i __attribute__((vector_size(16)));
+
 static inline void convertFloats(const unsigned char *buf, const int big, const int zeroSub, size_t m,
                                  double sub, float *dst, size_t stride, long *bad) {
   long nb = 0;
-  for (size_t k = 0; k < m; k++) {
+  size_t k = 0;
+  if (zeroSub) {
+    /* four values at a time where none is infinite or NaN (their bits
+       copied, as below); a group with one goes through the loop below */
+    const p3v4u expo = {0x7f800000u, 0x7f800000u, 0x7f800000u, 0x7f800000u};
+    for (; m - k >= 4; k += 4) {
+      p3v4u u;
+      memcpy(&u, buf + 4 * k, sizeof u);
+      if (big)
+        u = u >> 24 | (u >> 8 & (p3v4u){0xff00u, 0xff00u, 0xff00u, 0xff00u}) |
+            (u << 8 & (p3v4u){0xff0000u, 0xff0000u, 0xff0000u, 0xff0000u}) | u << 24;
+      const p3v4i sp = (p3v4i)((u & expo) == expo);
+      if (sp[0] | sp[1] | sp[2] | sp[3]) break;
+      if (stride == 1)
+        memcpy(dst + k, &u, sizeof u);
+      else
+        for (int e = 0; e < 4; e++) memcpy(dst + (k + (size_t)e) * stride, &u[e], sizeof(float));
+    }
+  }
+  for (; k < m; k++) {
     const unsigned char *b = buf + 4 * k;
     const uint32_t u =
         big ? (uint32_t)b[0] << 24 | (uint32_t)b[1] << 16 | (uint32_t)b[2] << 8 | (uint32_t)b[3]
