@@ -26,22 +26,24 @@ static inline void convertFloats(const unsigned char *buf, const int big, const 
   long nb = 0;
   size_t k = 0;
   if (zeroSub) {
-    /* four values at a time where none is infinite or NaN (their bits
-       copied, as below); a group with one goes through the loop below */
+    /* four values at a time, their bits copied (as below for a finite or
+       infinite value); where one was infinite or NaN, the loop below
+       does them all again (its NaN arithmetic, its count) */
     const p3v4u expo = {0x7f800000u, 0x7f800000u, 0x7f800000u, 0x7f800000u};
+    p3v4i special = {0, 0, 0, 0};
     for (; m - k >= 4; k += 4) {
       p3v4u u;
       memcpy(&u, buf + 4 * k, sizeof u);
       if (big)
         u = u >> 24 | (u >> 8 & (p3v4u){0xff00u, 0xff00u, 0xff00u, 0xff00u}) |
             (u << 8 & (p3v4u){0xff0000u, 0xff0000u, 0xff0000u, 0xff0000u}) | u << 24;
-      const p3v4i sp = (p3v4i)((u & expo) == expo);
-      if (sp[0] | sp[1] | sp[2] | sp[3]) break;
+      special |= (p3v4i)((u & expo) == expo);
       if (stride == 1)
         memcpy(dst + k, &u, sizeof u);
       else
         for (int e = 0; e < 4; e++) memcpy(dst + (k + (size_t)e) * stride, &u[e], sizeof(float));
     }
+    if (special[0] | special[1] | special[2] | special[3]) k = 0;
   }
   for (; k < m; k++) {
     const unsigned char *b = buf + 4 * k;
