@@ -14,7 +14,10 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include <float.h>
+
 #include "pvolvis.h"
+#include "pvdata.h"
 
 #define REAL_Q "../shared/data/bluntfin/bluntfinq.bin"
 
@@ -236,11 +239,55 @@ static void test_real_bluntfin_ranges(void **state) {
   pvSolutionNix(s);
 }
 
+/* The Mach number in lanes (field.c's machLanes, where the processor has
+   AVX2) is the formula's bits point by point: 4099 points (a tail of 3),
+   values spread over 2^40 in magnitude, pressures near 0 among them,
+   guarded points (density or pressure <= 0) from point 2001 on (the
+   lanes stop before the first four with one); the guards counted. */
+static void test_mach_lanes_bitwise(void **state) {
+  (void)state;
+  enum { N = 4099 };
+  static float q[5 * N], v[N];
+  unsigned seed = 777;
+  long guards = 0;
+  const double gamma = 1.4;
+  for (int p = 0; p < N; p++) {
+    float r[5];
+    for (int a = 0; a < 5; a++) {
+      seed = seed * 1103515245u + 12345u;
+      r[a] = (float)ldexp(1.0 + (seed >> 8) % 1000 / 1000.0, (int)(seed >> 20) % 40 - 20);
+      if (a >= 1 && a <= 3 && (seed & 1)) r[a] = -r[a];
+    }
+    /* energy above the kinetic part: a positive pressure, some nearly 0 */
+    const double m2 = (double)r[1] * r[1] + (double)r[2] * r[2] + (double)r[3] * r[3];
+    r[4] = (float)(0.5 * m2 / r[0] * (1 + (p % 7 == 0 ? 1e-6 : (double)r[4])));
+    if (p > 2000 && p % 97 == 0) r[0] = p % 2 ? 0.0f : -r[0];
+    if (p > 2000 && p % 89 == 0) r[4] = 0;
+    for (int a = 0; a < 5; a++) q[a * N + p] = r[a];
+  }
+  long got = pvFieldDerivePoints(q, N, N, PV_FN_MACH, gamma, v);
+  for (int p = 0; p < N; p++) {
+    const double rho = q[p], mu = q[N + p], mv = q[2 * N + p], mw = q[3 * N + p], re0 = q[4 * N + p];
+    double x;
+    const double m2 = mu * mu + mv * mv + mw * mw, vel = sqrt(m2) / rho;
+    const double pr = (gamma - 1) * (re0 - 0.5 * m2 / rho);
+    if (rho <= 0 || pr <= 0) {
+      x = 0;
+      guards++;
+    } else
+      x = vel / sqrt(gamma * pr / rho);
+    const float want = x > FLT_MAX ? INFINITY : x < -FLT_MAX ? -INFINITY : (float)x;
+    assert_memory_equal(&v[p], &want, sizeof want);
+  }
+  assert_int_equal(got, guards);
+  assert_true(guards > 10);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_parse_names),          cmocka_unit_test(test_formulas),
       cmocka_unit_test(test_guards_warn_once),     cmocka_unit_test(test_range_finite_only),
-      cmocka_unit_test(test_real_bluntfin_ranges),
+      cmocka_unit_test(test_real_bluntfin_ranges), cmocka_unit_test(test_mach_lanes_bitwise),
   };
   return cmocka_run_group_tests(tests, setupQuiet, NULL);
 }

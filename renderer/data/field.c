@@ -157,20 +157,60 @@ typedef struct {
 
 static void deriveChunk(void *ctx, size_t lo, size_t hi, size_t c) {
   const deriveJob *D = ctx;
-  long guarded = 0;
-  for (size_t p = lo; p < hi; p++) {
-    int guard = 0;
-    double v = derive1(D->q, D->n, p, D->fn, D->gamma, &guard);
-    /* clamp so the float conversion is defined for huge values */
-    D->v[p] = v > FLT_MAX ? INFINITY : v < -FLT_MAX ? -INFINITY : (float)v;
-    guarded += guard;
-  }
-  D->guarded[c] = guarded;
+  D->guarded[c] = pvFieldDerivePoints(D->q + lo, D->n, hi - lo, D->fn, D->gamma, D->v + lo);
 }
+
+#if (defined(__x86_64__) || defined(__i386__)) && defined(__GNUC__)
+#include <immintrin.h>
+#define FIELD_MACH_LANES 1
+/* derive1's Mach number four points at a time in AVX2's double lanes: its
+   operations in its order (no fused multiply-add), so each lane is
+   derive1's bits, and the float rounding and clamp of
+   pvFieldDerivePoints.  It stops before the first four with a guard
+   (density or pressure <= 0), which derive1 then takes point by point:
+   returns the points done. */
+__attribute__((target("avx2"))) static size_t machLanes(const float *q, size_t stride, size_t m, double gamma,
+                                                        float *v) {
+  const __m256d g = _mm256_set1_pd(gamma), g1 = _mm256_set1_pd(gamma - 1), half = _mm256_set1_pd(0.5),
+                zero = _mm256_setzero_pd(), big = _mm256_set1_pd(FLT_MAX), nbig = _mm256_set1_pd(-FLT_MAX);
+  const __m256d inf = _mm256_set1_pd(INFINITY), ninf = _mm256_set1_pd(-INFINITY);
+  size_t p = 0;
+  for (; m - p >= 4; p += 4) {
+    const __m256d rho = _mm256_cvtps_pd(_mm_loadu_ps(q + p)),
+                  mu = _mm256_cvtps_pd(_mm_loadu_ps(q + stride + p)),
+                  mv = _mm256_cvtps_pd(_mm_loadu_ps(q + 2 * stride + p)),
+                  mw = _mm256_cvtps_pd(_mm_loadu_ps(q + 3 * stride + p)),
+                  re0 = _mm256_cvtps_pd(_mm_loadu_ps(q + 4 * stride + p));
+    const __m256d m2 =
+        _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(mu, mu), _mm256_mul_pd(mv, mv)), _mm256_mul_pd(mw, mw));
+    const __m256d vel = _mm256_div_pd(_mm256_sqrt_pd(m2), rho);
+    const __m256d pr = _mm256_mul_pd(g1, _mm256_sub_pd(re0, _mm256_div_pd(_mm256_mul_pd(half, m2), rho)));
+    if (_mm256_movemask_pd(
+            _mm256_or_pd(_mm256_cmp_pd(rho, zero, _CMP_LE_OQ), _mm256_cmp_pd(pr, zero, _CMP_LE_OQ))))
+      break;
+    const __m256d a2 = _mm256_div_pd(_mm256_mul_pd(g, pr), rho);
+    const __m256d x = _mm256_div_pd(vel, _mm256_sqrt_pd(a2));
+    /* past the float range: an infinity, which converts to itself */
+    __m256d c = _mm256_blendv_pd(x, inf, _mm256_cmp_pd(x, big, _CMP_GT_OQ));
+    c = _mm256_blendv_pd(c, ninf, _mm256_cmp_pd(x, nbig, _CMP_LT_OQ));
+    _mm_storeu_ps(v + p, _mm256_cvtpd_ps(c));
+  }
+  return p;
+}
+
+static int haveAvx2(void) {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2");
+}
+#endif
 
 long pvFieldDerivePoints(const float *q, size_t stride, size_t m, pvFunction fn, double gamma, float *v) {
   long guarded = 0;
-  for (size_t p = 0; p < m; p++) {
+  size_t p = 0;
+#ifdef FIELD_MACH_LANES
+  if (fn == PV_FN_MACH && haveAvx2()) p = machLanes(q, stride, m, gamma, v);
+#endif
+  for (; p < m; p++) {
     int guard = 0;
     double x = derive1(q, stride, p, fn, gamma, &guard);
     /* clamp so the float conversion is defined for huge values (deriveChunk's) */
