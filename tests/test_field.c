@@ -242,8 +242,8 @@ static void test_real_bluntfin_ranges(void **state) {
 /* The Mach number in lanes (field.c's machLanes, where the processor has
    AVX2) is the formula's bits point by point: 4099 points (a tail of 3),
    values spread over 2^40 in magnitude, pressures near 0 among them,
-   guarded points (density or pressure <= 0) from point 2001 on (the
-   lanes stop before the first four with one); the guards counted. */
+   guarded points (density or pressure <= 0) from point 2001 on (four
+   with one go point by point); the guards counted. */
 static void test_mach_lanes_bitwise(void **state) {
   (void)state;
   enum { N = 4099 };

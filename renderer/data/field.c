@@ -166,11 +166,11 @@ static void deriveChunk(void *ctx, size_t lo, size_t hi, size_t c) {
 /* derive1's Mach number four points at a time in AVX2's double lanes: its
    operations in its order (no fused multiply-add), so each lane is
    derive1's bits, and the float rounding and clamp of
-   pvFieldDerivePoints.  It stops before the first four with a guard
-   (density or pressure <= 0), which derive1 then takes point by point:
-   returns the points done. */
+   pvFieldDerivePoints.  Four with a guard (density or pressure <= 0) are
+   derive1's point by point.  The points done: m less m % 4, *guarded
+   their guards. */
 __attribute__((target("avx2"))) static size_t machLanes(const float *q, size_t stride, size_t m, double gamma,
-                                                        float *v) {
+                                                        float *v, long *guarded) {
   const __m256d g = _mm256_set1_pd(gamma), g1 = _mm256_set1_pd(gamma - 1), half = _mm256_set1_pd(0.5),
                 zero = _mm256_setzero_pd(), big = _mm256_set1_pd(FLT_MAX), nbig = _mm256_set1_pd(-FLT_MAX);
   const __m256d inf = _mm256_set1_pd(INFINITY), ninf = _mm256_set1_pd(-INFINITY);
@@ -186,8 +186,15 @@ __attribute__((target("avx2"))) static size_t machLanes(const float *q, size_t s
     const __m256d vel = _mm256_div_pd(_mm256_sqrt_pd(m2), rho);
     const __m256d pr = _mm256_mul_pd(g1, _mm256_sub_pd(re0, _mm256_div_pd(_mm256_mul_pd(half, m2), rho)));
     if (_mm256_movemask_pd(
-            _mm256_or_pd(_mm256_cmp_pd(rho, zero, _CMP_LE_OQ), _mm256_cmp_pd(pr, zero, _CMP_LE_OQ))))
-      break;
+            _mm256_or_pd(_mm256_cmp_pd(rho, zero, _CMP_LE_OQ), _mm256_cmp_pd(pr, zero, _CMP_LE_OQ)))) {
+      for (size_t e = p; e < p + 4; e++) {
+        int guard = 0;
+        const double x = derive1(q, stride, e, PV_FN_MACH, gamma, &guard);
+        v[e] = x > FLT_MAX ? INFINITY : x < -FLT_MAX ? -INFINITY : (float)x;
+        *guarded += guard;
+      }
+      continue;
+    }
     const __m256d a2 = _mm256_div_pd(_mm256_mul_pd(g, pr), rho);
     const __m256d x = _mm256_div_pd(vel, _mm256_sqrt_pd(a2));
     /* past the float range: an infinity, which converts to itself */
@@ -208,7 +215,7 @@ long pvFieldDerivePoints(const float *q, size_t stride, size_t m, pvFunction fn,
   long guarded = 0;
   size_t p = 0;
 #ifdef FIELD_MACH_LANES
-  if (fn == PV_FN_MACH && haveAvx2()) p = machLanes(q, stride, m, gamma, v);
+  if (fn == PV_FN_MACH && haveAvx2()) p = machLanes(q, stride, m, gamma, v, &guarded);
 #endif
   for (; p < m; p++) {
     int guard = 0;
