@@ -71,6 +71,10 @@ static long foldedByCorners(const pvGrid *g) {
 
 /* Faces the check's pass made triangles, over every grid checkGrid saw. */
 static size_t modelTriangles;
+/* Faces warped past PV_CQ_WARP over the same grids: the model's pass
+   tests a face's warp only where its planarity test does not clear it,
+   and its counts are the check's alone (checkModel). */
+static long modelWarped;
 
 /* The check with the face model in its pass (pvCellQualityCheckModel, what
    a watertight scene of one block runs): the same counts as the check
@@ -96,6 +100,7 @@ static void checkModel(const pvGrid *g, const uint8_t *blank, const pvCellQualit
     assert_memory_equal(fm->tri[f], voted->tri[f], ref->count[f] ? ref->count[f] : 1);
     modelTriangles += fm->triangles[f];
   }
+  modelWarped += qm.warped;
   assert_int_equal(fm->votes[0], 0);
   assert_int_equal(fm->votes[1], 0);
   pvFaceModelNix(fm);
@@ -245,10 +250,33 @@ static void test_valid_grids(void **st) {
     pvGridNix(g);
     pvFieldNix(f);
   }
+  /* boxes whose points are moved by up to 0.1, 0.3 and 0.45 of a cell, at
+     the origin and 3000 cells from it: faces warped past PV_CQ_WARP, and
+     the model pass (which tests a face's warp only where its planarity
+     test does not clear it) counts them as the check alone does */
+  for (int shift = 0; shift < 2; shift++)
+    for (int a = 0; a < 3; a++) {
+      const double h[3] = {1, 1, 1}, amp[3] = {0.1, 0.3, 0.45};
+      pvGrid *g = pvSynthCartesian(14, 9, 11, NULL, h, NULL);
+      pvCellQuality q;
+      assert_non_null(g);
+      unsigned seed = 99u + (unsigned)a;
+      for (size_t p = 0; p < 3 * pvGridPoints(g); p++) {
+        seed = seed * 1103515245u + 12345u;
+        g->xyz[p] +=
+            (float)(amp[a] * (((seed >> 8) % 2001) / 1000.0 - 1.0)) + (shift && p % 3 == 0 ? 3000.0f : 0.0f);
+      }
+      checkGrid(g, &q);
+      print_message("jittered box %.2f%s: %ld of %ld faces warped, %ld bad\n", amp[a], shift ? " far" : "",
+                    q.warped, q.faces, q.bad);
+      pvGridNix(g);
+    }
   /* the twisted and spiral grids' faces are not all planar: the models
      compared above have triangles */
-  print_message("faces made triangles in the check's pass: %zu\n", modelTriangles);
+  print_message("faces made triangles in the check's pass: %zu; warped faces: %ld\n", modelTriangles,
+                modelWarped);
   assert_true(modelTriangles > 0);
+  assert_true(modelWarped > 0);
 }
 
 /* Every config of configs/ (the real blunt fin where it is found, else its

@@ -268,8 +268,19 @@ CQ_INLINE v4l faceWarped4(const v4d P[8][3], int f) {
 }
 
 /* pvFaceSurelyPlanar of face f on lanes (A: the corners, not relative to
-   corner 0): the same operations in the same order; -1 where not sure. */
-CQ_INLINE v4l faceUnsure4(const v4d A[8][3], int f, v4d tolm2) {
+   corner 0): the same operations in the same order; -1 where not sure.
+   *warpable: -1 where the face may be warped past PV_CQ_WARP (faceWarped4
+   decides), 0 where it surely is not: surely planar within tol (<= 1e-3,
+   far below PV_CQ_WARP) and |n| >= 1e-8 L2, the face not a sliver.  Both
+   tests measure the same thing (|n.(a - b)| / (2 |n| size), a corner's
+   distance from the plane over the longer diagonal), here from the
+   corners, there from the corners less corner 0; the differences of the
+   float corners are exact in double but where their exponents are 29
+   apart, and then within 2^-53 of 1e4 L (pvFaceSurelyPlanar's bound on
+   the face's distance from the origin), so the two normals and offsets
+   differ by about 1e-11 L2 and 1e-11 L^3, a thousandth of |n| and |n| L
+   at most: the warp test would see at most 2e-3, not 0.1. */
+CQ_INLINE v4l faceUnsure4(const v4d A[8][3], int f, v4d tolm2, v4l *warpable) {
   const v4d *a = A[faceCorner[f][0]], *b = A[faceCorner[f][1]], *c = A[faceCorner[f][2]],
             *d = A[faceCorner[f][3]];
   const v4d e10 = c[0] - a[0], e11 = c[1] - a[1], e12 = c[2] - a[2];
@@ -285,7 +296,10 @@ CQ_INLINE v4l faceUnsure4(const v4d A[8][3], int f, v4d tolm2) {
   const v4d four = {4, 4, 4, 4}, tiny = {1e-250, 1e-250, 1e-250, 1e-250}, e8 = {1e8, 1e8, 1e8, 1e8},
             huge = {HUGE_VAL, HUGE_VAL, HUGE_VAL, HUGE_VAL};
   const v4d rhs = four * tolm2 * nn * L2;
-  return ~((rhs > tiny) & (rhs < huge) & (far * far <= e8 * L2) & (s * s <= rhs));
+  const v4l unsure = ~((rhs > tiny) & (rhs < huge) & (far * far <= e8 * L2) & (s * s <= rhs));
+  const v4d e16 = {1e-16, 1e-16, 1e-16, 1e-16}, tolMax = {1e-6, 1e-6, 1e-6, 1e-6};
+  *warpable = unsure | ~(nn >= e16 * L2 * L2) | ~(tolm2 <= tolMax);
+  return unsure;
 }
 
 PV_CLONES_AVX2 static void cellGeom4At(const pvGrid *g, int i, int j, int k, double tolm2, cellGeom4 *cg) {
@@ -367,14 +381,21 @@ PV_CLONES_AVX2 static void cellGeom4At(const pvGrid *g, int i, int j, int k, dou
   const v4d six = {6, 6, 6, 6}, s64 = {64, 64, 64, 64};
   cg->V = (cr[0] * P[7][0] + cr[1] * P[7][1] + cr[2] * P[7][2]) / six;
   cg->scale2 = sum[0] * sum[1] * sum[2] / s64;
-  const v4l w = -(faceWarped4(P, 0) + faceWarped4(P, 2) + faceWarped4(P, 4));
-#pragma GCC unroll 12
-  for (int l = 0; l < 4; l++) cg->warped[l] = (int)w[l];
+  /* the warp of faces 0, 2, 4; with the face model, only of a face that
+     some lane's planarity test (faceUnsure4) does not clear of it */
+  v4l w = {0, 0, 0, 0};
   if (tolm2 >= 0) {
     const v4d t = {tolm2, tolm2, tolm2, tolm2};
 #pragma GCC unroll 12
-    for (int f = 0; f < 3; f++) cg->unsure[f] = faceUnsure4(A, 2 * f, t);
-  }
+    for (int f = 0; f < 3; f++) {
+      v4l warpable;
+      cg->unsure[f] = faceUnsure4(A, 2 * f, t, &warpable);
+      if (warpable[0] | warpable[1] | warpable[2] | warpable[3]) w -= faceWarped4(P, 2 * f);
+    }
+  } else
+    w = -(faceWarped4(P, 0) + faceWarped4(P, 2) + faceWarped4(P, 4));
+#pragma GCC unroll 12
+  for (int l = 0; l < 4; l++) cg->warped[l] = (int)w[l];
 }
 
 /* The lanes' plain cells (plain[l] 1 or -1): cellFlags' tests on the same
