@@ -154,6 +154,73 @@ static float floatUp(double x) {
   return f;
 }
 
+/* The frame's per-point and per-cell arrays, made on the set-up's threads
+   (pvParallelFor): each item alone, so the same bytes for every thread
+   count; the points' largest distance from the eye a maximum per chunk
+   (fmax of the same values in any order is the same value). */
+#define FWT_POINT_CHUNK ((size_t)1 << 16)
+typedef struct {
+  const pvContext *sc;
+  pvFwtFrame *fr;
+  double *dmax; /* per chunk of FWT_POINT_CHUNK points */
+} fwtJob;
+
+static void fwtDistChunk(void *ctx, size_t lo, size_t hi, size_t c) {
+  const fwtJob *J = ctx;
+  const float *x = J->sc->data->grid->xyz;
+  const double *E = J->sc->frame.cam->eye;
+  double D = 0;
+  for (size_t q = 3 * lo; q < 3 * hi; q++)
+    if (isfinite(x[q])) D = fmax(D, fabs(x[q] - E[q % 3]));
+  J->dmax[c] = D;
+}
+
+static void fwtPointChunk(void *ctx, size_t lo, size_t hi, size_t c) {
+  const fwtJob *J = ctx;
+  const pvGrid *g = J->sc->data->grid;
+  const float *v = J->sc->data->field->v;
+  (void)c;
+  for (int kz = 0; kz < 3; kz++) {
+    const int kx = (kz + 1) % 3, ky = (kz + 2) % 3; /* pvWtRaySet's axes */
+    float *o = J->fr->pts + 4 * J->fr->np * (size_t)kz;
+    for (size_t q = lo; q < hi; q++) {
+      const float *P = g->xyz + 3 * q;
+      o[4 * q + 0] = P[kx];
+      o[4 * q + 1] = P[ky];
+      o[4 * q + 2] = P[kz];
+      o[4 * q + 3] = v[q];
+    }
+  }
+}
+
+static void fwtCellLayers(void *ctx, size_t lo, size_t hi, size_t c) {
+  const fwtJob *J = ctx;
+  const pvContext *sc = J->sc;
+  const pvGrid *g = sc->data->grid;
+  (void)c;
+  for (int k = (int)lo; k < (int)hi; k++)
+    for (int j = 0; j < g->nj - 1; j++)
+      for (int i = 0; i < g->ni - 1; i++) {
+        const float *p0 = g->xyz + 3 * PV_PIDX(g, i, j, k);
+        double h = 0;
+        for (int q = 1; q < 8; q++) {
+          const float *p = p0 + 3 * pvCornerOffset(q, (size_t)g->ni, (size_t)g->ni * g->nj);
+          for (int a = 0; a < 3; a++) {
+            const double d = fabs((double)p[a] - p0[a]);
+            h = d > h || d != d ? d : h; /* NaN kept */
+          }
+        }
+        const float hf = h == h ? floatUp(h * (1 + 0x1p-40)) : NAN;
+        uint32_t w;
+        memcpy(&w, &hf, sizeof w);
+        if (h == h) w = (w + 63) & ~63u; /* (up to infinity at most) */
+        size_t idx[6];
+        cellFaceIdx((size_t)sc->data->model->ni, (size_t)sc->data->model->nj, i, j, k, idx);
+        for (int f = 0; f < 6; f++) w |= (sc->data->model->tri[f >> 1][idx[f]] ? 1u : 0u) << f;
+        J->fr->cellw[PV_CIDX(g, i, j, k)] = w;
+      }
+}
+
 int pvFwtFrameNew(const pvContext *sc, pvFwtIsa isa, pvFwtFrame **out) {
   *out = NULL;
   const char *why = pvFwtWhyNot(sc);
@@ -178,48 +245,20 @@ int pvFwtFrameNew(const pvContext *sc, pvFwtIsa isa, pvFwtFrame **out) {
     pvFwtFrameNix(fr);
     return PV_ERESOURCE;
   }
-  const size_t nc = pvGridCells(g);
-  const double *E = sc->frame.cam->eye;
-  double D = 0;
-  for (size_t q = 0; q < 3 * np; q++)
-    if (isfinite(g->xyz[q])) D = fmax(D, fabs(g->xyz[q] - E[q % 3]));
-  fr->dFix = floatUp(0x1p-47 * D + 0x1p-120);
-  if (!(fr->cellw = pvMalloc(nc ? nc : 1, sizeof(uint32_t), "float default-mode cell words"))) {
+  const size_t nc = pvGridCells(g), npc = pvParallelChunks(np, FWT_POINT_CHUNK);
+  fwtJob J = {sc, fr, pvMalloc(npc ? npc : 1, sizeof(double), "float default-mode frame")};
+  if (!J.dmax || !(fr->cellw = pvMalloc(nc ? nc : 1, sizeof(uint32_t), "float default-mode cell words"))) {
+    free(J.dmax);
     pvFwtFrameNix(fr);
     return PV_ERESOURCE;
   }
-  for (int k = 0; k < g->nk - 1; k++)
-    for (int j = 0; j < g->nj - 1; j++)
-      for (int i = 0; i < g->ni - 1; i++) {
-        const float *p0 = g->xyz + 3 * PV_PIDX(g, i, j, k);
-        double h = 0;
-        for (int q = 1; q < 8; q++) {
-          const float *p = p0 + 3 * pvCornerOffset(q, (size_t)g->ni, (size_t)g->ni * g->nj);
-          for (int a = 0; a < 3; a++) {
-            const double d = fabs((double)p[a] - p0[a]);
-            h = d > h || d != d ? d : h; /* NaN kept */
-          }
-        }
-        const float hf = h == h ? floatUp(h * (1 + 0x1p-40)) : NAN;
-        uint32_t w;
-        memcpy(&w, &hf, sizeof w);
-        if (h == h) w = (w + 63) & ~63u; /* (up to infinity at most) */
-        size_t idx[6];
-        cellFaceIdx((size_t)sc->data->model->ni, (size_t)sc->data->model->nj, i, j, k, idx);
-        for (int f = 0; f < 6; f++) w |= (sc->data->model->tri[f >> 1][idx[f]] ? 1u : 0u) << f;
-        fr->cellw[PV_CIDX(g, i, j, k)] = w;
-      }
-  for (int kz = 0; kz < 3; kz++) {
-    const int kx = (kz + 1) % 3, ky = (kz + 2) % 3; /* pvWtRaySet's axes */
-    float *o = fr->pts + 4 * np * (size_t)kz;
-    for (size_t q = 0; q < np; q++) {
-      const float *P = g->xyz + 3 * q;
-      o[4 * q + 0] = P[kx];
-      o[4 * q + 1] = P[ky];
-      o[4 * q + 2] = P[kz];
-      o[4 * q + 3] = sc->data->field->v[q];
-    }
-  }
+  pvParallelFor(np, FWT_POINT_CHUNK, fwtDistChunk, &J);
+  double D = 0;
+  for (size_t c = 0; c < npc; c++) D = fmax(D, J.dmax[c]);
+  free(J.dmax);
+  fr->dFix = floatUp(0x1p-47 * D + 0x1p-120);
+  if (g->nk > 1) pvParallelFor((size_t)g->nk - 1, 1, fwtCellLayers, &J);
+  pvParallelFor(np, FWT_POINT_CHUNK, fwtPointChunk, &J);
   const pvPreint *pi = sc->preint;
   for (int r = 0; r < pi->n; r++) {
     float *o = fr->pre + 8 * r;
