@@ -21,13 +21,16 @@ balance=$([ -s "$MPIJ" ] && sed -n 's/^ *"balance": *\([0-9.]*\).*/\1/p' "$MPIJ"
 same=$(cat "$OUT/mpi${RANKS}_same.txt" 2> /dev/null || echo "not run")
 awk -F, -v big="$BIG" -v small="$SMALL" -v peaks="$peaks" -v same="$same" -v ranks="$RANKS" -v bal="$balance" '
   NR > 1 && $2 == "default" && $4 == big { su = $17; ld = $18; whole = $9; bpp = $15; ns = $12; peakPt = $15 * $1 / 1024; pl = $3
-    ck = $19; pcpu = $20; scpu = $10; eng = $21; lf = $16 }
+    ck = $19; pcpu = $20; scpu = $10; eng = $21; lf = $16; lcpu = $22; rcpu = $23; icpu = $24 }
   NR > 1 && $2 == "default" && $4 == small { ns0 = $12; pl0 = $3 }
   function row(t, m, l, ok) { printf "%s,%s,%s,%s\n", t, m == "" ? "not measured" : m, l, l == "-" ? "-" : m != "" && ok ? "met" : "MISSED" }
   END {
     print "target,measured,limit,result"
     row("set-up at " big " (default mode; the render setup_s: the grid check with the face model in its pass; face planes; mode data; s)", su, 0.5, su <= 0.5)
+    row("set-up CPU at " big " (the render setup_cpu_s: its process CPU, every thread; s; no target)", rcpu, "-", 1)
     row("load at " big " (read; the field derived as it is read; s; no target)", ld, "-", 1)
+    row("load CPU at " big " (load_cpu_s: its process CPU, every thread; s; no target)", lcpu, "-", 1)
+    row("item buffer CPU at " big " (itembuf_cpu_s: its process CPU, every thread; s; no target)", icpu, "-", 1)
     row("grid check at " big " (part of the set-up; with the face model in its pass; s; no target)", ck, "-", 1)
     row("whole process at " big " (s; load average " lf ")", whole, 2, whole <= 2)
     row("whole process CPU at " big " (user + system; engine " eng "; s; no target)", pcpu, "-", 1)

@@ -24,7 +24,9 @@
 # set-up's: process CPU less the walk's) carry comparisons under load.
 # Results: results/growth/growth.csv, summary.csv (medians; check_s is
 # the grid check's part of the set-up, with the face model in its pass in
-# the default mode; engine, the engine auto took), targets.csv,
+# the default mode; engine, the engine auto took; load_cpu_s,
+# render_setup_cpu_s, itembuf_cpu_s the process CPU, every thread's, of
+# the load, the render's set-up and the item buffer), targets.csv,
 # mpi3.json, *.png.
 set -u
 B=${1:-build}
@@ -41,7 +43,7 @@ for d in $SIZES; do
   [ -s "$DATA/bf$d.q" ] || "$B/pvolvis" gen bluntfin --dims "$d" --out "$DATA/bf$d" >/dev/null || exit 1
 done
 CSV=$OUT/growth.csv.tmp
-echo "round,dims,points,mode,planes,threads,setup_s,read_s,field_s,planes_s,modes_s,itembuf_s,render_s,whole_s,process_cpu_s,walk_cpu_s,setup_cpu_s,intersections,ns_per_crossing,cpu_ns_per_crossing,peak_rss_kib,bytes_per_point,load1,render_setup_s,load_s,check_s,engine" > "$CSV"
+echo "round,dims,points,mode,planes,threads,setup_s,read_s,field_s,planes_s,modes_s,itembuf_s,render_s,whole_s,process_cpu_s,walk_cpu_s,setup_cpu_s,intersections,ns_per_crossing,cpu_ns_per_crossing,peak_rss_kib,bytes_per_point,load1,render_setup_s,load_s,check_s,engine,load_cpu_s,render_setup_cpu_s,itembuf_cpu_s" > "$CSV"
 r=1
 while [ "$r" -le "$ROUNDS" ]; do
   for d in $SIZES; do
@@ -65,11 +67,12 @@ while [ "$r" -le "$ROUNDS" ]; do
           split(d, n, "x"); pts = n[1] * n[2] * n[3];
           setup = J["setup_read_s"] + J["setup_field_s"] + J["setup_planes_s"] + J["setup_modes_s"] + J["itembuf_s"];
           pcpu = tc[1] + tc[2];
-          printf "%d,%s,%d,%s,%s,%d,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.3f,%.6f,%.3f,%d,%.3f,%.3f,%d,%.2f,%s,%.6f,%.6f,%.6f,%s\n",
+          printf "%d,%s,%d,%s,%s,%d,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.3f,%.6f,%.3f,%d,%.3f,%.3f,%d,%.2f,%s,%.6f,%.6f,%.6f,%s,%.6f,%.6f,%.6f\n",
             r, d, pts, mode, J["planes"], J["threads"], setup, J["setup_read_s"], J["setup_field_s"], J["setup_planes_s"],
             J["setup_modes_s"], J["itembuf_s"], J["elapsed_s"], t1 - t0, pcpu, J["cpu_s"], pcpu - J["cpu_s"],
             J["intersections"], J["ns_per_intersection"], 1e9 * J["cpu_s"] / J["intersections"], J["peak_rss_kib"],
-            1024.0 * J["peak_rss_kib"] / pts, load, J["setup_s"], J["load_s"], J["setup_check_s"], J["engine"] }' "$js" >> "$CSV" || exit 1
+            1024.0 * J["peak_rss_kib"] / pts, load, J["setup_s"], J["load_s"], J["setup_check_s"], J["engine"],
+            J["load_cpu_s"], J["setup_cpu_s"], J["itembuf_cpu_s"] }' "$js" >> "$CSV" || exit 1
       [ "$mode" = default ] && cp "$DATA/run.png" "$DATA/default_$d.png"
       tail -1 "$CSV"
     done; done
@@ -78,17 +81,17 @@ while [ "$r" -le "$ROUNDS" ]; do
 done
 mv "$CSV" "$OUT/growth.csv"
 # medians over the rounds, per size and mode
-awk -F, 'NR > 1 { k = $3 "," $4 "," $5; n[k]++; for (c = 7; c <= 27; c++) v[k, c, n[k]] = $c; key[k] = $2 }
+awk -F, 'NR > 1 { k = $3 "," $4 "," $5; n[k]++; for (c = 7; c <= 30; c++) v[k, c, n[k]] = $c; key[k] = $2 }
   function med(k, c,   m, i, j, a, t) { m = n[k]; for (i = 1; i <= m; i++) a[i] = v[k, c, i];
     for (i = 1; i <= m; i++) for (j = i + 1; j <= m; j++) if (a[j] < a[i]) { t = a[i]; a[i] = a[j]; a[j] = t }
     return m % 2 ? a[(m + 1) / 2] : (a[m / 2] + a[m / 2 + 1]) / 2 }
   function lo(k, c,   i, x) { x = v[k, c, 1]; for (i = 2; i <= n[k]; i++) if (v[k, c, i] < x) x = v[k, c, i]; return x }
   function hi(k, c,   i, x) { x = v[k, c, 1]; for (i = 2; i <= n[k]; i++) if (v[k, c, i] > x) x = v[k, c, i]; return x }
-  END { for (k in n) printf "%s,%s,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%.3f,%.2f,%.2f,%.4f,%.4f,%.4f,%.3f,%s\n", k, key[k], n[k], med(k, 7), lo(k, 7), hi(k, 7),
+  END { for (k in n) printf "%s,%s,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%.3f,%.2f,%.2f,%.4f,%.4f,%.4f,%.3f,%s,%.4f,%.4f,%.4f\n", k, key[k], n[k], med(k, 7), lo(k, 7), hi(k, 7),
       med(k, 14), med(k, 17), med(k, 19), med(k, 20), lo(k, 20), hi(k, 20), med(k, 22), med(k, 23), med(k, 24), med(k, 25),
-      med(k, 26), med(k, 15), v[k, 27, 1] }' "$OUT/growth.csv" |
+      med(k, 26), med(k, 15), v[k, 27, 1], med(k, 28), med(k, 29), med(k, 30) }' "$OUT/growth.csv" |
   sort -t, -k2,2 -k3,3 -k1,1n > "$OUT/summary.csv.tmp"
-{ echo "points,mode,planes,dims,rounds,setup_s_med,setup_s_min,setup_s_max,whole_s_med,setup_cpu_s_med,ns_per_crossing_med,cpu_ns_per_crossing_med,cpu_ns_min,cpu_ns_max,bytes_per_point_med,load1_med,render_setup_s_med,load_s_med,check_s_med,process_cpu_s_med,engine"
+{ echo "points,mode,planes,dims,rounds,setup_s_med,setup_s_min,setup_s_max,whole_s_med,setup_cpu_s_med,ns_per_crossing_med,cpu_ns_per_crossing_med,cpu_ns_min,cpu_ns_max,bytes_per_point_med,load1_med,render_setup_s_med,load_s_med,check_s_med,process_cpu_s_med,engine,load_cpu_s_med,render_setup_cpu_s_med,itembuf_cpu_s_med"
   cat "$OUT/summary.csv.tmp"; } > "$OUT/summary.csv" && rm -f "$OUT/summary.csv.tmp"
 cat "$OUT/summary.csv"
 # the plots (gnuplot, pngcairo), one script kept beside them
