@@ -208,6 +208,45 @@ static void test_table1_view(void **st) {
   configScene(&c, "table1 view", 2);
 }
 
+/* A view of 150 degrees (the Table 1 scene): its rays take more than one
+   dominant axis, so the frame writes more than one copy of the points (it
+   writes only the copies the view's rays take), and every ray is still
+   the scalar walk's. */
+static void test_wide_view(void **st) {
+  (void)st;
+  NEED_AVX2();
+  pvhConfig c;
+  pvhConfigDefaults(&c);
+  pvWarnQuiet = 1;
+  assert_int_equal(pvhConfigLoad(&c, "configs/table1.ini"), PV_OK);
+  c.view.fov = 150;
+  for (int a = 0; a < 3; a++) /* the eye a fifth of the way to the centre: the grid fills the view */
+    c.view.eye[a] = c.view.center[a] + 0.2 * (c.view.eye[a] - c.view.center[a]);
+  c.view.width = c.view.height = small() ? 40 : 96;
+  pvhScene s;
+  tally ty;
+  c.intersect = PV_ISECT_WATERTIGHT;
+  c.sampling = PV_SAMPLE_PREINT;
+  assert_int_equal(pvhSceneLoad(&s, &c), PV_OK);
+  /* the dominant axes of the view's rays that enter the grid */
+  int axes = 0;
+  for (int y = 0; y < s.cam.height; y++)
+    for (int x = 0; x < s.cam.width; x++) {
+      const size_t p = (size_t)y * s.cam.width + x;
+      if (s.ib->start[p] == s.ib->start[p + 1]) continue;
+      double d[3];
+      pvCameraRay(&s.cam, x + 0.5, y + 0.5, d);
+      const int kz = fabs(d[2]) >= fabs(d[0]) && fabs(d[2]) >= fabs(d[1]) ? 2
+                     : fabs(d[1]) >= fabs(d[0])                           ? 1
+                                                                          : 0;
+      axes |= 1 << kz;
+    }
+  assert_true(axes != 1 && axes != 2 && axes != 4);
+  compareScene(&s.sc, "table1 view at 150 degrees", &ty);
+  assert_true(ty.covered > 0);
+  pvhSceneNix(&s);
+}
+
 /* A transfer function of more than 8 points (the frame's tables read by
    gathers and the ends located by the bin table, not by permutes and
    counting), on the Table 1 view. */
@@ -362,7 +401,7 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_walks),          cmocka_unit_test(test_table1_view),
       cmocka_unit_test(test_large_transfer), cmocka_unit_test(test_twisted_duct),
-      cmocka_unit_test(test_hard_cases),
+      cmocka_unit_test(test_hard_cases),     cmocka_unit_test(test_wide_view),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

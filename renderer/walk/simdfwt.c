@@ -35,7 +35,8 @@
 
 struct pvFwtFrame {
   /* per point, three copies (the ray's dominant axis kz = 0, 1, 2), each
-     the grid's x y z as (kx, ky, kz) and the field's value, in float */
+     the grid's x y z as (kx, ky, kz) and the field's value, in float; a
+     copy no ray of the view takes is not written (its pages never made) */
   float *pts;
   size_t np;
   /* per cell one word, read by one gather: its corners' largest distance
@@ -162,8 +163,29 @@ static float floatUp(double x) {
 typedef struct {
   const pvContext *sc;
   pvFwtFrame *fr;
-  double *dmax; /* per chunk of FWT_POINT_CHUNK points */
+  double *dmax;  /* per chunk of FWT_POINT_CHUNK points */
+  uint8_t *axes; /* per image row: bit kz set where a ray of the row has dominant axis kz */
+  int need;      /* the rows' bits together: the copies of the points written */
 } fwtJob;
+
+/* The dominant axes (pvWtRaySet's kz) of an image row's rays, made as
+   walkSpan makes them (pvCameraRay through the pixel centre). */
+static void fwtAxesRows(void *ctx, size_t lo, size_t hi, size_t c) {
+  const fwtJob *J = ctx;
+  const pvCamera *cam = J->sc->frame.cam;
+  (void)c;
+  for (size_t y = lo; y < hi; y++) {
+    uint8_t bits = 0;
+    for (int x = 0; x < cam->width; x++) {
+      double dir[3];
+      pvWtRay wr;
+      pvCameraRay(cam, x + 0.5, (double)y + 0.5, dir);
+      pvWtRaySet(&wr, cam->eye, dir);
+      bits |= (uint8_t)(1u << wr.kz);
+    }
+    J->axes[y] = bits;
+  }
+}
 
 static void fwtDistChunk(void *ctx, size_t lo, size_t hi, size_t c) {
   const fwtJob *J = ctx;
@@ -181,6 +203,7 @@ static void fwtPointChunk(void *ctx, size_t lo, size_t hi, size_t c) {
   const float *v = J->sc->data->field->v;
   (void)c;
   for (int kz = 0; kz < 3; kz++) {
+    if (!(J->need >> kz & 1)) continue;
     const int kx = (kz + 1) % 3, ky = (kz + 2) % 3; /* pvWtRaySet's axes */
     float *o = J->fr->pts + 4 * J->fr->np * (size_t)kz;
     for (size_t q = lo; q < hi; q++) {
@@ -246,12 +269,19 @@ int pvFwtFrameNew(const pvContext *sc, pvFwtIsa isa, pvFwtFrame **out) {
     return PV_ERESOURCE;
   }
   const size_t nc = pvGridCells(g), npc = pvParallelChunks(np, FWT_POINT_CHUNK);
-  fwtJob J = {sc, fr, pvMalloc(npc ? npc : 1, sizeof(double), "float default-mode frame")};
-  if (!J.dmax || !(fr->cellw = pvMalloc(nc ? nc : 1, sizeof(uint32_t), "float default-mode cell words"))) {
+  const int H = sc->frame.cam->height;
+  fwtJob J = {sc, fr, pvMalloc(npc ? npc : 1, sizeof(double), "float default-mode frame"),
+              pvMalloc(H > 0 ? (size_t)H : 1, 1, "float default-mode frame"), 0};
+  if (!J.dmax || !J.axes ||
+      !(fr->cellw = pvMalloc(nc ? nc : 1, sizeof(uint32_t), "float default-mode cell words"))) {
     free(J.dmax);
+    free(J.axes);
     pvFwtFrameNix(fr);
     return PV_ERESOURCE;
   }
+  if (H > 0) pvParallelFor((size_t)H, 16, fwtAxesRows, &J);
+  for (int y = 0; y < H; y++) J.need |= J.axes[y];
+  free(J.axes);
   pvParallelFor(np, FWT_POINT_CHUNK, fwtDistChunk, &J);
   double D = 0;
   for (size_t c = 0; c < npc; c++) D = fmax(D, J.dmax[c]);
