@@ -222,7 +222,7 @@ static void test_wide_view(void **st) {
   c.view.fov = 150;
   for (int a = 0; a < 3; a++) /* the eye a fifth of the way to the centre: the grid fills the view */
     c.view.eye[a] = c.view.center[a] + 0.2 * (c.view.eye[a] - c.view.center[a]);
-  c.view.width = c.view.height = small() ? 40 : 96;
+  c.view.width = c.view.height = 96; /* (under sanitizers too: at 40 x 40 the entering rays take one axis) */
   pvhScene s;
   tally ty;
   c.intersect = PV_ISECT_WATERTIGHT;
