@@ -78,6 +78,19 @@
    eye's plane is cut this fraction of its depth span before the plane, so
    the cut point projects in front of the eye. */
 #define PV_ITEMBUF_EYE_CUT 1e-12
+/* The item buffer's narrowing (itembuf.c, narrowSet): a pixel of a face's
+   box goes to the exact test when its sample point lies within this
+   margin of one of the face's projected triangles: NARROW_REL of the
+   face's projected extent (plus 2 pixels) and NARROW_FOCAL of the focal
+   length in pixels, thousands of times the float rounding of the
+   watertight test's ray-space vertices (2^-24 of their distance from the
+   ray, 2^-49 of their distance from the eye).  The narrowing is used for
+   a face whose vertices all lie within PV_ITEMBUF_NARROW_COS of the view
+   axis (cosine of the angle; depth^2 >= cos^2 |P - E|^2), where the
+   projection's stretch across the face is at most 1 / cos^2. */
+#define PV_ITEMBUF_NARROW_REL   0x1p-10
+#define PV_ITEMBUF_NARROW_FOCAL 0x1p-30
+#define PV_ITEMBUF_NARROW_COS   0.1
 
 /* Accuracy modes (walkmodes.c, patch.c, cellmap.c).
    A patch root counts when its u and v are within this of [0,1]. */

@@ -6,11 +6,17 @@
 ** grid) with the paper's rule, for the pixel centres and a stratum, and on
 ** the twisted duct with the watertight walk's face model; a frame reuses
 ** the item buffer of the frame before it when the view is unchanged, says
-** so, and gives the image pvRender gives with the serial item buffer.
+** so, and gives the image pvRender gives with the serial item buffer; and
+** the drawing (narrowed to the pixels near each face's projection, faces
+** that look away from every ray of their box culled, each face drawn
+** once) is bitwise the reference's (every pixel of every face's box by the
+** exact test, pvItemBufferReference) on the blunt fin and the twisted
+** duct, by both rules, from grazing, close, wide and near-eye views.
 */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
+#include <math.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -217,6 +223,136 @@ static void test_frames_cache_strata(void **st) {
   pvhSceneNix(&s);
 }
 
+/* The item buffer of camera cam, stratum st of n x n, as the reference
+   draws it (every pixel of every face's box by the exact test, no face
+   culled: pvItemBufferReference) and as the drawing does (narrowed,
+   culled, once per face: pvItemBufferBuild, pvItemBufferDraw on 1 and 2
+   threads): bitwise the same.  Returns the reference's fragments. */
+static size_t asReference(const pvhScene *s, const pvFaceModel *fm, const pvCamera *cam, int n, int st) {
+  pvItemBuffer *ref, *ib;
+  assert_int_equal(pvItemBufferReference(s->grid, s->planes, fm, cam, n, st, &ref), PV_OK);
+  assert_int_equal(pvItemBufferBuild(s->grid, s->planes, fm, cam, n, st, &ib), PV_OK);
+  sameItemBuffer(ref, ib);
+  pvItemBufferNix(ib);
+  for (int t = 1; t <= 2; t++) {
+    assert_int_equal(pvItemBufferDraw(s->grid, s->planes, fm, cam, n, st, t, &ib), PV_OK);
+    sameItemBuffer(ref, ib);
+    pvItemBufferNix(ib);
+  }
+  const size_t nf = ref->nfrag;
+  pvItemBufferNix(ref);
+  return nf;
+}
+
+/* Views of grid g that stress the narrowing and the facing cull, each
+   drawn by both rules (the paper's and the watertight model's) and
+   compared with the reference: the scene's own view and a stratum of
+   it; grazing views, the eye in the plane of each side of the grid's box
+   looking along it (faces edge-on to the rays, their triangles too thin
+   to orient); the eye just outside the grid looking in with a
+   wide field (faces behind and beside the eye); a close corner view at 150 degrees. */
+static void viewsAsReference(const pvhScene *s, int W, int H) {
+  const pvGrid *g = s->grid;
+  const pvFaceModel *fm = s->sc.data->model;
+  double c[3], d = 0;
+  for (int a = 0; a < 3; a++) {
+    c[a] = 0.5 * (g->bmin[a] + g->bmax[a]);
+    d += (g->bmax[a] - g->bmin[a]) * (g->bmax[a] - g->bmin[a]);
+  }
+  d = sqrt(d);
+  pvView v[8];
+  int nv = 0;
+  v[nv] = s->view;
+  v[nv].width = W;
+  v[nv++].height = H;
+  for (int a = 0; a < 3; a++) {
+    /* in the plane of the low side of axis a, looking along axis a+1 */
+    const int b = (a + 1) % 3;
+    pvView *w = &v[nv++];
+    memset(w, 0, sizeof *w);
+    for (int q = 0; q < 3; q++) w->eye[q] = w->center[q] = c[q];
+    w->eye[a] = w->center[a] = g->bmin[a];
+    w->eye[b] = c[b] - 2 * d;
+    w->up[a] = 1;
+    w->fov = 40;
+    w->width = W;
+    w->height = H;
+  }
+  {
+    pvView *w = &v[nv++];
+    memset(w, 0, sizeof *w);
+    /* a hair outside the k = 0 side, at its middle, looking in across
+       the grid: the faces round the eye partly behind it */
+    const size_t ij = (size_t)g->nj / 2 * g->ni + g->ni / 2, p0 = ij, p1 = ij + (size_t)g->ni * g->nj,
+                 p2 = ij + (size_t)(g->nk - 1) * g->ni * g->nj;
+    for (int q = 0; q < 3; q++) {
+      w->eye[q] = g->xyz[3 * p0 + q] + 0.05 * (g->xyz[3 * p0 + q] - g->xyz[3 * p1 + q]);
+      w->center[q] = g->xyz[3 * p2 + q];
+    }
+    int up = 0;
+    for (int q = 1; q < 3; q++)
+      if (fabs(w->center[q] - w->eye[q]) < fabs(w->center[up] - w->eye[up])) up = q;
+    w->up[up] = 1;
+    w->fov = 120;
+    w->width = W;
+    w->height = H;
+  }
+  {
+    pvView *w = &v[nv++];
+    memset(w, 0, sizeof *w);
+    for (int q = 0; q < 3; q++) {
+      w->eye[q] = g->bmin[q] - 0.02 * d;
+      w->center[q] = c[q];
+    }
+    w->up[2] = 1;
+    w->fov = 150;
+    w->width = W;
+    w->height = H;
+  }
+  for (int q = 0; q < nv; q++) {
+    pvCamera cam;
+    assert_int_equal(pvCameraSet(&cam, &v[q]), PV_OK);
+    size_t paper = asReference(s, NULL, &cam, 1, 0);
+    size_t wt = asReference(s, fm, &cam, 1, 0);
+    /* every view sees the grid */
+    assert_true(wt > 0);
+    if (q == 0) {
+      assert_true(paper > 0);
+      asReference(s, NULL, &cam, 2, 3);
+      asReference(s, fm, &cam, 2, 1);
+    }
+  }
+}
+
+static void test_bluntfin_as_reference(void **st) {
+  (void)st;
+  pvhScene s;
+  loadBluntFin(&s, PV_ISECT_WATERTIGHT, 1);
+  assert_non_null(s.sc.data->model);
+  viewsAsReference(&s, 129, 101);
+  pvhSceneNix(&s);
+}
+
+static void test_twisted_as_reference(void **st) {
+  (void)st;
+  pvhConfig c;
+  pvhScene s;
+  pvhConfigDefaults(&c);
+  c.model = 1;
+  c.dims[0] = 14;
+  c.dims[1] = 12;
+  c.dims[2] = 16;
+  c.view.width = 97;
+  c.view.height = 83;
+  c.intersect = PV_ISECT_WATERTIGHT;
+  c.threads = 2;
+  pvWarnQuiet = 1;
+  assert_int_equal(pvhSceneLoad(&s, &c), PV_OK);
+  assert_non_null(s.sc.data->model);
+  viewsAsReference(&s, 97, 83);
+  pvhSceneNix(&s);
+}
+
 static void test_draw_refuses(void **st) {
   (void)st;
   pvhScene s;
@@ -230,9 +366,10 @@ static void test_draw_refuses(void **st) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_bluntfin_paper_rule), cmocka_unit_test(test_bluntfin_watertight),
-      cmocka_unit_test(test_twisted_watertight),  cmocka_unit_test(test_frames_cache),
-      cmocka_unit_test(test_frames_cache_strata), cmocka_unit_test(test_draw_refuses),
+      cmocka_unit_test(test_bluntfin_paper_rule),   cmocka_unit_test(test_bluntfin_watertight),
+      cmocka_unit_test(test_twisted_watertight),    cmocka_unit_test(test_frames_cache),
+      cmocka_unit_test(test_frames_cache_strata),   cmocka_unit_test(test_draw_refuses),
+      cmocka_unit_test(test_bluntfin_as_reference), cmocka_unit_test(test_twisted_as_reference),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

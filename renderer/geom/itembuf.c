@@ -27,6 +27,8 @@ typedef struct {
   uint32_t cell;
   uint8_t face;
   int8_t hand;    /* the cell's handedness (pvFrag.hand) */
+  uint8_t inView; /* every vertex before the eye within PV_ITEMBUF_NARROW_COS
+                     of the view axis: sx, sy its projections (narrowSet) */
   uint16_t block; /* its block (multi-block scenes) */
 } bface;
 
@@ -120,6 +122,201 @@ static int fragOfWt(const bface *bf, const pvCamera *cam, double px, double py, 
   return hit;
 }
 
+/* ---------------------------------------- the pixels a face can draw */
+
+/* Which pixels of a face's box go to the exact test (fragOf, fragOfWt):
+   those whose sample point lies within a margin mu of one of the face's
+   projected triangles a b c, a c d (the two the exact tests decide on),
+   each triangle a set of nh half-planes A x + B y + C >= 0 (mu in C): its
+   three edges as signed distances, or, for a triangle too thin to orient,
+   the four sides of its box; all: every pixel (no narrowing). */
+typedef struct {
+  int all;
+  int nh[2];
+  double A[2][4], B[2][4], C[2][4];
+} faceNarrow;
+
+/* The narrowing of face b.  The paper's rule tests the same projected
+   triangles in the same doubles (triInside), so a pixel it draws lies in
+   one.  The watertight test decides in ray space, on the vertices
+   rounded to float: a ray it finds in a triangle passes within 2^-24 of
+   their distance from the ray (and 2^-49 of their distance from the eye)
+   of the true triangle, so its sample point lies, on the image, within a
+   like fraction of the face's projected extent of the projected triangle
+   -- the projection of a face wholly before the eye and near the view
+   axis (b->inView) stretching it by at most 1 / PV_ITEMBUF_NARROW_COS^2
+   across the face.  mu is thousands of times that; a face not inView is
+   not narrowed. */
+static void narrowSet(const bface *b, int wt, const pvCamera *cam, faceNarrow *nw) {
+  static const int tv[2][3] = {{0, 1, 2}, {0, 2, 3}};
+  double minx = b->sx[0], maxx = minx, miny = b->sy[0], maxy = miny;
+  nw->all = wt && !b->inView;
+  if (nw->all) return;
+  for (int q = 1; q < 4; q++) {
+    minx = fmin(minx, b->sx[q]);
+    maxx = fmax(maxx, b->sx[q]);
+    miny = fmin(miny, b->sy[q]);
+    maxy = fmax(maxy, b->sy[q]);
+  }
+  const double focal = 0.5 * fmax(cam->width / cam->w, cam->height / cam->h);
+  const double mu =
+      PV_ITEMBUF_NARROW_REL * (fmax(maxx - minx, maxy - miny) + 2) + PV_ITEMBUF_NARROW_FOCAL * focal;
+  if (!isfinite(mu)) {
+    nw->all = 1;
+    return;
+  }
+  for (int t = 0; t < 2; t++) {
+    double x[3], y[3], l2 = 0;
+    for (int e = 0; e < 3; e++) {
+      x[e] = b->sx[tv[t][e]];
+      y[e] = b->sy[tv[t][e]];
+    }
+    for (int e = 0; e < 3; e++) {
+      const double dx = x[(e + 1) % 3] - x[e], dy = y[(e + 1) % 3] - y[e];
+      l2 = fmax(l2, dx * dx + dy * dy);
+    }
+    const double area = (x[1] - x[0]) * (y[2] - y[0]) - (y[1] - y[0]) * (x[2] - x[0]);
+    if (!(fabs(area) > 1e-6 * l2)) {
+      /* too thin to orient: the box, widened by mu */
+      const double bx0 = fmin(x[0], fmin(x[1], x[2])), bx1 = fmax(x[0], fmax(x[1], x[2]));
+      const double by0 = fmin(y[0], fmin(y[1], y[2])), by1 = fmax(y[0], fmax(y[1], y[2]));
+      const double A[4] = {1, -1, 0, 0}, B[4] = {0, 0, 1, -1}, C[4] = {-bx0, bx1, -by0, by1};
+      for (int h = 0; h < 4; h++) {
+        nw->A[t][h] = A[h];
+        nw->B[t][h] = B[h];
+        nw->C[t][h] = C[h] + mu;
+      }
+      nw->nh[t] = 4;
+      continue;
+    }
+    const double sg = area > 0 ? 1 : -1;
+    for (int e = 0; e < 3; e++) {
+      const double dx = x[(e + 1) % 3] - x[e], dy = y[(e + 1) % 3] - y[e], len = sqrt(dx * dx + dy * dy);
+      nw->A[t][e] = -sg * dy / len;
+      nw->B[t][e] = sg * dx / len;
+      nw->C[t][e] = sg * (dy * x[e] - dx * y[e]) / len + mu;
+    }
+    nw->nh[t] = 3;
+  }
+}
+
+/* 0 when sample point (px,py) is surely outside both triangles. */
+static int narrowMaybe(const faceNarrow *nw, double px, double py) {
+  if (nw->all) return 1;
+  for (int t = 0; t < 2; t++) {
+    int h = 0;
+    while (h < nw->nh[t] && nw->A[t][h] * px + nw->B[t][h] * py + nw->C[t][h] >= 0) h++;
+    if (h == nw->nh[t]) return 1;
+  }
+  return 0;
+}
+
+/* 1 when no sample point of columns x0..x1, rows y0..y1 can draw face b
+   because the face looks away from its rays.  A sample point lies in
+   [x0, x1 + 1] x [y0, y1 + 1], and its ray's direction, before
+   pvCameraRay normalizes it, Du = f + a r + b u, is affine in it: a
+   function affine in Du less a margin times |Du| (convex) is least at a
+   corner of the rectangle, so the four corners decide for every ray.
+   The paper's rule draws where nin . D > 0: away when nin . Du is below
+   -1e-9 |nin| |Du| at every corner.  The watertight test draws triangle
+   p q r where outSign sign(n . D) < 0, n = (q - p) x (r - p), the sign
+   being its ray-space orientation times the ray's (the ray-space area is
+   n . D / D[kz]) from the float-rounded vertices: for a ray it holds,
+   those lie within 2 L of it (L the triangle's longest edge) and rounding
+   moves the area by under 2^-18 L^2 + 2^-45 R L (R: the vertices' largest
+   distance from the eye), so outSign n . Du above (2^-10 L^2 + 2^-40 R L)
+   |Du| at every corner, for both triangles, is away for every ray. */
+static int faceAway(const bface *b, int wt, const pvCamera *cam, int x0, int x1, int y0, int y1) {
+  double Du[4][3], Dn[4];
+  for (int c = 0; c < 4; c++) {
+    const double px = c & 1 ? x1 + 1.0 : x0, py = c & 2 ? y1 + 1.0 : y0;
+    const double a = (2.0 * px / cam->width - 1.0) * cam->w, bb = (1.0 - 2.0 * py / cam->height) * cam->h;
+    for (int q = 0; q < 3; q++) Du[c][q] = cam->f[q] + a * cam->r[q] + bb * cam->u[q];
+    Dn[c] = sqrt(Du[c][0] * Du[c][0] + Du[c][1] * Du[c][1] + Du[c][2] * Du[c][2]);
+  }
+  if (!wt) {
+    const double nn = sqrt(b->nin[0] * b->nin[0] + b->nin[1] * b->nin[1] + b->nin[2] * b->nin[2]);
+    for (int c = 0; c < 4; c++)
+      if (!(b->nin[0] * Du[c][0] + b->nin[1] * Du[c][1] + b->nin[2] * Du[c][2] < -1e-9 * nn * Dn[c]))
+        return 0;
+    return 1;
+  }
+  double R = 0;
+  for (int q = 0; q < 4; q++) {
+    const double e0 = b->P[q][0] - cam->eye[0], e1 = b->P[q][1] - cam->eye[1], e2 = b->P[q][2] - cam->eye[2];
+    R = fmax(R, sqrt(e0 * e0 + e1 * e1 + e2 * e2));
+  }
+  for (int t = 0; t < 2; t++) {
+    const float *pa = b->P[0], *pb = b->P[1 + t], *pc = b->P[2 + t];
+    double u[3], v[3], w[3];
+    for (int q = 0; q < 3; q++) {
+      u[q] = (double)pb[q] - pa[q];
+      v[q] = (double)pc[q] - pa[q];
+      w[q] = (double)pc[q] - pb[q];
+    }
+    const double L2 =
+        fmax(u[0] * u[0] + u[1] * u[1] + u[2] * u[2],
+             fmax(v[0] * v[0] + v[1] * v[1] + v[2] * v[2], w[0] * w[0] + w[1] * w[1] + w[2] * w[2]));
+    const double L = sqrt(L2), tau = 0x1p-10 * L2 + 0x1p-40 * R * L;
+    const double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+    for (int c = 0; c < 4; c++)
+      if (!(b->outSign * (n[0] * Du[c][0] + n[1] * Du[c][1] + n[2] * Du[c][2]) > tau * Dn[c])) return 0;
+  }
+  return 1;
+}
+
+/* A fragment as it is kept before its pixel's list is made (and sent
+   between ranks): its pixel and itself. */
+typedef struct {
+  uint32_t pixel;
+  pvFrag fr;
+} pixFrag;
+
+/* Fragments as they are found, in the order found. */
+typedef struct {
+  pixFrag *r;
+  size_t m, cap;
+} fragList;
+
+static int fragPush(fragList *L, uint32_t pixel, const bface *b, double t) {
+  if (L->m == L->cap) {
+    const size_t cap = L->cap ? 2 * L->cap : 256;
+    pixFrag *grown = realloc(L->r, cap * sizeof *grown);
+    if (!grown) return pvErrSet(PV_ERESOURCE, "item buffer fragments: cannot allocate %zu", cap);
+    L->r = grown;
+    L->cap = cap;
+  }
+  pixFrag *r = &L->r[L->m++];
+  memset(r, 0, sizeof *r); /* no stray bytes (sent between ranks) */
+  r->pixel = pixel;
+  r->fr.t = t;
+  r->fr.cell = b->cell;
+  r->fr.face = b->face;
+  r->fr.hand = b->hand;
+  r->fr.block = b->block;
+  return PV_OK;
+}
+
+/* The fragments of face b over columns x0..x1 of rows y0..y1, appended to
+   L in row-major order: every pixel's exact test (fragOf, fragOfWt) where
+   narrowSet leaves it possible (the caller culls faces that faceAway). */
+static int faceFrags(const bface *b, int wt, const pvCamera *cam, int n, int s, int x0, int x1, int y0,
+                     int y1, fragList *L) {
+  const int W = cam->width;
+  faceNarrow nw;
+  narrowSet(b, wt, cam, &nw);
+  for (int y = y0; y <= y1; y++)
+    for (int x = x0; x <= x1; x++) {
+      double t[2] = {0, 0}, px, py;
+      pvSamplePoint(x, y, s, n, &px, &py);
+      if (!narrowMaybe(&nw, px, py)) continue;
+      const int nt = wt ? fragOfWt(b, cam, px, py, t) : fragOf(b, cam, px, py, t);
+      for (int e = 0; e < nt; e++)
+        if (fragPush(L, (uint32_t)((size_t)y * W + x), b, t[e])) return PV_ERESOURCE;
+    }
+  return PV_OK;
+}
+
 static int fragCmp(const void *pa, const void *pb) {
   const pvFrag *a = pa, *b = pb;
   if (a->t != b->t) return a->t < b->t ? -1 : 1;
@@ -176,18 +373,23 @@ static int faceOf(const ibSource *src, int blk, const pvCamera *cam, int i, int 
   const pvFaceModel *fm = src->fm;
   size_t v[4];
   double P[4][3], cc[3], fc[3] = {0, 0, 0};
-  int bad = 0, behind = 0, fam;
+  int bad = 0, behind = 0, fam, inView = 1;
   double depth[4];
   pvFaceVertices(g, i, j, k, face, v);
   for (int q = 0; q < 4; q++) {
+    double r2 = 0;
     for (int a = 0; a < 3; a++) {
       P[q][a] = g->xyz[3 * v[q] + a];
       fc[a] += 0.25 * P[q][a];
+      r2 += (P[q][a] - cam->eye[a]) * (P[q][a] - cam->eye[a]);
     }
     if (!isfinite(P[q][0] + P[q][1] + P[q][2])) bad = 1;
     pvCameraProject(cam, P[q], &bf->sx[q], &bf->sy[q], &depth[q]);
     if (!(depth[q] > 0)) behind++;
+    if (!(depth[q] > 0 && depth[q] * depth[q] >= PV_ITEMBUF_NARROW_COS * PV_ITEMBUF_NARROW_COS * r2))
+      inView = 0;
   }
+  bf->inView = (uint8_t)inView;
   /* the paper's rule draws only faces wholly before the eye; the
      watertight walk's, every face some of which is (an eye near the
      boundary): its box is that of the part before the eye */
@@ -331,10 +533,12 @@ static int faceBox(const bface *b, int wt, int n, int W, int H, int *x0, int *x1
   return *x0 <= *x1 && *y0 <= *y1;
 }
 
-/* Draw face b over columns x0..x1 of rows y0..y1: pass 0 counts each
-   pixel's fragments in ib->start, pass 1 stores them at cursor. */
-static void drawFace(const bface *b, int wt, const pvCamera *cam, int n, int s, pvItemBuffer *ib,
-                     uint32_t *cursor, int pass, int x0, int x1, int y0, int y1) {
+/* Draw face b over columns x0..x1 of rows y0..y1 by the exact test at
+   every pixel, none narrowed or culled (the reference, drawAll): pass 0
+   counts each pixel's fragments in ib->start, pass 1 stores them at
+   cursor. */
+static void drawFaceAll(const bface *b, int wt, const pvCamera *cam, int n, int s, pvItemBuffer *ib,
+                        uint32_t *cursor, int pass, int x0, int x1, int y0, int y1) {
   const int W = ib->width;
   for (int y = y0; y <= y1; y++)
     for (int x = x0; x <= x1; x++) {
@@ -358,19 +562,30 @@ static void drawFace(const bface *b, int wt, const pvCamera *cam, int n, int s, 
 }
 
 /* Sort pixel p's fragments and drop repeats of one face at one t (a folded
-   quad drawn twice), in place; returns how many are kept. */
+   quad drawn twice), in place; returns how many are kept.  fragCmp orders
+   distinct fragments totally (two that compare equal are one face's
+   repeat, alike in every field), so the list is the same whatever order
+   the fragments came in; a short list is sorted by insertion. */
 static uint32_t sortPixel(pvItemBuffer *ib, size_t p) {
   const uint32_t b0 = ib->start[p], e = ib->start[p + 1];
+  pvFrag *f = ib->frag;
   uint32_t w = b0;
-  qsort(ib->frag + b0, e - b0, sizeof(pvFrag), fragCmp);
+  if (e - b0 > 16)
+    qsort(f + b0, e - b0, sizeof(pvFrag), fragCmp);
+  else
+    for (uint32_t q = b0 + 1; q < e; q++) {
+      const pvFrag x = f[q];
+      uint32_t r = q;
+      for (; r > b0 && fragCmp(&f[r - 1], &x) > 0; r--) f[r] = f[r - 1];
+      f[r] = x;
+    }
   for (uint32_t q = b0; q < e; q++) {
-    const pvFrag *fr = &ib->frag[q];
+    const pvFrag *fr = &f[q];
     int dup = 0;
     for (uint32_t r = b0; r < w; r++)
-      if (ib->frag[r].cell == fr->cell && ib->frag[r].face == fr->face && ib->frag[r].t == fr->t &&
-          ib->frag[r].block == fr->block)
+      if (f[r].cell == fr->cell && f[r].face == fr->face && f[r].t == fr->t && f[r].block == fr->block)
         dup = 1;
-    if (!dup) ib->frag[w++] = *fr;
+    if (!dup) f[w++] = *fr;
   }
   return w - b0;
 }
@@ -445,11 +660,13 @@ static int ibDone(pvItemBuffer *ib, uint32_t *cursor, size_t npix, int rc, pvIte
   return rc;
 }
 
-/* The item buffer of stratum s of n x n (n = 1: the pixel centres) from
-   the nb collected faces bf (wt: drawn by the watertight test), on this
-   thread: the reference the parallel drawing (pvItemBufferDraw) equals. */
-static int draw(const bface *bf, long nb, long skipped, int wt, const pvCamera *cam, int n, int s,
-                pvItemBuffer **out) {
+/* The reference item buffer of stratum s of n x n (n = 1: the pixel
+   centres) from the nb collected faces bf (wt: drawn by the watertight
+   test), on this thread: every face's box drawn by the exact test at
+   every pixel, twice (count, then fill).  The drawing in bands
+   (drawBanded) makes the same item buffer with far fewer tests. */
+static int drawAll(const bface *bf, long nb, long skipped, int wt, const pvCamera *cam, int n, int s,
+                   pvItemBuffer **out) {
   const int W = cam->width, H = cam->height;
   const size_t npix = (size_t)W * H;
   uint32_t *cursor = NULL;
@@ -465,7 +682,7 @@ static int draw(const bface *bf, long nb, long skipped, int wt, const pvCamera *
     for (long f = 0; f < nb; f++) {
       int x0, x1, y0, y1;
       if (faceBox(&bf[f], wt, n, W, H, &x0, &x1, &y0, &y1))
-        drawFace(&bf[f], wt, cam, n, s, ib, cursor, pass, x0, x1, y0, y1);
+        drawFaceAll(&bf[f], wt, cam, n, s, ib, cursor, pass, x0, x1, y0, y1);
     }
   }
   return ibDone(ib, cursor, npix, PV_OK, out);
@@ -473,8 +690,172 @@ fail:
   return ibDone(ib, cursor, npix, rc, out);
 }
 
-/* The item buffer of the sources' boundary faces. */
-static int build(const ibSource *src, int nsrc, const pvCamera *cam, int n, int s, pvItemBuffer **out) {
+/* ------------------------------------------------------ drawn in bands */
+
+/* The shared state of a drawing: the faces binned by bands of
+   PV_ITEMBUF_BAND_ROWS rows (each band's faces in collection order),
+   each band's fragments as found, the item buffer being filled.  A band's
+   pixels are written only by the thread that drew the band, so nothing
+   is locked. */
+typedef struct {
+  const bface *bf;
+  const pvCamera *cam;
+  int wt, n, s, nbands;
+  int (*box)[4];   /* per face: x0 x1 y0 y1 */
+  long *bandStart; /* nbands + 1 offsets into bandFace */
+  long *bandFace;
+  fragList *band; /* per band: its fragments (pass 0), put in place (pass 1) */
+  pvItemBuffer *ib;
+  uint32_t *cursor; /* pass 1: each pixel's next slot, then its kept count */
+  long dups;        /* fragments dropped as repeats (m_lock) */
+  int failed;       /* a band ran out of memory (m_lock) */
+} drawJob;
+
+/* Band b of a drawing: pass 0 finds its faces' fragments (faceFrags, once
+   each) and counts them per pixel; pass 1 puts them in their pixels'
+   slots and sorts and de-duplicates each pixel's list.  Returns the
+   repeats dropped, or -1 (out of memory, said). */
+static long drawBand(drawJob *job, int b, int pass) {
+  const int W = job->ib->width, H = job->ib->height, r0 = b * PV_ITEMBUF_BAND_ROWS,
+            r1 = r0 + PV_ITEMBUF_BAND_ROWS - 1 < H - 1 ? r0 + PV_ITEMBUF_BAND_ROWS - 1 : H - 1;
+  fragList *L = &job->band[b];
+  long dups = 0;
+  if (pass == 0) {
+    for (long q = job->bandStart[b]; q < job->bandStart[b + 1]; q++) {
+      const long f = job->bandFace[q];
+      const int *bx = job->box[f];
+      if (faceFrags(&job->bf[f], job->wt, job->cam, job->n, job->s, bx[0], bx[1], bx[2] > r0 ? bx[2] : r0,
+                    bx[3] < r1 ? bx[3] : r1, L))
+        return -1;
+    }
+    for (size_t q = 0; q < L->m; q++) job->ib->start[L->r[q].pixel]++;
+    return 0;
+  }
+  for (size_t q = 0; q < L->m; q++) job->ib->frag[job->cursor[L->r[q].pixel]++] = L->r[q].fr;
+  free(L->r);
+  L->r = NULL;
+  L->m = L->cap = 0;
+  for (size_t p = (size_t)r0 * W; p < (size_t)(r1 + 1) * W; p++) {
+    job->cursor[p] = sortPixel(job->ib, p);
+    dups += (long)(job->ib->start[p + 1] - job->ib->start[p]) - (long)job->cursor[p];
+  }
+  return dups;
+}
+
+/* One thread's share of a pass: bands dealt by m_next. */
+static void drawBands(drawJob *job, void *passp) {
+  const int pass = (int)(intptr_t)passp;
+  long dups = 0;
+  int failed = 0;
+  unsigned b;
+  while ((b = m_next()) < (unsigned)job->nbands) {
+    const long d = failed ? 0 : drawBand(job, (int)b, pass);
+    if (d < 0)
+      failed = 1;
+    else
+      dups += d;
+  }
+  if (dups || failed) {
+    m_lock();
+    job->dups += dups;
+    job->failed |= failed;
+    m_unlock();
+  }
+}
+
+/* A pass over the bands on `threads` threads (m_fork), or on this one
+   (threads 0: a caller that may be inside an m_fork). */
+static int bandPass(drawJob *job, int threads, int pass) {
+  if (!threads) {
+    for (int b = 0; b < job->nbands; b++) {
+      const long d = drawBand(job, b, pass);
+      if (d < 0) return PV_ERESOURCE;
+      job->dups += d;
+    }
+    return PV_OK;
+  }
+  if (m_set_procs(threads) || m_fork(drawBands, job, (void *)(intptr_t)pass)) return PV_ERESOURCE;
+  /* the message was the failing thread's */
+  if (job->failed) return pvErrSet(PV_ERESOURCE, "item buffer fragments: out of memory");
+  return PV_OK;
+}
+
+/* The item buffer of stratum s of n x n from the nb collected faces bf
+   (wt: the watertight test), drawn in bands of rows on `threads` threads
+   (0: on this one): each face's box (faceBox) binned by band, a face that
+   looks away from every ray of its box (faceAway) dropped, each band's
+   faces drawn once (faceFrags), their fragments counted, placed, sorted
+   and de-duplicated pixel by pixel.  drawAll's item buffer, bitwise, for
+   every thread count (test_itembuf). */
+static int drawBanded(const bface *bf, long nb, long skipped, int wt, const pvCamera *cam, int n, int s,
+                      int threads, pvItemBuffer **out) {
+  const int W = cam->width, H = cam->height;
+  const size_t npix = (size_t)W * H;
+  drawJob job;
+  int rc = PV_ERESOURCE;
+  memset(&job, 0, sizeof job);
+  job.bf = bf;
+  job.cam = cam;
+  job.wt = wt;
+  job.n = n;
+  job.s = s;
+  job.nbands = (H + PV_ITEMBUF_BAND_ROWS - 1) / PV_ITEMBUF_BAND_ROWS;
+  job.box = pvMalloc(nb ? (size_t)nb : 1, sizeof *job.box, "item buffer faces");
+  job.bandStart = pvCalloc((size_t)job.nbands + 1, sizeof *job.bandStart, "item buffer bands");
+  job.band = pvCalloc(job.nbands ? (size_t)job.nbands : 1, sizeof *job.band, "item buffer bands");
+  job.cursor = pvMalloc(npix ? npix : 1, sizeof(uint32_t), "item buffer");
+  if (!job.box || !job.bandStart || !job.band || !job.cursor || !(job.ib = ibNew(W, H, skipped))) goto done;
+
+  /* every face's pixel box, and the faces of each band in face order */
+  for (long f = 0; f < nb; f++) {
+    int *bx = job.box[f];
+    if (!faceBox(&bf[f], wt, n, W, H, &bx[0], &bx[1], &bx[2], &bx[3]) ||
+        faceAway(&bf[f], wt, cam, bx[0], bx[1], bx[2], bx[3])) {
+      bx[2] = 1;
+      bx[3] = 0;
+      continue;
+    }
+    for (int b = bx[2] / PV_ITEMBUF_BAND_ROWS; b <= bx[3] / PV_ITEMBUF_BAND_ROWS; b++) job.bandStart[b + 1]++;
+  }
+  for (int b = 0; b < job.nbands; b++) job.bandStart[b + 1] += job.bandStart[b];
+  job.bandFace = pvMalloc(job.bandStart[job.nbands] ? (size_t)job.bandStart[job.nbands] : 1,
+                          sizeof *job.bandFace, "item buffer bands");
+  if (!job.bandFace) goto done;
+  {
+    long *fill = pvMalloc(job.nbands ? (size_t)job.nbands : 1, sizeof *fill, "item buffer bands");
+    if (!fill) goto done;
+    memcpy(fill, job.bandStart, (size_t)job.nbands * sizeof *fill);
+    for (long f = 0; f < nb; f++)
+      for (int b = job.box[f][2] / PV_ITEMBUF_BAND_ROWS;
+           job.box[f][2] <= job.box[f][3] && b <= job.box[f][3] / PV_ITEMBUF_BAND_ROWS; b++)
+        job.bandFace[fill[b]++] = f;
+    free(fill);
+  }
+
+  /* find and count, offsets, place and sort */
+  if ((rc = bandPass(&job, threads, 0))) goto done;
+  if ((rc = fragOffsets(job.ib, npix))) goto done;
+  memcpy(job.cursor, job.ib->start, npix * sizeof(uint32_t));
+  if ((rc = bandPass(&job, threads, 1))) goto done;
+  if (job.dups) closeGaps(job.ib, job.cursor, npix); /* the gaps the repeats left */
+  *out = job.ib;
+  job.ib = NULL;
+  rc = PV_OK;
+done:
+  for (int b = 0; job.band && b < job.nbands; b++) free(job.band[b].r);
+  free(job.box);
+  free(job.bandStart);
+  free(job.bandFace);
+  free(job.band);
+  free(job.cursor);
+  pvItemBufferNix(job.ib);
+  return rc;
+}
+
+/* The item buffer of the sources' boundary faces: drawn in bands on this
+   thread, or (reference) by drawAll. */
+static int build(const ibSource *src, int nsrc, const pvCamera *cam, int n, int s, int reference,
+                 pvItemBuffer **out) {
   long nb = 0, skipped = 0;
   bface *bf;
   int rc;
@@ -484,16 +865,11 @@ static int build(const ibSource *src, int nsrc, const pvCamera *cam, int n, int 
                       pvGridCells(src[b].g));
   if (!(bf = pvMalloc((size_t)maxFacesOf(src, nsrc), sizeof *bf, "item buffer faces"))) return PV_ERESOURCE;
   for (int b = 0; b < nsrc; b++) nb += collectFaces(&src[b], b, cam, bf + nb, &skipped);
-  rc = draw(bf, nb, skipped, src[0].fm != NULL, cam, n, s, out);
+  rc = reference ? drawAll(bf, nb, skipped, src[0].fm != NULL, cam, n, s, out)
+                 : drawBanded(bf, nb, skipped, src[0].fm != NULL, cam, n, s, 0, out);
   free(bf);
   return rc;
 }
-
-/* A fragment as it is sent between ranks: its pixel and itself. */
-typedef struct {
-  uint32_t pixel;
-  pvFrag fr;
-} pixFrag;
 
 size_t pvItemFragBytes(void) { return sizeof(pixFrag); }
 
@@ -501,47 +877,24 @@ size_t pvItemFragBytes(void) { return sizeof(pixFrag); }
 typedef struct {
   const pvCamera *cam;
   int n, s, wt;
-  pixFrag *out;
-  size_t m, cap;
+  fragList L;
   int failed;
 } fragSink;
 
+/* drawBanded's fragments of face b, each kept with its pixel. */
 static void emitFrags(void *ctx, const bface *b) {
   fragSink *F = ctx;
   const int W = F->cam->width, H = F->cam->height;
   int x0, x1, y0, y1;
-  if (F->failed || !faceBox(b, F->wt, F->n, W, H, &x0, &x1, &y0, &y1)) return;
-  /* drawFace's pixels and fragments, each kept with its pixel */
-  for (int y = y0; y <= y1; y++)
-    for (int x = x0; x <= x1; x++) {
-      double t[2] = {0, 0}, px, py;
-      pvSamplePoint(x, y, F->s, F->n, &px, &py);
-      const int nt = F->wt ? fragOfWt(b, F->cam, px, py, t) : fragOf(b, F->cam, px, py, t);
-      for (int e = 0; e < nt; e++) {
-        if (F->m == F->cap) {
-          pixFrag *grown = realloc(F->out, 2 * F->cap * sizeof *F->out);
-          if (!grown) {
-            F->failed = 1;
-            return;
-          }
-          F->out = grown;
-          F->cap *= 2;
-        }
-        pixFrag *r = &F->out[F->m++];
-        memset(r, 0, sizeof *r);
-        r->pixel = (uint32_t)((size_t)y * W + x);
-        r->fr.t = t[e];
-        r->fr.cell = b->cell;
-        r->fr.face = b->face;
-        r->fr.hand = b->hand;
-        r->fr.block = b->block;
-      }
-    }
+  if (F->failed || !faceBox(b, F->wt, F->n, W, H, &x0, &x1, &y0, &y1) ||
+      faceAway(b, F->wt, F->cam, x0, x1, y0, y1))
+    return;
+  if (faceFrags(b, F->wt, F->cam, F->n, F->s, x0, x1, y0, y1, &F->L)) F->failed = 1;
 }
 
 int pvItemFragsOfSlab(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm, const pvCamera *cam,
                       const pvSlab *slab, int n, int s, void **frags, long *nfrags, long *skipped) {
-  fragSink F = {cam, n, s, fm != NULL, NULL, 0, 1024, 0};
+  fragSink F = {cam, n, s, fm != NULL, {NULL, 0, 0}, 0};
   const ibSource src = {g,
                         fp,
                         fm,
@@ -556,14 +909,15 @@ int pvItemFragsOfSlab(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel
   *skipped = 0;
   if (n < 1 || s < 0 || s >= n * n)
     return pvErrSet(PV_EINTERNAL, "item buffer: stratum %d of %d x %d does not exist", s, n, n);
-  if (!(F.out = pvMalloc(F.cap, sizeof *F.out, "item buffer fragments"))) return PV_ERESOURCE;
   (void)collectFaces(&src, 0, cam, NULL, skipped);
   if (F.failed) {
-    free(F.out);
-    return pvErrSet(PV_ERESOURCE, "item buffer fragments: cannot allocate %zu", 2 * F.cap);
+    free(F.L.r);
+    return PV_ERESOURCE;
   }
-  *frags = F.out;
-  *nfrags = (long)F.m;
+  /* an empty list is still an allocation (the caller frees it) */
+  if (!F.L.r && !(F.L.r = pvMalloc(1, sizeof *F.L.r, "item buffer fragments"))) return PV_ERESOURCE;
+  *frags = F.L.r;
+  *nfrags = (long)F.L.m;
   return PV_OK;
 }
 
@@ -595,146 +949,35 @@ fail:
   return ibDone(ib, cursor, npix, rc, out);
 }
 
-/* ------------------------------------------------ drawn in parallel */
-
-/* The shared state of a parallel drawing: the faces binned by bands of
-   PV_ITEMBUF_BAND_ROWS rows (each band's faces in the serial order), the
-   item buffer being filled.  A band's pixels are written only by the
-   thread that drew the band, so nothing is locked. */
-typedef struct {
-  const bface *bf;
-  const pvFaceModel *fm;
-  const pvCamera *cam;
-  int n, s, nbands;
-  int (*box)[4];   /* per face: x0 x1 y0 y1 */
-  long *bandStart; /* nbands + 1 offsets into bandFace */
-  long *bandFace;
-  pvItemBuffer *ib;
-  uint32_t *cursor; /* pass 1: each pixel's next slot, then its kept count */
-  long dups;        /* fragments dropped as repeats (m_lock) */
-} drawJob;
-
-/* One thread's share of a pass: bands dealt by m_next; pass 0 counts,
-   pass 1 stores, sorts and de-duplicates each pixel's fragments. */
-static void drawBands(drawJob *job, void *passp) {
-  const int pass = (int)(intptr_t)passp, W = job->ib->width, H = job->ib->height;
-  long dups = 0;
-  unsigned b;
-  while ((b = m_next()) < (unsigned)job->nbands) {
-    const int r0 = (int)b * PV_ITEMBUF_BAND_ROWS,
-              r1 = r0 + PV_ITEMBUF_BAND_ROWS - 1 < H - 1 ? r0 + PV_ITEMBUF_BAND_ROWS - 1 : H - 1;
-    for (long q = job->bandStart[b]; q < job->bandStart[b + 1]; q++) {
-      const long f = job->bandFace[q];
-      const int *bx = job->box[f];
-      drawFace(&job->bf[f], job->fm != NULL, job->cam, job->n, job->s, job->ib, job->cursor, pass, bx[0],
-               bx[1], bx[2] > r0 ? bx[2] : r0, bx[3] < r1 ? bx[3] : r1);
-    }
-    if (pass == 1)
-      for (size_t p = (size_t)r0 * W; p < (size_t)(r1 + 1) * W; p++) {
-        job->cursor[p] = sortPixel(job->ib, p);
-        dups += (long)(job->ib->start[p + 1] - job->ib->start[p]) - (long)job->cursor[p];
-      }
-  }
-  if (dups) {
-    m_lock();
-    job->dups += dups;
-    m_unlock();
-  }
-}
-
-static int forkPass(drawJob *job, int threads, int pass) {
-  if (m_set_procs(threads) || m_fork(drawBands, job, (void *)(intptr_t)pass)) return PV_ERESOURCE;
-  return PV_OK;
-}
-
 int pvItemBufferDraw(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm, const pvCamera *cam,
                      int n, int s, int threads, pvItemBuffer **out) {
-  int W = cam->width, H = cam->height;
   const ibSource src = {g, fp, fm, NULL, NULL, 0, 0x30, NULL, NULL};
-  long maxFaces = maxFacesOf(&src, 1);
-  drawJob job;
   long nb, skipped = 0;
-  int rc = PV_ERESOURCE;
-  const size_t npix = (size_t)W * H;
-
   if (n < 1 || s < 0 || s >= n * n)
     return pvErrSet(PV_EINTERNAL, "item buffer: stratum %d of %d x %d does not exist", s, n, n);
   if (threads < 1 || threads > PV_MAX_PROCS)
     return pvErrSet(PV_EARG, "item buffer: threads %d: expected 1 to %d", threads, PV_MAX_PROCS);
   if (pvGridCells(g) >= 0xffffffffu)
     return pvErrSet(PV_ERESOURCE, "grid has %zu cells: the item buffer holds at most 2^32-1", pvGridCells(g));
-  memset(&job, 0, sizeof job);
-  job.fm = fm;
-  job.cam = cam;
-  job.n = n;
-  job.s = s;
-  job.nbands = (H + PV_ITEMBUF_BAND_ROWS - 1) / PV_ITEMBUF_BAND_ROWS;
-  bface *bf = pvMalloc((size_t)maxFaces, sizeof *bf, "item buffer faces");
-  job.box = pvMalloc((size_t)maxFaces, sizeof *job.box, "item buffer faces");
-  job.bandStart = pvCalloc((size_t)job.nbands + 1, sizeof *job.bandStart, "item buffer bands");
-  job.ib = pvCalloc(1, sizeof *job.ib, "item buffer");
-  if (!bf || !job.box || !job.bandStart || !job.ib) goto fail;
-  job.bf = bf;
-  job.ib->width = W;
-  job.ib->height = H;
-  job.ib->start = pvCalloc(npix + 1, sizeof(uint32_t), "item buffer");
-  job.cursor = pvMalloc(npix ? npix : 1, sizeof(uint32_t), "item buffer");
-  if (!job.ib->start || !job.cursor) goto fail;
+  bface *bf = pvMalloc((size_t)maxFacesOf(&src, 1), sizeof *bf, "item buffer faces");
+  if (!bf) return PV_ERESOURCE;
   nb = collectFaces(&src, 0, cam, bf, &skipped);
-  job.ib->skippedFaces = skipped;
-
-  /* every face's pixel box, and the faces of each band in face order */
-  for (long f = 0; f < nb; f++) {
-    int *bx = job.box[f];
-    if (!faceBox(&bf[f], fm != NULL, n, W, H, &bx[0], &bx[1], &bx[2], &bx[3])) {
-      bx[2] = 1;
-      bx[3] = 0;
-      continue;
-    }
-    for (int b = bx[2] / PV_ITEMBUF_BAND_ROWS; b <= bx[3] / PV_ITEMBUF_BAND_ROWS; b++) job.bandStart[b + 1]++;
-  }
-  for (int b = 0; b < job.nbands; b++) job.bandStart[b + 1] += job.bandStart[b];
-  job.bandFace = pvMalloc(job.bandStart[job.nbands] ? (size_t)job.bandStart[job.nbands] : 1,
-                          sizeof *job.bandFace, "item buffer bands");
-  if (!job.bandFace) goto fail;
-  {
-    long *fill = pvMalloc((size_t)job.nbands, sizeof *fill, "item buffer bands");
-    if (!fill) goto fail;
-    memcpy(fill, job.bandStart, (size_t)job.nbands * sizeof *fill);
-    for (long f = 0; f < nb; f++)
-      for (int b = job.box[f][2] / PV_ITEMBUF_BAND_ROWS;
-           job.box[f][2] <= job.box[f][3] && b <= job.box[f][3] / PV_ITEMBUF_BAND_ROWS; b++)
-        job.bandFace[fill[b]++] = f;
-    free(fill);
-  }
-
-  /* count, offsets, store and sort: the serial drawing's fragments, pixel
-     by pixel, in its order */
-  if ((rc = forkPass(&job, threads, 0))) goto fail;
-  if ((rc = fragOffsets(job.ib, npix))) goto fail;
-  memcpy(job.cursor, job.ib->start, npix * sizeof(uint32_t));
-  if ((rc = forkPass(&job, threads, 1))) goto fail;
-  if (job.dups) closeGaps(job.ib, job.cursor, npix); /* the gaps the repeats left */
+  const int rc = drawBanded(bf, nb, skipped, fm != NULL, cam, n, s, threads, out);
   free(bf);
-  free(job.box);
-  free(job.bandStart);
-  free(job.bandFace);
-  free(job.cursor);
-  *out = job.ib;
-  return PV_OK;
-fail:
-  free(bf);
-  free(job.box);
-  free(job.bandStart);
-  free(job.bandFace);
-  free(job.cursor);
-  pvItemBufferNix(job.ib);
   return rc;
+}
+
+int pvItemBufferReference(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm, const pvCamera *cam,
+                          int n, int s, pvItemBuffer **out) {
+  if (n < 1 || s < 0 || s >= n * n)
+    return pvErrSet(PV_EINTERNAL, "item buffer: stratum %d of %d x %d does not exist", s, n, n);
+  const ibSource src = {g, fp, fm, NULL, NULL, 0, 0x30, NULL, NULL};
+  return build(&src, 1, cam, n, s, 1, out);
 }
 
 int pvItemBufferNew(const pvGrid *g, const pvFacePlanes *fp, const pvCamera *cam, pvItemBuffer **out) {
   const ibSource src = {g, fp, NULL, NULL, NULL, 0, 0x30, NULL, NULL};
-  return build(&src, 1, cam, 1, 0, out);
+  return build(&src, 1, cam, 1, 0, 0, out);
 }
 
 int pvItemBufferBuild(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm, const pvCamera *cam,
@@ -742,7 +985,7 @@ int pvItemBufferBuild(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel
   if (n < 1 || s < 0 || s >= n * n)
     return pvErrSet(PV_EINTERNAL, "item buffer: stratum %d of %d x %d does not exist", s, n, n);
   const ibSource src = {g, fp, fm, NULL, NULL, 0, 0x30, NULL, NULL};
-  return build(&src, 1, cam, n, s, out);
+  return build(&src, 1, cam, n, s, 0, out);
 }
 
 int pvItemBufferBuildBlocks(const pvMultiBlock *mb, int watertight, const pvCamera *cam, int n, int s,
@@ -768,7 +1011,7 @@ int pvItemBufferBuildBlocks(const pvMultiBlock *mb, int watertight, const pvCame
                       B->name);
     }
   }
-  int rc = build(src, mb->nb, cam, n, s, out);
+  int rc = build(src, mb->nb, cam, n, s, 0, out);
   free(src);
   return rc;
 }
@@ -778,7 +1021,7 @@ int pvItemBufferNewStratum(const pvGrid *g, const pvFacePlanes *fp, const pvCame
   if (n < 1 || s < 0 || s >= n * n)
     return pvErrSet(PV_EINTERNAL, "item buffer: stratum %d of %d x %d does not exist", s, n, n);
   const ibSource src = {g, fp, NULL, NULL, NULL, 0, 0x30, NULL, NULL};
-  return build(&src, 1, cam, n, s, out);
+  return build(&src, 1, cam, n, s, 0, out);
 }
 
 void pvItemBufferNix(pvItemBuffer *ib) {

@@ -101,6 +101,13 @@ int pvItemBufferNewStratum(const pvGrid *g, const pvFacePlanes *fp, const pvCame
    of pvItemBufferBuild, for every thread count. */
 int pvItemBufferDraw(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm, const pvCamera *cam,
                      int n, int s, int threads, pvItemBuffer **out);
+/* The reference item buffer (pvItemBufferBuild's arguments): every face's
+   box drawn by the exact test at every pixel, no pixel narrowed and no
+   face culled, on this thread.  pvItemBufferBuild and pvItemBufferDraw
+   give the same item buffer bitwise (test_itembuf); this one is for the
+   tests that show it. */
+int pvItemBufferReference(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm, const pvCamera *cam,
+                          int n, int s, pvItemBuffer **out);
 
 /* --------------------------------------------------------------- patch.c */
 void pvRayFrameSet(pvRayFrame *rf, const double E[3], const double D[3]);
