@@ -90,23 +90,16 @@ static int fragOf(const bface *bf, const pvCamera *cam, double px, double py, do
   return isfinite(*t) && *t > 0;
 }
 
-/* The same for the watertight walk (fm != NULL): the ray of (px,py)
-   enters the grid through the face's triangles by the walk's own test, t
-   by the face's model (watertight.h); a face folded across the ray is
-   entered through each of its two triangles (t[0] <= t[1]).  Returns the
-   entries, 0 to 2. */
-static int fragOfWt(const bface *bf, const pvCamera *cam, double px, double py, double t[2]) {
-  double dir[3];
-  pvWtRay r;
-  float xy[4][2];
-  double z[4];
-  int sig[2], m, hit = 0;
-  pvCameraRay(cam, px, py, dir);
-  pvWtRaySet(&r, cam->eye, dir);
-  for (int q = 0; q < 4; q++) pvWtProject(&r, bf->P[q], xy[q], &z[q]);
-  if (!(m = pvWtFaceHits(xy[0], xy[1], xy[2], xy[3], sig))) return 0;
+/* The entries of the watertight test through the triangles of face bf in
+   mask (bit 0: a b c, bit 1: a c d; each holding the ray dir, from the
+   eye, and facing along it), their t by the face's model (watertight.h)
+   settled into the triangle's range of z (z: the vertices' distances
+   along the ray, pvWtProject's), t[0] <= t[1].  Returns the entries. */
+static int wtEntries(const bface *bf, const pvCamera *cam, const double dir[3], const double z[4], int mask,
+                     double t[2]) {
+  int hit = 0;
   for (int q = 0; q < 2; q++) {
-    if (!(m >> q & 1) || !(bf->outSign * pvWtDirSign(&r, sig[q]) < 0)) continue;
+    if (!(mask >> q & 1)) continue;
     const double za = z[0], zb = z[1 + q], zc = z[2 + q];
     const double lo = fmin(za, fmin(zb, zc)), hi = fmax(za, fmax(zb, zc));
     double tq = pvWtFaceT(bf->tri, &bf->pl, cam->eye, dir, bf->P[0], bf->P[1], bf->P[2], bf->P[3], q);
@@ -122,34 +115,80 @@ static int fragOfWt(const bface *bf, const pvCamera *cam, double px, double py, 
   return hit;
 }
 
+/* The same for the watertight walk (fm != NULL): the ray of (px,py)
+   enters the grid through the face's triangles by the walk's own test, t
+   by the face's model (watertight.h); a face folded across the ray is
+   entered through each of its two triangles (t[0] <= t[1]).  Returns the
+   entries, 0 to 2. */
+static int fragOfWt(const bface *bf, const pvCamera *cam, double px, double py, double t[2]) {
+  double dir[3];
+  pvWtRay r;
+  float xy[4][2];
+  double z[4];
+  int sig[2], m, mask = 0;
+  pvCameraRay(cam, px, py, dir);
+  pvWtRaySet(&r, cam->eye, dir);
+  for (int q = 0; q < 4; q++) pvWtProject(&r, bf->P[q], xy[q], &z[q]);
+  if (!(m = pvWtFaceHits(xy[0], xy[1], xy[2], xy[3], sig))) return 0;
+  for (int q = 0; q < 2; q++)
+    if (m >> q & 1 && bf->outSign * pvWtDirSign(&r, sig[q]) < 0) mask |= 1 << q;
+  return wtEntries(bf, cam, dir, z, mask, t);
+}
+
+/* fragOfWt where it is known which triangles hold the ray and face along
+   it (mask, narrowHeld): the same entries, the same arithmetic (z as
+   pvWtProject computes it), without the ray-space test. */
+static int fragOfWtHeld(const bface *bf, const pvCamera *cam, double px, double py, int mask, double t[2]) {
+  double dir[3], z[4];
+  pvWtRay r;
+  if (!mask) return 0;
+  pvCameraRay(cam, px, py, dir);
+  pvWtRaySet(&r, cam->eye, dir);
+  for (int q = 0; q < 4; q++) z[q] = ((double)bf->P[q][r.kz] - r.E[r.kz]) * r.Sz;
+  return wtEntries(bf, cam, dir, z, mask, t);
+}
+
 /* ---------------------------------------- the pixels a face can draw */
 
 /* Which pixels of a face's box go to the exact test (fragOf, fragOfWt):
    those whose sample point lies within a margin mu of one of the face's
-   projected triangles a b c, a c d (the two the exact tests decide on),
-   each triangle a set of nh half-planes A x + B y + C >= 0 (mu in C): its
-   three edges as signed distances, or, for a triangle too thin to orient,
-   the four sides of its box; all: every pixel (no narrowing). */
+   projected triangles a b c, a c d (the two the exact tests decide on).
+   d_e = A[e] x + B[e] y + C[e] is the signed distance of (x,y) from the
+   line of edge e (0 a b, 1 b c, 2 c d, 3 d a, 4 a c; positive on its left
+   looking along it); triangle t is a b c (edges 0, 1 and 4 reversed) or a c
+   d (4, 2, 3), oriented sg[t] (+1: counter-clockwise on the image), or,
+   too thin to orient (thin[t]), its box widened by mu.  all: every pixel
+   (no narrowing).  held: for the watertight test, where every line is
+   farther than mu from the sample point the lines' sides say which
+   triangles hold the ray, and toward (bit t: triangle t faces along every
+   ray of the box, faceFacing) which of them it enters: fragOfWtHeld. */
 typedef struct {
-  int all;
-  int nh[2];
-  double A[2][4], B[2][4], C[2][4];
+  int all, held, toward;
+  double A[5], B[5], C[5];
+  double sg[2];
+  int thin[2];
+  double box[2][4]; /* a thin triangle's x0 x1 y0 y1, widened by mu */
+  double mu;
 } faceNarrow;
 
-/* The narrowing of face b.  The paper's rule tests the same projected
-   triangles in the same doubles (triInside), so a pixel it draws lies in
-   one.  The watertight test decides in ray space, on the vertices
-   rounded to float: a ray it finds in a triangle passes within 2^-24 of
-   their distance from the ray (and 2^-49 of their distance from the eye)
-   of the true triangle, so its sample point lies, on the image, within a
-   like fraction of the face's projected extent of the projected triangle
-   -- the projection of a face wholly before the eye and near the view
-   axis (b->inView) stretching it by at most 1 / PV_ITEMBUF_NARROW_COS^2
-   across the face.  mu is thousands of times that; a face not inView is
-   not narrowed. */
-static void narrowSet(const bface *b, int wt, const pvCamera *cam, faceNarrow *nw) {
+/* The narrowing of face b (facing: faceFacing's, for the held rays).  The
+   paper's rule tests the same projected triangles in the same doubles
+   (triInside), so a pixel it draws lies in one.  The watertight test
+   decides in ray space, on the vertices rounded to float: the signs of
+   its edge functions are those of the exact ray-space triangle's except
+   within 2^-24 of the vertices' distance from the ray (and 2^-49 of their
+   distance from the eye) of an edge's line, which on the image is within
+   a like fraction of the face's projected extent of the projected line --
+   the projection of a face wholly before the eye and near the view axis
+   (b->inView) stretching it by at most 1 / PV_ITEMBUF_NARROW_COS^2 across
+   the face; and exactly, a ray holds the ray-space triangle when its
+   sample point is in the projected one.  mu is thousands of times that
+   rounding; a face not inView is not narrowed. */
+static void narrowSet(const bface *b, int wt, const pvCamera *cam, const int facing[2], faceNarrow *nw) {
+  static const int ends[5][2] = {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {0, 2}};
   static const int tv[2][3] = {{0, 1, 2}, {0, 2, 3}};
   double minx = b->sx[0], maxx = minx, miny = b->sy[0], maxy = miny;
+  memset(nw, 0, sizeof *nw);
   nw->all = wt && !b->inView;
   if (nw->all) return;
   for (int q = 1; q < 4; q++) {
@@ -159,11 +198,19 @@ static void narrowSet(const bface *b, int wt, const pvCamera *cam, faceNarrow *n
     maxy = fmax(maxy, b->sy[q]);
   }
   const double focal = 0.5 * fmax(cam->width / cam->w, cam->height / cam->h);
-  const double mu =
-      PV_ITEMBUF_NARROW_REL * (fmax(maxx - minx, maxy - miny) + 2) + PV_ITEMBUF_NARROW_FOCAL * focal;
-  if (!isfinite(mu)) {
+  nw->mu = PV_ITEMBUF_NARROW_REL * (fmax(maxx - minx, maxy - miny) + 2) + PV_ITEMBUF_NARROW_FOCAL * focal;
+  if (!isfinite(nw->mu)) {
     nw->all = 1;
     return;
+  }
+  int lines = 1;
+  for (int e = 0; e < 5; e++) {
+    const int i = ends[e][0], j = ends[e][1];
+    const double dx = b->sx[j] - b->sx[i], dy = b->sy[j] - b->sy[i], len = sqrt(dx * dx + dy * dy);
+    nw->A[e] = -dy / len;
+    nw->B[e] = dx / len;
+    nw->C[e] = (dy * b->sx[i] - dx * b->sy[i]) / len;
+    if (!(len > 0 && isfinite(nw->A[e] + nw->B[e] + nw->C[e]))) lines = 0;
   }
   for (int t = 0; t < 2; t++) {
     double x[3], y[3], l2 = 0;
@@ -176,58 +223,68 @@ static void narrowSet(const bface *b, int wt, const pvCamera *cam, faceNarrow *n
       l2 = fmax(l2, dx * dx + dy * dy);
     }
     const double area = (x[1] - x[0]) * (y[2] - y[0]) - (y[1] - y[0]) * (x[2] - x[0]);
-    if (!(fabs(area) > 1e-6 * l2)) {
-      /* too thin to orient: the box, widened by mu */
-      const double bx0 = fmin(x[0], fmin(x[1], x[2])), bx1 = fmax(x[0], fmax(x[1], x[2]));
-      const double by0 = fmin(y[0], fmin(y[1], y[2])), by1 = fmax(y[0], fmax(y[1], y[2]));
-      const double A[4] = {1, -1, 0, 0}, B[4] = {0, 0, 1, -1}, C[4] = {-bx0, bx1, -by0, by1};
-      for (int h = 0; h < 4; h++) {
-        nw->A[t][h] = A[h];
-        nw->B[t][h] = B[h];
-        nw->C[t][h] = C[h] + mu;
-      }
-      nw->nh[t] = 4;
-      continue;
-    }
-    const double sg = area > 0 ? 1 : -1;
-    for (int e = 0; e < 3; e++) {
-      const double dx = x[(e + 1) % 3] - x[e], dy = y[(e + 1) % 3] - y[e], len = sqrt(dx * dx + dy * dy);
-      nw->A[t][e] = -sg * dy / len;
-      nw->B[t][e] = sg * dx / len;
-      nw->C[t][e] = sg * (dy * x[e] - dx * y[e]) / len + mu;
-    }
-    nw->nh[t] = 3;
+    nw->thin[t] = !lines || !(fabs(area) > 1e-6 * l2);
+    nw->sg[t] = area > 0 ? 1 : -1;
+    nw->box[t][0] = fmin(x[0], fmin(x[1], x[2])) - nw->mu;
+    nw->box[t][1] = fmax(x[0], fmax(x[1], x[2])) + nw->mu;
+    nw->box[t][2] = fmin(y[0], fmin(y[1], y[2])) - nw->mu;
+    nw->box[t][3] = fmax(y[0], fmax(y[1], y[2])) + nw->mu;
+  }
+  if (wt && !nw->thin[0] && !nw->thin[1] && facing[0] && facing[1]) {
+    nw->held = 1;
+    nw->toward = (facing[0] < 0) | (facing[1] < 0) << 1;
   }
 }
 
-/* 0 when sample point (px,py) is surely outside both triangles. */
-static int narrowMaybe(const faceNarrow *nw, double px, double py) {
+/* Sample point (px,py) against the narrowing: 0 when it is surely outside
+   both triangles; 1 when the exact test is to decide; 2 when the ray is
+   held as *mask says (nw->held, every line farther than mu: bit t when
+   triangle t holds the ray and faces along it).  rc[e]: B[e] py + C[e],
+   the line's distance less its part in px (the same for a row of pixel
+   centres). */
+static int narrowTest(const faceNarrow *nw, double px, double py, const double rc[5], int *mask) {
   if (nw->all) return 1;
-  for (int t = 0; t < 2; t++) {
-    int h = 0;
-    while (h < nw->nh[t] && nw->A[t][h] * px + nw->B[t][h] * py + nw->C[t][h] >= 0) h++;
-    if (h == nw->nh[t]) return 1;
-  }
-  return 0;
+  const double mu = nw->mu;
+  const double d0 = nw->A[0] * px + rc[0], d1 = nw->A[1] * px + rc[1], d2 = nw->A[2] * px + rc[2],
+               d3 = nw->A[3] * px + rc[3], d4 = nw->A[4] * px + rc[4];
+  const double s0 = nw->sg[0], s1 = nw->sg[1];
+  const int near0 =
+      nw->thin[0] ? px >= nw->box[0][0] && px <= nw->box[0][1] && py >= nw->box[0][2] && py <= nw->box[0][3]
+                  : s0 * d0 >= -mu && s0 * d1 >= -mu && -s0 * d4 >= -mu;
+  const int near1 =
+      nw->thin[1] ? px >= nw->box[1][0] && px <= nw->box[1][1] && py >= nw->box[1][2] && py <= nw->box[1][3]
+                  : s1 * d4 >= -mu && s1 * d2 >= -mu && s1 * d3 >= -mu;
+  if (!near0 && !near1) return 0;
+  if (!nw->held || !(fabs(d0) > mu && fabs(d1) > mu && fabs(d2) > mu && fabs(d3) > mu && fabs(d4) > mu))
+    return 1;
+  const int in0 = s0 * d0 > 0 && s0 * d1 > 0 && -s0 * d4 > 0;
+  const int in1 = s1 * d4 > 0 && s1 * d2 > 0 && s1 * d3 > 0;
+  *mask = (in0 | in1 << 1) & nw->toward;
+  return 2;
 }
 
-/* 1 when no sample point of columns x0..x1, rows y0..y1 can draw face b
-   because the face looks away from its rays.  A sample point lies in
-   [x0, x1 + 1] x [y0, y1 + 1], and its ray's direction, before
-   pvCameraRay normalizes it, Du = f + a r + b u, is affine in it: a
-   function affine in Du less a margin times |Du| (convex) is least at a
-   corner of the rectangle, so the four corners decide for every ray.
-   The paper's rule draws where nin . D > 0: away when nin . Du is below
-   -1e-9 |nin| |Du| at every corner.  The watertight test draws triangle
-   p q r where outSign sign(n . D) < 0, n = (q - p) x (r - p), the sign
-   being its ray-space orientation times the ray's (the ray-space area is
-   n . D / D[kz]) from the float-rounded vertices: for a ray it holds,
-   those lie within 2 L of it (L the triangle's longest edge) and rounding
-   moves the area by under 2^-18 L^2 + 2^-45 R L (R: the vertices' largest
-   distance from the eye), so outSign n . Du above (2^-10 L^2 + 2^-40 R L)
-   |Du| at every corner, for both triangles, is away for every ray. */
-static int faceAway(const bface *b, int wt, const pvCamera *cam, int x0, int x1, int y0, int y1) {
+/* How face b's triangles face the rays of the sample points of columns
+   x0..x1, rows y0..y1: facing[t] +1 when triangle t looks away from every
+   one (no ray is entered through it), -1 when it looks along every one (a
+   ray it holds enters), 0 when that is not sure; returns 1 when the face
+   looks away from every ray (both triangles, or for the paper's rule its
+   inward normal).  A sample point lies in [x0, x1 + 1] x [y0, y1 + 1], and
+   its ray's direction, before pvCameraRay normalizes it, Du = f + a r +
+   b u, is affine in it: a function affine in Du less a margin times |Du|
+   (convex) is least at a corner of the rectangle, so the four corners
+   decide for every ray.  The paper's rule draws where nin . D > 0: away
+   when nin . Du is below -1e-9 |nin| |Du| at every corner.  The watertight
+   test enters triangle p q r where outSign sign(n . D) < 0, n = (q - p) x
+   (r - p), the sign being its ray-space orientation times the ray's (the
+   ray-space area is n . D / D[kz]) from the float-rounded vertices: for a
+   ray it holds, those lie within 2 L of it (L the triangle's longest
+   edge) and rounding moves the area by under 2^-18 L^2 + 2^-45 R L (R: the
+   vertices' largest distance from the eye), so outSign n . Du beyond
+   (2^-10 L^2 + 2^-40 R L) |Du| at every corner decides. */
+static int faceFacing(const bface *b, int wt, const pvCamera *cam, int x0, int x1, int y0, int y1,
+                      int facing[2]) {
   double Du[4][3], Dn[4];
+  facing[0] = facing[1] = 0;
   for (int c = 0; c < 4; c++) {
     const double px = c & 1 ? x1 + 1.0 : x0, py = c & 2 ? y1 + 1.0 : y0;
     const double a = (2.0 * px / cam->width - 1.0) * cam->w, bb = (1.0 - 2.0 * py / cam->height) * cam->h;
@@ -259,10 +316,15 @@ static int faceAway(const bface *b, int wt, const pvCamera *cam, int x0, int x1,
              fmax(v[0] * v[0] + v[1] * v[1] + v[2] * v[2], w[0] * w[0] + w[1] * w[1] + w[2] * w[2]));
     const double L = sqrt(L2), tau = 0x1p-10 * L2 + 0x1p-40 * R * L;
     const double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
-    for (int c = 0; c < 4; c++)
-      if (!(b->outSign * (n[0] * Du[c][0] + n[1] * Du[c][1] + n[2] * Du[c][2]) > tau * Dn[c])) return 0;
+    int away = 1, toward = 1;
+    for (int c = 0; c < 4; c++) {
+      const double g = b->outSign * (n[0] * Du[c][0] + n[1] * Du[c][1] + n[2] * Du[c][2]);
+      away &= g > tau * Dn[c];
+      toward &= g < -tau * Dn[c];
+    }
+    facing[t] = away ? 1 : toward ? -1 : 0;
   }
-  return 1;
+  return facing[0] > 0 && facing[1] > 0;
 }
 
 /* A fragment as it is kept before its pixel's list is made (and sent
@@ -299,21 +361,34 @@ static int fragPush(fragList *L, uint32_t pixel, const bface *b, double t) {
 
 /* The fragments of face b over columns x0..x1 of rows y0..y1, appended to
    L in row-major order: every pixel's exact test (fragOf, fragOfWt) where
-   narrowSet leaves it possible (the caller culls faces that faceAway). */
-static int faceFrags(const bface *b, int wt, const pvCamera *cam, int n, int s, int x0, int x1, int y0,
-                     int y1, fragList *L) {
+   narrowSet leaves it possible, or fragOfWtHeld where it says which
+   triangles hold the ray (facing: faceFacing's; the caller culls the
+   faces it finds looking away). */
+static int faceFrags(const bface *b, int wt, const pvCamera *cam, int n, int s, const int facing[2], int x0,
+                     int x1, int y0, int y1, fragList *L) {
   const int W = cam->width;
   faceNarrow nw;
-  narrowSet(b, wt, cam, &nw);
-  for (int y = y0; y <= y1; y++)
+  narrowSet(b, wt, cam, facing, &nw);
+  for (int y = y0; y <= y1; y++) {
+    double rc[5];
+    for (int e = 0; e < 5; e++) rc[e] = nw.B[e] * (y + 0.5) + nw.C[e];
     for (int x = x0; x <= x1; x++) {
-      double t[2] = {0, 0}, px, py;
-      pvSamplePoint(x, y, s, n, &px, &py);
-      if (!narrowMaybe(&nw, px, py)) continue;
-      const int nt = wt ? fragOfWt(b, cam, px, py, t) : fragOf(b, cam, px, py, t);
+      double t[2] = {0, 0}, px = x + 0.5, py = y + 0.5;
+      int mask = 0, nt;
+      if (n > 1) {
+        pvSamplePoint(x, y, s, n, &px, &py);
+        for (int e = 0; e < 5; e++) rc[e] = nw.B[e] * py + nw.C[e];
+      }
+      const int k = narrowTest(&nw, px, py, rc, &mask);
+      if (!k) continue;
+      if (k == 2)
+        nt = fragOfWtHeld(b, cam, px, py, mask, t);
+      else
+        nt = wt ? fragOfWt(b, cam, px, py, t) : fragOf(b, cam, px, py, t);
       for (int e = 0; e < nt; e++)
         if (fragPush(L, (uint32_t)((size_t)y * W + x), b, t[e])) return PV_ERESOURCE;
     }
+  }
   return PV_OK;
 }
 
@@ -701,7 +776,7 @@ typedef struct {
   const bface *bf;
   const pvCamera *cam;
   int wt, n, s, nbands;
-  int (*box)[4];   /* per face: x0 x1 y0 y1 */
+  int (*box)[6];   /* per face: x0 x1 y0 y1, and faceFacing's two */
   long *bandStart; /* nbands + 1 offsets into bandFace */
   long *bandFace;
   fragList *band; /* per band: its fragments (pass 0), put in place (pass 1) */
@@ -724,8 +799,8 @@ static long drawBand(drawJob *job, int b, int pass) {
     for (long q = job->bandStart[b]; q < job->bandStart[b + 1]; q++) {
       const long f = job->bandFace[q];
       const int *bx = job->box[f];
-      if (faceFrags(&job->bf[f], job->wt, job->cam, job->n, job->s, bx[0], bx[1], bx[2] > r0 ? bx[2] : r0,
-                    bx[3] < r1 ? bx[3] : r1, L))
+      if (faceFrags(&job->bf[f], job->wt, job->cam, job->n, job->s, bx + 4, bx[0], bx[1],
+                    bx[2] > r0 ? bx[2] : r0, bx[3] < r1 ? bx[3] : r1, L))
         return -1;
     }
     for (size_t q = 0; q < L->m; q++) job->ib->start[L->r[q].pixel]++;
@@ -783,7 +858,7 @@ static int bandPass(drawJob *job, int threads, int pass) {
 /* The item buffer of stratum s of n x n from the nb collected faces bf
    (wt: the watertight test), drawn in bands of rows on `threads` threads
    (0: on this one): each face's box (faceBox) binned by band, a face that
-   looks away from every ray of its box (faceAway) dropped, each band's
+   looks away from every ray of its box (faceFacing) dropped, each band's
    faces drawn once (faceFrags), their fragments counted, placed, sorted
    and de-duplicated pixel by pixel.  drawAll's item buffer, bitwise, for
    every thread count (test_itembuf). */
@@ -810,7 +885,7 @@ static int drawBanded(const bface *bf, long nb, long skipped, int wt, const pvCa
   for (long f = 0; f < nb; f++) {
     int *bx = job.box[f];
     if (!faceBox(&bf[f], wt, n, W, H, &bx[0], &bx[1], &bx[2], &bx[3]) ||
-        faceAway(&bf[f], wt, cam, bx[0], bx[1], bx[2], bx[3])) {
+        faceFacing(&bf[f], wt, cam, bx[0], bx[1], bx[2], bx[3], bx + 4)) {
       bx[2] = 1;
       bx[3] = 0;
       continue;
@@ -885,11 +960,11 @@ typedef struct {
 static void emitFrags(void *ctx, const bface *b) {
   fragSink *F = ctx;
   const int W = F->cam->width, H = F->cam->height;
-  int x0, x1, y0, y1;
+  int x0, x1, y0, y1, facing[2];
   if (F->failed || !faceBox(b, F->wt, F->n, W, H, &x0, &x1, &y0, &y1) ||
-      faceAway(b, F->wt, F->cam, x0, x1, y0, y1))
+      faceFacing(b, F->wt, F->cam, x0, x1, y0, y1, facing))
     return;
-  if (faceFrags(b, F->wt, F->cam, F->n, F->s, x0, x1, y0, y1, &F->L)) F->failed = 1;
+  if (faceFrags(b, F->wt, F->cam, F->n, F->s, facing, x0, x1, y0, y1, &F->L)) F->failed = 1;
 }
 
 int pvItemFragsOfSlab(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm, const pvCamera *cam,
