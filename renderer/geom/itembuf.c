@@ -90,6 +90,11 @@ static int fragOf(const bface *bf, const pvCamera *cam, double px, double py, do
   return isfinite(*t) && *t > 0;
 }
 
+/* fmin and fmax inline (NaN: the other; of two equal, either, whose sign
+   of zero no entry depends on: a t of 0 is no entry). */
+static inline double minOf(double a, double b) { return a < b || b != b ? a : b; }
+static inline double maxOf(double a, double b) { return a > b || b != b ? a : b; }
+
 /* The entries of the watertight test through the triangles of face bf in
    mask (bit 0: a b c, bit 1: a c d; each holding the ray dir, from the
    eye, and facing along it), their t by the face's model (watertight.h)
@@ -101,7 +106,7 @@ static int wtEntries(const bface *bf, const pvCamera *cam, const double dir[3], 
   for (int q = 0; q < 2; q++) {
     if (!(mask >> q & 1)) continue;
     const double za = z[0], zb = z[1 + q], zc = z[2 + q];
-    const double lo = fmin(za, fmin(zb, zc)), hi = fmax(za, fmax(zb, zc));
+    const double lo = minOf(za, minOf(zb, zc)), hi = maxOf(za, maxOf(zb, zc));
     double tq = pvWtFaceT(bf->tri, &bf->pl, cam->eye, dir, bf->P[0], bf->P[1], bf->P[2], bf->P[3], q);
     tq = pvWtSettle(tq, lo, hi, lo);
     if (!(isfinite(tq) && tq > 0)) continue;
@@ -140,11 +145,14 @@ static int fragOfWt(const bface *bf, const pvCamera *cam, double px, double py, 
    pvWtProject computes it), without the ray-space test. */
 static int fragOfWtHeld(const bface *bf, const pvCamera *cam, double px, double py, int mask, double t[2]) {
   double dir[3], z[4];
-  pvWtRay r;
   if (!mask) return 0;
   pvCameraRay(cam, px, py, dir);
-  pvWtRaySet(&r, cam->eye, dir);
-  for (int q = 0; q < 4; q++) z[q] = ((double)bf->P[q][r.kz] - r.E[r.kz]) * r.Sz;
+  /* pvWtRaySet's dominant axis and 1 / D[kz], all of ray space that z needs */
+  int kz = 0;
+  if (fabs(dir[1]) > fabs(dir[kz])) kz = 1;
+  if (fabs(dir[2]) > fabs(dir[kz])) kz = 2;
+  const double Sz = 1.0 / dir[kz];
+  for (int q = 0; q < 4; q++) z[q] = ((double)bf->P[q][kz] - cam->eye[kz]) * Sz;
   return wtEntries(bf, cam, dir, z, mask, t);
 }
 
@@ -327,45 +335,57 @@ static int faceFacing(const bface *b, int wt, const pvCamera *cam, int x0, int x
   return facing[0] > 0 && facing[1] > 0;
 }
 
-/* A fragment as it is kept before its pixel's list is made (and sent
-   between ranks): its pixel and itself. */
+/* A fragment as it is sent between ranks: its pixel and itself. */
 typedef struct {
   uint32_t pixel;
   pvFrag fr;
 } pixFrag;
 
+/* A fragment as it is found, before its pixel's list is made: its t, its
+   face (an index into the faces drawn) and its pixel (16 bytes, a list of
+   them the drawing's largest scratch). */
+typedef struct {
+  double t;
+  uint32_t face, pixel;
+} found;
+
 /* Fragments as they are found, in the order found. */
 typedef struct {
-  pixFrag *r;
+  found *r;
   size_t m, cap;
-} fragList;
+} foundList;
 
-static int fragPush(fragList *L, uint32_t pixel, const bface *b, double t) {
+static int foundPush(foundList *L, double t, uint32_t face, uint32_t pixel) {
   if (L->m == L->cap) {
     const size_t cap = L->cap ? 2 * L->cap : 256;
-    pixFrag *grown = realloc(L->r, cap * sizeof *grown);
+    found *grown = realloc(L->r, cap * sizeof *grown);
     if (!grown) return pvErrSet(PV_ERESOURCE, "item buffer fragments: cannot allocate %zu", cap);
     L->r = grown;
     L->cap = cap;
   }
-  pixFrag *r = &L->r[L->m++];
-  memset(r, 0, sizeof *r); /* no stray bytes (sent between ranks) */
+  found *r = &L->r[L->m++];
+  r->t = t;
+  r->face = face;
   r->pixel = pixel;
-  r->fr.t = t;
-  r->fr.cell = b->cell;
-  r->fr.face = b->face;
-  r->fr.hand = b->hand;
-  r->fr.block = b->block;
   return PV_OK;
+}
+
+/* The fragment b (the face) and r make. */
+static void fragSet(pvFrag *fr, const bface *b, const found *r) {
+  fr->t = r->t;
+  fr->cell = b->cell;
+  fr->face = b->face;
+  fr->hand = b->hand;
+  fr->block = b->block;
 }
 
 /* The fragments of face b over columns x0..x1 of rows y0..y1, appended to
    L in row-major order: every pixel's exact test (fragOf, fragOfWt) where
    narrowSet leaves it possible, or fragOfWtHeld where it says which
    triangles hold the ray (facing: faceFacing's; the caller culls the
-   faces it finds looking away). */
-static int faceFrags(const bface *b, int wt, const pvCamera *cam, int n, int s, const int facing[2], int x0,
-                     int x1, int y0, int y1, fragList *L) {
+   faces it finds looking away); f: the face's index, kept with each. */
+static int faceFrags(const bface *b, uint32_t f, int wt, const pvCamera *cam, int n, int s,
+                     const int facing[2], int x0, int x1, int y0, int y1, foundList *L) {
   const int W = cam->width;
   faceNarrow nw;
   narrowSet(b, wt, cam, facing, &nw);
@@ -386,7 +406,7 @@ static int faceFrags(const bface *b, int wt, const pvCamera *cam, int n, int s, 
       else
         nt = wt ? fragOfWt(b, cam, px, py, t) : fragOf(b, cam, px, py, t);
       for (int e = 0; e < nt; e++)
-        if (fragPush(L, (uint32_t)((size_t)y * W + x), b, t[e])) return PV_ERESOURCE;
+        if (foundPush(L, t[e], f, (uint32_t)((size_t)y * W + x))) return PV_ERESOURCE;
     }
   }
   return PV_OK;
@@ -779,7 +799,7 @@ typedef struct {
   int (*box)[6];   /* per face: x0 x1 y0 y1, and faceFacing's two */
   long *bandStart; /* nbands + 1 offsets into bandFace */
   long *bandFace;
-  fragList *band; /* per band: its fragments (pass 0), put in place (pass 1) */
+  foundList *band; /* per band: its fragments (pass 0), put in place (pass 1) */
   pvItemBuffer *ib;
   uint32_t *cursor; /* pass 1: each pixel's next slot, then its kept count */
   long dups;        /* fragments dropped as repeats (m_lock) */
@@ -793,20 +813,21 @@ typedef struct {
 static long drawBand(drawJob *job, int b, int pass) {
   const int W = job->ib->width, H = job->ib->height, r0 = b * PV_ITEMBUF_BAND_ROWS,
             r1 = r0 + PV_ITEMBUF_BAND_ROWS - 1 < H - 1 ? r0 + PV_ITEMBUF_BAND_ROWS - 1 : H - 1;
-  fragList *L = &job->band[b];
+  foundList *L = &job->band[b];
   long dups = 0;
   if (pass == 0) {
     for (long q = job->bandStart[b]; q < job->bandStart[b + 1]; q++) {
       const long f = job->bandFace[q];
       const int *bx = job->box[f];
-      if (faceFrags(&job->bf[f], job->wt, job->cam, job->n, job->s, bx + 4, bx[0], bx[1],
+      if (faceFrags(&job->bf[f], (uint32_t)f, job->wt, job->cam, job->n, job->s, bx + 4, bx[0], bx[1],
                     bx[2] > r0 ? bx[2] : r0, bx[3] < r1 ? bx[3] : r1, L))
         return -1;
     }
     for (size_t q = 0; q < L->m; q++) job->ib->start[L->r[q].pixel]++;
     return 0;
   }
-  for (size_t q = 0; q < L->m; q++) job->ib->frag[job->cursor[L->r[q].pixel]++] = L->r[q].fr;
+  for (size_t q = 0; q < L->m; q++)
+    fragSet(&job->ib->frag[job->cursor[L->r[q].pixel]++], &job->bf[L->r[q].face], &L->r[q]);
   free(L->r);
   L->r = NULL;
   L->m = L->cap = 0;
@@ -952,7 +973,9 @@ size_t pvItemFragBytes(void) { return sizeof(pixFrag); }
 typedef struct {
   const pvCamera *cam;
   int n, s, wt;
-  fragList L;
+  foundList L;  /* one face's */
+  pixFrag *out; /* all faces' */
+  size_t m, cap;
   int failed;
 } fragSink;
 
@@ -964,12 +987,33 @@ static void emitFrags(void *ctx, const bface *b) {
   if (F->failed || !faceBox(b, F->wt, F->n, W, H, &x0, &x1, &y0, &y1) ||
       faceFacing(b, F->wt, F->cam, x0, x1, y0, y1, facing))
     return;
-  if (faceFrags(b, F->wt, F->cam, F->n, F->s, facing, x0, x1, y0, y1, &F->L)) F->failed = 1;
+  F->L.m = 0;
+  if (faceFrags(b, 0, F->wt, F->cam, F->n, F->s, facing, x0, x1, y0, y1, &F->L)) {
+    F->failed = 1;
+    return;
+  }
+  for (size_t q = 0; q < F->L.m; q++) {
+    if (F->m == F->cap) {
+      const size_t cap = F->cap ? 2 * F->cap : 1024;
+      pixFrag *grown = realloc(F->out, cap * sizeof *grown);
+      if (!grown) {
+        F->failed = 1;
+        pvErrSet(PV_ERESOURCE, "item buffer fragments: cannot allocate %zu", cap);
+        return;
+      }
+      F->out = grown;
+      F->cap = cap;
+    }
+    pixFrag *r = &F->out[F->m++];
+    memset(r, 0, sizeof *r); /* no stray bytes (sent between ranks) */
+    r->pixel = F->L.r[q].pixel;
+    fragSet(&r->fr, b, &F->L.r[q]);
+  }
 }
 
 int pvItemFragsOfSlab(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm, const pvCamera *cam,
                       const pvSlab *slab, int n, int s, void **frags, long *nfrags, long *skipped) {
-  fragSink F = {cam, n, s, fm != NULL, {NULL, 0, 0}, 0};
+  fragSink F = {cam, n, s, fm != NULL, {NULL, 0, 0}, NULL, 0, 0, 0};
   const ibSource src = {g,
                         fp,
                         fm,
@@ -985,14 +1029,15 @@ int pvItemFragsOfSlab(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel
   if (n < 1 || s < 0 || s >= n * n)
     return pvErrSet(PV_EINTERNAL, "item buffer: stratum %d of %d x %d does not exist", s, n, n);
   (void)collectFaces(&src, 0, cam, NULL, skipped);
+  free(F.L.r);
   if (F.failed) {
-    free(F.L.r);
+    free(F.out);
     return PV_ERESOURCE;
   }
   /* an empty list is still an allocation (the caller frees it) */
-  if (!F.L.r && !(F.L.r = pvMalloc(1, sizeof *F.L.r, "item buffer fragments"))) return PV_ERESOURCE;
-  *frags = F.L.r;
-  *nfrags = (long)F.L.m;
+  if (!F.out && !(F.out = pvMalloc(1, sizeof *F.out, "item buffer fragments"))) return PV_ERESOURCE;
+  *frags = F.out;
+  *nfrags = (long)F.m;
   return PV_OK;
 }
 
