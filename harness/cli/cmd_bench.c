@@ -199,9 +199,9 @@ typedef struct {
   pvrReport rep;
   /* the rounds: frames at 1 thread (N1) and p (NP), Embree (NE), a frame
      reusing its item buffer (NC) */
-  double T[NWHO][64], IB[2][64], WK[2][64], effR[64], effW[64], embR[64], oth[64];
+  double T[NWHO][64], IB[2][64], WK[2][64], ibShare[2][64], effR[64], effW[64], embR[64], oth[64];
   int cachedOK, identical, validated;
-  pvhSpread s1, sp, se, scached, sEff, sEffW, sEmb, sOth, ib1, ibp, wk1, wkp;
+  pvhSpread s1, sp, se, scached, sEff, sEffW, sEmb, sOth, ib1, ibp, wk1, wkp, ibs1, ibsp;
   double isects, ns1, ns1med, nsf, nsfmed, eff, effWalk;
   double phase[6];
   /* the cost growth */
@@ -314,6 +314,7 @@ static int benchRounds(benchCtx *x) {
         if (who != NC) {
           x->IB[who][r] = st->itembuf_s;
           x->WK[who][r] = st->walk_s;
+          x->ibShare[who][r] = st->frame_s > 0 ? st->itembuf_s / st->frame_s : 0;
         }
         if (who == NC)
           x->cachedOK &= st->itembufCached == 1;
@@ -354,6 +355,8 @@ static int benchVerify(benchCtx *x) {
   x->sOth = pvhSpreadOf(x->oth, reps);
   x->ib1 = pvhSpreadOf(x->IB[N1], reps);
   x->ibp = pvhSpreadOf(x->IB[NP], reps);
+  x->ibs1 = pvhSpreadOf(x->ibShare[N1], reps);
+  x->ibsp = pvhSpreadOf(x->ibShare[NP], reps);
   x->wk1 = pvhSpreadOf(x->WK[N1], reps);
   x->wkp = pvhSpreadOf(x->WK[NP], reps);
   x->isects = (double)x->st1.intersections;
@@ -385,10 +388,14 @@ static int benchPrintMeasures(benchCtx *x) {
          verdict(x->ns1 <= 6));
   printf("%-44s %12.4f %12.4f %10s\n", "  frame, 1 thread (s)", x->s1.min, x->s1.median, "");
   printf("%-44s %12.4f %12.4f %10s\n", "    item buffer, 1 thread (s)", x->ib1.min, x->ib1.median, "");
+  printf("%-44s %11.1f%% %11.1f%% %10s %8s\n", "    item buffer's share of that frame", 100 * x->ibs1.min,
+         100 * x->ibs1.median, "<= 10%", verdict(x->ibs1.median <= 0.10));
   printf("%-44s %12.4f %12.4f %10s\n", "    walk, 1 thread (s)", x->wk1.min, x->wk1.median, "");
   printf("%-44s %12.4f %12.4f %10s %8s\n", "  frame, p = cores (s)", x->sp.min, x->sp.median, "<= 0.050",
          verdict(x->sp.median <= 0.050));
   printf("%-44s %12.4f %12.4f %10s\n", "    item buffer, p = cores (s)", x->ibp.min, x->ibp.median, "");
+  printf("%-44s %11.1f%% %11.1f%% %10s %8s\n", "    item buffer's share of that frame", 100 * x->ibsp.min,
+         100 * x->ibsp.median, "<= 10%", verdict(x->ibsp.median <= 0.10));
   printf("%-44s %12.4f %12.4f %10s\n", "    walk, p = cores (s)", x->wkp.min, x->wkp.median, "");
   printf("%-44s %12.4f %12.4f %10s\n", "  frame reusing its item buffer, p (s)", x->scached.min,
          x->scached.median, "");
@@ -528,6 +535,10 @@ static int benchWrite(const benchCtx *x) {
           x->ib1.spread);
   fprintf(o.fp, "itembuf_s_p%d,%.6f,%.6f,,,%.6f,%.4f\n", cores, x->ibp.min, x->ibp.median, x->ibp.max,
           x->ibp.spread);
+  fprintf(o.fp, "itembuf_share_1thread,%.4f,%.4f,0.10,%d,%.4f,%.4f\n", x->ibs1.min, x->ibs1.median,
+          x->ibs1.median <= 0.10, x->ibs1.max, x->ibs1.spread);
+  fprintf(o.fp, "itembuf_share_p%d,%.4f,%.4f,0.10,%d,%.4f,%.4f\n", cores, x->ibsp.min, x->ibsp.median,
+          x->ibsp.median <= 0.10, x->ibsp.max, x->ibsp.spread);
   fprintf(o.fp, "walk_s_1thread,%.6f,%.6f,,,%.6f,%.4f\n", x->wk1.min, x->wk1.median, x->wk1.max,
           x->wk1.spread);
   fprintf(o.fp, "walk_s_p%d,%.6f,%.6f,,,%.6f,%.4f\n", cores, x->wkp.min, x->wkp.median, x->wkp.max,
