@@ -2,9 +2,12 @@
 ** itembuf.c -- the item buffer: the grid's boundary faces drawn, in
 ** software, into a per-pixel list of the cells where each pixel's ray enters
 ** the grid, every fragment kept and sorted by ray parameter (so a ray finds
-** where it enters the non-convex domain again); drawn serially (draw) or in
-** parallel in bands of rows, bitwise alike.  What is drawn, the sample
-** points and the watertight test: docs/DESIGN.md, "renderer/geom/itembuf.c".
+** where it enters the non-convex domain again); drawn in bands of rows on
+** one thread or several (drawBanded), each face once, only near its
+** projection and only where it can face the rays, bitwise the reference
+** drawing (drawAll: every pixel of every face's box by the exact test).
+** What is drawn, the sample points, the watertight test and why the
+** narrowing is exact: docs/DESIGN.md, "renderer/geom/itembuf.c".
 */
 #include <math.h>
 #include <stdint.h>
@@ -271,6 +274,53 @@ static int narrowTest(const faceNarrow *nw, double px, double py, const double r
   return 2;
 }
 
+/* The columns x0..x1 of a row of pixel centres (rc: narrowTest's at
+   py) that narrowTest can pass, narrowed to those within a pixel of where
+   the row meets a triangle widened by mu (each triangle's three half-planes
+   solved for px, or its box; a pixel skipped is over a pixel from that, so
+   narrowTest, right to far less, would say 0 there).  0 if none. */
+static int narrowRow(const faceNarrow *nw, double py, const double rc[5], int *x0, int *x1) {
+  static const int edge[2][3] = {{0, 1, 4}, {4, 2, 3}};
+  static const double dir[2][3] = {{1, 1, -1}, {1, 1, 1}};
+  double LO = HUGE_VAL, HI = -HUGE_VAL;
+  if (nw->all) return 1;
+  for (int t = 0; t < 2; t++) {
+    double lo = -HUGE_VAL, hi = HUGE_VAL;
+    if (nw->thin[t]) {
+      if (!(py >= nw->box[t][2] && py <= nw->box[t][3])) continue;
+      lo = nw->box[t][0];
+      hi = nw->box[t][1];
+    } else
+      for (int h = 0; h < 3; h++) {
+        const int e = edge[t][h];
+        const double a = dir[t][h] * nw->sg[t] * nw->A[e], c = dir[t][h] * nw->sg[t] * rc[e] + nw->mu;
+        /* a px + c >= 0 */
+        if (a > 0)
+          lo = fmax(lo, -c / a);
+        else if (a < 0)
+          hi = fmin(hi, -c / a);
+        else if (!(c >= 0))
+          lo = HUGE_VAL;
+      }
+    if (lo != lo || hi != hi) return 1; /* not sure: the whole row */
+    if (!(lo <= hi)) continue;
+    LO = fmin(LO, lo);
+    HI = fmax(HI, hi);
+  }
+  if (!(LO <= HI)) return 0;
+  /* px = x + 0.5 within [LO - 1, HI + 1], in doubles before ints */
+  const double xa = ceil(LO - 1.5), xb = floor(HI + 0.5);
+  if (xa > *x0) {
+    if (xa > *x1) return 0;
+    *x0 = (int)xa;
+  }
+  if (xb < *x1) {
+    if (xb < *x0) return 0;
+    *x1 = (int)xb;
+  }
+  return 1;
+}
+
 /* How face b's triangles face the rays of the sample points of columns
    x0..x1, rows y0..y1: facing[t] +1 when triangle t looks away from every
    one (no ray is entered through it), -1 when it looks along every one (a
@@ -391,8 +441,10 @@ static int faceFrags(const bface *b, uint32_t f, int wt, const pvCamera *cam, in
   narrowSet(b, wt, cam, facing, &nw);
   for (int y = y0; y <= y1; y++) {
     double rc[5];
+    int xa = x0, xb = x1;
     for (int e = 0; e < 5; e++) rc[e] = nw.B[e] * (y + 0.5) + nw.C[e];
-    for (int x = x0; x <= x1; x++) {
+    if (n == 1 && !narrowRow(&nw, y + 0.5, rc, &xa, &xb)) continue;
+    for (int x = xa; x <= xb; x++) {
       double t[2] = {0, 0}, px = x + 0.5, py = y + 0.5;
       int mask = 0, nt;
       if (n > 1) {
@@ -492,20 +544,24 @@ static int faceOf(const ibSource *src, int blk, const pvCamera *cam, int i, int 
     (*skipped)++;
     return 0;
   }
-  /* cell centroid, for the inward orientation */
-  pvCellCentroid(g, i, j, k, cc);
-  double nn[3];
-  pvFaceDiagNormal(g->xyz + 3 * v[0], g->xyz + 3 * v[1], g->xyz + 3 * v[2], g->xyz + 3 * v[3], nn);
-  double s = nn[0] * (cc[0] - fc[0]) + nn[1] * (cc[1] - fc[1]) + nn[2] * (cc[2] - fc[2]);
   /* the paper's rule: the inward side is the cell centroid's (a
      degenerate face or cell is not drawn); the watertight walk's:
      the grid's handedness (facemodel.c), which a strongly twisted
-     cell's centroid need not show */
-  if (!fm && (s == 0 || !isfinite(s))) return 0;
-  for (int a = 0; a < 3; a++) bf->nin[a] = s > 0 ? nn[a] : -nn[a];
-  /* inward = -(outward sign of the face in a right-handed cell) x
-     hand x nn, the outward signs being - + + - - + for faces 0..5 */
-  bf->hand = (int8_t)(fm ? fm->hand : (face == 0 || face == 3 || face == 4) == (s > 0) ? 1 : -1);
+     cell's centroid need not show (nor nin: its test is fragOfWt's) */
+  if (fm) {
+    memset(bf->nin, 0, sizeof bf->nin);
+    bf->hand = (int8_t)fm->hand;
+  } else {
+    pvCellCentroid(g, i, j, k, cc);
+    double nn[3];
+    pvFaceDiagNormal(g->xyz + 3 * v[0], g->xyz + 3 * v[1], g->xyz + 3 * v[2], g->xyz + 3 * v[3], nn);
+    double s = nn[0] * (cc[0] - fc[0]) + nn[1] * (cc[1] - fc[1]) + nn[2] * (cc[2] - fc[2]);
+    if (s == 0 || !isfinite(s)) return 0;
+    for (int a = 0; a < 3; a++) bf->nin[a] = s > 0 ? nn[a] : -nn[a];
+    /* inward = -(outward sign of the face in a right-handed cell) x
+       hand x nn, the outward signs being - + + - - + for faces 0..5 */
+    bf->hand = (int8_t)((face == 0 || face == 3 || face == 4) == (s > 0) ? 1 : -1);
+  }
   {
     size_t idx = pvFaceIndex(g, i, j, k, face, &fam);
     pvFacePlaneGet(fp, fam, idx, &bf->pl);

@@ -15,4 +15,4 @@ valgrind --tool=callgrind --callgrind-out-file="$T/cg.out" "$P" render --config 
 callgrind_annotate --inclusive=yes "$T/cg.out" 2>/dev/null | awk -v l="$L" '
   /itembuf.c:pvItemBufferDraw( |$)/ && !ib { gsub(",", "", $1); ib = $1 }
   /render.c:pvRender( |$)/ && !wk { gsub(",", "", $1); wk = $1 }
-  END { printf "%s %d %d %.2f%%\n", l, ib, wk, 100 * ib / (ib + wk) }'
+  END { printf "%s %.0f %.0f %.2f%%\n", l, ib, wk, 100 * ib / (ib + wk) }'
