@@ -721,6 +721,7 @@ static uint32_t sortPixel(pvItemBuffer *ib, size_t p) {
   const uint32_t b0 = ib->start[p], e = ib->start[p + 1];
   pvFrag *f = ib->frag;
   uint32_t w = b0;
+  if (e - b0 < 2) return e - b0; /* most pixels: nothing to sort or drop */
   if (e - b0 > 16)
     qsort(f + b0, e - b0, sizeof(pvFrag), fragCmp);
   else
@@ -882,6 +883,9 @@ static long drawBand(drawJob *job, int b, int pass) {
     for (size_t q = 0; q < L->m; q++) job->ib->start[L->r[q].pixel]++;
     return 0;
   }
+  /* the band's cursors: its pixels' first slots */
+  memcpy(job->cursor + (size_t)r0 * W, job->ib->start + (size_t)r0 * W,
+         (size_t)(r1 - r0 + 1) * W * sizeof(uint32_t));
   for (size_t q = 0; q < L->m; q++)
     fragSet(&job->ib->frag[job->cursor[L->r[q].pixel]++], &job->bf[L->r[q].face], &L->r[q]);
   free(L->r);
@@ -987,7 +991,6 @@ static int drawBanded(const bface *bf, long nb, long skipped, int wt, const pvCa
   /* find and count, offsets, place and sort */
   if ((rc = bandPass(&job, threads, 0))) goto done;
   if ((rc = fragOffsets(job.ib, npix))) goto done;
-  memcpy(job.cursor, job.ib->start, npix * sizeof(uint32_t));
   if ((rc = bandPass(&job, threads, 1))) goto done;
   if (job.dups) closeGaps(job.ib, job.cursor, npix); /* the gaps the repeats left */
   *out = job.ib;
