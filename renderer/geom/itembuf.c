@@ -2,9 +2,12 @@
 ** itembuf.c -- the item buffer: the grid's boundary faces drawn, in
 ** software, into a per-pixel list of the cells where each pixel's ray enters
 ** the grid, every fragment kept and sorted by ray parameter (so a ray finds
-** where it enters the non-convex domain again); drawn serially (draw) or in
-** parallel in bands of rows, bitwise alike.  What is drawn, the sample
-** points and the watertight test: docs/DESIGN.md, "renderer/geom/itembuf.c".
+** where it enters the non-convex domain again); drawn in bands of rows on
+** one thread or several (drawBanded), each face once, only near its
+** projection and only where it can face the rays, bitwise the reference
+** drawing (drawAll: every pixel of every face's box by the exact test).
+** What is drawn, the sample points, the watertight test and why the
+** narrowing is exact: docs/DESIGN.md, "renderer/geom/itembuf.c".
 */
 #include <math.h>
 #include <stdint.h>
@@ -27,6 +30,8 @@ typedef struct {
   uint32_t cell;
   uint8_t face;
   int8_t hand;    /* the cell's handedness (pvFrag.hand) */
+  uint8_t inView; /* every vertex before the eye within PV_ITEMBUF_NARROW_COS
+                     of the view axis: sx, sy its projections (narrowSet) */
   uint16_t block; /* its block (multi-block scenes) */
 } bface;
 
@@ -88,23 +93,23 @@ static int fragOf(const bface *bf, const pvCamera *cam, double px, double py, do
   return isfinite(*t) && *t > 0;
 }
 
-/* The same for the watertight walk (fm != NULL): the ray of (px,py)
-   enters the grid through the face's triangles by the walk's own test, t
-   by the face's model (watertight.h); a face folded across the ray is
-   entered through each of its two triangles (t[0] <= t[1]).  Returns the
-   entries, 0 to 2. */
-static int fragOfWtRay(const bface *bf, const pvCamera *cam, const double dir[3], const pvWtRay *rp,
-                       double t[2]) {
-  const pvWtRay r = *rp;
-  float xy[4][2];
-  double z[4];
-  int sig[2], m, hit = 0;
-  for (int q = 0; q < 4; q++) pvWtProject(&r, bf->P[q], xy[q], &z[q]);
-  if (!(m = pvWtFaceHits(xy[0], xy[1], xy[2], xy[3], sig))) return 0;
+/* fmin and fmax inline (NaN: the other; of two equal, either, whose sign
+   of zero no entry depends on: a t of 0 is no entry). */
+static inline double minOf(double a, double b) { return a < b || b != b ? a : b; }
+static inline double maxOf(double a, double b) { return a > b || b != b ? a : b; }
+
+/* The entries of the watertight test through the triangles of face bf in
+   mask (bit 0: a b c, bit 1: a c d; each holding the ray dir, from the
+   eye, and facing along it), their t by the face's model (watertight.h)
+   settled into the triangle's range of z (z: the vertices' distances
+   along the ray, pvWtProject's), t[0] <= t[1].  Returns the entries. */
+static int wtEntries(const bface *bf, const pvCamera *cam, const double dir[3], const double z[4], int mask,
+                     double t[2]) {
+  int hit = 0;
   for (int q = 0; q < 2; q++) {
-    if (!(m >> q & 1) || !(bf->outSign * pvWtDirSign(&r, sig[q]) < 0)) continue;
+    if (!(mask >> q & 1)) continue;
     const double za = z[0], zb = z[1 + q], zc = z[2 + q];
-    const double lo = fmin(za, fmin(zb, zc)), hi = fmax(za, fmax(zb, zc));
+    const double lo = minOf(za, minOf(zb, zc)), hi = maxOf(za, maxOf(zb, zc));
     double tq = pvWtFaceT(bf->tri, &bf->pl, cam->eye, dir, bf->P[0], bf->P[1], bf->P[2], bf->P[3], q);
     tq = pvWtSettle(tq, lo, hi, lo);
     if (!(isfinite(tq) && tq > 0)) continue;
@@ -118,13 +123,345 @@ static int fragOfWtRay(const bface *bf, const pvCamera *cam, const double dir[3]
   return hit;
 }
 
-/* fragOfWtRay for the ray of (px, py). */
+/* The same for the watertight walk (fm != NULL): the ray of (px,py)
+   enters the grid through the face's triangles by the walk's own test, t
+   by the face's model (watertight.h); a face folded across the ray is
+   entered through each of its two triangles (t[0] <= t[1]).  Returns the
+   entries, 0 to 2. */
 static int fragOfWt(const bface *bf, const pvCamera *cam, double px, double py, double t[2]) {
   double dir[3];
   pvWtRay r;
+  float xy[4][2];
+  double z[4];
+  int sig[2], m, mask = 0;
   pvCameraRay(cam, px, py, dir);
   pvWtRaySet(&r, cam->eye, dir);
-  return fragOfWtRay(bf, cam, dir, &r, t);
+  for (int q = 0; q < 4; q++) pvWtProject(&r, bf->P[q], xy[q], &z[q]);
+  if (!(m = pvWtFaceHits(xy[0], xy[1], xy[2], xy[3], sig))) return 0;
+  for (int q = 0; q < 2; q++)
+    if (m >> q & 1 && bf->outSign * pvWtDirSign(&r, sig[q]) < 0) mask |= 1 << q;
+  return wtEntries(bf, cam, dir, z, mask, t);
+}
+
+/* fragOfWt where it is known which triangles hold the ray and face along
+   it (mask, narrowHeld): the same entries, the same arithmetic (z as
+   pvWtProject computes it), without the ray-space test. */
+static int fragOfWtHeld(const bface *bf, const pvCamera *cam, double px, double py, int mask, double t[2]) {
+  double dir[3], z[4];
+  if (!mask) return 0;
+  pvCameraRay(cam, px, py, dir);
+  /* pvWtRaySet's dominant axis and 1 / D[kz], all of ray space that z needs */
+  int kz = 0;
+  if (fabs(dir[1]) > fabs(dir[kz])) kz = 1;
+  if (fabs(dir[2]) > fabs(dir[kz])) kz = 2;
+  const double Sz = 1.0 / dir[kz];
+  for (int q = 0; q < 4; q++) z[q] = ((double)bf->P[q][kz] - cam->eye[kz]) * Sz;
+  return wtEntries(bf, cam, dir, z, mask, t);
+}
+
+/* ---------------------------------------- the pixels a face can draw */
+
+/* Which pixels of a face's box go to the exact test (fragOf, fragOfWt):
+   those whose sample point lies within a margin mu of one of the face's
+   projected triangles a b c, a c d (the two the exact tests decide on).
+   d_e = A[e] x + B[e] y + C[e] is the signed distance of (x,y) from the
+   line of edge e (0 a b, 1 b c, 2 c d, 3 d a, 4 a c; positive on its left
+   looking along it); triangle t is a b c (edges 0, 1 and 4 reversed) or a c
+   d (4, 2, 3), oriented sg[t] (+1: counter-clockwise on the image), or,
+   too thin to orient (thin[t]), its box widened by mu.  all: every pixel
+   (no narrowing).  held: for the watertight test, where every line is
+   farther than mu from the sample point the lines' sides say which
+   triangles hold the ray, and toward (bit t: triangle t faces along every
+   ray of the box, faceFacing) which of them it enters: fragOfWtHeld. */
+typedef struct {
+  int all, held, toward;
+  double A[5], B[5], C[5];
+  double sg[2];
+  int thin[2];
+  double box[2][4]; /* a thin triangle's x0 x1 y0 y1, widened by mu */
+  double mu;
+} faceNarrow;
+
+/* The narrowing of face b (facing: faceFacing's, for the held rays).  The
+   paper's rule tests the same projected triangles in the same doubles
+   (triInside), so a pixel it draws lies in one.  The watertight test
+   decides in ray space, on the vertices rounded to float: the signs of
+   its edge functions are those of the exact ray-space triangle's except
+   within 2^-24 of the vertices' distance from the ray (and 2^-49 of their
+   distance from the eye) of an edge's line, which on the image is within
+   a like fraction of the face's projected extent of the projected line --
+   the projection of a face wholly before the eye and near the view axis
+   (b->inView) stretching it by at most 1 / PV_ITEMBUF_NARROW_COS^2 across
+   the face; and exactly, a ray holds the ray-space triangle when its
+   sample point is in the projected one.  mu is thousands of times that
+   rounding; a face not inView is not narrowed. */
+static void narrowSet(const bface *b, int wt, const pvCamera *cam, const int facing[2], faceNarrow *nw) {
+  static const int ends[5][2] = {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {0, 2}};
+  static const int tv[2][3] = {{0, 1, 2}, {0, 2, 3}};
+  double minx = b->sx[0], maxx = minx, miny = b->sy[0], maxy = miny;
+  memset(nw, 0, sizeof *nw);
+  nw->all = wt && !b->inView;
+  if (nw->all) return;
+  for (int q = 1; q < 4; q++) {
+    minx = fmin(minx, b->sx[q]);
+    maxx = fmax(maxx, b->sx[q]);
+    miny = fmin(miny, b->sy[q]);
+    maxy = fmax(maxy, b->sy[q]);
+  }
+  const double focal = 0.5 * fmax(cam->width / cam->w, cam->height / cam->h);
+  nw->mu = PV_ITEMBUF_NARROW_REL * (fmax(maxx - minx, maxy - miny) + 2) + PV_ITEMBUF_NARROW_FOCAL * focal;
+  if (!isfinite(nw->mu)) {
+    nw->all = 1;
+    return;
+  }
+  int lines = 1;
+  for (int e = 0; e < 5; e++) {
+    const int i = ends[e][0], j = ends[e][1];
+    const double dx = b->sx[j] - b->sx[i], dy = b->sy[j] - b->sy[i], len = sqrt(dx * dx + dy * dy);
+    nw->A[e] = -dy / len;
+    nw->B[e] = dx / len;
+    nw->C[e] = (dy * b->sx[i] - dx * b->sy[i]) / len;
+    if (!(len > 0 && isfinite(nw->A[e] + nw->B[e] + nw->C[e]))) lines = 0;
+  }
+  for (int t = 0; t < 2; t++) {
+    double x[3], y[3], l2 = 0;
+    for (int e = 0; e < 3; e++) {
+      x[e] = b->sx[tv[t][e]];
+      y[e] = b->sy[tv[t][e]];
+    }
+    for (int e = 0; e < 3; e++) {
+      const double dx = x[(e + 1) % 3] - x[e], dy = y[(e + 1) % 3] - y[e];
+      l2 = fmax(l2, dx * dx + dy * dy);
+    }
+    const double area = (x[1] - x[0]) * (y[2] - y[0]) - (y[1] - y[0]) * (x[2] - x[0]);
+    nw->thin[t] = !lines || !(fabs(area) > 1e-6 * l2);
+    nw->sg[t] = area > 0 ? 1 : -1;
+    nw->box[t][0] = fmin(x[0], fmin(x[1], x[2])) - nw->mu;
+    nw->box[t][1] = fmax(x[0], fmax(x[1], x[2])) + nw->mu;
+    nw->box[t][2] = fmin(y[0], fmin(y[1], y[2])) - nw->mu;
+    nw->box[t][3] = fmax(y[0], fmax(y[1], y[2])) + nw->mu;
+  }
+  if (wt && !nw->thin[0] && !nw->thin[1] && facing[0] && facing[1]) {
+    nw->held = 1;
+    nw->toward = (facing[0] < 0) | (facing[1] < 0) << 1;
+  }
+}
+
+/* Sample point (px,py) against the narrowing: 0 when it is surely outside
+   both triangles; 1 when the exact test is to decide; 2 when the ray is
+   held as *mask says (nw->held, every line farther than mu: bit t when
+   triangle t holds the ray and faces along it).  rc[e]: B[e] py + C[e],
+   the line's distance less its part in px (the same for a row of pixel
+   centres). */
+static int narrowTest(const faceNarrow *nw, double px, double py, const double rc[5], int *mask) {
+  if (nw->all) return 1;
+  const double mu = nw->mu;
+  const double d0 = nw->A[0] * px + rc[0], d1 = nw->A[1] * px + rc[1], d2 = nw->A[2] * px + rc[2],
+               d3 = nw->A[3] * px + rc[3], d4 = nw->A[4] * px + rc[4];
+  const double s0 = nw->sg[0], s1 = nw->sg[1];
+  const int near0 =
+      nw->thin[0] ? px >= nw->box[0][0] && px <= nw->box[0][1] && py >= nw->box[0][2] && py <= nw->box[0][3]
+                  : s0 * d0 >= -mu && s0 * d1 >= -mu && -s0 * d4 >= -mu;
+  const int near1 =
+      nw->thin[1] ? px >= nw->box[1][0] && px <= nw->box[1][1] && py >= nw->box[1][2] && py <= nw->box[1][3]
+                  : s1 * d4 >= -mu && s1 * d2 >= -mu && s1 * d3 >= -mu;
+  if (!near0 && !near1) return 0;
+  if (!nw->held || !(fabs(d0) > mu && fabs(d1) > mu && fabs(d2) > mu && fabs(d3) > mu && fabs(d4) > mu))
+    return 1;
+  const int in0 = s0 * d0 > 0 && s0 * d1 > 0 && -s0 * d4 > 0;
+  const int in1 = s1 * d4 > 0 && s1 * d2 > 0 && s1 * d3 > 0;
+  *mask = (in0 | in1 << 1) & nw->toward;
+  return 2;
+}
+
+/* The columns x0..x1 of a row of pixel centres (rc: narrowTest's at
+   py) that narrowTest can pass, narrowed to those within a pixel of where
+   the row meets a triangle widened by mu (each triangle's three half-planes
+   solved for px, or its box; a pixel skipped is over a pixel from that, so
+   narrowTest, right to far less, would say 0 there).  0 if none. */
+static int narrowRow(const faceNarrow *nw, double py, const double rc[5], int *x0, int *x1) {
+  static const int edge[2][3] = {{0, 1, 4}, {4, 2, 3}};
+  static const double dir[2][3] = {{1, 1, -1}, {1, 1, 1}};
+  double LO = HUGE_VAL, HI = -HUGE_VAL;
+  if (nw->all) return 1;
+  for (int t = 0; t < 2; t++) {
+    double lo = -HUGE_VAL, hi = HUGE_VAL;
+    if (nw->thin[t]) {
+      if (!(py >= nw->box[t][2] && py <= nw->box[t][3])) continue;
+      lo = nw->box[t][0];
+      hi = nw->box[t][1];
+    } else
+      for (int h = 0; h < 3; h++) {
+        const int e = edge[t][h];
+        const double a = dir[t][h] * nw->sg[t] * nw->A[e], c = dir[t][h] * nw->sg[t] * rc[e] + nw->mu;
+        /* a px + c >= 0 */
+        if (a > 0)
+          lo = fmax(lo, -c / a);
+        else if (a < 0)
+          hi = fmin(hi, -c / a);
+        else if (!(c >= 0))
+          lo = HUGE_VAL;
+      }
+    if (lo != lo || hi != hi) return 1; /* not sure: the whole row */
+    if (!(lo <= hi)) continue;
+    LO = fmin(LO, lo);
+    HI = fmax(HI, hi);
+  }
+  if (!(LO <= HI)) return 0;
+  /* px = x + 0.5 within [LO - 1, HI + 1], in doubles before ints */
+  const double xa = ceil(LO - 1.5), xb = floor(HI + 0.5);
+  if (xa > *x0) {
+    if (xa > *x1) return 0;
+    *x0 = (int)xa;
+  }
+  if (xb < *x1) {
+    if (xb < *x0) return 0;
+    *x1 = (int)xb;
+  }
+  return 1;
+}
+
+/* How face b's triangles face the rays of the sample points of columns
+   x0..x1, rows y0..y1: facing[t] +1 when triangle t looks away from every
+   one (no ray is entered through it), -1 when it looks along every one (a
+   ray it holds enters), 0 when that is not sure; returns 1 when the face
+   looks away from every ray (both triangles, or for the paper's rule its
+   inward normal).  A sample point lies in [x0, x1 + 1] x [y0, y1 + 1], and
+   its ray's direction, before pvCameraRay normalizes it, Du = f + a r +
+   b u, is affine in it: a function affine in Du less a margin times |Du|
+   (convex) is least at a corner of the rectangle, so the four corners
+   decide for every ray.  The paper's rule draws where nin . D > 0: away
+   when nin . Du is below -1e-9 |nin| |Du| at every corner.  The watertight
+   test enters triangle p q r where outSign sign(n . D) < 0, n = (q - p) x
+   (r - p), the sign being its ray-space orientation times the ray's (the
+   ray-space area is n . D / D[kz]) from the float-rounded vertices: for a
+   ray it holds, those lie within 2 L of it (L the triangle's longest
+   edge) and rounding moves the area by under 2^-18 L^2 + 2^-45 R L (R: the
+   vertices' largest distance from the eye), so outSign n . Du beyond
+   (2^-10 L^2 + 2^-40 R L) |Du| at every corner decides. */
+static int faceFacing(const bface *b, int wt, const pvCamera *cam, int x0, int x1, int y0, int y1,
+                      int facing[2]) {
+  double Du[4][3], Dn[4];
+  facing[0] = facing[1] = 0;
+  for (int c = 0; c < 4; c++) {
+    const double px = c & 1 ? x1 + 1.0 : x0, py = c & 2 ? y1 + 1.0 : y0;
+    const double a = (2.0 * px / cam->width - 1.0) * cam->w, bb = (1.0 - 2.0 * py / cam->height) * cam->h;
+    for (int q = 0; q < 3; q++) Du[c][q] = cam->f[q] + a * cam->r[q] + bb * cam->u[q];
+    Dn[c] = sqrt(Du[c][0] * Du[c][0] + Du[c][1] * Du[c][1] + Du[c][2] * Du[c][2]);
+  }
+  if (!wt) {
+    const double nn = sqrt(b->nin[0] * b->nin[0] + b->nin[1] * b->nin[1] + b->nin[2] * b->nin[2]);
+    for (int c = 0; c < 4; c++)
+      if (!(b->nin[0] * Du[c][0] + b->nin[1] * Du[c][1] + b->nin[2] * Du[c][2] < -1e-9 * nn * Dn[c]))
+        return 0;
+    return 1;
+  }
+  double R = 0;
+  for (int q = 0; q < 4; q++) {
+    const double e0 = b->P[q][0] - cam->eye[0], e1 = b->P[q][1] - cam->eye[1], e2 = b->P[q][2] - cam->eye[2];
+    R = fmax(R, sqrt(e0 * e0 + e1 * e1 + e2 * e2));
+  }
+  for (int t = 0; t < 2; t++) {
+    const float *pa = b->P[0], *pb = b->P[1 + t], *pc = b->P[2 + t];
+    double u[3], v[3], w[3];
+    for (int q = 0; q < 3; q++) {
+      u[q] = (double)pb[q] - pa[q];
+      v[q] = (double)pc[q] - pa[q];
+      w[q] = (double)pc[q] - pb[q];
+    }
+    const double L2 =
+        fmax(u[0] * u[0] + u[1] * u[1] + u[2] * u[2],
+             fmax(v[0] * v[0] + v[1] * v[1] + v[2] * v[2], w[0] * w[0] + w[1] * w[1] + w[2] * w[2]));
+    const double L = sqrt(L2), tau = 0x1p-10 * L2 + 0x1p-40 * R * L;
+    const double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+    int away = 1, toward = 1;
+    for (int c = 0; c < 4; c++) {
+      const double g = b->outSign * (n[0] * Du[c][0] + n[1] * Du[c][1] + n[2] * Du[c][2]);
+      away &= g > tau * Dn[c];
+      toward &= g < -tau * Dn[c];
+    }
+    facing[t] = away ? 1 : toward ? -1 : 0;
+  }
+  return facing[0] > 0 && facing[1] > 0;
+}
+
+/* A fragment as it is sent between ranks: its pixel and itself. */
+typedef struct {
+  uint32_t pixel;
+  pvFrag fr;
+} pixFrag;
+
+/* A fragment as it is found, before its pixel's list is made: its t, its
+   face (an index into the faces drawn) and its pixel (16 bytes, a list of
+   them the drawing's largest scratch). */
+typedef struct {
+  double t;
+  uint32_t face, pixel;
+} found;
+
+/* Fragments as they are found, in the order found. */
+typedef struct {
+  found *r;
+  size_t m, cap;
+} foundList;
+
+static int foundPush(foundList *L, double t, uint32_t face, uint32_t pixel) {
+  if (L->m == L->cap) {
+    const size_t cap = L->cap ? 2 * L->cap : 256;
+    found *grown = realloc(L->r, cap * sizeof *grown);
+    if (!grown) return pvErrSet(PV_ERESOURCE, "item buffer fragments: cannot allocate %zu", cap);
+    L->r = grown;
+    L->cap = cap;
+  }
+  found *r = &L->r[L->m++];
+  r->t = t;
+  r->face = face;
+  r->pixel = pixel;
+  return PV_OK;
+}
+
+/* The fragment b (the face) and r make. */
+static void fragSet(pvFrag *fr, const bface *b, const found *r) {
+  fr->t = r->t;
+  fr->cell = b->cell;
+  fr->face = b->face;
+  fr->hand = b->hand;
+  fr->block = b->block;
+}
+
+/* The fragments of face b over columns x0..x1 of rows y0..y1, appended to
+   L in row-major order: every pixel's exact test (fragOf, fragOfWt) where
+   narrowSet leaves it possible, or fragOfWtHeld where it says which
+   triangles hold the ray (facing: faceFacing's; the caller culls the
+   faces it finds looking away); f: the face's index, kept with each. */
+static int faceFrags(const bface *b, uint32_t f, int wt, const pvCamera *cam, int n, int s,
+                     const int facing[2], int x0, int x1, int y0, int y1, foundList *L) {
+  const int W = cam->width;
+  faceNarrow nw;
+  narrowSet(b, wt, cam, facing, &nw);
+  for (int y = y0; y <= y1; y++) {
+    double rc[5];
+    int xa = x0, xb = x1;
+    for (int e = 0; e < 5; e++) rc[e] = nw.B[e] * (y + 0.5) + nw.C[e];
+    if (n == 1 && !narrowRow(&nw, y + 0.5, rc, &xa, &xb)) continue;
+    for (int x = xa; x <= xb; x++) {
+      double t[2] = {0, 0}, px = x + 0.5, py = y + 0.5;
+      int mask = 0, nt;
+      if (n > 1) {
+        pvSamplePoint(x, y, s, n, &px, &py);
+        for (int e = 0; e < 5; e++) rc[e] = nw.B[e] * py + nw.C[e];
+      }
+      const int k = narrowTest(&nw, px, py, rc, &mask);
+      if (!k) continue;
+      if (k == 2)
+        nt = fragOfWtHeld(b, cam, px, py, mask, t);
+      else
+        nt = wt ? fragOfWt(b, cam, px, py, t) : fragOf(b, cam, px, py, t);
+      for (int e = 0; e < nt; e++)
+        if (foundPush(L, t[e], f, (uint32_t)((size_t)y * W + x))) return PV_ERESOURCE;
+    }
+  }
+  return PV_OK;
 }
 
 static int fragCmp(const void *pa, const void *pb) {
@@ -183,18 +520,23 @@ static int faceOf(const ibSource *src, int blk, const pvCamera *cam, int i, int 
   const pvFaceModel *fm = src->fm;
   size_t v[4];
   double P[4][3], cc[3], fc[3] = {0, 0, 0};
-  int bad = 0, behind = 0, fam;
+  int bad = 0, behind = 0, fam, inView = 1;
   double depth[4];
   pvFaceVertices(g, i, j, k, face, v);
   for (int q = 0; q < 4; q++) {
+    double r2 = 0;
     for (int a = 0; a < 3; a++) {
       P[q][a] = g->xyz[3 * v[q] + a];
       fc[a] += 0.25 * P[q][a];
+      r2 += (P[q][a] - cam->eye[a]) * (P[q][a] - cam->eye[a]);
     }
     if (!isfinite(P[q][0] + P[q][1] + P[q][2])) bad = 1;
     pvCameraProject(cam, P[q], &bf->sx[q], &bf->sy[q], &depth[q]);
     if (!(depth[q] > 0)) behind++;
+    if (!(depth[q] > 0 && depth[q] * depth[q] >= PV_ITEMBUF_NARROW_COS * PV_ITEMBUF_NARROW_COS * r2))
+      inView = 0;
   }
+  bf->inView = (uint8_t)inView;
   /* the paper's rule draws only faces wholly before the eye; the
      watertight walk's, every face some of which is (an eye near the
      boundary): its box is that of the part before the eye */
@@ -202,20 +544,24 @@ static int faceOf(const ibSource *src, int blk, const pvCamera *cam, int i, int 
     (*skipped)++;
     return 0;
   }
-  /* cell centroid, for the inward orientation */
-  pvCellCentroid(g, i, j, k, cc);
-  double nn[3];
-  pvFaceDiagNormal(g->xyz + 3 * v[0], g->xyz + 3 * v[1], g->xyz + 3 * v[2], g->xyz + 3 * v[3], nn);
-  double s = nn[0] * (cc[0] - fc[0]) + nn[1] * (cc[1] - fc[1]) + nn[2] * (cc[2] - fc[2]);
   /* the paper's rule: the inward side is the cell centroid's (a
      degenerate face or cell is not drawn); the watertight walk's:
      the grid's handedness (facemodel.c), which a strongly twisted
-     cell's centroid need not show */
-  if (!fm && (s == 0 || !isfinite(s))) return 0;
-  for (int a = 0; a < 3; a++) bf->nin[a] = s > 0 ? nn[a] : -nn[a];
-  /* inward = -(outward sign of the face in a right-handed cell) x
-     hand x nn, the outward signs being - + + - - + for faces 0..5 */
-  bf->hand = (int8_t)(fm ? fm->hand : (face == 0 || face == 3 || face == 4) == (s > 0) ? 1 : -1);
+     cell's centroid need not show (nor nin: its test is fragOfWt's) */
+  if (fm) {
+    memset(bf->nin, 0, sizeof bf->nin);
+    bf->hand = (int8_t)fm->hand;
+  } else {
+    pvCellCentroid(g, i, j, k, cc);
+    double nn[3];
+    pvFaceDiagNormal(g->xyz + 3 * v[0], g->xyz + 3 * v[1], g->xyz + 3 * v[2], g->xyz + 3 * v[3], nn);
+    double s = nn[0] * (cc[0] - fc[0]) + nn[1] * (cc[1] - fc[1]) + nn[2] * (cc[2] - fc[2]);
+    if (s == 0 || !isfinite(s)) return 0;
+    for (int a = 0; a < 3; a++) bf->nin[a] = s > 0 ? nn[a] : -nn[a];
+    /* inward = -(outward sign of the face in a right-handed cell) x
+       hand x nn, the outward signs being - + + - - + for faces 0..5 */
+    bf->hand = (int8_t)((face == 0 || face == 3 || face == 4) == (s > 0) ? 1 : -1);
+  }
   {
     size_t idx = pvFaceIndex(g, i, j, k, face, &fam);
     pvFacePlaneGet(fp, fam, idx, &bf->pl);
@@ -338,121 +684,60 @@ static int faceBox(const bface *b, int wt, int n, int W, int H, int *x0, int *x1
   return *x0 <= *x1 && *y0 <= *y1;
 }
 
-/* A fragment as it is sent between ranks, or kept between the passes of
-   a parallel drawing: its pixel and itself. */
-typedef struct {
-  uint32_t pixel;
-  pvFrag fr;
-} pixFrag;
-
-/* The fragments a band's faces gave in pass 0, in the order drawn. */
-typedef struct {
-  pixFrag *f;
-  size_t n, cap;
-  int failed; /* no memory: the drawing fails */
-} fragList;
-
-/* The rays of a band's pixels (rows y0 .. y0 + rows - 1, each of W
-   pixels) in ray space, made once for all the band's faces: what
-   fragOfWt makes for each face (made for every pixel of the band: fewer
-   instructions than making each on its first use). */
-typedef struct {
-  int y0, rows, W;
-  double (*dir)[3];
-  pvWtRay *ray;
-} bandRays;
-
-static int bandRaysMake(bandRays *br, const pvCamera *cam, int n, int s, int y0, int y1, int W) {
-  const size_t np = (size_t)(y1 - y0 + 1) * W;
-  if (np > (size_t)br->rows * br->W) {
-    free(br->dir);
-    free(br->ray);
-    br->dir = malloc(np * sizeof *br->dir);
-    br->ray = malloc(np * sizeof *br->ray);
-    if (!br->dir || !br->ray) {
-      br->rows = 0;
-      return 0;
-    }
-  }
-  br->y0 = y0;
-  br->rows = y1 - y0 + 1;
-  br->W = W;
-  for (int y = y0; y <= y1; y++)
-    for (int x = 0; x < W; x++) {
-      const size_t q = (size_t)(y - y0) * W + x;
-      double px, py;
-      pvSamplePoint(x, y, s, n, &px, &py);
-      pvCameraRay(cam, px, py, br->dir[q]);
-      pvWtRaySet(&br->ray[q], cam->eye, br->dir[q]);
-    }
-  return 1;
-}
-
-/* Draw face b over columns x0..x1 of rows y0..y1: pass 0 counts each
-   pixel's fragments in ib->start (and with keep, appends each to it),
-   pass 1 stores them at cursor; br (or NULL): the watertight test's rays
-   of those rows, made beforehand. */
-static void drawFace(const bface *b, int wt, const pvCamera *cam, int n, int s, pvItemBuffer *ib,
-                     uint32_t *cursor, int pass, int x0, int x1, int y0, int y1, fragList *keep,
-                     const bandRays *br) {
+/* Draw face b over columns x0..x1 of rows y0..y1 by the exact test at
+   every pixel, none narrowed or culled (the reference, drawAll): pass 0
+   counts each pixel's fragments in ib->start, pass 1 stores them at
+   cursor. */
+static void drawFaceAll(const bface *b, int wt, const pvCamera *cam, int n, int s, pvItemBuffer *ib,
+                        uint32_t *cursor, int pass, int x0, int x1, int y0, int y1) {
   const int W = ib->width;
   for (int y = y0; y <= y1; y++)
     for (int x = x0; x <= x1; x++) {
       double t[2] = {0, 0}, px, py;
-      int nt;
-      if (wt && br) {
-        const size_t q = (size_t)(y - br->y0) * br->W + x;
-        nt = fragOfWtRay(b, cam, br->dir[q], &br->ray[q], t);
-      } else {
-        pvSamplePoint(x, y, s, n, &px, &py);
-        nt = wt ? fragOfWt(b, cam, px, py, t) : fragOf(b, cam, px, py, t);
-      }
+      pvSamplePoint(x, y, s, n, &px, &py);
+      const int nt = wt ? fragOfWt(b, cam, px, py, t) : fragOf(b, cam, px, py, t);
       if (!nt) continue;
       size_t p = (size_t)y * W + x;
-      for (int e = 0; e < nt; e++) {
-        pvFrag fr;
-        memset(&fr, 0, sizeof fr);
-        fr.t = t[e];
-        fr.cell = b->cell;
-        fr.face = b->face;
-        fr.hand = b->hand;
-        fr.block = b->block;
-        if (pass == 1) {
-          ib->frag[cursor[p]++] = fr;
-          continue;
+      if (pass == 0)
+        ib->start[p] += (uint32_t)nt;
+      else
+        for (int e = 0; e < nt; e++) {
+          pvFrag *fr = &ib->frag[cursor[p]++];
+          fr->t = t[e];
+          fr->cell = b->cell;
+          fr->face = b->face;
+          fr->hand = b->hand;
+          fr->block = b->block;
         }
-        ib->start[p]++;
-        if (!keep) continue;
-        if (keep->n == keep->cap) {
-          const size_t cap = keep->cap ? 2 * keep->cap : 256;
-          pixFrag *grown = realloc(keep->f, cap * sizeof *grown);
-          if (!grown) {
-            keep->failed = 1;
-            return;
-          }
-          keep->f = grown;
-          keep->cap = cap;
-        }
-        keep->f[keep->n].pixel = (uint32_t)p;
-        keep->f[keep->n++].fr = fr;
-      }
     }
 }
 
 /* Sort pixel p's fragments and drop repeats of one face at one t (a folded
-   quad drawn twice), in place; returns how many are kept. */
+   quad drawn twice), in place; returns how many are kept.  fragCmp orders
+   distinct fragments totally (two that compare equal are one face's
+   repeat, alike in every field), so the list is the same whatever order
+   the fragments came in; a short list is sorted by insertion. */
 static uint32_t sortPixel(pvItemBuffer *ib, size_t p) {
   const uint32_t b0 = ib->start[p], e = ib->start[p + 1];
+  pvFrag *f = ib->frag;
   uint32_t w = b0;
-  qsort(ib->frag + b0, e - b0, sizeof(pvFrag), fragCmp);
+  if (e - b0 < 2) return e - b0; /* most pixels: nothing to sort or drop */
+  if (e - b0 > 16)
+    qsort(f + b0, e - b0, sizeof(pvFrag), fragCmp);
+  else
+    for (uint32_t q = b0 + 1; q < e; q++) {
+      const pvFrag x = f[q];
+      uint32_t r = q;
+      for (; r > b0 && fragCmp(&f[r - 1], &x) > 0; r--) f[r] = f[r - 1];
+      f[r] = x;
+    }
   for (uint32_t q = b0; q < e; q++) {
-    const pvFrag *fr = &ib->frag[q];
+    const pvFrag *fr = &f[q];
     int dup = 0;
     for (uint32_t r = b0; r < w; r++)
-      if (ib->frag[r].cell == fr->cell && ib->frag[r].face == fr->face && ib->frag[r].t == fr->t &&
-          ib->frag[r].block == fr->block)
+      if (f[r].cell == fr->cell && f[r].face == fr->face && f[r].t == fr->t && f[r].block == fr->block)
         dup = 1;
-    if (!dup) ib->frag[w++] = *fr;
+    if (!dup) f[w++] = *fr;
   }
   return w - b0;
 }
@@ -527,11 +812,13 @@ static int ibDone(pvItemBuffer *ib, uint32_t *cursor, size_t npix, int rc, pvIte
   return rc;
 }
 
-/* The item buffer of stratum s of n x n (n = 1: the pixel centres) from
-   the nb collected faces bf (wt: drawn by the watertight test), on this
-   thread: the reference the parallel drawing (pvItemBufferDraw) equals. */
-static int draw(const bface *bf, long nb, long skipped, int wt, const pvCamera *cam, int n, int s,
-                pvItemBuffer **out) {
+/* The reference item buffer of stratum s of n x n (n = 1: the pixel
+   centres) from the nb collected faces bf (wt: drawn by the watertight
+   test), on this thread: every face's box drawn by the exact test at
+   every pixel, twice (count, then fill).  The drawing in bands
+   (drawBanded) makes the same item buffer with far fewer tests. */
+static int drawAll(const bface *bf, long nb, long skipped, int wt, const pvCamera *cam, int n, int s,
+                   pvItemBuffer **out) {
   const int W = cam->width, H = cam->height;
   const size_t npix = (size_t)W * H;
   uint32_t *cursor = NULL;
@@ -547,7 +834,7 @@ static int draw(const bface *bf, long nb, long skipped, int wt, const pvCamera *
     for (long f = 0; f < nb; f++) {
       int x0, x1, y0, y1;
       if (faceBox(&bf[f], wt, n, W, H, &x0, &x1, &y0, &y1))
-        drawFace(&bf[f], wt, cam, n, s, ib, cursor, pass, x0, x1, y0, y1, NULL, NULL);
+        drawFaceAll(&bf[f], wt, cam, n, s, ib, cursor, pass, x0, x1, y0, y1);
     }
   }
   return ibDone(ib, cursor, npix, PV_OK, out);
@@ -555,8 +842,175 @@ fail:
   return ibDone(ib, cursor, npix, rc, out);
 }
 
-/* The item buffer of the sources' boundary faces. */
-static int build(const ibSource *src, int nsrc, const pvCamera *cam, int n, int s, pvItemBuffer **out) {
+/* ------------------------------------------------------ drawn in bands */
+
+/* The shared state of a drawing: the faces binned by bands of
+   PV_ITEMBUF_BAND_ROWS rows (each band's faces in collection order),
+   each band's fragments as found, the item buffer being filled.  A band's
+   pixels are written only by the thread that drew the band, so nothing
+   is locked. */
+typedef struct {
+  const bface *bf;
+  const pvCamera *cam;
+  int wt, n, s, nbands;
+  int (*box)[6];   /* per face: x0 x1 y0 y1, and faceFacing's two */
+  long *bandStart; /* nbands + 1 offsets into bandFace */
+  long *bandFace;
+  foundList *band; /* per band: its fragments (pass 0), put in place (pass 1) */
+  pvItemBuffer *ib;
+  uint32_t *cursor; /* pass 1: each pixel's next slot, then its kept count */
+  long dups;        /* fragments dropped as repeats (m_lock) */
+  int failed;       /* a band ran out of memory (m_lock) */
+} drawJob;
+
+/* Band b of a drawing: pass 0 finds its faces' fragments (faceFrags, once
+   each) and counts them per pixel; pass 1 puts them in their pixels'
+   slots and sorts and de-duplicates each pixel's list.  Returns the
+   repeats dropped, or -1 (out of memory, said). */
+static long drawBand(drawJob *job, int b, int pass) {
+  const int W = job->ib->width, H = job->ib->height, r0 = b * PV_ITEMBUF_BAND_ROWS,
+            r1 = r0 + PV_ITEMBUF_BAND_ROWS - 1 < H - 1 ? r0 + PV_ITEMBUF_BAND_ROWS - 1 : H - 1;
+  foundList *L = &job->band[b];
+  long dups = 0;
+  if (pass == 0) {
+    for (long q = job->bandStart[b]; q < job->bandStart[b + 1]; q++) {
+      const long f = job->bandFace[q];
+      const int *bx = job->box[f];
+      if (faceFrags(&job->bf[f], (uint32_t)f, job->wt, job->cam, job->n, job->s, bx + 4, bx[0], bx[1],
+                    bx[2] > r0 ? bx[2] : r0, bx[3] < r1 ? bx[3] : r1, L))
+        return -1;
+    }
+    for (size_t q = 0; q < L->m; q++) job->ib->start[L->r[q].pixel]++;
+    return 0;
+  }
+  /* the band's cursors: its pixels' first slots */
+  memcpy(job->cursor + (size_t)r0 * W, job->ib->start + (size_t)r0 * W,
+         (size_t)(r1 - r0 + 1) * W * sizeof(uint32_t));
+  for (size_t q = 0; q < L->m; q++)
+    fragSet(&job->ib->frag[job->cursor[L->r[q].pixel]++], &job->bf[L->r[q].face], &L->r[q]);
+  free(L->r);
+  L->r = NULL;
+  L->m = L->cap = 0;
+  for (size_t p = (size_t)r0 * W; p < (size_t)(r1 + 1) * W; p++) {
+    job->cursor[p] = sortPixel(job->ib, p);
+    dups += (long)(job->ib->start[p + 1] - job->ib->start[p]) - (long)job->cursor[p];
+  }
+  return dups;
+}
+
+/* One thread's share of a pass: bands dealt by m_next. */
+static void drawBands(drawJob *job, void *passp) {
+  const int pass = (int)(intptr_t)passp;
+  long dups = 0;
+  int failed = 0;
+  unsigned b;
+  while ((b = m_next()) < (unsigned)job->nbands) {
+    const long d = failed ? 0 : drawBand(job, (int)b, pass);
+    if (d < 0)
+      failed = 1;
+    else
+      dups += d;
+  }
+  if (dups || failed) {
+    m_lock();
+    job->dups += dups;
+    job->failed |= failed;
+    m_unlock();
+  }
+}
+
+/* A pass over the bands on `threads` threads (m_fork), or on this one
+   (threads 0: a caller that may be inside an m_fork). */
+static int bandPass(drawJob *job, int threads, int pass) {
+  if (!threads) {
+    for (int b = 0; b < job->nbands; b++) {
+      const long d = drawBand(job, b, pass);
+      if (d < 0) return PV_ERESOURCE;
+      job->dups += d;
+    }
+    return PV_OK;
+  }
+  if (m_set_procs(threads) || m_fork(drawBands, job, (void *)(intptr_t)pass)) return PV_ERESOURCE;
+  /* the message was the failing thread's */
+  if (job->failed) return pvErrSet(PV_ERESOURCE, "item buffer fragments: out of memory");
+  return PV_OK;
+}
+
+/* The item buffer of stratum s of n x n from the nb collected faces bf
+   (wt: the watertight test), drawn in bands of rows on `threads` threads
+   (0: on this one): each face's box (faceBox) binned by band, a face that
+   looks away from every ray of its box (faceFacing) dropped, each band's
+   faces drawn once (faceFrags), their fragments counted, placed, sorted
+   and de-duplicated pixel by pixel.  drawAll's item buffer, bitwise, for
+   every thread count (test_itembuf). */
+static int drawBanded(const bface *bf, long nb, long skipped, int wt, const pvCamera *cam, int n, int s,
+                      int threads, pvItemBuffer **out) {
+  const int W = cam->width, H = cam->height;
+  const size_t npix = (size_t)W * H;
+  drawJob job;
+  int rc = PV_ERESOURCE;
+  memset(&job, 0, sizeof job);
+  job.bf = bf;
+  job.cam = cam;
+  job.wt = wt;
+  job.n = n;
+  job.s = s;
+  job.nbands = (H + PV_ITEMBUF_BAND_ROWS - 1) / PV_ITEMBUF_BAND_ROWS;
+  job.box = pvMalloc(nb ? (size_t)nb : 1, sizeof *job.box, "item buffer faces");
+  job.bandStart = pvCalloc((size_t)job.nbands + 1, sizeof *job.bandStart, "item buffer bands");
+  job.band = pvCalloc(job.nbands ? (size_t)job.nbands : 1, sizeof *job.band, "item buffer bands");
+  job.cursor = pvMalloc(npix ? npix : 1, sizeof(uint32_t), "item buffer");
+  if (!job.box || !job.bandStart || !job.band || !job.cursor || !(job.ib = ibNew(W, H, skipped))) goto done;
+
+  /* every face's pixel box, and the faces of each band in face order */
+  for (long f = 0; f < nb; f++) {
+    int *bx = job.box[f];
+    if (!faceBox(&bf[f], wt, n, W, H, &bx[0], &bx[1], &bx[2], &bx[3]) ||
+        faceFacing(&bf[f], wt, cam, bx[0], bx[1], bx[2], bx[3], bx + 4)) {
+      bx[2] = 1;
+      bx[3] = 0;
+      continue;
+    }
+    for (int b = bx[2] / PV_ITEMBUF_BAND_ROWS; b <= bx[3] / PV_ITEMBUF_BAND_ROWS; b++) job.bandStart[b + 1]++;
+  }
+  for (int b = 0; b < job.nbands; b++) job.bandStart[b + 1] += job.bandStart[b];
+  job.bandFace = pvMalloc(job.bandStart[job.nbands] ? (size_t)job.bandStart[job.nbands] : 1,
+                          sizeof *job.bandFace, "item buffer bands");
+  if (!job.bandFace) goto done;
+  {
+    long *fill = pvMalloc(job.nbands ? (size_t)job.nbands : 1, sizeof *fill, "item buffer bands");
+    if (!fill) goto done;
+    memcpy(fill, job.bandStart, (size_t)job.nbands * sizeof *fill);
+    for (long f = 0; f < nb; f++)
+      for (int b = job.box[f][2] / PV_ITEMBUF_BAND_ROWS;
+           job.box[f][2] <= job.box[f][3] && b <= job.box[f][3] / PV_ITEMBUF_BAND_ROWS; b++)
+        job.bandFace[fill[b]++] = f;
+    free(fill);
+  }
+
+  /* find and count, offsets, place and sort */
+  if ((rc = bandPass(&job, threads, 0))) goto done;
+  if ((rc = fragOffsets(job.ib, npix))) goto done;
+  if ((rc = bandPass(&job, threads, 1))) goto done;
+  if (job.dups) closeGaps(job.ib, job.cursor, npix); /* the gaps the repeats left */
+  *out = job.ib;
+  job.ib = NULL;
+  rc = PV_OK;
+done:
+  for (int b = 0; job.band && b < job.nbands; b++) free(job.band[b].r);
+  free(job.box);
+  free(job.bandStart);
+  free(job.bandFace);
+  free(job.band);
+  free(job.cursor);
+  pvItemBufferNix(job.ib);
+  return rc;
+}
+
+/* The item buffer of the sources' boundary faces: drawn in bands on this
+   thread, or (reference) by drawAll. */
+static int build(const ibSource *src, int nsrc, const pvCamera *cam, int n, int s, int reference,
+                 pvItemBuffer **out) {
   long nb = 0, skipped = 0;
   bface *bf;
   int rc;
@@ -566,7 +1020,8 @@ static int build(const ibSource *src, int nsrc, const pvCamera *cam, int n, int 
                       pvGridCells(src[b].g));
   if (!(bf = pvMalloc((size_t)maxFacesOf(src, nsrc), sizeof *bf, "item buffer faces"))) return PV_ERESOURCE;
   for (int b = 0; b < nsrc; b++) nb += collectFaces(&src[b], b, cam, bf + nb, &skipped);
-  rc = draw(bf, nb, skipped, src[0].fm != NULL, cam, n, s, out);
+  rc = reference ? drawAll(bf, nb, skipped, src[0].fm != NULL, cam, n, s, out)
+                 : drawBanded(bf, nb, skipped, src[0].fm != NULL, cam, n, s, 0, out);
   free(bf);
   return rc;
 }
@@ -577,47 +1032,47 @@ size_t pvItemFragBytes(void) { return sizeof(pixFrag); }
 typedef struct {
   const pvCamera *cam;
   int n, s, wt;
-  pixFrag *out;
+  foundList L;  /* one face's */
+  pixFrag *out; /* all faces' */
   size_t m, cap;
   int failed;
 } fragSink;
 
+/* drawBanded's fragments of face b, each kept with its pixel. */
 static void emitFrags(void *ctx, const bface *b) {
   fragSink *F = ctx;
   const int W = F->cam->width, H = F->cam->height;
-  int x0, x1, y0, y1;
-  if (F->failed || !faceBox(b, F->wt, F->n, W, H, &x0, &x1, &y0, &y1)) return;
-  /* drawFace's pixels and fragments, each kept with its pixel */
-  for (int y = y0; y <= y1; y++)
-    for (int x = x0; x <= x1; x++) {
-      double t[2] = {0, 0}, px, py;
-      pvSamplePoint(x, y, F->s, F->n, &px, &py);
-      const int nt = F->wt ? fragOfWt(b, F->cam, px, py, t) : fragOf(b, F->cam, px, py, t);
-      for (int e = 0; e < nt; e++) {
-        if (F->m == F->cap) {
-          pixFrag *grown = realloc(F->out, 2 * F->cap * sizeof *F->out);
-          if (!grown) {
-            F->failed = 1;
-            return;
-          }
-          F->out = grown;
-          F->cap *= 2;
-        }
-        pixFrag *r = &F->out[F->m++];
-        memset(r, 0, sizeof *r);
-        r->pixel = (uint32_t)((size_t)y * W + x);
-        r->fr.t = t[e];
-        r->fr.cell = b->cell;
-        r->fr.face = b->face;
-        r->fr.hand = b->hand;
-        r->fr.block = b->block;
+  int x0, x1, y0, y1, facing[2];
+  if (F->failed || !faceBox(b, F->wt, F->n, W, H, &x0, &x1, &y0, &y1) ||
+      faceFacing(b, F->wt, F->cam, x0, x1, y0, y1, facing))
+    return;
+  F->L.m = 0;
+  if (faceFrags(b, 0, F->wt, F->cam, F->n, F->s, facing, x0, x1, y0, y1, &F->L)) {
+    F->failed = 1;
+    return;
+  }
+  for (size_t q = 0; q < F->L.m; q++) {
+    if (F->m == F->cap) {
+      const size_t cap = F->cap ? 2 * F->cap : 1024;
+      pixFrag *grown = realloc(F->out, cap * sizeof *grown);
+      if (!grown) {
+        F->failed = 1;
+        pvErrSet(PV_ERESOURCE, "item buffer fragments: cannot allocate %zu", cap);
+        return;
       }
+      F->out = grown;
+      F->cap = cap;
     }
+    pixFrag *r = &F->out[F->m++];
+    memset(r, 0, sizeof *r); /* no stray bytes (sent between ranks) */
+    r->pixel = F->L.r[q].pixel;
+    fragSet(&r->fr, b, &F->L.r[q]);
+  }
 }
 
 int pvItemFragsOfSlab(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm, const pvCamera *cam,
                       const pvSlab *slab, int n, int s, void **frags, long *nfrags, long *skipped) {
-  fragSink F = {cam, n, s, fm != NULL, NULL, 0, 1024, 0};
+  fragSink F = {cam, n, s, fm != NULL, {NULL, 0, 0}, NULL, 0, 0, 0};
   const ibSource src = {g,
                         fp,
                         fm,
@@ -632,12 +1087,14 @@ int pvItemFragsOfSlab(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel
   *skipped = 0;
   if (n < 1 || s < 0 || s >= n * n)
     return pvErrSet(PV_EINTERNAL, "item buffer: stratum %d of %d x %d does not exist", s, n, n);
-  if (!(F.out = pvMalloc(F.cap, sizeof *F.out, "item buffer fragments"))) return PV_ERESOURCE;
   (void)collectFaces(&src, 0, cam, NULL, skipped);
+  free(F.L.r);
   if (F.failed) {
     free(F.out);
-    return pvErrSet(PV_ERESOURCE, "item buffer fragments: cannot allocate %zu", 2 * F.cap);
+    return PV_ERESOURCE;
   }
+  /* an empty list is still an allocation (the caller frees it) */
+  if (!F.out && !(F.out = pvMalloc(1, sizeof *F.out, "item buffer fragments"))) return PV_ERESOURCE;
   *frags = F.out;
   *nfrags = (long)F.m;
   return PV_OK;
@@ -671,176 +1128,35 @@ fail:
   return ibDone(ib, cursor, npix, rc, out);
 }
 
-/* ------------------------------------------------ drawn in parallel */
-
-/* The shared state of a parallel drawing: the faces binned by bands of
-   PV_ITEMBUF_BAND_ROWS rows (each band's faces in the serial order), the
-   item buffer being filled.  A band's pixels are written only by the
-   thread that drew the band, so nothing is locked. */
-typedef struct {
-  const bface *bf;
-  const pvFaceModel *fm;
-  const pvCamera *cam;
-  int n, s, nbands;
-  int (*box)[4];   /* per face: x0 x1 y0 y1 */
-  long *bandStart; /* nbands + 1 offsets into bandFace */
-  long *bandFace;
-  pvItemBuffer *ib;
-  uint32_t *cursor; /* pass 1: each pixel's next slot, then its kept count */
-  fragList *kept;   /* per band: pass 0's fragments, which pass 1 stores */
-  long dups;        /* fragments dropped as repeats (m_lock) */
-} drawJob;
-
-/* One thread's share of a pass: bands dealt by m_next; pass 0 draws the
-   band's faces, counting each pixel's fragments and keeping them in the
-   order drawn, pass 1 stores those (no face drawn twice), sorts and
-   de-duplicates each pixel's fragments. */
-static void drawBands(drawJob *job, void *passp) {
-  const int pass = (int)(intptr_t)passp, W = job->ib->width, H = job->ib->height;
-  long dups = 0;
-  unsigned b;
-  bandRays br = {0, 0, 0, NULL, NULL};
-  while ((b = m_next()) < (unsigned)job->nbands) {
-    const int r0 = (int)b * PV_ITEMBUF_BAND_ROWS,
-              r1 = r0 + PV_ITEMBUF_BAND_ROWS - 1 < H - 1 ? r0 + PV_ITEMBUF_BAND_ROWS - 1 : H - 1;
-    fragList *kl = &job->kept[b];
-    if (pass == 0) {
-      /* the watertight test's rays of the band's pixels, where it has faces */
-      const int rays = job->fm && job->bandStart[b + 1] > job->bandStart[b];
-      if (rays && !bandRaysMake(&br, job->cam, job->n, job->s, r0, r1, W)) {
-        kl->failed = 1;
-        continue;
-      }
-      for (long q = job->bandStart[b]; q < job->bandStart[b + 1] && !kl->failed; q++) {
-        const long f = job->bandFace[q];
-        const int *bx = job->box[f];
-        drawFace(&job->bf[f], job->fm != NULL, job->cam, job->n, job->s, job->ib, job->cursor, 0, bx[0],
-                 bx[1], bx[2] > r0 ? bx[2] : r0, bx[3] < r1 ? bx[3] : r1, kl, rays ? &br : NULL);
-      }
-    } else
-      for (size_t q = 0; q < kl->n; q++) job->ib->frag[job->cursor[kl->f[q].pixel]++] = kl->f[q].fr;
-    if (pass == 1)
-      for (size_t p = (size_t)r0 * W; p < (size_t)(r1 + 1) * W; p++) {
-        job->cursor[p] = sortPixel(job->ib, p);
-        dups += (long)(job->ib->start[p + 1] - job->ib->start[p]) - (long)job->cursor[p];
-      }
-  }
-  free(br.dir);
-  free(br.ray);
-  if (dups) {
-    m_lock();
-    job->dups += dups;
-    m_unlock();
-  }
-}
-
-static void keptNix(fragList *kept, int nbands) {
-  if (!kept) return;
-  for (int b = 0; b < nbands; b++) free(kept[b].f);
-  free(kept);
-}
-
-static int forkPass(drawJob *job, int threads, int pass) {
-  if (m_set_procs(threads) || m_fork(drawBands, job, (void *)(intptr_t)pass)) return PV_ERESOURCE;
-  return PV_OK;
-}
-
 int pvItemBufferDraw(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm, const pvCamera *cam,
                      int n, int s, int threads, pvItemBuffer **out) {
-  int W = cam->width, H = cam->height;
   const ibSource src = {g, fp, fm, NULL, NULL, 0, 0x30, NULL, NULL};
-  long maxFaces = maxFacesOf(&src, 1);
-  drawJob job;
   long nb, skipped = 0;
-  int rc = PV_ERESOURCE;
-  const size_t npix = (size_t)W * H;
-
   if (n < 1 || s < 0 || s >= n * n)
     return pvErrSet(PV_EINTERNAL, "item buffer: stratum %d of %d x %d does not exist", s, n, n);
   if (threads < 1 || threads > PV_MAX_PROCS)
     return pvErrSet(PV_EARG, "item buffer: threads %d: expected 1 to %d", threads, PV_MAX_PROCS);
   if (pvGridCells(g) >= 0xffffffffu)
     return pvErrSet(PV_ERESOURCE, "grid has %zu cells: the item buffer holds at most 2^32-1", pvGridCells(g));
-  memset(&job, 0, sizeof job);
-  job.fm = fm;
-  job.cam = cam;
-  job.n = n;
-  job.s = s;
-  job.nbands = (H + PV_ITEMBUF_BAND_ROWS - 1) / PV_ITEMBUF_BAND_ROWS;
-  bface *bf = pvMalloc((size_t)maxFaces, sizeof *bf, "item buffer faces");
-  job.box = pvMalloc((size_t)maxFaces, sizeof *job.box, "item buffer faces");
-  job.bandStart = pvCalloc((size_t)job.nbands + 1, sizeof *job.bandStart, "item buffer bands");
-  job.ib = pvCalloc(1, sizeof *job.ib, "item buffer");
-  job.kept = pvCalloc((size_t)job.nbands, sizeof *job.kept, "item buffer bands");
-  if (!bf || !job.box || !job.bandStart || !job.ib || !job.kept) goto fail;
-  job.bf = bf;
-  job.ib->width = W;
-  job.ib->height = H;
-  job.ib->start = pvCalloc(npix + 1, sizeof(uint32_t), "item buffer");
-  job.cursor = pvMalloc(npix ? npix : 1, sizeof(uint32_t), "item buffer");
-  if (!job.ib->start || !job.cursor) goto fail;
+  bface *bf = pvMalloc((size_t)maxFacesOf(&src, 1), sizeof *bf, "item buffer faces");
+  if (!bf) return PV_ERESOURCE;
   nb = collectFaces(&src, 0, cam, bf, &skipped);
-  job.ib->skippedFaces = skipped;
-
-  /* every face's pixel box, and the faces of each band in face order */
-  for (long f = 0; f < nb; f++) {
-    int *bx = job.box[f];
-    if (!faceBox(&bf[f], fm != NULL, n, W, H, &bx[0], &bx[1], &bx[2], &bx[3])) {
-      bx[2] = 1;
-      bx[3] = 0;
-      continue;
-    }
-    for (int b = bx[2] / PV_ITEMBUF_BAND_ROWS; b <= bx[3] / PV_ITEMBUF_BAND_ROWS; b++) job.bandStart[b + 1]++;
-  }
-  for (int b = 0; b < job.nbands; b++) job.bandStart[b + 1] += job.bandStart[b];
-  job.bandFace = pvMalloc(job.bandStart[job.nbands] ? (size_t)job.bandStart[job.nbands] : 1,
-                          sizeof *job.bandFace, "item buffer bands");
-  if (!job.bandFace) goto fail;
-  {
-    long *fill = pvMalloc((size_t)job.nbands, sizeof *fill, "item buffer bands");
-    if (!fill) goto fail;
-    memcpy(fill, job.bandStart, (size_t)job.nbands * sizeof *fill);
-    for (long f = 0; f < nb; f++)
-      for (int b = job.box[f][2] / PV_ITEMBUF_BAND_ROWS;
-           job.box[f][2] <= job.box[f][3] && b <= job.box[f][3] / PV_ITEMBUF_BAND_ROWS; b++)
-        job.bandFace[fill[b]++] = f;
-    free(fill);
-  }
-
-  /* count, offsets, store and sort: the serial drawing's fragments, pixel
-     by pixel, in its order */
-  if ((rc = forkPass(&job, threads, 0))) goto fail;
-  for (int b = 0; b < job.nbands; b++)
-    if (job.kept[b].failed) {
-      rc = pvErrSet(PV_ERESOURCE, "item buffer: no memory for band %d's fragments", b);
-      goto fail;
-    }
-  if ((rc = fragOffsets(job.ib, npix))) goto fail;
-  memcpy(job.cursor, job.ib->start, npix * sizeof(uint32_t));
-  if ((rc = forkPass(&job, threads, 1))) goto fail;
-  if (job.dups) closeGaps(job.ib, job.cursor, npix); /* the gaps the repeats left */
-  keptNix(job.kept, job.nbands);
+  const int rc = drawBanded(bf, nb, skipped, fm != NULL, cam, n, s, threads, out);
   free(bf);
-  free(job.box);
-  free(job.bandStart);
-  free(job.bandFace);
-  free(job.cursor);
-  *out = job.ib;
-  return PV_OK;
-fail:
-  keptNix(job.kept, job.nbands);
-  free(bf);
-  free(job.box);
-  free(job.bandStart);
-  free(job.bandFace);
-  free(job.cursor);
-  pvItemBufferNix(job.ib);
   return rc;
+}
+
+int pvItemBufferReference(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm, const pvCamera *cam,
+                          int n, int s, pvItemBuffer **out) {
+  if (n < 1 || s < 0 || s >= n * n)
+    return pvErrSet(PV_EINTERNAL, "item buffer: stratum %d of %d x %d does not exist", s, n, n);
+  const ibSource src = {g, fp, fm, NULL, NULL, 0, 0x30, NULL, NULL};
+  return build(&src, 1, cam, n, s, 1, out);
 }
 
 int pvItemBufferNew(const pvGrid *g, const pvFacePlanes *fp, const pvCamera *cam, pvItemBuffer **out) {
   const ibSource src = {g, fp, NULL, NULL, NULL, 0, 0x30, NULL, NULL};
-  return build(&src, 1, cam, 1, 0, out);
+  return build(&src, 1, cam, 1, 0, 0, out);
 }
 
 int pvItemBufferBuild(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel *fm, const pvCamera *cam,
@@ -848,7 +1164,7 @@ int pvItemBufferBuild(const pvGrid *g, const pvFacePlanes *fp, const pvFaceModel
   if (n < 1 || s < 0 || s >= n * n)
     return pvErrSet(PV_EINTERNAL, "item buffer: stratum %d of %d x %d does not exist", s, n, n);
   const ibSource src = {g, fp, fm, NULL, NULL, 0, 0x30, NULL, NULL};
-  return build(&src, 1, cam, n, s, out);
+  return build(&src, 1, cam, n, s, 0, out);
 }
 
 int pvItemBufferBuildBlocks(const pvMultiBlock *mb, int watertight, const pvCamera *cam, int n, int s,
@@ -874,7 +1190,7 @@ int pvItemBufferBuildBlocks(const pvMultiBlock *mb, int watertight, const pvCame
                       B->name);
     }
   }
-  int rc = build(src, mb->nb, cam, n, s, out);
+  int rc = build(src, mb->nb, cam, n, s, 0, out);
   free(src);
   return rc;
 }
@@ -884,7 +1200,7 @@ int pvItemBufferNewStratum(const pvGrid *g, const pvFacePlanes *fp, const pvCame
   if (n < 1 || s < 0 || s >= n * n)
     return pvErrSet(PV_EINTERNAL, "item buffer: stratum %d of %d x %d does not exist", s, n, n);
   const ibSource src = {g, fp, NULL, NULL, NULL, 0, 0x30, NULL, NULL};
-  return build(&src, 1, cam, n, s, out);
+  return build(&src, 1, cam, n, s, 0, out);
 }
 
 void pvItemBufferNix(pvItemBuffer *ib) {
