@@ -18,6 +18,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "pvbase.h"
 #include "scene.h"
 #include "mproc.h"
 #include "testdir.h"
@@ -283,6 +284,51 @@ static void test_streamed_field_bitwise(void **st) {
   pvSolutionNix(s0);
 }
 
+/* The scans in lanes (scan.c) against the loops in order they stand for:
+   the non-finite count of arrays of every length 0..40 with infinities and
+   NaNs anywhere (the tail included); the range of 1 and 3 components,
+   bitwise the strict in-order scan's, zeros of both signs among the values
+   (a bound of zero is the first zero's). */
+static void test_scans_in_lanes(void **st) {
+  (void)st;
+  float v[48];
+  unsigned seed = 12345;
+  long zeros = 0;
+  for (int trial = 0; trial < 8000; trial++) {
+    const size_t n = (size_t)(trial % 41);
+    const int nonneg = trial % 3 == 1, nonpos = trial % 3 == 2;
+    size_t bad = 0;
+    for (size_t p = 0; p < n; p++) {
+      seed = seed * 1103515245u + 12345u;
+      const unsigned r = seed >> 16;
+      float x = (float)((int)(r % 41) - 20) / 7.0f;
+      if (nonneg) x = fabsf(x);
+      if (nonpos) x = -fabsf(x);
+      if (r % 5 == 0) x = r % 10 == 0 ? 0.0f : -0.0f;
+      if (trial & 1) x = r % 23 == 0 ? INFINITY : r % 29 == 0 ? -INFINITY : r % 31 == 0 ? NAN : x;
+      v[p] = x;
+      bad += !isfinite(v[p]);
+    }
+    assert_int_equal(pvFloatsNonFinite(v, n), bad);
+    if (bad) continue;
+    for (int comps = 1; comps <= 3; comps += 2) {
+      const size_t m = n - n % (size_t)comps;
+      float mn[3], mx[3], smn[3] = {HUGE_VALF, HUGE_VALF, HUGE_VALF},
+                          smx[3] = {-HUGE_VALF, -HUGE_VALF, -HUGE_VALF};
+      for (size_t p = 0; p < m; p++) {
+        const int a = (int)(p % (size_t)comps);
+        if (v[p] < smn[a]) smn[a] = v[p];
+        if (v[p] > smx[a]) smx[a] = v[p];
+      }
+      for (int a = 0; a < comps; a++) zeros += (smn[a] == 0) + (smx[a] == 0);
+      pvFloatsRange(v, m, comps, mn, mx);
+      assert_memory_equal(mn, smn, (size_t)comps * sizeof *mn);
+      assert_memory_equal(mx, smx, (size_t)comps * sizeof *mx);
+    }
+  }
+  assert_true(zeros > 100); /* the zero bounds were exercised */
+}
+
 static int setupDir(void **state) {
   (void)state;
   return testDirMake("setup");
@@ -294,6 +340,7 @@ int main(void) {
       cmocka_unit_test(test_parallel_for_covers),     cmocka_unit_test(test_bluntfin_threads_bitwise),
       cmocka_unit_test(test_twisted_threads_bitwise), cmocka_unit_test(test_scene_threads_bitwise),
       cmocka_unit_test(test_read_threads_bitwise),    cmocka_unit_test(test_streamed_field_bitwise),
+      cmocka_unit_test(test_scans_in_lanes),
   };
   int rc = cmocka_run_group_tests(tests, setupDir, teardownDir);
   m_kill_procs();
