@@ -121,6 +121,101 @@ static float floatUp(double x) {
   return f;
 }
 
+/* The frame's per-point and per-cell arrays, made on the set-up's threads
+   (pvParallelFor): each item alone, so the same bytes for every thread
+   count; the points' largest distance from the eye a maximum per chunk
+   (fmax of the same values in any order is the same value). */
+#define FWT_POINT_CHUNK ((size_t)1 << 16)
+typedef struct {
+  const pvContext *sc;
+  pvFwtFrame *fr;
+  double *dmax;  /* per chunk of FWT_POINT_CHUNK points */
+  uint8_t *axes; /* per image row: bit kz set where a ray of the row has dominant axis kz */
+  int need;      /* the rows' bits together: the copies of the points written */
+  /* the part of the frame at hand: one grid, or a block of a multi-block
+     scene (its points, field and face model; where its cells and points
+     start in the frame's stores) */
+  const pvGrid *g;
+  const float *v;
+  const pvFaceModel *fm;
+  size_t c0, p0;
+} fwtJob;
+
+/* The dominant axes (pvWtRaySet's kz) of an image row's rays, made as
+   walkSpan makes them (pvCameraRay through the pixel centre). */
+static void fwtAxesRows(void *ctx, size_t lo, size_t hi, size_t c) {
+  const fwtJob *J = ctx;
+  const pvCamera *cam = J->sc->frame.cam;
+  (void)c;
+  for (size_t y = lo; y < hi; y++) {
+    uint8_t bits = 0;
+    for (int x = 0; x < cam->width; x++) {
+      double dir[3];
+      pvWtRay wr;
+      pvCameraRay(cam, x + 0.5, (double)y + 0.5, dir);
+      pvWtRaySet(&wr, cam->eye, dir);
+      bits |= (uint8_t)(1u << wr.kz);
+    }
+    J->axes[y] = bits;
+  }
+}
+
+static void fwtDistChunk(void *ctx, size_t lo, size_t hi, size_t c) {
+  const fwtJob *J = ctx;
+  const float *x = J->g->xyz;
+  const double *E = J->sc->frame.cam->eye;
+  double D = 0;
+  for (size_t q = 3 * lo; q < 3 * hi; q++)
+    if (isfinite(x[q])) D = fmax(D, fabs(x[q] - E[q % 3]));
+  J->dmax[c] = D;
+}
+
+static void fwtPointChunk(void *ctx, size_t lo, size_t hi, size_t c) {
+  const fwtJob *J = ctx;
+  const pvGrid *g = J->g;
+  const float *v = J->v;
+  (void)c;
+  for (int kz = 0; kz < 3; kz++) {
+    if (!(J->need >> kz & 1)) continue;
+    const int kx = (kz + 1) % 3, ky = (kz + 2) % 3; /* pvWtRaySet's axes */
+    float *o = J->fr->pts + 4 * J->fr->np * (size_t)kz + 4 * J->p0;
+    for (size_t q = lo; q < hi; q++) {
+      const float *P = g->xyz + 3 * q;
+      o[4 * q + 0] = P[kx];
+      o[4 * q + 1] = P[ky];
+      o[4 * q + 2] = P[kz];
+      o[4 * q + 3] = v[q];
+    }
+  }
+}
+
+static void fwtCellLayers(void *ctx, size_t lo, size_t hi, size_t c) {
+  const fwtJob *J = ctx;
+  const pvGrid *g = J->g;
+  (void)c;
+  for (int k = (int)lo; k < (int)hi; k++)
+    for (int j = 0; j < g->nj - 1; j++)
+      for (int i = 0; i < g->ni - 1; i++) {
+        const float *p0 = g->xyz + 3 * PV_PIDX(g, i, j, k);
+        double h = 0;
+        for (int q = 1; q < 8; q++) {
+          const float *p = p0 + 3 * pvCornerOffset(q, (size_t)g->ni, (size_t)g->ni * g->nj);
+          for (int a = 0; a < 3; a++) {
+            const double d = fabs((double)p[a] - p0[a]);
+            h = d > h || d != d ? d : h; /* NaN kept */
+          }
+        }
+        const float hf = h == h ? floatUp(h * (1 + 0x1p-40)) : NAN;
+        uint32_t w;
+        memcpy(&w, &hf, sizeof w);
+        if (h == h) w = (w + 63) & ~63u; /* (up to infinity at most) */
+        size_t idx[6];
+        cellFaceIdx((size_t)J->fm->ni, (size_t)J->fm->nj, i, j, k, idx);
+        for (int f = 0; f < 6; f++) w |= (J->fm->tri[f >> 1][idx[f]] ? 1u : 0u) << f;
+        J->fr->cellw[J->c0 + PV_CIDX(g, i, j, k)] = w;
+      }
+}
+
 int pvFwtFrameNew(const pvContext *sc, pvFwtIsa isa, pvFwtFrame **out) {
   *out = NULL;
   const char *why = pvFwtWhyNot(sc);
@@ -154,59 +249,50 @@ int pvFwtFrameNew(const pvContext *sc, pvFwtIsa isa, pvFwtFrame **out) {
   fr->np = np;
   int blanks = 0;
   for (int b = 0; b < nb; b++) blanks |= mb && mb->blk[b].cellBlank != NULL;
-  if (!(fr->pts = pvMalloc(12 * (np ? np : 1), sizeof(float), "float default-mode points")) ||
+  size_t npc = 0; /* (the chunks of every part's points) */
+  for (int b = 0; b < nb; b++)
+    npc += pvParallelChunks(pvGridPoints(mb ? mb->blk[b].grid : sc->data->grid), FWT_POINT_CHUNK);
+  const int H = sc->frame.cam->height;
+  fwtJob J = {sc,
+              fr,
+              pvMalloc(npc ? npc : 1, sizeof(double), "float default-mode frame"),
+              pvMalloc(H > 0 ? (size_t)H : 1, 1, "float default-mode frame"),
+              0,
+              NULL,
+              NULL,
+              NULL,
+              0,
+              0};
+  if (!J.dmax || !J.axes ||
+      !(fr->pts = pvMalloc(12 * (np ? np : 1), sizeof(float), "float default-mode points")) ||
       !(fr->cellw = pvMalloc(nc ? nc : 1, sizeof(uint32_t), "float default-mode cell words")) ||
       (blanks && !(fr->blank = pvCalloc(nc ? nc : 1, 1, "float default-mode blanked cells")))) {
+    free(J.dmax);
+    free(J.axes);
     pvFwtFrameNix(fr);
     return PV_ERESOURCE;
   }
-  const double *E = sc->frame.cam->eye;
+  if (H > 0) pvParallelFor((size_t)H, 16, fwtAxesRows, &J);
+  for (int y = 0; y < H; y++) J.need |= J.axes[y];
+  free(J.axes);
   double D = 0;
+  double *dmax = J.dmax;
   for (int b = 0; b < nb; b++) {
-    const pvGrid *g = mb ? mb->blk[b].grid : sc->data->grid;
-    for (size_t q = 0; q < 3 * pvGridPoints(g); q++)
-      if (isfinite(g->xyz[q])) D = fmax(D, fabs(g->xyz[q] - E[q % 3]));
+    J.g = mb ? mb->blk[b].grid : sc->data->grid;
+    J.v = mb ? mb->blk[b].field->v : sc->data->field->v;
+    J.fm = mb ? mb->blk[b].model : sc->data->model;
+    J.c0 = mb ? (size_t)fr->lb.blk[b].cell : 0;
+    J.p0 = mb ? (size_t)fr->lb.blk[b].point : 0;
+    const size_t n = pvGridPoints(J.g), nch = pvParallelChunks(n, FWT_POINT_CHUNK);
+    pvParallelFor(n, FWT_POINT_CHUNK, fwtDistChunk, &J);
+    for (size_t c = 0; c < nch; c++) D = fmax(D, J.dmax[c]);
+    J.dmax += nch;
+    if (J.g->nk > 1) pvParallelFor((size_t)J.g->nk - 1, 1, fwtCellLayers, &J);
+    pvParallelFor(n, FWT_POINT_CHUNK, fwtPointChunk, &J);
+    if (mb && mb->blk[b].cellBlank) memcpy(fr->blank + J.c0, mb->blk[b].cellBlank, pvGridCells(J.g));
   }
+  free(dmax);
   fr->dFix = floatUp(0x1p-47 * D + 0x1p-120);
-  for (int b = 0; b < nb; b++) {
-    const pvGrid *g = mb ? mb->blk[b].grid : sc->data->grid;
-    const pvFaceModel *fm = mb ? mb->blk[b].model : sc->data->model;
-    const float *fv = mb ? mb->blk[b].field->v : sc->data->field->v;
-    const size_t c0 = mb ? (size_t)fr->lb.blk[b].cell : 0, p0 = mb ? (size_t)fr->lb.blk[b].point : 0;
-    if (mb && mb->blk[b].cellBlank) memcpy(fr->blank + c0, mb->blk[b].cellBlank, pvGridCells(g));
-    for (int k = 0; k < g->nk - 1; k++)
-      for (int j = 0; j < g->nj - 1; j++)
-        for (int i = 0; i < g->ni - 1; i++) {
-          const float *P0 = g->xyz + 3 * PV_PIDX(g, i, j, k);
-          double h = 0;
-          for (int q = 1; q < 8; q++) {
-            const float *p = P0 + 3 * pvCornerOffset(q, (size_t)g->ni, (size_t)g->ni * g->nj);
-            for (int a = 0; a < 3; a++) {
-              const double d = fabs((double)p[a] - P0[a]);
-              h = d > h || d != d ? d : h; /* NaN kept */
-            }
-          }
-          const float hf = h == h ? floatUp(h * (1 + 0x1p-40)) : NAN;
-          uint32_t w;
-          memcpy(&w, &hf, sizeof w);
-          if (h == h) w = (w + 63) & ~63u; /* (up to infinity at most) */
-          size_t idx[6];
-          cellFaceIdx((size_t)fm->ni, (size_t)fm->nj, i, j, k, idx);
-          for (int f = 0; f < 6; f++) w |= (fm->tri[f >> 1][idx[f]] ? 1u : 0u) << f;
-          fr->cellw[c0 + PV_CIDX(g, i, j, k)] = w;
-        }
-    for (int kz = 0; kz < 3; kz++) {
-      const int kx = (kz + 1) % 3, ky = (kz + 2) % 3; /* pvWtRaySet's axes */
-      float *o = fr->pts + 4 * np * (size_t)kz + 4 * p0;
-      for (size_t q = 0; q < pvGridPoints(g); q++) {
-        const float *P = g->xyz + 3 * q;
-        o[4 * q + 0] = P[kx];
-        o[4 * q + 1] = P[ky];
-        o[4 * q + 2] = P[kz];
-        o[4 * q + 3] = fv[q];
-      }
-    }
-  }
   const pvPreint *pi = sc->preint;
   for (int r = 0; r < pi->n; r++) {
     float *o = fr->pre + 8 * r;

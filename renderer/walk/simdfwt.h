@@ -18,7 +18,8 @@
 
 struct pvFwtFrame {
   /* per point, three copies (the ray's dominant axis kz = 0, 1, 2), each
-     the grid's x y z as (kx, ky, kz) and the field's value, in float */
+     the grid's x y z as (kx, ky, kz) and the field's value, in float; a
+     copy no ray of the view takes is not written (its pages never made) */
   float *pts;
   size_t np;
   /* per cell one word, read by one gather: its corners' largest distance
