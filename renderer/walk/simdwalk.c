@@ -207,37 +207,12 @@ static int simdFrameGrid(const pvContext *sc, pvSimdFrame *fr) {
 static int simdFrameBlocks(const pvContext *sc, pvSimdFrame *fr) {
   const pvMultiBlock *mb = sc->data->mb;
   const int wt = sc->mode.intersect == PV_ISECT_WATERTIGHT;
-  size_t np = 0, nc = 0, npl[3] = {0, 0, 0};
+  size_t np, nc, npl[3];
   int blanks = 0;
-  if (!(fr->lb.blk = pvCalloc((size_t)mb->nb, sizeof *fr->lb.blk, "SIMD walk blocks"))) return PV_ERESOURCE;
-  fr->lb.nb = mb->nb;
-  for (int f = 0; f < 8; f++) {
-    size_t o[4];
-    faceOffsets(f < 6 ? f : 0, 2, 4, o); /* (sj 2, sk 4: the corner's number) */
-    for (int c = 0; c < 4; c++) fr->lb.code[c][f] = (int32_t)o[c];
-  }
+  if (pvLaneBlocksSet(&fr->lb, mb, "SIMD walk blocks", &np, &nc, npl)) return PV_ERESOURCE;
   for (int b = 0; b < mb->nb; b++) {
-    const pvMbBlock *B = &mb->blk[b];
-    const pvGrid *g = B->grid;
-    pvLaneBlock *L = &fr->lb.blk[b];
-    L->mb = B;
-    L->cell = (long long)nc;
-    L->point = (long long)np;
-    for (int f = 0; f < 3; f++) {
-      L->plane[f] = (long long)npl[f];
-      npl[f] += B->planes->count[f];
-    }
-    L->cells = (long long)pvGridCells(g);
-    ptrdiff_t dC[3], dP[3], dF[3][3];
-    pvAxisDeltas(g->ni, g->nj, (ptrdiff_t)B->planes->ni, (ptrdiff_t)B->planes->nj, dC, dP, dF);
-    const long long gd[PV_LB_N] = {g->ni - 1, g->nj - 1, g->nk - 1, dC[1],    dC[2],
-                                   dP[1],     dP[2],     dF[1][0],  dF[2][0], dF[1][1],
-                                   dF[2][1],  dF[1][2],  dF[2][2],  L->point, b};
-    memcpy(L->gd, gd, sizeof gd);
-    np += pvGridPoints(g);
-    nc += pvGridCells(g);
-    blanks |= B->cellBlank != NULL;
-    if (wt && !B->model) return pvErrSet(PV_EINTERNAL, "SIMD walk: block %d has no face model", b);
+    blanks |= mb->blk[b].cellBlank != NULL;
+    if (wt && !mb->blk[b].model) return pvErrSet(PV_EINTERNAL, "SIMD walk: block %d has no face model", b);
   }
   for (int f = 0; f < 3; f++) {
     fr->count[f] = npl[f];
