@@ -1318,10 +1318,10 @@ void pvSimdWalkScanlineRecord(const pvContext *sc, const pvSimdFrame *fr, int y,
 typedef struct pvSimdFloatFrame pvSimdFloatFrame;
 /* 1 if this processor runs the float engine (AVX2). */
 int pvSimdFloatSupported(void);
-/* 1 if the float engine walks sc: the paper's mode of one grid, one ray a
-   pixel, stored planes, fewer than 2^29 points and planes of a family, an
-   AVX2 processor, simdPath auto or avx2; or the default mode where
-   pvFwtWalks(sc) (simdfwt.c). */
+/* 1 if the float engine walks sc: the paper's mode of one grid or several
+   blocks, one ray a pixel, stored planes, fewer than 2^29 points and
+   planes of a family, an AVX2 processor, simdPath auto or avx2; or the
+   default mode where pvFwtWalks(sc) (simdfwt.c; one grid or blocks). */
 int pvSimdFloatWalks(const pvContext *sc);
 /* The frame of sc's camera: planes' offsets and points relative to the
    eye, rounded to float once; fma -1: FMA if the processor has it, 0: not,
