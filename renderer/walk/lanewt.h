@@ -688,7 +688,21 @@ LC_FN vi LCF(wexit)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi run, co
       got |= take;
     }
     /* (an exit at no advance in t is the scalar walk's: it keeps the
-       exits taken at that t, pvWtStill) */
+       exits taken at that t, pvWtStill.)  An exit beyond the entry by less
+       than 2^-40 of it through a boundary face is taken here, where wtExit
+       would try its along-the-edge rule (wtAlongEdge); that rule changes
+       the exit only where two corners of the cell are on the ray (ray space
+       (0, 0)), the ray running along their edge.  In a convex cell of planar
+       faces (the only faces taken here) such a ray meets them only on that
+       edge, at no advance in t (refused above) or through a triangle with a
+       corner on the ray (atv: the scalar exit's); the exits the rule moves
+       beyond the entry are on curved faces, which the scalar exit walks.
+       tests/test_lanegraze.c is the class (7200 cases: along boundary edges,
+       through boundary vertices, entering at an edge, grazing boundary faces
+       on plain, sheared, mirrored and twisted boxes): the rule moved an exit
+       beyond the entry in 2 cases, both on twisted cells, none on planar
+       ones; the engine's crossings the scalar walk's bits in every case
+       (collapsed or folded planar cells, not convex, are not in it). */
     fastOk = fast & got & ~behind & ~atv & (bw > L->tP);
     best = LCF(sel)(fastOk, bw, best);
     L->lf = LCF(seli)(fastOk, g, L->lf);
