@@ -4,8 +4,9 @@
 ** beyond the entry t by any amount, where the scalar watertight exit,
 ** walkmodes.c's wtExit, hands an exit within 2^-40 of the entry through
 ** a boundary face to its along-the-edge rule, wtAlongEdge).  Small boxes,
-** planar (plain, sheared, mirrored, both) where the fast path runs and
-** twisted where it does not, with rays along boundary edges, through
+** planar (plain, sheared, mirrored, both) where the fast path runs,
+** twisted where it does not, and with a collapsed layer (planar cells of no
+** thickness), with rays along boundary edges, through
 ** boundary vertices, entering at a boundary edge and grazing boundary
 ** faces at tiny angles: the double SIMD engine (every instruction set)
 ** must give the scalar walk's crossings and pixels bit for bit, the float
@@ -146,9 +147,11 @@ static void runCase(const uint8_t *d, size_t n, const char *what, int planar, ta
 
 /* The grids: a box (dims, sides), then perturbations: none, a shear, a
    mirror, a shear and a mirror (planar cells: the fast path's), a twist
-   (curved faces: the scalar exit's). */
-enum { G_PLAIN, G_SHEAR, G_MIRROR, G_SHEAR_MIRROR, G_TWIST, G_COUNT };
-static const char *const gridNames[G_COUNT] = {"plain", "sheared", "mirrored", "sheared-mirrored", "twisted"};
+   (curved faces: the scalar exit's), a layer collapsed onto the next
+   (cells of no thickness; not counted planar). */
+enum { G_PLAIN, G_SHEAR, G_MIRROR, G_SHEAR_MIRROR, G_TWIST, G_COLLAPSE, G_COUNT };
+static const char *const gridNames[G_COUNT] = {"plain",   "sheared",  "mirrored", "sheared-mirrored",
+                                               "twisted", "collapsed"};
 
 static int gridBytes(uint8_t *d, const int dims[3], const uint8_t sides[3], int kind, int axis, int amount) {
   int n = 0;
@@ -166,6 +169,11 @@ static int gridBytes(uint8_t *d, const int dims[3], const uint8_t sides[3], int 
   }
   if (kind == G_MIRROR || kind == G_SHEAR_MIRROR) {
     const uint8_t op[] = {9, (uint8_t)((axis + amount) % 3), 0, 0, 0, 0};
+    memcpy(d + n, op, sizeof op);
+    n += sizeof op;
+  }
+  if (kind == G_COLLAPSE) {
+    const uint8_t op[] = {6, (uint8_t)axis, 0, 0, 0, 0};
     memcpy(d + n, op, sizeof op);
     n += sizeof op;
   }
@@ -217,7 +225,7 @@ static void test_edges_and_vertices(void **state) {
               char what[160];
               snprintf(what, sizeof what, "along %s dims %d sides %d shear %d: axis %d at %d %d %d",
                        gridNames[k], g, si, am, ax, at[0], at[1], at[2]);
-              runCase(d, (size_t)n, what, k != G_TWIST, &ty);
+              runCase(d, (size_t)n, what, k != G_TWIST && k != G_COLLAPSE, &ty);
             }
           /* through a corner and a boundary point */
           for (int c2 = 0; c2 < 8; c2++)
@@ -248,7 +256,7 @@ static void test_edges_and_vertices(void **state) {
               char what[160];
               snprintf(what, sizeof what, "vertices %s dims %d sides %d shear %d: %d %d %d to %d %d %d",
                        gridNames[k], g, si, am, p1[0], p1[1], p1[2], p2[0], p2[1], p2[2]);
-              runCase(d, (size_t)n, what, k != G_TWIST, &ty);
+              runCase(d, (size_t)n, what, k != G_TWIST && k != G_COLLAPSE, &ty);
             }
         }
   print_message(
@@ -306,7 +314,7 @@ static void test_edge_entry_and_grazing(void **state) {
             char what[160];
             snprintf(what, sizeof what, "edge entry %s sides %d shear %d: %d %d %d to %d %d %d", gridNames[k],
                      si, am, p2[0], p2[1], p2[2], p1[0], p1[1], p1[2]);
-            runCase(d, (size_t)n, what, k != G_TWIST, &ty);
+            runCase(d, (size_t)n, what, k != G_TWIST && k != G_COLLAPSE, &ty);
           }
         /* grazing boundary faces */
         static const uint8_t offs[6] = {0, 96, 127, 128, 160, 255};
@@ -337,7 +345,7 @@ static void test_edge_entry_and_grazing(void **state) {
                 char what[160];
                 snprintf(what, sizeof what, "grazing %s dims %d sides %d shear %d: face %d%c along %d off %d",
                          gridNames[k], g, si, am, ax, side ? '+' : '-', e, offs[o]);
-                runCase(d, (size_t)n, what, k != G_TWIST, &ty);
+                runCase(d, (size_t)n, what, k != G_TWIST && k != G_COLLAPSE, &ty);
               }
       }
   print_message(

@@ -697,12 +697,13 @@ LC_FN vi LCF(wexit)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi run, co
        edge, at no advance in t (refused above) or through a triangle with a
        corner on the ray (atv: the scalar exit's); the exits the rule moves
        beyond the entry are on curved faces, which the scalar exit walks.
-       tests/test_lanegraze.c is the class (7200 cases: along boundary edges,
+       tests/test_lanegraze.c is the class (8640 cases: along boundary edges,
        through boundary vertices, entering at an edge, grazing boundary faces
-       on plain, sheared, mirrored and twisted boxes): the rule moved an exit
-       beyond the entry in 2 cases, both on twisted cells, none on planar
-       ones; the engine's crossings the scalar walk's bits in every case
-       (collapsed or folded planar cells, not convex, are not in it). */
+       on plain, sheared, mirrored, twisted and layer-collapsed boxes): the
+       rule moved an exit beyond the entry in 2 cases, both on twisted
+       cells, none on planar ones; the engine's crossings the scalar walk's
+       bits in every case (folded or inverted cells, not convex, are not in
+       it). */
     fastOk = fast & got & ~behind & ~atv & (bw > L->tP);
     best = LCF(sel)(fastOk, bw, best);
     L->lf = LCF(seli)(fastOk, g, L->lf);
