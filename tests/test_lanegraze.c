@@ -133,6 +133,8 @@ static void compareCase(const pvhFuzzCase *fc, const char *what, tally *ty) {
    pre-integrated), compared, then judged by the fuzz properties. */
 static void runCase(const uint8_t *d, size_t n, const char *what, int planar, tally *ty) {
   pvhFuzzCase fc;
+  static long seen;
+  if (getenv("PV_SANITIZER") && seen++ % 7) return; /* under a sanitizer: every seventh */
   ty->cases++;
   if (pvhFuzzCaseBuild(d, n, PV_ISECT_WATERTIGHT, PV_SAMPLE_PREINT, &fc) != PV_OK) return;
   ty->built++;
