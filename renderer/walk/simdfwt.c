@@ -30,93 +30,15 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "laneblock.h"
+#include "pvgeom.h"
 #include "pvolvis.h"
 #include "pvprivate.h"
+#include "simdfwt.h"
 #include "walkinline.h"
 #include "watertight.h"
 
-struct pvFwtFrame {
-  /* per point, three copies (the ray's dominant axis kz = 0, 1, 2), each
-     the grid's x y z as (kx, ky, kz) and the field's value, in float; a
-     copy no ray of the view takes is not written (its pages never made) */
-  float *pts;
-  size_t np;
-  /* per cell one word, read by one gather: its corners' largest distance
-     from corner 0 on any axis as a float rounded up to a multiple of 64
-     units in the last place (NaN where a corner is not finite), its low 6
-     bits then the face model's bit f set where face f is two triangles
-     (the float read as such is the extent or a little more) */
-  uint32_t *cellw;
-  /* 2^-47 D + 2^-120, D the largest |P - eye| of any finite point on any
-     axis: the cell-free part of step()'s bound on a projected point's
-     distance from the scalar walk's */
-  float dFix;
-  /* pre-integrated: per table point r, rgb sig at r and their slopes over
-     piece r (0 for the last); xu[r]: the least float >= x[r] (a float v
-     is >= x[r] exactly when v >= xu[r]); xf[r]: x[r] rounded */
-  float pre[8 * 2 * PV_TF_MAXPOINTS];
-  float xu[2 * PV_TF_MAXPOINTS + 1], xf[2 * PV_TF_MAXPOINTS + 1];
-  int32_t bin[PV_TF_BINS];
-  /* a transfer function of at most 8 points (small): the same tables
-     across the points, one register each (permuted by point, not
-     gathered): preT[k][r] = pre[8 r + k], xuT (NaN past the last: no
-     value is >= it), xfT */
-  int small;
-  float preT[8][8], xuT[8], xfT[8];
-  pvFwtIsa isa;
-};
-
-/* What every lane of one scanline reads (lanecore.h's LC_CTX). */
-typedef struct {
-  const pvContext *sc;
-  const pvFwtFrame *fr;
-  const float *xyz, *fv; /* the grid's points, the field's values */
-  const uint8_t *blank;
-  double e[3];
-  float invUnit;
-  int samp, equal, width, y, x0, x1; /* pixels [x0, x1) of scanline y */
-  int32_t ci, cj, ck, fni, fnj, dJ, dK, stepBound;
-  int32_t coff[8];    /* corner q's point at p0 + coff[q] */
-  int32_t dTab[5][8]; /* lanedrive.h's cross: the change across face f (6, 7: 0), times 4 but the cell's */
-  size_t copy;        /* floats per copy of the frame's points, 4 a point */
-  const double (*dir)[3]; /* pixel x's ray at dir[x - x0] (pvCameraRay), */
-  const pvWtRay *wr;      /* ... in ray space at wr[x - x0] (pvWtRaySet) */
-  /* (what lanecore.h's paper pieces read: no planes relative to the eye,
-     no frame points but the float engine's own) */
-  const float *fam[3], *pts;
-  int32_t offs32[4][8];
-  PV_LANE_OUT;
-} fwCtx;
-
-/* Face f's plane fi (the planes' hook; the walk reads pvCellPlanesAt's). */
-static inline void fwPlane(const fwCtx *C, int f, size_t fi, size_t p0, pvPlane *out) {
-  (void)p0;
-  *out = C->sc->data->planes->fam[f >> 1][fi];
-}
-
-#if defined(__x86_64__)
-#include <immintrin.h>
-#define PV_FW_HAVE 1
-
-/* the lanes (lanecore.h): 8 floats in one AVX2 register, the watertight
-   walk alone (lanewt.h), no fused multiply-add: the same bits on AVX2 and
-   AVX-512 (its EVEX form, 32 registers) */
-#define LC_T                        float
-#define LC_IT                       int32_t
-#define LC_F32                      1
-#define LC_W                        8
-#define LC_AVX2                     1
-#define LC_FMA                      0
-#define LC_CTX                      fwCtx
-#define LC_ISCALE                   4
-#define LC_PLANE(C, f, fi, p0, out) fwPlane(C, f, fi, p0, out)
-#define LC_PAPER                    0
-#define LC_WT                       1
-#define LC_REL(C)                   0
-#define LC_PLANEIDX                 0
-#define LC_RAY(C, x, d)             memcpy(d, (C)->dir[(x) - (C)->x0], sizeof(double[3]))
-#define LC_WTRAY(C, x)              ((C)->wr[(x) - (C)->x0])
-
+#ifdef PV_FW_HAVE /* the one-grid lanes (the blocks': simdfwtmb.c) */
 #define LC_NAME   Avx2
 #define LC_TARGET __attribute__((target("avx2")))
 #include "lanecore.h"
@@ -152,8 +74,24 @@ int pvFwtIsaSupported(pvFwtIsa isa) {
 #endif
 }
 
+/* The scene's points and cells, every block's (one grid: its). */
+static void fwtSize(const pvContext *sc, size_t *np, size_t *nc) {
+  const pvMultiBlock *mb = sc->data->mb;
+  *np = *nc = 0;
+  for (int b = 0; b < (mb ? mb->nb : 1); b++) {
+    const pvGrid *g = mb ? mb->blk[b].grid : sc->data->grid;
+    *np += pvGridPoints(g);
+    *nc += pvGridCells(g);
+  }
+}
+
 const char *pvFwtWhyNot(const pvContext *sc) {
-  if (sc->data->mb) return "a multi-block scene (the float default-mode engine walks one grid)";
+  const pvMultiBlock *mb = sc->data->mb;
+  if (mb)
+    for (int b = 0; b < mb->nb; b++) {
+      if (!mb->blk[b].model) return "a block without a face model";
+      if (mb->blk[b].planes->computed) return "a multi-block scene of computed face planes";
+    }
   if (sc->mode.rays > 1) return "several rays per pixel (it walks one)";
   if (sc->mode.intersect != PV_ISECT_WATERTIGHT || !sc->data->model)
     return "an intersect other than watertight";
@@ -165,8 +103,12 @@ const char *pvFwtWhyNot(const pvContext *sc) {
     return "[render] simd other than auto, avx2 or avx512";
   if (sc->mode.simdPath == PV_SIMD_AVX512 && !pvFwtIsaSupported(PV_FWT_AVX512))
     return "a processor without AVX-512";
-  /* 32-bit lane indices: three copies of 4 floats a point below 2^31 */
-  if (pvGridPoints(sc->data->grid) >= (size_t)INT32_MAX / 16) return "a grid of 2^27 points or more";
+  /* 32-bit lane indices: three copies of 4 floats a point (every
+     block's) below 2^31 */
+  size_t np, nc;
+  fwtSize(sc, &np, &nc);
+  if (np >= (size_t)INT32_MAX / 16 || nc >= (size_t)INT32_MAX)
+    return mb ? "blocks of 2^27 points or more in all" : "a grid of 2^27 points or more";
   return NULL;
 }
 
@@ -190,6 +132,13 @@ typedef struct {
   double *dmax;  /* per chunk of FWT_POINT_CHUNK points */
   uint8_t *axes; /* per image row: bit kz set where a ray of the row has dominant axis kz */
   int need;      /* the rows' bits together: the copies of the points written */
+  /* the part of the frame at hand: one grid, or a block of a multi-block
+     scene (its points, field and face model; where its cells and points
+     start in the frame's stores) */
+  const pvGrid *g;
+  const float *v;
+  const pvFaceModel *fm;
+  size_t c0, p0;
 } fwtJob;
 
 /* The dominant axes (pvWtRaySet's kz) of an image row's rays, made as
@@ -213,7 +162,7 @@ static void fwtAxesRows(void *ctx, size_t lo, size_t hi, size_t c) {
 
 static void fwtDistChunk(void *ctx, size_t lo, size_t hi, size_t c) {
   const fwtJob *J = ctx;
-  const float *x = J->sc->data->grid->xyz;
+  const float *x = J->g->xyz;
   const double *E = J->sc->frame.cam->eye;
   double D = 0;
   for (size_t q = 3 * lo; q < 3 * hi; q++)
@@ -223,13 +172,13 @@ static void fwtDistChunk(void *ctx, size_t lo, size_t hi, size_t c) {
 
 static void fwtPointChunk(void *ctx, size_t lo, size_t hi, size_t c) {
   const fwtJob *J = ctx;
-  const pvGrid *g = J->sc->data->grid;
-  const float *v = J->sc->data->field->v;
+  const pvGrid *g = J->g;
+  const float *v = J->v;
   (void)c;
   for (int kz = 0; kz < 3; kz++) {
     if (!(J->need >> kz & 1)) continue;
     const int kx = (kz + 1) % 3, ky = (kz + 2) % 3; /* pvWtRaySet's axes */
-    float *o = J->fr->pts + 4 * J->fr->np * (size_t)kz;
+    float *o = J->fr->pts + 4 * J->fr->np * (size_t)kz + 4 * J->p0;
     for (size_t q = lo; q < hi; q++) {
       const float *P = g->xyz + 3 * q;
       o[4 * q + 0] = P[kx];
@@ -242,8 +191,7 @@ static void fwtPointChunk(void *ctx, size_t lo, size_t hi, size_t c) {
 
 static void fwtCellLayers(void *ctx, size_t lo, size_t hi, size_t c) {
   const fwtJob *J = ctx;
-  const pvContext *sc = J->sc;
-  const pvGrid *g = sc->data->grid;
+  const pvGrid *g = J->g;
   (void)c;
   for (int k = (int)lo; k < (int)hi; k++)
     for (int j = 0; j < g->nj - 1; j++)
@@ -262,9 +210,9 @@ static void fwtCellLayers(void *ctx, size_t lo, size_t hi, size_t c) {
         memcpy(&w, &hf, sizeof w);
         if (h == h) w = (w + 63) & ~63u; /* (up to infinity at most) */
         size_t idx[6];
-        cellFaceIdx((size_t)sc->data->model->ni, (size_t)sc->data->model->nj, i, j, k, idx);
-        for (int f = 0; f < 6; f++) w |= (sc->data->model->tri[f >> 1][idx[f]] ? 1u : 0u) << f;
-        J->fr->cellw[PV_CIDX(g, i, j, k)] = w;
+        cellFaceIdx((size_t)J->fm->ni, (size_t)J->fm->nj, i, j, k, idx);
+        for (int f = 0; f < 6; f++) w |= (J->fm->tri[f >> 1][idx[f]] ? 1u : 0u) << f;
+        J->fr->cellw[J->c0 + PV_CIDX(g, i, j, k)] = w;
       }
 }
 
@@ -285,19 +233,40 @@ int pvFwtFrameNew(const pvContext *sc, pvFwtIsa isa, pvFwtFrame **out) {
      form, 32 vector registers: about 3% less cpu time than AVX2 on the
      Table 1 view, results/fastwt), else AVX2; the same bits */
   fr->isa = isa != PV_FWT_AUTO ? isa : pvFwtIsaSupported(PV_FWT_AVX512) ? PV_FWT_AVX512 : PV_FWT_AVX2;
-  const pvGrid *g = sc->data->grid;
-  const size_t np = pvGridPoints(g);
+  /* the parts of the stores: one grid, or every block one after another
+     (laneblock.h) */
+  const pvMultiBlock *mb = sc->data->mb;
+  const int nb = mb ? mb->nb : 1;
+  size_t np, nc;
+  if (mb) {
+    size_t npl[3];
+    if (pvLaneBlocksSet(&fr->lb, mb, "float default-mode blocks", &np, &nc, npl)) {
+      pvFwtFrameNix(fr);
+      return PV_ERESOURCE;
+    }
+  } else
+    fwtSize(sc, &np, &nc);
   fr->np = np;
-  if (!(fr->pts = pvMalloc(12 * (np ? np : 1), sizeof(float), "float default-mode points"))) {
-    pvFwtFrameNix(fr);
-    return PV_ERESOURCE;
-  }
-  const size_t nc = pvGridCells(g), npc = pvParallelChunks(np, FWT_POINT_CHUNK);
+  int blanks = 0;
+  for (int b = 0; b < nb; b++) blanks |= mb && mb->blk[b].cellBlank != NULL;
+  size_t npc = 0; /* (the chunks of every part's points) */
+  for (int b = 0; b < nb; b++)
+    npc += pvParallelChunks(pvGridPoints(mb ? mb->blk[b].grid : sc->data->grid), FWT_POINT_CHUNK);
   const int H = sc->frame.cam->height;
-  fwtJob J = {sc, fr, pvMalloc(npc ? npc : 1, sizeof(double), "float default-mode frame"),
-              pvMalloc(H > 0 ? (size_t)H : 1, 1, "float default-mode frame"), 0};
+  fwtJob J = {sc,
+              fr,
+              pvMalloc(npc ? npc : 1, sizeof(double), "float default-mode frame"),
+              pvMalloc(H > 0 ? (size_t)H : 1, 1, "float default-mode frame"),
+              0,
+              NULL,
+              NULL,
+              NULL,
+              0,
+              0};
   if (!J.dmax || !J.axes ||
-      !(fr->cellw = pvMalloc(nc ? nc : 1, sizeof(uint32_t), "float default-mode cell words"))) {
+      !(fr->pts = pvMalloc(12 * (np ? np : 1), sizeof(float), "float default-mode points")) ||
+      !(fr->cellw = pvMalloc(nc ? nc : 1, sizeof(uint32_t), "float default-mode cell words")) ||
+      (blanks && !(fr->blank = pvCalloc(nc ? nc : 1, 1, "float default-mode blanked cells")))) {
     free(J.dmax);
     free(J.axes);
     pvFwtFrameNix(fr);
@@ -306,13 +275,24 @@ int pvFwtFrameNew(const pvContext *sc, pvFwtIsa isa, pvFwtFrame **out) {
   if (H > 0) pvParallelFor((size_t)H, 16, fwtAxesRows, &J);
   for (int y = 0; y < H; y++) J.need |= J.axes[y];
   free(J.axes);
-  pvParallelFor(np, FWT_POINT_CHUNK, fwtDistChunk, &J);
   double D = 0;
-  for (size_t c = 0; c < npc; c++) D = fmax(D, J.dmax[c]);
-  free(J.dmax);
+  double *dmax = J.dmax;
+  for (int b = 0; b < nb; b++) {
+    J.g = mb ? mb->blk[b].grid : sc->data->grid;
+    J.v = mb ? mb->blk[b].field->v : sc->data->field->v;
+    J.fm = mb ? mb->blk[b].model : sc->data->model;
+    J.c0 = mb ? (size_t)fr->lb.blk[b].cell : 0;
+    J.p0 = mb ? (size_t)fr->lb.blk[b].point : 0;
+    const size_t n = pvGridPoints(J.g), nch = pvParallelChunks(n, FWT_POINT_CHUNK);
+    pvParallelFor(n, FWT_POINT_CHUNK, fwtDistChunk, &J);
+    for (size_t c = 0; c < nch; c++) D = fmax(D, J.dmax[c]);
+    J.dmax += nch;
+    if (J.g->nk > 1) pvParallelFor((size_t)J.g->nk - 1, 1, fwtCellLayers, &J);
+    pvParallelFor(n, FWT_POINT_CHUNK, fwtPointChunk, &J);
+    if (mb && mb->blk[b].cellBlank) memcpy(fr->blank + J.c0, mb->blk[b].cellBlank, pvGridCells(J.g));
+  }
+  free(dmax);
   fr->dFix = floatUp(0x1p-47 * D + 0x1p-120);
-  if (g->nk > 1) pvParallelFor((size_t)g->nk - 1, 1, fwtCellLayers, &J);
-  pvParallelFor(np, FWT_POINT_CHUNK, fwtPointChunk, &J);
   const pvPreint *pi = sc->preint;
   for (int r = 0; r < pi->n; r++) {
     float *o = fr->pre + 8 * r;
@@ -342,6 +322,8 @@ void pvFwtFrameNix(pvFwtFrame *fr) {
   if (!fr) return;
   free(fr->pts);
   free(fr->cellw);
+  free(fr->blank);
+  free(fr->lb.blk);
   free(fr);
 }
 
@@ -359,6 +341,9 @@ static void walkSpan(const pvContext *sc, const pvFwtFrame *fr, int y, int x0, i
   const pvGrid *g = sc->data->grid;
   for (int q = 0; q < 8; q++) C.coff[q] = (int32_t)pvCornerOffset(q, (size_t)g->ni, (size_t)g->ni * g->nj);
   C.copy = 4 * fr->np;
+  const int mb = sc->data->mb != NULL;
+  if (mb) C.blank = fr->blank; /* (every block's, one after another) */
+  C.lb = mb ? &fr->lb : NULL;
   /* the rays, here in plain x86-64 code (pvCameraRay's, outside the
      lanes: no vector state to carry across each call) */
   const int n = x1 - x0;
@@ -380,9 +365,9 @@ static void walkSpan(const pvContext *sc, const pvFwtFrame *fr, int y, int x0, i
   C.wr = wr;
 #ifdef PV_FW_HAVE
   if (fr->isa == PV_FWT_AVX512)
-    wscanAvx512(&C);
+    mb ? pvFwtScanMb(&C, 1) : wscanAvx512(&C);
   else
-    wscanAvx2(&C);
+    mb ? pvFwtScanMb(&C, 0) : wscanAvx2(&C);
 #else
   (void)C;
 #endif
