@@ -41,7 +41,10 @@ static inline void convertFloats(const unsigned char *buf, const int big, const 
       if (stride == 1)
         memcpy(dst + k, &u, sizeof u);
       else
-        for (int e = 0; e < 4; e++) memcpy(dst + (k + (size_t)e) * stride, &u[e], sizeof(float));
+        for (int e = 0; e < 4; e++) {
+          const uint32_t ue = u[e]; /* (no address of a vector element: clang refuses it) */
+          memcpy(dst + (k + (size_t)e) * stride, &ue, sizeof ue);
+        }
     }
     if (special[0] | special[1] | special[2] | special[3]) k = 0;
   }

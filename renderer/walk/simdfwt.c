@@ -45,11 +45,13 @@
 #undef LC_NAME
 #undef LC_TARGET
 
+#ifdef PV_FW_AVX512
 #define LC_NAME   Avx512
 #define LC_TARGET __attribute__((target("avx2,avx512f,avx512vl,avx512dq,avx512bw")))
 #include "lanecore.h"
 #undef LC_NAME
 #undef LC_TARGET
+#endif
 #endif
 
 static const char *const isaNames[] = {"auto", "avx2", "avx512"};
@@ -63,6 +65,9 @@ int pvFwtIsaSupported(pvFwtIsa isa) {
     case PV_FWT_AUTO:
     case PV_FWT_AVX2: return __builtin_cpu_supports("avx2");
     case PV_FWT_AVX512:
+#ifndef PV_FW_AVX512
+      return 0; /* (not built: simdfwt.h) */
+#endif
       return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("avx512f") &&
              __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512dq") &&
              __builtin_cpu_supports("avx512bw");
@@ -102,7 +107,7 @@ const char *pvFwtWhyNot(const pvContext *sc) {
       sc->mode.simdPath != PV_SIMD_AVX512)
     return "[render] simd other than auto, avx2 or avx512";
   if (sc->mode.simdPath == PV_SIMD_AVX512 && !pvFwtIsaSupported(PV_FWT_AVX512))
-    return "a processor without AVX-512";
+    return "a processor (or, built by clang, a build) without AVX-512";
   /* 32-bit lane indices: three copies of 4 floats a point (every
      block's) below 2^31 */
   size_t np, nc;
@@ -364,9 +369,11 @@ static void walkSpan(const pvContext *sc, const pvFwtFrame *fr, int y, int x0, i
   C.dir = (const double(*)[3])dir;
   C.wr = wr;
 #ifdef PV_FW_HAVE
+#ifdef PV_FW_AVX512
   if (fr->isa == PV_FWT_AVX512)
     mb ? pvFwtScanMb(&C, 1) : wscanAvx512(&C);
   else
+#endif
     mb ? pvFwtScanMb(&C, 0) : wscanAvx2(&C);
 #else
   (void)C;

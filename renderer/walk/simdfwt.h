@@ -84,6 +84,12 @@ static inline void fwPlane(const fwCtx *C, int f, size_t fi, size_t p0, pvPlane 
 #if defined(__x86_64__)
 #include <immintrin.h>
 #define PV_FW_HAVE 1
+/* the AVX-512 instances: gcc's builds only (clang 14, which builds the
+   fuzz targets, crashes selecting instructions for them: there the engine
+   runs its AVX2 lanes, the same bits, and auto and the stats say avx2) */
+#if !defined(__clang__)
+#define PV_FW_AVX512 1
+#endif
 
 /* the lanes (lanecore.h): 8 floats in one AVX2 register, the watertight
    walk alone (lanewt.h), no fused multiply-add: the same bits on AVX2 and

@@ -30,18 +30,23 @@
 #undef LC_NAME
 #undef LC_TARGET
 
+#ifdef PV_FW_AVX512
 #define LC_NAME   Avx512Mb
 #define LC_TARGET __attribute__((target("avx2,avx512f,avx512vl,avx512dq,avx512bw")))
 #include "lanecore.h"
 #undef LC_NAME
 #undef LC_TARGET
+#endif
 
 #undef LC_MB
 
 void pvFwtScanMb(const fwCtx *C, int avx512) {
+#ifdef PV_FW_AVX512
   if (avx512)
     wscanAvx512Mb(C);
   else
+#endif
     wscanAvx2Mb(C);
+  (void)avx512;
 }
 #endif
