@@ -190,6 +190,29 @@ static int gridBytes(uint8_t *d, const int dims[3], const uint8_t sides[3], int 
 static const int dimsOf[3][3] = {{2, 3, 3}, {4, 4, 3}, {3, 2, 4}};
 static const uint8_t sidesOf[2][3] = {{100, 140, 180}, {9, 142, 250}};
 
+/* The through-vertices view (fuzzcase.c's V_VERTEX: the middle pixel's
+   ray from an eye beyond grid point p2 through grid point p1, the fixed
+   size and framing bytes, then the byte of the eye's distance) appended to
+   a case's bytes d[0, n); returns the new length. */
+static int throughPoints(uint8_t *d, int n, const int p1[3], const int p2[3], uint8_t distance) {
+  const uint8_t view[] = {4,
+                          0,
+                          2,
+                          2,
+                          37,
+                          201,
+                          90,
+                          (uint8_t)p1[0],
+                          (uint8_t)p1[1],
+                          (uint8_t)p1[2],
+                          (uint8_t)p2[0],
+                          (uint8_t)p2[1],
+                          (uint8_t)p2[2],
+                          distance};
+  memcpy(d + n, view, sizeof view);
+  return n + (int)sizeof view;
+}
+
 /* Rays along boundary edges (the along-line view from each boundary line's
    first point) and through boundary vertices (the through-vertices view:
    p2 a corner of the box, p1 a grid point on the boundary). */
@@ -238,23 +261,8 @@ static void test_edges_and_vertices(void **state) {
                 p1[x] = q >> x & 1 ? dims[x] - 1 - p2[x] : p2[x] ? p2[x] - 1 : 1;
               }
               uint8_t d[96];
-              int n = gridBytes(d, dims, sidesOf[si], k, axis, am);
-              const uint8_t view[] = {4,
-                                      0,
-                                      2,
-                                      2,
-                                      37,
-                                      201,
-                                      90,
-                                      (uint8_t)p1[0],
-                                      (uint8_t)p1[1],
-                                      (uint8_t)p1[2],
-                                      (uint8_t)p2[0],
-                                      (uint8_t)p2[1],
-                                      (uint8_t)p2[2],
-                                      (uint8_t)(20 + 200 * am)};
-              memcpy(d + n, view, sizeof view);
-              n += sizeof view;
+              const int n = throughPoints(d, gridBytes(d, dims, sidesOf[si], k, axis, am), p1, p2,
+                                          (uint8_t)(20 + 200 * am));
               char what[160];
               snprintf(what, sizeof what, "vertices %s dims %d sides %d shear %d: %d %d %d to %d %d %d",
                        gridNames[k], g, si, am, p1[0], p1[1], p1[2], p2[0], p2[1], p2[2]);
@@ -296,23 +304,8 @@ static void test_edge_entry_and_grazing(void **state) {
               p1[y] = flip >> x & 1 ? 3 - b[x] : b[x];
             }
             uint8_t d[96];
-            int n = gridBytes(d, four, sidesOf[si], k, axis, am);
-            const uint8_t view[] = {4,
-                                    0,
-                                    2,
-                                    2,
-                                    37,
-                                    201,
-                                    90,
-                                    (uint8_t)p1[0],
-                                    (uint8_t)p1[1],
-                                    (uint8_t)p1[2],
-                                    (uint8_t)p2[0],
-                                    (uint8_t)p2[1],
-                                    (uint8_t)p2[2],
-                                    (uint8_t)(40 + 100 * am)};
-            memcpy(d + n, view, sizeof view);
-            n += sizeof view;
+            const int n = throughPoints(d, gridBytes(d, four, sidesOf[si], k, axis, am), p1, p2,
+                                        (uint8_t)(40 + 100 * am));
             char what[160];
             snprintf(what, sizeof what, "edge entry %s sides %d shear %d: %d %d %d to %d %d %d", gridNames[k],
                      si, am, p2[0], p2[1], p2[2], p1[0], p1[1], p1[2]);
