@@ -101,10 +101,10 @@ static void test_bluntfin_watertight(void **st) {
   pvhSceneNix(&s);
 }
 
-static void test_twisted_watertight(void **st) {
-  (void)st;
+/* The twisted duct of 14 x 12 x 16 points, watertight, at 97 x 83 on
+   `threads` threads, with its face model. */
+static void loadTwisted(pvhScene *s, int threads) {
   pvhConfig c;
-  pvhScene s;
   pvhConfigDefaults(&c);
   c.model = 1;
   c.dims[0] = 14;
@@ -113,10 +113,16 @@ static void test_twisted_watertight(void **st) {
   c.view.width = 97;
   c.view.height = 83;
   c.intersect = PV_ISECT_WATERTIGHT;
-  c.threads = 3;
+  c.threads = threads;
   pvWarnQuiet = 1;
-  assert_int_equal(pvhSceneLoad(&s, &c), PV_OK);
-  assert_non_null(s.sc.data->model);
+  assert_int_equal(pvhSceneLoad(s, &c), PV_OK);
+  assert_non_null(s->sc.data->model);
+}
+
+static void test_twisted_watertight(void **st) {
+  (void)st;
+  pvhScene s;
+  loadTwisted(&s, 3);
   drawnAsSerial(&s, s.sc.data->model, 1, 0);
   drawnAsSerial(&s, s.sc.data->model, 2, 1);
   pvhSceneNix(&s);
@@ -335,20 +341,8 @@ static void test_bluntfin_as_reference(void **st) {
 
 static void test_twisted_as_reference(void **st) {
   (void)st;
-  pvhConfig c;
   pvhScene s;
-  pvhConfigDefaults(&c);
-  c.model = 1;
-  c.dims[0] = 14;
-  c.dims[1] = 12;
-  c.dims[2] = 16;
-  c.view.width = 97;
-  c.view.height = 83;
-  c.intersect = PV_ISECT_WATERTIGHT;
-  c.threads = 2;
-  pvWarnQuiet = 1;
-  assert_int_equal(pvhSceneLoad(&s, &c), PV_OK);
-  assert_non_null(s.sc.data->model);
+  loadTwisted(&s, 2);
   viewsAsReference(&s, 97, 83);
   pvhSceneNix(&s);
 }
