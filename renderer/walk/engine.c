@@ -32,22 +32,58 @@ static int refuse(char *buf, size_t n, const char *fmt, ...) {
 
 static int always(const pvContext *sc UNUSED) { return 1; }
 static int never(const pvContext *sc UNUSED) { return 0; }
-static void noNix(void *frame UNUSED) {}
 
-static int noFrame(const pvContext *sc UNUSED, void **frame) {
-  *frame = NULL;
-  return PV_OK;
+/* ------------------------------- scalar (the lane core's one lane; walk.c, walkmodes.c) */
+
+/* engine = scalar walks every mode, layout and store.  Where the lane core
+   walks the scene (scalarLanes1) it walks by the lane core's one-lane
+   double instance (simdwalk.c's Scalar lanes, pvSimdScalarSpan): the
+   scalar walk's arithmetic in its order and its compositing's libm expf
+   (lanecore.h's LC_EXP), so its image, counters and crossings are the
+   scalar walk's bit for bit (tests/test_onelane.c).  Where the lane core
+   does not yet walk, it walks by the scalar walks themselves (walk.c's
+   pvWalkPixel, walkmodes.c's pvWalkModesPixel):
+   - rays > 1 (the lanes walk one ray a pixel),
+   - intersect = plane with trilinear or preintegrated sampling, and the
+     plane-double and patch intersects (walkmodes.c's own walks),
+   - watertight without a face model, preintegrated without its table
+     (pvSimdWalks),
+   - a multi-block scene with computed face planes in a block (the lanes'
+     blocks read stored planes, simdLayout),
+   and outside this table the data-parallel slab walk (pvWalkSlab,
+   pvWalkModesSlab: resumable at a slab's end, walk.c and walkmodes.c)
+   and the float engine's hand-offs (pvWalkModesPixel). */
+static int scalarLanes1(const pvContext *sc) {
+  if (!(pvContextFaithful(sc) || sc->mode.intersect == PV_ISECT_WATERTIGHT) || !pvSimdWalks(sc)) return 0;
+  if (sc->data->mb)
+    for (int b = 0; b < sc->data->mb->nb; b++)
+      if (sc->data->mb->blk[b].planes->computed) return 0;
+  return 1;
 }
 
-/* ------------------------------------------------ scalar (walk.c, walkmodes.c) */
-
-/* every mode, layout and store */
 static int scalarWalks(const pvContext *sc UNUSED, char *buf UNUSED, size_t n UNUSED) { return 1; }
 static int scalarLanes(const pvContext *sc UNUSED, const void *frame UNUSED) { return 1; }
 static const char *scalarIsa(const pvContext *sc UNUSED, const void *frame UNUSED) { return "scalar"; }
 
+/* The lanes' frame: a multi-block scene's (the lanes read every block's
+   stores from it); none on one grid, where the one lane reads the planes,
+   points and transfer function where the scalar walk reads them. */
+static int scalarFrameNew(const pvContext *sc, void **frame) {
+  pvSimdFrame *fr = NULL;
+  *frame = NULL;
+  if (!sc->data->mb || !scalarLanes1(sc)) return PV_OK;
+  const int rc = pvSimdFrameNew(sc, PV_SIMD_SCALAR, &fr);
+  *frame = fr;
+  return rc;
+}
+
+static void scalarFrameNix(void *frame) { pvSimdFrameNix(frame); }
+
 static void scalarScanline(const pvContext *sc, const void *frame, int y, float *row, pvStats *st) {
-  (void)frame;
+  if (scalarLanes1(sc)) {
+    pvSimdScalarSpan(sc, frame, y, 0, sc->frame.cam->width, row, st, NULL, NULL, 0, NULL);
+    return;
+  }
   const int faithful = pvContextFaithful(sc); /* the paper's walk (walk.c), or a mode (walkmodes.c) */
   const uint8_t *bad = sc->frame.badRays ? sc->frame.badRays + (size_t)y * sc->frame.cam->width : NULL;
   for (int x = 0; x < sc->frame.cam->width; x++) {
@@ -62,8 +98,10 @@ static void scalarScanline(const pvContext *sc, const void *frame, int y, float 
 
 static void scalarRecord(const pvContext *sc, const void *frame, int x, int y, pvWalkResult *ray,
                          pvCrossing *rec, long cap, long *nrec) {
-  (void)frame;
-  pvWalkPixelRecord(sc, x, y, ray, rec, cap, nrec);
+  if (scalarLanes1(sc))
+    pvSimdScalarPixelRecord(sc, frame, x, y, ray, rec, cap, nrec);
+  else
+    pvWalkPixelRecord(sc, x, y, ray, rec, cap, nrec);
 }
 
 /* --------------------------------------------------- simd (simdwalk.c) */
@@ -224,8 +262,8 @@ static void floatRecord(const pvContext *sc, const void *frame, int x, int y, pv
 /* ------------------------------------------------------------ the table */
 
 static const pvEngineOps engines[] = {
-    {PV_ENGINE_SCALAR, "scalar", "double", scalarWalks, always, scalarLanes, scalarIsa, noFrame,
-     scalarScanline, noNix, scalarRecord},
+    {PV_ENGINE_SCALAR, "scalar", "double", scalarWalks, always, scalarLanes, scalarIsa, scalarFrameNew,
+     scalarScanline, scalarFrameNix, scalarRecord},
     {PV_ENGINE_SIMD, "simd", "double", simdWalks, simdAutoTakes, simdLanes, simdIsa, simdFrameNew,
      simdScanline, simdFrameNix, simdRecord},
     {PV_ENGINE_SIMD_FLOAT, "simd-float", "float", floatWalks, never, floatLanes, floatIsa, floatFrameNew,

@@ -23,7 +23,9 @@
 ** and optional hooks: LC_RAY(C, x, dir) pixel x's ray (default the
 ** camera's), LC_REL(C) whether the lanes read the frame's planes (default
 ** C->rel), LC_PLANEIDX 0 (the lanes keep no plane indices), LC_WTRAY(C, x)
-** pixel x's ray in ray space (default pvWtRaySet).
+** pixel x's ray in ray space (default pvWtRaySet), LC_EXP(x, m) the
+** paper's compositing's exponential in the lanes m (default vexp; expLibm:
+** libm's expf as the scalar walk takes it).
 ** Here: the vector operations (select, loads, gathers, exponential), the
 ** face pieces both walks read (a face's plane in every lane, its corners,
 ** the bilinear value at the exit); lanedrive.h: a lane's pixel, entry, the
@@ -287,6 +289,23 @@ LC_FN vt LCF(vexp)(vt x) {
   return LCF(sel)(x > -708.0, p * s, (vt){0});
 #endif
 }
+
+/* libm's expf of each lane in m, rounded to float and back as walk.c's
+   composite takes it (walkinline.h), 0 in the others: the exponential of
+   the scalar engine's instance (simdwalk.c, LC_EXP), whose colour is then
+   the scalar walk's bit for bit. */
+LC_FN vt LCF(expLibm)(vt x, vi m) {
+  vt r = (vt){0};
+  for (int l = 0; l < LC_W; l++)
+    if (m[l]) r[l] = (LC_T)expf((float)x[l]);
+  return r;
+}
+/* the compositing's exponential (the hook: exp(x) in the lanes m, any
+   value in the others; default vexp in every lane) */
+#ifndef LC_EXP
+#define LC_EXP(x, m) LCF(vexp)(x)
+#define LC_EXP_OWN
+#endif
 
 /* The lanes' shape (LC_LANES' gd, multi-block), as faceCorners and
    faceVal take it: NULL on one grid. */
@@ -587,4 +606,8 @@ LC_FN vt LCF(faceVal)(const LC_CTX *C, vi p0, vi bf, const vi *fidx, const vi *g
 #ifdef LC_RAY_OWN
 #undef LC_RAY
 #undef LC_RAY_OWN
+#endif
+#ifdef LC_EXP_OWN
+#undef LC_EXP
+#undef LC_EXP_OWN
 #endif

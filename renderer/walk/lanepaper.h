@@ -5,7 +5,7 @@
 ** step (its latency then overlaps that step's plane tests), the step into
 ** the neighbour.  Double lanes do the scalar walk's arithmetic in its
 ** order, so their cells, walls and values are its bits (only the
-** exponential differs, vexp: no libm call); float lanes decide near ties
+** exponential differs, vexp, but where the instance takes libm's, LC_EXP); float lanes decide near ties
 ** (the runner-up plane within PV_SIMDF_TIE of the exit, or a plane the ray
 ** runs nearly in) by the scalar walk's exit in double for that lane.
 ** Included by lanecore.h.
@@ -85,7 +85,7 @@ LC_FN void LCF(tfLook)(const LC_CTX *C, vt v, vi use, vt *r, vt *g, vt *b, vt *s
     }
 }
 
-/* Composite the lanes' pending crossings (walk.c's composite, with vexp),
+/* Composite the lanes' pending crossings (walk.c's composite, with LC_EXP),
    in each lane's order. */
 LC_FN void LCF(compose)(const LC_CTX *C, LCF(lanes) * L) {
   vi comp = L->pc;
@@ -106,7 +106,7 @@ LC_FN void LCF(compose)(const LC_CTX *C, LCF(lanes) * L) {
     }
   }
   comp &= sig > 0;
-  const vt ta = L->T * (1 - LCF(vexp)(-(sig * L->pw)));
+  const vt ta = L->T * (1 - LC_EXP(-(sig * L->pw), comp)); /* (the instance's exponential) */
   const vt tz = LCF(sel)(comp, ta, LC_ALL(0));
   L->cr = LC_MADD(tz, sr, L->cr);
   L->cg = LC_MADD(tz, sg, L->cg);

@@ -47,6 +47,24 @@ int pvContextBadRays(const pvContext **sc, pvContext *local, uint8_t **badRays);
 /* ------------------------------------------------------------ simdwalk.c */
 /* The instruction set's word ([render] simd). */
 const char *pvSimdPathName(pvSimdPath p);
+/* The scalar engine's walk (engine = scalar where the lane core walks the
+   scene, engine.c): pixels [x0, x1) of scanline y by the lane core's
+   one-lane double instance that composites with libm's expf as walk.c
+   does (simdwalk.c's Scalar lanes), so its cells, walls, values and colour
+   are the scalar walk's bit for bit; row + 4 (x - x0) as pvRenderScanline
+   fills it, *st's counters added to (laneSlots, laneBusy: one lane), each
+   pixel's pvWalkResult at rays[x - x0] and its crossings at
+   rec + (x - x0) cap, their counts in nrec[x - x0] (rays, rec NULL: none).
+   fr: a frame made with PV_SIMD_SCALAR, or NULL (one grid: the planes,
+   points and transfer function read where the scalar walk reads them; a
+   multi-block scene: a frame made for the call). */
+void pvSimdScalarSpan(const pvContext *sc, const pvSimdFrame *fr, int y, int x0, int x1, float *row,
+                      pvStats *st, pvWalkResult *rays, pvCrossing *rec, long cap, long *nrec);
+/* Pixel (x, y) by pvSimdScalarSpan (the same bits as in its scanline), its
+   crossings recorded as pvWalkPixelRecord records them: at most cap in
+   rec, their number in *nrec. */
+void pvSimdScalarPixelRecord(const pvContext *sc, const pvSimdFrame *fr, int x, int y, pvWalkResult *ray,
+                             pvCrossing *rec, long cap, long *nrec);
 
 /* ----------------------------------------------------------- simdfloat.c */
 /* 1 if a frame made for sc by pvRender fuses multiply-adds ([render] simd

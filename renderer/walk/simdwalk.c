@@ -135,6 +135,20 @@ static inline void simdPlane(const simdCtx *C, int f, size_t fi, size_t p0, pvPl
 #define LC_NAME OneMb
 #include "lanecore.h"
 #undef LC_MB
+#undef LC_NAME
+
+/* the scalar engine's instance (engine = scalar, engine.c): one lane, as
+   One but compositing with libm's expf as walk.c does (LC_EXP), so its
+   colour too is the scalar walk's bit for bit */
+#define LC_EXP(x, m) LCF(expLibm)(x, m)
+#define LC_NAME      Scalar
+#include "lanecore.h"
+#undef LC_NAME
+#define LC_MB   1
+#define LC_NAME ScalarMb
+#include "lanecore.h"
+#undef LC_MB
+#undef LC_EXP
 #undef LC_AVX2
 #undef LC_W
 #undef LC_NAME
@@ -312,14 +326,17 @@ void pvSimdWalkScanline(const pvContext *sc, const pvSimdFrame *fr, int y, float
   pvSimdWalkScanlineRecord(sc, fr, y, row, st, rays, NULL, 0, NULL);
 }
 
-void pvSimdWalkScanlineRecord(const pvContext *sc, const pvSimdFrame *fr, int y, float *row, pvStats *st,
-                              pvWalkResult *rays, pvCrossing *rec, long cap, long *nrec) {
+/* Pixels [x0, x1) of scanline y (row + 4 (x - x0)) by the lanes of the
+   frame's path, or with scalarWalk by the scalar engine's instance
+   (Scalar: its crossings recorded in every mode it walks). */
+static void simdSpan(const pvContext *sc, const pvSimdFrame *fr, int scalarWalk, int y, int x0, int x1,
+                     float *row, pvStats *st, pvWalkResult *rays, pvCrossing *rec, long cap, long *nrec) {
   const pvGrid *g = sc->data->grid;
   const int mb = sc->data->mb != NULL;
   if (mb && !fr) { /* the multi-block lanes read the frame's stores */
     pvSimdFrame *own = NULL;
-    if (pvSimdFrameNew(sc, (pvSimdPath)sc->mode.simdPath, &own) == PV_OK)
-      pvSimdWalkScanlineRecord(sc, own, y, row, st, rays, rec, cap, nrec);
+    if (pvSimdFrameNew(sc, scalarWalk ? PV_SIMD_SCALAR : (pvSimdPath)sc->mode.simdPath, &own) == PV_OK)
+      simdSpan(sc, own, scalarWalk, y, x0, x1, row, st, rays, rec, cap, nrec);
     pvSimdFrameNix(own);
     return;
   }
@@ -340,8 +357,8 @@ void pvSimdWalkScanlineRecord(const pvContext *sc, const pvSimdFrame *fr, int y,
   C.bin = fr ? fr->bin : NULL;
   C.width = sc->frame.cam->width;
   /* (the crossings recorded in the watertight walk) */
-  PV_LANE_LINE(C, sc, y, 0, C.width, row, st, rays, sc->mode.intersect == PV_ISECT_WATERTIGHT ? rec : NULL,
-               cap, nrec);
+  PV_LANE_LINE(C, sc, y, x0, x1, row, st, rays,
+               scalarWalk || sc->mode.intersect == PV_ISECT_WATERTIGHT ? rec : NULL, cap, nrec);
   C.mx = sc->tf->mx;
   C.mLo = sc->tf->mLo;
   C.mScale = sc->tf->mScale;
@@ -389,11 +406,26 @@ void pvSimdWalkScanlineRecord(const pvContext *sc, const pvSimdFrame *fr, int y,
   const pvSimdPath path = fr ? fr->path : pvSimdPathChoose((pvSimdPath)sc->mode.simdPath);
   /* (a multi-block scene: the lanes that carry their block, LC_MB) */
 #define SIMD_SCAN(isa) (mb ? (wt ? wscan##isa##Mb : scan##isa##Mb) : (wt ? wscan##isa : scan##isa))
-  void (*scan)(const simdCtx *) = SIMD_SCAN(One);
+  void (*scan)(const simdCtx *) = scalarWalk ? SIMD_SCAN(Scalar) : SIMD_SCAN(One);
 #ifdef PV_SIMD_HAVE_AVX2
-  if (path == PV_SIMD_AVX2) scan = SIMD_SCAN(Avx2);
+  if (path == PV_SIMD_AVX2 && !scalarWalk) scan = SIMD_SCAN(Avx2);
 #endif
-  if (path == PV_SIMD_SSE) scan = SIMD_SCAN(Base);
+  if (path == PV_SIMD_SSE && !scalarWalk) scan = SIMD_SCAN(Base);
 #undef SIMD_SCAN
   scan(&C);
+}
+
+void pvSimdWalkScanlineRecord(const pvContext *sc, const pvSimdFrame *fr, int y, float *row, pvStats *st,
+                              pvWalkResult *rays, pvCrossing *rec, long cap, long *nrec) {
+  simdSpan(sc, fr, 0, y, 0, sc->frame.cam->width, row, st, rays, rec, cap, nrec);
+}
+
+void pvSimdScalarSpan(const pvContext *sc, const pvSimdFrame *fr, int y, int x0, int x1, float *row,
+                      pvStats *st, pvWalkResult *rays, pvCrossing *rec, long cap, long *nrec) {
+  simdSpan(sc, fr, 1, y, x0, x1, row, st, rays, rec, cap, nrec);
+}
+
+void pvSimdScalarPixelRecord(const pvContext *sc, const pvSimdFrame *fr, int x, int y, pvWalkResult *ray,
+                             pvCrossing *rec, long cap, long *nrec) {
+  PV_LANE_PIXEL(pvSimdScalarSpan, sc, fr, x, y, ray, rec, cap, nrec);
 }
