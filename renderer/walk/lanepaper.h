@@ -5,7 +5,7 @@
 ** step (its latency then overlaps that step's plane tests), the step into
 ** the neighbour.  Double lanes do the scalar walk's arithmetic in its
 ** order, so their cells, walls and values are its bits (only the
-** exponential differs, vexp, but where the instance takes libm's, LC_EXP); float lanes decide near ties
+** exponential may differ: vexp, or libm's expf by LC_EXP); float lanes decide near ties
 ** (the runner-up plane within PV_SIMDF_TIE of the exit, or a plane the ray
 ** runs nearly in) by the scalar walk's exit in double for that lane.
 ** Included by lanecore.h.
