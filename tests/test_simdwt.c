@@ -137,7 +137,8 @@ static void threadsBitwise(pvContext *sc) {
   assert_int_equal(sb.walls, sa.walls);
   assert_int_equal(sb.pixelsCovered, sa.pixelsCovered);
   assert_int_equal(sb.lostRays, sa.lostRays);
-  assert_int_equal(sb.laneSlots, 0);
+  /* (the scalar engine walks the lane core's one lane: every slot busy) */
+  assert_true(sb.laneSlots > 0 && sb.laneBusy == sb.laneSlots);
   pvImageNix(a);
   pvImageNix(b);
 }

@@ -143,8 +143,10 @@ LC_FN int LCF(enter)(const LC_CTX *C, LCF(lanes) * L, LCF(book) * B, int l) {
   const pvFrag *fr = LCF(laneEnter)(C, L, B, l, X, &v, &pe);
   if (!fr) return 0;
   const LC_T vl = (LC_T)v;
-  LCF(record)(C, B, l, fr->t, (long long)fr->cell, fr->face, vl);
-  if (C->equal && !(C->blank && C->blank[fr->cell])) LCF(comp1)(C, L, l, vl, 1);
+  /* (the cell as the lanes keep it: on a multi-block scene its place in
+     every block's stores, as record and the frame's blanked cells take it) */
+  LCF(record)(C, B, l, fr->t, L->cell[l], fr->face, vl);
+  if (C->equal && !(C->blank && C->blank[L->cell[l]])) LCF(comp1)(C, L, l, vl, 1);
   return 1;
 }
 

@@ -1,0 +1,287 @@
+/*
+** test_onelane.c -- engine = scalar walks by the lane core's one-lane
+** double instance (simdwalk.c's Scalar lanes, lanecore.h's LC_EXP: libm's
+** expf), wherever the lane core walks the scene: its stats say so (engine
+** scalar, lanes 1, double, isa scalar, every lane slot busy) and its
+** image, counters and per-ray record (validate's) are the old scalar
+** walk's (walk.c's pvWalkPixel, walkmodes.c's pvWalkModesPixel, kept
+** callable) bit for bit on a synthetic blunt fin and twisted duct, one
+** grid and 2 x 2 x 2 blocks, in the paper's mode and the watertight modes,
+** at 1 and 3 threads.  Controls: the one lane with the lanes' own
+** exponential (engine = simd, simd = scalar: vexp) does not give those
+** bits in the paper's mode, and where the lane core does not walk (patch,
+** plane with trilinear sampling, rays = 4, blocks of computed planes) the
+** scalar engine walks the old walk and says so (no lane slots).
+*/
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include <cmocka.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "scene.h"
+#include "testdir.h"
+
+#define W 48
+#define H 40
+
+/* The synthetic grid (model 0 blunt fin, 1 twisted duct) as PLOT3D files
+   NAME0 (one block) and NAME1 (cut 2 x 2 x 2). */
+static void writeGrid(const char *name, int model) {
+  pvGrid *g;
+  pvSolution *s;
+  pvDataset *d;
+  char xyz[64], q[64], px[512];
+  if (model)
+    assert_int_equal(pvSynthTwisted(9, 7, 8, &g, &s), PV_OK);
+  else
+    assert_int_equal(pvSynthBluntFin(10, 8, 8, &g, &s), PV_OK);
+  static const int one[3] = {1, 1, 1}, cut[3] = {2, 2, 2};
+  for (int b = 0; b < 2; b++) {
+    assert_int_equal(pvSplitGrid(g, s, b ? cut : one, &d), PV_OK);
+    snprintf(xyz, sizeof xyz, "%s%d.xyz", name, b);
+    snprintf(q, sizeof q, "%s%d.q", name, b);
+    snprintf(px, sizeof px, "%s", tmpPath(xyz));
+    assert_int_equal(pvDatasetWritePlot3d(px, tmpPath(q), d, NULL), PV_OK);
+    pvDatasetNix(d);
+  }
+  pvGridNix(g);
+  pvSolutionNix(s);
+}
+
+/* One scene: grid name (fin, duct), the modes, the store, 1 or 8 blocks. */
+typedef struct {
+  const char *name;
+  int isect, samp, store, blocks, rays, engine, simdPath;
+} cellSpec;
+
+static void load(const cellSpec *k, pvhScene *s) {
+  pvhConfig c;
+  char f[64];
+  pvhConfigDefaults(&c);
+  c.view.width = W;
+  c.view.height = H;
+  snprintf(f, sizeof f, "%s%d.xyz", k->name, k->blocks > 1);
+  snprintf(c.xyz, sizeof c.xyz, "%s", tmpPath(f));
+  snprintf(f, sizeof f, "%s%d.q", k->name, k->blocks > 1);
+  snprintf(c.q, sizeof c.q, "%s", tmpPath(f));
+  snprintf(c.blocks, sizeof c.blocks, "%s", k->blocks > 1 ? "all" : "");
+  snprintf(c.function, sizeof c.function, "mach");
+  c.intersect = k->isect;
+  c.sampling = k->samp;
+  c.planes = k->store;
+  c.rays = k->rays;
+  c.engine = k->engine;
+  c.simdPath = k->simdPath;
+  assert_int_equal(pvhSceneLoad(s, &c), PV_OK);
+}
+
+static void describe(const cellSpec *k, char *buf, size_t n) {
+  snprintf(buf, n, "%s %s %s planes %s blocks %d rays %d", k->name, pvIntersectName(k->isect),
+           pvSamplingName(k->samp), k->store == PV_PLANES_COMPUTED ? "computed" : "stored", k->blocks,
+           k->rays > 1 ? k->rays : 1);
+}
+
+/* The old scalar walk's image (pvWalkPixel in the paper's mode, else
+   pvWalkModesPixel; the pixel as pvRender stores it) and its counters. */
+static void oldWalk(const pvContext *sc, pvImage *im, pvStats *st) {
+  memset(st, 0, sizeof *st);
+  for (int y = 0; y < H; y++)
+    for (int x = 0; x < W; x++) {
+      pvWalkResult r;
+      if (pvContextFaithful(sc))
+        pvWalkPixel(sc, x, y, &r, NULL, 0, NULL);
+      else
+        pvWalkModesPixel(sc, x, y, &r);
+      float *px = im->rgba + 4 * ((size_t)y * W + x);
+      px[0] = (float)r.rgb[0];
+      px[1] = (float)r.rgb[1];
+      px[2] = (float)r.rgb[2];
+      px[3] = (float)r.alpha;
+      st->pixelsCovered += r.covered;
+      if (r.covered) {
+        st->walls += r.walls;
+        st->planeTests += r.tests;
+        st->walkLostRays += r.lost;
+        st->stuckRays += r.stuck;
+      }
+    }
+}
+
+static int sameBits(const pvImage *a, const pvImage *b) {
+  return !memcmp(a->rgba, b->rgba, sizeof(float) * 4 * (size_t)W * H);
+}
+
+/* Every pixel's per-ray record by the scene's engine (validate's) against
+   pvWalkPixelRecord: the same result and crossings, bit for bit. */
+static long sameRecord(const pvContext *sc, const char *what) {
+  const pvEngineOps *op;
+  void *frame = NULL;
+  enum { CAP = 1024 };
+  pvCrossing *ra = calloc(CAP, sizeof *ra), *rb = calloc(CAP, sizeof *rb);
+  assert_non_null(ra);
+  assert_non_null(rb);
+  assert_int_equal(pvEngineChoose(sc, &op), PV_OK);
+  assert_int_equal(op->frameNew(sc, &frame), PV_OK);
+  long crossings = 0;
+  for (int y = 0; y < H; y++)
+    for (int x = 0; x < W; x++) {
+      pvWalkResult a, b;
+      long na = -1, nb = -1;
+      memset(ra, 0, CAP * sizeof *ra);
+      memset(rb, 0xff, CAP * sizeof *rb);
+      pvWalkPixelRecord(sc, x, y, &a, ra, CAP, &na);
+      op->record(sc, frame, x, y, &b, rb, CAP, &nb);
+      if (a.covered != b.covered || a.walls != b.walls || a.tests != b.tests || a.lost != b.lost ||
+          a.stuck != b.stuck || a.entries != b.entries || memcmp(a.rgb, b.rgb, sizeof a.rgb) ||
+          memcmp(&a.alpha, &b.alpha, sizeof a.alpha) || na != nb)
+        fail_msg("%s: pixel (%d,%d): the engine's record is not the scalar walk's (walls %ld %ld, "
+                 "crossings %ld %ld, alpha %.17g %.17g)",
+                 what, x, y, b.walls, a.walls, nb, na, b.alpha, a.alpha);
+      for (long q = 0; q < na; q++)
+        if (memcmp(&ra[q].t, &rb[q].t, sizeof ra[q].t) || ra[q].cell != rb[q].cell ||
+            ra[q].face != rb[q].face || ra[q].block != rb[q].block ||
+            memcmp(&ra[q].value, &rb[q].value, sizeof ra[q].value))
+          fail_msg("%s: pixel (%d,%d) crossing %ld: not the scalar walk's", what, x, y, q);
+      crossings += na;
+    }
+  op->frameNix(frame);
+  free(ra);
+  free(rb);
+  return crossings;
+}
+
+/* Scene k by engine = scalar at 1 and 3 threads against the old walk:
+   the same bits and counters; lanes 1 the lane core's (every slot busy)
+   where lanes, else no lane slots (the old walk). */
+static void checkCell(const cellSpec *k, int lanes) {
+  char what[160];
+  describe(k, what, sizeof what);
+  pvhScene s;
+  cellSpec ks = *k;
+  ks.engine = PV_ENGINE_SCALAR;
+  load(&ks, &s);
+  pvImage *old = NULL, *im = NULL;
+  pvStats so, st;
+  assert_int_equal(pvImageNew(W, H, &old), PV_OK);
+  assert_int_equal(pvImageNew(W, H, &im), PV_OK);
+  oldWalk(&s.sc, old, &so);
+  assert_true(so.pixelsCovered > W * H / 8);
+  static const int threads[2] = {1, 3};
+  for (int t = 0; t < 2; t++) {
+    memset(im->rgba, 0xff, sizeof(float) * 4 * W * H);
+    assert_int_equal(pvRender(&s.sc, threads[t], im, &st), PV_OK);
+    /* the stats name what ran */
+    assert_string_equal(st.engine, "scalar");
+    assert_string_equal(st.precision, "double");
+    assert_string_equal(st.isa, "scalar");
+    assert_int_equal(st.lanes, 1);
+    if (lanes) {
+      if (!(st.laneSlots > 0 && st.laneBusy == st.laneSlots))
+        fail_msg("%s: the lane core's one lane did not walk (lane slots %ld, busy %ld)", what, st.laneSlots,
+                 st.laneBusy);
+    } else if (st.laneSlots != 0)
+      fail_msg("%s: the lane core walked (%ld lane slots) where the old walk should", what, st.laneSlots);
+    if (!sameBits(im, old)) fail_msg("%s, %d threads: not the old scalar walk's image", what, threads[t]);
+    if (st.walls != so.walls || st.planeTests != so.planeTests || st.pixelsCovered != so.pixelsCovered ||
+        st.walkLostRays != so.walkLostRays || st.stuckRays != so.stuckRays)
+      fail_msg("%s: walls %ld tests %ld covered %ld lost %ld stuck %ld, the old walk's %ld %ld %ld %ld %ld",
+               what, st.walls, st.planeTests, st.pixelsCovered, st.walkLostRays, st.stuckRays, so.walls,
+               so.planeTests, so.pixelsCovered, so.walkLostRays, so.stuckRays);
+  }
+  const long crossings = k->rays > 1 ? 0 : sameRecord(&s.sc, what);
+  print_message("%s: engine scalar walked by the %s, %ld covered, %ld walls, %ld crossings recorded: the old "
+                "walk's bits\n",
+                what, lanes ? "lane core (1 lane)" : "old scalar walk", st.pixelsCovered, st.walls,
+                crossings);
+  pvImageNix(old);
+  pvImageNix(im);
+  pvhSceneNix(&s);
+}
+
+static void test_lane_core_is_the_scalar_walk(void **state) {
+  (void)state;
+  static const char *grids[2] = {"fin", "duct"};
+  static const int modes[4][2] = {{PV_ISECT_PLANE, PV_SAMPLE_FACE},
+                                  {PV_ISECT_WATERTIGHT, PV_SAMPLE_PREINT},
+                                  {PV_ISECT_WATERTIGHT, PV_SAMPLE_FACE},
+                                  {PV_ISECT_WATERTIGHT, PV_SAMPLE_TRILINEAR}};
+  for (int g = 0; g < 2; g++)
+    for (int m = 0; m < 4; m++)
+      for (int b = 0; b < 2; b++) {
+        /* the paper's and the default mode in every layout; the other
+           watertight samplings on one grid */
+        if (m >= 2 && b) continue;
+        cellSpec k = {grids[g], modes[m][0], modes[m][1], PV_PLANES_STORED, b ? 8 : 1, 1, 0, 0};
+        checkCell(&k, 1);
+      }
+  /* the computed store of one grid: the lanes make the planes */
+  for (int g = 0; g < 2; g++) {
+    cellSpec k = {grids[g], PV_ISECT_PLANE, PV_SAMPLE_FACE, PV_PLANES_COMPUTED, 1, 1, 0, 0};
+    checkCell(&k, 1);
+  }
+}
+
+/* Where the lane core does not walk, the old walk does, and says so. */
+static void test_old_walk_where_lanes_do_not(void **state) {
+  (void)state;
+  const cellSpec ks[4] = {
+      {"fin", PV_ISECT_PATCH, PV_SAMPLE_FACE, PV_PLANES_STORED, 1, 1, 0, 0},
+      {"fin", PV_ISECT_PLANE, PV_SAMPLE_TRILINEAR, PV_PLANES_STORED, 1, 1, 0, 0},
+      {"duct", PV_ISECT_WATERTIGHT, PV_SAMPLE_PREINT, PV_PLANES_STORED, 1, 4, 0, 0},
+      {"fin", PV_ISECT_PLANE, PV_SAMPLE_FACE, PV_PLANES_COMPUTED, 8, 1, 0, 0},
+  };
+  for (int q = 0; q < 4; q++) checkCell(&ks[q], 0);
+}
+
+/* The control: the hook changes the image.  The one lane with the lanes'
+   own exponential (engine = simd, simd = scalar: vexp) walks the same
+   walls but composites other bits in the paper's mode. */
+static void test_exp_hook_changes_the_image(void **state) {
+  (void)state;
+  for (int g = 0; g < 2; g++) {
+    cellSpec k = {g ? "duct" : "fin", PV_ISECT_PLANE, PV_SAMPLE_FACE, PV_PLANES_STORED, 1, 1,
+                  PV_ENGINE_SIMD,     PV_SIMD_SCALAR};
+    pvhScene s;
+    load(&k, &s);
+    pvImage *a = NULL, *b = NULL;
+    pvStats sa, sb;
+    assert_int_equal(pvImageNew(W, H, &a), PV_OK);
+    assert_int_equal(pvImageNew(W, H, &b), PV_OK);
+    assert_int_equal(pvRender(&s.sc, 1, a, &sa), PV_OK);
+    assert_string_equal(sa.engine, "simd");
+    assert_string_equal(sa.isa, "scalar");
+    assert_int_equal(sa.lanes, 1);
+    s.sc.mode.engine = PV_ENGINE_SCALAR;
+    assert_int_equal(pvRender(&s.sc, 1, b, &sb), PV_OK);
+    assert_int_equal(sa.walls, sb.walls);
+    assert_int_equal(sa.pixelsCovered, sb.pixelsCovered);
+    long differ = 0;
+    for (size_t p = 0; p < 4 * (size_t)W * H; p++) differ += a->rgba[p] != b->rgba[p];
+    print_message("%s: vexp against libm's expf: %ld of %d channels differ\n", k.name, differ, 4 * W * H);
+    assert_true(differ > 0);
+    pvImageNix(a);
+    pvImageNix(b);
+    pvhSceneNix(&s);
+  }
+}
+
+static int setup(void **state) {
+  (void)state;
+  if (testDirMake("onelane")) return -1;
+  writeGrid("fin", 0);
+  writeGrid("duct", 1);
+  return 0;
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {cmocka_unit_test(test_lane_core_is_the_scalar_walk),
+                                     cmocka_unit_test(test_old_walk_where_lanes_do_not),
+                                     cmocka_unit_test(test_exp_hook_changes_the_image)};
+  return cmocka_run_group_tests(tests, setup, teardownDir);
+}
