@@ -56,8 +56,7 @@ static const char *expected(int e, int isect, int samp, int store, int blocks) {
              "walk";
     return NULL;
   }
-  if (isect == PV_ISECT_WATERTIGHT &&
-      samp == PV_SAMPLE_PREINT) /* the default mode: simdfwt.c, either store */
+  if (isect == PV_ISECT_WATERTIGHT) /* the watertight walk, every sampling: simdfwt.c, either store */
     return pvSimdFloatSupported() ? NULL : "has no AVX2";
   if (store == PV_PLANES_COMPUTED)
     return "engine = simd-float reads stored face planes, found the computed store";

@@ -1,11 +1,12 @@
 /*
-** test_simdfwt.c -- the float engine's default mode (simdfwt.c: watertight,
-** pre-integrated, 8 float lanes) against the scalar watertight walk
-** (pvWalkPixelRecord): every ray crosses the same cells through the same
-** faces, the same number of times; t and face values within float
-** rounding; pixels within FWT_PIXEL_TOL; a ray handed to the scalar walk is
-** the scalar walk's bit for bit.  The image the same bits on every
-** instruction set, for 1, 2 and 3 threads, by scanline and by pixel.
+** test_simdfwt.c -- the float engine's watertight walk (simdfwt.c: 8 float
+** lanes; the default mode, pre-integrated, and face and trilinear
+** sampling) against the scalar watertight walk (pvWalkPixelRecord): every
+** ray crosses the same cells through the same faces, the same number of
+** times; t and face values within float rounding; pixels within
+** FWT_PIXEL_TOL; a ray handed to the scalar walk is the scalar walk's bit
+** for bit.  The image the same bits on every instruction set, for 1, 2 and
+** 3 threads, by scanline and by pixel.
 */
 #include <math.h>
 #include <setjmp.h>
@@ -180,21 +181,47 @@ static void threadsBitwise(pvContext *sc) {
   pvImageNix(b);
 }
 
+/* The samplings the engine walks watertight: the default mode's first. */
+static const int samplings[3] = {PV_SAMPLE_PREINT, PV_SAMPLE_FACE, PV_SAMPLE_TRILINEAR};
+
+/* The scene of c in every sampling, with weightings weightings (distance,
+   then equal): against the scalar walk; the sampling changes the image
+   (each sampling's own compositing ran, not another's). */
 static void configScene(pvhConfig *c, const char *what, int weightings) {
-  for (int m = 0; m < weightings; m++) {
-    pvhScene s;
-    char name[160];
-    tally ty;
-    c->intersect = PV_ISECT_WATERTIGHT;
-    c->sampling = PV_SAMPLE_PREINT;
-    c->weighting = m ? PV_WEIGHT_EQUAL : PV_WEIGHT_DISTANCE;
-    assert_int_equal(pvhSceneLoad(&s, c), PV_OK);
-    snprintf(name, sizeof name, "%s, %s weighting", what, m ? "equal" : "distance");
-    compareScene(&s.sc, name, &ty);
-    assert_true(ty.crossings > 0);
-    if (m == 0) threadsBitwise(&s.sc);
-    pvhSceneNix(&s);
-  }
+  float *first[2] = {NULL, NULL};
+  for (int sq = 0; sq < 3; sq++)
+    for (int m = 0; m < weightings; m++) {
+      pvhScene s;
+      char name[160];
+      tally ty;
+      c->intersect = PV_ISECT_WATERTIGHT;
+      c->sampling = samplings[sq];
+      c->weighting = m ? PV_WEIGHT_EQUAL : PV_WEIGHT_DISTANCE;
+      assert_int_equal(pvhSceneLoad(&s, c), PV_OK);
+      snprintf(name, sizeof name, "%s, %s sampling, %s weighting", what, pvSamplingName(samplings[sq]),
+               m ? "equal" : "distance");
+      compareScene(&s.sc, name, &ty);
+      assert_true(ty.crossings > 0);
+      if (m == 0) threadsBitwise(&s.sc);
+      /* the engine's image: another sampling's differs */
+      const int W = s.sc.frame.cam->width, H = s.sc.frame.cam->height;
+      pvImage *im = NULL;
+      pvStats st;
+      assert_int_equal(pvImageNew(W, H, &im), PV_OK);
+      s.sc.mode.engine = PV_ENGINE_SIMD_FLOAT;
+      assert_int_equal(pvRender(&s.sc, 1, im, &st), PV_OK);
+      const size_t bytes = sizeof(float) * 4 * (size_t)W * H;
+      if (sq == 0) {
+        first[m] = malloc(bytes);
+        assert_non_null(first[m]);
+        memcpy(first[m], im->rgba, bytes);
+      } else if (!memcmp(first[m], im->rgba, bytes))
+        fail_msg("%s: the pre-integrated image", name);
+      pvImageNix(im);
+      pvhSceneNix(&s);
+    }
+  free(first[0]);
+  free(first[1]);
 }
 
 static void test_table1_view(void **st) {
@@ -291,7 +318,7 @@ static void test_twisted_duct(void **st) {
 
 /* Grid g with field f seen from v, walked watertight and pre-integrated as
    the hard cases are (hardcase.c's transfer, unit and walk bound). */
-static void walkGrid(pvGrid *g, pvField *f, pvView v, const char *what, tally *ty) {
+static void walkGrid(pvGrid *g, pvField *f, pvView v, int sampling, const char *what, tally *ty) {
   pvFacePlanes *fp = NULL;
   pvFaceModel *fm = NULL;
   pvItemBuffer *ib = NULL;
@@ -315,9 +342,9 @@ static void walkGrid(pvGrid *g, pvField *f, pvView v, const char *what, tally *t
   assert_int_equal(pvhHardCaseTransfer(&tf), PV_OK);
   pvPreintBuild(&pi, &tf);
   pvhHardCaseContext(&sc, &sd, g, f, fp, ib, &cam, &tf, blank, fm);
-  sc.preint = &pi;
+  sc.preint = sampling == PV_SAMPLE_PREINT ? &pi : NULL;
   sc.mode.intersect = PV_ISECT_WATERTIGHT;
-  sc.mode.sampling = PV_SAMPLE_PREINT;
+  sc.mode.sampling = sampling;
   compareScene(&sc, what, ty);
   threadsBitwise(&sc);
   pvItemBufferNix(ib);
@@ -327,36 +354,38 @@ static void walkGrid(pvGrid *g, pvField *f, pvView v, const char *what, tally *t
 }
 
 /* Every hard case (twisted, sheared, bent, far-from-origin, degenerate and
-   non-finite grids among them): some rays there are the scalar walk's
-   (hand-offs), and they are its bits. */
+   non-finite grids among them), in every sampling: some rays there are the
+   scalar walk's (hand-offs), and they are its bits. */
 static void test_hard_cases(void **st) {
   (void)st;
   NEED_AVX2();
   long handoffs = 0, exact = 0, crossings = 0;
-  for (int q = 0; q < pvhHardCaseCount(); q++) {
-    pvGrid *g = NULL;
-    pvField *f = NULL;
-    pvView v;
-    char name[96];
-    tally ty;
-    assert_int_equal(pvhHardCaseBuild(q, &g, &f, &v), PV_OK);
-    snprintf(name, sizeof name, "hard case %s", pvhHardCaseGet(q)->name);
-    walkGrid(g, f, v, name, &ty);
-    handoffs += ty.handoffs;
-    exact += ty.exact;
-    crossings += ty.crossings;
-    pvFieldNix(f);
-    pvGridNix(g);
-  }
+  for (int sq = 0; sq < 3; sq++)
+    for (int q = 0; q < pvhHardCaseCount(); q++) {
+      pvGrid *g = NULL;
+      pvField *f = NULL;
+      pvView v;
+      char name[96];
+      tally ty;
+      assert_int_equal(pvhHardCaseBuild(q, &g, &f, &v), PV_OK);
+      snprintf(name, sizeof name, "hard case %s, %s sampling", pvhHardCaseGet(q)->name,
+               pvSamplingName(samplings[sq]));
+      walkGrid(g, f, v, samplings[sq], name, &ty);
+      handoffs += ty.handoffs;
+      exact += ty.exact;
+      crossings += ty.crossings;
+      pvFieldNix(f);
+      pvGridNix(g);
+    }
   print_message("hard cases: %ld crossings, %ld rays handed off, %ld lane steps with edge signs in double\n",
                 crossings, handoffs, exact);
   assert_true(handoffs > 0); /* the hand-off was exercised */
   assert_true(exact > 0);    /* and the edge signs in double */
 }
 
-/* The engine walks the default mode of one grid, one ray a pixel, and says
-   why not otherwise; engine = simd-float in another mode is not this
-   engine. */
+/* The engine walks the watertight walk of one grid in every sampling, one
+   ray a pixel, and says why not otherwise; engine = simd-float in another
+   mode is not this engine. */
 static void test_walks(void **st) {
   (void)st;
   NEED_AVX2();
@@ -374,9 +403,18 @@ static void test_walks(void **st) {
   sc.mode.engine = PV_ENGINE_SIMD_FLOAT;
   assert_true(pvSimdFloatWalks(&sc));
   sc.mode.sampling = PV_SAMPLE_TRILINEAR;
+  assert_null(pvFwtWhyNot(&sc));
+  assert_true(pvSimdFloatWalks(&sc));
+  sc.mode.sampling = PV_SAMPLE_FACE;
+  assert_null(pvFwtWhyNot(&sc));
+  sc.mode.sampling = (pvSampling)7;
   assert_non_null(strstr(pvFwtWhyNot(&sc), "sampling"));
   assert_false(pvSimdFloatWalks(&sc));
   sc.mode.sampling = PV_SAMPLE_PREINT;
+  const pvPreint *pi = sc.preint;
+  sc.preint = NULL; /* pre-integrated without its table */
+  assert_non_null(strstr(pvFwtWhyNot(&sc), "table"));
+  sc.preint = pi;
   sc.mode.rays = 4;
   assert_non_null(strstr(pvFwtWhyNot(&sc), "rays"));
   sc.mode.rays = 1;

@@ -162,21 +162,22 @@ static void simdRecord(const pvContext *sc, const void *frame, int x, int y, pvW
 /* ----------------------------------------------- simd-float (simdfloat.c) */
 
 static int floatWalks(const pvContext *sc, char *buf, size_t n) {
-  if (sc->mode.intersect == PV_ISECT_WATERTIGHT && sc->mode.sampling == PV_SAMPLE_PREINT) {
-    /* the default mode: simdfwt.c (one grid of computed planes too; blocks
-       of stored planes, each lane handed over at a linked face) */
+  if (sc->mode.intersect == PV_ISECT_WATERTIGHT) {
+    /* the watertight walk, every sampling: simdfwt.c (one grid of computed
+       planes too; blocks of stored planes, each lane handed over at a
+       linked face) */
     if (!simdLayout(sc, "simd-float", 1, 1, buf, n)) return 0;
     if (!pvSimdFloatSupported())
       return refuse(buf, n, "engine = simd-float runs AVX2 lanes: this processor has no AVX2");
     const char *why = pvFwtWhyNot(sc);
-    if (why) return refuse(buf, n, "engine = simd-float in the default mode does not walk %s", why);
+    if (why) return refuse(buf, n, "engine = simd-float (intersect = watertight) does not walk %s", why);
     return 1;
   }
   if (!simdLayout(sc, "simd-float", 0, 1, buf, n)) return 0;
   if (!pvContextFaithful(sc))
     return refuse(buf, n,
                   "engine = simd-float walks the paper's mode (intersect = plane, sampling = face) and the "
-                  "default mode (watertight, preintegrated), found intersect = %s, sampling = %s",
+                  "watertight walk, found intersect = %s, sampling = %s",
                   pvIntersectName(sc->mode.intersect), pvSamplingName(sc->mode.sampling));
   if (!pvSimdFloatSupported())
     return refuse(buf, n, "engine = simd-float runs AVX2 lanes: this processor has no AVX2");

@@ -6,17 +6,19 @@
 ** exit is the precision's: double lanes take the paper's plane rule and
 ** watertight.h's edge tests, the scalar walk's exit (pvWtExitCell) where
 ** they do not settle it, so every crossing and pixel is the scalar walk's
-** bit for bit; float lanes (simdfwt.c, pre-integrated only) carry the
-** cell's eight corners into ray space from corner 0 and take the exit
-** triangle from the 18 edge functions' signs within a widened bound (a
-** lane near a tie redone in double on pvWtProject's points), t and the
-** value from the triangle's barycentrics and the face's bilinear map in
-** ray space; a lane they cannot settle is handed to the scalar walk.
+** bit for bit; float lanes (simdfwt.c) carry the cell's eight corners
+** into ray space from corner 0 and take the exit triangle from the 18
+** edge functions' signs within a widened bound (a lane near a tie redone
+** in double on pvWtProject's points), t and the value (and the point's
+** (u, v), trilinear's) from the triangle's barycentrics and the face's
+** bilinear map in ray space; a lane they cannot settle is handed to the
+** scalar walk.  Face and trilinear sampling composite lane by lane in
+** double in both precisions (wface1, pvWalkCellSegment).
 ** The precision's hooks besides the exit: the transfer tables' reads
 ** (float: permutes for a small function), the one-part compositing
 ** (double: pvPreintPart's exp; float: series to PV_FWT_PART_DEPTH, one or
-** two pieces), the entry value (float: from the corners at the first
-** step).  Details: docs/DESIGN.md, "renderer/walk/lanewt.h".
+** two pieces), the entry (float: its value, or trilinear its (u, v),
+** from the corners at the first step).  Details: docs/DESIGN.md, "renderer/walk/lanewt.h".
 */
 
 /* The lanes' walks (vectors), as LCF(lanes) with the ray in ray space
@@ -50,6 +52,7 @@ typedef struct {
   double pe[3];    /* trilinear: where the ray entered its cell (parametric) */
   float lastValue; /* trilinear: the last sample's value */
   double tIn;      /* float: the entry's t (the item buffer's) */
+  double tSeg[2];  /* float, trilinear: the cell's entry and exit t in double (the scalar walk's, wexit's) */
   int near;        /* float: the last fragment looked at was too near the re-entry bound (LC_NEAR) */
 } LCF(wbook);
 
@@ -87,18 +90,16 @@ LC_FN void LCF(whand)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l, c
    (u, v) on face f, on the linked face. */
 LC_FN void LCF(whand)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l, const pvLink *ln, int f) {
   L->hs[l] = C->lb->blk[ln->block].mb->model->hand < 0 ? LC_SIGN : 0;
-#if LC_F32 /* (the front end goes on: the same point of the same face) */
-  (void)B, (void)f;
-#else
+#if !LC_F32 /* (float: the front end goes on, the same point of the same face) */
   L->lret[l] = 0;
   B[l].still.n = 0;
+#endif
   if (C->samp == PV_SAMPLE_TRILINEAR) { /* pe: faceParam(f ^ 1, u, v), set at the exit */
     const double *pe = B[l].pe;
     const int a = f >> 1;
     const double u = a == 0 ? pe[1] : pe[0], v = a == 2 ? pe[1] : pe[2];
     faceParam(ln->face, u, v, B[l].pe);
   }
-#endif
 }
 #endif
 
@@ -411,7 +412,7 @@ LC_FN int LCF(wenter)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l) {
   const pvFrag *fr = LCF(wlaneEnter)(C, L, B, l, NULL, NULL, NULL);
   if (!fr) return B[l].near ? 2 : 0;
   L->fresh[l] = -1;
-  B[l].tIn = fr->t;
+  B[l].tIn = B[l].tSeg[1] = fr->t;
   return 1;
 #else
   const pvContext *sc = C->sc;
@@ -510,11 +511,11 @@ LC_FN void LCF(wstart)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l, 
   L->depth[l] = 0;
   L->fV[l] = L->fR[l] = L->fG[l] = L->fB[l] = L->fS[l] = 0;
   L->fC[l] = 0;
+  B[l].lastValue = 0;
+  B[l].pe[0] = B[l].pe[1] = B[l].pe[2] = 0.5;
 #ifdef LC_WTRAY
   (void)dir;
 #else
-  B[l].lastValue = 0;
-  B[l].pe[0] = B[l].pe[1] = B[l].pe[2] = 0.5;
   pvWtRaySet(&B[l].wr, C->e, dir);
 #endif
   const pvWtRay *r = LC_WR(C, B, l);
@@ -814,26 +815,36 @@ LC_FN void LCF(faceSel)(vi f, const vt X[8], const vt Y[8], const vt V[8], vt Px
    (their values A) at the ray (the origin of ray space): lanecore.h's
    bilin (for a planar face the ray-space (u, v) are those of any
    projection: a parallel projection keeps the bilinear parameters of a
-   point of the face's plane); *special: both roots on the face. */
-LC_FN vt LCF(wbilin)(const vt Px[4], const vt Py[4], const vt A[4], vi *special) {
-  vt u, v;
-  return LCF(bilin)(Px, Py, -Px[0], -Py[0], A, LC_ALLI(-1), 1, special, &u, &v);
+   point of the face's plane); *special: both roots on the face; the
+   ray's (u, v) on the face in *u, *v (trilinear sampling's). */
+LC_FN vt LCF(wbilin)(const vt Px[4], const vt Py[4], const vt A[4], vi *special, vt *u, vt *v) {
+  return LCF(bilin)(Px, Py, -Px[0], -Py[0], A, LC_ALLI(-1), 1, special, u, v);
 }
 
 /* Lane l's value on face f (its plane P) at t on its ray, in double: the
-   scalar walk's rule (faceValue). */
+   scalar walk's rule (faceValue); uv not NULL: the point's (u, v) on the
+   face there too (uvAt's, trilinear sampling's). */
 LC_FN float LCF(wvalue1)(const LC_CTX *C, const LCF(wlanes) * L, const LCF(wbook) * B, int l, int f,
-                         const pvPlane *P, double t) {
+                         const pvPlane *P, double t, double uv[2]) {
   const double *d = B[l].dir;
   const double Xw[3] = {C->e[0] + t * d[0], C->e[1] + t * d[1], C->e[2] + t * d[2]};
 #if LC_MB
   const float *fv;
   size_t p0;
   const pvGrid *g = LCF(gridAt)(C, L->p0[l], 0, 0, &fv, &p0, NULL, NULL);
-  return (float)faceValue(g, fv, p0, f, P->n, Xw);
 #else
-  return (float)faceValue(C->sc->data->grid, C->fv, (size_t)L->p0[l] / LC_ISCALE, f, P->n, Xw);
+  const pvGrid *g = C->sc->data->grid;
+  const float *fv = C->fv;
+  const size_t p0 = (size_t)L->p0[l] / LC_ISCALE;
 #endif
+  if (uv) {
+    size_t o[4];
+    faceOffsets(f, (size_t)g->ni, (size_t)g->ni * g->nj, o);
+    const float *xyz = g->xyz + 3 * p0;
+    quadUV(xyz + 3 * o[0], xyz + 3 * o[1], xyz + 3 * o[2], xyz + 3 * o[3], dominantAxis(P->n), Xw, &uv[0],
+           &uv[1]);
+  }
+  return (float)faceValue(g, fv, p0, f, P->n, Xw);
 }
 
 /* Lane l's cell's first point in its grid's points as xyz, corner q's at
@@ -864,33 +875,71 @@ LC_FN const float *LCF(wxyz)(const LC_CTX *C, const LCF(wlanes) * L, int l, int3
 #define LC_WPLANES(C, L, l) ((C)->sc->data->planes)
 #endif
 
-/* The front end of the lanes in fresh (their first step after an entry):
-   the entry face's bilinear value at the ray from the cell's corners, as
-   step() takes the exit's; a face of two triangles or with both roots on
-   it by the scalar walk's rule (faceValue at the item buffer's t, in
-   double). */
+/* The entry of the lanes in fresh (their first step after an entry), as
+   walkmodes.c's onEntry takes it: the entry face's bilinear value at the
+   ray from the cell's corners, as step() takes the exit's (a face of two
+   triangles or with both roots on it by the scalar walk's rule: faceValue
+   at the item buffer's t, in double); pre-integrated, the front end there;
+   face sampling with equal weights, that value composited (not in a
+   blanked cell); trilinear, the entry point's parametric coordinates (its
+   (u, v) on the face), the crossing recorded with value 0. */
 LC_FN void LCF(entry)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi fresh, const vt X[8],
                       const vt Y[8], const vt V[8], vi cw) {
-  vt Px[4], Py[4], A[4];
+  vt Px[4], Py[4], A[4], u, w;
   LCF(faceSel)(L->fe, X, Y, V, Px, Py, A);
   vi special;
-  vt v = LCF(wbilin)(Px, Py, A, &special);
+  vt v = LCF(wbilin)(Px, Py, A, &special, &u, &w);
+  const int samp = C->samp;
   special = (special | ((((cw & 63) >> L->fe) & 1) != 0)) & fresh;
   if (LCF(any)(special))
     for (int l = 0; l < LC_W; l++) {
       if (!special[l]) continue;
       pvCellPlanes pl;
       pvCellPlanesAt(LC_WPLANES(C, L, l), L->ii[l], L->jj[l], L->kk[l], &pl);
-      v[l] = LCF(wvalue1)(C, L, B, l, (int)L->fe[l], pl.p[L->fe[l]], B[l].tIn);
+      double uv[2];
+      const int f = (int)L->fe[l];
+      v[l] = LCF(wvalue1)(C, L, B, l, f, pl.p[f], B[l].tIn, samp == PV_SAMPLE_TRILINEAR ? uv : NULL);
+      if (samp == PV_SAMPLE_TRILINEAR) faceParam(f, uv[0], uv[1], B[l].pe);
     }
-  vi eC;
-  vt eR, eG, eB, eS;
-  LCF(wend)(C, v, fresh, &eC, &eR, &eG, &eB, &eS);
-  LCF(wfrontSet)(L, fresh, v, eC, eR, eG, eB, eS);
+  if (samp == PV_SAMPLE_PREINT) {
+    vi eC;
+    vt eR, eG, eB, eS;
+    LCF(wend)(C, v, fresh, &eC, &eR, &eG, &eB, &eS);
+    LCF(wfrontSet)(L, fresh, v, eC, eR, eG, eB, eS);
+  } else
+    for (int l = 0; l < LC_W; l++) {
+      if (!fresh[l]) continue;
+      if (samp == PV_SAMPLE_TRILINEAR) {
+        if (!special[l]) faceParam((int)L->fe[l], u[l], w[l], B[l].pe);
+        v[l] = 0;
+      } else if (C->equal && !(C->blank && C->blank[L->cell[l]]))
+        LCF(wface1)(L, l, C->sc->tf, v[l], 1.0);
+    }
   L->fresh &= ~fresh;
   if (C->rec)
     for (int l = 0; l < LC_W; l++)
       if (fresh[l]) LCF(wrecord)(C, B, l, B[l].tIn, L->cell[l], (int)L->fe[l], v[l]);
+}
+
+/* Lane l's exit through triangle tr of its cell's face f (plane P; isTri:
+   the face model's two triangles) at the scalar walk's t: the face model's
+   t in double, settled into the triangle's extent along the ray from here
+   (pvWtSettle); NaN where there is none. */
+LC_FN double LCF(wexitT)(const LC_CTX *C, const LCF(wlanes) * L, const LCF(wbook) * B, int l, int f, int tr,
+                         int isTri, const pvPlane *P, double here) {
+  LC_WCELL(C, L, l);
+  const uint8_t *fc = pvFaceCorner[f];
+  const float *Q[4];
+  for (int c = 0; c < 4; c++) Q[c] = xyz + 3 * (size_t)co[fc[c]];
+  const double t = pvWtFaceT(isTri, P, C->e, B[l].dir, Q[0], Q[1], Q[2], Q[3], tr);
+  const pvWtRay *wr = LC_WR(C, B, l);
+  float xy[2];
+  double z[3];
+  pvWtProject(wr, Q[0], xy, &z[0]);
+  pvWtProject(wr, Q[1 + tr], xy, &z[1]);
+  pvWtProject(wr, Q[2 + tr], xy, &z[2]);
+  const double lo = fmin(z[0], fmin(z[1], z[2])), hi = fmax(z[0], fmax(z[1], z[2]));
+  return pvWtSettle(t, lo, hi, here);
 }
 
 /* The 18 edge functions: the cell's 12 edges and its faces' diagonals a c,
@@ -906,13 +955,15 @@ static const uint8_t LCF(fedge)[6][5] = {{4, 10, 6 + 32, 8 + 32, 12}, {5, 11, 7 
 
 /* The float lanes' exit from their cells: the corners in ray space, the
    edge functions, the exit triangle, its t (*besto) and value (*valo), on
-   face *bfo.  Returns the lanes of run the float walk does not settle (no
+   face *bfo, the ray's (u, v) on the face in *uo, *vo (trilinear's
+   guesses: the face's bilinear map in ray space, or uvAt's where the value
+   is the scalar walk's).  Returns the lanes of run the float walk does not settle (no
    single exit, an edge-on or non-advancing exit, an edge through the ray):
    their rays go to the scalar walk; *slowN counts the lanes whose edge
    signs were redone in double. */
 LC_FN vi LCF(wexit)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi run, const vi fidx[6], const int rel,
                     vi *bfo, vt *besto, vt *valo, vt *uo, vt *vo, long *slowN) {
-  (void)fidx, (void)rel, (void)uo, (void)vo;
+  (void)fidx, (void)rel;
   const vi run0 = run;
   /* the corners in ray space: corner 0 as pvWtProject carries it (in
      double, rounded to float), the others from it in float by their
@@ -1049,11 +1100,11 @@ LC_FN vi LCF(wexit)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi run, co
   }
   const vt t = St / S;
   vt val;
-  { /* the face's bilinear value */
+  { /* the face's bilinear value, the ray's (u, v) on it */
     vt Px[4], Py[4], A[4];
     LCF(faceSel)(bf, X, Y, V, Px, Py, A);
     vi special;
-    val = LCF(wbilin)(Px, Py, A, &special);
+    val = LCF(wbilin)(Px, Py, A, &special, uo, vo);
     /* a face of two triangles: its value by the scalar walk's projection
        (along its plane's dominant axis), not the ray's */
     const vi tf = cw & 63;
@@ -1064,28 +1115,14 @@ LC_FN vi LCF(wexit)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi run, co
         pvCellPlanes pl;
         pvCellPlanesAt(LC_WPLANES(C, L, l), L->ii[l], L->jj[l], L->kk[l], &pl);
         /* at the scalar walk's t (such a face's inverse map can be ill
-           conditioned: float's t would move the value): the face model's
-           t in double, settled into the triangle's extent */
-        const int f = bf[l], tr = tri[l] < 0;
-        const double *d = B[l].dir;
-        LC_WCELL(C, L, l);
-        const uint8_t *fc = pvFaceCorner[f];
-        const float *P[4];
-        for (int c = 0; c < 4; c++) P[c] = xyz + 3 * (size_t)co[fc[c]];
-        const int isTri = (int)((tf[l] >> f) & 1);
-        double tl = pvWtFaceT(isTri, pl.p[f], C->e, d, P[0], P[1], P[2], P[3], tr);
-        {
-          const pvWtRay *wr = LC_WR(C, B, l);
-          float xy[2];
-          double z[3];
-          pvWtProject(wr, P[0], xy, &z[0]);
-          pvWtProject(wr, P[1 + tr], xy, &z[1]);
-          pvWtProject(wr, P[2 + tr], xy, &z[2]);
-          const double lo = fmin(z[0], fmin(z[1], z[2])), hi = fmax(z[0], fmax(z[1], z[2]));
-          tl = pvWtSettle(tl, lo, hi, L->tP[l]);
-        }
+           conditioned: float's t would move the value) */
+        const int f = bf[l];
+        double tl = LCF(wexitT)(C, L, B, l, f, tri[l] < 0, (int)((tf[l] >> f) & 1), pl.p[f], L->tP[l]);
         if (!(tl == tl)) tl = t[l];
-        val[l] = LCF(wvalue1)(C, L, B, l, f, pl.p[f], tl);
+        double uv[2];
+        const int trl = C->samp == PV_SAMPLE_TRILINEAR;
+        val[l] = LCF(wvalue1)(C, L, B, l, f, pl.p[f], tl, trl ? uv : NULL);
+        if (trl) (*uo)[l] = (float)uv[0], (*vo)[l] = (float)uv[1];
       }
   }
   /* not edge-on (pvWtEdgeOn: twice the area, S, above 2^-19 M^2, M <= XY
@@ -1103,6 +1140,20 @@ LC_FN vi LCF(wexit)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi run, co
   /* an exit beyond the entry by more than float rounding (the scalar
      walk's rules for exits at no advance are its own) */
   go &= (t - L->tP > 0x1p-20f * LCF(vabs)(L->tP)) & (LCF(vabs)(t) <= 0x1.fffffep127f);
+  /* trilinear: the cell's segment between the scalar walk's t (its
+     samples' count and places those of the scalar walk's segment, not
+     moved by float's t) */
+  if (C->samp == PV_SAMPLE_TRILINEAR && LCF(any)(go))
+    for (int l = 0; l < LC_W; l++) {
+      if (!go[l]) continue;
+      const int f = bf[l];
+      pvCellPlanes pl;
+      pvCellPlanesAt(LC_WPLANES(C, L, l), L->ii[l], L->jj[l], L->kk[l], &pl);
+      const double tx =
+          LCF(wexitT)(C, L, B, l, f, tri[l] < 0, (int)((cw[l] >> f) & 1), pl.p[f], B[l].tSeg[1]);
+      B[l].tSeg[0] = B[l].tSeg[1];
+      B[l].tSeg[1] = tx == tx ? tx : t[l];
+    }
   L->tests += run & 6;
   L->tests += run & 6;
   *bfo = bf;
@@ -1112,9 +1163,17 @@ LC_FN vi LCF(wexit)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi run, co
 }
 #endif
 
+/* Trilinear: lane l's segment's entry (e 0) and exit (1) t: double lanes
+   their t, float lanes wexit's t in double. */
+#if LC_F32
+#define LC_WSEG(L, B, best, l, e) ((B)[l].tSeg[e])
+#else
+#define LC_WSEG(L, B, best, l, e) ((e) ? (best)[l] : (L)->tP[l])
+#endif
+
 /* One cell step of every lane (walkmodes.c's watertight step): the
-   precision's exit (wexit), the crossing composited by the sampler (float
-   lanes: pre-integrated only), the step into the neighbour; returns in *why
+   precision's exit (wexit), the crossing composited by the sampler, the
+   step into the neighbour; returns in *why
    the lanes that stopped (1 stuck, 2 lost or, float, not settled, 3 left
    the grid) and in *slowN how many lanes took the scalar exit (float: the
    edge signs in double). */
@@ -1138,15 +1197,16 @@ LC_FN void LCF(wstep)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi activ
         double px[3];
         faceParam(f, u[l], v[l], px);
         if (!blank) {
-          const double D[3] = {L->dx[l], L->dy[l], L->dz[l]};
+          const double *D = B[l].dir; /* (float lanes: the ray's own, not the lanes' rounding) */
           double rgb[3] = {L->cr[l], L->cg[l], L->cb[l]}, T = L->T[l];
 #if LC_MB
           const int blk = (int)L->gd[PV_LB_BLOCK][l];
 #else
           const int blk = -1; /* (one grid) */
 #endif
-          pvWalkCellSegment(C->sc, blk, C->e, D, (int)L->ii[l], (int)L->jj[l], (int)L->kk[l], L->tP[l],
-                            best[l], B[l].pe, px, rgb, &T, &B[l].lastValue);
+          pvWalkCellSegment(C->sc, blk, C->e, D, (int)L->ii[l], (int)L->jj[l], (int)L->kk[l],
+                            LC_WSEG(L, B, best, l, 0), LC_WSEG(L, B, best, l, 1), B[l].pe, px, rgb, &T,
+                            &B[l].lastValue);
           L->cr[l] = rgb[0];
           L->cg[l] = rgb[1];
           L->cb[l] = rgb[2];
@@ -1182,6 +1242,7 @@ LC_FN void LCF(wstep)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi activ
   const vi leave = LCF(wcross)(C, L, run, bf, 0);
   *why = (stuck & 1) | (lost & 2) | (leave & 3);
 }
+#undef LC_WSEG
 #undef LC_WR
 #undef LC_WPOINT
 #undef LC_WCELL

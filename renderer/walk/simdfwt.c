@@ -100,8 +100,12 @@ const char *pvFwtWhyNot(const pvContext *sc) {
   if (sc->mode.rays > 1) return "several rays per pixel (it walks one)";
   if (sc->mode.intersect != PV_ISECT_WATERTIGHT || !sc->data->model)
     return "an intersect other than watertight";
-  if (sc->mode.sampling != PV_SAMPLE_PREINT || !sc->preint) return "a sampling other than preintegrated";
-  if (sc->preint->n < 1) return "a transfer function without points";
+  if (sc->mode.sampling != PV_SAMPLE_PREINT && sc->mode.sampling != PV_SAMPLE_FACE &&
+      sc->mode.sampling != PV_SAMPLE_TRILINEAR)
+    return "a sampling other than face, trilinear or preintegrated";
+  if (sc->mode.sampling == PV_SAMPLE_PREINT && !sc->preint) return "preintegrated sampling without its table";
+  if (sc->mode.sampling == PV_SAMPLE_PREINT && sc->preint->n < 1) return "a transfer function without points";
+  if (sc->mode.sampling != PV_SAMPLE_PREINT && !sc->tf) return "a sampling without its transfer function";
   if (!pvFwtIsaSupported(PV_FWT_AVX2)) return "a processor without AVX2";
   if (sc->mode.simdPath != PV_SIMD_AUTO && sc->mode.simdPath != PV_SIMD_AVX2 &&
       sc->mode.simdPath != PV_SIMD_AVX512)
@@ -226,7 +230,7 @@ int pvFwtFrameNew(const pvContext *sc, pvFwtIsa isa, pvFwtFrame **out) {
   const char *why = pvFwtWhyNot(sc);
   if (why)
     return pvErrSet(PV_ECONFIG,
-                    "the float engine's default mode (engine = simd-float; watertight, preintegrated) does "
+                    "the float engine's watertight walk (engine = simd-float; intersect = watertight) does "
                     "not walk this scene: %s",
                     why);
   if (isa != PV_FWT_AUTO && !pvFwtIsaSupported(isa))
@@ -298,7 +302,13 @@ int pvFwtFrameNew(const pvContext *sc, pvFwtIsa isa, pvFwtFrame **out) {
   }
   free(dmax);
   fr->dFix = floatUp(0x1p-47 * D + 0x1p-120);
-  const pvPreint *pi = sc->preint;
+  /* pre-integrated sampling's tables (face and trilinear sampling read
+     the transfer function in double, lane by lane) */
+  const pvPreint *pi = sc->mode.sampling == PV_SAMPLE_PREINT ? sc->preint : NULL;
+  if (!pi) {
+    *out = fr;
+    return PV_OK;
+  }
   for (int r = 0; r < pi->n; r++) {
     float *o = fr->pre + 8 * r;
     const int piece = r + 1 < pi->n;
@@ -340,7 +350,7 @@ static void walkSpan(const pvContext *sc, const pvFwtFrame *fr, int y, int x0, i
   fwCtx C;
   memset(&C, 0, sizeof C);
   C.fr = fr;
-  C.samp = PV_SAMPLE_PREINT;
+  C.samp = sc->mode.sampling; /* (pvFwtWhyNot's: face, trilinear or preintegrated) */
   PV_LANE_GRID32(C, sc, 4);
   PV_LANE_LINE(C, sc, y, x0, x1, row, st, rays, rec, cap, nrec);
   const pvGrid *g = sc->data->grid;
