@@ -130,6 +130,7 @@ $(BUILD)/obj/renderer/walk/segpreview.o: XCFLAGS += -ffp-contract=off -Wno-psabi
 # contraction; its operations plain IEEE ones)
 $(BUILD)/obj/renderer/walk/simdfwt.o: XCFLAGS += -ffp-contract=off -fno-math-errno -Wno-psabi
 $(BUILD)/obj/renderer/walk/simdfwtmb.o: XCFLAGS += -ffp-contract=off -fno-math-errno -Wno-psabi
+$(BUILD)/obj/renderer/walk/simdfwtslab.o: XCFLAGS += -ffp-contract=off -fno-math-errno -Wno-psabi
 # the 8-bit pixels of a PNG (image.c): rounded by adding and taking away
 # 2^23, lrintf's bytes only with no contraction into a fused multiply-add
 $(BUILD)/obj/renderer/base/image.o: XCFLAGS += -ffp-contract=off

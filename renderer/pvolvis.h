@@ -1366,6 +1366,48 @@ void pvFwtScanline(const pvContext *sc, const pvFwtFrame *fr, int y, float *row,
    (at most cap in rec, their number in *nrec). */
 void pvFwtPixelRecord(const pvContext *sc, const pvFwtFrame *fr, int x, int y, pvWalkResult *ray,
                       pvCrossing *rec, long cap, long *nrec);
+/* ---------------------------------------------------------- simdfwtslab.c */
+
+/* The float default-mode engine's data-parallel walk (pvolvis-mpi
+   --distribute data, engine = simd-float): a ray of its lanes carried from
+   slab to slab, as pvModeState carries the scalar walk's: where it is (in
+   the whole grid's cell (i, j, k), entered through fe; or to enter at
+   item-buffer entry q) and the lanes' state exactly, in float as they
+   keep it, so that the next slab's lanes go on with the bits one grid's
+   would.  Plain bytes: it is sent between ranks as it is. */
+typedef struct {
+  int32_t x, y;   /* its pixel */
+  uint32_t q, qe; /* the item-buffer entry it is at (inCell 0: it enters there), its pixel's end */
+  int32_t inCell; /* 1: in cell (i, j, k), entered through fe */
+  int32_t i, j, k, fe;
+  int32_t hs, fresh; /* the lanes' handedness (sign bit) and their first-step flag (-1: the entry
+                         face's value still to take) */
+  int32_t steps, walls, tests, entries, fC;
+  float tP, T, cr, cg, cb, depth, fV, fR, fG, fB, fS; /* the lanes' walk and front end */
+  float alpha;                                        /* once over: 1 - T as the lanes write it */
+  double tDone, tIn;                                  /* the re-entry bound, the last entry's t */
+} pvFwtRay;
+/* Pixel (x, y)'s ray, to enter at its first item-buffer entry: 1, or 0 if
+   the pixel has none (r then is empty). */
+int pvFwtSlabStart(const pvContext *sc, int x, int y, pvFwtRay *r);
+/* Go on with the n rays r[0..n) in the slab sc->data->grid holds (sc's
+   item buffer and camera the whole grid's; fr made for sc, its slack the
+   whole grid's: pvFwtFrameSlackSet): res[q] -1 when ray q is over (its
+   colour, alpha and counts in r[q], bitwise the pixel pvFwtScanline
+   writes), -2 when the lanes do not settle it (the one-grid engine's
+   hand-off: the caller walks its whole ray by the scalar walk), else the
+   whole grid's k of the cell, in another slab, where it goes on.  The
+   lanes' counts are added to st (laneSlots, laneBusy, laneScalar). */
+void pvFwtSlabWalk(const pvContext *sc, const pvFwtFrame *fr, const pvSlab *slab, pvFwtRay *const *r,
+                   size_t n, int *res, pvStats *st);
+/* The frame's slack (the cell-free part of its bound on a point's
+   distance from the scalar walk's, from the points' largest distance from
+   the eye): a slab's frame takes the largest of every slab's (max over
+   the ranks), the whole grid's. */
+float pvFwtFrameSlack(const pvFwtFrame *fr);
+void pvFwtFrameSlackSet(pvFwtFrame *fr, float slack);
+/* The instruction set the frame's lanes run ("avx2", "avx512"). */
+const char *pvFwtFrameIsaName(const pvFwtFrame *fr);
 /* ---------------------------------------------------------------- frame.c */
 
 /* Item buffers kept across frames: one slot holds the n x n strata (n = 1:

@@ -51,24 +51,54 @@ typedef struct {
   double cpu_s, walk_s, setup_s;
   long rankWalls; /* walls walked in this rank's slab (its share of the work) */
   int k0, k1;
+  long laneSlots, laneBusy, laneScalar, handoffs; /* engine = simd-float: its lanes' (pvStats') */
 } rankCounters;
 
 /* One round's walking, shared by the threads of a rank. */
-/* A ray's state, of the paper's walk (pvWalkState) or of the other
-   modes' (pvModeState): kept as bytes of `size`. */
+/* A ray's state, of the paper's walk (pvWalkState), of the other modes'
+   (pvModeState) or, engine = simd-float, of the float lanes (fwtState):
+   kept as bytes of `size`. */
 typedef struct {
   int modes;
   size_t size;
+  int fwt; /* 1: fwtState */
 } stateKind;
+
+/* A ray of the float engine's data walk: the float lanes' (pvFwtRay), or,
+   once they have not settled it, the scalar walk's from its entry
+   (pvModeState), as the threaded engine hands it to pvWalkModesRay. */
+typedef struct {
+  int32_t scalar; /* 1: u.m, walked by the scalar walk; 0: u.f */
+  union {
+    pvFwtRay f;
+    pvModeState m;
+  } u;
+} fwtState;
 
 static pvWalkResult *stRay(const stateKind *K, void *p) {
   return K->modes ? &((pvModeState *)p)->ray : &((pvWalkState *)p)->ray;
 }
+static long stWalls(const stateKind *K, const void *p) {
+  if (K->fwt) {
+    const fwtState *f = p;
+    return f->scalar ? f->u.m.ray.walls : f->u.f.walls;
+  }
+  return stRay(K, (void *)p)->walls;
+}
 static int stInCell(const stateKind *K, const void *p) {
+  if (K->fwt) {
+    const fwtState *f = p;
+    return f->scalar ? f->u.m.inCell : f->u.f.inCell;
+  }
   return K->modes ? ((const pvModeState *)p)->inCell : ((const pvWalkState *)p)->inCell;
 }
 static void stPixel(const stateKind *K, const void *p, int *x, int *y, int *s) {
-  if (K->modes) {
+  if (K->fwt) {
+    const fwtState *f = p;
+    *x = f->scalar ? f->u.m.x : f->u.f.x;
+    *y = f->scalar ? f->u.m.y : f->u.f.y;
+    *s = 0;
+  } else if (K->modes) {
     const pvModeState *m = p;
     *x = m->x;
     *y = m->y;
@@ -93,7 +123,61 @@ typedef struct {
   long *kWalls; /* the pre-pass: per thread, walls per k (NULL: not counted) */
   int ck;
   long *walls; /* per thread: walls walked here */
+  int rank;
+  const pvFwtFrame *fr; /* engine = simd-float: the slab's frame */
+  pvStats *lanes;       /* ... per thread: the lanes' counts, hand-offs */
 } roundWork;
+
+/* The float engine's states q in [c, e): the lanes' together in 8 lanes
+   (each lane's numbers its own: the same bits in any batch), a ray they
+   do not settle started again as the scalar walk's (walked here if its
+   entry is in this slab), the scalar walk's one by one. */
+static long walkShareFwt(roundWork *w, size_t c, size_t e) {
+  pvFwtRay *rays[PVD_WALK_CHUNK];
+  size_t at[PVD_WALK_CHUNK];
+  int res[PVD_WALK_CHUNK], nf = 0;
+  long wl = 0;
+  pvStats *st = &w->lanes[m_get_myid()];
+  const pvItemBuffer *ib = w->sc->frame.ib;
+  const size_t layer = (size_t)(w->sc->data->grid->ni - 1) * (size_t)(w->sc->data->grid->nj - 1);
+  for (size_t q = c; q < e; q++) {
+    fwtState *f = (fwtState *)(w->st + q * w->K->size);
+    if (f->scalar) {
+      const long w0 = f->u.m.ray.walls;
+      const int k = pvWalkModesSlab(w->sc, w->slab, &f->u.m, NULL);
+      w->dest[q] = k < 0 ? -1 : w->kOwner[k];
+      wl += f->u.m.ray.walls - w0;
+      continue;
+    }
+    wl -= f->u.f.walls;
+    rays[nf] = &f->u.f;
+    at[nf++] = q;
+  }
+  pvFwtSlabWalk(w->sc, w->fr, w->slab, rays, (size_t)nf, res, st);
+  for (int r = 0; r < nf; r++) {
+    fwtState *f = (fwtState *)(w->st + at[r] * w->K->size);
+    wl += f->u.f.walls;
+    if (res[r] != -2) {
+      w->dest[at[r]] = res[r] < 0 ? -1 : w->kOwner[res[r]];
+      continue;
+    }
+    /* not settled in float: its whole ray by the scalar walk, from its
+       entry (the threaded engine's hand-off, pvWalkModesRay's bits) */
+    const int x = f->u.f.x, y = f->u.f.y;
+    st->handoffs++;
+    f->scalar = 1;
+    pvWalkModesStart(w->sc, x, y, 0, &f->u.m);
+    const int k0 = (int)(ib->frag[ib->start[(size_t)y * ib->width + x]].cell / layer);
+    if (w->kOwner[k0] != w->rank) {
+      w->dest[at[r]] = w->kOwner[k0];
+      continue;
+    }
+    const int k = pvWalkModesSlab(w->sc, w->slab, &f->u.m, NULL);
+    w->dest[at[r]] = k < 0 ? -1 : w->kOwner[k];
+    wl += f->u.m.ray.walls;
+  }
+  return wl;
+}
 
 static void walkShare(roundWork *w) {
   double c0 = pvClockThreadCPU();
@@ -101,12 +185,16 @@ static void walkShare(roundWork *w) {
   long *kw = w->kWalls ? w->kWalls + (size_t)m_get_myid() * w->ck : NULL, wl = 0;
   while ((c = (size_t)m_next() * PVD_WALK_CHUNK) < w->n) {
     size_t e = c + PVD_WALK_CHUNK < w->n ? c + PVD_WALK_CHUNK : w->n;
+    if (w->K->fwt) {
+      wl += walkShareFwt(w, c, e);
+      continue;
+    }
     for (size_t q = c; q < e; q++) {
       void *sp = w->st + q * w->K->size;
-      const long w0 = stRay(w->K, sp)->walls;
+      const long w0 = stWalls(w->K, sp);
       int k = w->K->modes ? pvWalkModesSlab(w->sc, w->slab, sp, kw) : pvWalkSlab(w->sc, w->slab, sp);
       w->dest[q] = k < 0 ? -1 : w->kOwner[k];
-      wl += stRay(w->K, sp)->walls - w0;
+      wl += stWalls(w->K, sp) - w0;
     }
   }
   w->cpu[m_get_myid()] += pvClockThreadCPU() - c0;
@@ -135,27 +223,40 @@ static int rank0Check(dataHeader *h, int nranks) {
                     "grid's): expected intersect = plane, plane-double, patch or watertight, found "
                     "intersect = %s",
                     pvIntersectName(c->intersect));
-  if (c->engine == PV_ENGINE_SIMD_FLOAT)
-    /* the float engine's lanes walk a ray from its item-buffer entry to its
-       end in one grid, and a ray they cannot decide is walked again whole
-       by the scalar walk: a rank holding one slab would have to resume a
-       float-walked ray at the slab's boundary, from the lanes' state, and
-       hand an undecided one back to its entry's rank; the lanes take no
-       such state (renderer/walk/lanewt.h), so a data-parallel image
-       would not be the threaded simd-float image bit for bit */
+  if (c->engine == PV_ENGINE_SIMD_FLOAT) {
+    /* the float engine's default-mode lanes walk a slab (simdfwtslab.c);
+       its paper's-mode lanes (simdfloat.c) take no ray handed over at a
+       slab boundary */
+    if (c->intersect != PV_ISECT_WATERTIGHT || c->sampling != PV_SAMPLE_PREINT || c->rays > 1)
+      return pvErrSet(
+          PV_EUSAGE,
+          "--distribute data walks engine = simd-float in the default mode only (its lanes of "
+          "renderer/walk/simdfwtslab.c; the paper's-mode float lanes take no ray handed over at a slab "
+          "boundary): expected intersect = watertight, sampling = preintegrated, rays = 1, found intersect = "
+          "%s, sampling = %s, rays = %d",
+          pvIntersectName(c->intersect), pvSamplingName(c->sampling), c->rays);
+    if (!pvFwtIsaSupported(PV_FWT_AVX2))
+      return pvErrSet(PV_EUSAGE, "--distribute data, engine = simd-float: this processor has no AVX2");
+    if (c->simdPath != PV_SIMD_AUTO && c->simdPath != PV_SIMD_AVX2 && c->simdPath != PV_SIMD_AVX512)
+      return pvErrSet(
+          PV_EUSAGE,
+          "--distribute data, engine = simd-float: expected [render] simd = auto, avx2 or avx512, "
+          "found %s",
+          c->simdPath == PV_SIMD_SSE      ? "sse"
+          : c->simdPath == PV_SIMD_SCALAR ? "scalar"
+                                          : "?");
+    if (c->simdPath == PV_SIMD_AVX512 && !pvFwtIsaSupported(PV_FWT_AVX512))
+      return pvErrSet(
+          PV_EUSAGE,
+          "--distribute data, engine = simd-float: [render] simd = avx512, but this processor (or, "
+          "built by clang, this build) has no AVX-512 lanes");
+  } else if (c->engine != PV_ENGINE_SCALAR &&
+             c->engine != PV_ENGINE_AUTO) /* auto: the scalar walk, the threaded auto image's bits */
     return pvErrSet(
         PV_EUSAGE,
-        "--distribute data: engine = simd-float cannot walk a slab: its lanes walk each ray from its entry "
-        "to its end in one grid (a ray they cannot decide is walked again whole by the scalar walk) and "
-        "take no ray handed over at a slab boundary, so the image would not be the threaded simd-float "
-        "image bit for bit: expected engine = scalar or auto (the scalar walk, the threaded auto image's bit "
-        "for bit), or --distribute image with engine = simd-float");
-  if (c->engine != PV_ENGINE_SCALAR &&
-      c->engine != PV_ENGINE_AUTO) /* auto: the scalar walk, the one it walks */
-    return pvErrSet(
-        PV_EUSAGE,
-        "--distribute data walks the scalar walk (the threaded image's, bit for bit): expected engine = "
-        "scalar (--engine scalar), found engine = %s",
+        "--distribute data walks the scalar walk (the threaded scalar and auto images, bit for bit) and "
+        "engine = simd-float's default-mode lanes: expected engine = scalar, auto or simd-float, found "
+        "engine = %s",
         pvEngineName(c->engine));
   if ((notPair = pvhConfigNotOnePair(c)))
     return pvErrSet(
@@ -170,6 +271,12 @@ static int rank0Check(dataHeader *h, int nranks) {
                     access(c->xyz, R_OK) ? c->xyz : c->q);
   if ((rc = pvPlot3dReadDims(c->xyz, 0, c->block, h->dims, &lg))) return rc;
   if ((rc = pvPlot3dReadDims(c->q, 1, c->block, dq, &lq))) return rc;
+  if (c->engine == PV_ENGINE_SIMD_FLOAT &&
+      (double)h->dims[0] * h->dims[1] * h->dims[2] >= (double)(INT32_MAX / 16))
+    return pvErrSet(PV_EUSAGE,
+                    "%s: %d x %d x %d points: engine = simd-float's lanes walk a grid of fewer than 2^27 "
+                    "points (as the threaded engine does)",
+                    c->xyz, h->dims[0], h->dims[1], h->dims[2]);
   if (dq[0] != h->dims[0] || dq[1] != h->dims[1] || dq[2] != h->dims[2])
     return pvErrSet(
         PV_EFORMAT,
@@ -241,6 +348,8 @@ static void loadSlab(pvhScene *s, const dataHeader *h, int k0, int k1, pvSlab *s
   }
   /* the modes (no view yet: no item buffer drawn here) */
   if ((rc = pvhSceneModes(s, c->intersect, c->sampling, c->step, c->rays))) pvmDie(rc, "%s", pvErrMsg());
+  s->sc.mode.engine = c->engine;
+  s->sc.mode.simdPath = c->simdPath;
   if (s->sc.data->model) {
     /* the hand the whole grid's cells vote (pvGridHand's rule) */
     long v[2], g[2];
@@ -375,6 +484,8 @@ typedef struct {
   rankCounters *rc;
   long *crossings; /* [b]: boundary between slabs b and b+1 */
   double *cpu;
+  const pvFwtFrame *fr; /* engine = simd-float: the slab's frame */
+  pvStats *lanes;       /* ... per thread: the lanes' counts, hand-offs */
 } walkRun;
 
 static void walkRounds(walkRun *R) {
@@ -435,7 +546,10 @@ static void walkRounds(walkRun *R) {
     }
     for (size_t q = 0; q < take; q++, nextStart++) {
       void *sp = st + (nq + q) * ssz;
-      if (K->modes)
+      if (K->fwt) {
+        ((fwtState *)sp)->scalar = 0;
+        pvFwtSlabStart(sc, starts[nextStart][0], starts[nextStart][1], &((fwtState *)sp)->u.f);
+      } else if (K->modes)
         pvWalkModesStart(sc, starts[nextStart][0], starts[nextStart][1], starts[nextStart][2], sp);
       else
         pvWalkStart(sc, starts[nextStart][0], starts[nextStart][1], sp);
@@ -444,7 +558,8 @@ static void walkRounds(walkRun *R) {
     free(dest);
     if (!(dest = pvMalloc(nq ? nq : 1, sizeof(int), "ray destinations")))
       pvmDie(PV_ERESOURCE, "%s", pvErrMsg());
-    roundWork w = {sc, R->slab, K, st, nq, dest, R->kOwner, R->cpu, R->kWalls, R->slab->nk - 1, thrWalls};
+    roundWork w = {sc,        R->slab,         K,        st,   nq,    dest,    R->kOwner, R->cpu,
+                   R->kWalls, R->slab->nk - 1, thrWalls, rank, R->fr, R->lanes};
     if (m_fork(walkShare, &w) != 0) pvmDie(PV_ERESOURCE, "%s", pvErrMsg());
     R->rc->rounds++;
     /* the finished rays; the others counted per destination */
@@ -455,7 +570,21 @@ static void walkRounds(walkRun *R) {
         continue;
       }
       void *sp = st + q * ssz;
-      const pvWalkResult *r = stRay(K, sp);
+      pvWalkResult fl;
+      const pvWalkResult *r = K->fwt && !((fwtState *)sp)->scalar ? &fl : stRay(K, sp);
+      if (r == &fl) { /* the float lanes' pixel (lanedrive.h's laneFinish) */
+        const pvFwtRay *f = &((fwtState *)sp)->u.f;
+        memset(&fl, 0, sizeof fl);
+        fl.rgb[0] = f->cr;
+        fl.rgb[1] = f->cg;
+        fl.rgb[2] = f->cb;
+        fl.alpha = f->alpha;
+        fl.walls = f->walls;
+        fl.tests = f->tests;
+        fl.entries = f->entries;
+        fl.covered = 1;
+      } else if (K->fwt)
+        r = &((fwtState *)sp)->u.m.ray;
       if (R->ndone == doneCap) {
         doneCap = doneCap ? 2 * doneCap : 1024;
         R->done = grow(R->done, doneCap, sizeof *R->done, "finished pixels");
@@ -544,6 +673,30 @@ static void walkRounds(walkRun *R) {
   free(fill);
 }
 
+/* Every rank, engine = simd-float: the float lanes' frame of its slab
+   (pvFwtFrameNew on the slab's scene: its points, cells and the
+   pre-integration table), the slack the whole grid's (the largest of
+   every slab's: the frame's bound is the threaded engine's). */
+static pvFwtFrame *fwtFrame(pvhScene *s, double timeout) {
+  const char *why = pvFwtWhyNot(&s->sc);
+  if (why) pvmDie(PV_ECONFIG, "engine = simd-float in the default mode does not walk this slab: %s", why);
+  const int sp = s->sc.mode.simdPath;
+  pvFwtFrame *fr;
+  int rc = pvFwtFrameNew(&s->sc,
+                         sp == PV_SIMD_AVX512 ? PV_FWT_AVX512
+                         : sp == PV_SIMD_AVX2 ? PV_FWT_AVX2
+                                              : PV_FWT_AUTO,
+                         &fr);
+  if (rc) pvmDie(rc, "%s", pvErrMsg());
+  float mine = pvFwtFrameSlack(fr), all = 0;
+  MPI_Request q;
+  pvmCheck(MPI_Iallreduce(&mine, &all, 1, MPI_FLOAT, MPI_MAX, MPI_COMM_WORLD, &q),
+           "agreeing the float frame's slack");
+  pvmWait(1, &q, timeout, "agreeing the float lanes' slack (the grid's largest distance from the eye)");
+  pvFwtFrameSlackSet(fr, all);
+  return fr;
+}
+
 static int donePixelCmp(const void *pa, const void *pb) {
   const donePixel *a = pa, *b = pb;
   if (a->pixel != b->pixel) return a->pixel < b->pixel ? -1 : 1;
@@ -583,9 +736,9 @@ int pvmRenderData(int argc, char **argv, double timeout, int nranks) {
   const stateKind K = {!pvContextFaithful(&(pvContext){.mode.intersect = h.c.intersect,
                                                        .mode.sampling = h.c.sampling,
                                                        .mode.rays = h.c.rays}),
-                       0};
+                       0, h.c.engine == PV_ENGINE_SIMD_FLOAT};
   stateKind Kx = K;
-  Kx.size = K.modes ? sizeof(pvModeState) : sizeof(pvWalkState);
+  Kx.size = K.fwt ? sizeof(fwtState) : K.modes ? sizeof(pvModeState) : sizeof(pvWalkState);
   int *cut = pvMalloc((size_t)nranks + 1, sizeof(int), "slab cut"),
       *kOwner = pvMalloc((size_t)ck, sizeof(int), "slab owners");
   long *layerWalls = pvCalloc((size_t)ck, sizeof(long), "walls per layer");
@@ -613,11 +766,12 @@ int pvmRenderData(int argc, char **argv, double timeout, int nranks) {
     rankCounters pre;
     memset(&pre, 0, sizeof pre);
     if (!kw || !crossPre) pvmDie(PV_ERESOURCE, "%s", pvErrMsg());
-    const stateKind KM = {1, sizeof(pvModeState)};
+    const stateKind KM = {1, sizeof(pvModeState), 0};
     /* the paper's walk's pre-pass by the modes' walker of the same mode
        (plane, face): only its walls per layer are wanted */
-    walkRun P = {&s,      &slab, &KM,  kOwner, rank, nranks, h.threads, PVH_DP_CUT_STRIDE, 0,
-                 timeout, kw,    NULL, 0,      0,    0,      &pre,      crossPre,          cpu};
+    walkRun P = {&s,       &slab,   &KM,  kOwner, rank, nranks, h.threads, PVH_DP_CUT_STRIDE,
+                 0,        timeout, kw,   NULL,   0,    0,      0,         &pre,
+                 crossPre, cpu,     NULL, NULL};
     walkRounds(&P);
     long *mine = pvCalloc((size_t)ck, sizeof(long), "walls per layer");
     if (!mine) pvmDie(PV_ERESOURCE, "%s", pvErrMsg());
@@ -655,10 +809,22 @@ int pvmRenderData(int argc, char **argv, double timeout, int nranks) {
   rcnt.gridPoints = (long)pvGridPoints(s.grid);
   rcnt.setup_s = t1 - t0;
   long *crossings = pvCalloc((size_t)nranks, sizeof(long), "crossings");
-  if (!crossings) pvmDie(PV_ERESOURCE, "%s", pvErrMsg());
-  walkRun R = {&s,      &slab, &Kx,  kOwner, rank, nranks, h.threads, 1,         1,
-               timeout, NULL,  NULL, 0,      0,    0,      &rcnt,     crossings, cpu};
+  pvStats *lanes = pvCalloc((size_t)h.threads, sizeof(pvStats), "lane counts");
+  if (!crossings || !lanes) pvmDie(PV_ERESOURCE, "%s", pvErrMsg());
+  pvFwtFrame *fwt = K.fwt ? fwtFrame(&s, timeout) : NULL;
+  char isa[16] = "scalar";
+  if (fwt) snprintf(isa, sizeof isa, "%s", pvFwtFrameIsaName(fwt));
+  walkRun R = {&s,   &slab, &Kx, kOwner, rank, nranks, h.threads, 1,   1,   timeout,
+               NULL, NULL,  0,   0,      0,    &rcnt,  crossings, cpu, fwt, lanes};
   walkRounds(&R);
+  pvFwtFrameNix(fwt);
+  for (int t = 0; t < h.threads; t++) {
+    rcnt.laneSlots += lanes[t].laneSlots;
+    rcnt.laneBusy += lanes[t].laneBusy;
+    rcnt.laneScalar += lanes[t].laneScalar;
+    rcnt.handoffs += lanes[t].handoffs;
+  }
+  free(lanes);
   donePixel *done = R.done;
   const size_t ndone = R.ndone;
   const long covered = R.covered;
@@ -738,7 +904,7 @@ int pvmRenderData(int argc, char **argv, double timeout, int nranks) {
                  came ? "came back, but its ray never enters the grid"
                       : "its ray enters the grid but never came back");
         for (int a = 0; a < 4; a++) acc[a] += came ? px[r].rgba[a] : 0.0;
-        if (!K.modes && came) memcpy(acc, px[r].rgba, sizeof acc);
+        if ((!K.modes || nst == 1) && came) memcpy(acc, px[r].rgba, sizeof acc); /* (-0 kept) */
         r += came;
       }
       if (r != e)
@@ -757,7 +923,13 @@ int pvmRenderData(int argc, char **argv, double timeout, int nranks) {
     all[0].peakKiB = pvhPeakRSSKiB();
     pvStats stt;
     memset(&stt, 0, sizeof stt);
-    pvStatsEngine(&stt, pvEngineOpsOf(PV_ENGINE_SCALAR), NULL, NULL); /* the data walk: the scalar walk's */
+    if (K.fwt) { /* the float lanes (simdfwtslab.c), their hand-offs the scalar walk's */
+      snprintf(stt.engine, sizeof stt.engine, "simd-float");
+      snprintf(stt.precision, sizeof stt.precision, "float");
+      snprintf(stt.isa, sizeof stt.isa, "%s", isa);
+      stt.lanes = 8;
+    } else
+      pvStatsEngine(&stt, pvEngineOpsOf(PV_ENGINE_SCALAR), NULL, NULL); /* the data walk: the scalar walk's */
     rankCounters tot;
     memset(&tot, 0, sizeof tot);
     long maxPeak = 0, msgs = 0;
@@ -773,6 +945,10 @@ int pvmRenderData(int argc, char **argv, double timeout, int nranks) {
       tot.batches += a->batches;
       tot.stateBytes += a->stateBytes;
       tot.cpu_s += a->cpu_s;
+      tot.laneSlots += a->laneSlots;
+      tot.laneBusy += a->laneBusy;
+      tot.laneScalar += a->laneScalar;
+      tot.handoffs += a->handoffs;
       if (a->walk_s > tot.walk_s) tot.walk_s = a->walk_s;
       if (a->setup_s > tot.setup_s) tot.setup_s = a->setup_s;
       if (a->peakKiB > maxPeak) maxPeak = a->peakKiB;
@@ -791,6 +967,10 @@ int pvmRenderData(int argc, char **argv, double timeout, int nranks) {
     stt.cpu_s = tot.cpu_s;
     stt.nsPerIntersection = stt.intersections ? 1e9 * stt.elapsed_s / stt.intersections : 0;
     stt.threads = h.threads;
+    stt.laneSlots = tot.laneSlots;
+    stt.laneBusy = tot.laneBusy;
+    stt.laneScalar = tot.laneScalar;
+    stt.handoffs = tot.handoffs;
     /* slab-boundary crossings: boundary b lies between slabs b and b+1 */
     char perB[4096] = "", perBj[8192] = "", peaks[4096] = "", peaksj[8192] = "", slabsj[8192] = "";
     size_t l1 = 0, l2 = 0, l3 = 0, l4 = 0, l5 = 0;
@@ -833,6 +1013,10 @@ int pvmRenderData(int argc, char **argv, double timeout, int nranks) {
     printf(
         "  elapsed %.6f s (walk and gather), cpu %.6f s, %.3f ns per intersection; slowest set-up %.6f s\n",
         stt.elapsed_s, stt.cpu_s, stt.nsPerIntersection, tot.setup_s);
+    if (K.fwt)
+      printf("  engine simd-float (8 float lanes, %s): %ld rays the lanes did not settle walked again by the "
+             "scalar walk from their entry\n",
+             isa, tot.handoffs);
     printf("  mpi: %ld rounds, %ld rays forwarded (%ld to an entry in another slab), %ld batches, %ld bytes "
            "of ray state\n",
            tot.rounds, tot.forwarded, tot.reentries, tot.batches, tot.stateBytes);
@@ -857,8 +1041,11 @@ int pvmRenderData(int argc, char **argv, double timeout, int nranks) {
                "  \"rank_walls\": [%s],\n  \"balance\": %.6f,\n  \"slab_cut\": [%s]",
                slabsj, tot.rounds, tot.forwarded, tot.reentries, perBj, msgs, tot.stateBytes, Kx.size, nfrags,
                pvItemFragBytes(), setupBytes, (long)((totalDone - nd[0]) * (long)sizeof *px), tot.setup_s,
-               peaksj, maxPeak, K.modes ? "modes" : "paper", h.cutWalls && nranks > 1 ? "walls" : "equal",
-               cut_s, prepassWalls, wallsj, balance, cutj);
+               peaksj, maxPeak,
+               K.fwt     ? "float lanes"
+               : K.modes ? "modes"
+                         : "paper",
+               h.cutWalls && nranks > 1 ? "walls" : "equal", cut_s, prepassWalls, wallsj, balance, cutj);
       if ((rc = pvStatsWriteJSON(&stt, stats, extra))) pvmDie(rc, "%s", pvErrMsg());
     }
     pvImageNix(im);

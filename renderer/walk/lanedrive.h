@@ -246,6 +246,9 @@ LC_FN vi LC_P(cross)(const LC_CTX *C, LC_LT *L, vi run, vi bf, const int byIJK) 
   L->jj += (m2 - m3) & mv;
   L->kk += (m4 - m5) & mv;
   L->fe = LCF(seli)(mv, bf ^ 1, L->fe);
+#ifdef LC_LEAVEFACE /* a walk that reads the face a lane left by (simdfwtslab.c: a slab's face) */
+  L->fe = LCF(seli)(leave, bf | 8, L->fe);
+#endif
   (void)byIJK;
 #if LC_AVX2 && LC_F32
 #define LC_D(q)                                                                                              \
@@ -388,6 +391,7 @@ LC_FN void LC_P(refill)(const LC_CTX *C, LC_LT *L, LC_BT *B, int l, int *xNext) 
   LC_P(idle)(L, B, l);
 }
 
+#ifndef LC_NOSCAN /* (a walk with a driver of its own: simdfwtslab.c) */
 /* The scanline: LC_W lanes, each refilled from the next pixel when its
    ray ends. */
 static LC_TARGET void LC_P(scan)(const LC_CTX *C) {
@@ -427,6 +431,7 @@ static LC_TARGET void LC_P(scan)(const LC_CTX *C) {
   C->st->laneBusy += busy;
   C->st->laneScalar += slow;
 }
+#endif
 #ifdef LC_REL_OWN
 #undef LC_REL
 #undef LC_REL_OWN

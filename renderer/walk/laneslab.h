@@ -1,0 +1,211 @@
+/*
+** laneslab.h -- the driver of the float default-mode lanes on a
+** data-parallel slab (simdfwtslab.c): included after each lanecore.h
+** instance of that file (LC_NAME, LC_TARGET still defined; the instance
+** built with LC_NOSCAN and LC_LEAVEFACE).  Its lanes are refilled not from
+** a scanline's pixels but from a batch of rays carried between slabs
+** (pvFwtRay): a lane is put where its ray was (in a cell, or at an
+** item-buffer entry) with the lanes' state it had, walked by lanewt.h's
+** step, and handed back where the ray goes into another slab's cell,
+** where it ends, or where the float walk does not settle it.  Not a header
+** of its own: no include guard.
+*/
+
+#define SL(x)         SL_CAT(x, LC_NAME)
+#define SL_GOES_ON    (-3) /* slabEvent: the ray goes on in its lane */
+#define SL_CAT(a, b)  SL_CAT2(a, b)
+#define SL_CAT2(a, b) a##b
+
+/* Lane l given ray r, which is in this slab: the walk state the lanes
+   would have kept (wlaneStart's and wstart's, then the ray's own), and
+   its cell: the one it went into, or its entry at fragment r->q (lanedrive.h's
+   laneEnter and lanewt.h's wenter for that fragment: the rank that
+   looked it up did the re-entry tests). */
+static inline LC_TARGET void SL(slabEnterAt)(const fwCtx *C, const pvSlab *slab, SL(wlanes) * L,
+                                             SL(wbook) * B, int l, uint32_t q) {
+  const pvFrag *fr = &C->sc->frame.ib->frag[q];
+  size_t idx[6], p0;
+  const float *fv;
+  const pvFacePlanes *fp;
+  SL(wlaneCell)
+  (C, L, l, 0, fr->cell - (size_t)slab->k0 * (size_t)C->ci * (size_t)C->cj, fr->face, &fv, &p0, idx, &fp);
+  L->hs[l] = fr->hand < 0 ? (int32_t)INT32_MIN : 0;
+  B[l].entries++;
+  L->walls[l]++;
+  L->tP[l] = (float)fr->t;
+  B[l].q = q + 1;
+  L->fresh[l] = -1;
+  B[l].tIn = fr->t;
+}
+
+static inline LC_TARGET void SL(slabLoad)(const fwCtx *C, const pvSlab *slab, SL(wlanes) * L, SL(wbook) * B,
+                                          int l, const pvFwtRay *r) {
+  double *dir = B[l].dir;
+  pvCameraRay(C->sc->frame.cam, r->x + 0.5, r->y + 0.5, dir);
+  B[l].x = r->x;
+  B[l].q = r->q;
+  B[l].qe = r->qe;
+  B[l].tDone = r->tDone;
+  B[l].lost = B[l].stuck = 0;
+  B[l].entries = r->entries;
+  B[l].nr = 0;
+  L->dx[l] = (float)dir[0];
+  L->dy[l] = (float)dir[1];
+  L->dz[l] = (float)dir[2];
+  L->T[l] = r->T;
+  L->cr[l] = r->cr;
+  L->cg[l] = r->cg;
+  L->cb[l] = r->cb;
+  L->walls[l] = r->walls;
+  L->tests[l] = r->tests;
+  L->steps[l] = r->steps;
+  SL(wstart)(C, L, B, l, dir);
+  L->depth[l] = r->depth;
+  L->fV[l] = r->fV;
+  L->fR[l] = r->fR;
+  L->fG[l] = r->fG;
+  L->fB[l] = r->fB;
+  L->fS[l] = r->fS;
+  L->fC[l] = r->fC;
+  if (!r->inCell) {
+    SL(slabEnterAt)(C, slab, L, B, l, r->q);
+    return;
+  }
+  size_t idx[6], p0;
+  const float *fv;
+  const pvFacePlanes *fp;
+  const size_t cell =
+      (size_t)r->i + (size_t)C->ci * ((size_t)r->j + (size_t)C->cj * (size_t)(r->k - slab->k0));
+  SL(wlaneCell)(C, L, l, 0, cell, r->fe, &fv, &p0, idx, &fp);
+  L->hs[l] = r->hs;
+  L->fresh[l] = r->fresh;
+  L->tP[l] = r->tP;
+  B[l].tIn = r->tIn;
+}
+
+/* Lane l's state into its ray r (where it goes on: in the whole grid's
+   cell (i, j, k) through fe, or at entry q). */
+static inline LC_TARGET void SL(slabSave)(const SL(wlanes) * L, const SL(wbook) * B, int l, pvFwtRay *r,
+                                          int inCell, int i, int j, int k, int fe) {
+  r->q = B[l].q;
+  r->qe = B[l].qe;
+  r->tDone = B[l].tDone;
+  r->tIn = B[l].tIn;
+  r->entries = B[l].entries;
+  r->inCell = inCell;
+  r->i = i;
+  r->j = j;
+  r->k = k;
+  r->fe = fe;
+  r->hs = L->hs[l];
+  r->fresh = L->fresh[l];
+  r->steps = L->steps[l];
+  r->walls = L->walls[l];
+  r->tests = L->tests[l];
+  r->fC = L->fC[l];
+  r->tP = L->tP[l];
+  r->T = L->T[l];
+  r->cr = L->cr[l];
+  r->cg = L->cg[l];
+  r->cb = L->cb[l];
+  r->depth = L->depth[l];
+  r->fV = L->fV[l];
+  r->fR = L->fR[l];
+  r->fG = L->fG[l];
+  r->fB = L->fB[l];
+  r->fS = L->fS[l];
+  r->alpha = 1 - L->T[l]; /* (lanedrive.h's laneFinish: in float) */
+}
+
+/* Lane l's ray stopped (why: 1 at the step bound, 2 not settled in float,
+   3 out of its cells): lanewt.h's wevent, but where the ray goes into a
+   cell of another slab (across a k face the slab shares, or at an entry
+   there) its state is handed back.  Returns SL_GOES_ON if it goes on in
+   this lane (an entry in this slab), else its result (pvFwtSlabWalk's
+   res). */
+static inline LC_TARGET int SL(slabEvent)(const fwCtx *C, const pvSlab *slab, SL(wlanes) * L, SL(wbook) * B,
+                                          int l, int32_t why, pvFwtRay *r) {
+  if (why != 3) return -2; /* the one-grid engine hands it off (whandoff) */
+  const int f = (int)(L->fe[l] & 7), kk = (int)L->kk[l];
+  /* across a face of the slab that is inside the grid: into the next
+     slab's cell, as cross() would have stepped it in one grid */
+  if (f == 4 && kk == 0 && slab->k0 > 0) {
+    SL(slabSave)(L, B, l, r, 1, (int)L->ii[l], (int)L->jj[l], slab->k0 - 1, 5);
+    return slab->k0 - 1;
+  }
+  if (f == 5 && kk == C->ck - 1 && slab->k1 < slab->nk - 1) {
+    SL(slabSave)(L, B, l, r, 1, (int)L->ii[l], (int)L->jj[l], slab->k1, 4);
+    return slab->k1;
+  }
+  /* out of the grid: its next entry (laneEnter's tests: one too near the
+     re-entry bound for float hands the ray off, LC_NEAR) */
+  const pvItemBuffer *ib = C->sc->frame.ib;
+  B[l].tDone = L->tP[l];
+  const double tDone = B[l].tDone;
+  for (; B[l].q < B[l].qe; B[l].q++) {
+    const pvFrag *fr = &ib->frag[B[l].q];
+    if (isfinite(tDone) && fabs(fr->t - tDone) <= 0x1p-18 * fabs(tDone)) return -2;
+    if (pvReentryBehind(fr->t, tDone)) continue;
+    const int kg = (int)(fr->cell / ((size_t)C->ci * (size_t)C->cj));
+    if (kg >= slab->k0 && kg < slab->k1) {
+      SL(slabEnterAt)(C, slab, L, B, l, B[l].q);
+      return SL_GOES_ON;
+    }
+    SL(slabSave)(L, B, l, r, 0, 0, 0, 0, 0);
+    return kg;
+  }
+  SL(slabSave)(L, B, l, r, 0, 0, 0, 0, 0);
+  return -1;
+}
+
+/* The rays r[0..n) in LC_W lanes, each lane given the next ray when its
+   own stops (pvFwtSlabWalk). */
+static LC_TARGET void SL(slabWalk)(const fwCtx *C, const pvSlab *slab, pvFwtRay *const *r, size_t n,
+                                   int *res) {
+  SL(wlanes) L;
+  SL(wbook) B[LC_W];
+  size_t slot[LC_W], next = 0;
+  memset(&L, 0, sizeof L);
+  memset(B, 0, sizeof B);
+  SL(vi) active = (SL(vi)){0};
+  int live = 0;
+  for (int l = 0; l < LC_W; l++) {
+    SL(widle)(&L, B, l);
+    if (next < n) {
+      slot[l] = next;
+      SL(slabLoad)(C, slab, &L, B, l, r[next++]);
+      active[l] = -1;
+      live++;
+    }
+  }
+  long slots = 0, busy = 0, slow = 0;
+  while (live) {
+    slots += LC_W;
+    busy += live;
+    SL(vi) why;
+    SL(wstep)(C, &L, B, active, &why, &slow, 0);
+    if (!SL(any)(why)) continue;
+    for (int l = 0; l < LC_W; l++) {
+      if (!why[l]) continue;
+      const int g = SL(slabEvent)(C, slab, &L, B, l, why[l], r[slot[l]]);
+      if (g == SL_GOES_ON) continue;
+      res[slot[l]] = g;
+      if (next < n) {
+        slot[l] = next;
+        SL(slabLoad)(C, slab, &L, B, l, r[next++]);
+      } else {
+        SL(widle)(&L, B, l);
+        active[l] = 0;
+        live--;
+      }
+    }
+  }
+  C->st->laneSlots += slots;
+  C->st->laneBusy += busy;
+  C->st->laneScalar += slow;
+}
+
+#undef SL
+#undef SL_GOES_ON
+#undef SL_CAT
+#undef SL_CAT2
