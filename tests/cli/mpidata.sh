@@ -166,17 +166,7 @@ refuse() { # name pattern ranks args...
 refuse "the embree path" "walks every intersect but embree" 2 --distribute data --config "$T/sp.ini" --intersect embree
 refuse "--cut other" "flag '--cut': expected 'walls' or 'equal'" 2 --distribute data --config "$T/sp.ini" --cut halves
 refuse "the SIMD engine" "walks the scalar walk" 2 --distribute data --config "$T/sp.ini" --engine simd
-# the float engine in the default mode: refused at 1 to 3 ranks (status 2, the reason, no PNG): its
-# lanes take no ray handed over at a slab boundary, and the scalar data walk's image is not its own
-for nr in 1 2 3; do
-  rm -f "$T/fl.png"
-  runmpi 60 "$T/fl.out" $MPIRUN -np $nr "$PVMPI" render --distribute data --config "$T/sp.ini" --engine simd-float \
-    --intersect watertight --sampling preintegrated --out "$T/fl.png"; rc=$?
-  if [ $rc -eq 2 ] && grep -q "engine = simd-float cannot walk a slab" "$T/fl.out" &&
-     grep -q "take no ray handed over at a slab boundary" "$T/fl.out" && [ ! -e "$T/fl.png" ] &&
-     [ "$(grep -c "^pvolvis-mpi" "$T/fl.out")" -eq 1 ]; then ok "refused at $nr rank(s), status 2: engine = simd-float under --distribute data"
-  else fail "engine = simd-float, --distribute data, $nr rank(s): exit $rc, $(grep pvolvis-mpi "$T/fl.out" | head -n 2)"; fi
-done
+# (engine = simd-float: tests/cli/mpidatafloat.sh)
 printf '[grid]\ndims = 16x12x12\n[render]\nintersect = plane\nsampling = face\n' > "$T/syn.ini"
 refuse "the synthetic grid" "reads its slabs from one block of a PLOT3D pair" 2 --distribute data --config "$T/syn.ini"
 # a multi-block scene (the twisted duct cut 2 x 2 x 2): refused, status 2, no PNG (the slabs are one block's)
