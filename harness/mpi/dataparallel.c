@@ -12,6 +12,7 @@
 */
 #include <math.h>
 #include <signal.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -84,6 +85,14 @@ static long stWalls(const stateKind *K, const void *p) {
     return f->scalar ? f->u.m.ray.walls : f->u.f.walls;
   }
   return stRay(K, (void *)p)->walls;
+}
+/* The bytes of state p sent between ranks: the kind's, or a float
+   engine's ray's own (its float ray's or its scalar one's). */
+static size_t stWire(const stateKind *K, const void *p) {
+  if (!K->fwt) return K->size;
+  fwtState f;
+  memcpy(&f.scalar, p, sizeof f.scalar); /* (p: a slot, or the bytes received, 8-aligned) */
+  return offsetof(fwtState, u) + (f.scalar ? sizeof(pvModeState) : sizeof(pvFwtRay));
 }
 static int stInCell(const stateKind *K, const void *p) {
   if (K->fwt) {
@@ -524,13 +533,13 @@ static void walkRounds(walkRun *R) {
   size_t nq = 0, cap = 1024;
   char *st = pvMalloc(cap, ssz, "ray states");
   int *dest = NULL, *sendN = pvCalloc((size_t)nranks, sizeof(int), "batch sizes"),
-      *recvN = pvCalloc((size_t)nranks, sizeof(int), "batch sizes"),
       *sdis = pvCalloc((size_t)nranks, sizeof(int), "batches"),
       *rdis = pvCalloc((size_t)nranks, sizeof(int), "batches"),
       *sb = pvCalloc((size_t)nranks, sizeof(int), "batches"),
       *rb = pvCalloc((size_t)nranks, sizeof(int), "batches"),
       *fill = pvCalloc((size_t)nranks, sizeof(int), "batches");
-  if (!st || !sendN || !recvN || !sdis || !rdis || !sb || !rb || !fill)
+  long *sendB = pvCalloc((size_t)nranks, sizeof(long), "batch sizes");
+  if (!st || !sendN || !sendB || !sdis || !rdis || !sb || !rb || !fill)
     pvmDie(PV_ERESOURCE, "%s", pvErrMsg());
   size_t doneCap = 0;
   long *thrWalls = pvCalloc((size_t)R->threads, sizeof(long), "walls per thread");
@@ -605,16 +614,21 @@ static void walkRounds(walkRun *R) {
       R->rc->stuck += r->stuck;
       R->rc->entries += r->entries;
     }
-    /* the batches, in destination order */
+    /* the batches, in destination order, each state as its bytes
+       (stWire: the float engine's scalar rays are the larger) */
     long sent = 0;
+    memset(sendB, 0, (size_t)nranks * sizeof(long));
+    for (size_t q = 0; q < nq; q++)
+      if (dest[q] >= 0) sendB[dest[q]] += (long)stWire(K, st + q * ssz);
     for (int r = 0, o = 0; r < nranks; r++) {
-      if (sendN[r] > 0 && (double)sendN[r] * ssz > 1073741824.0)
-        pvmDie(PV_ERESOURCE, "a batch of %d ray states for rank %d: more than one MPI message holds",
-               sendN[r], r);
-      sdis[r] = o * (int)ssz;
-      sb[r] = sendN[r] * (int)ssz;
+      if (sendB[r] > 1073741824L)
+        pvmDie(PV_ERESOURCE,
+               "a batch of %d ray states (%ld bytes) for rank %d: more than one MPI message holds", sendN[r],
+               sendB[r], r);
+      sdis[r] = o;
+      sb[r] = (int)sendB[r];
       fill[r] = o;
-      o += sendN[r];
+      o += sb[r];
       sent += sendN[r];
       if (sendN[r]) {
         R->rc->batches++;
@@ -626,35 +640,48 @@ static void walkRounds(walkRun *R) {
     for (size_t q = 0; q < nq; q++)
       if (dest[q] >= 0) {
         const int d = dest[q];
+        const size_t b = stWire(K, st + q * ssz);
         if (stInCell(K, st + q * ssz))
           R->crossings[d < rank ? d : rank] += 1;
         else
           R->rc->reentries++;
         R->rc->forwarded++;
-        memcpy(sendBuf + (size_t)fill[d]++ * ssz, st + q * ssz, ssz);
+        memcpy(sendBuf + fill[d], st + q * ssz, b);
+        fill[d] += (int)b;
       }
     MPI_Request rq[2];
-    pvmCheck(MPI_Ialltoall(sendN, 1, MPI_INT, recvN, 1, MPI_INT, MPI_COMM_WORLD, &rq[0]),
-             "exchanging batch sizes");
+    pvmCheck(MPI_Ialltoall(sb, 1, MPI_INT, rb, 1, MPI_INT, MPI_COMM_WORLD, &rq[0]), "exchanging batch sizes");
     long mine = sent + (long)(nstart - nextStart), left = 0;
     pvmCheck(MPI_Iallreduce(&mine, &left, 1, MPI_LONG, MPI_SUM, MPI_COMM_WORLD, &rq[1]),
              "counting the rays left");
     pvmWait(2, rq, R->timeout, "exchanging ray batches with the other ranks");
-    size_t nrecv = 0;
+    long nbytes = 0;
     for (int r = 0; r < nranks; r++) {
-      rdis[r] = (int)nrecv * (int)ssz;
-      rb[r] = recvN[r] * (int)ssz;
-      nrecv += (size_t)recvN[r];
+      rdis[r] = (int)nbytes;
+      nbytes += rb[r];
     }
+    if (nbytes > 2147483647L)
+      pvmDie(PV_ERESOURCE, "%ld bytes of ray states for this rank: more than one MPI message holds", nbytes);
+    char *recvBuf = pvMalloc(nbytes ? (size_t)nbytes : 1, 1, "ray batches");
+    if (!recvBuf) pvmDie(PV_ERESOURCE, "%s", pvErrMsg());
+    pvmCheck(MPI_Ialltoallv(sendBuf, sb, sdis, MPI_BYTE, recvBuf, rb, rdis, MPI_BYTE, MPI_COMM_WORLD, &rq[0]),
+             "exchanging ray batches");
+    pvmWait(1, rq, R->timeout, "exchanging ray batches with the other ranks");
+    free(sendBuf);
+    /* the states received, each into a slot of its own */
+    size_t nrecv = 0;
+    for (long o = 0; o < nbytes; nrecv++) o += (long)stWire(K, recvBuf + o);
     if (nrecv > cap) {
       free(st);
       cap = nrecv;
       if (!(st = pvMalloc(cap, ssz, "ray states"))) pvmDie(PV_ERESOURCE, "%s", pvErrMsg());
     }
-    pvmCheck(MPI_Ialltoallv(sendBuf, sb, sdis, MPI_BYTE, st, rb, rdis, MPI_BYTE, MPI_COMM_WORLD, &rq[0]),
-             "exchanging ray batches");
-    pvmWait(1, rq, R->timeout, "exchanging ray batches with the other ranks");
-    free(sendBuf);
+    for (size_t q = 0, o = 0; q < nrecv; q++) {
+      const size_t b = stWire(K, recvBuf + o);
+      memcpy(st + q * ssz, recvBuf + o, b);
+      o += b;
+    }
+    free(recvBuf);
     nq = nrecv;
     if (R->rc->rounds == 1 && R->hooks) hooks(rank, killRank, hangRank);
     if (left == 0) break;
@@ -665,7 +692,7 @@ static void walkRounds(walkRun *R) {
   free(st);
   free(dest);
   free(sendN);
-  free(recvN);
+  free(sendB);
   free(sdis);
   free(rdis);
   free(sb);
@@ -1039,9 +1066,9 @@ int pvmRenderData(int argc, char **argv, double timeout, int nranks) {
                "  \"rank_peak_rss_kib\": [%s],\n  \"peak_rss_kib_max\": %ld,\n  \"walk\": \"%s\",\n"
                "  \"cut\": \"%s\",\n  \"cut_prepass_s\": %.6f,\n  \"cut_prepass_walls\": %ld,\n"
                "  \"rank_walls\": [%s],\n  \"balance\": %.6f,\n  \"slab_cut\": [%s]",
-               slabsj, tot.rounds, tot.forwarded, tot.reentries, perBj, msgs, tot.stateBytes, Kx.size, nfrags,
-               pvItemFragBytes(), setupBytes, (long)((totalDone - nd[0]) * (long)sizeof *px), tot.setup_s,
-               peaksj, maxPeak,
+               slabsj, tot.rounds, tot.forwarded, tot.reentries, perBj, msgs, tot.stateBytes,
+               K.fwt ? offsetof(fwtState, u) + sizeof(pvFwtRay) : Kx.size, nfrags, pvItemFragBytes(),
+               setupBytes, (long)((totalDone - nd[0]) * (long)sizeof *px), tot.setup_s, peaksj, maxPeak,
                K.fwt     ? "float lanes"
                : K.modes ? "modes"
                          : "paper",
