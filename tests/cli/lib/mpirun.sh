@@ -1,4 +1,4 @@
-# mpirun.sh -- what the MPI checks (tests/cli/mpi.sh, mpidata.sh) share,
+# mpirun.sh -- what the MPI checks (tests/cli/mpi.sh, mpidata.sh, mpidatafloat.sh) share,
 # sourced after they set $T (their temporary folder): $PVOLVIS, $BUILD,
 # $PVMPI, fail/ok, the checks that pvolvis-mpi and mpirun are there, the
 # environment Open MPI needs under root and the sanitizers, $MPIRUN,
