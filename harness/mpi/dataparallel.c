@@ -239,10 +239,9 @@ static int rank0Check(dataHeader *h, int nranks) {
     if (c->intersect != PV_ISECT_WATERTIGHT || c->sampling != PV_SAMPLE_PREINT || c->rays > 1)
       return pvErrSet(
           PV_EUSAGE,
-          "--distribute data walks engine = simd-float in the default mode only (its lanes of "
-          "renderer/walk/simdfwtslab.c; the paper's-mode float lanes take no ray handed over at a slab "
-          "boundary): expected intersect = watertight, sampling = preintegrated, rays = 1, found intersect = "
-          "%s, sampling = %s, rays = %d",
+          "--distribute data walks engine = simd-float in the default mode only (the paper's-mode float "
+          "lanes take no ray handed over at a slab boundary): expected intersect = watertight, sampling = "
+          "preintegrated, rays = 1, found intersect = %s, sampling = %s, rays = %d",
           pvIntersectName(c->intersect), pvSamplingName(c->sampling), c->rays);
     if (!pvFwtIsaSupported(PV_FWT_AVX2))
       return pvErrSet(PV_EUSAGE, "--distribute data, engine = simd-float: this processor has no AVX2");
