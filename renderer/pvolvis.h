@@ -1368,8 +1368,9 @@ void pvFwtPixelRecord(const pvContext *sc, const pvFwtFrame *fr, int x, int y, p
                       pvCrossing *rec, long cap, long *nrec);
 /* ---------------------------------------------------------- simdfwtslab.c */
 
-/* The float default-mode engine's data-parallel walk (pvolvis-mpi
-   --distribute data, engine = simd-float): a ray of its lanes carried from
+/* The float engine's watertight walk on a data-parallel slab (pvolvis-mpi
+   --distribute data, engine = simd-float, intersect = watertight, any
+   sampling): a ray of its lanes carried from
    slab to slab, as pvModeState carries the scalar walk's: where it is (in
    the whole grid's cell (i, j, k), entered through fe; or to enter at
    item-buffer entry q) and the lanes' state exactly, in float as they
@@ -1385,7 +1386,10 @@ typedef struct {
   int32_t steps, walls, tests, entries, fC;
   float tP, T, cr, cg, cb, depth, fV, fR, fG, fB, fS; /* the lanes' walk and front end */
   float alpha;                                        /* once over: 1 - T as the lanes write it */
+  float lastValue;                                    /* trilinear: the last sample's value */
   double tDone, tIn;                                  /* the re-entry bound, the last entry's t */
+  double tSeg[2]; /* trilinear: the cell's entry t in double, in tSeg[1] (lanewt.h's) */
+  double pe[3];   /* trilinear: where the ray entered its cell (parametric) */
 } pvFwtRay;
 /* Pixel (x, y)'s ray, to enter at its first item-buffer entry: 1, or 0 if
    the pixel has none (r then is empty). */

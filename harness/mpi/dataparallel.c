@@ -233,15 +233,15 @@ static int rank0Check(dataHeader *h, int nranks) {
                     "intersect = %s",
                     pvIntersectName(c->intersect));
   if (c->engine == PV_ENGINE_SIMD_FLOAT) {
-    /* the float engine's default-mode lanes walk a slab (simdfwtslab.c);
+    /* the float engine's watertight lanes walk a slab (simdfwtslab.c);
        its paper's-mode lanes (simdfloat.c) take no ray handed over at a
        slab boundary */
-    if (c->intersect != PV_ISECT_WATERTIGHT || c->sampling != PV_SAMPLE_PREINT || c->rays > 1)
+    if (c->intersect != PV_ISECT_WATERTIGHT || c->rays > 1)
       return pvErrSet(
           PV_EUSAGE,
-          "--distribute data walks engine = simd-float in the default mode only (the paper's-mode float "
-          "lanes take no ray handed over at a slab boundary): expected intersect = watertight, sampling = "
-          "preintegrated, rays = 1, found intersect = %s, sampling = %s, rays = %d",
+          "--distribute data walks engine = simd-float's watertight lanes only (the paper's-mode float "
+          "lanes take no ray handed over at a slab boundary): expected intersect = watertight and rays = 1 "
+          "(any sampling), found intersect = %s, sampling = %s, rays = %d",
           pvIntersectName(c->intersect), pvSamplingName(c->sampling), c->rays);
     if (!pvFwtIsaSupported(PV_FWT_AVX2))
       return pvErrSet(PV_EUSAGE, "--distribute data, engine = simd-float: this processor has no AVX2");
@@ -263,7 +263,7 @@ static int rank0Check(dataHeader *h, int nranks) {
     return pvErrSet(
         PV_EUSAGE,
         "--distribute data walks the scalar walk (the threaded scalar and auto images, bit for bit) and "
-        "engine = simd-float's default-mode lanes: expected engine = scalar, auto or simd-float, found "
+        "engine = simd-float's watertight lanes: expected engine = scalar, auto or simd-float, found "
         "engine = %s",
         pvEngineName(c->engine));
   if ((notPair = pvhConfigNotOnePair(c)))

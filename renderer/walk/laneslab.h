@@ -1,5 +1,5 @@
 /*
-** laneslab.h -- the driver of the float default-mode lanes on a
+** laneslab.h -- the driver of the float watertight lanes on a
 ** data-parallel slab (simdfwtslab.c): included after each lanecore.h
 ** instance of that file (LC_NAME, LC_TARGET still defined; the instance
 ** built with LC_NOSCAN and LC_LEAVEFACE).  Its lanes are refilled not from
@@ -35,7 +35,7 @@ static inline LC_TARGET void SL(slabEnterAt)(const fwCtx *C, const pvSlab *slab,
   L->tP[l] = (float)fr->t;
   B[l].q = q + 1;
   L->fresh[l] = -1;
-  B[l].tIn = fr->t;
+  B[l].tIn = B[l].tSeg[1] = fr->t; /* (lanewt.h's wenter) */
 }
 
 static inline LC_TARGET void SL(slabLoad)(const fwCtx *C, const pvSlab *slab, SL(wlanes) * L, SL(wbook) * B,
@@ -67,6 +67,10 @@ static inline LC_TARGET void SL(slabLoad)(const fwCtx *C, const pvSlab *slab, SL
   L->fB[l] = r->fB;
   L->fS[l] = r->fS;
   L->fC[l] = r->fC;
+  B[l].lastValue = r->lastValue;
+  B[l].tSeg[0] = r->tSeg[0];
+  B[l].tSeg[1] = r->tSeg[1];
+  for (int a = 0; a < 3; a++) B[l].pe[a] = r->pe[a];
   if (!r->inCell) {
     SL(slabEnterAt)(C, slab, L, B, l, r->q);
     return;
@@ -115,6 +119,10 @@ static inline LC_TARGET void SL(slabSave)(const SL(wlanes) * L, const SL(wbook) 
   r->fB = L->fB[l];
   r->fS = L->fS[l];
   r->alpha = 1 - L->T[l]; /* (lanedrive.h's laneFinish: in float) */
+  r->lastValue = B[l].lastValue;
+  r->tSeg[0] = B[l].tSeg[0];
+  r->tSeg[1] = B[l].tSeg[1];
+  for (int a = 0; a < 3; a++) r->pe[a] = B[l].pe[a];
 }
 
 /* Lane l's ray stopped (why: 1 at the step bound, 2 not settled in float,

@@ -1,5 +1,5 @@
 /*
-** simdfwtslab.c -- the float default-mode engine (simdfwt.c's lanes:
+** simdfwtslab.c -- the float engine's watertight walk (simdfwt.c's lanes:
 ** lanewt.h's watertight walk in 8 float lanes) on a data-parallel slab
 ** (pvolvis-mpi --distribute data, engine = simd-float).  The lanes are
 ** the one-grid engine's, built once more with two hooks: lanedrive.h's
@@ -79,7 +79,7 @@ void pvFwtSlabWalk(const pvContext *sc, const pvFwtFrame *fr, const pvSlab *slab
   fwCtx C;
   memset(&C, 0, sizeof C);
   C.fr = fr;
-  C.samp = PV_SAMPLE_PREINT;
+  C.samp = sc->mode.sampling; /* (pvFwtWhyNot's: face, trilinear or preintegrated) */
   PV_LANE_GRID32(C, sc, 4);
   PV_LANE_LINE(C, sc, 0, 0, 0, NULL, st, NULL, NULL, 0, NULL);
   const pvGrid *g = sc->data->grid;

@@ -1,6 +1,7 @@
 #!/bin/sh
 # mpidatafloat.sh -- pvolvis-mpi render --distribute data with engine =
-# simd-float in the default mode (watertight, preintegrated): the float
+# simd-float in the default mode (watertight, preintegrated; and face and
+# trilinear sampling of the watertight walk at 3 ranks): the float
 # lanes walk each rank's slab (renderer/walk/simdfwtslab.c), a ray handed
 # over at a slab's k face goes on from the lanes' exact state, a ray the
 # lanes do not settle is walked whole by the scalar walk from its entry.
@@ -101,6 +102,14 @@ cp "$T/tw.ini" "$T/twc.ini"
 if ref twc --planes computed; then
   same twc 3 3 --planes computed && ok "twisted duct, 3 ranks, computed face planes: bitwise the threaded image"
 else fail "twisted duct, computed planes: the threaded references"; fi
+# the float lanes' other samplings of the watertight walk (face, trilinear), 3 ranks
+for sa in face trilinear; do
+  cp "$T/tw.ini" "$T/tw$sa.ini"
+  if ref tw$sa --sampling $sa; then
+    same tw$sa 3 3 --sampling $sa && [ "$(jget "$T/tw$sa.3.json" handoffs)" -gt 0 ] &&
+      ok "twisted duct, watertight with $sa sampling, 3 ranks: bitwise the threaded simd-float image"
+  else fail "twisted duct, $sa sampling: the threaded references"; fi
+done
 # the spiral sheet: rays leave the grid and enter it again in another rank's slab
 if ref sp; then
   same sp 3 3 && re=$(jget "$T/sp.3.json" reentries_forwarded) && [ "${re:-0}" -gt 0 ] &&
@@ -112,7 +121,7 @@ for nr in 1 3; do
   rm -f "$T/fl.png"
   runmpi 60 "$T/fl.out" $MPIRUN -np $nr "$PVMPI" render --distribute data --config "$T/tw.ini" --intersect plane \
     --sampling face --out "$T/fl.png"; rc=$?
-  if [ $rc -eq 2 ] && grep -q "walks engine = simd-float in the default mode only" "$T/fl.out" &&
+  if [ $rc -eq 2 ] && grep -q "walks engine = simd-float's watertight lanes only" "$T/fl.out" &&
      grep -q "found intersect = plane, sampling = face" "$T/fl.out" && [ ! -e "$T/fl.png" ] &&
      [ "$(grep -c "^pvolvis-mpi" "$T/fl.out")" -eq 1 ]; then ok "refused at $nr rank(s), status 2: the paper's mode with engine = simd-float"
   else fail "engine = simd-float, paper's mode, --distribute data, $nr rank(s): exit $rc, $(grep pvolvis-mpi "$T/fl.out" | head -n 2)"; fi
