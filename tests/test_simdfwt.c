@@ -377,8 +377,8 @@ static void test_walks(void **st) {
   assert_non_null(strstr(pvFwtWhyNot(&sc), "sampling"));
   assert_false(pvSimdFloatWalks(&sc));
   sc.mode.sampling = PV_SAMPLE_PREINT;
-  sc.mode.rays = 4;
-  assert_non_null(strstr(pvFwtWhyNot(&sc), "rays"));
+  sc.mode.rays = 4; /* several rays a pixel too (test_lanerays) */
+  assert_null(pvFwtWhyNot(&sc));
   sc.mode.rays = 1;
   sc.mode.intersect = PV_ISECT_PLANE_DOUBLE;
   assert_non_null(strstr(pvFwtWhyNot(&sc), "intersect"));

@@ -287,7 +287,7 @@ static void test_mirrored_grid(void **st) {
 }
 
 /* The engine walks the paper's mode and the watertight walk's samplings,
-   one ray per pixel, nothing else. */
+   at one ray a pixel and several (test_lanerays), nothing else. */
 static void test_modes_walked(void **st) {
   (void)st;
   pvContext sc;
@@ -307,7 +307,7 @@ static void test_modes_walked(void **st) {
   assert_true(pvSimdWalks(&sc));
   sc.mode.sampling = PV_SAMPLE_PREINT;
   sc.mode.rays = 4;
-  assert_false(pvSimdWalks(&sc));
+  assert_true(pvSimdWalks(&sc));
   sc.mode.rays = 1;
   sc.mode.intersect = PV_ISECT_PATCH;
   assert_false(pvSimdWalks(&sc));

@@ -84,8 +84,6 @@ static int simdLayout(const pvContext *sc, const char *name, int computed, int b
                       "engine = %s walks a multi-block scene with stored face planes, found the computed "
                       "store in block %d ([grid] planes = computed, or auto on a block of %zu points)",
                       name, b, pvGridPoints(sc->data->mb->blk[b].grid));
-  if (sc->mode.rays > 1)
-    return refuse(buf, n, "engine = %s walks one ray per pixel, found rays = %d", name, sc->mode.rays);
   if (sc->data->planes->computed && !computed)
     return refuse(buf, n,
                   "engine = %s reads stored face planes, found the computed store ([grid] planes = computed, "
@@ -173,7 +171,7 @@ static int floatWalks(const pvContext *sc, char *buf, size_t n) {
     return 1;
   }
   if (!simdLayout(sc, "simd-float", 0, 1, buf, n)) return 0;
-  if (!pvContextFaithful(sc))
+  if (!pvModePaper(sc))
     return refuse(buf, n,
                   "engine = simd-float walks the paper's mode (intersect = plane, sampling = face) and the "
                   "default mode (watertight, preintegrated), found intersect = %s, sampling = %s",
@@ -194,7 +192,7 @@ static int floatWalks(const pvContext *sc, char *buf, size_t n) {
 static int floatLanes(const pvContext *sc UNUSED, const void *frame UNUSED) { return 8; }
 
 static const char *floatIsa(const pvContext *sc, const void *frame) {
-  if (!pvContextFaithful(sc)) /* the default mode (simdfwt.c) */
+  if (!pvModePaper(sc)) /* the default mode (simdfwt.c) */
     return frame ? pvSimdFloatFrameIsa(frame)
            : sc->mode.simdPath == PV_SIMD_AVX512 ||
                    (sc->mode.simdPath != PV_SIMD_AVX2 && pvFwtIsaSupported(PV_FWT_AVX512))

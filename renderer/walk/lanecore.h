@@ -20,10 +20,10 @@
 **             every block's stores, C->lb the blocks; each lane carries its
 **             block's shape, gd, and is handed over at a linked face,
 **             lanedrive.h's handover); 0 or unset: one grid
-** and optional hooks: LC_RAY(C, x, dir) pixel x's ray (default the
-** camera's), LC_REL(C) whether the lanes read the frame's planes (default
-** C->rel), LC_PLANEIDX 0 (the lanes keep no plane indices), LC_WTRAY(C, x)
-** pixel x's ray in ray space (default pvWtRaySet).
+** and optional hooks: LC_RAY(C, x, s, dir) pixel x's ray s of C->side^2
+** (default the camera's), LC_REL(C) whether the lanes read the frame's
+** planes (default C->rel), LC_PLANEIDX 0 (the lanes keep no plane
+** indices), LC_WTRAY(C, x, s) that ray in ray space (default pvWtRaySet).
 ** Here: the vector operations (select, loads, gathers, exponential), the
 ** face pieces both walks read (a face's plane in every lane, its corners,
 ** the bilinear value at the exit); lanedrive.h: a lane's pixel, entry, the
@@ -525,9 +525,10 @@ LC_FN vt LCF(faceVal)(const LC_CTX *C, vi p0, vi bf, const vi *fidx, const vi *g
   return val;
 }
 
-/* pixel x's ray direction (the hook's default: the camera's ray) */
+/* pixel x's ray s direction (of side x side: the hook's default, the
+   camera's ray through its sample point, pvprivate.h's pvLaneRay) */
 #ifndef LC_RAY
-#define LC_RAY(C, x, dir) pvCameraRay((C)->sc->frame.cam, (x) + 0.5, (C)->y + 0.5, dir)
+#define LC_RAY(C, x, s, dir) pvLaneRay((C)->sc, x, (C)->y, s, (C)->side, dir)
 #define LC_RAY_OWN
 #endif
 
@@ -543,9 +544,13 @@ LC_FN vt LCF(faceVal)(const LC_CTX *C, vi p0, vi bf, const vi *fidx, const vi *g
 #endif
 /* The driver's per-lane bookkeeping (LC_BOOK): pixel (-1: lane idle), the
    item-buffer fragment being walked and the end, the re-entry bound, the
-   ray's direction in double, counts, crossings recorded. */
+   ray's direction in double, counts, crossings recorded; with several
+   rays a pixel the ray's number s, its item buffer and where its result
+   is kept (sub; NULL: one ray, the pixel written at once). */
 #define LC_BOOK                                                                                              \
-  int x;                                                                                                     \
+  int x, s;                                                                                                  \
+  const pvItemBuffer *ib;                                                                                    \
+  pvWalkResult *sub;                                                                                         \
   uint32_t q, qe;                                                                                            \
   double tDone;                                                                                              \
   double dir[3];                                                                                             \

@@ -7,14 +7,30 @@
 ** lanes' and bookkeeping's types, each opening with LC_LANES and LC_BOOK),
 ** LC_P(name) (its functions' names) and the hooks LC_START (a new ray's
 ** walk state), LC_FLUSH (every lane's pending crossing composited),
-** LC_RAY (pixel x's ray direction), and on a multi-block scene (LC_MB)
+** LC_RAY (pixel x's ray s's direction), and on a multi-block scene (LC_MB)
 ** LC_HANDOVER (what the walk changes when a lane is handed over to a
 ** linked block's cell: its handedness and walk state); the walk defines
 ** LC_P(idle, finish, enter, step), and with LC_EVENTS its own
 ** LC_P(event, unentered) (what a stopped ray or a ray with no entry does:
 ** a hand-over, for one).  LC_LT, LC_BT, LC_P, LC_START, LC_FLUSH and
 ** LC_HANDOVER are undefined at its end.
+** A lane walks one ray: with several rays a pixel (C->side x side, the
+** mode's rays; pvLaneSide), one of its pixel's, the next lane the next
+** ray of that pixel (its stratum's item buffer, sc->frame.ibs[s]), each
+** ray's result kept and every pixel of the line averaged at its end in
+** the rays' order, as the scalar walk averages (pvRayAdd, pvRaysMean).
 */
+
+#ifndef PV_LANEDRIVE_ONCE
+#define PV_LANEDRIVE_ONCE
+/* The scanline driver's next ray: pixel x's ray s of n2 (side x side),
+   and with several rays a pixel their results, n2 a pixel from the
+   line's first (NULL with one: each pixel written when its ray ends). */
+typedef struct {
+  int x, s, n2;
+  pvWalkResult *sub;
+} pvLaneNext;
+#endif
 
 LC_FN void LC_P(idle)(LC_LT *L, LC_BT *B, int l);
 LC_FN void LC_P(finish)(const LC_CTX *C, LC_LT *L, LC_BT *B, int l);
@@ -43,8 +59,28 @@ LC_FN void LC_P(laneIdle)(LC_LT *L, LC_BT *B, int l) {
   L->T[l] = 1;
 }
 
-/* Lane l's pixel written, and its counters. */
+/* Lane l's ray's result into *r. */
+LC_FN void LC_P(laneResult)(const LC_LT *L, const LC_BT *B, int l, pvWalkResult *r) {
+  memset(r, 0, sizeof *r);
+  r->covered = 1;
+  r->walls = L->walls[l];
+  r->tests = L->tests[l];
+  r->lost = B[l].lost;
+  r->stuck = B[l].stuck;
+  r->entries = B[l].entries;
+  r->rgb[0] = L->cr[l];
+  r->rgb[1] = L->cg[l];
+  r->rgb[2] = L->cb[l];
+  r->alpha = (LC_T)(1 - L->T[l]);
+}
+
+/* Lane l's pixel written, and its counters; or with several rays a pixel
+   its ray's result kept. */
 LC_FN void LC_P(laneFinish)(const LC_CTX *C, LC_LT *L, LC_BT *B, int l) {
+  if (B[l].sub) {
+    LC_P(laneResult)(L, B, l, B[l].sub);
+    return;
+  }
   const int x = B[l].x;
   float *px = C->row + 4 * (x - C->x0);
   px[0] = (float)L->cr[l];
@@ -58,20 +94,23 @@ LC_FN void LC_P(laneFinish)(const LC_CTX *C, LC_LT *L, LC_BT *B, int l) {
   pvStatsLost(C->st, B[l].lost, C->sc->frame.badRays && C->sc->frame.badRays[(size_t)C->y * C->width + x]);
   C->st->stuckRays += B[l].stuck;
   if (C->nrec) C->nrec[x - C->x0] = B[l].nr;
-  if (C->rays) {
-    pvWalkResult *r = &C->rays[x - C->x0];
-    memset(r, 0, sizeof *r);
-    r->covered = 1;
-    r->walls = L->walls[l];
-    r->tests = L->tests[l];
-    r->lost = B[l].lost;
-    r->stuck = B[l].stuck;
-    r->entries = B[l].entries;
-    r->rgb[0] = L->cr[l];
-    r->rgb[1] = L->cg[l];
-    r->rgb[2] = L->cb[l];
-    r->alpha = (LC_T)(1 - L->T[l]);
+  if (C->rays) LC_P(laneResult)(L, B, l, &C->rays[x - C->x0]);
+}
+
+/* Lane l's ray walked elsewhere (the float lanes' hand-off to the scalar
+   walk) with result ray and nr crossings recorded: its pixel written with
+   its counters, or with several rays a pixel the ray's result kept. */
+LC_FN void LC_P(laneKeep)(const LC_CTX *C, const LC_BT *B, int l, const pvWalkResult *ray, long nr) {
+  if (B[l].sub) {
+    *B[l].sub = *ray;
+    return;
   }
+  const int x = B[l].x;
+  const pvContext *sc = C->sc;
+  pvPixelOut(ray, C->row + 4 * (x - C->x0), C->st,
+             sc->frame.badRays && sc->frame.badRays[(size_t)C->y * C->width + x]);
+  if (C->nrec) C->nrec[x - C->x0] = nr;
+  if (C->rays) C->rays[x - C->x0] = *ray;
 }
 
 /* One crossing recorded (pvCrossing) for lane l's pixel (cell as the
@@ -146,8 +185,7 @@ LC_FN const pvGrid *LC_P(laneCell)(const LC_CTX *C, LC_LT *L, int l, int b, size
    too near the re-entry bound for its precision). */
 LC_FN const pvFrag *LC_P(laneEnter)(const LC_CTX *C, LC_LT *L, LC_BT *B, int l, double X[3], double *v,
                                     pvPlane *pe) {
-  const pvContext *sc = C->sc;
-  const pvItemBuffer *ib = sc->frame.ib;
+  const pvItemBuffer *ib = B[l].ib;
   for (; B[l].q < B[l].qe; B[l].q++) {
     const pvFrag *fr = &ib->frag[B[l].q];
 #ifdef LC_NEAR
@@ -317,25 +355,45 @@ LC_FN int LC_P(handover)(const LC_CTX *C, LC_LT *L, LC_BT *B, int l) {
 }
 #endif
 
-/* Lane l's walk of the scanline's next pixel the grid covers, from *xNext
-   on (those it does not cover are written at once, their pvWalkResult and
-   crossing count zeroed), started: 0 at the line's end. */
-LC_FN int LC_P(laneStart)(const LC_CTX *C, LC_LT *L, LC_BT *B, int l, int *xNext) {
-  const pvItemBuffer *ib = C->sc->frame.ib;
-  while (*xNext < C->x1) {
-    const int x = (*xNext)++;
+/* Lane l's walk of the scanline's next ray that enters the grid, from
+   *nx on, started: 0 at the line's end.  One ray a pixel: the pixels it
+   does not cover are written at once (their pvWalkResult and crossing
+   count zeroed); several: each ray from its stratum's item buffer, a ray
+   that does not enter the grid kept as zero. */
+LC_FN int LC_P(laneStart)(const LC_CTX *C, LC_LT *L, LC_BT *B, int l, pvLaneNext *nx) {
+  const pvContext *sc = C->sc;
+  while (nx->x < C->x1) {
+    const int x = nx->x, s = nx->s;
+    const pvItemBuffer *ib = nx->sub ? sc->frame.ibs[s] : sc->frame.ib;
     const size_t p = (size_t)C->y * ib->width + x;
-    float *px = C->row + 4 * (x - C->x0);
-    px[0] = px[1] = px[2] = px[3] = 0;
-    if (C->nrec) C->nrec[x - C->x0] = 0;
-    if (ib->start[p] == ib->start[p + 1]) {
-      C->st->pixelsTotal++;
-      if (C->rays) memset(&C->rays[x - C->x0], 0, sizeof C->rays[0]);
-      continue;
+    pvWalkResult *sub = NULL;
+    if (nx->sub) {
+      sub = nx->sub + (size_t)(x - C->x0) * nx->n2 + s;
+      if (++nx->s == nx->n2) {
+        nx->s = 0;
+        nx->x++;
+      }
+      if (ib->start[p] == ib->start[p + 1]) {
+        memset(sub, 0, sizeof *sub);
+        continue;
+      }
+    } else {
+      nx->x++;
+      float *px = C->row + 4 * (x - C->x0);
+      px[0] = px[1] = px[2] = px[3] = 0;
+      if (C->nrec) C->nrec[x - C->x0] = 0;
+      if (ib->start[p] == ib->start[p + 1]) {
+        C->st->pixelsTotal++;
+        if (C->rays) memset(&C->rays[x - C->x0], 0, sizeof C->rays[0]);
+        continue;
+      }
     }
     double *dir = B[l].dir;
-    LC_RAY(C, x, dir);
+    LC_RAY(C, x, s, dir);
     B[l].x = x;
+    B[l].s = s;
+    B[l].ib = ib;
+    B[l].sub = sub;
     B[l].q = ib->start[p];
     B[l].qe = ib->start[p + 1];
     B[l].tDone = -HUGE_VAL;
@@ -377,10 +435,10 @@ LC_FN int LC_P(event)(const LC_CTX *C, LC_LT *L, LC_BT *B, int l, LC_IT why) {
 LC_FN void LC_P(unentered)(const LC_CTX *C, LC_LT *L, LC_BT *B, int l) { LC_P(finish)(C, L, B, l); }
 #endif
 
-/* Give lane l the scanline's next pixel with a walk to do, or make it
+/* Give lane l the scanline's next ray with a walk to do, or make it
    idle. */
-LC_FN void LC_P(refill)(const LC_CTX *C, LC_LT *L, LC_BT *B, int l, int *xNext) {
-  while (LC_P(laneStart)(C, L, B, l, xNext)) {
+LC_FN void LC_P(refill)(const LC_CTX *C, LC_LT *L, LC_BT *B, int l, pvLaneNext *nx) {
+  while (LC_P(laneStart)(C, L, B, l, nx)) {
     LC_START(C, L, B, l, B[l].dir);
     if (LC_P(enter)(C, L, B, l) == 1) return;
     LC_P(unentered)(C, L, B, l);
@@ -388,15 +446,38 @@ LC_FN void LC_P(refill)(const LC_CTX *C, LC_LT *L, LC_BT *B, int l, int *xNext) 
   LC_P(idle)(L, B, l);
 }
 
-/* The scanline: LC_W lanes, each refilled from the next pixel when its
-   ray ends. */
+/* With several rays a pixel, the line's pixels written at its end: each
+   its rays' results added in their order and averaged (pvRayAdd,
+   pvRaysMean: pvWalkModesPixel's arithmetic), with its counters. */
+LC_FN void LC_P(pixels)(const LC_CTX *C, const pvLaneNext *nx) {
+  const uint8_t *bad = C->sc->frame.badRays ? C->sc->frame.badRays + (size_t)C->y * C->width : NULL;
+  for (int x = C->x0; x < C->x1; x++) {
+    const pvWalkResult *r = nx->sub + (size_t)(x - C->x0) * nx->n2;
+    pvWalkResult ray;
+    memset(&ray, 0, sizeof ray);
+    for (int s = 0; s < nx->n2; s++) pvRayAdd(&ray, &r[s]);
+    pvRaysMean(&ray, nx->n2);
+    pvPixelOut(&ray, C->row + 4 * (x - C->x0), C->st, bad && bad[x]);
+    if (C->rays) C->rays[x - C->x0] = ray;
+  }
+}
+
+/* The scanline: LC_W lanes, each refilled from the next ray when its ray
+   ends (the next pixel's, or the next of its pixel's several). */
 static LC_TARGET void LC_P(scan)(const LC_CTX *C) {
   LC_LT L;
   LC_BT B[LC_W];
-  int xNext = C->x0;
+  pvLaneNext nx = {C->x0, 0, C->side * C->side, NULL};
+  if (nx.n2 > 1 && C->x1 > C->x0 &&
+      !(nx.sub = pvMalloc((size_t)(C->x1 - C->x0) * (size_t)nx.n2, sizeof *nx.sub, "the lanes' rays"))) {
+    pvWarn("SIMD engine: out of memory for scanline %d's %d rays a pixel; left black", C->y, nx.n2);
+    memset(C->row, 0, sizeof(float) * 4 * (size_t)(C->x1 - C->x0));
+    C->st->pixelsTotal += C->x1 - C->x0;
+    return;
+  }
   memset(&L, 0, sizeof L);
   memset(B, 0, sizeof B);
-  for (int l = 0; l < LC_W; l++) LC_P(refill)(C, &L, B, l, &xNext);
+  for (int l = 0; l < LC_W; l++) LC_P(refill)(C, &L, B, l, &nx);
   vi active = (vi){0};
   int n = 0;
   long slots = 0, busy = 0, slow = 0;
@@ -416,7 +497,7 @@ static LC_TARGET void LC_P(scan)(const LC_CTX *C) {
     LC_FLUSH(C, &L);
     for (int l = 0; l < LC_W; l++) {
       if (!why[l] || LC_P(event)(C, &L, B, l, why[l])) continue;
-      LC_P(refill)(C, &L, B, l, &xNext);
+      LC_P(refill)(C, &L, B, l, &nx);
       if (B[l].x < 0) {
         active[l] = 0;
         n--;
@@ -426,6 +507,10 @@ static LC_TARGET void LC_P(scan)(const LC_CTX *C) {
   C->st->laneSlots += slots;
   C->st->laneBusy += busy;
   C->st->laneScalar += slow;
+  if (nx.sub) {
+    LC_P(pixels)(C, &nx);
+    free(nx.sub);
+  }
 }
 #ifdef LC_REL_OWN
 #undef LC_REL

@@ -451,21 +451,19 @@ LC_FN int LCF(wenter)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l) {
 }
 
 #if LC_F32
-/* Lane l's pixel handed to the scalar watertight walk (pvWalkModesRay):
-   its whole ray walked again there, the pixel and counters its. */
+/* Lane l's ray handed to the scalar watertight walk (pvWalkModesRay):
+   its whole ray walked again there (from its item buffer), the pixel (or
+   the ray's result, lanedrive.h's laneKeep) and counters its. */
 LC_FN void LCF(whandoff)(const LC_CTX *C, LCF(wbook) * B, int l) {
   const pvContext *sc = C->sc;
   const int x = B[l].x;
   pvWalkResult ray;
   long nr = 0;
   pvCrossing *rec = C->rec ? C->rec + (size_t)(x - C->x0) * C->cap : NULL;
-  pvWalkModesRay(sc, sc->frame.ib, (size_t)C->y * sc->frame.ib->width + x, sc->frame.cam->eye, B[l].dir, &ray,
-                 rec, C->cap, rec ? &nr : NULL);
-  pvPixelOut(&ray, C->row + 4 * (x - C->x0), C->st,
-             sc->frame.badRays && sc->frame.badRays[(size_t)C->y * C->width + x]);
+  pvWalkModesRay(sc, B[l].ib, (size_t)C->y * B[l].ib->width + x, sc->frame.cam->eye, B[l].dir, &ray, rec,
+                 C->cap, rec ? &nr : NULL);
   C->st->handoffs++;
-  if (C->nrec) C->nrec[x - C->x0] = nr;
-  if (C->rays) C->rays[x - C->x0] = ray;
+  LCF(wlaneKeep)(C, B, l, &ray, nr);
 }
 
 /* Lane l's ray stopped (why: 1 at the step bound, 2 not settled in float,
@@ -499,7 +497,7 @@ LC_FN void LCF(wunentered)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int
 /* Lane l's ray in ray space: the book's (pvWtRaySet at its start), or
    where the engine keeps the scanline's (LC_WTRAY: pixel x's). */
 #ifdef LC_WTRAY
-#define LC_WR(C, B, l) (&LC_WTRAY(C, (B)[l].x))
+#define LC_WR(C, B, l) (&LC_WTRAY(C, (B)[l].x, (B)[l].s))
 #else
 #define LC_WR(C, B, l) (&(B)[l].wr)
 #endif

@@ -9,6 +9,7 @@
 
 #include <math.h>
 
+#include "pvgeom.h"
 #include "pvolvis.h"
 #include "pvwalk.h"
 
@@ -99,13 +100,63 @@ static inline float *pvPointRows(const pvContext *sc, const double o[3], const c
 /* The outputs of a lane engine's scanline context, as PV_LANE_LINE sets
    them: pixel x at row + 4 (x - x0), the statistics, pixel x's result at
    rays[x - x0] (or NULL), its crossings at rec + (x - x0) cap (or NULL)
-   and their counts in nrec. */
+   and their counts in nrec; side: the lanes walk side x side rays a
+   pixel (pvLaneSide). */
 #define PV_LANE_OUT                                                                                          \
   float *row;                                                                                                \
   pvStats *st;                                                                                               \
   pvWalkResult *rays;                                                                                        \
   pvCrossing *rec;                                                                                           \
-  long cap, *nrec
+  long cap, *nrec;                                                                                           \
+  int side
+
+/* The side of the n x n rays a lane engine walks a pixel (lanedrive.h):
+   the mode's rays per pixel (pvRaysSide), one (the centre's) where the
+   crossings are recorded (rec not NULL), as pvWalkPixelRecord walks. */
+static inline int pvLaneSide(const pvContext *sc, const void *rec) {
+  return sc->mode.rays > 1 && !rec ? pvRaysSide(sc->mode.rays) : 1;
+}
+
+/* Pixel (x, y)'s ray s of n x n: through its sample point (pvSamplePoint;
+   n 1: the pixel's centre), as pvWalkModesPixel takes it. */
+static inline void pvLaneRay(const pvContext *sc, int x, int y, int s, int n, double dir[3]) {
+  if (n <= 1) {
+    pvCameraRay(sc->frame.cam, x + 0.5, y + 0.5, dir);
+    return;
+  }
+  double px, py;
+  pvSamplePoint(x, y, s, n, &px, &py);
+  pvCameraRay(sc->frame.cam, px, py, dir);
+}
+
+/* The paper's walk's arithmetic (intersect = plane, sampling = face) at
+   any rays per pixel: the mode the SIMD engines' paper lanes walk
+   (lanepaper.h; pvContextFaithful is the one-ray case, walk.c's). */
+static inline int pvModePaper(const pvContext *sc) {
+  return sc->mode.intersect == PV_ISECT_PLANE && sc->mode.sampling == PV_SAMPLE_FACE;
+}
+
+/* A pixel's several rays averaged (pvWalkModesPixel's and the lanes'
+   rule, in one place): ray r added to the pixel's sum *p (zeroed first),
+   in the rays' order s = 0, 1, ...; then the sum of n rays made their
+   mean (colour and opacity; walls, tests and entries stay sums; covered,
+   lost and stuck are 1 if any ray's is). */
+static inline void pvRayAdd(pvWalkResult *p, const pvWalkResult *r) {
+  for (int a = 0; a < 3; a++) p->rgb[a] += r->rgb[a];
+  p->alpha += r->alpha;
+  p->walls += r->walls;
+  p->tests += r->tests;
+  p->entries += r->entries;
+  p->covered |= r->covered;
+  p->lost |= r->lost;
+  p->stuck |= r->stuck;
+}
+static inline void pvRaysMean(pvWalkResult *p, int n) {
+  if (n <= 1) return;
+  const double inv = 1.0 / n;
+  for (int a = 0; a < 3; a++) p->rgb[a] *= inv;
+  p->alpha *= inv;
+}
 
 /* What every SIMD engine's scanline context (lanecore.h's LC_CTX) takes
    from the scene and the call: the eye, the weighting, pixels [x0, x1) of
@@ -124,6 +175,7 @@ static inline float *pvPointRows(const pvContext *sc, const double o[3], const c
                                                                                           : (sc)->stepBound; \
     (C).row = (ROW), (C).st = (ST), (C).rays = (RAYS);                                                       \
     (C).rec = (REC), (C).cap = (REC) ? (CAP) : 0, (C).nrec = (REC) ? (NREC) : NULL;                          \
+    (C).side = pvLaneSide(sc, REC);                                                                          \
   } while (0)
 
 /* Pixel (x, y) of a lane engine by its span function SPAN(sc, fr, y, x0,

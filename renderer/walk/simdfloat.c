@@ -131,8 +131,8 @@ static int haveFma(void) {
 int pvSimdFloatFmaFor(const pvContext *sc) { return sc->mode.simdPath == PV_SIMD_AVX2 ? 0 : haveFma(); }
 
 int pvSimdFloatWalks(const pvContext *sc) {
-  if (!pvContextFaithful(sc)) return pvFwtWalks(sc); /* the default mode: simdfwt.c */
-  if (sc->mode.rays > 1 || !pvContextFaithful(sc) || !pvSimdFloatSupported()) return 0;
+  if (!pvModePaper(sc)) return pvFwtWalks(sc); /* the default mode: simdfwt.c */
+  if (!pvSimdFloatSupported()) return 0;
   if (sc->mode.simdPath != PV_SIMD_AUTO && sc->mode.simdPath != PV_SIMD_AVX2) return 0;
   if (sc->tf->nm < 1) return 0;
   /* 32-bit lane indices: points, cells and planes (every block's) below
@@ -238,10 +238,10 @@ int pvSimdFloatFrameNew(const pvContext *sc, int fma, pvSimdFloatFrame **out) {
         "the float engine (engine = simd-float) walks the paper's mode of one grid or several blocks with "
         "stored planes on an AVX2 processor, below 2^29 points in all, and the default mode (watertight, "
         "preintegrated): found another mode, grid or processor%s%s",
-        pvContextFaithful(sc) ? "" : ": ", pvContextFaithful(sc) ? "" : pvFwtWhyNot(sc));
+        pvModePaper(sc) ? "" : ": ", pvModePaper(sc) ? "" : pvFwtWhyNot(sc));
   pvSimdFloatFrame *fr = pvCalloc(1, sizeof *fr, "float engine frame");
   if (!fr) return PV_ERESOURCE;
-  if (!pvContextFaithful(sc)) { /* the default mode: simdfwt.c's frame */
+  if (!pvModePaper(sc)) { /* the default mode: simdfwt.c's frame */
     const int rc = pvFwtFrameNew(sc,
                                  sc->mode.simdPath == PV_SIMD_AVX512 ? PV_FWT_AVX512
                                  : sc->mode.simdPath == PV_SIMD_AVX2 ? PV_FWT_AVX2

@@ -97,7 +97,6 @@ const char *pvFwtWhyNot(const pvContext *sc) {
       if (!mb->blk[b].model) return "a block without a face model";
       if (mb->blk[b].planes->computed) return "a multi-block scene of computed face planes";
     }
-  if (sc->mode.rays > 1) return "several rays per pixel (it walks one)";
   if (sc->mode.intersect != PV_ISECT_WATERTIGHT || !sc->data->model)
     return "an intersect other than watertight";
   if (sc->mode.sampling != PV_SAMPLE_PREINT || !sc->preint) return "a sampling other than preintegrated";
@@ -147,20 +146,23 @@ typedef struct {
 } fwtJob;
 
 /* The dominant axes (pvWtRaySet's kz) of an image row's rays, made as
-   walkSpan makes them (pvCameraRay through the pixel centre). */
+   walkSpan makes them (pvCameraRay through the pixel centre, or with
+   several rays a pixel through each one's sample point). */
 static void fwtAxesRows(void *ctx, size_t lo, size_t hi, size_t c) {
   const fwtJob *J = ctx;
   const pvCamera *cam = J->sc->frame.cam;
+  const int n = pvLaneSide(J->sc, NULL);
   (void)c;
   for (size_t y = lo; y < hi; y++) {
     uint8_t bits = 0;
-    for (int x = 0; x < cam->width; x++) {
-      double dir[3];
-      pvWtRay wr;
-      pvCameraRay(cam, x + 0.5, (double)y + 0.5, dir);
-      pvWtRaySet(&wr, cam->eye, dir);
-      bits |= (uint8_t)(1u << wr.kz);
-    }
+    for (int x = 0; x < cam->width; x++)
+      for (int s = 0; s < n * n; s++) {
+        double dir[3];
+        pvWtRay wr;
+        pvLaneRay(J->sc, x, (int)y, s, n, dir);
+        pvWtRaySet(&wr, cam->eye, dir);
+        bits |= (uint8_t)(1u << wr.kz);
+      }
     J->axes[y] = bits;
   }
 }
@@ -349,11 +351,13 @@ static void walkSpan(const pvContext *sc, const pvFwtFrame *fr, int y, int x0, i
   const int mb = sc->data->mb != NULL;
   if (mb) C.blank = fr->blank; /* (every block's, one after another) */
   C.lb = mb ? &fr->lb : NULL;
-  /* the rays, here in plain x86-64 code (pvCameraRay's, outside the
-     lanes: no vector state to carry across each call) */
-  const int n = x1 - x0;
-  double(*dir)[3] = pvMalloc((size_t)(n > 0 ? n : 1), sizeof *dir, "float default-mode rays");
-  pvWtRay *wr = pvMalloc((size_t)(n > 0 ? n : 1), sizeof *wr, "float default-mode rays");
+  /* the rays, side x side a pixel (pvLaneSide), here in plain x86-64
+     code (pvCameraRay's, outside the lanes: no vector state to carry
+     across each call) */
+  const int n = x1 - x0, n2 = C.side * C.side;
+  const size_t nr = (size_t)(n > 0 ? n : 1) * (size_t)n2;
+  double(*dir)[3] = pvMalloc(nr, sizeof *dir, "float default-mode rays");
+  pvWtRay *wr = pvMalloc(nr, sizeof *wr, "float default-mode rays");
   if (!dir || !wr) {
     free(dir);
     free(wr);
@@ -362,10 +366,12 @@ static void walkSpan(const pvContext *sc, const pvFwtFrame *fr, int y, int x0, i
     st->pixelsTotal += n;
     return;
   }
-  for (int x = x0; x < x1; x++) {
-    pvCameraRay(sc->frame.cam, x + 0.5, y + 0.5, dir[x - x0]);
-    pvWtRaySet(&wr[x - x0], C.e, dir[x - x0]);
-  }
+  for (int x = x0; x < x1; x++)
+    for (int s = 0; s < n2; s++) {
+      const int r = FW_RAY(&C, x, s);
+      pvLaneRay(sc, x, y, s, C.side, dir[r]);
+      pvWtRaySet(&wr[r], C.e, dir[r]);
+    }
   C.dir = (const double(*)[3])dir;
   C.wr = wr;
 #ifdef PV_FW_HAVE

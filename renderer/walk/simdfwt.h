@@ -65,8 +65,8 @@ typedef struct {
   int32_t coff[8];    /* corner q's point at p0 + coff[q] (one grid; the blocks': their shapes) */
   int32_t dTab[5][8]; /* lanedrive.h's cross: the change across face f (6, 7: 0), times 4 but the cell's */
   size_t copy;        /* floats per copy of the frame's points, 4 a point */
-  const double (*dir)[3]; /* pixel x's ray at dir[x - x0] (pvCameraRay), */
-  const pvWtRay *wr;      /* ... in ray space at wr[x - x0] (pvWtRaySet) */
+  const double (*dir)[3]; /* pixel x's ray s at dir[FW_RAY(x, s)] (pvCameraRay), */
+  const pvWtRay *wr;      /* ... in ray space at wr[FW_RAY(x, s)] (pvWtRaySet) */
   /* (what lanecore.h's paper pieces read: no planes relative to the eye,
      no frame points but the float engine's own) */
   const float *fam[3], *pts;
@@ -107,8 +107,10 @@ static inline void fwPlane(const fwCtx *C, int f, size_t fi, size_t p0, pvPlane 
 #define LC_WT                       1
 #define LC_REL(C)                   0
 #define LC_PLANEIDX                 0
-#define LC_RAY(C, x, d)             memcpy(d, (C)->dir[(x) - (C)->x0], sizeof(double[3]))
-#define LC_WTRAY(C, x)              ((C)->wr[(x) - (C)->x0])
+#define LC_RAY(C, x, s, d)          memcpy(d, (C)->dir[FW_RAY(C, x, s)], sizeof(double[3]))
+#define LC_WTRAY(C, x, s)           ((C)->wr[FW_RAY(C, x, s)])
+/* pixel x's ray s of the scanline's side x side a pixel: its place in dir and wr */
+#define FW_RAY(C, x, s) (((x) - (C)->x0) * (C)->side * (C)->side + (s))
 
 /* The scanline of C's multi-block scene in the AVX2 or (avx512) AVX-512
    lanes (simdfwtmb.c). */

@@ -66,6 +66,7 @@ typedef struct {
   float *row;
   pvStats *st;
   pvWalkResult *rays;
+  int side; /* side x side rays a pixel (pvLaneSide) */
 } simdCtx;
 
 /* Where the lanes' cells get their face planes (the planes' hook): face f's
@@ -300,8 +301,7 @@ void pvSimdFrameNix(pvSimdFrame *fr) {
 pvSimdPath pvSimdFramePath(const pvSimdFrame *fr) { return fr->path; }
 
 int pvSimdWalks(const pvContext *sc) {
-  if (sc->mode.rays > 1) return 0;
-  if (pvContextFaithful(sc)) return 1;
+  if (pvModePaper(sc)) return 1; /* (any rays a pixel: lanedrive.h) */
   return sc->mode.intersect == PV_ISECT_WATERTIGHT && sc->data->model &&
          (sc->mode.sampling == PV_SAMPLE_FACE || sc->mode.sampling == PV_SAMPLE_TRILINEAR ||
           (sc->mode.sampling == PV_SAMPLE_PREINT && sc->preint));

@@ -960,20 +960,9 @@ void pvWalkModesPixel(const pvContext *sc, int x, int y, pvWalkResult *ray) {
     pvCameraRay(sc->frame.cam, px, py, dir);
     pvWalkModesRay(sc, n == 1 ? sc->frame.ib : sc->frame.ibs[s], p, sc->frame.cam->eye, dir, &r, NULL, 0,
                    NULL);
-    for (int a = 0; a < 3; a++) ray->rgb[a] += r.rgb[a];
-    ray->alpha += r.alpha;
-    ray->walls += r.walls;
-    ray->tests += r.tests;
-    ray->entries += r.entries;
-    ray->covered |= r.covered;
-    ray->lost |= r.lost;
-    ray->stuck |= r.stuck;
+    pvRayAdd(ray, &r);
   }
-  if (n > 1) {
-    const double inv = 1.0 / (n * n);
-    for (int a = 0; a < 3; a++) ray->rgb[a] *= inv;
-    ray->alpha *= inv;
-  }
+  pvRaysMean(ray, n * n);
 }
 
 void pvWalkPixelRecord(const pvContext *sc, int x, int y, pvWalkResult *ray, pvCrossing *rec, long cap,
