@@ -548,14 +548,15 @@ LC_FN vt LCF(faceVal)(const LC_CTX *C, vi p0, vi bf, const vi *fidx, const vi *g
    rays a pixel the ray's number s, its item buffer and where its result
    is kept (sub; NULL: one ray, the pixel written at once). */
 #define LC_BOOK                                                                                              \
-  int x, s;                                                                                                  \
-  const pvItemBuffer *ib;                                                                                    \
-  pvWalkResult *sub;                                                                                         \
+  int x;                                                                                                     \
   uint32_t q, qe;                                                                                            \
+  int s;                                                                                                     \
   double tDone;                                                                                              \
   double dir[3];                                                                                             \
   int lost, stuck, entries;                                                                                  \
-  long nr
+  long nr;                                                                                                   \
+  const pvItemBuffer *ib;                                                                                    \
+  pvWalkResult *sub
 
 /* the paper's walk (unless LC_PAPER is 0), then the watertight walk */
 #if !defined(LC_PAPER) || LC_PAPER
