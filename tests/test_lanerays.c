@@ -259,8 +259,9 @@ static void runGrid(const char *name) {
                 "engine %ld of %ld covered pixels beyond %g\n",
                 name, t.cells, t.pixels, t.floatApart, t.floatPixels, PVH_FUZZ_FLOAT_TOL);
   /* simd: 4 modes x 3 layouts; simd-float: the paper's mode (stored,
-     blocks) and the default mode (3 layouts), where it has AVX2; x 2 */
-  assert_int_equal(t.cells, 2 * (12 + (pvSimdFloatSupported() ? 5 : 0)));
+     blocks) and the watertight walk's 3 samplings (3 layouts), where it
+     has AVX2; x 2 (rays 4, 9) */
+  assert_int_equal(t.cells, 2 * (12 + (pvSimdFloatSupported() ? 11 : 0)));
 }
 
 static void test_bluntfin(void **state) {
