@@ -284,6 +284,9 @@ LC_FN vi LC_P(cross)(const LC_CTX *C, LC_LT *L, vi run, vi bf, const int byIJK) 
   L->jj += (m2 - m3) & mv;
   L->kk += (m4 - m5) & mv;
   L->fe = LCF(seli)(mv, bf ^ 1, L->fe);
+#ifdef LC_LEAVEFACE /* a walk that reads the face a lane left by (simdfwtslab.c: a slab's face) */
+  L->fe = LCF(seli)(leave, bf | 8, L->fe);
+#endif
   (void)byIJK;
 #if LC_AVX2 && LC_F32
 #define LC_D(q)                                                                                              \
@@ -446,6 +449,7 @@ LC_FN void LC_P(refill)(const LC_CTX *C, LC_LT *L, LC_BT *B, int l, pvLaneNext *
   LC_P(idle)(L, B, l);
 }
 
+#ifndef LC_NOSCAN /* (a walk with a driver of its own: simdfwtslab.c) */
 /* With several rays a pixel, the line's pixels written at its end: each
    its rays' results added in their order and averaged (pvRayAdd,
    pvRaysMean: pvWalkModesPixel's arithmetic), with its counters. */
@@ -512,6 +516,7 @@ static LC_TARGET void LC_P(scan)(const LC_CTX *C) {
     free(nx.sub);
   }
 }
+#endif
 #ifdef LC_REL_OWN
 #undef LC_REL
 #undef LC_REL_OWN
