@@ -43,7 +43,8 @@ static int never(const pvContext *sc UNUSED) { return 0; }
    scalar walk's bit for bit (tests/test_onelane.c).  Where the lane core
    does not yet walk, it walks by the scalar walks themselves (walk.c's
    pvWalkPixel, walkmodes.c's pvWalkModesPixel):
-   - rays > 1 (the lanes walk one ray a pixel),
+   - rays > 1 (the SIMD engine's lanes walk strata now, lanedrive.h; the
+     one lane's strata against pvWalkModesPixel's average not yet checked),
    - intersect = plane with trilinear or preintegrated sampling, and the
      plane-double and patch intersects (walkmodes.c's own walks),
    - watertight without a face model, preintegrated without its table
@@ -54,6 +55,7 @@ static int never(const pvContext *sc UNUSED) { return 0; }
    pvWalkModesSlab: resumable at a slab's end, walk.c and walkmodes.c)
    and the float engine's hand-offs (pvWalkModesPixel). */
 static int scalarLanes1(const pvContext *sc) {
+  if (sc->mode.rays > 1) return 0;
   if (!(pvContextFaithful(sc) || sc->mode.intersect == PV_ISECT_WATERTIGHT) || !pvSimdWalks(sc)) return 0;
   if (sc->data->mb)
     for (int b = 0; b < sc->data->mb->nb; b++)
@@ -122,8 +124,6 @@ static int simdLayout(const pvContext *sc, const char *name, int computed, int b
                       "engine = %s walks a multi-block scene with stored face planes, found the computed "
                       "store in block %d ([grid] planes = computed, or auto on a block of %zu points)",
                       name, b, pvGridPoints(sc->data->mb->blk[b].grid));
-  if (sc->mode.rays > 1)
-    return refuse(buf, n, "engine = %s walks one ray per pixel, found rays = %d", name, sc->mode.rays);
   if (sc->data->planes->computed && !computed)
     return refuse(buf, n,
                   "engine = %s reads stored face planes, found the computed store ([grid] planes = computed, "
@@ -212,7 +212,7 @@ static int floatWalks(const pvContext *sc, char *buf, size_t n) {
     return 1;
   }
   if (!simdLayout(sc, "simd-float", 0, 1, buf, n)) return 0;
-  if (!pvContextFaithful(sc))
+  if (!pvModePaper(sc))
     return refuse(buf, n,
                   "engine = simd-float walks the paper's mode (intersect = plane, sampling = face) and the "
                   "watertight walk, found intersect = %s, sampling = %s",
@@ -233,7 +233,7 @@ static int floatWalks(const pvContext *sc, char *buf, size_t n) {
 static int floatLanes(const pvContext *sc UNUSED, const void *frame UNUSED) { return 8; }
 
 static const char *floatIsa(const pvContext *sc, const void *frame) {
-  if (!pvContextFaithful(sc)) /* the default mode (simdfwt.c) */
+  if (!pvModePaper(sc)) /* the default mode (simdfwt.c) */
     return frame ? pvSimdFloatFrameIsa(frame)
            : sc->mode.simdPath == PV_SIMD_AVX512 ||
                    (sc->mode.simdPath != PV_SIMD_AVX2 && pvFwtIsaSupported(PV_FWT_AVX512))
