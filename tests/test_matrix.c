@@ -43,14 +43,9 @@ static const int stores[2] = {PV_PLANES_STORED, PV_PLANES_COMPUTED};
 static const char *expected(int e, int isect, int samp, int store, int blocks) {
   const int paper = isect == PV_ISECT_PLANE && samp == PV_SAMPLE_FACE;
   if (e == PV_ENGINE_SCALAR) return NULL;
-  /* the paper's mode and the default mode walk blocks of stored planes */
-  if (blocks > 1 && e == PV_ENGINE_SIMD_FLOAT && store == PV_PLANES_COMPUTED)
-    return "engine = simd-float walks a multi-block scene with stored face planes, found the computed "
-           "store in block 0";
+  /* (either store, one grid or blocks: every SIMD engine's planes hook) */
+  (void)store, (void)blocks;
   if (e == PV_ENGINE_SIMD) {
-    if (blocks > 1 && store == PV_PLANES_COMPUTED)
-      return "engine = simd walks a multi-block scene with stored face planes, found the computed store in "
-             "block 0";
     if (isect == PV_ISECT_PLANE && !paper)
       return "engine = simd walks the paper's mode (intersect = plane, sampling = face) and the watertight "
              "walk";
@@ -59,8 +54,6 @@ static const char *expected(int e, int isect, int samp, int store, int blocks) {
   if (isect == PV_ISECT_WATERTIGHT &&
       samp == PV_SAMPLE_PREINT) /* the default mode: simdfwt.c, either store */
     return pvSimdFloatSupported() ? NULL : "has no AVX2";
-  if (store == PV_PLANES_COMPUTED)
-    return "engine = simd-float reads stored face planes, found the computed store";
   if (!paper) return "engine = simd-float walks the paper's mode (intersect = plane, sampling = face)";
   if (!pvSimdFloatSupported()) return "has no AVX2";
   return NULL;

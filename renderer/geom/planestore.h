@@ -47,6 +47,22 @@ PV_PS_INLINE void pvFacePlaneOf(const float *a, const float *b, const float *c, 
   pvFacePlaneOfD(A, B, C, D, pl);
 }
 
+/* Face f's plane of the cell whose first point is p0 (fi: its index in
+   family f >> 1): the stored plane, or in the computed store the plane
+   made from the face's corners by the rule above (the same bits). */
+PV_PS_INLINE void pvFacePlaneAt(const pvFacePlanes *fp, int f, size_t fi, size_t p0, pvPlane *out) {
+  if (!fp->computed) {
+    *out = fp->fam[f >> 1][fi];
+    return;
+  }
+  const pvGrid *g = fp->grid;
+  const size_t sj = (size_t)g->ni, sk = sj * (size_t)g->nj;
+  const float *x = g->xyz + 3 * p0;
+  const uint8_t *fc = pvFaceCorner[f];
+  pvFacePlaneOf(x + 3 * pvCornerOffset(fc[0], sj, sk), x + 3 * pvCornerOffset(fc[1], sj, sk),
+                x + 3 * pvCornerOffset(fc[2], sj, sk), x + 3 * pvCornerOffset(fc[3], sj, sk), out);
+}
+
 /* A cell's six face planes: p[f] points into the store or at buf[f]. */
 typedef struct {
   const pvPlane *p[6];

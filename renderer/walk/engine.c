@@ -68,34 +68,22 @@ static void scalarRecord(const pvContext *sc, const void *frame, int x, int y, p
 
 /* --------------------------------------------------- simd (simdwalk.c) */
 
-/* 1 if a SIMD engine (name) walks sc's layout (and store: computed planes
-   only where computed is 1; a multi-block scene where blocks is 1), else 0
-   with the reason in buf. */
-static int simdLayout(const pvContext *sc, const char *name, int computed, int blocks, char *buf, size_t n) {
+/* 1 if a SIMD engine (name) walks sc's layout (a multi-block scene where
+   blocks is 1; either store, on every block: the lanes' planes hook,
+   laneblock.h), else 0 with the reason in buf. */
+static int simdLayout(const pvContext *sc, const char *name, int blocks, char *buf, size_t n) {
   if (sc->data->mb && !blocks)
     return refuse(buf, n,
                   "engine = %s walks one grid (its lanes are not handed over at a block's linked face), "
                   "found a multi-block scene of %d blocks",
                   name, sc->data->mb->nb);
-  if (sc->data->mb)
-    for (int b = 0; b < sc->data->mb->nb; b++)
-      if (sc->data->mb->blk[b].planes->computed)
-        return refuse(buf, n,
-                      "engine = %s walks a multi-block scene with stored face planes, found the computed "
-                      "store in block %d ([grid] planes = computed, or auto on a block of %zu points)",
-                      name, b, pvGridPoints(sc->data->mb->blk[b].grid));
   if (sc->mode.rays > 1)
     return refuse(buf, n, "engine = %s walks one ray per pixel, found rays = %d", name, sc->mode.rays);
-  if (sc->data->planes->computed && !computed)
-    return refuse(buf, n,
-                  "engine = %s reads stored face planes, found the computed store ([grid] planes = computed, "
-                  "or auto on a grid of %zu points)",
-                  name, pvGridPoints(sc->data->grid));
   return 1;
 }
 
 static int simdWalks(const pvContext *sc, char *buf, size_t n) {
-  if (!simdLayout(sc, "simd", 1, 1, buf, n)) return 0;
+  if (!simdLayout(sc, "simd", 1, buf, n)) return 0;
   if (sc->mode.simdPath != PV_SIMD_AUTO && !pvSimdPathSupported((pvSimdPath)sc->mode.simdPath))
     return refuse(buf, n, "engine = simd: this processor does not run [render] simd = %s",
                   pvSimdPathName((pvSimdPath)sc->mode.simdPath));
@@ -163,16 +151,16 @@ static void simdRecord(const pvContext *sc, const void *frame, int x, int y, pvW
 
 static int floatWalks(const pvContext *sc, char *buf, size_t n) {
   if (sc->mode.intersect == PV_ISECT_WATERTIGHT && sc->mode.sampling == PV_SAMPLE_PREINT) {
-    /* the default mode: simdfwt.c (one grid of computed planes too; blocks
-       of stored planes, each lane handed over at a linked face) */
-    if (!simdLayout(sc, "simd-float", 1, 1, buf, n)) return 0;
+    /* the default mode: simdfwt.c (one grid or blocks, each lane handed
+       over at a linked face; either store) */
+    if (!simdLayout(sc, "simd-float", 1, buf, n)) return 0;
     if (!pvSimdFloatSupported())
       return refuse(buf, n, "engine = simd-float runs AVX2 lanes: this processor has no AVX2");
     const char *why = pvFwtWhyNot(sc);
     if (why) return refuse(buf, n, "engine = simd-float in the default mode does not walk %s", why);
     return 1;
   }
-  if (!simdLayout(sc, "simd-float", 0, 1, buf, n)) return 0;
+  if (!simdLayout(sc, "simd-float", 1, buf, n)) return 0;
   if (!pvContextFaithful(sc))
     return refuse(buf, n,
                   "engine = simd-float walks the paper's mode (intersect = plane, sampling = face) and the "

@@ -7,7 +7,10 @@
 ** whole store, so the vector loads of one block's walk read every block;
 ** the block a lane is in is the one whose cells hold its cell index
 ** (pvLaneBlockOf).  The lanes' hand-over at a block's linked face
-** (lanedrive.h, LC_MB) is what reads the rest.
+** (lanedrive.h, LC_MB) is what reads the rest.  Each block's face planes
+** come from that block's own store, stored or computed (pvLanePlane, the
+** engines' planes hook): a frame keeps planes relative to the eye only
+** where every block's are stored (pvLaneBlocks.computed 0).
 */
 #ifndef LANEBLOCK_H
 #define LANEBLOCK_H
@@ -17,6 +20,7 @@
 #include <string.h>
 
 #include "facetopo.h"
+#include "planestore.h"
 #include "pvolvis.h"
 #include "pvprivate.h"
 
@@ -54,11 +58,12 @@ typedef struct {
   long long gd[PV_LB_N]; /* unscaled */
 } pvLaneBlock;
 
-/* The blocks of the frame's stores, and their count; code[c][f]: corner
-   c of face f as a cell's corner number q (pvCornerOffset: q & 1 + (q >> 1
-   & 1) sj + (q >> 2) sk), 6 and 7 face 0's (a lane with no exit). */
+/* The blocks of the frame's stores, and their count (computed: how many
+   of them have the computed store); code[c][f]: corner c of face f as a
+   cell's corner number q (pvCornerOffset: q & 1 + (q >> 1 & 1) sj + (q >>
+   2) sk), 6 and 7 face 0's (a lane with no exit). */
 typedef struct {
-  int nb;
+  int nb, computed;
   pvLaneBlock *blk;
   int32_t code[4][8];
 } pvLaneBlocks;
@@ -96,6 +101,7 @@ static inline int pvLaneBlocksSet(pvLaneBlocks *lb, const pvMultiBlock *mb, cons
     const pvGrid *g = B->grid;
     pvLaneBlock *L = &lb->blk[b];
     L->mb = B;
+    lb->computed += B->planes->computed != 0;
     L->cell = (long long)*nc;
     L->point = (long long)*np;
     for (int f = 0; f < 3; f++) {
@@ -113,6 +119,22 @@ static inline int pvLaneBlocksSet(pvLaneBlocks *lb, const pvMultiBlock *mb, cons
     *nc += pvGridCells(g);
   }
   return PV_OK;
+}
+
+/* The planes' hook of the lanes (LC_PLANE): face f's plane (fi its index
+   in the stores' family f >> 1) of the cell whose first point is p0, both
+   indices into the frame's stores; from the store of the block that holds
+   the cell (lb; one grid, lb NULL: fp), stored or computed by that
+   store's rule (planestore.h's pvFacePlaneAt: the stored plane's bits). */
+static inline void pvLanePlane(const pvFacePlanes *fp, const pvLaneBlocks *lb, int f, size_t fi, size_t p0,
+                               pvPlane *out) {
+  if (lb) {
+    const pvLaneBlock *lk = &lb->blk[pvLaneBlockOfPoint(lb, (long long)p0)];
+    fp = lk->mb->planes;
+    fi -= (size_t)lk->plane[f >> 1];
+    p0 -= (size_t)lk->point;
+  }
+  pvFacePlaneAt(fp, f, fi, p0, out);
 }
 
 #endif

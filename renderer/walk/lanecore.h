@@ -308,7 +308,7 @@ LC_FN const pvGrid *LCF(gridAt)(const LC_CTX *C, long long p, int f, long long f
   const pvLaneBlock *lk = &C->lb->blk[b];
   *q = (size_t)(p / LC_ISCALE - lk->point);
   *fv = lk->mb->field->v;
-  if (P) *P = lk->mb->planes->fam[f >> 1][fi / LC_ISCALE - lk->plane[f >> 1]];
+  if (P) LC_PLANE(C, f, (size_t)fi / LC_ISCALE, (size_t)p / LC_ISCALE, P); /* (the block's store) */
   if (blk) *blk = b;
   return lk->mb->grid;
 #else
@@ -321,8 +321,9 @@ LC_FN const pvGrid *LCF(gridAt)(const LC_CTX *C, long long p, int f, long long f
 }
 
 /* Face f's plane in every lane (fi its index in the face's family, as the
-   lanes keep it): the frame's (rel: offsets relative to the eye), or with
-   no frame the face plane itself (LC_PLANE), d - n.e here.  Its normal in
+   lanes keep it): the frame's (rel: offsets relative to the eye), or
+   else the face plane itself (LC_PLANE), relative to the eye here as the
+   frame makes it (pvPlaneEyeRow, rounded once: the frame's bits).  Its normal in
    n, n.d in *nd, the lanes whose ray goes out through it in *out (nd with
    the sign of the lane's handedness, hsign its sign bit: pvFaceSideOut
    times h); returns the ray's parameter on it. */
@@ -332,16 +333,16 @@ LC_FN vt LCF(facePlane)(const LC_CTX *C, int f, vi fi, vi p0, vt dx, vt dy, vt d
   if (rel) {
     LCF(rows4)(C->fam[f >> 1], LC_ROW(fi), &n0, &n1, &n2, &dr);
   } else {
-    const vt e0 = LC_ALL(C->e[0]), e1 = LC_ALL(C->e[1]), e2 = LC_ALL(C->e[2]);
     for (int l = 0; l < LC_W; l++) {
       pvPlane P;
+      double o[4];
       LC_PLANE(C, f, (size_t)fi[l] / LC_ISCALE, (size_t)p0[l] / LC_ISCALE, &P);
-      n0[l] = P.n[0];
-      n1[l] = P.n[1];
-      n2[l] = P.n[2];
-      dr[l] = (LC_T)P.d;
+      pvPlaneEyeRow(&P, C->e, o);
+      n0[l] = (LC_T)o[0];
+      n1[l] = (LC_T)o[1];
+      n2[l] = (LC_T)o[2];
+      dr[l] = (LC_T)o[3];
     }
-    dr = dr - (n0 * e0 + n1 * e1 + n2 * e2);
   }
   const vt nd = LC_MADD(n2, dz, LC_MADD(n1, dy, n0 * dx));
   const vt t = dr / nd;

@@ -166,8 +166,8 @@ LC_FN const pvFrag *LC_P(laneEnter)(const LC_CTX *C, LC_LT *L, LC_BT *B, int l, 
       X[0] = C->e[0] + t * d[0];
       X[1] = C->e[1] + t * d[1];
       X[2] = C->e[2] + t * d[2];
-#if LC_MB
-      *pe = fp->fam[fe >> 1][idx[fe]];
+#if LC_MB /* (the block's store, stored or computed) */
+      pvFacePlaneAt(fp, fe, idx[fe], p0, pe);
 #else
       LC_PLANE(C, fe, idx[fe], p0, pe);
 #endif

@@ -3,7 +3,11 @@
 ** (engine = simd-float): one AVX2 register of 8 rays, each lane refilled from
 ** the scanline's next pixel.  Per frame, in double and then rounded once: the
 ** face planes' offsets and the points relative to the eye (d - n.e), so float
-** keeps its 24 bits for the cell at hand wherever the grid lies.  Per step in
+** keeps its 24 bits for the cell at hand wherever the grid lies; on the
+** computed store (of one grid or of any block) the frame keeps no planes and
+** the lanes make each plane where they reach its cell, by the store's rule in
+** double and then relative to the eye rounded once as the frame does (the
+** planes' hook, sfPlane: the stored planes' image bit for bit).  Per step in
 ** float: plane tests, exit point, face value, transfer lookup, exponential and
 ** compositing; FMA where the processor has it (chosen at run time).  Not the
 ** scalar walk's bits: docs/DESIGN.md, "renderer/walk/simdfloat.c".  The walk
@@ -23,7 +27,8 @@
 #include "walkinline.h"
 
 struct pvSimdFloatFrame {
-  float *fam[3]; /* per face plane: n0 n1 n2 (its float normal), d - n.eye */
+  float *fam[3]; /* per face plane: n0 n1 n2 (its float normal), d - n.eye;
+                    NULL where a grid's planes are computed */
   float *pts;    /* per point: x y z relative to the eye, the field's value */
   float *reg;    /* per transfer region: cx rgb | slopes ax | sig sigSlope 0 0 */
   int32_t bin[PV_TF_BINS];
@@ -40,7 +45,7 @@ struct pvSimdFloatFrame {
 typedef struct {
   const pvContext *sc;
   const pvSimdFloatFrame *fr;
-  int rel;             /* 1: the frame's planes */
+  int rel;             /* 1: the frame's planes, 0: the planes' hook (sfPlane) */
   const float *fam[3]; /* the frame's planes */
   const float *pts;    /* the frame's points relative to the eye, and values */
   const float *xyz, *fv;
@@ -62,10 +67,11 @@ typedef struct {
 } sfCtx;
 
 /* Face f's plane fi of the cell whose first point is p0 (the planes'
-   hook): the stored planes. */
+   hook): from its grid's store (its block's on a multi-block scene),
+   stored or computed (laneblock.h's pvLanePlane); lanecore.h's facePlane
+   makes it relative to the eye as the frame would (pvPlaneEyeRow). */
 static inline void sfPlane(const sfCtx *C, int f, size_t fi, size_t p0, pvPlane *out) {
-  (void)p0;
-  *out = C->sc->data->planes->fam[f >> 1][fi];
+  pvLanePlane(C->sc->data->planes, C->lb, f, fi, p0, out);
 }
 
 #if defined(__x86_64__) || defined(__i386__)
@@ -143,7 +149,6 @@ int pvSimdFloatWalks(const pvContext *sc) {
   for (int b = 0; b < (mb ? mb->nb : 1); b++) {
     const pvGrid *g = mb ? mb->blk[b].grid : sc->data->grid;
     const pvFacePlanes *fp = mb ? mb->blk[b].planes : sc->data->planes;
-    if (fp->computed) return 0;
     np += pvGridPoints(g);
     nc += pvGridCells(g);
     for (int f = 0; f < 3; f++) npl[f] += fp->count[f];
@@ -154,12 +159,12 @@ int pvSimdFloatWalks(const pvContext *sc) {
   return 1;
 }
 
-/* One grid's planes (relative to the eye, rounded once) and points
-   (relative to the eye) with values into fam and pts from plane q0[f] and
-   point p0 on. */
+/* One grid's planes (relative to the eye, rounded once; none where the
+   frame keeps none) and points (relative to the eye) with values into fam
+   and pts from plane q0[f] and point p0 on. */
 static void sfGridRows(const pvContext *sc, const pvGrid *g, const pvField *fd, const pvFacePlanes *fp,
                        pvSimdFloatFrame *fr, const long long q0[3], long long p0) {
-  for (int f = 0; f < 3; f++)
+  for (int f = 0; f < 3 && fr->fam[0]; f++)
     for (size_t q = 0; q < fp->count[f]; q++) { /* the offset relative to the eye rounded once */
       double o[4];
       pvPlaneEyeRow(fp->fam[f] + q, sc->frame.cam->eye, o);
@@ -173,46 +178,24 @@ static void sfGridRows(const pvContext *sc, const pvGrid *g, const pvField *fd, 
   }
 }
 
-/* The planes and points of every block of sc (one grid: sc's), one after
-   another, and a multi-block scene's blocks (laneblock.h) and blanked
-   cells. */
+/* The planes (where every grid's are stored) and points of every block of
+   sc (one grid: sc's), one after another, and a multi-block scene's blocks
+   (laneblock.h) and blanked cells. */
 static int sfFrameRows(const pvContext *sc, pvSimdFloatFrame *fr) {
   const pvMultiBlock *mb = sc->data->mb;
   const int nb = mb ? mb->nb : 1;
-  size_t np = 0, nc = 0, npl[3] = {0, 0, 0};
+  size_t np, nc, npl[3];
   int blanks = 0;
   if (mb) {
-    if (!(fr->lb.blk = pvCalloc((size_t)nb, sizeof *fr->lb.blk, "float engine blocks"))) return PV_ERESOURCE;
-    fr->lb.nb = nb;
-    for (int f = 0; f < 8; f++) {
-      size_t o[4];
-      faceOffsets(f < 6 ? f : 0, 2, 4, o);
-      for (int c = 0; c < 4; c++) fr->lb.code[c][f] = (int32_t)o[c];
-    }
+    if (pvLaneBlocksSet(&fr->lb, mb, "float engine blocks", &np, &nc, npl)) return PV_ERESOURCE;
+    for (int b = 0; b < nb; b++) blanks |= mb->blk[b].cellBlank != NULL;
+  } else {
+    np = pvGridPoints(sc->data->grid);
+    nc = pvGridCells(sc->data->grid);
+    for (int f = 0; f < 3; f++) npl[f] = sc->data->planes->count[f];
   }
-  for (int b = 0; b < nb; b++) {
-    const pvGrid *g = mb ? mb->blk[b].grid : sc->data->grid;
-    const pvFacePlanes *fp = mb ? mb->blk[b].planes : sc->data->planes;
-    if (mb) {
-      pvLaneBlock *L = &fr->lb.blk[b];
-      ptrdiff_t dC[3], dP[3], dF[3][3];
-      L->mb = &mb->blk[b];
-      L->cell = (long long)nc;
-      L->point = (long long)np;
-      for (int f = 0; f < 3; f++) L->plane[f] = (long long)npl[f];
-      L->cells = (long long)pvGridCells(g);
-      pvAxisDeltas(g->ni, g->nj, (ptrdiff_t)fp->ni, (ptrdiff_t)fp->nj, dC, dP, dF);
-      const long long gd[PV_LB_N] = {g->ni - 1, g->nj - 1, g->nk - 1, dC[1],    dC[2],
-                                     dP[1],     dP[2],     dF[1][0],  dF[2][0], dF[1][1],
-                                     dF[2][1],  dF[1][2],  dF[2][2],  L->point, b};
-      memcpy(L->gd, gd, sizeof gd);
-      blanks |= mb->blk[b].cellBlank != NULL;
-    }
-    np += pvGridPoints(g);
-    nc += pvGridCells(g);
-    for (int f = 0; f < 3; f++) npl[f] += fp->count[f];
-  }
-  for (int f = 0; f < 3; f++)
+  const int stored = mb ? !fr->lb.computed : !sc->data->planes->computed;
+  for (int f = 0; f < 3 && stored; f++)
     if (!(fr->fam[f] = pvMalloc(npl[f] ? 4 * npl[f] : 4, sizeof(float), "float engine planes")))
       return PV_ERESOURCE;
   if (!(fr->pts = pvMalloc(4 * (np ? np : 1), sizeof(float), "float engine points"))) return PV_ERESOURCE;
@@ -235,8 +218,8 @@ int pvSimdFloatFrameNew(const pvContext *sc, int fma, pvSimdFloatFrame **out) {
   if (!pvSimdFloatWalks(sc))
     return pvErrSet(
         PV_ECONFIG,
-        "the float engine (engine = simd-float) walks the paper's mode of one grid or several blocks with "
-        "stored planes on an AVX2 processor, below 2^29 points in all, and the default mode (watertight, "
+        "the float engine (engine = simd-float) walks the paper's mode of one grid or several blocks on an "
+        "AVX2 processor, below 2^29 points in all, and the default mode (watertight, "
         "preintegrated): found another mode, grid or processor%s%s",
         pvContextFaithful(sc) ? "" : ": ", pvContextFaithful(sc) ? "" : pvFwtWhyNot(sc));
   pvSimdFloatFrame *fr = pvCalloc(1, sizeof *fr, "float engine frame");
@@ -307,7 +290,7 @@ static void walkSpan(const pvContext *sc, const pvSimdFloatFrame *fr, int y, int
   sfCtx C;
   memset(&C, 0, sizeof C);
   C.fr = fr;
-  C.rel = 1;
+  C.rel = fr->fam[0] != NULL; /* (none: a grid's planes computed) */
   for (int f = 0; f < 3; f++) C.fam[f] = fr->fam[f];
   C.pts = fr->pts;
   C.reg = fr->reg;

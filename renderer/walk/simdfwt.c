@@ -93,10 +93,8 @@ static void fwtSize(const pvContext *sc, size_t *np, size_t *nc) {
 const char *pvFwtWhyNot(const pvContext *sc) {
   const pvMultiBlock *mb = sc->data->mb;
   if (mb)
-    for (int b = 0; b < mb->nb; b++) {
+    for (int b = 0; b < mb->nb; b++)
       if (!mb->blk[b].model) return "a block without a face model";
-      if (mb->blk[b].planes->computed) return "a multi-block scene of computed face planes";
-    }
   if (sc->mode.rays > 1) return "several rays per pixel (it walks one)";
   if (sc->mode.intersect != PV_ISECT_WATERTIGHT || !sc->data->model)
     return "an intersect other than watertight";

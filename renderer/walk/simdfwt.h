@@ -75,10 +75,11 @@ typedef struct {
   const pvLaneBlocks *lb; /* a multi-block scene: the frame's blocks */
 } fwCtx;
 
-/* Face f's plane fi (the planes' hook; the walk reads pvCellPlanesAt's). */
+/* Face f's plane fi of the cell whose first point is p0 (the planes' hook:
+   from its grid's store, on a multi-block scene its block's, stored or
+   computed; laneblock.h's pvLanePlane; the walk reads pvCellPlanesAt's). */
 static inline void fwPlane(const fwCtx *C, int f, size_t fi, size_t p0, pvPlane *out) {
-  (void)p0;
-  *out = C->sc->data->planes->fam[f >> 1][fi];
+  pvLanePlane(C->sc->data->planes, C->lb, f, fi, p0, out);
 }
 
 #if defined(__x86_64__)

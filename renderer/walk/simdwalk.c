@@ -38,8 +38,7 @@ struct pvSimdFrame {
 /* What every lane of one scanline reads. */
 typedef struct {
   const pvContext *sc;
-  const double *fam[3];   /* the frame's planes (rel), or */
-  const pvPlane *pfam[3]; /* the face planes (no frame) */
+  const double *fam[3]; /* the frame's planes (rel), or none: the planes' hook (simdPlane) */
   int rel;
   const float *xyz, *fv;
   const float *pts;  /* the frame's points and values (x y z value), or NULL */
@@ -70,20 +69,11 @@ typedef struct {
 
 /* Where the lanes' cells get their face planes (the planes' hook): face f's
    plane (fi its index in its family) of the cell whose first point is p0,
-   from the stored planes, or computed from the cell's corners by the
-   store's own rule (planestore.h: the same bits as the stored plane). */
+   from the store of its grid (on a multi-block scene its block's): the
+   stored plane, or computed from the cell's corners by the store's own
+   rule (laneblock.h's pvLanePlane: the same bits as the stored plane). */
 static inline void simdPlane(const simdCtx *C, int f, size_t fi, size_t p0, pvPlane *out) {
-  const pvPlane *fam = C->pfam[f >> 1];
-  if (fam) {
-    *out = fam[fi];
-    return;
-  }
-  const pvGrid *g = C->sc->data->grid;
-  const size_t sj = (size_t)g->ni, sk = sj * (size_t)g->nj;
-  const float *x = C->xyz + 3 * p0;
-  const uint8_t *fc = pvFaceCorner[f];
-  pvFacePlaneOf(x + 3 * pvCornerOffset(fc[0], sj, sk), x + 3 * pvCornerOffset(fc[1], sj, sk),
-                x + 3 * pvCornerOffset(fc[2], sj, sk), x + 3 * pvCornerOffset(fc[3], sj, sk), out);
+  pvLanePlane(C->sc->data->planes, C->lb, f, fi, p0, out);
 }
 
 /* the lanes (lanecore.h): double, the paper's and the watertight walk */
@@ -200,10 +190,10 @@ static int simdFrameGrid(const pvContext *sc, pvSimdFrame *fr) {
 }
 
 /* A multi-block scene's frame: every block's planes (relative to the
-   eye), points with values and planar cells one after another in fr's
-   stores, its blanked cells, and where each block's part starts with its
-   shape (laneblock.h).  (Stored planes: the engine's refusal of the
-   computed store, engine.c.) */
+   eye; none where a block has the computed store: the lanes then take
+   every block's planes from its own store, simdPlane), points with values
+   and planar cells one after another in fr's stores, its blanked cells,
+   and where each block's part starts with its shape (laneblock.h). */
 static int simdFrameBlocks(const pvContext *sc, pvSimdFrame *fr) {
   const pvMultiBlock *mb = sc->data->mb;
   const int wt = sc->mode.intersect == PV_ISECT_WATERTIGHT;
@@ -214,7 +204,7 @@ static int simdFrameBlocks(const pvContext *sc, pvSimdFrame *fr) {
     blanks |= mb->blk[b].cellBlank != NULL;
     if (wt && !mb->blk[b].model) return pvErrSet(PV_EINTERNAL, "SIMD walk: block %d has no face model", b);
   }
-  for (int f = 0; f < 3; f++) {
+  for (int f = 0; f < 3 && !fr->lb.computed; f++) {
     fr->count[f] = npl[f];
     if (!(fr->fam[f] = pvMalloc(npl[f] ? 4 * npl[f] : 4, sizeof(double), "SIMD walk planes")))
       return PV_ERESOURCE;
@@ -226,7 +216,7 @@ static int simdFrameBlocks(const pvContext *sc, pvSimdFrame *fr) {
     const pvMbBlock *B = &mb->blk[b];
     const pvLaneBlock *L = &fr->lb.blk[b];
     const pvGrid *g = B->grid;
-    for (int f = 0; f < 3; f++)
+    for (int f = 0; f < 3 && !fr->lb.computed; f++)
       for (size_t q = 0; q < B->planes->count[f]; q++)
         pvPlaneEyeRow(B->planes->fam[f] + q, sc->frame.cam->eye, fr->fam[f] + 4 * ((size_t)L->plane[f] + q));
     float *r = fr->xyzv + 4 * (size_t)L->point;
@@ -326,12 +316,9 @@ void pvSimdWalkScanlineRecord(const pvContext *sc, const pvSimdFrame *fr, int y,
   simdCtx C;
   memset(&C, 0, sizeof C);
   C.sc = sc;
-  C.rel = fr != NULL && (mb || !sc->data->planes->computed);
+  C.rel = fr != NULL && fr->fam[0] != NULL; /* (the frame's planes: every block's stored) */
   C.lb = mb ? &fr->lb : NULL;
-  for (int f = 0; f < 3; f++) {
-    C.fam[f] = fr ? fr->fam[f] : NULL;
-    C.pfam[f] = sc->data->planes->fam[f];
-  }
+  for (int f = 0; f < 3; f++) C.fam[f] = fr ? fr->fam[f] : NULL;
   C.xyz = g->xyz;
   C.fv = sc->data->field->v;
   C.blank = mb ? fr->blank : sc->data->cellBlank;
