@@ -7,7 +7,11 @@
 ** ../shared/data/bluntfin is there), the twisted duct and a multi-block
 ** scene, in the paper's mode and the default one, on 1 and 2 threads;
 ** auto picks by size; the SIMD engine walks computed planes when named,
-** engine = auto walks them scalar.
+** engine = auto walks them scalar; every SIMD engine (simd in its four
+** modes, simd-float in the paper's mode and the default one) gives on
+** computed planes its own stored planes' image bit for bit and the same
+** walls, pixels, lost rays and hand-offs, on one grid, on 8 blocks and on
+** 8 blocks of mixed stores.
 */
 #include <stdarg.h>
 #include <stddef.h>
@@ -238,11 +242,6 @@ static void test_auto_and_simd(void **state) {
     pvhSceneNix(&sc);
   }
   assert_memory_equal(im[0]->rgba, im[1]->rgba, sizeof(float) * 4 * W * H);
-  c.engine = PV_ENGINE_SIMD_FLOAT;
-  assert_int_equal(pvhSceneLoad(&sc, &c), PV_OK);
-  assert_int_equal(pvRender(&sc.sc, 1, im[0], &st), PV_ECONFIG);
-  assert_non_null(strstr(pvErrMsg(), "engine = simd-float reads stored face planes"));
-  pvhSceneNix(&sc);
   /* engine = auto in the default mode: the SIMD engine on stored planes,
      the scalar walk on the computed store (where the SIMD lanes walk
      slower); the same image either way */
@@ -265,11 +264,121 @@ static void test_auto_and_simd(void **state) {
   pvImageNix(im[1]);
 }
 
+/* One SIMD render of a scene (grid: the synthetic twisted duct if model,
+   else the blunt fin; xyz NULL: one grid of it, else that 8-block pair),
+   its store, and with mixed the odd blocks' stores swapped for computed
+   ones (block 0's and the even ones' stored: both stores in one frame). */
+static pvImage *simdRender(int model, const char *xyz, const char *q, int engine, int isect, int samp,
+                           int planes, int mixed, int t, pvStats *st) {
+  pvhConfig c;
+  pvhScene sc;
+  config(&c);
+  if (xyz) {
+    snprintf(c.xyz, sizeof c.xyz, "%s", xyz);
+    snprintf(c.q, sizeof c.q, "%s", q);
+    snprintf(c.blocks, sizeof c.blocks, "all");
+  } else {
+    c.model = model;
+    c.dims[0] = model ? 17 : 24;
+    c.dims[1] = model ? 13 : 20;
+    c.dims[2] = model ? 21 : 18;
+  }
+  c.engine = engine;
+  c.intersect = isect;
+  c.sampling = samp;
+  c.planes = planes;
+  if (pvhSceneLoad(&sc, &c)) fail_msg("%s: %s", xyz ? xyz : "synthetic", pvErrMsg());
+  pvMultiBlock *mb = (pvMultiBlock *)sc.sc.data->mb;
+  pvFacePlanes *own[8] = {NULL};
+  const pvFacePlanes *kept[8] = {NULL};
+  if (mixed) {
+    assert_non_null(mb);
+    assert_int_equal(mb->nb, 8);
+    for (int b = 1; b < mb->nb; b += 2) {
+      assert_int_equal(pvFacePlanesMake(mb->blk[b].grid, PV_PLANES_COMPUTED, &own[b]), PV_OK);
+      kept[b] = mb->blk[b].planes;
+      mb->blk[b].planes = own[b];
+    }
+  }
+  pvImage *im = NULL;
+  assert_int_equal(pvImageNew(W, H, &im), PV_OK);
+  assert_non_null(im);
+  if (pvRender(&sc.sc, t, im, st)) fail_msg("%s engine %d: %s", xyz ? xyz : "one grid", engine, pvErrMsg());
+  assert_string_equal(st->engine, pvEngineName(engine));
+  for (int b = 1; mixed && b < mb->nb; b += 2) {
+    mb->blk[b].planes = kept[b];
+    pvFacePlanesNix(own[b]);
+  }
+  pvhSceneNix(&sc);
+  return im;
+}
+
+/* Every SIMD engine in every mode it walks, on computed planes against the
+   same engine on stored planes: one grid, 8 blocks, 8 blocks of mixed
+   stores; the blunt fin and the twisted duct. */
+static void test_simd_engines_computed(void **state) {
+  (void)state;
+  static const int parts[3] = {2, 2, 2};
+  static const int modes[][3] = {
+      {PV_ENGINE_SIMD, PV_ISECT_PLANE, PV_SAMPLE_FACE},
+      {PV_ENGINE_SIMD, PV_ISECT_WATERTIGHT, PV_SAMPLE_FACE},
+      {PV_ENGINE_SIMD, PV_ISECT_WATERTIGHT, PV_SAMPLE_TRILINEAR},
+      {PV_ENGINE_SIMD, PV_ISECT_WATERTIGHT, PV_SAMPLE_PREINT},
+      {PV_ENGINE_SIMD_FLOAT, PV_ISECT_PLANE, PV_SAMPLE_FACE},
+      {PV_ENGINE_SIMD_FLOAT, PV_ISECT_WATERTIGHT, PV_SAMPLE_PREINT},
+  };
+  const int nmodes = pvSimdFloatSupported() ? 6 : 4;
+  int cases = 0;
+  for (int model = 0; model < 2; model++) {
+    char xyz[512], q[512];
+    pvGrid *g;
+    pvSolution *sol;
+    pvDataset *d;
+    if (model)
+      assert_int_equal(pvSynthTwisted(17, 13, 21, &g, &sol), PV_OK);
+    else
+      assert_int_equal(pvSynthBluntFin(24, 20, 18, &g, &sol), PV_OK);
+    assert_int_equal(pvSplitGrid(g, sol, parts, &d), PV_OK);
+    snprintf(xyz, sizeof xyz, "%s", tmpPath(model ? "sw8.xyz" : "sf8.xyz"));
+    snprintf(q, sizeof q, "%s", tmpPath(model ? "sw8.q" : "sf8.q"));
+    assert_int_equal(pvDatasetWritePlot3d(xyz, q, d, NULL), PV_OK);
+    pvDatasetNix(d);
+    pvGridNix(g);
+    pvSolutionNix(sol);
+    for (int m = 0; m < nmodes; m++)
+      for (int lay = 0; lay < 3; lay++) {
+        const int e = modes[m][0], is = modes[m][1], sa = modes[m][2];
+        const char *bx = lay ? xyz : NULL, *bq = lay ? q : NULL;
+        static const char *const layName[3] = {"one grid", "8 blocks", "8 blocks, odd ones computed"};
+        pvStats a, b;
+        pvImage *ia = simdRender(model, bx, bq, e, is, sa, PV_PLANES_STORED, 0, 1, &a);
+        pvImage *ib = simdRender(model, bx, bq, e, is, sa, lay == 2 ? PV_PLANES_STORED : PV_PLANES_COMPUTED,
+                                 lay == 2, 2, &b);
+        char what[200];
+        snprintf(what, sizeof what, "%s, %s, engine %s, %s %s", model ? "twisted duct" : "blunt fin",
+                 layName[lay], pvEngineName(e), pvIntersectName(is), pvSamplingName(sa));
+        assert_true(a.pixelsCovered > W * H / 8);
+        if (a.walls != b.walls || a.pixelsCovered != b.pixelsCovered || a.lostRays != b.lostRays ||
+            a.handoffs != b.handoffs)
+          fail_msg("%s: walls %ld pixels %ld lost %ld hand-offs %ld, stored planes %ld %ld %ld %ld", what,
+                   b.walls, b.pixelsCovered, b.lostRays, b.handoffs, a.walls, a.pixelsCovered, a.lostRays,
+                   a.handoffs);
+        if (memcmp(ia->rgba, ib->rgba, sizeof(float) * 4 * W * H))
+          fail_msg("%s: the computed planes' image is not the stored planes' bits", what);
+        pvImageNix(ia);
+        pvImageNix(ib);
+        cases++;
+      }
+  }
+  print_message("SIMD engines on computed planes: %d cases, each the stored planes' bits\n", cases);
+  assert_int_equal(cases, 2 * nmodes * 3);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_planes_bitwise), cmocka_unit_test(test_images_bluntfin),
       cmocka_unit_test(test_images_twisted), cmocka_unit_test(test_images_multiblock),
-      cmocka_unit_test(test_auto_and_simd),
+      cmocka_unit_test(test_auto_and_simd),  cmocka_unit_test(test_simd_engines_computed),
   };
   return cmocka_run_group_tests(tests, setupDir, teardownDir);
 }

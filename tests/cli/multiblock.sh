@@ -11,7 +11,8 @@
 # bytes (watertight) and walls, auto takes it; simd-float walks them in
 # the paper's mode and the default mode (the one block's float PNG, the
 # scalar walk's walls), and validate --engine simd-float gives the scalar
-# engine's counts.  (serve's /api/validate on a multi-block scene: serve.sh;
+# engine's counts; every SIMD engine on 8 blocks of computed planes gives
+# the stored planes' PNG bytes.  (serve's /api/validate on a multi-block scene: serve.sh;
 # pvolvis-mpi on one: mpi.sh, mpidata.sh.)  Run by tests/run.sh with
 # $PVOLVIS.  Timings decide nothing.
 PVOLVIS=${PVOLVIS:-build/pvolvis}
@@ -212,10 +213,21 @@ for th in 1 3; do
     ok "engine = simd-float, paper's mode, 8 blocks, $th threads: the one block's float PNG bytes, the scalar walk's $(jn "$T/rf8.json" walls) walls" ||
     bad "simd-float, paper's mode, 8 blocks, $th threads: PNG or walls ($(jn "$T/rf8.json" walls), scalar $(jn "$T/rs8.json" walls)) differ"
 done
-err=$("$P" render --config "$ROOT/configs/twisted.ini" $DEF $RS --xyz "$T/tw8.xyz" --q "$T/tw8.q" --blocks all \
-  --planes computed --engine simd --out "$T/rf.png" 2>&1); rc=$?
-[ $rc != 0 ] && [ ! -e "$T/rf.png" ] && echo "$err" | grep -q "stored face planes, found the computed store in block 0" &&
-  ok "engine = simd on 8 blocks of computed planes refused, naming the block" || bad "simd, computed planes, 8 blocks: exit $rc, $err"
+# every SIMD engine on 8 blocks of computed planes (each block's planes made where the lanes reach
+# its cells): the stored planes' PNG bytes and walls
+for em in simd:default simd:paper simd-float:default simd-float:paper; do
+  e=${em%%:*}; m=${em#*:}
+  if [ $m = default ]; then mode=$DEF; else mode=$PAP; fi
+  "$P" render --config "$ROOT/configs/twisted.ini" $mode $RS --xyz "$T/tw8.xyz" --q "$T/tw8.q" --blocks all \
+    --planes stored --engine $e --out "$T/rcs.png" --stats "$T/rcs.json" > /dev/null 2>&1 &&
+  "$P" render --config "$ROOT/configs/twisted.ini" $mode $RS --xyz "$T/tw8.xyz" --q "$T/tw8.q" --blocks all \
+    --planes computed --engine $e --out "$T/rcc.png" --stats "$T/rcc.json" > "$T/rcc.out" 2>&1 ||
+    { bad "engine = $e, $m mode, 8 blocks of computed planes: $(tail -n 1 "$T/rcc.out")"; continue; }
+  grep -q "\"engine\": \"$e\"" "$T/rcc.json" && cmp -s "$T/rcs.png" "$T/rcc.png" &&
+    [ "$(jn "$T/rcc.json" walls)" = "$(jn "$T/rcs.json" walls)" ] &&
+    ok "engine = $e, $m mode, 8 blocks of computed planes: the stored planes' PNG bytes and $(jn "$T/rcc.json" walls) walls" ||
+    bad "engine = $e, $m mode, 8 blocks of computed planes: PNG or walls ($(jn "$T/rcc.json" walls), stored $(jn "$T/rcs.json" walls)) differ"
+done
 # validate with engine = simd (both modes) and simd-float (the default mode) on 8 blocks: the
 # scalar engine's counts
 for em in simd:default simd:paper simd-float:default; do
