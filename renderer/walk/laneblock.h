@@ -121,20 +121,43 @@ static inline int pvLaneBlocksSet(pvLaneBlocks *lb, const pvMultiBlock *mb, cons
   return PV_OK;
 }
 
+/* The computed planes the planes' hook made last, per scanline: the six
+   planes of up to PV_LANE_PCELLS cells (cellPlanesCompute's: the eight
+   corners read once, each face by the store's rule), found by the cell's
+   first point in the frame's stores (key: that index + 1; 0 empty), so a
+   lane's six plane tests of one step make its cell's planes once. */
+#define PV_LANE_PCELLS 32
+typedef struct {
+  size_t key[PV_LANE_PCELLS];
+  pvPlane pl[PV_LANE_PCELLS][6];
+} pvLanePlaneCells;
+
 /* The planes' hook of the lanes (LC_PLANE): face f's plane (fi its index
    in the stores' family f >> 1) of the cell whose first point is p0, both
    indices into the frame's stores; from the store of the block that holds
    the cell (lb; one grid, lb NULL: fp), stored or computed by that
-   store's rule (planestore.h's pvFacePlaneAt: the stored plane's bits). */
-static inline void pvLanePlane(const pvFacePlanes *fp, const pvLaneBlocks *lb, int f, size_t fi, size_t p0,
-                               pvPlane *out) {
+   store's rule (planestore.h: the stored plane's bits), through pc where
+   given (NULL: that face's plane alone, pvFacePlaneAt). */
+static inline void pvLanePlane(const pvFacePlanes *fp, const pvLaneBlocks *lb, pvLanePlaneCells *pc, int f,
+                               size_t fi, size_t p0, pvPlane *out) {
+  const size_t key = p0 + 1, h = (size_t)(((uint64_t)key * 0x9E3779B97F4A7C15ull) >> 59); /* (32 slots) */
+  if (pc && pc->key[h] == key) {
+    *out = pc->pl[h][f];
+    return;
+  }
   if (lb) {
     const pvLaneBlock *lk = &lb->blk[pvLaneBlockOfPoint(lb, (long long)p0)];
     fp = lk->mb->planes;
     fi -= (size_t)lk->plane[f >> 1];
     p0 -= (size_t)lk->point;
   }
-  pvFacePlaneAt(fp, f, fi, p0, out);
+  if (!fp->computed || !pc) {
+    pvFacePlaneAt(fp, f, fi, p0, out);
+    return;
+  }
+  cellPlanesCompute(fp->grid, p0, -1, pc->pl[h]);
+  pc->key[h] = key;
+  *out = pc->pl[h][f];
 }
 
 #endif

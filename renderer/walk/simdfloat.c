@@ -45,9 +45,10 @@ struct pvSimdFloatFrame {
 typedef struct {
   const pvContext *sc;
   const pvSimdFloatFrame *fr;
-  int rel;             /* 1: the frame's planes, 0: the planes' hook (sfPlane) */
-  const float *fam[3]; /* the frame's planes */
-  const float *pts;    /* the frame's points relative to the eye, and values */
+  int rel;              /* 1: the frame's planes, 0: the planes' hook (sfPlane) */
+  const float *fam[3];  /* the frame's planes */
+  pvLanePlaneCells *pc; /* the hook's computed planes (the scanline's), or NULL */
+  const float *pts;     /* the frame's points relative to the eye, and values */
   const float *xyz, *fv;
   const float *reg; /* the frame's transfer regions */
   const int32_t *bin;
@@ -71,7 +72,7 @@ typedef struct {
    stored or computed (laneblock.h's pvLanePlane); lanecore.h's facePlane
    makes it relative to the eye as the frame would (pvPlaneEyeRow). */
 static inline void sfPlane(const sfCtx *C, int f, size_t fi, size_t p0, pvPlane *out) {
-  pvLanePlane(C->sc->data->planes, C->lb, f, fi, p0, out);
+  pvLanePlane(C->sc->data->planes, C->lb, C->pc, f, fi, p0, out);
 }
 
 #if defined(__x86_64__) || defined(__i386__)
@@ -291,6 +292,11 @@ static void walkSpan(const pvContext *sc, const pvSimdFloatFrame *fr, int y, int
   memset(&C, 0, sizeof C);
   C.fr = fr;
   C.rel = fr->fam[0] != NULL; /* (none: a grid's planes computed) */
+  pvLanePlaneCells pc;        /* (the planes' hook's, where the lanes read no frame planes) */
+  if (!C.rel) {
+    memset(pc.key, 0, sizeof pc.key);
+    C.pc = &pc;
+  }
   for (int f = 0; f < 3; f++) C.fam[f] = fr->fam[f];
   C.pts = fr->pts;
   C.reg = fr->reg;

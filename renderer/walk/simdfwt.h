@@ -79,7 +79,7 @@ typedef struct {
    from its grid's store, on a multi-block scene its block's, stored or
    computed; laneblock.h's pvLanePlane; the walk reads pvCellPlanesAt's). */
 static inline void fwPlane(const fwCtx *C, int f, size_t fi, size_t p0, pvPlane *out) {
-  pvLanePlane(C->sc->data->planes, C->lb, f, fi, p0, out);
+  pvLanePlane(C->sc->data->planes, C->lb, NULL, f, fi, p0, out);
 }
 
 #if defined(__x86_64__)

@@ -39,6 +39,7 @@ struct pvSimdFrame {
 typedef struct {
   const pvContext *sc;
   const double *fam[3]; /* the frame's planes (rel), or none: the planes' hook (simdPlane) */
+  pvLanePlaneCells *pc; /* the hook's computed planes (the scanline's), or NULL */
   int rel;
   const float *xyz, *fv;
   const float *pts;  /* the frame's points and values (x y z value), or NULL */
@@ -73,7 +74,7 @@ typedef struct {
    stored plane, or computed from the cell's corners by the store's own
    rule (laneblock.h's pvLanePlane: the same bits as the stored plane). */
 static inline void simdPlane(const simdCtx *C, int f, size_t fi, size_t p0, pvPlane *out) {
-  pvLanePlane(C->sc->data->planes, C->lb, f, fi, p0, out);
+  pvLanePlane(C->sc->data->planes, C->lb, C->pc, f, fi, p0, out);
 }
 
 /* the lanes (lanecore.h): double, the paper's and the watertight walk */
@@ -319,6 +320,11 @@ void pvSimdWalkScanlineRecord(const pvContext *sc, const pvSimdFrame *fr, int y,
   C.rel = fr != NULL && fr->fam[0] != NULL; /* (the frame's planes: every block's stored) */
   C.lb = mb ? &fr->lb : NULL;
   for (int f = 0; f < 3; f++) C.fam[f] = fr ? fr->fam[f] : NULL;
+  pvLanePlaneCells pc; /* (the planes' hook's, where the lanes read no frame planes) */
+  if (!C.rel) {
+    memset(pc.key, 0, sizeof pc.key);
+    C.pc = &pc;
+  }
   C.xyz = g->xyz;
   C.fv = sc->data->field->v;
   C.blank = mb ? fr->blank : sc->data->cellBlank;
