@@ -51,8 +51,7 @@ static const char *expected(int e, int isect, int samp, int store, int blocks) {
              "walk";
     return NULL;
   }
-  if (isect == PV_ISECT_WATERTIGHT &&
-      samp == PV_SAMPLE_PREINT) /* the default mode: simdfwt.c, either store */
+  if (isect == PV_ISECT_WATERTIGHT) /* the watertight walk, every sampling: simdfwt.c, either store */
     return pvSimdFloatSupported() ? NULL : "has no AVX2";
   if (!paper) return "engine = simd-float walks the paper's mode (intersect = plane, sampling = face)";
   if (!pvSimdFloatSupported()) return "has no AVX2";

@@ -8,7 +8,7 @@
 ** scene, in the paper's mode and the default one, on 1 and 2 threads;
 ** auto picks by size; the SIMD engine walks computed planes when named,
 ** engine = auto walks them scalar; every SIMD engine (simd in its four
-** modes, simd-float in the paper's mode and the default one) gives on
+** modes, simd-float in the paper's mode and the three watertight ones) gives on
 ** computed planes its own stored planes' image bit for bit and the same
 ** walls, pixels, lost rays and hand-offs, on one grid, on 8 blocks and on
 ** 8 blocks of mixed stores.
@@ -326,8 +326,10 @@ static void test_simd_engines_computed(void **state) {
       {PV_ENGINE_SIMD, PV_ISECT_WATERTIGHT, PV_SAMPLE_PREINT},
       {PV_ENGINE_SIMD_FLOAT, PV_ISECT_PLANE, PV_SAMPLE_FACE},
       {PV_ENGINE_SIMD_FLOAT, PV_ISECT_WATERTIGHT, PV_SAMPLE_PREINT},
+      {PV_ENGINE_SIMD_FLOAT, PV_ISECT_WATERTIGHT, PV_SAMPLE_FACE},
+      {PV_ENGINE_SIMD_FLOAT, PV_ISECT_WATERTIGHT, PV_SAMPLE_TRILINEAR},
   };
-  const int nmodes = pvSimdFloatSupported() ? 6 : 4;
+  const int nmodes = pvSimdFloatSupported() ? 8 : 4;
   int cases = 0;
   for (int model = 0; model < 2; model++) {
     char xyz[512], q[512];
