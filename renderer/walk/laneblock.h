@@ -132,19 +132,16 @@ typedef struct {
   pvPlane pl[PV_LANE_PCELLS][6];
 } pvLanePlaneCells;
 
-/* The planes' hook of the lanes (LC_PLANE): face f's plane (fi its index
-   in the stores' family f >> 1) of the cell whose first point is p0, both
-   indices into the frame's stores; from the store of the block that holds
-   the cell (lb; one grid, lb NULL: fp), stored or computed by that
-   store's rule (planestore.h: the stored plane's bits), through pc where
-   given (NULL: that face's plane alone, pvFacePlaneAt). */
-static inline void pvLanePlane(const pvFacePlanes *fp, const pvLaneBlocks *lb, pvLanePlaneCells *pc, int f,
-                               size_t fi, size_t p0, pvPlane *out) {
-  const size_t key = p0 + 1, h = (size_t)(((uint64_t)key * 0x9E3779B97F4A7C15ull) >> 59); /* (32 slots) */
-  if (pc && pc->key[h] == key) {
-    *out = pc->pl[h][f];
-    return;
-  }
+/* The plane pvLanePlane did not find in pc (or found no pc for): from the
+   store of the block that holds the cell (lb; one grid, lb NULL: fp),
+   stored, or computed by that store's rule (planestore.h: the stored
+   plane's bits), the cell's six into pc's slot h where pc is given.  Out
+   of line: the lanes' code keeps one copy of the rule, not one per plane
+   test. */
+static __attribute__((noinline, unused)) void pvLanePlaneMake(const pvFacePlanes *fp, const pvLaneBlocks *lb,
+                                                              pvLanePlaneCells *pc, size_t h, int f,
+                                                              size_t fi, size_t p0, pvPlane *out) {
+  const size_t key = p0 + 1;
   if (lb) {
     const pvLaneBlock *lk = &lb->blk[pvLaneBlockOfPoint(lb, (long long)p0)];
     fp = lk->mb->planes;
@@ -158,6 +155,20 @@ static inline void pvLanePlane(const pvFacePlanes *fp, const pvLaneBlocks *lb, p
   cellPlanesCompute(fp->grid, p0, -1, pc->pl[h]);
   pc->key[h] = key;
   *out = pc->pl[h][f];
+}
+
+/* The planes' hook of the lanes (LC_PLANE): face f's plane (fi its index
+   in the stores' family f >> 1) of the cell whose first point is p0, both
+   indices into the frame's stores: pc's (NULL: none) where it holds that
+   cell, else pvLanePlaneMake's. */
+static inline void pvLanePlane(const pvFacePlanes *fp, const pvLaneBlocks *lb, pvLanePlaneCells *pc, int f,
+                               size_t fi, size_t p0, pvPlane *out) {
+  const size_t h = (size_t)(((uint64_t)(p0 + 1) * 0x9E3779B97F4A7C15ull) >> 59); /* (32 slots) */
+  if (pc && pc->key[h] == p0 + 1) {
+    *out = pc->pl[h][f];
+    return;
+  }
+  pvLanePlaneMake(fp, lb, pc, h, f, fi, p0, out);
 }
 
 #endif
