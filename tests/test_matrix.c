@@ -7,7 +7,8 @@
 ** engine table documents (renderer/walk/engine.c; expected() below is that
 ** rule written out again, so a change of either fails here); every image is
 ** the same bits at both thread counts; the SIMD engine's image is the
-** scalar walk's bit for bit in the watertight modes and its walls, pixels
+** scalar walk's bit for bit in the watertight modes and on the paper's
+** planes with trilinear or pre-integrated sampling, and its walls, pixels
 ** and lost rays the scalar walk's in the paper's mode, its colour within
 ** PVH_FUZZ_ENGINE_TOL there; the float engine keeps the scalar walk's
 ** pixels and within PVH_FUZZ_FLOAT_TOL on all but PVH_FUZZ_FLOAT_SHARE of
@@ -51,10 +52,7 @@ static const char *expected(int e, int isect, int samp, int store, int blocks) {
     if (blocks > 1 && store == PV_PLANES_COMPUTED)
       return "engine = simd walks a multi-block scene with stored face planes, found the computed store in "
              "block 0";
-    if (isect == PV_ISECT_PLANE && !paper)
-      return "engine = simd walks the paper's mode (intersect = plane, sampling = face) and the watertight "
-             "walk";
-    return NULL;
+    return NULL; /* the paper's planes with every sampling, and the watertight walk */
   }
   if (isect == PV_ISECT_WATERTIGHT &&
       samp == PV_SAMPLE_PREINT) /* the default mode: simdfwt.c, either store */
@@ -221,7 +219,8 @@ static void test_matrix(void **state) {
                            o.st[0].walls, o.st[0].pixelsCovered, o.st[0].lostRays, base.st[0].walls,
                            base.st[0].pixelsCovered, base.st[0].lostRays);
                 const double tol = blocks > 1                                            ? 1.0 / 255
-                                   : e == PV_ENGINE_SIMD && isects[iq] == PV_ISECT_PLANE ? PVH_FUZZ_ENGINE_TOL
+                                   : e == PV_ENGINE_SIMD && isects[iq] == PV_ISECT_PLANE && samps[sq] == PV_SAMPLE_FACE
+                                       ? PVH_FUZZ_ENGINE_TOL
                                                                                          : 0;
                 d = maxDiff(o.im[0], base.im[0], &apart, tol);
                 if (apart)

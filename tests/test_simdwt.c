@@ -184,6 +184,107 @@ static void test_twisted_duct(void **st) {
   configScene(&c, "twisted duct");
 }
 
+/* View v turned by deg about the up axis through its center, its eye
+   raised by lift times its distance from the center along up. */
+static pvView viewTurned(const pvView *v, double deg, double lift) {
+  pvView o = *v;
+  double u[3], r[3], n = 0, d = 0;
+  for (int a = 0; a < 3; a++) n += v->up[a] * v->up[a];
+  for (int a = 0; a < 3; a++) {
+    u[a] = v->up[a] / sqrt(n);
+    r[a] = v->eye[a] - v->center[a];
+    d += r[a] * r[a];
+  }
+  const double c = cos(deg * M_PI / 180), sn = sin(deg * M_PI / 180);
+  const double ur = u[0] * r[0] + u[1] * r[1] + u[2] * r[2];
+  const double x[3] = {u[1] * r[2] - u[2] * r[1], u[2] * r[0] - u[0] * r[2], u[0] * r[1] - u[1] * r[0]};
+  for (int a = 0; a < 3; a++)
+    o.eye[a] = v->center[a] + r[a] * c + x[a] * sn + u[a] * ur * (1 - c) + lift * sqrt(d) * u[a];
+  return o;
+}
+
+/* The paper's planes (intersect = plane) with trilinear and
+   pre-integrated sampling: the engine's watertight step with the paper's
+   exit (lanewt.h's wpexit), crossing by crossing and pixel by pixel the
+   scalar walk's bits (walkmodes.c's plane exit), in config c's view and
+   two views turned from it, both weightings.  With control, the exit is
+   shown to matter: the watertight walk's image of the same scene by the
+   engine differs (on the twisted duct; the blunt fin's faces are planar
+   to within the face model's tolerance, where both exits agree). */
+static void paperPlanes(pvhConfig *c, const char *what, int control) {
+  pvhScene s;
+  c->intersect = PV_ISECT_PLANE;
+  c->sampling = PV_SAMPLE_TRILINEAR;
+  c->weighting = PV_WEIGHT_DISTANCE;
+  assert_int_equal(pvhSceneLoad(&s, c), PV_OK);
+  const pvView v0 = s.view;
+  pvhSceneNix(&s);
+  const pvView views[3] = {v0, viewTurned(&v0, 50, 0.3), viewTurned(&v0, -110, -0.2)};
+  for (int q = 0; q < 3; q++) {
+    c->view = views[q];
+    c->hasEye = 1;
+    for (int m = 0; m < 4; m++) {
+      char name[200];
+      c->intersect = PV_ISECT_PLANE;
+      c->sampling = m & 1 ? PV_SAMPLE_PREINT : PV_SAMPLE_TRILINEAR;
+      c->weighting = m & 2 ? PV_WEIGHT_EQUAL : PV_WEIGHT_DISTANCE;
+      if (q && (m & 2)) continue; /* equal weighting in the first view */
+      assert_int_equal(pvhSceneLoad(&s, c), PV_OK);
+      snprintf(name, sizeof name, "%s, view %d, plane, %s, %s weighting", what, q, pvSamplingName(c->sampling),
+               m & 2 ? "equal" : "distance");
+      assert_int_equal(compareScene(&s.sc, name), 0); /* (no lane takes the watertight exit) */
+      assert_true(lastBusy > 0);
+      if (q == 0 && m == 0) threadsBitwise(&s.sc);
+      if (control && m < 2) { /* the control: the watertight walk's exit gives another image */
+        const int W = s.sc.frame.cam->width, H = s.sc.frame.cam->height;
+        pvImage *a = NULL, *b = NULL;
+        pvStats sa, sb;
+        assert_int_equal(pvImageNew(W, H, &a), PV_OK);
+        assert_int_equal(pvImageNew(W, H, &b), PV_OK);
+        assert_non_null(a);
+        assert_non_null(b);
+        s.sc.mode.engine = PV_ENGINE_SIMD;
+        assert_int_equal(pvRender(&s.sc, 1, a, &sa), PV_OK);
+        pvhSceneNix(&s);
+        c->intersect = PV_ISECT_WATERTIGHT;
+        assert_int_equal(pvhSceneLoad(&s, c), PV_OK);
+        s.sc.mode.engine = PV_ENGINE_SIMD;
+        assert_int_equal(pvRender(&s.sc, 1, b, &sb), PV_OK);
+        assert_string_equal(sa.engine, "simd");
+        assert_string_equal(sb.engine, "simd");
+        assert_true(memcmp(a->rgba, b->rgba, sizeof(float) * 4 * W * H) != 0);
+        pvImageNix(a);
+        pvImageNix(b);
+      }
+      pvhSceneNix(&s);
+    }
+  }
+}
+
+static void test_paper_planes_bluntfin(void **st) {
+  (void)st;
+  pvhConfig c;
+  pvhConfigDefaults(&c);
+  pvWarnQuiet = 1;
+  assert_int_equal(pvhConfigLoad(&c, "configs/table1.ini"), PV_OK);
+  c.view.width = c.view.height = small() ? 32 : 72;
+  paperPlanes(&c, "table1 view", 0);
+}
+
+static void test_paper_planes_twisted(void **st) {
+  (void)st;
+  pvhConfig c;
+  pvhConfigDefaults(&c);
+  pvWarnQuiet = 1;
+  c.model = 1; /* the twisted duct */
+  c.dims[0] = 14;
+  c.dims[1] = 12;
+  c.dims[2] = 16;
+  c.view.width = small() ? 32 : 80;
+  c.view.height = small() ? 28 : 64;
+  paperPlanes(&c, "twisted duct", 1);
+}
+
 /* Grid g with field f seen from v (world coordinates), walked watertight
    with pre-integrated, face and trilinear sampling as the hard cases are
    (hardcase.c's transfer, unit and walk bound); returns the lane steps by
@@ -286,8 +387,8 @@ static void test_mirrored_grid(void **st) {
   }
 }
 
-/* The engine walks the paper's mode and the watertight walk's samplings,
-   one ray per pixel, nothing else. */
+/* The engine walks the paper's planes and the watertight walk with every
+   sampling, one ray per pixel, nothing else. */
 static void test_modes_walked(void **st) {
   (void)st;
   pvContext sc;
@@ -314,13 +415,23 @@ static void test_modes_walked(void **st) {
   sc.mode.intersect = PV_ISECT_PLANE;
   sc.mode.sampling = PV_SAMPLE_FACE;
   assert_true(pvSimdWalks(&sc));
+  sc.mode.sampling = PV_SAMPLE_TRILINEAR;
+  assert_true(pvSimdWalks(&sc));
+  sc.mode.sampling = PV_SAMPLE_PREINT;
+  assert_true(pvSimdWalks(&sc));
+  sc.preint = NULL; /* (pre-integrated sampling needs its table) */
+  assert_false(pvSimdWalks(&sc));
+  sc.mode.intersect = PV_ISECT_PLANE_DOUBLE;
+  sc.preint = &pi;
+  assert_false(pvSimdWalks(&sc));
 }
 
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_table1_view),  cmocka_unit_test(test_twisted_duct),
       cmocka_unit_test(test_hard_cases),   cmocka_unit_test(test_mirrored_grid),
-      cmocka_unit_test(test_modes_walked),
+      cmocka_unit_test(test_modes_walked), cmocka_unit_test(test_paper_planes_bluntfin),
+      cmocka_unit_test(test_paper_planes_twisted),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -102,17 +102,22 @@ static int simdWalks(const pvContext *sc, char *buf, size_t n) {
   if (!pvSimdWalks(sc))
     return refuse(
         buf, n,
-        "engine = simd walks the paper's mode (intersect = plane, sampling = face) and the watertight "
-        "walk, found intersect = %s, sampling = %s",
+        "engine = simd walks intersect = plane and watertight, sampling face, trilinear or preintegrated, "
+        "found intersect = %s, sampling = %s",
         pvIntersectName(sc->mode.intersect), pvSamplingName(sc->mode.sampling));
   return 1;
 }
 
-/* The SIMD engine's watertight walk composites as the scalar walk does,
-   bit for bit (lanewt.h); in the paper's mode its cells, walls and
-   values are the scalar walk's and its colour within rounding (1.8e-7 on
-   the spiral sheet). */
-static int simdScalarBits(const pvContext *sc) { return sc->mode.intersect == PV_ISECT_WATERTIGHT; }
+/* The SIMD engine's watertight step composites as the scalar walk does,
+   bit for bit (lanewt.h), its exit the watertight walk's or, on the
+   paper's planes with trilinear or pre-integrated sampling, the paper's
+   (walkmodes.c's plane exit, lanewt.h's wpexit); in the paper's mode
+   (lanepaper.h) its cells, walls and values are the scalar walk's and its
+   colour within rounding (1.8e-7 on the spiral sheet: vexp). */
+static int simdScalarBits(const pvContext *sc) {
+  return sc->mode.intersect == PV_ISECT_WATERTIGHT ||
+         (sc->mode.intersect == PV_ISECT_PLANE && sc->mode.sampling != PV_SAMPLE_FACE);
+}
 
 /* engine = auto takes the SIMD engine where its image is the scalar walk's
    and it is the faster: with stored planes.  On the computed store its

@@ -190,27 +190,26 @@ LC_FN void LCF(exitD)(const LC_CTX *C, const LCF(lanes) * L, const LCF(book) * B
 }
 #endif
 
-/* One cell step of every lane: the exit plane, the exit point's value,
-   the compositing, the step into the neighbour.  Returns the lanes that
-   stopped (stuck, lost or left the grid) in *why (1 stuck, 2 lost,
-   3 left). */
-LC_FN void LCF(step)(const LC_CTX *C, LCF(lanes) * L, LCF(book) * B, vi active, vi *why, long *slowN,
-                     const int rel) {
-  (void)slowN; /* the watertight step's */
-  const vt dx = L->dx, dy = L->dy, dz = L->dz;
-  LCF(compose)(C, L); /* the previous step's crossing */
-  vi stuck, fidx[6];
-  vi run = LCF(stepStart)(C, L, active, &stuck, fidx);
+/* The paper's exit from every lane's cell (walk.c's and walkmodes.c's
+   pvPlaneExit, in its order and arithmetic): of the face planes other
+   than the entry's (fe) that the ray (dx, dy, dz; hs the handedness' sign
+   bit) goes out through, the nearest, face 0 to 5, a later one only if
+   strictly nearer.  Its face in *bfo (-1: none), its plane's normal in
+   bn; float lanes also the runner-up's t in *secondo and the lanes with a
+   plane the ray runs nearly in in *edgeOno (the near ties).  Returns the
+   exit's t (HUGE_VAL where none; not clamped to the entry's). */
+LC_FN vt LCF(planeExit)(const LC_CTX *C, const vi fidx[6], vi p0, vt dx, vt dy, vt dz, vi hs, vi fe,
+                        const int rel, vi *bfo, vt bn[3], vt *secondo, vi *edgeOno) {
   vt best = LC_ALL(HUGE_VAL), second = LC_ALL(HUGE_VAL);
   vi bf = LC_ALLI(-1), edgeOn = LC_ALLI(0);
   vt bn0 = (vt){0}, bn1 = (vt){0}, bn2 = (vt){0};
-  (void)second, (void)edgeOn;
+  (void)second, (void)edgeOn, (void)secondo, (void)edgeOno;
 #pragma GCC unroll 6
   for (int f = 0; f < 6; f++) {
     vt n[3], nd;
     vi out;
-    const vt t = LCF(facePlane)(C, f, fidx[f], L->p0, dx, dy, dz, L->hs, rel, n, &nd, &out);
-    const vi other = L->fe != f;
+    const vt t = LCF(facePlane)(C, f, fidx[f], p0, dx, dy, dz, hs, rel, n, &nd, &out);
+    const vi other = fe != f;
     const vi cand = out & other;
     const vi ok = cand & (t < best);
 #if LC_F32
@@ -225,6 +224,33 @@ LC_FN void LCF(step)(const LC_CTX *C, LCF(lanes) * L, LCF(book) * B, vi active, 
     bn1 = LCF(sel)(ok, n[1], bn1);
     bn2 = LCF(sel)(ok, n[2], bn2);
   }
+#if LC_F32
+  *secondo = second;
+  *edgeOno = edgeOn;
+#endif
+  *bfo = bf;
+  bn[0] = bn0;
+  bn[1] = bn1;
+  bn[2] = bn2;
+  return best;
+}
+
+/* One cell step of every lane: the exit plane, the exit point's value,
+   the compositing, the step into the neighbour.  Returns the lanes that
+   stopped (stuck, lost or left the grid) in *why (1 stuck, 2 lost,
+   3 left). */
+LC_FN void LCF(step)(const LC_CTX *C, LCF(lanes) * L, LCF(book) * B, vi active, vi *why, long *slowN,
+                     const int rel) {
+  (void)slowN; /* the watertight step's */
+  const vt dx = L->dx, dy = L->dy, dz = L->dz;
+  LCF(compose)(C, L); /* the previous step's crossing */
+  vi stuck, fidx[6];
+  vi run = LCF(stepStart)(C, L, active, &stuck, fidx);
+  vi bf, edgeOn = LC_ALLI(0);
+  vt bn[3], second = LC_ALL(HUGE_VAL);
+  vt best = LCF(planeExit)(C, fidx, L->p0, dx, dy, dz, L->hs, L->fe, rel, &bf, bn, &second, &edgeOn);
+  const vt bn0 = bn[0], bn1 = bn[1], bn2 = bn[2];
+  (void)second, (void)edgeOn;
   vi tie = LC_ALLI(0);
 #if LC_F32
   /* near ties: the scalar walk's exit in double for that lane */

@@ -73,6 +73,16 @@ LC_FN void LCF(wunentered)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int
 LC_FN void LCF(whand)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l, const pvLink *ln, int f);
 #endif
 #define LC_HANDOVER(C, L, B, l, ln, f) LCF(whand)(C, L, B, l, ln, f)
+/* 1 where the step takes its exit by the paper's rule (the face model of
+   intersect = plane: the double lanes' C->paperExit, wpexit), 0 where by
+   the watertight walk's (wexit) */
+#if !LC_F32 && (!defined(LC_PAPER) || LC_PAPER)
+#define LC_WPAPER        1
+#define LC_WPAPEREXIT(C) ((C)->paperExit)
+#else
+#define LC_WPAPER        0
+#define LC_WPAPEREXIT(C) 0
+#endif
 #include "lanedrive.h" /* (it undefines the walk's hooks above) */
 #ifdef LC_EVENTS
 #undef LC_EVENTS
@@ -86,7 +96,7 @@ LC_FN void LCF(whand)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l, c
    block's face: the next cell's slack); trilinear: the entry point's
    (u, v) on face f, on the linked face. */
 LC_FN void LCF(whand)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l, const pvLink *ln, int f) {
-  L->hs[l] = C->lb->blk[ln->block].mb->model->hand < 0 ? LC_SIGN : 0;
+  L->hs[l] = (LC_WPAPEREXIT(C) ? ln->hand : C->lb->blk[ln->block].mb->model->hand) < 0 ? LC_SIGN : 0;
 #if LC_F32 /* (the front end goes on: the same point of the same face) */
   (void)B, (void)f;
 #else
@@ -786,6 +796,34 @@ LC_FN vi LCF(wexit)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi run, co
   *besto = best;
   return lost;
 }
+
+#if LC_WPAPER
+/* The double lanes' exit by the paper's rule (walkmodes.c's exit under
+   intersect = plane): lanepaper.h's planeExit (pvPlaneExit's arithmetic),
+   five plane tests, the t clamped to the entry's, the bilinear value there
+   (faceVal: uvAt and faceSample's numbers; trilinear: the point's (u, v)
+   on the face in *uo, *vo); wexit's outputs.  Returns the lanes of run
+   with no exit (lost). */
+LC_FN vi LCF(wpexit)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi run, const vi fidx[6],
+                     const int rel, vi *bfo, vt *besto, vt *valo, vt *uo, vt *vo, long *slowN) {
+  (void)slowN; /* (every lane's exit is taken here) */
+  const vt dx = L->dx, dy = L->dy, dz = L->dz;
+  vi bf;
+  vt bn[3];
+  vt best = LCF(planeExit)(C, fidx, L->p0, dx, dy, dz, L->hs, L->fe, rel, &bf, bn, NULL, NULL);
+  L->tests += run & 5;
+  const vi lost = run & (bf < 0);
+  run &= ~lost;
+  best = LCF(sel)(best < L->tP, L->tP, best);
+  const vt X0 = C->e[0] + best * dx, X1 = C->e[1] + best * dy, X2 = C->e[2] + best * dz;
+  const int tri = C->samp == PV_SAMPLE_TRILINEAR;
+  *valo = LCF(faceVal)(C, L->p0, bf, fidx, LC_GD(L), bn[0], bn[1], bn[2], X0, X1, X2, best, B[0].dir,
+                       sizeof B[0] / sizeof(double), run, tri ? uo : NULL, tri ? vo : NULL);
+  *bfo = bf;
+  *besto = best;
+  return lost;
+}
+#endif
 #endif
 
 #if LC_F32
@@ -1124,7 +1162,13 @@ LC_FN void LCF(wstep)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi activ
   vi run = LCF(wstepStart)(C, L, active, &stuck, fidx);
   vi bf;
   vt best, val, u = (vt){0}, v = (vt){0};
+  /* the face model's exit: the paper's planes or the watertight walk's */
+#if LC_WPAPER
+  const vi lost = C->paperExit ? LCF(wpexit)(C, L, B, run, fidx, rel, &bf, &best, &val, &u, &v, slowN)
+                               : LCF(wexit)(C, L, B, run, fidx, rel, &bf, &best, &val, &u, &v, slowN);
+#else
   const vi lost = LCF(wexit)(C, L, B, run, fidx, rel, &bf, &best, &val, &u, &v, slowN);
+#endif
   run &= ~lost;
   L->walls += run & 1;
   /* the crossing, composited lane by lane (walkmodes.c's onExit) */
@@ -1186,3 +1230,5 @@ LC_FN void LCF(wstep)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi activ
 #undef LC_WPOINT
 #undef LC_WCELL
 #undef LC_WPLANES
+#undef LC_WPAPER
+#undef LC_WPAPEREXIT

@@ -51,8 +51,9 @@ typedef struct {
   const uint8_t *planar;    /* the frame's planar cells, or NULL */
   const pvLaneBlocks *lb;   /* a multi-block scene: the frame's blocks */
   const pvFaceModel *model; /* watertight: the face model */
-  int samp;                 /* watertight: the sampling */
-  pvCrossing *rec;          /* watertight: cap crossings per pixel, or NULL */
+  int samp;                 /* the watertight step's (lanewt.h) sampling */
+  int paperExit;            /* 1: its exit the paper's planes (intersect = plane) */
+  pvCrossing *rec;          /* the watertight step: cap crossings per pixel, or NULL */
   long cap, *nrec;
   /* pre-integrated: per point r of the table, rows 2r (colour, sigma) and
      2r + 1 (their slopes to the next point; 0 for the last) */
@@ -302,9 +303,12 @@ pvSimdPath pvSimdFramePath(const pvSimdFrame *fr) { return fr->path; }
 int pvSimdWalks(const pvContext *sc) {
   if (sc->mode.rays > 1) return 0;
   if (pvContextFaithful(sc)) return 1;
-  return sc->mode.intersect == PV_ISECT_WATERTIGHT && sc->data->model &&
-         (sc->mode.sampling == PV_SAMPLE_FACE || sc->mode.sampling == PV_SAMPLE_TRILINEAR ||
-          (sc->mode.sampling == PV_SAMPLE_PREINT && sc->preint));
+  const int samp = sc->mode.sampling == PV_SAMPLE_FACE || sc->mode.sampling == PV_SAMPLE_TRILINEAR ||
+                   (sc->mode.sampling == PV_SAMPLE_PREINT && sc->preint);
+  /* the paper's planes with trilinear or pre-integrated sampling: the
+     watertight step with the paper's exit (lanewt.h's wpexit) */
+  if (sc->mode.intersect == PV_ISECT_PLANE) return samp;
+  return sc->mode.intersect == PV_ISECT_WATERTIGHT && sc->data->model && samp;
 }
 
 void pvSimdWalkScanline(const pvContext *sc, const pvSimdFrame *fr, int y, float *row, pvStats *st,
@@ -339,9 +343,15 @@ void pvSimdWalkScanlineRecord(const pvContext *sc, const pvSimdFrame *fr, int y,
   C.reg = fr ? fr->reg : NULL;
   C.bin = fr ? fr->bin : NULL;
   C.width = sc->frame.cam->width;
-  /* (the crossings recorded in the watertight walk) */
-  PV_LANE_LINE(C, sc, y, 0, C.width, row, st, rays, sc->mode.intersect == PV_ISECT_WATERTIGHT ? rec : NULL,
-               cap, nrec);
+  /* the watertight step (lanewt.h) walks the watertight modes and the
+     paper's planes with trilinear or pre-integrated sampling, its exit
+     the face model's (paperExit); the paper's step (lanepaper.h) the
+     paper's mode */
+  const int wt = sc->mode.intersect == PV_ISECT_WATERTIGHT;
+  C.paperExit = sc->mode.intersect == PV_ISECT_PLANE && sc->mode.sampling != PV_SAMPLE_FACE;
+  const int wstep = wt || C.paperExit;
+  /* (the crossings recorded by the watertight step) */
+  PV_LANE_LINE(C, sc, y, 0, C.width, row, st, rays, wstep ? rec : NULL, cap, nrec);
   C.mx = sc->tf->mx;
   C.mLo = sc->tf->mLo;
   C.mScale = sc->tf->mScale;
@@ -368,7 +378,7 @@ void pvSimdWalkScanlineRecord(const pvContext *sc, const pvSimdFrame *fr, int y,
     for (int c = 0; c < 4; c++) C.offs32[c][f] = (int32_t)o[c];
   }
   for (int c = 0; c < 4; c++) C.offs32[c][6] = C.offs32[c][7] = C.offs32[c][0];
-  if (sc->mode.intersect == PV_ISECT_WATERTIGHT) {
+  if (wstep) {
     C.planar = fr ? fr->planar : NULL;
     C.model = sc->data->model;
     C.samp = sc->mode.sampling;
@@ -385,10 +395,9 @@ void pvSimdWalkScanlineRecord(const pvContext *sc, const pvSimdFrame *fr, int y,
       }
   }
   /* the walk's scanline for the instruction set (one lane where none fits) */
-  const int wt = sc->mode.intersect == PV_ISECT_WATERTIGHT;
   const pvSimdPath path = fr ? fr->path : pvSimdPathChoose((pvSimdPath)sc->mode.simdPath);
   /* (a multi-block scene: the lanes that carry their block, LC_MB) */
-#define SIMD_SCAN(isa) (mb ? (wt ? wscan##isa##Mb : scan##isa##Mb) : (wt ? wscan##isa : scan##isa))
+#define SIMD_SCAN(isa) (mb ? (wstep ? wscan##isa##Mb : scan##isa##Mb) : (wstep ? wscan##isa : scan##isa))
   void (*scan)(const simdCtx *) = SIMD_SCAN(One);
 #ifdef PV_SIMD_HAVE_AVX2
   if (path == PV_SIMD_AVX2) scan = SIMD_SCAN(Avx2);

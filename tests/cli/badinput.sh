@@ -296,7 +296,7 @@ fl-weighting    | 2 | expected 'distance' or 'equal'       | -      | "\$P" $R -
 fl-planes       | 2 | expected auto, stored or computed, found 'packed' | - | "\$P" $R --planes packed
 fl-float-computed| 5 | engine = simd-float reads stored face planes | - | "\$P" $R --engine simd-float --intersect plane --sampling face --planes computed
 fl-float-trilinear| 5 | engine = simd-float walks the paper's mode (intersect = plane, sampling = face) and the default mode (watertight, preintegrated), found intersect = watertight, sampling = trilinear | - | "\$P" $R --engine simd-float --sampling trilinear
-fl-simd-patch   | 5 | engine = simd walks the paper's mode (intersect = plane, sampling = face) and the watertight walk, found intersect = patch | - | "\$P" $R --engine simd --intersect patch
+fl-simd-patch   | 5 | engine = simd walks intersect = plane and watertight, sampling face, trilinear or preintegrated, found intersect = patch | - | "\$P" $R --engine simd --intersect patch
 fl-float-sse    | 5 | engine = simd-float runs AVX2 lanes, found [render] simd = sse | - | "\$P" $R --engine simd-float --simd sse --intersect plane --sampling face
 fl-engine       | 2 | expected scalar, simd, simd-float or auto, found 'gpu' | - | "\$P" $R --engine gpu
 fl-block-neg    | 2 | '--block': -1 out of range           | -      | "\$P" $R --block -1
