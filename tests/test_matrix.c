@@ -218,10 +218,11 @@ static void test_matrix(void **state) {
                   fail_msg("%s: walls %ld pixels %ld lost %ld, the scalar walk's %ld %ld %ld", what,
                            o.st[0].walls, o.st[0].pixelsCovered, o.st[0].lostRays, base.st[0].walls,
                            base.st[0].pixelsCovered, base.st[0].lostRays);
-                const double tol = blocks > 1                                            ? 1.0 / 255
-                                   : e == PV_ENGINE_SIMD && isects[iq] == PV_ISECT_PLANE && samps[sq] == PV_SAMPLE_FACE
-                                       ? PVH_FUZZ_ENGINE_TOL
-                                                                                         : 0;
+                const double tol =
+                    blocks > 1 ? 1.0 / 255
+                    : e == PV_ENGINE_SIMD && isects[iq] == PV_ISECT_PLANE && samps[sq] == PV_SAMPLE_FACE
+                        ? PVH_FUZZ_ENGINE_TOL
+                        : 0;
                 d = maxDiff(o.im[0], base.im[0], &apart, tol);
                 if (apart)
                   fail_msg("%s: %ld pixels beyond %g of the scalar walk's (largest %g)", what, apart, tol, d);

@@ -230,8 +230,8 @@ static void paperPlanes(pvhConfig *c, const char *what, int control) {
       c->weighting = m & 2 ? PV_WEIGHT_EQUAL : PV_WEIGHT_DISTANCE;
       if (q && (m & 2)) continue; /* equal weighting in the first view */
       assert_int_equal(pvhSceneLoad(&s, c), PV_OK);
-      snprintf(name, sizeof name, "%s, view %d, plane, %s, %s weighting", what, q, pvSamplingName(c->sampling),
-               m & 2 ? "equal" : "distance");
+      snprintf(name, sizeof name, "%s, view %d, plane, %s, %s weighting", what, q,
+               pvSamplingName(c->sampling), m & 2 ? "equal" : "distance");
       assert_int_equal(compareScene(&s.sc, name), 0); /* (no lane takes the watertight exit) */
       assert_true(lastBusy > 0);
       if (q == 0 && m == 0) threadsBitwise(&s.sc);
@@ -428,9 +428,9 @@ static void test_modes_walked(void **st) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_table1_view),  cmocka_unit_test(test_twisted_duct),
-      cmocka_unit_test(test_hard_cases),   cmocka_unit_test(test_mirrored_grid),
-      cmocka_unit_test(test_modes_walked), cmocka_unit_test(test_paper_planes_bluntfin),
+      cmocka_unit_test(test_table1_view),          cmocka_unit_test(test_twisted_duct),
+      cmocka_unit_test(test_hard_cases),           cmocka_unit_test(test_mirrored_grid),
+      cmocka_unit_test(test_modes_walked),         cmocka_unit_test(test_paper_planes_bluntfin),
       cmocka_unit_test(test_paper_planes_twisted),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
