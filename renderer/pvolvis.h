@@ -1300,10 +1300,12 @@ void pvSimdWalkScanline(const pvContext *sc, const pvSimdFrame *fr, int y, float
                         pvWalkResult *rays);
 /* 1 if the engine walks sc's mode: one grid or a multi-block scene (each
    lane handed over at a linked face, laneblock.h), one ray per pixel, the
-   paper's walk (pvContextFaithful) or the watertight walk with face,
-   trilinear or pre-integrated sampling. */
+   paper's walk (pvContextFaithful), the paper's planes with trilinear or
+   pre-integrated sampling, or the watertight walk with face, trilinear or
+   pre-integrated sampling. */
 int pvSimdWalks(const pvContext *sc);
-/* pvSimdWalkScanline of a watertight scene with each pixel's crossings
+/* pvSimdWalkScanline of a watertight scene (or the paper's planes with
+   trilinear or pre-integrated sampling) with each pixel's crossings
    recorded as pvWalkPixelRecord records them: pixel x's first (at most)
    cap in rec[x cap ...], their number in nrec[x] (tests). */
 void pvSimdWalkScanlineRecord(const pvContext *sc, const pvSimdFrame *fr, int y, float *row, pvStats *st,
