@@ -17,6 +17,7 @@
 #include "experiments.h"
 #include "scene.h"
 #include "pvolvis.h"
+#include "testdir.h"
 
 #define CAP 4096
 
@@ -285,6 +286,50 @@ static void test_paper_planes_twisted(void **st) {
   paperPlanes(&c, "twisted duct", 1);
 }
 
+/* The paper's planes with trilinear and pre-integrated sampling on a
+   multi-block scene: the synthetic blunt fin and the twisted duct cut 2 x
+   2 x 2, every crossing and pixel the scalar walk's bits (the lanes handed
+   over at the linked faces with the link's handedness). */
+static void test_paper_planes_blocks(void **st) {
+  (void)st;
+  for (int m = 0; m < 2; m++) {
+    pvGrid *g;
+    pvSolution *so;
+    pvDataset *d;
+    static const int cut[3] = {2, 2, 2};
+    if (m)
+      assert_int_equal(pvSynthTwisted(14, 12, 16, &g, &so), PV_OK);
+    else
+      assert_int_equal(pvSynthBluntFin(20, 16, 16, &g, &so), PV_OK);
+    assert_int_equal(pvSplitGrid(g, so, cut, &d), PV_OK);
+    pvhConfig c;
+    pvhConfigDefaults(&c);
+    snprintf(c.xyz, sizeof c.xyz, "%s", tmpPath(m ? "duct8.xyz" : "fin8.xyz"));
+    snprintf(c.q, sizeof c.q, "%s", tmpPath(m ? "duct8.q" : "fin8.q"));
+    assert_int_equal(pvDatasetWritePlot3d(c.xyz, c.q, d, NULL), PV_OK);
+    pvDatasetNix(d);
+    pvGridNix(g);
+    pvSolutionNix(so);
+    snprintf(c.blocks, sizeof c.blocks, "all");
+    snprintf(c.function, sizeof c.function, "mach");
+    c.view.width = small() ? 32 : 64;
+    c.view.height = small() ? 28 : 56;
+    c.intersect = PV_ISECT_PLANE;
+    for (int q = 0; q < 2; q++) {
+      pvhScene s;
+      char name[160];
+      c.sampling = q ? PV_SAMPLE_PREINT : PV_SAMPLE_TRILINEAR;
+      assert_int_equal(pvhSceneLoad(&s, &c), PV_OK);
+      assert_non_null(s.sc.data->mb);
+      snprintf(name, sizeof name, "%s, 8 blocks, plane, %s", m ? "twisted duct" : "synthetic blunt fin",
+               pvSamplingName(c.sampling));
+      assert_int_equal(compareScene(&s.sc, name), 0);
+      threadsBitwise(&s.sc);
+      pvhSceneNix(&s);
+    }
+  }
+}
+
 /* Grid g with field f seen from v (world coordinates), walked watertight
    with pre-integrated, face and trilinear sampling as the hard cases are
    (hardcase.c's transfer, unit and walk bound); returns the lane steps by
@@ -426,12 +471,17 @@ static void test_modes_walked(void **st) {
   assert_false(pvSimdWalks(&sc));
 }
 
+static int setup(void **state) {
+  (void)state;
+  return testDirMake("simdwt");
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_table1_view),          cmocka_unit_test(test_twisted_duct),
       cmocka_unit_test(test_hard_cases),           cmocka_unit_test(test_mirrored_grid),
       cmocka_unit_test(test_modes_walked),         cmocka_unit_test(test_paper_planes_bluntfin),
-      cmocka_unit_test(test_paper_planes_twisted),
+      cmocka_unit_test(test_paper_planes_twisted), cmocka_unit_test(test_paper_planes_blocks),
   };
-  return cmocka_run_group_tests(tests, NULL, NULL);
+  return cmocka_run_group_tests(tests, setup, teardownDir);
 }
