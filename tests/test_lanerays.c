@@ -8,7 +8,8 @@
 ** walks it at rays 4 and 9; its image is the same bits at both thread
 ** counts and differs from its one-ray image (the rays are walked); the
 ** double engine's pixels are the scalar walk's: bit for bit in the
-** watertight modes, per pixel in double too (each pixel's averaged
+** watertight modes and the paper's planes with trilinear or pre-integrated
+** sampling, per pixel in double too (each pixel's averaged
 ** pvWalkResult on every instruction set), and in the paper's mode its
 ** walls, pixels and lost rays, its colour within PVH_FUZZ_ENGINE_TOL; the
 ** float engine keeps the scalar walk's covered pixels and lost rays and
@@ -245,12 +246,12 @@ static void checkScene(const char *name, int blocks, int store, int isect, int s
 }
 
 static void runGrid(const char *name) {
-  static const int modes[4][2] = {{PV_ISECT_PLANE, PV_SAMPLE_FACE},
-                                  {PV_ISECT_WATERTIGHT, PV_SAMPLE_FACE},
-                                  {PV_ISECT_WATERTIGHT, PV_SAMPLE_TRILINEAR},
-                                  {PV_ISECT_WATERTIGHT, PV_SAMPLE_PREINT}};
+  static const int modes[6][2] = {
+      {PV_ISECT_PLANE, PV_SAMPLE_FACE},           {PV_ISECT_PLANE, PV_SAMPLE_TRILINEAR},
+      {PV_ISECT_PLANE, PV_SAMPLE_PREINT},         {PV_ISECT_WATERTIGHT, PV_SAMPLE_FACE},
+      {PV_ISECT_WATERTIGHT, PV_SAMPLE_TRILINEAR}, {PV_ISECT_WATERTIGHT, PV_SAMPLE_PREINT}};
   tally t = {0, 0, 0, 0};
-  for (int m = 0; m < 4; m++) {
+  for (int m = 0; m < 6; m++) {
     checkScene(name, 1, PV_PLANES_STORED, modes[m][0], modes[m][1], &t);
     checkScene(name, 1, PV_PLANES_COMPUTED, modes[m][0], modes[m][1], &t);
     checkScene(name, 8, PV_PLANES_STORED, modes[m][0], modes[m][1], &t);
@@ -258,9 +259,11 @@ static void runGrid(const char *name) {
   print_message("%s: %d engine cells at rays 4 and 9; the double engine's %d pixels the scalar walk's; float "
                 "engine %ld of %ld covered pixels beyond %g\n",
                 name, t.cells, t.pixels, t.floatApart, t.floatPixels, PVH_FUZZ_FLOAT_TOL);
-  /* simd and simd-float: 4 modes x 3 layouts each (the float engine
-     where it has AVX2); x 2 (rays 4, 9) */
-  assert_int_equal(t.cells, 2 * (12 + (pvSimdFloatSupported() ? 12 : 0)));
+  /* simd: 6 modes x 3 layouts (the paper's planes with every sampling,
+     the watertight walk's 3 samplings); simd-float: 4 modes (the paper's
+     and the watertight walk's 3) x 3 layouts, where it has AVX2; x 2
+     (rays 4, 9) */
+  assert_int_equal(t.cells, 2 * (18 + (pvSimdFloatSupported() ? 12 : 0)));
 }
 
 static void test_bluntfin(void **state) {
