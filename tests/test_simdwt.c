@@ -138,8 +138,14 @@ static void threadsBitwise(pvContext *sc) {
   assert_int_equal(sb.walls, sa.walls);
   assert_int_equal(sb.pixelsCovered, sa.pixelsCovered);
   assert_int_equal(sb.lostRays, sa.lostRays);
-  /* (the scalar engine walks the lane core's one lane: every slot busy) */
-  assert_true(sb.laneSlots > 0 && sb.laneBusy == sb.laneSlots);
+  /* (the scalar engine walks the lane core's one lane, every slot busy,
+     in the watertight walk; on the paper's planes with trilinear or
+     pre-integrated sampling the old walk, walkmodes.c's, with no lane
+     slots: engine.c's scalarLanes1) */
+  if (sc->mode.intersect == PV_ISECT_WATERTIGHT)
+    assert_true(sb.laneSlots > 0 && sb.laneBusy == sb.laneSlots);
+  else
+    assert_int_equal(sb.laneSlots, 0);
   pvImageNix(a);
   pvImageNix(b);
 }
