@@ -139,13 +139,10 @@ static void threadsBitwise(pvContext *sc) {
   assert_int_equal(sb.pixelsCovered, sa.pixelsCovered);
   assert_int_equal(sb.lostRays, sa.lostRays);
   /* (the scalar engine walks the lane core's one lane, every slot busy,
-     in the watertight walk; on the paper's planes with trilinear or
-     pre-integrated sampling the old walk, walkmodes.c's, with no lane
-     slots: engine.c's scalarLanes1) */
-  if (sc->mode.intersect == PV_ISECT_WATERTIGHT)
-    assert_true(sb.laneSlots > 0 && sb.laneBusy == sb.laneSlots);
-  else
-    assert_int_equal(sb.laneSlots, 0);
+     in the watertight walk and on the paper's planes with trilinear or
+     pre-integrated sampling: engine.c's scalarLanes1; compareScene
+     checks the SIMD engine against the old walk, pvWalkPixelRecord) */
+  assert_true(sb.laneSlots > 0 && sb.laneBusy == sb.laneSlots);
   pvImageNix(a);
   pvImageNix(b);
 }

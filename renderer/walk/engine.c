@@ -36,32 +36,27 @@ static int never(const pvContext *sc UNUSED) { return 0; }
 /* ------------------------------- scalar (the lane core's one lane; walk.c, walkmodes.c) */
 
 /* engine = scalar walks every mode, layout and store.  Where the lane core
-   walks the scene (scalarLanes1) it walks by the lane core's one-lane
-   double instance (simdwalk.c's Scalar lanes, pvSimdScalarSpan): the
-   scalar walk's arithmetic in its order and its compositing's libm expf
-   (lanecore.h's LC_EXP), so its image, counters and crossings are the
-   scalar walk's bit for bit (tests/test_onelane.c).  Where the lane core
-   does not yet walk, it walks by the scalar walks themselves (walk.c's
+   walks the scene (scalarLanes1: pvSimdWalks, the modes the double SIMD
+   engine walks) it walks by the lane core's one-lane double instance
+   (simdwalk.c's Scalar lanes, pvSimdScalarSpan): the scalar walk's
+   arithmetic in its order and its compositing's libm expf (lanecore.h's
+   LC_EXP), so its image, counters and crossings are the scalar walk's bit
+   for bit (tests/test_onelane.c): the paper's mode and the watertight
+   modes, the paper's planes with trilinear or pre-integrated sampling (the
+   watertight step with the paper's exit, lanewt.h's wpexit), any rays a
+   pixel (lanedrive.h's strata, averaged by pvRayAdd and pvRaysMean), one
+   grid or blocks, stored or computed planes in any block (laneblock.h's
+   planes hook).  What remains on the scalar walks themselves (walk.c's
    pvWalkPixel, walkmodes.c's pvWalkModesPixel):
-   - rays > 1 (the SIMD engine's lanes walk strata now, lanedrive.h; the
-     one lane's strata against pvWalkModesPixel's average not yet checked),
-   - intersect = plane with trilinear or preintegrated sampling, and the
-     plane-double and patch intersects (walkmodes.c's own walks),
+   - the plane-double, patch and path intersects (walkmodes.c's own walks),
    - watertight without a face model, preintegrated without its table
      (pvSimdWalks),
-   - a multi-block scene with computed face planes in a block (the lanes'
-     blocks read stored planes, simdLayout),
+   - a record asked without its crossings (rec NULL) at rays > 1
+     (pvWalkPixelRecord walks the centre ray, the lanes then the strata),
    and outside this table the data-parallel slab walk (pvWalkSlab,
    pvWalkModesSlab: resumable at a slab's end, walk.c and walkmodes.c)
    and the float engine's hand-offs (pvWalkModesPixel). */
-static int scalarLanes1(const pvContext *sc) {
-  if (sc->mode.rays > 1) return 0;
-  if (!(pvContextFaithful(sc) || sc->mode.intersect == PV_ISECT_WATERTIGHT) || !pvSimdWalks(sc)) return 0;
-  if (sc->data->mb)
-    for (int b = 0; b < sc->data->mb->nb; b++)
-      if (sc->data->mb->blk[b].planes->computed) return 0;
-  return 1;
-}
+static int scalarLanes1(const pvContext *sc) { return pvSimdWalks(sc); }
 
 static int scalarWalks(const pvContext *sc UNUSED, char *buf UNUSED, size_t n UNUSED) { return 1; }
 static int scalarLanes(const pvContext *sc UNUSED, const void *frame UNUSED) { return 1; }
@@ -100,7 +95,7 @@ static void scalarScanline(const pvContext *sc, const void *frame, int y, float 
 
 static void scalarRecord(const pvContext *sc, const void *frame, int x, int y, pvWalkResult *ray,
                          pvCrossing *rec, long cap, long *nrec) {
-  if (scalarLanes1(sc))
+  if (scalarLanes1(sc) && (rec || sc->mode.rays <= 1))
     pvSimdScalarPixelRecord(sc, frame, x, y, ray, rec, cap, nrec);
   else
     pvWalkPixelRecord(sc, x, y, ray, rec, cap, nrec);
