@@ -184,7 +184,7 @@ static void sameRays(const pvContext *sc, const char *what) {
           a.stuck != b->stuck || a.entries != b->entries || memcmp(a.rgb, b->rgb, sizeof a.rgb) ||
           memcmp(&a.alpha, &b->alpha, sizeof a.alpha))
         fail_msg("%s: pixel (%d,%d): the one lane's result is not the old walk's (walls %ld %ld, tests %ld "
-                 "%ld, entries %ld %ld, red %.17g %.17g, alpha %.17g %.17g)",
+                 "%ld, entries %d %d, red %.17g %.17g, alpha %.17g %.17g)",
                  what, x, y, b->walls, a.walls, b->tests, a.tests, b->entries, a.entries, b->rgb[0], a.rgb[0],
                  b->alpha, a.alpha);
     }
@@ -248,8 +248,14 @@ static void checkCell(const cellSpec *k, int lanes) {
           so.pixelsTotal, so.walkLostRays, so.lostRays, so.raysThroughBadCells, so.stuckRays, so.handoffs);
   }
   if (lanes) sameRays(&s.sc, what);
-  /* (validate's record: the centre ray at any rays a pixel) */
+  /* (validate's record: the centre ray at any rays a pixel; the SIMD
+     engine's record is the scalar engine's too) */
   const long crossings = sameRecord(&s.sc, what);
+  if (lanes) {
+    s.sc.mode.engine = PV_ENGINE_SIMD;
+    assert_int_equal(sameRecord(&s.sc, what), crossings);
+    s.sc.mode.engine = PV_ENGINE_SCALAR;
+  }
   print_message("%s: engine scalar walked by the %s, %ld covered, %ld walls, %ld crossings recorded: the old "
                 "walk's bits\n",
                 what, lanes ? "lane core (1 lane)" : "old scalar walk", st.pixelsCovered, st.walls,

@@ -134,8 +134,10 @@ static int writeAgreement(const char *path, const uint8_t *cls, int W, int H) {
 }
 
 /* Both crossing lists of one pixel, side by side (a multi-block scene's
-   cells named by block too). */
-static int explainPixel(const pvhScene *s, const pvrFaceBVH *ref, int x, int y) {
+   cells named by block too): the walk's by the scene's engine's per-ray
+   record (op, its frame), as pvrValidate records it. */
+static int explainPixelBy(const pvhScene *s, const pvrFaceBVH *ref, const pvEngineOps *op, const void *frame,
+                          int x, int y) {
   pvrGrids gs;
   pvrFaceBVHGrids(ref, &gs);
   const pvGrid *g = s->grid;
@@ -153,7 +155,7 @@ static int explainPixel(const pvhScene *s, const pvrFaceBVH *ref, int x, int y) 
   int rc;
   for (;;) {
     if (!(w = pvMalloc((size_t)cap, sizeof *w, "walk records"))) return PV_ERESOURCE;
-    pvWalkPixelRecord(&s->sc, x, y, &ray, w, cap, &nw);
+    op->record(&s->sc, frame, x, y, &ray, w, cap, &nw);
     if (ray.walls <= cap) break;
     cap = ray.walls;
     free(w);
@@ -209,6 +211,17 @@ static int explainPixel(const pvhScene *s, const pvrFaceBVH *ref, int x, int y) 
   free(w);
   pvrPathFree(&p);
   return PV_OK;
+}
+
+static int explainPixel(const pvhScene *s, const pvrFaceBVH *ref, int x, int y) {
+  const pvEngineOps *op;
+  void *ff = NULL;
+  int rc = pvEngineChoose(&s->sc, &op);
+  if (rc) return rc;
+  if (!s->sc.frame.engineFrame && (rc = op->frameNew(&s->sc, &ff))) return rc;
+  rc = explainPixelBy(s, ref, op, s->sc.frame.engineFrame ? s->sc.frame.engineFrame : ff, x, y);
+  op->frameNix(ff);
+  return rc;
 }
 
 int pvhCmdValidate(int argc, char **argv) {

@@ -178,11 +178,12 @@ static void simdScanline(const pvContext *sc, const void *frame, int y, float *r
 
 /* The SIMD engine's cells, walls and values are the scalar walk's bit for
    bit (test_simdwalk, test_simdwt, the fuzzers' property), so its record
-   is the scalar walk's. */
+   is the scalar engine's: the lane core's one lane (on blocks reading
+   this frame's stores, which are the scalar engine's frame's), else the
+   scalar walk's. */
 static void simdRecord(const pvContext *sc, const void *frame, int x, int y, pvWalkResult *ray,
                        pvCrossing *rec, long cap, long *nrec) {
-  (void)frame;
-  pvWalkPixelRecord(sc, x, y, ray, rec, cap, nrec);
+  scalarRecord(sc, sc->data->mb ? frame : NULL, x, y, ray, rec, cap, nrec);
 }
 
 /* ----------------------------------------------- simd-float (simdfloat.c) */
