@@ -48,7 +48,8 @@ static int never(const pvContext *sc UNUSED) { return 0; }
    grid or blocks, stored or computed planes in any block (laneblock.h's
    planes hook).  What remains on the scalar walks themselves (walk.c's
    pvWalkPixel, walkmodes.c's pvWalkModesPixel):
-   - the plane-double, patch and path intersects (walkmodes.c's own walks),
+   - the plane-double, patch and embree intersects (walkmodes.c's own walks,
+     walkpatch.c, walkpath.c),
    - watertight without a face model, preintegrated without its table
      (pvSimdWalks),
    - a record asked without its crossings (rec NULL) at rays > 1
