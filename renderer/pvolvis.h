@@ -1304,6 +1304,18 @@ void pvSimdWalkScanline(const pvContext *sc, const pvSimdFrame *fr, int y, float
    pre-integrated sampling, or the watertight walk with face, trilinear or
    pre-integrated sampling. */
 int pvSimdWalks(const pvContext *sc);
+/* One ray of sc's mode by the scalar engine's one-lane instance (the lane
+   core's one lane, pvSimdScalarSpan's), where pvSimdWalks(sc): org + t dir
+   entering where item buffer ib's pixel p says (dir the ray of that item
+   buffer's sample: sc->frame.ib's centre ray, sc->frame.ibs[s]'s stratum
+   s), its result, and its crossings recorded (rec not NULL: at most cap,
+   their number in *nrec), bit for bit pvWalkModesRay's (pvWalkPixel's in
+   the paper's mode).  fr: a frame made with PV_SIMD_SCALAR for sc, or
+   NULL (one grid: none needed; a multi-block scene: one made for the
+   call). */
+void pvSimdScalarRay(const pvContext *sc, const pvSimdFrame *fr, const pvItemBuffer *ib, size_t p,
+                     const double org[3], const double dir[3], pvWalkResult *ray, pvCrossing *rec, long cap,
+                     long *nrec);
 /* pvSimdWalkScanline of a watertight scene (or the paper's planes with
    trilinear or pre-integrated sampling) with each pixel's crossings
    recorded as pvWalkPixelRecord records them: pixel x's first (at most)

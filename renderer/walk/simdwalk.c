@@ -67,7 +67,8 @@ typedef struct {
   float *row;
   pvStats *st;
   pvWalkResult *rays;
-  int side; /* side x side rays a pixel (pvLaneSide) */
+  int side;          /* side x side rays a pixel (pvLaneSide) */
+  const double *dir; /* the Scalar lanes' one ray's direction (pvSimdScalarRay), or NULL */
 } simdCtx;
 
 /* Where the lanes' cells get their face planes (the planes' hook): face f's
@@ -134,7 +135,10 @@ static inline void simdPlane(const simdCtx *C, int f, size_t fi, size_t p0, pvPl
    One but compositing with libm's expf as walk.c does (LC_EXP), so its
    colour too is the scalar walk's bit for bit */
 #define LC_EXP(x, m) LCF(expLibm)(x, m)
-#define LC_NAME      Scalar
+/* (its ray: the camera's, or pvSimdScalarRay's one ray given) */
+#define LC_RAY(C, x, s, d)                                                                                   \
+  ((C)->dir ? (void)memcpy(d, (C)->dir, sizeof(double[3])) : pvLaneRay((C)->sc, x, (C)->y, s, (C)->side, d))
+#define LC_NAME Scalar
 #include "lanecore.h"
 #undef LC_NAME
 #define LC_MB   1
@@ -142,6 +146,7 @@ static inline void simdPlane(const simdCtx *C, int f, size_t fi, size_t p0, pvPl
 #include "lanecore.h"
 #undef LC_MB
 #undef LC_EXP
+#undef LC_RAY
 #undef LC_AVX2
 #undef LC_W
 #undef LC_NAME
@@ -323,15 +328,18 @@ void pvSimdWalkScanline(const pvContext *sc, const pvSimdFrame *fr, int y, float
 
 /* Pixels [x0, x1) of scanline y (row + 4 (x - x0)) by the lanes of the
    frame's path, or with scalarWalk by the scalar engine's instance
-   (Scalar: its crossings recorded in every mode it walks). */
+   (Scalar: its crossings recorded in every mode it walks); dir not NULL:
+   the Scalar lanes' one ray, pixel x0's, in that direction
+   (pvSimdScalarRay). */
 static void simdSpan(const pvContext *sc, const pvSimdFrame *fr, int scalarWalk, int y, int x0, int x1,
-                     float *row, pvStats *st, pvWalkResult *rays, pvCrossing *rec, long cap, long *nrec) {
+                     float *row, pvStats *st, pvWalkResult *rays, pvCrossing *rec, long cap, long *nrec,
+                     const double *dir) {
   const pvGrid *g = sc->data->grid;
   const int mb = sc->data->mb != NULL;
   if (mb && !fr) { /* the multi-block lanes read the frame's stores */
     pvSimdFrame *own = NULL;
     if (pvSimdFrameNew(sc, scalarWalk ? PV_SIMD_SCALAR : (pvSimdPath)sc->mode.simdPath, &own) == PV_OK)
-      simdSpan(sc, own, scalarWalk, y, x0, x1, row, st, rays, rec, cap, nrec);
+      simdSpan(sc, own, scalarWalk, y, x0, x1, row, st, rays, rec, cap, nrec, dir);
     pvSimdFrameNix(own);
     return;
   }
@@ -363,6 +371,7 @@ static void simdSpan(const pvContext *sc, const pvSimdFrame *fr, int scalarWalk,
   /* (the crossings recorded by the watertight step, and by the scalar
      engine's instance in every mode it walks) */
   PV_LANE_LINE(C, sc, y, x0, x1, row, st, rays, scalarWalk || wstep ? rec : NULL, cap, nrec);
+  if (dir) C.dir = dir, C.side = 1;
   C.mx = sc->tf->mx;
   C.mLo = sc->tf->mLo;
   C.mScale = sc->tf->mScale;
@@ -420,15 +429,40 @@ static void simdSpan(const pvContext *sc, const pvSimdFrame *fr, int scalarWalk,
 
 void pvSimdWalkScanlineRecord(const pvContext *sc, const pvSimdFrame *fr, int y, float *row, pvStats *st,
                               pvWalkResult *rays, pvCrossing *rec, long cap, long *nrec) {
-  simdSpan(sc, fr, 0, y, 0, sc->frame.cam->width, row, st, rays, rec, cap, nrec);
+  simdSpan(sc, fr, 0, y, 0, sc->frame.cam->width, row, st, rays, rec, cap, nrec, NULL);
 }
 
 void pvSimdScalarSpan(const pvContext *sc, const pvSimdFrame *fr, int y, int x0, int x1, float *row,
                       pvStats *st, pvWalkResult *rays, pvCrossing *rec, long cap, long *nrec) {
-  simdSpan(sc, fr, 1, y, x0, x1, row, st, rays, rec, cap, nrec);
+  simdSpan(sc, fr, 1, y, x0, x1, row, st, rays, rec, cap, nrec, NULL);
 }
 
 void pvSimdScalarPixelRecord(const pvContext *sc, const pvSimdFrame *fr, int x, int y, pvWalkResult *ray,
                              pvCrossing *rec, long cap, long *nrec) {
   PV_LANE_PIXEL(pvSimdScalarSpan, sc, fr, x, y, ray, rec, cap, nrec);
+}
+
+void pvSimdScalarRay(const pvContext *sc, const pvSimdFrame *fr, const pvItemBuffer *ib, size_t p,
+                     const double org[3], const double dir[3], pvWalkResult *ray, pvCrossing *rec, long cap,
+                     long *nrec) {
+  /* sc as the lanes read it for this ray: its entries from ib's pixel p
+     (the lanes' one item buffer at one ray a pixel, pixel x of line y),
+     its origin the camera's eye; no bad rays (the counters are not
+     kept).  A frame's planes are relative to sc's eye: another origin
+     walks without them (one grid: the planes' hook, the same bits; blocks:
+     a frame made for the call). */
+  pvCamera cam = *sc->frame.cam;
+  pvContext one = *sc;
+  if (memcmp(cam.eye, org, sizeof cam.eye) != 0) fr = NULL;
+  memcpy(cam.eye, org, sizeof cam.eye);
+  one.frame.cam = &cam;
+  one.frame.ib = ib;
+  one.frame.badRays = NULL;
+  const int x = (int)(p % (size_t)ib->width), y = (int)(p / (size_t)ib->width);
+  float px[4];
+  pvStats st;
+  long n = 0;
+  memset(&st, 0, sizeof st);
+  simdSpan(&one, fr, 1, y, x, x + 1, px, &st, ray, rec, rec ? cap : 0, &n, dir);
+  if (nrec) *nrec = rec ? n : 0;
 }
