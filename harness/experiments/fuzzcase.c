@@ -613,7 +613,9 @@ int pvhFuzzCaseCheck(pvhFuzzCase *fc, int againstReference, pvhFuzzResult *r) {
         const size_t p = (size_t)y * W + x;
         pvCameraRay(&s->cam, x + 0.5, y + 0.5, dir);
         for (int again = 0; again < 2; again++) {
-          if (pvContextFaithful(sc))
+          if (pvSimdWalks(sc)) /* the scalar engine's walk: the lane core's one lane */
+            pvSimdScalarRay(sc, NULL, sc->frame.ib, p, s->cam.eye, dir, &ray, rec, cap, &nrec);
+          else if (pvContextFaithful(sc))
             pvWalkPixel(sc, x, y, &ray, rec, cap, &nrec);
           else
             pvWalkModesRay(sc, sc->frame.ib, p, s->cam.eye, dir, &ray, rec, cap, &nrec);

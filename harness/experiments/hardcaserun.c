@@ -254,6 +254,8 @@ int pvhHardCaseRunEngine(int q, int intersect, int engine, pvhHardResult *res) {
       pvCameraRay(&cam, x + 0.5, y + 0.5, dir);
       if (fw)
         pvFwtPixelRecord(&sc, fw, x, y, &ray, rec, cap, &nrec);
+      else if (pvSimdWalks(&sc)) /* the scalar engine's walk: the lane core's one lane */
+        pvSimdScalarRay(&sc, NULL, ib, p, cam.eye, dir, &ray, rec, cap, &nrec);
       else if (pvContextFaithful(&sc))
         pvWalkPixel(&sc, x, y, &ray, rec, cap, &nrec);
       else
@@ -261,7 +263,8 @@ int pvhHardCaseRunEngine(int q, int intersect, int engine, pvhHardResult *res) {
       if ((rc = pvrTraceRay(ref, cam.eye, dir, &path))) goto out;
       pvrShadePath(&sc, &path, cam.eye, dir, rgb, &alpha);
       if (fw) { /* pre-integrated: the colour the scalar watertight walk's in the same mode (Embree's
-                   path and the truth are composited face by face) */
+                   path and the truth are composited face by face); the old walk, pvWalkModesRay, an
+                   engine apart from the lanes (lanewt.h) the float engine and its hand-offs walk */
         pvWalkResult sr;
         pvWalkModesRay(&sc, ib, p, cam.eye, dir, &sr, NULL, 0, NULL);
         for (int a = 0; a < 3; a++) rgb[a] = sr.rgb[a];

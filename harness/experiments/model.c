@@ -90,6 +90,19 @@ static int tracePush(pvhDpTrace *tr, long *cap, int k, int entry) {
   return PV_OK;
 }
 
+/* Pixel (x, y)'s centre ray by the paper's walk (pvWalkPixel's, whatever
+   sc's mode): the scalar engine's, the lane core's one lane in the
+   paper's mode (pvSimdScalarRay, pvWalkPixel's bits; paper: sc in that
+   mode), its crossings recorded (at most cap). */
+static void paperRay(const pvContext *paper, int x, int y, pvWalkResult *ray, pvCrossing *rec, long cap,
+                     long *nrec) {
+  const pvItemBuffer *ib = paper->frame.ib;
+  double dir[3];
+  pvCameraRay(paper->frame.cam, x + 0.5, y + 0.5, dir);
+  pvSimdScalarRay(paper, NULL, ib, (size_t)y * ib->width + x, paper->frame.cam->eye, dir, ray, rec, cap,
+                  nrec);
+}
+
 int pvhDpTraceBuild(const pvContext *sc, pvhDpTrace *tr) {
   memset(tr, 0, sizeof *tr);
   if (sc->data->mb)
@@ -118,11 +131,14 @@ int pvhDpTraceBuild(const pvContext *sc, pvhDpTrace *tr) {
     tr->start = NULL;
     return PV_ERESOURCE;
   }
+  pvContext paper = *sc; /* (the paper's walk: its mode) */
+  paper.mode.intersect = PV_ISECT_PLANE;
+  paper.mode.sampling = PV_SAMPLE_FACE;
   for (int y = 0; y < H && !rc; y++)
     for (int x = 0; x < W && !rc; x++) {
       pvWalkResult ray;
       long nrec = 0;
-      pvWalkPixel(sc, x, y, &ray, rec, rcap, &nrec);
+      paperRay(&paper, x, y, &ray, rec, rcap, &nrec);
       if (!ray.covered) continue;
       if (ray.walls > rcap) { /* the records did not hold them all: again, with room */
         free(rec);
@@ -131,7 +147,7 @@ int pvhDpTraceBuild(const pvContext *sc, pvhDpTrace *tr) {
           rc = PV_ERESOURCE;
           break;
         }
-        pvWalkPixel(sc, x, y, &ray, rec, rcap, &nrec);
+        paperRay(&paper, x, y, &ray, rec, rcap, &nrec);
       }
       if (tr->rays + 2 > scap) {
         long *q = realloc(tr->start, (size_t)(scap *= 2) * sizeof *q);

@@ -462,17 +462,23 @@ LC_FN int LCF(wenter)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l) {
 }
 
 #if LC_F32
-/* Lane l's ray handed to the scalar watertight walk (pvWalkModesRay):
-   its whole ray walked again there (from its item buffer), the pixel (or
-   the ray's result, lanedrive.h's laneKeep) and counters its. */
+/* Lane l's ray handed to the scalar watertight walk: its whole ray walked
+   again there (from its item buffer), on one grid by the lane core's one
+   lane (pvSimdScalarRay, pvWalkModesRay's bits) where it walks the mode,
+   else (blocks: the one lane would need a double frame of its own) by
+   pvWalkModesRay; the pixel (or the ray's result, lanedrive.h's laneKeep)
+   and counters its. */
 LC_FN void LCF(whandoff)(const LC_CTX *C, LCF(wbook) * B, int l) {
   const pvContext *sc = C->sc;
   const int x = B[l].x;
   pvWalkResult ray;
   long nr = 0;
   pvCrossing *rec = C->rec ? C->rec + (size_t)(x - C->x0) * C->cap : NULL;
-  pvWalkModesRay(sc, B[l].ib, (size_t)C->y * B[l].ib->width + x, sc->frame.cam->eye, B[l].dir, &ray, rec,
-                 C->cap, rec ? &nr : NULL);
+  const size_t p = (size_t)C->y * B[l].ib->width + x;
+  if (!sc->data->mb && pvSimdWalks(sc))
+    pvSimdScalarRay(sc, NULL, B[l].ib, p, sc->frame.cam->eye, B[l].dir, &ray, rec, C->cap, rec ? &nr : NULL);
+  else
+    pvWalkModesRay(sc, B[l].ib, p, sc->frame.cam->eye, B[l].dir, &ray, rec, C->cap, rec ? &nr : NULL);
   C->st->handoffs++;
   LCF(wlaneKeep)(C, B, l, &ray, nr);
 }
