@@ -16,78 +16,10 @@
 #include "pvgeom.h"
 #include "pvolvis.h"
 #include "pvprivate.h"
+#include "simdctx.h"
 #include "walkinline.h"
 #include "watertight.h"
 
-struct pvSimdFrame {
-  double *fam[3];            /* per face: n0, n1, n2 (the float normal), d - n.eye */
-  float *xyzv;               /* per point: x, y, z, the field's value */
-  double *reg;               /* per transfer region r (pvTransfer.mSeg): cx rgb,
-                       slope ax, sig sigSlope 0 0 */
-  long long bin[PV_TF_BINS]; /* pvTransfer.mBin */
-  uint8_t *planar;           /* watertight: per cell, 1 if its six faces are planes */
-  size_t count[3];
-  pvSimdPath path;
-  /* a multi-block scene: every block's planes, points and planar cells in
-     the stores above one after another (laneblock.h), and its blanked
-     cells (NULL: none) */
-  pvLaneBlocks lb;
-  uint8_t *blank;
-};
-
-/* What every lane of one scanline reads. */
-typedef struct {
-  const pvContext *sc;
-  const double *fam[3]; /* the frame's planes (rel), or none: the planes' hook (simdPlane) */
-  pvLanePlaneCells *pc; /* the hook's computed planes (the scanline's), or NULL */
-  int rel;
-  const float *xyz, *fv;
-  const float *pts;  /* the frame's points and values (x y z value), or NULL */
-  const double *reg; /* the frame's transfer regions, or NULL */
-  const long long *bin;
-  const double *mx; /* the transfer function's region bounds (pvTransfer.mx) */
-  double mLo, mScale;
-  const uint8_t *blank;
-  const uint8_t *planar;    /* the frame's planar cells, or NULL */
-  const pvLaneBlocks *lb;   /* a multi-block scene: the frame's blocks */
-  const pvFaceModel *model; /* watertight: the face model */
-  int samp;                 /* the watertight step's (lanewt.h) sampling */
-  int paperExit;            /* 1: its exit the paper's planes (intersect = plane) */
-  pvCrossing *rec;          /* the watertight step: cap crossings per pixel, or NULL */
-  long cap, *nrec;
-  /* pre-integrated: per point r of the table, rows 2r (colour, sigma) and
-     2r + 1 (their slopes to the next point; 0 for the last) */
-  double pre[16 * PV_TF_MAXPOINTS];
-  double e[3], invUnit;
-  int equal, width, y, x0, x1; /* pixels [x0, x1) of scanline y */
-  long long ci, cj, ck, fni, fnj, dJ, dK, stepBound;
-  long long dC[3], dP[3], dFi[3], dFj[3], dFk[3];
-  long long offs[6][4];
-  int32_t offs32[4][8]; /* offs by vertex, face 0's in entries 6, 7 */
-  float *row;
-  pvStats *st;
-  pvWalkResult *rays;
-  int side; /* side x side rays a pixel (pvLaneSide) */
-} simdCtx;
-
-/* Where the lanes' cells get their face planes (the planes' hook): face f's
-   plane (fi its index in its family) of the cell whose first point is p0,
-   from the store of its grid (on a multi-block scene its block's): the
-   stored plane, or computed from the cell's corners by the store's own
-   rule (laneblock.h's pvLanePlane: the same bits as the stored plane). */
-static inline void simdPlane(const simdCtx *C, int f, size_t fi, size_t p0, pvPlane *out) {
-  pvLanePlane(C->sc->data->planes, C->lb, C->pc, f, fi, p0, out);
-}
-
-/* the lanes (lanecore.h): double, the paper's and the watertight walk */
-#define LC_T                        double
-#define LC_IT                       long long
-#define LC_F32                      0
-#define LC_FMA                      0
-#define LC_CTX                      simdCtx
-#define LC_ISCALE                   1
-#define LC_PLANE(C, f, fi, p0, out) simdPlane(C, f, fi, p0, out)
-#define LC_WT                       1
 #if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
 #define LC_W      4
@@ -321,81 +253,65 @@ void pvSimdWalkScanline(const pvContext *sc, const pvSimdFrame *fr, int y, float
   pvSimdWalkScanlineRecord(sc, fr, y, row, st, rays, NULL, 0, NULL);
 }
 
-/* Pixels [x0, x1) of scanline y (row + 4 (x - x0)) by the lanes of the
-   frame's path, or with scalarWalk by the scalar engine's instance
-   (Scalar: its crossings recorded in every mode it walks). */
-static void simdSpan(const pvContext *sc, const pvSimdFrame *fr, int scalarWalk, int y, int x0, int x1,
-                     float *row, pvStats *st, pvWalkResult *rays, pvCrossing *rec, long cap, long *nrec) {
+int pvSimdCtxSet(simdCtx *C, const pvContext *sc, const pvSimdFrame *fr, pvLanePlaneCells *pc) {
   const pvGrid *g = sc->data->grid;
   const int mb = sc->data->mb != NULL;
-  if (mb && !fr) { /* the multi-block lanes read the frame's stores */
-    pvSimdFrame *own = NULL;
-    if (pvSimdFrameNew(sc, scalarWalk ? PV_SIMD_SCALAR : (pvSimdPath)sc->mode.simdPath, &own) == PV_OK)
-      simdSpan(sc, own, scalarWalk, y, x0, x1, row, st, rays, rec, cap, nrec);
-    pvSimdFrameNix(own);
-    return;
+  memset(C, 0, sizeof *C);
+  C->sc = sc;
+  C->rel = fr != NULL && fr->fam[0] != NULL; /* (the frame's planes: every block's stored) */
+  C->lb = mb ? &fr->lb : NULL;
+  for (int f = 0; f < 3; f++) C->fam[f] = fr ? fr->fam[f] : NULL;
+  if (!C->rel) {
+    memset(pc->key, 0, sizeof pc->key);
+    C->pc = pc;
   }
-  simdCtx C;
-  memset(&C, 0, sizeof C);
-  C.sc = sc;
-  C.rel = fr != NULL && fr->fam[0] != NULL; /* (the frame's planes: every block's stored) */
-  C.lb = mb ? &fr->lb : NULL;
-  for (int f = 0; f < 3; f++) C.fam[f] = fr ? fr->fam[f] : NULL;
-  pvLanePlaneCells pc; /* (the planes' hook's, where the lanes read no frame planes) */
-  if (!C.rel) {
-    memset(pc.key, 0, sizeof pc.key);
-    C.pc = &pc;
-  }
-  C.xyz = g->xyz;
-  C.fv = sc->data->field->v;
-  C.blank = mb ? fr->blank : sc->data->cellBlank;
-  C.pts = fr ? fr->xyzv : NULL;
-  C.reg = fr ? fr->reg : NULL;
-  C.bin = fr ? fr->bin : NULL;
-  C.width = sc->frame.cam->width;
+  C->xyz = g->xyz;
+  C->fv = sc->data->field->v;
+  C->blank = mb ? fr->blank : sc->data->cellBlank;
+  C->pts = fr ? fr->xyzv : NULL;
+  C->reg = fr ? fr->reg : NULL;
+  C->bin = fr ? fr->bin : NULL;
+  C->width = sc->frame.cam->width;
   /* the watertight step (lanewt.h) walks the watertight modes and the
      paper's planes with trilinear or pre-integrated sampling, its exit
      the face model's (paperExit); the paper's step (lanepaper.h) the
      paper's mode */
   const int wt = sc->mode.intersect == PV_ISECT_WATERTIGHT;
-  C.paperExit = sc->mode.intersect == PV_ISECT_PLANE && sc->mode.sampling != PV_SAMPLE_FACE;
-  const int wstep = wt || C.paperExit;
-  /* (the crossings recorded by the watertight step, and by the scalar
-     engine's instance in every mode it walks) */
-  PV_LANE_LINE(C, sc, y, x0, x1, row, st, rays, scalarWalk || wstep ? rec : NULL, cap, nrec);
-  C.mx = sc->tf->mx;
-  C.mLo = sc->tf->mLo;
-  C.mScale = sc->tf->mScale;
-  C.fni = sc->data->planes->ni;
-  C.fnj = sc->data->planes->nj;
-  C.dJ = C.fni - 1;
-  C.dK = (C.fni - 1) * (C.fnj - 1);
+  C->paperExit = sc->mode.intersect == PV_ISECT_PLANE && sc->mode.sampling != PV_SAMPLE_FACE;
+  const int wstep = wt || C->paperExit;
+  C->mx = sc->tf->mx;
+  C->mLo = sc->tf->mLo;
+  C->mScale = sc->tf->mScale;
+  C->fni = sc->data->planes->ni;
+  C->fnj = sc->data->planes->nj;
+  C->dJ = C->fni - 1;
+  C->dK = (C->fni - 1) * (C->fnj - 1);
   const long long ni = g->ni, nj = g->nj;
   {
     ptrdiff_t dC[3], dP[3], dF[3][3];
-    pvAxisDeltas(g->ni, g->nj, (ptrdiff_t)C.fni, (ptrdiff_t)C.fnj, dC, dP, dF);
+    pvAxisDeltas(g->ni, g->nj, (ptrdiff_t)C->fni, (ptrdiff_t)C->fnj, dC, dP, dF);
     for (int a = 0; a < 3; a++) {
-      C.dC[a] = dC[a];
-      C.dP[a] = dP[a];
-      C.dFi[a] = dF[a][0];
-      C.dFj[a] = dF[a][1];
-      C.dFk[a] = dF[a][2];
+      C->dC[a] = dC[a];
+      C->dP[a] = dP[a];
+      C->dFi[a] = dF[a][0];
+      C->dFj[a] = dF[a][1];
+      C->dFk[a] = dF[a][2];
     }
   }
   for (int f = 0; f < 6; f++) {
     size_t o[4];
     faceOffsets(f, (size_t)ni, (size_t)(ni * nj), o);
-    for (int c = 0; c < 4; c++) C.offs[f][c] = (long long)o[c];
-    for (int c = 0; c < 4; c++) C.offs32[c][f] = (int32_t)o[c];
+    for (int c = 0; c < 4; c++) C->offs[f][c] = (long long)o[c];
+    for (int c = 0; c < 4; c++) C->offs32[c][f] = (int32_t)o[c];
   }
-  for (int c = 0; c < 4; c++) C.offs32[c][6] = C.offs32[c][7] = C.offs32[c][0];
+  for (int c = 0; c < 4; c++) C->offs32[c][6] = C->offs32[c][7] = C->offs32[c][0];
   if (wstep) {
-    C.planar = fr ? fr->planar : NULL;
-    C.model = sc->data->model;
-    C.samp = sc->mode.sampling;
+    C->planar = fr ? fr->planar : NULL;
+    C->model = sc->data->model;
+    C->samp = sc->mode.sampling;
     if (sc->mode.sampling == PV_SAMPLE_PREINT)
       for (int r = 0; r < sc->preint->n; r++) {
-        double *o = C.pre + 8 * r;
+        double *o = C->pre + 8 * r;
         const int piece = r + 1 < sc->preint->n;
         for (int a = 0; a < 3; a++) {
           o[a] = sc->preint->rgb[r][a];
@@ -405,6 +321,28 @@ static void simdSpan(const pvContext *sc, const pvSimdFrame *fr, int scalarWalk,
         o[7] = piece ? sc->preint->sigSlope[r] : 0;
       }
   }
+  return wstep;
+}
+
+/* Pixels [x0, x1) of scanline y (row + 4 (x - x0)) by the lanes of the
+   frame's path, or with scalarWalk by the scalar engine's instance
+   (Scalar: its crossings recorded in every mode it walks). */
+static void simdSpan(const pvContext *sc, const pvSimdFrame *fr, int scalarWalk, int y, int x0, int x1,
+                     float *row, pvStats *st, pvWalkResult *rays, pvCrossing *rec, long cap, long *nrec) {
+  const int mb = sc->data->mb != NULL;
+  if (mb && !fr) { /* the multi-block lanes read the frame's stores */
+    pvSimdFrame *own = NULL;
+    if (pvSimdFrameNew(sc, scalarWalk ? PV_SIMD_SCALAR : (pvSimdPath)sc->mode.simdPath, &own) == PV_OK)
+      simdSpan(sc, own, scalarWalk, y, x0, x1, row, st, rays, rec, cap, nrec);
+    pvSimdFrameNix(own);
+    return;
+  }
+  simdCtx C;
+  pvLanePlaneCells pc; /* (the planes' hook's, where the lanes read no frame planes) */
+  const int wstep = pvSimdCtxSet(&C, sc, fr, &pc);
+  /* (the crossings recorded by the watertight step, and by the scalar
+     engine's instance in every mode it walks) */
+  PV_LANE_LINE(C, sc, y, x0, x1, row, st, rays, scalarWalk || wstep ? rec : NULL, cap, nrec);
   /* the walk's scanline for the instruction set (one lane where none fits) */
   const pvSimdPath path = fr ? fr->path : pvSimdPathChoose((pvSimdPath)sc->mode.simdPath);
   /* (a multi-block scene: the lanes that carry their block, LC_MB) */
