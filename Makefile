@@ -118,6 +118,7 @@ $(BUILD)/obj/renderer/base/version.o: XCFLAGS += -I$(BUILD)/gen
 # the SIMD walk engine: its instruction sets give the same bits only with
 # no contraction into fused multiply-adds (and sqrt inline)
 $(BUILD)/obj/renderer/walk/simdwalk.o: XCFLAGS += -ffp-contract=off -fno-math-errno -Wno-psabi
+$(BUILD)/obj/renderer/walk/simdwtslab.o: XCFLAGS += -ffp-contract=off -fno-math-errno -Wno-psabi
 # the float engine: its fused multiply-adds written out (SF_MADD), none added
 $(BUILD)/obj/renderer/walk/simdfloat.o: XCFLAGS += -ffp-contract=off -fno-math-errno -Wno-psabi
 # the recorded segments' compositing lanes: the scalar walk's bits, no
@@ -297,6 +298,7 @@ $(FUZZ_BUILD)/obj/%.o: %.c | depcheck
 	@mkdir -p $(dir $@)
 	$(FUZZ_CC) $(FUZZ_CFLAGS) -c $< -o $@
 $(FUZZ_BUILD)/obj/renderer/walk/simdwalk.o: FUZZ_CFLAGS += -ffp-contract=off -fno-math-errno -Wno-psabi
+$(FUZZ_BUILD)/obj/renderer/walk/simdwtslab.o: FUZZ_CFLAGS += -ffp-contract=off -fno-math-errno -Wno-psabi
 $(FUZZ_BUILD)/obj/renderer/walk/simdfloat.o: FUZZ_CFLAGS += -ffp-contract=off -fno-math-errno -Wno-psabi
 $(FUZZ_BUILD)/obj/renderer/walk/simdfwt.o: FUZZ_CFLAGS += -ffp-contract=off -fno-math-errno -Wno-psabi
 $(FUZZ_BUILD)/obj/renderer/base/image.o: FUZZ_CFLAGS += -ffp-contract=off

@@ -1414,6 +1414,51 @@ float pvFwtFrameSlack(const pvFwtFrame *fr);
 void pvFwtFrameSlackSet(pvFwtFrame *fr, float slack);
 /* The instruction set the frame's lanes run ("avx2", "avx512"). */
 const char *pvFwtFrameIsaName(const pvFwtFrame *fr);
+/* ----------------------------------------------------------- simdwtslab.c */
+
+/* The double SIMD engine's watertight walk on a data-parallel slab
+   (pvolvis-mpi --distribute data, engine = simd, intersect = watertight,
+   any sampling, one ray a pixel): a ray of its lanes carried from slab to
+   slab, where it is (in the whole grid's cell (i, j, k), entered through
+   fe; or to enter at item-buffer entry q) and the lanes' state exactly as
+   they keep it, its point and plane indices the whole grid's (lp0, lpl,
+   stillKey), so that the next slab's lanes go on with the bits one grid's
+   would.  Plain bytes, sent between ranks as they are; the exits kept at
+   no advance last, only stillN of them sent (pvSimdSlabRayBytes). */
+typedef struct {
+  int32_t x, y;   /* its pixel */
+  uint32_t q, qe; /* the item-buffer entry it is at (inCell 0: it enters there), its pixel's end */
+  int32_t inCell; /* 1: in cell (i, j, k), entered through fe */
+  int32_t i, j, k, fe;
+  int32_t lost, stuck, entries;
+  int64_t hs, steps, walls, tests, fC; /* the lanes' handedness (sign bit), counters, front end's point */
+  double tP, T, cr, cg, cb, depth, fV, fR, fG, fB, fS; /* the lanes' walk and front end */
+  double alpha;                                        /* once over: 1 - T as the lanes write it */
+  double tDone;                                        /* the re-entry bound */
+  double pe[3];                                        /* trilinear: where the ray entered its cell */
+  float lastValue;                                     /* trilinear: the last sample's value */
+  int32_t lf, ltri, lw, lret;                          /* the last exit (lf -1: none) */
+  int64_t lp0, lpl;                                    /* ... its cell's first point, its face's plane */
+  double llo, lhi;                                     /* ... its triangle's extent along the ray */
+  double stillT;                                       /* the exits taken at no advance in t: at stillT, */
+  int64_t stillN;                                      /* ... stillN of them, */
+  uint64_t stillKey[PV_WT_STILL_MAX];                  /* ... each the whole grid's point * 8 + face */
+} pvSimdSlabRay;
+/* The bytes of r that carry it (stillN keys of the last field). */
+size_t pvSimdSlabRayBytes(const pvSimdSlabRay *r);
+/* Pixel (x, y)'s ray, to enter at its first item-buffer entry: 1, or 0 if
+   the pixel has none (r then is empty). */
+int pvSimdSlabStart(const pvContext *sc, int x, int y, pvSimdSlabRay *r);
+/* Go on with the n rays r[0..n) in the slab sc->data->grid holds (sc's
+   item buffer and camera the whole grid's; fr made for sc by
+   pvSimdFrameNew): res[q] -1 when ray q is over (its colour, alpha and
+   counts in r[q], bitwise the pixel pvSimdWalkScanline writes), else the
+   whole grid's k of the cell, in another slab, where it goes on.  The
+   lanes settle every ray (no hand-off); their counts are added to st
+   (laneSlots, laneBusy, laneScalar: the lanes' exits by the scalar
+   walk's rule). */
+void pvSimdSlabWalk(const pvContext *sc, const pvSimdFrame *fr, const pvSlab *slab, pvSimdSlabRay *const *r,
+                    size_t n, int *res, pvStats *st);
 /* ---------------------------------------------------------------- frame.c */
 
 /* Item buffers kept across frames: one slot holds the n x n strata (n = 1:

@@ -57,12 +57,14 @@ typedef struct {
 
 /* One round's walking, shared by the threads of a rank. */
 /* A ray's state, of the paper's walk (pvWalkState), of the other modes'
-   (pvModeState) or, engine = simd-float, of the float lanes (fwtState):
-   kept as bytes of `size`. */
+   (pvModeState), engine = simd-float, of the float lanes (fwtState), or
+   engine = simd, of the double lanes (pvSimdSlabRay): kept as bytes of
+   `size`. */
 typedef struct {
   int modes;
   size_t size;
   int fwt; /* 1: fwtState */
+  int sd;  /* 1: pvSimdSlabRay */
 } stateKind;
 
 /* A ray of the float engine's data walk: the float lanes' (pvFwtRay), or,
@@ -80,6 +82,7 @@ static pvWalkResult *stRay(const stateKind *K, void *p) {
   return K->modes ? &((pvModeState *)p)->ray : &((pvWalkState *)p)->ray;
 }
 static long stWalls(const stateKind *K, const void *p) {
+  if (K->sd) return (long)((const pvSimdSlabRay *)p)->walls;
   if (K->fwt) {
     const fwtState *f = p;
     return f->scalar ? f->u.m.ray.walls : f->u.f.walls;
@@ -89,12 +92,14 @@ static long stWalls(const stateKind *K, const void *p) {
 /* The bytes of state p sent between ranks: the kind's, or a float
    engine's ray's own (its float ray's or its scalar one's). */
 static size_t stWire(const stateKind *K, const void *p) {
+  if (K->sd) return pvSimdSlabRayBytes(p); /* (its exits at no advance that it holds) */
   if (!K->fwt) return K->size;
   fwtState f;
   memcpy(&f.scalar, p, sizeof f.scalar); /* (p: a slot, or the bytes received, 8-aligned) */
   return offsetof(fwtState, u) + (f.scalar ? sizeof(pvModeState) : sizeof(pvFwtRay));
 }
 static int stInCell(const stateKind *K, const void *p) {
+  if (K->sd) return ((const pvSimdSlabRay *)p)->inCell;
   if (K->fwt) {
     const fwtState *f = p;
     return f->scalar ? f->u.m.inCell : f->u.f.inCell;
@@ -102,7 +107,12 @@ static int stInCell(const stateKind *K, const void *p) {
   return K->modes ? ((const pvModeState *)p)->inCell : ((const pvWalkState *)p)->inCell;
 }
 static void stPixel(const stateKind *K, const void *p, int *x, int *y, int *s) {
-  if (K->fwt) {
+  if (K->sd) {
+    const pvSimdSlabRay *r = p;
+    *x = r->x;
+    *y = r->y;
+    *s = 0;
+  } else if (K->fwt) {
     const fwtState *f = p;
     *x = f->scalar ? f->u.m.x : f->u.f.x;
     *y = f->scalar ? f->u.m.y : f->u.f.y;
@@ -133,8 +143,9 @@ typedef struct {
   int ck;
   long *walls; /* per thread: walls walked here */
   int rank;
-  const pvFwtFrame *fr; /* engine = simd-float: the slab's frame */
-  pvStats *lanes;       /* ... per thread: the lanes' counts, hand-offs */
+  const pvFwtFrame *fr;   /* engine = simd-float: the slab's frame */
+  pvStats *lanes;         /* ... per thread: the lanes' counts, hand-offs (engine = simd: its lanes') */
+  const pvSimdFrame *sfr; /* engine = simd: the slab's frame */
 } roundWork;
 
 /* The float engine's states q in [c, e): the lanes' together in 8 lanes
@@ -188,6 +199,25 @@ static long walkShareFwt(roundWork *w, size_t c, size_t e) {
   return wl;
 }
 
+/* The double engine's states q in [c, e): together in its lanes (each
+   lane's numbers its own: the same bits in any batch). */
+static long walkShareSimd(roundWork *w, size_t c, size_t e) {
+  pvSimdSlabRay *rays[PVD_WALK_CHUNK];
+  int res[PVD_WALK_CHUNK];
+  long wl = 0;
+  const size_t n = e - c;
+  for (size_t q = 0; q < n; q++) {
+    rays[q] = (pvSimdSlabRay *)(w->st + (c + q) * w->K->size);
+    wl -= (long)rays[q]->walls;
+  }
+  pvSimdSlabWalk(w->sc, w->sfr, w->slab, rays, n, res, &w->lanes[m_get_myid()]);
+  for (size_t q = 0; q < n; q++) {
+    w->dest[c + q] = res[q] < 0 ? -1 : w->kOwner[res[q]];
+    wl += (long)rays[q]->walls;
+  }
+  return wl;
+}
+
 static void walkShare(roundWork *w) {
   double c0 = pvClockThreadCPU();
   size_t c;
@@ -196,6 +226,10 @@ static void walkShare(roundWork *w) {
     size_t e = c + PVD_WALK_CHUNK < w->n ? c + PVD_WALK_CHUNK : w->n;
     if (w->K->fwt) {
       wl += walkShareFwt(w, c, e);
+      continue;
+    }
+    if (w->K->sd) {
+      wl += walkShareSimd(w, c, e);
       continue;
     }
     for (size_t q = c; q < e; q++) {
@@ -258,13 +292,32 @@ static int rank0Check(dataHeader *h, int nranks) {
           PV_EUSAGE,
           "--distribute data, engine = simd-float: [render] simd = avx512, but this processor (or, "
           "built by clang, this build) has no AVX-512 lanes");
+  } else if (c->engine == PV_ENGINE_SIMD) {
+    /* the double engine's watertight lanes walk a slab (simdwtslab.c);
+       its paper's-mode lanes (lanepaper.h, and the watertight step with
+       the paper's exit) take no ray handed over at a slab boundary */
+    if (c->intersect != PV_ISECT_WATERTIGHT || c->rays > 1)
+      return pvErrSet(
+          PV_EUSAGE,
+          "--distribute data walks engine = simd's watertight lanes only (its lanes of the paper's planes "
+          "take no ray handed over at a slab boundary): expected intersect = watertight and rays = 1 (any "
+          "sampling), found intersect = %s, sampling = %s, rays = %d",
+          pvIntersectName(c->intersect), pvSamplingName(c->sampling), c->rays);
+    if (c->simdPath == PV_SIMD_AVX512)
+      return pvErrSet(PV_EUSAGE,
+                      "--distribute data, engine = simd: expected [render] simd = auto, avx2, sse or scalar, "
+                      "found avx512 (the float engine's)");
+    if (!pvSimdPathSupported((pvSimdPath)c->simdPath))
+      return pvErrSet(PV_EUSAGE,
+                      "--distribute data, engine = simd: [render] simd = avx2, but this processor has no "
+                      "AVX2: expected auto, sse or scalar");
   } else if (c->engine != PV_ENGINE_SCALAR &&
              c->engine != PV_ENGINE_AUTO) /* auto: the scalar walk, the threaded auto image's bits */
     return pvErrSet(
         PV_EUSAGE,
-        "--distribute data walks the scalar walk (the threaded scalar and auto images, bit for bit) and "
-        "engine = simd-float's watertight lanes: expected engine = scalar, auto or simd-float, found "
-        "engine = %s",
+        "--distribute data walks the scalar walk (the threaded scalar and auto images, bit for bit), "
+        "engine = simd's and engine = simd-float's watertight lanes: expected engine = scalar, auto, simd "
+        "or simd-float, found engine = %s",
         pvEngineName(c->engine));
   if ((notPair = pvhConfigNotOnePair(c)))
     return pvErrSet(
@@ -492,8 +545,9 @@ typedef struct {
   rankCounters *rc;
   long *crossings; /* [b]: boundary between slabs b and b+1 */
   double *cpu;
-  const pvFwtFrame *fr; /* engine = simd-float: the slab's frame */
-  pvStats *lanes;       /* ... per thread: the lanes' counts, hand-offs */
+  const pvFwtFrame *fr;   /* engine = simd-float: the slab's frame */
+  pvStats *lanes;         /* ... per thread: the lanes' counts, hand-offs (engine = simd: its lanes') */
+  const pvSimdFrame *sfr; /* engine = simd: the slab's frame */
 } walkRun;
 
 static void walkRounds(walkRun *R) {
@@ -554,7 +608,9 @@ static void walkRounds(walkRun *R) {
     }
     for (size_t q = 0; q < take; q++, nextStart++) {
       void *sp = st + (nq + q) * ssz;
-      if (K->fwt) {
+      if (K->sd)
+        pvSimdSlabStart(sc, starts[nextStart][0], starts[nextStart][1], sp);
+      else if (K->fwt) {
         ((fwtState *)sp)->scalar = 0;
         pvFwtSlabStart(sc, starts[nextStart][0], starts[nextStart][1], &((fwtState *)sp)->u.f);
       } else if (K->modes)
@@ -566,8 +622,8 @@ static void walkRounds(walkRun *R) {
     free(dest);
     if (!(dest = pvMalloc(nq ? nq : 1, sizeof(int), "ray destinations")))
       pvmDie(PV_ERESOURCE, "%s", pvErrMsg());
-    roundWork w = {sc,        R->slab,         K,        st,   nq,    dest,    R->kOwner, R->cpu,
-                   R->kWalls, R->slab->nk - 1, thrWalls, rank, R->fr, R->lanes};
+    roundWork w = {sc,        R->slab,         K,        st,   nq,    dest,     R->kOwner, R->cpu,
+                   R->kWalls, R->slab->nk - 1, thrWalls, rank, R->fr, R->lanes, R->sfr};
     if (m_fork(walkShare, &w) != 0) pvmDie(PV_ERESOURCE, "%s", pvErrMsg());
     R->rc->rounds++;
     /* the finished rays; the others counted per destination */
@@ -579,8 +635,21 @@ static void walkRounds(walkRun *R) {
       }
       void *sp = st + q * ssz;
       pvWalkResult fl;
-      const pvWalkResult *r = K->fwt && !((fwtState *)sp)->scalar ? &fl : stRay(K, sp);
-      if (r == &fl) { /* the float lanes' pixel (lanedrive.h's laneFinish) */
+      const pvWalkResult *r = K->sd || (K->fwt && !((fwtState *)sp)->scalar) ? &fl : stRay(K, sp);
+      if (K->sd) { /* the double lanes' pixel (lanedrive.h's laneFinish, laneResult) */
+        const pvSimdSlabRay *d = sp;
+        memset(&fl, 0, sizeof fl);
+        fl.rgb[0] = d->cr;
+        fl.rgb[1] = d->cg;
+        fl.rgb[2] = d->cb;
+        fl.alpha = d->alpha;
+        fl.walls = (long)d->walls;
+        fl.tests = (long)d->tests;
+        fl.lost = d->lost;
+        fl.stuck = d->stuck;
+        fl.entries = d->entries;
+        fl.covered = 1;
+      } else if (r == &fl) { /* the float lanes' pixel (lanedrive.h's laneFinish) */
         const pvFwtRay *f = &((fwtState *)sp)->u.f;
         memset(&fl, 0, sizeof fl);
         fl.rgb[0] = f->cr;
@@ -723,6 +792,19 @@ static pvFwtFrame *fwtFrame(pvhScene *s, double timeout) {
   return fr;
 }
 
+/* Every rank, engine = simd: the double lanes' frame of its slab
+   (pvSimdFrameNew on the slab's scene: its planes, points and planar
+   cells), on the path [render] simd names. */
+static pvSimdFrame *simdFrame(pvhScene *s) {
+  if (!pvSimdWalks(&s->sc))
+    pvmDie(PV_ECONFIG, "engine = simd does not walk this slab's mode (sampling = %s with no table?)",
+           pvSamplingName(s->sc.mode.sampling));
+  pvSimdFrame *fr;
+  const int rc = pvSimdFrameNew(&s->sc, (pvSimdPath)s->sc.mode.simdPath, &fr);
+  if (rc) pvmDie(rc, "%s", pvErrMsg());
+  return fr;
+}
+
 static int donePixelCmp(const void *pa, const void *pb) {
   const donePixel *a = pa, *b = pb;
   if (a->pixel != b->pixel) return a->pixel < b->pixel ? -1 : 1;
@@ -762,9 +844,12 @@ int pvmRenderData(int argc, char **argv, double timeout, int nranks) {
   const stateKind K = {!pvContextFaithful(&(pvContext){.mode.intersect = h.c.intersect,
                                                        .mode.sampling = h.c.sampling,
                                                        .mode.rays = h.c.rays}),
-                       0, h.c.engine == PV_ENGINE_SIMD_FLOAT};
+                       0, h.c.engine == PV_ENGINE_SIMD_FLOAT, h.c.engine == PV_ENGINE_SIMD};
   stateKind Kx = K;
-  Kx.size = K.fwt ? sizeof(fwtState) : K.modes ? sizeof(pvModeState) : sizeof(pvWalkState);
+  Kx.size = K.sd      ? sizeof(pvSimdSlabRay)
+            : K.fwt   ? sizeof(fwtState)
+            : K.modes ? sizeof(pvModeState)
+                      : sizeof(pvWalkState);
   int *cut = pvMalloc((size_t)nranks + 1, sizeof(int), "slab cut"),
       *kOwner = pvMalloc((size_t)ck, sizeof(int), "slab owners");
   long *layerWalls = pvCalloc((size_t)ck, sizeof(long), "walls per layer");
@@ -792,12 +877,12 @@ int pvmRenderData(int argc, char **argv, double timeout, int nranks) {
     rankCounters pre;
     memset(&pre, 0, sizeof pre);
     if (!kw || !crossPre) pvmDie(PV_ERESOURCE, "%s", pvErrMsg());
-    const stateKind KM = {1, sizeof(pvModeState), 0};
+    const stateKind KM = {1, sizeof(pvModeState), 0, 0};
     /* the paper's walk's pre-pass by the modes' walker of the same mode
        (plane, face): only its walls per layer are wanted */
     walkRun P = {&s,       &slab,   &KM,  kOwner, rank, nranks, h.threads, PVH_DP_CUT_STRIDE,
                  0,        timeout, kw,   NULL,   0,    0,      0,         &pre,
-                 crossPre, cpu,     NULL, NULL};
+                 crossPre, cpu,     NULL, NULL,   NULL};
     walkRounds(&P);
     long *mine = pvCalloc((size_t)ck, sizeof(long), "walls per layer");
     if (!mine) pvmDie(PV_ERESOURCE, "%s", pvErrMsg());
@@ -840,10 +925,15 @@ int pvmRenderData(int argc, char **argv, double timeout, int nranks) {
   pvFwtFrame *fwt = K.fwt ? fwtFrame(&s, timeout) : NULL;
   char isa[16] = "scalar";
   if (fwt) snprintf(isa, sizeof isa, "%s", pvFwtFrameIsaName(fwt));
-  walkRun R = {&s,   &slab, &Kx, kOwner, rank, nranks, h.threads, 1,   1,   timeout,
-               NULL, NULL,  0,   0,      0,    &rcnt,  crossings, cpu, fwt, lanes};
+  pvSimdFrame *sfr = K.sd ? simdFrame(&s) : NULL;
+  pvStats sdEngine; /* engine = simd: its name, lanes and instruction set (the frame's) */
+  memset(&sdEngine, 0, sizeof sdEngine);
+  if (sfr) pvStatsEngine(&sdEngine, pvEngineOpsOf(PV_ENGINE_SIMD), NULL, sfr);
+  walkRun R = {&s,   &slab, &Kx, kOwner, rank,  nranks,    h.threads, 1,   1,     timeout, NULL,
+               NULL, 0,     0,   0,      &rcnt, crossings, cpu,       fwt, lanes, sfr};
   walkRounds(&R);
   pvFwtFrameNix(fwt);
+  pvSimdFrameNix(sfr);
   for (int t = 0; t < h.threads; t++) {
     rcnt.laneSlots += lanes[t].laneSlots;
     rcnt.laneBusy += lanes[t].laneBusy;
@@ -949,7 +1039,9 @@ int pvmRenderData(int argc, char **argv, double timeout, int nranks) {
     all[0].peakKiB = pvhPeakRSSKiB();
     pvStats stt;
     memset(&stt, 0, sizeof stt);
-    if (K.fwt) { /* the float lanes (simdfwtslab.c), their hand-offs the scalar walk's */
+    if (K.sd) /* the double lanes (simdwtslab.c) */
+      stt = sdEngine;
+    else if (K.fwt) { /* the float lanes (simdfwtslab.c), their hand-offs the scalar walk's */
       snprintf(stt.engine, sizeof stt.engine, "simd-float");
       snprintf(stt.precision, sizeof stt.precision, "float");
       snprintf(stt.isa, sizeof stt.isa, "%s", isa);
@@ -1039,6 +1131,9 @@ int pvmRenderData(int argc, char **argv, double timeout, int nranks) {
     printf(
         "  elapsed %.6f s (walk and gather), cpu %.6f s, %.3f ns per intersection; slowest set-up %.6f s\n",
         stt.elapsed_s, stt.cpu_s, stt.nsPerIntersection, tot.setup_s);
+    if (K.sd)
+      printf("  engine simd (%d double lane%s, %s): the lanes' exits by the scalar walk's rule %ld\n",
+             stt.lanes, stt.lanes == 1 ? "" : "s", stt.isa, tot.laneScalar);
     if (K.fwt)
       printf("  engine simd-float (8 float lanes, %s): %ld rays the lanes did not settle walked again by the "
              "scalar walk from their entry\n",
@@ -1068,7 +1163,8 @@ int pvmRenderData(int argc, char **argv, double timeout, int nranks) {
                slabsj, tot.rounds, tot.forwarded, tot.reentries, perBj, msgs, tot.stateBytes,
                K.fwt ? offsetof(fwtState, u) + sizeof(pvFwtRay) : Kx.size, nfrags, pvItemFragBytes(),
                setupBytes, (long)((totalDone - nd[0]) * (long)sizeof *px), tot.setup_s, peaksj, maxPeak,
-               K.fwt     ? "float lanes"
+               K.sd      ? "double lanes"
+               : K.fwt   ? "float lanes"
                : K.modes ? "modes"
                          : "paper",
                h.cutWalls && nranks > 1 ? "walls" : "equal", cut_s, prepassWalls, wallsj, balance, cutj);

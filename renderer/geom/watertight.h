@@ -281,7 +281,9 @@ typedef struct {
   double lo, hi;
   int returned;
   pvWtStill *still;
-  int block; /* a multi-block scene: the block of that cell */
+  int block;        /* a multi-block scene: the block of that cell */
+  int kOff, kCells; /* a data-parallel slab (kCells > 0): the whole grid's k of sc's grid's layer 0 and
+                       its cell layers (the grid's boundary), as pvWalkModesSlab's walker keeps them */
 } pvWtLast;
 
 /* The watertight exit (walkmodes.c's rule) from cell (i,j,k) of sc's grid

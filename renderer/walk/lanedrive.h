@@ -41,6 +41,10 @@ LC_FN void LC_P(step)(const LC_CTX *C, LC_LT *L, LC_BT *B, vi active, vi *why, l
 #define LC_REL(C) ((C)->rel)
 #define LC_REL_OWN
 #endif
+#ifndef LC_FRAGCELL /* an item-buffer fragment's cell as the lanes index it (simdwtslab.c: a slab's) */
+#define LC_FRAGCELL(C, fr) ((fr)->cell)
+#define LC_FRAGCELL_OWN
+#endif
 #ifndef LC_PLANEIDX /* 0: the walk reads no plane indices (bi, bj, bk) */
 #define LC_PLANEIDX 1
 #define LC_PLANEIDX_OWN
@@ -196,7 +200,7 @@ LC_FN const pvFrag *LC_P(laneEnter)(const LC_CTX *C, LC_LT *L, LC_BT *B, int l, 
     size_t idx[6], p0;
     const float *fv;
     const pvFacePlanes *fp;
-    const pvGrid *g = LC_P(laneCell)(C, L, l, fr->block, fr->cell, fe, &fv, &p0, idx, &fp);
+    const pvGrid *g = LC_P(laneCell)(C, L, l, fr->block, LC_FRAGCELL(C, fr), fe, &fv, &p0, idx, &fp);
     L->hs[l] = fr->hand < 0 ? LC_SIGN : 0;
     B[l].entries++;
     const double t = fr->t, *d = B[l].dir;
@@ -520,6 +524,10 @@ static LC_TARGET void LC_P(scan)(const LC_CTX *C) {
 #ifdef LC_REL_OWN
 #undef LC_REL
 #undef LC_REL_OWN
+#endif
+#ifdef LC_FRAGCELL_OWN
+#undef LC_FRAGCELL
+#undef LC_FRAGCELL_OWN
 #endif
 #ifdef LC_PLANEIDX_OWN
 #undef LC_PLANEIDX

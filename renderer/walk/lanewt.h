@@ -745,10 +745,23 @@ LC_FN vi LCF(wexit)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi run, co
     for (int l = 0; l < LC_W; l++) {
       if (!slow[l]) continue;
       const double D[3] = {dx[l], dy[l], dz[l]};
-      pvWtLast last = {(int)L->lf[l], (int)L->ltri[l], (int)L->lw[l],   (size_t)L->lp0[l], (size_t)L->lpl[l],
-                       L->llo[l],     L->lhi[l],       (int)L->lret[l], &B[l].still,       0};
+      pvWtLast last = {(int)L->lf[l],
+                       (int)L->ltri[l],
+                       (int)L->lw[l],
+                       (size_t)L->lp0[l],
+                       (size_t)L->lpl[l],
+                       L->llo[l],
+                       L->lhi[l],
+                       (int)L->lret[l],
+                       &B[l].still,
+                       0,
+                       0,
+                       0};
       double t;
       int blk = -1; /* (one grid) */
+#ifdef LC_WTLAST    /* (a data-parallel slab: the whole grid's k layers, simdwtslab.c) */
+      LC_WTLAST(C, last);
+#endif
 #if LC_MB
       /* the cell's block, and the last exit's (its indices in its block) */
       blk = (int)L->gd[PV_LB_BLOCK][l];

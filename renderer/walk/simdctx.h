@@ -65,6 +65,8 @@ typedef struct {
   pvStats *st;
   pvWalkResult *rays;
   int side; /* side x side rays a pixel (pvLaneSide) */
+  int slabK0,
+      slabCk; /* a data-parallel slab (simdwtslab.c): the whole grid's k of its layer 0, its cell layers */
 } simdCtx;
 
 /* Where the lanes' cells get their face planes (the planes' hook): face f's

@@ -544,6 +544,10 @@ PV_INLINE int wtExitCellT(const pvContext *sc, int blk, const pvWtRay *wr, const
                sc->data->planesD, sc->data->model, 1);
     w.blk = 0;
   }
+  if (last->kCells > 0) { /* (a slab: its k faces inside the grid are not the boundary, walkT's) */
+    w.wtCells[2] = last->kCells;
+    w.wtKOff = last->kOff;
+  }
   w.wr = *wr;
   for (int a = 0; a < 3; a++) {
     w.E[a] = E[a];
