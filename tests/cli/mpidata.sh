@@ -165,8 +165,9 @@ refuse() { # name pattern ranks args...
 }
 refuse "the embree path" "walks every intersect but embree" 2 --distribute data --config "$T/sp.ini" --intersect embree
 refuse "--cut other" "flag '--cut': expected 'walls' or 'equal'" 2 --distribute data --config "$T/sp.ini" --cut halves
-refuse "the SIMD engine" "walks the scalar walk" 2 --distribute data --config "$T/sp.ini" --engine simd
-# (engine = simd-float: tests/cli/mpidatafloat.sh)
+refuse "the SIMD engine on the paper's planes" "walks engine = simd's watertight lanes only" 2 --distribute data \
+  --config "$T/sp.ini" --engine simd
+# (engine = simd-float: tests/cli/mpidatafloat.sh; engine = simd: tests/cli/mpidatasimd.sh)
 printf '[grid]\ndims = 16x12x12\n[render]\nintersect = plane\nsampling = face\n' > "$T/syn.ini"
 refuse "the synthetic grid" "reads its slabs from one block of a PLOT3D pair" 2 --distribute data --config "$T/syn.ini"
 # a multi-block scene (the twisted duct cut 2 x 2 x 2): refused, status 2, no PNG (the slabs are one block's)

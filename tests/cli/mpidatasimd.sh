@@ -1,0 +1,133 @@
+#!/bin/sh
+# mpidatasimd.sh -- pvolvis-mpi render --distribute data with engine = simd
+# (the double lanes) in the watertight walk (the default mode's
+# pre-integrated sampling, face and trilinear): the lanes walk each rank's
+# slab (renderer/walk/simdwtslab.c), a ray handed over at a slab's k face
+# or to an entry in another slab goes on from the lanes' exact state, its
+# point and plane indices the whole grid's.  At 1, 2 and 3 ranks the PNG is
+# cmp-identical to pvolvis render --engine simd's (and, watertight, to
+# --engine scalar's) and the float RGBA (--raw) to the threaded engine's
+# own (pvolvis-mpi --distribute image), with its pixels, walls, lost and
+# stuck rays, on the blunt fin (../shared/data/bluntfin when present, else
+# a written synthetic PLOT3D pair) and the twisted duct; the stats name
+# engine simd, its lanes and instruction set; rays cross both slab
+# boundaries and enter again in another slab (the spiral sheet); the SSE
+# and one-lane paths, two threads a rank and computed face planes give the
+# same bits; the paper's planes and several rays a pixel are refused with
+# one message.  Run by tests/run.sh with $PVOLVIS and $BUILD.  Timings
+# decide nothing.
+T=$(mktemp -d "${TMPDIR:-/tmp}/pvmpis.XXXXXX") || exit 1
+trap 'rm -rf "$T"' EXIT
+. "$(dirname "$0")/lib/mpirun.sh"
+
+# the scenes: the default mode, engine = simd, framed by the grid
+mkini() { # name xyz q function width height
+  printf '[grid]\nxyz = %s\nq = %s\nfunction = %s\n[view]\nwidth = %s\nheight = %s\n[render]\nengine = simd\n' \
+    "$2" "$3" "$4" "$5" "$6" > "$T/$1.ini"
+}
+BF=../shared/data/bluntfin
+if [ -f "$BF/bluntfinxyz.bin" ] && [ -f "$BF/bluntfinq.bin" ]; then
+  mkini bf "$(cd "$BF" && pwd)/bluntfinxyz.bin" "$(cd "$BF" && pwd)/bluntfinq.bin" mach 160 128
+  bfname="the blunt fin (NASA's files)"
+else
+  "$PVOLVIS" gen bluntfin --dims 40x32x32 --out "$T/bfs" > /dev/null || { fail "gen bluntfin"; exit 1; }
+  mkini bf "$T/bfs.xyz" "$T/bfs.q" mach 160 128
+  bfname="the blunt fin (a synthetic PLOT3D pair: ../shared/data/bluntfin is not here)"
+fi
+"$PVOLVIS" gen twisted --dims 12x10x24 --little --out "$T/tw" > /dev/null || { fail "gen twisted"; exit 1; }
+mkini tw "$T/tw.xyz" "$T/tw.q" mach 96 72
+"$PVOLVIS" gen spiral --dims 6x8x96 --out "$T/sp" > /dev/null || { fail "gen spiral"; exit 1; }
+mkini sp "$T/sp.xyz" "$T/sp.q" density 96 72
+
+# the threaded references of scene $1 under tag $2 (args after: flags of
+# all): the PNG of pvolvis render (engine = simd, and engine = scalar), and
+# the float RGBA of the threaded engine in pvolvis-mpi --distribute image
+ref() {
+  n=$1; g=$2; shift 2
+  "$PVOLVIS" render --config "$T/$n.ini" --threads 2 "$@" --out "$T/$g.ref.png" --stats "$T/$g.ref.json" \
+    > "$T/$g.ref.out" 2>&1 || return 1
+  "$PVOLVIS" render --config "$T/$n.ini" --threads 2 "$@" --engine scalar --out "$T/$g.sc.png" \
+    > "$T/$g.sc.out" 2>&1 || return 1
+  runmpi 120 "$T/$g.img.out" $MPIRUN -np 1 "$PVMPI" render --config "$T/$n.ini" --threads 2 --timeout 60 "$@" \
+    --out "$T/$g.img.png" --raw "$T/$g.img.raw" || return 1
+  cmp -s "$T/$g.ref.png" "$T/$g.img.png" || { fail "$g: pvolvis-mpi --distribute image's PNG is not pvolvis render's"; return 1; }
+  [ "$(jget "$T/$g.ref.json" engine)" = '"simd"' ] || { fail "$g: the threaded render's engine is $(jget "$T/$g.ref.json" engine)"; return 1; }
+}
+
+# scene $1 (references $2) over $3 ranks in the data mode (flags after), against the references
+same() {
+  n=$1; g=$2; r=$3; tag=$4; shift 4
+  if ! runmpi 120 "$T/$g.$tag.out" $MPIRUN -np "$r" "$PVMPI" render --config "$T/$n.ini" --distribute data \
+       --timeout 60 "$@" --out "$T/$g.$tag.png" --raw "$T/$g.$tag.raw" --stats "$T/$g.$tag.json"; then
+    fail "$g, $r ranks: exited non-zero"; tail -n 8 "$T/$g.$tag.out"; return 1
+  fi
+  cmp -s "$T/$g.ref.png" "$T/$g.$tag.png" || { fail "$g, $r ranks: PNG differs from the threaded simd one"; return 1; }
+  cmp -s "$T/$g.sc.png" "$T/$g.$tag.png" || { fail "$g, $r ranks: PNG differs from the threaded scalar one"; return 1; }
+  cmp -s "$T/$g.img.raw" "$T/$g.$tag.raw" || { fail "$g, $r ranks: float RGBA differs from the threaded engine's"; return 1; }
+  for k in pixels_total pixels_covered walls lost_rays stuck_rays engine precision lanes isa; do
+    a=$(jget "$T/$g.ref.json" $k); b=$(jget "$T/$g.$tag.json" $k)
+    [ -n "$a" ] && [ "$a" = "$b" ] || { fail "$g, $r ranks: stats $k is '$b', threaded '$a'"; return 1; }
+  done
+  [ "$(jget "$T/$g.$tag.json" distribution)" = '"data"' ] && [ "$(jget "$T/$g.$tag.json" ranks)" = "$r" ] &&
+    [ "$(jget "$T/$g.$tag.json" walk)" = '"double lanes"' ] && [ "$(jget "$T/$g.$tag.json" engine)" = '"simd"' ] ||
+    { fail "$g, $r ranks: stats do not say the double lanes' data walk (engine simd) over $r ranks"; return 1; }
+  return 0
+}
+
+for n in bf tw; do
+  name=$([ $n = bf ] && echo "$bfname" || echo "the twisted duct")
+  for sa in preintegrated face trilinear; do
+    g=$n$sa
+    ref $n $g --sampling $sa || { fail "$g: the threaded references: $(tail -n 3 "$T/$g.ref.out" "$T/$g.img.out" 2> /dev/null)"; continue; }
+    for r in 1 2 3; do
+      same $n $g $r $r --sampling $sa &&
+        ok "$name, watertight, $sa sampling, engine = simd, $r rank(s): PNG, float RGBA and counts bitwise the threaded ones"
+    done
+    [ -f "$T/$g.3.json" ] || continue
+    cr=$(jget "$T/$g.3.json" crossings_per_boundary | tr -d '[] ')
+    a=${cr%,*}; b=${cr#*,}
+    [ -n "$a" ] && [ "$a" -gt 0 ] && [ "$b" -gt 0 ] &&
+      ok "$name, $sa, 3 ranks: the lanes resumed across both slab boundaries ([$cr] crossings)" ||
+      fail "$name, $sa, 3 ranks: crossings per boundary '[$cr]': expected double-lane rays across both"
+    [ "$(jget "$T/$g.1.json" rays_forwarded)" = 0 ] || fail "$name, $sa, 1 rank: it forwarded $(jget "$T/$g.1.json" rays_forwarded) rays"
+  done
+done
+
+# the SSE and one-lane paths (their stats name them), two threads a rank, computed face planes
+for p in sse scalar; do
+  g=tw$p
+  if ref tw $g --simd $p; then
+    same tw $g 3 3 --simd $p && [ "$(jget "$T/$g.3.json" isa)" = "\"$p\"" ] &&
+      ok "twisted duct, 3 ranks, --simd $p ($(jget "$T/$g.3.json" lanes) lane(s)): bitwise the threaded image"
+  else fail "twisted duct, --simd $p: the threaded references"; fi
+done
+same tw twpreintegrated 2 t2 --threads 2 && ok "twisted duct, 2 ranks x 2 threads: bitwise the threaded image"
+if ref tw twc --planes computed; then
+  same tw twc 3 3 --planes computed && ok "twisted duct, 3 ranks, computed face planes: bitwise the threaded image"
+else fail "twisted duct, computed planes: the threaded references"; fi
+# the spiral sheet: rays leave the grid and enter it again in another rank's slab
+if ref sp sp; then
+  same sp sp 3 3 && re=$(jget "$T/sp.3.json" reentries_forwarded) && [ "${re:-0}" -gt 0 ] &&
+    ok "spiral sheet, 3 ranks: $re rays entered the grid again in another slab, bitwise the threaded image"
+else fail "spiral: the threaded references"; fi
+
+# refused, one message, status 2, no PNG: the paper's planes (its lanes take
+# no ray handed over at a slab boundary), several rays a pixel
+refuse() { # name pattern ranks config args...
+  name=$1; pat=$2; np=$3; cfg=$4; shift 4
+  rm -f "$T/r.png"
+  runmpi 60 "$T/r.out" $MPIRUN -np $np "$PVMPI" render --out "$T/r.png" --distribute data --config "$cfg" "$@"; rc=$?
+  if [ $rc -eq 2 ] && grep -q "walks engine = simd's watertight lanes only" "$T/r.out" && grep -q "$pat" "$T/r.out" &&
+     [ ! -e "$T/r.png" ] && [ "$(grep -c "^pvolvis-mpi" "$T/r.out")" -eq 1 ]; then ok "refused at $np rank(s), status 2: $name"
+  else fail "engine = simd, $name, --distribute data, $np rank(s): exit $rc, $(grep pvolvis-mpi "$T/r.out" | head -n 2)"; fi
+}
+for nr in 1 3; do
+  refuse "the paper's mode" "found intersect = plane, sampling = face" $nr "$T/tw.ini" --intersect plane --sampling face
+done
+refuse "the paper's planes, trilinear" "found intersect = plane, sampling = trilinear" 2 "$T/tw.ini" --intersect plane \
+  --sampling trilinear
+printf 'rays = 4\n' | cat "$T/tw.ini" - > "$T/tw4.ini"
+refuse "4 rays a pixel" "rays = 4" 2 "$T/tw4.ini"
+
+echo "$fails failure(s)"
+[ $fails -eq 0 ]
