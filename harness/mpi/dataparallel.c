@@ -270,7 +270,9 @@ static int rank0Check(dataHeader *h, int nranks) {
     /* the float engine's watertight lanes walk a slab (simdfwtslab.c);
        its paper's-mode lanes (simdfloat.c) take no ray handed over at a
        slab boundary */
-    if (c->intersect != PV_ISECT_WATERTIGHT || c->rays > 1)
+    if (!(c->intersect == PV_ISECT_WATERTIGHT ||
+          (c->intersect == PV_ISECT_PLANE && c->sampling != PV_SAMPLE_FACE)) ||
+        c->rays > 1)
       return pvErrSet(
           PV_EUSAGE,
           "--distribute data walks engine = simd-float's watertight lanes only (the paper's-mode float "
@@ -293,15 +295,21 @@ static int rank0Check(dataHeader *h, int nranks) {
           "--distribute data, engine = simd-float: [render] simd = avx512, but this processor (or, "
           "built by clang, this build) has no AVX-512 lanes");
   } else if (c->engine == PV_ENGINE_SIMD) {
-    /* the double engine's watertight lanes walk a slab (simdwtslab.c);
-       its paper's-mode lanes (lanepaper.h, and the watertight step with
-       the paper's exit) take no ray handed over at a slab boundary */
-    if (c->intersect != PV_ISECT_WATERTIGHT || c->rays > 1)
+    /* the double engine's watertight step walks a slab (simdwtslab.c):
+       the watertight walk, and the paper's planes with trilinear or
+       pre-integrated sampling (its exit the paper's, wpexit); its
+       paper's-mode lanes (lanepaper.h) take no ray handed over at a slab
+       boundary */
+    if (!(c->intersect == PV_ISECT_WATERTIGHT ||
+          (c->intersect == PV_ISECT_PLANE && c->sampling != PV_SAMPLE_FACE)) ||
+        c->rays > 1)
       return pvErrSet(
           PV_EUSAGE,
-          "--distribute data walks engine = simd's watertight lanes only (its lanes of the paper's planes "
-          "take no ray handed over at a slab boundary): expected intersect = watertight and rays = 1 (any "
-          "sampling), found intersect = %s, sampling = %s, rays = %d",
+          "--distribute data walks engine = simd's watertight lanes only (the watertight walk, and "
+          "the paper's planes with trilinear or pre-integrated sampling; its lanes of the paper's "
+          "mode take no ray handed over at a slab boundary): expected intersect = watertight (any "
+          "sampling) or intersect = plane with sampling = trilinear or preintegrated, and rays = 1, "
+          "found intersect = %s, sampling = %s, rays = %d",
           pvIntersectName(c->intersect), pvSamplingName(c->sampling), c->rays);
     if (c->simdPath == PV_SIMD_AVX512)
       return pvErrSet(PV_EUSAGE,

@@ -1,10 +1,11 @@
 /*
-** simdwtslab.c -- the double SIMD engine's watertight walk (simdwalk.c's
-** lanes: lanewt.h's watertight walk in 4, 2 or 1 double lanes) on a
-** data-parallel slab (pvolvis-mpi --distribute data, engine = simd).  The
-** lanes are the one-grid engine's, built once more without the paper's
-** walk (LC_PAPER 0) and with three hooks: lanedrive.h's cross keeps the
-** face a lane left its cells by (LC_LEAVEFACE), an entry's cell is the
+** simdwtslab.c -- the double SIMD engine's watertight step (simdwalk.c's
+** lanes: lanewt.h's step in 4, 2 or 1 double lanes; the watertight walk,
+** and the paper's planes with trilinear or pre-integrated sampling, its
+** exit the paper's, wpexit) on a data-parallel slab (pvolvis-mpi
+** --distribute data, engine = simd).  The lanes are the one-grid
+** engine's, built once more with three hooks: lanedrive.h's cross keeps
+** the face a lane left its cells by (LC_LEAVEFACE), an entry's cell is the
 ** slab's (LC_FRAGCELL: the item buffer is the whole grid's), the scalar
 ** walk's exit (pvWtExitCell, where the lanes do not settle an exit) sees
 ** the whole grid's k boundary (LC_WTLAST: a slab's k face inside the grid
@@ -18,7 +19,8 @@
 ** looks up its next entry as the one-grid lanes do and hands its state
 ** back where that entry is in another slab.  The double lanes settle every
 ** ray themselves: no hand-off.  The frame is the slab's (pvSimdFrameNew on
-** the slab's scene).  Details: docs/DESIGN.md,
+** the slab's scene).  The paper's mode (lanepaper.h's step, built here
+** too but not driven) is not walked on a slab.  Details: docs/DESIGN.md,
 ** "renderer/walk/simdwtslab.c".
 */
 #include <math.h>
@@ -38,7 +40,6 @@
 /* the slab the lanes walk (the context's slabK0, slabCk), read by the hooks */
 #define LC_FRAGCELL(C, fr) ((fr)->cell - (size_t)(C)->slabK0 * (size_t)(C)->ci * (size_t)(C)->cj)
 #define LC_WTLAST(C, last) ((last).kOff = (C)->slabK0, (last).kCells = (C)->slabCk)
-#define LC_PAPER           0
 #define LC_NOSCAN
 #define LC_LEAVEFACE
 #if defined(__x86_64__) || defined(__i386__)
@@ -74,7 +75,6 @@
 #undef LC_TARGET
 #undef LC_NOSCAN
 #undef LC_LEAVEFACE
-#undef LC_PAPER
 #undef LC_FRAGCELL
 #undef LC_WTLAST
 

@@ -1,7 +1,8 @@
 #!/bin/sh
 # mpidatasimd.sh -- pvolvis-mpi render --distribute data with engine = simd
 # (the double lanes) in the watertight walk (the default mode's
-# pre-integrated sampling, face and trilinear): the lanes walk each rank's
+# pre-integrated sampling, face and trilinear) and on the paper's planes
+# with trilinear and pre-integrated sampling: the lanes walk each rank's
 # slab (renderer/walk/simdwtslab.c), a ray handed over at a slab's k face
 # or to an entry in another slab goes on from the lanes' exact state, its
 # point and plane indices the whole grid's.  At 1, 2 and 3 ranks the PNG is
@@ -13,8 +14,8 @@
 # engine simd, its lanes and instruction set; rays cross both slab
 # boundaries and enter again in another slab (the spiral sheet); the SSE
 # and one-lane paths, two threads a rank and computed face planes give the
-# same bits; the paper's planes and several rays a pixel are refused with
-# one message.  Run by tests/run.sh with $PVOLVIS and $BUILD.  Timings
+# same bits; the paper's mode (plane, face) and several rays a pixel are
+# refused with one message.  Run by tests/run.sh with $PVOLVIS and $BUILD.  Timings
 # decide nothing.
 T=$(mktemp -d "${TMPDIR:-/tmp}/pvmpis.XXXXXX") || exit 1
 trap 'rm -rf "$T"' EXIT
@@ -93,6 +94,25 @@ for n in bf tw; do
   done
 done
 
+# the paper's planes with trilinear and pre-integrated sampling (the
+# watertight step with the paper's exit); at 201 x 201 the twisted duct's
+# lost rays (which enter again further on) too
+sed -e 's/^width = .*/width = 201/' -e 's/^height = .*/height = 201/' "$T/tw.ini" > "$T/tw201.ini"
+for sa in trilinear preintegrated; do
+  g=twp$sa
+  if ref tw $g --intersect plane --sampling $sa; then
+    for r in 1 2 3; do
+      same tw $g $r $r --intersect plane --sampling $sa &&
+        ok "the twisted duct, the paper's planes, $sa sampling, $r rank(s): bitwise the threaded simd image"
+    done
+  else fail "twisted duct, the paper's planes, $sa: the threaded references"; fi
+  g=twl$sa
+  if ref tw201 $g --intersect plane --sampling $sa; then
+    same tw201 $g 3 3 --intersect plane --sampling $sa && lo=$(jget "$T/$g.3.json" lost_rays) && [ "${lo:-0}" -gt 0 ] &&
+      ok "the twisted duct at 201 x 201, the paper's planes, $sa, 3 ranks: $lo lost rays, bitwise the threaded image"
+  else fail "twisted duct 201 x 201, the paper's planes, $sa: the threaded references"; fi
+done
+
 # the SSE and one-lane paths (their stats name them), two threads a rank, computed face planes
 for p in sse scalar; do
   g=tw$p
@@ -111,7 +131,7 @@ if ref sp sp; then
     ok "spiral sheet, 3 ranks: $re rays entered the grid again in another slab, bitwise the threaded image"
 else fail "spiral: the threaded references"; fi
 
-# refused, one message, status 2, no PNG: the paper's planes (its lanes take
+# refused, one message, status 2, no PNG: the paper's mode (its lanes take
 # no ray handed over at a slab boundary), several rays a pixel
 refuse() { # name pattern ranks config args...
   name=$1; pat=$2; np=$3; cfg=$4; shift 4
@@ -124,8 +144,6 @@ refuse() { # name pattern ranks config args...
 for nr in 1 3; do
   refuse "the paper's mode" "found intersect = plane, sampling = face" $nr "$T/tw.ini" --intersect plane --sampling face
 done
-refuse "the paper's planes, trilinear" "found intersect = plane, sampling = trilinear" 2 "$T/tw.ini" --intersect plane \
-  --sampling trilinear
 printf 'rays = 4\n' | cat "$T/tw.ini" - > "$T/tw4.ini"
 refuse "4 rays a pixel" "rays = 4" 2 "$T/tw4.ini"
 
