@@ -11,8 +11,8 @@
 ** planes with trilinear or pre-integrated sampling, and its walls, pixels
 ** and lost rays the scalar walk's in the paper's mode, its colour within
 ** PVH_FUZZ_ENGINE_TOL there; the float engine keeps the scalar walk's
-** pixels and within PVH_FUZZ_FLOAT_TOL on all but PVH_FUZZ_FLOAT_SHARE of
-** them; computed planes give the stored planes' image bit for bit; the
+** pixels, walls and lost rays and within PVH_FUZZ_FLOAT_TOL on all but
+** PVH_FUZZ_FLOAT_SHARE of them; computed planes give the stored planes' image bit for bit; the
 ** 8 blocks give the one block's walls and pixels, the image within 1/255
 ** (test_multiblock's bound).
 */
@@ -42,18 +42,17 @@ static const int stores[2] = {PV_PLANES_STORED, PV_PLANES_COMPUTED};
 /* The documented reason an engine refuses a cell (the table's order: the
    layout, then the store, then the mode), or NULL where it renders. */
 static const char *expected(int e, int isect, int samp, int store, int blocks) {
-  const int paper = isect == PV_ISECT_PLANE && samp == PV_SAMPLE_FACE;
   if (e == PV_ENGINE_SCALAR) return NULL;
   /* (either store, one grid or blocks: every SIMD engine's planes hook) */
   (void)store, (void)blocks;
   if (e == PV_ENGINE_SIMD) {
     return NULL; /* the paper's planes with every sampling, and the watertight walk */
   }
-  if (isect == PV_ISECT_WATERTIGHT) /* the watertight walk, every sampling: simdfwt.c, either store */
-    return pvSimdFloatSupported() ? NULL : "has no AVX2";
-  if (!paper) return "engine = simd-float walks the paper's mode (intersect = plane, sampling = face)";
-  if (!pvSimdFloatSupported()) return "has no AVX2";
-  return NULL;
+  /* the watertight lanes (simdfwt.c, either store): the watertight walk,
+     every sampling, and the paper's planes with trilinear or preintegrated
+     sampling; the paper's mode: simdfloat.c's lanes */
+  (void)isect, (void)samp;
+  return pvSimdFloatSupported() ? NULL : "has no AVX2";
 }
 
 static void writeGrid(const char *name, int model) {
@@ -196,6 +195,10 @@ static void test_matrix(void **state) {
                 if (o.st[0].lostRays > base.st[0].lostRays)
                   fail_msg("%s: loses %ld rays, the scalar walk %ld", what, o.st[0].lostRays,
                            base.st[0].lostRays);
+                /* the scalar walk's walls and lost rays (its cells and faces) */
+                if (o.st[0].walls != base.st[0].walls || o.st[0].lostRays != base.st[0].lostRays)
+                  fail_msg("%s: walls %ld lost %ld, the scalar walk's %ld %ld", what, o.st[0].walls,
+                           o.st[0].lostRays, base.st[0].walls, base.st[0].lostRays);
                 d = maxDiff(o.im[0], base.im[0], &apart, PVH_FUZZ_FLOAT_TOL);
                 floatCells++;
                 floatApart += apart;

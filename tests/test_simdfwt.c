@@ -39,7 +39,7 @@ static int small(void) { return getenv("PV_SANITIZER") != NULL; }
   } while (0)
 
 typedef struct {
-  long covered, crossings, handoffs, exact, rays;
+  long covered, crossings, handoffs, exact, rays, lost;
   double maxPix, maxT, maxV;
 } tally;
 
@@ -120,6 +120,7 @@ static void compareScene(const pvContext *sc, const char *what, tally *ty) {
         assert_true(row[4 * x + c] == (float)(c < 3 ? b->rgb[c] : b->alpha));
       }
       ty->covered += a.covered;
+      ty->lost += a.lost;
       ty->crossings += n;
       ty->rays++;
     }
@@ -316,9 +317,132 @@ static void test_twisted_duct(void **st) {
   configScene(&c, "twisted duct", 1);
 }
 
+/* The paper's planes (intersect = plane) with trilinear and pre-integrated
+   sampling: the watertight lanes with the planes' exit (lanewt.h's
+   wfpexit).  The scene of c on both stores against the scalar walk's plane
+   walk (walkmodes.c): every crossing its cell and face, every lost ray its;
+   the computed store's image the stored one's bits; the sampling changes
+   the image.  Returns (in img[sq], to free) each sampling's image on the
+   stored planes. */
+static void planesScene(pvhConfig *c, const char *what, float *img[2], tally *all) {
+  static const int samps[2] = {PV_SAMPLE_TRILINEAR, PV_SAMPLE_PREINT};
+  memset(all, 0, sizeof *all);
+  for (int sq = 0; sq < 2; sq++)
+    for (int pq = 0; pq < 2; pq++) {
+      pvhScene s;
+      char name[160];
+      tally ty;
+      c->intersect = PV_ISECT_PLANE;
+      c->sampling = samps[sq];
+      c->planes = pq ? PV_PLANES_COMPUTED : PV_PLANES_STORED;
+      assert_int_equal(pvhSceneLoad(&s, c), PV_OK);
+      assert_null(s.sc.data->model); /* (the paper's planes: no face model read) */
+      snprintf(name, sizeof name, "%s, the paper's planes, %s sampling, %s planes", what,
+               pvSamplingName(samps[sq]), pq ? "computed" : "stored");
+      compareScene(&s.sc, name, &ty);
+      assert_true(ty.crossings > 0);
+      all->covered += ty.covered;
+      all->crossings += ty.crossings;
+      all->handoffs += ty.handoffs;
+      all->lost += ty.lost;
+      all->maxPix = fmax(all->maxPix, ty.maxPix);
+      all->maxT = fmax(all->maxT, ty.maxT);
+      all->maxV = fmax(all->maxV, ty.maxV);
+      if (pq == 0) threadsBitwise(&s.sc);
+      const int W = s.sc.frame.cam->width, H = s.sc.frame.cam->height;
+      const size_t bytes = sizeof(float) * 4 * (size_t)W * H;
+      pvImage *im = NULL;
+      pvStats st;
+      assert_int_equal(pvImageNew(W, H, &im), PV_OK);
+      s.sc.mode.engine = PV_ENGINE_SIMD_FLOAT;
+      assert_int_equal(pvRender(&s.sc, 2, im, &st), PV_OK);
+      assert_string_equal(st.engine, "simd-float");
+      if (pq == 0) {
+        img[sq] = malloc(bytes);
+        assert_non_null(img[sq]);
+        memcpy(img[sq], im->rgba, bytes);
+        if (sq == 1 && !memcmp(img[0], img[1], bytes)) fail_msg("%s: the trilinear image", name);
+      } else if (memcmp(img[sq], im->rgba, bytes))
+        fail_msg("%s: not the stored planes' image", name);
+      pvImageNix(im);
+      pvhSceneNix(&s);
+    }
+}
+
+/* The largest difference of images a and b (w x h pixels). */
+static double imageDiff(const float *a, const float *b, int w, int h) {
+  double d = 0;
+  for (size_t q = 0; q < (size_t)4 * w * h; q++) d = fmax(d, fabs((double)a[q] - b[q]));
+  return d;
+}
+
+static void test_paper_planes_table1(void **st) {
+  (void)st;
+  NEED_AVX2();
+  pvhConfig c;
+  pvhConfigDefaults(&c);
+  pvWarnQuiet = 1;
+  assert_int_equal(pvhConfigLoad(&c, "configs/table1.ini"), PV_OK);
+  c.view.width = c.view.height = small() ? 40 : 96;
+  float *img[2] = {NULL, NULL};
+  tally ty;
+  planesScene(&c, "table1 view", img, &ty);
+  print_message("table1 view, the paper's planes: %ld covered, %ld crossings, %ld handed off, %ld lost; max "
+                "|dt|/t %.3g, max pixel difference %.3g\n",
+                ty.covered, ty.crossings, ty.handoffs, ty.lost, ty.maxT, ty.maxPix);
+  free(img[0]);
+  free(img[1]);
+}
+
+/* The twisted duct, whose faces are not planar: the paper's planes walk it
+   otherwise than the watertight faces.  The control: the
+   float engine's watertight image is not the paper's planes' (beyond
+   FWT_PIXEL_TOL of it), so the image above is the planes' exit's. */
+static void test_paper_planes_twisted(void **st) {
+  (void)st;
+  NEED_AVX2();
+  pvhConfig c;
+  pvhConfigDefaults(&c);
+  pvWarnQuiet = 1;
+  c.model = 1; /* the twisted duct */
+  c.dims[0] = 14;
+  c.dims[1] = 12;
+  c.dims[2] = 16;
+  c.view.width = small() ? 40 : 96;
+  c.view.height = small() ? 32 : 80;
+  float *img[2] = {NULL, NULL};
+  tally ty;
+  planesScene(&c, "twisted duct", img, &ty);
+  print_message("twisted duct, the paper's planes: %ld covered, %ld crossings, %ld handed off, %ld lost; max "
+                "|dt|/t %.3g, max pixel difference %.3g\n",
+                ty.covered, ty.crossings, ty.handoffs, ty.lost, ty.maxT, ty.maxPix);
+  static const int samps[2] = {PV_SAMPLE_TRILINEAR, PV_SAMPLE_PREINT};
+  for (int sq = 0; sq < 2; sq++) {
+    pvhScene s;
+    c.intersect = PV_ISECT_WATERTIGHT;
+    c.sampling = samps[sq];
+    c.planes = PV_PLANES_STORED;
+    assert_int_equal(pvhSceneLoad(&s, &c), PV_OK);
+    const int W = s.sc.frame.cam->width, H = s.sc.frame.cam->height;
+    pvImage *im = NULL;
+    pvStats rs;
+    assert_int_equal(pvImageNew(W, H, &im), PV_OK);
+    s.sc.mode.engine = PV_ENGINE_SIMD_FLOAT;
+    assert_int_equal(pvRender(&s.sc, 1, im, &rs), PV_OK);
+    const double d = imageDiff(im->rgba, img[sq], W, H);
+    print_message("twisted duct, %s sampling: the float engine's watertight image %.3g from its paper's "
+                  "planes' image\n",
+                  pvSamplingName(samps[sq]), d);
+    assert_true(d > 100 * FWT_PIXEL_TOL);
+    pvImageNix(im);
+    pvhSceneNix(&s);
+    free(img[sq]);
+  }
+}
+
 /* Grid g with field f seen from v, walked watertight and pre-integrated as
    the hard cases are (hardcase.c's transfer, unit and walk bound). */
-static void walkGrid(pvGrid *g, pvField *f, pvView v, int sampling, const char *what, tally *ty) {
+static void walkGrid(pvGrid *g, pvField *f, pvView v, int isect, int sampling, const char *what, tally *ty) {
   pvFacePlanes *fp = NULL;
   pvFaceModel *fm = NULL;
   pvItemBuffer *ib = NULL;
@@ -334,7 +458,8 @@ static void walkGrid(pvGrid *g, pvField *f, pvView v, int sampling, const char *
     v.height = v.height > 32 ? 32 : v.height;
   }
   assert_int_equal(pvFacePlanesNew(g, &fp), PV_OK);
-  assert_int_equal(pvFaceModelNew(g, PV_FACE_PLANAR_TOL, &fm), PV_OK);
+  /* (the paper's planes: no face model, the item buffer's entries the planes') */
+  if (isect == PV_ISECT_WATERTIGHT) assert_int_equal(pvFaceModelNew(g, PV_FACE_PLANAR_TOL, &fm), PV_OK);
   pvViewToGrid(&v, g, &local);
   assert_int_equal(pvCameraSet(&cam, &local), PV_OK);
   assert_int_equal(pvItemBufferBuild(g, fp, fm, &cam, 1, 0, &ib), PV_OK);
@@ -343,7 +468,7 @@ static void walkGrid(pvGrid *g, pvField *f, pvView v, int sampling, const char *
   pvPreintBuild(&pi, &tf);
   pvhHardCaseContext(&sc, &sd, g, f, fp, ib, &cam, &tf, blank, fm);
   sc.preint = sampling == PV_SAMPLE_PREINT ? &pi : NULL;
-  sc.mode.intersect = PV_ISECT_WATERTIGHT;
+  sc.mode.intersect = isect;
   sc.mode.sampling = sampling;
   compareScene(&sc, what, ty);
   threadsBitwise(&sc);
@@ -354,31 +479,41 @@ static void walkGrid(pvGrid *g, pvField *f, pvView v, int sampling, const char *
 }
 
 /* Every hard case (twisted, sheared, bent, far-from-origin, degenerate and
-   non-finite grids among them), in every sampling: some rays there are the
-   scalar walk's (hand-offs), and they are its bits. */
+   non-finite grids among them), in every sampling watertight and, on the
+   paper's planes, trilinear and pre-integrated: some rays there are the
+   scalar walk's (hand-offs), and they are its bits; the rays the planes
+   lose are the scalar walk's. */
 static void test_hard_cases(void **st) {
   (void)st;
   NEED_AVX2();
-  long handoffs = 0, exact = 0, crossings = 0;
-  for (int sq = 0; sq < 3; sq++)
+  long handoffs = 0, exact = 0, crossings = 0, lost = 0;
+  static const int modes[5][2] = {{PV_ISECT_WATERTIGHT, PV_SAMPLE_PREINT},
+                                  {PV_ISECT_WATERTIGHT, PV_SAMPLE_FACE},
+                                  {PV_ISECT_WATERTIGHT, PV_SAMPLE_TRILINEAR},
+                                  {PV_ISECT_PLANE, PV_SAMPLE_TRILINEAR},
+                                  {PV_ISECT_PLANE, PV_SAMPLE_PREINT}};
+  for (int mq = 0; mq < 5; mq++)
     for (int q = 0; q < pvhHardCaseCount(); q++) {
       pvGrid *g = NULL;
       pvField *f = NULL;
       pvView v;
-      char name[96];
+      char name[128];
       tally ty;
       assert_int_equal(pvhHardCaseBuild(q, &g, &f, &v), PV_OK);
-      snprintf(name, sizeof name, "hard case %s, %s sampling", pvhHardCaseGet(q)->name,
-               pvSamplingName(samplings[sq]));
-      walkGrid(g, f, v, samplings[sq], name, &ty);
+      snprintf(name, sizeof name, "hard case %s, %s, %s sampling", pvhHardCaseGet(q)->name,
+               pvIntersectName(modes[mq][0]), pvSamplingName(modes[mq][1]));
+      walkGrid(g, f, v, modes[mq][0], modes[mq][1], name, &ty);
       handoffs += ty.handoffs;
       exact += ty.exact;
       crossings += ty.crossings;
+      if (modes[mq][0] == PV_ISECT_PLANE) lost += ty.lost;
       pvFieldNix(f);
       pvGridNix(g);
     }
-  print_message("hard cases: %ld crossings, %ld rays handed off, %ld lane steps with edge signs in double\n",
-                crossings, handoffs, exact);
+  print_message(
+      "hard cases: %ld crossings, %ld rays handed off, %ld lane steps with edge signs in double; the "
+      "paper's planes lose %ld rays, each the scalar walk's\n",
+      crossings, handoffs, exact, lost);
   assert_true(handoffs > 0); /* the hand-off was exercised */
   assert_true(exact > 0);    /* and the edge signs in double */
 }
@@ -418,6 +553,16 @@ static void test_walks(void **st) {
   sc.mode.rays = 4; /* several rays a pixel too (test_lanerays) */
   assert_null(pvFwtWhyNot(&sc));
   sc.mode.rays = 1;
+  /* the paper's planes: trilinear and pre-integrated sampling (their
+     face sampling is the paper's mode, simdfloat.c's lanes) */
+  sc.mode.intersect = PV_ISECT_PLANE;
+  assert_null(pvFwtWhyNot(&sc));
+  assert_true(pvSimdFloatWalks(&sc));
+  sc.mode.sampling = PV_SAMPLE_TRILINEAR;
+  assert_null(pvFwtWhyNot(&sc));
+  sc.mode.sampling = PV_SAMPLE_FACE;
+  assert_non_null(strstr(pvFwtWhyNot(&sc), "paper's mode"));
+  sc.mode.sampling = PV_SAMPLE_PREINT;
   sc.mode.intersect = PV_ISECT_PLANE_DOUBLE;
   assert_non_null(strstr(pvFwtWhyNot(&sc), "intersect"));
   sc.mode.intersect = PV_ISECT_WATERTIGHT;
@@ -437,9 +582,14 @@ static void test_walks(void **st) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_walks),          cmocka_unit_test(test_table1_view),
-      cmocka_unit_test(test_large_transfer), cmocka_unit_test(test_twisted_duct),
-      cmocka_unit_test(test_hard_cases),     cmocka_unit_test(test_wide_view),
+      cmocka_unit_test(test_walks),
+      cmocka_unit_test(test_table1_view),
+      cmocka_unit_test(test_large_transfer),
+      cmocka_unit_test(test_twisted_duct),
+      cmocka_unit_test(test_hard_cases),
+      cmocka_unit_test(test_wide_view),
+      cmocka_unit_test(test_paper_planes_table1),
+      cmocka_unit_test(test_paper_planes_twisted),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

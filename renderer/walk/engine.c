@@ -193,21 +193,26 @@ static void simdRecord(const pvContext *sc, const void *frame, int x, int y, pvW
 /* ----------------------------------------------- simd-float (simdfloat.c) */
 
 static int floatWalks(const pvContext *sc, char *buf, size_t n) {
-  if (sc->mode.intersect == PV_ISECT_WATERTIGHT) {
-    /* the watertight walk, every sampling: simdfwt.c (one grid or blocks,
+  if (sc->mode.intersect == PV_ISECT_WATERTIGHT ||
+      (sc->mode.intersect == PV_ISECT_PLANE && !pvModePaper(sc))) {
+    /* the watertight lanes: the watertight walk, every sampling, and the
+       paper's planes with trilinear or preintegrated sampling (their exit
+       the planes', lanewt.h's wfpexit): simdfwt.c (one grid or blocks,
        each lane handed over at a linked face; either store) */
     if (!simdLayout(sc, "simd-float", 1, buf, n)) return 0;
     if (!pvSimdFloatSupported())
       return refuse(buf, n, "engine = simd-float runs AVX2 lanes: this processor has no AVX2");
     const char *why = pvFwtWhyNot(sc);
-    if (why) return refuse(buf, n, "engine = simd-float (intersect = watertight) does not walk %s", why);
+    if (why)
+      return refuse(buf, n, "engine = simd-float (intersect = %s) does not walk %s",
+                    pvIntersectName(sc->mode.intersect), why);
     return 1;
   }
   if (!simdLayout(sc, "simd-float", 1, buf, n)) return 0;
   if (!pvModePaper(sc))
     return refuse(buf, n,
-                  "engine = simd-float walks the paper's mode (intersect = plane, sampling = face) and the "
-                  "watertight walk, found intersect = %s, sampling = %s",
+                  "engine = simd-float walks intersect = plane (the paper's planes, every sampling) and "
+                  "watertight, found intersect = %s, sampling = %s",
                   pvIntersectName(sc->mode.intersect), pvSamplingName(sc->mode.sampling));
   if (!pvSimdFloatSupported())
     return refuse(buf, n, "engine = simd-float runs AVX2 lanes: this processor has no AVX2");

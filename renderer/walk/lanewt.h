@@ -77,9 +77,12 @@ LC_FN void LCF(whand)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l, c
 #endif
 #define LC_HANDOVER(C, L, B, l, ln, f) LCF(whand)(C, L, B, l, ln, f)
 /* 1 where the step takes its exit by the paper's rule (the face model of
-   intersect = plane: the double lanes' C->paperExit, wpexit), 0 where by
-   the watertight walk's (wexit) */
+   intersect = plane: C->paperExit; the double lanes' wpexit, the float
+   lanes' wfpexit), 0 where by the watertight walk's (wexit) */
 #if !LC_F32 && (!defined(LC_PAPER) || LC_PAPER)
+#define LC_WPAPER        1
+#define LC_WPAPEREXIT(C) ((C)->paperExit)
+#elif LC_F32
 #define LC_WPAPER        1
 #define LC_WPAPEREXIT(C) ((C)->paperExit)
 #else
@@ -478,15 +481,19 @@ LC_FN void LCF(whandoff)(const LC_CTX *C, LCF(wbook) * B, int l) {
 }
 
 /* Lane l's ray stopped (why: 1 at the step bound, 2 not settled in float,
-   3 left the grid): the first two handed off; 1 if it enters the grid
-   again further on, else 0, its pixel written. */
+   3 left the grid, 4 lost: no face plane lets it out, the paper's exit,
+   wfpexit): the first two handed off; 1 if it enters the grid again
+   further on (a lost ray as walkmodes.c's: from its last crossing), else
+   0, its pixel written. */
 LC_FN int LCF(wevent)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l, LC_IT why) {
   int in = 2;
 #if LC_MB
   if (why == 3 && LCF(whandover)(C, L, B, l)) return 1;
 #endif
-  if (why == 3) {
-    B[l].tDone = L->tP[l];
+  if (why == 4) B[l].lost = 1;
+  if (why == 3 || why == 4) {
+    /* (lost: the last crossing's t in double, the scalar walk's) */
+    B[l].tDone = why == 4 ? B[l].tSeg[1] : L->tP[l];
     in = LCF(wenter)(C, L, B, l);
     if (in == 1) return 1;
   }
@@ -1197,6 +1204,182 @@ LC_FN vi LCF(wexit)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi run, co
   *valo = val;
   return run0 & ~go;
 }
+
+/* The paper's planes in the float lanes (intersect = plane with trilinear
+   or pre-integrated sampling: walkmodes.c's plane walk, the face model's
+   hook in place of wexit; the double lanes' is wpexit). */
+
+/* The entry of the lanes in fresh on the paper's planes (walkmodes.c's
+   onEntry after its plane entry): the entry face's value and (u, v) at
+   the item buffer's t by the scalar walk's rule (wvalue1: uvAt along the
+   entry plane's dominant axis, in double, lane by lane, once a ray's
+   entry); pre-integrated, the front end there (wend); trilinear, the entry
+   point's parametric coordinates, the crossing recorded with value 0. */
+LC_FN void LCF(wpentry)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi fresh) {
+  vt v = LC_ALL(0.0f);
+  const int tri = C->samp == PV_SAMPLE_TRILINEAR;
+  for (int l = 0; l < LC_W; l++) {
+    if (!fresh[l]) continue;
+    pvCellPlanes pl;
+    pvCellPlanesAt(LC_WPLANES(C, L, l), L->ii[l], L->jj[l], L->kk[l], &pl);
+    const int f = (int)L->fe[l];
+    double uv[2];
+    v[l] = LCF(wvalue1)(C, L, B, l, f, pl.p[f], B[l].tIn, tri ? uv : NULL);
+    if (tri) {
+      faceParam(f, uv[0], uv[1], B[l].pe);
+      v[l] = 0;
+    }
+  }
+  if (!tri) {
+    vi eC;
+    vt eR, eG, eB, eS;
+    LCF(wend)(C, v, fresh, &eC, &eR, &eG, &eB, &eS);
+    LCF(wfrontSet)(L, fresh, v, eC, eR, eG, eB, eS);
+  }
+  L->fresh &= ~fresh;
+  if (C->rec)
+    for (int l = 0; l < LC_W; l++)
+      if (fresh[l]) LCF(wrecord)(C, B, l, B[l].tIn, L->cell[l], (int)L->fe[l], v[l]);
+}
+
+/* The value on every lane's face bf (bn its plane's normal) at the point
+   Xd (in double, a lane a row), in float: lanecore.h's faceVal's rule (the
+   dropped axis the normal's dominant one, bilin's quadUV and blend4,
+   walkinline.h's faceValue) on the frame's points in the grid's own axes
+   (C->pts: the frame's copy for kz = 2, x y z and value a point), the
+   point's offset from the face's first corner taken in double and rounded
+   once (a thin cell's face is then resolved as finely as its corners);
+   the point's (u, v) in *uo, *vo, the lanes of run with both roots on the
+   face in *special. */
+LC_FN vt LCF(wpval)(const LC_CTX *C, const LCF(wlanes) * L, vi run, vi bf, vt bn0, vt bn1, vt bn2,
+                    const double Xd[LC_W][3], vi *special, vt *uo, vt *vo) {
+  const vt A0 = LCF(vabs)(bn0), A1 = LCF(vabs)(bn1), A2 = LCF(vabs)(bn2);
+  const vi ax2 = ((A1 > A0) & (A2 > A1)) | (~(A1 > A0) & (A2 > A0));
+  const vi ax0 = ~(A1 > A0) & ~(A2 > A0);
+  vi pidx[4];
+  LCF(faceCorners)(C, L->p0, bf, LC_GD(L), pidx);
+  vt Pq[2][4], A[4];
+#pragma GCC unroll 4
+  for (int c = 0; c < 4; c++) {
+    vt Px, Py, Pz;
+    LCF(rows4f)(C->pts, LC_ROW(pidx[c]), &Px, &Py, &Pz, &A[c]);
+    /* x = ax == 0 ? 1 : 0, y = ax == 2 ? 1 : 2 */
+    Pq[0][c] = LCF(sel)(ax0, Py, Px);
+    Pq[1][c] = LCF(sel)(ax2, Py, Pz);
+  }
+  vt hx = LC_ALL(0.0f), hy = LC_ALL(0.0f);
+  for (int l = 0; l < LC_W; l++) {
+    if (!run[l]) continue;
+    hx[l] = (float)(Xd[l][ax0[l] ? 1 : 0] - (double)Pq[0][0][l]);
+    hy[l] = (float)(Xd[l][ax2[l] ? 1 : 2] - (double)Pq[1][0][l]);
+  }
+  return LCF(bilin)(Pq[0], Pq[1], hx, hy, A, run, 0, special, uo, vo);
+}
+
+/* The float lanes' exit by the paper's rule (walkmodes.c's exit under
+   intersect = plane): every lane's six face planes from its grid's store
+   (its block's; stored or computed: pvCellPlanesAt), relative to the eye
+   in double and rounded to float once (pvPlaneEyeRow, as simdfloat.c's
+   frame and planes hook make them); pvPlaneExit's five plane tests in
+   float; a near tie (the runner-up within PV_SIMDF_TIE of the exit, or a
+   plane the ray runs nearly in: lanepaper.h's rule) taken by pvPlaneExit
+   in double for that lane; the exit plane's t then in double (pvPlaneExit's
+   arithmetic for that plane, clamped to the last crossing's: tSeg, so
+   trilinear's samples are the scalar walk's), the value there in float
+   (wpval; both roots on the face: wvalue1, the scalar walk's rule in
+   double).  wexit's outputs; returns the lanes of run no face plane lets
+   out (lost: walkmodes.c goes on from the last crossing, wevent's why 4). */
+LC_FN vi LCF(wfpexit)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi run, vi *bfo, vt *besto, vt *valo,
+                      vt *uo, vt *vo) {
+  const vi fresh = L->fresh & run;
+  if (LCF(any)(fresh)) LCF(wpentry)(C, L, B, fresh);
+  const int tri = C->samp == PV_SAMPLE_TRILINEAR;
+  pvCellPlanes pl[LC_W];
+  vt n[6][3], dr[6];
+#pragma GCC unroll 6
+  for (int f = 0; f < 6; f++) n[f][0] = n[f][1] = n[f][2] = dr[f] = LC_ALL(0.0f);
+  for (int l = 0; l < LC_W; l++) {
+    if (!run[l]) continue;
+    pvCellPlanesAt(LC_WPLANES(C, L, l), L->ii[l], L->jj[l], L->kk[l], &pl[l]);
+    for (int f = 0; f < 6; f++) {
+      double o[4];
+      pvPlaneEyeRow(pl[l].p[f], C->e, o);
+      n[f][0][l] = (float)o[0];
+      n[f][1][l] = (float)o[1];
+      n[f][2][l] = (float)o[2];
+      dr[f][l] = (float)o[3];
+    }
+  }
+  /* pvPlaneExit's rule (lanepaper.h's planeExit with facePlane's
+     arithmetic): the nearest plane other than the entry's the ray goes
+     out through, a later one only if strictly nearer */
+  const vt dx = L->dx, dy = L->dy, dz = L->dz;
+  vt best = LC_ALL(HUGE_VALF), second = LC_ALL(HUGE_VALF);
+  vt bn0 = LC_ALL(0.0f), bn1 = LC_ALL(0.0f), bn2 = LC_ALL(0.0f);
+  vi bf = LC_ALLI(-1), edgeOn = LC_ALLI(0);
+#pragma GCC unroll 6
+  for (int f = 0; f < 6; f++) {
+    const vt nd = n[f][2] * dz + (n[f][1] * dy + n[f][0] * dx);
+    const vt t = dr[f] / nd;
+    const vt hn = (vt)((vi)nd ^ L->hs);
+    const vi out = pvFaceSideOut[f] > 0 ? hn > 0 : hn < 0;
+    const vi other = L->fe != f, cand = out & other, ok = cand & (t < best);
+    second = LCF(sel)(ok, best, LCF(sel)(cand & (t < second), t, second));
+    edgeOn |= other & (LCF(vabs)(nd) <=
+                       PV_SIMDF_TIE * (LCF(vabs)(n[f][0]) + LCF(vabs)(n[f][1]) + LCF(vabs)(n[f][2])));
+    best = LCF(sel)(ok, t, best);
+    bf = LCF(seli)(ok, LC_ALLI(f), bf);
+    bn0 = LCF(sel)(ok, n[f][0], bn0);
+    bn1 = LCF(sel)(ok, n[f][1], bn1);
+    bn2 = LCF(sel)(ok, n[f][2], bn2);
+  }
+  /* near ties: the scalar walk's exit in double */
+  const vi tie = run & ((second - best <= PV_SIMDF_TIE * LCF(vabs)(best)) | edgeOn);
+  if (LCF(any)(tie))
+    for (int l = 0; l < LC_W; l++) {
+      if (!tie[l]) continue;
+      double so[6], t;
+      pvFaceSignsOut(L->hs[l] ? -1.0 : 1.0, so);
+      bf[l] = pvPlaneExit(pl[l].p, so, (int)L->fe[l], C->e, B[l].dir, &t);
+    }
+  L->tests += run & 5;
+  const vi lost = run & (bf < 0);
+  run &= ~lost;
+  /* the exit plane's t in double as pvPlaneExit takes it, clamped to the
+     last crossing's (tSeg: trilinear's segment ends; float's t would move
+     the exit point across a thin cell's face), and the point there */
+  double Xd[LC_W][3];
+  for (int l = 0; l < LC_W; l++) {
+    if (!run[l]) continue;
+    const pvPlane *P = pl[l].p[bf[l]];
+    const double *D = B[l].dir, *E = C->e;
+    const double nd = (double)P->n[0] * D[0] + (double)P->n[1] * D[1] + (double)P->n[2] * D[2];
+    const double no = (double)P->n[0] * E[0] + (double)P->n[1] * E[1] + (double)P->n[2] * E[2];
+    double t = (P->d - no) / nd;
+    if (t < B[l].tSeg[1]) t = B[l].tSeg[1];
+    B[l].tSeg[0] = B[l].tSeg[1];
+    B[l].tSeg[1] = t;
+    best[l] = (float)t;
+    for (int a = 0; a < 3; a++) Xd[l][a] = E[a] + t * D[a];
+    if (tie[l]) /* (the value's projection axis: the exit plane's) */
+      bn0[l] = P->n[0], bn1[l] = P->n[1], bn2[l] = P->n[2];
+  }
+  vi special;
+  vt val = LCF(wpval)(C, L, run, bf, bn0, bn1, bn2, (const double(*)[3])Xd, &special, uo, vo);
+  special &= run;
+  if (LCF(any)(special)) /* both roots on the face: the scalar walk's rule in double */
+    for (int l = 0; l < LC_W; l++) {
+      if (!special[l]) continue;
+      const int f = (int)bf[l];
+      double uv[2];
+      val[l] = LCF(wvalue1)(C, L, B, l, f, pl[l].p[f], B[l].tSeg[1], tri ? uv : NULL);
+      if (tri) (*uo)[l] = (float)uv[0], (*vo)[l] = (float)uv[1];
+    }
+  *bfo = bf;
+  *besto = best;
+  *valo = val;
+  return lost;
+}
 #endif
 
 /* Trilinear: lane l's segment's entry (e 0) and exit (1) t: double lanes
@@ -1220,7 +1403,11 @@ LC_FN void LCF(wstep)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi activ
   vi bf;
   vt best, val, u = (vt){0}, v = (vt){0};
   /* the face model's exit: the paper's planes or the watertight walk's */
-#if LC_WPAPER
+#if LC_WPAPER && LC_F32
+  vi plost = LC_ALLI(0); /* (the lanes the paper's planes lose) */
+  const vi lost = C->paperExit ? (plost = LCF(wfpexit)(C, L, B, run, &bf, &best, &val, &u, &v))
+                               : LCF(wexit)(C, L, B, run, fidx, rel, &bf, &best, &val, &u, &v, slowN);
+#elif LC_WPAPER
   const vi lost = C->paperExit ? LCF(wpexit)(C, L, B, run, fidx, rel, &bf, &best, &val, &u, &v, slowN)
                                : LCF(wexit)(C, L, B, run, fidx, rel, &bf, &best, &val, &u, &v, slowN);
 #else
@@ -1282,7 +1469,11 @@ LC_FN void LCF(wstep)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi activ
 
   /* into the neighbour across bf, or out of the grid */
   const vi leave = LCF(wcross)(C, L, run, bf, 0);
+#if LC_F32 /* (the planes' lost lanes: 4, lost as the scalar walk loses them) */
+  *why = (stuck & 1) | (lost & ~plost & 2) | (plost & 4) | (leave & 3);
+#else
   *why = (stuck & 1) | (lost & 2) | (leave & 3);
+#endif
 }
 #undef LC_WSEG
 #undef LC_WR

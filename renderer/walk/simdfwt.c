@@ -90,13 +90,24 @@ static void fwtSize(const pvContext *sc, size_t *np, size_t *nc) {
   }
 }
 
+/* 1 where the lanes take the paper's planes' exit (intersect = plane with
+   trilinear or pre-integrated sampling; the paper's mode, plane with face
+   sampling, is simdfloat.c's lanes'). */
+static int fwtPlanes(const pvContext *sc) {
+  return sc->mode.intersect == PV_ISECT_PLANE &&
+         (sc->mode.sampling == PV_SAMPLE_TRILINEAR || sc->mode.sampling == PV_SAMPLE_PREINT);
+}
+
 const char *pvFwtWhyNot(const pvContext *sc) {
   const pvMultiBlock *mb = sc->data->mb;
-  if (mb)
+  const int planes = fwtPlanes(sc); /* (no face model read) */
+  if (mb && !planes)
     for (int b = 0; b < mb->nb; b++)
       if (!mb->blk[b].model) return "a block without a face model";
-  if (sc->mode.intersect != PV_ISECT_WATERTIGHT || !sc->data->model)
-    return "an intersect other than watertight";
+  if (sc->mode.intersect == PV_ISECT_PLANE && !planes)
+    return "intersect = plane with face sampling (the paper's mode: simdfloat.c's lanes)";
+  if (!planes && (sc->mode.intersect != PV_ISECT_WATERTIGHT || !sc->data->model))
+    return "an intersect other than watertight or plane";
   if (sc->mode.sampling != PV_SAMPLE_PREINT && sc->mode.sampling != PV_SAMPLE_FACE &&
       sc->mode.sampling != PV_SAMPLE_TRILINEAR)
     return "a sampling other than face, trilinear or preintegrated";
@@ -143,7 +154,7 @@ typedef struct {
      start in the frame's stores) */
   const pvGrid *g;
   const float *v;
-  const pvFaceModel *fm;
+  const pvFaceModel *fm; /* (NULL on the paper's planes: no cell words) */
   size_t c0, p0;
 } fwtJob;
 
@@ -230,8 +241,8 @@ int pvFwtFrameNew(const pvContext *sc, pvFwtIsa isa, pvFwtFrame **out) {
   const char *why = pvFwtWhyNot(sc);
   if (why)
     return pvErrSet(PV_ECONFIG,
-                    "the float engine's watertight walk (engine = simd-float; intersect = watertight) does "
-                    "not walk this scene: %s",
+                    "the float engine's watertight lanes (engine = simd-float; intersect = watertight, or "
+                    "plane with trilinear or preintegrated sampling) do not walk this scene: %s",
                     why);
   if (isa != PV_FWT_AUTO && !pvFwtIsaSupported(isa))
     return pvErrSet(PV_ECONFIG, "the float engine's default mode: this processor does not run %s",
@@ -262,6 +273,9 @@ int pvFwtFrameNew(const pvContext *sc, pvFwtIsa isa, pvFwtFrame **out) {
   for (int b = 0; b < nb; b++)
     npc += pvParallelChunks(pvGridPoints(mb ? mb->blk[b].grid : sc->data->grid), FWT_POINT_CHUNK);
   const int H = sc->frame.cam->height;
+  /* the paper's planes: no cell words (the watertight exit's), the points
+     in their own axes (the copy for kz = 2: wpval's) */
+  const int planes = fwtPlanes(sc);
   fwtJob J = {sc,
               fr,
               pvMalloc(npc ? npc : 1, sizeof(double), "float default-mode frame"),
@@ -274,29 +288,30 @@ int pvFwtFrameNew(const pvContext *sc, pvFwtIsa isa, pvFwtFrame **out) {
               0};
   if (!J.dmax || !J.axes ||
       !(fr->pts = pvMalloc(12 * (np ? np : 1), sizeof(float), "float default-mode points")) ||
-      !(fr->cellw = pvMalloc(nc ? nc : 1, sizeof(uint32_t), "float default-mode cell words")) ||
+      (!planes && !(fr->cellw = pvMalloc(nc ? nc : 1, sizeof(uint32_t), "float default-mode cell words"))) ||
       (blanks && !(fr->blank = pvCalloc(nc ? nc : 1, 1, "float default-mode blanked cells")))) {
     free(J.dmax);
     free(J.axes);
     pvFwtFrameNix(fr);
     return PV_ERESOURCE;
   }
-  if (H > 0) pvParallelFor((size_t)H, 16, fwtAxesRows, &J);
+  if (H > 0 && !planes) pvParallelFor((size_t)H, 16, fwtAxesRows, &J);
   for (int y = 0; y < H; y++) J.need |= J.axes[y];
+  if (planes) J.need = 4;
   free(J.axes);
   double D = 0;
   double *dmax = J.dmax;
   for (int b = 0; b < nb; b++) {
     J.g = mb ? mb->blk[b].grid : sc->data->grid;
     J.v = mb ? mb->blk[b].field->v : sc->data->field->v;
-    J.fm = mb ? mb->blk[b].model : sc->data->model;
+    J.fm = planes ? NULL : mb ? mb->blk[b].model : sc->data->model;
     J.c0 = mb ? (size_t)fr->lb.blk[b].cell : 0;
     J.p0 = mb ? (size_t)fr->lb.blk[b].point : 0;
     const size_t n = pvGridPoints(J.g), nch = pvParallelChunks(n, FWT_POINT_CHUNK);
     pvParallelFor(n, FWT_POINT_CHUNK, fwtDistChunk, &J);
     for (size_t c = 0; c < nch; c++) D = fmax(D, J.dmax[c]);
     J.dmax += nch;
-    if (J.g->nk > 1) pvParallelFor((size_t)J.g->nk - 1, 1, fwtCellLayers, &J);
+    if (J.fm && J.g->nk > 1) pvParallelFor((size_t)J.g->nk - 1, 1, fwtCellLayers, &J);
     pvParallelFor(n, FWT_POINT_CHUNK, fwtPointChunk, &J);
     if (mb && mb->blk[b].cellBlank) memcpy(fr->blank + J.c0, mb->blk[b].cellBlank, pvGridCells(J.g));
   }
@@ -356,6 +371,8 @@ static void walkSpan(const pvContext *sc, const pvFwtFrame *fr, int y, int x0, i
   const pvGrid *g = sc->data->grid;
   for (int q = 0; q < 8; q++) C.coff[q] = (int32_t)pvCornerOffset(q, (size_t)g->ni, (size_t)g->ni * g->nj);
   C.copy = 4 * fr->np;
+  C.paperExit = fwtPlanes(sc);
+  if (C.paperExit) C.pts = fr->pts + 2 * C.copy; /* (pvFwtFrameNew's copy for kz = 2) */
   const int mb = sc->data->mb != NULL;
   if (mb) C.blank = fr->blank; /* (every block's, one after another) */
   C.lb = mb ? &fr->lb : NULL;

@@ -61,6 +61,9 @@ typedef struct {
   double e[3];
   float invUnit;
   int samp, equal, width, y, x0, x1; /* pixels [x0, x1) of scanline y */
+  /* 1: the exit the paper's planes' (intersect = plane: lanewt.h's
+     wfpexit; pts then the frame's copy for kz = 2, the grid's own axes) */
+  int paperExit;
   int32_t ci, cj, ck, fni, fnj, dJ, dK, stepBound;
   int32_t coff[8];    /* corner q's point at p0 + coff[q] (one grid; the blocks': their shapes) */
   int32_t dTab[5][8]; /* lanedrive.h's cross: the change across face f (6, 7: 0), times 4 but the cell's */
