@@ -260,10 +260,10 @@ static void runGrid(const char *name) {
                 "engine %ld of %ld covered pixels beyond %g\n",
                 name, t.cells, t.pixels, t.floatApart, t.floatPixels, PVH_FUZZ_FLOAT_TOL);
   /* simd: 6 modes x 3 layouts (the paper's planes with every sampling,
-     the watertight walk's 3 samplings); simd-float: 4 modes (the paper's
-     and the watertight walk's 3) x 3 layouts, where it has AVX2; x 2
-     (rays 4, 9) */
-  assert_int_equal(t.cells, 2 * (18 + (pvSimdFloatSupported() ? 12 : 0)));
+     the watertight walk's 3 samplings); simd-float: the same 6 modes (the
+     paper's planes' trilinear and pre-integrated sampling in its
+     watertight lanes) x 3 layouts, where it has AVX2; x 2 (rays 4, 9) */
+  assert_int_equal(t.cells, 2 * (18 + (pvSimdFloatSupported() ? 18 : 0)));
 }
 
 static void test_bluntfin(void **state) {

@@ -32,8 +32,8 @@ const pvhFlag pvhSceneFlags[] = {
     {"planes", 1,
      "auto|stored|computed: the face planes' store ([grid] planes; default: the config's, else auto)"},
     {"engine", 1,
-     "scalar|simd|simd-float|auto: the walk engine; simd-float: the paper's mode or the watertight walk "
-     "(intersect = watertight, any sampling) in 8 float lanes; auto: "
+     "scalar|simd|simd-float|auto: the walk engine; simd-float: the paper's planes (intersect = plane, any "
+     "sampling) or the watertight walk (intersect = watertight, any sampling) in 8 float lanes; auto: "
      "the fastest with the scalar walk's bits (simd in the watertight modes where it walks, else scalar); an "
      "engine that cannot walk the scene is refused "
      "(default: the config's, else auto)"},
