@@ -1296,18 +1296,68 @@ LC_FN vi LCF(wfpexit)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi run, 
   const int tri = C->samp == PV_SAMPLE_TRILINEAR;
   pvCellPlanes pl[LC_W];
   vt n[6][3], dr[6];
+  vd pd[6]; /* (each plane's d) */
 #pragma GCC unroll 6
-  for (int f = 0; f < 6; f++) n[f][0] = n[f][1] = n[f][2] = dr[f] = LC_ALL(0.0f);
-  for (int l = 0; l < LC_W; l++) {
-    if (!run[l]) continue;
-    pvCellPlanesAt(LC_WPLANES(C, L, l), L->ii[l], L->jj[l], L->kk[l], &pl[l]);
+  for (int f = 0; f < 6; f++) {
+    n[f][0] = n[f][1] = n[f][2] = LC_ALL(0.0f);
+    pd[f] = (vd){0};
+  }
+  /* one grid's stored planes: each face's plane index (cellFaceIdx) in
+     the lanes, its row gathered (a pvPlane is 3 doubles); else (computed
+     planes, blocks) lane by lane */
+#if !LC_MB
+  const pvFacePlanes *fp = C->sc->data->planes;
+  const int gath = !fp->computed;
+  vi fix[6];
+#else
+  const int gath = 0;
+#endif
+  if (gath) {
+#if !LC_MB
+    const LC_IT NI = (LC_IT)fp->ni, NJ = (LC_IT)fp->nj;
+    const vi i = L->ii & run, j = L->jj & run, k = L->kk & run;
+    const vi bi = i + NI * (j + (NJ - 1) * k), bj = i + (NI - 1) * (j + NJ * k);
+    const vi bk = i + (NI - 1) * (j + (NJ - 1) * k);
+    fix[0] = bi, fix[1] = bi + 1, fix[2] = bj, fix[3] = bj + (NI - 1), fix[4] = bk;
+    fix[5] = bk + (NI - 1) * (NJ - 1);
+#pragma GCC unroll 6
     for (int f = 0; f < 6; f++) {
-      double o[4];
-      pvPlaneEyeRow(pl[l].p[f], C->e, o);
-      n[f][0][l] = (float)o[0];
-      n[f][1][l] = (float)o[1];
-      n[f][2][l] = (float)o[2];
-      dr[f][l] = (float)o[3];
+      const pvPlane *base = fp->fam[f >> 1];
+      const __m256i o = (__m256i)(fix[f] * 3);
+      n[f][0] = (vt)_mm256_i32gather_ps(&base->n[0], o, 8);
+      n[f][1] = (vt)_mm256_i32gather_ps(&base->n[1], o, 8);
+      n[f][2] = (vt)_mm256_i32gather_ps(&base->n[2], o, 8);
+      const __m256d lo = _mm256_i32gather_pd(&base->d, _mm256_castsi256_si128(o), 8);
+      const __m256d hi = _mm256_i32gather_pd(&base->d, _mm256_extracti128_si256(o, 1), 8);
+      memcpy(&pd[f], &lo, sizeof lo);
+      memcpy((char *)&pd[f] + sizeof lo, &hi, sizeof hi);
+    }
+#endif
+  } else
+    for (int l = 0; l < LC_W; l++) {
+      if (!run[l]) continue;
+      pvCellPlanesAt(LC_WPLANES(C, L, l), L->ii[l], L->jj[l], L->kk[l], &pl[l]);
+      for (int f = 0; f < 6; f++) {
+        const pvPlane *P = pl[l].p[f];
+        n[f][0][l] = P->n[0];
+        n[f][1][l] = P->n[1];
+        n[f][2][l] = P->n[2];
+        pd[f][l] = P->d;
+      }
+    }
+    /* lane l's face f's plane */
+#if !LC_MB
+#define LC_WPL(l, f) (gath ? fp->fam[(f) >> 1] + fix[f][l] : pl[l].p[f])
+#else
+#define LC_WPL(l, f) (pl[l].p[f])
+#endif
+  { /* d - n.e in double lanes, rounded once (pvPlaneEyeRow's arithmetic) */
+    const vd e0 = (vd){0} + C->e[0], e1 = (vd){0} + C->e[1], e2 = (vd){0} + C->e[2];
+#pragma GCC unroll 6
+    for (int f = 0; f < 6; f++) {
+      const vd no = __builtin_convertvector(n[f][0], vd) * e0 + __builtin_convertvector(n[f][1], vd) * e1 +
+                    __builtin_convertvector(n[f][2], vd) * e2;
+      dr[f] = __builtin_convertvector(pd[f] - no, vt);
     }
   }
   /* pvPlaneExit's rule (lanepaper.h's planeExit with facePlane's
@@ -1339,8 +1389,10 @@ LC_FN vi LCF(wfpexit)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi run, 
     for (int l = 0; l < LC_W; l++) {
       if (!tie[l]) continue;
       double so[6], t;
+      const pvPlane *P6[6];
+      for (int f = 0; f < 6; f++) P6[f] = LC_WPL(l, f);
       pvFaceSignsOut(L->hs[l] ? -1.0 : 1.0, so);
-      bf[l] = pvPlaneExit(pl[l].p, so, (int)L->fe[l], C->e, B[l].dir, &t);
+      bf[l] = pvPlaneExit(P6, so, (int)L->fe[l], C->e, B[l].dir, &t);
     }
   L->tests += run & 5;
   const vi lost = run & (bf < 0);
@@ -1351,7 +1403,7 @@ LC_FN vi LCF(wfpexit)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi run, 
   double Xd[LC_W][3];
   for (int l = 0; l < LC_W; l++) {
     if (!run[l]) continue;
-    const pvPlane *P = pl[l].p[bf[l]];
+    const pvPlane *P = LC_WPL(l, bf[l]);
     const double *D = B[l].dir, *E = C->e;
     const double nd = (double)P->n[0] * D[0] + (double)P->n[1] * D[1] + (double)P->n[2] * D[2];
     const double no = (double)P->n[0] * E[0] + (double)P->n[1] * E[1] + (double)P->n[2] * E[2];
@@ -1372,9 +1424,10 @@ LC_FN vi LCF(wfpexit)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi run, 
       if (!special[l]) continue;
       const int f = (int)bf[l];
       double uv[2];
-      val[l] = LCF(wvalue1)(C, L, B, l, f, pl[l].p[f], B[l].tSeg[1], tri ? uv : NULL);
+      val[l] = LCF(wvalue1)(C, L, B, l, f, LC_WPL(l, f), B[l].tSeg[1], tri ? uv : NULL);
       if (tri) (*uo)[l] = (float)uv[0], (*vo)[l] = (float)uv[1];
     }
+#undef LC_WPL
   *bfo = bf;
   *besto = best;
   *valo = val;
