@@ -119,6 +119,12 @@ typedef struct {
                         path runs along the boundary), not lost */
   double grazeMax;                      /* the largest graze ratio of those ties */
   long firstBad, firstLost, firstStuck; /* first pixels (y*W + x), or -1 */
+  long laneDiffer;                      /* centre rays (sound or not) where the scalar engine's
+                          walk (the lane core's one lane) and the old scalar
+                          walk (walk.c, walkmodes.c) differ in any bit of
+                          the result or a crossing (compared where the
+                          lanes walk, pvSimdWalks, and against Embree) */
+  long firstLaneDiffer;                 /* its first pixel, or -1 */
   /* the other engines (PV_ENGINE_SIMD on every instruction set the
      machine has; pvRender walks the scalar walk in a mode the engine does
      not take): */

@@ -555,6 +555,34 @@ out:
   return rc;
 }
 
+/* The scalar engine's centre ray (the lane core's one lane, ray, its
+   crossings rec[0, nrec), recorded with room for cap) against the old scalar walk's (walk.c's
+   pvWalkPixel in the paper's mode, walkmodes.c's pvWalkModesRay else), an
+   independent walk while both exist, recording with the same room: its
+   result and every crossing the same bits, else r->laneDiffer counts the ray. */
+static int checkOneLane(const pvContext *sc, const pvhScene *s, int x, int y, size_t p, const double dir[3],
+                        const pvWalkResult *ray, const pvCrossing *rec, long nrec, long cap,
+                        pvhFuzzResult *r) {
+  pvCrossing *old = pvMalloc((size_t)cap, sizeof *old, "fuzz old-walk records");
+  if (!old) return PV_ERESOURCE;
+  pvWalkResult o;
+  long no = 0;
+  if (pvContextFaithful(sc))
+    pvWalkPixel(sc, x, y, &o, old, cap, &no);
+  else
+    pvWalkModesRay(sc, sc->frame.ib, p, s->cam.eye, dir, &o, old, cap, &no);
+  int same = no == nrec && o.walls == ray->walls && o.tests == ray->tests && o.covered == ray->covered &&
+             o.lost == ray->lost && o.stuck == ray->stuck && o.entries == ray->entries &&
+             !memcmp(o.rgb, ray->rgb, sizeof o.rgb) && !memcmp(&o.alpha, &ray->alpha, sizeof o.alpha);
+  for (long k = 0; same && k < nrec; k++)
+    same = !memcmp(&old[k].t, &rec[k].t, sizeof rec[k].t) && old[k].cell == rec[k].cell &&
+           old[k].face == rec[k].face && old[k].block == rec[k].block &&
+           !memcmp(&old[k].value, &rec[k].value, sizeof rec[k].value);
+  if (!same && r->laneDiffer++ == 0) r->firstLaneDiffer = (long)p;
+  free(old);
+  return PV_OK;
+}
+
 int pvhFuzzCaseCheck(pvhFuzzCase *fc, int againstReference, pvhFuzzResult *r) {
   pvhScene *s = &fc->s;
   const pvContext *sc = &s->sc;
@@ -566,7 +594,7 @@ int pvhFuzzCaseCheck(pvhFuzzCase *fc, int againstReference, pvhFuzzResult *r) {
   int rc = PV_OK;
   memset(r, 0, sizeof *r);
   r->lostRef = r->stuckRef = -1;
-  r->firstBad = r->firstLost = r->firstStuck = -1;
+  r->firstBad = r->firstLost = r->firstStuck = r->firstLaneDiffer = -1;
   if (!im1 || !im2) {
     rc = PV_ERESOURCE;
     goto out;
@@ -612,7 +640,9 @@ int pvhFuzzCaseCheck(pvhFuzzCase *fc, int againstReference, pvhFuzzResult *r) {
         pvrRayCmp cmp;
         const size_t p = (size_t)y * W + x;
         pvCameraRay(&s->cam, x + 0.5, y + 0.5, dir);
+        long room = cap; /* the records' room in the last walk */
         for (int again = 0; again < 2; again++) {
+          room = cap;
           if (pvSimdWalks(sc)) /* the scalar engine's walk: the lane core's one lane */
             pvSimdScalarRay(sc, NULL, sc->frame.ib, p, s->cam.eye, dir, &ray, rec, cap, &nrec);
           else if (pvContextFaithful(sc))
@@ -628,6 +658,8 @@ int pvhFuzzCaseCheck(pvhFuzzCase *fc, int againstReference, pvhFuzzResult *r) {
           rec = nr;
           cap *= 4;
         }
+        if (!rc && pvSimdWalks(sc) && (rc = checkOneLane(sc, s, x, y, p, dir, &ray, rec, nrec, room, r)))
+          break;
         if (rc || (rc = pvrTraceRay(ref, s->cam.eye, dir, &path))) break;
         if ((rc = pvrCompareRay(s->grid, &ray, rec, nrec, &path, &cmp, NULL))) break;
         /* a path Embree's hits do not make consistent (from an eye inside
@@ -659,6 +691,8 @@ const char *pvhFuzzCaseViolation(const pvhFuzzCase *fc, const pvhFuzzResult *r, 
   if (exits && fc->sound && (r->stuckRef >= 0 ? r->stuckRef : r->stuck) > 0)
     return "a walk reached the step bound on a sound grid";
   if (exits && r->lostRef > 0) return "a ray lost that the Embree reference keeps inside the grid";
+  if (r->laneDiffer)
+    return "the scalar engine's centre ray (the lane core's one lane) differs from the old scalar walk's";
   if (r->engineBad) return "the SIMD engine's pixel not finite or outside [0, 1]";
   if (r->enginesDiffer) return "the SIMD engine's image differs between instruction sets or thread counts";
   if (fc->sound && r->engineApart > 0)
