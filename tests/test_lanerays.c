@@ -30,47 +30,16 @@
 #include "pvwalk.h"
 #include "scene.h"
 #include "testdir.h"
+#include "testscene.h"
 
 #define W 48
 #define H 40
 
 static const int raysUnder[2] = {4, 9};
 
-static void writeGrid(const char *name, int duct) {
-  pvGrid *g;
-  pvSolution *s;
-  pvDataset *d;
-  char xyz[64], q[64];
-  if (duct)
-    assert_int_equal(pvSynthTwisted(9, 7, 8, &g, &s), PV_OK);
-  else
-    assert_int_equal(pvSynthBluntFin(10, 8, 8, &g, &s), PV_OK);
-  static const int one[3] = {1, 1, 1}, cut[3] = {2, 2, 2};
-  for (int b = 0; b < 2; b++) {
-    assert_int_equal(pvSplitGrid(g, s, b ? cut : one, &d), PV_OK);
-    snprintf(xyz, sizeof xyz, "%s%d.xyz", name, b);
-    snprintf(q, sizeof q, "%s%d.q", name, b);
-    char px[512];
-    snprintf(px, sizeof px, "%s", tmpPath(xyz));
-    assert_int_equal(pvDatasetWritePlot3d(px, tmpPath(q), d, NULL), PV_OK);
-    pvDatasetNix(d);
-  }
-  pvGridNix(g);
-  pvSolutionNix(s);
-}
-
 static void loadScene(pvhScene *s, const char *name, int blocks, int store, int isect, int samp, int rays) {
   pvhConfig c;
-  char f[64];
-  pvhConfigDefaults(&c);
-  c.view.width = W;
-  c.view.height = H;
-  snprintf(f, sizeof f, "%s%d.xyz", name, blocks > 1);
-  snprintf(c.xyz, sizeof c.xyz, "%s", tmpPath(f));
-  snprintf(f, sizeof f, "%s%d.q", name, blocks > 1);
-  snprintf(c.q, sizeof c.q, "%s", tmpPath(f));
-  snprintf(c.blocks, sizeof c.blocks, "%s", blocks > 1 ? "all" : "");
-  snprintf(c.function, sizeof c.function, "mach");
+  pvhTestSceneConfig(&c, tmpDir, name, blocks, W, H);
   c.intersect = isect;
   c.sampling = samp;
   c.planes = store;
@@ -279,8 +248,8 @@ static void test_duct(void **state) {
 static int setup(void **state) {
   (void)state;
   if (testDirMake("lanerays")) return -1;
-  writeGrid("fin", 0);
-  writeGrid("duct", 1);
+  assert_int_equal(pvhTestSceneWrite(tmpDir, "fin", 0), PV_OK);
+  assert_int_equal(pvhTestSceneWrite(tmpDir, "duct", 1), PV_OK);
   return 0;
 }
 

@@ -30,6 +30,7 @@
 #include "experiments.h"
 #include "scene.h"
 #include "testdir.h"
+#include "testscene.h"
 
 #define W 48
 #define H 40
@@ -56,29 +57,6 @@ static const char *expected(int e, int isect, int samp, int store, int blocks) {
   return NULL;
 }
 
-static void writeGrid(const char *name, int model) {
-  pvGrid *g;
-  pvSolution *s;
-  pvDataset *d;
-  char xyz[64], q[64];
-  if (model)
-    assert_int_equal(pvSynthTwisted(9, 7, 8, &g, &s), PV_OK);
-  else
-    assert_int_equal(pvSynthBluntFin(10, 8, 8, &g, &s), PV_OK);
-  static const int one[3] = {1, 1, 1}, cut[3] = {2, 2, 2};
-  for (int b = 0; b < 2; b++) {
-    assert_int_equal(pvSplitGrid(g, s, b ? cut : one, &d), PV_OK);
-    snprintf(xyz, sizeof xyz, "%s%d.xyz", name, b);
-    snprintf(q, sizeof q, "%s%d.q", name, b);
-    char px[512];
-    snprintf(px, sizeof px, "%s", tmpPath(xyz));
-    assert_int_equal(pvDatasetWritePlot3d(px, tmpPath(q), d, NULL), PV_OK);
-    pvDatasetNix(d);
-  }
-  pvGridNix(g);
-  pvSolutionNix(s);
-}
-
 typedef struct {
   int rc;        /* PV_OK, or the refusal's status */
   char msg[512]; /* the refusal */
@@ -89,17 +67,7 @@ typedef struct {
 static void renderCell(const char *name, int isect, int samp, int e, int store, int blocks, cellOut *o) {
   pvhConfig c;
   pvhScene s;
-  pvhConfigDefaults(&c);
-  c.view.width = W;
-  c.view.height = H;
-  snprintf(c.xyz, sizeof c.xyz, "%s",
-           tmpPath(blocks > 1 ? (strcmp(name, "fin") ? "duct1.xyz" : "fin1.xyz")
-                              : (strcmp(name, "fin") ? "duct0.xyz" : "fin0.xyz")));
-  snprintf(c.q, sizeof c.q, "%s",
-           tmpPath(blocks > 1 ? (strcmp(name, "fin") ? "duct1.q" : "fin1.q")
-                              : (strcmp(name, "fin") ? "duct0.q" : "fin0.q")));
-  snprintf(c.blocks, sizeof c.blocks, "%s", blocks > 1 ? "all" : "");
-  snprintf(c.function, sizeof c.function, "mach");
+  pvhTestSceneConfig(&c, tmpDir, name, blocks, W, H);
   c.intersect = isect;
   c.sampling = samp;
   c.engine = e;
@@ -146,8 +114,8 @@ static int sameBits(const pvImage *a, const pvImage *b) {
 
 static void test_matrix(void **state) {
   (void)state;
-  writeGrid("fin", 0);
-  writeGrid("duct", 1);
+  assert_int_equal(pvhTestSceneWrite(tmpDir, "fin", 0), PV_OK);
+  assert_int_equal(pvhTestSceneWrite(tmpDir, "duct", 1), PV_OK);
   static const char *grids[2] = {"fin", "duct"};
   int rendered = 0, refused = 0, floatCells = 0;
   long floatApart = 0, floatPixels = 0;

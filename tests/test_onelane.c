@@ -32,33 +32,10 @@
 #include "pvwalk.h"
 #include "scene.h"
 #include "testdir.h"
+#include "testscene.h"
 
 #define W 48
 #define H 40
-
-/* The synthetic grid (model 0 blunt fin, 1 twisted duct) as PLOT3D files
-   NAME0 (one block) and NAME1 (cut 2 x 2 x 2). */
-static void writeGrid(const char *name, int model) {
-  pvGrid *g;
-  pvSolution *s;
-  pvDataset *d;
-  char xyz[64], q[64], px[512];
-  if (model)
-    assert_int_equal(pvSynthTwisted(9, 7, 8, &g, &s), PV_OK);
-  else
-    assert_int_equal(pvSynthBluntFin(10, 8, 8, &g, &s), PV_OK);
-  static const int one[3] = {1, 1, 1}, cut[3] = {2, 2, 2};
-  for (int b = 0; b < 2; b++) {
-    assert_int_equal(pvSplitGrid(g, s, b ? cut : one, &d), PV_OK);
-    snprintf(xyz, sizeof xyz, "%s%d.xyz", name, b);
-    snprintf(q, sizeof q, "%s%d.q", name, b);
-    snprintf(px, sizeof px, "%s", tmpPath(xyz));
-    assert_int_equal(pvDatasetWritePlot3d(px, tmpPath(q), d, NULL), PV_OK);
-    pvDatasetNix(d);
-  }
-  pvGridNix(g);
-  pvSolutionNix(s);
-}
 
 /* One scene: grid name (fin, duct), the modes, the store, 1 or 8 blocks. */
 typedef struct {
@@ -69,16 +46,7 @@ typedef struct {
 
 static void load(const cellSpec *k, pvhScene *s) {
   pvhConfig c;
-  char f[64];
-  pvhConfigDefaults(&c);
-  c.view.width = W;
-  c.view.height = H;
-  snprintf(f, sizeof f, "%s%d.xyz", k->name, k->blocks > 1);
-  snprintf(c.xyz, sizeof c.xyz, "%s", tmpPath(f));
-  snprintf(f, sizeof f, "%s%d.q", k->name, k->blocks > 1);
-  snprintf(c.q, sizeof c.q, "%s", tmpPath(f));
-  snprintf(c.blocks, sizeof c.blocks, "%s", k->blocks > 1 ? "all" : "");
-  snprintf(c.function, sizeof c.function, "mach");
+  pvhTestSceneConfig(&c, tmpDir, k->name, k->blocks, W, H);
   c.intersect = k->isect;
   c.sampling = k->samp;
   c.planes = k->store;
@@ -379,8 +347,8 @@ static void test_exp_hook_changes_the_image(void **state) {
 static int setup(void **state) {
   (void)state;
   if (testDirMake("onelane")) return -1;
-  writeGrid("fin", 0);
-  writeGrid("duct", 1);
+  assert_int_equal(pvhTestSceneWrite(tmpDir, "fin", 0), PV_OK);
+  assert_int_equal(pvhTestSceneWrite(tmpDir, "duct", 1), PV_OK);
   return 0;
 }
 

@@ -27,6 +27,7 @@
 #include "scene.h"
 #include "pvolvis.h"
 #include "pvgeom.h"
+#include "testscene.h"
 
 /* A pixel of a ray whose cell sequence is the scalar walk's: each
    crossing's value and weight in float (relative error about 2^-24 of the
@@ -345,48 +346,14 @@ static void test_twisted_duct(void **st) {
   pvhSceneNix(&s);
 }
 
-/* A hand-made scene: grid g and field f, their face planes, an item
-   buffer from view v, the default transfer functions. */
-typedef struct {
-  pvGrid *g;
-  pvField *f;
-  pvFacePlanes *fp;
-  pvItemBuffer *ib;
-  pvCamera cam;
-  pvTransfer tf;
-  pvContext sc;
-  pvSceneData sd; /* what sc.data points at */
-} handScene;
-
-static void handSceneMake(handScene *h, pvGrid *g, pvField *f, const pvView *v) {
-  memset(h, 0, sizeof *h);
-  h->g = g;
-  h->f = f;
-  pvGridBounds(g);
-  pvFieldRange(f);
-  assert_int_equal(pvFacePlanesNew(g, &h->fp), PV_OK);
-  assert_int_equal(pvCameraSet(&h->cam, v), PV_OK);
-  assert_int_equal(pvItemBufferNew(g, h->fp, &h->cam, &h->ib), PV_OK);
-  pvTransferDefault(&h->tf, f->vmin, f->vmax);
-  pvContextDefaults(&h->sc);
-  h->sc.data = &h->sd;
-  h->sd.grid = g;
-  h->sd.field = f;
-  h->sd.planes = h->fp;
-  h->sc.frame.ib = h->ib;
-  h->sc.frame.cam = &h->cam;
-  h->sc.tf = &h->tf;
+/* A hand-made scene (testscene.h): the opacity unit a twentieth of the
+   grid's diagonal (1 where it is not finite), the walk bound 2^16. */
+static void handSceneMake(pvhHandScene *h, pvGrid *g, pvField *f, const pvView *v) {
+  assert_int_equal(pvhHandSceneMake(h, g, f, v), PV_OK);
   double d = 0;
   for (int a = 0; a < 3; a++) d += (g->bmax[a] - g->bmin[a]) * (g->bmax[a] - g->bmin[a]);
   h->sc.mode.unit = d > 0 && isfinite(d) ? 0.05 * sqrt(d) : 1;
   h->sc.stepBound = 1 << 16;
-}
-
-static void handSceneNix(handScene *h) {
-  pvItemBufferNix(h->ib);
-  pvFacePlanesNix(h->fp);
-  pvFieldNix(h->f);
-  pvGridNix(h->g);
 }
 
 /* A left-handed, sheared grid (the outward signs flip with the entry's
@@ -408,11 +375,11 @@ static void test_mirrored_grid(void **st) {
   for (size_t p = 0; p < pvGridPoints(g); p++)
     f->v[p] = 0.3f * g->xyz[3 * p + 1] + 0.2f * g->xyz[3 * p + 2] - 0.1f * g->xyz[3 * p];
   const pvView v = {{6, -8, 12}, {-3, 3, 3}, {0, 0, 1}, 45, W, H};
-  handScene h;
+  pvhHandScene h;
   handSceneMake(&h, g, f, &v);
   compareScene(&h.sc, "mirrored, sheared grid", SEQ_SHARE, 0, 1e-4);
   threadsBitwise(&h.sc, 1e-3);
-  handSceneNix(&h);
+  pvhHandSceneNix(&h);
 }
 
 /* Non-finite points: faces without a plane, rays the paper's walk loses. */
@@ -433,12 +400,12 @@ static void test_nonfinite_points(void **st) {
   assert_non_null(f);
   for (size_t p = 0; p < pvGridPoints(g); p++) f->v[p] = g->xyz[3 * p] + 0.5f * g->xyz[3 * p + 2];
   const pvView v = {{-9, -6, 14}, {3.5, 3.5, 3.5}, {0, 0, 1}, 40, W, H};
-  handScene h;
+  pvhHandScene h;
   handSceneMake(&h, g, f, &v);
   h.sc.mode.unit = 2;
   compareScene(&h.sc, "non-finite points", SEQ_SHARE, 0, 1e-4);
   threadsBitwise(&h.sc, 1e-3);
-  handSceneNix(&h);
+  pvhHandSceneNix(&h);
 }
 
 /* Every hard case in the paper's mode (ties at vertices, edges and in
@@ -453,7 +420,7 @@ static void test_hard_cases(void **st) {
     pvGrid *g;
     pvField *f;
     pvView v;
-    handScene h;
+    pvhHandScene h;
     const pvhHardCase *hc = pvhHardCaseGet(q);
     assert_int_equal(pvhHardCaseBuild(q, &g, &f, &v), PV_OK);
     if (small()) {
@@ -462,7 +429,7 @@ static void test_hard_cases(void **st) {
     }
     handSceneMake(&h, g, f, &v);
     if (!pvSimdFloatWalks(&h.sc)) {
-      handSceneNix(&h);
+      pvhHandSceneNix(&h);
       continue;
     }
     /* a case built with bad cells (cellquality.c; not nan-coords, compared
@@ -486,7 +453,7 @@ static void test_hard_cases(void **st) {
     cov += S.covered;
     more += S.lostMore;
     assert_true(S.lostMore <= 2 + S.covered / 1000);
-    handSceneNix(&h);
+    pvhHandSceneNix(&h);
   }
   print_message("hard cases: %ld covered rays, cell sequence differs on %ld, %ld more lost\n", cov, seq,
                 more);

@@ -16,6 +16,7 @@
 #include "scene.h"
 #include "pvolvis.h"
 #include "pvgeom.h"
+#include "testscene.h"
 
 /* Colour or opacity of one pixel from the engine against the scalar
    walk: the scalar walk rounds each crossing's exp(-sigma w) to float
@@ -192,46 +193,11 @@ static void test_synthetic_fin_weightings(void **st) {
   }
 }
 
-/* A hand-made scene: grid g (its bounds set here) and field f, their face
-   planes, an item buffer from view v, the default transfer functions. */
-typedef struct {
-  pvGrid *g;
-  pvField *f;
-  pvFacePlanes *fp;
-  pvItemBuffer *ib;
-  pvCamera cam;
-  pvTransfer tf;
-  pvContext sc;
-  pvSceneData sd; /* what sc.data points at */
-} handScene;
-
-static void handSceneMake(handScene *h, pvGrid *g, pvField *f, const pvView *v) {
-  memset(h, 0, sizeof *h);
-  h->g = g;
-  h->f = f;
-  pvGridBounds(g);
-  pvFieldRange(f);
-  assert_int_equal(pvFacePlanesNew(g, &h->fp), PV_OK);
-  assert_int_equal(pvCameraSet(&h->cam, v), PV_OK);
-  assert_int_equal(pvItemBufferNew(g, h->fp, &h->cam, &h->ib), PV_OK);
-  pvTransferDefault(&h->tf, f->vmin, f->vmax);
-  pvContextDefaults(&h->sc);
-  h->sc.data = &h->sd;
-  h->sd.grid = g;
-  h->sd.field = f;
-  h->sd.planes = h->fp;
-  h->sc.frame.ib = h->ib;
-  h->sc.frame.cam = &h->cam;
-  h->sc.tf = &h->tf;
+/* A hand-made scene (testscene.h): opacity unit 2, walk bound 4096. */
+static void handSceneMake(pvhHandScene *h, pvGrid *g, pvField *f, const pvView *v) {
+  assert_int_equal(pvhHandSceneMake(h, g, f, v), PV_OK);
   h->sc.mode.unit = 2;
   h->sc.stepBound = 4096;
-}
-
-static void handSceneNix(handScene *h) {
-  pvItemBufferNix(h->ib);
-  pvFacePlanesNix(h->fp);
-  pvFieldNix(h->f);
-  pvGridNix(h->g);
 }
 
 /* A Cartesian grid with four inner points not finite: the faces that
@@ -254,7 +220,7 @@ static void test_nonfinite_points_lost(void **st) {
   assert_non_null(f);
   for (size_t p = 0; p < pvGridPoints(g); p++) f->v[p] = g->xyz[3 * p] + 0.5f * g->xyz[3 * p + 2];
   const pvView v = {{-9, -6, 14}, {3.5, 3.5, 3.5}, {0, 0, 1}, 40, W, H};
-  handScene h;
+  pvhHandScene h;
   handSceneMake(&h, g, f, &v);
   compareScene(&h.sc, "non-finite points");
   pvStats sa;
@@ -266,7 +232,7 @@ static void test_nonfinite_points_lost(void **st) {
   assert_true(sa.lostRays > 0); /* the scene exercises the lost path */
   pvImageNix(im);
   threadsBitwise(&h.sc);
-  handSceneNix(&h);
+  pvhHandSceneNix(&h);
 }
 
 /* A left-handed grid (a Cartesian grid mirrored in x, then sheared): the
@@ -290,14 +256,14 @@ static void test_mirrored_grid(void **st) {
   for (size_t p = 0; p < pvGridPoints(g); p++)
     f->v[p] = 0.3f * g->xyz[3 * p + 1] + 0.2f * g->xyz[3 * p + 2] - 0.1f * g->xyz[3 * p];
   const pvView v = {{6, -8, 12}, {-3, 3, 3}, {0, 0, 1}, 45, W, H};
-  handScene h;
+  pvhHandScene h;
   handSceneMake(&h, g, f, &v);
   long left = 0;
   for (size_t q = 0; q < h.ib->nfrag; q++) left += h.ib->frag[q].hand < 0;
   assert_true(left > 0); /* the entries are left-handed */
   compareScene(&h.sc, "mirrored, sheared grid");
   threadsBitwise(&h.sc);
-  handSceneNix(&h);
+  pvhHandSceneNix(&h);
 }
 
 static void test_twisted_reentry(void **st) {

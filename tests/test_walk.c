@@ -18,46 +18,17 @@
 #include "pvolvis.h"
 #include "pvgeom.h"
 #include "experiments.h"
+#include "testscene.h"
 
-typedef struct {
-  pvGrid *g;
-  pvField *f;
-  pvFacePlanes *fp;
-  pvItemBuffer *ib;
-  pvCamera cam;
-  pvTransfer tf;
-  pvContext sc;
-  pvSceneData sd; /* what sc.data points at */
-} scene;
-
-static void sceneBuild(scene *s, pvGrid *g, const pvView *v, double value) {
-  memset(s, 0, sizeof *s);
-  s->g = g;
-  pvGridBounds(g);
-  assert_int_equal(pvFieldNew(g->ni, g->nj, g->nk, &s->f), PV_OK);
-  assert_non_null(s->f);
-  for (size_t p = 0; p < pvGridPoints(g); p++) s->f->v[p] = (float)(isnan(value) ? g->xyz[3 * p] : value);
-  pvFieldRange(s->f);
-  assert_int_equal(pvFacePlanesNew(g, &s->fp), PV_OK);
-  assert_int_equal(pvCameraSet(&s->cam, v), PV_OK);
-  assert_int_equal(pvItemBufferNew(g, s->fp, &s->cam, &s->ib), PV_OK);
-  pvTransferDefault(&s->tf, s->f->vmin, s->f->vmax);
-  pvContextDefaults(&s->sc);
-  s->sc.data = &s->sd;
-  s->sd.grid = g;
-  s->sd.field = s->f;
-  s->sd.planes = s->fp;
-  s->sc.frame.ib = s->ib;
-  s->sc.frame.cam = &s->cam;
-  s->sc.tf = &s->tf;
+/* A hand-made scene (testscene.h) of grid g with field value (NAN: each
+   point's x) everywhere, walk bound 100000. */
+static void sceneBuild(pvhHandScene *s, pvGrid *g, const pvView *v, double value) {
+  pvField *f = NULL;
+  assert_int_equal(pvFieldNew(g->ni, g->nj, g->nk, &f), PV_OK);
+  assert_non_null(f);
+  for (size_t p = 0; p < pvGridPoints(g); p++) f->v[p] = (float)(isnan(value) ? g->xyz[3 * p] : value);
+  assert_int_equal(pvhHandSceneMake(s, g, f, v), PV_OK);
   s->sc.stepBound = 100000;
-}
-
-static void sceneNix(scene *s) {
-  pvItemBufferNix(s->ib);
-  pvFacePlanesNix(s->fp);
-  pvFieldNix(s->f);
-  pvGridNix(s->g);
 }
 
 /* Analytic walls of a ray through an affine grid: map the ray into index
@@ -122,7 +93,7 @@ static void checkAffine(const double M[9], const pvView *v) {
   const int n[3] = {9, 7, 6};
   const double o[3] = {0.3, -0.2, 0.1}, h[3] = {0.5, 0.7, 0.4};
   double Minv[9];
-  scene s;
+  pvhHandScene s;
   inv3(M, Minv);
   sceneBuild(&s, pvSynthCartesian(n[0], n[1], n[2], o, h, M), v, 1.0);
   long covered = 0, mismatched = 0, coverWrong = 0;
@@ -153,7 +124,7 @@ static void checkAffine(const double M[9], const pvView *v) {
   assert_true(covered > v->width * v->height / 10);
   assert_int_equal(mismatched, 0);
   assert_int_equal(coverWrong, 0);
-  sceneNix(&s);
+  pvhHandSceneNix(&s);
 }
 
 static void viewOf(pvView *v, double ex, double ey, double ez, double cx, double cy, double cz, int W, int H,
@@ -213,7 +184,7 @@ static pvGrid *cGrid(int ni, int nj, int nk) {
 
 static void test_nonconvex_reentry(void **st) {
   (void)st;
-  scene s;
+  pvhHandScene s;
   pvView v;
   viewOf(&v, 6.2, 0.37, 0.43, 0, 0, 0.4, 64, 32, 40); /* from +x, through the C's opening */
   sceneBuild(&s, cGrid(41, 5, 4), &v, 1.0);
@@ -235,7 +206,7 @@ static void test_nonconvex_reentry(void **st) {
   assert_true(covered > 0);
   assert_true(reentered > 0);
   assert_int_equal(lost, 0);
-  sceneNix(&s);
+  pvhHandSceneNix(&s);
 }
 
 /* Brute force: nearest boundary face whose quad (two triangles a b c, a c d)
@@ -265,7 +236,7 @@ static int triHit(const double E[3], const double d[3], const double *A, const d
 
 static void test_itembuffer_bruteforce(void **st) {
   (void)st;
-  scene s;
+  pvhHandScene s;
   pvView v;
   viewOf(&v, 5.9, -3.1, 2.3, 0, 0, 0.4, 48, 40, 45);
   sceneBuild(&s, cGrid(17, 4, 3), &v, 1.0);
@@ -303,7 +274,7 @@ static void test_itembuffer_bruteforce(void **st) {
   print_message("item buffer vs brute force: %ld agree, %ld disagree\n", agree, disagree);
   /* only pixel centres within rounding of a silhouette edge may differ */
   assert_true(disagree <= (agree + disagree) / 500);
-  sceneNix(&s);
+  pvhHandSceneNix(&s);
 }
 
 static void test_constant_field_closed_form(void **st) {
@@ -311,7 +282,7 @@ static void test_constant_field_closed_form(void **st) {
   const double I[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
   const double o[3] = {0, 0, 0}, h[3] = {0.5, 0.5, 0.5};
   pvView v;
-  scene s;
+  pvhHandScene s;
   viewOf(&v, -3.3, -4.1, 3.9, 1.5, 1.5, 1.2, 33, 29, 35);
   sceneBuild(&s, pvSynthCartesian(7, 7, 6, o, h, I), &v, 2.0);
   const double rgb[3] = {0.9, 0.5, 0.25}, a = 0.3;
@@ -340,14 +311,14 @@ static void test_constant_field_closed_form(void **st) {
       }
     assert_true(n > 100);
   }
-  sceneNix(&s);
+  pvhHandSceneNix(&s);
 }
 
 static void test_threads_bitwise(void **st) {
   (void)st;
   pvGrid *g = NULL;
   pvSolution *sol = NULL;
-  scene s;
+  pvhHandScene s;
   pvView v;
   assert_int_equal(pvSynthBluntFin(40, 32, 32, &g, &sol), PV_OK);
   pvGridBounds(g);
@@ -379,7 +350,7 @@ static void test_threads_bitwise(void **st) {
   pvImageNix(ref);
   pvImageNix(im);
   pvSolutionNix(sol);
-  sceneNix(&s);
+  pvhHandSceneNix(&s);
 }
 
 int main(void) {

@@ -15,7 +15,7 @@
 static char tmpDir[256];
 
 /* name inside the folder (four results live at once). */
-static const char *tmpPath(const char *name) {
+static inline const char *tmpPath(const char *name) {
   static char buf[4][512];
   static int next;
   char *p = buf[next++ & 3];

@@ -1,0 +1,69 @@
+/*
+** testscene.c -- the scenes the tests build (testscene.h): the synthetic
+** blunt fin and twisted duct as PLOT3D files, one grid and 2 x 2 x 2
+** blocks, the config that loads them, and the hand-made scene of a grid,
+** a field and a view.
+*/
+#include <stdio.h>
+#include <string.h>
+
+#include "testscene.h"
+
+int pvhTestSceneWrite(const char *dir, const char *name, int model) {
+  static const int one[3] = {1, 1, 1}, cut[3] = {2, 2, 2};
+  pvGrid *g = NULL;
+  pvSolution *s = NULL;
+  int rc = model ? pvSynthTwisted(9, 7, 8, &g, &s) : pvSynthBluntFin(10, 8, 8, &g, &s);
+  for (int b = 0; b < 2 && rc == PV_OK; b++) {
+    char xyz[PV_PATH_MAX], q[PV_PATH_MAX];
+    pvDataset *d = NULL;
+    snprintf(xyz, sizeof xyz, "%s/%s%d.xyz", dir, name, b);
+    snprintf(q, sizeof q, "%s/%s%d.q", dir, name, b);
+    rc = pvSplitGrid(g, s, b ? cut : one, &d);
+    if (rc == PV_OK) rc = pvDatasetWritePlot3d(xyz, q, d, NULL);
+    pvDatasetNix(d);
+  }
+  pvGridNix(g);
+  pvSolutionNix(s);
+  return rc;
+}
+
+void pvhTestSceneConfig(pvhConfig *c, const char *dir, const char *name, int blocks, int width, int height) {
+  pvhConfigDefaults(c);
+  c->view.width = width;
+  c->view.height = height;
+  snprintf(c->xyz, sizeof c->xyz, "%s/%s%d.xyz", dir, name, blocks > 1);
+  snprintf(c->q, sizeof c->q, "%s/%s%d.q", dir, name, blocks > 1);
+  snprintf(c->blocks, sizeof c->blocks, "%s", blocks > 1 ? "all" : "");
+  snprintf(c->function, sizeof c->function, "mach");
+}
+
+int pvhHandSceneMake(pvhHandScene *h, pvGrid *g, pvField *f, const pvView *v) {
+  int rc;
+  memset(h, 0, sizeof *h);
+  h->g = g;
+  h->f = f;
+  pvGridBounds(g);
+  pvFieldRange(f);
+  if ((rc = pvFacePlanesNew(g, &h->fp)) != PV_OK) return rc;
+  if ((rc = pvCameraSet(&h->cam, v)) != PV_OK) return rc;
+  /* (no face model: pvItemBufferNew's buffer) */
+  if ((rc = pvItemBufferBuild(g, h->fp, NULL, &h->cam, 1, 0, &h->ib)) != PV_OK) return rc;
+  pvTransferDefault(&h->tf, f->vmin, f->vmax);
+  pvContextDefaults(&h->sc);
+  h->sc.data = &h->sd;
+  h->sd.grid = g;
+  h->sd.field = f;
+  h->sd.planes = h->fp;
+  h->sc.frame.ib = h->ib;
+  h->sc.frame.cam = &h->cam;
+  h->sc.tf = &h->tf;
+  return PV_OK;
+}
+
+void pvhHandSceneNix(pvhHandScene *h) {
+  pvItemBufferNix(h->ib);
+  pvFacePlanesNix(h->fp);
+  pvFieldNix(h->f);
+  pvGridNix(h->g);
+}
