@@ -27,6 +27,7 @@
 #include "scene.h"
 #include "pvolvis.h"
 #include "pvgeom.h"
+#include "renderalike.h"
 #include "testscene.h"
 
 /* A pixel of a ray whose cell sequence is the scalar walk's: each
@@ -167,29 +168,11 @@ static cmpStats compareScene(const pvContext *sc, const char *what, double maxSh
    the same as pvRenderScanline's lines without a frame; pixels covered
    the scalar walk's, walls within maxRel. */
 static void threadsBitwise(pvContext *sc, double maxRel) {
-  const int W = sc->frame.cam->width, H = sc->frame.cam->height;
-  pvImage *a = NULL, *b = NULL;
-  assert_int_equal(pvImageNew(W, H, &b), PV_OK);
-  assert_int_equal(pvImageNew(W, H, &a), PV_OK);
-  pvStats sa, sb, sl;
-  assert_non_null(a);
-  assert_non_null(b);
-  sc->mode.engine = PV_ENGINE_SIMD_FLOAT;
-  assert_int_equal(pvRender(sc, 1, a, &sa), PV_OK);
-  assert_true(sa.laneSlots > 0 && sa.laneBusy > 0 && sa.laneBusy <= sa.laneSlots);
-  for (int t = 2; t <= 3; t++) {
-    memset(b->rgba, 0xff, sizeof(float) * 4 * W * H);
-    assert_int_equal(pvRender(sc, t, b, &sb), PV_OK);
-    assert_memory_equal(a->rgba, b->rgba, sizeof(float) * 4 * W * H);
-    assert_int_equal(sa.walls, sb.walls);
-    assert_int_equal(sa.pixelsCovered, sb.pixelsCovered);
-  }
-  if (!small() || H <= 64) {
-    memset(&sl, 0, sizeof sl);
-    for (int y = 0; y < H; y++) pvRenderScanline(sc, y, b->rgba + (size_t)4 * W * y, &sl);
-    assert_memory_equal(a->rgba, b->rgba, sizeof(float) * 4 * W * H);
-    assert_int_equal(sl.walls, sa.walls);
-  }
+  const int H = sc->frame.cam->height;
+  pvImage *a, *b;
+  pvStats sa, sb;
+  threadsAlike(sc, PV_ENGINE_SIMD_FLOAT, 1, &a, &b, &sa, &sb);
+  if (!small() || H <= 64) scanlinesAlike(sc, a, b, &sa);
   sc->mode.engine = PV_ENGINE_SCALAR;
   assert_int_equal(pvRender(sc, 2, b, &sb), PV_OK);
   assert_int_equal(sb.pixelsCovered, sa.pixelsCovered);

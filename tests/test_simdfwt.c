@@ -20,6 +20,7 @@
 #include "experiments.h"
 #include "scene.h"
 #include "pvolvis.h"
+#include "testscene.h"
 
 #define CAP 4096
 /* a pixel's colour and opacity within this of the scalar walk's (float t,
@@ -319,38 +320,17 @@ static void test_twisted_duct(void **st) {
 /* Grid g with field f seen from v, walked watertight and pre-integrated as
    the hard cases are (hardcase.c's transfer, unit and walk bound). */
 static void walkGrid(pvGrid *g, pvField *f, pvView v, int sampling, const char *what, tally *ty) {
-  pvFacePlanes *fp = NULL;
-  pvFaceModel *fm = NULL;
-  pvItemBuffer *ib = NULL;
-  uint8_t *blank = NULL;
-  pvCamera cam;
-  pvTransfer tf;
-  pvPreint pi;
-  pvContext sc;
-  pvSceneData sd; /* what sc.data points at */
-  pvView local;
+  pvhHardScene h;
   if (small()) {
     v.width = v.width > 32 ? 32 : v.width;
     v.height = v.height > 32 ? 32 : v.height;
   }
-  assert_int_equal(pvFacePlanesNew(g, &fp), PV_OK);
-  assert_int_equal(pvFaceModelNew(g, PV_FACE_PLANAR_TOL, &fm), PV_OK);
-  pvViewToGrid(&v, g, &local);
-  assert_int_equal(pvCameraSet(&cam, &local), PV_OK);
-  assert_int_equal(pvItemBufferBuild(g, fp, fm, &cam, 1, 0, &ib), PV_OK);
-  if (g->iblank) assert_int_equal(pvCellBlankNew(g, &blank), PV_OK);
-  assert_int_equal(pvhHardCaseTransfer(&tf), PV_OK);
-  pvPreintBuild(&pi, &tf);
-  pvhHardCaseContext(&sc, &sd, g, f, fp, ib, &cam, &tf, blank, fm);
-  sc.preint = sampling == PV_SAMPLE_PREINT ? &pi : NULL;
-  sc.mode.intersect = PV_ISECT_WATERTIGHT;
-  sc.mode.sampling = sampling;
-  compareScene(&sc, what, ty);
-  threadsBitwise(&sc);
-  pvItemBufferNix(ib);
-  pvFaceModelNix(fm);
-  pvFacePlanesNix(fp);
-  free(blank);
+  assert_int_equal(pvhHardSceneMake(&h, g, f, &v), PV_OK);
+  if (sampling != PV_SAMPLE_PREINT) h.sc.preint = NULL;
+  h.sc.mode.sampling = sampling;
+  compareScene(&h.sc, what, ty);
+  threadsBitwise(&h.sc);
+  pvhHardSceneNix(&h);
 }
 
 /* Every hard case (twisted, sheared, bent, far-from-origin, degenerate and

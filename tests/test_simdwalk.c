@@ -16,6 +16,7 @@
 #include "scene.h"
 #include "pvolvis.h"
 #include "pvgeom.h"
+#include "renderalike.h"
 #include "testscene.h"
 
 /* Colour or opacity of one pixel from the engine against the scalar
@@ -119,27 +120,10 @@ static void compareScene(const pvContext *sc, const char *what) {
 /* pvRender with the engine: the same image for 1, 2 and 3 threads, and
    the same as the scanlines of the engine without a frame. */
 static void threadsBitwise(pvContext *sc) {
-  const int W = sc->frame.cam->width, H = sc->frame.cam->height;
-  pvImage *a = NULL, *b = NULL;
-  assert_int_equal(pvImageNew(W, H, &b), PV_OK);
-  assert_int_equal(pvImageNew(W, H, &a), PV_OK);
-  pvStats sa, sb, sl;
-  assert_non_null(a);
-  assert_non_null(b);
-  sc->mode.engine = PV_ENGINE_SIMD;
-  assert_int_equal(pvRender(sc, 1, a, &sa), PV_OK);
-  assert_true(sa.laneSlots > 0 && sa.laneBusy > 0 && sa.laneBusy <= sa.laneSlots);
-  for (int t = 2; t <= 3; t++) {
-    memset(b->rgba, 0xff, sizeof(float) * 4 * W * H);
-    assert_int_equal(pvRender(sc, t, b, &sb), PV_OK);
-    assert_memory_equal(a->rgba, b->rgba, sizeof(float) * 4 * W * H);
-    assert_int_equal(sa.walls, sb.walls);
-    assert_int_equal(sa.pixelsCovered, sb.pixelsCovered);
-  }
-  memset(&sl, 0, sizeof sl);
-  for (int y = 0; y < H; y++) pvRenderScanline(sc, y, b->rgba + (size_t)4 * W * y, &sl);
-  assert_memory_equal(a->rgba, b->rgba, sizeof(float) * 4 * W * H);
-  assert_int_equal(sl.walls, sa.walls);
+  pvImage *a, *b;
+  pvStats sa, sb;
+  threadsAlike(sc, PV_ENGINE_SIMD, 1, &a, &b, &sa, &sb);
+  scanlinesAlike(sc, a, b, &sa);
   /* and the scalar engine's counters are the engine's */
   sc->mode.engine = PV_ENGINE_SCALAR;
   assert_int_equal(pvRender(sc, 2, b, &sb), PV_OK);

@@ -17,7 +17,9 @@
 #include "experiments.h"
 #include "scene.h"
 #include "pvolvis.h"
+#include "renderalike.h"
 #include "testdir.h"
+#include "testscene.h"
 
 #define CAP 4096
 
@@ -116,21 +118,9 @@ static long compareScene(const pvContext *sc, const char *what) {
    scalar engine's image and counters. */
 static void threadsBitwise(pvContext *sc) {
   const int W = sc->frame.cam->width, H = sc->frame.cam->height;
-  pvImage *a = NULL, *b = NULL;
-  assert_int_equal(pvImageNew(W, H, &b), PV_OK);
-  assert_int_equal(pvImageNew(W, H, &a), PV_OK);
+  pvImage *a, *b;
   pvStats sa, sb;
-  assert_non_null(a);
-  assert_non_null(b);
-  sc->mode.engine = PV_ENGINE_SIMD;
-  assert_int_equal(pvRender(sc, 1, a, &sa), PV_OK);
-  assert_true(sa.laneSlots > 0 && sa.laneBusy > 0 && sa.laneBusy <= sa.laneSlots);
-  for (int t = 2; t <= 3; t++) {
-    memset(b->rgba, 0xff, sizeof(float) * 4 * W * H);
-    assert_int_equal(pvRender(sc, t, b, &sb), PV_OK);
-    assert_memory_equal(a->rgba, b->rgba, sizeof(float) * 4 * W * H);
-    assert_int_equal(sa.walls, sb.walls);
-  }
+  threadsAlike(sc, PV_ENGINE_SIMD, 0, &a, &b, &sa, &sb);
   sc->mode.engine = PV_ENGINE_SCALAR;
   memset(b->rgba, 0xff, sizeof(float) * 4 * W * H);
   assert_int_equal(pvRender(sc, 2, b, &sb), PV_OK);
@@ -339,47 +329,25 @@ static void test_paper_planes_blocks(void **st) {
    (hardcase.c's transfer, unit and walk bound); returns the lane steps by
    the scalar exit, *busy the busy ones (pre-integrated sampling). */
 static long walkGrid(pvGrid *g, pvField *f, pvView v, const char *what, long *busy) {
-  pvFacePlanes *fp = NULL;
-  pvFaceModel *fm = NULL;
-  pvItemBuffer *ib = NULL;
-  uint8_t *blank = NULL;
-  pvCamera cam;
-  pvTransfer tf;
-  pvPreint pi;
-  pvContext sc;
-  pvSceneData sd; /* what sc.data points at */
-  pvView local;
+  pvhHardScene h;
   long slow = 0;
   if (small()) {
     v.width = v.width > 32 ? 32 : v.width;
     v.height = v.height > 32 ? 32 : v.height;
   }
-  assert_int_equal(pvFacePlanesNew(g, &fp), PV_OK);
-  assert_int_equal(pvFaceModelNew(g, PV_FACE_PLANAR_TOL, &fm), PV_OK);
-  pvViewToGrid(&v, g, &local);
-  assert_int_equal(pvCameraSet(&cam, &local), PV_OK);
-  assert_int_equal(pvItemBufferBuild(g, fp, fm, &cam, 1, 0, &ib), PV_OK);
-  if (g->iblank) assert_int_equal(pvCellBlankNew(g, &blank), PV_OK);
-  assert_int_equal(pvhHardCaseTransfer(&tf), PV_OK);
-  pvPreintBuild(&pi, &tf);
-  pvhHardCaseContext(&sc, &sd, g, f, fp, ib, &cam, &tf, blank, fm);
-  sc.preint = &pi;
-  sc.mode.intersect = PV_ISECT_WATERTIGHT;
+  assert_int_equal(pvhHardSceneMake(&h, g, f, &v), PV_OK);
   for (int m = 0; m < 3; m++) {
     char name[160];
-    sc.mode.sampling = m == 2 ? PV_SAMPLE_TRILINEAR : m ? PV_SAMPLE_FACE : PV_SAMPLE_PREINT;
-    snprintf(name, sizeof name, "%s, %s", what, pvSamplingName(sc.mode.sampling));
-    const long n = compareScene(&sc, name);
+    h.sc.mode.sampling = m == 2 ? PV_SAMPLE_TRILINEAR : m ? PV_SAMPLE_FACE : PV_SAMPLE_PREINT;
+    snprintf(name, sizeof name, "%s, %s", what, pvSamplingName(h.sc.mode.sampling));
+    const long n = compareScene(&h.sc, name);
     if (m == 0) {
       slow = n;
       *busy = lastBusy;
     }
   }
-  threadsBitwise(&sc);
-  pvItemBufferNix(ib);
-  pvFaceModelNix(fm);
-  pvFacePlanesNix(fp);
-  free(blank);
+  threadsBitwise(&h.sc);
+  pvhHardSceneNix(&h);
   return slow;
 }
 

@@ -1,10 +1,11 @@
 /*
 ** testscene.c -- the scenes the tests build (testscene.h): the synthetic
 ** blunt fin and twisted duct as PLOT3D files, one grid and 2 x 2 x 2
-** blocks, the config that loads them, and the hand-made scene of a grid,
-** a field and a view.
+** blocks, the config that loads them, the hand-made scene of a grid, a
+** field and a view, and the hard cases' way of walking one.
 */
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "testscene.h"
@@ -66,4 +67,29 @@ void pvhHandSceneNix(pvhHandScene *h) {
   pvFacePlanesNix(h->fp);
   pvFieldNix(h->f);
   pvGridNix(h->g);
+}
+
+int pvhHardSceneMake(pvhHardScene *h, const pvGrid *g, const pvField *f, const pvView *v) {
+  pvView local;
+  int rc;
+  memset(h, 0, sizeof *h);
+  if ((rc = pvFacePlanesNew(g, &h->fp)) != PV_OK) return rc;
+  if ((rc = pvFaceModelNew(g, PV_FACE_PLANAR_TOL, &h->fm)) != PV_OK) return rc;
+  pvViewToGrid(v, g, &local);
+  if ((rc = pvCameraSet(&h->cam, &local)) != PV_OK) return rc;
+  if ((rc = pvItemBufferBuild(g, h->fp, h->fm, &h->cam, 1, 0, &h->ib)) != PV_OK) return rc;
+  if (g->iblank && (rc = pvCellBlankNew(g, &h->blank)) != PV_OK) return rc;
+  if ((rc = pvhHardCaseTransfer(&h->tf)) != PV_OK) return rc;
+  pvPreintBuild(&h->pi, &h->tf);
+  pvhHardCaseContext(&h->sc, &h->sd, g, f, h->fp, h->ib, &h->cam, &h->tf, h->blank, h->fm);
+  h->sc.preint = &h->pi;
+  h->sc.mode.intersect = PV_ISECT_WATERTIGHT;
+  return PV_OK;
+}
+
+void pvhHardSceneNix(pvhHardScene *h) {
+  pvItemBufferNix(h->ib);
+  pvFaceModelNix(h->fm);
+  pvFacePlanesNix(h->fp);
+  free(h->blank);
 }

@@ -1,12 +1,16 @@
 /*
 ** testscene.h -- the scenes the tests build (testscene.c): the small
 ** synthetic blunt fin and twisted duct written as PLOT3D files, one grid
-** and cut 2 x 2 x 2, with the config that reads them back; and a scene
-** made by hand from a grid, a field and a view.
+** and cut 2 x 2 x 2, with the config that reads them back; a scene made
+** by hand from a grid, a field and a view; and a grid, field and view
+** walked as the hard cases walk them.
 */
 #ifndef TESTSCENE_H
 #define TESTSCENE_H
 
+#include <stdint.h>
+
+#include "experiments.h"
 #include "pvolvis.h"
 #include "scene.h"
 
@@ -42,5 +46,28 @@ typedef struct {
    failure's status; h is to be freed by pvhHandSceneNix either way. */
 int pvhHandSceneMake(pvhHandScene *h, pvGrid *g, pvField *f, const pvView *v);
 void pvhHandSceneNix(pvhHandScene *h);
+
+/* Grid g with field f seen from view v (world coordinates) as the hard
+   cases are walked: face planes, the face model (PV_FACE_PLANAR_TOL), the
+   item buffer of both, blanked cells where g has iblank, the hard cases'
+   transfer function and its pre-integration table, and sc from
+   pvhHardCaseContext walking watertight with pi (the sampling left at its
+   default).  g and f stay the caller's. */
+typedef struct {
+  pvFacePlanes *fp;
+  pvFaceModel *fm;
+  pvItemBuffer *ib;
+  uint8_t *blank;
+  pvCamera cam;
+  pvTransfer tf;
+  pvPreint pi;
+  pvContext sc;
+  pvSceneData sd; /* what sc.data points at */
+} pvhHardScene;
+
+/* PV_OK or the failure's status; h is to be freed by pvhHardSceneNix
+   either way. */
+int pvhHardSceneMake(pvhHardScene *h, const pvGrid *g, const pvField *f, const pvView *v);
+void pvhHardSceneNix(pvhHardScene *h);
 
 #endif
