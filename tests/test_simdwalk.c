@@ -191,19 +191,10 @@ static void handSceneMake(pvhHandScene *h, pvGrid *g, pvField *f, const pvView *
 static void test_nonfinite_points_lost(void **st) {
   (void)st;
   const int n = 8, W = small() ? 40 : 80, H = small() ? 32 : 64;
-  const double o[3] = {0, 0, 0}, hs[3] = {1, 1, 1};
-  pvGrid *g = pvSynthCartesian(n, n, n, o, hs, NULL);
-  assert_non_null(g);
-  for (int k = 2; k < 6; k += 3)
-    for (int j = 2; j < 6; j += 3) {
-      float *P = g->xyz + 3 * PV_PIDX(g, 4, j, k);
-      P[0] = P[1] = P[2] = NAN;
-    }
-  pvField *f = NULL;
-  assert_int_equal(pvFieldNew(n, n, n, &f), PV_OK);
-  assert_non_null(f);
-  for (size_t p = 0; p < pvGridPoints(g); p++) f->v[p] = g->xyz[3 * p] + 0.5f * g->xyz[3 * p + 2];
-  const pvView v = {{-9, -6, 14}, {3.5, 3.5, 3.5}, {0, 0, 1}, 40, W, H};
+  pvGrid *g;
+  pvField *f;
+  pvView v;
+  assert_int_equal(pvhTestNonfiniteGrid(n, W, H, &g, &f, &v), PV_OK);
   pvhHandScene h;
   handSceneMake(&h, g, f, &v);
   compareScene(&h.sc, "non-finite points");
@@ -227,19 +218,10 @@ static void test_nonfinite_points_lost(void **st) {
 static void test_mirrored_grid(void **st) {
   (void)st;
   const int n = 7, W = small() ? 40 : 80, H = small() ? 32 : 64;
-  const double o[3] = {0, 0, 0}, hs[3] = {1, 1, 1};
-  pvGrid *g = pvSynthCartesian(n, n, n, o, hs, NULL);
-  assert_non_null(g);
-  for (size_t p = 0; p < pvGridPoints(g); p++) {
-    float *P = g->xyz + 3 * p;
-    P[0] = -P[0] + 0.15f * P[1] * P[2] / n;
-  }
-  pvField *f = NULL;
-  assert_int_equal(pvFieldNew(n, n, n, &f), PV_OK);
-  assert_non_null(f);
-  for (size_t p = 0; p < pvGridPoints(g); p++)
-    f->v[p] = 0.3f * g->xyz[3 * p + 1] + 0.2f * g->xyz[3 * p + 2] - 0.1f * g->xyz[3 * p];
-  const pvView v = {{6, -8, 12}, {-3, 3, 3}, {0, 0, 1}, 45, W, H};
+  pvGrid *g;
+  pvField *f;
+  pvView v;
+  assert_int_equal(pvhTestMirroredGrid(n, W, H, &g, &f, &v), PV_OK);
   pvhHandScene h;
   handSceneMake(&h, g, f, &v);
   long left = 0;

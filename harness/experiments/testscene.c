@@ -4,6 +4,7 @@
 ** blocks, the config that loads them, the hand-made scene of a grid, a
 ** field and a view, and the hard cases' way of walking one.
 */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -67,6 +68,48 @@ void pvhHandSceneNix(pvhHandScene *h) {
   pvFacePlanesNix(h->fp);
   pvFieldNix(h->f);
   pvGridNix(h->g);
+}
+
+/* The unit-spaced n^3 Cartesian grid and an empty field of it. */
+static int cartesian(int n, pvGrid **g, pvField **f) {
+  static const double o[3] = {0, 0, 0}, hs[3] = {1, 1, 1};
+  *f = NULL;
+  *g = pvSynthCartesian(n, n, n, o, hs, NULL);
+  if (!*g) return pvErrSet(PV_ERESOURCE, "test scene: no memory for a %d^3 grid", n);
+  const int rc = pvFieldNew(n, n, n, f);
+  if (rc != PV_OK) {
+    pvGridNix(*g);
+    *g = NULL;
+  }
+  return rc;
+}
+
+int pvhTestMirroredGrid(int n, int width, int height, pvGrid **g, pvField **f, pvView *v) {
+  const pvView view = {{6, -8, 12}, {-3, 3, 3}, {0, 0, 1}, 45, width, height};
+  const int rc = cartesian(n, g, f);
+  if (rc != PV_OK) return rc;
+  for (size_t p = 0; p < pvGridPoints(*g); p++) {
+    float *P = (*g)->xyz + 3 * p;
+    P[0] = -P[0] + 0.15f * P[1] * P[2] / n;
+  }
+  for (size_t p = 0; p < pvGridPoints(*g); p++)
+    (*f)->v[p] = 0.3f * (*g)->xyz[3 * p + 1] + 0.2f * (*g)->xyz[3 * p + 2] - 0.1f * (*g)->xyz[3 * p];
+  *v = view;
+  return PV_OK;
+}
+
+int pvhTestNonfiniteGrid(int n, int width, int height, pvGrid **g, pvField **f, pvView *v) {
+  const pvView view = {{-9, -6, 14}, {3.5, 3.5, 3.5}, {0, 0, 1}, 40, width, height};
+  const int rc = cartesian(n, g, f);
+  if (rc != PV_OK) return rc;
+  for (int k = 2; k < 6; k += 3)
+    for (int j = 2; j < 6; j += 3) {
+      float *P = (*g)->xyz + 3 * PV_PIDX(*g, 4, j, k);
+      P[0] = P[1] = P[2] = NAN;
+    }
+  for (size_t p = 0; p < pvGridPoints(*g); p++) (*f)->v[p] = (*g)->xyz[3 * p] + 0.5f * (*g)->xyz[3 * p + 2];
+  *v = view;
+  return PV_OK;
 }
 
 int pvhHardSceneMake(pvhHardScene *h, const pvGrid *g, const pvField *f, const pvView *v) {

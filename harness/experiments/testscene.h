@@ -47,6 +47,15 @@ typedef struct {
 int pvhHandSceneMake(pvhHandScene *h, pvGrid *g, pvField *f, const pvView *v);
 void pvhHandSceneNix(pvhHandScene *h);
 
+/* Two hand-made grids of n x n x n points (a unit-spaced Cartesian grid),
+   each with its field and a width x height view of it; PV_OK or the
+   failure's status, *g and *f the caller's.  Mirrored: mirrored in x
+   and sheared (x' = -x + 0.15 y z / n), a left-handed grid; the field
+   0.3 y + 0.2 z - 0.1 x.  Non-finite: the points (4, j, k), j and k 2 or
+   5, not finite (faces without a plane); the field x + 0.5 z. */
+int pvhTestMirroredGrid(int n, int width, int height, pvGrid **g, pvField **f, pvView *v);
+int pvhTestNonfiniteGrid(int n, int width, int height, pvGrid **g, pvField **f, pvView *v);
+
 /* Grid g with field f seen from view v (world coordinates) as the hard
    cases are walked: face planes, the face model (PV_FACE_PLANAR_TOL), the
    item buffer of both, blanked cells where g has iblank, the hard cases'
