@@ -29,6 +29,7 @@
 #include "experiments.h"
 #include "pvwalk.h"
 #include "scene.h"
+#include "imagecmp.h"
 #include "testdir.h"
 #include "testscene.h"
 
@@ -56,27 +57,6 @@ static int renderBy(const pvContext *sc0, int e, int rays, int threads, pvImage 
   sc.frame.engineFrame = NULL;
   assert_int_equal(pvImageNew(W, H, im), PV_OK);
   return pvRender(&sc, threads, *im, st);
-}
-
-static int sameBits(const pvImage *a, const pvImage *b) {
-  return !memcmp(a->rgba, b->rgba, sizeof(float) * 4 * (size_t)W * H);
-}
-
-/* The largest channel difference of a and b, and the pixels with one
-   beyond tol in *apart. */
-static double maxDiff(const pvImage *a, const pvImage *b, double tol, long *apart) {
-  double d = 0;
-  *apart = 0;
-  for (size_t p = 0; p < (size_t)W * H; p++) {
-    int far = 0;
-    for (int ch = 0; ch < 4; ch++) {
-      const double x = fabs((double)a->rgba[4 * p + ch] - b->rgba[4 * p + ch]);
-      d = x > d ? x : d;
-      far |= !(x <= tol);
-    }
-    *apart += far;
-  }
-  return d;
 }
 
 /* Each scanline of sc (rays a pixel: sc's) by the double engine on every

@@ -29,6 +29,7 @@
 
 #include "experiments.h"
 #include "scene.h"
+#include "imagecmp.h"
 #include "testdir.h"
 #include "testscene.h"
 
@@ -93,25 +94,6 @@ static void cellNix(cellOut *o) {
   pvImageNix(o->im[1]);
 }
 
-static double maxDiff(const pvImage *a, const pvImage *b, long *apart, double tol) {
-  double d = 0;
-  *apart = 0;
-  for (size_t p = 0; p < (size_t)W * H; p++) {
-    int far = 0;
-    for (int ch = 0; ch < 4; ch++) {
-      const double x = fabs((double)a->rgba[4 * p + ch] - b->rgba[4 * p + ch]);
-      d = x > d ? x : d;
-      far |= !(x <= tol);
-    }
-    *apart += far;
-  }
-  return d;
-}
-
-static int sameBits(const pvImage *a, const pvImage *b) {
-  return !memcmp(a->rgba, b->rgba, sizeof(float) * 4 * (size_t)W * H);
-}
-
 static void test_matrix(void **state) {
   (void)state;
   assert_int_equal(pvhTestSceneWrite(tmpDir, "fin", 0), PV_OK);
@@ -164,7 +146,7 @@ static void test_matrix(void **state) {
                 if (o.st[0].lostRays > base.st[0].lostRays)
                   fail_msg("%s: loses %ld rays, the scalar walk %ld", what, o.st[0].lostRays,
                            base.st[0].lostRays);
-                d = maxDiff(o.im[0], base.im[0], &apart, PVH_FUZZ_FLOAT_TOL);
+                d = maxDiff(o.im[0], base.im[0], PVH_FUZZ_FLOAT_TOL, &apart);
                 floatCells++;
                 floatApart += apart;
                 floatPixels += o.st[0].pixelsCovered;
@@ -183,7 +165,7 @@ static void test_matrix(void **state) {
                     : e == PV_ENGINE_SIMD && isects[iq] == PV_ISECT_PLANE && samps[sq] == PV_SAMPLE_FACE
                         ? PVH_FUZZ_ENGINE_TOL
                         : 0;
-                d = maxDiff(o.im[0], base.im[0], &apart, tol);
+                d = maxDiff(o.im[0], base.im[0], tol, &apart);
                 if (apart)
                   fail_msg("%s: %ld pixels beyond %g of the scalar walk's (largest %g)", what, apart, tol, d);
                 if (tol == 0 && !sameBits(o.im[0], base.im[0]))

@@ -31,6 +31,7 @@
 #include "pvprivate.h"
 #include "pvwalk.h"
 #include "scene.h"
+#include "imagecmp.h"
 #include "testdir.h"
 #include "testscene.h"
 
@@ -85,10 +86,6 @@ static void oldWalk(const pvContext *sc, pvImage *im, pvStats *st) {
       const int bad = sc->frame.badRays && sc->frame.badRays[(size_t)y * W + x];
       pvPixelOut(&r, im->rgba + 4 * ((size_t)y * W + x), st, bad);
     }
-}
-
-static int sameBits(const pvImage *a, const pvImage *b) {
-  return !memcmp(a->rgba, b->rgba, sizeof(float) * 4 * (size_t)W * H);
 }
 
 /* Every pixel's per-ray record by the scene's engine (validate's) against

@@ -27,7 +27,7 @@
 #include "scene.h"
 #include "pvolvis.h"
 #include "pvgeom.h"
-#include "renderalike.h"
+#include "imagecmp.h"
 #include "testscene.h"
 
 /* A pixel of a ray whose cell sequence is the scalar walk's: each

@@ -16,7 +16,7 @@
 #include "scene.h"
 #include "pvolvis.h"
 #include "pvgeom.h"
-#include "renderalike.h"
+#include "imagecmp.h"
 #include "testscene.h"
 
 /* Colour or opacity of one pixel from the engine against the scalar

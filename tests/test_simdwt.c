@@ -17,7 +17,7 @@
 #include "experiments.h"
 #include "scene.h"
 #include "pvolvis.h"
-#include "renderalike.h"
+#include "imagecmp.h"
 #include "testdir.h"
 #include "testscene.h"
 

@@ -1,14 +1,38 @@
 /*
-** renderalike.h -- the engine tests' check that a scene's image is the
-** same bits at every thread count and without a frame (pvRender against
-** pvRenderScanline).  Header-only, for the cmocka tests.
+** imagecmp.h -- the tests' image comparisons: two images' bits, their
+** largest channel difference, and a scene's image the same bits at every
+** thread count and without a frame (pvRender against pvRenderScanline).
+** Header-only, for the cmocka tests.
 */
-#ifndef RENDERALIKE_H
-#define RENDERALIKE_H
+#ifndef IMAGECMP_H
+#define IMAGECMP_H
 
+#include <math.h>
 #include <string.h>
 
 #include "pvolvis.h"
+
+/* 1 if a and b (of one size) hold the same bits. */
+static inline int sameBits(const pvImage *a, const pvImage *b) {
+  return !memcmp(a->rgba, b->rgba, sizeof(float) * 4 * (size_t)a->width * a->height);
+}
+
+/* The largest channel difference of a and b (of one size), and the pixels
+   with one beyond tol (or not a number) in *apart. */
+static inline double maxDiff(const pvImage *a, const pvImage *b, double tol, long *apart) {
+  double d = 0;
+  *apart = 0;
+  for (size_t p = 0; p < (size_t)a->width * a->height; p++) {
+    int far = 0;
+    for (int ch = 0; ch < 4; ch++) {
+      const double x = fabs((double)a->rgba[4 * p + ch] - b->rgba[4 * p + ch]);
+      d = x > d ? x : d;
+      far |= !(x <= tol);
+    }
+    *apart += far;
+  }
+  return d;
+}
 
 /* *a and *b new images of sc's size; sc by engine at 1 thread into *a
    (*sa), its lane slots counted and busy, then at 2 and 3 threads into *b
