@@ -29,6 +29,7 @@
 
 #include "experiments.h"
 #include "pvolvis.h"
+#include "simdframes.h"
 
 #define CAP 1024
 
@@ -51,11 +52,8 @@ static void compareCase(const pvhFuzzCase *fc, const char *what, tally *ty) {
   assert_non_null(got);
   assert_non_null(gn);
   assert_non_null(row);
-  const pvSimdPath paths[3] = {PV_SIMD_AVX2, PV_SIMD_SSE, PV_SIMD_SCALAR};
-  pvSimdFrame *fr[3] = {NULL, NULL, NULL};
-  assert_true(pvSimdWalks(sc));
-  for (int q = 0; q < 3; q++)
-    if (pvSimdPathSupported(paths[q])) assert_int_equal(pvSimdFrameNew(sc, paths[q], &fr[q]), PV_OK);
+  pvSimdFrame *fr[3];
+  simdFramesNew(sc, fr);
   pvFwtFrame *ff = NULL;
   if (pvFwtWhyNot(sc) == NULL) assert_int_equal(pvFwtFrameNew(sc, PV_FWT_AUTO, &ff), PV_OK);
   for (int y = 0; y < H; y++)
@@ -121,7 +119,7 @@ static void compareCase(const pvhFuzzCase *fc, const char *what, tally *ty) {
         }
       }
     }
-  for (int q = 0; q < 3; q++) pvSimdFrameNix(fr[q]);
+  simdFramesNix(fr);
   pvFwtFrameNix(ff);
   free(gr);
   free(got);

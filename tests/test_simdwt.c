@@ -18,6 +18,7 @@
 #include "scene.h"
 #include "pvolvis.h"
 #include "imagecmp.h"
+#include "simdframes.h"
 #include "testdir.h"
 #include "testscene.h"
 
@@ -44,11 +45,8 @@ static long compareScene(const pvContext *sc, const char *what) {
   assert_non_null(gn);
   assert_non_null(rn);
   assert_non_null(row);
-  const pvSimdPath paths[3] = {PV_SIMD_AVX2, PV_SIMD_SSE, PV_SIMD_SCALAR};
-  pvSimdFrame *fr[3] = {NULL, NULL, NULL};
-  assert_true(pvSimdWalks(sc));
-  for (int q = 0; q < 3; q++)
-    if (pvSimdPathSupported(paths[q])) assert_int_equal(pvSimdFrameNew(sc, paths[q], &fr[q]), PV_OK);
+  pvSimdFrame *fr[3];
+  simdFramesNew(sc, fr);
   long covered = 0, crossings = 0, lost = 0, slow = 0, busy = 0;
   for (int y = 0; y < H; y++) {
     for (int q = 0; q < 4; q++) {
@@ -102,7 +100,7 @@ static long compareScene(const pvContext *sc, const char *what) {
   print_message("%s: %d x %d: %ld covered, %ld crossings, %ld lost, %ld lane steps by the scalar exit: "
                 "every crossing and pixel the scalar walk's bits\n",
                 what, W, H, covered, crossings, lost, slow);
-  for (int q = 0; q < 3; q++) pvSimdFrameNix(fr[q]);
+  simdFramesNix(fr);
   free(ref);
   free(got);
   free(rr);
