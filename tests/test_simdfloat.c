@@ -316,12 +316,8 @@ static void test_twisted_duct(void **st) {
   if (!pvSimdFloatSupported()) skip();
   pvhConfig c;
   pvhScene s;
-  pvhConfigDefaults(&c);
   pvWarnQuiet = 1;
-  c.model = 1; /* the twisted duct: the paper's planes lose rays there (re-entries) */
-  c.dims[0] = 14;
-  c.dims[1] = 12;
-  c.dims[2] = 16;
+  pvhTestTwistedConfig(&c); /* the twisted duct: the paper's planes lose rays there (re-entries) */
   paperMode(&c, small() ? 40 : 96, small() ? 32 : 80);
   assert_int_equal(pvhSceneLoad(&s, &c), PV_OK);
   compareScene(&s.sc, "twisted duct", SEQ_SHARE, 0, 1);

@@ -229,9 +229,8 @@ static void test_table1_view(void **st) {
   (void)st;
   NEED_AVX2();
   pvhConfig c;
-  pvhConfigDefaults(&c);
   pvWarnQuiet = 1;
-  assert_int_equal(pvhConfigLoad(&c, "configs/table1.ini"), PV_OK);
+  assert_int_equal(pvhTestTableConfig(&c, 1), PV_OK);
   c.view.width = c.view.height = small() ? 40 : 120;
   configScene(&c, "table1 view", 2);
 }
@@ -244,9 +243,8 @@ static void test_wide_view(void **st) {
   (void)st;
   NEED_AVX2();
   pvhConfig c;
-  pvhConfigDefaults(&c);
   pvWarnQuiet = 1;
-  assert_int_equal(pvhConfigLoad(&c, "configs/table1.ini"), PV_OK);
+  assert_int_equal(pvhTestTableConfig(&c, 1), PV_OK);
   c.view.fov = 150;
   for (int a = 0; a < 3; a++) /* the eye a fifth of the way to the centre: the grid fills the view */
     c.view.eye[a] = c.view.center[a] + 0.2 * (c.view.eye[a] - c.view.center[a]);
@@ -282,9 +280,8 @@ static void test_large_transfer(void **st) {
   (void)st;
   NEED_AVX2();
   pvhConfig c;
-  pvhConfigDefaults(&c);
   pvWarnQuiet = 1;
-  assert_int_equal(pvhConfigLoad(&c, "configs/table1.ini"), PV_OK);
+  assert_int_equal(pvhTestTableConfig(&c, 1), PV_OK);
   c.view.width = c.view.height = small() ? 32 : 96;
   snprintf(c.colour, sizeof c.colour, "%s",
            "0 0.15 0.25 1, 0.5 0.3 0.5 0.9, 1 0 0.85 1, 1.5 0.5 0.9 0.5, 2 1 1 0.2, 2.4 1 0.8 0.1, "
@@ -306,12 +303,8 @@ static void test_twisted_duct(void **st) {
   (void)st;
   NEED_AVX2();
   pvhConfig c;
-  pvhConfigDefaults(&c);
   pvWarnQuiet = 1;
-  c.model = 1; /* the twisted duct */
-  c.dims[0] = 14;
-  c.dims[1] = 12;
-  c.dims[2] = 16;
+  pvhTestTwistedConfig(&c); /* the twisted duct */
   c.view.width = small() ? 40 : 96;
   c.view.height = small() ? 32 : 80;
   configScene(&c, "twisted duct", 1);

@@ -147,9 +147,8 @@ static void test_table1_view(void **st) {
   (void)st;
   pvhConfig c;
   pvhScene s;
-  pvhConfigDefaults(&c);
   pvWarnQuiet = 1;
-  assert_int_equal(pvhConfigLoad(&c, "configs/table1.ini"), PV_OK);
+  assert_int_equal(pvhTestTableConfig(&c, 1), PV_OK);
   paperMode(&c, small() ? 48 : 167, small() ? 48 : 167);
   assert_int_equal(pvhSceneLoad(&s, &c), PV_OK);
   print_message("table1 view: %s\n",
@@ -236,12 +235,8 @@ static void test_twisted_reentry(void **st) {
   (void)st;
   pvhConfig c;
   pvhScene s;
-  pvhConfigDefaults(&c);
   pvWarnQuiet = 1;
-  c.model = 1; /* the twisted duct: the paper's planes lose rays there */
-  c.dims[0] = 14;
-  c.dims[1] = 12;
-  c.dims[2] = 16;
+  pvhTestTwistedConfig(&c); /* the twisted duct: the paper's planes lose rays there */
   paperMode(&c, small() ? 40 : 96, small() ? 32 : 80);
   assert_int_equal(pvhSceneLoad(&s, &c), PV_OK);
   compareScene(&s.sc, "twisted duct");

@@ -40,6 +40,21 @@ void pvhTestSceneConfig(pvhConfig *c, const char *dir, const char *name, int blo
   snprintf(c->function, sizeof c->function, "mach");
 }
 
+int pvhTestTableConfig(pvhConfig *c, int table) {
+  char path[64];
+  pvhConfigDefaults(c);
+  snprintf(path, sizeof path, "configs/table%d.ini", table);
+  return pvhConfigLoad(c, path);
+}
+
+void pvhTestTwistedConfig(pvhConfig *c) {
+  pvhConfigDefaults(c);
+  c->model = 1;
+  c->dims[0] = 14;
+  c->dims[1] = 12;
+  c->dims[2] = 16;
+}
+
 int pvhHandSceneMake(pvhHandScene *h, pvGrid *g, pvField *f, const pvView *v) {
   int rc;
   memset(h, 0, sizeof *h);

@@ -26,6 +26,14 @@ int pvhTestSceneWrite(const char *dir, const char *name, int model);
    Mach number's field; the modes left at their defaults. */
 void pvhTestSceneConfig(pvhConfig *c, const char *dir, const char *name, int blocks, int width, int height);
 
+/* c from its defaults and configs/tableN.ini (the paper's Table N scene,
+   the path from the repository's root, where the tests run): PV_OK or
+   pvhConfigLoad's status. */
+int pvhTestTableConfig(pvhConfig *c, int table);
+/* c from its defaults with the synthetic twisted duct (model 1) of 14 x
+   12 x 16 points. */
+void pvhTestTwistedConfig(pvhConfig *c);
+
 /* A scene made by hand: grid g and field f (the scene's: freed by
    pvhHandSceneNix), their face planes, an item buffer from view v, the
    default transfer function over the field's range, and sc from its
