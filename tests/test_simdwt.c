@@ -333,7 +333,7 @@ static long walkGrid(pvGrid *g, pvField *f, pvView v, const char *what, long *bu
     v.width = v.width > 32 ? 32 : v.width;
     v.height = v.height > 32 ? 32 : v.height;
   }
-  assert_int_equal(pvhHardSceneMake(&h, g, f, &v), PV_OK);
+  assert_int_equal(pvhHardSceneMake(&h, g, f, &v, PV_ISECT_WATERTIGHT), PV_OK);
   for (int m = 0; m < 3; m++) {
     char name[160];
     h.sc.mode.sampling = m == 2 ? PV_SAMPLE_TRILINEAR : m ? PV_SAMPLE_FACE : PV_SAMPLE_PREINT;

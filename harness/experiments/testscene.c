@@ -127,12 +127,13 @@ int pvhTestNonfiniteGrid(int n, int width, int height, pvGrid **g, pvField **f, 
   return PV_OK;
 }
 
-int pvhHardSceneMake(pvhHardScene *h, const pvGrid *g, const pvField *f, const pvView *v) {
+int pvhHardSceneMake(pvhHardScene *h, const pvGrid *g, const pvField *f, const pvView *v, int isect) {
   pvView local;
   int rc;
   memset(h, 0, sizeof *h);
   if ((rc = pvFacePlanesNew(g, &h->fp)) != PV_OK) return rc;
-  if ((rc = pvFaceModelNew(g, PV_FACE_PLANAR_TOL, &h->fm)) != PV_OK) return rc;
+  if (isect == PV_ISECT_WATERTIGHT && (rc = pvFaceModelNew(g, PV_FACE_PLANAR_TOL, &h->fm)) != PV_OK)
+    return rc;
   pvViewToGrid(v, g, &local);
   if ((rc = pvCameraSet(&h->cam, &local)) != PV_OK) return rc;
   if ((rc = pvItemBufferBuild(g, h->fp, h->fm, &h->cam, 1, 0, &h->ib)) != PV_OK) return rc;
@@ -141,7 +142,7 @@ int pvhHardSceneMake(pvhHardScene *h, const pvGrid *g, const pvField *f, const p
   pvPreintBuild(&h->pi, &h->tf);
   pvhHardCaseContext(&h->sc, &h->sd, g, f, h->fp, h->ib, &h->cam, &h->tf, h->blank, h->fm);
   h->sc.preint = &h->pi;
-  h->sc.mode.intersect = PV_ISECT_WATERTIGHT;
+  h->sc.mode.intersect = isect;
   return PV_OK;
 }
 

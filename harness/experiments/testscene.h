@@ -65,11 +65,12 @@ int pvhTestMirroredGrid(int n, int width, int height, pvGrid **g, pvField **f, p
 int pvhTestNonfiniteGrid(int n, int width, int height, pvGrid **g, pvField **f, pvView *v);
 
 /* Grid g with field f seen from view v (world coordinates) as the hard
-   cases are walked: face planes, the face model (PV_FACE_PLANAR_TOL), the
-   item buffer of both, blanked cells where g has iblank, the hard cases'
-   transfer function and its pre-integration table, and sc from
-   pvhHardCaseContext walking watertight with pi (the sampling left at its
-   default).  g and f stay the caller's. */
+   cases are walked, by face intersection isect: face planes, for the
+   watertight walk the face model (PV_FACE_PLANAR_TOL; none on the paper's
+   planes), the item buffer of both, blanked cells where g has iblank, the
+   hard cases' transfer function and its pre-integration table, and sc
+   from pvhHardCaseContext walking by isect with pi (the sampling left at
+   its default).  g and f stay the caller's. */
 typedef struct {
   pvFacePlanes *fp;
   pvFaceModel *fm;
@@ -84,7 +85,7 @@ typedef struct {
 
 /* PV_OK or the failure's status; h is to be freed by pvhHardSceneNix
    either way. */
-int pvhHardSceneMake(pvhHardScene *h, const pvGrid *g, const pvField *f, const pvView *v);
+int pvhHardSceneMake(pvhHardScene *h, const pvGrid *g, const pvField *f, const pvView *v, int isect);
 void pvhHardSceneNix(pvhHardScene *h);
 
 #endif
