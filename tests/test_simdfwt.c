@@ -380,9 +380,8 @@ static void test_paper_planes_table1(void **st) {
   (void)st;
   NEED_AVX2();
   pvhConfig c;
-  pvhConfigDefaults(&c);
   pvWarnQuiet = 1;
-  assert_int_equal(pvhConfigLoad(&c, "configs/table1.ini"), PV_OK);
+  assert_int_equal(pvhTestTableConfig(&c, 1), PV_OK);
   c.view.width = c.view.height = small() ? 40 : 96;
   float *img[2] = {NULL, NULL};
   tally ty;
@@ -402,12 +401,8 @@ static void test_paper_planes_twisted(void **st) {
   (void)st;
   NEED_AVX2();
   pvhConfig c;
-  pvhConfigDefaults(&c);
   pvWarnQuiet = 1;
-  c.model = 1; /* the twisted duct */
-  c.dims[0] = 14;
-  c.dims[1] = 12;
-  c.dims[2] = 16;
+  pvhTestTwistedConfig(&c); /* the twisted duct */
   c.view.width = small() ? 40 : 96;
   c.view.height = small() ? 32 : 80;
   float *img[2] = {NULL, NULL};
