@@ -29,7 +29,9 @@
 
 #include "experiments.h"
 #include "scene.h"
+#include "imagecmp.h"
 #include "testdir.h"
+#include "testscene.h"
 
 #define W 48
 #define H 40
@@ -55,29 +57,6 @@ static const char *expected(int e, int isect, int samp, int store, int blocks) {
   return pvSimdFloatSupported() ? NULL : "has no AVX2";
 }
 
-static void writeGrid(const char *name, int model) {
-  pvGrid *g;
-  pvSolution *s;
-  pvDataset *d;
-  char xyz[64], q[64];
-  if (model)
-    assert_int_equal(pvSynthTwisted(9, 7, 8, &g, &s), PV_OK);
-  else
-    assert_int_equal(pvSynthBluntFin(10, 8, 8, &g, &s), PV_OK);
-  static const int one[3] = {1, 1, 1}, cut[3] = {2, 2, 2};
-  for (int b = 0; b < 2; b++) {
-    assert_int_equal(pvSplitGrid(g, s, b ? cut : one, &d), PV_OK);
-    snprintf(xyz, sizeof xyz, "%s%d.xyz", name, b);
-    snprintf(q, sizeof q, "%s%d.q", name, b);
-    char px[512];
-    snprintf(px, sizeof px, "%s", tmpPath(xyz));
-    assert_int_equal(pvDatasetWritePlot3d(px, tmpPath(q), d, NULL), PV_OK);
-    pvDatasetNix(d);
-  }
-  pvGridNix(g);
-  pvSolutionNix(s);
-}
-
 typedef struct {
   int rc;        /* PV_OK, or the refusal's status */
   char msg[512]; /* the refusal */
@@ -88,17 +67,7 @@ typedef struct {
 static void renderCell(const char *name, int isect, int samp, int e, int store, int blocks, cellOut *o) {
   pvhConfig c;
   pvhScene s;
-  pvhConfigDefaults(&c);
-  c.view.width = W;
-  c.view.height = H;
-  snprintf(c.xyz, sizeof c.xyz, "%s",
-           tmpPath(blocks > 1 ? (strcmp(name, "fin") ? "duct1.xyz" : "fin1.xyz")
-                              : (strcmp(name, "fin") ? "duct0.xyz" : "fin0.xyz")));
-  snprintf(c.q, sizeof c.q, "%s",
-           tmpPath(blocks > 1 ? (strcmp(name, "fin") ? "duct1.q" : "fin1.q")
-                              : (strcmp(name, "fin") ? "duct0.q" : "fin0.q")));
-  snprintf(c.blocks, sizeof c.blocks, "%s", blocks > 1 ? "all" : "");
-  snprintf(c.function, sizeof c.function, "mach");
+  pvhTestSceneConfig(&c, tmpDir, name, blocks, W, H);
   c.intersect = isect;
   c.sampling = samp;
   c.engine = e;
@@ -124,29 +93,10 @@ static void cellNix(cellOut *o) {
   pvImageNix(o->im[1]);
 }
 
-static double maxDiff(const pvImage *a, const pvImage *b, long *apart, double tol) {
-  double d = 0;
-  *apart = 0;
-  for (size_t p = 0; p < (size_t)W * H; p++) {
-    int far = 0;
-    for (int ch = 0; ch < 4; ch++) {
-      const double x = fabs((double)a->rgba[4 * p + ch] - b->rgba[4 * p + ch]);
-      d = x > d ? x : d;
-      far |= !(x <= tol);
-    }
-    *apart += far;
-  }
-  return d;
-}
-
-static int sameBits(const pvImage *a, const pvImage *b) {
-  return !memcmp(a->rgba, b->rgba, sizeof(float) * 4 * (size_t)W * H);
-}
-
 static void test_matrix(void **state) {
   (void)state;
-  writeGrid("fin", 0);
-  writeGrid("duct", 1);
+  assert_int_equal(pvhTestSceneWrite(tmpDir, "fin", 0), PV_OK);
+  assert_int_equal(pvhTestSceneWrite(tmpDir, "duct", 1), PV_OK);
   static const char *grids[2] = {"fin", "duct"};
   int rendered = 0, refused = 0, floatCells = 0;
   long floatApart = 0, floatPixels = 0;
@@ -199,7 +149,7 @@ static void test_matrix(void **state) {
                 if (o.st[0].walls != base.st[0].walls || o.st[0].lostRays != base.st[0].lostRays)
                   fail_msg("%s: walls %ld lost %ld, the scalar walk's %ld %ld", what, o.st[0].walls,
                            o.st[0].lostRays, base.st[0].walls, base.st[0].lostRays);
-                d = maxDiff(o.im[0], base.im[0], &apart, PVH_FUZZ_FLOAT_TOL);
+                d = maxDiff(o.im[0], base.im[0], PVH_FUZZ_FLOAT_TOL, &apart);
                 floatCells++;
                 floatApart += apart;
                 floatPixels += o.st[0].pixelsCovered;
@@ -218,7 +168,7 @@ static void test_matrix(void **state) {
                     : e == PV_ENGINE_SIMD && isects[iq] == PV_ISECT_PLANE && samps[sq] == PV_SAMPLE_FACE
                         ? PVH_FUZZ_ENGINE_TOL
                         : 0;
-                d = maxDiff(o.im[0], base.im[0], &apart, tol);
+                d = maxDiff(o.im[0], base.im[0], tol, &apart);
                 if (apart)
                   fail_msg("%s: %ld pixels beyond %g of the scalar walk's (largest %g)", what, apart, tol, d);
                 if (tol == 0 && !sameBits(o.im[0], base.im[0]))

@@ -27,6 +27,8 @@
 #include "scene.h"
 #include "pvolvis.h"
 #include "pvgeom.h"
+#include "imagecmp.h"
+#include "testscene.h"
 
 /* A pixel of a ray whose cell sequence is the scalar walk's: each
    crossing's value and weight in float (relative error about 2^-24 of the
@@ -166,29 +168,11 @@ static cmpStats compareScene(const pvContext *sc, const char *what, double maxSh
    the same as pvRenderScanline's lines without a frame; pixels covered
    the scalar walk's, walls within maxRel. */
 static void threadsBitwise(pvContext *sc, double maxRel) {
-  const int W = sc->frame.cam->width, H = sc->frame.cam->height;
-  pvImage *a = NULL, *b = NULL;
-  assert_int_equal(pvImageNew(W, H, &b), PV_OK);
-  assert_int_equal(pvImageNew(W, H, &a), PV_OK);
-  pvStats sa, sb, sl;
-  assert_non_null(a);
-  assert_non_null(b);
-  sc->mode.engine = PV_ENGINE_SIMD_FLOAT;
-  assert_int_equal(pvRender(sc, 1, a, &sa), PV_OK);
-  assert_true(sa.laneSlots > 0 && sa.laneBusy > 0 && sa.laneBusy <= sa.laneSlots);
-  for (int t = 2; t <= 3; t++) {
-    memset(b->rgba, 0xff, sizeof(float) * 4 * W * H);
-    assert_int_equal(pvRender(sc, t, b, &sb), PV_OK);
-    assert_memory_equal(a->rgba, b->rgba, sizeof(float) * 4 * W * H);
-    assert_int_equal(sa.walls, sb.walls);
-    assert_int_equal(sa.pixelsCovered, sb.pixelsCovered);
-  }
-  if (!small() || H <= 64) {
-    memset(&sl, 0, sizeof sl);
-    for (int y = 0; y < H; y++) pvRenderScanline(sc, y, b->rgba + (size_t)4 * W * y, &sl);
-    assert_memory_equal(a->rgba, b->rgba, sizeof(float) * 4 * W * H);
-    assert_int_equal(sl.walls, sa.walls);
-  }
+  const int H = sc->frame.cam->height;
+  pvImage *a, *b;
+  pvStats sa, sb;
+  threadsAlike(sc, PV_ENGINE_SIMD_FLOAT, 1, &a, &b, &sa, &sb);
+  if (!small() || H <= 64) scanlinesAlike(sc, a, b, &sa);
   sc->mode.engine = PV_ENGINE_SCALAR;
   assert_int_equal(pvRender(sc, 2, b, &sb), PV_OK);
   assert_int_equal(sb.pixelsCovered, sa.pixelsCovered);
@@ -332,12 +316,8 @@ static void test_twisted_duct(void **st) {
   if (!pvSimdFloatSupported()) skip();
   pvhConfig c;
   pvhScene s;
-  pvhConfigDefaults(&c);
   pvWarnQuiet = 1;
-  c.model = 1; /* the twisted duct: the paper's planes lose rays there (re-entries) */
-  c.dims[0] = 14;
-  c.dims[1] = 12;
-  c.dims[2] = 16;
+  pvhTestTwistedConfig(&c); /* the twisted duct: the paper's planes lose rays there (re-entries) */
   paperMode(&c, small() ? 40 : 96, small() ? 32 : 80);
   assert_int_equal(pvhSceneLoad(&s, &c), PV_OK);
   compareScene(&s.sc, "twisted duct", SEQ_SHARE, 0, 1);
@@ -345,48 +325,14 @@ static void test_twisted_duct(void **st) {
   pvhSceneNix(&s);
 }
 
-/* A hand-made scene: grid g and field f, their face planes, an item
-   buffer from view v, the default transfer functions. */
-typedef struct {
-  pvGrid *g;
-  pvField *f;
-  pvFacePlanes *fp;
-  pvItemBuffer *ib;
-  pvCamera cam;
-  pvTransfer tf;
-  pvContext sc;
-  pvSceneData sd; /* what sc.data points at */
-} handScene;
-
-static void handSceneMake(handScene *h, pvGrid *g, pvField *f, const pvView *v) {
-  memset(h, 0, sizeof *h);
-  h->g = g;
-  h->f = f;
-  pvGridBounds(g);
-  pvFieldRange(f);
-  assert_int_equal(pvFacePlanesNew(g, &h->fp), PV_OK);
-  assert_int_equal(pvCameraSet(&h->cam, v), PV_OK);
-  assert_int_equal(pvItemBufferNew(g, h->fp, &h->cam, &h->ib), PV_OK);
-  pvTransferDefault(&h->tf, f->vmin, f->vmax);
-  pvContextDefaults(&h->sc);
-  h->sc.data = &h->sd;
-  h->sd.grid = g;
-  h->sd.field = f;
-  h->sd.planes = h->fp;
-  h->sc.frame.ib = h->ib;
-  h->sc.frame.cam = &h->cam;
-  h->sc.tf = &h->tf;
+/* A hand-made scene (testscene.h): the opacity unit a twentieth of the
+   grid's diagonal (1 where it is not finite), the walk bound 2^16. */
+static void handSceneMake(pvhHandScene *h, pvGrid *g, pvField *f, const pvView *v) {
+  assert_int_equal(pvhHandSceneMake(h, g, f, v), PV_OK);
   double d = 0;
   for (int a = 0; a < 3; a++) d += (g->bmax[a] - g->bmin[a]) * (g->bmax[a] - g->bmin[a]);
   h->sc.mode.unit = d > 0 && isfinite(d) ? 0.05 * sqrt(d) : 1;
   h->sc.stepBound = 1 << 16;
-}
-
-static void handSceneNix(handScene *h) {
-  pvItemBufferNix(h->ib);
-  pvFacePlanesNix(h->fp);
-  pvFieldNix(h->f);
-  pvGridNix(h->g);
 }
 
 /* A left-handed, sheared grid (the outward signs flip with the entry's
@@ -395,24 +341,15 @@ static void test_mirrored_grid(void **st) {
   (void)st;
   if (!pvSimdFloatSupported()) skip();
   const int n = 7, W = small() ? 40 : 80, H = small() ? 32 : 64;
-  const double o[3] = {0, 0, 0}, hs[3] = {1, 1, 1};
-  pvGrid *g = pvSynthCartesian(n, n, n, o, hs, NULL);
-  assert_non_null(g);
-  for (size_t p = 0; p < pvGridPoints(g); p++) {
-    float *P = g->xyz + 3 * p;
-    P[0] = -P[0] + 0.15f * P[1] * P[2] / n;
-  }
-  pvField *f = NULL;
-  assert_int_equal(pvFieldNew(n, n, n, &f), PV_OK);
-  assert_non_null(f);
-  for (size_t p = 0; p < pvGridPoints(g); p++)
-    f->v[p] = 0.3f * g->xyz[3 * p + 1] + 0.2f * g->xyz[3 * p + 2] - 0.1f * g->xyz[3 * p];
-  const pvView v = {{6, -8, 12}, {-3, 3, 3}, {0, 0, 1}, 45, W, H};
-  handScene h;
+  pvGrid *g;
+  pvField *f;
+  pvView v;
+  assert_int_equal(pvhTestMirroredGrid(n, W, H, &g, &f, &v), PV_OK);
+  pvhHandScene h;
   handSceneMake(&h, g, f, &v);
   compareScene(&h.sc, "mirrored, sheared grid", SEQ_SHARE, 0, 1e-4);
   threadsBitwise(&h.sc, 1e-3);
-  handSceneNix(&h);
+  pvhHandSceneNix(&h);
 }
 
 /* Non-finite points: faces without a plane, rays the paper's walk loses. */
@@ -420,25 +357,16 @@ static void test_nonfinite_points(void **st) {
   (void)st;
   if (!pvSimdFloatSupported()) skip();
   const int n = 8, W = small() ? 40 : 80, H = small() ? 32 : 64;
-  const double o[3] = {0, 0, 0}, hs[3] = {1, 1, 1};
-  pvGrid *g = pvSynthCartesian(n, n, n, o, hs, NULL);
-  assert_non_null(g);
-  for (int k = 2; k < 6; k += 3)
-    for (int j = 2; j < 6; j += 3) {
-      float *P = g->xyz + 3 * PV_PIDX(g, 4, j, k);
-      P[0] = P[1] = P[2] = NAN;
-    }
-  pvField *f = NULL;
-  assert_int_equal(pvFieldNew(n, n, n, &f), PV_OK);
-  assert_non_null(f);
-  for (size_t p = 0; p < pvGridPoints(g); p++) f->v[p] = g->xyz[3 * p] + 0.5f * g->xyz[3 * p + 2];
-  const pvView v = {{-9, -6, 14}, {3.5, 3.5, 3.5}, {0, 0, 1}, 40, W, H};
-  handScene h;
+  pvGrid *g;
+  pvField *f;
+  pvView v;
+  assert_int_equal(pvhTestNonfiniteGrid(n, W, H, &g, &f, &v), PV_OK);
+  pvhHandScene h;
   handSceneMake(&h, g, f, &v);
   h.sc.mode.unit = 2;
   compareScene(&h.sc, "non-finite points", SEQ_SHARE, 0, 1e-4);
   threadsBitwise(&h.sc, 1e-3);
-  handSceneNix(&h);
+  pvhHandSceneNix(&h);
 }
 
 /* Every hard case in the paper's mode (ties at vertices, edges and in
@@ -453,7 +381,7 @@ static void test_hard_cases(void **st) {
     pvGrid *g;
     pvField *f;
     pvView v;
-    handScene h;
+    pvhHandScene h;
     const pvhHardCase *hc = pvhHardCaseGet(q);
     assert_int_equal(pvhHardCaseBuild(q, &g, &f, &v), PV_OK);
     if (small()) {
@@ -462,7 +390,7 @@ static void test_hard_cases(void **st) {
     }
     handSceneMake(&h, g, f, &v);
     if (!pvSimdFloatWalks(&h.sc)) {
-      handSceneNix(&h);
+      pvhHandSceneNix(&h);
       continue;
     }
     /* a case built with bad cells (cellquality.c; not nan-coords, compared
@@ -486,7 +414,7 @@ static void test_hard_cases(void **st) {
     cov += S.covered;
     more += S.lostMore;
     assert_true(S.lostMore <= 2 + S.covered / 1000);
-    handSceneNix(&h);
+    pvhHandSceneNix(&h);
   }
   print_message("hard cases: %ld covered rays, cell sequence differs on %ld, %ld more lost\n", cov, seq,
                 more);

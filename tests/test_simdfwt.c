@@ -20,6 +20,7 @@
 #include "experiments.h"
 #include "scene.h"
 #include "pvolvis.h"
+#include "testscene.h"
 
 #define CAP 4096
 /* a pixel's colour and opacity within this of the scalar walk's (float t,
@@ -229,9 +230,8 @@ static void test_table1_view(void **st) {
   (void)st;
   NEED_AVX2();
   pvhConfig c;
-  pvhConfigDefaults(&c);
   pvWarnQuiet = 1;
-  assert_int_equal(pvhConfigLoad(&c, "configs/table1.ini"), PV_OK);
+  assert_int_equal(pvhTestTableConfig(&c, 1), PV_OK);
   c.view.width = c.view.height = small() ? 40 : 120;
   configScene(&c, "table1 view", 2);
 }
@@ -244,9 +244,8 @@ static void test_wide_view(void **st) {
   (void)st;
   NEED_AVX2();
   pvhConfig c;
-  pvhConfigDefaults(&c);
   pvWarnQuiet = 1;
-  assert_int_equal(pvhConfigLoad(&c, "configs/table1.ini"), PV_OK);
+  assert_int_equal(pvhTestTableConfig(&c, 1), PV_OK);
   c.view.fov = 150;
   for (int a = 0; a < 3; a++) /* the eye a fifth of the way to the centre: the grid fills the view */
     c.view.eye[a] = c.view.center[a] + 0.2 * (c.view.eye[a] - c.view.center[a]);
@@ -282,9 +281,8 @@ static void test_large_transfer(void **st) {
   (void)st;
   NEED_AVX2();
   pvhConfig c;
-  pvhConfigDefaults(&c);
   pvWarnQuiet = 1;
-  assert_int_equal(pvhConfigLoad(&c, "configs/table1.ini"), PV_OK);
+  assert_int_equal(pvhTestTableConfig(&c, 1), PV_OK);
   c.view.width = c.view.height = small() ? 32 : 96;
   snprintf(c.colour, sizeof c.colour, "%s",
            "0 0.15 0.25 1, 0.5 0.3 0.5 0.9, 1 0 0.85 1, 1.5 0.5 0.9 0.5, 2 1 1 0.2, 2.4 1 0.8 0.1, "
@@ -306,12 +304,8 @@ static void test_twisted_duct(void **st) {
   (void)st;
   NEED_AVX2();
   pvhConfig c;
-  pvhConfigDefaults(&c);
   pvWarnQuiet = 1;
-  c.model = 1; /* the twisted duct */
-  c.dims[0] = 14;
-  c.dims[1] = 12;
-  c.dims[2] = 16;
+  pvhTestTwistedConfig(&c); /* the twisted duct */
   c.view.width = small() ? 40 : 96;
   c.view.height = small() ? 32 : 80;
   configScene(&c, "twisted duct", 1);
@@ -386,9 +380,8 @@ static void test_paper_planes_table1(void **st) {
   (void)st;
   NEED_AVX2();
   pvhConfig c;
-  pvhConfigDefaults(&c);
   pvWarnQuiet = 1;
-  assert_int_equal(pvhConfigLoad(&c, "configs/table1.ini"), PV_OK);
+  assert_int_equal(pvhTestTableConfig(&c, 1), PV_OK);
   c.view.width = c.view.height = small() ? 40 : 96;
   float *img[2] = {NULL, NULL};
   tally ty;
@@ -408,12 +401,8 @@ static void test_paper_planes_twisted(void **st) {
   (void)st;
   NEED_AVX2();
   pvhConfig c;
-  pvhConfigDefaults(&c);
   pvWarnQuiet = 1;
-  c.model = 1; /* the twisted duct */
-  c.dims[0] = 14;
-  c.dims[1] = 12;
-  c.dims[2] = 16;
+  pvhTestTwistedConfig(&c); /* the twisted duct */
   c.view.width = small() ? 40 : 96;
   c.view.height = small() ? 32 : 80;
   float *img[2] = {NULL, NULL};
@@ -449,39 +438,17 @@ static void test_paper_planes_twisted(void **st) {
 /* Grid g with field f seen from v, walked watertight and pre-integrated as
    the hard cases are (hardcase.c's transfer, unit and walk bound). */
 static void walkGrid(pvGrid *g, pvField *f, pvView v, int isect, int sampling, const char *what, tally *ty) {
-  pvFacePlanes *fp = NULL;
-  pvFaceModel *fm = NULL;
-  pvItemBuffer *ib = NULL;
-  uint8_t *blank = NULL;
-  pvCamera cam;
-  pvTransfer tf;
-  pvPreint pi;
-  pvContext sc;
-  pvSceneData sd; /* what sc.data points at */
-  pvView local;
+  pvhHardScene h;
   if (small()) {
     v.width = v.width > 32 ? 32 : v.width;
     v.height = v.height > 32 ? 32 : v.height;
   }
-  assert_int_equal(pvFacePlanesNew(g, &fp), PV_OK);
-  /* (the paper's planes: no face model, the item buffer's entries the planes') */
-  if (isect == PV_ISECT_WATERTIGHT) assert_int_equal(pvFaceModelNew(g, PV_FACE_PLANAR_TOL, &fm), PV_OK);
-  pvViewToGrid(&v, g, &local);
-  assert_int_equal(pvCameraSet(&cam, &local), PV_OK);
-  assert_int_equal(pvItemBufferBuild(g, fp, fm, &cam, 1, 0, &ib), PV_OK);
-  if (g->iblank) assert_int_equal(pvCellBlankNew(g, &blank), PV_OK);
-  assert_int_equal(pvhHardCaseTransfer(&tf), PV_OK);
-  pvPreintBuild(&pi, &tf);
-  pvhHardCaseContext(&sc, &sd, g, f, fp, ib, &cam, &tf, blank, fm);
-  sc.preint = sampling == PV_SAMPLE_PREINT ? &pi : NULL;
-  sc.mode.intersect = isect;
-  sc.mode.sampling = sampling;
-  compareScene(&sc, what, ty);
-  threadsBitwise(&sc);
-  pvItemBufferNix(ib);
-  pvFaceModelNix(fm);
-  pvFacePlanesNix(fp);
-  free(blank);
+  assert_int_equal(pvhHardSceneMake(&h, g, f, &v, isect), PV_OK);
+  if (sampling != PV_SAMPLE_PREINT) h.sc.preint = NULL;
+  h.sc.mode.sampling = sampling;
+  compareScene(&h.sc, what, ty);
+  threadsBitwise(&h.sc);
+  pvhHardSceneNix(&h);
 }
 
 /* Every hard case (twisted, sheared, bent, far-from-origin, degenerate and

@@ -16,6 +16,8 @@
 #include "scene.h"
 #include "pvolvis.h"
 #include "pvgeom.h"
+#include "imagecmp.h"
+#include "testscene.h"
 
 /* Colour or opacity of one pixel from the engine against the scalar
    walk: the scalar walk rounds each crossing's exp(-sigma w) to float
@@ -118,27 +120,10 @@ static void compareScene(const pvContext *sc, const char *what) {
 /* pvRender with the engine: the same image for 1, 2 and 3 threads, and
    the same as the scanlines of the engine without a frame. */
 static void threadsBitwise(pvContext *sc) {
-  const int W = sc->frame.cam->width, H = sc->frame.cam->height;
-  pvImage *a = NULL, *b = NULL;
-  assert_int_equal(pvImageNew(W, H, &b), PV_OK);
-  assert_int_equal(pvImageNew(W, H, &a), PV_OK);
-  pvStats sa, sb, sl;
-  assert_non_null(a);
-  assert_non_null(b);
-  sc->mode.engine = PV_ENGINE_SIMD;
-  assert_int_equal(pvRender(sc, 1, a, &sa), PV_OK);
-  assert_true(sa.laneSlots > 0 && sa.laneBusy > 0 && sa.laneBusy <= sa.laneSlots);
-  for (int t = 2; t <= 3; t++) {
-    memset(b->rgba, 0xff, sizeof(float) * 4 * W * H);
-    assert_int_equal(pvRender(sc, t, b, &sb), PV_OK);
-    assert_memory_equal(a->rgba, b->rgba, sizeof(float) * 4 * W * H);
-    assert_int_equal(sa.walls, sb.walls);
-    assert_int_equal(sa.pixelsCovered, sb.pixelsCovered);
-  }
-  memset(&sl, 0, sizeof sl);
-  for (int y = 0; y < H; y++) pvRenderScanline(sc, y, b->rgba + (size_t)4 * W * y, &sl);
-  assert_memory_equal(a->rgba, b->rgba, sizeof(float) * 4 * W * H);
-  assert_int_equal(sl.walls, sa.walls);
+  pvImage *a, *b;
+  pvStats sa, sb;
+  threadsAlike(sc, PV_ENGINE_SIMD, 1, &a, &b, &sa, &sb);
+  scanlinesAlike(sc, a, b, &sa);
   /* and the scalar engine's counters are the engine's */
   sc->mode.engine = PV_ENGINE_SCALAR;
   assert_int_equal(pvRender(sc, 2, b, &sb), PV_OK);
@@ -162,9 +147,8 @@ static void test_table1_view(void **st) {
   (void)st;
   pvhConfig c;
   pvhScene s;
-  pvhConfigDefaults(&c);
   pvWarnQuiet = 1;
-  assert_int_equal(pvhConfigLoad(&c, "configs/table1.ini"), PV_OK);
+  assert_int_equal(pvhTestTableConfig(&c, 1), PV_OK);
   paperMode(&c, small() ? 48 : 167, small() ? 48 : 167);
   assert_int_equal(pvhSceneLoad(&s, &c), PV_OK);
   print_message("table1 view: %s\n",
@@ -192,46 +176,11 @@ static void test_synthetic_fin_weightings(void **st) {
   }
 }
 
-/* A hand-made scene: grid g (its bounds set here) and field f, their face
-   planes, an item buffer from view v, the default transfer functions. */
-typedef struct {
-  pvGrid *g;
-  pvField *f;
-  pvFacePlanes *fp;
-  pvItemBuffer *ib;
-  pvCamera cam;
-  pvTransfer tf;
-  pvContext sc;
-  pvSceneData sd; /* what sc.data points at */
-} handScene;
-
-static void handSceneMake(handScene *h, pvGrid *g, pvField *f, const pvView *v) {
-  memset(h, 0, sizeof *h);
-  h->g = g;
-  h->f = f;
-  pvGridBounds(g);
-  pvFieldRange(f);
-  assert_int_equal(pvFacePlanesNew(g, &h->fp), PV_OK);
-  assert_int_equal(pvCameraSet(&h->cam, v), PV_OK);
-  assert_int_equal(pvItemBufferNew(g, h->fp, &h->cam, &h->ib), PV_OK);
-  pvTransferDefault(&h->tf, f->vmin, f->vmax);
-  pvContextDefaults(&h->sc);
-  h->sc.data = &h->sd;
-  h->sd.grid = g;
-  h->sd.field = f;
-  h->sd.planes = h->fp;
-  h->sc.frame.ib = h->ib;
-  h->sc.frame.cam = &h->cam;
-  h->sc.tf = &h->tf;
+/* A hand-made scene (testscene.h): opacity unit 2, walk bound 4096. */
+static void handSceneMake(pvhHandScene *h, pvGrid *g, pvField *f, const pvView *v) {
+  assert_int_equal(pvhHandSceneMake(h, g, f, v), PV_OK);
   h->sc.mode.unit = 2;
   h->sc.stepBound = 4096;
-}
-
-static void handSceneNix(handScene *h) {
-  pvItemBufferNix(h->ib);
-  pvFacePlanesNix(h->fp);
-  pvFieldNix(h->f);
-  pvGridNix(h->g);
 }
 
 /* A Cartesian grid with four inner points not finite: the faces that
@@ -241,20 +190,11 @@ static void handSceneNix(handScene *h) {
 static void test_nonfinite_points_lost(void **st) {
   (void)st;
   const int n = 8, W = small() ? 40 : 80, H = small() ? 32 : 64;
-  const double o[3] = {0, 0, 0}, hs[3] = {1, 1, 1};
-  pvGrid *g = pvSynthCartesian(n, n, n, o, hs, NULL);
-  assert_non_null(g);
-  for (int k = 2; k < 6; k += 3)
-    for (int j = 2; j < 6; j += 3) {
-      float *P = g->xyz + 3 * PV_PIDX(g, 4, j, k);
-      P[0] = P[1] = P[2] = NAN;
-    }
-  pvField *f = NULL;
-  assert_int_equal(pvFieldNew(n, n, n, &f), PV_OK);
-  assert_non_null(f);
-  for (size_t p = 0; p < pvGridPoints(g); p++) f->v[p] = g->xyz[3 * p] + 0.5f * g->xyz[3 * p + 2];
-  const pvView v = {{-9, -6, 14}, {3.5, 3.5, 3.5}, {0, 0, 1}, 40, W, H};
-  handScene h;
+  pvGrid *g;
+  pvField *f;
+  pvView v;
+  assert_int_equal(pvhTestNonfiniteGrid(n, W, H, &g, &f, &v), PV_OK);
+  pvhHandScene h;
   handSceneMake(&h, g, f, &v);
   compareScene(&h.sc, "non-finite points");
   pvStats sa;
@@ -266,7 +206,7 @@ static void test_nonfinite_points_lost(void **st) {
   assert_true(sa.lostRays > 0); /* the scene exercises the lost path */
   pvImageNix(im);
   threadsBitwise(&h.sc);
-  handSceneNix(&h);
+  pvhHandSceneNix(&h);
 }
 
 /* A left-handed grid (a Cartesian grid mirrored in x, then sheared): the
@@ -277,39 +217,26 @@ static void test_nonfinite_points_lost(void **st) {
 static void test_mirrored_grid(void **st) {
   (void)st;
   const int n = 7, W = small() ? 40 : 80, H = small() ? 32 : 64;
-  const double o[3] = {0, 0, 0}, hs[3] = {1, 1, 1};
-  pvGrid *g = pvSynthCartesian(n, n, n, o, hs, NULL);
-  assert_non_null(g);
-  for (size_t p = 0; p < pvGridPoints(g); p++) {
-    float *P = g->xyz + 3 * p;
-    P[0] = -P[0] + 0.15f * P[1] * P[2] / n;
-  }
-  pvField *f = NULL;
-  assert_int_equal(pvFieldNew(n, n, n, &f), PV_OK);
-  assert_non_null(f);
-  for (size_t p = 0; p < pvGridPoints(g); p++)
-    f->v[p] = 0.3f * g->xyz[3 * p + 1] + 0.2f * g->xyz[3 * p + 2] - 0.1f * g->xyz[3 * p];
-  const pvView v = {{6, -8, 12}, {-3, 3, 3}, {0, 0, 1}, 45, W, H};
-  handScene h;
+  pvGrid *g;
+  pvField *f;
+  pvView v;
+  assert_int_equal(pvhTestMirroredGrid(n, W, H, &g, &f, &v), PV_OK);
+  pvhHandScene h;
   handSceneMake(&h, g, f, &v);
   long left = 0;
   for (size_t q = 0; q < h.ib->nfrag; q++) left += h.ib->frag[q].hand < 0;
   assert_true(left > 0); /* the entries are left-handed */
   compareScene(&h.sc, "mirrored, sheared grid");
   threadsBitwise(&h.sc);
-  handSceneNix(&h);
+  pvhHandSceneNix(&h);
 }
 
 static void test_twisted_reentry(void **st) {
   (void)st;
   pvhConfig c;
   pvhScene s;
-  pvhConfigDefaults(&c);
   pvWarnQuiet = 1;
-  c.model = 1; /* the twisted duct: the paper's planes lose rays there */
-  c.dims[0] = 14;
-  c.dims[1] = 12;
-  c.dims[2] = 16;
+  pvhTestTwistedConfig(&c); /* the twisted duct: the paper's planes lose rays there */
   paperMode(&c, small() ? 40 : 96, small() ? 32 : 80);
   assert_int_equal(pvhSceneLoad(&s, &c), PV_OK);
   compareScene(&s.sc, "twisted duct");

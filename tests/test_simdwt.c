@@ -17,7 +17,10 @@
 #include "experiments.h"
 #include "scene.h"
 #include "pvolvis.h"
+#include "imagecmp.h"
+#include "simdframes.h"
 #include "testdir.h"
+#include "testscene.h"
 
 #define CAP 4096
 
@@ -42,11 +45,8 @@ static long compareScene(const pvContext *sc, const char *what) {
   assert_non_null(gn);
   assert_non_null(rn);
   assert_non_null(row);
-  const pvSimdPath paths[3] = {PV_SIMD_AVX2, PV_SIMD_SSE, PV_SIMD_SCALAR};
-  pvSimdFrame *fr[3] = {NULL, NULL, NULL};
-  assert_true(pvSimdWalks(sc));
-  for (int q = 0; q < 3; q++)
-    if (pvSimdPathSupported(paths[q])) assert_int_equal(pvSimdFrameNew(sc, paths[q], &fr[q]), PV_OK);
+  pvSimdFrame *fr[3];
+  simdFramesNew(sc, fr);
   long covered = 0, crossings = 0, lost = 0, slow = 0, busy = 0;
   for (int y = 0; y < H; y++) {
     for (int q = 0; q < 4; q++) {
@@ -100,7 +100,7 @@ static long compareScene(const pvContext *sc, const char *what) {
   print_message("%s: %d x %d: %ld covered, %ld crossings, %ld lost, %ld lane steps by the scalar exit: "
                 "every crossing and pixel the scalar walk's bits\n",
                 what, W, H, covered, crossings, lost, slow);
-  for (int q = 0; q < 3; q++) pvSimdFrameNix(fr[q]);
+  simdFramesNix(fr);
   free(ref);
   free(got);
   free(rr);
@@ -116,21 +116,9 @@ static long compareScene(const pvContext *sc, const char *what) {
    scalar engine's image and counters. */
 static void threadsBitwise(pvContext *sc) {
   const int W = sc->frame.cam->width, H = sc->frame.cam->height;
-  pvImage *a = NULL, *b = NULL;
-  assert_int_equal(pvImageNew(W, H, &b), PV_OK);
-  assert_int_equal(pvImageNew(W, H, &a), PV_OK);
+  pvImage *a, *b;
   pvStats sa, sb;
-  assert_non_null(a);
-  assert_non_null(b);
-  sc->mode.engine = PV_ENGINE_SIMD;
-  assert_int_equal(pvRender(sc, 1, a, &sa), PV_OK);
-  assert_true(sa.laneSlots > 0 && sa.laneBusy > 0 && sa.laneBusy <= sa.laneSlots);
-  for (int t = 2; t <= 3; t++) {
-    memset(b->rgba, 0xff, sizeof(float) * 4 * W * H);
-    assert_int_equal(pvRender(sc, t, b, &sb), PV_OK);
-    assert_memory_equal(a->rgba, b->rgba, sizeof(float) * 4 * W * H);
-    assert_int_equal(sa.walls, sb.walls);
-  }
+  threadsAlike(sc, PV_ENGINE_SIMD, 0, &a, &b, &sa, &sb);
   sc->mode.engine = PV_ENGINE_SCALAR;
   memset(b->rgba, 0xff, sizeof(float) * 4 * W * H);
   assert_int_equal(pvRender(sc, 2, b, &sb), PV_OK);
@@ -339,47 +327,25 @@ static void test_paper_planes_blocks(void **st) {
    (hardcase.c's transfer, unit and walk bound); returns the lane steps by
    the scalar exit, *busy the busy ones (pre-integrated sampling). */
 static long walkGrid(pvGrid *g, pvField *f, pvView v, const char *what, long *busy) {
-  pvFacePlanes *fp = NULL;
-  pvFaceModel *fm = NULL;
-  pvItemBuffer *ib = NULL;
-  uint8_t *blank = NULL;
-  pvCamera cam;
-  pvTransfer tf;
-  pvPreint pi;
-  pvContext sc;
-  pvSceneData sd; /* what sc.data points at */
-  pvView local;
+  pvhHardScene h;
   long slow = 0;
   if (small()) {
     v.width = v.width > 32 ? 32 : v.width;
     v.height = v.height > 32 ? 32 : v.height;
   }
-  assert_int_equal(pvFacePlanesNew(g, &fp), PV_OK);
-  assert_int_equal(pvFaceModelNew(g, PV_FACE_PLANAR_TOL, &fm), PV_OK);
-  pvViewToGrid(&v, g, &local);
-  assert_int_equal(pvCameraSet(&cam, &local), PV_OK);
-  assert_int_equal(pvItemBufferBuild(g, fp, fm, &cam, 1, 0, &ib), PV_OK);
-  if (g->iblank) assert_int_equal(pvCellBlankNew(g, &blank), PV_OK);
-  assert_int_equal(pvhHardCaseTransfer(&tf), PV_OK);
-  pvPreintBuild(&pi, &tf);
-  pvhHardCaseContext(&sc, &sd, g, f, fp, ib, &cam, &tf, blank, fm);
-  sc.preint = &pi;
-  sc.mode.intersect = PV_ISECT_WATERTIGHT;
+  assert_int_equal(pvhHardSceneMake(&h, g, f, &v, PV_ISECT_WATERTIGHT), PV_OK);
   for (int m = 0; m < 3; m++) {
     char name[160];
-    sc.mode.sampling = m == 2 ? PV_SAMPLE_TRILINEAR : m ? PV_SAMPLE_FACE : PV_SAMPLE_PREINT;
-    snprintf(name, sizeof name, "%s, %s", what, pvSamplingName(sc.mode.sampling));
-    const long n = compareScene(&sc, name);
+    h.sc.mode.sampling = m == 2 ? PV_SAMPLE_TRILINEAR : m ? PV_SAMPLE_FACE : PV_SAMPLE_PREINT;
+    snprintf(name, sizeof name, "%s, %s", what, pvSamplingName(h.sc.mode.sampling));
+    const long n = compareScene(&h.sc, name);
     if (m == 0) {
       slow = n;
       *busy = lastBusy;
     }
   }
-  threadsBitwise(&sc);
-  pvItemBufferNix(ib);
-  pvFaceModelNix(fm);
-  pvFacePlanesNix(fp);
-  free(blank);
+  threadsBitwise(&h.sc);
+  pvhHardSceneNix(&h);
   return slow;
 }
 
