@@ -337,6 +337,73 @@ static void test_paper_planes_blocks(void **st) {
   }
 }
 
+/* The face models of intersect = plane-double (the averaged face plane in
+   double) and patch (the exact bilinear patch): the engine's watertight
+   step with walkmodes.c's exit and entry (lanewt.h's wfexit, wfenter),
+   every crossing and pixel the scalar walk's bits under each sampling, in
+   config c's view and one turned from it (face sampling with both
+   weightings), stored planes and (in the first view) computed ones; the
+   image at 1, 2 and 3 threads and engine = scalar's. */
+static void faceModels(pvhConfig *c, const char *what) {
+  pvhScene s;
+  c->intersect = PV_ISECT_PATCH;
+  c->sampling = PV_SAMPLE_FACE;
+  assert_int_equal(pvhSceneLoad(&s, c), PV_OK);
+  const pvView v0 = s.view;
+  pvhSceneNix(&s);
+  const pvView views[2] = {v0, viewTurned(&v0, 50, 0.3)};
+  for (int q = 0; q < 2; q++) {
+    c->view = views[q];
+    c->hasEye = 1;
+    for (int isect = 0; isect < 2; isect++)
+      for (int m = 0; m < 5; m++) {
+        char name[200];
+        if (q && m >= 3) continue; /* equal weighting and computed planes in the first view */
+        c->intersect = isect ? PV_ISECT_PATCH : PV_ISECT_PLANE_DOUBLE;
+        c->sampling = m == 1 ? PV_SAMPLE_TRILINEAR : m == 2 ? PV_SAMPLE_PREINT : PV_SAMPLE_FACE;
+        c->weighting = m == 3 ? PV_WEIGHT_EQUAL : PV_WEIGHT_DISTANCE;
+        c->planes = m == 4 ? PV_PLANES_COMPUTED : PV_PLANES_STORED;
+        assert_int_equal(pvhSceneLoad(&s, c), PV_OK);
+        snprintf(name, sizeof name, "%s, view %d, %s, %s, %s weighting, %s planes", what, q,
+                 pvIntersectName(c->intersect), pvSamplingName(c->sampling), m == 3 ? "equal" : "distance",
+                 m == 4 ? "computed" : "stored");
+        assert_int_equal(compareScene(&s.sc, name), 0); /* (every lane's exit walkmodes.c's rule) */
+        assert_true(lastBusy > 0);
+        if (q == 0 && m < 3) threadsBitwise(&s.sc);
+        pvhSceneNix(&s);
+      }
+  }
+  c->planes = PV_PLANES_STORED;
+}
+
+static void test_face_models_twisted(void **st) {
+  (void)st;
+  pvhConfig c;
+  pvhConfigDefaults(&c);
+  pvWarnQuiet = 1;
+  c.model = 1; /* the twisted duct: re-entries through its folded boundary */
+  c.dims[0] = 14;
+  c.dims[1] = 12;
+  c.dims[2] = 16;
+  c.view.width = small() ? 32 : 72;
+  c.view.height = small() ? 28 : 60;
+  faceModels(&c, "twisted duct");
+}
+
+static void test_face_models_bluntfin(void **st) {
+  (void)st;
+  pvhConfig c;
+  pvhConfigDefaults(&c);
+  pvWarnQuiet = 1;
+  c.model = 0; /* the synthetic blunt fin */
+  c.dims[0] = 24;
+  c.dims[1] = 20;
+  c.dims[2] = 18;
+  c.view.width = small() ? 32 : 72;
+  c.view.height = small() ? 28 : 60;
+  faceModels(&c, "synthetic blunt fin");
+}
+
 /* Grid g with field f seen from v (world coordinates), walked watertight
    with pre-integrated, face and trilinear sampling as the hard cases are
    (hardcase.c's transfer, unit and walk bound); returns the lane steps by
@@ -440,7 +507,9 @@ static void test_mirrored_grid(void **st) {
 }
 
 /* The engine walks the paper's planes and the watertight walk with every
-   sampling, at one ray a pixel and several (test_lanerays), nothing else. */
+   sampling, at one ray a pixel and several (test_lanerays), and the
+   plane-double and patch walks on one grid at one ray a pixel, nothing
+   else. */
 static void test_modes_walked(void **st) {
   (void)st;
   pvContext sc;
@@ -462,8 +531,11 @@ static void test_modes_walked(void **st) {
   sc.mode.rays = 4;
   assert_true(pvSimdWalks(&sc));
   sc.mode.rays = 1;
-  sc.mode.intersect = PV_ISECT_PATCH;
+  sc.mode.intersect = PV_ISECT_PATCH; /* (the patch walk: faceModels) */
+  assert_true(pvSimdWalks(&sc));
+  sc.mode.rays = 4; /* (one ray a pixel) */
   assert_false(pvSimdWalks(&sc));
+  sc.mode.rays = 1;
   sc.mode.intersect = PV_ISECT_PLANE;
   sc.mode.sampling = PV_SAMPLE_FACE;
   assert_true(pvSimdWalks(&sc));
@@ -475,6 +547,17 @@ static void test_modes_walked(void **st) {
   assert_false(pvSimdWalks(&sc));
   sc.mode.intersect = PV_ISECT_PLANE_DOUBLE;
   sc.preint = &pi;
+  assert_false(pvSimdWalks(&sc)); /* (no double planes) */
+  pvFacePlanesD pd;
+  sd.planesD = &pd;
+  assert_true(pvSimdWalks(&sc));
+  pvMultiBlock mb;
+  sd.mb = &mb; /* (one grid) */
+  assert_false(pvSimdWalks(&sc));
+  sc.mode.intersect = PV_ISECT_PATCH;
+  assert_false(pvSimdWalks(&sc));
+  sc.mode.intersect = PV_ISECT_EMBREE;
+  sd.mb = NULL;
   assert_false(pvSimdWalks(&sc));
 }
 
@@ -489,6 +572,7 @@ int main(void) {
       cmocka_unit_test(test_hard_cases),           cmocka_unit_test(test_mirrored_grid),
       cmocka_unit_test(test_modes_walked),         cmocka_unit_test(test_paper_planes_bluntfin),
       cmocka_unit_test(test_paper_planes_twisted), cmocka_unit_test(test_paper_planes_blocks),
+      cmocka_unit_test(test_face_models_twisted),  cmocka_unit_test(test_face_models_bluntfin),
   };
   return cmocka_run_group_tests(tests, setup, teardownDir);
 }

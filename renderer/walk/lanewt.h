@@ -54,6 +54,12 @@ typedef struct {
   double tIn;      /* float: the entry's t (the item buffer's) */
   double tSeg[2];  /* float, trilinear: the cell's entry and exit t in double (the scalar walk's, wexit's) */
   int near;        /* float: the last fragment looked at was too near the re-entry bound (LC_NEAR) */
+#if !LC_F32
+  /* intersect = patch (wfexit): the ray's frame (pvRayFrameSet), and 1
+     where it just left the grid through face bfx (a re-entry to look for) */
+  pvRayFrame rf;
+  int reent, bfx;
+#endif
 } LCF(wbook);
 
 /* the watertight walk's share of lanedrive.h (float lanes: a ray they
@@ -82,11 +88,19 @@ LC_FN void LCF(whand)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l, c
 #if !LC_F32 && (!defined(LC_PAPER) || LC_PAPER)
 #define LC_WPAPER        1
 #define LC_WPAPEREXIT(C) ((C)->paperExit)
+/* the face model of intersect = plane-double or patch (the double lanes'
+   C->faceExit, wfexit: its intersect, 0 none), whose walks composite with
+   libm's expm1 in double (walkmodes.c's compositeD) */
+#define LC_WFACE(C) ((C)->faceExit)
 #else
 #define LC_WPAPER        0
 #define LC_WPAPEREXIT(C) 0
+#define LC_WFACE(C)      0
 #endif
 #include "lanedrive.h" /* (it undefines the walk's hooks above) */
+#if LC_WPAPER
+LC_FN int LCF(wfenter)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l);
+#endif
 #ifdef LC_EVENTS
 #undef LC_EVENTS
 #undef LC_NEAR
@@ -99,7 +113,8 @@ LC_FN void LCF(whand)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l, c
    block's face: the next cell's slack); trilinear: the entry point's
    (u, v) on face f, on the linked face. */
 LC_FN void LCF(whand)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l, const pvLink *ln, int f) {
-  L->hs[l] = (LC_WPAPEREXIT(C) ? ln->hand : C->lb->blk[ln->block].mb->model->hand) < 0 ? LC_SIGN : 0;
+  L->hs[l] =
+      (LC_WPAPEREXIT(C) || LC_WFACE(C) ? ln->hand : C->lb->blk[ln->block].mb->model->hand) < 0 ? LC_SIGN : 0;
 #if !LC_F32 /* (float: the front end goes on, the same point of the same face) */
   L->lret[l] = 0;
   B[l].still.n = 0;
@@ -153,6 +168,22 @@ LC_FN void LCF(wface1)(LCF(wlanes) * L, int l, const pvTransfer *tf, double v, d
   L->cr[l] = r.rgb[0];
   L->cg[l] = r.rgb[1];
   L->cb[l] = r.rgb[2];
+  L->T[l] = T;
+}
+
+/* ... composited as the face model's walk does: float exp (wface1), or
+   under intersect = plane-double or patch libm's expm1 in double
+   (walkmodes.c's compositeD, pvWalkAddD). */
+LC_FN void LCF(wface1x)(const LC_CTX *C, LCF(wlanes) * L, int l, double v, double wt) {
+  if (!LC_WFACE(C)) {
+    LCF(wface1)(L, l, C->sc->tf, v, wt);
+    return;
+  }
+  double rgb[3] = {L->cr[l], L->cg[l], L->cb[l]}, T = L->T[l];
+  pvWalkAddD(C->sc->tf, rgb, &T, v, wt);
+  L->cr[l] = rgb[0];
+  L->cg[l] = rgb[1];
+  L->cb[l] = rgb[2];
   L->T[l] = T;
 }
 
@@ -425,6 +456,9 @@ LC_FN int LCF(wenter)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l) {
   B[l].tIn = B[l].tSeg[1] = fr->t;
   return 1;
 #else
+#if LC_WPAPER
+  if (LC_WFACE(C)) return LCF(wfenter)(C, L, B, l);
+#endif
   const pvContext *sc = C->sc;
   double X[3], v;
   pvPlane pe;
@@ -521,6 +555,10 @@ LC_FN void LCF(wstart)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l, 
   L->fC[l] = 0;
   B[l].lastValue = 0;
   B[l].pe[0] = B[l].pe[1] = B[l].pe[2] = 0.5;
+#if LC_WPAPER
+  B[l].reent = 0;
+  if (LC_WFACE(C) == PV_ISECT_PATCH) pvRayFrameSet(&B[l].rf, C->e, dir);
+#endif
 #ifdef LC_WTRAY
   (void)dir;
 #else
@@ -795,6 +833,148 @@ LC_FN vi LCF(wexit)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi run, co
   *besto = best;
   return lost;
 }
+
+#if LC_WPAPER
+/* Cell (i, j, k)'s face f's double plane (walkmodes.c's cellPlanesD). */
+LC_FN const pvPlaneD *LCF(wplaneD)(const pvFacePlanesD *fp, int i, int j, int k, int f) {
+  size_t idx[6];
+  cellFaceIdx((size_t)fp->ni, (size_t)fp->nj, i, j, k, idx);
+  return fp->fam[f >> 1] + idx[f];
+}
+
+/* The face's bilinear value at (u, v) of face f of the cell of g whose
+   first point is p0 (walkmodes.c's faceSample), and with X not NULL the
+   (u, v) of the point X first (uvAt, the dropped axis ax). */
+LC_FN double LCF(wfaceAt)(const pvGrid *g, const float *fv, size_t p0, int f, const double *X, int ax,
+                          double *u, double *v) {
+  size_t o[4];
+  faceOffsets(f, (size_t)g->ni, (size_t)g->ni * g->nj, o);
+  const float *xyz = g->xyz + 3 * p0;
+  if (X) quadUV(xyz + 3 * o[0], xyz + 3 * o[1], xyz + 3 * o[2], xyz + 3 * o[3], ax, X, u, v);
+  const float f4[4] = {fv[p0 + o[0]], fv[p0 + o[1]], fv[p0 + o[2]], fv[p0 + o[3]]};
+  return blend4(f4, *u, *v);
+}
+
+/* Lane l's entry under intersect = plane-double or patch (walkmodes.c's
+   walkT, one grid): under patch first the re-entry through the boundary
+   face bfx it has just left by (pvPatchEntryCell's after, beyond tDone);
+   else its next fragment whose entry is at or beyond tDone, the entry t
+   the face model's: the double plane's (pvPlaneDT where finite, else the
+   item buffer's), or the patch's (pvPatchEntryCell: a fragment whose face
+   and neighbours the ray does not enter is skipped; the cell moved to the
+   one entered).  Then onEntry's steps by the sampling.  1, or 0 if none. */
+LC_FN int LCF(wfenter)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, int l) {
+  const pvContext *sc = C->sc;
+  const pvGrid *g = sc->data->grid;
+  const int patch = LC_WFACE(C) == PV_ISECT_PATCH;
+  const double *d = B[l].dir;
+  double t = 0, u = 0.5, v = 0.5;
+  int fe = -1, ijk[3];
+  if (patch && B[l].reent) {
+    B[l].reent = 0;
+    ijk[0] = (int)L->ii[l], ijk[1] = (int)L->jj[l], ijk[2] = (int)L->kk[l];
+    if (pvPatchEntryCell(g, &B[l].rf, L->hs[l] ? -1 : 1, ijk, B[l].bfx, B[l].tDone, 1, &t, &u, &v))
+      fe = B[l].bfx;
+  }
+  for (; fe < 0 && B[l].q < B[l].qe; B[l].q++) {
+    const pvFrag *fr = &B[l].ib->frag[B[l].q];
+    pvGridCellIJK(g, fr->cell, &ijk[0], &ijk[1], &ijk[2]);
+    if (patch) {
+      if (!pvPatchEntryCell(g, &B[l].rf, fr->hand < 0 ? -1 : 1, ijk, fr->face, fr->t, 0, &t, &u, &v))
+        continue;
+      if (pvReentryBehind(t, B[l].tDone)) continue;
+    } else {
+      const pvPlaneD *P = LCF(wplaneD)(sc->data->planesD, ijk[0], ijk[1], ijk[2], fr->face);
+      const double tp = pvPlaneDT(P, C->e, d);
+      t = isfinite(tp) ? tp : fr->t;
+      if (pvReentryBehind(t, B[l].tDone)) continue;
+      const double X[3] = {C->e[0] + t * d[0], C->e[1] + t * d[1], C->e[2] + t * d[2]};
+      const size_t p0 = PV_PIDX(g, ijk[0], ijk[1], ijk[2]);
+      size_t o[4];
+      faceOffsets(fr->face, (size_t)g->ni, (size_t)g->ni * g->nj, o);
+      const float *xyz = g->xyz + 3 * p0;
+      quadUV(xyz + 3 * o[0], xyz + 3 * o[1], xyz + 3 * o[2], xyz + 3 * o[3], domAxisD(P->n), X, &u, &v);
+    }
+    L->hs[l] = fr->hand < 0 ? LC_SIGN : 0;
+    fe = fr->face;
+    B[l].q++;
+    break;
+  }
+  if (fe < 0) return 0;
+  size_t idx[6], p0;
+  const float *fv;
+  const pvFacePlanes *fp;
+  const size_t cell = PV_CIDX(g, ijk[0], ijk[1], ijk[2]);
+  LCF(wlaneCell)(C, L, l, 0, cell, fe, &fv, &p0, idx, &fp);
+  B[l].entries++;
+  L->walls[l]++;
+  L->tP[l] = t;
+  if (C->samp == PV_SAMPLE_TRILINEAR) { /* onEntry: the entry point's parametric coordinates */
+    faceParam(fe, u, v, B[l].pe);
+    LCF(wrecord)(C, B, l, t, (long long)cell, fe, 0);
+    return 1;
+  }
+  const double x = LCF(wfaceAt)(g, fv, p0, fe, NULL, 0, &u, &v);
+  LCF(wrecord)(C, B, l, t, (long long)cell, fe, (float)x);
+  if (C->samp == PV_SAMPLE_PREINT) {
+    pvPreintEnd e;
+    pvPreintEndSet(sc->preint, x, &e);
+    LCF(frontPut)(L, l, &e);
+  } else if (C->equal && !(C->blank && C->blank[cell]))
+    LCF(wface1x)(C, L, l, x, 1.0);
+  return 1;
+}
+
+/* The double lanes' exit under intersect = plane-double or patch, lane by
+   lane by the scalar walk's rule (walkmodes.c's): the double planes'
+   (pvPlaneExitD, five plane tests, the t clamped to the entry's, the
+   point's (u, v) by uvAt along the double normal's dominant axis) or the
+   bilinear patches' (pvPatchExitCell, six patch tests, the root's
+   (u, v)); the face's bilinear value there (faceSample).  wexit's outputs;
+   returns the lanes of run with no exit (lost). */
+LC_FN vi LCF(wfexit)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi run, vi *bfo, vt *besto, vt *valo,
+                     vt *uo, vt *vo) {
+  const pvContext *sc = C->sc;
+  const pvGrid *g = sc->data->grid;
+  const int patch = LC_WFACE(C) == PV_ISECT_PATCH;
+  vi bf = LC_ALLI(-1);
+  vt best = LC_ALL(0), val = LC_ALL(0), u = LC_ALL(0), v = LC_ALL(0);
+  for (int l = 0; l < LC_W; l++) {
+    if (!run[l]) continue;
+    double so[6], b = HUGE_VAL, bu = 0.5, bv = 0.5;
+    pvFaceSignsOut(L->hs[l] ? -1.0 : 1.0, so);
+    const size_t p0 = (size_t)L->p0[l] / LC_ISCALE;
+    const double tP = L->tP[l], *d = B[l].dir;
+    int f;
+    if (patch) {
+      f = pvPatchExitCell(g, &B[l].rf, p0, so, tP, &b, &bu, &bv);
+      L->tests[l] += 6;
+    } else {
+      const int i = (int)L->ii[l], j = (int)L->jj[l], k = (int)L->kk[l];
+      const pvPlaneD *pd[6];
+      for (int q = 0; q < 6; q++) pd[q] = LCF(wplaneD)(sc->data->planesD, i, j, k, q);
+      f = pvPlaneExitD(pd, so, (int)L->fe[l], C->e, d, &b);
+      L->tests[l] += 5;
+      if (f >= 0 && b < tP) b = tP;
+      if (f >= 0) {
+        const double X[3] = {C->e[0] + b * d[0], C->e[1] + b * d[1], C->e[2] + b * d[2]};
+        val[l] = LCF(wfaceAt)(g, C->fv, p0, f, X, domAxisD(pd[f]->n), &bu, &bv);
+      }
+    }
+    if (patch && f >= 0) val[l] = LCF(wfaceAt)(g, C->fv, p0, f, NULL, 0, &bu, &bv);
+    bf[l] = f;
+    best[l] = b;
+    u[l] = bu;
+    v[l] = bv;
+  }
+  *bfo = bf;
+  *besto = best;
+  *valo = val;
+  *uo = u;
+  *vo = v;
+  return run & (bf < 0);
+}
+#endif
 
 #if LC_WPAPER
 /* The double lanes' exit by the paper's rule (walkmodes.c's exit under
@@ -1221,8 +1401,9 @@ LC_FN void LCF(wstep)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi activ
   vt best, val, u = (vt){0}, v = (vt){0};
   /* the face model's exit: the paper's planes or the watertight walk's */
 #if LC_WPAPER
-  const vi lost = C->paperExit ? LCF(wpexit)(C, L, B, run, fidx, rel, &bf, &best, &val, &u, &v, slowN)
-                               : LCF(wexit)(C, L, B, run, fidx, rel, &bf, &best, &val, &u, &v, slowN);
+  const vi lost = LC_WFACE(C)    ? LCF(wfexit)(C, L, B, run, &bf, &best, &val, &u, &v)
+                  : C->paperExit ? LCF(wpexit)(C, L, B, run, fidx, rel, &bf, &best, &val, &u, &v, slowN)
+                                 : LCF(wexit)(C, L, B, run, fidx, rel, &bf, &best, &val, &u, &v, slowN);
 #else
   const vi lost = LCF(wexit)(C, L, B, run, fidx, rel, &bf, &best, &val, &u, &v, slowN);
 #endif
@@ -1246,9 +1427,9 @@ LC_FN void LCF(wstep)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi activ
 #else
           const int blk = -1; /* (one grid) */
 #endif
-          pvWalkCellSegment(C->sc, blk, C->e, D, (int)L->ii[l], (int)L->jj[l], (int)L->kk[l],
-                            LC_WSEG(L, B, best, l, 0), LC_WSEG(L, B, best, l, 1), B[l].pe, px, rgb, &T,
-                            &B[l].lastValue);
+          (LC_WFACE(C) ? pvWalkCellSegmentD : pvWalkCellSegment)(
+              C->sc, blk, C->e, D, (int)L->ii[l], (int)L->jj[l], (int)L->kk[l], LC_WSEG(L, B, best, l, 0),
+              LC_WSEG(L, B, best, l, 1), B[l].pe, px, rgb, &T, &B[l].lastValue);
           L->cr[l] = rgb[0];
           L->cg[l] = rgb[1];
           L->cb[l] = rgb[2];
@@ -1258,7 +1439,7 @@ LC_FN void LCF(wstep)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi activ
         LCF(wrecord)(C, B, l, best[l], L->cell[l], f, B[l].lastValue);
       } else {
         if (C->samp == PV_SAMPLE_FACE && !blank)
-          LCF(wface1)(L, l, C->sc->tf, val[l], C->equal ? 1.0 : (best[l] - L->tP[l]) * C->invUnit);
+          LCF(wface1x)(C, L, l, val[l], C->equal ? 1.0 : (best[l] - L->tP[l]) * C->invUnit);
         LCF(wrecord)(C, B, l, best[l], L->cell[l], f, val[l]);
       }
     }
@@ -1282,6 +1463,14 @@ LC_FN void LCF(wstep)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi activ
 
   /* into the neighbour across bf, or out of the grid */
   const vi leave = LCF(wcross)(C, L, run, bf, 0);
+#if LC_WPAPER
+  if (LC_WFACE(C) == PV_ISECT_PATCH) /* (walkmodes.c: a re-entry looked for where the ray left the grid) */
+    for (int l = 0; l < LC_W; l++)
+      if (run[l]) {
+        B[l].reent = leave[l] != 0;
+        B[l].bfx = (int)bf[l];
+      }
+#endif
   *why = (stuck & 1) | (lost & 2) | (leave & 3);
 }
 #undef LC_WSEG

@@ -377,5 +377,27 @@ static inline __attribute__((always_inline)) void pvPreintAdd(const pvPreint *pi
 void pvWalkCellSegment(const pvContext *sc, int blk, const double E[3], const double D[3], int i, int j,
                        int k, double t0, double t1, const double p0[3], const double p1[3], double rgb[3],
                        double *T, float *lastValue);
+/* ... composited as the plane-double and patch walks composite (libm's
+   expm1 in double: walkmodes.c's compositeD) */
+void pvWalkCellSegmentD(const pvContext *sc, int blk, const double E[3], const double D[3], int i, int j,
+                        int k, double t0, double t1, const double p0[3], const double p1[3], double rgb[3],
+                        double *T, float *lastValue);
+/* One face crossing of value v and weight wt composited behind rgb, *T as
+   the plane-double and patch walks composite (walkmodes.c's compositeD). */
+void pvWalkAddD(const pvTransfer *tf, double rgb[3], double *T, double v, double wt);
+
+/* ------------------------------------------------------- walkpatch.c */
+
+/* The exact patch walk's entry (pvWalkPatchEntry's rule) of grid g for
+   the ray of frame rf, the cell's handedness hand: face fe of cell ijk
+   (moved to the cell entered) near tGuess, or with after = 1 a re-entry
+   beyond it; 1 with *t and (*u, *v) on the face, else 0. */
+int pvPatchEntryCell(const pvGrid *g, const pvRayFrame *rf, int hand, int ijk[3], int fe, double tGuess,
+                     int after, double *t, double *u, double *v);
+/* The exact patch walk's exit (pvWalkPatchExit's rule) from the cell of g
+   whose first point is p0, entered at tPrev, its faces' outward signs so:
+   the face (or -1), *best (enter HUGE_VAL), (*bu, *bv) on the face. */
+int pvPatchExitCell(const pvGrid *g, const pvRayFrame *rf, size_t p0, const double so[6], double tPrev,
+                    double *best, double *bu, double *bv);
 
 #endif

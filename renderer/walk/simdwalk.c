@@ -53,6 +53,7 @@ typedef struct {
   const pvFaceModel *model; /* watertight: the face model */
   int samp;                 /* the watertight step's (lanewt.h) sampling */
   int paperExit;            /* 1: its exit the paper's planes (intersect = plane) */
+  int faceExit;             /* its exit plane-double's or patch's (that intersect; 0: neither) */
   pvCrossing *rec;          /* the watertight step: cap crossings per pixel, or NULL */
   long cap, *nrec;
   /* pre-integrated: per point r of the table, rows 2r (colour, sigma) and
@@ -313,6 +314,12 @@ int pvSimdWalks(const pvContext *sc) {
   /* the paper's planes with trilinear or pre-integrated sampling: the
      watertight step with the paper's exit (lanewt.h's wpexit) */
   if (sc->mode.intersect == PV_ISECT_PLANE) return samp;
+  /* the double planes and the bilinear patches: the watertight step with
+     walkmodes.c's exit and entry (lanewt.h's wfexit, wfenter), one grid,
+     one ray a pixel */
+  if (sc->mode.intersect == PV_ISECT_PLANE_DOUBLE || sc->mode.intersect == PV_ISECT_PATCH)
+    return samp && !sc->data->mb && sc->mode.rays <= 1 &&
+           (sc->mode.intersect == PV_ISECT_PATCH || sc->data->planesD);
   return sc->mode.intersect == PV_ISECT_WATERTIGHT && sc->data->model && samp;
 }
 
@@ -359,7 +366,10 @@ static void simdSpan(const pvContext *sc, const pvSimdFrame *fr, int scalarWalk,
      paper's mode */
   const int wt = sc->mode.intersect == PV_ISECT_WATERTIGHT;
   C.paperExit = sc->mode.intersect == PV_ISECT_PLANE && sc->mode.sampling != PV_SAMPLE_FACE;
-  const int wstep = wt || C.paperExit;
+  C.faceExit = sc->mode.intersect == PV_ISECT_PLANE_DOUBLE || sc->mode.intersect == PV_ISECT_PATCH
+                   ? sc->mode.intersect
+                   : 0;
+  const int wstep = wt || C.paperExit || C.faceExit;
   /* (the crossings recorded by the watertight step, and by the scalar
      engine's instance in every mode it walks) */
   PV_LANE_LINE(C, sc, y, x0, x1, row, st, rays, scalarWalk || wstep ? rec : NULL, cap, nrec);

@@ -75,6 +75,36 @@ PV_INLINE int pvPlaneExit(const pvPlane *const pl[6], const double so[6], int fe
   return bf;
 }
 
+/* The double plane rule, its one definition (walkmodes.c's plane-double
+   walk, the SIMD engine's lanewt.h): the t at which the ray E + t D meets
+   double plane P (not finite where the ray runs along it). */
+PV_INLINE double pvPlaneDT(const pvPlaneD *P, const double E[3], const double D[3]) {
+  return (P->d - (P->n[0] * E[0] + P->n[1] * E[1] + P->n[2] * E[2])) /
+         (P->n[0] * D[0] + P->n[1] * D[1] + P->n[2] * D[2]);
+}
+
+/* The plane-double exit: of the faces other than fe whose double plane
+   pd[f] the ray goes out through (so[f] n.D > 0), the one it meets first
+   (the lowest t, the lower face on a tie); -1 if none.  *t: that t, not
+   clamped (HUGE_VAL if none). */
+PV_INLINE int pvPlaneExitD(const pvPlaneD *const pd[6], const double so[6], int fe, const double E[3],
+                           const double D[3], double *t) {
+  double best = HUGE_VAL;
+  int bf = -1;
+  for (int f = 0; f < 6; f++) {
+    const pvPlaneD *P = pd[f];
+    double nd = P->n[0] * D[0] + P->n[1] * D[1] + P->n[2] * D[2];
+    double no = P->n[0] * E[0] + P->n[1] * E[1] + P->n[2] * E[2];
+    double tf = (P->d - no) / nd;
+    if (f != fe && so[f] * nd > 0 && tf < best) {
+      best = tf;
+      bf = f;
+    }
+  }
+  *t = best;
+  return bf;
+}
+
 /* 1 if an entering fragment at t lies behind the walk's last end tDone
    (a re-entry the walk has passed: skipped), the one re-entry test of
    every walk (PV_REENTRY_TOL). */
@@ -142,6 +172,13 @@ PV_INLINE double blend4(const float *val4, double u, double v) {
 
 PV_INLINE int dominantAxis(const float n[3]) {
   float a0 = fabsf(n[0]), a1 = fabsf(n[1]), a2 = fabsf(n[2]);
+  return a1 > a0 ? (a2 > a1 ? 2 : 1) : (a2 > a0 ? 2 : 0);
+}
+
+/* ... of a double normal (walkmodes.c's plane-double and path walks, the
+   SIMD engine's lanewt.h). */
+PV_INLINE int domAxisD(const double n[3]) {
+  double a0 = fabs(n[0]), a1 = fabs(n[1]), a2 = fabs(n[2]);
   return a1 > a0 ? (a2 > a1 ? 2 : 1) : (a2 > a0 ? 2 : 0);
 }
 

@@ -78,10 +78,11 @@ PV_INLINE void walkerGrid(walker *w, const pvGrid *g, const float *fv, const uin
 }
 
 /* A trilinear segment of one cell, for walks that keep the ray their own
-   way (the SIMD engine, pvprivate.h). */
-void pvWalkCellSegment(const pvContext *sc, int blk, const double E[3], const double D[3], int i, int j,
-                       int k, double t0, double t1, const double p0[3], const double p1[3], double rgb[3],
-                       double *T, float *lastValue) {
+   way (the SIMD engine, pvprivate.h), composited with float exp (fexp) or
+   libm's expm1 in double (the plane-double and patch walks'). */
+PV_INLINE void cellSegment(const pvContext *sc, int blk, const double E[3], const double D[3], int i, int j,
+                           int k, double t0, double t1, const double p0[3], const double p1[3], double rgb[3],
+                           double *T, float *lastValue, const int fexp) {
   walker w;
   wcell c;
   pvWalkResult ray;
@@ -106,12 +107,33 @@ void pvWalkCellSegment(const pvContext *sc, int blk, const double E[3], const do
   w.equal = sc->mode.weighting == PV_WEIGHT_EQUAL;
   w.lastValue = *lastValue;
   cellAt(&w, &c, i, j, k);
-  segment(&w, &c, t0, t1, p0, p1, 1);
+  segment(&w, &c, t0, t1, p0, p1, fexp);
   rgb[0] = ray.rgb[0];
   rgb[1] = ray.rgb[1];
   rgb[2] = ray.rgb[2];
   *T = w.T;
   *lastValue = w.lastValue;
+}
+void pvWalkCellSegment(const pvContext *sc, int blk, const double E[3], const double D[3], int i, int j,
+                       int k, double t0, double t1, const double p0[3], const double p1[3], double rgb[3],
+                       double *T, float *lastValue) {
+  cellSegment(sc, blk, E, D, i, j, k, t0, t1, p0, p1, rgb, T, lastValue, 1);
+}
+void pvWalkCellSegmentD(const pvContext *sc, int blk, const double E[3], const double D[3], int i, int j,
+                        int k, double t0, double t1, const double p0[3], const double p1[3], double rgb[3],
+                        double *T, float *lastValue) {
+  cellSegment(sc, blk, E, D, i, j, k, t0, t1, p0, p1, rgb, T, lastValue, 0);
+}
+
+void pvWalkAddD(const pvTransfer *tf, double rgb[3], double *T, double v, double wt) {
+  pvWalkResult r;
+  r.rgb[0] = rgb[0];
+  r.rgb[1] = rgb[1];
+  r.rgb[2] = rgb[2];
+  compositeD(tf, &r, T, v, wt);
+  rgb[0] = r.rgb[0];
+  rgb[1] = r.rgb[1];
+  rgb[2] = r.rgb[2];
 }
 
 /* A candidate exit's triangle: its face's plane, which of the face's
@@ -721,8 +743,7 @@ PV_INLINE int walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *rec
       const pvPlaneD *pd[6];
       cellPlanesD(w->planesD, i, j, k, pd);
       const pvPlaneD *P = pd[fe];
-      double t = (P->d - (P->n[0] * E[0] + P->n[1] * E[1] + P->n[2] * E[2])) /
-                 (P->n[0] * D[0] + P->n[1] * D[1] + P->n[2] * D[2]);
+      double t = pvPlaneDT(P, E, D);
       if (isfinite(t)) tPrev = t;
       if (pvReentryBehind(tPrev, tDone)) continue;
       uvAt(w, &c, fe, domAxisD(P->n), tPrev, &u, &v);
@@ -769,16 +790,7 @@ PV_INLINE int walkT(walker *w, const pvItemBuffer *ib, size_t p, pvCrossing *rec
       } else if (isect == PV_ISECT_PLANE_DOUBLE) {
         const pvPlaneD *pd[6];
         cellPlanesD(w->planesD, c.i, c.j, c.k, pd);
-        for (int f = 0; f < 6; f++) {
-          const pvPlaneD *P = pd[f];
-          double nd = P->n[0] * D[0] + P->n[1] * D[1] + P->n[2] * D[2];
-          double no = P->n[0] * E[0] + P->n[1] * E[1] + P->n[2] * E[2];
-          double t = (P->d - no) / nd;
-          if (f != fe && so[f] * nd > 0 && t < best) {
-            best = t;
-            bf = f;
-          }
-        }
+        bf = pvPlaneExitD(pd, so, fe, E, D, &best);
         ray->tests += 5;
         if (bf >= 0 && best < tPrev) best = tPrev;
         if (bf >= 0) uvAt(w, &c, bf, domAxisD(pd[bf]->n), best, &bu, &bv);

@@ -96,11 +96,6 @@ PV_INLINE void faceCorners(const walker *w, const wcell *c, int f, const float *
   }
 }
 
-PV_INLINE int domAxisD(const double n[3]) {
-  double a0 = fabs(n[0]), a1 = fabs(n[1]), a2 = fabs(n[2]);
-  return a1 > a0 ? (a2 > a1 ? 2 : 1) : (a2 > a0 ? 2 : 0);
-}
-
 /* The double planes of cell (i,j,k), indexed as cellPlanes. */
 PV_INLINE void cellPlanesD(const pvFacePlanesD *fp, int i, int j, int k, const pvPlaneD *pl[6]) {
   size_t idx[6];
