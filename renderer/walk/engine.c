@@ -125,24 +125,53 @@ static int simdWalks(const pvContext *sc, char *buf, size_t n) {
   if (sc->mode.simdPath != PV_SIMD_AUTO && !pvSimdPathSupported((pvSimdPath)sc->mode.simdPath))
     return refuse(buf, n, "engine = simd: this processor does not run [render] simd = %s",
                   pvSimdPathName((pvSimdPath)sc->mode.simdPath));
-  if (!pvSimdWalks(sc))
-    return refuse(
-        buf, n,
-        "engine = simd walks intersect = plane and watertight, sampling face, trilinear or preintegrated, "
-        "found intersect = %s, sampling = %s",
-        pvIntersectName(sc->mode.intersect), pvSamplingName(sc->mode.sampling));
+  if (!pvSimdWalks(sc)) {
+    /* plane-double and patch: walkmodes.c's exit and entry in the lanes
+       (lanewt.h's wfexit, wfenter) on one grid, one ray a pixel */
+    const int faceExit = sc->mode.intersect == PV_ISECT_PLANE_DOUBLE || sc->mode.intersect == PV_ISECT_PATCH;
+    if (faceExit && sc->data->mb)
+      return refuse(buf, n,
+                    "engine = simd walks intersect = %s on one grid (its lanes are not handed over at a "
+                    "block's linked face in this mode), found a multi-block scene of %d blocks",
+                    pvIntersectName(sc->mode.intersect), sc->data->mb->nb);
+    if (faceExit && sc->mode.rays > 1)
+      return refuse(buf, n, "engine = simd walks intersect = %s at one ray a pixel, found rays = %d",
+                    pvIntersectName(sc->mode.intersect), sc->mode.rays);
+    return refuse(buf, n,
+                  "engine = simd walks intersect = plane, plane-double, patch and watertight, sampling "
+                  "face, trilinear or preintegrated, found intersect = %s, sampling = %s",
+                  pvIntersectName(sc->mode.intersect), pvSamplingName(sc->mode.sampling));
+  }
   return 1;
 }
 
 /* The SIMD engine's watertight step composites as the scalar walk does,
    bit for bit (lanewt.h), its exit the watertight walk's or, on the
    paper's planes with trilinear or pre-integrated sampling, the paper's
-   (walkmodes.c's plane exit, lanewt.h's wpexit); in the paper's mode
+   (walkmodes.c's plane exit, lanewt.h's wpexit) or, under intersect =
+   plane-double and patch, walkmodes.c's exit and entry of that face model
+   (pvPlaneExitD, pvPatchExitCell, pvPatchEntryCell: lanewt.h's wfexit,
+   wfenter), compositing with its libm expm1; in the paper's mode
    (lanepaper.h) its cells, walls and values are the scalar walk's and its
    colour within rounding (1.8e-7 on the spiral sheet: vexp). */
 static int simdScalarBits(const pvContext *sc) {
-  return sc->mode.intersect == PV_ISECT_WATERTIGHT ||
+  return sc->mode.intersect == PV_ISECT_WATERTIGHT || sc->mode.intersect == PV_ISECT_PLANE_DOUBLE ||
+         sc->mode.intersect == PV_ISECT_PATCH ||
          (sc->mode.intersect == PV_ISECT_PLANE && sc->mode.sampling != PV_SAMPLE_FACE);
+}
+
+/* Under intersect = plane-double and patch the lanes take the exit lane by
+   lane (wfexit): pvRender's callgrind instructions, one thread, 81 x 81,
+   simd over scalar (results/patchlanes/README.md; Table 1 view, twisted
+   duct): plane-double face 0.947, 0.905, preintegrated 0.784, 0.822,
+   trilinear 1.09, 1.05 (pvWalkCellSegmentD sets up a walker for each
+   segment); patch face 1.016, 0.997 (pvPatchIntersect is 70% of both),
+   preintegrated 0.961, 0.958, trilinear 1.06, 1.04.  auto takes the SIMD
+   engine in these modes where it is the faster on both. */
+static int simdFaster(const pvContext *sc) {
+  if (sc->mode.intersect == PV_ISECT_PLANE_DOUBLE) return sc->mode.sampling != PV_SAMPLE_TRILINEAR;
+  if (sc->mode.intersect == PV_ISECT_PATCH) return sc->mode.sampling == PV_SAMPLE_PREINT;
+  return 1;
 }
 
 /* engine = auto takes the SIMD engine where its image is the scalar walk's
@@ -153,7 +182,9 @@ static int simdScalarBits(const pvContext *sc) {
    thread CPU at 40x32x32 and 1.56 times at 320x256x256
    (results/growth/ab_21M.csv and README.md there), so auto
    walks the computed store scalar; `engine = simd` still walks it. */
-static int simdAutoTakes(const pvContext *sc) { return simdScalarBits(sc) && !sc->data->planes->computed; }
+static int simdAutoTakes(const pvContext *sc) {
+  return simdScalarBits(sc) && simdFaster(sc) && !sc->data->planes->computed;
+}
 
 static pvSimdPath simdPathOf(const pvContext *sc, const void *frame) {
   return frame ? pvSimdFramePath(frame) : pvSimdPathChoose((pvSimdPath)sc->mode.simdPath);

@@ -951,8 +951,11 @@ LC_FN vi LCF(wfexit)(const LC_CTX *C, LCF(wlanes) * L, LCF(wbook) * B, vi run, v
       L->tests[l] += 6;
     } else {
       const int i = (int)L->ii[l], j = (int)L->jj[l], k = (int)L->kk[l];
+      const pvFacePlanesD *fp = sc->data->planesD;
       const pvPlaneD *pd[6];
-      for (int q = 0; q < 6; q++) pd[q] = LCF(wplaneD)(sc->data->planesD, i, j, k, q);
+      size_t idx[6];
+      cellFaceIdx((size_t)fp->ni, (size_t)fp->nj, i, j, k, idx);
+      for (int q = 0; q < 6; q++) pd[q] = fp->fam[q >> 1] + idx[q];
       f = pvPlaneExitD(pd, so, (int)L->fe[l], C->e, d, &b);
       L->tests[l] += 5;
       if (f >= 0 && b < tP) b = tP;

@@ -184,6 +184,9 @@ pvSimdPath pvSimdPathChoose(pvSimdPath want) {
    store: the lanes compute each plane where they reach its cell,
    simdPlane), the points with values, the planar cells. */
 static int simdFrameGrid(const pvContext *sc, pvSimdFrame *fr) {
+  /* (plane-double and patch: the lanes' face-model hooks read the grid's
+     own points and double planes, lanewt.h's wfexit and wfenter) */
+  if (sc->mode.intersect == PV_ISECT_PLANE_DOUBLE || sc->mode.intersect == PV_ISECT_PATCH) return PV_OK;
   const pvFacePlanes *fp = sc->data->planes;
   for (int f = 0; f < 3 && !fp->computed; f++) {
     fr->count[f] = fp->count[f];

@@ -295,7 +295,7 @@ fl-gamma        | 2 | '--gamma': 0.5 out of range          | -      | "\$P" $R -
 fl-weighting    | 2 | expected 'distance' or 'equal'       | -      | "\$P" $R --weighting heavy
 fl-planes       | 2 | expected auto, stored or computed, found 'packed' | - | "\$P" $R --planes packed
 fl-float-patch  | 5 | engine = simd-float walks the paper's mode (intersect = plane, sampling = face) and the watertight walk, found intersect = patch, sampling = trilinear | - | "\$P" $R --engine simd-float --intersect patch --sampling trilinear
-fl-simd-patch   | 5 | engine = simd walks intersect = plane and watertight, sampling face, trilinear or preintegrated, found intersect = patch | - | "\$P" $R --engine simd --intersect patch
+fl-simd-embree  | 5 | engine = simd walks intersect = plane, plane-double, patch and watertight, sampling face, trilinear or preintegrated, found intersect = embree | - | "\$P" $R --engine simd --intersect embree
 fl-float-sse    | 5 | engine = simd-float runs AVX2 lanes, found [render] simd = sse | - | "\$P" $R --engine simd-float --simd sse --intersect plane --sampling face
 fl-engine       | 2 | expected scalar, simd, simd-float or auto, found 'gpu' | - | "\$P" $R --engine gpu
 fl-block-neg    | 2 | '--block': -1 out of range           | -      | "\$P" $R --block -1
