@@ -163,10 +163,10 @@ static int simdScalarBits(const pvContext *sc) {
 /* Under intersect = plane-double and patch the lanes take the exit lane by
    lane (wfexit): pvRender's callgrind instructions, one thread, 81 x 81,
    simd over scalar (results/patchlanes/README.md; Table 1 view, twisted
-   duct): plane-double face 0.947, 0.905, preintegrated 0.784, 0.822,
-   trilinear 1.09, 1.05 (pvWalkCellSegmentD sets up a walker for each
+   duct): plane-double face 0.947, 0.905, preintegrated 0.766, 0.814,
+   trilinear 1.066, 1.033 (pvWalkCellSegmentD sets up a walker for each
    segment); patch face 1.016, 0.997 (pvPatchIntersect is 70% of both),
-   preintegrated 0.961, 0.958, trilinear 1.06, 1.04.  auto takes the SIMD
+   preintegrated 0.955, 0.955, trilinear 1.054, 1.034.  auto takes the SIMD
    engine in these modes where it is the faster on both. */
 static int simdFaster(const pvContext *sc) {
   if (sc->mode.intersect == PV_ISECT_PLANE_DOUBLE) return sc->mode.sampling != PV_SAMPLE_TRILINEAR;
