@@ -1304,6 +1304,12 @@ void pvSimdWalkScanline(const pvContext *sc, const pvSimdFrame *fr, int y, float
    pre-integrated sampling, or the watertight walk with face, trilinear or
    pre-integrated sampling. */
 int pvSimdWalks(const pvContext *sc);
+/* 1 if the engine walks sc's mode by walkmodes.c's face model of
+   intersect = plane-double or patch (lanewt.h's wfexit, wfenter): one
+   grid, one ray a pixel, face, trilinear or pre-integrated sampling
+   (engine = simd only: engine = scalar walks these by walkmodes.c, its
+   scalarLanes1 being pvSimdWalks). */
+int pvSimdFaceWalks(const pvContext *sc);
 /* pvSimdWalkScanline of a watertight scene (or the paper's planes with
    trilinear or pre-integrated sampling) with each pixel's crossings
    recorded as pvWalkPixelRecord records them: pixel x's first (at most)

@@ -44,7 +44,7 @@ static long compareScene(const pvContext *sc, const char *what) {
   assert_non_null(row);
   const pvSimdPath paths[3] = {PV_SIMD_AVX2, PV_SIMD_SSE, PV_SIMD_SCALAR};
   pvSimdFrame *fr[3] = {NULL, NULL, NULL};
-  assert_true(pvSimdWalks(sc));
+  assert_true(pvSimdWalks(sc) || pvSimdFaceWalks(sc));
   for (int q = 0; q < 3; q++)
     if (pvSimdPathSupported(paths[q])) assert_int_equal(pvSimdFrameNew(sc, paths[q], &fr[q]), PV_OK);
   long covered = 0, crossings = 0, lost = 0, slow = 0, busy = 0;
@@ -141,8 +141,12 @@ static void threadsBitwise(pvContext *sc) {
   /* (the scalar engine walks the lane core's one lane, every slot busy,
      in the watertight walk and on the paper's planes with trilinear or
      pre-integrated sampling: engine.c's scalarLanes1; compareScene
-     checks the SIMD engine against the old walk, pvWalkPixelRecord) */
-  assert_true(sb.laneSlots > 0 && sb.laneBusy == sb.laneSlots);
+     checks the SIMD engine against the old walk, pvWalkPixelRecord; under
+     plane-double and patch it walks walkmodes.c, no lane slots) */
+  if (pvSimdWalks(sc))
+    assert_true(sb.laneSlots > 0 && sb.laneBusy == sb.laneSlots);
+  else
+    assert_int_equal(sb.laneSlots, 0);
   pvImageNix(a);
   pvImageNix(b);
 }
@@ -528,10 +532,13 @@ static void test_modes_walked(void **st) {
   sc.mode.rays = 4;
   assert_true(pvSimdWalks(&sc));
   sc.mode.rays = 1;
-  sc.mode.intersect = PV_ISECT_PATCH; /* (the patch walk: faceModels) */
-  assert_true(pvSimdWalks(&sc));
-  sc.mode.rays = 4; /* (one ray a pixel) */
+  /* the patch walk (faceModels): by pvSimdFaceWalks, not pvSimdWalks (the
+     modes engine = scalar walks by the lanes' one lane) */
+  sc.mode.intersect = PV_ISECT_PATCH;
   assert_false(pvSimdWalks(&sc));
+  assert_true(pvSimdFaceWalks(&sc));
+  sc.mode.rays = 4; /* (one ray a pixel) */
+  assert_false(pvSimdFaceWalks(&sc));
   sc.mode.rays = 1;
   sc.mode.intersect = PV_ISECT_PLANE;
   sc.mode.sampling = PV_SAMPLE_FACE;
@@ -542,20 +549,23 @@ static void test_modes_walked(void **st) {
   assert_true(pvSimdWalks(&sc));
   sc.preint = NULL; /* (pre-integrated sampling needs its table) */
   assert_false(pvSimdWalks(&sc));
+  assert_false(pvSimdFaceWalks(&sc)); /* (not the paper's planes) */
   sc.mode.intersect = PV_ISECT_PLANE_DOUBLE;
   sc.preint = &pi;
-  assert_false(pvSimdWalks(&sc)); /* (no double planes) */
+  assert_false(pvSimdFaceWalks(&sc)); /* (no double planes) */
   pvFacePlanesD pd;
   sd.planesD = &pd;
-  assert_true(pvSimdWalks(&sc));
+  assert_false(pvSimdWalks(&sc));
+  assert_true(pvSimdFaceWalks(&sc));
   pvMultiBlock mb;
   sd.mb = &mb; /* (one grid) */
-  assert_false(pvSimdWalks(&sc));
+  assert_false(pvSimdFaceWalks(&sc));
   sc.mode.intersect = PV_ISECT_PATCH;
-  assert_false(pvSimdWalks(&sc));
+  assert_false(pvSimdFaceWalks(&sc));
   sc.mode.intersect = PV_ISECT_EMBREE;
   sd.mb = NULL;
   assert_false(pvSimdWalks(&sc));
+  assert_false(pvSimdFaceWalks(&sc));
 }
 
 static int setup(void **state) {

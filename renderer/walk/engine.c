@@ -121,7 +121,7 @@ static int simdWalks(const pvContext *sc, char *buf, size_t n) {
   if (sc->mode.simdPath != PV_SIMD_AUTO && !pvSimdPathSupported((pvSimdPath)sc->mode.simdPath))
     return refuse(buf, n, "engine = simd: this processor does not run [render] simd = %s",
                   pvSimdPathName((pvSimdPath)sc->mode.simdPath));
-  if (!pvSimdWalks(sc)) {
+  if (!pvSimdWalks(sc) && !pvSimdFaceWalks(sc)) {
     /* plane-double and patch: walkmodes.c's exit and entry in the lanes
        (lanewt.h's wfexit, wfenter) on one grid, one ray a pixel */
     const int faceExit = sc->mode.intersect == PV_ISECT_PLANE_DOUBLE || sc->mode.intersect == PV_ISECT_PATCH;

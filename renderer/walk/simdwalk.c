@@ -317,13 +317,19 @@ int pvSimdWalks(const pvContext *sc) {
   /* the paper's planes with trilinear or pre-integrated sampling: the
      watertight step with the paper's exit (lanewt.h's wpexit) */
   if (sc->mode.intersect == PV_ISECT_PLANE) return samp;
+  return sc->mode.intersect == PV_ISECT_WATERTIGHT && sc->data->model && samp;
+}
+
+int pvSimdFaceWalks(const pvContext *sc) {
   /* the double planes and the bilinear patches: the watertight step with
      walkmodes.c's exit and entry (lanewt.h's wfexit, wfenter), one grid,
      one ray a pixel */
+  const int samp = sc->mode.sampling == PV_SAMPLE_FACE || sc->mode.sampling == PV_SAMPLE_TRILINEAR ||
+                   (sc->mode.sampling == PV_SAMPLE_PREINT && sc->preint);
   if (sc->mode.intersect == PV_ISECT_PLANE_DOUBLE || sc->mode.intersect == PV_ISECT_PATCH)
     return samp && !sc->data->mb && sc->mode.rays <= 1 &&
            (sc->mode.intersect == PV_ISECT_PATCH || sc->data->planesD);
-  return sc->mode.intersect == PV_ISECT_WATERTIGHT && sc->data->model && samp;
+  return 0;
 }
 
 void pvSimdWalkScanline(const pvContext *sc, const pvSimdFrame *fr, int y, float *row, pvStats *st,
