@@ -65,7 +65,8 @@ typedef struct {
   float *row;
   pvStats *st;
   pvWalkResult *rays;
-  int side; /* side x side rays a pixel (pvLaneSide) */
+  int side;          /* side x side rays a pixel (pvLaneSide) */
+  const double *dir; /* the Scalar lanes' one ray's direction (pvSimdScalarRay), or NULL */
   int slabK0,
       slabCk; /* a data-parallel slab (simdwtslab.c): the whole grid's k of its layer 0, its cell layers */
 } simdCtx;
