@@ -9,11 +9,12 @@
 #include "pvolvis.h"
 
 /* fr[q] sc's frame of path q (AVX2, SSE, scalar), NULL where the
-   processor lacks it; sc is one the SIMD engine walks. */
+   processor lacks it; sc is one the SIMD engine walks (a mode of
+   pvSimdWalks or of its face-model hooks, pvSimdFaceWalks). */
 static inline void simdFramesNew(const pvContext *sc, pvSimdFrame *fr[3]) {
   const pvSimdPath paths[3] = {PV_SIMD_AVX2, PV_SIMD_SSE, PV_SIMD_SCALAR};
   fr[0] = fr[1] = fr[2] = NULL;
-  assert_true(pvSimdWalks(sc));
+  assert_true(pvSimdWalks(sc) || pvSimdFaceWalks(sc));
   for (int q = 0; q < 3; q++)
     if (pvSimdPathSupported(paths[q])) assert_int_equal(pvSimdFrameNew(sc, paths[q], &fr[q]), PV_OK);
 }

@@ -50,6 +50,7 @@ typedef struct {
   const pvFaceModel *model; /* watertight: the face model */
   int samp;                 /* the watertight step's (lanewt.h) sampling */
   int paperExit;            /* 1: its exit the paper's planes (intersect = plane) */
+  int faceExit;             /* its exit plane-double's or patch's (that intersect; 0: neither) */
   pvCrossing *rec;          /* the watertight step: cap crossings per pixel, or NULL */
   long cap, *nrec;
   /* pre-integrated: per point r of the table, rows 2r (colour, sigma) and

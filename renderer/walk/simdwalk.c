@@ -119,6 +119,9 @@ pvSimdPath pvSimdPathChoose(pvSimdPath want) {
    store: the lanes compute each plane where they reach its cell,
    simdPlane), the points with values, the planar cells. */
 static int simdFrameGrid(const pvContext *sc, pvSimdFrame *fr) {
+  /* (plane-double and patch: the lanes' face-model hooks read the grid's
+     own points and double planes, lanewt.h's wfexit and wfenter) */
+  if (sc->mode.intersect == PV_ISECT_PLANE_DOUBLE || sc->mode.intersect == PV_ISECT_PATCH) return PV_OK;
   const pvFacePlanes *fp = sc->data->planes;
   for (int f = 0; f < 3 && !fp->computed; f++) {
     fr->count[f] = fp->count[f];
@@ -252,6 +255,18 @@ int pvSimdWalks(const pvContext *sc) {
   return sc->mode.intersect == PV_ISECT_WATERTIGHT && sc->data->model && samp;
 }
 
+int pvSimdFaceWalks(const pvContext *sc) {
+  /* the double planes and the bilinear patches: the watertight step with
+     walkmodes.c's exit and entry (lanewt.h's wfexit, wfenter), one grid,
+     one ray a pixel */
+  const int samp = sc->mode.sampling == PV_SAMPLE_FACE || sc->mode.sampling == PV_SAMPLE_TRILINEAR ||
+                   (sc->mode.sampling == PV_SAMPLE_PREINT && sc->preint);
+  if (sc->mode.intersect == PV_ISECT_PLANE_DOUBLE || sc->mode.intersect == PV_ISECT_PATCH)
+    return samp && !sc->data->mb && sc->mode.rays <= 1 &&
+           (sc->mode.intersect == PV_ISECT_PATCH || sc->data->planesD);
+  return 0;
+}
+
 void pvSimdWalkScanline(const pvContext *sc, const pvSimdFrame *fr, int y, float *row, pvStats *st,
                         pvWalkResult *rays) {
   pvSimdWalkScanlineRecord(sc, fr, y, row, st, rays, NULL, 0, NULL);
@@ -282,7 +297,10 @@ int pvSimdCtxSet(simdCtx *C, const pvContext *sc, const pvSimdFrame *fr, pvLaneP
      paper's mode */
   const int wt = sc->mode.intersect == PV_ISECT_WATERTIGHT;
   C->paperExit = sc->mode.intersect == PV_ISECT_PLANE && sc->mode.sampling != PV_SAMPLE_FACE;
-  const int wstep = wt || C->paperExit;
+  C->faceExit = sc->mode.intersect == PV_ISECT_PLANE_DOUBLE || sc->mode.intersect == PV_ISECT_PATCH
+                    ? sc->mode.intersect
+                    : 0;
+  const int wstep = wt || C->paperExit || C->faceExit;
   C->mx = sc->tf->mx;
   C->mLo = sc->tf->mLo;
   C->mScale = sc->tf->mScale;
