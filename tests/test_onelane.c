@@ -292,11 +292,27 @@ static void test_lane_core_takes_over(void **state) {
   }
 }
 
+/* The face models the lane core's hooks walk (pvSimdFaceWalks): the
+   plane kept in double and the bilinear patch, with every sampling, on
+   both grids, one block, one ray a pixel. */
+static void test_lane_core_face_models(void **state) {
+  (void)state;
+  static const char *grids[2] = {"fin", "duct"};
+  static const int isects[2] = {PV_ISECT_PLANE_DOUBLE, PV_ISECT_PATCH};
+  static const int samps[3] = {PV_SAMPLE_FACE, PV_SAMPLE_TRILINEAR, PV_SAMPLE_PREINT};
+  for (int g = 0; g < 2; g++)
+    for (int i = 0; i < 2; i++)
+      for (int q = 0; q < 3; q++) {
+        cellSpec k = {grids[g], isects[i], samps[q], PV_PLANES_STORED, 1, 1, 0, 0, 0};
+        checkCell(&k, 1);
+      }
+}
+
 /* Where the lane core does not walk, the old walk does, and says so. */
 static void test_old_walk_where_lanes_do_not(void **state) {
   (void)state;
   const cellSpec ks[2] = {
-      {"fin", PV_ISECT_PATCH, PV_SAMPLE_FACE, PV_PLANES_STORED, 1, 1, 0, 0, 0},
+      {"fin", PV_ISECT_PATCH, PV_SAMPLE_FACE, PV_PLANES_STORED, 1, 4, 0, 0, 0},
       {"duct", PV_ISECT_PLANE_DOUBLE, PV_SAMPLE_TRILINEAR, PV_PLANES_STORED, 1, 4, 0, 0, 0},
   };
   for (int q = 0; q < 2; q++) checkCell(&ks[q], 0);
@@ -352,6 +368,7 @@ static int setup(void **state) {
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_lane_core_is_the_scalar_walk), cmocka_unit_test(test_lane_core_takes_over),
-      cmocka_unit_test(test_old_walk_where_lanes_do_not), cmocka_unit_test(test_exp_hook_changes_the_image)};
+      cmocka_unit_test(test_lane_core_face_models), cmocka_unit_test(test_old_walk_where_lanes_do_not),
+      cmocka_unit_test(test_exp_hook_changes_the_image)};
   return cmocka_run_group_tests(tests, setup, teardownDir);
 }

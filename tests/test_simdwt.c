@@ -129,12 +129,10 @@ static void threadsBitwise(pvContext *sc) {
   /* (the scalar engine walks the lane core's one lane, every slot busy,
      in the watertight walk and on the paper's planes with trilinear or
      pre-integrated sampling: engine.c's scalarLanes1; compareScene
-     checks the SIMD engine against the old walk, pvWalkPixelRecord; under
-     plane-double and patch it walks walkmodes.c, no lane slots) */
-  if (pvSimdWalks(sc))
-    assert_true(sb.laneSlots > 0 && sb.laneBusy == sb.laneSlots);
-  else
-    assert_int_equal(sb.laneSlots, 0);
+     checks the SIMD engine against the old walk, pvWalkPixelRecord; and
+     under plane-double and patch, through the face-model hooks) */
+  assert_true(pvSimdWalks(sc) || pvSimdFaceWalks(sc));
+  assert_true(sb.laneSlots > 0 && sb.laneBusy == sb.laneSlots);
   pvImageNix(a);
   pvImageNix(b);
 }

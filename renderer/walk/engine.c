@@ -46,18 +46,22 @@ static int never(const pvContext *sc UNUSED) { return 0; }
    watertight step with the paper's exit, lanewt.h's wpexit), any rays a
    pixel (lanedrive.h's strata, averaged by pvRayAdd and pvRaysMean), one
    grid or blocks, stored or computed planes in any block (laneblock.h's
-   planes hook).  What remains on the scalar walks themselves (walk.c's
-   pvWalkPixel, walkmodes.c's pvWalkModesPixel):
-   - the plane-double, patch and embree intersects (walkmodes.c's own walks,
-     walkpatch.c, walkpath.c),
+   planes hook); and the plane-double and patch intersects on one grid at
+   one ray a pixel (pvSimdFaceWalks: the watertight step's face-model
+   hooks wfexit and wfenter, calling walkinline.h's and walkpatch.c's
+   rules, compositing by walkmodes.c's expm1 in double).  What remains on
+   the scalar walks themselves (walk.c's pvWalkPixel, walkmodes.c's
+   pvWalkModesPixel):
+   - the embree intersect (walkpath.c), and plane-double and patch on
+     blocks or at rays > 1 (walkmodes.c, walkpatch.c),
    - watertight without a face model, preintegrated without its table
      (pvSimdWalks),
    - a record asked without its crossings (rec NULL) at rays > 1
      (pvWalkPixelRecord walks the centre ray, the lanes then the strata),
    and outside this table the data-parallel slab walk (pvWalkSlab,
    pvWalkModesSlab: resumable at a slab's end, walk.c and walkmodes.c)
-   and the float engine's hand-offs (pvWalkModesPixel). */
-static int scalarLanes1(const pvContext *sc) { return pvSimdWalks(sc); }
+   and the float engine's hand-offs on blocks (pvWalkModesRay). */
+static int scalarLanes1(const pvContext *sc) { return pvSimdWalks(sc) || pvSimdFaceWalks(sc); }
 
 static int scalarWalks(const pvContext *sc UNUSED, char *buf UNUSED, size_t n UNUSED) { return 1; }
 static int scalarLanes(const pvContext *sc UNUSED, const void *frame UNUSED) { return 1; }
